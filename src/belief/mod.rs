@@ -1,0 +1,205 @@
+//! The robot's Bayesian belief over objectives and its transition (eq. 2).
+//!
+//! `b'(θ) ∝ π(a_H | θ)·b(θ)`: the human's action is the robot's only evidence about θ
+//! (T does not depend on θ). When no objective in the support of `b` could have taken
+//! the action (zero evidence), Bayes' rule is undefined: [`Belief::update`] returns
+//! [`Error::ZeroEvidence`], and the solvers' belief transition [`transition_into`] leaves
+//! the belief unchanged (an off-path action).
+
+use nalgebra::DVector;
+
+use crate::error::{Error, Result};
+use crate::prob;
+
+/// A validated probability distribution over the objectives Θ.
+///
+/// # Example
+/// ```
+/// use cirl::belief::Belief;
+/// let b = Belief::uniform(2).unwrap();
+/// let b = b.update(&[0.9, 0.3]).unwrap(); // eq. 2
+/// assert!((b[0] - 0.75).abs() < 1e-15);
+/// assert!(b.update(&[0.0, 0.0]).is_err()); // zero evidence
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Belief {
+    p: DVector<f64>,
+}
+
+impl Belief {
+    /// A belief with probabilities `p` (one per objective).
+    ///
+    /// # Errors
+    /// [`Error::EmptySet`] for an empty vector; [`Error::InvalidProbability`] for a
+    /// negative, NaN or infinite entry; [`Error::NotADistribution`] if the entries do not
+    /// sum to 1 within [`crate::tol::DISTRIBUTION_SUM`].
+    pub fn new(p: Vec<f64>) -> Result<Self> {
+        prob::check_distribution("belief", None, &p)?;
+        Ok(Self { p: DVector::from_vec(p) })
+    }
+
+    /// The uniform belief over `n` objectives.
+    ///
+    /// # Errors
+    /// [`Error::EmptySet`] if `n == 0`.
+    pub fn uniform(n: usize) -> Result<Self> {
+        if n == 0 {
+            return Err(Error::EmptySet { what: "belief", context: None });
+        }
+        Ok(Self { p: DVector::from_element(n, 1.0 / n as f64) })
+    }
+
+    /// The point mass on objective `k` of `n`.
+    ///
+    /// # Errors
+    /// [`Error::Unknown`] if `k >= n`.
+    pub fn certain(n: usize, k: usize) -> Result<Self> {
+        if k >= n {
+            return Err(Error::Unknown { what: "objective index", label: k.to_string() });
+        }
+        let mut p = DVector::zeros(n);
+        p[k] = 1.0;
+        Ok(Self { p })
+    }
+
+    /// Number of objectives.
+    pub fn len(&self) -> usize {
+        self.p.len()
+    }
+
+    /// Always `false`: a belief has at least one objective.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The probabilities as a slice.
+    pub fn as_slice(&self) -> &[f64] {
+        self.p.as_slice()
+    }
+
+    /// The probabilities as a nalgebra vector.
+    pub fn as_vector(&self) -> &DVector<f64> {
+        &self.p
+    }
+
+    /// Bayes' rule (eq. 2): `b'(θ) = ℓ(θ)·b(θ) / Σ_θ' ℓ(θ')·b(θ')`, where
+    /// `likelihood[θ] = π(a_H | θ)` for the observed action.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if the likelihood's length differs from the belief's;
+    /// [`Error::InvalidProbability`] for a negative, NaN or infinite likelihood;
+    /// [`Error::ZeroEvidence`] if `Σ ℓ·b = 0`.
+    pub fn update(&self, likelihood: &[f64]) -> Result<Self> {
+        if likelihood.len() != self.len() {
+            return Err(Error::LengthMismatch {
+                what: "likelihood",
+                expected: self.len(),
+                found: likelihood.len(),
+            });
+        }
+        if let Some(index) = likelihood.iter().position(|l| !l.is_finite() || *l < 0.0) {
+            return Err(Error::InvalidProbability {
+                what: "likelihood",
+                context: None,
+                index,
+                value: likelihood[index],
+            });
+        }
+        let mut out = vec![0.0; self.len()];
+        match posterior_into(self.as_slice(), |k| likelihood[k], &mut out) {
+            Some(_) => Ok(Self { p: DVector::from_vec(out) }),
+            None => Err(Error::ZeroEvidence),
+        }
+    }
+}
+
+impl std::ops::Index<usize> for Belief {
+    type Output = f64;
+    fn index(&self, k: usize) -> &f64 {
+        &self.p[k]
+    }
+}
+
+/// Bayes' rule into `out`: `out[θ] = ℓ(θ)·b(θ) / Σ ℓ·b`. Returns the evidence `Σ ℓ·b`,
+/// or `None` (leaving `out` untouched) when it is 0. `likelihood(θ)` must be finite and
+/// non-negative; `out.len() == prior.len()`.
+///
+/// # Example
+/// ```
+/// let mut out = [0.0; 2];
+/// let z = cirl::belief::posterior_into(&[0.5, 0.5], |k| [1.0, 3.0][k], &mut out);
+/// assert_eq!(z, Some(2.0));
+/// assert_eq!(out, [0.25, 0.75]);
+/// ```
+pub fn posterior_into(
+    prior: &[f64],
+    likelihood: impl Fn(usize) -> f64,
+    out: &mut [f64],
+) -> Option<f64> {
+    let evidence: f64 = prior.iter().enumerate().map(|(k, b)| likelihood(k) * b).sum();
+    if evidence <= 0.0 || !evidence.is_finite() {
+        return None;
+    }
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = likelihood(k) * prior[k] / evidence;
+    }
+    Some(evidence)
+}
+
+/// The solvers' belief transition `b' = f_b(b, π(a_H | ·))`: Bayes' rule, except that an
+/// action with zero evidence (off the equilibrium path) leaves the belief unchanged.
+/// Returns whether the action had positive evidence.
+///
+/// # Example
+/// ```
+/// let mut out = [0.0; 2];
+/// assert!(!cirl::belief::transition_into(&[1.0, 0.0], |k| [0.0, 1.0][k], &mut out));
+/// assert_eq!(out, [1.0, 0.0]);
+/// ```
+pub fn transition_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mut [f64]) -> bool {
+    if posterior_into(prior, likelihood, out).is_some() {
+        true
+    } else {
+        out.copy_from_slice(prior);
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn invalid_beliefs_are_errors() {
+        assert!(matches!(Belief::new(vec![]), Err(Error::EmptySet { .. })));
+        assert!(matches!(Belief::new(vec![0.5, 0.6]), Err(Error::NotADistribution { .. })));
+        assert!(matches!(
+            Belief::new(vec![1.5, -0.5]),
+            Err(Error::InvalidProbability { index: 1, .. })
+        ));
+        assert!(matches!(
+            Belief::new(vec![f64::NAN, 1.0]),
+            Err(Error::InvalidProbability { index: 0, .. })
+        ));
+        assert!(matches!(Belief::uniform(0), Err(Error::EmptySet { .. })));
+        assert!(matches!(Belief::certain(2, 2), Err(Error::Unknown { .. })));
+    }
+
+    #[test]
+    fn invalid_likelihoods_are_errors() {
+        let b = Belief::uniform(2).unwrap();
+        assert!(matches!(b.update(&[1.0]), Err(Error::LengthMismatch { .. })));
+        assert!(matches!(b.update(&[1.0, -0.1]), Err(Error::InvalidProbability { index: 1, .. })));
+        assert!(matches!(b.update(&[f64::NAN, 0.1]), Err(Error::InvalidProbability { .. })));
+        assert_eq!(b.update(&[0.0, 0.0]), Err(Error::ZeroEvidence));
+    }
+
+    #[test]
+    fn zero_evidence_outside_support() {
+        let b = Belief::certain(3, 0).unwrap();
+        assert_eq!(b.update(&[0.0, 1.0, 1.0]), Err(Error::ZeroEvidence));
+        let mut out = [9.0; 3];
+        assert!(!transition_into(b.as_slice(), |k| [0.0, 1.0, 1.0][k], &mut out));
+        assert_eq!(out, [1.0, 0.0, 0.0]);
+    }
+}

@@ -1,0 +1,132 @@
+//! The crate's error type.
+//!
+//! Every fallible public function returns [`Result<T>`](Result). Errors carry structured
+//! fields so that callers can react to them programmatically; states, actions and
+//! objectives are reported through their `Debug` form.
+//!
+//! # Example
+//! ```
+//! use cirl::{Error, human::Rationality};
+//! let err = Rationality::boltzmann(-1.0).unwrap_err();
+//! assert!(matches!(err, Error::InvalidParameter { name: "beta", .. }));
+//! ```
+
+use thiserror::Error;
+
+/// Everything that can go wrong when building, compiling or solving a CIRL game.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A set that must be non-empty is empty (objectives, an action set of a
+    /// non-terminal state, a transition's support, a policy's action list, …).
+    #[error("empty set: {what}{}", context.as_deref().map(|c| format!(" ({c})")).unwrap_or_default())]
+    EmptySet {
+        /// Which set is empty.
+        what: &'static str,
+        /// Where (for example the state), if it applies.
+        context: Option<String>,
+    },
+    /// A probability vector does not sum to 1 within [`crate::tol::DISTRIBUTION_SUM`].
+    #[error("{what} is not a distribution: it sums to {sum} (tolerance {tolerance}){}", context.as_deref().map(|c| format!(" at {c}")).unwrap_or_default())]
+    NotADistribution {
+        /// Which distribution.
+        what: &'static str,
+        /// Where, if it applies.
+        context: Option<String>,
+        /// The sum found.
+        sum: f64,
+        /// The tolerance used.
+        tolerance: f64,
+    },
+    /// A probability is negative, NaN or infinite.
+    #[error("{what} has an invalid probability {value} at index {index}{}", context.as_deref().map(|c| format!(" ({c})")).unwrap_or_default())]
+    InvalidProbability {
+        /// Which distribution.
+        what: &'static str,
+        /// Where, if it applies.
+        context: Option<String>,
+        /// Position of the entry.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A vector has the wrong number of entries.
+    #[error("{what} has length {found}, expected {expected}")]
+    LengthMismatch {
+        /// Which vector.
+        what: &'static str,
+        /// The length required.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// A reward is NaN or infinite.
+    #[error("reward {value} is not finite at state {state}, human action {human_action}, robot action {robot_action}, objective {objective}")]
+    NonFiniteReward {
+        /// The state (`Debug`).
+        state: String,
+        /// The human action (`Debug`).
+        human_action: String,
+        /// The robot action (`Debug`).
+        robot_action: String,
+        /// The objective (`Debug`).
+        objective: String,
+        /// The value returned.
+        value: f64,
+    },
+    /// A Q-value or other input number is NaN or infinite.
+    #[error("{what} has a non-finite value {value} at index {index}")]
+    NonFiniteValue {
+        /// Which input.
+        what: &'static str,
+        /// Position of the entry.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A scalar parameter is outside its range (γ ∉ [0, 1], β ≤ 0 or NaN, horizon 0, …).
+    #[error("parameter {name} = {value} is out of range: expected {expected}")]
+    InvalidParameter {
+        /// The parameter's name (`"discount"`, `"beta"`, `"horizon"`, …).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The valid range, in words.
+        expected: &'static str,
+    },
+    /// γ = 1 (or an exact finite-horizon solve) needs a horizon and the game has none.
+    #[error("a horizon is required (discount {discount}) but the game has none")]
+    MissingHorizon {
+        /// The game's discount.
+        discount: f64,
+    },
+    /// The same label appears twice in a set that must have distinct members.
+    #[error("duplicate {what}: {label}")]
+    DuplicateLabel {
+        /// Which set.
+        what: &'static str,
+        /// The repeated label (`Debug`).
+        label: String,
+    },
+    /// Compilation reached more states than the configured limit.
+    #[error("more than {limit} reachable states")]
+    TooManyStates {
+        /// The limit.
+        limit: usize,
+    },
+    /// A label or index that is not part of the compiled game.
+    #[error("unknown {what}: {label}")]
+    Unknown {
+        /// What kind of thing.
+        what: &'static str,
+        /// The label or index (`Debug`).
+        label: String,
+    },
+    /// Bayes' rule with zero evidence: no objective in the belief's support could have
+    /// taken the observed action (eq. 2 is undefined).
+    #[error("zero evidence: the observed action has probability 0 under every objective in the belief's support")]
+    ZeroEvidence,
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,107 @@
+//! Exact forward evaluation by branch enumeration.
+
+use nalgebra::DVector;
+
+use crate::belief;
+use crate::error::{Error, Result};
+use crate::game::{ActionPair, Tables};
+use crate::solver::Solution;
+
+/// The exact value of a solution's policies, per objective.
+///
+/// # Example
+/// See [`evaluate`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Evaluation {
+    /// `E[Σ_t γ^t r_t | θ]` for every objective.
+    pub values: DVector<f64>,
+    /// `Σ_θ b0(θ)·values[θ]`.
+    pub expected: f64,
+    /// Branches (full episodes with positive probability) enumerated.
+    pub episodes: usize,
+}
+
+/// The exact expected return of the solution's robot and human policies.
+///
+/// For each θ it enumerates every episode: at turn t in state s with belief b it finds
+/// the solution's node for `(t, s, b)` by [`Solution::lookup`], plays its robot action,
+/// branches over every human action with `π(a_H | θ) > 0` and every next state with
+/// `T > 0`, and moves the belief by the belief transition of eq. 2 (unchanged on zero
+/// evidence). It sums `P(episode | θ)·Σ_t γ^t r_t`. It does not read the solver's
+/// values, so it checks them: the two agree to rounding.
+///
+/// # Errors
+/// [`Error::Unknown`] if a reached `(t, s, b)` has no node in the solution (the solution
+/// belongs to another game or prior); [`Error::LengthMismatch`] if the prior length
+/// differs.
+///
+/// # Example
+/// ```
+/// use cirl::{domains::CountChefWorld, eval, game::CompiledGame, human::Rationality, solver::ExactSolver};
+/// let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+/// let sol = ExactSolver::pedagogic(Rationality::boltzmann(2.5).unwrap()).solve(&game).unwrap();
+/// let ev = eval::evaluate(game.tables(), &sol).unwrap();
+/// assert!((ev.expected - sol.expected_value()).abs() < 1e-9);
+/// ```
+pub fn evaluate(tables: &Tables, solution: &Solution) -> Result<Evaluation> {
+    let nt = tables.num_objectives();
+    if solution.prior().len() != nt {
+        return Err(Error::LengthMismatch { what: "solution prior", expected: nt, found: solution.prior().len() });
+    }
+    let mut values = DVector::zeros(nt);
+    let mut episodes = 0;
+    let b0: Vec<f64> = solution.prior().iter().copied().collect();
+    for theta in 0..nt {
+        let mut walk = Walk { tables, solution, theta, episodes: 0 };
+        values[theta] = walk.value(0, tables.initial_state(), &b0, 1.0, 1.0)?;
+        episodes += walk.episodes;
+    }
+    let expected = solution.prior().dot(&values);
+    Ok(Evaluation { values, expected, episodes })
+}
+
+struct Walk<'a> {
+    tables: &'a Tables,
+    solution: &'a Solution,
+    theta: usize,
+    episodes: usize,
+}
+
+impl Walk<'_> {
+    /// `P(prefix)·Σ γ^t r` summed over the episodes that extend the prefix.
+    fn value(&mut self, t: usize, s: usize, b: &[f64], p_prefix: f64, disc: f64) -> Result<f64> {
+        if t >= self.solution.horizon() || self.tables.is_terminal(s) {
+            self.episodes += 1;
+            return Ok(0.0);
+        }
+        let id = self.solution.lookup(t, s, b).ok_or_else(|| Error::Unknown {
+            what: "solution node",
+            label: format!("turn {t}, state {s}, belief {b:?}"),
+        })?;
+        let node = self.solution.node(id);
+        // Continue from the node's own belief: the memo identifies beliefs within 1e-10.
+        let b = node.belief.as_slice();
+        let r = node.robot_action;
+        let nt = b.len();
+        let mut total = 0.0;
+        let mut post = vec![0.0; nt];
+        for h in 0..self.tables.num_human_actions(s) {
+            let p_h = node.human_policy[(self.theta, h)];
+            if p_h <= 0.0 {
+                continue;
+            }
+            let lik = node.human_policy.column(h);
+            belief::transition_into(b, |k| lik[k], &mut post);
+            let a = ActionPair { robot: r, human: h };
+            let reward = self.tables.reward(s, a)[self.theta];
+            let (next, prob) = self.tables.transition(s, a);
+            for (&sn, &p_s) in next.iter().zip(prob) {
+                let p = p_prefix * p_h * p_s;
+                total += p * disc * reward;
+                total += self.value(t + 1, sn, &post, p, disc * self.tables.discount())?;
+            }
+        }
+        Ok(total)
+    }
+}

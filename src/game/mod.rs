@@ -1,0 +1,102 @@
+//! The game model: the [`CirlGame`] trait a user implements, and its compilation into
+//! dense indexed [`Tables`] that every solver runs on.
+//!
+//! A finite CIRL game is ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ plus a horizon (paper §2.1).
+//! Each turn the robot acts first; the human observes `a_R` and then acts.
+
+mod compiled;
+mod tables;
+
+pub use compiled::{CompileOptions, CompiledGame};
+pub use tables::{ActionPair, Tables};
+
+use std::fmt::Debug;
+use std::hash::Hash;
+
+/// A finite CIRL game, written by the user with their own types.
+///
+/// Only the human knows the objective θ. The robot starts at
+/// [`initial_state`](CirlGame::initial_state) with the belief [`prior`](CirlGame::prior)
+/// over [`objectives`](CirlGame::objectives). States are discovered by search from the
+/// initial state, so the user never enumerates them.
+///
+/// Formulas:
+/// - `T(s' | s, a_H, a_R)` = [`transition`](CirlGame::transition), a finite distribution;
+/// - `r(s, a_H, a_R; θ)` = [`reward`](CirlGame::reward), the reward of that turn;
+/// - the return is `Σ_t γ^t r_t` over at most `horizon` turns, ending early at a terminal
+///   state (absorbing, no action, no reward).
+///
+/// Nothing here is validated by the trait itself: [`CompiledGame::new`] checks every
+/// table and returns a typed [`Error`](crate::Error) for empty sets, transitions that are
+/// not distributions, non-finite rewards, γ ∉ [0, 1], a missing horizon with γ = 1 and a
+/// prior that is not a distribution.
+///
+/// # Example
+/// A one-turn game: the robot guesses which of two objectives the human has.
+/// ```
+/// use cirl::game::{CirlGame, CompiledGame};
+///
+/// struct Guess;
+/// impl CirlGame for Guess {
+///     type State = bool; // false: not yet guessed
+///     type HumanAction = ();
+///     type RobotAction = u8;
+///     type Objective = u8;
+///     fn initial_state(&self) -> bool { false }
+///     fn objectives(&self) -> Vec<u8> { vec![0, 1] }
+///     fn prior(&self) -> Vec<f64> { vec![0.3, 0.7] }
+///     fn human_actions(&self, _: &bool) -> Vec<()> { vec![()] }
+///     fn robot_actions(&self, _: &bool) -> Vec<u8> { vec![0, 1] }
+///     fn transition(&self, _: &bool, _: &(), _: &u8) -> Vec<(bool, f64)> { vec![(true, 1.0)] }
+///     fn reward(&self, _: &bool, _: &(), a: &u8, theta: &u8) -> f64 { f64::from(a == theta) }
+///     fn is_terminal(&self, s: &bool) -> bool { *s }
+///     fn discount(&self) -> f64 { 1.0 }
+///     fn horizon(&self) -> Option<usize> { Some(1) }
+/// }
+/// let game = CompiledGame::new(&Guess).unwrap();
+/// assert_eq!(game.tables().num_states(), 2);
+/// ```
+pub trait CirlGame {
+    /// A state of the world, `s ∈ S`.
+    type State: Clone + Eq + Hash + Debug;
+    /// A human action, `a_H ∈ A_H(s)`.
+    type HumanAction: Clone + Eq + Debug;
+    /// A robot action, `a_R ∈ A_R(s)`.
+    type RobotAction: Clone + Eq + Debug;
+    /// An objective, `θ ∈ Θ`; only the human knows it.
+    type Objective: Clone + Eq + Debug;
+
+    /// The start state `s0` of `P0`.
+    fn initial_state(&self) -> Self::State;
+    /// The objectives Θ, in the order of every per-θ vector of the crate.
+    fn objectives(&self) -> Vec<Self::Objective>;
+    /// The robot's prior belief `b0(θ)`, in the order of [`objectives`](Self::objectives).
+    fn prior(&self) -> Vec<f64>;
+    /// `A_H(s)`, in the order used for tie-breaking and indexing.
+    fn human_actions(&self, state: &Self::State) -> Vec<Self::HumanAction>;
+    /// `A_R(s)`, in the order used for tie-breaking (eq. 3: the first best action wins).
+    fn robot_actions(&self, state: &Self::State) -> Vec<Self::RobotAction>;
+    /// `T(· | s, a_H, a_R)` as `(s', probability)` pairs; repeated `s'` are summed.
+    fn transition(
+        &self,
+        state: &Self::State,
+        human: &Self::HumanAction,
+        robot: &Self::RobotAction,
+    ) -> Vec<(Self::State, f64)>;
+    /// `r(s, a_H, a_R; θ)`.
+    fn reward(
+        &self,
+        state: &Self::State,
+        human: &Self::HumanAction,
+        robot: &Self::RobotAction,
+        objective: &Self::Objective,
+    ) -> f64;
+    /// Whether `s` is terminal (absorbing, no action, no reward). Default: never.
+    fn is_terminal(&self, _state: &Self::State) -> bool {
+        false
+    }
+    /// γ ∈ [0, 1].
+    fn discount(&self) -> f64;
+    /// The number of turns; required when γ = 1 and by the exact solver.
+    fn horizon(&self) -> Option<usize>;
+}

@@ -1,0 +1,136 @@
+//! Dense indexed tables of a compiled game: what every solver runs on.
+
+use crate::error::{Error, Result};
+use crate::prob;
+
+/// A (robot action, human action) pair at a state, as local indices into
+/// `A_R(s)` and `A_H(s)`.
+///
+/// # Example
+/// ```
+/// let p = cirl::game::ActionPair { robot: 1, human: 0 };
+/// assert_eq!(p.robot, 1);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ActionPair {
+    /// Index into `A_R(s)`.
+    pub robot: usize,
+    /// Index into `A_H(s)`.
+    pub human: usize,
+}
+
+/// The game ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ and horizon as flat arrays over indices.
+///
+/// States are `0..num_states()`, objectives `0..num_objectives()`; actions are local to a
+/// state: `0..num_robot_actions(s)` and `0..num_human_actions(s)`, in the game's order.
+/// All tables were validated when compiled, so every accessor is infallible (it panics
+/// only on an index out of range, which is a caller bug).
+///
+/// # Example
+/// ```
+/// use cirl::domains::ChefWorld;
+/// use cirl::game::CompiledGame;
+/// let g = CompiledGame::new(&ChefWorld::paper()).unwrap();
+/// let t = g.tables();
+/// assert_eq!(t.num_objectives(), 2);
+/// let s0 = t.initial_state();
+/// assert_eq!((t.num_robot_actions(s0), t.num_human_actions(s0)), (6, 4));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tables {
+    pub(crate) num_objectives: usize,
+    pub(crate) terminal: Vec<bool>,
+    pub(crate) n_human: Vec<usize>,
+    pub(crate) n_robot: Vec<usize>,
+    /// Per state, the index of its first (a_R, a_H) pair; pair = offset + r·|A_H| + h.
+    pub(crate) pair_offset: Vec<usize>,
+    /// `rewards[pair · |Θ| + θ]`.
+    pub(crate) rewards: Vec<f64>,
+    /// Per pair, the range of its transition entries.
+    pub(crate) trans_offset: Vec<usize>,
+    pub(crate) trans_next: Vec<usize>,
+    pub(crate) trans_prob: Vec<f64>,
+    pub(crate) initial: usize,
+    pub(crate) prior: Vec<f64>,
+    pub(crate) discount: f64,
+    pub(crate) horizon: Option<usize>,
+}
+
+impl Tables {
+    /// |S|, the number of states reachable from the initial state.
+    pub fn num_states(&self) -> usize {
+        self.terminal.len()
+    }
+    /// |Θ|.
+    pub fn num_objectives(&self) -> usize {
+        self.num_objectives
+    }
+    /// Whether `s` is terminal.
+    pub fn is_terminal(&self, s: usize) -> bool {
+        self.terminal[s]
+    }
+    /// |A_H(s)| (0 at terminal states).
+    pub fn num_human_actions(&self, s: usize) -> usize {
+        self.n_human[s]
+    }
+    /// |A_R(s)| (0 at terminal states).
+    pub fn num_robot_actions(&self, s: usize) -> usize {
+        self.n_robot[s]
+    }
+    fn pair(&self, s: usize, a: ActionPair) -> usize {
+        assert!(a.robot < self.n_robot[s] && a.human < self.n_human[s], "action out of range");
+        self.pair_offset[s] + a.robot * self.n_human[s] + a.human
+    }
+    /// `r(s, a_H, a_R; ·)`, one entry per objective.
+    pub fn reward(&self, s: usize, a: ActionPair) -> &[f64] {
+        let p = self.pair(s, a);
+        &self.rewards[p * self.num_objectives..(p + 1) * self.num_objectives]
+    }
+    /// `T(· | s, a_H, a_R)` as parallel slices of next states and probabilities
+    /// (positive, summing to 1 within [`crate::tol::DISTRIBUTION_SUM`]).
+    pub fn transition(&self, s: usize, a: ActionPair) -> (&[usize], &[f64]) {
+        let p = self.pair(s, a);
+        let range = self.trans_offset[p]..self.trans_offset[p + 1];
+        (&self.trans_next[range.clone()], &self.trans_prob[range])
+    }
+    /// The start state `s0`.
+    pub fn initial_state(&self) -> usize {
+        self.initial
+    }
+    /// The prior `b0` over objectives.
+    pub fn prior(&self) -> &[f64] {
+        &self.prior
+    }
+    /// γ.
+    pub fn discount(&self) -> f64 {
+        self.discount
+    }
+    /// The horizon in turns, if any.
+    pub fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+
+    /// Replaces the prior.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if `prior.len() != |Θ|`, and the errors of a distribution
+    /// check ([`Error::InvalidProbability`], [`Error::NotADistribution`]).
+    pub(crate) fn set_prior(&mut self, prior: Vec<f64>) -> Result<()> {
+        if prior.len() != self.num_objectives {
+            return Err(Error::LengthMismatch {
+                what: "prior",
+                expected: self.num_objectives,
+                found: prior.len(),
+            });
+        }
+        prob::check_distribution("prior", None, &prior)?;
+        self.prior = prior;
+        Ok(())
+    }
+
+    pub(crate) fn set_horizon(&mut self, horizon: Option<usize>) -> Result<()> {
+        prob::check_discount_horizon(self.discount, horizon)?;
+        self.horizon = horizon;
+        Ok(())
+    }
+}

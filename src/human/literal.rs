@@ -1,0 +1,135 @@
+//! The literal human of the "standard IRL" baseline.
+
+use super::Rationality;
+use crate::error::{Error, Result};
+use crate::game::Tables;
+
+/// The literal human: she acts as if the robot already knew θ.
+///
+/// `π_lit,t(a_H | s, a_R; θ) ∝ exp(β·Q_lit,t(s, a_H, a_R; θ))`, where `Q_lit` is the
+/// time-indexed Q of the full-information team game for θ:
+///
+/// - `Q_lit,t(s, a_H, a_R; θ) = r(s, a_H, a_R; θ) + γ·Σ_s' T(s' | s, a_H, a_R)·V_lit,t+1(s'; θ)`,
+/// - `V_lit,t(s; θ) = max_aR Σ_aH π_lit,t(a_H | s, a_R; θ)·Q_lit,t(s, a_H, a_R; θ)`,
+///
+/// with `V_lit = 0` at the horizon and in terminal states: the robot is optimal for θ and
+/// the human Boltzmann with the same β in later turns. The policy does not depend on the
+/// robot's belief, so under this model it is a fixed likelihood for eq. 2.
+///
+/// # Example
+/// ```
+/// use cirl::{domains::CountChefWorld, game::CompiledGame, human::{LiteralHuman, Rationality}};
+/// let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+/// let lit = LiteralHuman::new(game.tables(), Rationality::rational()).unwrap();
+/// let s0 = game.tables().initial_state();
+/// // Every recipe is reachable in two turns by a team that knows θ.
+/// assert_eq!(lit.value(0, s0), &[1.0, 1.0, 1.0, 1.0]);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiteralHuman {
+    rationality: Rationality,
+    horizon: usize,
+    num_objectives: usize,
+    pair_offset: Vec<usize>,
+    n_human: Vec<usize>,
+    /// `policy[t][pair · |Θ| + θ]`, pairs as in [`Tables`].
+    policy: Vec<Vec<f64>>,
+    q: Vec<Vec<f64>>,
+    /// `value[t][s · |Θ| + θ]`, for `t ∈ 0..=horizon`.
+    value: Vec<Vec<f64>>,
+}
+
+impl LiteralHuman {
+    /// Computes `π_lit`, `Q_lit` and `V_lit` by backward induction over the game's horizon.
+    ///
+    /// # Errors
+    /// [`Error::MissingHorizon`] if the game has no horizon.
+    pub fn new(tables: &Tables, rationality: Rationality) -> Result<Self> {
+        let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
+        let nt = tables.num_objectives();
+        let ns = tables.num_states();
+        let npairs = *tables.pair_offset.last().unwrap_or(&0);
+        let gamma = tables.discount();
+        let mut value = vec![vec![0.0; ns * nt]; horizon + 1];
+        let mut policy = vec![vec![0.0; npairs * nt]; horizon];
+        let mut q = vec![vec![0.0; npairs * nt]; horizon];
+        for t in (0..horizon).rev() {
+            let (now, later) = value.split_at_mut(t + 1);
+            let (v_now, v_next) = (&mut now[t], &later[0]);
+            for s in 0..ns {
+                let (nr, nh) = (tables.n_robot[s], tables.n_human[s]);
+                if tables.is_terminal(s) {
+                    continue;
+                }
+                for th in 0..nt {
+                    let mut best = f64::NEG_INFINITY;
+                    for r in 0..nr {
+                        let base = tables.pair_offset[s] + r * nh;
+                        for h in 0..nh {
+                            let pair = base + h;
+                            let range = tables.trans_offset[pair]..tables.trans_offset[pair + 1];
+                            let cont: f64 = range
+                                .map(|k| tables.trans_prob[k] * v_next[tables.trans_next[k] * nt + th])
+                                .sum();
+                            q[t][pair * nt + th] = tables.rewards[pair * nt + th] + gamma * cont;
+                        }
+                        let qt = &q[t];
+                        let pt = &mut policy[t];
+                        rationality.policy_strided(
+                            nh,
+                            |h| qt[(base + h) * nt + th],
+                            |h, p| pt[(base + h) * nt + th] = p,
+                        );
+                        let val: f64 =
+                            (0..nh).map(|h| pt[(base + h) * nt + th] * qt[(base + h) * nt + th]).sum();
+                        best = best.max(val);
+                    }
+                    v_now[s * nt + th] = best;
+                }
+            }
+        }
+        Ok(Self {
+            rationality,
+            horizon,
+            num_objectives: nt,
+            pair_offset: tables.pair_offset.clone(),
+            n_human: tables.n_human.clone(),
+            policy,
+            q,
+            value,
+        })
+    }
+
+    fn block(&self, s: usize, r: usize) -> std::ops::Range<usize> {
+        let nt = self.num_objectives;
+        let base = (self.pair_offset[s] + r * self.n_human[s]) * nt;
+        base..base + self.n_human[s] * nt
+    }
+
+    /// `π_lit,t(· | s, a_R = r; ·)` as an `|A_H(s)| × |Θ|` block in action-major order:
+    /// entry `h·|Θ| + θ`.
+    pub fn policy(&self, t: usize, s: usize, r: usize) -> &[f64] {
+        &self.policy[t][self.block(s, r)]
+    }
+
+    /// `Q_lit,t(s, ·, a_R = r; ·)`, laid out as [`policy`](Self::policy).
+    pub fn q(&self, t: usize, s: usize, r: usize) -> &[f64] {
+        &self.q[t][self.block(s, r)]
+    }
+
+    /// `V_lit,t(s; ·)`, one entry per objective (`t ≤ horizon`; zero at the horizon).
+    pub fn value(&self, t: usize, s: usize) -> &[f64] {
+        let nt = self.num_objectives;
+        &self.value[t][s * nt..(s + 1) * nt]
+    }
+
+    /// The β this table was computed with.
+    pub fn rationality(&self) -> Rationality {
+        self.rationality
+    }
+
+    /// The horizon this table covers.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+}

@@ -1,0 +1,407 @@
+//! The exact finite-horizon solver: backward induction over reachable beliefs.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::memo::{Key, Memo};
+use crate::belief;
+use crate::error::{Error, Result};
+use crate::game::{CirlGame, CompiledGame, Tables};
+use crate::human::{LiteralHuman, Rationality};
+use crate::pedagogic::{Backup, FixedPoint, FixedPointOptions, Selection, Stage, Start};
+use crate::robot;
+
+/// How the robot models the human, and so how it reads her actions.
+///
+/// # Example
+/// ```
+/// assert_ne!(cirl::solver::HumanModel::Pedagogic, cirl::solver::HumanModel::Literal);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HumanModel {
+    /// The pragmatic-pedagogic equilibrium (eq. 4): the human's policy is a fixed point
+    /// of the Boltzmann rule and the belief transition, chosen by a [`Selection`].
+    Pedagogic,
+    /// The "standard IRL" baseline: the human follows the literal policy `π_lit`
+    /// ([`LiteralHuman`]) and the robot uses it as a fixed likelihood, still planning in
+    /// belief space.
+    Literal,
+}
+
+/// The index of a [`Node`] in a [`Solution`].
+pub type NodeId = usize;
+
+/// One successor of a node under its chosen robot action.
+///
+/// # Example
+/// See [`Solution`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Child {
+    /// The human action (index into `A_H(s)`).
+    pub human_action: usize,
+    /// Whether some objective in the belief's support takes this action with positive
+    /// probability; if not, the robot's belief stays unchanged (an off-path action).
+    pub on_path: bool,
+    /// The next state.
+    pub next_state: usize,
+    /// `T(s' | s, a_H, a_R)`.
+    pub probability: f64,
+    /// The next node, or `None` at the horizon or a terminal state (value 0).
+    pub node: Option<NodeId>,
+}
+
+/// A solved node `(t, s, b)`.
+///
+/// # Example
+/// See [`Solution`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Node {
+    /// The turn `t`, from 0.
+    pub turn: usize,
+    /// The state `s`.
+    pub state: usize,
+    /// The robot's belief `b` (the first belief that reached this memo key).
+    pub belief: DVector<f64>,
+    /// The robot's action `a_R*` of eq. 3 (index into `A_R(s)`).
+    pub robot_action: usize,
+    /// `Σ_θ b(θ) Σ_aH π·Q` for every robot action, in order.
+    pub robot_values: Vec<f64>,
+    /// `π(a_H | θ)` under `a_R*`: `|Θ|` rows, `|A_H(s)|` columns.
+    pub human_policy: DMatrix<f64>,
+    /// `Q(s, b, a_H, a_R*; θ)`, laid out as `human_policy`.
+    pub q: DMatrix<f64>,
+    /// `V(s, b; θ) = Σ_aH π·Q` under `a_R*`.
+    pub value: DVector<f64>,
+    /// The start of the selected fixed point under `a_R*` (`None` for the literal model).
+    pub start: Option<Start>,
+    /// Fixed-point runs at this node (over every robot action and start) that did not
+    /// converge.
+    pub nonconverged: usize,
+    /// Successors under `a_R*`, by human action then next state.
+    pub children: Vec<Child>,
+}
+
+/// Work done by a solve.
+///
+/// # Example
+/// See [`Solution`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct Stats {
+    /// Nodes solved (memo entries), including those only visited while iterating a
+    /// fixed point.
+    pub nodes: usize,
+    /// Fixed-point runs (one per node, robot action and start).
+    pub fixed_point_runs: usize,
+    /// Evaluations of `Q(π)` over all runs.
+    pub fixed_point_iterations: usize,
+    /// Runs that hit the iteration cap.
+    pub nonconverged_runs: usize,
+    /// Nodes with at least one run that hit the iteration cap.
+    pub nonconverged_nodes: usize,
+}
+
+/// The result of [`ExactSolver::solve`].
+///
+/// # Example
+/// ```
+/// use cirl::{domains::CountChefWorld, game::CompiledGame, human::Rationality, solver::ExactSolver};
+/// let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+/// let sol = ExactSolver::pedagogic(Rationality::rational()).solve(&game).unwrap();
+/// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // Table 1, CIRL, rational
+/// let root = sol.node(sol.root().unwrap());
+/// assert_eq!(root.turn, 0);
+/// assert_eq!(sol.stats().nonconverged_nodes, 0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Solution {
+    nodes: Vec<Node>,
+    memo: Memo,
+    root: Option<NodeId>,
+    prior: DVector<f64>,
+    values: DVector<f64>,
+    horizon: usize,
+    stats: Stats,
+}
+
+impl Solution {
+    /// The root node `(0, s0, b0)`, or `None` if `s0` is terminal.
+    pub fn root(&self) -> Option<NodeId> {
+        self.root
+    }
+    /// A node.
+    pub fn node(&self, id: NodeId) -> &Node {
+        &self.nodes[id]
+    }
+    /// Every solved node, in the order they were completed.
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+    /// The node for `(turn, state, belief)` (belief rounded as in the memo), if solved.
+    pub fn lookup(&self, turn: usize, state: usize, belief: &[f64]) -> Option<NodeId> {
+        self.memo.get(&Key::new(turn, state, belief)).copied()
+    }
+    /// The nodes reachable from the root through [`Node::children`] (every human action
+    /// and next state, on or off path), in breadth-first order.
+    pub fn reachable(&self) -> Vec<NodeId> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut order: Vec<NodeId> = self.root.into_iter().collect();
+        if let Some(r) = self.root {
+            seen[r] = true;
+        }
+        let mut i = 0;
+        while i < order.len() {
+            for c in &self.nodes[order[i]].children {
+                if let Some(n) = c.node
+                    && !seen[n]
+                {
+                    seen[n] = true;
+                    order.push(n);
+                }
+            }
+            i += 1;
+        }
+        order
+    }
+    /// `V(s0, b0; θ)` for every objective.
+    pub fn values(&self) -> &DVector<f64> {
+        &self.values
+    }
+    /// `Σ_θ b0(θ)·V(s0, b0; θ)`.
+    pub fn expected_value(&self) -> f64 {
+        self.prior.dot(&self.values)
+    }
+    /// The prior `b0` the game was solved with.
+    pub fn prior(&self) -> &DVector<f64> {
+        &self.prior
+    }
+    /// The horizon solved for.
+    pub fn horizon(&self) -> usize {
+        self.horizon
+    }
+    /// Work done.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+}
+
+/// Exact finite-horizon solver: backward induction over the beliefs reachable from
+/// `(s0, b0)`, memoised on `(t, s, b rounded to 1e-10)`.
+///
+/// At every node it backs up each robot action with the human model (the pedagogic
+/// fixed point of eq. 4 with a [`Selection`], or the literal policy), picks `a_R*` by
+/// eq. 3 with the first-action tie rule, and records the belief, the human policy, Q and
+/// the value per θ. `V_t = 0` at the horizon and in terminal states.
+///
+/// # Example
+/// ```
+/// use cirl::{domains::CountChefWorld, game::CompiledGame, human::Rationality, solver::ExactSolver};
+/// let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+/// let beta = Rationality::boltzmann(5.0).unwrap();
+/// let cirl = ExactSolver::pedagogic(beta).solve(&game).unwrap();
+/// assert!((cirl.expected_value() - 0.9727).abs() < 5e-5); // Table 1 of the paper
+/// let irl = ExactSolver::literal(Rationality::rational()).solve(&game).unwrap();
+/// assert!((irl.expected_value() - 0.7083).abs() < 5e-5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactSolver {
+    model: HumanModel,
+    rationality: Rationality,
+    selection: Selection,
+    options: FixedPointOptions,
+}
+
+impl ExactSolver {
+    /// The pragmatic robot with a pedagogic human of rationality β, default selection.
+    pub fn pedagogic(rationality: Rationality) -> Self {
+        Self::new(HumanModel::Pedagogic, rationality)
+    }
+    /// The literal ("standard IRL") baseline with rationality β.
+    pub fn literal(rationality: Rationality) -> Self {
+        Self::new(HumanModel::Literal, rationality)
+    }
+    /// A solver for `model` with rationality β.
+    pub fn new(model: HumanModel, rationality: Rationality) -> Self {
+        Self { model, rationality, selection: Selection::default(), options: FixedPointOptions::default() }
+    }
+    /// The same solver with another equilibrium selection (pedagogic model only).
+    pub fn with_selection(mut self, selection: Selection) -> Self {
+        self.selection = selection;
+        self
+    }
+    /// The same solver with other fixed-point settings.
+    ///
+    /// # Errors
+    /// As [`Backup::with_options`].
+    pub fn with_fixed_point(mut self, options: FixedPointOptions) -> Result<Self> {
+        Backup::new(self.rationality, 1.0)?.with_options(options)?;
+        self.options = options;
+        Ok(self)
+    }
+    /// The human model.
+    pub fn model(&self) -> HumanModel {
+        self.model
+    }
+
+    /// Solves a compiled game.
+    ///
+    /// # Errors
+    /// [`Error::MissingHorizon`] if the game has no horizon (the exact solver is
+    /// finite-horizon).
+    pub fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Solution> {
+        self.solve_tables(game.tables())
+    }
+
+    /// Solves a game given as [`Tables`].
+    ///
+    /// # Errors
+    /// As [`solve`](Self::solve).
+    pub fn solve_tables(&self, tables: &Tables) -> Result<Solution> {
+        let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
+        let needs_literal = self.model == HumanModel::Literal || self.selection != Selection::UniformStart;
+        let literal = if needs_literal { Some(LiteralHuman::new(tables, self.rationality)?) } else { None };
+        let backup = Backup::new(self.rationality, tables.discount())?
+            .with_selection(self.selection)
+            .with_options(self.options)?;
+        let mut ctx = Ctx {
+            tables,
+            literal: literal.as_ref(),
+            backup,
+            model: self.model,
+            horizon,
+            nodes: Vec::new(),
+            memo: Memo::default(),
+            stats: Stats::default(),
+        };
+        let s0 = tables.initial_state();
+        let root = (!tables.is_terminal(s0)).then(|| ctx.node(0, s0, tables.prior()));
+        let nt = tables.num_objectives();
+        let values = root.map_or_else(|| DVector::zeros(nt), |r| ctx.nodes[r].value.clone());
+        ctx.stats.nodes = ctx.nodes.len();
+        ctx.stats.nonconverged_nodes = ctx.nodes.iter().filter(|n| n.nonconverged > 0).count();
+        Ok(Solution {
+            nodes: ctx.nodes,
+            memo: ctx.memo,
+            root,
+            prior: DVector::from_column_slice(tables.prior()),
+            values,
+            horizon,
+            stats: ctx.stats,
+        })
+    }
+}
+
+struct Ctx<'a> {
+    tables: &'a Tables,
+    literal: Option<&'a LiteralHuman>,
+    backup: Backup,
+    model: HumanModel,
+    horizon: usize,
+    nodes: Vec<Node>,
+    memo: Memo,
+    stats: Stats,
+}
+
+impl Ctx<'_> {
+    /// Solves (or recalls) the node `(t, s, b)`; `s` is not terminal and `t < horizon`.
+    fn node(&mut self, t: usize, s: usize, b: &[f64]) -> NodeId {
+        let key = Key::new(t, s, b);
+        if let Some(&id) = self.memo.get(&key) {
+            return id;
+        }
+        let tables = self.tables;
+        let literal = self.literal;
+        let backup = self.backup;
+        let model = self.model;
+        let nt = tables.num_objectives();
+        let (nr, nh) = (tables.num_robot_actions(s), tables.num_human_actions(s));
+        let mut best: Option<(usize, FixedPoint)> = None;
+        let mut robot_values = Vec::with_capacity(nr);
+        let mut nonconverged = 0;
+        for r in 0..nr {
+            let base = (tables.pair_offset[s] + r * nh) * nt;
+            let stage = Stage {
+                belief: b,
+                reward: &tables.rewards[base..base + nh * nt],
+                literal: literal.map(|l| l.policy(t, s, r)),
+            };
+            let mut cont = |h: usize, post: &[f64], out: &mut [f64]| self.continuation(t, s, r, h, post, out);
+            let fp = match model {
+                HumanModel::Pedagogic => backup.run(&stage, &mut cont),
+                HumanModel::Literal => {
+                    let pi = stage.literal.expect("literal model has a literal table").to_vec();
+                    backup.evaluate(&stage, pi, Start::Literal, &mut cont)
+                }
+            };
+            if self.model == HumanModel::Pedagogic {
+                self.stats.fixed_point_runs += if backup.selection() == Selection::PayoffDominant { 2 } else { 1 };
+                self.stats.fixed_point_iterations += fp.iterations;
+                self.stats.nonconverged_runs += fp.nonconverged;
+            }
+            nonconverged += fp.nonconverged;
+            robot_values.push(fp.expected);
+            // eq. 3 with the first-action tie rule, as robot::choose.
+            if best.is_none() || robot::argmax_first(&robot_values) == r {
+                best = Some((r, fp));
+            }
+        }
+        let (robot_action, fp) = best.expect("a non-terminal state has a robot action");
+        let children = self.children(t, s, robot_action, b, &fp.policy);
+        let node = Node {
+            turn: t,
+            state: s,
+            belief: DVector::from_column_slice(b),
+            robot_action,
+            robot_values,
+            human_policy: DMatrix::from_column_slice(nt, nh, &fp.policy),
+            q: DMatrix::from_column_slice(nt, nh, &fp.q),
+            value: DVector::from_vec(fp.value),
+            start: (self.model == HumanModel::Pedagogic).then_some(fp.start),
+            nonconverged,
+            children,
+        };
+        self.nodes.push(node);
+        let id = self.nodes.len() - 1;
+        self.memo.insert(key, id);
+        id
+    }
+
+    /// `out[θ] = Σ_s' T(s' | s, h, r)·V_{t+1}(s', b')[θ]`.
+    fn continuation(&mut self, t: usize, s: usize, r: usize, h: usize, post: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+        if t + 1 >= self.horizon {
+            return;
+        }
+        let tables = self.tables;
+        let (next, prob) = tables.transition(s, crate::game::ActionPair { robot: r, human: h });
+        for (&sn, &p) in next.iter().zip(prob) {
+            if tables.is_terminal(sn) {
+                continue;
+            }
+            let id = self.node(t + 1, sn, post);
+            for (o, v) in out.iter_mut().zip(self.nodes[id].value.iter()) {
+                *o += p * v;
+            }
+        }
+    }
+
+    /// The successors under `(r, π)`: the same belief transitions and memo keys as the
+    /// last evaluation of `Q(π)`, so every node is already solved.
+    fn children(&mut self, t: usize, s: usize, r: usize, b: &[f64], policy: &[f64]) -> Vec<Child> {
+        let tables = self.tables;
+        let nt = tables.num_objectives();
+        let mut post = vec![0.0; nt];
+        let mut out = Vec::new();
+        for h in 0..tables.num_human_actions(s) {
+            let lik = &policy[h * nt..(h + 1) * nt];
+            let on_path = belief::transition_into(b, |k| lik[k], &mut post);
+            let (next, prob) = tables.transition(s, crate::game::ActionPair { robot: r, human: h });
+            for (&sn, &p) in next.iter().zip(prob) {
+                let node = (t + 1 < self.horizon && !tables.is_terminal(sn)).then(|| self.node(t + 1, sn, &post));
+                out.push(Child { human_action: h, on_path, next_state: sn, probability: p, node });
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,34 @@
+//! Every numerical tolerance of the crate, named in one place.
+//!
+//! These values are part of the semantics (see `docs/theory.md`): changing one can change
+//! which action or which equilibrium a solver returns.
+//!
+//! # Example
+//! ```
+//! assert!(cirl::tol::DISTRIBUTION_SUM < 1e-6);
+//! ```
+
+/// A probability vector is accepted when `|Σ p − 1| ≤ DISTRIBUTION_SUM`.
+pub const DISTRIBUTION_SUM: f64 = 1e-9;
+
+/// The rational human (β = ∞) is uniform over the actions whose Q is within this of the
+/// maximum.
+pub const RATIONAL_TIE: f64 = 1e-9;
+
+/// The robot keeps the first action in the game's order unless another is better by
+/// more than this (eq. 3 tie rule).
+pub const ROBOT_TIE: f64 = 1e-12;
+
+/// The pedagogic fixed point (eq. 4) has converged when `max |Δπ| < FIXED_POINT`.
+pub const FIXED_POINT: f64 = 1e-12;
+
+/// At most this many fixed-point iterations per start; a node that needs more is
+/// counted as not converged.
+pub const FIXED_POINT_MAX_ITER: usize = 500;
+
+/// Equilibrium selection: the uniform-start fixed point replaces the literal-start one
+/// only if its expected value is larger by more than this.
+pub const SELECTION: f64 = 1e-12;
+
+/// The exact solver memoises nodes on the belief rounded to this grid.
+pub const MEMO_ROUNDING: f64 = 1e-10;
