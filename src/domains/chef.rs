@@ -145,9 +145,9 @@ impl ChefRobotAction {
 /// ```
 /// use cirl::domains::Recipe;
 /// assert_eq!(Recipe::parse("soup").unwrap(), Recipe::soup());
-/// let r = Recipe::parse("bruschetta:absent,chopped,toasted").unwrap();
+/// let r = Recipe::parse("bruschetta:absent/chopped/toasted").unwrap();
 /// assert_eq!(r.name(), "bruschetta");
-/// assert!(Recipe::parse("odd:pureed,chopped,toasted").is_err()); // spinach cannot be puréed
+/// assert!(Recipe::parse("odd:pureed/chopped/toasted").is_err()); // spinach cannot be puréed
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Recipe {
@@ -168,7 +168,7 @@ impl Recipe {
     pub fn salad() -> Self {
         Self::new("salad", Kitchen { spinach: Spinach::Chopped, tomatoes: Tomatoes::Chopped, bread: Bread::Toasted })
     }
-    /// Parses `soup`, `salad`, or `name:SPINACH,TOMATOES,BREAD` with the ingredient
+    /// Parses `soup`, `salad`, or `name:SPINACH/TOMATOES/BREAD` with the ingredient
     /// states' words (`absent`/`chopped`; `absent`/`chopped`/`pureed`;
     /// `absent`/`sliced`/`toasted`).
     ///
@@ -183,7 +183,7 @@ impl Recipe {
             _ => {}
         }
         let (name, spec) = text.split_once(':').ok_or_else(|| unknown(text))?;
-        let parts: Vec<&str> = spec.split(',').map(str::trim).collect();
+        let parts: Vec<&str> = spec.split('/').map(str::trim).collect();
         let [sp, to, br] = parts.as_slice() else { return Err(unknown(text)) };
         let spinach = match *sp {
             "absent" => Spinach::Absent,
@@ -223,7 +223,8 @@ impl Recipe {
 /// - Human actions: wait, chop spinach, chop tomatoes, slice bread. Robot actions: the
 ///   same plus purée tomatoes and toast bread.
 /// - A turn applies the robot's action, then the human's to the result.
-/// - `r(s, a_H, a_R; θ) = 1` if `s ≠ target(θ)` and `s' = target(θ)`, else 0; γ = 1.
+/// - `r(s, a_H, a_R; θ) = 1` if `s ≠ target(θ)` and `s' = target(θ)`, else 0; γ = 1
+///   unless set by [`with_discount`](Self::with_discount).
 ///
 /// # Example
 /// ```
@@ -237,13 +238,14 @@ pub struct ChefWorld {
     recipes: Vec<Recipe>,
     horizon: usize,
     prior: Vec<f64>,
+    discount: f64,
 }
 
 impl ChefWorld {
     /// Soup and salad, horizon 4, uniform prior: the paper's Figure 1 setting (with the
     /// uniform prior; Figure 1 itself uses `with_prior(vec![0.2, 0.8])`).
     pub fn paper() -> Self {
-        Self { recipes: vec![Recipe::soup(), Recipe::salad()], horizon: 4, prior: vec![0.5, 0.5] }
+        Self { recipes: vec![Recipe::soup(), Recipe::salad()], horizon: 4, prior: vec![0.5, 0.5], discount: 1.0 }
     }
 
     /// The given recipes, horizon 4 and a uniform prior.
@@ -261,7 +263,7 @@ impl ChefWorld {
             }
         }
         let n = recipes.len();
-        Ok(Self { recipes, horizon: 4, prior: vec![1.0 / n as f64; n] })
+        Ok(Self { recipes, horizon: 4, prior: vec![1.0 / n as f64; n], discount: 1.0 })
     }
 
     /// The same world with another horizon.
@@ -271,6 +273,16 @@ impl ChefWorld {
     pub fn with_horizon(mut self, horizon: usize) -> Result<Self> {
         prob::check_discount_horizon(1.0, Some(horizon))?;
         self.horizon = horizon;
+        Ok(self)
+    }
+
+    /// The same world with discount γ (the paper's is 1).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for γ ∉ [0, 1].
+    pub fn with_discount(mut self, discount: f64) -> Result<Self> {
+        prob::check_discount_horizon(discount, Some(self.horizon))?;
+        self.discount = discount;
         Ok(self)
     }
 
@@ -322,7 +334,7 @@ impl CirlGame for ChefWorld {
         f64::from(*s != theta.target && next == theta.target)
     }
     fn discount(&self) -> f64 {
-        1.0
+        self.discount
     }
     fn horizon(&self) -> Option<usize> {
         Some(self.horizon)
@@ -373,6 +385,6 @@ mod tests {
         assert!(matches!(ChefWorld::paper().with_prior(vec![1.0]), Err(Error::LengthMismatch { .. })));
         assert!(matches!(ChefWorld::paper().with_prior(vec![0.7, 0.7]), Err(Error::NotADistribution { .. })));
         assert!(matches!(Recipe::parse("pizza"), Err(Error::Unknown { .. })));
-        assert!(matches!(Recipe::parse("x:chopped,chopped"), Err(Error::Unknown { .. })));
+        assert!(matches!(Recipe::parse("x:chopped/chopped"), Err(Error::Unknown { .. })));
     }
 }
