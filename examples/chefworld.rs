@@ -144,8 +144,11 @@ fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) ->
         s.fixed_point_iterations,
         s.nonconverged_nodes
     );
-    let values: Vec<String> =
-        names.iter().zip(sol.values().iter()).map(|(n, v)| format!("{}: {}", json_string(n), json_number(*v))).collect();
+    let values: Vec<String> = names
+        .iter()
+        .zip(sol.values().iter())
+        .map(|(n, v)| format!("{}: {}", json_string(n), json_number(*v)))
+        .collect();
     println!(
         "{{\"values\": {{{}}}, \"expected\": {}, \"nodes\": {}, \"nonconverged\": {}}}",
         values.join(", "),

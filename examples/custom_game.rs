@@ -1,6 +1,5 @@
 //! A new game written from scratch against the traits: the paper's §4 example. The human
 //! presses a blue or a red button; the robot then fetches the blue or the red object.
-//!
 //! Run: `cargo run --release --example custom_game`
 
 use cirl::prelude::*;
@@ -95,6 +94,8 @@ fn main() -> Result<()> {
             );
         }
     }
-    println!("Without salience both starts give the babbling fixed point; a small focal point\nmakes either start reach the blue-blue/red-red convention (value includes the bonus).");
+    println!(
+        "Without salience both starts give the babbling fixed point; a small focal point\nmakes either start reach the blue-blue/red-red convention (value includes the bonus)."
+    );
     Ok(())
 }

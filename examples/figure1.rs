@@ -14,7 +14,10 @@ fn main() -> Result<()> {
     let soup = game.objective_index(&Recipe::soup()).expect("soup is an objective");
     println!("ChefWorld: soup vs salad, robot prior soup 0.2 / salad 0.8, horizon 4, β = 5.");
     println!("The human wants soup.\n");
-    for (title, model) in [("Standard IRL (literal human)", HumanModel::Literal), ("CIRL (pedagogic human, pragmatic robot)", HumanModel::Pedagogic)] {
+    for (title, model) in [
+        ("Standard IRL (literal human)", HumanModel::Literal),
+        ("CIRL (pedagogic human, pragmatic robot)", HumanModel::Pedagogic),
+    ] {
         let t0 = std::time::Instant::now();
         let sol = ExactSolver::new(model, beta).solve(&game)?;
         let dt = t0.elapsed();
@@ -33,9 +36,16 @@ fn main() -> Result<()> {
         let end = game.state(ep.final_state);
         let served = game.objectives().iter().find(|r| r.target() == *end).map_or("nothing", |r| r.name());
         println!("  final belief in soup {:.4}; kitchen: {end}; dish served: {served}", ep.final_belief[soup]);
-        let values: Vec<String> = game.objectives().iter().zip(sol.values().iter()).map(|(r, v)| format!("{} {v:.4}", r.name())).collect();
+        let values: Vec<String> =
+            game.objectives().iter().zip(sol.values().iter()).map(|(r, v)| format!("{} {v:.4}", r.name())).collect();
         println!("  value per objective: {}; expected under the prior {:.4}", values.join(", "), sol.expected_value());
-        println!("  ({} nodes, {} fixed-point iterations, {} non-converged nodes, {:.1?})\n", sol.stats().nodes, sol.stats().fixed_point_iterations, sol.stats().nonconverged_nodes, dt);
+        println!(
+            "  ({} nodes, {} fixed-point iterations, {} non-converged nodes, {:.1?})\n",
+            sol.stats().nodes,
+            sol.stats().fixed_point_iterations,
+            sol.stats().nonconverged_nodes,
+            dt
+        );
     }
     Ok(())
 }

@@ -27,7 +27,7 @@ pub enum Error {
         context: Option<String>,
     },
     /// A probability vector does not sum to 1 within [`crate::tol::DISTRIBUTION_SUM`].
-    #[error("{what} is not a distribution: it sums to {sum} (tolerance {tolerance}){}", context.as_deref().map(|c| format!(" at {c}")).unwrap_or_default())]
+    #[error("{what} is not a distribution: it sums to {sum} (tolerance {tolerance:e}){}", context.as_deref().map(|c| format!(" at {c}")).unwrap_or_default())]
     NotADistribution {
         /// Which distribution.
         what: &'static str,
@@ -61,7 +61,9 @@ pub enum Error {
         found: usize,
     },
     /// A reward is NaN or infinite.
-    #[error("reward {value} is not finite at state {state}, human action {human_action}, robot action {robot_action}, objective {objective}")]
+    #[error(
+        "reward {value} is not finite at state {state}, human action {human_action}, robot action {robot_action}, objective {objective}"
+    )]
     NonFiniteReward {
         /// The state (`Debug`).
         state: String,
@@ -128,5 +130,5 @@ pub enum Error {
     ZeroEvidence,
 }
 
-/// `Result` with the crate's [`Error`].
+/// `Result` with the crate's [`Error`](enum@Error).
 pub type Result<T> = std::result::Result<T, Error>;

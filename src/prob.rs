@@ -6,11 +6,7 @@ use crate::tol;
 
 /// Checks that `p` is a non-empty probability vector: every entry finite and `≥ 0`, and
 /// `|Σ p − 1| ≤ tol::DISTRIBUTION_SUM`.
-pub(crate) fn check_distribution(
-    what: &'static str,
-    context: Option<&dyn Fn() -> String>,
-    p: &[f64],
-) -> Result<()> {
+pub(crate) fn check_distribution(what: &'static str, context: Option<&dyn Fn() -> String>, p: &[f64]) -> Result<()> {
     let ctx = || context.map(|c| c());
     if p.is_empty() {
         return Err(Error::EmptySet { what, context: ctx() });
@@ -22,12 +18,7 @@ pub(crate) fn check_distribution(
     }
     let sum: f64 = p.iter().sum();
     if (sum - 1.0).abs() > tol::DISTRIBUTION_SUM {
-        return Err(Error::NotADistribution {
-            what,
-            context: ctx(),
-            sum,
-            tolerance: tol::DISTRIBUTION_SUM,
-        });
+        return Err(Error::NotADistribution { what, context: ctx(), sum, tolerance: tol::DISTRIBUTION_SUM });
     }
     Ok(())
 }
@@ -43,18 +34,12 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<()> {
 /// Checks γ ∈ [0, 1] and the horizon rule (γ = 1 needs a horizon; a horizon is ≥ 1).
 pub(crate) fn check_discount_horizon(discount: f64, horizon: Option<usize>) -> Result<()> {
     if !(0.0..=1.0).contains(&discount) {
-        return Err(Error::InvalidParameter {
-            name: "discount",
-            value: discount,
-            expected: "a discount γ in [0, 1]",
-        });
+        return Err(Error::InvalidParameter { name: "discount", value: discount, expected: "a discount γ in [0, 1]" });
     }
     match horizon {
-        Some(0) => Err(Error::InvalidParameter {
-            name: "horizon",
-            value: 0.0,
-            expected: "a horizon of at least 1 turn",
-        }),
+        Some(0) => {
+            Err(Error::InvalidParameter { name: "horizon", value: 0.0, expected: "a horizon of at least 1 turn" })
+        }
         None if discount >= 1.0 => Err(Error::MissingHorizon { discount }),
         _ => Ok(()),
     }

@@ -91,11 +91,7 @@ impl Belief {
     /// [`Error::ZeroEvidence`] if `Σ ℓ·b = 0`.
     pub fn update(&self, likelihood: &[f64]) -> Result<Self> {
         if likelihood.len() != self.len() {
-            return Err(Error::LengthMismatch {
-                what: "likelihood",
-                expected: self.len(),
-                found: likelihood.len(),
-            });
+            return Err(Error::LengthMismatch { what: "likelihood", expected: self.len(), found: likelihood.len() });
         }
         if let Some(index) = likelihood.iter().position(|l| !l.is_finite() || *l < 0.0) {
             return Err(Error::InvalidProbability {
@@ -131,11 +127,7 @@ impl std::ops::Index<usize> for Belief {
 /// assert_eq!(z, Some(2.0));
 /// assert_eq!(out, [0.25, 0.75]);
 /// ```
-pub fn posterior_into(
-    prior: &[f64],
-    likelihood: impl Fn(usize) -> f64,
-    out: &mut [f64],
-) -> Option<f64> {
+pub fn posterior_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mut [f64]) -> Option<f64> {
     let evidence: f64 = prior.iter().enumerate().map(|(k, b)| likelihood(k) * b).sum();
     if evidence <= 0.0 || !evidence.is_finite() {
         return None;
@@ -166,6 +158,7 @@ pub fn transition_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &m
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
 
@@ -173,14 +166,8 @@ mod tests {
     fn invalid_beliefs_are_errors() {
         assert!(matches!(Belief::new(vec![]), Err(Error::EmptySet { .. })));
         assert!(matches!(Belief::new(vec![0.5, 0.6]), Err(Error::NotADistribution { .. })));
-        assert!(matches!(
-            Belief::new(vec![1.5, -0.5]),
-            Err(Error::InvalidProbability { index: 1, .. })
-        ));
-        assert!(matches!(
-            Belief::new(vec![f64::NAN, 1.0]),
-            Err(Error::InvalidProbability { index: 0, .. })
-        ));
+        assert!(matches!(Belief::new(vec![1.5, -0.5]), Err(Error::InvalidProbability { index: 1, .. })));
+        assert!(matches!(Belief::new(vec![f64::NAN, 1.0]), Err(Error::InvalidProbability { index: 0, .. })));
         assert!(matches!(Belief::uniform(0), Err(Error::EmptySet { .. })));
         assert!(matches!(Belief::certain(2, 2), Err(Error::Unknown { .. })));
     }

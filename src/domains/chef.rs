@@ -129,14 +129,8 @@ pub enum ChefRobotAction {
 
 impl ChefRobotAction {
     /// All robot actions in order.
-    pub const ALL: [ChefRobotAction; 6] = [
-        Self::Wait,
-        Self::ChopSpinach,
-        Self::ChopTomatoes,
-        Self::SliceBread,
-        Self::PureeTomatoes,
-        Self::ToastBread,
-    ];
+    pub const ALL: [ChefRobotAction; 6] =
+        [Self::Wait, Self::ChopSpinach, Self::ChopTomatoes, Self::SliceBread, Self::PureeTomatoes, Self::ToastBread];
 }
 
 /// A recipe (an objective θ): a named target kitchen state.
@@ -342,6 +336,7 @@ impl CirlGame for ChefWorld {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
     use crate::game::CompiledGame;

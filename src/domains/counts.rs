@@ -229,6 +229,7 @@ impl CirlGame for CountChefWorld {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
     use crate::game::CompiledGame;
@@ -258,12 +259,12 @@ mod tests {
     #[test]
     fn table1_state_space() {
         let g = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-        // Counts with total ≤ 4 and each ≤ 2 reachable in two turns, plus ruined.
-        let reachable = (0..=2u8)
-            .flat_map(|a| (0..=2u8).flat_map(move |b| (0..=2u8).map(move |c| a + b + c)))
-            .filter(|&t| t <= 4)
-            .count();
-        assert_eq!(g.tables().num_states(), reachable + 1);
+        // Every count vector in {0,1,2}^3 is reachable (the search ignores the horizon),
+        // plus ruined.
+        assert_eq!(g.tables().num_states(), 27 + 1);
+        let ruined = g.state_index(&CountState::Ruined).unwrap();
+        assert!(g.tables().is_terminal(ruined));
+        assert_eq!(g.tables().num_robot_actions(ruined), 0);
     }
 
     #[test]
@@ -275,11 +276,17 @@ mod tests {
             CountChefWorld::new(2, 2, vec![vec![3, 0]], 2),
             Err(Error::InvalidParameter { name: "recipe count", .. })
         ));
-        assert!(matches!(CountChefWorld::new(2, 2, vec![vec![1, 0], vec![1, 0]], 2), Err(Error::DuplicateLabel { .. })));
+        assert!(matches!(
+            CountChefWorld::new(2, 2, vec![vec![1, 0], vec![1, 0]], 2),
+            Err(Error::DuplicateLabel { .. })
+        ));
         assert!(matches!(CountChefWorld::new(2, 2, vec![vec![1, 0]], 0), Err(Error::InvalidParameter { .. })));
         let w = CountChefWorld::table1();
         assert!(matches!(w.clone().with_discount(1.0, None), Err(Error::MissingHorizon { .. })));
-        assert!(matches!(w.clone().with_discount(-0.1, Some(2)), Err(Error::InvalidParameter { name: "discount", .. })));
+        assert!(matches!(
+            w.clone().with_discount(-0.1, Some(2)),
+            Err(Error::InvalidParameter { name: "discount", .. })
+        ));
         assert!(w.with_discount(0.95, None).is_ok());
     }
 }

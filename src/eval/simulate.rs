@@ -74,7 +74,12 @@ pub struct Trajectory {
 /// assert_eq!(a, b);
 /// assert_eq!(a.discounted_return, 1.0); // the rational team always succeeds
 /// ```
-pub fn rollout<R: Rng + ?Sized>(tables: &Tables, solution: &Solution, objective: usize, rng: &mut R) -> Result<Trajectory> {
+pub fn rollout<R: Rng + ?Sized>(
+    tables: &Tables,
+    solution: &Solution,
+    objective: usize,
+    rng: &mut R,
+) -> Result<Trajectory> {
     play(tables, solution, objective, |weights| {
         let u: f64 = rng.random();
         let total: f64 = weights.iter().sum();

@@ -110,18 +110,48 @@ impl Tables {
         self.horizon
     }
 
-    /// Replaces the prior.
+    /// The same tables with another prior `b0`.
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] if `prior.len() != |Θ|`, and the errors of a distribution
-    /// check ([`Error::InvalidProbability`], [`Error::NotADistribution`]).
+    /// check ([`Error::InvalidProbability`], [`Error::NotADistribution`],
+    /// [`Error::EmptySet`]).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::CompiledGame};
+    /// let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
+    /// assert_eq!(t.with_prior(vec![1.0, 0.0, 0.0, 0.0]).unwrap().prior()[0], 1.0);
+    /// assert!(t.with_prior(vec![1.0]).is_err());
+    /// ```
+    pub fn with_prior(&self, prior: Vec<f64>) -> Result<Self> {
+        let mut out = self.clone();
+        out.set_prior(prior)?;
+        Ok(out)
+    }
+
+    /// The same tables with another horizon.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a horizon of 0; [`Error::MissingHorizon`] for `None`
+    /// when γ = 1.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::CompiledGame};
+    /// let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
+    /// assert_eq!(t.with_horizon(Some(1)).unwrap().horizon(), Some(1));
+    /// assert!(t.with_horizon(None).is_err()); // γ = 1
+    /// ```
+    pub fn with_horizon(&self, horizon: Option<usize>) -> Result<Self> {
+        let mut out = self.clone();
+        out.set_horizon(horizon)?;
+        Ok(out)
+    }
+
     pub(crate) fn set_prior(&mut self, prior: Vec<f64>) -> Result<()> {
         if prior.len() != self.num_objectives {
-            return Err(Error::LengthMismatch {
-                what: "prior",
-                expected: self.num_objectives,
-                found: prior.len(),
-            });
+            return Err(Error::LengthMismatch { what: "prior", expected: self.num_objectives, found: prior.len() });
         }
         prob::check_distribution("prior", None, &prior)?;
         self.prior = prior;

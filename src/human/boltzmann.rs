@@ -70,12 +70,7 @@ impl Rationality {
 
     /// The infallible core of [`policy`](Self::policy) over `n ≥ 1` finite values read by
     /// `q(i)` and written by `write(i, p)` (so that callers can use strided storage).
-    pub(crate) fn policy_strided(
-        &self,
-        n: usize,
-        q: impl Fn(usize) -> f64,
-        mut write: impl FnMut(usize, f64),
-    ) {
+    pub(crate) fn policy_strided(&self, n: usize, q: impl Fn(usize) -> f64, mut write: impl FnMut(usize, f64)) {
         let max = (0..n).map(&q).fold(f64::NEG_INFINITY, f64::max);
         if self.is_rational() {
             let best = (0..n).filter(|&i| q(i) >= max - tol::RATIONAL_TIE).count() as f64;
@@ -92,6 +87,7 @@ impl Rationality {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
@@ -127,10 +123,7 @@ mod tests {
     #[test]
     fn bad_beta_and_bad_values_are_errors() {
         for beta in [0.0, -1.0, f64::NAN, f64::NEG_INFINITY] {
-            assert!(matches!(
-                Rationality::boltzmann(beta),
-                Err(Error::InvalidParameter { name: "beta", .. })
-            ));
+            assert!(matches!(Rationality::boltzmann(beta), Err(Error::InvalidParameter { name: "beta", .. })));
         }
         let h = Rationality::rational();
         assert!(matches!(h.policy(&[]), Err(Error::EmptySet { .. })));

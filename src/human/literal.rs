@@ -68,9 +68,8 @@ impl LiteralHuman {
                         for h in 0..nh {
                             let pair = base + h;
                             let range = tables.trans_offset[pair]..tables.trans_offset[pair + 1];
-                            let cont: f64 = range
-                                .map(|k| tables.trans_prob[k] * v_next[tables.trans_next[k] * nt + th])
-                                .sum();
+                            let cont: f64 =
+                                range.map(|k| tables.trans_prob[k] * v_next[tables.trans_next[k] * nt + th]).sum();
                             q[t][pair * nt + th] = tables.rewards[pair * nt + th] + gamma * cont;
                         }
                         let qt = &q[t];
@@ -80,8 +79,7 @@ impl LiteralHuman {
                             |h| qt[(base + h) * nt + th],
                             |h, p| pt[(base + h) * nt + th] = p,
                         );
-                        let val: f64 =
-                            (0..nh).map(|h| pt[(base + h) * nt + th] * qt[(base + h) * nt + th]).sum();
+                        let val: f64 = (0..nh).map(|h| pt[(base + h) * nt + th] * qt[(base + h) * nt + th]).sum();
                         best = best.max(val);
                     }
                     v_now[s * nt + th] = best;

@@ -21,6 +21,10 @@ use crate::error::{Error, Result};
 use crate::human::Rationality;
 use crate::{prob, robot, tol};
 
+/// The continuation of a stage: `continuation(h, b', out)` writes
+/// `out[θ] = Σ_s' T(s' | s, h, a_R)·V_{t+1}(s', b')[θ]`.
+pub type Continuation<'a> = dyn FnMut(usize, &[f64], &mut [f64]) + 'a;
+
 /// Equilibrium selection among the fixed points of eq. 4.
 ///
 /// # Example
@@ -207,14 +211,10 @@ impl Backup {
     /// [`Error::EmptySet`] if no literal policy is given and the selection needs one;
     /// the belief's and the literal policy's distribution errors; [`Error::NonFiniteValue`]
     /// for a non-finite reward.
-    pub fn solve(
-        &self,
-        stage: &Stage<'_>,
-        continuation: &mut dyn FnMut(usize, &[f64], &mut [f64]),
-    ) -> Result<FixedPoint> {
+    pub fn solve(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let nt = stage.belief.len();
         prob::check_distribution("belief", None, stage.belief)?;
-        if stage.reward.is_empty() || stage.reward.len() % nt != 0 {
+        if stage.reward.is_empty() || !stage.reward.len().is_multiple_of(nt) {
             return Err(Error::LengthMismatch {
                 what: "reward",
                 expected: nt * (stage.reward.len() / nt).max(1),
@@ -244,11 +244,7 @@ impl Backup {
     }
 
     /// The infallible core of [`solve`](Self::solve) for validated input.
-    pub(crate) fn run(
-        &self,
-        stage: &Stage<'_>,
-        continuation: &mut dyn FnMut(usize, &[f64], &mut [f64]),
-    ) -> FixedPoint {
+    pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> FixedPoint {
         let n = stage.reward.len();
         let nt = stage.belief.len();
         let uniform = || vec![1.0 / (n / nt) as f64; n];
@@ -260,8 +256,7 @@ impl Backup {
             Selection::PayoffDominant => {
                 let lit = self.iterate(stage, stage.literal.expect("validated").to_vec(), Start::Literal, continuation);
                 let uni = self.iterate(stage, uniform(), Start::Uniform, continuation);
-                let (iterations, nonconverged) =
-                    (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
+                let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
                 let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
                 best.iterations = iterations;
                 best.nonconverged = nonconverged;
@@ -277,7 +272,7 @@ impl Backup {
         stage: &Stage<'_>,
         policy: Vec<f64>,
         start: Start,
-        continuation: &mut dyn FnMut(usize, &[f64], &mut [f64]),
+        continuation: &mut Continuation<'_>,
     ) -> FixedPoint {
         let mut scratch = Scratch::new(stage.belief.len());
         let mut q = vec![0.0; policy.len()];
@@ -290,7 +285,7 @@ impl Backup {
         stage: &Stage<'_>,
         mut policy: Vec<f64>,
         start: Start,
-        continuation: &mut dyn FnMut(usize, &[f64], &mut [f64]),
+        continuation: &mut Continuation<'_>,
     ) -> FixedPoint {
         let nt = stage.belief.len();
         let nh = policy.len() / nt;
@@ -320,7 +315,7 @@ impl Backup {
         policy: &[f64],
         q: &mut [f64],
         scratch: &mut Scratch,
-        continuation: &mut dyn FnMut(usize, &[f64], &mut [f64]),
+        continuation: &mut Continuation<'_>,
     ) {
         let nt = stage.belief.len();
         for h in 0..policy.len() / nt {
@@ -363,6 +358,7 @@ fn finish(
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
 
@@ -381,9 +377,7 @@ mod tests {
 
     #[test]
     fn informative_start_reaches_a_separating_equilibrium() {
-        let b = Backup::new(Rationality::boltzmann(5.0).unwrap(), 1.0)
-            .unwrap()
-            .with_selection(Selection::LiteralStart);
+        let b = Backup::new(Rationality::boltzmann(5.0).unwrap(), 1.0).unwrap().with_selection(Selection::LiteralStart);
         // A literal start leaning blue-blue/red-red.
         let lit = [0.6, 0.4, 0.4, 0.6];
         let stage = Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&lit) };

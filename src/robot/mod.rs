@@ -2,7 +2,7 @@
 //!
 //! `a_R* = argmax_aR Σ_θ b(θ) Σ_aH π(a_H | θ)·Q(a_H, a_R; θ)`. Ties go to the first robot
 //! action in the game's order unless another is better by more than
-//! [`tol::ROBOT_TIE`](crate::tol::ROBOT_TIE).
+//! [`crate::tol::ROBOT_TIE`].
 
 use crate::error::{Error, Result};
 use crate::{prob, tol};
@@ -19,12 +19,7 @@ use crate::{prob, tol};
 /// ```
 pub fn expected_value(belief: &[f64], policy: &[f64], q: &[f64]) -> f64 {
     let nt = belief.len();
-    policy
-        .iter()
-        .zip(q)
-        .enumerate()
-        .map(|(i, (p, qv))| belief[i % nt] * p * qv)
-        .sum()
+    policy.iter().zip(q).enumerate().map(|(i, (p, qv))| belief[i % nt] * p * qv).sum()
 }
 
 /// The infallible core of [`choose`]: the first index of the maximum unless a later one is
@@ -58,6 +53,7 @@ pub fn choose(values: &[f64]) -> Result<usize> {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
 

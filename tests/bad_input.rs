@@ -1,0 +1,135 @@
+//! Every bad input of the game model gets a typed error, never a panic or NaN.
+
+mod common;
+
+use cirl::belief::Belief;
+use cirl::domains::CountChefWorld;
+use cirl::game::{CompileOptions, CompiledGame};
+use cirl::human::{LiteralHuman, Rationality};
+use cirl::solver::ExactSolver;
+use cirl::{Error, robot};
+use common::Toy;
+
+fn compile(t: Toy) -> Result<CompiledGame<Toy>, Error> {
+    CompiledGame::new(&t)
+}
+
+#[test]
+fn the_toy_game_is_valid() {
+    let g = compile(Toy::default()).unwrap();
+    assert_eq!(g.tables().num_states(), 4);
+    let (next, p) = g.tables().transition(2, cirl::game::ActionPair { robot: 0, human: 0 });
+    assert_eq!(next, &[0, 1], "repeated successors are summed");
+    assert_eq!(p, &[0.5, 0.5]);
+}
+
+#[test]
+fn empty_sets() {
+    let e = compile(Toy { objectives: 0, prior: vec![], ..Toy::default() }).unwrap_err();
+    assert_eq!(e, Error::EmptySet { what: "objectives", context: None });
+    let e = compile(Toy { human_actions: 0, ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::EmptySet { what: "human actions", .. }), "{e}");
+    let e = compile(Toy { robot_actions: 0, ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::EmptySet { what: "robot actions", .. }), "{e}");
+    let e = compile(Toy { empty_support: true, ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::EmptySet { what: "transition", .. }), "{e}");
+}
+
+#[test]
+fn transitions_that_are_not_distributions() {
+    let e = compile(Toy { probs: vec![0.7, 0.2], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::NotADistribution { what: "transition", sum, .. } if (sum - 0.9).abs() < 1e-12), "{e}");
+    let e = compile(Toy { probs: vec![1.2, -0.2], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::InvalidProbability { what: "transition", index: 1, .. }), "{e}");
+    let e = compile(Toy { probs: vec![f64::NAN, 1.0], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::InvalidProbability { what: "transition", index: 0, .. }), "{e}");
+    let e = compile(Toy { probs: vec![f64::INFINITY, 0.0], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::InvalidProbability { .. }), "{e}");
+    // Within the stated tolerance (1e-9) is accepted.
+    assert!(compile(Toy { probs: vec![0.7 + 5e-10, 0.3], ..Toy::default() }).is_ok());
+    assert!(compile(Toy { probs: vec![0.7 + 5e-9, 0.3], ..Toy::default() }).is_err());
+}
+
+#[test]
+fn non_finite_rewards() {
+    for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let e = compile(Toy { reward_override: Some(v), ..Toy::default() }).unwrap_err();
+        assert!(matches!(e, Error::NonFiniteReward { ref state, .. } if state == "0"), "{e}");
+    }
+}
+
+#[test]
+fn discount_out_of_range() {
+    for g in [-0.1, 1.0 + 1e-12, f64::NAN, f64::INFINITY] {
+        let e = compile(Toy { discount: g, ..Toy::default() }).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { name: "discount", .. }), "{e}");
+    }
+    assert!(compile(Toy { discount: 0.0, ..Toy::default() }).is_ok());
+}
+
+#[test]
+fn horizon_rules() {
+    let e = compile(Toy { horizon: None, ..Toy::default() }).unwrap_err();
+    assert_eq!(e, Error::MissingHorizon { discount: 1.0 });
+    let e = compile(Toy { horizon: Some(0), ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::InvalidParameter { name: "horizon", .. }));
+    // γ < 1 without a horizon is a valid game, but the exact solver needs a horizon.
+    let g = compile(Toy { horizon: None, discount: 0.9, ..Toy::default() }).unwrap();
+    let e = ExactSolver::pedagogic(Rationality::rational()).solve(&g).unwrap_err();
+    assert!(matches!(e, Error::MissingHorizon { .. }));
+    assert!(matches!(LiteralHuman::new(g.tables(), Rationality::rational()), Err(Error::MissingHorizon { .. })));
+    assert!(matches!(g.with_horizon(Some(0)), Err(Error::InvalidParameter { .. })));
+    let g1 = compile(Toy::default()).unwrap();
+    assert!(matches!(g1.with_horizon(None), Err(Error::MissingHorizon { .. })));
+}
+
+#[test]
+fn beta_out_of_range() {
+    for b in [0.0, -2.0, f64::NAN, f64::NEG_INFINITY] {
+        let e = Rationality::boltzmann(b).unwrap_err();
+        assert!(matches!(e, Error::InvalidParameter { name: "beta", .. }), "{e}");
+    }
+    assert!(Rationality::boltzmann(1e-300).is_ok());
+}
+
+#[test]
+fn priors_that_are_not_distributions() {
+    let e = compile(Toy { prior: vec![0.5, 0.6], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::NotADistribution { what: "prior", .. }), "{e}");
+    let e = compile(Toy { prior: vec![1.5, -0.5], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::InvalidProbability { what: "prior", index: 1, .. }), "{e}");
+    let e = compile(Toy { prior: vec![f64::NAN, 1.0], ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::InvalidProbability { what: "prior", .. }), "{e}");
+    let e = compile(Toy { prior: vec![1.0], ..Toy::default() }).unwrap_err();
+    assert_eq!(e, Error::LengthMismatch { what: "prior", expected: 2, found: 1 });
+    let g = compile(Toy::default()).unwrap();
+    assert!(matches!(g.with_prior(vec![0.0, 0.0]), Err(Error::NotADistribution { .. })));
+    assert!(CountChefWorld::table1().with_prior(vec![0.25; 3]).is_err());
+}
+
+#[test]
+fn duplicates_and_endless_games() {
+    let e = compile(Toy { duplicate_objective: true, ..Toy::default() }).unwrap_err();
+    assert!(matches!(e, Error::DuplicateLabel { what: "objective", .. }), "{e}");
+    let e = CompiledGame::with_options(&Toy { endless: true, ..Toy::default() }, CompileOptions { max_states: 50 })
+        .unwrap_err();
+    assert_eq!(e, Error::TooManyStates { limit: 50 });
+}
+
+#[test]
+fn zero_evidence_and_component_inputs() {
+    let b = Belief::new(vec![0.0, 1.0]).unwrap();
+    assert_eq!(b.update(&[1.0, 0.0]), Err(Error::ZeroEvidence));
+    assert!(matches!(robot::choose(&[]), Err(Error::EmptySet { .. })));
+    assert!(matches!(Rationality::rational().policy(&[f64::NAN]), Err(Error::NonFiniteValue { .. })));
+}
+
+#[test]
+fn errors_display_their_fields() {
+    let e = compile(Toy { probs: vec![0.7, 0.2], ..Toy::default() }).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("transition") && msg.contains("0.89") && msg.contains("1e-9") && msg.contains("state 0"),
+        "{msg}"
+    );
+}

@@ -1,0 +1,73 @@
+//! Table 1 of the paper on count ChefWorld (`CountChefWorld::table1`).
+
+use cirl::prelude::*;
+
+fn solve(model: HumanModel, beta: Rationality, selection: Selection) -> Solution {
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    ExactSolver::new(model, beta).with_selection(selection).solve(&game).unwrap()
+}
+
+fn betas() -> [Rationality; 4] {
+    [
+        Rationality::boltzmann(1.0).unwrap(),
+        Rationality::boltzmann(2.5).unwrap(),
+        Rationality::boltzmann(5.0).unwrap(),
+        Rationality::rational(),
+    ]
+}
+
+/// From the paper's Table 1, CIRL row.
+const PAPER_CIRL: [f64; 4] = [0.2916, 0.7026, 0.9727, 1.0000];
+/// From the paper's Table 1, IRL row, rational column.
+const PAPER_IRL_RATIONAL: f64 = 0.7083;
+
+#[test]
+fn cirl_row_matches_the_paper() {
+    for (beta, paper) in betas().into_iter().zip(PAPER_CIRL) {
+        let sol = solve(HumanModel::Pedagogic, beta, Selection::PayoffDominant);
+        let v = sol.expected_value();
+        assert!((v - paper).abs() < 1e-4, "β = {}: {v} vs paper {paper}", beta.beta());
+        assert_eq!(sol.stats().nonconverged_nodes, 0);
+    }
+}
+
+#[test]
+fn irl_rational_cell_matches_the_paper() {
+    let v = solve(HumanModel::Literal, Rationality::rational(), Selection::PayoffDominant).expected_value();
+    assert!((v - PAPER_IRL_RATIONAL).abs() < 1e-4, "{v}");
+    // 0.7083 = 17/24: the literal rational human leaves the robot guessing in 7 of 24 cases.
+    assert!((v - 17.0 / 24.0).abs() < 1e-12, "{v}");
+}
+
+#[test]
+fn irl_boltzmann_cells_are_ours_not_the_papers() {
+    // The paper does not define its Boltzmann IRL model precisely enough to recover
+    // 0.2351 0.3783 0.4555. These are this crate's literal-human values (from the method,
+    // as printed by `examples/table1`), pinned as golden values against regressions.
+    let ours = [0.2682, 0.5484, 0.6955];
+    for (beta, want) in betas().into_iter().zip(ours) {
+        let v = solve(HumanModel::Literal, beta, Selection::PayoffDominant).expected_value();
+        assert!((v - want).abs() < 1e-4, "β = {}: {v}", beta.beta());
+    }
+}
+
+#[test]
+fn literal_start_selection_gives_the_other_equilibrium_at_beta_2_5() {
+    // semantics.md: with literal-start-only selection the β = 2.5 cell is 0.6954; the
+    // paper's 0.7026 is the payoff-dominant equilibrium.
+    let beta = Rationality::boltzmann(2.5).unwrap();
+    let lit = solve(HumanModel::Pedagogic, beta, Selection::LiteralStart).expected_value();
+    assert!((lit - 0.6954).abs() < 1e-4, "{lit}");
+    let pd = solve(HumanModel::Pedagogic, beta, Selection::PayoffDominant).expected_value();
+    let uni = solve(HumanModel::Pedagogic, beta, Selection::UniformStart).expected_value();
+    assert!(pd >= lit.max(uni) - 1e-12, "payoff dominant {pd}, literal {lit}, uniform {uni}");
+}
+
+#[test]
+fn cirl_beats_irl_for_every_beta() {
+    for beta in betas() {
+        let c = solve(HumanModel::Pedagogic, beta, Selection::PayoffDominant).expected_value();
+        let i = solve(HumanModel::Literal, beta, Selection::PayoffDominant).expected_value();
+        assert!(c > i + 0.02, "β = {}: CIRL {c}, IRL {i}", beta.beta());
+    }
+}
