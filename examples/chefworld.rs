@@ -78,7 +78,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                     Rationality::rational()
                 } else {
                     let b: f64 = value.parse().map_err(|_| bad("a number > 0 or rational"))?;
-                    Rationality::boltzmann(b).map_err(|e| bad(&e.to_string()))?
+                    Rationality::boltzmann(b).map_err(|e| e.to_string())?
                 }
             }
             "--human" => {

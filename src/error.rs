@@ -116,6 +116,17 @@ pub enum Error {
         /// The limit.
         limit: usize,
     },
+    /// A domain configuration names something outside the game's state space (for
+    /// example a recipe with a count above the cap).
+    #[error("{what} {label} is outside the state space: {detail}")]
+    OutsideStateSpace {
+        /// What was given (`"recipe"`, …).
+        what: &'static str,
+        /// The value given.
+        label: String,
+        /// Why it is outside.
+        detail: String,
+    },
     /// A label or index that is not part of the compiled game.
     #[error("unknown {what}: {label}")]
     Unknown {

@@ -167,8 +167,9 @@ impl Recipe {
     /// `absent`/`sliced`/`toasted`).
     ///
     /// # Errors
-    /// [`Error::Unknown`] for an unknown name or an ingredient state outside the state
-    /// space.
+    /// [`Error::Unknown`] for an unknown name or a malformed entry;
+    /// [`Error::OutsideStateSpace`] for an ingredient state that does not exist (spinach
+    /// cannot be puréed, bread cannot be chopped, …).
     pub fn parse(text: &str) -> Result<Self> {
         let unknown = |label: &str| Error::Unknown { what: "recipe", label: label.to_string() };
         match text {
@@ -179,22 +180,27 @@ impl Recipe {
         let (name, spec) = text.split_once(':').ok_or_else(|| unknown(text))?;
         let parts: Vec<&str> = spec.split('/').map(str::trim).collect();
         let [sp, to, br] = parts.as_slice() else { return Err(unknown(text)) };
+        let outside = |ingredient: &str, word: &str, valid: &str| Error::OutsideStateSpace {
+            what: "recipe",
+            label: text.to_string(),
+            detail: format!("{ingredient} cannot be {word:?} (it is one of {valid})"),
+        };
         let spinach = match *sp {
             "absent" => Spinach::Absent,
             "chopped" => Spinach::Chopped,
-            _ => return Err(unknown(text)),
+            w => return Err(outside("spinach", w, "absent, chopped")),
         };
         let tomatoes = match *to {
             "absent" => Tomatoes::Absent,
             "chopped" => Tomatoes::Chopped,
             "pureed" => Tomatoes::Pureed,
-            _ => return Err(unknown(text)),
+            w => return Err(outside("tomatoes", w, "absent, chopped, pureed")),
         };
         let bread = match *br {
             "absent" => Bread::Absent,
             "sliced" => Bread::Sliced,
             "toasted" => Bread::Toasted,
-            _ => return Err(unknown(text)),
+            w => return Err(outside("bread", w, "absent, sliced, toasted")),
         };
         if name.is_empty() || name.contains(char::is_whitespace) {
             return Err(unknown(text));
@@ -381,5 +387,6 @@ mod tests {
         assert!(matches!(ChefWorld::paper().with_prior(vec![0.7, 0.7]), Err(Error::NotADistribution { .. })));
         assert!(matches!(Recipe::parse("pizza"), Err(Error::Unknown { .. })));
         assert!(matches!(Recipe::parse("x:chopped/chopped"), Err(Error::Unknown { .. })));
+        assert!(matches!(Recipe::parse("x:pureed/chopped/toasted"), Err(Error::OutsideStateSpace { .. })));
     }
 }

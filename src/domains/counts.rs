@@ -94,8 +94,8 @@ impl CountChefWorld {
     ///
     /// # Errors
     /// [`Error::EmptySet`] for no ingredients or no recipes; [`Error::LengthMismatch`] for
-    /// a recipe of the wrong length; [`Error::InvalidParameter`] (`name: "recipe count"`)
-    /// for a count above the cap (outside the state space); [`Error::DuplicateLabel`] for
+    /// a recipe of the wrong length; [`Error::OutsideStateSpace`] for a count above the
+    /// cap; [`Error::DuplicateLabel`] for
     /// a repeated recipe; [`Error::InvalidParameter`] for a horizon of 0.
     pub fn new(ingredients: usize, cap: u8, recipes: Vec<Vec<u8>>, horizon: usize) -> Result<Self> {
         if ingredients == 0 {
@@ -108,11 +108,11 @@ impl CountChefWorld {
             if r.len() != ingredients {
                 return Err(Error::LengthMismatch { what: "recipe", expected: ingredients, found: r.len() });
             }
-            if let Some(&c) = r.iter().find(|&&c| c > cap) {
-                return Err(Error::InvalidParameter {
-                    name: "recipe count",
-                    value: f64::from(c),
-                    expected: "a count between 0 and the cap",
+            if let Some((ingredient, &c)) = r.iter().enumerate().find(|&(_, &c)| c > cap) {
+                return Err(Error::OutsideStateSpace {
+                    what: "recipe",
+                    label: join(r),
+                    detail: format!("count {c} of ingredient {ingredient} is above the cap {cap}"),
                 });
             }
             if recipes[..i].contains(r) {
@@ -274,7 +274,7 @@ mod tests {
         assert!(matches!(CountChefWorld::new(2, 2, vec![vec![1]], 2), Err(Error::LengthMismatch { .. })));
         assert!(matches!(
             CountChefWorld::new(2, 2, vec![vec![3, 0]], 2),
-            Err(Error::InvalidParameter { name: "recipe count", .. })
+            Err(Error::OutsideStateSpace { what: "recipe", .. })
         ));
         assert!(matches!(
             CountChefWorld::new(2, 2, vec![vec![1, 0], vec![1, 0]], 2),
