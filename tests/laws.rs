@@ -51,7 +51,7 @@ proptest! {
         let b = Belief::new(p).unwrap();
         let ab = b.update(&l1).unwrap().update(&l2).unwrap();
         let ba = b.update(&l2).unwrap().update(&l1).unwrap();
-        prop_assert!(close(ab.as_slice(), ba.as_slice(), 1e-12));
+        prop_assert!(approx::abs_diff_eq!(ab, ba, epsilon = 1e-12), "{:?} vs {:?}", ab, ba);
         // ... and equal one update with the product likelihood.
         let prod: Vec<f64> = l1.iter().zip(&l2).map(|(a, c)| a * c).collect();
         let once = b.update(&prod).unwrap();

@@ -33,6 +33,13 @@ impl Belief {
     /// [`Error::EmptySet`] for an empty vector; [`Error::InvalidProbability`] for a
     /// negative, NaN or infinite entry; [`Error::NotADistribution`] if the entries do not
     /// sum to 1 within [`crate::tol::DISTRIBUTION_SUM`].
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::belief::Belief;
+    /// assert!(Belief::new(vec![0.2, 0.8]).is_ok());
+    /// assert!(Belief::new(vec![0.2, 0.7]).is_err());
+    /// ```
     pub fn new(p: Vec<f64>) -> Result<Self> {
         prob::check_distribution("belief", None, &p)?;
         Ok(Self { p: DVector::from_vec(p) })
@@ -42,6 +49,11 @@ impl Belief {
     ///
     /// # Errors
     /// [`Error::EmptySet`] if `n == 0`.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::uniform(4).unwrap().as_slice(), &[0.25; 4]);
+    /// ```
     pub fn uniform(n: usize) -> Result<Self> {
         if n == 0 {
             return Err(Error::EmptySet { what: "belief", context: None });
@@ -53,6 +65,11 @@ impl Belief {
     ///
     /// # Errors
     /// [`Error::Unknown`] if `k >= n`.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::certain(3, 1).unwrap().as_slice(), &[0.0, 1.0, 0.0]);
+    /// ```
     pub fn certain(n: usize, k: usize) -> Result<Self> {
         if k >= n {
             return Err(Error::Unknown { what: "objective index", label: k.to_string() });
@@ -63,21 +80,41 @@ impl Belief {
     }
 
     /// Number of objectives.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::uniform(3).unwrap().len(), 3);
+    /// ```
     pub fn len(&self) -> usize {
         self.p.len()
     }
 
     /// Always `false`: a belief has at least one objective.
+    ///
+    /// # Example
+    /// ```
+    /// assert!(!cirl::belief::Belief::uniform(1).unwrap().is_empty());
+    /// ```
     pub fn is_empty(&self) -> bool {
         false
     }
 
     /// The probabilities as a slice.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::uniform(2).unwrap().as_slice(), &[0.5, 0.5]);
+    /// ```
     pub fn as_slice(&self) -> &[f64] {
         self.p.as_slice()
     }
 
     /// The probabilities as a nalgebra vector.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::uniform(2).unwrap().as_vector().sum(), 1.0);
+    /// ```
     pub fn as_vector(&self) -> &DVector<f64> {
         &self.p
     }
@@ -89,6 +126,14 @@ impl Belief {
     /// [`Error::LengthMismatch`] if the likelihood's length differs from the belief's;
     /// [`Error::InvalidProbability`] for a negative, NaN or infinite likelihood;
     /// [`Error::ZeroEvidence`] if `Σ ℓ·b = 0`.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{Error, belief::Belief};
+    /// let b = Belief::new(vec![0.5, 0.5]).unwrap();
+    /// assert_eq!(b.update(&[1.0, 3.0]).unwrap().as_slice(), &[0.25, 0.75]);
+    /// assert_eq!(b.update(&[0.0, 0.0]), Err(Error::ZeroEvidence));
+    /// ```
     pub fn update(&self, likelihood: &[f64]) -> Result<Self> {
         if likelihood.len() != self.len() {
             return Err(Error::LengthMismatch { what: "likelihood", expected: self.len(), found: likelihood.len() });
@@ -106,6 +151,35 @@ impl Belief {
             Some(_) => Ok(Self { p: DVector::from_vec(out) }),
             None => Err(Error::ZeroEvidence),
         }
+    }
+}
+
+/// Beliefs compare approximately entry by entry (through nalgebra's `approx` support), so
+/// property tests can write `assert_relative_eq!(a, b, epsilon = 1e-12)`.
+///
+/// # Example
+/// ```
+/// use approx::assert_abs_diff_eq;
+/// use cirl::belief::Belief;
+/// let b = Belief::new(vec![0.25, 0.75]).unwrap();
+/// assert_abs_diff_eq!(b.update(&[0.5, 0.5]).unwrap(), b, epsilon = 1e-15);
+/// ```
+impl approx::AbsDiffEq for Belief {
+    type Epsilon = f64;
+    fn default_epsilon() -> f64 {
+        f64::EPSILON
+    }
+    fn abs_diff_eq(&self, other: &Self, epsilon: f64) -> bool {
+        self.p.len() == other.p.len() && self.p.abs_diff_eq(&other.p, epsilon)
+    }
+}
+
+impl approx::RelativeEq for Belief {
+    fn default_max_relative() -> f64 {
+        f64::EPSILON
+    }
+    fn relative_eq(&self, other: &Self, epsilon: f64, max_relative: f64) -> bool {
+        self.p.len() == other.p.len() && self.p.relative_eq(&other.p, epsilon, max_relative)
     }
 }
 

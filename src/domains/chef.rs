@@ -151,14 +151,31 @@ pub struct Recipe {
 
 impl Recipe {
     /// A recipe named `name` with target state `target`.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::{Kitchen, Recipe};
+    /// let r = Recipe::new("toast", Kitchen { bread: cirl::domains::Bread::Toasted, ..Kitchen::EMPTY });
+    /// assert_eq!(r.name(), "toast");
+    /// ```
     pub fn new(name: impl Into<String>, target: Kitchen) -> Self {
         Self { name: name.into(), target }
     }
     /// Soup: spinach absent, tomatoes puréed, bread toasted.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::Recipe::soup().target().tomatoes, cirl::domains::Tomatoes::Pureed);
+    /// ```
     pub fn soup() -> Self {
         Self::new("soup", Kitchen { spinach: Spinach::Absent, tomatoes: Tomatoes::Pureed, bread: Bread::Toasted })
     }
     /// Salad: spinach chopped, tomatoes chopped, bread toasted.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::Recipe::salad().target().spinach, cirl::domains::Spinach::Chopped);
+    /// ```
     pub fn salad() -> Self {
         Self::new("salad", Kitchen { spinach: Spinach::Chopped, tomatoes: Tomatoes::Chopped, bread: Bread::Toasted })
     }
@@ -170,6 +187,11 @@ impl Recipe {
     /// [`Error::Unknown`] for an unknown name or a malformed entry;
     /// [`Error::OutsideStateSpace`] for an ingredient state that does not exist (spinach
     /// cannot be puréed, bread cannot be chopped, …).
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::Recipe::parse("salad").unwrap().name(), "salad");
+    /// ```
     pub fn parse(text: &str) -> Result<Self> {
         let unknown = |label: &str| Error::Unknown { what: "recipe", label: label.to_string() };
         match text {
@@ -208,10 +230,21 @@ impl Recipe {
         Ok(Self::new(name, Kitchen { spinach, tomatoes, bread }))
     }
     /// The recipe's name.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::Recipe::soup().name(), "soup");
+    /// ```
     pub fn name(&self) -> &str {
         &self.name
     }
     /// The target state.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::{Bread, Recipe};
+    /// assert_eq!(Recipe::salad().target().bread, Bread::Toasted);
+    /// ```
     pub fn target(&self) -> Kitchen {
         self.target
     }
@@ -244,6 +277,12 @@ pub struct ChefWorld {
 impl ChefWorld {
     /// Soup and salad, horizon 4, uniform prior: the paper's Figure 1 setting (with the
     /// uniform prior; Figure 1 itself uses `with_prior(vec![0.2, 0.8])`).
+    ///
+    /// # Example
+    /// ```
+    /// let w = cirl::domains::ChefWorld::paper();
+    /// assert_eq!(w.recipes().len(), 2);
+    /// ```
     pub fn paper() -> Self {
         Self { recipes: vec![Recipe::soup(), Recipe::salad()], horizon: 4, prior: vec![0.5, 0.5], discount: 1.0 }
     }
@@ -253,6 +292,13 @@ impl ChefWorld {
     /// # Errors
     /// [`Error::EmptySet`] for no recipes; [`Error::DuplicateLabel`] for two recipes with
     /// the same name or target.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::{ChefWorld, Recipe};
+    /// assert!(ChefWorld::new(vec![Recipe::salad(), Recipe::soup()]).is_ok());
+    /// assert!(ChefWorld::new(vec![]).is_err());
+    /// ```
     pub fn new(recipes: Vec<Recipe>) -> Result<Self> {
         if recipes.is_empty() {
             return Err(Error::EmptySet { what: "recipes", context: None });
@@ -270,6 +316,11 @@ impl ChefWorld {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a horizon of 0.
+    ///
+    /// # Example
+    /// ```
+    /// assert!(cirl::domains::ChefWorld::paper().with_horizon(0).is_err());
+    /// ```
     pub fn with_horizon(mut self, horizon: usize) -> Result<Self> {
         prob::check_discount_horizon(1.0, Some(horizon))?;
         self.horizon = horizon;
@@ -280,6 +331,12 @@ impl ChefWorld {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for γ ∉ [0, 1].
+    ///
+    /// # Example
+    /// ```
+    /// assert!(cirl::domains::ChefWorld::paper().with_discount(0.9).is_ok());
+    /// assert!(cirl::domains::ChefWorld::paper().with_discount(1.1).is_err());
+    /// ```
     pub fn with_discount(mut self, discount: f64) -> Result<Self> {
         prob::check_discount_horizon(discount, Some(self.horizon))?;
         self.discount = discount;
@@ -290,6 +347,12 @@ impl ChefWorld {
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] and the distribution errors of a bad prior.
+    ///
+    /// # Example
+    /// ```
+    /// assert!(cirl::domains::ChefWorld::paper().with_prior(vec![0.2, 0.8]).is_ok());
+    /// assert!(cirl::domains::ChefWorld::paper().with_prior(vec![0.2, 0.2]).is_err());
+    /// ```
     pub fn with_prior(mut self, prior: Vec<f64>) -> Result<Self> {
         if prior.len() != self.recipes.len() {
             return Err(Error::LengthMismatch { what: "prior", expected: self.recipes.len(), found: prior.len() });
@@ -300,6 +363,11 @@ impl ChefWorld {
     }
 
     /// The recipes, in objective order.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::ChefWorld::paper().recipes()[0].name(), "soup");
+    /// ```
     pub fn recipes(&self) -> &[Recipe] {
         &self.recipes
     }

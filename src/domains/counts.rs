@@ -97,6 +97,13 @@ impl CountChefWorld {
     /// a recipe of the wrong length; [`Error::OutsideStateSpace`] for a count above the
     /// cap; [`Error::DuplicateLabel`] for
     /// a repeated recipe; [`Error::InvalidParameter`] for a horizon of 0.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::CountChefWorld;
+    /// assert!(CountChefWorld::new(2, 1, vec![vec![1, 1]], 2).is_ok());
+    /// assert!(CountChefWorld::new(2, 1, vec![vec![2, 1]], 2).is_err()); // count above the cap
+    /// ```
     pub fn new(ingredients: usize, cap: u8, recipes: Vec<Vec<u8>>, horizon: usize) -> Result<Self> {
         if ingredients == 0 {
             return Err(Error::EmptySet { what: "ingredients", context: None });
@@ -126,6 +133,11 @@ impl CountChefWorld {
 
     /// The Table 1 configuration: 3 ingredients, cap 2, recipes (0,2,1), (1,0,2),
     /// (2,1,1), (2,0,2), horizon 2, uniform prior.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::CountChefWorld::table1().recipes().len(), 4);
+    /// ```
     pub fn table1() -> Self {
         Self::new(3, 2, vec![vec![0, 2, 1], vec![1, 0, 2], vec![2, 1, 1], vec![2, 0, 2]], 2)
             .expect("the Table 1 configuration is valid")
@@ -136,6 +148,13 @@ impl CountChefWorld {
     /// # Errors
     /// [`Error::InvalidParameter`] for γ ∉ [0, 1] or a horizon of 0;
     /// [`Error::MissingHorizon`] for γ = 1 without a horizon.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::CountChefWorld;
+    /// assert!(CountChefWorld::table1().with_discount(0.95, None).is_ok());
+    /// assert!(CountChefWorld::table1().with_discount(1.0, None).is_err());
+    /// ```
     pub fn with_discount(mut self, discount: f64, horizon: Option<usize>) -> Result<Self> {
         prob::check_discount_horizon(discount, horizon)?;
         self.discount = discount;
@@ -147,6 +166,11 @@ impl CountChefWorld {
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] and the distribution errors of a bad prior.
+    ///
+    /// # Example
+    /// ```
+    /// assert!(cirl::domains::CountChefWorld::table1().with_prior(vec![0.4, 0.2, 0.2, 0.2]).is_ok());
+    /// ```
     pub fn with_prior(mut self, prior: Vec<f64>) -> Result<Self> {
         if prior.len() != self.recipes.len() {
             return Err(Error::LengthMismatch { what: "prior", expected: self.recipes.len(), found: prior.len() });
@@ -157,11 +181,21 @@ impl CountChefWorld {
     }
 
     /// The recipes, in objective order.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::CountChefWorld::table1().recipes()[0], vec![0, 2, 1]);
+    /// ```
     pub fn recipes(&self) -> &[Vec<u8>] {
         &self.recipes
     }
 
     /// A recipe's name: its counts joined with commas.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::domains::CountChefWorld::recipe_name(&[2, 0, 2]), "2,0,2");
+    /// ```
     pub fn recipe_name(recipe: &[u8]) -> String {
         join(recipe)
     }

@@ -40,6 +40,10 @@ impl Default for CompileOptions {
 /// assert_eq!(game.objectives().len(), 4);
 /// let s0 = game.tables().initial_state();
 /// assert_eq!(game.state(s0), &cirl::domains::CountState::Counts(vec![0, 0, 0]));
+/// assert_eq!(game.state_index(&cirl::domains::CountState::Counts(vec![0, 0, 0])), Some(s0));
+/// assert_eq!(game.objective_index(&vec![2, 0, 2]), Some(3));
+/// assert_eq!(game.robot_actions(s0)[1], cirl::domains::CountAction::Add(0));
+/// assert_eq!(game.human_actions(s0).len(), 4);
 /// ```
 #[derive(Debug)]
 pub struct CompiledGame<G: CirlGame> {
@@ -79,6 +83,12 @@ impl<G: CirlGame> CompiledGame<G> {
     /// - [`Error::MissingHorizon`]: γ = 1 without a horizon.
     /// - [`Error::DuplicateLabel`]: an objective or an action listed twice.
     /// - [`Error::TooManyStates`]: more than [`CompileOptions::max_states`] states.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::ChefWorld, game::CompiledGame};
+    /// assert_eq!(CompiledGame::new(&ChefWorld::paper()).unwrap().tables().num_states(), 18);
+    /// ```
     pub fn new(game: &G) -> Result<Self> {
         Self::with_options(game, CompileOptions::default())
     }
@@ -87,6 +97,13 @@ impl<G: CirlGame> CompiledGame<G> {
     ///
     /// # Errors
     /// As [`new`](Self::new).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{Error, domains::ChefWorld, game::{CompileOptions, CompiledGame}};
+    /// let e = CompiledGame::with_options(&ChefWorld::paper(), CompileOptions { max_states: 5 });
+    /// assert_eq!(e.unwrap_err(), Error::TooManyStates { limit: 5 });
+    /// ```
     pub fn with_options(game: &G, options: CompileOptions) -> Result<Self> {
         let discount = game.discount();
         prob::check_discount_horizon(discount, game.horizon())?;
@@ -208,6 +225,9 @@ impl<G: CirlGame> CompiledGame<G> {
     }
 
     /// The dense tables.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn tables(&self) -> &Tables {
         &self.tables
     }
@@ -251,26 +271,44 @@ impl<G: CirlGame> CompiledGame<G> {
     }
 
     /// The state with index `s`.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn state(&self, s: usize) -> &G::State {
         &self.states[s]
     }
     /// The index of `state`, if it is reachable.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn state_index(&self, state: &G::State) -> Option<usize> {
         self.index.get(state).copied()
     }
     /// The objectives Θ in order.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn objectives(&self) -> &[G::Objective] {
         &self.objectives
     }
     /// The index of `objective`, if it is in Θ.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn objective_index(&self, objective: &G::Objective) -> Option<usize> {
         self.objectives.iter().position(|o| o == objective)
     }
     /// `A_H(s)` in order.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn human_actions(&self, s: usize) -> &[G::HumanAction] {
         &self.human_actions[s]
     }
     /// `A_R(s)` in order.
+    ///
+    /// # Example
+    /// See [`CompiledGame`], whose example uses it.
     pub fn robot_actions(&self, s: usize) -> &[G::RobotAction] {
         &self.robot_actions[s]
     }

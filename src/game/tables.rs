@@ -29,12 +29,19 @@ pub struct ActionPair {
 /// # Example
 /// ```
 /// use cirl::domains::ChefWorld;
-/// use cirl::game::CompiledGame;
+/// use cirl::game::{ActionPair, CompiledGame};
 /// let g = CompiledGame::new(&ChefWorld::paper()).unwrap();
 /// let t = g.tables();
 /// assert_eq!(t.num_objectives(), 2);
 /// let s0 = t.initial_state();
 /// assert_eq!((t.num_robot_actions(s0), t.num_human_actions(s0)), (6, 4));
+/// assert_eq!((t.num_states(), t.is_terminal(s0)), (18, false));
+/// assert_eq!((t.prior(), t.discount(), t.horizon()), (&[0.5, 0.5][..], 1.0, Some(4)));
+/// // Robot slices bread (3), human chops tomatoes (2): deterministic, no reward yet.
+/// let a = ActionPair { robot: 3, human: 2 };
+/// let (next, p) = t.transition(s0, a);
+/// assert_eq!((next.len(), p), (1, &[1.0][..]));
+/// assert_eq!(t.reward(s0, a), &[0.0, 0.0]);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tables {
@@ -58,22 +65,37 @@ pub struct Tables {
 
 impl Tables {
     /// |S|, the number of states reachable from the initial state.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn num_states(&self) -> usize {
         self.terminal.len()
     }
     /// |Θ|.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn num_objectives(&self) -> usize {
         self.num_objectives
     }
     /// Whether `s` is terminal.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn is_terminal(&self, s: usize) -> bool {
         self.terminal[s]
     }
     /// |A_H(s)| (0 at terminal states).
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn num_human_actions(&self, s: usize) -> usize {
         self.n_human[s]
     }
     /// |A_R(s)| (0 at terminal states).
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn num_robot_actions(&self, s: usize) -> usize {
         self.n_robot[s]
     }
@@ -82,30 +104,48 @@ impl Tables {
         self.pair_offset[s] + a.robot * self.n_human[s] + a.human
     }
     /// `r(s, a_H, a_R; ·)`, one entry per objective.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn reward(&self, s: usize, a: ActionPair) -> &[f64] {
         let p = self.pair(s, a);
         &self.rewards[p * self.num_objectives..(p + 1) * self.num_objectives]
     }
     /// `T(· | s, a_H, a_R)` as parallel slices of next states and probabilities
     /// (positive, summing to 1 within [`crate::tol::DISTRIBUTION_SUM`]).
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn transition(&self, s: usize, a: ActionPair) -> (&[usize], &[f64]) {
         let p = self.pair(s, a);
         let range = self.trans_offset[p]..self.trans_offset[p + 1];
         (&self.trans_next[range.clone()], &self.trans_prob[range])
     }
     /// The start state `s0`.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn initial_state(&self) -> usize {
         self.initial
     }
     /// The prior `b0` over objectives.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn prior(&self) -> &[f64] {
         &self.prior
     }
     /// γ.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn discount(&self) -> f64 {
         self.discount
     }
     /// The horizon in turns, if any.
+    ///
+    /// # Example
+    /// See [`Tables`], whose example uses it.
     pub fn horizon(&self) -> Option<usize> {
         self.horizon
     }

@@ -26,6 +26,13 @@ impl Rationality {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] (`name: "beta"`) if `beta` is NaN or `≤ 0`.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::human::Rationality;
+    /// assert_eq!(Rationality::boltzmann(2.5).unwrap().beta(), 2.5);
+    /// assert!(Rationality::boltzmann(0.0).is_err());
+    /// ```
     pub fn boltzmann(beta: f64) -> Result<Self> {
         if beta.is_nan() || beta <= 0.0 {
             return Err(Error::InvalidParameter {
@@ -38,16 +45,31 @@ impl Rationality {
     }
 
     /// The rational human, β = ∞.
+    ///
+    /// # Example
+    /// ```
+    /// assert!(cirl::human::Rationality::rational().is_rational());
+    /// ```
     pub fn rational() -> Self {
         Self { beta: f64::INFINITY }
     }
 
     /// β (`f64::INFINITY` for the rational human).
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::human::Rationality::rational().beta(), f64::INFINITY);
+    /// ```
     pub fn beta(&self) -> f64 {
         self.beta
     }
 
     /// Whether this is the rational limit β = ∞.
+    ///
+    /// # Example
+    /// ```
+    /// assert!(!cirl::human::Rationality::boltzmann(5.0).unwrap().is_rational());
+    /// ```
     pub fn is_rational(&self) -> bool {
         self.beta == f64::INFINITY
     }
@@ -58,6 +80,12 @@ impl Rationality {
     /// # Errors
     /// [`Error::EmptySet`] for an empty `q`; [`Error::NonFiniteValue`] if an entry is NaN
     /// or infinite.
+    ///
+    /// # Example
+    /// ```
+    /// let p = cirl::human::Rationality::boltzmann(1e-9).unwrap().policy(&[0.0, 5.0]).unwrap();
+    /// assert!((p[0] - 0.5).abs() < 1e-8); // β → 0: uniform
+    /// ```
     pub fn policy(&self, q: &[f64]) -> Result<Vec<f64>> {
         if q.is_empty() {
             return Err(Error::EmptySet { what: "human action values", context: None });

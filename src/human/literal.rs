@@ -24,6 +24,13 @@ use crate::game::Tables;
 /// let s0 = game.tables().initial_state();
 /// // Every recipe is reachable in two turns by a team that knows θ.
 /// assert_eq!(lit.value(0, s0), &[1.0, 1.0, 1.0, 1.0]);
+/// assert_eq!((lit.horizon(), lit.rationality().is_rational()), (2, true));
+/// // Robot adds ingredient 0 (r = 1): for recipe (0,2,1) the human cannot save the dish,
+/// // so she is indifferent; for (2,0,2) she adds 0 or 2 (uniform over the best).
+/// let (pi, q) = (lit.policy(0, s0, 1), lit.q(0, s0, 1));
+/// assert_eq!(pi.len(), 4 * 4); // |A_H| × |Θ|, entry h·|Θ| + θ
+/// assert_eq!((pi[1 * 4 + 3], pi[3 * 4 + 3]), (0.5, 0.5));
+/// assert_eq!(q[1 * 4 + 3], 1.0);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiteralHuman {
@@ -106,27 +113,42 @@ impl LiteralHuman {
 
     /// `π_lit,t(· | s, a_R = r; ·)` as an `|A_H(s)| × |Θ|` block in action-major order:
     /// entry `h·|Θ| + θ`.
+    ///
+    /// # Example
+    /// See [`LiteralHuman`], whose example uses it.
     pub fn policy(&self, t: usize, s: usize, r: usize) -> &[f64] {
         &self.policy[t][self.block(s, r)]
     }
 
     /// `Q_lit,t(s, ·, a_R = r; ·)`, laid out as [`policy`](Self::policy).
+    ///
+    /// # Example
+    /// See [`LiteralHuman`], whose example uses it.
     pub fn q(&self, t: usize, s: usize, r: usize) -> &[f64] {
         &self.q[t][self.block(s, r)]
     }
 
     /// `V_lit,t(s; ·)`, one entry per objective (`t ≤ horizon`; zero at the horizon).
+    ///
+    /// # Example
+    /// See [`LiteralHuman`], whose example uses it.
     pub fn value(&self, t: usize, s: usize) -> &[f64] {
         let nt = self.num_objectives;
         &self.value[t][s * nt..(s + 1) * nt]
     }
 
     /// The β this table was computed with.
+    ///
+    /// # Example
+    /// See [`LiteralHuman`], whose example uses it.
     pub fn rationality(&self) -> Rationality {
         self.rationality
     }
 
     /// The horizon this table covers.
+    ///
+    /// # Example
+    /// See [`LiteralHuman`], whose example uses it.
     pub fn horizon(&self) -> usize {
         self.horizon
     }

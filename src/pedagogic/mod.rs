@@ -156,6 +156,13 @@ impl Backup {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `discount ∉ [0, 1]`.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, pedagogic::Backup};
+    /// assert!(Backup::new(Rationality::rational(), 0.95).is_ok());
+    /// assert!(Backup::new(Rationality::rational(), -1.0).is_err());
+    /// ```
     pub fn new(rationality: Rationality, discount: f64) -> Result<Self> {
         if !(0.0..=1.0).contains(&discount) {
             return Err(Error::InvalidParameter {
@@ -168,6 +175,13 @@ impl Backup {
     }
 
     /// The same backup with another selection rule.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, pedagogic::{Backup, Selection}};
+    /// let b = Backup::new(Rationality::rational(), 1.0).unwrap().with_selection(Selection::UniformStart);
+    /// assert_eq!(b.selection(), Selection::UniformStart);
+    /// ```
     pub fn with_selection(mut self, selection: Selection) -> Self {
         self.selection = selection;
         self
@@ -178,6 +192,14 @@ impl Backup {
     /// # Errors
     /// [`Error::InvalidParameter`] for a tolerance that is not positive and finite, or 0
     /// iterations.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, pedagogic::{Backup, FixedPointOptions}};
+    /// let b = Backup::new(Rationality::rational(), 1.0).unwrap();
+    /// assert!(b.with_options(FixedPointOptions { tolerance: 1e-10, max_iterations: 100 }).is_ok());
+    /// assert!(b.with_options(FixedPointOptions { tolerance: 0.0, max_iterations: 100 }).is_err());
+    /// ```
     pub fn with_options(mut self, options: FixedPointOptions) -> Result<Self> {
         if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
             return Err(Error::InvalidParameter {
@@ -198,6 +220,12 @@ impl Backup {
     }
 
     /// The selection rule.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, pedagogic::{Backup, Selection}};
+    /// assert_eq!(Backup::new(Rationality::rational(), 1.0).unwrap().selection(), Selection::PayoffDominant);
+    /// ```
     pub fn selection(&self) -> Selection {
         self.selection
     }
@@ -211,6 +239,16 @@ impl Backup {
     /// [`Error::EmptySet`] if no literal policy is given and the selection needs one;
     /// the belief's and the literal policy's distribution errors; [`Error::NonFiniteValue`]
     /// for a non-finite reward.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, pedagogic::{Backup, Stage}};
+    /// // One objective, two actions, no future: the fixed point is softmax(r) at once.
+    /// let b = Backup::new(Rationality::boltzmann(1.0).unwrap(), 1.0).unwrap();
+    /// let stage = Stage { belief: &[1.0], reward: &[0.0, 2f64.ln()], literal: Some(&[0.5, 0.5]) };
+    /// let fp = b.solve(&stage, &mut |_, _, out: &mut [f64]| out.fill(0.0)).unwrap();
+    /// assert!((fp.policy[1] - 2.0 / 3.0).abs() < 1e-12);
+    /// ```
     pub fn solve(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let nt = stage.belief.len();
         prob::check_distribution("belief", None, stage.belief)?;

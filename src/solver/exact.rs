@@ -111,8 +111,15 @@ pub struct Stats {
 /// let sol = ExactSolver::pedagogic(Rationality::rational()).solve(&game).unwrap();
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // Table 1, CIRL, rational
 /// let root = sol.node(sol.root().unwrap());
-/// assert_eq!(root.turn, 0);
+/// assert_eq!((root.turn, sol.horizon()), (0, 2));
 /// assert_eq!(sol.stats().nonconverged_nodes, 0);
+/// assert_eq!(sol.values().len(), 4);
+/// assert_eq!(sol.prior().as_slice(), &[0.25; 4]);
+/// assert_eq!(sol.lookup(0, root.state, &[0.25; 4]), sol.root());
+/// // Every reachable node is a solved node; the memo also holds beliefs visited while
+/// // iterating fixed points.
+/// assert!(sol.reachable().len() <= sol.nodes().len());
+/// assert_eq!(sol.nodes().len(), sol.stats().nodes);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Solution {
@@ -127,23 +134,38 @@ pub struct Solution {
 
 impl Solution {
     /// The root node `(0, s0, b0)`, or `None` if `s0` is terminal.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn root(&self) -> Option<NodeId> {
         self.root
     }
     /// A node.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn node(&self, id: NodeId) -> &Node {
         &self.nodes[id]
     }
     /// Every solved node, in the order they were completed.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn nodes(&self) -> &[Node] {
         &self.nodes
     }
     /// The node for `(turn, state, belief)` (belief rounded as in the memo), if solved.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn lookup(&self, turn: usize, state: usize, belief: &[f64]) -> Option<NodeId> {
         self.memo.get(&Key::new(turn, state, belief)).copied()
     }
     /// The nodes reachable from the root through [`Node::children`] (every human action
     /// and next state, on or off path), in breadth-first order.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn reachable(&self) -> Vec<NodeId> {
         let mut seen = vec![false; self.nodes.len()];
         let mut order: Vec<NodeId> = self.root.into_iter().collect();
@@ -165,22 +187,37 @@ impl Solution {
         order
     }
     /// `V(s0, b0; θ)` for every objective.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn values(&self) -> &DVector<f64> {
         &self.values
     }
     /// `Σ_θ b0(θ)·V(s0, b0; θ)`.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn expected_value(&self) -> f64 {
         self.prior.dot(&self.values)
     }
     /// The prior `b0` the game was solved with.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn prior(&self) -> &DVector<f64> {
         &self.prior
     }
     /// The horizon solved for.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn horizon(&self) -> usize {
         self.horizon
     }
     /// Work done.
+    ///
+    /// # Example
+    /// See [`Solution`], whose example uses it.
     pub fn stats(&self) -> Stats {
         self.stats
     }
@@ -214,18 +251,45 @@ pub struct ExactSolver {
 
 impl ExactSolver {
     /// The pragmatic robot with a pedagogic human of rationality β, default selection.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, solver::{ExactSolver, HumanModel}};
+    /// assert_eq!(ExactSolver::pedagogic(Rationality::rational()).model(), HumanModel::Pedagogic);
+    /// ```
     pub fn pedagogic(rationality: Rationality) -> Self {
         Self::new(HumanModel::Pedagogic, rationality)
     }
     /// The literal ("standard IRL") baseline with rationality β.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, solver::{ExactSolver, HumanModel}};
+    /// assert_eq!(ExactSolver::literal(Rationality::rational()).model(), HumanModel::Literal);
+    /// ```
     pub fn literal(rationality: Rationality) -> Self {
         Self::new(HumanModel::Literal, rationality)
     }
     /// A solver for `model` with rationality β.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, solver::{ExactSolver, HumanModel}};
+    /// let s = ExactSolver::new(HumanModel::Literal, Rationality::boltzmann(2.0).unwrap());
+    /// assert_eq!(s.model(), HumanModel::Literal);
+    /// ```
     pub fn new(model: HumanModel, rationality: Rationality) -> Self {
         Self { model, rationality, selection: Selection::default(), options: FixedPointOptions::default() }
     }
     /// The same solver with another equilibrium selection (pedagogic model only).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::CompiledGame, human::Rationality, pedagogic::Selection, solver::ExactSolver};
+    /// let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    /// let s = ExactSolver::pedagogic(Rationality::boltzmann(2.5).unwrap()).with_selection(Selection::LiteralStart);
+    /// assert!((s.solve(&game).unwrap().expected_value() - 0.6954).abs() < 5e-5); // semantics.md
+    /// ```
     pub fn with_selection(mut self, selection: Selection) -> Self {
         self.selection = selection;
         self
@@ -234,12 +298,26 @@ impl ExactSolver {
     ///
     /// # Errors
     /// As [`Backup::with_options`].
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, pedagogic::FixedPointOptions, solver::ExactSolver};
+    /// let s = ExactSolver::pedagogic(Rationality::rational());
+    /// assert!(s.with_fixed_point(FixedPointOptions { tolerance: 1e-10, max_iterations: 50 }).is_ok());
+    /// assert!(s.with_fixed_point(FixedPointOptions { tolerance: 1e-10, max_iterations: 0 }).is_err());
+    /// ```
     pub fn with_fixed_point(mut self, options: FixedPointOptions) -> Result<Self> {
         Backup::new(self.rationality, 1.0)?.with_options(options)?;
         self.options = options;
         Ok(self)
     }
     /// The human model.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{human::Rationality, solver::{ExactSolver, HumanModel}};
+    /// assert_eq!(ExactSolver::pedagogic(Rationality::rational()).model(), HumanModel::Pedagogic);
+    /// ```
     pub fn model(&self) -> HumanModel {
         self.model
     }
@@ -249,6 +327,16 @@ impl ExactSolver {
     /// # Errors
     /// [`Error::MissingHorizon`] if the game has no horizon (the exact solver is
     /// finite-horizon).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::ChefWorld, game::CompiledGame, human::Rationality, solver::ExactSolver};
+    /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(2).unwrap()).unwrap();
+    /// let sol = ExactSolver::pedagogic(Rationality::boltzmann(5.0).unwrap()).solve(&game).unwrap();
+    /// // Two turns are too few for soup (it needs three) but enough for salad.
+    /// assert_eq!(sol.values()[0], 0.0);
+    /// assert!(sol.values()[1] > 0.5);
+    /// ```
     pub fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Solution> {
         self.solve_tables(game.tables())
     }
@@ -257,6 +345,14 @@ impl ExactSolver {
     ///
     /// # Errors
     /// As [`solve`](Self::solve).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::CompiledGame, human::Rationality, solver::ExactSolver};
+    /// let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().with_prior(vec![1.0, 0.0, 0.0, 0.0]).unwrap();
+    /// let sol = ExactSolver::pedagogic(Rationality::rational()).solve_tables(&t).unwrap();
+    /// assert_eq!(sol.expected_value(), 1.0); // a robot that knows θ
+    /// ```
     pub fn solve_tables(&self, tables: &Tables) -> Result<Solution> {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
         let needs_literal = self.model == HumanModel::Literal || self.selection != Selection::UniformStart;
