@@ -23,6 +23,14 @@ pub(crate) fn check_distribution(what: &'static str, context: Option<&dyn Fn() -
     Ok(())
 }
 
+/// Checks that `prior` is a distribution over `n` objectives.
+pub(crate) fn check_prior(prior: &[f64], n: usize) -> Result<()> {
+    if prior.len() != n {
+        return Err(Error::LengthMismatch { what: "prior", expected: n, found: prior.len() });
+    }
+    check_distribution("prior", None, prior)
+}
+
 /// Checks that every entry of `v` is finite.
 pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<()> {
     match v.iter().position(|x| !x.is_finite()) {

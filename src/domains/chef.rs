@@ -354,10 +354,7 @@ impl ChefWorld {
     /// assert!(cirl::domains::ChefWorld::paper().with_prior(vec![0.2, 0.2]).is_err());
     /// ```
     pub fn with_prior(mut self, prior: Vec<f64>) -> Result<Self> {
-        if prior.len() != self.recipes.len() {
-            return Err(Error::LengthMismatch { what: "prior", expected: self.recipes.len(), found: prior.len() });
-        }
-        prob::check_distribution("prior", None, &prior)?;
+        prob::check_prior(&prior, self.recipes.len())?;
         self.prior = prior;
         Ok(self)
     }

@@ -172,10 +172,7 @@ impl CountChefWorld {
     /// assert!(cirl::domains::CountChefWorld::table1().with_prior(vec![0.4, 0.2, 0.2, 0.2]).is_ok());
     /// ```
     pub fn with_prior(mut self, prior: Vec<f64>) -> Result<Self> {
-        if prior.len() != self.recipes.len() {
-            return Err(Error::LengthMismatch { what: "prior", expected: self.recipes.len(), found: prior.len() });
-        }
-        prob::check_distribution("prior", None, &prior)?;
+        prob::check_prior(&prior, self.recipes.len())?;
         self.prior = prior;
         Ok(self)
     }

@@ -1,6 +1,6 @@
 //! Dense indexed tables of a compiled game: what every solver runs on.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::prob;
 
 /// A (robot action, human action) pair at a state, as local indices into
@@ -153,9 +153,9 @@ impl Tables {
     /// The same tables with another prior `b0`.
     ///
     /// # Errors
-    /// [`Error::LengthMismatch`] if `prior.len() != |Θ|`, and the errors of a distribution
-    /// check ([`Error::InvalidProbability`], [`Error::NotADistribution`],
-    /// [`Error::EmptySet`]).
+    /// [`crate::Error::LengthMismatch`] if `prior.len() != |Θ|`, and the errors of a distribution
+    /// check ([`crate::Error::InvalidProbability`], [`crate::Error::NotADistribution`],
+    /// [`crate::Error::EmptySet`]).
     ///
     /// # Example
     /// ```
@@ -173,7 +173,7 @@ impl Tables {
     /// The same tables with another horizon.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a horizon of 0; [`Error::MissingHorizon`] for `None`
+    /// [`crate::Error::InvalidParameter`] for a horizon of 0; [`crate::Error::MissingHorizon`] for `None`
     /// when γ = 1.
     ///
     /// # Example
@@ -190,10 +190,7 @@ impl Tables {
     }
 
     pub(crate) fn set_prior(&mut self, prior: Vec<f64>) -> Result<()> {
-        if prior.len() != self.num_objectives {
-            return Err(Error::LengthMismatch { what: "prior", expected: self.num_objectives, found: prior.len() });
-        }
-        prob::check_distribution("prior", None, &prior)?;
+        prob::check_prior(&prior, self.num_objectives)?;
         self.prior = prior;
         Ok(())
     }
