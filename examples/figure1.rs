@@ -18,9 +18,7 @@ fn main() -> Result<()> {
         ("Standard IRL (literal human)", HumanModel::Literal),
         ("CIRL (pedagogic human, pragmatic robot)", HumanModel::Pedagogic),
     ] {
-        let t0 = std::time::Instant::now();
         let sol = ExactSolver::new(model, beta).solve(&game)?;
-        let dt = t0.elapsed();
         let ep = most_likely_episode(game.tables(), &sol, soup)?;
         println!("{title}");
         println!("  {:<5} {:<16} {:<14} {:>14}", "turn", "robot", "human", "P(soup) before");
@@ -40,11 +38,10 @@ fn main() -> Result<()> {
             game.objectives().iter().zip(sol.values().iter()).map(|(r, v)| format!("{} {v:.4}", r.name())).collect();
         println!("  value per objective: {}; expected under the prior {:.4}", values.join(", "), sol.expected_value());
         println!(
-            "  ({} nodes, {} fixed-point iterations, {} non-converged nodes, {:.1?})\n",
+            "  ({} nodes, {} fixed-point iterations, {} non-converged nodes)\n",
             sol.stats().nodes,
             sol.stats().fixed_point_iterations,
-            sol.stats().nonconverged_nodes,
-            dt
+            sol.stats().nonconverged_nodes
         );
     }
     Ok(())

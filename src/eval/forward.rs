@@ -29,7 +29,9 @@ pub struct Evaluation {
 /// branches over every human action with `π(a_H | θ) > 0` and every next state with
 /// `T > 0`, and moves the belief by the belief transition of eq. 2 (unchanged on zero
 /// evidence). It sums `P(episode | θ)·Σ_t γ^t r_t`. It does not read the solver's
-/// values, so it checks them: the two agree to rounding.
+/// values, so it checks them: the two agree to rounding. Its cost is the number of
+/// episodes (`Evaluation::episodes`), exponential in the horizon: it is a check for
+/// games small enough to enumerate.
 ///
 /// # Errors
 /// [`Error::Unknown`] if a reached `(t, s, b)` has no node in the solution (the solution

@@ -114,6 +114,9 @@ pub struct FixedPoint {
     pub expected: f64,
     /// Where the selected fixed point was reached from.
     pub start: Start,
+    /// Starts iterated (1, or 2 for [`Selection::PayoffDominant`] unless the literal
+    /// policy is the uniform one).
+    pub runs: usize,
     /// Evaluations of `Q(π)` over every start tried.
     pub iterations: usize,
     /// Starts tried that did not converge (0, 1 or 2).
@@ -292,7 +295,12 @@ impl Backup {
             }
             Selection::UniformStart => self.iterate(stage, uniform(), Start::Uniform, continuation),
             Selection::PayoffDominant => {
-                let lit = self.iterate(stage, stage.literal.expect("validated").to_vec(), Start::Literal, continuation);
+                let literal = stage.literal.expect("validated");
+                let lit = self.iterate(stage, literal.to_vec(), Start::Literal, continuation);
+                if literal.iter().all(|&p| p.to_bits() == (1.0 / (n / nt) as f64).to_bits()) {
+                    // The two starts coincide, so do their fixed points: the literal one is kept.
+                    return lit;
+                }
                 let uni = self.iterate(stage, uniform(), Start::Uniform, continuation);
                 let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
                 let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
@@ -392,7 +400,7 @@ fn finish(
         value[i % nt] += p * qv;
     }
     let expected = robot::expected_value(stage.belief, &policy, &q);
-    FixedPoint { policy, q, value, expected, start, iterations, nonconverged }
+    FixedPoint { policy, q, value, expected, start, runs: 1, iterations, nonconverged }
 }
 
 #[cfg(test)]

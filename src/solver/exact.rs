@@ -431,7 +431,7 @@ impl Ctx<'_> {
                 }
             };
             if self.model == HumanModel::Pedagogic {
-                self.stats.fixed_point_runs += if backup.selection() == Selection::PayoffDominant { 2 } else { 1 };
+                self.stats.fixed_point_runs += fp.runs;
                 self.stats.fixed_point_iterations += fp.iterations;
                 self.stats.nonconverged_runs += fp.nonconverged;
             }
