@@ -25,6 +25,8 @@ use cirl::prelude::*;
 #[derive(Debug)]
 struct Args {
     counts: bool,
+    cap_given: bool,
+    selection_given: bool,
     recipes: Option<String>,
     cap: u8,
     horizon: Option<usize>,
@@ -41,6 +43,8 @@ const USAGE: &str = "usage: chefworld [--variant seed|counts] [--recipes LIST] [
 fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args, String> {
     let mut a = Args {
         counts: false,
+        cap_given: false,
+        selection_given: false,
         recipes: None,
         cap: 2,
         horizon: None,
@@ -65,7 +69,10 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 }
             }
             "--recipes" => a.recipes = Some(value),
-            "--cap" => a.cap = value.parse().map_err(|_| bad("a whole number from 0 to 255"))?,
+            "--cap" => {
+                a.cap = value.parse().map_err(|_| bad("a whole number from 0 to 255"))?;
+                a.cap_given = true;
+            }
             "--horizon" => {
                 let h: usize = value.parse().map_err(|_| bad("a whole number of turns"))?;
                 if h == 0 {
@@ -89,6 +96,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 }
             }
             "--selection" => {
+                a.selection_given = true;
                 a.selection = match value.as_str() {
                     "payoff" => Selection::PayoffDominant,
                     "literal" => Selection::LiteralStart,
@@ -109,6 +117,12 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
             }
             _ => return Err(format!("unknown flag {flag}\n{USAGE}")),
         }
+    }
+    if a.cap_given && !a.counts {
+        return Err("--cap applies to --variant counts only".to_string());
+    }
+    if a.selection_given && a.human == HumanModel::Literal {
+        return Err("--selection applies to --human pedagogic only (the literal human has no fixed point)".to_string());
     }
     Ok(a)
 }

@@ -15,9 +15,9 @@
 //! A user implements [`game::CirlGame`] with their own state, action and objective
 //! types; [`game::CompiledGame`] validates it once into dense tables; the
 //! [`solver::ExactSolver`] runs on indices; [`eval`] evaluates and simulates the result.
-//! [`domains`] has the paper's ChefWorld in both encodings. `docs/theory.md` maps each
-//! equation to the code, and `semantics` in the repository's shared spec fixes every
-//! tie-break and tolerance ([`tol`]).
+//! [`domains`] has the paper's ChefWorld in both encodings. `docs/theory.md` in the
+//! repository maps each equation, tie-break and selection rule to the code; every
+//! tolerance is named in [`tol`].
 //!
 //! # Quick start
 //! ```

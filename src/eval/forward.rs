@@ -34,9 +34,9 @@ pub struct Evaluation {
 /// games small enough to enumerate.
 ///
 /// # Errors
-/// [`Error::Unknown`] if a reached `(t, s, b)` has no node in the solution (the solution
-/// belongs to another game or prior); [`Error::LengthMismatch`] if the prior length
-/// differs.
+/// [`Error::Unknown`] if a reached `(t, s, b)` has no node in the solution, or its node
+/// does not fit the game's action sets (the solution belongs to another game);
+/// [`Error::LengthMismatch`] if the number of objectives differs.
 ///
 /// # Example
 /// ```
@@ -63,6 +63,21 @@ pub fn evaluate(tables: &Tables, solution: &Solution) -> Result<Evaluation> {
     Ok(Evaluation { values, expected, episodes })
 }
 
+/// Checks that a solution's node has the shape of the game's state (a solution of
+/// another game would otherwise index out of range).
+pub(crate) fn check_node_fits(tables: &Tables, node: &crate::solver::Node) -> Result<()> {
+    let s = node.state;
+    if s >= tables.num_states()
+        || tables.is_terminal(s)
+        || node.robot_action >= tables.num_robot_actions(s)
+        || node.human_policy.ncols() != tables.num_human_actions(s)
+        || node.human_policy.nrows() != tables.num_objectives()
+    {
+        return Err(Error::Unknown { what: "solution node for this game", label: format!("state {s}") });
+    }
+    Ok(())
+}
+
 struct Walk<'a> {
     tables: &'a Tables,
     solution: &'a Solution,
@@ -82,6 +97,7 @@ impl Walk<'_> {
             label: format!("turn {t}, state {s}, belief {b:?}"),
         })?;
         let node = self.solution.node(id);
+        check_node_fits(self.tables, node)?;
         // Continue from the node's own belief: the memo identifies beliefs within 1e-10.
         let b = node.belief.as_slice();
         let r = node.robot_action;
@@ -105,5 +121,39 @@ impl Walk<'_> {
             }
         }
         Ok(total)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domains::CountChefWorld;
+    use crate::game::CompiledGame;
+    use crate::human::Rationality;
+    use crate::solver::ExactSolver;
+
+    #[test]
+    fn counts_every_episode_and_rejects_foreign_solutions() {
+        let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+        let sol = ExactSolver::pedagogic(Rationality::boltzmann(1.0).unwrap()).solve(&game).unwrap();
+        let ev = evaluate(game.tables(), &sol).unwrap();
+        // A Boltzmann human takes every action with positive probability: 4 objectives ×
+        // 4 human actions in the first turn × (4 more, or 1 if ruined).
+        assert!(ev.episodes > 4 * 4 && ev.episodes <= 4 * 4 * 4);
+        // A solution of another prior does not fit the game's beliefs.
+        let other = game.with_prior(vec![0.1, 0.2, 0.3, 0.4]).unwrap();
+        let sol2 = ExactSolver::pedagogic(Rationality::boltzmann(1.0).unwrap()).solve(&other).unwrap();
+        assert!(evaluate(game.tables(), &sol2).is_ok(), "the solution carries its own prior");
+        let small = CompiledGame::new(&CountChefWorld::new(3, 2, vec![vec![1, 0, 0]], 2).unwrap()).unwrap();
+        assert!(matches!(evaluate(small.tables(), &sol), Err(Error::LengthMismatch { .. })));
+        // Same number of objectives, other action sets: an error, not a panic.
+        let chef = CompiledGame::new(&crate::domains::ChefWorld::paper().with_horizon(2).unwrap()).unwrap();
+        let chef_sol = ExactSolver::literal(Rationality::rational()).solve(&chef).unwrap();
+        let two = CompiledGame::new(&CountChefWorld::new(2, 2, vec![vec![1, 0], vec![0, 1]], 2).unwrap()).unwrap();
+        assert!(matches!(evaluate(two.tables(), &chef_sol), Err(Error::Unknown { .. })));
+        assert!(matches!(
+            crate::eval::rollout(two.tables(), &chef_sol, 0, &mut rand::rng()),
+            Err(Error::Unknown { .. })
+        ));
     }
 }

@@ -61,7 +61,8 @@ pub struct Trajectory {
 ///
 /// # Errors
 /// [`Error::Unknown`] if `objective` is not an objective index, or if a reached node is
-/// not in the solution (a solution of another game).
+/// not in the solution or does not fit the game (a solution of another game);
+/// [`Error::LengthMismatch`] if the number of objectives differs.
 ///
 /// # Example
 /// ```
@@ -132,6 +133,9 @@ fn play(
     if theta >= nt {
         return Err(Error::Unknown { what: "objective index", label: theta.to_string() });
     }
+    if solution.prior().len() != nt {
+        return Err(Error::LengthMismatch { what: "solution prior", expected: nt, found: solution.prior().len() });
+    }
     let mut s = tables.initial_state();
     let mut b: Vec<f64> = solution.prior().iter().copied().collect();
     let mut steps = Vec::new();
@@ -147,6 +151,7 @@ fn play(
             label: format!("turn {t}, state {s}, belief {b:?}"),
         })?;
         let node = solution.node(id);
+        super::forward::check_node_fits(tables, node)?;
         b = node.belief.iter().copied().collect();
         let r = node.robot_action;
         let pi: Vec<f64> = node.human_policy.row(theta).iter().copied().collect();

@@ -322,3 +322,69 @@ fn check_distinct<T: PartialEq + std::fmt::Debug>(what: &'static str, items: &[T
     }
     Ok(())
 }
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // exact dyadic values
+mod tests {
+    use super::*;
+
+    /// A coin: from 0 the pair leads to 1 or 2; listed with a zero-probability entry and
+    /// a repeated successor.
+    struct Coin;
+    impl CirlGame for Coin {
+        type State = u8;
+        type HumanAction = ();
+        type RobotAction = ();
+        type Objective = ();
+        fn initial_state(&self) -> u8 {
+            0
+        }
+        fn objectives(&self) -> Vec<()> {
+            vec![()]
+        }
+        fn prior(&self) -> Vec<f64> {
+            vec![1.0]
+        }
+        fn human_actions(&self, _: &u8) -> Vec<()> {
+            vec![()]
+        }
+        fn robot_actions(&self, _: &u8) -> Vec<()> {
+            vec![()]
+        }
+        fn transition(&self, s: &u8, _: &(), _: &()) -> Vec<(u8, f64)> {
+            match s {
+                0 => vec![(2, 0.25), (9, 0.0), (1, 0.5), (2, 0.25)],
+                _ => vec![(*s, 1.0)],
+            }
+        }
+        fn reward(&self, s: &u8, _: &(), _: &(), _: &()) -> f64 {
+            f64::from(*s)
+        }
+        fn is_terminal(&self, s: &u8) -> bool {
+            *s == 2
+        }
+        fn discount(&self) -> f64 {
+            0.9
+        }
+        fn horizon(&self) -> Option<usize> {
+            None
+        }
+    }
+
+    #[test]
+    fn compiles_in_breadth_first_order() {
+        let g = CompiledGame::new(&Coin).unwrap();
+        let t = g.tables();
+        // s0 first, then successors in order of first appearance; 9 has probability 0.
+        assert_eq!((g.state(0), g.state(1), g.state(2)), (&0, &2, &1));
+        assert_eq!(t.num_states(), 3);
+        assert_eq!(g.state_index(&9), None);
+        let (next, p) = t.transition(0, crate::game::ActionPair { robot: 0, human: 0 });
+        assert_eq!(next, &[1, 2]);
+        assert!((p[0] - 0.5).abs() < 1e-15 && (p[1] - 0.5).abs() < 1e-15);
+        assert!(t.is_terminal(1));
+        assert_eq!((t.num_human_actions(1), t.num_robot_actions(1)), (0, 0));
+        assert_eq!(t.reward(2, crate::game::ActionPair { robot: 0, human: 0 }), &[1.0]);
+        assert_eq!(t.horizon(), None);
+    }
+}

@@ -153,3 +153,72 @@ impl LiteralHuman {
         self.horizon
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::game::{CirlGame, CompiledGame};
+
+    /// Two turns on a line 0 → 1 → 2. The human chooses stay (0) or step (1); the robot
+    /// only waits. θ = 0 is paid 1 for stepping from 0, θ = 1 for stepping from 1.
+    struct Line;
+    impl CirlGame for Line {
+        type State = u8;
+        type HumanAction = u8;
+        type RobotAction = ();
+        type Objective = u8;
+        fn initial_state(&self) -> u8 {
+            0
+        }
+        fn objectives(&self) -> Vec<u8> {
+            vec![0, 1]
+        }
+        fn prior(&self) -> Vec<f64> {
+            vec![0.5, 0.5]
+        }
+        fn human_actions(&self, _: &u8) -> Vec<u8> {
+            vec![0, 1]
+        }
+        fn robot_actions(&self, _: &u8) -> Vec<()> {
+            vec![()]
+        }
+        fn transition(&self, s: &u8, h: &u8, _: &()) -> Vec<(u8, f64)> {
+            vec![((s + h).min(2), 1.0)]
+        }
+        fn reward(&self, s: &u8, h: &u8, _: &(), th: &u8) -> f64 {
+            f64::from(u8::from(*h == 1 && s == th))
+        }
+        fn discount(&self) -> f64 {
+            0.5
+        }
+        fn horizon(&self) -> Option<usize> {
+            Some(2)
+        }
+    }
+
+    #[test]
+    fn backward_induction_by_hand() {
+        let g = CompiledGame::new(&Line).unwrap();
+        let (s0, s1) = (0, g.state_index(&1).unwrap());
+        let lit = LiteralHuman::new(g.tables(), Rationality::boltzmann(1.0).unwrap()).unwrap();
+        let e = std::f64::consts::E;
+        // Last turn at state 1: θ = 1 has Q = (0, 1) → π(step) = e/(1+e), V = e/(1+e).
+        let v1 = e / (1.0 + e);
+        assert!((lit.value(1, s1)[1] - v1).abs() < 1e-15);
+        assert!((lit.value(1, s1)[0]).abs() < 1e-15);
+        // First turn at 0, θ = 1: staying leaves state 0, where θ = 1 can earn nothing in
+        // the last turn (V_1(0; 1) = 0); stepping reaches 1 with V_1(1; 1) = v1.
+        let q = lit.q(0, s0, 0);
+        assert!(lit.value(1, s0)[1].abs() < 1e-15);
+        assert!(q[1].abs() < 1e-15, "Q(stay; θ=1)");
+        assert!((q[2 + 1] - 0.5 * v1).abs() < 1e-15, "Q(step; θ=1)");
+        // θ = 0 is paid now for stepping: Q = (γ·V_1(0; 0), 1 + γ·V_1(1; 0)) = (0.5·v1, 1),
+        // since at turn 1 in state 0 θ = 0 again steps with probability v1.
+        assert!((q[0] - 0.5 * v1).abs() < 1e-15);
+        assert!((q[2] - 1.0).abs() < 1e-15);
+        // At the horizon the value is 0.
+        assert_eq!(lit.value(2, s0), &[0.0, 0.0]);
+        let pi = lit.policy(0, s0, 0);
+        assert!((pi[0] + pi[2] - 1.0).abs() < 1e-15);
+    }
+}

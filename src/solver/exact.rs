@@ -142,6 +142,10 @@ impl Solution {
     }
     /// A node.
     ///
+    /// # Panics
+    /// If `id` is not a node of this solution (ids come from [`root`](Self::root),
+    /// [`lookup`](Self::lookup), [`reachable`](Self::reachable) and [`Child::node`]).
+    ///
     /// # Example
     /// See [`Solution`], whose example uses it.
     pub fn node(&self, id: NodeId) -> &Node {
@@ -499,5 +503,132 @@ impl Ctx<'_> {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // exact 0/1 values and point masses
+mod tests {
+    use super::*;
+    use crate::game::{CirlGame, CompiledGame};
+
+    /// Turn 1: the human signals 0 or 1 (free); turn 2: the robot guesses θ ∈ {0, 1}
+    /// and is paid 1 if right.
+    struct Signal {
+        prior: Vec<f64>,
+    }
+    impl CirlGame for Signal {
+        type State = u8;
+        type HumanAction = u8;
+        type RobotAction = u8;
+        type Objective = u8;
+        fn initial_state(&self) -> u8 {
+            0
+        }
+        fn objectives(&self) -> Vec<u8> {
+            vec![0, 1]
+        }
+        fn prior(&self) -> Vec<f64> {
+            self.prior.clone()
+        }
+        fn human_actions(&self, s: &u8) -> Vec<u8> {
+            if *s == 0 { vec![0, 1] } else { vec![0] }
+        }
+        fn robot_actions(&self, s: &u8) -> Vec<u8> {
+            if *s == 0 { vec![0] } else { vec![0, 1] }
+        }
+        fn transition(&self, s: &u8, _: &u8, _: &u8) -> Vec<(u8, f64)> {
+            vec![(s + 1, 1.0)]
+        }
+        fn reward(&self, s: &u8, _: &u8, r: &u8, th: &u8) -> f64 {
+            f64::from(u8::from(*s == 1 && r == th))
+        }
+        fn is_terminal(&self, s: &u8) -> bool {
+            *s == 2
+        }
+        fn discount(&self) -> f64 {
+            1.0
+        }
+        fn horizon(&self) -> Option<usize> {
+            Some(2)
+        }
+    }
+
+    fn solve(prior: Vec<f64>, solver: ExactSolver) -> Solution {
+        solver.solve(&CompiledGame::new(&Signal { prior }).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn the_robot_guesses_the_more_likely_objective_and_ties_go_first() {
+        // The literal human knows the robot would know θ: signals are uninformative, so
+        // the robot guesses by the prior.
+        let lit = ExactSolver::literal(Rationality::rational());
+        let sol = solve(vec![0.3, 0.7], lit);
+        assert_eq!(sol.values().as_slice(), &[0.0, 1.0]);
+        assert!((sol.expected_value() - 0.7).abs() < 1e-15);
+        let sol = solve(vec![0.5, 0.5], lit);
+        assert_eq!(sol.values().as_slice(), &[1.0, 0.0], "a tie goes to the first guess");
+        let root = sol.node(sol.root().unwrap());
+        assert_eq!(root.children.len(), 2);
+        assert!(root.children.iter().all(|c| c.on_path && c.node.is_some()));
+        assert_eq!(sol.stats().fixed_point_iterations, 0);
+    }
+
+    #[test]
+    fn babbling_is_a_fixed_point_and_counted() {
+        // Both starts are uniform here, so the default selection runs one start per node.
+        let sol = solve(vec![0.5, 0.5], ExactSolver::pedagogic(Rationality::boltzmann(2.0).unwrap()));
+        assert!((sol.expected_value() - 0.5).abs() < 1e-15);
+        let root = sol.node(sol.root().unwrap());
+        assert_eq!(root.start, Some(Start::Literal));
+        assert_eq!(root.human_policy.as_slice(), &[0.5; 4]);
+        let s = sol.stats();
+        assert_eq!((s.nonconverged_runs, s.nonconverged_nodes), (0, 0));
+        // One run per (node, robot action): one robot action at s0, two guesses at the leaf.
+        assert_eq!((s.nodes, s.fixed_point_runs), (2, 3));
+        assert!(s.fixed_point_iterations >= s.fixed_point_runs);
+    }
+
+    #[test]
+    fn a_terminal_start_has_no_root() {
+        struct Done;
+        impl CirlGame for Done {
+            type State = ();
+            type HumanAction = ();
+            type RobotAction = ();
+            type Objective = u8;
+            fn initial_state(&self) {}
+            fn objectives(&self) -> Vec<u8> {
+                vec![0]
+            }
+            fn prior(&self) -> Vec<f64> {
+                vec![1.0]
+            }
+            fn human_actions(&self, _: &()) -> Vec<()> {
+                vec![]
+            }
+            fn robot_actions(&self, _: &()) -> Vec<()> {
+                vec![]
+            }
+            fn transition(&self, _: &(), _: &(), _: &()) -> Vec<((), f64)> {
+                vec![]
+            }
+            fn reward(&self, _: &(), _: &(), _: &(), _: &u8) -> f64 {
+                0.0
+            }
+            fn is_terminal(&self, _: &()) -> bool {
+                true
+            }
+            fn discount(&self) -> f64 {
+                1.0
+            }
+            fn horizon(&self) -> Option<usize> {
+                Some(3)
+            }
+        }
+        let sol = ExactSolver::pedagogic(Rationality::rational()).solve(&CompiledGame::new(&Done).unwrap()).unwrap();
+        assert_eq!(sol.root(), None);
+        assert_eq!(sol.expected_value(), 0.0);
+        assert!(sol.reachable().is_empty());
     }
 }
