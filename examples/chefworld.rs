@@ -55,9 +55,6 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
         discount: 1.0,
     };
     while let Some(flag) = it.next() {
-        if flag == "--help" || flag == "-h" {
-            return Err(USAGE.to_string());
-        }
         let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
         let bad = |what: &str| format!("invalid value {value:?} for {flag}: expected {what}");
         match flag.as_str() {
@@ -225,6 +222,10 @@ fn run(args: &Args) -> std::result::Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    if std::env::args().skip(1).any(|a| a == "--help" || a == "-h") {
+        println!("{USAGE}");
+        return ExitCode::SUCCESS;
+    }
     let result = parse_args(std::env::args().skip(1)).and_then(|a| run(&a));
     match result {
         Ok(()) => ExitCode::SUCCESS,
