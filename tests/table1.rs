@@ -71,3 +71,17 @@ fn cirl_beats_irl_for_every_beta() {
         assert!(c > i + 0.02, "β = {}: CIRL {c}, IRL {i}", beta.beta());
     }
 }
+
+#[test]
+fn statistics_count_both_starts() {
+    let beta = Rationality::boltzmann(2.5).unwrap();
+    let pd = solve(HumanModel::Pedagogic, beta, Selection::PayoffDominant).stats();
+    let lit = solve(HumanModel::Pedagogic, beta, Selection::LiteralStart).stats();
+    // Every (node, robot action) runs one start, or two where the literal policy is not
+    // uniform; payoff-dominant selection visits at least the literal start's nodes.
+    assert!(pd.fixed_point_runs > pd.nodes && pd.fixed_point_runs > lit.fixed_point_runs);
+    assert!(pd.fixed_point_iterations > lit.fixed_point_iterations);
+    assert!(pd.nodes >= lit.nodes);
+    let irl = solve(HumanModel::Literal, beta, Selection::PayoffDominant).stats();
+    assert_eq!((irl.fixed_point_runs, irl.fixed_point_iterations), (0, 0));
+}

@@ -297,13 +297,15 @@ impl Backup {
             Selection::PayoffDominant => {
                 let literal = stage.literal.expect("validated");
                 let lit = self.iterate(stage, literal.to_vec(), Start::Literal, continuation);
-                if literal.iter().all(|&p| p.to_bits() == (1.0 / (n / nt) as f64).to_bits()) {
+                let uniform = uniform();
+                if literal.iter().zip(&uniform).all(|(a, b)| a.to_bits() == b.to_bits()) {
                     // The two starts coincide, so do their fixed points: the literal one is kept.
                     return lit;
                 }
-                let uni = self.iterate(stage, uniform(), Start::Uniform, continuation);
+                let uni = self.iterate(stage, uniform, Start::Uniform, continuation);
                 let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
                 let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
+                best.runs = 2;
                 best.iterations = iterations;
                 best.nonconverged = nonconverged;
                 best
@@ -317,13 +319,12 @@ impl Backup {
         &self,
         stage: &Stage<'_>,
         policy: Vec<f64>,
-        start: Start,
         continuation: &mut Continuation<'_>,
     ) -> FixedPoint {
         let mut scratch = Scratch::new(stage.belief.len());
         let mut q = vec![0.0; policy.len()];
         self.q_of(stage, &policy, &mut q, &mut scratch, continuation);
-        finish(stage, policy, q, start, 1, 0)
+        finish(stage, policy, q, Start::Literal, 1, 0)
     }
 
     fn iterate(

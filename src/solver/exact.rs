@@ -431,7 +431,7 @@ impl Ctx<'_> {
                 HumanModel::Pedagogic => backup.run(&stage, &mut cont),
                 HumanModel::Literal => {
                     let pi = stage.literal.expect("literal model has a literal table").to_vec();
-                    backup.evaluate(&stage, pi, Start::Literal, &mut cont)
+                    backup.evaluate(&stage, pi, &mut cont)
                 }
             };
             if self.model == HumanModel::Pedagogic {
