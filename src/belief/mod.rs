@@ -138,14 +138,7 @@ impl Belief {
         if likelihood.len() != self.len() {
             return Err(Error::LengthMismatch { what: "likelihood", expected: self.len(), found: likelihood.len() });
         }
-        if let Some(index) = likelihood.iter().position(|l| !l.is_finite() || *l < 0.0) {
-            return Err(Error::InvalidProbability {
-                what: "likelihood",
-                context: None,
-                index,
-                value: likelihood[index],
-            });
-        }
+        prob::check_probabilities("likelihood", None, likelihood)?;
         let mut out = vec![0.0; self.len()];
         match posterior_into(self.as_slice(), |k| likelihood[k], &mut out) {
             Some(_) => Ok(Self { p: DVector::from_vec(out) }),

@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use crate::belief;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::game::{ActionPair, Tables};
 use crate::solver::Solution;
 
@@ -34,9 +34,9 @@ pub struct Evaluation {
 /// games small enough to enumerate.
 ///
 /// # Errors
-/// [`Error::Unknown`] if a reached `(t, s, b)` has no node in the solution, or its node
+/// [`crate::Error::Unknown`] if a reached `(t, s, b)` has no node in the solution, or its node
 /// does not fit the game's action sets (the solution belongs to another game);
-/// [`Error::LengthMismatch`] if the number of objectives differs.
+/// [`crate::Error::LengthMismatch`] if the number of objectives differs.
 ///
 /// # Example
 /// ```
@@ -47,10 +47,8 @@ pub struct Evaluation {
 /// assert!((ev.expected - sol.expected_value()).abs() < 1e-9);
 /// ```
 pub fn evaluate(tables: &Tables, solution: &Solution) -> Result<Evaluation> {
+    super::check_objectives(tables, solution)?;
     let nt = tables.num_objectives();
-    if solution.prior().len() != nt {
-        return Err(Error::LengthMismatch { what: "solution prior", expected: nt, found: solution.prior().len() });
-    }
     let mut values = DVector::zeros(nt);
     let mut episodes = 0;
     let b0: Vec<f64> = solution.prior().iter().copied().collect();
@@ -61,21 +59,6 @@ pub fn evaluate(tables: &Tables, solution: &Solution) -> Result<Evaluation> {
     }
     let expected = solution.prior().dot(&values);
     Ok(Evaluation { values, expected, episodes })
-}
-
-/// Checks that a solution's node has the shape of the game's state (a solution of
-/// another game would otherwise index out of range).
-pub(crate) fn check_node_fits(tables: &Tables, node: &crate::solver::Node) -> Result<()> {
-    let s = node.state;
-    if s >= tables.num_states()
-        || tables.is_terminal(s)
-        || node.robot_action >= tables.num_robot_actions(s)
-        || node.human_policy.ncols() != tables.num_human_actions(s)
-        || node.human_policy.nrows() != tables.num_objectives()
-    {
-        return Err(Error::Unknown { what: "solution node for this game", label: format!("state {s}") });
-    }
-    Ok(())
 }
 
 struct Walk<'a> {
@@ -92,12 +75,7 @@ impl Walk<'_> {
             self.episodes += 1;
             return Ok(0.0);
         }
-        let id = self.solution.lookup(t, s, b).ok_or_else(|| Error::Unknown {
-            what: "solution node",
-            label: format!("turn {t}, state {s}, belief {b:?}"),
-        })?;
-        let node = self.solution.node(id);
-        check_node_fits(self.tables, node)?;
+        let node = super::node_at(self.tables, self.solution, t, s, b)?;
         // Continue from the node's own belief: the memo identifies beliefs within 1e-10.
         let b = node.belief.as_slice();
         let r = node.robot_action;
@@ -127,6 +105,7 @@ impl Walk<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Error;
     use crate::domains::CountChefWorld;
     use crate::game::CompiledGame;
     use crate::human::Rationality;

@@ -133,9 +133,7 @@ fn play(
     if theta >= nt {
         return Err(Error::Unknown { what: "objective index", label: theta.to_string() });
     }
-    if solution.prior().len() != nt {
-        return Err(Error::LengthMismatch { what: "solution prior", expected: nt, found: solution.prior().len() });
-    }
+    super::check_objectives(tables, solution)?;
     let mut s = tables.initial_state();
     let mut b: Vec<f64> = solution.prior().iter().copied().collect();
     let mut steps = Vec::new();
@@ -146,12 +144,7 @@ fn play(
         if tables.is_terminal(s) {
             break;
         }
-        let id = solution.lookup(t, s, &b).ok_or_else(|| Error::Unknown {
-            what: "solution node",
-            label: format!("turn {t}, state {s}, belief {b:?}"),
-        })?;
-        let node = solution.node(id);
-        super::forward::check_node_fits(tables, node)?;
+        let node = super::node_at(tables, solution, t, s, &b)?;
         b = node.belief.iter().copied().collect();
         let r = node.robot_action;
         let pi: Vec<f64> = node.human_policy.row(theta).iter().copied().collect();

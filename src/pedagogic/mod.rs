@@ -167,13 +167,7 @@ impl Backup {
     /// assert!(Backup::new(Rationality::rational(), -1.0).is_err());
     /// ```
     pub fn new(rationality: Rationality, discount: f64) -> Result<Self> {
-        if !(0.0..=1.0).contains(&discount) {
-            return Err(Error::InvalidParameter {
-                name: "discount",
-                value: discount,
-                expected: "a discount γ in [0, 1]",
-            });
-        }
+        prob::check_discount(discount)?;
         Ok(Self { rationality, discount, selection: Selection::default(), options: FixedPointOptions::default() })
     }
 

@@ -416,9 +416,7 @@ impl Ctx<'_> {
         let model = self.model;
         let nt = tables.num_objectives();
         let (nr, nh) = (tables.num_robot_actions(s), tables.num_human_actions(s));
-        let mut best: Option<(usize, FixedPoint)> = None;
-        let mut robot_values = Vec::with_capacity(nr);
-        let mut nonconverged = 0;
+        let mut fixed_points: Vec<FixedPoint> = Vec::with_capacity(nr);
         for r in 0..nr {
             let base = (tables.pair_offset[s] + r * nh) * nt;
             let stage = Stage {
@@ -434,19 +432,18 @@ impl Ctx<'_> {
                     backup.evaluate(&stage, pi, &mut cont)
                 }
             };
-            if self.model == HumanModel::Pedagogic {
+            if model == HumanModel::Pedagogic {
                 self.stats.fixed_point_runs += fp.runs;
                 self.stats.fixed_point_iterations += fp.iterations;
                 self.stats.nonconverged_runs += fp.nonconverged;
             }
-            nonconverged += fp.nonconverged;
-            robot_values.push(fp.expected);
-            // eq. 3 with the first-action tie rule, as robot::choose.
-            if best.is_none() || robot::argmax_first(&robot_values) == r {
-                best = Some((r, fp));
-            }
+            fixed_points.push(fp);
         }
-        let (robot_action, fp) = best.expect("a non-terminal state has a robot action");
+        let nonconverged = fixed_points.iter().map(|fp| fp.nonconverged).sum();
+        let robot_values: Vec<f64> = fixed_points.iter().map(|fp| fp.expected).collect();
+        // eq. 3 with the first-action tie rule (robot::choose without the input checks).
+        let robot_action = robot::argmax_first(&robot_values);
+        let fp = fixed_points.swap_remove(robot_action);
         let children = self.children(t, s, robot_action, b, &fp.policy);
         let node = Node {
             turn: t,
@@ -457,7 +454,7 @@ impl Ctx<'_> {
             human_policy: DMatrix::from_column_slice(nt, nh, &fp.policy),
             q: DMatrix::from_column_slice(nt, nh, &fp.q),
             value: DVector::from_vec(fp.value),
-            start: (self.model == HumanModel::Pedagogic).then_some(fp.start),
+            start: (model == HumanModel::Pedagogic).then_some(fp.start),
             nonconverged,
             children,
         };
