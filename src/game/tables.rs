@@ -111,6 +111,14 @@ impl Tables {
         let p = self.pair(s, a);
         &self.rewards[p * self.num_objectives..(p + 1) * self.num_objectives]
     }
+    /// `r(s, ·, a_R = r; ·)` as one action-major `|A_H(s)| × |Θ|` block (entry `h·|Θ| + θ`),
+    /// the layout of a [`crate::pedagogic::Stage`].
+    pub(crate) fn reward_block(&self, s: usize, r: usize) -> &[f64] {
+        let (nh, nt) = (self.n_human[s], self.num_objectives);
+        let base = (self.pair_offset[s] + r * nh) * nt;
+        &self.rewards[base..base + nh * nt]
+    }
+
     /// `T(· | s, a_H, a_R)` as parallel slices of next states and probabilities
     /// (positive, summing to 1 within [`crate::tol::DISTRIBUTION_SUM`]).
     ///

@@ -2,7 +2,7 @@
 
 use super::Rationality;
 use crate::error::{Error, Result};
-use crate::game::Tables;
+use crate::game::{ActionPair, Tables};
 
 /// The literal human: she acts as if the robot already knew θ.
 ///
@@ -73,11 +73,10 @@ impl LiteralHuman {
                     for r in 0..nr {
                         let base = tables.pair_offset[s] + r * nh;
                         for h in 0..nh {
-                            let pair = base + h;
-                            let range = tables.trans_offset[pair]..tables.trans_offset[pair + 1];
-                            let cont: f64 =
-                                range.map(|k| tables.trans_prob[k] * v_next[tables.trans_next[k] * nt + th]).sum();
-                            q[t][pair * nt + th] = tables.rewards[pair * nt + th] + gamma * cont;
+                            let a = ActionPair { robot: r, human: h };
+                            let (next, prob) = tables.transition(s, a);
+                            let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v_next[sn * nt + th]).sum();
+                            q[t][(base + h) * nt + th] = tables.reward(s, a)[th] + gamma * cont;
                         }
                         let qt = &q[t];
                         let pt = &mut policy[t];

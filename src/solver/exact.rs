@@ -418,12 +418,8 @@ impl Ctx<'_> {
         let (nr, nh) = (tables.num_robot_actions(s), tables.num_human_actions(s));
         let mut fixed_points: Vec<FixedPoint> = Vec::with_capacity(nr);
         for r in 0..nr {
-            let base = (tables.pair_offset[s] + r * nh) * nt;
-            let stage = Stage {
-                belief: b,
-                reward: &tables.rewards[base..base + nh * nt],
-                literal: literal.map(|l| l.policy(t, s, r)),
-            };
+            let stage =
+                Stage { belief: b, reward: tables.reward_block(s, r), literal: literal.map(|l| l.policy(t, s, r)) };
             let mut cont = |h: usize, post: &[f64], out: &mut [f64]| self.continuation(t, s, r, h, post, out);
             let fp = match model {
                 HumanModel::Pedagogic => backup.run(&stage, &mut cont),
