@@ -139,6 +139,44 @@ pub enum Error {
     /// taken the observed action (eq. 2 is undefined).
     #[error("zero evidence: the observed action has probability 0 under every objective in the belief's support")]
     ZeroEvidence,
+    /// A solver would need more work than its budget allows (for example the coordinator
+    /// POMDP's |A_H|^|Θ|·|A_R| actions, or exact plan enumeration on a large game).
+    #[error("{what}: {needed:e} needed, budget {limit}")]
+    BudgetExceeded {
+        /// What was counted.
+        what: &'static str,
+        /// How many would be needed (at least; may be a lower bound).
+        needed: f64,
+        /// The budget.
+        limit: u64,
+    },
+    /// A valid request that this solver or format does not support, such as the
+    /// coordinator baseline with a Boltzmann human.
+    #[error("unsupported: {what}: {reason}")]
+    Unsupported {
+        /// What was asked for.
+        what: &'static str,
+        /// Why it is not supported, and what to use instead.
+        reason: String,
+    },
+    /// An iteration that must converge did not within its limit.
+    #[error("{what} did not converge after {iterations} iterations (residual {residual:e})")]
+    NotConverged {
+        /// What was iterated.
+        what: &'static str,
+        /// Iterations run.
+        iterations: usize,
+        /// The last residual.
+        residual: f64,
+    },
+    /// A `.pomdp` file that does not follow Cassandra's grammar.
+    #[error("line {line} of the .pomdp input: {message}")]
+    Parse {
+        /// The 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 /// `Result` with the crate's [`Error`](enum@Error).

@@ -49,6 +49,7 @@ pub mod eval;
 pub mod game;
 pub mod human;
 pub mod pedagogic;
+pub mod pomdp;
 mod prob;
 pub mod robot;
 pub mod solver;

@@ -32,3 +32,14 @@ pub const SELECTION: f64 = 1e-12;
 
 /// The exact solver memoises nodes on the belief rounded to this grid.
 pub const MEMO_ROUNDING: f64 = 1e-10;
+
+/// Pointwise dominance pruning of α-vectors: `u` dominates `v` when
+/// `u(θ) ≥ v(θ) − PRUNE` for every θ (the earlier of two equal vectors is kept).
+pub const PRUNE: f64 = 1e-12;
+
+/// The stationary literal human (γ < 1, no horizon) iterates `V_lit` until
+/// `max |ΔV| ≤ LITERAL_RESIDUAL`.
+pub const LITERAL_RESIDUAL: f64 = 1e-12;
+
+/// At most this many sweeps for the stationary literal human.
+pub const LITERAL_MAX_SWEEPS: usize = 100_000;

@@ -6,7 +6,8 @@ use cirl::belief::Belief;
 use cirl::domains::CountChefWorld;
 use cirl::game::{CompileOptions, CompiledGame};
 use cirl::human::{LiteralHuman, Rationality};
-use cirl::solver::ExactSolver;
+use cirl::pomdp::Pomdp;
+use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolver, PointBasedSolver};
 use cirl::{Error, robot};
 use common::Toy;
 
@@ -77,7 +78,13 @@ fn horizon_rules() {
     let g = compile(Toy { horizon: None, discount: 0.9, ..Toy::default() }).unwrap();
     let e = ExactSolver::pedagogic(Rationality::rational()).solve(&g).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
-    assert!(matches!(LiteralHuman::new(g.tables(), Rationality::rational()), Err(Error::MissingHorizon { .. })));
+    // The literal human of such a game is the stationary one.
+    assert_eq!(LiteralHuman::new(g.tables(), Rationality::rational()).unwrap().horizon(), None);
+    // The finite-horizon plan solvers need a horizon too.
+    let e = PlanSolver::pedagogic(Rationality::rational()).solve(&g).unwrap_err();
+    assert!(matches!(e, Error::MissingHorizon { .. }));
+    let e = CoordinatorSolver::new(Rationality::rational()).unwrap().solve(&g).unwrap_err();
+    assert!(matches!(e, Error::MissingHorizon { .. }));
     assert!(matches!(g.with_horizon(Some(0)), Err(Error::InvalidParameter { .. })));
     let g1 = compile(Toy::default()).unwrap();
     assert!(matches!(g1.with_horizon(None), Err(Error::MissingHorizon { .. })));
@@ -132,4 +139,53 @@ fn errors_display_their_fields() {
         msg.contains("transition") && msg.contains("0.89") && msg.contains("1e-9") && msg.contains("state 0"),
         "{msg}"
     );
+}
+
+#[test]
+fn plan_solver_limits_and_unsupported_combinations() {
+    let g = compile(Toy::default()).unwrap();
+    // The coordinator's human is rational by construction.
+    for b in [0.5, 5.0] {
+        let e = CoordinatorSolver::new(Rationality::boltzmann(b).unwrap()).unwrap_err();
+        assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    }
+    // Budgets are errors with the count, not hangs.
+    let e = PlanSolver::pedagogic(Rationality::rational()).with_budget(3).solve(&g).unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { limit: 3, needed, .. } if needed > 3.0), "{e}");
+    let e = CoordinatorSolver::new(Rationality::rational()).unwrap().with_budget(3).solve(&g).unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { limit: 3, .. }), "{e}");
+    // Point-based parameters.
+    let pb = PointBasedSolver::pedagogic(Rationality::rational());
+    assert!(matches!(pb.with_points(0), Err(Error::InvalidParameter { name: "points", .. })));
+    assert!(matches!(pb.with_resolution(0), Err(Error::InvalidParameter { name: "resolution", .. })));
+    for tol in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(pb.with_tolerance(tol, 10), Err(Error::InvalidParameter { name: "tolerance", .. })));
+    }
+    assert!(matches!(pb.with_tolerance(1e-6, 0), Err(Error::InvalidParameter { name: "max_sweeps", .. })));
+}
+
+#[test]
+fn pomdp_models_are_validated() {
+    let g = compile(Toy::default()).unwrap();
+    let good = Pomdp::coordinator(g.tables()).unwrap();
+    assert!(good.validate().is_ok());
+    let mut p = good.clone();
+    p.discount = 1.5;
+    assert!(matches!(p.validate(), Err(Error::InvalidParameter { name: "discount", .. })));
+    let mut p = good.clone();
+    p.transitions[0][0][0].1 = f64::NAN;
+    assert!(matches!(p.validate(), Err(Error::InvalidProbability { .. })));
+    let mut p = good.clone();
+    p.observation[0][0][0].1 = 0.5;
+    assert!(matches!(p.validate(), Err(Error::NotADistribution { .. })));
+    let mut p = good.clone();
+    p.reward[0][0] = f64::INFINITY;
+    assert!(matches!(p.validate(), Err(Error::NonFiniteValue { .. })));
+    let mut p = good.clone();
+    p.start.pop();
+    assert!(matches!(p.validate(), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(p.value(2), Err(Error::LengthMismatch { .. })));
+    let mut p = good;
+    p.actions.clear();
+    assert!(matches!(p.validate(), Err(Error::EmptySet { .. })));
 }

@@ -3,6 +3,7 @@
 use super::Rationality;
 use crate::error::{Error, Result};
 use crate::game::{ActionPair, Tables};
+use crate::tol;
 
 /// The literal human: she acts as if the robot already knew θ.
 ///
@@ -24,7 +25,7 @@ use crate::game::{ActionPair, Tables};
 /// let s0 = game.tables().initial_state();
 /// // Every recipe is reachable in two turns by a team that knows θ.
 /// assert_eq!(lit.value(0, s0), &[1.0, 1.0, 1.0, 1.0]);
-/// assert_eq!((lit.horizon(), lit.rationality().is_rational()), (2, true));
+/// assert_eq!((lit.horizon(), lit.rationality().is_rational()), (Some(2), true));
 /// // Robot adds ingredient 0 (r = 1): for recipe (0,2,1) the human cannot save the dish,
 /// // so she is indifferent; for (2,0,2) she adds 0 or 2 (uniform over the best).
 /// let (pi, q) = (lit.policy(0, s0, 1), lit.q(0, s0, 1));
@@ -35,73 +36,78 @@ use crate::game::{ActionPair, Tables};
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiteralHuman {
     rationality: Rationality,
-    horizon: usize,
+    horizon: Option<usize>,
     num_objectives: usize,
     pair_offset: Vec<usize>,
     n_human: Vec<usize>,
-    /// `policy[t][pair · |Θ| + θ]`, pairs as in [`Tables`].
+    /// `policy[t][pair · |Θ| + θ]`, pairs as in [`Tables`]; one slice if stationary.
     policy: Vec<Vec<f64>>,
     q: Vec<Vec<f64>>,
-    /// `value[t][s · |Θ| + θ]`, for `t ∈ 0..=horizon`.
+    /// `value[t][s · |Θ| + θ]`, for `t ∈ 0..=horizon`; one slice if stationary.
     value: Vec<Vec<f64>>,
+    /// Sweeps of value iteration for a stationary table (0 for a finite horizon).
+    sweeps: usize,
 }
 
 impl LiteralHuman {
     /// Computes `π_lit`, `Q_lit` and `V_lit` by backward induction over the game's horizon.
     ///
+    /// A game without a horizon (γ < 1) gets the stationary table: `V_lit` by value
+    /// iteration until `max |ΔV| ≤` [`crate::tol::LITERAL_RESIDUAL`], and then the same
+    /// `π_lit` at every turn.
+    ///
     /// # Errors
-    /// [`Error::MissingHorizon`] if the game has no horizon.
+    /// [`Error::NotConverged`] if the stationary iteration has not converged after
+    /// [`crate::tol::LITERAL_MAX_SWEEPS`] sweeps (the Boltzmann operator is not always a
+    /// contraction).
     pub fn new(tables: &Tables, rationality: Rationality) -> Result<Self> {
-        let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let npairs = *tables.pair_offset.last().unwrap_or(&0);
-        let gamma = tables.discount();
-        let mut value = vec![vec![0.0; ns * nt]; horizon + 1];
-        let mut policy = vec![vec![0.0; npairs * nt]; horizon];
-        let mut q = vec![vec![0.0; npairs * nt]; horizon];
-        for t in (0..horizon).rev() {
-            let (now, later) = value.split_at_mut(t + 1);
-            let (v_now, v_next) = (&mut now[t], &later[0]);
-            for s in 0..ns {
-                let (nr, nh) = (tables.n_robot[s], tables.n_human[s]);
-                if tables.is_terminal(s) {
-                    continue;
-                }
-                for th in 0..nt {
-                    let mut best = f64::NEG_INFINITY;
-                    for r in 0..nr {
-                        let base = tables.pair_offset[s] + r * nh;
-                        for h in 0..nh {
-                            let a = ActionPair { robot: r, human: h };
-                            let (next, prob) = tables.transition(s, a);
-                            let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v_next[sn * nt + th]).sum();
-                            q[t][(base + h) * nt + th] = tables.reward(s, a)[th] + gamma * cont;
-                        }
-                        let qt = &q[t];
-                        let pt = &mut policy[t];
-                        rationality.policy_strided(
-                            nh,
-                            |h| qt[(base + h) * nt + th],
-                            |h, p| pt[(base + h) * nt + th] = p,
-                        );
-                        let val: f64 = (0..nh).map(|h| pt[(base + h) * nt + th] * qt[(base + h) * nt + th]).sum();
-                        best = best.max(val);
-                    }
-                    v_now[s * nt + th] = best;
-                }
-            }
-        }
-        Ok(Self {
+        let mut out = Self {
             rationality,
-            horizon,
+            horizon: tables.horizon(),
             num_objectives: nt,
             pair_offset: tables.pair_offset.clone(),
             n_human: tables.n_human.clone(),
-            policy,
-            q,
-            value,
-        })
+            policy: Vec::new(),
+            q: Vec::new(),
+            value: Vec::new(),
+            sweeps: 0,
+        };
+        match tables.horizon() {
+            Some(horizon) => {
+                out.value = vec![vec![0.0; ns * nt]; horizon + 1];
+                out.policy = vec![vec![0.0; npairs * nt]; horizon];
+                out.q = vec![vec![0.0; npairs * nt]; horizon];
+                for t in (0..horizon).rev() {
+                    let (now, later) = out.value.split_at_mut(t + 1);
+                    sweep(tables, rationality, &later[0], &mut out.q[t], &mut out.policy[t], &mut now[t]);
+                }
+            }
+            None => {
+                let (mut q, mut pi) = (vec![0.0; npairs * nt], vec![0.0; npairs * nt]);
+                let (mut v, mut next) = (vec![0.0; ns * nt], vec![0.0; ns * nt]);
+                let mut residual = f64::INFINITY;
+                while residual > tol::LITERAL_RESIDUAL {
+                    if out.sweeps == tol::LITERAL_MAX_SWEEPS {
+                        return Err(Error::NotConverged {
+                            what: "the stationary literal human's value iteration",
+                            iterations: out.sweeps,
+                            residual,
+                        });
+                    }
+                    sweep(tables, rationality, &v, &mut q, &mut pi, &mut next);
+                    residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                    std::mem::swap(&mut v, &mut next);
+                    out.sweeps += 1;
+                }
+                out.value = vec![v];
+                out.policy = vec![pi];
+                out.q = vec![q];
+            }
+        }
+        Ok(out)
     }
 
     fn block(&self, s: usize, r: usize) -> std::ops::Range<usize> {
@@ -116,7 +122,7 @@ impl LiteralHuman {
     /// # Example
     /// See [`LiteralHuman`], whose example uses it.
     pub fn policy(&self, t: usize, s: usize, r: usize) -> &[f64] {
-        &self.policy[t][self.block(s, r)]
+        &self.policy[t.min(self.policy.len() - 1)][self.block(s, r)]
     }
 
     /// `Q_lit,t(s, ·, a_R = r; ·)`, laid out as [`policy`](Self::policy).
@@ -124,7 +130,7 @@ impl LiteralHuman {
     /// # Example
     /// See [`LiteralHuman`], whose example uses it.
     pub fn q(&self, t: usize, s: usize, r: usize) -> &[f64] {
-        &self.q[t][self.block(s, r)]
+        &self.q[t.min(self.q.len() - 1)][self.block(s, r)]
     }
 
     /// `V_lit,t(s; ·)`, one entry per objective (`t ≤ horizon`; zero at the horizon).
@@ -133,7 +139,7 @@ impl LiteralHuman {
     /// See [`LiteralHuman`], whose example uses it.
     pub fn value(&self, t: usize, s: usize) -> &[f64] {
         let nt = self.num_objectives;
-        &self.value[t][s * nt..(s + 1) * nt]
+        &self.value[t.min(self.value.len() - 1)][s * nt..(s + 1) * nt]
     }
 
     /// The β this table was computed with.
@@ -144,12 +150,66 @@ impl LiteralHuman {
         self.rationality
     }
 
-    /// The horizon this table covers.
+    /// The horizon this table covers, `None` for a stationary table.
     ///
     /// # Example
     /// See [`LiteralHuman`], whose example uses it.
-    pub fn horizon(&self) -> usize {
+    pub fn horizon(&self) -> Option<usize> {
         self.horizon
+    }
+
+    /// The value-iteration sweeps a stationary table took (0 for a finite horizon).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::CompiledGame, human::{LiteralHuman, Rationality}};
+    /// let w = CountChefWorld::table1().with_discount(0.9, None).unwrap();
+    /// let g = CompiledGame::new(&w).unwrap();
+    /// let lit = LiteralHuman::new(g.tables(), Rationality::boltzmann(2.0).unwrap()).unwrap();
+    /// assert_eq!(lit.horizon(), None);
+    /// assert!(lit.sweeps() > 0);
+    /// // A stationary table is the same at every turn.
+    /// assert_eq!(lit.policy(0, 0, 0), lit.policy(7, 0, 0));
+    /// ```
+    pub fn sweeps(&self) -> usize {
+        self.sweeps
+    }
+}
+
+/// One backward step: `q`, `policy` and `v_now` from `v_next`, for every state.
+fn sweep(
+    tables: &Tables,
+    rationality: Rationality,
+    v_next: &[f64],
+    q: &mut [f64],
+    policy: &mut [f64],
+    v_now: &mut [f64],
+) {
+    let nt = tables.num_objectives();
+    let gamma = tables.discount();
+    for s in 0..tables.num_states() {
+        let (nr, nh) = (tables.n_robot[s], tables.n_human[s]);
+        if tables.is_terminal(s) {
+            v_now[s * nt..(s + 1) * nt].fill(0.0);
+            continue;
+        }
+        for th in 0..nt {
+            let mut best = f64::NEG_INFINITY;
+            for r in 0..nr {
+                let base = tables.pair_offset[s] + r * nh;
+                for h in 0..nh {
+                    let a = ActionPair { robot: r, human: h };
+                    let (next, prob) = tables.transition(s, a);
+                    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v_next[sn * nt + th]).sum();
+                    q[(base + h) * nt + th] = tables.reward(s, a)[th] + gamma * cont;
+                }
+                let (qt, pt) = (&*q, &mut *policy);
+                rationality.policy_strided(nh, |h| qt[(base + h) * nt + th], |h, p| pt[(base + h) * nt + th] = p);
+                let val: f64 = (0..nh).map(|h| pt[(base + h) * nt + th] * qt[(base + h) * nt + th]).sum();
+                best = best.max(val);
+            }
+            v_now[s * nt + th] = best;
+        }
     }
 }
 

@@ -1,0 +1,210 @@
+//! Flat POMDPs in Cassandra's `.pomdp` format: export of CIRL games, a small reader, and
+//! an exact finite-horizon value for re-solving what was read.
+//!
+//! - [`Pomdp::coordinator`]: the coordinator POMDP of Hadfield-Menell et al. (2016) for
+//!   the rational human. States `S × Θ`; actions `(δ_H: Θ → A_H, a_R)`; observations the
+//!   human action and the next state.
+//! - [`Pomdp::literal`]: the POMDP the robot faces with the literal human (π_lit is a
+//!   fixed part of the dynamics). π_lit is time-indexed, and an observation in this format
+//!   depends on the action and the end state only, so its states are
+//!   `(t, s, a_H that led there, θ)`.
+//!
+//! Terminal states, and the horizon in the literal POMDP, become one absorbing
+//! zero-reward state per objective. Floats are written with digits on both sides of the
+//! point, names as `[a-z][a-z0-9_]*`. Many solvers need γ < 1: for γ = 1 the file says
+//! `# horizon: H` in a comment, which [`Pomdp::parse`] reads back. A robot action index
+//! that a state lacks (action sets may depend on the state) acts as that state's last
+//! robot action.
+//!
+//! # Example
+//! ```
+//! use cirl::prelude::*;
+//! use cirl::pomdp::Pomdp;
+//! use cirl::solver::CoordinatorSolver;
+//! let game = CompiledGame::new(&CountChefWorld::table1())?;
+//! let pomdp = Pomdp::coordinator(game.tables())?;
+//! let text = pomdp.to_cassandra();
+//! assert!(text.contains("discount: 1.0") && text.contains("# horizon: 2"));
+//! let back = Pomdp::parse(&text)?;
+//! let coord = CoordinatorSolver::new(Rationality::rational())?.solve(&game)?;
+//! assert!((back.value(back.horizon().unwrap())? - coord.expected_value()).abs() < 1e-12);
+//! # Ok::<(), cirl::Error>(())
+//! ```
+
+mod export;
+mod read;
+
+use std::collections::HashMap;
+
+use crate::error::{Error, Result};
+use crate::robot;
+
+/// Values memoised on (steps to go, belief rounded to `tol::MEMO_ROUNDING`).
+type Memo = HashMap<(usize, Vec<(usize, i64)>), f64>;
+
+/// A finite POMDP ⟨S, A, Ω, T, O, R, γ, b0⟩ with named states, actions and observations
+/// and sparse tables.
+///
+/// # Example
+/// See the [module](self) docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pomdp {
+    /// State names.
+    pub states: Vec<String>,
+    /// Action names.
+    pub actions: Vec<String>,
+    /// Observation names.
+    pub observations: Vec<String>,
+    /// γ.
+    pub discount: f64,
+    /// The horizon from a `# horizon: H` comment, if any.
+    pub horizon: Option<usize>,
+    /// The start belief over states.
+    pub start: Vec<f64>,
+    /// `transitions[a][s]`: the non-zero `(s', T(s' | s, a))`.
+    pub transitions: Vec<Vec<Vec<(usize, f64)>>>,
+    /// `observation[a][s']`: the non-zero `(o, O(o | s', a))`.
+    pub observation: Vec<Vec<Vec<(usize, f64)>>>,
+    /// `reward[a][s]`: the expected immediate reward `R(s, a)`.
+    pub reward: Vec<Vec<f64>>,
+    /// Comment lines written at the top (without `#`).
+    pub comments: Vec<String>,
+}
+
+impl Pomdp {
+    /// The horizon from the file's `# horizon: H` note.
+    ///
+    /// # Example
+    /// See the [module](self) docs.
+    pub fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+
+    /// Checks that every table is a distribution where it must be one and that all sizes
+    /// agree.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`], [`Error::NotADistribution`], [`Error::InvalidProbability`],
+    /// [`Error::NonFiniteValue`], [`Error::EmptySet`], [`Error::InvalidParameter`] (γ).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::pomdp::Pomdp;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let mut p = Pomdp::literal(game.tables(), Rationality::rational())?;
+    /// assert!(p.validate().is_ok());
+    /// p.start[0] += 0.5;
+    /// assert!(matches!(p.validate(), Err(Error::NotADistribution { .. })));
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        let (ns, na, no) = (self.states.len(), self.actions.len(), self.observations.len());
+        for (what, n) in [("POMDP states", ns), ("POMDP actions", na), ("POMDP observations", no)] {
+            if n == 0 {
+                return Err(Error::EmptySet { what, context: None });
+            }
+        }
+        crate::prob::check_discount(self.discount)?;
+        if self.start.len() != ns {
+            return Err(Error::LengthMismatch { what: "start belief", expected: ns, found: self.start.len() });
+        }
+        crate::prob::check_distribution("start belief", None, &self.start)?;
+        for (what, table, rows) in
+            [("transition table", &self.transitions, ns), ("observation table", &self.observation, ns)]
+        {
+            if table.len() != na {
+                return Err(Error::LengthMismatch { what, expected: na, found: table.len() });
+            }
+            let cols = if what == "transition table" { ns } else { no };
+            for (a, per_action) in table.iter().enumerate() {
+                if per_action.len() != rows {
+                    return Err(Error::LengthMismatch { what, expected: rows, found: per_action.len() });
+                }
+                for (s, row) in per_action.iter().enumerate() {
+                    if let Some(&(j, _)) = row.iter().find(|(j, _)| *j >= cols) {
+                        return Err(Error::LengthMismatch { what, expected: cols, found: j + 1 });
+                    }
+                    let p: Vec<f64> = row.iter().map(|&(_, p)| p).collect();
+                    let ctx = || format!("action {}, state {}", self.actions[a], self.states[s]);
+                    crate::prob::check_distribution(what, Some(&ctx), &p)?;
+                }
+            }
+        }
+        if self.reward.len() != na || self.reward.iter().any(|r| r.len() != ns) {
+            return Err(Error::LengthMismatch { what: "reward table", expected: na * ns, found: self.reward.len() });
+        }
+        for r in &self.reward {
+            crate::prob::check_finite("reward table", r)?;
+        }
+        Ok(())
+    }
+
+    /// The exact optimal value of the start belief over `horizon` steps, by expectimax
+    /// over the beliefs reachable from it:
+    /// `V_k(b) = max_a [Σ_s b(s)·R(s, a) + γ·Σ_o P(o | b, a)·V_k−1(b^{a,o})]`, `V_0 = 0`,
+    /// memoised on beliefs rounded to [`crate::tol::MEMO_ROUNDING`]. Meant for re-solving
+    /// small exported models; it is exponential in the horizon.
+    ///
+    /// # Errors
+    /// The errors of [`Pomdp::validate`].
+    ///
+    /// # Example
+    /// See the [module](self) docs.
+    pub fn value(&self, horizon: usize) -> Result<f64> {
+        self.validate()?;
+        let b0: Vec<(usize, f64)> = self.start.iter().copied().enumerate().filter(|&(_, p)| p > 0.0).collect();
+        let mut memo = HashMap::new();
+        Ok(self.expectimax(&b0, horizon, &mut memo))
+    }
+
+    fn expectimax(&self, b: &[(usize, f64)], k: usize, memo: &mut Memo) -> f64 {
+        if k == 0 || b.is_empty() {
+            return 0.0;
+        }
+        let key = (k, b.iter().map(|&(s, p)| (s, (p / crate::tol::MEMO_ROUNDING).round() as i64)).collect());
+        if let Some(&v) = memo.get(&key) {
+            return v;
+        }
+        let mut values = Vec::with_capacity(self.actions.len());
+        for a in 0..self.actions.len() {
+            let mut v: f64 = b.iter().map(|&(s, p)| p * self.reward[a][s]).sum();
+            // Unnormalised next beliefs per observation.
+            let mut next: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
+            for &(s, p) in b {
+                for &(s2, t) in &self.transitions[a][s] {
+                    for &(o, q) in &self.observation[a][s2] {
+                        let w = p * t * q;
+                        if w <= 0.0 {
+                            continue;
+                        }
+                        let entry = match next.iter_mut().find(|(oo, _)| *oo == o) {
+                            Some(e) => e,
+                            None => {
+                                next.push((o, Vec::new()));
+                                next.last_mut().expect("just pushed")
+                            }
+                        };
+                        match entry.1.iter_mut().find(|(ss, _)| *ss == s2) {
+                            Some(x) => x.1 += w,
+                            None => entry.1.push((s2, w)),
+                        }
+                    }
+                }
+            }
+            next.sort_by_key(|(o, _)| *o);
+            for (_, mut post) in next {
+                post.sort_by_key(|(s, _)| *s);
+                let z: f64 = post.iter().map(|(_, w)| w).sum();
+                for x in &mut post {
+                    x.1 /= z;
+                }
+                v += self.discount * z * self.expectimax(&post, k - 1, memo);
+            }
+            values.push(v);
+        }
+        let v = values[robot::argmax_first(&values)];
+        memo.insert(key, v);
+        v
+    }
+}

@@ -1,0 +1,192 @@
+//! Export to Cassandra's `.pomdp` format, the reader, and re-solving what was read.
+
+mod common;
+
+use cirl::Error;
+use cirl::domains::{ChefWorld, CountChefWorld};
+use cirl::game::{CirlGame, CompiledGame, Tables};
+use cirl::human::Rationality;
+use cirl::pomdp::Pomdp;
+use cirl::solver::{CoordinatorSolver, ExactSolver};
+use common::Toy;
+
+fn games() -> Vec<Tables> {
+    vec![
+        CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone(),
+        CompiledGame::new(&Toy::default()).unwrap().tables().clone(),
+        CompiledGame::new(&Toy { discount: 0.8, horizon: Some(3), prior: vec![0.9, 0.1], ..Toy::default() })
+            .unwrap()
+            .tables()
+            .clone(),
+        CompiledGame::new(&ChefWorld::paper().with_horizon(2).unwrap()).unwrap().tables().clone(),
+    ]
+}
+
+/// Every number in the body has digits on both sides of the point; every name is
+/// `[a-z][a-z0-9_]*`.
+fn check_grammar(text: &str) {
+    let is_name = |w: &str| {
+        w.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+            && w.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+    };
+    for line in text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()) {
+        let (key, rest) = line.split_once(':').expect("every line is `key: …`");
+        match key {
+            "values" => assert_eq!(rest.trim(), "reward"),
+            "states" | "actions" | "observations" => {
+                assert!(rest.split_whitespace().all(is_name), "{line}");
+            }
+            _ => {
+                for w in rest.split_whitespace().filter(|w| *w != ":" && *w != "*") {
+                    if is_name(w) {
+                        continue;
+                    }
+                    let (a, b) = w.trim_start_matches('-').split_once('.').unwrap_or_else(|| panic!("{w} in {line}"));
+                    assert!(
+                        !a.is_empty() && !b.is_empty() && (a.to_owned() + b).chars().all(|c| c.is_ascii_digit()),
+                        "{w}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
+    for (gi, t) in games().iter().enumerate() {
+        let p = Pomdp::coordinator(t).unwrap();
+        let text = p.to_cassandra();
+        check_grammar(&text);
+        let back = Pomdp::parse(&text).unwrap();
+        assert!(back == p, "game {gi}: the reader gives back the written model");
+        let h = back.horizon().expect("the file notes the horizon");
+        assert_eq!(Some(h), t.horizon());
+        let coord = CoordinatorSolver::new(Rationality::rational()).unwrap().solve_tables(t).unwrap();
+        let v = back.value(h).unwrap();
+        assert!((v - coord.expected_value()).abs() < 1e-12, "game {gi}: {v} vs {}", coord.expected_value());
+    }
+}
+
+#[test]
+fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
+    for (gi, t) in games().iter().enumerate() {
+        for beta in
+            [Rationality::boltzmann(1.0).unwrap(), Rationality::boltzmann(5.0).unwrap(), Rationality::rational()]
+        {
+            let p = Pomdp::literal(t, beta).unwrap();
+            let text = p.to_cassandra();
+            check_grammar(&text);
+            let back = Pomdp::parse(&text).unwrap();
+            assert!(back == p, "game {gi}");
+            let tree = ExactSolver::literal(beta).solve_tables(t).unwrap();
+            // The time is in the state, so any horizon ≥ H gives the same value.
+            let h = back.horizon().unwrap();
+            let v = back.value(h).unwrap();
+            assert!((v - tree.expected_value()).abs() < 1e-12, "game {gi}, β = {}", beta.beta());
+            assert!((back.value(h + 2).unwrap() - v).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn terminal_states_absorb_with_zero_reward_and_discount_one_gets_a_horizon_note() {
+    let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
+    let p = Pomdp::coordinator(&t).unwrap();
+    let text = p.to_cassandra();
+    assert!(text.contains("# horizon: 2\n"));
+    assert!(text.lines().any(|l| l.starts_with("# discount 1: solve with a finite horizon of 2 steps")));
+    let ruined = (0..t.num_states()).find(|&s| t.is_terminal(s)).unwrap();
+    for th in 0..t.num_objectives() {
+        let i = ruined * t.num_objectives() + th;
+        for a in 0..p.actions.len() {
+            assert_eq!(p.transitions[a][i], vec![(i, 1.0)]);
+            assert_eq!(p.reward[a][i], 0.0);
+        }
+    }
+    // A discounted game without a horizon has no horizon note.
+    let w = CountChefWorld::table1().with_discount(0.9, None).unwrap();
+    let g = CompiledGame::new(&w).unwrap();
+    let text = Pomdp::coordinator(g.tables()).unwrap().to_cassandra();
+    assert!(!text.contains("# horizon:") && text.contains("discount: 0.9\n"));
+}
+
+/// Two states with different numbers of human actions.
+struct Uneven;
+impl CirlGame for Uneven {
+    type State = u8;
+    type HumanAction = u8;
+    type RobotAction = u8;
+    type Objective = u8;
+    fn initial_state(&self) -> u8 {
+        0
+    }
+    fn objectives(&self) -> Vec<u8> {
+        vec![0, 1]
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![0.5, 0.5]
+    }
+    fn human_actions(&self, s: &u8) -> Vec<u8> {
+        if *s == 0 { vec![0, 1] } else { vec![0] }
+    }
+    fn robot_actions(&self, s: &u8) -> Vec<u8> {
+        if *s == 0 { vec![0] } else { vec![0, 1] }
+    }
+    fn transition(&self, s: &u8, _: &u8, _: &u8) -> Vec<(u8, f64)> {
+        vec![(s + 1, 1.0)]
+    }
+    fn reward(&self, s: &u8, h: &u8, r: &u8, th: &u8) -> f64 {
+        f64::from(u8::from(*s == 1 && r == th)) + 0.1 * f64::from(u8::from(*s == 0 && h == th))
+    }
+    fn is_terminal(&self, s: &u8) -> bool {
+        *s == 2
+    }
+    fn discount(&self) -> f64 {
+        1.0
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(2)
+    }
+}
+
+#[test]
+fn state_dependent_action_sets() {
+    let g = CompiledGame::new(&Uneven).unwrap();
+    // The coordinator's observation must be readable from the end state: refused.
+    assert!(matches!(Pomdp::coordinator(g.tables()), Err(Error::Unsupported { .. })));
+    // The literal POMDP puts the human action in the state; a missing robot action acts
+    // as the state's last one, which adds no option, so the value is unchanged.
+    let beta = Rationality::boltzmann(2.0).unwrap();
+    let p = Pomdp::parse(&Pomdp::literal(g.tables(), beta).unwrap().to_cassandra()).unwrap();
+    let tree = ExactSolver::literal(beta).solve(&g).unwrap();
+    assert!((p.value(2).unwrap() - tree.expected_value()).abs() < 1e-12);
+}
+
+#[test]
+fn the_reader_reports_bad_input_with_its_line() {
+    let good = "discount: 0.9\nvalues: reward\nstates: a b\nactions: 1\nobservations: 1\nstart: 0.5 0.5\nT: * identity\nO: * uniform\n";
+    assert!(Pomdp::parse(good).is_ok());
+    let cases = [
+        ("discount: x\n", 1),
+        ("discount: 0.9\nvalues: money\n", 2),
+        (&good.replace("T: * identity", "T: * : a : c 1.0"), 7),
+        (&good.replace("O: * uniform", "O: * : a : 0 1.0\nQ: 1"), 9),
+        (&good.replace("start: 0.5 0.5", "start: 0.5"), 6),
+    ];
+    for (text, line) in cases {
+        match Pomdp::parse(text) {
+            Err(Error::Parse { line: l, .. }) => assert_eq!(l, line, "{text}"),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    // Grammatical, but T is not a distribution: the validation error.
+    let bad = good.replace("T: * identity", "T: * : a : a 0.5\nT: * : b : b 1.0");
+    assert!(matches!(Pomdp::parse(&bad), Err(Error::NotADistribution { .. })));
+    // Missing preamble entries.
+    assert!(matches!(Pomdp::parse("values: reward\n"), Err(Error::Parse { .. })));
+    // Costs are negated rewards; `R` with wildcards; a later entry overwrites.
+    let costs = good.replace("values: reward", "values: cost") + "R: * : a : * : * 2.0\nR: * : a : * : * 3.0\n";
+    let p = Pomdp::parse(&costs).unwrap();
+    assert_eq!(p.reward[0], vec![-3.0, 0.0]);
+}
