@@ -12,15 +12,36 @@
 //!   --selection payoff|literal|uniform   equilibrium selection (default payoff)
 //!   --prior p1,p2,...            the robot's prior over the recipes (default uniform)
 //!   --discount G                 γ in [0, 1] (default 1)
+//!   --solver tree|plans|pbvi|coordinator
+//!                                the belief-tree equilibrium (default), exact conditional
+//!                                plans, point-based plans, or the coordinator POMDP
+//!                                (rational human only)
+//!   --points N                   pbvi: the belief set's size (default 64)
+//!   --resolution K               pbvi: the simplex grid's resolution (default 2)
+//!   --horizon none               pbvi with --discount < 1: the infinite horizon
 //! ```
 //!
-//! Bad flags print a message and exit with code 2. The last line of the output is one
-//! JSON object: `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`.
+//! Bad flags and combinations (the coordinator with a Boltzmann or literal human,
+//! `--selection` with a plan solver, `--points` without pbvi, …) print a message and exit
+//! with code 2. The last line of the output is one JSON object:
+//! `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`. For the tree solver
+//! `nodes` counts belief nodes and `nonconverged` the nodes whose fixed point did not
+//! converge; for the plan solvers `nodes` counts the plans kept and `nonconverged` is 1 if
+//! point-based value iteration stopped above its residual tolerance, else 0.
 
 use std::process::ExitCode;
 
 use cirl::domains::{ChefWorld, CountChefWorld, Recipe};
 use cirl::prelude::*;
+use cirl::solver::{CoordinatorSolver, PlanSolution, PlanSolver, PointBasedSolver};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SolverKind {
+    Tree,
+    Plans,
+    Pbvi,
+    Coordinator,
+}
 
 #[derive(Debug)]
 struct Args {
@@ -30,6 +51,10 @@ struct Args {
     recipes: Option<String>,
     cap: u8,
     horizon: Option<usize>,
+    infinite: bool,
+    solver: SolverKind,
+    points: Option<usize>,
+    resolution: Option<usize>,
     beta: Rationality,
     human: HumanModel,
     selection: Selection,
@@ -38,7 +63,8 @@ struct Args {
 }
 
 const USAGE: &str = "usage: chefworld [--variant seed|counts] [--recipes LIST] [--cap N] [--horizon N] \
-[--beta B|rational] [--human pedagogic|literal] [--selection payoff|literal|uniform] [--prior p1,p2,...] [--discount G]";
+[--beta B|rational] [--human pedagogic|literal] [--selection payoff|literal|uniform] [--prior p1,p2,...] [--discount G] \
+[--solver tree|plans|pbvi|coordinator] [--points N] [--resolution K] [--horizon none]";
 
 fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args, String> {
     let mut a = Args {
@@ -48,6 +74,10 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
         recipes: None,
         cap: 2,
         horizon: None,
+        infinite: false,
+        solver: SolverKind::Tree,
+        points: None,
+        resolution: None,
         beta: Rationality::boltzmann(5.0).expect("5 is a valid β"),
         human: HumanModel::Pedagogic,
         selection: Selection::PayoffDominant,
@@ -70,6 +100,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 a.cap = value.parse().map_err(|_| bad("a whole number from 0 to 255"))?;
                 a.cap_given = true;
             }
+            "--horizon" if value == "none" => a.infinite = true,
             "--horizon" => {
                 let h: usize = value.parse().map_err(|_| bad("a whole number of turns"))?;
                 if h == 0 {
@@ -112,6 +143,23 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 }
                 a.discount = g;
             }
+            "--solver" => {
+                a.solver = match value.as_str() {
+                    "tree" => SolverKind::Tree,
+                    "plans" => SolverKind::Plans,
+                    "pbvi" => SolverKind::Pbvi,
+                    "coordinator" => SolverKind::Coordinator,
+                    _ => return Err(bad("tree, plans, pbvi or coordinator")),
+                }
+            }
+            "--points" => match value.parse::<usize>() {
+                Ok(n) if n > 0 => a.points = Some(n),
+                _ => return Err(bad("a whole number of belief points ≥ 1")),
+            },
+            "--resolution" => match value.parse::<usize>() {
+                Ok(k) if k > 0 => a.resolution = Some(k),
+                _ => return Err(bad("a grid resolution ≥ 1")),
+            },
             _ => return Err(format!("unknown flag {flag}\n{USAGE}")),
         }
     }
@@ -121,51 +169,132 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
     if a.selection_given && a.human == HumanModel::Literal {
         return Err("--selection applies to --human pedagogic only (the literal human has no fixed point)".to_string());
     }
+    if a.selection_given && a.solver != SolverKind::Tree {
+        return Err("--selection applies to --solver tree only (plan solvers take the best plan)".to_string());
+    }
+    if a.solver == SolverKind::Coordinator && !a.beta.is_rational() {
+        return Err(format!(
+            "--solver coordinator needs --beta rational (the coordinator POMDP's human is rational), not β = {}",
+            a.beta.beta()
+        ));
+    }
+    if a.solver == SolverKind::Coordinator && a.human == HumanModel::Literal {
+        return Err("--solver coordinator has no literal human; use --solver plans --human literal".to_string());
+    }
+    if (a.points.is_some() || a.resolution.is_some()) && a.solver != SolverKind::Pbvi {
+        return Err("--points and --resolution apply to --solver pbvi only".to_string());
+    }
+    if a.infinite && (a.solver != SolverKind::Pbvi || a.discount >= 1.0) {
+        return Err("--horizon none needs --solver pbvi and --discount < 1".to_string());
+    }
     Ok(a)
+}
+
+/// What every solver reports.
+struct Summary {
+    values: Vec<f64>,
+    expected: f64,
+    nodes: usize,
+    nonconverged: usize,
+    first_robot_action: Option<usize>,
+    detail: String,
+}
+
+fn plan_summary(sol: &PlanSolution, nonconverged: usize, detail: String) -> Summary {
+    Summary {
+        values: sol.values().iter().copied().collect(),
+        expected: sol.expected_value(),
+        nodes: sol.num_plans(),
+        nonconverged,
+        first_robot_action: sol.root_plan().map(|p| p.robot_action),
+        detail,
+    }
+}
+
+fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
+    let steps = |sol: &PlanSolution| {
+        let s: Vec<String> = sol.steps().iter().map(|s| format!("t{}: {}/{}", s.turn, s.generated, s.kept)).collect();
+        format!("plans generated/kept per turn: {}", s.join(", "))
+    };
+    Ok(match args.solver {
+        SolverKind::Tree => {
+            let sol = ExactSolver::new(args.human, args.beta).with_selection(args.selection).solve_tables(tables)?;
+            let s = sol.stats();
+            Summary {
+                values: sol.values().iter().copied().collect(),
+                expected: sol.expected_value(),
+                nodes: s.nodes,
+                nonconverged: s.nonconverged_nodes,
+                first_robot_action: sol.root().map(|r| sol.node(r).robot_action),
+                detail: format!(
+                    "{} nodes, {} fixed-point iterations, {} non-converged nodes",
+                    s.nodes, s.fixed_point_iterations, s.nonconverged_nodes
+                ),
+            }
+        }
+        SolverKind::Plans => {
+            let sol = PlanSolver::new(args.human, args.beta).solve_tables(tables)?;
+            plan_summary(&sol, 0, steps(&sol))
+        }
+        SolverKind::Coordinator => {
+            let sol = CoordinatorSolver::new(args.beta)?.solve_tables(tables)?;
+            plan_summary(&sol, 0, steps(&sol))
+        }
+        SolverKind::Pbvi => {
+            let mut pb = PointBasedSolver::new(args.human, args.beta);
+            if let Some(n) = args.points {
+                pb = pb.with_points(n)?;
+            }
+            if let Some(k) = args.resolution {
+                pb = pb.with_resolution(k)?;
+            }
+            let tables = if args.infinite { tables.with_horizon(None)? } else { tables.clone() };
+            let sol = pb.solve_tables(&tables)?;
+            let st = sol.point_stats().expect("point-based solutions carry their stats");
+            let detail = format!(
+                "{} belief points ({} on the grid), {} expansion rounds, {} sweeps, residual {}, converged {}",
+                st.points,
+                st.grid_points,
+                st.expansion_rounds,
+                st.sweeps,
+                st.residual.map_or("n/a (finite horizon)".to_string(), |r| format!("{r:e}")),
+                st.converged
+            );
+            plan_summary(&sol, usize::from(!st.converged), detail)
+        }
+    })
 }
 
 /// Solves a compiled game and prints the summary and the JSON line.
 fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) -> Result<()> {
-    let solver = ExactSolver::new(args.human, args.beta).with_selection(args.selection);
-    let sol = solver.solve(game)?;
     let t = game.tables();
+    let sum = solve(t, args)?;
     println!(
-        "{} recipes, {} states, horizon {}, γ = {}, β = {}, human {:?}, selection {:?}",
+        "{} recipes, {} states, horizon {}, γ = {}, β = {}, human {:?}, solver {:?}{}",
         names.len(),
         t.num_states(),
-        sol.horizon(),
+        if args.infinite { "none".to_string() } else { t.horizon().map_or("none".to_string(), |h| h.to_string()) },
         t.discount(),
         args.beta.beta(),
         args.human,
-        args.selection
+        args.solver,
+        if args.solver == SolverKind::Tree { format!(", selection {:?}", args.selection) } else { String::new() }
     );
-    if let Some(root) = sol.root() {
-        let node = sol.node(root);
-        let a = &game.robot_actions(node.state)[node.robot_action];
-        println!("first robot action: {a:?}");
+    if let Some(r) = sum.first_robot_action {
+        println!("first robot action: {:?}", &game.robot_actions(t.initial_state())[r]);
     }
-    for (name, v) in names.iter().zip(sol.values().iter()) {
+    for (name, v) in names.iter().zip(&sum.values) {
         println!("value[{name}] = {v:.6}");
     }
-    let s = sol.stats();
-    println!(
-        "expected {:.6}; {} nodes, {} fixed-point iterations, {} non-converged nodes",
-        sol.expected_value(),
-        s.nodes,
-        s.fixed_point_iterations,
-        s.nonconverged_nodes
-    );
-    let values: Vec<String> = names
-        .iter()
-        .zip(sol.values().iter())
-        .map(|(n, v)| format!("{}: {}", json_string(n), json_number(*v)))
-        .collect();
+    println!("expected {:.6}; {}", sum.expected, sum.detail);
+    let values: Vec<String> =
+        names.iter().zip(&sum.values).map(|(n, v)| format!("{}: {}", json_string(n), json_number(*v))).collect();
     println!(
         "{{\"values\": {{{}}}, \"expected\": {}, \"nodes\": {}, \"nonconverged\": {}}}",
         values.join(", "),
-        json_number(sol.expected_value()),
-        s.nodes,
-        s.nonconverged_nodes
+        json_number(sum.expected),
+        sum.nodes,
+        sum.nonconverged
     );
     Ok(())
 }

@@ -47,6 +47,7 @@ pub mod domains;
 pub mod error;
 pub mod eval;
 pub mod game;
+mod hash;
 pub mod human;
 pub mod pedagogic;
 pub mod pomdp;

@@ -6,6 +6,10 @@
 //! [`Error::ZeroEvidence`], and the solvers' belief transition [`transition_into`] leaves
 //! the belief unchanged (an off-path action).
 
+mod grid;
+
+pub use grid::{MAX_GRID_POINTS, SimplexGrid};
+
 use nalgebra::DVector;
 
 use crate::error::{Error, Result};

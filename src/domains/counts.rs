@@ -143,6 +143,58 @@ impl CountChefWorld {
             .expect("the Table 1 configuration is valid")
     }
 
+    /// The scaling family of the benchmarks (docs/performance.md): `ingredients` ∈ 3..=5
+    /// and `objectives` ∈ 1..=6 recipes from a fixed list, cap 2, uniform prior, γ = 1.
+    ///
+    /// - 3 ingredients, horizon 2: (0,2,1) (1,0,2) (2,1,1) (2,0,2) (1,2,0) (0,1,2), Table 1's
+    ///   four first;
+    /// - 4 ingredients, horizon 2: (2,0,2,0) (0,2,0,2) (2,2,0,0) (0,0,2,2) (2,0,0,2) (0,2,2,0);
+    /// - 5 ingredients, horizon 3: (2,0,2,0,2) (0,0,2,0,2) (0,0,2,2,0) (0,2,2,0,0) (2,0,2,0,0)
+    ///   (0,0,2,2,2), the issue's six.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] outside those ranges.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::CountChefWorld;
+    /// let w = CountChefWorld::scaling(3, 4).unwrap();
+    /// assert_eq!(w, CountChefWorld::table1());
+    /// assert!(CountChefWorld::scaling(6, 2).is_err());
+    /// ```
+    pub fn scaling(ingredients: usize, objectives: usize) -> Result<Self> {
+        let (list, horizon): (&[&[u8]], usize) = match ingredients {
+            3 => (&[&[0, 2, 1], &[1, 0, 2], &[2, 1, 1], &[2, 0, 2], &[1, 2, 0], &[0, 1, 2]], 2),
+            4 => (&[&[2, 0, 2, 0], &[0, 2, 0, 2], &[2, 2, 0, 0], &[0, 0, 2, 2], &[2, 0, 0, 2], &[0, 2, 2, 0]], 2),
+            5 => (
+                &[
+                    &[2, 0, 2, 0, 2],
+                    &[0, 0, 2, 0, 2],
+                    &[0, 0, 2, 2, 0],
+                    &[0, 2, 2, 0, 0],
+                    &[2, 0, 2, 0, 0],
+                    &[0, 0, 2, 2, 2],
+                ],
+                3,
+            ),
+            _ => {
+                return Err(Error::InvalidParameter {
+                    name: "ingredients",
+                    value: ingredients as f64,
+                    expected: "3, 4 or 5 ingredients in the scaling family",
+                });
+            }
+        };
+        if !(1..=list.len()).contains(&objectives) {
+            return Err(Error::InvalidParameter {
+                name: "objectives",
+                value: objectives as f64,
+                expected: "1 to 6 objectives in the scaling family",
+            });
+        }
+        Self::new(ingredients, 2, list[..objectives].iter().map(|r| r.to_vec()).collect(), horizon)
+    }
+
     /// The same world with discount γ and horizon (`None`: infinite, needs γ < 1).
     ///
     /// # Errors

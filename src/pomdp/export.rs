@@ -8,8 +8,8 @@ use crate::error::{Error, Result};
 use crate::game::{ActionPair, Tables};
 use crate::human::{LiteralHuman, Rationality};
 
-/// The most actions an exported coordinator POMDP may have.
-const MAX_COORDINATOR_ACTIONS: u64 = 1 << 20;
+/// The most table rows (actions × states) an exported coordinator POMDP may have.
+const MAX_COORDINATOR_ROWS: u64 = 50_000_000;
 
 /// Adds `(j, p)` to a sparse row, merging a repeated `j`.
 fn add(row: &mut Vec<(usize, f64)>, j: usize, p: f64) {
@@ -61,7 +61,9 @@ impl Pomdp {
     /// # Errors
     /// [`Error::Unsupported`] if `|A_H(s)|` is not the same at every non-terminal state
     /// (the observation could then not be read from the end state);
-    /// [`Error::BudgetExceeded`] for more than 2^20 coordinator actions.
+    /// [`Error::BudgetExceeded`] if actions × states exceeds 5·10^7 (the tables would not
+    /// fit in memory; count ChefWorld with 6 objectives and 5 ingredients has
+    /// 279 936 × 1 464).
     ///
     /// # Example
     /// See the [module](super) docs.
@@ -82,7 +84,11 @@ impl Pomdp {
         }
         let nr = max_robot_actions(tables).max(1);
         let rules = (nh as f64).powi(nt as i32);
-        crate::solver::plans::check_budget("coordinator POMDP actions", rules * nr as f64, MAX_COORDINATOR_ACTIONS)?;
+        crate::solver::plans::check_budget(
+            "coordinator POMDP rows (actions × states)",
+            rules * nr as f64 * (ns * nt) as f64,
+            MAX_COORDINATOR_ROWS,
+        )?;
         let rules = rules as usize;
         let states: Vec<String> = (0..ns).flat_map(|s| (0..nt).map(move |th| format!("s{s}_th{th}"))).collect();
         let observations: Vec<String> = (0..nh).flat_map(|h| (0..ns).map(move |s| format!("h{h}_s{s}"))).collect();

@@ -492,19 +492,6 @@ pub(crate) fn reachable_by_turn(tables: &Tables, horizon: usize) -> Vec<Vec<usiz
     out
 }
 
-/// Maps `f` over `items` in order, in parallel with the `rayon` feature.
-pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T> + Sync + Send) -> Result<Vec<T>> {
-    #[cfg(feature = "rayon")]
-    {
-        use rayon::prelude::*;
-        items.par_iter().map(|&s| f(s)).collect()
-    }
-    #[cfg(not(feature = "rayon"))]
-    {
-        items.iter().map(|&s| f(s)).collect()
-    }
-}
-
 /// Exact finite-horizon value iteration: for `t = H−1, …, 0` and every state reachable at
 /// `t`, `backup(t, s, next)` returns the kept plans, where `next` is turn `t+1`'s layer
 /// (`None` at the last turn).
@@ -519,7 +506,7 @@ pub(crate) fn backward(
     let mut steps = Vec::with_capacity(horizon);
     for t in (0..horizon).rev() {
         let next = layers.get(t + 1).map(Vec::as_slice);
-        let kept = map_states(&reach[t], |s| backup(t, s, next))?;
+        let kept = crate::solver::map_states(&reach[t], |s| backup(t, s, next))?;
         let mut layer = vec![Vec::new(); ns];
         let mut step = StepStats { turn: t, states: reach[t].len(), ..StepStats::default() };
         for (&s, k) in reach[t].iter().zip(kept) {

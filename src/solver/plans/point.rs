@@ -3,8 +3,9 @@
 
 use super::{
     Answer, Kept, Plan, PlanSolution, Pruning, Slot, StepStats, answer, backward, combinations, continuation_of,
-    continuation_values, dot, map_states, reachable_by_turn, slots,
+    continuation_values, dot, reachable_by_turn, slots,
 };
+use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, Tables};
 use crate::human::{LiteralHuman, Rationality};
@@ -257,7 +258,7 @@ impl PointBasedSolver {
             HumanModel::Pedagogic => None,
         };
         let ctx = Ctx { solver: self, tables, literal: literal.as_ref() };
-        let mut beliefs = initial_beliefs(tables.prior(), self.resolution);
+        let mut beliefs = initial_beliefs(tables.prior(), self.resolution)?;
         let grid_points = beliefs.len();
         let target = self.points.max(grid_points);
         let horizon = tables.horizon();
@@ -386,7 +387,7 @@ impl Ctx<'_> {
         let mut sweeps = 0;
         while sweeps < self.solver.max_sweeps {
             let prev = layer.as_deref();
-            let kept = map_states(states, |s| Ok(self.backup_all(beliefs, 0, s, prev)))?;
+            let kept = crate::solver::map_states(states, |s| Ok(self.backup_all(beliefs, 0, s, prev)))?;
             let mut next = vec![Vec::new(); ns];
             let mut step = StepStats { turn: steps.len(), states: states.len(), ..StepStats::default() };
             residual = 0.0;
@@ -476,30 +477,13 @@ fn best_value(plans: &[Plan], b: &[f64]) -> f64 {
     if plans.is_empty() { 0.0 } else { plans.iter().map(|p| dot(b, &p.alpha)).fold(f64::NEG_INFINITY, f64::max) }
 }
 
-/// The prior followed by the grid of the simplex at resolution `k` (lexicographic).
-fn initial_beliefs(prior: &[f64], k: usize) -> Vec<Vec<f64>> {
-    let nt = prior.len();
+/// The prior followed by the points of [`SimplexGrid`] at resolution `k`, the prior's
+/// duplicate left out.
+fn initial_beliefs(prior: &[f64], k: usize) -> Result<Vec<Vec<f64>>> {
+    let grid = SimplexGrid::new(prior.len(), k)?;
     let mut out = vec![prior.to_vec()];
-    let mut counts = vec![0usize; nt];
-    fn rec(i: usize, left: usize, k: usize, counts: &mut Vec<usize>, out: &mut Vec<Vec<f64>>) {
-        if i + 1 == counts.len() {
-            counts[i] = left;
-            out.push(counts.iter().map(|&c| c as f64 / k as f64).collect());
-            return;
-        }
-        for c in (0..=left).rev() {
-            counts[i] = c;
-            rec(i + 1, left - c, k, counts, out);
-        }
-    }
-    let mut grid = Vec::new();
-    rec(0, k, k, &mut counts, &mut grid);
-    for g in grid {
-        if l1(&g, prior) > 1e-12 {
-            out.push(g);
-        }
-    }
-    out
+    out.extend(grid.points().iter().filter(|g| l1(g, prior) > 1e-12).cloned());
+    Ok(out)
 }
 
 /// `b·α` of the plan with continuation choices `idx`; leaves `w.alpha` and `w.pi` set.
@@ -617,10 +601,10 @@ mod tests {
 
     #[test]
     fn the_grid_covers_the_simplex() {
-        let b = initial_beliefs(&[0.5, 0.5], 2);
+        let b = initial_beliefs(&[0.5, 0.5], 2).unwrap();
         assert_eq!(b, vec![vec![0.5, 0.5], vec![1.0, 0.0], vec![0.0, 1.0]]);
         // C(2 + 3 − 1, 2) = 6 grid points for three objectives, plus a prior off the grid.
-        let b = initial_beliefs(&[0.2, 0.3, 0.5], 2);
+        let b = initial_beliefs(&[0.2, 0.3, 0.5], 2).unwrap();
         assert_eq!(b.len(), 7);
         assert!(b.iter().all(|p| (p.iter().sum::<f64>() - 1.0).abs() < 1e-15));
     }
