@@ -3,11 +3,16 @@
 //! - [`evaluate`]: the exact expected value of a [`Solution`]'s policies, by enumerating
 //!   every human and nature branch and re-deriving the robot's belief with eq. 2;
 //! - [`rollout`]: seeded Monte Carlo episodes for a given true objective;
-//! - [`most_likely_episode`]: the single most probable episode for a true objective.
+//! - [`most_likely_episode`]: the single most probable episode for a true objective;
+//! - [`closed_loop`]: episodes of an online [`Robot`] (reading an exact, grid or plan
+//!   solution, or replanning with POMCP) against a [`SimulatedHuman`] who may follow
+//!   another model than the robot assumes.
 
+mod closed_loop;
 mod forward;
 mod simulate;
 
+pub use closed_loop::{GridRobot, PlanRobot, PomcpRobot, Robot, SimulatedHuman, TreeRobot, closed_loop};
 pub use forward::{Evaluation, evaluate};
 pub use simulate::{Step, Trajectory, most_likely_episode, rollout};
 
