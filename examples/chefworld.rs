@@ -12,28 +12,37 @@
 //!   --selection payoff|literal|uniform   equilibrium selection (default payoff)
 //!   --prior p1,p2,...            the robot's prior over the recipes (default uniform)
 //!   --discount G                 γ in [0, 1] (default 1)
-//!   --solver tree|plans|pbvi|coordinator
+//!   --solver tree|plans|pbvi|coordinator|grid|pomcp
 //!                                the belief-tree equilibrium (default), exact conditional
-//!                                plans, point-based plans, or the coordinator POMDP
-//!                                (rational human only)
+//!                                plans, point-based plans, the coordinator POMDP
+//!                                (rational human only), belief-grid value iteration, or
+//!                                POMCP
 //!   --points N                   pbvi: the belief set's size (default 64)
-//!   --resolution K               pbvi: the simplex grid's resolution (default 2)
-//!   --horizon none               pbvi with --discount < 1: the infinite horizon
+//!   --resolution K               pbvi and grid: the simplex grid's resolution
+//!                                (default 2 for pbvi, 8 for grid)
+//!   --simulations N              pomcp: the budget (default 100000)
+//!   --seed S                     pomcp: the seed (default 0)
+//!   --horizon none               pbvi, grid or pomcp with --discount < 1: no horizon
 //! ```
 //!
 //! Bad flags and combinations (the coordinator with a Boltzmann or literal human,
 //! `--selection` with a plan solver, `--points` without pbvi, …) print a message and exit
 //! with code 2. The last line of the output is one JSON object:
-//! `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`. For the tree solver
-//! `nodes` counts belief nodes and `nonconverged` the nodes whose fixed point did not
-//! converge; for the plan solvers `nodes` counts the plans kept and `nonconverged` is 1 if
-//! point-based value iteration stopped above its residual tolerance, else 0.
+//! `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`, and for POMCP also
+//! `"std_error": se`. For the tree solver `nodes` counts belief nodes and `nonconverged`
+//! the nodes whose fixed point did not converge; for the plan solvers `nodes` counts the
+//! plans kept and `nonconverged` is 1 if point-based value iteration stopped above its
+//! residual tolerance, else 0; for grid, `nodes` counts grid points over all states and
+//! `nonconverged` the fixed-point runs that did not converge, plus 1 if the sweeps stopped
+//! above the residual tolerance; for POMCP, `nodes` is the tree size, `nonconverged` is 0,
+//! `values` holds each objective's mean return under the chosen action (`null` if never
+//! drawn in the window) and `expected` the value estimate, with its standard error.
 
 use std::process::ExitCode;
 
 use cirl::domains::{ChefWorld, CountChefWorld, Recipe};
 use cirl::prelude::*;
-use cirl::solver::{CoordinatorSolver, PlanSolution, PlanSolver, PointBasedSolver};
+use cirl::solver::{Budget, CoordinatorSolver, GridSolver, PlanSolution, PlanSolver, PointBasedSolver, Pomcp};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SolverKind {
@@ -41,6 +50,8 @@ enum SolverKind {
     Plans,
     Pbvi,
     Coordinator,
+    Grid,
+    Pomcp,
 }
 
 #[derive(Debug)]
@@ -55,6 +66,8 @@ struct Args {
     solver: SolverKind,
     points: Option<usize>,
     resolution: Option<usize>,
+    simulations: Option<u64>,
+    seed: Option<u64>,
     beta: Rationality,
     human: HumanModel,
     selection: Selection,
@@ -64,7 +77,8 @@ struct Args {
 
 const USAGE: &str = "usage: chefworld [--variant seed|counts] [--recipes LIST] [--cap N] [--horizon N] \
 [--beta B|rational] [--human pedagogic|literal] [--selection payoff|literal|uniform] [--prior p1,p2,...] [--discount G] \
-[--solver tree|plans|pbvi|coordinator] [--points N] [--resolution K] [--horizon none]";
+[--solver tree|plans|pbvi|coordinator|grid|pomcp] [--points N] [--resolution K] [--simulations N] [--seed S] \
+[--horizon none]";
 
 fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args, String> {
     let mut a = Args {
@@ -78,6 +92,8 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
         solver: SolverKind::Tree,
         points: None,
         resolution: None,
+        simulations: None,
+        seed: None,
         beta: Rationality::boltzmann(5.0).expect("5 is a valid β"),
         human: HumanModel::Pedagogic,
         selection: Selection::PayoffDominant,
@@ -149,7 +165,9 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                     "plans" => SolverKind::Plans,
                     "pbvi" => SolverKind::Pbvi,
                     "coordinator" => SolverKind::Coordinator,
-                    _ => return Err(bad("tree, plans, pbvi or coordinator")),
+                    "grid" => SolverKind::Grid,
+                    "pomcp" => SolverKind::Pomcp,
+                    _ => return Err(bad("tree, plans, pbvi, coordinator, grid or pomcp")),
                 }
             }
             "--points" => match value.parse::<usize>() {
@@ -160,6 +178,11 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 Ok(k) if k > 0 => a.resolution = Some(k),
                 _ => return Err(bad("a grid resolution ≥ 1")),
             },
+            "--simulations" => match value.parse::<u64>() {
+                Ok(n) if n > 0 => a.simulations = Some(n),
+                _ => return Err(bad("a whole number of simulations ≥ 1")),
+            },
+            "--seed" => a.seed = Some(value.parse::<u64>().map_err(|_| bad("a whole number"))?),
             _ => return Err(format!("unknown flag {flag}\n{USAGE}")),
         }
     }
@@ -169,8 +192,10 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
     if a.selection_given && a.human == HumanModel::Literal {
         return Err("--selection applies to --human pedagogic only (the literal human has no fixed point)".to_string());
     }
-    if a.selection_given && a.solver != SolverKind::Tree {
-        return Err("--selection applies to --solver tree only (plan solvers take the best plan)".to_string());
+    if a.selection_given && !matches!(a.solver, SolverKind::Tree | SolverKind::Grid) {
+        return Err(
+            "--selection applies to --solver tree and grid only (the others take the best plan or search)".to_string()
+        );
     }
     if a.solver == SolverKind::Coordinator && !a.beta.is_rational() {
         return Err(format!(
@@ -181,18 +206,26 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
     if a.solver == SolverKind::Coordinator && a.human == HumanModel::Literal {
         return Err("--solver coordinator has no literal human; use --solver plans --human literal".to_string());
     }
-    if (a.points.is_some() || a.resolution.is_some()) && a.solver != SolverKind::Pbvi {
-        return Err("--points and --resolution apply to --solver pbvi only".to_string());
+    if a.points.is_some() && a.solver != SolverKind::Pbvi {
+        return Err("--points applies to --solver pbvi only".to_string());
     }
-    if a.infinite && (a.solver != SolverKind::Pbvi || a.discount >= 1.0) {
-        return Err("--horizon none needs --solver pbvi and --discount < 1".to_string());
+    if a.resolution.is_some() && !matches!(a.solver, SolverKind::Pbvi | SolverKind::Grid) {
+        return Err("--resolution applies to --solver pbvi and grid only".to_string());
+    }
+    if (a.simulations.is_some() || a.seed.is_some()) && a.solver != SolverKind::Pomcp {
+        return Err("--simulations and --seed apply to --solver pomcp only".to_string());
+    }
+    if a.infinite && (!matches!(a.solver, SolverKind::Pbvi | SolverKind::Grid | SolverKind::Pomcp) || a.discount >= 1.0)
+    {
+        return Err("--horizon none needs --solver pbvi, grid or pomcp and --discount < 1".to_string());
     }
     Ok(a)
 }
 
 /// What every solver reports.
 struct Summary {
-    values: Vec<f64>,
+    values: Vec<Option<f64>>,
+    std_error: Option<f64>,
     expected: f64,
     nodes: usize,
     nonconverged: usize,
@@ -202,7 +235,8 @@ struct Summary {
 
 fn plan_summary(sol: &PlanSolution, nonconverged: usize, detail: String) -> Summary {
     Summary {
-        values: sol.values().iter().copied().collect(),
+        values: sol.values().iter().map(|&v| Some(v)).collect(),
+        std_error: None,
         expected: sol.expected_value(),
         nodes: sol.num_plans(),
         nonconverged,
@@ -221,7 +255,8 @@ fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
             let sol = ExactSolver::new(args.human, args.beta).with_selection(args.selection).solve_tables(tables)?;
             let s = sol.stats();
             Summary {
-                values: sol.values().iter().copied().collect(),
+                values: sol.values().iter().map(|&v| Some(v)).collect(),
+                std_error: None,
                 expected: sol.expected_value(),
                 nodes: s.nodes,
                 nonconverged: s.nonconverged_nodes,
@@ -262,6 +297,51 @@ fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
             );
             plan_summary(&sol, usize::from(!st.converged), detail)
         }
+        SolverKind::Grid => {
+            let mut g = GridSolver::new(args.human, args.beta).with_selection(args.selection);
+            if let Some(k) = args.resolution {
+                g = g.with_resolution(k)?;
+            }
+            let tables = if args.infinite { tables.with_horizon(None)? } else { tables.clone() };
+            let sol = g.solve_tables(&tables)?;
+            let st = sol.stats();
+            Summary {
+                values: sol.values().into_iter().map(Some).collect(),
+                std_error: None,
+                expected: sol.expected_value(),
+                nodes: st.grid_points * tables.num_states(),
+                nonconverged: st.nonconverged_runs + usize::from(!st.converged),
+                first_robot_action: sol.root().map(|d| d.robot_action),
+                detail: format!(
+                    "{} grid points per state, {} sweeps, residual {}, converged {}, {} fixed-point iterations, {} non-converged runs",
+                    st.grid_points,
+                    st.sweeps,
+                    st.residual.map_or("n/a (finite horizon)".to_string(), |r| format!("{r:e}")),
+                    st.converged,
+                    st.fixed_point_iterations,
+                    st.nonconverged_runs
+                ),
+            }
+        }
+        SolverKind::Pomcp => {
+            let tables = if args.infinite { tables.with_horizon(None)? } else { tables.clone() };
+            let p = Pomcp::new(args.human, args.beta)
+                .with_budget(Budget::Simulations(args.simulations.unwrap_or(100_000)))?
+                .with_seed(args.seed.unwrap_or(0));
+            let s = p.search(&tables, 0, tables.initial_state(), tables.prior())?;
+            Summary {
+                values: s.values_by_objective(),
+                std_error: Some(s.std_error),
+                expected: s.value,
+                nodes: s.tree_nodes,
+                nonconverged: 0,
+                first_robot_action: Some(s.robot_action),
+                detail: format!(
+                    "{} simulations, {} tree nodes, estimate {:.6} ± {:.6} (standard error)",
+                    s.simulations, s.tree_nodes, s.value, s.std_error
+                ),
+            }
+        }
     })
 }
 
@@ -284,13 +364,20 @@ fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) ->
         println!("first robot action: {:?}", &game.robot_actions(t.initial_state())[r]);
     }
     for (name, v) in names.iter().zip(&sum.values) {
-        println!("value[{name}] = {v:.6}");
+        match v {
+            Some(v) => println!("value[{name}] = {v:.6}"),
+            None => println!("value[{name}] = n/a"),
+        }
     }
     println!("expected {:.6}; {}", sum.expected, sum.detail);
-    let values: Vec<String> =
-        names.iter().zip(&sum.values).map(|(n, v)| format!("{}: {}", json_string(n), json_number(*v))).collect();
+    let values: Vec<String> = names
+        .iter()
+        .zip(&sum.values)
+        .map(|(n, v)| format!("{}: {}", json_string(n), v.map_or("null".to_string(), json_number)))
+        .collect();
+    let std_error = sum.std_error.map_or(String::new(), |se| format!(", \"std_error\": {}", json_number(se)));
     println!(
-        "{{\"values\": {{{}}}, \"expected\": {}, \"nodes\": {}, \"nonconverged\": {}}}",
+        "{{\"values\": {{{}}}, \"expected\": {}, \"nodes\": {}, \"nonconverged\": {}{std_error}}}",
         values.join(", "),
         json_number(sum.expected),
         sum.nodes,
@@ -314,8 +401,9 @@ fn json_string(s: &str) -> String {
 }
 
 fn json_number(v: f64) -> String {
-    // Values are finite (the game is validated); Rust's shortest round-trip form is JSON.
-    format!("{v}")
+    // Rust's shortest round-trip form of a finite number is JSON; a POMCP standard error
+    // from fewer than two returns is infinite, which JSON writes as null.
+    if v.is_finite() { format!("{v}") } else { "null".to_string() }
 }
 
 fn run(args: &Args) -> std::result::Result<(), String> {

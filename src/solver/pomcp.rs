@@ -132,6 +132,8 @@ struct BeliefNode {
     prior: Vec<f64>,
     /// The root's returns in the second half of the budget: count, Σ, Σ².
     late: Vec<(u64, f64, f64)>,
+    /// The same per (robot action, objective), `a·|Θ| + θ`: count, Σ.
+    late_theta: Vec<(u64, f64)>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -209,6 +211,32 @@ impl Search {
         let p = &self.beliefs[child].particles;
         let total: u64 = p.iter().sum();
         (total > 0).then(|| p.iter().map(|&c| c as f64 / total as f64).collect())
+    }
+
+    /// The chosen action's mean return per true objective over the window (the second
+    /// half of the budget); `None` for an objective no simulation of the window drew.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::solver::{Budget, Pomcp};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables();
+    /// let s = Pomcp::pedagogic(Rationality::rational()).with_budget(Budget::Simulations(4000))?
+    ///     .search(t, 0, t.initial_state(), t.prior())?;
+    /// let v = s.values_by_objective();
+    /// assert_eq!(v.len(), 4);
+    /// assert!(v.iter().all(|x| x.is_some_and(|x| x <= 1.0)));
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn values_by_objective(&self) -> Vec<Option<f64>> {
+        let root = &self.beliefs[0];
+        (0..self.nt)
+            .map(|th| {
+                let (n, sum) = root.late_theta[self.robot_action * self.nt + th];
+                (n > 0).then(|| sum / n as f64)
+            })
+            .collect()
     }
 
     /// The simulated human's action frequencies at the root's chosen action: for each
@@ -680,6 +708,7 @@ impl Run<'_> {
             sumsq: vec![0.0; nr],
             prior,
             late: vec![(0, 0.0, 0.0); nr],
+            late_theta: vec![(0, 0.0); nr * nt],
         }
     }
 
@@ -759,6 +788,8 @@ impl Run<'_> {
         if id == 0 && self.late {
             let l = &mut node.late[a];
             *l = (l.0 + 1, l.1 + ret, l.2 + ret * ret);
+            let l = &mut node.late_theta[a * nt + theta];
+            *l = (l.0 + 1, l.1 + ret);
         }
         let act = &mut self.actions[an];
         let i = theta * nh + h;
