@@ -1,6 +1,7 @@
-//! proptest laws of the belief update (eq. 2) and the human model (eq. 1).
+//! proptest laws of the belief update (eq. 2), the human model (eq. 1) and the belief
+//! grid's interpolation.
 
-use cirl::belief::{Belief, posterior_into};
+use cirl::belief::{Belief, SimplexGrid, posterior_into};
 use cirl::human::Rationality;
 use proptest::prelude::*;
 
@@ -127,5 +128,30 @@ proptest! {
                 }
             }
         }
+    }
+}
+
+proptest! {
+    /// Freudenthal interpolation is a convex combination of at most |Θ| grid points that
+    /// reproduces the belief, and it is exact at grid points.
+    #[test]
+    fn grid_interpolation_is_a_convex_combination_that_reproduces_the_belief(p in prior(), k in 1usize..12) {
+        let g = SimplexGrid::new(p.len(), k).unwrap();
+        let mut w = Vec::new();
+        g.interpolate(&p, &mut w);
+        prop_assert!(!w.is_empty() && w.len() <= p.len());
+        prop_assert!(w.iter().all(|&(i, l)| i < g.len() && l > 0.0));
+        prop_assert!((w.iter().map(|&(_, l)| l).sum::<f64>() - 1.0).abs() < 1e-12);
+        let mut b = vec![0.0; p.len()];
+        for &(i, l) in &w {
+            for (x, q) in b.iter_mut().zip(g.point(i)) {
+                *x += l * q;
+            }
+        }
+        prop_assert!(close(&b, &p, 1e-12), "{:?} vs {:?}", b, p);
+        // A linear function of b is interpolated exactly.
+        let f = |q: &[f64]| q.iter().enumerate().map(|(j, x)| (j as f64 + 1.0) * x).sum::<f64>();
+        let fi: f64 = w.iter().map(|&(i, l)| l * f(g.point(i))).sum();
+        prop_assert!((fi - f(&p)).abs() < 1e-12);
     }
 }
