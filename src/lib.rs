@@ -13,8 +13,19 @@
 //! - the literal "standard IRL" baseline ([`human::LiteralHuman`]).
 //!
 //! A user implements [`game::CirlGame`] with their own state, action and objective
-//! types; [`game::CompiledGame`] validates it once into dense tables; the
-//! [`solver::ExactSolver`] runs on indices; [`eval`] evaluates and simulates the result.
+//! types; [`game::CompiledGame`] validates it once into dense tables; every solver runs
+//! on indices:
+//!
+//! - [`solver::ExactSolver`]: the belief-tree equilibrium (eq. 4 at every reachable belief);
+//! - [`solver::PlanSolver`], [`solver::PointBasedSolver`], [`solver::CoordinatorSolver`]:
+//!   conditional plans with the generalized Bellman update (exact, point-based) and the
+//!   coordinator-POMDP baseline;
+//! - [`solver::GridSolver`]: the paper's discretized belief-state value iteration, for
+//!   finite and discounted infinite horizons;
+//! - [`solver::Pomcp`]: Monte Carlo tree search for games too large to solve exactly.
+//!
+//! [`eval`] evaluates and simulates the results, in closed loop against simulated humans
+//! too; [`pomdp`] exports games in Cassandra's `.pomdp` format and reads them back.
 //! [`domains`] has the paper's ChefWorld in both encodings. `docs/theory.md` in the
 //! repository maps each equation, tie-break and selection rule to the code; every
 //! tolerance is named in [`tol`].
