@@ -63,3 +63,51 @@ pub(crate) fn check_discount_horizon(discount: f64, horizon: Option<usize>) -> R
         _ => Ok(()),
     }
 }
+
+/// Draws an index in `0..n` with probability proportional to `weight(i)` (non-negative,
+/// not all zero), from one uniform draw of `rng`; rounding falls to the last positive
+/// weight. The one sampler of the crate's simulations (rollouts, POMCP, closed loop).
+pub(crate) fn sample<R: rand::Rng + ?Sized>(n: usize, weight: impl Fn(usize) -> f64, rng: &mut R) -> usize {
+    let u: f64 = rng.random();
+    let total: f64 = (0..n).map(&weight).sum();
+    let mut acc = 0.0;
+    let mut last = 0;
+    for i in 0..n {
+        let w = weight(i);
+        if w > 0.0 {
+            acc += w;
+            last = i;
+            if u * total < acc {
+                return i;
+            }
+        }
+    }
+    last
+}
+
+/// Checks a grid resolution `k ≥ 1` (beliefs in multiples of `1/k`).
+pub(crate) fn check_resolution(k: usize) -> Result<()> {
+    if k == 0 {
+        return Err(Error::InvalidParameter {
+            name: "resolution",
+            value: 0.0,
+            expected: "a grid resolution of at least 1",
+        });
+    }
+    Ok(())
+}
+
+/// Checks a Bellman-residual tolerance (finite, > 0) and a sweep limit (≥ 1).
+pub(crate) fn check_sweeps(tolerance: f64, max_sweeps: usize) -> Result<()> {
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "tolerance",
+            value: tolerance,
+            expected: "a finite Bellman-residual tolerance > 0",
+        });
+    }
+    if max_sweeps == 0 {
+        return Err(Error::InvalidParameter { name: "max_sweeps", value: 0.0, expected: "at least 1 sweep" });
+    }
+    Ok(())
+}

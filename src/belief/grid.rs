@@ -58,13 +58,7 @@ impl SimplexGrid {
         if objectives == 0 {
             return Err(Error::EmptySet { what: "objectives of a belief grid", context: None });
         }
-        if k == 0 {
-            return Err(Error::InvalidParameter {
-                name: "resolution",
-                value: 0.0,
-                expected: "a grid resolution of at least 1",
-            });
-        }
+        crate::prob::check_resolution(k)?;
         // C(k + n − 1, n − 1) as f64, to refuse huge grids before allocating.
         let size: f64 = (1..objectives).map(|i| (k + i) as f64 / i as f64).product();
         if size > MAX_GRID_POINTS as f64 + 0.5 {

@@ -5,13 +5,12 @@
 use nalgebra::DVector;
 use rand::Rng;
 
-use super::simulate::sample_index;
 use super::{Step, Trajectory};
-use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{ActionPair, Tables};
 use crate::human::LiteralHuman;
 use crate::solver::{GridSolution, PlanSolution, Pomcp, Solution};
+use crate::{belief, prob};
 
 /// A robot that acts online: it chooses `a_R` at `(t, s)` from what it has observed, and
 /// then observes the human's action and the next state.
@@ -35,14 +34,29 @@ pub trait Robot {
     fn belief(&self) -> &[f64];
 }
 
-/// Updates `belief` with eq. 2 from the likelihood column `h` of a policy laid out
-/// `h·|Θ| + θ` (off path: unchanged).
-fn update(belief: &mut Vec<f64>, policy: &[f64], h: usize) {
-    let nt = belief.len();
-    let lik = &policy[h * nt..(h + 1) * nt];
-    let mut post = vec![0.0; nt];
-    belief::transition_into(belief, |k| lik[k], &mut post);
-    *belief = post;
+/// A robot's belief and the likelihood table (laid out `h·|Θ| + θ`) of the human model it
+/// assumes at its last action; eq. 2 on each observed human action (off path: unchanged).
+#[derive(Debug, Clone)]
+struct Tracker {
+    belief: Vec<f64>,
+    policy: Vec<f64>,
+}
+
+impl Tracker {
+    fn new(prior: &[f64]) -> Self {
+        Self { belief: prior.to_vec(), policy: Vec::new() }
+    }
+
+    fn observe(&mut self, h: usize) {
+        if self.policy.is_empty() {
+            return;
+        }
+        let nt = self.belief.len();
+        let lik = &self.policy[h * nt..(h + 1) * nt];
+        let mut post = vec![0.0; nt];
+        belief::transition_into(&self.belief, |k| lik[k], &mut post);
+        self.belief = post;
+    }
 }
 
 /// Reads an exact belief-tree [`Solution`]: the node at `(t, s, b)` gives `a_R*` and the
@@ -53,8 +67,7 @@ fn update(belief: &mut Vec<f64>, policy: &[f64], h: usize) {
 #[derive(Debug, Clone)]
 pub struct TreeRobot<'a> {
     solution: &'a Solution,
-    belief: Vec<f64>,
-    policy: Vec<f64>,
+    tracker: Tracker,
 }
 
 impl<'a> TreeRobot<'a> {
@@ -63,26 +76,26 @@ impl<'a> TreeRobot<'a> {
     /// # Example
     /// See [`closed_loop`].
     pub fn new(solution: &'a Solution) -> Self {
-        Self { solution, belief: solution.prior().iter().copied().collect(), policy: Vec::new() }
+        Self { solution, tracker: Tracker::new(solution.prior().as_slice()) }
     }
 }
 
 impl Robot for TreeRobot<'_> {
     fn act(&mut self, tables: &Tables, t: usize, s: usize) -> Result<usize> {
-        let node = super::node_at(tables, self.solution, t, s, &self.belief)?;
+        let node = super::node_at(tables, self.solution, t, s, &self.tracker.belief)?;
         let nt = tables.num_objectives();
-        self.policy = (0..node.human_policy.ncols())
+        self.tracker.policy = (0..node.human_policy.ncols())
             .flat_map(|h| (0..nt).map(move |th| (h, th)))
             .map(|(h, th)| node.human_policy[(th, h)])
             .collect();
         Ok(node.robot_action)
     }
     fn observe(&mut self, _: &Tables, _: usize, _: usize, h: usize, _: usize) -> Result<()> {
-        update(&mut self.belief, &self.policy, h);
+        self.tracker.observe(h);
         Ok(())
     }
     fn belief(&self) -> &[f64] {
-        &self.belief
+        &self.tracker.belief
     }
 }
 
@@ -94,8 +107,7 @@ impl Robot for TreeRobot<'_> {
 #[derive(Debug, Clone)]
 pub struct GridRobot<'a> {
     solution: &'a GridSolution,
-    belief: Vec<f64>,
-    policy: Vec<f64>,
+    tracker: Tracker,
 }
 
 impl<'a> GridRobot<'a> {
@@ -104,22 +116,22 @@ impl<'a> GridRobot<'a> {
     /// # Example
     /// See [`closed_loop`].
     pub fn new(solution: &'a GridSolution, prior: &[f64]) -> Self {
-        Self { solution, belief: prior.to_vec(), policy: Vec::new() }
+        Self { solution, tracker: Tracker::new(prior) }
     }
 }
 
 impl Robot for GridRobot<'_> {
     fn act(&mut self, tables: &Tables, t: usize, s: usize) -> Result<usize> {
-        let d = self.solution.decide(tables, t, s, &self.belief)?;
-        self.policy = d.policy;
+        let d = self.solution.decide(tables, t, s, &self.tracker.belief)?;
+        self.tracker.policy = d.policy;
         Ok(d.robot_action)
     }
     fn observe(&mut self, _: &Tables, _: usize, _: usize, h: usize, _: usize) -> Result<()> {
-        update(&mut self.belief, &self.policy, h);
+        self.tracker.observe(h);
         Ok(())
     }
     fn belief(&self) -> &[f64] {
-        &self.belief
+        &self.tracker.belief
     }
 }
 
@@ -131,8 +143,7 @@ impl Robot for GridRobot<'_> {
 #[derive(Debug, Clone)]
 pub struct PlanRobot<'a> {
     solution: &'a PlanSolution,
-    belief: Vec<f64>,
-    policy: Vec<f64>,
+    tracker: Tracker,
 }
 
 impl<'a> PlanRobot<'a> {
@@ -141,27 +152,27 @@ impl<'a> PlanRobot<'a> {
     /// # Example
     /// See [`closed_loop`].
     pub fn new(solution: &'a PlanSolution) -> Self {
-        Self { solution, belief: solution.prior().iter().copied().collect(), policy: Vec::new() }
+        Self { solution, tracker: Tracker::new(solution.prior().as_slice()) }
     }
 }
 
 impl Robot for PlanRobot<'_> {
     fn act(&mut self, _: &Tables, t: usize, s: usize) -> Result<usize> {
-        let i = self.solution.best(t, s, &self.belief).ok_or_else(|| Error::OutsideStateSpace {
+        let i = self.solution.best(t, s, &self.tracker.belief).ok_or_else(|| Error::OutsideStateSpace {
             what: "plan lookup",
             label: format!("turn {t}, state {s}"),
             detail: "the solution has no plan there".to_string(),
         })?;
         let plan = &self.solution.plans(t, s)[i];
-        self.policy = plan.policy.clone();
+        self.tracker.policy = plan.policy.clone();
         Ok(plan.robot_action)
     }
     fn observe(&mut self, _: &Tables, _: usize, _: usize, h: usize, _: usize) -> Result<()> {
-        update(&mut self.belief, &self.policy, h);
+        self.tracker.observe(h);
         Ok(())
     }
     fn belief(&self) -> &[f64] {
-        &self.belief
+        &self.tracker.belief
     }
 }
 
@@ -175,8 +186,7 @@ impl Robot for PlanRobot<'_> {
 pub struct PomcpRobot {
     planner: Pomcp,
     seed: u64,
-    belief: Vec<f64>,
-    policy: Vec<f64>,
+    tracker: Tracker,
     /// The last search's value estimate and standard error.
     pub last_value: Option<(f64, f64)>,
 }
@@ -187,26 +197,28 @@ impl PomcpRobot {
     /// # Example
     /// See [`closed_loop`].
     pub fn new(planner: Pomcp, seed: u64, prior: &[f64]) -> Self {
-        Self { planner, seed, belief: prior.to_vec(), policy: Vec::new(), last_value: None }
+        Self { planner, seed, tracker: Tracker::new(prior), last_value: None }
     }
 }
 
 impl Robot for PomcpRobot {
     fn act(&mut self, tables: &Tables, t: usize, s: usize) -> Result<usize> {
-        let search =
-            self.planner.clone().with_seed(self.seed.wrapping_add(t as u64)).search(tables, t, s, &self.belief)?;
-        self.policy = search.human_frequencies();
+        let search = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64)).search(
+            tables,
+            t,
+            s,
+            &self.tracker.belief,
+        )?;
+        self.tracker.policy = search.human_frequencies();
         self.last_value = Some((search.value, search.std_error));
         Ok(search.robot_action)
     }
     fn observe(&mut self, _: &Tables, _: usize, _: usize, h: usize, _: usize) -> Result<()> {
-        if !self.policy.is_empty() {
-            update(&mut self.belief, &self.policy, h);
-        }
+        self.tracker.observe(h);
         Ok(())
     }
     fn belief(&self) -> &[f64] {
-        &self.belief
+        &self.tracker.belief
     }
 }
 
@@ -289,36 +301,38 @@ pub fn closed_loop<R: Rng + ?Sized>(
         let belief = DVector::from_column_slice(robot.belief());
         let r = robot.act(tables, t, s)?;
         let nh = tables.num_human_actions(s);
+        // The equilibrium human's node, while she can still follow the robot.
+        let mut eq_node = None;
         let pi: Vec<f64> = match human {
             SimulatedHuman::Literal(lit) => (0..nh).map(|h| lit.policy(t, s, r)[h * nt + objective]).collect(),
             SimulatedHuman::Uniform => vec![1.0 / nh as f64; nh],
             SimulatedHuman::Equilibrium { solution, literal } => {
                 let node = human_belief.as_ref().and_then(|b| super::node_at(tables, solution, t, s, b).ok());
-                match node.filter(|n| n.robot_action == r) {
+                eq_node = node.filter(|n| n.robot_action == r);
+                match eq_node {
                     Some(node) => node.human_policy.row(objective).iter().copied().collect(),
-                    None => {
-                        human_belief = None;
-                        (0..nh).map(|h| literal.policy(t, s, r)[h * nt + objective]).collect()
-                    }
+                    None => (0..nh).map(|h| literal.policy(t, s, r)[h * nt + objective]).collect(),
                 }
             }
         };
-        let h = sample_index(&pi, rng);
+        let h = prob::sample(nh, |i| pi[i], rng);
         let a = ActionPair { robot: r, human: h };
         let (next, prob) = tables.transition(s, a);
-        let k = sample_index(prob, rng);
+        let k = prob::sample(prob.len(), |i| prob[i], rng);
         let reward = tables.reward(s, a)[objective];
         ret += disc * reward;
         disc *= tables.discount();
         probability *= pi[h] * prob[k];
-        if let (SimulatedHuman::Equilibrium { solution, .. }, Some(b)) = (human, human_belief.as_ref()) {
-            // She follows the belief the solution's robot would have.
-            let node = super::node_at(tables, solution, t, s, b)?;
-            let lik = node.human_policy.column(h);
-            let mut post = vec![0.0; nt];
-            belief::transition_into(b, |j| lik[j], &mut post);
-            human_belief = Some(post);
-        }
+        // She follows the belief the solution's robot would have, or loses track for good.
+        human_belief = match (eq_node, human_belief.as_ref()) {
+            (Some(node), Some(b)) => {
+                let lik = node.human_policy.column(h);
+                let mut post = vec![0.0; nt];
+                belief::transition_into(b, |j| lik[j], &mut post);
+                Some(post)
+            }
+            _ => None,
+        };
         robot.observe(tables, t, s, h, next[k])?;
         steps.push(Step { turn: t, state: s, belief, robot_action: r, human_action: h, reward, next_state: next[k] });
         s = next[k];

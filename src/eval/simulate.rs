@@ -81,23 +81,7 @@ pub fn rollout<R: Rng + ?Sized>(
     objective: usize,
     rng: &mut R,
 ) -> Result<Trajectory> {
-    play(tables, solution, objective, |weights| sample_index(weights, rng))
-}
-
-/// Draws an index with probability proportional to `weights` (non-negative, not all
-/// zero); rounding falls to the last positive weight.
-pub(crate) fn sample_index<R: Rng + ?Sized>(weights: &[f64], rng: &mut R) -> usize {
-    let u: f64 = rng.random();
-    let total: f64 = weights.iter().sum();
-    let mut acc = 0.0;
-    let last = weights.iter().rposition(|w| *w > 0.0).unwrap_or(0);
-    for (i, w) in weights.iter().enumerate() {
-        acc += w;
-        if *w > 0.0 && u * total < acc {
-            return i;
-        }
-    }
-    last
+    play(tables, solution, objective, |weights| crate::prob::sample(weights.len(), |i| weights[i], rng))
 }
 
 /// The most likely episode for `objective`: at each turn the human action with the

@@ -8,6 +8,7 @@ mod compiled;
 mod tables;
 
 pub use compiled::{CompileOptions, CompiledGame};
+pub(crate) use tables::outside;
 pub use tables::{ActionPair, Tables};
 
 use std::fmt::Debug;

@@ -197,6 +197,27 @@ impl Tables {
         Ok(out)
     }
 
+    /// Checks a point `(t, s, b)` a solver is asked to act at: `b` a distribution over Θ,
+    /// `s` a non-terminal state of these tables and `t` before `horizon`.
+    pub(crate) fn check_point(
+        &self,
+        what: &'static str,
+        t: usize,
+        s: usize,
+        b: &[f64],
+        horizon: Option<usize>,
+    ) -> Result<()> {
+        let nt = self.num_objectives;
+        if b.len() != nt {
+            return Err(crate::Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
+        }
+        prob::check_distribution("belief", None, b)?;
+        if s >= self.num_states() || self.is_terminal(s) || horizon.is_some_and(|h| t >= h) {
+            return Err(outside(what, t, s));
+        }
+        Ok(())
+    }
+
     pub(crate) fn set_prior(&mut self, prior: Vec<f64>) -> Result<()> {
         prob::check_prior(&prior, self.num_objectives)?;
         self.prior = prior;
@@ -207,5 +228,15 @@ impl Tables {
         prob::check_discount_horizon(self.discount, horizon)?;
         self.horizon = horizon;
         Ok(())
+    }
+}
+
+/// The error for a decision point outside the game: a terminal or unknown state, or a turn
+/// at or past the horizon.
+pub(crate) fn outside(what: &'static str, t: usize, s: usize) -> crate::Error {
+    crate::Error::OutsideStateSpace {
+        what,
+        label: format!("turn {t}, state {s}"),
+        detail: "a non-terminal state of this game before the horizon".to_string(),
     }
 }

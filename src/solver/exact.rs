@@ -7,8 +7,7 @@ use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, Tables};
 use crate::human::{LiteralHuman, Rationality};
-use crate::pedagogic::{Backup, FixedPoint, FixedPointOptions, Selection, Stage, Start};
-use crate::robot;
+use crate::pedagogic::{Backup, FixedPointOptions, Selection, Start};
 
 /// How the robot models the human, and so how it reads her actions.
 ///
@@ -410,36 +409,17 @@ impl Ctx<'_> {
         if let Some(&id) = self.memo.get(&key) {
             return id;
         }
-        let tables = self.tables;
-        let literal = self.literal;
-        let backup = self.backup;
-        let model = self.model;
+        let (tables, literal, backup, model) = (self.tables, self.literal, self.backup, self.model);
         let nt = tables.num_objectives();
-        let (nr, nh) = (tables.num_robot_actions(s), tables.num_human_actions(s));
-        let mut fixed_points: Vec<FixedPoint> = Vec::with_capacity(nr);
-        for r in 0..nr {
-            let stage =
-                Stage { belief: b, reward: tables.reward_block(s, r), literal: literal.map(|l| l.policy(t, s, r)) };
-            let mut cont = |h: usize, post: &[f64], out: &mut [f64]| self.continuation(t, s, r, h, post, out);
-            let fp = match model {
-                HumanModel::Pedagogic => backup.run(&stage, &mut cont),
-                HumanModel::Literal => {
-                    let pi = stage.literal.expect("literal model has a literal table").to_vec();
-                    backup.evaluate(&stage, pi, &mut cont)
-                }
-            };
-            if model == HumanModel::Pedagogic {
-                self.stats.fixed_point_runs += fp.runs;
-                self.stats.fixed_point_iterations += fp.iterations;
-                self.stats.nonconverged_runs += fp.nonconverged;
-            }
-            fixed_points.push(fp);
-        }
-        let nonconverged = fixed_points.iter().map(|fp| fp.nonconverged).sum();
-        let robot_values: Vec<f64> = fixed_points.iter().map(|fp| fp.expected).collect();
-        // eq. 3 with the first-action tie rule (robot::choose without the input checks).
-        let robot_action = robot::argmax_first(&robot_values);
-        let fp = fixed_points.swap_remove(robot_action);
+        let nh = tables.num_human_actions(s);
+        let nb = super::node_backup(tables, &backup, model, literal, t, s, b, |r, h, post, out| {
+            self.continuation(t, s, r, h, post, out)
+        });
+        let (runs, iterations, nonconverged) = nb.counts;
+        self.stats.fixed_point_runs += runs;
+        self.stats.fixed_point_iterations += iterations;
+        self.stats.nonconverged_runs += nonconverged;
+        let (robot_action, robot_values, fp) = (nb.robot_action, nb.robot_values, nb.fixed_point);
         let children = self.children(t, s, robot_action, b, &fp.policy);
         let node = Node {
             turn: t,

@@ -5,8 +5,7 @@ use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
 use crate::game::{ActionPair, CirlGame, CompiledGame, Tables};
 use crate::human::{LiteralHuman, Rationality};
-use crate::pedagogic::{Backup, FixedPoint, FixedPointOptions, Selection, Stage};
-use crate::robot;
+use crate::pedagogic::{Backup, FixedPointOptions, Selection};
 use crate::solver::HumanModel;
 
 /// Value iteration over a grid of beliefs.
@@ -166,13 +165,7 @@ impl GridSolver {
     /// # Example
     /// See [`GridSolver`].
     pub fn with_resolution(mut self, k: usize) -> Result<Self> {
-        if k == 0 {
-            return Err(Error::InvalidParameter {
-                name: "resolution",
-                value: 0.0,
-                expected: "a grid resolution of at least 1",
-            });
-        }
+        crate::prob::check_resolution(k)?;
         self.resolution = k;
         Ok(self)
     }
@@ -218,16 +211,7 @@ impl GridSolver {
     /// assert!(GridSolver::pedagogic(Rationality::rational()).with_tolerance(0.0, 10).is_err());
     /// ```
     pub fn with_tolerance(mut self, tolerance: f64, max_sweeps: usize) -> Result<Self> {
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "tolerance",
-                value: tolerance,
-                expected: "a finite Bellman-residual tolerance > 0",
-            });
-        }
-        if max_sweeps == 0 {
-            return Err(Error::InvalidParameter { name: "max_sweeps", value: 0.0, expected: "at least 1 sweep" });
-        }
+        crate::prob::check_sweeps(tolerance, max_sweeps)?;
         self.tolerance = tolerance;
         self.max_sweeps = max_sweeps;
         Ok(self)
@@ -374,12 +358,8 @@ impl GridSolution {
         let width = ng * nt;
         let last = self.horizon.is_some_and(|h| t + 1 >= h);
         let mut weights = Vec::with_capacity(nt);
-        let mut fps: Vec<FixedPoint> = Vec::with_capacity(tables.num_robot_actions(s));
-        let mut stats = (0, 0, 0);
-        for r in 0..tables.num_robot_actions(s) {
-            let literal = self.literal.as_ref().map(|l| l.policy(t, s, r));
-            let stage = Stage { belief: b, reward: tables.reward_block(s, r), literal };
-            let mut cont = |h: usize, post: &[f64], out: &mut [f64]| {
+        let nb =
+            super::node_backup(tables, backup, self.solver.model, self.literal.as_ref(), t, s, b, |r, h, post, out| {
                 out.fill(0.0);
                 if last {
                     return;
@@ -390,23 +370,16 @@ impl GridSolution {
                         self.grid.add_interpolated(post, &next[sn * width..(sn + 1) * width], nt, p, &mut weights, out);
                     }
                 }
-            };
-            let fp = match self.solver.model {
-                HumanModel::Pedagogic => backup.run(&stage, &mut cont),
-                HumanModel::Literal => {
-                    backup.evaluate(&stage, literal.expect("the literal model has its table").to_vec(), &mut cont)
-                }
-            };
-            if self.solver.model == HumanModel::Pedagogic {
-                stats = (stats.0 + fp.runs, stats.1 + fp.iterations, stats.2 + fp.nonconverged);
-            }
-            fps.push(fp);
-        }
-        let robot_values: Vec<f64> = fps.iter().map(|f| f.expected).collect();
-        let a = robot::argmax_first(&robot_values);
-        let fp = fps.swap_remove(a);
-        let d = Decision { robot_action: a, robot_values, policy: fp.policy, values: fp.value, expected: fp.expected };
-        (d, stats)
+            });
+        let fp = nb.fixed_point;
+        let d = Decision {
+            robot_action: nb.robot_action,
+            robot_values: nb.robot_values,
+            policy: fp.policy,
+            values: fp.value,
+            expected: fp.expected,
+        };
+        (d, nb.counts)
     }
 
     /// The decision at `(t, s, b)`: the lookahead backup at the exact belief `b` with
@@ -438,22 +411,9 @@ impl GridSolution {
                 found: tables.num_objectives(),
             });
         }
-        if b.len() != self.nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: self.nt, found: b.len() });
-        }
-        crate::prob::check_distribution("belief", None, b)?;
-        let width = self.grid.len() * self.nt;
-        let past = self.horizon.is_some_and(|h| t >= h);
-        if s >= tables.num_states()
-            || tables.is_terminal(s)
-            || past
-            || self.layers[0].len() != tables.num_states() * width
-        {
-            return Err(Error::OutsideStateSpace {
-                what: "decision point",
-                label: format!("turn {t}, state {s}"),
-                detail: "a non-terminal state of this game before the horizon".to_string(),
-            });
+        tables.check_point("decision point", t, s, b, self.horizon)?;
+        if self.layers[0].len() != tables.num_states() * self.grid.len() * self.nt {
+            return Err(crate::game::outside("decision point", t, s));
         }
         let backup = Backup::new(self.solver.rationality, tables.discount())?
             .with_selection(self.solver.selection)

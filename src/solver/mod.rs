@@ -23,6 +23,64 @@ pub use plans::{CoordinatorSolver, Plan, PlanSolution, PlanSolver, PointBasedSol
 pub use pomcp::{ActionValue, Budget, Pomcp, Progress, Rollout, RolloutFn, Search};
 
 use crate::error::Result;
+use crate::game::Tables;
+use crate::human::LiteralHuman;
+use crate::pedagogic::{Backup, FixedPoint, Stage};
+use crate::robot;
+
+/// One belief-space backup at `(t, s, b)`: the robot's choice (eq. 3, first-action tie
+/// rule) over the human's answer to each robot action, which is the fixed point of
+/// eq. 4 (pedagogic) or π_lit evaluated as a fixed likelihood (literal).
+pub(crate) struct NodeBackup {
+    /// a_R*.
+    pub(crate) robot_action: usize,
+    /// Σ_θ b(θ) Σ_aH π·Q for every robot action.
+    pub(crate) robot_values: Vec<f64>,
+    /// The human's answer under a_R*.
+    pub(crate) fixed_point: FixedPoint,
+    /// Fixed-point runs, iterations and non-converged runs over all robot actions (zero
+    /// for the literal model, which does not iterate).
+    pub(crate) counts: (usize, usize, usize),
+}
+
+/// The backup shared by the belief-tree and belief-grid solvers; they differ only in the
+/// continuation `continuation(a_R, a_H, b', out)`, which writes
+/// `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_next(s', b')[θ]`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn node_backup(
+    tables: &Tables,
+    backup: &Backup,
+    model: HumanModel,
+    literal: Option<&LiteralHuman>,
+    t: usize,
+    s: usize,
+    b: &[f64],
+    mut continuation: impl FnMut(usize, usize, &[f64], &mut [f64]),
+) -> NodeBackup {
+    let nr = tables.num_robot_actions(s);
+    let mut fixed_points: Vec<FixedPoint> = Vec::with_capacity(nr);
+    let mut counts = (0, 0, 0);
+    for r in 0..nr {
+        let stage = Stage { belief: b, reward: tables.reward_block(s, r), literal: literal.map(|l| l.policy(t, s, r)) };
+        let mut cont = |h: usize, post: &[f64], out: &mut [f64]| continuation(r, h, post, out);
+        let fp = match model {
+            HumanModel::Pedagogic => backup.run(&stage, &mut cont),
+            HumanModel::Literal => {
+                let pi = stage.literal.expect("the literal model has its table").to_vec();
+                backup.evaluate(&stage, pi, &mut cont)
+            }
+        };
+        if model == HumanModel::Pedagogic {
+            counts = (counts.0 + fp.runs, counts.1 + fp.iterations, counts.2 + fp.nonconverged);
+        }
+        fixed_points.push(fp);
+    }
+    let robot_values: Vec<f64> = fixed_points.iter().map(|fp| fp.expected).collect();
+    // eq. 3 with the first-action tie rule (robot::choose without the input checks).
+    let robot_action = robot::argmax_first(&robot_values);
+    let fixed_point = fixed_points.swap_remove(robot_action);
+    NodeBackup { robot_action, robot_values, fixed_point, counts }
+}
 
 /// Maps `f` over `items` in order, in parallel with the `rayon` feature.
 pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T> + Sync + Send) -> Result<Vec<T>> {

@@ -546,18 +546,7 @@ impl Pomcp {
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<Search> {
         let nt = tables.num_objectives();
-        if b.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
-        }
-        prob::check_distribution("belief", None, b)?;
-        let past = tables.horizon().is_some_and(|h| t >= h);
-        if s >= tables.num_states() || tables.is_terminal(s) || past {
-            return Err(Error::OutsideStateSpace {
-                what: "search root",
-                label: format!("turn {t}, state {s}"),
-                detail: "a non-terminal state of this game before the horizon".to_string(),
-            });
-        }
+        tables.check_point("search root", t, s, b, tables.horizon())?;
         let needs_literal =
             self.model == HumanModel::Literal || matches!(self.rollout, Rollout::Literal) || self.prior_visits > 0.0;
         let literal = if needs_literal { Some(LiteralHuman::new(tables, self.rationality)?) } else { None };
@@ -596,7 +585,7 @@ impl Pomcp {
                 Budget::Simulations(n) => 2 * sims >= n,
                 Budget::Time(d) => 2 * start.elapsed().as_nanos() >= d.as_nanos(),
             };
-            let theta = sample(b, &mut run.rng);
+            let theta = prob::sample(b.len(), |i| b[i], &mut run.rng);
             run.simulate(0, theta, 0);
             sims += 1;
             if sims.is_multiple_of(self.progress_interval) {
@@ -643,19 +632,6 @@ fn action_value(node: &BeliefNode, a: usize) -> ActionValue {
 fn best_action(node: &BeliefNode) -> usize {
     let means: Vec<f64> = (0..node.n.len()).map(|a| action_value(node, a).mean).collect();
     robot::argmax_first(&means)
-}
-
-fn sample(p: &[f64], rng: &mut StdRng) -> usize {
-    let u: f64 = rng.random();
-    let mut acc = 0.0;
-    for (i, &x) in p.iter().enumerate() {
-        acc += x;
-        if u < acc {
-            return i;
-        }
-    }
-    // Rounding: the last index with positive probability.
-    p.iter().rposition(|&x| x > 0.0).unwrap_or(0)
 }
 
 /// UCB1 over `(visits, mean)` pairs (visits may include virtual ones): an untried index
@@ -759,7 +735,7 @@ impl Run<'_> {
         let h = self.human_choice(an, theta, t, s, a, nh);
         let pair = ActionPair { robot: a, human: h };
         let (next, probs) = tables.transition(s, pair);
-        let k = sample(probs, &mut self.rng);
+        let k = prob::sample(probs.len(), |i| probs[i], &mut self.rng);
         let sn = next[k];
         let r = tables.reward(s, pair)[theta];
         let ends = tables.is_terminal(sn) || depth + 1 >= self.depth_limit;
@@ -804,8 +780,7 @@ impl Run<'_> {
         let nt = self.tables.num_objectives();
         if self.cfg.model == HumanModel::Literal {
             let pi = self.literal.expect("the literal model has its table").policy(t, s, a);
-            let col: Vec<f64> = (0..nh).map(|h| pi[h * nt + theta]).collect();
-            return sample(&col, &mut self.rng);
+            return prob::sample(nh, |h| pi[h * nt + theta], &mut self.rng);
         }
         let node = &self.actions[an];
         let base = theta * nh;
@@ -826,7 +801,7 @@ impl Run<'_> {
         }
         let mut pi = vec![0.0; nh];
         self.cfg.rationality.policy_strided(nh, q, |h, p| pi[h] = p);
-        sample(&pi, &mut self.rng)
+        prob::sample(nh, |h| pi[h], &mut self.rng)
     }
 
     /// The rollout from `(t, s)` at depth `depth` for objective θ.
@@ -851,8 +826,7 @@ impl Run<'_> {
                         .collect();
                     let r = robot::argmax_first(&values);
                     let pi = lit.policy(t, s, r);
-                    let col: Vec<f64> = (0..nh).map(|h| pi[h * nt + theta]).collect();
-                    ActionPair { robot: r, human: sample(&col, &mut self.rng) }
+                    ActionPair { robot: r, human: prob::sample(nh, |h| pi[h * nt + theta], &mut self.rng) }
                 }
                 Rollout::Custom(f) => {
                     let p = f(tables, t, s, theta, &mut self.rng);
@@ -860,7 +834,7 @@ impl Run<'_> {
                 }
             };
             let (next, probs) = tables.transition(s, pair);
-            let k = sample(probs, &mut self.rng);
+            let k = prob::sample(probs.len(), |i| probs[i], &mut self.rng);
             total += discount * tables.reward(s, pair)[theta];
             discount *= tables.discount();
             s = next[k];

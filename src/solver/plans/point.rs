@@ -147,13 +147,7 @@ impl PointBasedSolver {
     /// assert!(PointBasedSolver::pedagogic(Rationality::rational()).with_resolution(0).is_err());
     /// ```
     pub fn with_resolution(mut self, k: usize) -> Result<Self> {
-        if k == 0 {
-            return Err(Error::InvalidParameter {
-                name: "resolution",
-                value: 0.0,
-                expected: "a grid resolution of at least 1",
-            });
-        }
+        crate::prob::check_resolution(k)?;
         self.resolution = k;
         Ok(self)
     }
@@ -201,16 +195,7 @@ impl PointBasedSolver {
     /// assert!(s.with_tolerance(1e-6, 0).is_err());
     /// ```
     pub fn with_tolerance(mut self, tolerance: f64, max_sweeps: usize) -> Result<Self> {
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "tolerance",
-                value: tolerance,
-                expected: "a finite Bellman-residual tolerance > 0",
-            });
-        }
-        if max_sweeps == 0 {
-            return Err(Error::InvalidParameter { name: "max_sweeps", value: 0.0, expected: "at least 1 sweep" });
-        }
+        crate::prob::check_sweeps(tolerance, max_sweeps)?;
         self.tolerance = tolerance;
         self.max_sweeps = max_sweeps;
         Ok(self)
@@ -352,14 +337,18 @@ impl Ctx<'_> {
             Scratch { cont: vec![0.0; nh * nt], q: vec![0.0; nh * nt], pi: vec![0.0; nh * nt], alpha: vec![0.0; nt] };
         let mut best: Option<(f64, Plan)> = None;
         for (r, sl) in all.iter().enumerate() {
-            let how = self.answer_for(t, s, r);
-            let reward = tables.reward_block(s, r);
-            let idx = if combinations(sl) <= self.solver.enumeration_limit as f64 {
-                enumerate(sl, b, how, reward, tables.discount(), nt, &mut w)
-            } else {
-                improve(sl, b, how, reward, tables.discount(), nt, &mut w)
+            let mut pb = PointBackup {
+                sl,
+                b,
+                how: self.answer_for(t, s, r),
+                reward: tables.reward_block(s, r),
+                gamma: tables.discount(),
+                nt,
+                w: &mut w,
             };
-            let v = evaluate(sl, &idx, b, how, reward, tables.discount(), nt, &mut w);
+            let idx =
+                if combinations(sl) <= self.solver.enumeration_limit as f64 { pb.enumerate() } else { pb.improve() };
+            let v = pb.evaluate(&idx);
             if best.as_ref().is_none_or(|(bv, _)| v > bv + tol::ROBOT_TIE) {
                 let plan = Plan {
                     robot_action: r,
@@ -486,113 +475,105 @@ fn initial_beliefs(prior: &[f64], k: usize) -> Result<Vec<Vec<f64>>> {
     Ok(out)
 }
 
-/// `b·α` of the plan with continuation choices `idx`; leaves `w.alpha` and `w.pi` set.
-#[allow(clippy::too_many_arguments)]
-fn evaluate(
-    sl: &[Slot<'_>],
-    idx: &[usize],
-    b: &[f64],
-    how: Answer<'_>,
-    reward: &[f64],
+/// One point backup's fixed inputs: the slots of `(t, s, a_R)`, the belief, the human's
+/// answer, the rewards and γ, with the scratch buffers.
+struct PointBackup<'p, 'a> {
+    sl: &'p [Slot<'a>],
+    b: &'p [f64],
+    how: Answer<'p>,
+    reward: &'p [f64],
     gamma: f64,
     nt: usize,
-    w: &mut Scratch,
-) -> f64 {
-    continuation_values(sl, idx, nt, &mut w.cont);
-    answer(how, reward, &w.cont, gamma, nt, &mut w.q, &mut w.pi, &mut w.alpha);
-    dot(b, &w.alpha)
+    w: &'p mut Scratch,
 }
 
-/// The best continuation at `b` by enumeration (the first on ties).
-fn enumerate(
-    sl: &[Slot<'_>],
-    b: &[f64],
-    how: Answer<'_>,
-    reward: &[f64],
-    gamma: f64,
-    nt: usize,
-    w: &mut Scratch,
-) -> Vec<usize> {
-    let mut idx = vec![0; sl.len()];
-    let mut best = (f64::NEG_INFINITY, idx.clone());
-    loop {
-        let v = evaluate(sl, &idx, b, how, reward, gamma, nt, w);
-        if v > best.0 + tol::ROBOT_TIE {
-            best = (v, idx.clone());
-        }
-        if !super::advance(&mut idx, sl) {
-            break;
-        }
+impl PointBackup<'_, '_> {
+    /// `b·α` of the plan with continuation choices `idx`; leaves `w.alpha` and `w.pi` set.
+    fn evaluate(&mut self, idx: &[usize]) -> f64 {
+        let w = &mut *self.w;
+        continuation_values(self.sl, idx, self.nt, &mut w.cont);
+        answer(self.how, self.reward, &w.cont, self.gamma, self.nt, &mut w.q, &mut w.pi, &mut w.alpha);
+        dot(self.b, &w.alpha)
     }
-    best.1
-}
 
-/// The subgame-perfect start and coordinate ascent (see [`PointBasedSolver`]).
-fn improve(
-    sl: &[Slot<'_>],
-    b: &[f64],
-    how: Answer<'_>,
-    reward: &[f64],
-    gamma: f64,
-    nt: usize,
-    w: &mut Scratch,
-) -> Vec<usize> {
-    const START_ITER: usize = 50;
-    const ASCENT_ROUNDS: usize = 20;
-    let mut idx = vec![0; sl.len()];
-    for _ in 0..START_ITER {
-        evaluate(sl, &idx, b, how, reward, gamma, nt, w);
-        // Each continuation best at its own posterior b'(θ) ∝ π_θ(h)·b(θ) (or at b if no
-        // objective in the support takes h).
-        let next: Vec<usize> = sl
-            .iter()
-            .map(|slot| {
-                let Some(choices) = slot.choices else { return 0 };
-                let lik = &w.pi[slot.human * nt..(slot.human + 1) * nt];
-                let evidence: f64 = b.iter().zip(lik).map(|(x, l)| x * l).sum();
-                let values: Vec<f64> = choices
-                    .iter()
-                    .map(|p| {
-                        if evidence > 0.0 {
-                            p.alpha.iter().zip(b).zip(lik).map(|((a, x), l)| a * x * l).sum::<f64>() / evidence
-                        } else {
-                            dot(b, &p.alpha)
-                        }
-                    })
-                    .collect();
-                crate::robot::argmax_first(&values)
-            })
-            .collect();
-        if next == idx {
-            break;
-        }
-        idx = next;
-    }
-    let mut current = evaluate(sl, &idx, b, how, reward, gamma, nt, w);
-    for _ in 0..ASCENT_ROUNDS {
-        let mut improved = false;
-        for j in 0..sl.len() {
-            let keep = idx[j];
-            let mut best_c = keep;
-            for c in 0..sl[j].radix() {
-                if c == keep {
-                    continue;
-                }
-                idx[j] = c;
-                let v = evaluate(sl, &idx, b, how, reward, gamma, nt, w);
-                if v > current + tol::ROBOT_TIE {
-                    current = v;
-                    best_c = c;
-                    improved = true;
-                }
+    /// The best continuation at `b` by enumeration (the first on ties).
+    fn enumerate(&mut self) -> Vec<usize> {
+        let mut idx = vec![0; self.sl.len()];
+        let mut best = (f64::NEG_INFINITY, idx.clone());
+        loop {
+            let v = self.evaluate(&idx);
+            if v > best.0 + tol::ROBOT_TIE {
+                best = (v, idx.clone());
             }
-            idx[j] = best_c;
+            if !super::advance(&mut idx, self.sl) {
+                break;
+            }
         }
-        if !improved {
-            break;
-        }
+        best.1
     }
-    idx
+
+    /// The subgame-perfect start and coordinate ascent (see [`PointBasedSolver`]).
+    fn improve(&mut self) -> Vec<usize> {
+        const START_ITER: usize = 50;
+        const ASCENT_ROUNDS: usize = 20;
+        let (b, nt) = (self.b, self.nt);
+        let mut idx = vec![0; self.sl.len()];
+        for _ in 0..START_ITER {
+            self.evaluate(&idx);
+            // Each continuation best at its own posterior b'(θ) ∝ π_θ(h)·b(θ) (or at b if no
+            // objective in the support takes h).
+            let pi = &self.w.pi;
+            let next: Vec<usize> = self
+                .sl
+                .iter()
+                .map(|slot| {
+                    let Some(choices) = slot.choices else { return 0 };
+                    let lik = &pi[slot.human * nt..(slot.human + 1) * nt];
+                    let evidence: f64 = b.iter().zip(lik).map(|(x, l)| x * l).sum();
+                    let values: Vec<f64> = choices
+                        .iter()
+                        .map(|p| {
+                            if evidence > 0.0 {
+                                p.alpha.iter().zip(b).zip(lik).map(|((a, x), l)| a * x * l).sum::<f64>() / evidence
+                            } else {
+                                dot(b, &p.alpha)
+                            }
+                        })
+                        .collect();
+                    crate::robot::argmax_first(&values)
+                })
+                .collect();
+            if next == idx {
+                break;
+            }
+            idx = next;
+        }
+        let mut current = self.evaluate(&idx);
+        for _ in 0..ASCENT_ROUNDS {
+            let mut improved = false;
+            for j in 0..self.sl.len() {
+                let keep = idx[j];
+                let mut best_c = keep;
+                for c in 0..self.sl[j].radix() {
+                    if c == keep {
+                        continue;
+                    }
+                    idx[j] = c;
+                    let v = self.evaluate(&idx);
+                    if v > current + tol::ROBOT_TIE {
+                        current = v;
+                        best_c = c;
+                        improved = true;
+                    }
+                }
+                idx[j] = best_c;
+            }
+            if !improved {
+                break;
+            }
+        }
+        idx
+    }
 }
 
 #[cfg(test)]
