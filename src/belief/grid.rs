@@ -8,6 +8,13 @@ use crate::error::{Error, Result};
 use crate::hash::FxHasher;
 
 /// The most grid points a [`SimplexGrid`] may have.
+///
+/// # Example
+/// ```
+/// use cirl::belief::{MAX_GRID_POINTS, SimplexGrid};
+/// assert!(MAX_GRID_POINTS >= 1_000_000);
+/// assert!(SimplexGrid::new(20, 100).is_err()); // C(119, 19) points
+/// ```
 pub const MAX_GRID_POINTS: u64 = 10_000_000;
 
 /// The grid of beliefs over `n` objectives whose entries are multiples of `1/k`: the

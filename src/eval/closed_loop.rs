@@ -17,6 +17,35 @@ use crate::{belief, prob};
 ///
 /// Every robot here keeps its belief with eq. 2, using the human model *it* assumes as the
 /// likelihood (off-path actions leave it unchanged).
+///
+/// # Example
+/// A robot of your own: this one always waits and never learns.
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{closed_loop, Robot, SimulatedHuman};
+/// use cirl::game::Tables;
+/// use rand::{SeedableRng, rngs::StdRng};
+///
+/// struct Idle(Vec<f64>);
+/// impl Robot for Idle {
+///     fn act(&mut self, _: &Tables, _: usize, _: usize) -> cirl::Result<usize> {
+///         Ok(0) // wait
+///     }
+///     fn observe(&mut self, _: &Tables, _: usize, _: usize, _: usize, _: usize) -> cirl::Result<()> {
+///         Ok(())
+///     }
+///     fn belief(&self) -> &[f64] {
+///         &self.0
+///     }
+/// }
+///
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let t = game.tables();
+/// let lit = LiteralHuman::new(t, Rationality::rational())?;
+/// let ep = closed_loop(t, &mut Idle(t.prior().to_vec()), &SimulatedHuman::Literal(&lit), 0, None, &mut StdRng::seed_from_u64(0))?;
+/// assert!(ep.steps.iter().all(|s| s.robot_action == 0));
+/// # Ok::<(), cirl::Error>(())
+/// ```
 pub trait Robot {
     /// The robot's action at turn `t` in state `s`.
     ///

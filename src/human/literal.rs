@@ -60,6 +60,9 @@ impl LiteralHuman {
     /// [`Error::NotConverged`] if the stationary iteration has not converged after
     /// [`crate::tol::LITERAL_MAX_SWEEPS`] sweeps (the Boltzmann operator is not always a
     /// contraction).
+    ///
+    /// # Example
+    /// See [`LiteralHuman`] (finite horizon) and [`LiteralHuman::sweeps`] (stationary).
     pub fn new(tables: &Tables, rationality: Rationality) -> Result<Self> {
         let nt = tables.num_objectives();
         let ns = tables.num_states();

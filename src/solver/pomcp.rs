@@ -29,7 +29,11 @@ pub enum Budget {
     Time(Duration),
 }
 
-/// A user rollout policy: `(tables, turn, state, sampled θ, rng) → (a_R, a_H)`.
+/// A user rollout policy: `(tables, turn, state, sampled θ, rng) → (a_R, a_H)`. An index
+/// past a state's action set acts as its last action.
+///
+/// # Example
+/// See [`Rollout::custom`], which wraps a closure of this type.
 pub type RolloutFn = dyn Fn(&Tables, usize, usize, usize, &mut dyn RngCore) -> ActionPair + Send + Sync;
 
 /// The policy that plays out a simulation below the tree's leaves.

@@ -44,6 +44,11 @@ pub struct PlanSolver {
 
 impl PlanSolver {
     /// The default budget of candidate plans per `(t, s)` backup.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::solver::PlanSolver::DEFAULT_BUDGET, 10_000_000);
+    /// ```
     pub const DEFAULT_BUDGET: u64 = 10_000_000;
 
     /// The solver for a pedagogic human of the given rationality.
