@@ -8,7 +8,6 @@
 
 use std::time::Duration;
 
-use cirl::domains::CountChefWorld;
 use cirl::prelude::*;
 use cirl::solver::{Budget, GridSolver, Pomcp};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -16,13 +15,13 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 fn pomcp(c: &mut Criterion) {
     let mut g = c.benchmark_group("pomcp");
     g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
-    let beta = Rationality::boltzmann(5.0).unwrap();
+    let beta = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
     for (name, world) in
         [("table1", CountChefWorld::table1()), ("5 ingredients, 6 objectives", CountChefWorld::scaling(5, 6).unwrap())]
     {
         let game = CompiledGame::new(&world).unwrap();
         let t = game.tables().clone();
-        let p = Pomcp::pedagogic(beta).with_budget(Budget::Simulations(10_000)).unwrap();
+        let p = Pomcp::new(beta.clone()).with_budget(Budget::Simulations(10_000)).unwrap();
         g.bench_function(BenchmarkId::new("10000 simulations, β=5", name), |b| {
             b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
         });
@@ -30,7 +29,7 @@ fn pomcp(c: &mut Criterion) {
     let w =
         CountChefWorld::new(3, 6, vec![vec![2, 0, 2], vec![0, 2, 1]], 2).unwrap().with_discount(0.95, Some(2)).unwrap();
     let t = CompiledGame::new(&w).unwrap().tables().clone();
-    let p = Pomcp::pedagogic(Rationality::rational()).with_budget(Budget::Simulations(20_000)).unwrap();
+    let p = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(20_000)).unwrap();
     g.bench_function("within 0.5% of 0.95: (2,0,2) (0,2,1), cap 6, γ=0.95, rational, 20000 simulations", |b| {
         b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
     });
@@ -41,20 +40,19 @@ fn grid(c: &mut Criterion) {
     let mut g = c.benchmark_group("grid");
     g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    let beta = Rationality::boltzmann(1.0).unwrap();
+    let beta = HumanModel::pedagogic(Boltzmann::new(1.0).unwrap());
     for k in [2, 4, 8, 16, 32] {
-        let s = GridSolver::pedagogic(beta).with_resolution(k).unwrap();
+        let s = GridSolver::new(beta.clone()).with_resolution(k).unwrap();
         g.bench_with_input(BenchmarkId::new("seed ChefWorld h4 β=1", k), &s, |b, s| {
             b.iter(|| s.solve(&game).unwrap().expected_value())
         });
     }
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
-    let t = CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap();
+    let t = std::sync::Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
     for k in [4, 8] {
-        let s = GridSolver::pedagogic(Rationality::boltzmann(5.0).unwrap())
-            .with_selection(Selection::LiteralStart)
-            .with_resolution(k)
-            .unwrap();
+        let human =
+            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::LiteralStart).unwrap();
+        let s = GridSolver::new(human).with_resolution(k).unwrap();
         g.bench_with_input(BenchmarkId::new("seed ChefWorld γ=0.9 no horizon β=5 literal start", k), &s, |b, s| {
             b.iter(|| s.solve_tables(&t).unwrap().expected_value())
         });

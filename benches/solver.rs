@@ -8,13 +8,13 @@ use std::hint::black_box;
 use cirl::prelude::*;
 use criterion::{Criterion, criterion_group, criterion_main};
 
-fn betas() -> [Rationality; 4] {
-    [
-        Rationality::boltzmann(1.0).unwrap(),
-        Rationality::boltzmann(2.5).unwrap(),
-        Rationality::boltzmann(5.0).unwrap(),
-        Rationality::rational(),
-    ]
+fn humans(kind: HumanKind) -> Vec<HumanModel> {
+    let mut out: Vec<HumanModel> = [1.0, 2.5, 5.0]
+        .iter()
+        .map(|&b| HumanModel::new(kind, std::sync::Arc::new(Boltzmann::new(b).unwrap())))
+        .collect();
+    out.push(HumanModel::new(kind, std::sync::Arc::new(Rational)));
+    out
 }
 
 fn table1(c: &mut Criterion) {
@@ -23,16 +23,16 @@ fn table1(c: &mut Criterion) {
     g.bench_function("all 8 cells", |b| {
         b.iter(|| {
             let mut total = 0.0;
-            for beta in betas() {
-                for model in [HumanModel::Literal, HumanModel::Pedagogic] {
-                    total += ExactSolver::new(model, beta).solve(black_box(&game)).unwrap().expected_value();
+            for kind in [HumanKind::Literal, HumanKind::Pedagogic] {
+                for human in humans(kind) {
+                    total += ExactSolver::new(human).solve(black_box(&game)).unwrap().expected_value();
                 }
             }
             total
         })
     });
     g.bench_function("CIRL beta 5", |b| {
-        let s = ExactSolver::pedagogic(Rationality::boltzmann(5.0).unwrap());
+        let s = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()));
         b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
     });
     g.finish();
@@ -40,15 +40,15 @@ fn table1(c: &mut Criterion) {
 
 fn seed_chefworld(c: &mut Criterion) {
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    let beta = Rationality::boltzmann(5.0).unwrap();
+    let beta = Boltzmann::new(5.0).unwrap();
     let mut g = c.benchmark_group("seed chefworld h4 beta 5");
     g.sample_size(30);
     g.bench_function("pedagogic", |b| {
-        let s = ExactSolver::pedagogic(beta);
+        let s = ExactSolver::new(HumanModel::pedagogic(beta));
         b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
     });
     g.bench_function("literal", |b| {
-        let s = ExactSolver::literal(beta);
+        let s = ExactSolver::new(HumanModel::literal(beta));
         b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
     });
     g.bench_function("compile", |b| b.iter(|| CompiledGame::new(black_box(&ChefWorld::paper())).unwrap()));

@@ -40,7 +40,10 @@
 
 use std::process::ExitCode;
 
-use cirl::domains::{ChefWorld, CountChefWorld, Recipe};
+use std::sync::Arc;
+
+use cirl::game::Tables;
+use cirl::human::RuleSpec;
 use cirl::prelude::*;
 use cirl::solver::{Budget, CoordinatorSolver, GridSolver, PlanSolution, PlanSolver, PointBasedSolver, Pomcp};
 
@@ -68,8 +71,8 @@ struct Args {
     resolution: Option<usize>,
     simulations: Option<u64>,
     seed: Option<u64>,
-    beta: Rationality,
-    human: HumanModel,
+    beta: RuleSpec,
+    human: HumanKind,
     selection: Selection,
     prior: Option<Vec<f64>>,
     discount: f64,
@@ -94,8 +97,8 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
         resolution: None,
         simulations: None,
         seed: None,
-        beta: Rationality::boltzmann(5.0).expect("5 is a valid β"),
-        human: HumanModel::Pedagogic,
+        beta: RuleSpec::Boltzmann { beta: 5.0 },
+        human: HumanKind::Pedagogic,
         selection: Selection::PayoffDominant,
         prior: None,
         discount: 1.0,
@@ -126,16 +129,18 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
             }
             "--beta" => {
                 a.beta = if value == "rational" {
-                    Rationality::rational()
+                    RuleSpec::Rational
                 } else {
                     let b: f64 = value.parse().map_err(|_| bad("a number > 0 or rational"))?;
-                    Rationality::boltzmann(b).map_err(|e| e.to_string())?
+                    let spec = RuleSpec::Boltzmann { beta: b };
+                    spec.build().map_err(|e| e.to_string())?;
+                    spec
                 }
             }
             "--human" => {
                 a.human = match value.as_str() {
-                    "pedagogic" => HumanModel::Pedagogic,
-                    "literal" => HumanModel::Literal,
+                    "pedagogic" => HumanKind::Pedagogic,
+                    "literal" => HumanKind::Literal,
                     _ => return Err(bad("pedagogic or literal")),
                 }
             }
@@ -189,7 +194,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
     if a.cap_given && !a.counts {
         return Err("--cap applies to --variant counts only".to_string());
     }
-    if a.selection_given && a.human == HumanModel::Literal {
+    if a.selection_given && a.human == HumanKind::Literal {
         return Err("--selection applies to --human pedagogic only (the literal human has no fixed point)".to_string());
     }
     if a.selection_given && !matches!(a.solver, SolverKind::Tree | SolverKind::Grid) {
@@ -197,13 +202,13 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
             "--selection applies to --solver tree and grid only (the others take the best plan or search)".to_string()
         );
     }
-    if a.solver == SolverKind::Coordinator && !a.beta.is_rational() {
+    if a.solver == SolverKind::Coordinator && a.beta != RuleSpec::Rational {
         return Err(format!(
-            "--solver coordinator needs --beta rational (the coordinator POMDP's human is rational), not β = {}",
-            a.beta.beta()
+            "--solver coordinator needs --beta rational (the coordinator POMDP's human is rational), not {}",
+            a.beta
         ));
     }
-    if a.solver == SolverKind::Coordinator && a.human == HumanModel::Literal {
+    if a.solver == SolverKind::Coordinator && a.human == HumanKind::Literal {
         return Err("--solver coordinator has no literal human; use --solver plans --human literal".to_string());
     }
     if a.points.is_some() && a.solver != SolverKind::Pbvi {
@@ -229,7 +234,7 @@ struct Summary {
     expected: f64,
     nodes: usize,
     nonconverged: usize,
-    first_robot_action: Option<usize>,
+    first_robot_action: Option<cirl::game::RobotActionId>,
     detail: String,
 }
 
@@ -245,14 +250,16 @@ fn plan_summary(sol: &PlanSolution, nonconverged: usize, detail: String) -> Summ
     }
 }
 
-fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
+fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
+    let human = HumanModel::new(args.human, args.beta.build()?);
+    let human = if args.human == HumanKind::Pedagogic { human.with_selection(args.selection)? } else { human };
     let steps = |sol: &PlanSolution| {
         let s: Vec<String> = sol.steps().iter().map(|s| format!("t{}: {}/{}", s.turn, s.generated, s.kept)).collect();
         format!("plans generated/kept per turn: {}", s.join(", "))
     };
     Ok(match args.solver {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(args.human, args.beta).with_selection(args.selection).solve_tables(tables)?;
+            let sol = ExactSolver::new(human).solve_tables(tables)?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),
@@ -260,7 +267,7 @@ fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
                 expected: sol.expected_value(),
                 nodes: s.nodes,
                 nonconverged: s.nonconverged_nodes,
-                first_robot_action: sol.root().map(|r| sol.node(r).robot_action),
+                first_robot_action: sol.root().and_then(|r| sol.node(r).ok()).map(|n| n.robot_action),
                 detail: format!(
                     "{} nodes, {} fixed-point iterations, {} non-converged nodes",
                     s.nodes, s.fixed_point_iterations, s.nonconverged_nodes
@@ -268,22 +275,22 @@ fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
             }
         }
         SolverKind::Plans => {
-            let sol = PlanSolver::new(args.human, args.beta).solve_tables(tables)?;
+            let sol = PlanSolver::new(human).solve_tables(tables)?;
             plan_summary(&sol, 0, steps(&sol))
         }
         SolverKind::Coordinator => {
-            let sol = CoordinatorSolver::new(args.beta)?.solve_tables(tables)?;
+            let sol = CoordinatorSolver::new(human)?.solve_tables(tables)?;
             plan_summary(&sol, 0, steps(&sol))
         }
         SolverKind::Pbvi => {
-            let mut pb = PointBasedSolver::new(args.human, args.beta);
+            let mut pb = PointBasedSolver::new(human);
             if let Some(n) = args.points {
                 pb = pb.with_points(n)?;
             }
             if let Some(k) = args.resolution {
                 pb = pb.with_resolution(k)?;
             }
-            let tables = if args.infinite { tables.with_horizon(None)? } else { tables.clone() };
+            let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
             let sol = pb.solve_tables(&tables)?;
             let st = sol.point_stats().expect("point-based solutions carry their stats");
             let detail = format!(
@@ -298,15 +305,15 @@ fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
             plan_summary(&sol, usize::from(!st.converged), detail)
         }
         SolverKind::Grid => {
-            let mut g = GridSolver::new(args.human, args.beta).with_selection(args.selection);
+            let mut g = GridSolver::new(human);
             if let Some(k) = args.resolution {
                 g = g.with_resolution(k)?;
             }
-            let tables = if args.infinite { tables.with_horizon(None)? } else { tables.clone() };
+            let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
             let sol = g.solve_tables(&tables)?;
             let st = sol.stats();
             Summary {
-                values: sol.values().into_iter().map(Some).collect(),
+                values: sol.values().iter().map(|&v| Some(v)).collect(),
                 std_error: None,
                 expected: sol.expected_value(),
                 nodes: st.grid_points * tables.num_states(),
@@ -324,21 +331,24 @@ fn solve(tables: &cirl::game::Tables, args: &Args) -> Result<Summary> {
             }
         }
         SolverKind::Pomcp => {
-            let tables = if args.infinite { tables.with_horizon(None)? } else { tables.clone() };
-            let p = Pomcp::new(args.human, args.beta)
+            let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
+            let p = Pomcp::new(human)
                 .with_budget(Budget::Simulations(args.simulations.unwrap_or(100_000)))?
                 .with_seed(args.seed.unwrap_or(0));
             let s = p.search(&tables, 0, tables.initial_state(), tables.prior())?;
             Summary {
                 values: s.values_by_objective(),
-                std_error: Some(s.std_error),
+                std_error: s.std_error,
                 expected: s.value,
                 nodes: s.tree_nodes,
                 nonconverged: 0,
                 first_robot_action: Some(s.robot_action),
                 detail: format!(
                     "{} simulations, {} tree nodes, estimate {:.6} ± {:.6} (standard error)",
-                    s.simulations, s.tree_nodes, s.value, s.std_error
+                    s.simulations,
+                    s.tree_nodes,
+                    s.value,
+                    s.std_error.unwrap_or(f64::NAN)
                 ),
             }
         }
@@ -355,13 +365,13 @@ fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) ->
         t.num_states(),
         if args.infinite { "none".to_string() } else { t.horizon().map_or("none".to_string(), |h| h.to_string()) },
         t.discount(),
-        args.beta.beta(),
+        args.beta,
         args.human,
         args.solver,
         if args.solver == SolverKind::Tree { format!(", selection {:?}", args.selection) } else { String::new() }
     );
     if let Some(r) = sum.first_robot_action {
-        println!("first robot action: {:?}", &game.robot_actions(t.initial_state())[r]);
+        println!("first robot action: {:?}", game.robot_action(t.initial_state(), r)?);
     }
     for (name, v) in names.iter().zip(&sum.values) {
         match v {

@@ -81,13 +81,15 @@ impl CirlGame for Buttons {
 }
 
 fn main() -> Result<()> {
-    let beta = Rationality::boltzmann(3.0)?;
+    let beta = Boltzmann::new(3.0)?;
     for salience in [0.0, 0.01] {
         let game = CompiledGame::new(&Buttons { salience })?;
         for selection in [Selection::PayoffDominant, Selection::UniformStart] {
-            let sol = ExactSolver::pedagogic(beta).with_selection(selection).solve(&game)?;
-            let root = sol.node(sol.root().expect("Press is not terminal"));
-            let (b, r) = (root.human_policy[(0, 0)], root.human_policy[(1, 0)]);
+            let human = HumanModel::pedagogic(beta).with_selection(selection)?;
+            let sol = ExactSolver::new(human).solve(&game)?;
+            let root = sol.node(sol.root().ok_or(Error::EmptySet { what: "root", context: None })?)?;
+            // Row: the press (0 = blue); column: the colour she wants (0 = blue).
+            let (b, r) = (root.human_policy[(0, 0)], root.human_policy[(0, 1)]);
             println!(
                 "salience {salience}, {selection:?}: value {:.4}; P(press blue | wants blue) {b:.4}, P(press blue | wants red) {r:.4}",
                 sol.expected_value()
@@ -97,5 +99,9 @@ fn main() -> Result<()> {
     println!(
         "Without salience both starts give the babbling fixed point; a small focal point\nmakes either start reach the blue-blue/red-red convention (value includes the bonus)."
     );
+    // The episode in the game's own types: she wants red.
+    let game = CompiledGame::new(&Buttons { salience: 0.01 })?;
+    let sol = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+    println!("\nMost likely episode when she wants red:\n{}", most_likely_episode(&game, &sol, &Colour::Red)?);
     Ok(())
 }

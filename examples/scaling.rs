@@ -5,13 +5,12 @@
 //!
 //! Run: `cargo run --release --example scaling`
 
-use cirl::domains::CountChefWorld;
 use cirl::prelude::*;
 use cirl::solver::{CoordinatorSolver, PlanSolver, PointBasedSolver};
 
 fn main() -> Result<()> {
-    let rational = Rationality::rational();
-    let beta5 = Rationality::boltzmann(5.0)?;
+    let rational = HumanModel::pedagogic(Rational);
+    let beta5 = HumanModel::pedagogic(Boltzmann::new(5.0)?);
     println!(
         "{:<6}{:>4}{:>7}{:>12}{:>12}{:>8}{:>12}{:>10}{:>12}{:>12}{:>8}",
         "ingr.", "|Θ|", "|S|", "tree", "plans", "kept", "coordinator", "coord.gen", "tree β=5", "plans β=5", "kept"
@@ -19,9 +18,9 @@ fn main() -> Result<()> {
     for n in 3..=5 {
         for k in 2..=6 {
             let game = CompiledGame::new(&CountChefWorld::scaling(n, k)?)?;
-            let tree = ExactSolver::pedagogic(rational).solve(&game)?;
-            let plans = PlanSolver::pedagogic(rational).solve(&game)?;
-            let coord = CoordinatorSolver::new(rational)?.solve(&game);
+            let tree = ExactSolver::new(rational.clone()).solve(&game)?;
+            let plans = PlanSolver::new(rational.clone()).solve(&game)?;
+            let coord = CoordinatorSolver::new(rational.clone())?.solve(&game);
             let (cv, cg) = match &coord {
                 Ok(c) => (
                     format!("{:.4}", c.expected_value()),
@@ -29,11 +28,11 @@ fn main() -> Result<()> {
                 ),
                 Err(e) => ("budget".to_string(), format!("{e}")),
             };
-            let tree5 = ExactSolver::pedagogic(beta5).solve(&game)?;
-            let plans5 = match PlanSolver::pedagogic(beta5).solve(&game) {
+            let tree5 = ExactSolver::new(beta5.clone()).solve(&game)?;
+            let plans5 = match PlanSolver::new(beta5.clone()).solve(&game) {
                 Ok(p) => (format!("{:.4}", p.expected_value()), p.num_plans().to_string()),
                 Err(_) => {
-                    let pb = PointBasedSolver::pedagogic(beta5).solve(&game)?;
+                    let pb = PointBasedSolver::new(beta5.clone()).solve(&game)?;
                     (format!("{:.4}*", pb.expected_value()), pb.num_plans().to_string())
                 }
             };

@@ -12,6 +12,9 @@
 
 use std::process::ExitCode;
 
+use std::sync::Arc;
+
+use cirl::human::RuleSpec;
 use cirl::prelude::*;
 use cirl::solver::{CoordinatorSolver, PlanSolver};
 
@@ -40,20 +43,23 @@ fn parse_args(args: &[String]) -> std::result::Result<SolverKind, String> {
 /// One cell: `None` where the solver has no such model.
 fn cell(
     kind: SolverKind,
-    model: HumanModel,
-    beta: Rationality,
+    human_kind: HumanKind,
+    rule: Arc<dyn ChoiceRule>,
     game: &CompiledGame<CountChefWorld>,
 ) -> Result<Option<(f64, usize)>> {
+    let human = HumanModel::new(human_kind, rule);
     Ok(match kind {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(model, beta).solve(game)?;
+            let sol = ExactSolver::new(human).solve(game)?;
             Some((sol.expected_value(), sol.stats().nonconverged_nodes))
         }
-        SolverKind::Plans => Some((PlanSolver::new(model, beta).solve(game)?.expected_value(), 0)),
-        SolverKind::Coordinator if model == HumanModel::Pedagogic && beta.is_rational() => {
-            Some((CoordinatorSolver::new(beta)?.solve(game)?.expected_value(), 0))
-        }
-        SolverKind::Coordinator => None,
+        SolverKind::Plans => Some((PlanSolver::new(human).solve(game)?.expected_value(), 0)),
+        // The coordinator's human is the pedagogic rational one: n/a elsewhere.
+        SolverKind::Coordinator => match CoordinatorSolver::new(human) {
+            Ok(c) => Some((c.solve(game)?.expected_value(), 0)),
+            Err(Error::Unsupported { .. }) => None,
+            Err(e) => return Err(e),
+        },
     })
 }
 
@@ -85,16 +91,16 @@ const PAPER: [[f64; 4]; 2] = [[0.2351, 0.3783, 0.4555, 0.7083], [0.2916, 0.7026,
 fn run(kind: SolverKind) -> Result<()> {
     let game = CompiledGame::new(&CountChefWorld::table1())?;
     let columns = [
-        ("β = 1", Rationality::boltzmann(1.0)?),
-        ("β = 2.5", Rationality::boltzmann(2.5)?),
-        ("β = 5", Rationality::boltzmann(5.0)?),
-        ("rational", Rationality::rational()),
+        ("β = 1", RuleSpec::Boltzmann { beta: 1.0 }),
+        ("β = 2.5", RuleSpec::Boltzmann { beta: 2.5 }),
+        ("β = 5", RuleSpec::Boltzmann { beta: 5.0 }),
+        ("rational", RuleSpec::Rational),
     ];
     let mut ours = [[None; 4]; 2];
     let mut nonconverged = 0;
-    for (j, (_, beta)) in columns.iter().enumerate() {
-        for (i, model) in [HumanModel::Literal, HumanModel::Pedagogic].into_iter().enumerate() {
-            if let Some((v, n)) = cell(kind, model, *beta, &game)? {
+    for (j, (_, spec)) in columns.iter().enumerate() {
+        for (i, human_kind) in [HumanKind::Literal, HumanKind::Pedagogic].into_iter().enumerate() {
+            if let Some((v, n)) = cell(kind, human_kind, spec.build()?, &game)? {
                 ours[i][j] = Some(v);
                 nonconverged += n;
             }
@@ -125,7 +131,7 @@ fn run(kind: SolverKind) -> Result<()> {
     println!();
     match kind {
         SolverKind::Tree => {
-            println!("CIRL: the pragmatic-pedagogic equilibrium, payoff-dominant selection (semantics.md).")
+            println!("CIRL: the pragmatic-pedagogic equilibrium, payoff-dominant selection (docs/semantics.md).")
         }
         SolverKind::Plans => println!("CIRL: the best conditional plan (generalized Bellman update, exact VI)."),
         SolverKind::Coordinator => {

@@ -6,9 +6,10 @@
 //!
 //! # Example
 //! ```
-//! use cirl::{Error, human::Rationality};
-//! let err = Rationality::boltzmann(-1.0).unwrap_err();
+//! use cirl::{Error, human::Boltzmann};
+//! let err = Boltzmann::new(-1.0).unwrap_err();
 //! assert!(matches!(err, Error::InvalidParameter { name: "beta", .. }));
+//! assert_eq!(err.to_string(), "parameter beta = -1 is out of range: expected a finite rationality coefficient β > 0 (the rational human is `Rational`)");
 //! ```
 
 use thiserror::Error;
@@ -127,6 +128,29 @@ pub enum Error {
         /// Why it is outside.
         detail: String,
     },
+    /// A typed id (state, objective, action, node) outside its range, for example an id of
+    /// another game or a robot that returns an action its state does not have.
+    #[error("{what} {index} is out of range (there are {len})")]
+    IdOutOfRange {
+        /// What kind of id (`"state"`, `"objective"`, `"robot action"`, …).
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// The number of valid ids; valid indices are `0..len`.
+        len: usize,
+    },
+    /// A solution, policy or robot used with a game other than the one it was computed
+    /// for: the fingerprints of the two games' dynamics differ
+    /// ([`crate::game::Tables::fingerprint`]).
+    #[error("{what} belongs to another game (its fingerprint is {found:016x}, this game's is {expected:016x})")]
+    WrongGame {
+        /// What was used with the wrong game.
+        what: &'static str,
+        /// This game's fingerprint.
+        expected: u64,
+        /// The fingerprint of the game the object belongs to.
+        found: u64,
+    },
     /// A label or index that is not part of the compiled game.
     #[error("unknown {what}: {label}")]
     Unknown {
@@ -160,10 +184,13 @@ pub enum Error {
         reason: String,
     },
     /// An iteration that must converge did not within its limit.
-    #[error("{what} did not converge after {iterations} iterations (residual {residual:e})")]
+    #[error("{what} did not converge after {iterations} iterations (residual {residual:e}){}", context.as_deref().map(|c| format!(" at {c}")).unwrap_or_default())]
     NotConverged {
         /// What was iterated.
         what: &'static str,
+        /// Where (for example the turn, state and robot action of a fixed point), if it
+        /// applies.
+        context: Option<String>,
         /// Iterations run.
         iterations: usize,
         /// The last residual.

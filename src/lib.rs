@@ -4,7 +4,8 @@
 //! ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ in which only the human knows the objective θ,
 //! solved as in Fisac et al., *Pragmatic-Pedagogic Value Alignment*:
 //!
-//! - the human is Boltzmann noisily rational, `π_H ∝ exp(β·Q)` (eq. 1, [`human`]);
+//! - the human is noisily rational, `π_H ∝ exp(β·Q)` (eq. 1), or follows any other
+//!   [`ChoiceRule`](human::ChoiceRule) a user writes ([`human`]);
 //! - the robot keeps a Bayesian belief over θ, `b'(θ) ∝ π_H(a_H | θ)·b(θ)` (eq. 2,
 //!   [`belief`]) and acts rationally on it (eq. 3, [`robot`]);
 //! - the human is pedagogic and the robot pragmatic: each Bellman backup solves the fixed
@@ -13,22 +14,29 @@
 //! - the literal "standard IRL" baseline ([`human::LiteralHuman`]).
 //!
 //! A user implements [`game::CirlGame`] with their own state, action and objective
-//! types; [`game::CompiledGame`] validates it once into dense tables; every solver runs
-//! on indices:
+//! types; [`game::CompiledGame`] validates it once into dense [`game::Tables`]; every
+//! solver runs on typed indices ([`game::StateId`], …) and hands results back in the
+//! user's types ([`game::Episode`]). Every solver takes one [`human::HumanModel`] and
+//! implements [`solver::Solver`]; every solution is a [`robot::Policy`] and reports its
+//! values, its [`solver::Termination`] and its [`solver::Concept`]:
 //!
 //! - [`solver::ExactSolver`]: the belief-tree equilibrium (eq. 4 at every reachable belief);
+//! - [`solver::GridSolver`]: the paper's discretized belief-state value iteration;
 //! - [`solver::PlanSolver`], [`solver::PointBasedSolver`], [`solver::CoordinatorSolver`]:
 //!   conditional plans with the generalized Bellman update (exact, point-based) and the
 //!   coordinator-POMDP baseline;
-//! - [`solver::GridSolver`]: the paper's discretized belief-state value iteration, for
-//!   finite and discounted infinite horizons;
 //! - [`solver::Pomcp`]: Monte Carlo tree search for games too large to solve exactly.
 //!
-//! [`eval`] evaluates and simulates the results, in closed loop against simulated humans
-//! too; [`pomdp`] exports games in Cassandra's `.pomdp` format and reads them back.
-//! [`domains`] has the paper's ChefWorld in both encodings. `docs/theory.md` in the
-//! repository maps each equation, tie-break and selection rule to the code; every
-//! tolerance is named in [`tol`].
+//! [`eval`] evaluates policies exactly, simulates them, and plays closed-loop episodes
+//! of an online robot against a simulated human; [`pomdp`] exports games in Cassandra's
+//! `.pomdp` format and reads them back; [`domains`] has the paper's ChefWorld in both
+//! encodings; the `testing` module (feature `proptest`) gives users proptest strategies
+//! and law checkers. `docs/semantics.md` in the repository states every rule the solvers
+//! follow; `docs/theory.md` maps each equation to the code; every tolerance is in [`tol`].
+//!
+//! Dependencies that appear in the public API are re-exported: [`nalgebra`] (vectors and
+//! matrices), [`rand`] (random number generators), [`approx`] (approximate comparison of
+//! beliefs), and with the `proptest` feature `proptest`.
 //!
 //! # Quick start
 //! ```
@@ -36,22 +44,29 @@
 //!
 //! // The paper's Table 1 configuration (count ChefWorld, four recipes, two turns).
 //! let game = CompiledGame::new(&CountChefWorld::table1())?;
-//! let beta = Rationality::boltzmann(5.0)?;
+//! let beta = Boltzmann::new(5.0)?;
 //!
-//! let cirl = ExactSolver::pedagogic(beta).solve(&game)?;
-//! let irl = ExactSolver::literal(beta).solve(&game)?;
+//! let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+//! let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
 //! assert!((cirl.expected_value() - 0.9727).abs() < 5e-5); // the paper's CIRL cell
 //! assert!(cirl.expected_value() > irl.expected_value());
+//! assert!(cirl.termination().is_converged());
 //!
-//! // The exact forward evaluation of the solved policies agrees with the solver.
-//! let ev = evaluate(game.tables(), &cirl)?;
+//! // The exact forward evaluation of the solved policy agrees with the solver.
+//! let ev = evaluate(&game, &cirl)?;
 //! assert!((ev.expected - cirl.expected_value()).abs() < 1e-9);
+//!
+//! // The most likely episode when the human wants recipe (2,0,2), in the game's own types.
+//! let ep = most_likely_episode(&game, &cirl, &vec![2, 0, 2])?;
+//! assert_eq!(ep.steps[0].robot_action, CountAction::Add(2));
+//! assert_eq!(ep.final_state, CountState::Counts(vec![2, 0, 2]));
 //! # Ok::<(), cirl::Error>(())
 //! ```
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 #![deny(clippy::float_cmp)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod belief;
 pub mod domains;
@@ -65,24 +80,44 @@ pub mod pomdp;
 mod prob;
 pub mod robot;
 pub mod solver;
+#[cfg(feature = "proptest")]
+#[cfg_attr(docsrs, doc(cfg(feature = "proptest")))]
+pub mod testing;
 pub mod tol;
 
 pub use error::{Error, Result};
 
-/// The items most programs need.
+/// The version of `approx` whose traits [`belief::Belief`] implements (0.5, the one
+/// nalgebra 0.35 implements).
+pub use approx;
+/// The version of `nalgebra` of the public API's vectors and matrices (0.35).
+pub use nalgebra;
+/// The version of `proptest` whose strategies [`testing`] returns (1.x).
+#[cfg(feature = "proptest")]
+#[cfg_attr(docsrs, doc(cfg(feature = "proptest")))]
+pub use proptest;
+/// The version of `rand` whose [`Rng`](rand::Rng) the simulations take (0.10).
+pub use rand;
+
+/// The items most programs need: the game model, the human models, the solvers and
+/// their traits, evaluation and simulation, and the ChefWorld domains.
 ///
 /// # Example
 /// ```
 /// use cirl::prelude::*;
-/// let _ = ExactSolver::pedagogic(Rationality::rational());
+/// let game = CompiledGame::new(&ChefWorld::paper())?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // soup and salad, rational team
+/// # Ok::<(), cirl::Error>(())
 /// ```
 pub mod prelude {
     pub use crate::belief::Belief;
-    pub use crate::domains::{ChefWorld, CountChefWorld, Recipe};
+    pub use crate::domains::{ChefWorld, CountAction, CountChefWorld, CountState, Recipe};
     pub use crate::error::{Error, Result};
-    pub use crate::eval::{evaluate, most_likely_episode, rollout};
-    pub use crate::game::{CirlGame, CompiledGame};
-    pub use crate::human::{LiteralHuman, Rationality};
-    pub use crate::pedagogic::{Selection, Start};
-    pub use crate::solver::{ExactSolver, HumanModel, Solution};
+    pub use crate::eval::{closed_loop, evaluate, most_likely_episode, rollout, seeded};
+    pub use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId, StateId};
+    pub use crate::human::{Boltzmann, ChoiceRule, EpsilonGreedy, HumanKind, HumanModel, LiteralHuman, Rational};
+    pub use crate::pedagogic::{FixedPointOptions, Selection, Start};
+    pub use crate::robot::{BeliefRobot, Policy, Robot};
+    pub use crate::solver::{ExactSolver, Solution, Solver};
 }

@@ -68,6 +68,7 @@ pub(crate) fn check_discount_horizon(discount: f64, horizon: Option<usize>) -> R
 /// not all zero), from one uniform draw of `rng`; rounding falls to the last positive
 /// weight. The one sampler of the crate's simulations (rollouts, POMCP, closed loop).
 pub(crate) fn sample<R: rand::Rng + ?Sized>(n: usize, weight: impl Fn(usize) -> f64, rng: &mut R) -> usize {
+    use rand::RngExt;
     let u: f64 = rng.random();
     let total: f64 = (0..n).map(&weight).sum();
     let mut acc = 0.0;

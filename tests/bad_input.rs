@@ -4,12 +4,14 @@ mod common;
 
 use cirl::belief::Belief;
 use cirl::domains::CountChefWorld;
-use cirl::game::{CompileOptions, CompiledGame};
-use cirl::human::{LiteralHuman, Rationality};
+use cirl::game::{ActionPair, CompileOptions, CompiledGame, HumanActionId, RobotActionId, StateId};
+use cirl::human::{Boltzmann, EpsilonGreedy, HumanModel, LiteralHuman, Rational, RuleSpec};
+use cirl::pedagogic::{FixedPointOptions, Selection};
 use cirl::pomdp::Pomdp;
-use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolver, PointBasedSolver};
+use cirl::prelude::Solver;
+use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolver, PointBasedSolver, SweepOptions};
 use cirl::{Error, robot};
-use common::Toy;
+use common::{Toy, pedagogic};
 
 fn compile(t: Toy) -> Result<CompiledGame<Toy>, Error> {
     CompiledGame::new(&t)
@@ -19,8 +21,9 @@ fn compile(t: Toy) -> Result<CompiledGame<Toy>, Error> {
 fn the_toy_game_is_valid() {
     let g = compile(Toy::default()).unwrap();
     assert_eq!(g.tables().num_states(), 4);
-    let (next, p) = g.tables().transition(2, cirl::game::ActionPair { robot: 0, human: 0 });
-    assert_eq!(next, &[0, 1], "repeated successors are summed");
+    let a = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+    let (next, p) = g.tables().transition(StateId::new(2), a).unwrap();
+    assert_eq!(next, &[StateId::new(0), StateId::new(1)], "repeated successors are summed");
     assert_eq!(p, &[0.5, 0.5]);
 }
 
@@ -76,14 +79,14 @@ fn horizon_rules() {
     assert!(matches!(e, Error::InvalidParameter { name: "horizon", .. }));
     // γ < 1 without a horizon is a valid game, but the exact solver needs a horizon.
     let g = compile(Toy { horizon: None, discount: 0.9, ..Toy::default() }).unwrap();
-    let e = ExactSolver::pedagogic(Rationality::rational()).solve(&g).unwrap_err();
+    let e = ExactSolver::new(pedagogic(f64::INFINITY)).solve(&g).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
     // The literal human of such a game is the stationary one.
-    assert_eq!(LiteralHuman::new(g.tables(), Rationality::rational()).unwrap().horizon(), None);
+    assert_eq!(LiteralHuman::new(g.tables(), &Rational).unwrap().horizon(), None);
     // The finite-horizon plan solvers need a horizon too.
-    let e = PlanSolver::pedagogic(Rationality::rational()).solve(&g).unwrap_err();
+    let e = PlanSolver::new(pedagogic(f64::INFINITY)).solve(&g).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
-    let e = CoordinatorSolver::new(Rationality::rational()).unwrap().solve(&g).unwrap_err();
+    let e = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(&g).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
     assert!(matches!(g.with_horizon(Some(0)), Err(Error::InvalidParameter { .. })));
     let g1 = compile(Toy::default()).unwrap();
@@ -91,12 +94,32 @@ fn horizon_rules() {
 }
 
 #[test]
-fn beta_out_of_range() {
-    for b in [0.0, -2.0, f64::NAN, f64::NEG_INFINITY] {
-        let e = Rationality::boltzmann(b).unwrap_err();
+fn beta_and_rule_parameters_out_of_range() {
+    for b in [0.0, -2.0, f64::NAN, f64::NEG_INFINITY, f64::INFINITY] {
+        let e = Boltzmann::new(b).unwrap_err();
         assert!(matches!(e, Error::InvalidParameter { name: "beta", .. }), "{e}");
     }
-    assert!(Rationality::boltzmann(1e-300).is_ok());
+    assert!(Boltzmann::new(1e-300).is_ok());
+    for e in [-1e-9, 1.0 + 1e-9, f64::NAN] {
+        assert!(matches!(EpsilonGreedy::new(e), Err(Error::InvalidParameter { name: "epsilon", .. })));
+    }
+    // A β that overflows to ∞ in a front end's text is an error, not the rational human.
+    assert!(matches!("1e400".parse::<RuleSpec>(), Err(Error::InvalidParameter { name: "beta", .. })));
+    // Fixed-point and sweep options are checked when set.
+    let o = FixedPointOptions::default();
+    for t in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(o.with_tolerance(t), Err(Error::InvalidParameter { name: "tolerance", .. })));
+    }
+    assert!(matches!(o.with_max_iterations(0), Err(Error::InvalidParameter { name: "max_iterations", .. })));
+    for d in [0.0, -0.5, 1.5, f64::NAN] {
+        assert!(matches!(o.with_damping(d), Err(Error::InvalidParameter { name: "damping", .. })));
+    }
+    assert!(matches!(SweepOptions::default().with_max_sweeps(0), Err(Error::InvalidParameter { .. })));
+    // A selection for the literal human, who has no fixed point.
+    assert!(matches!(
+        HumanModel::literal(Rational).with_selection(Selection::LiteralStart),
+        Err(Error::Unsupported { .. })
+    ));
 }
 
 #[test]
@@ -118,8 +141,11 @@ fn priors_that_are_not_distributions() {
 fn duplicates_and_endless_games() {
     let e = compile(Toy { duplicate_objective: true, ..Toy::default() }).unwrap_err();
     assert!(matches!(e, Error::DuplicateLabel { what: "objective", .. }), "{e}");
-    let e = CompiledGame::with_options(&Toy { endless: true, ..Toy::default() }, CompileOptions { max_states: 50 })
-        .unwrap_err();
+    let e = CompiledGame::with_options(
+        &Toy { endless: true, ..Toy::default() },
+        CompileOptions::default().with_max_states(50),
+    )
+    .unwrap_err();
     assert_eq!(e, Error::TooManyStates { limit: 50 });
 }
 
@@ -127,8 +153,12 @@ fn duplicates_and_endless_games() {
 fn zero_evidence_and_component_inputs() {
     let b = Belief::new(vec![0.0, 1.0]).unwrap();
     assert_eq!(b.update(&[1.0, 0.0]), Err(Error::ZeroEvidence));
+    // The off-path rule keeps the belief; a bad likelihood is still an error.
+    assert_eq!(b.update_or_keep(&[1.0, 0.0]).unwrap(), b);
+    assert!(matches!(b.update_or_keep(&[1.0]), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(b.update_or_keep(&[f64::NAN, 1.0]), Err(Error::InvalidProbability { .. })));
     assert!(matches!(robot::choose(&[]), Err(Error::EmptySet { .. })));
-    assert!(matches!(Rationality::rational().policy(&[f64::NAN]), Err(Error::NonFiniteValue { .. })));
+    assert!(matches!(robot::choose(&[f64::NAN]), Err(Error::NonFiniteValue { .. })));
 }
 
 #[test]
@@ -144,24 +174,30 @@ fn errors_display_their_fields() {
 #[test]
 fn plan_solver_limits_and_unsupported_combinations() {
     let g = compile(Toy::default()).unwrap();
-    // The coordinator's human is rational by construction.
+    // The coordinator's human is the pedagogic rational human by construction.
     for b in [0.5, 5.0] {
-        let e = CoordinatorSolver::new(Rationality::boltzmann(b).unwrap()).unwrap_err();
+        let e = CoordinatorSolver::new(pedagogic(b)).unwrap_err();
         assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     }
+    let e = CoordinatorSolver::new(HumanModel::pedagogic(EpsilonGreedy::new(0.1).unwrap())).unwrap_err();
+    assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    let e = CoordinatorSolver::new(HumanModel::literal(Rational)).unwrap_err();
+    assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     // Budgets are errors with the count, not hangs.
-    let e = PlanSolver::pedagogic(Rationality::rational()).with_budget(3).solve(&g).unwrap_err();
+    let e = PlanSolver::new(pedagogic(f64::INFINITY)).with_budget(3).solve(&g).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { limit: 3, needed, .. } if needed > 3.0), "{e}");
-    let e = CoordinatorSolver::new(Rationality::rational()).unwrap().with_budget(3).solve(&g).unwrap_err();
+    let e = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().with_budget(3).solve(&g).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { limit: 3, .. }), "{e}");
     // Point-based parameters.
-    let pb = PointBasedSolver::pedagogic(Rationality::rational());
-    assert!(matches!(pb.with_points(0), Err(Error::InvalidParameter { name: "points", .. })));
+    let pb = PointBasedSolver::new(pedagogic(f64::INFINITY));
+    assert!(matches!(pb.clone().with_points(0), Err(Error::InvalidParameter { name: "points", .. })));
     assert!(matches!(pb.with_resolution(0), Err(Error::InvalidParameter { name: "resolution", .. })));
     for tol in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        assert!(matches!(pb.with_tolerance(tol, 10), Err(Error::InvalidParameter { name: "tolerance", .. })));
+        assert!(matches!(
+            SweepOptions::default().with_tolerance(tol),
+            Err(Error::InvalidParameter { name: "tolerance", .. })
+        ));
     }
-    assert!(matches!(pb.with_tolerance(1e-6, 0), Err(Error::InvalidParameter { name: "max_sweeps", .. })));
 }
 
 #[test]

@@ -1,33 +1,40 @@
 //! Closed-loop episodes: online robots against simulated humans.
 
+mod common;
+
 use cirl::Error;
 use cirl::domains::{ChefWorld, CountChefWorld};
-use cirl::eval::{GridRobot, PlanRobot, PomcpRobot, Robot, SimulatedHuman, TreeRobot, closed_loop};
-use cirl::game::{CompiledGame, Tables};
-use cirl::human::{LiteralHuman, Rationality};
-use cirl::solver::{Budget, ExactSolver, GridSolver, PlanSolver, Pomcp};
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use cirl::eval::humans::{Equilibrium, Literal, SimulatedHuman, Uniform};
+use cirl::eval::{SimRng, closed_loop, seeded};
+use cirl::game::{CirlGame, CompiledGame, HumanActionId, RobotActionId, StateId, Tables};
+use cirl::human::LiteralHuman;
+use cirl::nalgebra::DVector;
+use cirl::prelude::{Solution, Solver};
+use cirl::rand::RngExt;
+use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::{Budget, ExactSolver, GridSolver, PlanSolver, Pomcp, PomcpRobot};
+use common::{pedagogic, rule};
 
 /// Mean return and its standard error over `n` episodes, θ drawn from the prior.
-fn average<'a>(
-    t: &Tables,
-    mut robot: impl FnMut() -> Box<dyn Robot + 'a>,
-    human: &SimulatedHuman<'_>,
+fn average<G: CirlGame>(
+    game: &CompiledGame<G>,
+    mut robot: impl FnMut() -> Box<dyn Robot>,
+    human: &mut dyn SimulatedHuman,
     n: usize,
     seed: u64,
 ) -> (f64, f64) {
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng: SimRng = seeded(seed);
+    let prior = game.tables().prior().clone();
     let returns: Vec<f64> = (0..n)
         .map(|_| {
             let u: f64 = rng.random();
             let mut acc = 0.0;
-            let theta = t.prior().iter().position(|p| {
+            let theta = prior.iter().position(|p| {
                 acc += p;
                 u < acc
             });
-            let theta = theta.unwrap_or(t.num_objectives() - 1);
-            closed_loop(t, robot().as_mut(), human, theta, None, &mut rng).unwrap().discounted_return
+            let theta = &game.objectives()[theta.unwrap_or(prior.len() - 1)];
+            closed_loop(game, robot().as_mut(), human, theta, None, &mut rng).unwrap().discounted_return
         })
         .collect();
     let mean = returns.iter().sum::<f64>() / n as f64;
@@ -35,119 +42,172 @@ fn average<'a>(
     (mean, (var / n as f64).sqrt())
 }
 
-fn table1() -> Tables {
-    CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone()
+fn table1() -> CompiledGame<CountChefWorld> {
+    CompiledGame::new(&CountChefWorld::table1()).unwrap()
+}
+
+fn literal_table(t: &Tables, beta: f64) -> LiteralHuman {
+    LiteralHuman::new(t, rule(beta).as_ref()).unwrap()
 }
 
 #[test]
 fn a_robot_reading_its_solution_against_the_human_it_assumes_earns_the_solved_value() {
-    let t = table1();
-    let beta = Rationality::boltzmann(5.0).unwrap();
-    let lit = LiteralHuman::new(&t, beta).unwrap();
-    let cirl = ExactSolver::pedagogic(beta).solve_tables(&t).unwrap();
-    let human = SimulatedHuman::Equilibrium { solution: &cirl, literal: &lit };
+    let game = table1();
+    let lit = literal_table(game.tables(), 5.0);
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let mut human = Equilibrium::new(&cirl, lit.clone());
     let v = cirl.expected_value();
-    let (m, se) = average(&t, || Box::new(TreeRobot::new(&cirl)), &human, 4000, 1);
+    let (m, se) = average(&game, || Box::new(BeliefRobot::new(cirl.clone())), &mut human, 4000, 1);
     assert!((m - v).abs() < 4.0 * se, "tree robot: {m} ± {se} vs {v}");
     // The best plan is the equilibrium here, so the plan robot earns the same.
-    let plans = PlanSolver::pedagogic(beta).solve_tables(&t).unwrap();
-    let (m, se) = average(&t, || Box::new(PlanRobot::new(&plans)), &human, 4000, 2);
+    let plans = PlanSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let (m, se) = average(&game, || Box::new(BeliefRobot::new(plans.clone())), &mut human, 4000, 2);
     assert!((m - v).abs() < 4.0 * se, "plan robot: {m} ± {se} vs {v}");
     // The literal robot with the literal human earns the literal value.
-    let irl = ExactSolver::literal(beta).solve_tables(&t).unwrap();
-    let (m, se) = average(&t, || Box::new(TreeRobot::new(&irl)), &SimulatedHuman::Literal(&lit), 4000, 3);
+    let irl = ExactSolver::new(common::literal(5.0)).solve(&game).unwrap();
+    let (m, se) = average(&game, || Box::new(BeliefRobot::new(irl.clone())), &mut Literal::new(lit), 4000, 3);
     assert!((m - irl.expected_value()).abs() < 4.0 * se, "literal: {m} ± {se} vs {}", irl.expected_value());
 }
 
 #[test]
 fn a_grid_robot_on_seed_chefworld_earns_the_exact_value() {
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    let t = game.tables();
-    let beta = Rationality::boltzmann(5.0).unwrap();
-    let lit = LiteralHuman::new(t, beta).unwrap();
-    let exact = ExactSolver::pedagogic(beta).solve(&game).unwrap();
-    let grid = GridSolver::pedagogic(beta).with_resolution(16).unwrap().solve(&game).unwrap();
-    let human = SimulatedHuman::Equilibrium { solution: &exact, literal: &lit };
-    let (m, se) = average(t, || Box::new(GridRobot::new(&grid, t.prior())), &human, 3000, 4);
+    let lit = literal_table(game.tables(), 5.0);
+    let exact = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(16).unwrap().solve(&game).unwrap();
+    let mut human = Equilibrium::new(&exact, lit);
+    let (m, se) = average(&game, || Box::new(BeliefRobot::new(grid.clone())), &mut human, 3000, 4);
     assert!((m - exact.expected_value()).abs() < 4.0 * se, "{m} ± {se} vs {}", exact.expected_value());
 }
 
 #[test]
 fn a_model_mismatch_costs_the_literal_robot() {
     // The pedagogic human teaches; the literal robot reads her actions as if she did not.
-    let t = table1();
-    let beta = Rationality::boltzmann(5.0).unwrap();
-    let lit = LiteralHuman::new(&t, beta).unwrap();
-    let cirl = ExactSolver::pedagogic(beta).solve_tables(&t).unwrap();
-    let irl = ExactSolver::literal(beta).solve_tables(&t).unwrap();
-    let human = SimulatedHuman::Equilibrium { solution: &cirl, literal: &lit };
-    let (pragmatic, se1) = average(&t, || Box::new(TreeRobot::new(&cirl)), &human, 3000, 5);
-    let (literal, se2) = average(&t, || Box::new(TreeRobot::new(&irl)), &human, 3000, 5);
+    let game = table1();
+    let lit = literal_table(game.tables(), 5.0);
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let irl = ExactSolver::new(common::literal(5.0)).solve(&game).unwrap();
+    let mut human = Equilibrium::new(&cirl, lit);
+    let (pragmatic, se1) = average(&game, || Box::new(BeliefRobot::new(cirl.clone())), &mut human, 3000, 5);
+    let (literal, se2) = average(&game, || Box::new(BeliefRobot::new(irl.clone())), &mut human, 3000, 5);
     assert!(pragmatic - literal > 5.0 * (se1 * se1 + se2 * se2).sqrt(), "{pragmatic} vs {literal}");
     // A uniformly random human defeats both.
-    let (random, _) = average(&t, || Box::new(TreeRobot::new(&cirl)), &SimulatedHuman::Uniform, 2000, 6);
+    let (random, _) = average(&game, || Box::new(BeliefRobot::new(cirl.clone())), &mut Uniform, 2000, 6);
     assert!(random < literal);
 }
 
 #[test]
 fn a_replanning_pomcp_robot_earns_close_to_the_exact_value_but_can_learn_another_convention() {
-    let t = table1();
-    let beta = Rationality::boltzmann(5.0).unwrap();
-    let lit = LiteralHuman::new(&t, beta).unwrap();
-    let cirl = ExactSolver::pedagogic(beta).solve_tables(&t).unwrap();
-    let human = SimulatedHuman::Equilibrium { solution: &cirl, literal: &lit };
+    let game = table1();
+    let lit = literal_table(game.tables(), 5.0);
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let mut human = Equilibrium::new(&cirl, lit);
     let planner =
-        Pomcp::pedagogic(beta).with_exploration(0.5).unwrap().with_budget(Budget::Simulations(20_000)).unwrap();
+        Pomcp::new(pedagogic(5.0)).with_exploration(0.5).unwrap().with_budget(Budget::Simulations(20_000)).unwrap();
     let mut k = 0;
     let (m, se) = average(
-        &t,
+        &game,
         || {
             k += 1;
-            Box::new(PomcpRobot::new(planner.clone(), k, t.prior()))
+            Box::new(PomcpRobot::new(planner.clone(), k))
         },
-        &human,
+        &mut human,
         300,
         7,
     );
-    // From the method (800 episodes): 0.945 ± 0.008 against the exact 0.9727.
+    // From the method (docs/theory.md): the replanning robot earns a little less than the
+    // exact 0.9727, because its first search sometimes learns another convention.
     let v = cirl.expected_value();
     assert!(m > v - 0.06 && m < v + 4.0 * se, "{m} ± {se} vs {v}");
     // The shortfall: the simulated humans' learning dynamics sometimes settle on another
     // signalling convention than the payoff-dominant equilibrium's (paper §4: the fixed
-    // point is not unique). Seed 14 is one; a human who uses the exact convention is then
-    // misread.
-    let root = cirl.node(cirl.root().unwrap());
-    let exact_code: Vec<usize> = (0..4)
-        .map(|th| (0..4).max_by(|&a, &b| root.human_policy[(th, a)].total_cmp(&root.human_policy[(th, b)])).unwrap())
-        .collect();
-    let s = planner.clone().with_seed(14).search(&t, 0, t.initial_state(), t.prior()).unwrap();
-    let f = s.human_frequencies();
-    let learned: Vec<usize> =
-        (0..4).map(|th| (0..4).max_by(|&a, &b| f[a * 4 + th].total_cmp(&f[b * 4 + th])).unwrap()).collect();
+    // point is not unique). Seed CONVENTION_SEED is one; a human who uses the exact
+    // convention is then misread.
+    let root = cirl.node(cirl.root().unwrap()).unwrap();
+    let code = |pi: &cirl::nalgebra::DMatrix<f64>| -> Vec<usize> {
+        (0..4).map(|th| (0..4).max_by(|&a, &b| pi[(a, th)].total_cmp(&pi[(b, th)])).unwrap()).collect()
+    };
+    let exact_code = code(&root.human_policy);
+    let s = planner.clone().with_seed(CONVENTION_SEED).search_game(&game).unwrap();
+    let learned = code(&s.human_frequencies());
     assert_eq!(s.robot_action, root.robot_action);
-    assert_ne!(learned[0], exact_code[0], "θ = 0 signals with another action: {learned:?} vs {exact_code:?}");
+    // The exact convention has θ = 0 signal "add ingredient 2"; this search's humans learn
+    // to signal it with "wait" (action 0).
+    assert_eq!((exact_code[0], learned[0]), (2, 0), "{learned:?} vs {exact_code:?}");
 }
+
+/// A seed whose first search learns another signalling convention than the exact one:
+/// from the method, 12 of seeds 0..200 give θ = 0 another signal, 29 is the first whose
+/// robot action is the exact one (docs/theory.md).
+const CONVENTION_SEED: u64 = 29;
 
 #[test]
 fn episodes_are_deterministic_and_bad_input_is_an_error() {
-    let t = table1();
-    let beta = Rationality::boltzmann(2.0).unwrap();
-    let lit = LiteralHuman::new(&t, beta).unwrap();
-    let sol = ExactSolver::pedagogic(beta).solve_tables(&t).unwrap();
-    let human = SimulatedHuman::Literal(&lit);
-    let run =
-        |seed| closed_loop(&t, &mut TreeRobot::new(&sol), &human, 1, None, &mut StdRng::seed_from_u64(seed)).unwrap();
+    let game = table1();
+    let lit = literal_table(game.tables(), 2.0);
+    let sol = ExactSolver::new(pedagogic(2.0)).solve(&game).unwrap();
+    let recipe = vec![1, 0, 2];
+    let run = |seed| {
+        closed_loop(
+            &game,
+            &mut BeliefRobot::new(&sol),
+            &mut Literal::new(lit.clone()),
+            &recipe,
+            None,
+            &mut seeded(seed),
+        )
+        .unwrap()
+    };
     assert_eq!(run(9), run(9));
-    assert!(matches!(
-        closed_loop(&t, &mut TreeRobot::new(&sol), &human, 4, None, &mut StdRng::seed_from_u64(0)),
-        Err(Error::Unknown { .. })
-    ));
+    let e = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut Uniform, &vec![9, 9, 9], None, &mut seeded(0));
+    assert!(matches!(e, Err(Error::Unknown { .. })));
     let w = CountChefWorld::table1().with_discount(0.9, None).unwrap();
     let g = CompiledGame::new(&w).unwrap();
-    let grid = GridSolver::pedagogic(Rationality::rational()).with_resolution(4).unwrap().solve(&g).unwrap();
-    let mut robot = GridRobot::new(&grid, g.tables().prior());
-    let e = closed_loop(g.tables(), &mut robot, &SimulatedHuman::Uniform, 0, None, &mut StdRng::seed_from_u64(0));
+    let grid = GridSolver::new(pedagogic(f64::INFINITY)).with_resolution(4).unwrap().solve(&g).unwrap();
+    let mut robot = BeliefRobot::new(&grid);
+    let e = closed_loop(&g, &mut robot, &mut Uniform, &recipe, None, &mut seeded(0));
     assert!(matches!(e, Err(Error::MissingHorizon { .. })));
-    let ep = closed_loop(g.tables(), &mut robot, &SimulatedHuman::Uniform, 0, Some(5), &mut StdRng::seed_from_u64(0));
-    assert!(ep.unwrap().steps.len() <= 5);
+    let ep = closed_loop(&g, &mut robot, &mut Uniform, &recipe, Some(5), &mut seeded(0)).unwrap();
+    assert!(ep.steps.len() <= 5);
+}
+
+/// A robot that answers an action its state does not have.
+struct Rogue(DVector<f64>);
+impl Robot for Rogue {
+    fn reset(&mut self, t: &Tables) -> cirl::Result<()> {
+        self.0 = t.prior().clone();
+        Ok(())
+    }
+    fn act(&mut self, _: &Tables, _: usize, _: StateId) -> cirl::Result<RobotActionId> {
+        Ok(RobotActionId::new(999))
+    }
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
+        Ok(())
+    }
+    fn belief(&self) -> &DVector<f64> {
+        &self.0
+    }
+}
+
+#[test]
+fn wrong_games_and_rogue_robots_are_typed_errors() {
+    let game = table1();
+    let chef = CompiledGame::new(&ChefWorld::paper()).unwrap();
+    let sol = ExactSolver::new(pedagogic(2.0)).solve(&game).unwrap();
+    let chef_sol = ExactSolver::new(pedagogic(2.0)).solve(&chef).unwrap();
+    let recipe = vec![0, 2, 1];
+    // A robot reading another game's solution.
+    let e = closed_loop(&game, &mut BeliefRobot::new(&chef_sol), &mut Uniform, &recipe, None, &mut seeded(0));
+    assert!(matches!(e, Err(Error::WrongGame { .. })), "{e:?}");
+    // A literal human of another game.
+    let mut foreign = Literal::new(literal_table(chef.tables(), 2.0));
+    let e = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut foreign, &recipe, None, &mut seeded(0));
+    assert!(matches!(e, Err(Error::WrongGame { .. })), "{e:?}");
+    // The equilibrium of another game.
+    let mut other = Equilibrium::new(&chef_sol, literal_table(chef.tables(), 2.0));
+    let e = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut other, &recipe, None, &mut seeded(0));
+    assert!(matches!(e, Err(Error::WrongGame { .. })), "{e:?}");
+    // A robot that answers an action the state does not have.
+    let e = closed_loop(&game, &mut Rogue(DVector::zeros(4)), &mut Uniform, &recipe, None, &mut seeded(0));
+    assert!(matches!(e, Err(Error::IdOutOfRange { what: "robot action", index: 999, .. })), "{e:?}");
 }

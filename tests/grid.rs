@@ -2,31 +2,39 @@
 
 mod common;
 
+use std::sync::Arc;
+
 use cirl::Error;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::CompiledGame;
-use cirl::human::Rationality;
+use cirl::nalgebra::DVector;
 use cirl::pedagogic::Selection;
-use cirl::solver::{ExactSolver, GridSolver};
+use cirl::prelude::{Policy, Solution, Solver};
+use cirl::solver::{ExactSolver, GridSolver, SweepOptions};
+use common::{literal, pedagogic};
+
+fn sweeps(tolerance: f64, max: usize) -> SweepOptions {
+    SweepOptions::default().with_tolerance(tolerance).unwrap().with_max_sweeps(max).unwrap()
+}
 
 #[test]
 fn the_grid_value_converges_to_the_exact_value_on_soup_and_salad() {
     // Seed ChefWorld (soup and salad, horizon 4, γ = 1). Errors from the method, as in
     // docs/performance.md: β = 1: 0.176 (k ≤ 4), 0.025 (k = 8), < 1e-12 from k = 16 on.
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    for beta in [Rationality::boltzmann(1.0).unwrap(), Rationality::boltzmann(5.0).unwrap(), Rationality::rational()] {
-        let exact = ExactSolver::pedagogic(beta).solve(&game).unwrap().expected_value();
+    for beta in [1.0, 5.0, f64::INFINITY] {
+        let exact = ExactSolver::new(pedagogic(beta)).solve(&game).unwrap().expected_value();
         let errors: Vec<f64> = [2, 4, 8, 16, 32]
             .iter()
             .map(|&k| {
-                let g = GridSolver::pedagogic(beta).with_resolution(k).unwrap().solve(&game).unwrap();
+                let g = GridSolver::new(pedagogic(beta)).with_resolution(k).unwrap().solve(&game).unwrap();
                 (g.expected_value() - exact).abs()
             })
             .collect();
         for w in errors.windows(2) {
-            assert!(w[1] <= w[0] + 1e-12, "β = {}: errors {errors:?} grow", beta.beta());
+            assert!(w[1] <= w[0] + 1e-12, "β = {beta}: errors {errors:?} grow");
         }
-        assert!(errors[3] < 1e-9 && errors[4] < 1e-9, "β = {}: {errors:?}", beta.beta());
+        assert!(errors[3] < 1e-9 && errors[4] < 1e-9, "β = {beta}: {errors:?}");
     }
 }
 
@@ -35,43 +43,40 @@ fn on_table1_the_grid_reaches_the_tree_values() {
     // From the method: the pedagogic grid value equals the tree's at every k ≥ 4 here; the
     // literal one is within 1e-2 at k = 8 and, at k = 32, within 6e-4 (β = 1) or exact.
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-    for beta in [1.0, 2.5, 5.0, f64::INFINITY] {
-        let beta = Rationality::boltzmann(beta).unwrap();
-        let ped = ExactSolver::pedagogic(beta).solve(&game).unwrap().expected_value();
-        let lit = ExactSolver::literal(beta).solve(&game).unwrap().expected_value();
-        let g = |k, literal: bool| {
-            let s = if literal { GridSolver::literal(beta) } else { GridSolver::pedagogic(beta) };
+    for beta in common::BETAS {
+        let ped = ExactSolver::new(pedagogic(beta)).solve(&game).unwrap().expected_value();
+        let lit = ExactSolver::new(literal(beta)).solve(&game).unwrap().expected_value();
+        let g = |k, is_literal: bool| {
+            let s = GridSolver::new(if is_literal { literal(beta) } else { pedagogic(beta) });
             s.with_resolution(k).unwrap().solve(&game).unwrap().expected_value()
         };
-        assert!((g(4, false) - ped).abs() < 1e-12, "β = {}", beta.beta());
-        assert!((g(8, true) - lit).abs() < 1e-2, "β = {}", beta.beta());
-        let bound = if beta.beta() < 2.0 { 6e-4 } else { 1e-12 };
-        assert!((g(32, true) - lit).abs() < bound, "β = {}", beta.beta());
+        assert!((g(4, false) - ped).abs() < 1e-12, "β = {beta}");
+        assert!((g(8, true) - lit).abs() < 1e-2, "β = {beta}");
+        let bound = if beta < 2.0 { 6e-4 } else { 1e-12 };
+        assert!((g(32, true) - lit).abs() < bound, "β = {beta}");
     }
 }
 
 #[test]
 fn discounted_sweeps_stop_on_the_residual_and_match_a_long_finite_horizon() {
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
-    let t = CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap();
-    let beta = Rationality::boltzmann(5.0).unwrap();
-    let solver = GridSolver::pedagogic(beta)
-        .with_selection(Selection::LiteralStart)
+    let t = Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
+    let solver = GridSolver::new(pedagogic(5.0).with_selection(Selection::LiteralStart).unwrap())
         .with_resolution(8)
         .unwrap()
-        .with_tolerance(1e-10, 1000)
-        .unwrap();
+        .with_sweeps(sweeps(1e-10, 1000));
     let inf = solver.solve_tables(&t).unwrap();
     let s = inf.stats();
     assert!(s.converged && s.residual.unwrap() < 1e-10 && s.sweeps > 1);
+    assert!(inf.termination().is_converged() && inf.termination().iterations == s.sweeps as u64);
     assert!(s.fixed_point_iterations >= s.fixed_point_runs && s.fixed_point_runs > 0);
     // The value of H backward steps differs from the infinite-horizon one by at most γ^H
     // (one unit of reward per episode).
     let h = 60;
-    let fin = solver.solve_tables(&t.with_horizon(Some(h)).unwrap()).unwrap();
+    let fin = solver.solve_tables(&Arc::new(t.with_horizon(Some(h)).unwrap())).unwrap();
     assert!((inf.expected_value() - fin.expected_value()).abs() <= 0.9f64.powi(h as i32) + 1e-9);
     // Rational: salad in two turns, soup in three.
-    let r = GridSolver::pedagogic(Rationality::rational()).solve_tables(&t).unwrap();
+    let r = GridSolver::new(pedagogic(f64::INFINITY)).solve_tables(&t).unwrap();
     assert!((r.expected_value() - (0.9 + 0.81) / 2.0).abs() < 1e-9);
 }
 
@@ -80,44 +85,47 @@ fn a_cycling_iteration_is_reported_not_hidden() {
     // With β = 5 and the uniform start the selected fixed point can jump between sweeps;
     // at k = 16 the sweeps cycle (docs/theory.md). The report says so.
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
-    let t = CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap();
-    let sol = GridSolver::pedagogic(Rationality::boltzmann(5.0).unwrap())
-        .with_selection(Selection::UniformStart)
+    let t = Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
+    let solver = GridSolver::new(pedagogic(5.0).with_selection(Selection::UniformStart).unwrap())
         .with_resolution(16)
         .unwrap()
-        .with_tolerance(1e-9, 40)
-        .unwrap()
-        .solve_tables(&t)
-        .unwrap();
+        .with_sweeps(sweeps(1e-9, 40));
+    let sol = solver.solve_tables(&t).unwrap();
     let s = sol.stats();
     assert_eq!(s.converged, s.residual.unwrap() < 1e-9);
     assert_eq!(s.sweeps, if s.converged { s.sweeps } else { 40 });
     assert!(sol.expected_value().is_finite());
+    assert_eq!(sol.termination().is_converged(), s.converged);
+    // Strict sweeps turn the cycle into an error.
+    let strict = solver.with_sweeps(sweeps(1e-9, 40).strict(true)).solve_tables(&t);
+    assert_eq!(strict.is_err(), !s.converged);
+    assert!(!s.converged, "from the method: the sweeps cycle here (docs/theory.md)");
 }
 
 #[test]
 fn decisions_and_interpolation_are_consistent() {
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap();
     let t = game.tables();
-    let sol = GridSolver::pedagogic(Rationality::boltzmann(2.0).unwrap()).solve(&game).unwrap();
+    let sol = GridSolver::new(pedagogic(2.0)).solve(&game).unwrap();
     let root = sol.root().unwrap();
-    let d = sol.decide(t, 0, t.initial_state(), t.prior()).unwrap();
+    let d = sol.decide(0, t.initial_state(), t.prior()).unwrap();
     assert_eq!(&d, root);
     // At a grid point the lookahead is the stored grid value.
     let g = sol.grid().point(1).to_vec();
-    let v = sol.interpolated(0, t.initial_state(), &g);
-    let d = sol.decide(t, 0, t.initial_state(), &g).unwrap();
-    for (a, b) in v.iter().zip(&d.values) {
+    let v = sol.interpolated(0, t.initial_state(), &g).unwrap();
+    let d = sol.decide(0, t.initial_state(), &DVector::from_vec(g)).unwrap();
+    for (a, b) in v.iter().zip(d.values.iter()) {
         assert!((a - b).abs() < 1e-12);
     }
     // Errors.
-    assert!(matches!(sol.decide(t, 3, t.initial_state(), t.prior()), Err(Error::OutsideStateSpace { .. })));
-    assert!(matches!(sol.decide(t, 0, t.initial_state(), &[0.7, 0.7]), Err(Error::NotADistribution { .. })));
+    assert!(matches!(sol.decide(3, t.initial_state(), t.prior()), Err(Error::OutsideStateSpace { .. })));
+    let bad = DVector::from_vec(vec![0.7, 0.7]);
+    assert!(matches!(sol.decide(0, t.initial_state(), &bad), Err(Error::NotADistribution { .. })));
     assert!(matches!(
-        GridSolver::pedagogic(Rationality::rational()).with_resolution(0),
+        GridSolver::new(pedagogic(f64::INFINITY)).with_resolution(0),
         Err(Error::InvalidParameter { .. })
     ));
     // Deterministic, bit for bit.
-    let again = GridSolver::pedagogic(Rationality::boltzmann(2.0).unwrap()).solve(&game).unwrap();
+    let again = GridSolver::new(pedagogic(2.0)).solve(&game).unwrap();
     assert_eq!(again, sol);
 }

@@ -1,157 +1,163 @@
-//! proptest laws of the belief update (eq. 2), the human model (eq. 1) and the belief
-//! grid's interpolation.
+//! proptest laws of the belief update (eq. 2), the human models (eq. 1 and the other
+//! built-in rules), the belief grid's interpolation, and the solvers on random games,
+//! through the crate's public `cirl::testing` strategies and checkers.
 
-use cirl::belief::{Belief, SimplexGrid, posterior_into};
-use cirl::human::Rationality;
-use proptest::prelude::*;
+use cirl::belief::{Belief, SimplexGrid};
+use cirl::game::{CompiledGame, ObjectiveId, StateId};
+use cirl::human::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, HumanModel, Rational};
+use cirl::pedagogic::{FixedPointOptions, Selection};
+use cirl::prelude::{Policy, Solution, Solver};
+use cirl::proptest::prelude::*;
+use cirl::solver::{ExactSolver, PlanSolver};
+use cirl::testing::{self, RandomGameConfig};
 
-/// A prior over 1..=6 objectives, with some exact zeros, normalised.
-fn prior() -> impl Strategy<Value = Vec<f64>> {
-    prop::collection::vec(prop_oneof![Just(0.0), 0.01f64..1.0], 1..=6).prop_filter_map("some mass", |w| {
-        let s: f64 = w.iter().sum();
-        (s > 0.0).then(|| w.iter().map(|x| x / s).collect())
-    })
+#[test]
+fn the_belief_update_obeys_the_laws_of_eq_2() {
+    testing::check_belief_laws(|b: &Belief, l: &[f64]| b.update(l), 512).unwrap();
 }
 
-/// A prior and two likelihood vectors of its length, each positive on every objective.
-fn prior_and_likelihoods() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>)> {
-    prior().prop_flat_map(|p| {
-        let n = p.len();
-        (Just(p), prop::collection::vec(0.001f64..1.0, n), prop::collection::vec(0.001f64..1.0, n))
-    })
+#[test]
+fn the_built_in_choice_rules_obey_the_choice_laws() {
+    for beta in [1e-3, 0.5, 2.0, 10.0] {
+        testing::check_choice_rule_laws(&Boltzmann::new(beta).unwrap(), 256).unwrap();
+    }
+    testing::check_choice_rule_laws(&Rational, 256).unwrap();
+    for e in [0.0, 0.1, 1.0] {
+        testing::check_choice_rule_laws(&EpsilonGreedy::new(e).unwrap(), 256).unwrap();
+    }
 }
 
-fn close(a: &[f64], b: &[f64], tol: f64) -> bool {
-    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol)
+#[test]
+fn the_law_checkers_catch_broken_functions() {
+    // An update that ignores the likelihood's zeros on the prior's support breaks Bayes.
+    let sloppy = |b: &Belief, l: &[f64]| {
+        let l: Vec<f64> = l.iter().map(|x| x.max(1e-3)).collect();
+        b.update(&l)
+    };
+    assert_eq!(testing::check_belief_laws(sloppy, 256).unwrap_err().law, "Bayes");
+    // An update that reports zero evidence as a uniform belief hides it.
+    let hiding = |b: &Belief, l: &[f64]| match b.update(l) {
+        Err(cirl::Error::ZeroEvidence) => Belief::uniform(b.len()),
+        other => other,
+    };
+    assert_eq!(testing::check_belief_laws(hiding, 256).unwrap_err().law, "zero evidence");
+    // A rule whose β depends on the scale of Q is not translation invariant.
+    #[derive(Debug)]
+    struct ScaleDependent;
+    impl ChoiceRule for ScaleDependent {
+        fn policy(&self, _: &ChoiceContext, q: &[f64], out: &mut [f64]) {
+            let mean = q.iter().sum::<f64>() / q.len() as f64;
+            cirl::human::softmax(1.0 + mean.abs(), q, out);
+        }
+    }
+    assert_eq!(testing::check_choice_rule_laws(&ScaleDependent, 256).unwrap_err().law, "translation invariance");
 }
 
 proptest! {
     #[test]
-    fn posterior_sums_to_one_and_zero_prior_stays_zero((p, l, _) in prior_and_likelihoods()) {
-        let post = Belief::new(p.clone()).unwrap().update(&l).unwrap();
-        let sum: f64 = post.as_slice().iter().sum();
-        prop_assert!((sum - 1.0).abs() < 1e-12);
-        for (k, &pk) in p.iter().enumerate() {
-            if pk == 0.0 {
-                prop_assert_eq!(post[k].to_bits(), 0.0f64.to_bits());
-            } else {
-                prop_assert!(post[k] > 0.0);
-            }
+    fn the_off_path_update_is_bayes_or_the_identity(
+        (b, l) in (1usize..=6).prop_flat_map(|k| (testing::belief(k), testing::likelihood(k)))
+    ) {
+        let kept = b.update_or_keep(&l).unwrap();
+        match b.update(&l) {
+            Ok(post) => prop_assert_eq!(kept, post),
+            Err(cirl::Error::ZeroEvidence) => prop_assert_eq!(kept, b),
+            Err(e) => prop_assert!(false, "{e}"),
         }
     }
 
     #[test]
-    fn uninformative_likelihood_changes_nothing(p in prior(), c in 1e-6f64..10.0) {
-        let b = Belief::new(p.clone()).unwrap();
-        let post = b.update(&vec![c; p.len()]).unwrap();
-        prop_assert!(close(post.as_slice(), &p, 1e-15), "{:?} vs {:?}", post, p);
+    fn policy_tables_have_distributions_in_their_columns(pi in testing::policy(4, 5)) {
+        prop_assert_eq!(pi.shape(), (5, 4));
+        for col in pi.column_iter() {
+            prop_assert!((col.sum() - 1.0).abs() < 1e-12 && col.iter().all(|&p| p >= 0.0));
+        }
     }
 
     #[test]
-    fn two_updates_commute((p, l1, l2) in prior_and_likelihoods()) {
-        let b = Belief::new(p).unwrap();
-        let ab = b.update(&l1).unwrap().update(&l2).unwrap();
-        let ba = b.update(&l2).unwrap().update(&l1).unwrap();
-        prop_assert!(approx::abs_diff_eq!(ab, ba, epsilon = 1e-12), "{:?} vs {:?}", ab, ba);
-        // ... and equal one update with the product likelihood.
-        let prod: Vec<f64> = l1.iter().zip(&l2).map(|(a, c)| a * c).collect();
-        let once = b.update(&prod).unwrap();
-        prop_assert!(close(ab.as_slice(), once.as_slice(), 1e-12));
-    }
-
-    #[test]
-    fn zero_evidence_is_explicit(p in prior()) {
-        // A likelihood that vanishes on the whole support of p.
-        let l: Vec<f64> = p.iter().map(|&x| if x > 0.0 { 0.0 } else { 1.0 }).collect();
-        prop_assert_eq!(Belief::new(p.clone()).unwrap().update(&l), Err(cirl::Error::ZeroEvidence));
-        let mut out = vec![0.0; p.len()];
-        prop_assert!(posterior_into(&p, |k| l[k], &mut out).is_none());
-    }
-
-    #[test]
-    fn softmax_is_invariant_to_adding_a_constant(
-        q in prop::collection::vec(-50.0f64..50.0, 1..8),
-        c in -1e3f64..1e3,
-        beta in 0.01f64..20.0,
-    ) {
-        let h = Rationality::boltzmann(beta).unwrap();
-        let shifted: Vec<f64> = q.iter().map(|x| x + c).collect();
-        let (a, b) = (h.policy(&q).unwrap(), h.policy(&shifted).unwrap());
-        prop_assert!(close(&a, &b, 1e-9), "{:?} vs {:?}", a, b);
-        prop_assert!((a.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn rational_policy_is_invariant_to_adding_a_constant(
-        q in prop::collection::vec(-20i32..20, 1..8),
-        c in -100i32..100,
-    ) {
-        let h = Rationality::rational();
-        let q: Vec<f64> = q.into_iter().map(f64::from).collect();
-        let shifted: Vec<f64> = q.iter().map(|x| x + f64::from(c)).collect();
-        prop_assert_eq!(h.policy(&q).unwrap(), h.policy(&shifted).unwrap());
-    }
-
-    #[test]
-    fn beta_to_zero_gives_the_uniform_policy(q in prop::collection::vec(-100.0f64..100.0, 1..8)) {
-        let p = Rationality::boltzmann(1e-12).unwrap().policy(&q).unwrap();
-        let u = 1.0 / q.len() as f64;
-        prop_assert!(p.iter().all(|x| (x - u).abs() < 1e-9), "{:?}", p);
-    }
-
-    #[test]
-    fn beta_to_infinity_gives_the_argmax(
-        q in prop::collection::vec(-100.0f64..100.0, 2..8),
-        gap in 0.01f64..10.0,
+    fn softmax_tends_to_the_uniform_and_to_the_argmax(
+        q in testing::q_values(8),
         at in 0usize..8,
     ) {
-        // Make action `at` the unique maximum by at least `gap`.
+        let ctx = ChoiceContext::new(ObjectiveId::new(0), StateId::new(0));
+        let mut p = vec![0.0; q.len()];
+        Boltzmann::new(1e-12).unwrap().policy(&ctx, &q, &mut p);
+        let u = 1.0 / q.len() as f64;
+        prop_assert!(p.iter().all(|x| (x - u).abs() < 1e-9), "β → 0: {:?}", p);
+        // Make action `at` the unique maximum by 1/8; β = 10^5 is the argmax to 1e-12.
         let at = at % q.len();
         let mut q = q;
-        let max = q.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        q[at] = max + gap;
-        let big = Rationality::boltzmann(1e5).unwrap().policy(&q).unwrap();
-        prop_assert!((big[at] - 1.0).abs() < 1e-12, "{:?}", big);
-        let rational = Rationality::rational().policy(&q).unwrap();
-        for (i, p) in rational.iter().enumerate() {
-            prop_assert_eq!(*p, if i == at { 1.0 } else { 0.0 });
+        let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        q[at] = max + 0.125;
+        Boltzmann::new(1e5).unwrap().policy(&ctx, &q, &mut p);
+        prop_assert!((p[at] - 1.0).abs() < 1e-12, "{:?}", p);
+        Rational.policy(&ctx, &q, &mut p);
+        for (i, x) in p.iter().enumerate() {
+            prop_assert_eq!(*x, if i == at { 1.0 } else { 0.0 });
         }
     }
 
-    #[test]
-    fn better_actions_are_more_likely(q in prop::collection::vec(-10.0f64..10.0, 2..8), beta in 0.1f64..10.0) {
-        let p = Rationality::boltzmann(beta).unwrap().policy(&q).unwrap();
-        for i in 0..q.len() {
-            for j in 0..q.len() {
-                if q[i] > q[j] {
-                    prop_assert!(p[i] >= p[j]);
-                }
-            }
-        }
-    }
-}
-
-proptest! {
     /// Freudenthal interpolation is a convex combination of at most |Θ| grid points that
-    /// reproduces the belief, and it is exact at grid points.
+    /// reproduces the belief, and it interpolates linear functions exactly.
     #[test]
-    fn grid_interpolation_is_a_convex_combination_that_reproduces_the_belief(p in prior(), k in 1usize..12) {
+    fn grid_interpolation_is_a_convex_combination_that_reproduces_the_belief(
+        b in (1usize..=6).prop_flat_map(testing::belief),
+        k in 1usize..12,
+    ) {
+        let p = b.as_slice();
         let g = SimplexGrid::new(p.len(), k).unwrap();
         let mut w = Vec::new();
-        g.interpolate(&p, &mut w);
+        g.interpolate(p, &mut w).unwrap();
         prop_assert!(!w.is_empty() && w.len() <= p.len());
         prop_assert!(w.iter().all(|&(i, l)| i < g.len() && l > 0.0));
         prop_assert!((w.iter().map(|&(_, l)| l).sum::<f64>() - 1.0).abs() < 1e-12);
-        let mut b = vec![0.0; p.len()];
+        let mut x = vec![0.0; p.len()];
         for &(i, l) in &w {
-            for (x, q) in b.iter_mut().zip(g.point(i)) {
-                *x += l * q;
+            for (xj, q) in x.iter_mut().zip(g.point(i)) {
+                *xj += l * q;
             }
         }
-        prop_assert!(close(&b, &p, 1e-12), "{:?} vs {:?}", b, p);
-        // A linear function of b is interpolated exactly.
-        let f = |q: &[f64]| q.iter().enumerate().map(|(j, x)| (j as f64 + 1.0) * x).sum::<f64>();
+        prop_assert!(x.iter().zip(p).all(|(a, c)| (a - c).abs() < 1e-12), "{:?} vs {:?}", x, p);
+        let f = |q: &[f64]| q.iter().enumerate().map(|(j, v)| (j as f64 + 1.0) * v).sum::<f64>();
         let fi: f64 = w.iter().map(|&(i, l)| l * f(g.point(i))).sum();
-        prop_assert!((fi - f(&p)).abs() < 1e-12);
+        prop_assert!((fi - f(p)).abs() < 1e-12);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// On random games the belief tree's policy is evaluated exactly to its own value, for
+    /// the literal and the pedagogic human; the best plan is never below the equilibrium
+    /// for the rational human; and a damping factor selects the same equilibrium.
+    #[test]
+    fn solvers_agree_on_random_games(
+        game in testing::random_game(&RandomGameConfig::default().with_horizon(2)),
+        beta in prop_oneof![Just(0.5), Just(2.0), Just(f64::INFINITY)],
+    ) {
+        let game = CompiledGame::new(&game).unwrap();
+        let rule: std::sync::Arc<dyn ChoiceRule> =
+            if beta.is_infinite() { std::sync::Arc::new(Rational) } else { std::sync::Arc::new(Boltzmann::new(beta).unwrap()) };
+        for kind in [cirl::human::HumanKind::Literal, cirl::human::HumanKind::Pedagogic] {
+            let sol = ExactSolver::new(HumanModel::new(kind, rule.clone())).solve(&game).unwrap();
+            let ev = cirl::eval::evaluate(&game, &sol).unwrap();
+            prop_assert!((ev.expected - sol.expected_value()).abs() < 1e-9, "{kind:?}: {} vs {}", ev.expected, sol.expected_value());
+        }
+        if beta.is_infinite() {
+            let tree = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap().expected_value();
+            let plans = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap().expected_value();
+            prop_assert!(plans >= tree - 1e-9, "plans {plans} < tree {tree}");
+        }
+        let plain = HumanModel::new(cirl::human::HumanKind::Pedagogic, rule.clone()).with_selection(Selection::LiteralStart).unwrap();
+        let damped = plain.clone().with_fixed_point(FixedPointOptions::default().with_damping(0.5).unwrap().with_max_iterations(2000).unwrap());
+        let (a, b) = (ExactSolver::new(plain).solve(&game).unwrap(), ExactSolver::new(damped).solve(&game).unwrap());
+        if a.termination().is_converged() && b.termination().is_converged() {
+            let d = a.decide(0, game.tables().initial_state(), game.tables().prior());
+            let e = b.decide(0, game.tables().initial_state(), game.tables().prior());
+            if let (Ok(d), Ok(e)) = (d, e) {
+                prop_assert_eq!(d.robot_action, e.robot_action);
+                prop_assert!((d.human_policy - e.human_policy).abs().max() < 1e-9);
+            }
+        }
     }
 }

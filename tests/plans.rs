@@ -3,43 +3,35 @@
 
 mod common;
 
-use cirl::domains::{ChefWorld, CountChefWorld};
-use cirl::game::{CompiledGame, Tables};
-use cirl::human::Rationality;
-use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolution, PlanSolver, PointBasedSolver, Pruning};
-use common::Toy;
+use std::sync::Arc;
 
-fn table1() -> Tables {
-    CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone()
+use cirl::domains::{ChefWorld, CountChefWorld};
+use cirl::game::{HumanActionId, ObjectiveId, Tables};
+use cirl::prelude::{Policy, Solution, Solver};
+use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolution, PlanSolver, PointBasedSolver, Pruning, SweepOptions};
+use common::{BETAS, Toy, literal, pedagogic, tables};
+
+fn table1() -> Arc<Tables> {
+    tables(&CountChefWorld::table1())
 }
 
-fn betas() -> Vec<Rationality> {
-    vec![
-        Rationality::boltzmann(1.0).unwrap(),
-        Rationality::boltzmann(2.5).unwrap(),
-        Rationality::boltzmann(5.0).unwrap(),
-        Rationality::rational(),
-    ]
+fn betas() -> [f64; 4] {
+    BETAS
+}
+
+fn sweeps(tolerance: f64, max: usize) -> SweepOptions {
+    SweepOptions::default().with_tolerance(tolerance).unwrap().with_max_sweeps(max).unwrap()
 }
 
 /// Small games with stochastic transitions, discounting, non-uniform priors, three
 /// objectives and terminal states.
-fn small_games() -> Vec<Tables> {
+fn small_games() -> Vec<Arc<Tables>> {
     vec![
         table1(),
-        CompiledGame::new(&Toy::default()).unwrap().tables().clone(),
-        CompiledGame::new(&Toy { discount: 0.8, horizon: Some(3), prior: vec![0.9, 0.1], ..Toy::default() })
-            .unwrap()
-            .tables()
-            .clone(),
-        CompiledGame::new(&Toy { objectives: 3, prior: vec![0.2, 0.3, 0.5], horizon: Some(2), ..Toy::default() })
-            .unwrap()
-            .tables()
-            .clone(),
-        CompiledGame::new(&CountChefWorld::new(2, 1, vec![vec![1, 0], vec![0, 1], vec![1, 1]], 2).unwrap())
-            .unwrap()
-            .tables()
-            .clone(),
+        tables(&Toy::default()),
+        tables(&Toy { discount: 0.8, horizon: Some(3), prior: vec![0.9, 0.1], ..Toy::default() }),
+        tables(&Toy { objectives: 3, prior: vec![0.2, 0.3, 0.5], horizon: Some(2), ..Toy::default() }),
+        tables(&CountChefWorld::new(2, 1, vec![vec![1, 0], vec![0, 1], vec![1, 1]], 2).unwrap()),
     ]
 }
 
@@ -49,13 +41,13 @@ fn table1_by_conditional_plans_is_the_papers_cirl_row() {
     let paper = [0.2916, 0.7026, 0.9727, 1.0000];
     let t = table1();
     for (beta, want) in betas().into_iter().zip(paper) {
-        let plans = PlanSolver::pedagogic(beta).solve_tables(&t).unwrap();
-        assert!((plans.expected_value() - want).abs() < 5e-5, "β = {}: {}", beta.beta(), plans.expected_value());
+        let plans = PlanSolver::new(pedagogic(beta)).solve_tables(&t).unwrap();
+        assert!((plans.expected_value() - want).abs() < 5e-5, "β = {beta}: {}", plans.expected_value());
         // Here the best plan is the payoff-dominant equilibrium of the belief-tree solver.
-        let tree = ExactSolver::pedagogic(beta).solve_tables(&t).unwrap();
+        let tree = ExactSolver::new(pedagogic(beta)).solve_tables(&t).unwrap();
         assert!((plans.expected_value() - tree.expected_value()).abs() < 1e-12);
         for (a, b) in plans.values().iter().zip(tree.values().iter()) {
-            assert!((a - b).abs() < 1e-12, "per-objective values differ at β = {}", beta.beta());
+            assert!((a - b).abs() < 1e-12, "per-objective values differ at β = {beta}");
         }
     }
 }
@@ -66,10 +58,10 @@ fn literal_plans_are_the_literal_belief_tree_on_every_game() {
     // of the belief tree is optimal among plans, and pruning is exact.
     for (gi, t) in small_games().iter().enumerate() {
         for beta in betas() {
-            let plans = PlanSolver::literal(beta).solve_tables(t).unwrap();
-            let tree = ExactSolver::literal(beta).solve_tables(t).unwrap();
+            let plans = PlanSolver::new(literal(beta)).solve_tables(t).unwrap();
+            let tree = ExactSolver::new(literal(beta)).solve_tables(t).unwrap();
             let d = (plans.expected_value() - tree.expected_value()).abs();
-            assert!(d < 1e-12, "game {gi}, β = {}: {d:e}", beta.beta());
+            assert!(d < 1e-12, "game {gi}, β = {beta}: {d:e}");
         }
     }
 }
@@ -81,13 +73,12 @@ fn the_best_plan_is_never_worse_than_the_equilibrium() {
     // human; for a Boltzmann human the comparison needs Pruning::None.
     for (gi, t) in small_games().iter().enumerate() {
         for beta in betas() {
-            let pruning = if beta.is_rational() { Pruning::Pointwise } else { Pruning::None };
-            let plans = PlanSolver::pedagogic(beta).with_pruning(pruning).solve_tables(t).unwrap();
-            let tree = ExactSolver::pedagogic(beta).solve_tables(t).unwrap();
+            let pruning = if beta.is_infinite() { Pruning::Pointwise } else { Pruning::None };
+            let plans = PlanSolver::new(pedagogic(beta)).with_pruning(pruning).solve_tables(t).unwrap();
+            let tree = ExactSolver::new(pedagogic(beta)).solve_tables(t).unwrap();
             assert!(
                 plans.expected_value() >= tree.expected_value() - 1e-12,
-                "game {gi}, β = {}: plans {} < tree {}",
-                beta.beta(),
+                "game {gi}, β = {beta}: plans {} < tree {}",
                 plans.expected_value(),
                 tree.expected_value()
             );
@@ -98,26 +89,22 @@ fn the_best_plan_is_never_worse_than_the_equilibrium() {
 #[test]
 fn on_seed_chefworld_a_commitment_beats_the_subgame_perfect_equilibrium() {
     // The documented difference (docs/theory.md): values from the two solvers.
-    let t = CompiledGame::new(&ChefWorld::paper()).unwrap().tables().clone();
-    let beta = Rationality::boltzmann(1.0).unwrap();
-    let plans = PlanSolver::pedagogic(beta).solve_tables(&t).unwrap();
-    let tree = ExactSolver::pedagogic(beta).solve_tables(&t).unwrap();
+    let t = tables(&ChefWorld::paper());
+    let plans = PlanSolver::new(pedagogic(1.0)).solve_tables(&t).unwrap();
+    let tree = ExactSolver::new(pedagogic(1.0)).solve_tables(&t).unwrap();
     assert!(plans.expected_value() > tree.expected_value() + 1e-3);
     // The rational human leaves no room for threats: both make the recipe for sure.
-    let r = Rationality::rational();
-    let plans = PlanSolver::pedagogic(r).solve_tables(&t).unwrap().expected_value();
-    let tree = ExactSolver::pedagogic(r).solve_tables(&t).unwrap().expected_value();
+    let plans = PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(&t).unwrap().expected_value();
+    let tree = ExactSolver::new(pedagogic(f64::INFINITY)).solve_tables(&t).unwrap().expected_value();
     assert!((plans - 1.0).abs() < 1e-12 && (tree - 1.0).abs() < 1e-12);
 }
 
 #[test]
 fn pruning_is_exact_for_the_rational_and_literal_human() {
     for (gi, t) in small_games().iter().enumerate() {
-        for solver in
-            [PlanSolver::pedagogic(Rationality::rational()), PlanSolver::literal(Rationality::boltzmann(2.0).unwrap())]
-        {
+        for solver in [PlanSolver::new(pedagogic(f64::INFINITY)), PlanSolver::new(literal(2.0))] {
             let pruned = solver.solve_tables(t).unwrap();
-            let all = solver.with_pruning(Pruning::None).solve_tables(t).unwrap();
+            let all = solver.clone().with_pruning(Pruning::None).solve_tables(t).unwrap();
             assert!((pruned.expected_value() - all.expected_value()).abs() < 1e-12, "game {gi}");
             assert!(pruned.num_plans() <= all.num_plans());
         }
@@ -127,18 +114,18 @@ fn pruning_is_exact_for_the_rational_and_literal_human() {
 #[test]
 fn the_coordinator_pomdp_has_the_generalized_updates_values() {
     for (gi, t) in small_games().iter().enumerate() {
-        let coord = CoordinatorSolver::new(Rationality::rational()).unwrap().solve_tables(t).unwrap();
-        let plans = PlanSolver::pedagogic(Rationality::rational()).solve_tables(t).unwrap();
+        let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve_tables(t).unwrap();
+        let plans = PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(t).unwrap();
         assert!((coord.expected_value() - plans.expected_value()).abs() < 1e-12, "game {gi}");
         // The same α-vectors survive pruning, so the value agrees at every belief too.
         let s0 = t.initial_state();
         for k in 0..t.num_objectives() {
             let mut b = vec![0.0; t.num_objectives()];
             b[k] = 1.0;
-            assert!((coord.value(0, s0, &b) - plans.value(0, s0, &b)).abs() < 1e-12, "game {gi}");
+            assert!((coord.value(0, s0, &b).unwrap() - plans.value(0, s0, &b).unwrap()).abs() < 1e-12, "game {gi}");
         }
         // At the last turn the coordinator generates |A_H|^|Θ| rules per plan.
-        let rules = (t.num_human_actions(s0) as f64).powi(t.num_objectives() as i32) as usize;
+        let rules = (t.num_human_actions(s0).unwrap() as f64).powi(t.num_objectives() as i32) as usize;
         // (Every state of these games has the same number of human actions.)
         assert_eq!(coord.steps()[0].generated, plans.steps()[0].generated * rules, "game {gi}");
     }
@@ -157,9 +144,9 @@ fn check_lower_bound(pb: &PlanSolution, exact: &PlanSolution, what: &str) {
 fn point_based_values_are_never_above_the_exact_ones_and_reach_them_on_small_games() {
     for (gi, t) in small_games().iter().enumerate() {
         for beta in betas() {
-            let exact = PlanSolver::pedagogic(beta).with_pruning(Pruning::None).solve_tables(t).unwrap();
+            let exact = PlanSolver::new(pedagogic(beta)).with_pruning(Pruning::None).solve_tables(t).unwrap();
             for (points, limit) in [(1, 1), (8, 1), (64, 4096)] {
-                let pb = PointBasedSolver::pedagogic(beta)
+                let pb = PointBasedSolver::new(pedagogic(beta))
                     .with_points(points)
                     .unwrap()
                     .with_resolution(1)
@@ -167,17 +154,16 @@ fn point_based_values_are_never_above_the_exact_ones_and_reach_them_on_small_gam
                     .with_enumeration_limit(limit)
                     .solve_tables(t)
                     .unwrap();
-                check_lower_bound(&pb, &exact, &format!("game {gi}, β = {}, {points} points", beta.beta()));
+                check_lower_bound(&pb, &exact, &format!("game {gi}, β = {beta}, {points} points"));
                 assert!(pb.point_stats().unwrap().points <= points.max(t.num_objectives() + 1));
             }
-            let lit = PlanSolver::literal(beta).solve_tables(t).unwrap();
-            let pb = PointBasedSolver::literal(beta).solve_tables(t).unwrap();
+            let lit = PlanSolver::new(literal(beta)).solve_tables(t).unwrap();
+            let pb = PointBasedSolver::new(literal(beta)).solve_tables(t).unwrap();
             check_lower_bound(&pb, &lit, "literal");
         }
         // With exhaustive point backups and the default set the rational human's value is exact.
-        let r = Rationality::rational();
-        let exact = PlanSolver::pedagogic(r).solve_tables(t).unwrap().expected_value();
-        let pb = PointBasedSolver::pedagogic(r).solve_tables(t).unwrap().expected_value();
+        let exact = PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(t).unwrap().expected_value();
+        let pb = PointBasedSolver::new(pedagogic(f64::INFINITY)).solve_tables(t).unwrap().expected_value();
         assert!((pb - exact).abs() < 1e-12, "game {gi}: {pb} vs {exact}");
     }
 }
@@ -186,8 +172,8 @@ fn point_based_values_are_never_above_the_exact_ones_and_reach_them_on_small_gam
 fn point_based_table1_reaches_the_papers_cirl_row() {
     let t = table1();
     for (beta, want) in betas().into_iter().zip([0.2916, 0.7026, 0.9727, 1.0000]) {
-        let pb = PointBasedSolver::pedagogic(beta).solve_tables(&t).unwrap();
-        assert!((pb.expected_value() - want).abs() < 5e-5, "β = {}: {}", beta.beta(), pb.expected_value());
+        let pb = PointBasedSolver::new(pedagogic(beta)).solve_tables(&t).unwrap();
+        assert!((pb.expected_value() - want).abs() < 5e-5, "β = {beta}: {}", pb.expected_value());
     }
 }
 
@@ -195,24 +181,26 @@ fn point_based_table1_reaches_the_papers_cirl_row() {
 fn discounted_point_based_vi_converges_between_finite_horizon_bounds() {
     // Toy never ends from states 0 and 2, so the infinite-horizon value is a limit.
     let gamma = 0.5;
-    let t = CompiledGame::new(&Toy { discount: gamma, horizon: None, ..Toy::default() }).unwrap().tables().clone();
+    let t = tables(&Toy { discount: gamma, horizon: None, ..Toy::default() });
     let rmax = 1.0_f64; // |r| ≤ 1 in Toy
     let h = 5;
     let tail = gamma.powi(h as i32) * rmax / (1.0 - gamma);
-    let finite = t.with_horizon(Some(h)).unwrap();
+    let finite = Arc::new(t.with_horizon(Some(h)).unwrap());
     // The exact H-step values: plans for the rational human; for the literal human the
     // belief tree, which equals the plan value (literal_plans_are_the_literal_belief_tree…)
     // and stays small at H = 5.
-    let lit = Rationality::boltzmann(2.0).unwrap();
     let cases = [
         (
-            PointBasedSolver::pedagogic(Rationality::rational()),
-            PlanSolver::pedagogic(Rationality::rational()).solve_tables(&finite).unwrap().expected_value(),
+            PointBasedSolver::new(pedagogic(f64::INFINITY)),
+            PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(&finite).unwrap().expected_value(),
         ),
-        (PointBasedSolver::literal(lit), ExactSolver::literal(lit).solve_tables(&finite).unwrap().expected_value()),
+        (
+            PointBasedSolver::new(literal(2.0)),
+            ExactSolver::new(literal(2.0)).solve_tables(&finite).unwrap().expected_value(),
+        ),
     ];
     for (pb, v_h) in cases {
-        let pb = pb.with_tolerance(1e-10, 5000).unwrap().solve_tables(&t).unwrap();
+        let pb = pb.with_sweeps(sweeps(1e-10, 5000)).solve_tables(&t).unwrap();
         let stats = pb.point_stats().unwrap();
         // The rational answer and the fixed π_lit make the backup monotone and a γ-contraction.
         assert!(stats.converged && stats.residual.unwrap() < 1e-10, "residual {:?}", stats.residual);
@@ -229,21 +217,22 @@ fn a_boltzmann_point_based_iteration_reports_its_residual_when_it_does_not_conve
     // Σ π·Q under a soft-max is not monotone in Q, so the generalized backup with a
     // Boltzmann human is not a monotone operator, and value iteration can cycle: on Toy at
     // β = 2 it does (docs/theory.md). The report must say so, not hide it.
-    let t = CompiledGame::new(&Toy { discount: 0.8, horizon: None, ..Toy::default() }).unwrap().tables().clone();
-    let pb = PointBasedSolver::pedagogic(Rationality::boltzmann(2.0).unwrap())
-        .with_tolerance(1e-10, 200)
-        .unwrap()
-        .solve_tables(&t)
-        .unwrap();
+    let t = tables(&Toy { discount: 0.8, horizon: None, ..Toy::default() });
+    let pb = PointBasedSolver::new(pedagogic(2.0)).with_sweeps(sweeps(1e-10, 200)).solve_tables(&t).unwrap();
     let stats = pb.point_stats().unwrap();
     let residual = stats.residual.unwrap();
     assert_eq!(stats.converged, residual < 1e-10);
+    assert_eq!(pb.termination().is_converged(), stats.converged);
+    assert_eq!(pb.termination().residual, Some(residual));
+    // Under strict sweep options the same run is an error.
+    let strict = PointBasedSolver::new(pedagogic(2.0)).with_sweeps(sweeps(1e-10, 200).strict(true)).solve_tables(&t);
+    assert_eq!(strict.is_err(), !stats.converged);
     assert!(residual.is_finite() && pb.expected_value().is_finite());
     // Whatever the residual, the value is a real plan's, so it lies below the bound of the
     // exact 6-step value plus the discounted tail.
-    let exact = PlanSolver::pedagogic(Rationality::boltzmann(2.0).unwrap())
+    let exact = PlanSolver::new(pedagogic(2.0))
         .with_pruning(Pruning::None)
-        .solve_tables(&t.with_horizon(Some(3)).unwrap())
+        .solve_tables(&Arc::new(t.with_horizon(Some(3)).unwrap()))
         .unwrap()
         .expected_value();
     assert!(pb.expected_value() <= exact + 0.8f64.powi(3) / 0.2 + 1e-9);
@@ -251,15 +240,14 @@ fn a_boltzmann_point_based_iteration_reports_its_residual_when_it_does_not_conve
 
 #[test]
 fn solutions_are_deterministic_bit_for_bit() {
-    let t = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap().tables().clone();
-    let beta = Rationality::boltzmann(2.0).unwrap();
+    let t = tables(&ChefWorld::paper().with_horizon(3).unwrap());
     assert_eq!(
-        PlanSolver::pedagogic(beta).solve_tables(&t).unwrap(),
-        PlanSolver::pedagogic(beta).solve_tables(&t).unwrap()
+        PlanSolver::new(pedagogic(2.0)).solve_tables(&t).unwrap(),
+        PlanSolver::new(pedagogic(2.0)).solve_tables(&t).unwrap()
     );
-    let pb = PointBasedSolver::pedagogic(beta).with_enumeration_limit(1);
+    let pb = PointBasedSolver::new(pedagogic(2.0)).with_enumeration_limit(1);
     assert_eq!(pb.solve_tables(&t).unwrap(), pb.solve_tables(&t).unwrap());
-    let c = CoordinatorSolver::new(Rationality::rational()).unwrap();
+    let c = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap();
     assert_eq!(c.solve_tables(&table1()).unwrap(), c.solve_tables(&table1()).unwrap());
 }
 
@@ -267,22 +255,22 @@ fn solutions_are_deterministic_bit_for_bit() {
 fn the_root_plan_is_consistent_with_its_continuations() {
     // α(θ) = Σ_h π_θ(h)·(r + γ·Σ_s' T·α_σ(h, s')(θ)), re-derived from the stored plans.
     for t in small_games() {
-        let sol = PlanSolver::pedagogic(Rationality::boltzmann(2.0).unwrap()).solve_tables(&t).unwrap();
+        let sol = PlanSolver::new(pedagogic(2.0)).solve_tables(&t).unwrap();
         let s0 = t.initial_state();
         let plan = sol.root_plan().unwrap();
         let nt = t.num_objectives();
         for th in 0..nt {
             let mut alpha = 0.0;
-            for h in 0..t.num_human_actions(s0) {
-                let a = cirl::game::ActionPair { robot: plan.robot_action, human: h };
-                let (next, prob) = t.transition(s0, a);
-                let mut q = t.reward(s0, a)[th];
+            for h in 0..t.num_human_actions(s0).unwrap() {
+                let a = cirl::game::ActionPair::new(plan.robot_action, HumanActionId::new(h));
+                let (next, prob) = t.transition(s0, a).unwrap();
+                let mut q = t.reward(s0, a, ObjectiveId::new(th)).unwrap();
                 for (&sn, &p) in next.iter().zip(prob) {
-                    if let Some(k) = plan.next(&t, s0, h, sn) {
-                        q += t.discount() * p * sol.plans(1, sn)[k].alpha[th];
+                    if let Some(k) = plan.next(&t, s0, HumanActionId::new(h), sn).unwrap() {
+                        q += t.discount() * p * sol.plans(1, sn).unwrap()[k].alpha[th];
                     }
                 }
-                alpha += plan.policy[h * nt + th] * q;
+                alpha += plan.policy[(h, th)] * q;
             }
             assert!((alpha - plan.alpha[th]).abs() < 1e-12);
         }

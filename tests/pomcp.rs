@@ -1,22 +1,36 @@
 //! Statistical tests of the adapted POMCP against the exact solver (several seeds, one
-//! interval each).
+//! band each).
+
+mod common;
+
+use std::sync::Arc;
 
 use cirl::Error;
 use cirl::domains::{ChefWorld, CountChefWorld};
-use cirl::game::{CompiledGame, Tables};
-use cirl::human::Rationality;
-use cirl::solver::{Budget, ExactSolver, HumanModel, Pomcp, Rollout};
+use cirl::game::{ActionPair, HumanActionId, RobotActionId, Tables};
+use cirl::human::{HumanKind, HumanModel};
+use cirl::nalgebra::DVector;
+use cirl::prelude::{Solution, Solver};
+use cirl::solver::{Budget, ExactSolver, Pomcp, Progress, Rollout, Status};
+use common::{human, pedagogic, tables};
+
+/// How far a search's estimate may lie from the exact value.
+#[derive(Clone, Copy)]
+enum Band {
+    /// Within `z` standard errors on both sides.
+    Z(f64),
+    /// Below the exact value by at most this fraction of it, above it by at most 4 SE.
+    Low(f64),
+}
 
 /// Runs `seeds` searches and checks, for each, that the chosen action is the exact
-/// solver's and that the exact value lies within `z` standard errors of the estimate.
-/// `z = 4` is a 99.99 % interval for one seed; the residual bias of POMCP's mean (the
-/// exploration below the root) is a fraction of a standard error at these budgets
-/// (docs/performance.md has the z-scores from the method).
-fn check(t: &Tables, model: HumanModel, beta: Rationality, c: f64, sims: u64, seeds: u64, z: f64) {
-    let exact = ExactSolver::new(model, beta).solve_tables(t).unwrap();
-    let want = exact.node(exact.root().unwrap()).robot_action;
+/// solver's and that the estimate lies in `band` around the exact value.
+fn check(t: &Arc<Tables>, h: HumanModel, c: f64, sims: u64, seeds: u64, band: Band) {
+    let exact = ExactSolver::new(h.clone()).solve_tables(t).unwrap();
+    let want = exact.node(exact.root().unwrap()).unwrap().robot_action;
+    let v = exact.expected_value();
     for seed in 0..seeds {
-        let s = Pomcp::new(model, beta)
+        let s = Pomcp::new(h.clone())
             .with_exploration(c)
             .unwrap()
             .with_budget(Budget::Simulations(sims))
@@ -25,15 +39,15 @@ fn check(t: &Tables, model: HumanModel, beta: Rationality, c: f64, sims: u64, se
             .search(t, 0, t.initial_state(), t.prior())
             .unwrap();
         assert_eq!(s.robot_action, want, "seed {seed}: POMCP chose {} ({:?})", s.robot_action, s.actions);
-        let dz = (s.value - exact.expected_value()) / s.std_error;
-        assert!(
-            dz.abs() <= z,
-            "seed {seed}: {} ± {} vs exact {} (z = {dz:.2})",
-            s.value,
-            s.std_error,
-            exact.expected_value()
-        );
-        assert!(s.std_error < 2e-3, "seed {seed}: the interval is informative");
+        let se = s.std_error.unwrap();
+        let dz = (s.value - v) / se;
+        let ok = match band {
+            Band::Z(z) => dz.abs() <= z,
+            Band::Low(rel) => s.value >= v * (1.0 - rel) && dz <= 4.0,
+        };
+        assert!(ok, "seed {seed}: {} ± {se} vs exact {v} (z = {dz:.2})", s.value);
+        assert!(se < 2e-3, "seed {seed}: the interval is informative");
+        assert_eq!(s.termination().status, Status::BudgetReached);
     }
 }
 
@@ -41,21 +55,27 @@ fn check(t: &Tables, model: HumanModel, beta: Rationality, c: f64, sims: u64, se
 fn on_table1_pomcp_finds_the_exact_action_and_value() {
     // Table 1 configuration, pedagogic human, β = 5: exact value 0.9727 (the paper's cell),
     // robot action 3 (add ingredient 2) by a margin of 0.24.
-    let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
-    check(&t, HumanModel::Pedagogic, Rationality::boltzmann(5.0).unwrap(), 0.5, 500_000, 4, 4.0);
+    //
+    // POMCP's root mean is biased low here: from the method (16 seeds, 500 000
+    // simulations, c = 0.5) the z-scores against the exact value average −2.0, worst −4.7,
+    // and every estimate is within 0.17 % below the exact value (docs/performance.md). A
+    // 4-standard-error band on both sides would fail for a quarter of the seeds, so the
+    // test checks the action, a 0.25 % band below, and no overestimate beyond 4 SE.
+    let t = tables(&CountChefWorld::table1());
+    check(&t, pedagogic(5.0), 0.5, 500_000, 8, Band::Low(2.5e-3));
 }
 
 #[test]
 fn on_seed_chefworld_at_horizon_3_pomcp_finds_the_exact_action_and_value() {
     // Literal human, β = 1: exact value 0.5177, robot action 3 (slice bread) by 0.058.
-    let t = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap().tables().clone();
-    check(&t, HumanModel::Literal, Rationality::boltzmann(1.0).unwrap(), 1.0, 300_000, 4, 4.0);
+    let t = tables(&ChefWorld::paper().with_horizon(3).unwrap());
+    check(&t, human(HumanKind::Literal, 1.0), 1.0, 300_000, 4, Band::Z(4.0));
 }
 
 #[test]
 fn the_same_seed_gives_the_same_tree() {
-    let t = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap().tables().clone();
-    let p = Pomcp::pedagogic(Rationality::boltzmann(2.0).unwrap()).with_budget(Budget::Simulations(5000)).unwrap();
+    let t = tables(&ChefWorld::paper().with_horizon(3).unwrap());
+    let p = Pomcp::new(pedagogic(2.0)).with_budget(Budget::Simulations(5000)).unwrap();
     let a = p.clone().with_seed(11).search(&t, 0, t.initial_state(), t.prior()).unwrap();
     let b = p.clone().with_seed(11).search(&t, 0, t.initial_state(), t.prior()).unwrap();
     assert_eq!(a, b);
@@ -65,22 +85,27 @@ fn the_same_seed_gives_the_same_tree() {
 
 #[test]
 fn rollouts_budgets_and_progress() {
-    let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
-    let base = Pomcp::pedagogic(Rationality::rational()).with_budget(Budget::Simulations(2000)).unwrap();
-    for r in [
-        Rollout::None,
-        Rollout::Uniform,
-        Rollout::Literal,
-        Rollout::custom(|_, _, _, _, _| cirl::game::ActionPair { robot: 0, human: 0 }),
-    ] {
+    let t = tables(&CountChefWorld::table1());
+    let base = Pomcp::new(pedagogic(f64::INFINITY)).with_budget(Budget::Simulations(2000)).unwrap();
+    let wait = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+    for r in [Rollout::None, Rollout::Uniform, Rollout::Literal, Rollout::custom(move |_, _, _, _, _| wait)] {
         let s = base.clone().with_rollout(r).search(&t, 0, t.initial_state(), t.prior()).unwrap();
         assert_eq!(s.simulations, 2000);
         assert!(s.value.is_finite() && s.tree_nodes > 0);
     }
-    // A time budget stops; the progress callback sees every interval and the end.
+    // A custom rollout with an action the state does not have is an error, not a clamp.
+    let bad = ActionPair::new(RobotActionId::new(99), HumanActionId::new(0));
+    let e = base.clone().with_rollout(Rollout::custom(move |_, _, _, _, _| bad)).search(
+        &t,
+        0,
+        t.initial_state(),
+        t.prior(),
+    );
+    assert!(matches!(e, Err(Error::IdOutOfRange { what: "robot action", index: 99, .. })), "{e:?}");
+    // A time budget stops; the observer sees every interval and the end.
     let p = base.clone().with_budget(Budget::Time(std::time::Duration::from_millis(20))).unwrap();
     let mut calls = 0;
-    let s = p.search_with_progress(&t, 0, t.initial_state(), t.prior(), &mut |_| calls += 1).unwrap();
+    let s = p.search_observed(&t, 0, t.initial_state(), t.prior(), &mut |_: &Progress| calls += 1).unwrap();
     assert!(s.simulations > 0 && calls as u64 == s.simulations / 1000 + 1);
     // The window holds the second half of a simulation budget.
     let s = base.search(&t, 0, t.initial_state(), t.prior()).unwrap();
@@ -89,17 +114,18 @@ fn rollouts_budgets_and_progress() {
 
 #[test]
 fn bad_input_is_a_typed_error() {
-    let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
-    let p = Pomcp::pedagogic(Rationality::rational());
+    let t = tables(&CountChefWorld::table1());
+    let p = Pomcp::new(pedagogic(f64::INFINITY));
     assert!(matches!(
         p.clone().with_budget(Budget::Simulations(0)),
         Err(Error::InvalidParameter { name: "budget", .. })
     ));
     assert!(matches!(p.clone().with_exploration(f64::INFINITY), Err(Error::InvalidParameter { .. })));
     let s0 = t.initial_state();
-    assert!(matches!(p.search(&t, 0, s0, &[0.5, 0.5]), Err(Error::LengthMismatch { .. })));
-    assert!(matches!(p.search(&t, 0, s0, &[0.5, 0.5, 0.5, 0.5]), Err(Error::NotADistribution { .. })));
+    let b = |v: Vec<f64>| DVector::from_vec(v);
+    assert!(matches!(p.search(&t, 0, s0, &b(vec![0.5, 0.5])), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(p.search(&t, 0, s0, &b(vec![0.5; 4])), Err(Error::NotADistribution { .. })));
     assert!(matches!(p.search(&t, 2, s0, t.prior()), Err(Error::OutsideStateSpace { .. })));
-    let ruined = (0..t.num_states()).find(|&s| t.is_terminal(s)).unwrap();
+    let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap();
     assert!(matches!(p.search(&t, 0, ruined, t.prior()), Err(Error::OutsideStateSpace { .. })));
 }

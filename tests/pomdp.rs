@@ -2,23 +2,22 @@
 
 mod common;
 
+use std::sync::Arc;
+
 use cirl::Error;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{CirlGame, CompiledGame, Tables};
-use cirl::human::Rationality;
 use cirl::pomdp::Pomdp;
+use cirl::prelude::{Solution, Solver};
 use cirl::solver::{CoordinatorSolver, ExactSolver};
-use common::Toy;
+use common::{Toy, literal, pedagogic, rule, tables};
 
-fn games() -> Vec<Tables> {
+fn games() -> Vec<Arc<Tables>> {
     vec![
-        CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone(),
-        CompiledGame::new(&Toy::default()).unwrap().tables().clone(),
-        CompiledGame::new(&Toy { discount: 0.8, horizon: Some(3), prior: vec![0.9, 0.1], ..Toy::default() })
-            .unwrap()
-            .tables()
-            .clone(),
-        CompiledGame::new(&ChefWorld::paper().with_horizon(2).unwrap()).unwrap().tables().clone(),
+        tables(&CountChefWorld::table1()),
+        tables(&Toy::default()),
+        tables(&Toy { discount: 0.8, horizon: Some(3), prior: vec![0.9, 0.1], ..Toy::default() }),
+        tables(&ChefWorld::paper().with_horizon(2).unwrap()),
     ]
 }
 
@@ -62,7 +61,7 @@ fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
         assert!(back == p, "game {gi}: the reader gives back the written model");
         let h = back.horizon().expect("the file notes the horizon");
         assert_eq!(Some(h), t.horizon());
-        let coord = CoordinatorSolver::new(Rationality::rational()).unwrap().solve_tables(t).unwrap();
+        let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve_tables(t).unwrap();
         let v = back.value(h).unwrap();
         assert!((v - coord.expected_value()).abs() < 1e-12, "game {gi}: {v} vs {}", coord.expected_value());
     }
@@ -71,19 +70,17 @@ fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
 #[test]
 fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
     for (gi, t) in games().iter().enumerate() {
-        for beta in
-            [Rationality::boltzmann(1.0).unwrap(), Rationality::boltzmann(5.0).unwrap(), Rationality::rational()]
-        {
-            let p = Pomdp::literal(t, beta).unwrap();
+        for beta in [1.0, 5.0, f64::INFINITY] {
+            let p = Pomdp::literal(t, rule(beta).as_ref()).unwrap();
             let text = p.to_cassandra();
             check_grammar(&text);
             let back = Pomdp::parse(&text).unwrap();
             assert!(back == p, "game {gi}");
-            let tree = ExactSolver::literal(beta).solve_tables(t).unwrap();
+            let tree = ExactSolver::new(literal(beta)).solve_tables(t).unwrap();
             // The time is in the state, so any horizon ≥ H gives the same value.
             let h = back.horizon().unwrap();
             let v = back.value(h).unwrap();
-            assert!((v - tree.expected_value()).abs() < 1e-12, "game {gi}, β = {}", beta.beta());
+            assert!((v - tree.expected_value()).abs() < 1e-12, "game {gi}, β = {beta}");
             assert!((back.value(h + 2).unwrap() - v).abs() < 1e-12);
         }
     }
@@ -91,12 +88,12 @@ fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
 
 #[test]
 fn terminal_states_absorb_with_zero_reward_and_discount_one_gets_a_horizon_note() {
-    let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
+    let t = tables(&CountChefWorld::table1());
     let p = Pomdp::coordinator(&t).unwrap();
     let text = p.to_cassandra();
     assert!(text.contains("# horizon: 2\n"));
     assert!(text.lines().any(|l| l.starts_with("# discount 1: solve with a finite horizon of 2 steps")));
-    let ruined = (0..t.num_states()).find(|&s| t.is_terminal(s)).unwrap();
+    let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap().index();
     for th in 0..t.num_objectives() {
         let i = ruined * t.num_objectives() + th;
         for a in 0..p.actions.len() {
@@ -157,9 +154,8 @@ fn state_dependent_action_sets() {
     assert!(matches!(Pomdp::coordinator(g.tables()), Err(Error::Unsupported { .. })));
     // The literal POMDP puts the human action in the state; a missing robot action acts
     // as the state's last one, which adds no option, so the value is unchanged.
-    let beta = Rationality::boltzmann(2.0).unwrap();
-    let p = Pomdp::parse(&Pomdp::literal(g.tables(), beta).unwrap().to_cassandra()).unwrap();
-    let tree = ExactSolver::literal(beta).solve(&g).unwrap();
+    let p = Pomdp::parse(&Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra()).unwrap();
+    let tree = ExactSolver::new(literal(2.0)).solve(&g).unwrap();
     assert!((p.value(2).unwrap() - tree.expected_value()).abs() < 1e-12);
 }
 

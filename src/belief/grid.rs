@@ -33,7 +33,7 @@ pub const MAX_GRID_POINTS: u64 = 10_000_000;
 /// assert_eq!(g.len(), 6); // C(4, 2)
 /// assert_eq!(g.point(0), &[1.0, 0.0, 0.0]);
 /// let mut w = Vec::new();
-/// g.interpolate(&[0.2, 0.3, 0.5], &mut w);
+/// g.interpolate(&[0.2, 0.3, 0.5], &mut w)?;
 /// // b = Σ λ_i·point_i with Σ λ = 1
 /// let mut b = [0.0; 3];
 /// for &(i, l) in &w {
@@ -45,6 +45,11 @@ pub const MAX_GRID_POINTS: u64 = 10_000_000;
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "GridShape", into = "GridShape")
+)]
 pub struct SimplexGrid {
     dim: usize,
     resolution: usize,
@@ -143,19 +148,33 @@ impl SimplexGrid {
     /// permutation `p`, the corners are `v`, `v + e_p1`, `v + e_p1 + e_p2`, … with weights
     /// `1 − d_p1`, `d_p1 − d_p2`, …, `d_p(n−1)`.
     ///
-    /// `b` must have one entry per objective, non-negative and summing to 1 (the solvers
-    /// pass beliefs from Bayes' rule).
+    /// # Errors
+    /// [`Error::LengthMismatch`] unless `b` has one entry per objective, and the
+    /// distribution errors if it is not a distribution.
     ///
     /// # Example
     /// ```
-    /// let g = cirl::belief::SimplexGrid::new(2, 4).unwrap();
+    /// let g = cirl::belief::SimplexGrid::new(2, 4)?;
     /// let mut w = Vec::new();
-    /// g.interpolate(&[0.6, 0.4], &mut w); // between (0.75, 0.25) and (0.5, 0.5)
+    /// g.interpolate(&[0.6, 0.4], &mut w)?; // between (0.75, 0.25) and (0.5, 0.5)
     /// w.sort_by_key(|&(i, _)| i);
     /// assert_eq!(w.len(), 2);
     /// assert!((w[0].1 - 0.4).abs() < 1e-12 && (w[1].1 - 0.6).abs() < 1e-12);
+    /// assert!(g.interpolate(&[1.0], &mut w).is_err());
+    /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn interpolate(&self, b: &[f64], out: &mut Vec<(usize, f64)>) {
+    pub fn interpolate(&self, b: &[f64], out: &mut Vec<(usize, f64)>) -> Result<()> {
+        if b.len() != self.dim {
+            return Err(Error::LengthMismatch { what: "belief", expected: self.dim, found: b.len() });
+        }
+        crate::prob::check_distribution("belief", None, b)?;
+        self.weights(b, out);
+        Ok(())
+    }
+
+    /// [`interpolate`](Self::interpolate) for a belief the solver produced (one entry per
+    /// objective, a distribution).
+    pub(crate) fn weights(&self, b: &[f64], out: &mut Vec<(usize, f64)>) {
         out.clear();
         let (n, k) = (self.dim, self.resolution as f64);
         if n == 1 {
@@ -205,12 +224,35 @@ impl SimplexGrid {
         weights: &mut Vec<(usize, f64)>,
         out: &mut [f64],
     ) {
-        self.interpolate(b, weights);
+        self.weights(b, weights);
         for &(i, l) in weights.iter() {
             for (o, v) in out.iter_mut().zip(&values[i * width..(i + 1) * width]) {
                 *o += scale * l * v;
             }
         }
+    }
+}
+
+/// The serialized form of a [`SimplexGrid`]: its shape; deserializing rebuilds the points.
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct GridShape {
+    objectives: usize,
+    resolution: usize,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<GridShape> for SimplexGrid {
+    type Error = Error;
+    fn try_from(g: GridShape) -> Result<Self> {
+        Self::new(g.objectives, g.resolution)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<SimplexGrid> for GridShape {
+    fn from(g: SimplexGrid) -> Self {
+        Self { objectives: g.dim, resolution: g.resolution }
     }
 }
 
@@ -249,7 +291,7 @@ mod tests {
         let g = SimplexGrid::new(3, 4).unwrap();
         let mut w = Vec::new();
         for i in 0..g.len() {
-            g.interpolate(g.point(i), &mut w);
+            g.interpolate(g.point(i), &mut w).unwrap();
             assert_eq!(w, vec![(i, 1.0)], "point {i}: {:?}", g.point(i));
         }
     }

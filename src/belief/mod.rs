@@ -3,8 +3,8 @@
 //! `b'(θ) ∝ π(a_H | θ)·b(θ)`: the human's action is the robot's only evidence about θ
 //! (T does not depend on θ). When no objective in the support of `b` could have taken
 //! the action (zero evidence), Bayes' rule is undefined: [`Belief::update`] returns
-//! [`Error::ZeroEvidence`], and the solvers' belief transition [`transition_into`] leaves
-//! the belief unchanged (an off-path action).
+//! [`Error::ZeroEvidence`], and the solvers' belief transition
+//! [`Belief::update_or_keep`] leaves the belief unchanged (an off-path action).
 
 mod grid;
 
@@ -13,6 +13,7 @@ pub use grid::{MAX_GRID_POINTS, SimplexGrid};
 use nalgebra::DVector;
 
 use crate::error::{Error, Result};
+use crate::game::ObjectiveId;
 use crate::prob;
 
 /// A validated probability distribution over the objectives Θ.
@@ -26,6 +27,11 @@ use crate::prob;
 /// assert!(b.update(&[0.0, 0.0]).is_err()); // zero evidence
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "Vec<f64>", into = "Vec<f64>")
+)]
 pub struct Belief {
     p: DVector<f64>,
 }
@@ -68,18 +74,20 @@ impl Belief {
     /// The point mass on objective `k` of `n`.
     ///
     /// # Errors
-    /// [`Error::Unknown`] if `k >= n`.
+    /// [`Error::IdOutOfRange`] if `k` is not one of the `n` objectives.
     ///
     /// # Example
     /// ```
-    /// assert_eq!(cirl::belief::Belief::certain(3, 1).unwrap().as_slice(), &[0.0, 1.0, 0.0]);
+    /// use cirl::{belief::Belief, game::ObjectiveId};
+    /// assert_eq!(Belief::certain(3, ObjectiveId::new(1))?.as_slice(), &[0.0, 1.0, 0.0]);
+    /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn certain(n: usize, k: usize) -> Result<Self> {
-        if k >= n {
-            return Err(Error::Unknown { what: "objective index", label: k.to_string() });
+    pub fn certain(n: usize, k: ObjectiveId) -> Result<Self> {
+        if k.index() >= n {
+            return Err(Error::IdOutOfRange { what: "objective", index: k.index(), len: n });
         }
         let mut p = DVector::zeros(n);
-        p[k] = 1.0;
+        p[k.index()] = 1.0;
         Ok(Self { p })
     }
 
@@ -123,31 +131,140 @@ impl Belief {
         &self.p
     }
 
+    /// The probability of objective `objective`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if the belief has no such objective.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{belief::Belief, game::ObjectiveId};
+    /// assert_eq!(Belief::uniform(2)?.get(ObjectiveId::new(1))?, 0.5);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn get(&self, objective: ObjectiveId) -> Result<f64> {
+        self.p.get(objective.index()).copied().ok_or(Error::IdOutOfRange {
+            what: "objective",
+            index: objective.index(),
+            len: self.len(),
+        })
+    }
+
+    /// The probabilities in objective order.
+    ///
+    /// # Example
+    /// ```
+    /// let b = cirl::belief::Belief::new(vec![0.25, 0.75])?;
+    /// assert_eq!(b.iter().sum::<f64>(), 1.0);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
+        self.p.iter().copied()
+    }
+
+    /// The probabilities as a `Vec`.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::uniform(2)?.into_vec(), vec![0.5, 0.5]);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn into_vec(self) -> Vec<f64> {
+        self.p.data.into()
+    }
+
+    /// The evidence of an observation, `Σ_θ ℓ(θ)·b(θ)`: the probability the robot gives
+    /// to the action whose likelihood is `ℓ(θ) = π(a_H | θ)`.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if the likelihood's length differs from the belief's;
+    /// [`Error::InvalidProbability`] for a negative, NaN or infinite likelihood.
+    ///
+    /// # Example
+    /// ```
+    /// let b = cirl::belief::Belief::new(vec![0.5, 0.5])?;
+    /// assert_eq!(b.evidence(&[1.0, 0.0])?, 0.5);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn evidence(&self, likelihood: &[f64]) -> Result<f64> {
+        self.check_likelihood(likelihood)?;
+        Ok(self.p.iter().zip(likelihood).map(|(b, l)| l * b).sum())
+    }
+
     /// Bayes' rule (eq. 2): `b'(θ) = ℓ(θ)·b(θ) / Σ_θ' ℓ(θ')·b(θ')`, where
     /// `likelihood[θ] = π(a_H | θ)` for the observed action.
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] if the likelihood's length differs from the belief's;
     /// [`Error::InvalidProbability`] for a negative, NaN or infinite likelihood;
-    /// [`Error::ZeroEvidence`] if `Σ ℓ·b = 0`.
+    /// [`Error::ZeroEvidence`] if `Σ ℓ·b = 0` (no objective in the support could have
+    /// taken the action).
     ///
     /// # Example
     /// ```
     /// use cirl::{Error, belief::Belief};
-    /// let b = Belief::new(vec![0.5, 0.5]).unwrap();
-    /// assert_eq!(b.update(&[1.0, 3.0]).unwrap().as_slice(), &[0.25, 0.75]);
+    /// let b = Belief::new(vec![0.5, 0.5])?;
+    /// assert_eq!(b.update(&[1.0, 3.0])?.as_slice(), &[0.25, 0.75]);
     /// assert_eq!(b.update(&[0.0, 0.0]), Err(Error::ZeroEvidence));
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn update(&self, likelihood: &[f64]) -> Result<Self> {
-        if likelihood.len() != self.len() {
-            return Err(Error::LengthMismatch { what: "likelihood", expected: self.len(), found: likelihood.len() });
-        }
-        prob::check_probabilities("likelihood", None, likelihood)?;
+        self.check_likelihood(likelihood)?;
         let mut out = vec![0.0; self.len()];
         match posterior_into(self.as_slice(), |k| likelihood[k], &mut out) {
             Some(_) => Ok(Self { p: DVector::from_vec(out) }),
             None => Err(Error::ZeroEvidence),
         }
+    }
+
+    /// The solvers' belief transition `f_b` (eq. 2 with the off-path rule): Bayes' rule,
+    /// or the belief unchanged when the evidence is zero, i.e. when the human took an
+    /// action that no objective in the support would take (off the equilibrium path).
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] and [`Error::InvalidProbability`] for a bad likelihood,
+    /// as [`update`](Self::update); zero evidence is not an error here.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::belief::Belief;
+    /// let b = Belief::new(vec![1.0, 0.0])?;
+    /// assert_eq!(b.update_or_keep(&[0.0, 1.0])?, b); // off path: unchanged
+    /// assert_eq!(Belief::uniform(2)?.update_or_keep(&[0.0, 1.0])?.as_slice(), &[0.0, 1.0]);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn update_or_keep(&self, likelihood: &[f64]) -> Result<Self> {
+        self.check_likelihood(likelihood)?;
+        let mut out = vec![0.0; self.len()];
+        transition_into(self.as_slice(), |k| likelihood[k], &mut out);
+        Ok(Self { p: DVector::from_vec(out) })
+    }
+
+    fn check_likelihood(&self, likelihood: &[f64]) -> Result<()> {
+        if likelihood.len() != self.len() {
+            return Err(Error::LengthMismatch { what: "likelihood", expected: self.len(), found: likelihood.len() });
+        }
+        prob::check_probabilities("likelihood", None, likelihood)
+    }
+}
+
+impl TryFrom<Vec<f64>> for Belief {
+    type Error = Error;
+    fn try_from(p: Vec<f64>) -> Result<Self> {
+        Self::new(p)
+    }
+}
+
+impl From<Belief> for Vec<f64> {
+    fn from(b: Belief) -> Vec<f64> {
+        b.into_vec()
+    }
+}
+
+impl std::ops::Index<ObjectiveId> for Belief {
+    type Output = f64;
+    fn index(&self, k: ObjectiveId) -> &f64 {
+        &self.p[k.index()]
     }
 }
 
@@ -190,15 +307,7 @@ impl std::ops::Index<usize> for Belief {
 /// Bayes' rule into `out`: `out[θ] = ℓ(θ)·b(θ) / Σ ℓ·b`. Returns the evidence `Σ ℓ·b`,
 /// or `None` (leaving `out` untouched) when it is 0. `likelihood(θ)` must be finite and
 /// non-negative; `out.len() == prior.len()`.
-///
-/// # Example
-/// ```
-/// let mut out = [0.0; 2];
-/// let z = cirl::belief::posterior_into(&[0.5, 0.5], |k| [1.0, 3.0][k], &mut out);
-/// assert_eq!(z, Some(2.0));
-/// assert_eq!(out, [0.25, 0.75]);
-/// ```
-pub fn posterior_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mut [f64]) -> Option<f64> {
+pub(crate) fn posterior_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mut [f64]) -> Option<f64> {
     let evidence: f64 = prior.iter().enumerate().map(|(k, b)| likelihood(k) * b).sum();
     if evidence <= 0.0 || !evidence.is_finite() {
         return None;
@@ -212,14 +321,7 @@ pub fn posterior_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mu
 /// The solvers' belief transition `b' = f_b(b, π(a_H | ·))`: Bayes' rule, except that an
 /// action with zero evidence (off the equilibrium path) leaves the belief unchanged.
 /// Returns whether the action had positive evidence.
-///
-/// # Example
-/// ```
-/// let mut out = [0.0; 2];
-/// assert!(!cirl::belief::transition_into(&[1.0, 0.0], |k| [0.0, 1.0][k], &mut out));
-/// assert_eq!(out, [1.0, 0.0]);
-/// ```
-pub fn transition_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mut [f64]) -> bool {
+pub(crate) fn transition_into(prior: &[f64], likelihood: impl Fn(usize) -> f64, out: &mut [f64]) -> bool {
     if posterior_into(prior, likelihood, out).is_some() {
         true
     } else {
@@ -240,7 +342,7 @@ mod tests {
         assert!(matches!(Belief::new(vec![1.5, -0.5]), Err(Error::InvalidProbability { index: 1, .. })));
         assert!(matches!(Belief::new(vec![f64::NAN, 1.0]), Err(Error::InvalidProbability { index: 0, .. })));
         assert!(matches!(Belief::uniform(0), Err(Error::EmptySet { .. })));
-        assert!(matches!(Belief::certain(2, 2), Err(Error::Unknown { .. })));
+        assert!(matches!(Belief::certain(2, ObjectiveId::new(2)), Err(Error::IdOutOfRange { .. })));
     }
 
     #[test]
@@ -254,7 +356,7 @@ mod tests {
 
     #[test]
     fn zero_evidence_outside_support() {
-        let b = Belief::certain(3, 0).unwrap();
+        let b = Belief::certain(3, ObjectiveId::new(0)).unwrap();
         assert_eq!(b.update(&[0.0, 1.0, 1.0]), Err(Error::ZeroEvidence));
         let mut out = [9.0; 3];
         assert!(!transition_into(b.as_slice(), |k| [0.0, 1.0, 1.0][k], &mut out));

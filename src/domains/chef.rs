@@ -261,10 +261,12 @@ impl Recipe {
 ///
 /// # Example
 /// ```
-/// use cirl::{domains::ChefWorld, game::CompiledGame, human::Rationality, solver::ExactSolver};
-/// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap();
-/// let sol = ExactSolver::pedagogic(Rationality::rational()).solve(&game).unwrap();
-/// assert!(sol.expected_value() > 0.0);
+/// use cirl::prelude::*;
+/// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(3)?)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// // Salad takes two turns, soup three: the rational team makes both.
+/// assert!((sol.expected_value() - 1.0).abs() < 1e-12);
+/// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChefWorld {

@@ -73,10 +73,11 @@ fn join(c: &[u8]) -> String {
 ///
 /// # Example
 /// ```
-/// use cirl::{domains::CountChefWorld, game::CompiledGame, human::Rationality, solver::ExactSolver};
-/// let w = CountChefWorld::new(2, 1, vec![vec![1, 0], vec![0, 1]], 1).unwrap();
-/// let sol = ExactSolver::pedagogic(Rationality::rational()).solve(&CompiledGame::new(&w).unwrap()).unwrap();
+/// use cirl::prelude::*;
+/// let w = CountChefWorld::new(2, 1, vec![vec![1, 0], vec![0, 1]], 1)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&CompiledGame::new(&w)?)?;
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // the human adds her ingredient
+/// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct CountChefWorld {
@@ -345,9 +346,9 @@ mod tests {
         // Every count vector in {0,1,2}^3 is reachable (the search ignores the horizon),
         // plus ruined.
         assert_eq!(g.tables().num_states(), 27 + 1);
-        let ruined = g.state_index(&CountState::Ruined).unwrap();
-        assert!(g.tables().is_terminal(ruined));
-        assert_eq!(g.tables().num_robot_actions(ruined), 0);
+        let ruined = g.state_id(&CountState::Ruined).unwrap();
+        assert!(g.tables().is_terminal(ruined).unwrap());
+        assert_eq!(g.tables().num_robot_actions(ruined), Ok(0));
     }
 
     #[test]

@@ -1,48 +1,44 @@
-//! Evaluation and simulation of a solved game.
+//! Evaluation and simulation of policies, in the user's types.
 //!
-//! - [`evaluate`]: the exact expected value of a [`Solution`]'s policies, by enumerating
+//! - [`evaluate`]: the exact expected value of any [`Policy`]'s episodes, by enumerating
 //!   every human and nature branch and re-deriving the robot's belief with eq. 2;
-//! - [`rollout`]: seeded Monte Carlo episodes for a given true objective;
+//! - [`rollout`]: a seeded Monte Carlo episode for a given true objective;
 //! - [`most_likely_episode`]: the single most probable episode for a true objective;
-//! - [`closed_loop`]: episodes of an online [`Robot`] (reading an exact, grid or plan
-//!   solution, or replanning with POMCP) against a [`SimulatedHuman`] who may follow
-//!   another model than the robot assumes.
+//! - [`closed_loop`]: an episode of an online [`Robot`](crate::robot::Robot) against a
+//!   [`SimulatedHuman`](humans::SimulatedHuman) who may follow another model than the
+//!   robot assumes ([`humans`]).
+//!
+//! Every function takes the [`CompiledGame`] and the true objective in the user's types,
+//! checks that the policy or robot belongs to that game ([`crate::Error::WrongGame`]), and
+//! returns typed [`Episode`]s. Simulations draw from any [`rand::Rng`] of the re-exported
+//! version ([`crate::rand`]); [`seeded`] makes the crate's portable, value-stable generator
+//! ([`SimRng`], PCG-128), so the same seed gives the same episode on every platform and
+//! release of `rand_pcg` 0.10.
 
 mod closed_loop;
 mod forward;
+pub mod humans;
 mod simulate;
 
-pub use closed_loop::{GridRobot, PlanRobot, PomcpRobot, Robot, SimulatedHuman, TreeRobot, closed_loop};
+pub use closed_loop::closed_loop;
 pub use forward::{Evaluation, evaluate};
-pub use simulate::{Step, Trajectory, most_likely_episode, rollout};
+pub use simulate::{most_likely_episode, rollout};
 
-use crate::error::{Error, Result};
-use crate::game::Tables;
-use crate::solver::{Node, Solution};
+use rand::SeedableRng;
 
-/// Checks that `solution` has one value per objective of `tables`.
-fn check_objectives(tables: &Tables, solution: &Solution) -> Result<()> {
-    let (nt, found) = (tables.num_objectives(), solution.prior().len());
-    if found != nt {
-        return Err(Error::LengthMismatch { what: "solution prior", expected: nt, found });
-    }
-    Ok(())
-}
+/// The crate's portable, value-stable random number generator: PCG-128 with 64-bit
+/// output (`rand_pcg::Pcg64`, "Lcg128Xsl64"). Its outputs for a seed are fixed by the
+/// algorithm, unlike `rand::rngs::StdRng`, which `rand` documents as not value-stable.
+pub type SimRng = rand_pcg::Pcg64;
 
-/// The solution's node for `(t, s, b)`, checked to fit the game's action sets (a solution
-/// of another game would otherwise index out of range).
-fn node_at<'a>(tables: &Tables, solution: &'a Solution, t: usize, s: usize, b: &[f64]) -> Result<&'a Node> {
-    let id = solution
-        .lookup(t, s, b)
-        .ok_or_else(|| Error::Unknown { what: "solution node", label: format!("turn {t}, state {s}, belief {b:?}") })?;
-    let node = solution.node(id);
-    if node.state != s
-        || tables.is_terminal(s)
-        || node.robot_action >= tables.num_robot_actions(s)
-        || node.human_policy.ncols() != tables.num_human_actions(s)
-        || node.human_policy.nrows() != tables.num_objectives()
-    {
-        return Err(Error::Unknown { what: "solution node for this game", label: format!("state {s}") });
-    }
-    Ok(node)
+/// A [`SimRng`] seeded with `seed` (through `SeedableRng::seed_from_u64`).
+///
+/// # Example
+/// ```
+/// use cirl::rand::Rng;
+/// let (mut a, mut b) = (cirl::eval::seeded(7), cirl::eval::seeded(7));
+/// assert_eq!(a.next_u64(), b.next_u64());
+/// ```
+pub fn seeded(seed: u64) -> SimRng {
+    SimRng::seed_from_u64(seed)
 }

@@ -1,9 +1,15 @@
-//! Validation and compilation of a user's [`CirlGame`] into [`Tables`].
+//! Validation and compilation of a user's [`CirlGame`] into [`Tables`], and the typed
+//! views that map ids back to the user's types.
 
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
+use std::fmt;
+use std::sync::Arc;
 
-use super::{CirlGame, Tables};
+use nalgebra::DVector;
+
+use super::episode::{Episode, EpisodeStep, Trajectory};
+use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::error::{Error, Result};
 use crate::prob;
 
@@ -11,60 +17,89 @@ use crate::prob;
 ///
 /// # Example
 /// ```
-/// let opts = cirl::game::CompileOptions { max_states: 10_000 };
-/// assert_eq!(opts.max_states, 10_000);
+/// use cirl::{Error, domains::ChefWorld, game::{CompileOptions, CompiledGame}};
+/// let opts = CompileOptions::default().with_max_states(5);
+/// assert_eq!(opts.max_states(), 5);
+/// let e = CompiledGame::with_options(&ChefWorld::paper(), opts).unwrap_err();
+/// assert_eq!(e, Error::TooManyStates { limit: 5 });
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
 pub struct CompileOptions {
-    /// Stop with [`Error::TooManyStates`] past this many reachable states (guards against
-    /// games that are not finite).
-    pub max_states: usize,
+    max_states: usize,
 }
 
 impl Default for CompileOptions {
+    /// At most 1 000 000 states.
     fn default() -> Self {
         Self { max_states: 1_000_000 }
     }
 }
 
-/// A validated game: the user's labels plus the dense [`Tables`] the solvers run on.
-///
-/// States are found by breadth-first search from `s0` through every transition with
-/// positive probability, in the order of the actions; index 0 is `s0`.
-///
-/// # Example
-/// ```
-/// use cirl::domains::CountChefWorld;
-/// use cirl::game::CompiledGame;
-/// let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-/// assert_eq!(game.objectives().len(), 4);
-/// let s0 = game.tables().initial_state();
-/// assert_eq!(game.state(s0), &cirl::domains::CountState::Counts(vec![0, 0, 0]));
-/// assert_eq!(game.state_index(&cirl::domains::CountState::Counts(vec![0, 0, 0])), Some(s0));
-/// assert_eq!(game.objective_index(&vec![2, 0, 2]), Some(3));
-/// assert_eq!(game.robot_actions(s0)[1], cirl::domains::CountAction::Add(0));
-/// assert_eq!(game.human_actions(s0).len(), 4);
-/// ```
-#[derive(Debug)]
-pub struct CompiledGame<G: CirlGame> {
-    tables: Tables,
+impl CompileOptions {
+    /// Stop with [`Error::TooManyStates`] past `max_states` reachable states (a guard
+    /// against games that are not finite).
+    pub fn with_max_states(mut self, max_states: usize) -> Self {
+        self.max_states = max_states;
+        self
+    }
+
+    /// The state limit.
+    pub fn max_states(&self) -> usize {
+        self.max_states
+    }
+}
+
+/// The user's labels: what the typed views map ids back to.
+struct Labels<G: CirlGame> {
     states: Vec<G::State>,
-    index: HashMap<G::State, usize>,
+    index: HashMap<G::State, StateId>,
     objectives: Vec<G::Objective>,
     human_actions: Vec<Vec<G::HumanAction>>,
     robot_actions: Vec<Vec<G::RobotAction>>,
 }
 
+/// A validated game: the dense [`Tables`] the solvers run on, and the user's labels.
+///
+/// States are found by breadth-first search from `s0` through every transition with
+/// positive probability, in the order of the actions; [`StateId`] 0 is `s0`. The typed
+/// views ([`state`](Self::state), [`robot_action`](Self::robot_action),
+/// [`episode`](Self::episode), …) map ids back to the user's types.
+///
+/// Cloning is cheap: the tables and the labels are shared.
+///
+/// # Example
+/// ```
+/// use cirl::domains::{CountAction, CountChefWorld, CountState};
+/// use cirl::game::{CompiledGame, ObjectiveId, RobotActionId};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let s0 = game.tables().initial_state();
+/// assert_eq!(game.state(s0)?, &CountState::Counts(vec![0, 0, 0]));
+/// assert_eq!(game.state_id(&CountState::Counts(vec![0, 0, 0])), Some(s0));
+/// assert_eq!(game.objective_id(&vec![2, 0, 2]), Some(ObjectiveId::new(3)));
+/// assert_eq!(game.robot_action(s0, RobotActionId::new(1))?, &CountAction::Add(0));
+/// assert_eq!(game.human_actions(s0)?.len(), 4);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub struct CompiledGame<G: CirlGame> {
+    tables: Arc<Tables>,
+    labels: Arc<Labels<G>>,
+}
+
 impl<G: CirlGame> Clone for CompiledGame<G> {
     fn clone(&self) -> Self {
-        Self {
-            tables: self.tables.clone(),
-            states: self.states.clone(),
-            index: self.index.clone(),
-            objectives: self.objectives.clone(),
-            human_actions: self.human_actions.clone(),
-            robot_actions: self.robot_actions.clone(),
-        }
+        Self { tables: Arc::clone(&self.tables), labels: Arc::clone(&self.labels) }
+    }
+}
+
+impl<G: CirlGame> fmt::Debug for CompiledGame<G> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("CompiledGame")
+            .field("states", &self.tables.num_states())
+            .field("objectives", &self.labels.objectives)
+            .field("fingerprint", &format_args!("{:016x}", self.tables.fingerprint()))
+            .finish_non_exhaustive()
     }
 }
 
@@ -87,7 +122,8 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Example
     /// ```
     /// use cirl::{domains::ChefWorld, game::CompiledGame};
-    /// assert_eq!(CompiledGame::new(&ChefWorld::paper()).unwrap().tables().num_states(), 18);
+    /// assert_eq!(CompiledGame::new(&ChefWorld::paper())?.tables().num_states(), 18);
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn new(game: &G) -> Result<Self> {
         Self::with_options(game, CompileOptions::default())
@@ -97,16 +133,10 @@ impl<G: CirlGame> CompiledGame<G> {
     ///
     /// # Errors
     /// As [`new`](Self::new).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{Error, domains::ChefWorld, game::{CompileOptions, CompiledGame}};
-    /// let e = CompiledGame::with_options(&ChefWorld::paper(), CompileOptions { max_states: 5 });
-    /// assert_eq!(e.unwrap_err(), Error::TooManyStates { limit: 5 });
-    /// ```
     pub fn with_options(game: &G, options: CompileOptions) -> Result<Self> {
         let discount = game.discount();
-        prob::check_discount_horizon(discount, game.horizon())?;
+        let horizon = game.horizon();
+        prob::check_discount_horizon(discount, horizon)?;
 
         let objectives = game.objectives();
         if objectives.is_empty() {
@@ -117,7 +147,7 @@ impl<G: CirlGame> CompiledGame<G> {
 
         let s0 = game.initial_state();
         let mut states = vec![s0.clone()];
-        let mut index = HashMap::from([(s0, 0usize)]);
+        let mut index = HashMap::from([(s0, StateId::new(0))]);
         let mut terminal = Vec::new();
         let mut human_actions = Vec::new();
         let mut robot_actions = Vec::new();
@@ -126,7 +156,7 @@ impl<G: CirlGame> CompiledGame<G> {
         let mut pair_offset = vec![0usize];
         let mut rewards = Vec::new();
         let mut trans_offset = vec![0usize];
-        let mut trans_next = Vec::new();
+        let mut trans_next: Vec<StateId> = Vec::new();
         let mut trans_prob = Vec::new();
 
         let mut i = 0;
@@ -150,20 +180,25 @@ impl<G: CirlGame> CompiledGame<G> {
                 (hs, rs)
             };
             for ar in &rs {
-                for ah in &hs {
-                    for th in &objectives {
-                        let value = game.reward(&s, ah, ar, th);
+                // The reward block of (s, a_R): |A_H| × |Θ|, column-major (θ·|A_H| + h).
+                let base = rewards.len();
+                rewards.resize(base + hs.len() * nt, 0.0);
+                for (h, ah) in hs.iter().enumerate() {
+                    for (th, theta) in objectives.iter().enumerate() {
+                        let value = game.reward(&s, ah, ar, theta);
                         if !value.is_finite() {
                             return Err(Error::NonFiniteReward {
                                 state: format!("{s:?}"),
                                 human_action: format!("{ah:?}"),
                                 robot_action: format!("{ar:?}"),
-                                objective: format!("{th:?}"),
+                                objective: format!("{theta:?}"),
                                 value,
                             });
                         }
-                        rewards.push(value);
+                        rewards[base + th * hs.len() + h] = value;
                     }
+                }
+                for ah in &hs {
                     let support = game.transition(&s, ah, ar);
                     let tctx = || format!("state {s:?}, human {ah:?}, robot {ar:?}");
                     let probs: Vec<f64> = support.iter().map(|(_, p)| *p).collect();
@@ -179,9 +214,10 @@ impl<G: CirlGame> CompiledGame<G> {
                                 if states.len() >= options.max_states {
                                     return Err(Error::TooManyStates { limit: options.max_states });
                                 }
+                                let id = StateId::new(states.len());
                                 states.push(e.key().clone());
-                                e.insert(states.len() - 1);
-                                states.len() - 1
+                                e.insert(id);
+                                id
                             }
                         };
                         // Repeated successors are summed.
@@ -215,24 +251,24 @@ impl<G: CirlGame> CompiledGame<G> {
             trans_offset,
             trans_next,
             trans_prob,
-            initial: 0,
-            prior: Vec::new(),
+            initial: StateId::new(0),
+            prior: DVector::zeros(0),
             discount,
-            horizon: game.horizon(),
+            horizon,
+            fingerprint: 0,
         };
         tables.set_prior(game.prior())?;
-        Ok(Self { tables, states, index, objectives, human_actions, robot_actions })
+        tables.fingerprint = tables.compute_fingerprint();
+        let labels = Labels { states, index, objectives, human_actions, robot_actions };
+        Ok(Self { tables: Arc::new(tables), labels: Arc::new(labels) })
     }
 
-    /// The dense tables.
-    ///
-    /// # Example
-    /// See [`CompiledGame`], whose example uses it.
-    pub fn tables(&self) -> &Tables {
+    /// The dense tables, shared: solutions keep a clone of this `Arc`.
+    pub fn tables(&self) -> &Arc<Tables> {
         &self.tables
     }
 
-    /// The same game with another prior `b0`.
+    /// The same game with another prior `b0` (the labels are shared, the tables copied).
     ///
     /// # Errors
     /// [`Error::LengthMismatch`], [`Error::InvalidProbability`], [`Error::NotADistribution`]
@@ -241,15 +277,13 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Example
     /// ```
     /// use cirl::{domains::ChefWorld, game::CompiledGame};
-    /// let g = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    /// let g = g.with_prior(vec![0.2, 0.8]).unwrap();
-    /// assert_eq!(g.tables().prior(), &[0.2, 0.8]);
+    /// let g = CompiledGame::new(&ChefWorld::paper())?.with_prior(vec![0.2, 0.8])?;
+    /// assert_eq!(g.tables().prior().as_slice(), &[0.2, 0.8]);
     /// assert!(g.with_prior(vec![0.5, 0.6]).is_err());
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_prior(&self, prior: Vec<f64>) -> Result<Self> {
-        let mut out = self.clone();
-        out.tables.set_prior(prior)?;
-        Ok(out)
+        Ok(Self { tables: Arc::new(self.tables.with_prior(prior)?), labels: Arc::clone(&self.labels) })
     }
 
     /// The same game with another horizon.
@@ -261,60 +295,166 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Example
     /// ```
     /// use cirl::{domains::ChefWorld, game::CompiledGame};
-    /// let g = CompiledGame::new(&ChefWorld::paper()).unwrap().with_horizon(Some(3)).unwrap();
+    /// let g = CompiledGame::new(&ChefWorld::paper())?.with_horizon(Some(3))?;
     /// assert_eq!(g.tables().horizon(), Some(3));
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_horizon(&self, horizon: Option<usize>) -> Result<Self> {
-        let mut out = self.clone();
-        out.tables.set_horizon(horizon)?;
-        Ok(out)
+        Ok(Self { tables: Arc::new(self.tables.with_horizon(horizon)?), labels: Arc::clone(&self.labels) })
     }
 
-    /// The state with index `s`.
+    /// Checks that `tables` (of a solution, a policy or a robot) belong to this game.
     ///
-    /// # Example
-    /// See [`CompiledGame`], whose example uses it.
-    pub fn state(&self, s: usize) -> &G::State {
-        &self.states[s]
+    /// # Errors
+    /// [`Error::WrongGame`] naming `what` if the fingerprints differ.
+    pub fn check(&self, what: &'static str, tables: &Tables) -> Result<()> {
+        self.tables.check_same_game(what, tables)
     }
-    /// The index of `state`, if it is reachable.
+
+    /// The state with id `s`.
     ///
-    /// # Example
-    /// See [`CompiledGame`], whose example uses it.
-    pub fn state_index(&self, state: &G::State) -> Option<usize> {
-        self.index.get(state).copied()
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of this game.
+    pub fn state(&self, s: StateId) -> Result<&G::State> {
+        Ok(&self.labels.states[self.tables.check_state(s)?])
     }
-    /// The objectives Θ in order.
-    ///
-    /// # Example
-    /// See [`CompiledGame`], whose example uses it.
+
+    /// The id of `state`, if it is reachable from `s0`.
+    pub fn state_id(&self, state: &G::State) -> Option<StateId> {
+        self.labels.index.get(state).copied()
+    }
+
+    /// The objectives Θ, in id order.
     pub fn objectives(&self) -> &[G::Objective] {
-        &self.objectives
+        &self.labels.objectives
     }
-    /// The index of `objective`, if it is in Θ.
+
+    /// The objective with id `objective`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if it is not an objective of this game.
+    pub fn objective(&self, objective: ObjectiveId) -> Result<&G::Objective> {
+        Ok(&self.labels.objectives[self.tables.check_objective(objective)?])
+    }
+
+    /// The id of `objective`, if it is in Θ.
+    pub fn objective_id(&self, objective: &G::Objective) -> Option<ObjectiveId> {
+        self.labels.objectives.iter().position(|o| o == objective).map(ObjectiveId::new)
+    }
+
+    /// The id of `objective`, or [`Error::Unknown`].
+    pub(crate) fn require_objective(&self, objective: &G::Objective) -> Result<ObjectiveId> {
+        self.objective_id(objective)
+            .ok_or_else(|| Error::Unknown { what: "objective", label: format!("{objective:?}") })
+    }
+
+    /// `A_H(s)` in id order (empty at terminal states).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of this game.
+    pub fn human_actions(&self, s: StateId) -> Result<&[G::HumanAction]> {
+        Ok(&self.labels.human_actions[self.tables.check_state(s)?])
+    }
+
+    /// `A_R(s)` in id order (empty at terminal states).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of this game.
+    pub fn robot_actions(&self, s: StateId) -> Result<&[G::RobotAction]> {
+        Ok(&self.labels.robot_actions[self.tables.check_state(s)?])
+    }
+
+    /// The human action `h` of state `s`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` or `h` is out of range.
+    pub fn human_action(&self, s: StateId, h: HumanActionId) -> Result<&G::HumanAction> {
+        let all = self.human_actions(s)?;
+        all.get(h.index()).ok_or(Error::IdOutOfRange { what: "human action", index: h.index(), len: all.len() })
+    }
+
+    /// The robot action `r` of state `s`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` or `r` is out of range.
+    pub fn robot_action(&self, s: StateId, r: RobotActionId) -> Result<&G::RobotAction> {
+        let all = self.robot_actions(s)?;
+        all.get(r.index()).ok_or(Error::IdOutOfRange { what: "robot action", index: r.index(), len: all.len() })
+    }
+
+    /// The id of the human action `action` at `s`, if `s` is a state of this game and has it.
+    pub fn human_action_id(&self, s: StateId, action: &G::HumanAction) -> Option<HumanActionId> {
+        self.human_actions(s).ok()?.iter().position(|a| a == action).map(HumanActionId::new)
+    }
+
+    /// The id of the robot action `action` at `s`, if `s` is a state of this game and has it.
+    pub fn robot_action_id(&self, s: StateId, action: &G::RobotAction) -> Option<RobotActionId> {
+        self.robot_actions(s).ok()?.iter().position(|a| a == action).map(RobotActionId::new)
+    }
+
+    /// A belief over Θ as `(objective, probability)` pairs, in objective order.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
     ///
     /// # Example
-    /// See [`CompiledGame`], whose example uses it.
-    pub fn objective_index(&self, objective: &G::Objective) -> Option<usize> {
-        self.objectives.iter().position(|o| o == objective)
+    /// ```
+    /// use cirl::domains::{ChefWorld, Recipe};
+    /// use cirl::game::CompiledGame;
+    /// let game = CompiledGame::new(&ChefWorld::paper())?;
+    /// let b = game.belief(game.tables().prior())?;
+    /// assert_eq!(b, vec![(Recipe::soup(), 0.5), (Recipe::salad(), 0.5)]);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
+        let nt = self.labels.objectives.len();
+        if belief.len() != nt {
+            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
+        }
+        Ok(self.labels.objectives.iter().cloned().zip(belief.iter().copied()).collect())
     }
-    /// `A_H(s)` in order.
+
+    /// The typed episode of a trajectory: the user's states, actions and objectives, and the
+    /// robot's belief as `(objective, probability)` pairs.
+    ///
+    /// # Errors
+    /// [`Error::WrongGame`] if the trajectory was played on another game;
+    /// [`Error::IdOutOfRange`] for an id that does not fit this game.
     ///
     /// # Example
-    /// See [`CompiledGame`], whose example uses it.
-    pub fn human_actions(&self, s: usize) -> &[G::HumanAction] {
-        &self.human_actions[s]
-    }
-    /// `A_R(s)` in order.
-    ///
-    /// # Example
-    /// See [`CompiledGame`], whose example uses it.
-    pub fn robot_actions(&self, s: usize) -> &[G::RobotAction] {
-        &self.robot_actions[s]
+    /// See [`crate::eval::most_likely_episode`].
+    pub fn episode(&self, trajectory: &Trajectory) -> Result<Episode<G>> {
+        if trajectory.fingerprint != self.tables.fingerprint() {
+            return Err(Error::WrongGame {
+                what: "trajectory",
+                expected: self.tables.fingerprint(),
+                found: trajectory.fingerprint,
+            });
+        }
+        let mut steps = Vec::with_capacity(trajectory.steps.len());
+        for st in &trajectory.steps {
+            steps.push(EpisodeStep {
+                turn: st.turn,
+                state: self.state(st.state)?.clone(),
+                belief: self.belief(&st.belief)?,
+                robot_action: self.robot_action(st.state, st.robot_action)?.clone(),
+                human_action: self.human_action(st.state, st.human_action)?.clone(),
+                reward: st.reward,
+                next_state: self.state(st.next_state)?.clone(),
+            });
+        }
+        Ok(Episode {
+            objective: self.objective(trajectory.objective)?.clone(),
+            steps,
+            final_state: self.state(trajectory.final_state)?.clone(),
+            final_belief: self.belief(&trajectory.final_belief)?,
+            discounted_return: trajectory.discounted_return,
+            probability: trajectory.probability,
+        })
     }
 }
 
-fn check_distinct<T: PartialEq + std::fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
+fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
     for (i, a) in items.iter().enumerate() {
         if items[..i].contains(a) {
             return Err(Error::DuplicateLabel { what, label: format!("{a:?}") });
@@ -327,6 +467,7 @@ fn check_distinct<T: PartialEq + std::fmt::Debug>(what: &'static str, items: &[T
 #[allow(clippy::float_cmp)] // exact dyadic values
 mod tests {
     use super::*;
+    use crate::game::ActionPair;
 
     /// A coin: from 0 the pair leads to 1 or 2; listed with a zero-probability entry and
     /// a repeated successor.
@@ -375,16 +516,22 @@ mod tests {
     fn compiles_in_breadth_first_order() {
         let g = CompiledGame::new(&Coin).unwrap();
         let t = g.tables();
+        let [s0, s1, s2] = [0, 1, 2].map(StateId::new);
         // s0 first, then successors in order of first appearance; 9 has probability 0.
-        assert_eq!((g.state(0), g.state(1), g.state(2)), (&0, &2, &1));
+        assert_eq!((g.state(s0).unwrap(), g.state(s1).unwrap(), g.state(s2).unwrap()), (&0, &2, &1));
         assert_eq!(t.num_states(), 3);
-        assert_eq!(g.state_index(&9), None);
-        let (next, p) = t.transition(0, crate::game::ActionPair { robot: 0, human: 0 });
-        assert_eq!(next, &[1, 2]);
+        assert_eq!(g.state_id(&9), None);
+        let a = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+        let (next, p) = t.transition(s0, a).unwrap();
+        assert_eq!(next, &[s1, s2]);
         assert!((p[0] - 0.5).abs() < 1e-15 && (p[1] - 0.5).abs() < 1e-15);
-        assert!(t.is_terminal(1));
-        assert_eq!((t.num_human_actions(1), t.num_robot_actions(1)), (0, 0));
-        assert_eq!(t.reward(2, crate::game::ActionPair { robot: 0, human: 0 }), &[1.0]);
+        assert!(t.is_terminal(s1).unwrap());
+        assert_eq!((t.num_human_actions(s1).unwrap(), t.num_robot_actions(s1).unwrap()), (0, 0));
+        assert_eq!(t.reward(s2, a, ObjectiveId::new(0)).unwrap(), 1.0);
         assert_eq!(t.horizon(), None);
+        // Ids out of range are errors, not panics.
+        assert!(matches!(g.state(StateId::new(3)), Err(Error::IdOutOfRange { what: "state", index: 3, len: 3 })));
+        assert!(matches!(t.transition(s1, a), Err(Error::IdOutOfRange { what: "robot action", .. })));
+        assert!(matches!(g.objective(ObjectiveId::new(1)), Err(Error::IdOutOfRange { .. })));
     }
 }

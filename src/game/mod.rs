@@ -1,15 +1,22 @@
-//! The game model: the [`CirlGame`] trait a user implements, and its compilation into
-//! dense indexed [`Tables`] that every solver runs on.
+//! The game model: the [`CirlGame`] trait a user implements, its compilation into dense
+//! indexed [`Tables`] that every solver runs on, typed ids, and episodes.
 //!
 //! A finite CIRL game is ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ plus a horizon (paper §2.1).
 //! Each turn the robot acts first; the human observes `a_R` and then acts.
 
 mod compiled;
+mod episode;
+mod ids;
 mod tables;
+mod tabular;
 
 pub use compiled::{CompileOptions, CompiledGame};
-pub(crate) use tables::outside;
-pub use tables::{ActionPair, Tables};
+pub use episode::{Episode, EpisodeStep, Step, Trajectory};
+pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, StateId};
+pub use tables::Tables;
+#[cfg(feature = "serde")]
+pub(crate) use tables::outside_point;
+pub use tabular::{TabularGame, TabularState};
 
 use std::fmt::Debug;
 use std::hash::Hash;
@@ -54,8 +61,9 @@ use std::hash::Hash;
 ///     fn discount(&self) -> f64 { 1.0 }
 ///     fn horizon(&self) -> Option<usize> { Some(1) }
 /// }
-/// let game = CompiledGame::new(&Guess).unwrap();
+/// let game = CompiledGame::new(&Guess)?;
 /// assert_eq!(game.tables().num_states(), 2);
+/// # Ok::<(), cirl::Error>(())
 /// ```
 pub trait CirlGame {
     /// A state of the world, `s ∈ S`.
@@ -73,7 +81,7 @@ pub trait CirlGame {
     fn objectives(&self) -> Vec<Self::Objective>;
     /// The robot's prior belief `b0(θ)`, in the order of [`objectives`](Self::objectives).
     fn prior(&self) -> Vec<f64>;
-    /// `A_H(s)`, in the order used for tie-breaking and indexing.
+    /// `A_H(s)`, in the order used for indexing.
     fn human_actions(&self, state: &Self::State) -> Vec<Self::HumanAction>;
     /// `A_R(s)`, in the order used for tie-breaking (eq. 3: the first best action wins).
     fn robot_actions(&self, state: &Self::State) -> Vec<Self::RobotAction>;
@@ -98,6 +106,6 @@ pub trait CirlGame {
     }
     /// γ ∈ [0, 1].
     fn discount(&self) -> f64;
-    /// The number of turns; required when γ = 1 and by the exact solver.
+    /// The number of turns; required when γ = 1 and by the finite-horizon solvers.
     fn horizon(&self) -> Option<usize>;
 }

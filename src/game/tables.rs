@@ -1,49 +1,48 @@
 //! Dense indexed tables of a compiled game: what every solver runs on.
 
-use crate::error::Result;
+use std::hash::Hasher;
+
+use nalgebra::{DMatrixView, DVector};
+
+use super::{ActionPair, ObjectiveId, RobotActionId, StateId};
+use crate::error::{Error, Result};
+use crate::hash::FxHasher;
 use crate::prob;
 
-/// A (robot action, human action) pair at a state, as local indices into
-/// `A_R(s)` and `A_H(s)`.
+/// The game ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ and its horizon as flat arrays over dense
+/// indices.
 ///
-/// # Example
-/// ```
-/// let p = cirl::game::ActionPair { robot: 1, human: 0 };
-/// assert_eq!(p.robot, 1);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct ActionPair {
-    /// Index into `A_R(s)`.
-    pub robot: usize,
-    /// Index into `A_H(s)`.
-    pub human: usize,
-}
-
-/// The game ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ and horizon as flat arrays over indices.
+/// States are [`StateId`]s `0..num_states()`, objectives [`ObjectiveId`]s
+/// `0..num_objectives()`; actions are local to a state, [`RobotActionId`]s
+/// `0..num_robot_actions(s)` and [`HumanActionId`](super::HumanActionId)s `0..num_human_actions(s)`, in the game's
+/// order. Every table was validated when it was compiled
+/// ([`CompiledGame::new`](super::CompiledGame::new)); the accessors only check that the ids
+/// they are given are in range, and return [`Error::IdOutOfRange`] if not.
 ///
-/// States are `0..num_states()`, objectives `0..num_objectives()`; actions are local to a
-/// state: `0..num_robot_actions(s)` and `0..num_human_actions(s)`, in the game's order.
-/// All tables were validated when compiled, so every accessor is infallible (it panics
-/// only on an index out of range, which is a caller bug).
+/// Per-(human action, objective) tables are `|A_H(s)| × |Θ|` matrices (one row per human
+/// action, one column per objective), the layout of every policy and Q table of the crate:
+/// column θ is the human's policy for θ, row `a_H` the likelihood of `a_H` for every θ.
 ///
 /// # Example
 /// ```
 /// use cirl::domains::ChefWorld;
-/// use cirl::game::{ActionPair, CompiledGame};
-/// let g = CompiledGame::new(&ChefWorld::paper()).unwrap();
-/// let t = g.tables();
-/// assert_eq!(t.num_objectives(), 2);
+/// use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActionId};
+/// let game = CompiledGame::new(&ChefWorld::paper())?;
+/// let t = game.tables();
 /// let s0 = t.initial_state();
-/// assert_eq!((t.num_robot_actions(s0), t.num_human_actions(s0)), (6, 4));
-/// assert_eq!((t.num_states(), t.is_terminal(s0)), (18, false));
-/// assert_eq!((t.prior(), t.discount(), t.horizon()), (&[0.5, 0.5][..], 1.0, Some(4)));
-/// // Robot slices bread (3), human chops tomatoes (2): deterministic, no reward yet.
-/// let a = ActionPair { robot: 3, human: 2 };
-/// let (next, p) = t.transition(s0, a);
+/// assert_eq!((t.num_states(), t.num_objectives()), (18, 2));
+/// assert_eq!((t.num_robot_actions(s0)?, t.num_human_actions(s0)?), (6, 4));
+/// assert_eq!((t.prior().as_slice(), t.discount(), t.horizon()), (&[0.5, 0.5][..], 1.0, Some(4)));
+/// // The robot slices the bread (3) and the human chops the tomatoes (2).
+/// let a = ActionPair::new(RobotActionId::new(3), HumanActionId::new(2));
+/// let (next, p) = t.transition(s0, a)?;
 /// assert_eq!((next.len(), p), (1, &[1.0][..]));
-/// assert_eq!(t.reward(s0, a), &[0.0, 0.0]);
+/// assert_eq!(t.reward(s0, a, ObjectiveId::new(0))?, 0.0);
+/// assert!(t.is_terminal(cirl::game::StateId::new(99)).is_err()); // no such state
+/// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "TablesData"))]
 pub struct Tables {
     pub(crate) num_objectives: usize,
     pub(crate) terminal: Vec<bool>,
@@ -51,126 +50,171 @@ pub struct Tables {
     pub(crate) n_robot: Vec<usize>,
     /// Per state, the index of its first (a_R, a_H) pair; pair = offset + r·|A_H| + h.
     pub(crate) pair_offset: Vec<usize>,
-    /// `rewards[pair · |Θ| + θ]`.
+    /// The rewards of pair block (s, r) start at `(offset(s) + r·|A_H(s)|)·|Θ|`, as an
+    /// `|A_H(s)| × |Θ|` column-major matrix (entry `θ·|A_H(s)| + h`).
     pub(crate) rewards: Vec<f64>,
     /// Per pair, the range of its transition entries.
     pub(crate) trans_offset: Vec<usize>,
-    pub(crate) trans_next: Vec<usize>,
+    pub(crate) trans_next: Vec<StateId>,
     pub(crate) trans_prob: Vec<f64>,
-    pub(crate) initial: usize,
-    pub(crate) prior: Vec<f64>,
+    pub(crate) initial: StateId,
+    pub(crate) prior: DVector<f64>,
     pub(crate) discount: f64,
     pub(crate) horizon: Option<usize>,
+    pub(crate) fingerprint: u64,
 }
 
 impl Tables {
     /// |S|, the number of states reachable from the initial state.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
     pub fn num_states(&self) -> usize {
         self.terminal.len()
     }
+
     /// |Θ|.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
     pub fn num_objectives(&self) -> usize {
         self.num_objectives
     }
-    /// Whether `s` is terminal.
+
+    /// Every state id, `0..|S|`.
     ///
     /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn is_terminal(&self, s: usize) -> bool {
-        self.terminal[s]
-    }
-    /// |A_H(s)| (0 at terminal states).
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn num_human_actions(&self, s: usize) -> usize {
-        self.n_human[s]
-    }
-    /// |A_R(s)| (0 at terminal states).
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn num_robot_actions(&self, s: usize) -> usize {
-        self.n_robot[s]
-    }
-    fn pair(&self, s: usize, a: ActionPair) -> usize {
-        assert!(a.robot < self.n_robot[s] && a.human < self.n_human[s], "action out of range");
-        self.pair_offset[s] + a.robot * self.n_human[s] + a.human
-    }
-    /// `r(s, a_H, a_R; ·)`, one entry per objective.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn reward(&self, s: usize, a: ActionPair) -> &[f64] {
-        let p = self.pair(s, a);
-        &self.rewards[p * self.num_objectives..(p + 1) * self.num_objectives]
-    }
-    /// `r(s, ·, a_R = r; ·)` as one action-major `|A_H(s)| × |Θ|` block (entry `h·|Θ| + θ`),
-    /// the layout of a [`crate::pedagogic::Stage`].
-    pub(crate) fn reward_block(&self, s: usize, r: usize) -> &[f64] {
-        let (nh, nt) = (self.n_human[s], self.num_objectives);
-        let base = (self.pair_offset[s] + r * nh) * nt;
-        &self.rewards[base..base + nh * nt]
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::CompiledGame};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables();
+    /// assert_eq!(t.states().filter(|&s| t.is_terminal(s) == Ok(true)).count(), 1); // ruined
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn states(&self) -> impl ExactSizeIterator<Item = StateId> + use<> {
+        (0..self.num_states()).map(StateId::new)
     }
 
-    /// `T(· | s, a_H, a_R)` as parallel slices of next states and probabilities
-    /// (positive, summing to 1 within [`crate::tol::DISTRIBUTION_SUM`]).
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn transition(&self, s: usize, a: ActionPair) -> (&[usize], &[f64]) {
-        let p = self.pair(s, a);
-        let range = self.trans_offset[p]..self.trans_offset[p + 1];
-        (&self.trans_next[range.clone()], &self.trans_prob[range])
+    /// Every objective id, `0..|Θ|`.
+    pub fn objectives(&self) -> impl ExactSizeIterator<Item = ObjectiveId> + use<> {
+        (0..self.num_objectives).map(ObjectiveId::new)
     }
+
     /// The start state `s0`.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn initial_state(&self) -> usize {
+    pub fn initial_state(&self) -> StateId {
         self.initial
     }
-    /// The prior `b0` over objectives.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
-    pub fn prior(&self) -> &[f64] {
+
+    /// The robot's prior belief `b0` over the objectives.
+    pub fn prior(&self) -> &DVector<f64> {
         &self.prior
     }
-    /// γ.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
+
+    /// γ ∈ [0, 1].
     pub fn discount(&self) -> f64 {
         self.discount
     }
-    /// The horizon in turns, if any.
-    ///
-    /// # Example
-    /// See [`Tables`], whose example uses it.
+
+    /// The horizon in turns, if any (always, when γ = 1).
     pub fn horizon(&self) -> Option<usize> {
         self.horizon
+    }
+
+    /// A 64-bit hash of the game's dynamics: the action sets, terminal states, T, r, γ and
+    /// the start state (not the prior or the horizon, which a solution records itself and
+    /// which [`with_prior`](Self::with_prior) and [`with_horizon`](Self::with_horizon)
+    /// change). Every function that takes a solution and a game compares fingerprints and
+    /// returns [`Error::WrongGame`] if they differ.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::{ChefWorld, CountChefWorld}, game::CompiledGame};
+    /// let a = CompiledGame::new(&ChefWorld::paper())?;
+    /// let b = a.with_prior(vec![0.2, 0.8])?;
+    /// assert_eq!(a.tables().fingerprint(), b.tables().fingerprint());
+    /// let c = CompiledGame::new(&CountChefWorld::table1())?;
+    /// assert_ne!(a.tables().fingerprint(), c.tables().fingerprint());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
+
+    /// Whether `s` is terminal (absorbing: no actions, no rewards).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of these tables.
+    pub fn is_terminal(&self, s: StateId) -> Result<bool> {
+        Ok(self.terminal[self.check_state(s)?])
+    }
+
+    /// |A_H(s)| (0 at terminal states).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of these tables.
+    pub fn num_human_actions(&self, s: StateId) -> Result<usize> {
+        Ok(self.n_human[self.check_state(s)?])
+    }
+
+    /// |A_R(s)| (0 at terminal states).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of these tables.
+    pub fn num_robot_actions(&self, s: StateId) -> Result<usize> {
+        Ok(self.n_robot[self.check_state(s)?])
+    }
+
+    /// `r(s, a_H, a_R; θ)`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state, action or objective out of range.
+    pub fn reward(&self, s: StateId, a: ActionPair, objective: ObjectiveId) -> Result<f64> {
+        self.check_pair(s, a)?;
+        let th = self.check_objective(objective)?;
+        Ok(self.reward_at(s.index(), a.robot.index(), a.human.index(), th))
+    }
+
+    /// `r(s, ·, a_R; ·)` as an `|A_H(s)| × |Θ|` matrix view (row `a_H`, column θ).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state or robot action out of range.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::CountChefWorld, game::{CompiledGame, RobotActionId}};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables();
+    /// let r = t.rewards(t.initial_state(), RobotActionId::new(0))?;
+    /// assert_eq!(r.shape(), (4, 4)); // 4 human actions × 4 recipes
+    /// assert_eq!(r.sum(), 0.0); // nothing is cooked in one turn from empty
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn rewards(&self, s: StateId, robot: RobotActionId) -> Result<DMatrixView<'_, f64>> {
+        let si = self.check_state(s)?;
+        if robot.index() >= self.n_robot[si] {
+            return Err(Error::IdOutOfRange { what: "robot action", index: robot.index(), len: self.n_robot[si] });
+        }
+        Ok(DMatrixView::from_slice(self.reward_block(si, robot.index()), self.n_human[si], self.num_objectives))
+    }
+
+    /// `T(· | s, a_H, a_R)` as parallel slices of next states and probabilities (positive,
+    /// summing to 1 within [`crate::tol::DISTRIBUTION_SUM`], each next state once).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state or action out of range.
+    pub fn transition(&self, s: StateId, a: ActionPair) -> Result<(&[StateId], &[f64])> {
+        self.check_pair(s, a)?;
+        Ok(self.trans(s.index(), a.robot.index(), a.human.index()))
     }
 
     /// The same tables with another prior `b0`.
     ///
     /// # Errors
-    /// [`crate::Error::LengthMismatch`] if `prior.len() != |Θ|`, and the errors of a distribution
-    /// check ([`crate::Error::InvalidProbability`], [`crate::Error::NotADistribution`],
-    /// [`crate::Error::EmptySet`]).
+    /// [`Error::LengthMismatch`] if `prior.len() != |Θ|`, and the errors of a distribution
+    /// check ([`Error::InvalidProbability`], [`Error::NotADistribution`], [`Error::EmptySet`]).
     ///
     /// # Example
     /// ```
     /// use cirl::{domains::CountChefWorld, game::CompiledGame};
-    /// let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
-    /// assert_eq!(t.with_prior(vec![1.0, 0.0, 0.0, 0.0]).unwrap().prior()[0], 1.0);
-    /// assert!(t.with_prior(vec![1.0]).is_err());
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables().with_prior(vec![1.0, 0.0, 0.0, 0.0])?;
+    /// assert_eq!(t.prior()[0], 1.0);
+    /// assert!(game.tables().with_prior(vec![1.0]).is_err());
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_prior(&self, prior: Vec<f64>) -> Result<Self> {
         let mut out = self.clone();
@@ -181,20 +225,63 @@ impl Tables {
     /// The same tables with another horizon.
     ///
     /// # Errors
-    /// [`crate::Error::InvalidParameter`] for a horizon of 0; [`crate::Error::MissingHorizon`] for `None`
+    /// [`Error::InvalidParameter`] for a horizon of 0; [`Error::MissingHorizon`] for `None`
     /// when γ = 1.
     ///
     /// # Example
     /// ```
     /// use cirl::{domains::CountChefWorld, game::CompiledGame};
-    /// let t = CompiledGame::new(&CountChefWorld::table1()).unwrap().tables().clone();
-    /// assert_eq!(t.with_horizon(Some(1)).unwrap().horizon(), Some(1));
-    /// assert!(t.with_horizon(None).is_err()); // γ = 1
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// assert_eq!(game.tables().with_horizon(Some(1))?.horizon(), Some(1));
+    /// assert!(game.tables().with_horizon(None).is_err()); // γ = 1 needs a horizon
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_horizon(&self, horizon: Option<usize>) -> Result<Self> {
         let mut out = self.clone();
         out.set_horizon(horizon)?;
         Ok(out)
+    }
+
+    /// Checks that `other` has the same dynamics as these tables (equal fingerprints).
+    ///
+    /// # Errors
+    /// [`Error::WrongGame`] naming `what` if they differ.
+    pub fn check_same_game(&self, what: &'static str, other: &Tables) -> Result<()> {
+        if self.fingerprint == other.fingerprint && self.num_states() == other.num_states() {
+            Ok(())
+        } else {
+            Err(Error::WrongGame { what, expected: self.fingerprint, found: other.fingerprint })
+        }
+    }
+
+    // ---- validated ids -------------------------------------------------------------------
+
+    /// The index of `s`, or [`Error::IdOutOfRange`].
+    pub(crate) fn check_state(&self, s: StateId) -> Result<usize> {
+        let len = self.num_states();
+        if s.index() < len { Ok(s.index()) } else { Err(Error::IdOutOfRange { what: "state", index: s.index(), len }) }
+    }
+
+    /// The index of `objective`, or [`Error::IdOutOfRange`].
+    pub(crate) fn check_objective(&self, objective: ObjectiveId) -> Result<usize> {
+        let len = self.num_objectives;
+        if objective.index() < len {
+            Ok(objective.index())
+        } else {
+            Err(Error::IdOutOfRange { what: "objective", index: objective.index(), len })
+        }
+    }
+
+    /// Checks that both actions of `a` exist at `s`.
+    pub(crate) fn check_pair(&self, s: StateId, a: ActionPair) -> Result<()> {
+        let si = self.check_state(s)?;
+        if a.robot.index() >= self.n_robot[si] {
+            return Err(Error::IdOutOfRange { what: "robot action", index: a.robot.index(), len: self.n_robot[si] });
+        }
+        if a.human.index() >= self.n_human[si] {
+            return Err(Error::IdOutOfRange { what: "human action", index: a.human.index(), len: self.n_human[si] });
+        }
+        Ok(())
     }
 
     /// Checks a point `(t, s, b)` a solver is asked to act at: `b` a distribution over Θ,
@@ -203,24 +290,71 @@ impl Tables {
         &self,
         what: &'static str,
         t: usize,
-        s: usize,
+        s: StateId,
         b: &[f64],
         horizon: Option<usize>,
     ) -> Result<()> {
         let nt = self.num_objectives;
         if b.len() != nt {
-            return Err(crate::Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
+            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
         }
         prob::check_distribution("belief", None, b)?;
-        if s >= self.num_states() || self.is_terminal(s) || horizon.is_some_and(|h| t >= h) {
-            return Err(outside(what, t, s));
+        let si = self.check_state(s)?;
+        if self.terminal[si] || horizon.is_some_and(|h| t >= h) {
+            return Err(outside_point(what, t, s));
         }
         Ok(())
     }
 
+    // ---- unchecked raw accessors for the solvers' hot paths ------------------------------
+
+    /// |A_H(s)| for a valid index.
+    pub(crate) fn nh(&self, s: usize) -> usize {
+        self.n_human[s]
+    }
+
+    /// |A_R(s)| for a valid index.
+    pub(crate) fn nr(&self, s: usize) -> usize {
+        self.n_robot[s]
+    }
+
+    /// Whether the state with a valid index is terminal.
+    pub(crate) fn terminal_at(&self, s: usize) -> bool {
+        self.terminal[s]
+    }
+
+    fn pair(&self, s: usize, r: usize, h: usize) -> usize {
+        self.pair_offset[s] + r * self.n_human[s] + h
+    }
+
+    /// `r(s, ·, a_R = r; ·)` as one `|A_H(s)| × |Θ|` column-major block (entry `θ·|A_H| + h`),
+    /// the layout of a [`crate::pedagogic::Stage`].
+    pub(crate) fn reward_block(&self, s: usize, r: usize) -> &[f64] {
+        let (nh, nt) = (self.n_human[s], self.num_objectives);
+        let base = (self.pair_offset[s] + r * nh) * nt;
+        &self.rewards[base..base + nh * nt]
+    }
+
+    /// `r(s, h, r; θ)` for valid indices.
+    pub(crate) fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64 {
+        self.reward_block(s, r)[th * self.n_human[s] + h]
+    }
+
+    /// `T(· | s, h, r)` for valid indices.
+    pub(crate) fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]) {
+        let p = self.pair(s, r, h);
+        let range = self.trans_offset[p]..self.trans_offset[p + 1];
+        (&self.trans_next[range.clone()], &self.trans_prob[range])
+    }
+
+    /// The number of (a_R, a_H) pairs over all states.
+    pub(crate) fn num_pairs(&self) -> usize {
+        *self.pair_offset.last().unwrap_or(&0)
+    }
+
     pub(crate) fn set_prior(&mut self, prior: Vec<f64>) -> Result<()> {
         prob::check_prior(&prior, self.num_objectives)?;
-        self.prior = prior;
+        self.prior = DVector::from_vec(prior);
         Ok(())
     }
 
@@ -229,14 +363,146 @@ impl Tables {
         self.horizon = horizon;
         Ok(())
     }
+
+    /// The hash of [`fingerprint`](Self::fingerprint), from the tables' contents.
+    pub(crate) fn compute_fingerprint(&self) -> u64 {
+        let mut h = FxHasher::default();
+        h.write_usize(self.num_objectives);
+        h.write_usize(self.terminal.len());
+        for ((&t, &nh), &nr) in self.terminal.iter().zip(&self.n_human).zip(&self.n_robot) {
+            h.write_usize(usize::from(t));
+            h.write_usize(nh);
+            h.write_usize(nr);
+        }
+        for &r in &self.rewards {
+            h.write_u64(r.to_bits());
+        }
+        for &o in &self.trans_offset {
+            h.write_usize(o);
+        }
+        for (&n, &p) in self.trans_next.iter().zip(&self.trans_prob) {
+            h.write_usize(n.index());
+            h.write_u64(p.to_bits());
+        }
+        h.write_usize(self.initial.index());
+        h.write_u64(self.discount.to_bits());
+        h.finish()
+    }
 }
 
 /// The error for a decision point outside the game: a terminal or unknown state, or a turn
 /// at or past the horizon.
-pub(crate) fn outside(what: &'static str, t: usize, s: usize) -> crate::Error {
-    crate::Error::OutsideStateSpace {
+pub(crate) fn outside_point(what: &'static str, t: usize, s: StateId) -> Error {
+    Error::OutsideStateSpace {
         what,
-        label: format!("turn {t}, state {s}"),
+        label: format!("turn {t}, {s}"),
         detail: "a non-terminal state of this game before the horizon".to_string(),
+    }
+}
+
+/// The serialized form of [`Tables`]; deserializing checks every invariant the solvers
+/// rely on, so a hostile file is an error, not a panic later.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+pub(crate) struct TablesData {
+    num_objectives: usize,
+    terminal: Vec<bool>,
+    n_human: Vec<usize>,
+    n_robot: Vec<usize>,
+    pair_offset: Vec<usize>,
+    rewards: Vec<f64>,
+    trans_offset: Vec<usize>,
+    trans_next: Vec<StateId>,
+    trans_prob: Vec<f64>,
+    initial: StateId,
+    prior: DVector<f64>,
+    discount: f64,
+    horizon: Option<usize>,
+    fingerprint: u64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<TablesData> for Tables {
+    type Error = Error;
+    fn try_from(d: TablesData) -> Result<Self> {
+        let mismatch = |what: &'static str, expected: usize, found: usize| {
+            if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
+        };
+        let ns = d.terminal.len();
+        if ns == 0 {
+            return Err(Error::EmptySet { what: "states", context: None });
+        }
+        if d.num_objectives == 0 {
+            return Err(Error::EmptySet { what: "objectives", context: None });
+        }
+        mismatch("human action counts", ns, d.n_human.len())?;
+        mismatch("robot action counts", ns, d.n_robot.len())?;
+        mismatch("pair offsets", ns + 1, d.pair_offset.len())?;
+        if d.pair_offset[0] != 0 {
+            return Err(Error::LengthMismatch { what: "first pair offset", expected: 0, found: d.pair_offset[0] });
+        }
+        for s in 0..ns {
+            let (nh, nr) = (d.n_human[s], d.n_robot[s]);
+            if d.terminal[s] != (nh == 0 && nr == 0) || (nh == 0) != (nr == 0) {
+                return Err(Error::EmptySet {
+                    what: "actions of a non-terminal state",
+                    context: Some(format!("state {s}")),
+                });
+            }
+            let pairs = nh.checked_mul(nr).and_then(|p| p.checked_add(d.pair_offset[s]));
+            mismatch("pair offsets", pairs.unwrap_or(usize::MAX), d.pair_offset[s + 1])?;
+        }
+        let pairs = d.pair_offset[ns];
+        mismatch("rewards", pairs.saturating_mul(d.num_objectives), d.rewards.len())?;
+        prob::check_finite("rewards", &d.rewards)?;
+        mismatch("transition offsets", pairs + 1, d.trans_offset.len())?;
+        mismatch("transition probabilities", d.trans_next.len(), d.trans_prob.len())?;
+        if d.trans_offset[0] != 0 || d.trans_offset[pairs] != d.trans_next.len() {
+            return Err(Error::LengthMismatch {
+                what: "transition entries",
+                expected: d.trans_next.len(),
+                found: d.trans_offset[pairs],
+            });
+        }
+        for w in d.trans_offset.windows(2) {
+            if w[1] <= w[0] {
+                return Err(Error::EmptySet { what: "transition", context: None });
+            }
+            let probs = &d.trans_prob[w[0]..w[1]];
+            prob::check_distribution("transition", None, probs)?;
+        }
+        if let Some(n) = d.trans_next.iter().find(|n| n.index() >= ns) {
+            return Err(Error::IdOutOfRange { what: "next state", index: n.index(), len: ns });
+        }
+        if d.initial.index() >= ns {
+            return Err(Error::IdOutOfRange { what: "initial state", index: d.initial.index(), len: ns });
+        }
+        prob::check_discount_horizon(d.discount, d.horizon)?;
+        let mut t = Tables {
+            num_objectives: d.num_objectives,
+            terminal: d.terminal,
+            n_human: d.n_human,
+            n_robot: d.n_robot,
+            pair_offset: d.pair_offset,
+            rewards: d.rewards,
+            trans_offset: d.trans_offset,
+            trans_next: d.trans_next,
+            trans_prob: d.trans_prob,
+            initial: d.initial,
+            prior: DVector::zeros(0),
+            discount: d.discount,
+            horizon: d.horizon,
+            fingerprint: 0,
+        };
+        t.set_prior(d.prior.iter().copied().collect())?;
+        t.fingerprint = t.compute_fingerprint();
+        if t.fingerprint != d.fingerprint {
+            return Err(Error::WrongGame {
+                what: "deserialized tables",
+                expected: t.fingerprint,
+                found: d.fingerprint,
+            });
+        }
+        Ok(t)
     }
 }

@@ -1,29 +1,40 @@
 //! The pedagogic fixed-point backup (eq. 4) and equilibrium selection.
 //!
 //! At a node (turn t, state s, belief b) and for one robot action `a_R`, the human's
-//! policy for every θ is a fixed point `π = softmax_β(Q(π))` with
+//! policy for every θ is a fixed point `π = rule(Q(π))` with
 //!
 //! `Q(π)[a_H][θ] = r(s, a_H, a_R; θ) + γ·C(a_H, f_b(b, π(a_H | ·)))[θ]`,
 //!
 //! where `C(a_H, b')[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]` is the continuation
-//! the caller supplies (a solver recursing into the next turn) and `f_b` is the belief
-//! transition of eq. 2 ([`crate::belief::transition_into`]). The iteration
-//! `π ← softmax_β(Q(π))` stops when `max |Δπ| <` [`tol::FIXED_POINT`], after at most
-//! [`tol::FIXED_POINT_MAX_ITER`] iterations; a run that did not converge is reported.
+//! the caller supplies (a solver recursing into the next turn, or interpolating a grid),
+//! `f_b` is the belief transition of eq. 2 with the off-path rule
+//! ([`crate::belief::Belief::update_or_keep`]) and `rule` the human's
+//! [`ChoiceRule`](crate::human::ChoiceRule) (the soft-max of eq. 1 for a Boltzmann human).
+//! The iteration `π ← rule(Q(π))` stops when `max |Δπ| <` the tolerance
+//! ([`tol::FIXED_POINT`] by default), after at most [`tol::FIXED_POINT_MAX_ITER`]
+//! evaluations of `Q`; a run that did not converge is counted and reported, or is an error
+//! under [`FixedPointOptions::strict`].
 //!
 //! The fixed point is not unique (paper §4). [`Selection`] chooses among the fixed points
 //! reached from the literal policy and from the uniform policy.
 //!
-//! Every policy and Q block here is laid out action-major: entry `h·|Θ| + θ`.
+//! Every policy and Q block here is an `|A_H| × |Θ|` table in column-major order: entry
+//! `θ·|A_H| + a_H`, column θ the policy of θ (see [`crate::human`]).
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 use crate::belief;
 use crate::error::{Error, Result};
-use crate::human::Rationality;
-use crate::{prob, robot, tol};
+use crate::game::{HumanActionId, ObjectiveId, StateId};
+use crate::human::HumanModel;
+use crate::human::rules::{self, ChoiceContext, ChoiceRule};
+use crate::{prob, tol};
 
-/// The continuation of a stage: `continuation(h, b', out)` writes
-/// `out[θ] = Σ_s' T(s' | s, h, a_R)·V_{t+1}(s', b')[θ]`.
-pub type Continuation<'a> = dyn FnMut(usize, &[f64], &mut [f64]) + 'a;
+/// The continuation of a stage: `continuation(a_H, b', out)` writes
+/// `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]`, or fails (a deeper node's error).
+pub type Continuation<'a> = dyn FnMut(HumanActionId, &[f64], &mut [f64]) -> Result<()> + 'a;
 
 /// Equilibrium selection among the fixed points of eq. 4.
 ///
@@ -33,10 +44,13 @@ pub type Continuation<'a> = dyn FnMut(usize, &[f64], &mut [f64]) + 'a;
 /// assert_eq!(Selection::default(), Selection::PayoffDominant);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
 pub enum Selection {
     /// Iterate from the literal and from the uniform policy and keep the fixed point with
     /// the larger `Σ_θ b(θ) Σ_aH π·Q`; the uniform start replaces the literal one only if
-    /// better by more than [`tol::SELECTION`].
+    /// better by more than [`tol::SELECTION`]. When the literal policy is itself uniform
+    /// the two starts coincide and one run is made.
     #[default]
     PayoffDominant,
     /// Iterate from the literal policy only.
@@ -48,10 +62,10 @@ pub enum Selection {
 /// Which start a fixed point was reached from.
 ///
 /// # Example
-/// ```
-/// assert_ne!(cirl::pedagogic::Start::Literal, cirl::pedagogic::Start::Uniform);
-/// ```
+/// See [`Backup`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
 pub enum Start {
     /// The literal human's policy ([`crate::human::LiteralHuman`]).
     Literal,
@@ -59,39 +73,165 @@ pub enum Start {
     Uniform,
 }
 
-/// Convergence settings of the fixed-point iteration.
+/// Settings of the fixed-point iteration of eq. 4, validated when set.
+///
+/// - tolerance: stop when `max |Δπ|` is below it (default [`tol::FIXED_POINT`] = 1e-12);
+/// - max iterations: at most this many evaluations of `Q(π)` per start (default
+///   [`tol::FIXED_POINT_MAX_ITER`] = 500);
+/// - damping α ∈ (0, 1]: iterate `π ← (1 − α)·π + α·rule(Q(π))`; the default α = 1 is the
+///   plain iteration, and damping leaves the fixed points themselves unchanged (a damped
+///   iteration stops at a point with `rule(Q(π)) ≈ π` too);
+/// - strict: a run that hits the iteration cap is [`Error::NotConverged`] instead of a
+///   counted, reported non-convergence (default off).
 ///
 /// # Example
 /// ```
-/// let o = cirl::pedagogic::FixedPointOptions::default();
-/// assert_eq!((o.tolerance, o.max_iterations), (1e-12, 500));
+/// use cirl::pedagogic::FixedPointOptions;
+/// let o = FixedPointOptions::default();
+/// assert_eq!((o.tolerance(), o.max_iterations(), o.damping(), o.is_strict()), (1e-12, 500, 1.0, false));
+/// let o = o.with_tolerance(1e-10)?.with_max_iterations(50)?.with_damping(0.5)?.strict(true);
+/// assert_eq!(o.max_iterations(), 50);
+/// assert!(FixedPointOptions::default().with_tolerance(0.0).is_err());
+/// assert!(FixedPointOptions::default().with_damping(1.5).is_err());
+/// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "FixedPointData", into = "FixedPointData")
+)]
+#[non_exhaustive]
 pub struct FixedPointOptions {
-    /// Stop when `max |Δπ|` is below this.
-    pub tolerance: f64,
-    /// At most this many evaluations of `Q(π)` per start.
-    pub max_iterations: usize,
+    tolerance: f64,
+    max_iterations: usize,
+    damping: f64,
+    strict: bool,
 }
 
 impl Default for FixedPointOptions {
     fn default() -> Self {
-        Self { tolerance: tol::FIXED_POINT, max_iterations: tol::FIXED_POINT_MAX_ITER }
+        Self { tolerance: tol::FIXED_POINT, max_iterations: tol::FIXED_POINT_MAX_ITER, damping: 1.0, strict: false }
     }
 }
 
-/// One stage of eq. 4: the belief, the immediate rewards and the literal start.
+impl FixedPointOptions {
+    /// The convergence tolerance on `max |Δπ|`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless it is finite and > 0.
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "tolerance",
+                value: tolerance,
+                expected: "a positive, finite tolerance",
+            });
+        }
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// The iteration cap per start.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for 0.
+    pub fn with_max_iterations(mut self, max_iterations: usize) -> Result<Self> {
+        if max_iterations == 0 {
+            return Err(Error::InvalidParameter {
+                name: "max_iterations",
+                value: 0.0,
+                expected: "at least 1 iteration",
+            });
+        }
+        self.max_iterations = max_iterations;
+        Ok(self)
+    }
+
+    /// The damping factor α of `π ← (1 − α)·π + α·rule(Q(π))`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `α ∈ (0, 1]`.
+    pub fn with_damping(mut self, damping: f64) -> Result<Self> {
+        if !(damping > 0.0 && damping <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "damping",
+                value: damping,
+                expected: "a damping factor in (0, 1]",
+            });
+        }
+        self.damping = damping;
+        Ok(self)
+    }
+
+    /// Whether a run that hits the iteration cap is an error ([`Error::NotConverged`]).
+    pub fn strict(mut self, strict: bool) -> Self {
+        self.strict = strict;
+        self
+    }
+
+    /// The tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The iteration cap per start.
+    pub fn max_iterations(&self) -> usize {
+        self.max_iterations
+    }
+
+    /// The damping factor α (1: plain iteration).
+    pub fn damping(&self) -> f64 {
+        self.damping
+    }
+
+    /// Whether non-convergence is an error.
+    pub fn is_strict(&self) -> bool {
+        self.strict
+    }
+}
+
+/// The serialized form of [`FixedPointOptions`]; deserializing validates it.
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FixedPointData {
+    tolerance: f64,
+    max_iterations: usize,
+    damping: f64,
+    strict: bool,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<FixedPointData> for FixedPointOptions {
+    type Error = Error;
+    fn try_from(d: FixedPointData) -> Result<Self> {
+        Ok(Self::default()
+            .with_tolerance(d.tolerance)?
+            .with_max_iterations(d.max_iterations)?
+            .with_damping(d.damping)?
+            .strict(d.strict))
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<FixedPointOptions> for FixedPointData {
+    fn from(o: FixedPointOptions) -> Self {
+        Self { tolerance: o.tolerance, max_iterations: o.max_iterations, damping: o.damping, strict: o.strict }
+    }
+}
+
+/// One stage of eq. 4: the state, the belief, the immediate rewards and the literal start.
 ///
 /// # Example
-/// ```
-/// let stage = cirl::pedagogic::Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: None };
-/// assert_eq!(stage.belief.len(), 2);
-/// ```
+/// See [`Backup`].
 #[derive(Debug, Clone, Copy)]
 pub struct Stage<'a> {
+    /// The state `s` (passed to the choice rule).
+    pub state: StateId,
     /// `b(θ)`, length |Θ|.
     pub belief: &'a [f64],
-    /// `r(s, a_H, a_R; θ)`, action-major `|A_H| × |Θ|`.
+    /// `r(s, a_H, a_R; θ)`, an `|A_H| × |Θ|` table in column-major order (entry
+    /// `θ·|A_H| + a_H`).
     pub reward: &'a [f64],
     /// The literal human's policy, laid out as `reward`; needed unless the selection is
     /// [`Selection::UniformStart`].
@@ -101,15 +241,16 @@ pub struct Stage<'a> {
 /// The selected fixed point of one stage.
 ///
 /// # Example
-/// See [`Backup::solve`].
+/// See [`Backup`].
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct FixedPoint {
-    /// `π(a_H | θ)`, action-major.
-    pub policy: Vec<f64>,
-    /// `Q(π)(a_H; θ)`, action-major; consistent with `policy`.
-    pub q: Vec<f64>,
+    /// `π(a_H | θ)`, `|A_H| × |Θ|`.
+    pub policy: DMatrix<f64>,
+    /// `Q(π)(a_H; θ)`, `|A_H| × |Θ|`; consistent with `policy`.
+    pub q: DMatrix<f64>,
     /// `V(θ) = Σ_aH π(a_H | θ)·Q(a_H; θ)`.
-    pub value: Vec<f64>,
+    pub value: DVector<f64>,
     /// `Σ_θ b(θ)·V(θ)`, the robot's objective of eq. 3 for this `a_R`.
     pub expected: f64,
     /// Where the selected fixed point was reached from.
@@ -121,6 +262,9 @@ pub struct FixedPoint {
     pub iterations: usize,
     /// Starts tried that did not converge (0, 1 or 2).
     pub nonconverged: usize,
+    /// The last `max |rule(Q(π)) − π|` of the selected run (below the tolerance if it
+    /// converged; 0 for the literal model, which does not iterate).
+    pub residual: f64,
 }
 
 /// The pedagogic backup of eq. 4 for one (node, robot action), with equilibrium selection.
@@ -133,118 +277,78 @@ pub struct FixedPoint {
 /// the fixed point has no information; from a slightly informative start both
 /// conventions are reachable, which is why selection matters.
 /// ```
-/// use cirl::human::Rationality;
-/// use cirl::pedagogic::{Backup, Selection, Stage};
+/// use cirl::game::StateId;
+/// use cirl::human::{Boltzmann, HumanModel};
+/// use cirl::pedagogic::{Backup, Stage, Start};
 ///
-/// let backup = Backup::new(Rationality::boltzmann(5.0).unwrap(), 1.0).unwrap();
-/// let stage = Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[0.5; 4]) };
-/// let mut fetch = |_h: usize, b: &[f64], out: &mut [f64]| {
+/// let backup = Backup::new(&HumanModel::pedagogic(Boltzmann::new(5.0)?), 1.0)?;
+/// let stage = Stage { state: StateId::new(0), belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[0.5; 4]) };
+/// let mut fetch = |_h, b: &[f64], out: &mut [f64]| {
 ///     let pick = if b[0] > b[1] { [1.0, 0.0] } else if b[1] > b[0] { [0.0, 1.0] } else { [0.5, 0.5] };
 ///     out.copy_from_slice(&pick);
+///     Ok(())
 /// };
-/// let fp = backup.solve(&stage, &mut fetch).unwrap();
-/// assert_eq!(fp.nonconverged, 0);
+/// let fp = backup.solve(&stage, &mut fetch)?;
+/// assert_eq!((fp.nonconverged, fp.start), (0, Start::Literal));
 /// assert!((fp.expected - 0.5).abs() < 1e-12); // the babbling equilibrium
+/// # Ok::<(), cirl::Error>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Backup {
-    rationality: Rationality,
+    rule: Arc<dyn ChoiceRule>,
     discount: f64,
     selection: Selection,
     options: FixedPointOptions,
 }
 
 impl Backup {
-    /// A backup with the default [`Selection`] and [`FixedPointOptions`].
+    /// The backup of a human model (its rule, selection and fixed-point options) in a game
+    /// with discount γ.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `discount ∉ [0, 1]`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, pedagogic::Backup};
-    /// assert!(Backup::new(Rationality::rational(), 0.95).is_ok());
-    /// assert!(Backup::new(Rationality::rational(), -1.0).is_err());
-    /// ```
-    pub fn new(rationality: Rationality, discount: f64) -> Result<Self> {
+    pub fn new(human: &HumanModel, discount: f64) -> Result<Self> {
         prob::check_discount(discount)?;
-        Ok(Self { rationality, discount, selection: Selection::default(), options: FixedPointOptions::default() })
-    }
-
-    /// The same backup with another selection rule.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, pedagogic::{Backup, Selection}};
-    /// let b = Backup::new(Rationality::rational(), 1.0).unwrap().with_selection(Selection::UniformStart);
-    /// assert_eq!(b.selection(), Selection::UniformStart);
-    /// ```
-    pub fn with_selection(mut self, selection: Selection) -> Self {
-        self.selection = selection;
-        self
-    }
-
-    /// The same backup with other convergence settings.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] for a tolerance that is not positive and finite, or 0
-    /// iterations.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, pedagogic::{Backup, FixedPointOptions}};
-    /// let b = Backup::new(Rationality::rational(), 1.0).unwrap();
-    /// assert!(b.with_options(FixedPointOptions { tolerance: 1e-10, max_iterations: 100 }).is_ok());
-    /// assert!(b.with_options(FixedPointOptions { tolerance: 0.0, max_iterations: 100 }).is_err());
-    /// ```
-    pub fn with_options(mut self, options: FixedPointOptions) -> Result<Self> {
-        if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "tolerance",
-                value: options.tolerance,
-                expected: "a positive, finite tolerance",
-            });
-        }
-        if options.max_iterations == 0 {
-            return Err(Error::InvalidParameter {
-                name: "max_iterations",
-                value: 0.0,
-                expected: "at least 1 iteration",
-            });
-        }
-        self.options = options;
-        Ok(self)
+        Ok(Self {
+            rule: Arc::clone(human.rule()),
+            discount,
+            selection: human.selection(),
+            options: *human.fixed_point(),
+        })
     }
 
     /// The selection rule.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, pedagogic::{Backup, Selection}};
-    /// assert_eq!(Backup::new(Rationality::rational(), 1.0).unwrap().selection(), Selection::PayoffDominant);
-    /// ```
     pub fn selection(&self) -> Selection {
         self.selection
     }
 
+    /// The fixed-point options.
+    pub fn options(&self) -> &FixedPointOptions {
+        &self.options
+    }
+
     /// Solves the stage's fixed point under the selection rule.
     ///
-    /// `continuation(h, b', out)` must write `out[θ] = Σ_s' T(s' | s, h, a_R)·V_{t+1}(s', b')[θ]`.
+    /// `continuation(a_H, b', out)` must write `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]`.
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] if `reward` (or `literal`) is not `|A_H| × |Θ|` or empty;
     /// [`Error::EmptySet`] if no literal policy is given and the selection needs one;
     /// the belief's and the literal policy's distribution errors; [`Error::NonFiniteValue`]
-    /// for a non-finite reward.
+    /// for a non-finite reward; the continuation's errors; a choice rule whose output is not
+    /// a distribution; [`Error::NotConverged`] under [`FixedPointOptions::strict`].
     ///
     /// # Example
     /// ```
-    /// use cirl::{human::Rationality, pedagogic::{Backup, Stage}};
+    /// use cirl::game::StateId;
+    /// use cirl::human::{Boltzmann, HumanModel};
+    /// use cirl::pedagogic::{Backup, Stage};
     /// // One objective, two actions, no future: the fixed point is softmax(r) at once.
-    /// let b = Backup::new(Rationality::boltzmann(1.0).unwrap(), 1.0).unwrap();
-    /// let stage = Stage { belief: &[1.0], reward: &[0.0, 2f64.ln()], literal: Some(&[0.5, 0.5]) };
-    /// let fp = b.solve(&stage, &mut |_, _, out: &mut [f64]| out.fill(0.0)).unwrap();
-    /// assert!((fp.policy[1] - 2.0 / 3.0).abs() < 1e-12);
+    /// let b = Backup::new(&HumanModel::pedagogic(Boltzmann::new(1.0)?), 1.0)?;
+    /// let stage = Stage { state: StateId::new(0), belief: &[1.0], reward: &[0.0, 2f64.ln()], literal: Some(&[0.5, 0.5]) };
+    /// let fp = b.solve(&stage, &mut |_, _, out: &mut [f64]| { out.fill(0.0); Ok(()) })?;
+    /// assert!((fp.policy[(1, 0)] - 2.0 / 3.0).abs() < 1e-12);
+    /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn solve(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let nt = stage.belief.len();
@@ -269,34 +373,48 @@ impl Backup {
                         found: lit.len(),
                     });
                 }
-                for th in 0..nt {
-                    let col: Vec<f64> = (0..nh).map(|h| lit[h * nt + th]).collect();
-                    prob::check_distribution("literal policy", None, &col)?;
+                for col in lit.chunks(nh) {
+                    prob::check_distribution("literal policy", None, col)?;
                 }
             }
         }
-        Ok(self.run(stage, continuation))
+        let fp = self.run(stage, continuation)?;
+        self.check_strict(&fp, || stage.state.to_string())?;
+        Ok(fp)
     }
 
-    /// The infallible core of [`solve`](Self::solve) for validated input.
-    pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> FixedPoint {
+    /// [`Error::NotConverged`] for a fixed point with a non-converged run under strict
+    /// options; `context` says where.
+    pub(crate) fn check_strict(&self, fp: &FixedPoint, context: impl FnOnce() -> String) -> Result<()> {
+        if self.options.strict && fp.nonconverged > 0 {
+            return Err(Error::NotConverged {
+                what: "the pedagogic fixed point (eq. 4)",
+                context: Some(context()),
+                iterations: self.options.max_iterations,
+                residual: fp.residual,
+            });
+        }
+        Ok(())
+    }
+
+    /// The core of [`solve`](Self::solve) for validated input.
+    pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let n = stage.reward.len();
         let nt = stage.belief.len();
         let uniform = || vec![1.0 / (n / nt) as f64; n];
-        match self.selection {
-            Selection::LiteralStart => {
-                self.iterate(stage, stage.literal.expect("validated").to_vec(), Start::Literal, continuation)
-            }
-            Selection::UniformStart => self.iterate(stage, uniform(), Start::Uniform, continuation),
+        let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
+        Ok(match self.selection {
+            Selection::LiteralStart => self.iterate(stage, literal()?.to_vec(), Start::Literal, continuation)?,
+            Selection::UniformStart => self.iterate(stage, uniform(), Start::Uniform, continuation)?,
             Selection::PayoffDominant => {
-                let literal = stage.literal.expect("validated");
-                let lit = self.iterate(stage, literal.to_vec(), Start::Literal, continuation);
+                let literal = literal()?;
+                let lit = self.iterate(stage, literal.to_vec(), Start::Literal, continuation)?;
                 let uniform = uniform();
                 if literal.iter().zip(&uniform).all(|(a, b)| a.to_bits() == b.to_bits()) {
                     // The two starts coincide, so do their fixed points: the literal one is kept.
-                    return lit;
+                    return Ok(lit);
                 }
-                let uni = self.iterate(stage, uniform, Start::Uniform, continuation);
+                let uni = self.iterate(stage, uniform, Start::Uniform, continuation)?;
                 let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
                 let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
                 best.runs = 2;
@@ -304,7 +422,7 @@ impl Backup {
                 best.nonconverged = nonconverged;
                 best
             }
-        }
+        })
     }
 
     /// Evaluates `Q(π)` for a fixed policy `π` (no iteration): the literal human model,
@@ -314,11 +432,11 @@ impl Backup {
         stage: &Stage<'_>,
         policy: Vec<f64>,
         continuation: &mut Continuation<'_>,
-    ) -> FixedPoint {
+    ) -> Result<FixedPoint> {
         let mut scratch = Scratch::new(stage.belief.len());
         let mut q = vec![0.0; policy.len()];
-        self.q_of(stage, &policy, &mut q, &mut scratch, continuation);
-        finish(stage, policy, q, Start::Literal, 1, 0)
+        self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
+        Ok(finish(stage, policy, q, Start::Literal, 1, 0, 0.0))
     }
 
     fn iterate(
@@ -327,26 +445,36 @@ impl Backup {
         mut policy: Vec<f64>,
         start: Start,
         continuation: &mut Continuation<'_>,
-    ) -> FixedPoint {
+    ) -> Result<FixedPoint> {
         let nt = stage.belief.len();
         let nh = policy.len() / nt;
         let mut scratch = Scratch::new(nt);
         let mut q = vec![0.0; policy.len()];
         let mut next = vec![0.0; policy.len()];
+        let damping = self.options.damping;
+        let mut delta = f64::INFINITY;
         for k in 1..=self.options.max_iterations {
-            self.q_of(stage, &policy, &mut q, &mut scratch, continuation);
+            self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
             for th in 0..nt {
-                self.rationality.policy_strided(nh, |h| q[h * nt + th], |h, p| next[h * nt + th] = p);
+                let ctx = ChoiceContext::new(ObjectiveId::new(th), stage.state);
+                let col = th * nh..(th + 1) * nh;
+                rules::apply(&*self.rule, &ctx, &q[col.clone()], &mut next[col])?;
             }
-            let delta = policy.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            delta = policy.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             if delta < self.options.tolerance {
-                // (policy, q) is a consistent pair, with softmax(q) within tolerance of policy.
-                return finish(stage, policy, q, start, k, 0);
+                // (policy, q) is a consistent pair, with rule(q) within tolerance of policy.
+                return Ok(finish(stage, policy, q, start, k, 0, delta));
             }
-            std::mem::swap(&mut policy, &mut next);
+            if damping < 1.0 {
+                for (p, n) in policy.iter_mut().zip(&next) {
+                    *p = (1.0 - damping) * *p + damping * n;
+                }
+            } else {
+                std::mem::swap(&mut policy, &mut next);
+            }
         }
-        self.q_of(stage, &policy, &mut q, &mut scratch, continuation);
-        finish(stage, policy, q, start, self.options.max_iterations + 1, 1)
+        self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
+        Ok(finish(stage, policy, q, start, self.options.max_iterations + 1, 1, delta))
     }
 
     /// `Q(π)[h][θ] = r[h][θ] + γ·C(h, f_b(b, π(h | ·)))[θ]`.
@@ -357,16 +485,17 @@ impl Backup {
         q: &mut [f64],
         scratch: &mut Scratch,
         continuation: &mut Continuation<'_>,
-    ) {
+    ) -> Result<()> {
         let nt = stage.belief.len();
-        for h in 0..policy.len() / nt {
-            let lik = &policy[h * nt..(h + 1) * nt];
-            belief::transition_into(stage.belief, |k| lik[k], &mut scratch.posterior);
-            continuation(h, &scratch.posterior, &mut scratch.cont);
+        let nh = policy.len() / nt;
+        for h in 0..nh {
+            belief::transition_into(stage.belief, |k| policy[k * nh + h], &mut scratch.posterior);
+            continuation(HumanActionId::new(h), &scratch.posterior, &mut scratch.cont)?;
             for th in 0..nt {
-                q[h * nt + th] = stage.reward[h * nt + th] + self.discount * scratch.cont[th];
+                q[th * nh + h] = stage.reward[th * nh + h] + self.discount * scratch.cont[th];
             }
         }
+        Ok(())
     }
 }
 
@@ -388,24 +517,26 @@ fn finish(
     start: Start,
     iterations: usize,
     nonconverged: usize,
+    residual: f64,
 ) -> FixedPoint {
     let nt = stage.belief.len();
-    let mut value = vec![0.0; nt];
-    for (i, (p, qv)) in policy.iter().zip(&q).enumerate() {
-        value[i % nt] += p * qv;
-    }
-    let expected = robot::expected_value(stage.belief, &policy, &q);
-    FixedPoint { policy, q, value, expected, start, runs: 1, iterations, nonconverged }
+    let nh = policy.len() / nt;
+    let policy = DMatrix::from_vec(nh, nt, policy);
+    let q = DMatrix::from_vec(nh, nt, q);
+    let value = crate::robot::column_values(&policy, &q);
+    let expected = DVectorView::from_slice(stage.belief, nt).dot(&value);
+    FixedPoint { policy, q, value, expected, start, runs: 1, iterations, nonconverged, residual }
 }
 
 #[cfg(test)]
 #[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
+    use crate::human::{Boltzmann, Rational};
 
     /// The §4 button game as one stage: the continuation is the fetch value under the
     /// posterior (the robot fetches the more likely colour).
-    fn fetch(_h: usize, b: &[f64], out: &mut [f64]) {
+    fn fetch(_h: HumanActionId, b: &[f64], out: &mut [f64]) -> Result<()> {
         let pick = if b[0] > b[1] + 1e-12 {
             [1.0, 0.0]
         } else if b[1] > b[0] + 1e-12 {
@@ -414,87 +545,122 @@ mod tests {
             [0.5, 0.5]
         };
         out.copy_from_slice(&pick);
+        Ok(())
+    }
+
+    fn backup(human: HumanModel) -> Backup {
+        Backup::new(&human, 1.0).unwrap()
+    }
+
+    fn stage<'a>(literal: &'a [f64]) -> Stage<'a> {
+        Stage { state: StateId::new(0), belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(literal) }
     }
 
     #[test]
     fn informative_start_reaches_a_separating_equilibrium() {
-        let b = Backup::new(Rationality::boltzmann(5.0).unwrap(), 1.0).unwrap().with_selection(Selection::LiteralStart);
-        // A literal start leaning blue-blue/red-red.
+        let human =
+            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::LiteralStart).unwrap();
+        let b = backup(human);
+        // A literal start leaning blue-blue/red-red (column θ: π(· | θ)).
         let lit = [0.6, 0.4, 0.4, 0.6];
-        let stage = Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&lit) };
-        let fp = b.solve(&stage, &mut fetch).unwrap();
+        let fp = b.solve(&stage(&lit), &mut fetch).unwrap();
         assert_eq!(fp.nonconverged, 0);
         let p_blue_blue = 1.0 / (1.0 + (-5.0f64).exp());
-        assert!((fp.policy[0] - p_blue_blue).abs() < 1e-12, "{:?}", fp.policy);
+        assert!((fp.policy[(0, 0)] - p_blue_blue).abs() < 1e-12, "{:?}", fp.policy);
         assert!((fp.expected - p_blue_blue).abs() < 1e-12);
+        assert!(fp.residual < 1e-12);
         // The mirrored start reaches the mirrored convention, with the same value.
         let lit = [0.4, 0.6, 0.6, 0.4];
-        let stage = Stage { literal: Some(&lit), ..stage };
-        let fp2 = b.solve(&stage, &mut fetch).unwrap();
-        assert!((fp2.policy[1] - p_blue_blue).abs() < 1e-12);
+        let fp2 = b.solve(&stage(&lit), &mut fetch).unwrap();
+        assert!((fp2.policy[(1, 0)] - p_blue_blue).abs() < 1e-12);
         assert!((fp2.expected - fp.expected).abs() < 1e-12);
     }
 
     #[test]
     fn payoff_dominant_keeps_the_better_start() {
-        let b = Backup::new(Rationality::boltzmann(5.0).unwrap(), 1.0).unwrap();
+        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
         let lit = [0.6, 0.4, 0.4, 0.6];
-        let stage = Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&lit) };
-        let fp = b.solve(&stage, &mut fetch).unwrap();
+        let fp = backup(human.clone()).solve(&stage(&lit), &mut fetch).unwrap();
         assert_eq!(fp.start, Start::Literal); // uniform start stays babbling, worth 0.5
         assert!(fp.expected > 0.99);
-        let uni = b.with_selection(Selection::UniformStart).solve(&stage, &mut fetch).unwrap();
+        let uni =
+            backup(human.with_selection(Selection::UniformStart).unwrap()).solve(&stage(&lit), &mut fetch).unwrap();
         assert_eq!(uni.start, Start::Uniform);
         assert!((uni.expected - 0.5).abs() < 1e-12);
         assert!(fp.iterations > uni.iterations);
     }
 
-    #[test]
-    fn a_cycle_is_reported_as_nonconverged() {
-        // Rational human whose best reply flips with the posterior: Q favours the action
-        // that is *less* likely under the current policy.
-        let b = Backup::new(Rationality::rational(), 1.0)
-            .unwrap()
-            .with_selection(Selection::LiteralStart)
-            .with_options(FixedPointOptions { tolerance: 1e-12, max_iterations: 20 })
-            .unwrap();
+    /// A rational human whose best reply flips with the posterior.
+    fn cycling(options: FixedPointOptions) -> Result<FixedPoint> {
+        let human =
+            HumanModel::pedagogic(Rational).with_selection(Selection::LiteralStart).unwrap().with_fixed_point(options);
         let lit = [1.0, 0.0];
-        let stage = Stage { belief: &[1.0], reward: &[0.0, 0.0], literal: Some(&lit) };
-        let mut flip = |h: usize, b: &[f64], out: &mut [f64]| {
-            let _ = b;
-            out[0] = if h == 0 { 0.0 } else { 1.0 };
-        };
-        // Constant continuation: converges at once to action 1.
-        let fp = b.solve(&stage, &mut flip).unwrap();
-        assert_eq!(fp.nonconverged, 0);
-        assert_eq!(fp.policy, vec![0.0, 1.0]);
+        let stage = Stage { state: StateId::new(0), belief: &[1.0], reward: &[0.0, 0.0], literal: Some(&lit) };
         // Policy-dependent continuation that rewards the currently unlikely action.
         let mut last = [1.0, 0.0];
-        let mut anti = |h: usize, _b: &[f64], out: &mut [f64]| {
-            out[0] = 1.0 - last[h];
-            if h == 1 {
+        let mut anti = |h: HumanActionId, _b: &[f64], out: &mut [f64]| {
+            out[0] = 1.0 - last[h.index()];
+            if h.index() == 1 {
                 last = if last[0] > 0.5 { [0.0, 1.0] } else { [1.0, 0.0] };
             }
+            Ok(())
         };
-        let fp = b.solve(&stage, &mut anti).unwrap();
-        assert_eq!(fp.nonconverged, 1);
-        assert_eq!(fp.iterations, 21);
+        backup(human).solve(&stage, &mut anti)
+    }
+
+    #[test]
+    fn a_cycle_is_reported_as_nonconverged_or_an_error_when_strict() {
+        let options = FixedPointOptions::default().with_max_iterations(20).unwrap();
+        let fp = cycling(options).unwrap();
+        assert_eq!((fp.nonconverged, fp.iterations), (1, 21));
+        assert_eq!(fp.residual, 1.0);
+        let e = cycling(options.strict(true)).unwrap_err();
+        assert!(matches!(e, Error::NotConverged { iterations: 20, .. }), "{e}");
+        // A constant continuation converges at once to the better action.
+        let human = HumanModel::pedagogic(Rational).with_selection(Selection::LiteralStart).unwrap();
+        let lit = [1.0, 0.0];
+        let stage = Stage { state: StateId::new(0), belief: &[1.0], reward: &[0.0, 0.0], literal: Some(&lit) };
+        let mut flip = |h: HumanActionId, _: &[f64], out: &mut [f64]| {
+            out[0] = if h.index() == 0 { 0.0 } else { 1.0 };
+            Ok(())
+        };
+        let fp = backup(human).solve(&stage, &mut flip).unwrap();
+        assert_eq!(fp.nonconverged, 0);
+        assert_eq!(fp.policy.as_slice(), &[0.0, 1.0]);
+    }
+
+    #[test]
+    fn damping_reaches_the_same_fixed_point() {
+        for damping in [1.0, 0.7, 0.3] {
+            let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap())
+                .with_selection(Selection::LiteralStart)
+                .unwrap()
+                .with_fixed_point(FixedPointOptions::default().with_damping(damping).unwrap());
+            let lit = [0.6, 0.4, 0.4, 0.6];
+            let fp = backup(human).solve(&stage(&lit), &mut fetch).unwrap();
+            let p_blue_blue = 1.0 / (1.0 + (-5.0f64).exp());
+            assert!((fp.policy[(0, 0)] - p_blue_blue).abs() < 1e-11, "damping {damping}: {:?}", fp.policy);
+        }
     }
 
     #[test]
     fn bad_stages_are_errors() {
-        let b = Backup::new(Rationality::rational(), 1.0).unwrap();
-        let mut c = |_: usize, _: &[f64], out: &mut [f64]| out.fill(0.0);
-        let bad_belief = Stage { belief: &[0.5, 0.6], reward: &[0.0; 4], literal: Some(&[0.5; 4]) };
+        let b = backup(HumanModel::pedagogic(Rational));
+        let mut c = |_: HumanActionId, _: &[f64], out: &mut [f64]| {
+            out.fill(0.0);
+            Ok(())
+        };
+        let s0 = StateId::new(0);
+        let bad_belief = Stage { state: s0, belief: &[0.5, 0.6], reward: &[0.0; 4], literal: Some(&[0.5; 4]) };
         assert!(matches!(b.solve(&bad_belief, &mut c), Err(Error::NotADistribution { .. })));
-        let bad_len = Stage { belief: &[0.5, 0.5], reward: &[0.0; 3], literal: Some(&[0.5; 4]) };
+        let bad_len = Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 3], literal: Some(&[0.5; 4]) };
         assert!(matches!(b.solve(&bad_len, &mut c), Err(Error::LengthMismatch { .. })));
-        let no_lit = Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: None };
+        let no_lit = Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 4], literal: None };
         assert!(matches!(b.solve(&no_lit, &mut c), Err(Error::EmptySet { .. })));
-        let bad_lit = Stage { belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[0.9; 4]) };
+        let bad_lit = Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[0.9; 4]) };
         assert!(matches!(b.solve(&bad_lit, &mut c), Err(Error::NotADistribution { .. })));
-        let nan = Stage { belief: &[0.5, 0.5], reward: &[f64::NAN; 4], literal: Some(&[0.5; 4]) };
+        let nan = Stage { state: s0, belief: &[0.5, 0.5], reward: &[f64::NAN; 4], literal: Some(&[0.5; 4]) };
         assert!(matches!(b.solve(&nan, &mut c), Err(Error::NonFiniteValue { .. })));
-        assert!(matches!(Backup::new(Rationality::rational(), 1.5), Err(Error::InvalidParameter { .. })));
+        assert!(matches!(Backup::new(&HumanModel::pedagogic(Rational), 1.5), Err(Error::InvalidParameter { .. })));
     }
 }

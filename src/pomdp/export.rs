@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 
 use super::Pomdp;
 use crate::error::{Error, Result};
-use crate::game::{ActionPair, Tables};
-use crate::human::{LiteralHuman, Rationality};
+use crate::game::Tables;
+use crate::human::{ChoiceRule, LiteralHuman};
 
 /// The most table rows (actions × states) an exported coordinator POMDP may have.
 const MAX_COORDINATOR_ROWS: u64 = 50_000_000;
@@ -21,7 +21,7 @@ fn add(row: &mut Vec<(usize, f64)>, j: usize, p: f64) {
 
 /// The robot action index `r` as it acts at `s`: itself, or `s`'s last robot action.
 fn clamp(tables: &Tables, s: usize, r: usize) -> usize {
-    r.min(tables.num_robot_actions(s) - 1)
+    r.min(tables.nr(s) - 1)
 }
 
 /// Sparse rows in index order, as the reader gives them back.
@@ -32,7 +32,7 @@ fn sort_rows(table: &mut [Vec<Vec<(usize, f64)>>]) {
 }
 
 fn max_robot_actions(tables: &Tables) -> usize {
-    (0..tables.num_states()).map(|s| tables.num_robot_actions(s)).max().unwrap_or(0)
+    (0..tables.num_states()).map(|s| tables.nr(s)).max().unwrap_or(0)
 }
 
 fn horizon_comments(tables: &Tables, out: &mut Vec<String>) {
@@ -69,15 +69,15 @@ impl Pomdp {
     /// See the [module](super) docs.
     pub fn coordinator(tables: &Tables) -> Result<Self> {
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
-        let live: Vec<usize> = (0..ns).filter(|&s| !tables.is_terminal(s)).collect();
-        let nh = live.first().map_or(1, |&s| tables.num_human_actions(s));
-        if let Some(&s) = live.iter().find(|&&s| tables.num_human_actions(s) != nh) {
+        let live: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();
+        let nh = live.first().map_or(1, |&s| tables.nh(s));
+        if let Some(&s) = live.iter().find(|&&s| tables.nh(s) != nh) {
             return Err(Error::Unsupported {
                 what: "the coordinator POMDP export",
                 reason: format!(
                     "state {s} has {} human actions and state {} has {nh}; the observation is read from the end state, \
                      so every non-terminal state needs the same number",
-                    tables.num_human_actions(s),
+                    tables.nh(s),
                     live[0]
                 ),
             });
@@ -117,16 +117,16 @@ impl Pomdp {
                     for (th, &h) in rule.iter().enumerate() {
                         let i = s * nt + th;
                         o_a[i] = vec![(h * ns + s, 1.0)];
-                        if tables.is_terminal(s) {
+                        if tables.terminal_at(s) {
                             t_a[i] = vec![(i, 1.0)];
                             continue;
                         }
-                        let a = ActionPair { robot: clamp(tables, s, r), human: h };
-                        let (next, prob) = tables.transition(s, a);
+                        let ra = clamp(tables, s, r);
+                        let (next, prob) = tables.trans(s, ra, h);
                         for (&sn, &p) in next.iter().zip(prob) {
-                            add(&mut t_a[i], sn * nt + th, p);
+                            add(&mut t_a[i], sn.index() * nt + th, p);
                         }
-                        r_a[i] = tables.reward(s, a)[th];
+                        r_a[i] = tables.reward_at(s, ra, h, th);
                     }
                 }
                 transitions.push(t_a);
@@ -135,8 +135,8 @@ impl Pomdp {
             }
         }
         let mut start = vec![0.0; ns * nt];
-        let s0 = tables.initial_state();
-        start[s0 * nt..(s0 + 1) * nt].copy_from_slice(tables.prior());
+        let s0 = tables.initial_state().index();
+        start[s0 * nt..(s0 + 1) * nt].copy_from_slice(tables.prior().as_slice());
         let mut comments = vec![
             "cirl: the coordinator POMDP (Hadfield-Menell et al. 2016) of a CIRL game, rational human".to_string(),
             "states s<s>_th<objective>; actions r<robot action>_h<human action for each objective>;".to_string(),
@@ -158,7 +158,7 @@ impl Pomdp {
         })
     }
 
-    /// The POMDP the robot faces with the literal human of the given rationality (see the
+    /// The POMDP the robot faces with the literal human of the given choice rule (see the
     /// [module](super) docs): states `t<t>_s<s>_h<a_H>_th<θ>` (`h` is `x` at the start)
     /// and `end`; actions `r<a_R>`; observations `h<a_H>_s<s'>` and `none`.
     ///
@@ -175,25 +175,25 @@ impl Pomdp {
     /// use cirl::prelude::*;
     /// use cirl::pomdp::Pomdp;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let beta = Rationality::boltzmann(2.5)?;
-    /// let p = Pomdp::literal(game.tables(), beta)?;
-    /// let tree = ExactSolver::literal(beta).solve(&game)?;
+    /// let beta = Boltzmann::new(2.5)?;
+    /// let p = Pomdp::literal(game.tables(), &beta)?;
+    /// let tree = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
     /// assert!((p.value(2)? - tree.expected_value()).abs() < 1e-12);
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn literal(tables: &Tables, rationality: Rationality) -> Result<Self> {
-        let lit = LiteralHuman::new(tables, rationality)?;
+    pub fn literal(tables: &Tables, rule: &dyn ChoiceRule) -> Result<Self> {
+        let lit = LiteralHuman::new(tables, rule)?;
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
         let layers = tables.horizon().unwrap_or(1);
-        let nh = (0..ns).map(|s| tables.num_human_actions(s)).max().unwrap_or(0);
+        let nh = (0..ns).map(|s| tables.nh(s)).max().unwrap_or(0);
         let nr = max_robot_actions(tables).max(1);
         // States (t, s, h_in, θ), h_in = nh for the start; discovered breadth first.
         type Key = (usize, usize, usize, usize);
         let mut index: HashMap<Key, usize> = HashMap::new();
         let mut keys: Vec<Key> = Vec::new();
         let end = usize::MAX;
-        let s0 = tables.initial_state();
-        if !tables.is_terminal(s0) {
+        let s0 = tables.initial_state().index();
+        if !tables.terminal_at(s0) {
             for th in 0..nt {
                 index.insert((0, s0, nh, th), keys.len());
                 keys.push((0, s0, nh, th));
@@ -208,20 +208,21 @@ impl Pomdp {
             let mut r_row = Vec::with_capacity(nr);
             for r in 0..nr {
                 let rr = clamp(tables, s, r);
-                let pi = lit.policy(t, s, rr);
+                let pi = lit.policy_block(t, s, rr);
+                let nh_s = tables.nh(s);
                 let mut row = Vec::new();
                 let mut rew = 0.0;
-                for h in 0..tables.num_human_actions(s) {
-                    let p_h = pi[h * nt + th];
+                for h in 0..nh_s {
+                    let p_h = pi[th * nh_s + h];
                     if p_h <= 0.0 {
                         continue;
                     }
-                    let a = ActionPair { robot: rr, human: h };
-                    rew += p_h * tables.reward(s, a)[th];
-                    let (next, prob) = tables.transition(s, a);
+                    rew += p_h * tables.reward_at(s, rr, h, th);
+                    let (next, prob) = tables.trans(s, rr, h);
                     for (&sn, &p) in next.iter().zip(prob) {
                         let t2 = if tables.horizon().is_some() { t + 1 } else { 0 };
-                        let dest = if tables.is_terminal(sn) || t2 >= layers && tables.horizon().is_some() {
+                        let sn = sn.index();
+                        let dest = if tables.terminal_at(sn) || t2 >= layers && tables.horizon().is_some() {
                             end
                         } else {
                             let key = (t2, sn, h, th);
@@ -275,13 +276,13 @@ impl Pomdp {
             }
         }
         let mut start = vec![0.0; n];
-        if tables.is_terminal(s0) {
+        if tables.terminal_at(s0) {
             start[end_i] = 1.0;
         } else {
-            start[..nt].copy_from_slice(tables.prior());
+            start[..nt].copy_from_slice(tables.prior().as_slice());
         }
         let mut comments = vec![
-            format!("cirl: the literal-human POMDP of a CIRL game, beta = {}", rationality.beta()),
+            format!("cirl: the literal-human POMDP of a CIRL game, rule {rule:?}"),
             "states t<turn>_s<s>_h<human action that led here, x at the start>_th<objective>, and end;".to_string(),
             "actions r<robot action>; observations h<human action>_s<next state>, and none".to_string(),
         ];
@@ -311,7 +312,7 @@ impl Pomdp {
     /// use cirl::prelude::*;
     /// use cirl::pomdp::Pomdp;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let text = Pomdp::literal(game.tables(), Rationality::rational())?.to_cassandra();
+    /// let text = Pomdp::literal(game.tables(), &Rational)?.to_cassandra();
     /// assert!(text.lines().any(|l| l == "values: reward"));
     /// assert!(text.lines().any(|l| l.starts_with("T: r0 : t0_s0_hx_th0 : ")));
     /// # Ok::<(), cirl::Error>(())

@@ -26,7 +26,7 @@
 //! let text = pomdp.to_cassandra();
 //! assert!(text.contains("discount: 1.0") && text.contains("# horizon: 2"));
 //! let back = Pomdp::parse(&text)?;
-//! let coord = CoordinatorSolver::new(Rationality::rational())?.solve(&game)?;
+//! let coord = CoordinatorSolver::new(HumanModel::pedagogic(Rational))?.solve(&game)?;
 //! assert!((back.value(back.horizon().unwrap())? - coord.expected_value()).abs() < 1e-12);
 //! # Ok::<(), cirl::Error>(())
 //! ```
@@ -92,7 +92,7 @@ impl Pomdp {
     /// use cirl::prelude::*;
     /// use cirl::pomdp::Pomdp;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let mut p = Pomdp::literal(game.tables(), Rationality::rational())?;
+    /// let mut p = Pomdp::literal(game.tables(), &Rational)?;
     /// assert!(p.validate().is_ok());
     /// p.start[0] += 0.5;
     /// assert!(matches!(p.validate(), Err(Error::NotADistribution { .. })));

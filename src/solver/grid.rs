@@ -1,20 +1,28 @@
 //! Discretized belief-state value iteration (the paper's §3 method): the pedagogic backup
 //! of eq. 4 at every point of a simplex grid, with interpolated continuation values.
 
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::DVector;
+
+use super::{Concept, Observer, Solution, Solver, SweepOptions, Termination};
 use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
-use crate::game::{ActionPair, CirlGame, CompiledGame, Tables};
-use crate::human::{LiteralHuman, Rationality};
-use crate::pedagogic::{Backup, FixedPointOptions, Selection};
-use crate::solver::HumanModel;
+use crate::game::{RobotActionId, StateId, Tables};
+use crate::human::{HumanModel, LiteralHuman};
+use crate::pedagogic::Backup;
+use crate::robot::{Decision, Policy};
 
-/// Value iteration over a grid of beliefs.
+/// Value iteration over a grid of beliefs; its solution concept is the equilibrium of
+/// eq. 4 ([`Concept::Equilibrium`]) at every grid point.
 ///
 /// Per state `s` and grid point `g` it stores `V(s, g)[θ]`, the value for each true
 /// objective of the robot's choice there and the human's fixed point. A backup at
 /// `(s, g)` is exactly the belief-tree solver's node (eq. 4 with the same
-/// [`Selection`] rule and fixed-point options, the first-action tie rule of eq. 3), except
-/// that the continuation at a posterior `b'` is interpolated:
+/// [`Selection`](crate::pedagogic::Selection) rule and fixed-point options, the
+/// first-action tie rule of eq. 3), except that the continuation at a posterior `b'` is
+/// interpolated:
 ///
 /// ```text
 /// V_next(s', b')[θ] ≈ Σ_i λ_i(b')·V_next(s', g_i)[θ]      (Freudenthal weights, SimplexGrid)
@@ -22,36 +30,34 @@ use crate::solver::HumanModel;
 ///
 /// - With a horizon: backward steps `t = H−1, …, 0` from `V_H = 0`.
 /// - Without one (γ < 1): Jacobi sweeps of a stationary `V` until the Bellman residual
-///   `max_{s,g,θ} |V_k+1 − V_k|` is below the tolerance (or `max_sweeps`); the residual,
-///   the sweeps and the fixed-point statistics are reported.
+///   `max_{s,g,θ} |V_k+1 − V_k|` is below the tolerance (or the sweep limit); the residual,
+///   the sweeps and the fixed-point statistics are reported ([`SweepOptions`]).
 ///
 /// The root value is a one-step lookahead at the exact prior `(s0, b0)` (a backup there
 /// with interpolated continuations), so `b0` need not be a grid point.
 ///
 /// # Errors
-/// From `solve`: the grid's errors ([`SimplexGrid::new`]) and those of
-/// [`LiteralHuman::new`]. From the builders: [`Error::InvalidParameter`].
+/// From `solve`: the grid's errors ([`SimplexGrid::new`]), those of
+/// [`LiteralHuman::new`], a choice rule whose output is not a distribution, and
+/// [`Error::NotConverged`] under strict options. From the builders:
+/// [`Error::InvalidParameter`].
 ///
 /// # Example
 /// ```
 /// use cirl::prelude::*;
 /// use cirl::solver::GridSolver;
 /// let game = CompiledGame::new(&ChefWorld::paper())?; // soup and salad, horizon 4
-/// let beta = Rationality::boltzmann(5.0)?;
-/// let exact = ExactSolver::pedagogic(beta).solve(&game)?.expected_value();
-/// let grid = GridSolver::pedagogic(beta).with_resolution(32)?.solve(&game)?;
+/// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
+/// let exact = ExactSolver::new(human.clone()).solve(&game)?.expected_value();
+/// let grid = GridSolver::new(human).with_resolution(32)?.solve(&game)?;
 /// assert!((grid.expected_value() - exact).abs() < 1e-2);
 /// # Ok::<(), cirl::Error>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct GridSolver {
-    model: HumanModel,
-    rationality: Rationality,
-    selection: Selection,
-    options: FixedPointOptions,
+    human: HumanModel,
     resolution: usize,
-    tolerance: f64,
-    max_sweeps: usize,
+    sweeps: SweepOptions,
 }
 
 /// What a grid solve did.
@@ -59,6 +65,7 @@ pub struct GridSolver {
 /// # Example
 /// See [`GridSolution::stats`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct GridStats {
     /// Grid points per state.
@@ -77,221 +84,126 @@ pub struct GridStats {
     pub nonconverged_runs: usize,
 }
 
-/// A decision at one `(t, s, b)`: the robot's action and the human's fixed point under it.
-///
-/// # Example
-/// See [`GridSolution::decide`].
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct Decision {
-    /// a_R*, a local index into `A_R(s)`.
-    pub robot_action: usize,
-    /// Σ_θ b(θ) Σ_aH π·Q for every robot action (eq. 3's objective).
-    pub robot_values: Vec<f64>,
-    /// The human's policy under a_R*, laid out `h·|Θ| + θ`.
-    pub policy: Vec<f64>,
-    /// The value per true objective.
-    pub values: Vec<f64>,
-    /// `Σ_θ b(θ)·values[θ]`.
-    pub expected: f64,
-}
-
-/// The grid values of [`GridSolver`].
+/// The grid values of [`GridSolver`]; a [`Policy`] that decides by a lookahead backup at
+/// the exact belief.
 ///
 /// # Example
 /// See [`GridSolver`].
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "GridData"))]
 pub struct GridSolution {
-    solver: GridSolver,
+    tables: Arc<Tables>,
+    human: HumanModel,
     grid: SimplexGrid,
+    /// Recomputed from the tables and the human model when deserialized.
+    #[cfg_attr(feature = "serde", serde(skip))]
     literal: Option<LiteralHuman>,
     /// `layers[t][(s·|G| + g)·|Θ| + θ]`; one layer if stationary; `layers[H]` = 0.
     layers: Vec<Vec<f64>>,
     horizon: Option<usize>,
     root: Option<Decision>,
-    nt: usize,
+    values: DVector<f64>,
     stats: GridStats,
+    termination: Termination,
 }
 
 impl GridSolver {
-    /// The solver for a pedagogic human: resolution 8, payoff-dominant selection, the
-    /// default fixed-point options, residual tolerance 1e-9, 100 000 sweeps.
-    ///
-    /// # Example
-    /// See [`GridSolver`].
-    pub fn pedagogic(rationality: Rationality) -> Self {
-        Self::new(HumanModel::Pedagogic, rationality)
-    }
-
-    /// The solver for the literal human (π_lit as the likelihood).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::GridSolver;
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let sol = GridSolver::literal(Rationality::rational()).with_resolution(16)?.solve(&game)?;
-    /// assert!((sol.expected_value() - 17.0 / 24.0).abs() < 1e-12); // the tree's value, 17/24
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn literal(rationality: Rationality) -> Self {
-        Self::new(HumanModel::Literal, rationality)
-    }
-
-    /// The solver for a human model, with the defaults of [`GridSolver::pedagogic`].
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::{GridSolver, HumanModel}};
-    /// assert_eq!(GridSolver::new(HumanModel::Literal, Rationality::rational()), GridSolver::literal(Rationality::rational()));
-    /// ```
-    pub fn new(model: HumanModel, rationality: Rationality) -> Self {
-        Self {
-            model,
-            rationality,
-            selection: Selection::default(),
-            options: FixedPointOptions::default(),
-            resolution: 8,
-            tolerance: 1e-9,
-            max_sweeps: 100_000,
-        }
+    /// The solver for a human model: resolution 8, the default [`SweepOptions`].
+    pub fn new(human: HumanModel) -> Self {
+        Self { human, resolution: 8, sweeps: SweepOptions::default() }
     }
 
     /// The grid resolution `k` (beliefs in multiples of `1/k`).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `k = 0`.
-    ///
-    /// # Example
-    /// See [`GridSolver`].
     pub fn with_resolution(mut self, k: usize) -> Result<Self> {
         crate::prob::check_resolution(k)?;
         self.resolution = k;
         Ok(self)
     }
 
-    /// The equilibrium selection at every grid point.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, pedagogic::Selection, solver::GridSolver};
-    /// let _ = GridSolver::pedagogic(Rationality::rational()).with_selection(Selection::LiteralStart);
-    /// ```
-    pub fn with_selection(mut self, selection: Selection) -> Self {
-        self.selection = selection;
+    /// The sweep settings for infinite horizons.
+    pub fn with_sweeps(mut self, sweeps: SweepOptions) -> Self {
+        self.sweeps = sweeps;
         self
     }
 
-    /// The fixed-point options of eq. 4.
-    ///
-    /// # Errors
-    /// Those of [`Backup::with_options`].
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, pedagogic::FixedPointOptions, solver::GridSolver};
-    /// let o = FixedPointOptions { tolerance: 1e-10, max_iterations: 100 };
-    /// assert!(GridSolver::pedagogic(Rationality::rational()).with_fixed_point(o).is_ok());
-    /// ```
-    pub fn with_fixed_point(mut self, options: FixedPointOptions) -> Result<Self> {
-        Backup::new(self.rationality, 1.0)?.with_options(options)?;
-        self.options = options;
-        Ok(self)
+    /// The human model.
+    pub fn human(&self) -> &HumanModel {
+        &self.human
     }
+}
 
-    /// The Bellman-residual tolerance and the sweep limit for infinite horizons.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] unless `tolerance` is finite and > 0 and
-    /// `max_sweeps ≥ 1`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::GridSolver};
-    /// assert!(GridSolver::pedagogic(Rationality::rational()).with_tolerance(0.0, 10).is_err());
-    /// ```
-    pub fn with_tolerance(mut self, tolerance: f64, max_sweeps: usize) -> Result<Self> {
-        crate::prob::check_sweeps(tolerance, max_sweeps)?;
-        self.tolerance = tolerance;
-        self.max_sweeps = max_sweeps;
-        Ok(self)
-    }
+impl Solver for GridSolver {
+    type Output = GridSolution;
 
-    /// Solves a compiled game. See [`GridSolver`] for the errors.
-    ///
-    /// # Example
-    /// See [`GridSolver`].
-    pub fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<GridSolution> {
-        self.solve_tables(game.tables())
-    }
-
-    /// Solves a game given as tables; without a horizon, the discounted infinite-horizon
-    /// game. See [`GridSolver`] for the errors.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::GridSolver;
-    /// let w = ChefWorld::paper().with_discount(0.9)?;
-    /// let t = CompiledGame::new(&w)?.tables().with_horizon(None)?;
-    /// let sol = GridSolver::pedagogic(Rationality::rational()).solve_tables(&t)?;
-    /// let stats = sol.stats();
-    /// assert!(stats.converged && stats.residual.unwrap() < 1e-9);
-    /// // Rational: salad takes two turns (γ) and soup three (γ², the robot toasts after slicing).
-    /// assert!((sol.expected_value() - (0.9 + 0.81) / 2.0).abs() < 1e-9);
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn solve_tables(&self, tables: &Tables) -> Result<GridSolution> {
+    /// Without a horizon, the discounted infinite-horizon game.
+    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<GridSolution> {
+        let start = Instant::now();
         let nt = tables.num_objectives();
         let grid = SimplexGrid::new(nt, self.resolution)?;
-        let needs_literal = self.model == HumanModel::Literal || self.selection != Selection::UniformStart;
-        let literal = if needs_literal { Some(LiteralHuman::new(tables, self.rationality)?) } else { None };
-        let backup = Backup::new(self.rationality, tables.discount())?
-            .with_selection(self.selection)
-            .with_options(self.options)?;
+        let literal = super::literal_for(tables, &self.human)?;
+        let backup = Backup::new(&self.human, tables.discount())?;
         let mut sol = GridSolution {
-            solver: *self,
+            tables: Arc::clone(tables),
+            human: self.human.clone(),
             grid,
             literal,
             layers: Vec::new(),
             horizon: tables.horizon(),
             root: None,
-            nt,
+            values: DVector::zeros(nt),
             stats: GridStats::default(),
+            termination: Termination::backward(0, 0, 0),
         };
         sol.stats.grid_points = sol.grid.len();
         let ns = tables.num_states();
         let width = sol.grid.len() * nt;
-        let states: Vec<usize> = (0..ns).filter(|&s| !tables.is_terminal(s)).collect();
+        let states: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();
         match tables.horizon() {
             Some(h) => {
                 sol.layers = vec![vec![0.0; ns * width]; h + 1];
                 for t in (0..h).rev() {
-                    let (layer, counts) = sol.sweep(tables, &backup, t, &states, &sol.layers[t + 1])?;
+                    let (layer, counts) = sol.sweep(&backup, t, &states, &sol.layers[t + 1])?;
                     sol.layers[t] = layer;
                     sol.count(counts);
+                    observer.progress(&super::progress("grid", "turns", (h - t) as u64, Some(h as u64), start));
                 }
                 sol.stats.sweeps = h;
                 sol.stats.converged = true;
+                sol.termination = Termination::backward(h, sol.stats.fixed_point_runs, sol.stats.nonconverged_runs);
             }
             None => {
                 let mut v = vec![0.0; ns * width];
                 let mut residual = f64::INFINITY;
-                while sol.stats.sweeps < self.max_sweeps && residual >= self.tolerance {
-                    let (next, counts) = sol.sweep(tables, &backup, 0, &states, &v)?;
+                let (tolerance, max_sweeps) = (self.sweeps.tolerance(), self.sweeps.max_sweeps());
+                while sol.stats.sweeps < max_sweeps && residual >= tolerance {
+                    let (next, counts) = sol.sweep(&backup, 0, &states, &v)?;
                     sol.count(counts);
                     residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                     v = next;
                     sol.stats.sweeps += 1;
+                    let p = super::progress("grid", "sweeps", sol.stats.sweeps as u64, Some(max_sweeps as u64), start);
+                    observer.progress(&p);
                 }
+                self.sweeps.check("the belief-grid value iteration", sol.stats.sweeps, residual)?;
                 sol.layers = vec![v];
                 sol.stats.residual = Some(residual);
-                sol.stats.converged = residual < self.tolerance;
+                sol.stats.converged = residual < tolerance;
+                sol.termination = Termination::sweeps(
+                    sol.stats.sweeps,
+                    residual,
+                    sol.stats.converged,
+                    sol.stats.fixed_point_runs,
+                    sol.stats.nonconverged_runs,
+                );
             }
         }
         let s0 = tables.initial_state();
-        if !tables.is_terminal(s0) {
-            let (d, _) = sol.backup_at(tables, &backup, 0, s0, tables.prior(), sol.next_layer(0));
+        if !tables.terminal_at(s0.index()) {
+            let (d, _) = sol.backup_at(&backup, 0, s0.index(), tables.prior().as_slice(), sol.next_layer(0))?;
+            sol.values = d.values.clone();
             sol.root = Some(d);
         }
         Ok(sol)
@@ -310,25 +222,24 @@ impl GridSolution {
     /// returns the fixed-point statistics (runs, iterations, non-converged runs).
     fn sweep(
         &self,
-        tables: &Tables,
         backup: &Backup,
         t: usize,
         states: &[usize],
         next: &[f64],
     ) -> Result<(Vec<f64>, (usize, usize, usize))> {
-        let (nt, ng) = (self.nt, self.grid.len());
-        let this = self;
-        let per_state = crate::solver::map_states(states, |s| {
+        let nt = self.tables.num_objectives();
+        let ng = self.grid.len();
+        let per_state = super::map_states(states, |s| {
             let mut out = Vec::with_capacity(ng * nt);
             let mut fp_stats = (0, 0, 0);
             for g in 0..ng {
-                let (d, (runs, it, nc)) = this.backup_at(tables, backup, t, s, this.grid.point(g), next);
-                out.extend_from_slice(&d.values);
+                let (d, (runs, it, nc)) = self.backup_at(backup, t, s, self.grid.point(g), next)?;
+                out.extend_from_slice(d.values.as_slice());
                 fp_stats = (fp_stats.0 + runs, fp_stats.1 + it, fp_stats.2 + nc);
             }
             Ok((out, fp_stats))
         })?;
-        let mut layer = vec![0.0; tables.num_states() * ng * nt];
+        let mut layer = vec![0.0; self.tables.num_states() * ng * nt];
         let mut total = (0, 0, 0);
         for (&s, (vals, (runs, it, nc))) in states.iter().zip(per_state) {
             layer[s * ng * nt..(s + 1) * ng * nt].copy_from_slice(&vals);
@@ -347,138 +258,94 @@ impl GridSolution {
     /// the fixed-point statistics (runs, iterations, non-converged runs).
     fn backup_at(
         &self,
-        tables: &Tables,
         backup: &Backup,
         t: usize,
         s: usize,
         b: &[f64],
         next: &[f64],
-    ) -> (Decision, (usize, usize, usize)) {
-        let (nt, ng) = (self.nt, self.grid.len());
-        let width = ng * nt;
+    ) -> Result<(Decision, (usize, usize, usize))> {
+        let tables = &*self.tables;
+        let nt = tables.num_objectives();
+        let width = self.grid.len() * nt;
         let last = self.horizon.is_some_and(|h| t + 1 >= h);
         let mut weights = Vec::with_capacity(nt);
-        let nb =
-            super::node_backup(tables, backup, self.solver.model, self.literal.as_ref(), t, s, b, |r, h, post, out| {
+        let nb = super::node_backup(
+            tables,
+            backup,
+            self.human.kind(),
+            self.literal.as_ref(),
+            t,
+            s,
+            b,
+            |r, h, post, out| {
                 out.fill(0.0);
                 if last {
-                    return;
+                    return Ok(());
                 }
-                let (states, probs) = tables.transition(s, ActionPair { robot: r, human: h });
+                let (states, probs) = tables.trans(s, r, h);
                 for (&sn, &p) in states.iter().zip(probs) {
-                    if !tables.is_terminal(sn) {
-                        self.grid.add_interpolated(post, &next[sn * width..(sn + 1) * width], nt, p, &mut weights, out);
+                    if !tables.terminal_at(sn.index()) {
+                        let i = sn.index();
+                        self.grid.add_interpolated(post, &next[i * width..(i + 1) * width], nt, p, &mut weights, out);
                     }
                 }
-            });
+                Ok(())
+            },
+        )?;
         let fp = nb.fixed_point;
         let d = Decision {
-            robot_action: nb.robot_action,
-            robot_values: nb.robot_values,
-            policy: fp.policy,
+            belief: DVector::from_column_slice(b),
+            robot_action: RobotActionId::new(nb.robot_action),
+            robot_values: nb.robot_values.iter().map(|&v| Some(v)).collect(),
+            human_policy: fp.policy,
             values: fp.value,
             expected: fp.expected,
         };
-        (d, nb.counts)
-    }
-
-    /// The decision at `(t, s, b)`: the lookahead backup at the exact belief `b` with
-    /// interpolated continuations (what a robot reading this solution does online).
-    /// Stationary solutions ignore `t`.
-    ///
-    /// # Errors
-    /// [`Error::LengthMismatch`] if `b` or `tables` do not fit the solution;
-    /// [`Error::OutsideStateSpace`] for a terminal or out-of-range state or a turn at or
-    /// past the horizon; the distribution errors for a `b` that is not one.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::GridSolver;
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let t = game.tables();
-    /// let sol = GridSolver::pedagogic(Rationality::rational()).solve(&game)?;
-    /// let d = sol.decide(t, 0, t.initial_state(), &[0.25; 4])?;
-    /// assert_eq!(d.robot_action, sol.root().unwrap().robot_action);
-    /// assert!(sol.decide(t, 0, t.initial_state(), &[1.0]).is_err());
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn decide(&self, tables: &Tables, t: usize, s: usize, b: &[f64]) -> Result<Decision> {
-        if tables.num_objectives() != self.nt {
-            return Err(Error::LengthMismatch {
-                what: "game objectives",
-                expected: self.nt,
-                found: tables.num_objectives(),
-            });
-        }
-        tables.check_point("decision point", t, s, b, self.horizon)?;
-        if self.layers[0].len() != tables.num_states() * self.grid.len() * self.nt {
-            return Err(crate::game::outside("decision point", t, s));
-        }
-        let backup = Backup::new(self.solver.rationality, tables.discount())?
-            .with_selection(self.solver.selection)
-            .with_options(self.solver.options)?;
-        Ok(self.backup_at(tables, &backup, t, s, b, self.next_layer(t)).0)
+        Ok((d, nb.counts))
     }
 
     /// The interpolated value per objective at `(t, s, b)`: `Σ_i λ_i(b)·V(t, s, g_i)`
-    /// (zeros at terminal states and from the horizon on).
+    /// (zeros at terminal states and at the horizon).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state out of range or a turn past the horizon; the
+    /// belief's length and distribution errors.
     ///
     /// # Example
     /// ```
     /// use cirl::prelude::*;
     /// use cirl::solver::GridSolver;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let sol = GridSolver::pedagogic(Rationality::rational()).solve(&game)?;
+    /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
     /// let s0 = game.tables().initial_state();
-    /// let v = sol.interpolated(0, s0, &[0.25; 4]);
-    /// assert!((v.iter().sum::<f64>() / 4.0 - sol.expected_value()).abs() < 1e-12);
+    /// let v = sol.interpolated(0, s0, &[0.25; 4])?;
+    /// assert!((v.sum() / 4.0 - sol.expected_value()).abs() < 1e-12);
+    /// assert!(sol.interpolated(0, cirl::game::StateId::new(999), &[0.25; 4]).is_err());
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn interpolated(&self, t: usize, s: usize, b: &[f64]) -> Vec<f64> {
-        let width = self.grid.len() * self.nt;
+    pub fn interpolated(&self, t: usize, s: StateId, b: &[f64]) -> Result<DVector<f64>> {
+        let nt = self.tables.num_objectives();
+        let si = self.tables.check_state(s)?;
+        let mut w = Vec::new();
+        self.grid.interpolate(b, &mut w)?;
+        let width = self.grid.len() * nt;
         let layer = match self.horizon {
-            Some(h) if t >= h => return vec![0.0; self.nt],
+            Some(h) if t > h => return Err(Error::IdOutOfRange { what: "turn", index: t, len: h + 1 }),
             Some(_) => &self.layers[t],
             None => &self.layers[0],
         };
-        let mut out = vec![0.0; self.nt];
-        if (s + 1) * width <= layer.len() {
-            let mut w = Vec::new();
-            self.grid.add_interpolated(b, &layer[s * width..(s + 1) * width], self.nt, 1.0, &mut w, &mut out);
+        let mut out = DVector::zeros(nt);
+        for &(i, l) in &w {
+            for (o, v) in out.iter_mut().zip(&layer[si * width + i * nt..si * width + (i + 1) * nt]) {
+                *o += l * v;
+            }
         }
-        out
+        Ok(out)
     }
 
     /// The root decision at `(0, s0, b0)`, if `s0` is not terminal.
-    ///
-    /// # Example
-    /// See [`GridSolution::decide`].
     pub fn root(&self) -> Option<&Decision> {
         self.root.as_ref()
-    }
-
-    /// The root value per true objective (zeros if `s0` is terminal).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::GridSolver;
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let sol = GridSolver::pedagogic(Rationality::rational()).solve(&game)?;
-    /// assert!(sol.values().iter().all(|v| (v - 1.0).abs() < 1e-12));
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn values(&self) -> Vec<f64> {
-        self.root.as_ref().map_or_else(|| vec![0.0; self.nt], |d| d.values.clone())
-    }
-
-    /// `Σ_θ b0(θ)·values[θ]`, the lookahead value at the prior.
-    ///
-    /// # Example
-    /// See [`GridSolver`].
-    pub fn expected_value(&self) -> f64 {
-        self.root.as_ref().map_or(0.0, |d| d.expected)
     }
 
     /// The grid.
@@ -488,7 +355,7 @@ impl GridSolution {
     /// use cirl::prelude::*;
     /// use cirl::solver::GridSolver;
     /// let game = CompiledGame::new(&ChefWorld::paper())?;
-    /// let sol = GridSolver::pedagogic(Rationality::rational()).with_resolution(4)?.solve(&game)?;
+    /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).with_resolution(4)?.solve(&game)?;
     /// assert_eq!(sol.grid().len(), 5);
     /// # Ok::<(), cirl::Error>(())
     /// ```
@@ -496,12 +363,9 @@ impl GridSolution {
         &self.grid
     }
 
-    /// The horizon, `None` for a stationary solution.
-    ///
-    /// # Example
-    /// See [`GridSolver::solve_tables`].
-    pub fn horizon(&self) -> Option<usize> {
-        self.horizon
+    /// The human model the grid was solved for.
+    pub fn human(&self) -> &HumanModel {
+        &self.human
     }
 
     /// Sweeps, residual and fixed-point statistics.
@@ -511,12 +375,109 @@ impl GridSolution {
     /// use cirl::prelude::*;
     /// use cirl::solver::GridSolver;
     /// let game = CompiledGame::new(&ChefWorld::paper())?;
-    /// let s = GridSolver::pedagogic(Rationality::boltzmann(5.0)?).solve(&game)?.stats();
+    /// let s = GridSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?.stats();
     /// assert_eq!((s.sweeps, s.residual, s.converged), (4, None, true));
     /// assert!(s.fixed_point_iterations >= s.fixed_point_runs);
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn stats(&self) -> GridStats {
         self.stats
+    }
+}
+
+impl Policy for GridSolution {
+    fn tables(&self) -> &Arc<Tables> {
+        &self.tables
+    }
+    fn prior(&self) -> &DVector<f64> {
+        self.tables.prior()
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+    /// The lookahead backup at the exact belief `b` with interpolated continuations (what
+    /// a robot reading this solution does online). Stationary solutions ignore `t`.
+    ///
+    /// # Errors
+    /// [`Error::OutsideStateSpace`] for a terminal or out-of-range state or a turn at or
+    /// past the horizon; the belief's length and distribution errors.
+    fn decide(&self, t: usize, s: StateId, b: &DVector<f64>) -> Result<Decision> {
+        self.tables.check_point("decision point", t, s, b.as_slice(), self.horizon)?;
+        let backup = Backup::new(&self.human, self.tables.discount())?;
+        Ok(self.backup_at(&backup, t, s.index(), b.as_slice(), self.next_layer(t))?.0)
+    }
+}
+
+impl Solution for GridSolution {
+    fn values(&self) -> &DVector<f64> {
+        &self.values
+    }
+    fn termination(&self) -> &Termination {
+        &self.termination
+    }
+    fn concept(&self) -> Concept {
+        Concept::Equilibrium
+    }
+}
+
+/// The serialized form of a [`GridSolution`]; deserializing checks the layers' sizes and
+/// recomputes the literal human's table (a deterministic function of the tables and the
+/// human model).
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct GridData {
+    tables: Arc<Tables>,
+    human: HumanModel,
+    grid: SimplexGrid,
+    layers: Vec<Vec<f64>>,
+    horizon: Option<usize>,
+    root: Option<Decision>,
+    values: DVector<f64>,
+    stats: GridStats,
+    termination: Termination,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<GridData> for GridSolution {
+    type Error = Error;
+    fn try_from(d: GridData) -> Result<Self> {
+        let nt = d.tables.num_objectives();
+        if d.grid.dim() != nt {
+            return Err(Error::LengthMismatch { what: "belief grid objectives", expected: nt, found: d.grid.dim() });
+        }
+        let width = d.tables.num_states() * d.grid.len() * nt;
+        let layers = d.horizon.map_or(1, |h| h + 1);
+        if d.layers.len() != layers {
+            return Err(Error::LengthMismatch { what: "grid layers", expected: layers, found: d.layers.len() });
+        }
+        if let Some(l) = d.layers.iter().find(|l| l.len() != width) {
+            return Err(Error::LengthMismatch { what: "grid layer", expected: width, found: l.len() });
+        }
+        for l in &d.layers {
+            crate::prob::check_finite("grid values", l)?;
+        }
+        if d.values.len() != nt {
+            return Err(Error::LengthMismatch { what: "solution values", expected: nt, found: d.values.len() });
+        }
+        if d.horizon != d.tables.horizon() {
+            return Err(Error::LengthMismatch {
+                what: "grid horizon",
+                expected: d.tables.horizon().unwrap_or(0),
+                found: d.horizon.unwrap_or(0),
+            });
+        }
+        let literal = super::literal_for(&d.tables, &d.human)?;
+        Ok(Self {
+            tables: d.tables,
+            human: d.human,
+            grid: d.grid,
+            literal,
+            layers: d.layers,
+            horizon: d.horizon,
+            root: d.root,
+            values: d.values,
+            stats: d.stats,
+            termination: d.termination,
+        })
     }
 }

@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
 
+use crate::game::NodeId;
 use crate::hash::FxHasher;
 
 use crate::tol;
@@ -22,7 +23,7 @@ impl Key {
     }
 }
 
-pub(crate) type Memo = HashMap<Key, usize, BuildHasherDefault<FxHasher>>;
+pub(crate) type Memo = HashMap<Key, NodeId, BuildHasherDefault<FxHasher>>;
 
 #[cfg(test)]
 mod tests {

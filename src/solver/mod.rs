@@ -2,14 +2,19 @@
 //! ([`crate::belief`]), the rational robot ([`crate::robot`]) and the pedagogic backup
 //! ([`crate::pedagogic`]); they do not re-implement them.
 //!
-//! - [`exact`]: the belief-tree solver, backward induction over the beliefs reachable
-//!   from `(s0, b0)` with the pedagogic fixed point at every node (subgame-perfect).
-//! - [`grid`]: discretized belief-state value iteration (the paper's §3 method), with
-//!   the pedagogic fixed point at every grid point; finite and discounted horizons.
-//! - [`pomcp`]: Monte Carlo tree search (POMCP) with a simulated human who answers per
-//!   objective, for games too large for exact methods.
-//! - [`plans`]: value iteration over conditional plans with the generalized Bellman
-//!   update (exact with pruning, point-based), and the coordinator-POMDP baseline.
+//! | solver | solution | concept |
+//! |---|---|---|
+//! | [`ExactSolver`]: backward induction over the beliefs reachable from `(s0, b0)` | [`TreeSolution`] | [`Concept::Equilibrium`] |
+//! | [`GridSolver`]: discretized belief-state value iteration (the paper's §3 method) | [`GridSolution`] | [`Concept::Equilibrium`] |
+//! | [`PlanSolver`]: exact value iteration over conditional plans | [`PlanSolution`] | [`Concept::Commitment`] |
+//! | [`PointBasedSolver`]: point-based value iteration over plans | [`PlanSolution`] | [`Concept::Commitment`] |
+//! | [`CoordinatorSolver`]: the coordinator-POMDP baseline (rational human) | [`PlanSolution`] | [`Concept::Commitment`] |
+//! | [`Pomcp`]: Monte Carlo tree search with learning simulated humans | [`Search`] | [`Concept::Sampled`] |
+//!
+//! Every solver takes one [`HumanModel`] and implements [`Solver`]; every solution
+//! implements [`Solution`] (values, termination status, concept) and
+//! [`Policy`](crate::robot::Policy) (the robot's decision anywhere). A long solve reports
+//! its progress to an [`Observer`].
 
 pub mod exact;
 pub mod grid;
@@ -17,16 +22,282 @@ mod memo;
 pub mod plans;
 pub mod pomcp;
 
-pub use exact::{Child, ExactSolver, HumanModel, Node, NodeId, Solution, Stats};
-pub use grid::{Decision, GridSolution, GridSolver, GridStats};
+pub use exact::{Child, ExactSolver, Node, Stats, TreeSolution};
+pub use grid::{GridSolution, GridSolver, GridStats};
 pub use plans::{CoordinatorSolver, Plan, PlanSolution, PlanSolver, PointBasedSolver, PointStats, Pruning, StepStats};
-pub use pomcp::{ActionValue, Budget, Pomcp, Progress, Rollout, RolloutFn, Search};
+pub use pomcp::{ActionValue, Budget, Pomcp, PomcpRobot, Rollout, RolloutFn, Search};
 
-use crate::error::Result;
-use crate::game::Tables;
-use crate::human::LiteralHuman;
+use std::sync::Arc;
+use std::time::Duration;
+
+use nalgebra::DVector;
+
+use crate::error::{Error, Result};
+use crate::game::{CirlGame, CompiledGame, StateId, Tables};
+use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::pedagogic::{Backup, FixedPoint, Stage};
-use crate::robot;
+use crate::robot::{self, Policy};
+
+/// A solver of finite CIRL games: a configured algorithm that turns tables into a
+/// solution.
+///
+/// # Example
+/// Any solver, through the trait:
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::solver::{GridSolver, PlanSolver};
+///
+/// fn value<S: Solver>(solver: &S, game: &CompiledGame<CountChefWorld>) -> cirl::Result<f64> {
+///     Ok(solver.solve(game)?.expected_value())
+/// }
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
+/// let tree = value(&ExactSolver::new(human.clone()), &game)?;
+/// let plans = value(&PlanSolver::new(human.clone()), &game)?;
+/// let grid = value(&GridSolver::new(human).with_resolution(4)?, &game)?;
+/// assert!((tree - plans).abs() < 1e-12 && (tree - grid).abs() < 1e-12); // Table 1: 0.9727
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub trait Solver {
+    /// What the solver returns.
+    type Output: Solution;
+
+    /// Solves the game with these tables, reporting progress to `observer`.
+    ///
+    /// # Errors
+    /// The solver's own; see each solver.
+    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<Self::Output>;
+
+    /// Solves a compiled game.
+    ///
+    /// # Errors
+    /// As [`solve_observed`](Self::solve_observed).
+    fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Self::Output>
+    where
+        Self: Sized,
+    {
+        self.solve_observed(game.tables(), &mut ())
+    }
+
+    /// Solves the game with these tables (for instance re-targeted with
+    /// [`Tables::with_prior`]).
+    ///
+    /// # Errors
+    /// As [`solve_observed`](Self::solve_observed).
+    fn solve_tables(&self, tables: &Arc<Tables>) -> Result<Self::Output> {
+        self.solve_observed(tables, &mut ())
+    }
+}
+
+/// What every solution reports, beside its [`Policy`]: values, termination and concept.
+///
+/// # Example
+/// See [`Solver`].
+pub trait Solution: Policy {
+    /// `V(s0, b0; θ)`, the value for each true objective.
+    fn values(&self) -> &DVector<f64>;
+
+    /// `Σ_θ b0(θ)·V(s0, b0; θ)`.
+    fn expected_value(&self) -> f64 {
+        self.prior().dot(self.values())
+    }
+
+    /// How the solve ended.
+    fn termination(&self) -> &Termination;
+
+    /// The solution concept the solver computed.
+    fn concept(&self) -> Concept;
+}
+
+/// The solution concept of a solver: what "the pedagogic human" and "the robot's policy"
+/// mean in its result.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::solver::{Concept, PlanSolver};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let human = HumanModel::pedagogic(Rational);
+/// assert_eq!(ExactSolver::new(human.clone()).solve(&game)?.concept(), Concept::Equilibrium);
+/// assert_eq!(PlanSolver::new(human).solve(&game)?.concept(), Concept::Commitment);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum Concept {
+    /// The subgame-perfect pragmatic-pedagogic equilibrium of eq. 4: at every node the
+    /// human's policy is a fixed point of her choice rule and the belief transition, and
+    /// after each of her actions the robot re-optimises at the posterior.
+    Equilibrium,
+    /// A commitment: the robot fixes a conditional plan (its action now and its
+    /// continuation after every human action and next state), and the human's policy is
+    /// her best reply to that plan, per objective. Its value can exceed the equilibrium's
+    /// (`docs/theory.md`).
+    Commitment,
+    /// An estimate by sampling: simulated humans learn their answers in a search tree.
+    Sampled,
+}
+
+/// How a solve ended.
+///
+/// # Example
+/// ```
+/// use cirl::solver::Status;
+/// assert_ne!(Status::Converged, Status::NotConverged);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum Status {
+    /// Every iteration converged: each fixed point within its tolerance, and the sweeps of
+    /// an infinite-horizon solver within theirs.
+    Converged,
+    /// Some fixed-point runs hit their iteration cap, or the sweeps stopped above their
+    /// residual tolerance; the counts say which.
+    NotConverged,
+    /// A search stopped at its budget (a number of simulations or a time).
+    BudgetReached,
+}
+
+/// The termination status of a solution, with the counts behind it.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::solver::Status;
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game)?;
+/// let t = sol.termination();
+/// assert_eq!((t.status, t.nonconverged_runs), (Status::Converged, 0));
+/// assert!(t.fixed_point_runs > 0);
+/// t.require_converged()?;
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub struct Termination {
+    /// The status.
+    pub status: Status,
+    /// Fixed-point runs of eq. 4 (one per node or grid point, robot action and start; 0
+    /// for solvers without a fixed point).
+    pub fixed_point_runs: usize,
+    /// Of those, the runs that hit their iteration cap.
+    pub nonconverged_runs: usize,
+    /// Outer iterations: turns backed up for a finite horizon, sweeps for an infinite one,
+    /// simulations for a search.
+    pub iterations: u64,
+    /// The last sweep's Bellman residual (infinite-horizon solvers), if any.
+    pub residual: Option<f64>,
+}
+
+impl Termination {
+    /// A converged finite backward pass of `turns` turns with these fixed-point counts.
+    pub(crate) fn backward(turns: usize, runs: usize, nonconverged: usize) -> Self {
+        let status = if nonconverged == 0 { Status::Converged } else { Status::NotConverged };
+        Self {
+            status,
+            fixed_point_runs: runs,
+            nonconverged_runs: nonconverged,
+            iterations: turns as u64,
+            residual: None,
+        }
+    }
+
+    /// Sweeps that stopped with `residual`, converged or not.
+    pub(crate) fn sweeps(sweeps: usize, residual: f64, converged: bool, runs: usize, nonconverged: usize) -> Self {
+        let status = if converged && nonconverged == 0 { Status::Converged } else { Status::NotConverged };
+        Self {
+            status,
+            fixed_point_runs: runs,
+            nonconverged_runs: nonconverged,
+            iterations: sweeps as u64,
+            residual: Some(residual),
+        }
+    }
+
+    /// Whether everything converged.
+    pub fn is_converged(&self) -> bool {
+        self.status == Status::Converged
+    }
+
+    /// `Ok` if everything converged (or a search reached its budget, which is how a search
+    /// ends).
+    ///
+    /// # Errors
+    /// [`Error::NotConverged`] with the counts otherwise.
+    pub fn require_converged(&self) -> Result<()> {
+        match self.status {
+            Status::NotConverged => Err(Error::NotConverged {
+                what: if self.nonconverged_runs > 0 {
+                    "pedagogic fixed points (eq. 4)"
+                } else {
+                    "the value-iteration sweeps"
+                },
+                context: Some(format!(
+                    "{} of {} fixed-point runs did not converge; {} outer iterations",
+                    self.nonconverged_runs, self.fixed_point_runs, self.iterations
+                )),
+                iterations: self.iterations as usize,
+                residual: self.residual.unwrap_or(f64::NAN),
+            }),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// What an [`Observer`] sees of a long solve.
+///
+/// # Example
+/// See [`Observer`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Progress {
+    /// The solver (`"exact"`, `"grid"`, `"plans"`, `"point-based"`, `"coordinator"`,
+    /// `"pomcp"`).
+    pub solver: &'static str,
+    /// What `done` counts (`"nodes"`, `"turns"`, `"sweeps"`, `"simulations"`).
+    pub unit: &'static str,
+    /// Units done so far.
+    pub done: u64,
+    /// Units in all, when known in advance.
+    pub total: Option<u64>,
+    /// Wall-clock time since the solve started.
+    pub elapsed: Duration,
+    /// The current estimate of the root value, when the solver has one (POMCP).
+    pub value: Option<f64>,
+}
+
+/// Watches a long solve: every solver reports its progress through this trait, so one
+/// observer (a progress bar, a log) serves them all. A closure `FnMut(&Progress)` is an
+/// observer, and `()` is the observer that ignores everything.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::solver::{GridSolver, Progress};
+/// let game = CompiledGame::new(&ChefWorld::paper())?;
+/// let solver = GridSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?));
+/// let mut seen = Vec::new();
+/// solver.solve_observed(game.tables(), &mut |p: &Progress| seen.push((p.unit, p.done, p.total)))?;
+/// assert_eq!(seen.last(), Some(&("turns", 4, Some(4))));
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub trait Observer {
+    /// Called as the solve goes on.
+    fn progress(&mut self, progress: &Progress);
+}
+
+impl Observer for () {
+    fn progress(&mut self, _: &Progress) {}
+}
+
+impl<F: FnMut(&Progress)> Observer for F {
+    fn progress(&mut self, progress: &Progress) {
+        self(progress)
+    }
+}
 
 /// One belief-space backup at `(t, s, b)`: the robot's choice (eq. 3, first-action tie
 /// rule) over the human's answer to each robot action, which is the fixed point of
@@ -35,7 +306,7 @@ pub(crate) struct NodeBackup {
     /// a_R*.
     pub(crate) robot_action: usize,
     /// Σ_θ b(θ) Σ_aH π·Q for every robot action.
-    pub(crate) robot_values: Vec<f64>,
+    pub(crate) robot_values: DVector<f64>,
     /// The human's answer under a_R*.
     pub(crate) fixed_point: FixedPoint,
     /// Fixed-point runs, iterations and non-converged runs over all robot actions (zero
@@ -50,36 +321,50 @@ pub(crate) struct NodeBackup {
 pub(crate) fn node_backup(
     tables: &Tables,
     backup: &Backup,
-    model: HumanModel,
+    kind: HumanKind,
     literal: Option<&LiteralHuman>,
     t: usize,
     s: usize,
     b: &[f64],
-    mut continuation: impl FnMut(usize, usize, &[f64], &mut [f64]),
-) -> NodeBackup {
-    let nr = tables.num_robot_actions(s);
+    mut continuation: impl FnMut(usize, usize, &[f64], &mut [f64]) -> Result<()>,
+) -> Result<NodeBackup> {
+    let nr = tables.nr(s);
     let mut fixed_points: Vec<FixedPoint> = Vec::with_capacity(nr);
     let mut counts = (0, 0, 0);
     for r in 0..nr {
-        let stage = Stage { belief: b, reward: tables.reward_block(s, r), literal: literal.map(|l| l.policy(t, s, r)) };
-        let mut cont = |h: usize, post: &[f64], out: &mut [f64]| continuation(r, h, post, out);
-        let fp = match model {
-            HumanModel::Pedagogic => backup.run(&stage, &mut cont),
-            HumanModel::Literal => {
-                let pi = stage.literal.expect("the literal model has its table").to_vec();
-                backup.evaluate(&stage, pi, &mut cont)
+        let stage = Stage {
+            state: StateId::new(s),
+            belief: b,
+            reward: tables.reward_block(s, r),
+            literal: literal.map(|l| l.policy_block(t, s, r)),
+        };
+        let mut cont =
+            |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);
+        let fp = match kind {
+            HumanKind::Literal => {
+                let pi = stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec();
+                backup.evaluate(&stage, pi, &mut cont)?
+            }
+            _ => {
+                let fp = backup.run(&stage, &mut cont)?;
+                backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
+                counts = (counts.0 + fp.runs, counts.1 + fp.iterations, counts.2 + fp.nonconverged);
+                fp
             }
         };
-        if model == HumanModel::Pedagogic {
-            counts = (counts.0 + fp.runs, counts.1 + fp.iterations, counts.2 + fp.nonconverged);
-        }
         fixed_points.push(fp);
     }
-    let robot_values: Vec<f64> = fixed_points.iter().map(|fp| fp.expected).collect();
+    let robot_values = DVector::from_iterator(nr, fixed_points.iter().map(|fp| fp.expected));
     // eq. 3 with the first-action tie rule (robot::choose without the input checks).
-    let robot_action = robot::argmax_first(&robot_values);
+    let robot_action = robot::argmax_first(robot_values.as_slice());
     let fixed_point = fixed_points.swap_remove(robot_action);
-    NodeBackup { robot_action, robot_values, fixed_point, counts }
+    Ok(NodeBackup { robot_action, robot_values, fixed_point, counts })
+}
+
+/// The literal human's table when the model needs it (the literal model, or a selection
+/// that starts from π_lit).
+pub(crate) fn literal_for(tables: &Tables, human: &HumanModel) -> Result<Option<LiteralHuman>> {
+    if human.needs_literal() { Ok(Some(LiteralHuman::new(tables, human.rule().as_ref())?)) } else { Ok(None) }
 }
 
 /// Maps `f` over `items` in order, in parallel with the `rayon` feature.
@@ -92,5 +377,127 @@ pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T
     #[cfg(not(feature = "rayon"))]
     {
         items.iter().map(|&s| f(s)).collect()
+    }
+}
+
+/// A progress report.
+pub(crate) fn progress(
+    solver: &'static str,
+    unit: &'static str,
+    done: u64,
+    total: Option<u64>,
+    start: std::time::Instant,
+) -> Progress {
+    Progress { solver, unit, done, total, elapsed: start.elapsed(), value: None }
+}
+
+/// Settings of the sweeps of the infinite-horizon solvers (grid and point-based value
+/// iteration without a horizon), validated when set: stop when the Bellman residual
+/// `max |V_k+1 − V_k|` is below the tolerance, or after `max_sweeps`; under `strict`,
+/// stopping above the tolerance is [`Error::NotConverged`] instead of a reported
+/// [`Status::NotConverged`].
+///
+/// # Example
+/// ```
+/// use cirl::solver::SweepOptions;
+/// let o = SweepOptions::default();
+/// assert_eq!((o.tolerance(), o.max_sweeps(), o.is_strict()), (1e-9, 100_000, false));
+/// assert!(o.with_tolerance(0.0).is_err());
+/// assert!(o.with_max_sweeps(0).is_err());
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "SweepData", into = "SweepData")
+)]
+#[non_exhaustive]
+pub struct SweepOptions {
+    tolerance: f64,
+    max_sweeps: usize,
+    strict: bool,
+}
+
+impl Default for SweepOptions {
+    /// Tolerance 1e-9, at most 100 000 sweeps, not strict.
+    fn default() -> Self {
+        Self { tolerance: 1e-9, max_sweeps: 100_000, strict: false }
+    }
+}
+
+impl SweepOptions {
+    /// The residual tolerance.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless it is finite and > 0.
+    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+        crate::prob::check_sweeps(tolerance, self.max_sweeps)?;
+        self.tolerance = tolerance;
+        Ok(self)
+    }
+
+    /// The sweep limit.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for 0.
+    pub fn with_max_sweeps(mut self, max_sweeps: usize) -> Result<Self> {
+        crate::prob::check_sweeps(self.tolerance, max_sweeps)?;
+        self.max_sweeps = max_sweeps;
+        Ok(self)
+    }
+
+    /// Whether stopping above the tolerance is an error.
+    pub fn strict(mut self, strict: bool) -> Self {
+        self.strict = strict;
+        self
+    }
+
+    /// The residual tolerance.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// The sweep limit.
+    pub fn max_sweeps(&self) -> usize {
+        self.max_sweeps
+    }
+
+    /// Whether stopping above the tolerance is an error.
+    pub fn is_strict(&self) -> bool {
+        self.strict
+    }
+
+    /// [`Error::NotConverged`] under `strict` when the sweeps stopped above the tolerance.
+    pub(crate) fn check(&self, what: &'static str, sweeps: usize, residual: f64) -> Result<()> {
+        if self.strict && residual >= self.tolerance {
+            return Err(Error::NotConverged { what, context: None, iterations: sweeps, residual });
+        }
+        Ok(())
+    }
+}
+
+/// The serialized form of [`SweepOptions`]; deserializing validates it.
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SweepData {
+    tolerance: f64,
+    max_sweeps: usize,
+    strict: bool,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<SweepData> for SweepOptions {
+    type Error = Error;
+    fn try_from(d: SweepData) -> Result<Self> {
+        crate::prob::check_sweeps(d.tolerance, d.max_sweeps)?;
+        Ok(Self { tolerance: d.tolerance, max_sweeps: d.max_sweeps, strict: d.strict })
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<SweepOptions> for SweepData {
+    fn from(o: SweepOptions) -> Self {
+        Self { tolerance: o.tolerance, max_sweeps: o.max_sweeps, strict: o.strict }
     }
 }

@@ -103,3 +103,36 @@ impl CirlGame for Toy {
         self.horizon
     }
 }
+
+use std::sync::Arc;
+
+use cirl::game::{CompiledGame, Tables};
+use cirl::human::{Boltzmann, ChoiceRule, HumanKind, HumanModel, Rational};
+
+/// The β of the paper's Table 1 columns (∞: the rational human).
+pub const BETAS: [f64; 4] = [1.0, 2.5, 5.0, f64::INFINITY];
+
+/// The choice rule of rationality β: Boltzmann, or Rational for β = ∞.
+pub fn rule(beta: f64) -> Arc<dyn ChoiceRule> {
+    if beta.is_infinite() { Arc::new(Rational) } else { Arc::new(Boltzmann::new(beta).unwrap()) }
+}
+
+/// The pedagogic human of rationality β.
+pub fn pedagogic(beta: f64) -> HumanModel {
+    HumanModel::new(HumanKind::Pedagogic, rule(beta))
+}
+
+/// The literal human of rationality β.
+pub fn literal(beta: f64) -> HumanModel {
+    HumanModel::new(HumanKind::Literal, rule(beta))
+}
+
+/// The human of `kind` with rationality β.
+pub fn human(kind: HumanKind, beta: f64) -> HumanModel {
+    HumanModel::new(kind, rule(beta))
+}
+
+/// A game's shared tables.
+pub fn tables<G: CirlGame>(game: &G) -> Arc<Tables> {
+    Arc::clone(CompiledGame::new(game).unwrap().tables())
+}

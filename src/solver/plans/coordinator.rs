@@ -1,12 +1,17 @@
 //! The coordinator-POMDP baseline (Hadfield-Menell et al. 2016) for the rational human.
 
-use super::{Kept, Plan, PlanSolution, Pruning, backward, check_budget, combinations};
+use std::sync::Arc;
+
+use super::alpha::{self, Kept, backward, check_budget, combinations};
+use super::{PlanSolution, Pruning};
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, Tables};
-use crate::human::Rationality;
+use crate::game::{StateId, Tables};
+use crate::human::{HumanKind, HumanModel};
+use crate::solver::{Observer, Solver, Termination};
 
 /// The coordinator POMDP of Hadfield-Menell et al. (2016), solved by the same exact value
-/// iteration as [`super::PlanSolver`].
+/// iteration as [`super::PlanSolver`]; its solution concept is a commitment
+/// ([`Concept::Commitment`](crate::solver::Concept::Commitment)) of the whole team.
 ///
 /// A coordinator who does not know θ picks, each turn, a decision rule `δ_H: Θ → A_H` for
 /// the human and an action `a_R` for the robot: |A_H|^|Θ|·|A_R| actions. A plan is such an
@@ -22,8 +27,9 @@ use crate::human::Rationality;
 /// rule `δ_H` as a 0/1 policy.
 ///
 /// # Errors
-/// [`Error::Unsupported`] for a Boltzmann rationality (the coordinator's human is
-/// rational by construction); [`Error::MissingHorizon`] without a horizon;
+/// [`Error::Unsupported`] for a human model other than the pedagogic human with the
+/// [`Rational`](crate::human::Rational) rule (the coordinator's human is rational by
+/// construction); [`Error::MissingHorizon`] without a horizon;
 /// [`Error::BudgetExceeded`] if one `(t, s)` would generate more than the budget of
 /// candidate plans (default 10^7).
 ///
@@ -32,10 +38,11 @@ use crate::human::Rationality;
 /// use cirl::prelude::*;
 /// use cirl::solver::{CoordinatorSolver, PlanSolver};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let coord = CoordinatorSolver::new(Rationality::rational())?.solve(&game)?;
-/// let plans = PlanSolver::pedagogic(Rationality::rational()).solve(&game)?;
+/// let human = HumanModel::pedagogic(Rational);
+/// let coord = CoordinatorSolver::new(human.clone())?.solve(&game)?;
+/// let plans = PlanSolver::new(human).solve(&game)?;
 /// assert_eq!(coord.expected_value(), plans.expected_value());
-/// assert!(CoordinatorSolver::new(Rationality::boltzmann(5.0)?).is_err());
+/// assert!(CoordinatorSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).is_err());
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,20 +52,24 @@ pub struct CoordinatorSolver {
 }
 
 impl CoordinatorSolver {
-    /// The baseline for a human of the given rationality, which must be rational.
+    /// The baseline for a human model, which must be the pedagogic rational human.
     ///
     /// # Errors
-    /// [`Error::Unsupported`] for β < ∞.
-    ///
-    /// # Example
-    /// See [`CoordinatorSolver`].
-    pub fn new(rationality: Rationality) -> Result<Self> {
-        if !rationality.is_rational() {
+    /// [`Error::Unsupported`] for the literal human or a rule other than the rational one.
+    pub fn new(human: HumanModel) -> Result<Self> {
+        if human.kind() != HumanKind::Pedagogic {
             return Err(Error::Unsupported {
-                what: "the coordinator POMDP with a Boltzmann human",
+                what: "the coordinator POMDP with the literal human",
+                reason: "the coordinator chooses the human's rule itself; use PlanSolver for the literal human"
+                    .to_string(),
+            });
+        }
+        if !human.rule().is_rational() {
+            return Err(Error::Unsupported {
+                what: "the coordinator POMDP with a non-rational choice rule",
                 reason: format!(
-                    "the coordinator's human is rational (β = ∞), not β = {}; use PlanSolver for a Boltzmann human",
-                    rationality.beta()
+                    "the coordinator's human is rational (β = ∞), not {:?}; use PlanSolver for other rules",
+                    human.rule()
                 ),
             });
         }
@@ -66,28 +77,12 @@ impl CoordinatorSolver {
     }
 
     /// The same solver with another budget of candidate plans per `(t, s)`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::CoordinatorSolver;
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let err = CoordinatorSolver::new(Rationality::rational())?.with_budget(1000).solve(&game);
-    /// assert!(matches!(err, Err(Error::BudgetExceeded { .. })));
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
     pub fn with_budget(mut self, budget: u64) -> Self {
         self.budget = budget;
         self
     }
 
     /// The same solver with another pruning rule (both are exact here).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::{CoordinatorSolver, Pruning}};
-    /// let _ = CoordinatorSolver::new(Rationality::rational()).unwrap().with_pruning(Pruning::None);
-    /// ```
     pub fn with_pruning(mut self, pruning: Pruning) -> Self {
         self.pruning = pruning;
         self
@@ -95,84 +90,75 @@ impl CoordinatorSolver {
 
     /// The number of coordinator actions at a state: `|A_H(s)|^|Θ|·|A_R(s)|`, as f64.
     ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `s` is not a state of `tables`.
+    ///
     /// # Example
     /// ```
     /// use cirl::prelude::*;
     /// use cirl::solver::CoordinatorSolver;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let t = game.tables();
-    /// assert_eq!(CoordinatorSolver::num_actions(t, t.initial_state()), 4f64.powi(4) * 4.0);
+    /// assert_eq!(CoordinatorSolver::num_actions(t, t.initial_state())?, 4f64.powi(4) * 4.0);
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn num_actions(tables: &Tables, s: usize) -> f64 {
-        (tables.num_human_actions(s) as f64).powi(tables.num_objectives() as i32) * tables.num_robot_actions(s) as f64
+    pub fn num_actions(tables: &Tables, s: StateId) -> Result<f64> {
+        let si = tables.check_state(s)?;
+        Ok((tables.nh(si) as f64).powf(tables.num_objectives() as f64) * tables.nr(si) as f64)
     }
+}
 
-    /// Solves a compiled game. See [`CoordinatorSolver`] for the errors.
-    ///
-    /// # Example
-    /// See [`CoordinatorSolver`].
-    pub fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<PlanSolution> {
-        self.solve_tables(game.tables())
-    }
+impl Solver for CoordinatorSolver {
+    type Output = PlanSolution;
 
-    /// Solves a game given as tables. See [`CoordinatorSolver`] for the errors.
-    ///
-    /// # Example
-    /// See [`CoordinatorSolver::with_budget`].
-    pub fn solve_tables(&self, tables: &Tables) -> Result<PlanSolution> {
-        let horizon = super::finite_horizon(tables)?;
+    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
+        let horizon = alpha::finite_horizon(tables)?;
         let nt = tables.num_objectives();
         let gamma = tables.discount();
-        let (layers, steps) = backward(tables, horizon, |_, s, next| {
+        let (layers, steps) = backward(tables, horizon, "coordinator", observer, |_, s, next| {
             let mut kept = Kept::new(self.pruning);
-            let (nr, nh) = (tables.num_robot_actions(s), tables.num_human_actions(s));
-            let all: Vec<Vec<super::Slot<'_>>> = (0..nr).map(|r| super::slots(tables, s, r, next)).collect();
-            let rules = (nh as f64).powi(nt as i32);
+            let (nr, nh) = (tables.nr(s), tables.nh(s));
+            let all: Vec<Vec<alpha::Slot<'_>>> = (0..nr).map(|r| alpha::slots(tables, s, r, next)).collect();
+            let rules = (nh as f64).powf(nt as f64);
             check_budget(
                 "candidate coordinator plans at one state",
                 all.iter().map(|sl| rules * combinations(sl)).sum(),
                 self.budget,
             )?;
-            let (mut alpha, mut q) = (vec![0.0; nt], vec![0.0; nh * nt]);
+            let (mut a, mut q) = (vec![0.0; nt], vec![0.0; nh * nt]);
             for (r, slots) in all.iter().enumerate() {
                 let reward = tables.reward_block(s, r);
                 let mut idx = vec![0; slots.len()];
                 loop {
                     // Q(h, θ) = r + γ·Σ T·α_σ(h, s')(θ) for this continuation; the rule picks one h per θ.
-                    super::continuation_values(slots, &idx, nt, &mut q);
+                    alpha::continuation_values(slots, &idx, nt, &mut q);
                     for (qi, rw) in q.iter_mut().zip(reward) {
                         *qi = rw + gamma * *qi;
                     }
                     let mut rule = vec![0usize; nt];
                     loop {
                         for (th, &h) in rule.iter().enumerate() {
-                            alpha[th] = q[h * nt + th];
+                            a[th] = q[th * nh + h];
                         }
-                        kept.offer(&alpha, || {
+                        kept.offer(&a, || {
                             let mut policy = vec![0.0; nh * nt];
                             for (th, &h) in rule.iter().enumerate() {
-                                policy[h * nt + th] = 1.0;
+                                policy[th * nh + h] = 1.0;
                             }
-                            Plan {
-                                robot_action: r,
-                                continuation: super::continuation_of(slots, &idx),
-                                alpha: alpha.clone(),
-                                policy,
-                            }
+                            alpha::plan(r, alpha::continuation_of(slots, &idx), &a, &policy, nt)
                         });
                         if !next_rule(&mut rule, nh) {
                             break;
                         }
                     }
-                    if !super::advance(&mut idx, slots) {
+                    if !alpha::advance(&mut idx, slots) {
                         break;
                     }
                 }
             }
             Ok(kept)
         })?;
-        Ok(super::solution(tables, layers, Some(horizon), steps, None))
+        Ok(alpha::solution(tables, layers, Some(horizon), steps, None, Termination::backward(horizon, 0, 0)))
     }
 }
 

@@ -1,15 +1,19 @@
 //! Point-based value iteration over conditional plans (finite and discounted infinite
 //! horizons).
 
-use super::{
-    Answer, Kept, Plan, PlanSolution, Pruning, Slot, StepStats, answer, backward, combinations, continuation_of,
-    continuation_values, dot, reachable_by_turn, slots,
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::alpha::{
+    self, Answer, Kept, Slot, answer, backward, combinations, continuation_of, continuation_values, dot,
+    reachable_by_turn, slots,
 };
+use super::{Plan, PlanSolution, Pruning, StepStats};
 use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, Tables};
-use crate::human::{LiteralHuman, Rationality};
-use crate::solver::HumanModel;
+use crate::game::Tables;
+use crate::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman};
+use crate::solver::{Observer, Solver, SweepOptions, Termination};
 use crate::tol;
 
 /// What the point-based solver did.
@@ -17,6 +21,7 @@ use crate::tol;
 /// # Example
 /// See [`PointBasedSolver`].
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct PointStats {
     /// The belief set's final size.
@@ -37,7 +42,8 @@ pub struct PointStats {
     pub beliefs: Vec<Vec<f64>>,
 }
 
-/// Point-based value iteration (Pineau et al. 2003) with the generalized Bellman update.
+/// Point-based value iteration (Pineau et al. 2003) with the generalized Bellman update;
+/// its solution concept is a commitment ([`Concept::Commitment`](crate::solver::Concept::Commitment)).
 ///
 /// The value function is the same set of conditional plans as [`super::PlanSolver`]'s,
 /// but each backup keeps only the best plan found at each belief of a set `B`:
@@ -53,86 +59,48 @@ pub struct PointStats {
 ///   iterated with the human's answer to a fixed point) and improves `b·α` by coordinate
 ///   ascent over the continuations.
 /// - Finite horizon: one backward pass over turns per round. No horizon (γ < 1): sweeps
-///   of a stationary set until the Bellman residual is below `tolerance`, at most
-///   `max_sweeps` per round; the residual is reported, not hidden.
+///   of a stationary set until the Bellman residual is below the tolerance
+///   ([`SweepOptions`], at most 10 000 sweeps per round by default); the residual is
+///   reported, not hidden.
 ///
 /// Every plan it keeps is a real plan, so its value is never above the exact plan value
 /// ([`super::PlanSolver`] with [`Pruning::None`]).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] from the builders; from `solve`, the literal human's
-/// errors ([`LiteralHuman::new`]).
+/// errors ([`LiteralHuman::new`]), a choice rule whose output is not a distribution, and
+/// [`Error::NotConverged`] under strict sweep options.
 ///
 /// # Example
 /// ```
 /// use cirl::prelude::*;
 /// use cirl::solver::{PlanSolver, PointBasedSolver};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let beta = Rationality::rational();
-/// let pb = PointBasedSolver::pedagogic(beta).with_points(16)?.solve(&game)?;
-/// let exact = PlanSolver::pedagogic(beta).solve(&game)?;
+/// let human = HumanModel::pedagogic(Rational);
+/// let pb = PointBasedSolver::new(human.clone()).with_points(16)?.solve(&game)?;
+/// let exact = PlanSolver::new(human).solve(&game)?;
 /// assert!(pb.expected_value() <= exact.expected_value() + 1e-12);
 /// let stats = pb.point_stats().unwrap();
 /// assert!(stats.points <= 16 && stats.converged);
 /// assert_eq!(pb.horizon(), Some(2));
 /// # Ok::<(), cirl::Error>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PointBasedSolver {
-    model: HumanModel,
-    rationality: Rationality,
+    human: HumanModel,
     resolution: usize,
     points: usize,
     rounds: usize,
-    tolerance: f64,
-    max_sweeps: usize,
+    sweeps: SweepOptions,
     enumeration_limit: u64,
 }
 
 impl PointBasedSolver {
-    /// The solver for a pedagogic human: grid resolution 2, at most 64 points, 4
-    /// expansion rounds, residual tolerance 1e-9, 10 000 sweeps, enumeration limit 4096.
-    ///
-    /// # Example
-    /// See [`PointBasedSolver`].
-    pub fn pedagogic(rationality: Rationality) -> Self {
-        Self::new(HumanModel::Pedagogic, rationality)
-    }
-
-    /// The solver for the literal human (π_lit).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::PointBasedSolver;
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let sol = PointBasedSolver::literal(Rationality::rational()).solve(&game)?;
-    /// assert!((sol.expected_value() - 17.0 / 24.0).abs() < 1e-12);
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn literal(rationality: Rationality) -> Self {
-        Self::new(HumanModel::Literal, rationality)
-    }
-
-    /// The solver for a human model, with the defaults of [`PointBasedSolver::pedagogic`].
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::{HumanModel, PointBasedSolver}};
-    /// let s = PointBasedSolver::new(HumanModel::Literal, Rationality::rational());
-    /// assert_eq!(s, PointBasedSolver::literal(Rationality::rational()));
-    /// ```
-    pub fn new(model: HumanModel, rationality: Rationality) -> Self {
-        Self {
-            model,
-            rationality,
-            resolution: 2,
-            points: 64,
-            rounds: 4,
-            tolerance: 1e-9,
-            max_sweeps: 10_000,
-            enumeration_limit: 4096,
-        }
+    /// The solver for a human model: grid resolution 2, at most 64 points, 4 expansion
+    /// rounds, residual tolerance 1e-9, 10 000 sweeps, enumeration limit 4096.
+    pub fn new(human: HumanModel) -> Self {
+        let sweeps = SweepOptions::default().with_max_sweeps(10_000).unwrap_or_default();
+        Self { human, resolution: 2, points: 64, rounds: 4, sweeps, enumeration_limit: 4096 }
     }
 
     /// The grid resolution `k ≥ 1`: grid beliefs have entries in multiples of `1/k`
@@ -140,12 +108,6 @@ impl PointBasedSolver {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `k = 0`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::PointBasedSolver};
-    /// assert!(PointBasedSolver::pedagogic(Rationality::rational()).with_resolution(0).is_err());
-    /// ```
     pub fn with_resolution(mut self, k: usize) -> Result<Self> {
         crate::prob::check_resolution(k)?;
         self.resolution = k;
@@ -157,9 +119,6 @@ impl PointBasedSolver {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `n = 0`.
-    ///
-    /// # Example
-    /// See [`PointBasedSolver`].
     pub fn with_points(mut self, n: usize) -> Result<Self> {
         if n == 0 {
             return Err(Error::InvalidParameter { name: "points", value: 0.0, expected: "at least 1 belief point" });
@@ -169,60 +128,33 @@ impl PointBasedSolver {
     }
 
     /// The number of expansion rounds (0: the prior and the grid only).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::PointBasedSolver};
-    /// let _ = PointBasedSolver::pedagogic(Rationality::rational()).with_expansion_rounds(0);
-    /// ```
     pub fn with_expansion_rounds(mut self, rounds: usize) -> Self {
         self.rounds = rounds;
         self
     }
 
-    /// The Bellman-residual tolerance and the sweep limit for infinite horizons.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] unless `tolerance` is finite and > 0 and
-    /// `max_sweeps ≥ 1`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::PointBasedSolver};
-    /// let s = PointBasedSolver::pedagogic(Rationality::rational());
-    /// assert!(s.with_tolerance(1e-6, 100).is_ok());
-    /// assert!(s.with_tolerance(f64::NAN, 100).is_err());
-    /// assert!(s.with_tolerance(1e-6, 0).is_err());
-    /// ```
-    pub fn with_tolerance(mut self, tolerance: f64, max_sweeps: usize) -> Result<Self> {
-        crate::prob::check_sweeps(tolerance, max_sweeps)?;
-        self.tolerance = tolerance;
-        self.max_sweeps = max_sweeps;
-        Ok(self)
+    /// The sweep settings for infinite horizons.
+    pub fn with_sweeps(mut self, sweeps: SweepOptions) -> Self {
+        self.sweeps = sweeps;
+        self
     }
 
     /// The largest number of continuations a point backup enumerates exhaustively.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{human::Rationality, solver::PointBasedSolver};
-    /// let _ = PointBasedSolver::pedagogic(Rationality::rational()).with_enumeration_limit(1);
-    /// ```
     pub fn with_enumeration_limit(mut self, limit: u64) -> Self {
         self.enumeration_limit = limit;
         self
     }
 
-    /// Solves a compiled game. See [`PointBasedSolver`] for the errors.
-    ///
-    /// # Example
-    /// See [`PointBasedSolver`].
-    pub fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<PlanSolution> {
-        self.solve_tables(game.tables())
+    /// The human model.
+    pub fn human(&self) -> &HumanModel {
+        &self.human
     }
+}
 
-    /// Solves a game given as tables; without a horizon, the discounted infinite-horizon
-    /// game. See [`PointBasedSolver`] for the errors.
+impl Solver for PointBasedSolver {
+    type Output = PlanSolution;
+
+    /// Without a horizon, the discounted infinite-horizon game.
     ///
     /// # Example
     /// ```
@@ -230,26 +162,26 @@ impl PointBasedSolver {
     /// use cirl::solver::PointBasedSolver;
     /// let w = CountChefWorld::table1().with_discount(0.9, None)?;
     /// let game = CompiledGame::new(&w)?;
-    /// let sol = PointBasedSolver::pedagogic(Rationality::rational()).solve(&game)?;
+    /// let sol = PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
     /// let stats = sol.point_stats().unwrap();
     /// assert_eq!(sol.horizon(), None);
     /// assert!(stats.converged && stats.residual.unwrap() < 1e-9);
     /// assert!((sol.expected_value() - 0.9).abs() < 1e-9); // every recipe in two turns: γ·1
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn solve_tables(&self, tables: &Tables) -> Result<PlanSolution> {
-        let literal = match self.model {
-            HumanModel::Literal => Some(LiteralHuman::new(tables, self.rationality)?),
-            HumanModel::Pedagogic => None,
+    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
+        let literal = match self.human.kind() {
+            HumanKind::Literal => Some(LiteralHuman::new(tables, self.human.rule().as_ref())?),
+            _ => None,
         };
-        let ctx = Ctx { solver: self, tables, literal: literal.as_ref() };
-        let mut beliefs = initial_beliefs(tables.prior(), self.resolution)?;
+        let ctx = Ctx { solver: self, tables, literal: literal.as_ref(), rule: self.human.rule().as_ref() };
+        let mut beliefs = initial_beliefs(tables.prior().as_slice(), self.resolution)?;
         let grid_points = beliefs.len();
         let target = self.points.max(grid_points);
         let horizon = tables.horizon();
         let reach = match horizon {
             Some(h) => reachable_by_turn(tables, h),
-            None => vec![(0..tables.num_states()).filter(|&s| !tables.is_terminal(s)).collect()],
+            None => vec![(0..tables.num_states()).filter(|&s| !tables.terminal_at(s)).collect()],
         };
         let mut stats = PointStats {
             points: 0,
@@ -265,14 +197,17 @@ impl PointBasedSolver {
         for round in 0..=self.rounds {
             match horizon {
                 Some(h) => {
-                    let (l, s) = backward(tables, h, |t, s, next| Ok(ctx.backup_all(&beliefs, t, s, next)))?;
+                    let (l, s) = backward(tables, h, "point-based", observer, |t, s, next| {
+                        ctx.backup_all(&beliefs, t, s, next)
+                    })?;
                     layers = l;
                     steps.extend(s);
                     stats.sweeps += h;
                 }
                 None => {
                     let warm = layers.pop();
-                    let (layer, residual, sweeps, converged) = ctx.sweeps(&beliefs, &reach[0], warm, &mut steps)?;
+                    let (layer, residual, sweeps, converged) =
+                        ctx.sweeps(&beliefs, &reach[0], warm, &mut steps, observer)?;
                     layers = vec![layer];
                     stats.sweeps += sweeps;
                     stats.residual = Some(residual);
@@ -287,9 +222,16 @@ impl PointBasedSolver {
             }
             stats.expansion_rounds += 1;
         }
+        if let Some(residual) = stats.residual {
+            self.sweeps.check("the point-based value iteration", stats.sweeps, residual)?;
+        }
         stats.points = beliefs.len();
         stats.beliefs = beliefs;
-        Ok(super::solution(tables, layers, horizon, steps, Some(stats)))
+        let termination = match stats.residual {
+            Some(r) => Termination::sweeps(stats.sweeps, r, stats.converged, 0, 0),
+            None => Termination::backward(stats.sweeps, 0, 0),
+        };
+        Ok(alpha::solution(tables, layers, horizon, steps, Some(stats), termination))
     }
 }
 
@@ -297,6 +239,7 @@ struct Ctx<'a> {
     solver: &'a PointBasedSolver,
     tables: &'a Tables,
     literal: Option<&'a LiteralHuman>,
+    rule: &'a dyn ChoiceRule,
 }
 
 /// Scratch buffers of one point backup.
@@ -309,30 +252,29 @@ struct Scratch {
 
 impl Ctx<'_> {
     /// The best plan found at every belief of `B`, pruned pointwise.
-    fn backup_all(&self, beliefs: &[Vec<f64>], t: usize, s: usize, next: Option<&[Vec<Plan>]>) -> Kept {
+    fn backup_all(&self, beliefs: &[Vec<f64>], t: usize, s: usize, next: Option<&[Vec<Plan>]>) -> Result<Kept> {
         let mut kept = Kept::new(Pruning::Pointwise);
-        let all: Vec<Vec<Slot<'_>>> =
-            (0..self.tables.num_robot_actions(s)).map(|r| slots(self.tables, s, r, next)).collect();
+        let all: Vec<Vec<Slot<'_>>> = (0..self.tables.nr(s)).map(|r| slots(self.tables, s, r, next)).collect();
         for b in beliefs {
-            let plan = self.backup(t, s, b, &all);
-            let alpha = plan.alpha.clone();
-            kept.offer(&alpha, || plan);
+            let plan = self.backup(t, s, b, &all)?;
+            let a = plan.alpha.clone();
+            kept.offer(a.as_slice(), || plan);
         }
-        kept
+        Ok(kept)
     }
 
     fn answer_for(&self, t: usize, s: usize, r: usize) -> Answer<'_> {
         match self.literal {
-            Some(l) => Answer::Fixed(l.policy(t, s, r)),
-            None => Answer::Model(self.solver.rationality),
+            Some(l) => Answer::Fixed(l.policy_block(t, s, r)),
+            None => Answer::Rule(self.rule),
         }
     }
 
     /// The best plan found at `(t, s, b)` (see [`PointBasedSolver`]).
-    fn backup(&self, t: usize, s: usize, b: &[f64], all: &[Vec<Slot<'_>>]) -> Plan {
+    fn backup(&self, t: usize, s: usize, b: &[f64], all: &[Vec<Slot<'_>>]) -> Result<Plan> {
         let tables = self.tables;
         let nt = tables.num_objectives();
-        let nh = tables.num_human_actions(s);
+        let nh = tables.nh(s);
         let mut w =
             Scratch { cont: vec![0.0; nh * nt], q: vec![0.0; nh * nt], pi: vec![0.0; nh * nt], alpha: vec![0.0; nt] };
         let mut best: Option<(f64, Plan)> = None;
@@ -340,6 +282,7 @@ impl Ctx<'_> {
             let mut pb = PointBackup {
                 sl,
                 b,
+                s,
                 how: self.answer_for(t, s, r),
                 reward: tables.reward_block(s, r),
                 gamma: tables.discount(),
@@ -347,19 +290,13 @@ impl Ctx<'_> {
                 w: &mut w,
             };
             let idx =
-                if combinations(sl) <= self.solver.enumeration_limit as f64 { pb.enumerate() } else { pb.improve() };
-            let v = pb.evaluate(&idx);
+                if combinations(sl) <= self.solver.enumeration_limit as f64 { pb.enumerate()? } else { pb.improve()? };
+            let v = pb.evaluate(&idx)?;
             if best.as_ref().is_none_or(|(bv, _)| v > bv + tol::ROBOT_TIE) {
-                let plan = Plan {
-                    robot_action: r,
-                    continuation: continuation_of(sl, &idx),
-                    alpha: w.alpha.clone(),
-                    policy: w.pi.clone(),
-                };
-                best = Some((v, plan));
+                best = Some((v, alpha::plan(r, continuation_of(sl, &idx), &w.alpha, &w.pi, nt)));
             }
         }
-        best.expect("a non-terminal state has a robot action").1
+        best.map(|(_, p)| p).ok_or(Error::EmptySet { what: "robot actions", context: Some(format!("state {s}")) })
     }
 
     /// Sweeps of the stationary set until the residual is below the tolerance.
@@ -369,14 +306,17 @@ impl Ctx<'_> {
         states: &[usize],
         warm: Option<Vec<Vec<Plan>>>,
         steps: &mut Vec<StepStats>,
+        observer: &mut dyn Observer,
     ) -> Result<(Vec<Vec<Plan>>, f64, usize, bool)> {
+        let start = Instant::now();
         let ns = self.tables.num_states();
+        let (tolerance, max_sweeps) = (self.solver.sweeps.tolerance(), self.solver.sweeps.max_sweeps());
         let mut layer = warm;
         let mut residual = f64::INFINITY;
         let mut sweeps = 0;
-        while sweeps < self.solver.max_sweeps {
+        while sweeps < max_sweeps {
             let prev = layer.as_deref();
-            let kept = crate::solver::map_states(states, |s| Ok(self.backup_all(beliefs, 0, s, prev)))?;
+            let kept = crate::solver::map_states(states, |s| self.backup_all(beliefs, 0, s, prev))?;
             let mut next = vec![Vec::new(); ns];
             let mut step = StepStats { turn: steps.len(), states: states.len(), ..StepStats::default() };
             residual = 0.0;
@@ -392,11 +332,13 @@ impl Ctx<'_> {
             steps.push(step);
             layer = Some(next);
             sweeps += 1;
-            if residual < self.solver.tolerance {
+            let p = crate::solver::progress("point-based", "sweeps", sweeps as u64, Some(max_sweeps as u64), start);
+            observer.progress(&p);
+            if residual < tolerance {
                 break;
             }
         }
-        let converged = residual < self.solver.tolerance;
+        let converged = residual < tolerance;
         Ok((layer.unwrap_or_else(|| vec![Vec::new(); ns]), residual, sweeps, converged))
     }
 
@@ -422,9 +364,8 @@ impl Ctx<'_> {
                 for b in beliefs.iter() {
                     let values: Vec<f64> = plans.iter().map(|p| dot(b, &p.alpha)).collect();
                     let plan = &plans[crate::robot::argmax_first(&values)];
-                    for h in 0..tables.num_human_actions(s) {
-                        let lik = &plan.policy[h * nt..(h + 1) * nt];
-                        if crate::belief::posterior_into(b, |k| lik[k], &mut post).is_some() {
+                    for h in 0..tables.nh(s) {
+                        if crate::belief::posterior_into(b, |k| plan.policy[(h, k)], &mut post).is_some() {
                             candidates.push(post.clone());
                         }
                     }
@@ -480,6 +421,7 @@ fn initial_beliefs(prior: &[f64], k: usize) -> Result<Vec<Vec<f64>>> {
 struct PointBackup<'p, 'a> {
     sl: &'p [Slot<'a>],
     b: &'p [f64],
+    s: usize,
     how: Answer<'p>,
     reward: &'p [f64],
     gamma: f64,
@@ -489,37 +431,38 @@ struct PointBackup<'p, 'a> {
 
 impl PointBackup<'_, '_> {
     /// `b·α` of the plan with continuation choices `idx`; leaves `w.alpha` and `w.pi` set.
-    fn evaluate(&mut self, idx: &[usize]) -> f64 {
+    fn evaluate(&mut self, idx: &[usize]) -> Result<f64> {
         let w = &mut *self.w;
         continuation_values(self.sl, idx, self.nt, &mut w.cont);
-        answer(self.how, self.reward, &w.cont, self.gamma, self.nt, &mut w.q, &mut w.pi, &mut w.alpha);
-        dot(self.b, &w.alpha)
+        answer(self.how, self.s, self.reward, &w.cont, self.gamma, self.nt, &mut w.q, &mut w.pi, &mut w.alpha)?;
+        Ok(self.b.iter().zip(&w.alpha).map(|(x, y)| x * y).sum())
     }
 
     /// The best continuation at `b` by enumeration (the first on ties).
-    fn enumerate(&mut self) -> Vec<usize> {
+    fn enumerate(&mut self) -> Result<Vec<usize>> {
         let mut idx = vec![0; self.sl.len()];
         let mut best = (f64::NEG_INFINITY, idx.clone());
         loop {
-            let v = self.evaluate(&idx);
+            let v = self.evaluate(&idx)?;
             if v > best.0 + tol::ROBOT_TIE {
                 best = (v, idx.clone());
             }
-            if !super::advance(&mut idx, self.sl) {
+            if !alpha::advance(&mut idx, self.sl) {
                 break;
             }
         }
-        best.1
+        Ok(best.1)
     }
 
     /// The subgame-perfect start and coordinate ascent (see [`PointBasedSolver`]).
-    fn improve(&mut self) -> Vec<usize> {
+    fn improve(&mut self) -> Result<Vec<usize>> {
         const START_ITER: usize = 50;
         const ASCENT_ROUNDS: usize = 20;
         let (b, nt) = (self.b, self.nt);
+        let nh = self.reward.len() / nt;
         let mut idx = vec![0; self.sl.len()];
         for _ in 0..START_ITER {
-            self.evaluate(&idx);
+            self.evaluate(&idx)?;
             // Each continuation best at its own posterior b'(θ) ∝ π_θ(h)·b(θ) (or at b if no
             // objective in the support takes h).
             let pi = &self.w.pi;
@@ -528,13 +471,14 @@ impl PointBackup<'_, '_> {
                 .iter()
                 .map(|slot| {
                     let Some(choices) = slot.choices else { return 0 };
-                    let lik = &pi[slot.human * nt..(slot.human + 1) * nt];
-                    let evidence: f64 = b.iter().zip(lik).map(|(x, l)| x * l).sum();
+                    let lik = |k: usize| pi[k * nh + slot.human];
+                    let evidence: f64 = b.iter().enumerate().map(|(k, x)| x * lik(k)).sum();
                     let values: Vec<f64> = choices
                         .iter()
                         .map(|p| {
                             if evidence > 0.0 {
-                                p.alpha.iter().zip(b).zip(lik).map(|((a, x), l)| a * x * l).sum::<f64>() / evidence
+                                p.alpha.iter().zip(b).enumerate().map(|(k, (a, x))| a * x * lik(k)).sum::<f64>()
+                                    / evidence
                             } else {
                                 dot(b, &p.alpha)
                             }
@@ -548,7 +492,7 @@ impl PointBackup<'_, '_> {
             }
             idx = next;
         }
-        let mut current = self.evaluate(&idx);
+        let mut current = self.evaluate(&idx)?;
         for _ in 0..ASCENT_ROUNDS {
             let mut improved = false;
             for j in 0..self.sl.len() {
@@ -559,7 +503,7 @@ impl PointBackup<'_, '_> {
                         continue;
                     }
                     idx[j] = c;
-                    let v = self.evaluate(&idx);
+                    let v = self.evaluate(&idx)?;
                     if v > current + tol::ROBOT_TIE {
                         current = v;
                         best_c = c;
@@ -572,7 +516,7 @@ impl PointBackup<'_, '_> {
                 break;
             }
         }
-        idx
+        Ok(idx)
     }
 }
 

@@ -1,0 +1,332 @@
+//! A game given as explicit tables, for games whose sizes are known only at run time.
+
+use std::collections::HashMap;
+
+use super::CirlGame;
+use crate::error::{Error, Result};
+use crate::prob;
+
+/// One state of a [`TabularGame`]: its name, action sets, and per (robot action, human
+/// action) pair the transition and the reward for every objective.
+///
+/// # Example
+/// See [`TabularGame`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct TabularState {
+    /// The state's name, unique in the game.
+    pub name: String,
+    /// Terminal: absorbing, with no actions (the action lists and tables must be empty).
+    pub terminal: bool,
+    /// `A_H(s)`, in order.
+    pub human_actions: Vec<String>,
+    /// `A_R(s)`, in order.
+    pub robot_actions: Vec<String>,
+    /// `transitions[a_R][a_H]`: `T(· | s, a_H, a_R)` as `(index of the next state in the
+    /// game's state list, probability)` pairs.
+    pub transitions: Vec<Vec<Vec<(usize, f64)>>>,
+    /// `rewards[a_R][a_H][θ]`: `r(s, a_H, a_R; θ)`.
+    pub rewards: Vec<Vec<Vec<f64>>>,
+}
+
+impl TabularState {
+    /// A terminal state named `name`.
+    pub fn terminal(name: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            terminal: true,
+            human_actions: Vec::new(),
+            robot_actions: Vec::new(),
+            transitions: Vec::new(),
+            rewards: Vec::new(),
+        }
+    }
+}
+
+/// A finite CIRL game given as explicit tables: states, action sets and objectives named
+/// by strings, transitions and rewards as nested vectors. It implements [`CirlGame`] with
+/// `String` labels, so typed episodes show the names.
+///
+/// [`TabularGame::new`] checks the shapes (every index in range, one table entry per
+/// action pair and objective, distinct names); [`CompiledGame::new`](super::CompiledGame::new)
+/// then checks the numbers (distributions, finite rewards, γ, horizon, prior) like for any
+/// game. States that cannot be reached from the start state are dropped when compiling.
+///
+/// # Example
+/// The §4 button game: the human presses blue or red, then the robot fetches.
+/// ```
+/// use cirl::game::{CompiledGame, TabularGame, TabularState};
+/// let press = TabularState {
+///     name: "press".into(),
+///     terminal: false,
+///     human_actions: vec!["blue".into(), "red".into()],
+///     robot_actions: vec!["wait".into()],
+///     transitions: vec![vec![vec![(1, 1.0)], vec![(1, 1.0)]]],
+///     rewards: vec![vec![vec![0.0, 0.0], vec![0.0, 0.0]]],
+/// };
+/// let fetch = TabularState {
+///     name: "fetch".into(),
+///     terminal: false,
+///     human_actions: vec!["wait".into()],
+///     robot_actions: vec!["blue".into(), "red".into()],
+///     transitions: vec![vec![vec![(2, 1.0)]], vec![vec![(2, 1.0)]]],
+///     rewards: vec![vec![vec![1.0, 0.0]], vec![vec![0.0, 1.0]]],
+/// };
+/// let game = TabularGame::new(
+///     vec!["wants blue".into(), "wants red".into()],
+///     vec![press, fetch, TabularState::terminal("done")],
+///     0,
+///     vec![0.5, 0.5],
+///     1.0,
+///     Some(2),
+/// )?;
+/// let compiled = CompiledGame::new(&game)?;
+/// assert_eq!(compiled.tables().num_states(), 3);
+/// assert_eq!(compiled.state(compiled.tables().initial_state())?, "press");
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "TabularGameData", into = "TabularGameData")
+)]
+pub struct TabularGame {
+    objectives: Vec<String>,
+    states: Vec<TabularState>,
+    initial: usize,
+    prior: Vec<f64>,
+    discount: f64,
+    horizon: Option<usize>,
+    index: HashMap<String, usize>,
+}
+
+/// The serialized form of a [`TabularGame`]; deserializing runs [`TabularGame::new`].
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
+struct TabularGameData {
+    objectives: Vec<String>,
+    states: Vec<TabularState>,
+    initial: usize,
+    prior: Vec<f64>,
+    discount: f64,
+    horizon: Option<usize>,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<TabularGameData> for TabularGame {
+    type Error = Error;
+    fn try_from(d: TabularGameData) -> Result<Self> {
+        Self::new(d.objectives, d.states, d.initial, d.prior, d.discount, d.horizon)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl From<TabularGame> for TabularGameData {
+    fn from(g: TabularGame) -> Self {
+        Self {
+            objectives: g.objectives,
+            states: g.states,
+            initial: g.initial,
+            prior: g.prior,
+            discount: g.discount,
+            horizon: g.horizon,
+        }
+    }
+}
+
+impl TabularGame {
+    /// A game with the given objectives and states, start state `states[initial]`, prior,
+    /// discount γ and horizon.
+    ///
+    /// # Errors
+    /// - [`Error::EmptySet`]: no objectives, no states, or a non-terminal state without
+    ///   human or robot actions.
+    /// - [`Error::DuplicateLabel`]: two objectives, two states or two actions of a state
+    ///   with the same name.
+    /// - [`Error::IdOutOfRange`]: `initial` or a transition's next state is not a state
+    ///   index.
+    /// - [`Error::LengthMismatch`]: a transition or reward table whose shape is not
+    ///   `|A_R(s)| × |A_H(s)|` (× |Θ| for rewards), or a terminal state with actions.
+    /// - [`Error::InvalidParameter`] or [`Error::MissingHorizon`]: γ ∉ [0, 1], a horizon of
+    ///   0, or γ = 1 without a horizon.
+    /// - The prior's distribution errors.
+    pub fn new(
+        objectives: Vec<String>,
+        states: Vec<TabularState>,
+        initial: usize,
+        prior: Vec<f64>,
+        discount: f64,
+        horizon: Option<usize>,
+    ) -> Result<Self> {
+        if objectives.is_empty() {
+            return Err(Error::EmptySet { what: "objectives", context: None });
+        }
+        if states.is_empty() {
+            return Err(Error::EmptySet { what: "states", context: None });
+        }
+        distinct("objective", &objectives)?;
+        prob::check_prior(&prior, objectives.len())?;
+        prob::check_discount_horizon(discount, horizon)?;
+        let ns = states.len();
+        if initial >= ns {
+            return Err(Error::IdOutOfRange { what: "initial state", index: initial, len: ns });
+        }
+        let mut index = HashMap::with_capacity(ns);
+        for (i, s) in states.iter().enumerate() {
+            if index.insert(s.name.clone(), i).is_some() {
+                return Err(Error::DuplicateLabel { what: "state", label: s.name.clone() });
+            }
+            check_state(s, objectives.len(), ns)?;
+        }
+        Ok(Self { objectives, states, initial, prior, discount, horizon, index })
+    }
+
+    /// The objectives' names.
+    pub fn objective_names(&self) -> &[String] {
+        &self.objectives
+    }
+
+    /// The states, in the order given.
+    pub fn states(&self) -> &[TabularState] {
+        &self.states
+    }
+
+    fn state(&self, name: &str) -> Option<&TabularState> {
+        self.index.get(name).map(|&i| &self.states[i])
+    }
+
+    fn pair(&self, s: &str, h: &str, r: &str) -> Option<(&TabularState, usize, usize)> {
+        let st = self.state(s)?;
+        let hi = st.human_actions.iter().position(|a| a == h)?;
+        let ri = st.robot_actions.iter().position(|a| a == r)?;
+        Some((st, ri, hi))
+    }
+}
+
+fn distinct(what: &'static str, names: &[String]) -> Result<()> {
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(Error::DuplicateLabel { what, label: n.clone() });
+        }
+    }
+    Ok(())
+}
+
+fn check_state(s: &TabularState, nt: usize, ns: usize) -> Result<()> {
+    let ctx = || Some(format!("state {:?}", s.name));
+    let (nh, nr) = (s.human_actions.len(), s.robot_actions.len());
+    if s.terminal {
+        if nh + nr + s.transitions.len() + s.rewards.len() > 0 {
+            return Err(Error::LengthMismatch { what: "actions of a terminal state", expected: 0, found: nh + nr });
+        }
+        return Ok(());
+    }
+    if nh == 0 {
+        return Err(Error::EmptySet { what: "human actions", context: ctx() });
+    }
+    if nr == 0 {
+        return Err(Error::EmptySet { what: "robot actions", context: ctx() });
+    }
+    distinct("human action", &s.human_actions)?;
+    distinct("robot action", &s.robot_actions)?;
+    let shape = |what: &'static str, expected: usize, found: usize| {
+        if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
+    };
+    shape("transition table (robot actions)", nr, s.transitions.len())?;
+    shape("reward table (robot actions)", nr, s.rewards.len())?;
+    for (tr, rw) in s.transitions.iter().zip(&s.rewards) {
+        shape("transition table (human actions)", nh, tr.len())?;
+        shape("reward table (human actions)", nh, rw.len())?;
+        for (support, per_objective) in tr.iter().zip(rw) {
+            shape("reward table (objectives)", nt, per_objective.len())?;
+            if let Some(&(j, _)) = support.iter().find(|(j, _)| *j >= ns) {
+                return Err(Error::IdOutOfRange { what: "next state", index: j, len: ns });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl CirlGame for TabularGame {
+    type State = String;
+    type HumanAction = String;
+    type RobotAction = String;
+    type Objective = String;
+
+    fn initial_state(&self) -> String {
+        self.states[self.initial].name.clone()
+    }
+    fn objectives(&self) -> Vec<String> {
+        self.objectives.clone()
+    }
+    fn prior(&self) -> Vec<f64> {
+        self.prior.clone()
+    }
+    fn human_actions(&self, s: &String) -> Vec<String> {
+        self.state(s).map(|st| st.human_actions.clone()).unwrap_or_default()
+    }
+    fn robot_actions(&self, s: &String) -> Vec<String> {
+        self.state(s).map(|st| st.robot_actions.clone()).unwrap_or_default()
+    }
+    fn transition(&self, s: &String, h: &String, r: &String) -> Vec<(String, f64)> {
+        match self.pair(s, h, r) {
+            Some((st, ri, hi)) => {
+                st.transitions[ri][hi].iter().map(|&(j, p)| (self.states[j].name.clone(), p)).collect()
+            }
+            None => Vec::new(),
+        }
+    }
+    fn reward(&self, s: &String, h: &String, r: &String, theta: &String) -> f64 {
+        let th = self.objectives.iter().position(|o| o == theta);
+        match (self.pair(s, h, r), th) {
+            (Some((st, ri, hi)), Some(th)) => st.rewards[ri][hi][th],
+            _ => f64::NAN,
+        }
+    }
+    fn is_terminal(&self, s: &String) -> bool {
+        self.state(s).is_none_or(|st| st.terminal)
+    }
+    fn discount(&self) -> f64 {
+        self.discount
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one(name: &str, next: usize) -> TabularState {
+        TabularState {
+            name: name.into(),
+            terminal: false,
+            human_actions: vec!["h".into()],
+            robot_actions: vec!["r".into()],
+            transitions: vec![vec![vec![(next, 1.0)]]],
+            rewards: vec![vec![vec![1.0]]],
+        }
+    }
+
+    #[test]
+    fn shapes_are_checked() {
+        let ok = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 0, vec![1.0], 0.5, None);
+        assert!(ok.is_ok());
+        let e = TabularGame::new(vec!["o".into()], vec![one("a", 3)], 0, vec![1.0], 0.5, None).unwrap_err();
+        assert_eq!(e, Error::IdOutOfRange { what: "next state", index: 3, len: 1 });
+        let e = TabularGame::new(vec!["o".into()], vec![one("a", 0), one("a", 0)], 0, vec![1.0], 0.5, None);
+        assert!(matches!(e, Err(Error::DuplicateLabel { what: "state", .. })));
+        let mut bad = one("a", 0);
+        bad.rewards[0][0].push(2.0);
+        let e = TabularGame::new(vec!["o".into()], vec![bad], 0, vec![1.0], 0.5, None);
+        assert!(matches!(e, Err(Error::LengthMismatch { what: "reward table (objectives)", expected: 1, found: 2 })));
+        let e = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 1, vec![1.0], 0.5, None);
+        assert!(matches!(e, Err(Error::IdOutOfRange { what: "initial state", .. })));
+        let e = TabularGame::new(vec![], vec![one("a", 0)], 0, vec![], 0.5, None);
+        assert!(matches!(e, Err(Error::EmptySet { what: "objectives", .. })));
+        let e = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 0, vec![1.0], 1.0, None);
+        assert!(matches!(e, Err(Error::MissingHorizon { .. })));
+    }
+}

@@ -1,0 +1,157 @@
+//! Online robots: agents that choose `a_R` turn by turn from what they have observed.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{Decision, Policy};
+use crate::belief;
+use crate::error::{Error, Result};
+use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
+
+/// A robot that acts online: at `(t, s)` it chooses `a_R` from what it has observed, and
+/// then observes the human's action and the next state. [`crate::eval::closed_loop`] plays
+/// an episode with one.
+///
+/// # Example
+/// A robot of your own: this one always waits and never learns.
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{closed_loop, humans};
+/// use cirl::game::{HumanActionId, RobotActionId, StateId, Tables};
+/// use cirl::nalgebra::DVector;
+/// use cirl::robot::Robot;
+///
+/// struct Idle(DVector<f64>);
+/// impl Robot for Idle {
+///     fn reset(&mut self, tables: &Tables) -> cirl::Result<()> {
+///         self.0 = tables.prior().clone();
+///         Ok(())
+///     }
+///     fn act(&mut self, _: &Tables, _: usize, _: StateId) -> cirl::Result<RobotActionId> {
+///         Ok(RobotActionId::new(0)) // wait
+///     }
+///     fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
+///         Ok(())
+///     }
+///     fn belief(&self) -> &DVector<f64> {
+///         &self.0
+///     }
+/// }
+///
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+/// let mut rng = cirl::eval::seeded(0);
+/// let ep = closed_loop(&game, &mut Idle(DVector::zeros(4)), &mut human, &vec![0, 2, 1], None, &mut rng)?;
+/// assert!(ep.steps.iter().all(|s| s.robot_action == CountAction::Wait));
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub trait Robot {
+    /// Starts an episode of the game with these tables (the robot's belief becomes its
+    /// prior).
+    ///
+    /// # Errors
+    /// [`Error::WrongGame`] if the robot belongs to another game; the robot's own errors.
+    fn reset(&mut self, tables: &Tables) -> Result<()>;
+
+    /// The robot's action at turn `t` in state `s`.
+    ///
+    /// # Errors
+    /// The robot's own errors (for example a state its solution does not cover).
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId>;
+
+    /// The human answered `human_action`, and the game moved to `next_state`.
+    ///
+    /// # Errors
+    /// The robot's own errors.
+    fn observe(
+        &mut self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        human_action: HumanActionId,
+        next_state: StateId,
+    ) -> Result<()>;
+
+    /// The robot's current belief over objectives.
+    fn belief(&self) -> &DVector<f64>;
+}
+
+/// The robot that acts through any [`Policy`] and keeps its belief with eq. 2: at each
+/// turn it asks the policy for the decision at its belief, plays `a_R*`, and updates its
+/// belief with the human policy the decision assumes as the likelihood (off-path actions
+/// leave it unchanged).
+///
+/// It reads a belief-tree, grid or plan solution alike; a reference to a solution is a
+/// policy too, so `BeliefRobot::new(&solution)` borrows it.
+///
+/// # Example
+/// See [`crate::eval::closed_loop`].
+#[derive(Debug, Clone)]
+pub struct BeliefRobot<P: Policy> {
+    policy: P,
+    belief: DVector<f64>,
+    last: Option<Decision>,
+}
+
+impl<P: Policy> BeliefRobot<P> {
+    /// A robot at the policy's prior.
+    pub fn new(policy: P) -> Self {
+        let belief = policy.prior().clone();
+        Self { policy, belief, last: None }
+    }
+
+    /// The policy it acts through.
+    pub fn policy(&self) -> &P {
+        &self.policy
+    }
+
+    /// The decision of its last action, if it has acted in this episode.
+    pub fn last_decision(&self) -> Option<&Decision> {
+        self.last.as_ref()
+    }
+}
+
+impl<P: Policy> Robot for BeliefRobot<P> {
+    fn reset(&mut self, tables: &Tables) -> Result<()> {
+        tables.check_same_game("the robot's policy", self.policy.tables())?;
+        self.belief = self.policy.prior().clone();
+        self.last = None;
+        Ok(())
+    }
+
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId> {
+        tables.check_same_game("the robot's policy", self.policy.tables())?;
+        let d = self.policy.decide(t, s, &self.belief)?;
+        self.belief = d.belief.clone();
+        let a = d.robot_action;
+        self.last = Some(d);
+        Ok(a)
+    }
+
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+        let Some(d) = &self.last else {
+            return Err(Error::Unsupported {
+                what: "observing before acting",
+                reason: "the robot observes the human's answer to its own action".to_string(),
+            });
+        };
+        self.belief = observe(&self.belief, &d.human_policy, h)?;
+        Ok(())
+    }
+
+    fn belief(&self) -> &DVector<f64> {
+        &self.belief
+    }
+}
+
+/// Eq. 2 with the off-path rule on row `h` of a policy table.
+pub(crate) fn observe(b: &DVector<f64>, policy: &DMatrix<f64>, h: HumanActionId) -> Result<DVector<f64>> {
+    if policy.ncols() != b.len() {
+        return Err(Error::LengthMismatch { what: "human policy columns", expected: b.len(), found: policy.ncols() });
+    }
+    if h.index() >= policy.nrows() {
+        return Err(Error::IdOutOfRange { what: "human action", index: h.index(), len: policy.nrows() });
+    }
+    let mut post = DVector::zeros(b.len());
+    belief::transition_into(b.as_slice(), |k| policy[(h.index(), k)], post.as_mut_slice());
+    Ok(post)
+}

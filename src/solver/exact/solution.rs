@@ -1,0 +1,331 @@
+//! The belief-tree solution: solved nodes, their memo, and the policy read from them.
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::super::memo::{Key, Memo};
+use super::super::{Concept, Solution, Termination};
+use crate::error::{Error, Result};
+use crate::game::{HumanActionId, NodeId, RobotActionId, StateId, Tables};
+use crate::pedagogic::Start;
+use crate::robot::{Decision, Policy};
+
+/// One successor of a node under its chosen robot action.
+///
+/// # Example
+/// See [`TreeSolution`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub struct Child {
+    /// The human action.
+    pub human_action: HumanActionId,
+    /// Whether some objective in the belief's support takes this action with positive
+    /// probability; if not, the robot's belief stays unchanged (an off-path action).
+    pub on_path: bool,
+    /// The next state.
+    pub next_state: StateId,
+    /// `T(s' | s, a_H, a_R)`.
+    pub probability: f64,
+    /// The next node, or `None` at the horizon or a terminal state (value 0).
+    pub node: Option<NodeId>,
+}
+
+/// A solved node `(t, s, b)`.
+///
+/// # Example
+/// See [`TreeSolution`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub struct Node {
+    /// The turn `t`, from 0.
+    pub turn: usize,
+    /// The state `s`.
+    pub state: StateId,
+    /// The robot's belief `b` (the first belief that reached this memo key).
+    pub belief: DVector<f64>,
+    /// The robot's action `a_R*` of eq. 3.
+    pub robot_action: RobotActionId,
+    /// `Σ_θ b(θ) Σ_aH π·Q` for every robot action, in order.
+    pub robot_values: DVector<f64>,
+    /// `π(a_H | θ)` under `a_R*`: `|A_H(s)|` rows, `|Θ|` columns (column θ is the policy
+    /// of θ).
+    pub human_policy: DMatrix<f64>,
+    /// `Q(s, b, a_H, a_R*; θ)`, laid out as `human_policy`.
+    pub q: DMatrix<f64>,
+    /// `V(s, b; θ) = Σ_aH π·Q` under `a_R*`.
+    pub value: DVector<f64>,
+    /// The start of the selected fixed point under `a_R*` (`None` for the literal model).
+    pub start: Option<Start>,
+    /// Fixed-point runs at this node (over every robot action and start) that did not
+    /// converge.
+    pub nonconverged: usize,
+    /// Successors under `a_R*`, by human action then next state.
+    pub children: Vec<Child>,
+}
+
+impl Node {
+    /// The node's decision, as a [`Policy`] reports it.
+    pub fn decision(&self) -> Decision {
+        Decision {
+            belief: self.belief.clone(),
+            robot_action: self.robot_action,
+            robot_values: self.robot_values.iter().map(|&v| Some(v)).collect(),
+            human_policy: self.human_policy.clone(),
+            values: self.value.clone(),
+            expected: self.belief.dot(&self.value),
+        }
+    }
+}
+
+/// Work done by a solve.
+///
+/// # Example
+/// See [`TreeSolution`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub struct Stats {
+    /// Nodes solved (memo entries), including those only visited while iterating a
+    /// fixed point.
+    pub nodes: usize,
+    /// Fixed-point runs (one per node, robot action and start).
+    pub fixed_point_runs: usize,
+    /// Evaluations of `Q(π)` over all runs.
+    pub fixed_point_iterations: usize,
+    /// Runs that hit the iteration cap.
+    pub nonconverged_runs: usize,
+    /// Nodes with at least one run that hit the iteration cap.
+    pub nonconverged_nodes: usize,
+}
+
+/// The result of [`ExactSolver`](super::ExactSolver): every solved node `(t, s, b)` of the
+/// belief tree, memoised on the belief rounded to [`crate::tol::MEMO_ROUNDING`].
+///
+/// It is a [`Policy`]: the decision at `(t, s, b)` is the node's, for any `b` that rounds
+/// to a solved node's key.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // Table 1, CIRL, rational
+/// let root = sol.node(sol.root().unwrap())?;
+/// assert_eq!((root.turn, sol.horizon()), (0, Some(2)));
+/// assert_eq!(sol.stats().nonconverged_nodes, 0);
+/// assert_eq!(sol.values().len(), 4);
+/// assert_eq!(sol.lookup(0, root.state, &[0.25; 4]), sol.root());
+/// // Every reachable node is a solved node; the memo also holds beliefs visited while
+/// // iterating fixed points.
+/// assert!(sol.reachable().len() <= sol.nodes().len());
+/// assert_eq!(sol.nodes().len(), sol.stats().nodes);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "TreeData"))]
+pub struct TreeSolution {
+    pub(crate) tables: Arc<Tables>,
+    pub(crate) nodes: Vec<Node>,
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub(crate) memo: Memo,
+    pub(crate) root: Option<NodeId>,
+    pub(crate) values: DVector<f64>,
+    pub(crate) horizon: usize,
+    pub(crate) stats: Stats,
+    pub(crate) termination: Termination,
+}
+
+impl PartialEq for TreeSolution {
+    /// Equal tables, nodes, root, values and statistics (the memo follows from the nodes).
+    fn eq(&self, other: &Self) -> bool {
+        self.tables == other.tables
+            && self.nodes == other.nodes
+            && self.root == other.root
+            && self.values == other.values
+            && self.horizon == other.horizon
+            && self.stats == other.stats
+            && self.termination == other.termination
+    }
+}
+
+impl TreeSolution {
+    /// The root node `(0, s0, b0)`, or `None` if `s0` is terminal.
+    pub fn root(&self) -> Option<NodeId> {
+        self.root
+    }
+
+    /// A node.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `id` is not a node of this solution.
+    pub fn node(&self, id: NodeId) -> Result<&Node> {
+        self.nodes.get(id.index()).ok_or(Error::IdOutOfRange { what: "node", index: id.index(), len: self.nodes.len() })
+    }
+
+    /// Every solved node, in the order they were completed (a [`NodeId`] indexes it).
+    pub fn nodes(&self) -> &[Node] {
+        &self.nodes
+    }
+
+    /// The node for `(turn, state, belief)` (belief rounded as in the memo), if solved.
+    pub fn lookup(&self, turn: usize, state: StateId, belief: &[f64]) -> Option<NodeId> {
+        if belief.len() != self.tables.num_objectives() {
+            return None;
+        }
+        self.memo.get(&Key::new(turn, state.index(), belief)).copied()
+    }
+
+    /// The nodes reachable from the root through [`Node::children`] (every human action
+    /// and next state, on or off path), in breadth-first order.
+    pub fn reachable(&self) -> Vec<NodeId> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut order: Vec<NodeId> = self.root.into_iter().collect();
+        if let Some(r) = self.root {
+            seen[r.index()] = true;
+        }
+        let mut i = 0;
+        while i < order.len() {
+            for c in &self.nodes[order[i].index()].children {
+                if let Some(n) = c.node
+                    && !seen[n.index()]
+                {
+                    seen[n.index()] = true;
+                    order.push(n);
+                }
+            }
+            i += 1;
+        }
+        order
+    }
+
+    /// Work done.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Rebuilds the memo from the nodes' beliefs (each node's key is its own belief's).
+    #[cfg(feature = "serde")]
+    fn rebuild_memo(nodes: &[Node]) -> Memo {
+        nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (Key::new(n.turn, n.state.index(), n.belief.as_slice()), NodeId::new(i)))
+            .collect()
+    }
+}
+
+impl Policy for TreeSolution {
+    fn tables(&self) -> &Arc<Tables> {
+        &self.tables
+    }
+    fn prior(&self) -> &DVector<f64> {
+        self.tables.prior()
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(self.horizon)
+    }
+    /// The solved node at `(turn, state, belief)`.
+    ///
+    /// # Errors
+    /// The belief's length and distribution errors; [`Error::OutsideStateSpace`] for a
+    /// terminal or unknown state or a turn at or past the horizon; [`Error::Unknown`] for a
+    /// point the solve never reached.
+    fn decide(&self, turn: usize, state: StateId, belief: &DVector<f64>) -> Result<Decision> {
+        self.tables.check_point("decision point", turn, state, belief.as_slice(), Some(self.horizon))?;
+        let id = self.lookup(turn, state, belief.as_slice()).ok_or_else(|| Error::Unknown {
+            what: "solution node",
+            label: format!("turn {turn}, {state}, belief {:?}", belief.as_slice()),
+        })?;
+        Ok(self.nodes[id.index()].decision())
+    }
+}
+
+impl Solution for TreeSolution {
+    fn values(&self) -> &DVector<f64> {
+        &self.values
+    }
+    fn termination(&self) -> &Termination {
+        &self.termination
+    }
+    fn concept(&self) -> Concept {
+        Concept::Equilibrium
+    }
+}
+
+/// The serialized form of a [`TreeSolution`]; deserializing checks every node against the
+/// tables and rebuilds the memo from the nodes' beliefs.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct TreeData {
+    tables: Arc<Tables>,
+    nodes: Vec<Node>,
+    root: Option<NodeId>,
+    values: DVector<f64>,
+    horizon: usize,
+    stats: Stats,
+    termination: Termination,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<TreeData> for TreeSolution {
+    type Error = Error;
+    fn try_from(d: TreeData) -> Result<Self> {
+        let t = &d.tables;
+        let (nt, len) = (t.num_objectives(), d.nodes.len());
+        let node_id = |id: NodeId| {
+            if id.index() < len { Ok(()) } else { Err(Error::IdOutOfRange { what: "node", index: id.index(), len }) }
+        };
+        for n in &d.nodes {
+            let s = t.check_state(n.state)?;
+            let (nh, nr) = (t.nh(s), t.nr(s));
+            if t.terminal_at(s) || n.turn >= d.horizon {
+                return Err(crate::game::outside_point("solution node", n.turn, n.state));
+            }
+            if n.robot_action.index() >= nr {
+                return Err(Error::IdOutOfRange { what: "robot action", index: n.robot_action.index(), len: nr });
+            }
+            let shapes = [
+                (n.belief.len(), nt),
+                (n.value.len(), nt),
+                (n.robot_values.len(), nr),
+                (n.human_policy.nrows(), nh),
+                (n.human_policy.ncols(), nt),
+                (n.q.nrows(), nh),
+                (n.q.ncols(), nt),
+            ];
+            if let Some(&(found, expected)) = shapes.iter().find(|(f, e)| f != e) {
+                return Err(Error::LengthMismatch { what: "solution node tables", expected, found });
+            }
+            crate::prob::check_distribution("node belief", None, n.belief.as_slice())?;
+            for c in &n.children {
+                t.check_state(c.next_state)?;
+                if c.human_action.index() >= nh {
+                    return Err(Error::IdOutOfRange { what: "human action", index: c.human_action.index(), len: nh });
+                }
+                if let Some(id) = c.node {
+                    node_id(id)?;
+                }
+            }
+        }
+        if let Some(r) = d.root {
+            node_id(r)?;
+        }
+        if d.values.len() != nt {
+            return Err(Error::LengthMismatch { what: "solution values", expected: nt, found: d.values.len() });
+        }
+        let memo = Self::rebuild_memo(&d.nodes);
+        Ok(Self {
+            tables: d.tables,
+            nodes: d.nodes,
+            memo,
+            root: d.root,
+            values: d.values,
+            horizon: d.horizon,
+            stats: d.stats,
+            termination: d.termination,
+        })
+    }
+}

@@ -1,0 +1,262 @@
+//! POMCP (Silver and Veness 2010) adapted to CIRL: simulated humans answer per objective.
+//!
+//! - [`Pomcp`]: the configured search;
+//! - [`Search`] (in `search`): one search's result and tree;
+//! - [`Rollout`] (in `rollout`): the playout policy below the tree;
+//! - [`PomcpRobot`] (in `robot`): an online robot that replans every turn.
+
+mod robot;
+mod rollout;
+mod search;
+mod tree;
+
+pub use robot::PomcpRobot;
+pub use rollout::{Rollout, RolloutFn};
+pub use search::Search;
+pub use tree::ActionValue;
+
+use std::time::Duration;
+
+use nalgebra::DVector;
+
+use crate::error::{Error, Result};
+use crate::game::{CirlGame, CompiledGame, StateId, Tables};
+use crate::human::{HumanKind, HumanModel, LiteralHuman};
+use crate::solver::Observer;
+
+/// How long a search runs.
+///
+/// # Example
+/// ```
+/// use cirl::solver::Budget;
+/// let _ = Budget::Simulations(10_000);
+/// let _ = Budget::Time(std::time::Duration::from_millis(50)); // not reproducible
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum Budget {
+    /// A number of simulations (reproducible with the seed).
+    Simulations(u64),
+    /// Wall-clock time (the number of simulations, and so the tree, depends on the machine).
+    Time(Duration),
+}
+
+/// POMCP for CIRL games too large to solve exactly, with the simulated human answering
+/// per objective (the authors' adaptation). Its solution concept is a sampled estimate
+/// ([`Concept::Sampled`](crate::solver::Concept::Sampled)).
+///
+/// The tree alternates robot-action and human-action nodes; the state is observed, so a
+/// node is a history `(…, a_R, a_H, s')`. Each simulation draws θ from the root belief
+/// and descends:
+///
+/// - the robot picks by UCB1 over its action statistics: an untried action first (in
+///   order), else `argmax Q̂(a_R) + c·√(ln N / N(a_R))`;
+/// - the simulated human of the sampled θ answers with her choice rule over her own
+///   per-θ action statistics `Q̂_θ(a_H)` at that node: an untried action first, then the
+///   rule's policy over `Q̂_θ` (`softmax_β(Q̂_θ)` for a Boltzmann rule), or UCB1 on
+///   `Q̂_θ` for the [`Rational`](crate::human::Rational) rule (the argmax in the limit);
+///   the literal human samples π_lit (a fixed table);
+/// - one node is added per simulation, and the [`Rollout`] plays out the rest, up to the
+///   horizon (or, without one, a depth where `γ^d < 10^-3`).
+///
+/// The answer is the root action with the highest mean return, its mean and standard
+/// error. The random numbers come from a portable PCG generator (`rand_pcg::Pcg64`)
+/// seeded with [`with_seed`](Self::with_seed): the same seed gives the same tree under
+/// [`Budget::Simulations`], on every platform.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] from the builders; from a search,
+/// [`Error::OutsideStateSpace`] for a terminal or unknown root or a turn at or past the
+/// horizon, the belief's length and distribution errors, those of
+/// [`LiteralHuman::new`], a choice rule whose output is not a distribution, a custom
+/// rollout's action out of range ([`Error::IdOutOfRange`]), and
+/// [`Error::BudgetExceeded`] for a time budget that allowed no simulation.
+///
+/// # Example
+/// See [`Search`].
+#[derive(Debug, Clone)]
+pub struct Pomcp {
+    human: HumanModel,
+    exploration: f64,
+    budget: Budget,
+    rollout: Rollout,
+    seed: u64,
+    max_depth: Option<usize>,
+    progress_interval: u64,
+    prior_visits: f64,
+}
+
+impl Pomcp {
+    /// POMCP with this simulated human: exploration constant 1, 10 000 simulations, the
+    /// literal rollout, seed 0, the literal prior with 1 virtual visit.
+    pub fn new(human: HumanModel) -> Self {
+        Self {
+            human,
+            exploration: 1.0,
+            budget: Budget::Simulations(10_000),
+            rollout: Rollout::default(),
+            seed: 0,
+            max_depth: None,
+            progress_interval: 1000,
+            prior_visits: 1.0,
+        }
+    }
+
+    /// The UCB1 exploration constant `c ≥ 0` (for the robot and the rational human).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite `c`.
+    pub fn with_exploration(mut self, c: f64) -> Result<Self> {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "exploration",
+                value: c,
+                expected: "a finite UCB constant ≥ 0",
+            });
+        }
+        self.exploration = c;
+        Ok(self)
+    }
+
+    /// The budget.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for zero simulations or zero time.
+    pub fn with_budget(mut self, budget: Budget) -> Result<Self> {
+        let zero = match budget {
+            Budget::Simulations(n) => n == 0,
+            Budget::Time(d) => d.is_zero(),
+        };
+        if zero {
+            return Err(Error::InvalidParameter { name: "budget", value: 0.0, expected: "at least one simulation" });
+        }
+        self.budget = budget;
+        Ok(self)
+    }
+
+    /// The rollout policy.
+    pub fn with_rollout(mut self, rollout: Rollout) -> Self {
+        self.rollout = rollout;
+        self
+    }
+
+    /// The seed of the search's random number generator.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// The seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The depth limit for games without a horizon (default: the smallest `d` with
+    /// `γ^d < 10^-3`, at most 10 000).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for 0.
+    pub fn with_max_depth(mut self, depth: usize) -> Result<Self> {
+        if depth == 0 {
+            return Err(Error::InvalidParameter { name: "max_depth", value: 0.0, expected: "a depth of at least 1" });
+        }
+        self.max_depth = Some(depth);
+        Ok(self)
+    }
+
+    /// How often (in simulations) the observer is told the progress; it is also told at
+    /// the end.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for 0.
+    pub fn with_progress_interval(mut self, every: u64) -> Result<Self> {
+        if every == 0 {
+            return Err(Error::InvalidParameter { name: "progress_interval", value: 0.0, expected: "at least 1" });
+        }
+        self.progress_interval = every;
+        Ok(self)
+    }
+
+    /// The weight, in virtual visits, of the literal prior (default 1; 0 turns it off).
+    ///
+    /// With a weight `n0 > 0` a new robot action starts from `n0` virtual visits at the
+    /// full-information value `Σ_θ b0(θ) Σ_aH π_lit·Q_lit` (the team that knows θ, an
+    /// optimistic guess), and the simulated human of θ starts each action from `n0`
+    /// virtual visits at `Q_lit(a_H; θ)`: she knows θ, so she does not have to try a
+    /// ruinous action to learn that it is one. Only real returns enter the reported means
+    /// and standard errors. With 0, untried actions go first.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite weight.
+    pub fn with_literal_prior(mut self, visits: f64) -> Result<Self> {
+        if !(visits.is_finite() && visits >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "prior_visits",
+                value: visits,
+                expected: "a finite number of virtual visits ≥ 0",
+            });
+        }
+        self.prior_visits = visits;
+        Ok(self)
+    }
+
+    /// The simulated human.
+    pub fn human(&self) -> &HumanModel {
+        &self.human
+    }
+
+    /// Searches from a compiled game's root `(0, s0, b0)`. See [`Pomcp`] for the errors.
+    pub fn search_game<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Search> {
+        let t = game.tables();
+        self.search(t, 0, t.initial_state(), t.prior())
+    }
+
+    /// Searches from turn `t`, state `s` and belief `b`. See [`Pomcp`] for the errors.
+    pub fn search(&self, tables: &Tables, t: usize, s: StateId, b: &DVector<f64>) -> Result<Search> {
+        self.search_observed(tables, t, s, b, &mut ())
+    }
+
+    /// [`Pomcp::search`], reporting progress every `progress_interval` simulations and at
+    /// the end.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::solver::{Budget, Pomcp, Progress};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables();
+    /// let p = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
+    ///     .with_budget(Budget::Simulations(3000))?
+    ///     .with_progress_interval(1000)?
+    ///     .with_seed(7);
+    /// let mut seen = Vec::new();
+    /// let a = p.search_observed(t, 0, t.initial_state(), t.prior(), &mut |pr: &Progress| seen.push(pr.done))?;
+    /// assert_eq!(seen, vec![1000, 2000, 3000, 3000]);
+    /// assert_eq!(a, p.search(t, 0, t.initial_state(), t.prior())?); // the same seed, the same tree
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn search_observed(
+        &self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        b: &DVector<f64>,
+        observer: &mut dyn Observer,
+    ) -> Result<Search> {
+        tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
+        let needs_literal = self.human.kind() == HumanKind::Literal
+            || matches!(self.rollout, Rollout::Literal)
+            || self.prior_visits > 0.0;
+        let literal = if needs_literal { Some(LiteralHuman::new(tables, self.human.rule().as_ref())?) } else { None };
+        let depth_limit = match (tables.horizon(), self.max_depth) {
+            (Some(h), _) => h - t,
+            (None, Some(d)) => d,
+            (None, None) => {
+                let g = tables.discount();
+                if g <= 0.0 { 1 } else { ((1e-3f64).ln() / g.ln()).ceil().clamp(1.0, 10_000.0) as usize }
+            }
+        };
+        search::Run::new(self, tables, literal.as_ref(), depth_limit, b.as_slice()).run(t, s.index(), observer)
+    }
+}

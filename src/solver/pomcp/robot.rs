@@ -1,0 +1,82 @@
+//! A robot that replans with POMCP every turn.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::Pomcp;
+use crate::error::{Error, Result};
+use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
+use crate::robot::Robot;
+
+/// Replans online with [`Pomcp`]: a fresh search from `(t, s, b)` every turn (seeded
+/// with the robot's seed plus the turn), and the belief update (eq. 2, off-path rule) with
+/// the simulated human's action frequencies at the chosen action
+/// ([`super::Search::human_frequencies`]) as the likelihood.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{closed_loop, humans, seeded};
+/// use cirl::solver::{Budget, Pomcp, PomcpRobot};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let human = HumanModel::pedagogic(Rational);
+/// let planner = Pomcp::new(human).with_budget(Budget::Simulations(2000))?;
+/// let mut robot = PomcpRobot::new(planner, 1);
+/// let mut lit = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+/// let ep = closed_loop(&game, &mut robot, &mut lit, &vec![2, 0, 2], None, &mut seeded(0))?;
+/// assert_eq!(ep.steps.len(), 2);
+/// assert!(robot.last_value().is_some());
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct PomcpRobot {
+    planner: Pomcp,
+    seed: u64,
+    belief: DVector<f64>,
+    likelihood: Option<DMatrix<f64>>,
+    last_value: Option<(f64, Option<f64>)>,
+}
+
+impl PomcpRobot {
+    /// A robot with the planner's settings; `seed` seeds turn 0's search. Its belief is
+    /// the game's prior once [`reset`](Robot::reset).
+    pub fn new(planner: Pomcp, seed: u64) -> Self {
+        Self { planner, seed, belief: DVector::zeros(0), likelihood: None, last_value: None }
+    }
+
+    /// The last search's value estimate and standard error.
+    pub fn last_value(&self) -> Option<(f64, Option<f64>)> {
+        self.last_value
+    }
+}
+
+impl Robot for PomcpRobot {
+    fn reset(&mut self, tables: &Tables) -> Result<()> {
+        self.belief = tables.prior().clone();
+        self.likelihood = None;
+        self.last_value = None;
+        Ok(())
+    }
+
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId> {
+        let search =
+            self.planner.clone().with_seed(self.seed.wrapping_add(t as u64)).search(tables, t, s, &self.belief)?;
+        self.likelihood = Some(search.human_frequencies());
+        self.last_value = Some((search.value, search.std_error));
+        Ok(search.robot_action)
+    }
+
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+        let Some(lik) = &self.likelihood else {
+            return Err(Error::Unsupported {
+                what: "observing before acting",
+                reason: "the robot observes the human's answer to its own action".to_string(),
+            });
+        };
+        self.belief = crate::robot::online::observe(&self.belief, lik, h)?;
+        Ok(())
+    }
+
+    fn belief(&self) -> &DVector<f64> {
+        &self.belief
+    }
+}

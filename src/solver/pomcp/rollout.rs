@@ -1,0 +1,103 @@
+//! Rollouts: how a simulation plays out below the tree's leaves.
+
+use std::fmt;
+use std::sync::Arc;
+
+use rand::RngExt;
+
+use super::search::Run;
+use crate::error::Result;
+use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
+use crate::{prob, robot};
+
+/// A user rollout policy: `(tables, turn, state, sampled θ, rng) → (a_R, a_H)`. An action
+/// that the state does not have is an [`Error::IdOutOfRange`](crate::Error::IdOutOfRange)
+/// from the search.
+///
+/// # Example
+/// See [`Rollout::custom`], which wraps a closure of this type.
+pub type RolloutFn = dyn Fn(&Tables, usize, StateId, ObjectiveId, &mut dyn rand::Rng) -> ActionPair + Send + Sync;
+
+/// The policy that plays out a simulation below the tree's leaves.
+///
+/// # Example
+/// ```
+/// use cirl::game::{ActionPair, HumanActionId, RobotActionId};
+/// use cirl::solver::Rollout;
+/// let _ = Rollout::Literal;
+/// let wait = Rollout::custom(|_tables, _t, _s, _theta, _rng| ActionPair::new(RobotActionId::new(0), HumanActionId::new(0)));
+/// assert!(format!("{wait:?}").contains("Custom"));
+/// ```
+#[derive(Clone, Default)]
+#[non_exhaustive]
+pub enum Rollout {
+    /// No rollout: value 0 below the leaves.
+    None,
+    /// Both agents uniformly at random.
+    Uniform,
+    /// The full-information team game of the sampled θ: the robot takes
+    /// `argmax_aR Σ_aH π_lit·Q_lit` and the human samples π_lit (a heuristic; the robot
+    /// in the tree never sees θ).
+    #[default]
+    Literal,
+    /// A user policy.
+    Custom(Arc<RolloutFn>),
+}
+
+impl Rollout {
+    /// Wraps a closure as [`Rollout::Custom`].
+    pub fn custom(
+        f: impl Fn(&Tables, usize, StateId, ObjectiveId, &mut dyn rand::Rng) -> ActionPair + Send + Sync + 'static,
+    ) -> Self {
+        Self::Custom(Arc::new(f))
+    }
+}
+
+impl fmt::Debug for Rollout {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::None => write!(f, "None"),
+            Self::Uniform => write!(f, "Uniform"),
+            Self::Literal => write!(f, "Literal"),
+            Self::Custom(_) => write!(f, "Custom(..)"),
+        }
+    }
+}
+
+/// The rollout from `(t, s)` at depth `depth` for objective θ.
+pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usize, mut depth: usize) -> Result<f64> {
+    let tables = run.tables;
+    let (mut total, mut discount) = (0.0, 1.0);
+    while depth < run.depth_limit && !tables.terminal_at(s) {
+        let (nr, nh) = (tables.nr(s), tables.nh(s));
+        let (r, h) = match &run.cfg.rollout {
+            Rollout::None => return Ok(0.0),
+            Rollout::Uniform => (run.rng.random_range(0..nr), run.rng.random_range(0..nh)),
+            Rollout::Literal => {
+                let lit = run.literal_table()?;
+                let values: Vec<f64> = (0..nr)
+                    .map(|r| {
+                        let (pi, q) = (lit.policy_block(t, s, r), lit.q_block(t, s, r));
+                        (0..nh).map(|h| pi[theta * nh + h] * q[theta * nh + h]).sum()
+                    })
+                    .collect();
+                let r = robot::argmax_first(&values);
+                let pi = lit.policy_block(t, s, r);
+                (r, prob::sample(nh, |h| pi[theta * nh + h], &mut run.rng))
+            }
+            Rollout::Custom(f) => {
+                let p = f(tables, t, StateId::new(s), ObjectiveId::new(theta), &mut run.rng);
+                tables.check_pair(StateId::new(s), p)?;
+                (p.robot.index(), p.human.index())
+            }
+        };
+        let (next, probs) = tables.trans(s, r, h);
+        let k = prob::sample(probs.len(), |i| probs[i], &mut run.rng);
+        total += discount * tables.reward_at(s, r, h, theta);
+        discount *= tables.discount();
+        s = next[k].index();
+        t += 1;
+        depth += 1;
+    }
+    Ok(total)
+}
