@@ -9,6 +9,7 @@ use crate::prob;
 /// Spinach: absent or chopped.
 #[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Spinach {
     Absent,
     Chopped,
@@ -17,6 +18,7 @@ pub enum Spinach {
 /// Tomatoes: absent, chopped or puréed.
 #[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Tomatoes {
     Absent,
     Chopped,
@@ -26,6 +28,7 @@ pub enum Tomatoes {
 /// Bread: absent, sliced or toasted.
 #[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Bread {
     Absent,
     Sliced,
@@ -40,6 +43,7 @@ pub enum Bread {
 /// assert_eq!(Kitchen::EMPTY.to_string(), "spinach absent, tomatoes absent, bread absent");
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Kitchen {
     /// The spinach.
     pub spinach: Spinach,
@@ -94,6 +98,7 @@ impl fmt::Display for Kitchen {
 /// The human's actions, in the game's order.
 #[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ChefHumanAction {
     Wait,
     ChopSpinach,
@@ -118,6 +123,7 @@ impl ChefHumanAction {
 /// The robot's actions, in the game's order; only the robot can purée and toast.
 #[allow(missing_docs)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ChefRobotAction {
     Wait,
     ChopSpinach,
@@ -144,6 +150,7 @@ impl ChefRobotAction {
 /// assert!(Recipe::parse("odd:pureed/chopped/toasted").is_err()); // spinach cannot be puréed
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Recipe {
     name: String,
     target: Kitchen,

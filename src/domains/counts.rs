@@ -18,6 +18,7 @@ pub const RUIN_REWARD: f64 = -100.0;
 /// assert_eq!(CountState::Ruined.to_string(), "ruined");
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum CountState {
     /// The counts, each in `0..=cap`.
     Counts(Vec<u8>),
@@ -41,6 +42,7 @@ impl fmt::Display for CountState {
 /// assert_eq!(cirl::domains::CountAction::Add(1).to_string(), "add 1");
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum CountAction {
     /// Do nothing.
     Wait,
