@@ -2,11 +2,6 @@
 //!
 //! These values are part of the semantics (see `docs/theory.md`): changing one can change
 //! which action or which equilibrium a solver returns.
-//!
-//! # Example
-//! ```
-//! assert!(cirl::tol::DISTRIBUTION_SUM < 1e-6);
-//! ```
 
 /// A probability vector is accepted when `|Σ p − 1| ≤ DISTRIBUTION_SUM`.
 pub const DISTRIBUTION_SUM: f64 = 1e-9;

@@ -63,9 +63,6 @@ impl SimplexGrid {
     /// # Errors
     /// [`Error::EmptySet`] for 0 objectives; [`Error::InvalidParameter`] for `k = 0`;
     /// [`Error::BudgetExceeded`] for more than [`MAX_GRID_POINTS`] points.
-    ///
-    /// # Example
-    /// See [`SimplexGrid`].
     pub fn new(objectives: usize, k: usize) -> Result<Self> {
         if objectives == 0 {
             return Err(Error::EmptySet { what: "objectives of a belief grid", context: None });
@@ -85,47 +82,26 @@ impl SimplexGrid {
     }
 
     /// The number of grid points.
-    ///
-    /// # Example
-    /// See [`SimplexGrid`].
     pub fn len(&self) -> usize {
         self.points.len()
     }
 
     /// Always false: a grid has at least the simplex's vertices.
-    ///
-    /// # Example
-    /// ```
-    /// assert!(!cirl::belief::SimplexGrid::new(2, 1).unwrap().is_empty());
-    /// ```
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
 
     /// The resolution `k`.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::belief::SimplexGrid::new(2, 4).unwrap().resolution(), 4);
-    /// ```
     pub fn resolution(&self) -> usize {
         self.resolution
     }
 
     /// The number of objectives.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::belief::SimplexGrid::new(5, 1).unwrap().dim(), 5);
-    /// ```
     pub fn dim(&self) -> usize {
         self.dim
     }
 
     /// Grid point `i` as a belief.
-    ///
-    /// # Example
-    /// See [`SimplexGrid`].
     pub fn point(&self, i: usize) -> &[f64] {
         &self.points[i]
     }

@@ -59,11 +59,6 @@ impl Belief {
     ///
     /// # Errors
     /// [`Error::EmptySet`] if `n == 0`.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::belief::Belief::uniform(4).unwrap().as_slice(), &[0.25; 4]);
-    /// ```
     pub fn uniform(n: usize) -> Result<Self> {
         if n == 0 {
             return Err(Error::EmptySet { what: "belief", context: None });
@@ -92,41 +87,21 @@ impl Belief {
     }
 
     /// Number of objectives.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::belief::Belief::uniform(3).unwrap().len(), 3);
-    /// ```
     pub fn len(&self) -> usize {
         self.p.len()
     }
 
     /// Always `false`: a belief has at least one objective.
-    ///
-    /// # Example
-    /// ```
-    /// assert!(!cirl::belief::Belief::uniform(1).unwrap().is_empty());
-    /// ```
     pub fn is_empty(&self) -> bool {
         false
     }
 
     /// The probabilities as a slice.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::belief::Belief::uniform(2).unwrap().as_slice(), &[0.5, 0.5]);
-    /// ```
     pub fn as_slice(&self) -> &[f64] {
         self.p.as_slice()
     }
 
     /// The probabilities as a nalgebra vector.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::belief::Belief::uniform(2).unwrap().as_vector().sum(), 1.0);
-    /// ```
     pub fn as_vector(&self) -> &DVector<f64> {
         &self.p
     }

@@ -178,11 +178,6 @@ impl Recipe {
         Self::new("soup", Kitchen { spinach: Spinach::Absent, tomatoes: Tomatoes::Pureed, bread: Bread::Toasted })
     }
     /// Salad: spinach chopped, tomatoes chopped, bread toasted.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::domains::Recipe::salad().target().spinach, cirl::domains::Spinach::Chopped);
-    /// ```
     pub fn salad() -> Self {
         Self::new("salad", Kitchen { spinach: Spinach::Chopped, tomatoes: Tomatoes::Chopped, bread: Bread::Toasted })
     }
@@ -237,21 +232,10 @@ impl Recipe {
         Ok(Self::new(name, Kitchen { spinach, tomatoes, bread }))
     }
     /// The recipe's name.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::domains::Recipe::soup().name(), "soup");
-    /// ```
     pub fn name(&self) -> &str {
         &self.name
     }
     /// The target state.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::domains::{Bread, Recipe};
-    /// assert_eq!(Recipe::salad().target().bread, Bread::Toasted);
-    /// ```
     pub fn target(&self) -> Kitchen {
         self.target
     }
@@ -286,12 +270,6 @@ pub struct ChefWorld {
 impl ChefWorld {
     /// Soup and salad, horizon 4, uniform prior: the paper's Figure 1 setting (with the
     /// uniform prior; Figure 1 itself uses `with_prior(vec![0.2, 0.8])`).
-    ///
-    /// # Example
-    /// ```
-    /// let w = cirl::domains::ChefWorld::paper();
-    /// assert_eq!(w.recipes().len(), 2);
-    /// ```
     pub fn paper() -> Self {
         Self { recipes: vec![Recipe::soup(), Recipe::salad()], horizon: 4, prior: vec![0.5, 0.5], discount: 1.0 }
     }
@@ -369,11 +347,6 @@ impl ChefWorld {
     }
 
     /// The recipes, in objective order.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::domains::ChefWorld::paper().recipes()[0].name(), "soup");
-    /// ```
     pub fn recipes(&self) -> &[Recipe] {
         &self.recipes
     }

@@ -136,11 +136,6 @@ impl CountChefWorld {
 
     /// The Table 1 configuration: 3 ingredients, cap 2, recipes (0,2,1), (1,0,2),
     /// (2,1,1), (2,0,2), horizon 2, uniform prior.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::domains::CountChefWorld::table1().recipes().len(), 4);
-    /// ```
     pub fn table1() -> Self {
         Self::new(3, 2, vec![vec![0, 2, 1], vec![1, 0, 2], vec![2, 1, 1], vec![2, 0, 2]], 2)
             .expect("the Table 1 configuration is valid")
@@ -233,11 +228,6 @@ impl CountChefWorld {
     }
 
     /// The recipes, in objective order.
-    ///
-    /// # Example
-    /// ```
-    /// assert_eq!(cirl::domains::CountChefWorld::table1().recipes()[0], vec![0, 2, 1]);
-    /// ```
     pub fn recipes(&self) -> &[Vec<u8>] {
         &self.recipes
     }

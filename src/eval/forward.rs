@@ -7,9 +7,6 @@ use crate::game::{CirlGame, CompiledGame, StateId};
 use crate::robot::Policy;
 
 /// The exact value of a policy's episodes, per objective.
-///
-/// # Example
-/// See [`evaluate`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]

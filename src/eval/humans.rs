@@ -68,9 +68,6 @@ pub trait SimulatedHuman {
 
 /// The literal human: `π_lit(a_H | t, s, a_R; θ)` from her table (which must belong to the
 /// game).
-///
-/// # Example
-/// See [`crate::eval::closed_loop`].
 #[derive(Debug, Clone)]
 pub struct Literal {
     table: LiteralHuman,
@@ -127,9 +124,6 @@ impl SimulatedHuman for Uniform {
 /// that solution's robot would hold and plays her equilibrium policy at that node, as
 /// long as the robot takes the node's action. Once the robot leaves the equilibrium path
 /// she can no longer tell what it believes, and acts literally from then on.
-///
-/// # Example
-/// See [`crate::eval::closed_loop`].
 #[derive(Debug, Clone)]
 pub struct Equilibrium<'a> {
     solution: &'a TreeSolution,

@@ -1,6 +1,6 @@
 //! Evaluation and simulation of policies, in the user's types.
 //!
-//! - [`evaluate`]: the exact expected value of any [`Policy`]'s episodes, by enumerating
+//! - [`evaluate`]: the exact expected value of any [`Policy`](crate::robot::Policy)'s episodes, by enumerating
 //!   every human and nature branch and re-deriving the robot's belief with eq. 2;
 //! - [`rollout`]: a seeded Monte Carlo episode for a given true objective;
 //! - [`most_likely_episode`]: the single most probable episode for a true objective;
@@ -8,9 +8,9 @@
 //!   [`SimulatedHuman`](humans::SimulatedHuman) who may follow another model than the
 //!   robot assumes ([`humans`]).
 //!
-//! Every function takes the [`CompiledGame`] and the true objective in the user's types,
+//! Every function takes the [`CompiledGame`](crate::game::CompiledGame) and the true objective in the user's types,
 //! checks that the policy or robot belongs to that game ([`crate::Error::WrongGame`]), and
-//! returns typed [`Episode`]s. Simulations draw from any [`rand::Rng`] of the re-exported
+//! returns typed [`Episode`](crate::game::Episode)s. Simulations draw from any [`rand::Rng`] of the re-exported
 //! version ([`crate::rand`]); [`seeded`] makes the crate's portable, value-stable generator
 //! ([`SimRng`], PCG-128), so the same seed gives the same episode on every platform and
 //! release of `rand_pcg` 0.10.

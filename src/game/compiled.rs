@@ -420,9 +420,6 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Errors
     /// [`Error::WrongGame`] if the trajectory was played on another game;
     /// [`Error::IdOutOfRange`] for an id that does not fit this game.
-    ///
-    /// # Example
-    /// See [`crate::eval::most_likely_episode`].
     pub fn episode(&self, trajectory: &Trajectory) -> Result<Episode<G>> {
         if trajectory.fingerprint != self.tables.fingerprint() {
             return Err(Error::WrongGame {

@@ -8,9 +8,6 @@ use nalgebra::DVector;
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId};
 
 /// One turn of a [`Trajectory`], in ids.
-///
-/// # Example
-/// See [`crate::eval::rollout`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -33,9 +30,6 @@ pub struct Step {
 
 /// An episode for one true objective, in ids; [`CompiledGame::episode`](super::CompiledGame::episode)
 /// gives its typed view.
-///
-/// # Example
-/// See [`crate::eval::rollout`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -88,9 +82,6 @@ pub struct EpisodeStep<G: CirlGame> {
 /// An episode in the user's types: what [`crate::eval::rollout`],
 /// [`crate::eval::most_likely_episode`] and [`crate::eval::closed_loop`] return. Its
 /// `Display` prints one line per turn.
-///
-/// # Example
-/// See [`crate::eval::most_likely_episode`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
@@ -119,9 +110,6 @@ pub struct Episode<G: CirlGame> {
 impl<G: CirlGame> Episode<G> {
     /// The robot's belief in the true objective before each turn and at the end: the curve
     /// of the paper's Figure 1.
-    ///
-    /// # Example
-    /// See [`crate::eval::most_likely_episode`].
     pub fn belief_in_truth(&self) -> Vec<f64> {
         let of = |b: &[(G::Objective, f64)]| b.iter().find(|(o, _)| *o == self.objective).map_or(0.0, |(_, p)| *p);
         self.steps.iter().map(|s| of(&s.belief)).chain(std::iter::once(of(&self.final_belief))).collect()

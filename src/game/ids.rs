@@ -58,12 +58,6 @@ id!(
 id!(
     /// An objective `θ ∈ Θ`, `0..|Θ|`: the index of every per-objective vector (beliefs,
     /// values) and of every policy column.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::game::ObjectiveId;
-    /// assert_eq!(ObjectiveId::new(1).to_string(), "objective 1");
-    /// ```
     ObjectiveId,
     "objective"
 );
@@ -71,12 +65,6 @@ id!(
 id!(
     /// A human action `a_H ∈ A_H(s)`, local to its state: `0..|A_H(s)|`, the row of a
     /// human-policy table.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::game::HumanActionId;
-    /// assert_eq!(HumanActionId::new(2).index(), 2);
-    /// ```
     HumanActionId,
     "human action"
 );
@@ -84,12 +72,6 @@ id!(
 id!(
     /// A robot action `a_R ∈ A_R(s)`, local to its state: `0..|A_R(s)|`. Its order is the
     /// order of eq. 3's tie rule (the first best action wins).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::game::RobotActionId;
-    /// assert_eq!(RobotActionId::new(0).to_string(), "robot action 0");
-    /// ```
     RobotActionId,
     "robot action"
 );
@@ -97,12 +79,6 @@ id!(
 id!(
     /// A node of a [`TreeSolution`](crate::solver::TreeSolution): a solved
     /// `(turn, state, belief)`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::game::NodeId;
-    /// assert_eq!(NodeId::new(7).index(), 7);
-    /// ```
     NodeId,
     "node"
 );

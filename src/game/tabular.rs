@@ -8,9 +8,6 @@ use crate::prob;
 
 /// One state of a [`TabularGame`]: its name, action sets, and per (robot action, human
 /// action) pair the transition and the reward for every objective.
-///
-/// # Example
-/// See [`TabularGame`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TabularState {

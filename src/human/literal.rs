@@ -281,8 +281,9 @@ fn sweep(
                     let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v_next[sn.index() * nt + th]).sum();
                     q[col + h] = tables.reward_at(s, r, h, th) + gamma * cont;
                 }
-                rules::apply(rule, &ctx, &q[col..col + nh], &mut policy[col..col + nh])?;
-                let val: f64 = (0..nh).map(|h| policy[col + h] * q[col + h]).sum();
+                let (qc, pc) = (&q[col..col + nh], &mut policy[col..col + nh]);
+                rules::apply(rule, &ctx, qc, pc)?;
+                let val = DVectorView::from_slice(pc, nh).dot(&DVectorView::from_slice(qc, nh));
                 best = best.max(val);
             }
             v_now[s * nt + th] = best;

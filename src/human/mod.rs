@@ -28,16 +28,12 @@ pub use rules::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, Rational, R
 use std::fmt;
 use std::sync::Arc;
 
+use nalgebra::{DMatrixView, DMatrixViewMut};
+
 use crate::error::{Error, Result};
 use crate::pedagogic::{FixedPointOptions, Selection};
 
 /// How the human chooses, and so how the robot reads her actions.
-///
-/// # Example
-/// ```
-/// use cirl::human::{HumanKind, HumanModel, Rational};
-/// assert_eq!(HumanModel::literal(Rational).kind(), HumanKind::Literal);
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
 #[non_exhaustive]
@@ -155,6 +151,17 @@ impl HumanModel {
     pub(crate) fn needs_literal(&self) -> bool {
         self.kind == HumanKind::Literal || self.selection != Selection::UniformStart
     }
+}
+
+/// A column-major `|A_H| × |Θ|` block (the crate's policy-table layout) as a matrix view.
+pub(crate) fn table(block: &[f64], nh: usize) -> DMatrixView<'_, f64> {
+    DMatrixView::from_slice(block, nh, block.len().checked_div(nh).unwrap_or(0))
+}
+
+/// [`table`], mutable.
+pub(crate) fn table_mut(block: &mut [f64], nh: usize) -> DMatrixViewMut<'_, f64> {
+    let nt = block.len().checked_div(nh).unwrap_or(0);
+    DMatrixViewMut::from_slice(block, nh, nt)
 }
 
 impl fmt::Debug for HumanModel {

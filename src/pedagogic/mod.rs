@@ -9,7 +9,7 @@
 //! the caller supplies (a solver recursing into the next turn, or interpolating a grid),
 //! `f_b` is the belief transition of eq. 2 with the off-path rule
 //! ([`crate::belief::Belief::update_or_keep`]) and `rule` the human's
-//! [`ChoiceRule`](crate::human::ChoiceRule) (the soft-max of eq. 1 for a Boltzmann human).
+//! [`ChoiceRule`] (the soft-max of eq. 1 for a Boltzmann human).
 //! The iteration `π ← rule(Q(π))` stops when `max |Δπ| <` the tolerance
 //! ([`tol::FIXED_POINT`] by default), after at most [`tol::FIXED_POINT_MAX_ITER`]
 //! evaluations of `Q`; a run that did not converge is counted and reported, or is an error
@@ -28,8 +28,8 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, StateId};
-use crate::human::HumanModel;
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
+use crate::human::{HumanModel, table, table_mut};
 use crate::{prob, tol};
 
 /// The continuation of a stage: `continuation(a_H, b', out)` writes
@@ -60,9 +60,6 @@ pub enum Selection {
 }
 
 /// Which start a fixed point was reached from.
-///
-/// # Example
-/// See [`Backup`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
 #[non_exhaustive]
@@ -221,9 +218,6 @@ impl From<FixedPointOptions> for FixedPointData {
 }
 
 /// One stage of eq. 4: the state, the belief, the immediate rewards and the literal start.
-///
-/// # Example
-/// See [`Backup`].
 #[derive(Debug, Clone, Copy)]
 pub struct Stage<'a> {
     /// The state `s` (passed to the choice rule).
@@ -239,9 +233,6 @@ pub struct Stage<'a> {
 }
 
 /// The selected fixed point of one stage.
-///
-/// # Example
-/// See [`Backup`].
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct FixedPoint {
@@ -455,10 +446,8 @@ impl Backup {
         let mut delta = f64::INFINITY;
         for k in 1..=self.options.max_iterations {
             self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
-            for th in 0..nt {
-                let ctx = ChoiceContext::new(ObjectiveId::new(th), stage.state);
-                let col = th * nh..(th + 1) * nh;
-                rules::apply(&*self.rule, &ctx, &q[col.clone()], &mut next[col])?;
+            for (th, (qc, nc)) in q.chunks(nh).zip(next.chunks_mut(nh)).enumerate() {
+                rules::apply(&*self.rule, &ChoiceContext::new(ObjectiveId::new(th), stage.state), qc, nc)?;
             }
             delta = policy.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             if delta < self.options.tolerance {
@@ -486,13 +475,13 @@ impl Backup {
         scratch: &mut Scratch,
         continuation: &mut Continuation<'_>,
     ) -> Result<()> {
-        let nt = stage.belief.len();
-        let nh = policy.len() / nt;
+        let nh = policy.len() / stage.belief.len();
+        let (pi, r, mut q) = (table(policy, nh), table(stage.reward, nh), table_mut(q, nh));
         for h in 0..nh {
-            belief::transition_into(stage.belief, |k| policy[k * nh + h], &mut scratch.posterior);
+            belief::transition_into(stage.belief, |k| pi[(h, k)], &mut scratch.posterior);
             continuation(HumanActionId::new(h), &scratch.posterior, &mut scratch.cont)?;
-            for th in 0..nt {
-                q[th * nh + h] = stage.reward[th * nh + h] + self.discount * scratch.cont[th];
+            for (th, c) in scratch.cont.iter().enumerate() {
+                q[(h, th)] = r[(h, th)] + self.discount * c;
             }
         }
         Ok(())

@@ -208,12 +208,12 @@ impl Pomdp {
             let mut r_row = Vec::with_capacity(nr);
             for r in 0..nr {
                 let rr = clamp(tables, s, r);
-                let pi = lit.policy_block(t, s, rr);
                 let nh_s = tables.nh(s);
+                let pi = crate::human::table(lit.policy_block(t, s, rr), nh_s);
                 let mut row = Vec::new();
                 let mut rew = 0.0;
                 for h in 0..nh_s {
-                    let p_h = pi[th * nh_s + h];
+                    let p_h = pi[(h, th)];
                     if p_h <= 0.0 {
                         continue;
                     }

@@ -85,9 +85,6 @@ pub fn choose(values: &[f64]) -> Result<RobotActionId> {
 
 /// What a policy does at one `(turn, state, belief)`: the robot's action of eq. 3, and the
 /// human's policy the robot assumes under it, which is its likelihood for eq. 2.
-///
-/// # Example
-/// See [`Policy`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]

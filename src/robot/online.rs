@@ -82,9 +82,6 @@ pub trait Robot {
 ///
 /// It reads a belief-tree, grid or plan solution alike; a reference to a solution is a
 /// policy too, so `BeliefRobot::new(&solution)` borrows it.
-///
-/// # Example
-/// See [`crate::eval::closed_loop`].
 #[derive(Debug, Clone)]
 pub struct BeliefRobot<P: Policy> {
     policy: P,

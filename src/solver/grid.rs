@@ -61,9 +61,6 @@ pub struct GridSolver {
 }
 
 /// What a grid solve did.
-///
-/// # Example
-/// See [`GridSolution::stats`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -86,9 +83,6 @@ pub struct GridStats {
 
 /// The grid values of [`GridSolver`]; a [`Policy`] that decides by a lookahead backup at
 /// the exact belief.
-///
-/// # Example
-/// See [`GridSolver`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "GridData"))]
 pub struct GridSolution {

@@ -13,7 +13,7 @@
 //!
 //! Every solver takes one [`HumanModel`] and implements [`Solver`]; every solution
 //! implements [`Solution`] (values, termination status, concept) and
-//! [`Policy`](crate::robot::Policy) (the robot's decision anywhere). A long solve reports
+//! [`Policy`] (the robot's decision anywhere). A long solve reports
 //! its progress to an [`Observer`].
 
 pub mod exact;
@@ -90,9 +90,6 @@ pub trait Solver {
 }
 
 /// What every solution reports, beside its [`Policy`]: values, termination and concept.
-///
-/// # Example
-/// See [`Solver`].
 pub trait Solution: Policy {
     /// `V(s0, b0; θ)`, the value for each true objective.
     fn values(&self) -> &DVector<f64>;
@@ -140,12 +137,6 @@ pub enum Concept {
 }
 
 /// How a solve ended.
-///
-/// # Example
-/// ```
-/// use cirl::solver::Status;
-/// assert_ne!(Status::Converged, Status::NotConverged);
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
 #[non_exhaustive]
@@ -248,9 +239,6 @@ impl Termination {
 }
 
 /// What an [`Observer`] sees of a long solve.
-///
-/// # Example
-/// See [`Observer`].
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct Progress {

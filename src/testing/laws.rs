@@ -12,9 +12,6 @@ use crate::game::{ObjectiveId, StateId};
 use crate::human::{ChoiceContext, ChoiceRule};
 
 /// A law a checked function broke: which law, on which (shrunk) input, and how.
-///
-/// # Example
-/// See [`check_belief_laws`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 #[non_exhaustive]
 pub struct LawViolation {

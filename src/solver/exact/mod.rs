@@ -186,11 +186,11 @@ impl Ctx<'_> {
     /// last evaluation of `Q(π)`, so every node is already solved.
     fn children(&mut self, t: usize, s: usize, r: usize, b: &[f64], policy: &[f64]) -> Result<Vec<Child>> {
         let tables = self.tables;
-        let nh = tables.nh(s);
+        let pi = crate::human::table(policy, tables.nh(s));
         let mut post = vec![0.0; tables.num_objectives()];
         let mut out = Vec::new();
-        for h in 0..nh {
-            let on_path = belief::transition_into(b, |k| policy[k * nh + h], &mut post);
+        for h in 0..tables.nh(s) {
+            let on_path = belief::transition_into(b, |k| pi[(h, k)], &mut post);
             let (next, prob) = tables.trans(s, r, h);
             for (&sn, &p) in next.iter().zip(prob) {
                 let node = if t + 1 < self.horizon && !tables.terminal_at(sn.index()) {

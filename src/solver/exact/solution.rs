@@ -12,9 +12,6 @@ use crate::pedagogic::Start;
 use crate::robot::{Decision, Policy};
 
 /// One successor of a node under its chosen robot action.
-///
-/// # Example
-/// See [`TreeSolution`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -33,9 +30,6 @@ pub struct Child {
 }
 
 /// A solved node `(t, s, b)`.
-///
-/// # Example
-/// See [`TreeSolution`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -81,9 +75,6 @@ impl Node {
 }
 
 /// Work done by a solve.
-///
-/// # Example
-/// See [`TreeSolution`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]

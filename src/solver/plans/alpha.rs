@@ -9,6 +9,7 @@ use super::{Plan, PlanSolution, Pruning, StepStats};
 use crate::error::{Error, Result};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
+use crate::human::{table, table_mut};
 use crate::solver::{Observer, Termination};
 use crate::tol;
 
@@ -45,17 +46,15 @@ pub(crate) fn answer(
     let nh = reward.len() / nt;
     match how {
         Answer::Rule(rule) => {
-            for th in 0..nt {
-                let ctx = ChoiceContext::new(ObjectiveId::new(th), StateId::new(s));
-                let col = th * nh..(th + 1) * nh;
-                rules::apply(rule, &ctx, &q[col.clone()], &mut pi[col])?;
+            for (th, (qc, pc)) in q.chunks(nh).zip(pi.chunks_mut(nh)).enumerate() {
+                rules::apply(rule, &ChoiceContext::new(ObjectiveId::new(th), StateId::new(s)), qc, pc)?;
             }
         }
         Answer::Fixed(p) => pi.copy_from_slice(p),
     }
+    let (pv, qv) = (table(pi, nh), table(q, nh));
     for (th, a) in alpha.iter_mut().enumerate() {
-        let col = th * nh..(th + 1) * nh;
-        *a = pi[col.clone()].iter().zip(&q[col]).fold(0.0, |acc, (p, qv)| acc + p * qv);
+        *a = pv.column(th).dot(&qv.column(th));
     }
     Ok(())
 }
@@ -136,11 +135,11 @@ pub(crate) fn slots<'a>(tables: &Tables, s: usize, r: usize, next: Option<&'a [V
 /// `cont[θ·|A_H| + h] = Σ_slots of h  prob·α_choice(θ)` for the choice `idx[j]` of each slot.
 pub(crate) fn continuation_values(slots: &[Slot<'_>], idx: &[usize], nt: usize, cont: &mut [f64]) {
     cont.fill(0.0);
-    let nh = cont.len() / nt;
+    let mut c = table_mut(cont, cont.len() / nt);
     for (sl, &i) in slots.iter().zip(idx) {
         if let Some(choices) = sl.choices {
-            for (th, v) in choices[i].alpha.iter().enumerate() {
-                cont[th * nh + sl.human] += sl.prob * v;
+            for (x, v) in c.row_mut(sl.human).iter_mut().zip(choices[i].alpha.iter()) {
+                *x += sl.prob * v;
             }
         }
     }

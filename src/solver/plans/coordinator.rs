@@ -135,17 +135,15 @@ impl Solver for CoordinatorSolver {
                     for (qi, rw) in q.iter_mut().zip(reward) {
                         *qi = rw + gamma * *qi;
                     }
+                    let qv = crate::human::table(&q, nh);
                     let mut rule = vec![0usize; nt];
                     loop {
                         for (th, &h) in rule.iter().enumerate() {
-                            a[th] = q[th * nh + h];
+                            a[th] = qv[(h, th)];
                         }
                         kept.offer(&a, || {
-                            let mut policy = vec![0.0; nh * nt];
-                            for (th, &h) in rule.iter().enumerate() {
-                                policy[th * nh + h] = 1.0;
-                            }
-                            alpha::plan(r, alpha::continuation_of(slots, &idx), &a, &policy, nt)
+                            let policy = nalgebra::DMatrix::from_fn(nh, nt, |h, th| f64::from(u8::from(rule[th] == h)));
+                            alpha::plan(r, alpha::continuation_of(slots, &idx), &a, policy.as_slice(), nt)
                         });
                         if !next_rule(&mut rule, nh) {
                             break;

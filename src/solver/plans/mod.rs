@@ -5,7 +5,7 @@
 //! A conditional plan at `(t, s)` is a robot action `a_R` and, for every human action
 //! `a_H` and next state `s'`, a continuation plan σ(a_H, s') at `(t+1, s')`. The human of
 //! objective θ knows θ and the plan, so she answers it with her choice rule (a best reply
-//! to the robot's commitment, [`Concept::Commitment`](crate::solver::Concept::Commitment)):
+//! to the robot's commitment, [`Concept::Commitment`]):
 //!
 //! ```text
 //! Q_θ(a_H) = r(s, a_H, a_R; θ) + γ·Σ_s' T(s' | s, a_H, a_R)·α_σ(a_H, s')(θ)

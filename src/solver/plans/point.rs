@@ -17,9 +17,6 @@ use crate::solver::{Observer, Solver, SweepOptions, Termination};
 use crate::tol;
 
 /// What the point-based solver did.
-///
-/// # Example
-/// See [`PointBasedSolver`].
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
@@ -471,7 +468,8 @@ impl PointBackup<'_, '_> {
                 .iter()
                 .map(|slot| {
                     let Some(choices) = slot.choices else { return 0 };
-                    let lik = |k: usize| pi[k * nh + slot.human];
+                    let pv = crate::human::table(pi, nh);
+                    let lik = |k: usize| pv[(slot.human, k)];
                     let evidence: f64 = b.iter().enumerate().map(|(k, x)| x * lik(k)).sum();
                     let values: Vec<f64> = choices
                         .iter()

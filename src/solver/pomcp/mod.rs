@@ -25,13 +25,6 @@ use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::solver::Observer;
 
 /// How long a search runs.
-///
-/// # Example
-/// ```
-/// use cirl::solver::Budget;
-/// let _ = Budget::Simulations(10_000);
-/// let _ = Budget::Time(std::time::Duration::from_millis(50)); // not reproducible
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
 #[non_exhaustive]
@@ -72,9 +65,6 @@ pub enum Budget {
 /// [`LiteralHuman::new`], a choice rule whose output is not a distribution, a custom
 /// rollout's action out of range ([`Error::IdOutOfRange`]), and
 /// [`Error::BudgetExceeded`] for a time budget that allowed no simulation.
-///
-/// # Example
-/// See [`Search`].
 #[derive(Debug, Clone)]
 pub struct Pomcp {
     human: HumanModel,

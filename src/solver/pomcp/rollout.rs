@@ -8,14 +8,12 @@ use rand::RngExt;
 use super::search::Run;
 use crate::error::Result;
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
+use crate::human::table;
 use crate::{prob, robot};
 
 /// A user rollout policy: `(tables, turn, state, sampled θ, rng) → (a_R, a_H)`. An action
 /// that the state does not have is an [`Error::IdOutOfRange`](crate::Error::IdOutOfRange)
 /// from the search.
-///
-/// # Example
-/// See [`Rollout::custom`], which wraps a closure of this type.
 pub type RolloutFn = dyn Fn(&Tables, usize, StateId, ObjectiveId, &mut dyn rand::Rng) -> ActionPair + Send + Sync;
 
 /// The policy that plays out a simulation below the tree's leaves.
@@ -75,15 +73,12 @@ pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usiz
             Rollout::Uniform => (run.rng.random_range(0..nr), run.rng.random_range(0..nh)),
             Rollout::Literal => {
                 let lit = run.literal_table()?;
-                let values: Vec<f64> = (0..nr)
-                    .map(|r| {
-                        let (pi, q) = (lit.policy_block(t, s, r), lit.q_block(t, s, r));
-                        (0..nh).map(|h| pi[theta * nh + h] * q[theta * nh + h]).sum()
-                    })
-                    .collect();
+                let column = |b: &'_ [f64]| table(b, nh).column(theta).into_owned();
+                let values: Vec<f64> =
+                    (0..nr).map(|r| column(lit.policy_block(t, s, r)).dot(&column(lit.q_block(t, s, r)))).collect();
                 let r = robot::argmax_first(&values);
-                let pi = lit.policy_block(t, s, r);
-                (r, prob::sample(nh, |h| pi[theta * nh + h], &mut run.rng))
+                let pi = column(lit.policy_block(t, s, r));
+                (r, prob::sample(nh, |h| pi[h], &mut run.rng))
             }
             Rollout::Custom(f) => {
                 let p = f(tables, t, StateId::new(s), ObjectiveId::new(theta), &mut run.rng);

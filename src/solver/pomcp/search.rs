@@ -12,7 +12,7 @@ use super::{Budget, Pomcp};
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::rules::{self, ChoiceContext};
-use crate::human::{HumanKind, LiteralHuman};
+use crate::human::{HumanKind, LiteralHuman, table};
 use crate::prob;
 use crate::solver::{Concept, Observer, Status, Termination};
 
@@ -261,10 +261,8 @@ impl<'a> Run<'a> {
         let prior = match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
             Some(lit) => (0..nr)
                 .map(|r| {
-                    let (pi, q) = (lit.policy_block(t, s, r), lit.q_block(t, s, r));
-                    (0..nt)
-                        .map(|th| self.root_belief[th] * (0..nh).map(|h| pi[th * nh + h] * q[th * nh + h]).sum::<f64>())
-                        .sum()
+                    let (pi, q) = (table(lit.policy_block(t, s, r), nh), table(lit.q_block(t, s, r), nh));
+                    (0..nt).map(|th| self.root_belief[th] * pi.column(th).dot(&q.column(th))).sum()
                 })
                 .collect(),
             None => vec![0.0; nr],
@@ -365,17 +363,17 @@ impl<'a> Run<'a> {
     /// The simulated human of θ at action node `an` (see [`Pomcp`]).
     fn human_choice(&mut self, an: usize, theta: usize, t: usize, s: usize, a: usize, nh: usize) -> Result<usize> {
         if self.cfg.human.kind() == HumanKind::Literal {
-            let pi = self.literal_table()?.policy_block(t, s, a);
-            return Ok(prob::sample(nh, |h| pi[theta * nh + h], &mut self.rng));
+            let pi = table(self.literal_table()?.policy_block(t, s, a), nh);
+            return Ok(prob::sample(nh, |h| pi[(h, theta)], &mut self.rng));
         }
         let node = &self.actions[an];
         let base = theta * nh;
         let n0 = self.cfg.prior_visits;
-        let prior = self.literal.filter(|_| n0 > 0.0).map(|l| l.q_block(t, s, a));
+        let prior = self.literal.filter(|_| n0 > 0.0).map(|l| table(l.q_block(t, s, a), nh));
         // Her statistics with the literal prior's virtual visits: Q̂ = (n·q + n0·Q_lit)/(n + n0).
         let visits = |h: usize| node.n[base + h] as f64 + prior.map_or(0.0, |_| n0);
-        let q = |h: usize| match prior {
-            Some(p) => (node.n[base + h] as f64 * node.q[base + h] + n0 * p[theta * nh + h]) / visits(h),
+        let q = |h: usize| match &prior {
+            Some(p) => (node.n[base + h] as f64 * node.q[base + h] + n0 * p[(h, theta)]) / visits(h),
             None => node.q[base + h],
         };
         let rule = self.cfg.human.rule();

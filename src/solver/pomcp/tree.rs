@@ -47,9 +47,6 @@ impl ActionNode {
 }
 
 /// A root robot action's statistics.
-///
-/// # Example
-/// See [`super::Search`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
