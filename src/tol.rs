@@ -1,6 +1,6 @@
 //! Every numerical tolerance of the crate, named in one place.
 //!
-//! These values are part of the semantics (see `docs/theory.md`): changing one can change
+//! These values are part of the semantics (`docs/semantics.md`, section 8): changing one can change
 //! which action or which equilibrium a solver returns.
 
 /// A probability vector is accepted when `|Σ p − 1| ≤ DISTRIBUTION_SUM`.

@@ -241,7 +241,7 @@ impl Recipe {
     }
 }
 
-/// ChefWorld as the paper's text describes it (§3, `semantics.md`).
+/// ChefWorld as the paper's text describes it (§3; `docs/semantics.md`, section 7).
 ///
 /// - State: a [`Kitchen`]; start all absent.
 /// - Human actions: wait, chop spinach, chop tomatoes, slice bread. Robot actions: the

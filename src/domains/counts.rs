@@ -63,7 +63,7 @@ fn join(c: &[u8]) -> String {
     c.iter().map(u8::to_string).collect::<Vec<_>>().join(",")
 }
 
-/// Count ChefWorld (`semantics.md`).
+/// Count ChefWorld, the encoding behind Table 1 (`docs/semantics.md`, section 7).
 ///
 /// - n ingredients, each a count in `0..=cap`; start all zero.
 /// - Both agents: wait, add one unit of ingredient 0, …, n−1 (in that order).
