@@ -365,7 +365,10 @@ fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) ->
         t.num_states(),
         if args.infinite { "none".to_string() } else { t.horizon().map_or("none".to_string(), |h| h.to_string()) },
         t.discount(),
-        args.beta,
+        match args.beta {
+            RuleSpec::Boltzmann { beta } => beta.to_string(),
+            other => other.to_string(),
+        },
         args.human,
         args.solver,
         if args.solver == SolverKind::Tree { format!(", selection {:?}", args.selection) } else { String::new() }

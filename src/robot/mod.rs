@@ -131,8 +131,10 @@ pub trait Policy {
     fn tables(&self) -> &Arc<Tables>;
 
     /// The robot's belief at the start of an episode (the prior the policy was computed
-    /// with).
-    fn prior(&self) -> &DVector<f64>;
+    /// with). Default: the prior of its tables.
+    fn prior(&self) -> &DVector<f64> {
+        self.tables().prior()
+    }
 
     /// The number of turns the policy covers, or `None` for a stationary policy.
     fn horizon(&self) -> Option<usize>;

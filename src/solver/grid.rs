@@ -383,9 +383,6 @@ impl Policy for GridSolution {
     fn tables(&self) -> &Arc<Tables> {
         &self.tables
     }
-    fn prior(&self) -> &DVector<f64> {
-        self.tables.prior()
-    }
     fn horizon(&self) -> Option<usize> {
         self.horizon
     }

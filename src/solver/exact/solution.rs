@@ -212,9 +212,6 @@ impl Policy for TreeSolution {
     fn tables(&self) -> &Arc<Tables> {
         &self.tables
     }
-    fn prior(&self) -> &DVector<f64> {
-        self.tables.prior()
-    }
     fn horizon(&self) -> Option<usize> {
         Some(self.horizon)
     }

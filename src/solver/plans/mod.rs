@@ -317,9 +317,6 @@ impl Policy for PlanSolution {
     fn tables(&self) -> &Arc<Tables> {
         &self.tables
     }
-    fn prior(&self) -> &DVector<f64> {
-        self.tables.prior()
-    }
     fn horizon(&self) -> Option<usize> {
         self.horizon
     }
