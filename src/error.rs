@@ -163,16 +163,34 @@ pub enum Error {
     /// taken the observed action (eq. 2 is undefined).
     #[error("zero evidence: the observed action has probability 0 under every objective in the belief's support")]
     ZeroEvidence,
-    /// A solver would need more work than its budget allows (for example the coordinator
-    /// POMDP's |A_H|^|Θ|·|A_R| actions, or exact plan enumeration on a large game).
-    #[error("{what}: {needed:e} needed, budget {limit}")]
+    /// A computation would need more memory or work than its budget allows: the
+    /// [`Limits`](crate::limits::Limits) of the game (bytes of tables, tree nodes, grid
+    /// points, …; steps of work), or a solver's own budget (for example the coordinator
+    /// POMDP's |A_H|^|Θ|·|A_R| candidate plans). It is raised before the memory is
+    /// allocated, or as soon as the count passes the limit.
+    #[error("{what}: {needed:e} needed, limit {limit} (raise it with {setting})")]
     BudgetExceeded {
-        /// What was counted.
+        /// What was counted (`"bytes of the belief tree"`, …).
         what: &'static str,
         /// How many would be needed (at least; may be a lower bound).
         needed: f64,
-        /// The budget.
+        /// The limit.
         limit: u64,
+        /// The setting that raises the limit (`"Limits::with_memory"`,
+        /// `"Limits::with_work"`, `"PlanSolver::with_budget"`, …).
+        setting: &'static str,
+    },
+    /// A computed value is NaN or infinite: finite inputs whose sums overflow (rewards of
+    /// 1e308 over several turns), or a user's rollout or choice rule that returned one.
+    /// No solver returns such a value as a result, and no writer writes one.
+    #[error("{what} is not finite ({value}){}", context.as_deref().map(|c| format!(" at {c}")).unwrap_or_default())]
+    NonFinite {
+        /// Which quantity (`"node value"`, `"grid value"`, …).
+        what: &'static str,
+        /// Where, if it applies.
+        context: Option<String>,
+        /// The value found.
+        value: f64,
     },
     /// A valid request that this solver or format does not support, such as the
     /// coordinator baseline with a Boltzmann human.

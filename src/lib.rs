@@ -75,6 +75,7 @@ pub mod eval;
 pub mod game;
 mod hash;
 pub mod human;
+pub mod limits;
 pub mod pedagogic;
 pub mod pomdp;
 mod prob;

@@ -6,16 +6,7 @@ use std::hash::BuildHasherDefault;
 
 use crate::error::{Error, Result};
 use crate::hash::FxHasher;
-
-/// The most grid points a [`SimplexGrid`] may have.
-///
-/// # Example
-/// ```
-/// use cirl::belief::{MAX_GRID_POINTS, SimplexGrid};
-/// assert!(MAX_GRID_POINTS >= 1_000_000);
-/// assert!(SimplexGrid::new(20, 100).is_err()); // C(119, 19) points
-/// ```
-pub const MAX_GRID_POINTS: u64 = 10_000_000;
+use crate::limits::{self, Limits};
 
 /// The grid of beliefs over `n` objectives whose entries are multiples of `1/k`: the
 /// `C(k + n − 1, n − 1)` points `b = c / k` with `c` a vector of non-negative integers
@@ -58,27 +49,84 @@ pub struct SimplexGrid {
 }
 
 impl SimplexGrid {
-    /// The grid over `objectives` objectives at resolution `k`.
+    /// The grid over `objectives` objectives at resolution `k`, within the default
+    /// [`Limits`].
     ///
     /// # Errors
-    /// [`Error::EmptySet`] for 0 objectives; [`Error::InvalidParameter`] for `k = 0`;
-    /// [`Error::BudgetExceeded`] for more than [`MAX_GRID_POINTS`] points.
+    /// As [`with_limits`](Self::with_limits).
     pub fn new(objectives: usize, k: usize) -> Result<Self> {
+        Self::with_limits(objectives, k, &Limits::default())
+    }
+
+    /// The grid over `objectives` objectives at resolution `k`, if its
+    /// `C(k + n − 1, n − 1)` points fit in the memory budget.
+    ///
+    /// # Errors
+    /// [`Error::EmptySet`] for 0 objectives; [`Error::InvalidParameter`] for `k = 0` or
+    /// `k > 2^32 − 1` (grid coordinates are 32-bit counts); [`Error::BudgetExceeded`]
+    /// if the points (`n` coordinates each, and an index entry) would need more than the
+    /// memory budget. The count is estimated in floating point before anything is
+    /// allocated.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{Error, belief::SimplexGrid, limits::Limits};
+    /// assert!(SimplexGrid::new(20, 100).is_err()); // C(119, 19) ≈ 7·10^20 points
+    /// let small = Limits::default().with_memory(1 << 20)?;
+    /// let e = SimplexGrid::with_limits(4, 40, &small).unwrap_err(); // 12 341 points, 1.6 MB
+    /// assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+    /// assert_eq!(SimplexGrid::with_limits(4, 10, &small)?.len(), 286);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn with_limits(objectives: usize, k: usize, limits: &Limits) -> Result<Self> {
         if objectives == 0 {
             return Err(Error::EmptySet { what: "objectives of a belief grid", context: None });
         }
         crate::prob::check_resolution(k)?;
-        // C(k + n − 1, n − 1) as f64, to refuse huge grids before allocating.
-        let size: f64 = (1..objectives).map(|i| (k + i) as f64 / i as f64).product();
-        if size > MAX_GRID_POINTS as f64 + 0.5 {
-            return Err(Error::BudgetExceeded { what: "belief grid points", needed: size, limit: MAX_GRID_POINTS });
-        }
-        let mut counts = Vec::new();
+        let Ok(k32) = u32::try_from(k) else {
+            return Err(Error::InvalidParameter {
+                name: "resolution",
+                value: k as f64,
+                expected: "a grid resolution of at most 2^32 − 1",
+            });
+        };
+        let size = Self::count(objectives, k);
+        limits.check_memory("bytes of the belief grid's points", size * Self::bytes_per_point(objectives))?;
+        let points_len = size as usize; // exact: the estimate fits in memory, so in usize
+        let mut points = Vec::with_capacity(points_len);
+        let mut index = HashMap::with_capacity_and_hasher(points_len, BuildHasherDefault::default());
         let mut c = vec![0u32; objectives];
-        compositions(0, k as u32, &mut c, &mut counts);
-        let points = counts.iter().map(|c| c.iter().map(|&x| f64::from(x) / k as f64).collect()).collect();
-        let index = counts.into_iter().enumerate().map(|(i, c)| (c.into_boxed_slice(), i)).collect();
+        c[0] = k32;
+        loop {
+            points.push(c.iter().map(|&x| f64::from(x) / k as f64).collect());
+            index.insert(c.clone().into_boxed_slice(), points.len() - 1);
+            if !next_composition(&mut c) {
+                break;
+            }
+        }
         Ok(Self { dim: objectives, resolution: k, points, index })
+    }
+
+    /// `C(k + n − 1, n − 1)`, in floating point: exact while the count is below 2^53, and
+    /// `+∞` once it passes 10^30 (no grid is that large). It takes `min(k, n − 1)` steps,
+    /// each factor at least 1, so it stops early on huge inputs.
+    pub(crate) fn count(objectives: usize, k: usize) -> f64 {
+        let top = k as f64 + (objectives as f64 - 1.0); // k + n − 1
+        let m = k.min(objectives.saturating_sub(1));
+        let mut c = 1.0f64;
+        for i in 1..=m {
+            c = c * (top - m as f64 + i as f64) / i as f64;
+            if c > 1e30 {
+                return f64::INFINITY;
+            }
+        }
+        c.round()
+    }
+
+    /// The estimated bytes of one grid point: its coordinates, its index key and the
+    /// containers' overhead.
+    pub(crate) fn bytes_per_point(objectives: usize) -> f64 {
+        limits::bytes::<f64>(objectives as f64) + limits::bytes::<u32>(objectives as f64) + 80.0
     }
 
     /// The number of grid points.
@@ -232,18 +280,24 @@ impl From<SimplexGrid> for GridShape {
     }
 }
 
-/// All vectors of non-negative integers summing to `left` from position `i` on, in
-/// lexicographically decreasing order.
-fn compositions(i: usize, left: u32, c: &mut Vec<u32>, out: &mut Vec<Vec<u32>>) {
-    if i + 1 == c.len() {
-        c[i] = left;
-        out.push(c.clone());
-        return;
+/// The composition after `c` in lexicographically decreasing order (same sum), in place;
+/// false after the last one, `(0, …, 0, k)`. Decrements the last non-zero entry before
+/// the end and moves everything after it, plus one, to the next position.
+fn next_composition(c: &mut [u32]) -> bool {
+    let n = c.len();
+    if n < 2 {
+        return false;
     }
-    for x in (0..=left).rev() {
-        c[i] = x;
-        compositions(i + 1, left - x, c, out);
+    let Some(i) = (0..n - 1).rev().find(|&i| c[i] > 0) else {
+        return false;
+    };
+    let tail: u32 = c[i + 1..].iter().sum();
+    c[i] -= 1;
+    c[i + 1] = tail + 1;
+    for x in &mut c[i + 2..] {
+        *x = 0;
     }
+    true
 }
 
 #[cfg(test)]
@@ -277,5 +331,27 @@ mod tests {
         assert!(matches!(SimplexGrid::new(0, 2), Err(Error::EmptySet { .. })));
         assert!(matches!(SimplexGrid::new(2, 0), Err(Error::InvalidParameter { .. })));
         assert!(matches!(SimplexGrid::new(20, 100), Err(Error::BudgetExceeded { .. })));
+        // Sizes that would wrap or truncate are refused before anything is allocated.
+        assert!(matches!(SimplexGrid::new(2, usize::MAX), Err(Error::InvalidParameter { .. })));
+        assert!(matches!(SimplexGrid::new(1, 1 << 32), Err(Error::InvalidParameter { .. })));
+        assert!(matches!(SimplexGrid::new(1000, 2), Err(Error::BudgetExceeded { .. })));
+        assert!(matches!(SimplexGrid::new(usize::MAX, 1), Err(Error::BudgetExceeded { .. })));
+        // The largest resolution is fine where the grid is small: one objective, one point.
+        let g = SimplexGrid::new(1, u32::MAX as usize).unwrap();
+        assert_eq!(g.points(), &[vec![1.0]]);
+    }
+
+    #[test]
+    fn compositions_come_in_lexicographically_decreasing_order() {
+        let g = SimplexGrid::new(3, 2).unwrap();
+        let want =
+            [[1.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 1.0, 0.0], [0.0, 0.5, 0.5], [0.0, 0.0, 1.0]];
+        assert_eq!(g.points().len(), want.len());
+        for (p, w) in g.points().iter().zip(want) {
+            assert_eq!(p.as_slice(), &w);
+        }
+        for (n, k) in [(2, 7), (4, 5), (5, 3)] {
+            assert_eq!(SimplexGrid::new(n, k).unwrap().len() as f64, SimplexGrid::count(n, k));
+        }
     }
 }

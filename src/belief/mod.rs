@@ -8,7 +8,7 @@
 
 mod grid;
 
-pub use grid::{MAX_GRID_POINTS, SimplexGrid};
+pub use grid::SimplexGrid;
 
 use nalgebra::DVector;
 

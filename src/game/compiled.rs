@@ -11,33 +11,55 @@ use nalgebra::DVector;
 use super::episode::{Episode, EpisodeStep, Trajectory};
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::error::{Error, Result};
+use crate::limits::{Limits, bytes};
 use crate::prob;
 
-/// Options of [`CompiledGame::with_options`].
+/// Options of [`CompiledGame::with_options`]: a state limit, and the memory and work
+/// budget ([`Limits`]) that the compilation and everything run on the compiled game
+/// honour.
 ///
 /// # Example
 /// ```
-/// use cirl::{Error, domains::ChefWorld, game::{CompileOptions, CompiledGame}};
+/// use cirl::{Error, domains::ChefWorld, game::{CompileOptions, CompiledGame}, limits::Limits};
 /// let opts = CompileOptions::default().with_max_states(5);
 /// assert_eq!(opts.max_states(), 5);
 /// let e = CompiledGame::with_options(&ChefWorld::paper(), opts).unwrap_err();
 /// assert_eq!(e, Error::TooManyStates { limit: 5 });
+/// // 2 KB cannot hold the paper's ChefWorld tables.
+/// let opts = CompileOptions::default().with_limits(Limits::default().with_memory(2000)?);
+/// let e = CompiledGame::with_options(&ChefWorld::paper(), opts).unwrap_err();
+/// assert!(matches!(e, Error::BudgetExceeded { what: "bytes of the compiled tables", .. }), "{e}");
+/// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct CompileOptions {
     max_states: usize,
+    #[cfg_attr(feature = "serde", serde(default))]
+    limits: Limits,
 }
 
 impl Default for CompileOptions {
-    /// At most 1 000 000 states.
+    /// At most 1 000 000 states, the default [`Limits`].
     fn default() -> Self {
-        Self { max_states: 1_000_000 }
+        Self { max_states: 1_000_000, limits: Limits::default() }
     }
 }
 
 impl CompileOptions {
+    /// The memory and work budget of the compilation (the tables' entries are counted
+    /// before they are stored) and of every solver run on the compiled game.
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// The budget.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
     /// Stop with [`Error::TooManyStates`] past `max_states` reachable states (a guard
     /// against games that are not finite).
     pub fn with_max_states(mut self, max_states: usize) -> Self {
@@ -49,6 +71,15 @@ impl CompileOptions {
     pub fn max_states(&self) -> usize {
         self.max_states
     }
+}
+
+/// Supports up to this long merge repeated successors by a linear scan; longer ones use a
+/// hash map, so that merging is linear in the support.
+const LINEAR_MERGE: usize = 32;
+
+/// A byte estimate as a count for a [`crate::limits::Meter`] (saturating).
+fn to_u64(x: f64) -> u64 {
+    if x >= u64::MAX as f64 { u64::MAX } else { x as u64 }
 }
 
 /// The user's labels: what the typed views map ids back to.
@@ -159,6 +190,14 @@ impl<G: CirlGame> CompiledGame<G> {
         let mut trans_next: Vec<StateId> = Vec::new();
         let mut trans_prob = Vec::new();
 
+        // Bytes of the tables and labels, counted before each block is stored.
+        let mut memory = options.limits.memory_meter("bytes of the compiled tables");
+        let state_bytes = 2.0 * bytes::<G::State>(1.0) + 64.0;
+        memory.add(to_u64(bytes::<G::Objective>(nt as f64) + state_bytes))?;
+        // Positions of the successors of one (s, a_H, a_R) seen so far, for supports too
+        // long for a linear scan.
+        let mut seen: HashMap<StateId, usize> = HashMap::new();
+
         let mut i = 0;
         while i < states.len() {
             let s = states[i].clone();
@@ -179,6 +218,16 @@ impl<G: CirlGame> CompiledGame<G> {
                 check_distinct("robot action", &rs)?;
                 (hs, rs)
             };
+            // This state's rewards (|A_R|·|A_H|·|Θ| entries), offsets and labels, before
+            // any of them is computed.
+            let (nh_f, nr_f) = (hs.len() as f64, rs.len() as f64);
+            memory.add(to_u64(
+                bytes::<f64>(nr_f * nh_f * nt as f64)
+                    + bytes::<usize>(nr_f * nh_f)
+                    + bytes::<G::HumanAction>(nh_f)
+                    + bytes::<G::RobotAction>(nr_f)
+                    + state_bytes,
+            ))?;
             for ar in &rs {
                 // The reward block of (s, a_R): |A_H| × |Θ|, column-major (θ·|A_H| + h).
                 let base = rewards.len();
@@ -204,6 +253,8 @@ impl<G: CirlGame> CompiledGame<G> {
                     let probs: Vec<f64> = support.iter().map(|(_, p)| *p).collect();
                     prob::check_distribution("transition", Some(&tctx), &probs)?;
                     let start = trans_next.len();
+                    let long = support.len() > LINEAR_MERGE;
+                    seen.clear();
                     for (next, p) in support {
                         if p == 0.0 {
                             continue;
@@ -220,10 +271,19 @@ impl<G: CirlGame> CompiledGame<G> {
                                 id
                             }
                         };
-                        // Repeated successors are summed.
-                        match trans_next[start..].iter().position(|&k| k == j) {
-                            Some(k) => trans_prob[start + k] += p,
+                        // Repeated successors are summed, in the order of first appearance.
+                        let found = if long {
+                            seen.get(&j).copied()
+                        } else {
+                            trans_next[start..].iter().position(|&k| k == j).map(|k| start + k)
+                        };
+                        match found {
+                            Some(k) => trans_prob[k] += p,
                             None => {
+                                memory.add(to_u64(bytes::<(StateId, f64)>(1.0)))?;
+                                if long {
+                                    seen.insert(j, trans_next.len());
+                                }
                                 trans_next.push(j);
                                 trans_prob.push(p);
                             }
@@ -256,6 +316,7 @@ impl<G: CirlGame> CompiledGame<G> {
             discount,
             horizon,
             fingerprint: 0,
+            limits: options.limits,
         };
         tables.set_prior(game.prior())?;
         tables.fingerprint = tables.compute_fingerprint();
@@ -301,6 +362,21 @@ impl<G: CirlGame> CompiledGame<G> {
     /// ```
     pub fn with_horizon(&self, horizon: Option<usize>) -> Result<Self> {
         Ok(Self { tables: Arc::new(self.tables.with_horizon(horizon)?), labels: Arc::clone(&self.labels) })
+    }
+
+    /// The same game with another memory and work budget ([`crate::limits`]); the tables
+    /// are copied only if they are shared.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::ChefWorld, game::CompiledGame, limits::Limits};
+    /// let g = CompiledGame::new(&ChefWorld::paper())?.with_limits(Limits::default().with_memory(1 << 30)?);
+    /// assert_eq!(g.tables().limits().memory(), 1 << 30);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn with_limits(mut self, limits: Limits) -> Self {
+        Arc::make_mut(&mut self.tables).limits = limits;
+        self
     }
 
     /// Checks that `tables` (of a solution, a policy or a robot) belong to this game.

@@ -7,6 +7,7 @@ use nalgebra::{DMatrixView, DVector};
 use super::{ActionPair, ObjectiveId, RobotActionId, StateId};
 use crate::error::{Error, Result};
 use crate::hash::FxHasher;
+use crate::limits::Limits;
 use crate::prob;
 
 /// The game ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ and its horizon as flat arrays over dense
@@ -62,6 +63,9 @@ pub struct Tables {
     pub(crate) discount: f64,
     pub(crate) horizon: Option<usize>,
     pub(crate) fingerprint: u64,
+    /// The memory and work budget of everything run on these tables (not part of the
+    /// fingerprint: it does not change the game).
+    pub(crate) limits: Limits,
 }
 
 impl Tables {
@@ -242,6 +246,29 @@ impl Tables {
         Ok(out)
     }
 
+    /// The memory and work budget that every solver, evaluator and policy run on these
+    /// tables honours ([`crate::limits`]); set when the game is compiled
+    /// ([`CompileOptions::with_limits`](super::CompileOptions::with_limits)).
+    pub fn limits(&self) -> &Limits {
+        &self.limits
+    }
+
+    /// The same tables with another budget. The fingerprint is unchanged: solutions of
+    /// these tables still belong to the game.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{domains::ChefWorld, game::CompiledGame, limits::Limits};
+    /// let g = CompiledGame::new(&ChefWorld::paper())?;
+    /// let t = g.tables().with_limits(Limits::default().with_work(1000)?);
+    /// assert_eq!(t.limits().work(), 1000);
+    /// assert_eq!(t.fingerprint(), g.tables().fingerprint());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn with_limits(&self, limits: Limits) -> Self {
+        Self { limits, ..self.clone() }
+    }
+
     /// Checks that `other` has the same dynamics as these tables (equal fingerprints).
     ///
     /// # Errors
@@ -419,6 +446,8 @@ pub(crate) struct TablesData {
     discount: f64,
     horizon: Option<usize>,
     fingerprint: u64,
+    #[serde(default)]
+    limits: Limits,
 }
 
 #[cfg(feature = "serde")]
@@ -493,6 +522,7 @@ impl TryFrom<TablesData> for Tables {
             discount: d.discount,
             horizon: d.horizon,
             fingerprint: 0,
+            limits: d.limits,
         };
         t.set_prior(d.prior.iter().copied().collect())?;
         t.fingerprint = t.compute_fingerprint();

@@ -388,106 +388,213 @@ impl Backup {
         Ok(())
     }
 
-    /// The core of [`solve`](Self::solve) for validated input.
+    /// The core of [`solve`](Self::solve) for validated input, with a continuation that
+    /// is always ready.
     pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
-        let n = stage.reward.len();
-        let nt = stage.belief.len();
-        let uniform = || vec![1.0 / (n / nt) as f64; n];
-        let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
-        Ok(match self.selection {
-            Selection::LiteralStart => self.iterate(stage, literal()?.to_vec(), Start::Literal, continuation)?,
-            Selection::UniformStart => self.iterate(stage, uniform(), Start::Uniform, continuation)?,
-            Selection::PayoffDominant => {
-                let literal = literal()?;
-                let lit = self.iterate(stage, literal.to_vec(), Start::Literal, continuation)?;
-                let uniform = uniform();
-                if literal.iter().zip(&uniform).all(|(a, b)| a.to_bits() == b.to_bits()) {
-                    // The two starts coincide, so do their fixed points: the literal one is kept.
-                    return Ok(lit);
-                }
-                let uni = self.iterate(stage, uniform, Start::Uniform, continuation)?;
-                let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
-                let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
-                best.runs = 2;
-                best.iterations = iterations;
-                best.nonconverged = nonconverged;
-                best
-            }
-        })
+        let mut run = StageRun::new(Mode::Select);
+        let mut ready = |h: HumanActionId, b: &[f64], out: &mut [f64]| continuation(h, b, out).map(|()| true);
+        run.resume(self, stage, &mut ready)?.ok_or_else(stalled)
     }
 
-    /// Evaluates `Q(π)` for a fixed policy `π` (no iteration): the literal human model,
-    /// where the likelihood of eq. 2 is `π_lit` itself.
-    pub(crate) fn evaluate(
-        &self,
-        stage: &Stage<'_>,
-        policy: Vec<f64>,
-        continuation: &mut Continuation<'_>,
-    ) -> Result<FixedPoint> {
-        let mut scratch = Scratch::new(stage.belief.len());
-        let mut q = vec![0.0; policy.len()];
-        self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
-        Ok(finish(stage, policy, q, Start::Literal, 1, 0, 0.0))
-    }
-
-    fn iterate(
-        &self,
-        stage: &Stage<'_>,
-        mut policy: Vec<f64>,
-        start: Start,
-        continuation: &mut Continuation<'_>,
-    ) -> Result<FixedPoint> {
-        let nt = stage.belief.len();
-        let nh = policy.len() / nt;
-        let mut scratch = Scratch::new(nt);
-        let mut q = vec![0.0; policy.len()];
-        let mut next = vec![0.0; policy.len()];
-        let damping = self.options.damping;
-        let mut delta = f64::INFINITY;
-        for k in 1..=self.options.max_iterations {
-            self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
-            for (th, (qc, nc)) in q.chunks(nh).zip(next.chunks_mut(nh)).enumerate() {
-                rules::apply(&*self.rule, &ChoiceContext::new(ObjectiveId::new(th), stage.state), qc, nc)?;
-            }
-            delta = policy.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            if delta < self.options.tolerance {
-                // (policy, q) is a consistent pair, with rule(q) within tolerance of policy.
-                return Ok(finish(stage, policy, q, start, k, 0, delta));
-            }
-            if damping < 1.0 {
-                for (p, n) in policy.iter_mut().zip(&next) {
-                    *p = (1.0 - damping) * *p + damping * n;
-                }
-            } else {
-                std::mem::swap(&mut policy, &mut next);
-            }
-        }
-        self.q_of(stage, &policy, &mut q, &mut scratch, continuation)?;
-        Ok(finish(stage, policy, q, start, self.options.max_iterations + 1, 1, delta))
-    }
-
-    /// `Q(π)[h][θ] = r[h][θ] + γ·C(h, f_b(b, π(h | ·)))[θ]`.
-    fn q_of(
-        &self,
-        stage: &Stage<'_>,
-        policy: &[f64],
-        q: &mut [f64],
-        scratch: &mut Scratch,
-        continuation: &mut Continuation<'_>,
-    ) -> Result<()> {
-        let nh = policy.len() / stage.belief.len();
-        let (pi, r, mut q) = (table(policy, nh), table(stage.reward, nh), table_mut(q, nh));
-        for h in 0..nh {
-            belief::transition_into(stage.belief, |k| pi[(h, k)], &mut scratch.posterior);
-            continuation(HumanActionId::new(h), &scratch.posterior, &mut scratch.cont)?;
-            for (th, c) in scratch.cont.iter().enumerate() {
-                q[(h, th)] = r[(h, th)] + self.discount * c;
-            }
+    /// The rule applied to every column of `q`, written into `out`.
+    fn apply_rule(&self, stage: &Stage<'_>, q: &[f64], out: &mut [f64]) -> Result<()> {
+        let nh = q.len() / stage.belief.len();
+        for (th, (qc, nc)) in q.chunks(nh).zip(out.chunks_mut(nh)).enumerate() {
+            rules::apply(&*self.rule, &ChoiceContext::new(ObjectiveId::new(th), stage.state), qc, nc)?;
         }
         Ok(())
     }
 }
 
+/// The error of a resumable run that reports pending under a continuation that is always
+/// ready. It cannot happen; this is the typed answer if it ever did.
+pub(crate) fn stalled() -> Error {
+    Error::Unsupported {
+        what: "a pedagogic backup",
+        reason: "its continuation stalled; this is a bug of the crate, please report it".to_string(),
+    }
+}
+
+/// A continuation that may not be able to answer yet: `Ok(false)` means that the value
+/// it needs (a deeper node) is not solved; the run stops there and is resumed later.
+pub(crate) type Resumable<'a> = dyn FnMut(HumanActionId, &[f64], &mut [f64]) -> Result<bool> + 'a;
+
+/// What a [`StageRun`] computes.
+#[derive(Debug, Clone)]
+pub(crate) enum Mode {
+    /// The fixed points of eq. 4 with the backup's selection rule.
+    Select,
+    /// `Q(π)` for a fixed policy (the literal model).
+    Evaluate(Vec<f64>),
+}
+
+/// The fixed point of one stage in progress, resumable at every call of its
+/// continuation: the same iterations as a direct solve, in the same order, so the result
+/// is bit for bit the same. The exact solver keeps one per pending node on an explicit
+/// stack instead of recursing into the next turn.
+#[derive(Debug, Clone)]
+pub(crate) struct StageRun {
+    mode: Mode,
+    /// The literal-start result of a payoff-dominant selection, once it is known.
+    literal_done: Option<FixedPoint>,
+    iter: Option<Iteration>,
+}
+
+/// One start's iteration `π ← rule(Q(π))` in progress.
+#[derive(Debug, Clone)]
+struct Iteration {
+    start: Start,
+    policy: Vec<f64>,
+    q: Vec<f64>,
+    next: Vec<f64>,
+    scratch: Scratch,
+    /// The evaluation of `Q` in progress (1-based); `max_iterations + 1` is the final
+    /// evaluation of a run that did not converge.
+    k: usize,
+    /// The next human action whose `Q` row is to be computed.
+    h: usize,
+    delta: f64,
+}
+
+impl Iteration {
+    fn new(policy: Vec<f64>, start: Start, nt: usize) -> Self {
+        let n = policy.len();
+        Self {
+            start,
+            policy,
+            q: vec![0.0; n],
+            next: vec![0.0; n],
+            scratch: Scratch::new(nt),
+            k: 1,
+            h: 0,
+            delta: f64::INFINITY,
+        }
+    }
+
+    /// Computes the rows `h..` of `Q(π)[h][θ] = r[h][θ] + γ·C(h, f_b(b, π(h | ·)))[θ]`;
+    /// false if the continuation is pending (the rows before stay computed).
+    fn q_rows(&mut self, backup: &Backup, stage: &Stage<'_>, continuation: &mut Resumable<'_>) -> Result<bool> {
+        let nh = self.policy.len() / stage.belief.len();
+        let (pi, r) = (table(&self.policy, nh), table(stage.reward, nh));
+        let mut q = table_mut(&mut self.q, nh);
+        while self.h < nh {
+            let h = self.h;
+            belief::transition_into(stage.belief, |k| pi[(h, k)], &mut self.scratch.posterior);
+            if !continuation(HumanActionId::new(h), &self.scratch.posterior, &mut self.scratch.cont)? {
+                return Ok(false);
+            }
+            for (th, c) in self.scratch.cont.iter().enumerate() {
+                q[(h, th)] = r[(h, th)] + backup.discount * c;
+            }
+            self.h += 1;
+        }
+        self.h = 0;
+        Ok(true)
+    }
+
+    /// Runs the iteration on: `Some` fixed point when it has converged or hit the cap,
+    /// `None` if the continuation is pending.
+    fn resume(
+        &mut self,
+        backup: &Backup,
+        stage: &Stage<'_>,
+        continuation: &mut Resumable<'_>,
+    ) -> Result<Option<FixedPoint>> {
+        let max = backup.options.max_iterations;
+        let damping = backup.options.damping;
+        loop {
+            if !self.q_rows(backup, stage, continuation)? {
+                return Ok(None);
+            }
+            if self.k > max {
+                let (policy, q) = (std::mem::take(&mut self.policy), std::mem::take(&mut self.q));
+                return Ok(Some(finish(stage, policy, q, self.start, max + 1, 1, self.delta)));
+            }
+            backup.apply_rule(stage, &self.q, &mut self.next)?;
+            self.delta = self.policy.iter().zip(&self.next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            if self.delta < backup.options.tolerance {
+                // (policy, q) is a consistent pair, with rule(q) within tolerance of policy.
+                let (policy, q) = (std::mem::take(&mut self.policy), std::mem::take(&mut self.q));
+                return Ok(Some(finish(stage, policy, q, self.start, self.k, 0, self.delta)));
+            }
+            if damping < 1.0 {
+                for (p, n) in self.policy.iter_mut().zip(&self.next) {
+                    *p = (1.0 - damping) * *p + damping * n;
+                }
+            } else {
+                std::mem::swap(&mut self.policy, &mut self.next);
+            }
+            self.k += 1;
+        }
+    }
+}
+
+impl StageRun {
+    pub(crate) fn new(mode: Mode) -> Self {
+        Self { mode, literal_done: None, iter: None }
+    }
+
+    /// Runs on until the stage's fixed point is selected (`Some`) or the continuation is
+    /// pending (`None`; call again with the same stage once the value it needs exists).
+    pub(crate) fn resume(
+        &mut self,
+        backup: &Backup,
+        stage: &Stage<'_>,
+        continuation: &mut Resumable<'_>,
+    ) -> Result<Option<FixedPoint>> {
+        let n = stage.reward.len();
+        let nt = stage.belief.len();
+        let uniform = || vec![1.0 / (n / nt) as f64; n];
+        let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
+        loop {
+            if self.iter.is_none() {
+                let (policy, start) = match (&self.mode, backup.selection, &self.literal_done) {
+                    (Mode::Evaluate(pi), ..) => (pi.clone(), Start::Literal),
+                    (_, Selection::UniformStart, _) => (uniform(), Start::Uniform),
+                    (_, Selection::LiteralStart, _) | (_, Selection::PayoffDominant, None) => {
+                        (literal()?.to_vec(), Start::Literal)
+                    }
+                    (_, Selection::PayoffDominant, Some(_)) => (uniform(), Start::Uniform),
+                };
+                self.iter = Some(Iteration::new(policy, start, nt));
+            }
+            let Some(iter) = self.iter.as_mut() else { return Err(stalled()) };
+            if let Mode::Evaluate(_) = self.mode {
+                // Q(π) for the fixed policy: one evaluation, no iteration.
+                if !iter.q_rows(backup, stage, continuation)? {
+                    return Ok(None);
+                }
+                let (policy, q) = (std::mem::take(&mut iter.policy), std::mem::take(&mut iter.q));
+                return Ok(Some(finish(stage, policy, q, Start::Literal, 1, 0, 0.0)));
+            }
+            let Some(fp) = iter.resume(backup, stage, continuation)? else { return Ok(None) };
+            self.iter = None;
+            match (backup.selection, self.literal_done.take()) {
+                (Selection::PayoffDominant, None) => {
+                    let literal = literal()?;
+                    if literal.iter().zip(&uniform()).all(|(a, b)| a.to_bits() == b.to_bits()) {
+                        // The two starts coincide, so do their fixed points: the literal one is kept.
+                        return Ok(Some(fp));
+                    }
+                    self.literal_done = Some(fp);
+                }
+                (Selection::PayoffDominant, Some(lit)) => {
+                    let uni = fp;
+                    let (iterations, nonconverged) =
+                        (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
+                    let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
+                    best.runs = 2;
+                    best.iterations = iterations;
+                    best.nonconverged = nonconverged;
+                    return Ok(Some(best));
+                }
+                _ => return Ok(Some(fp)),
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
 struct Scratch {
     posterior: Vec<f64>,
     cont: Vec<f64>,

@@ -88,6 +88,7 @@ impl Pomdp {
             "coordinator POMDP rows (actions × states)",
             rules * nr as f64 * (ns * nt) as f64,
             MAX_COORDINATOR_ROWS,
+            "a fixed limit of the export (MAX_COORDINATOR_ROWS)",
         )?;
         let rules = rules as usize;
         let states: Vec<String> = (0..ns).flat_map(|s| (0..nt).map(move |th| format!("s{s}_th{th}"))).collect();

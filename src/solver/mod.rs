@@ -35,7 +35,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
-use crate::pedagogic::{Backup, FixedPoint, Stage};
+use crate::pedagogic::{Backup, FixedPoint, Mode, Stage, StageRun};
 use crate::robot::{self, Policy};
 
 /// A solver of finite CIRL games: a configured algorithm that turns tables into a
@@ -316,37 +316,87 @@ pub(crate) fn node_backup(
     b: &[f64],
     mut continuation: impl FnMut(usize, usize, &[f64], &mut [f64]) -> Result<()>,
 ) -> Result<NodeBackup> {
-    let nr = tables.nr(s);
-    let mut fixed_points: Vec<FixedPoint> = Vec::with_capacity(nr);
-    let mut counts = (0, 0, 0);
-    for r in 0..nr {
-        let stage = Stage {
-            state: StateId::new(s),
-            belief: b,
-            reward: tables.reward_block(s, r),
-            literal: literal.map(|l| l.policy_block(t, s, r)),
-        };
-        let mut cont =
-            |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);
-        let fp = match kind {
-            HumanKind::Literal => {
-                let pi = stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec();
-                backup.evaluate(&stage, pi, &mut cont)?
-            }
-            _ => {
-                let fp = backup.run(&stage, &mut cont)?;
-                backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
-                counts = (counts.0 + fp.runs, counts.1 + fp.iterations, counts.2 + fp.nonconverged);
-                fp
-            }
-        };
-        fixed_points.push(fp);
+    let mut run = NodeRun::new(tables.nr(s));
+    let point = Point { tables, backup, kind, literal, t, s, b };
+    run.resume(&point, &mut |r, h, post, out| continuation(r, h, post, out).map(|()| true))?
+        .ok_or_else(crate::pedagogic::stalled)
+}
+
+/// A node's continuation `(a_R, a_H, b', out)`: writes
+/// `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]`, or reports `Ok(false)` if a value
+/// it needs is not solved yet.
+pub(crate) type NodeContinuation<'a> = dyn FnMut(usize, usize, &[f64], &mut [f64]) -> Result<bool> + 'a;
+
+/// Where a node backup runs: the game, the human model and the decision point `(t, s, b)`.
+pub(crate) struct Point<'a> {
+    pub(crate) tables: &'a Tables,
+    pub(crate) backup: &'a Backup,
+    pub(crate) kind: HumanKind,
+    pub(crate) literal: Option<&'a LiteralHuman>,
+    pub(crate) t: usize,
+    pub(crate) s: usize,
+    pub(crate) b: &'a [f64],
+}
+
+/// A [`node_backup`] in progress, resumable whenever its continuation
+/// `(a_R, a_H, b', out)` reports that a value it needs is not solved yet (`Ok(false)`);
+/// the exact solver keeps one per pending node instead of recursing.
+#[derive(Debug, Clone)]
+pub(crate) struct NodeRun {
+    nr: usize,
+    fixed_points: Vec<FixedPoint>,
+    counts: (usize, usize, usize),
+    current: Option<StageRun>,
+}
+
+impl NodeRun {
+    pub(crate) fn new(nr: usize) -> Self {
+        Self { nr, fixed_points: Vec::with_capacity(nr), counts: (0, 0, 0), current: None }
     }
-    let robot_values = DVector::from_iterator(nr, fixed_points.iter().map(|fp| fp.expected));
-    // eq. 3 with the first-action tie rule (robot::choose without the input checks).
-    let robot_action = robot::argmax_first(robot_values.as_slice());
-    let fixed_point = fixed_points.swap_remove(robot_action);
-    Ok(NodeBackup { robot_action, robot_values, fixed_point, counts })
+
+    /// Backs up every robot action in order; `None` while the continuation is pending.
+    pub(crate) fn resume(
+        &mut self,
+        p: &Point<'_>,
+        continuation: &mut NodeContinuation<'_>,
+    ) -> Result<Option<NodeBackup>> {
+        let (tables, t, s) = (p.tables, p.t, p.s);
+        while self.fixed_points.len() < self.nr {
+            let r = self.fixed_points.len();
+            let stage = Stage {
+                state: StateId::new(s),
+                belief: p.b,
+                reward: tables.reward_block(s, r),
+                literal: p.literal.map(|l| l.policy_block(t, s, r)),
+            };
+            let run = match &mut self.current {
+                Some(run) => run,
+                None => {
+                    let mode = match p.kind {
+                        HumanKind::Literal => Mode::Evaluate(
+                            stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec(),
+                        ),
+                        _ => Mode::Select,
+                    };
+                    self.current.insert(StageRun::new(mode))
+                }
+            };
+            let mut cont =
+                |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);
+            let Some(fp) = run.resume(p.backup, &stage, &mut cont)? else { return Ok(None) };
+            self.current = None;
+            if p.kind != HumanKind::Literal {
+                p.backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
+                self.counts = (self.counts.0 + fp.runs, self.counts.1 + fp.iterations, self.counts.2 + fp.nonconverged);
+            }
+            self.fixed_points.push(fp);
+        }
+        let robot_values = DVector::from_iterator(self.nr, self.fixed_points.iter().map(|fp| fp.expected));
+        // eq. 3 with the first-action tie rule (robot::choose without the input checks).
+        let robot_action = robot::argmax_first(robot_values.as_slice());
+        let fixed_point = self.fixed_points.swap_remove(robot_action);
+        Ok(Some(NodeBackup { robot_action, robot_values, fixed_point, counts: self.counts }))
+    }
 }
 
 /// The literal human's table when the model needs it (the literal model, or a selection

@@ -10,11 +10,12 @@ use std::time::Instant;
 use nalgebra::DVector;
 
 use super::memo::{Key, Memo};
-use super::{Observer, Solver, Termination};
+use super::{NodeBackup, NodeRun, Observer, Point, Solver, Termination};
 use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
+use crate::limits::{Meter, bytes};
 use crate::pedagogic::Backup;
 
 /// Exact finite-horizon solver: backward induction over the beliefs reachable from
@@ -70,6 +71,7 @@ impl Solver for ExactSolver {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
+        let limits = tables.limits();
         let mut ctx = Ctx {
             tables,
             literal: literal.as_ref(),
@@ -79,6 +81,8 @@ impl Solver for ExactSolver {
             nodes: Vec::new(),
             memo: Memo::default(),
             stats: Stats::default(),
+            memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
+            work: limits.work_meter("evaluations of Q(π) (exact solver)"),
             observer,
             start: Instant::now(),
         };
@@ -86,7 +90,7 @@ impl Solver for ExactSolver {
         let root = if tables.terminal_at(s0.index()) {
             None
         } else {
-            Some(ctx.node(0, s0.index(), tables.prior().as_slice())?)
+            Some(ctx.solve_from(s0.index(), tables.prior().as_slice())?)
         };
         let nt = tables.num_objectives();
         let values = root.map_or_else(|| DVector::zeros(nt), |r| ctx.nodes[r.index()].value.clone());
@@ -118,40 +122,139 @@ struct Ctx<'a> {
     nodes: Vec<Node>,
     memo: Memo,
     stats: Stats,
+    memory: Meter,
+    work: Meter,
     observer: &'a mut dyn Observer,
     start: Instant,
 }
 
+/// A node `(t, s, b)` whose backup is in progress: it waits for the node `pending` of the
+/// next turn, which is on the stack above it.
+struct Frame {
+    key: Key,
+    t: usize,
+    s: usize,
+    b: Vec<f64>,
+    run: NodeRun,
+    /// The backup, once every robot action is backed up; the children are read next.
+    backup: Option<NodeBackup>,
+}
+
+/// A node of the next turn that a frame needs and the memo does not have.
+struct Missing {
+    t: usize,
+    s: usize,
+    b: Vec<f64>,
+}
+
 impl Ctx<'_> {
-    /// Solves (or recalls) the node `(t, s, b)`; `s` is not terminal and `t < horizon`.
-    fn node(&mut self, t: usize, s: usize, b: &[f64]) -> Result<NodeId> {
-        let key = Key::new(t, s, b);
-        if let Some(&id) = self.memo.get(&key) {
-            return Ok(id);
+    /// Solves the tree below `(0, s, b)` depth first with an explicit stack (no recursion:
+    /// any horizon fits), in the order a recursion would solve it, so node ids and values
+    /// do not depend on the traversal. `s` is not terminal.
+    fn solve_from(&mut self, s: usize, b: &[f64]) -> Result<NodeId> {
+        let mut stack = vec![self.frame(0, s, b.to_vec())?];
+        loop {
+            let Some(frame) = stack.last_mut() else {
+                return Err(crate::pedagogic::stalled());
+            };
+            let missing = match self.advance(frame)? {
+                Ok(node) => {
+                    let key = frame.key.clone();
+                    stack.pop();
+                    let id = self.store(key, node)?;
+                    if stack.is_empty() {
+                        return Ok(id);
+                    }
+                    continue;
+                }
+                Err(missing) => missing,
+            };
+            let child = self.frame(missing.t, missing.s, missing.b)?;
+            stack.push(child);
         }
-        let (tables, literal, backup, kind) = (self.tables, self.literal, self.backup, self.kind);
-        let nb = super::node_backup(tables, backup, kind, literal, t, s, b, |r, h, post, out| {
-            self.continuation(t, s, r, h, post, out)
-        })?;
+    }
+
+    /// A new frame for `(t, s, b)`, counted against the memory budget.
+    fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
+        let key = Key::new(t, s, &b);
+        self.memory.add(node_bytes(self.tables, s))?;
+        Ok(Frame { key, t, s, b, run: NodeRun::new(self.tables.nr(s)), backup: None })
+    }
+
+    /// Runs a frame on: its finished node, or the next-turn node it is waiting for.
+    fn advance(&mut self, frame: &mut Frame) -> Result<std::result::Result<Node, Missing>> {
+        let (tables, horizon, t, s) = (self.tables, self.horizon, frame.t, frame.s);
+        let mut missing = None;
+        if frame.backup.is_none() {
+            let point =
+                Point { tables, backup: self.backup, kind: self.kind, literal: self.literal, t, s, b: &frame.b };
+            let (nodes, memo) = (&self.nodes, &self.memo);
+            // out[θ] = Σ_s' T(s' | s, h, r)·V_{t+1}(s', b')[θ], or pending on the first
+            // successor that is not solved yet.
+            let mut continuation = |r: usize, h: usize, post: &[f64], out: &mut [f64]| -> Result<bool> {
+                out.fill(0.0);
+                if t + 1 >= horizon {
+                    return Ok(true);
+                }
+                let (next, prob) = tables.trans(s, r, h);
+                for (&sn, &p) in next.iter().zip(prob) {
+                    if tables.terminal_at(sn.index()) {
+                        continue;
+                    }
+                    let Some(&id) = memo.get(&Key::new(t + 1, sn.index(), post)) else {
+                        missing = Some(Missing { t: t + 1, s: sn.index(), b: post.to_vec() });
+                        return Ok(false);
+                    };
+                    for (o, v) in out.iter_mut().zip(nodes[id.index()].value.iter()) {
+                        *o += p * v;
+                    }
+                }
+                Ok(true)
+            };
+            match frame.run.resume(&point, &mut continuation)? {
+                Some(nb) => frame.backup = Some(nb),
+                None => return missing.map(Err).ok_or_else(crate::pedagogic::stalled),
+            }
+        }
+        let Some(nb) = frame.backup.as_ref() else { return Err(crate::pedagogic::stalled()) };
+        let children = match self.children(t, s, nb.robot_action, &frame.b, nb.fixed_point.policy.as_slice())? {
+            Ok(children) => children,
+            Err(missing) => return Ok(Err(missing)),
+        };
+        let Some(nb) = frame.backup.take() else { return Err(crate::pedagogic::stalled()) };
         let (runs, iterations, nonconverged) = nb.counts;
         self.stats.fixed_point_runs += runs;
         self.stats.fixed_point_iterations += iterations;
         self.stats.nonconverged_runs += nonconverged;
-        let (robot_action, robot_values, fp) = (nb.robot_action, nb.robot_values, nb.fixed_point);
-        let children = self.children(t, s, robot_action, b, fp.policy.as_slice())?;
-        let node = Node {
+        // Q evaluations: the fixed-point iterations, or one per robot action (literal).
+        self.work.add(iterations.max(nb.robot_values.len()) as u64)?;
+        let fp = nb.fixed_point;
+        let value_ok = fp.value.iter().all(|v| v.is_finite()) && nb.robot_values.iter().all(|v| v.is_finite());
+        if !value_ok {
+            let bad = fp.value.iter().chain(nb.robot_values.iter()).copied().find(|v| !v.is_finite());
+            return Err(Error::NonFinite {
+                what: "a node value of the exact solver",
+                context: Some(format!("turn {t}, state {s}")),
+                value: bad.unwrap_or(f64::NAN),
+            });
+        }
+        Ok(Ok(Node {
             turn: t,
             state: StateId::new(s),
-            belief: DVector::from_column_slice(b),
-            robot_action: RobotActionId::new(robot_action),
-            robot_values,
+            belief: DVector::from_vec(std::mem::take(&mut frame.b)),
+            robot_action: RobotActionId::new(nb.robot_action),
+            robot_values: nb.robot_values,
             human_policy: fp.policy,
             q: fp.q,
             value: fp.value,
-            start: (kind == HumanKind::Pedagogic).then_some(fp.start),
+            start: (self.kind == HumanKind::Pedagogic).then_some(fp.start),
             nonconverged,
             children,
-        };
+        }))
+    }
+
+    /// Stores a finished node under its key.
+    fn store(&mut self, key: Key, node: Node) -> Result<NodeId> {
         self.nodes.push(node);
         let id = NodeId::new(self.nodes.len() - 1);
         self.memo.insert(key, id);
@@ -162,29 +265,17 @@ impl Ctx<'_> {
         Ok(id)
     }
 
-    /// `out[θ] = Σ_s' T(s' | s, h, r)·V_{t+1}(s', b')[θ]`.
-    fn continuation(&mut self, t: usize, s: usize, r: usize, h: usize, post: &[f64], out: &mut [f64]) -> Result<()> {
-        out.fill(0.0);
-        if t + 1 >= self.horizon {
-            return Ok(());
-        }
-        let tables = self.tables;
-        let (next, prob) = tables.trans(s, r, h);
-        for (&sn, &p) in next.iter().zip(prob) {
-            if tables.terminal_at(sn.index()) {
-                continue;
-            }
-            let id = self.node(t + 1, sn.index(), post)?;
-            for (o, v) in out.iter_mut().zip(self.nodes[id.index()].value.iter()) {
-                *o += p * v;
-            }
-        }
-        Ok(())
-    }
-
     /// The successors under `(r, π)`: the same belief transitions and memo keys as the
-    /// last evaluation of `Q(π)`, so every node is already solved.
-    fn children(&mut self, t: usize, s: usize, r: usize, b: &[f64], policy: &[f64]) -> Result<Vec<Child>> {
+    /// last evaluation of `Q(π)`, so every node is already solved (a missing one is
+    /// solved first all the same).
+    fn children(
+        &self,
+        t: usize,
+        s: usize,
+        r: usize,
+        b: &[f64],
+        policy: &[f64],
+    ) -> Result<std::result::Result<Vec<Child>, Missing>> {
         let tables = self.tables;
         let pi = crate::human::table(policy, tables.nh(s));
         let mut post = vec![0.0; tables.num_objectives()];
@@ -194,15 +285,30 @@ impl Ctx<'_> {
             let (next, prob) = tables.trans(s, r, h);
             for (&sn, &p) in next.iter().zip(prob) {
                 let node = if t + 1 < self.horizon && !tables.terminal_at(sn.index()) {
-                    Some(self.node(t + 1, sn.index(), &post)?)
+                    match self.memo.get(&Key::new(t + 1, sn.index(), &post)) {
+                        Some(&id) => Some(id),
+                        None => return Ok(Err(Missing { t: t + 1, s: sn.index(), b: post })),
+                    }
                 } else {
                     None
                 };
                 out.push(Child { human_action: HumanActionId::new(h), on_path, next_state: sn, probability: p, node });
             }
         }
-        Ok(out)
+        Ok(Ok(out))
     }
+}
+
+/// The estimated bytes of one node at state `s`: its belief, policy, Q and values, its
+/// children, its memo entry, and the frame while it is solved.
+fn node_bytes(tables: &Tables, s: usize) -> u64 {
+    let (nh, nr, nt) = (tables.nh(s) as f64, tables.nr(s) as f64, tables.num_objectives() as f64);
+    let children: f64 = (0..tables.nr(s))
+        .map(|r| (0..tables.nh(s)).map(|h| tables.trans(s, r, h).0.len()).sum::<usize>() as f64)
+        .fold(0.0, f64::max);
+    let floats = nt * 3.0 + 2.0 * nh * nt + nr + 6.0 * nh * nt;
+    let total = bytes::<Node>(1.0) + bytes::<f64>(floats) + bytes::<Child>(children) + bytes::<i64>(nt) + 96.0;
+    total as u64
 }
 
 #[cfg(test)]

@@ -226,8 +226,12 @@ pub(crate) fn backward(
 }
 
 /// The budget check shared by the enumerating solvers.
-pub(crate) fn check_budget(what: &'static str, needed: f64, limit: u64) -> Result<()> {
-    if needed > limit as f64 { Err(Error::BudgetExceeded { what, needed, limit }) } else { Ok(()) }
+pub(crate) fn check_budget(what: &'static str, needed: f64, limit: u64, setting: &'static str) -> Result<()> {
+    if needed.is_nan() || needed > limit as f64 {
+        Err(Error::BudgetExceeded { what, needed, limit, setting })
+    } else {
+        Ok(())
+    }
 }
 
 /// The solution of a plan solver.

@@ -124,6 +124,7 @@ impl Solver for CoordinatorSolver {
                 "candidate coordinator plans at one state",
                 all.iter().map(|sl| rules * combinations(sl)).sum(),
                 self.budget,
+                "CoordinatorSolver::with_budget",
             )?;
             let (mut a, mut q) = (vec![0.0; nt], vec![0.0; nh * nt]);
             for (r, slots) in all.iter().enumerate() {

@@ -119,7 +119,12 @@ fn backup(
     let nt = tables.num_objectives();
     let nh = tables.nh(s);
     let all: Vec<Vec<alpha::Slot<'_>>> = (0..tables.nr(s)).map(|r| alpha::slots(tables, s, r, next)).collect();
-    check_budget("candidate conditional plans at one state", all.iter().map(|sl| combinations(sl)).sum(), budget)?;
+    check_budget(
+        "candidate conditional plans at one state",
+        all.iter().map(|sl| combinations(sl)).sum(),
+        budget,
+        "PlanSolver::with_budget",
+    )?;
     let (mut cont, mut q, mut pi, mut a) = (vec![0.0; nh * nt], vec![0.0; nh * nt], vec![0.0; nh * nt], vec![0.0; nt]);
     for (r, slots) in all.iter().enumerate() {
         let how = match literal {

@@ -67,6 +67,10 @@ pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usiz
     let tables = run.tables;
     let (mut total, mut discount) = (0.0, 1.0);
     while depth < run.depth_limit && !tables.terminal_at(s) {
+        if matches!(run.cfg.rollout, Rollout::None) {
+            return Ok(0.0);
+        }
+        run.work.add(1)?;
         let (nr, nh) = (tables.nr(s), tables.nh(s));
         let (r, h) = match &run.cfg.rollout {
             Rollout::None => return Ok(0.0),

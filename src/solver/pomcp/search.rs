@@ -13,6 +13,7 @@ use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::rules::{self, ChoiceContext};
 use crate::human::{HumanKind, LiteralHuman, table};
+use crate::limits::Meter;
 use crate::prob;
 use crate::solver::{Concept, Observer, Status, Termination};
 
@@ -170,6 +171,34 @@ pub(super) struct Run<'a> {
     /// Scratch for the simulated human's values and policy.
     q: Vec<f64>,
     pi: Vec<f64>,
+    /// The tree's bytes, against the memory budget.
+    memory: Meter,
+    /// Simulation steps (in the tree and in rollouts), against the work budget.
+    pub(super) work: Meter,
+    /// The current simulation's path, root first.
+    path: Vec<Step>,
+}
+
+/// One step of a simulation's path: the belief node, the robot action, its action node,
+/// the human's answer and the reward.
+#[derive(Debug, Clone, Copy)]
+struct Step {
+    id: usize,
+    a: usize,
+    an: usize,
+    h: usize,
+    nh: usize,
+    reward: f64,
+}
+
+/// The estimated bytes of a belief node with `nr` robot actions.
+fn belief_node_bytes(nr: usize, nt: usize) -> u64 {
+    (std::mem::size_of::<BeliefNode>() + nt * 8 + nr * (16 + 8 + 8 + 8 + 8 + 24) + nr * nt * 16 + 64) as u64
+}
+
+/// The estimated bytes of an action node with `nh` human actions.
+fn action_node_bytes(nh: usize, nt: usize) -> u64 {
+    (std::mem::size_of::<ActionNode>() + nt * nh * 16 + nt * 8 + 4 * 24 + 64) as u64
 }
 
 impl<'a> Run<'a> {
@@ -192,11 +221,19 @@ impl<'a> Run<'a> {
             late: false,
             q: Vec::new(),
             pi: Vec::new(),
+            memory: tables.limits().memory_meter("bytes of the POMCP search tree"),
+            work: tables.limits().work_meter("POMCP simulation steps"),
+            path: Vec::new(),
         }
     }
 
     /// Runs the budget from the root `(t, s)` and returns the result.
     pub(super) fn run(mut self, t: usize, s: usize, observer: &mut dyn Observer) -> Result<Search> {
+        if let Budget::Simulations(n) = self.cfg.budget {
+            // Every simulation takes at least one step.
+            self.tables.limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
+        }
+        self.memory.add(belief_node_bytes(self.tables.nr(s), self.tables.num_objectives()))?;
         let root = self.new_belief_node(t, s);
         self.beliefs.push(root);
         let start = Instant::now();
@@ -219,7 +256,7 @@ impl<'a> Run<'a> {
                 Budget::Time(d) => 2 * start.elapsed().as_nanos() >= d.as_nanos(),
             };
             let theta = prob::sample(b.len(), |i| b[i], &mut self.rng);
-            self.simulate(0, theta, 0)?;
+            self.simulate(theta)?;
             sims += 1;
             if sims.is_multiple_of(interval) {
                 observer.progress(&self.progress(sims, total, start));
@@ -233,6 +270,7 @@ impl<'a> Run<'a> {
             what: "simulations the budget allowed (the search needs at least one)",
             needed: 1.0,
             limit: 0,
+            setting: "Pomcp::with_budget",
         })?;
         let tree_nodes = self.beliefs.len() + self.actions.len();
         Ok(Search {
@@ -289,75 +327,97 @@ impl<'a> Run<'a> {
         p
     }
 
-    /// One simulation from belief node `id` for objective `theta` at depth `depth`;
-    /// returns the discounted return.
-    fn simulate(&mut self, id: usize, theta: usize, depth: usize) -> Result<f64> {
+    /// One simulation from the root for objective `theta`: down the tree by UCB1 and
+    /// the simulated human, a new leaf and its rollout, then the discounted returns
+    /// backed up along the path. A loop over the path, not a recursion: any depth fits.
+    fn simulate(&mut self, theta: usize) -> Result<()> {
         let tables = self.tables;
-        let (t, s) = (self.beliefs[id].turn, self.beliefs[id].state);
-        self.beliefs[id].particles[theta] += 1;
-        if tables.terminal_at(s) || depth >= self.depth_limit {
-            return Ok(0.0);
-        }
         let nt = tables.num_objectives();
-        let (nr, nh) = (tables.nr(s), tables.nh(s));
         let (c, n0) = (self.cfg.exploration, self.cfg.prior_visits);
-        let node = &self.beliefs[id];
-        let a = ucb(
-            |i| node.n[i] as f64 + n0,
-            |i| (node.sum[i] + n0 * node.prior[i]) / (node.n[i] as f64 + n0),
-            nr,
-            node.visits as f64 + n0 * nr as f64,
-            c,
-        );
-        let an = match self.beliefs[id].action[a] {
-            Some(an) => an,
-            None => {
-                self.actions.push(ActionNode::new(nh, nt));
-                let an = self.actions.len() - 1;
-                self.beliefs[id].action[a] = Some(an);
-                an
+        self.path.clear();
+        let (mut id, mut depth) = (0, 0);
+        let leaf = loop {
+            let (t, s) = (self.beliefs[id].turn, self.beliefs[id].state);
+            self.beliefs[id].particles[theta] += 1;
+            if tables.terminal_at(s) || depth >= self.depth_limit {
+                break 0.0;
             }
-        };
-        let h = self.human_choice(an, theta, t, s, a, nh)?;
-        let (next, probs) = tables.trans(s, a, h);
-        let k = prob::sample(probs.len(), |i| probs[i], &mut self.rng);
-        let sn = next[k].index();
-        let r = tables.reward_at(s, a, h, theta);
-        let ends = tables.terminal_at(sn) || depth + 1 >= self.depth_limit;
-        let future = if ends {
-            0.0
-        } else {
+            self.work.add(1)?;
+            let (nr, nh) = (tables.nr(s), tables.nh(s));
+            let node = &self.beliefs[id];
+            let a = ucb(
+                |i| node.n[i] as f64 + n0,
+                |i| (node.sum[i] + n0 * node.prior[i]) / (node.n[i] as f64 + n0),
+                nr,
+                node.visits as f64 + n0 * nr as f64,
+                c,
+            );
+            let an = match self.beliefs[id].action[a] {
+                Some(an) => an,
+                None => {
+                    self.memory.add(action_node_bytes(nh, nt))?;
+                    self.actions.push(ActionNode::new(nh, nt));
+                    let an = self.actions.len() - 1;
+                    self.beliefs[id].action[a] = Some(an);
+                    an
+                }
+            };
+            let h = self.human_choice(an, theta, t, s, a, nh)?;
+            let (next, probs) = tables.trans(s, a, h);
+            let k = prob::sample(probs.len(), |i| probs[i], &mut self.rng);
+            let sn = next[k].index();
+            self.path.push(Step { id, a, an, h, nh, reward: tables.reward_at(s, a, h, theta) });
+            if tables.terminal_at(sn) || depth + 1 >= self.depth_limit {
+                break 0.0;
+            }
             let child = self.actions[an].children.iter().find(|(hh, ss, _)| *hh == h && *ss == sn).map(|c| c.2);
             match child {
-                Some(cid) => self.simulate(cid, theta, depth + 1)?,
+                Some(cid) => {
+                    id = cid;
+                    depth += 1;
+                }
                 None => {
+                    self.memory.add(belief_node_bytes(tables.nr(sn), nt))?;
                     let child = self.new_belief_node(t + 1, sn);
                     self.beliefs.push(child);
                     let cid = self.beliefs.len() - 1;
                     self.actions[an].children.push((h, sn, cid));
                     self.beliefs[cid].particles[theta] += 1;
-                    rollout(self, t + 1, sn, theta, depth + 1)?
+                    break rollout(self, t + 1, sn, theta, depth + 1)?;
                 }
             }
         };
-        let ret = r + tables.discount() * future;
-        let node = &mut self.beliefs[id];
-        node.visits += 1;
-        node.n[a] += 1;
-        node.sum[a] += ret;
-        node.sumsq[a] += ret * ret;
-        if id == 0 && self.late {
-            let l = &mut node.late[a];
-            *l = (l.0 + 1, l.1 + ret, l.2 + ret * ret);
-            let l = &mut node.late_theta[a * nt + theta];
-            *l = (l.0 + 1, l.1 + ret);
+        // ret = r + γ·(the return below), from the leaf up.
+        let mut future = leaf;
+        let gamma = tables.discount();
+        for &Step { id, a, an, h, nh, reward } in self.path.iter().rev() {
+            let ret = reward + gamma * future;
+            let node = &mut self.beliefs[id];
+            node.visits += 1;
+            node.n[a] += 1;
+            node.sum[a] += ret;
+            node.sumsq[a] += ret * ret;
+            if id == 0 && self.late {
+                let l = &mut node.late[a];
+                *l = (l.0 + 1, l.1 + ret, l.2 + ret * ret);
+                let l = &mut node.late_theta[a * nt + theta];
+                *l = (l.0 + 1, l.1 + ret);
+            }
+            let act = &mut self.actions[an];
+            let i = theta * nh + h;
+            act.n[i] += 1;
+            act.q[i] += (ret - act.q[i]) / act.n[i] as f64;
+            act.n_theta[theta] += 1;
+            future = ret;
         }
-        let act = &mut self.actions[an];
-        let i = theta * nh + h;
-        act.n[i] += 1;
-        act.q[i] += (ret - act.q[i]) / act.n[i] as f64;
-        act.n_theta[theta] += 1;
-        Ok(ret)
+        if !future.is_finite() {
+            return Err(Error::NonFinite {
+                what: "a POMCP simulation's return",
+                context: Some(format!("objective {theta}")),
+                value: future,
+            });
+        }
+        Ok(())
     }
 
     /// The simulated human of θ at action node `an` (see [`Pomcp`]).

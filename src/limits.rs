@@ -1,0 +1,233 @@
+//! The memory and work budget that every solver, evaluator and reader honours.
+//!
+//! A [`Limits`] has two quantities:
+//!
+//! - **memory**, in bytes (default [`Limits::DEFAULT_MEMORY`] = 4 GiB): an estimate of
+//!   what a computation will hold, made *before* it allocates: the compiled tables'
+//!   entries, the literal human's tables, the exact solver's belief-tree nodes, the
+//!   grid solver's points and values, the plan solvers' α-vectors, POMCP's tree nodes,
+//!   the forward evaluator's stack and the `.pomdp` reader's model;
+//! - **work**, in steps (default [`Limits::DEFAULT_WORK`] = 10^9): a count of the
+//!   elementary steps of computations whose time is not bounded by their memory: one
+//!   evaluation of `Q(π)` at one stage (the exact and grid solvers, eq. 4), one point
+//!   backup (point-based value iteration), one step of a POMCP simulation, one decision
+//!   of the forward evaluator, one belief node of [`crate::pomdp::Pomdp::value`].
+//!
+//! Past a limit a computation stops with [`Error::BudgetExceeded`], which names the
+//! quantity counted, what it needed (at least) and how to raise the limit. The limits
+//! travel with the compiled game: set them once with
+//! [`CompileOptions::with_limits`](crate::game::CompileOptions::with_limits) or
+//! [`CompiledGame::with_limits`](crate::game::CompiledGame::with_limits), and every
+//! solver run on that game honours them.
+//!
+//! `docs/limits.md` in the repository lists every budget, what it counts and what the
+//! crate guarantees on hostile input.
+//!
+//! # Example
+//! ```
+//! use cirl::prelude::*;
+//! use cirl::limits::Limits;
+//! use cirl::game::CompileOptions;
+//!
+//! // A tiny memory budget: the Table 1 game compiles (it is small) but its pedagogic
+//! // belief tree does not fit in 64 KiB.
+//! let limits = Limits::default().with_memory(64 << 10)?;
+//! let opts = CompileOptions::default().with_limits(limits);
+//! let game = CompiledGame::with_options(&CountChefWorld::table1(), opts)?;
+//! let err = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game).unwrap_err();
+//! assert!(matches!(err, Error::BudgetExceeded { setting: "Limits::with_memory", .. }), "{err}");
+//!
+//! // The default budget is ample for it.
+//! let game = game.with_limits(Limits::default());
+//! assert!(ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game).is_ok());
+//! # Ok::<(), cirl::Error>(())
+//! ```
+
+use crate::error::{Error, Result};
+
+/// A memory budget (bytes) and a work budget (steps); see the [module](self) docs.
+///
+/// # Example
+/// ```
+/// use cirl::limits::Limits;
+/// let l = Limits::default();
+/// assert_eq!((l.memory(), l.work()), (4 << 30, 1_000_000_000));
+/// let l = l.with_memory(16 << 30)?.with_work(10_000_000_000)?;
+/// assert_eq!(l.memory(), 16 << 30);
+/// assert!(Limits::default().with_memory(0).is_err());
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "LimitsData"))]
+#[non_exhaustive]
+pub struct Limits {
+    memory: u64,
+    work: u64,
+}
+
+impl Default for Limits {
+    /// 4 GiB of memory, 10^9 steps of work.
+    fn default() -> Self {
+        Self { memory: Self::DEFAULT_MEMORY, work: Self::DEFAULT_WORK }
+    }
+}
+
+impl Limits {
+    /// The default memory budget: 4 GiB, a sixth of a 24 GiB machine, so that two
+    /// solves in parallel and the process around them fit.
+    pub const DEFAULT_MEMORY: u64 = 4 << 30;
+
+    /// The default work budget: 10^9 steps, minutes to an hour of computation.
+    pub const DEFAULT_WORK: u64 = 1_000_000_000;
+
+    /// No limits beyond what `u64` counts: for a caller who bounds the work otherwise.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::limits::Limits::unlimited().memory(), u64::MAX);
+    /// ```
+    pub fn unlimited() -> Self {
+        Self { memory: u64::MAX, work: u64::MAX }
+    }
+
+    /// The memory budget in bytes.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for 0.
+    pub fn with_memory(mut self, bytes: u64) -> Result<Self> {
+        if bytes == 0 {
+            return Err(Error::InvalidParameter {
+                name: "memory",
+                value: 0.0,
+                expected: "a memory budget of at least 1 byte",
+            });
+        }
+        self.memory = bytes;
+        Ok(self)
+    }
+
+    /// The work budget in steps.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for 0.
+    pub fn with_work(mut self, steps: u64) -> Result<Self> {
+        if steps == 0 {
+            return Err(Error::InvalidParameter {
+                name: "work",
+                value: 0.0,
+                expected: "a work budget of at least 1 step",
+            });
+        }
+        self.work = steps;
+        Ok(self)
+    }
+
+    /// The memory budget in bytes.
+    pub fn memory(&self) -> u64 {
+        self.memory
+    }
+
+    /// The work budget in steps.
+    pub fn work(&self) -> u64 {
+        self.work
+    }
+
+    /// [`Error::BudgetExceeded`] if `bytes` (an estimate, computed in `f64` so that it
+    /// cannot overflow) exceed the memory budget.
+    pub(crate) fn check_memory(&self, what: &'static str, bytes: f64) -> Result<()> {
+        if bytes.is_nan() || bytes > self.memory as f64 {
+            return Err(Error::BudgetExceeded { what, needed: bytes, limit: self.memory, setting: MEMORY_SETTING });
+        }
+        Ok(())
+    }
+
+    /// [`Error::BudgetExceeded`] if `steps` exceed the work budget.
+    pub(crate) fn check_work(&self, what: &'static str, steps: f64) -> Result<()> {
+        if steps.is_nan() || steps > self.work as f64 {
+            return Err(Error::BudgetExceeded { what, needed: steps, limit: self.work, setting: WORK_SETTING });
+        }
+        Ok(())
+    }
+
+    /// A meter for memory that grows as a computation runs.
+    pub(crate) fn memory_meter(&self, what: &'static str) -> Meter {
+        Meter { what, used: 0, limit: self.memory, setting: MEMORY_SETTING }
+    }
+
+    /// A meter for work counted as a computation runs.
+    pub(crate) fn work_meter(&self, what: &'static str) -> Meter {
+        Meter { what, used: 0, limit: self.work, setting: WORK_SETTING }
+    }
+}
+
+const MEMORY_SETTING: &str = "Limits::with_memory";
+const WORK_SETTING: &str = "Limits::with_work";
+
+/// A running count against one limit.
+#[derive(Debug, Clone)]
+pub(crate) struct Meter {
+    what: &'static str,
+    used: u64,
+    limit: u64,
+    setting: &'static str,
+}
+
+impl Meter {
+    /// Adds `amount`; [`Error::BudgetExceeded`] once the total passes the limit.
+    pub(crate) fn add(&mut self, amount: u64) -> Result<()> {
+        self.used = self.used.saturating_add(amount);
+        if self.used > self.limit {
+            return Err(Error::BudgetExceeded {
+                what: self.what,
+                needed: self.used as f64,
+                limit: self.limit,
+                setting: self.setting,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The bytes of `n` values of `T`, as `f64` (no overflow).
+pub(crate) fn bytes<T>(n: f64) -> f64 {
+    n * std::mem::size_of::<T>() as f64
+}
+
+/// The serialized form of [`Limits`]; deserializing validates it.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+struct LimitsData {
+    memory: u64,
+    work: u64,
+}
+
+#[cfg(feature = "serde")]
+impl TryFrom<LimitsData> for Limits {
+    type Error = Error;
+    fn try_from(d: LimitsData) -> Result<Self> {
+        Limits::default().with_memory(d.memory)?.with_work(d.work)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checks_name_the_setting_and_never_overflow() {
+        let l = Limits::default().with_memory(100).unwrap().with_work(10).unwrap();
+        assert!(l.check_memory("x", 100.0).is_ok());
+        let e = l.check_memory("x", 101.0).unwrap_err();
+        assert!(matches!(e, Error::BudgetExceeded { setting: "Limits::with_memory", limit: 100, .. }), "{e}");
+        assert!(l.check_memory("x", f64::INFINITY).is_err());
+        assert!(l.check_memory("x", f64::NAN).is_err());
+        let mut m = l.work_meter("steps");
+        m.add(10).unwrap();
+        assert_eq!(m.used, 10);
+        let e = m.add(1).unwrap_err();
+        assert!(matches!(e, Error::BudgetExceeded { setting: "Limits::with_work", limit: 10, .. }), "{e}");
+        let mut m = Limits::unlimited().memory_meter("bytes");
+        m.add(u64::MAX).unwrap();
+        m.add(u64::MAX).unwrap(); // saturates at the limit
+    }
+}
