@@ -188,6 +188,39 @@ impl Meter {
     }
 }
 
+/// A [`Meter`] that threads can share (the `rayon` feature runs states in parallel).
+#[derive(Debug)]
+pub(crate) struct SharedMeter {
+    what: &'static str,
+    used: std::sync::atomic::AtomicU64,
+    limit: u64,
+    setting: &'static str,
+}
+
+impl SharedMeter {
+    /// A shared meter of work.
+    pub(crate) fn work(limits: &Limits, what: &'static str) -> Self {
+        Self { what, used: std::sync::atomic::AtomicU64::new(0), limit: limits.work, setting: WORK_SETTING }
+    }
+
+    /// Adds `amount`; [`Error::BudgetExceeded`] once the total passes the limit.
+    pub(crate) fn add(&self, amount: u64) -> Result<()> {
+        use std::sync::atomic::Ordering;
+        let before = self.used.fetch_add(amount, Ordering::Relaxed);
+        let used = before.saturating_add(amount);
+        if used > self.limit || before > u64::MAX - amount {
+            self.used.store(u64::MAX, Ordering::Relaxed);
+            return Err(Error::BudgetExceeded {
+                what: self.what,
+                needed: used as f64,
+                limit: self.limit,
+                setting: self.setting,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// The bytes of `n` values of `T`, as `f64` (no overflow).
 pub(crate) fn bytes<T>(n: f64) -> f64 {
     n * std::mem::size_of::<T>() as f64

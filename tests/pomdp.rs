@@ -55,7 +55,7 @@ fn check_grammar(text: &str) {
 fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
     for (gi, t) in games().iter().enumerate() {
         let p = Pomdp::coordinator(t).unwrap();
-        let text = p.to_cassandra();
+        let text = p.to_cassandra().unwrap();
         check_grammar(&text);
         let back = Pomdp::parse(&text).unwrap();
         assert!(back == p, "game {gi}: the reader gives back the written model");
@@ -72,7 +72,7 @@ fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
     for (gi, t) in games().iter().enumerate() {
         for beta in [1.0, 5.0, f64::INFINITY] {
             let p = Pomdp::literal(t, rule(beta).as_ref()).unwrap();
-            let text = p.to_cassandra();
+            let text = p.to_cassandra().unwrap();
             check_grammar(&text);
             let back = Pomdp::parse(&text).unwrap();
             assert!(back == p, "game {gi}");
@@ -90,7 +90,7 @@ fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
 fn terminal_states_absorb_with_zero_reward_and_discount_one_gets_a_horizon_note() {
     let t = tables(&CountChefWorld::table1());
     let p = Pomdp::coordinator(&t).unwrap();
-    let text = p.to_cassandra();
+    let text = p.to_cassandra().unwrap();
     assert!(text.contains("# horizon: 2\n"));
     assert!(text.lines().any(|l| l.starts_with("# discount 1: solve with a finite horizon of 2 steps")));
     let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap().index();
@@ -104,7 +104,7 @@ fn terminal_states_absorb_with_zero_reward_and_discount_one_gets_a_horizon_note(
     // A discounted game without a horizon has no horizon note.
     let w = CountChefWorld::table1().with_discount(0.9, None).unwrap();
     let g = CompiledGame::new(&w).unwrap();
-    let text = Pomdp::coordinator(g.tables()).unwrap().to_cassandra();
+    let text = Pomdp::coordinator(g.tables()).unwrap().to_cassandra().unwrap();
     assert!(!text.contains("# horizon:") && text.contains("discount: 0.9\n"));
 }
 
@@ -154,7 +154,7 @@ fn state_dependent_action_sets() {
     assert!(matches!(Pomdp::coordinator(g.tables()), Err(Error::Unsupported { .. })));
     // The literal POMDP puts the human action in the state; a missing robot action acts
     // as the state's last one, which adds no option, so the value is unchanged.
-    let p = Pomdp::parse(&Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra()).unwrap();
+    let p = Pomdp::parse(&Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra().unwrap()).unwrap();
     let tree = ExactSolver::new(literal(2.0)).solve(&g).unwrap();
     assert!((p.value(2).unwrap() - tree.expected_value()).abs() < 1e-12);
 }

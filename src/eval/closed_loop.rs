@@ -58,10 +58,12 @@ where
     human.reset(tables, theta)?;
     let mut s = tables.initial_state();
     let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, 1.0);
+    let mut meter = super::EpisodeMeter::new(tables);
     for t in 0..turns {
         if tables.terminal_at(s.index()) {
             break;
         }
+        meter.turn()?;
         let belief = robot.belief().clone();
         let r = robot.act(tables, t, s)?;
         let (si, nr, nh) = (s.index(), tables.nr(s.index()), tables.nh(s.index()));
@@ -91,7 +93,7 @@ where
         steps,
         final_state: s,
         final_belief: robot.belief().clone(),
-        discounted_return: ret,
+        discounted_return: super::check_return("an episode's discounted return", ret)?,
         probability,
         fingerprint: tables.fingerprint(),
     };

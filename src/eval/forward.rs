@@ -34,7 +34,9 @@ pub struct Evaluation {
 /// # Errors
 /// [`Error::WrongGame`] if the policy belongs to another game; [`Error::MissingHorizon`]
 /// if neither the policy nor the game has a horizon; the policy's errors at a point it
-/// does not cover.
+/// does not cover; [`Error::BudgetExceeded`] past the game's work budget (one step per
+/// decision) or memory budget (the stack), see [`crate::limits`]; [`Error::NonFinite`]
+/// if a value overflows.
 ///
 /// # Example
 /// ```
@@ -57,6 +59,10 @@ pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy:
     let b0 = policy.prior().clone();
     let mut values = DVector::zeros(nt);
     let mut episodes = 0;
+    let limits = tables.limits();
+    let mut work = limits.work_meter("decisions of the forward evaluation");
+    // The stack holds (turn, state, belief, probability, discount) entries.
+    let entry_bytes = (std::mem::size_of::<(usize, StateId, DVector<f64>, f64, f64)>() + nt * 8 + 16) as f64;
     for theta in 0..nt {
         // (turn, state, belief, P(prefix), γ^t)
         let mut stack: Vec<(usize, StateId, DVector<f64>, f64, f64)> =
@@ -67,6 +73,7 @@ pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy:
                 episodes += 1;
                 continue;
             }
+            work.add(1)?;
             let d = policy.decide(t, s, &b)?;
             crate::robot::check_decision(tables, s, &d)?;
             let r = d.robot_action;
@@ -85,8 +92,9 @@ pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy:
                     stack.push((t + 1, sn, post.clone(), p, disc * tables.discount()));
                 }
             }
+            limits.check_memory("bytes of the forward evaluation's stack", stack.len() as f64 * entry_bytes)?;
         }
-        values[theta] = total;
+        values[theta] = super::check_return("an objective's expected return (forward evaluation)", total)?;
     }
     let expected = b0.dot(&values);
     Ok(Evaluation { values, expected, episodes })

@@ -26,6 +26,41 @@ pub use simulate::{most_likely_episode, rollout};
 
 use rand::SeedableRng;
 
+use crate::error::{Error, Result};
+use crate::game::Tables;
+use crate::limits::Meter;
+
+/// The budget of one episode: each turn is a step of work and a stored step of memory
+/// (its belief and labels), so a game without an end and a huge `max_turns` stop with
+/// [`Error::BudgetExceeded`] instead of running out of memory.
+pub(crate) struct EpisodeMeter {
+    memory: Meter,
+    work: Meter,
+    step_bytes: u64,
+}
+
+impl EpisodeMeter {
+    pub(crate) fn new(tables: &Tables) -> Self {
+        let limits = tables.limits();
+        Self {
+            memory: limits.memory_meter("bytes of an episode's steps"),
+            work: limits.work_meter("turns of an episode"),
+            step_bytes: (std::mem::size_of::<crate::game::Step>() + tables.num_objectives() * 8 + 32) as u64,
+        }
+    }
+
+    /// Counts one turn.
+    pub(crate) fn turn(&mut self) -> Result<()> {
+        self.work.add(1)?;
+        self.memory.add(self.step_bytes)
+    }
+}
+
+/// [`Error::NonFinite`] for a return that overflowed.
+pub(crate) fn check_return(what: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() { Ok(value) } else { Err(Error::NonFinite { what, context: None, value }) }
+}
+
 /// The crate's portable, value-stable random number generator: PCG-128 with 64-bit
 /// output (`rand_pcg::Pcg64`, "Lcg128Xsl64"). Its outputs for a seed are fixed by the
 /// algorithm, unlike `rand::rngs::StdRng`, which `rand` documents as not value-stable.

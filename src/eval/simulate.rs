@@ -94,10 +94,12 @@ fn play<G: CirlGame, P: Policy + ?Sized>(
     let mut b = policy.prior().clone();
     let mut steps = Vec::new();
     let (mut ret, mut disc, mut probability) = (0.0, 1.0, 1.0);
+    let mut meter = super::EpisodeMeter::new(tables);
     for t in 0..horizon {
         if tables.terminal_at(s.index()) {
             break;
         }
+        meter.turn()?;
         let d = policy.decide(t, s, &b)?;
         robot::check_decision(tables, s, &d)?;
         let pi: Vec<f64> = d.human_policy.column(th).iter().copied().collect();
@@ -126,7 +128,7 @@ fn play<G: CirlGame, P: Policy + ?Sized>(
         steps,
         final_state: s,
         final_belief: b,
-        discounted_return: ret,
+        discounted_return: super::check_return("an episode's discounted return", ret)?,
         probability,
         fingerprint: tables.fingerprint(),
     })

@@ -5,6 +5,7 @@ use nalgebra::{DMatrixView, DVectorView};
 use super::rules::{self, ChoiceContext, ChoiceRule};
 use crate::error::{Error, Result};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
+use crate::limits::bytes;
 use crate::tol;
 
 /// The literal human: she acts as if the robot already knew θ.
@@ -70,7 +71,10 @@ impl LiteralHuman {
     /// at every turn.
     ///
     /// # Errors
-    /// [`Error::NotConverged`] if the stationary iteration has not converged after
+    /// [`Error::BudgetExceeded`] if the tables (`H + 1` value layers and `H` policy and Q
+    /// layers) would not fit in the game's memory budget ([`crate::limits`]);
+    /// [`Error::NonFinite`] if a value overflows (rewards near `f64::MAX` summed over
+    /// turns); [`Error::NotConverged`] if the stationary iteration has not converged after
     /// [`tol::LITERAL_MAX_SWEEPS`] sweeps (the soft-max operator is not always a
     /// contraction); the errors of a rule whose output is not a distribution.
     ///
@@ -105,6 +109,11 @@ impl LiteralHuman {
             sweeps: 0,
             fingerprint: tables.fingerprint(),
         };
+        // The tables' size, before they are allocated: (H + 1) value layers and H policy
+        // and Q layers (one of each for a stationary table).
+        let layers = tables.horizon().map_or(1.0, |h| h as f64);
+        let floats = (layers + 1.0) * (ns * nt) as f64 + 2.0 * layers * entries as f64;
+        tables.limits().check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0 * layers)?;
         match tables.horizon() {
             Some(horizon) => {
                 out.value = vec![vec![0.0; ns * nt]; horizon + 1];
@@ -279,7 +288,18 @@ fn sweep(
                 for h in 0..nh {
                     let (next, prob) = tables.trans(s, r, h);
                     let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v_next[sn.index() * nt + th]).sum();
-                    q[col + h] = tables.reward_at(s, r, h, th) + gamma * cont;
+                    let value = tables.reward_at(s, r, h, th) + gamma * cont;
+                    if !value.is_finite() {
+                        return Err(Error::NonFinite {
+                            what: "a literal human's Q value",
+                            context: Some(format!(
+                                "{}, robot action {r}, human action {h}, objective {th}",
+                                StateId::new(s)
+                            )),
+                            value,
+                        });
+                    }
+                    q[col + h] = value;
                 }
                 let (qc, pc) = (&q[col..col + nh], &mut policy[col..col + nh]);
                 rules::apply(rule, &ctx, qc, pc)?;

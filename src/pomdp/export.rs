@@ -308,17 +308,49 @@ impl Pomdp {
     /// `T: a : s : s' p`, `O: a : s' : o p` and `R: a : s : * : * r` line per non-zero
     /// entry. Floats always have digits on both sides of the point.
     ///
+    /// The model is validated first, so that no NaN, infinity or malformed table is
+    /// ever written, and every name must be a name of the format
+    /// (`[A-Za-z][A-Za-z0-9_-]*`, distinct, not a keyword): what this writes,
+    /// [`Pomdp::parse`] reads back to the same model.
+    ///
+    /// # Errors
+    /// The errors of [`Pomdp::validate`]; [`Error::Unsupported`] for a name the format
+    /// cannot hold, or a comment with a line break.
+    ///
     /// # Example
     /// ```
     /// use cirl::prelude::*;
     /// use cirl::pomdp::Pomdp;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let text = Pomdp::literal(game.tables(), &Rational)?.to_cassandra();
+    /// let mut p = Pomdp::literal(game.tables(), &Rational)?;
+    /// let text = p.to_cassandra()?;
     /// assert!(text.lines().any(|l| l == "values: reward"));
     /// assert!(text.lines().any(|l| l.starts_with("T: r0 : t0_s0_hx_th0 : ")));
+    /// p.reward[0][0] = f64::NAN;
+    /// assert!(p.to_cassandra().is_err()); // never written
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn to_cassandra(&self) -> String {
+    pub fn to_cassandra(&self) -> Result<String> {
+        self.validate()?;
+        for (what, names) in [("state", &self.states), ("action", &self.actions), ("observation", &self.observations)] {
+            let mut seen = std::collections::HashSet::new();
+            for n in names {
+                if !super::read::is_name(n) || !seen.insert(n.as_str()) {
+                    return Err(Error::Unsupported {
+                        what: "writing a .pomdp file",
+                        reason: format!(
+                            "the {what} name {n:?} is repeated or not a name of the format ([A-Za-z][A-Za-z0-9_-]*, not a keyword)"
+                        ),
+                    });
+                }
+            }
+        }
+        if let Some(c) = self.comments.iter().find(|c| c.contains('\n')) {
+            return Err(Error::Unsupported {
+                what: "writing a .pomdp file",
+                reason: format!("the comment {c:?} has a line break"),
+            });
+        }
         let mut out = String::new();
         for c in &self.comments {
             let _ = writeln!(out, "# {c}");
@@ -360,7 +392,7 @@ impl Pomdp {
                 }
             }
         }
-        out
+        Ok(out)
     }
 }
 

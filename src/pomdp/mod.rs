@@ -23,7 +23,7 @@
 //! use cirl::solver::CoordinatorSolver;
 //! let game = CompiledGame::new(&CountChefWorld::table1())?;
 //! let pomdp = Pomdp::coordinator(game.tables())?;
-//! let text = pomdp.to_cassandra();
+//! let text = pomdp.to_cassandra()?;
 //! assert!(text.contains("discount: 1.0") && text.contains("# horizon: 2"));
 //! let back = Pomdp::parse(&text)?;
 //! let coord = CoordinatorSolver::new(HumanModel::pedagogic(Rational))?.solve(&game)?;
@@ -37,6 +37,7 @@ mod read;
 use std::collections::HashMap;
 
 use crate::error::{Error, Result};
+use crate::limits::Meter;
 use crate::robot;
 
 /// Values memoised on (steps to go, belief rounded to `tol::MEMO_ROUNDING`).
@@ -144,67 +145,175 @@ impl Pomdp {
     /// over the beliefs reachable from it:
     /// `V_k(b) = max_a [Σ_s b(s)·R(s, a) + γ·Σ_o P(o | b, a)·V_k−1(b^{a,o})]`, `V_0 = 0`,
     /// memoised on beliefs rounded to [`crate::tol::MEMO_ROUNDING`]. Meant for re-solving
-    /// small exported models; it is exponential in the horizon.
+    /// small exported models; it is exponential in the horizon. It runs on an explicit
+    /// stack (any horizon fits) within the default [`Limits`](crate::limits::Limits).
     ///
     /// # Errors
-    /// The errors of [`Pomdp::validate`].
+    /// The errors of [`Pomdp::validate`]; [`Error::BudgetExceeded`] past the default work
+    /// budget (one step per belief node) or memory budget (the memo);
+    /// [`Error::NonFinite`] if the value overflows.
     ///
     /// # Example
     /// See the [module](self) docs.
     pub fn value(&self, horizon: usize) -> Result<f64> {
-        self.validate()?;
-        let b0: Vec<(usize, f64)> = self.start.iter().copied().enumerate().filter(|&(_, p)| p > 0.0).collect();
-        let mut memo = HashMap::new();
-        Ok(self.expectimax(&b0, horizon, &mut memo))
+        self.value_with_limits(horizon, &crate::limits::Limits::default())
     }
 
-    fn expectimax(&self, b: &[(usize, f64)], k: usize, memo: &mut Memo) -> f64 {
-        if k == 0 || b.is_empty() {
-            return 0.0;
+    /// [`value`](Self::value) within explicit limits.
+    ///
+    /// # Errors
+    /// As [`value`](Self::value).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::{limits::Limits, pomdp::Pomdp};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let p = Pomdp::literal(game.tables(), &Rational)?;
+    /// let tiny = Limits::default().with_work(3)?;
+    /// assert!(matches!(p.value_with_limits(2, &tiny), Err(Error::BudgetExceeded { .. })));
+    /// assert!((p.value(2)? - 0.7083).abs() < 5e-5); // Table 1's IRL cell
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn value_with_limits(&self, horizon: usize, limits: &crate::limits::Limits) -> Result<f64> {
+        self.validate()?;
+        let b0: Vec<(usize, f64)> = self.start.iter().copied().enumerate().filter(|&(_, p)| p > 0.0).collect();
+        if horizon == 0 || b0.is_empty() {
+            return Ok(0.0);
         }
-        let key = (k, b.iter().map(|&(s, p)| (s, (p / crate::tol::MEMO_ROUNDING).round() as i64)).collect());
-        if let Some(&v) = memo.get(&key) {
-            return v;
+        let mut memo: Memo = HashMap::new();
+        let mut work = limits.work_meter("belief nodes of the POMDP expectimax");
+        let mut memory = limits.memory_meter("bytes of the POMDP expectimax memo");
+        let mut stack = vec![self.frame(b0, horizon, &mut work, &mut memory)?];
+        loop {
+            let Some(f) = stack.last_mut() else { return Ok(0.0) };
+            if f.next.is_none() {
+                let (v, next) = self.successors(&f.b, f.a);
+                f.v = v;
+                f.next = Some(next);
+                f.j = 0;
+            }
+            let next = f.next.as_ref().map_or(&[][..], Vec::as_slice);
+            let mut child = None;
+            while f.j < next.len() {
+                let (z, post) = &next[f.j];
+                let value = if f.k == 1 {
+                    0.0
+                } else {
+                    match memo.get(&memo_key(f.k - 1, post)) {
+                        Some(&v) => v,
+                        None => {
+                            child = Some(post.clone());
+                            break;
+                        }
+                    }
+                };
+                f.v += self.discount * z * value;
+                f.j += 1;
+            }
+            if let Some(post) = child {
+                let k = f.k - 1;
+                let frame = self.frame(post, k, &mut work, &mut memory)?;
+                stack.push(frame);
+                continue;
+            }
+            f.values.push(f.v);
+            f.next = None;
+            f.a += 1;
+            if f.a < self.actions.len() {
+                continue;
+            }
+            let v = f.values[robot::argmax_first(&f.values)];
+            if !v.is_finite() {
+                return Err(Error::NonFinite {
+                    what: "a POMDP value",
+                    context: Some(format!("{} steps to go", f.k)),
+                    value: v,
+                });
+            }
+            let key = std::mem::take(&mut f.key);
+            stack.pop();
+            memo.insert(key, v);
+            if stack.is_empty() {
+                return Ok(v);
+            }
         }
-        let mut values = Vec::with_capacity(self.actions.len());
-        for a in 0..self.actions.len() {
-            let mut v: f64 = b.iter().map(|&(s, p)| p * self.reward[a][s]).sum();
-            // Unnormalised next beliefs per observation.
-            let mut next: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
-            for &(s, p) in b {
-                for &(s2, t) in &self.transitions[a][s] {
-                    for &(o, q) in &self.observation[a][s2] {
-                        let w = p * t * q;
-                        if w <= 0.0 {
-                            continue;
+    }
+
+    /// A new expectimax frame for belief `b` with `k ≥ 1` steps to go, counted.
+    fn frame(&self, b: Vec<(usize, f64)>, k: usize, work: &mut Meter, memory: &mut Meter) -> Result<Frame> {
+        work.add(1)?;
+        memory.add((b.len() * 16 + 96) as u64)?;
+        Ok(Frame {
+            key: memo_key(k, &b),
+            b,
+            k,
+            a: 0,
+            v: 0.0,
+            next: None,
+            j: 0,
+            values: Vec::with_capacity(self.actions.len()),
+        })
+    }
+
+    /// `Σ_s b(s)·R(s, a)` and the normalised next beliefs with their probabilities
+    /// `P(o | b, a)`, by observation.
+    fn successors(&self, b: &[(usize, f64)], a: usize) -> (f64, Vec<(f64, Vec<(usize, f64)>)>) {
+        let v: f64 = b.iter().map(|&(s, p)| p * self.reward[a][s]).sum();
+        // Unnormalised next beliefs per observation.
+        let mut next: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
+        for &(s, p) in b {
+            for &(s2, t) in &self.transitions[a][s] {
+                for &(o, q) in &self.observation[a][s2] {
+                    let w = p * t * q;
+                    if w <= 0.0 {
+                        continue;
+                    }
+                    let i = match next.iter().position(|(oo, _)| *oo == o) {
+                        Some(i) => i,
+                        None => {
+                            next.push((o, Vec::new()));
+                            next.len() - 1
                         }
-                        let entry = match next.iter_mut().find(|(oo, _)| *oo == o) {
-                            Some(e) => e,
-                            None => {
-                                next.push((o, Vec::new()));
-                                next.last_mut().expect("just pushed")
-                            }
-                        };
-                        match entry.1.iter_mut().find(|(ss, _)| *ss == s2) {
-                            Some(x) => x.1 += w,
-                            None => entry.1.push((s2, w)),
-                        }
+                    };
+                    let entry = &mut next[i].1;
+                    match entry.iter_mut().find(|(ss, _)| *ss == s2) {
+                        Some(x) => x.1 += w,
+                        None => entry.push((s2, w)),
                     }
                 }
             }
-            next.sort_by_key(|(o, _)| *o);
-            for (_, mut post) in next {
+        }
+        next.sort_by_key(|(o, _)| *o);
+        let out = next
+            .into_iter()
+            .map(|(_, mut post)| {
                 post.sort_by_key(|(s, _)| *s);
                 let z: f64 = post.iter().map(|(_, w)| w).sum();
                 for x in &mut post {
                     x.1 /= z;
                 }
-                v += self.discount * z * self.expectimax(&post, k - 1, memo);
-            }
-            values.push(v);
-        }
-        let v = values[robot::argmax_first(&values)];
-        memo.insert(key, v);
-        v
+                (z, post)
+            })
+            .collect();
+        (v, out)
     }
+}
+
+/// One belief node of [`Pomdp::value`] in progress: the action being backed up, its
+/// successors and the value so far.
+struct Frame {
+    key: (usize, Vec<(usize, i64)>),
+    b: Vec<(usize, f64)>,
+    k: usize,
+    a: usize,
+    v: f64,
+    next: Option<Vec<(f64, Vec<(usize, f64)>)>>,
+    j: usize,
+    values: Vec<f64>,
+}
+
+/// The memo key of a belief with `k` steps to go.
+fn memo_key(k: usize, b: &[(usize, f64)]) -> (usize, Vec<(usize, i64)>) {
+    (k, b.iter().map(|&(s, p)| (s, (p / crate::tol::MEMO_ROUNDING).round() as i64)).collect())
 }

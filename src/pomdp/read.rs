@@ -1,196 +1,377 @@
-//! A small reader of Cassandra's `.pomdp` format.
+//! A reader of Cassandra's `.pomdp` format that stays in proportion to its input.
+//!
+//! Tokens are read one at a time (no token list), numbers go straight into the tables,
+//! every table is sparse, and the model's size is checked against the memory budget before
+//! it is allocated: a preamble count, a `uniform` matrix or a wildcard line is sized first.
+//! Wildcards are applied once, to the rows they select; the expected rewards are computed
+//! in one pass over the transition entries. Work past the budget (a file that is small but
+//! asks for many entries) is [`Error::BudgetExceeded`].
 
 use std::collections::HashMap;
+use std::collections::VecDeque;
 
 use super::Pomdp;
 use crate::error::{Error, Result};
+use crate::limits::{Limits, Meter};
 
-#[derive(Debug, Clone, PartialEq)]
-struct Token {
-    text: String,
+/// One token: `:`, or a run of characters without white space, `:` or `#`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Token<'a> {
+    text: &'a str,
     line: usize,
 }
 
-fn tokenize(text: &str) -> (Vec<Token>, Vec<String>) {
-    let mut tokens = Vec::new();
-    let mut comments = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let (body, comment) = match raw.find('#') {
-            Some(k) => (&raw[..k], Some(raw[k + 1..].trim())),
-            None => (raw, None),
-        };
-        if let Some(c) = comment {
-            comments.push(c.to_string());
-        }
-        for word in body.split_whitespace() {
-            let mut rest = word;
-            while let Some(k) = rest.find(':') {
-                if k > 0 {
-                    tokens.push(Token { text: rest[..k].to_string(), line: i + 1 });
-                }
-                tokens.push(Token { text: ":".to_string(), line: i + 1 });
-                rest = &rest[k + 1..];
-            }
-            if !rest.is_empty() {
-                tokens.push(Token { text: rest.to_string(), line: i + 1 });
+/// The tokens of a text, one at a time; comments (`#` to the end of the line, trimmed)
+/// are collected as they pass.
+struct Lexer<'a> {
+    rest: &'a str,
+    line: usize,
+    comments: Vec<String>,
+}
+
+impl<'a> Lexer<'a> {
+    fn next_token(&mut self) -> Option<Token<'a>> {
+        loop {
+            let c = self.rest.chars().next()?;
+            if c == '\n' {
+                self.line += 1;
+                self.rest = &self.rest[1..];
+            } else if c.is_whitespace() {
+                self.rest = &self.rest[c.len_utf8()..];
+            } else if c == '#' {
+                let end = self.rest.find('\n').unwrap_or(self.rest.len());
+                self.comments.push(self.rest[1..end].trim().to_string());
+                self.rest = &self.rest[end..];
+            } else if c == ':' {
+                self.rest = &self.rest[1..];
+                return Some(Token { text: ":", line: self.line });
+            } else {
+                let end =
+                    self.rest.find(|c: char| c.is_whitespace() || c == ':' || c == '#').unwrap_or(self.rest.len());
+                let text = &self.rest[..end];
+                self.rest = &self.rest[end..];
+                return Some(Token { text, line: self.line });
             }
         }
     }
-    (tokens, comments)
 }
 
-const KEYWORDS: [&str; 9] = ["discount", "values", "states", "actions", "observations", "start", "T", "O", "R"];
+/// Words with a meaning in the grammar, which no name may be.
+const RESERVED: [&str; 17] = [
+    "discount",
+    "values",
+    "states",
+    "actions",
+    "observations",
+    "start",
+    "T",
+    "O",
+    "R",
+    "reward",
+    "cost",
+    "uniform",
+    "identity",
+    "reset",
+    "include",
+    "exclude",
+    "*",
+];
 
-struct Parser {
-    tokens: Vec<Token>,
-    pos: usize,
+/// Whether `name` is a name of the format: `[A-Za-z][A-Za-z0-9_-]*` and not reserved.
+pub(crate) fn is_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && !RESERVED.contains(&name)
 }
 
-/// A name, an index or `*`, resolved against one of the model's name lists.
-#[derive(Clone, Copy)]
+/// A parser with two tokens of lookahead.
+struct Parser<'a> {
+    lexer: Lexer<'a>,
+    ahead: VecDeque<Token<'a>>,
+    /// The line of the last token taken, for errors at the end of the input.
+    last_line: usize,
+}
+
+impl<'a> Parser<'a> {
+    fn fill(&mut self, n: usize) {
+        while self.ahead.len() < n {
+            match self.lexer.next_token() {
+                Some(t) => self.ahead.push_back(t),
+                None => break,
+            }
+        }
+    }
+    fn peek(&mut self) -> Option<&'a str> {
+        self.fill(1);
+        self.ahead.front().map(|t| t.text)
+    }
+    fn peek2(&mut self) -> Option<&'a str> {
+        self.fill(2);
+        self.ahead.get(1).map(|t| t.text)
+    }
+    fn line(&mut self) -> usize {
+        self.fill(1);
+        self.ahead.front().map_or(self.last_line, |t| t.line)
+    }
+    fn err<T>(&mut self, message: impl Into<String>) -> Result<T> {
+        Err(Error::Parse { line: self.line(), message: message.into() })
+    }
+    fn next(&mut self) -> Result<&'a str> {
+        self.fill(1);
+        match self.ahead.pop_front() {
+            Some(t) => {
+                self.last_line = t.line;
+                Ok(t.text)
+            }
+            None => self.err("unexpected end of input"),
+        }
+    }
+    fn colon(&mut self) -> Result<()> {
+        match self.peek() {
+            Some(":") => self.next().map(|_| ()),
+            Some(t) => self.err(format!("expected ':' but found {t:?}")),
+            None => self.err("expected ':' but the input ended"),
+        }
+    }
+    /// Whether the next tokens look like a section, known or not (`word :`).
+    fn at_label(&mut self) -> bool {
+        self.peek().is_some_and(|k| k != ":") && self.peek2() == Some(":")
+    }
+    fn number(&mut self) -> Result<f64> {
+        match self.peek() {
+            Some(t) => match parse_number(t) {
+                Some(v) => {
+                    self.next()?;
+                    Ok(v)
+                }
+                None => self.err(format!("expected a finite number but found {t:?}")),
+            },
+            None => self.err("expected a number but the input ended"),
+        }
+    }
+    /// A name list (`N` or names) up to the next section.
+    fn names(&mut self, what: &str, prefix: &str, limits: &Limits) -> Result<Vec<String>> {
+        let first_line = self.line();
+        if let Some(t) = self.peek()
+            && t.bytes().all(|b| b.is_ascii_digit())
+        {
+            let Ok(count) = t.parse::<usize>() else {
+                return self.err(format!("{what}: the count {t} is too large"));
+            };
+            self.next()?;
+            if count == 0 {
+                return Err(Error::Parse {
+                    line: first_line,
+                    message: format!("{what}: a count of 0 (the set must not be empty)"),
+                });
+            }
+            if self.peek().is_some() && !self.at_label() {
+                return self.err(format!("{what}: a count stands alone, but more follows"));
+            }
+            let digits = count.to_string().len() + prefix.len();
+            limits.check_memory("bytes of a .pomdp name list", count as f64 * (24.0 + digits as f64))?;
+            return Ok((0..count).map(|i| format!("{prefix}{i}")).collect());
+        }
+        let mut out = Vec::new();
+        let mut seen: HashMap<&'a str, ()> = HashMap::new();
+        let mut bytes = 0.0;
+        while self.peek().is_some() && !self.at_label() {
+            let name = self.next()?;
+            if !is_name(name) {
+                let line = self.last_line;
+                return Err(Error::Parse {
+                    line,
+                    message: format!(
+                        "{what}: {name:?} is not a name (a letter, then letters, digits, '_' or '-'; not a keyword)"
+                    ),
+                });
+            }
+            if seen.insert(name, ()).is_some() {
+                let line = self.last_line;
+                return Err(Error::Parse { line, message: format!("{what}: the name {name:?} appears twice") });
+            }
+            bytes += 24.0 + name.len() as f64;
+            limits.check_memory("bytes of a .pomdp name list", bytes)?;
+            out.push(name.to_string());
+        }
+        if out.is_empty() {
+            return Err(Error::Parse { line: first_line, message: format!("{what}: an empty name list") });
+        }
+        Ok(out)
+    }
+    /// A name, an index or `*`, resolved against one of the model's name lists.
+    fn select(&mut self, names: &HashMap<String, usize>, n: usize, what: &str) -> Result<Sel> {
+        let Some(t) = self.peek() else { return self.err(format!("expected a {what} but the input ended")) };
+        let sel = if t == "*" {
+            Some(Sel::All)
+        } else if let Some(&i) = names.get(t) {
+            Some(Sel::One(i))
+        } else {
+            match t.parse::<usize>() {
+                Ok(i) if i < n && t.bytes().all(|b| b.is_ascii_digit()) => Some(Sel::One(i)),
+                _ => None,
+            }
+        };
+        match sel {
+            Some(s) => {
+                self.next()?;
+                Ok(s)
+            }
+            None => self.err(format!("unknown {what} {t:?}")),
+        }
+    }
+}
+
+/// A finite number in the grammar's sense (digits, a point, an exponent; no `inf`/`NaN`).
+fn parse_number(t: &str) -> Option<f64> {
+    let ok = t.bytes().all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+' | b'e' | b'E'))
+        && t.bytes().any(|b| b.is_ascii_digit());
+    if !ok {
+        return None;
+    }
+    t.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// A selector: `*` or one index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Sel {
     All,
     One(usize),
 }
 
 impl Sel {
-    fn iter(self, n: usize) -> Box<dyn Iterator<Item = usize>> {
+    fn range(self, n: usize) -> std::ops::Range<usize> {
         match self {
-            Sel::All => Box::new(0..n),
-            Sel::One(i) => Box::new(std::iter::once(i)),
+            Sel::All => 0..n,
+            Sel::One(i) => i..i + 1,
+        }
+    }
+    fn count(self, n: usize) -> usize {
+        match self {
+            Sel::All => n,
+            Sel::One(_) => 1,
+        }
+    }
+    fn matches(self, i: usize) -> bool {
+        match self {
+            Sel::All => true,
+            Sel::One(j) => i == j,
         }
     }
 }
 
-impl Parser {
-    fn line(&self) -> usize {
-        self.tokens.get(self.pos).or(self.tokens.last()).map_or(0, |t| t.line)
+/// A sparse table `[a][s] → row of (column, value)` under construction, with its entries
+/// counted against the memory budget. Rows are appended to; a whole-row write replaces the
+/// row; [`Table::finish`] keeps the last value of each column and drops zeros.
+struct Table {
+    rows: Vec<Vec<(usize, f64)>>,
+    ns: usize,
+    entries: u64,
+}
+
+/// Bytes per stored entry.
+const ENTRY_BYTES: f64 = 16.0;
+
+impl Table {
+    fn new(na: usize, ns: usize) -> Self {
+        Self { rows: vec![Vec::new(); na * ns], ns, entries: 0 }
     }
-    fn err<T>(&self, message: impl Into<String>) -> Result<T> {
-        Err(Error::Parse { line: self.line(), message: message.into() })
+
+    /// Checks that `added` more entries fit, with `base` bytes held elsewhere.
+    fn reserve(&self, added: f64, limits: &Limits, base: f64) -> Result<()> {
+        limits.check_memory("bytes of the .pomdp model", base + (self.entries as f64 + added) * ENTRY_BYTES)
     }
-    fn peek(&self) -> Option<&str> {
-        self.tokens.get(self.pos).map(|t| t.text.as_str())
-    }
-    fn next(&mut self) -> Result<String> {
-        match self.tokens.get(self.pos) {
-            Some(t) => {
-                self.pos += 1;
-                Ok(t.text.clone())
-            }
-            None => self.err("unexpected end of input"),
-        }
-    }
-    fn colon(&mut self) -> Result<()> {
-        let t = self.next()?;
-        if t == ":" { Ok(()) } else { self.err(format!("expected ':' but found {t:?}")) }
-    }
-    /// Whether the token at `pos` starts a new section (a keyword followed by ':').
-    fn at_section(&self) -> bool {
-        matches!(self.peek(), Some(k) if KEYWORDS.contains(&k))
-            && self.tokens.get(self.pos + 1).is_some_and(|t| t.text == ":")
-    }
-    fn number(&mut self) -> Result<f64> {
-        let t = self.next()?;
-        match t.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => {
-                self.pos -= 1;
-                self.err(format!("expected a number but found {t:?}"))
+
+    /// Replaces the rows `(a, s)` with `row`.
+    fn set_rows(&mut self, a: Sel, s: Sel, na: usize, row: &[(usize, f64)], work: &mut Meter) -> Result<()> {
+        for ai in a.range(na) {
+            for si in s.range(self.ns) {
+                work.add(row.len() as u64 + 1)?;
+                let r = &mut self.rows[ai * self.ns + si];
+                self.entries = self.entries - r.len() as u64 + row.len() as u64;
+                r.clear();
+                r.extend_from_slice(row);
             }
         }
+        Ok(())
     }
-    fn numbers(&mut self, n: usize) -> Result<Vec<f64>> {
-        (0..n).map(|_| self.number()).collect()
-    }
-    /// A name list (`N` or names) up to the next section.
-    fn names(&mut self, prefix: &str) -> Result<Vec<String>> {
-        let mut out = Vec::new();
-        while self.peek().is_some() && !self.at_section() {
-            out.push(self.next()?);
-        }
-        if out.len() == 1
-            && let Ok(n) = out[0].parse::<usize>()
-        {
-            return Ok((0..n).map(|i| format!("{prefix}{i}")).collect());
-        }
-        if out.is_empty() {
-            return self.err("an empty name list");
-        }
-        Ok(out)
-    }
-    fn select(&mut self, names: &HashMap<String, usize>, n: usize, what: &str) -> Result<Sel> {
-        let t = self.next()?;
-        if t == "*" {
-            return Ok(Sel::All);
-        }
-        if let Some(&i) = names.get(&t) {
-            return Ok(Sel::One(i));
-        }
-        match t.parse::<usize>() {
-            Ok(i) if i < n => Ok(Sel::One(i)),
-            _ => {
-                self.pos -= 1;
-                self.err(format!("unknown {what} {t:?}"))
+
+    /// Appends the entry `(column, p)` to the rows `(a, s)`.
+    fn push(&mut self, a: Sel, s: Sel, na: usize, column: usize, p: f64, work: &mut Meter) -> Result<()> {
+        for ai in a.range(na) {
+            for si in s.range(self.ns) {
+                work.add(1)?;
+                self.rows[ai * self.ns + si].push((column, p));
+                self.entries += 1;
             }
         }
+        Ok(())
+    }
+
+    /// The rows as `[a][s]`, each sorted by column with the last value per column kept
+    /// and zeros dropped.
+    fn finish(self, na: usize) -> Vec<Vec<Vec<(usize, f64)>>> {
+        let ns = self.ns;
+        let mut rows = self.rows.into_iter();
+        (0..na)
+            .map(|_| {
+                (0..ns)
+                    .map(|_| {
+                        let mut row = rows.next().unwrap_or_default();
+                        if !row.windows(2).all(|w| w[0].0 < w[1].0) {
+                            // Stable: equal columns keep file order, so the last one wins.
+                            row.sort_by_key(|&(j, _)| j);
+                            let mut out: Vec<(usize, f64)> = Vec::with_capacity(row.len());
+                            for (j, p) in row {
+                                match out.last_mut() {
+                                    Some(last) if last.0 == j => last.1 = p,
+                                    _ => out.push((j, p)),
+                                }
+                            }
+                            row = out;
+                        }
+                        row.retain(|&(_, p)| p != 0.0);
+                        row
+                    })
+                    .collect()
+            })
+            .collect()
     }
 }
 
-fn set(row: &mut Vec<(usize, f64)>, j: usize, p: f64) {
-    match row.iter_mut().find(|(k, _)| *k == j) {
-        Some(e) => e.1 = p,
-        None => row.push((j, p)),
-    }
-}
-
-/// Sets a sparse matrix entry table[a][s] row from a `T`/`O` entry's selectors and values.
-fn fill(table: &mut [Vec<Vec<(usize, f64)>>], a: Sel, s: Option<Sel>, cols: usize, values: &Values) {
-    let (na, rows) = (table.len(), table.first().map_or(0, Vec::len));
-    for ai in a.iter(na) {
-        match (s, values) {
-            (Some(si), Values::Entry(j, p)) => {
-                for s in si.iter(rows) {
-                    for c in j.iter(cols) {
-                        set(&mut table[ai][s], c, *p);
-                    }
-                }
-            }
-            (Some(si), Values::Row(v)) => {
-                for s in si.iter(rows) {
-                    table[ai][s] = v.iter().copied().enumerate().collect();
-                }
-            }
-            (None, Values::Matrix(m)) => {
-                for (s, row) in m.chunks(cols).enumerate() {
-                    table[ai][s] = row.iter().copied().enumerate().collect();
-                }
-            }
-            _ => unreachable!("the parser pairs selectors and values"),
-        }
-    }
-}
-
-enum Values {
-    Entry(Sel, f64),
-    Row(Vec<f64>),
-    Matrix(Vec<f64>),
+/// One `R: a : s : s' : o v` line.
+#[derive(Debug, Clone, Copy)]
+struct RewardLine {
+    s2: Sel,
+    o: Sel,
+    value: f64,
 }
 
 impl Pomdp {
-    /// Reads a model in Cassandra's `.pomdp` format.
+    /// Reads a model in Cassandra's `.pomdp` format, within the default
+    /// [`Limits`](crate::limits::Limits).
     ///
     /// Supported: the preamble (`discount`, `values: reward|cost`, `states`, `actions`,
     /// `observations` as a count or names, `start` as probabilities, `uniform` or one
     /// state name); `T` and `O` entries as single entries `T: a : s : s' p`, rows
-    /// `T: a : s` + `|S|` numbers, or matrices `T: a` + `|S|²` numbers / `identity` /
-    /// `uniform`; `R: a : s : s' : o r` entries. Names, indices and `*` select. Later
-    /// entries overwrite earlier ones. A comment `# horizon: H` sets
-    /// [`Pomdp::horizon`]. The model is validated.
+    /// `T: a : s` + `|S|` numbers or `uniform`, or matrices `T: a` + `|S|²` numbers /
+    /// `identity` / `uniform`; `R: a : s : s' : o r` entries. Names, indices and `*`
+    /// select. Later entries overwrite earlier ones. A comment `# horizon: H` sets
+    /// [`Pomdp::horizon`]; every comment is kept in [`Pomdp::comments`]. A count `N` names
+    /// the members `s0 … s(N−1)` (`a…`, `o…` for actions and observations). Names are
+    /// `[A-Za-z][A-Za-z0-9_-]*`, distinct, and not a word of the grammar. The model is
+    /// validated.
+    ///
+    /// Every model this reader returns is written back by [`Pomdp::to_cassandra`] to a
+    /// text that reads back to the same model.
     ///
     /// # Errors
-    /// [`Error::Parse`] with the line number for anything outside that grammar, and the
-    /// errors of [`Pomdp::validate`].
+    /// [`Error::Parse`] with the line number for anything outside that grammar (an
+    /// unknown keyword, a bad or repeated name, a count of 0, a missing number, …);
+    /// [`Error::BudgetExceeded`] if the model would need more memory than the default
+    /// budget (checked before it is allocated) or more work than the default work budget;
+    /// and the errors of [`Pomdp::validate`].
     ///
     /// # Example
     /// ```
@@ -201,123 +382,210 @@ impl Pomdp {
     /// assert_eq!((p.states.len(), p.actions[1].as_str()), (2, "go"));
     /// assert_eq!(p.value(1)?, 1.0);
     /// assert!(matches!(Pomdp::parse("discount: x"), Err(cirl::Error::Parse { line: 1, .. })));
+    /// // A misspelt keyword is an error with its line, not a name.
+    /// let typo = text.replace("start:", "strat:");
+    /// assert!(matches!(Pomdp::parse(&typo), Err(cirl::Error::Parse { line: 6, .. })));
+    /// // What it reads, it writes back.
+    /// assert_eq!(Pomdp::parse(&p.to_cassandra()?)?, p);
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn parse(text: &str) -> Result<Self> {
-        let (tokens, comments) = tokenize(text);
-        let horizon = comments.iter().find_map(|c| c.strip_prefix("horizon:").and_then(|h| h.trim().parse().ok()));
-        let mut p = Parser { tokens, pos: 0 };
+        Self::parse_with_limits(text, &Limits::default())
+    }
+
+    /// [`parse`](Self::parse) within explicit limits.
+    ///
+    /// # Errors
+    /// As [`parse`](Self::parse).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::{Error, limits::Limits, pomdp::Pomdp};
+    /// // 51 bytes that ask for a billion states.
+    /// let text = "discount: 0.9\nstates: 1000000000\nactions: 1\nobservations: 1\n";
+    /// let e = Pomdp::parse_with_limits(text, &Limits::default()).unwrap_err();
+    /// assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn parse_with_limits(text: &str, limits: &Limits) -> Result<Self> {
+        let mut work = limits.work_meter("entries of the .pomdp model (reader)");
+        let mut p =
+            Parser { lexer: Lexer { rest: text, line: 1, comments: Vec::new() }, ahead: VecDeque::new(), last_line: 1 };
         let mut discount = None;
         let mut cost = false;
         let (mut states, mut actions, mut observations) = (None, None, None);
-        let mut start_tokens: Option<(usize, Vec<String>)> = None;
-        // Preamble.
-        while p.at_section() && !matches!(p.peek(), Some("T" | "O" | "R")) {
+        let mut start_line = None;
+        // Preamble: every section but T, O and R, in any order, each at most once.
+        while p.at_label() && !matches!(p.peek(), Some("T" | "O" | "R")) {
+            let line = p.line();
             let key = p.next()?;
             p.colon()?;
-            match key.as_str() {
-                "discount" => discount = Some(p.number()?),
+            let repeated = match key {
+                "discount" => discount.replace(p.number()?).is_some(),
                 "values" => {
-                    cost = match p.next()?.as_str() {
+                    cost = match p.next()? {
+                        "reward" => false,
+                        "cost" => true,
+                        other => return p.err(format!("values must be reward or cost, not {other:?}")),
+                    };
+                    false
+                }
+                "states" => states.replace(p.names("states", "s", limits)?).is_some(),
+                "actions" => actions.replace(p.names("actions", "a", limits)?).is_some(),
+                "observations" => observations.replace(p.names("observations", "o", limits)?).is_some(),
+                "start" => {
+                    // Read after the state names are known; it must follow them.
+                    start_line = Some(line);
+                    break;
+                }
+                other => {
+                    return Err(Error::Parse { line, message: format!("unknown keyword {other:?}") });
+                }
+            };
+            if repeated {
+                return Err(Error::Parse { line, message: format!("{key}: appears twice") });
+            }
+        }
+        let Some(states) = states else { return p.err("the preamble has no states (or they come after start)") };
+        let Some(actions) = actions else { return p.err("the preamble has no actions (or they come after start)") };
+        let Some(observations) = observations else {
+            return p.err("the preamble has no observations (or they come after start)");
+        };
+        let (ns, na, no) = (states.len(), actions.len(), observations.len());
+        // The dense parts of the model: a row header per (a, s) in T and O, a reward per
+        // (a, s), and the start belief.
+        let base = (na as f64 * ns as f64) * (2.0 * 24.0 + 8.0 + 24.0) + ns as f64 * 8.0;
+        limits.check_memory("bytes of the .pomdp model", base)?;
+        let index = |names: &[String]| -> HashMap<String, usize> {
+            names.iter().enumerate().map(|(i, n)| (n.clone(), i)).collect()
+        };
+        let (si, ai, oi) = (index(&states), index(&actions), index(&observations));
+        let start = match start_line {
+            None => vec![1.0 / ns as f64; ns],
+            Some(line) => read_start(&mut p, &si, ns, line)?,
+        };
+        // The rest of the preamble, after start.
+        while p.at_label() && !matches!(p.peek(), Some("T" | "O" | "R")) {
+            let line = p.line();
+            let key = p.next()?;
+            p.colon()?;
+            match key {
+                "discount" if discount.is_none() => discount = Some(p.number()?),
+                "values" => {
+                    cost = match p.next()? {
                         "reward" => false,
                         "cost" => true,
                         other => return p.err(format!("values must be reward or cost, not {other:?}")),
                     }
                 }
-                "states" => states = Some(p.names("s")?),
-                "actions" => actions = Some(p.names("a")?),
-                "observations" => observations = Some(p.names("o")?),
-                "start" => {
-                    let line = p.line();
-                    let mut v = Vec::new();
-                    while p.peek().is_some() && !p.at_section() {
-                        v.push(p.next()?);
-                    }
-                    start_tokens = Some((line, v));
+                "discount" | "states" | "actions" | "observations" | "start" => {
+                    return Err(Error::Parse { line, message: format!("{key}: appears twice or after start") });
                 }
-                _ => unreachable!("at_section only matches keywords"),
+                other => return Err(Error::Parse { line, message: format!("unknown keyword {other:?}") }),
             }
         }
-        let need = |x: Option<Vec<String>>, what: &str, p: &Parser| match x {
-            Some(v) => Ok(v),
-            None => p.err(format!("the preamble has no {what}")),
+        let Some(discount) = discount else { return p.err("the preamble has no discount") };
+        let horizon_comment = |comments: &[String]| {
+            comments.iter().find_map(|c| c.strip_prefix("horizon:").and_then(|h| h.trim().parse::<usize>().ok()))
         };
-        let states = need(states, "states", &p)?;
-        let actions = need(actions, "actions", &p)?;
-        let observations = need(observations, "observations", &p)?;
-        let discount = match discount {
-            Some(d) => d,
-            None => return p.err("the preamble has no discount"),
-        };
-        let (ns, na, no) = (states.len(), actions.len(), observations.len());
-        let index = |names: &[String]| -> HashMap<String, usize> {
-            names.iter().enumerate().map(|(i, n)| (n.clone(), i)).collect()
-        };
-        let (si, ai, oi) = (index(&states), index(&actions), index(&observations));
-        let start = match start_tokens {
-            None => vec![1.0 / ns as f64; ns],
-            Some((line, v)) => {
-                if v.len() == 1 && v[0] == "uniform" {
-                    vec![1.0 / ns as f64; ns]
-                } else if v.len() == 1 && si.contains_key(&v[0]) {
-                    let mut b = vec![0.0; ns];
-                    b[si[&v[0]]] = 1.0;
-                    b
-                } else if v.len() == ns {
-                    v.iter()
-                        .map(|x| x.parse::<f64>())
-                        .collect::<std::result::Result<Vec<_>, _>>()
-                        .map_err(|_| Error::Parse { line, message: "start: expected probabilities".to_string() })?
-                } else {
-                    return Err(Error::Parse {
-                        line,
-                        message: format!("start: expected {ns} probabilities, uniform or a state name"),
-                    });
-                }
-            }
-        };
-        let mut transitions = vec![vec![Vec::new(); ns]; na];
-        let mut observation = vec![vec![Vec::new(); ns]; na];
-        // Reward entries per (a, s), in file order: (s', o, value).
-        type RewardEntry = (Sel, Sel, f64);
-        let mut rewards: Vec<Vec<Vec<RewardEntry>>> = vec![vec![Vec::new(); ns]; na];
-        while let Some(key) = p.peek().map(str::to_string) {
-            if !p.at_section() {
+        let mut transitions = Table::new(na, ns);
+        let mut observation = Table::new(na, ns);
+        // Reward lines per (a, s) selector pattern, in file order.
+        let mut reward_lines: Vec<(Sel, Sel, RewardLine)> = Vec::new();
+        let mut rows_scratch: Vec<(usize, f64)> = Vec::new();
+        loop {
+            let Some(key) = p.peek() else { break };
+            let line = p.line();
+            if !p.at_label() {
                 return p.err(format!("expected T:, O: or R: but found {key:?}"));
             }
             p.next()?;
             p.colon()?;
-            match key.as_str() {
+            match key {
                 "T" | "O" => {
-                    let (cols, names, what) = if key == "T" { (ns, &si, "state") } else { (no, &oi, "observation") };
+                    let is_t = key == "T";
+                    let (cols, names, what) = if is_t { (ns, &si, "state") } else { (no, &oi, "observation") };
                     let a = p.select(&ai, na, "action")?;
-                    let values;
-                    let mut s = None;
+                    // The other table's entries count against the same budget.
+                    let base = base + (transitions.entries + observation.entries) as f64 * ENTRY_BYTES;
+                    let table = if is_t { &mut transitions } else { &mut observation };
+                    let base = base - table.entries as f64 * ENTRY_BYTES;
+                    let rows = a.count(na) as f64;
                     if p.peek() == Some(":") {
                         p.colon()?;
-                        s = Some(p.select(&si, ns, "state")?);
+                        let s = p.select(&si, ns, "state")?;
+                        let rows = rows * s.count(ns) as f64;
                         if p.peek() == Some(":") {
+                            // T: a : s : s' p
                             p.colon()?;
                             let j = p.select(names, cols, what)?;
-                            values = Values::Entry(j, p.number()?);
+                            let v = p.number()?;
+                            match j {
+                                Sel::One(j) => {
+                                    table.reserve(rows, limits, base)?;
+                                    table.push(a, s, na, j, v, &mut work)?;
+                                }
+                                Sel::All => {
+                                    rows_scratch.clear();
+                                    if v != 0.0 {
+                                        table.reserve(rows * cols as f64, limits, base)?;
+                                        rows_scratch.extend((0..cols).map(|j| (j, v)));
+                                    }
+                                    table.set_rows(a, s, na, &rows_scratch, &mut work)?;
+                                }
+                            }
                         } else {
-                            values = Values::Row(p.numbers(cols)?);
+                            // T: a : s  followed by a row, or `uniform`
+                            rows_scratch.clear();
+                            if p.peek() == Some("uniform") {
+                                p.next()?;
+                                table.reserve(rows * cols as f64, limits, base)?;
+                                rows_scratch.extend((0..cols).map(|j| (j, 1.0 / cols as f64)));
+                            } else {
+                                for j in 0..cols {
+                                    work.add(1)?;
+                                    let v = p.number()?;
+                                    if v != 0.0 {
+                                        rows_scratch.push((j, v));
+                                    }
+                                }
+                                table.reserve(rows * rows_scratch.len() as f64, limits, base)?;
+                            }
+                            table.set_rows(a, s, na, &rows_scratch, &mut work)?;
                         }
                     } else {
-                        values = match p.peek() {
-                            Some("identity") if key == "T" => {
+                        // T: a  followed by a matrix, `identity` or `uniform`
+                        match p.peek() {
+                            Some("identity") if is_t => {
                                 p.next()?;
-                                Values::Matrix((0..ns * ns).map(|k| if k / ns == k % ns { 1.0 } else { 0.0 }).collect())
+                                table.reserve(rows * ns as f64, limits, base)?;
+                                for s in 0..ns {
+                                    table.set_rows(a, Sel::One(s), na, &[(s, 1.0)], &mut work)?;
+                                }
                             }
                             Some("uniform") => {
                                 p.next()?;
-                                Values::Matrix(vec![1.0 / cols as f64; ns * cols])
+                                table.reserve(rows * (ns * cols) as f64, limits, base)?;
+                                rows_scratch.clear();
+                                rows_scratch.extend((0..cols).map(|j| (j, 1.0 / cols as f64)));
+                                table.set_rows(a, Sel::All, na, &rows_scratch, &mut work)?;
                             }
-                            _ => Values::Matrix(p.numbers(ns * cols)?),
-                        };
+                            _ => {
+                                for s in 0..ns {
+                                    rows_scratch.clear();
+                                    for j in 0..cols {
+                                        work.add(1)?;
+                                        let v = p.number()?;
+                                        if v != 0.0 {
+                                            rows_scratch.push((j, v));
+                                        }
+                                    }
+                                    table.reserve(rows * rows_scratch.len() as f64, limits, base)?;
+                                    table.set_rows(a, Sel::One(s), na, &rows_scratch, &mut work)?;
+                                }
+                            }
+                        }
                     }
-                    let table = if key == "T" { &mut transitions } else { &mut observation };
-                    fill(table, a, s, cols, &values);
                 }
                 "R" => {
                     let a = p.select(&ai, na, "action")?;
@@ -328,52 +596,25 @@ impl Pomdp {
                     p.colon()?;
                     let o = p.select(&oi, no, "observation")?;
                     let v = p.number()?;
-                    let v = if cost { -v } else { v };
-                    for a in a.iter(na) {
-                        for s in s.iter(ns) {
-                            rewards[a][s].push((s2, o, v));
-                        }
-                    }
+                    work.add(1)?;
+                    limits.check_memory(
+                        "bytes of the .pomdp model",
+                        base + (transitions.entries + observation.entries) as f64 * ENTRY_BYTES
+                            + (reward_lines.len() + 1) as f64 * 48.0,
+                    )?;
+                    reward_lines.push((a, s, RewardLine { s2, o, value: if cost { -v } else { v } }));
                 }
-                _ => return p.err(format!("{key}: is only allowed in the preamble")),
+                "discount" | "values" | "states" | "actions" | "observations" | "start" => {
+                    return Err(Error::Parse { line, message: format!("{key}: is only allowed in the preamble") });
+                }
+                other => return Err(Error::Parse { line, message: format!("unknown keyword {other:?}") }),
             }
         }
-        for row in transitions.iter_mut().chain(observation.iter_mut()).flatten() {
-            row.retain(|&(_, q)| q != 0.0);
-            row.sort_by_key(|&(j, _)| j);
-        }
-        // R(s, a) = Σ_s' T(s' | s, a) Σ_o O(o | s', a)·r(s, a, s', o), the last matching entry.
-        let mut reward = vec![vec![0.0; ns]; na];
-        for a in 0..na {
-            for s in 0..ns {
-                let entries = &rewards[a][s];
-                match entries.last() {
-                    None => continue,
-                    // `R: a : s : * : * r` overrides everything before it: R(s, a) = r exactly.
-                    Some(&(Sel::All, Sel::All, v)) => {
-                        reward[a][s] = v;
-                        continue;
-                    }
-                    Some(_) => {}
-                }
-                let r_of = |s2: usize, o: usize| {
-                    entries
-                        .iter()
-                        .rev()
-                        .find(|(es2, eo, _)| {
-                            matches!(es2, Sel::All) || matches!(es2, Sel::One(x) if *x == s2)
-                        } && (matches!(eo, Sel::All) || matches!(eo, Sel::One(x) if *x == o)))
-                        .map_or(0.0, |e| e.2)
-                };
-                let mut v = 0.0;
-                for &(s2, t) in &transitions[a][s] {
-                    for &(o, q) in &observation[a][s2] {
-                        v += t * q * r_of(s2, o);
-                    }
-                }
-                reward[a][s] = v;
-            }
-        }
+        let comments = std::mem::take(&mut p.lexer.comments);
+        let horizon = horizon_comment(&comments);
+        let transitions = transitions.finish(na);
+        let observation = observation.finish(na);
+        let reward = expected_rewards(&reward_lines, &transitions, &observation, ns, &mut work)?;
         let model = Self {
             states,
             actions,
@@ -388,5 +629,187 @@ impl Pomdp {
         };
         model.validate()?;
         Ok(model)
+    }
+}
+
+/// `start:` after the state names: probabilities, `uniform` or one state name.
+fn read_start(p: &mut Parser<'_>, si: &HashMap<String, usize>, ns: usize, line: usize) -> Result<Vec<f64>> {
+    match p.peek() {
+        Some("uniform") => {
+            p.next()?;
+            return Ok(vec![1.0 / ns as f64; ns]);
+        }
+        Some(name) if si.contains_key(name) => {
+            p.next()?;
+            let mut b = vec![0.0; ns];
+            b[si[name]] = 1.0;
+            return Ok(b);
+        }
+        _ => {}
+    }
+    let mut b = Vec::new();
+    while b.len() < ns {
+        match p.peek() {
+            Some(t) if parse_number(t).is_some() => b.push(p.number()?),
+            _ => {
+                return Err(Error::Parse {
+                    line,
+                    message: format!("start: expected {ns} probabilities, uniform or a state name"),
+                });
+            }
+        }
+    }
+    if p.peek().is_some_and(|t| parse_number(t).is_some()) {
+        return Err(Error::Parse { line, message: format!("start: more than {ns} probabilities") });
+    }
+    Ok(b)
+}
+
+/// `R(s, a) = Σ_s' T(s' | s, a) Σ_o O(o | s', a)·r(s, a, s', o)`, where `r` is the value
+/// of the last `R` line that matches; a last line `R: a : s : * : * v` sets `R(s, a) = v`
+/// exactly. Each transition entry is visited once per line that can apply to it, and the
+/// observation sums are closed-form: a line with `o = *` contributes its value times the
+/// mass of the observations that no later line names.
+fn expected_rewards(
+    lines: &[(Sel, Sel, RewardLine)],
+    transitions: &[Vec<Vec<(usize, f64)>>],
+    observation: &[Vec<Vec<(usize, f64)>>],
+    ns: usize,
+    work: &mut Meter,
+) -> Result<Vec<Vec<f64>>> {
+    let na = transitions.len();
+    let mut reward = vec![vec![0.0; ns]; na];
+    if lines.is_empty() {
+        return Ok(reward);
+    }
+    // The lines of each (a, s), by selector pattern, as indices in file order.
+    let mut all_all: Vec<usize> = Vec::new();
+    let mut by_a: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut by_s: HashMap<usize, Vec<usize>> = HashMap::new();
+    let mut by_as: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+    for (i, &(a, s, _)) in lines.iter().enumerate() {
+        match (a, s) {
+            (Sel::All, Sel::All) => all_all.push(i),
+            (Sel::One(a), Sel::All) => by_a.entry(a).or_default().push(i),
+            (Sel::All, Sel::One(s)) => by_s.entry(s).or_default().push(i),
+            (Sel::One(a), Sel::One(s)) => by_as.entry((a, s)).or_default().push(i),
+        }
+    }
+    let empty = Vec::new();
+    let mut applicable: Vec<usize> = Vec::new();
+    let mut named: Vec<(usize, f64)> = Vec::new();
+    for a in 0..na {
+        for s in 0..ns {
+            applicable.clear();
+            for list in [
+                &all_all,
+                by_a.get(&a).unwrap_or(&empty),
+                by_s.get(&s).unwrap_or(&empty),
+                by_as.get(&(a, s)).unwrap_or(&empty),
+            ] {
+                applicable.extend_from_slice(list);
+            }
+            if applicable.is_empty() {
+                continue;
+            }
+            applicable.sort_unstable();
+            // From the last full wildcard on: it overrides every line before it, and if it
+            // is the last line, R(s, a) is its value exactly.
+            let stop = applicable.iter().rposition(|&i| lines[i].2.s2 == Sel::All && lines[i].2.o == Sel::All);
+            let live = &applicable[stop.unwrap_or(0)..];
+            if stop.is_some() && live.len() == 1 {
+                reward[a][s] = lines[live[0]].2.value;
+                continue;
+            }
+            let mut v = 0.0;
+            for &(s2, t) in &transitions[a][s] {
+                work.add(live.len() as u64 + 1)?;
+                // g(s') = Σ_o O(o | s')·r(s', o), walking the matching lines from the last.
+                named.clear();
+                let mut default = None;
+                for &i in live.iter().rev() {
+                    let l = lines[i].2;
+                    if !l.s2.matches(s2) {
+                        continue;
+                    }
+                    match l.o {
+                        Sel::All => {
+                            default = Some(l.value);
+                            break;
+                        }
+                        Sel::One(o) => {
+                            if !named.iter().any(|&(n, _)| n == o) {
+                                named.push((o, l.value));
+                            }
+                        }
+                    }
+                }
+                let row = &observation[a][s2];
+                let mass = |o: usize| row.binary_search_by_key(&o, |&(j, _)| j).map_or(0.0, |k| row[k].1);
+                let g = match default {
+                    // Every observation gets the default but the named ones.
+                    Some(d) => {
+                        let total: f64 = row.iter().map(|&(_, q)| q).sum();
+                        let named_mass: f64 = named.iter().map(|&(o, _)| mass(o)).sum();
+                        d * (total - named_mass) + named.iter().map(|&(o, r)| mass(o) * r).sum::<f64>()
+                    }
+                    None => named.iter().map(|&(o, r)| mass(o) * r).sum(),
+                };
+                v += t * g;
+            }
+            reward[a][s] = v;
+        }
+    }
+    Ok(reward)
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // exact values read from text
+mod tests {
+    use super::*;
+
+    fn model(body: &str) -> Result<Pomdp> {
+        let head = "discount: 0.9\nvalues: reward\nstates: a b\nactions: x y\nobservations: p q\nstart: 0.5 0.5\n";
+        Pomdp::parse(&format!("{head}{body}"))
+    }
+
+    #[test]
+    fn later_entries_overwrite_and_wildcards_apply_once() {
+        let p =
+            model("T: * uniform\nT: x : a : b 0.0\nT: x : a : a 1.0\nO: * : * : p 1.0\nO: y : b 0.25 0.75\n").unwrap();
+        assert_eq!(p.transitions[0][0], vec![(0, 1.0)]);
+        assert_eq!(p.transitions[0][1], vec![(0, 0.5), (1, 0.5)]);
+        assert_eq!(p.observation[1][1], vec![(0, 0.25), (1, 0.75)]);
+        assert_eq!(p.observation[0][0], vec![(0, 1.0)]);
+    }
+
+    #[test]
+    fn expected_rewards_follow_the_last_matching_line() {
+        // From a: T(x) = (0.5, 0.5); O(y | ·) = (0.25, 0.75) everywhere.
+        let body = "T: * uniform\nO: * : * 0.25 0.75\n\
+                    R: x : a : * : * 1.0\nR: x : a : b : q 5.0\nR: y : * : * : p 2.0\nR: y : b : * : * 7.0\n";
+        let p = model(body).unwrap();
+        // (x, a): 1 everywhere but (s' = b, o = q) = 5: 1 + 0.5·0.75·4 = 2.5.
+        assert_eq!(p.reward[0][0], 2.5);
+        // (y, a): only o = p pays 2: 0.25·2.
+        assert_eq!(p.reward[1][0], 0.5);
+        // (y, b): the last line is a full wildcard: exactly 7.
+        assert_eq!(p.reward[1][1], 7.0);
+        assert_eq!(p.reward[0][1], 0.0);
+    }
+
+    #[test]
+    fn names_are_checked() {
+        let bad = |names: &str| {
+            let text =
+                format!("discount: 0.9\nstates: {names}\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\n");
+            Pomdp::parse(&text)
+        };
+        for names in ["a a", "a 1", "a uniform", "a T", "a *", "a b:c"] {
+            assert!(matches!(bad(names), Err(Error::Parse { line: 2, .. })), "{names}: {:?}", bad(names));
+        }
+        assert!(bad("a b-c d_e").is_ok());
+        assert!(matches!(bad("0"), Err(Error::Parse { line: 2, .. })));
+        assert!(is_name("s0") && !is_name("0s") && !is_name("identity") && !is_name(""));
     }
 }

@@ -11,6 +11,7 @@ use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
 use crate::game::{RobotActionId, StateId, Tables};
 use crate::human::{HumanModel, LiteralHuman};
+use crate::limits::bytes;
 use crate::pedagogic::Backup;
 use crate::robot::{Decision, Policy};
 
@@ -37,8 +38,11 @@ use crate::robot::{Decision, Policy};
 /// with interpolated continuations), so `b0` need not be a grid point.
 ///
 /// # Errors
-/// From `solve`: the grid's errors ([`SimplexGrid::new`]), those of
-/// [`LiteralHuman::new`], a choice rule whose output is not a distribution, and
+/// From `solve`: the grid's errors ([`SimplexGrid::with_limits`]);
+/// [`Error::BudgetExceeded`] if the value layers (`(H + 1)·|S|·points·|Θ|` numbers)
+/// exceed the game's memory budget or the backups its work budget
+/// ([`crate::limits`]); [`Error::NonFinite`] if a value overflows; those of
+/// [`LiteralHuman::new`]; a choice rule whose output is not a distribution; and
 /// [`Error::NotConverged`] under strict options. From the builders:
 /// [`Error::InvalidParameter`].
 ///
@@ -136,7 +140,19 @@ impl Solver for GridSolver {
     fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<GridSolution> {
         let start = Instant::now();
         let nt = tables.num_objectives();
-        let grid = SimplexGrid::new(nt, self.resolution)?;
+        let limits = tables.limits();
+        let grid = SimplexGrid::with_limits(nt, self.resolution, limits)?;
+        let ns = tables.num_states();
+        let states: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();
+        // The value layers (H + 1 of them, or two for the sweeps) and the backups of one
+        // sweep, before anything is allocated or run.
+        let layers = tables.horizon().map_or(2.0, |h| h as f64 + 1.0);
+        let floats = layers * ns as f64 * grid.len() as f64 * nt as f64;
+        limits.check_memory("bytes of the belief grid's values", bytes::<f64>(floats))?;
+        let per_sweep: f64 = states.iter().map(|&s| tables.nr(s) as f64).sum::<f64>() * grid.len() as f64;
+        let sweeps = tables.horizon().map_or(1.0, |h| h as f64);
+        limits.check_work("evaluations of Q(π) (grid solver)", per_sweep * sweeps)?;
+        let mut work = limits.work_meter("evaluations of Q(π) (grid solver)");
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
         let mut sol = GridSolution {
@@ -152,14 +168,15 @@ impl Solver for GridSolver {
             termination: Termination::backward(0, 0, 0),
         };
         sol.stats.grid_points = sol.grid.len();
-        let ns = tables.num_states();
         let width = sol.grid.len() * nt;
-        let states: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();
+        let per_sweep = per_sweep as u64;
         match tables.horizon() {
             Some(h) => {
                 sol.layers = vec![vec![0.0; ns * width]; h + 1];
                 for t in (0..h).rev() {
                     let (layer, counts) = sol.sweep(&backup, t, &states, &sol.layers[t + 1])?;
+                    check_layer(&layer, || format!("turn {t}"))?;
+                    work.add((counts.1 as u64).max(per_sweep))?;
                     sol.layers[t] = layer;
                     sol.count(counts);
                     observer.progress(&super::progress("grid", "turns", (h - t) as u64, Some(h as u64), start));
@@ -174,6 +191,8 @@ impl Solver for GridSolver {
                 let (tolerance, max_sweeps) = (self.sweeps.tolerance(), self.sweeps.max_sweeps());
                 while sol.stats.sweeps < max_sweeps && residual >= tolerance {
                     let (next, counts) = sol.sweep(&backup, 0, &states, &v)?;
+                    check_layer(&next, || format!("sweep {}", sol.stats.sweeps + 1))?;
+                    work.add((counts.1 as u64).max(per_sweep))?;
                     sol.count(counts);
                     residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                     v = next;
@@ -197,10 +216,19 @@ impl Solver for GridSolver {
         let s0 = tables.initial_state();
         if !tables.terminal_at(s0.index()) {
             let (d, _) = sol.backup_at(&backup, 0, s0.index(), tables.prior().as_slice(), sol.next_layer(0))?;
+            check_layer(d.values.as_slice(), || "the root".to_string())?;
             sol.values = d.values.clone();
             sol.root = Some(d);
         }
         Ok(sol)
+    }
+}
+
+/// [`Error::NonFinite`] for a layer of values with a NaN or an infinity.
+fn check_layer(layer: &[f64], context: impl FnOnce() -> String) -> Result<()> {
+    match layer.iter().find(|v| !v.is_finite()) {
+        Some(&value) => Err(Error::NonFinite { what: "a grid value", context: Some(context()), value }),
+        None => Ok(()),
     }
 }
 

@@ -43,6 +43,13 @@ pub(crate) fn answer(
     for ((qi, r), c) in q.iter_mut().zip(reward).zip(cont) {
         *qi = r + gamma * c;
     }
+    if let Some(&value) = q.iter().find(|v| !v.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "a conditional plan's Q value",
+            context: Some(format!("state {s}")),
+            value,
+        });
+    }
     let nh = reward.len() / nt;
     match how {
         Answer::Rule(rule) => {
@@ -55,6 +62,13 @@ pub(crate) fn answer(
     let (pv, qv) = (table(pi, nh), table(q, nh));
     for (th, a) in alpha.iter_mut().enumerate() {
         *a = pv.column(th).dot(&qv.column(th));
+    }
+    if let Some(&value) = alpha.iter().find(|v| !v.is_finite()) {
+        return Err(Error::NonFinite {
+            what: "a conditional plan's value α",
+            context: Some(format!("state {s}")),
+            value,
+        });
     }
     Ok(())
 }
@@ -204,8 +218,10 @@ pub(crate) fn backward(
     backup: impl Fn(usize, usize, Option<&[Vec<Plan>]>) -> Result<Kept> + Sync + Send,
 ) -> Result<(Vec<Layer>, Vec<StepStats>)> {
     let start = Instant::now();
-    let reach = reachable_by_turn(tables, horizon);
     let ns = tables.num_states();
+    check_layers(tables, horizon as f64)?;
+    let mut memory = tables.limits().memory_meter("bytes of the conditional plans");
+    let reach = reachable_by_turn(tables, horizon);
     let mut layers: Vec<Vec<Vec<Plan>>> = vec![Vec::new(); horizon];
     let mut steps = Vec::with_capacity(horizon);
     for t in (0..horizon).rev() {
@@ -216,6 +232,7 @@ pub(crate) fn backward(
         for (&s, k) in reach[t].iter().zip(kept) {
             step.generated += k.generated;
             step.kept += k.plans.len();
+            memory.add(plans_bytes(&k.plans))?;
             layer[s] = k.plans;
         }
         layers[t] = layer;
@@ -223,6 +240,27 @@ pub(crate) fn backward(
         observer.progress(&crate::solver::progress(solver, "turns", (horizon - t) as u64, Some(horizon as u64), start));
     }
     Ok((layers, steps))
+}
+
+/// [`Error::BudgetExceeded`] unless `layers` layers of per-state plan lists and reachable
+/// sets fit in the memory budget (checked before they are allocated).
+pub(crate) fn check_layers(tables: &Tables, layers: f64) -> Result<()> {
+    let per_layer = crate::limits::bytes::<Vec<Plan>>(tables.num_states() as f64)
+        + crate::limits::bytes::<usize>(tables.num_states() as f64)
+        + 64.0;
+    tables.limits().check_memory("bytes of the plan solver's turn layers", layers * per_layer)
+}
+
+/// The estimated bytes of a list of plans.
+pub(crate) fn plans_bytes(plans: &[Plan]) -> u64 {
+    plans
+        .iter()
+        .map(|p| {
+            std::mem::size_of::<Plan>()
+                + p.continuation.len() * std::mem::size_of::<Option<usize>>()
+                + (p.alpha.len() + p.policy.len()) * 8
+        })
+        .sum::<usize>() as u64
 }
 
 /// The budget check shared by the enumerating solvers.

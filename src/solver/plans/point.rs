@@ -13,6 +13,7 @@ use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
 use crate::game::Tables;
 use crate::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman};
+use crate::limits::SharedMeter;
 use crate::solver::{Observer, Solver, SweepOptions, Termination};
 use crate::tol;
 
@@ -171,11 +172,22 @@ impl Solver for PointBasedSolver {
             HumanKind::Literal => Some(LiteralHuman::new(tables, self.human.rule().as_ref())?),
             _ => None,
         };
-        let ctx = Ctx { solver: self, tables, literal: literal.as_ref(), rule: self.human.rule().as_ref() };
-        let mut beliefs = initial_beliefs(tables.prior().as_slice(), self.resolution)?;
+        let limits = tables.limits();
+        let ctx = Ctx {
+            solver: self,
+            tables,
+            literal: literal.as_ref(),
+            rule: self.human.rule().as_ref(),
+            work: SharedMeter::work(limits, "point backups (point-based solver)"),
+        };
+        let mut beliefs = initial_beliefs(tables.prior().as_slice(), self.resolution, limits)?;
         let grid_points = beliefs.len();
         let target = self.points.max(grid_points);
+        // The belief set, before it is grown: `target` points of |Θ| numbers.
+        let nt = tables.num_objectives() as f64;
+        limits.check_memory("bytes of the point-based solver's beliefs", target as f64 * (nt * 8.0 + 24.0))?;
         let horizon = tables.horizon();
+        alpha::check_layers(tables, horizon.map_or(2.0, |h| h as f64))?;
         let reach = match horizon {
             Some(h) => reachable_by_turn(tables, h),
             None => vec![(0..tables.num_states()).filter(|&s| !tables.terminal_at(s)).collect()],
@@ -214,7 +226,7 @@ impl Solver for PointBasedSolver {
             if round == self.rounds || beliefs.len() >= target {
                 break;
             }
-            if !ctx.expand(&mut beliefs, &layers, &reach, target) {
+            if !ctx.expand(&mut beliefs, &layers, &reach, target)? {
                 break;
             }
             stats.expansion_rounds += 1;
@@ -237,6 +249,8 @@ struct Ctx<'a> {
     tables: &'a Tables,
     literal: Option<&'a LiteralHuman>,
     rule: &'a dyn ChoiceRule,
+    /// Point backups, and the belief expansion's distance updates.
+    work: SharedMeter,
 }
 
 /// Scratch buffers of one point backup.
@@ -252,6 +266,7 @@ impl Ctx<'_> {
     fn backup_all(&self, beliefs: &[Vec<f64>], t: usize, s: usize, next: Option<&[Vec<Plan>]>) -> Result<Kept> {
         let mut kept = Kept::new(Pruning::Pointwise);
         let all: Vec<Vec<Slot<'_>>> = (0..self.tables.nr(s)).map(|r| slots(self.tables, s, r, next)).collect();
+        self.work.add((beliefs.len() * all.len()) as u64)?;
         for b in beliefs {
             let plan = self.backup(t, s, b, &all)?;
             let a = plan.alpha.clone();
@@ -327,6 +342,9 @@ impl Ctx<'_> {
                 next[s] = k.plans;
             }
             steps.push(step);
+            // This sweep's plans and the previous sweep's are held together.
+            let held: u64 = next.iter().chain(prev.into_iter().flatten()).map(|p| alpha::plans_bytes(p)).sum();
+            self.tables.limits().check_memory("bytes of the conditional plans", held as f64)?;
             layer = Some(next);
             sweeps += 1;
             let p = crate::solver::progress("point-based", "sweeps", sweeps as u64, Some(max_sweeps as u64), start);
@@ -347,9 +365,20 @@ impl Ctx<'_> {
         layers: &[Vec<Vec<Plan>>],
         reach: &[Vec<usize>],
         target: usize,
-    ) -> bool {
+    ) -> Result<bool> {
         let tables = self.tables;
         let nt = tables.num_objectives();
+        // The candidates, before they are collected: one per (turn, state, belief, human
+        // action).
+        let count: f64 = layers
+            .iter()
+            .zip(reach)
+            .map(|(_, states)| states.iter().map(|&s| tables.nh(s) as f64).sum::<f64>())
+            .sum::<f64>()
+            * beliefs.len() as f64;
+        tables
+            .limits()
+            .check_memory("bytes of the point-based solver's candidate beliefs", count * (nt as f64 * 8.0 + 32.0))?;
         let mut candidates: Vec<Vec<f64>> = Vec::new();
         let mut post = vec![0.0; nt];
         for (layer, states) in layers.iter().zip(reach) {
@@ -382,12 +411,13 @@ impl Ctx<'_> {
                 break;
             }
             let c = candidates[i].clone();
+            self.work.add(candidates.len() as u64)?;
             for (dj, cj) in dist.iter_mut().zip(&candidates) {
                 *dj = dj.min(l1(cj, &c));
             }
             beliefs.push(c);
         }
-        beliefs.len() > before
+        Ok(beliefs.len() > before)
     }
 }
 
@@ -406,8 +436,8 @@ fn best_value(plans: &[Plan], b: &[f64]) -> f64 {
 
 /// The prior followed by the points of [`SimplexGrid`] at resolution `k`, the prior's
 /// duplicate left out.
-fn initial_beliefs(prior: &[f64], k: usize) -> Result<Vec<Vec<f64>>> {
-    let grid = SimplexGrid::new(prior.len(), k)?;
+fn initial_beliefs(prior: &[f64], k: usize, limits: &crate::limits::Limits) -> Result<Vec<Vec<f64>>> {
+    let grid = SimplexGrid::with_limits(prior.len(), k, limits)?;
     let mut out = vec![prior.to_vec()];
     out.extend(grid.points().iter().filter(|g| l1(g, prior) > 1e-12).cloned());
     Ok(out)
@@ -524,10 +554,10 @@ mod tests {
 
     #[test]
     fn the_grid_covers_the_simplex() {
-        let b = initial_beliefs(&[0.5, 0.5], 2).unwrap();
+        let b = initial_beliefs(&[0.5, 0.5], 2, &Default::default()).unwrap();
         assert_eq!(b, vec![vec![0.5, 0.5], vec![1.0, 0.0], vec![0.0, 1.0]]);
         // C(2 + 3 − 1, 2) = 6 grid points for three objectives, plus a prior off the grid.
-        let b = initial_beliefs(&[0.2, 0.3, 0.5], 2).unwrap();
+        let b = initial_beliefs(&[0.2, 0.3, 0.5], 2, &Default::default()).unwrap();
         assert_eq!(b.len(), 7);
         assert!(b.iter().all(|p| (p.iter().sum::<f64>() - 1.0).abs() < 1e-15));
     }
