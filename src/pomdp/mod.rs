@@ -258,7 +258,7 @@ impl Pomdp {
 
     /// `Σ_s b(s)·R(s, a)` and the normalised next beliefs with their probabilities
     /// `P(o | b, a)`, by observation.
-    fn successors(&self, b: &[(usize, f64)], a: usize) -> (f64, Vec<(f64, Vec<(usize, f64)>)>) {
+    fn successors(&self, b: &[(usize, f64)], a: usize) -> (f64, Vec<Successor>) {
         let v: f64 = b.iter().map(|&(s, p)| p * self.reward[a][s]).sum();
         // Unnormalised next beliefs per observation.
         let mut next: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
@@ -300,6 +300,9 @@ impl Pomdp {
     }
 }
 
+/// A next belief (sparse, normalised) and its probability `P(o | b, a)`.
+type Successor = (f64, Vec<(usize, f64)>);
+
 /// One belief node of [`Pomdp::value`] in progress: the action being backed up, its
 /// successors and the value so far.
 struct Frame {
@@ -308,7 +311,7 @@ struct Frame {
     k: usize,
     a: usize,
     v: f64,
-    next: Option<Vec<(f64, Vec<(usize, f64)>)>>,
+    next: Option<Vec<Successor>>,
     j: usize,
     values: Vec<f64>,
 }

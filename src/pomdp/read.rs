@@ -493,8 +493,7 @@ impl Pomdp {
         // Reward lines per (a, s) selector pattern, in file order.
         let mut reward_lines: Vec<(Sel, Sel, RewardLine)> = Vec::new();
         let mut rows_scratch: Vec<(usize, f64)> = Vec::new();
-        loop {
-            let Some(key) = p.peek() else { break };
+        while let Some(key) = p.peek() {
             let line = p.line();
             if !p.at_label() {
                 return p.err(format!("expected T:, O: or R: but found {key:?}"));
