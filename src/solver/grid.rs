@@ -11,7 +11,7 @@ use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
 use crate::game::{RobotActionId, StateId, Tables};
 use crate::human::{HumanModel, LiteralHuman};
-use crate::limits::bytes;
+use crate::limits::{SharedMeter, bytes};
 use crate::pedagogic::Backup;
 use crate::robot::{Decision, Policy};
 
@@ -152,7 +152,7 @@ impl Solver for GridSolver {
         let per_sweep: f64 = states.iter().map(|&s| tables.nr(s) as f64).sum::<f64>() * grid.len() as f64;
         let sweeps = tables.horizon().map_or(1.0, |h| h as f64);
         limits.check_work("evaluations of Q(π) (grid solver)", per_sweep * sweeps)?;
-        let mut work = limits.work_meter("evaluations of Q(π) (grid solver)");
+        let work = SharedMeter::work(limits, "evaluations of Q(π) (grid solver)");
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
         let mut sol = GridSolution {
@@ -169,14 +169,12 @@ impl Solver for GridSolver {
         };
         sol.stats.grid_points = sol.grid.len();
         let width = sol.grid.len() * nt;
-        let per_sweep = per_sweep as u64;
         match tables.horizon() {
             Some(h) => {
                 sol.layers = vec![vec![0.0; ns * width]; h + 1];
                 for t in (0..h).rev() {
-                    let (layer, counts) = sol.sweep(&backup, t, &states, &sol.layers[t + 1])?;
+                    let (layer, counts) = sol.sweep(&backup, t, &states, &sol.layers[t + 1], &work)?;
                     check_layer(&layer, || format!("turn {t}"))?;
-                    work.add((counts.1 as u64).max(per_sweep))?;
                     sol.layers[t] = layer;
                     sol.count(counts);
                     observer.progress(&super::progress("grid", "turns", (h - t) as u64, Some(h as u64), start));
@@ -190,9 +188,8 @@ impl Solver for GridSolver {
                 let mut residual = f64::INFINITY;
                 let (tolerance, max_sweeps) = (self.sweeps.tolerance(), self.sweeps.max_sweeps());
                 while sol.stats.sweeps < max_sweeps && residual >= tolerance {
-                    let (next, counts) = sol.sweep(&backup, 0, &states, &v)?;
+                    let (next, counts) = sol.sweep(&backup, 0, &states, &v, &work)?;
                     check_layer(&next, || format!("sweep {}", sol.stats.sweeps + 1))?;
-                    work.add((counts.1 as u64).max(per_sweep))?;
                     sol.count(counts);
                     residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                     v = next;
@@ -248,14 +245,18 @@ impl GridSolution {
         t: usize,
         states: &[usize],
         next: &[f64],
+        work: &SharedMeter,
     ) -> Result<(Vec<f64>, (usize, usize, usize))> {
         let nt = self.tables.num_objectives();
         let ng = self.grid.len();
+        let nr = |s: usize| self.tables.nr(s) as u64;
         let per_state = super::map_states(states, |s| {
             let mut out = Vec::with_capacity(ng * nt);
             let mut fp_stats = (0, 0, 0);
             for g in 0..ng {
                 let (d, (runs, it, nc)) = self.backup_at(backup, t, s, self.grid.point(g), next)?;
+                // Q evaluations: the fixed-point iterations, at least one per robot action.
+                work.add((it as u64).max(nr(s)))?;
                 out.extend_from_slice(d.values.as_slice());
                 fp_stats = (fp_stats.0 + runs, fp_stats.1 + it, fp_stats.2 + nc);
             }

@@ -31,7 +31,10 @@ use crate::pedagogic::Backup;
 /// # Errors
 /// [`Error::MissingHorizon`] if the game has no horizon; the literal human's errors
 /// ([`LiteralHuman::new`]); a choice rule whose output is not a distribution;
-/// [`Error::NotConverged`] under strict fixed-point options.
+/// [`Error::NotConverged`] under strict fixed-point options; [`Error::BudgetExceeded`]
+/// when the belief tree passes the game's memory budget or its evaluations of `Q(π)` pass
+/// the work budget ([`crate::limits`]); [`Error::NonFinite`] if a node's value overflows.
+/// The solver does not recurse: any horizon runs on a small stack.
 ///
 /// # Example
 /// ```

@@ -221,6 +221,7 @@ pub(crate) fn backward(
     let ns = tables.num_states();
     check_layers(tables, horizon as f64)?;
     let mut memory = tables.limits().memory_meter("bytes of the conditional plans");
+    let mut work = tables.limits().work_meter("candidate conditional plans (plan solvers)");
     let reach = reachable_by_turn(tables, horizon);
     let mut layers: Vec<Vec<Vec<Plan>>> = vec![Vec::new(); horizon];
     let mut steps = Vec::with_capacity(horizon);
@@ -233,6 +234,8 @@ pub(crate) fn backward(
             step.generated += k.generated;
             step.kept += k.plans.len();
             memory.add(plans_bytes(&k.plans))?;
+            work.add(k.generated as u64)?;
+            check_alphas(&k.plans, || format!("turn {t}, state {s}"))?;
             layer[s] = k.plans;
         }
         layers[t] = layer;
@@ -249,6 +252,16 @@ pub(crate) fn check_layers(tables: &Tables, layers: f64) -> Result<()> {
         + crate::limits::bytes::<usize>(tables.num_states() as f64)
         + 64.0;
     tables.limits().check_memory("bytes of the plan solver's turn layers", layers * per_layer)
+}
+
+/// [`Error::NonFinite`] if a plan's α has a NaN or an infinity (sums that overflow).
+pub(crate) fn check_alphas(plans: &[Plan], context: impl FnOnce() -> String) -> Result<()> {
+    match plans.iter().flat_map(|p| p.alpha.iter()).find(|v| !v.is_finite()) {
+        Some(&value) => {
+            Err(Error::NonFinite { what: "a conditional plan's value α", context: Some(context()), value })
+        }
+        None => Ok(()),
+    }
 }
 
 /// The estimated bytes of a list of plans.

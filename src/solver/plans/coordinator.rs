@@ -31,7 +31,8 @@ use crate::solver::{Observer, Solver, Termination};
 /// [`Rational`](crate::human::Rational) rule (the coordinator's human is rational by
 /// construction); [`Error::MissingHorizon`] without a horizon;
 /// [`Error::BudgetExceeded`] if one `(t, s)` would generate more than the budget of
-/// candidate plans (default 10^7).
+/// candidate plans (default 10^7), or the plans pass the game's memory or work budget
+/// ([`crate::limits`]); [`Error::NonFinite`] if a plan's value overflows.
 ///
 /// # Example
 /// ```

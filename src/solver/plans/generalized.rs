@@ -26,7 +26,9 @@ use crate::solver::{Observer, Solver, Termination};
 /// [`crate::Error::MissingHorizon`] for a game without a horizon (use
 /// [`super::PointBasedSolver`] for discounted infinite horizons);
 /// [`crate::Error::BudgetExceeded`] if one `(t, s)` would generate more than the budget of
-/// candidate plans (default 10^7); a choice rule whose output is not a distribution.
+/// candidate plans (default 10^7), or the plans pass the game's memory or work budget
+/// ([`crate::limits`]); [`crate::Error::NonFinite`] if a plan's value overflows; a choice
+/// rule whose output is not a distribution.
 ///
 /// # Example
 /// ```

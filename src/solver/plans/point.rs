@@ -67,7 +67,10 @@ pub struct PointStats {
 /// # Errors
 /// [`Error::InvalidParameter`] from the builders; from `solve`, the literal human's
 /// errors ([`LiteralHuman::new`]), a choice rule whose output is not a distribution, and
-/// [`Error::NotConverged`] under strict sweep options.
+/// [`Error::NotConverged`] under strict sweep options; [`Error::BudgetExceeded`] when the
+/// belief points, candidate beliefs or held plans pass the game's memory budget or the
+/// point backups its work budget ([`crate::limits`]); [`Error::NonFinite`] if a plan's
+/// value overflows.
 ///
 /// # Example
 /// ```
@@ -339,6 +342,7 @@ impl Ctx<'_> {
                     let old = prev.map_or(0.0, |l| best_value(&l[s], b));
                     residual = f64::max(residual, (best_value(&k.plans, b) - old).abs());
                 }
+                alpha::check_alphas(&k.plans, || format!("sweep {}, state {s}", sweeps + 1))?;
                 next[s] = k.plans;
             }
             steps.push(step);

@@ -64,7 +64,10 @@ pub enum Budget {
 /// horizon, the belief's length and distribution errors, those of
 /// [`LiteralHuman::new`], a choice rule whose output is not a distribution, a custom
 /// rollout's action out of range ([`Error::IdOutOfRange`]), and
-/// [`Error::BudgetExceeded`] for a time budget that allowed no simulation.
+/// [`Error::BudgetExceeded`] for a time budget that allowed no simulation, a simulation
+/// count past the game's work budget (checked before the first one), a tree past its
+/// memory budget or simulation steps past its work budget ([`crate::limits`]);
+/// [`Error::NonFinite`] if a root action's mean return overflows.
 #[derive(Debug, Clone)]
 pub struct Pomcp {
     human: HumanModel,

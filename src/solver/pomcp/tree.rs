@@ -60,7 +60,8 @@ pub struct ActionValue {
     /// while the tree grows, and would bias the mean down. `None` for an action never
     /// tried.
     pub mean: Option<f64>,
-    /// The standard error of that mean, `sd / √n`; `None` below 2 returns.
+    /// The standard error of that mean, `sd / √n`; `None` below 2 returns, or if the
+    /// sum of squared returns overflows.
     pub std_error: Option<f64>,
 }
 
@@ -72,10 +73,12 @@ pub(super) fn action_value(node: &BeliefNode, a: usize) -> ActionValue {
         return ActionValue { visits: 0, window, mean: None, std_error: None };
     }
     let mean = sum / n as f64;
-    let std_error = (n >= 2).then(|| {
-        let var = ((sumsq - n as f64 * mean * mean) / (n - 1) as f64).max(0.0);
-        (var / n as f64).sqrt()
-    });
+    let std_error = (n >= 2)
+        .then(|| {
+            let var = ((sumsq - n as f64 * mean * mean) / (n - 1) as f64).max(0.0);
+            (var / n as f64).sqrt()
+        })
+        .filter(|e| e.is_finite());
     ActionValue { visits: node.n[a], window, mean: Some(mean), std_error }
 }
 
