@@ -23,11 +23,14 @@
 //!   --simulations N              pomcp: the budget (default 100000)
 //!   --seed S                     pomcp: the seed (default 0)
 //!   --horizon none               pbvi, grid or pomcp with --discount < 1: no horizon
+//!   --memory-limit BYTES         the memory budget (default 4 GiB, `cirl::limits`)
+//!   --work-limit STEPS           the work budget (default 10^8 steps)
 //! ```
 //!
 //! Bad flags and combinations (the coordinator with a Boltzmann or literal human,
-//! `--selection` with a plan solver, `--points` without pbvi, …) print a message and exit
-//! with code 2. The last line of the output is one JSON object:
+//! `--selection` with a plan solver, `--points` without pbvi, an argument that is not
+//! UTF-8, a number that overflows, …) and work past the budgets (`--simulations 10^15`,
+//! `--resolution 1000000`) print a message and exit with code 2. The last line of the output is one JSON object:
 //! `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`, and for POMCP also
 //! `"std_error": se`. For the tree solver `nodes` counts belief nodes and `nonconverged`
 //! the nodes whose fixed point did not converge; for the plan solvers `nodes` counts the
@@ -42,8 +45,9 @@ use std::process::ExitCode;
 
 use std::sync::Arc;
 
-use cirl::game::Tables;
+use cirl::game::{CompileOptions, Tables};
 use cirl::human::RuleSpec;
+use cirl::limits::Limits;
 use cirl::prelude::*;
 use cirl::solver::{Budget, CoordinatorSolver, GridSolver, PlanSolution, PlanSolver, PointBasedSolver, Pomcp};
 
@@ -76,12 +80,13 @@ struct Args {
     selection: Selection,
     prior: Option<Vec<f64>>,
     discount: f64,
+    limits: Limits,
 }
 
 const USAGE: &str = "usage: chefworld [--variant seed|counts] [--recipes LIST] [--cap N] [--horizon N] \
 [--beta B|rational] [--human pedagogic|literal] [--selection payoff|literal|uniform] [--prior p1,p2,...] [--discount G] \
 [--solver tree|plans|pbvi|coordinator|grid|pomcp] [--points N] [--resolution K] [--simulations N] [--seed S] \
-[--horizon none]";
+[--horizon none] [--memory-limit BYTES] [--work-limit STEPS]";
 
 fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args, String> {
     let mut a = Args {
@@ -102,6 +107,7 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
         selection: Selection::PayoffDominant,
         prior: None,
         discount: 1.0,
+        limits: Limits::default(),
     };
     while let Some(flag) = it.next() {
         let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
@@ -131,7 +137,11 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 a.beta = if value == "rational" {
                     RuleSpec::Rational
                 } else {
-                    let b: f64 = value.parse().map_err(|_| bad("a number > 0 or rational"))?;
+                    let b: f64 = value
+                        .parse()
+                        .ok()
+                        .filter(|b: &f64| b.is_finite())
+                        .ok_or_else(|| bad("a finite number > 0, or rational"))?;
                     let spec = RuleSpec::Boltzmann { beta: b };
                     spec.build().map_err(|e| e.to_string())?;
                     spec
@@ -188,6 +198,14 @@ fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args,
                 _ => return Err(bad("a whole number of simulations ≥ 1")),
             },
             "--seed" => a.seed = Some(value.parse::<u64>().map_err(|_| bad("a whole number"))?),
+            "--memory-limit" => {
+                let n = value.parse::<u64>().map_err(|_| bad("a number of bytes ≥ 1"))?;
+                a.limits = a.limits.with_memory(n).map_err(|e| e.to_string())?;
+            }
+            "--work-limit" => {
+                let n = value.parse::<u64>().map_err(|_| bad("a number of steps ≥ 1"))?;
+                a.limits = a.limits.with_work(n).map_err(|e| e.to_string())?;
+            }
             _ => return Err(format!("unknown flag {flag}\n{USAGE}")),
         }
     }
@@ -420,7 +438,12 @@ fn json_number(v: f64) -> String {
 }
 
 fn run(args: &Args) -> std::result::Result<(), String> {
-    let err = |e: Error| e.to_string();
+    // A budget error names the library's setting; here the flag raises it.
+    let err = |e: Error| {
+        let msg = e.to_string();
+        msg.replace("Limits::with_memory", "--memory-limit BYTES").replace("Limits::with_work", "--work-limit STEPS")
+    };
+    let options = CompileOptions::default().with_limits(args.limits);
     if args.counts {
         let text = args.recipes.as_deref().unwrap_or("0,2,1;1,0,2;2,1,1;2,0,2");
         let recipes: Vec<Vec<u8>> = text
@@ -435,7 +458,7 @@ fn run(args: &Args) -> std::result::Result<(), String> {
             w = w.with_prior(p.clone()).map_err(err)?;
         }
         let names: Vec<String> = w.recipes().iter().map(|r| CountChefWorld::recipe_name(r)).collect();
-        let game = CompiledGame::new(&w).map_err(err)?;
+        let game = CompiledGame::with_options(&w, options).map_err(err)?;
         report(&game, &names, args).map_err(err)
     } else {
         let text = args.recipes.as_deref().unwrap_or("soup,salad");
@@ -446,17 +469,29 @@ fn run(args: &Args) -> std::result::Result<(), String> {
             w = w.with_prior(p.clone()).map_err(err)?;
         }
         let names: Vec<String> = w.recipes().iter().map(|r| r.name().to_string()).collect();
-        let game = CompiledGame::new(&w).map_err(err)?;
+        let game = CompiledGame::with_options(&w, options).map_err(err)?;
         report(&game, &names, args).map_err(err)
     }
 }
 
 fn main() -> ExitCode {
-    if std::env::args().skip(1).any(|a| a == "--help" || a == "-h") {
+    // Arguments as the OS gives them: one that is not UTF-8 is a usage error, not a panic.
+    let args: std::result::Result<Vec<String>, String> = std::env::args_os()
+        .skip(1)
+        .map(|a| a.into_string().map_err(|a| format!("argument {a:?} is not valid UTF-8")))
+        .collect();
+    let args = match args {
+        Ok(args) => args,
+        Err(msg) => {
+            eprintln!("chefworld: {msg}");
+            return ExitCode::from(2);
+        }
+    };
+    if args.iter().any(|a| a == "--help" || a == "-h") {
         println!("{USAGE}");
         return ExitCode::SUCCESS;
     }
-    let result = parse_args(std::env::args().skip(1)).and_then(|a| run(&a));
+    let result = parse_args(args.into_iter()).and_then(|a| run(&a));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
