@@ -1,0 +1,581 @@
+//! Hostile input: one test per class of the hardening issue. Each reproduction gives a
+//! typed error or a correct result, within bounded time and memory; none panics, aborts or
+//! returns a non-finite number as `Ok`.
+//!
+//! The deep-recursion tests run on threads with small stacks (128–512 KiB): a solver that
+//! recursed once per turn would overflow them at these horizons.
+
+mod common;
+
+use std::cell::Cell;
+use std::sync::Arc;
+
+use cirl::belief::{Belief, SimplexGrid};
+use cirl::domains::{ChefWorld, CountChefWorld};
+use cirl::eval::{closed_loop, evaluate, humans, most_likely_episode, rollout, seeded};
+use cirl::game::{ActionPair, CirlGame, CompileOptions, CompiledGame, HumanActionId, RobotActionId, StateId, Tables};
+use cirl::human::{Boltzmann, HumanModel, LiteralHuman, Rational};
+use cirl::limits::Limits;
+use cirl::pedagogic::Selection;
+use cirl::pomdp::Pomdp;
+use cirl::prelude::{Solution, Solver};
+use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::{Budget, ExactSolver, GridSolver, PlanSolver, PointBasedSolver, Pomcp, Rollout};
+use cirl::{Error, Result};
+use common::Toy;
+
+/// A chain of `length` states `0 → 1 → …` whose last state loops on itself (or is
+/// terminal), with `nh × nr` actions that all lead on, `nt` objectives and the reward
+/// `reward(state)` for every action and objective.
+#[derive(Debug, Clone)]
+struct Chain {
+    length: u32,
+    nh: usize,
+    nr: usize,
+    nt: usize,
+    horizon: Option<usize>,
+    discount: f64,
+    last_terminal: bool,
+    reward: fn(u32) -> f64,
+}
+
+impl Chain {
+    /// One state, looping: every turn pays 1.
+    fn one_state(horizon: Option<usize>) -> Self {
+        Self { length: 1, nh: 1, nr: 1, nt: 2, horizon, discount: 1.0, last_terminal: false, reward: |_| 1.0 }
+    }
+}
+
+impl CirlGame for Chain {
+    type State = u32;
+    type HumanAction = usize;
+    type RobotAction = usize;
+    type Objective = usize;
+    fn initial_state(&self) -> u32 {
+        0
+    }
+    fn objectives(&self) -> Vec<usize> {
+        (0..self.nt).collect()
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![1.0 / self.nt as f64; self.nt]
+    }
+    fn human_actions(&self, _: &u32) -> Vec<usize> {
+        (0..self.nh).collect()
+    }
+    fn robot_actions(&self, _: &u32) -> Vec<usize> {
+        (0..self.nr).collect()
+    }
+    fn transition(&self, s: &u32, _: &usize, _: &usize) -> Vec<(u32, f64)> {
+        vec![((s + 1).min(self.length - 1), 1.0)]
+    }
+    fn reward(&self, s: &u32, _: &usize, _: &usize, _: &usize) -> f64 {
+        (self.reward)(*s)
+    }
+    fn is_terminal(&self, s: &u32) -> bool {
+        self.last_terminal && *s == self.length - 1
+    }
+    fn discount(&self) -> f64 {
+        self.discount
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+}
+
+/// Runs `f` on a thread with a `kib` KiB stack and returns its result.
+fn small_stack<T: Send + 'static>(kib: usize, f: impl FnOnce() -> T + Send + 'static) -> T {
+    std::thread::Builder::new().stack_size(kib << 10).spawn(f).unwrap().join().unwrap()
+}
+
+fn budget_of(e: &Error) -> Option<&'static str> {
+    match e {
+        Error::BudgetExceeded { setting, .. } => Some(setting),
+        _ => None,
+    }
+}
+
+fn pedagogic(beta: f64) -> HumanModel {
+    HumanModel::pedagogic(Boltzmann::new(beta).unwrap())
+}
+
+// 1. No recursion deeper than a constant.
+
+#[test]
+fn class1_the_exact_solver_and_the_evaluator_reach_horizon_100_000_on_a_small_stack() {
+    let (value, nodes, evaluated) = small_stack(256, || {
+        let game = CompiledGame::new(&Chain::one_state(Some(100_000))).unwrap();
+        let human = pedagogic(1.0).with_selection(Selection::UniformStart).unwrap();
+        let sol = ExactSolver::new(human).solve(&game).unwrap();
+        let ev = evaluate(&game, &sol).unwrap();
+        (sol.expected_value(), sol.stats().nodes, ev.expected)
+    });
+    // One node per turn (the belief never moves), one reward of 1 per turn.
+    assert_eq!((value, nodes, evaluated), (100_000.0, 100_000, 100_000.0));
+}
+
+#[test]
+fn class1_pomcp_simulations_as_deep_as_its_depth_limit_fit_a_small_stack() {
+    let value = small_stack(128, || {
+        // No horizon and γ close to 1: the search's own depth limit (10 000) applies.
+        let chain = Chain { discount: 0.9999999, ..Chain::one_state(None) };
+        let game = CompiledGame::new(&chain).unwrap();
+        let p = Pomcp::new(pedagogic(2.0))
+            .with_rollout(Rollout::Uniform)
+            .with_literal_prior(0.0)
+            .unwrap()
+            .with_budget(Budget::Simulations(3000))
+            .unwrap();
+        p.search_game(&game).unwrap().value
+    });
+    // Every simulation earns 1 for 10 000 turns: Σ γ^t = (1 − γ^10000)/(1 − γ).
+    let g: f64 = 0.9999999;
+    let exact = (1.0 - g.powi(10_000)) / (1.0 - g);
+    assert!((value - exact).abs() < 1e-6 * exact, "{value} vs {exact}");
+}
+
+#[test]
+fn class1_the_pomdp_expectimax_reaches_horizon_100_000_on_a_small_stack() {
+    let text =
+        "discount: 1.0\nstates: 1\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\nR: * : * : * : * 1.0\n";
+    let v = small_stack(256, move || Pomdp::parse(text).unwrap().value(100_000).unwrap());
+    assert_eq!(v, 100_000.0);
+}
+
+// 2. Size arithmetic: horizons that would overflow or ask for terabytes.
+
+#[test]
+fn class2_huge_horizons_are_budget_errors_before_anything_is_allocated() {
+    for h in [usize::MAX, 1 << 40] {
+        let game = CompiledGame::new(&Chain::one_state(Some(h))).unwrap();
+        let t = game.tables();
+        let e = LiteralHuman::new(t, &Rational).unwrap_err();
+        assert_eq!(budget_of(&e), Some("Limits::with_memory"), "{e}");
+        for e in [
+            ExactSolver::new(HumanModel::literal(Rational)).solve(&game).unwrap_err(),
+            ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
+            PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
+            PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
+            GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
+        ] {
+            assert!(budget_of(&e).is_some(), "horizon {h}: {e}");
+        }
+    }
+    // ChefWorld at horizon 10^6: the literal tables would take about 14 GB.
+    let game = CompiledGame::new(&ChefWorld::paper()).unwrap().with_horizon(Some(1_000_000)).unwrap();
+    let e = LiteralHuman::new(game.tables(), &Rational).unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { needed, .. } if needed > 1e10), "{e}");
+}
+
+// 3. Non-finite results are errors.
+
+#[test]
+fn class3_overflowing_values_are_non_finite_errors_in_every_solver() {
+    let game = CompiledGame::new(&Toy { reward_override: Some(1e308), ..Toy::default() }).unwrap();
+    let non_finite = |e: Error| assert!(matches!(e, Error::NonFinite { .. }), "{e}");
+    non_finite(LiteralHuman::new(game.tables(), &Rational).unwrap_err());
+    for human in [HumanModel::literal(Rational), HumanModel::pedagogic(Rational), pedagogic(2.0)] {
+        non_finite(ExactSolver::new(human.clone()).solve(&game).unwrap_err());
+        non_finite(GridSolver::new(human.clone()).with_resolution(2).unwrap().solve(&game).unwrap_err());
+        non_finite(PlanSolver::new(human.clone()).solve(&game).unwrap_err());
+        non_finite(PointBasedSolver::new(human.clone()).solve(&game).unwrap_err());
+        let p = Pomcp::new(human).with_rollout(Rollout::Uniform).with_budget(Budget::Simulations(200)).unwrap();
+        non_finite(p.search_game(&game).unwrap_err());
+    }
+    // The literal POMDP is never written with a NaN in it.
+    non_finite(Pomdp::literal(game.tables(), &Rational).unwrap_err());
+    let text =
+        "discount: 1.0\nstates: 1\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\nR: * : * : * : * 1e308\n";
+    non_finite(Pomdp::parse(text).unwrap().value(3).unwrap_err());
+}
+
+#[test]
+fn class3_a_forward_sum_that_overflows_is_an_error_where_the_backward_one_is_finite() {
+    // Rewards 1e308, 1e308, −1e308: backward induction gives 1e308 + (1e308 − 1e308),
+    // the forward sum (1e308 + 1e308) − 1e308 = ∞.
+    let chain = Chain {
+        length: 4,
+        last_terminal: true,
+        horizon: Some(3),
+        reward: |s| [1e308, 1e308, -1e308, 0.0][s as usize],
+        ..Chain::one_state(None)
+    };
+    let game = CompiledGame::new(&chain).unwrap();
+    // The literal human's table overflows where the chain cannot be (state 0 at turn 1:
+    // 1e308 + 1e308), so the literal model is an error; the uniform start needs no table.
+    let e = ExactSolver::new(HumanModel::literal(Rational)).solve(&game).unwrap_err();
+    assert!(matches!(e, Error::NonFinite { what: "a literal human's Q value", .. }), "{e}");
+    let human = HumanModel::pedagogic(Rational).with_selection(Selection::UniformStart).unwrap();
+    let sol = ExactSolver::new(human).solve(&game).unwrap();
+    assert_eq!(sol.expected_value(), 1e308);
+    let e = evaluate(&game, &sol).unwrap_err();
+    assert!(matches!(e, Error::NonFinite { .. }), "{e}");
+    let e = rollout(&game, &sol, &0, &mut seeded(1)).unwrap_err();
+    assert!(matches!(e, Error::NonFinite { .. }), "{e}");
+    assert!(matches!(most_likely_episode(&game, &sol, &0), Err(Error::NonFinite { .. })));
+}
+
+#[test]
+fn class3_a_budget_that_allows_no_simulation_is_an_error() {
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let p = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Time(std::time::Duration::from_nanos(1))).unwrap();
+    let e = p.search_game(&game).unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { limit: 0, .. }), "{e}");
+}
+
+// 4. Grid sizes.
+
+#[test]
+fn class4_grids_that_would_wrap_truncate_or_not_fit_are_errors() {
+    assert!(matches!(SimplexGrid::new(2, usize::MAX), Err(Error::InvalidParameter { name: "resolution", .. })));
+    assert!(matches!(SimplexGrid::new(1000, 2), Err(Error::BudgetExceeded { .. })));
+    // One objective at resolution 2^32 used to truncate to the point [0.0].
+    let one = CompiledGame::new(&Chain { nt: 1, ..Chain::one_state(Some(3)) }).unwrap();
+    let e = GridSolver::new(pedagogic(1.0)).with_resolution(1 << 32).unwrap().solve(&one).unwrap_err();
+    assert!(matches!(e, Error::InvalidParameter { name: "resolution", .. }), "{e}");
+    let ok = GridSolver::new(pedagogic(1.0)).with_resolution(u32::MAX as usize).unwrap().solve(&one).unwrap();
+    assert_eq!(ok.expected_value(), 3.0);
+    // The point-based solver's default grid over 1000 objectives.
+    let wide = CompiledGame::new(&Chain { nt: 1000, ..Chain::one_state(Some(2)) }).unwrap();
+    let e = PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&wide).unwrap_err();
+    assert!(budget_of(&e).is_some(), "{e}");
+}
+
+// 5. The compiler.
+
+/// A game whose answers change between calls (unless it is honest), counting them.
+#[derive(Default)]
+struct Fickle {
+    honest: bool,
+    horizon_calls: Cell<usize>,
+    discount_calls: Cell<usize>,
+    prior_calls: Cell<usize>,
+}
+
+impl CirlGame for Fickle {
+    type State = u8;
+    type HumanAction = u8;
+    type RobotAction = u8;
+    type Objective = u8;
+    fn initial_state(&self) -> u8 {
+        0
+    }
+    fn objectives(&self) -> Vec<u8> {
+        vec![0, 1]
+    }
+    fn prior(&self) -> Vec<f64> {
+        self.prior_calls.set(self.prior_calls.get() + 1);
+        if self.honest || self.prior_calls.get() == 1 { vec![0.5, 0.5] } else { vec![2.0, -1.0] }
+    }
+    fn human_actions(&self, _: &u8) -> Vec<u8> {
+        vec![0, 1]
+    }
+    fn robot_actions(&self, _: &u8) -> Vec<u8> {
+        vec![0, 1]
+    }
+    fn transition(&self, s: &u8, _: &u8, _: &u8) -> Vec<(u8, f64)> {
+        vec![(s + 1, 1.0)]
+    }
+    fn reward(&self, _: &u8, h: &u8, r: &u8, th: &u8) -> f64 {
+        f64::from(u8::from(h == th && r == th))
+    }
+    fn is_terminal(&self, s: &u8) -> bool {
+        *s >= 2
+    }
+    fn discount(&self) -> f64 {
+        self.discount_calls.set(self.discount_calls.get() + 1);
+        if self.honest || self.discount_calls.get() == 1 { 1.0 } else { f64::NAN }
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.horizon_calls.set(self.horizon_calls.get() + 1);
+        if self.honest || self.horizon_calls.get() == 1 { Some(2) } else { Some(0) }
+    }
+}
+
+#[test]
+fn class5_each_game_method_is_called_once_and_what_is_stored_is_what_was_checked() {
+    let fickle = Fickle::default();
+    let game = CompiledGame::new(&fickle).unwrap();
+    assert_eq!((fickle.horizon_calls.get(), fickle.discount_calls.get(), fickle.prior_calls.get()), (1, 1, 1));
+    let t = game.tables();
+    assert_eq!((t.horizon(), t.discount(), t.prior().as_slice()), (Some(2), 1.0, &[0.5, 0.5][..]));
+    let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap();
+    let honest = CompiledGame::new(&Fickle { honest: true, ..Fickle::default() }).unwrap();
+    let twin = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&honest).unwrap();
+    assert_eq!(sol.expected_value(), twin.expected_value());
+    // Turn 0: the human signals θ and is paid if the robot's guess matches (1/2); turn 1:
+    // the robot has read the signal and both are paid.
+    assert!((sol.expected_value() - 1.5).abs() < 1e-12, "{}", sol.expected_value());
+}
+
+#[test]
+fn class5_the_tables_are_sized_before_they_are_filled() {
+    // One state with 10^4 × 10^4 actions and 10 objectives: 8 GB of rewards, refused
+    // before the first reward is asked for.
+    let wide = Chain { nh: 10_000, nr: 10_000, nt: 10, ..Chain::one_state(Some(1)) };
+    let e = CompiledGame::new(&wide).unwrap_err();
+    assert!(
+        matches!(e, Error::BudgetExceeded { what: "bytes of the compiled tables", needed, .. } if needed > 8e9),
+        "{e}"
+    );
+    // A chain of 40×40 actions and 20 objectives: each state adds 256 KB; the budget
+    // stops it (here 64 MiB, so that the test is quick; 4 GiB by default).
+    let chain = Chain { length: 20_000, nh: 40, nr: 40, nt: 20, ..Chain::one_state(Some(2)) };
+    let small = CompileOptions::default().with_limits(Limits::default().with_memory(64 << 20).unwrap());
+    let e = CompiledGame::with_options(&chain, small).unwrap_err();
+    assert_eq!(budget_of(&e), Some("Limits::with_memory"), "{e}");
+    // A count ChefWorld with one 20 001-ingredient recipe (a 40 KB argument).
+    let long = vec![1u8; 20_001];
+    match CountChefWorld::new(20_001, 1, vec![long], 2) {
+        Err(e) => assert!(!matches!(e, Error::NonFinite { .. }), "{e}"),
+        Ok(w) => {
+            let e = CompiledGame::new(&w).unwrap_err();
+            assert!(budget_of(&e).is_some(), "{e}");
+        }
+    }
+}
+
+/// One state whose every transition lists 10^5 successors, 7 distinct ones repeated.
+struct Repeats;
+impl CirlGame for Repeats {
+    type State = u32;
+    type HumanAction = ();
+    type RobotAction = ();
+    type Objective = u8;
+    fn initial_state(&self) -> u32 {
+        0
+    }
+    fn objectives(&self) -> Vec<u8> {
+        vec![0]
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![1.0]
+    }
+    fn human_actions(&self, _: &u32) -> Vec<()> {
+        vec![()]
+    }
+    fn robot_actions(&self, _: &u32) -> Vec<()> {
+        vec![()]
+    }
+    fn transition(&self, _: &u32, _: &(), _: &()) -> Vec<(u32, f64)> {
+        (0..100_000u32).map(|i| ((i * 3) % 7, 1e-5)).collect()
+    }
+    fn reward(&self, s: &u32, _: &(), _: &(), _: &u8) -> f64 {
+        f64::from(*s)
+    }
+    fn discount(&self) -> f64 {
+        1.0
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(2)
+    }
+}
+
+#[test]
+fn class5_repeated_successors_are_merged_in_order_of_appearance() {
+    let game = CompiledGame::new(&Repeats).unwrap();
+    let t = game.tables();
+    let a = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+    let (next, p) = t.transition(StateId::new(0), a).unwrap();
+    let labels: Vec<u32> = next.iter().map(|&s| *game.state(s).unwrap()).collect();
+    assert_eq!(labels, vec![0, 3, 6, 2, 5, 1, 4]);
+    for (i, &pi) in p.iter().enumerate() {
+        // 100 000 = 7·14 285 + 5: the first five successors appear once more.
+        let count = if i < 5 { 14_286.0 } else { 14_285.0 };
+        assert!((pi - count * 1e-5).abs() < 1e-9, "{i}: {pi}");
+    }
+}
+
+// 6. A node budget in the exact pedagogic solver.
+
+#[test]
+fn class6_an_exploding_belief_tree_stops_at_the_budget() {
+    // One state, 2×2 actions, 2 objectives, β = 2: the belief tree grows by about
+    // ×3.7 a turn (2.08 M nodes at horizon 11, out of memory at 12 before the budget).
+    let chain = Chain { nh: 2, nr: 2, nt: 2, horizon: Some(12), reward: |_| 0.0, ..Chain::one_state(None) };
+    #[derive(Debug, Clone)]
+    struct Informative(Chain);
+    impl CirlGame for Informative {
+        type State = u32;
+        type HumanAction = usize;
+        type RobotAction = usize;
+        type Objective = usize;
+        fn initial_state(&self) -> u32 {
+            0
+        }
+        fn objectives(&self) -> Vec<usize> {
+            self.0.objectives()
+        }
+        fn prior(&self) -> Vec<f64> {
+            self.0.prior()
+        }
+        fn human_actions(&self, s: &u32) -> Vec<usize> {
+            self.0.human_actions(s)
+        }
+        fn robot_actions(&self, s: &u32) -> Vec<usize> {
+            self.0.robot_actions(s)
+        }
+        fn transition(&self, s: &u32, h: &usize, r: &usize) -> Vec<(u32, f64)> {
+            self.0.transition(s, h, r)
+        }
+        fn reward(&self, _: &u32, h: &usize, r: &usize, th: &usize) -> f64 {
+            f64::from(u8::from(h == th)) + 0.5 * f64::from(u8::from(r == th))
+        }
+        fn discount(&self) -> f64 {
+            1.0
+        }
+        fn horizon(&self) -> Option<usize> {
+            self.0.horizon
+        }
+    }
+    let game = Informative(chain);
+    for (limits, setting) in [
+        (Limits::default().with_memory(32 << 20).unwrap(), "Limits::with_memory"),
+        (Limits::default().with_work(100_000).unwrap(), "Limits::with_work"),
+    ] {
+        let g = CompiledGame::with_options(&game, CompileOptions::default().with_limits(limits)).unwrap();
+        let e = ExactSolver::new(pedagogic(2.0)).solve(&g).unwrap_err();
+        assert_eq!(budget_of(&e), Some(setting), "{e}");
+        assert!(e.to_string().contains(setting));
+    }
+    // Within the budget the same game solves at a short horizon, and its value checks.
+    let short = Informative(Chain { horizon: Some(3), ..game.0.clone() });
+    let g = CompiledGame::new(&short).unwrap();
+    let sol = ExactSolver::new(pedagogic(2.0)).solve(&g).unwrap();
+    assert!((evaluate(&g, &sol).unwrap().expected - sol.expected_value()).abs() < 1e-9);
+}
+
+// 7. Misuse of the public API.
+
+/// A robot that answers an action its state does not have.
+struct Rogue(cirl::nalgebra::DVector<f64>);
+impl Robot for Rogue {
+    fn reset(&mut self, tables: &Tables) -> Result<()> {
+        self.0 = tables.prior().clone();
+        Ok(())
+    }
+    fn act(&mut self, _: &Tables, _: usize, _: StateId) -> Result<RobotActionId> {
+        Ok(RobotActionId::new(999))
+    }
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
+        Ok(())
+    }
+    fn belief(&self) -> &cirl::nalgebra::DVector<f64> {
+        &self.0
+    }
+}
+
+#[test]
+fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let t = game.tables();
+    let s0 = t.initial_state();
+    // A robot with an action out of range.
+    let mut human = humans::Literal::new(LiteralHuman::new(t, &Rational).unwrap());
+    let e = closed_loop(&game, &mut Rogue(t.prior().clone()), &mut human, &vec![2, 0, 2], None, &mut seeded(1));
+    assert!(matches!(e, Err(Error::IdOutOfRange { what: "robot action", index: 999, .. })), "{e:?}");
+    // Short beliefs and likelihoods.
+    let grid = SimplexGrid::new(2, 4).unwrap();
+    assert!(matches!(grid.interpolate(&[1.0], &mut Vec::new()), Err(Error::LengthMismatch { .. })));
+    let b = Belief::new(vec![0.5, 0.5]).unwrap();
+    assert!(matches!(b.update(&[0.5]), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(b.update_or_keep(&[0.5, 0.5, 0.5]), Err(Error::LengthMismatch { .. })));
+    // Turns past the horizon, unknown states.
+    let lit = LiteralHuman::new(t, &Rational).unwrap();
+    assert!(matches!(lit.policy(2, s0, RobotActionId::new(0)), Err(Error::IdOutOfRange { what: "turn", .. })));
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(2).unwrap().solve(&game).unwrap();
+    let e = grid.interpolated(0, StateId::new(10_000), t.prior().as_slice()).unwrap_err();
+    assert!(matches!(e, Error::IdOutOfRange { what: "state", .. }), "{e}");
+    // A rollout policy that answers out of range.
+    let bad: Arc<cirl::solver::RolloutFn> =
+        Arc::new(|_, _, _, _, _| ActionPair::new(RobotActionId::new(7), HumanActionId::new(0)));
+    let p = Pomcp::new(pedagogic(5.0)).with_rollout(Rollout::Custom(bad)).with_budget(Budget::Simulations(10)).unwrap();
+    assert!(matches!(p.search_game(&game), Err(Error::IdOutOfRange { .. })));
+    // A belief robot on a policy of another game.
+    let other = CompiledGame::new(&ChefWorld::paper()).unwrap();
+    let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&other).unwrap();
+    let mut robot = BeliefRobot::new(sol);
+    let mut human = humans::Literal::new(LiteralHuman::new(t, &Rational).unwrap());
+    let e = closed_loop(&game, &mut robot, &mut human, &vec![2, 0, 2], None, &mut seeded(1));
+    assert!(matches!(e, Err(Error::WrongGame { .. })), "{e:?}");
+}
+
+#[test]
+fn class7_an_endless_episode_stops_at_the_budget() {
+    // No horizon, no end, and max_turns = usize::MAX: the work budget ends it.
+    let chain = Chain { discount: 0.5, ..Chain::one_state(None) };
+    let limits = Limits::default().with_work(10_000).unwrap();
+    let game = CompiledGame::with_options(&chain, CompileOptions::default().with_limits(limits)).unwrap();
+    let planner = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(1)).unwrap();
+    let mut robot = cirl::solver::PomcpRobot::new(planner, 1);
+    let mut human = humans::Uniform;
+    let e = closed_loop(&game, &mut robot, &mut human, &0, Some(usize::MAX), &mut seeded(1)).unwrap_err();
+    assert_eq!(budget_of(&e), Some("Limits::with_work"), "{e}");
+}
+
+// 8. The `.pomdp` reader.
+
+#[test]
+fn class8_reader_counts_and_small_files_that_ask_for_much() {
+    let head = |states: &str| format!("discount: 0.9\nstates: {states}\nactions: 1\nobservations: 1\n");
+    // A count of usize::MAX, and one that does not fit usize.
+    for n in ["18446744073709551615", "99999999999999999999999"] {
+        let e = Pomdp::parse(&(head(n) + "T: * identity\nO: * uniform\n")).unwrap_err();
+        assert!(matches!(e, Error::BudgetExceeded { .. } | Error::Parse { line: 2, .. }), "{n}: {e}");
+    }
+    // A count of 0 with a matrix used to divide by zero.
+    let e = Pomdp::parse(&(head("0") + "T: * 1.0\nO: * uniform\n")).unwrap_err();
+    assert!(matches!(e, Error::Parse { line: 2, .. }), "{e}");
+    // 98 bytes, 40 000 states, an identity: 40 000 entries, not 1.6·10^9.
+    let text = head("40000") + "start: uniform\nT: 0 identity\nO: * uniform\n";
+    let p = Pomdp::parse(&text).unwrap();
+    assert_eq!(p.transitions[0][39_999], vec![(39_999, 1.0)]);
+    // 3000 states, uniform T and O, and a reward that depends on the observation: the
+    // expected rewards take one pass, R(s, a) = Σ_s' T·O(o0 | s')·1 = 1.
+    let text = "discount: 0.9\nstates: 3000\nactions: 1\nobservations: 2\nT: * uniform\nO: * : * : 0 1.0\nR: * : * : * : 0 1.0\n";
+    let p = Pomdp::parse(text).unwrap();
+    assert!(p.reward[0].iter().all(|&r| (r - 1.0).abs() < 1e-9), "{:?}", &p.reward[0][..3]);
+    // Uniform tables too large for the budget are refused before they are built.
+    let text = "discount: 0.9\nstates: 100000\nactions: 1\nobservations: 1\nT: * uniform\nO: * uniform\n";
+    assert!(matches!(Pomdp::parse(text), Err(Error::BudgetExceeded { .. })));
+}
+
+#[test]
+fn class8_names_keywords_and_repeats_are_checked_with_their_line() {
+    let good = "discount: 0.9\nvalues: reward\nstates: a b\nactions: 1\nobservations: 1\nstart: 0.5 0.5\nT: * identity\nO: * uniform\n";
+    assert!(Pomdp::parse(good).is_ok());
+    let cases = [
+        ("states: a b", "states: a a", 3),
+        ("states: a b", "states: a 7", 3),
+        ("states: a b", "states: a start", 3),
+        ("states: a b", "states: a T", 3),
+        ("states: a b", "states: a *", 3),
+        ("start: 0.5 0.5", "strat: 0.5 0.5", 6),
+        ("values: reward", "value: reward", 2),
+        ("O: * uniform", "O: * uniform\nQ: * : * : * 1.0", 9),
+        ("discount: 0.9", "discount: 0.9\ndiscount: 0.8", 2),
+    ];
+    for (from, to, line) in cases {
+        let text = good.replace(from, to);
+        match Pomdp::parse(&text) {
+            Err(Error::Parse { line: l, .. }) => assert_eq!(l, line, "{to}"),
+            other => panic!("{to}: {other:?}"),
+        }
+    }
+}
+
+// 9. The front end's work limits are the library's: a POMCP budget past the work limit
+// fails at once (the front end's exit codes are checked in `.ci/run`).
+
+#[test]
+fn class9_a_simulation_count_past_the_work_budget_fails_at_once() {
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let p = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(1_000_000_000_000_000)).unwrap();
+    let e = p.search_game(&game).unwrap_err();
+    assert_eq!(budget_of(&e), Some("Limits::with_work"), "{e}");
+    // The grid at resolution 10^6 over four objectives, and 2^64 − 1 belief points.
+    let e = GridSolver::new(pedagogic(5.0)).with_resolution(1_000_000).unwrap().solve(&game).unwrap_err();
+    assert!(budget_of(&e).is_some(), "{e}");
+    let e = PointBasedSolver::new(pedagogic(5.0)).with_points(usize::MAX).unwrap().solve(&game).unwrap_err();
+    assert!(budget_of(&e).is_some(), "{e}");
+}
