@@ -7,7 +7,7 @@
 //!   entries, the literal human's tables, the exact solver's belief-tree nodes, the
 //!   grid solver's points and values, the plan solvers' α-vectors, POMCP's tree nodes,
 //!   the forward evaluator's stack and the `.pomdp` reader's model;
-//! - **work**, in steps (default [`Limits::DEFAULT_WORK`] = 10^9): a count of the
+//! - **work**, in steps (default [`Limits::DEFAULT_WORK`] = 10^8): a count of the
 //!   elementary steps of computations whose time is not bounded by their memory: one
 //!   evaluation of `Q(π)` at one stage (the exact and grid solvers, eq. 4), one point
 //!   backup (point-based value iteration), one step of a POMCP simulation, one decision
@@ -51,7 +51,7 @@ use crate::error::{Error, Result};
 /// ```
 /// use cirl::limits::Limits;
 /// let l = Limits::default();
-/// assert_eq!((l.memory(), l.work()), (4 << 30, 1_000_000_000));
+/// assert_eq!((l.memory(), l.work()), (4 << 30, 100_000_000));
 /// let l = l.with_memory(16 << 30)?.with_work(10_000_000_000)?;
 /// assert_eq!(l.memory(), 16 << 30);
 /// assert!(Limits::default().with_memory(0).is_err());
@@ -66,7 +66,7 @@ pub struct Limits {
 }
 
 impl Default for Limits {
-    /// 4 GiB of memory, 10^9 steps of work.
+    /// 4 GiB of memory, 10^8 steps of work.
     fn default() -> Self {
         Self { memory: Self::DEFAULT_MEMORY, work: Self::DEFAULT_WORK }
     }
@@ -77,8 +77,10 @@ impl Limits {
     /// solves in parallel and the process around them fit.
     pub const DEFAULT_MEMORY: u64 = 4 << 30;
 
-    /// The default work budget: 10^9 steps, minutes to an hour of computation.
-    pub const DEFAULT_WORK: u64 = 1_000_000_000;
+    /// The default work budget: 10^8 steps, seconds to a few minutes of computation
+    /// (one step of the exact solver, one evaluation of `Q(π)`, takes about 1 µs on
+    /// ChefWorld; one of the grid solver about 3 µs).
+    pub const DEFAULT_WORK: u64 = 100_000_000;
 
     /// No limits beyond what `u64` counts: for a caller who bounds the work otherwise.
     ///
