@@ -17,7 +17,10 @@ use super::humans::SimulatedHuman;
 /// game has no horizon and `max_turns` is `None`; [`Error::IdOutOfRange`] for a robot
 /// action the state does not have; the errors of a human policy that is not a
 /// distribution over the state's actions; the robot's and the human's own errors
-/// (a robot or human of another game is [`Error::WrongGame`]).
+/// (a robot or human of another game is [`Error::WrongGame`]); [`Error::BudgetExceeded`]
+/// past the game's work budget (one step per turn: an endless game stops here) or memory
+/// budget (the episode's steps), see [`crate::limits`]; [`Error::NonFinite`] if the return
+/// overflows.
 ///
 /// # Example
 /// ```

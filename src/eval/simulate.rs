@@ -13,7 +13,10 @@ use crate::robot::{self, Policy};
 /// # Errors
 /// [`Error::Unknown`] if `objective` is not an objective of the game;
 /// [`Error::WrongGame`] if the policy belongs to another game;
-/// [`Error::MissingHorizon`] if neither has a horizon; the policy's errors.
+/// [`Error::MissingHorizon`] if neither has a horizon; the policy's errors;
+/// [`Error::BudgetExceeded`] past the game's work budget (one step per turn) or memory
+/// budget (the episode's steps), see [`crate::limits`]; [`Error::NonFinite`] if the
+/// return overflows.
 ///
 /// # Example
 /// ```

@@ -66,7 +66,18 @@ impl Pomdp {
     /// 279 936 × 1 464).
     ///
     /// # Example
-    /// See the [module](super) docs.
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::pomdp::Pomdp;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let p = Pomdp::coordinator(game.tables())?;
+    /// // One POMDP state per (state, objective); terminal ones absorb.
+    /// let (ns, nt) = (game.tables().num_states(), game.tables().num_objectives());
+    /// assert_eq!(p.states.len(), ns * nt);
+    /// // The rational CIRL cell of Table 1: the human's signal reveals the recipe.
+    /// assert!((p.value(2)? - 1.0).abs() < 1e-12);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
     pub fn coordinator(tables: &Tables) -> Result<Self> {
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
         let live: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();

@@ -47,7 +47,17 @@ type Memo = HashMap<(usize, Vec<(usize, i64)>), f64>;
 /// and sparse tables.
 ///
 /// # Example
-/// See the [module](self) docs.
+/// A one-state, one-action model written by hand, read, and solved:
+/// ```
+/// use cirl::pomdp::Pomdp;
+/// let p = Pomdp::parse("discount: 0.5\nvalues: reward\nstates: 1\nactions: 1\nobservations: 1\n\
+///                       T: * identity\nO: * uniform\nR: * : * : * : * 2.0\n")?;
+/// assert_eq!((p.states.len(), p.actions.len(), p.reward[0][0]), (1, 1, 2.0));
+/// // V_2 = 2 + 0.5·2: two steps of reward 2, the second discounted.
+/// assert_eq!(p.value(2)?, 3.0);
+/// assert_eq!(Pomdp::parse(&p.to_cassandra()?)?, p);
+/// # Ok::<(), cirl::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pomdp {
     /// State names.
@@ -76,7 +86,14 @@ impl Pomdp {
     /// The horizon from the file's `# horizon: H` note.
     ///
     /// # Example
-    /// See the [module](self) docs.
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::pomdp::Pomdp;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?; // γ = 1, horizon 2
+    /// let text = Pomdp::literal(game.tables(), &Rational)?.to_cassandra()?;
+    /// assert_eq!(Pomdp::parse(&text)?.horizon(), Some(2));
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
     pub fn horizon(&self) -> Option<usize> {
         self.horizon
     }
@@ -154,7 +171,16 @@ impl Pomdp {
     /// [`Error::NonFinite`] if the value overflows.
     ///
     /// # Example
-    /// See the [module](self) docs.
+    /// The literal POMDP of Table 1's game, re-solved: the rational IRL cell.
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::pomdp::Pomdp;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let p = Pomdp::literal(game.tables(), &Rational)?;
+    /// assert!((p.value(2)? - 0.708333).abs() < 1e-6); // paper: 0.7083
+    /// assert_eq!(p.value(0)?, 0.0);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
     pub fn value(&self, horizon: usize) -> Result<f64> {
         self.value_with_limits(horizon, &crate::limits::Limits::default())
     }

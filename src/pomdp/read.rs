@@ -350,7 +350,7 @@ struct RewardLine {
 
 impl Pomdp {
     /// Reads a model in Cassandra's `.pomdp` format, within the default
-    /// [`Limits`](crate::limits::Limits).
+    /// [`Limits`].
     ///
     /// Supported: the preamble (`discount`, `values: reward|cost`, `states`, `actions`,
     /// `observations` as a count or names, `start` as probabilities, `uniform` or one

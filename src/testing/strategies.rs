@@ -10,7 +10,15 @@ use crate::belief::Belief;
 /// distinct values.
 ///
 /// # Example
-/// See the [module](super) docs.
+/// ```
+/// use cirl::proptest::prelude::*;
+/// let mut runner = cirl::proptest::test_runner::TestRunner::deterministic();
+/// runner.run(&cirl::testing::belief(3), |b| {
+///     prop_assert_eq!(b.len(), 3);
+///     prop_assert!((b.as_slice().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+///     Ok(())
+/// }).unwrap();
+/// ```
 pub fn belief(k: usize) -> impl Strategy<Value = Belief> {
     let k = k.max(1);
     prop::collection::vec(prop_oneof![1 => Just(0.0), 3 => 0.01f64..1.0], k).prop_filter_map("some mass", |w| {
@@ -23,7 +31,15 @@ pub fn belief(k: usize) -> impl Strategy<Value = Belief> {
 /// included (about 1 in 5), not normalised (a likelihood need not sum to 1).
 ///
 /// # Example
-/// See the [module](super) docs.
+/// ```
+/// use cirl::proptest::prelude::*;
+/// let mut runner = cirl::proptest::test_runner::TestRunner::deterministic();
+/// runner.run(&cirl::testing::likelihood(4), |l| {
+///     prop_assert_eq!(l.len(), 4);
+///     prop_assert!(l.iter().all(|&x| (0.0..=1.0).contains(&x)));
+///     Ok(())
+/// }).unwrap();
+/// ```
 pub fn likelihood(k: usize) -> impl Strategy<Value = Vec<f64>> {
     prop::collection::vec(prop_oneof![1 => Just(0.0), 1 => Just(1.0), 3 => 0.0f64..=1.0], k.max(1))
 }
