@@ -541,13 +541,7 @@ impl Pomdp {
                                 table.reserve(rows * cols as f64, limits, base)?;
                                 rows_scratch.extend((0..cols).map(|j| (j, 1.0 / cols as f64)));
                             } else {
-                                for j in 0..cols {
-                                    work.add(1)?;
-                                    let v = p.number()?;
-                                    if v != 0.0 {
-                                        rows_scratch.push((j, v));
-                                    }
-                                }
+                                read_row(&mut p, cols, &mut work, &mut rows_scratch)?;
                                 table.reserve(rows * rows_scratch.len() as f64, limits, base)?;
                             }
                             table.set_rows(a, s, na, &rows_scratch, &mut work)?;
@@ -572,13 +566,7 @@ impl Pomdp {
                             _ => {
                                 for s in 0..ns {
                                     rows_scratch.clear();
-                                    for j in 0..cols {
-                                        work.add(1)?;
-                                        let v = p.number()?;
-                                        if v != 0.0 {
-                                            rows_scratch.push((j, v));
-                                        }
-                                    }
+                                    read_row(&mut p, cols, &mut work, &mut rows_scratch)?;
                                     table.reserve(rows * rows_scratch.len() as f64, limits, base)?;
                                     table.set_rows(a, Sel::One(s), na, &rows_scratch, &mut work)?;
                                 }
@@ -632,6 +620,19 @@ impl Pomdp {
 }
 
 /// `start:` after the state names: probabilities, `uniform` or one state name.
+/// Reads one row of `cols` numbers into `row` as its non-zero `(column, value)` entries,
+/// one step of work per number.
+fn read_row(p: &mut Parser<'_>, cols: usize, work: &mut Meter, row: &mut Vec<(usize, f64)>) -> Result<()> {
+    for j in 0..cols {
+        work.add(1)?;
+        let v = p.number()?;
+        if v != 0.0 {
+            row.push((j, v));
+        }
+    }
+    Ok(())
+}
+
 fn read_start(p: &mut Parser<'_>, si: &HashMap<String, usize>, ns: usize, line: usize) -> Result<Vec<f64>> {
     match p.peek() {
         Some("uniform") => {
