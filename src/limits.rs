@@ -9,9 +9,11 @@
 //!   the forward evaluator's stack and the `.pomdp` reader's model;
 //! - **work**, in steps (default [`Limits::DEFAULT_WORK`] = 10^8): a count of the
 //!   elementary steps of computations whose time is not bounded by their memory: one
-//!   evaluation of `Q(π)` at one stage (the exact and grid solvers, eq. 4), one point
-//!   backup (point-based value iteration), one step of a POMCP simulation, one decision
-//!   of the forward evaluator, one belief node of [`crate::pomdp::Pomdp::value`].
+//!   evaluation of `Q(π)` at one stage (the exact and grid solvers, eq. 4), one candidate
+//!   conditional plan generated or checked for dominance against a kept one (the plan
+//!   solvers), one plan evaluated (point-based value iteration), one step of a POMCP simulation, one turn of an episode, one decision of
+//!   the forward evaluator, one belief node of [`crate::pomdp::Pomdp::value`], one entry
+//!   read by the `.pomdp` reader.
 //!
 //! Past a limit a computation stops with [`Error::BudgetExceeded`], which names the
 //! quantity counted, what it needed (at least) and how to raise the limit. The limits
@@ -175,6 +177,11 @@ pub(crate) struct Meter {
 }
 
 impl Meter {
+    /// The total counted so far.
+    pub(crate) fn used(&self) -> u64 {
+        self.used
+    }
+
     /// Adds `amount`; [`Error::BudgetExceeded`] once the total passes the limit.
     pub(crate) fn add(&mut self, amount: u64) -> Result<()> {
         self.used = self.used.saturating_add(amount);

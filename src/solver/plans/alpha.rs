@@ -10,6 +10,7 @@ use crate::error::{Error, Result};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
 use crate::human::{table, table_mut};
+use crate::limits::{Limits, Meter};
 use crate::solver::{Observer, Termination};
 use crate::tol;
 
@@ -88,23 +89,42 @@ pub(crate) struct Kept {
     pruning: Pruning,
     pub(crate) plans: Vec<Plan>,
     pub(crate) generated: usize,
+    /// One step per candidate and one per dominance check against a kept plan: the cost
+    /// of pruning grows with the kept set, not with the candidates alone.
+    work: Meter,
 }
 
+/// What the plan solvers' work meter counts.
+pub(crate) const PLAN_WORK: &str = "candidate conditional plans and their dominance checks (plan solvers)";
+
 impl Kept {
-    pub(crate) fn new(pruning: Pruning) -> Self {
-        Self { pruning, plans: Vec::new(), generated: 0 }
+    /// An empty set whose offers count against `limits`' work budget.
+    pub(crate) fn new(pruning: Pruning, limits: &Limits) -> Self {
+        Self { pruning, plans: Vec::new(), generated: 0, work: limits.work_meter(PLAN_WORK) }
     }
 
     /// Offers a candidate with α `alpha`; `make` builds the plan only if it is kept.
-    pub(crate) fn offer(&mut self, alpha: &[f64], make: impl FnOnce() -> Plan) {
+    ///
+    /// # Errors
+    /// [`Error::BudgetExceeded`] once the candidates and their dominance checks pass the
+    /// work budget.
+    pub(crate) fn offer(&mut self, alpha: &[f64], make: impl FnOnce() -> Plan) -> Result<()> {
         self.generated += 1;
+        let checks = if self.pruning == Pruning::Pointwise { self.plans.len() as u64 } else { 0 };
+        self.work.add(1 + checks)?;
         if self.pruning == Pruning::Pointwise {
             if self.plans.iter().any(|u| dominates(u.alpha.as_slice(), alpha)) {
-                return;
+                return Ok(());
             }
             self.plans.retain(|u| !dominates(alpha, u.alpha.as_slice()));
         }
         self.plans.push(make());
+        Ok(())
+    }
+
+    /// The steps counted so far.
+    pub(crate) fn steps(&self) -> u64 {
+        self.work.used()
     }
 }
 
@@ -221,7 +241,7 @@ pub(crate) fn backward(
     let ns = tables.num_states();
     check_layers(tables, horizon as f64)?;
     let mut memory = tables.limits().memory_meter("bytes of the conditional plans");
-    let mut work = tables.limits().work_meter("candidate conditional plans (plan solvers)");
+    let mut work = tables.limits().work_meter(PLAN_WORK);
     let reach = reachable_by_turn(tables, horizon);
     let mut layers: Vec<Vec<Vec<Plan>>> = vec![Vec::new(); horizon];
     let mut steps = Vec::with_capacity(horizon);
@@ -234,7 +254,7 @@ pub(crate) fn backward(
             step.generated += k.generated;
             step.kept += k.plans.len();
             memory.add(plans_bytes(&k.plans))?;
-            work.add(k.generated as u64)?;
+            work.add(k.steps())?;
             check_alphas(&k.plans, || format!("turn {t}, state {s}"))?;
             layer[s] = k.plans;
         }
@@ -331,18 +351,26 @@ mod tests {
 
     #[test]
     fn pointwise_pruning_keeps_the_first_of_equals_and_drops_dominated() {
-        let mut k = Kept::new(Pruning::Pointwise);
+        let mut k = Kept::new(Pruning::Pointwise, &Limits::default());
         for a in [vec![1.0, 0.0], vec![0.0, 1.0], vec![1.0, 0.0], vec![0.5, 0.4], vec![2.0, 0.0]] {
             let aa = a.clone();
-            k.offer(&a, || plan_with(aa));
+            k.offer(&a, || plan_with(aa)).unwrap();
         }
         let kept: Vec<&[f64]> = k.plans.iter().map(|p| p.alpha.as_slice()).collect();
         assert_eq!(kept, vec![&[0.0, 1.0][..], &[0.5, 0.4][..], &[2.0, 0.0][..]]);
         assert_eq!(k.generated, 5);
-        let mut none = Kept::new(Pruning::None);
-        none.offer(&[1.0], || plan_with(vec![1.0]));
-        none.offer(&[1.0], || plan_with(vec![1.0]));
+        // 5 candidates; checks against 0, 1, 2, 2 and 3 kept plans.
+        assert_eq!(k.steps(), 5 + 8);
+        let mut none = Kept::new(Pruning::None, &Limits::default());
+        none.offer(&[1.0], || plan_with(vec![1.0])).unwrap();
+        none.offer(&[1.0], || plan_with(vec![1.0])).unwrap();
         assert_eq!(none.plans.len(), 2);
+        // A budget of 3 steps: the first two offers cost 1 and 1 + 1 (one check), the third
+        // 1 + 2 passes it.
+        let mut small = Kept::new(Pruning::Pointwise, &Limits::default().with_work(3).unwrap());
+        small.offer(&[1.0, 0.0], || plan_with(vec![1.0, 0.0])).unwrap();
+        small.offer(&[0.0, 1.0], || plan_with(vec![0.0, 1.0])).unwrap();
+        assert!(matches!(small.offer(&[0.5, 0.6], || plan_with(vec![0.5, 0.6])), Err(Error::BudgetExceeded { .. })));
     }
 
     #[test]

@@ -117,7 +117,7 @@ impl Solver for CoordinatorSolver {
         let nt = tables.num_objectives();
         let gamma = tables.discount();
         let (layers, steps) = backward(tables, horizon, "coordinator", observer, |_, s, next| {
-            let mut kept = Kept::new(self.pruning);
+            let mut kept = Kept::new(self.pruning, tables.limits());
             let (nr, nh) = (tables.nr(s), tables.nh(s));
             let all: Vec<Vec<alpha::Slot<'_>>> = (0..nr).map(|r| alpha::slots(tables, s, r, next)).collect();
             let rules = (nh as f64).powf(nt as f64);
@@ -146,7 +146,7 @@ impl Solver for CoordinatorSolver {
                         kept.offer(&a, || {
                             let policy = nalgebra::DMatrix::from_fn(nh, nt, |h, th| f64::from(u8::from(rule[th] == h)));
                             alpha::plan(r, alpha::continuation_of(slots, &idx), &a, policy.as_slice(), nt)
-                        });
+                        })?;
                         if !next_rule(&mut rule, nh) {
                             break;
                         }

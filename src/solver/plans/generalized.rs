@@ -117,7 +117,7 @@ fn backup(
     s: usize,
     next: Option<&[Vec<super::Plan>]>,
 ) -> Result<Kept> {
-    let mut kept = Kept::new(pruning);
+    let mut kept = Kept::new(pruning, tables.limits());
     let nt = tables.num_objectives();
     let nh = tables.nh(s);
     let all: Vec<Vec<alpha::Slot<'_>>> = (0..tables.nr(s)).map(|r| alpha::slots(tables, s, r, next)).collect();
@@ -138,7 +138,7 @@ fn backup(
         loop {
             alpha::continuation_values(slots, &idx, nt, &mut cont);
             answer(how, s, reward, &cont, tables.discount(), nt, &mut q, &mut pi, &mut a)?;
-            kept.offer(&a, || alpha::plan(r, alpha::continuation_of(slots, &idx), &a, &pi, nt));
+            kept.offer(&a, || alpha::plan(r, alpha::continuation_of(slots, &idx), &a, &pi, nt))?;
             if !alpha::advance(&mut idx, slots) {
                 break;
             }

@@ -69,7 +69,7 @@ pub struct PointStats {
 /// errors ([`LiteralHuman::new`]), a choice rule whose output is not a distribution, and
 /// [`Error::NotConverged`] under strict sweep options; [`Error::BudgetExceeded`] when the
 /// belief points, candidate beliefs or held plans pass the game's memory budget or the
-/// point backups its work budget ([`crate::limits`]); [`Error::NonFinite`] if a plan's
+/// plans it evaluates its work budget ([`crate::limits`]); [`Error::NonFinite`] if a plan's
 /// value overflows.
 ///
 /// # Example
@@ -181,7 +181,7 @@ impl Solver for PointBasedSolver {
             tables,
             literal: literal.as_ref(),
             rule: self.human.rule().as_ref(),
-            work: SharedMeter::work(limits, "point backups (point-based solver)"),
+            work: SharedMeter::work(limits, "plan evaluations and belief distances (point-based solver)"),
         };
         let mut beliefs = initial_beliefs(tables.prior().as_slice(), self.resolution, limits)?;
         let grid_points = beliefs.len();
@@ -252,7 +252,8 @@ struct Ctx<'a> {
     tables: &'a Tables,
     literal: Option<&'a LiteralHuman>,
     rule: &'a dyn ChoiceRule,
-    /// Point backups, and the belief expansion's distance updates.
+    /// Candidate plans evaluated by the point backups, and the belief expansion's
+    /// distance updates.
     work: SharedMeter,
 }
 
@@ -267,14 +268,14 @@ struct Scratch {
 impl Ctx<'_> {
     /// The best plan found at every belief of `B`, pruned pointwise.
     fn backup_all(&self, beliefs: &[Vec<f64>], t: usize, s: usize, next: Option<&[Vec<Plan>]>) -> Result<Kept> {
-        let mut kept = Kept::new(Pruning::Pointwise);
+        let mut kept = Kept::new(Pruning::Pointwise, self.tables.limits());
         let all: Vec<Vec<Slot<'_>>> = (0..self.tables.nr(s)).map(|r| slots(self.tables, s, r, next)).collect();
-        self.work.add((beliefs.len() * all.len()) as u64)?;
         for b in beliefs {
             let plan = self.backup(t, s, b, &all)?;
             let a = plan.alpha.clone();
-            kept.offer(a.as_slice(), || plan);
+            kept.offer(a.as_slice(), || plan)?;
         }
+        self.work.add(kept.steps())?;
         Ok(kept)
     }
 
@@ -303,6 +304,7 @@ impl Ctx<'_> {
                 gamma: tables.discount(),
                 nt,
                 w: &mut w,
+                work: &self.work,
             };
             let idx =
                 if combinations(sl) <= self.solver.enumeration_limit as f64 { pb.enumerate()? } else { pb.improve()? };
@@ -458,11 +460,14 @@ struct PointBackup<'p, 'a> {
     gamma: f64,
     nt: usize,
     w: &'p mut Scratch,
+    /// One step per evaluated plan: a backup may evaluate thousands.
+    work: &'p SharedMeter,
 }
 
 impl PointBackup<'_, '_> {
     /// `b·α` of the plan with continuation choices `idx`; leaves `w.alpha` and `w.pi` set.
     fn evaluate(&mut self, idx: &[usize]) -> Result<f64> {
+        self.work.add(1)?;
         let w = &mut *self.w;
         continuation_values(self.sl, idx, self.nt, &mut w.cont);
         answer(self.how, self.s, self.reward, &w.cont, self.gamma, self.nt, &mut w.q, &mut w.pi, &mut w.alpha)?;
