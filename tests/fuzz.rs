@@ -21,6 +21,16 @@ use cirl::prelude::{Solution, Solver};
 use cirl::robot::BeliefRobot;
 use cirl::solver::{Budget, CoordinatorSolver, ExactSolver, GridSolver, PlanSolver, PointBasedSolver, Pomcp};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
+
+/// A fixed seed, so that CI runs the same cases every time; set `PROPTEST_RNG_SEED` to
+/// explore others.
+fn seed() -> RngSeed {
+    match ProptestConfig::default().rng_seed {
+        RngSeed::Random => RngSeed::Fixed(20_261_216),
+        chosen => chosen,
+    }
+}
 
 /// The budget of every case: 64 MiB and 10^5 steps.
 fn limits() -> Limits {
@@ -177,7 +187,7 @@ fn finite(what: &str, v: f64) -> std::result::Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1024, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1024, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn no_public_entry_point_panics_on_a_hostile_game(
@@ -355,7 +365,7 @@ fn mutate(text: &str, mutations: &[Mutation]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn the_reader_never_panics_and_reads_back_what_it_writes(
