@@ -74,7 +74,8 @@ impl LiteralHuman {
     /// [`Error::BudgetExceeded`] if the tables (`H + 1` value layers and `H` policy and Q
     /// layers) would not fit in the game's memory budget ([`crate::limits`]);
     /// [`Error::NonFinite`] if a value overflows (rewards near `f64::MAX` summed over
-    /// turns); [`Error::NotConverged`] if the stationary iteration has not converged after
+    /// turns), at any turn and state of the table, including pairs of turn and state the
+    /// game never reaches (the table covers them all); [`Error::NotConverged`] if the stationary iteration has not converged after
     /// [`tol::LITERAL_MAX_SWEEPS`] sweeps (the soft-max operator is not always a
     /// contraction); the errors of a rule whose output is not a distribution.
     ///
