@@ -224,5 +224,18 @@ pub enum Error {
     },
 }
 
+/// [`Error::NonFinite`] for the first of `values` that is NaN or infinite, naming `what`
+/// and where (`context` is only formatted on error).
+pub(crate) fn check_finite(
+    what: &'static str,
+    values: impl IntoIterator<Item = f64>,
+    context: impl FnOnce() -> String,
+) -> Result<()> {
+    match values.into_iter().find(|v| !v.is_finite()) {
+        Some(value) => Err(Error::NonFinite { what, context: Some(context()), value }),
+        None => Ok(()),
+    }
+}
+
 /// `Result` with the crate's [`Error`](enum@Error).
 pub type Result<T> = std::result::Result<T, Error>;

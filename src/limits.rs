@@ -185,16 +185,16 @@ impl Meter {
     /// Adds `amount`; [`Error::BudgetExceeded`] once the total passes the limit.
     pub(crate) fn add(&mut self, amount: u64) -> Result<()> {
         self.used = self.used.saturating_add(amount);
-        if self.used > self.limit {
-            return Err(Error::BudgetExceeded {
-                what: self.what,
-                needed: self.used as f64,
-                limit: self.limit,
-                setting: self.setting,
-            });
-        }
-        Ok(())
+        passed(self.what, self.used, self.limit, self.setting)
     }
+}
+
+/// [`Error::BudgetExceeded`] if `used` passes `limit`.
+fn passed(what: &'static str, used: u64, limit: u64, setting: &'static str) -> Result<()> {
+    if used > limit {
+        return Err(Error::BudgetExceeded { what, needed: used as f64, limit, setting });
+    }
+    Ok(())
 }
 
 /// A [`Meter`] that threads can share (the `rayon` feature runs states in parallel).
@@ -215,18 +215,13 @@ impl SharedMeter {
     /// Adds `amount`; [`Error::BudgetExceeded`] once the total passes the limit.
     pub(crate) fn add(&self, amount: u64) -> Result<()> {
         use std::sync::atomic::Ordering;
+        // Saturating, like `Meter`: a total that would wrap stays at `u64::MAX`.
         let before = self.used.fetch_add(amount, Ordering::Relaxed);
         let used = before.saturating_add(amount);
-        if used > self.limit || before > u64::MAX - amount {
+        if used == u64::MAX {
             self.used.store(u64::MAX, Ordering::Relaxed);
-            return Err(Error::BudgetExceeded {
-                what: self.what,
-                needed: used as f64,
-                limit: self.limit,
-                setting: self.setting,
-            });
         }
-        Ok(())
+        passed(self.what, used, self.limit, self.setting)
     }
 }
 

@@ -223,10 +223,7 @@ impl Solver for GridSolver {
 
 /// [`Error::NonFinite`] for a layer of values with a NaN or an infinity.
 fn check_layer(layer: &[f64], context: impl FnOnce() -> String) -> Result<()> {
-    match layer.iter().find(|v| !v.is_finite()) {
-        Some(&value) => Err(Error::NonFinite { what: "a grid value", context: Some(context()), value }),
-        None => Ok(()),
-    }
+    crate::error::check_finite("a grid value", layer.iter().copied(), context)
 }
 
 impl GridSolution {

@@ -85,6 +85,7 @@ impl Solver for ExactSolver {
             memo: Memo::default(),
             stats: Stats::default(),
             memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
+            node_bytes: (0..tables.num_states()).map(|s| node_bytes(tables, s)).collect(),
             work: limits.work_meter("evaluations of Q(π) (exact solver)"),
             observer,
             start: Instant::now(),
@@ -126,6 +127,8 @@ struct Ctx<'a> {
     memo: Memo,
     stats: Stats,
     memory: Meter,
+    /// [`node_bytes`] per state, computed once.
+    node_bytes: Vec<u64>,
     work: Meter,
     observer: &'a mut dyn Observer,
     start: Instant,
@@ -180,7 +183,7 @@ impl Ctx<'_> {
     /// A new frame for `(t, s, b)`, counted against the memory budget.
     fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
         let key = Key::new(t, s, &b);
-        self.memory.add(node_bytes(self.tables, s))?;
+        self.memory.add(self.node_bytes[s])?;
         Ok(Frame { key, t, s, b, run: NodeRun::new(self.tables.nr(s)), backup: None })
     }
 
@@ -232,15 +235,11 @@ impl Ctx<'_> {
         // Q evaluations: the fixed-point iterations, or one per robot action (literal).
         self.work.add(iterations.max(nb.robot_values.len()) as u64)?;
         let fp = nb.fixed_point;
-        let value_ok = fp.value.iter().all(|v| v.is_finite()) && nb.robot_values.iter().all(|v| v.is_finite());
-        if !value_ok {
-            let bad = fp.value.iter().chain(nb.robot_values.iter()).copied().find(|v| !v.is_finite());
-            return Err(Error::NonFinite {
-                what: "a node value of the exact solver",
-                context: Some(format!("turn {t}, state {s}")),
-                value: bad.unwrap_or(f64::NAN),
-            });
-        }
+        crate::error::check_finite(
+            "a node value of the exact solver",
+            fp.value.iter().chain(nb.robot_values.iter()).copied(),
+            || format!("turn {t}, state {s}"),
+        )?;
         Ok(Ok(Node {
             turn: t,
             state: StateId::new(s),

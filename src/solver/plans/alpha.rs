@@ -6,7 +6,7 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector};
 
 use super::{Plan, PlanSolution, Pruning, StepStats};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_finite};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
 use crate::human::{table, table_mut};
@@ -44,13 +44,7 @@ pub(crate) fn answer(
     for ((qi, r), c) in q.iter_mut().zip(reward).zip(cont) {
         *qi = r + gamma * c;
     }
-    if let Some(&value) = q.iter().find(|v| !v.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "a conditional plan's Q value",
-            context: Some(format!("state {s}")),
-            value,
-        });
-    }
+    check_finite("a conditional plan's Q value", q.iter().copied(), || format!("state {s}"))?;
     let nh = reward.len() / nt;
     match how {
         Answer::Rule(rule) => {
@@ -64,13 +58,7 @@ pub(crate) fn answer(
     for (th, a) in alpha.iter_mut().enumerate() {
         *a = pv.column(th).dot(&qv.column(th));
     }
-    if let Some(&value) = alpha.iter().find(|v| !v.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "a conditional plan's value α",
-            context: Some(format!("state {s}")),
-            value,
-        });
-    }
+    check_finite("a conditional plan's value α", alpha.iter().copied(), || format!("state {s}"))?;
     Ok(())
 }
 
@@ -276,12 +264,7 @@ pub(crate) fn check_layers(tables: &Tables, layers: f64) -> Result<()> {
 
 /// [`Error::NonFinite`] if a plan's α has a NaN or an infinity (sums that overflow).
 pub(crate) fn check_alphas(plans: &[Plan], context: impl FnOnce() -> String) -> Result<()> {
-    match plans.iter().flat_map(|p| p.alpha.iter()).find(|v| !v.is_finite()) {
-        Some(&value) => {
-            Err(Error::NonFinite { what: "a conditional plan's value α", context: Some(context()), value })
-        }
-        None => Ok(()),
-    }
+    check_finite("a conditional plan's value α", plans.iter().flat_map(|p| p.alpha.iter().copied()), context)
 }
 
 /// The estimated bytes of a list of plans.

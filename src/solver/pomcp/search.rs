@@ -265,13 +265,11 @@ impl<'a> Run<'a> {
         observer.progress(&self.progress(sims, total, start));
         let root = &self.beliefs[0];
         let actions: Vec<ActionValue> = (0..root.n.len()).map(|a| action_value(root, a)).collect();
-        if let Some(bad) = actions.iter().filter_map(|a| a.mean).find(|m| !m.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "a POMCP mean return (the sum of the returns overflows)",
-                context: Some("the root".to_string()),
-                value: bad,
-            });
-        }
+        crate::error::check_finite(
+            "a POMCP mean return (the sum of the returns overflows)",
+            actions.iter().filter_map(|a| a.mean),
+            || "the root".to_string(),
+        )?;
         let best = best_action(root);
         let value = actions[best].mean.ok_or(Error::BudgetExceeded {
             what: "simulations the budget allowed (the search needs at least one)",
