@@ -7,8 +7,7 @@
 //! in one pass over the transition entries. Work past the budget (a file that is small but
 //! asks for many entries) is [`Error::BudgetExceeded`].
 
-use std::collections::HashMap;
-use std::collections::VecDeque;
+use std::collections::{HashMap, HashSet, VecDeque};
 
 use super::Pomdp;
 use crate::error::{Error, Result};
@@ -174,7 +173,7 @@ impl<'a> Parser<'a> {
             return Ok((0..count).map(|i| format!("{prefix}{i}")).collect());
         }
         let mut out = Vec::new();
-        let mut seen: HashMap<&'a str, ()> = HashMap::new();
+        let mut seen: HashSet<&'a str> = HashSet::new();
         let mut bytes = 0.0;
         while self.peek().is_some() && !self.at_label() {
             let name = self.next()?;
@@ -187,7 +186,7 @@ impl<'a> Parser<'a> {
                     ),
                 });
             }
-            if seen.insert(name, ()).is_some() {
+            if !seen.insert(name) {
                 let line = self.last_line;
                 return Err(Error::Parse { line, message: format!("{what}: the name {name:?} appears twice") });
             }
