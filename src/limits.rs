@@ -79,9 +79,9 @@ impl Limits {
     /// solves in parallel and the process around them fit.
     pub const DEFAULT_MEMORY: u64 = 4 << 30;
 
-    /// The default work budget: 10^8 steps, seconds to a few minutes of computation
-    /// (one step of the exact solver, one evaluation of `Q(π)`, takes about 1 µs on
-    /// ChefWorld; one of the grid solver about 3 µs).
+    /// The default work budget: 10^8 steps, a few minutes of computation at most (one
+    /// step of the exact solver, one evaluation of `Q(π)`, took about 2.2 µs on seed
+    /// ChefWorld, one of the grid solver about 3 µs; see `docs/limits.md`).
     pub const DEFAULT_WORK: u64 = 100_000_000;
 
     /// No limits beyond what `u64` counts: for a caller who bounds the work otherwise.
