@@ -31,11 +31,11 @@
 //! use cirl::limits::Limits;
 //! use cirl::game::CompileOptions;
 //!
-//! // A tiny memory budget: the Table 1 game compiles (it is small) but its pedagogic
-//! // belief tree does not fit in 64 KiB.
+//! // A tiny memory budget: the paper's kitchen at horizon 8 compiles (it is small) but
+//! // its pedagogic belief tree does not fit in 64 KiB.
 //! let limits = Limits::default().with_memory(64 << 10)?;
 //! let opts = CompileOptions::default().with_limits(limits);
-//! let game = CompiledGame::with_options(&CountChefWorld::table1(), opts)?;
+//! let game = CompiledGame::with_options(&ChefWorld::paper().with_horizon(8)?, opts)?;
 //! let err = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game).unwrap_err();
 //! assert!(matches!(err, Error::BudgetExceeded { setting: "Limits::with_memory", .. }), "{err}");
 //!

@@ -77,7 +77,7 @@ fn nodes_decisions_episodes_and_statistics_round_trip() {
     let node = tree.node(tree.root().unwrap()).unwrap();
     round_trip::<Node>(node);
     round_trip::<Decision>(&node.decision());
-    round_trip(&tree.stats());
+    round_trip(tree.stats());
     round_trip::<Termination>(tree.termination());
     round_trip::<Evaluation>(&evaluate(&game, &tree).unwrap());
     let ep: Episode<CountChefWorld> = most_likely_episode(&game, &tree, &vec![2, 0, 2]).unwrap();

@@ -3,6 +3,7 @@
 mod common;
 
 use cirl::prelude::*;
+use cirl::solver::NodeStorage;
 use common::{BETAS, human};
 
 fn solve(kind: HumanKind, beta: f64, selection: Selection) -> cirl::solver::TreeSolution {
@@ -70,15 +71,38 @@ fn cirl_beats_irl_for_every_beta() {
 
 #[test]
 fn statistics_count_both_starts() {
-    let pd = solve(HumanKind::Pedagogic, 2.5, Selection::PayoffDominant).stats();
-    let lit = solve(HumanKind::Pedagogic, 2.5, Selection::LiteralStart).stats();
-    // Every (node, robot action) runs one start, or two where the literal policy is not
-    // uniform; payoff-dominant selection visits at least the literal start's nodes.
-    assert!(pd.fixed_point_runs > pd.nodes && pd.fixed_point_runs > lit.fixed_point_runs);
+    let pd = solve(HumanKind::Pedagogic, 2.5, Selection::PayoffDominant).stats().clone();
+    let lit = solve(HumanKind::Pedagogic, 2.5, Selection::LiteralStart).stats().clone();
+    // Every (memo entry, robot action) runs one start, or two where the literal policy is
+    // not uniform; payoff-dominant selection visits at least the literal start's beliefs.
+    assert!(pd.fixed_point_runs > pd.memo_nodes() && pd.fixed_point_runs > lit.fixed_point_runs);
     assert!(pd.fixed_point_iterations > lit.fixed_point_iterations);
-    assert!(pd.nodes >= lit.nodes);
-    // From the method: 55 nodes, 379 runs and 542 iterations at β = 2.5 (as in 0.1).
-    assert_eq!((pd.nodes, pd.fixed_point_runs, pd.fixed_point_iterations), (55, 379, 542));
-    let irl = solve(HumanKind::Literal, 2.5, Selection::PayoffDominant).stats();
+    assert!(pd.memo_nodes() >= lit.memo_nodes());
+    // From the method: the root is the only memo entry (turn 1 is the last turn, read in
+    // closed form); the solution keeps the 5 reachable nodes: the root and the 4 distinct
+    // (state, posterior) nodes its human actions lead to (5 reachable in 0.1 too).
+    assert_eq!((pd.nodes, pd.memo_nodes_by_turn.as_slice()), (5, &[1, 0][..]));
+    let irl = solve(HumanKind::Literal, 2.5, Selection::PayoffDominant).stats().clone();
     assert_eq!((irl.fixed_point_runs, irl.fixed_point_iterations), (0, 0));
+}
+
+#[test]
+fn keeping_every_node_gives_the_belief_tree_of_0_1() {
+    // 0.1 stored a node for every belief it visited: 55 nodes at β = 2.5 (its test pinned
+    // 55, from the method). NodeStorage::All keeps the same set; the values do not change.
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let human = human(HumanKind::Pedagogic, 2.5);
+    let lean = ExactSolver::new(human.clone()).solve(&game).unwrap();
+    let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game).unwrap();
+    assert_eq!(all.nodes().len(), 55);
+    assert_eq!(all.stats().memo_nodes(), 55);
+    assert_eq!(lean.values(), all.values());
+    assert_eq!(lean.reachable().len(), all.reachable().len());
+    for (a, b) in lean.reachable().into_iter().zip(all.reachable()) {
+        let (a, b) = (lean.node(a).unwrap(), all.node(b).unwrap());
+        assert_eq!(
+            (a.value.clone(), a.human_policy.clone(), a.robot_action),
+            (b.value.clone(), b.human_policy.clone(), b.robot_action)
+        );
+    }
 }

@@ -578,19 +578,122 @@ impl StageRun {
                     }
                     self.literal_done = Some(fp);
                 }
-                (Selection::PayoffDominant, Some(lit)) => {
-                    let uni = fp;
-                    let (iterations, nonconverged) =
-                        (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
-                    let mut best = if uni.expected > lit.expected + tol::SELECTION { uni } else { lit };
-                    best.runs = 2;
-                    best.iterations = iterations;
-                    best.nonconverged = nonconverged;
-                    return Ok(Some(best));
-                }
+                (Selection::PayoffDominant, Some(lit)) => return Ok(Some(payoff_dominant(lit, fp))),
                 _ => return Ok(Some(fp)),
             }
         }
+    }
+}
+
+/// The payoff-dominant choice between the literal-start and the uniform-start fixed
+/// points: the uniform one only if better by more than [`tol::SELECTION`], with the
+/// counts of both runs.
+fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> FixedPoint {
+    let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
+    let mut best = if prefers_uniform(lit.expected, uni.expected) { uni } else { lit };
+    best.runs = 2;
+    best.iterations = iterations;
+    best.nonconverged = nonconverged;
+    best
+}
+
+/// Whether the payoff-dominant selection keeps the uniform start's fixed point.
+fn prefers_uniform(literal_expected: f64, uniform_expected: f64) -> bool {
+    uniform_expected > literal_expected + tol::SELECTION
+}
+
+/// The fixed points of a stage whose continuation is zero, as at the last turn, where
+/// `Q(π) = r` whatever `π`: each start's run gives the same fixed point at every belief,
+/// and only the selection among them depends on the belief ([`LastStage::select`]). It is
+/// what [`StageRun`] computes at every belief, run once.
+#[derive(Debug, Clone)]
+pub(crate) struct LastStage {
+    /// The literal-start (or only) fixed point, and the uniform-start one when the
+    /// payoff-dominant selection compares two.
+    candidates: Vec<FixedPoint>,
+}
+
+impl LastStage {
+    /// Runs the stage's starts with a zero continuation; `stage.belief` only needs to be
+    /// a distribution of the right length (the fixed points do not depend on it).
+    pub(crate) fn new(backup: &Backup, stage: &Stage<'_>, mode: Mode) -> Result<Self> {
+        let mut zero = |_: HumanActionId, _: &[f64], out: &mut [f64]| {
+            out.fill(0.0);
+            Ok(true)
+        };
+        let mut run = |selection: Selection, mode: Mode| -> Result<FixedPoint> {
+            let single = Backup { selection, ..backup.clone() };
+            StageRun::new(mode).resume(&single, stage, &mut zero)?.ok_or_else(stalled)
+        };
+        let candidates = match (&mode, backup.selection) {
+            (Mode::Select, Selection::PayoffDominant) => {
+                let lit = run(Selection::LiteralStart, Mode::Select)?;
+                let n = stage.reward.len();
+                let uniform = 1.0 / (n / stage.belief.len()) as f64;
+                let literal = stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?;
+                if literal.iter().all(|a| a.to_bits() == uniform.to_bits()) {
+                    vec![lit]
+                } else {
+                    vec![lit, run(Selection::UniformStart, Mode::Select)?]
+                }
+            }
+            (_, selection) => vec![run(selection, mode)?],
+        };
+        Ok(Self { candidates })
+    }
+
+    /// The selected fixed point's index among the candidates at belief `b`, and its
+    /// `Σ_θ b(θ)·V(θ)`: the same numbers, and the same choice, as a [`StageRun`] at `b`.
+    pub(crate) fn select(&self, b: &[f64]) -> (usize, f64) {
+        let expected = |fp: &FixedPoint| DVectorView::from_slice(b, b.len()).dot(&fp.value);
+        match self.candidates.as_slice() {
+            [lit, uni] => {
+                let (l, u) = (expected(lit), expected(uni));
+                if prefers_uniform(l, u) { (1, u) } else { (0, l) }
+            }
+            [only, ..] => (0, expected(only)),
+            [] => (0, 0.0),
+        }
+    }
+
+    /// The value per objective of candidate `i`.
+    pub(crate) fn value(&self, i: usize) -> &DVector<f64> {
+        &self.candidates[i].value
+    }
+
+    /// Every candidate's value, for checks.
+    pub(crate) fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        self.candidates.iter().flat_map(|fp| fp.value.iter().copied())
+    }
+
+    /// The selected fixed point at `b`, with the counts a [`StageRun`] reports.
+    pub(crate) fn fixed_point(&self, b: &[f64]) -> FixedPoint {
+        let with_expected = |fp: &FixedPoint| {
+            let mut fp = fp.clone();
+            fp.expected = DVectorView::from_slice(b, b.len()).dot(&fp.value);
+            fp
+        };
+        match self.candidates.as_slice() {
+            [lit, uni] => payoff_dominant(with_expected(lit), with_expected(uni)),
+            _ => with_expected(&self.candidates[0]),
+        }
+    }
+
+    /// `(runs, iterations, non-converged runs)` of the selected fixed point (the same at
+    /// every belief).
+    pub(crate) fn counts(&self) -> (usize, usize, usize) {
+        match self.candidates.as_slice() {
+            [lit, uni] => (2, lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged),
+            _ => {
+                let fp = &self.candidates[0];
+                (fp.runs, fp.iterations, fp.nonconverged)
+            }
+        }
+    }
+
+    /// The largest residual of the runs (for a strict-options error).
+    pub(crate) fn residual(&self) -> f64 {
+        self.candidates.iter().map(|fp| fp.residual).fold(0.0, f64::max)
     }
 }
 

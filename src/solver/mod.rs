@@ -18,11 +18,12 @@
 
 pub mod exact;
 pub mod grid;
+mod last;
 mod memo;
 pub mod plans;
 pub mod pomcp;
 
-pub use exact::{Child, ExactSolver, Node, Stats, TreeSolution};
+pub use exact::{Child, ExactSolver, Node, NodeStorage, Stats, TreeSolution};
 pub use grid::{GridSolution, GridSolver, GridStats};
 pub use plans::{CoordinatorSolver, Plan, PlanSolution, PlanSolver, PointBasedSolver, PointStats, Pruning, StepStats};
 pub use pomcp::{ActionValue, Budget, Pomcp, PomcpRobot, Rollout, RolloutFn, Search};

@@ -9,7 +9,8 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::memo::{Key, Memo};
+use super::last::LastTurn;
+use super::memo::{Key, Memo, ValueMemo};
 use super::{NodeBackup, NodeRun, Observer, Point, Solver, Termination};
 use crate::belief;
 use crate::error::{Error, Result};
@@ -50,12 +51,13 @@ use crate::pedagogic::Backup;
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExactSolver {
     human: HumanModel,
+    storage: NodeStorage,
 }
 
 impl ExactSolver {
     /// The solver for this human.
     pub fn new(human: HumanModel) -> Self {
-        Self { human }
+        Self { human, storage: NodeStorage::Reachable }
     }
 
     /// The human model.
@@ -67,6 +69,56 @@ impl ExactSolver {
 /// Progress is reported every this many new nodes.
 const PROGRESS_NODES: usize = 4096;
 
+/// Which nodes a [`TreeSolution`] keeps.
+///
+/// The solve itself stores only a value vector per belief it visits (a compact memo
+/// entry), and no entry at all at the last turn, whose values it reads in closed form
+/// (`docs/performance.md`). Full nodes (belief, human policy, Q, robot values, children)
+/// are built when the solve ends, from those values: the same numbers as a node solved
+/// in place.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::solver::NodeStorage;
+/// let game = CompiledGame::new(&ChefWorld::paper())?;
+/// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
+/// let lean = ExactSolver::new(human.clone()).solve(&game)?;
+/// let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game)?;
+/// assert_eq!(lean.values(), all.values());
+/// assert_eq!(lean.nodes().len(), lean.reachable().len());
+/// assert!(all.nodes().len() > lean.nodes().len());
+/// assert_eq!(all.reachable().len(), lean.reachable().len());
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum NodeStorage {
+    /// The nodes reachable from the root through every human action, on or off path, and
+    /// every next state ([`TreeSolution::reachable`]).
+    #[default]
+    Reachable,
+    /// Also a node for every other belief the solve visited while it iterated fixed
+    /// points, at every turn (the last turn's included), for analysis. It costs the
+    /// memory the lean storage saves.
+    All,
+}
+
+impl ExactSolver {
+    /// Which nodes the solution keeps (default [`NodeStorage::Reachable`]); values and
+    /// the reachable tree do not depend on it.
+    pub fn with_storage(mut self, storage: NodeStorage) -> Self {
+        self.storage = storage;
+        self
+    }
+
+    /// Which nodes the solution keeps.
+    pub fn storage(&self) -> NodeStorage {
+        self.storage
+    }
+}
+
 impl Solver for ExactSolver {
     type Output = TreeSolution;
 
@@ -75,229 +127,351 @@ impl Solver for ExactSolver {
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
         let limits = tables.limits();
+        let (ns, nt) = (tables.num_states(), tables.num_objectives());
+        let keep_all = self.storage == NodeStorage::All;
         let mut ctx = Ctx {
-            tables,
-            literal: literal.as_ref(),
-            backup: &backup,
-            kind: self.human.kind(),
-            horizon,
-            nodes: Vec::new(),
-            memo: Memo::default(),
+            env: Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon },
+            values: ValueMemo::new(nt),
+            last: LastTurn::new(ns),
+            seen_last: keep_all.then(|| ValueMemo::new(nt)),
             stats: Stats::default(),
             memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
-            node_bytes: (0..tables.num_states()).map(|s| node_bytes(tables, s)).collect(),
             work: limits.work_meter("evaluations of Q(π) (exact solver)"),
             observer,
             start: Instant::now(),
         };
         let s0 = tables.initial_state();
-        let root = if tables.terminal_at(s0.index()) {
-            None
+        let (nodes, memo, root) = if tables.terminal_at(s0.index()) {
+            (Vec::new(), Memo::default(), None)
         } else {
-            Some(ctx.solve_from(s0.index(), tables.prior().as_slice())?)
+            let b0 = tables.prior().as_slice();
+            ctx.solve_values(0, s0.index(), b0)?;
+            let (nodes, memo) = ctx.build(s0.index(), b0, keep_all)?;
+            (nodes, memo, Some(NodeId::new(0)))
         };
-        let nt = tables.num_objectives();
-        let values = root.map_or_else(|| DVector::zeros(nt), |r| ctx.nodes[r.index()].value.clone());
-        ctx.stats.nodes = ctx.nodes.len();
-        ctx.stats.nonconverged_nodes = ctx.nodes.iter().filter(|n| n.nonconverged > 0).count();
-        let done = ctx.nodes.len() as u64;
+        let values = root.map_or_else(|| DVector::zeros(nt), |r| nodes[r.index()].value.clone());
+        let stats = &mut ctx.stats;
+        stats.nodes = nodes.len();
+        stats.nonconverged_nodes = nodes.iter().filter(|n| n.nonconverged > 0).count();
+        let (runs, iterations, nonconverged) = ctx.last.counts;
+        stats.fixed_point_runs += runs;
+        stats.fixed_point_iterations += iterations;
+        stats.nonconverged_runs += nonconverged;
+        stats.closed_form_evaluations = ctx.last.evaluations;
+        let mut by_turn = ctx.values.by_turn().to_vec();
+        by_turn.resize(horizon, 0);
+        if let Some(seen) = &ctx.seen_last {
+            by_turn[horizon - 1] += seen.len();
+        }
+        stats.memo_nodes_by_turn = by_turn;
+        let done = nodes.len() as u64;
         ctx.observer.progress(&super::progress("exact", "nodes", done, Some(done), ctx.start));
         let stats = ctx.stats;
         let termination = Termination::backward(horizon, stats.fixed_point_runs, stats.nonconverged_runs);
-        Ok(TreeSolution {
-            tables: Arc::clone(tables),
-            nodes: ctx.nodes,
-            memo: ctx.memo,
-            root,
-            values,
-            horizon,
-            stats,
-            termination,
-        })
+        Ok(TreeSolution { tables: Arc::clone(tables), nodes, memo, root, values, horizon, stats, termination })
     }
 }
 
-struct Ctx<'a> {
+/// What every backup of a solve shares.
+#[derive(Clone, Copy)]
+struct Env<'a> {
     tables: &'a Tables,
     literal: Option<&'a LiteralHuman>,
     backup: &'a Backup,
     kind: HumanKind,
     horizon: usize,
-    nodes: Vec<Node>,
-    memo: Memo,
+}
+
+impl<'a> Env<'a> {
+    fn point<'b>(&self, t: usize, s: usize, b: &'b [f64]) -> Point<'b>
+    where
+        'a: 'b,
+    {
+        Point { tables: self.tables, backup: self.backup, kind: self.kind, literal: self.literal, t, s, b }
+    }
+}
+
+struct Ctx<'a> {
+    env: Env<'a>,
+    /// The value of every belief solved before the last turn.
+    values: ValueMemo,
+    /// The last turn in closed form.
+    last: LastTurn,
+    /// Under [`NodeStorage::All`], the last-turn beliefs visited (with their values).
+    seen_last: Option<ValueMemo>,
     stats: Stats,
     memory: Meter,
-    /// [`node_bytes`] per state, computed once.
-    node_bytes: Vec<u64>,
     work: Meter,
     observer: &'a mut dyn Observer,
     start: Instant,
 }
 
-/// A node `(t, s, b)` whose backup is in progress: it waits for the node `pending` of the
-/// next turn, which is on the stack above it.
+/// A node `(t, s, b)` whose backup is in progress: it waits for the value of a node of
+/// the next turn, which is on the stack above it.
 struct Frame {
-    key: Key,
     t: usize,
     s: usize,
     b: Vec<f64>,
     run: NodeRun,
-    /// The backup, once every robot action is backed up; the children are read next.
-    backup: Option<NodeBackup>,
 }
 
-/// A node of the next turn that a frame needs and the memo does not have.
+/// A node of the next turn whose value a backup needs and the memo does not have.
 struct Missing {
     t: usize,
     s: usize,
     b: Vec<f64>,
 }
 
-impl Ctx<'_> {
-    /// Solves the tree below `(0, s, b)` depth first with an explicit stack (no recursion:
-    /// any horizon fits), in the order a recursion would solve it, so node ids and values
-    /// do not depend on the traversal. `s` is not terminal.
-    fn solve_from(&mut self, s: usize, b: &[f64]) -> Result<NodeId> {
-        let mut stack = vec![self.frame(0, s, b.to_vec())?];
-        loop {
-            let Some(frame) = stack.last_mut() else {
-                return Err(crate::pedagogic::stalled());
-            };
-            let missing = match self.advance(frame)? {
-                Ok(node) => {
-                    let key = frame.key.clone();
-                    stack.pop();
-                    let id = self.store(key, node)?;
-                    if stack.is_empty() {
-                        return Ok(id);
-                    }
-                    continue;
+/// Writes `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]` for the backup at
+/// `(t, s)`: zero at the horizon and at terminal states, in closed form at the last
+/// turn, from the memo before it. `Ok(false)` (with `missing` set) if a value is not
+/// solved yet.
+#[allow(clippy::too_many_arguments)]
+fn continuation(
+    env: &Env<'_>,
+    values: &mut ValueMemo,
+    last: &mut LastTurn,
+    seen_last: &mut Option<ValueMemo>,
+    work: &mut Meter,
+    missing: &mut Option<Missing>,
+    (t, s, r, h): (usize, usize, usize, usize),
+    post: &[f64],
+    out: &mut [f64],
+) -> Result<bool> {
+    out.fill(0.0);
+    let tables = env.tables;
+    if t + 1 >= env.horizon {
+        return Ok(true);
+    }
+    let (next, prob) = tables.trans(s, r, h);
+    for (&sn, &p) in next.iter().zip(prob) {
+        let sn = sn.index();
+        if tables.terminal_at(sn) {
+            continue;
+        }
+        let v: &[f64] = if t + 2 == env.horizon {
+            let v = last.value(&env.point(t + 1, sn, post), work)?;
+            if let Some(seen) = seen_last.as_mut()
+                && seen.find(t + 1, sn, post).is_none()
+            {
+                seen.insert(t + 1, sn, post, v.as_slice())?;
+            }
+            v.as_slice()
+        } else {
+            match values.find(t + 1, sn, post) {
+                Some(e) => values.value(e),
+                None => {
+                    *missing = Some(Missing { t: t + 1, s: sn, b: post.to_vec() });
+                    return Ok(false);
                 }
-                Err(missing) => missing,
-            };
-            let child = self.frame(missing.t, missing.s, missing.b)?;
-            stack.push(child);
+            }
+        };
+        for (o, v) in out.iter_mut().zip(v) {
+            *o += p * v;
         }
     }
+    Ok(true)
+}
 
-    /// A new frame for `(t, s, b)`, counted against the memory budget.
-    fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
-        let key = Key::new(t, s, &b);
-        self.memory.add(self.node_bytes[s])?;
-        Ok(Frame { key, t, s, b, run: NodeRun::new(self.tables.nr(s)), backup: None })
-    }
-
-    /// Runs a frame on: its finished node, or the next-turn node it is waiting for.
-    fn advance(&mut self, frame: &mut Frame) -> Result<std::result::Result<Node, Missing>> {
-        let (tables, horizon, t, s) = (self.tables, self.horizon, frame.t, frame.s);
-        let mut missing = None;
-        if frame.backup.is_none() {
-            let point =
-                Point { tables, backup: self.backup, kind: self.kind, literal: self.literal, t, s, b: &frame.b };
-            let (nodes, memo) = (&self.nodes, &self.memo);
-            // out[θ] = Σ_s' T(s' | s, h, r)·V_{t+1}(s', b')[θ], or pending on the first
-            // successor that is not solved yet.
-            let mut continuation = |r: usize, h: usize, post: &[f64], out: &mut [f64]| -> Result<bool> {
-                out.fill(0.0);
-                if t + 1 >= horizon {
-                    return Ok(true);
+impl Ctx<'_> {
+    /// Solves the value of `(t, s, b)` and of every belief its fixed points visit, depth
+    /// first with an explicit stack (no recursion: any horizon fits), in the order a
+    /// recursion would solve them, so the memo's first beliefs and the values do not
+    /// depend on the traversal. Nothing to do at the last turn (closed form) or if the
+    /// value is in the memo.
+    fn solve_values(&mut self, t: usize, s: usize, b: &[f64]) -> Result<()> {
+        if t + 1 >= self.env.horizon || self.values.find(t, s, b).is_some() {
+            return Ok(());
+        }
+        let mut stack = vec![self.frame(t, s, b.to_vec())?];
+        while let Some(frame) = stack.last_mut() {
+            match self.advance(frame)? {
+                None => {
+                    stack.pop();
                 }
-                let (next, prob) = tables.trans(s, r, h);
-                for (&sn, &p) in next.iter().zip(prob) {
-                    if tables.terminal_at(sn.index()) {
-                        continue;
-                    }
-                    let Some(&id) = memo.get(&Key::new(t + 1, sn.index(), post)) else {
-                        missing = Some(Missing { t: t + 1, s: sn.index(), b: post.to_vec() });
-                        return Ok(false);
-                    };
-                    for (o, v) in out.iter_mut().zip(nodes[id.index()].value.iter()) {
-                        *o += p * v;
-                    }
+                Some(missing) => {
+                    let child = self.frame(missing.t, missing.s, missing.b)?;
+                    stack.push(child);
                 }
-                Ok(true)
-            };
-            match frame.run.resume(&point, &mut continuation)? {
-                Some(nb) => frame.backup = Some(nb),
-                None => return missing.map(Err).ok_or_else(crate::pedagogic::stalled),
             }
         }
-        let Some(nb) = frame.backup.as_ref() else { return Err(crate::pedagogic::stalled()) };
-        let children = match self.children(t, s, nb.robot_action, &frame.b, nb.fixed_point.policy.as_slice())? {
-            Ok(children) => children,
-            Err(missing) => return Ok(Err(missing)),
+        Ok(())
+    }
+
+    /// A new frame for `(t, s, b)`, its memo entry counted against the memory budget.
+    fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
+        let tables = self.env.tables;
+        let nt = tables.num_objectives();
+        let fixed_points = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
+        self.memory.add(ValueMemo::entry_bytes(nt) + bytes::<f64>(fixed_points as f64) as u64)?;
+        Ok(Frame { t, s, b, run: NodeRun::new(tables.nr(s)) })
+    }
+
+    /// Runs a frame on: `None` once its value is in the memo, or the next-turn belief it
+    /// is waiting for.
+    fn advance(&mut self, frame: &mut Frame) -> Result<Option<Missing>> {
+        let (t, s) = (frame.t, frame.s);
+        let Self { env, values, last, seen_last, work, .. } = self;
+        let mut missing = None;
+        let point = env.point(t, s, &frame.b);
+        let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
+            continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
-        let Some(nb) = frame.backup.take() else { return Err(crate::pedagogic::stalled()) };
+        let Some(nb) = frame.run.resume(&point, &mut cont)? else {
+            return missing.map(Some).ok_or_else(crate::pedagogic::stalled);
+        };
         let (runs, iterations, nonconverged) = nb.counts;
         self.stats.fixed_point_runs += runs;
         self.stats.fixed_point_iterations += iterations;
         self.stats.nonconverged_runs += nonconverged;
         // Q evaluations: the fixed-point iterations, or one per robot action (literal).
         self.work.add(iterations.max(nb.robot_values.len()) as u64)?;
-        let fp = nb.fixed_point;
+        let fp = &nb.fixed_point;
         crate::error::check_finite(
             "a node value of the exact solver",
             fp.value.iter().chain(nb.robot_values.iter()).copied(),
             || format!("turn {t}, state {s}"),
         )?;
-        Ok(Ok(Node {
-            turn: t,
-            state: StateId::new(s),
-            belief: DVector::from_vec(std::mem::take(&mut frame.b)),
-            robot_action: RobotActionId::new(nb.robot_action),
-            robot_values: nb.robot_values,
-            human_policy: fp.policy,
-            q: fp.q,
-            value: fp.value,
-            start: (self.kind == HumanKind::Pedagogic).then_some(fp.start),
-            nonconverged,
-            children,
-        }))
-    }
-
-    /// Stores a finished node under its key.
-    fn store(&mut self, key: Key, node: Node) -> Result<NodeId> {
-        self.nodes.push(node);
-        let id = NodeId::new(self.nodes.len() - 1);
-        self.memo.insert(key, id);
-        if self.nodes.len().is_multiple_of(PROGRESS_NODES) {
-            let p = super::progress("exact", "nodes", self.nodes.len() as u64, None, self.start);
+        self.values.insert(t, s, &frame.b, fp.value.as_slice())?;
+        if self.values.len().is_multiple_of(PROGRESS_NODES) {
+            let p = super::progress("exact", "nodes", self.values.len() as u64, None, self.start);
             self.observer.progress(&p);
         }
-        Ok(id)
+        Ok(None)
     }
 
-    /// The successors under `(r, π)`: the same belief transitions and memo keys as the
-    /// last evaluation of `Q(π)`, so every node is already solved (a missing one is
-    /// solved first all the same).
-    fn children(
-        &self,
-        t: usize,
-        s: usize,
-        r: usize,
-        b: &[f64],
-        policy: &[f64],
-    ) -> Result<std::result::Result<Vec<Child>, Missing>> {
-        let tables = self.tables;
-        let pi = crate::human::table(policy, tables.nh(s));
-        let mut post = vec![0.0; tables.num_objectives()];
-        let mut out = Vec::new();
-        for h in 0..tables.nh(s) {
-            let on_path = belief::transition_into(b, |k| pi[(h, k)], &mut post);
-            let (next, prob) = tables.trans(s, r, h);
-            for (&sn, &p) in next.iter().zip(prob) {
-                let node = if t + 1 < self.horizon && !tables.terminal_at(sn.index()) {
-                    match self.memo.get(&Key::new(t + 1, sn.index(), &post)) {
-                        Some(&id) => Some(id),
-                        None => return Ok(Err(Missing { t: t + 1, s: sn.index(), b: post })),
-                    }
+    /// The backup at `(t, s, b)` for a full node, solving any value it needs that the
+    /// memo does not have (there is none when the solve has run first).
+    fn node_backup(&mut self, t: usize, s: usize, b: &[f64]) -> Result<NodeBackup> {
+        if t + 1 == self.env.horizon {
+            let point = self.env.point(t, s, b);
+            return self.last.backup(&point, &mut self.work);
+        }
+        let mut run = NodeRun::new(self.env.tables.nr(s));
+        loop {
+            let Self { env, values, last, seen_last, work, .. } = self;
+            let mut missing = None;
+            let point = env.point(t, s, b);
+            let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
+                continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
+            };
+            if let Some(nb) = run.resume(&point, &mut cont)? {
+                self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
+                return Ok(nb);
+            }
+            let m = missing.ok_or_else(crate::pedagogic::stalled)?;
+            self.solve_values(m.t, m.s, &m.b)?;
+        }
+    }
+
+    /// The belief a node of `(t, s)` reached by `b` is built at: the memo's first belief
+    /// of its key (the one its value was computed at), or `b` itself at the last turn.
+    fn node_belief(&mut self, t: usize, s: usize, b: &[f64]) -> Result<Vec<f64>> {
+        if t + 1 >= self.env.horizon {
+            if let Some(seen) = self.seen_last.as_mut()
+                && let Some(e) = seen.find(t, s, b)
+            {
+                return Ok(seen.belief(e).to_vec());
+            }
+            return Ok(b.to_vec());
+        }
+        self.solve_values(t, s, b)?;
+        let e = self.values.find(t, s, b).ok_or_else(crate::pedagogic::stalled)?;
+        Ok(self.values.belief(e).to_vec())
+    }
+
+    /// Builds the full nodes from the solved values: breadth first from the root
+    /// `(0, s0, b0)`, which is node 0, through every human action and next state, and
+    /// under [`NodeStorage::All`] then every other belief the solve visited.
+    fn build(&mut self, s0: usize, b0: &[f64], keep_all: bool) -> Result<(Vec<Node>, Memo)> {
+        let tables = self.env.tables;
+        let mut memo = Memo::default();
+        let mut pending: Vec<(usize, usize, Vec<f64>)> = vec![(0, s0, self.node_belief(0, s0, b0)?)];
+        memo.insert(Key::new(0, s0, &pending[0].2), NodeId::new(0));
+        let node_bytes: Vec<u64> = (0..tables.num_states()).map(|s| node_bytes(tables, s)).collect();
+        let mut nodes = Vec::new();
+        // Under NodeStorage::All: the memo entries, then the last-turn beliefs, not yet built.
+        let (mut extra_values, mut extra_last) = (0, 0);
+        loop {
+            if nodes.len() == pending.len() {
+                if !keep_all {
+                    break;
+                }
+                let next = if extra_values < self.values.len() {
+                    extra_values += 1;
+                    let e = extra_values - 1;
+                    let (t, s) = self.values.place(e);
+                    Some((t, s, self.values.belief(e).to_vec()))
+                } else if let Some(seen) = self.seen_last.as_ref().filter(|seen| extra_last < seen.len()) {
+                    extra_last += 1;
+                    let e = extra_last - 1;
+                    let (t, s) = seen.place(e);
+                    Some((t, s, seen.belief(e).to_vec()))
                 } else {
                     None
                 };
-                out.push(Child { human_action: HumanActionId::new(h), on_path, next_state: sn, probability: p, node });
+                let Some((t, s, b)) = next else { break };
+                if let std::collections::hash_map::Entry::Vacant(v) = memo.entry(Key::new(t, s, &b)) {
+                    v.insert(NodeId::new(pending.len()));
+                    pending.push((t, s, b));
+                }
+                continue;
             }
+            let (t, s, b) = pending[nodes.len()].clone();
+            self.memory.add(node_bytes[s])?;
+            let nb = self.node_backup(t, s, &b)?;
+            let pi = crate::human::table(nb.fixed_point.policy.as_slice(), tables.nh(s));
+            let mut post = vec![0.0; tables.num_objectives()];
+            let mut children = Vec::new();
+            for h in 0..tables.nh(s) {
+                let on_path = belief::transition_into(&b, |k| pi[(h, k)], &mut post);
+                let (next, prob) = tables.trans(s, nb.robot_action, h);
+                for (&sn, &p) in next.iter().zip(prob) {
+                    let node = if t + 1 < self.env.horizon && !tables.terminal_at(sn.index()) {
+                        let key = Key::new(t + 1, sn.index(), &post);
+                        Some(match memo.get(&key) {
+                            Some(&id) => id,
+                            None => {
+                                let id = NodeId::new(pending.len());
+                                memo.insert(key, id);
+                                let belief = self.node_belief(t + 1, sn.index(), &post)?;
+                                pending.push((t + 1, sn.index(), belief));
+                                id
+                            }
+                        })
+                    } else {
+                        None
+                    };
+                    children.push(Child {
+                        human_action: HumanActionId::new(h),
+                        on_path,
+                        next_state: sn,
+                        probability: p,
+                        node,
+                    });
+                }
+            }
+            let fp = nb.fixed_point;
+            crate::error::check_finite(
+                "a node value of the exact solver",
+                fp.value.iter().chain(nb.robot_values.iter()).copied(),
+                || format!("turn {t}, state {s}"),
+            )?;
+            nodes.push(Node {
+                turn: t,
+                state: StateId::new(s),
+                belief: DVector::from_vec(b),
+                robot_action: RobotActionId::new(nb.robot_action),
+                robot_values: nb.robot_values,
+                human_policy: fp.policy,
+                q: fp.q,
+                value: fp.value,
+                start: (self.env.kind == HumanKind::Pedagogic).then_some(fp.start),
+                nonconverged: nb.counts.2,
+                children,
+            });
         }
-        Ok(Ok(out))
+        Ok((nodes, memo))
     }
 }
 

@@ -75,21 +75,37 @@ impl Node {
 }
 
 /// Work done by a solve.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct Stats {
-    /// Nodes solved (memo entries), including those only visited while iterating a
-    /// fixed point.
+    /// Full nodes in the solution ([`TreeSolution::nodes`]): the reachable tree, or every
+    /// visited belief under [`NodeStorage::All`](super::NodeStorage::All).
     pub nodes: usize,
-    /// Fixed-point runs (one per node, robot action and start).
+    /// Memo entries (beliefs whose value the solve computed and stored) per turn, from
+    /// turn 0 to the horizon − 1. The last turn has none: its values are read in closed
+    /// form ([`closed_form_evaluations`](Self::closed_form_evaluations)), except the
+    /// beliefs recorded under [`NodeStorage::All`](super::NodeStorage::All).
+    pub memo_nodes_by_turn: Vec<usize>,
+    /// Last-turn values read in closed form, `V(s, b) = v_{a_R*(b)}` over the state's
+    /// fixed vectors (one per backup that needed one).
+    pub closed_form_evaluations: u64,
+    /// Fixed-point runs (one per memo entry, robot action and start; the last turn's once
+    /// per state and robot action).
     pub fixed_point_runs: usize,
     /// Evaluations of `Q(π)` over all runs.
     pub fixed_point_iterations: usize,
     /// Runs that hit the iteration cap.
     pub nonconverged_runs: usize,
-    /// Nodes with at least one run that hit the iteration cap.
+    /// Nodes of the solution with at least one run that hit the iteration cap.
     pub nonconverged_nodes: usize,
+}
+
+impl Stats {
+    /// Memo entries over all turns.
+    pub fn memo_nodes(&self) -> usize {
+        self.memo_nodes_by_turn.iter().sum()
+    }
 }
 
 /// The result of [`ExactSolver`](super::ExactSolver): every solved node `(t, s, b)` of the
@@ -193,8 +209,8 @@ impl TreeSolution {
     }
 
     /// Work done.
-    pub fn stats(&self) -> Stats {
-        self.stats
+    pub fn stats(&self) -> &Stats {
+        &self.stats
     }
 
     /// Rebuilds the memo from the nodes' beliefs (each node's key is its own belief's).

@@ -1,0 +1,118 @@
+//! The last turn in closed form, for the belief-tree and belief-grid solvers.
+//!
+//! At the last turn `t = H − 1` the continuation is zero, so `Q(π) = r` whatever `π`: the
+//! fixed point of eq. 4 is the choice rule applied to `r` (for the literal model, `Q` is
+//! `r` under π_lit), the same at every belief. A node's value is then
+//! `V(s, b) = v_{a_R*(b)}` with `a_R*(b) = argmax_{a_R} b·v_{a_R}` (eq. 3, first-action
+//! tie rule) over |A_R(s)| fixed vectors `v_{a_R}[θ] = Σ_aH π(a_H | θ)·r(a_H; θ)`. This
+//! module runs the fixed points once per state and reads every last-turn value from
+//! them: the numbers are those a backup at `b` computes ([`LastStage`]), with no node or
+//! memo entry per belief.
+
+use nalgebra::DVector;
+
+use super::{NodeBackup, Point};
+use crate::error::{Error, Result};
+use crate::game::StateId;
+use crate::human::HumanKind;
+use crate::limits::Meter;
+use crate::pedagogic::{LastStage, Mode, Stage};
+use crate::robot;
+
+/// The last-turn fixed points of every state, computed on first use.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct LastTurn {
+    /// Per state: per robot action, the stage's fixed points.
+    states: Vec<Option<Vec<LastStage>>>,
+    /// `b·v_{a_R}` for every robot action, of the last lookup.
+    scratch: Vec<f64>,
+    /// `(runs, iterations, non-converged runs)` of the fixed points run so far.
+    pub(crate) counts: (usize, usize, usize),
+    /// Values read in closed form.
+    pub(crate) evaluations: u64,
+}
+
+impl LastTurn {
+    /// For a game with `ns` states.
+    pub(crate) fn new(ns: usize) -> Self {
+        Self { states: vec![None; ns], ..Self::default() }
+    }
+
+    /// The stages of `p.s` at turn `p.t`, run now if they are not yet; their `Q`
+    /// evaluations go to `work`.
+    fn stages(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[LastStage]> {
+        let s = p.s;
+        if self.states[s].is_none() {
+            let (tables, t) = (p.tables, p.t);
+            let nt = tables.num_objectives();
+            let uniform = vec![1.0 / nt as f64; nt];
+            let mut stages = Vec::with_capacity(tables.nr(s));
+            for r in 0..tables.nr(s) {
+                let stage = Stage {
+                    state: StateId::new(s),
+                    belief: &uniform,
+                    reward: tables.reward_block(s, r),
+                    literal: p.literal.map(|l| l.policy_block(t, s, r)),
+                };
+                let mode = match p.kind {
+                    HumanKind::Literal => Mode::Evaluate(
+                        stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec(),
+                    ),
+                    _ => Mode::Select,
+                };
+                let last = LastStage::new(p.backup, &stage, mode)?;
+                let (runs, iterations, nonconverged) = last.counts();
+                if p.kind != HumanKind::Literal {
+                    if p.backup.options().is_strict() && nonconverged > 0 {
+                        return Err(Error::NotConverged {
+                            what: "the pedagogic fixed point (eq. 4)",
+                            context: Some(format!("turn {t}, state {s}, robot action {r}")),
+                            iterations: p.backup.options().max_iterations(),
+                            residual: last.residual(),
+                        });
+                    }
+                    self.counts = (self.counts.0 + runs, self.counts.1 + iterations, self.counts.2 + nonconverged);
+                }
+                work.add(iterations.max(1) as u64)?;
+                crate::error::check_finite("a node value of the exact solver", last.values(), || {
+                    format!("turn {t}, state {s}")
+                })?;
+                stages.push(last);
+            }
+            self.states[s] = Some(stages);
+        }
+        self.states[s].as_deref().ok_or_else(crate::pedagogic::stalled)
+    }
+
+    /// `V(p.s, p.b)[θ]` at the last turn `p.t`, without allocating once the state's
+    /// stages exist.
+    pub(crate) fn value(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&DVector<f64>> {
+        self.evaluations += 1;
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let stages = self.stages(p, work)?;
+        scratch.clear();
+        scratch.extend(stages.iter().map(|st| st.select(p.b).1));
+        let r = robot::argmax_first(&scratch);
+        self.scratch = scratch;
+        let stages = self.states[p.s].as_deref().ok_or_else(crate::pedagogic::stalled)?;
+        let (i, _) = stages[r].select(p.b);
+        Ok(stages[r].value(i))
+    }
+
+    /// The full backup at `(p.t, p.s, p.b)`: the same robot action, robot values, fixed
+    /// point and counts as [`super::node_backup`] there.
+    pub(crate) fn backup(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<NodeBackup> {
+        let literal = p.kind == HumanKind::Literal;
+        let stages = self.stages(p, work)?;
+        let mut fixed_points: Vec<_> = stages.iter().map(|st| st.fixed_point(p.b)).collect();
+        let robot_values = DVector::from_iterator(fixed_points.len(), fixed_points.iter().map(|fp| fp.expected));
+        let robot_action = robot::argmax_first(robot_values.as_slice());
+        let counts = if literal {
+            (0, 0, 0)
+        } else {
+            fixed_points.iter().fold((0, 0, 0), |c, fp| (c.0 + fp.runs, c.1 + fp.iterations, c.2 + fp.nonconverged))
+        };
+        let fixed_point = fixed_points.swap_remove(robot_action);
+        Ok(NodeBackup { robot_action, robot_values, fixed_point, counts })
+    }
+}
