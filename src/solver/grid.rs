@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::{Concept, Observer, Solution, Solver, SweepOptions, Termination};
+use super::{Concept, Observer, Point, Solution, Solver, SweepOptions, Termination};
 use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
 use crate::game::{RobotActionId, StateId, Tables};
@@ -227,6 +227,11 @@ fn check_layer(layer: &[f64], context: impl FnOnce() -> String) -> Result<()> {
 }
 
 impl GridSolution {
+    /// The decision point `(t, s, b)` of a backup.
+    fn point<'a>(&'a self, backup: &'a Backup, t: usize, s: usize, b: &'a [f64]) -> Point<'a> {
+        Point { tables: &self.tables, backup, kind: self.human.kind(), literal: self.literal.as_ref(), t, s, b }
+    }
+
     fn next_layer(&self, t: usize) -> &[f64] {
         match self.horizon {
             Some(_) => &self.layers[(t + 1).min(self.layers.len() - 1)],
@@ -247,9 +252,22 @@ impl GridSolution {
         let nt = self.tables.num_objectives();
         let ng = self.grid.len();
         let nr = |s: usize| self.tables.nr(s) as u64;
+        let last = self.horizon.is_some_and(|h| t + 1 >= h);
         let per_state = super::map_states(states, |s| {
             let mut out = Vec::with_capacity(ng * nt);
             let mut fp_stats = (0, 0, 0);
+            if last {
+                // The last turn in closed form: the state's fixed points once, then every
+                // grid point's value from them (super::last).
+                let p = self.point(backup, t, s, &[]);
+                let (stages, counts, steps) = super::last::state_stages(&p)?;
+                work.add(steps)?;
+                for g in 0..ng {
+                    let nb = super::last::backup_with(&stages, &Point { b: self.grid.point(g), ..p });
+                    out.extend_from_slice(nb.fixed_point.value.as_slice());
+                }
+                return Ok((out, counts));
+            }
             for g in 0..ng {
                 let (d, (runs, it, nc)) = self.backup_at(backup, t, s, self.grid.point(g), next)?;
                 // Q evaluations: the fixed-point iterations, at least one per robot action.
@@ -289,15 +307,12 @@ impl GridSolution {
         let width = self.grid.len() * nt;
         let last = self.horizon.is_some_and(|h| t + 1 >= h);
         let mut weights = Vec::with_capacity(nt);
-        let nb = super::node_backup(
-            tables,
-            backup,
-            self.human.kind(),
-            self.literal.as_ref(),
-            t,
-            s,
-            b,
-            |r, h, post, out| {
+        let nb = if last {
+            let p = self.point(backup, t, s, b);
+            let (stages, ..) = super::last::state_stages(&p)?;
+            super::last::backup_with(&stages, &p)
+        } else {
+            super::node_backup(tables, backup, self.human.kind(), self.literal.as_ref(), t, s, b, |r, h, post, out| {
                 out.fill(0.0);
                 if last {
                     return Ok(());
@@ -310,8 +325,8 @@ impl GridSolution {
                     }
                 }
                 Ok(())
-            },
-        )?;
+            })?
+        };
         let fp = nb.fixed_point;
         let d = Decision {
             belief: DVector::from_column_slice(b),

@@ -19,6 +19,9 @@ use crate::limits::Meter;
 use crate::pedagogic::{LastStage, Mode, Stage};
 use crate::robot;
 
+/// `(runs, iterations, non-converged runs)` of fixed points.
+pub(crate) type Counts = (usize, usize, usize);
+
 /// The last-turn fixed points of every state, computed on first use.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LastTurn {
@@ -27,7 +30,7 @@ pub(crate) struct LastTurn {
     /// `b·v_{a_R}` for every robot action, of the last lookup.
     scratch: Vec<f64>,
     /// `(runs, iterations, non-converged runs)` of the fixed points run so far.
-    pub(crate) counts: (usize, usize, usize),
+    pub(crate) counts: Counts,
     /// Values read in closed form.
     pub(crate) evaluations: u64,
 }
@@ -43,42 +46,9 @@ impl LastTurn {
     fn stages(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[LastStage]> {
         let s = p.s;
         if self.states[s].is_none() {
-            let (tables, t) = (p.tables, p.t);
-            let nt = tables.num_objectives();
-            let uniform = vec![1.0 / nt as f64; nt];
-            let mut stages = Vec::with_capacity(tables.nr(s));
-            for r in 0..tables.nr(s) {
-                let stage = Stage {
-                    state: StateId::new(s),
-                    belief: &uniform,
-                    reward: tables.reward_block(s, r),
-                    literal: p.literal.map(|l| l.policy_block(t, s, r)),
-                };
-                let mode = match p.kind {
-                    HumanKind::Literal => Mode::Evaluate(
-                        stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec(),
-                    ),
-                    _ => Mode::Select,
-                };
-                let last = LastStage::new(p.backup, &stage, mode)?;
-                let (runs, iterations, nonconverged) = last.counts();
-                if p.kind != HumanKind::Literal {
-                    if p.backup.options().is_strict() && nonconverged > 0 {
-                        return Err(Error::NotConverged {
-                            what: "the pedagogic fixed point (eq. 4)",
-                            context: Some(format!("turn {t}, state {s}, robot action {r}")),
-                            iterations: p.backup.options().max_iterations(),
-                            residual: last.residual(),
-                        });
-                    }
-                    self.counts = (self.counts.0 + runs, self.counts.1 + iterations, self.counts.2 + nonconverged);
-                }
-                work.add(iterations.max(1) as u64)?;
-                crate::error::check_finite("a node value of the exact solver", last.values(), || {
-                    format!("turn {t}, state {s}")
-                })?;
-                stages.push(last);
-            }
+            let (stages, counts, steps) = state_stages(p)?;
+            work.add(steps)?;
+            self.counts = (self.counts.0 + counts.0, self.counts.1 + counts.1, self.counts.2 + counts.2);
             self.states[s] = Some(stages);
         }
         self.states[s].as_deref().ok_or_else(crate::pedagogic::stalled)
@@ -102,17 +72,67 @@ impl LastTurn {
     /// The full backup at `(p.t, p.s, p.b)`: the same robot action, robot values, fixed
     /// point and counts as [`super::node_backup`] there.
     pub(crate) fn backup(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<NodeBackup> {
-        let literal = p.kind == HumanKind::Literal;
         let stages = self.stages(p, work)?;
-        let mut fixed_points: Vec<_> = stages.iter().map(|st| st.fixed_point(p.b)).collect();
-        let robot_values = DVector::from_iterator(fixed_points.len(), fixed_points.iter().map(|fp| fp.expected));
-        let robot_action = robot::argmax_first(robot_values.as_slice());
-        let counts = if literal {
-            (0, 0, 0)
-        } else {
-            fixed_points.iter().fold((0, 0, 0), |c, fp| (c.0 + fp.runs, c.1 + fp.iterations, c.2 + fp.nonconverged))
-        };
-        let fixed_point = fixed_points.swap_remove(robot_action);
-        Ok(NodeBackup { robot_action, robot_values, fixed_point, counts })
+        Ok(backup_with(stages, p))
     }
+}
+
+/// Runs the last-turn fixed points of every robot action at `p.s` (turn `p.t`; `p.b` is
+/// not used): the stages, their `(runs, iterations, non-converged runs)` (zero for the
+/// literal model, as a node backup counts them) and the `Q` evaluations they took.
+///
+/// # Errors
+/// The choice rule's; [`Error::NotConverged`] under strict options; [`Error::NonFinite`]
+/// for a value that overflows.
+pub(crate) fn state_stages(p: &Point<'_>) -> Result<(Vec<LastStage>, Counts, u64)> {
+    let (tables, t, s) = (p.tables, p.t, p.s);
+    let nt = tables.num_objectives();
+    let uniform = vec![1.0 / nt as f64; nt];
+    let mut stages = Vec::with_capacity(tables.nr(s));
+    let (mut counts, mut steps) = ((0, 0, 0), 0u64);
+    for r in 0..tables.nr(s) {
+        let stage = Stage {
+            state: StateId::new(s),
+            belief: &uniform,
+            reward: tables.reward_block(s, r),
+            literal: p.literal.map(|l| l.policy_block(t, s, r)),
+        };
+        let mode = match p.kind {
+            HumanKind::Literal => {
+                Mode::Evaluate(stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec())
+            }
+            _ => Mode::Select,
+        };
+        let last = LastStage::new(p.backup, &stage, mode)?;
+        let (runs, iterations, nonconverged) = last.counts();
+        if p.kind != HumanKind::Literal {
+            if p.backup.options().is_strict() && nonconverged > 0 {
+                return Err(Error::NotConverged {
+                    what: "the pedagogic fixed point (eq. 4)",
+                    context: Some(format!("turn {t}, state {s}, robot action {r}")),
+                    iterations: p.backup.options().max_iterations(),
+                    residual: last.residual(),
+                });
+            }
+            counts = (counts.0 + runs, counts.1 + iterations, counts.2 + nonconverged);
+        }
+        steps += iterations.max(1) as u64;
+        crate::error::check_finite("a last-turn value", last.values(), || format!("turn {t}, state {s}"))?;
+        stages.push(last);
+    }
+    Ok((stages, counts, steps))
+}
+
+/// The backup at `(p.t, p.s, p.b)` from the state's last-turn stages.
+pub(crate) fn backup_with(stages: &[LastStage], p: &Point<'_>) -> NodeBackup {
+    let mut fixed_points: Vec<_> = stages.iter().map(|st| st.fixed_point(p.b)).collect();
+    let robot_values = DVector::from_iterator(fixed_points.len(), fixed_points.iter().map(|fp| fp.expected));
+    let robot_action = robot::argmax_first(robot_values.as_slice());
+    let counts = if p.kind == HumanKind::Literal {
+        (0, 0, 0)
+    } else {
+        fixed_points.iter().fold((0, 0, 0), |c, fp| (c.0 + fp.runs, c.1 + fp.iterations, c.2 + fp.nonconverged))
+    };
+    let fixed_point = fixed_points.swap_remove(robot_action);
+    NodeBackup { robot_action, robot_values, fixed_point, counts }
 }
