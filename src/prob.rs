@@ -112,3 +112,55 @@ pub(crate) fn check_sweeps(tolerance: f64, max_sweeps: usize) -> Result<()> {
     }
     Ok(())
 }
+
+/// `Σ_k a_k·b_k` summed exactly as nalgebra's `dot` sums it (eight partial sums over
+/// blocks of eight, then the rest in order), so that a value computed here and one
+/// computed with nalgebra agree bit for bit; without nalgebra's per-call overhead, for
+/// the hot loops. `a` and `b` have the same length.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (mut acc, mut res, mut i) = ([0.0f64; 8], 0.0f64, 0);
+    while n - i >= 8 {
+        for k in 0..8 {
+            acc[k] += a[i + k] * b[i + k];
+        }
+        i += 8;
+    }
+    res += acc[0] + acc[4];
+    res += acc[1] + acc[5];
+    res += acc[2] + acc[6];
+    res += acc[3] + acc[7];
+    for k in i..n {
+        res += a[k] * b[k];
+    }
+    res
+}
+
+#[cfg(test)]
+mod dot_tests {
+    use nalgebra::DVectorView;
+
+    #[test]
+    fn dot_is_nalgebras_bit_for_bit() {
+        // Lengths across the block boundaries, signed zeros and mixed magnitudes.
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in 0..40 {
+            for _ in 0..50 {
+                let a: Vec<f64> = (0..n).map(|_| next() * 10f64.powi((next() * 8.0) as i32)).collect();
+                let mut b: Vec<f64> = (0..n).map(|_| next()).collect();
+                if n > 0 {
+                    b[0] = -0.0;
+                }
+                let ours = super::dot(&a, &b);
+                let theirs = DVectorView::from_slice(&a, n).dot(&DVectorView::from_slice(&b, n));
+                assert_eq!(ours.to_bits(), theirs.to_bits(), "n = {n}");
+            }
+        }
+    }
+}

@@ -598,13 +598,13 @@ fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> FixedPoint {
 }
 
 /// Whether the payoff-dominant selection keeps the uniform start's fixed point.
-fn prefers_uniform(literal_expected: f64, uniform_expected: f64) -> bool {
+pub(crate) fn prefers_uniform(literal_expected: f64, uniform_expected: f64) -> bool {
     uniform_expected > literal_expected + tol::SELECTION
 }
 
 /// The fixed points of a stage whose continuation is zero, as at the last turn, where
 /// `Q(π) = r` whatever `π`: each start's run gives the same fixed point at every belief,
-/// and only the selection among them depends on the belief ([`LastStage::select`]). It is
+/// and only the selection among them depends on the belief ([`LastStage::fixed_point`]). It is
 /// what [`StageRun`] computes at every belief, run once.
 #[derive(Debug, Clone)]
 pub(crate) struct LastStage {
@@ -642,18 +642,10 @@ impl LastStage {
         Ok(Self { candidates })
     }
 
-    /// The selected fixed point's index among the candidates at belief `b`, and its
-    /// `Σ_θ b(θ)·V(θ)`: the same numbers, and the same choice, as a [`StageRun`] at `b`.
-    pub(crate) fn select(&self, b: &[f64]) -> (usize, f64) {
-        let expected = |fp: &FixedPoint| DVectorView::from_slice(b, b.len()).dot(&fp.value);
-        match self.candidates.as_slice() {
-            [lit, uni] => {
-                let (l, u) = (expected(lit), expected(uni));
-                if prefers_uniform(l, u) { (1, u) } else { (0, l) }
-            }
-            [only, ..] => (0, expected(only)),
-            [] => (0, 0.0),
-        }
+    /// The number of candidates (1, or 2 when the payoff-dominant selection compares the
+    /// literal and the uniform start).
+    pub(crate) fn candidates(&self) -> usize {
+        self.candidates.len()
     }
 
     /// The value per objective of candidate `i`.

@@ -22,13 +22,52 @@ use crate::robot;
 /// `(runs, iterations, non-converged runs)` of fixed points.
 pub(crate) type Counts = (usize, usize, usize);
 
+/// One state's last-turn fixed points, and their values laid out flat for the lookups.
+#[derive(Debug, Clone)]
+struct StateLast {
+    /// Per robot action, the stage's fixed points.
+    stages: Vec<LastStage>,
+    /// Per robot action, per candidate fixed point, `v[θ]`: |Θ| numbers each.
+    flat: Vec<f64>,
+    /// Per robot action, its first candidate's index in `flat` (in |Θ| units) and whether
+    /// the payoff-dominant selection compares a second one.
+    first: Vec<(usize, bool)>,
+}
+
+impl StateLast {
+    /// Lays out the stages' values for [`LastTurn::value`], dropping what cannot change a
+    /// lookup: a uniform-start candidate equal to its literal-start one bit for bit (never
+    /// preferred), and a robot action whose candidates repeat an earlier action's bit for
+    /// bit (its expected value always equals the earlier one's, and the first action wins
+    /// ties).
+    fn new(stages: Vec<LastStage>) -> Self {
+        let nt = stages.first().map_or(1, |st| st.value(0).len()).max(1);
+        let bits = |v: &DVector<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        let (mut flat, mut first) = (Vec::new(), Vec::with_capacity(stages.len()));
+        let mut seen: Vec<(Vec<u64>, Option<Vec<u64>>)> = Vec::new();
+        for st in &stages {
+            let lit = bits(st.value(0));
+            let uni = (st.candidates() == 2).then(|| bits(st.value(1))).filter(|u| *u != lit);
+            let key = (lit, uni);
+            if seen.contains(&key) {
+                continue;
+            }
+            first.push((flat.len() / nt, key.1.is_some()));
+            flat.extend_from_slice(st.value(0).as_slice());
+            if key.1.is_some() {
+                flat.extend_from_slice(st.value(1).as_slice());
+            }
+            seen.push(key);
+        }
+        Self { stages, flat, first }
+    }
+}
+
 /// The last-turn fixed points of every state, computed on first use.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct LastTurn {
-    /// Per state: per robot action, the stage's fixed points.
-    states: Vec<Option<Vec<LastStage>>>,
-    /// `b·v_{a_R}` for every robot action, of the last lookup.
-    scratch: Vec<f64>,
+    /// Per state, once computed.
+    states: Vec<Option<StateLast>>,
     /// `(runs, iterations, non-converged runs)` of the fixed points run so far.
     pub(crate) counts: Counts,
     /// Values read in closed form.
@@ -49,24 +88,39 @@ impl LastTurn {
             let (stages, counts, steps) = state_stages(p)?;
             work.add(steps)?;
             self.counts = (self.counts.0 + counts.0, self.counts.1 + counts.1, self.counts.2 + counts.2);
-            self.states[s] = Some(stages);
+            self.states[s] = Some(StateLast::new(stages));
         }
-        self.states[s].as_deref().ok_or_else(crate::pedagogic::stalled)
+        self.states[s].as_ref().map(|st| st.stages.as_slice()).ok_or_else(crate::pedagogic::stalled)
     }
 
     /// `V(p.s, p.b)[θ]` at the last turn `p.t`, without allocating once the state's
     /// stages exist.
-    pub(crate) fn value(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&DVector<f64>> {
+    pub(crate) fn value(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[f64]> {
         self.evaluations += 1;
-        let mut scratch = std::mem::take(&mut self.scratch);
-        let stages = self.stages(p, work)?;
-        scratch.clear();
-        scratch.extend(stages.iter().map(|st| st.select(p.b).1));
-        let r = robot::argmax_first(&scratch);
-        self.scratch = scratch;
-        let stages = self.states[p.s].as_deref().ok_or_else(crate::pedagogic::stalled)?;
-        let (i, _) = stages[r].select(p.b);
-        Ok(stages[r].value(i))
+        self.stages(p, work)?;
+        let st = self.states[p.s].as_ref().ok_or_else(crate::pedagogic::stalled)?;
+        let nt = p.b.len();
+        let v = |i: usize| &st.flat[i * nt..(i + 1) * nt];
+        // LastStage::fixed_point's selection and robot::argmax_first over the flat values,
+        // in one pass (prob::dot sums as nalgebra's dot does).
+        let select = |&(i, two): &(usize, bool)| {
+            let lit = crate::prob::dot(p.b, v(i));
+            if two {
+                let uni = crate::prob::dot(p.b, v(i + 1));
+                if crate::pedagogic::prefers_uniform(lit, uni) {
+                    return (i + 1, uni);
+                }
+            }
+            (i, lit)
+        };
+        let (mut best, mut best_value) = select(&st.first[0]);
+        for f in &st.first[1..] {
+            let (i, e) = select(f);
+            if e > best_value + crate::tol::ROBOT_TIE {
+                (best, best_value) = (i, e);
+            }
+        }
+        Ok(&st.flat[best * nt..(best + 1) * nt])
     }
 
     /// The full backup at `(p.t, p.s, p.b)`: the same robot action, robot values, fixed

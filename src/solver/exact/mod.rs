@@ -254,9 +254,9 @@ fn continuation(
             if let Some(seen) = seen_last.as_mut()
                 && seen.find(t + 1, sn, post).is_none()
             {
-                seen.insert(t + 1, sn, post, v.as_slice())?;
+                seen.insert(t + 1, sn, post, v)?;
             }
-            v.as_slice()
+            v
         } else {
             match values.find(t + 1, sn, post) {
                 Some(e) => values.value(e),

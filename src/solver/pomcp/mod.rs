@@ -238,10 +238,78 @@ impl Pomcp {
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
-        let needs_literal = self.human.kind() == HumanKind::Literal
-            || matches!(self.rollout, Rollout::Literal)
-            || self.prior_visits > 0.0;
-        let literal = if needs_literal { Some(LiteralHuman::new(tables, self.human.rule().as_ref())?) } else { None };
+        let literal = self.prepare(tables)?;
+        self.search_prepared(tables, literal.as_ref(), t, s, b, observer)
+    }
+
+    /// Whether this planner's searches use the literal human's table: the literal model,
+    /// a literal rollout, or the literal prior.
+    pub fn needs_literal(&self) -> bool {
+        self.human.kind() == HumanKind::Literal || matches!(self.rollout, Rollout::Literal) || self.prior_visits > 0.0
+    }
+
+    /// What every search on `tables` would compute first: the literal human's table
+    /// ([`LiteralHuman::new`] with the simulated human's rule) if the planner
+    /// [needs it](Self::needs_literal), else `None`. Compute it once and pass it to
+    /// [`search_prepared`](Self::search_prepared): on a game of 16,808 states it is
+    /// 98 % of a 100,000-simulation search (`docs/performance.md`).
+    ///
+    /// # Errors
+    /// Those of [`LiteralHuman::new`].
+    pub fn prepare(&self, tables: &Tables) -> Result<Option<LiteralHuman>> {
+        if self.needs_literal() { Ok(Some(LiteralHuman::new(tables, self.human.rule().as_ref())?)) } else { Ok(None) }
+    }
+
+    /// [`search_observed`](Self::search_observed) with the literal table computed
+    /// beforehand by [`prepare`](Self::prepare): the same search, bit for bit.
+    ///
+    /// # Errors
+    /// As [`search_observed`](Self::search_observed); [`Error::WrongGame`] if `literal`
+    /// was computed for other tables; [`Error::Unsupported`] if it was computed with another choice rule;
+    /// [`Error::EmptySet`] if the planner needs a table and `literal` is `None`.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::solver::{Budget, Pomcp};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables();
+    /// let p = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(2000))?;
+    /// let literal = p.prepare(t)?; // once
+    /// let a = p.search_prepared(t, literal.as_ref(), 0, t.initial_state(), t.prior(), &mut ())?;
+    /// assert_eq!(a, p.search(t, 0, t.initial_state(), t.prior())?);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn search_prepared(
+        &self,
+        tables: &Tables,
+        literal: Option<&LiteralHuman>,
+        t: usize,
+        s: StateId,
+        b: &DVector<f64>,
+        observer: &mut dyn Observer,
+    ) -> Result<Search> {
+        tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
+        let literal = if self.needs_literal() {
+            let lit = literal.ok_or(Error::EmptySet { what: "literal human table", context: None })?;
+            if lit.fingerprint() != tables.fingerprint() {
+                return Err(Error::WrongGame {
+                    what: "the literal human's table",
+                    expected: tables.fingerprint(),
+                    found: lit.fingerprint(),
+                });
+            }
+            let rule = format!("{:?}", self.human.rule().as_ref());
+            if lit.rule() != rule {
+                return Err(Error::Unsupported {
+                    what: "a literal table of another choice rule",
+                    reason: format!("the table was computed with {}, the planner's human uses {rule}", lit.rule()),
+                });
+            }
+            Some(lit)
+        } else {
+            None
+        };
         let depth_limit = match (tables.horizon(), self.max_depth) {
             (Some(h), _) => h - t,
             (None, Some(d)) => d,
@@ -250,6 +318,6 @@ impl Pomcp {
                 if g <= 0.0 { 1 } else { ((1e-3f64).ln() / g.ln()).ceil().clamp(1.0, 10_000.0) as usize }
             }
         };
-        search::Run::new(self, tables, literal.as_ref(), depth_limit, b.as_slice()).run(t, s.index(), observer)
+        search::Run::new(self, tables, literal, depth_limit, b.as_slice()).run(t, s.index(), observer)
     }
 }

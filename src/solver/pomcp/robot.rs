@@ -1,10 +1,13 @@
 //! A robot that replans with POMCP every turn.
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 
 use super::Pomcp;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
+use crate::human::LiteralHuman;
 use crate::robot::Robot;
 
 /// Replans online with [`Pomcp`]: a fresh search from `(t, s, b)` every turn (seeded
@@ -34,13 +37,23 @@ pub struct PomcpRobot {
     belief: DVector<f64>,
     likelihood: Option<DMatrix<f64>>,
     last_value: Option<(f64, Option<f64>)>,
+    /// The literal table of the game last played, kept across turns and episodes.
+    literal: Option<Arc<LiteralHuman>>,
 }
 
 impl PomcpRobot {
     /// A robot with the planner's settings; `seed` seeds turn 0's search. Its belief is
     /// the game's prior once [`reset`](Robot::reset).
     pub fn new(planner: Pomcp, seed: u64) -> Self {
-        Self { planner, seed, belief: DVector::zeros(0), likelihood: None, last_value: None }
+        Self { planner, seed, belief: DVector::zeros(0), likelihood: None, last_value: None, literal: None }
+    }
+
+    /// The same robot with another seed for its searches; it keeps the literal table it
+    /// prepared, so that a robot reseeded for every episode of a game prepares the table
+    /// once ([`Pomcp::prepare`]).
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
     }
 
     /// The last search's value estimate and standard error.
@@ -58,8 +71,13 @@ impl Robot for PomcpRobot {
     }
 
     fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId> {
-        let search =
-            self.planner.clone().with_seed(self.seed.wrapping_add(t as u64)).search(tables, t, s, &self.belief)?;
+        // The literal table once per game, not per search (Pomcp::prepare).
+        if self.planner.needs_literal() && self.literal.as_ref().is_none_or(|l| l.fingerprint() != tables.fingerprint())
+        {
+            self.literal = self.planner.prepare(tables)?.map(Arc::new);
+        }
+        let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
+        let search = planner.search_prepared(tables, self.literal.as_deref(), t, s, &self.belief, &mut ())?;
         self.likelihood = Some(search.human_frequencies());
         self.last_value = Some((search.value, search.std_error));
         Ok(search.robot_action)
