@@ -8,8 +8,9 @@
 
 use std::time::Duration;
 
+use cirl::eval::{closed_loop, humans};
 use cirl::prelude::*;
-use cirl::solver::{Budget, GridSolver, Pomcp};
+use cirl::solver::{Budget, GridSolver, Pomcp, PomcpRobot};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 
 fn pomcp(c: &mut Criterion) {
@@ -32,6 +33,32 @@ fn pomcp(c: &mut Criterion) {
     let p = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(20_000)).unwrap();
     g.bench_function("within 0.5% of 0.95: (2,0,2) (0,2,1), cap 6, γ=0.95, rational, 20000 simulations", |b| {
         b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
+    });
+    // Issue 10: the authors' default game (5 ingredients, recipes (0,0,2,2,0) and
+    // (0,2,0,2,0), γ = 0.95, depth 2), 100 000 simulations.
+    let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
+    let w = CountChefWorld::new(5, 2, recipes.clone(), 2).unwrap().with_discount(0.95, Some(2)).unwrap();
+    let t = CompiledGame::new(&w).unwrap().tables().clone();
+    for (name, human) in
+        [("rational", HumanModel::pedagogic(Rational)), ("β=5", HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()))]
+    {
+        let p = Pomcp::new(human).with_budget(Budget::Simulations(100_000)).unwrap();
+        g.bench_function(BenchmarkId::new("authors' default game, 100000 simulations", name), |b| {
+            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
+        });
+    }
+    // PomcpRobot in closed loop on the 16,808-state game (cap 6): one episode, 10 000
+    // simulations per turn, against the literal human; the robot keeps its literal table.
+    let w = CountChefWorld::new(5, 6, recipes, 2).unwrap().with_discount(0.95, Some(2)).unwrap();
+    let game = CompiledGame::new(&w).unwrap();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &beta).unwrap());
+    let planner = Pomcp::new(HumanModel::pedagogic(beta)).with_budget(Budget::Simulations(10_000)).unwrap();
+    let mut robot = PomcpRobot::new(planner, 0);
+    let objective = game.objectives()[0].clone();
+    let mut rng = cirl::eval::seeded(3);
+    g.bench_function("PomcpRobot closed-loop episode, 16808 states", |b| {
+        b.iter(|| closed_loop(&game, &mut robot, &mut human, &objective, None, &mut rng).unwrap().discounted_return)
     });
     g.finish();
 }

@@ -55,5 +55,22 @@ fn seed_chefworld(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, table1, seed_chefworld);
+/// Issue 10: the exact solver at longer horizons (the closed-form last turn and the
+/// compact memo), in its lean storage and keeping every node.
+fn horizons(c: &mut Criterion) {
+    let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+    let mut g = c.benchmark_group("seed chefworld beta 5 pedagogic");
+    g.sample_size(10);
+    for h in [6, 8] {
+        let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h).unwrap()).unwrap();
+        let s = ExactSolver::new(human.clone());
+        g.bench_function(format!("horizon {h}"), |b| b.iter(|| s.solve(black_box(&game)).unwrap().expected_value()));
+    }
+    let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6).unwrap()).unwrap();
+    let s = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All);
+    g.bench_function("horizon 6, every node kept", |b| b.iter(|| s.solve(black_box(&game)).unwrap().expected_value()));
+    g.finish();
+}
+
+criterion_group!(benches, table1, seed_chefworld, horizons);
 criterion_main!(benches);

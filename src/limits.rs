@@ -187,6 +187,11 @@ impl Meter {
         self.used = self.used.saturating_add(amount);
         passed(self.what, self.used, self.limit, self.setting)
     }
+
+    /// Gives back `amount` counted earlier (memory freed again).
+    pub(crate) fn release(&mut self, amount: u64) {
+        self.used = self.used.saturating_sub(amount);
+    }
 }
 
 /// [`Error::BudgetExceeded`] if `used` passes `limit`.

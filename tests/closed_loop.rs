@@ -97,6 +97,25 @@ fn a_model_mismatch_costs_the_literal_robot() {
 }
 
 #[test]
+fn a_pomcp_robot_reused_across_episodes_plays_as_a_fresh_one() {
+    // The robot keeps its literal table across episodes (Pomcp::prepare once per game);
+    // a reused, reseeded robot plays exactly the episodes of fresh robots.
+    let game = table1();
+    let lit = literal_table(game.tables(), 5.0);
+    let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(2000)).unwrap();
+    let objectives = game.objectives().to_vec();
+    let mut reused = PomcpRobot::new(planner.clone(), 0);
+    for k in 0..6u64 {
+        let theta = &objectives[k as usize % objectives.len()];
+        reused = reused.with_seed(k);
+        let a = closed_loop(&game, &mut reused, &mut Literal::new(lit.clone()), theta, None, &mut seeded(k)).unwrap();
+        let mut fresh = PomcpRobot::new(planner.clone(), k);
+        let b = closed_loop(&game, &mut fresh, &mut Literal::new(lit.clone()), theta, None, &mut seeded(k)).unwrap();
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
 fn a_replanning_pomcp_robot_earns_close_to_the_exact_value_but_can_learn_another_convention() {
     let game = table1();
     let lit = literal_table(game.tables(), 5.0);

@@ -161,3 +161,44 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// The lean storage (the last turn in closed form, the reachable tree rebuilt from the
+    /// memoised values) and the storage that keeps every visited belief give the same
+    /// values, the same reachable tree and the same nodes in it, bit for bit; the kept
+    /// nodes are the memo's entries (plus the last turn's visited beliefs).
+    #[test]
+    fn lean_and_full_storage_give_the_same_tree(
+        game in testing::random_game(&RandomGameConfig::default().with_horizon(4).with_objectives(3)),
+        beta in prop_oneof![Just(0.5), Just(2.0), Just(f64::INFINITY)],
+        selection in prop_oneof![Just(Selection::PayoffDominant), Just(Selection::LiteralStart), Just(Selection::UniformStart)],
+    ) {
+        use cirl::solver::NodeStorage;
+        let game = CompiledGame::new(&game).unwrap();
+        let rule: std::sync::Arc<dyn ChoiceRule> =
+            if beta.is_infinite() { std::sync::Arc::new(Rational) } else { std::sync::Arc::new(Boltzmann::new(beta).unwrap()) };
+        for kind in [cirl::human::HumanKind::Literal, cirl::human::HumanKind::Pedagogic] {
+            let human = HumanModel::new(kind, rule.clone());
+            let human = if kind == cirl::human::HumanKind::Pedagogic { human.with_selection(selection).unwrap() } else { human };
+            let lean = ExactSolver::new(human.clone()).solve(&game).unwrap();
+            let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game).unwrap();
+            prop_assert_eq!(lean.values(), all.values());
+            prop_assert_eq!(lean.nodes().len(), lean.reachable().len());
+            prop_assert_eq!(all.nodes().len(), all.stats().memo_nodes());
+            let (r, q) = (lean.reachable(), all.reachable());
+            prop_assert_eq!(r.len(), q.len());
+            for (a, b) in r.into_iter().zip(q) {
+                let (a, b) = (lean.node(a).unwrap(), all.node(b).unwrap());
+                prop_assert_eq!((a.turn, a.state, a.robot_action), (b.turn, b.state, b.robot_action));
+                prop_assert_eq!((&a.value, &a.human_policy, &a.q), (&b.value, &b.human_policy, &b.q));
+                prop_assert_eq!(a.children.len(), b.children.len());
+            }
+            // The last turn has no memo entry in the lean storage.
+            let st = lean.stats();
+            prop_assert_eq!(st.memo_nodes_by_turn.len(), lean.horizon().unwrap());
+            prop_assert_eq!(st.memo_nodes_by_turn.last().copied(), Some(0));
+        }
+    }
+}

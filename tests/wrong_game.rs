@@ -76,6 +76,38 @@ fn closed_loop_checks_the_robot_and_the_human() {
     let mut pomcp = PomcpRobot::new(planner, 0);
     let mut human = Literal::new(LiteralHuman::new(other.tables(), rule(5.0).as_ref()).unwrap());
     assert!(closed_loop(&other, &mut pomcp, &mut human, &salad, None, &mut seeded(0)).is_ok());
+    // The robot keeps the literal table it prepared for one game, and prepares a new one
+    // for another: both games' episodes run.
+    let mut human = Literal::new(lit_paper_again(&paper));
+    assert!(closed_loop(&paper, &mut pomcp, &mut human, &salad, None, &mut seeded(0)).is_ok());
+}
+
+fn lit_paper_again(paper: &CompiledGame<ChefWorld>) -> LiteralHuman {
+    LiteralHuman::new(paper.tables(), rule(5.0).as_ref()).unwrap()
+}
+
+#[test]
+fn a_prepared_literal_table_belongs_to_its_game_and_its_rule() {
+    let (paper, other) = kitchens();
+    let planner = cirl::solver::Pomcp::new(pedagogic(5.0)).with_budget(cirl::solver::Budget::Simulations(200)).unwrap();
+    let t = paper.tables();
+    let (s0, b0) = (t.initial_state(), t.prior());
+    // A table of the other game.
+    let foreign = planner.prepare(other.tables()).unwrap();
+    assert!(wrong(planner.search_prepared(t, foreign.as_ref(), 0, s0, b0, &mut ())));
+    // A table of another rule.
+    let other_rule = cirl::solver::Pomcp::new(pedagogic(2.0)).prepare(t).unwrap();
+    let e = planner.search_prepared(t, other_rule.as_ref(), 0, s0, b0, &mut ()).unwrap_err();
+    assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    // No table where the planner needs one.
+    assert!(planner.needs_literal());
+    assert!(matches!(planner.search_prepared(t, None, 0, s0, b0, &mut ()), Err(Error::EmptySet { .. })));
+    // The right table: the search of `search`, bit for bit.
+    let own = planner.prepare(t).unwrap();
+    assert_eq!(
+        planner.search_prepared(t, own.as_ref(), 0, s0, b0, &mut ()).unwrap(),
+        planner.search(t, 0, s0, b0).unwrap()
+    );
 }
 
 #[test]

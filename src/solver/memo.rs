@@ -56,9 +56,12 @@ impl ValueMemo {
         Self { nt, scratch: vec![0; nt], mask: u64::MAX, ..Self::default() }
     }
 
-    /// The bytes one entry takes (its arrays and its share of the hash map).
+    /// The bytes one entry takes, counted high: its arrays at up to twice their length
+    /// (a vector grows by doubling) and its share of the hash map (16-byte slots, a control
+    /// byte, and a table at most 7/8 full, doubled on growth).
     pub(crate) fn entry_bytes(nt: usize) -> u64 {
-        (nt * (size_of::<i64>() + 2 * size_of::<f64>()) + 2 * size_of::<u32>() + size_of::<u32>() + 24) as u64
+        let arrays = nt * (size_of::<i64>() + 2 * size_of::<f64>()) + 3 * size_of::<u32>();
+        (2 * arrays + 40) as u64
     }
 
     /// Rounds `b` into the scratch key and hashes it with the turn and state.

@@ -23,6 +23,12 @@ use crate::pedagogic::Backup;
 /// `(s0, b0)`, memoised on `(t, s, b rounded to 1e-10)`. Its solution concept is the
 /// subgame-perfect equilibrium ([`super::Concept::Equilibrium`]).
 ///
+/// The last turn is solved in closed form: there `Q(π) = r`, so each robot action's
+/// fixed point does not depend on the belief, and `V(s, b) = v_{a_R*(b)}` is read from
+/// |A_R| vectors per state. The memo keeps one value vector per belief; the full nodes
+/// (policy, Q, children) of the reachable tree are built when solving ends
+/// ([`NodeStorage`]; `docs/semantics.md`).
+///
 /// At every node it backs up each robot action with the human model (the pedagogic
 /// fixed point of eq. 4 with the model's [`Selection`](crate::pedagogic::Selection), or the
 /// literal policy), picks `a_R*` by eq. 3 with the first-action tie rule, and records the
@@ -145,6 +151,12 @@ impl Solver for ExactSolver {
             (Vec::new(), Memo::default(), None)
         } else {
             let b0 = tables.prior().as_slice();
+            if let Some(seen) = ctx.seen_last.as_mut().filter(|_| horizon == 1) {
+                // A root at the last turn is a visited last-turn belief too.
+                let point = ctx.env.point(0, s0.index(), b0);
+                let value = ctx.last.value(&point, &mut ctx.work)?.to_vec();
+                seen.insert(0, s0.index(), b0, &value)?;
+            }
             ctx.solve_values(0, s0.index(), b0)?;
             let (nodes, memo) = ctx.build(s0.index(), b0, keep_all)?;
             (nodes, memo, Some(NodeId::new(0)))
@@ -213,6 +225,8 @@ struct Frame {
     s: usize,
     b: Vec<f64>,
     run: NodeRun,
+    /// The bytes of the frame's own work, given back when it is done.
+    bytes: u64,
 }
 
 /// A node of the next turn whose value a backup needs and the memo does not have.
@@ -287,7 +301,9 @@ impl Ctx<'_> {
         while let Some(frame) = stack.last_mut() {
             match self.advance(frame)? {
                 None => {
-                    stack.pop();
+                    if let Some(done) = stack.pop() {
+                        self.memory.release(done.bytes);
+                    }
                 }
                 Some(missing) => {
                     let child = self.frame(missing.t, missing.s, missing.b)?;
@@ -298,13 +314,16 @@ impl Ctx<'_> {
         Ok(())
     }
 
-    /// A new frame for `(t, s, b)`, its memo entry counted against the memory budget.
+    /// A new frame for `(t, s, b)`, counted against the memory budget: its memo entry
+    /// for good, its working memory (a fixed point per robot action and the iteration in
+    /// progress) until it is done.
     fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
         let tables = self.env.tables;
         let nt = tables.num_objectives();
-        let fixed_points = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
-        self.memory.add(ValueMemo::entry_bytes(nt) + bytes::<f64>(fixed_points as f64) as u64)?;
-        Ok(Frame { t, s, b, run: NodeRun::new(tables.nr(s)) })
+        let floats = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
+        let bytes = bytes::<f64>(floats as f64) as u64 + 256;
+        self.memory.add(ValueMemo::entry_bytes(nt) + bytes)?;
+        Ok(Frame { t, s, b, run: NodeRun::new(tables.nr(s)), bytes })
     }
 
     /// Runs a frame on: `None` once its value is in the memo, or the next-turn belief it

@@ -38,7 +38,9 @@ pub struct Node {
     pub turn: usize,
     /// The state `s`.
     pub state: StateId,
-    /// The robot's belief `b` (the first belief that reached this memo key).
+    /// The robot's belief `b`: before the last turn, the first belief that reached this
+    /// memo key (the one the node's value was computed at); at the last turn, the
+    /// posterior its parent's policy gives.
     pub belief: DVector<f64>,
     /// The robot's action `a_R*` of eq. 3.
     pub robot_action: RobotActionId,
@@ -108,11 +110,13 @@ impl Stats {
     }
 }
 
-/// The result of [`ExactSolver`](super::ExactSolver): every solved node `(t, s, b)` of the
-/// belief tree, memoised on the belief rounded to [`crate::tol::MEMO_ROUNDING`].
+/// The result of [`ExactSolver`](super::ExactSolver): the nodes `(t, s, b)` of the belief
+/// tree reachable from the root (or every visited belief's, under
+/// [`NodeStorage::All`](super::NodeStorage::All)), keyed on the belief rounded to
+/// [`crate::tol::MEMO_ROUNDING`].
 ///
 /// It is a [`Policy`]: the decision at `(t, s, b)` is the node's, for any `b` that rounds
-/// to a solved node's key.
+/// to a kept node's key.
 ///
 /// # Example
 /// ```
@@ -125,10 +129,11 @@ impl Stats {
 /// assert_eq!(sol.stats().nonconverged_nodes, 0);
 /// assert_eq!(sol.values().len(), 4);
 /// assert_eq!(sol.lookup(0, root.state, &[0.25; 4]), sol.root());
-/// // Every reachable node is a solved node; the memo also holds beliefs visited while
-/// // iterating fixed points.
-/// assert!(sol.reachable().len() <= sol.nodes().len());
+/// // The solution keeps the reachable nodes; the solve also visited beliefs while it
+/// // iterated fixed points, whose values only its memo held.
+/// assert_eq!(sol.reachable().len(), sol.nodes().len());
 /// assert_eq!(sol.nodes().len(), sol.stats().nodes);
+/// assert_eq!(sol.stats().memo_nodes_by_turn, vec![1, 0]); // the root; turn 1 in closed form
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone)]
@@ -172,12 +177,12 @@ impl TreeSolution {
         self.nodes.get(id.index()).ok_or(Error::IdOutOfRange { what: "node", index: id.index(), len: self.nodes.len() })
     }
 
-    /// Every solved node, in the order they were completed (a [`NodeId`] indexes it).
+    /// Every kept node, breadth first from the root (node 0); a [`NodeId`] indexes it.
     pub fn nodes(&self) -> &[Node] {
         &self.nodes
     }
 
-    /// The node for `(turn, state, belief)` (belief rounded as in the memo), if solved.
+    /// The node for `(turn, state, belief)` (belief rounded as in the memo), if kept.
     pub fn lookup(&self, turn: usize, state: StateId, belief: &[f64]) -> Option<NodeId> {
         if belief.len() != self.tables.num_objectives() {
             return None;
