@@ -32,8 +32,8 @@
 //! UTF-8, a number that overflows, …) and work past the budgets (`--simulations 10^15`,
 //! `--resolution 1000000`) print a message and exit with code 2. The last line of the output is one JSON object:
 //! `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`, and for POMCP also
-//! `"std_error": se`. For the tree solver `nodes` counts belief nodes and `nonconverged`
-//! the nodes whose fixed point did not converge; for the plan solvers `nodes` counts the
+//! `"std_error": se`. For the tree solver `nodes` counts the solution's belief nodes (the
+//! reachable tree) and `nonconverged` those whose fixed point did not converge; for the plan solvers `nodes` counts the
 //! plans kept and `nonconverged` is 1 if point-based value iteration stopped above its
 //! residual tolerance, else 0; for grid, `nodes` counts grid points over all states and
 //! `nonconverged` the fixed-point runs that did not converge, plus 1 if the sweeps stopped
@@ -287,8 +287,11 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
                 nonconverged: s.nonconverged_nodes,
                 first_robot_action: sol.root().and_then(|r| sol.node(r).ok()).map(|n| n.robot_action),
                 detail: format!(
-                    "{} nodes, {} fixed-point iterations, {} non-converged nodes",
-                    s.nodes, s.fixed_point_iterations, s.nonconverged_nodes
+                    "{} nodes ({} memo entries), {} fixed-point iterations, {} non-converged nodes",
+                    s.nodes,
+                    s.memo_nodes(),
+                    s.fixed_point_iterations,
+                    s.nonconverged_nodes
                 ),
             }
         }
