@@ -447,7 +447,9 @@ struct Iteration {
     policy: Vec<f64>,
     q: Vec<f64>,
     next: Vec<f64>,
-    scratch: Scratch,
+    /// The posterior `f_b(b, π(h | ·))` and the continuation at it, |Θ| numbers each (one
+    /// allocation).
+    scratch: Vec<f64>,
     /// The evaluation of `Q` in progress (1-based); `max_iterations + 1` is the final
     /// evaluation of a run that did not converge.
     k: usize,
@@ -464,7 +466,7 @@ impl Iteration {
             policy,
             q: vec![0.0; n],
             next: vec![0.0; n],
-            scratch: Scratch::new(nt),
+            scratch: vec![0.0; 2 * nt],
             k: 1,
             h: 0,
             delta: f64::INFINITY,
@@ -479,11 +481,12 @@ impl Iteration {
         let mut q = table_mut(&mut self.q, nh);
         while self.h < nh {
             let h = self.h;
-            belief::transition_into(stage.belief, |k| pi[(h, k)], &mut self.scratch.posterior);
-            if !continuation(HumanActionId::new(h), &self.scratch.posterior, &mut self.scratch.cont)? {
+            let (posterior, cont) = self.scratch.split_at_mut(stage.belief.len());
+            belief::transition_into(stage.belief, |k| pi[(h, k)], posterior);
+            if !continuation(HumanActionId::new(h), posterior, cont)? {
                 return Ok(false);
             }
-            for (th, c) in self.scratch.cont.iter().enumerate() {
+            for (th, c) in cont.iter().enumerate() {
                 q[(h, th)] = r[(h, th)] + backup.discount * c;
             }
             self.h += 1;
@@ -572,7 +575,8 @@ impl StageRun {
             match (backup.selection, self.literal_done.take()) {
                 (Selection::PayoffDominant, None) => {
                     let literal = literal()?;
-                    if literal.iter().zip(&uniform()).all(|(a, b)| a.to_bits() == b.to_bits()) {
+                    let u = 1.0 / (n / nt) as f64;
+                    if literal.iter().all(|a| a.to_bits() == u.to_bits()) {
                         // The two starts coincide, so do their fixed points: the literal one is kept.
                         return Ok(Some(fp));
                     }
@@ -686,18 +690,6 @@ impl LastStage {
     /// The largest residual of the runs (for a strict-options error).
     pub(crate) fn residual(&self) -> f64 {
         self.candidates.iter().map(|fp| fp.residual).fold(0.0, f64::max)
-    }
-}
-
-#[derive(Debug, Clone)]
-struct Scratch {
-    posterior: Vec<f64>,
-    cont: Vec<f64>,
-}
-
-impl Scratch {
-    fn new(nt: usize) -> Self {
-        Self { posterior: vec![0.0; nt], cont: vec![0.0; nt] }
     }
 }
 
