@@ -28,8 +28,8 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, StateId};
+use crate::human::HumanModel;
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
-use crate::human::{HumanModel, table, table_mut};
 use crate::{prob, tol};
 
 /// The continuation of a stage: `continuation(a_H, b', out)` writes
@@ -476,18 +476,18 @@ impl Iteration {
     /// Computes the rows `h..` of `Q(π)[h][θ] = r[h][θ] + γ·C(h, f_b(b, π(h | ·)))[θ]`;
     /// false if the continuation is pending (the rows before stay computed).
     fn q_rows(&mut self, backup: &Backup, stage: &Stage<'_>, continuation: &mut Resumable<'_>) -> Result<bool> {
+        // Column-major |A_H| × |Θ| blocks: entry θ·|A_H| + a_H (crate::human::table).
         let nh = self.policy.len() / stage.belief.len();
-        let (pi, r) = (table(&self.policy, nh), table(stage.reward, nh));
-        let mut q = table_mut(&mut self.q, nh);
+        let (pi, r) = (&self.policy, stage.reward);
         while self.h < nh {
             let h = self.h;
             let (posterior, cont) = self.scratch.split_at_mut(stage.belief.len());
-            belief::transition_into(stage.belief, |k| pi[(h, k)], posterior);
+            belief::transition_into(stage.belief, |k| pi[k * nh + h], posterior);
             if !continuation(HumanActionId::new(h), posterior, cont)? {
                 return Ok(false);
             }
             for (th, c) in cont.iter().enumerate() {
-                q[(h, th)] = r[(h, th)] + backup.discount * c;
+                self.q[th * nh + h] = r[th * nh + h] + backup.discount * c;
             }
             self.h += 1;
         }
