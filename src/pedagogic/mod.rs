@@ -377,12 +377,23 @@ impl Backup {
     /// [`Error::NotConverged`] for a fixed point with a non-converged run under strict
     /// options; `context` says where.
     pub(crate) fn check_strict(&self, fp: &FixedPoint, context: impl FnOnce() -> String) -> Result<()> {
-        if self.options.strict && fp.nonconverged > 0 {
+        self.check_runs(fp.nonconverged, fp.residual, context)
+    }
+
+    /// [`check_strict`](Self::check_strict) from the counts: `nonconverged` runs, the last
+    /// `residual`.
+    pub(crate) fn check_runs(
+        &self,
+        nonconverged: usize,
+        residual: f64,
+        context: impl FnOnce() -> String,
+    ) -> Result<()> {
+        if self.options.strict && nonconverged > 0 {
             return Err(Error::NotConverged {
                 what: "the pedagogic fixed point (eq. 4)",
                 context: Some(context()),
                 iterations: self.options.max_iterations,
-                residual: fp.residual,
+                residual,
             });
         }
         Ok(())
@@ -574,9 +585,7 @@ impl StageRun {
             self.iter = None;
             match (backup.selection, self.literal_done.take()) {
                 (Selection::PayoffDominant, None) => {
-                    let literal = literal()?;
-                    let u = 1.0 / (n / nt) as f64;
-                    if literal.iter().all(|a| a.to_bits() == u.to_bits()) {
+                    if is_uniform(literal()?, nt) {
                         // The two starts coincide, so do their fixed points: the literal one is kept.
                         return Ok(Some(fp));
                     }
@@ -599,6 +608,13 @@ fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> FixedPoint {
     best.iterations = iterations;
     best.nonconverged = nonconverged;
     best
+}
+
+/// Whether an `|A_H| × |Θ|` policy block is the uniform policy bit for bit, so that the
+/// literal and the uniform start coincide (one run is made).
+fn is_uniform(policy: &[f64], nt: usize) -> bool {
+    let u = 1.0 / (policy.len() / nt) as f64;
+    policy.iter().all(|a| a.to_bits() == u.to_bits())
 }
 
 /// Whether the payoff-dominant selection keeps the uniform start's fixed point.
@@ -632,10 +648,8 @@ impl LastStage {
         let candidates = match (&mode, backup.selection) {
             (Mode::Select, Selection::PayoffDominant) => {
                 let lit = run(Selection::LiteralStart, Mode::Select)?;
-                let n = stage.reward.len();
-                let uniform = 1.0 / (n / stage.belief.len()) as f64;
                 let literal = stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?;
-                if literal.iter().all(|a| a.to_bits() == uniform.to_bits()) {
+                if is_uniform(literal, stage.belief.len()) {
                     vec![lit]
                 } else {
                     vec![lit, run(Selection::UniformStart, Mode::Select)?]

@@ -12,11 +12,10 @@
 use nalgebra::DVector;
 
 use super::{NodeBackup, Point};
-use crate::error::{Error, Result};
-use crate::game::StateId;
+use crate::error::Result;
 use crate::human::HumanKind;
 use crate::limits::Meter;
-use crate::pedagogic::{LastStage, Mode, Stage};
+use crate::pedagogic::LastStage;
 use crate::robot;
 
 /// `(runs, iterations, non-converged runs)` of fixed points.
@@ -139,35 +138,17 @@ impl LastTurn {
 /// The choice rule's; [`Error::NotConverged`] under strict options; [`Error::NonFinite`]
 /// for a value that overflows.
 pub(crate) fn state_stages(p: &Point<'_>) -> Result<(Vec<LastStage>, Counts, u64)> {
-    let (tables, t, s) = (p.tables, p.t, p.s);
-    let nt = tables.num_objectives();
+    let (t, s) = (p.t, p.s);
+    let nt = p.tables.num_objectives();
     let uniform = vec![1.0 / nt as f64; nt];
-    let mut stages = Vec::with_capacity(tables.nr(s));
+    let mut stages = Vec::with_capacity(p.tables.nr(s));
     let (mut counts, mut steps) = ((0, 0, 0), 0u64);
-    for r in 0..tables.nr(s) {
-        let stage = Stage {
-            state: StateId::new(s),
-            belief: &uniform,
-            reward: tables.reward_block(s, r),
-            literal: p.literal.map(|l| l.policy_block(t, s, r)),
-        };
-        let mode = match p.kind {
-            HumanKind::Literal => {
-                Mode::Evaluate(stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec())
-            }
-            _ => Mode::Select,
-        };
-        let last = LastStage::new(p.backup, &stage, mode)?;
+    for r in 0..p.tables.nr(s) {
+        let stage = p.stage(r, &uniform);
+        let last = LastStage::new(p.backup, &stage, p.mode(&stage)?)?;
         let (runs, iterations, nonconverged) = last.counts();
         if p.kind != HumanKind::Literal {
-            if p.backup.options().is_strict() && nonconverged > 0 {
-                return Err(Error::NotConverged {
-                    what: "the pedagogic fixed point (eq. 4)",
-                    context: Some(format!("turn {t}, state {s}, robot action {r}")),
-                    iterations: p.backup.options().max_iterations(),
-                    residual: last.residual(),
-                });
-            }
+            p.backup.check_runs(nonconverged, last.residual(), || format!("turn {t}, state {s}, robot action {r}"))?;
             counts = (counts.0 + runs, counts.1 + iterations, counts.2 + nonconverged);
         }
         steps += iterations.max(1) as u64;

@@ -99,20 +99,10 @@ impl ValueMemo {
     pub(crate) fn insert(&mut self, turn: usize, state: usize, b: &[f64], value: &[f64]) -> Result<usize> {
         let e = self.place.len();
         let (Ok(id), Ok(t), Ok(s)) = (u32::try_from(e), u32::try_from(turn), u32::try_from(state)) else {
-            return Err(Error::BudgetExceeded {
-                what: "entries of the exact solver's value memo",
-                needed: e as f64 + 1.0,
-                limit: u64::from(END),
-                setting: "Limits::with_memory",
-            });
+            return Err(full(e));
         };
         if id == END {
-            return Err(Error::BudgetExceeded {
-                what: "entries of the exact solver's value memo",
-                needed: e as f64 + 1.0,
-                limit: u64::from(END),
-                setting: "Limits::with_memory",
-            });
+            return Err(full(e));
         }
         let hash = self.hash(turn, state, b);
         let head = self.heads.entry(hash).or_insert(END);
@@ -153,6 +143,16 @@ impl ValueMemo {
     /// Entries per turn.
     pub(crate) fn by_turn(&self) -> &[usize] {
         &self.by_turn
+    }
+}
+
+/// The error of a memo with `e` entries that cannot take one more.
+fn full(e: usize) -> Error {
+    Error::BudgetExceeded {
+        what: "entries of the exact solver's value memo",
+        needed: e as f64 + 1.0,
+        limit: u64::from(END),
+        setting: "Limits::with_memory",
     }
 }
 

@@ -339,6 +339,32 @@ pub(crate) struct Point<'a> {
     pub(crate) b: &'a [f64],
 }
 
+impl Point<'_> {
+    /// The stage of robot action `r` at this point's turn and state, at belief `b`.
+    pub(crate) fn stage<'b>(&'b self, r: usize, b: &'b [f64]) -> Stage<'b> {
+        let (t, s) = (self.t, self.s);
+        Stage {
+            state: StateId::new(s),
+            belief: b,
+            reward: self.tables.reward_block(s, r),
+            literal: self.literal.map(|l| l.policy_block(t, s, r)),
+        }
+    }
+
+    /// What a stage computes for this human: the fixed points of eq. 4, or `Q(π_lit)`.
+    ///
+    /// # Errors
+    /// [`Error::EmptySet`] for the literal model without its table.
+    pub(crate) fn mode(&self, stage: &Stage<'_>) -> Result<Mode> {
+        Ok(match self.kind {
+            HumanKind::Literal => {
+                Mode::Evaluate(stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec())
+            }
+            _ => Mode::Select,
+        })
+    }
+}
+
 /// A [`node_backup`] in progress, resumable whenever its continuation
 /// `(a_R, a_H, b', out)` reports that a value it needs is not solved yet (`Ok(false)`);
 /// the exact solver keeps one per pending node instead of recursing.
@@ -361,26 +387,13 @@ impl NodeRun {
         p: &Point<'_>,
         continuation: &mut NodeContinuation<'_>,
     ) -> Result<Option<NodeBackup>> {
-        let (tables, t, s) = (p.tables, p.t, p.s);
+        let (t, s) = (p.t, p.s);
         while self.fixed_points.len() < self.nr {
             let r = self.fixed_points.len();
-            let stage = Stage {
-                state: StateId::new(s),
-                belief: p.b,
-                reward: tables.reward_block(s, r),
-                literal: p.literal.map(|l| l.policy_block(t, s, r)),
-            };
+            let stage = p.stage(r, p.b);
             let run = match &mut self.current {
                 Some(run) => run,
-                None => {
-                    let mode = match p.kind {
-                        HumanKind::Literal => Mode::Evaluate(
-                            stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec(),
-                        ),
-                        _ => Mode::Select,
-                    };
-                    self.current.insert(StageRun::new(mode))
-                }
+                None => self.current.insert(StageRun::new(p.mode(&stage)?)),
             };
             let mut cont =
                 |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);

@@ -151,12 +151,6 @@ impl Solver for ExactSolver {
             (Vec::new(), Memo::default(), None)
         } else {
             let b0 = tables.prior().as_slice();
-            if let Some(seen) = ctx.seen_last.as_mut().filter(|_| horizon == 1) {
-                // A root at the last turn is a visited last-turn belief too.
-                let point = ctx.env.point(0, s0.index(), b0);
-                let value = ctx.last.value(&point, &mut ctx.work)?.to_vec();
-                seen.insert(0, s0.index(), b0, &value)?;
-            }
             ctx.solve_values(0, s0.index(), b0)?;
             let (nodes, memo) = ctx.build(s0.index(), b0, keep_all)?;
             (nodes, memo, Some(NodeId::new(0)))
@@ -330,21 +324,14 @@ impl Ctx<'_> {
     /// is waiting for.
     fn advance(&mut self, frame: &mut Frame) -> Result<Option<Missing>> {
         let (t, s) = (frame.t, frame.s);
-        let Self { env, values, last, seen_last, work, .. } = self;
-        let mut missing = None;
-        let point = env.point(t, s, &frame.b);
-        let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
-            continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
-        };
-        let Some(nb) = frame.run.resume(&point, &mut cont)? else {
-            return missing.map(Some).ok_or_else(crate::pedagogic::stalled);
+        let nb = match self.resume(&mut frame.run, t, s, &frame.b)? {
+            Ok(nb) => nb,
+            Err(missing) => return Ok(Some(missing)),
         };
         let (runs, iterations, nonconverged) = nb.counts;
         self.stats.fixed_point_runs += runs;
         self.stats.fixed_point_iterations += iterations;
         self.stats.nonconverged_runs += nonconverged;
-        // Q evaluations: the fixed-point iterations, or one per robot action (literal).
-        self.work.add(iterations.max(nb.robot_values.len()) as u64)?;
         let fp = &nb.fixed_point;
         crate::error::check_finite(
             "a node value of the exact solver",
@@ -368,18 +355,36 @@ impl Ctx<'_> {
         }
         let mut run = NodeRun::new(self.env.tables.nr(s));
         loop {
-            let Self { env, values, last, seen_last, work, .. } = self;
-            let mut missing = None;
-            let point = env.point(t, s, b);
-            let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
-                continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
-            };
-            if let Some(nb) = run.resume(&point, &mut cont)? {
-                self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
-                return Ok(nb);
+            match self.resume(&mut run, t, s, b)? {
+                Ok(nb) => return Ok(nb),
+                Err(m) => self.solve_values(m.t, m.s, &m.b)?,
             }
-            let m = missing.ok_or_else(crate::pedagogic::stalled)?;
-            self.solve_values(m.t, m.s, &m.b)?;
+        }
+    }
+
+    /// Resumes `run`, the backup at `(t, s, b)`, against the memo and the closed-form last
+    /// turn: its backup once every robot action is done (its `Q` evaluations counted on
+    /// the work budget: the fixed-point iterations, or one per robot action for the
+    /// literal model), or the next-turn belief it waits for.
+    fn resume(
+        &mut self,
+        run: &mut NodeRun,
+        t: usize,
+        s: usize,
+        b: &[f64],
+    ) -> Result<std::result::Result<NodeBackup, Missing>> {
+        let Self { env, values, last, seen_last, work, .. } = self;
+        let mut missing = None;
+        let point = env.point(t, s, b);
+        let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
+            continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
+        };
+        match run.resume(&point, &mut cont)? {
+            Some(nb) => {
+                self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
+                Ok(Ok(nb))
+            }
+            None => missing.map(Err).ok_or_else(crate::pedagogic::stalled),
         }
     }
 
@@ -387,10 +392,14 @@ impl Ctx<'_> {
     /// of its key (the one its value was computed at), or `b` itself at the last turn.
     fn node_belief(&mut self, t: usize, s: usize, b: &[f64]) -> Result<Vec<f64>> {
         if t + 1 >= self.env.horizon {
-            if let Some(seen) = self.seen_last.as_mut()
-                && let Some(e) = seen.find(t, s, b)
-            {
-                return Ok(seen.belief(e).to_vec());
+            if let Some(seen) = self.seen_last.as_mut() {
+                // Under NodeStorage::All every kept last-turn node is a recorded belief
+                // (the root of a one-turn game is the one no backup visits).
+                if let Some(e) = seen.find(t, s, b) {
+                    return Ok(seen.belief(e).to_vec());
+                }
+                let value = self.last.value(&self.env.point(t, s, b), &mut self.work)?;
+                seen.insert(t, s, b, value)?;
             }
             return Ok(b.to_vec());
         }
@@ -407,7 +416,6 @@ impl Ctx<'_> {
         let mut memo = Memo::default();
         let mut pending: Vec<(usize, usize, Vec<f64>)> = vec![(0, s0, self.node_belief(0, s0, b0)?)];
         memo.insert(Key::new(0, s0, &pending[0].2), NodeId::new(0));
-        let node_bytes: Vec<u64> = (0..tables.num_states()).map(|s| node_bytes(tables, s)).collect();
         let mut nodes = Vec::new();
         // Under NodeStorage::All: the memo entries, then the last-turn beliefs, not yet built.
         let (mut extra_values, mut extra_last) = (0, 0);
@@ -437,7 +445,7 @@ impl Ctx<'_> {
                 continue;
             }
             let (t, s, b) = pending[nodes.len()].clone();
-            self.memory.add(node_bytes[s])?;
+            self.memory.add(node_bytes(tables, s))?;
             let nb = self.node_backup(t, s, &b)?;
             let pi = crate::human::table(nb.fixed_point.policy.as_slice(), tables.nh(s));
             let mut post = vec![0.0; tables.num_objectives()];
