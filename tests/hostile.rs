@@ -579,3 +579,16 @@ fn class9_a_simulation_count_past_the_work_budget_fails_at_once() {
     let e = PointBasedSolver::new(pedagogic(5.0)).with_points(usize::MAX).unwrap().solve(&game).unwrap_err();
     assert!(budget_of(&e).is_some(), "{e}");
 }
+
+#[test]
+fn keeping_every_node_counts_on_the_memory_budget() {
+    // Seed ChefWorld at horizon 7: the lean solve fits in 32 MiB; keeping every visited
+    // belief (about a million at the last turn) does not, and says so instead of growing.
+    let limits = Limits::default().with_memory(32 << 20).unwrap();
+    let opts = CompileOptions::default().with_limits(limits);
+    let game = CompiledGame::with_options(&ChefWorld::paper().with_horizon(7).unwrap(), opts).unwrap();
+    let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+    assert!(ExactSolver::new(human.clone()).solve(&game).is_ok());
+    let all = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All).solve(&game);
+    assert!(matches!(all, Err(Error::BudgetExceeded { setting: "Limits::with_memory", .. })), "{all:?}");
+}

@@ -373,13 +373,18 @@ impl Ctx<'_> {
         s: usize,
         b: &[f64],
     ) -> Result<std::result::Result<NodeBackup, Missing>> {
+        let seen_before = self.seen_last.as_ref().map_or(0, ValueMemo::len);
         let Self { env, values, last, seen_last, work, .. } = self;
         let mut missing = None;
         let point = env.point(t, s, b);
         let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
             continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
-        match run.resume(&point, &mut cont)? {
+        let done = run.resume(&point, &mut cont)?;
+        // Last-turn beliefs recorded under NodeStorage::All count on the memory budget.
+        let recorded = self.seen_last.as_ref().map_or(0, ValueMemo::len) - seen_before;
+        self.memory.add(recorded as u64 * ValueMemo::entry_bytes(self.env.tables.num_objectives()))?;
+        match done {
             Some(nb) => {
                 self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
                 Ok(Ok(nb))
