@@ -117,7 +117,9 @@ pub mod prelude {
     pub use crate::error::{Error, Result};
     pub use crate::eval::{closed_loop, evaluate, most_likely_episode, rollout, seeded};
     pub use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId, StateId};
-    pub use crate::human::{Boltzmann, ChoiceRule, EpsilonGreedy, HumanKind, HumanModel, LiteralHuman, Rational};
+    pub use crate::human::{
+        Boltzmann, ChoiceRule, EpsilonGreedy, HumanKind, HumanModel, LiteralHuman, LiteralModel, Rational,
+    };
     pub use crate::pedagogic::{FixedPointOptions, Selection, Start};
     pub use crate::robot::{BeliefRobot, Policy, Robot};
     pub use crate::solver::{ExactSolver, Solution, Solver};

@@ -5,7 +5,7 @@ mod common;
 use cirl::belief::Belief;
 use cirl::domains::CountChefWorld;
 use cirl::game::{ActionPair, CompileOptions, CompiledGame, HumanActionId, RobotActionId, StateId};
-use cirl::human::{Boltzmann, EpsilonGreedy, HumanModel, LiteralHuman, Rational, RuleSpec};
+use cirl::human::{Boltzmann, EpsilonGreedy, HumanModel, LiteralHuman, LiteralModel, Rational, RuleSpec};
 use cirl::pedagogic::{FixedPointOptions, Selection};
 use cirl::pomdp::Pomdp;
 use cirl::prelude::Solver;
@@ -115,6 +115,28 @@ fn beta_and_rule_parameters_out_of_range() {
         assert!(matches!(o.with_damping(d), Err(Error::InvalidParameter { name: "damping", .. })));
     }
     assert!(matches!(SweepOptions::default().with_max_sweeps(0), Err(Error::InvalidParameter { .. })));
+    // The authors' IRL baseline needs 0 ≤ γ_H < 1, whichever way it is built.
+    for d in [1.0, 1.5, -0.1, f64::NAN, f64::INFINITY] {
+        for e in [
+            HumanModel::irl_baseline(Rational, d).unwrap_err(),
+            HumanModel::literal(Rational).with_literal_model(LiteralModel::TeamOptimal { discount: d }).unwrap_err(),
+            LiteralModel::team_optimal(d).unwrap_err(),
+        ] {
+            assert!(matches!(e, Error::InvalidParameter { name: "literal discount", .. }), "{e}");
+        }
+    }
+    // POMCP does not simulate it (its rollout reads the literal table as the game's value).
+    let g = compile(Toy::default()).unwrap();
+    let t = g.tables();
+    let p = cirl::solver::Pomcp::new(HumanModel::irl_baseline(Rational, 0.95).unwrap());
+    for e in [p.prepare(t).unwrap_err(), p.search(t, 0, t.initial_state(), t.prior()).unwrap_err()] {
+        assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    }
+    // Nor does it take a team-optimal table prepared elsewhere.
+    let time_indexed = cirl::solver::Pomcp::new(HumanModel::literal(Rational));
+    let table = LiteralHuman::team_optimal(t, &Rational, 0.95).unwrap();
+    let e = time_indexed.search_prepared(t, Some(&table), 0, t.initial_state(), t.prior(), &mut ()).unwrap_err();
+    assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     // A selection for the literal human, who has no fixed point.
     assert!(matches!(
         HumanModel::literal(Rational).with_selection(Selection::LiteralStart),

@@ -113,6 +113,11 @@ fn options_models_tables_beliefs_and_games_round_trip() {
     let text = round_trip(&human);
     assert!(text.contains("uniform-start") && text.contains("boltzmann"), "{text}");
     round_trip(&HumanModel::literal(Rational));
+    round_trip(&HumanModel::irl_baseline(Rational, 0.95).unwrap());
+    // A model serialized before the literal variant existed reads as the time-indexed one.
+    let old = r#"{"kind":"literal","rule":{"rule":"rational"},"selection":"payoff-dominant","fixed_point":{"tolerance":1e-12,"max_iterations":500,"damping":1.0,"strict":false}}"#;
+    let back: HumanModel = serde_json::from_str(old).unwrap();
+    assert_eq!(back.literal_model(), cirl::human::LiteralModel::TimeIndexed);
     round_trip::<Tables>(&table1().tables().as_ref().clone());
     round_trip(&Belief::new(vec![0.25, 0.75]).unwrap());
     round_trip(&SimplexGrid::new(3, 4).unwrap());

@@ -37,11 +37,50 @@ fn irl_rational_cell_matches_the_paper() {
     assert!((v - 17.0 / 24.0).abs() < 1e-12, "{v}");
 }
 
+/// From the paper's Table 1, IRL row (β = 1, 2.5, 5, rational).
+const PAPER_IRL: [f64; 4] = [0.2351, 0.3783, 0.4555, 0.7083];
+
+fn irl_baseline(beta: f64, gamma_h: f64) -> HumanModel {
+    let literal = human(HumanKind::Literal, beta);
+    literal.with_literal_model(LiteralModel::team_optimal(gamma_h).unwrap()).unwrap()
+}
+
 #[test]
-fn irl_boltzmann_cells_are_ours_not_the_papers() {
-    // The paper does not define its Boltzmann IRL model precisely enough to recover
-    // 0.2351 0.3783 0.4555. These are this crate's literal-human values (from the method,
-    // as printed by `examples/table1`), pinned as golden values against regressions.
+fn the_authors_irl_baseline_gives_the_papers_irl_row() {
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    for (beta, paper) in BETAS.into_iter().zip(PAPER_IRL) {
+        let h = irl_baseline(beta, 0.95);
+        let tree = ExactSolver::new(h.clone()).solve(&game).unwrap();
+        let v = tree.expected_value();
+        assert!((v - paper).abs() < 1e-4, "β = {beta}: {v} vs paper {paper}");
+        // The plan solver and the forward evaluation of the tree's policy agree.
+        let plans = cirl::solver::PlanSolver::new(h).solve(&game).unwrap().expected_value();
+        assert!((plans - v).abs() < 1e-12, "β = {beta}: plans {plans}, tree {v}");
+        assert!((evaluate(&game, &tree).unwrap().expected - v).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn the_irl_row_pins_the_human_discount() {
+    // The match at γ_H = 0.95 is sharp: the neighbouring discounts miss the paper by more
+    // than its last digit (values from the method, in the issue that introduced it).
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    for (gamma_h, want) in [(0.94, [0.2352, 0.3800, 0.4603]), (0.96, [0.2349, 0.3767, 0.4507])] {
+        for ((beta, want), paper) in [1.0, 2.5, 5.0].into_iter().zip(want).zip(PAPER_IRL) {
+            let v = ExactSolver::new(irl_baseline(beta, gamma_h)).solve(&game).unwrap().expected_value();
+            assert!((v - want).abs() < 5e-5, "γ_H = {gamma_h}, β = {beta}: {v}");
+            if beta > 1.0 {
+                assert!((v - paper).abs() > 1e-3, "γ_H = {gamma_h}, β = {beta}: {v} vs paper {paper}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_time_indexed_literal_cells_are_ours() {
+    // The crate's default literal human (Q_lit,t over the game's own two turns) is not the
+    // paper's IRL baseline: its Boltzmann cells are higher. From the method, as printed by
+    // `examples/table1`, pinned against regressions; the rational cell is the paper's.
     let ours = [0.2682, 0.5484, 0.6955];
     for (beta, want) in BETAS.into_iter().zip(ours) {
         let v = solve(HumanKind::Literal, beta, Selection::PayoffDominant).expected_value();

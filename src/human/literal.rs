@@ -1,4 +1,4 @@
-//! The literal human of the "standard IRL" baseline.
+//! The literal human of the "standard IRL" baseline, in two variants ([`LiteralModel`]).
 
 use nalgebra::{DMatrixView, DVectorView};
 
@@ -8,7 +8,70 @@ use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::limits::bytes;
 use crate::tol;
 
+/// Which Q table the literal human applies her choice rule to.
+///
+/// Both variants describe a human who acts as if the robot already knew θ; they differ in
+/// how she values the future.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum LiteralModel {
+    /// The time-indexed `Q_lit,t` of the game itself (its γ and horizon), the human
+    /// following her own rule in later turns: the crate's literal human since 0.1
+    /// ([`LiteralHuman::new`]).
+    #[default]
+    TimeIndexed,
+    /// The authors' IRL baseline: one time-independent table, the infinite-horizon optimal
+    /// Q of the full-information team game with the human's own discount γ_H
+    /// ([`LiteralHuman::team_optimal`]):
+    /// `Q*(s, a_H, a_R; θ) = r(s, a_H, a_R; θ) + γ_H·Σ_s' T(s' | s, a_H, a_R)·max_{a_R', a_H'} Q*(s', a_H', a_R'; θ)`,
+    /// zero after a terminal state. With γ_H = 0.95 it gives the four IRL cells of the
+    /// paper's Table 1.
+    TeamOptimal {
+        /// γ_H, in `[0, 1)`.
+        discount: f64,
+    },
+}
+
+impl LiteralModel {
+    /// The authors' IRL baseline with discount γ_H.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (`"literal discount"`) unless `0 ≤ γ_H < 1`: at γ_H = 1
+    /// the infinite-horizon value need not exist.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::human::LiteralModel;
+    /// assert_eq!(LiteralModel::team_optimal(0.95)?, LiteralModel::TeamOptimal { discount: 0.95 });
+    /// assert!(LiteralModel::team_optimal(1.0).is_err());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn team_optimal(discount: f64) -> Result<Self> {
+        let model = Self::TeamOptimal { discount };
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// Checks the parameters (a `TeamOptimal` built by hand may hold any γ_H).
+    ///
+    /// # Errors
+    /// As [`team_optimal`](Self::team_optimal).
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Self::TimeIndexed => Ok(()),
+            Self::TeamOptimal { discount } if (0.0..1.0).contains(&discount) => Ok(()),
+            Self::TeamOptimal { discount } => {
+                Err(Error::InvalidParameter { name: "literal discount", value: discount, expected: "0 ≤ γ_H < 1" })
+            }
+        }
+    }
+}
+
 /// The literal human: she acts as if the robot already knew θ.
+///
+/// Two variants ([`LiteralModel`]); this section describes the default, time-indexed one
+/// ([`new`](Self::new)); [`team_optimal`](Self::team_optimal) describes the other.
 ///
 /// `π_lit,t(· | s, a_R; θ) = rule(Q_lit,t(s, ·, a_R; θ))`, where `Q_lit` is the
 /// time-indexed Q of the full-information team game for θ:
@@ -61,6 +124,8 @@ pub struct LiteralHuman {
     /// Sweeps of value iteration for a stationary table (0 for a finite horizon).
     sweeps: usize,
     fingerprint: u64,
+    #[cfg_attr(feature = "serde", serde(default))]
+    model: LiteralModel,
 }
 
 impl LiteralHuman {
@@ -109,6 +174,7 @@ impl LiteralHuman {
             value: Vec::new(),
             sweeps: 0,
             fingerprint: tables.fingerprint(),
+            model: LiteralModel::TimeIndexed,
         };
         // The tables' size, before they are allocated: (H + 1) value layers and H policy
         // and Q layers (one of each for a stationary table).
@@ -151,13 +217,124 @@ impl LiteralHuman {
         Ok(out)
     }
 
+    /// The authors' IRL baseline ([`LiteralModel::TeamOptimal`]): one time-independent
+    /// table, used at every turn of the game.
+    ///
+    /// - `V*(s; θ) = max_{a_R, a_H} Q*(s, a_H, a_R; θ)`, zero at terminal states, by value
+    ///   iteration over every state until `max |ΔV*| ≤` [`tol::LITERAL_RESIDUAL`];
+    /// - `Q*(s, a_H, a_R; θ) = r(s, a_H, a_R; θ) + γ_H·Σ_s' T(s' | s, a_H, a_R)·V*(s'; θ)`:
+    ///   both agents act optimally for θ from the next step on;
+    /// - `π(· | s, a_R; θ) = rule(Q*(s, ·, a_R; θ))`, with a [`Boltzmann`](super::Boltzmann)
+    ///   rule `π ∝ exp(β·Q*)`; the rational rule is uniform over the argmax set.
+    ///
+    /// The policy ignores the game's horizon and discount; the game is still scored, and the
+    /// robot still plans, with them. [`q`](Self::q) and [`value`](Self::value) return `Q*`
+    /// and `V*` at every turn (`V*` also at the horizon); [`horizon`](Self::horizon) is the
+    /// game's, so the turns the table answers for are the game's.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `0 ≤ γ_H < 1`; [`Error::BudgetExceeded`] if the
+    /// tables would not fit in the game's memory budget; [`Error::NonFinite`] for a value
+    /// that overflows; [`Error::NotConverged`] after [`tol::LITERAL_MAX_SWEEPS`] sweeps;
+    /// the errors of a rule whose output is not a distribution.
+    ///
+    /// # Example
+    /// The rational IRL cell of Table 1: after the robot adds ingredient 0, a human who
+    /// wants (2,0,2) is indifferent between adding 0 and adding 2, as in the time-indexed
+    /// model; both lead to the recipe in one more step.
+    /// ```
+    /// use cirl::game::{CompiledGame, RobotActionId};
+    /// use cirl::{domains::CountChefWorld, human::{LiteralHuman, Rational}};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let lit = LiteralHuman::team_optimal(game.tables(), &Rational, 0.95)?;
+    /// let s0 = game.tables().initial_state();
+    /// // Two additions make each recipe, paid +1 on entering it: V* = γ_H·1.
+    /// assert!((lit.value(0, s0)?[0] - 0.95).abs() < 1e-15);
+    /// let pi = lit.policy(0, s0, RobotActionId::new(1))?;
+    /// assert_eq!((pi[(1, 3)], pi[(3, 3)]), (0.5, 0.5));
+    /// assert_eq!(lit.policy(1, s0, RobotActionId::new(1))?, pi); // one table for every turn
+    /// assert!(lit.policy(2, s0, RobotActionId::new(1)).is_err()); // the game's horizon is 2
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn team_optimal(tables: &Tables, rule: &dyn ChoiceRule, discount: f64) -> Result<Self> {
+        let model = LiteralModel::team_optimal(discount)?;
+        let nt = tables.num_objectives();
+        let ns = tables.num_states();
+        let entries = tables.num_pairs() * nt;
+        let floats = 2.0 * (ns * nt) as f64 + 2.0 * entries as f64;
+        tables.limits().check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0)?;
+        let (mut v, mut next) = (vec![0.0; ns * nt], vec![0.0; ns * nt]);
+        let mut q = vec![0.0; entries];
+        let mut sweeps = 0;
+        let mut residual = f64::INFINITY;
+        while residual > tol::LITERAL_RESIDUAL {
+            if sweeps == tol::LITERAL_MAX_SWEEPS {
+                return Err(Error::NotConverged {
+                    what: "the team-optimal literal human's value iteration",
+                    context: None,
+                    iterations: sweeps,
+                    residual,
+                });
+            }
+            optimal_sweep(tables, discount, &v, &mut q, &mut next)?;
+            residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            std::mem::swap(&mut v, &mut next);
+            sweeps += 1;
+        }
+        // Q* from the converged V*, then the rule per (s, a_R, θ) column.
+        optimal_sweep(tables, discount, &v, &mut q, &mut next)?;
+        let mut policy = vec![0.0; entries];
+        for s in 0..ns {
+            if tables.terminal_at(s) {
+                continue;
+            }
+            let nh = tables.nh(s);
+            for th in 0..nt {
+                let ctx = ChoiceContext::new(ObjectiveId::new(th), StateId::new(s));
+                for r in 0..tables.nr(s) {
+                    let col = (tables.pair_offset[s] + r * nh) * nt + th * nh;
+                    rules::apply(rule, &ctx, &q[col..col + nh], &mut policy[col..col + nh])?;
+                }
+            }
+        }
+        Ok(Self {
+            rule: format!("{rule:?}"),
+            horizon: tables.horizon(),
+            num_objectives: nt,
+            n_human: tables.n_human.clone(),
+            n_robot: tables.n_robot.clone(),
+            pair_offset: tables.pair_offset.clone(),
+            policy: vec![policy],
+            q: vec![q],
+            value: vec![v],
+            sweeps,
+            fingerprint: tables.fingerprint(),
+            model,
+        })
+    }
+
+    /// The table of `model`: [`new`](Self::new) or [`team_optimal`](Self::team_optimal).
+    ///
+    /// # Errors
+    /// Those of the constructor called.
+    pub fn with_model(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Result<Self> {
+        match model {
+            LiteralModel::TimeIndexed => Self::new(tables, rule),
+            LiteralModel::TeamOptimal { discount } => Self::team_optimal(tables, rule, discount),
+        }
+    }
+
     /// The layer of turn `t` in the policy and Q tables.
     fn layer(&self, t: usize) -> Result<usize> {
         match self.horizon {
             Some(h) if t >= h => Err(Error::IdOutOfRange { what: "turn", index: t, len: h }),
-            Some(_) => Ok(t),
-            None => Ok(0),
+            _ => Ok(self.layer_of(t)),
         }
+    }
+
+    /// The layer of a valid turn: `t`, or 0 for a stationary table.
+    fn layer_of(&self, t: usize) -> usize {
+        if self.policy.len() > 1 { t } else { 0 }
     }
 
     fn block(&self, s: usize, r: usize) -> std::ops::Range<usize> {
@@ -207,8 +384,8 @@ impl LiteralHuman {
     pub fn value(&self, t: usize, s: StateId) -> Result<DVectorView<'_, f64>> {
         let layer = match self.horizon {
             Some(h) if t > h => return Err(Error::IdOutOfRange { what: "turn", index: t, len: h + 1 }),
-            Some(_) => t,
-            None => 0,
+            Some(_) if self.value.len() > 1 => t,
+            _ => 0,
         };
         let ns = self.n_human.len();
         if s.index() >= ns {
@@ -233,14 +410,12 @@ impl LiteralHuman {
 
     /// The block `π_lit,t(· | s, a_R = r; ·)` for valid indices (`t` before the horizon).
     pub(crate) fn policy_block(&self, t: usize, s: usize, r: usize) -> &[f64] {
-        let layer = if self.horizon.is_some() { t } else { 0 };
-        &self.policy[layer][self.block(s, r)]
+        &self.policy[self.layer_of(t)][self.block(s, r)]
     }
 
     /// The block `Q_lit,t(s, ·, a_R = r; ·)` for valid indices.
     pub(crate) fn q_block(&self, t: usize, s: usize, r: usize) -> &[f64] {
-        let layer = if self.horizon.is_some() { t } else { 0 };
-        &self.q[layer][self.block(s, r)]
+        &self.q[self.layer_of(t)][self.block(s, r)]
     }
 
     /// The choice rule's `Debug` form.
@@ -253,9 +428,15 @@ impl LiteralHuman {
         self.horizon
     }
 
-    /// The value-iteration sweeps a stationary table took (0 for a finite horizon).
+    /// The value-iteration sweeps a stationary table took (0 for a finite-horizon,
+    /// time-indexed one).
     pub fn sweeps(&self) -> usize {
         self.sweeps
+    }
+
+    /// The variant this table is ([`LiteralModel`]).
+    pub fn model(&self) -> LiteralModel {
+        self.model
     }
 
     /// The fingerprint of the game the table was computed for.
@@ -308,6 +489,44 @@ fn sweep(
                 best = best.max(val);
             }
             v_now[s * nt + th] = best;
+        }
+    }
+    Ok(())
+}
+
+/// One value-iteration sweep of the team-optimal table: `q = r + γ_H·T·v` for every
+/// non-terminal state, and `v_new(s; θ) = max` over its `(a_R, a_H)` (zero at terminal
+/// states).
+fn optimal_sweep(tables: &Tables, discount: f64, v: &[f64], q: &mut [f64], v_new: &mut [f64]) -> Result<()> {
+    let nt = tables.num_objectives();
+    for s in 0..tables.num_states() {
+        let out = &mut v_new[s * nt..(s + 1) * nt];
+        out.fill(0.0);
+        if tables.terminal_at(s) {
+            continue;
+        }
+        out.fill(f64::NEG_INFINITY);
+        let (nr, nh) = (tables.nr(s), tables.nh(s));
+        for r in 0..nr {
+            for h in 0..nh {
+                let (next, prob) = tables.trans(s, r, h);
+                for th in 0..nt {
+                    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v[sn.index() * nt + th]).sum();
+                    let value = tables.reward_at(s, r, h, th) + discount * cont;
+                    if !value.is_finite() {
+                        return Err(Error::NonFinite {
+                            what: "a team-optimal literal human's Q value",
+                            context: Some(format!(
+                                "{}, robot action {r}, human action {h}, objective {th}",
+                                StateId::new(s)
+                            )),
+                            value,
+                        });
+                    }
+                    q[(tables.pair_offset[s] + r * nh) * nt + th * nh + h] = value;
+                    out[th] = out[th].max(value);
+                }
+            }
         }
     }
     Ok(())
@@ -384,5 +603,40 @@ mod tests {
         assert!((pi.column(0).sum() - 1.0).abs() < 1e-15);
         assert!(matches!(lit.policy(0, StateId::new(9), r0), Err(Error::IdOutOfRange { what: "state", .. })));
         assert!(matches!(lit.policy(0, s0, RobotActionId::new(1)), Err(Error::IdOutOfRange { .. })));
+    }
+
+    #[test]
+    fn team_optimal_by_hand() {
+        let g = CompiledGame::new(&Line).unwrap();
+        let (s0, s1) = (StateId::new(0), g.state_id(&1).unwrap());
+        let r0 = RobotActionId::new(0);
+        let lit = LiteralHuman::team_optimal(g.tables(), &Boltzmann::new(1.0).unwrap(), 0.9).unwrap();
+        assert_eq!(lit.model(), LiteralModel::TeamOptimal { discount: 0.9 });
+        // θ = 1 is paid for stepping from 1: V*(1; 1) = 1, and from 0 one step later,
+        // V*(0; 1) = γ_H·1 (staying forever earns nothing, whatever the game's horizon).
+        assert!((lit.value(0, s1).unwrap()[1] - 1.0).abs() < 1e-15);
+        assert!((lit.value(0, s0).unwrap()[1] - 0.9).abs() < 1e-15);
+        // θ = 0: stepping from 0 pays 1 now; staying defers it: Q* = (γ_H·1, 1).
+        let q = lit.q(0, s0, r0).unwrap();
+        assert!((q[(0, 0)] - 0.9).abs() < 1e-15 && (q[(1, 0)] - 1.0).abs() < 1e-15);
+        // The Boltzmann policy of Q*, the same at both turns.
+        let e = (1.0f64).exp();
+        let want = e / (e + (0.9f64).exp());
+        let pi = lit.policy(1, s0, r0).unwrap();
+        assert!((pi[(1, 0)] - want).abs() < 1e-15, "{}", pi[(1, 0)]);
+        assert_eq!(lit.policy(0, s0, r0).unwrap(), pi);
+        assert!(lit.sweeps() > 1);
+        // The time-indexed human differs: at the last turn from 0, θ = 1 cannot earn.
+        let t = LiteralHuman::new(g.tables(), &Boltzmann::new(1.0).unwrap()).unwrap();
+        assert!((t.policy(1, s0, r0).unwrap()[(1, 1)] - 0.5).abs() < 1e-15);
+        assert!(lit.policy(1, s0, r0).unwrap()[(1, 1)] > 0.5);
+        // γ_H must be in [0, 1).
+        for d in [1.0, -0.1, f64::NAN, f64::INFINITY] {
+            let err = LiteralHuman::team_optimal(g.tables(), &Boltzmann::new(1.0).unwrap(), d).unwrap_err();
+            assert!(matches!(err, Error::InvalidParameter { name: "literal discount", .. }), "{err}");
+        }
+        // γ_H = 0 is the myopic human: Q* = r.
+        let myopic = LiteralHuman::team_optimal(g.tables(), &Boltzmann::new(1.0).unwrap(), 0.0).unwrap();
+        assert!(myopic.q(0, s0, r0).unwrap()[(0, 1)].abs() < 1e-15);
     }
 }

@@ -22,7 +22,7 @@
 pub mod literal;
 pub mod rules;
 
-pub use literal::LiteralHuman;
+pub use literal::{LiteralHuman, LiteralModel};
 pub use rules::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, Rational, RuleSpec, softmax};
 
 use std::fmt;
@@ -80,6 +80,7 @@ pub struct HumanModel {
     rule: Arc<dyn ChoiceRule>,
     selection: Selection,
     fixed_point: FixedPointOptions,
+    literal: LiteralModel,
 }
 
 impl HumanModel {
@@ -96,7 +97,33 @@ impl HumanModel {
 
     /// A human of the given kind with a shared rule.
     pub fn new(kind: HumanKind, rule: Arc<dyn ChoiceRule>) -> Self {
-        Self { kind, rule, selection: Selection::default(), fixed_point: FixedPointOptions::default() }
+        Self {
+            kind,
+            rule,
+            selection: Selection::default(),
+            fixed_point: FixedPointOptions::default(),
+            literal: LiteralModel::default(),
+        }
+    }
+
+    /// The authors' IRL baseline of Table 1: the literal human whose rule is applied to
+    /// the time-independent team-optimal `Q*` with discount γ_H
+    /// ([`LiteralModel::TeamOptimal`], [`LiteralHuman::team_optimal`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `0 ≤ γ_H < 1`.
+    ///
+    /// # Example
+    /// The paper's IRL cell at β = 5, to four decimals, with γ_H = 0.95:
+    /// ```
+    /// use cirl::prelude::*;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let irl = ExactSolver::new(HumanModel::irl_baseline(Boltzmann::new(5.0)?, 0.95)?).solve(&game)?;
+    /// assert!((irl.expected_value() - 0.4555).abs() < 5e-5);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn irl_baseline(rule: impl ChoiceRule + 'static, discount: f64) -> Result<Self> {
+        Self::literal(rule).with_literal_model(LiteralModel::team_optimal(discount)?)
     }
 
     /// The same pedagogic human with another equilibrium selection.
@@ -112,6 +139,24 @@ impl HumanModel {
         }
         self.selection = selection;
         Ok(self)
+    }
+
+    /// The same human with another literal table: the literal human's policy, and the
+    /// literal start of the pedagogic human's fixed point ([`Selection::LiteralStart`] and
+    /// the payoff-dominant selection).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a [`LiteralModel::TeamOptimal`] with γ_H outside
+    /// `[0, 1)`.
+    pub fn with_literal_model(mut self, model: LiteralModel) -> Result<Self> {
+        model.validate()?;
+        self.literal = model;
+        Ok(self)
+    }
+
+    /// The literal table's variant.
+    pub fn literal_model(&self) -> LiteralModel {
+        self.literal
     }
 
     /// The same human with other fixed-point options (used by the pedagogic equilibrium
@@ -151,6 +196,11 @@ impl HumanModel {
     pub(crate) fn needs_literal(&self) -> bool {
         self.kind == HumanKind::Literal || self.selection != Selection::UniformStart
     }
+
+    /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model).
+    pub(crate) fn literal_table(&self, tables: &crate::game::Tables) -> Result<LiteralHuman> {
+        LiteralHuman::with_model(tables, self.rule.as_ref(), self.literal)
+    }
 }
 
 /// A column-major `|A_H| × |Θ|` block (the crate's policy-table layout) as a matrix view.
@@ -171,6 +221,7 @@ impl fmt::Debug for HumanModel {
             .field("rule", &self.rule)
             .field("selection", &self.selection)
             .field("fixed_point", &self.fixed_point)
+            .field("literal", &self.literal)
             .finish()
     }
 }
@@ -187,6 +238,7 @@ impl PartialEq for HumanModel {
             && self.kind == other.kind
             && self.selection == other.selection
             && self.fixed_point == other.fixed_point
+            && self.literal == other.literal
     }
 }
 
@@ -198,6 +250,8 @@ struct HumanModelData {
     rule: RuleSpec,
     selection: Selection,
     fixed_point: FixedPointOptions,
+    #[serde(default)]
+    literal: LiteralModel,
 }
 
 /// A human model with a built-in rule serializes to its kind, rule, selection and
@@ -213,8 +267,14 @@ impl serde::Serialize for HumanModel {
                 self.rule
             ))
         })?;
-        HumanModelData { kind: self.kind, rule, selection: self.selection, fixed_point: self.fixed_point }
-            .serialize(serializer)
+        HumanModelData {
+            kind: self.kind,
+            rule,
+            selection: self.selection,
+            fixed_point: self.fixed_point,
+            literal: self.literal,
+        }
+        .serialize(serializer)
     }
 }
 
@@ -223,8 +283,10 @@ impl<'de> serde::Deserialize<'de> for HumanModel {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
         use serde::de::Error as _;
         let d = HumanModelData::deserialize(deserializer)?;
-        let mut human =
-            HumanModel::new(d.kind, d.rule.build().map_err(D::Error::custom)?).with_fixed_point(d.fixed_point);
+        let mut human = HumanModel::new(d.kind, d.rule.build().map_err(D::Error::custom)?)
+            .with_fixed_point(d.fixed_point)
+            .with_literal_model(d.literal)
+            .map_err(D::Error::custom)?;
         if d.kind == HumanKind::Pedagogic || d.selection != Selection::default() {
             human = human.with_selection(d.selection).map_err(D::Error::custom)?;
         }

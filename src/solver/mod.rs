@@ -416,7 +416,7 @@ impl NodeRun {
 /// The literal human's table when the model needs it (the literal model, or a selection
 /// that starts from π_lit).
 pub(crate) fn literal_for(tables: &Tables, human: &HumanModel) -> Result<Option<LiteralHuman>> {
-    if human.needs_literal() { Ok(Some(LiteralHuman::new(tables, human.rule().as_ref())?)) } else { Ok(None) }
+    if human.needs_literal() { Ok(Some(human.literal_table(tables)?)) } else { Ok(None) }
 }
 
 /// Maps `f` over `items` in order, in parallel with the `rayon` feature.

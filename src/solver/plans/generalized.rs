@@ -94,7 +94,7 @@ impl Solver for PlanSolver {
     fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
         let horizon = alpha::finite_horizon(tables)?;
         let literal = match self.human.kind() {
-            HumanKind::Literal => Some(LiteralHuman::new(tables, self.human.rule().as_ref())?),
+            HumanKind::Literal => Some(self.human.literal_table(tables)?),
             _ => None,
         };
         let rule = self.human.rule().as_ref();

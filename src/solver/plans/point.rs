@@ -172,7 +172,7 @@ impl Solver for PointBasedSolver {
     /// ```
     fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
         let literal = match self.human.kind() {
-            HumanKind::Literal => Some(LiteralHuman::new(tables, self.human.rule().as_ref())?),
+            HumanKind::Literal => Some(self.human.literal_table(tables)?),
             _ => None,
         };
         let limits = tables.limits();

@@ -21,7 +21,7 @@ use nalgebra::DVector;
 
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables};
-use crate::human::{HumanKind, HumanModel, LiteralHuman};
+use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
 use crate::solver::Observer;
 
 /// How long a search runs.
@@ -255,9 +255,25 @@ impl Pomcp {
     /// 98 % of a 100,000-simulation search (`docs/performance.md`).
     ///
     /// # Errors
-    /// Those of [`LiteralHuman::new`].
+    /// Those of [`LiteralHuman::new`]; [`Error::Unsupported`] for a human with the
+    /// team-optimal literal model ([`LiteralModel::TeamOptimal`]), which POMCP does not
+    /// simulate: its literal rollout and prior read the table's Q as the game's own value.
     pub fn prepare(&self, tables: &Tables) -> Result<Option<LiteralHuman>> {
+        self.check_literal_model()?;
         if self.needs_literal() { Ok(Some(LiteralHuman::new(tables, self.human.rule().as_ref())?)) } else { Ok(None) }
+    }
+
+    /// [`Error::Unsupported`] unless the human's literal table is the time-indexed one.
+    fn check_literal_model(&self) -> Result<()> {
+        match self.human.literal_model() {
+            LiteralModel::TimeIndexed => Ok(()),
+            other => Err(Error::Unsupported {
+                what: "POMCP with the team-optimal literal model",
+                reason: format!(
+                    "{other:?}: the literal rollout and prior read the literal table's Q as the game's value; use an exact solver"
+                ),
+            }),
+        }
     }
 
     /// [`search_observed`](Self::search_observed) with the literal table computed
@@ -290,6 +306,7 @@ impl Pomcp {
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
+        self.check_literal_model()?;
         let literal = if self.needs_literal() {
             let lit = literal.ok_or(Error::EmptySet { what: "literal human table", context: None })?;
             if lit.fingerprint() != tables.fingerprint() {
@@ -304,6 +321,12 @@ impl Pomcp {
                 return Err(Error::Unsupported {
                     what: "a literal table of another choice rule",
                     reason: format!("the table was computed with {}, the planner's human uses {rule}", lit.rule()),
+                });
+            }
+            if lit.model() != LiteralModel::TimeIndexed {
+                return Err(Error::Unsupported {
+                    what: "a team-optimal literal table in POMCP",
+                    reason: "POMCP's rollout and prior need the time-indexed table (LiteralHuman::new)".to_string(),
                 });
             }
             Some(lit)
