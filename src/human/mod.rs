@@ -31,7 +31,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrixView, DMatrixViewMut};
 
 use crate::error::{Error, Result};
-use crate::pedagogic::{FixedPointOptions, Selection};
+use crate::pedagogic::{Enumeration, FixedPointOptions, Selection};
 
 /// How the human chooses, and so how the robot reads her actions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -81,6 +81,7 @@ pub struct HumanModel {
     selection: Selection,
     fixed_point: FixedPointOptions,
     literal: LiteralModel,
+    enumeration: Enumeration,
 }
 
 impl HumanModel {
@@ -103,6 +104,7 @@ impl HumanModel {
             selection: Selection::default(),
             fixed_point: FixedPointOptions::default(),
             literal: LiteralModel::default(),
+            enumeration: Enumeration::default(),
         }
     }
 
@@ -157,6 +159,18 @@ impl HumanModel {
     /// The literal table's variant.
     pub fn literal_model(&self) -> LiteralModel {
         self.literal
+    }
+
+    /// The same human with another start set for [`Selection::Enumerated`] (validated
+    /// when it was built; other selections do not use it).
+    pub fn with_enumeration(mut self, enumeration: Enumeration) -> Self {
+        self.enumeration = enumeration;
+        self
+    }
+
+    /// The start set of [`Selection::Enumerated`].
+    pub fn enumeration(&self) -> &Enumeration {
+        &self.enumeration
     }
 
     /// The same human with other fixed-point options (used by the pedagogic equilibrium
@@ -222,6 +236,7 @@ impl fmt::Debug for HumanModel {
             .field("selection", &self.selection)
             .field("fixed_point", &self.fixed_point)
             .field("literal", &self.literal)
+            .field("enumeration", &self.enumeration)
             .finish()
     }
 }
@@ -239,6 +254,7 @@ impl PartialEq for HumanModel {
             && self.selection == other.selection
             && self.fixed_point == other.fixed_point
             && self.literal == other.literal
+            && self.enumeration == other.enumeration
     }
 }
 
@@ -252,6 +268,8 @@ struct HumanModelData {
     fixed_point: FixedPointOptions,
     #[serde(default)]
     literal: LiteralModel,
+    #[serde(default)]
+    enumeration: Enumeration,
 }
 
 /// A human model with a built-in rule serializes to its kind, rule, selection and
@@ -273,6 +291,7 @@ impl serde::Serialize for HumanModel {
             selection: self.selection,
             fixed_point: self.fixed_point,
             literal: self.literal,
+            enumeration: self.enumeration,
         }
         .serialize(serializer)
     }

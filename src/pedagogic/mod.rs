@@ -32,6 +32,10 @@ use crate::human::HumanModel;
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
 use crate::{prob, tol};
 
+mod equilibria;
+
+pub use equilibria::{Enumeration, Equilibria, Equilibrium, Signalling, equilibria, start_policy};
+
 /// The continuation of a stage: `continuation(a_H, b', out)` writes
 /// `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]`, or fails (a deeper node's error).
 pub type Continuation<'a> = dyn FnMut(HumanActionId, &[f64], &mut [f64]) -> Result<()> + 'a;
@@ -57,6 +61,16 @@ pub enum Selection {
     LiteralStart,
     /// Iterate from the uniform policy only.
     UniformStart,
+    /// Payoff-dominant over a richer start set: the literal and the uniform policy as for
+    /// [`PayoffDominant`](Self::PayoffDominant), then every deterministic signalling
+    /// convention (when there are at most [`Enumeration::max_conventions`]) and
+    /// [`Enumeration::random_starts`] seeded random policies ([`Start`]). A convention or
+    /// random start replaces the best fixed point so far only if its run converged and
+    /// it is better by more than [`tol::SELECTION`]; the first start wins ties. The
+    /// enumeration settings come from [`HumanModel::with_enumeration`]. At the last turn,
+    /// where `Q(π) = r` for every π, every start reaches `rule(r)` in one step, so the
+    /// belief-tree and belief-grid solvers run only the literal and uniform starts there.
+    Enumerated,
 }
 
 /// Which start a fixed point was reached from.
@@ -68,6 +82,13 @@ pub enum Start {
     Literal,
     /// The uniform policy.
     Uniform,
+    /// A deterministic signalling convention: objective θ plays action
+    /// `(c / |A_H|^θ) mod |A_H|` with probability 1, for the index `c`
+    /// ([`Selection::Enumerated`], [`equilibria`]).
+    Convention(usize),
+    /// The `k`-th seeded random policy: each column drawn uniformly from the simplex
+    /// (a flat Dirichlet) from [`Enumeration::seed`] and `k`.
+    Random(usize),
 }
 
 /// Settings of the fixed-point iteration of eq. 4, validated when set.
@@ -290,6 +311,7 @@ pub struct Backup {
     discount: f64,
     selection: Selection,
     options: FixedPointOptions,
+    enumeration: Enumeration,
 }
 
 impl Backup {
@@ -305,6 +327,33 @@ impl Backup {
             discount,
             selection: human.selection(),
             options: *human.fixed_point(),
+            enumeration: *human.enumeration(),
+        })
+    }
+
+    /// The `i`-th start of this backup's selection at `stage`, or `None` past the last:
+    /// see [`StageRun::resume`].
+    fn start(&self, i: usize, stage: &Stage<'_>) -> Result<Option<Start>> {
+        let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
+        Ok(match (self.selection, i) {
+            (Selection::LiteralStart, 0) | (Selection::PayoffDominant | Selection::Enumerated, 0) => {
+                Some(Start::Literal)
+            }
+            (Selection::UniformStart, 0) | (Selection::PayoffDominant, 1) => Some(Start::Uniform),
+            (Selection::Enumerated, _) => {
+                let skip = usize::from(is_uniform(literal()?, stage.belief.len()));
+                let nh = stage.reward.len() / stage.belief.len();
+                let conventions = self.enumeration.conventions(nh, stage.belief.len());
+                match i + skip {
+                    1 => Some(Start::Uniform),
+                    j if j - 2 < conventions => Some(Start::Convention(j - 2)),
+                    j if j - 2 - conventions < self.enumeration.random_starts() => {
+                        Some(Start::Random(j - 2 - conventions))
+                    }
+                    _ => None,
+                }
+            }
+            _ => None,
         })
     }
 
@@ -342,6 +391,14 @@ impl Backup {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn solve(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
+        self.check_stage(stage)?;
+        let fp = self.run(stage, continuation)?;
+        self.check_strict(&fp, || stage.state.to_string())?;
+        Ok(fp)
+    }
+
+    /// The input checks of [`solve`](Self::solve).
+    fn check_stage(&self, stage: &Stage<'_>) -> Result<()> {
         let nt = stage.belief.len();
         prob::check_distribution("belief", None, stage.belief)?;
         if stage.reward.is_empty() || !stage.reward.len().is_multiple_of(nt) {
@@ -354,8 +411,8 @@ impl Backup {
         prob::check_finite("reward", stage.reward)?;
         let nh = stage.reward.len() / nt;
         match (stage.literal, self.selection) {
-            (None, Selection::UniformStart) => {}
-            (None, _) => return Err(Error::EmptySet { what: "literal policy", context: None }),
+            (None, Selection::UniformStart) => Ok(()),
+            (None, _) => Err(Error::EmptySet { what: "literal policy", context: None }),
             (Some(lit), _) => {
                 if lit.len() != stage.reward.len() {
                     return Err(Error::LengthMismatch {
@@ -367,11 +424,9 @@ impl Backup {
                 for col in lit.chunks(nh) {
                     prob::check_distribution("literal policy", None, col)?;
                 }
+                Ok(())
             }
         }
-        let fp = self.run(stage, continuation)?;
-        self.check_strict(&fp, || stage.state.to_string())?;
-        Ok(fp)
     }
 
     /// [`Error::NotConverged`] for a fixed point with a non-converged run under strict
@@ -446,8 +501,10 @@ pub(crate) enum Mode {
 #[derive(Debug, Clone)]
 pub(crate) struct StageRun {
     mode: Mode,
-    /// The literal-start result of a payoff-dominant selection, once it is known.
-    literal_done: Option<FixedPoint>,
+    /// The selected fixed point of the starts run so far.
+    best: Option<FixedPoint>,
+    /// The index of the next start ([`Backup::start`]).
+    next: usize,
     iter: Option<Iteration>,
 }
 
@@ -545,30 +602,34 @@ impl Iteration {
 
 impl StageRun {
     pub(crate) fn new(mode: Mode) -> Self {
-        Self { mode, literal_done: None, iter: None }
+        Self { mode, best: None, next: 0, iter: None }
     }
 
     /// Runs on until the stage's fixed point is selected (`Some`) or the continuation is
     /// pending (`None`; call again with the same stage once the value it needs exists).
+    ///
+    /// The starts, in order ([`start_policy`]): the literal or the uniform policy alone;
+    /// for [`Selection::PayoffDominant`] the literal then the uniform one (one run when
+    /// they coincide); for [`Selection::Enumerated`] those two, then the conventions and
+    /// the random starts of the backup's [`Enumeration`].
     pub(crate) fn resume(
         &mut self,
         backup: &Backup,
         stage: &Stage<'_>,
         continuation: &mut Resumable<'_>,
     ) -> Result<Option<FixedPoint>> {
-        let n = stage.reward.len();
         let nt = stage.belief.len();
-        let uniform = || vec![1.0 / (n / nt) as f64; n];
         let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
         loop {
             if self.iter.is_none() {
-                let (policy, start) = match (&self.mode, backup.selection, &self.literal_done) {
-                    (Mode::Evaluate(pi), ..) => (pi.clone(), Start::Literal),
-                    (_, Selection::UniformStart, _) => (uniform(), Start::Uniform),
-                    (_, Selection::LiteralStart, _) | (_, Selection::PayoffDominant, None) => {
-                        (literal()?.to_vec(), Start::Literal)
+                let (policy, start) = match &self.mode {
+                    Mode::Evaluate(pi) => (pi.clone(), Start::Literal),
+                    Mode::Select => {
+                        let Some(start) = backup.start(self.next, stage)? else {
+                            return self.best.take().map(Some).ok_or_else(stalled);
+                        };
+                        (start_policy(start, stage, &backup.enumeration)?, start)
                     }
-                    (_, Selection::PayoffDominant, Some(_)) => (uniform(), Start::Uniform),
                 };
                 self.iter = Some(Iteration::new(policy, start, nt));
             }
@@ -583,16 +644,15 @@ impl StageRun {
             }
             let Some(fp) = iter.resume(backup, stage, continuation)? else { return Ok(None) };
             self.iter = None;
-            match (backup.selection, self.literal_done.take()) {
-                (Selection::PayoffDominant, None) => {
-                    if is_uniform(literal()?, nt) {
-                        // The two starts coincide, so do their fixed points: the literal one is kept.
-                        return Ok(Some(fp));
-                    }
-                    self.literal_done = Some(fp);
-                }
-                (Selection::PayoffDominant, Some(lit)) => return Ok(Some(payoff_dominant(lit, fp))),
-                _ => return Ok(Some(fp)),
+            self.next += 1;
+            self.best = Some(match (self.best.take(), fp.start) {
+                (None, _) => fp,
+                (Some(lit), Start::Uniform) => payoff_dominant(lit, fp),
+                (Some(best), _) => enumerated(best, fp),
+            });
+            if backup.selection == Selection::PayoffDominant && self.next == 1 && is_uniform(literal()?, nt) {
+                // The two starts coincide, so do their fixed points: the literal one is kept.
+                return Ok(self.best.take());
             }
         }
     }
@@ -608,6 +668,20 @@ fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> FixedPoint {
     best.iterations = iterations;
     best.nonconverged = nonconverged;
     best
+}
+
+/// The enumerated selection's choice between the best fixed point so far and one from a
+/// convention or random start: the new one only if it converged and is better by more
+/// than [`tol::SELECTION`] (a run stopped at the cap is not an equilibrium), with the
+/// counts of every run.
+fn enumerated(best: FixedPoint, other: FixedPoint) -> FixedPoint {
+    let (runs, iterations, nonconverged) =
+        (best.runs + other.runs, best.iterations + other.iterations, best.nonconverged + other.nonconverged);
+    let mut out = if other.nonconverged == 0 && other.expected > best.expected + tol::SELECTION { other } else { best };
+    out.runs = runs;
+    out.iterations = iterations;
+    out.nonconverged = nonconverged;
+    out
 }
 
 /// Whether an `|A_H| × |Θ|` policy block is the uniform policy bit for bit, so that the
@@ -646,7 +720,9 @@ impl LastStage {
             StageRun::new(mode).resume(&single, stage, &mut zero)?.ok_or_else(stalled)
         };
         let candidates = match (&mode, backup.selection) {
-            (Mode::Select, Selection::PayoffDominant) => {
+            // Every start reaches rule(r) here (Q = r whatever π), so the enumerated
+            // selection runs the payoff-dominant pair only.
+            (Mode::Select, Selection::PayoffDominant | Selection::Enumerated) => {
                 let lit = run(Selection::LiteralStart, Mode::Select)?;
                 let literal = stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?;
                 if is_uniform(literal, stage.belief.len()) {
