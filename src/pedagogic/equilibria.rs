@@ -145,11 +145,11 @@ struct EnumerationData {
 impl TryFrom<EnumerationData> for Enumeration {
     type Error = Error;
     fn try_from(d: EnumerationData) -> Result<Self> {
-        Ok(Self::default()
+        Self::default()
             .with_random_starts(d.random_starts)?
             .with_seed(d.seed)
             .with_max_conventions(d.max_conventions)?
-            .with_tolerance(d.tolerance)?)
+            .with_tolerance(d.tolerance)
     }
 }
 
@@ -168,8 +168,8 @@ impl From<Enumeration> for EnumerationData {
 /// The policy a start iterates from, an `|A_H| × |Θ|` block laid out as `stage.reward`
 /// (column θ is `π(· | θ)`).
 ///
-/// - [`Start::Literal`]: `stage.literal`;
-/// - [`Start::Uniform`]: `1/|A_H|` everywhere;
+/// - the literal start ([`Start::Literal`]) is `stage.literal`;
+/// - the uniform start is `1/|A_H|` everywhere;
 /// - [`Start::Convention`]`(c)`: column θ is the point mass on `(c / |A_H|^θ) mod |A_H|`;
 /// - [`Start::Random`]`(k)`: column θ is `e_a / Σ e`, `e_a = −ln u_a` with `u_a` uniform in
 ///   (0, 1] from the SplitMix64 stream of `(seed, k)`: a flat Dirichlet draw, the same on
