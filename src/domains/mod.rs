@@ -1,12 +1,16 @@
-//! Built-in domains: the two ChefWorld encodings of the paper's §3.
+//! Built-in domains: the two ChefWorld encodings of the paper's §3, and the button game of
+//! its §4.
 //!
 //! - [`ChefWorld`]: the kitchen as the paper's text describes it (spinach, tomatoes,
 //!   bread; only the robot purées and toasts), the setting of Figure 1.
 //! - [`CountChefWorld`]: n ingredients counted up to a cap, the encoding behind Table 1
 //!   ([`CountChefWorld::table1`]).
+//! - [`Buttons`]: press a button, then the robot fetches; the game of conventions.
 
+mod buttons;
 mod chef;
 mod counts;
 
+pub use buttons::{ButtonAction, ButtonPhase, Buttons, Colour};
 pub use chef::{Bread, ChefHumanAction, ChefRobotAction, ChefWorld, Kitchen, Recipe, Spinach, Tomatoes};
 pub use counts::{CountAction, CountChefWorld, CountState, RUIN_REWARD};

@@ -14,10 +14,10 @@ use super::memo::{Key, Memo, ValueMemo};
 use super::{NodeBackup, NodeRun, Observer, Point, Solver, Termination};
 use crate::belief;
 use crate::error::{Error, Result};
-use crate::game::{HumanActionId, NodeId, RobotActionId, StateId, Tables};
+use crate::game::{CirlGame, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::limits::{Meter, bytes};
-use crate::pedagogic::Backup;
+use crate::pedagogic::{Backup, Enumeration, Equilibria};
 
 /// Exact finite-horizon solver: backward induction over the beliefs reachable from
 /// `(s0, b0)`, memoised on `(t, s, b rounded to 1e-10)`. Its solution concept is the
@@ -129,23 +129,108 @@ impl Solver for ExactSolver {
     type Output = TreeSolution;
 
     fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<TreeSolution> {
+        self.with_ctx(tables, observer, |ctx| ctx.solve(tables, self.storage == NodeStorage::All))
+    }
+}
+
+impl ExactSolver {
+    /// Runs `f` on a fresh solve context for `tables`.
+    fn with_ctx<R>(
+        &self,
+        tables: &Arc<Tables>,
+        observer: &mut dyn Observer,
+        f: impl FnOnce(&mut Ctx<'_>) -> Result<R>,
+    ) -> Result<R> {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
         let limits = tables.limits();
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
-        let keep_all = self.storage == NodeStorage::All;
         let mut ctx = Ctx {
             env: Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon },
             values: ValueMemo::new(nt),
             last: LastTurn::new(ns),
-            seen_last: keep_all.then(|| ValueMemo::new(nt)),
+            seen_last: (self.storage == NodeStorage::All).then(|| ValueMemo::new(nt)),
             stats: Stats::default(),
             memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
             work: limits.work_meter("evaluations of Q(π) (exact solver)"),
             observer,
             start: Instant::now(),
         };
+        f(&mut ctx)
+    }
+
+    /// The equilibria of eq. 4 at the node `(turn, state, belief)`, one [`Equilibria`] per
+    /// robot action in the game's order ([`crate::pedagogic::equilibria`] with this solver's rule
+    /// and fixed-point options).
+    ///
+    /// The continuation is this solver's: the values of the next turn's nodes, solved
+    /// with the model's own selection ([`Selection`](crate::pedagogic::Selection)), so
+    /// the enumeration varies the human's policy at this node only (what a one-shot
+    /// deviation of the convention at this node is worth). The root is
+    /// `(0, initial state, prior)`: [`root_equilibria`](Self::root_equilibria).
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] for the literal human (no fixed point);
+    /// [`Error::MissingHorizon`]; [`Error::LengthMismatch`] or a distribution error for the
+    /// belief; [`Error::IdOutOfRange`] for the state; [`Error::Unsupported`] at a terminal
+    /// state or a turn at or past the horizon; the solve's errors and budgets
+    /// ([`ExactSolver`]).
+    ///
+    /// # Example
+    /// The paper's §4 button game ([`Buttons`](crate::domains::Buttons)): the babbling
+    /// equilibrium, then the two separating conventions.
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::domains::Buttons;
+    /// use cirl::pedagogic::{Enumeration, Signalling};
+    /// let game = CompiledGame::new(&Buttons::new(0.0)?)?;
+    /// let solver = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?));
+    /// let root = solver.root_equilibria(&game, &Enumeration::default())?;
+    /// let kinds: Vec<_> = root[0].equilibria.iter().map(|e| e.signalling).collect();
+    /// assert_eq!(kinds, [Signalling::Pooling, Signalling::Separating, Signalling::Separating]);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn equilibria_at<G: CirlGame>(
+        &self,
+        game: &CompiledGame<G>,
+        turn: usize,
+        state: StateId,
+        belief: &[f64],
+        enumeration: &Enumeration,
+    ) -> Result<Vec<Equilibria>> {
+        if self.human.kind() == HumanKind::Literal {
+            return Err(Error::Unsupported {
+                what: "equilibria of the literal human",
+                reason: "her policy is fixed (π_lit), not a fixed point of eq. 4".to_string(),
+            });
+        }
+        let tables = game.tables();
+        tables.check_point("equilibria node", turn, state, belief, tables.horizon())?;
+        self.with_ctx(tables, &mut (), |ctx| ctx.equilibria(turn, state.index(), belief, enumeration))
+    }
+
+    /// [`equilibria_at`](Self::equilibria_at) the root: turn 0, the initial state, the
+    /// prior.
+    ///
+    /// # Errors
+    /// As [`equilibria_at`](Self::equilibria_at).
+    pub fn root_equilibria<G: CirlGame>(
+        &self,
+        game: &CompiledGame<G>,
+        enumeration: &Enumeration,
+    ) -> Result<Vec<Equilibria>> {
+        let t = game.tables();
+        self.equilibria_at(game, 0, t.initial_state(), t.prior().as_slice(), enumeration)
+    }
+}
+
+impl Ctx<'_> {
+    /// The whole solve: the values from the root, then the nodes.
+    fn solve(&mut self, shared: &Arc<Tables>, keep_all: bool) -> Result<TreeSolution> {
+        let (tables, horizon) = (self.env.tables, self.env.horizon);
+        let nt = tables.num_objectives();
+        let ctx = self;
         let s0 = tables.initial_state();
         let (nodes, memo, root) = if tables.terminal_at(s0.index()) {
             (Vec::new(), Memo::default(), None)
@@ -172,9 +257,36 @@ impl Solver for ExactSolver {
         stats.memo_nodes_by_turn = by_turn;
         let done = nodes.len() as u64;
         ctx.observer.progress(&super::progress("exact", "nodes", done, Some(done), ctx.start));
-        let stats = ctx.stats;
+        let stats = std::mem::take(&mut ctx.stats);
         let termination = Termination::backward(horizon, stats.fixed_point_runs, stats.nonconverged_runs);
-        Ok(TreeSolution { tables: Arc::clone(tables), nodes, memo, root, values, horizon, stats, termination })
+        Ok(TreeSolution { tables: Arc::clone(shared), nodes, memo, root, values, horizon, stats, termination })
+    }
+
+    /// The enumeration at `(t, s, b)` for every robot action, with the solver's values as
+    /// the continuation (solved on demand).
+    fn equilibria(&mut self, t: usize, s: usize, b: &[f64], enumeration: &Enumeration) -> Result<Vec<Equilibria>> {
+        let env = self.env;
+        let mut out = Vec::with_capacity(env.tables.nr(s));
+        for r in 0..env.tables.nr(s) {
+            let point = env.point(t, s, b);
+            let stage = point.stage(r, b);
+            let mut cont = |h: HumanActionId, post: &[f64], out: &mut [f64]| -> Result<()> {
+                loop {
+                    let mut missing = None;
+                    let Self { values, last, seen_last, work, .. } = &mut *self;
+                    let key = (t, s, r, h.index());
+                    if continuation(&env, values, last, seen_last, work, &mut missing, key, post, out)? {
+                        return Ok(());
+                    }
+                    let m = missing.ok_or_else(crate::pedagogic::stalled)?;
+                    self.solve_values(m.t, m.s, &m.b)?;
+                }
+            };
+            let found = crate::pedagogic::equilibria(env.backup, &stage, &mut cont, enumeration)?;
+            self.work.add(found.iterations as u64)?;
+            out.push(found);
+        }
+        Ok(out)
     }
 }
 
