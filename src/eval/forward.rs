@@ -1,10 +1,14 @@
-//! Exact forward evaluation by branch enumeration.
+//! Exact forward evaluation by branch enumeration: with the human the policy assumes, with
+//! another human, and with the human who best-responds to the deployed robot.
 
 use nalgebra::DVector;
 
+use super::humans::SimulatedHuman;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, StateId};
-use crate::robot::Policy;
+use crate::game::{CirlGame, CompiledGame, HumanActionId, ObjectiveId, StateId, Tables};
+use crate::human::ChoiceRule;
+use crate::human::rules::{self, ChoiceContext};
+use crate::robot::{Decision, Policy};
 
 /// The exact value of a policy's episodes, per objective.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,24 +55,140 @@ pub struct Evaluation {
 /// # Ok::<(), cirl::Error>(())
 /// ```
 pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy: &P) -> Result<Evaluation> {
+    forward(game, policy, &mut Assumed)
+}
+
+/// The exact expected return of a deployed robot policy against a human who really acts
+/// otherwise: the misspecification evaluation.
+///
+/// The robot is the policy as deployed: at each turn it decides at its own belief, and
+/// updates that belief with eq. 2 using the human policy *it assumes* (its decision's
+/// likelihood, off-path actions leaving it unchanged). The human is `human`, reset to each
+/// true objective θ in turn: at each turn her [`SimulatedHuman::policy`] after the robot's
+/// action gives the branches, and she observes what happened. Every human action she takes
+/// with positive probability and every next state is enumerated, as in [`evaluate`]; a
+/// clone of her follows each branch, so a human with memory (such as
+/// [`humans::Equilibrium`](super::humans::Equilibrium), who tracks the belief her own
+/// solution's robot would hold) is evaluated exactly.
+///
+/// With the human the policy assumes (for a belief-tree solution,
+/// [`humans::Equilibrium`](super::humans::Equilibrium) of that solution, or
+/// [`humans::Literal`](super::humans::Literal) of its literal table), this is
+/// [`evaluate`].
+///
+/// # Errors
+/// As [`evaluate`]; the human's errors ([`Error::WrongGame`] for a human of another game),
+/// and the distribution errors of a human policy with the wrong length or entries.
+///
+/// # Example
+/// The pragmatic robot of Table 1 against the literal human it does not assume, and the
+/// literal robot against the pedagogic human:
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{evaluate_against, humans};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let beta = Boltzmann::new(5.0)?;
+/// let lit_table = LiteralHuman::new(game.tables(), &beta)?;
+/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+/// let literal_human = humans::Literal::new(lit_table.clone());
+/// let pedagogic_human = humans::Equilibrium::new(&cirl, lit_table);
+/// // The assumed pairings are the solvers' own values.
+/// let own = evaluate_against(&game, &cirl, &pedagogic_human)?.expected;
+/// assert!((own - cirl.expected_value()).abs() < 1e-12);
+/// assert!((evaluate_against(&game, &irl, &literal_human)?.expected - irl.expected_value()).abs() < 1e-12);
+/// // Misspecified: the pragmatic robot reads the literal human's actions as signals.
+/// let wrong = evaluate_against(&game, &cirl, &literal_human)?.expected;
+/// assert!(wrong < own);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub fn evaluate_against<G, P, H>(game: &CompiledGame<G>, policy: &P, human: &H) -> Result<Evaluation>
+where
+    G: CirlGame,
+    P: Policy + ?Sized,
+    H: SimulatedHuman + Clone,
+{
+    forward(game, policy, &mut Actual(human.clone()))
+}
+
+/// Who acts in a forward enumeration: her policy at a decision, and her state along a
+/// branch.
+trait Actor: Clone {
+    fn reset(&mut self, tables: &Tables, theta: ObjectiveId) -> Result<()>;
+    fn policy(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, theta: usize) -> Result<DVector<f64>>;
+    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, h: usize, next: StateId) -> Result<()>;
+}
+
+/// The human the decision assumes (stateless).
+#[derive(Clone, Copy)]
+struct Assumed;
+
+impl Actor for Assumed {
+    fn reset(&mut self, _: &Tables, _: ObjectiveId) -> Result<()> {
+        Ok(())
+    }
+    fn policy(&mut self, _: &Tables, _: usize, _: StateId, d: &Decision, theta: usize) -> Result<DVector<f64>> {
+        Ok(d.human_policy.column(theta).into_owned())
+    }
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: &Decision, _: usize, _: StateId) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// A simulated human, checked at every turn.
+#[derive(Clone)]
+struct Actual<H>(H);
+
+impl<H: SimulatedHuman + Clone> Actor for Actual<H> {
+    fn reset(&mut self, tables: &Tables, theta: ObjectiveId) -> Result<()> {
+        self.0.reset(tables, theta)
+    }
+    fn policy(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, _: usize) -> Result<DVector<f64>> {
+        let pi = self.0.policy(tables, t, s, d.robot_action)?;
+        let nh = tables.nh(s.index());
+        if pi.len() != nh {
+            return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
+        }
+        crate::prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
+        Ok(pi)
+    }
+    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, h: usize, next: StateId) -> Result<()> {
+        self.0.observe(tables, t, s, d.robot_action, HumanActionId::new(h), next)
+    }
+}
+
+/// The horizon of a forward enumeration: the policy's, else the game's.
+fn horizon_of<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy: &P) -> Result<usize> {
     game.check("policy", policy.tables())?;
     let tables = policy.tables();
-    let horizon =
-        policy.horizon().or(game.tables().horizon()).ok_or(Error::MissingHorizon { discount: tables.discount() })?;
+    policy.horizon().or(game.tables().horizon()).ok_or(Error::MissingHorizon { discount: tables.discount() })
+}
+
+/// The forward enumeration of [`evaluate`] with `actor` choosing the human's branches.
+fn forward<G, P, A>(game: &CompiledGame<G>, policy: &P, actor: &mut A) -> Result<Evaluation>
+where
+    G: CirlGame,
+    P: Policy + ?Sized,
+    A: Actor,
+{
+    let horizon = horizon_of(game, policy)?;
+    let tables = policy.tables();
     let nt = tables.num_objectives();
     let b0 = policy.prior().clone();
     let mut values = DVector::zeros(nt);
     let mut episodes = 0;
     let limits = tables.limits();
     let mut work = limits.work_meter("decisions of the forward evaluation");
-    // The stack holds (turn, state, belief, probability, discount) entries.
-    let entry_bytes = (std::mem::size_of::<(usize, StateId, DVector<f64>, f64, f64)>() + nt * 8 + 16) as f64;
+    // The stack holds (turn, state, belief, human, probability, discount) entries.
+    let entry_bytes = (std::mem::size_of::<(usize, StateId, DVector<f64>, A, f64, f64)>() + nt * 8 + 16) as f64;
     for theta in 0..nt {
-        // (turn, state, belief, P(prefix), γ^t)
-        let mut stack: Vec<(usize, StateId, DVector<f64>, f64, f64)> =
-            vec![(0, tables.initial_state(), b0.clone(), 1.0, 1.0)];
+        let mut first = actor.clone();
+        first.reset(tables, ObjectiveId::new(theta))?;
+        // (turn, state, belief, her state, P(prefix), γ^t)
+        let mut stack: Vec<(usize, StateId, DVector<f64>, A, f64, f64)> =
+            vec![(0, tables.initial_state(), b0.clone(), first, 1.0, 1.0)];
         let mut total = 0.0;
-        while let Some((t, s, b, p_prefix, disc)) = stack.pop() {
+        while let Some((t, s, b, mut her, p_prefix, disc)) = stack.pop() {
             if t >= horizon || tables.terminal_at(s.index()) {
                 episodes += 1;
                 continue;
@@ -77,19 +197,21 @@ pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy:
             let d = policy.decide(t, s, &b)?;
             crate::robot::check_decision(tables, s, &d)?;
             let r = d.robot_action;
+            let pi = her.policy(tables, t, s, &d, theta)?;
             for h in 0..tables.nh(s.index()) {
-                let p_h = d.human_policy[(h, theta)];
+                let p_h = pi[h];
                 if p_h <= 0.0 {
                     continue;
                 }
-                let post =
-                    crate::robot::online::observe(&d.belief, &d.human_policy, crate::game::HumanActionId::new(h))?;
+                let post = crate::robot::online::observe(&d.belief, &d.human_policy, HumanActionId::new(h))?;
                 let reward = tables.reward_at(s.index(), r.index(), h, theta);
                 let (next, prob) = tables.trans(s.index(), r.index(), h);
                 for (&sn, &p_s) in next.iter().zip(prob) {
                     let p = p_prefix * p_h * p_s;
                     total += p * disc * reward;
-                    stack.push((t + 1, sn, post.clone(), p, disc * tables.discount()));
+                    let mut child = her.clone();
+                    child.observe(tables, t, s, &d, h, sn)?;
+                    stack.push((t + 1, sn, post.clone(), child, p, disc * tables.discount()));
                 }
             }
             limits.check_memory("bytes of the forward evaluation's stack", stack.len() as f64 * entry_bytes)?;
@@ -98,4 +220,137 @@ pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy:
     }
     let expected = b0.dot(&values);
     Ok(Evaluation { values, expected, episodes })
+}
+
+/// The exact expected return of a deployed robot policy against the human who
+/// best-responds to it: Boltzmann (or any choice rule) in the Q of that robot's fixed
+/// strategy.
+///
+/// The robot acts as in [`evaluate_against`]: it decides at its own belief and updates
+/// it with the likelihood it assumes. The human knows θ and the robot's whole strategy,
+/// so she knows its belief at every history; her action values are computed by backward
+/// induction over the robot's history tree (every human action, every next state):
+///
+/// - `Q_BR(n, a_H; θ) = r(s, a_H, a_R(n); θ) + γ·Σ_s' T(s' | s, a_H, a_R(n))·V_BR(n', θ)`,
+///   where `n'` is the history after `a_H` and `s'` (the robot's belief moved by eq. 2
+///   with its own likelihood), and `V_BR = 0` at the horizon and at terminal states;
+/// - `π_BR(· | n; θ) = rule(Q_BR(n, ·; θ))`, and `V_BR(n; θ) = Σ_aH π_BR·Q_BR`.
+///
+/// With the rational rule she is the robot's best teammate given its strategy (uniform
+/// over ties): her value is at least that of any other human against the same robot.
+/// [`Evaluation::episodes`] counts the histories' leaves.
+///
+/// # Errors
+/// As [`evaluate`]; the rule's errors; [`Error::BudgetExceeded`] past the game's memory
+/// budget (the history tree) or work budget (one step per decision).
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{evaluate_against, evaluate_best_response, humans};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let beta = Boltzmann::new(5.0)?;
+/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+/// // A rational best response to the literal robot does at least as well as the literal
+/// // human the robot assumes.
+/// let br = evaluate_best_response(&game, &irl, &Rational)?.expected;
+/// let lit = evaluate_against(&game, &irl, &humans::Literal::new(LiteralHuman::new(game.tables(), &beta)?))?;
+/// assert!(br >= lit.expected - 1e-12);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub fn evaluate_best_response<G, P>(game: &CompiledGame<G>, policy: &P, rule: &dyn ChoiceRule) -> Result<Evaluation>
+where
+    G: CirlGame,
+    P: Policy + ?Sized,
+{
+    let horizon = horizon_of(game, policy)?;
+    let tables = policy.tables();
+    let nt = tables.num_objectives();
+    let tree = HistoryTree::build(tables, policy, horizon)?;
+    let mut values = DVector::zeros(nt);
+    let mut v = vec![0.0; tree.nodes.len()];
+    let (mut q, mut pi) = (Vec::new(), Vec::new());
+    for theta in 0..nt {
+        // Children come after their parent: one backward sweep.
+        for (i, node) in tree.nodes.iter().enumerate().rev() {
+            let (s, r) = (node.state.index(), node.robot_action);
+            let nh = tables.nh(s);
+            q.clear();
+            q.resize(nh, 0.0);
+            pi.resize(nh, 0.0);
+            for &(h, p_s, child) in &node.children {
+                q[h] += p_s * child.map_or(0.0, |c| v[c]);
+            }
+            for (h, qh) in q.iter_mut().enumerate() {
+                *qh = tables.reward_at(s, r, h, theta) + tables.discount() * *qh;
+            }
+            rules::apply(rule, &ChoiceContext::new(ObjectiveId::new(theta), node.state), &q, &mut pi[..nh])?;
+            v[i] = pi[..nh].iter().zip(&q).map(|(p, q)| p * q).sum();
+        }
+        values[theta] = match tree.nodes.first() {
+            Some(_) => super::check_return("an objective's expected return (best response)", v[0])?,
+            None => 0.0,
+        };
+    }
+    let expected = policy.prior().dot(&values);
+    Ok(Evaluation { values, expected, episodes: tree.leaves })
+}
+
+/// The deployed robot's histories: one node per (turn, state, robot belief) reached
+/// through any human action and next state, children after their parent.
+struct HistoryTree {
+    nodes: Vec<HistoryNode>,
+    leaves: usize,
+}
+
+struct HistoryNode {
+    state: StateId,
+    robot_action: usize,
+    /// `(human action, T(s' | …), child node)`: `None` at the horizon or a terminal state.
+    children: Vec<(usize, f64, Option<usize>)>,
+}
+
+impl HistoryTree {
+    fn build<P: Policy + ?Sized>(tables: &Tables, policy: &P, horizon: usize) -> Result<Self> {
+        let limits = tables.limits();
+        let mut work = limits.work_meter("decisions of the best-response evaluation");
+        let mut memory = limits.memory_meter("bytes of the best-response evaluation's history tree");
+        let mut tree = Self { nodes: Vec::new(), leaves: 0 };
+        let s0 = tables.initial_state();
+        if horizon == 0 || tables.terminal_at(s0.index()) {
+            return Ok(tree);
+        }
+        // (node index, turn, belief): nodes whose decision is not made yet.
+        let mut pending = vec![(0usize, 0usize, policy.prior().clone())];
+        tree.nodes.push(HistoryNode { state: s0, robot_action: 0, children: Vec::new() });
+        while let Some((i, t, b)) = pending.pop() {
+            work.add(1)?;
+            let s = tree.nodes[i].state;
+            let d = policy.decide(t, s, &b)?;
+            crate::robot::check_decision(tables, s, &d)?;
+            let r = d.robot_action.index();
+            let mut children = Vec::new();
+            for h in 0..tables.nh(s.index()) {
+                let post = crate::robot::online::observe(&d.belief, &d.human_policy, HumanActionId::new(h))?;
+                let (next, prob) = tables.trans(s.index(), r, h);
+                for (&sn, &p_s) in next.iter().zip(prob) {
+                    let child = if t + 1 < horizon && !tables.terminal_at(sn.index()) {
+                        let c = tree.nodes.len();
+                        memory.add((std::mem::size_of::<HistoryNode>() + 64) as u64)?;
+                        tree.nodes.push(HistoryNode { state: sn, robot_action: 0, children: Vec::new() });
+                        pending.push((c, t + 1, post.clone()));
+                        Some(c)
+                    } else {
+                        tree.leaves += 1;
+                        None
+                    };
+                    memory.add(std::mem::size_of::<(usize, f64, Option<usize>)>() as u64)?;
+                    children.push((h, p_s, child));
+                }
+            }
+            tree.nodes[i].robot_action = r;
+            tree.nodes[i].children = children;
+        }
+        Ok(tree)
+    }
 }

@@ -2,6 +2,9 @@
 //!
 //! - [`evaluate`]: the exact expected value of any [`Policy`](crate::robot::Policy)'s episodes, by enumerating
 //!   every human and nature branch and re-deriving the robot's belief with eq. 2;
+//! - [`evaluate_against`] and [`evaluate_best_response`]: the same exact enumeration with
+//!   a human who really acts otherwise than the robot assumes (misspecification), or who
+//!   best-responds to the deployed robot's strategy;
 //! - [`rollout`]: a seeded Monte Carlo episode for a given true objective;
 //! - [`most_likely_episode`]: the single most probable episode for a true objective;
 //! - [`closed_loop`]: an episode of an online [`Robot`](crate::robot::Robot) against a
@@ -21,7 +24,7 @@ pub mod humans;
 mod simulate;
 
 pub use closed_loop::closed_loop;
-pub use forward::{Evaluation, evaluate};
+pub use forward::{Evaluation, evaluate, evaluate_against, evaluate_best_response};
 pub use simulate::{most_likely_episode, rollout};
 
 use rand::SeedableRng;
