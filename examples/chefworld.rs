@@ -39,7 +39,9 @@
 //! `nonconverged` the fixed-point runs that did not converge, plus 1 if the sweeps stopped
 //! above the residual tolerance; for POMCP, `nodes` is the tree size, `nonconverged` is 0,
 //! `values` holds each objective's mean return under the chosen action (`null` if never
-//! drawn in the window) and `expected` the value estimate, with its standard error.
+//! drawn in the window) and `expected` the search's mean return with its standard error:
+//! a search statistic, not the value of the POMCP policy (`Search::value`,
+//! `docs/research.md`; `examples/pomcp_estimates` estimates that value honestly).
 
 use std::process::ExitCode;
 
@@ -365,7 +367,8 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
                 nonconverged: 0,
                 first_robot_action: Some(s.robot_action),
                 detail: format!(
-                    "{} simulations, {} tree nodes, estimate {:.6} ± {:.6} (standard error)",
+                    "{} simulations, {} tree nodes, search mean return {:.6} ± {:.6} (standard error; a search \
+                     statistic, not the policy's value: docs/research.md)",
                     s.simulations,
                     s.tree_nodes,
                     s.value,

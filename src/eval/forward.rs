@@ -5,10 +5,10 @@ use nalgebra::DVector;
 
 use super::humans::SimulatedHuman;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, HumanActionId, ObjectiveId, StateId, Tables};
+use crate::game::{CirlGame, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::ChoiceRule;
 use crate::human::rules::{self, ChoiceContext};
-use crate::robot::{Decision, Policy};
+use crate::robot::{Decision, Policy, Robot};
 
 /// The exact value of a policy's episodes, per objective.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,7 +55,8 @@ pub struct Evaluation {
 /// # Ok::<(), cirl::Error>(())
 /// ```
 pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy: &P) -> Result<Evaluation> {
-    forward(game, policy, &mut Assumed)
+    let (robot, horizon) = deploy(game, policy)?;
+    forward(policy.tables(), horizon, policy.prior(), &robot, &Assumed)
 }
 
 /// The exact expected return of a deployed robot policy against a human who really acts
@@ -108,15 +109,126 @@ where
     P: Policy + ?Sized,
     H: SimulatedHuman + Clone,
 {
-    forward(game, policy, &mut Actual(human.clone()))
+    let (robot, horizon) = deploy(game, policy)?;
+    forward(policy.tables(), horizon, policy.prior(), &robot, &Actual(human.clone()))
+}
+
+/// The exact expected return of an online robot against a human, by forward
+/// enumeration: the value of the robot's policy as it is deployed.
+///
+/// At every history the robot (a clone of `robot`, reset at the start of each θ's
+/// enumeration) chooses its action with [`Robot::act`]; every human action the human
+/// takes with positive probability and every next state is a branch, and a clone of the
+/// robot and of the human follows each, after [`Robot::observe`] and
+/// [`SimulatedHuman::observe`]. A robot whose actions depend only on what it observed
+/// (such as [`PomcpRobot`](crate::solver::PomcpRobot), whose search at turn `t` is seeded
+/// with its seed plus `t`) thus gets its exact value; [`estimate`](super::estimate)
+/// samples the same quantity.
+///
+/// The cost is one [`Robot::act`] per history: for a replanning robot, one search per
+/// history.
+///
+/// # Errors
+/// [`Error::MissingHorizon`] if the game has no horizon; the robot's and the human's
+/// errors; a human policy that is not a distribution over the state's actions;
+/// [`Error::BudgetExceeded`] past the game's budgets (one step per history);
+/// [`Error::NonFinite`] if a value overflows.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{evaluate_against, evaluate_robot, humans};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?;
+/// let lit = humans::Literal::new(LiteralHuman::new(game.tables(), &Boltzmann::new(5.0)?)?);
+/// // A belief robot acting through a solution is that solution, deployed.
+/// let online = evaluate_robot(&game, &BeliefRobot::new(&sol), &lit)?;
+/// assert!((online.expected - evaluate_against(&game, &sol, &lit)?.expected).abs() < 1e-12);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub fn evaluate_robot<G, R, H>(game: &CompiledGame<G>, robot: &R, human: &H) -> Result<Evaluation>
+where
+    G: CirlGame,
+    R: Robot + Clone,
+    H: SimulatedHuman + Clone,
+{
+    let tables = game.tables();
+    let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
+    let mut online = Online(robot.clone());
+    online.0.reset(tables)?;
+    forward(tables, horizon, tables.prior(), &online, &Actual(human.clone()))
+}
+
+/// The robot of a forward enumeration: its action at a history, and its state along a
+/// branch.
+trait Deployed: Clone {
+    /// The robot's action, and the decision behind it when it has one (a policy's).
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)>;
+    /// After the human's action `h` and the next state.
+    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, h: usize, next: StateId) -> Result<()>;
+}
+
+/// A policy deployed: it decides at its own belief and updates it with its decision's
+/// likelihood.
+struct Deploy<'p, P: ?Sized> {
+    policy: &'p P,
+    belief: DVector<f64>,
+    decision: Option<Decision>,
+}
+
+impl<P: ?Sized> Clone for Deploy<'_, P> {
+    fn clone(&self) -> Self {
+        Self { policy: self.policy, belief: self.belief.clone(), decision: self.decision.clone() }
+    }
+}
+
+impl<P: Policy + ?Sized> Deployed for Deploy<'_, P> {
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
+        let d = self.policy.decide(t, s, &self.belief)?;
+        crate::robot::check_decision(tables, s, &d)?;
+        let r = d.robot_action.index();
+        self.decision = Some(d.clone());
+        Ok((r, Some(d)))
+    }
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: usize, _: StateId) -> Result<()> {
+        let d = self.decision.take().ok_or_else(crate::pedagogic::stalled)?;
+        self.belief = crate::robot::online::observe(&d.belief, &d.human_policy, HumanActionId::new(h))?;
+        Ok(())
+    }
+}
+
+/// An online robot.
+#[derive(Clone)]
+struct Online<R>(R);
+
+impl<R: Robot + Clone> Deployed for Online<R> {
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
+        let r = self.0.act(tables, t, s)?;
+        let nr = tables.nr(s.index());
+        if r.index() >= nr {
+            return Err(Error::IdOutOfRange { what: "robot action", index: r.index(), len: nr });
+        }
+        Ok((r.index(), None))
+    }
+    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, h: usize, next: StateId) -> Result<()> {
+        self.0.observe(tables, t, s, HumanActionId::new(h), next)
+    }
 }
 
 /// Who acts in a forward enumeration: her policy at a decision, and her state along a
 /// branch.
 trait Actor: Clone {
     fn reset(&mut self, tables: &Tables, theta: ObjectiveId) -> Result<()>;
-    fn policy(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, theta: usize) -> Result<DVector<f64>>;
-    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, h: usize, next: StateId) -> Result<()>;
+    fn policy(
+        &mut self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        r: usize,
+        d: Option<&Decision>,
+        theta: usize,
+    ) -> Result<DVector<f64>>;
+    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, r: usize, h: usize, next: StateId) -> Result<()>;
 }
 
 /// The human the decision assumes (stateless).
@@ -127,10 +239,18 @@ impl Actor for Assumed {
     fn reset(&mut self, _: &Tables, _: ObjectiveId) -> Result<()> {
         Ok(())
     }
-    fn policy(&mut self, _: &Tables, _: usize, _: StateId, d: &Decision, theta: usize) -> Result<DVector<f64>> {
-        Ok(d.human_policy.column(theta).into_owned())
+    fn policy(
+        &mut self,
+        _: &Tables,
+        _: usize,
+        _: StateId,
+        _: usize,
+        d: Option<&Decision>,
+        theta: usize,
+    ) -> Result<DVector<f64>> {
+        Ok(d.ok_or_else(crate::pedagogic::stalled)?.human_policy.column(theta).into_owned())
     }
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: &Decision, _: usize, _: StateId) -> Result<()> {
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: usize, _: usize, _: StateId) -> Result<()> {
         Ok(())
     }
 }
@@ -143,8 +263,16 @@ impl<H: SimulatedHuman + Clone> Actor for Actual<H> {
     fn reset(&mut self, tables: &Tables, theta: ObjectiveId) -> Result<()> {
         self.0.reset(tables, theta)
     }
-    fn policy(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, _: usize) -> Result<DVector<f64>> {
-        let pi = self.0.policy(tables, t, s, d.robot_action)?;
+    fn policy(
+        &mut self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        r: usize,
+        _: Option<&Decision>,
+        _: usize,
+    ) -> Result<DVector<f64>> {
+        let pi = self.0.policy(tables, t, s, RobotActionId::new(r))?;
         let nh = tables.nh(s.index());
         if pi.len() != nh {
             return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
@@ -152,8 +280,8 @@ impl<H: SimulatedHuman + Clone> Actor for Actual<H> {
         crate::prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
         Ok(pi)
     }
-    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, d: &Decision, h: usize, next: StateId) -> Result<()> {
-        self.0.observe(tables, t, s, d.robot_action, HumanActionId::new(h), next)
+    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, r: usize, h: usize, next: StateId) -> Result<()> {
+        self.0.observe(tables, t, s, RobotActionId::new(r), HumanActionId::new(h), next)
     }
 }
 
@@ -164,61 +292,68 @@ fn horizon_of<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy: &
     policy.horizon().or(game.tables().horizon()).ok_or(Error::MissingHorizon { discount: tables.discount() })
 }
 
-/// The forward enumeration of [`evaluate`] with `actor` choosing the human's branches.
-fn forward<G, P, A>(game: &CompiledGame<G>, policy: &P, actor: &mut A) -> Result<Evaluation>
-where
-    G: CirlGame,
-    P: Policy + ?Sized,
-    A: Actor,
-{
+/// A policy deployed with its prior, and its horizon.
+fn deploy<'p, G: CirlGame, P: Policy + ?Sized>(
+    game: &CompiledGame<G>,
+    policy: &'p P,
+) -> Result<(Deploy<'p, P>, usize)> {
     let horizon = horizon_of(game, policy)?;
-    let tables = policy.tables();
+    Ok((Deploy { policy, belief: policy.prior().clone(), decision: None }, horizon))
+}
+
+/// The forward enumeration: for every θ, every episode of `robot` against `actor`,
+/// weighted by its probability, from the initial state; the values are averaged over
+/// `prior`.
+fn forward<R: Deployed, A: Actor>(
+    tables: &Tables,
+    horizon: usize,
+    prior: &DVector<f64>,
+    robot: &R,
+    actor: &A,
+) -> Result<Evaluation> {
     let nt = tables.num_objectives();
-    let b0 = policy.prior().clone();
     let mut values = DVector::zeros(nt);
     let mut episodes = 0;
     let limits = tables.limits();
     let mut work = limits.work_meter("decisions of the forward evaluation");
-    // The stack holds (turn, state, belief, human, probability, discount) entries.
-    let entry_bytes = (std::mem::size_of::<(usize, StateId, DVector<f64>, A, f64, f64)>() + nt * 8 + 16) as f64;
+    // The stack holds (turn, state, robot, human, probability, discount) entries.
+    let entry_bytes = (std::mem::size_of::<(usize, StateId, R, A, f64, f64)>() + nt * 8 + 16) as f64;
     for theta in 0..nt {
         let mut first = actor.clone();
         first.reset(tables, ObjectiveId::new(theta))?;
-        // (turn, state, belief, her state, P(prefix), γ^t)
-        let mut stack: Vec<(usize, StateId, DVector<f64>, A, f64, f64)> =
-            vec![(0, tables.initial_state(), b0.clone(), first, 1.0, 1.0)];
+        // (turn, state, the robot's state, her state, P(prefix), γ^t)
+        let mut stack: Vec<(usize, StateId, R, A, f64, f64)> =
+            vec![(0, tables.initial_state(), robot.clone(), first, 1.0, 1.0)];
         let mut total = 0.0;
-        while let Some((t, s, b, mut her, p_prefix, disc)) = stack.pop() {
+        while let Some((t, s, mut robot, mut her, p_prefix, disc)) = stack.pop() {
             if t >= horizon || tables.terminal_at(s.index()) {
                 episodes += 1;
                 continue;
             }
             work.add(1)?;
-            let d = policy.decide(t, s, &b)?;
-            crate::robot::check_decision(tables, s, &d)?;
-            let r = d.robot_action;
-            let pi = her.policy(tables, t, s, &d, theta)?;
+            let (r, d) = robot.act(tables, t, s)?;
+            let pi = her.policy(tables, t, s, r, d.as_ref(), theta)?;
             for h in 0..tables.nh(s.index()) {
                 let p_h = pi[h];
                 if p_h <= 0.0 {
                     continue;
                 }
-                let post = crate::robot::online::observe(&d.belief, &d.human_policy, HumanActionId::new(h))?;
-                let reward = tables.reward_at(s.index(), r.index(), h, theta);
-                let (next, prob) = tables.trans(s.index(), r.index(), h);
+                let reward = tables.reward_at(s.index(), r, h, theta);
+                let (next, prob) = tables.trans(s.index(), r, h);
                 for (&sn, &p_s) in next.iter().zip(prob) {
                     let p = p_prefix * p_h * p_s;
                     total += p * disc * reward;
-                    let mut child = her.clone();
-                    child.observe(tables, t, s, &d, h, sn)?;
-                    stack.push((t + 1, sn, post.clone(), child, p, disc * tables.discount()));
+                    let (mut robot, mut child) = (robot.clone(), her.clone());
+                    robot.observe(tables, t, s, h, sn)?;
+                    child.observe(tables, t, s, r, h, sn)?;
+                    stack.push((t + 1, sn, robot, child, p, disc * tables.discount()));
                 }
             }
             limits.check_memory("bytes of the forward evaluation's stack", stack.len() as f64 * entry_bytes)?;
         }
         values[theta] = super::check_return("an objective's expected return (forward evaluation)", total)?;
     }
-    let expected = b0.dot(&values);
+    let expected = prior.dot(&values);
     Ok(Evaluation { values, expected, episodes })
 }
 

@@ -9,7 +9,9 @@
 //! - [`most_likely_episode`]: the single most probable episode for a true objective;
 //! - [`closed_loop`]: an episode of an online [`Robot`](crate::robot::Robot) against a
 //!   [`SimulatedHuman`](humans::SimulatedHuman) who may follow another model than the
-//!   robot assumes ([`humans`]).
+//!   robot assumes ([`humans`]);
+//! - [`evaluate_robot`] and [`estimate`]: an online robot's value against a simulated
+//!   human, exactly by enumeration or from closed-loop episodes with a standard error.
 //!
 //! Every function takes the [`CompiledGame`](crate::game::CompiledGame) and the true objective in the user's types,
 //! checks that the policy or robot belongs to that game ([`crate::Error::WrongGame`]), and
@@ -19,12 +21,14 @@
 //! release of `rand_pcg` 0.10.
 
 mod closed_loop;
+mod estimate;
 mod forward;
 pub mod humans;
 mod simulate;
 
 pub use closed_loop::closed_loop;
-pub use forward::{Evaluation, evaluate, evaluate_against, evaluate_best_response};
+pub use estimate::{Estimate, estimate};
+pub use forward::{Evaluation, evaluate, evaluate_against, evaluate_best_response, evaluate_robot};
 pub use simulate::{most_likely_episode, rollout};
 
 use rand::SeedableRng;

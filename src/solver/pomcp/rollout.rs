@@ -35,7 +35,11 @@ pub enum Rollout {
     Uniform,
     /// The full-information team game of the sampled θ: the robot takes
     /// `argmax_aR Σ_aH π_lit·Q_lit` and the human samples π_lit (a heuristic; the robot
-    /// in the tree never sees θ).
+    /// in the tree never sees θ). It is the default because it guides the search well
+    /// (on seed ChefWorld at horizon 5 its POMCP policy reaches the exact optimum, the
+    /// uniform rollout's does not), but its returns are optimistic: the rollout robot
+    /// knows θ, so a root estimate from a search that ends mostly in rollouts can exceed
+    /// what any robot earns ([`Search::value`](super::Search::value)).
     #[default]
     Literal,
     /// A user policy.

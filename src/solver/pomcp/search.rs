@@ -38,9 +38,19 @@ use crate::solver::{Concept, Observer, Status, Termination};
 pub struct Search {
     /// The robot action with the highest mean return (the first on ties).
     pub robot_action: RobotActionId,
-    /// Its mean return: the value estimate.
+    /// Its mean return over the search's own simulations (the window of
+    /// [`ActionValue::mean`]): a search statistic, **not** the value of the robot's
+    /// policy. It is biased both ways. The literal rollout lets the rollout robot know θ,
+    /// which makes it optimistic: on seed ChefWorld at horizon 8 (literal human, β = 5,
+    /// 20 000 simulations) it is 0.9565 ± 0.0039 while no robot can earn more than the
+    /// exact optimum 0.9272. The UCB exploration below the root makes it pessimistic: at
+    /// horizon 5 it is 0.7455 ± 0.0097 while the POMCP policy's exact value is 0.8634. For
+    /// the policy's value use [`crate::eval::estimate`] (closed-loop episodes of a
+    /// [`PomcpRobot`](super::PomcpRobot), unbiased with an honest standard error) or
+    /// [`crate::eval::evaluate_robot`] (exact). `docs/research.md` has the numbers.
     pub value: f64,
-    /// Its standard error (`None` below 2 returns).
+    /// The standard error of that mean (`None` below 2 returns): the sampling noise of
+    /// the search statistic, not its distance to the policy's value.
     pub std_error: Option<f64>,
     /// Every root robot action's statistics.
     pub actions: Vec<ActionValue>,
