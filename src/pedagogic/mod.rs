@@ -34,7 +34,7 @@ use crate::{prob, tol};
 
 mod equilibria;
 
-pub use equilibria::{Enumeration, Equilibria, Equilibrium, Signalling, equilibria, start_policy};
+pub use equilibria::{Enumeration, Equilibria, Equilibrium, MAX_STARTS, Signalling, equilibria, start_policy};
 
 /// The continuation of a stage: `continuation(a_H, b', out)` writes
 /// `out[θ] = Σ_s' T(s' | s, a_H, a_R)·V_{t+1}(s', b')[θ]`, or fails (a deeper node's error).
