@@ -459,6 +459,37 @@ mod tests {
     }
 
     #[test]
+    fn bad_stages_are_errors() {
+        let human = crate::human::HumanModel::pedagogic(crate::human::Rational);
+        let backup = Backup::new(&human, 1.0).unwrap();
+        let mut zero = |_: HumanActionId, _: &[f64], out: &mut [f64]| {
+            out.fill(0.0);
+            Ok(())
+        };
+        let e = Enumeration::default();
+        let s0 = crate::game::StateId::new(0);
+        let lit = [0.5; 4];
+        let bad = [
+            Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 3], literal: Some(&lit) },
+            Stage { state: s0, belief: &[0.7, 0.7], reward: &[0.0; 4], literal: Some(&lit) },
+            Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0, f64::NAN, 0.0, 0.0], literal: Some(&lit) },
+            Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 4], literal: None },
+            Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[1.0, 1.0, 0.5, 0.5]) },
+        ];
+        for stage in bad {
+            assert!(equilibria(&backup, &stage, &mut zero, &e).is_err(), "{stage:?}");
+        }
+        // A continuation's error is passed on.
+        let stage = Stage { state: s0, belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&lit) };
+        let mut failing =
+            |_: HumanActionId, _: &[f64], _: &mut [f64]| Err(Error::EmptySet { what: "a test value", context: None });
+        assert!(matches!(
+            equilibria(&backup, &stage, &mut failing, &e),
+            Err(Error::EmptySet { what: "a test value", .. })
+        ));
+    }
+
+    #[test]
     fn conventions_cover_every_map_once() {
         let stage =
             Stage { state: crate::game::StateId::new(0), belief: &[0.2, 0.3, 0.5], reward: &[0.0; 6], literal: None };
