@@ -468,20 +468,7 @@ fn sweep(
             for r in 0..nr {
                 let col = (tables.pair_offset[s] + r * nh) * nt + th * nh;
                 for h in 0..nh {
-                    let (next, prob) = tables.trans(s, r, h);
-                    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v_next[sn.index() * nt + th]).sum();
-                    let value = tables.reward_at(s, r, h, th) + gamma * cont;
-                    if !value.is_finite() {
-                        return Err(Error::NonFinite {
-                            what: "a literal human's Q value",
-                            context: Some(format!(
-                                "{}, robot action {r}, human action {h}, objective {th}",
-                                StateId::new(s)
-                            )),
-                            value,
-                        });
-                    }
-                    q[col + h] = value;
+                    q[col + h] = q_value(tables, (s, r, h, th), gamma, v_next, "a literal human's Q value")?;
                 }
                 let (qc, pc) = (&q[col..col + nh], &mut policy[col..col + nh]);
                 rules::apply(rule, &ctx, qc, pc)?;
@@ -492,6 +479,29 @@ fn sweep(
         }
     }
     Ok(())
+}
+
+/// `r(s, a_H, a_R; θ) + γ·Σ_s' T(s' | s, a_H, a_R)·v(s'; θ)` for `(s, a_R, a_H, θ)`, with
+/// `v` laid out `s'·|Θ| + θ`; [`Error::NonFinite`] (`what`) if it overflows.
+fn q_value(
+    tables: &Tables,
+    (s, r, h, th): (usize, usize, usize, usize),
+    gamma: f64,
+    v: &[f64],
+    what: &'static str,
+) -> Result<f64> {
+    let nt = tables.num_objectives();
+    let (next, prob) = tables.trans(s, r, h);
+    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v[sn.index() * nt + th]).sum();
+    let value = tables.reward_at(s, r, h, th) + gamma * cont;
+    if !value.is_finite() {
+        return Err(Error::NonFinite {
+            what,
+            context: Some(format!("{}, robot action {r}, human action {h}, objective {th}", StateId::new(s))),
+            value,
+        });
+    }
+    Ok(value)
 }
 
 /// One value-iteration sweep of the team-optimal table: `q = r + γ_H·T·v` for every
@@ -509,20 +519,8 @@ fn optimal_sweep(tables: &Tables, discount: f64, v: &[f64], q: &mut [f64], v_new
         let (nr, nh) = (tables.nr(s), tables.nh(s));
         for r in 0..nr {
             for h in 0..nh {
-                let (next, prob) = tables.trans(s, r, h);
                 for th in 0..nt {
-                    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v[sn.index() * nt + th]).sum();
-                    let value = tables.reward_at(s, r, h, th) + discount * cont;
-                    if !value.is_finite() {
-                        return Err(Error::NonFinite {
-                            what: "a team-optimal literal human's Q value",
-                            context: Some(format!(
-                                "{}, robot action {r}, human action {h}, objective {th}",
-                                StateId::new(s)
-                            )),
-                            value,
-                        });
-                    }
+                    let value = q_value(tables, (s, r, h, th), discount, v, "a team-optimal literal human's Q value")?;
                     q[(tables.pair_offset[s] + r * nh) * nt + th * nh + h] = value;
                     out[th] = out[th].max(value);
                 }
