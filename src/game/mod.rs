@@ -16,7 +16,7 @@ pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, Sta
 pub use tables::Tables;
 #[cfg(feature = "serde")]
 pub(crate) use tables::outside_point;
-pub use tabular::{TabularGame, TabularState};
+pub use tabular::{Label, TabularGame, TabularState};
 
 use std::fmt::Debug;
 use std::hash::Hash;

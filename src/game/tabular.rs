@@ -40,6 +40,19 @@ impl TabularState {
     }
 }
 
+/// What [`TabularGame::from_compiled`] asks a name for.
+#[derive(Debug)]
+pub enum Label<'a, G: CirlGame> {
+    /// A state.
+    State(&'a G::State),
+    /// A human action.
+    Human(&'a G::HumanAction),
+    /// A robot action.
+    Robot(&'a G::RobotAction),
+    /// An objective.
+    Objective(&'a G::Objective),
+}
+
 /// A finite CIRL game given as explicit tables: states, action sets and objectives named
 /// by strings, transitions and rewards as nested vectors. It implements [`CirlGame`] with
 /// `String` labels, so typed episodes show the names.
@@ -177,6 +190,73 @@ impl TabularGame {
             check_state(s, objectives.len(), ns)?;
         }
         Ok(Self { objectives, states, initial, prior, discount, horizon, index })
+    }
+
+    /// The tabular form of any compiled game: its reachable states in the compiled order,
+    /// their actions, transitions and rewards, the prior, γ and the horizon, with every
+    /// state, action and objective named by `label`. Compiling the result gives the same
+    /// tables (so the same values from every solver).
+    ///
+    /// # Errors
+    /// [`Error::DuplicateLabel`] if `label` gives two states, two actions of one state or
+    /// two objectives the same name; the checks of [`TabularGame::new`].
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::game::{Label, TabularGame};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let named = |l: Label<'_, CountChefWorld>| match l {
+    ///     Label::State(s) => s.to_string(),
+    ///     Label::Human(a) | Label::Robot(a) => a.to_string(),
+    ///     Label::Objective(o) => CountChefWorld::recipe_name(o),
+    /// };
+    /// let table = TabularGame::from_compiled(&game, named)?;
+    /// assert_eq!(table.states()[0].name, "0,0,0");
+    /// let again = CompiledGame::new(&table)?;
+    /// let solve = |human: HumanModel| ExactSolver::new(human);
+    /// let v = solve(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&again)?.expected_value();
+    /// assert!((v - 0.9727).abs() < 5e-5);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn from_compiled<G: CirlGame>(
+        game: &super::CompiledGame<G>,
+        label: impl Fn(Label<'_, G>) -> String,
+    ) -> Result<Self> {
+        use super::{ActionPair, HumanActionId, ObjectiveId, RobotActionId};
+        let t = game.tables();
+        let objectives: Vec<String> = game.objectives().iter().map(|o| label(Label::Objective(o))).collect();
+        let mut states = Vec::with_capacity(t.num_states());
+        for s in t.states() {
+            let name = label(Label::State(game.state(s)?));
+            if t.is_terminal(s)? {
+                states.push(TabularState::terminal(name));
+                continue;
+            }
+            let human_actions: Vec<String> = game.human_actions(s)?.iter().map(|a| label(Label::Human(a))).collect();
+            let robot_actions: Vec<String> = game.robot_actions(s)?.iter().map(|a| label(Label::Robot(a))).collect();
+            let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
+            for r in 0..robot_actions.len() {
+                let (mut tr, mut rw) = (Vec::new(), Vec::new());
+                for h in 0..human_actions.len() {
+                    let pair = ActionPair::new(RobotActionId::new(r), HumanActionId::new(h));
+                    let (next, p) = t.transition(s, pair)?;
+                    tr.push(next.iter().map(|n| n.index()).zip(p.iter().copied()).collect());
+                    rw.push(t.objectives().map(|o: ObjectiveId| t.reward(s, pair, o)).collect::<Result<Vec<f64>>>()?);
+                }
+                transitions.push(tr);
+                rewards.push(rw);
+            }
+            states.push(TabularState { name, terminal: false, human_actions, robot_actions, transitions, rewards });
+        }
+        Self::new(
+            objectives,
+            states,
+            t.initial_state().index(),
+            t.prior().iter().copied().collect(),
+            t.discount(),
+            t.horizon(),
+        )
     }
 
     /// The objectives' names.
