@@ -59,7 +59,8 @@ pub fn lines(
         let pad = ((b - a) * 0.05).max(1e-3);
         (a - pad, b + pad)
     });
-    let pad_x = ((x1 - x0) * 0.05).max(0.05);
+    // Categorical x (tick labels given): half a category on each side.
+    let pad_x = if x_labels.is_some() { 0.5 } else { ((x1 - x0) * 0.05).max(0.05) };
     let root = SVGBackend::new(path, (800, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
     let mut chart = ChartBuilder::on(&root)
@@ -77,7 +78,7 @@ pub fn lines(
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(x_desc).y_desc(y_desc).x_label_formatter(&formatter);
     if let Some(l) = x_labels {
-        mesh.x_labels(l.len() * 4 + 1);
+        mesh.x_labels(2 * l.len() + 2);
     }
     mesh.draw().map_err(draw_err)?;
     for (i, s) in series.iter().enumerate() {

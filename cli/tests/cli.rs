@@ -1,0 +1,312 @@
+//! The `cirl` tool end to end: the shipped game files, every subcommand, bad input and
+//! exit codes, resumed sweeps, and the figures.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use cirl::domains::{Buttons, ChefWorld, CountChefWorld};
+use cirl::prelude::*;
+
+fn cirl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cirl"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .expect("the cirl binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh scratch file path for this test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cirl-cli-tests-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    let _ = std::fs::remove_file(&p);
+    p
+}
+
+fn game_file(name: &str) -> String {
+    format!("{}/../games/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The values of a human model on two compiled games, which must agree.
+fn same_values<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H>, human: HumanModel) {
+    let va = ExactSolver::new(human.clone()).solve(a).unwrap();
+    let vb = ExactSolver::new(human).solve(b).unwrap();
+    assert_eq!(va.values().len(), vb.values().len());
+    for (x, y) in va.values().iter().zip(vb.values().iter()) {
+        assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+    }
+}
+
+#[test]
+fn the_shipped_game_files_solve_as_the_built_in_domains() {
+    let table1 = cirl_cli::format::load(&game_file("table1.json")).unwrap();
+    let built = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let seed = cirl_cli::format::load(&game_file("seed-chefworld.json")).unwrap();
+    let built_seed = CompiledGame::new(&ChefWorld::paper()).unwrap();
+    let buttons = cirl_cli::format::load(&game_file("buttons.json")).unwrap();
+    let built_buttons = CompiledGame::new(&Buttons::new(0.0).unwrap()).unwrap();
+    for beta in [1.0, 5.0] {
+        let b = Boltzmann::new(beta).unwrap();
+        same_values(&table1, &built, HumanModel::pedagogic(b));
+        same_values(&table1, &built, HumanModel::literal(b));
+        same_values(&table1, &built, HumanModel::irl_baseline(b, 0.95).unwrap());
+        same_values(&seed, &built_seed, HumanModel::pedagogic(b));
+        same_values(&seed, &built_seed, HumanModel::literal(b));
+        let enumerated = HumanModel::pedagogic(b).with_selection(Selection::Enumerated).unwrap();
+        same_values(&buttons, &built_buttons, enumerated);
+        same_values(&buttons, &built_buttons, HumanModel::pedagogic(b));
+    }
+    same_values(&table1, &built, HumanModel::pedagogic(Rational));
+}
+
+#[test]
+fn solve_prints_the_papers_cell() {
+    let o = cirl(&["solve", "games/table1.json", "--beta", "5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.lines().any(|l| l.trim_start().starts_with("expected") && l.contains("0.9727")), "{out}");
+    // --beta=5 works as well, and --json gives one object.
+    let o = cirl(&["solve", "table1", "--beta=5", "--human", "irl", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!((v["expected"].as_f64().unwrap() - 0.4555).abs() < 5e-5, "{v}");
+    assert_eq!(v["values"].as_object().unwrap().len(), 4);
+    // The other solvers run through the same front end.
+    for solver in ["plans", "grid", "pbvi"] {
+        let o = cirl(&["solve", "buttons?salience=0.01", "--solver", solver, "--json", "--quiet"]);
+        assert!(o.status.success(), "{solver}: {}", stderr(&o));
+    }
+    let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("std_error"));
+}
+
+#[test]
+fn check_prints_the_sizes() {
+    let o = cirl(&["check", "games/buttons.json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for want in
+        ["states declared     3", "reachable states    3 (1 terminal)", "objectives          2 (wants blue, wants red)"]
+    {
+        assert!(out.contains(want), "{want:?} in {out}");
+    }
+    let o = cirl(&["check", "chefworld:seed?recipes=soup,salad&horizon=3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("reachable states    18"));
+}
+
+#[test]
+fn bad_input_exits_2_with_the_file_path_and_line() {
+    let bad = scratch("bad.json");
+    std::fs::write(
+        &bad,
+        "{\n  \"objectives\": [\"a\", \"b\"],\n  \"horizon\": 2,\n  \"states\": [\n    {\"name\": \"s\", \"human_actions\": [\"x\"], \"robot_actions\": [\"y\"],\n     \"next\": {\"s\": 0.5, \"t\": 0.6}},\n    {\"name\": \"t\", \"terminal\": true}\n  ]\n}\n",
+    )
+    .unwrap();
+    let o = cirl(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("bad.json:6:") && err.contains("$.states[0].next") && err.contains("sum to 1.1"), "{err}");
+    // A typo in a field name, an unknown state, a syntax error.
+    std::fs::write(&bad, "{\"objectives\": [\"a\"], \"horizon\": 1, \"states\": [{\"name\": \"s\", \"nxt\": \"s\"}]}")
+        .unwrap();
+    let err = stderr(&cirl(&["check", bad.to_str().unwrap()]));
+    assert!(err.contains("$.states[0].nxt") && err.contains("unknown field"), "{err}");
+    std::fs::write(
+        &bad,
+        "{\"objectives\": [\"a\"], \"horizon\": 1, \"states\": [{\"name\": \"s\", \"human_actions\": [\"x\"], \"robot_actions\": [\"y\"], \"next\": \"nowhere\"}]}",
+    )
+    .unwrap();
+    let err = stderr(&cirl(&["check", bad.to_str().unwrap()]));
+    assert!(err.contains("no state is named \"nowhere\""), "{err}");
+    std::fs::write(&bad, "{\"objectives\": [\"a\"],,}").unwrap();
+    let o = cirl(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(":1:"), "{}", stderr(&o));
+    // Bad flags and values.
+    for args in [
+        vec!["solve", "table1", "--beta", "0"],
+        vec!["solve", "table1", "--beta=fast"],
+        vec!["solve", "table1", "--solver", "magic"],
+        vec!["solve", "table1", "--human", "stubborn"],
+        vec!["solve", "table1", "--human", "literal", "--selection", "uniform"],
+        vec!["solve", "table1", "--prior", "0.5,0.6"],
+        vec!["solve", "table1?cap=3"],
+        vec!["solve", "chefworld:seed?recipes=pizza"],
+        vec!["solve", "nowhere.json"],
+        vec!["solve", "table1", "--bogus"],
+        vec!["simulate", "table1", "--episodes", "0"],
+        vec!["simulate", "table1", "--episodes", "18446744073709551615"],
+        vec!["export", "table1"],
+        vec!["plot", "belief", "table1", "--objective", "pizza", "-o", "/tmp/never.svg"],
+    ] {
+        let o = cirl(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).trim().is_empty());
+    }
+}
+
+#[test]
+fn help_describes_every_flag() {
+    for (sub, flags) in [
+        (
+            "solve",
+            &["--solver", "--human", "--beta", "--selection", "--gamma-h", "--prior", "--horizon", "--json", "--quiet"]
+                [..],
+        ),
+        ("simulate", &["--robot", "--robot-beta", "--human", "--beta", "--episodes", "--seed", "--format"][..]),
+        ("sweep", &["--betas", "--humans", "--solvers", "--priors", "--out", "--format", "--quiet"][..]),
+        ("export", &["--pomdp", "--json", "--out"][..]),
+    ] {
+        let o = cirl(&[sub, "--help"]);
+        assert!(o.status.success());
+        let out = stdout(&o);
+        for f in flags {
+            let lines: Vec<&str> = out.lines().collect();
+            let i = lines
+                .iter()
+                .position(|l| l.trim_start().starts_with(f) || l.contains(&format!(", {f}")))
+                .unwrap_or_else(|| panic!("{sub} --help lacks {f}"));
+            // The description follows the flag and its value, on its line or the next.
+            let rest: Vec<&str> = lines[i].split_whitespace().skip_while(|w| !w.starts_with(f)).skip(1).collect();
+            let described =
+                rest.iter().any(|w| !w.starts_with('<')) || lines.get(i + 1).is_some_and(|n| n.trim().len() > 3);
+            assert!(described, "{sub} {f}: no description in {:?}", lines[i]);
+        }
+    }
+}
+
+#[test]
+fn simulate_is_seeded_and_reports_the_mean() {
+    let args = ["simulate", "table1", "--robot", "literal", "--human", "pedagogic", "--episodes", "400", "--seed", "3"];
+    let a = cirl(&args);
+    assert!(a.status.success(), "{}", stderr(&a));
+    assert_eq!(stdout(&a), stdout(&cirl(&args)), "same seed, same rows");
+    assert_eq!(stdout(&a).lines().count(), 400);
+    let err = stderr(&a);
+    let mean: f64 = err.split_whitespace().nth(2).unwrap().parse().unwrap();
+    let se: f64 = err.split_whitespace().nth(4).unwrap().parse().unwrap();
+    // The exact value of this pairing is 0.8520 (examples/misspecification).
+    assert!((mean - 0.8520).abs() < 4.0 * se, "{err}");
+    let o = cirl(&["simulate", "table1", "--episodes", "5", "--format", "csv"]);
+    let out = stdout(&o);
+    assert!(out.starts_with("episode,objective,return,probability,turns\n"), "{out}");
+    assert_eq!(out.lines().count(), 6);
+}
+
+#[test]
+fn sweeps_resume_and_repair_a_cut_row() {
+    let out = scratch("sweep.csv");
+    let path = out.to_str().unwrap();
+    let args =
+        ["sweep", "games/table1.json", "--betas", "1,5,rational", "--humans", "literal,pedagogic", "--out", path, "-q"];
+    let o = cirl(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(first.lines().count(), 7, "{first}");
+    // A rerun skips every row.
+    let o = cirl(&args);
+    assert!(o.status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
+    // An interrupted run leaves a cut row; the next run removes it and adds the new cells.
+    std::fs::write(&out, format!("{first}tree,pedagogic,2.5,ga")).unwrap();
+    let wider = [
+        "sweep",
+        "games/table1.json",
+        "--betas",
+        "1,2.5,5,rational",
+        "--humans",
+        "literal,pedagogic",
+        "--out",
+        path,
+        "-q",
+    ];
+    let o = cirl(&wider);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text.lines().count(), 9, "{text}");
+    assert!(text.starts_with(&first) && text.ends_with('\n'));
+    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("tree,pedagogic,5,")).collect();
+    assert_eq!(rows.len(), 1);
+    let cirl_cell: f64 = rows[0].split(',').nth(4).unwrap().parse().unwrap();
+    assert!((cirl_cell - 0.9727).abs() < 5e-5);
+    // Another game's file is refused, not appended to.
+    let o = cirl(&["sweep", "buttons", "--out", path, "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // JSON lines resume too.
+    let jl = scratch("sweep.jsonl");
+    let ja = ["sweep", "buttons", "--betas", "2,rational", "--format", "jsonl", "--out", jl.to_str().unwrap(), "-q"];
+    assert!(cirl(&ja).status.success());
+    let before = std::fs::read_to_string(&jl).unwrap();
+    assert!(cirl(&ja).status.success());
+    assert_eq!(std::fs::read_to_string(&jl).unwrap(), before);
+    assert_eq!(before.lines().count(), 4);
+}
+
+#[test]
+fn export_round_trips_and_writes_pomdps() {
+    let out = scratch("buttons-export.json");
+    let o = cirl(&["export", "buttons?salience=0.01", "--json", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let back = cirl_cli::format::load(out.to_str().unwrap()).unwrap();
+    let built = CompiledGame::new(&Buttons::new(0.01).unwrap()).unwrap();
+    same_values(&back, &built, HumanModel::pedagogic(Boltzmann::new(3.0).unwrap()));
+    let o = cirl(&["export", "table1", "--pomdp", "literal", "--beta", "2.5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("discount:") && text.contains("states:"), "{}", &text[..200.min(text.len())]);
+}
+
+/// The texts of an SVG's `<text>` elements, after checking that it parses as XML.
+fn svg_texts(path: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text).expect("the figure is well-formed XML");
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text().map(|t| t.trim().to_string()))
+        .collect()
+}
+
+#[test]
+fn figures_are_svg_with_their_series() {
+    // Table 1 as a figure: a sweep, then its plot.
+    let sweep = scratch("t1.csv");
+    let o = cirl(&["sweep", "table1", "--humans", "literal,pedagogic,irl", "--out", sweep.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fig = scratch("t1.svg");
+    let o = cirl(&["plot", "value-vs-beta", sweep.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let texts = svg_texts(&fig);
+    for want in ["pedagogic (CIRL)", "literal, time-indexed (IRL)", "authors' IRL baseline", "rational", "2.5"] {
+        assert!(texts.iter().any(|t| t == want), "{want:?} in {texts:?}");
+    }
+    // Figure 1 from one command.
+    let fig = scratch("fig1.svg");
+    let o =
+        cirl(&["plot", "belief", "chefworld:seed?prior=0.2,0.8", "--objective", "soup", "-o", fig.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let texts = svg_texts(&fig);
+    for want in ["pedagogic: P(soup)", "pedagogic: P(salad)", "literal: P(soup)", "literal: P(salad)"] {
+        assert!(texts.iter().any(|t| t == want), "{want:?} in {texts:?}");
+    }
+    assert!(stderr(&o).contains("pedagogic: final P(soup) = 0.98"), "{}", stderr(&o));
+    // A histogram of a simulation's returns.
+    let sim = scratch("sim.jsonl");
+    let o = cirl(&["simulate", "table1", "--episodes", "200"]);
+    std::fs::write(&sim, &o.stdout).unwrap();
+    let fig = scratch("hist.svg");
+    let o = cirl(&["plot", "histogram", sim.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(svg_texts(&fig).iter().any(|t| t == "200 episodes"));
+}
