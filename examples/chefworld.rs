@@ -27,6 +27,9 @@
 //!   --work-limit STEPS           the work budget (default 10^8 steps)
 //! ```
 //!
+//! The flags are parsed by clap (`--beta 5` and `--beta=5` both work; `--help` describes
+//! every flag) and the JSON line is written by serde_json.
+//!
 //! Bad flags and combinations (the coordinator with a Boltzmann or literal human,
 //! `--selection` with a plan solver, `--points` without pbvi, an argument that is not
 //! UTF-8, a number that overflows, …) and work past the budgets (`--simulations 10^15`,
@@ -52,8 +55,9 @@ use cirl::human::RuleSpec;
 use cirl::limits::Limits;
 use cirl::prelude::*;
 use cirl::solver::{Budget, CoordinatorSolver, GridSolver, PlanSolution, PlanSolver, PointBasedSolver, Pomcp};
+use clap::{Parser, ValueEnum};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum SolverKind {
     Tree,
     Plans,
@@ -85,132 +89,167 @@ struct Args {
     limits: Limits,
 }
 
-const USAGE: &str = "usage: chefworld [--variant seed|counts] [--recipes LIST] [--cap N] [--horizon N] \
-[--beta B|rational] [--human pedagogic|literal] [--selection payoff|literal|uniform] [--prior p1,p2,...] [--discount G] \
-[--solver tree|plans|pbvi|coordinator|grid|pomcp] [--points N] [--resolution K] [--simulations N] [--seed S] \
-[--horizon none] [--memory-limit BYTES] [--work-limit STEPS]";
+/// The flags, parsed by clap: each value is checked by its parser, so a bad value exits
+/// with code 2 and a message naming the flag.
+#[derive(Parser, Debug)]
+#[command(
+    name = "chefworld",
+    about = "Solve ChefWorld (the paper's kitchen, or count ChefWorld) with any solver; the last line is one JSON object."
+)]
+struct Flags {
+    /// The paper-text kitchen (seed) or count ChefWorld (counts).
+    #[arg(long, value_enum, default_value_t = Variant::Seed)]
+    variant: Variant,
+    /// seed: soup,salad or name:SPINACH/TOMATOES/BREAD entries; counts: count vectors such as 0,2,1;1,0,2.
+    #[arg(long)]
+    recipes: Option<String>,
+    /// counts: the cap on every ingredient (default 2).
+    #[arg(long)]
+    cap: Option<u8>,
+    /// Turns (default 4 for seed, 2 for counts), or `none` with --discount < 1 (pbvi, grid, pomcp).
+    #[arg(long, value_parser = parse_horizon)]
+    horizon: Option<Horizon>,
+    /// The human's rationality: a finite number > 0, or `rational`.
+    #[arg(long, value_parser = parse_beta, default_value = "5")]
+    beta: RuleSpec,
+    /// The human model.
+    #[arg(long, value_enum, default_value_t = HumanFlag::Pedagogic)]
+    human: HumanFlag,
+    /// The equilibrium selection (tree and grid solvers, pedagogic human).
+    #[arg(long, value_enum)]
+    selection: Option<SelectionFlag>,
+    /// The robot's prior over the recipes, comma-separated (default uniform).
+    #[arg(long, value_parser = parse_prior)]
+    prior: Option<Prior>,
+    /// γ in [0, 1].
+    #[arg(long, value_parser = parse_discount, default_value = "1")]
+    discount: f64,
+    /// The belief-tree equilibrium, exact conditional plans, point-based plans, the
+    /// coordinator POMDP (rational human only), belief-grid value iteration, or POMCP.
+    #[arg(long, value_enum, default_value_t = SolverKind::Tree)]
+    solver: SolverKind,
+    /// pbvi: the belief set's size (default 64).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    points: Option<u64>,
+    /// pbvi and grid: the simplex grid's resolution (default 2 for pbvi, 8 for grid).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    resolution: Option<u64>,
+    /// pomcp: the budget (default 100000).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    simulations: Option<u64>,
+    /// pomcp: the seed (default 0).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// The memory budget in bytes (default 4 GiB, `cirl::limits`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    memory_limit: Option<u64>,
+    /// The work budget in steps (default 10^8).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    work_limit: Option<u64>,
+}
 
-fn parse_args(mut it: impl Iterator<Item = String>) -> std::result::Result<Args, String> {
-    let mut a = Args {
-        counts: false,
-        cap_given: false,
-        selection_given: false,
-        recipes: None,
-        cap: 2,
-        horizon: None,
-        infinite: false,
-        solver: SolverKind::Tree,
-        points: None,
-        resolution: None,
-        simulations: None,
-        seed: None,
-        beta: RuleSpec::Boltzmann { beta: 5.0 },
-        human: HumanKind::Pedagogic,
-        selection: Selection::PayoffDominant,
-        prior: None,
-        discount: 1.0,
-        limits: Limits::default(),
-    };
-    while let Some(flag) = it.next() {
-        let value = it.next().ok_or_else(|| format!("{flag} needs a value"))?;
-        let bad = |what: &str| format!("invalid value {value:?} for {flag}: expected {what}");
-        match flag.as_str() {
-            "--variant" => {
-                a.counts = match value.as_str() {
-                    "seed" => false,
-                    "counts" => true,
-                    _ => return Err(bad("seed or counts")),
-                }
-            }
-            "--recipes" => a.recipes = Some(value),
-            "--cap" => {
-                a.cap = value.parse().map_err(|_| bad("a whole number from 0 to 255"))?;
-                a.cap_given = true;
-            }
-            "--horizon" if value == "none" => a.infinite = true,
-            "--horizon" => {
-                let h: usize = value.parse().map_err(|_| bad("a whole number of turns"))?;
-                if h == 0 {
-                    return Err(bad("a horizon of at least 1 turn"));
-                }
-                a.horizon = Some(h);
-            }
-            "--beta" => {
-                a.beta = if value == "rational" {
-                    RuleSpec::Rational
-                } else {
-                    let b: f64 = value
-                        .parse()
-                        .ok()
-                        .filter(|b: &f64| b.is_finite())
-                        .ok_or_else(|| bad("a finite number > 0, or rational"))?;
-                    let spec = RuleSpec::Boltzmann { beta: b };
-                    spec.build().map_err(|e| e.to_string())?;
-                    spec
-                }
-            }
-            "--human" => {
-                a.human = match value.as_str() {
-                    "pedagogic" => HumanKind::Pedagogic,
-                    "literal" => HumanKind::Literal,
-                    _ => return Err(bad("pedagogic or literal")),
-                }
-            }
-            "--selection" => {
-                a.selection_given = true;
-                a.selection = match value.as_str() {
-                    "payoff" => Selection::PayoffDominant,
-                    "literal" => Selection::LiteralStart,
-                    "uniform" => Selection::UniformStart,
-                    _ => return Err(bad("payoff, literal or uniform")),
-                }
-            }
-            "--prior" => {
-                let p: std::result::Result<Vec<f64>, _> = value.split(',').map(|x| x.trim().parse::<f64>()).collect();
-                a.prior = Some(p.map_err(|_| bad("comma-separated probabilities"))?);
-            }
-            "--discount" => {
-                let g: f64 = value.parse().map_err(|_| bad("a number in [0, 1]"))?;
-                if !(0.0..=1.0).contains(&g) {
-                    return Err(bad("a discount in [0, 1]"));
-                }
-                a.discount = g;
-            }
-            "--solver" => {
-                a.solver = match value.as_str() {
-                    "tree" => SolverKind::Tree,
-                    "plans" => SolverKind::Plans,
-                    "pbvi" => SolverKind::Pbvi,
-                    "coordinator" => SolverKind::Coordinator,
-                    "grid" => SolverKind::Grid,
-                    "pomcp" => SolverKind::Pomcp,
-                    _ => return Err(bad("tree, plans, pbvi, coordinator, grid or pomcp")),
-                }
-            }
-            "--points" => match value.parse::<usize>() {
-                Ok(n) if n > 0 => a.points = Some(n),
-                _ => return Err(bad("a whole number of belief points ≥ 1")),
-            },
-            "--resolution" => match value.parse::<usize>() {
-                Ok(k) if k > 0 => a.resolution = Some(k),
-                _ => return Err(bad("a grid resolution ≥ 1")),
-            },
-            "--simulations" => match value.parse::<u64>() {
-                Ok(n) if n > 0 => a.simulations = Some(n),
-                _ => return Err(bad("a whole number of simulations ≥ 1")),
-            },
-            "--seed" => a.seed = Some(value.parse::<u64>().map_err(|_| bad("a whole number"))?),
-            "--memory-limit" => {
-                let n = value.parse::<u64>().map_err(|_| bad("a number of bytes ≥ 1"))?;
-                a.limits = a.limits.with_memory(n).map_err(|e| e.to_string())?;
-            }
-            "--work-limit" => {
-                let n = value.parse::<u64>().map_err(|_| bad("a number of steps ≥ 1"))?;
-                a.limits = a.limits.with_work(n).map_err(|e| e.to_string())?;
-            }
-            _ => return Err(format!("unknown flag {flag}\n{USAGE}")),
-        }
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Variant {
+    Seed,
+    Counts,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum HumanFlag {
+    Pedagogic,
+    Literal,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SelectionFlag {
+    Payoff,
+    Literal,
+    Uniform,
+}
+
+/// A horizon flag: a number of turns, or none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Horizon {
+    Turns(usize),
+    None,
+}
+
+/// A prior flag (a newtype: clap reads a `Vec` as a repeated flag).
+#[derive(Debug, Clone, PartialEq)]
+struct Prior(Vec<f64>);
+
+fn parse_horizon(v: &str) -> std::result::Result<Horizon, String> {
+    if v == "none" {
+        return Ok(Horizon::None);
     }
+    match v.parse::<usize>() {
+        Ok(h) if h > 0 => Ok(Horizon::Turns(h)),
+        _ => Err("expected a horizon of at least 1 turn, or none".to_string()),
+    }
+}
+
+fn parse_beta(v: &str) -> std::result::Result<RuleSpec, String> {
+    if v == "rational" {
+        return Ok(RuleSpec::Rational);
+    }
+    let b: f64 = v.parse().ok().filter(|b: &f64| b.is_finite()).ok_or("expected a finite number > 0, or rational")?;
+    let spec = RuleSpec::Boltzmann { beta: b };
+    spec.build().map_err(|e| e.to_string())?;
+    Ok(spec)
+}
+
+fn parse_prior(v: &str) -> std::result::Result<Prior, String> {
+    let p: std::result::Result<Vec<f64>, _> = v.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    p.map(Prior).map_err(|_| "expected comma-separated probabilities".to_string())
+}
+
+fn parse_discount(v: &str) -> std::result::Result<f64, String> {
+    match v.parse::<f64>() {
+        Ok(g) if (0.0..=1.0).contains(&g) => Ok(g),
+        _ => Err("expected a discount in [0, 1]".to_string()),
+    }
+}
+
+/// The flags as the solve uses them, after the checks of combinations.
+fn parse_args(f: Flags) -> std::result::Result<Args, String> {
+    let mut limits = Limits::default();
+    if let Some(n) = f.memory_limit {
+        limits = limits.with_memory(n).map_err(|e| e.to_string())?;
+    }
+    if let Some(n) = f.work_limit {
+        limits = limits.with_work(n).map_err(|e| e.to_string())?;
+    }
+    let size = |n: Option<u64>| n.map(|n| usize::try_from(n).unwrap_or(usize::MAX));
+    let a = Args {
+        counts: f.variant == Variant::Counts,
+        cap_given: f.cap.is_some(),
+        selection_given: f.selection.is_some(),
+        recipes: f.recipes,
+        cap: f.cap.unwrap_or(2),
+        horizon: match f.horizon {
+            Some(Horizon::Turns(h)) => Some(h),
+            _ => None,
+        },
+        infinite: f.horizon == Some(Horizon::None),
+        solver: f.solver,
+        points: size(f.points),
+        resolution: size(f.resolution),
+        simulations: f.simulations,
+        seed: f.seed,
+        beta: f.beta,
+        human: match f.human {
+            HumanFlag::Pedagogic => HumanKind::Pedagogic,
+            HumanFlag::Literal => HumanKind::Literal,
+        },
+        selection: match f.selection {
+            None | Some(SelectionFlag::Payoff) => Selection::PayoffDominant,
+            Some(SelectionFlag::Literal) => Selection::LiteralStart,
+            Some(SelectionFlag::Uniform) => Selection::UniformStart,
+        },
+        prior: f.prior.map(|p| p.0),
+        discount: f.discount,
+        limits,
+    };
     if a.cap_given && !a.counts {
         return Err("--cap applies to --variant counts only".to_string());
     }
@@ -407,40 +446,66 @@ fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) ->
         }
     }
     println!("expected {:.6}; {}", sum.expected, sum.detail);
-    let values: Vec<String> = names
-        .iter()
-        .zip(&sum.values)
-        .map(|(n, v)| format!("{}: {}", json_string(n), v.map_or("null".to_string(), json_number)))
-        .collect();
-    let std_error = sum.std_error.map_or(String::new(), |se| format!(", \"std_error\": {}", json_number(se)));
-    println!(
-        "{{\"values\": {{{}}}, \"expected\": {}, \"nodes\": {}, \"nonconverged\": {}{std_error}}}",
-        values.join(", "),
-        json_number(sum.expected),
-        sum.nodes,
-        sum.nonconverged
-    );
+    let line = JsonLine {
+        values: Ordered(names.iter().map(String::as_str).zip(sum.values.iter().copied()).collect()),
+        expected: sum.expected,
+        nodes: sum.nodes,
+        nonconverged: sum.nonconverged,
+        std_error: sum.std_error,
+    };
+    let text = serde_json::to_string(&line)
+        .map_err(|e| Error::Unsupported { what: "the JSON summary", reason: e.to_string() })?;
+    // serde_json writes no spaces; the documented line has one after each colon and comma.
+    println!("{}", spaced(&text));
     Ok(())
 }
 
-fn json_string(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
+/// The last line: `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`, and
+/// `"std_error"` for POMCP. Non-finite numbers are written as null.
+#[derive(serde::Serialize)]
+struct JsonLine<'a> {
+    values: Ordered<'a>,
+    expected: f64,
+    nodes: usize,
+    nonconverged: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    std_error: Option<f64>,
 }
 
-fn json_number(v: f64) -> String {
-    // Rust's shortest round-trip form of a finite number is JSON; a POMCP standard error
-    // from fewer than two returns is infinite, which JSON writes as null.
-    if v.is_finite() { format!("{v}") } else { "null".to_string() }
+/// The values per recipe, in the game's order.
+struct Ordered<'a>(Vec<(&'a str, Option<f64>)>);
+
+impl serde::Serialize for Ordered<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, &v.filter(|x| x.is_finite()))?;
+        }
+        m.end()
+    }
+}
+
+/// serde_json's compact text with a space after every `:` and `,` outside strings.
+fn spaced(compact: &str) -> String {
+    let mut out = String::with_capacity(compact.len() + 32);
+    let (mut in_string, mut escaped) = (false, false);
+    for c in compact.chars() {
+        out.push(c);
+        if in_string {
+            match (escaped, c) {
+                (true, _) => escaped = false,
+                (false, '\\') => escaped = true,
+                (false, '"') => in_string = false,
+                _ => {}
+            }
+        } else if c == '"' {
+            in_string = true;
+        } else if c == ':' || c == ',' {
+            out.push(' ');
+        }
+    }
+    out
 }
 
 fn run(args: &Args) -> std::result::Result<(), String> {
@@ -481,24 +546,10 @@ fn run(args: &Args) -> std::result::Result<(), String> {
 }
 
 fn main() -> ExitCode {
-    // Arguments as the OS gives them: one that is not UTF-8 is a usage error, not a panic.
-    let args: std::result::Result<Vec<String>, String> = std::env::args_os()
-        .skip(1)
-        .map(|a| a.into_string().map_err(|a| format!("argument {a:?} is not valid UTF-8")))
-        .collect();
-    let args = match args {
-        Ok(args) => args,
-        Err(msg) => {
-            eprintln!("chefworld: {msg}");
-            return ExitCode::from(2);
-        }
-    };
-    if args.iter().any(|a| a == "--help" || a == "-h") {
-        println!("{USAGE}");
-        return ExitCode::SUCCESS;
-    }
-    let result = parse_args(args.into_iter()).and_then(|a| run(&a));
-    match result {
+    // clap exits with code 2 on a bad flag or value (and 0 for --help); an argument that
+    // is not UTF-8 is such an error, not a panic.
+    let flags = Flags::parse();
+    match parse_args(flags).and_then(|a| run(&a)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
             eprintln!("chefworld: {msg}");
