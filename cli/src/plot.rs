@@ -30,6 +30,35 @@ fn draw_err(e: impl std::fmt::Display) -> CliError {
     CliError { input: false, message: format!("drawing the figure failed: {e}") }
 }
 
+/// An 800 × 520 white SVG canvas writing to `path`.
+fn canvas(path: &str) -> Result<DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, CliError> {
+    let root = SVGBackend::new(path, (800, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_err)?;
+    Ok(root)
+}
+
+/// The chart of every figure: a title and x and y ranges on `root`.
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+) -> Result<Chart<'a, 'b>, CliError> {
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y)
+        .map_err(draw_err)
+}
+
 /// A line chart in SVG: `series` over x, with tick labels `x_labels` at their x positions
 /// when given. Colours follow the series' order; a dashed series takes the colour of the
 /// solid one before it with the same colour index (`color_of`); the legend sits at
@@ -61,15 +90,8 @@ pub fn lines(
     });
     // Categorical x (tick labels given): half a category on each side.
     let pad_x = if x_labels.is_some() { 0.5 } else { ((x1 - x0) * 0.05).max(0.05) };
-    let root = SVGBackend::new(path, (800, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(draw_err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d((x0 - pad_x)..(x1 + pad_x), y0..y1)
-        .map_err(draw_err)?;
+    let root = canvas(path)?;
+    let mut chart = chart(&root, title, (x0 - pad_x)..(x1 + pad_x), y0..y1)?;
     let labels = x_labels.map(<[_]>::to_vec);
     let formatter = move |x: &f64| match &labels {
         Some(l) => l.iter().find(|(v, _)| (v - x).abs() < 1e-9).map(|(_, s)| s.clone()).unwrap_or_default(),
@@ -137,15 +159,8 @@ pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: us
         counts[k] += 1;
     }
     let top = counts.iter().copied().max().unwrap_or(1) as f64 * 1.1;
-    let root = SVGBackend::new(path, (800, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(draw_err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(lo..hi, 0.0..top)
-        .map_err(draw_err)?;
+    let root = canvas(path)?;
+    let mut chart = chart(&root, title, lo..hi, 0.0..top)?;
     chart
         .configure_mesh()
         .x_desc(x_desc)

@@ -162,20 +162,7 @@ impl LiteralHuman {
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let entries = tables.num_pairs() * nt;
-        let mut out = Self {
-            rule: format!("{rule:?}"),
-            horizon: tables.horizon(),
-            num_objectives: nt,
-            n_human: tables.n_human.clone(),
-            n_robot: tables.n_robot.clone(),
-            pair_offset: tables.pair_offset.clone(),
-            policy: Vec::new(),
-            q: Vec::new(),
-            value: Vec::new(),
-            sweeps: 0,
-            fingerprint: tables.fingerprint(),
-            model: LiteralModel::TimeIndexed,
-        };
+        let mut out = Self::empty(tables, rule, LiteralModel::TimeIndexed);
         // The tables' size, before they are allocated: (H + 1) value layers and H policy
         // and Q layers (one of each for a stationary table).
         let layers = tables.horizon().map_or(1.0, |h| h as f64);
@@ -297,20 +284,25 @@ impl LiteralHuman {
                 }
             }
         }
-        Ok(Self {
+        Ok(Self { policy: vec![policy], q: vec![q], value: vec![v], sweeps, ..Self::empty(tables, rule, model) })
+    }
+
+    /// A table of `tables`' shape with no layers yet.
+    fn empty(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Self {
+        Self {
             rule: format!("{rule:?}"),
             horizon: tables.horizon(),
-            num_objectives: nt,
+            num_objectives: tables.num_objectives(),
             n_human: tables.n_human.clone(),
             n_robot: tables.n_robot.clone(),
             pair_offset: tables.pair_offset.clone(),
-            policy: vec![policy],
-            q: vec![q],
-            value: vec![v],
-            sweeps,
+            policy: Vec::new(),
+            q: Vec::new(),
+            value: Vec::new(),
+            sweeps: 0,
             fingerprint: tables.fingerprint(),
             model,
-        })
+        }
     }
 
     /// The table of `model`: [`new`](Self::new) or [`team_optimal`](Self::team_optimal).
