@@ -453,11 +453,27 @@ fn report<G: CirlGame>(game: &CompiledGame<G>, names: &[String], args: &Args) ->
         nonconverged: sum.nonconverged,
         std_error: sum.std_error,
     };
-    let text = serde_json::to_string(&line)
+    let mut out = serde_json::Serializer::with_formatter(Vec::new(), Spaced);
+    serde::Serialize::serialize(&line, &mut out)
         .map_err(|e| Error::Unsupported { what: "the JSON summary", reason: e.to_string() })?;
-    // serde_json writes no spaces; the documented line has one after each colon and comma.
-    println!("{}", spaced(&text));
+    println!("{}", String::from_utf8_lossy(&out.into_inner()));
     Ok(())
+}
+
+/// serde_json's compact output with a space after every `:` and `,`, as the documented
+/// line has.
+struct Spaced;
+
+impl serde_json::ser::Formatter for Spaced {
+    fn begin_array_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
+        if first { Ok(()) } else { w.write_all(b", ") }
+    }
+    fn begin_object_key<W: ?Sized + std::io::Write>(&mut self, w: &mut W, first: bool) -> std::io::Result<()> {
+        if first { Ok(()) } else { w.write_all(b", ") }
+    }
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b": ")
+    }
 }
 
 /// The last line: `{"values": {...}, "expected": v, "nodes": n, "nonconverged": n}`, and
@@ -484,28 +500,6 @@ impl serde::Serialize for Ordered<'_> {
         }
         m.end()
     }
-}
-
-/// serde_json's compact text with a space after every `:` and `,` outside strings.
-fn spaced(compact: &str) -> String {
-    let mut out = String::with_capacity(compact.len() + 32);
-    let (mut in_string, mut escaped) = (false, false);
-    for c in compact.chars() {
-        out.push(c);
-        if in_string {
-            match (escaped, c) {
-                (true, _) => escaped = false,
-                (false, '\\') => escaped = true,
-                (false, '"') => in_string = false,
-                _ => {}
-            }
-        } else if c == '"' {
-            in_string = true;
-        } else if c == ':' || c == ',' {
-            out.push(' ');
-        }
-    }
-    out
 }
 
 fn run(args: &Args) -> std::result::Result<(), String> {

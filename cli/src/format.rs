@@ -165,6 +165,14 @@ pub fn render(path: &[Seg]) -> String {
     s
 }
 
+/// A game file, compiled.
+pub struct FileGame {
+    /// The compiled game (unreachable states dropped).
+    pub game: CompiledGame<TabularGame>,
+    /// The states the file declares.
+    pub declared_states: usize,
+}
+
 /// Reads and checks a game file, then compiles it with the same validation as
 /// [`CompiledGame::new`].
 ///
@@ -172,8 +180,17 @@ pub fn render(path: &[Seg]) -> String {
 /// A [`FileError`] naming the file, the JSON path and the line: the file cannot be read or
 /// is larger than [`MAX_FILE_BYTES`], it is not JSON of the format, a name is unknown or
 /// repeated, a probability or reward is not a finite number, a distribution does not sum
-/// to 1, an action pair has no transition, or the compiled game is invalid.
+/// to 1 (within [`cirl::tol::DISTRIBUTION_SUM`]), an action pair has no transition, or the
+/// compiled game is invalid.
 pub fn load(file: &str) -> Result<CompiledGame<TabularGame>, FileError> {
+    read(file).map(|f| f.game)
+}
+
+/// [`load`], with the number of states the file declares.
+///
+/// # Errors
+/// As [`load`].
+pub fn read(file: &str) -> Result<FileGame, FileError> {
     let whole = |message: String| FileError { file: file.to_string(), path: "$".into(), line: 1, column: 1, message };
     let meta = std::fs::metadata(file).map_err(|e| whole(format!("cannot read the file: {e}")))?;
     if meta.len() > MAX_FILE_BYTES {
@@ -186,11 +203,11 @@ pub fn load(file: &str) -> Result<CompiledGame<TabularGame>, FileError> {
     parse(file, &text)
 }
 
-/// [`load`] from text; `file` names it in errors.
+/// [`read`] from text; `file` names it in errors.
 ///
 /// # Errors
 /// As [`load`].
-pub fn parse(file: &str, text: &str) -> Result<CompiledGame<TabularGame>, FileError> {
+pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
     let mut de = serde_json::Deserializer::from_str(text);
     let parsed: GameFile = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let inner = e.inner();
@@ -209,8 +226,9 @@ pub fn parse(file: &str, text: &str) -> Result<CompiledGame<TabularGame>, FileEr
         let (line, column) = locate(text, &path).unwrap_or((1, 1));
         FileError { file: file.to_string(), path: render(&path), line, column, message }
     };
-    let game = build(&parsed).map_err(|(path, message)| at(path, message))?;
-    CompiledGame::new(&game).map_err(|e| at(Vec::new(), e.to_string()))
+    let tabular = build(&parsed).map_err(|(path, message)| at(path, message))?;
+    let game = CompiledGame::new(&tabular).map_err(|e| at(Vec::new(), e.to_string()))?;
+    Ok(FileGame { game, declared_states: parsed.states.len() })
 }
 
 type Fail = (Vec<Seg>, String);
@@ -293,7 +311,7 @@ fn check_distribution(p: &[f64], path: Vec<Seg>) -> Result<(), Fail> {
         return Err((at, format!("probability {} is not a finite number ≥ 0", p[i])));
     }
     let sum: f64 = p.iter().sum();
-    if p.is_empty() || (sum - 1.0).abs() > 1e-9 {
+    if p.is_empty() || (sum - 1.0).abs() > cirl::tol::DISTRIBUTION_SUM {
         return Err((path, format!("the probabilities sum to {sum}, not 1")));
     }
     Ok(())
@@ -329,7 +347,7 @@ fn successor(v: &Value, states: &[String], path: Vec<Seg>) -> Result<Support, Fa
                 out.push((j, p));
             }
             let sum: f64 = out.iter().map(|(_, p)| p).sum();
-            if out.is_empty() || (sum - 1.0).abs() > 1e-9 {
+            if out.is_empty() || (sum - 1.0).abs() > cirl::tol::DISTRIBUTION_SUM {
                 return Err((path, format!("the probabilities sum to {sum}, not 1")));
             }
             Ok(out)

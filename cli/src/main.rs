@@ -8,8 +8,8 @@ use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
 use std::sync::Mutex;
 
-use cirl::eval::{closed_loop, seeded};
-use cirl::game::{ObjectiveId, TabularGame};
+use cirl::eval::seeded;
+use cirl::game::TabularGame;
 use cirl::pomdp::Pomdp;
 use cirl::solver::{Observer, Progress};
 use cirl_cli::format;
@@ -399,7 +399,7 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "solver": s.solver,
             "human": model.human,
             "beta": model.beta,
-            "values": s.values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+            "values": values_json(&s.values),
             "expected": s.expected,
             "std_error": s.std_error,
             "termination": s.termination,
@@ -433,71 +433,67 @@ fn simulate(
     seed: u64,
     format: RowFormat,
 ) -> Result<(), CliError> {
-    if episodes == 0 {
-        return Err(CliError::input("--episodes must be at least 1"));
-    }
     let game = &loaded.game;
-    if episodes as u128 * game.tables().horizon().unwrap_or(1) as u128 > u128::from(game.tables().limits().work()) {
-        return Err(CliError::input(format!(
-            "{episodes} episodes pass the work budget of {} steps",
-            game.tables().limits().work()
-        )));
-    }
     let sol = run::tree(game, run::human(robot, robot_beta, None, gamma_h)?)?;
     let equilibrium =
         if human == "pedagogic" { Some(run::tree(game, run::human("pedagogic", beta, None, gamma_h)?)?) } else { None };
     let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
-    let mut rng = seeded(seed);
-    let prior = game.tables().prior().clone();
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
-    let mut csv = csv::Writer::from_writer(Vec::new());
-    if format == RowFormat::Csv {
-        csv.write_record(["episode", "objective", "return", "probability", "turns"]).map_err(internal)?;
+    // Rows go to stdout as episodes end; the first write error stops the output and is
+    // reported once the episodes are done.
+    let mut csv = (format == RowFormat::Csv).then(|| csv::Writer::from_writer(std::io::stdout().lock()));
+    let mut failed: Option<CliError> = None;
+    if let Some(w) = csv.as_mut() {
+        failed = w.write_record(["episode", "objective", "return", "probability", "turns"]).map_err(internal).err();
     }
-    let (mut sum, mut sumsq) = (0.0, 0.0);
-    for i in 0..episodes {
-        let u: f64 = cirl::rand::RngExt::random_range(&mut rng, 0.0..1.0);
-        let mut acc = 0.0;
-        let k = (0..prior.len())
-            .find(|&j| {
-                acc += prior[j];
-                u < acc
-            })
-            .unwrap_or(prior.len() - 1);
-        let objective = game.objective(ObjectiveId::new(k))?.clone();
-        let mut robot = cirl::robot::BeliefRobot::new(&sol);
-        let ep = closed_loop(game, &mut robot, h.as_dyn(), &objective, None, &mut rng)?;
-        let g = ep.discounted_return;
-        sum += g;
-        sumsq += g * g;
-        match format {
-            RowFormat::Jsonl => {
-                let row = serde_json::json!({"episode": i, "objective": objective, "return": g, "probability": ep.probability, "turns": ep.steps.len()});
-                writeln!(out, "{row}").map_err(internal)?;
-            }
-            RowFormat::Csv => {
-                csv.write_record([
+    let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
+        if failed.is_some() {
+            return;
+        }
+        let (g, turns) = (ep.discounted_return, ep.steps.len());
+        let written = match csv.as_mut() {
+            Some(w) => w
+                .write_record([
                     i.to_string(),
-                    objective,
+                    ep.objective.clone(),
                     number(g),
                     number(ep.probability),
-                    ep.steps.len().to_string(),
+                    turns.to_string(),
                 ])
-                .map_err(internal)?;
+                .map_err(internal),
+            None => {
+                let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
+                writeln!(std::io::stdout().lock(), "{row}").map_err(internal)
             }
-        }
+        };
+        failed = written.err();
+    };
+    let mut belief_robot = cirl::robot::BeliefRobot::new(&sol);
+    let e = cirl::eval::estimate_observed(
+        game,
+        &mut belief_robot,
+        h.as_dyn(),
+        episodes,
+        None,
+        &mut seeded(seed),
+        &mut row,
+    )?;
+    if let Some(w) = csv.as_mut() {
+        failed = failed.or(w.flush().map_err(internal).err());
     }
-    if format == RowFormat::Csv {
-        out.write_all(&csv.into_inner().map_err(internal)?).map_err(internal)?;
+    if let Some(err) = failed {
+        return Err(err);
     }
-    let n = episodes as f64;
-    let mean = sum / n;
-    let se = if episodes > 1 { (((sumsq - n * mean * mean) / (n - 1.0)).max(0.0) / n).sqrt() } else { f64::NAN };
     eprintln!(
-        "mean return {mean:.4} ± {se:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})"
+        "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
+        e.mean,
+        e.std_error.unwrap_or(f64::NAN)
     );
     Ok(())
+}
+
+/// `(objective, value)` pairs as a JSON object, in the game's order.
+fn values_json(values: &[(String, f64)]) -> serde_json::Value {
+    serde_json::Value::Object(values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect())
 }
 
 /// A number as JSON writes it: the shortest text that reads back to the same bits, with an
@@ -555,33 +551,17 @@ fn resume(path: &str, format: RowFormat, objectives: &[String]) -> Result<(File,
         file.seek(SeekFrom::End(0)).map_err(|e| output_error(path, e))?;
         text.truncate(complete);
     }
-    let mut keys = HashSet::new();
-    match format {
-        RowFormat::Csv => {
-            let mut r = csv::Reader::from_reader(text.as_bytes());
-            let header = r.headers().map_err(|e| output_error(path, e))?.clone();
-            if !header.is_empty() {
-                let want = sweep_header(objectives);
-                if header.iter().collect::<Vec<_>>() != want.iter().map(String::as_str).collect::<Vec<_>>() {
-                    return Err(CliError::input(format!(
-                        "{path}: its header is not this sweep's ({want:?}); use another --out"
-                    )));
-                }
-            }
-            for rec in r.records() {
-                let rec = rec.map_err(|e| output_error(path, e))?;
-                let g = |i: usize| rec.get(i).unwrap_or_default().to_string();
-                keys.insert((g(0), g(1), g(2), g(3)));
-            }
-        }
-        RowFormat::Jsonl => {
-            for line in text.lines().filter(|l| !l.trim().is_empty()) {
-                let v: serde_json::Value = serde_json::from_str(line).map_err(|e| output_error(path, e))?;
-                let g = |k: &str| v.get(k).and_then(|x| x.as_str()).unwrap_or_default().to_string();
-                keys.insert((g("solver"), g("human"), g("beta"), g("prior")));
-            }
+    if format == RowFormat::Csv && !text.is_empty() {
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header = r.headers().map_err(|e| output_error(path, e))?;
+        let want = sweep_header(objectives);
+        if header.iter().ne(want.iter().map(String::as_str)) {
+            return Err(CliError::input(format!(
+                "{path}: its header is not this sweep's ({want:?}); use another --out"
+            )));
         }
     }
+    let keys = sweep_rows(path, &text, format)?.into_iter().map(|(a, b, c, d, _)| (a, b, c, d)).collect();
     Ok((file, keys, text.is_empty()))
 }
 
@@ -651,7 +631,13 @@ fn sweep(
             let line = match format {
                 RowFormat::Csv => {
                     let mut w = csv::Writer::from_writer(Vec::new());
-                    let mut rec = vec![cell.solver.clone(), cell.human.clone(), cell.beta.clone(), cell.prior_text(), number(s.expected)];
+                    let mut rec = vec![
+                        cell.solver.clone(),
+                        cell.human.clone(),
+                        cell.beta.clone(),
+                        cell.prior_text(),
+                        number(s.expected),
+                    ];
                     rec.extend(s.values.iter().map(|(_, v)| number(*v)));
                     w.write_record(&rec).map_err(internal)?;
                     w.into_inner().map_err(internal)?
@@ -660,7 +646,7 @@ fn sweep(
                     let v = serde_json::json!({
                         "solver": cell.solver, "human": cell.human, "beta": cell.beta, "prior": cell.prior_text(),
                         "expected": s.expected,
-                        "values": s.values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+                        "values": values_json(&s.values),
                     });
                     format!("{v}\n").into_bytes()
                 }
@@ -681,27 +667,37 @@ fn sweep(
     Ok(())
 }
 
-/// Reads a sweep's rows: (solver, human, beta, prior, expected).
+/// Reads a sweep's rows: (solver, human, beta, prior, expected); JSON lines if the file
+/// starts with `{`, else CSV.
 fn read_sweep(path: &str) -> Result<Vec<Row>, CliError> {
     let text = std::fs::read_to_string(path).map_err(|e| output_error(path, e))?;
+    let format = if text.trim_start().starts_with('{') { RowFormat::Jsonl } else { RowFormat::Csv };
+    sweep_rows(path, &text, format)
+}
+
+/// The rows of a sweep's output text.
+fn sweep_rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliError> {
     let mut rows = Vec::new();
-    if text.trim_start().starts_with('{') {
-        for line in text.lines().filter(|l| !l.trim().is_empty()) {
-            let v: serde_json::Value = serde_json::from_str(line).map_err(|e| output_error(path, e))?;
-            let g = |k: &str| v.get(k).and_then(|x| x.as_str()).unwrap_or_default().to_string();
-            let e = v
-                .get("expected")
-                .and_then(serde_json::Value::as_f64)
-                .ok_or_else(|| CliError::input(format!("{path}: a row has no expected value")))?;
-            rows.push((g("solver"), g("human"), g("beta"), g("prior"), e));
+    match format {
+        RowFormat::Jsonl => {
+            for line in text.lines().filter(|l| !l.trim().is_empty()) {
+                let v: serde_json::Value = serde_json::from_str(line).map_err(|e| output_error(path, e))?;
+                let g = |k: &str| v.get(k).and_then(|x| x.as_str()).unwrap_or_default().to_string();
+                let e = v
+                    .get("expected")
+                    .and_then(serde_json::Value::as_f64)
+                    .ok_or_else(|| CliError::input(format!("{path}: a row has no expected value")))?;
+                rows.push((g("solver"), g("human"), g("beta"), g("prior"), e));
+            }
         }
-    } else {
-        let mut r = csv::Reader::from_reader(text.as_bytes());
-        for rec in r.records() {
-            let rec = rec.map_err(|e| output_error(path, e))?;
-            let g = |i: usize| rec.get(i).unwrap_or_default().to_string();
-            let e = spec::float(&g(4), "expected value")?;
-            rows.push((g(0), g(1), g(2), g(3), e));
+        RowFormat::Csv => {
+            let mut r = csv::Reader::from_reader(text.as_bytes());
+            for rec in r.records() {
+                let rec = rec.map_err(|e| output_error(path, e))?;
+                let g = |i: usize| rec.get(i).unwrap_or_default().to_string();
+                let e = spec::float(&g(4), "expected value")?;
+                rows.push((g(0), g(1), g(2), g(3), e));
+            }
         }
     }
     Ok(rows)
@@ -767,7 +763,8 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
             let (show_solver, show_prior) = (several(|k| &k.1), several(|k| &k.2));
             let series: Vec<Series> = groups
                 .into_iter()
-                .map(|((human, solver, prior), mut pts)| {
+                .enumerate()
+                .map(|(color, ((human, solver, prior), mut pts))| {
                     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
                     let mut label = match human.as_str() {
                         "pedagogic" => "pedagogic (CIRL)".to_string(),
@@ -781,7 +778,7 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
                     if show_prior {
                         label += &format!(", prior {prior}");
                     }
-                    Series { label, points: pts, dashed: human != "pedagogic" }
+                    Series { label, points: pts, dashed: human != "pedagogic", color }
                 })
                 .collect();
             plot::lines(
@@ -792,19 +789,18 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
                 &series,
                 Some(&labels),
                 None,
-                &|i| i,
                 SeriesLabelPosition::LowerRight,
             )
         }
         Figure::Belief { game, objective, beta, out } => {
             let loaded = load(&game)?;
             let g = &loaded.game;
-            if g.objective_id(&objective).is_none() {
+            let Some(truth) = g.objective_id(&objective) else {
                 return Err(CliError::input(format!(
                     "unknown objective {objective:?}: expected one of {:?}",
                     g.objectives()
                 )));
-            }
+            };
             let mut series = Vec::new();
             let mut summary = Vec::new();
             for (m, kind) in ["pedagogic", "literal"].iter().enumerate() {
@@ -814,15 +810,10 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
                 beliefs.push(ep.final_belief.clone());
                 for (o, name) in g.objectives().iter().enumerate() {
                     let points = beliefs.iter().enumerate().map(|(t, b)| (t as f64, b[o].1)).collect();
-                    series.push((o, Series { label: format!("{kind}: P({name})"), points, dashed: m == 1 }));
+                    series.push(Series { label: format!("{kind}: P({name})"), points, dashed: m == 1, color: o });
                 }
-                summary.push(format!(
-                    "{kind}: final P({objective}) = {:.3}",
-                    ep.final_belief[g.objective_id(&objective).map_or(0, |i| i.index())].1
-                ));
+                summary.push(format!("{kind}: final P({objective}) = {:.3}", ep.final_belief[truth.index()].1));
             }
-            let colors: Vec<usize> = series.iter().map(|(o, _)| *o).collect();
-            let series: Vec<Series> = series.into_iter().map(|(_, s)| s).collect();
             let turns = series.iter().map(|s| s.points.len()).max().unwrap_or(1);
             let labels: Vec<(f64, String)> = (0..turns).map(|t| (t as f64, format!("{t}"))).collect();
             plot::lines(
@@ -833,7 +824,6 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
                 &series,
                 Some(&labels),
                 Some((0.0, 1.0)),
-                &|i| colors[i],
                 SeriesLabelPosition::MiddleRight,
             )?;
             eprintln!("{}", summary.join("; "));

@@ -15,6 +15,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Drawn dashed (a second model beside the first).
     pub dashed: bool,
+    /// Its colour's index in the palette (series that share it belong together).
+    pub color: usize,
 }
 
 const COLORS: [RGBColor; 6] = [
@@ -60,9 +62,7 @@ fn chart<'a, 'b>(
 }
 
 /// A line chart in SVG: `series` over x, with tick labels `x_labels` at their x positions
-/// when given. Colours follow the series' order; a dashed series takes the colour of the
-/// solid one before it with the same colour index (`color_of`); the legend sits at
-/// `legend`.
+/// when given, each series in its own colour and style; the legend sits at `legend`.
 ///
 /// # Errors
 /// An internal error if drawing fails; an input error for no points.
@@ -75,7 +75,6 @@ pub fn lines(
     series: &[Series],
     x_labels: Option<&[(f64, String)]>,
     y_range: Option<(f64, f64)>,
-    color_of: &dyn Fn(usize) -> usize,
     legend: SeriesLabelPosition,
 ) -> Result<(), CliError> {
     let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.points.iter().copied()).collect();
@@ -103,8 +102,8 @@ pub fn lines(
         mesh.x_labels(2 * l.len() + 2);
     }
     mesh.draw().map_err(draw_err)?;
-    for (i, s) in series.iter().enumerate() {
-        let color = COLORS[color_of(i) % COLORS.len()];
+    for s in series {
+        let color = COLORS[s.color % COLORS.len()];
         let style = ShapeStyle { color: color.to_rgba(), filled: true, stroke_width: 2 };
         if s.dashed {
             chart

@@ -145,13 +145,8 @@ pub fn load(spec: &str) -> Result<Loaded, CliError> {
             )));
         }
         _ => {
-            let game = format::load(spec)?;
-            let declared =
-                serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(spec).unwrap_or_default())
-                    .ok()
-                    .and_then(|v| v.get("states").and_then(|s| s.as_array()).map(Vec::len))
-                    .unwrap_or(game.tables().num_states());
-            return Ok(Loaded { name: spec.to_string(), game, declared_states: declared });
+            let file = format::read(spec)?;
+            return Ok(Loaded { name: spec.to_string(), game: file.game, declared_states: file.declared_states });
         }
     };
     let declared_states = game.tables().num_states();

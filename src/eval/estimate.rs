@@ -3,7 +3,7 @@
 use super::closed_loop;
 use super::humans::SimulatedHuman;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, ObjectiveId};
+use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId};
 use crate::robot::Robot;
 
 /// A Monte Carlo estimate of a robot's value from closed-loop episodes.
@@ -64,6 +64,43 @@ where
     G: CirlGame,
     R: rand::Rng + ?Sized,
 {
+    estimate_observed(game, robot, human, episodes, max_turns, rng, &mut |_, _| {})
+}
+
+/// [`estimate`], handing every episode (its index and the typed episode) to `on_episode`
+/// as it ends: the same episodes and the same estimate for the same `rng` state.
+///
+/// # Errors
+/// As [`estimate`].
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{estimate, estimate_observed, humans, seeded};
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+/// let mut returns = Vec::new();
+/// let e = estimate_observed(&game, &mut BeliefRobot::new(&sol), &mut human, 50, None, &mut seeded(1), &mut |_, ep| {
+///     returns.push(ep.discounted_return)
+/// })?;
+/// assert_eq!(returns.len(), 50);
+/// assert_eq!(e, estimate(&game, &mut BeliefRobot::new(&sol), &mut human, 50, None, &mut seeded(1))?);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub fn estimate_observed<G, R>(
+    game: &CompiledGame<G>,
+    robot: &mut dyn Robot,
+    human: &mut dyn SimulatedHuman,
+    episodes: usize,
+    max_turns: Option<usize>,
+    rng: &mut R,
+    on_episode: &mut dyn FnMut(usize, &Episode<G>),
+) -> Result<Estimate>
+where
+    G: CirlGame,
+    R: rand::Rng + ?Sized,
+{
     if episodes == 0 {
         return Err(Error::InvalidParameter { name: "episodes", value: 0.0, expected: "at least 1 episode" });
     }
@@ -74,10 +111,11 @@ where
     let nt = prior.len();
     let (mut sum, mut sumsq) = (0.0, 0.0);
     let mut per: Vec<(usize, f64)> = vec![(0, 0.0); nt];
-    for _ in 0..episodes {
+    for i in 0..episodes {
         let theta = crate::prob::sample(nt, |i| prior[i], rng);
         let objective = game.objective(ObjectiveId::new(theta))?;
         let ep = closed_loop(game, robot, human, objective, max_turns, rng)?;
+        on_episode(i, &ep);
         let g = ep.discounted_return;
         sum += g;
         sumsq += g * g;

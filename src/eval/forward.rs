@@ -164,8 +164,17 @@ where
 trait Deployed: Clone {
     /// The robot's action, and the decision behind it when it has one (a policy's).
     fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)>;
-    /// After the human's action `h` and the next state.
-    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, h: usize, next: StateId) -> Result<()>;
+    /// The robot after the human's action `h` and the next state, given its decision `d`
+    /// at this history.
+    fn child(
+        &self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        d: Option<&Decision>,
+        h: usize,
+        next: StateId,
+    ) -> Result<Self>;
 }
 
 /// A policy deployed: it decides at its own belief and updates it with its decision's
@@ -173,12 +182,11 @@ trait Deployed: Clone {
 struct Deploy<'p, P: ?Sized> {
     policy: &'p P,
     belief: DVector<f64>,
-    decision: Option<Decision>,
 }
 
 impl<P: ?Sized> Clone for Deploy<'_, P> {
     fn clone(&self) -> Self {
-        Self { policy: self.policy, belief: self.belief.clone(), decision: self.decision.clone() }
+        Self { policy: self.policy, belief: self.belief.clone() }
     }
 }
 
@@ -186,14 +194,12 @@ impl<P: Policy + ?Sized> Deployed for Deploy<'_, P> {
     fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
         let d = self.policy.decide(t, s, &self.belief)?;
         crate::robot::check_decision(tables, s, &d)?;
-        let r = d.robot_action.index();
-        self.decision = Some(d.clone());
-        Ok((r, Some(d)))
+        Ok((d.robot_action.index(), Some(d)))
     }
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: usize, _: StateId) -> Result<()> {
-        let d = self.decision.take().ok_or_else(crate::pedagogic::stalled)?;
-        self.belief = crate::robot::online::observe(&d.belief, &d.human_policy, HumanActionId::new(h))?;
-        Ok(())
+    fn child(&self, _: &Tables, _: usize, _: StateId, d: Option<&Decision>, h: usize, _: StateId) -> Result<Self> {
+        let d = d.ok_or_else(crate::pedagogic::stalled)?;
+        let belief = crate::robot::online::observe(&d.belief, &d.human_policy, HumanActionId::new(h))?;
+        Ok(Self { policy: self.policy, belief })
     }
 }
 
@@ -210,8 +216,18 @@ impl<R: Robot + Clone> Deployed for Online<R> {
         }
         Ok((r.index(), None))
     }
-    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, h: usize, next: StateId) -> Result<()> {
-        self.0.observe(tables, t, s, HumanActionId::new(h), next)
+    fn child(
+        &self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        _: Option<&Decision>,
+        h: usize,
+        next: StateId,
+    ) -> Result<Self> {
+        let mut child = self.clone();
+        child.0.observe(tables, t, s, HumanActionId::new(h), next)?;
+        Ok(child)
     }
 }
 
@@ -298,7 +314,7 @@ fn deploy<'p, G: CirlGame, P: Policy + ?Sized>(
     policy: &'p P,
 ) -> Result<(Deploy<'p, P>, usize)> {
     let horizon = horizon_of(game, policy)?;
-    Ok((Deploy { policy, belief: policy.prior().clone(), decision: None }, horizon))
+    Ok((Deploy { policy, belief: policy.prior().clone() }, horizon))
 }
 
 /// The forward enumeration: for every θ, every episode of `robot` against `actor`,
@@ -343,10 +359,10 @@ fn forward<R: Deployed, A: Actor>(
                 for (&sn, &p_s) in next.iter().zip(prob) {
                     let p = p_prefix * p_h * p_s;
                     total += p * disc * reward;
-                    let (mut robot, mut child) = (robot.clone(), her.clone());
-                    robot.observe(tables, t, s, h, sn)?;
+                    let mut child = her.clone();
                     child.observe(tables, t, s, r, h, sn)?;
-                    stack.push((t + 1, sn, robot, child, p, disc * tables.discount()));
+                    let next_robot = robot.child(tables, t, s, d.as_ref(), h, sn)?;
+                    stack.push((t + 1, sn, next_robot, child, p, disc * tables.discount()));
                 }
             }
             limits.check_memory("bytes of the forward evaluation's stack", stack.len() as f64 * entry_bytes)?;

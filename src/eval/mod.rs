@@ -27,7 +27,7 @@ pub mod humans;
 mod simulate;
 
 pub use closed_loop::closed_loop;
-pub use estimate::{Estimate, estimate};
+pub use estimate::{Estimate, estimate, estimate_observed};
 pub use forward::{Evaluation, evaluate, evaluate_against, evaluate_best_response, evaluate_robot};
 pub use simulate::{most_likely_episode, rollout};
 

@@ -336,16 +336,16 @@ impl Backup {
     fn start(&self, i: usize, stage: &Stage<'_>) -> Result<Option<Start>> {
         let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
         Ok(match (self.selection, i) {
-            (Selection::LiteralStart, 0) | (Selection::PayoffDominant | Selection::Enumerated, 0) => {
-                Some(Start::Literal)
-            }
-            (Selection::UniformStart, 0) | (Selection::PayoffDominant, 1) => Some(Start::Uniform),
-            (Selection::Enumerated, _) => {
-                let skip = usize::from(is_uniform(literal()?, stage.belief.len()));
+            (Selection::LiteralStart | Selection::PayoffDominant | Selection::Enumerated, 0) => Some(Start::Literal),
+            (Selection::UniformStart, 0) => Some(Start::Uniform),
+            (selection @ (Selection::PayoffDominant | Selection::Enumerated), _) => {
+                // A literal policy that is exactly uniform is the uniform start already.
+                let j = i + usize::from(is_uniform(literal()?, stage.belief.len()));
                 let nh = stage.reward.len() / stage.belief.len();
                 let conventions = self.enumeration.conventions(nh, stage.belief.len());
-                match i + skip {
+                match j {
                     1 => Some(Start::Uniform),
+                    _ if selection == Selection::PayoffDominant => None,
                     j if j - 2 < conventions => Some(Start::Convention(j - 2)),
                     j if j - 2 - conventions < self.enumeration.random_starts() => {
                         Some(Start::Random(j - 2 - conventions))
@@ -619,7 +619,6 @@ impl StageRun {
         continuation: &mut Resumable<'_>,
     ) -> Result<Option<FixedPoint>> {
         let nt = stage.belief.len();
-        let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
         loop {
             if self.iter.is_none() {
                 let (policy, start) = match &self.mode {
@@ -650,10 +649,6 @@ impl StageRun {
                 (Some(lit), Start::Uniform) => payoff_dominant(lit, fp),
                 (Some(best), _) => enumerated(best, fp),
             });
-            if backup.selection == Selection::PayoffDominant && self.next == 1 && is_uniform(literal()?, nt) {
-                // The two starts coincide, so do their fixed points: the literal one is kept.
-                return Ok(self.best.take());
-            }
         }
     }
 }
