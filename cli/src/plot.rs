@@ -19,6 +19,9 @@ pub struct Series {
     pub color: usize,
 }
 
+/// The most bins a histogram takes (a size from input, checked before allocating).
+pub const MAX_BINS: usize = 10_000;
+
 const COLORS: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
@@ -144,10 +147,14 @@ pub fn lines(
 /// A histogram of `values` in `bins` equal bins, in SVG.
 ///
 /// # Errors
-/// An input error for no values or 0 bins; an internal error if drawing fails.
+/// An input error for no values, or bins outside `1..=`[`MAX_BINS`]; an internal error if
+/// drawing fails.
 pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: usize) -> Result<(), CliError> {
-    if values.is_empty() || bins == 0 {
-        return Err(CliError::input("nothing to plot: no values or no bins"));
+    if values.is_empty() || !(1..=MAX_BINS).contains(&bins) {
+        return Err(CliError::input(format!(
+            "nothing to plot: {} values in {bins} bins (1 to {MAX_BINS})",
+            values.len()
+        )));
     }
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) };

@@ -114,12 +114,12 @@ pub fn load(spec: &str) -> Result<Loaded, CliError> {
             let recipes: Vec<Vec<u8>> = match get("recipes") {
                 Some(r) => r
                     .split(';')
-                    .map(|v| v.split(',').map(|x| integer(x, "recipe count").map(|n| n.min(255) as u8)).collect())
+                    .map(|v| v.split(',').map(|x| byte(x, "recipe count")).collect())
                     .collect::<Result<_, _>>()?,
                 None => CountChefWorld::table1().recipes().to_vec(),
             };
             let n = recipes.first().map_or(0, Vec::len);
-            let cap = get("cap").map(|c| integer(c, "cap")).transpose()?.unwrap_or(2).min(255) as u8;
+            let cap = get("cap").map(|c| byte(c, "cap")).transpose()?.unwrap_or(2);
             let horizon = get("horizon").map(|h| integer(h, "horizon")).transpose()?.unwrap_or(2);
             let mut w = CountChefWorld::new(n, cap, recipes, horizon)?;
             if let Some(d) = get("discount") {
@@ -208,6 +208,13 @@ pub fn float(text: &str, what: &str) -> Result<f64, CliError> {
 /// As [`float`].
 pub fn floats(text: &str, what: &str) -> Result<Vec<f64>, CliError> {
     text.split(',').map(|x| float(x, what)).collect()
+}
+
+/// A count from 0 to 255 (the count encoding's cells).
+fn byte(text: &str, what: &str) -> Result<u8, CliError> {
+    text.trim()
+        .parse::<u8>()
+        .map_err(|_| CliError::input(format!("invalid {what} {text:?}: expected an integer from 0 to 255")))
 }
 
 fn integer(text: &str, what: &str) -> Result<usize, CliError> {

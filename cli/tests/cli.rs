@@ -134,6 +134,9 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains(":1:"), "{}", stderr(&o));
     // Bad flags and values.
+    let returns = scratch("returns.jsonl");
+    std::fs::write(&returns, "{\"return\": 1.0}\n").unwrap();
+    let returns_file = returns.to_str().unwrap().to_string();
     for args in [
         vec!["solve", "table1", "--beta", "0"],
         vec!["solve", "table1", "--beta=fast"],
@@ -149,6 +152,10 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
         vec!["simulate", "table1", "--episodes", "18446744073709551615"],
         vec!["export", "table1"],
         vec!["plot", "belief", "table1", "--objective", "pizza", "-o", "/tmp/never.svg"],
+        // Counts past a byte are refused, not clamped; a histogram's bins are bounded.
+        vec!["solve", "chefworld:counts?recipes=0,256,1;1,0,2&cap=2"],
+        vec!["solve", "chefworld:counts?recipes=0,2,1;1,0,2&cap=300"],
+        vec!["plot", "histogram", returns_file.as_str(), "--bins", "18446744073709551615", "-o", "/tmp/never.svg"],
     ] {
         let o = cirl(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
