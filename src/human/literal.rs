@@ -137,7 +137,9 @@ impl LiteralHuman {
     ///
     /// # Errors
     /// [`Error::BudgetExceeded`] if the tables (`H + 1` value layers and `H` policy and Q
-    /// layers) would not fit in the game's memory budget ([`crate::limits`]);
+    /// layers) would not fit in the game's memory budget ([`crate::limits`]), or a
+    /// stationary table's value iteration passes the work budget (`|pairs|·|Θ|` steps a
+    /// sweep);
     /// [`Error::NonFinite`] if a value overflows (rewards near `f64::MAX` summed over
     /// turns), at any turn and state of the table, including pairs of turn and state the
     /// game never reaches (the table covers them all); [`Error::NotConverged`] if the stationary iteration has not converged after
@@ -180,22 +182,10 @@ impl LiteralHuman {
             }
             None => {
                 let (mut q, mut pi) = (vec![0.0; entries], vec![0.0; entries]);
-                let (mut v, mut next) = (vec![0.0; ns * nt], vec![0.0; ns * nt]);
-                let mut residual = f64::INFINITY;
-                while residual > tol::LITERAL_RESIDUAL {
-                    if out.sweeps == tol::LITERAL_MAX_SWEEPS {
-                        return Err(Error::NotConverged {
-                            what: "the stationary literal human's value iteration",
-                            context: None,
-                            iterations: out.sweeps,
-                            residual,
-                        });
-                    }
-                    sweep(tables, rule, &v, &mut q, &mut pi, &mut next)?;
-                    residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                    std::mem::swap(&mut v, &mut next);
-                    out.sweeps += 1;
-                }
+                let (v, sweeps) = iterate(tables, "the stationary literal human's value iteration", |v, next| {
+                    sweep(tables, rule, v, &mut q, &mut pi, next)
+                })?;
+                out.sweeps = sweeps;
                 out.value = vec![v];
                 out.policy = vec![pi];
                 out.q = vec![q];
@@ -221,7 +211,8 @@ impl LiteralHuman {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless `0 ≤ γ_H < 1`; [`Error::BudgetExceeded`] if the
-    /// tables would not fit in the game's memory budget; [`Error::NonFinite`] for a value
+    /// tables would not fit in the game's memory budget, or the value iteration passes its
+    /// work budget (`|pairs|·|Θ|` steps a sweep); [`Error::NonFinite`] for a value
     /// that overflows; [`Error::NotConverged`] after [`tol::LITERAL_MAX_SWEEPS`] sweeps;
     /// the errors of a rule whose output is not a distribution.
     ///
@@ -250,25 +241,12 @@ impl LiteralHuman {
         let entries = tables.num_pairs() * nt;
         let floats = 2.0 * (ns * nt) as f64 + 2.0 * entries as f64;
         tables.limits().check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0)?;
-        let (mut v, mut next) = (vec![0.0; ns * nt], vec![0.0; ns * nt]);
         let mut q = vec![0.0; entries];
-        let mut sweeps = 0;
-        let mut residual = f64::INFINITY;
-        while residual > tol::LITERAL_RESIDUAL {
-            if sweeps == tol::LITERAL_MAX_SWEEPS {
-                return Err(Error::NotConverged {
-                    what: "the team-optimal literal human's value iteration",
-                    context: None,
-                    iterations: sweeps,
-                    residual,
-                });
-            }
-            optimal_sweep(tables, discount, &v, &mut q, &mut next)?;
-            residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            std::mem::swap(&mut v, &mut next);
-            sweeps += 1;
-        }
+        let (v, sweeps) = iterate(tables, "the team-optimal literal human's value iteration", |v, next| {
+            optimal_sweep(tables, discount, v, &mut q, next)
+        })?;
         // Q* from the converged V*, then the rule per (s, a_R, θ) column.
+        let mut next = vec![0.0; ns * nt];
         optimal_sweep(tables, discount, &v, &mut q, &mut next)?;
         let mut policy = vec![0.0; entries];
         for s in 0..ns {
@@ -473,6 +451,36 @@ fn sweep(
     Ok(())
 }
 
+/// Value iteration `v ← sweep(v)` from `v = 0` until `max |Δv| ≤` [`tol::LITERAL_RESIDUAL`]:
+/// the converged values and the sweeps taken. Each sweep counts `|pairs|·|Θ|` steps on the
+/// game's work budget.
+///
+/// # Errors
+/// [`Error::NotConverged`] (`what`) after [`tol::LITERAL_MAX_SWEEPS`] sweeps;
+/// [`Error::BudgetExceeded`] past the work budget; the sweep's errors.
+fn iterate(
+    tables: &Tables,
+    what: &'static str,
+    mut sweep: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
+) -> Result<(Vec<f64>, usize)> {
+    let n = tables.num_states() * tables.num_objectives();
+    let (mut v, mut next) = (vec![0.0; n], vec![0.0; n]);
+    let mut work = tables.limits().work_meter("steps of a literal human's value iteration");
+    let per_sweep = (tables.num_pairs() * tables.num_objectives()).max(1) as u64;
+    let (mut sweeps, mut residual) = (0, f64::INFINITY);
+    while residual > tol::LITERAL_RESIDUAL {
+        if sweeps == tol::LITERAL_MAX_SWEEPS {
+            return Err(Error::NotConverged { what, context: None, iterations: sweeps, residual });
+        }
+        work.add(per_sweep)?;
+        sweep(&v, &mut next)?;
+        residual = v.iter().zip(&next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        std::mem::swap(&mut v, &mut next);
+        sweeps += 1;
+    }
+    Ok((v, sweeps))
+}
+
 /// `r(s, a_H, a_R; θ) + γ·Σ_s' T(s' | s, a_H, a_R)·v(s'; θ)` for `(s, a_R, a_H, θ)`, with
 /// `v` laid out `s'·|Θ| + θ`; [`Error::NonFinite`] (`what`) if it overflows.
 fn q_value(
@@ -628,5 +636,23 @@ mod tests {
         // γ_H = 0 is the myopic human: Q* = r.
         let myopic = LiteralHuman::team_optimal(g.tables(), &Boltzmann::new(1.0).unwrap(), 0.0).unwrap();
         assert!(myopic.q(0, s0, r0).unwrap()[(0, 1)].abs() < 1e-15);
+    }
+
+    #[test]
+    fn value_iteration_counts_on_the_work_budget() {
+        use crate::limits::Limits;
+        let w = crate::domains::CountChefWorld::table1().with_discount(0.9, None).unwrap();
+        let g = CompiledGame::new(&w).unwrap();
+        let small = g.clone().with_limits(Limits::default().with_work(100).unwrap());
+        let b = Boltzmann::new(2.0).unwrap();
+        for e in [
+            LiteralHuman::new(small.tables(), &b).unwrap_err(),
+            LiteralHuman::team_optimal(small.tables(), &b, 0.95).unwrap_err(),
+        ] {
+            assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+        }
+        // Within the default budget both converge.
+        assert!(LiteralHuman::new(g.tables(), &b).unwrap().sweeps() > 1);
+        assert!(LiteralHuman::team_optimal(g.tables(), &b, 0.95).unwrap().sweeps() > 1);
     }
 }
