@@ -267,7 +267,7 @@ fn load(g: &GameArgs) -> Result<Loaded, CliError> {
 }
 
 fn internal(e: impl std::fmt::Display) -> CliError {
-    CliError { input: false, message: e.to_string() }
+    CliError::internal(e.to_string())
 }
 
 fn output_error(path: &str, e: impl std::fmt::Display) -> CliError {
@@ -362,7 +362,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
 fn label(l: cirl::game::Label<'_, TabularGame>) -> String {
     use cirl::game::Label;
     match l {
-        Label::State(s) | Label::Human(s) | Label::Robot(s) | Label::Objective(s) => s.clone(),
+        Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
     }
 }
 

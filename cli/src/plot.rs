@@ -32,7 +32,7 @@ const COLORS: [RGBColor; 6] = [
 ];
 
 fn draw_err(e: impl std::fmt::Display) -> CliError {
-    CliError { input: false, message: format!("drawing the figure failed: {e}") }
+    CliError::internal(format!("drawing the figure failed: {e}"))
 }
 
 /// An 800 × 520 white SVG canvas writing to `path`.

@@ -3,12 +3,13 @@
 use std::sync::Arc;
 
 use cirl::eval::humans;
+use cirl::game::Tables;
 use cirl::game::{CompiledGame, TabularGame};
 use cirl::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman, LiteralModel, RuleSpec};
 use cirl::pedagogic::Selection;
 use cirl::solver::{
-    Budget, CoordinatorSolver, ExactSolver, GridSolver, Observer, PlanSolver, PointBasedSolver, Pomcp, Solution,
-    Solver, TreeSolution,
+    Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, Observer, PlanSolution, PlanSolver,
+    PointBasedSolver, Pomcp, Search, Solution, Solver, TreeSolution,
 };
 use serde::Serialize;
 
@@ -93,19 +94,65 @@ pub struct Summary {
     pub termination: String,
 }
 
-fn summary(game: &CompiledGame<TabularGame>, solver: &str, sol: &dyn Solution) -> Summary {
-    let values = game.objectives().iter().cloned().zip(sol.values().iter().copied()).collect();
-    Summary {
-        solver: solver.to_string(),
-        values,
-        expected: sol.expected_value(),
-        std_error: None,
-        termination: termination(sol.termination()),
+/// A solver's result, kept whole: the exact, plan and grid solutions are policies; a POMCP
+/// search is a root decision with its statistics.
+// One per solve, never in a collection: boxing the variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum Solved {
+    /// `tree`.
+    Tree(TreeSolution),
+    /// `plans`, `pbvi` and `coordinator`.
+    Plans(PlanSolution),
+    /// `grid`.
+    Grid(GridSolution),
+    /// `pomcp`.
+    Pomcp(Search),
+}
+
+impl Solved {
+    /// The solution as a policy; `None` for a POMCP search (not a policy).
+    pub fn policy(&self) -> Option<&(dyn Solution + Send + Sync)> {
+        match self {
+            Solved::Tree(s) => Some(s),
+            Solved::Plans(s) => Some(s),
+            Solved::Grid(s) => Some(s),
+            Solved::Pomcp(_) => None,
+        }
+    }
+
+    /// The summary in the game's names: values per objective (a POMCP search's per-objective
+    /// means, `NaN` for an objective its simulations never drew), the expected value and
+    /// how the solve ended.
+    pub fn summary(&self, game: &CompiledGame<TabularGame>, solver: &str) -> Summary {
+        let named = |v: Vec<f64>| game.objectives().iter().cloned().zip(v).collect();
+        match self {
+            Solved::Pomcp(s) => Summary {
+                solver: solver.to_string(),
+                values: named(s.values_by_objective().into_iter().map(|v| v.unwrap_or(f64::NAN)).collect()),
+                expected: s.value,
+                std_error: s.std_error,
+                termination: format!(
+                    "{} simulations; the value is POMCP's search mean return, a search statistic, not the policy's value",
+                    s.simulations
+                ),
+            },
+            _ => {
+                let sol = self.policy().expect("every solution but a search is a policy");
+                Summary {
+                    solver: solver.to_string(),
+                    values: named(sol.values().iter().copied().collect()),
+                    expected: sol.expected_value(),
+                    std_error: None,
+                    termination: termination(sol.termination()),
+                }
+            }
+        }
     }
 }
 
 /// A termination in words.
-fn termination(t: &cirl::solver::Termination) -> String {
+pub fn termination(t: &cirl::solver::Termination) -> String {
     let mut s = format!("{:?}", t.status).to_lowercase();
     if t.fixed_point_runs > 0 {
         s += &format!("; {} fixed-point runs, {} not converged", t.fixed_point_runs, t.nonconverged_runs);
@@ -116,34 +163,21 @@ fn termination(t: &cirl::solver::Termination) -> String {
     s
 }
 
-fn run<S: Solver>(
-    s: &S,
-    game: &CompiledGame<TabularGame>,
-    name: &str,
-    observer: &mut dyn Observer,
-) -> Result<Summary, CliError>
-where
-    S::Output: Solution,
-{
-    let sol = s.solve_observed(game.tables(), observer)?;
-    Ok(summary(game, name, &sol))
-}
-
-/// Solves `game` with `human` and the chosen solver, reporting progress to `observer`.
+/// Solves `game`'s tables with `human` and the chosen solver, reporting progress to
+/// `observer`, and keeps the whole result.
 ///
 /// # Errors
 /// An input error for an unknown solver or a bad setting; the solver's errors.
-pub fn solve(
-    game: &CompiledGame<TabularGame>,
+pub fn solve_tables(
+    tables: &Arc<Tables>,
     human: HumanModel,
     o: &SolverOptions,
     observer: &mut dyn Observer,
-) -> Result<Summary, CliError> {
-    let name = o.solver.as_str();
-    match name {
-        "tree" => run(&ExactSolver::new(human), game, name, observer),
-        "plans" => run(&PlanSolver::new(human), game, name, observer),
-        "coordinator" => run(&CoordinatorSolver::new(human)?, game, name, observer),
+) -> Result<Solved, CliError> {
+    Ok(match o.solver.as_str() {
+        "tree" => Solved::Tree(ExactSolver::new(human).solve_observed(tables, observer)?),
+        "plans" => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
+        "coordinator" => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
         "pbvi" => {
             let mut s = PointBasedSolver::new(human);
             if let Some(k) = o.resolution {
@@ -152,40 +186,39 @@ pub fn solve(
             if let Some(n) = o.points {
                 s = s.with_points(n)?;
             }
-            run(&s, game, name, observer)
+            Solved::Plans(s.solve_observed(tables, observer)?)
         }
         "grid" => {
             let mut s = GridSolver::new(human);
             if let Some(k) = o.resolution {
                 s = s.with_resolution(k)?;
             }
-            run(&s, game, name, observer)
+            Solved::Grid(s.solve_observed(tables, observer)?)
         }
         "pomcp" => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
-            let t = game.tables();
-            let s = p.search_observed(t, 0, t.initial_state(), t.prior(), observer)?;
-            let values = game
-                .objectives()
-                .iter()
-                .cloned()
-                .zip(s.values_by_objective().into_iter().map(|v| v.unwrap_or(f64::NAN)))
-                .collect();
-            Ok(Summary {
-                solver: name.to_string(),
-                values,
-                expected: s.value,
-                std_error: s.std_error,
-                termination: format!(
-                    "{} simulations; the value is POMCP's search mean return, a search statistic, not the policy's value",
-                    s.simulations
-                ),
-            })
+            Solved::Pomcp(p.search_observed(tables, 0, tables.initial_state(), tables.prior(), observer)?)
         }
-        s => Err(CliError::input(format!(
-            "unknown solver {s:?}: expected tree, plans, pbvi, grid, pomcp or coordinator"
-        ))),
-    }
+        s => {
+            return Err(CliError::input(format!("unknown solver {s:?}: expected {}", SOLVERS.join(", "))));
+        }
+    })
+}
+
+/// The solvers' names.
+pub const SOLVERS: [&str; 6] = ["tree", "plans", "pbvi", "grid", "pomcp", "coordinator"];
+
+/// Solves `game` with `human` and the chosen solver, reporting progress to `observer`.
+///
+/// # Errors
+/// As [`solve_tables`].
+pub fn solve(
+    game: &CompiledGame<TabularGame>,
+    human: HumanModel,
+    o: &SolverOptions,
+    observer: &mut dyn Observer,
+) -> Result<Summary, CliError> {
+    Ok(solve_tables(game.tables(), human, o, observer)?.summary(game, &o.solver))
 }
 
 /// The exact belief-tree solution for a human model.

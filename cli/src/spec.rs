@@ -9,18 +9,35 @@ use cirl::game::{CirlGame, CompiledGame, Label, TabularGame};
 use crate::format;
 
 /// What went wrong, and whose fault it is: the input's (exit code 2) or the program's (1).
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CliError {
     /// Bad input: a file, a flag, a value.
     pub input: bool,
     /// The message.
     pub message: String,
+    /// The typed error it came from, if it came from the library or the game file loader
+    /// (the Python bindings raise the matching exception from it).
+    pub cause: Option<Box<Cause>>,
+}
+
+/// The typed error behind a [`CliError`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cause {
+    /// The library's.
+    Cirl(cirl::Error),
+    /// The game file loader's.
+    File(format::FileError),
 }
 
 impl CliError {
     /// An input error.
     pub fn input(message: impl Into<String>) -> Self {
-        Self { input: true, message: message.into() }
+        Self { input: true, message: message.into(), cause: None }
+    }
+
+    /// An internal failure.
+    pub fn internal(message: impl Into<String>) -> Self {
+        Self { input: false, message: message.into(), cause: None }
     }
 
     /// The exit code: 2 for bad input, 1 for an internal failure.
@@ -44,13 +61,13 @@ impl From<cirl::Error> for CliError {
     fn from(e: cirl::Error) -> Self {
         use cirl::Error as E;
         let input = !matches!(e, E::NonFinite { .. } | E::NotConverged { .. });
-        Self { input, message: e.to_string() }
+        Self { input, message: e.to_string(), cause: Some(Box::new(Cause::Cirl(e))) }
     }
 }
 
 impl From<format::FileError> for CliError {
     fn from(e: format::FileError) -> Self {
-        Self::input(e.to_string())
+        Self { input: true, message: e.to_string(), cause: Some(Box::new(Cause::File(e))) }
     }
 }
 
@@ -134,9 +151,9 @@ pub fn load(spec: &str) -> Result<Loaded, CliError> {
             allow(&["salience"])?;
             let salience = get("salience").map(|s| float(s, "salience")).transpose()?.unwrap_or(0.0);
             tabular(&CompiledGame::new(&Buttons::new(salience)?)?, |l: Label<'_, Buttons>| match l {
-                Label::State(s) => format!("{s:?}").to_lowercase(),
-                Label::Human(a) | Label::Robot(a) => a.to_string().to_lowercase(),
-                Label::Objective(o) => format!("wants {o:?}").to_lowercase(),
+                Label::State(_, s) => format!("{s:?}").to_lowercase(),
+                Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string().to_lowercase(),
+                Label::Objective(_, o) => format!("wants {o:?}").to_lowercase(),
             })?
         }
         _ if !query.is_empty() || head.contains(':') && !std::path::Path::new(head).exists() => {
@@ -162,18 +179,18 @@ fn tabular<G: CirlGame>(
 
 fn count_label(l: Label<'_, CountChefWorld>) -> String {
     match l {
-        Label::State(s) => s.to_string(),
-        Label::Human(a) | Label::Robot(a) => a.to_string(),
-        Label::Objective(o) => CountChefWorld::recipe_name(o),
+        Label::State(_, s) => s.to_string(),
+        Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string(),
+        Label::Objective(_, o) => CountChefWorld::recipe_name(o),
     }
 }
 
 fn chef_label(l: Label<'_, ChefWorld>) -> String {
     match l {
-        Label::State(s) => s.to_string(),
-        Label::Human(a) => format!("{a:?}").to_lowercase(),
-        Label::Robot(a) => format!("{a:?}").to_lowercase(),
-        Label::Objective(o) => o.name().to_string(),
+        Label::State(_, s) => s.to_string(),
+        Label::Human(_, _, a) => format!("{a:?}").to_lowercase(),
+        Label::Robot(_, _, a) => format!("{a:?}").to_lowercase(),
+        Label::Objective(_, o) => o.name().to_string(),
     }
 }
 

@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use super::CirlGame;
+use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId};
 use crate::error::{Error, Result};
 use crate::prob;
 
@@ -40,17 +40,18 @@ impl TabularState {
     }
 }
 
-/// What [`TabularGame::from_compiled`] asks a name for.
+/// What [`TabularGame::from_compiled`] asks a name for, with its compiled index (and,
+/// for an action, its state's), so that a name can be made from the index alone.
 #[derive(Debug)]
 pub enum Label<'a, G: CirlGame> {
     /// A state.
-    State(&'a G::State),
-    /// A human action.
-    Human(&'a G::HumanAction),
-    /// A robot action.
-    Robot(&'a G::RobotAction),
+    State(StateId, &'a G::State),
+    /// A human action of a state.
+    Human(StateId, HumanActionId, &'a G::HumanAction),
+    /// A robot action of a state.
+    Robot(StateId, RobotActionId, &'a G::RobotAction),
     /// An objective.
-    Objective(&'a G::Objective),
+    Objective(ObjectiveId, &'a G::Objective),
 }
 
 /// A finite CIRL game given as explicit tables: states, action sets and objectives named
@@ -207,9 +208,9 @@ impl TabularGame {
     /// use cirl::game::{Label, TabularGame};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let named = |l: Label<'_, CountChefWorld>| match l {
-    ///     Label::State(s) => s.to_string(),
-    ///     Label::Human(a) | Label::Robot(a) => a.to_string(),
-    ///     Label::Objective(o) => CountChefWorld::recipe_name(o),
+    ///     Label::State(_, s) => s.to_string(),
+    ///     Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string(),
+    ///     Label::Objective(_, o) => CountChefWorld::recipe_name(o),
     /// };
     /// let table = TabularGame::from_compiled(&game, named)?;
     /// assert_eq!(table.states()[0].name, "0,0,0");
@@ -223,18 +224,33 @@ impl TabularGame {
         game: &super::CompiledGame<G>,
         label: impl Fn(Label<'_, G>) -> String,
     ) -> Result<Self> {
-        use super::{ActionPair, HumanActionId, ObjectiveId, RobotActionId};
+        use super::ActionPair;
         let t = game.tables();
-        let objectives: Vec<String> = game.objectives().iter().map(|o| label(Label::Objective(o))).collect();
+        let objectives: Vec<String> = game
+            .objectives()
+            .iter()
+            .enumerate()
+            .map(|(i, o)| label(Label::Objective(ObjectiveId::new(i), o)))
+            .collect();
         let mut states = Vec::with_capacity(t.num_states());
         for s in t.states() {
-            let name = label(Label::State(game.state(s)?));
+            let name = label(Label::State(s, game.state(s)?));
             if t.is_terminal(s)? {
                 states.push(TabularState::terminal(name));
                 continue;
             }
-            let human_actions: Vec<String> = game.human_actions(s)?.iter().map(|a| label(Label::Human(a))).collect();
-            let robot_actions: Vec<String> = game.robot_actions(s)?.iter().map(|a| label(Label::Robot(a))).collect();
+            let human_actions: Vec<String> = game
+                .human_actions(s)?
+                .iter()
+                .enumerate()
+                .map(|(i, a)| label(Label::Human(s, HumanActionId::new(i), a)))
+                .collect();
+            let robot_actions: Vec<String> = game
+                .robot_actions(s)?
+                .iter()
+                .enumerate()
+                .map(|(i, a)| label(Label::Robot(s, RobotActionId::new(i), a)))
+                .collect();
             let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
             for r in 0..robot_actions.len() {
                 let (mut tr, mut rw) = (Vec::new(), Vec::new());
