@@ -1,0 +1,86 @@
+"""What the solvers and simulations return: plain, picklable dataclasses of numpy arrays
+and the game's own labels (strings, or the user's objects for a game from callables)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+
+@dataclass(eq=False)
+class Decision:
+    """What a policy does at ``(turn, state, belief)``.
+
+    - ``robot_action``: ``a_R* = argmax_a Σ_θ b(θ) Σ_aH π·Q`` (eq. 3; ties go to the
+      first action);
+    - ``robot_values``: that objective for every robot action, shape ``(A_R,)``, a masked
+      array (masked where a plan solution pruned every plan of the action);
+    - ``human_policy``: ``π(a_H | θ)`` under ``a_R*``, shape ``(A_H, Θ)``; column θ is a
+      distribution, row ``a_H`` the likelihood of eq. 2;
+    - ``values``: ``V(θ)``, shape ``(Θ,)``; ``expected``: ``Σ_θ b(θ)·V(θ)``.
+    """
+
+    turn: int
+    state: Any
+    belief: np.ndarray
+    robot_action: Any
+    robot_values: np.ndarray
+    human_policy: np.ndarray
+    values: np.ndarray
+    expected: float
+
+
+@dataclass(eq=False)
+class Evaluation:
+    """The exact expected return: ``values[θ] = E[Σ_t γ^t r_t | θ]``, ``expected =
+    Σ_θ b0(θ)·values[θ]``, over ``episodes`` enumerated branches."""
+
+    values: np.ndarray
+    expected: float
+    episodes: int
+
+
+@dataclass(eq=False)
+class Estimate:
+    """A closed-loop Monte Carlo estimate: ``mean`` of the discounted returns (unbiased),
+    its ``std_error`` (``sd/√n``, ``None`` below 2 episodes), the mean per objective
+    (``None`` for an objective never drawn) and every episode's return."""
+
+    mean: float
+    std_error: Optional[float]
+    episodes: int
+    by_objective: Dict[Any, Optional[float]]
+    returns: np.ndarray
+
+
+@dataclass(eq=False)
+class Step:
+    """One turn of an episode: the state and belief at its start, both actions, the
+    reward for the true objective and the next state."""
+
+    turn: int
+    state: Any
+    belief: np.ndarray
+    robot_action: Any
+    human_action: Any
+    reward: float
+    next_state: Any
+
+
+@dataclass(eq=False)
+class Episode:
+    """An episode in the game's labels. ``belief_in_truth`` is the robot's belief in the
+    true objective before each turn and at the end (the curve of the paper's Figure 1)."""
+
+    objective: Any
+    steps: List[Step] = field(default_factory=list)
+    final_state: Any = None
+    final_belief: Optional[np.ndarray] = None
+    discounted_return: float = 0.0
+    probability: float = 1.0
+    belief_in_truth: Optional[np.ndarray] = None
+
+
+__all__ = ["Decision", "Evaluation", "Estimate", "Step", "Episode"]

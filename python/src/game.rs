@@ -1,0 +1,724 @@
+//! `cirl.Game`: a compiled game from a game file, a built-in domain, arrays or Python
+//! callables, and the labels that turn its indices back into the user's Python objects.
+
+use std::cell::RefCell;
+use std::fmt;
+use std::hash::{Hash, Hasher};
+
+use cirl::game::{
+    CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState,
+};
+use cirl_cli::format;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+
+use crate::errors::{OrRaise, parameter};
+use crate::numpy;
+
+/// The built-in domains `Game.builtin` takes (the `cirl` tool's names).
+const BUILTINS: [&str; 5] = ["table1", "chefworld", "chefworld:seed", "chefworld:counts", "buttons"];
+
+/// A finite CIRL game, compiled once into the crate's dense tables.
+///
+/// Build one with `Game.load` (a `cirl-game/1` file), `Game.from_json`, `Game.from_dict`,
+/// `Game.builtin` (ChefWorld and the other built-ins), `Game.from_arrays` (numpy arrays
+/// or nested lists) or `Game.from_callables` (Python functions). Every result names
+/// states, actions and objectives with the game's own labels: strings for files, arrays
+/// and built-ins, the user's Python objects for a game from callables.
+#[pyclass(module = "cirl._cirl", frozen)]
+pub struct Game {
+    pub(crate) compiled: CompiledGame<TabularGame>,
+    /// The user's objects, for a game from callables (indexed as the compiled game).
+    objects: Option<Objects>,
+}
+
+struct Objects {
+    states: Vec<Py<PyAny>>,
+    human: Vec<Vec<Py<PyAny>>>,
+    robot: Vec<Vec<Py<PyAny>>>,
+    objectives: Vec<Py<PyAny>>,
+    /// state object → state index.
+    index: Py<PyDict>,
+}
+
+fn list<'py>(py: Python<'py>, items: &[Py<PyAny>]) -> PyResult<Bound<'py, PyList>> {
+    PyList::new(py, items.iter().map(|o| o.clone_ref(py)))
+}
+
+impl Game {
+    fn wrap(compiled: CompiledGame<TabularGame>) -> Self {
+        Self { compiled, objects: None }
+    }
+
+    /// The user's label of state `s`.
+    pub(crate) fn state_obj(&self, py: Python<'_>, s: StateId) -> PyResult<Py<PyAny>> {
+        Ok(match &self.objects {
+            Some(o) => o.states[s.index()].clone_ref(py),
+            None => PyString::new(py, self.compiled.state(s).or_raise(py)?).into_any().unbind(),
+        })
+    }
+
+    /// The user's label of human action `h` of state `s`.
+    pub(crate) fn human_obj(&self, py: Python<'_>, s: StateId, h: HumanActionId) -> PyResult<Py<PyAny>> {
+        Ok(match &self.objects {
+            Some(o) => o.human[s.index()][h.index()].clone_ref(py),
+            None => PyString::new(py, self.compiled.human_action(s, h).or_raise(py)?).into_any().unbind(),
+        })
+    }
+
+    /// The user's label of robot action `r` of state `s`.
+    pub(crate) fn robot_obj(&self, py: Python<'_>, s: StateId, r: RobotActionId) -> PyResult<Py<PyAny>> {
+        Ok(match &self.objects {
+            Some(o) => o.robot[s.index()][r.index()].clone_ref(py),
+            None => PyString::new(py, self.compiled.robot_action(s, r).or_raise(py)?).into_any().unbind(),
+        })
+    }
+
+    /// The user's label of objective `o`.
+    pub(crate) fn objective_obj(&self, py: Python<'_>, o: ObjectiveId) -> PyResult<Py<PyAny>> {
+        Ok(match &self.objects {
+            Some(x) => x.objectives[o.index()].clone_ref(py),
+            None => PyString::new(py, self.compiled.objective(o).or_raise(py)?).into_any().unbind(),
+        })
+    }
+
+    /// The labels of every objective, in order.
+    pub(crate) fn objective_list<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let n = self.compiled.tables().num_objectives();
+        let items = (0..n).map(|i| self.objective_obj(py, ObjectiveId::new(i))).collect::<PyResult<Vec<_>>>()?;
+        list(py, &items)
+    }
+
+    fn unknown(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> PyErr {
+        let label = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
+        crate::errors::cirl_error(py, cirl::Error::Unknown { what, label })
+    }
+
+    /// The index of the state labelled `obj`.
+    pub(crate) fn state_id(&self, py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateId> {
+        let found = match &self.objects {
+            Some(o) => match o.index.bind(py).get_item(obj) {
+                Ok(Some(i)) => Some(StateId::new(i.extract()?)),
+                Ok(None) | Err(_) => None,
+            },
+            None => obj.extract::<String>().ok().and_then(|s| self.compiled.state_id(&s)),
+        };
+        found.ok_or_else(|| Self::unknown(py, "state", obj))
+    }
+
+    /// The index of the objective labelled `obj`.
+    pub(crate) fn objective_id(&self, py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<ObjectiveId> {
+        let n = self.compiled.tables().num_objectives();
+        for i in 0..n {
+            let id = ObjectiveId::new(i);
+            if self.objective_obj(py, id)?.bind(py).eq(obj)? {
+                return Ok(id);
+            }
+        }
+        Err(Self::unknown(py, "objective", obj))
+    }
+
+    /// The user's labels of a compiled state's name, a human action's and a robot
+    /// action's (episodes of the tabular form name them by their own labels).
+    pub(crate) fn state_named(&self, py: Python<'_>, name: &str) -> PyResult<(StateId, Py<PyAny>)> {
+        let s = self
+            .compiled
+            .state_id(&name.to_string())
+            .ok_or_else(|| crate::errors::cirl_error(py, cirl::Error::Unknown { what: "state", label: name.into() }))?;
+        Ok((s, self.state_obj(py, s)?))
+    }
+
+    pub(crate) fn human_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
+        let h = self.compiled.human_action_id(s, &name.to_string()).ok_or_else(|| {
+            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "human action", label: name.into() })
+        })?;
+        self.human_obj(py, s, h)
+    }
+
+    pub(crate) fn robot_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
+        let r = self.compiled.robot_action_id(s, &name.to_string()).ok_or_else(|| {
+            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "robot action", label: name.into() })
+        })?;
+        self.robot_obj(py, s, r)
+    }
+
+    pub(crate) fn objective_named(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        let o = self.compiled.objective_id(&name.to_string()).ok_or_else(|| {
+            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "objective", label: name.into() })
+        })?;
+        self.objective_obj(py, o)
+    }
+
+    /// The game's tabular form (what `to_json` writes).
+    fn tabular(&self) -> PyResult<TabularGame> {
+        Python::attach(|py| {
+            TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
+                Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => {
+                    s.clone()
+                }
+            })
+            .or_raise(py)
+        })
+    }
+}
+
+#[pymethods]
+impl Game {
+    /// Loads a `cirl-game/1` file (`docs/game-format.md`). Raises `GameFileError` with the
+    /// file, line, column and JSON path of the first problem.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: &str) -> PyResult<Self> {
+        Ok(Self::wrap(format::read(path).or_raise(py)?.game))
+    }
+
+    /// A game from the text of a `cirl-game/1` file; `name` is what errors call it.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "<json>"))]
+    fn from_json(py: Python<'_>, text: &str, name: &str) -> PyResult<Self> {
+        Ok(Self::wrap(format::parse(name, text).or_raise(py)?.game))
+    }
+
+    /// A game from a dict in the `cirl-game/1` layout (nested lists, as `json.load` gives).
+    #[staticmethod]
+    fn from_dict(py: Python<'_>, data: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text: String = py.import("json")?.call_method1("dumps", (data,))?.extract()?;
+        Self::from_json(py, &text, "<dict>")
+    }
+
+    /// A built-in domain: `table1`, `chefworld:seed` (alias `chefworld`),
+    /// `chefworld:counts` or `buttons`, with the keys the `cirl` tool takes as keyword
+    /// arguments (for instance `prior=[0.2, 0.8]`, `horizon=4`, `recipes="soup,salad"`).
+    #[staticmethod]
+    #[pyo3(signature = (name, **params))]
+    fn builtin(py: Python<'_>, name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        if !BUILTINS.contains(&name) {
+            return Err(parameter(
+                py,
+                format!("unknown built-in game {name:?}: expected one of {}", BUILTINS.join(", ")),
+            ));
+        }
+        let mut spec = name.to_string();
+        if let Some(p) = params {
+            let mut keys = Vec::new();
+            for (k, v) in p.iter() {
+                let k: String = k.extract()?;
+                let v = if let Ok(s) = v.extract::<String>() {
+                    s
+                } else if let Ok(seq) = v.extract::<Vec<f64>>() {
+                    seq.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+                } else {
+                    v.str()?.to_string()
+                };
+                if v.contains(['&', '?']) || k.contains(['&', '?', '=']) {
+                    return Err(parameter(py, format!("{name}: bad parameter {k}={v:?}")));
+                }
+                keys.push(format!("{k}={v}"));
+            }
+            if !keys.is_empty() {
+                spec = format!("{spec}?{}", keys.join("&"));
+            }
+        }
+        Ok(Self::wrap(cirl_cli::spec::load(&spec).or_raise(py)?.game))
+    }
+
+    /// A game from dense arrays (numpy arrays or nested lists), every state with the same
+    /// action sets:
+    ///
+    /// - `transition[s, a_R, a_H, s']` = `T(s' | s, a_H, a_R)`, shape `(S, A_R, A_H, S)`;
+    /// - `reward[s, a_R, a_H, θ]` = `r(s, a_H, a_R; θ)`, shape `(S, A_R, A_H, Θ)`;
+    /// - `prior[θ]` = `b0(θ)`; `initial` the start state's index;
+    /// - `terminal[s]` (optional booleans): terminal states have no actions, and their rows
+    ///   of `transition` and `reward` are not read;
+    /// - names (optional): `states`, `human_actions`, `robot_actions`, `objectives`
+    ///   (default `"0"…`, `"h0"…`, `"r0"…`, `"o0"…`).
+    ///
+    /// Only transitions with a positive probability are kept. Raises `ParameterError` for
+    /// an array of the wrong shape and the crate's `GameError`s for tables that are not a
+    /// game (rows that are not distributions, non-finite rewards, …).
+    #[staticmethod]
+    #[pyo3(signature = (transition, reward, prior, discount = 1.0, horizon = None, initial = 0, terminal = None,
+                        states = None, human_actions = None, robot_actions = None, objectives = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_arrays(
+        py: Python<'_>,
+        transition: &Bound<'_, PyAny>,
+        reward: &Bound<'_, PyAny>,
+        prior: &Bound<'_, PyAny>,
+        discount: f64,
+        horizon: Option<usize>,
+        initial: usize,
+        terminal: Option<&Bound<'_, PyAny>>,
+        states: Option<Vec<String>>,
+        human_actions: Option<Vec<String>>,
+        robot_actions: Option<Vec<String>>,
+        objectives: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let (t, ts) = numpy::flat(transition, "transition")?;
+        let (r, rs) = numpy::flat(reward, "reward")?;
+        let (p, ps) = numpy::flat(prior, "prior")?;
+        if ts.len() != 4 || rs.len() != 4 || ps.len() != 1 {
+            return Err(parameter(
+                py,
+                format!(
+                    "from_arrays: transition must be (S, A_R, A_H, S), reward (S, A_R, A_H, Θ) and prior (Θ,); got {ts:?}, {rs:?} and {ps:?}"
+                ),
+            ));
+        }
+        let (ns, nr, nh, nt) = (ts[0], ts[1], ts[2], ps[0]);
+        if ts[3] != ns || rs[..3] != ts[..3] || rs[3] != nt {
+            return Err(parameter(
+                py,
+                format!(
+                    "from_arrays: shapes disagree: transition {ts:?} must be (S, A_R, A_H, S) and reward {rs:?} (S, A_R, A_H, Θ) with Θ = {nt} (the prior's length)"
+                ),
+            ));
+        }
+        let term: Vec<bool> = match terminal {
+            None => vec![false; ns],
+            Some(x) => {
+                let v: Vec<bool> = numpy::tolist(x)?.extract()?;
+                if v.len() != ns {
+                    return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", v.len())));
+                }
+                v
+            }
+        };
+        let names = |given: Option<Vec<String>>, n: usize, prefix: &str, what: &str| -> PyResult<Vec<String>> {
+            match given {
+                Some(v) if v.len() == n => Ok(v),
+                Some(v) => Err(parameter(py, format!("from_arrays: {} {what} names, expected {n}", v.len()))),
+                None => Ok((0..n).map(|i| format!("{prefix}{i}")).collect()),
+            }
+        };
+        let state_names = names(states, ns, "", "state")?;
+        let (hn, rn) = (names(human_actions, nh, "h", "human action")?, names(robot_actions, nr, "r", "robot action")?);
+        let on = names(objectives, nt, "o", "objective")?;
+        let mut table = Vec::with_capacity(ns);
+        for (s, name) in state_names.into_iter().enumerate() {
+            if term[s] {
+                table.push(TabularState::terminal(name));
+                continue;
+            }
+            let transitions = (0..nr)
+                .map(|a| {
+                    (0..nh)
+                        .map(|h| {
+                            let row = &t[((s * nr + a) * nh + h) * ns..][..ns];
+                            row.iter().enumerate().filter(|&(_, &q)| q != 0.0).map(|(n, &q)| (n, q)).collect()
+                        })
+                        .collect()
+                })
+                .collect();
+            let rewards =
+                (0..nr).map(|a| (0..nh).map(|h| r[((s * nr + a) * nh + h) * nt..][..nt].to_vec()).collect()).collect();
+            table.push(TabularState {
+                name,
+                terminal: false,
+                human_actions: hn.clone(),
+                robot_actions: rn.clone(),
+                transitions,
+                rewards,
+            });
+        }
+        let game = TabularGame::new(on, table, initial, p, discount, horizon).or_raise(py)?;
+        Ok(Self::wrap(CompiledGame::new(&game).or_raise(py)?))
+    }
+
+    /// A game from Python callables, which the crate calls while it discovers the
+    /// reachable states from `initial_state` and compiles them once into its tables:
+    ///
+    /// - `human_actions(s)`, `robot_actions(s)`: `A_H(s)`, `A_R(s)` as sequences;
+    /// - `transition(s, a_H, a_R)`: `T(· | s, a_H, a_R)` as `(s', p)` pairs or a dict
+    ///   `{s': p}`;
+    /// - `reward(s, a_H, a_R, θ)`: a float;
+    /// - `is_terminal(s)` (optional): a bool.
+    ///
+    /// States must be hashable. An exception raised by a callable propagates unchanged.
+    #[staticmethod]
+    #[pyo3(signature = (initial_state, objectives, prior, human_actions, robot_actions, transition, reward,
+                        discount = 1.0, horizon = None, is_terminal = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_callables(
+        py: Python<'_>,
+        initial_state: Py<PyAny>,
+        objectives: Vec<Py<PyAny>>,
+        prior: Vec<f64>,
+        human_actions: Py<PyAny>,
+        robot_actions: Py<PyAny>,
+        transition: Py<PyAny>,
+        reward: Py<PyAny>,
+        discount: f64,
+        horizon: Option<usize>,
+        is_terminal: Option<Py<PyAny>>,
+    ) -> PyResult<Self> {
+        let game = Callables {
+            initial: initial_state,
+            objectives,
+            prior,
+            human_actions,
+            robot_actions,
+            transition,
+            reward,
+            is_terminal,
+            discount,
+            horizon,
+        };
+        take_pending();
+        let compiled = CompiledGame::new(&game);
+        if let Some(e) = take_pending() {
+            return Err(e);
+        }
+        let compiled = compiled.or_raise(py)?;
+        let t = compiled.tables();
+        let (mut states, mut human, mut robot) = (Vec::new(), Vec::new(), Vec::new());
+        let index = PyDict::new(py);
+        for s in t.states() {
+            let obj = compiled.state(s).or_raise(py)?.obj.clone_ref(py);
+            index.set_item(obj.bind(py), s.index())?;
+            states.push(obj);
+            let keys = |ks: &[Key]| ks.iter().map(|k| k.obj.clone_ref(py)).collect::<Vec<_>>();
+            if t.is_terminal(s).or_raise(py)? {
+                human.push(Vec::new());
+                robot.push(Vec::new());
+            } else {
+                human.push(keys(compiled.human_actions(s).or_raise(py)?));
+                robot.push(keys(compiled.robot_actions(s).or_raise(py)?));
+            }
+        }
+        let objectives = compiled.objectives().iter().map(|k| k.obj.clone_ref(py)).collect();
+        // The tabular form names everything by its index; the objects above map back.
+        let table = TabularGame::from_compiled(&compiled, |l: Label<'_, Callables>| match l {
+            Label::State(s, _) => s.index().to_string(),
+            Label::Human(_, h, _) => h.index().to_string(),
+            Label::Robot(_, r, _) => r.index().to_string(),
+            Label::Objective(o, _) => o.index().to_string(),
+        })
+        .or_raise(py)?;
+        let objects = Objects { states, human, robot, objectives, index: index.unbind() };
+        Ok(Self { compiled: CompiledGame::new(&table).or_raise(py)?, objects: Some(objects) })
+    }
+
+    /// The same game with another prior `b0` (a distribution over the objectives).
+    fn with_prior(&self, py: Python<'_>, prior: Vec<f64>) -> PyResult<Self> {
+        let compiled = self.compiled.with_prior(prior).or_raise(py)?;
+        let objects = self.objects.as_ref().map(|o| Objects {
+            states: o.states.iter().map(|x| x.clone_ref(py)).collect(),
+            human: o.human.iter().map(|v| v.iter().map(|x| x.clone_ref(py)).collect()).collect(),
+            robot: o.robot.iter().map(|v| v.iter().map(|x| x.clone_ref(py)).collect()).collect(),
+            objectives: o.objectives.iter().map(|x| x.clone_ref(py)).collect(),
+            index: o.index.clone_ref(py),
+        });
+        Ok(Self { compiled, objects })
+    }
+
+    /// The number of reachable states.
+    #[getter]
+    fn num_states(&self) -> usize {
+        self.compiled.tables().num_states()
+    }
+
+    /// Θ, in the order of every per-objective array.
+    #[getter]
+    fn objectives<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        self.objective_list(py)
+    }
+
+    /// The robot's prior `b0(θ)`, a numpy array of shape `(Θ,)`.
+    #[getter]
+    fn prior(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        numpy::vector(py, self.compiled.tables().prior().as_slice())
+    }
+
+    /// γ.
+    #[getter]
+    fn discount(&self) -> f64 {
+        self.compiled.tables().discount()
+    }
+
+    /// The number of turns (`None`: unbounded, γ < 1).
+    #[getter]
+    fn horizon(&self) -> Option<usize> {
+        self.compiled.tables().horizon()
+    }
+
+    /// The start state `s0`.
+    #[getter]
+    fn initial_state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        self.state_obj(py, self.compiled.tables().initial_state())
+    }
+
+    /// Every reachable state, in the compiled order (the start state first).
+    #[getter]
+    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let items = self.compiled.tables().states().map(|s| self.state_obj(py, s)).collect::<PyResult<Vec<_>>>()?;
+        list(py, &items)
+    }
+
+    /// `A_H(s)` (empty for a terminal state).
+    fn human_actions<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+        let s = self.state_id(py, state)?;
+        let n = self.compiled.human_actions(s).or_raise(py)?.len();
+        let items = (0..n).map(|h| self.human_obj(py, s, HumanActionId::new(h))).collect::<PyResult<Vec<_>>>()?;
+        list(py, &items)
+    }
+
+    /// `A_R(s)` (empty for a terminal state), in the tie-breaking order.
+    fn robot_actions<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+        let s = self.state_id(py, state)?;
+        let n = self.compiled.robot_actions(s).or_raise(py)?.len();
+        let items = (0..n).map(|r| self.robot_obj(py, s, RobotActionId::new(r))).collect::<PyResult<Vec<_>>>()?;
+        list(py, &items)
+    }
+
+    /// Whether `state` is terminal.
+    fn is_terminal(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let s = self.state_id(py, state)?;
+        self.compiled.tables().is_terminal(s).or_raise(py)
+    }
+
+    /// The game as the text of a `cirl-game/1` file (a game from callables names its
+    /// states, actions and objectives by their indices there).
+    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
+        let file = format::to_file(&self.tabular()?);
+        serde_json::to_string_pretty(&file).map_err(|e| parameter(py, e.to_string()))
+    }
+
+    /// Pickles through the game file (and, for a game from callables, its labels).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("cirl._cirl")?.getattr("_restore_game")?;
+        let labels = match &self.objects {
+            None => py.None().into_bound(py),
+            Some(o) => {
+                let nested = |v: &[Vec<Py<PyAny>>]| -> PyResult<Bound<'py, PyList>> {
+                    PyList::new(py, v.iter().map(|x| list(py, x)).collect::<PyResult<Vec<_>>>()?)
+                };
+                PyTuple::new(
+                    py,
+                    [
+                        list(py, &o.states)?.into_any(),
+                        nested(&o.human)?.into_any(),
+                        nested(&o.robot)?.into_any(),
+                        list(py, &o.objectives)?.into_any(),
+                    ],
+                )?
+                .into_any()
+            }
+        };
+        PyTuple::new(
+            py,
+            [restore, PyTuple::new(py, [self.to_json(py)?.into_pyobject(py)?.into_any(), labels])?.into_any()],
+        )
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Game(states={}, objectives={}, discount={}, horizon={})",
+            self.num_states(),
+            self.objective_list(py)?.repr()?,
+            self.discount(),
+            self.horizon().map_or("None".to_string(), |h| h.to_string())
+        ))
+    }
+}
+
+/// A pickled game's labels: states, human actions per state, robot actions per state,
+/// objectives.
+type PickledLabels = (Vec<Py<PyAny>>, Vec<Vec<Py<PyAny>>>, Vec<Vec<Py<PyAny>>>, Vec<Py<PyAny>>);
+
+/// Unpickles a game (`Game.__reduce__`).
+#[pyfunction]
+#[pyo3(signature = (text, labels = None))]
+pub fn _restore_game(py: Python<'_>, text: &str, labels: Option<&Bound<'_, PyTuple>>) -> PyResult<Game> {
+    let mut g = Game::from_json(py, text, "<pickle>")?;
+    if let Some(l) = labels {
+        let (states, human, robot, objectives): PickledLabels = l.extract()?;
+        if states.len() != g.num_states() {
+            return Err(parameter(py, "a pickled game's labels do not match its tables"));
+        }
+        let index = PyDict::new(py);
+        for (i, s) in states.iter().enumerate() {
+            index.set_item(s.bind(py), i)?;
+        }
+        g.objects = Some(Objects { states, human, robot, objectives, index: index.unbind() });
+    }
+    Ok(g)
+}
+
+// ---------------------------------------------------------------------------------------
+// The callables game: the crate's `CirlGame` over Python objects.
+
+thread_local! {
+    /// The first exception a callable raised during a compile (the trait's methods cannot
+    /// return one; the compile is checked for it when it returns).
+    static PENDING: RefCell<Option<PyErr>> = const { RefCell::new(None) };
+}
+
+fn stash(e: PyErr) {
+    PENDING.with(|p| {
+        let mut p = p.borrow_mut();
+        if p.is_none() {
+            *p = Some(e);
+        }
+    });
+}
+
+fn take_pending() -> Option<PyErr> {
+    PENDING.with(|p| p.borrow_mut().take())
+}
+
+/// A Python object as a state, action or objective: hashed once by Python's `hash`,
+/// compared by Python's `==`.
+struct Key {
+    obj: Py<PyAny>,
+    hash: isize,
+}
+
+impl Key {
+    fn new(obj: Bound<'_, PyAny>) -> Self {
+        let hash = obj.hash().unwrap_or_else(|e| {
+            stash(e);
+            0
+        });
+        Self { obj: obj.unbind(), hash }
+    }
+}
+
+impl Clone for Key {
+    fn clone(&self) -> Self {
+        Python::attach(|py| Self { obj: self.obj.clone_ref(py), hash: self.hash })
+    }
+}
+
+impl PartialEq for Key {
+    fn eq(&self, other: &Self) -> bool {
+        self.hash == other.hash
+            && Python::attach(|py| {
+                self.obj.bind(py).eq(other.obj.bind(py)).unwrap_or_else(|e| {
+                    stash(e);
+                    false
+                })
+            })
+    }
+}
+
+impl Eq for Key {}
+
+impl Hash for Key {
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        state.write_isize(self.hash);
+    }
+}
+
+impl fmt::Debug for Key {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let repr = Python::attach(|py| self.obj.bind(py).repr().map(|r| r.to_string()));
+        f.write_str(&repr.unwrap_or_else(|_| "<object>".into()))
+    }
+}
+
+struct Callables {
+    initial: Py<PyAny>,
+    objectives: Vec<Py<PyAny>>,
+    prior: Vec<f64>,
+    human_actions: Py<PyAny>,
+    robot_actions: Py<PyAny>,
+    transition: Py<PyAny>,
+    reward: Py<PyAny>,
+    is_terminal: Option<Py<PyAny>>,
+    discount: f64,
+    horizon: Option<usize>,
+}
+
+/// Calls `f(args)` and reads a sequence of keys from the result (an error is stashed and
+/// gives an empty sequence, which the compile then refuses).
+fn keys(f: &Py<PyAny>, args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>) -> Vec<Key> {
+    Python::attach(|py| {
+        let run = || -> PyResult<Vec<Key>> {
+            let out = f.bind(py).call1(args(py)?)?;
+            out.try_iter()?.map(|x| Ok(Key::new(x?))).collect()
+        };
+        run().unwrap_or_else(|e| {
+            stash(e);
+            Vec::new()
+        })
+    })
+}
+
+impl CirlGame for Callables {
+    type State = Key;
+    type HumanAction = Key;
+    type RobotAction = Key;
+    type Objective = Key;
+
+    fn initial_state(&self) -> Key {
+        Python::attach(|py| Key::new(self.initial.bind(py).clone()))
+    }
+
+    fn objectives(&self) -> Vec<Key> {
+        Python::attach(|py| self.objectives.iter().map(|o| Key::new(o.bind(py).clone())).collect())
+    }
+
+    fn prior(&self) -> Vec<f64> {
+        self.prior.clone()
+    }
+
+    fn human_actions(&self, state: &Key) -> Vec<Key> {
+        keys(&self.human_actions, |py| PyTuple::new(py, [state.obj.bind(py)]))
+    }
+
+    fn robot_actions(&self, state: &Key) -> Vec<Key> {
+        keys(&self.robot_actions, |py| PyTuple::new(py, [state.obj.bind(py)]))
+    }
+
+    fn transition(&self, state: &Key, human: &Key, robot: &Key) -> Vec<(Key, f64)> {
+        Python::attach(|py| {
+            let run = || -> PyResult<Vec<(Key, f64)>> {
+                let out =
+                    self.transition.bind(py).call1((state.obj.bind(py), human.obj.bind(py), robot.obj.bind(py)))?;
+                let pairs = match out.cast::<PyDict>() {
+                    Ok(d) => d.items().into_any(),
+                    Err(_) => out,
+                };
+                pairs
+                    .try_iter()?
+                    .map(|pair| {
+                        let (s, p): (Bound<'_, PyAny>, f64) = pair?.extract()?;
+                        Ok((Key::new(s), p))
+                    })
+                    .collect()
+            };
+            run().unwrap_or_else(|e| {
+                stash(e);
+                Vec::new()
+            })
+        })
+    }
+
+    fn reward(&self, state: &Key, human: &Key, robot: &Key, objective: &Key) -> f64 {
+        Python::attach(|py| {
+            let args = (state.obj.bind(py), human.obj.bind(py), robot.obj.bind(py), objective.obj.bind(py));
+            self.reward.bind(py).call1(args).and_then(|v| v.extract::<f64>()).unwrap_or_else(|e| {
+                stash(e);
+                0.0
+            })
+        })
+    }
+
+    fn is_terminal(&self, state: &Key) -> bool {
+        let Some(f) = &self.is_terminal else { return false };
+        Python::attach(|py| {
+            f.bind(py).call1((state.obj.bind(py),)).and_then(|v| v.is_truthy()).unwrap_or_else(|e| {
+                stash(e);
+                false
+            })
+        })
+    }
+
+    fn discount(&self) -> f64 {
+        self.discount
+    }
+
+    fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+}

@@ -1,0 +1,621 @@
+//! Human models, `solve` for every solver, and what a solution answers: decisions,
+//! episodes, exact evaluation, simulation and closed loops, as numpy arrays and the game's
+//! own labels.
+
+use cirl::eval::{self, seeded};
+use cirl::game::{CompiledGame, Episode, TabularGame};
+use cirl::human::HumanModel;
+use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::{Budget, Concept, ExactSolver, Pomcp, Solver as _, TreeSolution};
+use cirl_cli::run::{self, Simulated, Solved, SolverOptions};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+
+use crate::errors::{OrRaise, parameter};
+use crate::game::Game;
+use crate::numpy;
+
+/// A β given as a float (`math.inf` for the rational limit) or `"rational"`, as text.
+fn beta_text(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = beta.extract::<String>() {
+        return Ok(s);
+    }
+    match beta.extract::<f64>() {
+        Ok(b) if b == f64::INFINITY => Ok("rational".into()),
+        // Rust prints the shortest text that reads back to the same f64.
+        Ok(b) => Ok(b.to_string()),
+        Err(_) => Err(parameter(py, format!("beta must be a positive float or \"rational\", not {beta}"))),
+    }
+}
+
+/// A model of the human the robot assumes: its kind, its choice rule (β) and, for the
+/// pedagogic human, the equilibrium selection.
+///
+/// - `"pedagogic"`: eq. 4, the human's policy is a fixed point with the robot's belief
+///   update; `selection` is `"payoff"` (default), `"literal"`, `"uniform"` or
+///   `"enumerated"`;
+/// - `"literal"`: the time-indexed literal human, `π ∝ exp(β·Q_θ)` of the team-optimal
+///   MDP of each θ (eq. 1);
+/// - `"irl"`: the authors' IRL baseline, the stationary team-optimal literal human with
+///   discount `gamma_h` (Table 1's IRL row at 0.95).
+///
+/// `beta` is a positive float, or `math.inf` / `"rational"` for the rational limit.
+/// Raises `ParameterError` for an unknown kind or selection, or a β out of range.
+#[pyclass(module = "cirl._cirl", frozen)]
+pub struct Human {
+    #[pyo3(get)]
+    kind: String,
+    beta: String,
+    #[pyo3(get)]
+    selection: Option<String>,
+    #[pyo3(get)]
+    gamma_h: f64,
+}
+
+impl Human {
+    pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
+        run::human(&self.kind, &self.beta, self.selection.as_deref(), self.gamma_h).or_raise(py)
+    }
+}
+
+#[pymethods]
+impl Human {
+    #[new]
+    #[pyo3(signature = (kind = "pedagogic", beta = None, selection = None, gamma_h = 0.95))]
+    fn new(
+        py: Python<'_>,
+        kind: &str,
+        beta: Option<&Bound<'_, PyAny>>,
+        selection: Option<String>,
+        gamma_h: f64,
+    ) -> PyResult<Self> {
+        let beta = match beta {
+            Some(b) => beta_text(py, b)?,
+            None => return Err(parameter(py, "Human needs beta (a positive float, or math.inf / \"rational\")")),
+        };
+        let h = Self { kind: kind.to_string(), beta, selection, gamma_h };
+        h.model(py)?;
+        Ok(h)
+    }
+
+    /// The pedagogic human of eq. 4.
+    #[staticmethod]
+    #[pyo3(signature = (beta, selection = None))]
+    fn pedagogic(py: Python<'_>, beta: &Bound<'_, PyAny>, selection: Option<String>) -> PyResult<Self> {
+        Self::new(py, "pedagogic", Some(beta), selection, 0.95)
+    }
+
+    /// The time-indexed literal human (eq. 1 on each θ's team-optimal Q).
+    #[staticmethod]
+    fn literal(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::new(py, "literal", Some(beta), None, 0.95)
+    }
+
+    /// The authors' IRL baseline with discount `gamma_h`.
+    #[staticmethod]
+    #[pyo3(signature = (beta, gamma_h = 0.95))]
+    fn irl(py: Python<'_>, beta: &Bound<'_, PyAny>, gamma_h: f64) -> PyResult<Self> {
+        Self::new(py, "irl", Some(beta), None, gamma_h)
+    }
+
+    /// β as a float (`math.inf` for the rational limit).
+    #[getter]
+    fn beta(&self) -> f64 {
+        if self.beta == "rational" { f64::INFINITY } else { self.beta.parse().unwrap_or(f64::NAN) }
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let h = slf.get();
+        let args = (h.kind.clone(), h.beta.clone(), h.selection.clone(), h.gamma_h).into_pyobject(py)?;
+        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        let sel = self.selection.as_ref().map(|s| format!(", selection={s:?}")).unwrap_or_default();
+        let g = if self.kind == "irl" { format!(", gamma_h={}", self.gamma_h) } else { String::new() };
+        format!("Human({:?}, beta={}{sel}{g})", self.kind, self.beta)
+    }
+}
+
+/// Solves `game` for the robot that assumes `human`, with the GIL released while it runs.
+///
+/// `solver` is `"tree"` (the exact belief-tree equilibrium of eq. 4), `"plans"`
+/// (conditional plans), `"pbvi"` (point-based plans; `resolution`, `points`), `"grid"`
+/// (the paper's discretized belief value iteration; `resolution`), `"coordinator"` (the
+/// coordinator-POMDP baseline, rational human) or `"pomcp"` (Monte Carlo tree search;
+/// `simulations`, `seed`). Raises `ParameterError` for an unknown solver or setting,
+/// `UnsupportedError` for a human model the solver does not take, `BudgetExceededError`
+/// when the game is too large for the crate's limits and `NumericalError` when a value
+/// overflows.
+#[pyfunction]
+#[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0))]
+#[allow(clippy::too_many_arguments)]
+pub fn solve(
+    py: Python<'_>,
+    game: Py<Game>,
+    human: Py<Human>,
+    solver: &str,
+    resolution: Option<usize>,
+    points: Option<usize>,
+    simulations: u64,
+    seed: u64,
+) -> PyResult<Solution> {
+    let model = human.get().model(py)?;
+    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed };
+    let tables = game.get().compiled.tables().clone();
+    let solved = py.detach(|| run::solve_tables(&tables, model, &options, &mut ())).or_raise(py)?;
+    Ok(Solution { game, human, solver: solver.to_string(), solved })
+}
+
+/// A solved game: the robot's policy (or, for POMCP, its root search) and the values.
+#[pyclass(module = "cirl._cirl", frozen)]
+pub struct Solution {
+    game: Py<Game>,
+    human: Py<Human>,
+    solver: String,
+    solved: Solved,
+}
+
+impl Solution {
+    fn policy(&self, py: Python<'_>) -> PyResult<&(dyn cirl::solver::Solution + Send + Sync)> {
+        self.solved.policy().ok_or_else(|| {
+            crate::errors::cirl_error(
+                py,
+                cirl::Error::Unsupported {
+                    what: "a POMCP search",
+                    reason: "it is a root decision, not a policy: use cirl.PomcpRobot for closed loops".into(),
+                },
+            )
+        })
+    }
+}
+
+/// The results module's class `name` called with `kwargs`.
+fn result<'py>(py: Python<'py>, name: &str, kwargs: &Bound<'py, PyDict>) -> PyResult<Py<PyAny>> {
+    Ok(py.import("cirl.results")?.getattr(name)?.call((), Some(kwargs))?.unbind())
+}
+
+/// An episode in the game's labels.
+fn episode(py: Python<'_>, game: &Game, ep: &Episode<TabularGame>) -> PyResult<Py<PyAny>> {
+    let steps = PyList::empty(py);
+    for st in &ep.steps {
+        let (s, state) = game.state_named(py, &st.state)?;
+        let d = PyDict::new(py);
+        d.set_item("turn", st.turn)?;
+        d.set_item("state", state)?;
+        d.set_item("belief", numpy::vector(py, &st.belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
+        d.set_item("robot_action", game.robot_named(py, s, &st.robot_action)?)?;
+        d.set_item("human_action", game.human_named(py, s, &st.human_action)?)?;
+        d.set_item("reward", st.reward)?;
+        d.set_item("next_state", game.state_named(py, &st.next_state)?.1)?;
+        steps.append(result(py, "Step", &d)?)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("objective", game.objective_named(py, &ep.objective)?)?;
+    d.set_item("steps", steps)?;
+    d.set_item("final_state", game.state_named(py, &ep.final_state)?.1)?;
+    d.set_item("final_belief", numpy::vector(py, &ep.final_belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
+    d.set_item("discounted_return", ep.discounted_return)?;
+    d.set_item("probability", ep.probability)?;
+    d.set_item("belief_in_truth", numpy::vector(py, &ep.belief_in_truth())?)?;
+    result(py, "Episode", &d)
+}
+
+/// A per-objective dict in the game's labels.
+fn by_objective<'py>(py: Python<'py>, game: &Game, v: &[Option<f64>]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (o, x) in game.objective_list(py)?.iter().zip(v) {
+        d.set_item(o, *x)?;
+    }
+    Ok(d)
+}
+
+/// A vector with missing entries as a numpy masked array (masked where `None`).
+fn masked(py: Python<'_>, v: &[Option<f64>]) -> PyResult<Py<PyAny>> {
+    let data: Vec<f64> = v.iter().map(|x| x.unwrap_or(0.0)).collect();
+    let mask: Vec<bool> = v.iter().map(Option::is_none).collect();
+    let ma = py.import("numpy")?.getattr("ma")?;
+    let kw = PyDict::new(py);
+    kw.set_item("mask", mask)?;
+    Ok(ma.call_method("array", (numpy::vector(py, &data)?,), Some(&kw))?.unbind())
+}
+
+/// The simulated human `kind` (`"literal"`, `"pedagogic"`, `"uniform"`) at `beta`, and the
+/// equilibrium the pedagogic one plays.
+fn equilibrium(
+    py: Python<'_>,
+    game: &CompiledGame<TabularGame>,
+    kind: &str,
+    beta: &str,
+    gamma_h: f64,
+) -> PyResult<Option<TreeSolution>> {
+    if kind != "pedagogic" {
+        return Ok(None);
+    }
+    let model = run::human("pedagogic", beta, None, gamma_h).or_raise(py)?;
+    Ok(Some(py.detach(|| ExactSolver::new(model).solve(game)).or_raise(py)?))
+}
+
+/// Closed-loop episodes of `robot` against the simulated human, as `results.Estimate`.
+#[allow(clippy::too_many_arguments)]
+fn estimate(
+    py: Python<'_>,
+    game: &Game,
+    robot: &mut (dyn Robot + Send),
+    kind: &str,
+    beta: &str,
+    gamma_h: f64,
+    episodes: usize,
+    seed: u64,
+) -> PyResult<Py<PyAny>> {
+    let g = &game.compiled;
+    let eq = equilibrium(py, g, kind, beta, gamma_h)?;
+    let mut human = run::simulated(g, kind, beta, eq.as_ref()).or_raise(py)?;
+    let mut returns = Vec::new();
+    let e = py
+        .detach(|| {
+            eval::estimate_observed(g, robot, human.as_dyn(), episodes, None, &mut seeded(seed), &mut |_, ep| {
+                returns.push(ep.discounted_return)
+            })
+        })
+        .or_raise(py)?;
+    let d = PyDict::new(py);
+    d.set_item("mean", e.mean)?;
+    d.set_item("std_error", e.std_error)?;
+    d.set_item("episodes", e.episodes)?;
+    d.set_item("by_objective", by_objective(py, game, &e.by_objective)?)?;
+    d.set_item("returns", numpy::vector(py, &returns)?)?;
+    result(py, "Estimate", &d)
+}
+
+/// One closed-loop episode of `robot` against the simulated human, for `objective`.
+#[allow(clippy::too_many_arguments)]
+fn closed_loop(
+    py: Python<'_>,
+    game: &Game,
+    robot: &mut (dyn Robot + Send),
+    objective: &Bound<'_, PyAny>,
+    kind: &str,
+    beta: &str,
+    gamma_h: f64,
+    seed: u64,
+) -> PyResult<Py<PyAny>> {
+    let g = &game.compiled;
+    let o = game.objective_id(py, objective)?;
+    let theta = g.objective(o).or_raise(py)?.clone();
+    let eq = equilibrium(py, g, kind, beta, gamma_h)?;
+    let mut human = run::simulated(g, kind, beta, eq.as_ref()).or_raise(py)?;
+    let ep = py.detach(|| eval::closed_loop(g, robot, human.as_dyn(), &theta, None, &mut seeded(seed))).or_raise(py)?;
+    episode(py, game, &ep)
+}
+
+#[pymethods]
+impl Solution {
+    /// The solver's name.
+    #[getter]
+    fn solver(&self) -> &str {
+        &self.solver
+    }
+
+    /// The game it solves.
+    #[getter]
+    fn game(&self, py: Python<'_>) -> Py<Game> {
+        self.game.clone_ref(py)
+    }
+
+    /// The human model the robot assumes.
+    #[getter]
+    fn human(&self, py: Python<'_>) -> Py<Human> {
+        self.human.clone_ref(py)
+    }
+
+    /// `V(s0, b0; θ)` per true objective, shape `(Θ,)`. For POMCP, the search's mean
+    /// return per objective, a masked array (masked where no simulation drew θ).
+    #[getter]
+    fn values(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match &self.solved {
+            Solved::Pomcp(s) => masked(py, &s.values_by_objective()),
+            _ => numpy::vector(py, self.policy(py)?.values().as_slice()),
+        }
+    }
+
+    /// `Σ_θ b0(θ)·V(θ)` (for POMCP, the search's mean return: a search statistic).
+    #[getter]
+    fn expected(&self) -> f64 {
+        match &self.solved {
+            Solved::Pomcp(s) => s.value,
+            _ => self.solved.policy().expect("every solution but a search is a policy").expected_value(),
+        }
+    }
+
+    /// POMCP: the standard error of its mean return; `None` for the other solvers.
+    #[getter]
+    fn std_error(&self) -> Option<f64> {
+        match &self.solved {
+            Solved::Pomcp(s) => s.std_error,
+            _ => None,
+        }
+    }
+
+    /// The values as a dict keyed by the game's objectives.
+    #[getter]
+    fn by_objective<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let game = self.game.get();
+        match &self.solved {
+            Solved::Pomcp(s) => by_objective(py, game, &s.values_by_objective()),
+            _ => by_objective(py, game, &self.policy(py)?.values().iter().map(|v| Some(*v)).collect::<Vec<_>>()),
+        }
+    }
+
+    /// `"equilibrium"` (tree, grid), `"commitment"` (plan solvers) or `"sampled"` (POMCP).
+    #[getter]
+    fn concept(&self) -> &'static str {
+        match self.solved.policy().map(|p| p.concept()) {
+            Some(Concept::Equilibrium) => "equilibrium",
+            Some(Concept::Commitment) => "commitment",
+            _ => "sampled",
+        }
+    }
+
+    /// How the solve ended, in words.
+    #[getter]
+    fn termination(&self) -> String {
+        self.solved.summary(&self.game.get().compiled, &self.solver).termination
+    }
+
+    /// Whether every fixed point and sweep converged (POMCP: always `True`).
+    #[getter]
+    fn converged(&self) -> bool {
+        self.solved.policy().is_none_or(|p| p.termination().is_converged())
+    }
+
+    /// The belief-tree solver's node count (`None` for the other solvers).
+    #[getter]
+    fn nodes(&self) -> Option<usize> {
+        match &self.solved {
+            Solved::Tree(t) => Some(t.nodes().len()),
+            _ => None,
+        }
+    }
+
+    /// The robot's first action, in the game's labels.
+    #[getter]
+    fn robot_action(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let game = self.game.get();
+        let t = game.compiled.tables();
+        let r = match &self.solved {
+            Solved::Pomcp(s) => s.robot_action,
+            _ => self.policy(py)?.decide(0, t.initial_state(), t.prior()).or_raise(py)?.robot_action,
+        };
+        game.robot_obj(py, t.initial_state(), r)
+    }
+
+    /// The decision at `(turn, state, belief)` (default: the start, the prior), as a
+    /// `results.Decision`: the robot's action (eq. 3), the robot's value of each action,
+    /// the human's policy `π(a_H | θ)` it assumes (shape `(A_H, Θ)`, column θ a
+    /// distribution: eq. 2's likelihood), and the values.
+    #[pyo3(signature = (turn = 0, state = None, belief = None))]
+    fn decide(
+        &self,
+        py: Python<'_>,
+        turn: usize,
+        state: Option<&Bound<'_, PyAny>>,
+        belief: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let game = self.game.get();
+        let t = game.compiled.tables();
+        let s = match state {
+            Some(x) => game.state_id(py, x)?,
+            None => t.initial_state(),
+        };
+        let b = match belief {
+            Some(x) => cirl::nalgebra::DVector::from_vec(numpy::flat(x, "belief")?.0),
+            None => t.prior().clone(),
+        };
+        let d = self.policy(py)?.decide(turn, s, &b).or_raise(py)?;
+        let kw = PyDict::new(py);
+        kw.set_item("turn", turn)?;
+        kw.set_item("state", game.state_obj(py, s)?)?;
+        kw.set_item("belief", numpy::vector(py, d.belief.as_slice())?)?;
+        kw.set_item("robot_action", game.robot_obj(py, s, d.robot_action)?)?;
+        kw.set_item("robot_values", masked(py, &d.robot_values)?)?;
+        kw.set_item("human_policy", numpy::matrix(py, &d.human_policy)?)?;
+        kw.set_item("values", numpy::vector(py, d.values.as_slice())?)?;
+        kw.set_item("expected", d.expected)?;
+        result(py, "Decision", &kw)
+    }
+
+    /// The exact expected return of the policy (every episode enumerated), as
+    /// `results.Evaluation`. `human=None` plays the human the policy assumes; `"literal"`,
+    /// `"pedagogic"` or `"uniform"` (at `beta`, default the assumed β) plays another one
+    /// (misspecification).
+    #[pyo3(signature = (human = None, beta = None))]
+    fn evaluate(&self, py: Python<'_>, human: Option<&str>, beta: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+        let game = self.game.get();
+        let g = &game.compiled;
+        let p = self.policy(py)?;
+        let ev = match human {
+            None => py.detach(|| eval::evaluate(g, p)).or_raise(py)?,
+            Some(kind) => {
+                let h = self.human.get();
+                let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
+                let eq = equilibrium(py, g, kind, &beta, h.gamma_h)?;
+                let sim = run::simulated(g, kind, &beta, eq.as_ref()).or_raise(py)?;
+                py.detach(|| match &sim {
+                    Simulated::Literal(x) => eval::evaluate_against(g, p, x),
+                    Simulated::Pedagogic(x) => eval::evaluate_against(g, p, x),
+                    Simulated::Uniform(x) => eval::evaluate_against(g, p, x),
+                })
+                .or_raise(py)?
+            }
+        };
+        let kw = PyDict::new(py);
+        kw.set_item("values", numpy::vector(py, ev.values.as_slice())?)?;
+        kw.set_item("expected", ev.expected)?;
+        kw.set_item("episodes", ev.episodes)?;
+        result(py, "Evaluation", &kw)
+    }
+
+    /// The most likely episode when the human's objective is `objective`.
+    fn most_likely_episode(&self, py: Python<'_>, objective: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let game = self.game.get();
+        let theta = game.compiled.objective(game.objective_id(py, objective)?).or_raise(py)?.clone();
+        let ep = eval::most_likely_episode(&game.compiled, self.policy(py)?, &theta).or_raise(py)?;
+        episode(py, game, &ep)
+    }
+
+    /// One sampled episode (the human the policy assumes) for `objective`.
+    #[pyo3(signature = (objective, seed = 0))]
+    fn rollout(&self, py: Python<'_>, objective: &Bound<'_, PyAny>, seed: u64) -> PyResult<Py<PyAny>> {
+        let game = self.game.get();
+        let theta = game.compiled.objective(game.objective_id(py, objective)?).or_raise(py)?.clone();
+        let ep = eval::rollout(&game.compiled, self.policy(py)?, &theta, &mut seeded(seed)).or_raise(py)?;
+        episode(py, game, &ep)
+    }
+
+    /// The policy's value estimated from `episodes` closed-loop episodes against a
+    /// simulated human (`"literal"`, `"pedagogic"` or `"uniform"` at `beta`, default the
+    /// assumed β), objectives drawn from the prior: `results.Estimate`.
+    #[pyo3(signature = (human = "literal", beta = None, episodes = 1000, seed = 0))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        human: &str,
+        beta: Option<&Bound<'_, PyAny>>,
+        episodes: usize,
+        seed: u64,
+    ) -> PyResult<Py<PyAny>> {
+        let h = self.human.get();
+        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
+        let mut robot = BeliefRobot::new(self.policy(py)?);
+        estimate(py, self.game.get(), &mut robot, human, &beta, h.gamma_h, episodes, seed)
+    }
+
+    /// One closed-loop episode of the policy against a simulated human, for `objective`.
+    #[pyo3(signature = (objective, human = "literal", beta = None, seed = 0))]
+    fn closed_loop(
+        &self,
+        py: Python<'_>,
+        objective: &Bound<'_, PyAny>,
+        human: &str,
+        beta: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+    ) -> PyResult<Py<PyAny>> {
+        let h = self.human.get();
+        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
+        let mut robot = BeliefRobot::new(self.policy(py)?);
+        closed_loop(py, self.game.get(), &mut robot, objective, human, &beta, h.gamma_h, seed)
+    }
+
+    /// The solution as JSON (the crate's serde form).
+    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
+        let text = match &self.solved {
+            Solved::Tree(s) => serde_json::to_string(s),
+            Solved::Plans(s) => serde_json::to_string(s),
+            Solved::Grid(s) => serde_json::to_string(s),
+            Solved::Pomcp(s) => serde_json::to_string(s),
+        };
+        text.map_err(|e| parameter(py, e.to_string()))
+    }
+
+    /// Pickles through serde: the game, the human model, the solver and the solution's JSON.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("cirl._cirl")?.getattr("_restore_solution")?;
+        let args = (self.game.clone_ref(py), self.human.clone_ref(py), self.solver.clone(), self.to_json(py)?)
+            .into_pyobject(py)?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Solution(solver={:?}, human={}, expected={})",
+            self.solver,
+            self.human.get().__repr__(),
+            self.expected()
+        )
+    }
+}
+
+/// Unpickles a solution (`Solution.__reduce__`).
+#[pyfunction]
+pub fn _restore_solution(
+    py: Python<'_>,
+    game: Py<Game>,
+    human: Py<Human>,
+    solver: String,
+    text: &str,
+) -> PyResult<Solution> {
+    let bad = |e: serde_json::Error| parameter(py, format!("a pickled solution does not read back: {e}"));
+    let solved = match solver.as_str() {
+        "tree" => Solved::Tree(serde_json::from_str(text).map_err(bad)?),
+        "plans" | "pbvi" | "coordinator" => Solved::Plans(serde_json::from_str(text).map_err(bad)?),
+        "grid" => Solved::Grid(serde_json::from_str(text).map_err(bad)?),
+        "pomcp" => Solved::Pomcp(serde_json::from_str(text).map_err(bad)?),
+        s => return Err(parameter(py, format!("unknown solver {s:?}"))),
+    };
+    Ok(Solution { game, human, solver, solved })
+}
+
+/// A POMCP robot that plans online at every turn (`simulations` per search), for closed
+/// loops and closed-loop estimates; its planner assumes `human`.
+#[pyclass(module = "cirl._cirl", frozen)]
+pub struct PomcpRobot {
+    game: Py<Game>,
+    human: Py<Human>,
+    #[pyo3(get)]
+    simulations: u64,
+    #[pyo3(get)]
+    seed: u64,
+}
+
+impl PomcpRobot {
+    fn robot(&self, py: Python<'_>) -> PyResult<cirl::solver::PomcpRobot> {
+        let planner =
+            Pomcp::new(self.human.get().model(py)?).with_budget(Budget::Simulations(self.simulations)).or_raise(py)?;
+        Ok(cirl::solver::PomcpRobot::new(planner, self.seed))
+    }
+}
+
+#[pymethods]
+impl PomcpRobot {
+    #[new]
+    #[pyo3(signature = (game, human, simulations = 2000, seed = 0))]
+    fn new(py: Python<'_>, game: Py<Game>, human: Py<Human>, simulations: u64, seed: u64) -> PyResult<Self> {
+        let r = Self { game, human, simulations, seed };
+        r.robot(py)?;
+        Ok(r)
+    }
+
+    /// As `Solution.simulate`.
+    #[pyo3(signature = (human = "literal", beta = None, episodes = 100, seed = 0))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        human: &str,
+        beta: Option<&Bound<'_, PyAny>>,
+        episodes: usize,
+        seed: u64,
+    ) -> PyResult<Py<PyAny>> {
+        let h = self.human.get();
+        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
+        let mut robot = self.robot(py)?;
+        estimate(py, self.game.get(), &mut robot, human, &beta, h.gamma_h, episodes, seed)
+    }
+
+    /// As `Solution.closed_loop`.
+    #[pyo3(signature = (objective, human = "literal", beta = None, seed = 0))]
+    fn closed_loop(
+        &self,
+        py: Python<'_>,
+        objective: &Bound<'_, PyAny>,
+        human: &str,
+        beta: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+    ) -> PyResult<Py<PyAny>> {
+        let h = self.human.get();
+        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
+        let mut robot = self.robot(py)?;
+        closed_loop(py, self.game.get(), &mut robot, objective, human, &beta, h.gamma_h, seed)
+    }
+}

@@ -1,0 +1,164 @@
+"""Bad input raises the crate's typed errors as `cirl.errors` exceptions (ValueError
+subclasses), with the crate's messages, kinds and fields."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import cirl
+from cirl import errors
+
+
+def tiny(**over):
+    d = {"format": "cirl-game/1", "objectives": ["a", "b"], "prior": [0.5, 0.5], "discount": 1.0, "horizon": 1,
+         "states": [{"name": "s", "human_actions": ["x"], "robot_actions": ["a", "b"],
+                     "next": "end", "rewards": [{"robot": "a", "objective": "a", "reward": 1.0},
+                                                 {"robot": "b", "objective": "b", "reward": 1.0}]},
+                    {"name": "end", "terminal": True}]}
+    d.update(over)
+    return d
+
+
+def test_a_valid_tiny_game_solves():
+    assert cirl.solve(cirl.Game.from_dict(tiny()), cirl.Human.literal(1.0)).expected == 0.5
+
+
+def test_game_file_errors_name_the_line_and_path(tmp_path):
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(tiny(prior=[0.5, 0.6]), indent=1))
+    with pytest.raises(errors.GameFileError) as e:
+        cirl.Game.load(str(p))
+    assert isinstance(e.value, ValueError) and isinstance(e.value, cirl.CirlError)
+    assert e.value.path == "$.prior" and e.value.line > 1 and e.value.file == str(p)
+    assert "sum to 1.1" in str(e.value)
+    with pytest.raises(errors.GameFileError):
+        cirl.Game.load(str(tmp_path / "missing.json"))
+    with pytest.raises(errors.GameFileError):
+        cirl.Game.from_json("{not json")
+
+
+@pytest.mark.parametrize("over,needle", [
+    ({"objectives": []}, "objectives"),
+    ({"prior": [0.5, float("nan")]}, "prior"),
+    ({"prior": [-0.5, 1.5]}, "prior"),
+    ({"discount": 1.5}, "discount"),
+    ({"horizon": None}, "horizon"),
+])
+def test_bad_games_raise_game_errors(over, needle):
+    with pytest.raises(errors.GameError) as e:
+        cirl.Game.from_dict(tiny(**over))
+    assert needle in str(e.value).lower()
+
+
+def test_arrays_that_are_not_a_game():
+    t = np.zeros((2, 1, 1, 2))
+    t[0, 0, 0, 1] = 1.0
+    t[1, 0, 0, 1] = 1.0
+    r = np.zeros((2, 1, 1, 2))
+    ok = cirl.Game.from_arrays(t, r, [0.5, 0.5], horizon=1)
+    assert ok.num_states == 2
+    with pytest.raises(errors.ParameterError):
+        cirl.Game.from_arrays(t[0], r, [0.5, 0.5], horizon=1)  # wrong rank
+    with pytest.raises(errors.ParameterError):
+        cirl.Game.from_arrays(t, r, [0.5, 0.3, 0.2], horizon=1)  # Θ disagrees
+    bad = t.copy()
+    bad[0, 0, 0, 1] = 0.7
+    with pytest.raises(errors.GameError) as e:
+        cirl.Game.from_arrays(bad, r, [0.5, 0.5], horizon=1)
+    assert e.value.kind == "NotADistribution" and abs(e.value.details["sum"] - 0.7) < 1e-12
+    neg = t.copy()
+    neg[0, 0, 0, 0], neg[0, 0, 0, 1] = -0.5, 1.5
+    with pytest.raises(errors.GameError):
+        cirl.Game.from_arrays(neg, r, [0.5, 0.5], horizon=1)
+    nan_r = r.copy()
+    nan_r[0, 0, 0, 0] = math.nan
+    with pytest.raises(errors.GameError):
+        cirl.Game.from_arrays(t, nan_r, [0.5, 0.5], horizon=1)
+    with pytest.raises(errors.GameError):
+        cirl.Game.from_arrays(t, r, [0.5, 0.4], horizon=1)  # prior not a distribution
+    with pytest.raises(errors.ParameterError) as e:
+        cirl.Game.from_arrays(t, r, [0.5, 0.5], discount=-0.1, horizon=1)
+    assert e.value.details["name"] == "discount"
+    with pytest.raises(errors.ParameterError):
+        cirl.Game.from_arrays([[1, 2], [3]], r, [0.5, 0.5])  # ragged
+
+
+def test_bad_parameters():
+    game = cirl.Game.builtin("table1")
+    for beta in [0.0, -1.0, math.nan, "fast"]:
+        with pytest.raises(errors.ParameterError):
+            cirl.Human.pedagogic(beta)
+    with pytest.raises(errors.ParameterError):
+        cirl.Human("stubborn", beta=1.0)
+    with pytest.raises(errors.ParameterError):
+        cirl.Human.pedagogic(1.0, selection="best")
+    with pytest.raises(errors.ParameterError):
+        cirl.Human.irl(1.0, gamma_h=1.5)
+    with pytest.raises(errors.ParameterError):
+        cirl.solve(game, cirl.Human.pedagogic(1.0), "magic")
+    with pytest.raises(errors.ParameterError):
+        cirl.solve(game, cirl.Human.pedagogic(1.0), "grid", resolution=0)
+    with pytest.raises(errors.ParameterError):
+        cirl.Game.builtin("pizza")
+    with pytest.raises(errors.ParameterError):
+        cirl.Game.builtin("chefworld:seed", flavour="salty")
+    with pytest.raises(errors.GameError):
+        game.with_prior([1.0, 0.0])
+
+
+def test_unsupported_and_budget():
+    game = cirl.Game.builtin("table1")
+    with pytest.raises(errors.UnsupportedError):
+        cirl.solve(game, cirl.Human.irl(5.0), "pomcp")
+    with pytest.raises(errors.BudgetExceededError) as e:
+        cirl.solve(game, cirl.Human.pedagogic(5.0), "grid", resolution=10**6)
+    assert e.value.details["needed"] > e.value.details["limit"]
+    with pytest.raises(errors.UnsupportedError):
+        cirl.solve(game, cirl.Human.pedagogic(5.0), "pomcp", simulations=100).decide()
+
+
+def test_unknown_labels():
+    sol = cirl.solve(cirl.Game.builtin("table1"), cirl.Human.pedagogic(5.0))
+    with pytest.raises(errors.InvalidInputError) as e:
+        sol.most_likely_episode("pizza")
+    assert e.value.kind == "Unknown"
+    with pytest.raises(errors.InvalidInputError):
+        sol.decide(state="9,9,9")
+    with pytest.raises(errors.GameError):
+        sol.decide(belief=[0.5, 0.5, 0.5, 0.5])  # not a distribution
+    with pytest.raises(errors.InvalidInputError):
+        sol.decide(turn=5)  # past the horizon
+
+
+def test_exceptions_from_callables_propagate():
+    class Boom(Exception):
+        pass
+
+    def reward(s, h, r, theta):
+        raise Boom("no reward here")
+
+    with pytest.raises(Boom):
+        cirl.Game.from_callables(0, ["a"], [1.0], lambda s: ["x"], lambda s: ["y"],
+                                 lambda s, h, r: [(s + 1, 1.0)], reward, horizon=2)
+    with pytest.raises(TypeError):  # unhashable states
+        cirl.Game.from_callables([0], ["a"], [1.0], lambda s: ["x"], lambda s: ["y"],
+                                 lambda s, h, r: [([0], 1.0)], lambda *a: 0.0, horizon=1)
+    with pytest.raises(errors.BudgetExceededError):  # an infinite state space
+        cirl.Game.from_callables(0, ["a"], [1.0], lambda s: ["x"], lambda s: ["y"],
+                                 lambda s, h, r: [(s + 1, 1.0)], lambda *a: 0.0, horizon=2)
+    with pytest.raises(errors.GameError):  # no actions
+        cirl.Game.from_callables(0, ["a"], [1.0], lambda s: [], lambda s: ["y"],
+                                 lambda s, h, r: [(0, 1.0)], lambda *a: 0.0, horizon=1)
+
+
+def test_errors_pickle():
+    import pickle
+
+    try:
+        cirl.Human.pedagogic(-1.0)
+    except errors.ParameterError as e:
+        back = pickle.loads(pickle.dumps(e))
+        assert type(back) is errors.ParameterError and back.kind == e.kind and back.details == e.details
+        assert str(back) == str(e)

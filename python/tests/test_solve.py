@@ -1,0 +1,273 @@
+"""Values: the paper's Table 1, the Rust API's answers on several games, games from
+arrays and from callables, numpy shapes, pickling, the GIL."""
+
+import json
+import math
+import pickle
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import cirl
+
+BETAS = [1.0, 2.5, 5.0, math.inf]
+PAPER_CIRL = [0.2916, 0.7026, 0.9727, 1.0000]  # the paper's Table 1, CIRL row
+PAPER_IRL = [0.2351, 0.3783, 0.4555, 0.7083]  # the paper's Table 1, IRL row
+
+
+def test_table1_cirl_row_matches_the_paper():
+    game = cirl.Game.builtin("table1")
+    for beta, paper in zip(BETAS, PAPER_CIRL):
+        sol = cirl.solve(game, cirl.Human.pedagogic(beta))
+        assert abs(sol.expected - paper) < 1e-4, (beta, sol.expected)
+        assert sol.converged
+
+
+def test_table1_irl_row_matches_the_paper():
+    game = cirl.Game.load(str(cirl_root() / "games" / "table1.json"))
+    got = [cirl.solve(game, cirl.Human.irl(b, gamma_h=0.95)).expected for b in BETAS]
+    assert np.allclose(got, PAPER_IRL, atol=1e-4), got
+
+
+def cirl_root():
+    import pathlib
+
+    return pathlib.Path(__file__).resolve().parents[2]
+
+
+CASES = [
+    ("games/table1.json", "pedagogic", "5", "tree"),
+    ("games/table1.json", "literal", "2.5", "tree"),
+    ("games/table1.json", "irl", "rational", "tree"),
+    ("games/table1.json", "pedagogic", "2.5", "plans"),
+    ("games/table1.json", "pedagogic", "2.5", "grid"),
+    ("games/seed-chefworld.json", "pedagogic", "5", "tree"),
+    ("games/seed-chefworld.json", "literal", "1", "tree"),
+    ("games/buttons.json", "pedagogic", "rational", "tree"),
+    ("chefworld:counts?recipes=0,2,1;1,0,2&cap=2&horizon=3", "pedagogic", "2.5", "tree"),
+    ("games/table1.json", "pedagogic", "5", "pomcp"),
+]
+
+
+@pytest.mark.parametrize("spec,kind,beta,solver", CASES)
+def test_same_values_as_the_rust_api(root, cirl_tool, spec, kind, beta, solver):
+    out = subprocess.run(
+        [cirl_tool, "solve", spec, "--human", kind, "--beta", beta, "--solver", solver, "--json", "--quiet",
+         "--simulations", "20000"],
+        cwd=root, check=True, capture_output=True, text=True,
+    ).stdout
+    rust = json.loads(out)
+    if spec.startswith("games/"):
+        game = cirl.Game.load(str(root / spec))
+    else:
+        name, _, query = spec.partition("?")
+        game = cirl.Game.builtin(name, **dict(kv.split("=") for kv in query.split("&")))
+    sol = cirl.solve(game, cirl.Human(kind, beta=beta if beta == "rational" else float(beta)), solver,
+                     simulations=20000)
+    assert sol.expected == rust["expected"]  # bit for bit
+    assert sol.by_objective == rust["values"]
+    assert list(game.objectives) == list(rust["values"])
+
+
+def count_chefworld():
+    """Table 1's count ChefWorld written as Python callables (docs/semantics.md): three
+    ingredients, cap 2, two turns; each turn both may add one ingredient or wait; reward 1
+    on entering the recipe, -100 on going over a cap (ruined, terminal)."""
+    recipes = [(0, 2, 1), (1, 0, 2), (2, 1, 1), (2, 0, 2)]
+    actions = ["wait", 0, 1, 2]
+
+    def step(s, h, r):
+        if s == "ruined":
+            return s
+        n = list(s)
+        for a in (r, h):
+            if a != "wait":
+                n[a] += 1
+        return "ruined" if max(n) > 2 else tuple(n)
+
+    def reward(s, h, r, theta):
+        n = step(s, h, r)
+        if s == "ruined":
+            return 0.0
+        if n == "ruined":
+            return -100.0
+        return float(s != theta and n == theta)
+
+    return cirl.Game.from_callables(
+        initial_state=(0, 0, 0),
+        objectives=recipes,
+        prior=[0.25] * 4,
+        human_actions=lambda s: actions,
+        robot_actions=lambda s: actions,
+        transition=lambda s, h, r: [(step(s, h, r), 1.0)],
+        reward=reward,
+        is_terminal=lambda s: s == "ruined",
+        discount=1.0,
+        horizon=2,
+    )
+
+
+def test_a_game_from_callables_solves_as_the_builtin():
+    game = count_chefworld()
+    builtin = cirl.Game.builtin("table1")
+    assert game.num_states == builtin.num_states == 28
+    assert game.objectives == [(0, 2, 1), (1, 0, 2), (2, 1, 1), (2, 0, 2)]
+    for beta in BETAS:
+        mine = cirl.solve(game, cirl.Human.pedagogic(beta))
+        theirs = cirl.solve(builtin, cirl.Human.pedagogic(beta))
+        assert np.allclose(mine.values, theirs.values, atol=1e-12, rtol=0)
+    sol = cirl.solve(game, cirl.Human.pedagogic(5.0))
+    assert abs(sol.expected - 0.9727) < 5e-5  # the paper's Table 1, β = 5
+    # Episodes come back in the user's own objects.
+    ep = sol.most_likely_episode((2, 0, 2))
+    assert ep.objective == (2, 0, 2)
+    assert ep.steps[0].state == (0, 0, 0) and ep.steps[0].robot_action == 2
+    assert ep.final_state == (2, 0, 2)
+    assert game.robot_actions((0, 0, 0)) == ["wait", 0, 1, 2]
+    step = sol.most_likely_episode((0, 2, 1)).steps[1]
+    d = sol.decide(turn=1, state=step.state, belief=step.belief)
+    assert d.state == step.state == (0, 1, 1) and d.robot_action == step.robot_action == 1
+    # A game from callables pickles with its labels.
+    back = pickle.loads(pickle.dumps(game))
+    assert back.states == game.states and back.objectives == game.objectives
+    assert cirl.solve(back, cirl.Human.pedagogic(5.0)).expected == sol.expected
+
+
+def signal_arrays():
+    """Two turns: first the human shows one of two signs while the robot waits, then the
+    robot guesses the objective (reward 1 if right). States 0 (start), 1, 2 (after sign
+    0/1), 3 (done, terminal)."""
+    S, R, H, T = 4, 2, 2, 2
+    trans = np.zeros((S, R, H, S))
+    rew = np.zeros((S, R, H, T))
+    for r in range(R):
+        for h in range(H):
+            trans[0, r, h, 1 + h] = 1.0
+            for s in (1, 2):
+                trans[s, r, h, 3] = 1.0
+                rew[s, r, h, r] = 1.0  # the robot's action r is its guess of θ
+    trans[3, :, :, 3] = 1.0
+    return trans, rew
+
+
+def test_a_game_from_arrays_matches_the_same_game_as_a_dict():
+    trans, rew = signal_arrays()
+    terminal = [False, False, False, True]
+    arrays = cirl.Game.from_arrays(trans, rew, prior=[0.3, 0.7], horizon=2, terminal=terminal)
+    states = []
+    for s in range(3):
+        states.append({
+            "name": str(s), "human_actions": ["h0", "h1"], "robot_actions": ["r0", "r1"],
+            "transitions": [
+                {"robot": f"r{r}", "human": f"h{h}", "next": {str(n): p for n, p in enumerate(trans[s, r, h]) if p > 0}}
+                for r in range(2) for h in range(2)
+            ],
+            "rewards": [
+                {"robot": f"r{r}", "human": f"h{h}", "objective": f"o{o}", "reward": rew[s, r, h, o]}
+                for r in range(2) for h in range(2) for o in range(2) if rew[s, r, h, o] != 0
+            ],
+        })
+    states.append({"name": "3", "terminal": True})
+    d = {"format": "cirl-game/1", "objectives": ["o0", "o1"], "prior": [0.3, 0.7], "discount": 1.0,
+         "horizon": 2, "states": states}
+    as_dict = cirl.Game.from_dict(d)
+    for human in [cirl.Human.pedagogic(2.0), cirl.Human.literal(2.0), cirl.Human.pedagogic(math.inf)]:
+        a, b = cirl.solve(arrays, human), cirl.solve(as_dict, human)
+        assert a.expected == b.expected and np.array_equal(a.values, b.values)
+    # A rational human's signs are worth nothing to the literal start (both signs have the
+    # same Q), so the default selection finds babbling: the robot guesses the prior's mode
+    # (0.7). Enumerating the conventions finds the separating one: always right.
+    assert cirl.solve(arrays, cirl.Human.pedagogic(math.inf)).expected == 0.7
+    assert cirl.solve(arrays, cirl.Human.pedagogic(math.inf, selection="enumerated")).expected == 1.0
+    # Nested lists work as well as arrays.
+    lists = cirl.Game.from_arrays(trans.tolist(), rew.tolist(), prior=[0.3, 0.7], horizon=2, terminal=terminal)
+    assert cirl.solve(lists, cirl.Human.pedagogic(2.0)).expected == cirl.solve(arrays, cirl.Human.pedagogic(2.0)).expected
+
+
+def test_numpy_shapes():
+    game = cirl.Game.builtin("table1")
+    sol = cirl.solve(game, cirl.Human.pedagogic(5.0))
+    assert isinstance(sol.values, np.ndarray) and sol.values.shape == (4,) and sol.values.dtype == np.float64
+    assert game.prior.shape == (4,)
+    d = sol.decide()
+    assert d.human_policy.shape == (4, 4)  # (A_H, Θ)
+    assert np.allclose(d.human_policy.sum(axis=0), 1.0)  # each column a distribution
+    assert d.robot_values.shape == (4,) and d.belief.shape == (4,) and d.values.shape == (4,)
+    assert d.robot_action == "add 2"
+    assert float(d.robot_values.max()) == d.expected
+    ev = sol.evaluate()
+    assert ev.values.shape == (4,) and abs(ev.expected - sol.expected) < 1e-9
+    ep = sol.rollout("2,0,2", seed=3)
+    assert ep.belief_in_truth.shape == (len(ep.steps) + 1,)
+    est = sol.simulate(human="pedagogic", episodes=300, seed=1)
+    assert est.returns.shape == (300,) and abs(est.mean - est.returns.mean()) < 1e-12
+    # The simulated equilibrium human plays what the robot assumes: the estimate agrees
+    # with the exact value within 4 standard errors.
+    assert abs(est.mean - sol.expected) < 4 * est.std_error
+    p = cirl.solve(game, cirl.Human.pedagogic(5.0), "pomcp", simulations=5000)
+    assert p.values.shape == (4,) and isinstance(p.values, np.ma.MaskedArray)
+
+
+def test_the_same_seed_gives_the_same_results():
+    game = cirl.Game.builtin("table1")
+    h = cirl.Human.pedagogic(5.0)
+    a = cirl.solve(game, h, "pomcp", simulations=3000, seed=7)
+    b = cirl.solve(game, h, "pomcp", simulations=3000, seed=7)
+    assert a.expected == b.expected and a.std_error == b.std_error
+    sol = cirl.solve(game, h)
+    x, y = sol.simulate(episodes=100, seed=4), sol.simulate(episodes=100, seed=4)
+    assert np.array_equal(x.returns, y.returns)
+    r = cirl.PomcpRobot(game, cirl.Human.literal(5.0), simulations=300, seed=2)
+    assert np.array_equal(r.simulate(episodes=5, seed=1).returns, r.simulate(episodes=5, seed=1).returns)
+
+
+def test_misspecified_evaluation():
+    game = cirl.Game.builtin("table1")
+    sol = cirl.solve(game, cirl.Human.pedagogic(5.0))
+    lit = sol.evaluate(human="literal")
+    # Docs/research.md: the pedagogic robot loses against a literal human.
+    assert lit.expected < sol.expected
+    assert abs(sol.evaluate(human="pedagogic").expected - sol.expected) < 1e-9
+
+
+def test_pickling_round_trips():
+    game = cirl.Game.builtin("chefworld:seed", prior=[0.2, 0.8])
+    for solver in ["tree", "plans", "grid", "pomcp"]:
+        sol = cirl.solve(game, cirl.Human.pedagogic(5.0), solver, simulations=2000)
+        back = pickle.loads(pickle.dumps(sol))
+        assert back.expected == sol.expected and back.solver == solver
+        assert back.robot_action == sol.robot_action
+    h = pickle.loads(pickle.dumps(cirl.Human.irl(2.5, gamma_h=0.9)))
+    assert (h.kind, h.beta, h.gamma_h) == ("irl", 2.5, 0.9)
+    assert pickle.loads(pickle.dumps(cirl.Human.pedagogic(math.inf))).beta == math.inf
+    g = pickle.loads(pickle.dumps(game))
+    assert g.states == game.states and np.array_equal(g.prior, game.prior)
+
+
+def test_the_gil_is_released_during_a_solve():
+    """While a solve runs in one thread, Python code runs in another."""
+    game = cirl.Game.builtin("chefworld:seed", horizon=8)
+    done = threading.Event()
+    result = {}
+
+    def work():
+        result["v"] = cirl.solve(game, cirl.Human.pedagogic(5.0)).expected
+        done.set()
+
+    t = threading.Thread(target=work)
+    ticks = 0
+    t.start()
+    while not done.is_set():
+        ticks += 1
+    t.join()
+    assert ticks > 10_000, ticks  # a held GIL would leave this loop stalled for the whole solve
+    # Solves in parallel threads give the serial answers.
+    games = [cirl.Game.builtin("table1").with_prior(p) for p in ([0.4, 0.2, 0.2, 0.2], [0.1, 0.3, 0.3, 0.3])]
+    serial = [cirl.solve(g, cirl.Human.pedagogic(2.5)).expected for g in games]
+    out = [None, None]
+    threads = [threading.Thread(target=lambda i=i: out.__setitem__(i, cirl.solve(games[i], cirl.Human.pedagogic(2.5)).expected)) for i in range(2)]
+    [x.start() for x in threads]
+    [x.join() for x in threads]
+    assert out == serial
