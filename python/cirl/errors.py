@@ -22,7 +22,7 @@ unchanged.
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Tuple, Type
 
 
 class CirlError(Exception):
@@ -36,7 +36,8 @@ class CirlError(Exception):
         self.kind = kind
         self.details = dict(details or {})
 
-    def __reduce__(self):  # picklable across processes (Ray), with kind and details
+    def __reduce__(self) -> Tuple[Type[CirlError], Tuple[str, str, Dict[str, Any]]]:
+        # picklable across processes (Ray), with kind and details
         return (type(self), (str(self), self.kind, self.details))
 
 

@@ -24,7 +24,7 @@ import argparse
 import math
 import sys
 import time
-from typing import Dict, Iterable, List, Optional, Tuple
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 
 import cirl
 
@@ -35,12 +35,14 @@ HUMANS = ("pedagogic", "literal", "irl")
 Cell = Tuple[float, Tuple[float, ...], str]
 
 
-def cells(betas: Iterable[float] = BETAS, priors=PRIORS, humans: Iterable[str] = HUMANS) -> List[Cell]:
+def cells(
+    betas: Iterable[float] = BETAS, priors: Iterable[Sequence[float]] = PRIORS, humans: Iterable[str] = HUMANS
+) -> List[Cell]:
     """Every (β, prior, human model) cell, in a fixed order."""
     return [(b, tuple(p), h) for b in betas for p in priors for h in humans]
 
 
-def solve_cell(game: cirl.Game, cell: Cell) -> Dict[str, object]:
+def solve_cell(game: cirl.Game, cell: Cell) -> Dict[str, Any]:
     """One cell: the exact solve of `game` at the cell's prior, for a robot that assumes
     the cell's human model. Plain data, so that it pickles anywhere."""
     beta, prior, kind = cell
@@ -55,12 +57,12 @@ def solve_cell(game: cirl.Game, cell: Cell) -> Dict[str, object]:
     }
 
 
-def sweep_serial(game: cirl.Game, grid: List[Cell]) -> List[Dict[str, object]]:
+def sweep_serial(game: cirl.Game, grid: List[Cell]) -> List[Dict[str, Any]]:
     """The sweep in this process, cell after cell."""
     return [solve_cell(game, c) for c in grid]
 
 
-def sweep_ray(game: cirl.Game, grid: List[Cell]) -> List[Dict[str, object]]:
+def sweep_ray(game: cirl.Game, grid: List[Cell]) -> List[Dict[str, Any]]:
     """The sweep as one Ray task per cell, rows in the grid's order. Ray must be
     initialised (`ray.init`)."""
     import ray

@@ -6,7 +6,9 @@ use cirl::eval::{self, seeded};
 use cirl::game::{CompiledGame, Episode, TabularGame};
 use cirl::human::HumanModel;
 use cirl::robot::{BeliefRobot, Robot};
-use cirl::solver::{Budget, Concept, ExactSolver, Pomcp, Solver as _, TreeSolution};
+use std::time::Duration;
+
+use cirl::solver::{Budget, Concept, ExactSolver, Pomcp, Progress, Solver as _, TreeSolution};
 use cirl_cli::run::{self, Simulated, Solved, SolverOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -128,8 +130,13 @@ impl Human {
 /// `UnsupportedError` for a human model the solver does not take, `BudgetExceededError`
 /// when the game is too large for the crate's limits and `NumericalError` when a value
 /// overflows.
+///
+/// `progress`, if given, is called with a dict (`solver`, `unit`, `done`, `total`,
+/// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the
+/// end; an exception it raises is re-raised when the solve returns.
 #[pyfunction]
-#[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0))]
+#[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0,
+                    progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -140,12 +147,40 @@ pub fn solve(
     points: Option<usize>,
     simulations: u64,
     seed: u64,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Solution> {
     let model = human.get().model(py)?;
     let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed };
     let tables = game.get().compiled.tables().clone();
-    let solved = py.detach(|| run::solve_tables(&tables, model, &options, &mut ())).or_raise(py)?;
-    Ok(Solution { game, human, solver: solver.to_string(), solved })
+    let mut failed: Option<PyErr> = None;
+    let mut last: Option<Duration> = None;
+    let mut observer = |p: &Progress| {
+        let Some(cb) = &progress else { return };
+        let due = p.total == Some(p.done) || last.is_none_or(|l| p.elapsed >= l + Duration::from_millis(100));
+        if failed.is_some() || !due {
+            return;
+        }
+        last = Some(p.elapsed);
+        Python::attach(|py| {
+            let call = || -> PyResult<()> {
+                let d = PyDict::new(py);
+                d.set_item("solver", p.solver)?;
+                d.set_item("unit", p.unit)?;
+                d.set_item("done", p.done)?;
+                d.set_item("total", p.total)?;
+                d.set_item("elapsed", p.elapsed.as_secs_f64())?;
+                d.set_item("value", p.value)?;
+                cb.bind(py).call1((d,))?;
+                Ok(())
+            };
+            failed = call().err();
+        });
+    };
+    let solved = py.detach(|| run::solve_tables(&tables, model, &options, &mut observer));
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    Ok(Solution { game, human, solver: solver.to_string(), solved: solved.or_raise(py)? })
 }
 
 /// A solved game: the robot's policy (or, for POMCP, its root search) and the values.
@@ -250,6 +285,18 @@ fn estimate(
     seed: u64,
 ) -> PyResult<Py<PyAny>> {
     let g = &game.compiled;
+    // Every episode's return comes back as a Python float (about 40 bytes with its list
+    // slot): checked against the game's memory budget before anything runs.
+    let (bytes, limit) = (episodes as f64 * 40.0, g.tables().limits().memory());
+    if bytes > limit as f64 {
+        let e = cirl::Error::BudgetExceeded {
+            what: "bytes of the simulated episodes' returns",
+            needed: bytes,
+            limit,
+            setting: "Limits::with_memory",
+        };
+        return Err(crate::errors::cirl_error(py, e));
+    }
     let eq = equilibrium(py, g, kind, beta, gamma_h)?;
     let mut human = run::simulated(g, kind, beta, eq.as_ref()).or_raise(py)?;
     let mut returns = Vec::new();

@@ -271,3 +271,19 @@ def test_the_gil_is_released_during_a_solve():
     [x.start() for x in threads]
     [x.join() for x in threads]
     assert out == serial
+
+
+def test_progress_reports_reach_the_end():
+    game = cirl.Game.builtin("chefworld:seed", horizon=6)
+    seen = []
+    sol = cirl.solve(game, cirl.Human.pedagogic(5.0), "grid", resolution=8, progress=seen.append)
+    assert seen and seen[-1]["unit"] == "turns" and seen[-1]["done"] == seen[-1]["total"] == 6
+    assert [p["done"] for p in seen] == sorted(p["done"] for p in seen)
+    quiet = cirl.solve(game, cirl.Human.pedagogic(5.0), "grid", resolution=8)
+    assert quiet.expected == sol.expected
+
+    def boom(p):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        cirl.solve(game, cirl.Human.pedagogic(5.0), "grid", resolution=8, progress=boom)
