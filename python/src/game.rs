@@ -150,15 +150,11 @@ impl Game {
     }
 
     /// The game's tabular form (what `to_json` writes).
-    fn tabular(&self) -> PyResult<TabularGame> {
-        Python::attach(|py| {
-            TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
-                Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => {
-                    s.clone()
-                }
-            })
-            .or_raise(py)
+    fn tabular(&self, py: Python<'_>) -> PyResult<TabularGame> {
+        TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
+            Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
         })
+        .or_raise(py)
     }
 }
 
@@ -479,7 +475,7 @@ impl Game {
     /// The game as the text of a `cirl-game/1` file (a game from callables names its
     /// states, actions and objectives by their indices there).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        let file = format::to_file(&self.tabular()?);
+        let file = format::to_file(&self.tabular(py)?);
         serde_json::to_string_pretty(&file).map_err(|e| parameter(py, e.to_string()))
     }
 

@@ -272,18 +272,25 @@ fn equilibrium(
     Ok(Some(py.detach(|| ExactSolver::new(model).solve(game)).or_raise(py)?))
 }
 
-/// Closed-loop episodes of `robot` against the simulated human, as `results.Estimate`.
+/// The simulated human's β: `beta` if given, else the assumed human's.
+fn simulated_beta(py: Python<'_>, assumed: &Human, beta: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    Ok(beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| assumed.beta.clone()))
+}
+
+/// Closed-loop episodes of `robot` against the simulated human `kind` (at `beta`, default
+/// the `assumed` human's), as `results.Estimate`.
 #[allow(clippy::too_many_arguments)]
 fn estimate(
     py: Python<'_>,
     game: &Game,
     robot: &mut (dyn Robot + Send),
+    assumed: &Human,
     kind: &str,
-    beta: &str,
-    gamma_h: f64,
+    beta: Option<&Bound<'_, PyAny>>,
     episodes: usize,
     seed: u64,
 ) -> PyResult<Py<PyAny>> {
+    let (beta, gamma_h) = (&simulated_beta(py, assumed, beta)?, assumed.gamma_h);
     let g = &game.compiled;
     // Every episode's return comes back as a Python float (about 40 bytes with its list
     // slot): checked against the game's memory budget before anything runs.
@@ -316,18 +323,20 @@ fn estimate(
     result(py, "Estimate", &d)
 }
 
-/// One closed-loop episode of `robot` against the simulated human, for `objective`.
+/// One closed-loop episode of `robot` against the simulated human (as [`estimate`]), for
+/// `objective`.
 #[allow(clippy::too_many_arguments)]
 fn closed_loop(
     py: Python<'_>,
     game: &Game,
     robot: &mut (dyn Robot + Send),
+    assumed: &Human,
     objective: &Bound<'_, PyAny>,
     kind: &str,
-    beta: &str,
-    gamma_h: f64,
+    beta: Option<&Bound<'_, PyAny>>,
     seed: u64,
 ) -> PyResult<Py<PyAny>> {
+    let (beta, gamma_h) = (&simulated_beta(py, assumed, beta)?, assumed.gamma_h);
     let g = &game.compiled;
     let o = game.objective_id(py, objective)?;
     let theta = g.objective(o).or_raise(py)?.clone();
@@ -486,7 +495,7 @@ impl Solution {
             None => py.detach(|| eval::evaluate(g, p)).or_raise(py)?,
             Some(kind) => {
                 let h = self.human.get();
-                let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
+                let beta = simulated_beta(py, h, beta)?;
                 let eq = equilibrium(py, g, kind, &beta, h.gamma_h)?;
                 let sim = run::simulated(g, kind, &beta, eq.as_ref()).or_raise(py)?;
                 py.detach(|| match &sim {
@@ -533,10 +542,8 @@ impl Solution {
         episodes: usize,
         seed: u64,
     ) -> PyResult<Py<PyAny>> {
-        let h = self.human.get();
-        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
         let mut robot = BeliefRobot::new(self.policy(py)?);
-        estimate(py, self.game.get(), &mut robot, human, &beta, h.gamma_h, episodes, seed)
+        estimate(py, self.game.get(), &mut robot, self.human.get(), human, beta, episodes, seed)
     }
 
     /// One closed-loop episode of the policy against a simulated human, for `objective`.
@@ -549,10 +556,8 @@ impl Solution {
         beta: Option<&Bound<'_, PyAny>>,
         seed: u64,
     ) -> PyResult<Py<PyAny>> {
-        let h = self.human.get();
-        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
         let mut robot = BeliefRobot::new(self.policy(py)?);
-        closed_loop(py, self.game.get(), &mut robot, objective, human, &beta, h.gamma_h, seed)
+        closed_loop(py, self.game.get(), &mut robot, self.human.get(), objective, human, beta, seed)
     }
 
     /// The solution as JSON (the crate's serde form).
@@ -644,10 +649,8 @@ impl PomcpRobot {
         episodes: usize,
         seed: u64,
     ) -> PyResult<Py<PyAny>> {
-        let h = self.human.get();
-        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
         let mut robot = self.robot(py)?;
-        estimate(py, self.game.get(), &mut robot, human, &beta, h.gamma_h, episodes, seed)
+        estimate(py, self.game.get(), &mut robot, self.human.get(), human, beta, episodes, seed)
     }
 
     /// As `Solution.closed_loop`.
@@ -660,9 +663,7 @@ impl PomcpRobot {
         beta: Option<&Bound<'_, PyAny>>,
         seed: u64,
     ) -> PyResult<Py<PyAny>> {
-        let h = self.human.get();
-        let beta = beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| h.beta.clone());
         let mut robot = self.robot(py)?;
-        closed_loop(py, self.game.get(), &mut robot, objective, human, &beta, h.gamma_h, seed)
+        closed_loop(py, self.game.get(), &mut robot, self.human.get(), objective, human, beta, seed)
     }
 }
