@@ -2,8 +2,8 @@
 //! the horizon and with |Θ|, on seed ChefWorld (soup and salad, β = 5, pedagogic) and on
 //! count ChefWorld with 5 ingredients and 2 to 6 recipes (horizon 3, β = 5, pedagogic).
 //!
-//! For each solve it prints the work counts (memo entries, reachable nodes, plans, grid
-//! points, tree nodes) and the wall time of that one solve in this process. The counts
+//! For each solve it prints the work counts (memo entries, reachable nodes, evaluations of
+//! `Q(π)` per fixed-point run, plans, grid points, tree nodes) and the wall time of that one solve in this process. The counts
 //! come from the method; the times are single whole-solve measurements for the growth
 //! table (the benchmarks are in `benches/`).
 //!
@@ -28,8 +28,8 @@ fn main() -> Result<()> {
 
     println!("seed ChefWorld, β = 5, pedagogic: growth with the horizon");
     println!(
-        "{:>3} {:>12} {:>10} {:>10} {:>14} {:>10} {:>10} {:>12} {:>10}",
-        "H", "tree memo", "reachable", "tree s", "closed form", "grid k=8 s", "plans", "plans s", "pomcp 10k s"
+        "{:>3} {:>12} {:>10} {:>10} {:>14} {:>10} {:>10} {:>10} {:>12} {:>10}",
+        "H", "tree memo", "reachable", "tree s", "closed form", "iters/run", "grid k=8 s", "plans", "plans s", "pomcp 10k s"
     );
     let mut plans_fit = true;
     for h in 2..=max_h {
@@ -51,10 +51,12 @@ fn main() -> Result<()> {
         let pomcp = Pomcp::new(human.clone()).with_budget(Budget::Simulations(10_000))?;
         let (_, ms) = timed(|| pomcp.search_game(&game))?;
         println!(
-            "{h:>3} {:>12} {:>10} {ts:>10.4} {:>14} {gs:>10.4} {:>10} {:>12} {ms:>10.4}",
+            "{h:>3} {:>12} {:>10} {ts:>10.4} {:>14} {:>10.3} {gs:>10.4} {:>10} {:>12} {ms:>10.4}",
             st.memo_nodes(),
             tree.reachable().len(),
             st.closed_form_evaluations,
+            // Evaluations of Q(π) per fixed-point run: what an accelerated iteration could cut.
+            st.fixed_point_iterations as f64 / st.fixed_point_runs.max(1) as f64,
             plans.0,
             plans.1
         );
