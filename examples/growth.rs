@@ -29,7 +29,16 @@ fn main() -> Result<()> {
     println!("seed ChefWorld, β = 5, pedagogic: growth with the horizon");
     println!(
         "{:>3} {:>12} {:>10} {:>10} {:>14} {:>10} {:>10} {:>10} {:>12} {:>10}",
-        "H", "tree memo", "reachable", "tree s", "closed form", "iters/run", "grid k=8 s", "plans", "plans s", "pomcp 10k s"
+        "H",
+        "tree memo",
+        "reachable",
+        "tree s",
+        "closed form",
+        "iters/run",
+        "grid k=8 s",
+        "plans",
+        "plans s",
+        "pomcp 10k s"
     );
     let mut plans_fit = true;
     for h in 2..=max_h {

@@ -466,7 +466,10 @@ impl Solution {
             None => t.initial_state(),
         };
         let b = match belief {
-            Some(x) => cirl::nalgebra::DVector::from_vec(numpy::flat(x, "belief")?.0),
+            Some(x) => match numpy::flat(x, "belief")? {
+                (b, shape) if shape.len() == 1 => cirl::nalgebra::DVector::from_vec(b),
+                (_, shape) => return Err(parameter(py, format!("belief must be a vector (Θ,), not {shape:?}"))),
+            },
             None => t.prior().clone(),
         };
         let d = self.policy(py)?.decide(turn, s, &b).or_raise(py)?;

@@ -138,6 +138,10 @@ def test_unknown_labels():
         sol.decide(belief=[0.5, 0.5, 0.5, 0.5])  # not a distribution
     with pytest.raises(errors.InvalidInputError):
         sol.decide(turn=5)  # past the horizon
+    with pytest.raises(errors.ParameterError):
+        sol.decide(belief=np.full((2, 2), 0.25))  # not a vector
+    with pytest.raises(errors.GameError):
+        sol.decide(belief=[0.5, 0.5])  # the wrong length
 
 
 def test_exceptions_from_callables_propagate():

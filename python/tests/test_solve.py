@@ -101,7 +101,7 @@ def count_chefworld():
         prior=[0.25] * 4,
         human_actions=lambda s: actions,
         robot_actions=lambda s: actions,
-        transition=lambda s, h, r: [(step(s, h, r), 1.0)],
+        transition=lambda s, h, r: {step(s, h, r): 1.0},  # a dict {s': p} (or (s', p) pairs)
         reward=reward,
         is_terminal=lambda s: s == "ruined",
         discount=1.0,
