@@ -183,7 +183,8 @@ impl Game {
 
     /// A built-in domain: `table1`, `chefworld:seed` (alias `chefworld`),
     /// `chefworld:counts` or `buttons`, with the keys the `cirl` tool takes as keyword
-    /// arguments (for instance `prior=[0.2, 0.8]`, `horizon=4`, `recipes="soup,salad"`).
+    /// arguments (for instance `prior=[0.2, 0.8]`, `horizon=4`, `recipes=["soup", "salad"]`,
+    /// or for counts `recipes=[[0, 2, 1], [1, 0, 2]]`, `cap=2`; `docs/game-format.md`).
     #[staticmethod]
     #[pyo3(signature = (name, **params))]
     fn builtin(py: Python<'_>, name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
@@ -198,10 +199,15 @@ impl Game {
             let mut keys = Vec::new();
             for (k, v) in p.iter() {
                 let k: String = k.extract()?;
+                let join = |xs: &[f64]| xs.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
                 let v = if let Ok(s) = v.extract::<String>() {
                     s
                 } else if let Ok(seq) = v.extract::<Vec<f64>>() {
-                    seq.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+                    join(&seq)
+                } else if let Ok(names) = v.extract::<Vec<String>>() {
+                    names.join(",")
+                } else if let Ok(rows) = v.extract::<Vec<Vec<f64>>>() {
+                    rows.iter().map(|r| join(r)).collect::<Vec<_>>().join(";")
                 } else {
                     v.str()?.to_string()
                 };

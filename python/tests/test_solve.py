@@ -186,6 +186,16 @@ def test_a_game_from_arrays_matches_the_same_game_as_a_dict():
     assert cirl.solve(lists, cirl.Human.pedagogic(2.0)).expected == cirl.solve(arrays, cirl.Human.pedagogic(2.0)).expected
 
 
+def test_builtins_take_their_keys_as_python_values():
+    a = cirl.Game.builtin("chefworld:counts", recipes=[[0, 2, 1], [1, 0, 2]], cap=2, horizon=3)
+    b = cirl.Game.builtin("chefworld:counts", recipes="0,2,1;1,0,2", cap="2", horizon="3")
+    assert a.objectives == b.objectives == ["0,2,1", "1,0,2"] and a.num_states == b.num_states
+    c = cirl.Game.builtin("chefworld:seed", recipes=["salad", "soup"], prior=[0.8, 0.2])
+    assert c.objectives == ["salad", "soup"] and c.prior.tolist() == [0.8, 0.2]
+    with pytest.raises(cirl.ParameterError):
+        cirl.Game.builtin("table1", prior="0.25,0.25,0.25,0.25&horizon=9")
+
+
 def test_numpy_shapes():
     game = cirl.Game.builtin("table1")
     sol = cirl.solve(game, cirl.Human.pedagogic(5.0))
