@@ -415,6 +415,149 @@ impl LiteralHuman {
     }
 }
 
+/// The time-indexed literal table computed lazily, one `(t, s)` at a time when a search
+/// first asks for it (with every state it depends on at later turns): what POMCP uses, so
+/// that a search that touches a few hundred states of a large game does not pay for the
+/// whole table. Each state's numbers come from the same [`backup_state`] as the eager
+/// [`LiteralHuman::new`], so they agree bit for bit.
+pub(crate) struct LazyLiteral {
+    rule: std::sync::Arc<dyn ChoiceRule>,
+    horizon: usize,
+    num_states: usize,
+    fingerprint: u64,
+    /// `cells[t·|S| + s]` for `t < horizon`.
+    cells: Vec<std::sync::OnceLock<StateBlock>>,
+}
+
+/// One `(t, s)` of a [`LazyLiteral`]: the state's Q and policy blocks and its values.
+struct StateBlock {
+    q: Vec<f64>,
+    policy: Vec<f64>,
+    value: Vec<f64>,
+}
+
+impl std::fmt::Debug for LazyLiteral {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let done = self.cells.iter().filter(|c| c.get().is_some()).count();
+        write!(
+            f,
+            "LazyLiteral {{ rule: {:?}, horizon: {}, computed: {done}/{} }}",
+            self.rule,
+            self.horizon,
+            self.cells.len()
+        )
+    }
+}
+
+impl LazyLiteral {
+    /// An empty lazy table for `tables` (which must have a horizon) and `rule`.
+    ///
+    /// # Errors
+    /// [`Error::MissingHorizon`] for a game without one; [`Error::BudgetExceeded`] if the
+    /// whole table would not fit in the game's memory budget (what the eager table
+    /// checks: the lazy one never holds more).
+    pub(crate) fn new(tables: &Tables, rule: std::sync::Arc<dyn ChoiceRule>) -> Result<Self> {
+        let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
+        let (ns, nt) = (tables.num_states(), tables.num_objectives());
+        let entries = tables.num_pairs() * nt;
+        let floats = (horizon as f64) * ((ns * nt) as f64 + 2.0 * entries as f64);
+        let cells = (horizon * ns) as f64 * (std::mem::size_of::<std::sync::OnceLock<StateBlock>>() as f64 + 72.0);
+        tables.limits().check_memory("bytes of the literal human's lazy tables", bytes::<f64>(floats) + cells)?;
+        let cells = (0..horizon * ns).map(|_| std::sync::OnceLock::new()).collect();
+        Ok(Self { rule, horizon, num_states: ns, fingerprint: tables.fingerprint(), cells })
+    }
+
+    /// The fingerprint of the game the table is for.
+    pub(crate) fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
+
+    /// The block of `(t, s)`, computed first if needed, with every `(t' > t, s')` it depends
+    /// on (an explicit stack: no recursion, whatever the horizon).
+    fn block(&self, tables: &Tables, t: usize, s: usize) -> Result<&StateBlock> {
+        let ns = self.num_states;
+        let cell = |t: usize, s: usize| &self.cells[t * ns + s];
+        let mut stack = vec![(t, s)];
+        while let Some(&(t, s)) = stack.last() {
+            if cell(t, s).get().is_some() {
+                stack.pop();
+                continue;
+            }
+            // The next turn's states this one needs, not computed yet (terminal states and
+            // the horizon have value 0).
+            let depth = stack.len();
+            if t + 1 < self.horizon && !tables.terminal_at(s) {
+                for r in 0..tables.nr(s) {
+                    for h in 0..tables.nh(s) {
+                        for &sn in tables.trans(s, r, h).0 {
+                            let sn = sn.index();
+                            if !tables.terminal_at(sn) && cell(t + 1, sn).get().is_none() {
+                                stack.push((t + 1, sn));
+                            }
+                        }
+                    }
+                }
+            }
+            if stack.len() > depth {
+                continue;
+            }
+            let nt = tables.num_objectives();
+            let n = tables.nr(s) * tables.nh(s) * nt;
+            let (mut q, mut policy, mut value) = (vec![0.0; n], vec![0.0; n], vec![0.0; nt]);
+            // Zero at the horizon and at terminal states; every other state was computed
+            // above (a NaN here would surface as the Q value's NonFinite error).
+            let v_next = |sn: usize, th: usize| {
+                if t + 1 >= self.horizon || tables.terminal_at(sn) {
+                    0.0
+                } else {
+                    cell(t + 1, sn).get().map_or(f64::NAN, |b| b.value[th])
+                }
+            };
+            backup_state(tables, self.rule.as_ref(), s, v_next, &mut q, &mut policy, &mut value)?;
+            let _ = cell(t, s).set(StateBlock { q, policy, value });
+            stack.pop();
+        }
+        cell(t, s).get().ok_or_else(|| Error::Unsupported {
+            what: "the lazy literal table",
+            reason: "a block was not computed; this is a bug of the crate, please report it".to_string(),
+        })
+    }
+}
+
+/// The literal table a POMCP search reads: the eager [`LiteralHuman`] or a
+/// [`LazyLiteral`] (with the tables it is computed from).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum LiteralSource<'a> {
+    /// Every `(t, s)` computed up front.
+    Table(&'a LiteralHuman),
+    /// Computed on first use.
+    Lazy(&'a LazyLiteral, &'a Tables),
+}
+
+impl<'a> LiteralSource<'a> {
+    /// `π_lit,t(· | s, a_R = r; ·)`, laid out as [`LiteralHuman::policy`] (valid indices).
+    pub(crate) fn policy_block(self, t: usize, s: usize, r: usize) -> Result<&'a [f64]> {
+        match self {
+            Self::Table(l) => Ok(l.policy_block(t, s, r)),
+            Self::Lazy(l, tables) => {
+                let n = tables.nh(s) * tables.num_objectives();
+                Ok(&l.block(tables, t, s)?.policy[r * n..(r + 1) * n])
+            }
+        }
+    }
+
+    /// `Q_lit,t(s, ·, a_R = r; ·)`, laid out as the policy (valid indices).
+    pub(crate) fn q_block(self, t: usize, s: usize, r: usize) -> Result<&'a [f64]> {
+        match self {
+            Self::Table(l) => Ok(l.q_block(t, s, r)),
+            Self::Lazy(l, tables) => {
+                let n = tables.nh(s) * tables.num_objectives();
+                Ok(&l.block(tables, t, s)?.q[r * n..(r + 1) * n])
+            }
+        }
+    }
+}
+
 /// One backward step: `q`, `policy` and `v_now` from `v_next`, for every state.
 fn sweep(
     tables: &Tables,
@@ -425,28 +568,48 @@ fn sweep(
     v_now: &mut [f64],
 ) -> Result<()> {
     let nt = tables.num_objectives();
-    let gamma = tables.discount();
     for s in 0..tables.num_states() {
-        let (nr, nh) = (tables.nr(s), tables.nh(s));
-        if tables.terminal_at(s) {
-            v_now[s * nt..(s + 1) * nt].fill(0.0);
-            continue;
-        }
-        for th in 0..nt {
-            let ctx = ChoiceContext::new(ObjectiveId::new(th), StateId::new(s));
-            let mut best = f64::NEG_INFINITY;
-            for r in 0..nr {
-                let col = (tables.pair_offset[s] + r * nh) * nt + th * nh;
-                for h in 0..nh {
-                    q[col + h] = q_value(tables, (s, r, h, th), gamma, v_next, "a literal human's Q value")?;
-                }
-                let (qc, pc) = (&q[col..col + nh], &mut policy[col..col + nh]);
-                rules::apply(rule, &ctx, qc, pc)?;
-                let val = DVectorView::from_slice(pc, nh).dot(&DVectorView::from_slice(qc, nh));
-                best = best.max(val);
+        let block = tables.pair_offset[s] * nt..(tables.pair_offset[s] + tables.nr(s) * tables.nh(s)) * nt;
+        let v = |sn: usize, th: usize| v_next[sn * nt + th];
+        backup_state(tables, rule, s, v, &mut q[block.clone()], &mut policy[block], &mut v_now[s * nt..(s + 1) * nt])?;
+    }
+    Ok(())
+}
+
+/// One state's backward step: its `q` and `policy` blocks (laid out `r·|A_H|·|Θ| + θ·|A_H| +
+/// a_H`, the state's part of the tables' layout) and its values `v_now[θ]`, from the next
+/// turn's values `v_next(s', θ)`. The eager table ([`sweep`]) and the lazy one
+/// ([`LazyLiteral`]) both run it, so their numbers agree bit for bit.
+fn backup_state(
+    tables: &Tables,
+    rule: &dyn ChoiceRule,
+    s: usize,
+    v_next: impl Fn(usize, usize) -> f64,
+    q: &mut [f64],
+    policy: &mut [f64],
+    v_now: &mut [f64],
+) -> Result<()> {
+    let nt = tables.num_objectives();
+    let gamma = tables.discount();
+    let (nr, nh) = (tables.nr(s), tables.nh(s));
+    if tables.terminal_at(s) {
+        v_now.fill(0.0);
+        return Ok(());
+    }
+    for (th, v) in v_now.iter_mut().enumerate().take(nt) {
+        let ctx = ChoiceContext::new(ObjectiveId::new(th), StateId::new(s));
+        let mut best = f64::NEG_INFINITY;
+        for r in 0..nr {
+            let col = r * nh * nt + th * nh;
+            for h in 0..nh {
+                q[col + h] = q_value(tables, (s, r, h, th), gamma, |sn| v_next(sn, th), "a literal human's Q value")?;
             }
-            v_now[s * nt + th] = best;
+            let (qc, pc) = (&q[col..col + nh], &mut policy[col..col + nh]);
+            rules::apply(rule, &ctx, qc, pc)?;
+            let val = DVectorView::from_slice(pc, nh).dot(&DVectorView::from_slice(qc, nh));
+            best = best.max(val);
         }
+        *v = best;
     }
     Ok(())
 }
@@ -481,18 +644,17 @@ fn iterate(
     Ok((v, sweeps))
 }
 
-/// `r(s, a_H, a_R; θ) + γ·Σ_s' T(s' | s, a_H, a_R)·v(s'; θ)` for `(s, a_R, a_H, θ)`, with
-/// `v` laid out `s'·|Θ| + θ`; [`Error::NonFinite`] (`what`) if it overflows.
+/// `r(s, a_H, a_R; θ) + γ·Σ_s' T(s' | s, a_H, a_R)·v(s')` for `(s, a_R, a_H, θ)`, with
+/// `v(s') = v(s'; θ)`; [`Error::NonFinite`] (`what`) if it overflows.
 fn q_value(
     tables: &Tables,
     (s, r, h, th): (usize, usize, usize, usize),
     gamma: f64,
-    v: &[f64],
+    v: impl Fn(usize) -> f64,
     what: &'static str,
 ) -> Result<f64> {
-    let nt = tables.num_objectives();
     let (next, prob) = tables.trans(s, r, h);
-    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v[sn.index() * nt + th]).sum();
+    let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v(sn.index())).sum();
     let value = tables.reward_at(s, r, h, th) + gamma * cont;
     if !value.is_finite() {
         return Err(Error::NonFinite {
@@ -520,7 +682,8 @@ fn optimal_sweep(tables: &Tables, discount: f64, v: &[f64], q: &mut [f64], v_new
         for r in 0..nr {
             for h in 0..nh {
                 for th in 0..nt {
-                    let value = q_value(tables, (s, r, h, th), discount, v, "a team-optimal literal human's Q value")?;
+                    let vt = |sn: usize| v[sn * nt + th];
+                    let value = q_value(tables, (s, r, h, th), discount, vt, "a team-optimal literal human's Q value")?;
                     q[(tables.pair_offset[s] + r * nh) * nt + th * nh + h] = value;
                     out[th] = out[th].max(value);
                 }
@@ -654,5 +817,65 @@ mod tests {
         // Within the default budget both converge.
         assert!(LiteralHuman::new(g.tables(), &b).unwrap().sweeps() > 1);
         assert!(LiteralHuman::team_optimal(g.tables(), &b, 0.95).unwrap().sweeps() > 1);
+    }
+
+    #[test]
+    fn the_lazy_table_is_the_eager_table_bit_for_bit() {
+        use crate::domains::CountChefWorld;
+        use crate::human::Rational;
+        use std::sync::Arc;
+        let games = [
+            CountChefWorld::table1(),
+            CountChefWorld::new(3, 2, vec![vec![2, 0, 2], vec![0, 2, 1], vec![1, 1, 1]], 3).unwrap(),
+            CountChefWorld::new(3, 1, vec![vec![1, 0, 1], vec![0, 1, 1]], 3)
+                .unwrap()
+                .with_discount(0.9, Some(3))
+                .unwrap(),
+        ];
+        let rules: [Arc<dyn ChoiceRule>; 2] = [Arc::new(Boltzmann::new(2.5).unwrap()), Arc::new(Rational)];
+        for w in &games {
+            let g = CompiledGame::new(w).unwrap();
+            let t = g.tables();
+            for rule in &rules {
+                let eager = LiteralHuman::new(t, rule.as_ref()).unwrap();
+                let lazy = LazyLiteral::new(t, rule.clone()).unwrap();
+                let source = LiteralSource::Lazy(&lazy, t);
+                // Ask from the last turn first, then the rest: any order gives the same blocks.
+                for turn in (0..t.horizon().unwrap()).rev() {
+                    for s in (0..t.num_states()).filter(|&s| !t.terminal_at(s)) {
+                        for r in 0..t.nr(s) {
+                            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                            assert_eq!(
+                                bits(source.policy_block(turn, s, r).unwrap()),
+                                bits(eager.policy_block(turn, s, r))
+                            );
+                            assert_eq!(bits(source.q_block(turn, s, r).unwrap()), bits(eager.q_block(turn, s, r)));
+                        }
+                    }
+                }
+            }
+        }
+        // A table for a game without a horizon is refused (POMCP computes it eagerly).
+        let g = CompiledGame::new(&CountChefWorld::table1().with_discount(0.9, None).unwrap()).unwrap();
+        assert!(matches!(LazyLiteral::new(g.tables(), rules[1].clone()), Err(Error::MissingHorizon { .. })));
+    }
+
+    #[test]
+    fn the_lazy_table_computes_only_what_is_asked_from_the_root() {
+        use crate::domains::CountChefWorld;
+        use std::sync::Arc;
+        let g = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+        let t = g.tables();
+        let lazy = LazyLiteral::new(t, Arc::new(Boltzmann::new(5.0).unwrap())).unwrap();
+        let s0 = t.initial_state().index();
+        LiteralSource::Lazy(&lazy, t).policy_block(0, s0, 0).unwrap();
+        let done = lazy.cells.iter().filter(|c| c.get().is_some()).count();
+        // The root at turn 0 and its successors at turn 1: not the 28 × 2 (t, s) pairs.
+        let successors: std::collections::BTreeSet<usize> = (0..t.nr(s0))
+            .flat_map(|r| (0..t.nh(s0)).flat_map(move |h| t.trans(s0, r, h).0.iter().map(|n| n.index())))
+            .filter(|&n| !t.terminal_at(n))
+            .collect();
+        assert_eq!(done, 1 + successors.len());
+        assert!(done < 2 * t.num_states());
     }
 }

@@ -21,6 +21,7 @@ use nalgebra::DVector;
 
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables};
+use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
 use crate::solver::Observer;
 
@@ -54,7 +55,15 @@ pub enum Budget {
 ///   horizon (or, without one, a depth where `γ^d < 10^-3`).
 ///
 /// The answer is the root action with the highest mean return, its mean and standard
-/// error. The random numbers come from a portable PCG generator (`rand_pcg::Pcg64`)
+/// error.
+///
+/// The literal table (π_lit and Q_lit, for the literal human, the literal rollout and
+/// the literal prior) is computed lazily in a game with a horizon. A search computes the
+/// `(t, s)` it reaches, with the later states they depend on, and nothing else. The
+/// numbers are those of [`LiteralHuman::new`], bit for bit. A stationary game (no
+/// horizon) gets the whole table first.
+///
+/// The random numbers come from a portable PCG generator (`rand_pcg::Pcg64`)
 /// seeded with [`with_seed`](Self::with_seed): the same seed gives the same tree under
 /// [`Budget::Simulations`], on every platform.
 ///
@@ -62,7 +71,8 @@ pub enum Budget {
 /// [`Error::InvalidParameter`] from the builders; from a search,
 /// [`Error::OutsideStateSpace`] for a terminal or unknown root or a turn at or past the
 /// horizon, the belief's length and distribution errors, those of
-/// [`LiteralHuman::new`], a choice rule whose output is not a distribution, a custom
+/// [`LiteralHuman::new`] (for a lazy table, at the states the search reaches), a choice
+/// rule whose output is not a distribution, a custom
 /// rollout's action out of range ([`Error::IdOutOfRange`]), and
 /// [`Error::BudgetExceeded`] for a time budget that allowed no simulation, a simulation
 /// count past the game's work budget (checked before the first one), a tree past its
@@ -238,6 +248,13 @@ impl Pomcp {
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
+        self.check_literal_model()?;
+        if self.needs_literal() && tables.horizon().is_some() {
+            // The literal table computed lazily: only the (t, s) the search touches, with
+            // the same numbers as the eager table.
+            let lazy = LazyLiteral::new(tables, self.human.rule().clone())?;
+            return self.run(tables, Some(LiteralSource::Lazy(&lazy, tables)), t, s, b, observer);
+        }
         let literal = self.prepare(tables)?;
         self.search_prepared(tables, literal.as_ref(), t, s, b, observer)
     }
@@ -248,11 +265,11 @@ impl Pomcp {
         self.human.kind() == HumanKind::Literal || matches!(self.rollout, Rollout::Literal) || self.prior_visits > 0.0
     }
 
-    /// What every search on `tables` would compute first: the literal human's table
-    /// ([`LiteralHuman::new`] with the simulated human's rule) if the planner
-    /// [needs it](Self::needs_literal), else `None`. Compute it once and pass it to
-    /// [`search_prepared`](Self::search_prepared): on a game of 16,808 states it is
-    /// 98 % of a 100,000-simulation search (`docs/performance.md`).
+    /// The whole literal human's table ([`LiteralHuman::new`] with the simulated human's
+    /// rule) if the planner [needs it](Self::needs_literal), else `None`. Pass it to
+    /// [`search_prepared`](Self::search_prepared) to share one table across searches.
+    /// [`search`](Self::search) itself computes only the part it reaches, lazily, in a game
+    /// with a horizon. The numbers are the same, and the searches are identical.
     ///
     /// # Errors
     /// Those of [`LiteralHuman::new`]; [`Error::Unsupported`] for a human with the
@@ -329,10 +346,23 @@ impl Pomcp {
                     reason: "POMCP's rollout and prior need the time-indexed table (LiteralHuman::new)".to_string(),
                 });
             }
-            Some(lit)
+            Some(LiteralSource::Table(lit))
         } else {
             None
         };
+        self.run(tables, literal, t, s, b, observer)
+    }
+
+    /// The search itself, with the literal table (if the planner needs one) checked.
+    pub(crate) fn run(
+        &self,
+        tables: &Tables,
+        literal: Option<LiteralSource<'_>>,
+        t: usize,
+        s: StateId,
+        b: &DVector<f64>,
+        observer: &mut dyn Observer,
+    ) -> Result<Search> {
         let depth_limit = match (tables.horizon(), self.max_depth) {
             (Some(h), _) => h - t,
             (None, Some(d)) => d,

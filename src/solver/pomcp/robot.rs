@@ -8,12 +8,15 @@ use super::Pomcp;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 use crate::human::LiteralHuman;
+use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::robot::Robot;
 
 /// Replans online with [`Pomcp`]: a fresh search from `(t, s, b)` every turn (seeded
 /// with the robot's seed plus the turn), and the belief update (eq. 2, off-path rule) with
 /// the simulated human's action frequencies at the chosen action
-/// ([`super::Search::human_frequencies`]) as the likelihood.
+/// ([`super::Search::human_frequencies`]) as the likelihood. Its literal table is kept
+/// across turns and episodes of a game. In a game with a horizon the table is lazy: the
+/// robot computes a state's part the first time one of its searches reaches it.
 ///
 /// # Example
 /// ```
@@ -38,7 +41,31 @@ pub struct PomcpRobot {
     likelihood: Option<DMatrix<f64>>,
     last_value: Option<(f64, Option<f64>)>,
     /// The literal table of the game last played, kept across turns and episodes.
-    literal: Option<Arc<LiteralHuman>>,
+    literal: Option<Prepared>,
+}
+
+/// A [`PomcpRobot`]'s literal table: lazy for a game with a horizon (only the states its
+/// searches touch are computed, once), eager for a stationary one.
+#[derive(Debug, Clone)]
+enum Prepared {
+    Table(Arc<LiteralHuman>),
+    Lazy(Arc<LazyLiteral>),
+}
+
+impl Prepared {
+    fn fingerprint(&self) -> u64 {
+        match self {
+            Prepared::Table(l) => l.fingerprint(),
+            Prepared::Lazy(l) => l.fingerprint(),
+        }
+    }
+
+    fn source<'a>(&'a self, tables: &'a Tables) -> LiteralSource<'a> {
+        match self {
+            Prepared::Table(l) => LiteralSource::Table(l),
+            Prepared::Lazy(l) => LiteralSource::Lazy(l, tables),
+        }
+    }
 }
 
 impl PomcpRobot {
@@ -48,9 +75,10 @@ impl PomcpRobot {
         Self { planner, seed, belief: DVector::zeros(0), likelihood: None, last_value: None, literal: None }
     }
 
-    /// The same robot with another seed for its searches; it keeps the literal table it
-    /// prepared, so that a robot reseeded for every episode of a game prepares the table
-    /// once ([`Pomcp::prepare`]).
+    /// The same robot with another seed for its searches. It keeps its literal table, so
+    /// that a robot reseeded for every episode of a game computes each part of the table
+    /// once. For a game with a horizon the table is lazy: only the states its searches
+    /// reach are computed.
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.seed = seed;
         self
@@ -71,13 +99,23 @@ impl Robot for PomcpRobot {
     }
 
     fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId> {
-        // The literal table once per game, not per search (Pomcp::prepare).
+        // The literal table once per game, not per search, and for a game with a horizon
+        // lazily: only the states the searches reach.
+        tables.check_point("search root", t, s, self.belief.as_slice(), tables.horizon())?;
+        self.planner.check_literal_model()?;
         if self.planner.needs_literal() && self.literal.as_ref().is_none_or(|l| l.fingerprint() != tables.fingerprint())
         {
-            self.literal = self.planner.prepare(tables)?.map(Arc::new);
+            self.literal = Some(match tables.horizon() {
+                Some(_) => Prepared::Lazy(Arc::new(LazyLiteral::new(tables, self.planner.human.rule().clone())?)),
+                None => match self.planner.prepare(tables)? {
+                    Some(table) => Prepared::Table(Arc::new(table)),
+                    None => return Err(Error::EmptySet { what: "literal human table", context: None }),
+                },
+            });
         }
         let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
-        let search = planner.search_prepared(tables, self.literal.as_deref(), t, s, &self.belief, &mut ())?;
+        let literal = self.literal.as_ref().filter(|_| planner.needs_literal()).map(|l| l.source(tables));
+        let search = planner.run(tables, literal, t, s, &self.belief, &mut ())?;
         self.likelihood = Some(search.human_frequencies());
         self.last_value = Some((search.value, search.std_error));
         Ok(search.robot_action)

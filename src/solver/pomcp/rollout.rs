@@ -82,10 +82,11 @@ pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usiz
             Rollout::Literal => {
                 let lit = run.literal_table()?;
                 let column = |b: &'_ [f64]| table(b, nh).column(theta).into_owned();
-                let values: Vec<f64> =
-                    (0..nr).map(|r| column(lit.policy_block(t, s, r)).dot(&column(lit.q_block(t, s, r)))).collect();
+                let values = (0..nr)
+                    .map(|r| Ok(column(lit.policy_block(t, s, r)?).dot(&column(lit.q_block(t, s, r)?))))
+                    .collect::<Result<Vec<f64>>>()?;
                 let r = robot::argmax_first(&values);
-                let pi = column(lit.policy_block(t, s, r));
+                let pi = column(lit.policy_block(t, s, r)?);
                 (r, prob::sample(nh, |h| pi[h], &mut run.rng))
             }
             Rollout::Custom(f) => {

@@ -11,8 +11,9 @@ use super::tree::{ActionNode, ActionValue, BeliefNode, action_value, best_action
 use super::{Budget, Pomcp};
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
+use crate::human::literal::LiteralSource;
 use crate::human::rules::{self, ChoiceContext};
-use crate::human::{HumanKind, LiteralHuman, table};
+use crate::human::{HumanKind, table};
 use crate::limits::Meter;
 use crate::prob;
 use crate::solver::{Concept, Observer, Status, Termination};
@@ -170,7 +171,7 @@ impl Search {
 pub(super) struct Run<'a> {
     pub(super) cfg: &'a Pomcp,
     pub(super) tables: &'a Tables,
-    pub(super) literal: Option<&'a LiteralHuman>,
+    pub(super) literal: Option<LiteralSource<'a>>,
     pub(super) rng: Pcg64,
     pub(super) beliefs: Vec<BeliefNode>,
     pub(super) actions: Vec<ActionNode>,
@@ -215,7 +216,7 @@ impl<'a> Run<'a> {
     pub(super) fn new(
         cfg: &'a Pomcp,
         tables: &'a Tables,
-        literal: Option<&'a LiteralHuman>,
+        literal: Option<LiteralSource<'a>>,
         depth_limit: usize,
         root_belief: &'a [f64],
     ) -> Self {
@@ -244,7 +245,7 @@ impl<'a> Run<'a> {
             self.tables.limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
         }
         self.memory.add(belief_node_bytes(self.tables.nr(s), self.tables.num_objectives()))?;
-        let root = self.new_belief_node(t, s);
+        let root = self.new_belief_node(t, s)?;
         self.beliefs.push(root);
         let start = Instant::now();
         let b = self.root_belief;
@@ -308,19 +309,19 @@ impl<'a> Run<'a> {
         })
     }
 
-    fn new_belief_node(&self, t: usize, s: usize) -> BeliefNode {
+    fn new_belief_node(&self, t: usize, s: usize) -> Result<BeliefNode> {
         let tables = self.tables;
         let (nr, nh, nt) = (tables.nr(s), tables.nh(s), tables.num_objectives());
         let prior = match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
             Some(lit) => (0..nr)
                 .map(|r| {
-                    let (pi, q) = (table(lit.policy_block(t, s, r), nh), table(lit.q_block(t, s, r), nh));
-                    (0..nt).map(|th| self.root_belief[th] * pi.column(th).dot(&q.column(th))).sum()
+                    let (pi, q) = (table(lit.policy_block(t, s, r)?, nh), table(lit.q_block(t, s, r)?, nh));
+                    Ok((0..nt).map(|th| self.root_belief[th] * pi.column(th).dot(&q.column(th))).sum())
                 })
-                .collect(),
+                .collect::<Result<_>>()?,
             None => vec![0.0; nr],
         };
-        BeliefNode {
+        Ok(BeliefNode {
             turn: t,
             state: s,
             particles: vec![0; nt],
@@ -332,7 +333,7 @@ impl<'a> Run<'a> {
             prior,
             late: vec![(0, 0.0, 0.0); nr],
             late_theta: vec![(0, 0.0); nr * nt],
-        }
+        })
     }
 
     fn progress(&self, sims: u64, total: Option<u64>, start: Instant) -> crate::solver::Progress {
@@ -393,7 +394,7 @@ impl<'a> Run<'a> {
                 }
                 None => {
                     self.memory.add(belief_node_bytes(tables.nr(sn), nt))?;
-                    let child = self.new_belief_node(t + 1, sn);
+                    let child = self.new_belief_node(t + 1, sn)?;
                     self.beliefs.push(child);
                     let cid = self.beliefs.len() - 1;
                     self.actions[an].children.push((h, sn, cid));
@@ -438,13 +439,13 @@ impl<'a> Run<'a> {
     /// The simulated human of θ at action node `an` (see [`Pomcp`]).
     fn human_choice(&mut self, an: usize, theta: usize, t: usize, s: usize, a: usize, nh: usize) -> Result<usize> {
         if self.cfg.human.kind() == HumanKind::Literal {
-            let pi = table(self.literal_table()?.policy_block(t, s, a), nh);
+            let pi = table(self.literal_table()?.policy_block(t, s, a)?, nh);
             return Ok(prob::sample(nh, |h| pi[(h, theta)], &mut self.rng));
         }
         let node = &self.actions[an];
         let base = theta * nh;
         let n0 = self.cfg.prior_visits;
-        let prior = self.literal.filter(|_| n0 > 0.0).map(|l| table(l.q_block(t, s, a), nh));
+        let prior = self.literal.filter(|_| n0 > 0.0).map(|l| l.q_block(t, s, a).map(|b| table(b, nh))).transpose()?;
         // Her statistics with the literal prior's virtual visits: Q̂ = (n·q + n0·Q_lit)/(n + n0).
         let visits = |h: usize| node.n[base + h] as f64 + prior.map_or(0.0, |_| n0);
         let q = |h: usize| match &prior {
@@ -469,7 +470,7 @@ impl<'a> Run<'a> {
     }
 
     /// The literal table, which the configuration guarantees for the models that use it.
-    pub(super) fn literal_table(&self) -> Result<&'a LiteralHuman> {
+    pub(super) fn literal_table(&self) -> Result<LiteralSource<'a>> {
         self.literal.ok_or(Error::EmptySet { what: "literal human table", context: None })
     }
 }
