@@ -66,7 +66,8 @@ pub(crate) fn check_discount_horizon(discount: f64, horizon: Option<usize>) -> R
 
 /// Draws an index in `0..n` with probability proportional to `weight(i)` (non-negative,
 /// not all zero), from one uniform draw of `rng`; rounding falls to the last positive
-/// weight. The one sampler of the crate's simulations (rollouts, POMCP, closed loop).
+/// weight. The one sampler of the crate's simulations (rollouts, POMCP, closed loop), with
+/// [`sample_slice`], its form for weights in a slice.
 pub(crate) fn sample<R: rand::Rng + ?Sized>(n: usize, weight: impl Fn(usize) -> f64, rng: &mut R) -> usize {
     use rand::RngExt;
     let u: f64 = rng.random();
@@ -75,6 +76,26 @@ pub(crate) fn sample<R: rand::Rng + ?Sized>(n: usize, weight: impl Fn(usize) -> 
     let mut last = 0;
     for i in 0..n {
         let w = weight(i);
+        if w > 0.0 {
+            acc += w;
+            last = i;
+            if u * total < acc {
+                return i;
+            }
+        }
+    }
+    last
+}
+
+/// [`sample`] with the weights in a slice: the same draw, the same sum and the same
+/// index, without the closure's bounds checks (the samplers of POMCP's inner loop).
+pub(crate) fn sample_slice<R: rand::Rng + ?Sized>(weights: &[f64], rng: &mut R) -> usize {
+    use rand::RngExt;
+    let u: f64 = rng.random();
+    let total: f64 = weights.iter().copied().sum();
+    let mut acc = 0.0;
+    let mut last = 0;
+    for (i, &w) in weights.iter().enumerate() {
         if w > 0.0 {
             acc += w;
             last = i;
@@ -160,6 +181,32 @@ mod dot_tests {
                 let ours = super::dot(&a, &b);
                 let theirs = DVectorView::from_slice(&a, n).dot(&DVectorView::from_slice(&b, n));
                 assert_eq!(ours.to_bits(), theirs.to_bits(), "n = {n}");
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64;
+
+    /// The slice form is the closure form: the same index from the same stream, for
+    /// weights with zeros, unnormalised weights and a single weight.
+    #[test]
+    fn the_slice_sampler_draws_what_the_closure_sampler_draws() {
+        let cases: [&[f64]; 4] = [&[0.2, 0.0, 0.5, 0.3], &[3.0, 1.0], &[1.0], &[0.0, 0.0, 1e-300, 2.0]];
+        for w in cases {
+            let (mut a, mut b) = (Pcg64::seed_from_u64(9), Pcg64::seed_from_u64(9));
+            let mut counts = vec![0usize; w.len()];
+            for _ in 0..2000 {
+                let i = super::sample(w.len(), |i| w[i], &mut a);
+                assert_eq!(super::sample_slice(w, &mut b), i);
+                counts[i] += 1;
+            }
+            // Zero weights are never drawn; positive ones are (2000 draws, p ≥ 0.2).
+            for (c, &p) in counts.iter().zip(w) {
+                assert_eq!(*c == 0, p == 0.0 || p < 1e-200, "{w:?}: {counts:?}");
             }
         }
     }

@@ -363,11 +363,13 @@ impl Tables {
     }
 
     /// `r(s, h, r; θ)` for valid indices.
+    #[inline]
     pub(crate) fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64 {
         self.reward_block(s, r)[th * self.n_human[s] + h]
     }
 
     /// `T(· | s, h, r)` for valid indices.
+    #[inline]
     pub(crate) fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]) {
         let p = self.pair(s, r, h);
         let range = self.trans_offset[p]..self.trans_offset[p + 1];

@@ -472,6 +472,16 @@ impl LazyLiteral {
         self.fingerprint
     }
 
+    /// The block of `(t, s)`: a lookup once it is computed (the hot path of a search, kept
+    /// small enough to inline), else [`block`](Self::block).
+    #[inline]
+    fn computed(&self, tables: &Tables, t: usize, s: usize) -> Result<&StateBlock> {
+        match self.cells.get(t * self.num_states + s).and_then(std::sync::OnceLock::get) {
+            Some(block) => Ok(block),
+            None => self.block(tables, t, s),
+        }
+    }
+
     /// The block of `(t, s)`, computed first if needed, with every `(t' > t, s')` it depends
     /// on (an explicit stack: no recursion, whatever the horizon).
     fn block(&self, tables: &Tables, t: usize, s: usize) -> Result<&StateBlock> {
@@ -541,7 +551,7 @@ impl<'a> LiteralSource<'a> {
             Self::Table(l) => Ok(l.policy_block(t, s, r)),
             Self::Lazy(l, tables) => {
                 let n = tables.nh(s) * tables.num_objectives();
-                Ok(&l.block(tables, t, s)?.policy[r * n..(r + 1) * n])
+                Ok(&l.computed(tables, t, s)?.policy[r * n..(r + 1) * n])
             }
         }
     }
@@ -552,7 +562,7 @@ impl<'a> LiteralSource<'a> {
             Self::Table(l) => Ok(l.q_block(t, s, r)),
             Self::Lazy(l, tables) => {
                 let n = tables.nh(s) * tables.num_objectives();
-                Ok(&l.block(tables, t, s)?.q[r * n..(r + 1) * n])
+                Ok(&l.computed(tables, t, s)?.q[r * n..(r + 1) * n])
             }
         }
     }

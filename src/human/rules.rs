@@ -108,9 +108,12 @@ pub trait ChoiceRule: fmt::Debug + Send + Sync {
 /// ```
 pub fn softmax(beta: f64, q: &[f64], out: &mut [f64]) {
     let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // exp(β·0) = 1 exactly for a finite β: the maximum's entry needs no call to `exp`.
+    let finite = beta.is_finite();
     let mut z = 0.0;
     for (o, &v) in out.iter_mut().zip(q) {
-        *o = (beta * (v - max)).exp();
+        let d = v - max;
+        *o = if d == 0.0 && finite { 1.0 } else { (beta * d).exp() };
         z += *o;
     }
     for o in out.iter_mut() {
@@ -369,17 +372,20 @@ impl std::str::FromStr for RuleSpec {
 /// Applies `rule` and checks its output is a distribution (the [`ChoiceRule`] contract).
 pub(crate) fn apply(rule: &dyn ChoiceRule, ctx: &ChoiceContext, q: &[f64], out: &mut [f64]) -> Result<()> {
     rule.policy(ctx, q, out);
-    let mut sum = 0.0;
-    for (index, &p) in out.iter().enumerate() {
-        if !(p.is_finite() && p >= 0.0) {
-            return Err(Error::InvalidProbability {
-                what: "choice rule output",
-                context: Some(rule_context(rule, ctx)),
-                index,
-                value: p,
-            });
-        }
+    // One branch-free pass on the hot path (POMCP calls this for every simulated human
+    // choice); the first bad entry is looked for only if there is one.
+    let (mut sum, mut bad) = (0.0, false);
+    for &p in out.iter() {
+        bad |= !(0.0..=f64::MAX).contains(&p);
         sum += p;
+    }
+    if bad && let Some((index, &value)) = out.iter().enumerate().find(|(_, p)| !(p.is_finite() && **p >= 0.0)) {
+        return Err(Error::InvalidProbability {
+            what: "choice rule output",
+            context: Some(rule_context(rule, ctx)),
+            index,
+            value,
+        });
     }
     if (sum - 1.0).abs() > tol::DISTRIBUTION_SUM {
         return Err(Error::NotADistribution {
@@ -459,6 +465,64 @@ mod tests {
         assert!(matches!(e, Error::NotADistribution { what: "choice rule output", .. }), "{e}");
         let e = apply(&Broken(f64::NAN), &ctx(), &[0.0, 0.0], &mut out).unwrap_err();
         assert!(matches!(e, Error::InvalidProbability { index: 0, .. }), "{e}");
+    }
+
+    /// The first bad entry is reported, whichever kind it is, after good ones.
+    #[test]
+    fn the_first_bad_output_entry_is_the_one_reported() {
+        #[derive(Debug)]
+        struct Fixed(Vec<f64>);
+        impl ChoiceRule for Fixed {
+            fn policy(&self, _: &ChoiceContext, _: &[f64], out: &mut [f64]) {
+                out.copy_from_slice(&self.0);
+            }
+        }
+        for (output, index) in [
+            (vec![0.5, -0.0, f64::INFINITY, 0.5], 2),
+            (vec![0.25, 0.25, -1e-300, f64::NAN], 2),
+            (vec![0.5, 0.5, f64::NEG_INFINITY], 2),
+            (vec![f64::NAN, -1.0], 0),
+        ] {
+            let mut out = vec![0.0; output.len()];
+            let e = apply(&Fixed(output.clone()), &ctx(), &vec![0.0; output.len()], &mut out).unwrap_err();
+            assert!(matches!(e, Error::InvalidProbability { index: i, .. } if i == index), "{output:?}: {e}");
+        }
+        // −0.0 is a probability (0), not a bad entry.
+        let mut out = [0.0; 2];
+        apply(&Fixed(vec![-0.0, 1.0]), &ctx(), &[0.0, 0.0], &mut out).unwrap();
+    }
+
+    /// Soft-max skips `exp` at the maximum (exp(β·0) = 1 exactly); the output is the one
+    /// of the plain formula `exp(β·(q − max)) / Σ`, bit for bit, on ties, signed zeros,
+    /// huge gaps and a single entry.
+    #[test]
+    fn softmax_is_the_plain_formula_bit_for_bit() {
+        let plain = |beta: f64, q: &[f64]| {
+            let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let e: Vec<f64> = q.iter().map(|&v| (beta * (v - max)).exp()).collect();
+            let z: f64 = e.iter().fold(0.0, |a, &b| a + b);
+            e.iter().map(|&x| x / z).collect::<Vec<f64>>()
+        };
+        let cases: [&[f64]; 6] = [
+            &[0.0, 1.0, 1.0],
+            &[-0.0, 0.0],
+            &[3.5],
+            &[1e6, 1e6 - 1.0, -1e6],
+            &[0.1, 0.2, 0.30000000000000004],
+            &[-2.5, 7.25, 7.25, 0.0],
+        ];
+        for beta in [1e-9, 0.5, 5.0, 50.0, 1e300] {
+            for q in cases {
+                let mut out = vec![0.0; q.len()];
+                softmax(beta, q, &mut out);
+                let want = plain(beta, q);
+                assert_eq!(
+                    out.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    want.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    "β = {beta}, q = {q:?}"
+                );
+            }
+        }
     }
 
     #[test]

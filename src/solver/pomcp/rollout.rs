@@ -3,13 +3,13 @@
 use std::fmt;
 use std::sync::Arc;
 
+use nalgebra::DVectorView;
 use rand::RngExt;
 
 use super::search::Run;
 use crate::error::Result;
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
-use crate::human::table;
-use crate::{prob, robot};
+use crate::{prob, tol};
 
 /// A user rollout policy: `(tables, turn, state, sampled θ, rng) → (a_R, a_H)`. An action
 /// that the state does not have is an [`Error::IdOutOfRange`](crate::Error::IdOutOfRange)
@@ -67,7 +67,13 @@ impl fmt::Debug for Rollout {
 }
 
 /// The rollout from `(t, s)` at depth `depth` for objective θ.
-pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usize, mut depth: usize) -> Result<f64> {
+pub(super) fn rollout<'a>(
+    run: &mut Run<'a>,
+    mut t: usize,
+    mut s: usize,
+    theta: usize,
+    mut depth: usize,
+) -> Result<f64> {
     let tables = run.tables;
     let (mut total, mut discount) = (0.0, 1.0);
     while depth < run.depth_limit && !tables.terminal_at(s) {
@@ -81,11 +87,16 @@ pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usiz
             Rollout::Uniform => (run.rng.random_range(0..nr), run.rng.random_range(0..nh)),
             Rollout::Literal => {
                 let lit = run.literal_table()?;
-                let column = |b: &'_ [f64]| table(b, nh).column(theta).into_owned();
-                let values = (0..nr)
-                    .map(|r| Ok(column(lit.policy_block(t, s, r)?).dot(&column(lit.q_block(t, s, r)?))))
-                    .collect::<Result<Vec<f64>>>()?;
-                let r = robot::argmax_first(&values);
+                // Views into the table, not copies: no allocation per rollout step.
+                let column = |b: &'a [f64]| DVectorView::from_slice(&b[theta * nh..(theta + 1) * nh], nh);
+                // `robot::argmax_first` over `Σ_aH π_lit·Q_lit`, folded as it goes.
+                let (mut r, mut best) = (0, f64::NAN);
+                for a in 0..nr {
+                    let v = column(lit.policy_block(t, s, a)?).dot(&column(lit.q_block(t, s, a)?));
+                    if a == 0 || v > best + tol::ROBOT_TIE {
+                        (r, best) = (a, v);
+                    }
+                }
                 let pi = column(lit.policy_block(t, s, r)?);
                 (r, prob::sample(nh, |h| pi[h], &mut run.rng))
             }
@@ -96,7 +107,7 @@ pub(super) fn rollout(run: &mut Run<'_>, mut t: usize, mut s: usize, theta: usiz
             }
         };
         let (next, probs) = tables.trans(s, r, h);
-        let k = prob::sample(probs.len(), |i| probs[i], &mut run.rng);
+        let k = prob::sample_slice(probs, &mut run.rng);
         total += discount * tables.reward_at(s, r, h, theta);
         discount *= tables.discount();
         s = next[k].index();

@@ -179,8 +179,21 @@ pub(super) struct Run<'a> {
     pub(super) root_belief: &'a [f64],
     /// Whether the search is in the second half of its budget.
     pub(super) late: bool,
-    /// Scratch for the simulated human's values and policy.
-    q: Vec<f64>,
+    /// Per belief node (parallel to `beliefs`): each robot action's UCB arm, `n + n0` and
+    /// `(Σ return + n0·prior)/(n + n0)`, kept up to date by the backup so that a
+    /// selection reads it instead of dividing again for every action.
+    robot_arms: Vec<Arms>,
+    /// Per action node (parallel to `actions`): the simulated human's arms.
+    human_arms: Vec<HumanArms>,
+    /// `ln max(k, 1)` for the integer totals `k` met so far (UCB1's `ln N`, computed once
+    /// per `k`: the same bits as computing it again).
+    ln: Vec<f64>,
+    /// The prior's virtual visits n0 as an integer, when they are one: then every UCB total
+    /// is an integer and its logarithm comes from `ln`.
+    n0_int: Option<u64>,
+    /// Scratch for the UCB scores.
+    scores: Vec<f64>,
+    /// Scratch for the simulated human's policy.
     pi: Vec<f64>,
     /// The tree's bytes, against the memory budget.
     memory: Meter,
@@ -189,6 +202,60 @@ pub(super) struct Run<'a> {
     /// The current simulation's path, root first.
     path: Vec<Step>,
 }
+
+/// UCB arms as two parallel columns (visits with virtual ones, mean), so that the scores
+/// are computed in one loop the compiler vectorises.
+#[derive(Debug, Clone, Default)]
+struct Arms {
+    visits: Vec<f64>,
+    mean: Vec<f64>,
+}
+
+/// The simulated human's statistics at an action node, `[θ·|A_H| + h]`, with the literal
+/// prior's virtual visits: `visits = n + n0`, `mean = (n·q + n0·Q_lit)/(n + n0)` (`n` and
+/// `mean = q` without a prior).
+#[derive(Debug, Clone, Default)]
+struct HumanArms {
+    visits: Vec<f64>,
+    mean: Vec<f64>,
+    /// `Q_lit(s, h, a_R; θ)`, empty without a prior.
+    prior: Vec<f64>,
+}
+
+impl HumanArms {
+    /// The arm of entry `i` with `n` visits and mean return `q` (the same arithmetic as
+    /// the selection used to do at every choice).
+    fn set(&mut self, i: usize, n: u64, q: f64, n0: f64) {
+        match self.prior.get(i) {
+            Some(&p) => {
+                let visits = n as f64 + n0;
+                self.visits[i] = visits;
+                self.mean[i] = (n as f64 * q + n0 * p) / visits;
+            }
+            None => {
+                self.visits[i] = n as f64 + 0.0;
+                self.mean[i] = q;
+            }
+        }
+    }
+}
+
+/// The UCB arm of a robot action with `n` visits, return sum `sum` and literal prior mean
+/// `prior` (n0 virtual visits).
+fn robot_arm(n: u64, sum: f64, prior: f64, n0: f64) -> (f64, f64) {
+    let visits = n as f64 + n0;
+    (visits, (sum + n0 * prior) / visits)
+}
+
+/// `n0` as an integer when it is one (at most `u32::MAX`), else `None`.
+#[allow(clippy::float_cmp)] // exactly an integer, or not
+fn integer_visits(n0: f64) -> Option<u64> {
+    let k = n0 as u64;
+    (k as f64 == n0 && k <= u64::from(u32::MAX)).then_some(k)
+}
+
+/// Entries of the `ln` table at most (8 MiB); larger totals are computed each time.
+const LN_TABLE_MAX: usize = 1 << 20;
 
 /// One step of a simulation's path: the belief node, the robot action, its action node,
 /// the human's answer and the reward.
@@ -204,12 +271,12 @@ struct Step {
 
 /// The estimated bytes of a belief node with `nr` robot actions.
 fn belief_node_bytes(nr: usize, nt: usize) -> u64 {
-    (std::mem::size_of::<BeliefNode>() + nt * 8 + nr * (16 + 8 + 8 + 8 + 8 + 24) + nr * nt * 16 + 64) as u64
+    (std::mem::size_of::<BeliefNode>() + nt * 8 + nr * (16 + 8 + 8 + 8 + 8 + 24 + 16) + nr * nt * 16 + 88) as u64
 }
 
 /// The estimated bytes of an action node with `nh` human actions.
 fn action_node_bytes(nh: usize, nt: usize) -> u64 {
-    (std::mem::size_of::<ActionNode>() + nt * nh * 16 + nt * 8 + 4 * 24 + 64) as u64
+    (std::mem::size_of::<ActionNode>() + nt * nh * (16 + 24) + nt * 8 + 7 * 24 + 64) as u64
 }
 
 impl<'a> Run<'a> {
@@ -230,7 +297,11 @@ impl<'a> Run<'a> {
             depth_limit,
             root_belief,
             late: false,
-            q: Vec::new(),
+            robot_arms: Vec::new(),
+            human_arms: Vec::new(),
+            ln: Vec::new(),
+            n0_int: integer_visits(cfg.prior_visits),
+            scores: Vec::new(),
             pi: Vec::new(),
             memory: tables.limits().memory_meter("bytes of the POMCP search tree"),
             work: tables.limits().work_meter("POMCP simulation steps"),
@@ -246,7 +317,7 @@ impl<'a> Run<'a> {
         }
         self.memory.add(belief_node_bytes(self.tables.nr(s), self.tables.num_objectives()))?;
         let root = self.new_belief_node(t, s)?;
-        self.beliefs.push(root);
+        self.push_belief(root);
         let start = Instant::now();
         let b = self.root_belief;
         let (total, interval) = match self.cfg.budget {
@@ -266,7 +337,7 @@ impl<'a> Run<'a> {
                 Budget::Simulations(n) => 2 * sims >= n,
                 Budget::Time(d) => 2 * start.elapsed().as_nanos() >= d.as_nanos(),
             };
-            let theta = prob::sample(b.len(), |i| b[i], &mut self.rng);
+            let theta = prob::sample_slice(b, &mut self.rng);
             self.simulate(theta)?;
             sims += 1;
             if sims.is_multiple_of(interval) {
@@ -336,6 +407,55 @@ impl<'a> Run<'a> {
         })
     }
 
+    /// Adds a belief node with its robot arms.
+    fn push_belief(&mut self, node: BeliefNode) {
+        let n0 = self.cfg.prior_visits;
+        let (visits, mean) = node.prior.iter().map(|&p| robot_arm(0, 0.0, p, n0)).unzip();
+        self.robot_arms.push(Arms { visits, mean });
+        self.beliefs.push(node);
+    }
+
+    /// The human's arms at a new action node for `(t, s, a_R)`: no visits, the literal
+    /// prior's column if the search has one (none for the literal human, who does not
+    /// learn).
+    fn new_human_arms(&self, t: usize, s: usize, a: usize, nh: usize) -> Result<HumanArms> {
+        if self.cfg.human.kind() == HumanKind::Literal {
+            return Ok(HumanArms::default());
+        }
+        let n0 = self.cfg.prior_visits;
+        let prior = match self.literal.filter(|_| n0 > 0.0) {
+            Some(l) => l.q_block(t, s, a)?.to_vec(),
+            None => Vec::new(),
+        };
+        let len = nh * self.tables.num_objectives();
+        let mut arms = HumanArms { visits: vec![0.0; len], mean: vec![0.0; len], prior };
+        for i in 0..len {
+            arms.set(i, 0, 0.0, n0);
+        }
+        Ok(arms)
+    }
+
+    /// UCB1's `ln max(N, 1)` for `N = count + n0·arms` (the visits of a node, or of one
+    /// objective's human, with the prior's virtual visits on `arms` arms): from the table
+    /// when `N` is an integer below [`LN_TABLE_MAX`], which holds the same bits.
+    ///
+    /// # Errors
+    /// [`Error::BudgetExceeded`] if growing the table passes the memory budget.
+    fn ln(&mut self, count: u64, arms: usize) -> Result<f64> {
+        let k = self.n0_int.and_then(|n0| n0.checked_mul(arms as u64)?.checked_add(count));
+        let Some(k) = k.and_then(|k| usize::try_from(k).ok()).filter(|&k| k < LN_TABLE_MAX) else {
+            return Ok((count as f64 + self.cfg.prior_visits * arms as f64).max(1.0).ln());
+        };
+        if k >= self.ln.len() {
+            self.memory.add(8 * (k + 1 - self.ln.len()) as u64)?;
+            while self.ln.len() <= k {
+                let j = self.ln.len() as f64;
+                self.ln.push(j.max(1.0).ln());
+            }
+        }
+        Ok(self.ln[k])
+    }
+
     fn progress(&self, sims: u64, total: Option<u64>, start: Instant) -> crate::solver::Progress {
         let root = &self.beliefs[0];
         let mut p = crate::solver::progress("pomcp", "simulations", sims, total, start);
@@ -360,19 +480,16 @@ impl<'a> Run<'a> {
             }
             self.work.add(1)?;
             let (nr, nh) = (tables.nr(s), tables.nh(s));
-            let node = &self.beliefs[id];
-            let a = ucb(
-                |i| node.n[i] as f64 + n0,
-                |i| (node.sum[i] + n0 * node.prior[i]) / (node.n[i] as f64 + n0),
-                nr,
-                node.visits as f64 + n0 * nr as f64,
-                c,
-            );
+            let ln = self.ln(self.beliefs[id].visits, nr)?;
+            let arms = &self.robot_arms[id];
+            let a = ucb(&arms.visits, &arms.mean, ln, c, &mut self.scores);
             let an = match self.beliefs[id].action[a] {
                 Some(an) => an,
                 None => {
                     self.memory.add(action_node_bytes(nh, nt))?;
+                    let arms = self.new_human_arms(t, s, a, nh)?;
                     self.actions.push(ActionNode::new(nh, nt));
+                    self.human_arms.push(arms);
                     let an = self.actions.len() - 1;
                     self.beliefs[id].action[a] = Some(an);
                     an
@@ -380,7 +497,7 @@ impl<'a> Run<'a> {
             };
             let h = self.human_choice(an, theta, t, s, a, nh)?;
             let (next, probs) = tables.trans(s, a, h);
-            let k = prob::sample(probs.len(), |i| probs[i], &mut self.rng);
+            let k = prob::sample_slice(probs, &mut self.rng);
             let sn = next[k].index();
             self.path.push(Step { id, a, an, h, nh, reward: tables.reward_at(s, a, h, theta) });
             if tables.terminal_at(sn) || depth + 1 >= self.depth_limit {
@@ -395,7 +512,7 @@ impl<'a> Run<'a> {
                 None => {
                     self.memory.add(belief_node_bytes(tables.nr(sn), nt))?;
                     let child = self.new_belief_node(t + 1, sn)?;
-                    self.beliefs.push(child);
+                    self.push_belief(child);
                     let cid = self.beliefs.len() - 1;
                     self.actions[an].children.push((h, sn, cid));
                     self.beliefs[cid].particles[theta] += 1;
@@ -413,6 +530,8 @@ impl<'a> Run<'a> {
             node.n[a] += 1;
             node.sum[a] += ret;
             node.sumsq[a] += ret * ret;
+            let arms = &mut self.robot_arms[id];
+            (arms.visits[a], arms.mean[a]) = robot_arm(node.n[a], node.sum[a], node.prior[a], n0);
             if id == 0 && self.late {
                 let l = &mut node.late[a];
                 *l = (l.0 + 1, l.1 + ret, l.2 + ret * ret);
@@ -424,6 +543,9 @@ impl<'a> Run<'a> {
             act.n[i] += 1;
             act.q[i] += (ret - act.q[i]) / act.n[i] as f64;
             act.n_theta[theta] += 1;
+            if let Some(arms) = self.human_arms.get_mut(an).filter(|h| !h.visits.is_empty()) {
+                arms.set(i, act.n[i], act.q[i], n0);
+            }
             future = ret;
         }
         if !future.is_finite() {
@@ -442,35 +564,66 @@ impl<'a> Run<'a> {
             let pi = table(self.literal_table()?.policy_block(t, s, a)?, nh);
             return Ok(prob::sample(nh, |h| pi[(h, theta)], &mut self.rng));
         }
-        let node = &self.actions[an];
         let base = theta * nh;
-        let n0 = self.cfg.prior_visits;
-        let prior = self.literal.filter(|_| n0 > 0.0).map(|l| l.q_block(t, s, a).map(|b| table(b, nh))).transpose()?;
-        // Her statistics with the literal prior's virtual visits: Q̂ = (n·q + n0·Q_lit)/(n + n0).
-        let visits = |h: usize| node.n[base + h] as f64 + prior.map_or(0.0, |_| n0);
-        let q = |h: usize| match &prior {
-            Some(p) => (node.n[base + h] as f64 * node.q[base + h] + n0 * p[(h, theta)]) / visits(h),
-            None => node.q[base + h],
-        };
         let rule = self.cfg.human.rule();
         if rule.is_rational() {
-            let total = node.n_theta[theta] as f64 + prior.map_or(0.0, |_| n0 * nh as f64);
-            return Ok(ucb(visits, q, nh, total, self.cfg.exploration));
+            let virtual_arms = if self.human_arms[an].prior.is_empty() { 0 } else { nh };
+            let ln = self.ln(self.actions[an].n_theta[theta], virtual_arms)?;
+            let arms = &self.human_arms[an];
+            let (visits, mean) = (&arms.visits[base..base + nh], &arms.mean[base..base + nh]);
+            return Ok(ucb(visits, mean, ln, self.cfg.exploration, &mut self.scores));
         }
-        if let Some(h) = (0..nh).find(|&h| visits(h) <= 0.0) {
+        let arms = &self.human_arms[an];
+        if let Some(h) = arms.visits[base..base + nh].iter().position(|&v| v <= 0.0) {
             return Ok(h);
         }
-        self.q.clear();
-        self.q.extend((0..nh).map(q));
         self.pi.resize(nh, 0.0);
         let ctx = ChoiceContext::new(ObjectiveId::new(theta), StateId::new(s));
-        rules::apply(rule.as_ref(), &ctx, &self.q, &mut self.pi)?;
-        let pi = &self.pi;
-        Ok(prob::sample(nh, |h| pi[h], &mut self.rng))
+        rules::apply(rule.as_ref(), &ctx, &arms.mean[base..base + nh], &mut self.pi)?;
+        Ok(prob::sample_slice(&self.pi, &mut self.rng))
     }
 
     /// The literal table, which the configuration guarantees for the models that use it.
     pub(super) fn literal_table(&self) -> Result<LiteralSource<'a>> {
-        self.literal.ok_or(Error::EmptySet { what: "literal human table", context: None })
+        match self.literal {
+            Some(literal) => Ok(literal),
+            None => Err(Error::EmptySet { what: "literal human table", context: None }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prelude::*;
+
+    /// The logarithm table holds the bits of `ln max(N, 1)` for every integer total, and a
+    /// non-integer n0 bypasses it with the same formula; the table grows only as far as
+    /// the largest total asked for.
+    #[test]
+    fn the_ln_table_is_the_logarithm_bit_for_bit() {
+        let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+        let tables = game.tables();
+        let b = tables.prior().as_slice().to_vec();
+        for n0 in [0.0, 1.0, 3.0, 0.5, 2.25] {
+            let cfg = Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(n0).unwrap();
+            let mut run = Run::new(&cfg, tables, None, 4, &b);
+            let mut largest = 0.0f64;
+            for (count, arms) in [(0u64, 0usize), (0, 4), (1, 0), (7, 3), (1000, 6), (3, 3), (123_456, 5)] {
+                let total = count as f64 + n0 * arms as f64;
+                largest = largest.max(total);
+                let want = total.max(1.0).ln();
+                assert_eq!(
+                    run.ln(count, arms).unwrap().to_bits(),
+                    want.to_bits(),
+                    "n0 = {n0}, N = {count} + n0·{arms}"
+                );
+            }
+            let len = if integer_visits(n0).is_some() { largest as usize + 1 } else { 0 };
+            assert_eq!(run.ln.len(), len, "n0 = {n0}");
+        }
+        assert_eq!(integer_visits(2.0), Some(2));
+        assert_eq!(integer_visits(f64::NAN), None);
+        assert_eq!(integer_visits(1e12), None);
     }
 }

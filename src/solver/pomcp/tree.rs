@@ -88,21 +88,73 @@ pub(super) fn best_action(node: &BeliefNode) -> usize {
     robot::argmax_first(&means)
 }
 
-/// UCB1 over `(visits, mean)` pairs (visits may include virtual ones): an untried index
-/// first, else the largest `mean + c·√(ln N / n)`, the first on ties.
-pub(super) fn ucb(n: impl Fn(usize) -> f64, mean: impl Fn(usize) -> f64, k: usize, total: f64, c: f64) -> usize {
-    if let Some(i) = (0..k).find(|&i| n(i) <= 0.0) {
+/// UCB1 over arms with `visits` (virtual ones included) and `mean` returns: the first
+/// untried arm (visits ≤ 0), else the largest `mean + c·√(ln / n)`, the first on ties,
+/// where `ln = ln max(N, 1)` for the total visits `N`. The scores go to `scores` first, in a
+/// loop without branches that the compiler vectorises (packed division and square root
+/// are correctly rounded, so the bits are those of one arm at a time).
+pub(super) fn ucb(visits: &[f64], mean: &[f64], ln: f64, c: f64, scores: &mut Vec<f64>) -> usize {
+    if let Some(i) = visits.iter().position(|&n| n <= 0.0) {
         return i;
     }
-    let ln = total.max(1.0).ln();
+    scores.clear();
+    scores.extend(visits.iter().zip(mean).map(|(&n, &m)| m + c * (ln / n).sqrt()));
     let mut best = 0;
     let mut best_score = f64::NEG_INFINITY;
-    for i in 0..k {
-        let score = mean(i) + c * (ln / n(i)).sqrt();
+    for (i, &score) in scores.iter().enumerate() {
         if i == 0 || score > best_score + crate::tol::ROBOT_TIE {
             best = i;
             best_score = score;
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    /// UCB1 as 0.2.0 computed it, one arm at a time with closures: the reference.
+    fn ucb_reference(n: impl Fn(usize) -> f64, mean: impl Fn(usize) -> f64, k: usize, total: f64, c: f64) -> usize {
+        if let Some(i) = (0..k).find(|&i| n(i) <= 0.0) {
+            return i;
+        }
+        let ln = total.max(1.0).ln();
+        let mut best = 0;
+        let mut best_score = f64::NEG_INFINITY;
+        for i in 0..k {
+            let score = mean(i) + c * (ln / n(i)).sqrt();
+            if i == 0 || score > best_score + crate::tol::ROBOT_TIE {
+                best = i;
+                best_score = score;
+            }
+        }
+        best
+    }
+
+    /// The vectorised selection picks the reference's arm on random arms with untried
+    /// ones, virtual visits, exact ties and ties within the tolerance.
+    #[test]
+    fn ucb_selects_the_reference_arm() {
+        let mut rng = Pcg64::seed_from_u64(17);
+        let mut scores = Vec::new();
+        for case in 0..20_000 {
+            let k = rng.random_range(1..9);
+            let virtual_visits = [0.0, 1.0, 0.5][case % 3];
+            let mut visits: Vec<f64> = (0..k).map(|_| rng.random_range(0..6u64) as f64 + virtual_visits).collect();
+            let mut mean: Vec<f64> = (0..k).map(|_| rng.random_range(0..4u64) as f64 / 4.0).collect();
+            if case % 5 == 0 {
+                // Identical arms tie exactly; a 1e-13 difference ties within the tolerance.
+                visits.fill(3.0);
+                mean.fill(0.5);
+                mean[k - 1] += 1e-13;
+            }
+            let total = visits.iter().sum::<f64>();
+            let c = [0.0, 1.0, 2.5][case % 3];
+            let ln = total.max(1.0).ln();
+            let want = ucb_reference(|i| visits[i], |i| mean[i], k, total, c);
+            assert_eq!(super::ucb(&visits, &mean, ln, c, &mut scores), want, "{visits:?} {mean:?} c = {c}");
+        }
+    }
 }
