@@ -230,3 +230,59 @@ fn wrong_games_and_rogue_robots_are_typed_errors() {
     let e = closed_loop(&game, &mut Rogue(DVector::zeros(4)), &mut Uniform, &recipe, None, &mut seeded(0));
     assert!(matches!(e, Err(Error::IdOutOfRange { what: "robot action", index: 999, .. })), "{e:?}");
 }
+
+/// Drives a robot by hand for one episode: the human answers each search with the action
+/// its simulated human of θ = 0 took most often. Returns, per turn, the robot's action,
+/// the bits of the search's value and the root's visits.
+fn drive(robot: &mut PomcpRobot, t: &Tables, turns: usize) -> Vec<(RobotActionId, u64, u64)> {
+    robot.reset(t).unwrap();
+    let mut s = t.initial_state();
+    let mut out = Vec::new();
+    for turn in 0..turns {
+        if t.is_terminal(s).unwrap() {
+            break;
+        }
+        let a = robot.act(t, turn, s).unwrap();
+        let search = robot.last_search().unwrap();
+        let visits = search.actions.iter().map(|v| v.visits).sum::<u64>();
+        out.push((a, search.value.to_bits(), visits));
+        let freq = search.human_frequencies();
+        let h = (0..freq.nrows()).max_by(|&x, &y| freq[(x, 0)].total_cmp(&freq[(y, 0)]).then(y.cmp(&x))).unwrap();
+        let h = HumanActionId::new(h);
+        let next = t.transition(s, cirl::game::ActionPair::new(a, h)).unwrap().0[0];
+        robot.observe(t, turn, s, h, next).unwrap();
+        s = next;
+    }
+    out
+}
+
+#[test]
+fn a_pomcp_robot_that_reuses_its_tree_adds_the_budget_to_the_kept_subtree() {
+    let game = CompiledGame::new(&ChefWorld::paper().with_horizon(4).unwrap()).unwrap();
+    let t = game.tables();
+    let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(3000)).unwrap();
+    // Without reuse every search starts empty: its root has exactly the budget's visits.
+    let mut fresh = PomcpRobot::new(planner.clone(), 3);
+    let plain = drive(&mut fresh, t, 4);
+    assert!(plain.len() >= 2 && plain.iter().all(|&(_, _, v)| v == 3000), "{plain:?}");
+    let mut robot = PomcpRobot::new(planner.clone(), 3).with_tree_reuse(true);
+    for episode in 0..2 {
+        let turns = drive(&mut robot, t, 4);
+        // The first search is the same as without reuse (an episode starts empty, the
+        // same seed); a later one adds the budget to the simulations kept below the
+        // answer that was observed, which the most frequent answer always has.
+        assert_eq!(turns[0], plain[0], "episode {episode}");
+        assert!(turns[1..].iter().all(|&(_, _, v)| v > 3000), "episode {episode}: {turns:?}");
+        // Deterministic: another robot with the same seed plays the same searches.
+        let mut twin = PomcpRobot::new(planner.clone(), 3).with_tree_reuse(true);
+        assert_eq!(drive(&mut twin, t, 4), turns);
+    }
+    // A stationary game (eager literal table, depth-limited searches) reuses its tree too.
+    let stationary = CompiledGame::new(&CountChefWorld::table1().with_discount(0.9, None).unwrap()).unwrap();
+    let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(1000)).unwrap().with_max_depth(3).unwrap();
+    let mut robot = PomcpRobot::new(planner, 5).with_tree_reuse(true);
+    let turns = drive(&mut robot, stationary.tables(), 3);
+    assert_eq!(turns.len(), 3);
+    assert_eq!(turns[0].2, 1000);
+    assert!(turns[1..].iter().all(|&(_, _, v)| v > 1000), "{turns:?}");
+}

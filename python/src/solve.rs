@@ -613,7 +613,9 @@ pub fn _restore_solution(
 }
 
 /// A POMCP robot that plans online at every turn (`simulations` per search), for closed
-/// loops and closed-loop estimates; its planner assumes `human`.
+/// loops and closed-loop estimates; its planner assumes `human`. With `reuse_tree`, each
+/// turn's search starts from the last one's subtree below what was observed
+/// (`cirl::solver::PomcpRobot::with_tree_reuse`).
 #[pyclass(module = "cirl._cirl", frozen)]
 pub struct PomcpRobot {
     game: Py<Game>,
@@ -622,22 +624,31 @@ pub struct PomcpRobot {
     simulations: u64,
     #[pyo3(get)]
     seed: u64,
+    #[pyo3(get)]
+    reuse_tree: bool,
 }
 
 impl PomcpRobot {
     fn robot(&self, py: Python<'_>) -> PyResult<cirl::solver::PomcpRobot> {
         let planner =
             Pomcp::new(self.human.get().model(py)?).with_budget(Budget::Simulations(self.simulations)).or_raise(py)?;
-        Ok(cirl::solver::PomcpRobot::new(planner, self.seed))
+        Ok(cirl::solver::PomcpRobot::new(planner, self.seed).with_tree_reuse(self.reuse_tree))
     }
 }
 
 #[pymethods]
 impl PomcpRobot {
     #[new]
-    #[pyo3(signature = (game, human, simulations = 2000, seed = 0))]
-    fn new(py: Python<'_>, game: Py<Game>, human: Py<Human>, simulations: u64, seed: u64) -> PyResult<Self> {
-        let r = Self { game, human, simulations, seed };
+    #[pyo3(signature = (game, human, simulations = 2000, seed = 0, *, reuse_tree = false))]
+    fn new(
+        py: Python<'_>,
+        game: Py<Game>,
+        human: Py<Human>,
+        simulations: u64,
+        seed: u64,
+        reuse_tree: bool,
+    ) -> PyResult<Self> {
+        let r = Self { game, human, simulations, seed, reuse_tree };
         r.robot(py)?;
         Ok(r)
     }

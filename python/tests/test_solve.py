@@ -233,6 +233,19 @@ def test_the_same_seed_gives_the_same_results():
     assert np.array_equal(r.simulate(episodes=5, seed=1).returns, r.simulate(episodes=5, seed=1).returns)
 
 
+
+def test_a_pomcp_robot_can_reuse_its_tree():
+    game = cirl.Game.builtin("chefworld:seed")
+    h = cirl.Human.pedagogic(5.0)
+    plain = cirl.PomcpRobot(game, h, simulations=1000, seed=3)
+    reuse = cirl.PomcpRobot(game, h, simulations=1000, seed=3, reuse_tree=True)
+    assert reuse.reuse_tree and not plain.reuse_tree
+    a, b = reuse.simulate(episodes=20, seed=5), reuse.simulate(episodes=20, seed=5)
+    # Deterministic, and a different robot from the one that starts every search empty.
+    assert np.array_equal(a.returns, b.returns)
+    assert not np.array_equal(a.returns, plain.simulate(episodes=20, seed=5).returns)
+
+
 def test_misspecified_evaluation():
     game = cirl.Game.builtin("table1")
     sol = cirl.solve(game, cirl.Human.pedagogic(5.0))

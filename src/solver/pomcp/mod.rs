@@ -253,7 +253,7 @@ impl Pomcp {
             // The literal table computed lazily: only the (t, s) the search touches, with
             // the same numbers as the eager table.
             let lazy = LazyLiteral::new(tables, self.human.rule().clone())?;
-            return self.run(tables, Some(LiteralSource::Lazy(&lazy, tables)), t, s, b, observer);
+            return self.run(tables, Some(LiteralSource::Lazy(&lazy, tables)), (t, s), b, None, observer);
         }
         let literal = self.prepare(tables)?;
         self.search_prepared(tables, literal.as_ref(), t, s, b, observer)
@@ -350,17 +350,18 @@ impl Pomcp {
         } else {
             None
         };
-        self.run(tables, literal, t, s, b, observer)
+        self.run(tables, literal, (t, s), b, None, observer)
     }
 
-    /// The search itself, with the literal table (if the planner needs one) checked.
+    /// The search itself from the root `(t, s)` with belief `b`, with the literal table (if
+    /// the planner needs one) checked, from a kept tree rooted there if there is one.
     pub(crate) fn run(
         &self,
         tables: &Tables,
         literal: Option<LiteralSource<'_>>,
-        t: usize,
-        s: StateId,
+        (t, s): (usize, StateId),
         b: &DVector<f64>,
+        tree: Option<search::Tree>,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         let depth_limit = match (tables.horizon(), self.max_depth) {
@@ -371,6 +372,10 @@ impl Pomcp {
                 if g <= 0.0 { 1 } else { ((1e-3f64).ln() / g.ln()).ceil().clamp(1.0, 10_000.0) as usize }
             }
         };
-        search::Run::new(self, tables, literal, depth_limit, b.as_slice()).run(t, s.index(), observer)
+        let run = search::Run::new(self, tables, literal, depth_limit, b.as_slice());
+        match tree {
+            Some(tree) => run.with_tree(tree)?.run(t, s.index(), observer),
+            None => run.run(t, s.index(), observer),
+        }
     }
 }

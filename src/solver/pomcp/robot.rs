@@ -4,7 +4,8 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::Pomcp;
+use super::search::Tree;
+use super::{Pomcp, Search};
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 use crate::human::LiteralHuman;
@@ -12,7 +13,8 @@ use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::robot::Robot;
 
 /// Replans online with [`Pomcp`]: a fresh search from `(t, s, b)` every turn (seeded
-/// with the robot's seed plus the turn), and the belief update (eq. 2, off-path rule) with
+/// with the robot's seed plus the turn; [`with_tree_reuse`](Self::with_tree_reuse) starts
+/// it from the last turn's subtree instead), and the belief update (eq. 2, off-path rule) with
 /// the simulated human's action frequencies at the chosen action
 /// ([`super::Search::human_frequencies`]) as the likelihood. Its literal table is kept
 /// across turns and episodes of a game. In a game with a horizon the table is lazy: the
@@ -42,6 +44,12 @@ pub struct PomcpRobot {
     last_value: Option<(f64, Option<f64>)>,
     /// The literal table of the game last played, kept across turns and episodes.
     literal: Option<Prepared>,
+    /// Whether the next turn's search starts from this turn's subtree.
+    reuse: bool,
+    /// The last search.
+    search: Option<Search>,
+    /// The subtree kept for the next turn's search (with `reuse`), after `observe`.
+    kept: Option<Tree>,
 }
 
 /// A [`PomcpRobot`]'s literal table: lazy for a game with a horizon (only the states its
@@ -72,7 +80,57 @@ impl PomcpRobot {
     /// A robot with the planner's settings; `seed` seeds turn 0's search. Its belief is
     /// the game's prior once [`reset`](Robot::reset).
     pub fn new(planner: Pomcp, seed: u64) -> Self {
-        Self { planner, seed, belief: DVector::zeros(0), likelihood: None, last_value: None, literal: None }
+        Self {
+            planner,
+            seed,
+            belief: DVector::zeros(0),
+            likelihood: None,
+            last_value: None,
+            literal: None,
+            reuse: false,
+            search: None,
+            kept: None,
+        }
+    }
+
+    /// The same robot, reusing the search tree between turns (off by default): after it
+    /// acts and observes the human's answer `a_H` and the next state `s'`, its next search
+    /// starts from the subtree below (chosen `a_R`, `a_H`, `s'`) of its last one and adds
+    /// the budget's simulations to those already there (Silver and Veness's POMCP). The
+    /// subtree's statistics were gathered with θ drawn from the last turn's belief, of
+    /// which the simulations through that node are a sample of the posterior; the new
+    /// ones draw θ from the robot's updated belief, and the literal priors are
+    /// recomputed with it. An episode's first search, and a turn whose answer no
+    /// simulation reached, start from an empty tree. Turn it on for better decisions at
+    /// the same budget per turn; it does not make a turn faster, and it changes the
+    /// searches (not the crate's defaults).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::eval::{closed_loop, humans, seeded};
+    /// use cirl::solver::{Budget, Pomcp, PomcpRobot};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let planner = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(2000))?;
+    /// let mut robot = PomcpRobot::new(planner, 1).with_tree_reuse(true);
+    /// let mut lit = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+    /// closed_loop(&game, &mut robot, &mut lit, &vec![2, 0, 2], None, &mut seeded(0))?;
+    /// // The last turn's search added 2000 simulations to a kept subtree.
+    /// let last = robot.last_search().unwrap();
+    /// assert_eq!(last.simulations, 2000);
+    /// assert!(last.actions.iter().map(|a| a.visits).sum::<u64>() > 2000);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn with_tree_reuse(mut self, reuse: bool) -> Self {
+        self.reuse = reuse;
+        self.kept = None;
+        self
+    }
+
+    /// The last turn's search (its root statistics and tree), `None` before the first. The
+    /// robot holds it until its next search or [`reset`](Robot::reset).
+    pub fn last_search(&self) -> Option<&Search> {
+        self.search.as_ref()
     }
 
     /// The same robot with another seed for its searches. It keeps its literal table, so
@@ -95,6 +153,8 @@ impl Robot for PomcpRobot {
         self.belief = tables.prior().clone();
         self.likelihood = None;
         self.last_value = None;
+        self.search = None;
+        self.kept = None;
         Ok(())
     }
 
@@ -115,13 +175,17 @@ impl Robot for PomcpRobot {
         }
         let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
         let literal = self.literal.as_ref().filter(|_| planner.needs_literal()).map(|l| l.source(tables));
-        let search = planner.run(tables, literal, t, s, &self.belief, &mut ())?;
+        // A kept subtree for another root (a robot driven by hand) is dropped.
+        let kept = self.kept.take().filter(|tree| tree.root() == (t, s.index()));
+        let search = planner.run(tables, literal, (t, s), &self.belief, kept, &mut ())?;
         self.likelihood = Some(search.human_frequencies());
         self.last_value = Some((search.value, search.std_error));
-        Ok(search.robot_action)
+        let action = search.robot_action;
+        self.search = Some(search);
+        Ok(action)
     }
 
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
         let Some(lik) = &self.likelihood else {
             return Err(Error::Unsupported {
                 what: "observing before acting",
@@ -129,6 +193,9 @@ impl Robot for PomcpRobot {
             });
         };
         self.belief = crate::robot::online::observe(&self.belief, lik, h)?;
+        if self.reuse {
+            self.kept = self.search.as_ref().and_then(|search| search.subtree(h.index(), next.index()));
+        }
         Ok(())
     }
 

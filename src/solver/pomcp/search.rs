@@ -167,6 +167,56 @@ impl Search {
     }
 }
 
+/// A search tree kept for the next turn ([`Search::subtree`], [`Run::with_tree`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Tree {
+    beliefs: Vec<BeliefNode>,
+    actions: Vec<ActionNode>,
+}
+
+impl Tree {
+    /// The root's `(turn, state)`.
+    pub(super) fn root(&self) -> (usize, usize) {
+        self.beliefs.first().map_or((usize::MAX, usize::MAX), |r| (r.turn, r.state))
+    }
+}
+
+impl Search {
+    /// The subtree below the root's chosen action, the human's answer `h` and the next
+    /// state `s'`, renumbered from its root, for the next turn's search; `None` if no
+    /// simulation reached it. The new root's window statistics start empty.
+    pub(super) fn subtree(&self, human_action: usize, next_state: usize) -> Option<Tree> {
+        let an = (*self.beliefs.first()?.action.get(self.robot_action.index())?)?;
+        let &(_, _, child) =
+            self.action_nodes.get(an)?.children.iter().find(|c| c.0 == human_action && c.1 == next_state)?;
+        // Breadth first: `order[k]` is the old id of new belief node k; a tree, so each
+        // node is reached once, from its parent.
+        let mut order = vec![child];
+        let (mut beliefs, mut actions) = (Vec::new(), Vec::new());
+        let mut k = 0;
+        while let Some(&old) = order.get(k) {
+            let mut node = self.beliefs.get(old)?.clone();
+            for slot in node.action.iter_mut() {
+                let Some(old_an) = *slot else { continue };
+                let mut act = self.action_nodes.get(old_an)?.clone();
+                for c in act.children.iter_mut() {
+                    let old_child = c.2;
+                    c.2 = order.len();
+                    order.push(old_child);
+                }
+                *slot = Some(actions.len());
+                actions.push(act);
+            }
+            beliefs.push(node);
+            k += 1;
+        }
+        let root = &mut beliefs[0];
+        root.late.fill((0, 0.0, 0.0));
+        root.late_theta.fill((0, 0.0));
+        Some(Tree { beliefs, actions })
+    }
+}
+
 /// One search in progress.
 pub(super) struct Run<'a> {
     pub(super) cfg: &'a Pomcp,
@@ -315,9 +365,21 @@ impl<'a> Run<'a> {
             // Every simulation takes at least one step.
             self.tables.limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
         }
-        self.memory.add(belief_node_bytes(self.tables.nr(s), self.tables.num_objectives()))?;
-        let root = self.new_belief_node(t, s)?;
-        self.push_belief(root);
+        match self.beliefs.first() {
+            // A kept tree ([`Run::with_tree`]) must be rooted here.
+            Some(root) if (root.turn, root.state) != (t, s) => {
+                return Err(Error::Unsupported {
+                    what: "a kept POMCP tree for another root",
+                    reason: format!("the tree is rooted at turn {}, state {}", root.turn, root.state),
+                });
+            }
+            Some(_) => {}
+            None => {
+                self.memory.add(belief_node_bytes(self.tables.nr(s), self.tables.num_objectives()))?;
+                let root = self.new_belief_node(t, s)?;
+                self.push_belief(root);
+            }
+        }
         let start = Instant::now();
         let b = self.root_belief;
         let (total, interval) = match self.cfg.budget {
@@ -382,16 +444,8 @@ impl<'a> Run<'a> {
 
     fn new_belief_node(&self, t: usize, s: usize) -> Result<BeliefNode> {
         let tables = self.tables;
-        let (nr, nh, nt) = (tables.nr(s), tables.nh(s), tables.num_objectives());
-        let prior = match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
-            Some(lit) => (0..nr)
-                .map(|r| {
-                    let (pi, q) = (table(lit.policy_block(t, s, r)?, nh), table(lit.q_block(t, s, r)?, nh));
-                    Ok((0..nt).map(|th| self.root_belief[th] * pi.column(th).dot(&q.column(th))).sum())
-                })
-                .collect::<Result<_>>()?,
-            None => vec![0.0; nr],
-        };
+        let (nr, nt) = (tables.nr(s), tables.num_objectives());
+        let prior = self.literal_prior(t, s)?;
         Ok(BeliefNode {
             turn: t,
             state: s,
@@ -405,6 +459,61 @@ impl<'a> Run<'a> {
             late: vec![(0, 0.0, 0.0); nr],
             late_theta: vec![(0, 0.0); nr * nt],
         })
+    }
+
+    /// The literal prior mean of each robot action at `(t, s)` under the root belief,
+    /// `Σ_θ b(θ)·Σ_aH π_lit·Q_lit` (zeros without the prior).
+    fn literal_prior(&self, t: usize, s: usize) -> Result<Vec<f64>> {
+        let (nr, nh, nt) = (self.tables.nr(s), self.tables.nh(s), self.tables.num_objectives());
+        match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
+            Some(lit) => (0..nr)
+                .map(|r| {
+                    let (pi, q) = (table(lit.policy_block(t, s, r)?, nh), table(lit.q_block(t, s, r)?, nh));
+                    Ok((0..nt).map(|th| self.root_belief[th] * pi.column(th).dot(&q.column(th))).sum())
+                })
+                .collect(),
+            None => Ok(vec![0.0; nr]),
+        }
+    }
+
+    /// Starts from a tree kept from the last turn ([`Search::subtree`]) instead of an
+    /// empty one: its statistics stay, the literal priors are those of this search's root
+    /// belief, and the arms are rebuilt from the statistics (the same arithmetic as the
+    /// backup). The root's window statistics start empty.
+    ///
+    /// # Errors
+    /// [`Error::BudgetExceeded`] if the tree passes the memory budget; the literal
+    /// table's errors.
+    pub(super) fn with_tree(mut self, tree: Tree) -> Result<Self> {
+        let (tables, nt, n0) = (self.tables, self.tables.num_objectives(), self.cfg.prior_visits);
+        let Tree { mut beliefs, actions } = tree;
+        for node in &mut beliefs {
+            self.memory.add(belief_node_bytes(tables.nr(node.state), nt))?;
+            node.prior = self.literal_prior(node.turn, node.state)?;
+        }
+        self.human_arms = vec![HumanArms::default(); actions.len()];
+        for node in &beliefs {
+            for (a, an) in node.action.iter().enumerate() {
+                let Some(an) = *an else { continue };
+                let nh = tables.nh(node.state);
+                self.memory.add(action_node_bytes(nh, nt))?;
+                let mut arms = self.new_human_arms(node.turn, node.state, a, nh)?;
+                if !arms.visits.is_empty() {
+                    for (i, (&n, &q)) in actions[an].n.iter().zip(&actions[an].q).enumerate() {
+                        arms.set(i, n, q, n0);
+                    }
+                }
+                self.human_arms[an] = arms;
+            }
+        }
+        for node in beliefs {
+            let (visits, mean) =
+                node.n.iter().zip(&node.sum).zip(&node.prior).map(|((&n, &sum), &p)| robot_arm(n, sum, p, n0)).unzip();
+            self.robot_arms.push(Arms { visits, mean });
+            self.beliefs.push(node);
+        }
+        self.actions = actions;
+        Ok(self)
     }
 
     /// Adds a belief node with its robot arms.
