@@ -129,3 +129,83 @@ fn bad_input_is_a_typed_error() {
     let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap();
     assert!(matches!(p.search(&t, 0, ruined, t.prior()), Err(Error::OutsideStateSpace { .. })));
 }
+
+/// Everything a search reports, in bits (as text, to compare).
+fn search_bits(s: &cirl::solver::Search) -> String {
+    format!(
+        "{:?}",
+        (
+            s.robot_action.index(),
+            s.value.to_bits(),
+            s.std_error.map(f64::to_bits),
+            s.actions.iter().map(|a| (a.visits, a.mean.map(f64::to_bits))).collect::<Vec<_>>(),
+            s.tree_nodes,
+            s.values_by_objective().iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
+        )
+    )
+}
+
+#[test]
+fn a_search_on_the_local_game_is_the_search_on_the_whole_game() {
+    use cirl::game::{CirlGame, CompiledGame};
+    // The authors' recipes with up to 6 of each ingredient: 16,808 states in all.
+    let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
+    let w = CountChefWorld::new(5, 6, recipes, 2).unwrap().with_discount(0.95, Some(2)).unwrap();
+    let whole = CompiledGame::new(&w).unwrap();
+    let t = whole.tables();
+    let local = CompiledGame::local(&w, w.initial_state(), 0).unwrap();
+    let l = local.tables();
+    // Two turns reach the count vectors with at most four ingredients: C(4 + 5, 5).
+    assert_eq!((t.num_states(), l.num_states()), (16_808, 126));
+    let b = DVector::from_vec(vec![0.3, 0.7]);
+    for model in [pedagogic(5.0), pedagogic(f64::INFINITY), human(HumanKind::Literal, 2.0)] {
+        let p = Pomcp::new(model).with_budget(Budget::Simulations(5000)).unwrap().with_seed(4);
+        let full = p.search(t, 0, t.initial_state(), &b).unwrap();
+        let part = p.search(l, 0, l.initial_state(), &b).unwrap();
+        assert_eq!(search_bits(&full), search_bits(&part));
+        // From a state of turn 1: the local game rooted there, at its turn 0.
+        let pair = ActionPair::new(RobotActionId::new(2), HumanActionId::new(3));
+        let s1 = t.transition(t.initial_state(), pair).unwrap().0[0];
+        let local1 = CompiledGame::local(&w, whole.state(s1).unwrap().clone(), 1).unwrap();
+        let l1 = local1.tables();
+        assert_eq!(l1.horizon(), Some(1));
+        let full = p.search(t, 1, s1, &b).unwrap();
+        let part = p.search(l1, 0, l1.initial_state(), &b).unwrap();
+        assert_eq!(search_bits(&full), search_bits(&part));
+    }
+    // The exact solver too: seed ChefWorld from the initial state.
+    let seed = ChefWorld::paper().with_horizon(4).unwrap();
+    let (whole, local) =
+        (CompiledGame::new(&seed).unwrap(), CompiledGame::local(&seed, seed.initial_state(), 0).unwrap());
+    let solver = ExactSolver::new(pedagogic(5.0));
+    let (a, b) = (solver.solve(&whole).unwrap(), solver.solve(&local).unwrap());
+    assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
+    // Bad turns and stationary games are errors.
+    assert!(matches!(
+        CompiledGame::local(&seed, seed.initial_state(), 4),
+        Err(Error::InvalidParameter { name: "turn", .. })
+    ));
+    let stationary = CountChefWorld::table1().with_discount(0.9, None).unwrap();
+    assert!(matches!(
+        CompiledGame::local(&stationary, stationary.initial_state(), 0),
+        Err(Error::MissingHorizon { .. })
+    ));
+}
+
+#[test]
+fn pomcp_runs_on_a_game_too_large_to_compile_from_its_local_game() {
+    use cirl::game::{CirlGame, CompiledGame};
+    // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states.
+    let recipes = vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]];
+    let big = CountChefWorld::new(8, 20, recipes, 2).unwrap();
+    let options = cirl::game::CompileOptions::default().with_max_states(100_000);
+    let e = CompiledGame::with_options(&big, options).unwrap_err();
+    assert_eq!(e, Error::TooManyStates { limit: 100_000 });
+    let local = CompiledGame::local(&big, big.initial_state(), 0).unwrap();
+    let l = local.tables();
+    let p = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(3000)).unwrap();
+    let s = p.search(l, 0, l.initial_state(), l.prior()).unwrap();
+    assert_eq!(s.simulations, 3000);
+    // Two turns cannot finish either recipe (each needs more than four ingredients).
+    assert!(s.value.abs() < 1e-12, "{}", s.value);
+}

@@ -165,8 +165,69 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Errors
     /// As [`new`](Self::new).
     pub fn with_options(game: &G, options: CompileOptions) -> Result<Self> {
+        Self::compile(game, game.initial_state(), game.horizon(), None, options)
+    }
+
+    /// The part of `game` that play from `root` at turn `turn` can reach before the
+    /// horizon: the states within `H − turn` steps of `root`, compiled with `root` as the
+    /// initial state and `H − turn` as the horizon. The rest of the game is never asked
+    /// for, so this runs on games whose whole state space is too large to compile.
+    ///
+    /// Local turn `k` is the game's turn `turn + k`. The game's transitions and rewards
+    /// do not depend on the turn, so a search or a solve from the local root is the one
+    /// from `(turn, root)` in the whole game, bit for bit (POMCP:
+    /// `tests/pomcp.rs`). States first reached at the local horizon, where nothing
+    /// happens, are stored without actions and reported terminal.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new); [`Error::MissingHorizon`] for a game without a horizon
+    /// (every reachable state could matter); [`Error::InvalidParameter`] (`"turn"`) for a
+    /// turn at or past the horizon.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::CountChefWorld;
+    /// use cirl::game::{CirlGame, CompiledGame};
+    /// // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states, too many to compile.
+    /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
+    /// // From its initial state two turns reach 495 of them: the count vectors with at
+    /// // most four ingredients (each agent adds at most one per turn), C(4 + 8, 8).
+    /// let local = CompiledGame::local(&big, big.initial_state(), 0)?;
+    /// assert_eq!(local.tables().num_states(), 495);
+    /// assert_eq!(local.tables().horizon(), Some(2));
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn local(game: &G, root: G::State, turn: usize) -> Result<Self> {
+        Self::local_with_options(game, root, turn, CompileOptions::default())
+    }
+
+    /// As [`local`](Self::local), with explicit options.
+    ///
+    /// # Errors
+    /// As [`local`](Self::local).
+    pub fn local_with_options(game: &G, root: G::State, turn: usize, options: CompileOptions) -> Result<Self> {
+        let horizon = game.horizon().ok_or(Error::MissingHorizon { discount: game.discount() })?;
+        if turn >= horizon {
+            return Err(Error::InvalidParameter {
+                name: "turn",
+                value: turn as f64,
+                expected: "a turn before the game's horizon (the local game needs a turn left)",
+            });
+        }
+        Self::compile(game, root, Some(horizon - turn), Some(horizon - turn), options)
+    }
+
+    /// The breadth-first compilation from `s0` with horizon `horizon`. With `cut`, states
+    /// first reached at depth `cut` from `s0` are stored without actions and reported
+    /// terminal (the local game's horizon; the whole game cuts nothing).
+    fn compile(
+        game: &G,
+        s0: G::State,
+        horizon: Option<usize>,
+        cut: Option<usize>,
+        options: CompileOptions,
+    ) -> Result<Self> {
         let discount = game.discount();
-        let horizon = game.horizon();
         prob::check_discount_horizon(discount, horizon)?;
 
         let objectives = game.objectives();
@@ -176,8 +237,9 @@ impl<G: CirlGame> CompiledGame<G> {
         check_distinct("objective", &objectives)?;
         let nt = objectives.len();
 
-        let s0 = game.initial_state();
         let mut states = vec![s0.clone()];
+        // Each state's breadth-first depth from `s0`: its first discovery is its shallowest.
+        let mut depth = vec![0usize];
         let mut index = HashMap::from([(s0, StateId::new(0))]);
         let mut terminal = Vec::new();
         let mut human_actions = Vec::new();
@@ -202,7 +264,7 @@ impl<G: CirlGame> CompiledGame<G> {
         while i < states.len() {
             let s = states[i].clone();
             let ctx = || format!("state {s:?}");
-            let is_terminal = game.is_terminal(&s);
+            let is_terminal = cut.is_some_and(|d| depth[i] >= d) || game.is_terminal(&s);
             let (hs, rs) = if is_terminal {
                 (Vec::new(), Vec::new())
             } else {
@@ -267,6 +329,7 @@ impl<G: CirlGame> CompiledGame<G> {
                                 }
                                 let id = StateId::new(states.len());
                                 states.push(e.key().clone());
+                                depth.push(depth[i] + 1);
                                 e.insert(id);
                                 id
                             }
