@@ -200,7 +200,10 @@ pub fn start_policy(start: Start, stage: &Stage<'_>, enumeration: &Enumeration) 
     }
     let nh = n / nt;
     Ok(match start {
-        Start::Literal => stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec(),
+        Start::Literal => match stage.literal {
+            Some(literal) => literal.to_vec(),
+            None => return Err(Error::EmptySet { what: "literal policy", context: None }),
+        },
         Start::Uniform => vec![1.0 / nh as f64; n],
         Start::Convention(c) => {
             let mut out = vec![0.0; n];

@@ -334,7 +334,12 @@ impl Backup {
     /// The `i`-th start of this backup's selection at `stage`, or `None` past the last:
     /// see [`StageRun::resume`].
     fn start(&self, i: usize, stage: &Stage<'_>) -> Result<Option<Start>> {
-        let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
+        // A match, not `ok_or`: this runs for every start of every fixed point, and an
+        // eager error would be built and dropped each time.
+        let literal = || match stage.literal {
+            Some(literal) => Ok(literal),
+            None => Err(Error::EmptySet { what: "literal policy", context: None }),
+        };
         Ok(match (self.selection, i) {
             (Selection::LiteralStart | Selection::PayoffDominant | Selection::Enumerated, 0) => Some(Start::Literal),
             (Selection::UniformStart, 0) => Some(Start::Uniform),

@@ -358,7 +358,10 @@ impl Point<'_> {
     pub(crate) fn mode(&self, stage: &Stage<'_>) -> Result<Mode> {
         Ok(match self.kind {
             HumanKind::Literal => {
-                Mode::Evaluate(stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?.to_vec())
+                let Some(literal) = stage.literal else {
+                    return Err(Error::EmptySet { what: "literal policy", context: None });
+                };
+                Mode::Evaluate(literal.to_vec())
             }
             _ => Mode::Select,
         })
