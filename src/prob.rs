@@ -69,33 +69,24 @@ pub(crate) fn check_discount_horizon(discount: f64, horizon: Option<usize>) -> R
 /// weight. The one sampler of the crate's simulations (rollouts, POMCP, closed loop), with
 /// [`sample_slice`], its form for weights in a slice.
 pub(crate) fn sample<R: rand::Rng + ?Sized>(n: usize, weight: impl Fn(usize) -> f64, rng: &mut R) -> usize {
-    use rand::RngExt;
-    let u: f64 = rng.random();
-    let total: f64 = (0..n).map(&weight).sum();
-    let mut acc = 0.0;
-    let mut last = 0;
-    for i in 0..n {
-        let w = weight(i);
-        if w > 0.0 {
-            acc += w;
-            last = i;
-            if u * total < acc {
-                return i;
-            }
-        }
-    }
-    last
+    sample_from((0..n).map(&weight), rng)
 }
 
 /// [`sample`] with the weights in a slice: the same draw, the same sum and the same
 /// index, without the closure's bounds checks (the samplers of POMCP's inner loop).
 pub(crate) fn sample_slice<R: rand::Rng + ?Sized>(weights: &[f64], rng: &mut R) -> usize {
+    sample_from(weights.iter().copied(), rng)
+}
+
+/// The sampler of [`sample`] and [`sample_slice`], over the weights in order (read twice:
+/// once for their sum).
+fn sample_from<R: rand::Rng + ?Sized>(weights: impl Iterator<Item = f64> + Clone, rng: &mut R) -> usize {
     use rand::RngExt;
     let u: f64 = rng.random();
-    let total: f64 = weights.iter().copied().sum();
+    let total: f64 = weights.clone().sum();
     let mut acc = 0.0;
     let mut last = 0;
-    for (i, &w) in weights.iter().enumerate() {
+    for (i, w) in weights.enumerate() {
         if w > 0.0 {
             acc += w;
             last = i;
