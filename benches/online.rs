@@ -9,6 +9,7 @@
 use std::time::Duration;
 
 use cirl::eval::{closed_loop, humans};
+use cirl::game::CirlGame;
 use cirl::prelude::*;
 use cirl::solver::{Budget, GridSolver, Pomcp, PomcpRobot};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -59,6 +60,26 @@ fn pomcp(c: &mut Criterion) {
     let mut rng = cirl::eval::seeded(3);
     g.bench_function("PomcpRobot closed-loop episode, 16808 states", |b| {
         b.iter(|| closed_loop(&game, &mut robot, &mut human, &objective, None, &mut rng).unwrap().discounted_return)
+    });
+    // The same game's local game from its initial state (126 states): compiling it and one
+    // 10 000-simulation search, against compiling the whole game and the same search.
+    let search = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()))
+        .with_budget(Budget::Simulations(10_000))
+        .unwrap();
+    g.bench_function("local game (126 of 16808 states): compile and search", |b| {
+        b.iter(|| {
+            let local = CompiledGame::local(&w, w.initial_state(), 0).unwrap();
+            let t = local.tables();
+            search.search(t, 0, t.initial_state(), t.prior()).unwrap().value
+        })
+    });
+    g.sample_size(10);
+    g.bench_function("whole game (16808 states): compile and search", |b| {
+        b.iter(|| {
+            let whole = CompiledGame::new(&w).unwrap();
+            let t = whole.tables();
+            search.search(t, 0, t.initial_state(), t.prior()).unwrap().value
+        })
     });
     g.finish();
 }

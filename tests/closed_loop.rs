@@ -286,3 +286,42 @@ fn a_pomcp_robot_that_reuses_its_tree_adds_the_budget_to_the_kept_subtree() {
     assert_eq!(turns[0].2, 1000);
     assert!(turns[1..].iter().all(|&(_, _, v)| v > 1000), "{turns:?}");
 }
+
+#[test]
+fn a_local_closed_loop_is_the_closed_loop_on_the_whole_game() {
+    use cirl::eval::local_closed_loop;
+    use cirl::human::Boltzmann;
+    let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(2000)).unwrap();
+    let rule = Boltzmann::new(3.0).unwrap();
+    let games = [
+        // Three turns on a small count game, two on the authors' recipes with up to 6 of
+        // each ingredient (16,808 states in all).
+        CountChefWorld::new(4, 3, vec![vec![2, 0, 1, 1], vec![0, 2, 1, 0]], 3).unwrap(),
+        CountChefWorld::new(5, 6, vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]], 2)
+            .unwrap()
+            .with_discount(0.95, Some(2))
+            .unwrap(),
+    ];
+    for game in &games {
+        let whole = CompiledGame::new(game).unwrap();
+        let lit = LiteralHuman::new(whole.tables(), &rule).unwrap();
+        for (k, objective) in whole.objectives().iter().enumerate() {
+            for seed in 0..3u64 {
+                let mut robot = PomcpRobot::new(planner.clone(), seed);
+                let mut human = Literal::new(lit.clone());
+                let mut rng = seeded(10 + seed + k as u64);
+                let a = closed_loop(&whole, &mut robot, &mut human, objective, None, &mut rng).unwrap();
+                let mut rng = seeded(10 + seed + k as u64);
+                let b = local_closed_loop(game, &planner, seed, &rule, objective, &mut rng).unwrap();
+                assert_eq!(a, b, "objective {objective:?}, seed {seed}");
+            }
+        }
+    }
+    // A game without a horizon, and an objective that is not in the game, are errors.
+    let stationary = CountChefWorld::table1().with_discount(0.9, None).unwrap();
+    let e = local_closed_loop(&stationary, &planner, 0, &rule, &vec![2, 0, 2], &mut seeded(0)).unwrap_err();
+    assert!(matches!(e, Error::MissingHorizon { .. }), "{e}");
+    let e =
+        local_closed_loop(&CountChefWorld::table1(), &planner, 0, &rule, &vec![9, 9, 9], &mut seeded(0)).unwrap_err();
+    assert!(matches!(e, Error::Unknown { what: "objective", .. }), "{e}");
+}

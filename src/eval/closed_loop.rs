@@ -102,3 +102,117 @@ where
     };
     game.episode(&traj)
 }
+
+/// [`closed_loop`] of a replanning [`PomcpRobot`](crate::solver::PomcpRobot) against the
+/// literal human, on a game that is never compiled as a whole. Each turn compiles the
+/// local game from the current state and turn ([`CompiledGame::local`]), searches it from
+/// its root, computes the literal human's table on it and samples her answer and nature's
+/// from `rng`. The searches and the human's policies are those of the whole game, and the
+/// draws come in the same order. So the episode is the one of
+/// `closed_loop(&CompiledGame::new(game)?, &mut PomcpRobot::new(planner.clone(), seed),
+/// &mut humans::Literal::new(LiteralHuman::new(tables, rule)?), objective, None, rng)`,
+/// bit for bit (`tests/closed_loop.rs`). This is POMCP in closed loop on a game too large
+/// to compile. Each turn costs a local compile and a literal table, which a robot on the
+/// whole compiled game does not pay.
+///
+/// # Errors
+/// [`Error::MissingHorizon`] for a game without a horizon; [`Error::Unknown`] for an
+/// objective not in the game; the errors of [`CompiledGame::local`], of the searches and
+/// of [`LiteralHuman::new`](crate::human::LiteralHuman::new); [`Error::BudgetExceeded`] past the game's budgets, as
+/// [`closed_loop`].
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{local_closed_loop, seeded};
+/// use cirl::solver::{Budget, Pomcp};
+/// // 21^8 ≈ 3.8·10^10 states: CompiledGame::new would give up.
+/// let recipes = vec![vec![1, 0, 1, 0, 0, 0, 0, 1], vec![0, 1, 0, 0, 1, 0, 1, 0]];
+/// let big = CountChefWorld::new(8, 20, recipes, 3)?;
+/// let planner = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(2000))?;
+/// let recipe = vec![1, 0, 1, 0, 0, 0, 0, 1];
+/// let ep = local_closed_loop(&big, &planner, 0, &Boltzmann::new(5.0)?, &recipe, &mut seeded(2))?;
+/// assert_eq!(ep.steps.len(), 3);
+/// assert!(ep.probability > 0.0);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub fn local_closed_loop<G, R>(
+    game: &G,
+    planner: &crate::solver::Pomcp,
+    seed: u64,
+    rule: &dyn crate::human::ChoiceRule,
+    objective: &G::Objective,
+    rng: &mut R,
+) -> Result<Episode<G>>
+where
+    G: CirlGame,
+    R: rand::Rng + ?Sized,
+{
+    use crate::game::EpisodeStep;
+    let turns = game.horizon().ok_or(Error::MissingHorizon { discount: game.discount() })?;
+    let mut robot = crate::solver::PomcpRobot::new(planner.clone(), seed);
+    let mut state = game.initial_state();
+    let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, 1.0);
+    let mut meter = None;
+    let mut labels = None;
+    for t in 0..turns {
+        let local = CompiledGame::local(game, state.clone(), t)?;
+        let tables = &**local.tables();
+        let root = tables.initial_state();
+        let theta = local.require_objective(objective)?;
+        if t == 0 {
+            robot.reset(tables)?;
+            meter = Some(super::EpisodeMeter::new(tables));
+        }
+        if tables.terminal_at(root.index()) {
+            labels = Some(local);
+            break;
+        }
+        if let Some(m) = meter.as_mut() {
+            m.turn()?;
+        }
+        let belief = robot.belief().clone();
+        // The robot's turn-t search, seeded as on the whole game, from the local root.
+        robot = robot.with_seed(seed.wrapping_add(t as u64));
+        let r = robot.act(tables, 0, root)?;
+        let mut human = super::humans::Literal::new(crate::human::LiteralHuman::new(tables, rule)?);
+        human.reset(tables, theta)?;
+        let pi = human.policy(tables, 0, root, r)?;
+        prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
+        let (nh, si) = (tables.nh(root.index()), root.index());
+        let h = prob::sample(nh, |i| pi[i], rng);
+        let (next, p_next) = tables.trans(si, r.index(), h);
+        let k = prob::sample(p_next.len(), |i| p_next[i], rng);
+        let reward = tables.reward_at(si, r.index(), h, theta.index());
+        ret += disc * reward;
+        disc *= tables.discount();
+        probability *= pi[h] * p_next[k];
+        let (ha, sn) = (HumanActionId::new(h), next[k]);
+        robot.observe(tables, 0, root, ha, sn)?;
+        let next_state = local.state(sn)?.clone();
+        steps.push(EpisodeStep {
+            turn: t,
+            state: state.clone(),
+            belief: local.belief(&belief)?,
+            robot_action: local.robot_action(root, r)?.clone(),
+            human_action: local.human_action(root, ha)?.clone(),
+            reward,
+            next_state: next_state.clone(),
+        });
+        state = next_state;
+        labels = Some(local);
+    }
+    // The labels of the last local game name the objectives and the final belief.
+    let local = match labels {
+        Some(local) => local,
+        None => CompiledGame::local(game, state.clone(), 0)?,
+    };
+    Ok(Episode {
+        objective: objective.clone(),
+        steps,
+        final_state: state,
+        final_belief: local.belief(robot.belief())?,
+        discounted_return: super::check_return("an episode's discounted return", ret)?,
+        probability,
+    })
+}
