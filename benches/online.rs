@@ -73,6 +73,12 @@ fn pomcp(c: &mut Criterion) {
             search.search(t, 0, t.initial_state(), t.prior()).unwrap().value
         })
     });
+    // The closed loop without the whole game: one local game per turn.
+    let (beta, objective) = (Boltzmann::new(5.0).unwrap(), w.objectives()[0].clone());
+    let mut rng = cirl::eval::seeded(3);
+    g.bench_function("local_closed_loop episode, 16808-state game", |b| {
+        b.iter(|| cirl::eval::local_closed_loop(&w, &search, 0, &beta, &objective, &mut rng).unwrap().discounted_return)
+    });
     g.sample_size(10);
     g.bench_function("whole game (16808 states): compile and search", |b| {
         b.iter(|| {
