@@ -51,6 +51,8 @@ class Game:
         discount: float = 1.0,
         horizon: Optional[int] = None,
         is_terminal: Optional[Callable[[Any], bool]] = None,
+        *,
+        turn: Optional[int] = None,
     ) -> Game: ...
     def with_prior(self, prior: Sequence[float]) -> Game: ...
     @property

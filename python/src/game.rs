@@ -336,9 +336,14 @@ impl Game {
     /// - `is_terminal(s)` (optional): a bool.
     ///
     /// States must be hashable. An exception raised by a callable propagates unchanged.
+    ///
+    /// With `turn`, `initial_state` is a state reached at that turn, and only what play from
+    /// it can reach before the horizon is compiled (the crate's `CompiledGame::local`): the
+    /// game has `horizon - turn` turns left, and a solve or search on it is the one from
+    /// that state in the whole game, bit for bit. This is for games too large to compile.
     #[staticmethod]
     #[pyo3(signature = (initial_state, objectives, prior, human_actions, robot_actions, transition, reward,
-                        discount = 1.0, horizon = None, is_terminal = None))]
+                        discount = 1.0, horizon = None, is_terminal = None, *, turn = None))]
     #[allow(clippy::too_many_arguments)]
     fn from_callables(
         py: Python<'_>,
@@ -352,6 +357,7 @@ impl Game {
         discount: f64,
         horizon: Option<usize>,
         is_terminal: Option<Py<PyAny>>,
+        turn: Option<usize>,
     ) -> PyResult<Self> {
         let game = Callables {
             initial: initial_state,
@@ -366,7 +372,10 @@ impl Game {
             horizon,
         };
         take_pending();
-        let compiled = CompiledGame::new(&game);
+        let compiled = match turn {
+            Some(turn) => CompiledGame::local(&game, game.initial_state(), turn),
+            None => CompiledGame::new(&game),
+        };
         if let Some(e) = take_pending() {
             return Err(e);
         }

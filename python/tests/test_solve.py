@@ -135,6 +135,52 @@ def test_a_game_from_callables_solves_as_the_builtin():
     assert cirl.solve(back, cirl.Human.pedagogic(5.0)).expected == sol.expected
 
 
+def test_a_local_game_from_callables_is_the_whole_game_from_its_root():
+    # Ingredient counts capped at 40 instead of 2: 41^3 states, most of them never
+    # reached in two turns. `turn=0` compiles only what two turns reach from the start.
+    recipes = [(0, 2, 1), (1, 0, 2)]
+    actions = ["wait", 0, 1, 2]
+
+    def step(s, h, r):
+        n = list(s)
+        for a in (r, h):
+            if a != "wait":
+                n[a] = min(n[a] + 1, 40)
+        return tuple(n)
+
+    def game(**local):
+        return cirl.Game.from_callables(
+            initial_state=(0, 0, 0),
+            objectives=recipes,
+            prior=[0.5, 0.5],
+            human_actions=lambda s: actions,
+            robot_actions=lambda s: actions,
+            transition=lambda s, h, r: {step(s, h, r): 1.0},
+            reward=lambda s, h, r, theta: float(step(s, h, r) == theta),
+            horizon=2,
+            **local,
+        )
+
+    whole, local = game(), game(turn=0)
+    # Two turns reach the counts with at most four ingredients: C(4 + 3, 3) = 35.
+    assert local.num_states == 35 and local.horizon == 2
+    h = cirl.Human.pedagogic(5.0)
+    assert cirl.solve(local, h).expected == cirl.solve(whole, h).expected
+    a = cirl.solve(local, h, "pomcp", simulations=2000, seed=3)
+    b = cirl.solve(whole, h, "pomcp", simulations=2000, seed=3)
+    assert (a.expected, a.std_error, a.robot_action) == (b.expected, b.std_error, b.robot_action)
+    # From a state of turn 1, one turn is left.
+    one = cirl.Game.from_callables(
+        (0, 1, 0), recipes, [0.5, 0.5], lambda s: actions, lambda s: actions,
+        lambda s, h, r: {step(s, h, r): 1.0}, lambda s, h, r, theta: float(step(s, h, r) == theta),
+        horizon=2, turn=1,
+    )
+    # The counts with at most two more ingredients, the root among them: C(2 + 3, 3) = 10.
+    assert one.horizon == 1 and one.num_states == 10
+    with pytest.raises(cirl.errors.ParameterError):
+        game(turn=2)
+
+
 def signal_arrays():
     """Two turns: first the human shows one of two signs while the robot waits, then the
     robot guesses the objective (reward 1 if right). States 0 (start), 1, 2 (after sign
