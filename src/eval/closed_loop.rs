@@ -78,14 +78,10 @@ where
             return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
         }
         prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
-        let h = prob::sample(nh, |i| pi[i], rng);
-        let (next, p_next) = tables.trans(si, r.index(), h);
-        let k = prob::sample(p_next.len(), |i| p_next[i], rng);
-        let reward = tables.reward_at(si, r.index(), h, theta.index());
+        let (ha, sn, reward, p) = draw_turn(tables, si, r.index(), pi.as_slice(), theta.index(), rng);
         ret += disc * reward;
         disc *= tables.discount();
-        probability *= pi[h] * p_next[k];
-        let (ha, sn) = (HumanActionId::new(h), next[k]);
+        probability *= p;
         robot.observe(tables, t, s, ha, sn)?;
         human.observe(tables, t, s, r, ha, sn)?;
         steps.push(Step { turn: t, state: s, belief, robot_action: r, human_action: ha, reward, next_state: sn });
@@ -101,6 +97,23 @@ where
         fingerprint: tables.fingerprint(),
     };
     game.episode(&traj)
+}
+
+/// One turn's draws once the robot has chosen `r` in state `s`: the human's answer from her
+/// policy `pi`, then nature's next state, from `rng` in that order. Returns them with the
+/// reward for objective `theta` and the probability of the two draws, `π(a_H)·T(s')`.
+fn draw_turn<R: rand::Rng + ?Sized>(
+    tables: &crate::game::Tables,
+    s: usize,
+    r: usize,
+    pi: &[f64],
+    theta: usize,
+    rng: &mut R,
+) -> (HumanActionId, crate::game::StateId, f64, f64) {
+    let h = prob::sample(pi.len(), |i| pi[i], rng);
+    let (next, p_next) = tables.trans(s, r, h);
+    let k = prob::sample(p_next.len(), |i| p_next[i], rng);
+    (HumanActionId::new(h), next[k], tables.reward_at(s, r, h, theta), pi[h] * p_next[k])
 }
 
 /// [`closed_loop`] of a replanning [`PomcpRobot`](crate::solver::PomcpRobot) against the
@@ -179,15 +192,11 @@ where
         human.reset(tables, theta)?;
         let pi = human.policy(tables, 0, root, r)?;
         prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
-        let (nh, si) = (tables.nh(root.index()), root.index());
-        let h = prob::sample(nh, |i| pi[i], rng);
-        let (next, p_next) = tables.trans(si, r.index(), h);
-        let k = prob::sample(p_next.len(), |i| p_next[i], rng);
-        let reward = tables.reward_at(si, r.index(), h, theta.index());
+        let si = root.index();
+        let (ha, sn, reward, p) = draw_turn(tables, si, r.index(), pi.as_slice(), theta.index(), rng);
         ret += disc * reward;
         disc *= tables.discount();
-        probability *= pi[h] * p_next[k];
-        let (ha, sn) = (HumanActionId::new(h), next[k]);
+        probability *= p;
         robot.observe(tables, 0, root, ha, sn)?;
         let next_state = local.state(sn)?.clone();
         steps.push(EpisodeStep {
