@@ -325,3 +325,27 @@ fn a_local_closed_loop_is_the_closed_loop_on_the_whole_game() {
         local_closed_loop(&CountChefWorld::table1(), &planner, 0, &rule, &vec![9, 9, 9], &mut seeded(0)).unwrap_err();
     assert!(matches!(e, Error::Unknown { what: "objective", .. }), "{e}");
 }
+
+#[test]
+fn a_kept_tree_is_not_used_in_another_game() {
+    // A robot driven by hand keeps a subtree of game A, then is asked to act in game B
+    // (the same objectives' count, far fewer states) at the kept root's (turn, state id).
+    // The tree's states are A's: B's search must start empty instead of reading them.
+    let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
+    let a = CompiledGame::new(&CountChefWorld::new(5, 6, recipes, 2).unwrap()).unwrap();
+    let b = CompiledGame::new(&CountChefWorld::new(3, 2, vec![vec![2, 0, 1], vec![0, 2, 1]], 2).unwrap()).unwrap();
+    let (ta, tb) = (a.tables(), b.tables());
+    let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(3000)).unwrap();
+    let mut robot = PomcpRobot::new(planner, 1).with_tree_reuse(true);
+    robot.reset(ta).unwrap();
+    let s0 = ta.initial_state();
+    let r = robot.act(ta, 0, s0).unwrap();
+    let h = HumanActionId::new(0);
+    let next = ta.transition(s0, cirl::game::ActionPair::new(r, h)).unwrap().0[0];
+    assert!(robot.last_search().unwrap().posterior(h, next).is_some(), "the search reached the answer");
+    robot.observe(ta, 0, s0, h, next).unwrap();
+    assert!(next.index() < tb.num_states(), "{next:?}");
+    robot.act(tb, 1, next).unwrap();
+    let visits: u64 = robot.last_search().unwrap().actions.iter().map(|v| v.visits).sum();
+    assert_eq!(visits, 3000, "an empty tree, not game A's");
+}

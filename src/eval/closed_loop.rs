@@ -163,27 +163,25 @@ where
 {
     use crate::game::EpisodeStep;
     let turns = game.horizon().ok_or(Error::MissingHorizon { discount: game.discount() })?;
+    // Turn 0's local game validates the game; every local game lists the game's
+    // objectives in its order, so θ's id is the same in all of them.
+    let mut local = CompiledGame::local(game, game.initial_state(), 0)?;
+    let theta = local.require_objective(objective)?;
     let mut robot = crate::solver::PomcpRobot::new(planner.clone(), seed);
+    robot.reset(local.tables())?;
+    let mut meter = super::EpisodeMeter::new(local.tables());
     let mut state = game.initial_state();
     let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, 1.0);
-    let mut meter = None;
-    let mut labels = None;
     for t in 0..turns {
-        let local = CompiledGame::local(game, state.clone(), t)?;
+        if t > 0 {
+            local = CompiledGame::local(game, state.clone(), t)?;
+        }
         let tables = &**local.tables();
         let root = tables.initial_state();
-        let theta = local.require_objective(objective)?;
-        if t == 0 {
-            robot.reset(tables)?;
-            meter = Some(super::EpisodeMeter::new(tables));
-        }
         if tables.terminal_at(root.index()) {
-            labels = Some(local);
             break;
         }
-        if let Some(m) = meter.as_mut() {
-            m.turn()?;
-        }
+        meter.turn()?;
         let belief = robot.belief().clone();
         // The robot's turn-t search, seeded as on the whole game, from the local root.
         robot = robot.with_seed(seed.wrapping_add(t as u64));
@@ -192,8 +190,7 @@ where
         human.reset(tables, theta)?;
         let pi = human.policy(tables, 0, root, r)?;
         prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
-        let si = root.index();
-        let (ha, sn, reward, p) = draw_turn(tables, si, r.index(), pi.as_slice(), theta.index(), rng);
+        let (ha, sn, reward, p) = draw_turn(tables, root.index(), r.index(), pi.as_slice(), theta.index(), rng);
         ret += disc * reward;
         disc *= tables.discount();
         probability *= p;
@@ -201,21 +198,14 @@ where
         let next_state = local.state(sn)?.clone();
         steps.push(EpisodeStep {
             turn: t,
-            state: state.clone(),
+            state: std::mem::replace(&mut state, next_state.clone()),
             belief: local.belief(&belief)?,
             robot_action: local.robot_action(root, r)?.clone(),
             human_action: local.human_action(root, ha)?.clone(),
             reward,
-            next_state: next_state.clone(),
+            next_state,
         });
-        state = next_state;
-        labels = Some(local);
     }
-    // The labels of the last local game name the objectives and the final belief.
-    let local = match labels {
-        Some(local) => local,
-        None => CompiledGame::local(game, state.clone(), 0)?,
-    };
     Ok(Episode {
         objective: objective.clone(),
         steps,

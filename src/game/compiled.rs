@@ -206,6 +206,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Errors
     /// As [`local`](Self::local).
     pub fn local_with_options(game: &G, root: G::State, turn: usize, options: CompileOptions) -> Result<Self> {
+        prob::check_discount_horizon(game.discount(), game.horizon())?;
         let horizon = game.horizon().ok_or(Error::MissingHorizon { discount: game.discount() })?;
         if turn >= horizon {
             return Err(Error::InvalidParameter {

@@ -374,12 +374,14 @@ pub(crate) fn apply(rule: &dyn ChoiceRule, ctx: &ChoiceContext, q: &[f64], out: 
     rule.policy(ctx, q, out);
     // One branch-free pass on the hot path (POMCP calls this for every simulated human
     // choice); the first bad entry is looked for only if there is one.
+    // A probability is finite and non-negative (−0.0 included); NaN fails both bounds.
+    let probability = |p: f64| (0.0..=f64::MAX).contains(&p);
     let (mut sum, mut bad) = (0.0, false);
     for &p in out.iter() {
-        bad |= !(0.0..=f64::MAX).contains(&p);
+        bad |= !probability(p);
         sum += p;
     }
-    if bad && let Some((index, &value)) = out.iter().enumerate().find(|(_, p)| !(p.is_finite() && **p >= 0.0)) {
+    if bad && let Some((index, &value)) = out.iter().enumerate().find(|(_, p)| !probability(**p)) {
         return Err(Error::InvalidProbability {
             what: "choice rule output",
             context: Some(rule_context(rule, ctx)),

@@ -53,6 +53,7 @@ pub(crate) fn column_values(policy: &DMatrix<f64>, q: &DMatrix<f64>) -> DVector<
 
 /// The infallible core of [`choose`]: the first index of the maximum unless a later one is
 /// better by more than `tol::ROBOT_TIE`. `values` must be non-empty and finite.
+#[inline]
 pub(crate) fn argmax_first(values: &[f64]) -> usize {
     let mut best = 0;
     for (i, &v) in values.iter().enumerate().skip(1) {

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::search::Tree;
 use super::{Pomcp, Search};
@@ -40,16 +40,17 @@ pub struct PomcpRobot {
     planner: Pomcp,
     seed: u64,
     belief: DVector<f64>,
-    likelihood: Option<DMatrix<f64>>,
-    last_value: Option<(f64, Option<f64>)>,
     /// The literal table of the game last played, kept across turns and episodes.
     literal: Option<Prepared>,
     /// Whether the next turn's search starts from this turn's subtree.
     reuse: bool,
-    /// The last search.
-    search: Option<Search>,
-    /// The subtree kept for the next turn's search (with `reuse`), after `observe`.
-    kept: Option<Tree>,
+    /// The last search: its action, value and the likelihood `observe` reads. Shared, so
+    /// that the clones of the robot that `eval::evaluate_robot` makes at every branch do
+    /// not copy the tree.
+    search: Option<Arc<Search>>,
+    /// The subtree kept for the next turn's search (with `reuse`), after `observe`, with
+    /// the fingerprint of the game it was searched in.
+    kept: Option<(u64, Tree)>,
 }
 
 /// A [`PomcpRobot`]'s literal table: lazy for a game with a horizon (only the states its
@@ -80,17 +81,7 @@ impl PomcpRobot {
     /// A robot with the planner's settings; `seed` seeds turn 0's search. Its belief is
     /// the game's prior once [`reset`](Robot::reset).
     pub fn new(planner: Pomcp, seed: u64) -> Self {
-        Self {
-            planner,
-            seed,
-            belief: DVector::zeros(0),
-            likelihood: None,
-            last_value: None,
-            literal: None,
-            reuse: false,
-            search: None,
-            kept: None,
-        }
+        Self { planner, seed, belief: DVector::zeros(0), literal: None, reuse: false, search: None, kept: None }
     }
 
     /// The same robot, reusing the search tree between turns (off by default): after it
@@ -101,7 +92,8 @@ impl PomcpRobot {
     /// which the simulations through that node are a sample of the posterior; the new
     /// ones draw θ from the robot's updated belief, and the literal priors are
     /// recomputed with it. An episode's first search, and a turn whose answer no
-    /// simulation reached, start from an empty tree. Turn it on for better decisions at
+    /// simulation reached, start from an empty tree, and so does a search in another game
+    /// or from another `(t, s)` than the kept subtree's. Turn it on for better decisions at
     /// the same budget per turn; it does not make a turn faster, and it changes the
     /// searches (not the crate's defaults).
     ///
@@ -130,7 +122,7 @@ impl PomcpRobot {
     /// The last turn's search (its root statistics and tree), `None` before the first. The
     /// robot holds it until its next search or [`reset`](Robot::reset).
     pub fn last_search(&self) -> Option<&Search> {
-        self.search.as_ref()
+        self.search.as_deref()
     }
 
     /// The same robot with another seed for its searches. It keeps its literal table, so
@@ -144,15 +136,13 @@ impl PomcpRobot {
 
     /// The last search's value estimate and standard error.
     pub fn last_value(&self) -> Option<(f64, Option<f64>)> {
-        self.last_value
+        self.search.as_ref().map(|s| (s.value, s.std_error))
     }
 }
 
 impl Robot for PomcpRobot {
     fn reset(&mut self, tables: &Tables) -> Result<()> {
         self.belief = tables.prior().clone();
-        self.likelihood = None;
-        self.last_value = None;
         self.search = None;
         self.kept = None;
         Ok(())
@@ -175,26 +165,27 @@ impl Robot for PomcpRobot {
         }
         let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
         let literal = self.literal.as_ref().filter(|_| planner.needs_literal()).map(|l| l.source(tables));
-        // A kept subtree for another root (a robot driven by hand) is dropped.
-        let kept = self.kept.take().filter(|tree| tree.root() == (t, s.index()));
+        // A kept subtree of another game or for another root (a robot driven by hand) is
+        // dropped.
+        let kept = self.kept.take().and_then(|(fingerprint, tree)| {
+            (fingerprint == tables.fingerprint() && tree.root() == Some((t, s.index()))).then_some(tree)
+        });
         let search = planner.run(tables, literal, (t, s), &self.belief, kept, &mut ())?;
-        self.likelihood = Some(search.human_frequencies());
-        self.last_value = Some((search.value, search.std_error));
         let action = search.robot_action;
-        self.search = Some(search);
+        self.search = Some(Arc::new(search));
         Ok(action)
     }
 
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
-        let Some(lik) = &self.likelihood else {
+    fn observe(&mut self, tables: &Tables, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
+        let Some(search) = &self.search else {
             return Err(Error::Unsupported {
                 what: "observing before acting",
                 reason: "the robot observes the human's answer to its own action".to_string(),
             });
         };
-        self.belief = crate::robot::online::observe(&self.belief, lik, h)?;
+        self.belief = crate::robot::online::observe(&self.belief, &search.human_frequencies(), h)?;
         if self.reuse {
-            self.kept = self.search.as_ref().and_then(|search| search.subtree(h.index(), next.index()));
+            self.kept = search.subtree(h.index(), next.index()).map(|tree| (tables.fingerprint(), tree));
         }
         Ok(())
     }

@@ -9,7 +9,7 @@ use rand::RngExt;
 use super::search::Run;
 use crate::error::Result;
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
-use crate::{prob, tol};
+use crate::{prob, robot};
 
 /// A user rollout policy: `(tables, turn, state, sampled θ, rng) → (a_R, a_H)`. An action
 /// that the state does not have is an [`Error::IdOutOfRange`](crate::Error::IdOutOfRange)
@@ -87,16 +87,13 @@ pub(super) fn rollout<'a>(
             Rollout::Uniform => (run.rng.random_range(0..nr), run.rng.random_range(0..nh)),
             Rollout::Literal => {
                 let lit = run.literal_table()?;
-                // Views into the table, not copies: no allocation per rollout step.
+                // Views into the table and the run's scratch: no allocation per rollout step.
                 let column = |b: &'a [f64]| DVectorView::from_slice(&b[theta * nh..(theta + 1) * nh], nh);
-                // `robot::argmax_first` over `Σ_aH π_lit·Q_lit`, folded as it goes.
-                let (mut r, mut best) = (0, f64::NAN);
+                run.scores.clear();
                 for a in 0..nr {
-                    let v = column(lit.policy_block(t, s, a)?).dot(&column(lit.q_block(t, s, a)?));
-                    if a == 0 || v > best + tol::ROBOT_TIE {
-                        (r, best) = (a, v);
-                    }
+                    run.scores.push(column(lit.policy_block(t, s, a)?).dot(&column(lit.q_block(t, s, a)?)));
                 }
+                let r = robot::argmax_first(&run.scores);
                 let pi = column(lit.policy_block(t, s, r)?);
                 (r, prob::sample(nh, |h| pi[h], &mut run.rng))
             }

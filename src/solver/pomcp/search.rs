@@ -176,8 +176,8 @@ pub(crate) struct Tree {
 
 impl Tree {
     /// The root's `(turn, state)`.
-    pub(super) fn root(&self) -> (usize, usize) {
-        self.beliefs.first().map_or((usize::MAX, usize::MAX), |r| (r.turn, r.state))
+    pub(super) fn root(&self) -> Option<(usize, usize)> {
+        self.beliefs.first().map(|r| (r.turn, r.state))
     }
 }
 
@@ -241,8 +241,8 @@ pub(super) struct Run<'a> {
     /// The prior's virtual visits n0 as an integer, when they are one: then every UCB total
     /// is an integer and its logarithm comes from `ln`.
     n0_int: Option<u64>,
-    /// Scratch for the UCB scores.
-    scores: Vec<f64>,
+    /// Scratch for the UCB scores and the literal rollout's action values.
+    pub(super) scores: Vec<f64>,
     /// Scratch for the simulated human's policy.
     pi: Vec<f64>,
     /// The tree's bytes, against the memory budget.
@@ -261,13 +261,12 @@ struct Arms {
     mean: Vec<f64>,
 }
 
-/// The simulated human's statistics at an action node, `[θ·|A_H| + h]`, with the literal
+/// The simulated human's arms at an action node, `[θ·|A_H| + h]`, with the literal
 /// prior's virtual visits: `visits = n + n0`, `mean = (n·q + n0·Q_lit)/(n + n0)` (`n` and
-/// `mean = q` without a prior).
+/// `mean = q` without a prior). Empty for the literal human, who does not learn.
 #[derive(Debug, Clone, Default)]
 struct HumanArms {
-    visits: Vec<f64>,
-    mean: Vec<f64>,
+    arms: Arms,
     /// `Q_lit(s, h, a_R; θ)`, empty without a prior.
     prior: Vec<f64>,
 }
@@ -276,17 +275,14 @@ impl HumanArms {
     /// The arm of entry `i` with `n` visits and mean return `q` (the same arithmetic as
     /// the selection used to do at every choice).
     fn set(&mut self, i: usize, n: u64, q: f64, n0: f64) {
-        match self.prior.get(i) {
+        let (visits, mean) = match self.prior.get(i) {
             Some(&p) => {
                 let visits = n as f64 + n0;
-                self.visits[i] = visits;
-                self.mean[i] = (n as f64 * q + n0 * p) / visits;
+                (visits, (n as f64 * q + n0 * p) / visits)
             }
-            None => {
-                self.visits[i] = n as f64 + 0.0;
-                self.mean[i] = q;
-            }
-        }
+            None => (n as f64 + 0.0, q),
+        };
+        (self.arms.visits[i], self.arms.mean[i]) = (visits, mean);
     }
 }
 
@@ -485,7 +481,7 @@ impl<'a> Run<'a> {
     /// [`Error::BudgetExceeded`] if the tree passes the memory budget; the literal
     /// table's errors.
     pub(super) fn with_tree(mut self, tree: Tree) -> Result<Self> {
-        let (tables, nt, n0) = (self.tables, self.tables.num_objectives(), self.cfg.prior_visits);
+        let (tables, nt) = (self.tables, self.tables.num_objectives());
         let Tree { mut beliefs, actions } = tree;
         for node in &mut beliefs {
             self.memory.add(belief_node_bytes(tables.nr(node.state), nt))?;
@@ -495,39 +491,29 @@ impl<'a> Run<'a> {
         for node in &beliefs {
             for (a, an) in node.action.iter().enumerate() {
                 let Some(an) = *an else { continue };
-                let nh = tables.nh(node.state);
-                self.memory.add(action_node_bytes(nh, nt))?;
-                let mut arms = self.new_human_arms(node.turn, node.state, a, nh)?;
-                if !arms.visits.is_empty() {
-                    for (i, (&n, &q)) in actions[an].n.iter().zip(&actions[an].q).enumerate() {
-                        arms.set(i, n, q, n0);
-                    }
-                }
-                self.human_arms[an] = arms;
+                self.memory.add(action_node_bytes(tables.nh(node.state), nt))?;
+                self.human_arms[an] = self.human_arms_at(node.turn, node.state, a, &actions[an])?;
             }
         }
         for node in beliefs {
-            let (visits, mean) =
-                node.n.iter().zip(&node.sum).zip(&node.prior).map(|((&n, &sum), &p)| robot_arm(n, sum, p, n0)).unzip();
-            self.robot_arms.push(Arms { visits, mean });
-            self.beliefs.push(node);
+            self.push_belief(node);
         }
         self.actions = actions;
         Ok(self)
     }
 
-    /// Adds a belief node with its robot arms.
+    /// Adds a belief node with its robot arms, from its statistics.
     fn push_belief(&mut self, node: BeliefNode) {
         let n0 = self.cfg.prior_visits;
-        let (visits, mean) = node.prior.iter().map(|&p| robot_arm(0, 0.0, p, n0)).unzip();
+        let (visits, mean) =
+            node.n.iter().zip(&node.sum).zip(&node.prior).map(|((&n, &sum), &p)| robot_arm(n, sum, p, n0)).unzip();
         self.robot_arms.push(Arms { visits, mean });
         self.beliefs.push(node);
     }
 
-    /// The human's arms at a new action node for `(t, s, a_R)`: no visits, the literal
-    /// prior's column if the search has one (none for the literal human, who does not
-    /// learn).
-    fn new_human_arms(&self, t: usize, s: usize, a: usize, nh: usize) -> Result<HumanArms> {
+    /// The human's arms at action node `act` of `(t, s, a_R)`, from its statistics, with
+    /// the literal prior's column if the search has one (none for the literal human).
+    fn human_arms_at(&self, t: usize, s: usize, a: usize, act: &ActionNode) -> Result<HumanArms> {
         if self.cfg.human.kind() == HumanKind::Literal {
             return Ok(HumanArms::default());
         }
@@ -536,10 +522,10 @@ impl<'a> Run<'a> {
             Some(l) => l.q_block(t, s, a)?.to_vec(),
             None => Vec::new(),
         };
-        let len = nh * self.tables.num_objectives();
-        let mut arms = HumanArms { visits: vec![0.0; len], mean: vec![0.0; len], prior };
-        for i in 0..len {
-            arms.set(i, 0, 0.0, n0);
+        let len = act.n.len();
+        let mut arms = HumanArms { arms: Arms { visits: vec![0.0; len], mean: vec![0.0; len] }, prior };
+        for (i, (&n, &q)) in act.n.iter().zip(&act.q).enumerate() {
+            arms.set(i, n, q, n0);
         }
         Ok(arms)
     }
@@ -596,8 +582,9 @@ impl<'a> Run<'a> {
                 Some(an) => an,
                 None => {
                     self.memory.add(action_node_bytes(nh, nt))?;
-                    let arms = self.new_human_arms(t, s, a, nh)?;
-                    self.actions.push(ActionNode::new(nh, nt));
+                    let act = ActionNode::new(nh, nt);
+                    let arms = self.human_arms_at(t, s, a, &act)?;
+                    self.actions.push(act);
                     self.human_arms.push(arms);
                     let an = self.actions.len() - 1;
                     self.beliefs[id].action[a] = Some(an);
@@ -652,7 +639,7 @@ impl<'a> Run<'a> {
             act.n[i] += 1;
             act.q[i] += (ret - act.q[i]) / act.n[i] as f64;
             act.n_theta[theta] += 1;
-            if let Some(arms) = self.human_arms.get_mut(an).filter(|h| !h.visits.is_empty()) {
+            if let Some(arms) = self.human_arms.get_mut(an).filter(|h| !h.arms.visits.is_empty()) {
                 arms.set(i, act.n[i], act.q[i], n0);
             }
             future = ret;
@@ -678,11 +665,11 @@ impl<'a> Run<'a> {
         if rule.is_rational() {
             let virtual_arms = if self.human_arms[an].prior.is_empty() { 0 } else { nh };
             let ln = self.ln(self.actions[an].n_theta[theta], virtual_arms)?;
-            let arms = &self.human_arms[an];
+            let arms = &self.human_arms[an].arms;
             let (visits, mean) = (&arms.visits[base..base + nh], &arms.mean[base..base + nh]);
             return Ok(ucb(visits, mean, ln, self.cfg.exploration, &mut self.scores));
         }
-        let arms = &self.human_arms[an];
+        let arms = &self.human_arms[an].arms;
         if let Some(h) = arms.visits[base..base + nh].iter().position(|&v| v <= 0.0) {
             return Ok(h);
         }

@@ -99,15 +99,7 @@ pub(super) fn ucb(visits: &[f64], mean: &[f64], ln: f64, c: f64, scores: &mut Ve
     }
     scores.clear();
     scores.extend(visits.iter().zip(mean).map(|(&n, &m)| m + c * (ln / n).sqrt()));
-    let mut best = 0;
-    let mut best_score = f64::NEG_INFINITY;
-    for (i, &score) in scores.iter().enumerate() {
-        if i == 0 || score > best_score + crate::tol::ROBOT_TIE {
-            best = i;
-            best_score = score;
-        }
-    }
-    best
+    robot::argmax_first(scores)
 }
 
 #[cfg(test)]
