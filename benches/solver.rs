@@ -65,6 +65,13 @@ fn horizons(c: &mut Criterion) {
         let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h).unwrap()).unwrap();
         let s = ExactSolver::new(human.clone());
         g.bench_function(format!("horizon {h}"), |b| b.iter(|| s.solve(black_box(&game)).unwrap().expected_value()));
+        // With `--features rayon`: the same solve beside its helper thread (with_parallel).
+        if cfg!(feature = "rayon") {
+            let s = ExactSolver::new(human.clone()).with_parallel(true);
+            g.bench_function(format!("horizon {h}, helper thread"), |b| {
+                b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
+            });
+        }
     }
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6).unwrap()).unwrap();
     let s = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All);

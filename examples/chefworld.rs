@@ -25,6 +25,8 @@
 //!   --horizon none               pbvi, grid or pomcp with --discount < 1: no horizon
 //!   --memory-limit BYTES         the memory budget (default 4 GiB, `cirl::limits`)
 //!   --work-limit STEPS           the work budget (default 10^8 steps)
+//!   --parallel                   tree: solve beside a helper thread (`ExactSolver::
+//!                                with_parallel`; needs `--features rayon`, the same numbers)
 //! ```
 //!
 //! The flags are parsed by clap (`--beta 5` and `--beta=5` both work; `--help` describes
@@ -87,6 +89,7 @@ struct Args {
     prior: Option<Vec<f64>>,
     discount: f64,
     limits: Limits,
+    parallel: bool,
 }
 
 /// The flags, parsed by clap: each value is checked by its parser, so a bad value exits
@@ -146,6 +149,9 @@ struct Flags {
     /// The work budget in steps (default 10^8).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     work_limit: Option<u64>,
+    /// tree: solve beside a helper thread (with `--features rayon`; the same numbers).
+    #[arg(long)]
+    parallel: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -249,6 +255,7 @@ fn parse_args(f: Flags) -> std::result::Result<Args, String> {
         prior: f.prior.map(|p| p.0),
         discount: f.discount,
         limits,
+        parallel: f.parallel,
     };
     if a.cap_given && !a.counts {
         return Err("--cap applies to --variant counts only".to_string());
@@ -272,6 +279,9 @@ fn parse_args(f: Flags) -> std::result::Result<Args, String> {
     }
     if a.points.is_some() && a.solver != SolverKind::Pbvi {
         return Err("--points applies to --solver pbvi only".to_string());
+    }
+    if a.parallel && a.solver != SolverKind::Tree {
+        return Err("--parallel applies to --solver tree only".to_string());
     }
     if a.resolution.is_some() && !matches!(a.solver, SolverKind::Pbvi | SolverKind::Grid) {
         return Err("--resolution applies to --solver pbvi and grid only".to_string());
@@ -318,7 +328,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
     };
     Ok(match args.solver {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(human).solve_tables(tables)?;
+            let sol = ExactSolver::new(human).with_parallel(args.parallel).solve_tables(tables)?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),

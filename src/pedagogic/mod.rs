@@ -499,6 +499,46 @@ pub(crate) enum Mode {
     Evaluate(Vec<f64>),
 }
 
+/// Calls `f` with the policy of each of a stage's first evaluations of `Q`, in the order a
+/// [`StageRun`] runs them: π_lit for the literal model (`literal_model`), or each start's
+/// ([`StageRun::resume`]), the same numbers as [`start_policy`]'s without allocating for
+/// the literal and uniform starts (`uniform` is a buffer). They depend on no value, so the
+/// beliefs those evaluations reach are known before the stage runs (the exact solver's
+/// helper thread solves them ahead).
+///
+/// # Errors
+/// As [`StageRun::resume`]'s starts.
+#[cfg(feature = "rayon")]
+pub(crate) fn for_each_start(
+    backup: &Backup,
+    stage: &Stage<'_>,
+    literal_model: bool,
+    uniform: &mut Vec<f64>,
+    mut f: impl FnMut(&[f64]),
+) -> Result<()> {
+    let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
+    if literal_model {
+        f(literal()?);
+        return Ok(());
+    }
+    let mut i = 0;
+    while let Some(start) = backup.start(i, stage)? {
+        match start {
+            Start::Literal => f(literal()?),
+            Start::Uniform => {
+                let n = stage.reward.len();
+                let nh = n / stage.belief.len().max(1);
+                uniform.clear();
+                uniform.resize(n, 1.0 / nh as f64);
+                f(uniform);
+            }
+            _ => f(&start_policy(start, stage, &backup.enumeration)?),
+        }
+        i += 1;
+    }
+    Ok(())
+}
+
 /// The fixed point of one stage in progress, resumable at every call of its
 /// continuation: the same iterations as a direct solve, in the same order, so the result
 /// is bit for bit the same. The exact solver keeps one per pending node on an explicit

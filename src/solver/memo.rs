@@ -119,6 +119,15 @@ impl ValueMemo {
         Ok(e)
     }
 
+    /// Replaces an entry's first belief and value (the exact solver's helper thread takes
+    /// the serial solve's where its own differ).
+    #[cfg(feature = "rayon")]
+    pub(crate) fn overwrite(&mut self, e: usize, b: &[f64], value: &[f64]) {
+        let nt = self.nt;
+        self.beliefs[e * nt..(e + 1) * nt].copy_from_slice(b);
+        self.values[e * nt..(e + 1) * nt].copy_from_slice(value);
+    }
+
     /// Entries stored.
     pub(crate) fn len(&self) -> usize {
         self.place.len()
@@ -154,6 +163,12 @@ fn full(e: usize) -> Error {
         limit: u64::from(END),
         setting: "Limits::with_memory",
     }
+}
+
+/// Whether two beliefs have the same key (every entry rounds alike).
+#[cfg(feature = "rayon")]
+pub(crate) fn same_key(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| round(*x) == round(*y))
 }
 
 /// A belief entry rounded to the memo's grid.

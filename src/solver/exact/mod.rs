@@ -1,5 +1,7 @@
 //! The exact finite-horizon solver: backward induction over reachable beliefs.
 
+#[cfg(feature = "rayon")]
+mod parallel;
 mod solution;
 
 pub use solution::{Child, Node, Stats, TreeSolution};
@@ -9,7 +11,7 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::last::LastTurn;
+use super::last::{Counts, LastTurn};
 use super::memo::{Key, Memo, ValueMemo};
 use super::{NodeBackup, NodeRun, Observer, Point, Solver, Termination};
 use crate::belief;
@@ -58,12 +60,13 @@ use crate::pedagogic::{Backup, Enumeration, Equilibria};
 pub struct ExactSolver {
     human: HumanModel,
     storage: NodeStorage,
+    parallel: bool,
 }
 
 impl ExactSolver {
     /// The solver for this human.
     pub fn new(human: HumanModel) -> Self {
-        Self { human, storage: NodeStorage::Reachable }
+        Self { human, storage: NodeStorage::Reachable, parallel: false }
     }
 
     /// The human model.
@@ -123,6 +126,46 @@ impl ExactSolver {
     pub fn storage(&self) -> NodeStorage {
         self.storage
     }
+
+    /// Whether the solve may use a second core (default `false`). With the `rayon`
+    /// feature, when rayon's pool has more than one thread and the solve does not run on
+    /// one of them, at a horizon of 4 or more, under [`NodeStorage::Reachable`], a helper
+    /// thread solves ahead the nodes of turn `H − 3` the solve will reach soon (those the
+    /// first evaluation of `Q` at the nodes above reads, which depend on no value) and the
+    /// beliefs of turn `H − 2` below them. The solve itself stays serial, on the calling
+    /// thread: it takes a helper's solution only where its memo confirms, bit for bit,
+    /// every entry the solution read, and it then stores what solving the node itself
+    /// would have stored, with the same counts. Values, selected equilibria, nodes and
+    /// [`Stats`] are the serial solve's bit for bit. Without the feature this setting has
+    /// no effect.
+    ///
+    /// It is off by default because on the 2-core machine of `docs/performance.md` it saved
+    /// little (a third of the serial solve's `Q` evaluations at horizon 10, about 1.1× in
+    /// wall time) for about 1.7× the CPU time and 3× the memory: the memo's first-arrival
+    /// semantics leave the serial order in charge. The helper's memo and tables count on
+    /// budgets of their own with the game's memory limit; past them the helper stops and
+    /// the solve goes on alone.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6)?)?;
+    /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
+    /// let serial = ExactSolver::new(human.clone()).solve(&game)?;
+    /// let helped = ExactSolver::new(human).with_parallel(true).solve(&game)?;
+    /// assert_eq!(helped.values(), serial.values());
+    /// assert_eq!(helped.stats(), serial.stats());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn with_parallel(mut self, parallel: bool) -> Self {
+        self.parallel = parallel;
+        self
+    }
+
+    /// Whether the solve may use a second core ([`with_parallel`](Self::with_parallel)).
+    pub fn parallel(&self) -> bool {
+        self.parallel
+    }
 }
 
 impl Solver for ExactSolver {
@@ -144,19 +187,8 @@ impl ExactSolver {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
-        let limits = tables.limits();
-        let (ns, nt) = (tables.num_states(), tables.num_objectives());
-        let mut ctx = Ctx {
-            env: Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon },
-            values: ValueMemo::new(nt),
-            last: LastTurn::new(ns),
-            seen_last: (self.storage == NodeStorage::All).then(|| ValueMemo::new(nt)),
-            stats: Stats::default(),
-            memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
-            work: limits.work_meter("evaluations of Q(π) (exact solver)"),
-            observer,
-            start: Instant::now(),
-        };
+        let env = Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon };
+        let mut ctx = Ctx::new(env, self.storage == NodeStorage::All, self.parallel, observer);
         f(&mut ctx)
     }
 
@@ -236,7 +268,7 @@ impl Ctx<'_> {
             (Vec::new(), Memo::default(), None)
         } else {
             let b0 = tables.prior().as_slice();
-            ctx.solve_values(0, s0.index(), b0)?;
+            ctx.solve_root(s0.index(), b0, keep_all)?;
             let (nodes, memo) = ctx.build(s0.index(), b0, keep_all)?;
             (nodes, memo, Some(NodeId::new(0)))
         };
@@ -275,7 +307,12 @@ impl Ctx<'_> {
                     let mut missing = None;
                     let Self { values, last, seen_last, work, .. } = &mut *self;
                     let key = (t, s, r, h.index());
-                    if continuation(&env, values, last, seen_last, work, &mut missing, key, post, out)? {
+                    #[cfg(feature = "rayon")]
+                    let done =
+                        continuation(&env, values, last, seen_last, work, &mut missing, &mut None, key, post, out)?;
+                    #[cfg(not(feature = "rayon"))]
+                    let done = continuation(&env, values, last, seen_last, work, &mut missing, key, post, out)?;
+                    if done {
                         return Ok(());
                     }
                     let m = missing.ok_or_else(crate::pedagogic::stalled)?;
@@ -309,6 +346,33 @@ impl<'a> Env<'a> {
     }
 }
 
+impl<'a> Ctx<'a> {
+    /// A fresh context: an empty memo, no last-turn stage run yet.
+    fn new(env: Env<'a>, keep_all: bool, parallel: bool, observer: &'a mut dyn Observer) -> Self {
+        let tables = env.tables;
+        let (ns, nt) = (tables.num_states(), tables.num_objectives());
+        let limits = tables.limits();
+        Ctx {
+            env,
+            values: ValueMemo::new(nt),
+            last: LastTurn::new(ns),
+            seen_last: keep_all.then(|| ValueMemo::new(nt)),
+            #[cfg(feature = "rayon")]
+            helper: None,
+            #[cfg(feature = "rayon")]
+            journal: None,
+            #[cfg(feature = "rayon")]
+            helped: (0, 0, 0),
+            parallel,
+            stats: Stats::default(),
+            memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
+            work: limits.work_meter("evaluations of Q(π) (exact solver)"),
+            observer,
+            start: Instant::now(),
+        }
+    }
+}
+
 struct Ctx<'a> {
     env: Env<'a>,
     /// The value of every belief solved before the last turn.
@@ -317,6 +381,19 @@ struct Ctx<'a> {
     last: LastTurn,
     /// Under [`NodeStorage::All`], the last-turn beliefs visited (with their values).
     seen_last: Option<ValueMemo>,
+    /// The link to the helper thread while it runs ([`parallel`]).
+    #[cfg(feature = "rayon")]
+    helper: Option<parallel::Link>,
+    /// The helper's record of its entries and of what its node reads ([`parallel`]).
+    #[cfg(feature = "rayon")]
+    journal: Option<parallel::Journal>,
+    /// What the serial solve took from the helper: beliefs of turn H − 2, solutions of
+    /// nodes of turn H − 3, and solutions the memo refuted.
+    #[cfg(feature = "rayon")]
+    helped: (usize, usize, usize),
+    /// Whether the solve may run the helper thread.
+    #[cfg_attr(not(feature = "rayon"), allow(dead_code))]
+    parallel: bool,
     stats: Stats,
     memory: Meter,
     work: Meter,
@@ -333,6 +410,9 @@ struct Frame {
     run: NodeRun,
     /// The bytes of the frame's own work, given back when it is done.
     bytes: u64,
+    /// Whether the helper's solution of this node was looked for (nodes of turn H − 3).
+    #[cfg(feature = "rayon")]
+    looked: bool,
 }
 
 /// A node of the next turn whose value a backup needs and the memo does not have.
@@ -354,6 +434,7 @@ fn continuation(
     seen_last: &mut Option<ValueMemo>,
     work: &mut Meter,
     missing: &mut Option<Missing>,
+    #[cfg(feature = "rayon")] journal: &mut Option<parallel::Journal>,
     (t, s, r, h): (usize, usize, usize, usize),
     post: &[f64],
     out: &mut [f64],
@@ -379,7 +460,13 @@ fn continuation(
             v
         } else {
             match values.find(t + 1, sn, post) {
-                Some(e) => values.value(e),
+                Some(e) => {
+                    #[cfg(feature = "rayon")]
+                    if let Some(journal) = journal.as_mut() {
+                        journal.read(e);
+                    }
+                    values.value(e)
+                }
                 None => {
                     *missing = Some(Missing { t: t + 1, s: sn, b: post.to_vec() });
                     return Ok(false);
@@ -429,13 +516,47 @@ impl Ctx<'_> {
         let floats = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
         let bytes = bytes::<f64>(floats as f64) as u64 + 256;
         self.memory.add(ValueMemo::entry_bytes(nt) + bytes)?;
-        Ok(Frame { t, s, b, run: NodeRun::new(tables.nr(s)), bytes })
+        #[cfg(feature = "rayon")]
+        if (t + 4 == self.env.horizon || t + 5 == self.env.horizon)
+            && let Some(link) = self.helper.as_mut()
+            && link.is_serial()
+        {
+            // The helper solves ahead the nodes of turn H − 3 below this node.
+            link.post(s, &b, t + 5 == self.env.horizon);
+        }
+        Ok(Frame {
+            t,
+            s,
+            b,
+            run: NodeRun::new(tables.nr(s)),
+            bytes,
+            #[cfg(feature = "rayon")]
+            looked: false,
+        })
     }
 
     /// Runs a frame on: `None` once its value is in the memo, or the next-turn belief it
     /// is waiting for.
     fn advance(&mut self, frame: &mut Frame) -> Result<Option<Missing>> {
         let (t, s) = (frame.t, frame.s);
+        #[cfg(feature = "rayon")]
+        let leaf = t + 2 == self.env.horizon && self.helper.is_some();
+        #[cfg(feature = "rayon")]
+        if let Some(serial) = self.helper.as_ref().map(parallel::Link::is_serial) {
+            if self.helper.as_ref().is_some_and(parallel::Link::stale) {
+                return Err(crate::pedagogic::stalled());
+            }
+            if leaf && self.take_solved(t, s, &frame.b)? {
+                return Ok(None);
+            }
+            if t + 3 == self.env.horizon && !frame.looked && serial {
+                frame.looked = true;
+                if self.commit(s, &frame.b)? {
+                    return Ok(None);
+                }
+            }
+        }
+        let evaluations = self.last.evaluations;
         let nb = match self.resume(&mut frame.run, t, s, &frame.b)? {
             Ok(nb) => nb,
             Err(missing) => return Ok(Some(missing)),
@@ -450,12 +571,154 @@ impl Ctx<'_> {
             fp.value.iter().chain(nb.robot_values.iter()).copied(),
             || format!("turn {t}, state {s}"),
         )?;
-        self.values.insert(t, s, &frame.b, fp.value.as_slice())?;
+        let evaluations = self.last.evaluations - evaluations;
+        #[cfg(feature = "rayon")]
+        if leaf && let Some(link) = self.helper.as_ref().filter(|link| !link.is_serial()) {
+            // The helper shares its beliefs of turn H − 2 (the serial solve's reach the
+            // helper's memo with its other entries).
+            link.board.leaves.put(s, &frame.b, fp.value.as_slice(), nb.counts, evaluations);
+        }
+        self.store(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations))
+    }
+
+    /// Stores a solved value in the memo, with a progress report every
+    /// [`PROGRESS_NODES`] entries. Beside the helper thread, sends it the entries of turns
+    /// H − 3 and H − 2; in the helper, records the entry's counts and closed-form reads.
+    fn store(
+        &mut self,
+        t: usize,
+        s: usize,
+        b: &[f64],
+        value: &[f64],
+        #[cfg_attr(not(feature = "rayon"), allow(unused_variables))] counts: (Counts, u64),
+    ) -> Result<Option<Missing>> {
+        self.values.insert(t, s, b, value)?;
+        #[cfg(feature = "rayon")]
+        if let Some(journal) = self.journal.as_mut() {
+            journal.made(counts);
+        }
+        #[cfg(feature = "rayon")]
+        if t + 3 >= self.env.horizon
+            && let Some(link) = self.helper.as_mut()
+            && link.is_serial()
+        {
+            link.report(t, s, b, value);
+        }
         if self.values.len().is_multiple_of(PROGRESS_NODES) {
             let p = super::progress("exact", "nodes", self.values.len() as u64, None, self.start);
             self.observer.progress(&p);
         }
         Ok(None)
+    }
+
+    /// Solves the values from the root `(0, s0, b0)`: serially, beside the helper thread
+    /// when the solve may run it ([`parallel`]).
+    fn solve_root(&mut self, s0: usize, b0: &[f64], keep_all: bool) -> Result<()> {
+        #[cfg(feature = "rayon")]
+        if self.parallel && !keep_all && parallel::worthwhile(self.env.horizon) {
+            let board = std::sync::Arc::new(parallel::Board::new(self.env.tables.limits().memory()));
+            let env = self.env;
+            self.helper = Some(parallel::Link::new(std::sync::Arc::clone(&board)));
+            let done = std::thread::scope(|scope| {
+                // The helper stops when the solve ends, however it ends.
+                let _stop = parallel::StopOnDrop(&board);
+                // The helper's results are checked by bits before use; should it fail to
+                // start or fail in any way, the serial solve goes on alone.
+                let help = std::panic::AssertUnwindSafe(|| parallel::help(env, &board));
+                let helper = std::thread::Builder::new()
+                    .name("cirl-exact-helper".to_string())
+                    .spawn_scoped(scope, || std::panic::catch_unwind(help));
+                let thread = helper.as_ref().ok().map(|h| h.thread().clone());
+                board.set_helper(thread.clone());
+                if let Some(link) = self.helper.as_mut() {
+                    link.thread = thread;
+                }
+                self.solve_values(0, s0, b0)
+            });
+            self.helper = None;
+            return done;
+        }
+        let _ = keep_all;
+        self.solve_values(0, s0, b0)
+    }
+
+    /// Stores the value of `(t, s, b)` (turn H − 2) if the helper solved these bits, with
+    /// what solving it here would have done: the last-turn stages it reads are run if they
+    /// have not, and its counts, closed-form reads and work are added. `Ok(false)` if the
+    /// helper did not solve it (then it is this thread's to solve).
+    #[cfg(feature = "rayon")]
+    fn take_solved(&mut self, t: usize, s: usize, b: &[f64]) -> Result<bool> {
+        let Some(leaf) = self.helper.as_ref().and_then(|link| link.board.leaves.get(s, b)) else { return Ok(false) };
+        if self.helper.as_ref().is_some_and(parallel::Link::is_serial) {
+            self.helped.0 += 1;
+        }
+        self.count_leaf(t, s, b, leaf.counts, leaf.evaluations)?;
+        self.store(t, s, b, &leaf.value, (leaf.counts, leaf.evaluations))?;
+        Ok(true)
+    }
+
+    /// The counts, closed-form reads and work of a belief of turn H − 2 solved elsewhere
+    /// (by the helper), added as solving it here would: the last-turn stages it reads are
+    /// run if they have not.
+    #[cfg(feature = "rayon")]
+    fn count_leaf(&mut self, t: usize, s: usize, b: &[f64], counts: Counts, evaluations: u64) -> Result<()> {
+        let tables = self.env.tables;
+        for r in 0..tables.nr(s) {
+            for h in 0..tables.nh(s) {
+                for &sn in tables.trans(s, r, h).0 {
+                    if !tables.terminal_at(sn.index()) {
+                        self.last.touch(&self.env.point(t + 1, sn.index(), b), &mut self.work)?;
+                    }
+                }
+            }
+        }
+        self.last.evaluations += evaluations;
+        self.count(s, counts)
+    }
+
+    /// The fixed-point counts and the work of a backup at state `s` solved elsewhere.
+    #[cfg(feature = "rayon")]
+    fn count(&mut self, s: usize, (runs, iterations, nonconverged): Counts) -> Result<()> {
+        self.work.add(iterations.max(self.env.tables.nr(s)) as u64)?;
+        self.stats.fixed_point_runs += runs;
+        self.stats.fixed_point_iterations += iterations;
+        self.stats.nonconverged_runs += nonconverged;
+        Ok(())
+    }
+
+    /// Takes the helper's solution of the node `(H − 3, s, b)` if it has one whose reads
+    /// the memo confirms (`parallel::Solved::check`): stores the beliefs of turn H − 2 it
+    /// solved that the memo does not have, in its order, then the node, with the counts,
+    /// closed-form reads and work solving them here would have added. `Ok(false)` if there
+    /// is none (the helper will then not start it).
+    #[cfg(feature = "rayon")]
+    fn commit(&mut self, s: usize, b: &[f64]) -> Result<bool> {
+        let Some(board) = self.helper.as_ref().map(|link| std::sync::Arc::clone(&link.board)) else {
+            return Ok(false);
+        };
+        let mut solved = board.solved();
+        let Some(found) = solved.find(s, b) else {
+            solved.claim(s, b);
+            return Ok(false);
+        };
+        let Some(new) = found.check(&mut self.values) else {
+            self.helped.2 += 1;
+            return Ok(false);
+        };
+        self.helped.1 += 1;
+        let nt = self.env.tables.num_objectives();
+        let (last, rest) = found.entries.split_last().ok_or_else(crate::pedagogic::stalled)?;
+        for (e, keep) in rest.iter().zip(new) {
+            if keep {
+                self.memory.add(ValueMemo::entry_bytes(nt))?;
+                self.count_leaf(e.turn, e.state, &e.belief, e.counts, e.evaluations)?;
+                self.store(e.turn, e.state, &e.belief, &e.value, (e.counts, e.evaluations))?;
+            }
+        }
+        self.count(s, last.counts)?;
+        self.last.evaluations += last.evaluations;
+        self.store(last.turn, s, b, &last.value, (last.counts, last.evaluations))?;
+        Ok(true)
     }
 
     /// The backup at `(t, s, b)` for a full node, solving any value it needs that the
@@ -486,10 +749,16 @@ impl Ctx<'_> {
         b: &[f64],
     ) -> Result<std::result::Result<NodeBackup, Missing>> {
         let seen_before = self.seen_last.as_ref().map_or(0, ValueMemo::len);
+        #[cfg(feature = "rayon")]
+        let Self { env, values, last, seen_last, work, journal, .. } = self;
+        #[cfg(not(feature = "rayon"))]
         let Self { env, values, last, seen_last, work, .. } = self;
         let mut missing = None;
         let point = env.point(t, s, b);
         let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
+            #[cfg(feature = "rayon")]
+            return continuation(env, values, last, seen_last, work, &mut missing, journal, (t, s, r, h), post, out);
+            #[cfg(not(feature = "rayon"))]
             continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
         let done = run.resume(&point, &mut cont)?;
@@ -718,6 +987,32 @@ mod tests {
         assert_eq!((s.nodes, s.fixed_point_runs), (2, 3));
         assert!(s.fixed_point_iterations >= s.fixed_point_runs);
         assert_eq!(sol.termination().fixed_point_runs, 3);
+    }
+
+    #[cfg(feature = "rayon")]
+    #[test]
+    fn the_helper_contributes_and_the_solve_stays_serial() {
+        let game = CompiledGame::new(&crate::domains::ChefWorld::paper().with_horizon(8).unwrap()).unwrap();
+        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let serial = ExactSolver::new(human.clone()).solve(&game).unwrap();
+        let solver = ExactSolver::new(human).with_parallel(true);
+        let tables = game.tables();
+        // The helper is a thread of its own, scheduled as the machine allows: it must take
+        // part in at least one of three solves (each takes thousands of its results on
+        // two cores), and every solve is the serial one.
+        let mut helped = (0, 0, 0);
+        for _ in 0..3 {
+            let (sol, h) = solver.with_ctx(tables, &mut (), |ctx| Ok((ctx.solve(tables, false)?, ctx.helped))).unwrap();
+            assert_eq!(sol.values(), serial.values());
+            assert_eq!(sol.stats(), serial.stats());
+            helped = h;
+            if h.0 + h.1 > 0 {
+                break;
+            }
+        }
+        if rayon::current_num_threads() > 1 {
+            assert!(helped.0 + helped.1 > 0, "the helper solved nothing the solve took: {helped:?}");
+        }
     }
 
     #[test]
