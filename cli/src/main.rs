@@ -224,6 +224,10 @@ struct SolverArgs {
     /// pomcp: the seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// tree: solve beside a helper thread (the same numbers; not inside a sweep's cells,
+    /// which use the cores already).
+    #[arg(long)]
+    parallel: bool,
 }
 
 impl SolverArgs {
@@ -234,6 +238,7 @@ impl SolverArgs {
             points: self.points,
             simulations: self.simulations,
             seed: self.seed,
+            parallel: self.parallel,
         }
     }
 }

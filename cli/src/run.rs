@@ -76,6 +76,8 @@ pub struct SolverOptions {
     pub simulations: u64,
     /// POMCP: the seed.
     pub seed: u64,
+    /// Tree: solve beside a helper thread (`ExactSolver::with_parallel`).
+    pub parallel: bool,
 }
 
 /// What a solve returns, in the game's names.
@@ -174,8 +176,11 @@ pub fn solve_tables(
     o: &SolverOptions,
     observer: &mut dyn Observer,
 ) -> Result<Solved, CliError> {
+    if o.parallel && o.solver != "tree" {
+        return Err(CliError::input(format!("--parallel applies to --solver tree only, not {}", o.solver)));
+    }
     Ok(match o.solver.as_str() {
-        "tree" => Solved::Tree(ExactSolver::new(human).solve_observed(tables, observer)?),
+        "tree" => Solved::Tree(ExactSolver::new(human).with_parallel(o.parallel).solve_observed(tables, observer)?),
         "plans" => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
         "coordinator" => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
         "pbvi" => {

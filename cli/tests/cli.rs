@@ -88,6 +88,12 @@ fn solve_prints_the_papers_cell() {
     let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("std_error"));
+    // --parallel: the helper thread gives the serial solve's numbers, printed alike.
+    let game = "chefworld:seed?recipes=soup,salad&horizon=6";
+    let serial = cirl(&["solve", game, "--json", "--quiet"]);
+    let helped = cirl(&["solve", game, "--json", "--quiet", "--parallel"]);
+    assert!(helped.status.success(), "{}", stderr(&helped));
+    assert_eq!(stdout(&helped), stdout(&serial));
 }
 
 #[test]
@@ -141,6 +147,7 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
         vec!["solve", "table1", "--beta", "0"],
         vec!["solve", "table1", "--beta=fast"],
         vec!["solve", "table1", "--solver", "magic"],
+        vec!["solve", "table1", "--solver", "grid", "--parallel"],
         vec!["solve", "table1", "--human", "stubborn"],
         vec!["solve", "table1", "--human", "literal", "--selection", "uniform"],
         vec!["solve", "table1", "--prior", "0.5,0.6"],
