@@ -157,6 +157,7 @@ def solve(
     points: Optional[int] = None,
     simulations: int = 20000,
     seed: int = 0,
+    parallel: bool = False,
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> Solution: ...
 def _restore_game(text: str, labels: Optional[Tuple[Any, ...]] = None) -> Game: ...

@@ -131,12 +131,15 @@ impl Human {
 /// when the game is too large for the crate's limits and `NumericalError` when a value
 /// overflows.
 ///
+/// `parallel=True` (tree) solves beside a helper thread: the same numbers bit for bit, a
+/// little faster on two cores (`ExactSolver::with_parallel`, `docs/performance.md`).
+///
 /// `progress`, if given, is called with a dict (`solver`, `unit`, `done`, `total`,
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the
 /// end; an exception it raises is re-raised when the solve returns.
 #[pyfunction]
 #[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0,
-                    progress = None))]
+                    parallel = false, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -147,10 +150,11 @@ pub fn solve(
     points: Option<usize>,
     simulations: u64,
     seed: u64,
+    parallel: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Solution> {
     let model = human.get().model(py)?;
-    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed };
+    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, parallel };
     let tables = game.get().compiled.tables().clone();
     let mut failed: Option<PyErr> = None;
     let mut last: Option<Duration> = None;

@@ -31,6 +31,17 @@ def test_table1_irl_row_matches_the_paper():
     assert np.allclose(got, PAPER_IRL, atol=1e-4), got
 
 
+def test_the_helper_thread_gives_the_serial_numbers():
+    game = cirl.Game.builtin("chefworld:seed", horizon=7)
+    human = cirl.Human.pedagogic(5.0)
+    serial = cirl.solve(game, human)
+    helped = cirl.solve(game, human, parallel=True)
+    assert helped.values.tobytes() == serial.values.tobytes()
+    assert helped.nodes == serial.nodes
+    with pytest.raises(cirl.errors.ParameterError):
+        cirl.solve(game, human, "grid", parallel=True)
+
+
 def cirl_root():
     import pathlib
 
