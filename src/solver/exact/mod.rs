@@ -139,10 +139,10 @@ impl ExactSolver {
     /// [`Stats`] are the serial solve's bit for bit. Without the feature this setting has
     /// no effect.
     ///
-    /// It is off by default because on the 2-core machine of `docs/performance.md` it saved
-    /// little (a third of the serial solve's `Q` evaluations at horizon 10, about 1.1× in
-    /// wall time) for about 1.7× the CPU time and 3× the memory: the memo's first-arrival
-    /// semantics leave the serial order in charge. The helper's memo and tables count on
+    /// It is off by default because on the 2-core machine of `docs/performance.md` it saves
+    /// little for its cost: at horizon 10 the helper does 28 % of the `Q` evaluations, and
+    /// the solve is 1.15× faster in wall time for 1.5× the CPU time and 2.9× the memory.
+    /// The memo's first-arrival semantics keep the serial order in charge. The helper's memo and tables count on
     /// budgets of their own with the game's memory limit; past them the helper stops and
     /// the solve goes on alone.
     ///
