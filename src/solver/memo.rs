@@ -165,12 +165,6 @@ fn full(e: usize) -> Error {
     }
 }
 
-/// Whether two beliefs have the same key (every entry rounds alike).
-#[cfg(feature = "rayon")]
-pub(crate) fn same_key(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| round(*x) == round(*y))
-}
-
 /// A belief entry rounded to the memo's grid.
 fn round(p: f64) -> i64 {
     (p / tol::MEMO_ROUNDING).round() as i64

@@ -142,9 +142,9 @@ impl ExactSolver {
     /// It is off by default because on the 2-core machine of `docs/performance.md` it saves
     /// little for its cost: at horizon 10 the helper does 28 % of the `Q` evaluations, and
     /// the solve is 1.15× faster in wall time for 1.5× the CPU time and 2.9× the memory.
-    /// The memo's first-arrival semantics keep the serial order in charge. The helper's memo and tables count on
-    /// budgets of their own with the game's memory limit; past them the helper stops and
-    /// the solve goes on alone.
+    /// The memo's first-arrival semantics keep the serial order in charge. The helper's
+    /// memo and tables count on budgets of their own with the game's memory limit; past
+    /// them the helper stops and the solve goes on alone.
     ///
     /// # Example
     /// ```
@@ -539,32 +539,33 @@ impl Ctx<'_> {
     /// is waiting for.
     fn advance(&mut self, frame: &mut Frame) -> Result<Option<Missing>> {
         let (t, s) = (frame.t, frame.s);
+        // Beside a helper: `Some(true)` in the serial solve, `Some(false)` in the helper.
         #[cfg(feature = "rayon")]
-        let leaf = t + 2 == self.env.horizon && self.helper.is_some();
+        let serial = self.helper.as_ref().map(parallel::Link::is_serial);
         #[cfg(feature = "rayon")]
-        if let Some(serial) = self.helper.as_ref().map(parallel::Link::is_serial) {
-            if self.helper.as_ref().is_some_and(parallel::Link::stale) {
+        match serial {
+            Some(false) if self.helper.as_ref().is_some_and(parallel::Link::stale) => {
                 return Err(crate::pedagogic::stalled());
             }
-            if leaf && self.take_solved(t, s, &frame.b)? {
-                return Ok(None);
-            }
-            if t + 3 == self.env.horizon && !frame.looked && serial {
-                frame.looked = true;
-                if self.commit(s, &frame.b)? {
+            Some(true) => {
+                if t + 2 == self.env.horizon && self.take_solved(t, s, &frame.b)? {
                     return Ok(None);
                 }
+                if t + 3 == self.env.horizon && !frame.looked {
+                    frame.looked = true;
+                    if self.commit(s, &frame.b)? {
+                        return Ok(None);
+                    }
+                }
             }
+            _ => {}
         }
         let evaluations = self.last.evaluations;
         let nb = match self.resume(&mut frame.run, t, s, &frame.b)? {
             Ok(nb) => nb,
             Err(missing) => return Ok(Some(missing)),
         };
-        let (runs, iterations, nonconverged) = nb.counts;
-        self.stats.fixed_point_runs += runs;
-        self.stats.fixed_point_iterations += iterations;
-        self.stats.nonconverged_runs += nonconverged;
+        self.add_counts(nb.counts);
         let fp = &nb.fixed_point;
         crate::error::check_finite(
             "a node value of the exact solver",
@@ -573,7 +574,10 @@ impl Ctx<'_> {
         )?;
         let evaluations = self.last.evaluations - evaluations;
         #[cfg(feature = "rayon")]
-        if leaf && let Some(link) = self.helper.as_ref().filter(|link| !link.is_serial()) {
+        if serial == Some(false)
+            && t + 2 == self.env.horizon
+            && let Some(link) = &self.helper
+        {
             // The helper shares its beliefs of turn H − 2 (the serial solve's reach the
             // helper's memo with its other entries).
             link.board.leaves.put(s, &frame.b, fp.value.as_slice(), nb.counts, evaluations);
@@ -624,7 +628,11 @@ impl Ctx<'_> {
                 let _stop = parallel::StopOnDrop(&board);
                 // The helper's results are checked by bits before use; should it fail to
                 // start or fail in any way, the serial solve goes on alone.
-                let help = std::panic::AssertUnwindSafe(|| parallel::help(env, &board));
+                let help = std::panic::AssertUnwindSafe(|| {
+                    // The helper's end stops the posts too.
+                    let _stop = parallel::StopOnDrop(&board);
+                    parallel::help(env, &board);
+                });
                 let helper = std::thread::Builder::new()
                     .name("cirl-exact-helper".to_string())
                     .spawn_scoped(scope, || std::panic::catch_unwind(help));
@@ -649,9 +657,7 @@ impl Ctx<'_> {
     #[cfg(feature = "rayon")]
     fn take_solved(&mut self, t: usize, s: usize, b: &[f64]) -> Result<bool> {
         let Some(leaf) = self.helper.as_ref().and_then(|link| link.board.leaves.get(s, b)) else { return Ok(false) };
-        if self.helper.as_ref().is_some_and(parallel::Link::is_serial) {
-            self.helped.0 += 1;
-        }
+        self.helped.0 += 1;
         self.count_leaf(t, s, b, leaf.counts, leaf.evaluations)?;
         self.store(t, s, b, &leaf.value, (leaf.counts, leaf.evaluations))?;
         Ok(true)
@@ -678,12 +684,17 @@ impl Ctx<'_> {
 
     /// The fixed-point counts and the work of a backup at state `s` solved elsewhere.
     #[cfg(feature = "rayon")]
-    fn count(&mut self, s: usize, (runs, iterations, nonconverged): Counts) -> Result<()> {
-        self.work.add(iterations.max(self.env.tables.nr(s)) as u64)?;
+    fn count(&mut self, s: usize, counts: Counts) -> Result<()> {
+        self.work.add(counts.1.max(self.env.tables.nr(s)) as u64)?;
+        self.add_counts(counts);
+        Ok(())
+    }
+
+    /// Adds a backup's `(runs, iterations, non-converged runs)` to the statistics.
+    fn add_counts(&mut self, (runs, iterations, nonconverged): Counts) {
         self.stats.fixed_point_runs += runs;
         self.stats.fixed_point_iterations += iterations;
         self.stats.nonconverged_runs += nonconverged;
-        Ok(())
     }
 
     /// Takes the helper's solution of the node `(H − 3, s, b)` if it has one whose reads

@@ -57,6 +57,9 @@ pub(super) fn worthwhile(horizon: usize) -> bool {
 /// A node's state and belief (its turn is known from the context).
 type Place = (usize, Vec<f64>);
 
+/// The most nodes the helper lists ahead at a time (a wide game's lists would be long).
+const MAX_LISTED: usize = 1 << 14;
+
 /// The most entries the serial solve keeps for the helper between two posts.
 const MAX_UNSENT: usize = 1 << 16;
 
@@ -174,6 +177,14 @@ pub(super) struct Solution {
 }
 
 impl Solution {
+    /// The bytes it takes, counted high (on the helper's memory budget: the helper does not
+    /// give them back when it drops solutions).
+    fn bytes(&self) -> u64 {
+        let made = self.entries.len() + self.read.len();
+        let floats = self.belief.len() + made * 2 * self.belief.len();
+        (size_of::<Self>() + made * size_of::<Made>() + floats * size_of::<f64>() + 64) as u64
+    }
+
     /// Whether the serial solve, with `memo`, would compute exactly this solution, and if
     /// so which of the beliefs of turn `H − 2` before the node it would store: those the
     /// memo does not have. The solution holds if every entry it read from the helper's
@@ -270,7 +281,8 @@ impl Board {
     }
 }
 
-/// Stops the helper when dropped: when the serial solve ends, however it ends.
+/// Stops the helper when dropped: when the serial solve ends, or the helper does, however
+/// either ends.
 pub(super) struct StopOnDrop<'a>(pub(super) &'a Board);
 
 impl Drop for StopOnDrop<'_> {
@@ -298,6 +310,10 @@ impl Link {
     /// Posts `(s, b)`, a node of turn `H − 4` (or `H − 5`, `upper`) the solve starts, with
     /// the entries stored since the last post.
     pub(super) fn post(&mut self, s: usize, b: &[f64], upper: bool) {
+        // The helper has stopped (it ran out of a budget, or failed): nothing to send.
+        if self.board.stop.load(Ordering::Relaxed) {
+            return;
+        }
         let mut posted = self.board.lock();
         let p = &mut *posted;
         let (node, belief) =
@@ -376,12 +392,13 @@ pub(super) fn help(env: Env<'_>, board: &Arc<Board>) {
                 }
                 ahead.clear();
                 next_ahead = 0;
-                for (g, gb) in missing(&env, &mut ctx, h - 5, s, &sent.upper_belief) {
-                    ahead.extend(missing(&env, &mut ctx, h - 4, g, &gb));
+                for (g, gb) in missing(&env, &mut ctx, h - 5, s, &sent.upper_belief, MAX_LISTED) {
+                    let room = MAX_LISTED - ahead.len();
+                    ahead.extend(missing(&env, &mut ctx, h - 4, g, &gb, room));
                 }
             }
             if let Some(s) = sent.node.take() {
-                current = missing(&env, &mut ctx, h - 4, s, &sent.node_belief);
+                current = missing(&env, &mut ctx, h - 4, s, &sent.node_belief, MAX_LISTED);
             }
         }
         // The current node's list from its end, then the nodes ahead in order.
@@ -418,6 +435,9 @@ pub(super) fn help(env: Env<'_>, board: &Arc<Board>) {
             continue;
         }
         let solution = Solution { state: sn, belief: post, entries, read };
+        if ctx.memory.add(solution.bytes()).is_err() {
+            return;
+        }
         board.solved().solutions.entry(hash).or_default().push(solution);
     }
 }
@@ -471,16 +491,22 @@ fn receive(ctx: &mut Ctx<'_>, board: &Board, sent: &mut Posted) -> Option<()> {
 }
 
 /// The nodes of turn `t + 1` that the first evaluation of `Q` of every start of every
-/// robot action at `(t, s, b)` reads, once per key, in the serial solve's order, without
-/// those in the helper's memo.
-fn missing(env: &Env<'_>, ctx: &mut Ctx<'_>, t: usize, s: usize, b: &[f64]) -> Vec<Place> {
+/// robot action at `(t, s, b)` reads, once per key (the first belief of each), in the
+/// serial solve's order, without those in the helper's memo; at most `room` of them.
+fn missing(env: &Env<'_>, ctx: &mut Ctx<'_>, t: usize, s: usize, b: &[f64], room: usize) -> Vec<Place> {
     let mut nodes: Vec<Place> = Vec::new();
+    // The keys listed so far, in a memo of their own (no values).
+    let mut listed = ValueMemo::new(b.len());
+    let none = vec![0.0; b.len()];
     first_reads(env, t, s, b, |sn, post| {
-        if !nodes.iter().any(|(m, c)| *m == sn && crate::solver::memo::same_key(c, post)) {
+        if nodes.len() < room
+            && ctx.values.find(t + 1, sn, post).is_none()
+            && listed.find(t + 1, sn, post).is_none()
+            && listed.insert(t + 1, sn, post, &none).is_ok()
+        {
             nodes.push((sn, post.to_vec()));
         }
     });
-    nodes.retain(|(sn, post)| ctx.values.find(t + 1, *sn, post).is_none());
     nodes
 }
 
