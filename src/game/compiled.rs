@@ -1,17 +1,16 @@
 //! Validation and compilation of a user's [`CirlGame`] into [`Tables`], and the typed
 //! views that map ids back to the user's types.
 
-use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 use std::fmt;
 use std::sync::Arc;
 
 use nalgebra::DVector;
 
+use super::build::{Builder, Labels};
 use super::episode::{Episode, EpisodeStep, Trajectory};
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::error::{Error, Result};
-use crate::limits::{Limits, bytes};
+use crate::limits::Limits;
 use crate::prob;
 
 /// Options of [`CompiledGame::with_options`]: a state limit, and the memory and work
@@ -71,24 +70,6 @@ impl CompileOptions {
     pub fn max_states(&self) -> usize {
         self.max_states
     }
-}
-
-/// Supports up to this long merge repeated successors by a linear scan; longer ones use a
-/// hash map, so that merging is linear in the support.
-const LINEAR_MERGE: usize = 32;
-
-/// A byte estimate as a count for a [`crate::limits::Meter`] (saturating).
-fn to_u64(x: f64) -> u64 {
-    if x >= u64::MAX as f64 { u64::MAX } else { x as u64 }
-}
-
-/// The user's labels: what the typed views map ids back to.
-struct Labels<G: CirlGame> {
-    states: Vec<G::State>,
-    index: HashMap<G::State, StateId>,
-    objectives: Vec<G::Objective>,
-    human_actions: Vec<Vec<G::HumanAction>>,
-    robot_actions: Vec<Vec<G::RobotAction>>,
 }
 
 /// A validated game: the dense [`Tables`] the solvers run on, and the user's labels.
@@ -228,163 +209,14 @@ impl<G: CirlGame> CompiledGame<G> {
         cut: Option<usize>,
         options: CompileOptions,
     ) -> Result<Self> {
-        let discount = game.discount();
-        prob::check_discount_horizon(discount, horizon)?;
-
-        let objectives = game.objectives();
-        if objectives.is_empty() {
-            return Err(Error::EmptySet { what: "objectives", context: None });
-        }
-        check_distinct("objective", &objectives)?;
-        let nt = objectives.len();
-
-        let mut states = vec![s0.clone()];
-        // Each state's breadth-first depth from `s0`: its first discovery is its shallowest.
-        let mut depth = vec![0usize];
-        let mut index = HashMap::from([(s0, StateId::new(0))]);
-        let mut terminal = Vec::new();
-        let mut human_actions = Vec::new();
-        let mut robot_actions = Vec::new();
-        let mut n_human = Vec::new();
-        let mut n_robot = Vec::new();
-        let mut pair_offset = vec![0usize];
-        let mut rewards = Vec::new();
-        let mut trans_offset = vec![0usize];
-        let mut trans_next: Vec<StateId> = Vec::new();
-        let mut trans_prob = Vec::new();
-
-        // Bytes of the tables and labels, counted before each block is stored.
-        let mut memory = options.limits.memory_meter("bytes of the compiled tables");
-        let state_bytes = 2.0 * bytes::<G::State>(1.0) + 64.0;
-        memory.add(to_u64(bytes::<G::Objective>(nt as f64) + state_bytes))?;
-        // Positions of the successors of one (s, a_H, a_R) seen so far, for supports too
-        // long for a linear scan.
-        let mut seen: HashMap<StateId, usize> = HashMap::new();
-
+        let mut build = Builder::new(game, s0, horizon, options.max_states, options.limits)?;
         let mut i = 0;
-        while i < states.len() {
-            let s = states[i].clone();
-            let ctx = || format!("state {s:?}");
-            let is_terminal = cut.is_some_and(|d| depth[i] >= d) || game.is_terminal(&s);
-            let (hs, rs) = if is_terminal {
-                (Vec::new(), Vec::new())
-            } else {
-                let hs = game.human_actions(&s);
-                let rs = game.robot_actions(&s);
-                if hs.is_empty() {
-                    return Err(Error::EmptySet { what: "human actions", context: Some(ctx()) });
-                }
-                if rs.is_empty() {
-                    return Err(Error::EmptySet { what: "robot actions", context: Some(ctx()) });
-                }
-                check_distinct("human action", &hs)?;
-                check_distinct("robot action", &rs)?;
-                (hs, rs)
-            };
-            // This state's rewards (|A_R|·|A_H|·|Θ| entries), offsets and labels, before
-            // any of them is computed.
-            let (nh_f, nr_f) = (hs.len() as f64, rs.len() as f64);
-            memory.add(to_u64(
-                bytes::<f64>(nr_f * nh_f * nt as f64)
-                    + bytes::<usize>(nr_f * nh_f)
-                    + bytes::<G::HumanAction>(nh_f)
-                    + bytes::<G::RobotAction>(nr_f)
-                    + state_bytes,
-            ))?;
-            for ar in &rs {
-                // The reward block of (s, a_R): |A_H| × |Θ|, column-major (θ·|A_H| + h).
-                let base = rewards.len();
-                rewards.resize(base + hs.len() * nt, 0.0);
-                for (h, ah) in hs.iter().enumerate() {
-                    for (th, theta) in objectives.iter().enumerate() {
-                        let value = game.reward(&s, ah, ar, theta);
-                        if !value.is_finite() {
-                            return Err(Error::NonFiniteReward {
-                                state: format!("{s:?}"),
-                                human_action: format!("{ah:?}"),
-                                robot_action: format!("{ar:?}"),
-                                objective: format!("{theta:?}"),
-                                value,
-                            });
-                        }
-                        rewards[base + th * hs.len() + h] = value;
-                    }
-                }
-                for ah in &hs {
-                    let support = game.transition(&s, ah, ar);
-                    let tctx = || format!("state {s:?}, human {ah:?}, robot {ar:?}");
-                    let probs: Vec<f64> = support.iter().map(|(_, p)| *p).collect();
-                    prob::check_distribution("transition", Some(&tctx), &probs)?;
-                    let start = trans_next.len();
-                    let long = support.len() > LINEAR_MERGE;
-                    seen.clear();
-                    for (next, p) in support {
-                        if p == 0.0 {
-                            continue;
-                        }
-                        let j = match index.entry(next) {
-                            Entry::Occupied(e) => *e.get(),
-                            Entry::Vacant(e) => {
-                                if states.len() >= options.max_states {
-                                    return Err(Error::TooManyStates { limit: options.max_states });
-                                }
-                                let id = StateId::new(states.len());
-                                states.push(e.key().clone());
-                                depth.push(depth[i] + 1);
-                                e.insert(id);
-                                id
-                            }
-                        };
-                        // Repeated successors are summed, in the order of first appearance.
-                        let found = if long {
-                            seen.get(&j).copied()
-                        } else {
-                            trans_next[start..].iter().position(|&k| k == j).map(|k| start + k)
-                        };
-                        match found {
-                            Some(k) => trans_prob[k] += p,
-                            None => {
-                                memory.add(to_u64(bytes::<(StateId, f64)>(1.0)))?;
-                                if long {
-                                    seen.insert(j, trans_next.len());
-                                }
-                                trans_next.push(j);
-                                trans_prob.push(p);
-                            }
-                        }
-                    }
-                    trans_offset.push(trans_next.len());
-                }
-            }
-            terminal.push(is_terminal);
-            n_human.push(hs.len());
-            n_robot.push(rs.len());
-            pair_offset.push(pair_offset[i] + hs.len() * rs.len());
-            human_actions.push(hs);
-            robot_actions.push(rs);
+        while i < build.len() {
+            let at_cut = cut.is_some_and(|d| build.depth[i] >= d);
+            build.expand(game, i, at_cut)?;
             i += 1;
         }
-
-        let mut tables = Tables {
-            num_objectives: nt,
-            terminal,
-            n_human,
-            n_robot,
-            pair_offset,
-            rewards,
-            trans_offset,
-            trans_next,
-            trans_prob,
-            initial: StateId::new(0),
-            prior: DVector::zeros(0),
-            discount,
-            horizon,
-            fingerprint: 0,
-            limits: options.limits,
-        };
-        tables.set_prior(game.prior())?;
-        tables.fingerprint = tables.compute_fingerprint();
-        let labels = Labels { states, index, objectives, human_actions, robot_actions };
+        let (tables, labels) = build.finish(game)?;
         Ok(Self { tables: Arc::new(tables), labels: Arc::new(labels) })
     }
 
@@ -589,15 +421,6 @@ impl<G: CirlGame> CompiledGame<G> {
             probability: trajectory.probability,
         })
     }
-}
-
-fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
-    for (i, a) in items.iter().enumerate() {
-        if items[..i].contains(a) {
-            return Err(Error::DuplicateLabel { what, label: format!("{a:?}") });
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -4,14 +4,17 @@
 //! A finite CIRL game is ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ plus a horizon (paper §2.1).
 //! Each turn the robot acts first; the human observes `a_R` and then acts.
 
+mod build;
 mod compiled;
 mod episode;
+mod generative;
 mod ids;
 mod tables;
 mod tabular;
 
 pub use compiled::{CompileOptions, CompiledGame};
 pub use episode::{Episode, EpisodeStep, Step, Trajectory};
+pub use generative::GenerativeGame;
 pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, StateId};
 pub use tables::Tables;
 #[cfg(feature = "serde")]
