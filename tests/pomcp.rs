@@ -12,7 +12,7 @@ use cirl::human::{HumanKind, HumanModel};
 use cirl::nalgebra::DVector;
 use cirl::prelude::{Solution, Solver};
 use cirl::solver::{Budget, ExactSolver, Pomcp, Progress, Rollout, Status};
-use common::{human, pedagogic, tables};
+use common::{human, pedagogic, search_bits, tables};
 
 /// How far a search's estimate may lie from the exact value.
 #[derive(Clone, Copy)]
@@ -128,21 +128,6 @@ fn bad_input_is_a_typed_error() {
     assert!(matches!(p.search(&t, 2, s0, t.prior()), Err(Error::OutsideStateSpace { .. })));
     let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap();
     assert!(matches!(p.search(&t, 0, ruined, t.prior()), Err(Error::OutsideStateSpace { .. })));
-}
-
-/// Everything a search reports, in bits (as text, to compare).
-fn search_bits(s: &cirl::solver::Search) -> String {
-    format!(
-        "{:?}",
-        (
-            s.robot_action.index(),
-            s.value.to_bits(),
-            s.std_error.map(f64::to_bits),
-            s.actions.iter().map(|a| (a.visits, a.mean.map(f64::to_bits))).collect::<Vec<_>>(),
-            s.tree_nodes,
-            s.values_by_objective().iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
-        )
-    )
 }
 
 #[test]

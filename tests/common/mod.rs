@@ -136,3 +136,22 @@ pub fn human(kind: HumanKind, beta: f64) -> HumanModel {
 pub fn tables<G: CirlGame>(game: &G) -> Arc<Tables> {
     Arc::clone(CompiledGame::new(game).unwrap().tables())
 }
+
+/// Everything a search reports, in bits (as text, to compare): the action, the root's
+/// statistics, the tree's size, the values by objective and the simulated human's
+/// frequencies at the chosen action. No state ids: searches on games whose states are
+/// numbered differently compare too.
+pub fn search_bits(s: &cirl::solver::Search) -> String {
+    format!(
+        "{:?}",
+        (
+            s.robot_action.index(),
+            s.value.to_bits(),
+            s.std_error.map(f64::to_bits),
+            s.actions.iter().map(|a| (a.visits, a.mean.map(f64::to_bits))).collect::<Vec<_>>(),
+            s.tree_nodes,
+            s.values_by_objective().iter().map(|v| v.map(f64::to_bits)).collect::<Vec<_>>(),
+            s.human_frequencies().iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        )
+    )
+}

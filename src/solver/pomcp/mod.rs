@@ -12,6 +12,7 @@ mod tree;
 
 pub use robot::PomcpRobot;
 pub use rollout::{Rollout, RolloutFn};
+use search::Model;
 pub use search::Search;
 pub use tree::ActionValue;
 
@@ -20,7 +21,7 @@ use std::time::Duration;
 use nalgebra::DVector;
 
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, StateId, Tables};
+use crate::game::{CirlGame, CompiledGame, GenerativeGame, StateId, Tables};
 use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
 use crate::solver::Observer;
@@ -353,17 +354,110 @@ impl Pomcp {
         self.run(tables, literal, (t, s), b, None, observer)
     }
 
+    /// Searches from `state` at turn `t` with belief `b` on a game discovered as the search
+    /// reaches it ([`GenerativeGame`]): each state the simulations stand on is read from
+    /// the user's game, checked and cached the first time, and nothing else is. The
+    /// search is the one [`search`](Self::search) runs on the compiled game from the same
+    /// point, simulation for simulation, up to the renaming of the states
+    /// (`tests/generative.rs`); its [`StateId`]s and action ids are the generative game's,
+    /// which maps them back to the user's types.
+    ///
+    /// The planner must not need the literal human's table
+    /// ([`needs_literal`](Self::needs_literal)): its `Q_lit(t, s)` depends on every state
+    /// play from `(t, s)` can reach before the horizon, which is what a generative search
+    /// avoids reading. So the simulated human is Boltzmann or rational, the rollout is
+    /// [`Rollout::None`], [`Rollout::Uniform`] or a custom one, and the literal prior is
+    /// off (`with_literal_prior(0.0)`). For a search with the literal table on a game too
+    /// large to compile, compile the part below the root with
+    /// [`CompiledGame::local`](crate::game::CompiledGame::local).
+    ///
+    /// A game without a horizon is searched to [`with_max_depth`](Self::with_max_depth),
+    /// or to the depth where `γ^d < 10^-3`, however many states that reaches.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] for a planner that needs the literal table; the errors of
+    /// [`search`](Self::search) for the root and the belief; the expansion errors of
+    /// [`GenerativeGame`] for any state the search reaches (an invalid transition or
+    /// reward, [`Error::TooManyStates`], the cache's memory budget), which end the search.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::game::GenerativeGame;
+    /// use cirl::solver::{Budget, Pomcp, Rollout};
+    /// // 8 ingredients, up to 20 of each: about 3.8·10^10 states.
+    /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
+    /// let mut game = GenerativeGame::new(&big)?;
+    /// let pomcp = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
+    ///     .with_rollout(Rollout::Uniform)
+    ///     .with_literal_prior(0.0)?
+    ///     .with_budget(Budget::Simulations(2000))?;
+    /// let (s0, b0) = (big.initial_state(), game.prior().clone());
+    /// let search = pomcp.search_generative(&mut game, 0, &s0, &b0)?;
+    /// let root = game.state_id(&s0).unwrap();
+    /// println!("{:?}", game.robot_action(root, search.robot_action)?); // the user's action type
+    /// assert_eq!(search.simulations, 2000);
+    /// println!("{} states read, {} expanded", game.num_states(), game.num_expanded());
+    /// assert!(game.num_expanded() <= 46); // the root and the 45 states of turn 1 at most
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn search_generative<G: CirlGame>(
+        &self,
+        game: &mut GenerativeGame<'_, G>,
+        t: usize,
+        state: &G::State,
+        b: &DVector<f64>,
+    ) -> Result<Search> {
+        self.search_generative_observed(game, t, state, b, &mut ())
+    }
+
+    /// [`search_generative`](Self::search_generative), reporting progress every
+    /// `progress_interval` simulations and at the end.
+    ///
+    /// # Errors
+    /// As [`search_generative`](Self::search_generative).
+    pub fn search_generative_observed<G: CirlGame>(
+        &self,
+        game: &mut GenerativeGame<'_, G>,
+        t: usize,
+        state: &G::State,
+        b: &DVector<f64>,
+        observer: &mut dyn Observer,
+    ) -> Result<Search> {
+        if self.needs_literal() {
+            return Err(Error::Unsupported {
+                what: "a generative POMCP search that needs the literal human's table",
+                reason: format!(
+                    "the literal human, rollout or prior reads Q_lit, which depends on every state below the root; \
+                     use a Boltzmann or rational human, Rollout::Uniform, None or Custom, and with_literal_prior(0.0), \
+                     or CompiledGame::local (this planner: {:?} human, {:?} rollout, literal prior {})",
+                    self.human.kind(),
+                    self.rollout,
+                    self.prior_visits
+                ),
+            });
+        }
+        let s = game.discover(state)?;
+        // The root's turn, state and belief (its terminal flag is known on discovery), before
+        // it is read from the game.
+        let tables = game.tables();
+        tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
+        game.expand(s)?;
+        self.run(game, None, (t, s), b, None, observer)
+    }
+
     /// The search itself from the root `(t, s)` with belief `b`, with the literal table (if
     /// the planner needs one) checked, from a kept tree rooted there if there is one.
-    pub(crate) fn run(
+    pub(crate) fn run<M: Model>(
         &self,
-        tables: &Tables,
+        model: M,
         literal: Option<LiteralSource<'_>>,
         (t, s): (usize, StateId),
         b: &DVector<f64>,
         tree: Option<search::Tree>,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
+        let tables = model.tables();
         let depth_limit = match (tables.horizon(), self.max_depth) {
             (Some(h), _) => h - t,
             (None, Some(d)) => d,
@@ -372,7 +466,7 @@ impl Pomcp {
                 if g <= 0.0 { 1 } else { ((1e-3f64).ln() / g.ln()).ceil().clamp(1.0, 10_000.0) as usize }
             }
         };
-        let run = search::Run::new(self, tables, literal, depth_limit, b.as_slice());
+        let run = search::Run::new(self, model, literal, depth_limit, b.as_slice());
         match tree {
             Some(tree) => run.with_tree(tree)?.run(t, s.index(), observer),
             None => run.run(t, s.index(), observer),

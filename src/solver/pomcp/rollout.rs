@@ -6,7 +6,7 @@ use std::sync::Arc;
 use nalgebra::DVectorView;
 use rand::RngExt;
 
-use super::search::Run;
+use super::search::{Model, Run};
 use crate::error::Result;
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
 use crate::{prob, robot};
@@ -67,20 +67,21 @@ impl fmt::Debug for Rollout {
 }
 
 /// The rollout from `(t, s)` at depth `depth` for objective θ.
-pub(super) fn rollout<'a>(
-    run: &mut Run<'a>,
+pub(super) fn rollout<'a, M: Model>(
+    run: &mut Run<'a, M>,
     mut t: usize,
     mut s: usize,
     theta: usize,
     mut depth: usize,
 ) -> Result<f64> {
-    let tables = run.tables;
     let (mut total, mut discount) = (0.0, 1.0);
-    while depth < run.depth_limit && !tables.terminal_at(s) {
+    while depth < run.depth_limit && !run.model.tables().terminal_at(s) {
         if matches!(run.cfg.rollout, Rollout::None) {
             return Ok(0.0);
         }
         run.work.add(1)?;
+        run.model.expand(s)?;
+        let tables = run.model.tables();
         let (nr, nh) = (tables.nr(s), tables.nh(s));
         let (r, h) = match &run.cfg.rollout {
             Rollout::None => return Ok(0.0),

@@ -10,7 +10,7 @@ use super::rollout::rollout;
 use super::tree::{ActionNode, ActionValue, BeliefNode, action_value, best_action, ucb};
 use super::{Budget, Pomcp};
 use crate::error::{Error, Result};
-use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
+use crate::game::{CirlGame, GenerativeGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::literal::LiteralSource;
 use crate::human::rules::{self, ChoiceContext};
 use crate::human::{HumanKind, table};
@@ -217,10 +217,39 @@ impl Search {
     }
 }
 
+/// What a search reads the game from: compiled [`Tables`], or a [`GenerativeGame`] that
+/// reads each state from the user's game the first time the search stands on it.
+pub(crate) trait Model {
+    /// The tables: every state the search has expanded is in them.
+    fn tables(&self) -> &Tables;
+    /// Makes the actions, rewards and transitions of state `s` available (a no-op on
+    /// compiled tables).
+    fn expand(&mut self, s: usize) -> Result<()>;
+}
+
+impl Model for &Tables {
+    fn tables(&self) -> &Tables {
+        self
+    }
+    #[inline]
+    fn expand(&mut self, _: usize) -> Result<()> {
+        Ok(())
+    }
+}
+
+impl<G: CirlGame> Model for &mut GenerativeGame<'_, G> {
+    fn tables(&self) -> &Tables {
+        GenerativeGame::tables(self)
+    }
+    fn expand(&mut self, s: usize) -> Result<()> {
+        self.expand_index(s)
+    }
+}
+
 /// One search in progress.
-pub(super) struct Run<'a> {
+pub(super) struct Run<'a, M: Model> {
     pub(super) cfg: &'a Pomcp,
-    pub(super) tables: &'a Tables,
+    pub(super) model: M,
     pub(super) literal: Option<LiteralSource<'a>>,
     pub(super) rng: Pcg64,
     pub(super) beliefs: Vec<BeliefNode>,
@@ -325,17 +354,20 @@ fn action_node_bytes(nh: usize, nt: usize) -> u64 {
     (std::mem::size_of::<ActionNode>() + nt * nh * (16 + 24) + nt * 8 + 7 * 24 + 64) as u64
 }
 
-impl<'a> Run<'a> {
+impl<'a, M: Model> Run<'a, M> {
     pub(super) fn new(
         cfg: &'a Pomcp,
-        tables: &'a Tables,
+        model: M,
         literal: Option<LiteralSource<'a>>,
         depth_limit: usize,
         root_belief: &'a [f64],
     ) -> Self {
+        let limits = model.tables().limits();
+        let (memory, work) =
+            (limits.memory_meter("bytes of the POMCP search tree"), limits.work_meter("POMCP simulation steps"));
         Self {
             cfg,
-            tables,
+            model,
             literal,
             rng: Pcg64::seed_from_u64(cfg.seed),
             beliefs: Vec::new(),
@@ -349,8 +381,8 @@ impl<'a> Run<'a> {
             n0_int: integer_visits(cfg.prior_visits),
             scores: Vec::new(),
             pi: Vec::new(),
-            memory: tables.limits().memory_meter("bytes of the POMCP search tree"),
-            work: tables.limits().work_meter("POMCP simulation steps"),
+            memory,
+            work,
             path: Vec::new(),
         }
     }
@@ -359,7 +391,7 @@ impl<'a> Run<'a> {
     pub(super) fn run(mut self, t: usize, s: usize, observer: &mut dyn Observer) -> Result<Search> {
         if let Budget::Simulations(n) = self.cfg.budget {
             // Every simulation takes at least one step.
-            self.tables.limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
+            self.model.tables().limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
         }
         match self.beliefs.first() {
             // A kept tree ([`Run::with_tree`]) must be rooted here.
@@ -371,7 +403,9 @@ impl<'a> Run<'a> {
             }
             Some(_) => {}
             None => {
-                self.memory.add(belief_node_bytes(self.tables.nr(s), self.tables.num_objectives()))?;
+                self.model.expand(s)?;
+                let tables = self.model.tables();
+                self.memory.add(belief_node_bytes(tables.nr(s), tables.num_objectives()))?;
                 let root = self.new_belief_node(t, s)?;
                 self.push_belief(root);
             }
@@ -425,7 +459,7 @@ impl<'a> Run<'a> {
             actions,
             simulations: sims,
             tree_nodes,
-            nt: self.tables.num_objectives(),
+            nt: self.model.tables().num_objectives(),
             beliefs: self.beliefs,
             action_nodes: self.actions,
             termination: Termination {
@@ -439,7 +473,7 @@ impl<'a> Run<'a> {
     }
 
     fn new_belief_node(&self, t: usize, s: usize) -> Result<BeliefNode> {
-        let tables = self.tables;
+        let tables = self.model.tables();
         let (nr, nt) = (tables.nr(s), tables.num_objectives());
         let prior = self.literal_prior(t, s)?;
         Ok(BeliefNode {
@@ -460,7 +494,8 @@ impl<'a> Run<'a> {
     /// The literal prior mean of each robot action at `(t, s)` under the root belief,
     /// `Σ_θ b(θ)·Σ_aH π_lit·Q_lit` (zeros without the prior).
     fn literal_prior(&self, t: usize, s: usize) -> Result<Vec<f64>> {
-        let (nr, nh, nt) = (self.tables.nr(s), self.tables.nh(s), self.tables.num_objectives());
+        let tables = self.model.tables();
+        let (nr, nh, nt) = (tables.nr(s), tables.nh(s), tables.num_objectives());
         match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
             Some(lit) => (0..nr)
                 .map(|r| {
@@ -481,17 +516,17 @@ impl<'a> Run<'a> {
     /// [`Error::BudgetExceeded`] if the tree passes the memory budget; the literal
     /// table's errors.
     pub(super) fn with_tree(mut self, tree: Tree) -> Result<Self> {
-        let (tables, nt) = (self.tables, self.tables.num_objectives());
+        let nt = self.model.tables().num_objectives();
         let Tree { mut beliefs, actions } = tree;
         for node in &mut beliefs {
-            self.memory.add(belief_node_bytes(tables.nr(node.state), nt))?;
+            self.memory.add(belief_node_bytes(self.model.tables().nr(node.state), nt))?;
             node.prior = self.literal_prior(node.turn, node.state)?;
         }
         self.human_arms = vec![HumanArms::default(); actions.len()];
         for node in &beliefs {
             for (a, an) in node.action.iter().enumerate() {
                 let Some(an) = *an else { continue };
-                self.memory.add(action_node_bytes(tables.nh(node.state), nt))?;
+                self.memory.add(action_node_bytes(self.model.tables().nh(node.state), nt))?;
                 self.human_arms[an] = self.human_arms_at(node.turn, node.state, a, &actions[an])?;
             }
         }
@@ -562,19 +597,18 @@ impl<'a> Run<'a> {
     /// the simulated human, a new leaf and its rollout, then the discounted returns
     /// backed up along the path. A loop over the path, not a recursion: any depth fits.
     fn simulate(&mut self, theta: usize) -> Result<()> {
-        let tables = self.tables;
-        let nt = tables.num_objectives();
+        let nt = self.model.tables().num_objectives();
         let (c, n0) = (self.cfg.exploration, self.cfg.prior_visits);
         self.path.clear();
         let (mut id, mut depth) = (0, 0);
         let leaf = loop {
             let (t, s) = (self.beliefs[id].turn, self.beliefs[id].state);
             self.beliefs[id].particles[theta] += 1;
-            if tables.terminal_at(s) || depth >= self.depth_limit {
+            if self.model.tables().terminal_at(s) || depth >= self.depth_limit {
                 break 0.0;
             }
             self.work.add(1)?;
-            let (nr, nh) = (tables.nr(s), tables.nh(s));
+            let (nr, nh) = (self.model.tables().nr(s), self.model.tables().nh(s));
             let ln = self.ln(self.beliefs[id].visits, nr)?;
             let arms = &self.robot_arms[id];
             let a = ucb(&arms.visits, &arms.mean, ln, c, &mut self.scores);
@@ -592,6 +626,7 @@ impl<'a> Run<'a> {
                 }
             };
             let h = self.human_choice(an, theta, t, s, a, nh)?;
+            let tables = self.model.tables();
             let (next, probs) = tables.trans(s, a, h);
             let k = prob::sample_slice(probs, &mut self.rng);
             let sn = next[k].index();
@@ -606,7 +641,8 @@ impl<'a> Run<'a> {
                     depth += 1;
                 }
                 None => {
-                    self.memory.add(belief_node_bytes(tables.nr(sn), nt))?;
+                    self.model.expand(sn)?;
+                    self.memory.add(belief_node_bytes(self.model.tables().nr(sn), nt))?;
                     let child = self.new_belief_node(t + 1, sn)?;
                     self.push_belief(child);
                     let cid = self.beliefs.len() - 1;
@@ -618,7 +654,7 @@ impl<'a> Run<'a> {
         };
         // ret = r + γ·(the return below), from the leaf up.
         let mut future = leaf;
-        let gamma = tables.discount();
+        let gamma = self.model.tables().discount();
         for &Step { id, a, an, h, nh, reward } in self.path.iter().rev() {
             let ret = reward + gamma * future;
             let node = &mut self.beliefs[id];
@@ -703,7 +739,7 @@ mod tests {
         let b = tables.prior().as_slice().to_vec();
         for n0 in [0.0, 1.0, 3.0, 0.5, 2.25] {
             let cfg = Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(n0).unwrap();
-            let mut run = Run::new(&cfg, tables, None, 4, &b);
+            let mut run = Run::new(&cfg, &**tables, None, 4, &b);
             let mut largest = 0.0f64;
             for (count, arms) in [(0u64, 0usize), (0, 4), (1, 0), (7, 3), (1000, 6), (3, 3), (123_456, 5)] {
                 let total = count as f64 + n0 * arms as f64;

@@ -1,0 +1,327 @@
+//! POMCP on a game discovered as the search reaches it (`GenerativeGame`,
+//! `Pomcp::search_generative`): the same search as on the compiled game, up to the
+//! renaming of the states; games that cannot be compiled; and every error.
+
+mod common;
+
+use cirl::Error;
+use cirl::domains::{ChefWorld, CountChefWorld};
+use cirl::game::{
+    ActionPair, CirlGame, CompileOptions, CompiledGame, GenerativeGame, HumanActionId, RobotActionId, StateId,
+};
+use cirl::human::{HumanKind, HumanModel};
+use cirl::limits::Limits;
+use cirl::nalgebra::DVector;
+use cirl::solver::{Budget, Pomcp, Rollout, Search};
+use common::{Toy, human, pedagogic, search_bits};
+
+/// A planner that needs no literal table.
+fn planner(model: HumanModel, rollout: Rollout, seed: u64, sims: u64) -> Pomcp {
+    Pomcp::new(model)
+        .with_rollout(rollout)
+        .with_literal_prior(0.0)
+        .unwrap()
+        .with_budget(Budget::Simulations(sims))
+        .unwrap()
+        .with_seed(seed)
+}
+
+/// A custom rollout that reads only the current state's action counts: the robot's last
+/// action, and a human action drawn from the generator.
+fn custom() -> Rollout {
+    Rollout::custom(|tables, _t, s, _theta, rng| {
+        let (nr, nh) = (tables.num_robot_actions(s).unwrap(), tables.num_human_actions(s).unwrap());
+        ActionPair::new(RobotActionId::new(nr - 1), HumanActionId::new((rng.next_u64() % nh as u64) as usize))
+    })
+}
+
+/// The generative search from `(t, state, b)` equals the compiled one in every reported
+/// bit, and so do the posteriors at every child of the chosen action, matched by the
+/// user's state.
+fn same_search<G: CirlGame>(
+    p: &Pomcp,
+    whole: &CompiledGame<G>,
+    lazy: &mut GenerativeGame<'_, G>,
+    t: usize,
+    s: StateId,
+    b: &DVector<f64>,
+) {
+    let tables = whole.tables();
+    let full = p.search(tables, t, s, b).unwrap();
+    let state = whole.state(s).unwrap().clone();
+    let part = p.search_generative(lazy, t, &state, b).unwrap();
+    assert_eq!(search_bits(&full), search_bits(&part));
+    let root = lazy.state_id(&state).unwrap();
+    assert_eq!(whole.robot_action(s, full.robot_action).unwrap(), lazy.robot_action(root, part.robot_action).unwrap());
+    let mut children = 0;
+    for h in 0..tables.num_human_actions(s).unwrap() {
+        let h = HumanActionId::new(h);
+        for &next in tables.transition(s, ActionPair::new(full.robot_action, h)).unwrap().0 {
+            let renamed = lazy.state_id(whole.state(next).unwrap());
+            let found = full.posterior(h, next);
+            assert_eq!(found, renamed.and_then(|n| part.posterior(h, n)));
+            children += usize::from(found.is_some());
+        }
+    }
+    assert!(children > 0 || tables.horizon().is_some_and(|hz| hz - t == 1));
+}
+
+fn searches() -> Vec<Pomcp> {
+    let mut v = Vec::new();
+    for (i, model) in [pedagogic(5.0), pedagogic(1.0), pedagogic(f64::INFINITY), human(HumanKind::Pedagogic, 2.5)]
+        .into_iter()
+        .enumerate()
+    {
+        for (j, rollout) in [Rollout::Uniform, Rollout::None, custom()].into_iter().enumerate() {
+            v.push(planner(model.clone(), rollout, (3 * i + j) as u64, 1500));
+        }
+    }
+    v
+}
+
+#[test]
+fn a_generative_search_is_the_compiled_search_up_to_renaming() {
+    let seed = ChefWorld::paper().with_horizon(4).unwrap();
+    let toy = Toy { horizon: Some(4), ..Toy::default() };
+    let stationary_toy = Toy { horizon: None, discount: 0.9, ..Toy::default() };
+    let table1 = CountChefWorld::table1();
+    // A stationary game: searched to the depth where γ^d < 10^-3.
+    let stationary = CountChefWorld::table1().with_discount(0.9, None).unwrap();
+    for p in searches() {
+        let whole = CompiledGame::new(&seed).unwrap();
+        let mut lazy = GenerativeGame::new(&seed).unwrap();
+        let t = whole.tables();
+        same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
+        let whole = CompiledGame::new(&toy).unwrap();
+        let mut lazy = GenerativeGame::new(&toy).unwrap();
+        let b = DVector::from_vec(vec![0.2, 0.8]);
+        same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
+        let whole = CompiledGame::new(&stationary_toy).unwrap();
+        let mut lazy = GenerativeGame::new(&stationary_toy).unwrap();
+        same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
+        for game in [&table1, &stationary] {
+            let whole = CompiledGame::new(game).unwrap();
+            let mut lazy = GenerativeGame::new(game).unwrap();
+            let t = whole.tables();
+            same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
+        }
+    }
+}
+
+#[test]
+fn the_cache_carries_over_between_searches_without_changing_them() {
+    // The authors' recipes with up to 6 of each ingredient: 16,808 states in all.
+    let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
+    let w = CountChefWorld::new(5, 6, recipes, 2).unwrap().with_discount(0.95, Some(3)).unwrap();
+    let whole = CompiledGame::new(&w).unwrap();
+    let t = whole.tables();
+    assert_eq!(t.num_states(), 16_808);
+    let b = DVector::from_vec(vec![0.3, 0.7]);
+    let p = planner(pedagogic(5.0), Rollout::Uniform, 9, 3000);
+    let mut lazy = GenerativeGame::new(&w).unwrap();
+    same_search(&p, &whole, &mut lazy, 0, t.initial_state(), &b);
+    let after_root = lazy.num_expanded();
+    // Three turns reach the 462 count vectors with at most six ingredients, C(6 + 5, 5),
+    // which the local game compiles. The search stands only on states of turns 0–2, the
+    // 126 vectors with at most four, C(4 + 5, 5); the others are at most discovered.
+    let local = CompiledGame::local(&w, w.initial_state(), 0).unwrap();
+    assert_eq!(local.tables().num_states(), 462);
+    assert!(after_root <= 126, "expanded {after_root}");
+    assert!(lazy.num_states() <= 462);
+    // A search from a state of turn 1, on the same cache and on a fresh one: the same.
+    let pair = ActionPair::new(RobotActionId::new(2), HumanActionId::new(3));
+    let s1 = t.transition(t.initial_state(), pair).unwrap().0[0];
+    same_search(&p, &whole, &mut lazy, 1, s1, &b);
+    assert!(lazy.num_expanded() >= after_root);
+    let mut fresh = GenerativeGame::new(&w).unwrap();
+    same_search(&p, &whole, &mut fresh, 1, s1, &b);
+    assert!(fresh.num_expanded() <= lazy.num_expanded());
+    // A state discovered by hand, not by a search, before any search reaches it.
+    let far = whole.state(StateId::new(t.num_states() - 1)).unwrap().clone();
+    let id = fresh.discover(&far).unwrap();
+    assert_eq!(fresh.state(id).unwrap(), &far);
+    assert!(!fresh.is_expanded(id).unwrap());
+    assert_eq!(fresh.robot_actions(id).unwrap().len(), 0);
+}
+
+#[test]
+fn generative_pomcp_runs_on_games_that_cannot_be_compiled() {
+    // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states.
+    let recipes = vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]];
+    let big = CountChefWorld::new(8, 20, recipes, 2).unwrap().with_discount(1.0, Some(3)).unwrap();
+    let options = CompileOptions::default().with_max_states(100_000);
+    assert_eq!(CompiledGame::with_options(&big, options).unwrap_err(), Error::TooManyStates { limit: 100_000 });
+    // Its local game from s0 at horizon 3 compiles C(6 + 8, 8) = 3,003 states, and its
+    // search is the generative one, which reads far fewer.
+    let local = CompiledGame::local(&big, big.initial_state(), 0).unwrap();
+    assert_eq!(local.tables().num_states(), 3003);
+    let mut lazy = GenerativeGame::with_options(&big, options).unwrap();
+    let p = planner(pedagogic(5.0), Rollout::Uniform, 1, 2000);
+    same_search(&p, &local, &mut lazy, 0, local.tables().initial_state(), local.tables().prior());
+    assert!(lazy.num_expanded() < 1000, "{}", lazy.num_expanded());
+
+    // A walk without end and without a horizon: state k leads to k + 1, so no state
+    // limit holds all of it.
+    let endless = Toy { endless: true, horizon: None, discount: 0.9, ..Toy::default() };
+    let options = CompileOptions::default().with_max_states(10_000);
+    assert_eq!(CompiledGame::with_options(&endless, options).unwrap_err(), Error::TooManyStates { limit: 10_000 });
+    let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
+    let b = DVector::from_vec(vec![0.5, 0.5]);
+    let s: Search = planner(pedagogic(2.0), Rollout::Uniform, 0, 500).search_generative(&mut lazy, 0, &0, &b).unwrap();
+    assert_eq!(s.simulations, 500);
+    // γ^d < 10^-3 first at d = 66: states 0..=66 are discovered, 0..=65 expanded.
+    assert_eq!((lazy.num_states(), lazy.num_expanded()), (67, 66));
+    assert_eq!(lazy.state(StateId::new(66)).unwrap(), &66);
+    let p = planner(pedagogic(2.0), Rollout::None, 0, 500).with_max_depth(5).unwrap();
+    let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
+    p.search_generative(&mut lazy, 0, &0, &b).unwrap();
+    assert!(lazy.num_expanded() <= 5, "{}", lazy.num_expanded());
+}
+
+/// The endless walk, with one kind of broken table at state 2 only: a search must reach
+/// it before the game says anything wrong.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Fault {
+    Sum,
+    NanReward,
+    NoHumanActions,
+    DuplicateRobotAction,
+    EmptySupport,
+}
+
+#[derive(Debug)]
+struct Broken(Fault);
+
+impl CirlGame for Broken {
+    type State = u32;
+    type HumanAction = usize;
+    type RobotAction = usize;
+    type Objective = usize;
+    fn initial_state(&self) -> u32 {
+        0
+    }
+    fn objectives(&self) -> Vec<usize> {
+        vec![0, 1]
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![0.5, 0.5]
+    }
+    fn human_actions(&self, s: &u32) -> Vec<usize> {
+        if *s == 2 && self.0 == Fault::NoHumanActions { vec![] } else { vec![0, 1] }
+    }
+    fn robot_actions(&self, s: &u32) -> Vec<usize> {
+        if *s == 2 && self.0 == Fault::DuplicateRobotAction { vec![0, 0] } else { vec![0, 1] }
+    }
+    fn transition(&self, s: &u32, _: &usize, _: &usize) -> Vec<(u32, f64)> {
+        match (*s, self.0) {
+            (2, Fault::Sum) => vec![(3, 0.9)],
+            (2, Fault::EmptySupport) => vec![],
+            _ => vec![(s + 1, 1.0)],
+        }
+    }
+    fn reward(&self, s: &u32, h: &usize, r: &usize, theta: &usize) -> f64 {
+        if *s == 2 && self.0 == Fault::NanReward { f64::NAN } else { f64::from(u8::from(h == theta && r == theta)) }
+    }
+    fn discount(&self) -> f64 {
+        1.0
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(6)
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let b = DVector::from_vec(vec![0.5, 0.5]);
+    let ok = planner(pedagogic(2.0), Rollout::Uniform, 0, 200);
+
+    // Broken tables, met when the search first stands on state 2 (the compile meets them
+    // too, with the same error); states 0 and 1 are fine.
+    for fault in [Fault::Sum, Fault::NanReward, Fault::NoHumanActions, Fault::DuplicateRobotAction, Fault::EmptySupport]
+    {
+        let game = Broken(fault);
+        let compiled = CompiledGame::new(&game).err().unwrap();
+        let mut lazy = GenerativeGame::new(&game).unwrap();
+        lazy.expand(StateId::new(0)).unwrap();
+        lazy.expand(StateId::new(1)).unwrap();
+        let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+        assert_eq!(format!("{e:?}"), format!("{compiled:?}")); // NaN ≠ NaN: compared as text
+        match fault {
+            Fault::Sum => assert!(matches!(e, Error::NotADistribution { .. }), "{e}"),
+            Fault::NanReward => assert!(matches!(e, Error::NonFiniteReward { .. }), "{e}"),
+            Fault::NoHumanActions => assert!(matches!(e, Error::EmptySet { what: "human actions", .. }), "{e}"),
+            Fault::DuplicateRobotAction => assert!(matches!(e, Error::DuplicateLabel { .. }), "{e}"),
+            Fault::EmptySupport => assert!(matches!(e, Error::EmptySet { .. }), "{e}"),
+        }
+        // A search that never reaches state 2 succeeds.
+        let short = planner(pedagogic(2.0), Rollout::None, 0, 200);
+        let mut lazy = GenerativeGame::new(&game).unwrap();
+        assert!(short.search_generative(&mut lazy, 5, &0, &b).is_ok(), "{fault:?}");
+    }
+
+    // The game's own settings, at construction.
+    let bad = |toy: Toy| GenerativeGame::new(&toy).unwrap_err();
+    assert!(matches!(bad(Toy { prior: vec![0.5, 0.4], ..Toy::default() }), Error::NotADistribution { .. }));
+    assert!(matches!(bad(Toy { prior: vec![1.0], ..Toy::default() }), Error::LengthMismatch { .. }));
+    assert!(matches!(bad(Toy { prior: vec![f64::NAN, 1.0], ..Toy::default() }), Error::InvalidProbability { .. }));
+    assert!(matches!(bad(Toy { duplicate_objective: true, ..Toy::default() }), Error::DuplicateLabel { .. }));
+    assert!(matches!(bad(Toy { objectives: 0, prior: vec![], ..Toy::default() }), Error::EmptySet { .. }));
+    assert!(matches!(bad(Toy { discount: 1.5, ..Toy::default() }), Error::InvalidParameter { .. }));
+    assert!(matches!(bad(Toy { discount: f64::NAN, ..Toy::default() }), Error::InvalidParameter { .. }));
+    assert!(matches!(bad(Toy { horizon: None, ..Toy::default() }), Error::MissingHorizon { .. }));
+    assert!(matches!(bad(Toy { horizon: Some(0), ..Toy::default() }), Error::InvalidParameter { .. }));
+
+    let toy = Toy::default();
+    let mut lazy = GenerativeGame::new(&toy).unwrap();
+    // Planners that need the literal table.
+    for p in [
+        Pomcp::new(pedagogic(2.0)),
+        planner(human(HumanKind::Literal, 2.0), Rollout::Uniform, 0, 10),
+        planner(pedagogic(2.0), Rollout::Literal, 0, 10),
+        planner(pedagogic(2.0), Rollout::Uniform, 0, 10).with_literal_prior(1.0).unwrap(),
+    ] {
+        let e = p.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+        assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    }
+    assert_eq!(lazy.num_expanded(), 0); // refused before anything is read
+    // The root: terminal, at the horizon, a wrong belief.
+    for (t, s) in [(0, 3), (3, 0), (7, 1)] {
+        let e = ok.search_generative(&mut lazy, t, &s, &b).unwrap_err();
+        assert!(matches!(e, Error::OutsideStateSpace { .. }), "{e}");
+    }
+    for (belief, check) in
+        [(vec![1.0], "len"), (vec![0.5, 0.6], "sum"), (vec![f64::NAN, 1.0], "nan"), (vec![-0.5, 1.5], "negative")]
+    {
+        let e = ok.search_generative(&mut lazy, 0, &0, &DVector::from_vec(belief)).unwrap_err();
+        let right = match check {
+            "len" => matches!(e, Error::LengthMismatch { .. }),
+            "sum" => matches!(e, Error::NotADistribution { .. }),
+            _ => matches!(e, Error::InvalidProbability { .. }),
+        };
+        assert!(right, "{check}: {e}");
+    }
+    // Ids out of range, and actions before expansion.
+    assert!(matches!(lazy.state(StateId::new(99)), Err(Error::IdOutOfRange { what: "state", .. })));
+    assert!(matches!(lazy.expand(StateId::new(99)), Err(Error::IdOutOfRange { .. })));
+    assert!(matches!(lazy.is_expanded(StateId::new(99)), Err(Error::IdOutOfRange { .. })));
+    let s0 = StateId::new(0);
+    assert!(matches!(lazy.robot_action(s0, RobotActionId::new(0)), Err(Error::IdOutOfRange { len: 0, .. })));
+    lazy.expand(s0).unwrap();
+    assert_eq!(lazy.robot_action(s0, RobotActionId::new(1)).unwrap(), &1);
+    assert!(matches!(lazy.human_action(s0, HumanActionId::new(2)), Err(Error::IdOutOfRange { len: 2, .. })));
+    assert!(matches!(lazy.objective(cirl::game::ObjectiveId::new(2)), Err(Error::IdOutOfRange { .. })));
+
+    // Budgets: the state limit, the cache's memory, the search's work.
+    let endless = Toy { endless: true, horizon: None, discount: 0.9, ..Toy::default() };
+    let options = CompileOptions::default().with_max_states(5);
+    let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
+    assert_eq!(ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err(), Error::TooManyStates { limit: 5 });
+    let small = CompileOptions::default().with_limits(Limits::default().with_memory(3000).unwrap());
+    let mut lazy = GenerativeGame::with_options(&endless, small).unwrap();
+    let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { what: "bytes of the compiled tables", .. }), "{e}");
+    let little = CompileOptions::default().with_limits(Limits::default().with_work(100).unwrap());
+    let mut lazy = GenerativeGame::with_options(&toy, little).unwrap();
+    let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+}
