@@ -38,10 +38,10 @@ fn custom() -> Rollout {
 /// The generative search from `(t, state, b)` equals the compiled one in every reported
 /// bit, and so do the posteriors at every child of the chosen action, matched by the
 /// user's state.
-fn same_search<G: CirlGame>(
+fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::RobotAction>>(
     p: &Pomcp,
     whole: &CompiledGame<G>,
-    lazy: &mut GenerativeGame<'_, G>,
+    lazy: &mut GenerativeGame<L>,
     t: usize,
     s: StateId,
     b: &DVector<f64>,
@@ -93,7 +93,7 @@ fn a_generative_search_is_the_compiled_search_up_to_renaming() {
         let t = whole.tables();
         same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
         let whole = CompiledGame::new(&toy).unwrap();
-        let mut lazy = GenerativeGame::new(&toy).unwrap();
+        let mut lazy = GenerativeGame::new(toy.clone()).unwrap(); // owned, not borrowed
         let b = DVector::from_vec(vec![0.2, 0.8]);
         same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
         let whole = CompiledGame::new(&stationary_toy).unwrap();

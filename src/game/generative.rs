@@ -24,6 +24,9 @@ use crate::error::{Error, Result};
 /// across searches, so a closed loop that searches from each state it reaches reuses what
 /// earlier searches found.
 ///
+/// It keeps the game it reads; pass `&game` to borrow one instead (a shared reference to a
+/// game is a [`CirlGame`]).
+///
 /// The ids are those of the order of discovery, not of the breadth-first compile; a
 /// search's results are the same up to that renaming (`tests/generative.rs`). The typed
 /// views ([`state`](Self::state), [`robot_action`](Self::robot_action), …) map ids back
@@ -52,12 +55,12 @@ use crate::error::{Error, Result};
 /// assert_eq!(game.robot_actions(s0)?.len(), 9);
 /// # Ok::<(), cirl::Error>(())
 /// ```
-pub struct GenerativeGame<'g, G: CirlGame> {
-    game: &'g G,
+pub struct GenerativeGame<G: CirlGame> {
+    game: G,
     build: Builder<G>,
 }
 
-impl<G: CirlGame> fmt::Debug for GenerativeGame<'_, G> {
+impl<G: CirlGame> fmt::Debug for GenerativeGame<G> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("GenerativeGame")
             .field("discovered", &self.num_states())
@@ -67,7 +70,7 @@ impl<G: CirlGame> fmt::Debug for GenerativeGame<'_, G> {
     }
 }
 
-impl<'g, G: CirlGame> GenerativeGame<'g, G> {
+impl<G: CirlGame> GenerativeGame<G> {
     /// The game with nothing but its initial state discovered, under the default
     /// [`CompileOptions`].
     ///
@@ -76,7 +79,7 @@ impl<'g, G: CirlGame> GenerativeGame<'g, G> {
     /// listed twice, [`Error::InvalidParameter`] or [`Error::MissingHorizon`] for γ and the
     /// horizon, and the prior's errors ([`Error::LengthMismatch`],
     /// [`Error::InvalidProbability`], [`Error::NotADistribution`]).
-    pub fn new(game: &'g G) -> Result<Self> {
+    pub fn new(game: G) -> Result<Self> {
         Self::with_options(game, CompileOptions::default())
     }
 
@@ -85,11 +88,16 @@ impl<'g, G: CirlGame> GenerativeGame<'g, G> {
     ///
     /// # Errors
     /// As [`new`](Self::new).
-    pub fn with_options(game: &'g G, options: CompileOptions) -> Result<Self> {
+    pub fn with_options(game: G, options: CompileOptions) -> Result<Self> {
         let mut build =
-            Builder::new(game, game.initial_state(), game.horizon(), options.max_states(), *options.limits())?;
-        build.finish_prior(game)?;
+            Builder::new(&game, game.initial_state(), game.horizon(), options.max_states(), *options.limits())?;
+        build.finish_prior(&game)?;
         Ok(Self { game, build })
+    }
+
+    /// The user's game.
+    pub fn game(&self) -> &G {
+        &self.game
     }
 
     /// The number of states discovered so far.
@@ -115,7 +123,7 @@ impl<'g, G: CirlGame> GenerativeGame<'g, G> {
     pub fn discover(&mut self, state: &G::State) -> Result<StateId> {
         match self.state_id(state) {
             Some(id) => Ok(id),
-            None => self.build.discover(self.game, state.clone(), 0),
+            None => self.build.discover(&self.game, state.clone(), 0),
         }
     }
 
@@ -131,7 +139,7 @@ impl<'g, G: CirlGame> GenerativeGame<'g, G> {
     }
 
     pub(crate) fn expand_index(&mut self, i: usize) -> Result<()> {
-        self.build.expand(self.game, i, false)
+        self.build.expand(&self.game, i, false)
     }
 
     /// Whether state `s` is expanded.

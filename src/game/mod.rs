@@ -112,3 +112,54 @@ pub trait CirlGame {
     /// The number of turns; required when γ = 1 and by the finite-horizon solvers.
     fn horizon(&self) -> Option<usize>;
 }
+
+/// A shared reference to a game is the game: a [`GenerativeGame`] (which keeps its game)
+/// can borrow one, `GenerativeGame::new(&game)`.
+impl<G: CirlGame + ?Sized> CirlGame for &G {
+    type State = G::State;
+    type HumanAction = G::HumanAction;
+    type RobotAction = G::RobotAction;
+    type Objective = G::Objective;
+
+    fn initial_state(&self) -> Self::State {
+        (**self).initial_state()
+    }
+    fn objectives(&self) -> Vec<Self::Objective> {
+        (**self).objectives()
+    }
+    fn prior(&self) -> Vec<f64> {
+        (**self).prior()
+    }
+    fn human_actions(&self, state: &Self::State) -> Vec<Self::HumanAction> {
+        (**self).human_actions(state)
+    }
+    fn robot_actions(&self, state: &Self::State) -> Vec<Self::RobotAction> {
+        (**self).robot_actions(state)
+    }
+    fn transition(
+        &self,
+        state: &Self::State,
+        human: &Self::HumanAction,
+        robot: &Self::RobotAction,
+    ) -> Vec<(Self::State, f64)> {
+        (**self).transition(state, human, robot)
+    }
+    fn reward(
+        &self,
+        state: &Self::State,
+        human: &Self::HumanAction,
+        robot: &Self::RobotAction,
+        objective: &Self::Objective,
+    ) -> f64 {
+        (**self).reward(state, human, robot, objective)
+    }
+    fn is_terminal(&self, state: &Self::State) -> bool {
+        (**self).is_terminal(state)
+    }
+    fn discount(&self) -> f64 {
+        (**self).discount()
+    }
+    fn horizon(&self) -> Option<usize> {
+        (**self).horizon()
+    }
+}

@@ -403,7 +403,7 @@ impl Pomcp {
     /// ```
     pub fn search_generative<G: CirlGame>(
         &self,
-        game: &mut GenerativeGame<'_, G>,
+        game: &mut GenerativeGame<G>,
         t: usize,
         state: &G::State,
         b: &DVector<f64>,
@@ -418,7 +418,7 @@ impl Pomcp {
     /// As [`search_generative`](Self::search_generative).
     pub fn search_generative_observed<G: CirlGame>(
         &self,
-        game: &mut GenerativeGame<'_, G>,
+        game: &mut GenerativeGame<G>,
         t: usize,
         state: &G::State,
         b: &DVector<f64>,

@@ -237,7 +237,7 @@ impl Model for &Tables {
     }
 }
 
-impl<G: CirlGame> Model for &mut GenerativeGame<'_, G> {
+impl<G: CirlGame> Model for &mut GenerativeGame<G> {
     fn tables(&self) -> &Tables {
         GenerativeGame::tables(self)
     }
