@@ -79,6 +79,41 @@ fn pomcp(c: &mut Criterion) {
     g.bench_function("local_closed_loop episode, 16808-state game", |b| {
         b.iter(|| cirl::eval::local_closed_loop(&w, &search, 0, &beta, &objective, &mut rng).unwrap().discounted_return)
     });
+    // Issue 10, item 5: the generative game, read as the search stands on its states,
+    // against the local game compiled breadth first, with a planner that needs no literal
+    // table (uniform rollout, no literal prior), on the 16,808-state game (horizon 2) and
+    // on 8 ingredients with up to 20 of each (21^8 states) at horizons 2, 4 and 6.
+    let uniform = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()))
+        .with_rollout(cirl::solver::Rollout::Uniform)
+        .with_literal_prior(0.0)
+        .unwrap()
+        .with_budget(Budget::Simulations(10_000))
+        .unwrap();
+    let big = |h: usize| {
+        let recipes = vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]];
+        CountChefWorld::new(8, 20, recipes, 2).unwrap().with_discount(1.0, Some(h)).unwrap()
+    };
+    for (name, game) in [
+        ("16808 states, horizon 2", w.clone()),
+        ("21^8 states, horizon 2", big(2)),
+        ("21^8 states, horizon 4", big(4)),
+        ("21^8 states, horizon 6", big(6)),
+    ] {
+        g.bench_function(BenchmarkId::new("generative game: search, uniform rollout", name), |b| {
+            b.iter(|| {
+                let mut lazy = cirl::game::GenerativeGame::new(&game).unwrap();
+                let b0 = lazy.prior().clone();
+                uniform.search_generative(&mut lazy, 0, &game.initial_state(), &b0).unwrap().value
+            })
+        });
+        g.bench_function(BenchmarkId::new("local game: compile and search, uniform rollout", name), |b| {
+            b.iter(|| {
+                let local = CompiledGame::local(&game, game.initial_state(), 0).unwrap();
+                let t = local.tables();
+                uniform.search(t, 0, t.initial_state(), t.prior()).unwrap().value
+            })
+        });
+    }
     g.sample_size(10);
     g.bench_function("whole game (16808 states): compile and search", |b| {
         b.iter(|| {

@@ -26,15 +26,6 @@ fn planner(model: HumanModel, rollout: Rollout, seed: u64, sims: u64) -> Pomcp {
         .with_seed(seed)
 }
 
-/// A custom rollout that reads only the current state's action counts: the robot's last
-/// action, and a human action drawn from the generator.
-fn custom() -> Rollout {
-    Rollout::custom(|tables, _t, s, _theta, rng| {
-        let (nr, nh) = (tables.num_robot_actions(s).unwrap(), tables.num_human_actions(s).unwrap());
-        ActionPair::new(RobotActionId::new(nr - 1), HumanActionId::new((rng.next_u64() % nh as u64) as usize))
-    })
-}
-
 /// The generative search from `(t, state, b)` equals the compiled one in every reported
 /// bit, and so do the posteriors at every child of the chosen action, matched by the
 /// user's state.
@@ -72,7 +63,7 @@ fn searches() -> Vec<Pomcp> {
         .into_iter()
         .enumerate()
     {
-        for (j, rollout) in [Rollout::Uniform, Rollout::None, custom()].into_iter().enumerate() {
+        for (j, rollout) in [Rollout::Uniform, Rollout::None].into_iter().enumerate() {
             v.push(planner(model.clone(), rollout, (3 * i + j) as u64, 1500));
         }
     }
@@ -242,10 +233,21 @@ fn bad_input_is_a_typed_error() {
         let game = Broken(fault);
         let compiled = CompiledGame::new(&game).err().unwrap();
         let mut lazy = GenerativeGame::new(&game).unwrap();
-        lazy.expand(StateId::new(0)).unwrap();
-        lazy.expand(StateId::new(1)).unwrap();
+        // By hand: state 0's and 1's pairs read fine, and lead to 1 and 2.
+        let pair = ActionPair::new(RobotActionId::new(1), HumanActionId::new(0));
+        for s in [0, 1] {
+            let next = lazy.transition(StateId::new(s), pair).unwrap().0.to_vec();
+            assert_eq!(lazy.state(next[0]).unwrap(), &(s as u32 + 1));
+        }
+        // State 2's actions, or its pair, break.
+        let by_hand = match lazy.expand(StateId::new(2)) {
+            Err(e) => e,
+            Ok(()) => lazy.transition(StateId::new(2), pair).unwrap_err(),
+        };
         let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
-        assert_eq!(format!("{e:?}"), format!("{compiled:?}")); // NaN ≠ NaN: compared as text
+        assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&by_hand), "{e} / {by_hand}");
+        // The same kind of error (the compile meets state 2's pairs in another order).
+        assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&compiled), "{e} / {compiled}");
         match fault {
             Fault::Sum => assert!(matches!(e, Error::NotADistribution { .. }), "{e}"),
             Fault::NanReward => assert!(matches!(e, Error::NonFiniteReward { .. }), "{e}"),
@@ -279,6 +281,12 @@ fn bad_input_is_a_typed_error() {
         planner(human(HumanKind::Literal, 2.0), Rollout::Uniform, 0, 10),
         planner(pedagogic(2.0), Rollout::Literal, 0, 10),
         planner(pedagogic(2.0), Rollout::Uniform, 0, 10).with_literal_prior(1.0).unwrap(),
+        planner(
+            pedagogic(2.0),
+            Rollout::custom(|_, _, _, _, _| ActionPair::new(RobotActionId::new(0), HumanActionId::new(0))),
+            0,
+            10,
+        ),
     ] {
         let e = p.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
         assert!(matches!(e, Error::Unsupported { .. }), "{e}");
@@ -324,4 +332,61 @@ fn bad_input_is_a_typed_error() {
     let mut lazy = GenerativeGame::with_options(&toy, little).unwrap();
     let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+}
+
+#[test]
+fn every_pair_read_on_demand_is_the_compiled_pair() {
+    // Read by hand, in an order no search would use (last state first), every pair of
+    // two games gives the compiled rewards and transitions, successors matched by label.
+    let toy = Toy { horizon: Some(4), ..Toy::default() };
+    let seed = ChefWorld::paper().with_horizon(3).unwrap();
+    fn check<G: CirlGame>(game: &G) {
+        let whole = CompiledGame::new(game).unwrap();
+        let t = whole.tables();
+        let mut lazy = GenerativeGame::new(game).unwrap();
+        let mut pairs = 0;
+        for s in (0..t.num_states()).rev().map(StateId::new) {
+            let id = lazy.discover(whole.state(s).unwrap()).unwrap();
+            assert_eq!(lazy.is_terminal(id).unwrap(), t.is_terminal(s).unwrap());
+            for r in 0..t.num_robot_actions(s).unwrap() {
+                for h in 0..t.num_human_actions(s).unwrap() {
+                    let pair = ActionPair::new(RobotActionId::new(r), HumanActionId::new(h));
+                    for th in t.objectives() {
+                        assert_eq!(
+                            lazy.reward(id, pair, th).unwrap().to_bits(),
+                            t.reward(s, pair, th).unwrap().to_bits()
+                        );
+                    }
+                    let (next, p) = t.transition(s, pair).unwrap();
+                    let (lnext, lp) = lazy.transition(id, pair).unwrap();
+                    let lnext: Vec<StateId> = lnext.to_vec();
+                    assert_eq!(
+                        p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                        lp.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+                    );
+                    for (a, b) in next.iter().zip(&lnext) {
+                        assert_eq!(whole.state(*a).unwrap(), lazy.state(*b).unwrap());
+                    }
+                    pairs += 1;
+                }
+            }
+            assert_eq!(lazy.robot_actions(id).unwrap(), whole.robot_actions(s).unwrap());
+            assert_eq!(lazy.human_actions(id).unwrap(), whole.human_actions(s).unwrap());
+        }
+        assert_eq!((lazy.num_states(), lazy.num_pairs_read()), (t.num_states(), pairs));
+        // Out of range: a terminal state has no pair, an objective past |Θ|.
+        let pair = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+        if let Some(end) = t.states().find(|&s| t.is_terminal(s).unwrap()) {
+            let end = lazy.state_id(whole.state(end).unwrap()).unwrap();
+            assert!(matches!(lazy.transition(end, pair), Err(Error::IdOutOfRange { what: "robot action", .. })));
+        }
+        let s0 = lazy.state_id(whole.state(t.initial_state()).unwrap()).unwrap();
+        let nt = t.num_objectives();
+        assert!(matches!(lazy.reward(s0, pair, cirl::game::ObjectiveId::new(nt)), Err(Error::IdOutOfRange { .. })));
+        let wide = ActionPair::new(RobotActionId::new(0), HumanActionId::new(99));
+        assert!(matches!(lazy.transition(s0, wide), Err(Error::IdOutOfRange { what: "human action", .. })));
+        assert!(matches!(lazy.transition(StateId::new(999), pair), Err(Error::IdOutOfRange { what: "state", .. })));
+    }
+    check(&toy);
+    check(&seed);
 }

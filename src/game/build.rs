@@ -1,13 +1,12 @@
-//! The state-by-state construction of [`Tables`], shared by the whole compile
-//! ([`CompiledGame`](super::CompiledGame), breadth first) and the game discovered on demand
-//! ([`GenerativeGame`](super::GenerativeGame), in the order a search reaches its states).
+//! Reading a user's game into dense tables: the readers that check what the game says about
+//! one state or one (state, a_R, a_H) pair, shared by the whole compile
+//! ([`CompiledGame`](super::CompiledGame): breadth first, every state and pair) and the
+//! game read on demand ([`GenerativeGame`](super::GenerativeGame): each state and pair
+//! the first time a search needs it); and the compile's [`Builder`].
 //!
 //! A state is *discovered* when it first appears as a successor (or is the root): it gets
-//! the next [`StateId`], its label and its terminal flag. It is *expanded* when its
-//! actions, rewards and transitions are read from the user's game and validated: its
-//! pairs are appended to the tables, so `pair_offset[s]` is the first pair of `s` in the
-//! order of expansion. The whole compile expands in id order, which makes the offsets
-//! cumulative, as [`Tables`] requires.
+//! the next [`StateId`] and its label. Reading a pair's transition discovers its
+//! successors.
 
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
@@ -25,12 +24,17 @@ use crate::prob;
 const LINEAR_MERGE: usize = 32;
 
 /// A byte estimate as a count for a [`Meter`] (saturating).
-fn to_u64(x: f64) -> u64 {
+pub(super) fn to_u64(x: f64) -> u64 {
     if x >= u64::MAX as f64 { u64::MAX } else { x as u64 }
 }
 
-/// The user's labels: what the typed views map ids back to. The action lists of a state
-/// that is not expanded are empty.
+/// The bytes counted per state for its label and its entry in the index.
+pub(super) fn state_bytes<G: CirlGame>() -> f64 {
+    2.0 * bytes::<G::State>(1.0) + 64.0
+}
+
+/// The user's labels: what the typed views map ids back to. A state's action lists are
+/// empty until they are read (and at terminal states).
 pub(super) struct Labels<G: CirlGame> {
     pub(super) states: Vec<G::State>,
     pub(super) index: HashMap<G::State, StateId>,
@@ -39,28 +43,153 @@ pub(super) struct Labels<G: CirlGame> {
     pub(super) robot_actions: Vec<Vec<G::RobotAction>>,
 }
 
-/// Tables and labels under construction.
+impl<G: CirlGame> Labels<G> {
+    /// Checks γ, the horizon and the objectives, and starts the labels with them, and
+    /// counts the objectives and the root's label on `memory`.
+    pub(super) fn new(game: &G, horizon: Option<usize>, memory: &mut Meter) -> Result<Self> {
+        prob::check_discount_horizon(game.discount(), horizon)?;
+        let objectives = game.objectives();
+        if objectives.is_empty() {
+            return Err(Error::EmptySet { what: "objectives", context: None });
+        }
+        check_distinct("objective", &objectives)?;
+        memory.add(to_u64(bytes::<G::Objective>(objectives.len() as f64) + state_bytes::<G>()))?;
+        Ok(Self {
+            states: Vec::new(),
+            index: HashMap::new(),
+            objectives,
+            human_actions: Vec::new(),
+            robot_actions: Vec::new(),
+        })
+    }
+
+    /// The number of discovered states.
+    pub(super) fn len(&self) -> usize {
+        self.states.len()
+    }
+
+    /// The id of `state`, and whether it is new (then it has the next id).
+    ///
+    /// # Errors
+    /// [`Error::TooManyStates`] for a new state past `max_states`.
+    pub(super) fn discover(&mut self, state: G::State, max_states: usize) -> Result<(StateId, bool)> {
+        let n = self.states.len();
+        match self.index.entry(state) {
+            Entry::Occupied(e) => Ok((*e.get(), false)),
+            Entry::Vacant(e) => {
+                if n >= max_states {
+                    return Err(Error::TooManyStates { limit: max_states });
+                }
+                let id = StateId::new(n);
+                self.states.push(e.key().clone());
+                e.insert(id);
+                self.human_actions.push(Vec::new());
+                self.robot_actions.push(Vec::new());
+                Ok((id, true))
+            }
+        }
+    }
+}
+
+/// A state's action lists, `(A_H(s), A_R(s))`.
+pub(super) type Actions<G> = (Vec<<G as CirlGame>::HumanAction>, Vec<<G as CirlGame>::RobotAction>);
+
+/// `A_H(s)` and `A_R(s)` of a non-terminal state, checked: neither empty, no action twice.
+pub(super) fn read_actions<G: CirlGame>(game: &G, s: &G::State) -> Result<Actions<G>> {
+    let hs = game.human_actions(s);
+    let rs = game.robot_actions(s);
+    if hs.is_empty() {
+        return Err(Error::EmptySet { what: "human actions", context: Some(format!("state {s:?}")) });
+    }
+    if rs.is_empty() {
+        return Err(Error::EmptySet { what: "robot actions", context: Some(format!("state {s:?}")) });
+    }
+    check_distinct("human action", &hs)?;
+    check_distinct("robot action", &rs)?;
+    Ok((hs, rs))
+}
+
+/// `r(s, a_H, a_R; θ)`, checked finite.
+pub(super) fn read_reward<G: CirlGame>(
+    game: &G,
+    s: &G::State,
+    ah: &G::HumanAction,
+    ar: &G::RobotAction,
+    theta: &G::Objective,
+) -> Result<f64> {
+    let value = game.reward(s, ah, ar, theta);
+    if !value.is_finite() {
+        return Err(Error::NonFiniteReward {
+            state: format!("{s:?}"),
+            human_action: format!("{ah:?}"),
+            robot_action: format!("{ar:?}"),
+            objective: format!("{theta:?}"),
+            value,
+        });
+    }
+    Ok(value)
+}
+
+/// Reads `T(· | s, a_H, a_R)`, checks that it is a distribution, and appends its support to
+/// `next` and `prob`: zero entries dropped, repeated successors summed in the order of
+/// first appearance, each successor's id from `discover` (which may count a new state on
+/// the meter it is given), each stored entry counted on `memory`. `seen` is scratch.
+#[allow(clippy::too_many_arguments)] // one pair's reading, with its outputs and scratch
+pub(super) fn read_transition<G: CirlGame>(
+    game: &G,
+    s: &G::State,
+    ah: &G::HumanAction,
+    ar: &G::RobotAction,
+    discover: &mut dyn FnMut(G::State, &mut Meter) -> Result<StateId>,
+    next: &mut Vec<StateId>,
+    prob: &mut Vec<f64>,
+    seen: &mut HashMap<StateId, usize>,
+    memory: &mut Meter,
+) -> Result<()> {
+    let support = game.transition(s, ah, ar);
+    let tctx = || format!("state {s:?}, human {ah:?}, robot {ar:?}");
+    let probs: Vec<f64> = support.iter().map(|(_, p)| *p).collect();
+    prob::check_distribution("transition", Some(&tctx), &probs)?;
+    let start = next.len();
+    let long = support.len() > LINEAR_MERGE;
+    seen.clear();
+    for (state, p) in support {
+        if p == 0.0 {
+            continue;
+        }
+        let j = discover(state, memory)?;
+        let found =
+            if long { seen.get(&j).copied() } else { next[start..].iter().position(|&k| k == j).map(|k| start + k) };
+        match found {
+            Some(k) => prob[k] += p,
+            None => {
+                memory.add(to_u64(bytes::<(StateId, f64)>(1.0)))?;
+                if long {
+                    seen.insert(j, next.len());
+                }
+                next.push(j);
+                prob.push(p);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The compile's tables and labels under construction: states expanded in id order, each
+/// with all of its pairs.
 pub(super) struct Builder<G: CirlGame> {
-    /// The tables so far: per-state entries for every discovered state (zero actions
-    /// until it is expanded), pairs for every expanded one.
     pub(super) tables: Tables,
     pub(super) labels: Labels<G>,
     /// Each state's depth below the root at its discovery (its shallowest: breadth first).
     pub(super) depth: Vec<usize>,
-    /// Whether each discovered state is expanded.
-    pub(super) expanded: Vec<bool>,
     /// Bytes of the tables and labels, counted before each block is stored.
     memory: Meter,
     max_states: usize,
-    state_bytes: f64,
-    /// Positions of the successors of one (s, a_H, a_R) seen so far, for supports too
-    /// long for a linear scan.
     seen: HashMap<StateId, usize>,
 }
 
 impl<G: CirlGame> Builder<G> {
-    /// Checks γ, the horizon and the objectives, and discovers `root` (id 0). The prior is
-    /// set by [`finish_prior`](Self::finish_prior).
+    /// Checks γ, the horizon and the objectives, and discovers `root` (id 0).
     pub(super) fn new(
         game: &G,
         root: G::State,
@@ -68,212 +197,111 @@ impl<G: CirlGame> Builder<G> {
         max_states: usize,
         limits: Limits,
     ) -> Result<Self> {
-        let discount = game.discount();
-        prob::check_discount_horizon(discount, horizon)?;
-        let objectives = game.objectives();
-        if objectives.is_empty() {
-            return Err(Error::EmptySet { what: "objectives", context: None });
-        }
-        check_distinct("objective", &objectives)?;
-        let nt = objectives.len();
         let mut memory = limits.memory_meter("bytes of the compiled tables");
-        let state_bytes = 2.0 * bytes::<G::State>(1.0) + 64.0;
-        memory.add(to_u64(bytes::<G::Objective>(nt as f64) + state_bytes))?;
+        let mut labels = Labels::new(game, horizon, &mut memory)?;
+        labels.discover(root, max_states)?;
         let tables = Tables {
-            num_objectives: nt,
+            num_objectives: labels.objectives.len(),
             terminal: Vec::new(),
             n_human: Vec::new(),
             n_robot: Vec::new(),
-            pair_offset: Vec::new(),
+            pair_offset: vec![0],
             rewards: Vec::new(),
             trans_offset: vec![0],
             trans_next: Vec::new(),
             trans_prob: Vec::new(),
             initial: StateId::new(0),
             prior: DVector::zeros(0),
-            discount,
+            discount: game.discount(),
             horizon,
             fingerprint: 0,
             limits,
         };
-        let labels = Labels {
-            states: Vec::new(),
-            index: HashMap::new(),
-            objectives,
-            human_actions: Vec::new(),
-            robot_actions: Vec::new(),
-        };
-        let mut b = Self {
-            tables,
-            labels,
-            depth: Vec::new(),
-            expanded: Vec::new(),
-            memory,
-            max_states,
-            state_bytes,
-            seen: HashMap::new(),
-        };
-        b.discover(game, root, 0)?;
-        Ok(b)
-    }
-
-    /// Sets the game's prior ([`Error`]s as [`prob::check_prior`]).
-    pub(super) fn finish_prior(&mut self, game: &G) -> Result<()> {
-        self.tables.set_prior(game.prior())
+        Ok(Self { tables, labels, depth: vec![0], memory, max_states, seen: HashMap::new() })
     }
 
     /// The number of discovered states.
     pub(super) fn len(&self) -> usize {
-        self.labels.states.len()
+        self.labels.len()
     }
 
-    /// The id of `state`, discovering it at `depth` if it is new.
+    /// Reads state `i` (the next one in id order) with all its pairs; with `cut`, `i` is
+    /// stored without actions and terminal instead (the local game's horizon).
     ///
     /// # Errors
-    /// [`Error::TooManyStates`] past the state limit.
-    pub(super) fn discover(&mut self, game: &G, state: G::State, depth: usize) -> Result<StateId> {
-        let n = self.labels.states.len();
-        match self.labels.index.entry(state) {
-            Entry::Occupied(e) => Ok(*e.get()),
-            Entry::Vacant(e) => {
-                if n >= self.max_states {
-                    return Err(Error::TooManyStates { limit: self.max_states });
-                }
-                let id = StateId::new(n);
-                self.tables.terminal.push(game.is_terminal(e.key()));
-                self.labels.states.push(e.key().clone());
-                e.insert(id);
-                self.tables.n_human.push(0);
-                self.tables.n_robot.push(0);
-                self.tables.pair_offset.push(0);
-                self.labels.human_actions.push(Vec::new());
-                self.labels.robot_actions.push(Vec::new());
-                self.depth.push(depth);
-                self.expanded.push(false);
-                Ok(id)
-            }
-        }
-    }
-
-    /// Reads state `i`'s actions, rewards and transitions from `game`, validates them and
-    /// appends them, discovering its successors; with `cut`, `i` is made terminal instead
-    /// (the local game's horizon). A no-op for an expanded state.
-    ///
-    /// # Errors
-    /// The compile's ([`CompiledGame::new`](super::CompiledGame::new)): empty action sets or
-    /// supports, a transition that is not a distribution, a non-finite reward, duplicate
-    /// actions, [`Error::TooManyStates`], and the memory budget.
+    /// Those of [`CompiledGame::new`](super::CompiledGame::new) for this state.
     pub(super) fn expand(&mut self, game: &G, i: usize, cut: bool) -> Result<()> {
-        if self.expanded[i] {
-            return Ok(());
-        }
+        debug_assert_eq!(i, self.tables.terminal.len());
         let s = self.labels.states[i].clone();
-        let ctx = || format!("state {s:?}");
-        let is_terminal = cut || self.tables.terminal[i];
-        let (hs, rs) = if is_terminal {
-            (Vec::new(), Vec::new())
-        } else {
-            let hs = game.human_actions(&s);
-            let rs = game.robot_actions(&s);
-            if hs.is_empty() {
-                return Err(Error::EmptySet { what: "human actions", context: Some(ctx()) });
-            }
-            if rs.is_empty() {
-                return Err(Error::EmptySet { what: "robot actions", context: Some(ctx()) });
-            }
-            check_distinct("human action", &hs)?;
-            check_distinct("robot action", &rs)?;
-            (hs, rs)
-        };
+        let is_terminal = cut || game.is_terminal(&s);
+        let (hs, rs) = if is_terminal { (Vec::new(), Vec::new()) } else { read_actions(game, &s)? };
         // This state's rewards (|A_R|·|A_H|·|Θ| entries), offsets and labels, before any
         // of them is computed.
-        let nt = self.tables.num_objectives;
+        let nt = self.labels.objectives.len();
         let (nh_f, nr_f) = (hs.len() as f64, rs.len() as f64);
         self.memory.add(to_u64(
             bytes::<f64>(nr_f * nh_f * nt as f64)
                 + bytes::<usize>(nr_f * nh_f)
                 + bytes::<G::HumanAction>(nh_f)
                 + bytes::<G::RobotAction>(nr_f)
-                + self.state_bytes,
+                + state_bytes::<G>(),
         ))?;
-        let first_pair = self.tables.trans_offset.len() - 1;
+        // The objectives are moved out while the labels discover successors (and put back
+        // below; on an error the compile drops the builder).
+        let objectives = std::mem::take(&mut self.labels.objectives);
+        let (labels, depth, max_states) = (&mut self.labels, &mut self.depth, self.max_states);
+        let child_depth = depth[i] + 1;
+        let mut discover = |state: G::State, _: &mut Meter| {
+            let (id, new) = labels.discover(state, max_states)?;
+            if new {
+                depth.push(child_depth);
+            }
+            Ok(id)
+        };
+        let t = &mut self.tables;
         for ar in &rs {
             // The reward block of (s, a_R): |A_H| × |Θ|, column-major (θ·|A_H| + h).
-            let rewards = &mut self.tables.rewards;
-            let base = rewards.len();
-            rewards.resize(base + hs.len() * nt, 0.0);
+            let base = t.rewards.len();
+            t.rewards.resize(base + hs.len() * nt, 0.0);
             for (h, ah) in hs.iter().enumerate() {
-                for (th, theta) in self.labels.objectives.iter().enumerate() {
-                    let value = game.reward(&s, ah, ar, theta);
-                    if !value.is_finite() {
-                        return Err(Error::NonFiniteReward {
-                            state: format!("{s:?}"),
-                            human_action: format!("{ah:?}"),
-                            robot_action: format!("{ar:?}"),
-                            objective: format!("{theta:?}"),
-                            value,
-                        });
-                    }
-                    rewards[base + th * hs.len() + h] = value;
+                for (th, theta) in objectives.iter().enumerate() {
+                    t.rewards[base + th * hs.len() + h] = read_reward(game, &s, ah, ar, theta)?;
                 }
             }
             for ah in &hs {
-                let support = game.transition(&s, ah, ar);
-                let tctx = || format!("state {s:?}, human {ah:?}, robot {ar:?}");
-                let probs: Vec<f64> = support.iter().map(|(_, p)| *p).collect();
-                prob::check_distribution("transition", Some(&tctx), &probs)?;
-                let start = self.tables.trans_next.len();
-                let long = support.len() > LINEAR_MERGE;
-                self.seen.clear();
-                for (next, p) in support {
-                    if p == 0.0 {
-                        continue;
-                    }
-                    let j = self.discover(game, next, self.depth[i] + 1)?;
-                    // Repeated successors are summed, in the order of first appearance.
-                    let t = &mut self.tables;
-                    let found = if long {
-                        self.seen.get(&j).copied()
-                    } else {
-                        t.trans_next[start..].iter().position(|&k| k == j).map(|k| start + k)
-                    };
-                    match found {
-                        Some(k) => t.trans_prob[k] += p,
-                        None => {
-                            self.memory.add(to_u64(bytes::<(StateId, f64)>(1.0)))?;
-                            if long {
-                                self.seen.insert(j, t.trans_next.len());
-                            }
-                            t.trans_next.push(j);
-                            t.trans_prob.push(p);
-                        }
-                    }
-                }
-                self.tables.trans_offset.push(self.tables.trans_next.len());
+                read_transition(
+                    game,
+                    &s,
+                    ah,
+                    ar,
+                    &mut discover,
+                    &mut t.trans_next,
+                    &mut t.trans_prob,
+                    &mut self.seen,
+                    &mut self.memory,
+                )?;
+                t.trans_offset.push(t.trans_next.len());
             }
         }
-        self.tables.terminal[i] = is_terminal;
-        self.tables.n_human[i] = hs.len();
-        self.tables.n_robot[i] = rs.len();
-        self.tables.pair_offset[i] = first_pair;
+        t.terminal.push(is_terminal);
+        t.n_human.push(hs.len());
+        t.n_robot.push(rs.len());
+        t.pair_offset.push(t.pair_offset[i] + hs.len() * rs.len());
+        self.labels.objectives = objectives;
         self.labels.human_actions[i] = hs;
         self.labels.robot_actions[i] = rs;
-        self.expanded[i] = true;
         Ok(())
     }
 
-    /// The finished tables of a compile that expanded every state in id order: the
-    /// offsets' final entry, the prior and the fingerprint.
+    /// The finished tables (every state expanded): the prior and the fingerprint.
     pub(super) fn finish(mut self, game: &G) -> Result<(Tables, Labels<G>)> {
-        debug_assert!(self.expanded.iter().all(|&e| e));
-        self.tables.pair_offset.push(self.tables.trans_offset.len() - 1);
-        self.finish_prior(game)?;
+        self.tables.set_prior(game.prior())?;
         self.tables.fingerprint = self.tables.compute_fingerprint();
         Ok((self.tables, self.labels))
     }
 }
 
-fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
+pub(super) fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
     for (i, a) in items.iter().enumerate() {
         if items[..i].contains(a) {
             return Err(Error::DuplicateLabel { what, label: format!("{a:?}") });

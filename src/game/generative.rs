@@ -1,28 +1,39 @@
-//! A game whose states are discovered and cached as a search reaches them, instead of
-//! compiled up front.
+//! A game read on demand: each state and each (state, a_R, a_H) pair is read from the
+//! user's game, checked and cached the first time a search needs it.
 
+use std::collections::HashMap;
 use std::fmt;
 
 use nalgebra::DVector;
 
-use super::build::Builder;
-use super::{CirlGame, CompileOptions, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
+use super::build::{Labels, read_actions, read_reward, read_transition, state_bytes, to_u64};
+use super::tables::outside_point;
+use super::{ActionPair, CirlGame, CompileOptions, HumanActionId, ObjectiveId, RobotActionId, StateId};
 use crate::error::{Error, Result};
+use crate::limits::{Limits, Meter, bytes};
+use crate::prob;
 
-/// A [`CirlGame`] read on demand: states get ids as they are reached, and a state's
-/// actions, rewards and transitions are read from the game, validated and cached the first
-/// time a search needs them ([`Pomcp::search_generative`](crate::solver::Pomcp::search_generative)).
-/// It is how POMCP runs on a game too large to compile, or without a horizon and with an
-/// unbounded state space, where [`CompiledGame::local`](super::CompiledGame::local) cannot
-/// compile either.
+/// A pair slot not read yet.
+const UNREAD: usize = usize::MAX;
+
+/// A [`CirlGame`] read on demand, for
+/// [`Pomcp::search_generative`](crate::solver::Pomcp::search_generative): POMCP on a game
+/// too large to compile, or without a horizon and with an unbounded state space, where
+/// [`CompiledGame::local`](super::CompiledGame::local) cannot compile either.
 ///
-/// Each state is *discovered* when it first appears as a successor (it gets the next
-/// [`StateId`], from 0 for the first root) and *expanded* when a search first stands on
-/// it. Expanding state `s` reads `A_H(s)`, `A_R(s)`, `r(s, a_H, a_R; θ)` for every pair
-/// and objective, and `T(· | s, a_H, a_R)`, with the checks and the merging of repeated
-/// successors of [`CompiledGame::new`](super::CompiledGame::new). The cache persists
-/// across searches, so a closed loop that searches from each state it reaches reuses what
-/// earlier searches found.
+/// Nothing is read up front but the objectives, the prior, γ and the horizon. Then:
+///
+/// - a state is *discovered* when it first appears as a successor, or as a search's root:
+///   it gets the next [`StateId`] (from 0) and `is_terminal(s)` is asked;
+/// - it is *expanded* when a search first stands on it: `A_H(s)` and `A_R(s)` are read;
+/// - a pair `(s, a_R, a_H)` is *read* when a simulation first plays it: its rewards
+///   `r(s, a_H, a_R; θ)` for every θ and its transition `T(· | s, a_H, a_R)`, whose
+///   successors are discovered.
+///
+/// Each read has the checks of [`CompiledGame::new`](super::CompiledGame::new), and
+/// repeated successors are merged the same way, so a search reads the same numbers as on
+/// the compiled game. The cache persists across searches: a closed loop that searches from
+/// each state it reaches reuses what earlier searches read.
 ///
 /// It keeps the game it reads; pass `&game` to borrow one instead (a shared reference to a
 /// game is a [`CirlGame`]).
@@ -34,38 +45,90 @@ use crate::error::{Error, Result};
 ///
 /// # Errors
 /// The constructor checks γ and the horizon, the objectives and the prior
-/// ([`CompiledGame::new`](super::CompiledGame::new)'s errors for them). Expanding a state
-/// can fail with the compile's errors for that state's actions, rewards and transitions,
+/// ([`CompiledGame::new`](super::CompiledGame::new)'s errors for them). Reading a state or
+/// a pair fails with the compile's errors for what it reads (empty or repeated actions, a
+/// transition that is not a distribution or has an empty support, a non-finite reward),
 /// [`Error::TooManyStates`] past the state limit, and [`Error::BudgetExceeded`] past the
 /// memory budget of [`CompileOptions`].
 ///
 /// # Example
 /// ```
-/// use cirl::domains::CountChefWorld;
-/// use cirl::game::{CirlGame, GenerativeGame};
+/// use cirl::domains::{CountAction, CountChefWorld, CountState};
+/// use cirl::game::{ActionPair, CirlGame, GenerativeGame, HumanActionId, RobotActionId};
 /// // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states, too many to compile.
 /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
 /// let mut game = GenerativeGame::new(&big)?;
-/// assert_eq!((game.num_states(), game.num_expanded()), (1, 0)); // the initial state only
+/// assert_eq!((game.num_states(), game.num_expanded(), game.num_pairs_read()), (1, 0, 0));
 /// let s0 = game.state_id(&big.initial_state()).unwrap();
 /// game.expand(s0)?;
-/// // Its 9 robot and 9 human actions (add one of 8 ingredients, or wait) lead to the
-/// // count vectors with at most two ingredients, s0 among them: C(2 + 8, 8) = 45.
-/// assert_eq!((game.num_states(), game.num_expanded()), (45, 1));
-/// assert_eq!(game.robot_actions(s0)?.len(), 9);
+/// assert_eq!(game.robot_actions(s0)?.len(), 9); // add one of 8 ingredients, or wait
+/// // One pair: the robot adds ingredient 0 and the human ingredient 2.
+/// let pair = ActionPair::new(RobotActionId::new(1), HumanActionId::new(3));
+/// assert_eq!(game.robot_action(s0, pair.robot)?, &CountAction::Add(0));
+/// let (next, p) = game.transition(s0, pair)?;
+/// assert_eq!((next.len(), p), (1, &[1.0][..]));
+/// let next = next[0];
+/// assert_eq!(game.state(next)?, &CountState::Counts(vec![1, 0, 1, 0, 0, 0, 0, 0]));
+/// assert_eq!((game.num_states(), game.num_expanded(), game.num_pairs_read()), (2, 1, 1));
 /// # Ok::<(), cirl::Error>(())
 /// ```
 pub struct GenerativeGame<G: CirlGame> {
     game: G,
-    build: Builder<G>,
+    labels: Labels<G>,
+    prior: DVector<f64>,
+    discount: f64,
+    horizon: Option<usize>,
+    max_states: usize,
+    limits: Limits,
+    /// Bytes of the cache, counted before each part is stored.
+    memory: Meter,
+    /// Per discovered state.
+    states: States,
+    /// Per pair slot `pair_base(s) + r·|A_H(s)| + h`: the range of its transition in
+    /// `next` and `prob`, and the start of its |Θ| rewards (`UNREAD` until it is read).
+    pair_trans: Vec<(usize, usize)>,
+    pair_reward: Vec<usize>,
+    rewards: Vec<f64>,
+    next: Vec<StateId>,
+    prob: Vec<f64>,
+    pairs_read: usize,
+    expanded: usize,
+    seen: HashMap<StateId, usize>,
+}
+
+/// Per discovered state: terminal, expanded, its action counts (0 until expanded) and its
+/// first pair slot.
+#[derive(Debug, Default)]
+struct States {
+    terminal: Vec<bool>,
+    expanded: Vec<bool>,
+    n_human: Vec<usize>,
+    n_robot: Vec<usize>,
+    pair_base: Vec<usize>,
+}
+
+impl States {
+    fn push(&mut self, terminal: bool) {
+        self.terminal.push(terminal);
+        self.expanded.push(false);
+        self.n_human.push(0);
+        self.n_robot.push(0);
+        self.pair_base.push(0);
+    }
+}
+
+/// The bytes counted per discovered state: its label and its five per-state entries.
+fn discovered_bytes<G: CirlGame>() -> u64 {
+    to_u64(state_bytes::<G>() + bytes::<usize>(5.0))
 }
 
 impl<G: CirlGame> fmt::Debug for GenerativeGame<G> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.debug_struct("GenerativeGame")
             .field("discovered", &self.num_states())
-            .field("expanded", &self.num_expanded())
-            .field("objectives", &self.build.labels.objectives)
+            .field("expanded", &self.expanded)
+            .field("pairs_read", &self.pairs_read)
+            .field("objectives", &self.labels.objectives)
             .finish_non_exhaustive()
     }
 }
@@ -89,10 +152,33 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// As [`new`](Self::new).
     pub fn with_options(game: G, options: CompileOptions) -> Result<Self> {
-        let mut build =
-            Builder::new(&game, game.initial_state(), game.horizon(), options.max_states(), *options.limits())?;
-        build.finish_prior(&game)?;
-        Ok(Self { game, build })
+        let limits = *options.limits();
+        let mut memory = limits.memory_meter("bytes of the compiled tables");
+        let labels = Labels::new(&game, game.horizon(), &mut memory)?;
+        let prior = game.prior();
+        prob::check_prior(&prior, labels.objectives.len())?;
+        let mut this = Self {
+            discount: game.discount(),
+            horizon: game.horizon(),
+            game,
+            labels,
+            prior: DVector::from_vec(prior),
+            max_states: options.max_states(),
+            limits,
+            memory,
+            states: States::default(),
+            pair_trans: Vec::new(),
+            pair_reward: Vec::new(),
+            rewards: Vec::new(),
+            next: Vec::new(),
+            prob: Vec::new(),
+            pairs_read: 0,
+            expanded: 0,
+            seen: HashMap::new(),
+        };
+        let s0 = this.game.initial_state();
+        this.discover(&s0)?;
+        Ok(this)
     }
 
     /// The user's game.
@@ -102,44 +188,172 @@ impl<G: CirlGame> GenerativeGame<G> {
 
     /// The number of states discovered so far.
     pub fn num_states(&self) -> usize {
-        self.build.len()
+        self.labels.len()
     }
 
-    /// The number of states expanded so far (their actions, rewards and transitions read).
+    /// The number of states expanded so far (their actions read).
     pub fn num_expanded(&self) -> usize {
-        self.build.expanded.iter().filter(|&&e| e).count()
+        self.expanded
+    }
+
+    /// The number of (state, a_R, a_H) pairs read so far (their rewards and transition).
+    pub fn num_pairs_read(&self) -> usize {
+        self.pairs_read
     }
 
     /// The id of `state` if it has been discovered.
     pub fn state_id(&self, state: &G::State) -> Option<StateId> {
-        self.build.labels.index.get(state).copied()
+        self.labels.index.get(state).copied()
     }
 
     /// The id of `state`, discovering it if it is new (so that a search can start from a
     /// state that no earlier search reached).
     ///
     /// # Errors
-    /// [`Error::TooManyStates`] past the state limit.
+    /// [`Error::TooManyStates`] past the state limit; [`Error::BudgetExceeded`] past the
+    /// memory budget.
     pub fn discover(&mut self, state: &G::State) -> Result<StateId> {
-        match self.state_id(state) {
-            Some(id) => Ok(id),
-            None => self.build.discover(&self.game, state.clone(), 0),
+        if let Some(id) = self.state_id(state) {
+            return Ok(id);
         }
+        self.memory.add(discovered_bytes::<G>())?;
+        let (id, _) = self.labels.discover(state.clone(), self.max_states)?;
+        self.states.push(self.game.is_terminal(state));
+        Ok(id)
     }
 
-    /// Expands state `s`: reads and checks its actions, rewards and transitions, and
-    /// discovers its successors. A no-op if it is expanded already.
+    /// Expands state `s`: reads and checks `A_H(s)` and `A_R(s)`. A no-op if it is
+    /// expanded already, or terminal (no actions).
     ///
     /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown id; the errors of expansion (see
-    /// [`GenerativeGame`]).
+    /// [`Error::IdOutOfRange`] for an unknown id; [`Error::EmptySet`] or
+    /// [`Error::DuplicateLabel`] for its actions; [`Error::BudgetExceeded`] past the memory
+    /// budget.
     pub fn expand(&mut self, s: StateId) -> Result<()> {
         let i = self.check(s)?;
         self.expand_index(i)
     }
 
+    /// [`expand`](Self::expand) for a valid index.
     pub(crate) fn expand_index(&mut self, i: usize) -> Result<()> {
-        self.build.expand(&self.game, i, false)
+        if self.states.expanded[i] || self.states.terminal[i] {
+            return Ok(());
+        }
+        let (hs, rs) = read_actions(&self.game, &self.labels.states[i])?;
+        let pairs = hs.len() * rs.len();
+        self.memory.add(to_u64(
+            bytes::<G::HumanAction>(hs.len() as f64)
+                + bytes::<G::RobotAction>(rs.len() as f64)
+                + bytes::<usize>(3.0 * pairs as f64),
+        ))?;
+        let st = &mut self.states;
+        (st.n_human[i], st.n_robot[i], st.pair_base[i]) = (hs.len(), rs.len(), self.pair_trans.len());
+        st.expanded[i] = true;
+        self.pair_trans.resize(self.pair_trans.len() + pairs, (0, 0));
+        self.pair_reward.resize(self.pair_reward.len() + pairs, UNREAD);
+        self.labels.human_actions[i] = hs;
+        self.labels.robot_actions[i] = rs;
+        self.expanded += 1;
+        Ok(())
+    }
+
+    /// Reads pair `(s, r, h)` of an expanded state if it is not read yet: its rewards for
+    /// every θ and its transition, discovering its successors.
+    pub(crate) fn read_pair(&mut self, s: usize, r: usize, h: usize) -> Result<()> {
+        let slot = self.slot(s, r, h);
+        if self.pair_reward[slot] != UNREAD {
+            return Ok(());
+        }
+        let game = &self.game;
+        let (state, labels) = (self.labels.states[s].clone(), &mut self.labels);
+        let (ah, ar) = (labels.human_actions[s][h].clone(), labels.robot_actions[s][r].clone());
+        let nt = labels.objectives.len();
+        self.memory.add(to_u64(bytes::<f64>(nt as f64)))?;
+        let start = self.rewards.len();
+        for theta in &labels.objectives {
+            self.rewards.push(read_reward(game, &state, &ah, &ar, theta)?);
+        }
+        let (states, max_states) = (&mut self.states, self.max_states);
+        let mut discover = |x: G::State, memory: &mut Meter| {
+            if let Some(&id) = labels.index.get(&x) {
+                return Ok(id);
+            }
+            memory.add(discovered_bytes::<G>())?;
+            let (id, _) = labels.discover(x, max_states)?;
+            states.push(game.is_terminal(&labels.states[id.index()]));
+            Ok(id)
+        };
+        let first = self.next.len();
+        read_transition(
+            game,
+            &state,
+            &ah,
+            &ar,
+            &mut discover,
+            &mut self.next,
+            &mut self.prob,
+            &mut self.seen,
+            &mut self.memory,
+        )?;
+        self.pair_trans[slot] = (first, self.next.len());
+        self.pair_reward[slot] = start;
+        self.pairs_read += 1;
+        Ok(())
+    }
+
+    fn slot(&self, s: usize, r: usize, h: usize) -> usize {
+        self.states.pair_base[s] + r * self.states.n_human[s] + h
+    }
+
+    /// `T(· | s, a_H, a_R)` as parallel slices of successors and probabilities, read from
+    /// the game the first time (and `s` expanded if it was not).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for an unknown state or an action it does not have (a
+    /// terminal state has none); the errors of reading the state and the pair (see
+    /// [`GenerativeGame`]).
+    pub fn transition(&mut self, s: StateId, pair: ActionPair) -> Result<(&[StateId], &[f64])> {
+        let (i, r, h) = self.check_pair(s, pair)?;
+        self.read_pair(i, r, h)?;
+        Ok(self.trans(i, r, h))
+    }
+
+    /// `r(s, a_H, a_R; θ)`, read from the game the first time (with the pair's transition).
+    ///
+    /// # Errors
+    /// As [`transition`](Self::transition); [`Error::IdOutOfRange`] for an unknown
+    /// objective.
+    pub fn reward(&mut self, s: StateId, pair: ActionPair, objective: ObjectiveId) -> Result<f64> {
+        let (i, r, h) = self.check_pair(s, pair)?;
+        let nt = self.labels.objectives.len();
+        if objective.index() >= nt {
+            return Err(Error::IdOutOfRange { what: "objective", index: objective.index(), len: nt });
+        }
+        self.read_pair(i, r, h)?;
+        Ok(self.reward_at(i, r, h, objective.index()))
+    }
+
+    /// Expands `s` and checks that `pair` is one of its action pairs.
+    fn check_pair(&mut self, s: StateId, pair: ActionPair) -> Result<(usize, usize, usize)> {
+        let i = self.check(s)?;
+        self.expand_index(i)?;
+        let (nr, nh) = (self.states.n_robot[i], self.states.n_human[i]);
+        let (r, h) = (pair.robot.index(), pair.human.index());
+        if r >= nr {
+            return Err(Error::IdOutOfRange { what: "robot action", index: r, len: nr });
+        }
+        if h >= nh {
+            return Err(Error::IdOutOfRange { what: "human action", index: h, len: nh });
+        }
+        Ok((i, r, h))
+    }
+
+    /// Whether `s` is terminal (asked when it was discovered).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for an unknown id.
+    pub fn is_terminal(&self, s: StateId) -> Result<bool> {
+        Ok(self.states.terminal[self.check(s)?])
     }
 
     /// Whether state `s` is expanded.
@@ -147,7 +361,7 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] for an unknown id.
     pub fn is_expanded(&self, s: StateId) -> Result<bool> {
-        Ok(self.build.expanded[self.check(s)?])
+        Ok(self.states.expanded[self.check(s)?])
     }
 
     /// The state with id `s`.
@@ -155,12 +369,12 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] for an unknown id.
     pub fn state(&self, s: StateId) -> Result<&G::State> {
-        Ok(&self.build.labels.states[self.check(s)?])
+        Ok(&self.labels.states[self.check(s)?])
     }
 
     /// The objectives Θ, in id order.
     pub fn objectives(&self) -> &[G::Objective] {
-        &self.build.labels.objectives
+        &self.labels.objectives
     }
 
     /// The objective with id `objective`.
@@ -168,12 +382,32 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] if it is not an objective of this game.
     pub fn objective(&self, objective: ObjectiveId) -> Result<&G::Objective> {
-        Ok(&self.build.labels.objectives[self.build.tables.check_objective(objective)?])
+        let nt = self.labels.objectives.len();
+        self.labels.objectives.get(objective.index()).ok_or(Error::IdOutOfRange {
+            what: "objective",
+            index: objective.index(),
+            len: nt,
+        })
     }
 
     /// The prior `b0` over Θ.
     pub fn prior(&self) -> &DVector<f64> {
-        self.build.tables.prior()
+        &self.prior
+    }
+
+    /// γ.
+    pub fn discount(&self) -> f64 {
+        self.discount
+    }
+
+    /// The horizon, if the game has one.
+    pub fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+
+    /// The memory and work budget: the cache counts on the first, the searches on both.
+    pub fn limits(&self) -> &Limits {
+        &self.limits
     }
 
     /// `A_H(s)` in id order: empty at terminal states and before `s` is expanded.
@@ -181,7 +415,7 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] for an unknown id.
     pub fn human_actions(&self, s: StateId) -> Result<&[G::HumanAction]> {
-        Ok(&self.build.labels.human_actions[self.check(s)?])
+        Ok(&self.labels.human_actions[self.check(s)?])
     }
 
     /// `A_R(s)` in id order: empty at terminal states and before `s` is expanded.
@@ -189,7 +423,7 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] for an unknown id.
     pub fn robot_actions(&self, s: StateId) -> Result<&[G::RobotAction]> {
-        Ok(&self.build.labels.robot_actions[self.check(s)?])
+        Ok(&self.labels.robot_actions[self.check(s)?])
     }
 
     /// The human action `h` of state `s`.
@@ -212,15 +446,45 @@ impl<G: CirlGame> GenerativeGame<G> {
         all.get(r.index()).ok_or(Error::IdOutOfRange { what: "robot action", index: r.index(), len: all.len() })
     }
 
-    /// The tables discovered so far: every discovered state, with zero actions until it
-    /// is expanded. A custom rollout reads them (the state it is asked about is expanded).
-    /// They are not a whole game: a solver needs [`CompiledGame`](super::CompiledGame).
-    pub fn tables(&self) -> &Tables {
-        &self.build.tables
+    /// Checks a search's root `(t, s, b)`: `b` a distribution over Θ, `s` known and not
+    /// terminal, `t` before the horizon (the compiled tables' check).
+    pub(crate) fn check_point(&self, t: usize, s: StateId, b: &[f64]) -> Result<()> {
+        let nt = self.labels.objectives.len();
+        if b.len() != nt {
+            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
+        }
+        prob::check_distribution("belief", None, b)?;
+        let i = self.check(s)?;
+        if self.states.terminal[i] || self.horizon.is_some_and(|h| t >= h) {
+            return Err(outside_point("search root", t, s));
+        }
+        Ok(())
+    }
+
+    // ---- unchecked accessors for the search, at expanded states and read pairs --------
+
+    pub(crate) fn num_objectives(&self) -> usize {
+        self.labels.objectives.len()
+    }
+    pub(crate) fn terminal_at(&self, s: usize) -> bool {
+        self.states.terminal[s]
+    }
+    pub(crate) fn nh(&self, s: usize) -> usize {
+        self.states.n_human[s]
+    }
+    pub(crate) fn nr(&self, s: usize) -> usize {
+        self.states.n_robot[s]
+    }
+    pub(crate) fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]) {
+        let (a, b) = self.pair_trans[self.slot(s, r, h)];
+        (&self.next[a..b], &self.prob[a..b])
+    }
+    pub(crate) fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64 {
+        self.rewards[self.pair_reward[self.slot(s, r, h)] + th]
     }
 
     fn check(&self, s: StateId) -> Result<usize> {
-        let len = self.build.len();
+        let len = self.labels.len();
         if s.index() < len { Ok(s.index()) } else { Err(Error::IdOutOfRange { what: "state", index: s.index(), len }) }
     }
 }

@@ -355,8 +355,9 @@ impl Pomcp {
     }
 
     /// Searches from `state` at turn `t` with belief `b` on a game discovered as the search
-    /// reaches it ([`GenerativeGame`]): each state the simulations stand on is read from
-    /// the user's game, checked and cached the first time, and nothing else is. The
+    /// reaches it ([`GenerativeGame`]): the actions of each state a simulation stands on,
+    /// and the rewards and transition of each (state, a_R, a_H) pair it plays, are read
+    /// from the user's game, checked and cached the first time, and nothing else is. The
     /// search is the one [`search`](Self::search) runs on the compiled game from the same
     /// point, simulation for simulation, up to the renaming of the states
     /// (`tests/generative.rs`); its [`StateId`]s and action ids are the generative game's,
@@ -366,8 +367,8 @@ impl Pomcp {
     /// ([`needs_literal`](Self::needs_literal)): its `Q_lit(t, s)` depends on every state
     /// play from `(t, s)` can reach before the horizon, which is what a generative search
     /// avoids reading. So the simulated human is Boltzmann or rational, the rollout is
-    /// [`Rollout::None`], [`Rollout::Uniform`] or a custom one, and the literal prior is
-    /// off (`with_literal_prior(0.0)`). For a search with the literal table on a game too
+    /// [`Rollout::None`] or [`Rollout::Uniform`] (a custom rollout reads compiled tables),
+    /// and the literal prior is off (`with_literal_prior(0.0)`). For a search with the literal table on a game too
     /// large to compile, compile the part below the root with
     /// [`CompiledGame::local`](crate::game::CompiledGame::local).
     ///
@@ -376,9 +377,11 @@ impl Pomcp {
     ///
     /// # Errors
     /// [`Error::Unsupported`] for a planner that needs the literal table; the errors of
-    /// [`search`](Self::search) for the root and the belief; the expansion errors of
-    /// [`GenerativeGame`] for any state the search reaches (an invalid transition or
-    /// reward, [`Error::TooManyStates`], the cache's memory budget), which end the search.
+    /// [`search`](Self::search) for the root and the belief, and of its budgets; the errors
+    /// of reading [`GenerativeGame`] for any state or pair the search reaches (invalid
+    /// actions, transition or reward, [`Error::TooManyStates`], the cache's memory
+    /// budget), which end the search. [`Error::Unsupported`] also for a custom rollout,
+    /// which reads compiled tables.
     ///
     /// # Example
     /// ```
@@ -429,7 +432,7 @@ impl Pomcp {
                 what: "a generative POMCP search that needs the literal human's table",
                 reason: format!(
                     "the literal human, rollout or prior reads Q_lit, which depends on every state below the root; \
-                     use a Boltzmann or rational human, Rollout::Uniform, None or Custom, and with_literal_prior(0.0), \
+                     use a Boltzmann or rational human, Rollout::Uniform or None, and with_literal_prior(0.0), \
                      or CompiledGame::local (this planner: {:?} human, {:?} rollout, literal prior {})",
                     self.human.kind(),
                     self.rollout,
@@ -437,11 +440,18 @@ impl Pomcp {
                 ),
             });
         }
+        if matches!(self.rollout, Rollout::Custom(_)) {
+            return Err(Error::Unsupported {
+                what: "a custom rollout in a generative POMCP search",
+                reason: "a custom rollout reads the compiled tables, which a generative game does not have; \
+                         use Rollout::Uniform or None, or CompiledGame::local"
+                    .to_string(),
+            });
+        }
         let s = game.discover(state)?;
         // The root's turn, state and belief (its terminal flag is known on discovery), before
-        // it is read from the game.
-        let tables = game.tables();
-        tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
+        // its actions are read.
+        game.check_point(t, s, b.as_slice())?;
         game.expand(s)?;
         self.run(game, None, (t, s), b, None, observer)
     }
@@ -457,12 +467,11 @@ impl Pomcp {
         tree: Option<search::Tree>,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
-        let tables = model.tables();
-        let depth_limit = match (tables.horizon(), self.max_depth) {
+        let depth_limit = match (model.horizon(), self.max_depth) {
             (Some(h), _) => h - t,
             (None, Some(d)) => d,
             (None, None) => {
-                let g = tables.discount();
+                let g = model.discount();
                 if g <= 0.0 { 1 } else { ((1e-3f64).ln() / g.ln()).ceil().clamp(1.0, 10_000.0) as usize }
             }
         };

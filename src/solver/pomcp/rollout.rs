@@ -7,7 +7,7 @@ use nalgebra::DVectorView;
 use rand::RngExt;
 
 use super::search::{Model, Run};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
 use crate::{prob, robot};
 
@@ -75,14 +75,13 @@ pub(super) fn rollout<'a, M: Model>(
     mut depth: usize,
 ) -> Result<f64> {
     let (mut total, mut discount) = (0.0, 1.0);
-    while depth < run.depth_limit && !run.model.tables().terminal_at(s) {
+    while depth < run.depth_limit && !run.model.terminal_at(s) {
         if matches!(run.cfg.rollout, Rollout::None) {
             return Ok(0.0);
         }
         run.work.add(1)?;
         run.model.expand(s)?;
-        let tables = run.model.tables();
-        let (nr, nh) = (tables.nr(s), tables.nh(s));
+        let (nr, nh) = (run.model.nr(s), run.model.nh(s));
         let (r, h) = match &run.cfg.rollout {
             Rollout::None => return Ok(0.0),
             Rollout::Uniform => (run.rng.random_range(0..nr), run.rng.random_range(0..nh)),
@@ -99,15 +98,22 @@ pub(super) fn rollout<'a, M: Model>(
                 (r, prob::sample(nh, |h| pi[h], &mut run.rng))
             }
             Rollout::Custom(f) => {
+                // A generative search refuses custom rollouts before it starts.
+                let tables = run.model.tables().ok_or(Error::Unsupported {
+                    what: "a custom rollout on a generative game",
+                    reason: "the rollout reads compiled tables".to_string(),
+                })?;
                 let p = f(tables, t, StateId::new(s), ObjectiveId::new(theta), &mut run.rng);
                 tables.check_pair(StateId::new(s), p)?;
                 (p.robot.index(), p.human.index())
             }
         };
-        let (next, probs) = tables.trans(s, r, h);
+        run.model.read_pair(s, r, h)?;
+        let model = &run.model;
+        let (next, probs) = model.trans(s, r, h);
         let k = prob::sample_slice(probs, &mut run.rng);
-        total += discount * tables.reward_at(s, r, h, theta);
-        discount *= tables.discount();
+        total += discount * model.reward_at(s, r, h, theta);
+        discount *= model.discount();
         s = next[k].index();
         t += 1;
         depth += 1;

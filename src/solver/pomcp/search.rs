@@ -14,7 +14,7 @@ use crate::game::{CirlGame, GenerativeGame, HumanActionId, ObjectiveId, RobotAct
 use crate::human::literal::LiteralSource;
 use crate::human::rules::{self, ChoiceContext};
 use crate::human::{HumanKind, table};
-use crate::limits::Meter;
+use crate::limits::{Limits, Meter};
 use crate::prob;
 use crate::solver::{Concept, Observer, Status, Termination};
 
@@ -218,31 +218,111 @@ impl Search {
 }
 
 /// What a search reads the game from: compiled [`Tables`], or a [`GenerativeGame`] that
-/// reads each state from the user's game the first time the search stands on it.
+/// reads each state and pair from the user's game the first time the search needs it.
+/// The accessors take valid indices: of an expanded state, and of a read pair for
+/// [`trans`](Self::trans) and [`reward_at`](Self::reward_at).
 pub(crate) trait Model {
-    /// The tables: every state the search has expanded is in them.
-    fn tables(&self) -> &Tables;
-    /// Makes the actions, rewards and transitions of state `s` available (a no-op on
-    /// compiled tables).
+    fn num_objectives(&self) -> usize;
+    fn discount(&self) -> f64;
+    fn horizon(&self) -> Option<usize>;
+    fn limits(&self) -> &Limits;
+    /// Whether a discovered state is terminal.
+    fn terminal_at(&self, s: usize) -> bool;
+    fn nr(&self, s: usize) -> usize;
+    fn nh(&self, s: usize) -> usize;
+    fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]);
+    fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64;
+    /// Makes state `s`'s actions available (a no-op on compiled tables).
     fn expand(&mut self, s: usize) -> Result<()>;
+    /// Makes the rewards and transition of pair `(s, r, h)` available (a no-op on compiled
+    /// tables).
+    fn read_pair(&mut self, s: usize, r: usize, h: usize) -> Result<()>;
+    /// The compiled tables, for a custom rollout (`None` for a generative game).
+    fn tables(&self) -> Option<&Tables>;
 }
 
 impl Model for &Tables {
-    fn tables(&self) -> &Tables {
-        self
+    fn num_objectives(&self) -> usize {
+        Tables::num_objectives(self)
+    }
+    fn discount(&self) -> f64 {
+        Tables::discount(self)
+    }
+    fn horizon(&self) -> Option<usize> {
+        Tables::horizon(self)
+    }
+    fn limits(&self) -> &Limits {
+        Tables::limits(self)
+    }
+    #[inline]
+    fn terminal_at(&self, s: usize) -> bool {
+        Tables::terminal_at(self, s)
+    }
+    #[inline]
+    fn nr(&self, s: usize) -> usize {
+        Tables::nr(self, s)
+    }
+    #[inline]
+    fn nh(&self, s: usize) -> usize {
+        Tables::nh(self, s)
+    }
+    #[inline]
+    fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]) {
+        Tables::trans(self, s, r, h)
+    }
+    #[inline]
+    fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64 {
+        Tables::reward_at(self, s, r, h, th)
     }
     #[inline]
     fn expand(&mut self, _: usize) -> Result<()> {
         Ok(())
     }
+    #[inline]
+    fn read_pair(&mut self, _: usize, _: usize, _: usize) -> Result<()> {
+        Ok(())
+    }
+    fn tables(&self) -> Option<&Tables> {
+        Some(self)
+    }
 }
 
 impl<G: CirlGame> Model for &mut GenerativeGame<G> {
-    fn tables(&self) -> &Tables {
-        GenerativeGame::tables(self)
+    fn num_objectives(&self) -> usize {
+        GenerativeGame::num_objectives(self)
+    }
+    fn discount(&self) -> f64 {
+        GenerativeGame::discount(self)
+    }
+    fn horizon(&self) -> Option<usize> {
+        GenerativeGame::horizon(self)
+    }
+    fn limits(&self) -> &Limits {
+        GenerativeGame::limits(self)
+    }
+    fn terminal_at(&self, s: usize) -> bool {
+        GenerativeGame::terminal_at(self, s)
+    }
+    fn nr(&self, s: usize) -> usize {
+        GenerativeGame::nr(self, s)
+    }
+    fn nh(&self, s: usize) -> usize {
+        GenerativeGame::nh(self, s)
+    }
+    fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]) {
+        GenerativeGame::trans(self, s, r, h)
+    }
+    fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64 {
+        GenerativeGame::reward_at(self, s, r, h, th)
     }
     fn expand(&mut self, s: usize) -> Result<()> {
         self.expand_index(s)
+    }
+    fn read_pair(&mut self, s: usize, r: usize, h: usize) -> Result<()> {
+        GenerativeGame::read_pair(self, s, r, h)
+    }
+    fn tables(&self) -> Option<&Tables> {
+        None
     }
 }
 
@@ -362,7 +442,7 @@ impl<'a, M: Model> Run<'a, M> {
         depth_limit: usize,
         root_belief: &'a [f64],
     ) -> Self {
-        let limits = model.tables().limits();
+        let limits = model.limits();
         let (memory, work) =
             (limits.memory_meter("bytes of the POMCP search tree"), limits.work_meter("POMCP simulation steps"));
         Self {
@@ -391,7 +471,7 @@ impl<'a, M: Model> Run<'a, M> {
     pub(super) fn run(mut self, t: usize, s: usize, observer: &mut dyn Observer) -> Result<Search> {
         if let Budget::Simulations(n) = self.cfg.budget {
             // Every simulation takes at least one step.
-            self.model.tables().limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
+            self.model.limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
         }
         match self.beliefs.first() {
             // A kept tree ([`Run::with_tree`]) must be rooted here.
@@ -404,8 +484,8 @@ impl<'a, M: Model> Run<'a, M> {
             Some(_) => {}
             None => {
                 self.model.expand(s)?;
-                let tables = self.model.tables();
-                self.memory.add(belief_node_bytes(tables.nr(s), tables.num_objectives()))?;
+                let model = &self.model;
+                self.memory.add(belief_node_bytes(model.nr(s), model.num_objectives()))?;
                 let root = self.new_belief_node(t, s)?;
                 self.push_belief(root);
             }
@@ -459,7 +539,7 @@ impl<'a, M: Model> Run<'a, M> {
             actions,
             simulations: sims,
             tree_nodes,
-            nt: self.model.tables().num_objectives(),
+            nt: self.model.num_objectives(),
             beliefs: self.beliefs,
             action_nodes: self.actions,
             termination: Termination {
@@ -473,8 +553,8 @@ impl<'a, M: Model> Run<'a, M> {
     }
 
     fn new_belief_node(&self, t: usize, s: usize) -> Result<BeliefNode> {
-        let tables = self.model.tables();
-        let (nr, nt) = (tables.nr(s), tables.num_objectives());
+        let model = &self.model;
+        let (nr, nt) = (model.nr(s), model.num_objectives());
         let prior = self.literal_prior(t, s)?;
         Ok(BeliefNode {
             turn: t,
@@ -494,8 +574,8 @@ impl<'a, M: Model> Run<'a, M> {
     /// The literal prior mean of each robot action at `(t, s)` under the root belief,
     /// `Σ_θ b(θ)·Σ_aH π_lit·Q_lit` (zeros without the prior).
     fn literal_prior(&self, t: usize, s: usize) -> Result<Vec<f64>> {
-        let tables = self.model.tables();
-        let (nr, nh, nt) = (tables.nr(s), tables.nh(s), tables.num_objectives());
+        let model = &self.model;
+        let (nr, nh, nt) = (model.nr(s), model.nh(s), model.num_objectives());
         match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
             Some(lit) => (0..nr)
                 .map(|r| {
@@ -516,17 +596,17 @@ impl<'a, M: Model> Run<'a, M> {
     /// [`Error::BudgetExceeded`] if the tree passes the memory budget; the literal
     /// table's errors.
     pub(super) fn with_tree(mut self, tree: Tree) -> Result<Self> {
-        let nt = self.model.tables().num_objectives();
+        let nt = self.model.num_objectives();
         let Tree { mut beliefs, actions } = tree;
         for node in &mut beliefs {
-            self.memory.add(belief_node_bytes(self.model.tables().nr(node.state), nt))?;
+            self.memory.add(belief_node_bytes(self.model.nr(node.state), nt))?;
             node.prior = self.literal_prior(node.turn, node.state)?;
         }
         self.human_arms = vec![HumanArms::default(); actions.len()];
         for node in &beliefs {
             for (a, an) in node.action.iter().enumerate() {
                 let Some(an) = *an else { continue };
-                self.memory.add(action_node_bytes(self.model.tables().nh(node.state), nt))?;
+                self.memory.add(action_node_bytes(self.model.nh(node.state), nt))?;
                 self.human_arms[an] = self.human_arms_at(node.turn, node.state, a, &actions[an])?;
             }
         }
@@ -597,18 +677,18 @@ impl<'a, M: Model> Run<'a, M> {
     /// the simulated human, a new leaf and its rollout, then the discounted returns
     /// backed up along the path. A loop over the path, not a recursion: any depth fits.
     fn simulate(&mut self, theta: usize) -> Result<()> {
-        let nt = self.model.tables().num_objectives();
+        let nt = self.model.num_objectives();
         let (c, n0) = (self.cfg.exploration, self.cfg.prior_visits);
         self.path.clear();
         let (mut id, mut depth) = (0, 0);
         let leaf = loop {
             let (t, s) = (self.beliefs[id].turn, self.beliefs[id].state);
             self.beliefs[id].particles[theta] += 1;
-            if self.model.tables().terminal_at(s) || depth >= self.depth_limit {
+            if self.model.terminal_at(s) || depth >= self.depth_limit {
                 break 0.0;
             }
             self.work.add(1)?;
-            let (nr, nh) = (self.model.tables().nr(s), self.model.tables().nh(s));
+            let (nr, nh) = (self.model.nr(s), self.model.nh(s));
             let ln = self.ln(self.beliefs[id].visits, nr)?;
             let arms = &self.robot_arms[id];
             let a = ucb(&arms.visits, &arms.mean, ln, c, &mut self.scores);
@@ -626,12 +706,13 @@ impl<'a, M: Model> Run<'a, M> {
                 }
             };
             let h = self.human_choice(an, theta, t, s, a, nh)?;
-            let tables = self.model.tables();
-            let (next, probs) = tables.trans(s, a, h);
+            self.model.read_pair(s, a, h)?;
+            let model = &self.model;
+            let (next, probs) = model.trans(s, a, h);
             let k = prob::sample_slice(probs, &mut self.rng);
             let sn = next[k].index();
-            self.path.push(Step { id, a, an, h, nh, reward: tables.reward_at(s, a, h, theta) });
-            if tables.terminal_at(sn) || depth + 1 >= self.depth_limit {
+            self.path.push(Step { id, a, an, h, nh, reward: model.reward_at(s, a, h, theta) });
+            if model.terminal_at(sn) || depth + 1 >= self.depth_limit {
                 break 0.0;
             }
             let child = self.actions[an].children.iter().find(|(hh, ss, _)| *hh == h && *ss == sn).map(|c| c.2);
@@ -642,7 +723,7 @@ impl<'a, M: Model> Run<'a, M> {
                 }
                 None => {
                     self.model.expand(sn)?;
-                    self.memory.add(belief_node_bytes(self.model.tables().nr(sn), nt))?;
+                    self.memory.add(belief_node_bytes(self.model.nr(sn), nt))?;
                     let child = self.new_belief_node(t + 1, sn)?;
                     self.push_belief(child);
                     let cid = self.beliefs.len() - 1;
@@ -654,7 +735,7 @@ impl<'a, M: Model> Run<'a, M> {
         };
         // ret = r + γ·(the return below), from the leaf up.
         let mut future = leaf;
-        let gamma = self.model.tables().discount();
+        let gamma = self.model.discount();
         for &Step { id, a, an, h, nh, reward } in self.path.iter().rev() {
             let ret = reward + gamma * future;
             let node = &mut self.beliefs[id];
