@@ -303,6 +303,11 @@ fn class5_each_game_method_is_called_once_and_what_is_stored_is_what_was_checked
     let honest = CompiledGame::new(&Fickle { honest: true, ..Fickle::default() }).unwrap();
     let twin = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&honest).unwrap();
     assert_eq!(sol.expected_value(), twin.expected_value());
+    // The game read on demand reads its settings once too.
+    let fickle = Fickle::default();
+    let lazy = cirl::game::GenerativeGame::new(&fickle).unwrap();
+    assert_eq!((fickle.horizon_calls.get(), fickle.discount_calls.get(), fickle.prior_calls.get()), (1, 1, 1));
+    assert_eq!((lazy.horizon(), lazy.discount(), lazy.prior().as_slice()), (Some(2), 1.0, &[0.5, 0.5][..]));
     // Turn 0: the human signals θ and is paid if the robot's guess matches (1/2); turn 1:
     // the robot has read the signal and both are paid.
     assert!((sol.expected_value() - 1.5).abs() < 1e-12, "{}", sol.expected_value());

@@ -44,10 +44,11 @@ pub(super) struct Labels<G: CirlGame> {
 }
 
 impl<G: CirlGame> Labels<G> {
-    /// Checks γ, the horizon and the objectives, and starts the labels with them, and
-    /// counts the objectives and the root's label on `memory`.
-    pub(super) fn new(game: &G, horizon: Option<usize>, memory: &mut Meter) -> Result<Self> {
-        prob::check_discount_horizon(game.discount(), horizon)?;
+    /// Checks γ (the game's, read once by the caller), the horizon and the objectives, and
+    /// starts the labels with them, and counts the objectives and the root's label on
+    /// `memory`.
+    pub(super) fn new(game: &G, discount: f64, horizon: Option<usize>, memory: &mut Meter) -> Result<Self> {
+        prob::check_discount_horizon(discount, horizon)?;
         let objectives = game.objectives();
         if objectives.is_empty() {
             return Err(Error::EmptySet { what: "objectives", context: None });
@@ -198,7 +199,8 @@ impl<G: CirlGame> Builder<G> {
         limits: Limits,
     ) -> Result<Self> {
         let mut memory = limits.memory_meter("bytes of the compiled tables");
-        let mut labels = Labels::new(game, horizon, &mut memory)?;
+        let discount = game.discount();
+        let mut labels = Labels::new(game, discount, horizon, &mut memory)?;
         labels.discover(root, max_states)?;
         let tables = Tables {
             num_objectives: labels.objectives.len(),
@@ -212,7 +214,7 @@ impl<G: CirlGame> Builder<G> {
             trans_prob: Vec::new(),
             initial: StateId::new(0),
             prior: DVector::zeros(0),
-            discount: game.discount(),
+            discount,
             horizon,
             fingerprint: 0,
             limits,

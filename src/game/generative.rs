@@ -154,12 +154,14 @@ impl<G: CirlGame> GenerativeGame<G> {
     pub fn with_options(game: G, options: CompileOptions) -> Result<Self> {
         let limits = *options.limits();
         let mut memory = limits.memory_meter("bytes of the compiled tables");
-        let labels = Labels::new(&game, game.horizon(), &mut memory)?;
+        // Each of the game's settings is read once: what is stored is what was checked.
+        let (discount, horizon) = (game.discount(), game.horizon());
+        let labels = Labels::new(&game, discount, horizon, &mut memory)?;
         let prior = game.prior();
         prob::check_prior(&prior, labels.objectives.len())?;
         let mut this = Self {
-            discount: game.discount(),
-            horizon: game.horizon(),
+            discount,
+            horizon,
             game,
             labels,
             prior: DVector::from_vec(prior),
