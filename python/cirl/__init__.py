@@ -15,7 +15,9 @@ rationally on it (eq. 3).
 
 Games come from game files (``Game.load``), dicts and JSON, numpy arrays
 (``Game.from_arrays``), Python callables (``Game.from_callables``) and the built-in
-ChefWorld domains (``Game.builtin``). ``solve`` runs every solver of the crate with the
+ChefWorld domains (``Game.builtin``). ``GenerativeGame`` takes the callables of
+``Game.from_callables`` and reads them only as far as POMCP searches need, for games too
+large to compile. ``solve`` runs every solver of the crate with the
 GIL released. Results are numpy arrays and the dataclasses of :mod:`cirl.results`;
 errors are the exceptions of :mod:`cirl.errors`.
 """
@@ -23,7 +25,7 @@ errors are the exceptions of :mod:`cirl.errors`.
 from __future__ import annotations
 
 from . import errors, results
-from ._cirl import Game, Human, PomcpRobot, Solution, __version__, solve
+from ._cirl import GenerativeGame, Game, Human, PomcpRobot, Solution, __version__, solve
 from .errors import (
     BudgetExceededError,
     CirlError,
@@ -35,10 +37,11 @@ from .errors import (
     UnsupportedError,
     ZeroEvidenceError,
 )
-from .results import Decision, Episode, Estimate, Evaluation, Step
+from .results import Decision, Episode, Estimate, Evaluation, Search, Step
 
 __all__ = [
     "Game",
+    "GenerativeGame",
     "Human",
     "Solution",
     "PomcpRobot",
@@ -49,6 +52,7 @@ __all__ = [
     "Episode",
     "Estimate",
     "Evaluation",
+    "Search",
     "Step",
     "CirlError",
     "InvalidInputError",

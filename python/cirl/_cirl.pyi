@@ -4,11 +4,11 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, Mapping, Optio
 
 import numpy as np
 
-from .results import Decision, Episode, Estimate, Evaluation
+from .results import Decision, Episode, Estimate, Evaluation, Search
 
 __version__: str
 
-__all__ = ["Game", "Human", "PomcpRobot", "Solution", "solve", "_restore_game", "_restore_solution", "__version__"]
+__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "solve", "_restore_game", "_restore_solution", "__version__"]
 
 _Beta = Union[float, str]
 _ArrayLike = Any
@@ -131,6 +131,46 @@ class Solution:
     def simulate(self, human: str = "literal", beta: Optional[_Beta] = None, episodes: int = 1000, seed: int = 0) -> Estimate: ...
     def closed_loop(self, objective: Any, human: str = "literal", beta: Optional[_Beta] = None, seed: int = 0) -> Episode: ...
     def to_json(self) -> str: ...
+
+@final
+class GenerativeGame:
+    """A CIRL game of Python functions, read only as far as POMCP searches need it."""
+
+    def __new__(
+        cls,
+        initial_state: Hashable,
+        objectives: Sequence[Any],
+        prior: Sequence[float],
+        human_actions: Callable[[Any], Iterable[Any]],
+        robot_actions: Callable[[Any], Iterable[Any]],
+        transition: Callable[[Any, Any, Any], Union[Iterable[Tuple[Any, float]], Mapping[Any, float]]],
+        reward: Callable[[Any, Any, Any, Any], float],
+        discount: float = 1.0,
+        horizon: Optional[int] = None,
+        is_terminal: Optional[Callable[[Any], bool]] = None,
+    ) -> GenerativeGame: ...
+    def search(
+        self,
+        human: Human,
+        simulations: int = 20000,
+        seed: int = 0,
+        *,
+        state: Optional[Hashable] = None,
+        turn: int = 0,
+        belief: Optional[Sequence[float]] = None,
+        rollout: str = "uniform",
+        max_depth: Optional[int] = None,
+    ) -> Search: ...
+    @property
+    def num_states(self) -> int: ...
+    @property
+    def num_expanded(self) -> int: ...
+    @property
+    def num_pairs_read(self) -> int: ...
+    @property
+    def objectives(self) -> List[Any]: ...
+    @property
+    def prior(self) -> List[float]: ...
 
 @final
 class PomcpRobot:

@@ -83,4 +83,24 @@ class Episode:
     belief_in_truth: Optional[np.ndarray] = None
 
 
-__all__ = ["Decision", "Evaluation", "Estimate", "Step", "Episode"]
+@dataclass(eq=False)
+class Search:
+    """A POMCP search from ``(turn, state)`` (``GenerativeGame.search``): the chosen
+    ``robot_action`` (the highest mean return, ties to the first), its mean return
+    ``value`` and ``std_error`` (``None`` below 2 returns), and for every robot action at
+    the root, in the game's order, its ``visits`` and ``means`` (NaN for an action never
+    tried), over ``simulations`` simulations and a tree of ``tree_nodes`` nodes."""
+
+    turn: int
+    state: Any
+    robot_action: Any
+    value: float
+    std_error: Optional[float]
+    robot_actions: List[Any]
+    visits: List[int]
+    means: List[float]
+    simulations: int
+    tree_nodes: int
+
+
+__all__ = ["Decision", "Evaluation", "Estimate", "Step", "Episode", "Search"]

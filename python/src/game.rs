@@ -573,19 +573,19 @@ fn stash(e: PyErr) {
     });
 }
 
-fn take_pending() -> Option<PyErr> {
+pub(crate) fn take_pending() -> Option<PyErr> {
     PENDING.with(|p| p.borrow_mut().take())
 }
 
 /// A Python object as a state, action or objective: hashed once by Python's `hash`,
 /// compared by Python's `==`.
-struct Key {
-    obj: Py<PyAny>,
+pub(crate) struct Key {
+    pub(crate) obj: Py<PyAny>,
     hash: isize,
 }
 
 impl Key {
-    fn new(obj: Bound<'_, PyAny>) -> Self {
+    pub(crate) fn new(obj: Bound<'_, PyAny>) -> Self {
         let hash = obj.hash().unwrap_or_else(|e| {
             stash(e);
             0
@@ -627,17 +627,18 @@ impl fmt::Debug for Key {
     }
 }
 
-struct Callables {
-    initial: Py<PyAny>,
-    objectives: Vec<Py<PyAny>>,
-    prior: Vec<f64>,
-    human_actions: Py<PyAny>,
-    robot_actions: Py<PyAny>,
-    transition: Py<PyAny>,
-    reward: Py<PyAny>,
-    is_terminal: Option<Py<PyAny>>,
-    discount: f64,
-    horizon: Option<usize>,
+/// A game given as Python functions (`Game.from_callables`, `GenerativeGame`).
+pub(crate) struct Callables {
+    pub(crate) initial: Py<PyAny>,
+    pub(crate) objectives: Vec<Py<PyAny>>,
+    pub(crate) prior: Vec<f64>,
+    pub(crate) human_actions: Py<PyAny>,
+    pub(crate) robot_actions: Py<PyAny>,
+    pub(crate) transition: Py<PyAny>,
+    pub(crate) reward: Py<PyAny>,
+    pub(crate) is_terminal: Option<Py<PyAny>>,
+    pub(crate) discount: f64,
+    pub(crate) horizon: Option<usize>,
 }
 
 /// Calls `f(args)` and reads a sequence of keys from the result (an error is stashed and

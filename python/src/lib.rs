@@ -6,6 +6,7 @@
 
 mod errors;
 mod game;
+mod generative;
 mod numpy;
 mod solve;
 
@@ -15,6 +16,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _cirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<game::Game>()?;
+    m.add_class::<generative::GenerativeGame>()?;
     m.add_class::<solve::Human>()?;
     m.add_class::<solve::Solution>()?;
     m.add_class::<solve::PomcpRobot>()?;

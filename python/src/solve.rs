@@ -211,7 +211,7 @@ impl Solution {
 }
 
 /// The results module's class `name` called with `kwargs`.
-fn result<'py>(py: Python<'py>, name: &str, kwargs: &Bound<'py, PyDict>) -> PyResult<Py<PyAny>> {
+pub(crate) fn result<'py>(py: Python<'py>, name: &str, kwargs: &Bound<'py, PyDict>) -> PyResult<Py<PyAny>> {
     Ok(py.import("cirl.results")?.getattr(name)?.call((), Some(kwargs))?.unbind())
 }
 
