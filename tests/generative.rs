@@ -390,3 +390,104 @@ fn every_pair_read_on_demand_is_the_compiled_pair() {
     check(&toy);
     check(&seed);
 }
+
+/// A simulated human on a compiled game that plays a typed policy (the one
+/// `generative_closed_loop` takes), through the compiled game's labels.
+struct Typed<'a, G: CirlGame> {
+    game: &'a CompiledGame<G>,
+    theta: Option<G::Objective>,
+    policy: &'a mut cirl::eval::HumanPolicy<'a, G>,
+}
+
+impl<G: CirlGame> cirl::eval::humans::SimulatedHuman for Typed<'_, G> {
+    fn reset(&mut self, _: &cirl::game::Tables, objective: cirl::game::ObjectiveId) -> cirl::Result<()> {
+        self.theta = Some(self.game.objective(objective)?.clone());
+        Ok(())
+    }
+    fn policy(&mut self, _: &cirl::game::Tables, t: usize, s: StateId, r: RobotActionId) -> cirl::Result<DVector<f64>> {
+        let theta = self.theta.as_ref().unwrap();
+        let g = self.game;
+        Ok(DVector::from_vec((self.policy)(t, g.state(s)?, g.robot_action(s, r)?, theta, g.human_actions(s)?)))
+    }
+}
+
+#[test]
+fn a_generative_closed_loop_is_the_compiled_closed_loop() {
+    use cirl::eval::{closed_loop, generative_closed_loop, seeded};
+    use cirl::solver::PomcpRobot;
+    // The authors' recipes with up to 6 of each ingredient (16,808 states), three turns.
+    let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
+    let w = CountChefWorld::new(5, 6, recipes.clone(), 2).unwrap().with_discount(0.95, Some(3)).unwrap();
+    let toy = Toy { horizon: None, discount: 0.8, ..Toy::default() };
+    let whole = CompiledGame::new(&w).unwrap();
+    // Two humans: uniform, and one who adds the first ingredient her recipe still lacks.
+    let uniform = |_: usize,
+                   _: &cirl::domains::CountState,
+                   _: &cirl::domains::CountAction,
+                   _: &Vec<u8>,
+                   a: &[cirl::domains::CountAction]| { vec![1.0 / a.len() as f64; a.len()] };
+    let teacher = |_: usize,
+                   s: &cirl::domains::CountState,
+                   _: &cirl::domains::CountAction,
+                   theta: &Vec<u8>,
+                   a: &[cirl::domains::CountAction]| {
+        use cirl::domains::{CountAction, CountState};
+        let CountState::Counts(n) = s else { return vec![1.0 / a.len() as f64; a.len()] };
+        let wanted = (0..n.len()).find(|&i| n[i] < theta[i]);
+        let i = a.iter().position(|x| matches!((x, wanted), (CountAction::Add(i), Some(w)) if *i == w)).unwrap_or(0);
+        let mut p = vec![0.1 / (a.len() - 1) as f64; a.len()];
+        p[i] = 0.9;
+        p
+    };
+    let mut lazy = GenerativeGame::new(&w).unwrap();
+    for (k, seed) in [0u64, 5, 11].into_iter().enumerate() {
+        let p = planner(pedagogic(5.0), Rollout::Uniform, 0, 1000);
+        for (j, theta) in recipes.iter().enumerate() {
+            let mut f: Box<cirl::eval::HumanPolicy<'_, CountChefWorld>> =
+                if (k + j) % 2 == 0 { Box::new(uniform) } else { Box::new(teacher) };
+            let mut g: Box<cirl::eval::HumanPolicy<'_, CountChefWorld>> =
+                if (k + j) % 2 == 0 { Box::new(uniform) } else { Box::new(teacher) };
+            let mut human = Typed { game: &whole, theta: None, policy: &mut *g };
+            let mut robot = PomcpRobot::new(p.clone(), seed);
+            let a = closed_loop(&whole, &mut robot, &mut human, theta, None, &mut seeded(seed)).unwrap();
+            let b = generative_closed_loop(&mut lazy, &p, seed, &mut *f, theta, None, &mut seeded(seed)).unwrap();
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "seed {seed}, recipe {theta:?}");
+            assert_eq!(a.steps.len(), 3);
+        }
+    }
+    assert!(lazy.num_states() < whole.tables().num_states());
+    // A game without a horizon: `max_turns` ends the episode; without it, an error.
+    let whole = CompiledGame::new(&toy).unwrap();
+    let mut lazy = GenerativeGame::new(&toy).unwrap();
+    let p = planner(pedagogic(2.0), Rollout::Uniform, 0, 300);
+    let mut half = |_: usize, _: &u32, _: &usize, _: &usize, a: &[usize]| vec![1.0 / a.len() as f64; a.len()];
+    let mut half2 = |_: usize, _: &u32, _: &usize, _: &usize, a: &[usize]| vec![1.0 / a.len() as f64; a.len()];
+    let mut human = Typed { game: &whole, theta: None, policy: &mut half2 };
+    let a = closed_loop(&whole, &mut PomcpRobot::new(p.clone(), 1), &mut human, &1, Some(4), &mut seeded(1)).unwrap();
+    let b = generative_closed_loop(&mut lazy, &p, 1, &mut half, &1, Some(4), &mut seeded(1)).unwrap();
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    assert!(matches!(
+        generative_closed_loop(&mut lazy, &p, 1, &mut half, &1, None, &mut seeded(1)),
+        Err(Error::MissingHorizon { .. })
+    ));
+    // Bad objectives and human policies.
+    assert!(matches!(
+        generative_closed_loop(&mut lazy, &p, 1, &mut half, &7, Some(2), &mut seeded(1)),
+        Err(Error::Unknown { what: "objective", .. })
+    ));
+    let mut short = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![1.0];
+    assert!(matches!(
+        generative_closed_loop(&mut lazy, &p, 1, &mut short, &1, Some(2), &mut seeded(1)),
+        Err(Error::LengthMismatch { .. })
+    ));
+    let mut heavy = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![0.7, 0.7];
+    assert!(matches!(
+        generative_closed_loop(&mut lazy, &p, 1, &mut heavy, &1, Some(2), &mut seeded(1)),
+        Err(Error::NotADistribution { .. })
+    ));
+    let mut nan = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![f64::NAN, 1.0];
+    assert!(matches!(
+        generative_closed_loop(&mut lazy, &p, 1, &mut nan, &1, Some(2), &mut seeded(1)),
+        Err(Error::InvalidProbability { .. })
+    ));
+}

@@ -215,3 +215,155 @@ where
         probability,
     })
 }
+
+/// A simulated human given as a function of the user's types, for
+/// [`generative_closed_loop`]: `(turn, state, robot action, true objective, A_H(state))` →
+/// her distribution over `A_H(state)`, in that order.
+pub type HumanPolicy<'a, G> = dyn FnMut(
+        usize,
+        &<G as CirlGame>::State,
+        &<G as CirlGame>::RobotAction,
+        &<G as CirlGame>::Objective,
+        &[<G as CirlGame>::HumanAction],
+    ) -> Vec<f64>
+    + 'a;
+
+/// [`closed_loop`] of a replanning POMCP robot on a [`GenerativeGame`](crate::game::GenerativeGame),
+/// against a simulated human given as a function of the user's types. Each turn `t` the
+/// robot searches from `(t, s, b)` with [`Pomcp::search_generative`](crate::solver::Pomcp::search_generative),
+/// seeded `seed + t`, and takes the search's action. The human answers from
+/// `human(t, s, a_R, θ, A_H(s))`, then nature draws the next state, both from `rng` in
+/// that order. The robot updates its belief by eq. 2 on the search's simulated-human
+/// frequencies, as [`PomcpRobot`](crate::solver::PomcpRobot) does. So the episode is
+/// `closed_loop(&CompiledGame::new(game)?, &mut PomcpRobot::new(planner.clone(), seed),
+/// human, objective, max_turns, rng)` on the compiled game, bit for bit, for a simulated
+/// human with the same policies (`tests/generative.rs`). The game is read only as far as
+/// the searches and the episode reach, and the cache keeps it for the next episode.
+///
+/// The episode lasts until a terminal state, the horizon or `max_turns`, whichever comes
+/// first.
+///
+/// # Errors
+/// [`Error::MissingHorizon`] for a game without a horizon and no `max_turns`;
+/// [`Error::Unknown`] for an objective not in the game; the errors of
+/// [`Pomcp::search_generative`](crate::solver::Pomcp::search_generative) and of reading
+/// the game; [`Error::LengthMismatch`], [`Error::InvalidProbability`] or
+/// [`Error::NotADistribution`] for a human policy that is not a distribution over
+/// `A_H(s)`; [`Error::ZeroEvidence`](crate::Error) from the belief update;
+/// [`Error::BudgetExceeded`] past the game's budgets.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{generative_closed_loop, seeded};
+/// use cirl::game::GenerativeGame;
+/// use cirl::solver::{Budget, Pomcp, Rollout};
+/// // 21^8 ≈ 3.8·10^10 states, and three turns.
+/// let recipes = vec![vec![1, 0, 1, 0, 0, 0, 0, 1], vec![0, 1, 0, 0, 1, 0, 1, 0]];
+/// let big = CountChefWorld::new(8, 20, recipes, 3)?;
+/// let mut game = GenerativeGame::new(&big)?;
+/// let planner = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
+///     .with_rollout(Rollout::Uniform)
+///     .with_literal_prior(0.0)?
+///     .with_budget(Budget::Simulations(2000))?;
+/// // A human who adds an ingredient of her recipe that is still missing, else waits.
+/// let mut human = |_t: usize, s: &CountState, _r: &CountAction, theta: &Vec<u8>, actions: &[CountAction]| {
+///     let CountState::Counts(n) = s else { return vec![1.0 / actions.len() as f64; actions.len()] };
+///     let wanted = (0..n.len()).find(|&i| n[i] < theta[i]);
+///     let pick = actions.iter().position(|a| match (a, wanted) {
+///         (CountAction::Add(i), Some(w)) => *i == w,
+///         (CountAction::Wait, None) => true,
+///         _ => false,
+///     });
+///     let mut p = vec![0.0; actions.len()];
+///     p[pick.unwrap_or(0)] = 1.0;
+///     p
+/// };
+/// let recipe = vec![1, 0, 1, 0, 0, 0, 0, 1];
+/// let ep = generative_closed_loop(&mut game, &planner, 0, &mut human, &recipe, None, &mut seeded(2))?;
+/// assert_eq!(ep.steps.len(), 3);
+/// println!("return {}, {} states read", ep.discounted_return, game.num_states());
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub fn generative_closed_loop<G, R>(
+    game: &mut crate::game::GenerativeGame<G>,
+    planner: &crate::solver::Pomcp,
+    seed: u64,
+    human: &mut HumanPolicy<'_, G>,
+    objective: &G::Objective,
+    max_turns: Option<usize>,
+    rng: &mut R,
+) -> Result<Episode<G>>
+where
+    G: CirlGame,
+    R: rand::Rng + ?Sized,
+{
+    use crate::game::{ActionPair, EpisodeStep, HumanActionId, ObjectiveId};
+    let turns = match (game.horizon(), max_turns) {
+        (Some(h), Some(m)) => h.min(m),
+        (h, m) => h.or(m).ok_or(Error::MissingHorizon { discount: game.discount() })?,
+    };
+    let theta = game
+        .objectives()
+        .iter()
+        .position(|o| o == objective)
+        .map(ObjectiveId::new)
+        .ok_or_else(|| Error::Unknown { what: "objective", label: format!("{objective:?}") })?;
+    let typed = |game: &crate::game::GenerativeGame<G>, b: &nalgebra::DVector<f64>| -> Vec<(G::Objective, f64)> {
+        game.objectives().iter().cloned().zip(b.iter().copied()).collect()
+    };
+    let mut meter = super::EpisodeMeter::with_limits(game.limits(), game.objectives().len());
+    let mut belief = game.prior().clone();
+    let mut state = game.game().initial_state();
+    let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, 1.0);
+    for t in 0..turns {
+        let s = game.discover(&state)?;
+        if game.is_terminal(s)? {
+            break;
+        }
+        meter.turn()?;
+        let search =
+            planner.clone().with_seed(seed.wrapping_add(t as u64)).search_generative(game, t, &state, &belief)?;
+        let r = search.robot_action;
+        let actions = game.human_actions(s)?;
+        let pi = human(t, &state, game.robot_action(s, r)?, objective, actions);
+        if pi.len() != actions.len() {
+            return Err(Error::LengthMismatch {
+                what: "simulated human's policy",
+                expected: actions.len(),
+                found: pi.len(),
+            });
+        }
+        prob::check_distribution("simulated human's policy", None, &pi)?;
+        // The draws of `draw_turn`, in its order: her answer, then nature's next state.
+        let h = HumanActionId::new(prob::sample(pi.len(), |i| pi[i], rng));
+        let pair = ActionPair::new(r, h);
+        let reward = game.reward(s, pair, theta)?;
+        let (next, p_next) = game.transition(s, pair)?;
+        let k = prob::sample(p_next.len(), |i| p_next[i], rng);
+        let (sn, p) = (next[k], pi[h.index()] * p_next[k]);
+        ret += disc * reward;
+        disc *= game.discount();
+        probability *= p;
+        let after = crate::robot::online::observe(&belief, &search.human_frequencies(), h)?;
+        let before = std::mem::replace(&mut belief, after);
+        let next_state = game.state(sn)?.clone();
+        steps.push(EpisodeStep {
+            turn: t,
+            state: std::mem::replace(&mut state, next_state.clone()),
+            belief: typed(game, &before),
+            robot_action: game.robot_action(s, r)?.clone(),
+            human_action: game.human_action(s, h)?.clone(),
+            reward,
+            next_state,
+        });
+    }
+    Ok(Episode {
+        objective: objective.clone(),
+        steps,
+        final_state: state,
+        final_belief: typed(game, &belief),
+        discounted_return: super::check_return("an episode's discounted return", ret)?,
+        probability,
+    })
+}

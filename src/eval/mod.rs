@@ -26,7 +26,7 @@ mod forward;
 pub mod humans;
 mod simulate;
 
-pub use closed_loop::{closed_loop, local_closed_loop};
+pub use closed_loop::{HumanPolicy, closed_loop, generative_closed_loop, local_closed_loop};
 pub use estimate::{Estimate, estimate, estimate_observed};
 pub use forward::{Evaluation, evaluate, evaluate_against, evaluate_best_response, evaluate_robot};
 pub use simulate::{most_likely_episode, rollout};
@@ -48,11 +48,15 @@ pub(crate) struct EpisodeMeter {
 
 impl EpisodeMeter {
     pub(crate) fn new(tables: &Tables) -> Self {
-        let limits = tables.limits();
+        Self::with_limits(tables.limits(), tables.num_objectives())
+    }
+
+    /// The meter of a game with `nt` objectives under `limits`.
+    pub(crate) fn with_limits(limits: &crate::limits::Limits, nt: usize) -> Self {
         Self {
             memory: limits.memory_meter("bytes of an episode's steps"),
             work: limits.work_meter("turns of an episode"),
-            step_bytes: (std::mem::size_of::<crate::game::Step>() + tables.num_objectives() * 8 + 32) as u64,
+            step_bytes: (std::mem::size_of::<crate::game::Step>() + nt * 8 + 32) as u64,
         }
     }
 
