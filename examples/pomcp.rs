@@ -1,12 +1,14 @@
 //! POMCP against the exact value: the estimates by budget on count ChefWorld with recipes
 //! (2,0,2) and (0,2,1), cap 6, γ = 0.95, horizon 2, rational human (docs/performance.md),
-//! and a closed-loop check on Table 1 with a replanning POMCP robot.
+//! a closed-loop check on Table 1 with a replanning POMCP robot, and POMCP on a game too
+//! large to compile, read on demand (`GenerativeGame`).
 //!
 //! Run: `cargo run --release --example pomcp`
 
 use cirl::eval::{closed_loop, humans, seeded};
+use cirl::game::GenerativeGame;
 use cirl::prelude::*;
-use cirl::solver::{Budget, Pomcp, PomcpRobot};
+use cirl::solver::{Budget, Pomcp, PomcpRobot, Rollout};
 
 fn main() -> Result<()> {
     let w = CountChefWorld::new(3, 6, vec![vec![2, 0, 2], vec![0, 2, 1]], 2)?.with_discount(0.95, Some(2))?;
@@ -51,6 +53,33 @@ fn main() -> Result<()> {
          (standard error, {episodes} episodes); the exact equilibrium value is {:.4}.",
         (var / episodes as f64).sqrt(),
         cirl.expected_value()
+    );
+    generative()
+}
+
+/// Count ChefWorld with 8 ingredients and up to 20 of each (21^8 ≈ 3.8·10^10 states) at
+/// horizon 3: a search that reads only what it reaches.
+fn generative() -> Result<()> {
+    let recipes = vec![vec![1, 0, 1, 0, 0, 0, 0, 1], vec![0, 1, 0, 0, 1, 0, 1, 0]];
+    let big = CountChefWorld::new(8, 20, recipes.clone(), 3)?;
+    let mut game = GenerativeGame::new(&big)?;
+    let planner = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
+        .with_rollout(Rollout::Uniform)
+        .with_literal_prior(0.0)?
+        .with_budget(Budget::Simulations(10_000))?;
+    let (s0, b0) = (big.initial_state(), game.prior().clone());
+    let search = planner.search_generative(&mut game, 0, &s0, &b0)?;
+    let root = game.state_id(&s0).expect("the root is discovered");
+    println!(
+        "
+21^8-state count ChefWorld, horizon 3: the search picks {:?} (mean return {:.3} ± {:.3}), \
+         reading {} states' actions and {} action pairs ({} states discovered).",
+        game.robot_action(root, search.robot_action)?,
+        search.value,
+        search.std_error.unwrap_or(f64::NAN),
+        game.num_expanded(),
+        game.num_pairs_read(),
+        game.num_states()
     );
     Ok(())
 }
