@@ -161,6 +161,17 @@ class GenerativeGame:
         rollout: str = "uniform",
         max_depth: Optional[int] = None,
     ) -> Search: ...
+    def closed_loop(
+        self,
+        human: Human,
+        policy: Callable[[int, Any, Any, Any, List[Any]], Sequence[float]],
+        objective: Any,
+        simulations: int = 2000,
+        seed: int = 0,
+        *,
+        rollout: str = "uniform",
+        max_turns: Optional[int] = None,
+    ) -> Episode: ...
     @property
     def num_states(self) -> int: ...
     @property

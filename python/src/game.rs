@@ -564,7 +564,7 @@ thread_local! {
     static PENDING: RefCell<Option<PyErr>> = const { RefCell::new(None) };
 }
 
-fn stash(e: PyErr) {
+pub(crate) fn stash(e: PyErr) {
     PENDING.with(|p| {
         let mut p = p.borrow_mut();
         if p.is_none() {

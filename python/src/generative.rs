@@ -1,14 +1,16 @@
 //! `cirl.GenerativeGame`: a game of Python functions read on demand by POMCP (the crate's
 //! `GenerativeGame` and `Pomcp::search_generative`), for games too large to compile.
 
+use cirl::eval;
 use cirl::game::{CirlGame, GenerativeGame as Lazy, StateId};
 use cirl::nalgebra::DVector;
 use cirl::solver::{Budget, Pomcp, Rollout};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 
 use crate::errors::{OrRaise, parameter};
-use crate::game::{Callables, Key, take_pending};
+use crate::game::{Callables, Key, stash, take_pending};
+use crate::numpy;
 use crate::solve::{Human, result};
 
 /// A CIRL game of Python functions, read only as far as searches need it.
@@ -88,26 +90,7 @@ impl GenerativeGame {
         rollout: &str,
         max_depth: Option<usize>,
     ) -> PyResult<Py<PyAny>> {
-        let rollout = match rollout {
-            "uniform" => Rollout::Uniform,
-            "none" => Rollout::None,
-            other => {
-                return Err(parameter(
-                    py,
-                    format!("rollout {other:?}: a generative search takes \"uniform\" or \"none\""),
-                ));
-            }
-        };
-        let mut planner = Pomcp::new(human.model(py)?)
-            .with_rollout(rollout)
-            .with_literal_prior(0.0)
-            .or_raise(py)?
-            .with_budget(Budget::Simulations(simulations))
-            .or_raise(py)?
-            .with_seed(seed);
-        if let Some(d) = max_depth {
-            planner = planner.with_max_depth(d).or_raise(py)?;
-        }
+        let planner = planner(py, human, simulations, seed, rollout, max_depth)?;
         take_pending();
         let root = match &state {
             Some(obj) => Key::new(obj.bind(py).clone()),
@@ -134,6 +117,78 @@ impl GenerativeGame {
         kw.set_item("simulations", search.simulations)?;
         kw.set_item("tree_nodes", search.tree_nodes)?;
         result(py, "Search", &kw)
+    }
+
+    /// A closed-loop episode (`cirl::eval::generative_closed_loop`): a robot that runs
+    /// `search` from each state it reaches (seeded `seed + turn`, `simulations` each) and
+    /// updates its belief by eq. 2 on the search's simulated-human frequencies, against a
+    /// simulated human who knows `objective` and answers from
+    /// `policy(turn, state, robot_action, objective, human_actions)`, a sequence of
+    /// probabilities over `human_actions`. Her answers and nature's draws come from `seed`.
+    /// The episode ends at a terminal state, the horizon or `max_turns` (required without a
+    /// horizon). Returns `results.Episode`.
+    ///
+    /// Raises the errors of `search`; `InvalidInputError` for an objective not in the game;
+    /// `GameError` for a policy that is not a distribution over `human_actions`; an
+    /// exception from `policy` itself propagates unchanged.
+    #[pyo3(signature = (human, policy, objective, simulations = 2000, seed = 0, *, rollout = "uniform",
+                        max_turns = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn closed_loop(
+        &mut self,
+        py: Python<'_>,
+        human: &Human,
+        policy: Py<PyAny>,
+        objective: Py<PyAny>,
+        simulations: u64,
+        seed: u64,
+        rollout: &str,
+        max_turns: Option<usize>,
+    ) -> PyResult<Py<PyAny>> {
+        let planner = planner(py, human, simulations, seed, rollout, None)?;
+        take_pending();
+        let theta = Key::new(objective.bind(py).clone());
+        let mut answer = |t: usize, s: &Key, r: &Key, o: &Key, actions: &[Key]| -> Vec<f64> {
+            Python::attach(|py| {
+                let call = || -> PyResult<Vec<f64>> {
+                    let list = actions.iter().map(|a| a.obj.clone_ref(py)).collect::<Vec<_>>();
+                    policy.bind(py).call1((t, s.obj.bind(py), r.obj.bind(py), o.obj.bind(py), list))?.extract()
+                };
+                call().unwrap_or_else(|e| {
+                    stash(e);
+                    Vec::new()
+                })
+            })
+        };
+        let lazy = &mut self.lazy;
+        let found = py.detach(|| {
+            eval::generative_closed_loop(lazy, &planner, seed, &mut answer, &theta, max_turns, &mut eval::seeded(seed))
+        });
+        if let Some(e) = take_pending() {
+            return Err(e);
+        }
+        let ep = found.or_raise(py)?;
+        let steps = PyList::empty(py);
+        for st in &ep.steps {
+            let d = PyDict::new(py);
+            d.set_item("turn", st.turn)?;
+            d.set_item("state", st.state.obj.clone_ref(py))?;
+            d.set_item("belief", numpy::vector(py, &st.belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
+            d.set_item("robot_action", st.robot_action.obj.clone_ref(py))?;
+            d.set_item("human_action", st.human_action.obj.clone_ref(py))?;
+            d.set_item("reward", st.reward)?;
+            d.set_item("next_state", st.next_state.obj.clone_ref(py))?;
+            steps.append(result(py, "Step", &d)?)?;
+        }
+        let d = PyDict::new(py);
+        d.set_item("objective", ep.objective.obj.clone_ref(py))?;
+        d.set_item("steps", steps)?;
+        d.set_item("final_state", ep.final_state.obj.clone_ref(py))?;
+        d.set_item("final_belief", numpy::vector(py, &ep.final_belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
+        d.set_item("discounted_return", ep.discounted_return)?;
+        d.set_item("probability", ep.probability)?;
+        d.set_item("belief_in_truth", numpy::vector(py, &ep.belief_in_truth())?)?;
+        result(py, "Episode", &d)
     }
 
     /// The number of states discovered so far.
@@ -175,4 +230,34 @@ impl GenerativeGame {
             self.lazy.num_pairs_read()
         )
     }
+}
+
+/// The planner of a generative search: the simulated `human`, `rollout` `"uniform"` or
+/// `"none"`, no literal prior.
+fn planner(
+    py: Python<'_>,
+    human: &Human,
+    simulations: u64,
+    seed: u64,
+    rollout: &str,
+    max_depth: Option<usize>,
+) -> PyResult<Pomcp> {
+    let rollout = match rollout {
+        "uniform" => Rollout::Uniform,
+        "none" => Rollout::None,
+        other => {
+            return Err(parameter(py, format!("rollout {other:?}: a generative search takes \"uniform\" or \"none\"")));
+        }
+    };
+    let mut planner = Pomcp::new(human.model(py)?)
+        .with_rollout(rollout)
+        .with_literal_prior(0.0)
+        .or_raise(py)?
+        .with_budget(Budget::Simulations(simulations))
+        .or_raise(py)?
+        .with_seed(seed);
+    if let Some(d) = max_depth {
+        planner = planner.with_max_depth(d).or_raise(py)?;
+    }
+    Ok(planner)
 }

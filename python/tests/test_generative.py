@@ -134,3 +134,54 @@ def test_bad_input_raises_typed_errors():
     with pytest.raises(errors.GameError) as e:
         bad.search(h, simulations=10)
     assert e.value.kind == "NotADistribution"
+
+
+def teacher(t, state, robot_action, objective, actions):
+    """Mostly adds the first ingredient her recipe still lacks (else waits)."""
+    wanted = next((i for i in range(3) if state[i] < objective[i]), "wait")
+    return [0.85 if a == wanted else 0.05 for a in actions]
+
+
+def test_a_closed_loop_reads_on_demand_and_is_deterministic():
+    game = counts(horizon=3)
+    h = cirl.Human.pedagogic(5.0)
+    ep = game.closed_loop(h, teacher, (1, 0, 2), simulations=1500, seed=4)
+    assert isinstance(ep, cirl.Episode) and ep.objective == (1, 0, 2)
+    assert len(ep.steps) == 3 and ep.steps[0].state == (0, 0, 0)
+    assert all(st.robot_action in ACTIONS and st.human_action in ACTIONS for st in ep.steps)
+    assert ep.steps[1].state == ep.steps[0].next_state and ep.final_state == ep.steps[-1].next_state
+    assert len(ep.belief_in_truth) == 4 and ep.belief_in_truth[0] == 0.5
+    assert 0 < ep.probability <= 1
+    # The same seed on a fresh game: the same episode.
+    again = counts(horizon=3).closed_loop(h, teacher, (1, 0, 2), simulations=1500, seed=4)
+    assert [(s.state, s.robot_action, s.human_action) for s in again.steps] == [
+        (s.state, s.robot_action, s.human_action) for s in ep.steps
+    ]
+    assert again.discounted_return == ep.discounted_return and list(again.final_belief) == list(ep.final_belief)
+    # Without a horizon, max_turns ends it.
+    endless = counts(cap=None, horizon=None, discount=0.9)
+    assert len(endless.closed_loop(h, teacher, (0, 2, 1), simulations=200, max_turns=4).steps) == 4
+    with pytest.raises(errors.InvalidInputError):
+        endless.closed_loop(h, teacher, (0, 2, 1), simulations=200)  # no horizon, no max_turns
+
+
+def test_closed_loop_errors():
+    game = counts(horizon=2)
+    h = cirl.Human.pedagogic(2.0)
+    with pytest.raises(errors.InvalidInputError):
+        game.closed_loop(h, teacher, (9, 9, 9))
+    with pytest.raises(errors.GameError):
+        game.closed_loop(h, lambda *a: [0.5, 0.5], (1, 0, 2), simulations=50)  # 2 of 4 actions
+    with pytest.raises(errors.GameError):
+        game.closed_loop(h, lambda *a: [0.5] * 4, (1, 0, 2), simulations=50)  # sums to 2
+
+    class Boom(Exception):
+        pass
+
+    def policy(*args):
+        raise Boom("no answer")
+
+    with pytest.raises(Boom):
+        game.closed_loop(h, policy, (1, 0, 2), simulations=50)
+    with pytest.raises(errors.UnsupportedError):
+        game.closed_loop(cirl.Human.literal(2.0), teacher, (1, 0, 2))
