@@ -12,6 +12,11 @@ __all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "solve",
 
 _Beta = Union[float, str]
 _ArrayLike = Any
+# The callables of a game of Python functions (Game.from_callables, GenerativeGame).
+_Actions = Callable[[Any], Iterable[Any]]
+_Transition = Callable[[Any, Any, Any], Union[Iterable[Tuple[Any, float]], Mapping[Any, float]]]
+_Reward = Callable[[Any, Any, Any, Any], float]
+_Terminal = Callable[[Any], bool]
 
 @final
 class Game:
@@ -44,13 +49,13 @@ class Game:
         initial_state: Hashable,
         objectives: Sequence[Any],
         prior: Sequence[float],
-        human_actions: Callable[[Any], Iterable[Any]],
-        robot_actions: Callable[[Any], Iterable[Any]],
-        transition: Callable[[Any, Any, Any], Union[Iterable[Tuple[Any, float]], Mapping[Any, float]]],
-        reward: Callable[[Any, Any, Any, Any], float],
+        human_actions: _Actions,
+        robot_actions: _Actions,
+        transition: _Transition,
+        reward: _Reward,
         discount: float = 1.0,
         horizon: Optional[int] = None,
-        is_terminal: Optional[Callable[[Any], bool]] = None,
+        is_terminal: Optional[_Terminal] = None,
         *,
         turn: Optional[int] = None,
     ) -> Game: ...
@@ -141,13 +146,13 @@ class GenerativeGame:
         initial_state: Hashable,
         objectives: Sequence[Any],
         prior: Sequence[float],
-        human_actions: Callable[[Any], Iterable[Any]],
-        robot_actions: Callable[[Any], Iterable[Any]],
-        transition: Callable[[Any, Any, Any], Union[Iterable[Tuple[Any, float]], Mapping[Any, float]]],
-        reward: Callable[[Any, Any, Any, Any], float],
+        human_actions: _Actions,
+        robot_actions: _Actions,
+        transition: _Transition,
+        reward: _Reward,
         discount: float = 1.0,
         horizon: Optional[int] = None,
-        is_terminal: Optional[Callable[[Any], bool]] = None,
+        is_terminal: Optional[_Terminal] = None,
     ) -> GenerativeGame: ...
     def search(
         self,

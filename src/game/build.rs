@@ -14,7 +14,7 @@ use std::fmt;
 
 use nalgebra::DVector;
 
-use super::{CirlGame, StateId, Tables};
+use super::{CirlGame, HumanActionId, RobotActionId, StateId, Tables};
 use crate::error::{Error, Result};
 use crate::limits::{Limits, Meter, bytes};
 use crate::prob;
@@ -67,6 +67,24 @@ impl<G: CirlGame> Labels<G> {
     /// The number of discovered states.
     pub(super) fn len(&self) -> usize {
         self.states.len()
+    }
+
+    /// Human action `h` of the state with valid index `i`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `h` is not one of its actions.
+    pub(super) fn human_action(&self, i: usize, h: HumanActionId) -> Result<&G::HumanAction> {
+        let all = &self.human_actions[i];
+        all.get(h.index()).ok_or(Error::IdOutOfRange { what: "human action", index: h.index(), len: all.len() })
+    }
+
+    /// Robot action `r` of the state with valid index `i`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if `r` is not one of its actions.
+    pub(super) fn robot_action(&self, i: usize, r: RobotActionId) -> Result<&G::RobotAction> {
+        let all = &self.robot_actions[i];
+        all.get(r.index()).ok_or(Error::IdOutOfRange { what: "robot action", index: r.index(), len: all.len() })
     }
 
     /// The id of `state`, and whether it is new (then it has the next id).

@@ -341,8 +341,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] if `s` or `h` is out of range.
     pub fn human_action(&self, s: StateId, h: HumanActionId) -> Result<&G::HumanAction> {
-        let all = self.human_actions(s)?;
-        all.get(h.index()).ok_or(Error::IdOutOfRange { what: "human action", index: h.index(), len: all.len() })
+        self.labels.human_action(self.tables.check_state(s)?, h)
     }
 
     /// The robot action `r` of state `s`.
@@ -350,8 +349,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] if `s` or `r` is out of range.
     pub fn robot_action(&self, s: StateId, r: RobotActionId) -> Result<&G::RobotAction> {
-        let all = self.robot_actions(s)?;
-        all.get(r.index()).ok_or(Error::IdOutOfRange { what: "robot action", index: r.index(), len: all.len() })
+        self.labels.robot_action(self.tables.check_state(s)?, r)
     }
 
     /// The id of the human action `action` at `s`, if `s` is a state of this game and has it.

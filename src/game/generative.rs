@@ -7,7 +7,7 @@ use std::fmt;
 use nalgebra::DVector;
 
 use super::build::{Labels, read_actions, read_reward, read_transition, state_bytes, to_u64};
-use super::tables::outside_point;
+use super::tables::check_point;
 use super::{ActionPair, CirlGame, CompileOptions, HumanActionId, ObjectiveId, RobotActionId, StateId};
 use crate::error::{Error, Result};
 use crate::limits::{Limits, Meter, bytes};
@@ -434,8 +434,7 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// [`Error::IdOutOfRange`] if `s` is unknown or `h` is not one of its actions (none
     /// before `s` is expanded).
     pub fn human_action(&self, s: StateId, h: HumanActionId) -> Result<&G::HumanAction> {
-        let all = self.human_actions(s)?;
-        all.get(h.index()).ok_or(Error::IdOutOfRange { what: "human action", index: h.index(), len: all.len() })
+        self.labels.human_action(self.check(s)?, h)
     }
 
     /// The robot action `r` of state `s`.
@@ -444,23 +443,13 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// [`Error::IdOutOfRange`] if `s` is unknown or `r` is not one of its actions (none
     /// before `s` is expanded).
     pub fn robot_action(&self, s: StateId, r: RobotActionId) -> Result<&G::RobotAction> {
-        let all = self.robot_actions(s)?;
-        all.get(r.index()).ok_or(Error::IdOutOfRange { what: "robot action", index: r.index(), len: all.len() })
+        self.labels.robot_action(self.check(s)?, r)
     }
 
     /// Checks a search's root `(t, s, b)`: `b` a distribution over Θ, `s` known and not
     /// terminal, `t` before the horizon (the compiled tables' check).
     pub(crate) fn check_point(&self, t: usize, s: StateId, b: &[f64]) -> Result<()> {
-        let nt = self.labels.objectives.len();
-        if b.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
-        }
-        prob::check_distribution("belief", None, b)?;
-        let i = self.check(s)?;
-        if self.states.terminal[i] || self.horizon.is_some_and(|h| t >= h) {
-            return Err(outside_point("search root", t, s));
-        }
-        Ok(())
+        check_point("search root", (t, s, b), self.labels.objectives.len(), self.horizon, |s| self.is_terminal(s))
     }
 
     // ---- unchecked accessors for the search, at expanded states and read pairs --------

@@ -321,16 +321,7 @@ impl Tables {
         b: &[f64],
         horizon: Option<usize>,
     ) -> Result<()> {
-        let nt = self.num_objectives;
-        if b.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
-        }
-        prob::check_distribution("belief", None, b)?;
-        let si = self.check_state(s)?;
-        if self.terminal[si] || horizon.is_some_and(|h| t >= h) {
-            return Err(outside_point(what, t, s));
-        }
-        Ok(())
+        check_point(what, (t, s, b), self.num_objectives, horizon, |s| Ok(self.terminal[self.check_state(s)?]))
     }
 
     // ---- unchecked raw accessors for the solvers' hot paths ------------------------------
@@ -417,6 +408,26 @@ impl Tables {
         h.write_u64(self.discount.to_bits());
         h.finish()
     }
+}
+
+/// Checks a point `(t, s, b)` of a game with `nt` objectives: `b` a distribution over Θ,
+/// then `s` known and not terminal (`terminal` says, or gives the unknown id's error) and
+/// `t` before `horizon`.
+pub(crate) fn check_point(
+    what: &'static str,
+    (t, s, b): (usize, StateId, &[f64]),
+    nt: usize,
+    horizon: Option<usize>,
+    terminal: impl FnOnce(StateId) -> Result<bool>,
+) -> Result<()> {
+    if b.len() != nt {
+        return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
+    }
+    prob::check_distribution("belief", None, b)?;
+    if terminal(s)? || horizon.is_some_and(|h| t >= h) {
+        return Err(outside_point(what, t, s));
+    }
+    Ok(())
 }
 
 /// The error for a decision point outside the game: a terminal or unknown state, or a turn
