@@ -3,16 +3,19 @@
 //! - [`Pomcp`]: the configured search;
 //! - [`Search`] (in `search`): one search's result and tree;
 //! - [`Rollout`] (in `rollout`): the playout policy below the tree;
+//! - `model`: what a search reads the game from, compiled tables or a
+//!   [`GenerativeGame`] read on demand;
 //! - [`PomcpRobot`] (in `robot`): an online robot that replans every turn.
 
+mod model;
 mod robot;
 mod rollout;
 mod search;
 mod tree;
 
+use model::Model;
 pub use robot::PomcpRobot;
 pub use rollout::{Rollout, RolloutFn};
-use search::Model;
 pub use search::Search;
 pub use tree::ActionValue;
 

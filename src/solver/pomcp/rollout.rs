@@ -6,7 +6,8 @@ use std::sync::Arc;
 use nalgebra::DVectorView;
 use rand::RngExt;
 
-use super::search::{Model, Run};
+use super::model::Model;
+use super::search::Run;
 use crate::error::{Error, Result};
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
 use crate::{prob, robot};
