@@ -242,12 +242,12 @@ impl<G: CirlGame> GenerativeGame<G> {
             return Ok(());
         }
         let (hs, rs) = read_actions(&self.game, &self.labels.states[i])?;
-        let pairs = hs.len() * rs.len();
+        // Counted in floating point first: the product of two lengths can pass usize.
+        let (nh_f, nr_f) = (hs.len() as f64, rs.len() as f64);
         self.memory.add(to_u64(
-            bytes::<G::HumanAction>(hs.len() as f64)
-                + bytes::<G::RobotAction>(rs.len() as f64)
-                + bytes::<usize>(3.0 * pairs as f64),
+            bytes::<G::HumanAction>(nh_f) + bytes::<G::RobotAction>(nr_f) + bytes::<usize>(3.0 * nh_f * nr_f),
         ))?;
+        let pairs = hs.len() * rs.len();
         let st = &mut self.states;
         (st.n_human[i], st.n_robot[i], st.pair_base[i]) = (hs.len(), rs.len(), self.pair_trans.len());
         st.expanded[i] = true;
