@@ -28,7 +28,7 @@ fn planner(model: HumanModel, rollout: Rollout, seed: u64, sims: u64) -> Pomcp {
 
 /// The generative search from `(t, state, b)` equals the compiled one in every reported
 /// bit, and so do the posteriors at every child of the chosen action, matched by the
-/// user's state.
+/// user's state. Returns how many children had a posterior.
 fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::RobotAction>>(
     p: &Pomcp,
     whole: &CompiledGame<G>,
@@ -36,7 +36,7 @@ fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::Robot
     t: usize,
     s: StateId,
     b: &DVector<f64>,
-) {
+) -> usize {
     let tables = whole.tables();
     let full = p.search(tables, t, s, b).unwrap();
     let state = whole.state(s).unwrap().clone();
@@ -54,7 +54,7 @@ fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::Robot
             children += usize::from(found.is_some());
         }
     }
-    assert!(children > 0 || tables.horizon().is_some_and(|hz| hz - t == 1));
+    children
 }
 
 fn searches() -> Vec<Pomcp> {
@@ -78,25 +78,28 @@ fn a_generative_search_is_the_compiled_search_up_to_renaming() {
     let table1 = CountChefWorld::table1();
     // A stationary game: searched to the depth where γ^d < 10^-3.
     let stationary = CountChefWorld::table1().with_discount(0.9, None).unwrap();
+    let mut children = 0;
     for p in searches() {
         let whole = CompiledGame::new(&seed).unwrap();
         let mut lazy = GenerativeGame::new(&seed).unwrap();
         let t = whole.tables();
-        same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
+        children += same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
         let whole = CompiledGame::new(&toy).unwrap();
         let mut lazy = GenerativeGame::new(toy.clone()).unwrap(); // owned, not borrowed
         let b = DVector::from_vec(vec![0.2, 0.8]);
-        same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
+        children += same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
         let whole = CompiledGame::new(&stationary_toy).unwrap();
         let mut lazy = GenerativeGame::new(&stationary_toy).unwrap();
-        same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
+        children += same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
         for game in [&table1, &stationary] {
             let whole = CompiledGame::new(game).unwrap();
             let mut lazy = GenerativeGame::new(game).unwrap();
             let t = whole.tables();
-            same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
+            children += same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
         }
     }
+    // The posteriors below the chosen actions were compared too, not only the roots.
+    assert!(children > 100, "{children}");
 }
 
 #[test]
@@ -490,4 +493,26 @@ fn a_generative_closed_loop_is_the_compiled_closed_loop() {
         generative_closed_loop(&mut lazy, &p, 1, &mut nan, &1, Some(2), &mut seeded(1)),
         Err(Error::InvalidProbability { .. })
     ));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 200, ..proptest::prelude::ProptestConfig::default() })]
+    /// On random games (stochastic transitions with repeated successors, terminal states,
+    /// state-dependent action sets, priors with zeros, γ = 1 or below), the generative
+    /// search from the root, with each human rule and both rollouts, is the compiled one.
+    #[test]
+    fn on_random_games_the_generative_search_is_the_compiled_search(
+        game in cirl::testing::random_game(&cirl::testing::RandomGameConfig::default().with_horizon(4).with_objectives(3).with_discounting(true)),
+        beta in proptest::prop_oneof![proptest::prelude::Just(f64::INFINITY), 0.5f64..8.0],
+        uniform in proptest::bool::ANY,
+        seed in 0u64..1000,
+    ) {
+        let whole = CompiledGame::new(&game).unwrap();
+        let t = whole.tables();
+        let rollout = if uniform { Rollout::Uniform } else { Rollout::None };
+        let p = planner(pedagogic(beta), rollout, seed, 300);
+        let mut lazy = GenerativeGame::new(&game).unwrap();
+        same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
+        proptest::prop_assert!(lazy.num_expanded() <= t.num_states());
+    }
 }
