@@ -25,7 +25,9 @@
 //! - [`solver::PlanSolver`], [`solver::PointBasedSolver`], [`solver::CoordinatorSolver`]:
 //!   conditional plans with the generalized Bellman update (exact, point-based) and the
 //!   coordinator-POMDP baseline;
-//! - [`solver::Pomcp`]: Monte Carlo tree search for games too large to solve exactly.
+//! - [`solver::Pomcp`]: Monte Carlo tree search for games too large to solve exactly,
+//!   also on a [`game::GenerativeGame`], which reads the user's game only as far as the
+//!   search reaches, for games too large to compile.
 //!
 //! [`eval`] evaluates policies exactly, simulates them, and plays closed-loop episodes
 //! of an online robot against a simulated human; [`pomdp`] exports games in Cassandra's
