@@ -298,20 +298,12 @@ where
     G: CirlGame,
     R: rand::Rng + ?Sized,
 {
-    use crate::game::{ActionPair, EpisodeStep, HumanActionId, ObjectiveId};
+    use crate::game::{ActionPair, EpisodeStep, HumanActionId};
     let turns = match (game.horizon(), max_turns) {
         (Some(h), Some(m)) => h.min(m),
         (h, m) => h.or(m).ok_or(Error::MissingHorizon { discount: game.discount() })?,
     };
-    let theta = game
-        .objectives()
-        .iter()
-        .position(|o| o == objective)
-        .map(ObjectiveId::new)
-        .ok_or_else(|| Error::Unknown { what: "objective", label: format!("{objective:?}") })?;
-    let typed = |game: &crate::game::GenerativeGame<G>, b: &nalgebra::DVector<f64>| -> Vec<(G::Objective, f64)> {
-        game.objectives().iter().cloned().zip(b.iter().copied()).collect()
-    };
+    let theta = game.require_objective(objective)?;
     let mut meter = super::EpisodeMeter::with_limits(game.limits(), game.objectives().len());
     let mut belief = game.prior().clone();
     let mut state = game.game().initial_state();
@@ -351,7 +343,7 @@ where
         steps.push(EpisodeStep {
             turn: t,
             state: std::mem::replace(&mut state, next_state.clone()),
-            belief: typed(game, &before),
+            belief: game.belief(&before)?,
             robot_action: game.robot_action(s, r)?.clone(),
             human_action: game.human_action(s, h)?.clone(),
             reward,
@@ -362,7 +354,7 @@ where
         objective: objective.clone(),
         steps,
         final_state: state,
-        final_belief: typed(game, &belief),
+        final_belief: game.belief(&belief)?,
         discounted_return: super::check_return("an episode's discounted return", ret)?,
         probability,
     })

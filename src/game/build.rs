@@ -14,7 +14,7 @@ use std::fmt;
 
 use nalgebra::DVector;
 
-use super::{CirlGame, HumanActionId, RobotActionId, StateId, Tables};
+use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::error::{Error, Result};
 use crate::limits::{Limits, Meter, bytes};
 use crate::prob;
@@ -67,6 +67,38 @@ impl<G: CirlGame> Labels<G> {
     /// The number of discovered states.
     pub(super) fn len(&self) -> usize {
         self.states.len()
+    }
+
+    /// The objective with id `o`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] if it is not an objective of this game.
+    pub(super) fn objective(&self, o: ObjectiveId) -> Result<&G::Objective> {
+        let nt = self.objectives.len();
+        self.objectives.get(o.index()).ok_or(Error::IdOutOfRange { what: "objective", index: o.index(), len: nt })
+    }
+
+    /// The id of `objective`, if it is in Θ.
+    pub(super) fn objective_id(&self, objective: &G::Objective) -> Option<ObjectiveId> {
+        self.objectives.iter().position(|o| o == objective).map(ObjectiveId::new)
+    }
+
+    /// The id of `objective`, or [`Error::Unknown`].
+    pub(super) fn require_objective(&self, objective: &G::Objective) -> Result<ObjectiveId> {
+        self.objective_id(objective)
+            .ok_or_else(|| Error::Unknown { what: "objective", label: format!("{objective:?}") })
+    }
+
+    /// A belief over Θ as `(objective, probability)` pairs, in objective order.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
+    pub(super) fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
+        let nt = self.objectives.len();
+        if belief.len() != nt {
+            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
+        }
+        Ok(self.objectives.iter().cloned().zip(belief.iter().copied()).collect())
     }
 
     /// Human action `h` of the state with valid index `i`.
@@ -321,7 +353,7 @@ impl<G: CirlGame> Builder<G> {
     }
 }
 
-pub(super) fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
+fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
     for (i, a) in items.iter().enumerate() {
         if items[..i].contains(a) {
             return Err(Error::DuplicateLabel { what, label: format!("{a:?}") });

@@ -311,13 +311,12 @@ impl<G: CirlGame> CompiledGame<G> {
 
     /// The id of `objective`, if it is in Θ.
     pub fn objective_id(&self, objective: &G::Objective) -> Option<ObjectiveId> {
-        self.labels.objectives.iter().position(|o| o == objective).map(ObjectiveId::new)
+        self.labels.objective_id(objective)
     }
 
     /// The id of `objective`, or [`Error::Unknown`].
     pub(crate) fn require_objective(&self, objective: &G::Objective) -> Result<ObjectiveId> {
-        self.objective_id(objective)
-            .ok_or_else(|| Error::Unknown { what: "objective", label: format!("{objective:?}") })
+        self.labels.require_objective(objective)
     }
 
     /// `A_H(s)` in id order (empty at terminal states).
@@ -377,11 +376,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
-        let nt = self.labels.objectives.len();
-        if belief.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
-        }
-        Ok(self.labels.objectives.iter().cloned().zip(belief.iter().copied()).collect())
+        self.labels.belief(belief)
     }
 
     /// The typed episode of a trajectory: the user's states, actions and objectives, and the

@@ -117,6 +117,25 @@ impl States {
     }
 }
 
+/// The parts of a [`GenerativeGame`] a state's discovery writes (borrowed apart from the
+/// pair tables that a transition's reading appends to at the same time).
+struct At<'a, G: CirlGame> {
+    game: &'a G,
+    labels: &'a mut Labels<G>,
+    states: &'a mut States,
+}
+
+impl<G: CirlGame> At<'_, G> {
+    /// Gives `state`, not yet discovered, the next id: counted on `memory` first, then its
+    /// label, and whether it is terminal.
+    fn discover_new(self, state: G::State, max_states: usize, memory: &mut Meter) -> Result<StateId> {
+        memory.add(discovered_bytes::<G>())?;
+        let (id, _) = self.labels.discover(state, max_states)?;
+        self.states.push(self.game.is_terminal(&self.labels.states[id.index()]));
+        Ok(id)
+    }
+}
+
 /// The bytes counted per discovered state: its label and its five per-state entries.
 fn discovered_bytes<G: CirlGame>() -> u64 {
     to_u64(state_bytes::<G>() + bytes::<usize>(5.0))
@@ -215,13 +234,13 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// [`Error::TooManyStates`] past the state limit; [`Error::BudgetExceeded`] past the
     /// memory budget.
     pub fn discover(&mut self, state: &G::State) -> Result<StateId> {
-        if let Some(id) = self.state_id(state) {
-            return Ok(id);
+        match self.state_id(state) {
+            Some(id) => Ok(id),
+            None => {
+                let at = At { game: &self.game, labels: &mut self.labels, states: &mut self.states };
+                at.discover_new(state.clone(), self.max_states, &mut self.memory)
+            }
         }
-        self.memory.add(discovered_bytes::<G>())?;
-        let (id, _) = self.labels.discover(state.clone(), self.max_states)?;
-        self.states.push(self.game.is_terminal(state));
-        Ok(id)
     }
 
     /// Expands state `s`: reads and checks `A_H(s)` and `A_R(s)`. A no-op if it is
@@ -276,14 +295,9 @@ impl<G: CirlGame> GenerativeGame<G> {
             self.rewards.push(read_reward(game, &state, &ah, &ar, theta)?);
         }
         let (states, max_states) = (&mut self.states, self.max_states);
-        let mut discover = |x: G::State, memory: &mut Meter| {
-            if let Some(&id) = labels.index.get(&x) {
-                return Ok(id);
-            }
-            memory.add(discovered_bytes::<G>())?;
-            let (id, _) = labels.discover(x, max_states)?;
-            states.push(game.is_terminal(&labels.states[id.index()]));
-            Ok(id)
+        let mut discover = |x: G::State, memory: &mut Meter| match labels.index.get(&x) {
+            Some(&id) => Ok(id),
+            None => At { game, labels: &mut *labels, states: &mut *states }.discover_new(x, max_states, memory),
         };
         let first = self.next.len();
         read_transition(
@@ -327,10 +341,7 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// objective.
     pub fn reward(&mut self, s: StateId, pair: ActionPair, objective: ObjectiveId) -> Result<f64> {
         let (i, r, h) = self.check_pair(s, pair)?;
-        let nt = self.labels.objectives.len();
-        if objective.index() >= nt {
-            return Err(Error::IdOutOfRange { what: "objective", index: objective.index(), len: nt });
-        }
+        self.labels.objective(objective)?;
         self.read_pair(i, r, h)?;
         Ok(self.reward_at(i, r, h, objective.index()))
     }
@@ -384,12 +395,35 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] if it is not an objective of this game.
     pub fn objective(&self, objective: ObjectiveId) -> Result<&G::Objective> {
-        let nt = self.labels.objectives.len();
-        self.labels.objectives.get(objective.index()).ok_or(Error::IdOutOfRange {
-            what: "objective",
-            index: objective.index(),
-            len: nt,
-        })
+        self.labels.objective(objective)
+    }
+
+    /// The id of `objective`, if it is in Θ.
+    pub fn objective_id(&self, objective: &G::Objective) -> Option<ObjectiveId> {
+        self.labels.objective_id(objective)
+    }
+
+    /// The id of `objective`, or [`Error::Unknown`].
+    pub(crate) fn require_objective(&self, objective: &G::Objective) -> Result<ObjectiveId> {
+        self.labels.require_objective(objective)
+    }
+
+    /// A belief over Θ as `(objective, probability)` pairs, in objective order.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::domains::{ChefWorld, Recipe};
+    /// use cirl::game::GenerativeGame;
+    /// let game = GenerativeGame::new(ChefWorld::paper())?;
+    /// assert_eq!(game.belief(game.prior())?, vec![(Recipe::soup(), 0.5), (Recipe::salad(), 0.5)]);
+    /// assert!(game.belief(&cirl::nalgebra::DVector::from_vec(vec![1.0])).is_err());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
+        self.labels.belief(belief)
     }
 
     /// The prior `b0` over Θ.
