@@ -278,6 +278,15 @@ fn bad_input_is_a_typed_error() {
 
     let toy = Toy::default();
     let mut lazy = GenerativeGame::new(&toy).unwrap();
+    // A literal model POMCP does not simulate, refused as by the compiled search.
+    let team = HumanModel::new(HumanKind::Pedagogic, common::rule(2.0))
+        .with_literal_model(cirl::human::LiteralModel::team_optimal(0.95).unwrap())
+        .unwrap();
+    let team = planner(team, Rollout::Uniform, 0, 10);
+    let compiled = CompiledGame::new(&toy).unwrap();
+    let t = compiled.tables();
+    assert!(matches!(team.search(t, 0, t.initial_state(), &b), Err(Error::Unsupported { .. })));
+    assert!(matches!(team.search_generative(&mut lazy, 0, &0, &b), Err(Error::Unsupported { .. })));
     // Planners that need the literal table.
     for p in [
         Pomcp::new(pedagogic(2.0)),
@@ -459,6 +468,20 @@ fn a_generative_closed_loop_is_the_compiled_closed_loop() {
         }
     }
     assert!(lazy.num_states() < whole.tables().num_states());
+    // With a horizon, `max_turns` does not shorten the episode, as in `closed_loop`.
+    let p = planner(pedagogic(5.0), Rollout::Uniform, 0, 300);
+    let mut u = |_: usize,
+                 _: &cirl::domains::CountState,
+                 _: &cirl::domains::CountAction,
+                 _: &Vec<u8>,
+                 a: &[cirl::domains::CountAction]| { vec![1.0 / a.len() as f64; a.len()] };
+    let mut u2 = u;
+    let mut human = Typed { game: &whole, theta: None, policy: &mut u2 };
+    let a = closed_loop(&whole, &mut PomcpRobot::new(p.clone(), 2), &mut human, &recipes[0], Some(1), &mut seeded(2))
+        .unwrap();
+    let b = generative_closed_loop(&mut lazy, &p, 2, &mut u, &recipes[0], Some(1), &mut seeded(2)).unwrap();
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    assert_eq!(b.steps.len(), 3);
     // A game without a horizon: `max_turns` ends the episode; without it, an error.
     let whole = CompiledGame::new(&toy).unwrap();
     let mut lazy = GenerativeGame::new(&toy).unwrap();

@@ -125,8 +125,8 @@ impl GenerativeGame {
     /// simulated human who knows `objective` and answers from
     /// `policy(turn, state, robot_action, objective, human_actions)`, a sequence of
     /// probabilities over `human_actions`. Her answers and nature's draws come from `seed`.
-    /// The episode ends at a terminal state, the horizon or `max_turns` (required without a
-    /// horizon). Returns `results.Episode`.
+    /// The episode ends at a terminal state or the horizon; a game without a horizon needs
+    /// `max_turns`. Returns `results.Episode`.
     ///
     /// Raises the errors of `search`; `InvalidInputError` for an objective not in the game;
     /// `GameError` for a policy that is not a distribution over `human_actions`; an

@@ -240,8 +240,8 @@ pub type HumanPolicy<'a, G> = dyn FnMut(
 /// human with the same policies (`tests/generative.rs`). The game is read only as far as
 /// the searches and the episode reach, and the cache keeps it for the next episode.
 ///
-/// The episode lasts until a terminal state, the horizon or `max_turns`, whichever comes
-/// first.
+/// The episode lasts until a terminal state or the horizon, or for `max_turns` turns in a
+/// game without a horizon, as in [`closed_loop`].
 ///
 /// # Errors
 /// [`Error::MissingHorizon`] for a game without a horizon and no `max_turns`;
@@ -299,10 +299,8 @@ where
     R: rand::Rng + ?Sized,
 {
     use crate::game::{ActionPair, EpisodeStep, HumanActionId};
-    let turns = match (game.horizon(), max_turns) {
-        (Some(h), Some(m)) => h.min(m),
-        (h, m) => h.or(m).ok_or(Error::MissingHorizon { discount: game.discount() })?,
-    };
+    // As `closed_loop`: the horizon, or `max_turns` for a game without one.
+    let turns = game.horizon().or(max_turns).ok_or(Error::MissingHorizon { discount: game.discount() })?;
     let theta = game.require_objective(objective)?;
     let mut meter = super::EpisodeMeter::with_limits(game.limits(), game.objectives().len());
     let mut belief = game.prior().clone();

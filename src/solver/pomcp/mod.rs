@@ -430,6 +430,7 @@ impl Pomcp {
         b: &DVector<f64>,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
+        self.check_literal_model()?;
         if self.needs_literal() {
             return Err(Error::Unsupported {
                 what: "a generative POMCP search that needs the literal human's table",
