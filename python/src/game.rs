@@ -359,27 +359,20 @@ impl Game {
         is_terminal: Option<Py<PyAny>>,
         turn: Option<usize>,
     ) -> PyResult<Self> {
-        let game = Callables {
-            initial: initial_state,
+        let game = Callables::new(
+            initial_state,
             objectives,
             prior,
-            human_actions,
-            robot_actions,
-            transition,
-            reward,
+            [human_actions, robot_actions, transition, reward],
             is_terminal,
             discount,
             horizon,
-        };
-        take_pending();
-        let compiled = match turn {
+        );
+        let compiled = calling(|| match turn {
             Some(turn) => CompiledGame::local(&game, game.initial_state(), turn),
             None => CompiledGame::new(&game),
-        };
-        if let Some(e) = take_pending() {
-            return Err(e);
-        }
-        let compiled = compiled.or_raise(py)?;
+        })?
+        .or_raise(py)?;
         let t = compiled.tables();
         let (mut states, mut human, mut robot) = (Vec::new(), Vec::new(), Vec::new());
         let index = PyDict::new(py);
@@ -573,8 +566,20 @@ pub(crate) fn stash(e: PyErr) {
     });
 }
 
-pub(crate) fn take_pending() -> Option<PyErr> {
+fn take_pending() -> Option<PyErr> {
     PENDING.with(|p| p.borrow_mut().take())
+}
+
+/// Runs `f`, which calls the user's Python functions through the crate, and gives the
+/// first exception one of them raised (stashed, as the crate's traits cannot return it)
+/// instead of `f`'s result.
+pub(crate) fn calling<T>(f: impl FnOnce() -> T) -> PyResult<T> {
+    take_pending();
+    let out = f();
+    match take_pending() {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
 }
 
 /// A Python object as a state, action or objective: hashed once by Python's `hash`,
@@ -639,6 +644,32 @@ pub(crate) struct Callables {
     pub(crate) is_terminal: Option<Py<PyAny>>,
     pub(crate) discount: f64,
     pub(crate) horizon: Option<usize>,
+}
+
+impl Callables {
+    /// The game of these functions: `[human_actions, robot_actions, transition, reward]`.
+    pub(crate) fn new(
+        initial: Py<PyAny>,
+        objectives: Vec<Py<PyAny>>,
+        prior: Vec<f64>,
+        [human_actions, robot_actions, transition, reward]: [Py<PyAny>; 4],
+        is_terminal: Option<Py<PyAny>>,
+        discount: f64,
+        horizon: Option<usize>,
+    ) -> Self {
+        Self {
+            initial,
+            objectives,
+            prior,
+            human_actions,
+            robot_actions,
+            transition,
+            reward,
+            is_terminal,
+            discount,
+            horizon,
+        }
+    }
 }
 
 /// Calls `f(args)` and reads a sequence of keys from the result (an error is stashed and

@@ -2,16 +2,15 @@
 //! `GenerativeGame` and `Pomcp::search_generative`), for games too large to compile.
 
 use cirl::eval;
-use cirl::game::{CirlGame, GenerativeGame as Lazy, StateId};
+use cirl::game::{CirlGame, EpisodeStep, GenerativeGame as Lazy};
 use cirl::nalgebra::DVector;
 use cirl::solver::{Budget, Pomcp, Rollout};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
 use crate::errors::{OrRaise, parameter};
-use crate::game::{Callables, Key, stash, take_pending};
-use crate::numpy;
-use crate::solve::{Human, result};
+use crate::game::{Callables, Key, calling, stash};
+use crate::solve::{Human, episode_result, result};
 
 /// A CIRL game of Python functions, read only as far as searches need it.
 ///
@@ -47,24 +46,16 @@ impl GenerativeGame {
         horizon: Option<usize>,
         is_terminal: Option<Py<PyAny>>,
     ) -> PyResult<Self> {
-        let game = Callables {
-            initial: initial_state,
+        let game = Callables::new(
+            initial_state,
             objectives,
             prior,
-            human_actions,
-            robot_actions,
-            transition,
-            reward,
+            [human_actions, robot_actions, transition, reward],
             is_terminal,
             discount,
             horizon,
-        };
-        take_pending();
-        let lazy = Lazy::new(game);
-        if let Some(e) = take_pending() {
-            return Err(e);
-        }
-        Ok(Self { lazy: lazy.or_raise(py)? })
+        );
+        Ok(Self { lazy: calling(|| Lazy::new(game))?.or_raise(py)? })
     }
 
     /// POMCP from `state` (default: the initial state) at `turn` with `belief` (default:
@@ -91,19 +82,19 @@ impl GenerativeGame {
         max_depth: Option<usize>,
     ) -> PyResult<Py<PyAny>> {
         let planner = planner(py, human, simulations, seed, rollout, max_depth)?;
-        take_pending();
-        let root = match &state {
-            Some(obj) => Key::new(obj.bind(py).clone()),
-            None => self.lazy.game().initial_state(),
-        };
         let b = DVector::from_vec(belief.unwrap_or_else(|| self.lazy.prior().as_slice().to_vec()));
         let lazy = &mut self.lazy;
-        let found = py.detach(|| planner.search_generative(lazy, turn, &root, &b));
-        if let Some(e) = take_pending() {
-            return Err(e);
-        }
+        let (root, found) = calling(|| {
+            let root = match &state {
+                Some(obj) => Key::new(obj.bind(py).clone()),
+                None => lazy.game().initial_state(),
+            };
+            let found = py.detach(|| planner.search_generative(lazy, turn, &root, &b));
+            (root, found)
+        })?;
         let search = found.or_raise(py)?;
-        let s = self.lazy.state_id(&root).unwrap_or(StateId::new(0));
+        // The root is discovered: a successful search started there.
+        let s = self.lazy.discover(&root).or_raise(py)?;
         let actions = self.lazy.robot_actions(s).or_raise(py)?;
         let kw = PyDict::new(py);
         kw.set_item("turn", turn)?;
@@ -146,8 +137,7 @@ impl GenerativeGame {
         max_turns: Option<usize>,
     ) -> PyResult<Py<PyAny>> {
         let planner = planner(py, human, simulations, seed, rollout, None)?;
-        take_pending();
-        let theta = Key::new(objective.bind(py).clone());
+        let theta = calling(|| Key::new(objective.bind(py).clone()))?;
         let mut answer = |t: usize, s: &Key, r: &Key, o: &Key, actions: &[Key]| -> Vec<f64> {
             Python::attach(|py| {
                 let call = || -> PyResult<Vec<f64>> {
@@ -161,34 +151,25 @@ impl GenerativeGame {
             })
         };
         let lazy = &mut self.lazy;
-        let found = py.detach(|| {
-            eval::generative_closed_loop(lazy, &planner, seed, &mut answer, &theta, max_turns, &mut eval::seeded(seed))
-        });
-        if let Some(e) = take_pending() {
-            return Err(e);
-        }
+        let found = calling(|| {
+            py.detach(|| {
+                eval::generative_closed_loop(
+                    lazy,
+                    &planner,
+                    seed,
+                    &mut answer,
+                    &theta,
+                    max_turns,
+                    &mut eval::seeded(seed),
+                )
+            })
+        })?;
         let ep = found.or_raise(py)?;
-        let steps = PyList::empty(py);
-        for st in &ep.steps {
-            let d = PyDict::new(py);
-            d.set_item("turn", st.turn)?;
-            d.set_item("state", st.state.obj.clone_ref(py))?;
-            d.set_item("belief", numpy::vector(py, &st.belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
-            d.set_item("robot_action", st.robot_action.obj.clone_ref(py))?;
-            d.set_item("human_action", st.human_action.obj.clone_ref(py))?;
-            d.set_item("reward", st.reward)?;
-            d.set_item("next_state", st.next_state.obj.clone_ref(py))?;
-            steps.append(result(py, "Step", &d)?)?;
-        }
-        let d = PyDict::new(py);
-        d.set_item("objective", ep.objective.obj.clone_ref(py))?;
-        d.set_item("steps", steps)?;
-        d.set_item("final_state", ep.final_state.obj.clone_ref(py))?;
-        d.set_item("final_belief", numpy::vector(py, &ep.final_belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
-        d.set_item("discounted_return", ep.discounted_return)?;
-        d.set_item("probability", ep.probability)?;
-        d.set_item("belief_in_truth", numpy::vector(py, &ep.belief_in_truth())?)?;
-        result(py, "Episode", &d)
+        let labels = |st: &EpisodeStep<Callables>| -> PyResult<[Py<PyAny>; 4]> {
+            let [a, b, c, d] = [&st.state, &st.robot_action, &st.human_action, &st.next_state];
+            Ok([a, b, c, d].map(|k| k.obj.clone_ref(py)))
+        };
+        episode_result(py, &ep, labels, (ep.objective.obj.clone_ref(py), ep.final_state.obj.clone_ref(py)))
     }
 
     /// The number of states discovered so far.

@@ -3,7 +3,7 @@
 //! own labels.
 
 use cirl::eval::{self, seeded};
-use cirl::game::{CompiledGame, Episode, TabularGame};
+use cirl::game::{CirlGame, CompiledGame, Episode, EpisodeStep, TabularGame};
 use cirl::human::HumanModel;
 use cirl::robot::{BeliefRobot, Robot};
 use std::time::Duration;
@@ -217,24 +217,46 @@ pub(crate) fn result<'py>(py: Python<'py>, name: &str, kwargs: &Bound<'py, PyDic
 
 /// An episode in the game's labels.
 fn episode(py: Python<'_>, game: &Game, ep: &Episode<TabularGame>) -> PyResult<Py<PyAny>> {
+    let labels = |st: &EpisodeStep<TabularGame>| -> PyResult<[Py<PyAny>; 4]> {
+        let (s, state) = game.state_named(py, &st.state)?;
+        Ok([
+            state,
+            game.robot_named(py, s, &st.robot_action)?,
+            game.human_named(py, s, &st.human_action)?,
+            game.state_named(py, &st.next_state)?.1,
+        ])
+    };
+    let ends = (game.objective_named(py, &ep.objective)?, game.state_named(py, &ep.final_state)?.1);
+    episode_result(py, ep, labels, ends)
+}
+
+/// `results.Episode` of `ep`: `labels` gives a step's state, robot action, human action and
+/// next state as Python objects, `objective` and `final_state` the episode's.
+pub(crate) fn episode_result<G: CirlGame>(
+    py: Python<'_>,
+    ep: &Episode<G>,
+    labels: impl Fn(&EpisodeStep<G>) -> PyResult<[Py<PyAny>; 4]>,
+    (objective, final_state): (Py<PyAny>, Py<PyAny>),
+) -> PyResult<Py<PyAny>> {
+    let probabilities = |b: &[(G::Objective, f64)]| b.iter().map(|(_, p)| *p).collect::<Vec<_>>();
     let steps = PyList::empty(py);
     for st in &ep.steps {
-        let (s, state) = game.state_named(py, &st.state)?;
+        let [state, robot, human, next] = labels(st)?;
         let d = PyDict::new(py);
         d.set_item("turn", st.turn)?;
         d.set_item("state", state)?;
-        d.set_item("belief", numpy::vector(py, &st.belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
-        d.set_item("robot_action", game.robot_named(py, s, &st.robot_action)?)?;
-        d.set_item("human_action", game.human_named(py, s, &st.human_action)?)?;
+        d.set_item("belief", numpy::vector(py, &probabilities(&st.belief))?)?;
+        d.set_item("robot_action", robot)?;
+        d.set_item("human_action", human)?;
         d.set_item("reward", st.reward)?;
-        d.set_item("next_state", game.state_named(py, &st.next_state)?.1)?;
+        d.set_item("next_state", next)?;
         steps.append(result(py, "Step", &d)?)?;
     }
     let d = PyDict::new(py);
-    d.set_item("objective", game.objective_named(py, &ep.objective)?)?;
+    d.set_item("objective", objective)?;
     d.set_item("steps", steps)?;
-    d.set_item("final_state", game.state_named(py, &ep.final_state)?.1)?;
-    d.set_item("final_belief", numpy::vector(py, &ep.final_belief.iter().map(|(_, p)| *p).collect::<Vec<_>>())?)?;
+    d.set_item("final_state", final_state)?;
+    d.set_item("final_belief", numpy::vector(py, &probabilities(&ep.final_belief))?)?;
     d.set_item("discounted_return", ep.discounted_return)?;
     d.set_item("probability", ep.probability)?;
     d.set_item("belief_in_truth", numpy::vector(py, &ep.belief_in_truth())?)?;
