@@ -57,29 +57,52 @@ fn main() -> Result<()> {
     generative()
 }
 
-/// Count ChefWorld with 8 ingredients and up to 20 of each (21^8 ≈ 3.8·10^10 states) at
-/// horizon 3: a search that reads only what it reaches.
+/// POMCP on games read on demand: what a 10,000-simulation search reads (states
+/// discovered, states whose actions it read, action pairs whose rewards and transition it
+/// read) against what the local game compiles (docs/performance.md's table). The games:
+/// the authors' 16,808-state count ChefWorld at horizon 2, and 8 ingredients with up to 20
+/// of each (21^8 ≈ 3.8·10^10 states, too many to compile) at horizons 2, 4 and 6.
 fn generative() -> Result<()> {
-    let recipes = vec![vec![1, 0, 1, 0, 0, 0, 0, 1], vec![0, 1, 0, 0, 1, 0, 1, 0]];
-    let big = CountChefWorld::new(8, 20, recipes.clone(), 3)?;
-    let mut game = GenerativeGame::new(&big)?;
     let planner = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
         .with_rollout(Rollout::Uniform)
         .with_literal_prior(0.0)?
         .with_budget(Budget::Simulations(10_000))?;
-    let (s0, b0) = (big.initial_state(), game.prior().clone());
-    let search = planner.search_generative(&mut game, 0, &s0, &b0)?;
-    let root = game.state_id(&s0).expect("the root is discovered");
+    let authors = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
+    let big = vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]];
+    let games = [
+        ("16,808 states, horizon 2", CountChefWorld::new(5, 6, authors, 2)?.with_discount(0.95, Some(2))?),
+        ("21^8 states, horizon 2", CountChefWorld::new(8, 20, big.clone(), 2)?.with_discount(1.0, Some(2))?),
+        ("21^8 states, horizon 4", CountChefWorld::new(8, 20, big.clone(), 2)?.with_discount(1.0, Some(4))?),
+        ("21^8 states, horizon 6", CountChefWorld::new(8, 20, big, 2)?.with_discount(1.0, Some(6))?),
+    ];
+    println!("\nGenerative POMCP (10 000 simulations, β = 5, uniform rollout) against the local game:");
     println!(
-        "
-21^8-state count ChefWorld, horizon 3: the search picks {:?} (mean return {:.3} ± {:.3}), \
-         reading {} states' actions and {} action pairs ({} states discovered).",
-        game.robot_action(root, search.robot_action)?,
-        search.value,
-        search.std_error.unwrap_or(f64::NAN),
-        game.num_expanded(),
-        game.num_pairs_read(),
-        game.num_states()
+        "{:<26} {:>10} {:>9} {:>10}   {:>8} {:>9} {:>10}  {}",
+        "game", "discovered", "expanded", "pairs read", "local", "expanded", "pairs", "search's action"
     );
+    for (name, w) in games {
+        let mut game = GenerativeGame::new(&w)?;
+        let (s0, b0) = (w.initial_state(), game.prior().clone());
+        let search = planner.search_generative(&mut game, 0, &s0, &b0)?;
+        let root = game.discover(&s0)?; // discovered already: the search started there
+        let action = game.robot_action(root, search.robot_action)?.clone();
+        let local = CompiledGame::local(&w, s0, 0)?;
+        let t = local.tables();
+        let (mut expanded, mut pairs) = (0, 0);
+        for s in t.states() {
+            if !t.is_terminal(s)? {
+                expanded += 1;
+                pairs += t.num_robot_actions(s)? * t.num_human_actions(s)?;
+            }
+        }
+        println!(
+            "{name:<26} {:>10} {:>9} {:>10}   {:>8} {expanded:>9} {pairs:>10}  {action:?} ({:.3})",
+            game.num_states(),
+            game.num_expanded(),
+            game.num_pairs_read(),
+            t.num_states(),
+            search.value
+        );
+    }
     Ok(())
 }
