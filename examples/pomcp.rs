@@ -77,15 +77,15 @@ fn generative() -> Result<()> {
     ];
     println!("\nGenerative POMCP (10 000 simulations, β = 5, uniform rollout) against the local game:");
     println!(
-        "{:<26} {:>10} {:>9} {:>10}   {:>8} {:>9} {:>10}  {}",
-        "game", "discovered", "expanded", "pairs read", "local", "expanded", "pairs", "search's action"
+        "{:<26} {:>10} {:>9} {:>10}   {:>8} {:>9} {:>10}  search's action",
+        "game", "discovered", "expanded", "pairs read", "local", "expanded", "pairs"
     );
     for (name, w) in games {
         let mut game = GenerativeGame::new(&w)?;
         let (s0, b0) = (w.initial_state(), game.prior().clone());
         let search = planner.search_generative(&mut game, 0, &s0, &b0)?;
         let root = game.discover(&s0)?; // discovered already: the search started there
-        let action = game.robot_action(root, search.robot_action)?.clone();
+        let action = *game.robot_action(root, search.robot_action)?;
         let local = CompiledGame::local(&w, s0, 0)?;
         let t = local.tables();
         let (mut expanded, mut pairs) = (0, 0);
