@@ -1,5 +1,6 @@
 //! One search: the simulations, the simulated human, and the result.
 
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
@@ -236,11 +237,8 @@ pub(super) struct Run<'a, M: Model> {
     robot_arms: Vec<Arms>,
     /// Per action node (parallel to `actions`): the simulated human's arms.
     human_arms: Vec<HumanArms>,
-    /// `ln max(k, 1)` for the integer totals `k` met so far (UCB1's `ln N`, computed once
-    /// per `k`: the same bits as computing it again).
-    ln: Vec<f64>,
     /// The prior's virtual visits n0 as an integer, when they are one: then every UCB total
-    /// is an integer and its logarithm comes from `ln`.
+    /// is an integer and its logarithm comes from [`LN_TABLE`].
     n0_int: Option<u64>,
     /// Scratch for the UCB scores and the literal rollout's action values.
     pub(super) scores: Vec<f64>,
@@ -301,8 +299,27 @@ fn integer_visits(n0: f64) -> Option<u64> {
     (k as f64 == n0 && k <= u64::from(u32::MAX)).then_some(k)
 }
 
-/// Entries of the `ln` table at most (8 MiB); larger totals are computed each time.
+/// Entries of [`LN_TABLE`] at most (8 MiB); larger totals are computed each time.
 const LN_TABLE_MAX: usize = 1 << 20;
+
+/// Entries per chunk of [`LN_TABLE`] (32 KiB).
+const LN_CHUNK: usize = 1 << 12;
+
+/// `ln max(k, 1)` for `k < LN_TABLE_MAX`, UCB1's `ln N` for integer totals, shared by every
+/// search of the process. A chunk of [`LN_CHUNK`] entries is computed when a search
+/// first needs one of them, so a search of `n` simulations fills at most the chunks below
+/// its largest total (about `n + n0·|A|`), and later searches read them. It is not
+/// counted on a search's memory budget: it is at most 8 MiB for the whole process.
+static LN_TABLE: [OnceLock<Box<[f64]>>; LN_TABLE_MAX / LN_CHUNK] = [const { OnceLock::new() }; LN_TABLE_MAX / LN_CHUNK];
+
+/// [`LN_TABLE`]'s entry `k < LN_TABLE_MAX`: the bits of `ln max(k, 1)`.
+fn ln_table(k: usize) -> f64 {
+    let chunk = LN_TABLE[k / LN_CHUNK].get_or_init(|| {
+        let first = k / LN_CHUNK * LN_CHUNK;
+        (first..first + LN_CHUNK).map(|j| (j as f64).max(1.0).ln()).collect()
+    });
+    chunk[k % LN_CHUNK]
+}
 
 /// One step of a simulation's path: the belief node, the robot action, its action node,
 /// the human's answer and the reward.
@@ -349,7 +366,6 @@ impl<'a, M: Model> Run<'a, M> {
             late: false,
             robot_arms: Vec::new(),
             human_arms: Vec::new(),
-            ln: Vec::new(),
             n0_int: integer_visits(cfg.prior_visits),
             scores: Vec::new(),
             pi: Vec::new(),
@@ -538,24 +554,15 @@ impl<'a, M: Model> Run<'a, M> {
     }
 
     /// UCB1's `ln max(N, 1)` for `N = count + n0·arms` (the visits of a node, or of one
-    /// objective's human, with the prior's virtual visits on `arms` arms): from the table
-    /// when `N` is an integer below [`LN_TABLE_MAX`], which holds the same bits.
-    ///
-    /// # Errors
-    /// [`Error::BudgetExceeded`] if growing the table passes the memory budget.
-    fn ln(&mut self, count: u64, arms: usize) -> Result<f64> {
+    /// objective's human, with the prior's virtual visits on `arms` arms): from the
+    /// process's [`LN_TABLE`] when `N` is an integer below [`LN_TABLE_MAX`], which holds
+    /// the same bits.
+    fn ln(&self, count: u64, arms: usize) -> f64 {
         let k = self.n0_int.and_then(|n0| n0.checked_mul(arms as u64)?.checked_add(count));
-        let Some(k) = k.and_then(|k| usize::try_from(k).ok()).filter(|&k| k < LN_TABLE_MAX) else {
-            return Ok((count as f64 + self.cfg.prior_visits * arms as f64).max(1.0).ln());
-        };
-        if k >= self.ln.len() {
-            self.memory.add(8 * (k + 1 - self.ln.len()) as u64)?;
-            while self.ln.len() <= k {
-                let j = self.ln.len() as f64;
-                self.ln.push(j.max(1.0).ln());
-            }
+        match k.and_then(|k| usize::try_from(k).ok()).filter(|&k| k < LN_TABLE_MAX) {
+            Some(k) => ln_table(k),
+            None => (count as f64 + self.cfg.prior_visits * arms as f64).max(1.0).ln(),
         }
-        Ok(self.ln[k])
     }
 
     fn progress(&self, sims: u64, total: Option<u64>, start: Instant) -> crate::solver::Progress {
@@ -581,7 +588,7 @@ impl<'a, M: Model> Run<'a, M> {
             }
             self.work.add(1)?;
             let (nr, nh) = (self.model.nr(s), self.model.nh(s));
-            let ln = self.ln(self.beliefs[id].visits, nr)?;
+            let ln = self.ln(self.beliefs[id].visits, nr);
             let arms = &self.robot_arms[id];
             let a = ucb(&arms.visits, &arms.mean, ln, c, &mut self.scores);
             let an = match self.beliefs[id].action[a] {
@@ -673,7 +680,7 @@ impl<'a, M: Model> Run<'a, M> {
         let rule = self.cfg.human.rule();
         if rule.is_rational() {
             let virtual_arms = if self.human_arms[an].prior.is_empty() { 0 } else { nh };
-            let ln = self.ln(self.actions[an].n_theta[theta], virtual_arms)?;
+            let ln = self.ln(self.actions[an].n_theta[theta], virtual_arms);
             let arms = &self.human_arms[an].arms;
             let (visits, mean) = (&arms.visits[base..base + nh], &arms.mean[base..base + nh]);
             return Ok(ucb(visits, mean, ln, self.cfg.exploration, &mut self.scores));
@@ -702,30 +709,34 @@ mod tests {
     use super::*;
     use crate::prelude::*;
 
-    /// The logarithm table holds the bits of `ln max(N, 1)` for every integer total, and a
-    /// non-integer n0 bypasses it with the same formula; the table grows only as far as
-    /// the largest total asked for.
+    /// UCB1's `ln N` holds the bits of `ln max(N, 1)` for integer and non-integer virtual
+    /// visits n0, inside the table (across a chunk's edge) and past its end.
     #[test]
-    fn the_ln_table_is_the_logarithm_bit_for_bit() {
+    fn the_ucb_logarithm_is_the_logarithm_bit_for_bit() {
         let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
         let tables = game.tables();
         let b = tables.prior().as_slice().to_vec();
+        let edge = (LN_CHUNK as u64, LN_TABLE_MAX as u64);
         for n0 in [0.0, 1.0, 3.0, 0.5, 2.25] {
             let cfg = Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(n0).unwrap();
-            let mut run = Run::new(&cfg, &**tables, None, 4, &b);
-            let mut largest = 0.0f64;
-            for (count, arms) in [(0u64, 0usize), (0, 4), (1, 0), (7, 3), (1000, 6), (3, 3), (123_456, 5)] {
-                let total = count as f64 + n0 * arms as f64;
-                largest = largest.max(total);
-                let want = total.max(1.0).ln();
-                assert_eq!(
-                    run.ln(count, arms).unwrap().to_bits(),
-                    want.to_bits(),
-                    "n0 = {n0}, N = {count} + n0·{arms}"
-                );
+            let run = Run::new(&cfg, &**tables, None, 4, &b);
+            for (count, arms) in [
+                (0u64, 0usize),
+                (0, 4),
+                (1, 0),
+                (7, 3),
+                (1000, 6),
+                (3, 3),
+                (123_456, 5),
+                (edge.0 - 1, 0),
+                (edge.0, 0),
+                (edge.1 - 1, 0),
+                (edge.1, 0),
+                (1 << 40, 2),
+            ] {
+                let want = (count as f64 + n0 * arms as f64).max(1.0).ln();
+                assert_eq!(run.ln(count, arms).to_bits(), want.to_bits(), "n0 = {n0}, N = {count} + n0·{arms}");
             }
-            let len = if integer_visits(n0).is_some() { largest as usize + 1 } else { 0 };
-            assert_eq!(run.ln.len(), len, "n0 = {n0}");
         }
         assert_eq!(integer_visits(2.0), Some(2));
         assert_eq!(integer_visits(f64::NAN), None);
