@@ -363,11 +363,13 @@ pub fn equilibria(
     let nt = stage.belief.len();
     let mut ready = |h: HumanActionId, b: &[f64], out: &mut [f64]| continuation(h, b, out).map(|()| true);
     let mut out = Equilibria { equilibria: Vec::new(), nonconverged: Vec::new(), runs: 0, iterations: 0 };
-    let mut i = 0;
+    let (mut i, mut pool) = (0, super::Pool::default());
     while let Some(start) = backup.start(i, stage)? {
         i += 1;
         let policy = start_policy(start, stage, enumeration)?;
-        let fp = Iteration::new(policy, start, nt).resume(&backup, stage, &mut ready)?.ok_or_else(stalled)?;
+        let fp = Iteration::new(policy, start, nt, &mut pool)
+            .resume(&backup, stage, &mut pool, &mut ready)?
+            .ok_or_else(stalled)?;
         out.runs += 1;
         out.iterations += fp.iterations;
         if fp.nonconverged > 0 {

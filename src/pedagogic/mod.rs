@@ -464,7 +464,7 @@ impl Backup {
     pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let mut run = StageRun::new(Mode::Select);
         let mut ready = |h: HumanActionId, b: &[f64], out: &mut [f64]| continuation(h, b, out).map(|()| true);
-        run.resume(self, stage, &mut ready)?.ok_or_else(stalled)
+        run.resume(self, stage, &mut Pool::default(), &mut ready)?.ok_or_else(stalled)
     }
 
     /// The rule applied to every column of `q`, written into `out`.
@@ -497,6 +497,65 @@ pub(crate) enum Mode {
     Select,
     /// `Q(π)` for a fixed policy (the literal model).
     Evaluate(Vec<f64>),
+}
+
+/// Spare vectors for fixed-point runs, so that a solver running many stages reuses their
+/// allocations: a run takes its work vectors here, and they come back when the run ends,
+/// when its fixed point loses the selection, and when the solver is done with a fixed
+/// point ([`give_fixed_point`](Self::give_fixed_point)). Every number is computed as
+/// without it. It keeps at most [`POOL_MAX`] vectors.
+#[derive(Debug, Default)]
+pub(crate) struct Pool {
+    spare: Vec<Vec<f64>>,
+}
+
+/// The most vectors a [`Pool`] keeps.
+const POOL_MAX: usize = 64;
+
+impl Pool {
+    /// `len` copies of `fill`.
+    pub(crate) fn filled(&mut self, len: usize, fill: f64) -> Vec<f64> {
+        let mut v = self.spare.pop().unwrap_or_default();
+        v.clear();
+        v.resize(len, fill);
+        v
+    }
+
+    /// A copy of `from`.
+    pub(crate) fn copy(&mut self, from: &[f64]) -> Vec<f64> {
+        let mut v = self.spare.pop().unwrap_or_default();
+        v.clear();
+        v.extend_from_slice(from);
+        v
+    }
+
+    /// Keeps `v` for a later run (unless it holds no allocation, or the pool is full).
+    pub(crate) fn give(&mut self, v: Vec<f64>) {
+        if v.capacity() > 0 && self.spare.len() < POOL_MAX {
+            self.spare.push(v);
+        }
+    }
+
+    /// Keeps the vectors of a fixed point the caller is done with.
+    pub(crate) fn give_fixed_point(&mut self, fp: FixedPoint) {
+        self.give(fp.policy.data.into());
+        self.give(fp.q.data.into());
+        self.give(fp.value.data.into());
+    }
+}
+
+/// [`start_policy`] with the literal and the uniform start in a vector from `pool` (the
+/// same numbers).
+fn start_policy_from(pool: &mut Pool, start: Start, stage: &Stage<'_>, enumeration: &Enumeration) -> Result<Vec<f64>> {
+    let (n, nt) = (stage.reward.len(), stage.belief.len());
+    if nt == 0 || n == 0 || !n.is_multiple_of(nt) {
+        return start_policy(start, stage, enumeration); // its error
+    }
+    match (start, stage.literal) {
+        (Start::Literal, Some(literal)) => Ok(pool.copy(literal)),
+        (Start::Uniform, _) => Ok(pool.filled(n, 1.0 / (n / nt) as f64)),
+        _ => start_policy(start, stage, enumeration),
+    }
 }
 
 /// Calls `f` with the policy of each of a stage's first evaluations of `Q`, in the order a
@@ -572,17 +631,26 @@ struct Iteration {
 }
 
 impl Iteration {
-    fn new(policy: Vec<f64>, start: Start, nt: usize) -> Self {
+    /// A run from `policy`, its work vectors taken from `pool`.
+    fn new(policy: Vec<f64>, start: Start, nt: usize, pool: &mut Pool) -> Self {
         let n = policy.len();
         Self {
             start,
             policy,
-            q: vec![0.0; n],
-            next: vec![0.0; n],
-            scratch: vec![0.0; 2 * nt],
+            q: pool.filled(n, 0.0),
+            next: pool.filled(n, 0.0),
+            scratch: pool.filled(2 * nt, 0.0),
             k: 1,
             h: 0,
             delta: f64::INFINITY,
+        }
+    }
+
+    /// Gives the run's vectors back to `pool` (a finished run's policy and Q moved on into
+    /// its fixed point).
+    fn recycle(self, pool: &mut Pool) {
+        for v in [self.policy, self.q, self.next, self.scratch] {
+            pool.give(v);
         }
     }
 
@@ -614,6 +682,7 @@ impl Iteration {
         &mut self,
         backup: &Backup,
         stage: &Stage<'_>,
+        pool: &mut Pool,
         continuation: &mut Resumable<'_>,
     ) -> Result<Option<FixedPoint>> {
         let max = backup.options.max_iterations;
@@ -624,14 +693,14 @@ impl Iteration {
             }
             if self.k > max {
                 let (policy, q) = (std::mem::take(&mut self.policy), std::mem::take(&mut self.q));
-                return Ok(Some(finish(stage, policy, q, self.start, max + 1, 1, self.delta)));
+                return Ok(Some(finish(stage, policy, q, self.start, max + 1, 1, self.delta, pool)));
             }
             backup.apply_rule(stage, &self.q, &mut self.next)?;
             self.delta = self.policy.iter().zip(&self.next).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             if self.delta < backup.options.tolerance {
                 // (policy, q) is a consistent pair, with rule(q) within tolerance of policy.
                 let (policy, q) = (std::mem::take(&mut self.policy), std::mem::take(&mut self.q));
-                return Ok(Some(finish(stage, policy, q, self.start, self.k, 0, self.delta)));
+                return Ok(Some(finish(stage, policy, q, self.start, self.k, 0, self.delta, pool)));
             }
             if damping < 1.0 {
                 for (p, n) in self.policy.iter_mut().zip(&self.next) {
@@ -657,25 +726,29 @@ impl StageRun {
     /// for [`Selection::PayoffDominant`] the literal then the uniform one (one run when
     /// they coincide); for [`Selection::Enumerated`] those two, then the conventions and
     /// the random starts of the backup's [`Enumeration`].
+    ///
+    /// Work vectors come from `pool`, and go back to it when a run ends or a fixed point
+    /// loses the selection.
     pub(crate) fn resume(
         &mut self,
         backup: &Backup,
         stage: &Stage<'_>,
+        pool: &mut Pool,
         continuation: &mut Resumable<'_>,
     ) -> Result<Option<FixedPoint>> {
         let nt = stage.belief.len();
         loop {
             if self.iter.is_none() {
                 let (policy, start) = match &self.mode {
-                    Mode::Evaluate(pi) => (pi.clone(), Start::Literal),
+                    Mode::Evaluate(pi) => (pool.copy(pi), Start::Literal),
                     Mode::Select => {
                         let Some(start) = backup.start(self.next, stage)? else {
                             return self.best.take().map(Some).ok_or_else(stalled);
                         };
-                        (start_policy(start, stage, &backup.enumeration)?, start)
+                        (start_policy_from(pool, start, stage, &backup.enumeration)?, start)
                     }
                 };
-                self.iter = Some(Iteration::new(policy, start, nt));
+                self.iter = Some(Iteration::new(policy, start, nt, pool));
             }
             let Some(iter) = self.iter.as_mut() else { return Err(stalled()) };
             if let Mode::Evaluate(_) = self.mode {
@@ -684,44 +757,58 @@ impl StageRun {
                     return Ok(None);
                 }
                 let (policy, q) = (std::mem::take(&mut iter.policy), std::mem::take(&mut iter.q));
-                return Ok(Some(finish(stage, policy, q, Start::Literal, 1, 0, 0.0)));
+                let fp = finish(stage, policy, q, Start::Literal, 1, 0, 0.0, pool);
+                if let Some(iter) = self.iter.take() {
+                    iter.recycle(pool);
+                }
+                return Ok(Some(fp));
             }
-            let Some(fp) = iter.resume(backup, stage, continuation)? else { return Ok(None) };
-            self.iter = None;
+            let Some(fp) = iter.resume(backup, stage, pool, continuation)? else { return Ok(None) };
+            if let Some(iter) = self.iter.take() {
+                iter.recycle(pool);
+            }
             self.next += 1;
-            self.best = Some(match (self.best.take(), fp.start) {
-                (None, _) => fp,
-                (Some(lit), Start::Uniform) => payoff_dominant(lit, fp),
-                (Some(best), _) => enumerated(best, fp),
-            });
+            let (best, lost) = match self.best.take() {
+                None => (fp, None),
+                Some(lit) if fp.start == Start::Uniform => payoff_dominant(lit, fp),
+                Some(best) => enumerated(best, fp),
+            };
+            if let Some(lost) = lost {
+                pool.give_fixed_point(lost);
+            }
+            self.best = Some(best);
         }
     }
 }
 
 /// The payoff-dominant choice between the literal-start and the uniform-start fixed
 /// points: the uniform one only if better by more than [`tol::SELECTION`], with the
-/// counts of both runs.
-fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> FixedPoint {
+/// counts of both runs; and the other one.
+fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> (FixedPoint, Option<FixedPoint>) {
     let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
-    let mut best = if prefers_uniform(lit.expected, uni.expected) { uni } else { lit };
+    let (mut best, lost) = if prefers_uniform(lit.expected, uni.expected) { (uni, lit) } else { (lit, uni) };
     best.runs = 2;
     best.iterations = iterations;
     best.nonconverged = nonconverged;
-    best
+    (best, Some(lost))
 }
 
 /// The enumerated selection's choice between the best fixed point so far and one from a
 /// convention or random start: the new one only if it converged and is better by more
 /// than [`tol::SELECTION`] (a run stopped at the cap is not an equilibrium), with the
 /// counts of every run.
-fn enumerated(best: FixedPoint, other: FixedPoint) -> FixedPoint {
+fn enumerated(best: FixedPoint, other: FixedPoint) -> (FixedPoint, Option<FixedPoint>) {
     let (runs, iterations, nonconverged) =
         (best.runs + other.runs, best.iterations + other.iterations, best.nonconverged + other.nonconverged);
-    let mut out = if other.nonconverged == 0 && other.expected > best.expected + tol::SELECTION { other } else { best };
+    let (mut out, lost) = if other.nonconverged == 0 && other.expected > best.expected + tol::SELECTION {
+        (other, best)
+    } else {
+        (best, other)
+    };
     out.runs = runs;
     out.iterations = iterations;
     out.nonconverged = nonconverged;
-    out
+    (out, Some(lost))
 }
 
 /// Whether an `|A_H| × |Θ|` policy block is the uniform policy bit for bit, so that the
@@ -757,7 +844,7 @@ impl LastStage {
         };
         let mut run = |selection: Selection, mode: Mode| -> Result<FixedPoint> {
             let single = Backup { selection, ..backup.clone() };
-            StageRun::new(mode).resume(&single, stage, &mut zero)?.ok_or_else(stalled)
+            StageRun::new(mode).resume(&single, stage, &mut Pool::default(), &mut zero)?.ok_or_else(stalled)
         };
         let candidates = match (&mode, backup.selection) {
             // Every start reaches rule(r) here (Q = r whatever π), so the enumerated
@@ -800,7 +887,7 @@ impl LastStage {
             fp
         };
         match self.candidates.as_slice() {
-            [lit, uni] => payoff_dominant(with_expected(lit), with_expected(uni)),
+            [lit, uni] => payoff_dominant(with_expected(lit), with_expected(uni)).0,
             _ => with_expected(&self.candidates[0]),
         }
     }
@@ -823,6 +910,8 @@ impl LastStage {
     }
 }
 
+/// The fixed point of a run that ended at `(policy, q)`; its value vector from `pool`.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     stage: &Stage<'_>,
     policy: Vec<f64>,
@@ -831,12 +920,17 @@ fn finish(
     iterations: usize,
     nonconverged: usize,
     residual: f64,
+    pool: &mut Pool,
 ) -> FixedPoint {
     let nt = stage.belief.len();
     let nh = policy.len() / nt;
     let policy = DMatrix::from_vec(nh, nt, policy);
     let q = DMatrix::from_vec(nh, nt, q);
-    let value = crate::robot::column_values(&policy, &q);
+    // robot::column_values, into a vector from the pool.
+    let mut value = DVector::from_vec(pool.filled(nt, 0.0));
+    for (v, (p, q)) in value.iter_mut().zip(policy.column_iter().zip(q.column_iter())) {
+        *v = p.dot(&q);
+    }
     let expected = DVectorView::from_slice(stage.belief, nt).dot(&value);
     FixedPoint { policy, q, value, expected, start, runs: 1, iterations, nonconverged, residual }
 }
@@ -954,6 +1048,36 @@ mod tests {
             let p_blue_blue = 1.0 / (1.0 + (-5.0f64).exp());
             assert!((fp.policy[(0, 0)] - p_blue_blue).abs() < 1e-11, "damping {damping}: {:?}", fp.policy);
         }
+    }
+
+    /// A pool's vectors hold what was asked for whatever they held before, it keeps only
+    /// vectors with an allocation and at most `POOL_MAX`, and a backup that reuses them
+    /// computes what a fresh one does.
+    #[test]
+    fn the_pool_hands_out_clean_vectors() {
+        let mut pool = Pool::default();
+        pool.give(vec![7.0; 9]);
+        assert_eq!(pool.filled(3, 0.5), [0.5; 3]);
+        pool.give(vec![f64::NAN; 2]);
+        assert_eq!(pool.copy(&[1.0, 2.0, 3.0, 4.0]), [1.0, 2.0, 3.0, 4.0]);
+        pool.give(Vec::new());
+        assert!(pool.spare.is_empty());
+        for _ in 0..POOL_MAX + 5 {
+            pool.give(vec![1.0]);
+        }
+        assert_eq!(pool.spare.len(), POOL_MAX);
+        // The same stage solved with a fresh pool and with one full of stale vectors.
+        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let b = backup(human);
+        let lit = [0.6, 0.4, 0.4, 0.6];
+        let mut fetch_ready = |h: HumanActionId, p: &[f64], out: &mut [f64]| fetch(h, p, out).map(|()| true);
+        let fresh =
+            StageRun::new(Mode::Select).resume(&b, &stage(&lit), &mut Pool::default(), &mut fetch_ready).unwrap();
+        let reused = StageRun::new(Mode::Select).resume(&b, &stage(&lit), &mut pool, &mut fetch_ready).unwrap();
+        let fresh = fresh.unwrap();
+        assert_eq!(Some(&fresh), reused.as_ref());
+        pool.give_fixed_point(fresh);
+        assert!(pool.spare.len() <= POOL_MAX);
     }
 
     #[test]

@@ -36,7 +36,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
-use crate::pedagogic::{Backup, FixedPoint, Mode, Stage, StageRun};
+use crate::pedagogic::{Backup, FixedPoint, Mode, Pool, Stage, StageRun};
 use crate::robot::{self, Policy};
 
 /// A solver of finite CIRL games: a configured algorithm that turns tables into a
@@ -319,7 +319,7 @@ pub(crate) fn node_backup(
 ) -> Result<NodeBackup> {
     let mut run = NodeRun::new(tables.nr(s));
     let point = Point { tables, backup, kind, literal, t, s, b };
-    run.resume(&point, &mut |r, h, post, out| continuation(r, h, post, out).map(|()| true))?
+    run.resume(&point, &mut Pool::default(), &mut |r, h, post, out| continuation(r, h, post, out).map(|()| true))?
         .ok_or_else(crate::pedagogic::stalled)
 }
 
@@ -385,9 +385,12 @@ impl NodeRun {
     }
 
     /// Backs up every robot action in order; `None` while the continuation is pending.
+    /// The fixed points' vectors come from `pool`, and those of the robot actions not
+    /// chosen go back to it.
     pub(crate) fn resume(
         &mut self,
         p: &Point<'_>,
+        pool: &mut Pool,
         continuation: &mut NodeContinuation<'_>,
     ) -> Result<Option<NodeBackup>> {
         let (t, s) = (p.t, p.s);
@@ -400,7 +403,7 @@ impl NodeRun {
             };
             let mut cont =
                 |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);
-            let Some(fp) = run.resume(p.backup, &stage, &mut cont)? else { return Ok(None) };
+            let Some(fp) = run.resume(p.backup, &stage, pool, &mut cont)? else { return Ok(None) };
             self.current = None;
             if p.kind != HumanKind::Literal {
                 p.backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
@@ -408,10 +411,16 @@ impl NodeRun {
             }
             self.fixed_points.push(fp);
         }
-        let robot_values = DVector::from_iterator(self.nr, self.fixed_points.iter().map(|fp| fp.expected));
+        let mut robot_values = DVector::from_vec(pool.filled(self.nr, 0.0));
+        for (v, fp) in robot_values.iter_mut().zip(&self.fixed_points) {
+            *v = fp.expected;
+        }
         // eq. 3 with the first-action tie rule (robot::choose without the input checks).
         let robot_action = robot::argmax_first(robot_values.as_slice());
         let fixed_point = self.fixed_points.swap_remove(robot_action);
+        for fp in self.fixed_points.drain(..) {
+            pool.give_fixed_point(fp);
+        }
         Ok(Some(NodeBackup { robot_action, robot_values, fixed_point, counts: self.counts }))
     }
 }

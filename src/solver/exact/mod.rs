@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::limits::{Meter, bytes};
-use crate::pedagogic::{Backup, Enumeration, Equilibria};
+use crate::pedagogic::{Backup, Enumeration, Equilibria, Pool};
 
 /// Exact finite-horizon solver: backward induction over the beliefs reachable from
 /// `(s0, b0)`, memoised on `(t, s, b rounded to 1e-10)`. Its solution concept is the
@@ -369,6 +369,7 @@ impl<'a> Ctx<'a> {
             work: limits.work_meter("evaluations of Q(π) (exact solver)"),
             observer,
             start: Instant::now(),
+            pool: Pool::default(),
         }
     }
 }
@@ -399,6 +400,8 @@ struct Ctx<'a> {
     work: Meter,
     observer: &'a mut dyn Observer,
     start: Instant,
+    /// Spare vectors of the fixed-point runs.
+    pool: Pool,
 }
 
 /// A node `(t, s, b)` whose backup is in progress: it waits for the value of a node of
@@ -582,7 +585,10 @@ impl Ctx<'_> {
             // helper's memo with its other entries).
             link.board.leaves.put(s, &frame.b, fp.value.as_slice(), nb.counts, evaluations);
         }
-        self.store(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations))
+        self.store(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations))?;
+        self.pool.give_fixed_point(nb.fixed_point);
+        self.pool.give(nb.robot_values.data.into());
+        Ok(None)
     }
 
     /// Stores a solved value in the memo, with a progress report every
@@ -761,9 +767,9 @@ impl Ctx<'_> {
     ) -> Result<std::result::Result<NodeBackup, Missing>> {
         let seen_before = self.seen_last.as_ref().map_or(0, ValueMemo::len);
         #[cfg(feature = "rayon")]
-        let Self { env, values, last, seen_last, work, journal, .. } = self;
+        let Self { env, values, last, seen_last, work, journal, pool, .. } = self;
         #[cfg(not(feature = "rayon"))]
-        let Self { env, values, last, seen_last, work, .. } = self;
+        let Self { env, values, last, seen_last, work, pool, .. } = self;
         let mut missing = None;
         let point = env.point(t, s, b);
         let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
@@ -772,7 +778,7 @@ impl Ctx<'_> {
             #[cfg(not(feature = "rayon"))]
             continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
-        let done = run.resume(&point, &mut cont)?;
+        let done = run.resume(&point, pool, &mut cont)?;
         // Last-turn beliefs recorded under NodeStorage::All count on the memory budget.
         let recorded = self.seen_last.as_ref().map_or(0, ValueMemo::len) - seen_before;
         self.memory.add(recorded as u64 * ValueMemo::entry_bytes(self.env.tables.num_objectives()))?;
