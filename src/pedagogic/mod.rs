@@ -503,7 +503,9 @@ pub(crate) enum Mode {
 /// allocations: a run takes its work vectors here, and they come back when the run ends,
 /// when its fixed point loses the selection, and when the solver is done with a fixed
 /// point ([`give_fixed_point`](Self::give_fixed_point)). Every number is computed as
-/// without it. It keeps at most [`POOL_MAX`] vectors.
+/// without it. It keeps at most [`POOL_MAX`] vectors of at most [`POOL_VECTOR_MAX`]
+/// numbers each (2 MiB), so what it holds beyond the solver's counted memory stays small;
+/// a larger stage allocates as it would without a pool.
 #[derive(Debug, Default)]
 pub(crate) struct Pool {
     spare: Vec<Vec<f64>>,
@@ -511,6 +513,9 @@ pub(crate) struct Pool {
 
 /// The most vectors a [`Pool`] keeps.
 const POOL_MAX: usize = 64;
+
+/// The largest capacity, in numbers, of a vector a [`Pool`] keeps (32 KiB).
+const POOL_VECTOR_MAX: usize = 4096;
 
 impl Pool {
     /// `len` copies of `fill`.
@@ -529,9 +534,10 @@ impl Pool {
         v
     }
 
-    /// Keeps `v` for a later run (unless it holds no allocation, or the pool is full).
+    /// Keeps `v` for a later run, unless it holds no allocation, is larger than
+    /// [`POOL_VECTOR_MAX`], or the pool is full.
     pub(crate) fn give(&mut self, v: Vec<f64>) {
-        if v.capacity() > 0 && self.spare.len() < POOL_MAX {
+        if (1..=POOL_VECTOR_MAX).contains(&v.capacity()) && self.spare.len() < POOL_MAX {
             self.spare.push(v);
         }
     }
@@ -1051,8 +1057,8 @@ mod tests {
     }
 
     /// A pool's vectors hold what was asked for whatever they held before, it keeps only
-    /// vectors with an allocation and at most `POOL_MAX`, and a backup that reuses them
-    /// computes what a fresh one does.
+    /// vectors with an allocation of at most `POOL_VECTOR_MAX` numbers and at most
+    /// `POOL_MAX` of them, and a backup that reuses them computes what a fresh one does.
     #[test]
     fn the_pool_hands_out_clean_vectors() {
         let mut pool = Pool::default();
@@ -1061,6 +1067,7 @@ mod tests {
         pool.give(vec![f64::NAN; 2]);
         assert_eq!(pool.copy(&[1.0, 2.0, 3.0, 4.0]), [1.0, 2.0, 3.0, 4.0]);
         pool.give(Vec::new());
+        pool.give(vec![0.0; POOL_VECTOR_MAX + 1]);
         assert!(pool.spare.is_empty());
         for _ in 0..POOL_MAX + 5 {
             pool.give(vec![1.0]);
