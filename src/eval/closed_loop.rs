@@ -315,8 +315,9 @@ where
         let search =
             planner.clone().with_seed(seed.wrapping_add(t as u64)).search_generative(game, t, &state, &belief)?;
         let r = search.robot_action;
+        let robot_action = game.robot_action(s, r)?.clone();
         let actions = game.human_actions(s)?;
-        let pi = human(t, &state, game.robot_action(s, r)?, objective, actions);
+        let pi = human(t, &state, &robot_action, objective, actions);
         if pi.len() != actions.len() {
             return Err(Error::LengthMismatch {
                 what: "simulated human's policy",
@@ -342,7 +343,7 @@ where
             turn: t,
             state: std::mem::replace(&mut state, next_state.clone()),
             belief: game.belief(&before)?,
-            robot_action: game.robot_action(s, r)?.clone(),
+            robot_action,
             human_action: game.human_action(s, h)?.clone(),
             reward,
             next_state,

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{Backup, Continuation, Iteration, Selection, Stage, Start, stalled};
+use super::{Backup, Continuation, Iteration, Pool, Selection, Stage, Start, stalled};
 use crate::error::{Error, Result};
 use crate::game::HumanActionId;
 use crate::tol;
@@ -194,6 +194,16 @@ impl From<Enumeration> for EnumerationData {
 /// # Ok::<(), cirl::Error>(())
 /// ```
 pub fn start_policy(start: Start, stage: &Stage<'_>, enumeration: &Enumeration) -> Result<Vec<f64>> {
+    start_policy_in(&mut Pool::default(), start, stage, enumeration)
+}
+
+/// [`start_policy`] in a vector from `pool`.
+pub(crate) fn start_policy_in(
+    pool: &mut Pool,
+    start: Start,
+    stage: &Stage<'_>,
+    enumeration: &Enumeration,
+) -> Result<Vec<f64>> {
     let (n, nt) = (stage.reward.len(), stage.belief.len());
     if nt == 0 || n == 0 || !n.is_multiple_of(nt) {
         return Err(Error::LengthMismatch { what: "reward", expected: nt.max(1) * (n / nt.max(1)).max(1), found: n });
@@ -201,12 +211,12 @@ pub fn start_policy(start: Start, stage: &Stage<'_>, enumeration: &Enumeration) 
     let nh = n / nt;
     Ok(match start {
         Start::Literal => match stage.literal {
-            Some(literal) => literal.to_vec(),
+            Some(literal) => pool.copy(literal),
             None => return Err(Error::EmptySet { what: "literal policy", context: None }),
         },
-        Start::Uniform => vec![1.0 / nh as f64; n],
+        Start::Uniform => pool.filled(n, 1.0 / nh as f64),
         Start::Convention(c) => {
-            let mut out = vec![0.0; n];
+            let mut out = pool.filled(n, 0.0);
             let mut rest = c;
             for th in 0..nt {
                 out[th * nh + rest % nh] = 1.0;
@@ -216,7 +226,7 @@ pub fn start_policy(start: Start, stage: &Stage<'_>, enumeration: &Enumeration) 
         }
         Start::Random(k) => {
             let mut state = enumeration.seed ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-            let mut out = vec![0.0; n];
+            let mut out = pool.filled(n, 0.0);
             for col in out.chunks_mut(nh) {
                 for p in col.iter_mut() {
                     // u in (0, 1]: the top 53 bits, plus one.
@@ -363,10 +373,10 @@ pub fn equilibria(
     let nt = stage.belief.len();
     let mut ready = |h: HumanActionId, b: &[f64], out: &mut [f64]| continuation(h, b, out).map(|()| true);
     let mut out = Equilibria { equilibria: Vec::new(), nonconverged: Vec::new(), runs: 0, iterations: 0 };
-    let (mut i, mut pool) = (0, super::Pool::default());
+    let (mut i, mut pool) = (0, Pool::default());
     while let Some(start) = backup.start(i, stage)? {
         i += 1;
-        let policy = start_policy(start, stage, enumeration)?;
+        let policy = start_policy_in(&mut pool, start, stage, enumeration)?;
         let fp = Iteration::new(policy, start, nt, &mut pool)
             .resume(&backup, stage, &mut pool, &mut ready)?
             .ok_or_else(stalled)?;

@@ -34,6 +34,7 @@ use crate::{prob, tol};
 
 mod equilibria;
 
+use equilibria::start_policy_in;
 pub use equilibria::{Enumeration, Equilibria, Equilibrium, MAX_STARTS, Signalling, equilibria, start_policy};
 
 /// The continuation of a stage: `continuation(a_H, b', out)` writes
@@ -550,26 +551,11 @@ impl Pool {
     }
 }
 
-/// [`start_policy`] with the literal and the uniform start in a vector from `pool` (the
-/// same numbers).
-fn start_policy_from(pool: &mut Pool, start: Start, stage: &Stage<'_>, enumeration: &Enumeration) -> Result<Vec<f64>> {
-    let (n, nt) = (stage.reward.len(), stage.belief.len());
-    if nt == 0 || n == 0 || !n.is_multiple_of(nt) {
-        return start_policy(start, stage, enumeration); // its error
-    }
-    match (start, stage.literal) {
-        (Start::Literal, Some(literal)) => Ok(pool.copy(literal)),
-        (Start::Uniform, _) => Ok(pool.filled(n, 1.0 / (n / nt) as f64)),
-        _ => start_policy(start, stage, enumeration),
-    }
-}
-
 /// Calls `f` with the policy of each of a stage's first evaluations of `Q`, in the order a
 /// [`StageRun`] runs them: π_lit for the literal model (`literal_model`), or each start's
-/// ([`StageRun::resume`]), the same numbers as [`start_policy`]'s without allocating for
-/// the literal and uniform starts (`uniform` is a buffer). They depend on no value, so the
-/// beliefs those evaluations reach are known before the stage runs (the exact solver's
-/// helper thread solves them ahead).
+/// ([`StageRun::resume`]), the numbers of [`start_policy`] in vectors from `pool`. They
+/// depend on no value, so the beliefs those evaluations reach are known before the stage
+/// runs (the exact solver's helper thread solves them ahead).
 ///
 /// # Errors
 /// As [`StageRun::resume`]'s starts.
@@ -578,7 +564,7 @@ pub(crate) fn for_each_start(
     backup: &Backup,
     stage: &Stage<'_>,
     literal_model: bool,
-    uniform: &mut Vec<f64>,
+    pool: &mut Pool,
     mut f: impl FnMut(&[f64]),
 ) -> Result<()> {
     let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
@@ -590,14 +576,11 @@ pub(crate) fn for_each_start(
     while let Some(start) = backup.start(i, stage)? {
         match start {
             Start::Literal => f(literal()?),
-            Start::Uniform => {
-                let n = stage.reward.len();
-                let nh = n / stage.belief.len().max(1);
-                uniform.clear();
-                uniform.resize(n, 1.0 / nh as f64);
-                f(uniform);
+            _ => {
+                let policy = start_policy_in(pool, start, stage, &backup.enumeration)?;
+                f(&policy);
+                pool.give(policy);
             }
-            _ => f(&start_policy(start, stage, &backup.enumeration)?),
         }
         i += 1;
     }
@@ -751,7 +734,7 @@ impl StageRun {
                         let Some(start) = backup.start(self.next, stage)? else {
                             return self.best.take().map(Some).ok_or_else(stalled);
                         };
-                        (start_policy_from(pool, start, stage, &backup.enumeration)?, start)
+                        (start_policy_in(pool, start, stage, &backup.enumeration)?, start)
                     }
                 };
                 self.iter = Some(Iteration::new(policy, start, nt, pool));

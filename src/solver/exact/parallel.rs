@@ -567,7 +567,7 @@ fn first_reads(env: &Env<'_>, t: usize, s: usize, b: &[f64], mut f: impl FnMut(u
     let nh = tables.nh(s);
     let point = env.point(t, s, b);
     let literal_model = env.kind == crate::human::HumanKind::Literal;
-    let (mut post, mut uniform) = (vec![0.0; b.len()], Vec::new());
+    let (mut post, mut pool) = (vec![0.0; b.len()], crate::pedagogic::Pool::default());
     for r in 0..tables.nr(s) {
         let stage = point.stage(r, b);
         let visit = |pi: &[f64]| {
@@ -580,7 +580,7 @@ fn first_reads(env: &Env<'_>, t: usize, s: usize, b: &[f64], mut f: impl FnMut(u
                 }
             }
         };
-        if for_each_start(env.backup, &stage, literal_model, &mut uniform, visit).is_err() {
+        if for_each_start(env.backup, &stage, literal_model, &mut pool, visit).is_err() {
             return;
         }
     }

@@ -454,9 +454,8 @@ impl Pomcp {
         }
         let s = game.discover(state)?;
         // The root's turn, state and belief (its terminal flag is known on discovery), before
-        // its actions are read.
+        // the search reads its actions.
         game.check_point(t, s, b.as_slice())?;
-        game.expand(s)?;
         self.run(game, None, (t, s), b, None, observer)
     }
 
