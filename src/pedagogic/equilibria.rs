@@ -198,6 +198,7 @@ pub fn start_policy(start: Start, stage: &Stage<'_>, enumeration: &Enumeration) 
 }
 
 /// [`start_policy`] in a vector from `pool`.
+#[inline]
 pub(crate) fn start_policy_in(
     pool: &mut Pool,
     start: Start,

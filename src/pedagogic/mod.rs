@@ -637,6 +637,7 @@ impl Iteration {
 
     /// Gives the run's vectors back to `pool` (a finished run's policy and Q moved on into
     /// its fixed point).
+    #[inline]
     fn recycle(self, pool: &mut Pool) {
         for v in [self.policy, self.q, self.next, self.scratch] {
             pool.give(v);
