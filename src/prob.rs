@@ -125,6 +125,12 @@ pub(crate) fn check_sweeps(tolerance: f64, max_sweeps: usize) -> Result<()> {
     Ok(())
 }
 
+/// Whether two vectors are the same bit for bit (`-0.0` and `0.0` differ, a NaN equals
+/// itself).
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// `Σ_k a_k·b_k` summed exactly as nalgebra's `dot` sums it (eight partial sums over
 /// blocks of eight, then the rest in order), so that a value computed here and one
 /// computed with nalgebra agree bit for bit; without nalgebra's per-call overhead, for

@@ -268,6 +268,8 @@ impl<G: CirlGame> Builder<G> {
             horizon,
             fingerprint: 0,
             limits,
+            robot_offset: Vec::new(),
+            same_stage: Vec::new(),
         };
         Ok(Self { tables, labels, depth: vec![0], memory, max_states, seen: HashMap::new() })
     }
@@ -296,6 +298,8 @@ impl<G: CirlGame> Builder<G> {
                 + bytes::<usize>(nr_f * nh_f)
                 + bytes::<G::HumanAction>(nh_f)
                 + bytes::<G::RobotAction>(nr_f)
+                + bytes::<u32>(nr_f)
+                + bytes::<usize>(1.0)
                 + state_bytes::<G>(),
         ))?;
         // The objectives are moved out while the labels discover successors (and put back
@@ -339,6 +343,7 @@ impl<G: CirlGame> Builder<G> {
         t.n_human.push(hs.len());
         t.n_robot.push(rs.len());
         t.pair_offset.push(t.pair_offset[i] + hs.len() * rs.len());
+        t.push_same_stage(i);
         self.labels.objectives = objectives;
         self.labels.human_actions[i] = hs;
         self.labels.robot_actions[i] = rs;

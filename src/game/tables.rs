@@ -66,6 +66,15 @@ pub struct Tables {
     /// The memory and work budget of everything run on these tables (not part of the
     /// fingerprint: it does not change the game).
     pub(crate) limits: Limits,
+    /// Per state, the index of its first robot action in `same_stage` (derived from the
+    /// tables, so not serialized).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub(crate) robot_offset: Vec<usize>,
+    /// Per (s, a_R), the first robot action of `s` with the same stage: the same rewards
+    /// and the same transitions under every human action, bit for bit
+    /// ([`same_stage`](Self::same_stage)).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub(crate) same_stage: Vec<u32>,
 }
 
 impl Tables {
@@ -367,6 +376,66 @@ impl Tables {
         (&self.trans_next[range.clone()], &self.trans_prob[range])
     }
 
+    /// The first robot action of `s` whose stage is that of `r` bit for bit: the same
+    /// reward block and, under every human action, the same successors with the same
+    /// probabilities (`r` itself if none before it is). The human's answer to both is the
+    /// same fixed point of eq. 4, so a backup computes it once.
+    #[inline]
+    pub(crate) fn same_stage(&self, s: usize, r: usize) -> usize {
+        self.same_stage[self.robot_offset[s] + r] as usize
+    }
+
+    /// Appends [`same_stage`](Self::same_stage) for state `s`, the last state whose pairs
+    /// are in the tables (states are added in order).
+    pub(crate) fn push_same_stage(&mut self, s: usize) {
+        if self.robot_offset.is_empty() {
+            self.robot_offset.push(0);
+        }
+        let (nh, nr) = (self.n_human[s], self.n_robot[s]);
+        let stage_hash = |r: usize| {
+            let mut h = FxHasher::default();
+            for x in self.reward_block(s, r) {
+                h.write_u64(x.to_bits());
+            }
+            for a in 0..nh {
+                let (next, prob) = self.trans(s, r, a);
+                h.write_usize(next.len());
+                for (n, p) in next.iter().zip(prob) {
+                    h.write_usize(n.index());
+                    h.write_u64(p.to_bits());
+                }
+            }
+            h.finish()
+        };
+        let same = |a: usize, b: usize| {
+            prob::same_bits(self.reward_block(s, a), self.reward_block(s, b))
+                && (0..nh).all(|h| {
+                    let ((na, pa), (nb, pb)) = (self.trans(s, a, h), self.trans(s, b, h));
+                    na == nb && prob::same_bits(pa, pb)
+                })
+        };
+        // Sorted by hash, then robot action: each group's first member is the earliest
+        // robot action of its hash, and the others are compared with the group's
+        // representatives so far (one, unless two stages collide).
+        let mut order: Vec<(u64, usize)> = (0..nr).map(|r| (stage_hash(r), r)).collect();
+        order.sort_unstable();
+        let mut classes: Vec<u32> = (0..nr).map(|r| r as u32).collect();
+        let mut group = 0;
+        while group < order.len() {
+            let end = group + order[group..].iter().take_while(|(h, _)| *h == order[group].0).count();
+            let mut reps: Vec<usize> = Vec::new();
+            for &(_, r) in &order[group..end] {
+                match reps.iter().find(|&&rep| same(rep, r)) {
+                    Some(&rep) => classes[r] = rep as u32,
+                    None => reps.push(r),
+                }
+            }
+            group = end;
+        }
+        self.same_stage.extend_from_slice(&classes);
+        self.robot_offset.push(self.same_stage.len());
+    }
+
     /// The number of (a_R, a_H) pairs over all states.
     pub(crate) fn num_pairs(&self) -> usize {
         *self.pair_offset.last().unwrap_or(&0)
@@ -536,7 +605,12 @@ impl TryFrom<TablesData> for Tables {
             horizon: d.horizon,
             fingerprint: 0,
             limits: d.limits,
+            robot_offset: Vec::new(),
+            same_stage: Vec::new(),
         };
+        for s in 0..ns {
+            t.push_same_stage(s);
+        }
         t.set_prior(d.prior.iter().copied().collect())?;
         t.fingerprint = t.compute_fingerprint();
         if t.fingerprint != d.fingerprint {
@@ -547,5 +621,34 @@ impl TryFrom<TablesData> for Tables {
             });
         }
         Ok(t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::domains::{ChefRobotAction, ChefWorld, Kitchen, Spinach};
+    use crate::game::CompiledGame;
+
+    /// The robot actions of each state that repeat an earlier one's stage, as compiled.
+    #[test]
+    fn robot_actions_that_do_not_apply_share_the_stage_of_waiting() {
+        let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
+        let t = game.tables();
+        let s0 = t.initial_state().index();
+        // In the empty kitchen purée and toast do not apply: they are waiting.
+        let classes: Vec<usize> = (0..t.nr(s0)).map(|r| t.same_stage(s0, r)).collect();
+        assert_eq!(ChefRobotAction::ALL[4], ChefRobotAction::PureeTomatoes);
+        assert_eq!(classes, vec![0, 1, 2, 3, 0, 0]);
+        // With the spinach chopped, chopping it is waiting too.
+        let chopped = Kitchen { spinach: Spinach::Chopped, ..Kitchen::EMPTY };
+        let s = game.state_id(&chopped).unwrap().index();
+        assert_eq!((0..t.nr(s)).map(|r| t.same_stage(s, r)).collect::<Vec<_>>(), vec![0, 0, 2, 3, 0, 0]);
+        // Every class is its own first member, and no earlier action repeats it.
+        for s in 0..t.num_states() {
+            for r in 0..t.nr(s) {
+                let c = t.same_stage(s, r);
+                assert!(c <= r && t.same_stage(s, c) == c);
+            }
+        }
     }
 }

@@ -543,6 +543,17 @@ impl Pool {
         }
     }
 
+    /// A copy of `fp` in vectors from the pool.
+    pub(crate) fn copy_fixed_point(&mut self, fp: &FixedPoint) -> FixedPoint {
+        let (nh, nt) = fp.policy.shape();
+        FixedPoint {
+            policy: DMatrix::from_vec(nh, nt, self.copy(fp.policy.as_slice())),
+            q: DMatrix::from_vec(nh, nt, self.copy(fp.q.as_slice())),
+            value: DVector::from_vec(self.copy(fp.value.as_slice())),
+            ..*fp
+        }
+    }
+
     /// Keeps the vectors of a fixed point the caller is done with.
     pub(crate) fn give_fixed_point(&mut self, fp: FixedPoint) {
         self.give(fp.policy.data.into());

@@ -176,5 +176,5 @@ pub(crate) fn backup_with(stages: &[LastStage], p: &Point<'_>) -> NodeBackup {
         fixed_points.iter().fold((0, 0, 0), |c, fp| (c.0 + fp.runs, c.1 + fp.iterations, c.2 + fp.nonconverged))
     };
     let fixed_point = fixed_points.swap_remove(robot_action);
-    NodeBackup { robot_action, robot_values, fixed_point, counts }
+    NodeBackup { robot_action, robot_values, fixed_point, counts, shared_reads: 0 }
 }

@@ -301,6 +301,10 @@ pub(crate) struct NodeBackup {
     /// Fixed-point runs, iterations and non-converged runs over all robot actions (zero
     /// for the literal model, which does not iterate).
     pub(crate) counts: (usize, usize, usize),
+    /// The successor values (`Σ_s'` terms of the continuation, terminal states left out)
+    /// that robot actions sharing an earlier one's stage would have read, had their
+    /// fixed points been run rather than copied ([`Tables::same_stage`]).
+    pub(crate) shared_reads: u64,
 }
 
 /// The backup shared by the belief-tree and belief-grid solvers; they differ only in the
@@ -376,15 +380,21 @@ pub(crate) struct NodeRun {
     nr: usize,
     fixed_points: Vec<FixedPoint>,
     counts: (usize, usize, usize),
+    /// The successor values the evaluations of `Q` of shared robot actions would have read.
+    shared_reads: u64,
     current: Option<StageRun>,
 }
 
 impl NodeRun {
     pub(crate) fn new(nr: usize) -> Self {
-        Self { nr, fixed_points: Vec::with_capacity(nr), counts: (0, 0, 0), current: None }
+        Self { nr, fixed_points: Vec::with_capacity(nr), counts: (0, 0, 0), shared_reads: 0, current: None }
     }
 
     /// Backs up every robot action in order; `None` while the continuation is pending.
+    /// A robot action whose stage is an earlier one's ([`Tables::same_stage`]) takes that
+    /// one's fixed point instead of running it again: the continuations of the exact and
+    /// grid solvers depend on the robot action only through its transitions, so the run
+    /// would compute the same numbers.
     /// The fixed points' vectors come from `pool`, and those of the robot actions not
     /// chosen go back to it.
     pub(crate) fn resume(
@@ -397,6 +407,19 @@ impl NodeRun {
         while self.fixed_points.len() < self.nr {
             let r = self.fixed_points.len();
             let stage = p.stage(r, p.b);
+            if self.current.is_none()
+                && let Some(fp) = self.shared(p, r, &stage)
+            {
+                // The same stage as an earlier robot action's: the same runs, on the same
+                // posteriors and the same values, give the same fixed point (which passed
+                // the strict check there).
+                if p.kind != HumanKind::Literal {
+                    self.counts =
+                        (self.counts.0 + fp.runs, self.counts.1 + fp.iterations, self.counts.2 + fp.nonconverged);
+                }
+                self.fixed_points.push(fp);
+                continue;
+            }
             let run = match &mut self.current {
                 Some(run) => run,
                 None => self.current.insert(StageRun::new(p.mode(&stage)?)),
@@ -417,11 +440,53 @@ impl NodeRun {
         }
         // eq. 3 with the first-action tie rule (robot::choose without the input checks).
         let robot_action = robot::argmax_first(robot_values.as_slice());
-        let fixed_point = self.fixed_points.swap_remove(robot_action);
+        // A shared robot action's value ties its representative's, which comes first, so
+        // it is not chosen; were it, the representative's fixed point is its own.
+        let rep = p.tables.same_stage(s, robot_action);
+        let fixed_point = if self.fixed_points[robot_action].policy.is_empty() && rep < robot_action {
+            pool.copy_fixed_point(&self.fixed_points[rep])
+        } else {
+            self.fixed_points.swap_remove(robot_action)
+        };
         for fp in self.fixed_points.drain(..) {
             pool.give_fixed_point(fp);
         }
-        Ok(Some(NodeBackup { robot_action, robot_values, fixed_point, counts: self.counts }))
+        Ok(Some(NodeBackup {
+            robot_action,
+            robot_values,
+            fixed_point,
+            counts: self.counts,
+            shared_reads: self.shared_reads,
+        }))
+    }
+
+    /// The fixed point of the earlier robot action whose stage is `r`'s
+    /// ([`Tables::same_stage`], and the same literal policy), without its policy and Q
+    /// (empty: `resume` copies them should `r` be chosen); `None` if there is none. A run
+    /// for `r` would read what the earlier one's read (the memo keeps every entry it has),
+    /// so it would compute that fixed point, bit for bit, with its counts.
+    /// `shared_reads` gains the successor values those evaluations would have read.
+    fn shared(&mut self, p: &Point<'_>, r: usize, stage: &Stage<'_>) -> Option<FixedPoint> {
+        let rep = p.tables.same_stage(p.s, r);
+        if rep >= r {
+            return None;
+        }
+        if let Some(literal) = stage.literal
+            && !crate::prob::same_bits(literal, p.stage(rep, p.b).literal.unwrap_or(&[]))
+        {
+            return None;
+        }
+        let fp = self.fixed_points.get(rep)?;
+        let reads: usize = (0..p.tables.nh(p.s))
+            .map(|h| p.tables.trans(p.s, r, h).0.iter().filter(|n| !p.tables.terminal_at(n.index())).count())
+            .sum();
+        self.shared_reads += (fp.iterations * reads) as u64;
+        Some(FixedPoint {
+            policy: nalgebra::DMatrix::zeros(0, 0),
+            q: nalgebra::DMatrix::zeros(0, 0),
+            value: DVector::zeros(0),
+            ..*fp
+        })
     }
 }
 

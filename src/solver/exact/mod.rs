@@ -785,6 +785,10 @@ impl Ctx<'_> {
         match done {
             Some(nb) => {
                 self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
+                if t + 2 == self.env.horizon {
+                    // The closed-form reads the shared robot actions' runs would have made.
+                    self.last.evaluations += nb.shared_reads;
+                }
                 Ok(Ok(nb))
             }
             None => missing.map(Err).ok_or_else(crate::pedagogic::stalled),
@@ -923,7 +927,7 @@ mod tests {
     use super::*;
     use crate::game::{CirlGame, CompiledGame};
     use crate::human::{Boltzmann, Rational};
-    use crate::pedagogic::Start;
+    use crate::pedagogic::{Selection, Start};
     use crate::robot::Policy;
     use crate::solver::Solution;
 
@@ -1029,6 +1033,128 @@ mod tests {
         }
         if rayon::current_num_threads() > 1 {
             assert!(helped.0 + helped.1 > 0, "the helper solved nothing the solve took: {helped:?}");
+        }
+    }
+
+    /// Every robot action of the game twice: `(a, 0)` and its copy `(a, 1)`, whose stages
+    /// are the same.
+    struct Twice<G>(G);
+    impl<G: CirlGame> CirlGame for Twice<G> {
+        type State = G::State;
+        type HumanAction = G::HumanAction;
+        type RobotAction = (G::RobotAction, u8);
+        type Objective = G::Objective;
+        fn initial_state(&self) -> G::State {
+            self.0.initial_state()
+        }
+        fn objectives(&self) -> Vec<G::Objective> {
+            self.0.objectives()
+        }
+        fn prior(&self) -> Vec<f64> {
+            self.0.prior()
+        }
+        fn human_actions(&self, s: &G::State) -> Vec<G::HumanAction> {
+            self.0.human_actions(s)
+        }
+        fn robot_actions(&self, s: &G::State) -> Vec<(G::RobotAction, u8)> {
+            self.0.robot_actions(s).into_iter().flat_map(|a| [(a.clone(), 0), (a, 1)]).collect()
+        }
+        fn transition(&self, s: &G::State, h: &G::HumanAction, r: &(G::RobotAction, u8)) -> Vec<(G::State, f64)> {
+            self.0.transition(s, h, &r.0)
+        }
+        fn reward(&self, s: &G::State, h: &G::HumanAction, r: &(G::RobotAction, u8), th: &G::Objective) -> f64 {
+            self.0.reward(s, h, &r.0, th)
+        }
+        fn is_terminal(&self, s: &G::State) -> bool {
+            self.0.is_terminal(s)
+        }
+        fn discount(&self) -> f64 {
+            self.0.discount()
+        }
+        fn horizon(&self) -> Option<usize> {
+            self.0.horizon()
+        }
+    }
+
+    /// The bits of a solution: its values, statistics and every node.
+    fn bits(sol: &TreeSolution) -> Vec<u64> {
+        let st = sol.stats();
+        let mut out: Vec<u64> = sol.values().iter().map(|v| v.to_bits()).collect();
+        out.extend([st.fixed_point_runs, st.fixed_point_iterations, st.nonconverged_runs, st.nodes].map(|n| n as u64));
+        out.push(st.closed_form_evaluations);
+        out.extend(st.memo_nodes_by_turn.iter().map(|&n| n as u64));
+        for node in sol.nodes() {
+            out.extend([node.turn as u64, node.state.index() as u64, node.robot_action.index() as u64]);
+            let numbers = node.belief.iter().chain(&node.robot_values).chain(&node.human_policy);
+            out.extend(numbers.chain(&node.q).chain(&node.value).map(|x| x.to_bits()));
+            out.extend(node.children.iter().map(|c| c.node.map_or(u64::MAX, |n| n.index() as u64)));
+        }
+        out
+    }
+
+    /// Solves `game` as compiled, and with every robot action's stage its own (no
+    /// sharing, [`Tables::same_stage`]), and checks that the two agree bit for bit;
+    /// returns how many robot actions the tables share.
+    fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, human: &HumanModel) -> usize {
+        let tables = game.tables();
+        let mut alone = Tables::clone(tables);
+        let shared = alone.same_stage.iter().enumerate().filter(|&(i, &r)| {
+            let s = alone.robot_offset.partition_point(|&o| o <= i) - 1;
+            r as usize != i - alone.robot_offset[s]
+        });
+        let shared = shared.count();
+        for s in 0..alone.num_states() {
+            let o = alone.robot_offset[s];
+            for r in 0..alone.nr(s) {
+                alone.same_stage[o + r] = r as u32;
+            }
+        }
+        let alone = Arc::new(alone);
+        for storage in [NodeStorage::Reachable, NodeStorage::All] {
+            let solver = ExactSolver::new(human.clone()).with_storage(storage);
+            let with = solver.solve_observed(tables, &mut ()).unwrap();
+            let without = solver.solve_observed(&alone, &mut ()).unwrap();
+            assert!(bits(&with) == bits(&without), "sharing changed a number ({storage:?})");
+        }
+        shared
+    }
+
+    #[test]
+    fn robot_actions_with_the_same_stage_share_their_fixed_point_bit_for_bit() {
+        use crate::domains::{ChefWorld, CountChefWorld};
+        let humans = [
+            HumanModel::literal(Boltzmann::new(5.0).unwrap()),
+            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()),
+            HumanModel::pedagogic(Boltzmann::new(0.7).unwrap()),
+            HumanModel::pedagogic(Rational),
+            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::UniformStart).unwrap(),
+            HumanModel::irl_baseline(Boltzmann::new(5.0).unwrap(), 0.95).unwrap(),
+        ];
+        let chef = CompiledGame::new(&ChefWorld::paper().with_horizon(5).unwrap()).unwrap();
+        let twice = CompiledGame::new(&Twice(CountChefWorld::table1())).unwrap();
+        for human in &humans {
+            // Seed ChefWorld's robot actions that do not apply are the same as waiting.
+            assert!(shares_nothing_but_work(&chef, human) > 0);
+            assert!(shares_nothing_but_work(&twice, human) > 0);
+        }
+        let enumerated = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::Enumerated);
+        let small = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap();
+        shares_nothing_but_work(&small, &enumerated.unwrap());
+    }
+
+    #[cfg(feature = "proptest")]
+    #[test]
+    fn random_games_with_repeated_robot_actions_share_bit_for_bit() {
+        use proptest::strategy::{Strategy, ValueTree};
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let games = crate::testing::random_game(
+            &crate::testing::RandomGameConfig::default().with_horizon(4).with_objectives(3).with_discounting(true),
+        );
+        let human = HumanModel::pedagogic(Boltzmann::new(2.0).unwrap());
+        for _ in 0..40 {
+            let game = games.new_tree(&mut runner).unwrap().current();
+            shares_nothing_but_work(&CompiledGame::new(&game).unwrap(), &human);
+            assert!(shares_nothing_but_work(&CompiledGame::new(&Twice(game)).unwrap(), &human) > 0);
         }
     }
 

@@ -45,6 +45,7 @@ use super::{Ctx, Env, ValueMemo};
 use crate::belief;
 use crate::hash::FxHasher;
 use crate::pedagogic::for_each_start;
+use crate::prob::same_bits;
 use crate::solver::last::Counts;
 
 /// Whether a solve at this horizon runs the helper: a horizon of 4 turns or more (below
@@ -127,11 +128,6 @@ fn exact_hash(s: usize, b: &[f64]) -> u64 {
         h.write_u64(p.to_bits());
     }
     h.finish()
-}
-
-/// Whether two beliefs are the same bit for bit.
-fn same_bits(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// What the serial solve has sent since the helper last read it, in flat vectors: the
