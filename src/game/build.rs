@@ -268,8 +268,7 @@ impl<G: CirlGame> Builder<G> {
             horizon,
             fingerprint: 0,
             limits,
-            robot_offset: Vec::new(),
-            same_stage: Vec::new(),
+            derived: Default::default(),
         };
         Ok(Self { tables, labels, depth: vec![0], memory, max_states, seen: HashMap::new() })
     }
@@ -298,7 +297,7 @@ impl<G: CirlGame> Builder<G> {
                 + bytes::<usize>(nr_f * nh_f)
                 + bytes::<G::HumanAction>(nh_f)
                 + bytes::<G::RobotAction>(nr_f)
-                + bytes::<u32>(nr_f)
+                + bytes::<u32>(2.0 * nr_f + nr_f * nh_f)
                 + bytes::<usize>(1.0)
                 + state_bytes::<G>(),
         ))?;
@@ -343,7 +342,6 @@ impl<G: CirlGame> Builder<G> {
         t.n_human.push(hs.len());
         t.n_robot.push(rs.len());
         t.pair_offset.push(t.pair_offset[i] + hs.len() * rs.len());
-        t.push_same_stage(i);
         self.labels.objectives = objectives;
         self.labels.human_actions[i] = hs;
         self.labels.robot_actions[i] = rs;
@@ -354,6 +352,7 @@ impl<G: CirlGame> Builder<G> {
     pub(super) fn finish(mut self, game: &G) -> Result<(Tables, Labels<G>)> {
         self.tables.set_prior(game.prior())?;
         self.tables.fingerprint = self.tables.compute_fingerprint();
+        self.tables.derive();
         Ok((self.tables, self.labels))
     }
 }

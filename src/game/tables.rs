@@ -66,15 +66,24 @@ pub struct Tables {
     /// The memory and work budget of everything run on these tables (not part of the
     /// fingerprint: it does not change the game).
     pub(crate) limits: Limits,
-    /// Per state, the index of its first robot action in `same_stage` (derived from the
-    /// tables, so not serialized).
+    /// What the solvers read of the tables' repeats, derived from them ([`derive`](Self::derive))
+    /// and so not serialized.
     #[cfg_attr(feature = "serde", serde(skip))]
+    pub(crate) derived: Derived,
+}
+
+/// Derived from the tables, for the backups: which robot actions and human actions repeat
+/// an earlier one's numbers bit for bit, and how many successor values a backup reads.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Derived {
+    /// Per state, the index of its first robot action in `same_stage` and `successors`.
     pub(crate) robot_offset: Vec<usize>,
-    /// Per (s, a_R), the first robot action of `s` with the same stage: the same rewards
-    /// and the same transitions under every human action, bit for bit
-    /// ([`same_stage`](Self::same_stage)).
-    #[cfg_attr(feature = "serde", serde(skip))]
+    /// Per (s, a_R): [`Tables::same_stage`].
     pub(crate) same_stage: Vec<u32>,
+    /// Per (s, a_R): [`Tables::successors`].
+    pub(crate) successors: Vec<u32>,
+    /// Per pair: [`Tables::same_human`].
+    pub(crate) same_human: Vec<u32>,
 }
 
 impl Tables {
@@ -382,58 +391,73 @@ impl Tables {
     /// same fixed point of eq. 4, so a backup computes it once.
     #[inline]
     pub(crate) fn same_stage(&self, s: usize, r: usize) -> usize {
-        self.same_stage[self.robot_offset[s] + r] as usize
+        self.derived.same_stage[self.derived.robot_offset[s] + r] as usize
     }
 
-    /// Appends [`same_stage`](Self::same_stage) for state `s`, the last state whose pairs
-    /// are in the tables (states are added in order).
-    pub(crate) fn push_same_stage(&mut self, s: usize) {
-        if self.robot_offset.is_empty() {
-            self.robot_offset.push(0);
-        }
-        let (nh, nr) = (self.n_human[s], self.n_robot[s]);
-        let stage_hash = |r: usize| {
-            let mut h = FxHasher::default();
-            for x in self.reward_block(s, r) {
-                h.write_u64(x.to_bits());
-            }
-            for a in 0..nh {
+    /// The successor values one evaluation of `Q` at `(s, r)` reads: the non-terminal
+    /// entries of `T(· | s, a_H, r)` over every human action.
+    #[inline]
+    pub(crate) fn successors(&self, s: usize, r: usize) -> u64 {
+        u64::from(self.derived.successors[self.derived.robot_offset[s] + r])
+    }
+
+    /// Per human action of `(s, r)`, the first one whose reward row (every θ) and
+    /// transitions are its own bit for bit. Under the same likelihoods for every θ, the
+    /// two have the same posterior, continuation and `Q` row.
+    #[inline]
+    pub(crate) fn same_human(&self, s: usize, r: usize) -> &[u32] {
+        let p = self.pair(s, r, 0);
+        &self.derived.same_human[p..p + self.n_human[s]]
+    }
+
+    /// Computes [`Derived`] from the tables, every state's pairs being in place.
+    pub(crate) fn derive(&mut self) {
+        let mut d = Derived { robot_offset: vec![0], ..Derived::default() };
+        let nt = self.num_objectives;
+        for s in 0..self.terminal.len() {
+            let (nh, nr) = (self.n_human[s], self.n_robot[s]);
+            let trans_hash = |h: &mut FxHasher, r: usize, a: usize| {
                 let (next, prob) = self.trans(s, r, a);
                 h.write_usize(next.len());
                 for (n, p) in next.iter().zip(prob) {
                     h.write_usize(n.index());
                     h.write_u64(p.to_bits());
                 }
-            }
-            h.finish()
-        };
-        let same = |a: usize, b: usize| {
-            prob::same_bits(self.reward_block(s, a), self.reward_block(s, b))
-                && (0..nh).all(|h| {
-                    let ((na, pa), (nb, pb)) = (self.trans(s, a, h), self.trans(s, b, h));
-                    na == nb && prob::same_bits(pa, pb)
-                })
-        };
-        // Sorted by hash, then robot action: each group's first member is the earliest
-        // robot action of its hash, and the others are compared with the group's
-        // representatives so far (one, unless two stages collide).
-        let mut order: Vec<(u64, usize)> = (0..nr).map(|r| (stage_hash(r), r)).collect();
-        order.sort_unstable();
-        let mut classes: Vec<u32> = (0..nr).map(|r| r as u32).collect();
-        let mut group = 0;
-        while group < order.len() {
-            let end = group + order[group..].iter().take_while(|(h, _)| *h == order[group].0).count();
-            let mut reps: Vec<usize> = Vec::new();
-            for &(_, r) in &order[group..end] {
-                match reps.iter().find(|&&rep| same(rep, r)) {
-                    Some(&rep) => classes[r] = rep as u32,
-                    None => reps.push(r),
+            };
+            let same_trans = |r: usize, a: usize, q: usize, b: usize| {
+                let ((na, pa), (nb, pb)) = (self.trans(s, r, a), self.trans(s, q, b));
+                na == nb && prob::same_bits(pa, pb)
+            };
+            let stage_hash = |r: usize| {
+                let mut h = FxHasher::default();
+                for x in self.reward_block(s, r) {
+                    h.write_u64(x.to_bits());
                 }
+                (0..nh).for_each(|a| trans_hash(&mut h, r, a));
+                h.finish()
+            };
+            let same_stage = |a: usize, b: usize| {
+                prob::same_bits(self.reward_block(s, a), self.reward_block(s, b))
+                    && (0..nh).all(|h| same_trans(a, h, b, h))
+            };
+            d.same_stage.extend(first_equal(nr, stage_hash, same_stage));
+            for r in 0..nr {
+                let reads = (0..nh).map(|h| self.trans(s, r, h).0.iter().filter(|n| !self.terminal[n.index()]).count());
+                d.successors.push(u32::try_from(reads.sum::<usize>()).unwrap_or(u32::MAX));
+                let block = self.reward_block(s, r);
+                let row = |h: usize| (0..nt).map(move |th| block[th * nh + h].to_bits());
+                let human_hash = |h: usize| {
+                    let mut x = FxHasher::default();
+                    row(h).for_each(|b| x.write_u64(b));
+                    trans_hash(&mut x, r, h);
+                    x.finish()
+                };
+                let same_human = |a: usize, b: usize| row(a).eq(row(b)) && same_trans(r, a, r, b);
+                d.same_human.extend(first_equal(nh, human_hash, same_human));
             }
-            group = end;
+            d.robot_offset.push(d.same_stage.len());
         }
-        self.same_stage.extend_from_slice(&classes);
-        self.robot_offset.push(self.same_stage.len());
+        self.derived = d;
     }
 
     /// The number of (a_R, a_H) pairs over all states.
@@ -605,12 +629,9 @@ impl TryFrom<TablesData> for Tables {
             horizon: d.horizon,
             fingerprint: 0,
             limits: d.limits,
-            robot_offset: Vec::new(),
-            same_stage: Vec::new(),
+            derived: Derived::default(),
         };
-        for s in 0..ns {
-            t.push_same_stage(s);
-        }
+        t.derive();
         t.set_prior(d.prior.iter().copied().collect())?;
         t.fingerprint = t.compute_fingerprint();
         if t.fingerprint != d.fingerprint {
@@ -624,6 +645,27 @@ impl TryFrom<TablesData> for Tables {
     }
 }
 
+/// For items `0..n`, the first item equal to each (itself if none before it is), where
+/// `same` is the equality and `hash` agrees with it: sorted by hash then index, each
+/// group's members are compared with the group's distinct members so far (one, unless
+/// two hashes collide), so the work is about `n` comparisons.
+fn first_equal(n: usize, hash: impl Fn(usize) -> u64, same: impl Fn(usize, usize) -> bool) -> Vec<u32> {
+    let mut order: Vec<(u64, usize)> = (0..n).map(|i| (hash(i), i)).collect();
+    order.sort_unstable();
+    let mut first: Vec<u32> = (0..n).map(|i| i as u32).collect();
+    let mut reps: Vec<usize> = Vec::new();
+    for group in order.chunk_by(|a, b| a.0 == b.0) {
+        reps.clear();
+        for &(_, i) in group {
+            match reps.iter().find(|&&rep| same(rep, i)) {
+                Some(&rep) => first[i] = rep as u32,
+                None => reps.push(i),
+            }
+        }
+    }
+    first
+}
+
 #[cfg(test)]
 mod tests {
     use crate::domains::{ChefRobotAction, ChefWorld, Kitchen, Spinach};
@@ -631,7 +673,7 @@ mod tests {
 
     /// The robot actions of each state that repeat an earlier one's stage, as compiled.
     #[test]
-    fn robot_actions_that_do_not_apply_share_the_stage_of_waiting() {
+    fn actions_that_do_not_apply_share_the_numbers_of_waiting() {
         let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
         let t = game.tables();
         let s0 = t.initial_state().index();
@@ -643,12 +685,21 @@ mod tests {
         let chopped = Kitchen { spinach: Spinach::Chopped, ..Kitchen::EMPTY };
         let s = game.state_id(&chopped).unwrap().index();
         assert_eq!((0..t.nr(s)).map(|r| t.same_stage(s, r)).collect::<Vec<_>>(), vec![0, 0, 2, 3, 0, 0]);
-        // Every class is its own first member, and no earlier action repeats it.
+        // Every class is its own first member.
         for s in 0..t.num_states() {
             for r in 0..t.nr(s) {
                 let c = t.same_stage(s, r);
                 assert!(c <= r && t.same_stage(s, c) == c);
+                for (h, &f) in t.same_human(s, r).iter().enumerate() {
+                    assert!(f as usize <= h && t.same_human(s, r)[f as usize] == f);
+                }
             }
         }
+        // Once the robot chops the spinach, the human chopping it too is her waiting; while
+        // the robot waits, each of her actions is her own.
+        assert_eq!(t.same_human(s0, 0), &[0, 1, 2, 3]);
+        assert_eq!(t.same_human(s0, 1), &[0, 0, 2, 3]);
+        // Every successor of the empty kitchen is a kitchen in progress: one per human action.
+        assert!((0..t.nr(s0)).all(|r| t.successors(s0, r) == 4));
     }
 }

@@ -379,7 +379,7 @@ pub fn equilibria(
         i += 1;
         let policy = start_policy_in(&mut pool, start, stage, enumeration)?;
         let fp = Iteration::new(policy, start, nt, &mut pool)
-            .resume(&backup, stage, &mut pool, &mut ready)?
+            .resume(&backup, stage, &[], &mut pool, &mut ready)?
             .ok_or_else(stalled)?;
         out.runs += 1;
         out.iterations += fp.iterations;

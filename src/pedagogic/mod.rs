@@ -465,7 +465,7 @@ impl Backup {
     pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let mut run = StageRun::new(Mode::Select);
         let mut ready = |h: HumanActionId, b: &[f64], out: &mut [f64]| continuation(h, b, out).map(|()| true);
-        run.resume(self, stage, &mut Pool::default(), &mut ready)?.ok_or_else(stalled)
+        run.resume(self, stage, &[], &mut Pool::default(), &mut ready)?.ok_or_else(stalled)
     }
 
     /// The rule applied to every column of `q`, written into `out`.
@@ -656,13 +656,32 @@ impl Iteration {
     }
 
     /// Computes the rows `h..` of `Q(π)[h][θ] = r[h][θ] + γ·C(h, f_b(b, π(h | ·)))[θ]`;
-    /// false if the continuation is pending (the rows before stay computed).
-    fn q_rows(&mut self, backup: &Backup, stage: &Stage<'_>, continuation: &mut Resumable<'_>) -> Result<bool> {
+    /// false if the continuation is pending (the rows before stay computed). A human action
+    /// that `repeats` names an earlier one of, with the same likelihood `π(h | θ)` for every
+    /// θ bit for bit, takes that one's row: the same posterior, continuation and reward.
+    fn q_rows(
+        &mut self,
+        backup: &Backup,
+        stage: &Stage<'_>,
+        repeats: &[u32],
+        continuation: &mut Resumable<'_>,
+    ) -> Result<bool> {
         // Column-major |A_H| × |Θ| blocks: entry θ·|A_H| + a_H (crate::human::table).
-        let nh = self.policy.len() / stage.belief.len();
+        let nt = stage.belief.len();
+        let nh = self.policy.len() / nt;
         let (pi, r) = (&self.policy, stage.reward);
         while self.h < nh {
             let h = self.h;
+            if let Some(&first) = repeats.get(h)
+                && (first as usize) < h
+                && (0..nt).all(|k| pi[k * nh + h].to_bits() == pi[k * nh + first as usize].to_bits())
+            {
+                for th in 0..nt {
+                    self.q[th * nh + h] = self.q[th * nh + first as usize];
+                }
+                self.h += 1;
+                continue;
+            }
             let (posterior, cont) = self.scratch.split_at_mut(stage.belief.len());
             belief::transition_into(stage.belief, |k| pi[k * nh + h], posterior);
             if !continuation(HumanActionId::new(h), posterior, cont)? {
@@ -683,13 +702,14 @@ impl Iteration {
         &mut self,
         backup: &Backup,
         stage: &Stage<'_>,
+        repeats: &[u32],
         pool: &mut Pool,
         continuation: &mut Resumable<'_>,
     ) -> Result<Option<FixedPoint>> {
         let max = backup.options.max_iterations;
         let damping = backup.options.damping;
         loop {
-            if !self.q_rows(backup, stage, continuation)? {
+            if !self.q_rows(backup, stage, repeats, continuation)? {
                 return Ok(None);
             }
             if self.k > max {
@@ -730,10 +750,17 @@ impl StageRun {
     ///
     /// Work vectors come from `pool`, and go back to it when a run ends or a fixed point
     /// loses the selection.
+    ///
+    /// `repeats` names, per human action, the first one whose reward row and transitions
+    /// are its own ([`Tables::same_human`](crate::game::Tables)), or is empty. A caller
+    /// gives it only if its continuation depends on the human action through the
+    /// transitions alone (the exact and grid solvers'), so a repeated row is the row the
+    /// continuation would give.
     pub(crate) fn resume(
         &mut self,
         backup: &Backup,
         stage: &Stage<'_>,
+        repeats: &[u32],
         pool: &mut Pool,
         continuation: &mut Resumable<'_>,
     ) -> Result<Option<FixedPoint>> {
@@ -754,7 +781,7 @@ impl StageRun {
             let Some(iter) = self.iter.as_mut() else { return Err(stalled()) };
             if let Mode::Evaluate(_) = self.mode {
                 // Q(π) for the fixed policy: one evaluation, no iteration.
-                if !iter.q_rows(backup, stage, continuation)? {
+                if !iter.q_rows(backup, stage, repeats, continuation)? {
                     return Ok(None);
                 }
                 let (policy, q) = (std::mem::take(&mut iter.policy), std::mem::take(&mut iter.q));
@@ -764,7 +791,7 @@ impl StageRun {
                 }
                 return Ok(Some(fp));
             }
-            let Some(fp) = iter.resume(backup, stage, pool, continuation)? else { return Ok(None) };
+            let Some(fp) = iter.resume(backup, stage, repeats, pool, continuation)? else { return Ok(None) };
             if let Some(iter) = self.iter.take() {
                 iter.recycle(pool);
             }
@@ -845,7 +872,7 @@ impl LastStage {
         };
         let mut run = |selection: Selection, mode: Mode| -> Result<FixedPoint> {
             let single = Backup { selection, ..backup.clone() };
-            StageRun::new(mode).resume(&single, stage, &mut Pool::default(), &mut zero)?.ok_or_else(stalled)
+            StageRun::new(mode).resume(&single, stage, &[], &mut Pool::default(), &mut zero)?.ok_or_else(stalled)
         };
         let candidates = match (&mode, backup.selection) {
             // Every start reaches rule(r) here (Q = r whatever π), so the enumerated
@@ -1074,8 +1101,8 @@ mod tests {
         let lit = [0.6, 0.4, 0.4, 0.6];
         let mut fetch_ready = |h: HumanActionId, p: &[f64], out: &mut [f64]| fetch(h, p, out).map(|()| true);
         let fresh =
-            StageRun::new(Mode::Select).resume(&b, &stage(&lit), &mut Pool::default(), &mut fetch_ready).unwrap();
-        let reused = StageRun::new(Mode::Select).resume(&b, &stage(&lit), &mut pool, &mut fetch_ready).unwrap();
+            StageRun::new(Mode::Select).resume(&b, &stage(&lit), &[], &mut Pool::default(), &mut fetch_ready).unwrap();
+        let reused = StageRun::new(Mode::Select).resume(&b, &stage(&lit), &[], &mut pool, &mut fetch_ready).unwrap();
         let fresh = fresh.unwrap();
         assert_eq!(Some(&fresh), reused.as_ref());
         pool.give_fixed_point(fresh);

@@ -69,8 +69,11 @@ pub(crate) struct LastTurn {
     states: Vec<Option<StateLast>>,
     /// `(runs, iterations, non-converged runs)` of the fixed points run so far.
     pub(crate) counts: Counts,
-    /// Values read in closed form.
+    /// Values read in closed form, counting those a backup skipped because a repeated
+    /// stage or row gave them (the solver counts a backup's reads by its evaluations).
     pub(crate) evaluations: u64,
+    /// Values read in closed form here (for the tests: without repeats, `evaluations`).
+    pub(crate) reads: u64,
 }
 
 impl LastTurn {
@@ -96,6 +99,7 @@ impl LastTurn {
     /// stages exist.
     pub(crate) fn value(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[f64]> {
         self.evaluations += 1;
+        self.reads += 1;
         self.stages(p, work)?;
         let st = self.states[p.s].as_ref().ok_or_else(crate::pedagogic::stalled)?;
         let nt = p.b.len();
@@ -176,5 +180,5 @@ pub(crate) fn backup_with(stages: &[LastStage], p: &Point<'_>) -> NodeBackup {
         fixed_points.iter().fold((0, 0, 0), |c, fp| (c.0 + fp.runs, c.1 + fp.iterations, c.2 + fp.nonconverged))
     };
     let fixed_point = fixed_points.swap_remove(robot_action);
-    NodeBackup { robot_action, robot_values, fixed_point, counts, shared_reads: 0 }
+    NodeBackup { robot_action, robot_values, fixed_point, counts, successor_reads: 0 }
 }

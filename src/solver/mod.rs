@@ -302,9 +302,10 @@ pub(crate) struct NodeBackup {
     /// for the literal model, which does not iterate).
     pub(crate) counts: (usize, usize, usize),
     /// The successor values (`Σ_s'` terms of the continuation, terminal states left out)
-    /// that robot actions sharing an earlier one's stage would have read, had their
-    /// fixed points been run rather than copied ([`Tables::same_stage`]).
-    pub(crate) shared_reads: u64,
+    /// that the evaluations of `Q` of every robot action read, or would have read had
+    /// repeated stages and rows been run rather than copied: `Σ_aR evaluations(a_R) ·`
+    /// [`Tables::successors`]`(s, a_R)`.
+    pub(crate) successor_reads: u64,
 }
 
 /// The backup shared by the belief-tree and belief-grid solvers; they differ only in the
@@ -380,14 +381,12 @@ pub(crate) struct NodeRun {
     nr: usize,
     fixed_points: Vec<FixedPoint>,
     counts: (usize, usize, usize),
-    /// The successor values the evaluations of `Q` of shared robot actions would have read.
-    shared_reads: u64,
     current: Option<StageRun>,
 }
 
 impl NodeRun {
     pub(crate) fn new(nr: usize) -> Self {
-        Self { nr, fixed_points: Vec::with_capacity(nr), counts: (0, 0, 0), shared_reads: 0, current: None }
+        Self { nr, fixed_points: Vec::with_capacity(nr), counts: (0, 0, 0), current: None }
     }
 
     /// Backs up every robot action in order; `None` while the continuation is pending.
@@ -426,7 +425,8 @@ impl NodeRun {
             };
             let mut cont =
                 |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);
-            let Some(fp) = run.resume(p.backup, &stage, pool, &mut cont)? else { return Ok(None) };
+            let repeats = p.tables.same_human(s, r);
+            let Some(fp) = run.resume(p.backup, &stage, repeats, pool, &mut cont)? else { return Ok(None) };
             self.current = None;
             if p.kind != HumanKind::Literal {
                 p.backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
@@ -438,6 +438,8 @@ impl NodeRun {
         for (v, fp) in robot_values.iter_mut().zip(&self.fixed_points) {
             *v = fp.expected;
         }
+        let successor_reads =
+            self.fixed_points.iter().enumerate().map(|(r, fp)| fp.iterations as u64 * p.tables.successors(s, r)).sum();
         // eq. 3 with the first-action tie rule (robot::choose without the input checks).
         let robot_action = robot::argmax_first(robot_values.as_slice());
         // A shared robot action's value ties its representative's, which comes first, so
@@ -451,13 +453,7 @@ impl NodeRun {
         for fp in self.fixed_points.drain(..) {
             pool.give_fixed_point(fp);
         }
-        Ok(Some(NodeBackup {
-            robot_action,
-            robot_values,
-            fixed_point,
-            counts: self.counts,
-            shared_reads: self.shared_reads,
-        }))
+        Ok(Some(NodeBackup { robot_action, robot_values, fixed_point, counts: self.counts, successor_reads }))
     }
 
     /// The fixed point of the earlier robot action whose stage is `r`'s
@@ -465,8 +461,7 @@ impl NodeRun {
     /// (empty: `resume` copies them should `r` be chosen); `None` if there is none. A run
     /// for `r` would read what the earlier one's read (the memo keeps every entry it has),
     /// so it would compute that fixed point, bit for bit, with its counts.
-    /// `shared_reads` gains the successor values those evaluations would have read.
-    fn shared(&mut self, p: &Point<'_>, r: usize, stage: &Stage<'_>) -> Option<FixedPoint> {
+    fn shared(&self, p: &Point<'_>, r: usize, stage: &Stage<'_>) -> Option<FixedPoint> {
         let rep = p.tables.same_stage(p.s, r);
         if rep >= r {
             return None;
@@ -477,10 +472,6 @@ impl NodeRun {
             return None;
         }
         let fp = self.fixed_points.get(rep)?;
-        let reads: usize = (0..p.tables.nh(p.s))
-            .map(|h| p.tables.trans(p.s, r, h).0.iter().filter(|n| !p.tables.terminal_at(n.index())).count())
-            .sum();
-        self.shared_reads += (fp.iterations * reads) as u64;
         Some(FixedPoint {
             policy: nalgebra::DMatrix::zeros(0, 0),
             q: nalgebra::DMatrix::zeros(0, 0),

@@ -766,6 +766,7 @@ impl Ctx<'_> {
         b: &[f64],
     ) -> Result<std::result::Result<NodeBackup, Missing>> {
         let seen_before = self.seen_last.as_ref().map_or(0, ValueMemo::len);
+        let reads_before = self.last.evaluations;
         #[cfg(feature = "rayon")]
         let Self { env, values, last, seen_last, work, journal, pool, .. } = self;
         #[cfg(not(feature = "rayon"))]
@@ -786,8 +787,10 @@ impl Ctx<'_> {
             Some(nb) => {
                 self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
                 if t + 2 == self.env.horizon {
-                    // The closed-form reads the shared robot actions' runs would have made.
-                    self.last.evaluations += nb.shared_reads;
+                    // Before the last turn every read is in closed form, and the backup ran
+                    // in this one call (nothing is pending there): its count is the reads
+                    // made, with those that repeated stages and rows skipped.
+                    self.last.evaluations = reads_before + nb.successor_reads;
                 }
                 Ok(Ok(nb))
             }
@@ -1036,12 +1039,12 @@ mod tests {
         }
     }
 
-    /// Every robot action of the game twice: `(a, 0)` and its copy `(a, 1)`, whose stages
-    /// are the same.
-    struct Twice<G>(G);
+    /// Every robot action of the game twice, `(a, 0)` and its copy `(a, 1)`, whose stages
+    /// are the same; and with `.1`, every human action twice too, whose rows are the same.
+    struct Twice<G>(G, bool);
     impl<G: CirlGame> CirlGame for Twice<G> {
         type State = G::State;
-        type HumanAction = G::HumanAction;
+        type HumanAction = (G::HumanAction, u8);
         type RobotAction = (G::RobotAction, u8);
         type Objective = G::Objective;
         fn initial_state(&self) -> G::State {
@@ -1053,17 +1056,18 @@ mod tests {
         fn prior(&self) -> Vec<f64> {
             self.0.prior()
         }
-        fn human_actions(&self, s: &G::State) -> Vec<G::HumanAction> {
-            self.0.human_actions(s)
+        fn human_actions(&self, s: &G::State) -> Vec<(G::HumanAction, u8)> {
+            let copies: &[u8] = if self.1 { &[0, 1] } else { &[0] };
+            self.0.human_actions(s).into_iter().flat_map(|a| copies.iter().map(move |&c| (a.clone(), c))).collect()
         }
         fn robot_actions(&self, s: &G::State) -> Vec<(G::RobotAction, u8)> {
             self.0.robot_actions(s).into_iter().flat_map(|a| [(a.clone(), 0), (a, 1)]).collect()
         }
-        fn transition(&self, s: &G::State, h: &G::HumanAction, r: &(G::RobotAction, u8)) -> Vec<(G::State, f64)> {
-            self.0.transition(s, h, &r.0)
+        fn transition(&self, s: &G::State, h: &(G::HumanAction, u8), r: &(G::RobotAction, u8)) -> Vec<(G::State, f64)> {
+            self.0.transition(s, &h.0, &r.0)
         }
-        fn reward(&self, s: &G::State, h: &G::HumanAction, r: &(G::RobotAction, u8), th: &G::Objective) -> f64 {
-            self.0.reward(s, h, &r.0, th)
+        fn reward(&self, s: &G::State, h: &(G::HumanAction, u8), r: &(G::RobotAction, u8), th: &G::Objective) -> f64 {
+            self.0.reward(s, &h.0, &r.0, th)
         }
         fn is_terminal(&self, s: &G::State) -> bool {
             self.0.is_terminal(s)
@@ -1092,35 +1096,54 @@ mod tests {
         out
     }
 
-    /// Solves `game` as compiled, and with every robot action's stage its own (no
-    /// sharing, [`Tables::same_stage`]), and checks that the two agree bit for bit;
-    /// returns how many robot actions the tables share.
-    fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, human: &HumanModel) -> usize {
+    /// Solves `game` as compiled, and with every robot action's stage and every human
+    /// action's row its own (no sharing, [`Tables::same_stage`], [`Tables::same_human`]),
+    /// and checks that the two agree bit for bit; returns how many robot actions and how
+    /// many human actions (over every robot action) repeat an earlier one.
+    fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, human: &HumanModel) -> (usize, usize) {
         let tables = game.tables();
         let mut alone = Tables::clone(tables);
-        let shared = alone.same_stage.iter().enumerate().filter(|&(i, &r)| {
-            let s = alone.robot_offset.partition_point(|&o| o <= i) - 1;
-            r as usize != i - alone.robot_offset[s]
+        let d = &mut alone.derived;
+        let shared = d.same_stage.iter().enumerate().filter(|&(i, &r)| {
+            let s = d.robot_offset.partition_point(|&o| o <= i) - 1;
+            r as usize != i - d.robot_offset[s]
         });
         let shared = shared.count();
-        for s in 0..alone.num_states() {
-            let o = alone.robot_offset[s];
-            for r in 0..alone.nr(s) {
-                alone.same_stage[o + r] = r as u32;
+        let rows = (0..tables.num_states()).flat_map(|s| (0..tables.nr(s)).map(move |r| (s, r)));
+        let repeated =
+            rows.map(|(s, r)| tables.same_human(s, r).iter().enumerate().filter(|&(h, &f)| f as usize != h).count());
+        let repeated = repeated.sum();
+        for s in 0..d.robot_offset.len() - 1 {
+            let o = d.robot_offset[s];
+            for r in 0..d.robot_offset[s + 1] - o {
+                d.same_stage[o + r] = r as u32;
+            }
+        }
+        let mut p = 0;
+        for s in 0..tables.num_states() {
+            for _ in 0..tables.nr(s) {
+                for h in 0..tables.nh(s) {
+                    d.same_human[p + h] = h as u32;
+                }
+                p += tables.nh(s);
             }
         }
         let alone = Arc::new(alone);
         for storage in [NodeStorage::Reachable, NodeStorage::All] {
             let solver = ExactSolver::new(human.clone()).with_storage(storage);
             let with = solver.solve_observed(tables, &mut ()).unwrap();
-            let without = solver.solve_observed(&alone, &mut ()).unwrap();
+            let keep = storage == NodeStorage::All;
+            let (without, reads) =
+                solver.with_ctx(&alone, &mut (), |ctx| Ok((ctx.solve(&alone, keep)?, ctx.last.reads))).unwrap();
             assert!(bits(&with) == bits(&without), "sharing changed a number ({storage:?})");
+            // Without sharing every closed-form value counted was read.
+            assert_eq!(without.stats().closed_form_evaluations, reads);
         }
-        shared
+        (shared, repeated)
     }
 
     #[test]
-    fn robot_actions_with_the_same_stage_share_their_fixed_point_bit_for_bit() {
+    fn repeated_stages_and_rows_are_shared_bit_for_bit() {
         use crate::domains::{ChefWorld, CountChefWorld};
         let humans = [
             HumanModel::literal(Boltzmann::new(5.0).unwrap()),
@@ -1131,11 +1154,13 @@ mod tests {
             HumanModel::irl_baseline(Boltzmann::new(5.0).unwrap(), 0.95).unwrap(),
         ];
         let chef = CompiledGame::new(&ChefWorld::paper().with_horizon(5).unwrap()).unwrap();
-        let twice = CompiledGame::new(&Twice(CountChefWorld::table1())).unwrap();
+        let twice = CompiledGame::new(&Twice(CountChefWorld::table1(), true)).unwrap();
         for human in &humans {
-            // Seed ChefWorld's robot actions that do not apply are the same as waiting.
-            assert!(shares_nothing_but_work(&chef, human) > 0);
-            assert!(shares_nothing_but_work(&twice, human) > 0);
+            // Seed ChefWorld's actions that do not apply are the same as waiting.
+            let (shared, repeated) = shares_nothing_but_work(&chef, human);
+            assert!(shared > 0 && repeated > 0);
+            let (shared, repeated) = shares_nothing_but_work(&twice, human);
+            assert!(shared > 0 && repeated > 0);
         }
         let enumerated = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::Enumerated);
         let small = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap();
@@ -1144,17 +1169,19 @@ mod tests {
 
     #[cfg(feature = "proptest")]
     #[test]
-    fn random_games_with_repeated_robot_actions_share_bit_for_bit() {
+    fn random_games_with_repeated_actions_share_bit_for_bit() {
         use proptest::strategy::{Strategy, ValueTree};
         let mut runner = proptest::test_runner::TestRunner::deterministic();
         let games = crate::testing::random_game(
             &crate::testing::RandomGameConfig::default().with_horizon(4).with_objectives(3).with_discounting(true),
         );
         let human = HumanModel::pedagogic(Boltzmann::new(2.0).unwrap());
-        for _ in 0..40 {
+        for i in 0..40 {
             let game = games.new_tree(&mut runner).unwrap().current();
             shares_nothing_but_work(&CompiledGame::new(&game).unwrap(), &human);
-            assert!(shares_nothing_but_work(&CompiledGame::new(&Twice(game)).unwrap(), &human) > 0);
+            let (shared, repeated) =
+                shares_nothing_but_work(&CompiledGame::new(&Twice(game, i % 2 == 0)).unwrap(), &human);
+            assert!(shared > 0 && (repeated > 0 || i % 2 == 1));
         }
     }
 
