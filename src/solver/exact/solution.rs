@@ -90,10 +90,12 @@ pub struct Stats {
     /// beliefs recorded under [`NodeStorage::All`](super::NodeStorage::All).
     pub memo_nodes_by_turn: Vec<usize>,
     /// Last-turn values read in closed form, `V(s, b) = v_{a_R*(b)}` over the state's
-    /// fixed vectors (one per backup that needed one).
+    /// fixed vectors (one per backup that needed one). A robot action whose stage repeats
+    /// an earlier one's, and a human action whose row repeats an earlier one's, share that
+    /// one's numbers instead of reading them again; their reads are counted as made.
     pub closed_form_evaluations: u64,
     /// Fixed-point runs (one per memo entry, robot action and start; the last turn's once
-    /// per state and robot action).
+    /// per state and robot action; a shared stage's runs are counted).
     pub fixed_point_runs: usize,
     /// Evaluations of `Q(π)` over all runs.
     pub fixed_point_iterations: usize,
