@@ -297,7 +297,8 @@ impl<G: CirlGame> Builder<G> {
                 + bytes::<usize>(nr_f * nh_f)
                 + bytes::<G::HumanAction>(nh_f)
                 + bytes::<G::RobotAction>(nr_f)
-                + bytes::<u32>(2.0 * nr_f + nr_f * nh_f)
+                + bytes::<u32>(nr_f + nr_f * nh_f)
+                + bytes::<u64>(nr_f)
                 + bytes::<usize>(1.0)
                 + state_bytes::<G>(),
         ))?;

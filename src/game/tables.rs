@@ -81,7 +81,7 @@ pub(crate) struct Derived {
     /// Per (s, a_R): [`Tables::same_stage`].
     pub(crate) same_stage: Vec<u32>,
     /// Per (s, a_R): [`Tables::successors`].
-    pub(crate) successors: Vec<u32>,
+    pub(crate) successors: Vec<u64>,
     /// Per pair: [`Tables::same_human`].
     pub(crate) same_human: Vec<u32>,
 }
@@ -398,7 +398,7 @@ impl Tables {
     /// entries of `T(· | s, a_H, r)` over every human action.
     #[inline]
     pub(crate) fn successors(&self, s: usize, r: usize) -> u64 {
-        u64::from(self.derived.successors[self.derived.robot_offset[s] + r])
+        self.derived.successors[self.derived.robot_offset[s] + r]
     }
 
     /// Per human action of `(s, r)`, the first one whose reward row (every θ) and
@@ -410,7 +410,9 @@ impl Tables {
         &self.derived.same_human[p..p + self.n_human[s]]
     }
 
-    /// Computes [`Derived`] from the tables, every state's pairs being in place.
+    /// Computes [`Derived`] from the tables, every state's pairs being in place. Action
+    /// indices fit in `u32`: a state's actions are stored in the tables, whose memory the
+    /// compile meters, and 2^32 of them would take at least 32 GiB of rewards.
     pub(crate) fn derive(&mut self) {
         let mut d = Derived { robot_offset: vec![0], ..Derived::default() };
         let nt = self.num_objectives;
@@ -443,7 +445,7 @@ impl Tables {
             d.same_stage.extend(first_equal(nr, stage_hash, same_stage));
             for r in 0..nr {
                 let reads = (0..nh).map(|h| self.trans(s, r, h).0.iter().filter(|n| !self.terminal[n.index()]).count());
-                d.successors.push(u32::try_from(reads.sum::<usize>()).unwrap_or(u32::MAX));
+                d.successors.push(reads.sum::<usize>() as u64);
                 let block = self.reward_block(s, r);
                 let row = |h: usize| (0..nt).map(move |th| block[th * nh + h].to_bits());
                 let human_hash = |h: usize| {
