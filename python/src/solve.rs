@@ -131,8 +131,9 @@ impl Human {
 /// when the game is too large for the crate's limits and `NumericalError` when a value
 /// overflows.
 ///
-/// `parallel=True` (tree) solves beside a helper thread: the same numbers bit for bit, a
-/// little faster on two cores (`ExactSolver::with_parallel`, `docs/performance.md`).
+/// `parallel=True` (tree) solves beside a helper thread: the same numbers bit for bit; on
+/// seed ChefWorld it no longer saves time (`ExactSolver::with_parallel`,
+/// `docs/performance.md`).
 ///
 /// `progress`, if given, is called with a dict (`solver`, `unit`, `done`, `total`,
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the

@@ -139,9 +139,11 @@ impl ExactSolver {
     /// [`Stats`] are the serial solve's bit for bit. Without the feature this setting has
     /// no effect.
     ///
-    /// It is off by default because on the 2-core machine of `docs/performance.md` it saves
-    /// little for its cost: at horizon 10 the helper does 28 % of the `Q` evaluations, and
-    /// the solve is 1.15× faster in wall time for 1.5× the CPU time and 2.9× the memory.
+    /// It is off by default because on the 2-core machine of `docs/performance.md` it does
+    /// not pay for its cost. Before repeated stages were computed once, the solve at
+    /// horizon 10 was 1.15× faster in wall time for 1.5× the CPU time and 2.9× the memory.
+    /// Since, the serial solve is 2.3× faster and the helper's overhead on it outweighs its
+    /// help: 0.92× at horizon 10, 0.99× at horizon 12.
     /// The memo's first-arrival semantics keep the serial order in charge. The helper's
     /// memo and tables count on budgets of their own with the game's memory limit; past
     /// them the helper stops and the solve goes on alone.
