@@ -132,8 +132,8 @@ impl Human {
 /// overflows.
 ///
 /// `parallel=True` (tree) solves beside a helper thread: the same numbers bit for bit; on
-/// seed ChefWorld it no longer saves time (`ExactSolver::with_parallel`,
-/// `docs/performance.md`).
+/// seed ChefWorld it no longer saves time, on count ChefWorld at horizon 7 it is 1.2×
+/// faster (`ExactSolver::with_parallel`, `docs/performance.md`).
 ///
 /// `progress`, if given, is called with a dict (`solver`, `unit`, `done`, `total`,
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the

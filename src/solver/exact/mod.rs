@@ -142,8 +142,10 @@ impl ExactSolver {
     /// It is off by default because on the 2-core machine of `docs/performance.md` it does
     /// not pay for its cost. Before repeated stages were computed once, the solve at
     /// horizon 10 was 1.15× faster in wall time for 1.5× the CPU time and 2.9× the memory.
-    /// Since, the serial solve is 2.3× faster and the helper's overhead on it outweighs its
-    /// help: 0.92× at horizon 10, 0.99× at horizon 12.
+    /// Since, the serial solve is 2.3× faster there and the helper's overhead on it
+    /// outweighs its help: 0.92× at horizon 10, 0.99× at horizon 12. On a game with fewer
+    /// repeated actions it still helps: count ChefWorld (the authors' recipes, cap 2,
+    /// γ = 0.95) at horizon 7 is 1.2–1.26× faster.
     /// The memo's first-arrival semantics keep the serial order in charge. The helper's
     /// memo and tables count on budgets of their own with the game's memory limit; past
     /// them the helper stops and the solve goes on alone.
