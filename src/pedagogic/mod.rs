@@ -672,17 +672,15 @@ impl Iteration {
         let (pi, r) = (&self.policy, stage.reward);
         while self.h < nh {
             let h = self.h;
-            if let Some(&first) = repeats.get(h)
-                && (first as usize) < h
-                && (0..nt).all(|k| pi[k * nh + h].to_bits() == pi[k * nh + first as usize].to_bits())
-            {
+            let first = repeats.get(h).map_or(h, |&f| f as usize);
+            if first < h && (0..nt).all(|k| pi[k * nh + h].to_bits() == pi[k * nh + first].to_bits()) {
                 for th in 0..nt {
-                    self.q[th * nh + h] = self.q[th * nh + first as usize];
+                    self.q[th * nh + h] = self.q[th * nh + first];
                 }
                 self.h += 1;
                 continue;
             }
-            let (posterior, cont) = self.scratch.split_at_mut(stage.belief.len());
+            let (posterior, cont) = self.scratch.split_at_mut(nt);
             belief::transition_into(stage.belief, |k| pi[k * nh + h], posterior);
             if !continuation(HumanActionId::new(h), posterior, cont)? {
                 return Ok(false);
@@ -796,15 +794,15 @@ impl StageRun {
                 iter.recycle(pool);
             }
             self.next += 1;
-            let (best, lost) = match self.best.take() {
-                None => (fp, None),
-                Some(lit) if fp.start == Start::Uniform => payoff_dominant(lit, fp),
-                Some(best) => enumerated(best, fp),
-            };
-            if let Some(lost) = lost {
-                pool.give_fixed_point(lost);
-            }
-            self.best = Some(best);
+            self.best = Some(match self.best.take() {
+                None => fp,
+                Some(best) => {
+                    let (kept, lost) =
+                        if fp.start == Start::Uniform { payoff_dominant(best, fp) } else { enumerated(best, fp) };
+                    pool.give_fixed_point(lost);
+                    kept
+                }
+            });
         }
     }
 }
@@ -812,20 +810,20 @@ impl StageRun {
 /// The payoff-dominant choice between the literal-start and the uniform-start fixed
 /// points: the uniform one only if better by more than [`tol::SELECTION`], with the
 /// counts of both runs; and the other one.
-fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> (FixedPoint, Option<FixedPoint>) {
+fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> (FixedPoint, FixedPoint) {
     let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
     let (mut best, lost) = if prefers_uniform(lit.expected, uni.expected) { (uni, lit) } else { (lit, uni) };
     best.runs = 2;
     best.iterations = iterations;
     best.nonconverged = nonconverged;
-    (best, Some(lost))
+    (best, lost)
 }
 
 /// The enumerated selection's choice between the best fixed point so far and one from a
 /// convention or random start: the new one only if it converged and is better by more
 /// than [`tol::SELECTION`] (a run stopped at the cap is not an equilibrium), with the
 /// counts of every run.
-fn enumerated(best: FixedPoint, other: FixedPoint) -> (FixedPoint, Option<FixedPoint>) {
+fn enumerated(best: FixedPoint, other: FixedPoint) -> (FixedPoint, FixedPoint) {
     let (runs, iterations, nonconverged) =
         (best.runs + other.runs, best.iterations + other.iterations, best.nonconverged + other.nonconverged);
     let (mut out, lost) = if other.nonconverged == 0 && other.expected > best.expected + tol::SELECTION {
@@ -836,7 +834,7 @@ fn enumerated(best: FixedPoint, other: FixedPoint) -> (FixedPoint, Option<FixedP
     out.runs = runs;
     out.iterations = iterations;
     out.nonconverged = nonconverged;
-    (out, Some(lost))
+    (out, lost)
 }
 
 /// Whether an `|A_H| × |Θ|` policy block is the uniform policy bit for bit, so that the

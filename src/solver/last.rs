@@ -73,6 +73,7 @@ pub(crate) struct LastTurn {
     /// stage or row gave them (the solver counts a backup's reads by its evaluations).
     pub(crate) evaluations: u64,
     /// Values read in closed form here (for the tests: without repeats, `evaluations`).
+    #[cfg(test)]
     pub(crate) reads: u64,
 }
 
@@ -99,7 +100,10 @@ impl LastTurn {
     /// stages exist.
     pub(crate) fn value(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[f64]> {
         self.evaluations += 1;
-        self.reads += 1;
+        #[cfg(test)]
+        {
+            self.reads += 1;
+        }
         self.stages(p, work)?;
         let st = self.states[p.s].as_ref().ok_or_else(crate::pedagogic::stalled)?;
         let nt = p.b.len();

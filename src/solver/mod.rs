@@ -406,28 +406,25 @@ impl NodeRun {
         while self.fixed_points.len() < self.nr {
             let r = self.fixed_points.len();
             let stage = p.stage(r, p.b);
-            if self.current.is_none()
-                && let Some(fp) = self.shared(p, r, &stage)
-            {
-                // The same stage as an earlier robot action's: the same runs, on the same
-                // posteriors and the same values, give the same fixed point (which passed
-                // the strict check there).
-                if p.kind != HumanKind::Literal {
-                    self.counts =
-                        (self.counts.0 + fp.runs, self.counts.1 + fp.iterations, self.counts.2 + fp.nonconverged);
+            // The same stage as an earlier robot action's: the same runs, on the same
+            // posteriors and the same values, would give the same fixed point.
+            let shared = if self.current.is_none() { self.shared(p, r, &stage) } else { None };
+            let fp = match shared {
+                Some(fp) => fp,
+                None => {
+                    let run = match &mut self.current {
+                        Some(run) => run,
+                        None => self.current.insert(StageRun::new(p.mode(&stage)?)),
+                    };
+                    let mut cont = |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| {
+                        continuation(r, h.index(), post, out)
+                    };
+                    let repeats = p.tables.same_human(s, r);
+                    let Some(fp) = run.resume(p.backup, &stage, repeats, pool, &mut cont)? else { return Ok(None) };
+                    self.current = None;
+                    fp
                 }
-                self.fixed_points.push(fp);
-                continue;
-            }
-            let run = match &mut self.current {
-                Some(run) => run,
-                None => self.current.insert(StageRun::new(p.mode(&stage)?)),
             };
-            let mut cont =
-                |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| continuation(r, h.index(), post, out);
-            let repeats = p.tables.same_human(s, r);
-            let Some(fp) = run.resume(p.backup, &stage, repeats, pool, &mut cont)? else { return Ok(None) };
-            self.current = None;
             if p.kind != HumanKind::Literal {
                 p.backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
                 self.counts = (self.counts.0 + fp.runs, self.counts.1 + fp.iterations, self.counts.2 + fp.nonconverged);

@@ -1106,31 +1106,20 @@ mod tests {
     /// many human actions (over every robot action) repeat an earlier one.
     fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, human: &HumanModel) -> (usize, usize) {
         let tables = game.tables();
+        let rows = || (0..tables.num_states()).flat_map(|s| (0..tables.nr(s)).map(move |r| (s, r)));
+        let shared = rows().filter(|&(s, r)| tables.same_stage(s, r) != r).count();
+        let repeated =
+            rows().map(|(s, r)| tables.same_human(s, r).iter().enumerate().filter(|&(h, &f)| f as usize != h).count());
+        let repeated = repeated.sum();
+        // Every robot action's stage and every human action's row its own (both tables
+        // are laid out state by state, robot action by robot action).
         let mut alone = Tables::clone(tables);
         let d = &mut alone.derived;
-        let shared = d.same_stage.iter().enumerate().filter(|&(i, &r)| {
-            let s = d.robot_offset.partition_point(|&o| o <= i) - 1;
-            r as usize != i - d.robot_offset[s]
-        });
-        let shared = shared.count();
-        let rows = (0..tables.num_states()).flat_map(|s| (0..tables.nr(s)).map(move |r| (s, r)));
-        let repeated =
-            rows.map(|(s, r)| tables.same_human(s, r).iter().enumerate().filter(|&(h, &f)| f as usize != h).count());
-        let repeated = repeated.sum();
-        for s in 0..d.robot_offset.len() - 1 {
-            let o = d.robot_offset[s];
-            for r in 0..d.robot_offset[s + 1] - o {
-                d.same_stage[o + r] = r as u32;
-            }
+        for (i, (_, r)) in rows().enumerate() {
+            d.same_stage[i] = r as u32;
         }
-        let mut p = 0;
-        for s in 0..tables.num_states() {
-            for _ in 0..tables.nr(s) {
-                for h in 0..tables.nh(s) {
-                    d.same_human[p + h] = h as u32;
-                }
-                p += tables.nh(s);
-            }
+        for (i, h) in rows().flat_map(|(s, _)| 0..tables.nh(s)).enumerate() {
+            d.same_human[i] = h as u32;
         }
         let alone = Arc::new(alone);
         for storage in [NodeStorage::Reachable, NodeStorage::All] {
