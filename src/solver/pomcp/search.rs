@@ -313,12 +313,21 @@ const LN_CHUNK: usize = 1 << 12;
 static LN_TABLE: [OnceLock<Box<[f64]>>; LN_TABLE_MAX / LN_CHUNK] = [const { OnceLock::new() }; LN_TABLE_MAX / LN_CHUNK];
 
 /// [`LN_TABLE`]'s entry `k < LN_TABLE_MAX`: the bits of `ln max(k, 1)`.
+#[inline]
 fn ln_table(k: usize) -> f64 {
-    let chunk = LN_TABLE[k / LN_CHUNK].get_or_init(|| {
+    match LN_TABLE[k / LN_CHUNK].get() {
+        Some(chunk) => chunk[k % LN_CHUNK],
+        None => ln_chunk(k)[k % LN_CHUNK],
+    }
+}
+
+/// Computes the chunk of [`LN_TABLE`] that holds entry `k`, once per process.
+#[cold]
+fn ln_chunk(k: usize) -> &'static [f64] {
+    LN_TABLE[k / LN_CHUNK].get_or_init(|| {
         let first = k / LN_CHUNK * LN_CHUNK;
         (first..first + LN_CHUNK).map(|j| (j as f64).max(1.0).ln()).collect()
-    });
-    chunk[k % LN_CHUNK]
+    })
 }
 
 /// One step of a simulation's path: the belief node, the robot action, its action node,
@@ -557,12 +566,19 @@ impl<'a, M: Model> Run<'a, M> {
     /// objective's human, with the prior's virtual visits on `arms` arms): from the
     /// process's [`LN_TABLE`] when `N` is an integer below [`LN_TABLE_MAX`], which holds
     /// the same bits.
+    #[inline]
     fn ln(&self, count: u64, arms: usize) -> f64 {
         let k = self.n0_int.and_then(|n0| n0.checked_mul(arms as u64)?.checked_add(count));
         match k.and_then(|k| usize::try_from(k).ok()).filter(|&k| k < LN_TABLE_MAX) {
             Some(k) => ln_table(k),
-            None => (count as f64 + self.cfg.prior_visits * arms as f64).max(1.0).ln(),
+            None => self.ln_computed(count, arms),
         }
+    }
+
+    /// [`Run::ln`] past the table, or for a non-integer `n0`: computed each time.
+    #[cold]
+    fn ln_computed(&self, count: u64, arms: usize) -> f64 {
+        (count as f64 + self.cfg.prior_visits * arms as f64).max(1.0).ln()
     }
 
     fn progress(&self, sims: u64, total: Option<u64>, start: Instant) -> crate::solver::Progress {
@@ -590,7 +606,7 @@ impl<'a, M: Model> Run<'a, M> {
             let (nr, nh) = (self.model.nr(s), self.model.nh(s));
             let ln = self.ln(self.beliefs[id].visits, nr);
             let arms = &self.robot_arms[id];
-            let a = ucb(&arms.visits, &arms.mean, ln, c, &mut self.scores);
+            let a = ucb(&arms.visits, &arms.mean, ln, c, n0 > 0.0, &mut self.scores);
             let an = match self.beliefs[id].action[a] {
                 Some(an) => an,
                 None => {
@@ -679,11 +695,13 @@ impl<'a, M: Model> Run<'a, M> {
         let base = theta * nh;
         let rule = self.cfg.human.rule();
         if rule.is_rational() {
-            let virtual_arms = if self.human_arms[an].prior.is_empty() { 0 } else { nh };
-            let ln = self.ln(self.actions[an].n_theta[theta], virtual_arms);
+            let with_prior = !self.human_arms[an].prior.is_empty();
+            let ln = self.ln(self.actions[an].n_theta[theta], if with_prior { nh } else { 0 });
             let arms = &self.human_arms[an].arms;
             let (visits, mean) = (&arms.visits[base..base + nh], &arms.mean[base..base + nh]);
-            return Ok(ucb(visits, mean, ln, self.cfg.exploration, &mut self.scores));
+            // With the prior every arm has n0 > 0 virtual visits.
+            let tried = with_prior && self.cfg.prior_visits > 0.0;
+            return Ok(ucb(visits, mean, ln, self.cfg.exploration, tried, &mut self.scores));
         }
         let arms = &self.human_arms[an].arms;
         if let Some(h) = arms.visits[base..base + nh].iter().position(|&v| v <= 0.0) {

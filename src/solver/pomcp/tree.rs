@@ -92,9 +92,11 @@ pub(super) fn best_action(node: &BeliefNode) -> usize {
 /// untried arm (visits ≤ 0), else the largest `mean + c·√(ln / n)`, the first on ties,
 /// where `ln = ln max(N, 1)` for the total visits `N`. The scores go to `scores` first, in a
 /// loop without branches that the compiler vectorises (packed division and square root
-/// are correctly rounded, so the bits are those of one arm at a time).
-pub(super) fn ucb(visits: &[f64], mean: &[f64], ln: f64, c: f64, scores: &mut Vec<f64>) -> usize {
-    if let Some(i) = visits.iter().position(|&n| n <= 0.0) {
+/// are correctly rounded, so the bits are those of one arm at a time). `tried` says that the
+/// caller knows every arm has visits (the prior's `n0 > 0` virtual ones), which skips the
+/// scan for an untried arm.
+pub(super) fn ucb(visits: &[f64], mean: &[f64], ln: f64, c: f64, tried: bool, scores: &mut Vec<f64>) -> usize {
+    if !tried && let Some(i) = visits.iter().position(|&n| n <= 0.0) {
         return i;
     }
     scores.clear();
@@ -146,7 +148,10 @@ mod tests {
             let c = [0.0, 1.0, 2.5][case % 3];
             let ln = total.max(1.0).ln();
             let want = ucb_reference(|i| visits[i], |i| mean[i], k, total, c);
-            assert_eq!(super::ucb(&visits, &mean, ln, c, &mut scores), want, "{visits:?} {mean:?} c = {c}");
+            assert_eq!(super::ucb(&visits, &mean, ln, c, false, &mut scores), want, "{visits:?} {mean:?} c = {c}");
+            if visits.iter().all(|&n| n > 0.0) {
+                assert_eq!(super::ucb(&visits, &mean, ln, c, true, &mut scores), want, "{visits:?} {mean:?} c = {c}");
+            }
         }
     }
 }
