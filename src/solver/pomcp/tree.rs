@@ -82,10 +82,17 @@ pub(super) fn action_value(node: &BeliefNode, a: usize) -> ActionValue {
     ActionValue { visits: node.n[a], window, mean: Some(mean), std_error }
 }
 
-/// The visited robot action with the highest mean, the first on ties.
+/// The visited robot action with the highest mean, the first on ties (`robot::argmax_first`
+/// over the means, without collecting them: the progress reports call it during a search).
 pub(super) fn best_action(node: &BeliefNode) -> usize {
-    let means: Vec<f64> = (0..node.n.len()).map(|a| action_value(node, a).mean.unwrap_or(f64::NEG_INFINITY)).collect();
-    robot::argmax_first(&means)
+    let mean = |a| action_value(node, a).mean.unwrap_or(f64::NEG_INFINITY);
+    let mut best = 0;
+    for a in 1..node.n.len() {
+        if mean(a) > mean(best) + crate::tol::ROBOT_TIE {
+            best = a;
+        }
+    }
+    best
 }
 
 /// UCB1 over arms with `visits` (virtual ones included) and `mean` returns: the first
