@@ -86,10 +86,11 @@ pub(super) fn action_value(node: &BeliefNode, a: usize) -> ActionValue {
 /// over the means, without collecting them: the progress reports call it during a search).
 pub(super) fn best_action(node: &BeliefNode) -> usize {
     let mean = |a| action_value(node, a).mean.unwrap_or(f64::NEG_INFINITY);
-    let mut best = 0;
-    for a in 1..node.n.len() {
-        if mean(a) > mean(best) + crate::tol::ROBOT_TIE {
-            best = a;
+    let (mut best, mut best_mean) = (0, f64::NEG_INFINITY);
+    for a in 0..node.n.len() {
+        let m = mean(a);
+        if a == 0 || m > best_mean + crate::tol::ROBOT_TIE {
+            (best, best_mean) = (a, m);
         }
     }
     best
