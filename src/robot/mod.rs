@@ -57,11 +57,18 @@ pub(crate) fn column_values(policy: &DMatrix<f64>, q: &DMatrix<f64>) -> DVector<
 pub(crate) fn argmax_first(values: &[f64]) -> usize {
     let mut best = 0;
     for (i, &v) in values.iter().enumerate().skip(1) {
-        if v > values[best] + tol::ROBOT_TIE {
+        if beats(v, values[best]) {
             best = i;
         }
     }
     best
+}
+
+/// The tie rule of [`argmax_first`]: whether a later value `v` replaces the best so far,
+/// that is, exceeds it by more than `tol::ROBOT_TIE`.
+#[inline]
+pub(crate) fn beats(v: f64, best: f64) -> bool {
+    v > best + tol::ROBOT_TIE
 }
 
 /// The rational robot's choice (eq. 3) among robot actions with expected values `values`.

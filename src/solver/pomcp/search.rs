@@ -240,9 +240,6 @@ pub(super) struct Run<'a, M: Model> {
     /// The prior's virtual visits n0 as an integer, when they are one: then every UCB total
     /// is an integer and its logarithm comes from [`LN_TABLE`].
     n0_int: Option<u64>,
-    /// The simulated human: the literal one (who samples her literal policy), a rational
-    /// one (UCB1 over her own arms), or another rule; read once, not at every choice.
-    human: SimulatedKind,
     /// Scratch for the UCB scores and the literal rollout's action values.
     pub(super) scores: Vec<f64>,
     /// Scratch for the simulated human's policy.
@@ -333,14 +330,6 @@ fn ln_chunk(k: usize) -> &'static [f64] {
     })
 }
 
-/// How the simulated human chooses ([`Run::human_choice`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum SimulatedKind {
-    Literal,
-    Rational,
-    Rule,
-}
-
 /// One step of a simulation's path: the belief node, the robot action, its action node,
 /// the human's answer and the reward.
 #[derive(Debug, Clone, Copy)]
@@ -387,13 +376,6 @@ impl<'a, M: Model> Run<'a, M> {
             robot_arms: Vec::new(),
             human_arms: Vec::new(),
             n0_int: integer_visits(cfg.prior_visits),
-            human: if cfg.human.kind() == HumanKind::Literal {
-                SimulatedKind::Literal
-            } else if cfg.human.rule().is_rational() {
-                SimulatedKind::Rational
-            } else {
-                SimulatedKind::Rule
-            },
             scores: Vec::new(),
             pi: Vec::new(),
             memory,
@@ -706,12 +688,13 @@ impl<'a, M: Model> Run<'a, M> {
 
     /// The simulated human of θ at action node `an` (see [`Pomcp`]).
     fn human_choice(&mut self, an: usize, theta: usize, t: usize, s: usize, a: usize, nh: usize) -> Result<usize> {
-        if self.human == SimulatedKind::Literal {
+        if self.cfg.human.kind() == HumanKind::Literal {
             let pi = table(self.literal_table()?.policy_block(t, s, a)?, nh);
             return Ok(prob::sample(nh, |h| pi[(h, theta)], &mut self.rng));
         }
         let base = theta * nh;
-        if self.human == SimulatedKind::Rational {
+        let rule = self.cfg.human.rule();
+        if rule.is_rational() {
             let with_prior = !self.human_arms[an].prior.is_empty();
             let ln = self.ln(self.actions[an].n_theta[theta], if with_prior { nh } else { 0 });
             let arms = &self.human_arms[an].arms;
@@ -726,7 +709,7 @@ impl<'a, M: Model> Run<'a, M> {
         }
         self.pi.resize(nh, 0.0);
         let ctx = ChoiceContext::new(ObjectiveId::new(theta), StateId::new(s));
-        rules::apply(self.cfg.human.rule().as_ref(), &ctx, &arms.mean[base..base + nh], &mut self.pi)?;
+        rules::apply(rule.as_ref(), &ctx, &arms.mean[base..base + nh], &mut self.pi)?;
         Ok(prob::sample_slice(&self.pi, &mut self.rng))
     }
 

@@ -89,7 +89,7 @@ pub(super) fn best_action(node: &BeliefNode) -> usize {
     let (mut best, mut best_mean) = (0, f64::NEG_INFINITY);
     for a in 0..node.n.len() {
         let m = mean(a);
-        if a == 0 || m > best_mean + crate::tol::ROBOT_TIE {
+        if a == 0 || robot::beats(m, best_mean) {
             (best, best_mean) = (a, m);
         }
     }
