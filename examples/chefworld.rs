@@ -25,8 +25,10 @@
 //!   --horizon none               pbvi, grid or pomcp with --discount < 1: no horizon
 //!   --memory-limit BYTES         the memory budget (default 4 GiB, `cirl::limits`)
 //!   --work-limit STEPS           the work budget (default 10^8 steps)
-//!   --parallel                   tree: solve beside a helper thread (`ExactSolver::
+//!   --parallel                   tree: solve beside a second thread (`ExactSolver::
 //!                                with_parallel`; needs `--features rayon`, the same numbers)
+//!   --memo-belief first|centre   tree: the belief a memo entry's value is computed at
+//!                                (`MemoBelief`; default first)
 //! ```
 //!
 //! The flags are parsed by clap (`--beta 5` and `--beta=5` both work; `--help` describes
@@ -56,7 +58,9 @@ use cirl::game::{CompileOptions, Tables};
 use cirl::human::RuleSpec;
 use cirl::limits::Limits;
 use cirl::prelude::*;
-use cirl::solver::{Budget, CoordinatorSolver, GridSolver, PlanSolution, PlanSolver, PointBasedSolver, Pomcp};
+use cirl::solver::{
+    Budget, CoordinatorSolver, GridSolver, MemoBelief, PlanSolution, PlanSolver, PointBasedSolver, Pomcp,
+};
 use clap::{Parser, ValueEnum};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -90,6 +94,7 @@ struct Args {
     discount: f64,
     limits: Limits,
     parallel: bool,
+    memo_belief: MemoBelief,
 }
 
 /// The flags, parsed by clap: each value is checked by its parser, so a bad value exits
@@ -149,9 +154,18 @@ struct Flags {
     /// The work budget in steps (default 10^8).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     work_limit: Option<u64>,
-    /// tree: solve beside a helper thread (with `--features rayon`; the same numbers).
+    /// tree: solve beside a second thread (with `--features rayon`; the same numbers).
     #[arg(long)]
     parallel: bool,
+    /// tree: the belief a memo entry's value is computed at (default first).
+    #[arg(long, value_enum)]
+    memo_belief: Option<MemoFlag>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MemoFlag {
+    First,
+    Centre,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -256,6 +270,10 @@ fn parse_args(f: Flags) -> std::result::Result<Args, String> {
         discount: f.discount,
         limits,
         parallel: f.parallel,
+        memo_belief: match f.memo_belief {
+            None | Some(MemoFlag::First) => MemoBelief::First,
+            Some(MemoFlag::Centre) => MemoBelief::Centre,
+        },
     };
     if a.cap_given && !a.counts {
         return Err("--cap applies to --variant counts only".to_string());
@@ -279,6 +297,9 @@ fn parse_args(f: Flags) -> std::result::Result<Args, String> {
     }
     if a.points.is_some() && a.solver != SolverKind::Pbvi {
         return Err("--points applies to --solver pbvi only".to_string());
+    }
+    if f.memo_belief.is_some() && a.solver != SolverKind::Tree {
+        return Err("--memo-belief applies to --solver tree only".to_string());
     }
     if a.parallel && a.solver != SolverKind::Tree {
         return Err("--parallel applies to --solver tree only".to_string());
@@ -328,7 +349,10 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
     };
     Ok(match args.solver {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(human).with_parallel(args.parallel).solve_tables(tables)?;
+            let sol = ExactSolver::new(human)
+                .with_parallel(args.parallel)
+                .with_memo_belief(args.memo_belief)
+                .solve_tables(tables)?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),

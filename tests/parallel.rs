@@ -1,9 +1,11 @@
-//! The exact solver with its helper thread (`ExactSolver::with_parallel`, the `rayon`
-//! feature) is the serial solve bit for bit: values, every node of the reachable tree,
-//! the statistics, and the errors of a budget.
+//! The exact solver's parallel solve (`ExactSolver::with_parallel`, the `rayon` feature)
+//! is the serial solve bit for bit, under either memo rule: values, every node of the
+//! reachable tree, the statistics, and the errors of a budget. Under `MemoBelief::First`
+//! a helper thread solves ahead; under `MemoBelief::Centre` two workers share one memo.
+//! The two rules agree to 1e-9.
 //!
-//! On a machine with one core rayon's pool has one thread and the helper does not run;
-//! CI runs these on two.
+//! On a machine with one core rayon's pool has one thread and neither runs; CI runs these
+//! on two.
 
 #![cfg(feature = "rayon")]
 
@@ -17,7 +19,7 @@ use cirl::pedagogic::Selection;
 use cirl::prelude::{Solution, Solver};
 use cirl::proptest::prelude::*;
 use cirl::proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use cirl::solver::{ExactSolver, TreeSolution};
+use cirl::solver::{ExactSolver, MemoBelief, TreeSolution};
 use cirl::testing::{RandomGameConfig, random_game};
 use common::human;
 
@@ -42,15 +44,30 @@ fn bits(sol: &TreeSolution) -> Vec<u64> {
     out
 }
 
-/// Solves with and without the helper and checks that the two agree bit for bit.
+/// Solves serially and in parallel under each memo rule, checks that each pair agrees bit
+/// for bit and that the rules' root values agree to 1e-9, and returns the serial solve of
+/// the default rule.
 fn same<G: cirl::game::CirlGame>(game: &CompiledGame<G>, human: &HumanModel) -> TreeSolution {
-    let serial = ExactSolver::new(human.clone()).solve(game).unwrap();
-    let helped = ExactSolver::new(human.clone()).with_parallel(true).solve(game).unwrap();
-    assert_eq!(helped.stats(), serial.stats());
-    assert_eq!(helped.termination(), serial.termination());
-    assert_eq!(helped.nodes().len(), serial.nodes().len());
-    assert!(bits(&helped) == bits(&serial), "a value or node differs");
-    serial
+    let [first, centre] = [MemoBelief::First, MemoBelief::Centre].map(|rule| {
+        let solver = ExactSolver::new(human.clone()).with_memo_belief(rule);
+        let serial = solver.solve(game).unwrap();
+        let parallel = solver.with_parallel(true).solve(game).unwrap();
+        assert_eq!(parallel.stats(), serial.stats(), "{rule:?}");
+        assert_eq!(parallel.termination(), serial.termination(), "{rule:?}");
+        assert_eq!(parallel.nodes().len(), serial.nodes().len(), "{rule:?}");
+        assert!(bits(&parallel) == bits(&serial), "{rule:?}: a value or node differs");
+        serial
+    });
+    close(&first, &centre);
+    first
+}
+
+/// The two memo rules' root values agree to 1e-9 (each is the value of a belief within
+/// the memo's rounding of the other's).
+fn close(first: &TreeSolution, centre: &TreeSolution) {
+    for (a, b) in first.values().iter().zip(centre.values().iter()) {
+        assert!((a - b).abs() <= 1e-9, "first {a}, centre {b}");
+    }
 }
 
 #[test]
@@ -59,7 +76,7 @@ fn seed_chefworld_at_every_horizon_is_the_serial_solve() {
         let game = CompiledGame::new(&ChefWorld::paper().with_horizon(horizon).unwrap()).unwrap();
         let sol = same(&game, &human(HumanKind::Pedagogic, 5.0));
         // The serial solve's own numbers (docs/performance.md): thousands of memo entries
-        // at horizon 8, which the helper shares.
+        // at horizon 8, which the parallel solve shares.
         if horizon == 8 {
             assert_eq!(sol.stats().memo_nodes(), 93_450);
         }
@@ -104,10 +121,13 @@ fn random_games_are_the_serial_solve() {
             let game = CompiledGame::new(&g).unwrap();
             for beta in [2.0, f64::INFINITY] {
                 let human = human(HumanKind::Pedagogic, beta);
-                let serial = ExactSolver::new(human.clone()).solve(&game).unwrap();
-                let helped = ExactSolver::new(human).with_parallel(true).solve(&game).unwrap();
-                prop_assert_eq!(helped.stats(), serial.stats(), "{:?}", g);
-                prop_assert!(bits(&helped) == bits(&serial), "{:?}", g);
+                for rule in [MemoBelief::First, MemoBelief::Centre] {
+                    let solver = ExactSolver::new(human.clone()).with_memo_belief(rule);
+                    let serial = solver.solve(&game).unwrap();
+                    let parallel = solver.with_parallel(true).solve(&game).unwrap();
+                    prop_assert_eq!(parallel.stats(), serial.stats(), "{:?} {:?}", rule, g);
+                    prop_assert!(bits(&parallel) == bits(&serial), "{:?} {:?}", rule, g);
+                }
             }
             Ok(())
         })
@@ -125,10 +145,20 @@ fn a_budget_is_met_alike() {
     let serial = ExactSolver::new(human.clone()).solve(&tight).unwrap();
     let helped = ExactSolver::new(human.clone()).with_parallel(true).solve(&tight).unwrap();
     assert!(bits(&helped) == bits(&serial));
-    // Under one it does not fit in, both fail on the memory budget.
+    // Under the centre rule each worker counts what it solves, a part of the serial
+    // solve's entries, and the entries the second solved count when they join: the total
+    // is the serial solve's, which fits.
+    let centre = ExactSolver::new(human.clone()).with_memo_belief(MemoBelief::Centre);
+    let serial = centre.solve(&tight).unwrap();
+    let parallel = centre.clone().with_parallel(true).solve(&tight).unwrap();
+    assert!(bits(&parallel) == bits(&serial));
+    // Under one it does not fit in, every solve fails on the memory budget.
     let small = game.with_limits(Limits::default().with_memory(1 << 20).unwrap());
-    for parallel in [false, true] {
-        let err = ExactSolver::new(human.clone()).with_parallel(parallel).solve(&small).unwrap_err();
-        assert!(matches!(err, cirl::Error::BudgetExceeded { setting: "Limits::with_memory", .. }), "{err}");
+    for rule in [MemoBelief::First, MemoBelief::Centre] {
+        for parallel in [false, true] {
+            let solver = ExactSolver::new(human.clone()).with_memo_belief(rule).with_parallel(parallel);
+            let err = solver.solve(&small).unwrap_err();
+            assert!(matches!(err, cirl::Error::BudgetExceeded { setting: "Limits::with_memory", .. }), "{err}");
+        }
     }
 }

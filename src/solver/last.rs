@@ -137,6 +137,12 @@ impl LastTurn {
         self.stages(p, work).map(|_| ())
     }
 
+    /// The states whose stages have run.
+    #[cfg(feature = "rayon")]
+    pub(crate) fn touched(&self) -> Vec<usize> {
+        self.states.iter().enumerate().filter_map(|(s, st)| st.as_ref().map(|_| s)).collect()
+    }
+
     /// The full backup at `(p.t, p.s, p.b)`: the same robot action, robot values, fixed
     /// point and counts as [`super::node_backup`] there.
     pub(crate) fn backup(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<NodeBackup> {

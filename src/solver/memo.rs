@@ -48,6 +48,12 @@ pub(crate) struct ValueMemo {
     /// The bits of the hash the map uses (all of them; the tests keep two, to force
     /// collisions).
     mask: u64,
+    /// Another memo whose entries this one lacks count as its own ([`ValueMemo::attach`]).
+    #[cfg(feature = "rayon")]
+    spare: Option<Box<ValueMemo>>,
+    /// The entries of `spare` this memo lacks and has not copied yet.
+    #[cfg(feature = "rayon")]
+    spare_left: usize,
 }
 
 impl ValueMemo {
@@ -76,8 +82,19 @@ impl ValueMemo {
         h.finish() & self.mask
     }
 
-    /// The entry for `(turn, state, b)`, if solved.
+    /// The entry for `(turn, state, b)`, if solved (copied in from the attached memo if
+    /// only that has it).
     pub(crate) fn find(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
+        let found = self.find_here(turn, state, b);
+        #[cfg(feature = "rayon")]
+        if found.is_none() && self.spare.is_some() {
+            return self.copy_spare(turn, state, b);
+        }
+        found
+    }
+
+    /// The entry for `(turn, state, b)` in this memo's own arrays.
+    fn find_here(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
         let hash = self.hash(turn, state, b);
         let mut i = *self.heads.get(&hash)?;
         let nt = self.nt;
@@ -89,6 +106,52 @@ impl ValueMemo {
             i = self.next[e];
         }
         None
+    }
+
+    /// The entries of `other` this memo lacks.
+    #[cfg(feature = "rayon")]
+    pub(crate) fn lacks(&mut self, other: &ValueMemo) -> Vec<usize> {
+        (0..other.len())
+            .filter(|&e| {
+                let (t, s) = other.place(e);
+                self.find(t, s, other.belief(e)).is_none()
+            })
+            .collect()
+    }
+
+    /// Makes the entries `lacking` of `spare` (those this memo lacks,
+    /// [`lacks`](Self::lacks)) count as this memo's, without copying them: [`len`](Self::len)
+    /// and [`by_turn`](Self::by_turn) count them, and [`find`](Self::find) copies one in
+    /// when it is first asked for. (The parallel exact solve joins its second worker's memo
+    /// so, in a few hundredths of the time a copy of every entry takes.)
+    #[cfg(feature = "rayon")]
+    pub(crate) fn attach(&mut self, spare: ValueMemo, lacking: &[usize]) {
+        debug_assert!(self.spare.is_none(), "one memo attached at most");
+        for &e in lacking {
+            let (t, _) = spare.place(e);
+            if self.by_turn.len() <= t {
+                self.by_turn.resize(t + 1, 0);
+            }
+            self.by_turn[t] += 1;
+        }
+        self.spare_left += lacking.len();
+        self.spare = Some(Box::new(spare));
+    }
+
+    /// Copies the entry of `(turn, state, b)` in from the attached memo, if it has one
+    /// (counted already, by [`attach`](Self::attach)).
+    #[cfg(feature = "rayon")]
+    fn copy_spare(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
+        let mut spare = self.spare.take()?;
+        let copied = spare
+            .find_here(turn, state, b)
+            .and_then(|e| self.insert(turn, state, spare.belief(e), spare.value(e)).ok());
+        if copied.is_some() {
+            self.by_turn[turn] -= 1;
+            self.spare_left -= 1;
+        }
+        self.spare = Some(spare);
+        copied
     }
 
     /// Stores the value of `(turn, state, b)` (not yet in the memo) and returns its entry.
@@ -128,8 +191,11 @@ impl ValueMemo {
         self.values[e * nt..(e + 1) * nt].copy_from_slice(value);
     }
 
-    /// Entries stored.
+    /// Entries stored (with those of an attached memo this one lacks).
     pub(crate) fn len(&self) -> usize {
+        #[cfg(feature = "rayon")]
+        return self.place.len() + self.spare_left;
+        #[cfg(not(feature = "rayon"))]
         self.place.len()
     }
 
@@ -165,6 +231,25 @@ fn full(e: usize) -> Error {
     }
 }
 
+/// The centre of the memo cell of `b`, a distribution: the rounded entries `k_i`, moved
+/// by an equal share of the grid units `D = 1/`[`tol::MEMO_ROUNDING`]` − Σ k_i` they lack
+/// so that they sum to one (over every entry when `D ≥ 0`, over the positive ones when
+/// `D < 0`, so that none is negative). Each share is less than half a unit when `b` sums
+/// to one, so the centre rounds to `b`'s key. A function of the key alone: the value
+/// [`MemoBelief::Centre`](crate::solver::MemoBelief::Centre) stores for a key does not
+/// depend on which belief reached it first. `None` if the centre does not round to the
+/// key (a `b` that is not a distribution within rounding).
+pub(crate) fn centre(b: &[f64]) -> Option<Vec<f64>> {
+    let units = (1.0 / tol::MEMO_ROUNDING).round();
+    let keys: Vec<i64> = b.iter().map(|&p| round(p)).collect();
+    let lack = units as i64 - keys.iter().sum::<i64>();
+    let positive = keys.iter().filter(|&&k| k > 0).count();
+    let (share, to_zero) =
+        if lack >= 0 { (lack as f64 / keys.len() as f64, true) } else { (lack as f64 / positive.max(1) as f64, false) };
+    let c: Vec<f64> = keys.iter().map(|&k| if k > 0 || to_zero { (k as f64 + share) / units } else { 0.0 }).collect();
+    c.iter().zip(&keys).all(|(&p, &k)| p >= 0.0 && round(p) == k).then_some(c)
+}
+
 /// A belief entry rounded to the memo's grid.
 fn round(p: f64) -> i64 {
     (p / tol::MEMO_ROUNDING).round() as i64
@@ -196,6 +281,60 @@ mod tests {
         assert_eq!((m.len(), m.by_turn()), (2, &[1, 1][..]));
     }
 
+    #[cfg(feature = "rayon")]
+    #[test]
+    fn an_attached_memo_counts_what_this_one_lacks_and_copies_it_in_when_asked() {
+        let mut m = ValueMemo::new(2);
+        m.insert(1, 0, &[0.3, 0.7], &[1.0, 2.0]).unwrap();
+        let mut other = ValueMemo::new(2);
+        other.insert(1, 0, &[0.3 + 1e-12, 0.7 - 1e-12], &[9.0, 9.0]).unwrap();
+        other.insert(2, 5, &[0.6, 0.4], &[3.0, 4.0]).unwrap();
+        let lacking = m.lacks(&other);
+        assert_eq!(lacking, vec![1]);
+        m.attach(other, &lacking);
+        assert_eq!((m.len(), m.by_turn()), (2, &[0, 1, 1][..]));
+        // The entry both had keeps this memo's value; the other's is copied in once.
+        let e = m.find(1, 0, &[0.3, 0.7]).unwrap();
+        assert_eq!(m.value(e), &[1.0, 2.0]);
+        let f = m.find(2, 5, &[0.6 + 1e-12, 0.4 - 1e-12]).unwrap();
+        assert_eq!((m.value(f), m.belief(f), m.place(f)), (&[3.0, 4.0][..], &[0.6, 0.4][..], (2, 5)));
+        assert_eq!(m.find(2, 5, &[0.6, 0.4]), Some(f));
+        assert_eq!((m.len(), m.by_turn()), (2, &[0, 1, 1][..]));
+        assert_eq!(m.find(2, 5, &[0.5, 0.5]), None);
+    }
+
+    #[test]
+    fn a_centre_is_a_distribution_in_its_cell_and_depends_on_the_key_alone() {
+        let cases: [&[f64]; 6] = [
+            &[0.5, 0.5],
+            &[0.3, 0.7],
+            &[1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0],
+            // Rounded down three times: D = 1, spread over all three.
+            &[0.123_456_789_04, 0.234_567_890_14, 0.641_975_320_82],
+            // Rounded up three times: D = −1, spread over the positive entries only (the
+            // zero stays zero).
+            &[0.1e-10, 0.2 + 0.6e-10, 0.3 + 0.6e-10, 0.5 - 1.3e-10],
+            &[0.0, 1.0],
+        ];
+        for b in cases {
+            let c = centre(b).unwrap();
+            let sum: f64 = c.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-15, "{b:?} → {c:?}");
+            assert!(c.iter().all(|&p| p >= 0.0));
+            assert_eq!(Key::new(0, 0, &c), Key::new(0, 0, b));
+            // Another belief of the same cell has the same centre, bit for bit.
+            let moved: Vec<f64> = b.iter().enumerate().map(|(i, p)| if i == 0 { p + 1e-12 } else { *p }).collect();
+            let other = centre(&moved).unwrap();
+            assert_eq!(
+                other.iter().map(|p| p.to_bits()).collect::<Vec<_>>(),
+                c.iter().map(|p| p.to_bits()).collect::<Vec<_>>()
+            );
+        }
+        assert_eq!(centre(cases[4]).unwrap()[0].to_bits(), 0.0f64.to_bits());
+        // Far from summing to one: no centre in the cell.
+        assert_eq!(centre(&[0.2, 0.2]), None);
+    }
+
     #[test]
     fn colliding_hashes_are_told_apart_by_their_keys() {
         // Four hash buckets for 2000 keys: long chains, and every key is found, only
@@ -216,5 +355,32 @@ mod tests {
             assert_eq!(m.find(i % 3 + 3, 0, b), None);
         }
         assert_eq!(m.heads.len(), 4);
+    }
+
+    proptest::proptest! {
+        /// The laws of the centre on random distributions, some with zero entries: it is a
+        /// distribution, in the cell of `b`, and the same bits for every point of the cell.
+        #[test]
+        fn the_centre_is_a_distribution_in_the_cell_and_a_function_of_the_key(
+            raw in proptest::collection::vec((0.0f64..1.0, proptest::bool::weighted(0.2)), 1..8),
+            lean in proptest::collection::vec(-0.49f64..0.49, 8),
+        ) {
+            let weights: Vec<f64> = raw.iter().map(|&(w, zero)| if zero { 0.0 } else { w }).collect();
+            let total: f64 = weights.iter().sum();
+            proptest::prop_assume!(total > 0.0);
+            let b: Vec<f64> = weights.iter().map(|w| w / total).collect();
+            let c = centre(&b).expect("a distribution has a centre");
+            proptest::prop_assert!((c.iter().sum::<f64>() - 1.0).abs() <= 1e-15 * b.len() as f64);
+            proptest::prop_assert!(c.iter().all(|&p| p >= 0.0));
+            proptest::prop_assert_eq!(Key::new(3, 1, &c), Key::new(3, 1, &b));
+            // Another point of the cell: each rounded entry moved by under half a unit.
+            let units = 1.0 / tol::MEMO_ROUNDING;
+            let other: Vec<f64> =
+                b.iter().zip(&lean).map(|(&p, &u)| if round(p) > 0 { (round(p) as f64 + u) / units } else { p }).collect();
+            proptest::prop_assert_eq!(Key::new(3, 1, &other), Key::new(3, 1, &b));
+            let bits = |v: &[f64]| v.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
+            proptest::prop_assert_eq!(bits(&centre(&other).unwrap()), bits(&c));
+            proptest::prop_assert_eq!(bits(&centre(&c).unwrap()), bits(&c));
+        }
     }
 }

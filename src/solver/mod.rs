@@ -23,7 +23,7 @@ mod memo;
 pub mod plans;
 pub mod pomcp;
 
-pub use exact::{Child, ExactSolver, Node, NodeStorage, Stats, TreeSolution};
+pub use exact::{Child, ExactSolver, MemoBelief, Node, NodeStorage, Stats, TreeSolution};
 pub use grid::{GridSolution, GridSolver, GridStats};
 pub use plans::{CoordinatorSolver, Plan, PlanSolution, PlanSolver, PointBasedSolver, PointStats, Pruning, StepStats};
 pub use pomcp::{ActionValue, Budget, Pomcp, PomcpRobot, Rollout, RolloutFn, Search};
@@ -379,17 +379,48 @@ impl Point<'_> {
 #[derive(Debug, Clone)]
 pub(crate) struct NodeRun {
     nr: usize,
-    fixed_points: Vec<FixedPoint>,
+    /// Per robot action, its fixed point once run (or shared).
+    fixed_points: Vec<Option<FixedPoint>>,
+    /// Robot actions done, in the run's order.
+    done: usize,
     counts: (usize, usize, usize),
     current: Option<StageRun>,
+    /// Whether the robot actions run in reverse ([`reversed`](Self::reversed)).
+    reverse: bool,
 }
 
 impl NodeRun {
     pub(crate) fn new(nr: usize) -> Self {
-        Self { nr, fixed_points: Vec::with_capacity(nr), counts: (0, 0, 0), current: None }
+        Self { nr, fixed_points: Vec::with_capacity(nr), done: 0, counts: (0, 0, 0), current: None, reverse: false }
     }
 
-    /// Backs up every robot action in order; `None` while the continuation is pending.
+    /// The same backup with the robot actions run last first (those whose stage is an
+    /// earlier one's still after it). Each robot action's fixed point does not depend on
+    /// the others', so the backup is the same bit for bit; only the order in which it asks
+    /// the continuation for values changes (the exact solver's second worker,
+    /// [`MemoBelief::Centre`]). Errors of strict options may come in another order.
+    pub(crate) fn reversed(mut self, reverse: bool) -> Self {
+        self.reverse = reverse;
+        self
+    }
+
+    /// The robot action run `i`-th: `i`, or in reverse the representatives of their
+    /// stages from the last, then the others in order.
+    fn robot_action(&self, p: &Point<'_>, i: usize) -> usize {
+        if !self.reverse {
+            return i;
+        }
+        let own = |r: &usize| p.tables.same_stage(p.s, *r) >= *r;
+        let reps = (0..self.nr).filter(own).count();
+        if i < reps {
+            (0..self.nr).rev().filter(own).nth(i).unwrap_or(i)
+        } else {
+            (0..self.nr).filter(|r| !own(r)).nth(i - reps).unwrap_or(i)
+        }
+    }
+
+    /// Backs up every robot action (in order, or in reverse: [`reversed`](Self::reversed));
+    /// `None` while the continuation is pending.
     /// A robot action whose stage is an earlier one's ([`Tables::same_stage`]) takes that
     /// one's fixed point instead of running it again: the continuations of the exact and
     /// grid solvers depend on the robot action only through its transitions, so the run
@@ -403,8 +434,11 @@ impl NodeRun {
         continuation: &mut NodeContinuation<'_>,
     ) -> Result<Option<NodeBackup>> {
         let (t, s) = (p.t, p.s);
-        while self.fixed_points.len() < self.nr {
-            let r = self.fixed_points.len();
+        if self.fixed_points.is_empty() {
+            self.fixed_points.resize_with(self.nr, || None);
+        }
+        while self.done < self.nr {
+            let r = self.robot_action(p, self.done);
             let stage = p.stage(r, p.b);
             // The same stage as an earlier robot action's: the same runs, on the same
             // posteriors and the same values, would give the same fixed point.
@@ -429,25 +463,29 @@ impl NodeRun {
                 p.backup.check_strict(&fp, || format!("turn {t}, state {s}, robot action {r}"))?;
                 self.counts = (self.counts.0 + fp.runs, self.counts.1 + fp.iterations, self.counts.2 + fp.nonconverged);
             }
-            self.fixed_points.push(fp);
+            self.fixed_points[r] = Some(fp);
+            self.done += 1;
         }
         let mut robot_values = DVector::from_vec(pool.filled(self.nr, 0.0));
-        for (v, fp) in robot_values.iter_mut().zip(&self.fixed_points) {
+        let mut successor_reads = 0;
+        for (r, (v, fp)) in robot_values.iter_mut().zip(&self.fixed_points).enumerate() {
+            let fp = fp.as_ref().ok_or_else(crate::pedagogic::stalled)?;
             *v = fp.expected;
+            successor_reads += fp.iterations as u64 * p.tables.successors(s, r);
         }
-        let successor_reads =
-            self.fixed_points.iter().enumerate().map(|(r, fp)| fp.iterations as u64 * p.tables.successors(s, r)).sum();
         // eq. 3 with the first-action tie rule (robot::choose without the input checks).
         let robot_action = robot::argmax_first(robot_values.as_slice());
         // A shared robot action's value ties its representative's, which comes first, so
         // it is not chosen; were it, the representative's fixed point is its own.
         let rep = p.tables.same_stage(s, robot_action);
-        let fixed_point = if self.fixed_points[robot_action].policy.is_empty() && rep < robot_action {
-            pool.copy_fixed_point(&self.fixed_points[rep])
+        let chosen = self.fixed_points[robot_action].take().ok_or_else(crate::pedagogic::stalled)?;
+        let fixed_point = if chosen.policy.is_empty() && rep < robot_action {
+            let fp = self.fixed_points[rep].as_ref().ok_or_else(crate::pedagogic::stalled)?;
+            pool.copy_fixed_point(fp)
         } else {
-            self.fixed_points.swap_remove(robot_action)
+            chosen
         };
-        for fp in self.fixed_points.drain(..) {
+        for fp in self.fixed_points.drain(..).flatten() {
             pool.give_fixed_point(fp);
         }
         Ok(Some(NodeBackup { robot_action, robot_values, fixed_point, counts: self.counts, successor_reads }))
@@ -468,7 +506,7 @@ impl NodeRun {
         {
             return None;
         }
-        let fp = self.fixed_points.get(rep)?;
+        let fp = self.fixed_points.get(rep)?.as_ref()?;
         Some(FixedPoint {
             policy: nalgebra::DMatrix::zeros(0, 0),
             q: nalgebra::DMatrix::zeros(0, 0),

@@ -2,6 +2,8 @@
 
 #[cfg(feature = "rayon")]
 mod parallel;
+#[cfg(feature = "rayon")]
+mod shared;
 mod solution;
 
 pub use solution::{Child, Node, Stats, TreeSolution};
@@ -61,12 +63,13 @@ pub struct ExactSolver {
     human: HumanModel,
     storage: NodeStorage,
     parallel: bool,
+    memo_belief: MemoBelief,
 }
 
 impl ExactSolver {
     /// The solver for this human.
     pub fn new(human: HumanModel) -> Self {
-        Self { human, storage: NodeStorage::Reachable, parallel: false }
+        Self { human, storage: NodeStorage::Reachable, parallel: false, memo_belief: MemoBelief::First }
     }
 
     /// The human model.
@@ -114,7 +117,60 @@ pub enum NodeStorage {
     All,
 }
 
+/// The belief at which the exact solver computes the value of a memo entry, that is, of
+/// every belief of one turn and state that rounds to the same key `round(b / 1e-10)`
+/// ([`crate::tol::MEMO_ROUNDING`]).
+///
+/// The two rules differ by less than the rounding: a value `V(s, b)` is continuous in `b`
+/// for a Boltzmann human, and the cell is 1e-10 wide. On seed ChefWorld at horizon 10 the
+/// root values agree to the 16 digits printed. They are not equal bit for bit in general.
+///
+/// # Example
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::solver::MemoBelief;
+/// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6)?)?;
+/// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
+/// let first = ExactSolver::new(human.clone()).solve(&game)?;
+/// let centre = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre).solve(&game)?;
+/// for (a, b) in first.values().iter().zip(centre.values().iter()) {
+///     assert!((a - b).abs() < 1e-9);
+/// }
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum MemoBelief {
+    /// The first belief that reached the key in the solve's depth-first order (the rule of
+    /// 0.1 and the default). The value of a key then depends on which path reached it
+    /// first, so a parallel solve must keep the serial order
+    /// ([`ExactSolver::with_parallel`]).
+    #[default]
+    First,
+    /// The centre of the key's cell: the rounded entries `k_i`, each moved by an equal share
+    /// of the grid units they lack, `(1e10 − Σ k_i)`, so that they sum to one (the share goes
+    /// to every entry when the rounding lost units, to the positive entries only when it
+    /// gained some, so that none is negative). Each share is under half a unit, so the centre
+    /// rounds to the same key. The value of a key is then a function of the key alone, not of
+    /// the order in which the solve reaches it, and the parallel solve splits the work
+    /// between two threads with the serial values bit for bit.
+    Centre,
+}
+
 impl ExactSolver {
+    /// The belief each memo entry's value is computed at (default [`MemoBelief::First`]).
+    pub fn with_memo_belief(mut self, rule: MemoBelief) -> Self {
+        self.memo_belief = rule;
+        self
+    }
+
+    /// The belief each memo entry's value is computed at
+    /// ([`with_memo_belief`](Self::with_memo_belief)).
+    pub fn memo_belief(&self) -> MemoBelief {
+        self.memo_belief
+    }
+
     /// Which nodes the solution keeps (default [`NodeStorage::Reachable`]); values and
     /// the reachable tree do not depend on it.
     pub fn with_storage(mut self, storage: NodeStorage) -> Self {
@@ -127,38 +183,54 @@ impl ExactSolver {
         self.storage
     }
 
-    /// Whether the solve may use a second core (default `false`). With the `rayon`
-    /// feature, when rayon's pool has more than one thread and the solve does not run on
-    /// one of them, at a horizon of 4 or more, under [`NodeStorage::Reachable`], a helper
-    /// thread solves ahead the nodes of turn `H − 3` the solve will reach soon (those the
-    /// first evaluation of `Q` at the nodes above reads, which depend on no value) and the
+    /// Whether the solve may use a second core (default `false`). It takes the `rayon`
+    /// feature, more than one thread in rayon's pool, a solve that does not run on one of
+    /// them, a horizon of 4 or more and [`NodeStorage::Reachable`]; otherwise the solve is
+    /// serial. Either way, values, selected equilibria, nodes and [`Stats`] are the serial
+    /// solve's (of the same [`MemoBelief`]) bit for bit.
+    ///
+    /// **Under [`MemoBelief::Centre`]** an entry's value depends on its key alone, so two
+    /// workers split the tree: the calling thread solves depth first as the serial solve
+    /// does, a second thread does the same with every node's robot actions in reverse, and
+    /// both publish the entries of turns before `H − 3` in a shared memo and read the
+    /// other's there. When the calling thread ends, the entries the second solved join its
+    /// memo with their counts. Seed ChefWorld at horizon 10, β = 5, on the 2-core machine
+    /// of `docs/performance.md`: 1.67–1.69× faster in wall time than the serial centre
+    /// solve and 1.54–1.58× than the serial default ([`MemoBelief::First`]) one, for about
+    /// 1.1× the CPU time and 1.3× the peak memory. Each worker counts its own entries on
+    /// the work and memory budgets, and the joined entries count when they join, so a
+    /// solve the serial one fits in fits, and one it does not fit in fails
+    /// ([`Error::BudgetExceeded`], perhaps counted at another point). The second worker's
+    /// memo and the shared one are beside the counted one: at most about twice the memory
+    /// limit at once (1.3× the serial solve's memory, measured).
+    ///
+    /// **Under [`MemoBelief::First`]** (the default) a value depends on which path reached
+    /// its key first, so the serial order must stay in charge: a helper thread solves
+    /// ahead the nodes of turn `H − 3` the solve will reach soon (those the first
+    /// evaluation of `Q` at the nodes above reads, which depend on no value) and the
     /// beliefs of turn `H − 2` below them. The solve itself stays serial, on the calling
     /// thread: it takes a helper's solution only where its memo confirms, bit for bit,
     /// every entry the solution read, and it then stores what solving the node itself
-    /// would have stored, with the same counts. Values, selected equilibria, nodes and
-    /// [`Stats`] are the serial solve's bit for bit. Without the feature this setting has
-    /// no effect.
+    /// would have stored, with the same counts. On the 2-core machine it does not pay for
+    /// its cost on seed ChefWorld: 0.92× at horizon 10, 0.99× at horizon 12 (before
+    /// repeated stages were computed once, 1.15×). On a game with fewer repeated actions it
+    /// still helps: count ChefWorld (the authors' recipes, cap 2, γ = 0.95) at horizon 7 is
+    /// 1.2–1.26× faster. The helper's memo and tables count on budgets of their own with
+    /// the game's memory limit; past them the helper stops and the solve goes on alone.
     ///
-    /// It is off by default because on the 2-core machine of `docs/performance.md` it does
-    /// not pay for its cost. Before repeated stages were computed once, the solve at
-    /// horizon 10 was 1.15× faster in wall time for 1.5× the CPU time and 2.9× the memory.
-    /// Since, the serial solve is 2.3× faster there and the helper's overhead on it
-    /// outweighs its help: 0.92× at horizon 10, 0.99× at horizon 12. On a game with fewer
-    /// repeated actions it still helps: count ChefWorld (the authors' recipes, cap 2,
-    /// γ = 0.95) at horizon 7 is 1.2–1.26× faster.
-    /// The memo's first-arrival semantics keep the serial order in charge. The helper's
-    /// memo and tables count on budgets of their own with the game's memory limit; past
-    /// them the helper stops and the solve goes on alone.
+    /// Without the feature this setting has no effect.
     ///
     /// # Example
     /// ```
     /// use cirl::prelude::*;
+    /// use cirl::solver::MemoBelief;
     /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6)?)?;
     /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
-    /// let serial = ExactSolver::new(human.clone()).solve(&game)?;
-    /// let helped = ExactSolver::new(human).with_parallel(true).solve(&game)?;
-    /// assert_eq!(helped.values(), serial.values());
-    /// assert_eq!(helped.stats(), serial.stats());
+    /// let solver = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre);
+    /// let serial = solver.solve(&game)?;
+    /// let parallel = solver.with_parallel(true).solve(&game)?;
+    /// assert_eq!(parallel.values(), serial.values());
+    /// assert_eq!(parallel.stats(), serial.stats());
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_parallel(mut self, parallel: bool) -> Self {
@@ -193,6 +265,7 @@ impl ExactSolver {
         let backup = Backup::new(&self.human, tables.discount())?;
         let env = Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon };
         let mut ctx = Ctx::new(env, self.storage == NodeStorage::All, self.parallel, observer);
+        ctx.centre = self.memo_belief == MemoBelief::Centre;
         f(&mut ctx)
     }
 
@@ -312,8 +385,19 @@ impl Ctx<'_> {
                     let Self { values, last, seen_last, work, .. } = &mut *self;
                     let key = (t, s, r, h.index());
                     #[cfg(feature = "rayon")]
-                    let done =
-                        continuation(&env, values, last, seen_last, work, &mut missing, &mut None, key, post, out)?;
+                    let done = continuation(
+                        &env,
+                        values,
+                        last,
+                        seen_last,
+                        work,
+                        &mut missing,
+                        &mut None,
+                        &mut None,
+                        key,
+                        post,
+                        out,
+                    )?;
                     #[cfg(not(feature = "rayon"))]
                     let done = continuation(&env, values, last, seen_last, work, &mut missing, key, post, out)?;
                     if done {
@@ -367,6 +451,8 @@ impl<'a> Ctx<'a> {
             journal: None,
             #[cfg(feature = "rayon")]
             helped: (0, 0, 0),
+            #[cfg(feature = "rayon")]
+            joined: 0,
             parallel,
             stats: Stats::default(),
             memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
@@ -374,6 +460,9 @@ impl<'a> Ctx<'a> {
             observer,
             start: Instant::now(),
             pool: Pool::default(),
+            centre: false,
+            #[cfg(feature = "rayon")]
+            worker: None,
         }
     }
 }
@@ -396,6 +485,10 @@ struct Ctx<'a> {
     /// nodes of turn H − 3, and solutions the memo refuted.
     #[cfg(feature = "rayon")]
     helped: (usize, usize, usize),
+    /// The entries the second worker of the parallel solve under [`MemoBelief::Centre`]
+    /// solved that joined this memo ([`shared`]).
+    #[cfg(feature = "rayon")]
+    joined: usize,
     /// Whether the solve may run the helper thread.
     #[cfg_attr(not(feature = "rayon"), allow(dead_code))]
     parallel: bool,
@@ -406,6 +499,13 @@ struct Ctx<'a> {
     start: Instant,
     /// Spare vectors of the fixed-point runs.
     pool: Pool,
+    /// Whether values are computed at the centre of their memo cell
+    /// ([`MemoBelief::Centre`]).
+    centre: bool,
+    /// The link to the shared memo of the parallel solve under [`MemoBelief::Centre`]
+    /// ([`shared`]).
+    #[cfg(feature = "rayon")]
+    worker: Option<shared::Worker>,
 }
 
 /// A node `(t, s, b)` whose backup is in progress: it waits for the value of a node of
@@ -442,6 +542,7 @@ fn continuation(
     work: &mut Meter,
     missing: &mut Option<Missing>,
     #[cfg(feature = "rayon")] journal: &mut Option<parallel::Journal>,
+    #[cfg(feature = "rayon")] worker: &mut Option<shared::Worker>,
     (t, s, r, h): (usize, usize, usize, usize),
     post: &[f64],
     out: &mut [f64],
@@ -475,6 +576,22 @@ fn continuation(
                     values.value(e)
                 }
                 None => {
+                    #[cfg(feature = "rayon")]
+                    if let Some(w) = worker.as_mut()
+                        && shared::shared_turn(t + 1, env.horizon)
+                        && let Some(made) = w.shared.get(t + 1, sn, post, &mut w.buf)
+                    {
+                        // Solved by the other worker: the centre's value, as solving it here
+                        // would give.
+                        let nt = post.len();
+                        let e = values.insert(t + 1, sn, &w.buf[..nt], &w.buf[nt..])?;
+                        w.took(made, tables.nr(sn));
+                        let v = values.value(e);
+                        for (o, v) in out.iter_mut().zip(v) {
+                            *o += p * v;
+                        }
+                        continue;
+                    }
                     *missing = Some(Missing { t: t + 1, s: sn, b: post.to_vec() });
                     return Ok(false);
                 }
@@ -519,6 +636,9 @@ impl Ctx<'_> {
     /// progress) until it is done.
     fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
         let tables = self.env.tables;
+        // Under MemoBelief::Centre the value is computed at the centre of b's cell (b itself
+        // should b not be a distribution within rounding; the solver's beliefs all are).
+        let b = if self.centre { super::memo::centre(&b).unwrap_or(b) } else { b };
         let nt = tables.num_objectives();
         let floats = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
         let bytes = bytes::<f64>(floats as f64) as u64 + 256;
@@ -535,7 +655,7 @@ impl Ctx<'_> {
             t,
             s,
             b,
-            run: NodeRun::new(tables.nr(s)),
+            run: NodeRun::new(tables.nr(s)).reversed(self.second_worker()),
             bytes,
             #[cfg(feature = "rayon")]
             looked: false,
@@ -567,6 +687,13 @@ impl Ctx<'_> {
             }
             _ => {}
         }
+        #[cfg(feature = "rayon")]
+        if let Some(w) = &self.worker
+            && w.second
+            && w.shared.stopped()
+        {
+            return Err(crate::pedagogic::stalled());
+        }
         let evaluations = self.last.evaluations;
         let nb = match self.resume(&mut frame.run, t, s, &frame.b)? {
             Ok(nb) => nb,
@@ -590,6 +717,16 @@ impl Ctx<'_> {
             link.board.leaves.put(s, &frame.b, fp.value.as_slice(), nb.counts, evaluations);
         }
         self.store(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations))?;
+        #[cfg(feature = "rayon")]
+        if let Some(w) = self.worker.as_mut() {
+            let made = shared::Made { counts: nb.counts, evaluations };
+            if shared::shared_turn(t, self.env.horizon) {
+                w.shared.put(t, s, &frame.b, fp.value.as_slice(), made);
+            }
+            if w.second {
+                w.made.push(Some(made));
+            }
+        }
         self.pool.give_fixed_point(nb.fixed_point);
         self.pool.give(nb.robot_values.data.into());
         Ok(None)
@@ -629,6 +766,10 @@ impl Ctx<'_> {
     /// when the solve may run it ([`parallel`]).
     fn solve_root(&mut self, s0: usize, b0: &[f64], keep_all: bool) -> Result<()> {
         #[cfg(feature = "rayon")]
+        if self.parallel && self.centre && !keep_all && parallel::worthwhile(self.env.horizon) {
+            return self.solve_shared(s0, b0);
+        }
+        #[cfg(feature = "rayon")]
         if self.parallel && !keep_all && parallel::worthwhile(self.env.horizon) {
             let board = std::sync::Arc::new(parallel::Board::new(self.env.tables.limits().memory()));
             let env = self.env;
@@ -658,6 +799,74 @@ impl Ctx<'_> {
         }
         let _ = keep_all;
         self.solve_values(0, s0, b0)
+    }
+
+    /// Whether this context is the second worker of the parallel solve under
+    /// [`MemoBelief::Centre`] (its nodes run their robot actions in reverse).
+    fn second_worker(&self) -> bool {
+        #[cfg(feature = "rayon")]
+        return self.worker.as_ref().is_some_and(|w| w.second);
+        #[cfg(not(feature = "rayon"))]
+        false
+    }
+
+    /// The parallel solve under [`MemoBelief::Centre`] ([`shared`]): the serial solve on
+    /// this thread beside a second worker, then the second worker's entries this memo
+    /// lacks added with their counts, so that the memo and the statistics are the serial
+    /// solve's. The entries read from the shared memo and those added count on the memory
+    /// and work budgets here, as solving them would have.
+    #[cfg(feature = "rayon")]
+    fn solve_shared(&mut self, s0: usize, b0: &[f64]) -> Result<()> {
+        let tables = self.env.tables;
+        let board = Arc::new(shared::SharedMemo::new(tables.num_objectives(), tables.limits().memory()));
+        self.worker = Some(shared::Worker::new(Arc::clone(&board), false));
+        let env = self.env;
+        let (done, second) = std::thread::scope(|scope| {
+            let other = Arc::clone(&board);
+            let second = std::thread::Builder::new()
+                .name("cirl-exact-second".to_string())
+                .spawn_scoped(scope, move || shared::second(env, other, s0, b0));
+            let done = self.solve_values(0, s0, b0);
+            board.stop();
+            let second = second.map(|h| h.join());
+            (done, second)
+        });
+        let worker = self.worker.take();
+        done?;
+        let second = match second {
+            // The second worker could not start: this thread solved everything alone.
+            Err(_) => None,
+            Ok(Ok(second)) => Some(second),
+            Ok(Err(panic)) => std::panic::resume_unwind(panic),
+        };
+        let nt = tables.num_objectives();
+        let entry = ValueMemo::entry_bytes(nt);
+        if let Some(w) = worker {
+            let (made, work, n) = w.taken;
+            self.add_counts(made.counts);
+            self.last.evaluations += made.evaluations;
+            self.work.add(work)?;
+            self.memory.add(n * entry)?;
+        }
+        let Some(second) = second else { return Ok(()) };
+        let lacking = self.values.lacks(&second.values);
+        for &e in &lacking {
+            // Every entry of the second worker this memo lacks is one it solved: those it
+            // read from the shared memo were this thread's.
+            let made = second.made[e].ok_or_else(crate::pedagogic::stalled)?;
+            let (_, s) = second.values.place(e);
+            self.add_counts(made.counts);
+            self.last.evaluations += made.evaluations;
+            self.work.add(made.counts.1.max(tables.nr(s)) as u64)?;
+        }
+        self.memory.add(lacking.len() as u64 * entry)?;
+        self.joined = lacking.len();
+        self.values.attach(second.values, &lacking);
+        let uniform = vec![1.0 / nt as f64; nt];
+        for s in second.touched {
+            self.last.touch(&self.env.point(self.env.horizon - 1, s, &uniform), &mut self.work)?;
+        }
+        Ok(())
     }
 
     /// Stores the value of `(t, s, b)` (turn H − 2) if the helper solved these bits, with
@@ -772,14 +981,26 @@ impl Ctx<'_> {
         let seen_before = self.seen_last.as_ref().map_or(0, ValueMemo::len);
         let reads_before = self.last.evaluations;
         #[cfg(feature = "rayon")]
-        let Self { env, values, last, seen_last, work, journal, pool, .. } = self;
+        let Self { env, values, last, seen_last, work, journal, pool, worker, .. } = self;
         #[cfg(not(feature = "rayon"))]
         let Self { env, values, last, seen_last, work, pool, .. } = self;
         let mut missing = None;
         let point = env.point(t, s, b);
         let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
             #[cfg(feature = "rayon")]
-            return continuation(env, values, last, seen_last, work, &mut missing, journal, (t, s, r, h), post, out);
+            return continuation(
+                env,
+                values,
+                last,
+                seen_last,
+                work,
+                &mut missing,
+                journal,
+                worker,
+                (t, s, r, h),
+                post,
+                out,
+            );
             #[cfg(not(feature = "rayon"))]
             continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
@@ -1040,6 +1261,82 @@ mod tests {
         }
         if rayon::current_num_threads() > 1 {
             assert!(helped.0 + helped.1 > 0, "the helper solved nothing the solve took: {helped:?}");
+        }
+    }
+
+    /// The memo of a solve under [`MemoBelief::Centre`]: per entry its place, belief and
+    /// value bits, sorted (the order of a solve is not part of its result).
+    #[cfg(feature = "rayon")]
+    fn memo_bits(values: &ValueMemo) -> Vec<Vec<u64>> {
+        let mut out: Vec<Vec<u64>> = (0..values.len())
+            .map(|e| {
+                let (t, s) = values.place(e);
+                let mut v = vec![t as u64, s as u64];
+                v.extend(values.belief(e).iter().chain(values.value(e)).map(|x| x.to_bits()));
+                v
+            })
+            .collect();
+        out.sort_unstable();
+        out
+    }
+
+    #[cfg(feature = "rayon")]
+    #[test]
+    fn the_second_worker_alone_solves_the_serial_centre_memo_in_reverse() {
+        // Run to its end with nobody to share with, the second worker (every node's robot
+        // actions in reverse) solves the same entries as the serial solve, bit for bit:
+        // NodeRun::reversed is the same backup, and under the centre rule an entry's value
+        // does not depend on the order. Twice's copied actions take the shared-stage path.
+        use crate::domains::ChefWorld;
+        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let chef = CompiledGame::new(&ChefWorld::paper().with_horizon(6).unwrap()).unwrap();
+        let twice = CompiledGame::new(&Twice(ChefWorld::paper().with_horizon(5).unwrap(), true)).unwrap();
+        for tables in [chef.tables(), twice.tables()] {
+            let solver = ExactSolver::new(human.clone()).with_memo_belief(MemoBelief::Centre);
+            let (s0, b0) = (tables.initial_state().index(), tables.prior().as_slice());
+            let serial = solver
+                .with_ctx(tables, &mut (), |ctx| {
+                    ctx.solve_values(0, s0, b0)?;
+                    Ok(memo_bits(&ctx.values))
+                })
+                .unwrap();
+            let second = solver
+                .with_ctx(tables, &mut (), |ctx| {
+                    let board = Arc::new(shared::SharedMemo::new(tables.num_objectives(), u64::MAX));
+                    let second = shared::second(ctx.env, board, s0, b0);
+                    assert!(second.made.iter().all(Option::is_some), "it had nobody to read from");
+                    Ok(memo_bits(&second.values))
+                })
+                .unwrap();
+            assert!(serial.len() > 1000);
+            assert!(second == serial, "the reversed solve's memo differs");
+        }
+    }
+
+    #[cfg(feature = "rayon")]
+    #[test]
+    fn the_second_worker_contributes_and_the_solve_is_the_serial_centre_solve() {
+        let game = CompiledGame::new(&crate::domains::ChefWorld::paper().with_horizon(8).unwrap()).unwrap();
+        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let solver = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre);
+        let serial = solver.solve(&game).unwrap();
+        let solver = solver.with_parallel(true);
+        let tables = game.tables();
+        // The second worker is a thread of its own, scheduled as the machine allows: it
+        // must add entries to at least one of three solves (tens of thousands each, on two
+        // cores), and every solve is the serial one.
+        let mut joined = 0;
+        for _ in 0..3 {
+            let (sol, j) = solver.with_ctx(tables, &mut (), |ctx| Ok((ctx.solve(tables, false)?, ctx.joined))).unwrap();
+            assert_eq!(sol.values(), serial.values());
+            assert_eq!(sol.stats(), serial.stats());
+            joined = j;
+            if j > 0 {
+                break;
+            }
+        }
+        if rayon::current_num_threads() > 1 {
+            assert!(joined > 0, "the second worker solved nothing the solve took");
         }
     }
 
