@@ -11,7 +11,7 @@ use std::sync::Mutex;
 use cirl::eval::seeded;
 use cirl::game::TabularGame;
 use cirl::pomdp::Pomdp;
-use cirl::solver::{Observer, Progress};
+use cirl::solver::{MemoBelief, Observer, Progress};
 use cirl_cli::format;
 use cirl_cli::plot::{self, Series, SeriesLabelPosition};
 use cirl_cli::run::{self, SolverOptions, Summary};
@@ -224,10 +224,20 @@ struct SolverArgs {
     /// pomcp: the seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// tree: solve beside a helper thread (the same numbers; not inside a sweep's cells,
-    /// which use the cores already).
+    /// tree: solve beside a helper thread, or under `--memo-belief centre` with two
+    /// workers (the same numbers; not inside a sweep's cells, which use the cores already).
     #[arg(long)]
     parallel: bool,
+    /// tree: the belief a memo entry's value is computed at: the first that reached its
+    /// key, or its cell's centre (`MemoBelief`).
+    #[arg(long, value_enum, default_value_t = MemoRule::First)]
+    memo_belief: MemoRule,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum MemoRule {
+    First,
+    Centre,
 }
 
 impl SolverArgs {
@@ -239,6 +249,10 @@ impl SolverArgs {
             simulations: self.simulations,
             seed: self.seed,
             parallel: self.parallel,
+            memo_belief: match self.memo_belief {
+                MemoRule::First => MemoBelief::First,
+                MemoRule::Centre => MemoBelief::Centre,
+            },
         }
     }
 }

@@ -8,7 +8,7 @@ use cirl::game::{CompiledGame, TabularGame};
 use cirl::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman, LiteralModel, RuleSpec};
 use cirl::pedagogic::Selection;
 use cirl::solver::{
-    Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, Observer, PlanSolution, PlanSolver,
+    Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, MemoBelief, Observer, PlanSolution, PlanSolver,
     PointBasedSolver, Pomcp, Search, Solution, Solver, TreeSolution,
 };
 use serde::Serialize;
@@ -76,8 +76,11 @@ pub struct SolverOptions {
     pub simulations: u64,
     /// POMCP: the seed.
     pub seed: u64,
-    /// Tree: solve beside a helper thread (`ExactSolver::with_parallel`).
+    /// Tree: solve beside a helper thread, or under the centre rule with two workers
+    /// (`ExactSolver::with_parallel`).
     pub parallel: bool,
+    /// Tree: the belief a memo entry's value is computed at (`ExactSolver::with_memo_belief`).
+    pub memo_belief: MemoBelief,
 }
 
 /// What a solve returns, in the game's names.
@@ -179,8 +182,16 @@ pub fn solve_tables(
     if o.parallel && o.solver != "tree" {
         return Err(CliError::input(format!("--parallel applies to --solver tree only, not {}", o.solver)));
     }
+    if o.memo_belief != MemoBelief::First && o.solver != "tree" {
+        return Err(CliError::input(format!("--memo-belief applies to --solver tree only, not {}", o.solver)));
+    }
     Ok(match o.solver.as_str() {
-        "tree" => Solved::Tree(ExactSolver::new(human).with_parallel(o.parallel).solve_observed(tables, observer)?),
+        "tree" => Solved::Tree(
+            ExactSolver::new(human)
+                .with_memo_belief(o.memo_belief)
+                .with_parallel(o.parallel)
+                .solve_observed(tables, observer)?,
+        ),
         "plans" => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
         "coordinator" => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
         "pbvi" => {

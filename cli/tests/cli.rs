@@ -94,6 +94,11 @@ fn solve_prints_the_papers_cell() {
     let helped = cirl(&["solve", game, "--json", "--quiet", "--parallel"]);
     assert!(helped.status.success(), "{}", stderr(&helped));
     assert_eq!(stdout(&helped), stdout(&serial));
+    // --memo-belief centre: two workers give the serial centre solve's numbers.
+    let serial = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre"]);
+    let parallel = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre", "--parallel"]);
+    assert!(parallel.status.success(), "{}", stderr(&parallel));
+    assert_eq!(stdout(&parallel), stdout(&serial));
 }
 
 #[test]
@@ -148,6 +153,8 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
         vec!["solve", "table1", "--beta=fast"],
         vec!["solve", "table1", "--solver", "magic"],
         vec!["solve", "table1", "--solver", "grid", "--parallel"],
+        vec!["solve", "table1", "--solver", "grid", "--memo-belief", "centre"],
+        vec!["solve", "table1", "--memo-belief", "middle"],
         vec!["solve", "table1", "--human", "stubborn"],
         vec!["solve", "table1", "--human", "literal", "--selection", "uniform"],
         vec!["solve", "table1", "--prior", "0.5,0.6"],

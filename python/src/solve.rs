@@ -155,7 +155,15 @@ pub fn solve(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Solution> {
     let model = human.get().model(py)?;
-    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, parallel };
+    let options = SolverOptions {
+        solver: solver.to_string(),
+        resolution,
+        points,
+        simulations,
+        seed,
+        parallel,
+        memo_belief: cirl::solver::MemoBelief::First,
+    };
     let tables = game.get().compiled.tables().clone();
     let mut failed: Option<PyErr> = None;
     let mut last: Option<Duration> = None;

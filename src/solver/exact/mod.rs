@@ -1,4 +1,8 @@
 //! The exact finite-horizon solver: backward induction over reachable beliefs.
+//!
+//! `parallel` is the parallel solve under [`MemoBelief::First`] (a helper thread that solves
+//! ahead), `shared` the one under [`MemoBelief::Centre`] (two workers, one memo), and
+//! `solution` what a solve returns.
 
 #[cfg(feature = "rayon")]
 mod parallel;
