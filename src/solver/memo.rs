@@ -231,23 +231,40 @@ fn full(e: usize) -> Error {
     }
 }
 
-/// The centre of the memo cell of `b`, a distribution: the rounded entries `k_i`, moved
-/// by an equal share of the grid units `D = 1/`[`tol::MEMO_ROUNDING`]` − Σ k_i` they lack
-/// so that they sum to one (over every entry when `D ≥ 0`, over the positive ones when
-/// `D < 0`, so that none is negative). Each share is less than half a unit when `b` sums
-/// to one, so the centre rounds to `b`'s key. A function of the key alone: the value
+/// Moves `b`, a distribution, to the centre of its memo cell: the rounded entries `k_i`,
+/// moved by an equal share of the grid units `D = 1/`[`tol::MEMO_ROUNDING`]` − Σ k_i` they
+/// lack so that they sum to one (over every entry when `D ≥ 0`, over the positive ones when
+/// `D < 0`, so that none is negative). Each share is less than half a unit when `b` sums to
+/// one, so the centre rounds to `b`'s key. A function of the key alone: the value
 /// [`MemoBelief::Centre`](crate::solver::MemoBelief::Centre) stores for a key does not
-/// depend on which belief reached it first. `None` if the centre does not round to the
-/// key (a `b` that is not a distribution within rounding).
-pub(crate) fn centre(b: &[f64]) -> Option<Vec<f64>> {
+/// depend on which belief reached it first. No allocation (the solver centres every node's
+/// belief). `false`, and `b` unchanged, if the centre does not round to the key (a `b` that
+/// is not a distribution within rounding).
+pub(crate) fn centre(b: &mut [f64]) -> bool {
     let units = (1.0 / tol::MEMO_ROUNDING).round();
-    let keys: Vec<i64> = b.iter().map(|&p| round(p)).collect();
-    let lack = units as i64 - keys.iter().sum::<i64>();
-    let positive = keys.iter().filter(|&&k| k > 0).count();
+    let (mut sum, mut positive) = (0i64, 0usize);
+    for &p in b.iter() {
+        let k = round(p);
+        sum += k;
+        positive += usize::from(k > 0);
+    }
+    let lack = units as i64 - sum;
     let (share, to_zero) =
-        if lack >= 0 { (lack as f64 / keys.len() as f64, true) } else { (lack as f64 / positive.max(1) as f64, false) };
-    let c: Vec<f64> = keys.iter().map(|&k| if k > 0 || to_zero { (k as f64 + share) / units } else { 0.0 }).collect();
-    c.iter().zip(&keys).all(|(&p, &k)| p >= 0.0 && round(p) == k).then_some(c)
+        if lack >= 0 { (lack as f64 / b.len() as f64, true) } else { (lack as f64 / positive.max(1) as f64, false) };
+    let at = |p: f64| {
+        let k = round(p);
+        if k > 0 || to_zero { (k as f64 + share) / units } else { 0.0 }
+    };
+    if !b.iter().all(|&p| {
+        let c = at(p);
+        c >= 0.0 && round(c) == round(p)
+    }) {
+        return false;
+    }
+    for p in b.iter_mut() {
+        *p = at(*p);
+    }
+    true
 }
 
 /// A belief entry rounded to the memo's grid.
@@ -303,6 +320,12 @@ mod tests {
         assert_eq!(m.find(2, 5, &[0.5, 0.5]), None);
     }
 
+    /// The centre of `b`'s cell, if it has one.
+    fn centre_of(b: &[f64]) -> Option<Vec<f64>> {
+        let mut c = b.to_vec();
+        centre(&mut c).then_some(c)
+    }
+
     #[test]
     fn a_centre_is_a_distribution_in_its_cell_and_depends_on_the_key_alone() {
         let cases: [&[f64]; 6] = [
@@ -317,22 +340,25 @@ mod tests {
             &[0.0, 1.0],
         ];
         for b in cases {
-            let c = centre(b).unwrap();
+            let c = centre_of(b).unwrap();
             let sum: f64 = c.iter().sum();
             assert!((sum - 1.0).abs() < 1e-15, "{b:?} → {c:?}");
             assert!(c.iter().all(|&p| p >= 0.0));
             assert_eq!(Key::new(0, 0, &c), Key::new(0, 0, b));
             // Another belief of the same cell has the same centre, bit for bit.
             let moved: Vec<f64> = b.iter().enumerate().map(|(i, p)| if i == 0 { p + 1e-12 } else { *p }).collect();
-            let other = centre(&moved).unwrap();
+            let other = centre_of(&moved).unwrap();
             assert_eq!(
                 other.iter().map(|p| p.to_bits()).collect::<Vec<_>>(),
                 c.iter().map(|p| p.to_bits()).collect::<Vec<_>>()
             );
         }
-        assert_eq!(centre(cases[4]).unwrap()[0].to_bits(), 0.0f64.to_bits());
+        assert_eq!(centre_of(cases[4]).unwrap()[0].to_bits(), 0.0f64.to_bits());
         // Far from summing to one: no centre in the cell.
-        assert_eq!(centre(&[0.2, 0.2]), None);
+        assert_eq!(centre_of(&[0.2, 0.2]), None);
+        let mut far = [0.2, 0.2];
+        assert!(!centre(&mut far));
+        assert_eq!(far.map(f64::to_bits), [0.2f64.to_bits(); 2], "left unchanged");
     }
 
     #[test]
@@ -369,7 +395,7 @@ mod tests {
             let total: f64 = weights.iter().sum();
             proptest::prop_assume!(total > 0.0);
             let b: Vec<f64> = weights.iter().map(|w| w / total).collect();
-            let c = centre(&b).expect("a distribution has a centre");
+            let c = centre_of(&b).expect("a distribution has a centre");
             proptest::prop_assert!((c.iter().sum::<f64>() - 1.0).abs() <= 1e-15 * b.len() as f64);
             proptest::prop_assert!(c.iter().all(|&p| p >= 0.0));
             proptest::prop_assert_eq!(Key::new(3, 1, &c), Key::new(3, 1, &b));
@@ -379,8 +405,8 @@ mod tests {
                 b.iter().zip(&lean).map(|(&p, &u)| if round(p) > 0 { (round(p) as f64 + u) / units } else { p }).collect();
             proptest::prop_assert_eq!(Key::new(3, 1, &other), Key::new(3, 1, &b));
             let bits = |v: &[f64]| v.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
-            proptest::prop_assert_eq!(bits(&centre(&other).unwrap()), bits(&c));
-            proptest::prop_assert_eq!(bits(&centre(&c).unwrap()), bits(&c));
+            proptest::prop_assert_eq!(bits(&centre_of(&other).unwrap()), bits(&c));
+            proptest::prop_assert_eq!(bits(&centre_of(&c).unwrap()), bits(&c));
         }
     }
 }

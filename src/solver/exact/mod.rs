@@ -638,11 +638,13 @@ impl Ctx<'_> {
     /// A new frame for `(t, s, b)`, counted against the memory budget: its memo entry
     /// for good, its working memory (a fixed point per robot action and the iteration in
     /// progress) until it is done.
-    fn frame(&mut self, t: usize, s: usize, b: Vec<f64>) -> Result<Frame> {
+    fn frame(&mut self, t: usize, s: usize, mut b: Vec<f64>) -> Result<Frame> {
         let tables = self.env.tables;
         // Under MemoBelief::Centre the value is computed at the centre of b's cell (b itself
         // should b not be a distribution within rounding; the solver's beliefs all are).
-        let b = if self.centre { super::memo::centre(&b).unwrap_or(b) } else { b };
+        if self.centre {
+            super::memo::centre(&mut b);
+        }
         let nt = tables.num_objectives();
         let floats = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
         let bytes = bytes::<f64>(floats as f64) as u64 + 256;
