@@ -214,6 +214,7 @@ def solve(
     simulations: int = 20000,
     seed: int = 0,
     parallel: bool = False,
+    memo_belief: str = "first",
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> Solution: ...
 def _restore_game(text: str, labels: Optional[Tuple[Any, ...]] = None) -> Game: ...
