@@ -11,18 +11,20 @@
 //! turns before `H − 3` in a memo shared under locks ([`SharedMemo`]) and read it where
 //! their own memo misses; a node found there spares its whole subtree. The beliefs of turns
 //! `H − 3` and `H − 2` are many (91 % of the entries of seed ChefWorld at horizon 10) and
-//! cheap, and each worker keeps its own: sharing every turn measured 1.30–1.35× where this
-//! gives about 1.65× (the locks and copies cost more than the duplicated work they save),
+//! cheap, and each worker keeps its own: sharing every turn (a prototype) measured
+//! 1.30–1.35× where this gives about 1.65× (the locks and copies cost more than the
+//! duplicated work they save),
 //! and sharing turn `H − 3` too the same as this within the noise (`docs/performance.md`).
 //!
 //! When the calling thread's solve ends, the worker stops, and the entries it solved that
 //! the calling thread's memo lacks join it, with their counts ([`Second`];
-//! `ValueMemo::attach`, which copies an entry in only when the nodes are built and read it). Every
-//! entry either worker solved is one the serial solve reaches (the same values give the
-//! same posteriors), and every entry the serial solve reaches was solved by one of them
-//! (by induction from the root: a node's reads were made by whichever worker solved it),
-//! so the memo then holds exactly the serial solve's entries, and the values, the nodes
-//! built from them and the [`Stats`](super::Stats) are the serial solve's bit for bit.
+//! `ValueMemo::attach`, which copies an entry in only when the node build reads it).
+//! Every entry either worker solved is one the serial solve reaches (the same values give
+//! the same posteriors), and every entry the serial solve reaches was solved by one of
+//! them (by induction from the root: a node's reads were made by whichever worker solved
+//! it), so the memo then holds exactly the serial solve's entries, and the values, the
+//! nodes built from them and the [`Stats`](super::Stats) are the serial solve's bit for
+//! bit.
 
 use std::hash::Hasher;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
