@@ -391,7 +391,8 @@ pub(crate) struct NodeRun {
 
 impl NodeRun {
     pub(crate) fn new(nr: usize) -> Self {
-        Self { nr, fixed_points: Vec::with_capacity(nr), done: 0, counts: (0, 0, 0), current: None, reverse: false }
+        let fixed_points = std::iter::repeat_with(|| None).take(nr).collect();
+        Self { nr, fixed_points, done: 0, counts: (0, 0, 0), current: None, reverse: false }
     }
 
     /// The same backup with the robot actions run last first (those whose stage is an
@@ -434,9 +435,6 @@ impl NodeRun {
         continuation: &mut NodeContinuation<'_>,
     ) -> Result<Option<NodeBackup>> {
         let (t, s) = (p.t, p.s);
-        if self.fixed_points.is_empty() {
-            self.fixed_points.resize_with(self.nr, || None);
-        }
         while self.done < self.nr {
             let r = self.robot_action(p, self.done);
             let stage = p.stage(r, p.b);
@@ -478,9 +476,10 @@ impl NodeRun {
         // A shared robot action's value ties its representative's, which comes first, so
         // it is not chosen; were it, the representative's fixed point is its own.
         let rep = p.tables.same_stage(s, robot_action);
-        let chosen = self.fixed_points[robot_action].take().ok_or_else(crate::pedagogic::stalled)?;
+        let chosen =
+            self.fixed_points.get_mut(robot_action).and_then(Option::take).ok_or_else(crate::pedagogic::stalled)?;
         let fixed_point = if chosen.policy.is_empty() && rep < robot_action {
-            let fp = self.fixed_points[rep].as_ref().ok_or_else(crate::pedagogic::stalled)?;
+            let fp = self.fixed_points.get(rep).and_then(Option::as_ref).ok_or_else(crate::pedagogic::stalled)?;
             pool.copy_fixed_point(fp)
         } else {
             chosen

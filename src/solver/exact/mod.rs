@@ -592,7 +592,10 @@ fn continuation(
                         // would give.
                         let nt = post.len();
                         let e = values.insert(t + 1, sn, &w.buf[..nt], &w.buf[nt..])?;
-                        w.took(made, tables.nr(sn));
+                        w.taken.push((sn, made));
+                        if let Some(journal) = journal.as_mut() {
+                            journal.given();
+                        }
                         let v = values.value(e);
                         for (o, v) in out.iter_mut().zip(v) {
                             *o += p * v;
@@ -727,14 +730,10 @@ impl Ctx<'_> {
         }
         self.store(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations))?;
         #[cfg(feature = "rayon")]
-        if let Some(w) = self.worker.as_mut() {
-            let made = shared::Made { counts: nb.counts, evaluations };
-            if shared::shared_turn(t, self.env.horizon) {
-                w.shared.put(t, s, &frame.b, fp.value.as_slice(), made);
-            }
-            if w.second {
-                w.made.push(Some(made));
-            }
+        if let Some(w) = &self.worker
+            && shared::shared_turn(t, self.env.horizon)
+        {
+            w.shared.put(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations));
         }
         self.pool.give_fixed_point(nb.fixed_point);
         self.pool.give(nb.robot_values.data.into());
@@ -851,22 +850,18 @@ impl Ctx<'_> {
         let nt = tables.num_objectives();
         let entry = ValueMemo::entry_bytes(nt);
         if let Some(w) = worker {
-            let (made, work, n) = w.taken;
-            self.add_counts(made.counts);
-            self.last.evaluations += made.evaluations;
-            self.work.add(work)?;
-            self.memory.add(n * entry)?;
+            for &(s, made) in &w.taken {
+                self.count_made(s, made)?;
+            }
+            self.memory.add(w.taken.len() as u64 * entry)?;
         }
         let Some(second) = second else { return Ok(()) };
         let lacking = self.values.lacks(&second.values);
         for &e in &lacking {
             // Every entry of the second worker this memo lacks is one it solved: those it
             // read from the shared memo were this thread's.
-            let made = second.made[e].ok_or_else(crate::pedagogic::stalled)?;
-            let (_, s) = second.values.place(e);
-            self.add_counts(made.counts);
-            self.last.evaluations += made.evaluations;
-            self.work.add(made.counts.1.max(tables.nr(s)) as u64)?;
+            let made = second.journal.own(e).ok_or_else(crate::pedagogic::stalled)?;
+            self.count_made(second.values.place(e).1, made)?;
         }
         self.memory.add(lacking.len() as u64 * entry)?;
         self.joined = lacking.len();
@@ -906,6 +901,12 @@ impl Ctx<'_> {
                 }
             }
         }
+        self.count_made(s, (counts, evaluations))
+    }
+
+    /// The counts, closed-form reads and work of an entry at state `s` solved elsewhere.
+    #[cfg(feature = "rayon")]
+    fn count_made(&mut self, s: usize, (counts, evaluations): (Counts, u64)) -> Result<()> {
         self.last.evaluations += evaluations;
         self.count(s, counts)
     }
@@ -1313,7 +1314,8 @@ mod tests {
                 .with_ctx(tables, &mut (), |ctx| {
                     let board = Arc::new(shared::SharedMemo::new(tables.num_objectives(), u64::MAX));
                     let second = shared::second(ctx.env, board, s0, b0);
-                    assert!(second.made.iter().all(Option::is_some), "it had nobody to read from");
+                    let own = (0..second.values.len()).all(|e| second.journal.own(e).is_some());
+                    assert!(own, "it had nobody to read from");
                     Ok(memo_bits(&second.values))
                 })
                 .unwrap();

@@ -532,10 +532,17 @@ impl Journal {
         self.counts.push(counts);
     }
 
-    /// Notes an entry the helper had from the serial solve.
-    fn given(&mut self) {
+    /// Notes an entry the helper had from the serial solve (or, in the centre rule's second
+    /// worker, from the shared memo).
+    pub(super) fn given(&mut self) {
         self.own.push(false);
         self.counts.push(((0, 0, 0), 0));
+    }
+
+    /// What solving entry `e` counted, if this memo's owner solved it (not if it had it
+    /// from elsewhere).
+    pub(super) fn own(&self, e: usize) -> Option<(Counts, u64)> {
+        self.own.get(e).copied().unwrap_or(false).then(|| self.counts[e])
     }
 }
 

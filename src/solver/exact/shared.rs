@@ -30,6 +30,7 @@ use std::hash::Hasher;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use super::parallel::Journal;
 use super::{Ctx, Env};
 use crate::hash::FxHasher;
 use crate::solver::last::Counts;
@@ -39,12 +40,8 @@ use crate::solver::memo::ValueMemo;
 const SHARDS: usize = 64;
 
 /// What solving an entry counted: its fixed-point `(runs, iterations, non-converged
-/// runs)` and its closed-form reads.
-#[derive(Debug, Clone, Copy, Default)]
-pub(super) struct Made {
-    pub(super) counts: Counts,
-    pub(super) evaluations: u64,
-}
+/// runs)` and its closed-form reads, as the memo's store takes them.
+pub(super) type Made = (Counts, u64);
 
 struct Shard {
     memo: ValueMemo,
@@ -125,40 +122,24 @@ pub(super) struct Worker {
     pub(super) shared: Arc<SharedMemo>,
     /// Whether this is the second worker (robot actions in reverse; its errors stop it).
     pub(super) second: bool,
-    /// In the second worker, per entry of its memo, what solving it counted (`None` for an
-    /// entry read from the shared memo).
-    pub(super) made: Vec<Option<Made>>,
-    /// In the first worker, what the entries it read from the shared memo counted, their
-    /// work (evaluations of `Q`) and their number.
-    pub(super) taken: (Made, u64, u64),
+    /// The entries read from the shared memo: their state and what solving them counted.
+    pub(super) taken: Vec<(usize, Made)>,
     /// A belief and value read from the shared memo.
     pub(super) buf: Vec<f64>,
 }
 
 impl Worker {
     pub(super) fn new(shared: Arc<SharedMemo>, second: bool) -> Self {
-        Self { shared, second, made: Vec::new(), taken: (Made::default(), 0, 0), buf: Vec::new() }
-    }
-
-    /// Records an entry read from the shared memo, whose node has `nr` robot actions.
-    pub(super) fn took(&mut self, made: Made, nr: usize) {
-        if self.second {
-            self.made.push(None);
-        } else {
-            let (m, work, n) = &mut self.taken;
-            m.counts = (m.counts.0 + made.counts.0, m.counts.1 + made.counts.1, m.counts.2 + made.counts.2);
-            m.evaluations += made.evaluations;
-            *work += made.counts.1.max(nr) as u64;
-            *n += 1;
-        }
+        Self { shared, second, taken: Vec::new(), buf: Vec::new() }
     }
 }
 
-/// What the second worker leaves: its memo, what each entry it solved counted, and the
-/// states whose last turn it ran.
+/// What the second worker leaves: its memo, the journal of what each entry it solved
+/// counted (`parallel::Journal`, as the helper keeps it), and the states whose last turn
+/// it ran.
 pub(super) struct Second {
     pub(super) values: ValueMemo,
-    pub(super) made: Vec<Option<Made>>,
+    pub(super) journal: Journal,
     pub(super) touched: Vec<usize>,
 }
 
@@ -170,7 +151,8 @@ pub(super) fn second(env: Env<'_>, shared: Arc<SharedMemo>, s0: usize, b0: &[f64
     let mut ctx = Ctx::new(env, false, false, &mut quiet);
     ctx.centre = true;
     ctx.worker = Some(Worker::new(shared, true));
+    ctx.journal = Some(Journal::default());
     let _ = ctx.solve_values(0, s0, b0);
-    let made = ctx.worker.take().map(|w| w.made).unwrap_or_default();
-    Second { values: std::mem::take(&mut ctx.values), made, touched: ctx.last.touched() }
+    let journal = ctx.journal.take().unwrap_or_default();
+    Second { values: std::mem::take(&mut ctx.values), journal, touched: ctx.last.touched() }
 }
