@@ -163,7 +163,15 @@ pub enum MemoBelief {
 }
 
 impl ExactSolver {
-    /// The belief each memo entry's value is computed at (default [`MemoBelief::First`]).
+    /// The belief each memo entry's value is computed at (default [`MemoBelief::First`]):
+    /// `V(t, s, b)` for every `b` of one key `round(b / 1e-10)` is the value computed at the
+    /// first such `b` the solve reached, or at the key's cell centre (the formula is on
+    /// [`MemoBelief::Centre`]). The values of the two differ by less than the rounding
+    /// moves them (1e-9 on every test game), and the solves store somewhat different
+    /// entries ([`Stats::memo_nodes_by_turn`]). Under [`MemoBelief::Centre`],
+    /// [`with_parallel`](Self::with_parallel) splits the solve between two workers. The
+    /// setting has no errors of its own; the solve's are those of
+    /// [`solve`](crate::solver::Solver::solve).
     pub fn with_memo_belief(mut self, rule: MemoBelief) -> Self {
         self.memo_belief = rule;
         self
