@@ -207,8 +207,8 @@ impl ExactSolver {
     /// both publish the entries of turns before `H − 3` in a shared memo and read the
     /// other's there. When the calling thread ends, the entries the second solved join its
     /// memo with their counts. Seed ChefWorld at horizon 10, β = 5, on the 2-core machine
-    /// of `docs/performance.md` (medians of alternated whole-process runs): 1.64–1.69×
-    /// faster in wall time than the serial centre solve and 1.48–1.58× than the serial
+    /// of `docs/performance.md` (medians of alternated whole-process runs): 1.59–1.69×
+    /// faster in wall time than the serial centre solve and 1.47–1.58× than the serial
     /// default ([`MemoBelief::First`]) one, for about 1.15× the CPU time and 1.2× the peak
     /// memory of the serial centre solve. Each worker counts its own entries on
     /// the work and memory budgets, and the joined entries count when they join, so a
