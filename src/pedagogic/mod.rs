@@ -610,6 +610,9 @@ pub(crate) struct StageRun {
     /// The index of the next start ([`Backup::start`]).
     next: usize,
     iter: Option<Iteration>,
+    /// Whether the payoff-dominant selection runs its uniform start first
+    /// ([`StageRun::reversed`]).
+    reverse: bool,
 }
 
 /// One start's iteration `π ← rule(Q(π))` in progress.
@@ -735,7 +738,34 @@ impl Iteration {
 
 impl StageRun {
     pub(crate) fn new(mode: Mode) -> Self {
-        Self { mode, best: None, next: 0, iter: None }
+        Self { mode, best: None, next: 0, iter: None, reverse: false }
+    }
+
+    /// The same run with the payoff-dominant selection's two starts in the other order: the
+    /// uniform start's fixed point first, then the literal start's. The two runs do not
+    /// depend on each other, and the selection between them is made as in order
+    /// ([`payoff_dominant`]), so the fixed point and its counts are the same bit for bit;
+    /// only the order in which the continuation is asked for values changes (the exact
+    /// solver's second worker under
+    /// [`MemoBelief::Centre`](crate::solver::MemoBelief::Centre)). Other selections run in
+    /// order.
+    pub(crate) fn reversed(mut self, reverse: bool) -> Self {
+        self.reverse = reverse;
+        self
+    }
+
+    /// The index ([`Backup::start`]) of the start to run next: `next`, or in reverse, for
+    /// the payoff-dominant selection of two starts, the uniform one (1) before the literal
+    /// one (0).
+    fn start_index(&self, backup: &Backup, stage: &Stage<'_>) -> Result<usize> {
+        if self.reverse
+            && self.next < 2
+            && backup.selection == Selection::PayoffDominant
+            && backup.start(1, stage)?.is_some()
+        {
+            return Ok(1 - self.next);
+        }
+        Ok(self.next)
     }
 
     /// Runs on until the stage's fixed point is selected (`Some`) or the continuation is
@@ -768,7 +798,7 @@ impl StageRun {
                 let (policy, start) = match &self.mode {
                     Mode::Evaluate(pi) => (pool.copy(pi), Start::Literal),
                     Mode::Select => {
-                        let Some(start) = backup.start(self.next, stage)? else {
+                        let Some(start) = backup.start(self.start_index(backup, stage)?, stage)? else {
                             return self.best.take().map(Some).ok_or_else(stalled);
                         };
                         (start_policy_in(pool, start, stage, &backup.enumeration)?, start)
@@ -797,8 +827,14 @@ impl StageRun {
             self.best = Some(match self.best.take() {
                 None => fp,
                 Some(best) => {
-                    let (kept, lost) =
-                        if fp.start == Start::Uniform { payoff_dominant(best, fp) } else { enumerated(best, fp) };
+                    let (kept, lost) = if fp.start == Start::Uniform {
+                        payoff_dominant(best, fp)
+                    } else if best.start == Start::Uniform && fp.start == Start::Literal {
+                        // The starts in reverse (StageRun::reversed): the same choice.
+                        payoff_dominant(fp, best)
+                    } else {
+                        enumerated(best, fp)
+                    };
                     pool.give_fixed_point(lost);
                     kept
                 }
@@ -1074,6 +1110,81 @@ mod tests {
             let p_blue_blue = 1.0 / (1.0 + (-5.0f64).exp());
             assert!((fp.policy[(0, 0)] - p_blue_blue).abs() < 1e-11, "damping {damping}: {:?}", fp.policy);
         }
+    }
+
+    /// `StageRun::reversed` runs the payoff-dominant selection's uniform start first and
+    /// selects the same fixed point, with the same counts, bit for bit, whichever start
+    /// wins; the other selections run as in order. Random stages of 3 human actions and 2
+    /// objectives, a continuation that is a smooth function of the posterior and is pending
+    /// on every other call (as the exact solver's is while a value is missing).
+    #[test]
+    fn reversed_starts_select_the_same_fixed_point() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut draw = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // The continuation, and the posteriors it was asked for, in order.
+        let run = |b: &Backup, stage: &Stage<'_>, reverse: bool, w: &[f64; 3]| {
+            let (mut calls, mut asked) = (0usize, Vec::new());
+            let mut cont = |h: HumanActionId, post: &[f64], out: &mut [f64]| {
+                calls += 1;
+                if calls % 2 == 1 {
+                    return Ok(false);
+                }
+                asked.push(post[0].to_bits());
+                for (th, o) in out.iter_mut().enumerate() {
+                    *o = (w[0] * post[0] + w[1] * th as f64 + w[2] * h.index() as f64).sin();
+                }
+                Ok(true)
+            };
+            let mut run = StageRun::new(Mode::Select).reversed(reverse);
+            let mut pool = Pool::default();
+            let fp = loop {
+                if let Some(fp) = run.resume(b, stage, &[], &mut pool, &mut cont).unwrap() {
+                    break fp;
+                }
+            };
+            (format!("{fp:?}"), fp.start, asked)
+        };
+        let (mut uniform_won, mut literal_won) = (0, 0);
+        for selection in
+            [Selection::PayoffDominant, Selection::LiteralStart, Selection::UniformStart, Selection::Enumerated]
+        {
+            let human = HumanModel::pedagogic(Boltzmann::new(4.0).unwrap()).with_selection(selection).unwrap();
+            let b = backup(human);
+            for _ in 0..60 {
+                let reward: Vec<f64> = (0..6).map(|_| draw() - 0.5).collect();
+                let lit: Vec<f64> = (0..2)
+                    .flat_map(|_| {
+                        let col = [draw() + 0.01, draw() + 0.01, draw() + 0.01];
+                        let z: f64 = col.iter().sum();
+                        col.map(|p| p / z)
+                    })
+                    .collect();
+                let p = 0.05 + 0.9 * draw();
+                let belief = [p, 1.0 - p];
+                let w = [6.0 * draw(), draw(), draw()];
+                let stage = Stage { state: StateId::new(0), belief: &belief, reward: &reward, literal: Some(&lit) };
+                let (forward, start, asked_forward) = run(&b, &stage, false, &w);
+                let (reversed, _, asked_reversed) = run(&b, &stage, true, &w);
+                assert_eq!(forward, reversed, "{selection:?}");
+                if selection == Selection::PayoffDominant {
+                    // The uniform start's posteriors were asked for first.
+                    assert_ne!(asked_forward[0], asked_reversed[0]);
+                    assert_eq!(asked_forward.len(), asked_reversed.len());
+                    match start {
+                        Start::Uniform => uniform_won += 1,
+                        _ => literal_won += 1,
+                    }
+                } else {
+                    assert_eq!(asked_forward, asked_reversed, "{selection:?} runs in order");
+                }
+            }
+        }
+        assert!(uniform_won > 0 && literal_won > 0, "both starts won somewhere: {uniform_won}, {literal_won}");
     }
 
     /// A pool's vectors hold what was asked for whatever they held before, it keeps only

@@ -396,10 +396,12 @@ impl NodeRun {
     }
 
     /// The same backup with the robot actions run last first (those whose stage is an
-    /// earlier one's still after it). Each robot action's fixed point does not depend on
-    /// the others', so the backup is the same bit for bit; only the order in which it asks
-    /// the continuation for values changes (the exact solver's second worker,
-    /// [`MemoBelief::Centre`]). Errors of strict options may come in another order.
+    /// earlier one's still after it), and in each stage the payoff-dominant selection's
+    /// uniform start before its literal one ([`StageRun::reversed`]). Each robot action's
+    /// fixed point does not depend on the others', nor one start's run on the other's, so
+    /// the backup is the same bit for bit; only the order in which it asks the continuation
+    /// for values changes (the exact solver's second worker, [`MemoBelief::Centre`]).
+    /// Errors of strict options may come in another order.
     pub(crate) fn reversed(mut self, reverse: bool) -> Self {
         self.reverse = reverse;
         self
@@ -446,7 +448,7 @@ impl NodeRun {
                 None => {
                     let run = match &mut self.current {
                         Some(run) => run,
-                        None => self.current.insert(StageRun::new(p.mode(&stage)?)),
+                        None => self.current.insert(StageRun::new(p.mode(&stage)?).reversed(self.reverse)),
                     };
                     let mut cont = |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| {
                         continuation(r, h.index(), post, out)

@@ -203,7 +203,8 @@ impl ExactSolver {
     ///
     /// **Under [`MemoBelief::Centre`]** an entry's value depends on its key alone, so two
     /// workers split the tree: the calling thread solves depth first as the serial solve
-    /// does, a second thread does the same with every node's robot actions in reverse, and
+    /// does, a second thread does the same with every node's robot actions (and the
+    /// payoff-dominant selection's two starts) in reverse, and
     /// both publish the entries of turns before `H − 3` in a shared memo and read the
     /// other's there. When the calling thread ends, the entries the second solved join its
     /// memo with their counts. Seed ChefWorld at horizon 10, β = 5, on the 2-core machine
@@ -818,7 +819,7 @@ impl Ctx<'_> {
     }
 
     /// Whether this context is the second worker of the parallel solve under
-    /// [`MemoBelief::Centre`] (its nodes run their robot actions in reverse).
+    /// [`MemoBelief::Centre`] (its nodes run their robot actions and starts in reverse).
     fn second_worker(&self) -> bool {
         #[cfg(feature = "rayon")]
         return self.worker.as_ref().is_some_and(|w| w.second);

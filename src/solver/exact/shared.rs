@@ -6,8 +6,10 @@
 //! is a function of its key `(t, s, cell)` alone, and the order in which the entries are
 //! solved cannot change any of them. The solve runs depth first on the calling thread, as
 //! without the feature. A second worker solves the same tree depth first with every node's
-//! robot actions in reverse ([`NodeRun::reversed`](crate::solver::NodeRun::reversed)), so
-//! that it starts on the work the first one reaches last. Both publish the entries of the
+//! robot actions in reverse, and in each stage the payoff-dominant selection's uniform
+//! start before its literal one
+//! ([`NodeRun::reversed`](crate::solver::NodeRun::reversed)), so that it starts on the
+//! work the first one reaches last. Both publish the entries of the
 //! turns before `H − 3` in a memo shared under locks ([`SharedMemo`]) and read it where
 //! their own memo misses; a node found there spares its whole subtree. The beliefs of turns
 //! `H − 3` and `H − 2` are many (91 % of the entries of seed ChefWorld at horizon 10) and
