@@ -208,17 +208,17 @@ impl ExactSolver {
     /// both publish the entries of turns before `H − 3` in a shared memo and read the
     /// other's there. When the calling thread ends, the entries the second solved join its
     /// memo with their counts. Seed ChefWorld at horizon 10, β = 5, on the 2-core machine
-    /// of `docs/performance.md` (medians of alternated whole-process runs): 1.59–1.69×
-    /// faster in wall time than the serial centre solve and 1.47–1.58× than the serial
-    /// default ([`MemoBelief::First`]) one, for about 1.15× the CPU time and 1.2× the peak
-    /// memory of the serial centre solve. Each worker counts its own entries on
+    /// of `docs/performance.md` (medians of alternated whole-process runs): 1.72–1.76×
+    /// faster in wall time than the serial centre solve and 1.58–1.60× than the serial
+    /// default ([`MemoBelief::First`]) one, for about 1.1× the CPU time of the serial centre
+    /// solve. Each worker counts its own entries on
     /// the work and memory budgets, and the joined entries count when they join, so a
     /// solve the serial one fits in fits, and one it does not fit in fails
     /// ([`Error::BudgetExceeded`], perhaps counted at another point). The second worker's
     /// memo and the shared memo are not on this budget but on budgets of their own, each
     /// with the game's memory limit (past them the second worker stops, or the shared memo
     /// takes no more): the two workers' memos split the serial solve's entries between
-    /// them, so in practice the whole takes 1.2–1.3× the serial centre solve's peak memory.
+    /// them, so in practice the whole takes 1.0–1.3× the serial centre solve's peak memory.
     ///
     /// **Under [`MemoBelief::First`]** (the default) a value depends on which path reached
     /// its key first, so the serial order must stay in charge: a helper thread solves

@@ -14,9 +14,9 @@
 //! their own memo misses; a node found there spares its whole subtree. The beliefs of turns
 //! `H − 3` and `H − 2` are many (91 % of the entries of seed ChefWorld at horizon 10) and
 //! cheap, and each worker keeps its own: sharing every turn (a prototype) measured
-//! 1.30–1.35× where this gives about 1.65× (the locks and copies cost more than the
-//! duplicated work they save),
-//! and sharing turn `H − 3` too the same as this within the noise (`docs/performance.md`).
+//! 1.30–1.35× where this gave about 1.65× at the time (the locks and copies cost more than
+//! the duplicated work they save), and sharing turn `H − 3` too the same as this within the
+//! noise (`docs/performance.md`).
 //!
 //! When the calling thread's solve ends, the worker stops, and the entries it solved that
 //! the calling thread's memo lacks join it, with their counts ([`Second`];
