@@ -138,7 +138,7 @@ impl Human {
 ///
 /// `parallel=True` (tree) solves on two cores, with the same numbers bit for bit as the
 /// serial solve of the same `memo_belief`. Under `"centre"` two workers share one memo:
-/// about 1.65× the serial centre solve on seed ChefWorld at horizon 10. Under `"first"` a
+/// about 1.7× the serial centre solve on seed ChefWorld at horizon 10. Under `"first"` a
 /// helper thread solves ahead: on seed ChefWorld it no longer saves time, on count
 /// ChefWorld at horizon 7 it is 1.2× faster (`ExactSolver::with_parallel`,
 /// `docs/performance.md`).

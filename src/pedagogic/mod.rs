@@ -754,18 +754,17 @@ impl StageRun {
         self
     }
 
-    /// The index ([`Backup::start`]) of the start to run next: `next`, or in reverse, for
-    /// the payoff-dominant selection of two starts, the uniform one (1) before the literal
-    /// one (0).
-    fn start_index(&self, backup: &Backup, stage: &Stage<'_>) -> Result<usize> {
-        if self.reverse
-            && self.next < 2
-            && backup.selection == Selection::PayoffDominant
-            && backup.start(1, stage)?.is_some()
-        {
-            return Ok(1 - self.next);
+    /// The start to run next ([`Backup::start`] of `next`), or in reverse, for the
+    /// payoff-dominant selection of two starts, the uniform one (1) before the literal one
+    /// (0).
+    fn next_start(&self, backup: &Backup, stage: &Stage<'_>) -> Result<Option<Start>> {
+        if self.reverse && self.next < 2 && backup.selection == Selection::PayoffDominant {
+            let uniform = backup.start(1, stage)?;
+            if uniform.is_some() {
+                return if self.next == 0 { Ok(uniform) } else { backup.start(0, stage) };
+            }
         }
-        Ok(self.next)
+        backup.start(self.next, stage)
     }
 
     /// Runs on until the stage's fixed point is selected (`Some`) or the continuation is
@@ -798,7 +797,7 @@ impl StageRun {
                 let (policy, start) = match &self.mode {
                     Mode::Evaluate(pi) => (pool.copy(pi), Start::Literal),
                     Mode::Select => {
-                        let Some(start) = backup.start(self.start_index(backup, stage)?, stage)? else {
+                        let Some(start) = self.next_start(backup, stage)? else {
                             return self.best.take().map(Some).ok_or_else(stalled);
                         };
                         (start_policy_in(pool, start, stage, &backup.enumeration)?, start)
@@ -827,13 +826,11 @@ impl StageRun {
             self.best = Some(match self.best.take() {
                 None => fp,
                 Some(best) => {
-                    let (kept, lost) = if fp.start == Start::Uniform {
-                        payoff_dominant(best, fp)
-                    } else if best.start == Start::Uniform && fp.start == Start::Literal {
+                    let (kept, lost) = match (best.start, fp.start) {
+                        (_, Start::Uniform) => payoff_dominant(best, fp),
                         // The starts in reverse (StageRun::reversed): the same choice.
-                        payoff_dominant(fp, best)
-                    } else {
-                        enumerated(best, fp)
+                        (Start::Uniform, Start::Literal) => payoff_dominant(fp, best),
+                        _ => enumerated(best, fp),
                     };
                     pool.give_fixed_point(lost);
                     kept
