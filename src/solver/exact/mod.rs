@@ -209,7 +209,7 @@ impl ExactSolver {
     /// other's there. When the calling thread ends, the entries the second solved join its
     /// memo with their counts. Seed ChefWorld at horizon 10, β = 5, on the 2-core machine
     /// of `docs/performance.md` (medians of alternated whole-process runs): 1.72–1.85×
-    /// faster in wall time than the serial centre solve and 1.58–1.64× than the serial
+    /// faster in wall time than the serial centre solve and 1.58–1.69× than the serial
     /// default ([`MemoBelief::First`]) one, for about 1.1× the CPU time of the serial centre
     /// solve. Each worker counts its own entries on
     /// the work and memory budgets, and the joined entries count when they join, so a
