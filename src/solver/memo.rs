@@ -25,25 +25,36 @@ impl Key {
 
 pub(crate) type Memo = HashMap<Key, NodeId, BuildHasherDefault<FxHasher>>;
 
-/// No entry (the end of a collision chain).
+/// One past the last entry a memo can hold (its index is a `u32`).
 const END: u32 = u32::MAX;
+
+/// An empty slot of [`ValueMemo`]'s index (its low half is [`END`], no entry's).
+const EMPTY: u64 = u64::MAX;
+
+/// The smallest index a memo allocates (slots).
+const MIN_SLOTS: usize = 16;
 
 /// The values of the beliefs solved so far, keyed on (turn, state, belief rounded to
 /// [`tol::MEMO_ROUNDING`]) like [`Key`], in flat arrays: per entry the rounded key, the
 /// first belief that reached it and its value per objective, with no allocation per
-/// entry or per lookup. A map from the key's 64-bit hash to the first entry with that
-/// hash, and a chain through the entries with the same hash, resolve collisions exactly.
+/// entry or per lookup. An open-addressed index of 8-byte slots, at most half full,
+/// holds per entry the high half of its key's 64-bit hash and its number; a lookup probes
+/// from the slot the hash's low bits name, compares the high halves, and the key itself
+/// where they agree, so collisions are resolved exactly. (It replaced a hash map from the
+/// hash to a chain of entries: the same lookups touch fewer cache lines, and at seed
+/// ChefWorld's horizon 10 the size of that map alone moved the solve's time by about 12 %;
+/// `docs/performance.md`.)
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ValueMemo {
     nt: usize,
-    heads: HashMap<u64, u32, BuildHasherDefault<FxHasher>>,
-    next: Vec<u32>,
-    place: Vec<(u32, u32)>,
+    /// `hash >> 32 << 32 | entry`, or [`EMPTY`]; a power of two long, or empty.
+    slots: Vec<u64>,
+    /// Per entry, `1 + nt` words: its turn and state ([`pack`]), then its rounded belief.
     keys: Vec<i64>,
     beliefs: Vec<f64>,
     values: Vec<f64>,
     by_turn: Vec<usize>,
-    /// The rounded key of the last lookup.
+    /// The key of the last lookup, laid out as in `keys`.
     scratch: Vec<i64>,
     /// The bits of the hash the map uses (all of them; the tests keep two, to force
     /// collisions).
@@ -59,27 +70,60 @@ pub(crate) struct ValueMemo {
 impl ValueMemo {
     /// An empty memo for beliefs over `nt` objectives.
     pub(crate) fn new(nt: usize) -> Self {
-        Self { nt, scratch: vec![0; nt], mask: u64::MAX, ..Self::default() }
+        Self { nt, scratch: vec![0; nt + 1], mask: u64::MAX, ..Self::default() }
     }
 
     /// The bytes one entry takes, counted high: its arrays at up to twice their length
-    /// (a vector grows by doubling) and its share of the hash map (16-byte slots, a control
-    /// byte, and a table at most 7/8 full, doubled on growth).
+    /// (a vector grows by doubling) and its share of the index (8-byte slots, at most half
+    /// full and at least a quarter after it doubles: up to 32 bytes). The count is the one
+    /// of the hash map this index replaced (4 bytes more per array entry, 40 for its share),
+    /// so that the memory budgets stop a solve where they did.
     pub(crate) fn entry_bytes(nt: usize) -> u64 {
         let arrays = nt * (size_of::<i64>() + 2 * size_of::<f64>()) + 3 * size_of::<u32>();
         (2 * arrays + 40) as u64
     }
 
-    /// Rounds `b` into the scratch key and hashes it with the turn and state.
-    fn hash(&mut self, turn: usize, state: usize, b: &[f64]) -> u64 {
-        let mut h = FxHasher::default();
-        h.write_usize(turn);
-        h.write_usize(state);
-        for (k, p) in self.scratch.iter_mut().zip(b) {
+    /// Writes the key of `(turn, state, b)` into the scratch key and returns its hash;
+    /// `None` if the turn or the state is past what an entry can hold (then no entry has
+    /// that key).
+    fn hash(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<u64> {
+        self.scratch[0] = pack(turn, state)?;
+        for (k, p) in self.scratch[1..].iter_mut().zip(b) {
             *k = round(*p);
-            h.write_i64(*k);
         }
-        h.finish() & self.mask
+        Some(hash_key(&self.scratch) & self.mask)
+    }
+
+    /// The words of entry `e` in `keys`.
+    fn key(&self, e: usize) -> &[i64] {
+        let w = self.nt + 1;
+        &self.keys[e * w..(e + 1) * w]
+    }
+
+    /// The slot where a probe for `hash` starts.
+    fn home(&self, hash: u64) -> usize {
+        // The index's length is a power of two; the low bits pick the slot.
+        (hash as usize) & (self.slots.len() - 1)
+    }
+
+    /// Doubles the index (or allocates its first slots) and puts every entry back.
+    fn grow(&mut self) {
+        let len = (2 * self.slots.len()).max(MIN_SLOTS);
+        self.slots = vec![EMPTY; len];
+        for e in 0..self.len_here() {
+            let hash = hash_key(self.key(e)) & self.mask;
+            self.put(hash, e as u32);
+        }
+    }
+
+    /// Writes entry `e` of hash `hash` into the first empty slot of its probe.
+    fn put(&mut self, hash: u64, e: u32) {
+        let mask = self.slots.len() - 1;
+        let mut i = self.home(hash);
+        while self.slots[i] != EMPTY {
+            i = (i + 1) & mask;
+        }
+        self.slots[i] = (hash >> 32 << 32) | u64::from(e);
     }
 
     /// The entry for `(turn, state, b)`, if solved (copied in from the attached memo if
@@ -95,17 +139,23 @@ impl ValueMemo {
 
     /// The entry for `(turn, state, b)` in this memo's own arrays.
     fn find_here(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
-        let hash = self.hash(turn, state, b);
-        let mut i = *self.heads.get(&hash)?;
-        let nt = self.nt;
-        while i != END {
-            let e = i as usize;
-            if self.place[e] == (turn as u32, state as u32) && self.keys[e * nt..(e + 1) * nt] == self.scratch[..] {
+        if self.slots.is_empty() {
+            return None;
+        }
+        let hash = self.hash(turn, state, b)?;
+        let (mask, high) = (self.slots.len() - 1, hash >> 32);
+        let mut i = self.home(hash);
+        loop {
+            let slot = self.slots[i];
+            if slot == EMPTY {
+                return None;
+            }
+            let e = (slot & u64::from(END)) as usize;
+            if slot >> 32 == high && self.key(e) == &self.scratch[..] {
                 return Some(e);
             }
-            i = self.next[e];
+            i = (i + 1) & mask;
         }
-        None
     }
 
     /// The entries of `other` this memo lacks.
@@ -160,18 +210,16 @@ impl ValueMemo {
     /// [`Error::BudgetExceeded`] past 2^32 − 1 entries (the memory budget stops a solve
     /// long before).
     pub(crate) fn insert(&mut self, turn: usize, state: usize, b: &[f64], value: &[f64]) -> Result<usize> {
-        let e = self.place.len();
-        let (Ok(id), Ok(t), Ok(s)) = (u32::try_from(e), u32::try_from(turn), u32::try_from(state)) else {
-            return Err(full(e));
-        };
-        if id == END {
+        let e = self.len_here();
+        let Ok(id) = u32::try_from(e) else { return Err(full(e)) };
+        if id == END || pack(turn, state).is_none() {
             return Err(full(e));
         }
-        let hash = self.hash(turn, state, b);
-        let head = self.heads.entry(hash).or_insert(END);
-        self.next.push(*head);
-        *head = id;
-        self.place.push((t, s));
+        if 2 * (e + 1) > self.slots.len() {
+            self.grow();
+        }
+        let hash = self.hash(turn, state, b).ok_or_else(|| full(e))?;
+        self.put(hash, id);
         self.keys.extend_from_slice(&self.scratch);
         self.beliefs.extend_from_slice(b);
         self.values.extend_from_slice(value);
@@ -194,9 +242,14 @@ impl ValueMemo {
     /// Entries stored (with those of an attached memo this one lacks).
     pub(crate) fn len(&self) -> usize {
         #[cfg(feature = "rayon")]
-        return self.place.len() + self.spare_left;
+        return self.len_here() + self.spare_left;
         #[cfg(not(feature = "rayon"))]
-        self.place.len()
+        self.len_here()
+    }
+
+    /// Entries in this memo's own arrays.
+    fn len_here(&self) -> usize {
+        self.keys.len() / (self.nt + 1)
     }
 
     /// The value per objective of an entry.
@@ -211,8 +264,8 @@ impl ValueMemo {
 
     /// The turn and state of an entry.
     pub(crate) fn place(&self, e: usize) -> (usize, usize) {
-        let (t, s) = self.place[e];
-        (t as usize, s as usize)
+        let packed = self.key(e)[0] as u64;
+        ((packed >> 32) as usize, (packed & u64::from(u32::MAX)) as usize)
     }
 
     /// Entries per turn.
@@ -265,6 +318,21 @@ pub(crate) fn centre(b: &mut [f64]) -> bool {
         *p = at(*p);
     }
     true
+}
+
+/// The 64-bit hash of a key as laid out in [`ValueMemo`]'s `keys`.
+fn hash_key(key: &[i64]) -> u64 {
+    let mut h = FxHasher::default();
+    for &k in key {
+        h.write_i64(k);
+    }
+    h.finish()
+}
+
+/// A turn and a state in one word (the turn in the high half), if both fit in 32 bits.
+fn pack(turn: usize, state: usize) -> Option<i64> {
+    let (t, s) = (u32::try_from(turn).ok()?, u32::try_from(state).ok()?);
+    Some(((u64::from(t) << 32) | u64::from(s)) as i64)
 }
 
 /// A belief entry rounded to the memo's grid.
@@ -380,7 +448,37 @@ mod tests {
             assert_eq!(m.find(i % 3, 0, b), Some(i));
             assert_eq!(m.find(i % 3 + 3, 0, b), None);
         }
-        assert_eq!(m.heads.len(), 4);
+        // Every key had one of four hashes.
+        let mut hashes: Vec<u64> = beliefs.iter().enumerate().map(|(i, b)| m.hash(i % 3, 0, b).unwrap()).collect();
+        hashes.sort_unstable();
+        hashes.dedup();
+        assert!(hashes.len() <= 4);
+    }
+
+    #[test]
+    fn the_index_finds_every_entry_through_its_growth() {
+        // 5,000 keys over many turns and states: the index doubles from 16 slots to 16,384
+        // and each key is still found, within rounding, as its own entry.
+        let mut m = ValueMemo::new(2);
+        let key = |i: usize| (i % 7, (i / 7) % 11, f64::from(i as u32) / 5000.0);
+        for i in 0..5000 {
+            let (t, s, p) = key(i);
+            assert_eq!(m.find(t, s, &[p, 1.0 - p]), None);
+            assert_eq!(m.insert(t, s, &[p, 1.0 - p], &[p, -p]).unwrap(), i);
+        }
+        assert_eq!(m.slots.len(), 16_384);
+        for i in 0..5000 {
+            let (t, s, p) = key(i);
+            let e = m.find(t, s, &[p + 1e-12, 1.0 - p - 1e-12]).unwrap();
+            assert_eq!((e, m.place(e), m.value(e)), (i, (t, s), &[p, -p][..]));
+            assert_eq!(m.find(t + 7, s, &[p, 1.0 - p]), None);
+        }
+        // A turn or state past 32 bits has no entry, and cannot get one.
+        if let Ok(big) = usize::try_from(1u64 << 33) {
+            assert_eq!(m.find(big, 0, &[0.5, 0.5]), None);
+            assert_eq!(m.find(big + 1, 0, &[1.0 / 5000.0, 1.0 - 1.0 / 5000.0]), None, "not turn 1's entry");
+            assert!(m.insert(0, big, &[0.5, 0.5], &[0.0, 0.0]).is_err());
+        }
     }
 
     proptest::proptest! {

@@ -218,7 +218,8 @@ impl ExactSolver {
     /// memo and the shared memo are not on this budget but on budgets of their own, each
     /// with the game's memory limit (past them the second worker stops, or the shared memo
     /// takes no more): the two workers' memos split the serial solve's entries between
-    /// them, so in practice the whole takes 1.0–1.3× the serial centre solve's peak memory.
+    /// them, so in practice the whole takes 1.0–1.5× the serial centre solve's peak memory
+    /// (at seed ChefWorld's horizon 10, 104–109 MB against 71 MB).
     ///
     /// **Under [`MemoBelief::First`]** (the default) a value depends on which path reached
     /// its key first, so the serial order must stay in charge: a helper thread solves
