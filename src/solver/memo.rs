@@ -56,7 +56,7 @@ pub(crate) struct ValueMemo {
     by_turn: Vec<usize>,
     /// The key of the last lookup, laid out as in `keys`.
     scratch: Vec<i64>,
-    /// The bits of the hash the map uses (all of them; the tests keep two, to force
+    /// The bits of the hash the index uses (all of them; the tests keep two, to force
     /// collisions).
     mask: u64,
     /// Another memo whose entries this one lacks count as its own ([`ValueMemo::attach`]).
@@ -212,13 +212,15 @@ impl ValueMemo {
     pub(crate) fn insert(&mut self, turn: usize, state: usize, b: &[f64], value: &[f64]) -> Result<usize> {
         let e = self.len_here();
         let Ok(id) = u32::try_from(e) else { return Err(full(e)) };
-        if id == END || pack(turn, state).is_none() {
+        if id == END {
             return Err(full(e));
         }
+        // The scratch key first (a turn or state past 32 bits fails here); growing the
+        // index leaves it as it is.
+        let hash = self.hash(turn, state, b).ok_or_else(|| full(e))?;
         if 2 * (e + 1) > self.slots.len() {
             self.grow();
         }
-        let hash = self.hash(turn, state, b).ok_or_else(|| full(e))?;
         self.put(hash, id);
         self.keys.extend_from_slice(&self.scratch);
         self.beliefs.extend_from_slice(b);
