@@ -66,24 +66,11 @@ fn horizons(c: &mut Criterion) {
         let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h).unwrap()).unwrap();
         let s = ExactSolver::new(human.clone());
         g.bench_function(format!("horizon {h}"), |b| b.iter(|| s.solve(black_box(&game)).unwrap().expected_value()));
-        // Under the centre memo rule, serially and (with `--features rayon`) with its
-        // second worker.
+        // Under the centre memo rule.
         let centre = ExactSolver::new(human.clone()).with_memo_belief(MemoBelief::Centre);
         g.bench_function(format!("horizon {h}, centre"), |b| {
             b.iter(|| centre.solve(black_box(&game)).unwrap().expected_value())
         });
-        // With `--features rayon`: the same solves in parallel (with_parallel): the default
-        // rule's beside its helper thread, the centre rule's with two workers.
-        if cfg!(feature = "rayon") {
-            let s = ExactSolver::new(human.clone()).with_parallel(true);
-            g.bench_function(format!("horizon {h}, helper thread"), |b| {
-                b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
-            });
-            let s = centre.clone().with_parallel(true);
-            g.bench_function(format!("horizon {h}, centre, two workers"), |b| {
-                b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
-            });
-        }
     }
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6).unwrap()).unwrap();
     let s = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All);

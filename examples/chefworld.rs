@@ -25,8 +25,6 @@
 //!   --horizon none               pbvi, grid or pomcp with --discount < 1: no horizon
 //!   --memory-limit BYTES         the memory budget (default 4 GiB, `cirl::limits`)
 //!   --work-limit STEPS           the work budget (default 10^8 steps)
-//!   --parallel                   tree: solve beside a second thread (`ExactSolver::
-//!                                with_parallel`; needs `--features rayon`, the same numbers)
 //!   --memo-belief first|centre   tree: the belief a memo entry's value is computed at
 //!                                (`MemoBelief`; default first)
 //! ```
@@ -93,7 +91,6 @@ struct Args {
     prior: Option<Vec<f64>>,
     discount: f64,
     limits: Limits,
-    parallel: bool,
     memo_belief: MemoBelief,
 }
 
@@ -154,9 +151,6 @@ struct Flags {
     /// The work budget in steps (default 10^8).
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     work_limit: Option<u64>,
-    /// tree: solve beside a second thread (with `--features rayon`; the same numbers).
-    #[arg(long)]
-    parallel: bool,
     /// tree: the belief a memo entry's value is computed at (default first).
     #[arg(long, value_enum)]
     memo_belief: Option<MemoFlag>,
@@ -269,7 +263,6 @@ fn parse_args(f: Flags) -> std::result::Result<Args, String> {
         prior: f.prior.map(|p| p.0),
         discount: f.discount,
         limits,
-        parallel: f.parallel,
         memo_belief: match f.memo_belief {
             None | Some(MemoFlag::First) => MemoBelief::First,
             Some(MemoFlag::Centre) => MemoBelief::Centre,
@@ -300,9 +293,6 @@ fn parse_args(f: Flags) -> std::result::Result<Args, String> {
     }
     if f.memo_belief.is_some() && a.solver != SolverKind::Tree {
         return Err("--memo-belief applies to --solver tree only".to_string());
-    }
-    if a.parallel && a.solver != SolverKind::Tree {
-        return Err("--parallel applies to --solver tree only".to_string());
     }
     if a.resolution.is_some() && !matches!(a.solver, SolverKind::Pbvi | SolverKind::Grid) {
         return Err("--resolution applies to --solver pbvi and grid only".to_string());
@@ -349,10 +339,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
     };
     Ok(match args.solver {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(human)
-                .with_parallel(args.parallel)
-                .with_memo_belief(args.memo_belief)
-                .solve_tables(tables)?;
+            let sol = ExactSolver::new(human).with_memo_belief(args.memo_belief).solve_tables(tables)?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),

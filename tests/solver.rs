@@ -244,3 +244,27 @@ fn the_policy_of_a_tree_solution_answers_from_its_nodes() {
     assert!(matches!(sol.decide(2, t.initial_state(), t.prior()), Err(cirl::Error::OutsideStateSpace { .. })));
     assert!(sol.node(cirl::game::NodeId::new(10_000)).is_err());
 }
+
+/// The two memo rules compute each entry's value at beliefs within the memo's rounding of
+/// each other, so their root values agree to 1e-9 (on every human model and selection).
+#[test]
+fn the_two_memo_rules_agree_to_1e_9() {
+    use cirl::solver::MemoBelief;
+    let close = |game: &Arc<Tables>, h: &HumanModel| {
+        let first = ExactSolver::new(h.clone()).solve_tables(game).unwrap();
+        let centre = ExactSolver::new(h.clone()).with_memo_belief(MemoBelief::Centre).solve_tables(game).unwrap();
+        for (a, b) in first.values().iter().zip(centre.values().iter()) {
+            assert!((a - b).abs() <= 1e-9, "{h:?}: first {a}, centre {b}");
+        }
+    };
+    for horizon in 4..=7 {
+        close(&tables(&ChefWorld::paper().with_horizon(horizon).unwrap()), &human(HumanKind::Pedagogic, 5.0));
+    }
+    let seed6 = tables(&ChefWorld::paper().with_horizon(6).unwrap());
+    for (h, _) in humans() {
+        close(&seed6, &h);
+    }
+    let recipes = vec![vec![0, 2, 1], vec![1, 0, 2], vec![2, 1, 1], vec![2, 0, 2]];
+    let counts = tables(&CountChefWorld::new(3, 2, recipes, 5).unwrap());
+    close(&counts, &human(HumanKind::Pedagogic, 5.0));
+}

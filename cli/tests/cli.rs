@@ -88,17 +88,6 @@ fn solve_prints_the_papers_cell() {
     let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("std_error"));
-    // --parallel: the helper thread gives the serial solve's numbers, printed alike.
-    let game = "chefworld:seed?recipes=soup,salad&horizon=6";
-    let serial = cirl(&["solve", game, "--json", "--quiet"]);
-    let helped = cirl(&["solve", game, "--json", "--quiet", "--parallel"]);
-    assert!(helped.status.success(), "{}", stderr(&helped));
-    assert_eq!(stdout(&helped), stdout(&serial));
-    // --memo-belief centre: two workers give the serial centre solve's numbers.
-    let serial = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre"]);
-    let parallel = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre", "--parallel"]);
-    assert!(parallel.status.success(), "{}", stderr(&parallel));
-    assert_eq!(stdout(&parallel), stdout(&serial));
 }
 
 #[test]
@@ -152,7 +141,6 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
         vec!["solve", "table1", "--beta", "0"],
         vec!["solve", "table1", "--beta=fast"],
         vec!["solve", "table1", "--solver", "magic"],
-        vec!["solve", "table1", "--solver", "grid", "--parallel"],
         vec!["solve", "table1", "--solver", "grid", "--memo-belief", "centre"],
         vec!["solve", "table1", "--memo-belief", "middle"],
         vec!["solve", "table1", "--human", "stubborn"],

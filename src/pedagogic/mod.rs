@@ -562,42 +562,6 @@ impl Pool {
     }
 }
 
-/// Calls `f` with the policy of each of a stage's first evaluations of `Q`, in the order a
-/// [`StageRun`] runs them: π_lit for the literal model (`literal_model`), or each start's
-/// ([`StageRun::resume`]), the numbers of [`start_policy`] in vectors from `pool`. They
-/// depend on no value, so the beliefs those evaluations reach are known before the stage
-/// runs (the exact solver's helper thread solves them ahead).
-///
-/// # Errors
-/// As [`StageRun::resume`]'s starts.
-#[cfg(feature = "rayon")]
-pub(crate) fn for_each_start(
-    backup: &Backup,
-    stage: &Stage<'_>,
-    literal_model: bool,
-    pool: &mut Pool,
-    mut f: impl FnMut(&[f64]),
-) -> Result<()> {
-    let literal = || stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None });
-    if literal_model {
-        f(literal()?);
-        return Ok(());
-    }
-    let mut i = 0;
-    while let Some(start) = backup.start(i, stage)? {
-        match start {
-            Start::Literal => f(literal()?),
-            _ => {
-                let policy = start_policy_in(pool, start, stage, &backup.enumeration)?;
-                f(&policy);
-                pool.give(policy);
-            }
-        }
-        i += 1;
-    }
-    Ok(())
-}
-
 /// The fixed point of one stage in progress, resumable at every call of its
 /// continuation: the same iterations as a direct solve, in the same order, so the result
 /// is bit for bit the same. The exact solver keeps one per pending node on an explicit
@@ -610,9 +574,6 @@ pub(crate) struct StageRun {
     /// The index of the next start ([`Backup::start`]).
     next: usize,
     iter: Option<Iteration>,
-    /// Whether the payoff-dominant selection runs its uniform start first
-    /// ([`StageRun::reversed`]).
-    reverse: bool,
 }
 
 /// One start's iteration `π ← rule(Q(π))` in progress.
@@ -738,33 +699,7 @@ impl Iteration {
 
 impl StageRun {
     pub(crate) fn new(mode: Mode) -> Self {
-        Self { mode, best: None, next: 0, iter: None, reverse: false }
-    }
-
-    /// The same run with the payoff-dominant selection's two starts in the other order: the
-    /// uniform start's fixed point first, then the literal start's. The two runs do not
-    /// depend on each other, and the selection between them is made as in order
-    /// ([`payoff_dominant`]), so the fixed point and its counts are the same bit for bit;
-    /// only the order in which the continuation is asked for values changes (the exact
-    /// solver's second worker under
-    /// [`MemoBelief::Centre`](crate::solver::MemoBelief::Centre)). Other selections run in
-    /// order.
-    pub(crate) fn reversed(mut self, reverse: bool) -> Self {
-        self.reverse = reverse;
-        self
-    }
-
-    /// The start to run next ([`Backup::start`] of `next`), or in reverse, for the
-    /// payoff-dominant selection of two starts, the uniform one (1) before the literal one
-    /// (0).
-    fn next_start(&self, backup: &Backup, stage: &Stage<'_>) -> Result<Option<Start>> {
-        if self.reverse && self.next < 2 && backup.selection == Selection::PayoffDominant {
-            let uniform = backup.start(1, stage)?;
-            if uniform.is_some() {
-                return if self.next == 0 { Ok(uniform) } else { backup.start(0, stage) };
-            }
-        }
-        backup.start(self.next, stage)
+        Self { mode, best: None, next: 0, iter: None }
     }
 
     /// Runs on until the stage's fixed point is selected (`Some`) or the continuation is
@@ -797,7 +732,7 @@ impl StageRun {
                 let (policy, start) = match &self.mode {
                     Mode::Evaluate(pi) => (pool.copy(pi), Start::Literal),
                     Mode::Select => {
-                        let Some(start) = self.next_start(backup, stage)? else {
+                        let Some(start) = backup.start(self.next, stage)? else {
                             return self.best.take().map(Some).ok_or_else(stalled);
                         };
                         (start_policy_in(pool, start, stage, &backup.enumeration)?, start)
@@ -826,12 +761,8 @@ impl StageRun {
             self.best = Some(match self.best.take() {
                 None => fp,
                 Some(best) => {
-                    let (kept, lost) = match (best.start, fp.start) {
-                        (_, Start::Uniform) => payoff_dominant(best, fp),
-                        // The starts in reverse (StageRun::reversed): the same choice.
-                        (Start::Uniform, Start::Literal) => payoff_dominant(fp, best),
-                        _ => enumerated(best, fp),
-                    };
+                    let (kept, lost) =
+                        if fp.start == Start::Uniform { payoff_dominant(best, fp) } else { enumerated(best, fp) };
                     pool.give_fixed_point(lost);
                     kept
                 }
@@ -1107,81 +1038,6 @@ mod tests {
             let p_blue_blue = 1.0 / (1.0 + (-5.0f64).exp());
             assert!((fp.policy[(0, 0)] - p_blue_blue).abs() < 1e-11, "damping {damping}: {:?}", fp.policy);
         }
-    }
-
-    /// `StageRun::reversed` runs the payoff-dominant selection's uniform start first and
-    /// selects the same fixed point, with the same counts, bit for bit, whichever start
-    /// wins; the other selections run as in order. Random stages of 3 human actions and 2
-    /// objectives, a continuation that is a smooth function of the posterior and is pending
-    /// on every other call (as the exact solver's is while a value is missing).
-    #[test]
-    fn reversed_starts_select_the_same_fixed_point() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut draw = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        // The continuation, and the posteriors it was asked for, in order.
-        let run = |b: &Backup, stage: &Stage<'_>, reverse: bool, w: &[f64; 3]| {
-            let (mut calls, mut asked) = (0usize, Vec::new());
-            let mut cont = |h: HumanActionId, post: &[f64], out: &mut [f64]| {
-                calls += 1;
-                if calls % 2 == 1 {
-                    return Ok(false);
-                }
-                asked.push(post[0].to_bits());
-                for (th, o) in out.iter_mut().enumerate() {
-                    *o = (w[0] * post[0] + w[1] * th as f64 + w[2] * h.index() as f64).sin();
-                }
-                Ok(true)
-            };
-            let mut run = StageRun::new(Mode::Select).reversed(reverse);
-            let mut pool = Pool::default();
-            let fp = loop {
-                if let Some(fp) = run.resume(b, stage, &[], &mut pool, &mut cont).unwrap() {
-                    break fp;
-                }
-            };
-            (format!("{fp:?}"), fp.start, asked)
-        };
-        let (mut uniform_won, mut literal_won) = (0, 0);
-        for selection in
-            [Selection::PayoffDominant, Selection::LiteralStart, Selection::UniformStart, Selection::Enumerated]
-        {
-            let human = HumanModel::pedagogic(Boltzmann::new(4.0).unwrap()).with_selection(selection).unwrap();
-            let b = backup(human);
-            for _ in 0..60 {
-                let reward: Vec<f64> = (0..6).map(|_| draw() - 0.5).collect();
-                let lit: Vec<f64> = (0..2)
-                    .flat_map(|_| {
-                        let col = [draw() + 0.01, draw() + 0.01, draw() + 0.01];
-                        let z: f64 = col.iter().sum();
-                        col.map(|p| p / z)
-                    })
-                    .collect();
-                let p = 0.05 + 0.9 * draw();
-                let belief = [p, 1.0 - p];
-                let w = [6.0 * draw(), draw(), draw()];
-                let stage = Stage { state: StateId::new(0), belief: &belief, reward: &reward, literal: Some(&lit) };
-                let (forward, start, asked_forward) = run(&b, &stage, false, &w);
-                let (reversed, _, asked_reversed) = run(&b, &stage, true, &w);
-                assert_eq!(forward, reversed, "{selection:?}");
-                if selection == Selection::PayoffDominant {
-                    // The uniform start's posteriors were asked for first.
-                    assert_ne!(asked_forward[0], asked_reversed[0]);
-                    assert_eq!(asked_forward.len(), asked_reversed.len());
-                    match start {
-                        Start::Uniform => uniform_won += 1,
-                        _ => literal_won += 1,
-                    }
-                } else {
-                    assert_eq!(asked_forward, asked_reversed, "{selection:?} runs in order");
-                }
-            }
-        }
-        assert!(uniform_won > 0 && literal_won > 0, "both starts won somewhere: {uniform_won}, {literal_won}");
     }
 
     /// A pool's vectors hold what was asked for whatever they held before, it keeps only

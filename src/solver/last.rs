@@ -130,19 +130,6 @@ impl LastTurn {
         Ok(&st.flat[best * nt..(best + 1) * nt])
     }
 
-    /// Runs the stages of `p.s` at turn `p.t` if they are not yet, as a read of the state
-    /// would (their `Q` evaluations go to `work`).
-    #[cfg(feature = "rayon")]
-    pub(crate) fn touch(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<()> {
-        self.stages(p, work).map(|_| ())
-    }
-
-    /// The states whose stages have run.
-    #[cfg(feature = "rayon")]
-    pub(crate) fn touched(&self) -> Vec<usize> {
-        self.states.iter().enumerate().filter_map(|(s, st)| st.as_ref().map(|_| s)).collect()
-    }
-
     /// The full backup at `(p.t, p.s, p.b)`: the same robot action, robot values, fixed
     /// point and counts as [`super::node_backup`] there.
     pub(crate) fn backup(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<NodeBackup> {

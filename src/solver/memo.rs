@@ -40,10 +40,7 @@ const MIN_SLOTS: usize = 16;
 /// entry or per lookup. An open-addressed index of 8-byte slots, at most half full,
 /// holds per entry the high half of its key's 64-bit hash and its number; a lookup probes
 /// from the slot the hash's low bits name, compares the high halves, and the key itself
-/// where they agree, so collisions are resolved exactly. (It replaced a hash map from the
-/// hash to a chain of entries: the same lookups touch fewer cache lines, and at seed
-/// ChefWorld's horizon 10 the size of that map alone moved the solve's time by about 12 %;
-/// `docs/performance.md`.)
+/// where they agree, so collisions are resolved exactly.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ValueMemo {
     nt: usize,
@@ -59,12 +56,6 @@ pub(crate) struct ValueMemo {
     /// The bits of the hash the index uses (all of them; the tests keep two, to force
     /// collisions).
     mask: u64,
-    /// Another memo whose entries this one lacks count as its own ([`ValueMemo::attach`]).
-    #[cfg(feature = "rayon")]
-    spare: Option<Box<ValueMemo>>,
-    /// The entries of `spare` this memo lacks and has not copied yet.
-    #[cfg(feature = "rayon")]
-    spare_left: usize,
 }
 
 impl ValueMemo {
@@ -110,7 +101,7 @@ impl ValueMemo {
     fn grow(&mut self) {
         let len = (2 * self.slots.len()).max(MIN_SLOTS);
         self.slots = vec![EMPTY; len];
-        for e in 0..self.len_here() {
+        for e in 0..self.len() {
             let hash = hash_key(self.key(e)) & self.mask;
             self.put(hash, e as u32);
         }
@@ -126,19 +117,8 @@ impl ValueMemo {
         self.slots[i] = (hash >> 32 << 32) | u64::from(e);
     }
 
-    /// The entry for `(turn, state, b)`, if solved (copied in from the attached memo if
-    /// only that has it).
+    /// The entry for `(turn, state, b)`, if solved.
     pub(crate) fn find(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
-        let found = self.find_here(turn, state, b);
-        #[cfg(feature = "rayon")]
-        if found.is_none() && self.spare.is_some() {
-            return self.copy_spare(turn, state, b);
-        }
-        found
-    }
-
-    /// The entry for `(turn, state, b)` in this memo's own arrays.
-    fn find_here(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
         if self.slots.is_empty() {
             return None;
         }
@@ -158,59 +138,13 @@ impl ValueMemo {
         }
     }
 
-    /// The entries of `other` this memo lacks.
-    #[cfg(feature = "rayon")]
-    pub(crate) fn lacks(&mut self, other: &ValueMemo) -> Vec<usize> {
-        (0..other.len())
-            .filter(|&e| {
-                let (t, s) = other.place(e);
-                self.find(t, s, other.belief(e)).is_none()
-            })
-            .collect()
-    }
-
-    /// Makes the entries `lacking` of `spare` (those this memo lacks,
-    /// [`lacks`](Self::lacks)) count as this memo's, without copying them: [`len`](Self::len)
-    /// and [`by_turn`](Self::by_turn) count them, and [`find`](Self::find) copies one in
-    /// when it is first asked for. (The parallel exact solve joins its second worker's memo
-    /// so, in a few hundredths of the time a copy of every entry takes.)
-    #[cfg(feature = "rayon")]
-    pub(crate) fn attach(&mut self, spare: ValueMemo, lacking: &[usize]) {
-        debug_assert!(self.spare.is_none(), "one memo attached at most");
-        for &e in lacking {
-            let (t, _) = spare.place(e);
-            if self.by_turn.len() <= t {
-                self.by_turn.resize(t + 1, 0);
-            }
-            self.by_turn[t] += 1;
-        }
-        self.spare_left += lacking.len();
-        self.spare = Some(Box::new(spare));
-    }
-
-    /// Copies the entry of `(turn, state, b)` in from the attached memo, if it has one
-    /// (counted already, by [`attach`](Self::attach)).
-    #[cfg(feature = "rayon")]
-    fn copy_spare(&mut self, turn: usize, state: usize, b: &[f64]) -> Option<usize> {
-        let mut spare = self.spare.take()?;
-        let copied = spare
-            .find_here(turn, state, b)
-            .and_then(|e| self.insert(turn, state, spare.belief(e), spare.value(e)).ok());
-        if copied.is_some() {
-            self.by_turn[turn] -= 1;
-            self.spare_left -= 1;
-        }
-        self.spare = Some(spare);
-        copied
-    }
-
     /// Stores the value of `(turn, state, b)` (not yet in the memo) and returns its entry.
     ///
     /// # Errors
     /// [`Error::BudgetExceeded`] past 2^32 − 1 entries (the memory budget stops a solve
     /// long before).
     pub(crate) fn insert(&mut self, turn: usize, state: usize, b: &[f64], value: &[f64]) -> Result<usize> {
-        let e = self.len_here();
+        let e = self.len();
         let Ok(id) = u32::try_from(e) else { return Err(full(e)) };
         if id == END {
             return Err(full(e));
@@ -232,25 +166,8 @@ impl ValueMemo {
         Ok(e)
     }
 
-    /// Replaces an entry's first belief and value (the exact solver's helper thread takes
-    /// the serial solve's where its own differ).
-    #[cfg(feature = "rayon")]
-    pub(crate) fn overwrite(&mut self, e: usize, b: &[f64], value: &[f64]) {
-        let nt = self.nt;
-        self.beliefs[e * nt..(e + 1) * nt].copy_from_slice(b);
-        self.values[e * nt..(e + 1) * nt].copy_from_slice(value);
-    }
-
-    /// Entries stored (with those of an attached memo this one lacks).
+    /// Entries stored.
     pub(crate) fn len(&self) -> usize {
-        #[cfg(feature = "rayon")]
-        return self.len_here() + self.spare_left;
-        #[cfg(not(feature = "rayon"))]
-        self.len_here()
-    }
-
-    /// Entries in this memo's own arrays.
-    fn len_here(&self) -> usize {
         self.keys.len() / (self.nt + 1)
     }
 
@@ -366,28 +283,6 @@ mod tests {
         assert_eq!(m.find(1, 3, &[0.3, 0.7]), None);
         assert_eq!((m.value(e), m.belief(e), m.place(e)), (&[1.0, 2.0][..], &[0.3, 0.7][..], (1, 2)));
         assert_eq!((m.len(), m.by_turn()), (2, &[1, 1][..]));
-    }
-
-    #[cfg(feature = "rayon")]
-    #[test]
-    fn an_attached_memo_counts_what_this_one_lacks_and_copies_it_in_when_asked() {
-        let mut m = ValueMemo::new(2);
-        m.insert(1, 0, &[0.3, 0.7], &[1.0, 2.0]).unwrap();
-        let mut other = ValueMemo::new(2);
-        other.insert(1, 0, &[0.3 + 1e-12, 0.7 - 1e-12], &[9.0, 9.0]).unwrap();
-        other.insert(2, 5, &[0.6, 0.4], &[3.0, 4.0]).unwrap();
-        let lacking = m.lacks(&other);
-        assert_eq!(lacking, vec![1]);
-        m.attach(other, &lacking);
-        assert_eq!((m.len(), m.by_turn()), (2, &[0, 1, 1][..]));
-        // The entry both had keeps this memo's value; the other's is copied in once.
-        let e = m.find(1, 0, &[0.3, 0.7]).unwrap();
-        assert_eq!(m.value(e), &[1.0, 2.0]);
-        let f = m.find(2, 5, &[0.6 + 1e-12, 0.4 - 1e-12]).unwrap();
-        assert_eq!((m.value(f), m.belief(f), m.place(f)), (&[3.0, 4.0][..], &[0.6, 0.4][..], (2, 5)));
-        assert_eq!(m.find(2, 5, &[0.6, 0.4]), Some(f));
-        assert_eq!((m.len(), m.by_turn()), (2, &[0, 1, 1][..]));
-        assert_eq!(m.find(2, 5, &[0.5, 0.5]), None);
     }
 
     /// The centre of `b`'s cell, if it has one.

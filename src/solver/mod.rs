@@ -385,44 +385,15 @@ pub(crate) struct NodeRun {
     done: usize,
     counts: (usize, usize, usize),
     current: Option<StageRun>,
-    /// Whether the robot actions run in reverse ([`reversed`](Self::reversed)).
-    reverse: bool,
 }
 
 impl NodeRun {
     pub(crate) fn new(nr: usize) -> Self {
         let fixed_points = std::iter::repeat_with(|| None).take(nr).collect();
-        Self { nr, fixed_points, done: 0, counts: (0, 0, 0), current: None, reverse: false }
+        Self { nr, fixed_points, done: 0, counts: (0, 0, 0), current: None }
     }
 
-    /// The same backup with the robot actions run last first (those whose stage is an
-    /// earlier one's still after it), and in each stage the payoff-dominant selection's
-    /// uniform start before its literal one ([`StageRun::reversed`]). Each robot action's
-    /// fixed point does not depend on the others', nor one start's run on the other's, so
-    /// the backup is the same bit for bit; only the order in which it asks the continuation
-    /// for values changes (the exact solver's second worker, [`MemoBelief::Centre`]).
-    /// Errors of strict options may come in another order.
-    pub(crate) fn reversed(mut self, reverse: bool) -> Self {
-        self.reverse = reverse;
-        self
-    }
-
-    /// The robot action run `i`-th: `i`, or in reverse the representatives of their
-    /// stages from the last, then the others in order.
-    fn robot_action(&self, p: &Point<'_>, i: usize) -> usize {
-        if !self.reverse {
-            return i;
-        }
-        let own = |r: &usize| p.tables.same_stage(p.s, *r) >= *r;
-        let reps = (0..self.nr).filter(own).count();
-        if i < reps {
-            (0..self.nr).rev().filter(own).nth(i).unwrap_or(i)
-        } else {
-            (0..self.nr).filter(|r| !own(r)).nth(i - reps).unwrap_or(i)
-        }
-    }
-
-    /// Backs up every robot action (in order, or in reverse: [`reversed`](Self::reversed));
+    /// Backs up every robot action in order;
     /// `None` while the continuation is pending.
     /// A robot action whose stage is an earlier one's ([`Tables::same_stage`]) takes that
     /// one's fixed point instead of running it again: the continuations of the exact and
@@ -438,7 +409,7 @@ impl NodeRun {
     ) -> Result<Option<NodeBackup>> {
         let (t, s) = (p.t, p.s);
         while self.done < self.nr {
-            let r = self.robot_action(p, self.done);
+            let r = self.done;
             let stage = p.stage(r, p.b);
             // The same stage as an earlier robot action's: the same runs, on the same
             // posteriors and the same values, would give the same fixed point.
@@ -448,7 +419,7 @@ impl NodeRun {
                 None => {
                     let run = match &mut self.current {
                         Some(run) => run,
-                        None => self.current.insert(StageRun::new(p.mode(&stage)?).reversed(self.reverse)),
+                        None => self.current.insert(StageRun::new(p.mode(&stage)?)),
                     };
                     let mut cont = |h: crate::game::HumanActionId, post: &[f64], out: &mut [f64]| {
                         continuation(r, h.index(), post, out)

@@ -1,13 +1,7 @@
 //! The exact finite-horizon solver: backward induction over reachable beliefs.
 //!
-//! `parallel` is the parallel solve under [`MemoBelief::First`] (a helper thread that solves
-//! ahead), `shared` the one under [`MemoBelief::Centre`] (two workers, one memo), and
-//! `solution` what a solve returns.
+//! `solution` is what a solve returns.
 
-#[cfg(feature = "rayon")]
-mod parallel;
-#[cfg(feature = "rayon")]
-mod shared;
 mod solution;
 
 pub use solution::{Child, Node, Stats, TreeSolution};
@@ -148,8 +142,7 @@ pub enum NodeStorage {
 pub enum MemoBelief {
     /// The first belief that reached the key in the solve's depth-first order (the rule of
     /// 0.1 and the default). The value of a key then depends on which path reached it
-    /// first, so a parallel solve must keep the serial order
-    /// ([`ExactSolver::with_parallel`]).
+    /// first.
     #[default]
     First,
     /// The centre of the key's cell: the rounded entries `k_i`, each moved by an equal share
@@ -157,8 +150,7 @@ pub enum MemoBelief {
     /// to every entry when the rounding lost units, to the positive entries only when it
     /// gained some, so that none is negative). Each share is under half a unit, so the centre
     /// rounds to the same key. The value of a key is then a function of the key alone, not of
-    /// the order in which the solve reaches it, and the parallel solve splits the work
-    /// between two threads with the serial values bit for bit.
+    /// the order in which the solve reaches it.
     Centre,
 }
 
@@ -168,9 +160,7 @@ impl ExactSolver {
     /// first such `b` the solve reached, or at the key's cell centre (the formula is on
     /// [`MemoBelief::Centre`]). The values of the two differ by less than the rounding
     /// moves them (1e-9 on every test game), and the solves store somewhat different
-    /// entries ([`Stats::memo_nodes_by_turn`]). Under [`MemoBelief::Centre`],
-    /// [`with_parallel`](Self::with_parallel) splits the solve between two workers. The
-    /// setting has no errors of its own; the solve's are those of
+    /// entries ([`Stats::memo_nodes_by_turn`]). The setting has no errors of its own; the solve's are those of
     /// [`solve`](crate::solver::Solver::solve).
     pub fn with_memo_belief(mut self, rule: MemoBelief) -> Self {
         self.memo_belief = rule;
@@ -194,71 +184,6 @@ impl ExactSolver {
     pub fn storage(&self) -> NodeStorage {
         self.storage
     }
-
-    /// Whether the solve may use a second core (default `false`). It takes the `rayon`
-    /// feature, more than one thread in rayon's pool, a solve that does not run on one of
-    /// them, a horizon of 4 or more and [`NodeStorage::Reachable`]; otherwise the solve is
-    /// serial. Either way, values, selected equilibria, nodes and [`Stats`] are the serial
-    /// solve's (of the same [`MemoBelief`]) bit for bit.
-    ///
-    /// **Under [`MemoBelief::Centre`]** an entry's value depends on its key alone, so two
-    /// workers split the tree: the calling thread solves depth first as the serial solve
-    /// does, a second thread does the same with every node's robot actions (and the
-    /// payoff-dominant selection's two starts) in reverse, and
-    /// both publish the entries of turns before `H − 3` in a shared memo and read the
-    /// other's there. When the calling thread ends, the entries the second solved join its
-    /// memo with their counts. Seed ChefWorld at horizon 10, β = 5, on the 2-core machine
-    /// of `docs/performance.md` (medians of alternated whole-process runs): 1.72–1.85×
-    /// faster in wall time than the serial centre solve and 1.58–1.69× than the serial
-    /// default ([`MemoBelief::First`]) one, for about 1.1× the CPU time of the serial centre
-    /// solve. Each worker counts its own entries on
-    /// the work and memory budgets, and the joined entries count when they join, so a
-    /// solve the serial one fits in fits, and one it does not fit in fails
-    /// ([`Error::BudgetExceeded`], perhaps counted at another point). The second worker's
-    /// memo and the shared memo are not on this budget but on budgets of their own, each
-    /// with the game's memory limit (past them the second worker stops, or the shared memo
-    /// takes no more): the two workers' memos split the serial solve's entries between
-    /// them, so in practice the whole takes 1.0–1.5× the serial centre solve's peak memory
-    /// (at seed ChefWorld's horizon 10, 104–109 MB against 71 MB).
-    ///
-    /// **Under [`MemoBelief::First`]** (the default) a value depends on which path reached
-    /// its key first, so the serial order must stay in charge: a helper thread solves
-    /// ahead the nodes of turn `H − 3` the solve will reach soon (those the first
-    /// evaluation of `Q` at the nodes above reads, which depend on no value) and the
-    /// beliefs of turn `H − 2` below them. The solve itself stays serial, on the calling
-    /// thread: it takes a helper's solution only where its memo confirms, bit for bit,
-    /// every entry the solution read, and it then stores what solving the node itself
-    /// would have stored, with the same counts. On the 2-core machine it does not pay for
-    /// its cost on seed ChefWorld: 0.92× at horizon 10, 0.99× at horizon 12 (before
-    /// repeated stages were computed once, 1.15×). On a game with fewer repeated actions it
-    /// still helps: count ChefWorld (the authors' recipes, cap 2, γ = 0.95) at horizon 7 is
-    /// 1.2–1.26× faster. The helper's memo and tables count on budgets of their own with
-    /// the game's memory limit; past them the helper stops and the solve goes on alone.
-    ///
-    /// Without the feature this setting has no effect.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::MemoBelief;
-    /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6)?)?;
-    /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
-    /// let solver = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre);
-    /// let serial = solver.solve(&game)?;
-    /// let parallel = solver.with_parallel(true).solve(&game)?;
-    /// assert_eq!(parallel.values(), serial.values());
-    /// assert_eq!(parallel.stats(), serial.stats());
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn with_parallel(mut self, parallel: bool) -> Self {
-        self.parallel = parallel;
-        self
-    }
-
-    /// Whether the solve may use a second core ([`with_parallel`](Self::with_parallel)).
-    pub fn parallel(&self) -> bool {
-        self.parallel
-    }
 }
 
 impl Solver for ExactSolver {
@@ -281,7 +206,7 @@ impl ExactSolver {
         let literal = super::literal_for(tables, &self.human)?;
         let backup = Backup::new(&self.human, tables.discount())?;
         let env = Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon };
-        let mut ctx = Ctx::new(env, self.storage == NodeStorage::All, self.parallel, observer);
+        let mut ctx = Ctx::new(env, self.storage == NodeStorage::All, observer);
         ctx.centre = self.memo_belief == MemoBelief::Centre;
         f(&mut ctx)
     }
@@ -362,7 +287,7 @@ impl Ctx<'_> {
             (Vec::new(), Memo::default(), None)
         } else {
             let b0 = tables.prior().as_slice();
-            ctx.solve_root(s0.index(), b0, keep_all)?;
+            ctx.solve_values(0, s0.index(), b0)?;
             let (nodes, memo) = ctx.build(s0.index(), b0, keep_all)?;
             (nodes, memo, Some(NodeId::new(0)))
         };
@@ -401,21 +326,6 @@ impl Ctx<'_> {
                     let mut missing = None;
                     let Self { values, last, seen_last, work, .. } = &mut *self;
                     let key = (t, s, r, h.index());
-                    #[cfg(feature = "rayon")]
-                    let done = continuation(
-                        &env,
-                        values,
-                        last,
-                        seen_last,
-                        work,
-                        &mut missing,
-                        &mut None,
-                        &mut None,
-                        key,
-                        post,
-                        out,
-                    )?;
-                    #[cfg(not(feature = "rayon"))]
                     let done = continuation(&env, values, last, seen_last, work, &mut missing, key, post, out)?;
                     if done {
                         return Ok(());
@@ -453,7 +363,7 @@ impl<'a> Env<'a> {
 
 impl<'a> Ctx<'a> {
     /// A fresh context: an empty memo, no last-turn stage run yet.
-    fn new(env: Env<'a>, keep_all: bool, parallel: bool, observer: &'a mut dyn Observer) -> Self {
+    fn new(env: Env<'a>, keep_all: bool, observer: &'a mut dyn Observer) -> Self {
         let tables = env.tables;
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
         let limits = tables.limits();
@@ -462,15 +372,6 @@ impl<'a> Ctx<'a> {
             values: ValueMemo::new(nt),
             last: LastTurn::new(ns),
             seen_last: keep_all.then(|| ValueMemo::new(nt)),
-            #[cfg(feature = "rayon")]
-            helper: None,
-            #[cfg(feature = "rayon")]
-            journal: None,
-            #[cfg(feature = "rayon")]
-            helped: (0, 0, 0),
-            #[cfg(feature = "rayon")]
-            joined: 0,
-            parallel,
             stats: Stats::default(),
             memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
             work: limits.work_meter("evaluations of Q(π) (exact solver)"),
@@ -478,8 +379,6 @@ impl<'a> Ctx<'a> {
             start: Instant::now(),
             pool: Pool::default(),
             centre: false,
-            #[cfg(feature = "rayon")]
-            worker: None,
         }
     }
 }
@@ -492,23 +391,6 @@ struct Ctx<'a> {
     last: LastTurn,
     /// Under [`NodeStorage::All`], the last-turn beliefs visited (with their values).
     seen_last: Option<ValueMemo>,
-    /// The link to the helper thread while it runs ([`parallel`]).
-    #[cfg(feature = "rayon")]
-    helper: Option<parallel::Link>,
-    /// The helper's record of its entries and of what its node reads ([`parallel`]).
-    #[cfg(feature = "rayon")]
-    journal: Option<parallel::Journal>,
-    /// What the serial solve took from the helper: beliefs of turn H − 2, solutions of
-    /// nodes of turn H − 3, and solutions the memo refuted.
-    #[cfg(feature = "rayon")]
-    helped: (usize, usize, usize),
-    /// The entries the second worker of the parallel solve under [`MemoBelief::Centre`]
-    /// solved that joined this memo ([`shared`]).
-    #[cfg(feature = "rayon")]
-    joined: usize,
-    /// Whether the solve may run the helper thread.
-    #[cfg_attr(not(feature = "rayon"), allow(dead_code))]
-    parallel: bool,
     stats: Stats,
     memory: Meter,
     work: Meter,
@@ -519,10 +401,6 @@ struct Ctx<'a> {
     /// Whether values are computed at the centre of their memo cell
     /// ([`MemoBelief::Centre`]).
     centre: bool,
-    /// The link to the shared memo of the parallel solve under [`MemoBelief::Centre`]
-    /// ([`shared`]).
-    #[cfg(feature = "rayon")]
-    worker: Option<shared::Worker>,
 }
 
 /// A node `(t, s, b)` whose backup is in progress: it waits for the value of a node of
@@ -534,9 +412,6 @@ struct Frame {
     run: NodeRun,
     /// The bytes of the frame's own work, given back when it is done.
     bytes: u64,
-    /// Whether the helper's solution of this node was looked for (nodes of turn H − 3).
-    #[cfg(feature = "rayon")]
-    looked: bool,
 }
 
 /// A node of the next turn whose value a backup needs and the memo does not have.
@@ -558,8 +433,6 @@ fn continuation(
     seen_last: &mut Option<ValueMemo>,
     work: &mut Meter,
     missing: &mut Option<Missing>,
-    #[cfg(feature = "rayon")] journal: &mut Option<parallel::Journal>,
-    #[cfg(feature = "rayon")] worker: &mut Option<shared::Worker>,
     (t, s, r, h): (usize, usize, usize, usize),
     post: &[f64],
     out: &mut [f64],
@@ -585,33 +458,8 @@ fn continuation(
             v
         } else {
             match values.find(t + 1, sn, post) {
-                Some(e) => {
-                    #[cfg(feature = "rayon")]
-                    if let Some(journal) = journal.as_mut() {
-                        journal.read(e);
-                    }
-                    values.value(e)
-                }
+                Some(e) => values.value(e),
                 None => {
-                    #[cfg(feature = "rayon")]
-                    if let Some(w) = worker.as_mut()
-                        && shared::shared_turn(t + 1, env.horizon)
-                        && let Some(made) = w.shared.get(t + 1, sn, post, &mut w.buf)
-                    {
-                        // Solved by the other worker: the centre's value, as solving it here
-                        // would give.
-                        let nt = post.len();
-                        let e = values.insert(t + 1, sn, &w.buf[..nt], &w.buf[nt..])?;
-                        w.taken.push((sn, made));
-                        if let Some(journal) = journal.as_mut() {
-                            journal.given();
-                        }
-                        let v = values.value(e);
-                        for (o, v) in out.iter_mut().zip(v) {
-                            *o += p * v;
-                        }
-                        continue;
-                    }
                     *missing = Some(Missing { t: t + 1, s: sn, b: post.to_vec() });
                     return Ok(false);
                 }
@@ -665,58 +513,13 @@ impl Ctx<'_> {
         let floats = (tables.nr(s) + 4) * (2 * tables.nh(s) * nt + nt) + 4 * nt;
         let bytes = bytes::<f64>(floats as f64) as u64 + 256;
         self.memory.add(ValueMemo::entry_bytes(nt) + bytes)?;
-        #[cfg(feature = "rayon")]
-        if (t + 4 == self.env.horizon || t + 5 == self.env.horizon)
-            && let Some(link) = self.helper.as_mut()
-            && link.is_serial()
-        {
-            // The helper solves ahead the nodes of turn H − 3 below this node.
-            link.post(s, &b, t + 5 == self.env.horizon);
-        }
-        Ok(Frame {
-            t,
-            s,
-            b,
-            run: NodeRun::new(tables.nr(s)).reversed(self.second_worker()),
-            bytes,
-            #[cfg(feature = "rayon")]
-            looked: false,
-        })
+        Ok(Frame { t, s, b, run: NodeRun::new(tables.nr(s)), bytes })
     }
 
     /// Runs a frame on: `None` once its value is in the memo, or the next-turn belief it
     /// is waiting for.
     fn advance(&mut self, frame: &mut Frame) -> Result<Option<Missing>> {
         let (t, s) = (frame.t, frame.s);
-        // Beside a helper: `Some(true)` in the serial solve, `Some(false)` in the helper.
-        #[cfg(feature = "rayon")]
-        let serial = self.helper.as_ref().map(parallel::Link::is_serial);
-        #[cfg(feature = "rayon")]
-        match serial {
-            Some(false) if self.helper.as_ref().is_some_and(parallel::Link::stale) => {
-                return Err(crate::pedagogic::stalled());
-            }
-            Some(true) => {
-                if t + 2 == self.env.horizon && self.take_solved(t, s, &frame.b)? {
-                    return Ok(None);
-                }
-                if t + 3 == self.env.horizon && !frame.looked {
-                    frame.looked = true;
-                    if self.commit(s, &frame.b)? {
-                        return Ok(None);
-                    }
-                }
-            }
-            _ => {}
-        }
-        #[cfg(feature = "rayon")]
-        if let Some(w) = &self.worker
-            && w.second
-            && w.shared.stopped()
-        {
-            return Err(crate::pedagogic::stalled());
-        }
-        let evaluations = self.last.evaluations;
         let nb = match self.resume(&mut frame.run, t, s, &frame.b)? {
             Ok(nb) => nb,
             Err(missing) => return Ok(Some(missing)),
@@ -728,204 +531,20 @@ impl Ctx<'_> {
             fp.value.iter().chain(nb.robot_values.iter()).copied(),
             || format!("turn {t}, state {s}"),
         )?;
-        let evaluations = self.last.evaluations - evaluations;
-        #[cfg(feature = "rayon")]
-        if serial == Some(false)
-            && t + 2 == self.env.horizon
-            && let Some(link) = &self.helper
-        {
-            // The helper shares its beliefs of turn H − 2 (the serial solve's reach the
-            // helper's memo with its other entries).
-            link.board.leaves.put(s, &frame.b, fp.value.as_slice(), nb.counts, evaluations);
-        }
-        self.store(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations))?;
-        #[cfg(feature = "rayon")]
-        if let Some(w) = &self.worker
-            && shared::shared_turn(t, self.env.horizon)
-        {
-            w.shared.put(t, s, &frame.b, fp.value.as_slice(), (nb.counts, evaluations));
-        }
+        self.store(t, s, &frame.b, fp.value.as_slice())?;
         self.pool.give_fixed_point(nb.fixed_point);
         self.pool.give(nb.robot_values.data.into());
         Ok(None)
     }
 
     /// Stores a solved value in the memo, with a progress report every
-    /// [`PROGRESS_NODES`] entries. Beside the helper thread, sends it the entries of turns
-    /// H − 3 and H − 2; in the helper, records the entry's counts and closed-form reads.
-    fn store(
-        &mut self,
-        t: usize,
-        s: usize,
-        b: &[f64],
-        value: &[f64],
-        #[cfg_attr(not(feature = "rayon"), allow(unused_variables))] counts: (Counts, u64),
-    ) -> Result<Option<Missing>> {
+    /// [`PROGRESS_NODES`] entries.
+    fn store(&mut self, t: usize, s: usize, b: &[f64], value: &[f64]) -> Result<()> {
         self.values.insert(t, s, b, value)?;
-        #[cfg(feature = "rayon")]
-        if let Some(journal) = self.journal.as_mut() {
-            journal.made(counts);
-        }
-        #[cfg(feature = "rayon")]
-        if t + 3 >= self.env.horizon
-            && let Some(link) = self.helper.as_mut()
-            && link.is_serial()
-        {
-            link.report(t, s, b, value);
-        }
         if self.values.len().is_multiple_of(PROGRESS_NODES) {
             let p = super::progress("exact", "nodes", self.values.len() as u64, None, self.start);
             self.observer.progress(&p);
         }
-        Ok(None)
-    }
-
-    /// Solves the values from the root `(0, s0, b0)`: serially, beside the helper thread
-    /// when the solve may run it ([`parallel`]).
-    fn solve_root(&mut self, s0: usize, b0: &[f64], keep_all: bool) -> Result<()> {
-        #[cfg(feature = "rayon")]
-        if self.parallel && self.centre && !keep_all && parallel::worthwhile(self.env.horizon) {
-            return self.solve_shared(s0, b0);
-        }
-        #[cfg(feature = "rayon")]
-        if self.parallel && !keep_all && parallel::worthwhile(self.env.horizon) {
-            let board = std::sync::Arc::new(parallel::Board::new(self.env.tables.limits().memory()));
-            let env = self.env;
-            self.helper = Some(parallel::Link::new(std::sync::Arc::clone(&board)));
-            let done = std::thread::scope(|scope| {
-                // The helper stops when the solve ends, however it ends.
-                let _stop = parallel::StopOnDrop(&board);
-                // The helper's results are checked by bits before use; should it fail to
-                // start or fail in any way, the serial solve goes on alone.
-                let help = std::panic::AssertUnwindSafe(|| {
-                    // The helper's end stops the posts too.
-                    let _stop = parallel::StopOnDrop(&board);
-                    parallel::help(env, &board);
-                });
-                let helper = std::thread::Builder::new()
-                    .name("cirl-exact-helper".to_string())
-                    .spawn_scoped(scope, || std::panic::catch_unwind(help));
-                let thread = helper.as_ref().ok().map(|h| h.thread().clone());
-                board.set_helper(thread.clone());
-                if let Some(link) = self.helper.as_mut() {
-                    link.thread = thread;
-                }
-                self.solve_values(0, s0, b0)
-            });
-            self.helper = None;
-            return done;
-        }
-        let _ = keep_all;
-        self.solve_values(0, s0, b0)
-    }
-
-    /// Whether this context is the second worker of the parallel solve under
-    /// [`MemoBelief::Centre`] (its nodes run their robot actions and starts in reverse).
-    fn second_worker(&self) -> bool {
-        #[cfg(feature = "rayon")]
-        return self.worker.as_ref().is_some_and(|w| w.second);
-        #[cfg(not(feature = "rayon"))]
-        false
-    }
-
-    /// The parallel solve under [`MemoBelief::Centre`] ([`shared`]): the serial solve on
-    /// this thread beside a second worker, then the second worker's entries this memo
-    /// lacks added with their counts, so that the memo and the statistics are the serial
-    /// solve's. The entries read from the shared memo and those added count on the memory
-    /// and work budgets here, as solving them would have.
-    #[cfg(feature = "rayon")]
-    fn solve_shared(&mut self, s0: usize, b0: &[f64]) -> Result<()> {
-        let tables = self.env.tables;
-        let board = Arc::new(shared::SharedMemo::new(tables.num_objectives(), tables.limits().memory()));
-        self.worker = Some(shared::Worker::new(Arc::clone(&board), false));
-        let env = self.env;
-        let (done, second) = std::thread::scope(|scope| {
-            let other = Arc::clone(&board);
-            let second = std::thread::Builder::new()
-                .name("cirl-exact-second".to_string())
-                .spawn_scoped(scope, move || shared::second(env, other, s0, b0));
-            let done = self.solve_values(0, s0, b0);
-            board.stop();
-            let second = second.map(|h| h.join());
-            (done, second)
-        });
-        let worker = self.worker.take();
-        done?;
-        let second = match second {
-            // The second worker could not start: this thread solved everything alone.
-            Err(_) => None,
-            Ok(Ok(second)) => Some(second),
-            Ok(Err(panic)) => std::panic::resume_unwind(panic),
-        };
-        let nt = tables.num_objectives();
-        let entry = ValueMemo::entry_bytes(nt);
-        if let Some(w) = worker {
-            for &(s, made) in &w.taken {
-                self.count_made(s, made)?;
-            }
-            self.memory.add(w.taken.len() as u64 * entry)?;
-        }
-        let Some(second) = second else { return Ok(()) };
-        let lacking = self.values.lacks(&second.values);
-        for &e in &lacking {
-            // Every entry of the second worker this memo lacks is one it solved: those it
-            // read from the shared memo were this thread's.
-            let made = second.journal.own(e).ok_or_else(crate::pedagogic::stalled)?;
-            self.count_made(second.values.place(e).1, made)?;
-        }
-        self.memory.add(lacking.len() as u64 * entry)?;
-        self.joined = lacking.len();
-        self.values.attach(second.values, &lacking);
-        let uniform = vec![1.0 / nt as f64; nt];
-        for s in second.touched {
-            self.last.touch(&self.env.point(self.env.horizon - 1, s, &uniform), &mut self.work)?;
-        }
-        Ok(())
-    }
-
-    /// Stores the value of `(t, s, b)` (turn H − 2) if the helper solved these bits, with
-    /// what solving it here would have done: the last-turn stages it reads are run if they
-    /// have not, and its counts, closed-form reads and work are added. `Ok(false)` if the
-    /// helper did not solve it (then it is this thread's to solve).
-    #[cfg(feature = "rayon")]
-    fn take_solved(&mut self, t: usize, s: usize, b: &[f64]) -> Result<bool> {
-        let Some(leaf) = self.helper.as_ref().and_then(|link| link.board.leaves.get(s, b)) else { return Ok(false) };
-        self.helped.0 += 1;
-        self.count_leaf(t, s, b, leaf.counts, leaf.evaluations)?;
-        self.store(t, s, b, &leaf.value, (leaf.counts, leaf.evaluations))?;
-        Ok(true)
-    }
-
-    /// The counts, closed-form reads and work of a belief of turn H − 2 solved elsewhere
-    /// (by the helper), added as solving it here would: the last-turn stages it reads are
-    /// run if they have not.
-    #[cfg(feature = "rayon")]
-    fn count_leaf(&mut self, t: usize, s: usize, b: &[f64], counts: Counts, evaluations: u64) -> Result<()> {
-        let tables = self.env.tables;
-        for r in 0..tables.nr(s) {
-            for h in 0..tables.nh(s) {
-                for &sn in tables.trans(s, r, h).0 {
-                    if !tables.terminal_at(sn.index()) {
-                        self.last.touch(&self.env.point(t + 1, sn.index(), b), &mut self.work)?;
-                    }
-                }
-            }
-        }
-        self.count_made(s, (counts, evaluations))
-    }
-
-    /// The counts, closed-form reads and work of an entry at state `s` solved elsewhere.
-    #[cfg(feature = "rayon")]
-    fn count_made(&mut self, s: usize, (counts, evaluations): (Counts, u64)) -> Result<()> {
-        self.last.evaluations += evaluations;
-        self.count(s, counts)
-    }
-
-    /// The fixed-point counts and the work of a backup at state `s` solved elsewhere.
-    #[cfg(feature = "rayon")]
-    fn count(&mut self, s: usize, counts: Counts) -> Result<()> {
-        self.work.add(counts.1.max(self.env.tables.nr(s)) as u64)?;
-        self.add_counts(counts);
         Ok(())
     }
 
@@ -934,41 +553,6 @@ impl Ctx<'_> {
         self.stats.fixed_point_runs += runs;
         self.stats.fixed_point_iterations += iterations;
         self.stats.nonconverged_runs += nonconverged;
-    }
-
-    /// Takes the helper's solution of the node `(H − 3, s, b)` if it has one whose reads
-    /// the memo confirms (`parallel::Solved::check`): stores the beliefs of turn H − 2 it
-    /// solved that the memo does not have, in its order, then the node, with the counts,
-    /// closed-form reads and work solving them here would have added. `Ok(false)` if there
-    /// is none (the helper will then not start it).
-    #[cfg(feature = "rayon")]
-    fn commit(&mut self, s: usize, b: &[f64]) -> Result<bool> {
-        let Some(board) = self.helper.as_ref().map(|link| std::sync::Arc::clone(&link.board)) else {
-            return Ok(false);
-        };
-        let mut solved = board.solved();
-        let Some(found) = solved.find(s, b) else {
-            solved.claim(s, b);
-            return Ok(false);
-        };
-        let Some(new) = found.check(&mut self.values) else {
-            self.helped.2 += 1;
-            return Ok(false);
-        };
-        self.helped.1 += 1;
-        let nt = self.env.tables.num_objectives();
-        let (last, rest) = found.entries.split_last().ok_or_else(crate::pedagogic::stalled)?;
-        for (e, keep) in rest.iter().zip(new) {
-            if keep {
-                self.memory.add(ValueMemo::entry_bytes(nt))?;
-                self.count_leaf(e.turn, e.state, &e.belief, e.counts, e.evaluations)?;
-                self.store(e.turn, e.state, &e.belief, &e.value, (e.counts, e.evaluations))?;
-            }
-        }
-        self.count(s, last.counts)?;
-        self.last.evaluations += last.evaluations;
-        self.store(last.turn, s, b, &last.value, (last.counts, last.evaluations))?;
-        Ok(true)
     }
 
     /// The backup at `(t, s, b)` for a full node, solving any value it needs that the
@@ -1000,28 +584,10 @@ impl Ctx<'_> {
     ) -> Result<std::result::Result<NodeBackup, Missing>> {
         let seen_before = self.seen_last.as_ref().map_or(0, ValueMemo::len);
         let reads_before = self.last.evaluations;
-        #[cfg(feature = "rayon")]
-        let Self { env, values, last, seen_last, work, journal, pool, worker, .. } = self;
-        #[cfg(not(feature = "rayon"))]
         let Self { env, values, last, seen_last, work, pool, .. } = self;
         let mut missing = None;
         let point = env.point(t, s, b);
         let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
-            #[cfg(feature = "rayon")]
-            return continuation(
-                env,
-                values,
-                last,
-                seen_last,
-                work,
-                &mut missing,
-                journal,
-                worker,
-                (t, s, r, h),
-                post,
-                out,
-            );
-            #[cfg(not(feature = "rayon"))]
             continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
         let done = run.resume(&point, pool, &mut cont)?;
@@ -1256,109 +822,6 @@ mod tests {
         assert_eq!((s.nodes, s.fixed_point_runs), (2, 3));
         assert!(s.fixed_point_iterations >= s.fixed_point_runs);
         assert_eq!(sol.termination().fixed_point_runs, 3);
-    }
-
-    #[cfg(feature = "rayon")]
-    #[test]
-    fn the_helper_contributes_and_the_solve_stays_serial() {
-        let game = CompiledGame::new(&crate::domains::ChefWorld::paper().with_horizon(8).unwrap()).unwrap();
-        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
-        let serial = ExactSolver::new(human.clone()).solve(&game).unwrap();
-        let solver = ExactSolver::new(human).with_parallel(true);
-        let tables = game.tables();
-        // The helper is a thread of its own, scheduled as the machine allows: it must take
-        // part in at least one of three solves (each takes thousands of its results on
-        // two cores), and every solve is the serial one.
-        let mut helped = (0, 0, 0);
-        for _ in 0..3 {
-            let (sol, h) = solver.with_ctx(tables, &mut (), |ctx| Ok((ctx.solve(tables, false)?, ctx.helped))).unwrap();
-            assert_eq!(sol.values(), serial.values());
-            assert_eq!(sol.stats(), serial.stats());
-            helped = h;
-            if h.0 + h.1 > 0 {
-                break;
-            }
-        }
-        if rayon::current_num_threads() > 1 {
-            assert!(helped.0 + helped.1 > 0, "the helper solved nothing the solve took: {helped:?}");
-        }
-    }
-
-    /// The memo of a solve under [`MemoBelief::Centre`]: per entry its place, belief and
-    /// value bits, sorted (the order of a solve is not part of its result).
-    #[cfg(feature = "rayon")]
-    fn memo_bits(values: &ValueMemo) -> Vec<Vec<u64>> {
-        let mut out: Vec<Vec<u64>> = (0..values.len())
-            .map(|e| {
-                let (t, s) = values.place(e);
-                let mut v = vec![t as u64, s as u64];
-                v.extend(values.belief(e).iter().chain(values.value(e)).map(|x| x.to_bits()));
-                v
-            })
-            .collect();
-        out.sort_unstable();
-        out
-    }
-
-    #[cfg(feature = "rayon")]
-    #[test]
-    fn the_second_worker_alone_solves_the_serial_centre_memo_in_reverse() {
-        // Run to its end with nobody to share with, the second worker (every node's robot
-        // actions in reverse) solves the same entries as the serial solve, bit for bit:
-        // NodeRun::reversed is the same backup, and under the centre rule an entry's value
-        // does not depend on the order. Twice's copied actions take the shared-stage path.
-        use crate::domains::ChefWorld;
-        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
-        let chef = CompiledGame::new(&ChefWorld::paper().with_horizon(6).unwrap()).unwrap();
-        let twice = CompiledGame::new(&Twice(ChefWorld::paper().with_horizon(5).unwrap(), true)).unwrap();
-        for tables in [chef.tables(), twice.tables()] {
-            let solver = ExactSolver::new(human.clone()).with_memo_belief(MemoBelief::Centre);
-            let (s0, b0) = (tables.initial_state().index(), tables.prior().as_slice());
-            let serial = solver
-                .with_ctx(tables, &mut (), |ctx| {
-                    ctx.solve_values(0, s0, b0)?;
-                    Ok(memo_bits(&ctx.values))
-                })
-                .unwrap();
-            let second = solver
-                .with_ctx(tables, &mut (), |ctx| {
-                    let board = Arc::new(shared::SharedMemo::new(tables.num_objectives(), u64::MAX));
-                    let second = shared::second(ctx.env, board, s0, b0);
-                    let own = (0..second.values.len()).all(|e| second.journal.own(e).is_some());
-                    assert!(own, "it had nobody to read from");
-                    Ok(memo_bits(&second.values))
-                })
-                .unwrap();
-            assert!(serial.len() > 1000);
-            assert!(second == serial, "the reversed solve's memo differs");
-        }
-    }
-
-    #[cfg(feature = "rayon")]
-    #[test]
-    fn the_second_worker_contributes_and_the_solve_is_the_serial_centre_solve() {
-        let game = CompiledGame::new(&crate::domains::ChefWorld::paper().with_horizon(8).unwrap()).unwrap();
-        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
-        let solver = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre);
-        let serial = solver.solve(&game).unwrap();
-        let solver = solver.with_parallel(true);
-        let tables = game.tables();
-        // The second worker is a thread of its own, scheduled as the machine allows: it
-        // must add entries to at least one of three solves (tens of thousands each, on two
-        // cores), and every solve is the serial one.
-        let mut joined = 0;
-        for _ in 0..3 {
-            let (sol, j) = solver.with_ctx(tables, &mut (), |ctx| Ok((ctx.solve(tables, false)?, ctx.joined))).unwrap();
-            assert_eq!(sol.values(), serial.values());
-            assert_eq!(sol.stats(), serial.stats());
-            joined = j;
-            if j > 0 {
-                break;
-            }
-        }
-        if rayon::current_num_threads() > 1 {
-            assert!(joined > 0, "the second worker solved nothing the solve took");
-        }
     }
 
     /// Every robot action of the game twice, `(a, 0)` and its copy `(a, 1)`, whose stages
