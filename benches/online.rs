@@ -139,9 +139,8 @@ fn grid(c: &mut Criterion) {
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
     let t = std::sync::Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
     for k in [4, 8] {
-        let human =
-            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::LiteralStart).unwrap();
-        let s = GridSolver::new(human).with_resolution(k).unwrap();
+        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let s = GridSolver::new(human).with_selection(Selection::LiteralStart).unwrap().with_resolution(k).unwrap();
         g.bench_with_input(BenchmarkId::new("seed ChefWorld γ=0.9 no horizon β=5 literal start", k), &s, |b, s| {
             b.iter(|| s.solve_tables(&t).unwrap().expected_value())
         });

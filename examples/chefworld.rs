@@ -332,14 +332,18 @@ fn plan_summary(sol: &PlanSolution, nonconverged: usize, detail: String) -> Summ
 
 fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
     let human = HumanModel::new(args.human, args.beta.build()?);
-    let human = if args.human == HumanKind::Pedagogic { human.with_selection(args.selection)? } else { human };
+    // The equilibrium selection is the belief-tree and grid solvers' (the literal human
+    // has none).
+    let pedagogic = args.human == HumanKind::Pedagogic;
     let steps = |sol: &PlanSolution| {
         let s: Vec<String> = sol.steps().iter().map(|s| format!("t{}: {}/{}", s.turn, s.generated, s.kept)).collect();
         format!("plans generated/kept per turn: {}", s.join(", "))
     };
     Ok(match args.solver {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(human).with_memo_belief(args.memo_belief).solve_tables(tables)?;
+            let solver = ExactSolver::new(human).with_memo_belief(args.memo_belief);
+            let solver = if pedagogic { solver.with_selection(args.selection)? } else { solver };
+            let sol = solver.solve_tables(tables)?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),
@@ -389,6 +393,9 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
         }
         SolverKind::Grid => {
             let mut g = GridSolver::new(human);
+            if pedagogic {
+                g = g.with_selection(args.selection)?;
+            }
             if let Some(k) = args.resolution {
                 g = g.with_resolution(k)?;
             }

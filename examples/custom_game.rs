@@ -85,8 +85,7 @@ fn main() -> Result<()> {
     for salience in [0.0, 0.01] {
         let game = CompiledGame::new(&Buttons { salience })?;
         for selection in [Selection::PayoffDominant, Selection::UniformStart] {
-            let human = HumanModel::pedagogic(beta).with_selection(selection)?;
-            let sol = ExactSolver::new(human).solve(&game)?;
+            let sol = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(selection)?.solve(&game)?;
             let root = sol.node(sol.root().ok_or(Error::EmptySet { what: "root", context: None })?)?;
             // Row: the press (0 = blue); column: the colour she wants (0 = blue).
             let (b, r) = (root.human_policy[(0, 0)], root.human_policy[(0, 1)]);

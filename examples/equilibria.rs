@@ -66,8 +66,7 @@ fn main() -> Result<()> {
             println!("  runs that did not converge: {}", starts(&found.nonconverged));
         }
         for selection in [Selection::PayoffDominant, Selection::Enumerated] {
-            let human = HumanModel::pedagogic(beta).with_selection(selection)?;
-            let sol = ExactSolver::new(human).solve(&game)?;
+            let sol = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(selection)?.solve(&game)?;
             let node = sol.node(sol.root().ok_or(Error::EmptySet { what: "root", context: None })?)?;
             let ep = most_likely_episode(&game, &sol, &Colour::Red)?;
             println!(

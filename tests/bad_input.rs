@@ -139,7 +139,7 @@ fn beta_and_rule_parameters_out_of_range() {
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     // A selection for the literal human, who has no fixed point.
     assert!(matches!(
-        HumanModel::literal(Rational).with_selection(Selection::LiteralStart),
+        ExactSolver::new(HumanModel::literal(Rational)).with_selection(Selection::LiteralStart),
         Err(Error::Unsupported { .. })
     ));
 }

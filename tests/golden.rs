@@ -20,7 +20,7 @@ use cirl::eval::{
     rollout, seeded,
 };
 use cirl::game::{CirlGame, CompiledGame, Episode, Tables, TabularGame};
-use cirl::human::{HumanKind, HumanModel, LiteralHuman};
+use cirl::human::{HumanKind, LiteralHuman};
 use cirl::nalgebra::{DMatrix, DVector};
 use cirl::pedagogic::{Enumeration, Selection};
 use cirl::pomdp::Pomdp;
@@ -179,12 +179,14 @@ fn games() -> Vec<(&'static str, Arc<Tables>)> {
     out
 }
 
-fn humans() -> Vec<(String, HumanModel)> {
+/// The exact solvers of every human model and selection, by name.
+fn solvers() -> Vec<(String, ExactSolver)> {
     let mut out = Vec::new();
     for beta in BETAS {
-        out.push((format!("literal-{beta}"), literal(beta)));
+        out.push((format!("literal-{beta}"), ExactSolver::new(literal(beta))));
         for sel in [Selection::PayoffDominant, Selection::LiteralStart, Selection::UniformStart] {
-            out.push((format!("pedagogic-{sel:?}-{beta}"), pedagogic(beta).with_selection(sel).unwrap()));
+            let solver = ExactSolver::new(pedagogic(beta)).with_selection(sel).unwrap();
+            out.push((format!("pedagogic-{sel:?}-{beta}"), solver));
         }
     }
     out
@@ -192,8 +194,8 @@ fn humans() -> Vec<(String, HumanModel)> {
 
 fn record_exact(g: &mut Golden) {
     for (name, t) in games() {
-        for (hname, h) in humans() {
-            exact(g, &format!("exact/{name}/{hname}"), &ExactSolver::new(h), &t);
+        for (hname, solver) in solvers() {
+            exact(g, &format!("exact/{name}/{hname}"), &solver, &t);
         }
     }
     // The paper's seed ChefWorld at its own horizon, the memo rules and node storage.
@@ -214,7 +216,7 @@ fn record_exact(g: &mut Golden) {
     exact(g, "exact/seed-h8/pedagogic-5-centre", &centre, &seed8);
     for (name, t) in [("table1", &table1), ("buttons", &common::tables(&Buttons::new(0.0).unwrap()))] {
         for beta in [2.5, 5.0] {
-            let en = ExactSolver::new(pedagogic(beta).with_selection(Selection::Enumerated).unwrap());
+            let en = ExactSolver::new(pedagogic(beta)).with_selection(Selection::Enumerated).unwrap();
             exact(g, &format!("exact/{name}/pedagogic-enumerated-{beta}"), &en, t);
         }
     }
@@ -314,7 +316,7 @@ fn record_grid(g: &mut Golden) {
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
     let t = Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
     for sel in [Selection::LiteralStart, Selection::UniformStart] {
-        let solver = GridSolver::new(pedagogic(5.0).with_selection(sel).unwrap()).with_resolution(8).unwrap();
+        let solver = GridSolver::new(pedagogic(5.0)).with_selection(sel).unwrap().with_resolution(8).unwrap();
         let sol = solver.solve_tables(&t).unwrap();
         g.put(format!("grid/seed-discounted/{sel:?}"), format!("{} {:?}", dv(sol.values()), sol.termination().status));
     }

@@ -61,7 +61,9 @@ fn on_table1_the_grid_reaches_the_tree_values() {
 fn discounted_sweeps_stop_on_the_residual_and_match_a_long_finite_horizon() {
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
     let t = Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
-    let solver = GridSolver::new(pedagogic(5.0).with_selection(Selection::LiteralStart).unwrap())
+    let solver = GridSolver::new(pedagogic(5.0))
+        .with_selection(Selection::LiteralStart)
+        .unwrap()
         .with_resolution(8)
         .unwrap()
         .with_sweeps(sweeps(1e-10, 1000));
@@ -86,7 +88,9 @@ fn a_cycling_iteration_is_reported_not_hidden() {
     // at k = 16 the sweeps cycle (docs/theory.md). The report says so.
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
     let t = Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
-    let solver = GridSolver::new(pedagogic(5.0).with_selection(Selection::UniformStart).unwrap())
+    let solver = GridSolver::new(pedagogic(5.0))
+        .with_selection(Selection::UniformStart)
+        .unwrap()
         .with_resolution(16)
         .unwrap()
         .with_sweeps(sweeps(1e-9, 40));

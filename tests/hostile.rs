@@ -105,8 +105,8 @@ fn pedagogic(beta: f64) -> HumanModel {
 fn class1_the_exact_solver_and_the_evaluator_reach_horizon_100_000_on_a_small_stack() {
     let (value, nodes, evaluated) = small_stack(256, || {
         let game = CompiledGame::new(&Chain::one_state(Some(100_000))).unwrap();
-        let human = pedagogic(1.0).with_selection(Selection::UniformStart).unwrap();
-        let sol = ExactSolver::new(human).solve(&game).unwrap();
+        let solver = ExactSolver::new(pedagogic(1.0)).with_selection(Selection::UniformStart).unwrap();
+        let sol = solver.solve(&game).unwrap();
         let ev = evaluate(&game, &sol).unwrap();
         (sol.expected_value(), sol.stats().nodes, ev.expected)
     });
@@ -205,8 +205,8 @@ fn class3_a_forward_sum_that_overflows_is_an_error_where_the_backward_one_is_fin
     // 1e308 + 1e308), so the literal model is an error; the uniform start needs no table.
     let e = ExactSolver::new(HumanModel::literal(Rational)).solve(&game).unwrap_err();
     assert!(matches!(e, Error::NonFinite { what: "a literal human's Q value", .. }), "{e}");
-    let human = HumanModel::pedagogic(Rational).with_selection(Selection::UniformStart).unwrap();
-    let sol = ExactSolver::new(human).solve(&game).unwrap();
+    let solver = ExactSolver::new(HumanModel::pedagogic(Rational)).with_selection(Selection::UniformStart).unwrap();
+    let sol = solver.solve(&game).unwrap();
     assert_eq!(sol.expected_value(), 1e308);
     let e = evaluate(&game, &sol).unwrap_err();
     assert!(matches!(e, Error::NonFinite { .. }), "{e}");

@@ -148,9 +148,11 @@ proptest! {
             let plans = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap().expected_value();
             prop_assert!(plans >= tree - 1e-9, "plans {plans} < tree {tree}");
         }
-        let plain = HumanModel::new(cirl::human::HumanKind::Pedagogic, rule.clone()).with_selection(Selection::LiteralStart).unwrap();
+        let plain = ExactSolver::new(HumanModel::new(cirl::human::HumanKind::Pedagogic, rule.clone()))
+            .with_selection(Selection::LiteralStart)
+            .unwrap();
         let damped = plain.clone().with_fixed_point(FixedPointOptions::default().with_damping(0.5).unwrap().with_max_iterations(2000).unwrap());
-        let (a, b) = (ExactSolver::new(plain).solve(&game).unwrap(), ExactSolver::new(damped).solve(&game).unwrap());
+        let (a, b) = (plain.solve(&game).unwrap(), damped.solve(&game).unwrap());
         if a.termination().is_converged() && b.termination().is_converged() {
             let d = a.decide(0, game.tables().initial_state(), game.tables().prior());
             let e = b.decide(0, game.tables().initial_state(), game.tables().prior());
@@ -180,10 +182,10 @@ proptest! {
         let rule: std::sync::Arc<dyn ChoiceRule> =
             if beta.is_infinite() { std::sync::Arc::new(Rational) } else { std::sync::Arc::new(Boltzmann::new(beta).unwrap()) };
         for kind in [cirl::human::HumanKind::Literal, cirl::human::HumanKind::Pedagogic] {
-            let human = HumanModel::new(kind, rule.clone());
-            let human = if kind == cirl::human::HumanKind::Pedagogic { human.with_selection(selection).unwrap() } else { human };
-            let lean = ExactSolver::new(human.clone()).solve(&game).unwrap();
-            let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game).unwrap();
+            let solver = ExactSolver::new(HumanModel::new(kind, rule.clone()));
+            let solver = if kind == cirl::human::HumanKind::Pedagogic { solver.with_selection(selection).unwrap() } else { solver };
+            let lean = solver.solve(&game).unwrap();
+            let all = solver.with_storage(NodeStorage::All).solve(&game).unwrap();
             prop_assert_eq!(lean.values(), all.values());
             prop_assert_eq!(lean.nodes().len(), lean.reachable().len());
             prop_assert_eq!(all.nodes().len(), all.stats().memo_nodes());

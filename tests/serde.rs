@@ -109,13 +109,14 @@ fn options_models_tables_beliefs_and_games_round_trip() {
     for spec in [RuleSpec::Rational, RuleSpec::Boltzmann { beta: 2.5 }, RuleSpec::EpsilonGreedy { epsilon: 0.1 }] {
         round_trip(&spec);
     }
-    let human = pedagogic(5.0).with_selection(Selection::UniformStart).unwrap();
-    let text = round_trip(&human);
-    assert!(text.contains("uniform-start") && text.contains("boltzmann"), "{text}");
+    let text = round_trip(&pedagogic(5.0));
+    assert!(text.contains("pedagogic") && text.contains("boltzmann"), "{text}");
+    let text = round_trip(&cirl::pedagogic::EquilibriumOptions::default().with_selection(Selection::UniformStart));
+    assert!(text.contains("uniform-start"), "{text}");
     round_trip(&HumanModel::literal(Rational));
     round_trip(&HumanModel::irl_baseline(Rational, 0.95).unwrap());
-    // A model serialized before the literal variant existed reads as the time-indexed one.
-    let old = r#"{"kind":"literal","rule":{"rule":"rational"},"selection":"payoff-dominant","fixed_point":{"tolerance":1e-12,"max_iterations":500,"damping":1.0,"strict":false}}"#;
+    // A model serialized without its literal variant reads as the time-indexed one.
+    let old = r#"{"kind":"literal","rule":{"rule":"rational"}}"#;
     let back: HumanModel = serde_json::from_str(old).unwrap();
     assert_eq!(back.literal_model(), cirl::human::LiteralModel::TimeIndexed);
     round_trip::<Tables>(&table1().tables().as_ref().clone());
@@ -180,10 +181,12 @@ fn hostile_json_is_a_typed_error_not_a_panic() {
     );
     assert!(serde_json::from_str::<SweepOptions>(r#"{"tolerance":1e-9,"max_sweeps":0,"strict":false}"#).is_err());
     assert!(serde_json::from_str::<SimplexGrid>(r#"{"objectives":20,"resolution":100}"#).is_err());
-    assert!(serde_json::from_str::<HumanModel>(
-        r#"{"kind":"literal","rule":{"rule":"rational"},"selection":"uniform-start","fixed_point":{"tolerance":1e-12,"max_iterations":500,"damping":1.0,"strict":false}}"#
+    // 0.2's form of a human, with the selection that is now the solver's, is refused.
+    let e = serde_json::from_str::<HumanModel>(
+        r#"{"kind":"pedagogic","rule":{"rule":"rational"},"selection":"uniform-start","fixed_point":{"tolerance":1e-12,"max_iterations":500,"damping":1.0,"strict":false}}"#,
     )
-    .is_err());
+    .unwrap_err();
+    assert!(e.to_string().contains("unknown field `selection`"), "{e}");
     // A solution whose node points past the end, or a trajectory of another game.
     let game = table1();
     let tree = ExactSolver::new(pedagogic(1.0)).solve(&game).unwrap();

@@ -18,12 +18,13 @@ use common::{Toy, human, rule, tables};
 
 const BETAS: [f64; 3] = [1.0, 5.0, f64::INFINITY];
 
-fn humans() -> Vec<(HumanModel, f64)> {
+/// The solvers of every human model and selection, with their β.
+fn solvers() -> Vec<(ExactSolver, f64)> {
     let mut out = Vec::new();
     for beta in BETAS {
-        out.push((human(HumanKind::Literal, beta), beta));
+        out.push((ExactSolver::new(human(HumanKind::Literal, beta)), beta));
         for sel in [Selection::PayoffDominant, Selection::LiteralStart, Selection::UniformStart] {
-            out.push((human(HumanKind::Pedagogic, beta).with_selection(sel).unwrap(), beta));
+            out.push((ExactSolver::new(human(HumanKind::Pedagogic, beta)).with_selection(sel).unwrap(), beta));
         }
     }
     out
@@ -41,12 +42,12 @@ fn games() -> Vec<Arc<Tables>> {
 
 fn check_forward<G: cirl::game::CirlGame>(game: &CompiledGame<G>, gi: usize) {
     let t = game.tables();
-    for (h, _) in humans() {
-        let sol = ExactSolver::new(h.clone()).solve(game).unwrap();
+    for (solver, _) in solvers() {
+        let sol = solver.solve(game).unwrap();
         let ev = evaluate(game, &sol).unwrap();
         for k in 0..t.num_objectives() {
             let (a, b) = (ev.values[k], sol.values()[k]);
-            assert!((a - b).abs() < 1e-9, "game {gi}, {h:?}, θ {k}: forward {a} vs solver {b}");
+            assert!((a - b).abs() < 1e-9, "game {gi}, {solver:?}, θ {k}: forward {a} vs solver {b}");
         }
         assert!((ev.expected - sol.expected_value()).abs() < 1e-9);
         assert!(ev.episodes > 0);
@@ -250,21 +251,22 @@ fn the_policy_of_a_tree_solution_answers_from_its_nodes() {
 #[test]
 fn the_two_memo_rules_agree_to_1e_9() {
     use cirl::solver::MemoBelief;
-    let close = |game: &Arc<Tables>, h: &HumanModel| {
-        let first = ExactSolver::new(h.clone()).solve_tables(game).unwrap();
-        let centre = ExactSolver::new(h.clone()).with_memo_belief(MemoBelief::Centre).solve_tables(game).unwrap();
+    let close = |game: &Arc<Tables>, solver: &ExactSolver| {
+        let first = solver.solve_tables(game).unwrap();
+        let centre = solver.clone().with_memo_belief(MemoBelief::Centre).solve_tables(game).unwrap();
         for (a, b) in first.values().iter().zip(centre.values().iter()) {
-            assert!((a - b).abs() <= 1e-9, "{h:?}: first {a}, centre {b}");
+            assert!((a - b).abs() <= 1e-9, "{solver:?}: first {a}, centre {b}");
         }
     };
+    let pedagogic = ExactSolver::new(human(HumanKind::Pedagogic, 5.0));
     for horizon in 4..=7 {
-        close(&tables(&ChefWorld::paper().with_horizon(horizon).unwrap()), &human(HumanKind::Pedagogic, 5.0));
+        close(&tables(&ChefWorld::paper().with_horizon(horizon).unwrap()), &pedagogic);
     }
     let seed6 = tables(&ChefWorld::paper().with_horizon(6).unwrap());
-    for (h, _) in humans() {
-        close(&seed6, &h);
+    for (solver, _) in solvers() {
+        close(&seed6, &solver);
     }
     let recipes = vec![vec![0, 2, 1], vec![1, 0, 2], vec![2, 1, 1], vec![2, 0, 2]];
     let counts = tables(&CountChefWorld::new(3, 2, recipes, 5).unwrap());
-    close(&counts, &human(HumanKind::Pedagogic, 5.0));
+    close(&counts, &pedagogic);
 }

@@ -8,9 +8,9 @@ use common::{BETAS, human};
 
 fn solve(kind: HumanKind, beta: f64, selection: Selection) -> cirl::solver::TreeSolution {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-    let h = human(kind, beta);
-    let h = if kind == HumanKind::Pedagogic { h.with_selection(selection).unwrap() } else { h };
-    ExactSolver::new(h).solve(&game).unwrap()
+    let solver = ExactSolver::new(human(kind, beta));
+    let solver = if kind == HumanKind::Pedagogic { solver.with_selection(selection).unwrap() } else { solver };
+    solver.solve(&game).unwrap()
 }
 
 /// From the paper's Table 1, CIRL row.

@@ -244,6 +244,7 @@ impl SolverArgs {
             points: self.points,
             simulations: self.simulations,
             seed: self.seed,
+            selection: None,
             memo_belief: match self.memo_belief {
                 MemoRule::First => MemoBelief::First,
                 MemoRule::Centre => MemoBelief::Centre,
@@ -322,9 +323,11 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Check { game } => check(&game),
         Command::Solve { game, model, solver, json, quiet } => {
             let loaded = load(&game)?;
-            let human = run::human(&model.human, &model.beta, model.selection.as_deref(), model.gamma_h)?;
+            let human = run::human(&model.human, &model.beta, model.gamma_h)?;
+            let mut options = solver.options(&solver.solver);
+            options.selection = run::selection(model.selection.as_deref())?;
             let mut obs = BarObserver(bar(quiet, None));
-            let s = run::solve(&loaded.game, human, &solver.options(&solver.solver), &mut obs)?;
+            let s = run::solve(&loaded.game, human, &options, &mut obs)?;
             obs.0.finish_and_clear();
             print_summary(&loaded, &model, &s, json)
         }
@@ -448,9 +451,9 @@ fn simulate(
     format: RowFormat,
 ) -> Result<(), CliError> {
     let game = &loaded.game;
-    let sol = run::tree(game, run::human(robot, robot_beta, None, gamma_h)?)?;
+    let sol = run::tree(game, run::human(robot, robot_beta, gamma_h)?)?;
     let equilibrium =
-        if human == "pedagogic" { Some(run::tree(game, run::human("pedagogic", beta, None, gamma_h)?)?) } else { None };
+        if human == "pedagogic" { Some(run::tree(game, run::human("pedagogic", beta, gamma_h)?)?) } else { None };
     let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
     // Rows go to stdout as episodes end; the first write error stops the output and is
     // reported once the episodes are done.
@@ -608,7 +611,7 @@ fn sweep(
             for beta in list(betas) {
                 for prior in &priors {
                     // Check every cell's model before any work.
-                    run::human(&human, &beta, None, gamma_h)?;
+                    run::human(&human, &beta, gamma_h)?;
                     cells.push(Cell {
                         solver: solver.clone(),
                         human: human.clone(),
@@ -640,7 +643,7 @@ fn sweep(
                 Some(p) => loaded.game.with_prior(p.clone())?,
                 None => loaded.game.clone(),
             };
-            let human = run::human(&cell.human, &cell.beta, None, gamma_h)?;
+            let human = run::human(&cell.human, &cell.beta, gamma_h)?;
             let s = run::solve(&game, human, &solver_args.options(&cell.solver), &mut ())?;
             let line = match format {
                 RowFormat::Csv => {
@@ -818,7 +821,7 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
             let mut series = Vec::new();
             let mut summary = Vec::new();
             for (m, kind) in ["pedagogic", "literal"].iter().enumerate() {
-                let sol = run::tree(g, run::human(kind, &beta, None, 0.95)?)?;
+                let sol = run::tree(g, run::human(kind, &beta, 0.95)?)?;
                 let ep = cirl::eval::most_likely_episode(g, &sol, &objective)?;
                 let mut beliefs: Vec<Vec<(String, f64)>> = ep.steps.iter().map(|s| s.belief.clone()).collect();
                 beliefs.push(ep.final_belief.clone());

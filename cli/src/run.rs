@@ -31,36 +31,37 @@ pub fn rule(beta: &str) -> Result<Arc<dyn ChoiceRule>, CliError> {
 }
 
 /// The human model: `pedagogic`, `literal` (time-indexed) or `irl` (the authors' IRL
-/// baseline with discount `gamma_h`), with a choice rule and, for the pedagogic human, a
-/// selection.
+/// baseline with discount `gamma_h`), with a choice rule.
 ///
 /// # Errors
-/// An input error for an unknown kind or selection, or a selection for a literal human.
-pub fn human(kind: &str, beta: &str, selection: Option<&str>, gamma_h: f64) -> Result<HumanModel, CliError> {
+/// An input error for an unknown kind.
+pub fn human(kind: &str, beta: &str, gamma_h: f64) -> Result<HumanModel, CliError> {
     let rule = rule(beta)?;
-    let h = match kind {
+    Ok(match kind {
         "pedagogic" => HumanModel::new(HumanKind::Pedagogic, rule),
         "literal" => HumanModel::new(HumanKind::Literal, rule),
         "irl" => HumanModel::new(HumanKind::Literal, rule).with_literal_model(LiteralModel::team_optimal(gamma_h)?)?,
         k => return Err(CliError::input(format!("unknown human model {k:?}: expected {}", HUMANS.join(", ")))),
-    };
-    match selection {
-        None => Ok(h),
+    })
+}
+
+/// The equilibrium selection named `payoff`, `literal`, `uniform` or `enumerated`.
+///
+/// # Errors
+/// An input error for any other name.
+pub fn selection(name: Option<&str>) -> Result<Option<Selection>, CliError> {
+    Ok(Some(match name {
+        None => return Ok(None),
+        Some("payoff") => Selection::PayoffDominant,
+        Some("literal") => Selection::LiteralStart,
+        Some("uniform") => Selection::UniformStart,
+        Some("enumerated") => Selection::Enumerated,
         Some(s) => {
-            let sel = match s {
-                "payoff" => Selection::PayoffDominant,
-                "literal" => Selection::LiteralStart,
-                "uniform" => Selection::UniformStart,
-                "enumerated" => Selection::Enumerated,
-                s => {
-                    return Err(CliError::input(format!(
-                        "unknown selection {s:?}: expected payoff, literal, uniform or enumerated"
-                    )));
-                }
-            };
-            Ok(h.with_selection(sel)?)
+            return Err(CliError::input(format!(
+                "unknown selection {s:?}: expected payoff, literal, uniform or enumerated"
+            )));
         }
-    }
+    }))
 }
 
 /// Solver settings from the command line.
@@ -78,6 +79,8 @@ pub struct SolverOptions {
     pub seed: u64,
     /// Tree: the belief a memo entry's value is computed at (`ExactSolver::with_memo_belief`).
     pub memo_belief: MemoBelief,
+    /// Tree and grid: the equilibrium selection (`ExactSolver::with_selection`).
+    pub selection: Option<Selection>,
 }
 
 /// What a solve returns, in the game's names.
@@ -179,9 +182,16 @@ pub fn solve_tables(
     if o.memo_belief != MemoBelief::First && o.solver != "tree" {
         return Err(CliError::input(format!("--memo-belief applies to --solver tree only, not {}", o.solver)));
     }
+    if o.selection.is_some() && !matches!(o.solver.as_str(), "tree" | "grid") {
+        return Err(CliError::input(format!("--selection applies to --solver tree and grid only, not {}", o.solver)));
+    }
     Ok(match o.solver.as_str() {
         "tree" => {
-            Solved::Tree(ExactSolver::new(human).with_memo_belief(o.memo_belief).solve_observed(tables, observer)?)
+            let mut s = ExactSolver::new(human).with_memo_belief(o.memo_belief);
+            if let Some(selection) = o.selection {
+                s = s.with_selection(selection)?;
+            }
+            Solved::Tree(s.solve_observed(tables, observer)?)
         }
         "plans" => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
         "coordinator" => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
@@ -199,6 +209,9 @@ pub fn solve_tables(
             let mut s = GridSolver::new(human);
             if let Some(k) = o.resolution {
                 s = s.with_resolution(k)?;
+            }
+            if let Some(selection) = o.selection {
+                s = s.with_selection(selection)?;
             }
             Solved::Grid(s.solve_observed(tables, observer)?)
         }

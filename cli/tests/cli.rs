@@ -38,8 +38,12 @@ fn game_file(name: &str) -> String {
 
 /// The values of a human model on two compiled games, which must agree.
 fn same_values<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H>, human: HumanModel) {
-    let va = ExactSolver::new(human.clone()).solve(a).unwrap();
-    let vb = ExactSolver::new(human).solve(b).unwrap();
+    same_solves(a, b, ExactSolver::new(human));
+}
+
+fn same_solves<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H>, solver: ExactSolver) {
+    let va = solver.solve(a).unwrap();
+    let vb = solver.solve(b).unwrap();
     assert_eq!(va.values().len(), vb.values().len());
     for (x, y) in va.values().iter().zip(vb.values().iter()) {
         assert!((x - y).abs() < 1e-12, "{x} vs {y}");
@@ -61,8 +65,8 @@ fn the_shipped_game_files_solve_as_the_built_in_domains() {
         same_values(&table1, &built, HumanModel::irl_baseline(b, 0.95).unwrap());
         same_values(&seed, &built_seed, HumanModel::pedagogic(b));
         same_values(&seed, &built_seed, HumanModel::literal(b));
-        let enumerated = HumanModel::pedagogic(b).with_selection(Selection::Enumerated).unwrap();
-        same_values(&buttons, &built_buttons, enumerated);
+        let enumerated = ExactSolver::new(HumanModel::pedagogic(b)).with_selection(Selection::Enumerated).unwrap();
+        same_solves(&buttons, &built_buttons, enumerated);
         same_values(&buttons, &built_buttons, HumanModel::pedagogic(b));
     }
     same_values(&table1, &built, HumanModel::pedagogic(Rational));

@@ -56,7 +56,12 @@ pub struct Human {
 
 impl Human {
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
-        run::human(&self.kind, &self.beta, self.selection.as_deref(), self.gamma_h).or_raise(py)
+        run::human(&self.kind, &self.beta, self.gamma_h).or_raise(py)
+    }
+
+    /// The equilibrium selection the human was given, for the solvers that compute one.
+    pub(crate) fn selection(&self, py: Python<'_>) -> PyResult<Option<cirl::pedagogic::Selection>> {
+        run::selection(self.selection.as_deref()).or_raise(py)
     }
 }
 
@@ -76,7 +81,10 @@ impl Human {
             None => return Err(parameter(py, "Human needs beta (a positive float, or math.inf / \"rational\")")),
         };
         let h = Self { kind: kind.to_string(), beta, selection, gamma_h };
-        h.model(py)?;
+        let model = h.model(py)?;
+        if h.selection(py)?.is_some() && !model.is_pedagogic() {
+            return Err(parameter(py, "a selection is for the pedagogic human: the literal human's policy is fixed"));
+        }
         Ok(h)
     }
 
@@ -163,7 +171,9 @@ pub fn solve(
         }
     };
     let model = human.get().model(py)?;
-    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, memo_belief };
+    let selection = human.get().selection(py)?;
+    let options =
+        SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, memo_belief, selection };
     let tables = game.get().compiled.tables().clone();
     let mut failed: Option<PyErr> = None;
     let mut last: Option<Duration> = None;
@@ -303,7 +313,7 @@ fn equilibrium(
     if kind != "pedagogic" {
         return Ok(None);
     }
-    let model = run::human("pedagogic", beta, None, gamma_h).or_raise(py)?;
+    let model = run::human("pedagogic", beta, gamma_h).or_raise(py)?;
     Ok(Some(py.detach(|| ExactSolver::new(model).solve(game)).or_raise(py)?))
 }
 

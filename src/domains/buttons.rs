@@ -71,8 +71,7 @@ impl fmt::Display for ButtonAction {
 /// let babbling = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
 /// assert!((babbling.expected_value() - 0.5).abs() < 1e-12);
 /// // The enumerated selection finds a separating convention.
-/// let human = HumanModel::pedagogic(beta).with_selection(Selection::Enumerated)?;
-/// let sep = ExactSolver::new(human).solve(&game)?;
+/// let sep = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(Selection::Enumerated)?.solve(&game)?;
 /// assert!((sep.expected_value() - 1.0 / (1.0 + (-5.0f64).exp())).abs() < 1e-12);
 /// assert!(Buttons::new(f64::NAN).is_err());
 /// # Ok::<(), cirl::Error>(())

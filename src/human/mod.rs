@@ -4,8 +4,8 @@
 //!   [`Boltzmann`] (eq. 1, `π(a_H) ∝ exp(β·Q)`), [`Rational`] (its limit β = ∞) and
 //!   [`EpsilonGreedy`]; a user writes another by implementing the trait.
 //! - [`HumanModel`]: the one validated specification of the human that every solver takes:
-//!   the choice rule, literal or pedagogic ([`HumanKind`]), and for the pedagogic human
-//!   the equilibrium [`Selection`] and the [`FixedPointOptions`] of eq. 4.
+//!   the choice rule, literal or pedagogic ([`HumanKind`]), and her literal table's
+//!   [`LiteralModel`].
 //! - [`LiteralHuman`]: the human of the "standard IRL" baseline, who acts as if the robot
 //!   already knew θ.
 //!
@@ -30,8 +30,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrixView, DMatrixViewMut};
 
-use crate::error::{Error, Result};
-use crate::pedagogic::{Enumeration, FixedPointOptions, Selection};
+use crate::error::Result;
 
 /// How the human chooses, and so how the robot reads her actions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,7 +42,8 @@ pub enum HumanKind {
     /// solver's solution concept ([`crate::solver::Concept`]):
     /// - belief tree and belief grid: the pragmatic-pedagogic **equilibrium** of eq. 4,
     ///   a fixed point of the choice rule and the belief transition at every node, chosen
-    ///   by a [`Selection`];
+    ///   as the solver's
+    ///   [`EquilibriumOptions`](crate::pedagogic::EquilibriumOptions) say;
     /// - conditional plans (exact, point-based, coordinator): her **best reply to the
     ///   robot's committed plan**, the rule applied to the plan's Q per objective;
     /// - POMCP: a **sampled**, learning human who applies the rule to her own running
@@ -55,38 +55,35 @@ pub enum HumanKind {
     Literal,
 }
 
-/// The human, as every solver takes it: a choice rule, a [`HumanKind`], and for the
-/// pedagogic human the equilibrium [`Selection`] and the [`FixedPointOptions`] of eq. 4.
+/// The human, as every solver takes it: a choice rule, a [`HumanKind`], and the
+/// [`LiteralModel`] of her literal table.
 ///
-/// It is validated when built: a selection for the literal human (who has no fixed point)
-/// is an error. Solvers whose solution concept has no fixed point (conditional plans,
-/// POMCP) ignore the selection and the fixed-point options; solvers that cannot use a
-/// rule say so with [`Error::Unsupported`] (the coordinator baseline needs the
-/// [`Rational`] rule).
+/// It says who she is, not how a solver computes her policy: the equilibrium selection and
+/// the fixed-point options are settings of the solvers that compute equilibria
+/// ([`ExactSolver::with_selection`](crate::solver::ExactSolver::with_selection),
+/// [`GridSolver::with_selection`](crate::solver::GridSolver::with_selection)). Solvers
+/// that cannot use a rule say so with [`Error::Unsupported`](crate::Error::Unsupported) (the coordinator baseline
+/// needs the [`Rational`] rule).
 ///
 /// # Example
 /// ```
 /// use cirl::prelude::*;
-/// let human = HumanModel::pedagogic(Boltzmann::new(2.5)?).with_selection(Selection::LiteralStart)?;
+/// let human = HumanModel::pedagogic(Boltzmann::new(2.5)?);
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(human).solve(&game)?;
+/// let sol = ExactSolver::new(human).with_selection(Selection::LiteralStart)?.solve(&game)?;
 /// assert!((sol.expected_value() - 0.6954).abs() < 5e-5); // docs/semantics.md, Table 1
-/// assert!(HumanModel::literal(Rational).with_selection(Selection::UniformStart).is_err());
+/// assert!(ExactSolver::new(HumanModel::literal(Rational)).with_selection(Selection::UniformStart).is_err());
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Clone)]
 pub struct HumanModel {
     kind: HumanKind,
     rule: Arc<dyn ChoiceRule>,
-    selection: Selection,
-    fixed_point: FixedPointOptions,
     literal: LiteralModel,
-    enumeration: Enumeration,
 }
 
 impl HumanModel {
-    /// The pedagogic human with choice rule `rule`, the default (payoff-dominant)
-    /// selection and the default fixed-point options.
+    /// The pedagogic human with choice rule `rule`.
     pub fn pedagogic(rule: impl ChoiceRule + 'static) -> Self {
         Self::new(HumanKind::Pedagogic, Arc::new(rule))
     }
@@ -98,14 +95,7 @@ impl HumanModel {
 
     /// A human of the given kind with a shared rule.
     pub fn new(kind: HumanKind, rule: Arc<dyn ChoiceRule>) -> Self {
-        Self {
-            kind,
-            rule,
-            selection: Selection::default(),
-            fixed_point: FixedPointOptions::default(),
-            literal: LiteralModel::default(),
-            enumeration: Enumeration::default(),
-        }
+        Self { kind, rule, literal: LiteralModel::default() }
     }
 
     /// The authors' IRL baseline of Table 1: the literal human whose rule is applied to
@@ -113,7 +103,7 @@ impl HumanModel {
     /// ([`LiteralModel::TeamOptimal`], [`LiteralHuman::team_optimal`]).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] unless `0 ≤ γ_H < 1`.
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) unless `0 ≤ γ_H < 1`.
     ///
     /// # Example
     /// The paper's IRL cell at β = 5, to four decimals, with γ_H = 0.95:
@@ -128,27 +118,13 @@ impl HumanModel {
         Self::literal(rule).with_literal_model(LiteralModel::team_optimal(discount)?)
     }
 
-    /// The same pedagogic human with another equilibrium selection.
-    ///
-    /// # Errors
-    /// [`Error::Unsupported`] for the literal human, whose policy is not a fixed point.
-    pub fn with_selection(mut self, selection: Selection) -> Result<Self> {
-        if self.kind == HumanKind::Literal {
-            return Err(Error::Unsupported {
-                what: "an equilibrium selection for the literal human",
-                reason: "the literal human's policy is fixed (π_lit), not a fixed point of eq. 4".to_string(),
-            });
-        }
-        self.selection = selection;
-        Ok(self)
-    }
-
     /// The same human with another literal table: the literal human's policy, and the
-    /// literal start of the pedagogic human's fixed point ([`Selection::LiteralStart`] and
-    /// the payoff-dominant selection).
+    /// literal start of the pedagogic human's fixed point
+    /// ([`Selection::LiteralStart`](crate::pedagogic::Selection::LiteralStart) and the
+    /// payoff-dominant selection).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a [`LiteralModel::TeamOptimal`] with γ_H outside
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a [`LiteralModel::TeamOptimal`] with γ_H outside
     /// `[0, 1)`.
     pub fn with_literal_model(mut self, model: LiteralModel) -> Result<Self> {
         model.validate()?;
@@ -159,25 +135,6 @@ impl HumanModel {
     /// The literal table's variant.
     pub fn literal_model(&self) -> LiteralModel {
         self.literal
-    }
-
-    /// The same human with another start set for [`Selection::Enumerated`] (validated
-    /// when it was built; other selections do not use it).
-    pub fn with_enumeration(mut self, enumeration: Enumeration) -> Self {
-        self.enumeration = enumeration;
-        self
-    }
-
-    /// The start set of [`Selection::Enumerated`].
-    pub fn enumeration(&self) -> &Enumeration {
-        &self.enumeration
-    }
-
-    /// The same human with other fixed-point options (used by the pedagogic equilibrium
-    /// solvers; validated when the options were built).
-    pub fn with_fixed_point(mut self, options: FixedPointOptions) -> Self {
-        self.fixed_point = options;
-        self
     }
 
     /// Literal or pedagogic.
@@ -193,22 +150,6 @@ impl HumanModel {
     /// The choice rule.
     pub fn rule(&self) -> &Arc<dyn ChoiceRule> {
         &self.rule
-    }
-
-    /// The equilibrium selection (pedagogic human).
-    pub fn selection(&self) -> Selection {
-        self.selection
-    }
-
-    /// The fixed-point options of eq. 4.
-    pub fn fixed_point(&self) -> &FixedPointOptions {
-        &self.fixed_point
-    }
-
-    /// Whether the solvers need the literal human's table: for the literal human, and for
-    /// a selection that starts from the literal policy.
-    pub(crate) fn needs_literal(&self) -> bool {
-        self.kind == HumanKind::Literal || self.selection != Selection::UniformStart
     }
 
     /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model).
@@ -233,47 +174,37 @@ impl fmt::Debug for HumanModel {
         f.debug_struct("HumanModel")
             .field("kind", &self.kind)
             .field("rule", &self.rule)
-            .field("selection", &self.selection)
-            .field("fixed_point", &self.fixed_point)
             .field("literal", &self.literal)
-            .field("enumeration", &self.enumeration)
             .finish()
     }
 }
 
 impl PartialEq for HumanModel {
-    /// Equal kinds, selections and options, and the same rule: equal specs for built-in
-    /// rules, the same shared instance for a user's rule.
+    /// Equal kinds and literal models, and the same rule: equal specs for built-in rules,
+    /// the same shared instance for a user's rule.
     fn eq(&self, other: &Self) -> bool {
         let same_rule = match (self.rule.spec(), other.rule.spec()) {
             (Some(a), Some(b)) => a == b,
             _ => Arc::ptr_eq(&self.rule, &other.rule),
         };
-        same_rule
-            && self.kind == other.kind
-            && self.selection == other.selection
-            && self.fixed_point == other.fixed_point
-            && self.literal == other.literal
-            && self.enumeration == other.enumeration
+        same_rule && self.kind == other.kind && self.literal == other.literal
     }
 }
 
-/// The serialized form of a [`HumanModel`]: its rule as a [`RuleSpec`].
+/// The serialized form of a [`HumanModel`]: its rule as a [`RuleSpec`]. Unknown fields are
+/// refused, so that 0.2's form, whose selection and fixed-point options are now the
+/// solver's, is an error rather than a human whose selection is silently dropped.
 #[cfg(feature = "serde")]
 #[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 struct HumanModelData {
     kind: HumanKind,
     rule: RuleSpec,
-    selection: Selection,
-    fixed_point: FixedPointOptions,
     #[serde(default)]
     literal: LiteralModel,
-    #[serde(default)]
-    enumeration: Enumeration,
 }
 
-/// A human model with a built-in rule serializes to its kind, rule, selection and
-/// fixed-point options; a user's rule has no serialized form and is a serialization
+/// A human model with a built-in rule serializes to its kind, rule and literal model; a user's rule has no serialized form and is a serialization
 /// error.
 #[cfg(feature = "serde")]
 impl serde::Serialize for HumanModel {
@@ -285,15 +216,7 @@ impl serde::Serialize for HumanModel {
                 self.rule
             ))
         })?;
-        HumanModelData {
-            kind: self.kind,
-            rule,
-            selection: self.selection,
-            fixed_point: self.fixed_point,
-            literal: self.literal,
-            enumeration: self.enumeration,
-        }
-        .serialize(serializer)
+        HumanModelData { kind: self.kind, rule, literal: self.literal }.serialize(serializer)
     }
 }
 
@@ -302,13 +225,8 @@ impl<'de> serde::Deserialize<'de> for HumanModel {
     fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
         use serde::de::Error as _;
         let d = HumanModelData::deserialize(deserializer)?;
-        let mut human = HumanModel::new(d.kind, d.rule.build().map_err(D::Error::custom)?)
-            .with_fixed_point(d.fixed_point)
+        HumanModel::new(d.kind, d.rule.build().map_err(D::Error::custom)?)
             .with_literal_model(d.literal)
-            .map_err(D::Error::custom)?;
-        if d.kind == HumanKind::Pedagogic || d.selection != Selection::default() {
-            human = human.with_selection(d.selection).map_err(D::Error::custom)?;
-        }
-        Ok(human)
+            .map_err(D::Error::custom)
     }
 }

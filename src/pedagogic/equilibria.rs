@@ -344,10 +344,11 @@ impl Equilibria {
 /// The paper's §4 example as one stage (the robot then fetches the more likely colour):
 /// two separating conventions and the babbling one.
 /// ```
+/// use std::sync::Arc;
 /// use cirl::game::StateId;
-/// use cirl::human::{Boltzmann, HumanModel};
-/// use cirl::pedagogic::{Backup, Enumeration, Signalling, Stage, Start, equilibria};
-/// let backup = Backup::new(&HumanModel::pedagogic(Boltzmann::new(5.0)?), 1.0)?;
+/// use cirl::human::Boltzmann;
+/// use cirl::pedagogic::{Backup, Enumeration, EquilibriumOptions, Signalling, Stage, Start, equilibria};
+/// let backup = Backup::new(Arc::new(Boltzmann::new(5.0)?), EquilibriumOptions::default(), 1.0)?;
 /// let stage = Stage { state: StateId::new(0), belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[0.5; 4]) };
 /// let mut fetch = |_h, b: &[f64], out: &mut [f64]| {
 ///     let pick = if b[0] > b[1] { [1.0, 0.0] } else if b[1] > b[0] { [0.0, 1.0] } else { [0.5, 0.5] };
@@ -476,8 +477,8 @@ mod tests {
 
     #[test]
     fn bad_stages_are_errors() {
-        let human = crate::human::HumanModel::pedagogic(crate::human::Rational);
-        let backup = Backup::new(&human, 1.0).unwrap();
+        let rational = std::sync::Arc::new(crate::human::Rational);
+        let backup = Backup::new(rational, crate::pedagogic::EquilibriumOptions::default(), 1.0).unwrap();
         let mut zero = |_: HumanActionId, _: &[f64], out: &mut [f64]| {
             out.fill(0.0);
             Ok(())

@@ -28,7 +28,7 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, StateId};
-use crate::human::HumanModel;
+use crate::human::HumanKind;
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
 use crate::{prob, tol};
 
@@ -68,10 +68,90 @@ pub enum Selection {
     /// [`Enumeration::random_starts`] seeded random policies ([`Start`]). A convention or
     /// random start replaces the best fixed point so far only if its run converged and
     /// it is better by more than [`tol::SELECTION`]; the first start wins ties. The
-    /// enumeration settings come from [`HumanModel::with_enumeration`]. At the last turn,
+    /// enumeration settings are [`EquilibriumOptions::with_enumeration`]'s. At the last turn,
     /// where `Q(π) = r` for every π, every start reaches `rule(r)` in one step, so the
     /// belief-tree and belief-grid solvers run only the literal and uniform starts there.
     Enumerated,
+}
+
+/// How a solver that computes the pedagogic equilibrium of eq. 4 (the belief-tree
+/// [`ExactSolver`](crate::solver::ExactSolver) and the belief-grid
+/// [`GridSolver`](crate::solver::GridSolver)) finds and selects it: the [`Selection`]
+/// among the fixed points, the [`FixedPointOptions`] of each run, and the [`Enumeration`]
+/// of [`Selection::Enumerated`]. These belong to the solution concept, not to the human:
+/// solvers without a fixed point (conditional plans, POMCP) have no such setting.
+///
+/// # Example
+/// ```
+/// use cirl::pedagogic::{EquilibriumOptions, FixedPointOptions, Selection};
+/// let o = EquilibriumOptions::default();
+/// assert_eq!(o.selection(), Selection::PayoffDominant);
+/// let o = o.with_selection(Selection::UniformStart).with_fixed_point(FixedPointOptions::default().strict(true));
+/// assert!(o.fixed_point().is_strict());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct EquilibriumOptions {
+    selection: Selection,
+    fixed_point: FixedPointOptions,
+    #[cfg_attr(feature = "serde", serde(default))]
+    enumeration: Enumeration,
+}
+
+impl EquilibriumOptions {
+    /// The same options with another selection.
+    pub fn with_selection(mut self, selection: Selection) -> Self {
+        self.selection = selection;
+        self
+    }
+
+    /// The same options with other fixed-point options (validated when they were built).
+    pub fn with_fixed_point(mut self, fixed_point: FixedPointOptions) -> Self {
+        self.fixed_point = fixed_point;
+        self
+    }
+
+    /// The same options with another start set for [`Selection::Enumerated`] (validated
+    /// when it was built; other selections do not use it).
+    pub fn with_enumeration(mut self, enumeration: Enumeration) -> Self {
+        self.enumeration = enumeration;
+        self
+    }
+
+    /// The equilibrium selection.
+    pub fn selection(&self) -> Selection {
+        self.selection
+    }
+
+    /// The fixed-point options of eq. 4.
+    pub fn fixed_point(&self) -> &FixedPointOptions {
+        &self.fixed_point
+    }
+
+    /// The start set of [`Selection::Enumerated`].
+    pub fn enumeration(&self) -> &Enumeration {
+        &self.enumeration
+    }
+
+    /// Whether a solve with these options and a human of `kind` reads the literal human's
+    /// table: the literal human's policy, or a selection that starts from it.
+    pub(crate) fn needs_literal(&self, kind: HumanKind) -> bool {
+        kind == HumanKind::Literal || self.selection != Selection::UniformStart
+    }
+
+    /// These options with `selection`, for a human of `kind`.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] for the literal human, whose policy is not a fixed point.
+    pub(crate) fn select_for(self, kind: HumanKind, selection: Selection) -> Result<Self> {
+        if kind == HumanKind::Literal {
+            return Err(Error::Unsupported {
+                what: "an equilibrium selection for the literal human",
+                reason: "the literal human's policy is fixed (π_lit), not a fixed point of eq. 4".to_string(),
+            });
+        }
+        Ok(self.with_selection(selection))
+    }
 }
 
 /// Which start a fixed point was reached from.
@@ -290,11 +370,12 @@ pub struct FixedPoint {
 /// the fixed point has no information; from a slightly informative start both
 /// conventions are reachable, which is why selection matters.
 /// ```
+/// use std::sync::Arc;
 /// use cirl::game::StateId;
-/// use cirl::human::{Boltzmann, HumanModel};
-/// use cirl::pedagogic::{Backup, Stage, Start};
+/// use cirl::human::Boltzmann;
+/// use cirl::pedagogic::{Backup, EquilibriumOptions, Stage, Start};
 ///
-/// let backup = Backup::new(&HumanModel::pedagogic(Boltzmann::new(5.0)?), 1.0)?;
+/// let backup = Backup::new(Arc::new(Boltzmann::new(5.0)?), EquilibriumOptions::default(), 1.0)?;
 /// let stage = Stage { state: StateId::new(0), belief: &[0.5, 0.5], reward: &[0.0; 4], literal: Some(&[0.5; 4]) };
 /// let mut fetch = |_h, b: &[f64], out: &mut [f64]| {
 ///     let pick = if b[0] > b[1] { [1.0, 0.0] } else if b[1] > b[0] { [0.0, 1.0] } else { [0.5, 0.5] };
@@ -316,19 +397,19 @@ pub struct Backup {
 }
 
 impl Backup {
-    /// The backup of a human model (its rule, selection and fixed-point options) in a game
-    /// with discount γ.
+    /// The backup of the pedagogic human of choice rule `rule`, found and selected as
+    /// `equilibrium` says, in a game with discount γ.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] if `discount ∉ [0, 1]`.
-    pub fn new(human: &HumanModel, discount: f64) -> Result<Self> {
+    pub fn new(rule: Arc<dyn ChoiceRule>, equilibrium: EquilibriumOptions, discount: f64) -> Result<Self> {
         prob::check_discount(discount)?;
         Ok(Self {
-            rule: Arc::clone(human.rule()),
+            rule,
             discount,
-            selection: human.selection(),
-            options: *human.fixed_point(),
-            enumeration: *human.enumeration(),
+            selection: equilibrium.selection,
+            options: equilibrium.fixed_point,
+            enumeration: equilibrium.enumeration,
         })
     }
 
@@ -386,11 +467,12 @@ impl Backup {
     ///
     /// # Example
     /// ```
+    /// use std::sync::Arc;
     /// use cirl::game::StateId;
-    /// use cirl::human::{Boltzmann, HumanModel};
-    /// use cirl::pedagogic::{Backup, Stage};
+    /// use cirl::human::Boltzmann;
+    /// use cirl::pedagogic::{Backup, EquilibriumOptions, Stage};
     /// // One objective, two actions, no future: the fixed point is softmax(r) at once.
-    /// let b = Backup::new(&HumanModel::pedagogic(Boltzmann::new(1.0)?), 1.0)?;
+    /// let b = Backup::new(Arc::new(Boltzmann::new(1.0)?), EquilibriumOptions::default(), 1.0)?;
     /// let stage = Stage { state: StateId::new(0), belief: &[1.0], reward: &[0.0, 2f64.ln()], literal: Some(&[0.5, 0.5]) };
     /// let fp = b.solve(&stage, &mut |_, _, out: &mut [f64]| { out.fill(0.0); Ok(()) })?;
     /// assert!((fp.policy[(1, 0)] - 2.0 / 3.0).abs() < 1e-12);
@@ -945,8 +1027,15 @@ mod tests {
         Ok(())
     }
 
-    fn backup(human: HumanModel) -> Backup {
-        Backup::new(&human, 1.0).unwrap()
+    /// The backup of the pedagogic human of `rule` under `selection` and `fixed_point`.
+    fn backup_with(rule: impl ChoiceRule + 'static, selection: Selection, fixed_point: FixedPointOptions) -> Backup {
+        let options = EquilibriumOptions::default().with_selection(selection).with_fixed_point(fixed_point);
+        Backup::new(Arc::new(rule), options, 1.0).unwrap()
+    }
+
+    /// The backup of the pedagogic human of `rule` under `selection`.
+    fn backup(rule: impl ChoiceRule + 'static, selection: Selection) -> Backup {
+        backup_with(rule, selection, FixedPointOptions::default())
     }
 
     fn stage<'a>(literal: &'a [f64]) -> Stage<'a> {
@@ -955,9 +1044,7 @@ mod tests {
 
     #[test]
     fn informative_start_reaches_a_separating_equilibrium() {
-        let human =
-            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::LiteralStart).unwrap();
-        let b = backup(human);
+        let b = backup(Boltzmann::new(5.0).unwrap(), Selection::LiteralStart);
         // A literal start leaning blue-blue/red-red (column θ: π(· | θ)).
         let lit = [0.6, 0.4, 0.4, 0.6];
         let fp = b.solve(&stage(&lit), &mut fetch).unwrap();
@@ -975,13 +1062,12 @@ mod tests {
 
     #[test]
     fn payoff_dominant_keeps_the_better_start() {
-        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let beta = Boltzmann::new(5.0).unwrap();
         let lit = [0.6, 0.4, 0.4, 0.6];
-        let fp = backup(human.clone()).solve(&stage(&lit), &mut fetch).unwrap();
+        let fp = backup(beta, Selection::PayoffDominant).solve(&stage(&lit), &mut fetch).unwrap();
         assert_eq!(fp.start, Start::Literal); // uniform start stays babbling, worth 0.5
         assert!(fp.expected > 0.99);
-        let uni =
-            backup(human.with_selection(Selection::UniformStart).unwrap()).solve(&stage(&lit), &mut fetch).unwrap();
+        let uni = backup(beta, Selection::UniformStart).solve(&stage(&lit), &mut fetch).unwrap();
         assert_eq!(uni.start, Start::Uniform);
         assert!((uni.expected - 0.5).abs() < 1e-12);
         assert!(fp.iterations > uni.iterations);
@@ -989,8 +1075,7 @@ mod tests {
 
     /// A rational human whose best reply flips with the posterior.
     fn cycling(options: FixedPointOptions) -> Result<FixedPoint> {
-        let human =
-            HumanModel::pedagogic(Rational).with_selection(Selection::LiteralStart).unwrap().with_fixed_point(options);
+        let b = backup_with(Rational, Selection::LiteralStart, options);
         let lit = [1.0, 0.0];
         let stage = Stage { state: StateId::new(0), belief: &[1.0], reward: &[0.0, 0.0], literal: Some(&lit) };
         // Policy-dependent continuation that rewards the currently unlikely action.
@@ -1002,7 +1087,7 @@ mod tests {
             }
             Ok(())
         };
-        backup(human).solve(&stage, &mut anti)
+        b.solve(&stage, &mut anti)
     }
 
     #[test]
@@ -1014,14 +1099,14 @@ mod tests {
         let e = cycling(options.strict(true)).unwrap_err();
         assert!(matches!(e, Error::NotConverged { iterations: 20, .. }), "{e}");
         // A constant continuation converges at once to the better action.
-        let human = HumanModel::pedagogic(Rational).with_selection(Selection::LiteralStart).unwrap();
+        let b = backup(Rational, Selection::LiteralStart);
         let lit = [1.0, 0.0];
         let stage = Stage { state: StateId::new(0), belief: &[1.0], reward: &[0.0, 0.0], literal: Some(&lit) };
         let mut flip = |h: HumanActionId, _: &[f64], out: &mut [f64]| {
             out[0] = if h.index() == 0 { 0.0 } else { 1.0 };
             Ok(())
         };
-        let fp = backup(human).solve(&stage, &mut flip).unwrap();
+        let fp = b.solve(&stage, &mut flip).unwrap();
         assert_eq!(fp.nonconverged, 0);
         assert_eq!(fp.policy.as_slice(), &[0.0, 1.0]);
     }
@@ -1029,12 +1114,10 @@ mod tests {
     #[test]
     fn damping_reaches_the_same_fixed_point() {
         for damping in [1.0, 0.7, 0.3] {
-            let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap())
-                .with_selection(Selection::LiteralStart)
-                .unwrap()
-                .with_fixed_point(FixedPointOptions::default().with_damping(damping).unwrap());
+            let damped = FixedPointOptions::default().with_damping(damping).unwrap();
+            let b = backup_with(Boltzmann::new(5.0).unwrap(), Selection::LiteralStart, damped);
             let lit = [0.6, 0.4, 0.4, 0.6];
-            let fp = backup(human).solve(&stage(&lit), &mut fetch).unwrap();
+            let fp = b.solve(&stage(&lit), &mut fetch).unwrap();
             let p_blue_blue = 1.0 / (1.0 + (-5.0f64).exp());
             assert!((fp.policy[(0, 0)] - p_blue_blue).abs() < 1e-11, "damping {damping}: {:?}", fp.policy);
         }
@@ -1058,8 +1141,7 @@ mod tests {
         }
         assert_eq!(pool.spare.len(), POOL_MAX);
         // The same stage solved with a fresh pool and with one full of stale vectors.
-        let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
-        let b = backup(human);
+        let b = backup(Boltzmann::new(5.0).unwrap(), Selection::PayoffDominant);
         let lit = [0.6, 0.4, 0.4, 0.6];
         let mut fetch_ready = |h: HumanActionId, p: &[f64], out: &mut [f64]| fetch(h, p, out).map(|()| true);
         let fresh =
@@ -1073,7 +1155,7 @@ mod tests {
 
     #[test]
     fn bad_stages_are_errors() {
-        let b = backup(HumanModel::pedagogic(Rational));
+        let b = backup(Rational, Selection::PayoffDominant);
         let mut c = |_: HumanActionId, _: &[f64], out: &mut [f64]| {
             out.fill(0.0);
             Ok(())
@@ -1089,6 +1171,10 @@ mod tests {
         assert!(matches!(b.solve(&bad_lit, &mut c), Err(Error::NotADistribution { .. })));
         let nan = Stage { state: s0, belief: &[0.5, 0.5], reward: &[f64::NAN; 4], literal: Some(&[0.5; 4]) };
         assert!(matches!(b.solve(&nan, &mut c), Err(Error::NonFiniteValue { .. })));
-        assert!(matches!(Backup::new(&HumanModel::pedagogic(Rational), 1.5), Err(Error::InvalidParameter { .. })));
+        let rational = Arc::new(Rational);
+        assert!(matches!(
+            Backup::new(rational, EquilibriumOptions::default(), 1.5),
+            Err(Error::InvalidParameter { .. })
+        ));
     }
 }

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::game::{RobotActionId, StateId, Tables};
 use crate::human::{HumanModel, LiteralHuman};
 use crate::limits::{SharedMeter, bytes};
-use crate::pedagogic::Backup;
+use crate::pedagogic::{Backup, EquilibriumOptions};
 use crate::robot::{Decision, Policy};
 
 /// Value iteration over a grid of beliefs; its solution concept is the equilibrium of
@@ -60,6 +60,7 @@ use crate::robot::{Decision, Policy};
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridSolver {
     human: HumanModel,
+    equilibrium: EquilibriumOptions,
     resolution: usize,
     sweeps: SweepOptions,
 }
@@ -92,6 +93,7 @@ pub struct GridStats {
 pub struct GridSolution {
     tables: Arc<Tables>,
     human: HumanModel,
+    equilibrium: EquilibriumOptions,
     grid: SimplexGrid,
     /// Recomputed from the tables and the human model when deserialized.
     #[cfg_attr(feature = "serde", serde(skip))]
@@ -108,7 +110,7 @@ pub struct GridSolution {
 impl GridSolver {
     /// The solver for a human model: resolution 8, the default [`SweepOptions`].
     pub fn new(human: HumanModel) -> Self {
-        Self { human, resolution: 8, sweeps: SweepOptions::default() }
+        Self { human, equilibrium: EquilibriumOptions::default(), resolution: 8, sweeps: SweepOptions::default() }
     }
 
     /// The grid resolution `k` (beliefs in multiples of `1/k`).
@@ -131,6 +133,8 @@ impl GridSolver {
     pub fn human(&self) -> &HumanModel {
         &self.human
     }
+
+    super::equilibrium_builders!();
 }
 
 impl Solver for GridSolver {
@@ -153,11 +157,12 @@ impl Solver for GridSolver {
         let sweeps = tables.horizon().map_or(1.0, |h| h as f64);
         limits.check_work("evaluations of Q(π) (grid solver)", per_sweep * sweeps)?;
         let work = SharedMeter::work(limits, "evaluations of Q(π) (grid solver)");
-        let literal = super::literal_for(tables, &self.human)?;
-        let backup = Backup::new(&self.human, tables.discount())?;
+        let literal = super::literal_for(tables, &self.human, &self.equilibrium)?;
+        let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, tables.discount())?;
         let mut sol = GridSolution {
             tables: Arc::clone(tables),
             human: self.human.clone(),
+            equilibrium: self.equilibrium,
             grid,
             literal,
             layers: Vec::new(),
@@ -435,7 +440,7 @@ impl Policy for GridSolution {
     /// past the horizon; the belief's length and distribution errors.
     fn decide(&self, t: usize, s: StateId, b: &DVector<f64>) -> Result<Decision> {
         self.tables.check_point("decision point", t, s, b.as_slice(), self.horizon)?;
-        let backup = Backup::new(&self.human, self.tables.discount())?;
+        let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, self.tables.discount())?;
         Ok(self.backup_at(&backup, t, s.index(), b.as_slice(), self.next_layer(t))?.0)
     }
 }
@@ -460,6 +465,7 @@ impl Solution for GridSolution {
 struct GridData {
     tables: Arc<Tables>,
     human: HumanModel,
+    equilibrium: EquilibriumOptions,
     grid: SimplexGrid,
     layers: Vec<Vec<f64>>,
     horizon: Option<usize>,
@@ -498,10 +504,11 @@ impl TryFrom<GridData> for GridSolution {
                 found: d.horizon.unwrap_or(0),
             });
         }
-        let literal = super::literal_for(&d.tables, &d.human)?;
+        let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium)?;
         Ok(Self {
             tables: d.tables,
             human: d.human,
+            equilibrium: d.equilibrium,
             grid: d.grid,
             literal,
             layers: d.layers,

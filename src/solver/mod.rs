@@ -36,7 +36,7 @@ use nalgebra::DVector;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
-use crate::pedagogic::{Backup, FixedPoint, Mode, Pool, Stage, StageRun};
+use crate::pedagogic::{Backup, EquilibriumOptions, FixedPoint, Mode, Pool, Stage, StageRun};
 use crate::robot::{self, Policy};
 
 /// A solver of finite CIRL games: a configured algorithm that turns tables into a
@@ -488,11 +488,52 @@ impl NodeRun {
     }
 }
 
-/// The literal human's table when the model needs it (the literal model, or a selection
-/// that starts from π_lit).
-pub(crate) fn literal_for(tables: &Tables, human: &HumanModel) -> Result<Option<LiteralHuman>> {
-    if human.needs_literal() { Ok(Some(human.literal_table(tables)?)) } else { Ok(None) }
+/// The literal human's table when an equilibrium solve needs it (the literal model, or a
+/// selection that starts from π_lit).
+pub(crate) fn literal_for(
+    tables: &Tables,
+    human: &HumanModel,
+    equilibrium: &EquilibriumOptions,
+) -> Result<Option<LiteralHuman>> {
+    if equilibrium.needs_literal(human.kind()) { Ok(Some(human.literal_table(tables)?)) } else { Ok(None) }
 }
+
+/// The `with_selection`, `with_fixed_point` and `with_enumeration` builders of a solver
+/// that computes the pedagogic equilibrium (a `human` and an `equilibrium` field).
+macro_rules! equilibrium_builders {
+    () => {
+        /// The equilibrium selection among the fixed points of eq. 4 (default
+        /// [`Selection::PayoffDominant`](crate::pedagogic::Selection::PayoffDominant)).
+        ///
+        /// # Errors
+        /// [`Error::Unsupported`](crate::Error::Unsupported) for the literal human, whose
+        /// policy is not a fixed point.
+        pub fn with_selection(mut self, selection: crate::pedagogic::Selection) -> crate::Result<Self> {
+            self.equilibrium = self.equilibrium.select_for(self.human.kind(), selection)?;
+            Ok(self)
+        }
+
+        /// The options of each fixed-point run of eq. 4 (validated when they were built).
+        pub fn with_fixed_point(mut self, options: crate::pedagogic::FixedPointOptions) -> Self {
+            self.equilibrium = self.equilibrium.with_fixed_point(options);
+            self
+        }
+
+        /// The start set of
+        /// [`Selection::Enumerated`](crate::pedagogic::Selection::Enumerated) (validated
+        /// when it was built; other selections do not use it).
+        pub fn with_enumeration(mut self, enumeration: crate::pedagogic::Enumeration) -> Self {
+            self.equilibrium = self.equilibrium.with_enumeration(enumeration);
+            self
+        }
+
+        /// How the equilibrium is found and selected.
+        pub fn equilibrium(&self) -> &crate::pedagogic::EquilibriumOptions {
+            &self.equilibrium
+        }
+    };
+}
+pub(crate) use equilibrium_builders;
 
 /// Maps `f` over `items` in order, in parallel with the `rayon` feature.
 pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T> + Sync + Send) -> Result<Vec<T>> {

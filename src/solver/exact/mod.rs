@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::limits::{Meter, bytes};
-use crate::pedagogic::{Backup, Enumeration, Equilibria, Pool};
+use crate::pedagogic::{Backup, Enumeration, Equilibria, EquilibriumOptions, Pool};
 
 /// Exact finite-horizon solver: backward induction over the beliefs reachable from
 /// `(s0, b0)`, memoised on `(t, s, b rounded to 1e-10)`. Its solution concept is the
@@ -32,8 +32,8 @@ use crate::pedagogic::{Backup, Enumeration, Equilibria, Pool};
 /// ([`NodeStorage`]; `docs/semantics.md`).
 ///
 /// At every node it backs up each robot action with the human model (the pedagogic
-/// fixed point of eq. 4 with the model's [`Selection`](crate::pedagogic::Selection), or the
-/// literal policy), picks `a_R*` by eq. 3 with the first-action tie rule, and records the
+/// fixed point of eq. 4, found and selected as [`equilibrium`](Self::equilibrium) says,
+/// or the literal policy), picks `a_R*` by eq. 3 with the first-action tie rule, and records the
 /// belief, the human policy, Q and the value per θ. `V_t = 0` at the horizon and in
 /// terminal states.
 ///
@@ -59,21 +59,28 @@ use crate::pedagogic::{Backup, Enumeration, Equilibria, Pool};
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExactSolver {
     human: HumanModel,
+    equilibrium: EquilibriumOptions,
     storage: NodeStorage,
-    parallel: bool,
     memo_belief: MemoBelief,
 }
 
 impl ExactSolver {
-    /// The solver for this human.
+    /// The solver for this human, with the default [`EquilibriumOptions`].
     pub fn new(human: HumanModel) -> Self {
-        Self { human, storage: NodeStorage::Reachable, parallel: false, memo_belief: MemoBelief::First }
+        Self {
+            human,
+            equilibrium: EquilibriumOptions::default(),
+            storage: NodeStorage::Reachable,
+            memo_belief: MemoBelief::First,
+        }
     }
 
     /// The human model.
     pub fn human(&self) -> &HumanModel {
         &self.human
     }
+
+    super::equilibrium_builders!();
 }
 
 /// Progress is reported every this many new nodes.
@@ -203,8 +210,8 @@ impl ExactSolver {
         f: impl FnOnce(&mut Ctx<'_>) -> Result<R>,
     ) -> Result<R> {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
-        let literal = super::literal_for(tables, &self.human)?;
-        let backup = Backup::new(&self.human, tables.discount())?;
+        let literal = super::literal_for(tables, &self.human, &self.equilibrium)?;
+        let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, tables.discount())?;
         let env = Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon };
         let mut ctx = Ctx::new(env, self.storage == NodeStorage::All, observer);
         ctx.centre = self.memo_belief == MemoBelief::Centre;
@@ -885,7 +892,7 @@ mod tests {
     /// action's row its own (no sharing, [`Tables::same_stage`], [`Tables::same_human`]),
     /// and checks that the two agree bit for bit; returns how many robot actions and how
     /// many human actions (over every robot action) repeat an earlier one.
-    fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, human: &HumanModel) -> (usize, usize) {
+    fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, solver: &ExactSolver) -> (usize, usize) {
         let tables = game.tables();
         let rows = || (0..tables.num_states()).flat_map(|s| (0..tables.nr(s)).map(move |r| (s, r)));
         let shared = rows().filter(|&(s, r)| tables.same_stage(s, r) != r).count();
@@ -904,7 +911,7 @@ mod tests {
         }
         let alone = Arc::new(alone);
         for storage in [NodeStorage::Reachable, NodeStorage::All] {
-            let solver = ExactSolver::new(human.clone()).with_storage(storage);
+            let solver = solver.clone().with_storage(storage);
             let with = solver.solve_observed(tables, &mut ()).unwrap();
             let keep = storage == NodeStorage::All;
             let (without, reads) =
@@ -919,24 +926,27 @@ mod tests {
     #[test]
     fn repeated_stages_and_rows_are_shared_bit_for_bit() {
         use crate::domains::{ChefWorld, CountChefWorld};
-        let humans = [
-            HumanModel::literal(Boltzmann::new(5.0).unwrap()),
-            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()),
-            HumanModel::pedagogic(Boltzmann::new(0.7).unwrap()),
-            HumanModel::pedagogic(Rational),
-            HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::UniformStart).unwrap(),
-            HumanModel::irl_baseline(Boltzmann::new(5.0).unwrap(), 0.95).unwrap(),
+        let solvers = [
+            ExactSolver::new(HumanModel::literal(Boltzmann::new(5.0).unwrap())),
+            ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap())),
+            ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(0.7).unwrap())),
+            ExactSolver::new(HumanModel::pedagogic(Rational)),
+            ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()))
+                .with_selection(Selection::UniformStart)
+                .unwrap(),
+            ExactSolver::new(HumanModel::irl_baseline(Boltzmann::new(5.0).unwrap(), 0.95).unwrap()),
         ];
         let chef = CompiledGame::new(&ChefWorld::paper().with_horizon(5).unwrap()).unwrap();
         let twice = CompiledGame::new(&Twice(CountChefWorld::table1(), true)).unwrap();
-        for human in &humans {
+        for solver in &solvers {
             // Seed ChefWorld's actions that do not apply are the same as waiting.
-            let (shared, repeated) = shares_nothing_but_work(&chef, human);
+            let (shared, repeated) = shares_nothing_but_work(&chef, solver);
             assert!(shared > 0 && repeated > 0);
-            let (shared, repeated) = shares_nothing_but_work(&twice, human);
+            let (shared, repeated) = shares_nothing_but_work(&twice, solver);
             assert!(shared > 0 && repeated > 0);
         }
-        let enumerated = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()).with_selection(Selection::Enumerated);
+        let enumerated =
+            ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap())).with_selection(Selection::Enumerated);
         let small = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap();
         shares_nothing_but_work(&small, &enumerated.unwrap());
     }
@@ -949,12 +959,12 @@ mod tests {
         let games = crate::testing::random_game(
             &crate::testing::RandomGameConfig::default().with_horizon(4).with_objectives(3).with_discounting(true),
         );
-        let human = HumanModel::pedagogic(Boltzmann::new(2.0).unwrap());
+        let solver = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.0).unwrap()));
         for i in 0..40 {
             let game = games.new_tree(&mut runner).unwrap().current();
-            shares_nothing_but_work(&CompiledGame::new(&game).unwrap(), &human);
+            shares_nothing_but_work(&CompiledGame::new(&game).unwrap(), &solver);
             let (shared, repeated) =
-                shares_nothing_but_work(&CompiledGame::new(&Twice(game, i % 2 == 0)).unwrap(), &human);
+                shares_nothing_but_work(&CompiledGame::new(&Twice(game, i % 2 == 0)).unwrap(), &solver);
             assert!(shared > 0 && (repeated > 0 || i % 2 == 1));
         }
     }
