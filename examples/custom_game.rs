@@ -41,6 +41,7 @@ impl CirlGame for Buttons {
     type HumanAction = HumanAct;
     type RobotAction = RobotAct;
     type Objective = Colour;
+    type Reward = f64;
 
     fn initial_state(&self) -> Phase {
         Phase::Press

@@ -77,6 +77,23 @@ pub enum Error {
         /// The value returned.
         value: f64,
     },
+    /// A reward of the game's own type that does not convert to `f64`
+    /// ([`ToPrimitive::to_f64`](num_traits::ToPrimitive::to_f64) gave `None`).
+    #[error(
+        "reward {value} does not convert to a number (f64) at state {state}, human action {human_action}, robot action {robot_action}, objective {objective}"
+    )]
+    RewardNotConvertible {
+        /// The state (`Debug`).
+        state: String,
+        /// The human action (`Debug`).
+        human_action: String,
+        /// The robot action (`Debug`).
+        robot_action: String,
+        /// The objective (`Debug`).
+        objective: String,
+        /// The value returned (`Debug`).
+        value: String,
+    },
     /// A Q-value or other input number is NaN or infinite.
     #[error("{what} has a non-finite value {value} at index {index}")]
     NonFiniteValue {

@@ -95,6 +95,9 @@ pub use error::{Error, Result};
 pub use approx;
 /// The version of `nalgebra` of the public API's vectors and matrices (0.35).
 pub use nalgebra;
+/// The version of `num-traits` whose [`ToPrimitive`](num_traits::ToPrimitive) bounds a
+/// game's [`Reward`](game::CirlGame::Reward) type (0.2).
+pub use num_traits;
 /// The version of `proptest` whose strategies [`testing`] returns (1.x).
 #[cfg(feature = "proptest")]
 #[cfg_attr(docsrs, doc(cfg(feature = "proptest")))]

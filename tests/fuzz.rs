@@ -74,6 +74,7 @@ impl CirlGame for Hostile {
     type HumanAction = usize;
     type RobotAction = usize;
     type Objective = usize;
+    type Reward = f64;
     fn initial_state(&self) -> usize {
         0
     }

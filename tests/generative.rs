@@ -191,6 +191,7 @@ impl CirlGame for Broken {
     type HumanAction = usize;
     type RobotAction = usize;
     type Objective = usize;
+    type Reward = f64;
     fn initial_state(&self) -> u32 {
         0
     }

@@ -51,6 +51,7 @@ impl CirlGame for Chain {
     type HumanAction = usize;
     type RobotAction = usize;
     type Objective = usize;
+    type Reward = f64;
     fn initial_state(&self) -> u32 {
         0
     }
@@ -257,6 +258,7 @@ impl CirlGame for Fickle {
     type HumanAction = u8;
     type RobotAction = u8;
     type Objective = u8;
+    type Reward = f64;
     fn initial_state(&self) -> u8 {
         0
     }
@@ -347,6 +349,7 @@ impl CirlGame for Repeats {
     type HumanAction = ();
     type RobotAction = ();
     type Objective = u8;
+    type Reward = f64;
     fn initial_state(&self) -> u32 {
         0
     }
@@ -405,6 +408,7 @@ fn class6_an_exploding_belief_tree_stops_at_the_budget() {
         type HumanAction = usize;
         type RobotAction = usize;
         type Objective = usize;
+        type Reward = f64;
         fn initial_state(&self) -> u32 {
             0
         }

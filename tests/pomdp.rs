@@ -115,6 +115,7 @@ impl CirlGame for Uneven {
     type HumanAction = u8;
     type RobotAction = u8;
     type Objective = u8;
+    type Reward = f64;
     fn initial_state(&self) -> u8 {
         0
     }

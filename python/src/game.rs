@@ -692,6 +692,7 @@ impl CirlGame for Callables {
     type HumanAction = Key;
     type RobotAction = Key;
     type Objective = Key;
+    type Reward = f64;
 
     fn initial_state(&self) -> Key {
         Python::attach(|py| Key::new(self.initial.bind(py).clone()))

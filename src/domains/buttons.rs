@@ -105,6 +105,7 @@ impl CirlGame for Buttons {
     type HumanAction = ButtonAction;
     type RobotAction = ButtonAction;
     type Objective = Colour;
+    type Reward = f64;
 
     fn initial_state(&self) -> ButtonPhase {
         ButtonPhase::Press

@@ -357,6 +357,7 @@ impl CirlGame for ChefWorld {
     type HumanAction = ChefHumanAction;
     type RobotAction = ChefRobotAction;
     type Objective = Recipe;
+    type Reward = f64;
 
     fn initial_state(&self) -> Kitchen {
         Kitchen::EMPTY

@@ -267,6 +267,7 @@ impl CirlGame for CountChefWorld {
     type HumanAction = CountAction;
     type RobotAction = CountAction;
     type Objective = Vec<u8>;
+    type Reward = f64;
 
     fn initial_state(&self) -> CountState {
         CountState::Counts(vec![0; self.ingredients])

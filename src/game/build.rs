@@ -160,7 +160,7 @@ pub(super) fn read_actions<G: CirlGame>(game: &G, s: &G::State) -> Result<Action
     Ok((hs, rs))
 }
 
-/// `r(s, a_H, a_R; θ)`, checked finite.
+/// `r(s, a_H, a_R; θ)`, converted to `f64` and checked finite.
 pub(super) fn read_reward<G: CirlGame>(
     game: &G,
     s: &G::State,
@@ -168,7 +168,16 @@ pub(super) fn read_reward<G: CirlGame>(
     ar: &G::RobotAction,
     theta: &G::Objective,
 ) -> Result<f64> {
-    let value = game.reward(s, ah, ar, theta);
+    let raw = game.reward(s, ah, ar, theta);
+    let Some(value) = num_traits::ToPrimitive::to_f64(&raw) else {
+        return Err(Error::RewardNotConvertible {
+            state: format!("{s:?}"),
+            human_action: format!("{ah:?}"),
+            robot_action: format!("{ar:?}"),
+            objective: format!("{theta:?}"),
+            value: format!("{raw:?}"),
+        });
+    };
     if !value.is_finite() {
         return Err(Error::NonFiniteReward {
             state: format!("{s:?}"),

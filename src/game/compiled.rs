@@ -430,6 +430,7 @@ mod tests {
         type HumanAction = ();
         type RobotAction = ();
         type Objective = ();
+        type Reward = f64;
         fn initial_state(&self) -> u8 {
             0
         }

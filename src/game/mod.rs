@@ -33,13 +33,15 @@ use std::hash::Hash;
 ///
 /// Formulas:
 /// - `T(s' | s, a_H, a_R)` = [`transition`](CirlGame::transition), a finite distribution;
-/// - `r(s, a_H, a_R; θ)` = [`reward`](CirlGame::reward), the reward of that turn;
+/// - `r(s, a_H, a_R; θ)` = [`reward`](CirlGame::reward), the reward of that turn, in the
+///   game's own [`Reward`](CirlGame::Reward) type (`f64`, `f32` from a learned model,
+///   integer points, …), converted once to `f64` when the game is compiled;
 /// - the return is `Σ_t γ^t r_t` over at most `horizon` turns, ending early at a terminal
 ///   state (absorbing, no action, no reward).
 ///
 /// Nothing here is validated by the trait itself: [`CompiledGame::new`] checks every
 /// table and returns a typed [`Error`](crate::Error) for empty sets, transitions that are
-/// not distributions, non-finite rewards, γ ∉ [0, 1], a missing horizon with γ = 1 and a
+/// not distributions, rewards that do not convert to a finite `f64`, γ ∉ [0, 1], a missing horizon with γ = 1 and a
 /// prior that is not a distribution.
 ///
 /// # Example
@@ -53,13 +55,14 @@ use std::hash::Hash;
 ///     type HumanAction = ();
 ///     type RobotAction = u8;
 ///     type Objective = u8;
+///     type Reward = u8; // points: any type `ToPrimitive` converts to f64
 ///     fn initial_state(&self) -> bool { false }
 ///     fn objectives(&self) -> Vec<u8> { vec![0, 1] }
 ///     fn prior(&self) -> Vec<f64> { vec![0.3, 0.7] }
 ///     fn human_actions(&self, _: &bool) -> Vec<()> { vec![()] }
 ///     fn robot_actions(&self, _: &bool) -> Vec<u8> { vec![0, 1] }
 ///     fn transition(&self, _: &bool, _: &(), _: &u8) -> Vec<(bool, f64)> { vec![(true, 1.0)] }
-///     fn reward(&self, _: &bool, _: &(), a: &u8, theta: &u8) -> f64 { f64::from(a == theta) }
+///     fn reward(&self, _: &bool, _: &(), a: &u8, theta: &u8) -> u8 { u8::from(a == theta) }
 ///     fn is_terminal(&self, s: &bool) -> bool { *s }
 ///     fn discount(&self) -> f64 { 1.0 }
 ///     fn horizon(&self) -> Option<usize> { Some(1) }
@@ -77,6 +80,12 @@ pub trait CirlGame {
     type RobotAction: Clone + Eq + Debug;
     /// An objective, `θ ∈ Θ`; only the human knows it.
     type Objective: Clone + Eq + Debug;
+    /// A reward's type: any number [`ToPrimitive`](num_traits::ToPrimitive) converts to
+    /// `f64`. Compilation converts each reward once ([`ToPrimitive::to_f64`](num_traits::ToPrimitive::to_f64));
+    /// a value that does not convert is [`Error::RewardNotConvertible`](crate::Error::RewardNotConvertible),
+    /// a NaN or infinite one [`Error::NonFiniteReward`](crate::Error::NonFiniteReward).
+    /// Every solver then runs on `f64`.
+    type Reward: num_traits::ToPrimitive + Debug;
 
     /// The start state `s0` of `P0`.
     fn initial_state(&self) -> Self::State;
@@ -102,7 +111,7 @@ pub trait CirlGame {
         human: &Self::HumanAction,
         robot: &Self::RobotAction,
         objective: &Self::Objective,
-    ) -> f64;
+    ) -> Self::Reward;
     /// Whether `s` is terminal (absorbing, no action, no reward). Default: never.
     fn is_terminal(&self, _state: &Self::State) -> bool {
         false
@@ -120,6 +129,7 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
     type HumanAction = G::HumanAction;
     type RobotAction = G::RobotAction;
     type Objective = G::Objective;
+    type Reward = G::Reward;
 
     fn initial_state(&self) -> Self::State {
         (**self).initial_state()
@@ -150,7 +160,7 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
         human: &Self::HumanAction,
         robot: &Self::RobotAction,
         objective: &Self::Objective,
-    ) -> f64 {
+    ) -> Self::Reward {
         (**self).reward(state, human, robot, objective)
     }
     fn is_terminal(&self, state: &Self::State) -> bool {

@@ -346,6 +346,7 @@ impl CirlGame for TabularGame {
     type HumanAction = String;
     type RobotAction = String;
     type Objective = String;
+    type Reward = f64;
 
     fn initial_state(&self) -> String {
         self.states[self.initial].name.clone()

@@ -717,6 +717,7 @@ mod tests {
         type HumanAction = u8;
         type RobotAction = ();
         type Objective = u8;
+        type Reward = f64;
         fn initial_state(&self) -> u8 {
             0
         }

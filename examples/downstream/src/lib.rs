@@ -67,6 +67,7 @@ impl CirlGame for CoffeeBar {
     type HumanAction = Gesture;
     type RobotAction = Serve;
     type Objective = Drink;
+    type Reward = f64;
 
     fn initial_state(&self) -> Bar {
         Bar::Ordering

@@ -762,6 +762,7 @@ mod tests {
         type HumanAction = u8;
         type RobotAction = u8;
         type Objective = u8;
+        type Reward = f64;
         fn initial_state(&self) -> u8 {
             0
         }
@@ -839,6 +840,7 @@ mod tests {
         type HumanAction = (G::HumanAction, u8);
         type RobotAction = (G::RobotAction, u8);
         type Objective = G::Objective;
+        type Reward = G::Reward;
         fn initial_state(&self) -> G::State {
             self.0.initial_state()
         }
@@ -858,7 +860,13 @@ mod tests {
         fn transition(&self, s: &G::State, h: &(G::HumanAction, u8), r: &(G::RobotAction, u8)) -> Vec<(G::State, f64)> {
             self.0.transition(s, &h.0, &r.0)
         }
-        fn reward(&self, s: &G::State, h: &(G::HumanAction, u8), r: &(G::RobotAction, u8), th: &G::Objective) -> f64 {
+        fn reward(
+            &self,
+            s: &G::State,
+            h: &(G::HumanAction, u8),
+            r: &(G::RobotAction, u8),
+            th: &G::Objective,
+        ) -> G::Reward {
             self.0.reward(s, &h.0, &r.0, th)
         }
         fn is_terminal(&self, s: &G::State) -> bool {
@@ -977,6 +985,7 @@ mod tests {
             type HumanAction = ();
             type RobotAction = ();
             type Objective = u8;
+            type Reward = f64;
             fn initial_state(&self) {}
             fn objectives(&self) -> Vec<u8> {
                 vec![0]
