@@ -3,12 +3,12 @@
 mod common;
 
 use cirl::Error;
+use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::eval::humans::{Equilibrium, Literal, SimulatedHuman, Uniform};
 use cirl::eval::{SimRng, closed_loop, seeded};
 use cirl::game::{CirlGame, CompiledGame, HumanActionId, RobotActionId, StateId, Tables};
 use cirl::human::LiteralHuman;
-use cirl::nalgebra::DVector;
 use cirl::prelude::{Solution, Solver};
 use cirl::rand::RngExt;
 use cirl::robot::{BeliefRobot, Robot};
@@ -191,7 +191,7 @@ fn episodes_are_deterministic_and_bad_input_is_an_error() {
 }
 
 /// A robot that answers an action its state does not have.
-struct Rogue(DVector<f64>);
+struct Rogue(Belief);
 impl Robot for Rogue {
     fn reset(&mut self, t: &Tables) -> cirl::Result<()> {
         self.0 = t.prior().clone();
@@ -203,7 +203,7 @@ impl Robot for Rogue {
     fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
         Ok(())
     }
-    fn belief(&self) -> &DVector<f64> {
+    fn belief(&self) -> &Belief {
         &self.0
     }
 }
@@ -227,7 +227,7 @@ fn wrong_games_and_rogue_robots_are_typed_errors() {
     let e = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut other, &recipe, None, &mut seeded(0));
     assert!(matches!(e, Err(Error::WrongGame { .. })), "{e:?}");
     // A robot that answers an action the state does not have.
-    let e = closed_loop(&game, &mut Rogue(DVector::zeros(4)), &mut Uniform, &recipe, None, &mut seeded(0));
+    let e = closed_loop(&game, &mut Rogue(Belief::uniform(4).unwrap()), &mut Uniform, &recipe, None, &mut seeded(0));
     assert!(matches!(e, Err(Error::IdOutOfRange { what: "robot action", index: 999, .. })), "{e:?}");
 }
 

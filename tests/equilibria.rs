@@ -134,16 +134,15 @@ fn bad_enumeration_input_is_a_typed_error() {
     let lit = ExactSolver::new(HumanModel::literal(Rational));
     assert!(matches!(lit.root_equilibria(&game, &e), Err(Error::Unsupported { .. })));
     // Beliefs, states and turns are checked.
-    assert!(matches!(solver.equilibria_at(&game, 0, s0, &[0.5], &e), Err(Error::LengthMismatch { .. })));
-    assert!(solver.equilibria_at(&game, 0, s0, &[0.7, 0.7], &e).is_err());
-    assert!(solver.equilibria_at(&game, 0, s0, &[f64::NAN, 0.5], &e).is_err());
-    assert!(matches!(
-        solver.equilibria_at(&game, 0, StateId::new(9), &[0.5, 0.5], &e),
-        Err(Error::IdOutOfRange { .. })
-    ));
-    assert!(solver.equilibria_at(&game, 2, s0, &[0.5, 0.5], &e).is_err()); // the horizon
+    let one = Belief::new(vec![1.0]).unwrap();
+    assert!(matches!(solver.equilibria_at(&game, 0, s0, &one, &e), Err(Error::LengthMismatch { .. })));
+    // A belief that is not a distribution cannot be made at all.
+    assert!(Belief::new(vec![0.7, 0.7]).is_err() && Belief::new(vec![f64::NAN, 0.5]).is_err());
+    let half = Belief::uniform(2).unwrap();
+    assert!(matches!(solver.equilibria_at(&game, 0, StateId::new(9), &half, &e), Err(Error::IdOutOfRange { .. })));
+    assert!(solver.equilibria_at(&game, 2, s0, &half, &e).is_err()); // the horizon
     let done = game.state_id(&cirl::domains::ButtonPhase::Done).unwrap();
-    assert!(solver.equilibria_at(&game, 1, done, &[0.5, 0.5], &e).is_err()); // terminal
+    assert!(solver.equilibria_at(&game, 1, done, &half, &e).is_err()); // terminal
     // Enumeration settings.
     assert!(matches!(e.with_random_starts(usize::MAX), Err(Error::InvalidParameter { .. })));
     assert!(matches!(e.with_max_conventions(1 << 21), Err(Error::InvalidParameter { .. })));

@@ -5,6 +5,7 @@
 mod common;
 
 use cirl::Error;
+use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{
     ActionPair, CirlGame, CompileOptions, CompiledGame, GenerativeGame, HumanActionId, RobotActionId, StateId,
@@ -35,7 +36,7 @@ fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::Robot
     lazy: &mut GenerativeGame<L>,
     t: usize,
     s: StateId,
-    b: &DVector<f64>,
+    b: &Belief,
 ) -> usize {
     let tables = whole.tables();
     let full = p.search(tables, t, s, b).unwrap();
@@ -86,7 +87,7 @@ fn a_generative_search_is_the_compiled_search_up_to_renaming() {
         children += same_search(&p, &whole, &mut lazy, 0, t.initial_state(), t.prior());
         let whole = CompiledGame::new(&toy).unwrap();
         let mut lazy = GenerativeGame::new(toy.clone()).unwrap(); // owned, not borrowed
-        let b = DVector::from_vec(vec![0.2, 0.8]);
+        let b = Belief::new(vec![0.2, 0.8]).unwrap();
         children += same_search(&p, &whole, &mut lazy, 0, whole.tables().initial_state(), &b);
         let whole = CompiledGame::new(&stationary_toy).unwrap();
         let mut lazy = GenerativeGame::new(&stationary_toy).unwrap();
@@ -110,7 +111,7 @@ fn the_cache_carries_over_between_searches_without_changing_them() {
     let whole = CompiledGame::new(&w).unwrap();
     let t = whole.tables();
     assert_eq!(t.num_states(), 16_808);
-    let b = DVector::from_vec(vec![0.3, 0.7]);
+    let b = Belief::new(vec![0.3, 0.7]).unwrap();
     let p = planner(pedagogic(5.0), Rollout::Uniform, 9, 3000);
     let mut lazy = GenerativeGame::new(&w).unwrap();
     same_search(&p, &whole, &mut lazy, 0, t.initial_state(), &b);
@@ -160,7 +161,7 @@ fn generative_pomcp_runs_on_games_that_cannot_be_compiled() {
     let options = CompileOptions::default().with_max_states(10_000);
     assert_eq!(CompiledGame::with_options(&endless, options).unwrap_err(), Error::TooManyStates { limit: 10_000 });
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
-    let b = DVector::from_vec(vec![0.5, 0.5]);
+    let b = Belief::new(vec![0.5, 0.5]).unwrap();
     let s: Search = planner(pedagogic(2.0), Rollout::Uniform, 0, 500).search_generative(&mut lazy, 0, &0, &b).unwrap();
     assert_eq!(s.simulations, 500);
     // γ^d < 10^-3 first at d = 66: states 0..=66 are discovered, 0..=65 expanded.
@@ -227,7 +228,7 @@ impl CirlGame for Broken {
 
 #[test]
 fn bad_input_is_a_typed_error() {
-    let b = DVector::from_vec(vec![0.5, 0.5]);
+    let b = Belief::new(vec![0.5, 0.5]).unwrap();
     let ok = planner(pedagogic(2.0), Rollout::Uniform, 0, 200);
 
     // Broken tables, met when the search first stands on state 2 (the compile meets them
@@ -313,7 +314,11 @@ fn bad_input_is_a_typed_error() {
     for (belief, check) in
         [(vec![1.0], "len"), (vec![0.5, 0.6], "sum"), (vec![f64::NAN, 1.0], "nan"), (vec![-0.5, 1.5], "negative")]
     {
-        let e = ok.search_generative(&mut lazy, 0, &0, &DVector::from_vec(belief)).unwrap_err();
+        // A short belief reaches the search; one that is not a distribution cannot be made.
+        let e = match Belief::new(belief) {
+            Ok(short) => ok.search_generative(&mut lazy, 0, &0, &short).unwrap_err(),
+            Err(e) => e,
+        };
         let right = match check {
             "len" => matches!(e, Error::LengthMismatch { .. }),
             "sum" => matches!(e, Error::NotADistribution { .. }),

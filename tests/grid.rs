@@ -5,9 +5,9 @@ mod common;
 use std::sync::Arc;
 
 use cirl::Error;
+use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::CompiledGame;
-use cirl::nalgebra::DVector;
 use cirl::pedagogic::Selection;
 use cirl::prelude::{Policy, Solution, Solver};
 use cirl::solver::{ExactSolver, GridSolver, SweepOptions};
@@ -115,16 +115,17 @@ fn decisions_and_interpolation_are_consistent() {
     let d = sol.decide(0, t.initial_state(), t.prior()).unwrap();
     assert_eq!(&d, root);
     // At a grid point the lookahead is the stored grid value.
-    let g = sol.grid().point(1).to_vec();
+    let g = Belief::new(sol.grid().point(1).to_vec()).unwrap();
     let v = sol.interpolated(0, t.initial_state(), &g).unwrap();
-    let d = sol.decide(0, t.initial_state(), &DVector::from_vec(g)).unwrap();
+    let d = sol.decide(0, t.initial_state(), &g).unwrap();
     for (a, b) in v.iter().zip(d.values.iter()) {
         assert!((a - b).abs() < 1e-12);
     }
     // Errors.
     assert!(matches!(sol.decide(3, t.initial_state(), t.prior()), Err(Error::OutsideStateSpace { .. })));
-    let bad = DVector::from_vec(vec![0.7, 0.7]);
-    assert!(matches!(sol.decide(0, t.initial_state(), &bad), Err(Error::NotADistribution { .. })));
+    assert!(matches!(Belief::new(vec![0.7, 0.7]), Err(Error::NotADistribution { .. })));
+    let three = Belief::uniform(3).unwrap();
+    assert!(matches!(sol.decide(0, t.initial_state(), &three), Err(Error::LengthMismatch { .. })));
     assert!(matches!(
         GridSolver::new(pedagogic(f64::INFINITY)).with_resolution(0),
         Err(Error::InvalidParameter { .. })

@@ -457,7 +457,7 @@ fn class6_an_exploding_belief_tree_stops_at_the_budget() {
 // 7. Misuse of the public API.
 
 /// A robot that answers an action its state does not have.
-struct Rogue(cirl::nalgebra::DVector<f64>);
+struct Rogue(Belief);
 impl Robot for Rogue {
     fn reset(&mut self, tables: &Tables) -> Result<()> {
         self.0 = tables.prior().clone();
@@ -469,7 +469,7 @@ impl Robot for Rogue {
     fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
         Ok(())
     }
-    fn belief(&self) -> &cirl::nalgebra::DVector<f64> {
+    fn belief(&self) -> &Belief {
         &self.0
     }
 }
@@ -493,7 +493,7 @@ fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
     let lit = LiteralHuman::new(t, &Rational).unwrap();
     assert!(matches!(lit.policy(2, s0, RobotActionId::new(0)), Err(Error::IdOutOfRange { what: "turn", .. })));
     let grid = GridSolver::new(pedagogic(5.0)).with_resolution(2).unwrap().solve(&game).unwrap();
-    let e = grid.interpolated(0, StateId::new(10_000), t.prior().as_slice()).unwrap_err();
+    let e = grid.interpolated(0, StateId::new(10_000), t.prior()).unwrap_err();
     assert!(matches!(e, Error::IdOutOfRange { what: "state", .. }), "{e}");
     // A rollout policy that answers out of range.
     let bad: Arc<cirl::solver::RolloutFn> =

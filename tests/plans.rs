@@ -5,6 +5,7 @@ mod common;
 
 use std::sync::Arc;
 
+use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{HumanActionId, ObjectiveId, Tables};
 use cirl::prelude::{Policy, Solution, Solver};
@@ -120,8 +121,7 @@ fn the_coordinator_pomdp_has_the_generalized_updates_values() {
         // The same α-vectors survive pruning, so the value agrees at every belief too.
         let s0 = t.initial_state();
         for k in 0..t.num_objectives() {
-            let mut b = vec![0.0; t.num_objectives()];
-            b[k] = 1.0;
+            let b = Belief::certain(t.num_objectives(), ObjectiveId::new(k)).unwrap();
             assert!((coord.value(0, s0, &b).unwrap() - plans.value(0, s0, &b).unwrap()).abs() < 1e-12, "game {gi}");
         }
         // At the last turn the coordinator generates |A_H|^|Θ| rules per plan.

@@ -6,10 +6,10 @@ mod common;
 use std::sync::Arc;
 
 use cirl::Error;
+use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{ActionPair, HumanActionId, RobotActionId, Tables};
 use cirl::human::{HumanKind, HumanModel};
-use cirl::nalgebra::DVector;
 use cirl::prelude::{Solution, Solver};
 use cirl::solver::{Budget, ExactSolver, Pomcp, Progress, Rollout, Status};
 use common::{human, pedagogic, search_bits, tables};
@@ -122,9 +122,9 @@ fn bad_input_is_a_typed_error() {
     ));
     assert!(matches!(p.clone().with_exploration(f64::INFINITY), Err(Error::InvalidParameter { .. })));
     let s0 = t.initial_state();
-    let b = |v: Vec<f64>| DVector::from_vec(v);
-    assert!(matches!(p.search(&t, 0, s0, &b(vec![0.5, 0.5])), Err(Error::LengthMismatch { .. })));
-    assert!(matches!(p.search(&t, 0, s0, &b(vec![0.5; 4])), Err(Error::NotADistribution { .. })));
+    let two = Belief::uniform(2).unwrap();
+    assert!(matches!(p.search(&t, 0, s0, &two), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(Belief::new(vec![0.5; 4]), Err(Error::NotADistribution { .. })));
     assert!(matches!(p.search(&t, 2, s0, t.prior()), Err(Error::OutsideStateSpace { .. })));
     let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap();
     assert!(matches!(p.search(&t, 0, ruined, t.prior()), Err(Error::OutsideStateSpace { .. })));
@@ -142,7 +142,7 @@ fn a_search_on_the_local_game_is_the_search_on_the_whole_game() {
     let l = local.tables();
     // Two turns reach the count vectors with at most four ingredients: C(4 + 5, 5).
     assert_eq!((t.num_states(), l.num_states()), (16_808, 126));
-    let b = DVector::from_vec(vec![0.3, 0.7]);
+    let b = Belief::new(vec![0.3, 0.7]).unwrap();
     for model in [pedagogic(5.0), pedagogic(f64::INFINITY), human(HumanKind::Literal, 2.0)] {
         let p = Pomcp::new(model).with_budget(Budget::Simulations(5000)).unwrap().with_seed(4);
         let full = p.search(t, 0, t.initial_state(), &b).unwrap();

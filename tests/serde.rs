@@ -44,7 +44,7 @@ fn solutions_round_trip_and_decide_as_before() {
     let back: TreeSolution = serde_json::from_str(&serde_json::to_string(&tree).unwrap()).unwrap();
     // The memo is rebuilt: every node is found again.
     for n in tree.nodes() {
-        assert!(back.lookup(n.turn, n.state, n.belief.as_slice()).is_some());
+        assert!(back.lookup(n.turn, n.state, &n.belief).is_some());
     }
     assert_eq!(
         back.decide(0, t.initial_state(), t.prior()).unwrap(),
@@ -53,7 +53,7 @@ fn solutions_round_trip_and_decide_as_before() {
     let grid = GridSolver::new(pedagogic(2.5)).with_resolution(4).unwrap().solve(&game).unwrap();
     round_trip(&grid);
     let back: GridSolution = serde_json::from_str(&serde_json::to_string(&grid).unwrap()).unwrap();
-    let odd = cirl::nalgebra::DVector::from_vec(vec![0.1, 0.2, 0.3, 0.4]);
+    let odd = Belief::new(vec![0.1, 0.2, 0.3, 0.4]).unwrap();
     assert_eq!(back.decide(0, t.initial_state(), &odd).unwrap(), grid.decide(0, t.initial_state(), &odd).unwrap());
     for plans in [
         PlanSolver::new(pedagogic(2.5)).solve(&game).unwrap(),
@@ -195,7 +195,7 @@ fn hostile_json_is_a_typed_error_not_a_panic() {
     assert!(serde_json::from_value::<TreeSolution>(v).is_err());
     let chef = CompiledGame::new(&ChefWorld::paper()).unwrap();
     let traj: Trajectory = serde_json::from_value(serde_json::json!({
-        "objective": 0, "steps": [], "final_state": 0, "final_belief": [[0.5, 0.5], 2, null],
+        "objective": 0, "steps": [], "final_state": 0, "final_belief": [0.5, 0.5],
         "discounted_return": 0.0, "probability": 1.0, "fingerprint": chef.tables().fingerprint()
     }))
     .unwrap();

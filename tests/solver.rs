@@ -240,7 +240,7 @@ fn the_policy_of_a_tree_solution_answers_from_its_nodes() {
     let d = sol.decide(0, t.initial_state(), t.prior()).unwrap();
     assert_eq!((d.robot_action, &d.human_policy, &d.values), (root.robot_action, &root.human_policy, &root.value));
     // A belief the solve never reached is an error, not a guess.
-    let odd = cirl::nalgebra::DVector::from_vec(vec![0.1, 0.2, 0.3, 0.4]);
+    let odd = cirl::belief::Belief::new(vec![0.1, 0.2, 0.3, 0.4]).unwrap();
     assert!(matches!(sol.decide(0, t.initial_state(), &odd), Err(cirl::Error::Unknown { .. })));
     assert!(matches!(sol.decide(2, t.initial_state(), t.prior()), Err(cirl::Error::OutsideStateSpace { .. })));
     assert!(sol.node(cirl::game::NodeId::new(10_000)).is_err());

@@ -3,7 +3,6 @@
 
 use cirl::eval;
 use cirl::game::{CirlGame, EpisodeStep, GenerativeGame as Lazy};
-use cirl::nalgebra::DVector;
 use cirl::solver::{Budget, Pomcp, Rollout};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -82,7 +81,10 @@ impl GenerativeGame {
         max_depth: Option<usize>,
     ) -> PyResult<Py<PyAny>> {
         let planner = planner(py, human, simulations, seed, rollout, max_depth)?;
-        let b = DVector::from_vec(belief.unwrap_or_else(|| self.lazy.prior().as_slice().to_vec()));
+        let b = match belief {
+            Some(b) => cirl::belief::Belief::new(b).or_raise(py)?,
+            None => self.lazy.prior().clone(),
+        };
         let lazy = &mut self.lazy;
         let (root, found) = calling(|| {
             let root = match &state {

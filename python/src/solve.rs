@@ -512,7 +512,7 @@ impl Solution {
         };
         let b = match belief {
             Some(x) => match numpy::flat(x, "belief")? {
-                (b, shape) if shape.len() == 1 => cirl::nalgebra::DVector::from_vec(b),
+                (b, shape) if shape.len() == 1 => cirl::belief::Belief::new(b).or_raise(py)?,
                 (_, shape) => return Err(parameter(py, format!("belief must be a vector (Θ,), not {shape:?}"))),
             },
             None => t.prior().clone(),

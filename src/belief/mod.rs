@@ -137,6 +137,25 @@ impl Belief {
         self.p.iter().copied()
     }
 
+    /// A belief the crate computed itself (a posterior of eq. 2, a prior it validated), or
+    /// the empty placeholder of tables being built: not checked again, outside debug
+    /// builds.
+    pub(crate) fn trusted(p: DVector<f64>) -> Self {
+        debug_assert!(p.is_empty() || crate::prob::check_distribution("belief", None, p.as_slice()).is_ok(), "{p:?}");
+        Self { p }
+    }
+
+    /// The probabilities as a `Vec`, copied.
+    ///
+    /// # Example
+    /// ```
+    /// assert_eq!(cirl::belief::Belief::uniform(2)?.to_vec(), vec![0.5, 0.5]);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn to_vec(&self) -> Vec<f64> {
+        self.p.as_slice().to_vec()
+    }
+
     /// The probabilities as a `Vec`.
     ///
     /// # Example

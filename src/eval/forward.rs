@@ -4,6 +4,7 @@
 use nalgebra::DVector;
 
 use super::humans::SimulatedHuman;
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::ChoiceRule;
@@ -181,7 +182,7 @@ trait Deployed: Clone {
 /// likelihood.
 struct Deploy<'p, P: ?Sized> {
     policy: &'p P,
-    belief: DVector<f64>,
+    belief: Belief,
 }
 
 impl<P: ?Sized> Clone for Deploy<'_, P> {
@@ -323,7 +324,7 @@ fn deploy<'p, G: CirlGame, P: Policy + ?Sized>(
 fn forward<R: Deployed, A: Actor>(
     tables: &Tables,
     horizon: usize,
-    prior: &DVector<f64>,
+    prior: &Belief,
     robot: &R,
     actor: &A,
 ) -> Result<Evaluation> {
@@ -369,7 +370,7 @@ fn forward<R: Deployed, A: Actor>(
         }
         values[theta] = super::check_return("an objective's expected return (forward evaluation)", total)?;
     }
-    let expected = prior.dot(&values);
+    let expected = prior.as_vector().dot(&values);
     Ok(Evaluation { values, expected, episodes })
 }
 
@@ -443,7 +444,7 @@ where
             None => 0.0,
         };
     }
-    let expected = policy.prior().dot(&values);
+    let expected = policy.prior().as_vector().dot(&values);
     Ok(Evaluation { values, expected, episodes: tree.leaves })
 }
 

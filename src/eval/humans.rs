@@ -130,7 +130,7 @@ pub struct Equilibrium<'a> {
     fallback: Literal,
     objective: ObjectiveId,
     /// The belief she ascribes to the robot (`None`: lost track).
-    belief: Option<DVector<f64>>,
+    belief: Option<crate::belief::Belief>,
     /// Her node at the current turn, while she can follow the robot.
     node: Option<&'a crate::solver::Node>,
 }
@@ -157,7 +157,7 @@ impl SimulatedHuman for Equilibrium<'_> {
         self.node = self
             .belief
             .as_ref()
-            .and_then(|b| self.solution.lookup(t, s, b.as_slice()))
+            .and_then(|b| self.solution.lookup(t, s, b))
             .and_then(|id| self.solution.node(id).ok())
             .filter(|n| n.robot_action == robot && n.state == s);
         match self.node {

@@ -93,12 +93,12 @@ impl<G: CirlGame> Labels<G> {
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
-    pub(super) fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
+    pub(super) fn belief(&self, belief: &crate::belief::Belief) -> Result<Vec<(G::Objective, f64)>> {
         let nt = self.objectives.len();
         if belief.len() != nt {
             return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
         }
-        Ok(self.objectives.iter().cloned().zip(belief.iter().copied()).collect())
+        Ok(self.objectives.iter().cloned().zip(belief.iter()).collect())
     }
 
     /// Human action `h` of the state with valid index `i`.
@@ -272,7 +272,7 @@ impl<G: CirlGame> Builder<G> {
             trans_next: Vec::new(),
             trans_prob: Vec::new(),
             initial: StateId::new(0),
-            prior: DVector::zeros(0),
+            prior: crate::belief::Belief::trusted(DVector::zeros(0)),
             discount,
             horizon,
             fingerprint: 0,

@@ -4,8 +4,6 @@
 use std::fmt;
 use std::sync::Arc;
 
-use nalgebra::DVector;
-
 use super::build::{Builder, Labels};
 use super::episode::{Episode, EpisodeStep, Trajectory};
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
@@ -375,7 +373,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// assert_eq!(b, vec![(Recipe::soup(), 0.5), (Recipe::salad(), 0.5)]);
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
+    pub fn belief(&self, belief: &crate::belief::Belief) -> Result<Vec<(G::Objective, f64)>> {
         self.labels.belief(belief)
     }
 

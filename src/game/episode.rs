@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use nalgebra::DVector;
+use crate::belief::Belief;
 
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId};
 
@@ -17,7 +17,7 @@ pub struct Step {
     /// The state at the start of the turn.
     pub state: StateId,
     /// The robot's belief at the start of the turn (before the human acts).
-    pub belief: DVector<f64>,
+    pub belief: Belief,
     /// The robot's action.
     pub robot_action: RobotActionId,
     /// The human's action, after she saw the robot's.
@@ -41,7 +41,7 @@ pub struct Trajectory {
     /// The state the episode ended in.
     pub final_state: StateId,
     /// The robot's belief at the end (after the last human action).
-    pub final_belief: DVector<f64>,
+    pub final_belief: Belief,
     /// `Σ_t γ^t r_t`.
     pub discounted_return: f64,
     /// The probability of this episode under the human's policy and T: the product of the

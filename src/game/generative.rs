@@ -9,6 +9,7 @@ use nalgebra::DVector;
 use super::build::{Labels, read_actions, read_reward, read_transition, state_bytes, to_u64};
 use super::tables::check_point;
 use super::{ActionPair, CirlGame, CompileOptions, HumanActionId, ObjectiveId, RobotActionId, StateId};
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::limits::{Limits, Meter, bytes};
 use crate::prob;
@@ -75,7 +76,7 @@ const UNREAD: usize = usize::MAX;
 pub struct GenerativeGame<G: CirlGame> {
     game: G,
     labels: Labels<G>,
-    prior: DVector<f64>,
+    prior: Belief,
     discount: f64,
     horizon: Option<usize>,
     max_states: usize,
@@ -183,7 +184,7 @@ impl<G: CirlGame> GenerativeGame<G> {
             horizon,
             game,
             labels,
-            prior: DVector::from_vec(prior),
+            prior: Belief::trusted(DVector::from_vec(prior)),
             max_states: options.max_states(),
             limits,
             memory,
@@ -419,15 +420,15 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// use cirl::game::GenerativeGame;
     /// let game = GenerativeGame::new(ChefWorld::paper())?;
     /// assert_eq!(game.belief(game.prior())?, vec![(Recipe::soup(), 0.5), (Recipe::salad(), 0.5)]);
-    /// assert!(game.belief(&cirl::nalgebra::DVector::from_vec(vec![1.0])).is_err());
+    /// assert!(game.belief(&cirl::belief::Belief::new(vec![1.0])?).is_err()); // one objective, not two
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn belief(&self, belief: &DVector<f64>) -> Result<Vec<(G::Objective, f64)>> {
+    pub fn belief(&self, belief: &Belief) -> Result<Vec<(G::Objective, f64)>> {
         self.labels.belief(belief)
     }
 
     /// The prior `b0` over Θ.
-    pub fn prior(&self) -> &DVector<f64> {
+    pub fn prior(&self) -> &Belief {
         &self.prior
     }
 

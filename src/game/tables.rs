@@ -5,6 +5,7 @@ use std::hash::Hasher;
 use nalgebra::{DMatrixView, DVector};
 
 use super::{ActionPair, ObjectiveId, RobotActionId, StateId};
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::hash::FxHasher;
 use crate::limits::Limits;
@@ -59,7 +60,7 @@ pub struct Tables {
     pub(crate) trans_next: Vec<StateId>,
     pub(crate) trans_prob: Vec<f64>,
     pub(crate) initial: StateId,
-    pub(crate) prior: DVector<f64>,
+    pub(crate) prior: Belief,
     pub(crate) discount: f64,
     pub(crate) horizon: Option<usize>,
     pub(crate) fingerprint: u64,
@@ -122,7 +123,7 @@ impl Tables {
     }
 
     /// The robot's prior belief `b0` over the objectives.
-    pub fn prior(&self) -> &DVector<f64> {
+    pub fn prior(&self) -> &Belief {
         &self.prior
     }
 
@@ -469,7 +470,7 @@ impl Tables {
 
     pub(crate) fn set_prior(&mut self, prior: Vec<f64>) -> Result<()> {
         prob::check_prior(&prior, self.num_objectives)?;
-        self.prior = DVector::from_vec(prior);
+        self.prior = Belief::trusted(DVector::from_vec(prior));
         Ok(())
     }
 
@@ -550,7 +551,7 @@ pub(crate) struct TablesData {
     trans_next: Vec<StateId>,
     trans_prob: Vec<f64>,
     initial: StateId,
-    prior: DVector<f64>,
+    prior: Vec<f64>,
     discount: f64,
     horizon: Option<usize>,
     fingerprint: u64,
@@ -626,7 +627,7 @@ impl TryFrom<TablesData> for Tables {
             trans_next: d.trans_next,
             trans_prob: d.trans_prob,
             initial: d.initial,
-            prior: DVector::zeros(0),
+            prior: Belief::trusted(DVector::zeros(0)),
             discount: d.discount,
             horizon: d.horizon,
             fingerprint: 0,
@@ -634,7 +635,7 @@ impl TryFrom<TablesData> for Tables {
             derived: Derived::default(),
         };
         t.derive();
-        t.set_prior(d.prior.iter().copied().collect())?;
+        t.set_prior(d.prior)?;
         t.fingerprint = t.compute_fingerprint();
         if t.fingerprint != d.fingerprint {
             return Err(Error::WrongGame {

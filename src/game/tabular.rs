@@ -265,14 +265,7 @@ impl TabularGame {
             }
             states.push(TabularState { name, terminal: false, human_actions, robot_actions, transitions, rewards });
         }
-        Self::new(
-            objectives,
-            states,
-            t.initial_state().index(),
-            t.prior().iter().copied().collect(),
-            t.discount(),
-            t.horizon(),
-        )
+        Self::new(objectives, states, t.initial_state().index(), t.prior().to_vec(), t.discount(), t.horizon())
     }
 
     /// The objectives' names.

@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{RobotActionId, StateId, Tables};
 use crate::{prob, tol};
@@ -27,15 +28,16 @@ use crate::{prob, tol};
 ///
 /// # Example
 /// ```
-/// use cirl::nalgebra::{DMatrix, DVector};
+/// use cirl::belief::Belief;
+/// use cirl::nalgebra::DMatrix;
 /// // one human action, two objectives
-/// let b = DVector::from_vec(vec![0.25, 0.75]);
+/// let b = Belief::new(vec![0.25, 0.75])?;
 /// let pi = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
 /// let q = DMatrix::from_row_slice(1, 2, &[4.0, 0.0]);
 /// assert_eq!(cirl::robot::expected_value(&b, &pi, &q)?, 1.0);
 /// # Ok::<(), cirl::Error>(())
 /// ```
-pub fn expected_value(belief: &DVector<f64>, policy: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<f64> {
+pub fn expected_value(belief: &Belief, policy: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<f64> {
     if policy.ncols() != belief.len() || policy.shape() != q.shape() {
         return Err(Error::LengthMismatch {
             what: "policy and Q tables (|A_H| × |Θ|)",
@@ -43,7 +45,7 @@ pub fn expected_value(belief: &DVector<f64>, policy: &DMatrix<f64>, q: &DMatrix<
             found: policy.ncols(),
         });
     }
-    Ok(belief.dot(&column_values(policy, q)))
+    Ok(belief.as_vector().dot(&column_values(policy, q)))
 }
 
 /// `V(θ) = Σ_aH π(a_H | θ)·Q(a_H; θ)` for every column of two tables of the same shape.
@@ -99,7 +101,7 @@ pub fn choose(values: &[f64]) -> Result<RobotActionId> {
 pub struct Decision {
     /// The belief the decision was computed at. A belief-tree solution answers from its
     /// node, whose stored belief is within [`tol::MEMO_ROUNDING`] of the one asked about.
-    pub belief: DVector<f64>,
+    pub belief: Belief,
     /// `a_R*`.
     pub robot_action: RobotActionId,
     /// `Σ_θ b(θ) Σ_aH π·Q` for every robot action, in order (eq. 3's objective); `None`
@@ -140,7 +142,7 @@ pub trait Policy {
 
     /// The robot's belief at the start of an episode (the prior the policy was computed
     /// with). Default: the prior of its tables.
-    fn prior(&self) -> &DVector<f64> {
+    fn prior(&self) -> &Belief {
         self.tables().prior()
     }
 
@@ -153,7 +155,7 @@ pub trait Policy {
     /// The policy's own: a point it does not cover (a terminal or unknown state, a turn at
     /// or past the horizon, a belief its solution never reached), and a belief that is not
     /// a distribution over the game's objectives.
-    fn decide(&self, turn: usize, state: StateId, belief: &DVector<f64>) -> Result<Decision>;
+    fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision>;
 }
 
 /// Checks that a decision fits state `s` of `tables`: a robot action the state has, a
@@ -185,13 +187,13 @@ impl<P: Policy + ?Sized> Policy for &P {
     fn tables(&self) -> &Arc<Tables> {
         (**self).tables()
     }
-    fn prior(&self) -> &DVector<f64> {
+    fn prior(&self) -> &Belief {
         (**self).prior()
     }
     fn horizon(&self) -> Option<usize> {
         (**self).horizon()
     }
-    fn decide(&self, turn: usize, state: StateId, belief: &DVector<f64>) -> Result<Decision> {
+    fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision> {
         (**self).decide(turn, state, belief)
     }
 }
@@ -214,7 +216,7 @@ mod tests {
     fn bad_values_are_errors() {
         assert!(matches!(choose(&[]), Err(Error::EmptySet { .. })));
         assert!(matches!(choose(&[0.0, f64::NAN]), Err(Error::NonFiniteValue { index: 1, .. })));
-        let b = DVector::from_vec(vec![0.5, 0.5]);
+        let b = Belief::uniform(2).unwrap();
         let m = DMatrix::zeros(2, 3);
         assert!(matches!(expected_value(&b, &m, &m), Err(Error::LengthMismatch { .. })));
     }
@@ -222,7 +224,7 @@ mod tests {
     #[test]
     fn expected_value_weights_by_belief_and_policy() {
         // 2 actions × 2 objectives: column θ is π(·|θ).
-        let b = DVector::from_vec(vec![0.5, 0.5]);
+        let b = Belief::uniform(2).unwrap();
         let pi = DMatrix::from_column_slice(2, 2, &[1.0, 0.0, 0.0, 1.0]);
         let q = DMatrix::from_column_slice(2, 2, &[2.0, 9.0, 9.0, 4.0]);
         assert_eq!(expected_value(&b, &pi, &q).unwrap(), 0.5 * 2.0 + 0.5 * 4.0);

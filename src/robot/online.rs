@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{Decision, Policy};
-use crate::belief;
+use crate::belief::{self, Belief};
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 
@@ -17,10 +17,9 @@ use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 /// use cirl::prelude::*;
 /// use cirl::eval::{closed_loop, humans};
 /// use cirl::game::{HumanActionId, RobotActionId, StateId, Tables};
-/// use cirl::nalgebra::DVector;
 /// use cirl::robot::Robot;
 ///
-/// struct Idle(DVector<f64>);
+/// struct Idle(Belief);
 /// impl Robot for Idle {
 ///     fn reset(&mut self, tables: &Tables) -> cirl::Result<()> {
 ///         self.0 = tables.prior().clone();
@@ -32,7 +31,7 @@ use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 ///     fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
 ///         Ok(())
 ///     }
-///     fn belief(&self) -> &DVector<f64> {
+///     fn belief(&self) -> &Belief {
 ///         &self.0
 ///     }
 /// }
@@ -40,7 +39,7 @@ use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
 /// let mut rng = cirl::eval::seeded(0);
-/// let ep = closed_loop(&game, &mut Idle(DVector::zeros(4)), &mut human, &vec![0, 2, 1], None, &mut rng)?;
+/// let ep = closed_loop(&game, &mut Idle(Belief::uniform(4)?), &mut human, &vec![0, 2, 1], None, &mut rng)?;
 /// assert!(ep.steps.iter().all(|s| s.robot_action == CountAction::Wait));
 /// # Ok::<(), cirl::Error>(())
 /// ```
@@ -72,7 +71,7 @@ pub trait Robot {
     ) -> Result<()>;
 
     /// The robot's current belief over objectives.
-    fn belief(&self) -> &DVector<f64>;
+    fn belief(&self) -> &Belief;
 }
 
 /// The robot that acts through any [`Policy`] and keeps its belief with eq. 2: at each
@@ -85,7 +84,7 @@ pub trait Robot {
 #[derive(Debug, Clone)]
 pub struct BeliefRobot<P: Policy> {
     policy: P,
-    belief: DVector<f64>,
+    belief: Belief,
     last: Option<Decision>,
 }
 
@@ -135,13 +134,13 @@ impl<P: Policy> Robot for BeliefRobot<P> {
         Ok(())
     }
 
-    fn belief(&self) -> &DVector<f64> {
+    fn belief(&self) -> &Belief {
         &self.belief
     }
 }
 
 /// Eq. 2 with the off-path rule on row `h` of a policy table.
-pub(crate) fn observe(b: &DVector<f64>, policy: &DMatrix<f64>, h: HumanActionId) -> Result<DVector<f64>> {
+pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {
     if policy.ncols() != b.len() {
         return Err(Error::LengthMismatch { what: "human policy columns", expected: b.len(), found: policy.ncols() });
     }
@@ -150,5 +149,5 @@ pub(crate) fn observe(b: &DVector<f64>, policy: &DMatrix<f64>, h: HumanActionId)
     }
     let mut post = DVector::zeros(b.len());
     belief::transition_into(b.as_slice(), |k| policy[(h.index(), k)], post.as_mut_slice());
-    Ok(post)
+    Ok(Belief::trusted(post))
 }

@@ -7,7 +7,7 @@ use std::time::Instant;
 use nalgebra::DVector;
 
 use super::{Concept, Observer, Point, Solution, Solver, SweepOptions, Termination};
-use crate::belief::SimplexGrid;
+use crate::belief::{Belief, SimplexGrid};
 use crate::error::{Error, Result};
 use crate::game::{RobotActionId, StateId, Tables};
 use crate::human::{HumanModel, LiteralHuman};
@@ -334,7 +334,7 @@ impl GridSolution {
         };
         let fp = nb.fixed_point;
         let d = Decision {
-            belief: DVector::from_column_slice(b),
+            belief: Belief::trusted(DVector::from_column_slice(b)),
             robot_action: RobotActionId::new(nb.robot_action),
             robot_values: nb.robot_values.iter().map(|&v| Some(v)).collect(),
             human_policy: fp.policy,
@@ -358,16 +358,17 @@ impl GridSolution {
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
     /// let s0 = game.tables().initial_state();
-    /// let v = sol.interpolated(0, s0, &[0.25; 4])?;
+    /// let uniform = Belief::uniform(4)?;
+    /// let v = sol.interpolated(0, s0, &uniform)?;
     /// assert!((v.sum() / 4.0 - sol.expected_value()).abs() < 1e-12);
-    /// assert!(sol.interpolated(0, cirl::game::StateId::new(999), &[0.25; 4]).is_err());
+    /// assert!(sol.interpolated(0, cirl::game::StateId::new(999), &uniform).is_err());
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn interpolated(&self, t: usize, s: StateId, b: &[f64]) -> Result<DVector<f64>> {
+    pub fn interpolated(&self, t: usize, s: StateId, b: &Belief) -> Result<DVector<f64>> {
         let nt = self.tables.num_objectives();
         let si = self.tables.check_state(s)?;
         let mut w = Vec::new();
-        self.grid.interpolate(b, &mut w)?;
+        self.grid.interpolate(b.as_slice(), &mut w)?;
         let width = self.grid.len() * nt;
         let layer = match self.horizon {
             Some(h) if t > h => return Err(Error::IdOutOfRange { what: "turn", index: t, len: h + 1 }),
@@ -438,7 +439,7 @@ impl Policy for GridSolution {
     /// # Errors
     /// [`Error::OutsideStateSpace`] for a terminal or out-of-range state or a turn at or
     /// past the horizon; the belief's length and distribution errors.
-    fn decide(&self, t: usize, s: StateId, b: &DVector<f64>) -> Result<Decision> {
+    fn decide(&self, t: usize, s: StateId, b: &Belief) -> Result<Decision> {
         self.tables.check_point("decision point", t, s, b.as_slice(), self.horizon)?;
         let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, self.tables.discount())?;
         Ok(self.backup_at(&backup, t, s.index(), b.as_slice(), self.next_layer(t))?.0)

@@ -97,7 +97,7 @@ pub trait Solution: Policy {
 
     /// `Σ_θ b0(θ)·V(s0, b0; θ)`.
     fn expected_value(&self) -> f64 {
-        self.prior().dot(self.values())
+        self.prior().as_vector().dot(self.values())
     }
 
     /// How the solve ended.

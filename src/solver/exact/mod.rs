@@ -14,7 +14,7 @@ use nalgebra::DVector;
 use super::last::{Counts, LastTurn};
 use super::memo::{Key, Memo, ValueMemo};
 use super::{NodeBackup, NodeRun, Observer, Point, Solver, Termination};
-use crate::belief;
+use crate::belief::{self, Belief};
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
@@ -254,7 +254,7 @@ impl ExactSolver {
         game: &CompiledGame<G>,
         turn: usize,
         state: StateId,
-        belief: &[f64],
+        belief: &Belief,
         enumeration: &Enumeration,
     ) -> Result<Vec<Equilibria>> {
         if self.human.kind() == HumanKind::Literal {
@@ -264,8 +264,8 @@ impl ExactSolver {
             });
         }
         let tables = game.tables();
-        tables.check_point("equilibria node", turn, state, belief, tables.horizon())?;
-        self.with_ctx(tables, &mut (), |ctx| ctx.equilibria(turn, state.index(), belief, enumeration))
+        tables.check_point("equilibria node", turn, state, belief.as_slice(), tables.horizon())?;
+        self.with_ctx(tables, &mut (), |ctx| ctx.equilibria(turn, state.index(), belief.as_slice(), enumeration))
     }
 
     /// [`equilibria_at`](Self::equilibria_at) the root: turn 0, the initial state, the
@@ -279,7 +279,7 @@ impl ExactSolver {
         enumeration: &Enumeration,
     ) -> Result<Vec<Equilibria>> {
         let t = game.tables();
-        self.equilibria_at(game, 0, t.initial_state(), t.prior().as_slice(), enumeration)
+        self.equilibria_at(game, 0, t.initial_state(), t.prior(), enumeration)
     }
 }
 
@@ -715,7 +715,7 @@ impl Ctx<'_> {
             nodes.push(Node {
                 turn: t,
                 state: StateId::new(s),
-                belief: DVector::from_vec(b),
+                belief: Belief::trusted(DVector::from_vec(b)),
                 robot_action: RobotActionId::new(nb.robot_action),
                 robot_values: nb.robot_values,
                 human_policy: fp.policy,
@@ -889,7 +889,7 @@ mod tests {
         out.extend(st.memo_nodes_by_turn.iter().map(|&n| n as u64));
         for node in sol.nodes() {
             out.extend([node.turn as u64, node.state.index() as u64, node.robot_action.index() as u64]);
-            let numbers = node.belief.iter().chain(&node.robot_values).chain(&node.human_policy);
+            let numbers = node.belief.as_slice().iter().chain(&node.robot_values).chain(&node.human_policy);
             out.extend(numbers.chain(&node.q).chain(&node.value).map(|x| x.to_bits()));
             out.extend(node.children.iter().map(|c| c.node.map_or(u64::MAX, |n| n.index() as u64)));
         }

@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::super::memo::{Key, Memo};
 use super::super::{Concept, Solution, Termination};
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::pedagogic::Start;
@@ -41,7 +42,7 @@ pub struct Node {
     /// The robot's belief `b`: before the last turn, the first belief that reached this
     /// memo key (the one the node's value was computed at); at the last turn, the
     /// posterior its parent's policy gives.
-    pub belief: DVector<f64>,
+    pub belief: Belief,
     /// The robot's action `a_R*` of eq. 3.
     pub robot_action: RobotActionId,
     /// `Σ_θ b(θ) Σ_aH π·Q` for every robot action, in order.
@@ -71,7 +72,7 @@ impl Node {
             robot_values: self.robot_values.iter().map(|&v| Some(v)).collect(),
             human_policy: self.human_policy.clone(),
             values: self.value.clone(),
-            expected: self.belief.dot(&self.value),
+            expected: self.belief.as_vector().dot(&self.value),
         }
     }
 }
@@ -130,7 +131,7 @@ impl Stats {
 /// assert_eq!((root.turn, sol.horizon()), (0, Some(2)));
 /// assert_eq!(sol.stats().nonconverged_nodes, 0);
 /// assert_eq!(sol.values().len(), 4);
-/// assert_eq!(sol.lookup(0, root.state, &[0.25; 4]), sol.root());
+/// assert_eq!(sol.lookup(0, root.state, &Belief::uniform(4)?), sol.root());
 /// // The solution keeps the reachable nodes; the solve also visited beliefs while it
 /// // iterated fixed points, whose values only its memo held.
 /// assert_eq!(sol.reachable().len(), sol.nodes().len());
@@ -185,11 +186,11 @@ impl TreeSolution {
     }
 
     /// The node for `(turn, state, belief)` (belief rounded as in the memo), if kept.
-    pub fn lookup(&self, turn: usize, state: StateId, belief: &[f64]) -> Option<NodeId> {
+    pub fn lookup(&self, turn: usize, state: StateId, belief: &Belief) -> Option<NodeId> {
         if belief.len() != self.tables.num_objectives() {
             return None;
         }
-        self.memo.get(&Key::new(turn, state.index(), belief)).copied()
+        self.memo.get(&Key::new(turn, state.index(), belief.as_slice())).copied()
     }
 
     /// The nodes reachable from the root through [`Node::children`] (every human action
@@ -244,9 +245,9 @@ impl Policy for TreeSolution {
     /// The belief's length and distribution errors; [`Error::OutsideStateSpace`] for a
     /// terminal or unknown state or a turn at or past the horizon; [`Error::Unknown`] for a
     /// point the solve never reached.
-    fn decide(&self, turn: usize, state: StateId, belief: &DVector<f64>) -> Result<Decision> {
+    fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision> {
         self.tables.check_point("decision point", turn, state, belief.as_slice(), Some(self.horizon))?;
-        let id = self.lookup(turn, state, belief.as_slice()).ok_or_else(|| Error::Unknown {
+        let id = self.lookup(turn, state, belief).ok_or_else(|| Error::Unknown {
             what: "solution node",
             label: format!("turn {turn}, {state}, belief {:?}", belief.as_slice()),
         })?;

@@ -53,6 +53,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector};
 
 use super::{Concept, Solution, Termination};
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 use crate::robot::{self, Decision, Policy};
@@ -203,7 +204,7 @@ pub struct StepStats {
 /// let sol = PlanSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?;
 /// assert!((sol.expected_value() - 0.9727).abs() < 5e-5); // Table 1, CIRL, β = 5
 /// let s0 = game.tables().initial_state();
-/// assert_eq!(sol.value(0, s0, &[0.25; 4])?, sol.expected_value());
+/// assert_eq!(sol.value(0, s0, &Belief::uniform(4)?)?, sol.expected_value());
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -252,17 +253,17 @@ impl PlanSolution {
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let sol = PlanSolver::new(HumanModel::literal(Rational)).solve(&game)?;
     /// let s0 = game.tables().initial_state();
-    /// assert!(sol.best(0, s0, &[1.0, 0.0, 0.0, 0.0])?.is_some());
-    /// assert!(sol.best(2, s0, &[0.25; 4])?.is_none()); // the horizon
+    /// assert!(sol.best(0, s0, &Belief::new(vec![1.0, 0.0, 0.0, 0.0])?)?.is_some());
+    /// assert!(sol.best(2, s0, &Belief::uniform(4)?)?.is_none()); // the horizon
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn best(&self, t: usize, s: StateId, belief: &[f64]) -> Result<Option<usize>> {
+    pub fn best(&self, t: usize, s: StateId, belief: &Belief) -> Result<Option<usize>> {
         let nt = self.tables.num_objectives();
         if belief.len() != nt {
             return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
         }
-        crate::prob::check_distribution("belief", None, belief)?;
-        Ok(self.best_unchecked(t, s.index(), belief))
+        self.tables.check_state(s)?;
+        Ok(self.best_unchecked(t, s.index(), belief.as_slice()))
     }
 
     /// [`best`](Self::best) for a valid state index and belief.
@@ -285,9 +286,10 @@ impl PlanSolution {
     ///
     /// # Errors
     /// As [`best`](Self::best).
-    pub fn value(&self, t: usize, s: StateId, belief: &[f64]) -> Result<f64> {
+    pub fn value(&self, t: usize, s: StateId, belief: &Belief) -> Result<f64> {
         self.best(t, s, belief)?;
-        Ok(self.best_plan(t, s.index(), belief).map_or(0.0, |p| alpha::dot(belief, &p.alpha)))
+        let b = belief.as_slice();
+        Ok(self.best_plan(t, s.index(), b).map_or(0.0, |p| alpha::dot(b, &p.alpha)))
     }
 
     /// The best plan at the root `(0, s0, b0)`, if `s0` is not terminal.
@@ -327,7 +329,7 @@ impl Policy for PlanSolution {
     /// # Errors
     /// The belief's length and distribution errors; [`Error::OutsideStateSpace`] for a
     /// terminal or unknown state, a turn at or past the horizon, or a state no plan covers.
-    fn decide(&self, t: usize, s: StateId, b: &DVector<f64>) -> Result<Decision> {
+    fn decide(&self, t: usize, s: StateId, b: &Belief) -> Result<Decision> {
         self.tables.check_point("plan lookup", t, s, b.as_slice(), self.horizon)?;
         let plans = self.layer(t).map_or(&[][..], |l| l[s.index()].as_slice());
         let plan = self.best_plan(t, s.index(), b.as_slice()).ok_or_else(|| Error::OutsideStateSpace {

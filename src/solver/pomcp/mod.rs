@@ -21,8 +21,7 @@ pub use tree::ActionValue;
 
 use std::time::Duration;
 
-use nalgebra::DVector;
-
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, GenerativeGame, StateId, Tables};
 use crate::human::literal::{LazyLiteral, LiteralSource};
@@ -220,7 +219,7 @@ impl Pomcp {
     }
 
     /// Searches from turn `t`, state `s` and belief `b`. See [`Pomcp`] for the errors.
-    pub fn search(&self, tables: &Tables, t: usize, s: StateId, b: &DVector<f64>) -> Result<Search> {
+    pub fn search(&self, tables: &Tables, t: usize, s: StateId, b: &Belief) -> Result<Search> {
         self.search_observed(tables, t, s, b, &mut ())
     }
 
@@ -248,7 +247,7 @@ impl Pomcp {
         tables: &Tables,
         t: usize,
         s: StateId,
-        b: &DVector<f64>,
+        b: &Belief,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
@@ -323,7 +322,7 @@ impl Pomcp {
         literal: Option<&LiteralHuman>,
         t: usize,
         s: StateId,
-        b: &DVector<f64>,
+        b: &Belief,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
@@ -412,7 +411,7 @@ impl Pomcp {
         game: &mut GenerativeGame<G>,
         t: usize,
         state: &G::State,
-        b: &DVector<f64>,
+        b: &Belief,
     ) -> Result<Search> {
         self.search_generative_observed(game, t, state, b, &mut ())
     }
@@ -427,7 +426,7 @@ impl Pomcp {
         game: &mut GenerativeGame<G>,
         t: usize,
         state: &G::State,
-        b: &DVector<f64>,
+        b: &Belief,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         self.check_literal_model()?;
@@ -466,7 +465,7 @@ impl Pomcp {
         model: M,
         literal: Option<LiteralSource<'_>>,
         (t, s): (usize, StateId),
-        b: &DVector<f64>,
+        b: &Belief,
         tree: Option<search::Tree>,
         observer: &mut dyn Observer,
     ) -> Result<Search> {

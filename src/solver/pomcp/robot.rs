@@ -6,6 +6,7 @@ use nalgebra::DVector;
 
 use super::search::Tree;
 use super::{Pomcp, Search};
+use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 use crate::human::LiteralHuman;
@@ -39,7 +40,7 @@ use crate::robot::Robot;
 pub struct PomcpRobot {
     planner: Pomcp,
     seed: u64,
-    belief: DVector<f64>,
+    belief: Belief,
     /// The literal table of the game last played, kept across turns and episodes.
     literal: Option<Prepared>,
     /// Whether the next turn's search starts from this turn's subtree.
@@ -81,7 +82,15 @@ impl PomcpRobot {
     /// A robot with the planner's settings; `seed` seeds turn 0's search. Its belief is
     /// the game's prior once [`reset`](Robot::reset).
     pub fn new(planner: Pomcp, seed: u64) -> Self {
-        Self { planner, seed, belief: DVector::zeros(0), literal: None, reuse: false, search: None, kept: None }
+        Self {
+            planner,
+            seed,
+            belief: Belief::trusted(DVector::zeros(0)),
+            literal: None,
+            reuse: false,
+            search: None,
+            kept: None,
+        }
     }
 
     /// The same robot, reusing the search tree between turns (off by default): after it
@@ -190,7 +199,7 @@ impl Robot for PomcpRobot {
         Ok(())
     }
 
-    fn belief(&self) -> &DVector<f64> {
+    fn belief(&self) -> &Belief {
         &self.belief
     }
 }
