@@ -224,10 +224,6 @@ struct SolverArgs {
     /// pomcp: the seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// tree: solve beside a helper thread, or under `--memo-belief centre` with two
-    /// workers (the same numbers; not inside a sweep's cells, which use the cores already).
-    #[arg(long)]
-    parallel: bool,
     /// tree: the belief a memo entry's value is computed at: the first that reached its
     /// key, or its cell's centre (`MemoBelief`).
     #[arg(long, value_enum, default_value_t = MemoRule::First)]
@@ -248,7 +244,6 @@ impl SolverArgs {
             points: self.points,
             simulations: self.simulations,
             seed: self.seed,
-            parallel: self.parallel,
             memo_belief: match self.memo_belief {
                 MemoRule::First => MemoBelief::First,
                 MemoRule::Centre => MemoBelief::Centre,

@@ -76,9 +76,6 @@ pub struct SolverOptions {
     pub simulations: u64,
     /// POMCP: the seed.
     pub seed: u64,
-    /// Tree: solve beside a helper thread, or under the centre rule with two workers
-    /// (`ExactSolver::with_parallel`).
-    pub parallel: bool,
     /// Tree: the belief a memo entry's value is computed at (`ExactSolver::with_memo_belief`).
     pub memo_belief: MemoBelief,
 }
@@ -179,19 +176,13 @@ pub fn solve_tables(
     o: &SolverOptions,
     observer: &mut dyn Observer,
 ) -> Result<Solved, CliError> {
-    if o.parallel && o.solver != "tree" {
-        return Err(CliError::input(format!("--parallel applies to --solver tree only, not {}", o.solver)));
-    }
     if o.memo_belief != MemoBelief::First && o.solver != "tree" {
         return Err(CliError::input(format!("--memo-belief applies to --solver tree only, not {}", o.solver)));
     }
     Ok(match o.solver.as_str() {
-        "tree" => Solved::Tree(
-            ExactSolver::new(human)
-                .with_memo_belief(o.memo_belief)
-                .with_parallel(o.parallel)
-                .solve_observed(tables, observer)?,
-        ),
+        "tree" => {
+            Solved::Tree(ExactSolver::new(human).with_memo_belief(o.memo_belief).solve_observed(tables, observer)?)
+        }
         "plans" => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
         "coordinator" => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
         "pbvi" => {

@@ -88,17 +88,18 @@ fn solve_prints_the_papers_cell() {
     let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("std_error"));
-    // --parallel: the helper thread gives the serial solve's numbers, printed alike.
+    // --memo-belief centre: within 1e-9 of the default rule; --parallel is gone (0.3).
     let game = "chefworld:seed?recipes=soup,salad&horizon=6";
-    let serial = cirl(&["solve", game, "--json", "--quiet"]);
-    let helped = cirl(&["solve", game, "--json", "--quiet", "--parallel"]);
-    assert!(helped.status.success(), "{}", stderr(&helped));
-    assert_eq!(stdout(&helped), stdout(&serial));
-    // --memo-belief centre: two workers give the serial centre solve's numbers.
-    let serial = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre"]);
-    let parallel = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre", "--parallel"]);
-    assert!(parallel.status.success(), "{}", stderr(&parallel));
-    assert_eq!(stdout(&parallel), stdout(&serial));
+    let first: serde_json::Value =
+        serde_json::from_str(stdout(&cirl(&["solve", game, "--json", "-q"])).trim()).unwrap();
+    let o = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let centre: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let (a, b) = (first["expected"].as_f64().unwrap(), centre["expected"].as_f64().unwrap());
+    assert!((a - b).abs() < 1e-9 && a > 0.5, "{a} vs {b}");
+    let o = cirl(&["solve", game, "--json", "--quiet", "--parallel"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--parallel"), "{}", stderr(&o));
 }
 
 #[test]
@@ -152,7 +153,6 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
         vec!["solve", "table1", "--beta", "0"],
         vec!["solve", "table1", "--beta=fast"],
         vec!["solve", "table1", "--solver", "magic"],
-        vec!["solve", "table1", "--solver", "grid", "--parallel"],
         vec!["solve", "table1", "--solver", "grid", "--memo-belief", "centre"],
         vec!["solve", "table1", "--memo-belief", "middle"],
         vec!["solve", "table1", "--human", "stubborn"],

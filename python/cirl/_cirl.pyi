@@ -213,7 +213,6 @@ def solve(
     points: Optional[int] = None,
     simulations: int = 20000,
     seed: int = 0,
-    parallel: bool = False,
     memo_belief: str = "first",
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> Solution: ...

@@ -136,19 +136,12 @@ impl Human {
 /// cell, so that a value depends on its key alone; the two agree to 1e-9,
 /// `MemoBelief`).
 ///
-/// `parallel=True` (tree) solves on two cores, with the same numbers bit for bit as the
-/// serial solve of the same `memo_belief`. Under `"centre"` two workers share one memo:
-/// about 1.7× the serial centre solve on seed ChefWorld at horizon 10. Under `"first"` a
-/// helper thread solves ahead: on seed ChefWorld it no longer saves time, on count
-/// ChefWorld at horizon 7 it is 1.2× faster (`ExactSolver::with_parallel`,
-/// `docs/performance.md`).
-///
 /// `progress`, if given, is called with a dict (`solver`, `unit`, `done`, `total`,
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the
 /// end; an exception it raises is re-raised when the solve returns.
 #[pyfunction]
 #[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0,
-                    parallel = false, memo_belief = "first", progress = None))]
+                    memo_belief = "first", progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
@@ -159,7 +152,6 @@ pub fn solve(
     points: Option<usize>,
     simulations: u64,
     seed: u64,
-    parallel: bool,
     memo_belief: &str,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Solution> {
@@ -171,8 +163,7 @@ pub fn solve(
         }
     };
     let model = human.get().model(py)?;
-    let options =
-        SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, parallel, memo_belief };
+    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, memo_belief };
     let tables = game.get().compiled.tables().clone();
     let mut failed: Option<PyErr> = None;
     let mut last: Option<Duration> = None;

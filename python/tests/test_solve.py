@@ -31,28 +31,16 @@ def test_table1_irl_row_matches_the_paper():
     assert np.allclose(got, PAPER_IRL, atol=1e-4), got
 
 
-def test_the_helper_thread_gives_the_serial_numbers():
-    game = cirl.Game.builtin("chefworld:seed", horizon=7)
-    human = cirl.Human.pedagogic(5.0)
-    serial = cirl.solve(game, human)
-    helped = cirl.solve(game, human, parallel=True)
-    assert helped.values.tobytes() == serial.values.tobytes()
-    assert helped.nodes == serial.nodes
-    with pytest.raises(cirl.errors.ParameterError):
-        cirl.solve(game, human, "grid", parallel=True)
-
-
-def test_the_centre_rule_in_parallel_gives_its_serial_numbers():
-    # Two workers share one memo under memo_belief="centre": the serial centre solve's bits,
-    # and values within 1e-9 of the default rule's.
+def test_the_centre_rule_agrees_with_the_default_one():
+    # memo_belief="centre" gives values within 1e-9 of the default rule's; `parallel=` is
+    # gone (0.3).
     game = cirl.Game.builtin("chefworld:seed", horizon=7)
     human = cirl.Human.pedagogic(5.0)
     first = cirl.solve(game, human)
-    serial = cirl.solve(game, human, memo_belief="centre")
-    parallel = cirl.solve(game, human, memo_belief="centre", parallel=True)
-    assert parallel.values.tobytes() == serial.values.tobytes()
-    assert parallel.nodes == serial.nodes
-    assert np.allclose(serial.values, first.values, rtol=0, atol=1e-9)
+    centre = cirl.solve(game, human, memo_belief="centre")
+    assert np.allclose(centre.values, first.values, rtol=0, atol=1e-9)
+    with pytest.raises(TypeError):
+        cirl.solve(game, human, parallel=True)  # type: ignore[call-arg]
     for bad in [{"memo_belief": "middle"}, {"memo_belief": "centre", "solver": "grid"}]:
         with pytest.raises(cirl.errors.ParameterError):
             cirl.solve(game, human, **bad)
