@@ -5,3 +5,4 @@ pub mod format;
 pub mod plot;
 pub mod run;
 pub mod spec;
+pub mod sweep;
