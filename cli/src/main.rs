@@ -3,19 +3,24 @@
 //! Bad input exits with code 2 and a message; an internal failure exits with code 1.
 
 use std::collections::HashSet;
+use std::ffi::OsStr;
 use std::fs::{File, OpenOptions};
 use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
 use std::sync::Mutex;
 
 use cirl::eval::seeded;
-use cirl::game::TabularGame;
+use cirl::game::{CompiledGame, TabularGame};
 use cirl::pomdp::Pomdp;
-use cirl::solver::{MemoBelief, Observer, Progress};
+use cirl::solver::{Observer, Progress};
 use cirl_cli::format;
 use cirl_cli::plot::{self, Series, SeriesLabelPosition};
-use cirl_cli::run::{self, SolverOptions, Summary};
+use cirl_cli::run::{
+    self, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
+};
 use cirl_cli::spec::{self, CliError, Loaded};
+use cirl_cli::sweep::{self, Row, RowFormat, Spec};
+use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -42,8 +47,11 @@ enum Command {
         game: GameArgs,
         #[command(flatten)]
         model: ModelArgs,
+        /// The solver.
+        #[arg(long, value_enum, default_value_t = SolverKind::Tree)]
+        solver: SolverKind,
         #[command(flatten)]
-        solver: SolverArgs,
+        settings: SolverSettings,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -55,18 +63,18 @@ enum Command {
     Simulate {
         #[command(flatten)]
         game: GameArgs,
-        /// The human model the robot assumes: pedagogic, literal or irl.
-        #[arg(long, default_value = "pedagogic")]
-        robot: String,
+        /// The human model the robot assumes.
+        #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
+        robot: ModelKind,
         /// The β the robot assumes (a positive number or `rational`; default: --beta).
-        #[arg(long)]
-        robot_beta: Option<String>,
+        #[arg(long, value_parser = beta_arg)]
+        robot_beta: Option<Beta>,
         /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform.
-        #[arg(long, default_value = "pedagogic")]
-        human: String,
+        #[arg(long, value_enum, default_value_t = SimulatedKind::Pedagogic)]
+        human: SimulatedKind,
         /// The acting human's β (a positive number or `rational`).
-        #[arg(long, default_value = "5")]
-        beta: String,
+        #[arg(long, default_value = "5", value_parser = beta_arg)]
+        beta: Beta,
         /// γ_H of the irl robot model.
         #[arg(long, default_value_t = 0.95)]
         gamma_h: f64,
@@ -81,33 +89,42 @@ enum Command {
         format: RowFormat,
     },
     /// A grid over β, prior, human model and solver, in parallel; rows are written as they
-    /// finish, and a rerun skips the rows already written.
+    /// finish, each with the game's fingerprint and every setting that made it. A rerun
+    /// skips the rows already written with the same settings, and refuses a file with rows
+    /// of other settings unless --append.
     Sweep {
         #[command(flatten)]
         game: GameArgs,
         /// βs, comma-separated (positive numbers or `rational`).
-        #[arg(long, default_value = "1,2.5,5,rational")]
-        betas: String,
-        /// Human models, comma-separated (pedagogic, literal, irl).
-        #[arg(long, default_value = "literal,pedagogic")]
-        humans: String,
-        /// Solvers, comma-separated (tree, plans, pbvi, grid, pomcp, coordinator).
-        #[arg(long, default_value = "tree")]
-        solvers: String,
+        #[arg(long, value_delimiter = ',', default_value = "1,2.5,5,rational", value_parser = beta_arg)]
+        betas: Vec<Beta>,
+        /// Human models, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "literal,pedagogic", value_parser = listed::<ModelKind>())]
+        humans: Vec<ModelKind>,
+        /// Solvers, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
+        solvers: Vec<SolverKind>,
         /// Priors, `;`-separated, each comma-separated (default: the game's).
-        #[arg(long)]
-        priors: Option<String>,
+        #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
+        priors: Vec<Prior>,
         /// γ_H of the irl model.
         #[arg(long, default_value_t = 0.95)]
         gamma_h: f64,
+        /// The pedagogic cells' equilibrium selection (default: payoff).
+        #[arg(long, value_enum)]
+        selection: Option<SelectionRule>,
         #[command(flatten)]
-        solver: SolverArgs,
+        settings: SolverSettings,
         /// The output file (appended to: a rerun resumes).
         #[arg(long, short)]
         out: String,
         /// CSV or JSON lines.
         #[arg(long, value_enum, default_value_t = RowFormat::Csv)]
         format: RowFormat,
+        /// Add this sweep's rows to a file that has rows of other settings (another game,
+        /// β, solver option, …) instead of refusing it.
+        #[arg(long)]
+        append: bool,
         /// No progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -118,14 +135,14 @@ enum Command {
         game: GameArgs,
         /// The robot's POMDP with the literal human of --beta (`literal`), or the
         /// coordinator POMDP (`coordinator`, rational human).
-        #[arg(long, value_name = "MODEL")]
-        pomdp: Option<String>,
+        #[arg(long, value_name = "MODEL", value_enum)]
+        pomdp: Option<PomdpModel>,
         /// The game file (cirl-game/1).
         #[arg(long)]
         json: bool,
         /// The literal human's β for --pomdp literal.
-        #[arg(long, default_value = "5")]
-        beta: String,
+        #[arg(long, default_value = "5", value_parser = beta_arg)]
+        beta: Beta,
         /// The output file (default stdout).
         #[arg(long, short)]
         out: Option<String>,
@@ -139,8 +156,8 @@ enum Command {
 
 #[derive(Subcommand)]
 enum Figure {
-    /// Value against β, one line per human model (and solver and prior), from a sweep's CSV
-    /// or JSON lines: Table 1 as a figure.
+    /// Value against β, one line per human model (and solver, prior and any other setting
+    /// that differs), from a sweep's CSV or JSON lines: Table 1 as a figure.
     ValueVsBeta {
         /// The sweep's output file.
         sweep: String,
@@ -160,8 +177,8 @@ enum Figure {
         #[arg(long)]
         objective: String,
         /// β of both human models.
-        #[arg(long, default_value = "5")]
-        beta: String,
+        #[arg(long, default_value = "5", value_parser = beta_arg)]
+        beta: Beta,
         /// The SVG to write.
         #[arg(long, short)]
         out: String,
@@ -184,8 +201,8 @@ struct GameArgs {
     /// A game file or a built-in (see `cirl check --help`).
     game: String,
     /// Override the prior (comma-separated, one per objective).
-    #[arg(long)]
-    prior: Option<String>,
+    #[arg(long, value_parser = prior_arg)]
+    prior: Option<Prior>,
     /// Override the horizon.
     #[arg(long)]
     horizon: Option<usize>,
@@ -194,24 +211,23 @@ struct GameArgs {
 #[derive(Args)]
 struct ModelArgs {
     /// The human model: pedagogic, literal (time-indexed) or irl (the authors' IRL baseline).
-    #[arg(long, default_value = "pedagogic")]
-    human: String,
+    #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
+    human: ModelKind,
     /// β: a positive number or `rational`.
-    #[arg(long, default_value = "5")]
-    beta: String,
-    /// The pedagogic equilibrium selection: payoff, literal, uniform or enumerated.
-    #[arg(long)]
-    selection: Option<String>,
+    #[arg(long, default_value = "5", value_parser = beta_arg)]
+    beta: Beta,
+    /// The pedagogic equilibrium selection (default: payoff).
+    #[arg(long, value_enum)]
+    selection: Option<SelectionRule>,
     /// γ_H of the irl model.
     #[arg(long, default_value_t = 0.95)]
     gamma_h: f64,
 }
 
+/// The solvers' own settings (`cirl solve` picks the solver with --solver, `cirl sweep`
+/// with --solvers).
 #[derive(Args)]
-struct SolverArgs {
-    /// tree, plans, pbvi, grid, pomcp or coordinator.
-    #[arg(long, default_value = "tree")]
-    solver: String,
+struct SolverSettings {
     /// pbvi and grid: the simplex grid's resolution.
     #[arg(long)]
     resolution: Option<usize>,
@@ -230,32 +246,67 @@ struct SolverArgs {
     memo_belief: MemoRule,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum MemoRule {
-    First,
-    Centre,
-}
-
-impl SolverArgs {
-    fn options(&self, solver: &str) -> SolverOptions {
+impl SolverSettings {
+    fn options(&self, solver: SolverKind) -> SolverOptions {
         SolverOptions {
-            solver: solver.to_string(),
+            solver,
             resolution: self.resolution,
             points: self.points,
             simulations: self.simulations,
             seed: self.seed,
-            memo_belief: match self.memo_belief {
-                MemoRule::First => MemoBelief::First,
-                MemoRule::Centre => MemoBelief::Centre,
-            },
+            memo_belief: self.memo_belief.into(),
         }
     }
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-enum RowFormat {
-    Csv,
-    Jsonl,
+/// The POMDP that `cirl export --pomdp` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PomdpModel {
+    /// The robot's POMDP with the literal human of --beta.
+    Literal,
+    /// The coordinator POMDP (rational human).
+    Coordinator,
+}
+
+/// A prior: one probability per objective.
+#[derive(Debug, Clone, PartialEq)]
+struct Prior(Vec<f64>);
+
+/// `--prior` and each of `--priors`: comma-separated numbers.
+fn prior_arg(text: &str) -> Result<Prior, String> {
+    spec::floats(text, "prior").map(Prior).map_err(|e| e.message)
+}
+
+/// `--beta` and its kin: a positive number, or `rational`.
+fn beta_arg(text: &str) -> Result<Beta, String> {
+    let expected = || "expected a positive number or `rational`".to_string();
+    let beta: Beta = text.parse().map_err(|_| expected())?;
+    if matches!(beta, Beta::Boltzmann(b) if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
+        return Err(expected());
+    }
+    beta.rule().map_err(|e| e.message)?;
+    Ok(beta)
+}
+
+/// A [`ValueEnum`] in a comma-separated list, with the spaces around it ignored.
+#[derive(Clone)]
+struct Listed<T: ValueEnum + Clone + Send + Sync + 'static>(EnumValueParser<T>);
+
+fn listed<T: ValueEnum + Clone + Send + Sync + 'static>() -> Listed<T> {
+    Listed(EnumValueParser::new())
+}
+
+impl<T: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for Listed<T> {
+    type Value = T;
+
+    fn parse_ref(&self, cmd: &clap::Command, arg: Option<&clap::Arg>, value: &OsStr) -> Result<T, clap::Error> {
+        let trimmed = value.to_str().map_or(value, |s| OsStr::new(s.trim()));
+        self.0.parse_ref(cmd, arg, trimmed)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        self.0.possible_values()
+    }
 }
 
 fn main() -> ExitCode {
@@ -269,10 +320,11 @@ fn main() -> ExitCode {
     }
 }
 
+/// The game of GAME with its --prior and --horizon.
 fn load(g: &GameArgs) -> Result<Loaded, CliError> {
     let mut loaded = spec::load(&g.game)?;
     if let Some(p) = &g.prior {
-        loaded.game = loaded.game.with_prior(spec::floats(p, "prior")?)?;
+        loaded.game = loaded.game.with_prior(p.0.clone())?;
     }
     if let Some(h) = g.horizon {
         loaded.game = loaded.game.with_horizon(Some(h))?;
@@ -320,31 +372,37 @@ impl Observer for BarObserver {
 fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Check { game } => check(&game),
-        Command::Solve { game, model, solver, json, quiet } => {
+        Command::Solve { game, model, solver, settings, json, quiet } => {
             let loaded = load(&game)?;
-            let human = run::human(&model.human, &model.beta, model.selection.as_deref(), model.gamma_h)?;
+            let human = run::human(model.human, &model.beta, model.selection, model.gamma_h)?;
             let mut obs = BarObserver(bar(quiet, None));
-            let s = run::solve(&loaded.game, human, &solver.options(&solver.solver), &mut obs)?;
+            let s = run::solve(&loaded.game, human, &settings.options(solver), &mut obs)?;
             obs.0.finish_and_clear();
             print_summary(&loaded, &model, &s, json)
         }
-        Command::Simulate { game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } => simulate(
-            &load(&game)?,
-            &robot,
-            robot_beta.as_deref().unwrap_or(&beta),
-            &human,
-            &beta,
+        Command::Simulate { game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } => {
+            simulate(&load(&game)?, robot, &robot_beta.unwrap_or(beta), human, &beta, gamma_h, episodes, seed, format)
+        }
+        Command::Sweep {
+            game,
+            betas,
+            humans,
+            solvers,
+            priors,
             gamma_h,
-            episodes,
-            seed,
+            selection,
+            settings,
+            out,
             format,
-        ),
-        Command::Sweep { game, betas, humans, solvers, priors, gamma_h, solver, out, format, quiet } => {
-            sweep(&load(&game)?, &betas, &humans, &solvers, priors.as_deref(), gamma_h, &solver, &out, format, quiet)
+            append,
+            quiet,
+        } => {
+            let grid = Grid { solvers, humans, betas, priors, gamma_h, selection, settings };
+            sweep(&load(&game)?, &grid, &out, format, append, quiet)
         }
         Command::Export { game, pomdp, json, beta, out } => {
             let loaded = load(&game)?;
-            let text = match (pomdp.as_deref(), json) {
+            let text = match (pomdp, json) {
                 (Some(_), true) | (None, false) => {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
                 }
@@ -352,13 +410,10 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                     let file = format::to_file(&TabularGame::from_compiled(&loaded.game, label)?);
                     serde_json::to_string_pretty(&file).map_err(internal)? + "\n"
                 }
-                (Some("literal"), false) => {
-                    Pomdp::literal(loaded.game.tables(), run::rule(&beta)?.as_ref())?.to_cassandra()?
+                (Some(PomdpModel::Literal), false) => {
+                    Pomdp::literal(loaded.game.tables(), beta.rule()?.as_ref())?.to_cassandra()?
                 }
-                (Some("coordinator"), false) => Pomdp::coordinator(loaded.game.tables())?.to_cassandra()?,
-                (Some(m), false) => {
-                    return Err(CliError::input(format!("unknown POMDP model {m:?}: expected literal or coordinator")));
-                }
+                (Some(PomdpModel::Coordinator), false) => Pomdp::coordinator(loaded.game.tables())?.to_cassandra()?,
             };
             match out {
                 Some(path) => std::fs::write(&path, text).map_err(|e| output_error(&path, e)),
@@ -411,8 +466,8 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
         let v = serde_json::json!({
             "game": loaded.name,
             "solver": s.solver,
-            "human": model.human,
-            "beta": model.beta,
+            "human": model.human.to_string(),
+            "beta": model.beta.to_string(),
             "values": values_json(&s.values),
             "expected": s.expected,
             "std_error": s.std_error,
@@ -438,10 +493,10 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     loaded: &Loaded,
-    robot: &str,
-    robot_beta: &str,
-    human: &str,
-    beta: &str,
+    robot: ModelKind,
+    robot_beta: &Beta,
+    human: SimulatedKind,
+    beta: &Beta,
     gamma_h: f64,
     episodes: usize,
     seed: u64,
@@ -449,8 +504,11 @@ fn simulate(
 ) -> Result<(), CliError> {
     let game = &loaded.game;
     let sol = run::tree(game, run::human(robot, robot_beta, None, gamma_h)?)?;
-    let equilibrium =
-        if human == "pedagogic" { Some(run::tree(game, run::human("pedagogic", beta, None, gamma_h)?)?) } else { None };
+    let equilibrium = if human == SimulatedKind::Pedagogic {
+        Some(run::tree(game, run::human(ModelKind::Pedagogic, beta, None, gamma_h)?)?)
+    } else {
+        None
+    };
     let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
     // Rows go to stdout as episodes end; the first write error stops the output and is
     // reported once the episodes are done.
@@ -469,8 +527,8 @@ fn simulate(
                 .write_record([
                     i.to_string(),
                     ep.objective.clone(),
-                    number(g),
-                    number(ep.probability),
+                    sweep::number(g),
+                    sweep::number(ep.probability),
                     turns.to_string(),
                 ])
                 .map_err(internal),
@@ -510,161 +568,184 @@ fn values_json(values: &[(String, f64)]) -> serde_json::Value {
     serde_json::Value::Object(values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect())
 }
 
-/// A number as JSON writes it: the shortest text that reads back to the same bits, with an
-/// exponent for very small or large magnitudes.
-fn number(x: f64) -> String {
-    serde_json::Number::from_f64(x).map_or_else(|| x.to_string(), |n| n.to_string())
+/// A sweep's grid (solvers × human models × βs × priors) and the settings of its cells.
+struct Grid {
+    solvers: Vec<SolverKind>,
+    humans: Vec<ModelKind>,
+    betas: Vec<Beta>,
+    priors: Vec<Prior>,
+    gamma_h: f64,
+    selection: Option<SelectionRule>,
+    settings: SolverSettings,
 }
 
-/// A sweep row's key: solver, human, β, prior.
-type Key = (String, String, String, String);
-
-/// A sweep row as read back: its key and its expected value.
-type Row = (String, String, String, String, f64);
-
-/// One line of a value-against-β figure: (human, solver, prior) and its points.
-type Group = ((String, String, String), Vec<(f64, f64)>);
-
-/// One cell of a sweep.
-#[derive(Clone)]
+/// One cell of a sweep: its game (with the cell's prior), solver and human model, and the
+/// spec its row records.
 struct Cell {
-    solver: String,
-    human: String,
-    beta: String,
-    prior: Option<Vec<f64>>,
+    game: CompiledGame<TabularGame>,
+    solver: SolverKind,
+    human: ModelKind,
+    beta: Beta,
+    spec: Spec,
 }
 
-impl Cell {
-    fn prior_text(&self) -> String {
-        self.prior
-            .as_ref()
-            .map_or("game".to_string(), |p| p.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" "))
+/// A prior as a row records it: its numbers, space-separated.
+fn prior_text(prior: &[f64]) -> String {
+    prior.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")
+}
+
+impl Grid {
+    /// The pedagogic cells' selection, or none for the other models.
+    fn selection(&self, human: ModelKind) -> Option<SelectionRule> {
+        if human == ModelKind::Pedagogic { self.selection } else { None }
     }
-    fn key(&self) -> Key {
-        (self.solver.clone(), self.human.clone(), self.beta.clone(), self.prior_text())
+
+    /// The cell's solver options: the memo rule reaches only the tree solver.
+    fn options(&self, solver: SolverKind) -> SolverOptions {
+        let mut o = self.settings.options(solver);
+        if solver != SolverKind::Tree {
+            o.memo_belief = MemoRule::First.into();
+        }
+        o
+    }
+
+    /// Every cell in order (solver, human model, β, prior), each once, with its spec:
+    /// the game's fingerprint, the cell's coordinates, the horizon, and the settings its
+    /// solver and human model read. Every cell's model is checked before any work.
+    fn cells(&self, loaded: &Loaded) -> Result<Vec<Cell>, CliError> {
+        let fingerprint = sweep::hex(sweep::fingerprint(&loaded.game)?);
+        let games: Vec<CompiledGame<TabularGame>> = if self.priors.is_empty() {
+            vec![loaded.game.clone()]
+        } else {
+            self.priors.iter().map(|p| loaded.game.with_prior(p.0.clone())).collect::<Result<_, _>>()?
+        };
+        let s = &self.settings;
+        let mut seen = HashSet::new();
+        let mut cells = Vec::new();
+        for &solver in &self.solvers {
+            for &human in &self.humans {
+                for beta in &self.betas {
+                    for game in &games {
+                        run::human(human, beta, self.selection(human), self.gamma_h)?;
+                        let t = game.tables();
+                        let mut spec = Spec::default();
+                        spec.set("game", fingerprint.as_str());
+                        spec.set("solver", solver.to_string());
+                        spec.set("human", human.to_string());
+                        spec.set("beta", beta.to_string());
+                        spec.set("prior", prior_text(t.prior().as_slice()));
+                        spec.set("horizon", t.horizon().map_or_else(|| "none".to_string(), |h| h.to_string()));
+                        match human {
+                            ModelKind::Pedagogic => {
+                                spec.set("selection", self.selection.unwrap_or(SelectionRule::Payoff).to_string());
+                            }
+                            ModelKind::Irl => spec.set("gamma_h", self.gamma_h.to_string()),
+                            ModelKind::Literal => {}
+                        }
+                        let or_default = |x: Option<usize>| x.map_or_else(|| "default".to_string(), |k| k.to_string());
+                        match solver {
+                            SolverKind::Tree => spec.set("memo_belief", s.memo_belief.to_string()),
+                            SolverKind::Pbvi => {
+                                spec.set("resolution", or_default(s.resolution));
+                                spec.set("points", or_default(s.points));
+                            }
+                            SolverKind::Grid => spec.set("resolution", or_default(s.resolution)),
+                            SolverKind::Pomcp => {
+                                spec.set("simulations", s.simulations.to_string());
+                                spec.set("seed", s.seed.to_string());
+                            }
+                            SolverKind::Plans | SolverKind::Coordinator => {}
+                        }
+                        if seen.insert(spec.clone()) {
+                            cells.push(Cell { game: game.clone(), solver, human, beta: *beta, spec });
+                        }
+                    }
+                }
+            }
+        }
+        Ok(cells)
     }
 }
 
-fn list(text: &str) -> Vec<String> {
-    text.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
-}
-
-/// Keeps the complete rows of an existing output (a trailing line without its newline is
-/// a row cut short by an interrupted run: it is removed) and returns their keys.
-fn resume(path: &str, format: RowFormat, objectives: &[String]) -> Result<(File, HashSet<Key>, bool), CliError> {
+/// Opens a sweep's output and reads its complete rows' text: a trailing line without its
+/// newline is a row cut short by an interrupted run, which [`sweep()`] removes once the
+/// file is accepted.
+fn open_output(path: &str) -> Result<(File, String, usize), CliError> {
     let mut file =
         OpenOptions::new().create(true).read(true).append(true).open(path).map_err(|e| output_error(path, e))?;
     let mut text = String::new();
     file.read_to_string(&mut text).map_err(|e| output_error(path, e))?;
-    let complete = match text.rfind('\n') {
-        Some(i) => i + 1,
-        None => 0,
-    };
-    if complete < text.len() {
-        file.set_len(complete as u64).map_err(|e| output_error(path, e))?;
-        file.seek(SeekFrom::End(0)).map_err(|e| output_error(path, e))?;
-        text.truncate(complete);
-    }
-    if format == RowFormat::Csv && !text.is_empty() {
-        let mut r = csv::Reader::from_reader(text.as_bytes());
-        let header = r.headers().map_err(|e| output_error(path, e))?;
-        let want = sweep_header(objectives);
-        if header.iter().ne(want.iter().map(String::as_str)) {
-            return Err(CliError::input(format!(
-                "{path}: its header is not this sweep's ({want:?}); use another --out"
-            )));
-        }
-    }
-    let keys = sweep_rows(path, &text, format)?.into_iter().map(|(a, b, c, d, _)| (a, b, c, d)).collect();
-    Ok((file, keys, text.is_empty()))
+    let complete = text.rfind('\n').map_or(0, |i| i + 1);
+    let whole = text.len();
+    text.truncate(complete);
+    Ok((file, text, whole))
 }
 
-fn sweep_header(objectives: &[String]) -> Vec<String> {
-    let mut h: Vec<String> = ["solver", "human", "beta", "prior", "expected"].iter().map(|s| s.to_string()).collect();
-    h.extend(objectives.iter().map(|o| format!("value:{o}")));
-    h
-}
-
-#[allow(clippy::too_many_arguments)]
 fn sweep(
     loaded: &Loaded,
-    betas: &str,
-    humans: &str,
-    solvers: &str,
-    priors: Option<&str>,
-    gamma_h: f64,
-    solver_args: &SolverArgs,
+    grid: &Grid,
     out: &str,
     format: RowFormat,
+    append: bool,
     quiet: bool,
 ) -> Result<(), CliError> {
-    let priors: Vec<Option<Vec<f64>>> = match priors {
-        Some(p) => p.split(';').map(|x| spec::floats(x, "prior").map(Some)).collect::<Result<_, _>>()?,
-        None => vec![None],
-    };
-    let mut cells = Vec::new();
-    for solver in list(solvers) {
-        for human in list(humans) {
-            for beta in list(betas) {
-                for prior in &priors {
-                    // Check every cell's model before any work.
-                    run::human(&human, &beta, None, gamma_h)?;
-                    cells.push(Cell {
-                        solver: solver.clone(),
-                        human: human.clone(),
-                        beta: beta.clone(),
-                        prior: prior.clone(),
-                    });
-                }
+    let cells = grid.cells(loaded)?;
+    let objectives = loaded.game.objectives().to_vec();
+    let (mut file, text, whole) = open_output(out)?;
+    let mut rows = Vec::new();
+    if !text.is_empty() {
+        let found = sweep::detect(&text);
+        if found != format {
+            let name = |f: RowFormat| f.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default();
+            return Err(CliError::input(format!(
+                "{out}: it holds {} rows, not {}; give --format {} or use another --out",
+                name(found),
+                name(format),
+                name(found)
+            )));
+        }
+        rows = sweep::rows(out, &text, format)?;
+        if let Some(e) = sweep::older(out, &text, format, &rows) {
+            return Err(e);
+        }
+        if format == RowFormat::Csv {
+            let head = csv::Reader::from_reader(text.as_bytes())
+                .headers()
+                .map_err(|e| output_error(out, e))?
+                .iter()
+                .map(str::to_string)
+                .collect::<Vec<_>>();
+            let want = sweep::header(&objectives);
+            if head != want {
+                return Err(CliError::input(format!(
+                    "{out}: its columns are not this sweep's (the file: {}; this game: {}); use another --out",
+                    head.join(","),
+                    want.join(",")
+                )));
             }
         }
     }
-    for p in priors.iter().flatten() {
-        loaded.game.with_prior(p.clone())?;
+    let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
+    let todo = sweep::pending(out, &rows, &specs, append)?;
+    if text.len() < whole {
+        file.set_len(text.len() as u64).map_err(|e| output_error(out, e))?;
+        file.seek(SeekFrom::End(0)).map_err(|e| output_error(out, e))?;
     }
-    let objectives = loaded.game.objectives().to_vec();
-    let (mut file, done, empty) = resume(out, format, &objectives)?;
-    if empty && format == RowFormat::Csv {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(sweep_header(&objectives)).map_err(internal)?;
-        file.write_all(&w.into_inner().map_err(internal)?).map_err(|e| output_error(out, e))?;
+    if text.is_empty() && format == RowFormat::Csv {
+        file.write_all(&sweep::header_line(&objectives)?).map_err(|e| output_error(out, e))?;
     }
-    let pending: Vec<Cell> = cells.into_iter().filter(|c| !done.contains(&c.key())).collect();
+    let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
+    let skipped = cells.len() - pending.len();
     let progress = bar(quiet, Some(pending.len() as u64));
     progress.set_message("cells");
     let file = Mutex::new(file);
     let results: Vec<Result<(), CliError>> = pending
         .par_iter()
         .map(|cell| {
-            let game = match &cell.prior {
-                Some(p) => loaded.game.with_prior(p.clone())?,
-                None => loaded.game.clone(),
-            };
-            let human = run::human(&cell.human, &cell.beta, None, gamma_h)?;
-            let s = run::solve(&game, human, &solver_args.options(&cell.solver), &mut ())?;
-            let line = match format {
-                RowFormat::Csv => {
-                    let mut w = csv::Writer::from_writer(Vec::new());
-                    let mut rec = vec![
-                        cell.solver.clone(),
-                        cell.human.clone(),
-                        cell.beta.clone(),
-                        cell.prior_text(),
-                        number(s.expected),
-                    ];
-                    rec.extend(s.values.iter().map(|(_, v)| number(*v)));
-                    w.write_record(&rec).map_err(internal)?;
-                    w.into_inner().map_err(internal)?
-                }
-                RowFormat::Jsonl => {
-                    let v = serde_json::json!({
-                        "solver": cell.solver, "human": cell.human, "beta": cell.beta, "prior": cell.prior_text(),
-                        "expected": s.expected,
-                        "values": values_json(&s.values),
-                    });
-                    format!("{v}\n").into_bytes()
-                }
-            };
+            let human = run::human(cell.human, &cell.beta, grid.selection(cell.human), grid.gamma_h)?;
+            let s = run::solve(&cell.game, human, &grid.options(cell.solver), &mut ())?;
+            let row = Row { spec: cell.spec.clone(), expected: s.expected, values: s.values };
+            let line = sweep::line(&row, format)?;
             // One write per row, under the lock: an interrupted run leaves whole rows and at
             // most one cut-short last line, which the next run removes.
             let mut f = file.lock().map_err(|_| internal("the output lock was poisoned"))?;
@@ -676,45 +757,73 @@ fn sweep(
     progress.finish_and_clear();
     results.into_iter().collect::<Result<Vec<()>, _>>()?;
     if !quiet {
-        eprintln!("{out}: {} rows written, {} already there", pending.len(), done.len());
+        eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
     }
     Ok(())
 }
 
-/// Reads a sweep's rows: (solver, human, beta, prior, expected); JSON lines if the file
-/// starts with `{`, else CSV.
-fn read_sweep(path: &str) -> Result<Vec<Row>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| output_error(path, e))?;
-    let format = if text.trim_start().starts_with('{') { RowFormat::Jsonl } else { RowFormat::Csv };
-    sweep_rows(path, &text, format)
-}
+/// One line of a value-against-β figure: its settings but β (human model, solver, prior,
+/// then the others in the rows' column order) and its points.
+type Group = (Vec<String>, Vec<(f64, f64)>);
 
-/// The rows of a sweep's output text.
-fn sweep_rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliError> {
-    let mut rows = Vec::new();
-    match format {
-        RowFormat::Jsonl => {
-            for line in text.lines().filter(|l| !l.trim().is_empty()) {
-                let v: serde_json::Value = serde_json::from_str(line).map_err(|e| output_error(path, e))?;
-                let g = |k: &str| v.get(k).and_then(|x| x.as_str()).unwrap_or_default().to_string();
-                let e = v
-                    .get("expected")
-                    .and_then(serde_json::Value::as_f64)
-                    .ok_or_else(|| CliError::input(format!("{path}: a row has no expected value")))?;
-                rows.push((g("solver"), g("human"), g("beta"), g("prior"), e));
-            }
+/// Table 1 as a figure from a sweep's rows.
+fn value_vs_beta(rows: &[Row], out: &str, title: &str) -> Result<(), CliError> {
+    let beta = |r: &Row| r.spec.get("beta").unwrap_or_default().to_string();
+    // x positions: the finite βs in order, then `rational` one step further.
+    let mut finite: Vec<f64> = rows.iter().filter_map(|r| beta(r).parse::<f64>().ok()).collect();
+    finite.sort_by(f64::total_cmp);
+    finite.dedup();
+    let x_of = |b: &str| -> f64 {
+        match b.parse::<f64>() {
+            Ok(v) => finite.iter().position(|x| *x == v).map_or(0.0, |i| i as f64),
+            Err(_) => finite.len() as f64,
         }
-        RowFormat::Csv => {
-            let mut r = csv::Reader::from_reader(text.as_bytes());
-            for rec in r.records() {
-                let rec = rec.map_err(|e| output_error(path, e))?;
-                let g = |i: usize| rec.get(i).unwrap_or_default().to_string();
-                let e = spec::float(&g(4), "expected value")?;
-                rows.push((g(0), g(1), g(2), g(3), e));
-            }
+    };
+    let mut labels: Vec<(f64, String)> = finite.iter().enumerate().map(|(i, b)| (i as f64, format!("{b}"))).collect();
+    if rows.iter().any(|r| beta(r).parse::<f64>().is_err()) {
+        labels.push((finite.len() as f64, "rational".to_string()));
+    }
+    // The settings that tell the lines apart: human, solver and prior first, as 0.2 did.
+    let mut names = vec!["human", "solver", "prior"];
+    names.extend(sweep::KEYS.iter().map(|k| k.name).filter(|n| !["human", "solver", "prior", "beta"].contains(n)));
+    let mut groups: Vec<Group> = Vec::new();
+    for r in rows {
+        let key: Vec<String> = names.iter().map(|n| r.spec.get(n).unwrap_or_default().to_string()).collect();
+        let point = (x_of(&beta(r)), r.expected);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, pts)) => pts.push(point),
+            None => groups.push((key, vec![point])),
         }
     }
-    Ok(rows)
+    groups.sort_by(|a, b| a.0.cmp(&b.0));
+    // A setting is shown where the lines differ in it, not where some rows lack it.
+    let several: Vec<bool> = (0..names.len())
+        .map(|i| groups.iter().map(|(k, _)| &k[i]).filter(|v| !v.is_empty()).collect::<HashSet<_>>().len() > 1)
+        .collect();
+    let series: Vec<Series> = groups
+        .into_iter()
+        .enumerate()
+        .map(|(color, (key, mut pts))| {
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let human = key[0].as_str();
+            let mut label = match human {
+                "pedagogic" => "pedagogic (CIRL)".to_string(),
+                "literal" => "literal, time-indexed (IRL)".to_string(),
+                "irl" => "authors' IRL baseline".to_string(),
+                h => h.to_string(),
+            };
+            for (i, name) in names.iter().enumerate().skip(1) {
+                if several[i] && !key[i].is_empty() {
+                    label += &match *name {
+                        "solver" => format!(", {}", key[i]),
+                        n => format!(", {} {}", n.replace('_', " "), key[i]),
+                    };
+                }
+            }
+            Series { label, points: pts, dashed: human != "pedagogic", color }
+        })
+        .collect();
+    plot::lines(out, title, "β", "expected value", &series, Some(&labels), None, SeriesLabelPosition::LowerRight)
 }
 
 /// Reads the returns of `cirl simulate` output.
@@ -745,66 +854,9 @@ fn read_returns(path: &str) -> Result<Vec<f64>, CliError> {
 
 fn plot_figure(figure: Figure) -> Result<(), CliError> {
     match figure {
-        Figure::ValueVsBeta { sweep, out, title } => {
-            let rows = read_sweep(&sweep)?;
-            // x positions: the finite βs in order, then `rational` one step further.
-            let mut finite: Vec<f64> = rows.iter().filter_map(|r| r.2.parse::<f64>().ok()).collect();
-            finite.sort_by(f64::total_cmp);
-            finite.dedup();
-            let x_of = |b: &str| -> f64 {
-                match b.parse::<f64>() {
-                    Ok(v) => finite.iter().position(|x| *x == v).map_or(0.0, |i| i as f64),
-                    Err(_) => finite.len() as f64,
-                }
-            };
-            let mut labels: Vec<(f64, String)> =
-                finite.iter().enumerate().map(|(i, b)| (i as f64, format!("{b}"))).collect();
-            if rows.iter().any(|r| r.2.parse::<f64>().is_err()) {
-                labels.push((finite.len() as f64, "rational".to_string()));
-            }
-            let mut groups: Vec<Group> = Vec::new();
-            for (solver, human, beta, prior, e) in &rows {
-                let key = (human.clone(), solver.clone(), prior.clone());
-                match groups.iter_mut().find(|(k, _)| *k == key) {
-                    Some((_, pts)) => pts.push((x_of(beta), *e)),
-                    None => groups.push((key, vec![(x_of(beta), *e)])),
-                }
-            }
-            groups.sort_by(|a, b| a.0.cmp(&b.0));
-            let several = |f: fn(&(String, String, String)) -> &String| {
-                groups.iter().map(|(k, _)| f(k)).collect::<HashSet<_>>().len() > 1
-            };
-            let (show_solver, show_prior) = (several(|k| &k.1), several(|k| &k.2));
-            let series: Vec<Series> = groups
-                .into_iter()
-                .enumerate()
-                .map(|(color, ((human, solver, prior), mut pts))| {
-                    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    let mut label = match human.as_str() {
-                        "pedagogic" => "pedagogic (CIRL)".to_string(),
-                        "literal" => "literal, time-indexed (IRL)".to_string(),
-                        "irl" => "authors' IRL baseline".to_string(),
-                        h => h.to_string(),
-                    };
-                    if show_solver {
-                        label += &format!(", {solver}");
-                    }
-                    if show_prior {
-                        label += &format!(", prior {prior}");
-                    }
-                    Series { label, points: pts, dashed: human != "pedagogic", color }
-                })
-                .collect();
-            plot::lines(
-                &out,
-                &title,
-                "β",
-                "expected value",
-                &series,
-                Some(&labels),
-                None,
-                SeriesLabelPosition::LowerRight,
-            )
+        Figure::ValueVsBeta { sweep: path, out, title } => {
+            let text = std::fs::read_to_string(&path).map_err(|e| output_error(&path, e))?;
+            value_vs_beta(&sweep::rows(&path, &text, sweep::detect(&text))?, &out, &title)
         }
         Figure::Belief { game, objective, beta, out } => {
             let loaded = load(&game)?;
@@ -817,7 +869,7 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
             };
             let mut series = Vec::new();
             let mut summary = Vec::new();
-            for (m, kind) in ["pedagogic", "literal"].iter().enumerate() {
+            for (m, kind) in [ModelKind::Pedagogic, ModelKind::Literal].into_iter().enumerate() {
                 let sol = run::tree(g, run::human(kind, &beta, None, 0.95)?)?;
                 let ep = cirl::eval::most_likely_episode(g, &sol, &objective)?;
                 let mut beliefs: Vec<Vec<(String, f64)>> = ep.steps.iter().map(|s| s.belief.clone()).collect();

@@ -1,5 +1,7 @@
 //! Human models, solvers and their results, as the commands use them.
 
+use std::fmt;
+use std::str::FromStr;
 use std::sync::Arc;
 
 use cirl::eval::humans;
@@ -11,63 +13,193 @@ use cirl::solver::{
     Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, MemoBelief, Observer, PlanSolution, PlanSolver,
     PointBasedSolver, Pomcp, Search, Solution, Solver, TreeSolution,
 };
+use clap::ValueEnum;
 use serde::Serialize;
 
 use crate::spec::CliError;
 
-/// A human model's name on the command line.
-pub const HUMANS: [&str; 3] = ["pedagogic", "literal", "irl"];
-
-/// The choice rule of a β given as text: a positive number, or `rational`.
-///
-/// # Errors
-/// An input error for anything else.
-pub fn rule(beta: &str) -> Result<Arc<dyn ChoiceRule>, CliError> {
-    let spec = match beta.trim() {
-        "rational" | "inf" | "infinity" => RuleSpec::Rational,
-        b => RuleSpec::Boltzmann { beta: crate::spec::float(b, "beta")? },
-    };
-    Ok(spec.build()?)
+/// The human model the robot assumes: `--human` of `cirl solve`, `--robot` of `cirl
+/// simulate`, `--humans` of `cirl sweep`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+pub enum ModelKind {
+    /// The pedagogic human of eq. 4.
+    Pedagogic,
+    /// The time-indexed literal human (eq. 1 on each objective's team-optimal Q).
+    Literal,
+    /// The authors' IRL baseline: the stationary team-optimal literal human with discount γ_H.
+    Irl,
 }
 
-/// The human model: `pedagogic`, `literal` (time-indexed) or `irl` (the authors' IRL
-/// baseline with discount `gamma_h`), with a choice rule and, for the pedagogic human, a
-/// selection.
+/// The pedagogic human's equilibrium selection (`--selection`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+pub enum SelectionRule {
+    /// The payoff-dominant equilibrium (the default).
+    Payoff,
+    /// The fixed point reached from the literal human.
+    Literal,
+    /// The fixed point reached from the uniform human.
+    Uniform,
+    /// Every convention and random starts.
+    Enumerated,
+}
+
+/// A solver's name (`--solver`, `--solvers`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+pub enum SolverKind {
+    /// The exact belief-tree equilibrium.
+    Tree,
+    /// Conditional plans.
+    Plans,
+    /// Point-based plans.
+    Pbvi,
+    /// Discretized belief value iteration.
+    Grid,
+    /// Monte Carlo tree search.
+    Pomcp,
+    /// The coordinator-POMDP baseline (rational human).
+    Coordinator,
+}
+
+/// The human who acts in a simulation (`--human` of `cirl simulate`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+pub enum SimulatedKind {
+    /// The literal human.
+    Literal,
+    /// The exact pedagogic equilibrium's human.
+    Pedagogic,
+    /// The uniformly random human.
+    Uniform,
+}
+
+/// The exact solver's memo rule (`--memo-belief`, `MemoBelief`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, ValueEnum)]
+pub enum MemoRule {
+    /// The first belief that reached a memo key.
+    #[default]
+    First,
+    /// The centre of the key's cell.
+    Centre,
+}
+
+impl From<MemoRule> for MemoBelief {
+    fn from(m: MemoRule) -> Self {
+        match m {
+            MemoRule::First => MemoBelief::First,
+            MemoRule::Centre => MemoBelief::Centre,
+        }
+    }
+}
+
+/// `Display` as the command line spells a value, and `FromStr` with an input error that
+/// names `what` and lists the values (the Python bindings parse their strings with it).
+macro_rules! words {
+    ($t:ty, $what:literal) => {
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.to_possible_value().as_ref().map_or("", |p| p.get_name()))
+            }
+        }
+
+        impl FromStr for $t {
+            type Err = CliError;
+
+            fn from_str(s: &str) -> Result<Self, CliError> {
+                <$t as ValueEnum>::from_str(s, false).map_err(|_| {
+                    let names: Vec<String> = <$t>::value_variants().iter().map(ToString::to_string).collect();
+                    CliError::input(format!(concat!("unknown ", $what, " {:?}: expected {}"), s, names.join(", ")))
+                })
+            }
+        }
+    };
+}
+
+words!(ModelKind, "human model");
+words!(SelectionRule, "selection");
+words!(SolverKind, "solver");
+words!(SimulatedKind, "simulated human");
+words!(MemoRule, "memo rule");
+
+/// A β: a positive number, or the rational limit (`rational`, also spelled `inf` or
+/// `infinity`). It prints as the shortest text that reads back to the same number, or
+/// `rational`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Beta {
+    /// The Boltzmann human of this β.
+    Boltzmann(f64),
+    /// The rational human (β = ∞).
+    Rational,
+}
+
+impl Beta {
+    /// The choice rule.
+    ///
+    /// # Errors
+    /// The library's error for a β out of range.
+    pub fn rule(&self) -> Result<Arc<dyn ChoiceRule>, CliError> {
+        let spec = match *self {
+            Beta::Rational => RuleSpec::Rational,
+            Beta::Boltzmann(beta) => RuleSpec::Boltzmann { beta },
+        };
+        Ok(spec.build()?)
+    }
+}
+
+impl FromStr for Beta {
+    type Err = CliError;
+
+    /// A number or `rational`; [`Beta::rule`] checks the range.
+    fn from_str(s: &str) -> Result<Self, CliError> {
+        match s.trim() {
+            "rational" | "inf" | "infinity" => Ok(Beta::Rational),
+            b => Ok(Beta::Boltzmann(crate::spec::float(b, "beta")?)),
+        }
+    }
+}
+
+impl fmt::Display for Beta {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Beta::Rational => f.write_str("rational"),
+            Beta::Boltzmann(b) => write!(f, "{b}"),
+        }
+    }
+}
+
+/// The human model of `kind` with rule `beta` (`gamma_h` is the IRL baseline's discount)
+/// and, for the pedagogic human, a selection.
 ///
 /// # Errors
-/// An input error for an unknown kind or selection, or a selection for a literal human.
-pub fn human(kind: &str, beta: &str, selection: Option<&str>, gamma_h: f64) -> Result<HumanModel, CliError> {
-    let rule = rule(beta)?;
+/// The library's errors for a β out of range or a selection for a literal human.
+pub fn human(
+    kind: ModelKind,
+    beta: &Beta,
+    selection: Option<SelectionRule>,
+    gamma_h: f64,
+) -> Result<HumanModel, CliError> {
+    let rule = beta.rule()?;
     let h = match kind {
-        "pedagogic" => HumanModel::new(HumanKind::Pedagogic, rule),
-        "literal" => HumanModel::new(HumanKind::Literal, rule),
-        "irl" => HumanModel::new(HumanKind::Literal, rule).with_literal_model(LiteralModel::team_optimal(gamma_h)?)?,
-        k => return Err(CliError::input(format!("unknown human model {k:?}: expected {}", HUMANS.join(", ")))),
+        ModelKind::Pedagogic => HumanModel::new(HumanKind::Pedagogic, rule),
+        ModelKind::Literal => HumanModel::new(HumanKind::Literal, rule),
+        ModelKind::Irl => {
+            HumanModel::new(HumanKind::Literal, rule).with_literal_model(LiteralModel::team_optimal(gamma_h)?)?
+        }
     };
     match selection {
         None => Ok(h),
-        Some(s) => {
-            let sel = match s {
-                "payoff" => Selection::PayoffDominant,
-                "literal" => Selection::LiteralStart,
-                "uniform" => Selection::UniformStart,
-                "enumerated" => Selection::Enumerated,
-                s => {
-                    return Err(CliError::input(format!(
-                        "unknown selection {s:?}: expected payoff, literal, uniform or enumerated"
-                    )));
-                }
-            };
-            Ok(h.with_selection(sel)?)
-        }
+        Some(s) => Ok(h.with_selection(match s {
+            SelectionRule::Payoff => Selection::PayoffDominant,
+            SelectionRule::Literal => Selection::LiteralStart,
+            SelectionRule::Uniform => Selection::UniformStart,
+            SelectionRule::Enumerated => Selection::Enumerated,
+        })?),
     }
 }
 
 /// Solver settings from the command line.
 #[derive(Debug, Clone)]
 pub struct SolverOptions {
-    /// `tree`, `plans`, `pbvi`, `grid`, `pomcp` or `coordinator`.
-    pub solver: String,
+    /// The solver.
+    pub solver: SolverKind,
     /// PBVI and grid: the simplex grid's resolution.
     pub resolution: Option<usize>,
     /// PBVI: the belief set's size.
@@ -176,16 +308,16 @@ pub fn solve_tables(
     o: &SolverOptions,
     observer: &mut dyn Observer,
 ) -> Result<Solved, CliError> {
-    if o.memo_belief != MemoBelief::First && o.solver != "tree" {
+    if o.memo_belief != MemoBelief::First && o.solver != SolverKind::Tree {
         return Err(CliError::input(format!("--memo-belief applies to --solver tree only, not {}", o.solver)));
     }
-    Ok(match o.solver.as_str() {
-        "tree" => {
+    Ok(match o.solver {
+        SolverKind::Tree => {
             Solved::Tree(ExactSolver::new(human).with_memo_belief(o.memo_belief).solve_observed(tables, observer)?)
         }
-        "plans" => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
-        "coordinator" => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
-        "pbvi" => {
+        SolverKind::Plans => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
+        SolverKind::Coordinator => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
+        SolverKind::Pbvi => {
             let mut s = PointBasedSolver::new(human);
             if let Some(k) = o.resolution {
                 s = s.with_resolution(k)?;
@@ -195,25 +327,19 @@ pub fn solve_tables(
             }
             Solved::Plans(s.solve_observed(tables, observer)?)
         }
-        "grid" => {
+        SolverKind::Grid => {
             let mut s = GridSolver::new(human);
             if let Some(k) = o.resolution {
                 s = s.with_resolution(k)?;
             }
             Solved::Grid(s.solve_observed(tables, observer)?)
         }
-        "pomcp" => {
+        SolverKind::Pomcp => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
             Solved::Pomcp(p.search_observed(tables, 0, tables.initial_state(), tables.prior(), observer)?)
         }
-        s => {
-            return Err(CliError::input(format!("unknown solver {s:?}: expected {}", SOLVERS.join(", "))));
-        }
     })
 }
-
-/// The solvers' names.
-pub const SOLVERS: [&str; 6] = ["tree", "plans", "pbvi", "grid", "pomcp", "coordinator"];
 
 /// Solves `game` with `human` and the chosen solver, reporting progress to `observer`.
 ///
@@ -225,7 +351,7 @@ pub fn solve(
     o: &SolverOptions,
     observer: &mut dyn Observer,
 ) -> Result<Summary, CliError> {
-    Ok(solve_tables(game.tables(), human, o, observer)?.summary(game, &o.solver))
+    Ok(solve_tables(game.tables(), human, o, observer)?.summary(game, &o.solver.to_string()))
 }
 
 /// The exact belief-tree solution for a human model.
@@ -261,23 +387,22 @@ impl Simulated<'_> {
 /// solution for that rule when `kind` is `pedagogic`.
 ///
 /// # Errors
-/// An input error for an unknown kind; the literal table's errors.
+/// The library's errors for β or the literal table; an internal error for a pedagogic
+/// human without its equilibrium.
 pub fn simulated<'a>(
     game: &CompiledGame<TabularGame>,
-    kind: &str,
-    beta: &str,
+    kind: SimulatedKind,
+    beta: &Beta,
     equilibrium: Option<&'a TreeSolution>,
 ) -> Result<Simulated<'a>, CliError> {
-    let r = rule(beta)?;
+    let r = beta.rule()?;
     let lit = LiteralHuman::new(game.tables(), r.as_ref())?;
     Ok(match (kind, equilibrium) {
-        ("literal", _) => Simulated::Literal(humans::Literal::new(lit)),
-        ("pedagogic", Some(sol)) => Simulated::Pedagogic(humans::Equilibrium::new(sol, lit)),
-        ("uniform", _) => Simulated::Uniform(humans::Uniform),
-        (k, _) => {
-            return Err(CliError::input(format!(
-                "unknown simulated human {k:?}: expected literal, pedagogic or uniform"
-            )));
+        (SimulatedKind::Literal, _) => Simulated::Literal(humans::Literal::new(lit)),
+        (SimulatedKind::Pedagogic, Some(sol)) => Simulated::Pedagogic(humans::Equilibrium::new(sol, lit)),
+        (SimulatedKind::Pedagogic, None) => {
+            return Err(CliError::internal("the pedagogic simulated human needs its equilibrium"));
         }
+        (SimulatedKind::Uniform, _) => Simulated::Uniform(humans::Uniform),
     })
 }

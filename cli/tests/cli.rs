@@ -1,7 +1,8 @@
 //! The `cirl` tool end to end: the shipped game files, every subcommand, bad input and
 //! exit codes, resumed sweeps, and the figures.
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use cirl::domains::{Buttons, ChefWorld, CountChefWorld};
@@ -225,53 +226,140 @@ fn simulate_is_seeded_and_reports_the_mean() {
     assert_eq!(out.lines().count(), 6);
 }
 
+/// A sweep row's fields by name.
+type Fields = BTreeMap<String, String>;
+
+/// A sweep file's rows, each a map from its CSV column or JSON key to its text (a JSON
+/// row's `values` left out, an empty CSV cell left out).
+fn sweep_rows(path: &Path) -> Vec<Fields> {
+    let text = std::fs::read_to_string(path).unwrap();
+    if text.starts_with('{') {
+        text.lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).unwrap();
+                v.as_object()
+                    .unwrap()
+                    .iter()
+                    .filter(|(k, _)| *k != "values")
+                    .map(|(k, x)| (k.clone(), x.as_str().map_or_else(|| x.to_string(), str::to_string)))
+                    .collect()
+            })
+            .collect()
+    } else {
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let head: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+        r.records()
+            .map(|rec| {
+                let rec = rec.unwrap();
+                head.iter().cloned().zip(rec.iter().map(str::to_string)).filter(|(_, v)| !v.is_empty()).collect()
+            })
+            .collect()
+    }
+}
+
+/// A row's expected value.
+fn expected(row: &Fields) -> f64 {
+    row["expected"].parse().unwrap()
+}
+
+/// The expected value that `cirl solve ARGS --json` prints.
+fn solved(args: &[&str]) -> f64 {
+    let mut all = vec!["solve"];
+    all.extend_from_slice(args);
+    all.extend(["--json", "-q"]);
+    let o = cirl(&all);
+    assert!(o.status.success(), "{all:?}: {}", stderr(&o));
+    serde_json::from_str::<serde_json::Value>(stdout(&o).trim()).unwrap()["expected"].as_f64().unwrap()
+}
+
+/// `cirl sweep ARGS --out OUT -q`.
+fn sweep_into(out: &Path, args: &[&str]) -> Output {
+    let mut all = vec!["sweep"];
+    all.extend_from_slice(args);
+    all.extend(["--out", out.to_str().unwrap(), "-q"]);
+    cirl(&all)
+}
+
+/// The single row of `rows` with these column values.
+fn row<'a>(rows: &'a [Fields], want: &[(&str, &str)]) -> &'a Fields {
+    let found: Vec<_> =
+        rows.iter().filter(|r| want.iter().all(|(k, v)| r.get(*k).map(String::as_str) == Some(v))).collect();
+    assert_eq!(found.len(), 1, "{want:?} in {rows:?}");
+    found[0]
+}
+
 #[test]
 fn sweeps_resume_and_repair_a_cut_row() {
     let out = scratch("sweep.csv");
-    let path = out.to_str().unwrap();
-    let args =
-        ["sweep", "games/table1.json", "--betas", "1,5,rational", "--humans", "literal,pedagogic", "--out", path, "-q"];
-    let o = cirl(&args);
+    let args = ["games/table1.json", "--betas", "1,5,rational", "--humans", "literal,pedagogic"];
+    let o = sweep_into(&out, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let first = std::fs::read_to_string(&out).unwrap();
     assert_eq!(first.lines().count(), 7, "{first}");
-    // A rerun skips every row.
-    let o = cirl(&args);
+    let rows = sweep_rows(&out);
+    let cell = row(&rows, &[("human", "pedagogic"), ("beta", "5")]);
+    assert_eq!(expected(cell), solved(&["games/table1.json", "--beta", "5"]));
+    assert!((expected(cell) - 0.9727).abs() < 5e-5);
+    // Each row records the game and every setting that made it.
+    let fp = cell["game"].clone();
+    assert_eq!(fp.len(), 16, "{fp}");
+    for (k, v) in [
+        ("solver", "tree"),
+        ("prior", "0.25 0.25 0.25 0.25"),
+        ("horizon", "2"),
+        ("selection", "payoff"),
+        ("memo_belief", "first"),
+    ] {
+        assert_eq!(cell[k], v, "{k}");
+    }
+    assert!(!cell.contains_key("gamma_h") && !cell.contains_key("simulations"), "{cell:?}");
+    assert!(!row(&rows, &[("human", "literal"), ("beta", "5")]).contains_key("selection"));
+    // A rerun with the same settings skips every row.
+    let mut again = vec!["sweep"];
+    again.extend_from_slice(&args);
+    again.extend(["--out", out.to_str().unwrap()]);
+    let o = cirl(&again);
     assert!(o.status.success());
+    assert!(stderr(&o).contains("0 rows written, 6 already there"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
-    // An interrupted run leaves a cut row; the next run removes it and adds the new cells.
-    std::fs::write(&out, format!("{first}tree,pedagogic,2.5,ga")).unwrap();
-    let wider = [
-        "sweep",
-        "games/table1.json",
-        "--betas",
-        "1,2.5,5,rational",
-        "--humans",
-        "literal,pedagogic",
-        "--out",
-        path,
-        "-q",
-    ];
-    let o = cirl(&wider);
+    // An interrupted run leaves a cut row; the next run removes it and adds the new cells:
+    // a wider grid of the same settings needs no --append.
+    std::fs::write(&out, format!("{first}{fp},tree,pedagogic,2.5,0.2")).unwrap();
+    let wider = ["games/table1.json", "--betas", "1,2.5,5,rational", "--humans", "literal,pedagogic"];
+    let o = sweep_into(&out, &wider);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&out).unwrap();
     assert_eq!(text.lines().count(), 9, "{text}");
     assert!(text.starts_with(&first) && text.ends_with('\n'));
-    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("tree,pedagogic,5,")).collect();
-    assert_eq!(rows.len(), 1);
-    let cirl_cell: f64 = rows[0].split(',').nth(4).unwrap().parse().unwrap();
-    assert!((cirl_cell - 0.9727).abs() < 5e-5);
-    // Another game's file is refused, not appended to.
-    let o = cirl(&["sweep", "buttons", "--out", path, "-q"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    // JSON lines resume too.
+    let rows = sweep_rows(&out);
+    let cell = row(&rows, &[("human", "pedagogic"), ("beta", "2.5")]);
+    assert_eq!(expected(cell), solved(&["games/table1.json", "--beta", "2.5"]));
+    row(&rows, &[("human", "pedagogic"), ("beta", "5")]);
+    // Another game's CSV has other columns: refused, even with --append.
+    for extra in [&[][..], &["--append"][..]] {
+        let o = sweep_into(&out, &[&["buttons"][..], extra].concat());
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("its columns are not this sweep's"), "{}", stderr(&o));
+    }
+    // A file of the other format is refused.
+    let o = sweep_into(&out, &["games/table1.json", "--format", "jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("give --format csv"), "{}", stderr(&o));
+    // JSON lines resume too, and take another game's rows with --append.
     let jl = scratch("sweep.jsonl");
-    let ja = ["sweep", "buttons", "--betas", "2,rational", "--format", "jsonl", "--out", jl.to_str().unwrap(), "-q"];
-    assert!(cirl(&ja).status.success());
+    let ja = ["buttons", "--betas", "2,rational", "--format", "jsonl"];
+    assert!(sweep_into(&jl, &ja).status.success());
     let before = std::fs::read_to_string(&jl).unwrap();
-    assert!(cirl(&ja).status.success());
+    assert!(sweep_into(&jl, &ja).status.success());
     assert_eq!(std::fs::read_to_string(&jl).unwrap(), before);
     assert_eq!(before.lines().count(), 4);
+    let o = sweep_into(&jl, &["table1", "--betas", "5", "--format", "jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("the game (its fingerprint) is"), "{}", stderr(&o));
+    assert!(sweep_into(&jl, &["table1", "--betas", "5", "--format", "jsonl", "--append"]).status.success());
+    let rows = sweep_rows(&jl);
+    assert_eq!(rows.len(), 6);
+    assert_eq!(expected(row(&rows, &[("human", "pedagogic"), ("beta", "5")])), solved(&["table1"]));
 }
 
 #[test]

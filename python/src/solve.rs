@@ -56,7 +56,10 @@ pub struct Human {
 
 impl Human {
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
-        run::human(&self.kind, &self.beta, self.selection.as_deref(), self.gamma_h).or_raise(py)
+        let beta = self.beta.parse::<run::Beta>().or_raise(py)?;
+        let kind = self.kind.parse::<run::ModelKind>().or_raise(py)?;
+        let selection = self.selection.as_deref().map(str::parse::<run::SelectionRule>).transpose().or_raise(py)?;
+        run::human(kind, &beta, selection, self.gamma_h).or_raise(py)
     }
 }
 
@@ -163,7 +166,8 @@ pub fn solve(
         }
     };
     let model = human.get().model(py)?;
-    let options = SolverOptions { solver: solver.to_string(), resolution, points, simulations, seed, memo_belief };
+    let solver = solver.parse::<run::SolverKind>().or_raise(py)?;
+    let options = SolverOptions { solver, resolution, points, simulations, seed, memo_belief };
     let tables = game.get().compiled.tables().clone();
     let mut failed: Option<PyErr> = None;
     let mut last: Option<Duration> = None;
@@ -303,8 +307,22 @@ fn equilibrium(
     if kind != "pedagogic" {
         return Ok(None);
     }
-    let model = run::human("pedagogic", beta, None, gamma_h).or_raise(py)?;
+    let beta = beta.parse::<run::Beta>().or_raise(py)?;
+    let model = run::human(run::ModelKind::Pedagogic, &beta, None, gamma_h).or_raise(py)?;
     Ok(Some(py.detach(|| ExactSolver::new(model).solve(game)).or_raise(py)?))
+}
+
+/// The simulated human `kind` at `beta`, both as Python gave them.
+fn simulated<'a>(
+    py: Python<'_>,
+    game: &CompiledGame<TabularGame>,
+    kind: &str,
+    beta: &str,
+    equilibrium: Option<&'a TreeSolution>,
+) -> PyResult<Simulated<'a>> {
+    let beta = beta.parse::<run::Beta>().or_raise(py)?;
+    let kind = kind.parse::<run::SimulatedKind>().or_raise(py)?;
+    run::simulated(game, kind, &beta, equilibrium).or_raise(py)
 }
 
 /// The simulated human's β: `beta` if given, else the assumed human's.
@@ -340,7 +358,7 @@ fn estimate(
         return Err(crate::errors::cirl_error(py, e));
     }
     let eq = equilibrium(py, g, kind, beta, gamma_h)?;
-    let mut human = run::simulated(g, kind, beta, eq.as_ref()).or_raise(py)?;
+    let mut human = simulated(py, g, kind, beta, eq.as_ref())?;
     let mut returns = Vec::new();
     let e = py
         .detach(|| {
@@ -376,7 +394,7 @@ fn closed_loop(
     let o = game.objective_id(py, objective)?;
     let theta = g.objective(o).or_raise(py)?.clone();
     let eq = equilibrium(py, g, kind, beta, gamma_h)?;
-    let mut human = run::simulated(g, kind, beta, eq.as_ref()).or_raise(py)?;
+    let mut human = simulated(py, g, kind, beta, eq.as_ref())?;
     let ep = py.detach(|| eval::closed_loop(g, robot, human.as_dyn(), &theta, None, &mut seeded(seed))).or_raise(py)?;
     episode(py, game, &ep)
 }
@@ -535,7 +553,7 @@ impl Solution {
                 let h = self.human.get();
                 let beta = simulated_beta(py, h, beta)?;
                 let eq = equilibrium(py, g, kind, &beta, h.gamma_h)?;
-                let sim = run::simulated(g, kind, &beta, eq.as_ref()).or_raise(py)?;
+                let sim = simulated(py, g, kind, &beta, eq.as_ref())?;
                 py.detach(|| match &sim {
                     Simulated::Literal(x) => eval::evaluate_against(g, p, x),
                     Simulated::Pedagogic(x) => eval::evaluate_against(g, p, x),
