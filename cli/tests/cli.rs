@@ -280,6 +280,53 @@ fn sweep_into(out: &Path, args: &[&str]) -> Output {
     cirl(&all)
 }
 
+/// A sweep of `base` into a fresh file, then a rerun with one setting changed (`changed`):
+/// refused with exit 2, a message with `says` (the setting, the file's value and the new
+/// one), and the file untouched; then the same rerun with --append adds its rows, with
+/// `column` = `value`, after the first ones. Returns the first rows and the added ones.
+fn changed_setting(
+    name: &str,
+    base: &[&str],
+    changed: &[&str],
+    says: &str,
+    column: &str,
+    value: &str,
+) -> (Vec<Fields>, Vec<Fields>) {
+    for ext in ["csv", "jsonl"] {
+        let out = scratch(&format!("{name}.{ext}"));
+        let fmt = ["--format", ext];
+        let o = sweep_into(&out, &[base, &fmt[..]].concat());
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let before = std::fs::read_to_string(&out).unwrap();
+        let first = sweep_rows(&out);
+        assert!(!first.is_empty());
+        let o = sweep_into(&out, &[changed, &fmt[..]].concat());
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(says) && err.contains("--append"), "{name} ({ext}): {says:?} in {err}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), before, "{name}: a refused rerun leaves the file");
+        let o = sweep_into(&out, &[changed, &fmt[..], &["--append"]].concat());
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let after = std::fs::read_to_string(&out).unwrap();
+        assert!(after.starts_with(&before), "{name}: --append keeps the rows");
+        let rows = sweep_rows(&out);
+        let added = rows[first.len()..].to_vec();
+        assert!(!added.is_empty(), "{name}: --append adds rows");
+        for r in &added {
+            assert_eq!(r.get(column).map(String::as_str), Some(value), "{name}: {r:?}");
+        }
+        // Both sets are now in the file: each rerun skips all its rows, with --append.
+        for args in [base, changed] {
+            assert!(sweep_into(&out, &[args, &fmt[..], &["--append"]].concat()).status.success());
+        }
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), after, "{name}: nothing rewritten");
+        if ext == "jsonl" {
+            return (first, added);
+        }
+    }
+    unreachable!()
+}
+
 /// The single row of `rows` with these column values.
 fn row<'a>(rows: &'a [Fields], want: &[(&str, &str)]) -> &'a Fields {
     let found: Vec<_> =
@@ -360,6 +407,435 @@ fn sweeps_resume_and_repair_a_cut_row() {
     let rows = sweep_rows(&jl);
     assert_eq!(rows.len(), 6);
     assert_eq!(expected(row(&rows, &[("human", "pedagogic"), ("beta", "5")])), solved(&["table1"]));
+}
+
+#[test]
+fn a_rerun_with_every_setting_the_same_skips_every_row() {
+    let args = [
+        "games/table1.json",
+        "--solvers",
+        "tree,plans,pbvi,grid,pomcp",
+        "--humans",
+        "literal,pedagogic",
+        "--betas",
+        "2.5,rational",
+        "--priors",
+        "0.25,0.25,0.25,0.25;0.7,0.1,0.1,0.1",
+        "--horizon",
+        "2",
+        "--selection",
+        "literal",
+        "--gamma-h",
+        "0.9",
+        "--memo-belief",
+        "centre",
+        "--resolution",
+        "3",
+        "--points",
+        "12",
+        "--simulations",
+        "400",
+        "--seed",
+        "9",
+    ];
+    for ext in ["csv", "jsonl"] {
+        let out = scratch(&format!("same.{ext}"));
+        let all = [&args[..], &["--format", ext]].concat();
+        let o = sweep_into(&out, &all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let before = std::fs::read_to_string(&out).unwrap();
+        let rows = sweep_rows(&out);
+        assert_eq!(rows.len(), 5 * 2 * 2 * 2);
+        let o = cirl(&[&["sweep"][..], &all, &["--out", out.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("0 rows written, 40 already there"), "{}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+        // Each row keeps the settings its solver and human model read, and its numbers are
+        // the solve's of those settings.
+        let pomcp =
+            row(&rows, &[("solver", "pomcp"), ("human", "literal"), ("beta", "2.5"), ("prior", "0.7 0.1 0.1 0.1")]);
+        assert_eq!((pomcp["simulations"].as_str(), pomcp["seed"].as_str(), pomcp.get("gamma_h")), ("400", "9", None));
+        assert!(!pomcp.contains_key("memo_belief") && !pomcp.contains_key("resolution"), "{pomcp:?}");
+        let pbvi = row(
+            &rows,
+            &[("solver", "pbvi"), ("human", "pedagogic"), ("beta", "rational"), ("prior", "0.25 0.25 0.25 0.25")],
+        );
+        assert_eq!(
+            (pbvi["resolution"].as_str(), pbvi["points"].as_str(), pbvi["selection"].as_str()),
+            ("3", "12", "literal")
+        );
+        let tree =
+            row(&rows, &[("solver", "tree"), ("human", "pedagogic"), ("beta", "2.5"), ("prior", "0.7 0.1 0.1 0.1")]);
+        assert_eq!(tree["memo_belief"], "centre");
+        assert_eq!(
+            expected(tree),
+            solved(&[
+                "games/table1.json",
+                "--beta",
+                "2.5",
+                "--prior",
+                "0.7,0.1,0.1,0.1",
+                "--selection",
+                "literal",
+                "--memo-belief",
+                "centre"
+            ])
+        );
+        assert_eq!(
+            expected(pomcp),
+            solved(&[
+                "games/table1.json",
+                "--solver",
+                "pomcp",
+                "--human",
+                "literal",
+                "--beta",
+                "2.5",
+                "--prior",
+                "0.7,0.1,0.1,0.1",
+                "--simulations",
+                "400",
+                "--seed",
+                "9"
+            ])
+        );
+    }
+}
+
+#[test]
+fn a_rerun_of_another_game_refuses_then_appends() {
+    let text = std::fs::read_to_string(game_file("table1.json")).unwrap();
+    // One reward of the game changed: another fingerprint.
+    let changed = scratch("table1-reward.json");
+    let edited = text.replacen("\"reward\": -100.0", "\"reward\": -99.0", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&changed, edited).unwrap();
+    let base = ["games/table1.json", "--betas", "5"];
+    let (first, added) = changed_setting(
+        "game",
+        &base,
+        &[changed.to_str().unwrap(), "--betas", "5"],
+        "the game (its fingerprint) is",
+        "beta",
+        "5",
+    );
+    let (old, new) = (&first[0]["game"], &added[0]["game"]);
+    assert_ne!(old, new);
+    assert_eq!(first.len(), added.len());
+    for r in &added {
+        let human = r["human"].as_str();
+        assert_eq!(expected(r), solved(&[changed.to_str().unwrap(), "--human", human]));
+    }
+    let msg = scratch("game-msg.csv");
+    assert!(sweep_into(&msg, &base).status.success());
+    let o = sweep_into(&msg, &[changed.to_str().unwrap(), "--betas", "5"]);
+    assert!(
+        stderr(&o).contains(&format!("the game (its fingerprint) is {old} in the file, {new} in this sweep")),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn the_fingerprint_ignores_the_layout_and_sees_names_and_numbers() {
+    let text = std::fs::read_to_string(game_file("table1.json")).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let fingerprint = |name: &str, body: &str| {
+        let game = scratch(name);
+        std::fs::write(&game, body).unwrap();
+        let out = scratch(&format!("{name}.csv"));
+        let o = sweep_into(&out, &[game.to_str().unwrap(), "--betas", "5", "--humans", "pedagogic"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let rows = sweep_rows(&out);
+        assert_eq!(expected(&rows[0]), solved(&[game.to_str().unwrap()]), "{name}");
+        rows[0]["game"].clone()
+    };
+    let shipped = fingerprint("as-shipped.json", &text);
+    // The same game compact, and re-indented by four spaces: the same fingerprint.
+    assert_eq!(fingerprint("compact.json", &value.to_string()), shipped);
+    let indented = text.lines().map(|l| format!("    {l}\n")).collect::<String>().replace("  ", "    ");
+    assert_eq!(fingerprint("indented.json", &indented), shipped);
+    // So a rerun on the re-indented file skips every row.
+    let out = scratch("indent-rerun.csv");
+    assert!(sweep_into(&out, &["games/table1.json", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    let again = scratch("indented-again.json");
+    std::fs::write(&again, &indented).unwrap();
+    let o = sweep_into(&out, &[again.to_str().unwrap(), "--betas", "5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+    // A state's name, an action's name, an objective's name, a reward, a probability.
+    let renamed_state = text.replace("\"1,0,0\"", "\"one,0,0\"");
+    let renamed_action = text.replace("\"add 2\"", "\"put 2\"");
+    let renamed_objective = text.replace("\"2,1,1\"", "\"2;1;1\"");
+    let reward = text.replacen("\"reward\": 1.0", "\"reward\": 0.5", 1);
+    let discount = text.replacen("\"discount\": 1.0", "\"discount\": 0.9", 1);
+    for (name, body) in [
+        ("state.json", renamed_state),
+        ("action.json", renamed_action),
+        ("objective.json", renamed_objective),
+        ("reward.json", reward),
+        ("discount.json", discount),
+    ] {
+        assert_ne!(body, text, "{name}");
+        assert_ne!(fingerprint(name, &body), shipped, "{name}");
+    }
+    // The library's value: the same on every platform and run (FNV-1a of the tables).
+    let loaded = cirl_cli::spec::load("games/table1.json")
+        .unwrap_or_else(|_| cirl_cli::spec::load(&game_file("table1.json")).unwrap());
+    assert_eq!(cirl_cli::sweep::hex(cirl_cli::sweep::fingerprint(&loaded.game).unwrap()), shipped);
+    let built = cirl_cli::spec::load("table1").unwrap();
+    assert_eq!(
+        cirl_cli::sweep::hex(cirl_cli::sweep::fingerprint(&built.game).unwrap()),
+        shipped,
+        "the built-in is the file"
+    );
+}
+
+#[test]
+fn a_rerun_with_another_solver_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic"];
+    let (_, added) = changed_setting(
+        "solver",
+        &base,
+        &["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "plans"],
+        "--solvers is tree in the file, plans in this sweep",
+        "solver",
+        "plans",
+    );
+    assert_eq!(added.len(), 1);
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "plans"]));
+    // `cirl sweep --solver` is not a flag (the sweep's are --solvers).
+    let o = sweep_into(&scratch("solver-flag.csv"), &["table1", "--solver", "plans"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--solvers"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_rerun_with_another_human_model_refuses_then_appends() {
+    let (_, added) = changed_setting(
+        "human",
+        &["table1", "--betas", "5", "--humans", "literal"],
+        &["table1", "--betas", "5", "--humans", "irl"],
+        "--humans is literal in the file, irl in this sweep",
+        "human",
+        "irl",
+    );
+    assert_eq!(added.len(), 1);
+    assert!((expected(&added[0]) - 0.4555).abs() < 5e-5, "{:?}", added[0]);
+    assert_eq!(expected(&added[0]), solved(&["table1", "--human", "irl"]));
+}
+
+#[test]
+fn a_rerun_with_another_beta_refuses_then_appends() {
+    let (first, added) = changed_setting(
+        "beta",
+        &["table1", "--betas", "5"],
+        &["table1", "--betas", "2.5"],
+        "--betas is 5 in the file, 2.5 in this sweep",
+        "beta",
+        "2.5",
+    );
+    assert_eq!((first.len(), added.len()), (2, 2));
+    for r in &added {
+        assert_eq!(expected(r), solved(&["table1", "--beta", "2.5", "--human", &r["human"]]));
+    }
+    // β is written as a number: 5.0 is the row of 5, which a rerun skips.
+    let out = scratch("beta-spelling.csv");
+    assert!(sweep_into(&out, &["table1", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["table1", "--betas", "5.0"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_prior_refuses_then_appends() {
+    let (_, added) = changed_setting(
+        "prior",
+        &["table1", "--betas", "5"],
+        &["table1", "--betas", "5", "--prior", "0.1,0.2,0.3,0.4"],
+        "--prior/--priors is 0.25 0.25 0.25 0.25 in the file, 0.1 0.2 0.3 0.4 in this sweep",
+        "prior",
+        "0.1 0.2 0.3 0.4",
+    );
+    for r in &added {
+        assert_eq!(expected(r), solved(&["table1", "--prior", "0.1,0.2,0.3,0.4", "--human", &r["human"]]));
+    }
+    let (_, added) = changed_setting(
+        "priors",
+        &["table1", "--betas", "5", "--priors", "0.5,0.5,0,0"],
+        &["table1", "--betas", "5", "--priors", "0.4,0.6,0,0"],
+        "--prior/--priors is 0.5 0.5 0 0 in the file, 0.4 0.6 0 0 in this sweep",
+        "prior",
+        "0.4 0.6 0 0",
+    );
+    for r in &added {
+        assert_eq!(expected(r), solved(&["table1", "--prior", "0.4,0.6,0,0", "--human", &r["human"]]));
+    }
+}
+
+#[test]
+fn a_rerun_with_another_horizon_refuses_then_appends() {
+    let (_, added) = changed_setting(
+        "horizon",
+        &["games/table1.json", "--betas", "5"],
+        &["games/table1.json", "--betas", "5", "--horizon", "3"],
+        "--horizon is 2 in the file, 3 in this sweep",
+        "horizon",
+        "3",
+    );
+    for r in &added {
+        assert_eq!(expected(r), solved(&["games/table1.json", "--horizon", "3", "--human", &r["human"]]));
+    }
+    // The horizon of the game, given or not: --horizon 2 is the file's.
+    let out = scratch("horizon-same.csv");
+    assert!(sweep_into(&out, &["games/table1.json", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["games/table1.json", "--betas", "5", "--horizon", "2"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_selection_refuses_then_appends() {
+    let base = ["buttons", "--betas", "5", "--humans", "pedagogic"];
+    let (first, added) = changed_setting(
+        "selection",
+        &base,
+        &[&base[..], &["--selection", "enumerated"]].concat(),
+        "--selection is payoff in the file, enumerated in this sweep",
+        "selection",
+        "enumerated",
+    );
+    assert_eq!(first[0]["selection"], "payoff");
+    assert_eq!(expected(&added[0]), solved(&["buttons", "--selection", "enumerated"]));
+}
+
+#[test]
+fn a_rerun_with_another_gamma_h_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "irl"];
+    let (first, added) = changed_setting(
+        "gamma_h",
+        &base,
+        &[&base[..], &["--gamma-h", "0.5"]].concat(),
+        "--gamma-h is 0.95 in the file, 0.5 in this sweep",
+        "gamma_h",
+        "0.5",
+    );
+    assert_ne!(expected(&first[0]), expected(&added[0]));
+    assert_eq!(expected(&added[0]), solved(&["table1", "--human", "irl", "--gamma-h", "0.5"]));
+    // γ_H is not a setting of the other models: their rows skip.
+    let out = scratch("gamma-other.csv");
+    assert!(sweep_into(&out, &["table1", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["table1", "--betas", "5", "--gamma-h", "0.5"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_memo_rule_refuses_then_appends() {
+    let base = ["chefworld:seed?horizon=4", "--betas", "5", "--humans", "pedagogic"];
+    let (first, added) = changed_setting(
+        "memo",
+        &base,
+        &[&base[..], &["--memo-belief", "centre"]].concat(),
+        "--memo-belief is first in the file, centre in this sweep",
+        "memo_belief",
+        "centre",
+    );
+    assert!((expected(&first[0]) - expected(&added[0])).abs() < 1e-9);
+    assert_eq!(expected(&added[0]), solved(&["chefworld:seed?horizon=4", "--memo-belief", "centre"]));
+}
+
+#[test]
+fn a_rerun_with_another_resolution_refuses_then_appends() {
+    let base = ["buttons", "--betas", "5", "--humans", "pedagogic", "--solvers", "grid"];
+    let (first, added) = changed_setting(
+        "resolution",
+        &base,
+        &[&base[..], &["--resolution", "3"]].concat(),
+        "--resolution is default in the file, 3 in this sweep",
+        "resolution",
+        "3",
+    );
+    assert_eq!(first[0]["resolution"], "default");
+    assert_eq!(expected(&added[0]), solved(&["buttons", "--solver", "grid", "--resolution", "3"]));
+}
+
+#[test]
+fn a_rerun_with_other_points_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pbvi", "--points", "16"];
+    let (_, added) = changed_setting(
+        "points",
+        &base,
+        &["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pbvi", "--points", "4"],
+        "--points is 16 in the file, 4 in this sweep",
+        "points",
+        "4",
+    );
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "pbvi", "--points", "4"]));
+}
+
+#[test]
+fn a_rerun_with_other_simulations_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pomcp", "--simulations", "500"];
+    let (first, added) = changed_setting(
+        "simulations",
+        &base,
+        &["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pomcp", "--simulations", "900"],
+        "--simulations is 500 in the file, 900 in this sweep",
+        "simulations",
+        "900",
+    );
+    assert_eq!(expected(&first[0]), solved(&["table1", "--solver", "pomcp", "--simulations", "500"]));
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "pomcp", "--simulations", "900"]));
+    // The tree solver does not read --simulations: its rows skip.
+    let out = scratch("simulations-tree.csv");
+    assert!(sweep_into(&out, &["table1", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["table1", "--betas", "5", "--simulations", "900", "--seed", "4"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_seed_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pomcp", "--simulations", "500"];
+    let (first, added) = changed_setting(
+        "seed",
+        &base,
+        &[&base[..], &["--seed", "7"]].concat(),
+        "--seed is 0 in the file, 7 in this sweep",
+        "seed",
+        "7",
+    );
+    assert_ne!(expected(&first[0]), expected(&added[0]));
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "pomcp", "--simulations", "500", "--seed", "7"]));
+}
+
+#[test]
+fn a_file_of_cirl_0_2_is_refused_and_still_plots() {
+    // 0.2's rows: solver, human, beta, prior, expected and the values, nothing else.
+    let csv = "solver,human,beta,prior,expected,value:0,2,1,value:1,0,2,value:2,1,1,value:2,0,2\n";
+    let csv = csv.replace(
+        "value:0,2,1,value:1,0,2,value:2,1,1,value:2,0,2",
+        "\"value:0,2,1\",\"value:1,0,2\",\"value:2,1,1\",\"value:2,0,2\"",
+    ) + "tree,literal,5,game,0.6954651412108924,0.9763526731613101,0.3281135003420917,0.49774568409964876,0.9796487072405191\n"
+        + "tree,pedagogic,5,game,0.9727433036938299,0.9658379001471409,0.9796487072405192,0.9658379001471407,0.9796487072405192\n";
+    let jsonl = "{\"solver\":\"tree\",\"human\":\"pedagogic\",\"beta\":\"5\",\"prior\":\"game\",\"expected\":0.9727433036938299,\"values\":{}}\n";
+    for (name, text, fmt) in [("old.csv", csv.as_str(), "csv"), ("old.jsonl", jsonl, "jsonl")] {
+        let out = scratch(name);
+        std::fs::write(&out, text).unwrap();
+        for extra in [&[][..], &["--append"][..]] {
+            let o = sweep_into(&out, &[&["table1", "--betas", "5", "--format", fmt][..], extra].concat());
+            assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+            let err = stderr(&o);
+            assert!(err.contains("older version of cirl (0.2)") && err.contains("use a new --out file"), "{err}");
+            assert_eq!(std::fs::read_to_string(&out).unwrap(), text, "{name}: untouched");
+        }
+        let fig = scratch(&format!("{name}.svg"));
+        let o = cirl(&["plot", "value-vs-beta", out.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(svg_texts(&fig).iter().any(|t| t == "pedagogic (CIRL)"), "{name}");
+    }
 }
 
 #[test]
