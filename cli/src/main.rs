@@ -18,7 +18,7 @@ use cirl_cli::plot::{self, Series, SeriesLabelPosition};
 use cirl_cli::run::{
     self, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
 };
-use cirl_cli::spec::{self, CliError, Loaded};
+use cirl_cli::spec::{self, Cause, CliError, Loaded};
 use cirl_cli::sweep::{self, Row, RowFormat, Spec};
 use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -314,10 +314,50 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            let e = in_the_tools_words(e);
             eprintln!("cirl: {e}");
             ExitCode::from(e.code())
         }
     }
+}
+
+/// The library's messages that name its Rust API (a type to use instead, a setting that
+/// raises a budget), in the tool's words: its flags and docs/limits.md.
+fn in_the_tools_words(e: CliError) -> CliError {
+    use cirl::Error as E;
+    let Some(Cause::Cirl(cause)) = e.cause.as_deref() else {
+        return e;
+    };
+    let message = match cause {
+        E::BudgetExceeded { what, needed, limit, setting } => {
+            let how = if what.starts_with("POMCP simulations") {
+                "past the work budget of docs/limits.md: lower --simulations".to_string()
+            } else {
+                match *setting {
+                    "Limits::with_work" => {
+                        "past the work budget of docs/limits.md, which the cirl tool does not raise".to_string()
+                    }
+                    "Limits::with_memory" => {
+                        "past the memory budget of docs/limits.md, which the cirl tool does not raise".to_string()
+                    }
+                    _ => "past a budget of docs/limits.md, which the cirl tool does not raise".to_string(),
+                }
+            };
+            format!("{what}: {needed:e} needed, limit {limit} ({how})")
+        }
+        E::Unsupported { what, .. } if what.starts_with("the coordinator POMDP with") => {
+            "--solver coordinator takes the pedagogic human at --beta rational only (the coordinator's human is \
+             rational); use --solver plans for other human models"
+                .to_string()
+        }
+        E::Unsupported { what, .. } if what.starts_with("POMCP with the team-optimal literal model") => {
+            "--solver pomcp does not take the irl human model (its rollout and prior read the literal table's Q as \
+             the game's value); use --solver tree or plans for it"
+                .to_string()
+        }
+        _ => return e,
+    };
+    CliError { message, ..e }
 }
 
 /// The game of GAME with its --prior and --horizon.

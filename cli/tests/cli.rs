@@ -179,6 +179,49 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
 }
 
 #[test]
+fn messages_name_the_tools_flags_not_rust_types() {
+    for (args, says) in [
+        (&["solve", "table1", "--solver", "coordinator"][..], "use --solver plans"),
+        (
+            &["solve", "table1", "--solver", "coordinator", "--beta", "rational", "--human", "literal"][..],
+            "--solver plans",
+        ),
+        (&["solve", "table1", "--solver", "pomcp", "--human", "irl"][..], "use --solver tree or plans"),
+        (&["solve", "table1", "--beta", "0"][..], "'--beta <BETA>': expected a positive number or `rational`"),
+        (&["solve", "table1", "--beta", "1e400"][..], "'--beta <BETA>': expected a positive number or `rational`"),
+        (&["solve", "table1", "--solver", "pomcp", "--simulations", "1000000000000000"][..], "lower --simulations"),
+        (
+            &["solve", "table1", "--solver", "grid", "--resolution", "1000000"][..],
+            "the memory budget of docs/limits.md",
+        ),
+        (
+            &["solve", "table1", "--solver", "grid", "--memo-belief", "centre"][..],
+            "--memo-belief applies to --solver tree",
+        ),
+        (
+            &["solve", "table1", "--solver", "magic"][..],
+            "[possible values: tree, plans, pbvi, grid, pomcp, coordinator]",
+        ),
+        (&["sweep", "table1", "--humans", "literal,stubborn", "-o", "/tmp/never.csv"][..], "'--humans <HUMANS>'"),
+        (&["simulate", "table1", "--human", "irl"][..], "[possible values: literal, pedagogic, uniform]"),
+        (&["export", "table1", "--pomdp", "mdp"][..], "[possible values: literal, coordinator]"),
+    ] {
+        let o = cirl(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = stderr(&o);
+        assert!(err.contains(says), "{args:?}: {says:?} in {err}");
+        for rust in ["PlanSolver", "Solver::", "Limits::", "Rational`", "Boltzmann {", "TeamOptimal", "with_"] {
+            assert!(!err.contains(rust), "{args:?}: {rust:?} in {err}");
+        }
+    }
+    // Lists keep their spellings: spaces around the commas are ignored.
+    let out = scratch("spaced.csv");
+    let o = sweep_into(&out, &["table1", "--humans", "literal, pedagogic", "--betas", "5, rational"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(sweep_rows(&out).len(), 4);
+}
+
+#[test]
 fn help_describes_every_flag() {
     for (sub, flags) in [
         (
