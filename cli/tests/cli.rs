@@ -1,7 +1,8 @@
 //! The `cirl` tool end to end: the shipped game files, every subcommand, bad input and
 //! exit codes, resumed sweeps, and the figures.
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use cirl::domains::{Buttons, ChefWorld, CountChefWorld};
@@ -92,6 +93,18 @@ fn solve_prints_the_papers_cell() {
     let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("std_error"));
+    // --memo-belief centre: within 1e-9 of the default rule; --parallel is gone (0.3).
+    let game = "chefworld:seed?recipes=soup,salad&horizon=6";
+    let first: serde_json::Value =
+        serde_json::from_str(stdout(&cirl(&["solve", game, "--json", "-q"])).trim()).unwrap();
+    let o = cirl(&["solve", game, "--json", "--quiet", "--memo-belief", "centre"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let centre: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let (a, b) = (first["expected"].as_f64().unwrap(), centre["expected"].as_f64().unwrap());
+    assert!((a - b).abs() < 1e-9 && a > 0.5, "{a} vs {b}");
+    let o = cirl(&["solve", game, "--json", "--quiet", "--parallel"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--parallel"), "{}", stderr(&o));
 }
 
 #[test]
@@ -170,6 +183,49 @@ fn bad_input_exits_2_with_the_file_path_and_line() {
 }
 
 #[test]
+fn messages_name_the_tools_flags_not_rust_types() {
+    for (args, says) in [
+        (&["solve", "table1", "--solver", "coordinator"][..], "use --solver plans"),
+        (
+            &["solve", "table1", "--solver", "coordinator", "--beta", "rational", "--human", "literal"][..],
+            "--solver plans",
+        ),
+        (&["solve", "table1", "--solver", "pomcp", "--human", "irl"][..], "use --solver tree or plans"),
+        (&["solve", "table1", "--beta", "0"][..], "'--beta <BETA>': expected a positive number or `rational`"),
+        (&["solve", "table1", "--beta", "1e400"][..], "'--beta <BETA>': expected a positive number or `rational`"),
+        (&["solve", "table1", "--solver", "pomcp", "--simulations", "1000000000000000"][..], "lower --simulations"),
+        (
+            &["solve", "table1", "--solver", "grid", "--resolution", "1000000"][..],
+            "the memory budget of docs/limits.md",
+        ),
+        (
+            &["solve", "table1", "--solver", "grid", "--memo-belief", "centre"][..],
+            "--memo-belief applies to --solver tree",
+        ),
+        (
+            &["solve", "table1", "--solver", "magic"][..],
+            "[possible values: tree, plans, pbvi, grid, pomcp, coordinator]",
+        ),
+        (&["sweep", "table1", "--humans", "literal,stubborn", "-o", "/tmp/never.csv"][..], "'--humans <HUMANS>'"),
+        (&["simulate", "table1", "--human", "irl"][..], "[possible values: literal, pedagogic, uniform]"),
+        (&["export", "table1", "--pomdp", "mdp"][..], "[possible values: literal, coordinator]"),
+    ] {
+        let o = cirl(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = stderr(&o);
+        assert!(err.contains(says), "{args:?}: {says:?} in {err}");
+        for rust in ["PlanSolver", "Solver::", "Limits::", "Rational`", "Boltzmann {", "TeamOptimal", "with_"] {
+            assert!(!err.contains(rust), "{args:?}: {rust:?} in {err}");
+        }
+    }
+    // Lists keep their spellings: spaces around the commas are ignored.
+    let out = scratch("spaced.csv");
+    let o = sweep_into(&out, &["table1", "--humans", "literal, pedagogic", "--betas", "5, rational"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(sweep_rows(&out).len(), 4);
+}
+
+#[test]
 fn help_describes_every_flag() {
     for (sub, flags) in [
         (
@@ -217,53 +273,615 @@ fn simulate_is_seeded_and_reports_the_mean() {
     assert_eq!(out.lines().count(), 6);
 }
 
+/// A sweep row's fields by name.
+type Fields = BTreeMap<String, String>;
+
+/// A sweep file's rows, each a map from its CSV column or JSON key to its text (a JSON
+/// row's `values` left out, an empty CSV cell left out).
+fn sweep_rows(path: &Path) -> Vec<Fields> {
+    let text = std::fs::read_to_string(path).unwrap();
+    if text.starts_with('{') {
+        text.lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).unwrap();
+                v.as_object()
+                    .unwrap()
+                    .iter()
+                    .filter(|(k, _)| *k != "values")
+                    .map(|(k, x)| (k.clone(), x.as_str().map_or_else(|| x.to_string(), str::to_string)))
+                    .collect()
+            })
+            .collect()
+    } else {
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let head: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+        r.records()
+            .map(|rec| {
+                let rec = rec.unwrap();
+                head.iter().cloned().zip(rec.iter().map(str::to_string)).filter(|(_, v)| !v.is_empty()).collect()
+            })
+            .collect()
+    }
+}
+
+/// A row's expected value.
+fn expected(row: &Fields) -> f64 {
+    row["expected"].parse().unwrap()
+}
+
+/// The expected value that `cirl solve ARGS --json` prints.
+fn solved(args: &[&str]) -> f64 {
+    let mut all = vec!["solve"];
+    all.extend_from_slice(args);
+    all.extend(["--json", "-q"]);
+    let o = cirl(&all);
+    assert!(o.status.success(), "{all:?}: {}", stderr(&o));
+    serde_json::from_str::<serde_json::Value>(stdout(&o).trim()).unwrap()["expected"].as_f64().unwrap()
+}
+
+/// `cirl sweep ARGS --out OUT -q`.
+fn sweep_into(out: &Path, args: &[&str]) -> Output {
+    let mut all = vec!["sweep"];
+    all.extend_from_slice(args);
+    all.extend(["--out", out.to_str().unwrap(), "-q"]);
+    cirl(&all)
+}
+
+/// A sweep of `base` into a fresh file, then a rerun with one setting changed (`changed`):
+/// refused with exit 2, a message with `says` (the setting, the file's value and the new
+/// one), and the file untouched; then the same rerun with --append adds its rows, with
+/// `column` = `value`, after the first ones. Returns the first rows and the added ones.
+fn changed_setting(
+    name: &str,
+    base: &[&str],
+    changed: &[&str],
+    says: &str,
+    column: &str,
+    value: &str,
+) -> (Vec<Fields>, Vec<Fields>) {
+    for ext in ["csv", "jsonl"] {
+        let out = scratch(&format!("{name}.{ext}"));
+        let fmt = ["--format", ext];
+        let o = sweep_into(&out, &[base, &fmt[..]].concat());
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let before = std::fs::read_to_string(&out).unwrap();
+        let first = sweep_rows(&out);
+        assert!(!first.is_empty());
+        let o = sweep_into(&out, &[changed, &fmt[..]].concat());
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(says) && err.contains("--append"), "{name} ({ext}): {says:?} in {err}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), before, "{name}: a refused rerun leaves the file");
+        let o = sweep_into(&out, &[changed, &fmt[..], &["--append"]].concat());
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let after = std::fs::read_to_string(&out).unwrap();
+        assert!(after.starts_with(&before), "{name}: --append keeps the rows");
+        let rows = sweep_rows(&out);
+        let added = rows[first.len()..].to_vec();
+        assert!(!added.is_empty(), "{name}: --append adds rows");
+        for r in &added {
+            assert_eq!(r.get(column).map(String::as_str), Some(value), "{name}: {r:?}");
+        }
+        // Both sets are now in the file: each rerun skips all its rows, with --append.
+        for args in [base, changed] {
+            assert!(sweep_into(&out, &[args, &fmt[..], &["--append"]].concat()).status.success());
+        }
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), after, "{name}: nothing rewritten");
+        if ext == "jsonl" {
+            return (first, added);
+        }
+    }
+    unreachable!()
+}
+
+/// The single row of `rows` with these column values.
+fn row<'a>(rows: &'a [Fields], want: &[(&str, &str)]) -> &'a Fields {
+    let found: Vec<_> =
+        rows.iter().filter(|r| want.iter().all(|(k, v)| r.get(*k).map(String::as_str) == Some(v))).collect();
+    assert_eq!(found.len(), 1, "{want:?} in {rows:?}");
+    found[0]
+}
+
 #[test]
 fn sweeps_resume_and_repair_a_cut_row() {
     let out = scratch("sweep.csv");
-    let path = out.to_str().unwrap();
-    let args =
-        ["sweep", "games/table1.json", "--betas", "1,5,rational", "--humans", "literal,pedagogic", "--out", path, "-q"];
-    let o = cirl(&args);
+    let args = ["games/table1.json", "--betas", "1,5,rational", "--humans", "literal,pedagogic"];
+    let o = sweep_into(&out, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     let first = std::fs::read_to_string(&out).unwrap();
     assert_eq!(first.lines().count(), 7, "{first}");
-    // A rerun skips every row.
-    let o = cirl(&args);
+    let rows = sweep_rows(&out);
+    let cell = row(&rows, &[("human", "pedagogic"), ("beta", "5")]);
+    assert_eq!(expected(cell), solved(&["games/table1.json", "--beta", "5"]));
+    assert!((expected(cell) - 0.9727).abs() < 5e-5);
+    // Each row records the game and every setting that made it.
+    let fp = cell["game"].clone();
+    assert_eq!(fp.len(), 16, "{fp}");
+    for (k, v) in [
+        ("solver", "tree"),
+        ("prior", "0.25 0.25 0.25 0.25"),
+        ("horizon", "2"),
+        ("selection", "payoff"),
+        ("memo_belief", "first"),
+    ] {
+        assert_eq!(cell[k], v, "{k}");
+    }
+    assert!(!cell.contains_key("gamma_h") && !cell.contains_key("simulations"), "{cell:?}");
+    assert!(!row(&rows, &[("human", "literal"), ("beta", "5")]).contains_key("selection"));
+    // A rerun with the same settings skips every row.
+    let mut again = vec!["sweep"];
+    again.extend_from_slice(&args);
+    again.extend(["--out", out.to_str().unwrap()]);
+    let o = cirl(&again);
     assert!(o.status.success());
+    assert!(stderr(&o).contains("0 rows written, 6 already there"), "{}", stderr(&o));
     assert_eq!(std::fs::read_to_string(&out).unwrap(), first);
-    // An interrupted run leaves a cut row; the next run removes it and adds the new cells.
-    std::fs::write(&out, format!("{first}tree,pedagogic,2.5,ga")).unwrap();
-    let wider = [
-        "sweep",
-        "games/table1.json",
-        "--betas",
-        "1,2.5,5,rational",
-        "--humans",
-        "literal,pedagogic",
-        "--out",
-        path,
-        "-q",
-    ];
-    let o = cirl(&wider);
+    // An interrupted run leaves a cut row; the next run removes it and adds the new cells:
+    // a wider grid of the same settings needs no --append.
+    std::fs::write(&out, format!("{first}{fp},tree,pedagogic,2.5,0.2")).unwrap();
+    let wider = ["games/table1.json", "--betas", "1,2.5,5,rational", "--humans", "literal,pedagogic"];
+    let o = sweep_into(&out, &wider);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&out).unwrap();
     assert_eq!(text.lines().count(), 9, "{text}");
     assert!(text.starts_with(&first) && text.ends_with('\n'));
-    let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("tree,pedagogic,5,")).collect();
-    assert_eq!(rows.len(), 1);
-    let cirl_cell: f64 = rows[0].split(',').nth(4).unwrap().parse().unwrap();
-    assert!((cirl_cell - 0.9727).abs() < 5e-5);
-    // Another game's file is refused, not appended to.
-    let o = cirl(&["sweep", "buttons", "--out", path, "-q"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    // JSON lines resume too.
+    let rows = sweep_rows(&out);
+    let cell = row(&rows, &[("human", "pedagogic"), ("beta", "2.5")]);
+    assert_eq!(expected(cell), solved(&["games/table1.json", "--beta", "2.5"]));
+    row(&rows, &[("human", "pedagogic"), ("beta", "5")]);
+    // Another game's CSV has other columns: refused, even with --append.
+    for extra in [&[][..], &["--append"][..]] {
+        let o = sweep_into(&out, &[&["buttons"][..], extra].concat());
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("its columns are not this sweep's"), "{}", stderr(&o));
+    }
+    // A file of the other format is refused.
+    let o = sweep_into(&out, &["games/table1.json", "--format", "jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("give --format csv"), "{}", stderr(&o));
+    // JSON lines resume too, and take another game's rows with --append.
     let jl = scratch("sweep.jsonl");
-    let ja = ["sweep", "buttons", "--betas", "2,rational", "--format", "jsonl", "--out", jl.to_str().unwrap(), "-q"];
-    assert!(cirl(&ja).status.success());
+    let ja = ["buttons", "--betas", "2,rational", "--format", "jsonl"];
+    assert!(sweep_into(&jl, &ja).status.success());
     let before = std::fs::read_to_string(&jl).unwrap();
-    assert!(cirl(&ja).status.success());
+    assert!(sweep_into(&jl, &ja).status.success());
     assert_eq!(std::fs::read_to_string(&jl).unwrap(), before);
     assert_eq!(before.lines().count(), 4);
+    let o = sweep_into(&jl, &["table1", "--betas", "5", "--format", "jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("the game (its fingerprint) is"), "{}", stderr(&o));
+    assert!(sweep_into(&jl, &["table1", "--betas", "5", "--format", "jsonl", "--append"]).status.success());
+    let rows = sweep_rows(&jl);
+    assert_eq!(rows.len(), 6);
+    assert_eq!(expected(row(&rows, &[("human", "pedagogic"), ("beta", "5")])), solved(&["table1"]));
+}
+
+#[test]
+fn a_rerun_with_every_setting_the_same_skips_every_row() {
+    let args = [
+        "games/table1.json",
+        "--solvers",
+        "tree,plans,pbvi,grid,pomcp",
+        "--humans",
+        "literal,pedagogic",
+        "--betas",
+        "2.5,rational",
+        "--priors",
+        "0.25,0.25,0.25,0.25;0.7,0.1,0.1,0.1",
+        "--horizon",
+        "2",
+        "--selection",
+        "literal",
+        "--gamma-h",
+        "0.9",
+        "--memo-belief",
+        "centre",
+        "--resolution",
+        "3",
+        "--points",
+        "12",
+        "--simulations",
+        "400",
+        "--seed",
+        "9",
+    ];
+    for ext in ["csv", "jsonl"] {
+        let out = scratch(&format!("same.{ext}"));
+        let all = [&args[..], &["--format", ext]].concat();
+        let o = sweep_into(&out, &all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let before = std::fs::read_to_string(&out).unwrap();
+        let rows = sweep_rows(&out);
+        assert_eq!(rows.len(), 5 * 2 * 2 * 2);
+        let o = cirl(&[&["sweep"][..], &all, &["--out", out.to_str().unwrap()]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains("0 rows written, 40 already there"), "{}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+        // Each row keeps the settings its solver and human model read, and its numbers are
+        // the solve's of those settings.
+        let pomcp =
+            row(&rows, &[("solver", "pomcp"), ("human", "literal"), ("beta", "2.5"), ("prior", "0.7 0.1 0.1 0.1")]);
+        assert_eq!((pomcp["simulations"].as_str(), pomcp["seed"].as_str(), pomcp.get("gamma_h")), ("400", "9", None));
+        assert!(!pomcp.contains_key("memo_belief") && !pomcp.contains_key("resolution"), "{pomcp:?}");
+        let pbvi = row(
+            &rows,
+            &[("solver", "pbvi"), ("human", "pedagogic"), ("beta", "rational"), ("prior", "0.25 0.25 0.25 0.25")],
+        );
+        assert_eq!((pbvi["resolution"].as_str(), pbvi["points"].as_str()), ("3", "12"));
+        // The selection is the equilibrium solvers' (tree and grid): point-based plans have none.
+        assert!(!pbvi.contains_key("selection"), "{pbvi:?}");
+        let tree =
+            row(&rows, &[("solver", "tree"), ("human", "pedagogic"), ("beta", "2.5"), ("prior", "0.7 0.1 0.1 0.1")]);
+        assert_eq!(tree["memo_belief"], "centre");
+        assert_eq!(
+            expected(tree),
+            solved(&[
+                "games/table1.json",
+                "--beta",
+                "2.5",
+                "--prior",
+                "0.7,0.1,0.1,0.1",
+                "--selection",
+                "literal",
+                "--memo-belief",
+                "centre"
+            ])
+        );
+        assert_eq!(
+            expected(pomcp),
+            solved(&[
+                "games/table1.json",
+                "--solver",
+                "pomcp",
+                "--human",
+                "literal",
+                "--beta",
+                "2.5",
+                "--prior",
+                "0.7,0.1,0.1,0.1",
+                "--simulations",
+                "400",
+                "--seed",
+                "9"
+            ])
+        );
+    }
+}
+
+#[test]
+fn a_rerun_of_another_game_refuses_then_appends() {
+    let text = std::fs::read_to_string(game_file("table1.json")).unwrap();
+    // One reward of the game changed: another fingerprint.
+    let changed = scratch("table1-reward.json");
+    let edited = text.replacen("\"reward\": -100.0", "\"reward\": -99.0", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&changed, edited).unwrap();
+    let base = ["games/table1.json", "--betas", "5"];
+    let (first, added) = changed_setting(
+        "game",
+        &base,
+        &[changed.to_str().unwrap(), "--betas", "5"],
+        "the game (its fingerprint) is",
+        "beta",
+        "5",
+    );
+    let (old, new) = (&first[0]["game"], &added[0]["game"]);
+    assert_ne!(old, new);
+    assert_eq!(first.len(), added.len());
+    for r in &added {
+        let human = r["human"].as_str();
+        assert_eq!(expected(r), solved(&[changed.to_str().unwrap(), "--human", human]));
+    }
+    let msg = scratch("game-msg.csv");
+    assert!(sweep_into(&msg, &base).status.success());
+    let o = sweep_into(&msg, &[changed.to_str().unwrap(), "--betas", "5"]);
+    assert!(
+        stderr(&o).contains(&format!("the game (its fingerprint) is {old} in the file, {new} in this sweep")),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn the_fingerprint_ignores_the_layout_and_sees_names_and_numbers() {
+    let text = std::fs::read_to_string(game_file("table1.json")).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let fingerprint = |name: &str, body: &str| {
+        let game = scratch(name);
+        std::fs::write(&game, body).unwrap();
+        let out = scratch(&format!("{name}.csv"));
+        let o = sweep_into(&out, &[game.to_str().unwrap(), "--betas", "5", "--humans", "pedagogic"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let rows = sweep_rows(&out);
+        assert_eq!(expected(&rows[0]), solved(&[game.to_str().unwrap()]), "{name}");
+        rows[0]["game"].clone()
+    };
+    let shipped = fingerprint("as-shipped.json", &text);
+    // The same game compact, and re-indented by four spaces: the same fingerprint.
+    assert_eq!(fingerprint("compact.json", &value.to_string()), shipped);
+    let indented = text.lines().map(|l| format!("    {l}\n")).collect::<String>().replace("  ", "    ");
+    assert_eq!(fingerprint("indented.json", &indented), shipped);
+    // So a rerun on the re-indented file skips every row.
+    let out = scratch("indent-rerun.csv");
+    assert!(sweep_into(&out, &["games/table1.json", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    let again = scratch("indented-again.json");
+    std::fs::write(&again, &indented).unwrap();
+    let o = sweep_into(&out, &[again.to_str().unwrap(), "--betas", "5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+    // A state's name, an action's name, an objective's name, a reward, a probability.
+    let renamed_state = text.replace("\"1,0,0\"", "\"one,0,0\"");
+    let renamed_action = text.replace("\"add 2\"", "\"put 2\"");
+    let renamed_objective = text.replace("\"2,1,1\"", "\"2;1;1\"");
+    let reward = text.replacen("\"reward\": 1.0", "\"reward\": 0.5", 1);
+    let discount = text.replacen("\"discount\": 1.0", "\"discount\": 0.9", 1);
+    for (name, body) in [
+        ("state.json", renamed_state),
+        ("action.json", renamed_action),
+        ("objective.json", renamed_objective),
+        ("reward.json", reward),
+        ("discount.json", discount),
+    ] {
+        assert_ne!(body, text, "{name}");
+        assert_ne!(fingerprint(name, &body), shipped, "{name}");
+    }
+    // The library's value: the same on every platform and run (FNV-1a of the tables).
+    let loaded = cirl_cli::spec::load("games/table1.json")
+        .unwrap_or_else(|_| cirl_cli::spec::load(&game_file("table1.json")).unwrap());
+    assert_eq!(cirl_cli::sweep::hex(cirl_cli::sweep::fingerprint(&loaded.game).unwrap()), shipped);
+    let built = cirl_cli::spec::load("table1").unwrap();
+    assert_eq!(
+        cirl_cli::sweep::hex(cirl_cli::sweep::fingerprint(&built.game).unwrap()),
+        shipped,
+        "the built-in is the file"
+    );
+}
+
+#[test]
+fn a_rerun_with_another_solver_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic"];
+    let (_, added) = changed_setting(
+        "solver",
+        &base,
+        &["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "plans"],
+        "--solvers is tree in the file, plans in this sweep",
+        "solver",
+        "plans",
+    );
+    assert_eq!(added.len(), 1);
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "plans"]));
+    // `cirl sweep --solver` is not a flag (the sweep's are --solvers).
+    let o = sweep_into(&scratch("solver-flag.csv"), &["table1", "--solver", "plans"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--solvers"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_rerun_with_another_human_model_refuses_then_appends() {
+    let (_, added) = changed_setting(
+        "human",
+        &["table1", "--betas", "5", "--humans", "literal"],
+        &["table1", "--betas", "5", "--humans", "irl"],
+        "--humans is literal in the file, irl in this sweep",
+        "human",
+        "irl",
+    );
+    assert_eq!(added.len(), 1);
+    assert!((expected(&added[0]) - 0.4555).abs() < 5e-5, "{:?}", added[0]);
+    assert_eq!(expected(&added[0]), solved(&["table1", "--human", "irl"]));
+}
+
+#[test]
+fn a_rerun_with_another_beta_refuses_then_appends() {
+    let (first, added) = changed_setting(
+        "beta",
+        &["table1", "--betas", "5"],
+        &["table1", "--betas", "2.5"],
+        "--betas is 5 in the file, 2.5 in this sweep",
+        "beta",
+        "2.5",
+    );
+    assert_eq!((first.len(), added.len()), (2, 2));
+    for r in &added {
+        assert_eq!(expected(r), solved(&["table1", "--beta", "2.5", "--human", &r["human"]]));
+    }
+    // β is written as a number: 5.0 is the row of 5, which a rerun skips.
+    let out = scratch("beta-spelling.csv");
+    assert!(sweep_into(&out, &["table1", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["table1", "--betas", "5.0"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_prior_refuses_then_appends() {
+    let (_, added) = changed_setting(
+        "prior",
+        &["table1", "--betas", "5"],
+        &["table1", "--betas", "5", "--prior", "0.1,0.2,0.3,0.4"],
+        "--prior/--priors is 0.25 0.25 0.25 0.25 in the file, 0.1 0.2 0.3 0.4 in this sweep",
+        "prior",
+        "0.1 0.2 0.3 0.4",
+    );
+    for r in &added {
+        assert_eq!(expected(r), solved(&["table1", "--prior", "0.1,0.2,0.3,0.4", "--human", &r["human"]]));
+    }
+    let (_, added) = changed_setting(
+        "priors",
+        &["table1", "--betas", "5", "--priors", "0.5,0.5,0,0"],
+        &["table1", "--betas", "5", "--priors", "0.4,0.6,0,0"],
+        "--prior/--priors is 0.5 0.5 0 0 in the file, 0.4 0.6 0 0 in this sweep",
+        "prior",
+        "0.4 0.6 0 0",
+    );
+    for r in &added {
+        assert_eq!(expected(r), solved(&["table1", "--prior", "0.4,0.6,0,0", "--human", &r["human"]]));
+    }
+}
+
+#[test]
+fn a_rerun_with_another_horizon_refuses_then_appends() {
+    let (_, added) = changed_setting(
+        "horizon",
+        &["games/table1.json", "--betas", "5"],
+        &["games/table1.json", "--betas", "5", "--horizon", "3"],
+        "--horizon is 2 in the file, 3 in this sweep",
+        "horizon",
+        "3",
+    );
+    for r in &added {
+        assert_eq!(expected(r), solved(&["games/table1.json", "--horizon", "3", "--human", &r["human"]]));
+    }
+    // The horizon of the game, given or not: --horizon 2 is the file's.
+    let out = scratch("horizon-same.csv");
+    assert!(sweep_into(&out, &["games/table1.json", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["games/table1.json", "--betas", "5", "--horizon", "2"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_selection_refuses_then_appends() {
+    let base = ["buttons", "--betas", "5", "--humans", "pedagogic"];
+    let (first, added) = changed_setting(
+        "selection",
+        &base,
+        &[&base[..], &["--selection", "enumerated"]].concat(),
+        "--selection is payoff in the file, enumerated in this sweep",
+        "selection",
+        "enumerated",
+    );
+    assert_eq!(first[0]["selection"], "payoff");
+    assert_eq!(expected(&added[0]), solved(&["buttons", "--selection", "enumerated"]));
+}
+
+#[test]
+fn a_rerun_with_another_gamma_h_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "irl"];
+    let (first, added) = changed_setting(
+        "gamma_h",
+        &base,
+        &[&base[..], &["--gamma-h", "0.5"]].concat(),
+        "--gamma-h is 0.95 in the file, 0.5 in this sweep",
+        "gamma_h",
+        "0.5",
+    );
+    assert_ne!(expected(&first[0]), expected(&added[0]));
+    assert_eq!(expected(&added[0]), solved(&["table1", "--human", "irl", "--gamma-h", "0.5"]));
+    // γ_H is not a setting of the other models: their rows skip.
+    let out = scratch("gamma-other.csv");
+    assert!(sweep_into(&out, &["table1", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["table1", "--betas", "5", "--gamma-h", "0.5"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_memo_rule_refuses_then_appends() {
+    let base = ["chefworld:seed?horizon=4", "--betas", "5", "--humans", "pedagogic"];
+    let (first, added) = changed_setting(
+        "memo",
+        &base,
+        &[&base[..], &["--memo-belief", "centre"]].concat(),
+        "--memo-belief is first in the file, centre in this sweep",
+        "memo_belief",
+        "centre",
+    );
+    assert!((expected(&first[0]) - expected(&added[0])).abs() < 1e-9);
+    assert_eq!(expected(&added[0]), solved(&["chefworld:seed?horizon=4", "--memo-belief", "centre"]));
+}
+
+#[test]
+fn a_rerun_with_another_resolution_refuses_then_appends() {
+    let base = ["buttons", "--betas", "5", "--humans", "pedagogic", "--solvers", "grid"];
+    let (first, added) = changed_setting(
+        "resolution",
+        &base,
+        &[&base[..], &["--resolution", "3"]].concat(),
+        "--resolution is default in the file, 3 in this sweep",
+        "resolution",
+        "3",
+    );
+    assert_eq!(first[0]["resolution"], "default");
+    assert_eq!(expected(&added[0]), solved(&["buttons", "--solver", "grid", "--resolution", "3"]));
+}
+
+#[test]
+fn a_rerun_with_other_points_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pbvi", "--points", "16"];
+    let (_, added) = changed_setting(
+        "points",
+        &base,
+        &["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pbvi", "--points", "4"],
+        "--points is 16 in the file, 4 in this sweep",
+        "points",
+        "4",
+    );
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "pbvi", "--points", "4"]));
+}
+
+#[test]
+fn a_rerun_with_other_simulations_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pomcp", "--simulations", "500"];
+    let (first, added) = changed_setting(
+        "simulations",
+        &base,
+        &["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pomcp", "--simulations", "900"],
+        "--simulations is 500 in the file, 900 in this sweep",
+        "simulations",
+        "900",
+    );
+    assert_eq!(expected(&first[0]), solved(&["table1", "--solver", "pomcp", "--simulations", "500"]));
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "pomcp", "--simulations", "900"]));
+    // The tree solver does not read --simulations: its rows skip.
+    let out = scratch("simulations-tree.csv");
+    assert!(sweep_into(&out, &["table1", "--betas", "5"]).status.success());
+    let before = std::fs::read_to_string(&out).unwrap();
+    assert!(sweep_into(&out, &["table1", "--betas", "5", "--simulations", "900", "--seed", "4"]).status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), before);
+}
+
+#[test]
+fn a_rerun_with_another_seed_refuses_then_appends() {
+    let base = ["table1", "--betas", "5", "--humans", "pedagogic", "--solvers", "pomcp", "--simulations", "500"];
+    let (first, added) = changed_setting(
+        "seed",
+        &base,
+        &[&base[..], &["--seed", "7"]].concat(),
+        "--seed is 0 in the file, 7 in this sweep",
+        "seed",
+        "7",
+    );
+    assert_ne!(expected(&first[0]), expected(&added[0]));
+    assert_eq!(expected(&added[0]), solved(&["table1", "--solver", "pomcp", "--simulations", "500", "--seed", "7"]));
+}
+
+#[test]
+fn a_file_of_cirl_0_2_is_refused_and_still_plots() {
+    // 0.2's rows: solver, human, beta, prior, expected and the values, nothing else.
+    let csv = "solver,human,beta,prior,expected,value:0,2,1,value:1,0,2,value:2,1,1,value:2,0,2\n";
+    let csv = csv.replace(
+        "value:0,2,1,value:1,0,2,value:2,1,1,value:2,0,2",
+        "\"value:0,2,1\",\"value:1,0,2\",\"value:2,1,1\",\"value:2,0,2\"",
+    ) + "tree,literal,5,game,0.6954651412108924,0.9763526731613101,0.3281135003420917,0.49774568409964876,0.9796487072405191\n"
+        + "tree,pedagogic,5,game,0.9727433036938299,0.9658379001471409,0.9796487072405192,0.9658379001471407,0.9796487072405192\n";
+    let jsonl = "{\"solver\":\"tree\",\"human\":\"pedagogic\",\"beta\":\"5\",\"prior\":\"game\",\"expected\":0.9727433036938299,\"values\":{}}\n";
+    for (name, text, fmt) in [("old.csv", csv.as_str(), "csv"), ("old.jsonl", jsonl, "jsonl")] {
+        let out = scratch(name);
+        std::fs::write(&out, text).unwrap();
+        for extra in [&[][..], &["--append"][..]] {
+            let o = sweep_into(&out, &[&["table1", "--betas", "5", "--format", fmt][..], extra].concat());
+            assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+            let err = stderr(&o);
+            assert!(err.contains("older version of cirl (0.2)") && err.contains("use a new --out file"), "{err}");
+            assert_eq!(std::fs::read_to_string(&out).unwrap(), text, "{name}: untouched");
+        }
+        let fig = scratch(&format!("{name}.svg"));
+        let o = cirl(&["plot", "value-vs-beta", out.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert!(svg_texts(&fig).iter().any(|t| t == "pedagogic (CIRL)"), "{name}");
+    }
 }
 
 #[test]

@@ -39,6 +39,8 @@ def test_the_centre_rule_agrees_with_the_default_to_1e_9():
     first = cirl.solve(game, human)
     centre = cirl.solve(game, human, memo_belief="centre")
     assert np.allclose(centre.values, first.values, rtol=0, atol=1e-9)
+    with pytest.raises(TypeError):
+        cirl.solve(game, human, parallel=True)  # type: ignore[call-arg]
     for bad in [{"memo_belief": "middle"}, {"memo_belief": "centre", "solver": "grid"}]:
         with pytest.raises(cirl.errors.ParameterError):
             cirl.solve(game, human, **bad)
