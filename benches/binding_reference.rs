@@ -46,13 +46,13 @@ fn main() {
         let total: f64 = (0..n)
             .map(|_| match search {
                 true => pomcp.search(&t, 0, t.initial_state(), t.prior()).unwrap().value,
-                false => tree.solve(&game).unwrap().expected_value(),
+                false => tree.solve(&game, Run::default()).unwrap().expected_value(),
             })
             .sum();
         println!("{n} calls, mean value {:.4}", total / n as f64);
         return;
     }
-    let tree_ms = median_ms(|| tree.solve(&game).unwrap().expected_value(), 1000);
+    let tree_ms = median_ms(|| tree.solve(&game, Run::default()).unwrap().expected_value(), 1000);
     let pomcp_ms = median_ms(|| pomcp.search(&t, 0, t.initial_state(), t.prior()).unwrap().value, 100);
     println!("exact solve, Table 1, β = 5: Rust {tree_ms:.3} ms");
     println!("POMCP, 10000 simulations, β = 5: Rust {pomcp_ms:.3} ms");

@@ -133,7 +133,7 @@ fn grid(c: &mut Criterion) {
     for k in [2, 4, 8, 16, 32] {
         let s = GridSolver::new(beta.clone()).with_resolution(k).unwrap();
         g.bench_with_input(BenchmarkId::new("seed ChefWorld h4 β=1", k), &s, |b, s| {
-            b.iter(|| s.solve(&game).unwrap().expected_value())
+            b.iter(|| s.solve(&game, Run::default()).unwrap().expected_value())
         });
     }
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
@@ -142,7 +142,7 @@ fn grid(c: &mut Criterion) {
         let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
         let s = GridSolver::new(human).with_selection(Selection::LiteralStart).unwrap().with_resolution(k).unwrap();
         g.bench_with_input(BenchmarkId::new("seed ChefWorld γ=0.9 no horizon β=5 literal start", k), &s, |b, s| {
-            b.iter(|| s.solve_tables(&t).unwrap().expected_value())
+            b.iter(|| s.solve(&t, Run::default()).unwrap().expected_value())
         });
     }
     g.finish();

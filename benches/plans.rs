@@ -27,7 +27,7 @@ fn table1(c: &mut Criterion) {
             for rule in &rules {
                 for kind in [HumanKind::Literal, HumanKind::Pedagogic] {
                     let h = HumanModel::new(kind, rule.clone());
-                    total += PlanSolver::new(h).solve(black_box(&game)).unwrap().expected_value();
+                    total += PlanSolver::new(h).solve(black_box(&game), Run::default()).unwrap().expected_value();
                 }
             }
             total
@@ -44,13 +44,15 @@ fn scaling(c: &mut Criterion) {
             let game = CompiledGame::new(&CountChefWorld::scaling(n, k).unwrap()).unwrap();
             let id = format!("{n} ingredients, {k} objectives");
             g.bench_with_input(BenchmarkId::new("tree", &id), &game, |b, game| {
-                b.iter(|| ExactSolver::new(r.clone()).solve(game).unwrap().expected_value())
+                b.iter(|| ExactSolver::new(r.clone()).solve(game, Run::default()).unwrap().expected_value())
             });
             g.bench_with_input(BenchmarkId::new("plans", &id), &game, |b, game| {
-                b.iter(|| PlanSolver::new(r.clone()).solve(game).unwrap().expected_value())
+                b.iter(|| PlanSolver::new(r.clone()).solve(game, Run::default()).unwrap().expected_value())
             });
             g.bench_with_input(BenchmarkId::new("coordinator", &id), &game, |b, game| {
-                b.iter(|| CoordinatorSolver::new(r.clone()).unwrap().solve(game).unwrap().expected_value())
+                b.iter(|| {
+                    CoordinatorSolver::new(r.clone()).unwrap().solve(game, Run::default()).unwrap().expected_value()
+                })
             });
         }
     }
@@ -62,11 +64,15 @@ fn target(c: &mut Criterion) {
     let beta = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
     let mut g = c.benchmark_group("target 6 objectives 5 ingredients h3");
     g.sample_size(10).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
-    g.bench_function("plans β=5", |b| b.iter(|| PlanSolver::new(beta.clone()).solve(&game).unwrap().expected_value()));
-    g.bench_function("pbvi β=5", |b| {
-        b.iter(|| PointBasedSolver::new(beta.clone()).solve(&game).unwrap().expected_value())
+    g.bench_function("plans β=5", |b| {
+        b.iter(|| PlanSolver::new(beta.clone()).solve(&game, Run::default()).unwrap().expected_value())
     });
-    g.bench_function("tree β=5", |b| b.iter(|| ExactSolver::new(beta.clone()).solve(&game).unwrap().expected_value()));
+    g.bench_function("pbvi β=5", |b| {
+        b.iter(|| PointBasedSolver::new(beta.clone()).solve(&game, Run::default()).unwrap().expected_value())
+    });
+    g.bench_function("tree β=5", |b| {
+        b.iter(|| ExactSolver::new(beta.clone()).solve(&game, Run::default()).unwrap().expected_value())
+    });
     g.finish();
 }
 

@@ -26,7 +26,7 @@ fn table1(c: &mut Criterion) {
             let mut total = 0.0;
             for kind in [HumanKind::Literal, HumanKind::Pedagogic] {
                 for human in humans(kind) {
-                    total += ExactSolver::new(human).solve(black_box(&game)).unwrap().expected_value();
+                    total += ExactSolver::new(human).solve(black_box(&game), Run::default()).unwrap().expected_value();
                 }
             }
             total
@@ -34,7 +34,7 @@ fn table1(c: &mut Criterion) {
     });
     g.bench_function("CIRL beta 5", |b| {
         let s = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()));
-        b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
+        b.iter(|| s.solve(black_box(&game), Run::default()).unwrap().expected_value())
     });
     g.finish();
 }
@@ -46,11 +46,11 @@ fn seed_chefworld(c: &mut Criterion) {
     g.sample_size(30);
     g.bench_function("pedagogic", |b| {
         let s = ExactSolver::new(HumanModel::pedagogic(beta));
-        b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
+        b.iter(|| s.solve(black_box(&game), Run::default()).unwrap().expected_value())
     });
     g.bench_function("literal", |b| {
         let s = ExactSolver::new(HumanModel::literal(beta));
-        b.iter(|| s.solve(black_box(&game)).unwrap().expected_value())
+        b.iter(|| s.solve(black_box(&game), Run::default()).unwrap().expected_value())
     });
     g.bench_function("compile", |b| b.iter(|| CompiledGame::new(black_box(&ChefWorld::paper())).unwrap()));
     g.finish();
@@ -65,16 +65,20 @@ fn horizons(c: &mut Criterion) {
     for h in [6, 8] {
         let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h).unwrap()).unwrap();
         let s = ExactSolver::new(human.clone());
-        g.bench_function(format!("horizon {h}"), |b| b.iter(|| s.solve(black_box(&game)).unwrap().expected_value()));
+        g.bench_function(format!("horizon {h}"), |b| {
+            b.iter(|| s.solve(black_box(&game), Run::default()).unwrap().expected_value())
+        });
         // Under the centre memo rule.
         let centre = ExactSolver::new(human.clone()).with_memo_belief(MemoBelief::Centre);
         g.bench_function(format!("horizon {h}, centre"), |b| {
-            b.iter(|| centre.solve(black_box(&game)).unwrap().expected_value())
+            b.iter(|| centre.solve(black_box(&game), Run::default()).unwrap().expected_value())
         });
     }
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6).unwrap()).unwrap();
     let s = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All);
-    g.bench_function("horizon 6, every node kept", |b| b.iter(|| s.solve(black_box(&game)).unwrap().expected_value()));
+    g.bench_function("horizon 6, every node kept", |b| {
+        b.iter(|| s.solve(black_box(&game), Run::default()).unwrap().expected_value())
+    });
     g.finish();
 }
 

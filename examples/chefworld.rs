@@ -343,7 +343,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
         SolverKind::Tree => {
             let solver = ExactSolver::new(human).with_memo_belief(args.memo_belief);
             let solver = if pedagogic { solver.with_selection(args.selection)? } else { solver };
-            let sol = solver.solve_tables(tables)?;
+            let sol = solver.solve(tables, Run::default())?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),
@@ -362,11 +362,11 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
             }
         }
         SolverKind::Plans => {
-            let sol = PlanSolver::new(human).solve_tables(tables)?;
+            let sol = PlanSolver::new(human).solve(tables, Run::default())?;
             plan_summary(&sol, 0, steps(&sol))
         }
         SolverKind::Coordinator => {
-            let sol = CoordinatorSolver::new(human)?.solve_tables(tables)?;
+            let sol = CoordinatorSolver::new(human)?.solve(tables, Run::default())?;
             plan_summary(&sol, 0, steps(&sol))
         }
         SolverKind::Pbvi => {
@@ -378,7 +378,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
                 pb = pb.with_resolution(k)?;
             }
             let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
-            let sol = pb.solve_tables(&tables)?;
+            let sol = pb.solve(&tables, Run::default())?;
             let st = sol.point_stats().expect("point-based solutions carry their stats");
             let detail = format!(
                 "{} belief points ({} on the grid), {} expansion rounds, {} sweeps, residual {}, converged {}",
@@ -400,7 +400,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
                 g = g.with_resolution(k)?;
             }
             let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
-            let sol = g.solve_tables(&tables)?;
+            let sol = g.solve(&tables, Run::default())?;
             let st = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),

@@ -86,7 +86,9 @@ fn main() -> Result<()> {
     for salience in [0.0, 0.01] {
         let game = CompiledGame::new(&Buttons { salience })?;
         for selection in [Selection::PayoffDominant, Selection::UniformStart] {
-            let sol = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(selection)?.solve(&game)?;
+            let sol = ExactSolver::new(HumanModel::pedagogic(beta))
+                .with_selection(selection)?
+                .solve(&game, Run::default())?;
             let root = sol.node(sol.root().ok_or(Error::EmptySet { what: "root", context: None })?)?;
             // Row: the press (0 = blue); column: the colour she wants (0 = blue).
             let (b, r) = (root.human_policy[(0, 0)], root.human_policy[(0, 1)]);
@@ -101,7 +103,7 @@ fn main() -> Result<()> {
     );
     // The episode in the game's own types: she wants red.
     let game = CompiledGame::new(&Buttons { salience: 0.01 })?;
-    let sol = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+    let sol = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
     println!("\nMost likely episode when she wants red:\n{}", most_likely_episode(&game, &sol, &Colour::Red)?);
     Ok(())
 }

@@ -42,13 +42,13 @@ fn main() -> Result<()> {
     };
     for (label, human) in [("β = (10, 1, 10, 1)", &mixed), ("β = 5 for every recipe", &uniform)] {
         println!("  {label}");
-        let tree = ExactSolver::new(human.clone()).solve(&game)?;
+        let tree = ExactSolver::new(human.clone()).solve(&game, Run::default())?;
         row("    belief tree (equilibrium)", tree.values(), tree.expected_value());
-        let grid = GridSolver::new(human.clone()).with_resolution(4)?.solve(&game)?;
+        let grid = GridSolver::new(human.clone()).with_resolution(4)?.solve(&game, Run::default())?;
         row("    belief grid, k = 4", grid.values(), grid.expected_value());
-        let plans = PlanSolver::new(human.clone()).solve(&game)?;
+        let plans = PlanSolver::new(human.clone()).solve(&game, Run::default())?;
         row("    conditional plans", plans.values(), plans.expected_value());
-        let pbvi = PointBasedSolver::new(human.clone()).solve(&game)?;
+        let pbvi = PointBasedSolver::new(human.clone()).solve(&game, Run::default())?;
         row("    point-based plans", pbvi.values(), pbvi.expected_value());
         let search = Pomcp::new(human.clone()).with_budget(Budget::Simulations(100_000))?.search_game(&game)?;
         println!(
@@ -62,10 +62,10 @@ fn main() -> Result<()> {
 
     // The literal human with the same rule, and the rule's human in closed loop against
     // the robot that assumes a uniform β = 5.
-    let literal = ExactSolver::new(HumanModel::new(HumanKind::Literal, rule.clone())).solve(&game)?;
+    let literal = ExactSolver::new(HumanModel::new(HumanKind::Literal, rule.clone())).solve(&game, Run::default())?;
     println!("\nLiteral human with the per-objective rule: expected {:.4}", literal.expected_value());
-    let truth = ExactSolver::new(mixed).solve(&game)?;
-    let assumed = ExactSolver::new(uniform).solve(&game)?;
+    let truth = ExactSolver::new(mixed).solve(&game, Run::default())?;
+    let assumed = ExactSolver::new(uniform).solve(&game, Run::default())?;
     let fallback = LiteralHuman::new(game.tables(), rule.as_ref())?;
     let mut human = humans::Equilibrium::new(&truth, fallback);
     let mut rng = seeded(3);

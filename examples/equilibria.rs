@@ -66,7 +66,9 @@ fn main() -> Result<()> {
             println!("  runs that did not converge: {}", starts(&found.nonconverged));
         }
         for selection in [Selection::PayoffDominant, Selection::Enumerated] {
-            let sol = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(selection)?.solve(&game)?;
+            let sol = ExactSolver::new(HumanModel::pedagogic(beta))
+                .with_selection(selection)?
+                .solve(&game, Run::default())?;
             let node = sol.node(sol.root().ok_or(Error::EmptySet { what: "root", context: None })?)?;
             let ep = most_likely_episode(&game, &sol, &Colour::Red)?;
             println!(

@@ -18,7 +18,7 @@ fn main() -> Result<()> {
         ("Standard IRL (literal human)", HumanKind::Literal),
         ("CIRL (pedagogic human, pragmatic robot)", HumanKind::Pedagogic),
     ] {
-        let sol = ExactSolver::new(HumanModel::new(kind, beta.clone())).solve(&game)?;
+        let sol = ExactSolver::new(HumanModel::new(kind, beta.clone())).solve(&game, Run::default())?;
         let ep = most_likely_episode(&game, &sol, &Recipe::soup())?;
         let p_soup = ep.belief_in_truth();
         println!("{title}");

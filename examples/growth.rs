@@ -43,20 +43,21 @@ fn main() -> Result<()> {
     let mut plans_fit = true;
     for h in 2..=max_h {
         let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h)?)?;
-        let (tree, ts) = timed(|| ExactSolver::new(human.clone()).solve(&game))?;
+        let (tree, ts) = timed(|| ExactSolver::new(human.clone()).solve(&game, Run::default()))?;
         let st = tree.stats();
-        let (_, gs) = timed(|| GridSolver::new(human.clone()).with_resolution(8)?.solve(&game))?;
+        let (_, gs) = timed(|| GridSolver::new(human.clone()).with_resolution(8)?.solve(&game, Run::default()))?;
         // Exact plan enumeration passes its work budget past horizon 4.
-        let plans =
-            match timed(|| if plans_fit { PlanSolver::new(human.clone()).solve(&game).map(Some) } else { Ok(None) }) {
-                Ok((Some(p), ps)) => (p.num_plans().to_string(), format!("{ps:.4}")),
-                Ok((None, _)) => ("budget".to_string(), "-".to_string()),
-                Err(Error::BudgetExceeded { .. }) => {
-                    plans_fit = false;
-                    ("budget".to_string(), "-".to_string())
-                }
-                Err(e) => return Err(e),
-            };
+        let plans = match timed(|| {
+            if plans_fit { PlanSolver::new(human.clone()).solve(&game, Run::default()).map(Some) } else { Ok(None) }
+        }) {
+            Ok((Some(p), ps)) => (p.num_plans().to_string(), format!("{ps:.4}")),
+            Ok((None, _)) => ("budget".to_string(), "-".to_string()),
+            Err(Error::BudgetExceeded { .. }) => {
+                plans_fit = false;
+                ("budget".to_string(), "-".to_string())
+            }
+            Err(e) => return Err(e),
+        };
         let pomcp = Pomcp::new(human.clone()).with_budget(Budget::Simulations(10_000))?;
         let (_, ms) = timed(|| pomcp.search_game(&game))?;
         println!(
@@ -80,9 +81,9 @@ fn main() -> Result<()> {
     let max_k = if quick { 3 } else { 6 };
     for k in 2..=max_k {
         let game = CompiledGame::new(&CountChefWorld::scaling(5, k)?)?;
-        let (tree, ts) = timed(|| ExactSolver::new(human.clone()).solve(&game))?;
-        let (plans, ps) = timed(|| PlanSolver::new(human.clone()).solve(&game))?;
-        let (_, bs) = timed(|| PointBasedSolver::new(human.clone()).solve(&game))?;
+        let (tree, ts) = timed(|| ExactSolver::new(human.clone()).solve(&game, Run::default()))?;
+        let (plans, ps) = timed(|| PlanSolver::new(human.clone()).solve(&game, Run::default()))?;
+        let (_, bs) = timed(|| PointBasedSolver::new(human.clone()).solve(&game, Run::default()))?;
         let pomcp = Pomcp::new(human.clone()).with_budget(Budget::Simulations(10_000))?;
         let (_, ms) = timed(|| pomcp.search_game(&game))?;
         println!(

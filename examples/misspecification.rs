@@ -34,14 +34,15 @@ fn robot<G: CirlGame>(game: &CompiledGame<G>, kind: usize, beta: f64) -> Result<
         1 => HumanModel::new(HumanKind::Literal, rule(beta)?).with_literal_model(LiteralModel::team_optimal(0.95)?)?,
         _ => HumanModel::new(HumanKind::Pedagogic, rule(beta)?),
     };
-    ExactSolver::new(human).solve(game)
+    ExactSolver::new(human).solve(game, Run::default())
 }
 
 /// Every robot of `betas_r` against every human of β_H, one row per robot.
 fn matrix<G: CirlGame>(game: &CompiledGame<G>, beta_r: f64, beta_h: f64) -> Result<Vec<[f64; 4]>> {
     let r_h = rule(beta_h)?;
     let lit = LiteralHuman::new(game.tables(), r_h.as_ref())?;
-    let her_equilibrium = ExactSolver::new(HumanModel::new(HumanKind::Pedagogic, Arc::clone(&r_h))).solve(game)?;
+    let her_equilibrium =
+        ExactSolver::new(HumanModel::new(HumanKind::Pedagogic, Arc::clone(&r_h))).solve(game, Run::default())?;
     let mut rows = Vec::new();
     for kind in 0..ROBOTS.len() {
         let robot = robot(game, kind, beta_r)?;

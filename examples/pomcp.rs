@@ -14,7 +14,7 @@ fn main() -> Result<()> {
     let w = CountChefWorld::new(3, 6, vec![vec![2, 0, 2], vec![0, 2, 1]], 2)?.with_discount(0.95, Some(2))?;
     let game = CompiledGame::new(&w)?;
     let rational = HumanModel::pedagogic(Rational);
-    let exact = ExactSolver::new(rational.clone()).solve(&game)?.expected_value();
+    let exact = ExactSolver::new(rational.clone()).solve(&game, Run::default())?.expected_value();
     println!("count ChefWorld (2,0,2) (0,2,1), cap 6, γ = 0.95, horizon 2, rational: exact {exact:.4}");
     println!("{:>12}  {:>8} {:>8} {:>8}  all within 0.5 %", "simulations", "min", "max", "worst %");
     for n in [1_000u64, 5_000, 10_000, 20_000, 50_000] {
@@ -34,7 +34,7 @@ fn main() -> Result<()> {
     let game = CompiledGame::new(&CountChefWorld::table1())?;
     let beta = Boltzmann::new(5.0)?;
     let lit = LiteralHuman::new(game.tables(), &beta)?;
-    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
     let mut human = humans::Equilibrium::new(&cirl, lit);
     let planner =
         Pomcp::new(HumanModel::pedagogic(beta)).with_exploration(0.5)?.with_budget(Budget::Simulations(20_000))?;

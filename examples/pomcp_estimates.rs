@@ -35,7 +35,7 @@ fn main() -> Result<()> {
     );
     for &h in horizons {
         let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h)?)?;
-        let optimum = ExactSolver::new(human.clone()).solve(&game)?.expected_value();
+        let optimum = ExactSolver::new(human.clone()).solve(&game, Run::default())?.expected_value();
         let lit = humans::Literal::new(LiteralHuman::new(game.tables(), &beta)?);
         for (name, rollout) in [("literal", Rollout::Literal), ("uniform", Rollout::Uniform)] {
             let planner = Pomcp::new(human.clone()).with_budget(Budget::Simulations(sims))?.with_rollout(rollout);

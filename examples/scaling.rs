@@ -18,9 +18,9 @@ fn main() -> Result<()> {
     for n in 3..=5 {
         for k in 2..=6 {
             let game = CompiledGame::new(&CountChefWorld::scaling(n, k)?)?;
-            let tree = ExactSolver::new(rational.clone()).solve(&game)?;
-            let plans = PlanSolver::new(rational.clone()).solve(&game)?;
-            let coord = CoordinatorSolver::new(rational.clone())?.solve(&game);
+            let tree = ExactSolver::new(rational.clone()).solve(&game, Run::default())?;
+            let plans = PlanSolver::new(rational.clone()).solve(&game, Run::default())?;
+            let coord = CoordinatorSolver::new(rational.clone())?.solve(&game, Run::default());
             let (cv, cg) = match &coord {
                 Ok(c) => (
                     format!("{:.4}", c.expected_value()),
@@ -28,11 +28,11 @@ fn main() -> Result<()> {
                 ),
                 Err(e) => ("budget".to_string(), format!("{e}")),
             };
-            let tree5 = ExactSolver::new(beta5.clone()).solve(&game)?;
-            let plans5 = match PlanSolver::new(beta5.clone()).solve(&game) {
+            let tree5 = ExactSolver::new(beta5.clone()).solve(&game, Run::default())?;
+            let plans5 = match PlanSolver::new(beta5.clone()).solve(&game, Run::default()) {
                 Ok(p) => (format!("{:.4}", p.expected_value()), p.num_plans().to_string()),
                 Err(_) => {
-                    let pb = PointBasedSolver::new(beta5.clone()).solve(&game)?;
+                    let pb = PointBasedSolver::new(beta5.clone()).solve(&game, Run::default())?;
                     (format!("{:.4}*", pb.expected_value()), pb.num_plans().to_string())
                 }
             };

@@ -51,13 +51,13 @@ const GAMMA_H: f64 = 0.95;
 fn cell(kind: SolverKind, human: HumanModel, game: &CompiledGame<CountChefWorld>) -> Result<Option<(f64, usize)>> {
     Ok(match kind {
         SolverKind::Tree => {
-            let sol = ExactSolver::new(human).solve(game)?;
+            let sol = ExactSolver::new(human).solve(game, Run::default())?;
             Some((sol.expected_value(), sol.stats().nonconverged_nodes))
         }
-        SolverKind::Plans => Some((PlanSolver::new(human).solve(game)?.expected_value(), 0)),
+        SolverKind::Plans => Some((PlanSolver::new(human).solve(game, Run::default())?.expected_value(), 0)),
         // The coordinator's human is the pedagogic rational one: n/a elsewhere.
         SolverKind::Coordinator => match CoordinatorSolver::new(human) {
-            Ok(c) => Some((c.solve(game)?.expected_value(), 0)),
+            Ok(c) => Some((c.solve(game, Run::default())?.expected_value(), 0)),
             Err(Error::Unsupported { .. }) => None,
             Err(e) => return Err(e),
         },

@@ -77,6 +77,16 @@ pub enum Error {
         /// The value returned.
         value: f64,
     },
+    /// The run's observer asked the solve to stop ([`Observer::cancelled`](crate::solver::Observer::cancelled)).
+    #[error("the {solver} solve was cancelled by its observer after {done} {unit}")]
+    Cancelled {
+        /// The solver.
+        solver: &'static str,
+        /// Units done when it stopped.
+        done: u64,
+        /// What `done` counts.
+        unit: &'static str,
+    },
     /// A reward of the game's own type that does not convert to `f64`
     /// ([`ToPrimitive::to_f64`](num_traits::ToPrimitive::to_f64) gave `None`).
     #[error(

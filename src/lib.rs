@@ -48,8 +48,8 @@
 //! let game = CompiledGame::new(&CountChefWorld::table1())?;
 //! let beta = Boltzmann::new(5.0)?;
 //!
-//! let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
-//! let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+//! let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
+//! let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
 //! assert!((cirl.expected_value() - 0.9727).abs() < 5e-5); // the paper's CIRL cell
 //! assert!(cirl.expected_value() > irl.expected_value());
 //! assert!(cirl.termination().is_converged());
@@ -112,7 +112,7 @@ pub use rand;
 /// ```
 /// use cirl::prelude::*;
 /// let game = CompiledGame::new(&ChefWorld::paper())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // soup and salad, rational team
 /// # Ok::<(), cirl::Error>(())
 /// ```
@@ -127,5 +127,5 @@ pub mod prelude {
     };
     pub use crate::pedagogic::{FixedPointOptions, Selection, Start};
     pub use crate::robot::{BeliefRobot, Policy, Robot};
-    pub use crate::solver::{ExactSolver, Solution, Solver};
+    pub use crate::solver::{ExactSolver, Run, Solution, Solver};
 }

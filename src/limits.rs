@@ -36,12 +36,12 @@
 //! let limits = Limits::default().with_memory(64 << 10)?;
 //! let opts = CompileOptions::default().with_limits(limits);
 //! let game = CompiledGame::with_options(&ChefWorld::paper().with_horizon(8)?, opts)?;
-//! let err = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game).unwrap_err();
+//! let err = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default()).unwrap_err();
 //! assert!(matches!(err, Error::BudgetExceeded { setting: "Limits::with_memory", .. }), "{err}");
 //!
 //! // The default budget is ample for it.
 //! let game = game.with_limits(Limits::default());
-//! assert!(ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game).is_ok());
+//! assert!(ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default()).is_ok());
 //! # Ok::<(), cirl::Error>(())
 //! ```
 

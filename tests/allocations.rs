@@ -10,6 +10,7 @@ use std::cell::Cell;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::human::{Boltzmann, HumanModel, Rational};
 use cirl::prelude::{CompiledGame, Solver};
+use cirl::solver::Run;
 use cirl::solver::{Budget, ExactSolver, Pomcp};
 
 thread_local! {
@@ -107,7 +108,7 @@ fn pomcp_allocates_per_node_not_per_simulation() {
 fn the_exact_solver_allocates_per_entry_not_per_lookup() {
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(7).unwrap()).unwrap();
     let solver = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()));
-    let (allocs, solution) = allocations(|| solver.solve(&game).unwrap());
+    let (allocs, solution) = allocations(|| solver.solve(&game, Run::default()).unwrap());
     let entries = solution.stats().memo_nodes() as u64;
     let iterations = solution.stats().fixed_point_iterations as u64;
     assert!(entries > 10_000 && iterations > 10 * entries, "{entries} entries, {iterations} iterations");

@@ -9,6 +9,7 @@ use cirl::human::{Boltzmann, EpsilonGreedy, HumanModel, LiteralHuman, LiteralMod
 use cirl::pedagogic::{FixedPointOptions, Selection};
 use cirl::pomdp::Pomdp;
 use cirl::prelude::Solver;
+use cirl::solver::Run;
 use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolver, PointBasedSolver, SweepOptions};
 use cirl::{Error, robot};
 use common::{Toy, pedagogic};
@@ -79,14 +80,14 @@ fn horizon_rules() {
     assert!(matches!(e, Error::InvalidParameter { name: "horizon", .. }));
     // γ < 1 without a horizon is a valid game, but the exact solver needs a horizon.
     let g = compile(Toy { horizon: None, discount: 0.9, ..Toy::default() }).unwrap();
-    let e = ExactSolver::new(pedagogic(f64::INFINITY)).solve(&g).unwrap_err();
+    let e = ExactSolver::new(pedagogic(f64::INFINITY)).solve(&g, Run::default()).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
     // The literal human of such a game is the stationary one.
     assert_eq!(LiteralHuman::new(g.tables(), &Rational).unwrap().horizon(), None);
     // The finite-horizon plan solvers need a horizon too.
-    let e = PlanSolver::new(pedagogic(f64::INFINITY)).solve(&g).unwrap_err();
+    let e = PlanSolver::new(pedagogic(f64::INFINITY)).solve(&g, Run::default()).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
-    let e = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(&g).unwrap_err();
+    let e = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(&g, Run::default()).unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }));
     assert!(matches!(g.with_horizon(Some(0)), Err(Error::InvalidParameter { .. })));
     let g1 = compile(Toy::default()).unwrap();
@@ -206,9 +207,10 @@ fn plan_solver_limits_and_unsupported_combinations() {
     let e = CoordinatorSolver::new(HumanModel::literal(Rational)).unwrap_err();
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     // Budgets are errors with the count, not hangs.
-    let e = PlanSolver::new(pedagogic(f64::INFINITY)).with_budget(3).solve(&g).unwrap_err();
+    let e = PlanSolver::new(pedagogic(f64::INFINITY)).with_budget(3).solve(&g, Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { limit: 3, needed, .. } if needed > 3.0), "{e}");
-    let e = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().with_budget(3).solve(&g).unwrap_err();
+    let e =
+        CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().with_budget(3).solve(&g, Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { limit: 3, .. }), "{e}");
     // Point-based parameters.
     let pb = PointBasedSolver::new(pedagogic(f64::INFINITY));

@@ -12,6 +12,7 @@ use cirl::human::LiteralHuman;
 use cirl::prelude::{Solution, Solver};
 use cirl::rand::RngExt;
 use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::Run;
 use cirl::solver::{Budget, ExactSolver, GridSolver, PlanSolver, Pomcp, PomcpRobot};
 use common::{pedagogic, rule};
 
@@ -54,17 +55,17 @@ fn literal_table(t: &Tables, beta: f64) -> LiteralHuman {
 fn a_robot_reading_its_solution_against_the_human_it_assumes_earns_the_solved_value() {
     let game = table1();
     let lit = literal_table(game.tables(), 5.0);
-    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
     let mut human = Equilibrium::new(&cirl, lit.clone());
     let v = cirl.expected_value();
     let (m, se) = average(&game, || Box::new(BeliefRobot::new(cirl.clone())), &mut human, 4000, 1);
     assert!((m - v).abs() < 4.0 * se, "tree robot: {m} ± {se} vs {v}");
     // The best plan is the equilibrium here, so the plan robot earns the same.
-    let plans = PlanSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let plans = PlanSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
     let (m, se) = average(&game, || Box::new(BeliefRobot::new(plans.clone())), &mut human, 4000, 2);
     assert!((m - v).abs() < 4.0 * se, "plan robot: {m} ± {se} vs {v}");
     // The literal robot with the literal human earns the literal value.
-    let irl = ExactSolver::new(common::literal(5.0)).solve(&game).unwrap();
+    let irl = ExactSolver::new(common::literal(5.0)).solve(&game, Run::default()).unwrap();
     let (m, se) = average(&game, || Box::new(BeliefRobot::new(irl.clone())), &mut Literal::new(lit), 4000, 3);
     assert!((m - irl.expected_value()).abs() < 4.0 * se, "literal: {m} ± {se} vs {}", irl.expected_value());
 }
@@ -73,8 +74,8 @@ fn a_robot_reading_its_solution_against_the_human_it_assumes_earns_the_solved_va
 fn a_grid_robot_on_seed_chefworld_earns_the_exact_value() {
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
     let lit = literal_table(game.tables(), 5.0);
-    let exact = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
-    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(16).unwrap().solve(&game).unwrap();
+    let exact = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(16).unwrap().solve(&game, Run::default()).unwrap();
     let mut human = Equilibrium::new(&exact, lit);
     let (m, se) = average(&game, || Box::new(BeliefRobot::new(grid.clone())), &mut human, 3000, 4);
     assert!((m - exact.expected_value()).abs() < 4.0 * se, "{m} ± {se} vs {}", exact.expected_value());
@@ -85,8 +86,8 @@ fn a_model_mismatch_costs_the_literal_robot() {
     // The pedagogic human teaches; the literal robot reads her actions as if she did not.
     let game = table1();
     let lit = literal_table(game.tables(), 5.0);
-    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
-    let irl = ExactSolver::new(common::literal(5.0)).solve(&game).unwrap();
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
+    let irl = ExactSolver::new(common::literal(5.0)).solve(&game, Run::default()).unwrap();
     let mut human = Equilibrium::new(&cirl, lit);
     let (pragmatic, se1) = average(&game, || Box::new(BeliefRobot::new(cirl.clone())), &mut human, 3000, 5);
     let (literal, se2) = average(&game, || Box::new(BeliefRobot::new(irl.clone())), &mut human, 3000, 5);
@@ -119,7 +120,7 @@ fn a_pomcp_robot_reused_across_episodes_plays_as_a_fresh_one() {
 fn a_replanning_pomcp_robot_earns_close_to_the_exact_value_but_can_learn_another_convention() {
     let game = table1();
     let lit = literal_table(game.tables(), 5.0);
-    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
     let mut human = Equilibrium::new(&cirl, lit);
     let planner =
         Pomcp::new(pedagogic(5.0)).with_exploration(0.5).unwrap().with_budget(Budget::Simulations(20_000)).unwrap();
@@ -164,7 +165,7 @@ const CONVENTION_SEED: u64 = 29;
 fn episodes_are_deterministic_and_bad_input_is_an_error() {
     let game = table1();
     let lit = literal_table(game.tables(), 2.0);
-    let sol = ExactSolver::new(pedagogic(2.0)).solve(&game).unwrap();
+    let sol = ExactSolver::new(pedagogic(2.0)).solve(&game, Run::default()).unwrap();
     let recipe = vec![1, 0, 2];
     let run = |seed| {
         closed_loop(
@@ -182,7 +183,7 @@ fn episodes_are_deterministic_and_bad_input_is_an_error() {
     assert!(matches!(e, Err(Error::Unknown { .. })));
     let w = CountChefWorld::table1().with_discount(0.9, None).unwrap();
     let g = CompiledGame::new(&w).unwrap();
-    let grid = GridSolver::new(pedagogic(f64::INFINITY)).with_resolution(4).unwrap().solve(&g).unwrap();
+    let grid = GridSolver::new(pedagogic(f64::INFINITY)).with_resolution(4).unwrap().solve(&g, Run::default()).unwrap();
     let mut robot = BeliefRobot::new(&grid);
     let e = closed_loop(&g, &mut robot, &mut Uniform, &recipe, None, &mut seeded(0));
     assert!(matches!(e, Err(Error::MissingHorizon { .. })));
@@ -212,8 +213,8 @@ impl Robot for Rogue {
 fn wrong_games_and_rogue_robots_are_typed_errors() {
     let game = table1();
     let chef = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    let sol = ExactSolver::new(pedagogic(2.0)).solve(&game).unwrap();
-    let chef_sol = ExactSolver::new(pedagogic(2.0)).solve(&chef).unwrap();
+    let sol = ExactSolver::new(pedagogic(2.0)).solve(&game, Run::default()).unwrap();
+    let chef_sol = ExactSolver::new(pedagogic(2.0)).solve(&chef, Run::default()).unwrap();
     let recipe = vec![0, 2, 1];
     // A robot reading another game's solution.
     let e = closed_loop(&game, &mut BeliefRobot::new(&chef_sol), &mut Uniform, &recipe, None, &mut seeded(0));

@@ -58,7 +58,8 @@ fn salience_makes_the_focal_convention_the_selected_one() {
     let p = modal(beta);
     let select = |salience: f64, selection: Selection| {
         let game = CompiledGame::new(&Buttons::new(salience).unwrap()).unwrap();
-        let sol = ExactSolver::new(pedagogic(beta)).with_selection(selection).unwrap().solve(&game).unwrap();
+        let sol =
+            ExactSolver::new(pedagogic(beta)).with_selection(selection).unwrap().solve(&game, Run::default()).unwrap();
         let root = sol.node(sol.root().unwrap()).unwrap().clone();
         let ep = most_likely_episode(&game, &sol, &Colour::Red).unwrap();
         (sol.expected_value(), root.human_policy[(0, 0)], ep.steps[0].human_action)
@@ -90,8 +91,12 @@ fn the_papers_cirl_row_is_also_the_best_enumerated_equilibrium() {
     // node also tries every convention and 16 random starts (values from the method).
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     for (beta, paper) in [(1.0, 0.2916), (2.5, 0.7026), (5.0, 0.9727)] {
-        let pd = ExactSolver::new(pedagogic(beta)).solve(&game).unwrap();
-        let en = ExactSolver::new(pedagogic(beta)).with_selection(Selection::Enumerated).unwrap().solve(&game).unwrap();
+        let pd = ExactSolver::new(pedagogic(beta)).solve(&game, Run::default()).unwrap();
+        let en = ExactSolver::new(pedagogic(beta))
+            .with_selection(Selection::Enumerated)
+            .unwrap()
+            .solve(&game, Run::default())
+            .unwrap();
         assert!((en.expected_value() - paper).abs() < 1e-4);
         assert!((en.expected_value() - pd.expected_value()).abs() < 1e-12, "β = {beta}");
         assert!(en.stats().fixed_point_runs > 10 * pd.stats().fixed_point_runs);

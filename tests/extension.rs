@@ -9,6 +9,7 @@ use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::CompiledGame;
 use cirl::human::{Boltzmann, ChoiceContext, ChoiceRule, HumanKind, HumanModel, LiteralHuman, softmax};
 use cirl::prelude::{Solution, Solver};
+use cirl::solver::Run;
 use cirl::solver::{Budget, CoordinatorSolver, ExactSolver, GridSolver, PlanSolver, PointBasedSolver, Pomcp};
 
 /// `π(a_H | θ) ∝ exp(β_θ·Q)`.
@@ -36,12 +37,19 @@ fn a_per_objective_rule_with_one_beta_is_the_boltzmann_rule_in_every_solver() {
     for kind in [HumanKind::Pedagogic, HumanKind::Literal] {
         let (custom, builtin) = humans(kind);
         let same = |a: &dyn Fn(&HumanModel) -> Vec<f64>| assert_eq!(a(&custom), a(&builtin), "{kind:?}");
-        same(&|h| ExactSolver::new(h.clone()).solve(&game).unwrap().values().as_slice().to_vec());
+        same(&|h| ExactSolver::new(h.clone()).solve(&game, Run::default()).unwrap().values().as_slice().to_vec());
         same(&|h| {
-            GridSolver::new(h.clone()).with_resolution(4).unwrap().solve(&game).unwrap().values().as_slice().to_vec()
+            GridSolver::new(h.clone())
+                .with_resolution(4)
+                .unwrap()
+                .solve(&game, Run::default())
+                .unwrap()
+                .values()
+                .as_slice()
+                .to_vec()
         });
-        same(&|h| PlanSolver::new(h.clone()).solve(&game).unwrap().values().as_slice().to_vec());
-        same(&|h| PointBasedSolver::new(h.clone()).solve(&game).unwrap().values().as_slice().to_vec());
+        same(&|h| PlanSolver::new(h.clone()).solve(&game, Run::default()).unwrap().values().as_slice().to_vec());
+        same(&|h| PointBasedSolver::new(h.clone()).solve(&game, Run::default()).unwrap().values().as_slice().to_vec());
         same(&|h| {
             let s = Pomcp::new(h.clone()).with_budget(Budget::Simulations(3000)).unwrap().search_game(&game).unwrap();
             vec![s.value, s.robot_action.index() as f64, s.tree_nodes as f64]
@@ -49,7 +57,7 @@ fn a_per_objective_rule_with_one_beta_is_the_boltzmann_rule_in_every_solver() {
     }
     // And it keeps the paper's CIRL cell.
     let (custom, _) = humans(HumanKind::Pedagogic);
-    let v = ExactSolver::new(custom).solve(&game).unwrap().expected_value();
+    let v = ExactSolver::new(custom).solve(&game, Run::default()).unwrap().expected_value();
     assert!((v - 0.7026).abs() < 5e-5, "{v}");
 }
 
@@ -57,7 +65,7 @@ fn a_per_objective_rule_with_one_beta_is_the_boltzmann_rule_in_every_solver() {
 fn different_betas_per_objective_change_the_human_the_robot_reads() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let mixed = HumanModel::new(HumanKind::Pedagogic, Arc::new(PerObjectiveBeta(vec![10.0, 1.0, 10.0, 1.0])));
-    let sol = ExactSolver::new(mixed).solve(&game).unwrap();
+    let sol = ExactSolver::new(mixed).solve(&game, Run::default()).unwrap();
     let v = sol.values();
     // From the method (examples/custom_rule.rs): the sure-handed recipes are made almost
     // surely (0.9998), the sloppy ones rarely (0.2145 and 0.3688).
@@ -82,10 +90,13 @@ fn a_rule_that_breaks_the_contract_is_a_typed_error_in_every_solver() {
     let bad = |e: Error| matches!(e, Error::NotADistribution { what: "choice rule output", .. });
     for kind in [HumanKind::Pedagogic, HumanKind::Literal] {
         let h = HumanModel::new(kind, Arc::new(Leaky));
-        assert!(bad(ExactSolver::new(h.clone()).solve(&game).unwrap_err()), "{kind:?} tree");
-        assert!(bad(GridSolver::new(h.clone()).solve(&game).unwrap_err()), "{kind:?} grid");
-        assert!(bad(PlanSolver::new(h.clone()).solve(&game).unwrap_err()), "{kind:?} plans");
-        assert!(bad(PointBasedSolver::new(h.clone()).solve(&game).unwrap_err()), "{kind:?} point-based");
+        assert!(bad(ExactSolver::new(h.clone()).solve(&game, Run::default()).unwrap_err()), "{kind:?} tree");
+        assert!(bad(GridSolver::new(h.clone()).solve(&game, Run::default()).unwrap_err()), "{kind:?} grid");
+        assert!(bad(PlanSolver::new(h.clone()).solve(&game, Run::default()).unwrap_err()), "{kind:?} plans");
+        assert!(
+            bad(PointBasedSolver::new(h.clone()).solve(&game, Run::default()).unwrap_err()),
+            "{kind:?} point-based"
+        );
         assert!(bad(Pomcp::new(h.clone()).search_game(&game).unwrap_err()), "{kind:?} pomcp");
     }
     assert!(bad(LiteralHuman::new(game.tables(), &Leaky).unwrap_err()));

@@ -19,6 +19,7 @@ use cirl::limits::Limits;
 use cirl::pomdp::Pomdp;
 use cirl::prelude::{Solution, Solver};
 use cirl::robot::BeliefRobot;
+use cirl::solver::Run;
 use cirl::solver::{Budget, CoordinatorSolver, ExactSolver, GridSolver, PlanSolver, PointBasedSolver, Pomcp};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
@@ -206,7 +207,7 @@ proptest! {
             humans_.push(HumanModel::pedagogic(b));
         }
         for human in humans_ {
-            if let Ok(sol) = ExactSolver::new(human.clone()).solve(&g) {
+            if let Ok(sol) = ExactSolver::new(human.clone()).solve(&g, Run::default()) {
                 finite("ExactSolver", sol.expected_value())?;
                 if let Ok(ev) = evaluate(&g, &sol) {
                     finite("evaluate", ev.expected)?;
@@ -218,13 +219,13 @@ proptest! {
                 let mut robot = BeliefRobot::new(sol);
                 let _ = closed_loop(&g, &mut robot, &mut humans::Uniform, &0, Some(5), &mut seeded(4));
             }
-            if let Ok(sol) = GridSolver::new(human.clone()).with_resolution(2).unwrap().solve(&g) {
+            if let Ok(sol) = GridSolver::new(human.clone()).with_resolution(2).unwrap().solve(&g, Run::default()) {
                 finite("GridSolver", sol.expected_value())?;
             }
-            if let Ok(sol) = PlanSolver::new(human.clone()).solve(&g) {
+            if let Ok(sol) = PlanSolver::new(human.clone()).solve(&g, Run::default()) {
                 finite("PlanSolver", sol.expected_value())?;
             }
-            if let Ok(sol) = PointBasedSolver::new(human.clone()).solve(&g) {
+            if let Ok(sol) = PointBasedSolver::new(human.clone()).solve(&g, Run::default()) {
                 finite("PointBasedSolver", sol.expected_value())?;
             }
             let pomcp = Pomcp::new(human).with_budget(Budget::Simulations(50)).unwrap();
@@ -232,7 +233,7 @@ proptest! {
                 finite("Pomcp", s.value)?;
             }
         }
-        if let Ok(sol) = CoordinatorSolver::new(HumanModel::pedagogic(Rational)).unwrap().solve(&g) {
+        if let Ok(sol) = CoordinatorSolver::new(HumanModel::pedagogic(Rational)).unwrap().solve(&g, Run::default()) {
             finite("CoordinatorSolver", sol.expected_value())?;
         }
         for pomdp in [Pomdp::literal(t, &Rational), Pomdp::coordinator(t)].into_iter().flatten() {

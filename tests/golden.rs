@@ -26,6 +26,7 @@ use cirl::pedagogic::{Enumeration, Selection};
 use cirl::pomdp::Pomdp;
 use cirl::prelude::{Solution, Solver};
 use cirl::robot::BeliefRobot;
+use cirl::solver::Run;
 use cirl::solver::{
     Budget, CoordinatorSolver, ExactSolver, GridSolver, MemoBelief, NodeStorage, PlanSolver, PointBasedSolver, Pomcp,
     PomcpRobot, Pruning, TreeSolution,
@@ -111,7 +112,7 @@ fn tree_digest(sol: &TreeSolution) -> String {
 }
 
 fn exact(g: &mut Golden, key: &str, solver: &ExactSolver, t: &Arc<Tables>) {
-    let sol = solver.solve_tables(t).unwrap();
+    let sol = solver.solve(t, Run::default()).unwrap();
     let s = sol.stats();
     g.put(format!("{key}/values"), dv(sol.values()));
     g.put(format!("{key}/expected"), f(sol.expected_value()));
@@ -285,13 +286,13 @@ fn record_plans(g: &mut Golden) {
                     Ok(sol) => format!("{} plans {}", dv(sol.values()), sol.num_plans()),
                     Err(e) => error(&e),
                 };
-                g.put(format!("{key}/pruned"), plans(PlanSolver::new(h.clone()).solve_tables(&t)));
+                g.put(format!("{key}/pruned"), plans(PlanSolver::new(h.clone()).solve(&t, Run::default())));
                 let all = PlanSolver::new(h.clone()).with_pruning(Pruning::None);
-                g.put(format!("{key}/unpruned"), plans(all.solve_tables(&t)));
-                g.put(format!("{key}/point-based"), plans(PointBasedSolver::new(h.clone()).solve_tables(&t)));
+                g.put(format!("{key}/unpruned"), plans(all.solve(&t, Run::default())));
+                g.put(format!("{key}/point-based"), plans(PointBasedSolver::new(h.clone()).solve(&t, Run::default())));
             }
             if beta.is_infinite() {
-                let coord = CoordinatorSolver::new(pedagogic(beta)).unwrap().solve_tables(&t);
+                let coord = CoordinatorSolver::new(pedagogic(beta)).unwrap().solve(&t, Run::default());
                 let line = match coord {
                     Ok(c) => format!("{} plans {}", dv(c.values()), c.num_plans()),
                     Err(e) => error(&e),
@@ -308,16 +309,16 @@ fn record_grid(g: &mut Golden) {
     for beta in [2.0, 5.0, f64::INFINITY] {
         for k in [2, 4, 16] {
             let s = GridSolver::new(pedagogic(beta)).with_resolution(k).unwrap();
-            g.put(format!("grid/seed/pedagogic-{beta}-{k}"), dv(s.solve(&seed).unwrap().values()));
+            g.put(format!("grid/seed/pedagogic-{beta}-{k}"), dv(s.solve(&seed, Run::default()).unwrap().values()));
             let l = GridSolver::new(literal(beta)).with_resolution(k).unwrap();
-            g.put(format!("grid/table1/literal-{beta}-{k}"), dv(l.solve(&table1).unwrap().values()));
+            g.put(format!("grid/table1/literal-{beta}-{k}"), dv(l.solve(&table1, Run::default()).unwrap().values()));
         }
     }
     let w = ChefWorld::paper().with_discount(0.9).unwrap();
     let t = Arc::new(CompiledGame::new(&w).unwrap().tables().with_horizon(None).unwrap());
     for sel in [Selection::LiteralStart, Selection::UniformStart] {
         let solver = GridSolver::new(pedagogic(5.0)).with_selection(sel).unwrap().with_resolution(8).unwrap();
-        let sol = solver.solve_tables(&t).unwrap();
+        let sol = solver.solve(&t, Run::default()).unwrap();
         g.put(format!("grid/seed-discounted/{sel:?}"), format!("{} {:?}", dv(sol.values()), sol.termination().status));
     }
 }
@@ -350,8 +351,8 @@ fn record_eval(g: &mut Golden) {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let seed = CompiledGame::new(&ChefWorld::paper()).unwrap();
     for beta in [2.5, 5.0] {
-        let cirl = ExactSolver::new(pedagogic(beta)).solve(&game).unwrap();
-        let irl = ExactSolver::new(literal(beta)).solve(&game).unwrap();
+        let cirl = ExactSolver::new(pedagogic(beta)).solve(&game, Run::default()).unwrap();
+        let irl = ExactSolver::new(literal(beta)).solve(&game, Run::default()).unwrap();
         let lit = LiteralHuman::new(game.tables(), rule(beta).as_ref()).unwrap();
         let key = format!("eval/table1/{beta}");
         let e = evaluate(&game, &cirl).unwrap();
@@ -389,12 +390,12 @@ fn record_eval(g: &mut Golden) {
             .unwrap();
         g.put(format!("{key}/local-closed-loop"), episode(&ep));
     }
-    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&seed).unwrap();
+    let cirl = ExactSolver::new(pedagogic(5.0)).solve(&seed, Run::default()).unwrap();
     for (i, theta) in seed.objectives().iter().enumerate() {
         g.put(format!("eval/seed/likely/{i}"), episode(&most_likely_episode(&seed, &cirl, theta).unwrap()));
     }
     let wrong = seed.with_prior(vec![0.2, 0.8]).unwrap();
-    let sol = ExactSolver::new(pedagogic(5.0)).solve(&wrong).unwrap();
+    let sol = ExactSolver::new(pedagogic(5.0)).solve(&wrong, Run::default()).unwrap();
     let soup = &wrong.objectives()[0];
     g.put("eval/figure1", episode(&most_likely_episode(&wrong, &sol, soup).unwrap()));
 }
@@ -423,7 +424,7 @@ fn record_pomdp(g: &mut Golden) {
 fn record_kinds(g: &mut Golden) {
     let t = common::tables(&CountChefWorld::table1());
     for kind in [HumanKind::Literal, HumanKind::Pedagogic] {
-        let sol = ExactSolver::new(human(kind, 5.0)).solve_tables(&t).unwrap();
+        let sol = ExactSolver::new(human(kind, 5.0)).solve(&t, Run::default()).unwrap();
         g.put(format!("kinds/{kind:?}"), dv(sol.values()));
     }
 }

@@ -10,6 +10,7 @@ use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::CompiledGame;
 use cirl::pedagogic::Selection;
 use cirl::prelude::{Policy, Solution, Solver};
+use cirl::solver::Run;
 use cirl::solver::{ExactSolver, GridSolver, SweepOptions};
 use common::{literal, pedagogic};
 
@@ -23,11 +24,12 @@ fn the_grid_value_converges_to_the_exact_value_on_soup_and_salad() {
     // docs/performance.md: β = 1: 0.176 (k ≤ 4), 0.025 (k = 8), < 1e-12 from k = 16 on.
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
     for beta in [1.0, 5.0, f64::INFINITY] {
-        let exact = ExactSolver::new(pedagogic(beta)).solve(&game).unwrap().expected_value();
+        let exact = ExactSolver::new(pedagogic(beta)).solve(&game, Run::default()).unwrap().expected_value();
         let errors: Vec<f64> = [2, 4, 8, 16, 32]
             .iter()
             .map(|&k| {
-                let g = GridSolver::new(pedagogic(beta)).with_resolution(k).unwrap().solve(&game).unwrap();
+                let g =
+                    GridSolver::new(pedagogic(beta)).with_resolution(k).unwrap().solve(&game, Run::default()).unwrap();
                 (g.expected_value() - exact).abs()
             })
             .collect();
@@ -44,11 +46,11 @@ fn on_table1_the_grid_reaches_the_tree_values() {
     // literal one is within 1e-2 at k = 8 and, at k = 32, within 6e-4 (β = 1) or exact.
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     for beta in common::BETAS {
-        let ped = ExactSolver::new(pedagogic(beta)).solve(&game).unwrap().expected_value();
-        let lit = ExactSolver::new(literal(beta)).solve(&game).unwrap().expected_value();
+        let ped = ExactSolver::new(pedagogic(beta)).solve(&game, Run::default()).unwrap().expected_value();
+        let lit = ExactSolver::new(literal(beta)).solve(&game, Run::default()).unwrap().expected_value();
         let g = |k, is_literal: bool| {
             let s = GridSolver::new(if is_literal { literal(beta) } else { pedagogic(beta) });
-            s.with_resolution(k).unwrap().solve(&game).unwrap().expected_value()
+            s.with_resolution(k).unwrap().solve(&game, Run::default()).unwrap().expected_value()
         };
         assert!((g(4, false) - ped).abs() < 1e-12, "β = {beta}");
         assert!((g(8, true) - lit).abs() < 1e-2, "β = {beta}");
@@ -67,7 +69,7 @@ fn discounted_sweeps_stop_on_the_residual_and_match_a_long_finite_horizon() {
         .with_resolution(8)
         .unwrap()
         .with_sweeps(sweeps(1e-10, 1000));
-    let inf = solver.solve_tables(&t).unwrap();
+    let inf = solver.solve(&t, Run::default()).unwrap();
     let s = inf.stats();
     assert!(s.converged && s.residual.unwrap() < 1e-10 && s.sweeps > 1);
     assert!(inf.termination().is_converged() && inf.termination().iterations == s.sweeps as u64);
@@ -75,10 +77,10 @@ fn discounted_sweeps_stop_on_the_residual_and_match_a_long_finite_horizon() {
     // The value of H backward steps differs from the infinite-horizon one by at most γ^H
     // (one unit of reward per episode).
     let h = 60;
-    let fin = solver.solve_tables(&Arc::new(t.with_horizon(Some(h)).unwrap())).unwrap();
+    let fin = solver.solve(&Arc::new(t.with_horizon(Some(h)).unwrap()), Run::default()).unwrap();
     assert!((inf.expected_value() - fin.expected_value()).abs() <= 0.9f64.powi(h as i32) + 1e-9);
     // Rational: salad in two turns, soup in three.
-    let r = GridSolver::new(pedagogic(f64::INFINITY)).solve_tables(&t).unwrap();
+    let r = GridSolver::new(pedagogic(f64::INFINITY)).solve(&t, Run::default()).unwrap();
     assert!((r.expected_value() - (0.9 + 0.81) / 2.0).abs() < 1e-9);
 }
 
@@ -94,14 +96,14 @@ fn a_cycling_iteration_is_reported_not_hidden() {
         .with_resolution(16)
         .unwrap()
         .with_sweeps(sweeps(1e-9, 40));
-    let sol = solver.solve_tables(&t).unwrap();
+    let sol = solver.solve(&t, Run::default()).unwrap();
     let s = sol.stats();
     assert_eq!(s.converged, s.residual.unwrap() < 1e-9);
     assert_eq!(s.sweeps, if s.converged { s.sweeps } else { 40 });
     assert!(sol.expected_value().is_finite());
     assert_eq!(sol.termination().is_converged(), s.converged);
     // Strict sweeps turn the cycle into an error.
-    let strict = solver.with_sweeps(sweeps(1e-9, 40).strict(true)).solve_tables(&t);
+    let strict = solver.with_sweeps(sweeps(1e-9, 40).strict(true)).solve(&t, Run::default());
     assert_eq!(strict.is_err(), !s.converged);
     assert!(!s.converged, "from the method: the sweeps cycle here (docs/theory.md)");
 }
@@ -110,7 +112,7 @@ fn a_cycling_iteration_is_reported_not_hidden() {
 fn decisions_and_interpolation_are_consistent() {
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(3).unwrap()).unwrap();
     let t = game.tables();
-    let sol = GridSolver::new(pedagogic(2.0)).solve(&game).unwrap();
+    let sol = GridSolver::new(pedagogic(2.0)).solve(&game, Run::default()).unwrap();
     let root = sol.root().unwrap();
     let d = sol.decide(0, t.initial_state(), t.prior()).unwrap();
     assert_eq!(&d, root);
@@ -131,6 +133,6 @@ fn decisions_and_interpolation_are_consistent() {
         Err(Error::InvalidParameter { .. })
     ));
     // Deterministic, bit for bit.
-    let again = GridSolver::new(pedagogic(2.0)).solve(&game).unwrap();
+    let again = GridSolver::new(pedagogic(2.0)).solve(&game, Run::default()).unwrap();
     assert_eq!(again, sol);
 }

@@ -20,6 +20,7 @@ use cirl::pedagogic::Selection;
 use cirl::pomdp::Pomdp;
 use cirl::prelude::{Solution, Solver};
 use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::Run;
 use cirl::solver::{Budget, ExactSolver, GridSolver, PlanSolver, PointBasedSolver, Pomcp, Rollout};
 use cirl::{Error, Result};
 use common::Toy;
@@ -107,7 +108,7 @@ fn class1_the_exact_solver_and_the_evaluator_reach_horizon_100_000_on_a_small_st
     let (value, nodes, evaluated) = small_stack(256, || {
         let game = CompiledGame::new(&Chain::one_state(Some(100_000))).unwrap();
         let solver = ExactSolver::new(pedagogic(1.0)).with_selection(Selection::UniformStart).unwrap();
-        let sol = solver.solve(&game).unwrap();
+        let sol = solver.solve(&game, Run::default()).unwrap();
         let ev = evaluate(&game, &sol).unwrap();
         (sol.expected_value(), sol.stats().nodes, ev.expected)
     });
@@ -153,11 +154,11 @@ fn class2_huge_horizons_are_budget_errors_before_anything_is_allocated() {
         let e = LiteralHuman::new(t, &Rational).unwrap_err();
         assert_eq!(budget_of(&e), Some("Limits::with_memory"), "{e}");
         for e in [
-            ExactSolver::new(HumanModel::literal(Rational)).solve(&game).unwrap_err(),
-            ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
-            PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
-            PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
-            GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap_err(),
+            ExactSolver::new(HumanModel::literal(Rational)).solve(&game, Run::default()).unwrap_err(),
+            ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap_err(),
+            PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap_err(),
+            PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap_err(),
+            GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap_err(),
         ] {
             assert!(budget_of(&e).is_some(), "horizon {h}: {e}");
         }
@@ -176,10 +177,12 @@ fn class3_overflowing_values_are_non_finite_errors_in_every_solver() {
     let non_finite = |e: Error| assert!(matches!(e, Error::NonFinite { .. }), "{e}");
     non_finite(LiteralHuman::new(game.tables(), &Rational).unwrap_err());
     for human in [HumanModel::literal(Rational), HumanModel::pedagogic(Rational), pedagogic(2.0)] {
-        non_finite(ExactSolver::new(human.clone()).solve(&game).unwrap_err());
-        non_finite(GridSolver::new(human.clone()).with_resolution(2).unwrap().solve(&game).unwrap_err());
-        non_finite(PlanSolver::new(human.clone()).solve(&game).unwrap_err());
-        non_finite(PointBasedSolver::new(human.clone()).solve(&game).unwrap_err());
+        non_finite(ExactSolver::new(human.clone()).solve(&game, Run::default()).unwrap_err());
+        non_finite(
+            GridSolver::new(human.clone()).with_resolution(2).unwrap().solve(&game, Run::default()).unwrap_err(),
+        );
+        non_finite(PlanSolver::new(human.clone()).solve(&game, Run::default()).unwrap_err());
+        non_finite(PointBasedSolver::new(human.clone()).solve(&game, Run::default()).unwrap_err());
         let p = Pomcp::new(human).with_rollout(Rollout::Uniform).with_budget(Budget::Simulations(200)).unwrap();
         non_finite(p.search_game(&game).unwrap_err());
     }
@@ -204,10 +207,10 @@ fn class3_a_forward_sum_that_overflows_is_an_error_where_the_backward_one_is_fin
     let game = CompiledGame::new(&chain).unwrap();
     // The literal human's table overflows where the chain cannot be (state 0 at turn 1:
     // 1e308 + 1e308), so the literal model is an error; the uniform start needs no table.
-    let e = ExactSolver::new(HumanModel::literal(Rational)).solve(&game).unwrap_err();
+    let e = ExactSolver::new(HumanModel::literal(Rational)).solve(&game, Run::default()).unwrap_err();
     assert!(matches!(e, Error::NonFinite { what: "a literal human's Q value", .. }), "{e}");
     let solver = ExactSolver::new(HumanModel::pedagogic(Rational)).with_selection(Selection::UniformStart).unwrap();
-    let sol = solver.solve(&game).unwrap();
+    let sol = solver.solve(&game, Run::default()).unwrap();
     assert_eq!(sol.expected_value(), 1e308);
     let e = evaluate(&game, &sol).unwrap_err();
     assert!(matches!(e, Error::NonFinite { .. }), "{e}");
@@ -232,13 +235,17 @@ fn class4_grids_that_would_wrap_truncate_or_not_fit_are_errors() {
     assert!(matches!(SimplexGrid::new(1000, 2), Err(Error::BudgetExceeded { .. })));
     // One objective at resolution 2^32 used to truncate to the point [0.0].
     let one = CompiledGame::new(&Chain { nt: 1, ..Chain::one_state(Some(3)) }).unwrap();
-    let e = GridSolver::new(pedagogic(1.0)).with_resolution(1 << 32).unwrap().solve(&one).unwrap_err();
+    let e = GridSolver::new(pedagogic(1.0)).with_resolution(1 << 32).unwrap().solve(&one, Run::default()).unwrap_err();
     assert!(matches!(e, Error::InvalidParameter { name: "resolution", .. }), "{e}");
-    let ok = GridSolver::new(pedagogic(1.0)).with_resolution(u32::MAX as usize).unwrap().solve(&one).unwrap();
+    let ok = GridSolver::new(pedagogic(1.0))
+        .with_resolution(u32::MAX as usize)
+        .unwrap()
+        .solve(&one, Run::default())
+        .unwrap();
     assert_eq!(ok.expected_value(), 3.0);
     // The point-based solver's default grid over 1000 objectives.
     let wide = CompiledGame::new(&Chain { nt: 1000, ..Chain::one_state(Some(2)) }).unwrap();
-    let e = PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&wide).unwrap_err();
+    let e = PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&wide, Run::default()).unwrap_err();
     assert!(budget_of(&e).is_some(), "{e}");
 }
 
@@ -301,9 +308,9 @@ fn class5_each_game_method_is_called_once_and_what_is_stored_is_what_was_checked
     assert_eq!((fickle.horizon_calls.get(), fickle.discount_calls.get(), fickle.prior_calls.get()), (1, 1, 1));
     let t = game.tables();
     assert_eq!((t.horizon(), t.discount(), t.prior().as_slice()), (Some(2), 1.0, &[0.5, 0.5][..]));
-    let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap();
+    let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap();
     let honest = CompiledGame::new(&Fickle { honest: true, ..Fickle::default() }).unwrap();
-    let twin = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&honest).unwrap();
+    let twin = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&honest, Run::default()).unwrap();
     assert_eq!(sol.expected_value(), twin.expected_value());
     // The game read on demand reads its settings once too.
     let fickle = Fickle::default();
@@ -443,14 +450,14 @@ fn class6_an_exploding_belief_tree_stops_at_the_budget() {
         (Limits::default().with_work(100_000).unwrap(), "Limits::with_work"),
     ] {
         let g = CompiledGame::with_options(&game, CompileOptions::default().with_limits(limits)).unwrap();
-        let e = ExactSolver::new(pedagogic(2.0)).solve(&g).unwrap_err();
+        let e = ExactSolver::new(pedagogic(2.0)).solve(&g, Run::default()).unwrap_err();
         assert_eq!(budget_of(&e), Some(setting), "{e}");
         assert!(e.to_string().contains(setting));
     }
     // Within the budget the same game solves at a short horizon, and its value checks.
     let short = Informative(Chain { horizon: Some(3), ..game.0.clone() });
     let g = CompiledGame::new(&short).unwrap();
-    let sol = ExactSolver::new(pedagogic(2.0)).solve(&g).unwrap();
+    let sol = ExactSolver::new(pedagogic(2.0)).solve(&g, Run::default()).unwrap();
     assert!((evaluate(&g, &sol).unwrap().expected - sol.expected_value()).abs() < 1e-9);
 }
 
@@ -492,7 +499,7 @@ fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
     // Turns past the horizon, unknown states.
     let lit = LiteralHuman::new(t, &Rational).unwrap();
     assert!(matches!(lit.policy(2, s0, RobotActionId::new(0)), Err(Error::IdOutOfRange { what: "turn", .. })));
-    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(2).unwrap().solve(&game).unwrap();
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(2).unwrap().solve(&game, Run::default()).unwrap();
     let e = grid.interpolated(0, StateId::new(10_000), t.prior()).unwrap_err();
     assert!(matches!(e, Error::IdOutOfRange { what: "state", .. }), "{e}");
     // A rollout policy that answers out of range.
@@ -502,7 +509,7 @@ fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
     assert!(matches!(p.search_game(&game), Err(Error::IdOutOfRange { .. })));
     // A belief robot on a policy of another game.
     let other = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&other).unwrap();
+    let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&other, Run::default()).unwrap();
     let mut robot = BeliefRobot::new(sol);
     let mut human = humans::Literal::new(LiteralHuman::new(t, &Rational).unwrap());
     let e = closed_loop(&game, &mut robot, &mut human, &vec![2, 0, 2], None, &mut seeded(1));
@@ -583,9 +590,14 @@ fn class9_a_simulation_count_past_the_work_budget_fails_at_once() {
     let e = p.search_game(&game).unwrap_err();
     assert_eq!(budget_of(&e), Some("Limits::with_work"), "{e}");
     // The grid at resolution 10^6 over four objectives, and 2^64 − 1 belief points.
-    let e = GridSolver::new(pedagogic(5.0)).with_resolution(1_000_000).unwrap().solve(&game).unwrap_err();
+    let e =
+        GridSolver::new(pedagogic(5.0)).with_resolution(1_000_000).unwrap().solve(&game, Run::default()).unwrap_err();
     assert!(budget_of(&e).is_some(), "{e}");
-    let e = PointBasedSolver::new(pedagogic(5.0)).with_points(usize::MAX).unwrap().solve(&game).unwrap_err();
+    let e = PointBasedSolver::new(pedagogic(5.0))
+        .with_points(usize::MAX)
+        .unwrap()
+        .solve(&game, Run::default())
+        .unwrap_err();
     assert!(budget_of(&e).is_some(), "{e}");
 }
 
@@ -597,7 +609,7 @@ fn keeping_every_node_counts_on_the_memory_budget() {
     let opts = CompileOptions::default().with_limits(limits);
     let game = CompiledGame::with_options(&ChefWorld::paper().with_horizon(7).unwrap(), opts).unwrap();
     let human = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
-    assert!(ExactSolver::new(human.clone()).solve(&game).is_ok());
-    let all = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All).solve(&game);
+    assert!(ExactSolver::new(human.clone()).solve(&game, Run::default()).is_ok());
+    let all = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All).solve(&game, Run::default());
     assert!(matches!(all, Err(Error::BudgetExceeded { setting: "Limits::with_memory", .. })), "{all:?}");
 }

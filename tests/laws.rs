@@ -8,6 +8,7 @@ use cirl::human::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, HumanMode
 use cirl::pedagogic::{FixedPointOptions, Selection};
 use cirl::prelude::{Policy, Solution, Solver};
 use cirl::proptest::prelude::*;
+use cirl::solver::Run;
 use cirl::solver::{ExactSolver, PlanSolver};
 use cirl::testing::{self, RandomGameConfig};
 
@@ -139,20 +140,20 @@ proptest! {
         let rule: std::sync::Arc<dyn ChoiceRule> =
             if beta.is_infinite() { std::sync::Arc::new(Rational) } else { std::sync::Arc::new(Boltzmann::new(beta).unwrap()) };
         for kind in [cirl::human::HumanKind::Literal, cirl::human::HumanKind::Pedagogic] {
-            let sol = ExactSolver::new(HumanModel::new(kind, rule.clone())).solve(&game).unwrap();
+            let sol = ExactSolver::new(HumanModel::new(kind, rule.clone())).solve(&game, Run::default()).unwrap();
             let ev = cirl::eval::evaluate(&game, &sol).unwrap();
             prop_assert!((ev.expected - sol.expected_value()).abs() < 1e-9, "{kind:?}: {} vs {}", ev.expected, sol.expected_value());
         }
         if beta.is_infinite() {
-            let tree = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap().expected_value();
-            let plans = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game).unwrap().expected_value();
+            let tree = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap().expected_value();
+            let plans = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default()).unwrap().expected_value();
             prop_assert!(plans >= tree - 1e-9, "plans {plans} < tree {tree}");
         }
         let plain = ExactSolver::new(HumanModel::new(cirl::human::HumanKind::Pedagogic, rule.clone()))
             .with_selection(Selection::LiteralStart)
             .unwrap();
         let damped = plain.clone().with_fixed_point(FixedPointOptions::default().with_damping(0.5).unwrap().with_max_iterations(2000).unwrap());
-        let (a, b) = (plain.solve(&game).unwrap(), damped.solve(&game).unwrap());
+        let (a, b) = (plain.solve(&game, Run::default()).unwrap(), damped.solve(&game, Run::default()).unwrap());
         if a.termination().is_converged() && b.termination().is_converged() {
             let d = a.decide(0, game.tables().initial_state(), game.tables().prior());
             let e = b.decide(0, game.tables().initial_state(), game.tables().prior());
@@ -184,8 +185,8 @@ proptest! {
         for kind in [cirl::human::HumanKind::Literal, cirl::human::HumanKind::Pedagogic] {
             let solver = ExactSolver::new(HumanModel::new(kind, rule.clone()));
             let solver = if kind == cirl::human::HumanKind::Pedagogic { solver.with_selection(selection).unwrap() } else { solver };
-            let lean = solver.solve(&game).unwrap();
-            let all = solver.with_storage(NodeStorage::All).solve(&game).unwrap();
+            let lean = solver.solve(&game, Run::default()).unwrap();
+            let all = solver.with_storage(NodeStorage::All).solve(&game, Run::default()).unwrap();
             prop_assert_eq!(lean.values(), all.values());
             prop_assert_eq!(lean.nodes().len(), lean.reachable().len());
             prop_assert_eq!(all.nodes().len(), all.stats().memo_nodes());

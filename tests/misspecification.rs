@@ -9,14 +9,14 @@ use common::human;
 use proptest::prelude::*;
 
 fn solve<G: CirlGame>(game: &CompiledGame<G>, kind: HumanKind, beta: f64) -> TreeSolution {
-    ExactSolver::new(human(kind, beta)).solve(game).unwrap()
+    ExactSolver::new(human(kind, beta)).solve(game, Run::default()).unwrap()
 }
 
 /// `[literal, pedagogic, best response]` humans of β_H against the robot.
 fn row<G: CirlGame>(game: &CompiledGame<G>, robot: &TreeSolution, beta_h: f64) -> [f64; 3] {
     let h = human(HumanKind::Pedagogic, beta_h);
     let lit = LiteralHuman::new(game.tables(), h.rule().as_ref()).unwrap();
-    let hers = ExactSolver::new(h.clone()).solve(game).unwrap();
+    let hers = ExactSolver::new(h.clone()).solve(game, Run::default()).unwrap();
     [
         evaluate_against(game, robot, &humans::Literal::new(lit.clone())).unwrap().expected,
         evaluate_against(game, robot, &humans::Equilibrium::new(&hers, lit)).unwrap().expected,
@@ -115,10 +115,10 @@ proptest! {
         let game = CompiledGame::new(&game).unwrap();
         let h = human(HumanKind::Pedagogic, beta);
         let lit = LiteralHuman::new(game.tables(), h.rule().as_ref()).unwrap();
-        let ped = ExactSolver::new(h.clone()).solve(&game).unwrap();
+        let ped = ExactSolver::new(h.clone()).solve(&game, Run::default()).unwrap();
         let own = evaluate_against(&game, &ped, &humans::Equilibrium::new(&ped, lit.clone())).unwrap();
         prop_assert!((own.expected - ped.expected_value()).abs() < 1e-9);
-        let lit_robot = ExactSolver::new(human(HumanKind::Literal, beta)).solve(&game).unwrap();
+        let lit_robot = ExactSolver::new(human(HumanKind::Literal, beta)).solve(&game, Run::default()).unwrap();
         let own = evaluate_against(&game, &lit_robot, &humans::Literal::new(lit)).unwrap();
         prop_assert!((own.expected - lit_robot.expected_value()).abs() < 1e-9);
         for robot in [&ped, &lit_robot] {

@@ -9,6 +9,7 @@ use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{HumanActionId, ObjectiveId, Tables};
 use cirl::prelude::{Policy, Solution, Solver};
+use cirl::solver::Run;
 use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolution, PlanSolver, PointBasedSolver, Pruning, SweepOptions};
 use common::{BETAS, Toy, literal, pedagogic, tables};
 
@@ -42,10 +43,10 @@ fn table1_by_conditional_plans_is_the_papers_cirl_row() {
     let paper = [0.2916, 0.7026, 0.9727, 1.0000];
     let t = table1();
     for (beta, want) in betas().into_iter().zip(paper) {
-        let plans = PlanSolver::new(pedagogic(beta)).solve_tables(&t).unwrap();
+        let plans = PlanSolver::new(pedagogic(beta)).solve(&t, Run::default()).unwrap();
         assert!((plans.expected_value() - want).abs() < 5e-5, "β = {beta}: {}", plans.expected_value());
         // Here the best plan is the payoff-dominant equilibrium of the belief-tree solver.
-        let tree = ExactSolver::new(pedagogic(beta)).solve_tables(&t).unwrap();
+        let tree = ExactSolver::new(pedagogic(beta)).solve(&t, Run::default()).unwrap();
         assert!((plans.expected_value() - tree.expected_value()).abs() < 1e-12);
         for (a, b) in plans.values().iter().zip(tree.values().iter()) {
             assert!((a - b).abs() < 1e-12, "per-objective values differ at β = {beta}");
@@ -59,8 +60,8 @@ fn literal_plans_are_the_literal_belief_tree_on_every_game() {
     // of the belief tree is optimal among plans, and pruning is exact.
     for (gi, t) in small_games().iter().enumerate() {
         for beta in betas() {
-            let plans = PlanSolver::new(literal(beta)).solve_tables(t).unwrap();
-            let tree = ExactSolver::new(literal(beta)).solve_tables(t).unwrap();
+            let plans = PlanSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
+            let tree = ExactSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
             let d = (plans.expected_value() - tree.expected_value()).abs();
             assert!(d < 1e-12, "game {gi}, β = {beta}: {d:e}");
         }
@@ -75,8 +76,8 @@ fn the_best_plan_is_never_worse_than_the_equilibrium() {
     for (gi, t) in small_games().iter().enumerate() {
         for beta in betas() {
             let pruning = if beta.is_infinite() { Pruning::Pointwise } else { Pruning::None };
-            let plans = PlanSolver::new(pedagogic(beta)).with_pruning(pruning).solve_tables(t).unwrap();
-            let tree = ExactSolver::new(pedagogic(beta)).solve_tables(t).unwrap();
+            let plans = PlanSolver::new(pedagogic(beta)).with_pruning(pruning).solve(t, Run::default()).unwrap();
+            let tree = ExactSolver::new(pedagogic(beta)).solve(t, Run::default()).unwrap();
             assert!(
                 plans.expected_value() >= tree.expected_value() - 1e-12,
                 "game {gi}, β = {beta}: plans {} < tree {}",
@@ -91,12 +92,12 @@ fn the_best_plan_is_never_worse_than_the_equilibrium() {
 fn on_seed_chefworld_a_commitment_beats_the_subgame_perfect_equilibrium() {
     // The documented difference (docs/theory.md): values from the two solvers.
     let t = tables(&ChefWorld::paper());
-    let plans = PlanSolver::new(pedagogic(1.0)).solve_tables(&t).unwrap();
-    let tree = ExactSolver::new(pedagogic(1.0)).solve_tables(&t).unwrap();
+    let plans = PlanSolver::new(pedagogic(1.0)).solve(&t, Run::default()).unwrap();
+    let tree = ExactSolver::new(pedagogic(1.0)).solve(&t, Run::default()).unwrap();
     assert!(plans.expected_value() > tree.expected_value() + 1e-3);
     // The rational human leaves no room for threats: both make the recipe for sure.
-    let plans = PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(&t).unwrap().expected_value();
-    let tree = ExactSolver::new(pedagogic(f64::INFINITY)).solve_tables(&t).unwrap().expected_value();
+    let plans = PlanSolver::new(pedagogic(f64::INFINITY)).solve(&t, Run::default()).unwrap().expected_value();
+    let tree = ExactSolver::new(pedagogic(f64::INFINITY)).solve(&t, Run::default()).unwrap().expected_value();
     assert!((plans - 1.0).abs() < 1e-12 && (tree - 1.0).abs() < 1e-12);
 }
 
@@ -104,8 +105,8 @@ fn on_seed_chefworld_a_commitment_beats_the_subgame_perfect_equilibrium() {
 fn pruning_is_exact_for_the_rational_and_literal_human() {
     for (gi, t) in small_games().iter().enumerate() {
         for solver in [PlanSolver::new(pedagogic(f64::INFINITY)), PlanSolver::new(literal(2.0))] {
-            let pruned = solver.solve_tables(t).unwrap();
-            let all = solver.clone().with_pruning(Pruning::None).solve_tables(t).unwrap();
+            let pruned = solver.solve(t, Run::default()).unwrap();
+            let all = solver.clone().with_pruning(Pruning::None).solve(t, Run::default()).unwrap();
             assert!((pruned.expected_value() - all.expected_value()).abs() < 1e-12, "game {gi}");
             assert!(pruned.num_plans() <= all.num_plans());
         }
@@ -115,8 +116,8 @@ fn pruning_is_exact_for_the_rational_and_literal_human() {
 #[test]
 fn the_coordinator_pomdp_has_the_generalized_updates_values() {
     for (gi, t) in small_games().iter().enumerate() {
-        let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve_tables(t).unwrap();
-        let plans = PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(t).unwrap();
+        let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(t, Run::default()).unwrap();
+        let plans = PlanSolver::new(pedagogic(f64::INFINITY)).solve(t, Run::default()).unwrap();
         assert!((coord.expected_value() - plans.expected_value()).abs() < 1e-12, "game {gi}");
         // The same α-vectors survive pruning, so the value agrees at every belief too.
         let s0 = t.initial_state();
@@ -144,7 +145,7 @@ fn check_lower_bound(pb: &PlanSolution, exact: &PlanSolution, what: &str) {
 fn point_based_values_are_never_above_the_exact_ones_and_reach_them_on_small_games() {
     for (gi, t) in small_games().iter().enumerate() {
         for beta in betas() {
-            let exact = PlanSolver::new(pedagogic(beta)).with_pruning(Pruning::None).solve_tables(t).unwrap();
+            let exact = PlanSolver::new(pedagogic(beta)).with_pruning(Pruning::None).solve(t, Run::default()).unwrap();
             for (points, limit) in [(1, 1), (8, 1), (64, 4096)] {
                 let pb = PointBasedSolver::new(pedagogic(beta))
                     .with_points(points)
@@ -152,18 +153,18 @@ fn point_based_values_are_never_above_the_exact_ones_and_reach_them_on_small_gam
                     .with_resolution(1)
                     .unwrap()
                     .with_enumeration_limit(limit)
-                    .solve_tables(t)
+                    .solve(t, Run::default())
                     .unwrap();
                 check_lower_bound(&pb, &exact, &format!("game {gi}, β = {beta}, {points} points"));
                 assert!(pb.point_stats().unwrap().points <= points.max(t.num_objectives() + 1));
             }
-            let lit = PlanSolver::new(literal(beta)).solve_tables(t).unwrap();
-            let pb = PointBasedSolver::new(literal(beta)).solve_tables(t).unwrap();
+            let lit = PlanSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
+            let pb = PointBasedSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
             check_lower_bound(&pb, &lit, "literal");
         }
         // With exhaustive point backups and the default set the rational human's value is exact.
-        let exact = PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(t).unwrap().expected_value();
-        let pb = PointBasedSolver::new(pedagogic(f64::INFINITY)).solve_tables(t).unwrap().expected_value();
+        let exact = PlanSolver::new(pedagogic(f64::INFINITY)).solve(t, Run::default()).unwrap().expected_value();
+        let pb = PointBasedSolver::new(pedagogic(f64::INFINITY)).solve(t, Run::default()).unwrap().expected_value();
         assert!((pb - exact).abs() < 1e-12, "game {gi}: {pb} vs {exact}");
     }
 }
@@ -172,7 +173,7 @@ fn point_based_values_are_never_above_the_exact_ones_and_reach_them_on_small_gam
 fn point_based_table1_reaches_the_papers_cirl_row() {
     let t = table1();
     for (beta, want) in betas().into_iter().zip([0.2916, 0.7026, 0.9727, 1.0000]) {
-        let pb = PointBasedSolver::new(pedagogic(beta)).solve_tables(&t).unwrap();
+        let pb = PointBasedSolver::new(pedagogic(beta)).solve(&t, Run::default()).unwrap();
         assert!((pb.expected_value() - want).abs() < 5e-5, "β = {beta}: {}", pb.expected_value());
     }
 }
@@ -192,15 +193,15 @@ fn discounted_point_based_vi_converges_between_finite_horizon_bounds() {
     let cases = [
         (
             PointBasedSolver::new(pedagogic(f64::INFINITY)),
-            PlanSolver::new(pedagogic(f64::INFINITY)).solve_tables(&finite).unwrap().expected_value(),
+            PlanSolver::new(pedagogic(f64::INFINITY)).solve(&finite, Run::default()).unwrap().expected_value(),
         ),
         (
             PointBasedSolver::new(literal(2.0)),
-            ExactSolver::new(literal(2.0)).solve_tables(&finite).unwrap().expected_value(),
+            ExactSolver::new(literal(2.0)).solve(&finite, Run::default()).unwrap().expected_value(),
         ),
     ];
     for (pb, v_h) in cases {
-        let pb = pb.with_sweeps(sweeps(1e-10, 5000)).solve_tables(&t).unwrap();
+        let pb = pb.with_sweeps(sweeps(1e-10, 5000)).solve(&t, Run::default()).unwrap();
         let stats = pb.point_stats().unwrap();
         // The rational answer and the fixed π_lit make the backup monotone and a γ-contraction.
         assert!(stats.converged && stats.residual.unwrap() < 1e-10, "residual {:?}", stats.residual);
@@ -218,21 +219,22 @@ fn a_boltzmann_point_based_iteration_reports_its_residual_when_it_does_not_conve
     // Boltzmann human is not a monotone operator, and value iteration can cycle: on Toy at
     // β = 2 it does (docs/theory.md). The report must say so, not hide it.
     let t = tables(&Toy { discount: 0.8, horizon: None, ..Toy::default() });
-    let pb = PointBasedSolver::new(pedagogic(2.0)).with_sweeps(sweeps(1e-10, 200)).solve_tables(&t).unwrap();
+    let pb = PointBasedSolver::new(pedagogic(2.0)).with_sweeps(sweeps(1e-10, 200)).solve(&t, Run::default()).unwrap();
     let stats = pb.point_stats().unwrap();
     let residual = stats.residual.unwrap();
     assert_eq!(stats.converged, residual < 1e-10);
     assert_eq!(pb.termination().is_converged(), stats.converged);
     assert_eq!(pb.termination().residual, Some(residual));
     // Under strict sweep options the same run is an error.
-    let strict = PointBasedSolver::new(pedagogic(2.0)).with_sweeps(sweeps(1e-10, 200).strict(true)).solve_tables(&t);
+    let strict =
+        PointBasedSolver::new(pedagogic(2.0)).with_sweeps(sweeps(1e-10, 200).strict(true)).solve(&t, Run::default());
     assert_eq!(strict.is_err(), !stats.converged);
     assert!(residual.is_finite() && pb.expected_value().is_finite());
     // Whatever the residual, the value is a real plan's, so it lies below the bound of the
     // exact 6-step value plus the discounted tail.
     let exact = PlanSolver::new(pedagogic(2.0))
         .with_pruning(Pruning::None)
-        .solve_tables(&Arc::new(t.with_horizon(Some(3)).unwrap()))
+        .solve(&Arc::new(t.with_horizon(Some(3)).unwrap()), Run::default())
         .unwrap()
         .expected_value();
     assert!(pb.expected_value() <= exact + 0.8f64.powi(3) / 0.2 + 1e-9);
@@ -242,20 +244,20 @@ fn a_boltzmann_point_based_iteration_reports_its_residual_when_it_does_not_conve
 fn solutions_are_deterministic_bit_for_bit() {
     let t = tables(&ChefWorld::paper().with_horizon(3).unwrap());
     assert_eq!(
-        PlanSolver::new(pedagogic(2.0)).solve_tables(&t).unwrap(),
-        PlanSolver::new(pedagogic(2.0)).solve_tables(&t).unwrap()
+        PlanSolver::new(pedagogic(2.0)).solve(&t, Run::default()).unwrap(),
+        PlanSolver::new(pedagogic(2.0)).solve(&t, Run::default()).unwrap()
     );
     let pb = PointBasedSolver::new(pedagogic(2.0)).with_enumeration_limit(1);
-    assert_eq!(pb.solve_tables(&t).unwrap(), pb.solve_tables(&t).unwrap());
+    assert_eq!(pb.solve(&t, Run::default()).unwrap(), pb.solve(&t, Run::default()).unwrap());
     let c = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap();
-    assert_eq!(c.solve_tables(&table1()).unwrap(), c.solve_tables(&table1()).unwrap());
+    assert_eq!(c.solve(&table1(), Run::default()).unwrap(), c.solve(&table1(), Run::default()).unwrap());
 }
 
 #[test]
 fn the_root_plan_is_consistent_with_its_continuations() {
     // α(θ) = Σ_h π_θ(h)·(r + γ·Σ_s' T·α_σ(h, s')(θ)), re-derived from the stored plans.
     for t in small_games() {
-        let sol = PlanSolver::new(pedagogic(2.0)).solve_tables(&t).unwrap();
+        let sol = PlanSolver::new(pedagogic(2.0)).solve(&t, Run::default()).unwrap();
         let s0 = t.initial_state();
         let plan = sol.root_plan().unwrap();
         let nt = t.num_objectives();

@@ -11,6 +11,7 @@ use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{ActionPair, HumanActionId, RobotActionId, Tables};
 use cirl::human::{HumanKind, HumanModel};
 use cirl::prelude::{Solution, Solver};
+use cirl::solver::Run;
 use cirl::solver::{Budget, ExactSolver, Pomcp, Progress, Rollout, Status};
 use common::{human, pedagogic, search_bits, tables};
 
@@ -26,7 +27,7 @@ enum Band {
 /// Runs `seeds` searches and checks, for each, that the chosen action is the exact
 /// solver's and that the estimate lies in `band` around the exact value.
 fn check(t: &Arc<Tables>, h: HumanModel, c: f64, sims: u64, seeds: u64, band: Band) {
-    let exact = ExactSolver::new(h.clone()).solve_tables(t).unwrap();
+    let exact = ExactSolver::new(h.clone()).solve(t, Run::default()).unwrap();
     let want = exact.node(exact.root().unwrap()).unwrap().robot_action;
     let v = exact.expected_value();
     for seed in 0..seeds {
@@ -163,7 +164,7 @@ fn a_search_on_the_local_game_is_the_search_on_the_whole_game() {
     let (whole, local) =
         (CompiledGame::new(&seed).unwrap(), CompiledGame::local(&seed, seed.initial_state(), 0).unwrap());
     let solver = ExactSolver::new(pedagogic(5.0));
-    let (a, b) = (solver.solve(&whole).unwrap(), solver.solve(&local).unwrap());
+    let (a, b) = (solver.solve(&whole, Run::default()).unwrap(), solver.solve(&local, Run::default()).unwrap());
     assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
     // Bad turns and stationary games are errors.
     assert!(matches!(

@@ -9,7 +9,7 @@ fn literal_setup(h: usize) -> (CompiledGame<ChefWorld>, HumanModel, humans::Lite
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(h).unwrap()).unwrap();
     let beta = Boltzmann::new(5.0).unwrap();
     let human = HumanModel::literal(beta);
-    let optimum = ExactSolver::new(human.clone()).solve(&game).unwrap().expected_value();
+    let optimum = ExactSolver::new(human.clone()).solve(&game, Run::default()).unwrap().expected_value();
     let lit = humans::Literal::new(LiteralHuman::new(game.tables(), &beta).unwrap());
     (game, human, lit, optimum)
 }
@@ -32,7 +32,7 @@ fn the_closed_loop_estimate_is_within_4_se_of_the_pomcp_policys_exact_value() {
     // Table 1 with a pedagogic POMCP robot against the pedagogic human of the equilibrium.
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let beta = Boltzmann::new(5.0).unwrap();
-    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game).unwrap();
+    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap();
     let her = humans::Equilibrium::new(&cirl, LiteralHuman::new(game.tables(), &beta).unwrap());
     let planner = Pomcp::new(HumanModel::pedagogic(beta)).with_budget(Budget::Simulations(2000)).unwrap();
     let robot = PomcpRobot::new(planner, 1);

@@ -9,6 +9,7 @@ use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{CirlGame, CompiledGame, Tables};
 use cirl::pomdp::Pomdp;
 use cirl::prelude::{Solution, Solver};
+use cirl::solver::Run;
 use cirl::solver::{CoordinatorSolver, ExactSolver};
 use common::{Toy, literal, pedagogic, rule, tables};
 
@@ -61,7 +62,7 @@ fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
         assert!(back == p, "game {gi}: the reader gives back the written model");
         let h = back.horizon().expect("the file notes the horizon");
         assert_eq!(Some(h), t.horizon());
-        let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve_tables(t).unwrap();
+        let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(t, Run::default()).unwrap();
         let v = back.value(h).unwrap();
         assert!((v - coord.expected_value()).abs() < 1e-12, "game {gi}: {v} vs {}", coord.expected_value());
     }
@@ -76,7 +77,7 @@ fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
             check_grammar(&text);
             let back = Pomdp::parse(&text).unwrap();
             assert!(back == p, "game {gi}");
-            let tree = ExactSolver::new(literal(beta)).solve_tables(t).unwrap();
+            let tree = ExactSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
             // The time is in the state, so any horizon ≥ H gives the same value.
             let h = back.horizon().unwrap();
             let v = back.value(h).unwrap();
@@ -156,7 +157,7 @@ fn state_dependent_action_sets() {
     // The literal POMDP puts the human action in the state; a missing robot action acts
     // as the state's last one, which adds no option, so the value is unchanged.
     let p = Pomdp::parse(&Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra().unwrap()).unwrap();
-    let tree = ExactSolver::new(literal(2.0)).solve(&g).unwrap();
+    let tree = ExactSolver::new(literal(2.0)).solve(&g, Run::default()).unwrap();
     assert!((p.value(2).unwrap() - tree.expected_value()).abs() < 1e-12);
 }
 

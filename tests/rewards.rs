@@ -9,6 +9,7 @@ use cirl::game::{CirlGame, CompiledGame};
 use cirl::num_traits::ToPrimitive;
 use cirl::prelude::{Solution, Solver};
 use cirl::solver::ExactSolver;
+use cirl::solver::Run;
 use common::{Toy, pedagogic};
 
 /// `game` with every reward mapped to another type by `to`.
@@ -53,7 +54,7 @@ impl<G: CirlGame<Reward = f64>, R: ToPrimitive + std::fmt::Debug, F: Fn(f64) -> 
 }
 
 fn value<G: CirlGame>(game: &G) -> Vec<u64> {
-    let sol = ExactSolver::new(pedagogic(5.0)).solve(&CompiledGame::new(game).unwrap()).unwrap();
+    let sol = ExactSolver::new(pedagogic(5.0)).solve(&CompiledGame::new(game).unwrap(), Run::default()).unwrap();
     sol.values().iter().map(|v| v.to_bits()).collect()
 }
 

@@ -13,6 +13,7 @@ use cirl::pedagogic::{FixedPointOptions, Selection, Start};
 use cirl::prelude::{Policy, Solution, Solver};
 use cirl::proptest::strategy::{Strategy, ValueTree};
 use cirl::robot::Decision;
+use cirl::solver::Run;
 use cirl::solver::{
     Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, Node, PlanSolution, PlanSolver, PointBasedSolver,
     Pomcp, Pruning, Search, SweepOptions, Termination, TreeSolution,
@@ -39,7 +40,7 @@ fn table1() -> CompiledGame<CountChefWorld> {
 fn solutions_round_trip_and_decide_as_before() {
     let game = table1();
     let t = game.tables();
-    let tree = ExactSolver::new(pedagogic(2.5)).solve(&game).unwrap();
+    let tree = ExactSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap();
     round_trip(&tree);
     let back: TreeSolution = serde_json::from_str(&serde_json::to_string(&tree).unwrap()).unwrap();
     // The memo is rebuilt: every node is found again.
@@ -50,15 +51,15 @@ fn solutions_round_trip_and_decide_as_before() {
         back.decide(0, t.initial_state(), t.prior()).unwrap(),
         tree.decide(0, t.initial_state(), t.prior()).unwrap()
     );
-    let grid = GridSolver::new(pedagogic(2.5)).with_resolution(4).unwrap().solve(&game).unwrap();
+    let grid = GridSolver::new(pedagogic(2.5)).with_resolution(4).unwrap().solve(&game, Run::default()).unwrap();
     round_trip(&grid);
     let back: GridSolution = serde_json::from_str(&serde_json::to_string(&grid).unwrap()).unwrap();
     let odd = Belief::new(vec![0.1, 0.2, 0.3, 0.4]).unwrap();
     assert_eq!(back.decide(0, t.initial_state(), &odd).unwrap(), grid.decide(0, t.initial_state(), &odd).unwrap());
     for plans in [
-        PlanSolver::new(pedagogic(2.5)).solve(&game).unwrap(),
-        PointBasedSolver::new(pedagogic(2.5)).solve(&game).unwrap(),
-        CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(&game).unwrap(),
+        PlanSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap(),
+        PointBasedSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap(),
+        CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(&game, Run::default()).unwrap(),
     ] {
         round_trip(&plans);
         let back: PlanSolution = serde_json::from_str(&serde_json::to_string(&plans).unwrap()).unwrap();
@@ -73,7 +74,7 @@ fn solutions_round_trip_and_decide_as_before() {
 #[test]
 fn nodes_decisions_episodes_and_statistics_round_trip() {
     let game = table1();
-    let tree = ExactSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let tree = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
     let node = tree.node(tree.root().unwrap()).unwrap();
     round_trip::<Node>(node);
     round_trip::<Decision>(&node.decision());
@@ -84,9 +85,9 @@ fn nodes_decisions_episodes_and_statistics_round_trip() {
     round_trip(&ep);
     let rolled = cirl::eval::rollout(&game, &tree, &vec![0, 2, 1], &mut seeded(1)).unwrap();
     round_trip(&rolled);
-    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(4).unwrap().solve(&game).unwrap();
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(4).unwrap().solve(&game, Run::default()).unwrap();
     round_trip(&grid.stats());
-    let pb = PointBasedSolver::new(pedagogic(5.0)).solve(&game).unwrap();
+    let pb = PointBasedSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
     round_trip(pb.point_stats().unwrap());
     round_trip(&pb.steps()[0]);
     round_trip(&pb.root_plan().unwrap().clone());
@@ -143,9 +144,9 @@ fn a_user_rule_has_no_serialized_form_and_says_so() {
     assert!(e.to_string().contains("user's rule"), "{e}");
     // A grid solution keeps its rule, so it shares the limit; the tree keeps none.
     let game = CompiledGame::new(&ChefWorld::paper().with_horizon(2).unwrap()).unwrap();
-    let grid = GridSolver::new(HumanModel::pedagogic(Mine)).solve(&game).unwrap();
+    let grid = GridSolver::new(HumanModel::pedagogic(Mine)).solve(&game, Run::default()).unwrap();
     assert!(serde_json::to_string(&grid).is_err());
-    let tree = ExactSolver::new(HumanModel::pedagogic(Mine)).solve(&game).unwrap();
+    let tree = ExactSolver::new(HumanModel::pedagogic(Mine)).solve(&game, Run::default()).unwrap();
     round_trip(&tree);
 }
 
@@ -189,7 +190,7 @@ fn hostile_json_is_a_typed_error_not_a_panic() {
     assert!(e.to_string().contains("unknown field `selection`"), "{e}");
     // A solution whose node points past the end, or a trajectory of another game.
     let game = table1();
-    let tree = ExactSolver::new(pedagogic(1.0)).solve(&game).unwrap();
+    let tree = ExactSolver::new(pedagogic(1.0)).solve(&game, Run::default()).unwrap();
     let mut v = serde_json::to_value(&tree).unwrap();
     v["root"] = 1_000_000.into();
     assert!(serde_json::from_value::<TreeSolution>(v).is_err());

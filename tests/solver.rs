@@ -13,6 +13,7 @@ use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActi
 use cirl::human::{HumanKind, HumanModel, LiteralHuman};
 use cirl::pedagogic::Selection;
 use cirl::prelude::{Policy, Solution, Solver};
+use cirl::solver::Run;
 use cirl::solver::{ExactSolver, TreeSolution};
 use common::{Toy, human, rule, tables};
 
@@ -43,7 +44,7 @@ fn games() -> Vec<Arc<Tables>> {
 fn check_forward<G: cirl::game::CirlGame>(game: &CompiledGame<G>, gi: usize) {
     let t = game.tables();
     for (solver, _) in solvers() {
-        let sol = solver.solve(game).unwrap();
+        let sol = solver.solve(game, Run::default()).unwrap();
         let ev = evaluate(game, &sol).unwrap();
         for k in 0..t.num_objectives() {
             let (a, b) = (ev.values[k], sol.values()[k]);
@@ -115,7 +116,7 @@ fn every_reachable_node_is_consistent() {
     for t in games() {
         for beta in BETAS {
             for h in [human(HumanKind::Literal, beta), human(HumanKind::Pedagogic, beta)] {
-                let sol = ExactSolver::new(h.clone()).solve_tables(&t).unwrap();
+                let sol = ExactSolver::new(h.clone()).solve(&t, Run::default()).unwrap();
                 // A node whose fixed point hit the cap is reported, not an equilibrium.
                 if sol.stats().nonconverged_nodes == 0 {
                     assert!(sol.termination().is_converged());
@@ -134,7 +135,7 @@ fn every_reachable_node_is_consistent() {
 fn solving_is_deterministic_bit_for_bit() {
     let t = tables(&ChefWorld::paper().with_horizon(3).unwrap());
     let s = ExactSolver::new(human(HumanKind::Pedagogic, 5.0));
-    let (a, b) = (s.solve_tables(&t).unwrap(), s.solve_tables(&t).unwrap());
+    let (a, b) = (s.solve(&t, Run::default()).unwrap(), s.solve(&t, Run::default()).unwrap());
     assert_eq!(a.nodes(), b.nodes());
     assert_eq!(a.stats(), b.stats());
     assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
@@ -153,7 +154,7 @@ fn a_certain_prior_reduces_to_the_full_information_game() {
                 let tk = Arc::new(t.with_prior(prior).unwrap());
                 let s0 = tk.initial_state();
                 for h in [human(HumanKind::Pedagogic, beta), human(HumanKind::Literal, beta)] {
-                    let sol = ExactSolver::new(h).solve_tables(&tk).unwrap();
+                    let sol = ExactSolver::new(h).solve(&tk, Run::default()).unwrap();
                     let want = lit.value(0, s0).unwrap()[k];
                     assert!((sol.values()[k] - want).abs() < 1e-12, "θ {k}: {} vs {want}", sol.values()[k]);
                 }
@@ -165,7 +166,7 @@ fn a_certain_prior_reduces_to_the_full_information_game() {
 #[test]
 fn monte_carlo_rollouts_estimate_the_value() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 2.5)).solve(&game).unwrap();
+    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 2.5)).solve(&game, Run::default()).unwrap();
     let mut rng = seeded(2024);
     for (k, recipe) in game.objectives().iter().enumerate() {
         let n = 4000;
@@ -194,7 +195,7 @@ fn seeded_episodes_are_value_stable() {
     let mut rng = seeded(7);
     assert_eq!(rng.next_u64(), 0x0021_3964_d113_e80f);
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 1.0)).solve(&game).unwrap();
+    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 1.0)).solve(&game, Run::default()).unwrap();
     let returns: Vec<f64> =
         (0..8).map(|i| rollout(&game, &sol, &vec![0, 2, 1], &mut seeded(i)).unwrap().discounted_return).collect();
     assert_eq!(returns, vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0]);
@@ -209,7 +210,7 @@ fn figure1_pragmatic_robot_corrects_a_wrong_prior() {
     let game = CompiledGame::new(&w).unwrap();
     let soup = game.objective_id(&Recipe::soup()).unwrap();
     let served = |kind| {
-        let sol = ExactSolver::new(human(kind, 5.0)).solve(&game).unwrap();
+        let sol = ExactSolver::new(human(kind, 5.0)).solve(&game, Run::default()).unwrap();
         let ep = most_likely_episode(&game, &sol, &Recipe::soup()).unwrap();
         (ep.final_state == Recipe::soup().target(), *ep.belief_in_truth().last().unwrap(), sol.values()[soup.index()])
     };
@@ -226,7 +227,7 @@ fn stochastic_transitions_are_handled() {
     let a = ActionPair::new(RobotActionId::new(0), HumanActionId::new(1));
     let (next, p) = t.transition(StateId::new(0), a).unwrap();
     assert_eq!((next, p), (&[StateId::new(1), StateId::new(2)][..], &[0.3, 0.7][..]));
-    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 2.0)).solve_tables(&t).unwrap();
+    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 2.0)).solve(&t, Run::default()).unwrap();
     assert!(sol.expected_value().is_finite());
     assert!(sol.reachable().len() > 3);
 }
@@ -234,7 +235,7 @@ fn stochastic_transitions_are_handled() {
 #[test]
 fn the_policy_of_a_tree_solution_answers_from_its_nodes() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 5.0)).solve(&game).unwrap();
+    let sol = ExactSolver::new(human(HumanKind::Pedagogic, 5.0)).solve(&game, Run::default()).unwrap();
     let t = game.tables();
     let root = sol.node(sol.root().unwrap()).unwrap();
     let d = sol.decide(0, t.initial_state(), t.prior()).unwrap();
@@ -252,8 +253,8 @@ fn the_policy_of_a_tree_solution_answers_from_its_nodes() {
 fn the_two_memo_rules_agree_to_1e_9() {
     use cirl::solver::MemoBelief;
     let close = |game: &Arc<Tables>, solver: &ExactSolver| {
-        let first = solver.solve_tables(game).unwrap();
-        let centre = solver.clone().with_memo_belief(MemoBelief::Centre).solve_tables(game).unwrap();
+        let first = solver.solve(game, Run::default()).unwrap();
+        let centre = solver.clone().with_memo_belief(MemoBelief::Centre).solve(game, Run::default()).unwrap();
         for (a, b) in first.values().iter().zip(centre.values().iter()) {
             assert!((a - b).abs() <= 1e-9, "{solver:?}: first {a}, centre {b}");
         }

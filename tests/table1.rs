@@ -10,7 +10,7 @@ fn solve(kind: HumanKind, beta: f64, selection: Selection) -> cirl::solver::Tree
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let solver = ExactSolver::new(human(kind, beta));
     let solver = if kind == HumanKind::Pedagogic { solver.with_selection(selection).unwrap() } else { solver };
-    solver.solve(&game).unwrap()
+    solver.solve(&game, Run::default()).unwrap()
 }
 
 /// From the paper's Table 1, CIRL row.
@@ -50,11 +50,11 @@ fn the_authors_irl_baseline_gives_the_papers_irl_row() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     for (beta, paper) in BETAS.into_iter().zip(PAPER_IRL) {
         let h = irl_baseline(beta, 0.95);
-        let tree = ExactSolver::new(h.clone()).solve(&game).unwrap();
+        let tree = ExactSolver::new(h.clone()).solve(&game, Run::default()).unwrap();
         let v = tree.expected_value();
         assert!((v - paper).abs() < 1e-4, "β = {beta}: {v} vs paper {paper}");
         // The plan solver and the forward evaluation of the tree's policy agree.
-        let plans = cirl::solver::PlanSolver::new(h).solve(&game).unwrap().expected_value();
+        let plans = cirl::solver::PlanSolver::new(h).solve(&game, Run::default()).unwrap().expected_value();
         assert!((plans - v).abs() < 1e-12, "β = {beta}: plans {plans}, tree {v}");
         assert!((evaluate(&game, &tree).unwrap().expected - v).abs() < 1e-12);
     }
@@ -67,7 +67,8 @@ fn the_irl_row_pins_the_human_discount() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     for (gamma_h, want) in [(0.94, [0.2352, 0.3800, 0.4603]), (0.96, [0.2349, 0.3767, 0.4507])] {
         for ((beta, want), paper) in [1.0, 2.5, 5.0].into_iter().zip(want).zip(PAPER_IRL) {
-            let v = ExactSolver::new(irl_baseline(beta, gamma_h)).solve(&game).unwrap().expected_value();
+            let v =
+                ExactSolver::new(irl_baseline(beta, gamma_h)).solve(&game, Run::default()).unwrap().expected_value();
             assert!((v - want).abs() < 5e-5, "γ_H = {gamma_h}, β = {beta}: {v}");
             if beta > 1.0 {
                 assert!((v - paper).abs() > 1e-3, "γ_H = {gamma_h}, β = {beta}: {v} vs paper {paper}");
@@ -131,8 +132,8 @@ fn keeping_every_node_gives_the_belief_tree_of_0_1() {
     // 55, from the method). NodeStorage::All keeps the same set; the values do not change.
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let human = human(HumanKind::Pedagogic, 2.5);
-    let lean = ExactSolver::new(human.clone()).solve(&game).unwrap();
-    let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game).unwrap();
+    let lean = ExactSolver::new(human.clone()).solve(&game, Run::default()).unwrap();
+    let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game, Run::default()).unwrap();
     assert_eq!(all.nodes().len(), 55);
     assert_eq!(all.stats().memo_nodes(), 55);
     assert_eq!(lean.values(), all.values());

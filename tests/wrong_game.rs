@@ -12,6 +12,7 @@ use cirl::game::CompiledGame;
 use cirl::human::LiteralHuman;
 use cirl::prelude::{Policy, Solver};
 use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::Run;
 use cirl::solver::{ExactSolver, GridSolver, PlanSolver, PomcpRobot};
 use common::{pedagogic, rule};
 
@@ -33,9 +34,9 @@ fn wrong<T: std::fmt::Debug>(r: cirl::Result<T>) -> bool {
 #[test]
 fn evaluation_and_simulation_check_the_game() {
     let (paper, other) = kitchens();
-    let tree = ExactSolver::new(pedagogic(5.0)).solve(&paper).unwrap();
-    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(4).unwrap().solve(&paper).unwrap();
-    let plans = PlanSolver::new(pedagogic(5.0)).solve(&paper).unwrap();
+    let tree = ExactSolver::new(pedagogic(5.0)).solve(&paper, Run::default()).unwrap();
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(4).unwrap().solve(&paper, Run::default()).unwrap();
+    let plans = PlanSolver::new(pedagogic(5.0)).solve(&paper, Run::default()).unwrap();
     let salad = Recipe::salad();
     for policy in [&tree as &dyn Policy, &grid, &plans] {
         assert!(evaluate(&paper, policy).is_ok());
@@ -48,9 +49,9 @@ fn evaluation_and_simulation_check_the_game() {
 #[test]
 fn closed_loop_checks_the_robot_and_the_human() {
     let (paper, other) = kitchens();
-    let tree = ExactSolver::new(pedagogic(5.0)).solve(&paper).unwrap();
-    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(4).unwrap().solve(&paper).unwrap();
-    let plans = PlanSolver::new(pedagogic(5.0)).solve(&paper).unwrap();
+    let tree = ExactSolver::new(pedagogic(5.0)).solve(&paper, Run::default()).unwrap();
+    let grid = GridSolver::new(pedagogic(5.0)).with_resolution(4).unwrap().solve(&paper, Run::default()).unwrap();
+    let plans = PlanSolver::new(pedagogic(5.0)).solve(&paper, Run::default()).unwrap();
     let lit_paper = LiteralHuman::new(paper.tables(), rule(5.0).as_ref()).unwrap();
     let lit_other = LiteralHuman::new(other.tables(), rule(5.0).as_ref()).unwrap();
     let salad = Recipe::salad();
@@ -65,7 +66,7 @@ fn closed_loop_checks_the_robot_and_the_human() {
     // A literal human, or an equilibrium human, of the other game.
     let mut robot = BeliefRobot::new(&tree);
     assert!(wrong(closed_loop(&paper, &mut robot, &mut Literal::new(lit_other), &salad, None, &mut seeded(0))));
-    let other_tree = ExactSolver::new(pedagogic(5.0)).solve(&other).unwrap();
+    let other_tree = ExactSolver::new(pedagogic(5.0)).solve(&other, Run::default()).unwrap();
     let mut eq = Equilibrium::new(&other_tree, lit_paper.clone());
     assert!(wrong(closed_loop(&paper, &mut robot, &mut eq, &salad, None, &mut seeded(0))));
     // The matched pair runs.
@@ -113,7 +114,7 @@ fn a_prepared_literal_table_belongs_to_its_game_and_its_rule() {
 #[test]
 fn typed_episodes_check_the_game_of_their_trajectory() {
     let (paper, other) = kitchens();
-    let tree = ExactSolver::new(pedagogic(5.0)).solve(&paper).unwrap();
+    let tree = ExactSolver::new(pedagogic(5.0)).solve(&paper, Run::default()).unwrap();
     // A trajectory's typed view is built by the game it was played on…
     let ep = most_likely_episode(&paper, &tree, &Recipe::soup()).unwrap();
     assert_eq!(ep.objective, Recipe::soup());

@@ -9,6 +9,7 @@ use cirl::game::Tables;
 use cirl::game::{CompiledGame, TabularGame};
 use cirl::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman, LiteralModel, RuleSpec};
 use cirl::pedagogic::Selection;
+use cirl::solver::Run;
 use cirl::solver::{
     Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, MemoBelief, Observer, PlanSolution, PlanSolver,
     PointBasedSolver, Pomcp, Search, Solution, Solver, TreeSolution,
@@ -318,10 +319,14 @@ pub fn solve_tables(
             if let Some(selection) = o.selection {
                 s = s.with_selection(selection)?;
             }
-            Solved::Tree(s.solve_observed(tables, observer)?)
+            Solved::Tree(s.solve(tables, Run::default().with_observer(observer))?)
         }
-        SolverKind::Plans => Solved::Plans(PlanSolver::new(human).solve_observed(tables, observer)?),
-        SolverKind::Coordinator => Solved::Plans(CoordinatorSolver::new(human)?.solve_observed(tables, observer)?),
+        SolverKind::Plans => {
+            Solved::Plans(PlanSolver::new(human).solve(tables, Run::default().with_observer(observer))?)
+        }
+        SolverKind::Coordinator => {
+            Solved::Plans(CoordinatorSolver::new(human)?.solve(tables, Run::default().with_observer(observer))?)
+        }
         SolverKind::Pbvi => {
             let mut s = PointBasedSolver::new(human);
             if let Some(k) = o.resolution {
@@ -330,7 +335,7 @@ pub fn solve_tables(
             if let Some(n) = o.points {
                 s = s.with_points(n)?;
             }
-            Solved::Plans(s.solve_observed(tables, observer)?)
+            Solved::Plans(s.solve(tables, Run::default().with_observer(observer))?)
         }
         SolverKind::Grid => {
             let mut s = GridSolver::new(human);
@@ -340,7 +345,7 @@ pub fn solve_tables(
             if let Some(selection) = o.selection {
                 s = s.with_selection(selection)?;
             }
-            Solved::Grid(s.solve_observed(tables, observer)?)
+            Solved::Grid(s.solve(tables, Run::default().with_observer(observer))?)
         }
         SolverKind::Pomcp => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
@@ -367,7 +372,7 @@ pub fn solve(
 /// # Errors
 /// The solver's errors.
 pub fn tree(game: &CompiledGame<TabularGame>, human: HumanModel) -> Result<TreeSolution, CliError> {
-    Ok(ExactSolver::new(human).solve(game)?)
+    Ok(ExactSolver::new(human).solve(game, Run::default())?)
 }
 
 /// A simulated human: `literal`, `pedagogic` (the exact equilibrium's human) or `uniform`.

@@ -43,8 +43,8 @@ fn same_values<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H
 }
 
 fn same_solves<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H>, solver: ExactSolver) {
-    let va = solver.solve(a).unwrap();
-    let vb = solver.solve(b).unwrap();
+    let va = solver.solve(a, Run::default()).unwrap();
+    let vb = solver.solve(b, Run::default()).unwrap();
     assert_eq!(va.values().len(), vb.values().len());
     for (x, y) in va.values().iter().zip(vb.values().iter()) {
         assert!((x - y).abs() < 1e-12, "{x} vs {y}");

@@ -6,9 +6,10 @@ use cirl::eval::{self, seeded};
 use cirl::game::{CirlGame, CompiledGame, Episode, EpisodeStep, TabularGame};
 use cirl::human::HumanModel;
 use cirl::robot::{BeliefRobot, Robot};
+use cirl::solver::Run;
 use std::time::Duration;
 
-use cirl::solver::{Budget, Concept, ExactSolver, Pomcp, Progress, Solver as _, TreeSolution};
+use cirl::solver::{Budget, Concept, ExactSolver, Observer, Pomcp, Progress, Solver as _, TreeSolution};
 use cirl_cli::run::{self, Simulated, Solved, SolverOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -149,7 +150,7 @@ impl Human {
 ///
 /// `progress`, if given, is called with a dict (`solver`, `unit`, `done`, `total`,
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the
-/// end; an exception it raises is re-raised when the solve returns.
+/// end. An exception it raises, or Ctrl-C, stops the solve and is raised.
 #[pyfunction]
 #[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0,
                     memo_belief = "first", progress = None))]
@@ -178,35 +179,49 @@ pub fn solve(
     let solver = solver.parse::<run::SolverKind>().or_raise(py)?;
     let options = SolverOptions { solver, resolution, points, simulations, seed, memo_belief, selection };
     let tables = game.get().compiled.tables().clone();
-    let mut failed: Option<PyErr> = None;
-    let mut last: Option<Duration> = None;
-    let mut observer = |p: &Progress| {
-        let Some(cb) = &progress else { return };
-        let due = p.total == Some(p.done) || last.is_none_or(|l| p.elapsed >= l + Duration::from_millis(100));
-        if failed.is_some() || !due {
-            return;
-        }
-        last = Some(p.elapsed);
-        Python::attach(|py| {
-            let call = || -> PyResult<()> {
-                let d = PyDict::new(py);
-                d.set_item("solver", p.solver)?;
-                d.set_item("unit", p.unit)?;
-                d.set_item("done", p.done)?;
-                d.set_item("total", p.total)?;
-                d.set_item("elapsed", p.elapsed.as_secs_f64())?;
-                d.set_item("value", p.value)?;
-                cb.bind(py).call1((d,))?;
-                Ok(())
-            };
-            failed = call().err();
-        });
-    };
+    let mut observer = Watch { progress: progress.as_ref(), failed: None, last: None };
     let solved = py.detach(|| run::solve_tables(&tables, model, &options, &mut observer));
-    if let Some(e) = failed {
+    if let Some(e) = observer.failed {
         return Err(e);
     }
     Ok(Solution { game, human, solver: solver.to_string(), solved: solved.or_raise(py)? })
+}
+
+/// The observer of a solve from Python: it hands the `progress` callback a dict at most
+/// every 0.1 s (and at the end), checks for Ctrl-C as often, and stops the solve when the
+/// callback raises or the user interrupts; the exception is raised when the solve returns.
+struct Watch<'a> {
+    progress: Option<&'a Py<PyAny>>,
+    failed: Option<PyErr>,
+    last: Option<Duration>,
+}
+
+impl Observer for Watch<'_> {
+    fn progress(&mut self, p: &Progress) {
+        let due = p.total == Some(p.done) || self.last.is_none_or(|l| p.elapsed >= l + Duration::from_millis(100));
+        if self.failed.is_some() || !due {
+            return;
+        }
+        self.last = Some(p.elapsed);
+        let cb = self.progress;
+        self.failed = Python::attach(|py| {
+            py.check_signals()?;
+            let Some(cb) = cb else { return Ok(()) };
+            let d = PyDict::new(py);
+            d.set_item("solver", p.solver)?;
+            d.set_item("unit", p.unit)?;
+            d.set_item("done", p.done)?;
+            d.set_item("total", p.total)?;
+            d.set_item("elapsed", p.elapsed.as_secs_f64())?;
+            d.set_item("value", p.value)?;
+            cb.bind(py).call1((d,)).map(drop)
+        })
+        .err();
+    }
+
+    fn cancelled(&mut self) -> bool {
+        self.failed.is_some()
+    }
 }
 
 /// A solved game: the robot's policy (or, for POMCP, its root search) and the values.
@@ -318,7 +333,7 @@ fn equilibrium(
     }
     let beta = beta.parse::<run::Beta>().or_raise(py)?;
     let model = run::human(run::ModelKind::Pedagogic, &beta, gamma_h).or_raise(py)?;
-    Ok(Some(py.detach(|| ExactSolver::new(model).solve(game)).or_raise(py)?))
+    Ok(Some(py.detach(|| ExactSolver::new(model).solve(game, Run::default())).or_raise(py)?))
 }
 
 /// The simulated human `kind` at `beta`, both as Python gave them.

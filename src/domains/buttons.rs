@@ -68,10 +68,10 @@ impl fmt::Display for ButtonAction {
 /// let game = CompiledGame::new(&Buttons::new(0.0)?)?;
 /// let beta = Boltzmann::new(5.0)?;
 /// // The literal start is uniform here (no press pays), and so is the fixed point.
-/// let babbling = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+/// let babbling = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
 /// assert!((babbling.expected_value() - 0.5).abs() < 1e-12);
 /// // The enumerated selection finds a separating convention.
-/// let sep = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(Selection::Enumerated)?.solve(&game)?;
+/// let sep = ExactSolver::new(HumanModel::pedagogic(beta)).with_selection(Selection::Enumerated)?.solve(&game, Run::default())?;
 /// assert!((sep.expected_value() - 1.0 / (1.0 + (-5.0f64).exp())).abs() < 1e-12);
 /// assert!(Buttons::new(f64::NAN).is_err());
 /// # Ok::<(), cirl::Error>(())

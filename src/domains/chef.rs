@@ -254,7 +254,7 @@ impl Recipe {
 /// ```
 /// use cirl::prelude::*;
 /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(3)?)?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// // Salad takes two turns, soup three: the rational team makes both.
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12);
 /// # Ok::<(), cirl::Error>(())

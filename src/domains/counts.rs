@@ -77,7 +77,7 @@ fn join(c: &[u8]) -> String {
 /// ```
 /// use cirl::prelude::*;
 /// let w = CountChefWorld::new(2, 1, vec![vec![1, 0], vec![0, 1]], 1)?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&CompiledGame::new(&w)?)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&CompiledGame::new(&w)?, Run::default())?;
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // the human adds her ingredient
 /// # Ok::<(), cirl::Error>(())
 /// ```

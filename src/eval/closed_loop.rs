@@ -29,8 +29,8 @@ use super::humans::SimulatedHuman;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let beta = Boltzmann::new(5.0)?;
 /// let lit = LiteralHuman::new(game.tables(), &beta)?;
-/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
-/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
+/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
 /// let mut rng = seeded(1);
 /// // The pragmatic robot with the pedagogic human it assumes …
 /// let mut human = humans::Equilibrium::new(&cirl, lit);

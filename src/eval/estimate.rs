@@ -45,7 +45,7 @@ pub struct Estimate {
 /// use cirl::eval::{estimate, evaluate, humans, seeded};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let beta = Boltzmann::new(5.0)?;
-/// let sol = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
 /// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &beta)?);
 /// let e = estimate(&game, &mut BeliefRobot::new(&sol), &mut human, 4000, None, &mut seeded(3))?;
 /// let exact = evaluate(&game, &sol)?.expected;
@@ -78,7 +78,7 @@ where
 /// use cirl::prelude::*;
 /// use cirl::eval::{estimate, estimate_observed, humans, seeded};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
 /// let mut returns = Vec::new();
 /// let e = estimate_observed(&game, &mut BeliefRobot::new(&sol), &mut human, 50, None, &mut seeded(1), &mut |_, ep| {

@@ -47,7 +47,7 @@ pub struct Evaluation {
 /// ```
 /// use cirl::prelude::*;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game, Run::default())?;
 /// let ev = evaluate(&game, &sol)?;
 /// assert!((ev.expected - sol.expected_value()).abs() < 1e-9);
 /// // A solution of another game is an error, not a number.
@@ -91,8 +91,8 @@ pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy:
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let beta = Boltzmann::new(5.0)?;
 /// let lit_table = LiteralHuman::new(game.tables(), &beta)?;
-/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
-/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
+/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
 /// let literal_human = humans::Literal::new(lit_table.clone());
 /// let pedagogic_human = humans::Equilibrium::new(&cirl, lit_table);
 /// // The assumed pairings are the solvers' own values.
@@ -140,7 +140,7 @@ where
 /// use cirl::prelude::*;
 /// use cirl::eval::{evaluate_against, evaluate_robot, humans};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default())?;
 /// let lit = humans::Literal::new(LiteralHuman::new(game.tables(), &Boltzmann::new(5.0)?)?);
 /// // A belief robot acting through a solution is that solution, deployed.
 /// let online = evaluate_robot(&game, &BeliefRobot::new(&sol), &lit)?;
@@ -402,7 +402,7 @@ fn forward<R: Deployed, A: Actor>(
 /// use cirl::eval::{evaluate_against, evaluate_best_response, humans};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let beta = Boltzmann::new(5.0)?;
-/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+/// let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
 /// // A rational best response to the literal robot does at least as well as the literal
 /// // human the robot assumes.
 /// let br = evaluate_best_response(&game, &irl, &Rational)?.expected;

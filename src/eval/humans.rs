@@ -30,7 +30,7 @@ use crate::solver::TreeSolution;
 /// }
 ///
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// let ep = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut Stubborn, &vec![0, 2, 1], None, &mut seeded(0))?;
 /// assert!(ep.steps.iter().all(|s| s.human_action == CountAction::Wait));
 /// # Ok::<(), cirl::Error>(())

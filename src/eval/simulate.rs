@@ -23,7 +23,7 @@ use crate::robot::{self, Policy};
 /// use cirl::prelude::*;
 /// use cirl::eval::{rollout, seeded};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// let a = rollout(&game, &sol, &vec![2, 1, 1], &mut seeded(7))?;
 /// let b = rollout(&game, &sol, &vec![2, 1, 1], &mut seeded(7))?;
 /// assert_eq!(a, b);
@@ -54,7 +54,7 @@ where
 /// use cirl::prelude::*;
 /// let world = ChefWorld::paper().with_prior(vec![0.2, 0.8])?;
 /// let game = CompiledGame::new(&world)?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default())?;
 /// let ep = most_likely_episode(&game, &sol, &Recipe::soup())?;
 /// assert_eq!(ep.steps.len(), 4);
 /// assert_eq!(ep.final_state, Recipe::soup().target()); // soup is served

@@ -97,6 +97,27 @@ pub struct CompiledGame<G: CirlGame> {
     labels: Arc<Labels<G>>,
 }
 
+/// A compiled game: what the offline solvers read, its dense [`Tables`]. A
+/// [`CompiledGame`] is one, and so are bare tables (for instance re-targeted with
+/// [`Tables::with_prior`]), so [`Solver::solve`](crate::solver::Solver::solve) takes
+/// either.
+pub trait Compiled {
+    /// The tables.
+    fn tables(&self) -> &Arc<Tables>;
+}
+
+impl<G: CirlGame> Compiled for CompiledGame<G> {
+    fn tables(&self) -> &Arc<Tables> {
+        &self.tables
+    }
+}
+
+impl Compiled for Arc<Tables> {
+    fn tables(&self) -> &Arc<Tables> {
+        self
+    }
+}
+
 impl<G: CirlGame> Clone for CompiledGame<G> {
     fn clone(&self) -> Self {
         Self { tables: Arc::clone(&self.tables), labels: Arc::clone(&self.labels) }

@@ -12,7 +12,7 @@ mod ids;
 mod tables;
 mod tabular;
 
-pub use compiled::{CompileOptions, CompiledGame};
+pub use compiled::{CompileOptions, Compiled, CompiledGame};
 pub use episode::{Episode, EpisodeStep, Step, Trajectory};
 pub use generative::GenerativeGame;
 pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, StateId};

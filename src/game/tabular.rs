@@ -216,7 +216,7 @@ impl TabularGame {
     /// assert_eq!(table.states()[0].name, "0,0,0");
     /// let again = CompiledGame::new(&table)?;
     /// let solve = |human: HumanModel| ExactSolver::new(human);
-    /// let v = solve(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&again)?.expected_value();
+    /// let v = solve(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&again, Run::default())?.expected_value();
     /// assert!((v - 0.9727).abs() < 5e-5);
     /// # Ok::<(), cirl::Error>(())
     /// ```

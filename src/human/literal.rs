@@ -5,7 +5,7 @@ use nalgebra::{DMatrixView, DVectorView};
 use super::rules::{self, ChoiceContext, ChoiceRule};
 use crate::error::{Error, Result};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
-use crate::limits::bytes;
+use crate::limits::{Limits, bytes};
 use crate::tol;
 
 /// Which Q table the literal human applies her choice rule to.
@@ -161,6 +161,11 @@ impl LiteralHuman {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn new(tables: &Tables, rule: &dyn ChoiceRule) -> Result<Self> {
+        Self::new_in(tables, rule, tables.limits())
+    }
+
+    /// [`new`](Self::new) within `limits` (a solve's).
+    pub(crate) fn new_in(tables: &Tables, rule: &dyn ChoiceRule, limits: &Limits) -> Result<Self> {
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let entries = tables.num_pairs() * nt;
@@ -169,7 +174,7 @@ impl LiteralHuman {
         // and Q layers (one of each for a stationary table).
         let layers = tables.horizon().map_or(1.0, |h| h as f64);
         let floats = (layers + 1.0) * (ns * nt) as f64 + 2.0 * layers * entries as f64;
-        tables.limits().check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0 * layers)?;
+        limits.check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0 * layers)?;
         match tables.horizon() {
             Some(horizon) => {
                 out.value = vec![vec![0.0; ns * nt]; horizon + 1];
@@ -182,9 +187,10 @@ impl LiteralHuman {
             }
             None => {
                 let (mut q, mut pi) = (vec![0.0; entries], vec![0.0; entries]);
-                let (v, sweeps) = iterate(tables, "the stationary literal human's value iteration", |v, next| {
-                    sweep(tables, rule, v, &mut q, &mut pi, next)
-                })?;
+                let (v, sweeps) =
+                    iterate(tables, limits, "the stationary literal human's value iteration", |v, next| {
+                        sweep(tables, rule, v, &mut q, &mut pi, next)
+                    })?;
                 out.sweeps = sweeps;
                 out.value = vec![v];
                 out.policy = vec![pi];
@@ -235,14 +241,24 @@ impl LiteralHuman {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn team_optimal(tables: &Tables, rule: &dyn ChoiceRule, discount: f64) -> Result<Self> {
+        Self::team_optimal_in(tables, rule, discount, tables.limits())
+    }
+
+    /// [`team_optimal`](Self::team_optimal) within `limits` (a solve's).
+    pub(crate) fn team_optimal_in(
+        tables: &Tables,
+        rule: &dyn ChoiceRule,
+        discount: f64,
+        limits: &Limits,
+    ) -> Result<Self> {
         let model = LiteralModel::team_optimal(discount)?;
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let entries = tables.num_pairs() * nt;
         let floats = 2.0 * (ns * nt) as f64 + 2.0 * entries as f64;
-        tables.limits().check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0)?;
+        limits.check_memory("bytes of the literal human's tables", bytes::<f64>(floats) + 72.0)?;
         let mut q = vec![0.0; entries];
-        let (v, sweeps) = iterate(tables, "the team-optimal literal human's value iteration", |v, next| {
+        let (v, sweeps) = iterate(tables, limits, "the team-optimal literal human's value iteration", |v, next| {
             optimal_sweep(tables, discount, v, &mut q, next)
         })?;
         // Q* from the converged V*, then the rule per (s, a_R, θ) column.
@@ -288,9 +304,19 @@ impl LiteralHuman {
     /// # Errors
     /// Those of the constructor called.
     pub fn with_model(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Result<Self> {
+        Self::with_model_in(tables, rule, model, tables.limits())
+    }
+
+    /// [`with_model`](Self::with_model) within `limits` (a solve's).
+    pub(crate) fn with_model_in(
+        tables: &Tables,
+        rule: &dyn ChoiceRule,
+        model: LiteralModel,
+        limits: &Limits,
+    ) -> Result<Self> {
         match model {
-            LiteralModel::TimeIndexed => Self::new(tables, rule),
-            LiteralModel::TeamOptimal { discount } => Self::team_optimal(tables, rule, discount),
+            LiteralModel::TimeIndexed => Self::new_in(tables, rule, limits),
+            LiteralModel::TeamOptimal { discount } => Self::team_optimal_in(tables, rule, discount, limits),
         }
     }
 
@@ -633,12 +659,13 @@ fn backup_state(
 /// [`Error::BudgetExceeded`] past the work budget; the sweep's errors.
 fn iterate(
     tables: &Tables,
+    limits: &Limits,
     what: &'static str,
     mut sweep: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
 ) -> Result<(Vec<f64>, usize)> {
     let n = tables.num_states() * tables.num_objectives();
     let (mut v, mut next) = (vec![0.0; n], vec![0.0; n]);
-    let mut work = tables.limits().work_meter("steps of a literal human's value iteration");
+    let mut work = limits.work_meter("steps of a literal human's value iteration");
     let per_sweep = (tables.num_pairs() * tables.num_objectives()).max(1) as u64;
     let (mut sweeps, mut residual) = (0, f64::INFINITY);
     while residual > tol::LITERAL_RESIDUAL {

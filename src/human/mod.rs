@@ -70,7 +70,7 @@ pub enum HumanKind {
 /// use cirl::prelude::*;
 /// let human = HumanModel::pedagogic(Boltzmann::new(2.5)?);
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(human).with_selection(Selection::LiteralStart)?.solve(&game)?;
+/// let sol = ExactSolver::new(human).with_selection(Selection::LiteralStart)?.solve(&game, Run::default())?;
 /// assert!((sol.expected_value() - 0.6954).abs() < 5e-5); // docs/semantics.md, Table 1
 /// assert!(ExactSolver::new(HumanModel::literal(Rational)).with_selection(Selection::UniformStart).is_err());
 /// # Ok::<(), cirl::Error>(())
@@ -110,7 +110,7 @@ impl HumanModel {
     /// ```
     /// use cirl::prelude::*;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let irl = ExactSolver::new(HumanModel::irl_baseline(Boltzmann::new(5.0)?, 0.95)?).solve(&game)?;
+    /// let irl = ExactSolver::new(HumanModel::irl_baseline(Boltzmann::new(5.0)?, 0.95)?).solve(&game, Run::default())?;
     /// assert!((irl.expected_value() - 0.4555).abs() < 5e-5);
     /// # Ok::<(), cirl::Error>(())
     /// ```
@@ -152,9 +152,14 @@ impl HumanModel {
         &self.rule
     }
 
-    /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model).
-    pub(crate) fn literal_table(&self, tables: &crate::game::Tables) -> Result<LiteralHuman> {
-        LiteralHuman::with_model(tables, self.rule.as_ref(), self.literal)
+    /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model),
+    /// within a solve's `limits`.
+    pub(crate) fn literal_table(
+        &self,
+        tables: &crate::game::Tables,
+        limits: &crate::limits::Limits,
+    ) -> Result<LiteralHuman> {
+        LiteralHuman::with_model_in(tables, self.rule.as_ref(), self.literal, limits)
     }
 }
 

@@ -189,7 +189,7 @@ impl Pomdp {
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let beta = Boltzmann::new(2.5)?;
     /// let p = Pomdp::literal(game.tables(), &beta)?;
-    /// let tree = ExactSolver::new(HumanModel::literal(beta)).solve(&game)?;
+    /// let tree = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
     /// assert!((p.value(2)? - tree.expected_value()).abs() < 1e-12);
     /// # Ok::<(), cirl::Error>(())
     /// ```

@@ -26,7 +26,7 @@
 //! let text = pomdp.to_cassandra()?;
 //! assert!(text.contains("discount: 1.0") && text.contains("# horizon: 2"));
 //! let back = Pomdp::parse(&text)?;
-//! let coord = CoordinatorSolver::new(HumanModel::pedagogic(Rational))?.solve(&game)?;
+//! let coord = CoordinatorSolver::new(HumanModel::pedagogic(Rational))?.solve(&game, Run::default())?;
 //! assert!((back.value(back.horizon().unwrap())? - coord.expected_value()).abs() < 1e-12);
 //! # Ok::<(), cirl::Error>(())
 //! ```

@@ -128,7 +128,7 @@ pub struct Decision {
 /// ```
 /// use cirl::prelude::*;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default())?;
 /// let t = game.tables();
 /// let d = sol.decide(0, t.initial_state(), t.prior())?;
 /// assert_eq!(game.robot_action(t.initial_state(), d.robot_action)?, &cirl::domains::CountAction::Add(2));

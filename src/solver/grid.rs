@@ -6,10 +6,10 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::{Concept, Observer, Point, Solution, Solver, SweepOptions, Termination};
+use super::{Concept, Point, Run, Solution, Solver, SweepOptions, Termination};
 use crate::belief::{Belief, SimplexGrid};
 use crate::error::{Error, Result};
-use crate::game::{RobotActionId, StateId, Tables};
+use crate::game::{Compiled, RobotActionId, StateId, Tables};
 use crate::human::{HumanModel, LiteralHuman};
 use crate::limits::{SharedMeter, bytes};
 use crate::pedagogic::{Backup, EquilibriumOptions};
@@ -52,8 +52,8 @@ use crate::robot::{Decision, Policy};
 /// use cirl::solver::GridSolver;
 /// let game = CompiledGame::new(&ChefWorld::paper())?; // soup and salad, horizon 4
 /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
-/// let exact = ExactSolver::new(human.clone()).solve(&game)?.expected_value();
-/// let grid = GridSolver::new(human).with_resolution(32)?.solve(&game)?;
+/// let exact = ExactSolver::new(human.clone()).solve(&game, Run::default())?.expected_value();
+/// let grid = GridSolver::new(human).with_resolution(32)?.solve(&game, Run::default())?;
 /// assert!((grid.expected_value() - exact).abs() < 1e-2);
 /// # Ok::<(), cirl::Error>(())
 /// ```
@@ -141,10 +141,12 @@ impl Solver for GridSolver {
     type Output = GridSolution;
 
     /// Without a horizon, the discounted infinite-horizon game.
-    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<GridSolution> {
+    fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<GridSolution> {
         let start = Instant::now();
+        let tables = game.tables();
         let nt = tables.num_objectives();
-        let limits = tables.limits();
+        let limits = &run.limits_for(tables);
+        let observer = run.observer();
         let grid = SimplexGrid::with_limits(nt, self.resolution, limits)?;
         let ns = tables.num_states();
         let states: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();
@@ -157,7 +159,7 @@ impl Solver for GridSolver {
         let sweeps = tables.horizon().map_or(1.0, |h| h as f64);
         limits.check_work("evaluations of Q(π) (grid solver)", per_sweep * sweeps)?;
         let work = SharedMeter::work(limits, "evaluations of Q(π) (grid solver)");
-        let literal = super::literal_for(tables, &self.human, &self.equilibrium)?;
+        let literal = super::literal_for(tables, &self.human, &self.equilibrium, limits)?;
         let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, tables.discount())?;
         let mut sol = GridSolution {
             tables: Arc::clone(tables),
@@ -182,7 +184,7 @@ impl Solver for GridSolver {
                     check_layer(&layer, || format!("turn {t}"))?;
                     sol.layers[t] = layer;
                     sol.count(counts);
-                    observer.progress(&super::progress("grid", "turns", (h - t) as u64, Some(h as u64), start));
+                    super::report(observer, &super::progress("grid", "turns", (h - t) as u64, Some(h as u64), start))?;
                 }
                 sol.stats.sweeps = h;
                 sol.stats.converged = true;
@@ -200,7 +202,7 @@ impl Solver for GridSolver {
                     v = next;
                     sol.stats.sweeps += 1;
                     let p = super::progress("grid", "sweeps", sol.stats.sweeps as u64, Some(max_sweeps as u64), start);
-                    observer.progress(&p);
+                    super::report(observer, &p)?;
                 }
                 self.sweeps.check("the belief-grid value iteration", sol.stats.sweeps, residual)?;
                 sol.layers = vec![v];
@@ -356,7 +358,7 @@ impl GridSolution {
     /// use cirl::prelude::*;
     /// use cirl::solver::GridSolver;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+    /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
     /// let s0 = game.tables().initial_state();
     /// let uniform = Belief::uniform(4)?;
     /// let v = sol.interpolated(0, s0, &uniform)?;
@@ -396,7 +398,7 @@ impl GridSolution {
     /// use cirl::prelude::*;
     /// use cirl::solver::GridSolver;
     /// let game = CompiledGame::new(&ChefWorld::paper())?;
-    /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).with_resolution(4)?.solve(&game)?;
+    /// let sol = GridSolver::new(HumanModel::pedagogic(Rational)).with_resolution(4)?.solve(&game, Run::default())?;
     /// assert_eq!(sol.grid().len(), 5);
     /// # Ok::<(), cirl::Error>(())
     /// ```
@@ -416,7 +418,7 @@ impl GridSolution {
     /// use cirl::prelude::*;
     /// use cirl::solver::GridSolver;
     /// let game = CompiledGame::new(&ChefWorld::paper())?;
-    /// let s = GridSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?.stats();
+    /// let s = GridSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default())?.stats();
     /// assert_eq!((s.sweeps, s.residual, s.converged), (4, None, true));
     /// assert!(s.fixed_point_iterations >= s.fixed_point_runs);
     /// # Ok::<(), cirl::Error>(())
@@ -505,7 +507,7 @@ impl TryFrom<GridData> for GridSolution {
                 found: d.horizon.unwrap_or(0),
             });
         }
-        let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium)?;
+        let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium, d.tables.limits())?;
         Ok(Self {
             tables: d.tables,
             human: d.human,

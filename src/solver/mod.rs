@@ -13,8 +13,8 @@
 //!
 //! Every solver takes one [`HumanModel`] and implements [`Solver`]; every solution
 //! implements [`Solution`] (values, termination status, concept) and
-//! [`Policy`] (the robot's decision anywhere). A long solve reports
-//! its progress to an [`Observer`].
+//! [`Policy`] (the robot's decision anywhere). A solve runs in a [`Run`]: the budgets it
+//! may spend and the [`Observer`] that watches it (progress, cancellation).
 
 pub mod exact;
 pub mod grid;
@@ -22,25 +22,25 @@ mod last;
 mod memo;
 pub mod plans;
 pub mod pomcp;
+mod run;
 
 pub use exact::{Child, ExactSolver, MemoBelief, Node, NodeStorage, Stats, TreeSolution};
 pub use grid::{GridSolution, GridSolver, GridStats};
 pub use plans::{CoordinatorSolver, Plan, PlanSolution, PlanSolver, PointBasedSolver, PointStats, Pruning, StepStats};
 pub use pomcp::{ActionValue, Budget, Pomcp, PomcpRobot, Rollout, RolloutFn, Search};
-
-use std::sync::Arc;
-use std::time::Duration;
+pub use run::{Observer, Progress, Run};
+pub(crate) use run::{progress, report};
 
 use nalgebra::DVector;
 
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, StateId, Tables};
+use crate::game::{Compiled, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::pedagogic::{Backup, EquilibriumOptions, FixedPoint, Mode, Pool, Stage, StageRun};
 use crate::robot::{self, Policy};
 
-/// A solver of finite CIRL games: a configured algorithm that turns tables into a
-/// solution.
+/// A solver of finite CIRL games: a configured algorithm that turns a compiled game into
+/// a solution, in a [`Run`] that holds the budgets and the observer.
 ///
 /// # Example
 /// Any solver, through the trait:
@@ -49,7 +49,7 @@ use crate::robot::{self, Policy};
 /// use cirl::solver::{GridSolver, PlanSolver};
 ///
 /// fn value<S: Solver>(solver: &S, game: &CompiledGame<CountChefWorld>) -> cirl::Result<f64> {
-///     Ok(solver.solve(game)?.expected_value())
+///     Ok(solver.solve(game, Run::default())?.expected_value())
 /// }
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
@@ -63,31 +63,14 @@ pub trait Solver {
     /// What the solver returns.
     type Output: Solution;
 
-    /// Solves the game with these tables, reporting progress to `observer`.
+    /// Solves `game` (a [`CompiledGame`](crate::game::CompiledGame), or its tables, for
+    /// instance re-targeted with [`Tables::with_prior`]) within `run`'s budgets, reporting
+    /// progress to its observer.
     ///
     /// # Errors
-    /// The solver's own; see each solver.
-    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<Self::Output>;
-
-    /// Solves a compiled game.
-    ///
-    /// # Errors
-    /// As [`solve_observed`](Self::solve_observed).
-    fn solve<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Self::Output>
-    where
-        Self: Sized,
-    {
-        self.solve_observed(game.tables(), &mut ())
-    }
-
-    /// Solves the game with these tables (for instance re-targeted with
-    /// [`Tables::with_prior`]).
-    ///
-    /// # Errors
-    /// As [`solve_observed`](Self::solve_observed).
-    fn solve_tables(&self, tables: &Arc<Tables>) -> Result<Self::Output> {
-        self.solve_observed(tables, &mut ())
-    }
+    /// The solver's own (see each solver); [`Error::BudgetExceeded`] past `run`'s limits;
+    /// [`Error::Cancelled`] when its observer asks the solve to stop.
+    fn solve<M: Compiled + ?Sized>(&self, game: &M, run: Run<'_>) -> Result<Self::Output>;
 }
 
 /// What every solution reports, beside its [`Policy`]: values, termination and concept.
@@ -116,8 +99,8 @@ pub trait Solution: Policy {
 /// use cirl::solver::{Concept, PlanSolver};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let human = HumanModel::pedagogic(Rational);
-/// assert_eq!(ExactSolver::new(human.clone()).solve(&game)?.concept(), Concept::Equilibrium);
-/// assert_eq!(PlanSolver::new(human).solve(&game)?.concept(), Concept::Commitment);
+/// assert_eq!(ExactSolver::new(human.clone()).solve(&game, Run::default())?.concept(), Concept::Equilibrium);
+/// assert_eq!(PlanSolver::new(human).solve(&game, Run::default())?.concept(), Concept::Commitment);
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -159,7 +142,7 @@ pub enum Status {
 /// use cirl::prelude::*;
 /// use cirl::solver::Status;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game, Run::default())?;
 /// let t = sol.termination();
 /// assert_eq!((t.status, t.nonconverged_runs), (Status::Converged, 0));
 /// assert!(t.fixed_point_runs > 0);
@@ -236,55 +219,6 @@ impl Termination {
             }),
             _ => Ok(()),
         }
-    }
-}
-
-/// What an [`Observer`] sees of a long solve.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub struct Progress {
-    /// The solver (`"exact"`, `"grid"`, `"plans"`, `"point-based"`, `"coordinator"`,
-    /// `"pomcp"`).
-    pub solver: &'static str,
-    /// What `done` counts (`"nodes"`, `"turns"`, `"sweeps"`, `"simulations"`).
-    pub unit: &'static str,
-    /// Units done so far.
-    pub done: u64,
-    /// Units in all, when known in advance.
-    pub total: Option<u64>,
-    /// Wall-clock time since the solve started.
-    pub elapsed: Duration,
-    /// The current estimate of the root value, when the solver has one (POMCP).
-    pub value: Option<f64>,
-}
-
-/// Watches a long solve: every solver reports its progress through this trait, so one
-/// observer (a progress bar, a log) serves them all. A closure `FnMut(&Progress)` is an
-/// observer, and `()` is the observer that ignores everything.
-///
-/// # Example
-/// ```
-/// use cirl::prelude::*;
-/// use cirl::solver::{GridSolver, Progress};
-/// let game = CompiledGame::new(&ChefWorld::paper())?;
-/// let solver = GridSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?));
-/// let mut seen = Vec::new();
-/// solver.solve_observed(game.tables(), &mut |p: &Progress| seen.push((p.unit, p.done, p.total)))?;
-/// assert_eq!(seen.last(), Some(&("turns", 4, Some(4))));
-/// # Ok::<(), cirl::Error>(())
-/// ```
-pub trait Observer {
-    /// Called as the solve goes on.
-    fn progress(&mut self, progress: &Progress);
-}
-
-impl Observer for () {
-    fn progress(&mut self, _: &Progress) {}
-}
-
-impl<F: FnMut(&Progress)> Observer for F {
-    fn progress(&mut self, progress: &Progress) {
-        self(progress)
     }
 }
 
@@ -494,8 +428,9 @@ pub(crate) fn literal_for(
     tables: &Tables,
     human: &HumanModel,
     equilibrium: &EquilibriumOptions,
+    limits: &crate::limits::Limits,
 ) -> Result<Option<LiteralHuman>> {
-    if equilibrium.needs_literal(human.kind()) { Ok(Some(human.literal_table(tables)?)) } else { Ok(None) }
+    if equilibrium.needs_literal(human.kind()) { Ok(Some(human.literal_table(tables, limits)?)) } else { Ok(None) }
 }
 
 /// The `with_selection`, `with_fixed_point` and `with_enumeration` builders of a solver
@@ -546,17 +481,6 @@ pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T
     {
         items.iter().map(|&s| f(s)).collect()
     }
-}
-
-/// A progress report.
-pub(crate) fn progress(
-    solver: &'static str,
-    unit: &'static str,
-    done: u64,
-    total: Option<u64>,
-    start: std::time::Instant,
-) -> Progress {
-    Progress { solver, unit, done, total, elapsed: start.elapsed(), value: None }
 }
 
 /// Settings of the sweeps of the infinite-horizon solvers (grid and point-based value

@@ -144,7 +144,7 @@ fn draft(ns: usize, nt: usize, cfg: RandomGameConfig, start: bool) -> impl Strat
 /// let games = random_game(&RandomGameConfig::default().with_horizon(2));
 /// runner.run(&games, |g| {
 ///     let game = CompiledGame::new(&g).unwrap();
-///     let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.0).unwrap())).solve(&game).unwrap();
+///     let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(2.0).unwrap())).solve(&game, Run::default()).unwrap();
 ///     let ev = evaluate(&game, &sol).unwrap();
 ///     prop_assert!((ev.expected - sol.expected_value()).abs() < 1e-9);
 ///     Ok(())

@@ -121,8 +121,8 @@ pub fn solve_both(
 ) -> cirl::Result<(cirl::solver::TreeSolution, cirl::solver::TreeSolution)> {
     let rule = Boltzmann::new(beta)?;
     Ok((
-        ExactSolver::new(HumanModel::pedagogic(rule)).solve(game)?,
-        ExactSolver::new(HumanModel::literal(rule)).solve(game)?,
+        ExactSolver::new(HumanModel::pedagogic(rule)).solve(game, Run::default())?,
+        ExactSolver::new(HumanModel::literal(rule)).solve(game, Run::default())?,
     ))
 }
 

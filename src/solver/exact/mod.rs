@@ -13,12 +13,12 @@ use nalgebra::DVector;
 
 use super::last::{Counts, LastTurn};
 use super::memo::{Key, Memo, ValueMemo};
-use super::{NodeBackup, NodeRun, Observer, Point, Solver, Termination};
+use super::{NodeBackup, NodeRun, Observer, Point, Run, Solver, Termination};
 use crate::belief::{self, Belief};
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
+use crate::game::{CirlGame, Compiled, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
-use crate::limits::{Meter, bytes};
+use crate::limits::{Limits, Meter, bytes};
 use crate::pedagogic::{Backup, Enumeration, Equilibria, EquilibriumOptions, Pool};
 
 /// Exact finite-horizon solver: backward induction over the beliefs reachable from
@@ -50,9 +50,9 @@ use crate::pedagogic::{Backup, Enumeration, Equilibria, EquilibriumOptions, Pool
 /// use cirl::prelude::*;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let beta = Boltzmann::new(5.0)?;
-/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game)?;
+/// let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default())?;
 /// assert!((cirl.expected_value() - 0.9727).abs() < 5e-5); // Table 1 of the paper
-/// let irl = ExactSolver::new(HumanModel::literal(Rational)).solve(&game)?;
+/// let irl = ExactSolver::new(HumanModel::literal(Rational)).solve(&game, Run::default())?;
 /// assert!((irl.expected_value() - 0.7083).abs() < 5e-5);
 /// # Ok::<(), cirl::Error>(())
 /// ```
@@ -100,8 +100,8 @@ const PROGRESS_NODES: usize = 4096;
 /// use cirl::solver::NodeStorage;
 /// let game = CompiledGame::new(&ChefWorld::paper())?;
 /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
-/// let lean = ExactSolver::new(human.clone()).solve(&game)?;
-/// let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game)?;
+/// let lean = ExactSolver::new(human.clone()).solve(&game, Run::default())?;
+/// let all = ExactSolver::new(human).with_storage(NodeStorage::All).solve(&game, Run::default())?;
 /// assert_eq!(lean.values(), all.values());
 /// assert_eq!(lean.nodes().len(), lean.reachable().len());
 /// assert!(all.nodes().len() > lean.nodes().len());
@@ -136,8 +136,8 @@ pub enum NodeStorage {
 /// use cirl::solver::MemoBelief;
 /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(6)?)?;
 /// let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
-/// let first = ExactSolver::new(human.clone()).solve(&game)?;
-/// let centre = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre).solve(&game)?;
+/// let first = ExactSolver::new(human.clone()).solve(&game, Run::default())?;
+/// let centre = ExactSolver::new(human).with_memo_belief(MemoBelief::Centre).solve(&game, Run::default())?;
 /// for (a, b) in first.values().iter().zip(centre.values().iter()) {
 ///     assert!((a - b).abs() < 1e-9);
 /// }
@@ -196,8 +196,9 @@ impl ExactSolver {
 impl Solver for ExactSolver {
     type Output = TreeSolution;
 
-    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<TreeSolution> {
-        self.with_ctx(tables, observer, |ctx| ctx.solve(tables, self.storage == NodeStorage::All))
+    fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<TreeSolution> {
+        let (tables, limits) = (game.tables(), run.limits_for(game.tables()));
+        self.with_ctx(tables, &limits, run.observer(), |ctx| ctx.solve(tables, self.storage == NodeStorage::All))
     }
 }
 
@@ -206,14 +207,15 @@ impl ExactSolver {
     fn with_ctx<R>(
         &self,
         tables: &Arc<Tables>,
+        limits: &Limits,
         observer: &mut dyn Observer,
         f: impl FnOnce(&mut Ctx<'_>) -> Result<R>,
     ) -> Result<R> {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
-        let literal = super::literal_for(tables, &self.human, &self.equilibrium)?;
+        let literal = super::literal_for(tables, &self.human, &self.equilibrium, limits)?;
         let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, tables.discount())?;
         let env = Env { tables, literal: literal.as_ref(), backup: &backup, kind: self.human.kind(), horizon };
-        let mut ctx = Ctx::new(env, self.storage == NodeStorage::All, observer);
+        let mut ctx = Ctx::new(env, limits, self.storage == NodeStorage::All, observer);
         ctx.centre = self.memo_belief == MemoBelief::Centre;
         f(&mut ctx)
     }
@@ -265,7 +267,10 @@ impl ExactSolver {
         }
         let tables = game.tables();
         tables.check_point("equilibria node", turn, state, belief.as_slice(), tables.horizon())?;
-        self.with_ctx(tables, &mut (), |ctx| ctx.equilibria(turn, state.index(), belief.as_slice(), enumeration))
+        let limits = *tables.limits();
+        self.with_ctx(tables, &limits, &mut (), |ctx| {
+            ctx.equilibria(turn, state.index(), belief.as_slice(), enumeration)
+        })
     }
 
     /// [`equilibria_at`](Self::equilibria_at) the root: turn 0, the initial state, the
@@ -314,7 +319,7 @@ impl Ctx<'_> {
         }
         stats.memo_nodes_by_turn = by_turn;
         let done = nodes.len() as u64;
-        ctx.observer.progress(&super::progress("exact", "nodes", done, Some(done), ctx.start));
+        super::report(ctx.observer, &super::progress("exact", "nodes", done, Some(done), ctx.start))?;
         let stats = std::mem::take(&mut ctx.stats);
         let termination = Termination::backward(horizon, stats.fixed_point_runs, stats.nonconverged_runs);
         Ok(TreeSolution { tables: Arc::clone(shared), nodes, memo, root, values, horizon, stats, termination })
@@ -370,10 +375,9 @@ impl<'a> Env<'a> {
 
 impl<'a> Ctx<'a> {
     /// A fresh context: an empty memo, no last-turn stage run yet.
-    fn new(env: Env<'a>, keep_all: bool, observer: &'a mut dyn Observer) -> Self {
+    fn new(env: Env<'a>, limits: &Limits, keep_all: bool, observer: &'a mut dyn Observer) -> Self {
         let tables = env.tables;
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
-        let limits = tables.limits();
         Ctx {
             env,
             values: ValueMemo::new(nt),
@@ -550,7 +554,7 @@ impl Ctx<'_> {
         self.values.insert(t, s, b, value)?;
         if self.values.len().is_multiple_of(PROGRESS_NODES) {
             let p = super::progress("exact", "nodes", self.values.len() as u64, None, self.start);
-            self.observer.progress(&p);
+            super::report(self.observer, &p)?;
         }
         Ok(())
     }
@@ -796,7 +800,7 @@ mod tests {
     }
 
     fn solve(prior: Vec<f64>, human: HumanModel) -> TreeSolution {
-        ExactSolver::new(human).solve(&CompiledGame::new(&Signal { prior }).unwrap()).unwrap()
+        ExactSolver::new(human).solve(&CompiledGame::new(&Signal { prior }).unwrap(), Run::default()).unwrap()
     }
 
     #[test]
@@ -920,10 +924,11 @@ mod tests {
         let alone = Arc::new(alone);
         for storage in [NodeStorage::Reachable, NodeStorage::All] {
             let solver = solver.clone().with_storage(storage);
-            let with = solver.solve_observed(tables, &mut ()).unwrap();
+            let with = solver.solve(tables, Run::default()).unwrap();
             let keep = storage == NodeStorage::All;
-            let (without, reads) =
-                solver.with_ctx(&alone, &mut (), |ctx| Ok((ctx.solve(&alone, keep)?, ctx.last.reads))).unwrap();
+            let (without, reads) = solver
+                .with_ctx(&alone, alone.limits(), &mut (), |ctx| Ok((ctx.solve(&alone, keep)?, ctx.last.reads)))
+                .unwrap();
             assert!(bits(&with) == bits(&without), "sharing changed a number ({storage:?})");
             // Without sharing every closed-form value counted was read.
             assert_eq!(without.stats().closed_form_evaluations, reads);
@@ -1015,7 +1020,9 @@ mod tests {
                 Some(3)
             }
         }
-        let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&CompiledGame::new(&Done).unwrap()).unwrap();
+        let sol = ExactSolver::new(HumanModel::pedagogic(Rational))
+            .solve(&CompiledGame::new(&Done).unwrap(), Run::default())
+            .unwrap();
         assert_eq!(sol.root(), None);
         assert_eq!(sol.expected_value(), 0.0);
         assert!(sol.reachable().is_empty());

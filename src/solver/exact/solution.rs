@@ -125,7 +125,7 @@ impl Stats {
 /// ```
 /// use cirl::prelude::*;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // Table 1, CIRL, rational
 /// let root = sol.node(sol.root().unwrap())?;
 /// assert_eq!((root.turn, sol.horizon()), (0, Some(2)));

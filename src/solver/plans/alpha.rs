@@ -220,6 +220,7 @@ pub(crate) fn reachable_by_turn(tables: &Tables, horizon: usize) -> Vec<Vec<usiz
 /// (`None` at the last turn). Reports each turn to `observer` as `solver`.
 pub(crate) fn backward(
     tables: &Tables,
+    limits: &Limits,
     horizon: usize,
     solver: &'static str,
     observer: &mut dyn Observer,
@@ -227,9 +228,9 @@ pub(crate) fn backward(
 ) -> Result<(Vec<Layer>, Vec<StepStats>)> {
     let start = Instant::now();
     let ns = tables.num_states();
-    check_layers(tables, horizon as f64)?;
-    let mut memory = tables.limits().memory_meter("bytes of the conditional plans");
-    let mut work = tables.limits().work_meter(PLAN_WORK);
+    check_layers(tables, limits, horizon as f64)?;
+    let mut memory = limits.memory_meter("bytes of the conditional plans");
+    let mut work = limits.work_meter(PLAN_WORK);
     let reach = reachable_by_turn(tables, horizon);
     let mut layers: Vec<Vec<Vec<Plan>>> = vec![Vec::new(); horizon];
     let mut steps = Vec::with_capacity(horizon);
@@ -248,18 +249,19 @@ pub(crate) fn backward(
         }
         layers[t] = layer;
         steps.push(step);
-        observer.progress(&crate::solver::progress(solver, "turns", (horizon - t) as u64, Some(horizon as u64), start));
+        let p = crate::solver::progress(solver, "turns", (horizon - t) as u64, Some(horizon as u64), start);
+        crate::solver::report(observer, &p)?;
     }
     Ok((layers, steps))
 }
 
 /// [`Error::BudgetExceeded`] unless `layers` layers of per-state plan lists and reachable
 /// sets fit in the memory budget (checked before they are allocated).
-pub(crate) fn check_layers(tables: &Tables, layers: f64) -> Result<()> {
+pub(crate) fn check_layers(tables: &Tables, limits: &Limits, layers: f64) -> Result<()> {
     let per_layer = crate::limits::bytes::<Vec<Plan>>(tables.num_states() as f64)
         + crate::limits::bytes::<usize>(tables.num_states() as f64)
         + 64.0;
-    tables.limits().check_memory("bytes of the plan solver's turn layers", layers * per_layer)
+    limits.check_memory("bytes of the plan solver's turn layers", layers * per_layer)
 }
 
 /// [`Error::NonFinite`] if a plan's α has a NaN or an infinity (sums that overflow).

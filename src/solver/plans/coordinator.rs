@@ -1,13 +1,11 @@
 //! The coordinator-POMDP baseline (Hadfield-Menell et al. 2016) for the rational human.
 
-use std::sync::Arc;
-
 use super::alpha::{self, Kept, backward, check_budget, combinations};
 use super::{PlanSolution, Pruning};
 use crate::error::{Error, Result};
-use crate::game::{StateId, Tables};
+use crate::game::{Compiled, StateId, Tables};
 use crate::human::{HumanKind, HumanModel};
-use crate::solver::{Observer, Solver, Termination};
+use crate::solver::{Run, Solver, Termination};
 
 /// The coordinator POMDP of Hadfield-Menell et al. (2016), solved by the same exact value
 /// iteration as [`super::PlanSolver`]; its solution concept is a commitment
@@ -40,8 +38,8 @@ use crate::solver::{Observer, Solver, Termination};
 /// use cirl::solver::{CoordinatorSolver, PlanSolver};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let human = HumanModel::pedagogic(Rational);
-/// let coord = CoordinatorSolver::new(human.clone())?.solve(&game)?;
-/// let plans = PlanSolver::new(human).solve(&game)?;
+/// let coord = CoordinatorSolver::new(human.clone())?.solve(&game, Run::default())?;
+/// let plans = PlanSolver::new(human).solve(&game, Run::default())?;
 /// assert_eq!(coord.expected_value(), plans.expected_value());
 /// assert!(CoordinatorSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).is_err());
 /// # Ok::<(), cirl::Error>(())
@@ -112,12 +110,14 @@ impl CoordinatorSolver {
 impl Solver for CoordinatorSolver {
     type Output = PlanSolution;
 
-    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
+    fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<PlanSolution> {
+        let tables = game.tables();
+        let limits = &run.limits_for(tables);
         let horizon = alpha::finite_horizon(tables)?;
         let nt = tables.num_objectives();
         let gamma = tables.discount();
-        let (layers, steps) = backward(tables, horizon, "coordinator", observer, |_, s, next| {
-            let mut kept = Kept::new(self.pruning, tables.limits());
+        let (layers, steps) = backward(tables, limits, horizon, "coordinator", run.observer(), |_, s, next| {
+            let mut kept = Kept::new(self.pruning, limits);
             let (nr, nh) = (tables.nr(s), tables.nh(s));
             let all: Vec<Vec<alpha::Slot<'_>>> = (0..nr).map(|r| alpha::slots(tables, s, r, next)).collect();
             let rules = (nh as f64).powf(nt as f64);

@@ -1,13 +1,11 @@
 //! Exact finite-horizon value iteration over conditional plans (the generalized update).
 
-use std::sync::Arc;
-
 use super::alpha::{self, Answer, Kept, answer, backward, check_budget, combinations};
 use super::{PlanSolution, Pruning};
 use crate::error::Result;
-use crate::game::Tables;
+use crate::game::{Compiled, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
-use crate::solver::{Observer, Solver, Termination};
+use crate::solver::{Run, Solver, Termination};
 
 /// Exact finite-horizon value iteration with the generalized Bellman update (see
 /// [`crate::solver::plans`]): every plan `(a_R, σ)` at `(t, s)` is generated from the
@@ -35,12 +33,12 @@ use crate::solver::{Observer, Solver, Termination};
 /// use cirl::prelude::*;
 /// use cirl::solver::PlanSolver;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = PlanSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game)?;
+/// let sol = PlanSolver::new(HumanModel::pedagogic(Boltzmann::new(2.5)?)).solve(&game, Run::default())?;
 /// assert!((sol.expected_value() - 0.7026).abs() < 5e-5); // Table 1, CIRL, β = 2.5
 /// for step in sol.steps() {
 ///     println!("turn {}: {} plans generated, {} kept", step.turn, step.generated, step.kept);
 /// }
-/// let lit = PlanSolver::new(HumanModel::literal(Rational)).solve(&game)?;
+/// let lit = PlanSolver::new(HumanModel::literal(Rational)).solve(&game, Run::default())?;
 /// assert!((lit.expected_value() - 17.0 / 24.0).abs() < 1e-12); // Table 1, IRL, rational
 /// # Ok::<(), cirl::Error>(())
 /// ```
@@ -73,7 +71,7 @@ impl PlanSolver {
     /// use cirl::prelude::*;
     /// use cirl::solver::PlanSolver;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let err = PlanSolver::new(HumanModel::pedagogic(Rational)).with_budget(10).solve(&game);
+    /// let err = PlanSolver::new(HumanModel::pedagogic(Rational)).with_budget(10).solve(&game, Run::default());
     /// assert!(matches!(err, Err(Error::BudgetExceeded { limit: 10, .. })));
     /// # Ok::<(), cirl::Error>(())
     /// ```
@@ -91,15 +89,18 @@ impl PlanSolver {
 impl Solver for PlanSolver {
     type Output = PlanSolution;
 
-    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
+    fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<PlanSolution> {
+        let tables = game.tables();
+        let limits = &run.limits_for(tables);
         let horizon = alpha::finite_horizon(tables)?;
         let literal = match self.human.kind() {
-            HumanKind::Literal => Some(self.human.literal_table(tables)?),
+            HumanKind::Literal => Some(self.human.literal_table(tables, limits)?),
             _ => None,
         };
         let rule = self.human.rule().as_ref();
-        let (layers, steps) = backward(tables, horizon, "plans", observer, |t, s, next| {
-            backup(tables, self.pruning, self.budget, literal.as_ref(), rule, t, s, next)
+        let (layers, steps) = backward(tables, limits, horizon, "plans", run.observer(), |t, s, next| {
+            let kept = Kept::new(self.pruning, limits);
+            backup(tables, kept, self.budget, literal.as_ref(), rule, t, s, next)
         })?;
         Ok(alpha::solution(tables, layers, Some(horizon), steps, None, Termination::backward(horizon, 0, 0)))
     }
@@ -109,7 +110,7 @@ impl Solver for PlanSolver {
 #[allow(clippy::too_many_arguments)]
 fn backup(
     tables: &Tables,
-    pruning: Pruning,
+    mut kept: Kept,
     budget: u64,
     literal: Option<&LiteralHuman>,
     rule: &dyn crate::human::ChoiceRule,
@@ -117,7 +118,6 @@ fn backup(
     s: usize,
     next: Option<&[Vec<super::Plan>]>,
 ) -> Result<Kept> {
-    let mut kept = Kept::new(pruning, tables.limits());
     let nt = tables.num_objectives();
     let nh = tables.nh(s);
     let all: Vec<Vec<alpha::Slot<'_>>> = (0..tables.nr(s)).map(|r| alpha::slots(tables, s, r, next)).collect();

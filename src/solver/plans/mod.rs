@@ -65,7 +65,7 @@ use crate::robot::{self, Decision, Policy};
 /// use cirl::prelude::*;
 /// use cirl::solver::PlanSolver;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// let plan = sol.root_plan().unwrap();
 /// assert_eq!(plan.alpha.len(), 4);
 /// assert_eq!(plan.policy.shape(), (4, 4)); // |A_H| × |Θ|
@@ -105,7 +105,7 @@ impl Plan {
     /// use cirl::solver::PlanSolver;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let t = game.tables();
-    /// let sol = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+    /// let sol = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
     /// let (s0, plan) = (t.initial_state(), sol.root_plan().unwrap());
     /// let h = HumanActionId::new(0);
     /// let s1 = t.transition(s0, ActionPair::new(plan.robot_action, h))?.0[0];
@@ -170,7 +170,7 @@ pub enum Pruning {
 /// use cirl::prelude::*;
 /// use cirl::solver::PlanSolver;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+/// let sol = PlanSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// let last = &sol.steps()[0]; // steps run backwards: the last turn first
 /// assert_eq!(last.turn, 1);
 /// assert!(last.kept <= last.generated);
@@ -201,7 +201,7 @@ pub struct StepStats {
 /// use cirl::prelude::*;
 /// use cirl::solver::PlanSolver;
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let sol = PlanSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game)?;
+/// let sol = PlanSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default())?;
 /// assert!((sol.expected_value() - 0.9727).abs() < 5e-5); // Table 1, CIRL, β = 5
 /// let s0 = game.tables().initial_state();
 /// assert_eq!(sol.value(0, s0, &Belief::uniform(4)?)?, sol.expected_value());
@@ -251,7 +251,7 @@ impl PlanSolution {
     /// use cirl::prelude::*;
     /// use cirl::solver::PlanSolver;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let sol = PlanSolver::new(HumanModel::literal(Rational)).solve(&game)?;
+    /// let sol = PlanSolver::new(HumanModel::literal(Rational)).solve(&game, Run::default())?;
     /// let s0 = game.tables().initial_state();
     /// assert!(sol.best(0, s0, &Belief::new(vec![1.0, 0.0, 0.0, 0.0])?)?.is_some());
     /// assert!(sol.best(2, s0, &Belief::uniform(4)?)?.is_none()); // the horizon

@@ -1,7 +1,6 @@
 //! Point-based value iteration over conditional plans (finite and discounted infinite
 //! horizons).
 
-use std::sync::Arc;
 use std::time::Instant;
 
 use super::alpha::{
@@ -11,10 +10,10 @@ use super::alpha::{
 use super::{Plan, PlanSolution, Pruning, StepStats};
 use crate::belief::SimplexGrid;
 use crate::error::{Error, Result};
-use crate::game::Tables;
+use crate::game::{Compiled, Tables};
 use crate::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman};
-use crate::limits::SharedMeter;
-use crate::solver::{Observer, Solver, SweepOptions, Termination};
+use crate::limits::{Limits, SharedMeter};
+use crate::solver::{Observer, Run, Solver, SweepOptions, Termination};
 use crate::tol;
 
 /// What the point-based solver did.
@@ -78,8 +77,8 @@ pub struct PointStats {
 /// use cirl::solver::{PlanSolver, PointBasedSolver};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let human = HumanModel::pedagogic(Rational);
-/// let pb = PointBasedSolver::new(human.clone()).with_points(16)?.solve(&game)?;
-/// let exact = PlanSolver::new(human).solve(&game)?;
+/// let pb = PointBasedSolver::new(human.clone()).with_points(16)?.solve(&game, Run::default())?;
+/// let exact = PlanSolver::new(human).solve(&game, Run::default())?;
 /// assert!(pb.expected_value() <= exact.expected_value() + 1e-12);
 /// let stats = pb.point_stats().unwrap();
 /// assert!(stats.points <= 16 && stats.converged);
@@ -163,22 +162,25 @@ impl Solver for PointBasedSolver {
     /// use cirl::solver::PointBasedSolver;
     /// let w = CountChefWorld::table1().with_discount(0.9, None)?;
     /// let game = CompiledGame::new(&w)?;
-    /// let sol = PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&game)?;
+    /// let sol = PointBasedSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
     /// let stats = sol.point_stats().unwrap();
     /// assert_eq!(sol.horizon(), None);
     /// assert!(stats.converged && stats.residual.unwrap() < 1e-9);
     /// assert!((sol.expected_value() - 0.9).abs() < 1e-9); // every recipe in two turns: γ·1
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    fn solve_observed(&self, tables: &Arc<Tables>, observer: &mut dyn Observer) -> Result<PlanSolution> {
+    fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<PlanSolution> {
+        let tables = game.tables();
+        let limits = &run.limits_for(tables);
+        let observer = run.observer();
         let literal = match self.human.kind() {
-            HumanKind::Literal => Some(self.human.literal_table(tables)?),
+            HumanKind::Literal => Some(self.human.literal_table(tables, limits)?),
             _ => None,
         };
-        let limits = tables.limits();
         let ctx = Ctx {
             solver: self,
             tables,
+            limits,
             literal: literal.as_ref(),
             rule: self.human.rule().as_ref(),
             work: SharedMeter::work(limits, "plan evaluations and belief distances (point-based solver)"),
@@ -190,7 +192,7 @@ impl Solver for PointBasedSolver {
         let nt = tables.num_objectives() as f64;
         limits.check_memory("bytes of the point-based solver's beliefs", target as f64 * (nt * 8.0 + 24.0))?;
         let horizon = tables.horizon();
-        alpha::check_layers(tables, horizon.map_or(2.0, |h| h as f64))?;
+        alpha::check_layers(tables, limits, horizon.map_or(2.0, |h| h as f64))?;
         let reach = match horizon {
             Some(h) => reachable_by_turn(tables, h),
             None => vec![(0..tables.num_states()).filter(|&s| !tables.terminal_at(s)).collect()],
@@ -209,7 +211,7 @@ impl Solver for PointBasedSolver {
         for round in 0..=self.rounds {
             match horizon {
                 Some(h) => {
-                    let (l, s) = backward(tables, h, "point-based", observer, |t, s, next| {
+                    let (l, s) = backward(tables, limits, h, "point-based", observer, |t, s, next| {
                         ctx.backup_all(&beliefs, t, s, next)
                     })?;
                     layers = l;
@@ -250,6 +252,7 @@ impl Solver for PointBasedSolver {
 struct Ctx<'a> {
     solver: &'a PointBasedSolver,
     tables: &'a Tables,
+    limits: &'a Limits,
     literal: Option<&'a LiteralHuman>,
     rule: &'a dyn ChoiceRule,
     /// Candidate plans evaluated by the point backups, and the belief expansion's
@@ -268,7 +271,7 @@ struct Scratch {
 impl Ctx<'_> {
     /// The best plan found at every belief of `B`, pruned pointwise.
     fn backup_all(&self, beliefs: &[Vec<f64>], t: usize, s: usize, next: Option<&[Vec<Plan>]>) -> Result<Kept> {
-        let mut kept = Kept::new(Pruning::Pointwise, self.tables.limits());
+        let mut kept = Kept::new(Pruning::Pointwise, self.limits);
         let all: Vec<Vec<Slot<'_>>> = (0..self.tables.nr(s)).map(|r| slots(self.tables, s, r, next)).collect();
         for b in beliefs {
             let plan = self.backup(t, s, b, &all)?;
@@ -350,11 +353,11 @@ impl Ctx<'_> {
             steps.push(step);
             // This sweep's plans and the previous sweep's are held together.
             let held: u64 = next.iter().chain(prev.into_iter().flatten()).map(|p| alpha::plans_bytes(p)).sum();
-            self.tables.limits().check_memory("bytes of the conditional plans", held as f64)?;
+            self.limits.check_memory("bytes of the conditional plans", held as f64)?;
             layer = Some(next);
             sweeps += 1;
             let p = crate::solver::progress("point-based", "sweeps", sweeps as u64, Some(max_sweeps as u64), start);
-            observer.progress(&p);
+            crate::solver::report(observer, &p)?;
             if residual < tolerance {
                 break;
             }
@@ -382,8 +385,7 @@ impl Ctx<'_> {
             .map(|(_, states)| states.iter().map(|&s| tables.nh(s) as f64).sum::<f64>())
             .sum::<f64>()
             * beliefs.len() as f64;
-        tables
-            .limits()
+        self.limits
             .check_memory("bytes of the point-based solver's candidate beliefs", count * (nt as f64 * 8.0 + 32.0))?;
         let mut candidates: Vec<Vec<f64>> = Vec::new();
         let mut post = vec![0.0; nt];

@@ -430,10 +430,10 @@ impl<'a, M: Model> Run<'a, M> {
             self.simulate(theta)?;
             sims += 1;
             if sims.is_multiple_of(interval) {
-                observer.progress(&self.progress(sims, total, start));
+                crate::solver::report(observer, &self.progress(sims, total, start))?;
             }
         }
-        observer.progress(&self.progress(sims, total, start));
+        crate::solver::report(observer, &self.progress(sims, total, start))?;
         let root = &self.beliefs[0];
         let actions: Vec<ActionValue> = (0..root.n.len()).map(|a| action_value(root, a)).collect();
         crate::error::check_finite(
@@ -737,7 +737,7 @@ mod tests {
         let edge = (LN_CHUNK as u64, LN_TABLE_MAX as u64);
         for n0 in [0.0, 1.0, 3.0, 0.5, 2.25] {
             let cfg = Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(n0).unwrap();
-            let run = Run::new(&cfg, &**tables, None, 4, &b);
+            let run = super::Run::new(&cfg, &**tables, None, 4, &b);
             for (count, arms) in [
                 (0u64, 0usize),
                 (0, 4),
