@@ -19,7 +19,6 @@
 pub mod exact;
 pub mod grid;
 mod last;
-mod memo;
 pub mod plans;
 pub mod pomcp;
 mod run;

@@ -4,8 +4,8 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::super::memo::{Key, Memo};
 use super::super::{Concept, Solution, Termination};
+use super::memo::{Key, Memo};
 use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, NodeId, RobotActionId, StateId, Tables};
