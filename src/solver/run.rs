@@ -67,13 +67,46 @@ impl<'a> Run<'a> {
         self.limits.as_ref()
     }
 
-    /// The limits of a solve of `tables` in this run: this run's, or the tables'.
-    pub(crate) fn limits_for(&self, tables: &Tables) -> Limits {
+    /// The limits of a solve of `tables` in this run: this run's, or the tables'. A
+    /// solver counts its memory and work on them before it allocates or iterates.
+    pub fn limits_for(&self, tables: &Tables) -> Limits {
         self.limits.unwrap_or(*tables.limits())
     }
 
+    /// Hands `progress` to the observer, then stops the solve if the observer asks to:
+    /// what a solver calls as it goes on.
+    ///
+    /// # Errors
+    /// [`Error::Cancelled`] when [`Observer::cancelled`] says so.
+    ///
+    /// # Example
+    /// A solver of your own reports like the crate's, and is stopped like them:
+    /// ```
+    /// use std::time::Duration;
+    /// use cirl::prelude::*;
+    /// use cirl::solver::{Observer, Progress};
+    /// fn count_to(n: u64, mut run: Run<'_>) -> cirl::Result<u64> {
+    ///     for i in 1..=n {
+    ///         run.report(&Progress::new("mine", "steps", i, Some(n), Duration::ZERO))?;
+    ///     }
+    ///     Ok(n)
+    /// }
+    /// struct StopAt3(u64);
+    /// impl Observer for StopAt3 {
+    ///     fn progress(&mut self, p: &Progress) { self.0 = p.done; }
+    ///     fn cancelled(&mut self) -> bool { self.0 >= 3 }
+    /// }
+    /// assert_eq!(count_to(10, Run::default())?, 10);
+    /// let e = count_to(10, Run::default().with_observer(&mut StopAt3(0))).unwrap_err();
+    /// assert!(matches!(e, Error::Cancelled { solver: "mine", done: 3, .. }));
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn report(&mut self, progress: &Progress) -> Result<()> {
+        report(self.observer(), progress)
+    }
+
     /// The observer: the run's, or one that ignores everything.
-    pub(crate) fn observer(&mut self) -> &mut dyn Observer {
+    pub fn observer(&mut self) -> &mut dyn Observer {
         match &mut self.observer {
             Some(o) => &mut **o,
             None => &mut self.ignore,
@@ -104,6 +137,20 @@ pub struct Progress {
     pub elapsed: Duration,
     /// The current estimate of the root value, when the solver has one (POMCP).
     pub value: Option<f64>,
+}
+
+impl Progress {
+    /// A report of `solver`'s progress: `done` of `total` (if known) `unit`s, `elapsed`
+    /// since it started, with no value estimate.
+    pub fn new(solver: &'static str, unit: &'static str, done: u64, total: Option<u64>, elapsed: Duration) -> Self {
+        Self { solver, unit, done, total, elapsed, value: None }
+    }
+
+    /// The same report with an estimate of the root value.
+    pub fn with_value(mut self, value: f64) -> Self {
+        self.value = Some(value);
+        self
+    }
 }
 
 /// Watches a long solve: every solver reports its progress through this trait, so one
@@ -152,7 +199,7 @@ pub(crate) fn progress(
     total: Option<u64>,
     start: Instant,
 ) -> Progress {
-    Progress { solver, unit, done, total, elapsed: start.elapsed(), value: None }
+    Progress::new(solver, unit, done, total, start.elapsed())
 }
 
 /// Hands `p` to `observer`, then stops the solve if the observer asks to.
