@@ -100,6 +100,27 @@ fn a_prepared_literal_table_belongs_to_its_game_and_its_rule() {
     let other_rule = cirl::solver::Pomcp::new(pedagogic(2.0)).prepare(t).unwrap();
     let e = planner.search_prepared(t, other_rule.as_ref(), 0, s0, b0, &mut ()).unwrap_err();
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    // A user's rule is one rule per instance: a table of one instance is refused for a
+    // planner with another (even of the same type and parameters), and accepted for its own.
+    #[derive(Debug)]
+    struct Soft;
+    impl cirl::human::ChoiceRule for Soft {
+        fn policy(&self, _: &cirl::human::ChoiceContext, q: &[f64], out: &mut [f64]) {
+            cirl::human::softmax(5.0, q, out);
+        }
+    }
+    let (mine, theirs): (std::sync::Arc<dyn cirl::human::ChoiceRule>, std::sync::Arc<dyn cirl::human::ChoiceRule>) =
+        (std::sync::Arc::new(Soft), std::sync::Arc::new(Soft));
+    let pedagogic_with = |r: &std::sync::Arc<dyn cirl::human::ChoiceRule>| {
+        cirl::solver::Pomcp::new(cirl::human::HumanModel::new(cirl::human::HumanKind::Pedagogic, r.clone()))
+            .with_budget(cirl::solver::Budget::Simulations(200))
+            .unwrap()
+    };
+    let own_table = pedagogic_with(&mine).prepare(t).unwrap();
+    let e = pedagogic_with(&theirs).search_prepared(t, own_table.as_ref(), 0, s0, b0, &mut ()).unwrap_err();
+    assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    assert!(e.to_string().contains("a user's rule"), "{e}");
+    assert!(pedagogic_with(&mine).search_prepared(t, own_table.as_ref(), 0, s0, b0, &mut ()).is_ok());
     // No table where the planner needs one.
     assert!(planner.needs_literal());
     assert!(matches!(planner.search_prepared(t, None, 0, s0, b0, &mut ()), Err(Error::EmptySet { .. })));

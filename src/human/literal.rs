@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrixView, DVectorView};
 
-use super::rules::{self, ChoiceContext, ChoiceRule};
+use super::rules::{self, ChoiceContext, ChoiceRule, RuleId};
 use crate::error::{Error, Result};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::limits::{Limits, bytes};
@@ -109,7 +109,7 @@ impl LiteralModel {
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LiteralHuman {
-    rule: String,
+    rule: RuleId,
     horizon: Option<usize>,
     num_objectives: usize,
     n_human: Vec<usize>,
@@ -284,7 +284,7 @@ impl LiteralHuman {
     /// A table of `tables`' shape with no layers yet.
     fn empty(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Self {
         Self {
-            rule: format!("{rule:?}"),
+            rule: RuleId::of(rule),
             horizon: tables.horizon(),
             num_objectives: tables.num_objectives(),
             n_human: tables.n_human.clone(),
@@ -414,9 +414,9 @@ impl LiteralHuman {
         &self.q[self.layer_of(t)][self.block(s, r)]
     }
 
-    /// The choice rule's `Debug` form.
-    pub fn rule(&self) -> &str {
-        &self.rule
+    /// The identity of the choice rule the table was computed with.
+    pub fn rule(&self) -> RuleId {
+        self.rule
     }
 
     /// The horizon this table covers, `None` for a stationary table.

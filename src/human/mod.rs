@@ -23,7 +23,7 @@ pub mod literal;
 pub mod rules;
 
 pub use literal::{LiteralHuman, LiteralModel};
-pub use rules::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, Rational, RuleSpec, softmax};
+pub use rules::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, Rational, RuleId, RuleSpec, softmax};
 
 use std::fmt;
 use std::sync::Arc;
@@ -188,11 +188,9 @@ impl PartialEq for HumanModel {
     /// Equal kinds and literal models, and the same rule: equal specs for built-in rules,
     /// the same shared instance for a user's rule.
     fn eq(&self, other: &Self) -> bool {
-        let same_rule = match (self.rule.spec(), other.rule.spec()) {
-            (Some(a), Some(b)) => a == b,
-            _ => Arc::ptr_eq(&self.rule, &other.rule),
-        };
-        same_rule && self.kind == other.kind && self.literal == other.literal
+        RuleId::of(self.rule.as_ref()) == RuleId::of(other.rule.as_ref())
+            && self.kind == other.kind
+            && self.literal == other.literal
     }
 }
 

@@ -338,6 +338,57 @@ impl RuleSpec {
     }
 }
 
+/// A choice rule's identity: a built-in rule by its [`RuleSpec`] (two rules of equal
+/// specs are the same rule), a user's rule by its instance (the same shared rule, while it
+/// lives). What a table computed with a rule remembers of it, to refuse a search or solve
+/// with another rule ([`LiteralHuman::rule`](super::LiteralHuman::rule)).
+///
+/// # Example
+/// ```
+/// use cirl::human::{Boltzmann, ChoiceContext, ChoiceRule, RuleId, RuleSpec, softmax};
+/// assert_eq!(RuleId::of(&Boltzmann::new(2.5)?), RuleId::of(&Boltzmann::new(2.5)?));
+/// assert_eq!(RuleId::of(&Boltzmann::new(2.5)?), RuleId::Spec(RuleSpec::Boltzmann { beta: 2.5 }));
+/// #[derive(Debug)]
+/// struct Mine;
+/// impl ChoiceRule for Mine {
+///     fn policy(&self, _: &ChoiceContext, q: &[f64], out: &mut [f64]) { softmax(1.0, q, out) }
+/// }
+/// let (a, b) = (Mine, Mine);
+/// assert_eq!(RuleId::of(&a), RuleId::of(&a));
+/// assert_ne!(RuleId::of(&a), RuleId::of(&b)); // two instances, even of one type
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "kebab-case"))]
+#[non_exhaustive]
+pub enum RuleId {
+    /// A built-in rule, by its spec.
+    Spec(RuleSpec),
+    /// A user's rule, by the address of its instance. It has no serialized form: a table
+    /// of a user's rule is a serialization error.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    Instance(usize),
+}
+
+impl RuleId {
+    /// The identity of `rule`.
+    pub fn of(rule: &dyn ChoiceRule) -> Self {
+        match rule.spec() {
+            Some(spec) => RuleId::Spec(spec),
+            None => RuleId::Instance(std::ptr::from_ref(rule).cast::<()>() as usize),
+        }
+    }
+}
+
+impl fmt::Display for RuleId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RuleId::Spec(spec) => spec.fmt(f),
+            RuleId::Instance(at) => write!(f, "a user's rule (instance {at:#x})"),
+        }
+    }
+}
+
 impl fmt::Display for RuleSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

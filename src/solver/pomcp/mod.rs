@@ -336,7 +336,7 @@ impl Pomcp {
                     found: lit.fingerprint(),
                 });
             }
-            let rule = format!("{:?}", self.human.rule().as_ref());
+            let rule = crate::human::RuleId::of(self.human.rule().as_ref());
             if lit.rule() != rule {
                 return Err(Error::Unsupported {
                     what: "a literal table of another choice rule",
