@@ -244,7 +244,7 @@ fn pomdp_models_are_validated() {
     let mut p = good.clone();
     p.start.pop();
     assert!(matches!(p.validate(), Err(Error::LengthMismatch { .. })));
-    assert!(matches!(p.value(2), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(p.value(2, &cirl::limits::Limits::default()), Err(Error::LengthMismatch { .. })));
     let mut p = good;
     p.actions.clear();
     assert!(matches!(p.validate(), Err(Error::EmptySet { .. })));

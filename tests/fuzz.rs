@@ -242,10 +242,10 @@ proptest! {
             let text = text.unwrap();
             let bad = text.split_whitespace().find(|w| w.parse::<f64>().is_ok_and(|v| !v.is_finite()));
             prop_assert!(bad.is_none(), "a non-finite number is written: {:?}", bad);
-            let back = Pomdp::parse_with_limits(&text, &limits());
+            let back = Pomdp::parse(&text, &limits());
             if let Ok(back) = back {
                 prop_assert!(back == pomdp);
-                if let Ok(v) = back.value_with_limits(3, &limits()) {
+                if let Ok(v) = back.value(3, &limits()) {
                     finite("Pomdp::value", v)?;
                 }
             }
@@ -376,11 +376,11 @@ proptest! {
     ) {
         let seeds = seeds();
         let text = mutate(&seeds[seed], &mutations);
-        if let Ok(model) = Pomdp::parse_with_limits(&text, &limits()) {
+        if let Ok(model) = Pomdp::parse(&text, &limits()) {
             let written = model.to_cassandra();
             prop_assert!(written.is_ok(), "a model the reader accepts is writable: {:?}", written.err());
             let written = written.unwrap();
-            let back = Pomdp::parse_with_limits(&written, &limits());
+            let back = Pomdp::parse(&written, &limits());
             prop_assert!(back.as_ref() == Ok(&model), "round trip: {:?}\nfrom\n{written}", back.err());
         }
     }
@@ -388,7 +388,7 @@ proptest! {
 
 #[test]
 fn the_hand_written_seed_reads_as_intended() {
-    let p = Pomdp::parse(&seeds()[2]).unwrap();
+    let p = Pomdp::parse(&seeds()[2], &cirl::limits::Limits::default()).unwrap();
     assert_eq!(p.states, ["left", "right-1", "far_2"]);
     assert_eq!(p.actions, ["a0", "a1"]);
     assert_eq!(p.horizon, Some(3));
@@ -405,5 +405,5 @@ fn the_hand_written_seed_reads_as_intended() {
     // (a1, left): T = (0.1, 0.2, 0.7); only (far_2, see) pays −2.5, O(a1, far_2) = see.
     let want = -(0.1 * 1.0 + 0.2 * 1.0 + 0.7 * -2.5);
     assert!((p.reward[1][0] - want).abs() < 1e-15, "{} vs {want}", p.reward[1][0]);
-    assert_eq!(Pomdp::parse(&p.to_cassandra().unwrap()).unwrap(), p);
+    assert_eq!(Pomdp::parse(&p.to_cassandra().unwrap(), &cirl::limits::Limits::default()).unwrap(), p);
 }

@@ -21,6 +21,7 @@ use cirl::eval::{
 };
 use cirl::game::{CirlGame, CompiledGame, Episode, Tables, TabularGame};
 use cirl::human::{HumanKind, LiteralHuman};
+use cirl::limits::Limits;
 use cirl::nalgebra::{DMatrix, DVector};
 use cirl::pedagogic::{Enumeration, Selection};
 use cirl::pomdp::Pomdp;
@@ -411,11 +412,14 @@ fn record_pomdp(g: &mut Golden) {
             h.word(u64::from(b));
         }
         let hz = coord.horizon().unwrap_or(6);
-        g.put(format!("pomdp/{name}/coordinator"), format!("{:016x} {}", h.0, f(coord.value(hz).unwrap())));
+        g.put(
+            format!("pomdp/{name}/coordinator"),
+            format!("{:016x} {}", h.0, f(coord.value(hz, &Limits::default()).unwrap())),
+        );
         for beta in [1.0, f64::INFINITY] {
             let lit = Pomdp::literal(&t, rule(beta).as_ref()).unwrap();
             let hz = lit.horizon().unwrap_or(6);
-            g.put(format!("pomdp/{name}/literal-{beta}"), f(lit.value(hz).unwrap()));
+            g.put(format!("pomdp/{name}/literal-{beta}"), f(lit.value(hz, &Limits::default()).unwrap()));
         }
     }
 }

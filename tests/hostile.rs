@@ -140,7 +140,12 @@ fn class1_pomcp_simulations_as_deep_as_its_depth_limit_fit_a_small_stack() {
 fn class1_the_pomdp_expectimax_reaches_horizon_100_000_on_a_small_stack() {
     let text =
         "discount: 1.0\nstates: 1\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\nR: * : * : * : * 1.0\n";
-    let v = small_stack(256, move || Pomdp::parse(text).unwrap().value(100_000).unwrap());
+    let v = small_stack(256, move || {
+        Pomdp::parse(text, &cirl::limits::Limits::default())
+            .unwrap()
+            .value(100_000, &cirl::limits::Limits::default())
+            .unwrap()
+    });
     assert_eq!(v, 100_000.0);
 }
 
@@ -190,7 +195,12 @@ fn class3_overflowing_values_are_non_finite_errors_in_every_solver() {
     non_finite(Pomdp::literal(game.tables(), &Rational).unwrap_err());
     let text =
         "discount: 1.0\nstates: 1\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\nR: * : * : * : * 1e308\n";
-    non_finite(Pomdp::parse(text).unwrap().value(3).unwrap_err());
+    non_finite(
+        Pomdp::parse(text, &cirl::limits::Limits::default())
+            .unwrap()
+            .value(3, &cirl::limits::Limits::default())
+            .unwrap_err(),
+    );
 }
 
 #[test]
@@ -536,30 +546,31 @@ fn class8_reader_counts_and_small_files_that_ask_for_much() {
     let head = |states: &str| format!("discount: 0.9\nstates: {states}\nactions: 1\nobservations: 1\n");
     // A count of usize::MAX, and one that does not fit usize.
     for n in ["18446744073709551615", "99999999999999999999999"] {
-        let e = Pomdp::parse(&(head(n) + "T: * identity\nO: * uniform\n")).unwrap_err();
+        let e =
+            Pomdp::parse(&(head(n) + "T: * identity\nO: * uniform\n"), &cirl::limits::Limits::default()).unwrap_err();
         assert!(matches!(e, Error::BudgetExceeded { .. } | Error::Parse { line: 2, .. }), "{n}: {e}");
     }
     // A count of 0 with a matrix used to divide by zero.
-    let e = Pomdp::parse(&(head("0") + "T: * 1.0\nO: * uniform\n")).unwrap_err();
+    let e = Pomdp::parse(&(head("0") + "T: * 1.0\nO: * uniform\n"), &cirl::limits::Limits::default()).unwrap_err();
     assert!(matches!(e, Error::Parse { line: 2, .. }), "{e}");
     // 98 bytes, 40 000 states, an identity: 40 000 entries, not 1.6·10^9.
     let text = head("40000") + "start: uniform\nT: 0 identity\nO: * uniform\n";
-    let p = Pomdp::parse(&text).unwrap();
+    let p = Pomdp::parse(&text, &cirl::limits::Limits::default()).unwrap();
     assert_eq!(p.transitions[0][39_999], vec![(39_999, 1.0)]);
     // 3000 states, uniform T and O, and a reward that depends on the observation: the
     // expected rewards take one pass, R(s, a) = Σ_s' T·O(o0 | s')·1 = 1.
     let text = "discount: 0.9\nstates: 3000\nactions: 1\nobservations: 2\nT: * uniform\nO: * : * : 0 1.0\nR: * : * : * : 0 1.0\n";
-    let p = Pomdp::parse(text).unwrap();
+    let p = Pomdp::parse(text, &cirl::limits::Limits::default()).unwrap();
     assert!(p.reward[0].iter().all(|&r| (r - 1.0).abs() < 1e-9), "{:?}", &p.reward[0][..3]);
     // Uniform tables too large for the budget are refused before they are built.
     let text = "discount: 0.9\nstates: 100000\nactions: 1\nobservations: 1\nT: * uniform\nO: * uniform\n";
-    assert!(matches!(Pomdp::parse(text), Err(Error::BudgetExceeded { .. })));
+    assert!(matches!(Pomdp::parse(text, &cirl::limits::Limits::default()), Err(Error::BudgetExceeded { .. })));
 }
 
 #[test]
 fn class8_names_keywords_and_repeats_are_checked_with_their_line() {
     let good = "discount: 0.9\nvalues: reward\nstates: a b\nactions: 1\nobservations: 1\nstart: 0.5 0.5\nT: * identity\nO: * uniform\n";
-    assert!(Pomdp::parse(good).is_ok());
+    assert!(Pomdp::parse(good, &cirl::limits::Limits::default()).is_ok());
     let cases = [
         ("states: a b", "states: a a", 3),
         ("states: a b", "states: a 7", 3),
@@ -573,7 +584,7 @@ fn class8_names_keywords_and_repeats_are_checked_with_their_line() {
     ];
     for (from, to, line) in cases {
         let text = good.replace(from, to);
-        match Pomdp::parse(&text) {
+        match Pomdp::parse(&text, &cirl::limits::Limits::default()) {
             Err(Error::Parse { line: l, .. }) => assert_eq!(l, line, "{to}"),
             other => panic!("{to}: {other:?}"),
         }

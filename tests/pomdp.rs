@@ -7,6 +7,7 @@ use std::sync::Arc;
 use cirl::Error;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{CirlGame, CompiledGame, Tables};
+use cirl::limits::Limits;
 use cirl::pomdp::Pomdp;
 use cirl::prelude::{Solution, Solver};
 use cirl::solver::Run;
@@ -58,12 +59,12 @@ fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
         let p = Pomdp::coordinator(t).unwrap();
         let text = p.to_cassandra().unwrap();
         check_grammar(&text);
-        let back = Pomdp::parse(&text).unwrap();
+        let back = Pomdp::parse(&text, &cirl::limits::Limits::default()).unwrap();
         assert!(back == p, "game {gi}: the reader gives back the written model");
         let h = back.horizon().expect("the file notes the horizon");
         assert_eq!(Some(h), t.horizon());
         let coord = CoordinatorSolver::new(pedagogic(f64::INFINITY)).unwrap().solve(t, Run::default()).unwrap();
-        let v = back.value(h).unwrap();
+        let v = back.value(h, &Limits::default()).unwrap();
         assert!((v - coord.expected_value()).abs() < 1e-12, "game {gi}: {v} vs {}", coord.expected_value());
     }
 }
@@ -75,14 +76,14 @@ fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
             let p = Pomdp::literal(t, rule(beta).as_ref()).unwrap();
             let text = p.to_cassandra().unwrap();
             check_grammar(&text);
-            let back = Pomdp::parse(&text).unwrap();
+            let back = Pomdp::parse(&text, &cirl::limits::Limits::default()).unwrap();
             assert!(back == p, "game {gi}");
             let tree = ExactSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
             // The time is in the state, so any horizon ≥ H gives the same value.
             let h = back.horizon().unwrap();
-            let v = back.value(h).unwrap();
+            let v = back.value(h, &Limits::default()).unwrap();
             assert!((v - tree.expected_value()).abs() < 1e-12, "game {gi}, β = {beta}");
-            assert!((back.value(h + 2).unwrap() - v).abs() < 1e-12);
+            assert!((back.value(h + 2, &Limits::default()).unwrap() - v).abs() < 1e-12);
         }
     }
 }
@@ -156,15 +157,19 @@ fn state_dependent_action_sets() {
     assert!(matches!(Pomdp::coordinator(g.tables()), Err(Error::Unsupported { .. })));
     // The literal POMDP puts the human action in the state; a missing robot action acts
     // as the state's last one, which adds no option, so the value is unchanged.
-    let p = Pomdp::parse(&Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra().unwrap()).unwrap();
+    let p = Pomdp::parse(
+        &Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra().unwrap(),
+        &cirl::limits::Limits::default(),
+    )
+    .unwrap();
     let tree = ExactSolver::new(literal(2.0)).solve(&g, Run::default()).unwrap();
-    assert!((p.value(2).unwrap() - tree.expected_value()).abs() < 1e-12);
+    assert!((p.value(2, &Limits::default()).unwrap() - tree.expected_value()).abs() < 1e-12);
 }
 
 #[test]
 fn the_reader_reports_bad_input_with_its_line() {
     let good = "discount: 0.9\nvalues: reward\nstates: a b\nactions: 1\nobservations: 1\nstart: 0.5 0.5\nT: * identity\nO: * uniform\n";
-    assert!(Pomdp::parse(good).is_ok());
+    assert!(Pomdp::parse(good, &cirl::limits::Limits::default()).is_ok());
     let cases = [
         ("discount: x\n", 1),
         ("discount: 0.9\nvalues: money\n", 2),
@@ -173,18 +178,18 @@ fn the_reader_reports_bad_input_with_its_line() {
         (&good.replace("start: 0.5 0.5", "start: 0.5"), 6),
     ];
     for (text, line) in cases {
-        match Pomdp::parse(text) {
+        match Pomdp::parse(text, &cirl::limits::Limits::default()) {
             Err(Error::Parse { line: l, .. }) => assert_eq!(l, line, "{text}"),
             other => panic!("{text}: {other:?}"),
         }
     }
     // Grammatical, but T is not a distribution: the validation error.
     let bad = good.replace("T: * identity", "T: * : a : a 0.5\nT: * : b : b 1.0");
-    assert!(matches!(Pomdp::parse(&bad), Err(Error::NotADistribution { .. })));
+    assert!(matches!(Pomdp::parse(&bad, &cirl::limits::Limits::default()), Err(Error::NotADistribution { .. })));
     // Missing preamble entries.
-    assert!(matches!(Pomdp::parse("values: reward\n"), Err(Error::Parse { .. })));
+    assert!(matches!(Pomdp::parse("values: reward\n", &cirl::limits::Limits::default()), Err(Error::Parse { .. })));
     // Costs are negated rewards; `R` with wildcards; a later entry overwrites.
     let costs = good.replace("values: reward", "values: cost") + "R: * : a : * : * 2.0\nR: * : a : * : * 3.0\n";
-    let p = Pomdp::parse(&costs).unwrap();
+    let p = Pomdp::parse(&costs, &cirl::limits::Limits::default()).unwrap();
     assert_eq!(p.reward[0], vec![-3.0, 0.0]);
 }

@@ -75,7 +75,7 @@ impl Pomdp {
     /// let (ns, nt) = (game.tables().num_states(), game.tables().num_objectives());
     /// assert_eq!(p.states.len(), ns * nt);
     /// // The rational CIRL cell of Table 1: the human's signal reveals the recipe.
-    /// assert!((p.value(2)? - 1.0).abs() < 1e-12);
+    /// assert!((p.value(2, &cirl::limits::Limits::default())? - 1.0).abs() < 1e-12);
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn coordinator(tables: &Tables) -> Result<Self> {
@@ -190,7 +190,7 @@ impl Pomdp {
     /// let beta = Boltzmann::new(2.5)?;
     /// let p = Pomdp::literal(game.tables(), &beta)?;
     /// let tree = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
-    /// assert!((p.value(2)? - tree.expected_value()).abs() < 1e-12);
+    /// assert!((p.value(2, &cirl::limits::Limits::default())? - tree.expected_value()).abs() < 1e-12);
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn literal(tables: &Tables, rule: &dyn ChoiceRule) -> Result<Self> {

@@ -25,9 +25,9 @@
 //! let pomdp = Pomdp::coordinator(game.tables())?;
 //! let text = pomdp.to_cassandra()?;
 //! assert!(text.contains("discount: 1.0") && text.contains("# horizon: 2"));
-//! let back = Pomdp::parse(&text)?;
+//! let back = Pomdp::parse(&text, &cirl::limits::Limits::default())?;
 //! let coord = CoordinatorSolver::new(HumanModel::pedagogic(Rational))?.solve(&game, Run::default())?;
-//! assert!((back.value(back.horizon().unwrap())? - coord.expected_value()).abs() < 1e-12);
+//! assert!((back.value(back.horizon().unwrap(), &cirl::limits::Limits::default())? - coord.expected_value()).abs() < 1e-12);
 //! # Ok::<(), cirl::Error>(())
 //! ```
 
@@ -51,11 +51,11 @@ type Memo = HashMap<(usize, Vec<(usize, i64)>), f64>;
 /// ```
 /// use cirl::pomdp::Pomdp;
 /// let p = Pomdp::parse("discount: 0.5\nvalues: reward\nstates: 1\nactions: 1\nobservations: 1\n\
-///                       T: * identity\nO: * uniform\nR: * : * : * : * 2.0\n")?;
+///                       T: * identity\nO: * uniform\nR: * : * : * : * 2.0\n", &cirl::limits::Limits::default())?;
 /// assert_eq!((p.states.len(), p.actions.len(), p.reward[0][0]), (1, 1, 2.0));
 /// // V_2 = 2 + 0.5·2: two steps of reward 2, the second discounted.
-/// assert_eq!(p.value(2)?, 3.0);
-/// assert_eq!(Pomdp::parse(&p.to_cassandra()?)?, p);
+/// assert_eq!(p.value(2, &cirl::limits::Limits::default())?, 3.0);
+/// assert_eq!(Pomdp::parse(&p.to_cassandra()?, &cirl::limits::Limits::default())?, p);
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -91,7 +91,7 @@ impl Pomdp {
     /// use cirl::pomdp::Pomdp;
     /// let game = CompiledGame::new(&CountChefWorld::table1())?; // γ = 1, horizon 2
     /// let text = Pomdp::literal(game.tables(), &Rational)?.to_cassandra()?;
-    /// assert_eq!(Pomdp::parse(&text)?.horizon(), Some(2));
+    /// assert_eq!(Pomdp::parse(&text, &cirl::limits::Limits::default())?.horizon(), Some(2));
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn horizon(&self) -> Option<usize> {
@@ -163,45 +163,28 @@ impl Pomdp {
     /// `V_k(b) = max_a [Σ_s b(s)·R(s, a) + γ·Σ_o P(o | b, a)·V_k−1(b^{a,o})]`, `V_0 = 0`,
     /// memoised on beliefs rounded to [`crate::tol::MEMO_ROUNDING`]. Meant for re-solving
     /// small exported models; it is exponential in the horizon. It runs on an explicit
-    /// stack (any horizon fits) within the default [`Limits`](crate::limits::Limits).
+    /// stack (any horizon fits) within `limits`.
     ///
     /// # Errors
-    /// The errors of [`Pomdp::validate`]; [`Error::BudgetExceeded`] past the default work
-    /// budget (one step per belief node) or memory budget (the memo);
+    /// The errors of [`Pomdp::validate`]; [`Error::BudgetExceeded`] past the work budget
+    /// of `limits` (one step per belief node) or their memory budget (the memo);
     /// [`Error::NonFinite`] if the value overflows.
     ///
     /// # Example
     /// The literal POMDP of Table 1's game, re-solved: the rational IRL cell.
     /// ```
     /// use cirl::prelude::*;
-    /// use cirl::pomdp::Pomdp;
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let p = Pomdp::literal(game.tables(), &Rational)?;
-    /// assert!((p.value(2)? - 0.708333).abs() < 1e-6); // paper: 0.7083
-    /// assert_eq!(p.value(0)?, 0.0);
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn value(&self, horizon: usize) -> Result<f64> {
-        self.value_with_limits(horizon, &crate::limits::Limits::default())
-    }
-
-    /// [`value`](Self::value) within explicit limits.
-    ///
-    /// # Errors
-    /// As [`value`](Self::value).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
     /// use cirl::{limits::Limits, pomdp::Pomdp};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let p = Pomdp::literal(game.tables(), &Rational)?;
+    /// let limits = Limits::default();
+    /// assert!((p.value(2, &limits)? - 0.708333).abs() < 1e-6); // paper: 0.7083
+    /// assert_eq!(p.value(0, &limits)?, 0.0);
     /// let tiny = Limits::default().with_work(3)?;
-    /// assert!(matches!(p.value_with_limits(2, &tiny), Err(Error::BudgetExceeded { .. })));
-    /// assert!((p.value(2)? - 0.7083).abs() < 5e-5); // Table 1's IRL cell
+    /// assert!(matches!(p.value(2, &tiny), Err(Error::BudgetExceeded { .. })));
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn value_with_limits(&self, horizon: usize, limits: &crate::limits::Limits) -> Result<f64> {
+    pub fn value(&self, horizon: usize, limits: &crate::limits::Limits) -> Result<f64> {
         self.validate()?;
         let b0: Vec<(usize, f64)> = self.start.iter().copied().enumerate().filter(|&(_, p)| p > 0.0).collect();
         if horizon == 0 || b0.is_empty() {

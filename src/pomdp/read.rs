@@ -368,45 +368,31 @@ impl Pomdp {
     /// # Errors
     /// [`Error::Parse`] with the line number for anything outside that grammar (an
     /// unknown keyword, a bad or repeated name, a count of 0, a missing number, …);
-    /// [`Error::BudgetExceeded`] if the model would need more memory than the default
-    /// budget (checked before it is allocated) or more work than the default work budget;
+    /// [`Error::BudgetExceeded`] if the model would need more memory than `limits` allow
+    /// (checked before it is allocated) or more work than their work budget;
     /// and the errors of [`Pomdp::validate`].
     ///
     /// # Example
     /// ```
-    /// use cirl::pomdp::Pomdp;
+    /// use cirl::{Error, limits::Limits, pomdp::Pomdp};
+    /// let limits = Limits::default();
     /// let text = "discount: 0.95\nvalues: reward\nstates: 2\nactions: stay go\nobservations: 1\n\
     ///             start: 1.0 0.0\nT: stay identity\nT: go : * : 1 1.0\nO: * uniform\nR: go : 0 : * : * 1.0\n";
-    /// let p = Pomdp::parse(text)?;
+    /// let p = Pomdp::parse(text, &limits)?;
     /// assert_eq!((p.states.len(), p.actions[1].as_str()), (2, "go"));
-    /// assert_eq!(p.value(1)?, 1.0);
-    /// assert!(matches!(Pomdp::parse("discount: x"), Err(cirl::Error::Parse { line: 1, .. })));
+    /// assert_eq!(p.value(1, &limits)?, 1.0);
+    /// assert!(matches!(Pomdp::parse("discount: x", &limits), Err(Error::Parse { line: 1, .. })));
     /// // A misspelt keyword is an error with its line, not a name.
     /// let typo = text.replace("start:", "strat:");
-    /// assert!(matches!(Pomdp::parse(&typo), Err(cirl::Error::Parse { line: 6, .. })));
+    /// assert!(matches!(Pomdp::parse(&typo, &limits), Err(Error::Parse { line: 6, .. })));
     /// // What it reads, it writes back.
-    /// assert_eq!(Pomdp::parse(&p.to_cassandra()?)?, p);
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn parse(text: &str) -> Result<Self> {
-        Self::parse_with_limits(text, &Limits::default())
-    }
-
-    /// [`parse`](Self::parse) within explicit limits.
-    ///
-    /// # Errors
-    /// As [`parse`](Self::parse).
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{Error, limits::Limits, pomdp::Pomdp};
+    /// assert_eq!(Pomdp::parse(&p.to_cassandra()?, &limits)?, p);
     /// // 51 bytes that ask for a billion states.
-    /// let text = "discount: 0.9\nstates: 1000000000\nactions: 1\nobservations: 1\n";
-    /// let e = Pomdp::parse_with_limits(text, &Limits::default()).unwrap_err();
-    /// assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+    /// let big = "discount: 0.9\nstates: 1000000000\nactions: 1\nobservations: 1\n";
+    /// assert!(matches!(Pomdp::parse(big, &limits), Err(Error::BudgetExceeded { .. })));
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn parse_with_limits(text: &str, limits: &Limits) -> Result<Self> {
+    pub fn parse(text: &str, limits: &Limits) -> Result<Self> {
         let mut work = limits.work_meter("entries of the .pomdp model (reader)");
         let mut p =
             Parser { lexer: Lexer { rest: text, line: 1, comments: Vec::new() }, ahead: VecDeque::new(), last_line: 1 };
@@ -769,7 +755,7 @@ mod tests {
 
     fn model(body: &str) -> Result<Pomdp> {
         let head = "discount: 0.9\nvalues: reward\nstates: a b\nactions: x y\nobservations: p q\nstart: 0.5 0.5\n";
-        Pomdp::parse(&format!("{head}{body}"))
+        Pomdp::parse(&format!("{head}{body}"), &Limits::default())
     }
 
     #[test]
@@ -802,7 +788,7 @@ mod tests {
         let bad = |names: &str| {
             let text =
                 format!("discount: 0.9\nstates: {names}\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\n");
-            Pomdp::parse(&text)
+            Pomdp::parse(&text, &Limits::default())
         };
         for names in ["a a", "a 1", "a uniform", "a T", "a *", "a b:c"] {
             assert!(matches!(bad(names), Err(Error::Parse { line: 2, .. })), "{names}: {:?}", bad(names));
