@@ -1,0 +1,709 @@
+//! The game file format `cirl-game/1` (JSON; `docs/game-format.md`,
+//! `docs/game-format.schema.json`): loading with errors that name the file, the JSON path
+//! and the line, and writing any tabular game.
+//!
+//! ```no_run
+//! let game = cirl::spec::file::load("games/table1.json")?;
+//! assert_eq!(game.objectives().len(), 4);
+//! # Ok::<(), cirl::spec::file::FileError>(())
+//! ```
+
+use std::fmt;
+
+use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState};
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+/// The format's name and version, the value of the `format` field.
+pub const FORMAT: &str = "cirl-game/1";
+
+/// The largest game file read (64 MiB): a size from input, checked before parsing.
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
+
+/// A game file as written on disk.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GameFile {
+    /// Always [`FORMAT`].
+    #[serde(default = "format_name")]
+    pub format: String,
+    /// The objectives' names, in order.
+    pub objectives: Vec<String>,
+    /// The prior over objectives (default uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior: Option<Vec<f64>>,
+    /// γ (default 1).
+    #[serde(default = "one")]
+    pub discount: f64,
+    /// The horizon (default none; required when γ = 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<usize>,
+    /// The initial state's name (default the first state).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<String>,
+    /// The states.
+    pub states: Vec<StateEntry>,
+}
+
+/// One state of a game file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateEntry {
+    /// Its name, unique in the file.
+    pub name: String,
+    /// Terminal: no actions, no rewards.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub terminal: bool,
+    /// `A_H(s)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub human_actions: Vec<String>,
+    /// `A_R(s)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub robot_actions: Vec<String>,
+    /// The successor of every action pair no `transitions` entry names: a state's name
+    /// (probability 1) or an object of `name: probability`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub next: Option<Value>,
+    /// Transitions of some pairs; `robot` or `human` left out means every action. Later
+    /// entries override earlier ones.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub transitions: Vec<TransitionEntry>,
+    /// The reward of every pair, action and objective no `rewards` entry names (default 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub default_reward: f64,
+    /// Rewards of some pairs and objectives; a left-out field means every one. Later
+    /// entries override earlier ones.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rewards: Vec<RewardEntry>,
+    /// The dense alternative to `rewards`: `reward_table[a_R][a_H][θ]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reward_table: Option<Vec<Vec<Vec<f64>>>>,
+}
+
+/// A transition entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionEntry {
+    /// The robot action (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The human action (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub human: Option<String>,
+    /// The successor: a state's name or an object of `name: probability`.
+    pub next: Value,
+}
+
+/// A reward entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RewardEntry {
+    /// The robot action (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The human action (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub human: Option<String>,
+    /// The objective (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub objective: Option<String>,
+    /// `r(s, a_H, a_R; θ)`.
+    pub reward: f64,
+}
+
+fn format_name() -> String {
+    FORMAT.to_string()
+}
+fn one() -> f64 {
+    1.0
+}
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+#[allow(clippy::float_cmp)] // exact: a default of 0 is left out
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+/// A step of a JSON path.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Seg {
+    /// An object member.
+    Key(String),
+    /// An array element.
+    Index(usize),
+}
+
+/// An error in a game file: where it is and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FileError {
+    /// The file, as given.
+    pub file: String,
+    /// The JSON path of the offending value (`$` for the whole file).
+    pub path: String,
+    /// 1-based line and column of that value, when it can be found.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for FileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}: at {}: {}", self.file, self.line, self.column, self.path, self.message)
+    }
+}
+
+impl std::error::Error for FileError {}
+
+/// Renders a path as `$.states[2].next`.
+pub fn render(path: &[Seg]) -> String {
+    let mut s = String::from("$");
+    for seg in path {
+        match seg {
+            Seg::Key(k) => {
+                s.push('.');
+                s.push_str(k);
+            }
+            Seg::Index(i) => s.push_str(&format!("[{i}]")),
+        }
+    }
+    s
+}
+
+/// A game file, compiled.
+pub struct FileGame {
+    /// The compiled game (unreachable states dropped).
+    pub game: CompiledGame<TabularGame>,
+    /// The states the file declares.
+    pub declared_states: usize,
+}
+
+/// Reads and checks a game file, then compiles it with the same validation as
+/// [`CompiledGame::new`].
+///
+/// # Errors
+/// A [`FileError`] naming the file, the JSON path and the line: the file cannot be read or
+/// is larger than [`MAX_FILE_BYTES`], it is not JSON of the format, a name is unknown or
+/// repeated, a probability or reward is not a finite number, a distribution does not sum
+/// to 1 (within [`crate::tol::DISTRIBUTION_SUM`]), an action pair has no transition, or the
+/// compiled game is invalid.
+pub fn load(file: &str) -> Result<CompiledGame<TabularGame>, FileError> {
+    read(file).map(|f| f.game)
+}
+
+/// [`load`], with the number of states the file declares.
+///
+/// # Errors
+/// As [`load`].
+pub fn read(file: &str) -> Result<FileGame, FileError> {
+    let whole = |message: String| FileError { file: file.to_string(), path: "$".into(), line: 1, column: 1, message };
+    let meta = std::fs::metadata(file).map_err(|e| whole(format!("cannot read the file: {e}")))?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(whole(format!(
+            "the file has {} bytes, more than the {MAX_FILE_BYTES} a game file may have",
+            meta.len()
+        )));
+    }
+    let text = std::fs::read_to_string(file).map_err(|e| whole(format!("cannot read the file: {e}")))?;
+    parse(file, &text)
+}
+
+/// [`read`] from text; `file` names it in errors.
+///
+/// # Errors
+/// As [`load`].
+pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let parsed: GameFile = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let inner = e.inner();
+        FileError {
+            file: file.to_string(),
+            path: match e.path().to_string().as_str() {
+                "." => "$".to_string(),
+                p => format!("$.{p}"),
+            },
+            line: inner.line(),
+            column: inner.column(),
+            message: inner.to_string().split(" at line ").next().unwrap_or_default().to_string(),
+        }
+    })?;
+    let at = |path: Vec<Seg>, message: String| {
+        let (line, column) = locate(text, &path).unwrap_or((1, 1));
+        FileError { file: file.to_string(), path: render(&path), line, column, message }
+    };
+    let tabular = build(&parsed).map_err(|(path, message)| at(path, message))?;
+    let game = CompiledGame::new(&tabular).map_err(|e| at(Vec::new(), e.to_string()))?;
+    Ok(FileGame { game, declared_states: parsed.states.len() })
+}
+
+type Fail = (Vec<Seg>, String);
+
+/// A successor distribution: `(state index, probability)` pairs.
+type Support = Vec<(usize, f64)>;
+
+fn key(k: &str) -> Seg {
+    Seg::Key(k.to_string())
+}
+
+/// The tabular game of a parsed file, with every check that has a place in the file.
+fn build(f: &GameFile) -> Result<TabularGame, Fail> {
+    if f.format != FORMAT {
+        return Err((vec![key("format")], format!("unknown format {:?}: expected {FORMAT:?}", f.format)));
+    }
+    let nt = f.objectives.len();
+    if nt == 0 {
+        return Err((vec![key("objectives")], "no objectives".into()));
+    }
+    if let Some(i) = first_repeat(&f.objectives) {
+        return Err((
+            vec![key("objectives"), Seg::Index(i)],
+            format!("objective {:?} is named twice", f.objectives[i]),
+        ));
+    }
+    let prior = match &f.prior {
+        Some(p) => {
+            check_distribution(p, vec![key("prior")])?;
+            if p.len() != nt {
+                return Err((vec![key("prior")], format!("{} entries for {nt} objectives", p.len())));
+            }
+            p.clone()
+        }
+        None => vec![1.0 / nt as f64; nt],
+    };
+    if !(0.0..=1.0).contains(&f.discount) {
+        return Err((vec![key("discount")], format!("discount {} is outside [0, 1]", f.discount)));
+    }
+    match f.horizon {
+        Some(0) => return Err((vec![key("horizon")], "the horizon must be at least 1".into())),
+        None if f.discount >= 1.0 => {
+            return Err((vec![key("discount")], "γ = 1 needs a horizon (give \"horizon\")".into()));
+        }
+        _ => {}
+    }
+    if f.states.is_empty() {
+        return Err((vec![key("states")], "no states".into()));
+    }
+    let names: Vec<String> = f.states.iter().map(|s| s.name.clone()).collect();
+    if let Some(i) = first_repeat(&names) {
+        return Err((state_path(i, "name"), format!("state {:?} is named twice", names[i])));
+    }
+    let initial = match &f.initial {
+        Some(n) => {
+            names.iter().position(|x| x == n).ok_or((vec![key("initial")], format!("no state is named {n:?}")))?
+        }
+        None => 0,
+    };
+    let mut states = Vec::with_capacity(f.states.len());
+    for (i, st) in f.states.iter().enumerate() {
+        states.push(build_state(i, st, &names, &f.objectives)?);
+    }
+    TabularGame::new(f.objectives.clone(), states, initial, prior, f.discount, f.horizon)
+        .map_err(|e| (Vec::new(), e.to_string()))
+}
+
+fn state_path(i: usize, field: &str) -> Vec<Seg> {
+    vec![key("states"), Seg::Index(i), key(field)]
+}
+
+fn first_repeat(names: &[String]) -> Option<usize> {
+    (0..names.len()).find(|&i| names[..i].contains(&names[i]))
+}
+
+fn check_distribution(p: &[f64], path: Vec<Seg>) -> Result<(), Fail> {
+    if let Some(i) = p.iter().position(|x| !x.is_finite() || *x < 0.0) {
+        let mut at = path;
+        at.push(Seg::Index(i));
+        return Err((at, format!("probability {} is not a finite number ≥ 0", p[i])));
+    }
+    let sum: f64 = p.iter().sum();
+    if p.is_empty() || (sum - 1.0).abs() > crate::tol::DISTRIBUTION_SUM {
+        return Err((path, format!("the probabilities sum to {sum}, not 1")));
+    }
+    Ok(())
+}
+
+/// The actions an entry's field selects: one by name, or all.
+fn select(names: &[String], name: &Option<String>, path: Vec<Seg>, what: &str) -> Result<Vec<usize>, Fail> {
+    match name {
+        None => Ok((0..names.len()).collect()),
+        Some(n) => match names.iter().position(|x| x == n) {
+            Some(i) => Ok(vec![i]),
+            None => Err((path, format!("no {what} is named {n:?} (there are {names:?})"))),
+        },
+    }
+}
+
+/// A successor value: a state's name or an object of name → probability.
+fn successor(v: &Value, states: &[String], path: Vec<Seg>) -> Result<Support, Fail> {
+    let find =
+        |n: &str, at: Vec<Seg>| states.iter().position(|x| x == n).ok_or((at, format!("no state is named {n:?}")));
+    match v {
+        Value::String(n) => Ok(vec![(find(n, path)?, 1.0)]),
+        Value::Object(map) => {
+            let mut out = Vec::with_capacity(map.len());
+            for (n, p) in map {
+                let mut at = path.clone();
+                at.push(key(n));
+                let j = find(n, at.clone())?;
+                let p = p.as_f64().ok_or((at.clone(), format!("probability {p} is not a number")))?;
+                if !p.is_finite() || p < 0.0 {
+                    return Err((at, format!("probability {p} is not a finite number ≥ 0")));
+                }
+                out.push((j, p));
+            }
+            let sum: f64 = out.iter().map(|(_, p)| p).sum();
+            if out.is_empty() || (sum - 1.0).abs() > crate::tol::DISTRIBUTION_SUM {
+                return Err((path, format!("the probabilities sum to {sum}, not 1")));
+            }
+            Ok(out)
+        }
+        other => Err((path, format!("expected a state's name or an object of probabilities, found {other}"))),
+    }
+}
+
+fn build_state(i: usize, st: &StateEntry, names: &[String], objectives: &[String]) -> Result<TabularState, Fail> {
+    let at = |field: &str| state_path(i, field);
+    if st.terminal {
+        let extra = [
+            (!st.human_actions.is_empty(), "human_actions"),
+            (!st.robot_actions.is_empty(), "robot_actions"),
+            (st.next.is_some(), "next"),
+            (!st.transitions.is_empty(), "transitions"),
+            (!st.rewards.is_empty(), "rewards"),
+            (st.reward_table.is_some(), "reward_table"),
+        ];
+        if let Some((_, field)) = extra.iter().find(|(bad, _)| *bad) {
+            return Err((at(field), "a terminal state has no actions, transitions or rewards".into()));
+        }
+        return Ok(TabularState::terminal(st.name.clone()));
+    }
+    for (list, field) in [(&st.human_actions, "human_actions"), (&st.robot_actions, "robot_actions")] {
+        if list.is_empty() {
+            return Err((at(field), format!("state {:?} has no {}", st.name, field.replace('_', " "))));
+        }
+        if let Some(k) = first_repeat(list) {
+            let mut p = at(field);
+            p.push(Seg::Index(k));
+            return Err((p, format!("action {:?} is named twice", list[k])));
+        }
+    }
+    let (nh, nr, nt) = (st.human_actions.len(), st.robot_actions.len(), objectives.len());
+    let default = st.next.as_ref().map(|v| successor(v, names, at("next"))).transpose()?;
+    let mut transitions: Vec<Vec<Option<Support>>> = vec![vec![default; nh]; nr];
+    for (k, e) in st.transitions.iter().enumerate() {
+        let entry = |field: &str| {
+            let mut p = at("transitions");
+            p.push(Seg::Index(k));
+            p.push(key(field));
+            p
+        };
+        let rs = select(&st.robot_actions, &e.robot, entry("robot"), "robot action")?;
+        let hs = select(&st.human_actions, &e.human, entry("human"), "human action")?;
+        let next = successor(&e.next, names, entry("next"))?;
+        for &r in &rs {
+            for &h in &hs {
+                transitions[r][h] = Some(next.clone());
+            }
+        }
+    }
+    let mut table = Vec::with_capacity(nr);
+    for (r, row) in transitions.into_iter().enumerate() {
+        let mut out = Vec::with_capacity(nh);
+        for (h, t) in row.into_iter().enumerate() {
+            out.push(t.ok_or((
+                at("transitions"),
+                format!(
+                    "the pair (robot {:?}, human {:?}) has no transition: give \"next\" or a transitions entry",
+                    st.robot_actions[r], st.human_actions[h]
+                ),
+            ))?);
+        }
+        table.push(out);
+    }
+    if !st.default_reward.is_finite() {
+        return Err((at("default_reward"), format!("reward {} is not finite", st.default_reward)));
+    }
+    let rewards = match &st.reward_table {
+        Some(dense) => {
+            if !st.rewards.is_empty() {
+                return Err((at("reward_table"), "give rewards or reward_table, not both".into()));
+            }
+            let shape = |p: Vec<Seg>, want: usize, got: usize, what: &str| {
+                if want == got { Ok(()) } else { Err((p, format!("{got} {what}, expected {want}"))) }
+            };
+            shape(at("reward_table"), nr, dense.len(), "rows (robot actions)")?;
+            for (r, row) in dense.iter().enumerate() {
+                let mut p = at("reward_table");
+                p.push(Seg::Index(r));
+                shape(p.clone(), nh, row.len(), "rows (human actions)")?;
+                for (h, cell) in row.iter().enumerate() {
+                    let mut q = p.clone();
+                    q.push(Seg::Index(h));
+                    shape(q.clone(), nt, cell.len(), "entries (objectives)")?;
+                    if let Some(k) = cell.iter().position(|x| !x.is_finite()) {
+                        q.push(Seg::Index(k));
+                        return Err((q, format!("reward {} is not finite", cell[k])));
+                    }
+                }
+            }
+            dense.clone()
+        }
+        None => {
+            let mut table = vec![vec![vec![st.default_reward; nt]; nh]; nr];
+            for (k, e) in st.rewards.iter().enumerate() {
+                let entry = |field: &str| {
+                    let mut p = at("rewards");
+                    p.push(Seg::Index(k));
+                    p.push(key(field));
+                    p
+                };
+                let rs = select(&st.robot_actions, &e.robot, entry("robot"), "robot action")?;
+                let hs = select(&st.human_actions, &e.human, entry("human"), "human action")?;
+                let os = select(objectives, &e.objective, entry("objective"), "objective")?;
+                if !e.reward.is_finite() {
+                    return Err((entry("reward"), format!("reward {} is not finite", e.reward)));
+                }
+                for &r in &rs {
+                    for &h in &hs {
+                        for &o in &os {
+                            table[r][h][o] = e.reward;
+                        }
+                    }
+                }
+            }
+            table
+        }
+    };
+    Ok(TabularState {
+        name: st.name.clone(),
+        terminal: false,
+        human_actions: st.human_actions.clone(),
+        robot_actions: st.robot_actions.clone(),
+        transitions: table,
+        rewards,
+    })
+}
+
+/// The game file of a tabular game: every pair's transition as an entry (a name when it
+/// is certain), and the rewards that differ from 0 as entries (one per pair when every
+/// objective gets the same).
+#[allow(clippy::float_cmp)] // exact: a certain successor and rewards of 0 are written short
+pub fn to_file(game: &TabularGame) -> GameFile {
+    let states = game.states();
+    let names: Vec<&str> = states.iter().map(|s| s.name.as_str()).collect();
+    let objectives = game.objective_names().to_vec();
+    let mut out = Vec::with_capacity(states.len());
+    for st in states {
+        if st.terminal {
+            out.push(StateEntry {
+                name: st.name.clone(),
+                terminal: true,
+                human_actions: Vec::new(),
+                robot_actions: Vec::new(),
+                next: None,
+                transitions: Vec::new(),
+                default_reward: 0.0,
+                rewards: Vec::new(),
+                reward_table: None,
+            });
+            continue;
+        }
+        let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
+        for (r, ra) in st.robot_actions.iter().enumerate() {
+            for (h, ha) in st.human_actions.iter().enumerate() {
+                let support = &st.transitions[r][h];
+                let next = match support.as_slice() {
+                    [(j, p)] if *p == 1.0 => Value::String(names[*j].to_string()),
+                    _ => {
+                        let mut map = Map::new();
+                        for &(j, p) in support {
+                            map.insert(names[j].to_string(), Value::from(p));
+                        }
+                        Value::Object(map)
+                    }
+                };
+                transitions.push(TransitionEntry { robot: Some(ra.clone()), human: Some(ha.clone()), next });
+                let cell = &st.rewards[r][h];
+                if cell.iter().all(|x| x.to_bits() == cell[0].to_bits()) {
+                    if cell[0] != 0.0 {
+                        rewards.push(RewardEntry {
+                            robot: Some(ra.clone()),
+                            human: Some(ha.clone()),
+                            objective: None,
+                            reward: cell[0],
+                        });
+                    }
+                } else {
+                    for (o, &x) in cell.iter().enumerate() {
+                        if x != 0.0 {
+                            rewards.push(RewardEntry {
+                                robot: Some(ra.clone()),
+                                human: Some(ha.clone()),
+                                objective: Some(objectives[o].clone()),
+                                reward: x,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        out.push(StateEntry {
+            name: st.name.clone(),
+            terminal: false,
+            human_actions: st.human_actions.clone(),
+            robot_actions: st.robot_actions.clone(),
+            next: None,
+            transitions,
+            default_reward: 0.0,
+            rewards,
+            reward_table: None,
+        });
+    }
+    GameFile {
+        format: FORMAT.to_string(),
+        prior: Some(game.prior()),
+        discount: game.discount(),
+        horizon: game.horizon(),
+        initial: Some(game.initial_state()),
+        objectives,
+        states: out,
+    }
+}
+
+/// The 1-based (line, column) where the value at `path` starts in `text`, if the path
+/// exists (the text is valid JSON: [`parse`] checked it).
+pub fn locate(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut pos = skip_ws(b, 0);
+    for seg in path {
+        match (seg, b.get(pos)?) {
+            (Seg::Key(k), b'{') => {
+                pos = skip_ws(b, pos + 1);
+                loop {
+                    if b.get(pos)? == &b'}' {
+                        return None;
+                    }
+                    let (name, after) = read_string(b, pos)?;
+                    pos = skip_ws(b, after);
+                    pos = skip_ws(b, pos + 1); // ':'
+                    if &name == k {
+                        break;
+                    }
+                    pos = skip_ws(b, skip_value(b, pos)?);
+                    if b.get(pos)? == &b',' {
+                        pos = skip_ws(b, pos + 1);
+                    }
+                }
+            }
+            (Seg::Index(i), b'[') => {
+                pos = skip_ws(b, pos + 1);
+                for _ in 0..*i {
+                    if b.get(pos)? == &b']' {
+                        return None;
+                    }
+                    pos = skip_ws(b, skip_value(b, pos)?);
+                    if b.get(pos)? == &b',' {
+                        pos = skip_ws(b, pos + 1);
+                    }
+                }
+                if b.get(pos)? == &b']' {
+                    return None;
+                }
+            }
+            _ => return None,
+        }
+    }
+    let before = &text[..pos.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Some((line, column))
+}
+
+fn skip_ws(b: &[u8], mut pos: usize) -> usize {
+    while pos < b.len() && b[pos].is_ascii_whitespace() {
+        pos += 1;
+    }
+    pos
+}
+
+/// A JSON string starting at `pos`: its unescaped text (escapes other than `\"` and `\\`
+/// kept as written, enough to compare keys) and the position after it.
+fn read_string(b: &[u8], pos: usize) -> Option<(String, usize)> {
+    if b.get(pos)? != &b'"' {
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut i = pos + 1;
+    while i < b.len() {
+        match b[i] {
+            b'"' => return Some((String::from_utf8(out).ok()?, i + 1)),
+            b'\\' => {
+                let c = *b.get(i + 1)?;
+                if c == b'"' || c == b'\\' || c == b'/' {
+                    out.push(c);
+                } else {
+                    out.extend_from_slice(&[b'\\', c]);
+                }
+                i += 2;
+            }
+            c => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    None
+}
+
+/// The position after the JSON value starting at `pos` (no recursion: a depth count).
+fn skip_value(b: &[u8], pos: usize) -> Option<usize> {
+    match *b.get(pos)? {
+        b'"' => Some(read_string(b, pos)?.1),
+        b'{' | b'[' => {
+            let (mut depth, mut i) = (0usize, pos);
+            loop {
+                match *b.get(i)? {
+                    b'"' => {
+                        i = read_string(b, i)?.1;
+                        continue;
+                    }
+                    b'{' | b'[' => depth += 1,
+                    b'}' | b']' => {
+                        depth = depth.checked_sub(1)?;
+                        if depth == 0 {
+                            return Some(i + 1);
+                        }
+                    }
+                    _ => {}
+                }
+                i += 1;
+            }
+        }
+        _ => {
+            let mut i = pos;
+            while i < b.len() && !matches!(b[i], b',' | b'}' | b']') && !b[i].is_ascii_whitespace() {
+                i += 1;
+            }
+            Some(i)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locate_finds_nested_values() {
+        let text =
+            "{\n  \"a\": 1,\n  \"states\": [\n    {\"name\": \"x\"},\n    {\"name\": \"y\", \"next\": \"z\"}\n  ]\n}";
+        let path = [key("states"), Seg::Index(1), key("next")];
+        assert_eq!(locate(text, &path), Some((5, 27)));
+        assert_eq!(locate(text, &[key("a")]), Some((2, 8)));
+        assert_eq!(locate(text, &[key("missing")]), None);
+        assert_eq!(locate(text, &[key("states"), Seg::Index(5)]), None);
+        assert_eq!(render(&path), "$.states[1].next");
+    }
+}

@@ -1,0 +1,318 @@
+//! The built-in games as a typed spec: the paper's Table 1, both ChefWorld encodings and
+//! the buttons game, each with the keys it takes (`docs/game-format.md`).
+//!
+//! A spec is data ([`BuiltIn`] is serde's, tagged by `name`); [`BuiltIn::compile`] builds
+//! the game as a tabular game in the domain's own names. The values' text forms
+//! ([`BuiltIn::set_text`]: comma-separated lists, `;` between count recipes) are the ones
+//! the `cirl` tool's `NAME?key=value&…` arguments and the Python bindings' string
+//! arguments use.
+
+use serde::{Deserialize, Serialize};
+
+use crate::domains::{Buttons, ChefWorld, CountChefWorld, Recipe};
+use crate::game::{CirlGame, CompiledGame, Label, TabularGame};
+use crate::spec::SpecError;
+
+/// A built-in game and its settings; a setting left `None` takes the game's default.
+///
+/// ```
+/// use cirl::spec::BuiltIn;
+/// let mut spec = BuiltIn::named("chefworld:counts")?;
+/// spec.set_text("recipes", "0,2,1;1,0,2")?;
+/// assert_eq!(spec, BuiltIn::Counts { recipes: Some(vec![vec![0, 2, 1], vec![1, 0, 2]]), cap: None, horizon: None, prior: None, discount: None });
+/// assert_eq!(spec.compile()?.objectives().len(), 2);
+/// # Ok::<(), cirl::spec::SpecError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "name", deny_unknown_fields)]
+pub enum BuiltIn {
+    /// `table1`: the paper's Table 1 game ([`CountChefWorld::table1`]).
+    #[serde(rename = "table1")]
+    Table1 {
+        /// The prior over the four recipes (default uniform).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        prior: Option<Vec<f64>>,
+    },
+    /// `chefworld:seed` (alias `chefworld`): the ingredient-by-ingredient ChefWorld
+    /// ([`ChefWorld`]).
+    #[serde(rename = "chefworld:seed", alias = "chefworld")]
+    ChefWorld {
+        /// The recipes by name, `soup` and `salad` or ingredient lists (default the paper's).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        recipes: Option<Vec<String>>,
+        /// The horizon.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        horizon: Option<usize>,
+        /// The prior over the recipes.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        prior: Option<Vec<f64>>,
+        /// γ.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        discount: Option<f64>,
+    },
+    /// `chefworld:counts`: the count encoding ([`CountChefWorld`]).
+    #[serde(rename = "chefworld:counts")]
+    Counts {
+        /// The recipes as counts per ingredient, all of one length (default Table 1's).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        recipes: Option<Vec<Vec<u8>>>,
+        /// The most of one ingredient (default 2).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cap: Option<u8>,
+        /// The horizon (default 2).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        horizon: Option<usize>,
+        /// The prior over the recipes.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        prior: Option<Vec<f64>>,
+        /// γ.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        discount: Option<f64>,
+    },
+    /// `buttons`: the buttons game ([`Buttons`]).
+    #[serde(rename = "buttons")]
+    Buttons {
+        /// The salience (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        salience: Option<f64>,
+    },
+}
+
+impl BuiltIn {
+    /// The built-ins' names, `chefworld` being `chefworld:seed`'s alias.
+    pub const NAMES: [&'static str; 5] = ["table1", "chefworld:seed", "chefworld", "chefworld:counts", "buttons"];
+
+    /// The built-in `name` with every setting at its default.
+    ///
+    /// # Errors
+    /// [`SpecError::UnknownName`] unless `name` is one of [`BuiltIn::NAMES`].
+    pub fn named(name: &str) -> Result<Self, SpecError> {
+        Ok(match name {
+            "table1" => BuiltIn::Table1 { prior: None },
+            "chefworld:seed" | "chefworld" => {
+                BuiltIn::ChefWorld { recipes: None, horizon: None, prior: None, discount: None }
+            }
+            "chefworld:counts" => {
+                BuiltIn::Counts { recipes: None, cap: None, horizon: None, prior: None, discount: None }
+            }
+            "buttons" => BuiltIn::Buttons { salience: None },
+            _ => {
+                return Err(SpecError::UnknownName {
+                    what: "built-in game",
+                    name: name.to_string(),
+                    expected: Self::NAMES.to_vec(),
+                });
+            }
+        })
+    }
+
+    /// The game's name (`chefworld:seed` for the seed ChefWorld).
+    pub fn name(&self) -> &'static str {
+        match self {
+            BuiltIn::Table1 { .. } => "table1",
+            BuiltIn::ChefWorld { .. } => "chefworld:seed",
+            BuiltIn::Counts { .. } => "chefworld:counts",
+            BuiltIn::Buttons { .. } => "buttons",
+        }
+    }
+
+    /// The keys the game takes.
+    pub fn keys(&self) -> &'static [&'static str] {
+        match self {
+            BuiltIn::Table1 { .. } => &["prior"],
+            BuiltIn::ChefWorld { .. } => &["recipes", "horizon", "prior", "discount"],
+            BuiltIn::Counts { .. } => &["recipes", "cap", "horizon", "prior", "discount"],
+            BuiltIn::Buttons { .. } => &["salience"],
+        }
+    }
+
+    /// Checks that the game takes `key`; `game` names the game in the error (as the user
+    /// wrote it).
+    ///
+    /// # Errors
+    /// [`SpecError::UnknownKey`] for a key the game does not take.
+    pub fn check_key(&self, game: &str, key: &str) -> Result<(), SpecError> {
+        if self.keys().contains(&key) {
+            Ok(())
+        } else {
+            Err(SpecError::UnknownKey { game: game.to_string(), key: key.to_string(), keys: self.keys().to_vec() })
+        }
+    }
+
+    /// Sets `key` from its text: a number, an integer, a comma-separated list (a prior, the
+    /// seed ChefWorld's recipe names, a count recipe) or count recipes separated by `;`.
+    ///
+    /// # Errors
+    /// [`SpecError::UnknownKey`] for a key the game does not take; [`SpecError::InvalidValue`]
+    /// for text that does not read as the key's value.
+    pub fn set_text(&mut self, key: &str, text: &str) -> Result<(), SpecError> {
+        self.check_key(self.name(), key)?;
+        match (self, key) {
+            (BuiltIn::Table1 { prior } | BuiltIn::ChefWorld { prior, .. } | BuiltIn::Counts { prior, .. }, "prior") => {
+                *prior = Some(floats(text, "prior")?)
+            }
+            (BuiltIn::ChefWorld { recipes, .. }, "recipes") => {
+                *recipes = Some(text.split(',').map(|x| x.trim().to_string()).collect());
+            }
+            (BuiltIn::ChefWorld { horizon, .. } | BuiltIn::Counts { horizon, .. }, "horizon") => {
+                *horizon = Some(integer(text, "horizon")?);
+            }
+            (BuiltIn::ChefWorld { discount, .. } | BuiltIn::Counts { discount, .. }, "discount") => {
+                *discount = Some(float(text, "discount")?);
+            }
+            (BuiltIn::Counts { recipes, .. }, "recipes") => {
+                *recipes = Some(
+                    text.split(';')
+                        .map(|v| v.split(',').map(|x| byte(x, "recipe count")).collect())
+                        .collect::<Result<_, _>>()?,
+                );
+            }
+            (BuiltIn::Counts { cap, .. }, "cap") => *cap = Some(byte(text, "cap")?),
+            (BuiltIn::Buttons { salience }, "salience") => *salience = Some(float(text, "salience")?),
+            _ => unreachable!("check_key accepted only the game's keys"),
+        }
+        Ok(())
+    }
+
+    /// The game, compiled as a tabular game in the domain's own names.
+    ///
+    /// # Errors
+    /// The library's errors for a setting out of range (an unknown recipe, a prior that is
+    /// not a distribution, a horizon of 0, …).
+    pub fn compile(&self) -> crate::Result<CompiledGame<TabularGame>> {
+        match self {
+            BuiltIn::Table1 { prior } => {
+                let mut w = CountChefWorld::table1();
+                if let Some(p) = prior {
+                    w = w.with_prior(p.clone())?;
+                }
+                tabular(&CompiledGame::new(&w)?, count_label)
+            }
+            BuiltIn::ChefWorld { recipes, horizon, prior, discount } => {
+                let mut w = match recipes {
+                    Some(r) => ChefWorld::new(r.iter().map(|x| Recipe::parse(x.trim())).collect::<Result<_, _>>()?)?,
+                    None => ChefWorld::paper(),
+                };
+                if let Some(h) = horizon {
+                    w = w.with_horizon(*h)?;
+                }
+                if let Some(d) = discount {
+                    w = w.with_discount(*d)?;
+                }
+                if let Some(p) = prior {
+                    w = w.with_prior(p.clone())?;
+                }
+                tabular(&CompiledGame::new(&w)?, chef_label)
+            }
+            BuiltIn::Counts { recipes, cap, horizon, prior, discount } => {
+                let recipes = recipes.clone().unwrap_or_else(|| CountChefWorld::table1().recipes().to_vec());
+                let n = recipes.first().map_or(0, Vec::len);
+                let horizon = horizon.unwrap_or(2);
+                let mut w = CountChefWorld::new(n, cap.unwrap_or(2), recipes, horizon)?;
+                if let Some(d) = discount {
+                    w = w.with_discount(*d, Some(horizon))?;
+                }
+                if let Some(p) = prior {
+                    w = w.with_prior(p.clone())?;
+                }
+                tabular(&CompiledGame::new(&w)?, count_label)
+            }
+            BuiltIn::Buttons { salience } => {
+                tabular(&CompiledGame::new(&Buttons::new(salience.unwrap_or(0.0))?)?, |l: Label<'_, Buttons>| match l {
+                    Label::State(_, s) => format!("{s:?}").to_lowercase(),
+                    Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string().to_lowercase(),
+                    Label::Objective(_, o) => format!("wants {o:?}").to_lowercase(),
+                })
+            }
+        }
+    }
+}
+
+fn tabular<G: CirlGame>(
+    game: &CompiledGame<G>,
+    label: impl Fn(Label<'_, G>) -> String,
+) -> crate::Result<CompiledGame<TabularGame>> {
+    CompiledGame::new(&TabularGame::from_compiled(game, label)?)
+}
+
+fn count_label(l: Label<'_, CountChefWorld>) -> String {
+    match l {
+        Label::State(_, s) => s.to_string(),
+        Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string(),
+        Label::Objective(_, o) => CountChefWorld::recipe_name(o),
+    }
+}
+
+fn chef_label(l: Label<'_, ChefWorld>) -> String {
+    match l {
+        Label::State(_, s) => s.to_string(),
+        Label::Human(_, _, a) => format!("{a:?}").to_lowercase(),
+        Label::Robot(_, _, a) => format!("{a:?}").to_lowercase(),
+        Label::Objective(_, o) => o.name().to_string(),
+    }
+}
+
+/// A number from text.
+///
+/// # Errors
+/// [`SpecError::InvalidValue`] naming `what` unless it is a finite number.
+pub fn float(text: &str, what: &str) -> Result<f64, SpecError> {
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(invalid(text, what, "a finite number")),
+    }
+}
+
+/// A comma-separated list of numbers.
+///
+/// # Errors
+/// As [`float`].
+pub fn floats(text: &str, what: &str) -> Result<Vec<f64>, SpecError> {
+    text.split(',').map(|x| float(x, what)).collect()
+}
+
+/// A count from 0 to 255 (the count encoding's cells).
+fn byte(text: &str, what: &str) -> Result<u8, SpecError> {
+    text.trim().parse::<u8>().map_err(|_| invalid(text, what, "an integer from 0 to 255"))
+}
+
+/// An integer ≥ 0.
+fn integer(text: &str, what: &str) -> Result<usize, SpecError> {
+    text.trim().parse::<usize>().map_err(|_| invalid(text, what, "an integer ≥ 0"))
+}
+
+fn invalid(text: &str, what: &str, expected: &'static str) -> SpecError {
+    SpecError::InvalidValue { what: what.to_string(), text: text.to_string(), expected }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn text_and_serde_give_the_same_spec() {
+        let mut a = BuiltIn::named("chefworld").unwrap();
+        a.set_text("recipes", "salad, soup").unwrap();
+        a.set_text("prior", "0.8,0.2").unwrap();
+        let json = serde_json::to_string(&a).unwrap();
+        assert_eq!(json, r#"{"name":"chefworld:seed","recipes":["salad","soup"],"prior":[0.8,0.2]}"#);
+        let b: BuiltIn =
+            serde_json::from_str(r#"{"name":"chefworld","prior":[0.8,0.2],"recipes":["salad","soup"]}"#).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.compile().unwrap().objectives(), ["salad", "soup"]);
+    }
+
+    #[test]
+    fn bad_keys_and_values_are_typed_errors() {
+        let mut t = BuiltIn::named("table1").unwrap();
+        let e = t.set_text("horizon", "3").unwrap_err();
+        assert_eq!(e.to_string(), "table1: unknown key \"horizon\" (keys: prior)");
+        let e = t.set_text("prior", "0.5,x").unwrap_err();
+        assert_eq!(e.to_string(), "invalid prior \"x\": expected a finite number");
+        let mut c = BuiltIn::named("chefworld:counts").unwrap();
+        assert!(matches!(c.set_text("cap", "300"), Err(SpecError::InvalidValue { .. })));
+        assert!(matches!(BuiltIn::named("chess"), Err(SpecError::UnknownName { .. })));
+        let bad = BuiltIn::Buttons { salience: Some(f64::NAN) };
+        assert!(matches!(bad.compile(), Err(crate::Error::InvalidParameter { .. })));
+    }
+}
