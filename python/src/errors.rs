@@ -2,8 +2,7 @@
 //! same messages, the variant's name as `kind` and its fields as `details`.
 
 use cirl::Error as E;
-use cirl_cli::format::FileError;
-use cirl_cli::spec::{Cause, CliError};
+use cirl::spec::{FileError, Setting, SpecError};
 use pyo3::BoundObject;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -153,14 +152,26 @@ pub fn file_error(py: Python<'_>, e: FileError) -> PyErr {
     raise(py, "GameFileError", message, "GameFile", details)
 }
 
-/// The command-line layer's error: the typed exception of the library or loader error it
-/// came from; else (an unknown name, a bad option) `ParameterError` for bad input and
-/// `CirlError` otherwise.
-pub fn cli_error(py: Python<'_>, e: CliError) -> PyErr {
-    match e.cause.map(|c| *c) {
-        Some(Cause::Cirl(c)) => cirl_error(py, c),
-        Some(Cause::File(f)) => file_error(py, f),
-        None => raise(py, if e.input { "ParameterError" } else { "CirlError" }, e.message, "Input", vec![]),
+/// A spec's error: the typed exception of the library or game file error it is; a
+/// setting given to a solver that does not read it in the bindings' argument names; else
+/// (an unknown name or key, a bad value) `ParameterError`, and `CirlError` for a failure.
+pub fn spec_error(py: Python<'_>, e: SpecError) -> PyErr {
+    match e {
+        SpecError::Cirl(c) => cirl_error(py, c),
+        SpecError::File(f) => file_error(py, f),
+        SpecError::NotApplicable { setting, solver } => {
+            let message = match setting {
+                Setting::MemoBelief => format!("memo_belief applies to solver=\"tree\" only, not {:?}", solver.name()),
+                Setting::Selection => {
+                    format!("a Human's selection applies to solver=\"tree\" and \"grid\" only, not {:?}", solver.name())
+                }
+            };
+            raise(py, "ParameterError", message, "Input", vec![])
+        }
+        e => {
+            let class = if e.is_input() { "ParameterError" } else { "CirlError" };
+            raise(py, class, e.to_string(), "Input", vec![])
+        }
     }
 }
 
@@ -181,9 +192,9 @@ impl<T> OrRaise<T> for Result<T, E> {
     }
 }
 
-impl<T> OrRaise<T> for Result<T, CliError> {
+impl<T> OrRaise<T> for Result<T, SpecError> {
     fn or_raise(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| cli_error(py, e))
+        self.map_err(|e| spec_error(py, e))
     }
 }
 

@@ -8,7 +8,8 @@ use std::hash::{Hash, Hasher};
 use cirl::game::{
     CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState,
 };
-use cirl_cli::format;
+use cirl::spec::BuiltIn;
+use cirl::spec::file as format;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
@@ -158,6 +159,70 @@ impl Game {
     }
 }
 
+/// Sets the built-in's `key` from a Python value of its type (a float, an int, a list of
+/// floats, names or count rows) and returns `None`; else returns the value in the keys'
+/// text form, for [`BuiltIn::set_text`] to read (or to name in its error).
+fn set_typed(spec: &mut BuiltIn, key: &str, v: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
+    let join = |xs: &[f64]| xs.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(Some(s));
+    }
+    // Python's bool is an int: `horizon=True` is not a horizon.
+    let typed = !v.is_instance_of::<pyo3::types::PyBool>();
+    let finite = |x: f64| x.is_finite();
+    match (spec, key) {
+        (BuiltIn::Table1 { prior } | BuiltIn::ChefWorld { prior, .. } | BuiltIn::Counts { prior, .. }, "prior") => {
+            if let Ok(p) = v.extract::<Vec<f64>>() {
+                if p.iter().copied().all(finite) {
+                    *prior = Some(p);
+                    return Ok(None);
+                }
+                return Ok(Some(join(&p)));
+            }
+        }
+        (BuiltIn::ChefWorld { recipes, .. }, "recipes") => {
+            if let Ok(r) = v.extract::<Vec<String>>() {
+                *recipes = Some(r);
+                return Ok(None);
+            }
+        }
+        (BuiltIn::Counts { recipes, .. }, "recipes") => {
+            if let Ok(r) = v.extract::<Vec<Vec<u8>>>() {
+                *recipes = Some(r);
+                return Ok(None);
+            }
+            if let Ok(rows) = v.extract::<Vec<Vec<f64>>>() {
+                return Ok(Some(rows.iter().map(|r| join(r)).collect::<Vec<_>>().join(";")));
+            }
+        }
+        (BuiltIn::ChefWorld { horizon, .. } | BuiltIn::Counts { horizon, .. }, "horizon") if typed => {
+            if let Ok(h) = v.extract::<usize>() {
+                *horizon = Some(h);
+                return Ok(None);
+            }
+        }
+        (BuiltIn::Counts { cap, .. }, "cap") if typed => {
+            if let Ok(c) = v.extract::<u8>() {
+                *cap = Some(c);
+                return Ok(None);
+            }
+        }
+        (
+            BuiltIn::ChefWorld { discount: slot, .. }
+            | BuiltIn::Counts { discount: slot, .. }
+            | BuiltIn::Buttons { salience: slot },
+            "discount" | "salience",
+        ) if typed => {
+            if let Ok(x) = v.extract::<f64>().map_err(drop).and_then(|x| if finite(x) { Ok(x) } else { Err(()) }) {
+                *slot = Some(x);
+                return Ok(None);
+            }
+        }
+        _ => {}
+    }
+    Ok(Some(v.str()?.to_string()))
+}
+
 #[pymethods]
 impl Game {
     /// Loads a `cirl-game/1` file (`docs/game-format.md`). Raises `GameFileError` with the
@@ -194,33 +259,17 @@ impl Game {
                 format!("unknown built-in game {name:?}: expected one of {}", BUILTINS.join(", ")),
             ));
         }
-        let mut spec = name.to_string();
+        let mut spec = BuiltIn::named(name).or_raise(py)?;
         if let Some(p) = params {
-            let mut keys = Vec::new();
             for (k, v) in p.iter() {
                 let k: String = k.extract()?;
-                let join = |xs: &[f64]| xs.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-                let v = if let Ok(s) = v.extract::<String>() {
-                    s
-                } else if let Ok(seq) = v.extract::<Vec<f64>>() {
-                    join(&seq)
-                } else if let Ok(names) = v.extract::<Vec<String>>() {
-                    names.join(",")
-                } else if let Ok(rows) = v.extract::<Vec<Vec<f64>>>() {
-                    rows.iter().map(|r| join(r)).collect::<Vec<_>>().join(";")
-                } else {
-                    v.str()?.to_string()
-                };
-                if v.contains(['&', '?']) || k.contains(['&', '?', '=']) {
-                    return Err(parameter(py, format!("{name}: bad parameter {k}={v:?}")));
+                spec.check_key(name, &k).or_raise(py)?;
+                if let Some(text) = set_typed(&mut spec, &k, &v)? {
+                    spec.set_text(&k, &text).or_raise(py)?;
                 }
-                keys.push(format!("{k}={v}"));
-            }
-            if !keys.is_empty() {
-                spec = format!("{spec}?{}", keys.join("&"));
             }
         }
-        Ok(Self::wrap(cirl_cli::spec::load(&spec).or_raise(py)?.game))
+        Ok(Self::wrap(spec.compile().or_raise(py)?))
     }
 
     /// A game from dense arrays (numpy arrays or nested lists), every state with the same

@@ -10,7 +10,7 @@ use cirl::solver::Run;
 use std::time::Duration;
 
 use cirl::solver::{Budget, Concept, ExactSolver, Observer, Pomcp, Progress, Solver as _, TreeSolution};
-use cirl_cli::run::{self, Simulated, Solved, SolverOptions};
+use cirl::spec::solve::{self as run, Simulated, Solved, SolverOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
