@@ -1,8 +1,7 @@
-//! The library behind the `cirl` command-line tool: the game file format, the game
-//! specifications (files and built-ins), and the commands' building blocks.
+//! The library behind the `cirl` command-line tool: its GAME arguments and errors, sweeps
+//! and plots. The game file format, the built-in games and the solver and human specs are
+//! `cirl::spec`'s.
 
-pub mod format;
 pub mod plot;
-pub mod run;
 pub mod spec;
 pub mod sweep;

@@ -13,11 +13,11 @@ use cirl::eval::seeded;
 use cirl::game::{CompiledGame, TabularGame};
 use cirl::pomdp::Pomdp;
 use cirl::solver::{Observer, Progress};
-use cirl_cli::format;
-use cirl_cli::plot::{self, Series, SeriesLabelPosition};
-use cirl_cli::run::{
-    self, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
+use cirl::spec::file as format;
+use cirl::spec::solve::{
+    self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
 };
+use cirl_cli::plot::{self, Series, SeriesLabelPosition};
 use cirl_cli::spec::{self, Cause, CliError, Loaded};
 use cirl_cli::sweep::{self, Row, RowFormat, Spec};
 use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
@@ -285,7 +285,7 @@ fn beta_arg(text: &str) -> Result<Beta, String> {
     if matches!(beta, Beta::Boltzmann(b) if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
         return Err(expected());
     }
-    beta.rule().map_err(|e| e.message)?;
+    beta.rule().map_err(|e| e.to_string())?;
     Ok(beta)
 }
 

@@ -1,12 +1,11 @@
 //! GAME arguments: a game file, or a built-in domain written
-//! `NAME[?key=value&key=value…]` (`docs/game-format.md`).
+//! `NAME[?key=value&key=value…]` (`docs/game-format.md`), read into `cirl::spec`'s typed
+//! specs; and the tool's error, with its exit code.
 
 use std::fmt;
 
-use cirl::domains::{Buttons, ChefWorld, CountChefWorld, Recipe};
-use cirl::game::{CirlGame, CompiledGame, Label, TabularGame};
-
-use crate::format;
+use cirl::game::{CompiledGame, TabularGame};
+use cirl::spec::{BuiltIn, FileError, Setting, SpecError};
 
 /// What went wrong, and whose fault it is: the input's (exit code 2) or the program's (1).
 #[derive(Debug, Clone, PartialEq)]
@@ -26,7 +25,7 @@ pub enum Cause {
     /// The library's.
     Cirl(cirl::Error),
     /// The game file loader's.
-    File(format::FileError),
+    File(FileError),
 }
 
 impl CliError {
@@ -65,9 +64,27 @@ impl From<cirl::Error> for CliError {
     }
 }
 
-impl From<format::FileError> for CliError {
-    fn from(e: format::FileError) -> Self {
+impl From<FileError> for CliError {
+    fn from(e: FileError) -> Self {
         Self { input: true, message: e.to_string(), cause: Some(Box::new(Cause::File(e))) }
+    }
+}
+
+impl From<SpecError> for CliError {
+    /// The library's and the file loader's errors as above; a setting given to a solver
+    /// that does not read it in the tool's flags; the other spec errors (a name, a key, a
+    /// value) are input errors, and a missing equilibrium an internal one.
+    fn from(e: SpecError) -> Self {
+        match e {
+            SpecError::Cirl(e) => e.into(),
+            SpecError::File(e) => e.into(),
+            SpecError::NotApplicable { setting, solver } => CliError::input(match setting {
+                Setting::MemoBelief => format!("--memo-belief applies to --solver tree only, not {solver}"),
+                Setting::Selection => format!("--selection applies to --solver tree and grid only, not {solver}"),
+            }),
+            e if e.is_input() => CliError::input(e.to_string()),
+            e => CliError::internal(e.to_string()),
+        }
     }
 }
 
@@ -86,111 +103,49 @@ pub struct Loaded {
 pub const BUILTINS: &str = "table1 | chefworld:seed?recipes=soup,salad&horizon=4&prior=0.5,0.5&discount=1 | \
 chefworld:counts?recipes=0,2,1;1,0,2&cap=2&horizon=2&prior=…&discount=1 | buttons?salience=0.01";
 
+/// The built-in a GAME argument names, with its keys set: `None` if it names no built-in
+/// (it is then a game file).
+///
+/// # Errors
+/// An input error for a malformed query, an unknown built-in or key, or a bad value.
+pub fn builtin(spec: &str) -> Result<Option<BuiltIn>, CliError> {
+    let (head, query) = spec.split_once('?').unwrap_or((spec, ""));
+    let keys = parse_query(query)?;
+    let Ok(mut game) = BuiltIn::named(head) else {
+        if !query.is_empty() || head.contains(':') && !std::path::Path::new(head).exists() {
+            return Err(CliError::input(format!(
+                "unknown built-in game {head:?}: expected a file or one of {BUILTINS}"
+            )));
+        }
+        return Ok(None);
+    };
+    for (k, _) in &keys {
+        game.check_key(head, k)?;
+    }
+    // A key given twice takes its first value.
+    for (i, (k, v)) in keys.iter().enumerate() {
+        if !keys[..i].iter().any(|(seen, _)| seen == k) {
+            game.set_text(k, v)?;
+        }
+    }
+    Ok(Some(game))
+}
+
 /// Loads a GAME argument: a built-in if it names one, else a game file.
 ///
 /// # Errors
 /// An input error for an unknown built-in or key, a bad value, or a bad file.
 pub fn load(spec: &str) -> Result<Loaded, CliError> {
-    let (head, query) = spec.split_once('?').unwrap_or((spec, ""));
-    let keys = parse_query(query)?;
-    let get = |k: &str| keys.iter().find(|(key, _)| key == k).map(|(_, v)| v.as_str());
-    let allow = |allowed: &[&str]| -> Result<(), CliError> {
-        match keys.iter().find(|(k, _)| !allowed.contains(&k.as_str())) {
-            Some((k, _)) => Err(CliError::input(format!("{head}: unknown key {k:?} (keys: {})", allowed.join(", ")))),
-            None => Ok(()),
+    match builtin(spec)? {
+        Some(b) => {
+            let game = b.compile()?;
+            let declared_states = game.tables().num_states();
+            Ok(Loaded { name: spec.to_string(), game, declared_states })
         }
-    };
-    let game = match head {
-        "table1" => {
-            allow(&["prior"])?;
-            let mut w = CountChefWorld::table1();
-            if let Some(p) = get("prior") {
-                w = w.with_prior(floats(p, "prior")?)?;
-            }
-            tabular(&CompiledGame::new(&w)?, count_label)?
+        None => {
+            let file = cirl::spec::file::read(spec)?;
+            Ok(Loaded { name: spec.to_string(), game: file.game, declared_states: file.declared_states })
         }
-        "chefworld:seed" | "chefworld" => {
-            allow(&["recipes", "horizon", "prior", "discount"])?;
-            let mut w = match get("recipes") {
-                Some(r) => ChefWorld::new(r.split(',').map(|x| Recipe::parse(x.trim())).collect::<Result<_, _>>()?)?,
-                None => ChefWorld::paper(),
-            };
-            if let Some(h) = get("horizon") {
-                w = w.with_horizon(integer(h, "horizon")?)?;
-            }
-            if let Some(d) = get("discount") {
-                w = w.with_discount(float(d, "discount")?)?;
-            }
-            if let Some(p) = get("prior") {
-                w = w.with_prior(floats(p, "prior")?)?;
-            }
-            tabular(&CompiledGame::new(&w)?, chef_label)?
-        }
-        "chefworld:counts" => {
-            allow(&["recipes", "cap", "horizon", "prior", "discount"])?;
-            let recipes: Vec<Vec<u8>> = match get("recipes") {
-                Some(r) => r
-                    .split(';')
-                    .map(|v| v.split(',').map(|x| byte(x, "recipe count")).collect())
-                    .collect::<Result<_, _>>()?,
-                None => CountChefWorld::table1().recipes().to_vec(),
-            };
-            let n = recipes.first().map_or(0, Vec::len);
-            let cap = get("cap").map(|c| byte(c, "cap")).transpose()?.unwrap_or(2);
-            let horizon = get("horizon").map(|h| integer(h, "horizon")).transpose()?.unwrap_or(2);
-            let mut w = CountChefWorld::new(n, cap, recipes, horizon)?;
-            if let Some(d) = get("discount") {
-                w = w.with_discount(float(d, "discount")?, Some(horizon))?;
-            }
-            if let Some(p) = get("prior") {
-                w = w.with_prior(floats(p, "prior")?)?;
-            }
-            tabular(&CompiledGame::new(&w)?, count_label)?
-        }
-        "buttons" => {
-            allow(&["salience"])?;
-            let salience = get("salience").map(|s| float(s, "salience")).transpose()?.unwrap_or(0.0);
-            tabular(&CompiledGame::new(&Buttons::new(salience)?)?, |l: Label<'_, Buttons>| match l {
-                Label::State(_, s) => format!("{s:?}").to_lowercase(),
-                Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string().to_lowercase(),
-                Label::Objective(_, o) => format!("wants {o:?}").to_lowercase(),
-            })?
-        }
-        _ if !query.is_empty() || head.contains(':') && !std::path::Path::new(head).exists() => {
-            return Err(CliError::input(format!(
-                "unknown built-in game {head:?}: expected a file or one of {BUILTINS}"
-            )));
-        }
-        _ => {
-            let file = format::read(spec)?;
-            return Ok(Loaded { name: spec.to_string(), game: file.game, declared_states: file.declared_states });
-        }
-    };
-    let declared_states = game.tables().num_states();
-    Ok(Loaded { name: spec.to_string(), game, declared_states })
-}
-
-fn tabular<G: CirlGame>(
-    game: &CompiledGame<G>,
-    label: impl Fn(Label<'_, G>) -> String,
-) -> Result<CompiledGame<TabularGame>, CliError> {
-    Ok(CompiledGame::new(&TabularGame::from_compiled(game, label)?)?)
-}
-
-fn count_label(l: Label<'_, CountChefWorld>) -> String {
-    match l {
-        Label::State(_, s) => s.to_string(),
-        Label::Human(_, _, a) | Label::Robot(_, _, a) => a.to_string(),
-        Label::Objective(_, o) => CountChefWorld::recipe_name(o),
-    }
-}
-
-fn chef_label(l: Label<'_, ChefWorld>) -> String {
-    match l {
-        Label::State(_, s) => s.to_string(),
-        Label::Human(_, _, a) => format!("{a:?}").to_lowercase(),
-        Label::Robot(_, _, a) => format!("{a:?}").to_lowercase(),
-        Label::Objective(_, o) => o.name().to_string(),
     }
 }
 
@@ -213,10 +168,7 @@ fn parse_query(query: &str) -> Result<Vec<(String, String)>, CliError> {
 /// # Errors
 /// An input error naming `what` unless it is a finite number.
 pub fn float(text: &str, what: &str) -> Result<f64, CliError> {
-    match text.trim().parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(x),
-        _ => Err(CliError::input(format!("invalid {what} {text:?}: expected a finite number"))),
-    }
+    Ok(cirl::spec::game::float(text, what)?)
 }
 
 /// A comma-separated list of numbers.
@@ -224,18 +176,5 @@ pub fn float(text: &str, what: &str) -> Result<f64, CliError> {
 /// # Errors
 /// As [`float`].
 pub fn floats(text: &str, what: &str) -> Result<Vec<f64>, CliError> {
-    text.split(',').map(|x| float(x, what)).collect()
-}
-
-/// A count from 0 to 255 (the count encoding's cells).
-fn byte(text: &str, what: &str) -> Result<u8, CliError> {
-    text.trim()
-        .parse::<u8>()
-        .map_err(|_| CliError::input(format!("invalid {what} {text:?}: expected an integer from 0 to 255")))
-}
-
-fn integer(text: &str, what: &str) -> Result<usize, CliError> {
-    text.trim()
-        .parse::<usize>()
-        .map_err(|_| CliError::input(format!("invalid {what} {text:?}: expected an integer ≥ 0")))
+    Ok(cirl::spec::game::floats(text, what)?)
 }

@@ -53,11 +53,11 @@ fn same_solves<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H
 
 #[test]
 fn the_shipped_game_files_solve_as_the_built_in_domains() {
-    let table1 = cirl_cli::format::load(&game_file("table1.json")).unwrap();
+    let table1 = cirl::spec::file::load(&game_file("table1.json")).unwrap();
     let built = CompiledGame::new(&CountChefWorld::table1()).unwrap();
-    let seed = cirl_cli::format::load(&game_file("seed-chefworld.json")).unwrap();
+    let seed = cirl::spec::file::load(&game_file("seed-chefworld.json")).unwrap();
     let built_seed = CompiledGame::new(&ChefWorld::paper()).unwrap();
-    let buttons = cirl_cli::format::load(&game_file("buttons.json")).unwrap();
+    let buttons = cirl::spec::file::load(&game_file("buttons.json")).unwrap();
     let built_buttons = CompiledGame::new(&Buttons::new(0.0).unwrap()).unwrap();
     for beta in [1.0, 5.0] {
         let b = Boltzmann::new(beta).unwrap();
@@ -889,7 +889,7 @@ fn export_round_trips_and_writes_pomdps() {
     let out = scratch("buttons-export.json");
     let o = cirl(&["export", "buttons?salience=0.01", "--json", "-o", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let back = cirl_cli::format::load(out.to_str().unwrap()).unwrap();
+    let back = cirl::spec::file::load(out.to_str().unwrap()).unwrap();
     let built = CompiledGame::new(&Buttons::new(0.01).unwrap()).unwrap();
     same_values(&back, &built, HumanModel::pedagogic(Boltzmann::new(3.0).unwrap()));
     let o = cirl(&["export", "table1", "--pomdp", "literal", "--beta", "2.5"]);
