@@ -300,6 +300,10 @@ mod tests {
             serde_json::from_str(r#"{"name":"chefworld","prior":[0.8,0.2],"recipes":["salad","soup"]}"#).unwrap();
         assert_eq!(a, b);
         assert_eq!(a.compile().unwrap().objectives(), ["salad", "soup"]);
+        let table1: BuiltIn = serde_json::from_str(r#"{"name":"table1"}"#).unwrap();
+        assert_eq!(table1, BuiltIn::named("table1").unwrap());
+        assert!(serde_json::from_str::<BuiltIn>(r#"{"name":"table1","horizon":3}"#).is_err());
+        assert!(serde_json::from_str::<BuiltIn>(r#"{"name":"chess"}"#).is_err());
     }
 
     #[test]
