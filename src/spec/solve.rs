@@ -1,27 +1,32 @@
-//! Human models, solvers and their results, as the commands use them.
+//! Human models, solvers and simulated humans by name, the solver settings, and one
+//! entry point that solves a tabular game from them ([`solve_tables`], [`solve`]): what the
+//! `cirl` tool's flags and the Python bindings' arguments name.
+//!
+//! Each enum prints as its name and parses from it (`FromStr`); with the `clap` feature
+//! it is also a `clap::ValueEnum` of the same names.
 
 use std::fmt;
 use std::str::FromStr;
 use std::sync::Arc;
 
-use cirl::eval::humans;
-use cirl::game::Tables;
-use cirl::game::{CompiledGame, TabularGame};
-use cirl::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman, LiteralModel, RuleSpec};
-use cirl::pedagogic::Selection;
-use cirl::solver::Run;
-use cirl::solver::{
+use serde::Serialize;
+
+use crate::eval::humans;
+use crate::game::Tables;
+use crate::game::{CompiledGame, TabularGame};
+use crate::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman, LiteralModel, RuleSpec};
+use crate::pedagogic::Selection;
+use crate::solver::Run;
+use crate::solver::{
     Budget, CoordinatorSolver, ExactSolver, GridSolution, GridSolver, MemoBelief, Observer, PlanSolution, PlanSolver,
     PointBasedSolver, Pomcp, Search, Solution, Solver, TreeSolution,
 };
-use clap::ValueEnum;
-use serde::Serialize;
+use crate::spec::{Setting, SpecError};
 
-use crate::spec::CliError;
-
-/// The human model the robot assumes: `--human` of `cirl solve`, `--robot` of `cirl
-/// simulate`, `--humans` of `cirl sweep`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+/// The human model the robot assumes (the `cirl` tool's `--human` of `solve`, `--robot` of
+/// `simulate`, `--humans` of `sweep`; Python's `Human(kind)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ModelKind {
     /// The pedagogic human of eq. 4.
     Pedagogic,
@@ -31,8 +36,9 @@ pub enum ModelKind {
     Irl,
 }
 
-/// The pedagogic human's equilibrium selection (`--selection`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+/// The pedagogic human's equilibrium selection (`--selection`; Python's `selection=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SelectionRule {
     /// The payoff-dominant equilibrium (the default).
     Payoff,
@@ -44,8 +50,9 @@ pub enum SelectionRule {
     Enumerated,
 }
 
-/// A solver's name (`--solver`, `--solvers`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+/// A solver's name (`--solver`, `--solvers`; Python's `solver=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SolverKind {
     /// The exact belief-tree equilibrium.
     Tree,
@@ -61,8 +68,9 @@ pub enum SolverKind {
     Coordinator,
 }
 
-/// The human who acts in a simulation (`--human` of `cirl simulate`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, ValueEnum)]
+/// The human who acts in a simulation (`--human` of `cirl simulate`; Python's `human=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SimulatedKind {
     /// The literal human.
     Literal,
@@ -73,7 +81,8 @@ pub enum SimulatedKind {
 }
 
 /// The exact solver's memo rule (`--memo-belief`, `MemoBelief`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum MemoRule {
     /// The first belief that reached a memo key.
     #[default]
@@ -91,34 +100,59 @@ impl From<MemoRule> for MemoBelief {
     }
 }
 
-/// `Display` as the command line spells a value, and `FromStr` with an input error that
-/// names `what` and lists the values (the Python bindings parse their strings with it).
+/// The names of an enum's values: `Display` prints a value's name, `FromStr` reads it
+/// back (exactly, as `clap` does) with a [`SpecError::UnknownName`] that lists them.
 macro_rules! words {
-    ($t:ty, $what:literal) => {
+    ($t:ty, $what:literal, [$($v:ident => $name:literal),+ $(,)?]) => {
+        impl $t {
+            /// Every value, in order.
+            pub const ALL: &'static [$t] = &[$(<$t>::$v),+];
+
+            /// The value's name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(<$t>::$v => $name),+
+                }
+            }
+        }
+
         impl fmt::Display for $t {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str(self.to_possible_value().as_ref().map_or("", |p| p.get_name()))
+                f.write_str(self.name())
             }
         }
 
         impl FromStr for $t {
-            type Err = CliError;
+            type Err = SpecError;
 
-            fn from_str(s: &str) -> Result<Self, CliError> {
-                <$t as ValueEnum>::from_str(s, false).map_err(|_| {
-                    let names: Vec<String> = <$t>::value_variants().iter().map(ToString::to_string).collect();
-                    CliError::input(format!(concat!("unknown ", $what, " {:?}: expected {}"), s, names.join(", ")))
+            fn from_str(s: &str) -> Result<Self, SpecError> {
+                Self::ALL.iter().copied().find(|v| v.name() == s).ok_or_else(|| SpecError::UnknownName {
+                    what: $what,
+                    name: s.to_string(),
+                    expected: Self::ALL.iter().map(|v| v.name()).collect(),
                 })
             }
         }
     };
 }
 
-words!(ModelKind, "human model");
-words!(SelectionRule, "selection");
-words!(SolverKind, "solver");
-words!(SimulatedKind, "simulated human");
-words!(MemoRule, "memo rule");
+words!(ModelKind, "human model", [Pedagogic => "pedagogic", Literal => "literal", Irl => "irl"]);
+words!(SelectionRule, "selection", [
+    Payoff => "payoff",
+    Literal => "literal",
+    Uniform => "uniform",
+    Enumerated => "enumerated",
+]);
+words!(SolverKind, "solver", [
+    Tree => "tree",
+    Plans => "plans",
+    Pbvi => "pbvi",
+    Grid => "grid",
+    Pomcp => "pomcp",
+    Coordinator => "coordinator",
+]);
+words!(SimulatedKind, "simulated human", [Literal => "literal", Pedagogic => "pedagogic", Uniform => "uniform"]);
+words!(MemoRule, "memo rule", [First => "first", Centre => "centre"]);
 
 /// A β: a positive number, or the rational limit (`rational`, also spelled `inf` or
 /// `infinity`). It prints as the shortest text that reads back to the same number, or
@@ -136,23 +170,23 @@ impl Beta {
     ///
     /// # Errors
     /// The library's error for a β out of range.
-    pub fn rule(&self) -> Result<Arc<dyn ChoiceRule>, CliError> {
+    pub fn rule(&self) -> crate::Result<Arc<dyn ChoiceRule>> {
         let spec = match *self {
             Beta::Rational => RuleSpec::Rational,
             Beta::Boltzmann(beta) => RuleSpec::Boltzmann { beta },
         };
-        Ok(spec.build()?)
+        spec.build()
     }
 }
 
 impl FromStr for Beta {
-    type Err = CliError;
+    type Err = SpecError;
 
     /// A number or `rational`; [`Beta::rule`] checks the range.
-    fn from_str(s: &str) -> Result<Self, CliError> {
+    fn from_str(s: &str) -> Result<Self, SpecError> {
         match s.trim() {
             "rational" | "inf" | "infinity" => Ok(Beta::Rational),
-            b => Ok(Beta::Boltzmann(crate::spec::float(b, "beta")?)),
+            b => Ok(Beta::Boltzmann(crate::spec::game::float(b, "beta")?)),
         }
     }
 }
@@ -181,7 +215,7 @@ impl From<SelectionRule> for Selection {
 ///
 /// # Errors
 /// The library's errors for a β or a γ_H out of range.
-pub fn human(kind: ModelKind, beta: &Beta, gamma_h: f64) -> Result<HumanModel, CliError> {
+pub fn human(kind: ModelKind, beta: &Beta, gamma_h: f64) -> crate::Result<HumanModel> {
     let rule = beta.rule()?;
     Ok(match kind {
         ModelKind::Pedagogic => HumanModel::new(HumanKind::Pedagogic, rule),
@@ -192,7 +226,7 @@ pub fn human(kind: ModelKind, beta: &Beta, gamma_h: f64) -> Result<HumanModel, C
     })
 }
 
-/// Solver settings from the command line.
+/// A solver and its settings (a setting left `None` takes the solver's default).
 #[derive(Debug, Clone)]
 pub struct SolverOptions {
     /// The solver.
@@ -209,6 +243,22 @@ pub struct SolverOptions {
     pub memo_belief: MemoBelief,
     /// Tree and grid: the equilibrium selection (`ExactSolver::with_selection`).
     pub selection: Option<Selection>,
+}
+
+impl SolverOptions {
+    /// `solver` with every setting at its default: 100 000 POMCP simulations from seed 0,
+    /// the first belief as the memo belief, and the payoff-dominant selection.
+    pub fn new(solver: SolverKind) -> Self {
+        Self {
+            solver,
+            resolution: None,
+            points: None,
+            simulations: 100_000,
+            seed: 0,
+            memo_belief: MemoBelief::First,
+            selection: None,
+        }
+    }
 }
 
 /// What a solve returns, in the game's names.
@@ -285,7 +335,7 @@ impl Solved {
 }
 
 /// A termination in words.
-pub fn termination(t: &cirl::solver::Termination) -> String {
+pub fn termination(t: &crate::solver::Termination) -> String {
     let mut s = format!("{:?}", t.status).to_lowercase();
     if t.fixed_point_runs > 0 {
         s += &format!("; {} fixed-point runs, {} not converged", t.fixed_point_runs, t.nonconverged_runs);
@@ -300,18 +350,27 @@ pub fn termination(t: &cirl::solver::Termination) -> String {
 /// `observer`, and keeps the whole result.
 ///
 /// # Errors
-/// An input error for an unknown solver or a bad setting; the solver's errors.
+/// [`SpecError::NotApplicable`] for a memo rule other than the first belief given to a
+/// solver but `tree`, or a selection given to a solver but `tree` and `grid`; the
+/// solver's errors.
 pub fn solve_tables(
     tables: &Arc<Tables>,
     human: HumanModel,
     o: &SolverOptions,
     observer: &mut dyn Observer,
-) -> Result<Solved, CliError> {
-    if o.memo_belief != MemoBelief::First && o.solver != SolverKind::Tree {
-        return Err(CliError::input(format!("--memo-belief applies to --solver tree only, not {}", o.solver)));
+) -> Result<Solved, SpecError> {
+    let applies = |setting: Setting| {
+        if setting.solvers().contains(&o.solver) {
+            Ok(())
+        } else {
+            Err(SpecError::NotApplicable { setting, solver: o.solver })
+        }
+    };
+    if o.memo_belief != MemoBelief::First {
+        applies(Setting::MemoBelief)?;
     }
-    if o.selection.is_some() && !matches!(o.solver, SolverKind::Tree | SolverKind::Grid) {
-        return Err(CliError::input(format!("--selection applies to --solver tree and grid only, not {}", o.solver)));
+    if o.selection.is_some() {
+        applies(Setting::Selection)?;
     }
     Ok(match o.solver {
         SolverKind::Tree => {
@@ -363,7 +422,7 @@ pub fn solve(
     human: HumanModel,
     o: &SolverOptions,
     observer: &mut dyn Observer,
-) -> Result<Summary, CliError> {
+) -> Result<Summary, SpecError> {
     Ok(solve_tables(game.tables(), human, o, observer)?.summary(game, &o.solver.to_string()))
 }
 
@@ -371,8 +430,8 @@ pub fn solve(
 ///
 /// # Errors
 /// The solver's errors.
-pub fn tree(game: &CompiledGame<TabularGame>, human: HumanModel) -> Result<TreeSolution, CliError> {
-    Ok(ExactSolver::new(human).solve(game, Run::default())?)
+pub fn tree(game: &CompiledGame<TabularGame>, human: HumanModel) -> crate::Result<TreeSolution> {
+    ExactSolver::new(human).solve(game, Run::default())
 }
 
 /// A simulated human: `literal`, `pedagogic` (the exact equilibrium's human) or `uniform`.
@@ -400,21 +459,21 @@ impl Simulated<'_> {
 /// solution for that rule when `kind` is `pedagogic`.
 ///
 /// # Errors
-/// The library's errors for β or the literal table; an internal error for a pedagogic
-/// human without its equilibrium.
+/// The library's errors for β or the literal table; [`SpecError::MissingEquilibrium`] for
+/// a pedagogic human without its equilibrium.
 pub fn simulated<'a>(
     game: &CompiledGame<TabularGame>,
     kind: SimulatedKind,
     beta: &Beta,
     equilibrium: Option<&'a TreeSolution>,
-) -> Result<Simulated<'a>, CliError> {
+) -> Result<Simulated<'a>, SpecError> {
     let r = beta.rule()?;
     let lit = LiteralHuman::new(game.tables(), r.as_ref())?;
     Ok(match (kind, equilibrium) {
         (SimulatedKind::Literal, _) => Simulated::Literal(humans::Literal::new(lit)),
         (SimulatedKind::Pedagogic, Some(sol)) => Simulated::Pedagogic(humans::Equilibrium::new(sol, lit)),
         (SimulatedKind::Pedagogic, None) => {
-            return Err(CliError::internal("the pedagogic simulated human needs its equilibrium"));
+            return Err(SpecError::MissingEquilibrium);
         }
         (SimulatedKind::Uniform, _) => Simulated::Uniform(humans::Uniform),
     })

@@ -1,10 +1,16 @@
 //! The game file format `cirl-game/1` (JSON; `docs/game-format.md`,
 //! `docs/game-format.schema.json`): loading with errors that name the file, the JSON path
 //! and the line, and writing any tabular game.
+//!
+//! ```no_run
+//! let game = cirl::spec::file::load("games/table1.json")?;
+//! assert_eq!(game.objectives().len(), 4);
+//! # Ok::<(), cirl::spec::file::FileError>(())
+//! ```
 
 use std::fmt;
 
-use cirl::game::{CirlGame, CompiledGame, TabularGame, TabularState};
+use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
@@ -114,6 +120,7 @@ fn one() -> f64 {
 fn is_false(b: &bool) -> bool {
     !*b
 }
+#[allow(clippy::float_cmp)] // exact: a default of 0 is left out
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
@@ -180,7 +187,7 @@ pub struct FileGame {
 /// A [`FileError`] naming the file, the JSON path and the line: the file cannot be read or
 /// is larger than [`MAX_FILE_BYTES`], it is not JSON of the format, a name is unknown or
 /// repeated, a probability or reward is not a finite number, a distribution does not sum
-/// to 1 (within [`cirl::tol::DISTRIBUTION_SUM`]), an action pair has no transition, or the
+/// to 1 (within [`crate::tol::DISTRIBUTION_SUM`]), an action pair has no transition, or the
 /// compiled game is invalid.
 pub fn load(file: &str) -> Result<CompiledGame<TabularGame>, FileError> {
     read(file).map(|f| f.game)
@@ -311,7 +318,7 @@ fn check_distribution(p: &[f64], path: Vec<Seg>) -> Result<(), Fail> {
         return Err((at, format!("probability {} is not a finite number ≥ 0", p[i])));
     }
     let sum: f64 = p.iter().sum();
-    if p.is_empty() || (sum - 1.0).abs() > cirl::tol::DISTRIBUTION_SUM {
+    if p.is_empty() || (sum - 1.0).abs() > crate::tol::DISTRIBUTION_SUM {
         return Err((path, format!("the probabilities sum to {sum}, not 1")));
     }
     Ok(())
@@ -347,7 +354,7 @@ fn successor(v: &Value, states: &[String], path: Vec<Seg>) -> Result<Support, Fa
                 out.push((j, p));
             }
             let sum: f64 = out.iter().map(|(_, p)| p).sum();
-            if out.is_empty() || (sum - 1.0).abs() > cirl::tol::DISTRIBUTION_SUM {
+            if out.is_empty() || (sum - 1.0).abs() > crate::tol::DISTRIBUTION_SUM {
                 return Err((path, format!("the probabilities sum to {sum}, not 1")));
             }
             Ok(out)
@@ -482,6 +489,7 @@ fn build_state(i: usize, st: &StateEntry, names: &[String], objectives: &[String
 /// The game file of a tabular game: every pair's transition as an entry (a name when it
 /// is certain), and the rewards that differ from 0 as entries (one per pair when every
 /// objective gets the same).
+#[allow(clippy::float_cmp)] // exact: a certain successor and rewards of 0 are written short
 pub fn to_file(game: &TabularGame) -> GameFile {
     let states = game.states();
     let names: Vec<&str> = states.iter().map(|s| s.name.as_str()).collect();
