@@ -194,6 +194,29 @@ fn hostile_json_is_a_typed_error_not_a_panic() {
     let mut v = serde_json::to_value(&tree).unwrap();
     v["root"] = 1_000_000.into();
     assert!(serde_json::from_value::<TreeSolution>(v).is_err());
+    // A node whose human policy has a negative likelihood loads, but a robot reading it
+    // refuses to move its belief with it: a belief stays a distribution.
+    let mut v = serde_json::to_value(&tree).unwrap();
+    let policy = &mut v["nodes"][0]["human_policy"];
+    let n = policy[0].as_array().unwrap().len();
+    let mut data: Vec<f64> = policy[0].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    data[0] = 1.5;
+    data[1] = -0.5;
+    policy[0] = serde_json::json!(data);
+    assert_eq!(n, data.len());
+    {
+        use cirl::robot::Robot;
+        let bad = serde_json::from_value::<TreeSolution>(v).unwrap();
+        let t = game.tables();
+        let s0 = t.initial_state();
+        let mut robot = cirl::robot::BeliefRobot::new(&bad);
+        robot.reset(t).unwrap();
+        robot.act(t, 0, s0).unwrap();
+        let h = cirl::game::HumanActionId::new(1);
+        let e = robot.observe(t, 0, s0, h, s0).unwrap_err();
+        assert!(matches!(e, cirl::Error::InvalidProbability { value: -0.5, .. }), "{e}");
+        assert!(robot.belief().iter().all(|p| p >= 0.0));
+    }
     let chef = CompiledGame::new(&ChefWorld::paper()).unwrap();
     let traj: Trajectory = serde_json::from_value(serde_json::json!({
         "objective": 0, "steps": [], "final_state": 0, "final_belief": [0.5, 0.5],

@@ -121,6 +121,14 @@ fn a_prepared_literal_table_belongs_to_its_game_and_its_rule() {
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     assert!(e.to_string().contains("a user's rule"), "{e}");
     assert!(pedagogic_with(&mine).search_prepared(t, own_table.as_ref(), 0, s0, b0, &mut ()).is_ok());
+    // The table keeps its planner's rule alive: once that planner and rule are gone, a new
+    // rule cannot take its address and pass for it.
+    let orphan =
+        pedagogic_with(&(std::sync::Arc::new(Soft) as std::sync::Arc<dyn cirl::human::ChoiceRule>)).prepare(t).unwrap();
+    for _ in 0..8 {
+        let fresh: std::sync::Arc<dyn cirl::human::ChoiceRule> = std::sync::Arc::new(Soft);
+        assert!(pedagogic_with(&fresh).search_prepared(t, orphan.as_ref(), 0, s0, b0, &mut ()).is_err());
+    }
     // No table where the planner needs one.
     assert!(planner.needs_literal());
     assert!(matches!(planner.search_prepared(t, None, 0, s0, b0, &mut ()), Err(Error::EmptySet { .. })));

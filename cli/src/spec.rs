@@ -15,7 +15,7 @@ pub struct CliError {
     /// The message.
     pub message: String,
     /// The typed error it came from, if it came from the library or the game file loader
-    /// (the Python bindings raise the matching exception from it).
+    /// (kept for callers that want the typed cause).
     pub cause: Option<Box<Cause>>,
 }
 

@@ -110,6 +110,10 @@ impl LiteralModel {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct LiteralHuman {
     rule: RuleId,
+    /// A user's rule this table was prepared for, kept alive so that its address, the
+    /// rule's identity, stays its own while the table lives.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    keep: KeepAlive,
     horizon: Option<usize>,
     num_objectives: usize,
     n_human: Vec<usize>,
@@ -285,6 +289,7 @@ impl LiteralHuman {
     fn empty(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Self {
         Self {
             rule: RuleId::of(rule),
+            keep: KeepAlive(None),
             horizon: tables.horizon(),
             num_objectives: tables.num_objectives(),
             n_human: tables.n_human.clone(),
@@ -412,6 +417,15 @@ impl LiteralHuman {
     /// The block `Q_lit,t(s, ·, a_R = r; ·)` for valid indices.
     pub(crate) fn q_block(&self, t: usize, s: usize, r: usize) -> &[f64] {
         &self.q[self.layer_of(t)][self.block(s, r)]
+    }
+
+    /// This table with `rule`, the rule it was computed with, kept alive (a planner's
+    /// shared rule): see [`RuleId`].
+    pub(crate) fn keeping(mut self, rule: &std::sync::Arc<dyn ChoiceRule>) -> Self {
+        if matches!(self.rule, RuleId::Instance(_)) && self.rule == RuleId::of(rule.as_ref()) {
+            self.keep = KeepAlive(Some(std::sync::Arc::clone(rule)));
+        }
+        self
     }
 
     /// The identity of the choice rule the table was computed with.
@@ -728,6 +742,16 @@ fn optimal_sweep(tables: &Tables, discount: f64, v: &[f64], q: &mut [f64], v_new
         }
     }
     Ok(())
+}
+
+/// A user's rule kept alive by a table; no part of the table's value (equal always).
+#[derive(Debug, Clone, Default)]
+struct KeepAlive(#[allow(dead_code)] Option<std::sync::Arc<dyn ChoiceRule>>); // held, never read
+
+impl PartialEq for KeepAlive {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

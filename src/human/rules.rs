@@ -339,12 +339,19 @@ impl RuleSpec {
 }
 
 /// A choice rule's identity: a built-in rule by its [`RuleSpec`] (two rules of equal
-/// specs are the same rule), a user's rule by its instance (the same shared rule, while it
-/// lives). What a table computed with a rule remembers of it, to refuse a search or solve
-/// with another rule ([`LiteralHuman::rule`](super::LiteralHuman::rule)).
+/// specs are the same rule), a user's rule by its instance (the same shared rule). What a
+/// table computed with a rule remembers of it, to refuse a search or solve with another
+/// rule ([`LiteralHuman::rule`](super::LiteralHuman::rule)).
+///
+/// A user's rule is known by its address. A table a planner prepares
+/// ([`Pomcp::prepare`](crate::solver::Pomcp::prepare)) keeps the planner's rule alive, so
+/// no other rule can take that address while the table lives; a table built from a bare
+/// reference ([`LiteralHuman::new`](super::LiteralHuman::new)) holds the address only, so
+/// keep that rule alive as long as the table is compared against planners.
 ///
 /// # Example
 /// ```
+/// use std::sync::Arc;
 /// use cirl::human::{Boltzmann, ChoiceContext, ChoiceRule, RuleId, RuleSpec, softmax};
 /// assert_eq!(RuleId::of(&Boltzmann::new(2.5)?), RuleId::of(&Boltzmann::new(2.5)?));
 /// assert_eq!(RuleId::of(&Boltzmann::new(2.5)?), RuleId::Spec(RuleSpec::Boltzmann { beta: 2.5 }));
@@ -353,9 +360,9 @@ impl RuleSpec {
 /// impl ChoiceRule for Mine {
 ///     fn policy(&self, _: &ChoiceContext, q: &[f64], out: &mut [f64]) { softmax(1.0, q, out) }
 /// }
-/// let (a, b) = (Mine, Mine);
-/// assert_eq!(RuleId::of(&a), RuleId::of(&a));
-/// assert_ne!(RuleId::of(&a), RuleId::of(&b)); // two instances, even of one type
+/// let (a, b): (Arc<dyn ChoiceRule>, Arc<dyn ChoiceRule>) = (Arc::new(Mine), Arc::new(Mine));
+/// assert_eq!(RuleId::of(a.as_ref()), RuleId::of(a.clone().as_ref()));
+/// assert_ne!(RuleId::of(a.as_ref()), RuleId::of(b.as_ref())); // two instances, one type
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -384,7 +391,7 @@ impl fmt::Display for RuleId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RuleId::Spec(spec) => spec.fmt(f),
-            RuleId::Instance(at) => write!(f, "a user's rule (instance {at:#x})"),
+            RuleId::Instance(_) => f.write_str("an instance of a user's rule"),
         }
     }
 }

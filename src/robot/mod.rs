@@ -153,8 +153,8 @@ pub trait Policy {
     ///
     /// # Errors
     /// The policy's own: a point it does not cover (a terminal or unknown state, a turn at
-    /// or past the horizon, a belief its solution never reached), and a belief that is not
-    /// a distribution over the game's objectives.
+    /// or past the horizon, a belief its solution never reached), and a belief over
+    /// another number of objectives.
     fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision>;
 }
 

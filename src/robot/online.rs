@@ -140,6 +140,11 @@ impl<P: Policy> Robot for BeliefRobot<P> {
 }
 
 /// Eq. 2 with the off-path rule on row `h` of a policy table.
+///
+/// # Errors
+/// [`Error::LengthMismatch`] and [`Error::IdOutOfRange`] for a table of another shape;
+/// [`Error::InvalidProbability`] for a negative or non-finite likelihood;
+/// [`Error::NonFiniteValue`] if the posterior overflows.
 pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {
     if policy.ncols() != b.len() {
         return Err(Error::LengthMismatch { what: "human policy columns", expected: b.len(), found: policy.ncols() });
@@ -147,7 +152,13 @@ pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Re
     if h.index() >= policy.nrows() {
         return Err(Error::IdOutOfRange { what: "human action", index: h.index(), len: policy.nrows() });
     }
+    // The likelihoods of `h`, each a probability: then the posterior is a distribution
+    // (or the belief is kept, off path). A policy from a deserialized solution or a
+    // user's robot may break that, and a `Belief` must not.
+    let row: Vec<f64> = policy.row(h.index()).iter().copied().collect();
+    crate::prob::check_probabilities("likelihood of the human's action", None, &row)?;
     let mut post = DVector::zeros(b.len());
-    belief::transition_into(b.as_slice(), |k| policy[(h.index(), k)], post.as_mut_slice());
+    belief::transition_into(b.as_slice(), |k| row[k], post.as_mut_slice());
+    crate::prob::check_finite("posterior belief", post.as_slice())?;
     Ok(Belief::trusted(post))
 }

@@ -95,7 +95,8 @@ pub struct GridSolution {
     human: HumanModel,
     equilibrium: EquilibriumOptions,
     grid: SimplexGrid,
-    /// Recomputed from the tables and the human model when deserialized.
+    /// Recomputed from the tables, the human model and the equilibrium options when
+    /// deserialized (within the tables' limits).
     #[cfg_attr(feature = "serde", serde(skip))]
     literal: Option<LiteralHuman>,
     /// `layers[t][(s·|G| + g)·|Θ| + θ]`; one layer if stationary; `layers[H]` = 0.

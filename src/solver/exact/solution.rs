@@ -242,7 +242,7 @@ impl Policy for TreeSolution {
     /// The solved node at `(turn, state, belief)`.
     ///
     /// # Errors
-    /// The belief's length and distribution errors; [`Error::OutsideStateSpace`] for a
+    /// [`Error::LengthMismatch`] for a belief of another length; [`Error::OutsideStateSpace`] for a
     /// terminal or unknown state or a turn at or past the horizon; [`Error::Unknown`] for a
     /// point the solve never reached.
     fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision> {

@@ -243,8 +243,8 @@ impl PlanSolution {
     /// [`crate::tol::ROBOT_TIE`]; `None` if there are no plans there.
     ///
     /// # Errors
-    /// [`Error::IdOutOfRange`] for a state out of range; the belief's length and
-    /// distribution errors.
+    /// [`Error::IdOutOfRange`] for a state out of range; [`Error::LengthMismatch`] for a
+    /// belief over another number of objectives.
     ///
     /// # Example
     /// ```
@@ -327,7 +327,7 @@ impl Policy for PlanSolution {
     /// all of whose plans were pruned.
     ///
     /// # Errors
-    /// The belief's length and distribution errors; [`Error::OutsideStateSpace`] for a
+    /// [`Error::LengthMismatch`] for a belief of another length; [`Error::OutsideStateSpace`] for a
     /// terminal or unknown state, a turn at or past the horizon, or a state no plan covers.
     fn decide(&self, t: usize, s: StateId, b: &Belief) -> Result<Decision> {
         self.tables.check_point("plan lookup", t, s, b.as_slice(), self.horizon)?;

@@ -280,7 +280,10 @@ impl Pomcp {
     /// simulate: its literal rollout and prior read the table's Q as the game's own value.
     pub fn prepare(&self, tables: &Tables) -> Result<Option<LiteralHuman>> {
         self.check_literal_model()?;
-        if self.needs_literal() { Ok(Some(LiteralHuman::new(tables, self.human.rule().as_ref())?)) } else { Ok(None) }
+        if !self.needs_literal() {
+            return Ok(None);
+        }
+        Ok(Some(LiteralHuman::new(tables, self.human.rule().as_ref())?.keeping(self.human.rule())))
     }
 
     /// [`Error::Unsupported`] unless the human's literal table is the time-indexed one.
