@@ -25,7 +25,7 @@ fn pomcp(c: &mut Criterion) {
         let t = game.tables().clone();
         let p = Pomcp::new(beta.clone()).with_budget(Budget::Simulations(10_000)).unwrap();
         g.bench_function(BenchmarkId::new("10000 simulations, β=5", name), |b| {
-            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
+            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
         });
     }
     let w =
@@ -33,7 +33,7 @@ fn pomcp(c: &mut Criterion) {
     let t = CompiledGame::new(&w).unwrap().tables().clone();
     let p = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(20_000)).unwrap();
     g.bench_function("within 0.5% of 0.95: (2,0,2) (0,2,1), cap 6, γ=0.95, rational, 20000 simulations", |b| {
-        b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
+        b.iter(|| p.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
     });
     // Issue 10: the authors' default game (5 ingredients, recipes (0,0,2,2,0) and
     // (0,2,0,2,0), γ = 0.95, depth 2), 100 000 simulations.
@@ -45,7 +45,7 @@ fn pomcp(c: &mut Criterion) {
     {
         let p = Pomcp::new(human).with_budget(Budget::Simulations(100_000)).unwrap();
         g.bench_function(BenchmarkId::new("authors' default game, 100000 simulations", name), |b| {
-            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior()).unwrap().value)
+            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
         });
     }
     // PomcpRobot in closed loop on the 16,808-state game (cap 6): one episode, 10 000
@@ -70,7 +70,7 @@ fn pomcp(c: &mut Criterion) {
         b.iter(|| {
             let local = CompiledGame::local(&w, w.initial_state(), 0).unwrap();
             let t = local.tables();
-            search.search(t, 0, t.initial_state(), t.prior()).unwrap().value
+            search.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
         })
     });
     // The closed loop without the whole game: one local game per turn.
@@ -103,14 +103,14 @@ fn pomcp(c: &mut Criterion) {
             b.iter(|| {
                 let mut lazy = cirl::game::GenerativeGame::new(&game).unwrap();
                 let b0 = lazy.prior().clone();
-                uniform.search_generative(&mut lazy, 0, &game.initial_state(), &b0).unwrap().value
+                uniform.search(&mut lazy, 0, game.initial_state().clone(), &b0, Run::default()).unwrap().value
             })
         });
         g.bench_function(BenchmarkId::new("local game: compile and search, uniform rollout", name), |b| {
             b.iter(|| {
                 let local = CompiledGame::local(&game, game.initial_state(), 0).unwrap();
                 let t = local.tables();
-                uniform.search(t, 0, t.initial_state(), t.prior()).unwrap().value
+                uniform.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
             })
         });
     }
@@ -119,7 +119,7 @@ fn pomcp(c: &mut Criterion) {
         b.iter(|| {
             let whole = CompiledGame::new(&w).unwrap();
             let t = whole.tables();
-            search.search(t, 0, t.initial_state(), t.prior()).unwrap().value
+            search.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
         })
     });
     g.finish();

@@ -50,7 +50,13 @@ fn main() -> Result<()> {
         row("    conditional plans", plans.values(), plans.expected_value());
         let pbvi = PointBasedSolver::new(human.clone()).solve(&game, Run::default())?;
         row("    point-based plans", pbvi.values(), pbvi.expected_value());
-        let search = Pomcp::new(human.clone()).with_budget(Budget::Simulations(100_000))?.search_game(&game)?;
+        let search = Pomcp::new(human.clone()).with_budget(Budget::Simulations(100_000))?.search(
+            &game,
+            0,
+            game.tables().initial_state(),
+            game.tables().prior(),
+            Run::default(),
+        )?;
         println!(
             "{:<28} robot action {:?}, value {:.4} ± {:.4}",
             "    POMCP (100 000 sims)",

@@ -59,7 +59,8 @@ fn main() -> Result<()> {
             Err(e) => return Err(e),
         };
         let pomcp = Pomcp::new(human.clone()).with_budget(Budget::Simulations(10_000))?;
-        let (_, ms) = timed(|| pomcp.search_game(&game))?;
+        let (_, ms) =
+            timed(|| pomcp.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()))?;
         println!(
             "{h:>3} {:>12} {:>10} {ts:>10.4} {:>14} {:>10.3} {gs:>10.4} {:>10} {:>12} {ms:>10.4}",
             st.memo_nodes(),
@@ -85,7 +86,8 @@ fn main() -> Result<()> {
         let (plans, ps) = timed(|| PlanSolver::new(human.clone()).solve(&game, Run::default()))?;
         let (_, bs) = timed(|| PointBasedSolver::new(human.clone()).solve(&game, Run::default()))?;
         let pomcp = Pomcp::new(human.clone()).with_budget(Budget::Simulations(10_000))?;
-        let (_, ms) = timed(|| pomcp.search_game(&game))?;
+        let (_, ms) =
+            timed(|| pomcp.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()))?;
         println!(
             "{k:>3} {:>6} {:>12} {:>10} {ts:>10.4} {:>8} {ps:>10.4} {bs:>12.4} {ms:>10.4}",
             game.tables().num_states(),

@@ -21,7 +21,7 @@ fn main() -> Result<()> {
         let est: Vec<f64> = (0..8)
             .map(|seed| {
                 let p = Pomcp::new(rational.clone()).with_budget(Budget::Simulations(n))?.with_seed(seed);
-                Ok(p.search_game(&game)?.value)
+                Ok(p.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())?.value)
             })
             .collect::<Result<_>>()?;
         let (lo, hi) = est.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
@@ -83,7 +83,7 @@ fn generative() -> Result<()> {
     for (name, w) in games {
         let mut game = GenerativeGame::new(&w)?;
         let (s0, b0) = (w.initial_state(), game.prior().clone());
-        let search = planner.search_generative(&mut game, 0, &s0, &b0)?;
+        let search = planner.search(&mut game, 0, s0.clone(), &b0, Run::default())?;
         let root = game.discover(&s0)?; // discovered already: the search started there
         let action = *game.robot_action(root, search.robot_action)?;
         let local = CompiledGame::local(&w, s0, 0)?;

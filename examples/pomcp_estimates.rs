@@ -39,7 +39,8 @@ fn main() -> Result<()> {
         let lit = humans::Literal::new(LiteralHuman::new(game.tables(), &beta)?);
         for (name, rollout) in [("literal", Rollout::Literal), ("uniform", Rollout::Uniform)] {
             let planner = Pomcp::new(human.clone()).with_budget(Budget::Simulations(sims))?.with_rollout(rollout);
-            let root = planner.search_game(&game)?;
+            let root =
+                planner.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())?;
             let se = root.std_error.unwrap_or(f64::NAN);
             let robot = PomcpRobot::new(planner, 0);
             let exact = if h <= 5 { Some(evaluate_robot(&game, &robot, &lit)?.expected) } else { None };

@@ -148,7 +148,11 @@ fn a_replanning_pomcp_robot_earns_close_to_the_exact_value_but_can_learn_another
         (0..4).map(|th| (0..4).max_by(|&a, &b| pi[(a, th)].total_cmp(&pi[(b, th)])).unwrap()).collect()
     };
     let exact_code = code(&root.human_policy);
-    let s = planner.clone().with_seed(CONVENTION_SEED).search_game(&game).unwrap();
+    let s = planner
+        .clone()
+        .with_seed(CONVENTION_SEED)
+        .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())
+        .unwrap();
     let learned = code(&s.human_frequencies());
     assert_eq!(s.robot_action, root.robot_action);
     // The exact convention has θ = 0 signal "add ingredient 2"; this search's humans learn

@@ -51,7 +51,11 @@ fn a_per_objective_rule_with_one_beta_is_the_boltzmann_rule_in_every_solver() {
         same(&|h| PlanSolver::new(h.clone()).solve(&game, Run::default()).unwrap().values().as_slice().to_vec());
         same(&|h| PointBasedSolver::new(h.clone()).solve(&game, Run::default()).unwrap().values().as_slice().to_vec());
         same(&|h| {
-            let s = Pomcp::new(h.clone()).with_budget(Budget::Simulations(3000)).unwrap().search_game(&game).unwrap();
+            let s = Pomcp::new(h.clone())
+                .with_budget(Budget::Simulations(3000))
+                .unwrap()
+                .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())
+                .unwrap();
             vec![s.value, s.robot_action.index() as f64, s.tree_nodes as f64]
         });
     }
@@ -97,7 +101,12 @@ fn a_rule_that_breaks_the_contract_is_a_typed_error_in_every_solver() {
             bad(PointBasedSolver::new(h.clone()).solve(&game, Run::default()).unwrap_err()),
             "{kind:?} point-based"
         );
-        assert!(bad(Pomcp::new(h.clone()).search_game(&game).unwrap_err()), "{kind:?} pomcp");
+        assert!(
+            bad(Pomcp::new(h.clone())
+                .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())
+                .unwrap_err()),
+            "{kind:?} pomcp"
+        );
     }
     assert!(bad(LiteralHuman::new(game.tables(), &Leaky).unwrap_err()));
     // The coordinator cannot use a rule that is not the rational one.

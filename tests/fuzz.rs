@@ -229,7 +229,7 @@ proptest! {
                 finite("PointBasedSolver", sol.expected_value())?;
             }
             let pomcp = Pomcp::new(human).with_budget(Budget::Simulations(50)).unwrap();
-            if let Ok(s) = pomcp.search_game(&g) {
+            if let Ok(s) = pomcp.search(&g, 0, g.tables().initial_state(), g.tables().prior(), Run::default()) {
                 finite("Pomcp", s.value)?;
             }
         }

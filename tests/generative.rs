@@ -1,5 +1,5 @@
 //! POMCP on a game discovered as the search reaches it (`GenerativeGame`,
-//! `Pomcp::search_generative`): the same search as on the compiled game, up to the
+//! `Pomcp::search` on it): the same search as on the compiled game, up to the
 //! renaming of the states; games that cannot be compiled; and every error.
 
 mod common;
@@ -13,6 +13,7 @@ use cirl::game::{
 use cirl::human::{HumanKind, HumanModel};
 use cirl::limits::Limits;
 use cirl::nalgebra::DVector;
+use cirl::solver::Run;
 use cirl::solver::{Budget, Pomcp, Rollout, Search};
 use common::{Toy, human, pedagogic, search_bits};
 
@@ -39,9 +40,9 @@ fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::Robot
     b: &Belief,
 ) -> usize {
     let tables = whole.tables();
-    let full = p.search(tables, t, s, b).unwrap();
+    let full = p.search(tables, t, s, b, Run::default()).unwrap();
     let state = whole.state(s).unwrap().clone();
-    let part = p.search_generative(lazy, t, &state, b).unwrap();
+    let part = p.search(&mut *lazy, t, state.clone(), b, Run::default()).unwrap();
     assert_eq!(search_bits(&full), search_bits(&part));
     let root = lazy.state_id(&state).unwrap();
     assert_eq!(whole.robot_action(s, full.robot_action).unwrap(), lazy.robot_action(root, part.robot_action).unwrap());
@@ -162,14 +163,15 @@ fn generative_pomcp_runs_on_games_that_cannot_be_compiled() {
     assert_eq!(CompiledGame::with_options(&endless, options).unwrap_err(), Error::TooManyStates { limit: 10_000 });
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
     let b = Belief::new(vec![0.5, 0.5]).unwrap();
-    let s: Search = planner(pedagogic(2.0), Rollout::Uniform, 0, 500).search_generative(&mut lazy, 0, &0, &b).unwrap();
+    let s: Search =
+        planner(pedagogic(2.0), Rollout::Uniform, 0, 500).search(&mut lazy, 0, 0, &b, Run::default()).unwrap();
     assert_eq!(s.simulations, 500);
     // γ^d < 10^-3 first at d = 66: states 0..=66 are discovered, 0..=65 expanded.
     assert_eq!((lazy.num_states(), lazy.num_expanded()), (67, 66));
     assert_eq!(lazy.state(StateId::new(66)).unwrap(), &66);
     let p = planner(pedagogic(2.0), Rollout::None, 0, 500).with_max_depth(5).unwrap();
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
-    p.search_generative(&mut lazy, 0, &0, &b).unwrap();
+    p.search(&mut lazy, 0, 0, &b, Run::default()).unwrap();
     assert!(lazy.num_expanded() <= 5, "{}", lazy.num_expanded());
 }
 
@@ -249,7 +251,7 @@ fn bad_input_is_a_typed_error() {
             Err(e) => e,
             Ok(()) => lazy.transition(StateId::new(2), pair).unwrap_err(),
         };
-        let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+        let e = ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
         assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&by_hand), "{e} / {by_hand}");
         // The same kind of error (the compile meets state 2's pairs in another order).
         assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&compiled), "{e} / {compiled}");
@@ -263,7 +265,7 @@ fn bad_input_is_a_typed_error() {
         // A search that never reaches state 2 succeeds.
         let short = planner(pedagogic(2.0), Rollout::None, 0, 200);
         let mut lazy = GenerativeGame::new(&game).unwrap();
-        assert!(short.search_generative(&mut lazy, 5, &0, &b).is_ok(), "{fault:?}");
+        assert!(short.search(&mut lazy, 5, 0, &b, Run::default()).is_ok(), "{fault:?}");
     }
 
     // The game's own settings, at construction.
@@ -287,8 +289,8 @@ fn bad_input_is_a_typed_error() {
     let team = planner(team, Rollout::Uniform, 0, 10);
     let compiled = CompiledGame::new(&toy).unwrap();
     let t = compiled.tables();
-    assert!(matches!(team.search(t, 0, t.initial_state(), &b), Err(Error::Unsupported { .. })));
-    assert!(matches!(team.search_generative(&mut lazy, 0, &0, &b), Err(Error::Unsupported { .. })));
+    assert!(matches!(team.search(t, 0, t.initial_state(), &b, Run::default()), Err(Error::Unsupported { .. })));
+    assert!(matches!(team.search(&mut lazy, 0, 0, &b, Run::default()), Err(Error::Unsupported { .. })));
     // Planners that need the literal table.
     for p in [
         Pomcp::new(pedagogic(2.0)),
@@ -302,13 +304,13 @@ fn bad_input_is_a_typed_error() {
             10,
         ),
     ] {
-        let e = p.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+        let e = p.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
         assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     }
     assert_eq!(lazy.num_expanded(), 0); // refused before anything is read
     // The root: terminal, at the horizon, a wrong belief.
     for (t, s) in [(0, 3), (3, 0), (7, 1)] {
-        let e = ok.search_generative(&mut lazy, t, &s, &b).unwrap_err();
+        let e = ok.search(&mut lazy, t, s, &b, Run::default()).unwrap_err();
         assert!(matches!(e, Error::OutsideStateSpace { .. }), "{e}");
     }
     for (belief, check) in
@@ -316,7 +318,7 @@ fn bad_input_is_a_typed_error() {
     {
         // A short belief reaches the search; one that is not a distribution cannot be made.
         let e = match Belief::new(belief) {
-            Ok(short) => ok.search_generative(&mut lazy, 0, &0, &short).unwrap_err(),
+            Ok(short) => ok.search(&mut lazy, 0, 0, &short, Run::default()).unwrap_err(),
             Err(e) => e,
         };
         let right = match check {
@@ -341,14 +343,14 @@ fn bad_input_is_a_typed_error() {
     let endless = Toy { endless: true, horizon: None, discount: 0.9, ..Toy::default() };
     let options = CompileOptions::default().with_max_states(5);
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
-    assert_eq!(ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err(), Error::TooManyStates { limit: 5 });
+    assert_eq!(ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err(), Error::TooManyStates { limit: 5 });
     let small = CompileOptions::default().with_limits(Limits::default().with_memory(3000).unwrap());
     let mut lazy = GenerativeGame::with_options(&endless, small).unwrap();
-    let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+    let e = ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { what: "bytes of the compiled tables", .. }), "{e}");
     let little = CompileOptions::default().with_limits(Limits::default().with_work(100).unwrap());
     let mut lazy = GenerativeGame::with_options(&toy, little).unwrap();
-    let e = ok.search_generative(&mut lazy, 0, &0, &b).unwrap_err();
+    let e = ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
 }
 

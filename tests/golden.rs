@@ -333,7 +333,7 @@ fn record_pomcp(g: &mut Golden) {
         {
             for seed_value in [0, 3] {
                 let p = Pomcp::new(h.clone()).with_budget(Budget::Simulations(5000)).unwrap().with_seed(seed_value);
-                let s = p.search(t, 0, t.initial_state(), t.prior()).unwrap();
+                let s = p.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
                 g.put(format!("pomcp/{name}/{hname}/seed{seed_value}"), search_bits(&s));
             }
         }
@@ -344,7 +344,10 @@ fn record_pomcp(g: &mut Golden) {
             .unwrap()
             .with_budget(Budget::Simulations(3000))
             .unwrap();
-        g.put(format!("pomcp/{name}/options"), search_bits(&p.search(t, 0, t.initial_state(), t.prior()).unwrap()));
+        g.put(
+            format!("pomcp/{name}/options"),
+            search_bits(&p.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap()),
+        );
     }
 }
 

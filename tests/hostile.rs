@@ -128,7 +128,7 @@ fn class1_pomcp_simulations_as_deep_as_its_depth_limit_fit_a_small_stack() {
             .unwrap()
             .with_budget(Budget::Simulations(3000))
             .unwrap();
-        p.search_game(&game).unwrap().value
+        p.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()).unwrap().value
     });
     // Every simulation earns 1 for 10 000 turns: Σ γ^t = (1 − γ^10000)/(1 − γ).
     let g: f64 = 0.9999999;
@@ -189,7 +189,9 @@ fn class3_overflowing_values_are_non_finite_errors_in_every_solver() {
         non_finite(PlanSolver::new(human.clone()).solve(&game, Run::default()).unwrap_err());
         non_finite(PointBasedSolver::new(human.clone()).solve(&game, Run::default()).unwrap_err());
         let p = Pomcp::new(human).with_rollout(Rollout::Uniform).with_budget(Budget::Simulations(200)).unwrap();
-        non_finite(p.search_game(&game).unwrap_err());
+        non_finite(
+            p.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()).unwrap_err(),
+        );
     }
     // The literal POMDP is never written with a NaN in it.
     non_finite(Pomdp::literal(game.tables(), &Rational).unwrap_err());
@@ -233,7 +235,7 @@ fn class3_a_forward_sum_that_overflows_is_an_error_where_the_backward_one_is_fin
 fn class3_a_budget_that_allows_no_simulation_is_an_error() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let p = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Time(std::time::Duration::from_nanos(1))).unwrap();
-    let e = p.search_game(&game).unwrap_err();
+    let e = p.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { limit: 0, .. }), "{e}");
 }
 
@@ -516,7 +518,10 @@ fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
     let bad: Arc<cirl::solver::RolloutFn> =
         Arc::new(|_, _, _, _, _| ActionPair::new(RobotActionId::new(7), HumanActionId::new(0)));
     let p = Pomcp::new(pedagogic(5.0)).with_rollout(Rollout::Custom(bad)).with_budget(Budget::Simulations(10)).unwrap();
-    assert!(matches!(p.search_game(&game), Err(Error::IdOutOfRange { .. })));
+    assert!(matches!(
+        p.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()),
+        Err(Error::IdOutOfRange { .. })
+    ));
     // A belief robot on a policy of another game.
     let other = CompiledGame::new(&ChefWorld::paper()).unwrap();
     let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&other, Run::default()).unwrap();
@@ -598,7 +603,7 @@ fn class8_names_keywords_and_repeats_are_checked_with_their_line() {
 fn class9_a_simulation_count_past_the_work_budget_fails_at_once() {
     let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
     let p = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(1_000_000_000_000_000)).unwrap();
-    let e = p.search_game(&game).unwrap_err();
+    let e = p.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()).unwrap_err();
     assert_eq!(budget_of(&e), Some("Limits::with_work"), "{e}");
     // The grid at resolution 10^6 over four objectives, and 2^64 − 1 belief points.
     let e =

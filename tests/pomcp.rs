@@ -37,7 +37,7 @@ fn check(t: &Arc<Tables>, h: HumanModel, c: f64, sims: u64, seeds: u64, band: Ba
             .with_budget(Budget::Simulations(sims))
             .unwrap()
             .with_seed(seed)
-            .search(t, 0, t.initial_state(), t.prior())
+            .search(t, 0, t.initial_state(), t.prior(), Run::default())
             .unwrap();
         assert_eq!(s.robot_action, want, "seed {seed}: POMCP chose {} ({:?})", s.robot_action, s.actions);
         let se = s.std_error.unwrap();
@@ -77,10 +77,10 @@ fn on_seed_chefworld_at_horizon_3_pomcp_finds_the_exact_action_and_value() {
 fn the_same_seed_gives_the_same_tree() {
     let t = tables(&ChefWorld::paper().with_horizon(3).unwrap());
     let p = Pomcp::new(pedagogic(2.0)).with_budget(Budget::Simulations(5000)).unwrap();
-    let a = p.clone().with_seed(11).search(&t, 0, t.initial_state(), t.prior()).unwrap();
-    let b = p.clone().with_seed(11).search(&t, 0, t.initial_state(), t.prior()).unwrap();
+    let a = p.clone().with_seed(11).search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
+    let b = p.clone().with_seed(11).search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
     assert_eq!(a, b);
-    let c = p.with_seed(12).search(&t, 0, t.initial_state(), t.prior()).unwrap();
+    let c = p.with_seed(12).search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
     assert_ne!(a, c, "another seed, another tree");
 }
 
@@ -90,7 +90,7 @@ fn rollouts_budgets_and_progress() {
     let base = Pomcp::new(pedagogic(f64::INFINITY)).with_budget(Budget::Simulations(2000)).unwrap();
     let wait = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
     for r in [Rollout::None, Rollout::Uniform, Rollout::Literal, Rollout::custom(move |_, _, _, _, _| wait)] {
-        let s = base.clone().with_rollout(r).search(&t, 0, t.initial_state(), t.prior()).unwrap();
+        let s = base.clone().with_rollout(r).search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
         assert_eq!(s.simulations, 2000);
         assert!(s.value.is_finite() && s.tree_nodes > 0);
     }
@@ -101,15 +101,18 @@ fn rollouts_budgets_and_progress() {
         0,
         t.initial_state(),
         t.prior(),
+        Run::default(),
     );
     assert!(matches!(e, Err(Error::IdOutOfRange { what: "robot action", index: 99, .. })), "{e:?}");
     // A time budget stops; the observer sees every interval and the end.
     let p = base.clone().with_budget(Budget::Time(std::time::Duration::from_millis(20))).unwrap();
     let mut calls = 0;
-    let s = p.search_observed(&t, 0, t.initial_state(), t.prior(), &mut |_: &Progress| calls += 1).unwrap();
+    let s = p
+        .search(&t, 0, t.initial_state(), t.prior(), Run::default().with_observer(&mut |_: &Progress| calls += 1))
+        .unwrap();
     assert!(s.simulations > 0 && calls as u64 == s.simulations / 1000 + 1);
     // The window holds the second half of a simulation budget.
-    let s = base.search(&t, 0, t.initial_state(), t.prior()).unwrap();
+    let s = base.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
     assert_eq!(s.actions.iter().map(|a| a.window).sum::<u64>(), 1000);
 }
 
@@ -124,11 +127,11 @@ fn bad_input_is_a_typed_error() {
     assert!(matches!(p.clone().with_exploration(f64::INFINITY), Err(Error::InvalidParameter { .. })));
     let s0 = t.initial_state();
     let two = Belief::uniform(2).unwrap();
-    assert!(matches!(p.search(&t, 0, s0, &two), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(p.search(&t, 0, s0, &two, Run::default()), Err(Error::LengthMismatch { .. })));
     assert!(matches!(Belief::new(vec![0.5; 4]), Err(Error::NotADistribution { .. })));
-    assert!(matches!(p.search(&t, 2, s0, t.prior()), Err(Error::OutsideStateSpace { .. })));
+    assert!(matches!(p.search(&t, 2, s0, t.prior(), Run::default()), Err(Error::OutsideStateSpace { .. })));
     let ruined = t.states().find(|&s| t.is_terminal(s).unwrap()).unwrap();
-    assert!(matches!(p.search(&t, 0, ruined, t.prior()), Err(Error::OutsideStateSpace { .. })));
+    assert!(matches!(p.search(&t, 0, ruined, t.prior(), Run::default()), Err(Error::OutsideStateSpace { .. })));
 }
 
 #[test]
@@ -146,8 +149,8 @@ fn a_search_on_the_local_game_is_the_search_on_the_whole_game() {
     let b = Belief::new(vec![0.3, 0.7]).unwrap();
     for model in [pedagogic(5.0), pedagogic(f64::INFINITY), human(HumanKind::Literal, 2.0)] {
         let p = Pomcp::new(model).with_budget(Budget::Simulations(5000)).unwrap().with_seed(4);
-        let full = p.search(t, 0, t.initial_state(), &b).unwrap();
-        let part = p.search(l, 0, l.initial_state(), &b).unwrap();
+        let full = p.search(t, 0, t.initial_state(), &b, Run::default()).unwrap();
+        let part = p.search(l, 0, l.initial_state(), &b, Run::default()).unwrap();
         assert_eq!(search_bits(&full), search_bits(&part));
         // From a state of turn 1: the local game rooted there, at its turn 0.
         let pair = ActionPair::new(RobotActionId::new(2), HumanActionId::new(3));
@@ -155,8 +158,8 @@ fn a_search_on_the_local_game_is_the_search_on_the_whole_game() {
         let local1 = CompiledGame::local(&w, whole.state(s1).unwrap().clone(), 1).unwrap();
         let l1 = local1.tables();
         assert_eq!(l1.horizon(), Some(1));
-        let full = p.search(t, 1, s1, &b).unwrap();
-        let part = p.search(l1, 0, l1.initial_state(), &b).unwrap();
+        let full = p.search(t, 1, s1, &b, Run::default()).unwrap();
+        let part = p.search(l1, 0, l1.initial_state(), &b, Run::default()).unwrap();
         assert_eq!(search_bits(&full), search_bits(&part));
     }
     // The exact solver too: seed ChefWorld from the initial state.
@@ -190,7 +193,7 @@ fn pomcp_runs_on_a_game_too_large_to_compile_from_its_local_game() {
     let local = CompiledGame::local(&big, big.initial_state(), 0).unwrap();
     let l = local.tables();
     let p = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(3000)).unwrap();
-    let s = p.search(l, 0, l.initial_state(), l.prior()).unwrap();
+    let s = p.search(l, 0, l.initial_state(), l.prior(), Run::default()).unwrap();
     assert_eq!(s.simulations, 3000);
     // Two turns cannot finish either recipe (each needs more than four ingredients).
     assert!(s.value.abs() < 1e-12, "{}", s.value);

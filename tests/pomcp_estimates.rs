@@ -47,14 +47,18 @@ fn the_root_estimate_is_a_search_statistic_not_the_policys_value() {
     // Horizon 8, literal rollout: the root estimate exceeds the optimum, which no robot's
     // value can: the rollout robot knows θ (docs/research.md).
     let (game, human, _, optimum) = literal_setup(8);
-    let s = Pomcp::new(human).with_budget(Budget::Simulations(20_000)).unwrap().search_game(&game).unwrap();
+    let s = Pomcp::new(human)
+        .with_budget(Budget::Simulations(20_000))
+        .unwrap()
+        .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())
+        .unwrap();
     let se = s.std_error.unwrap();
     assert!(s.value > optimum + 5.0 * se, "root {} ± {se}, optimum {optimum}", s.value);
     // Horizon 4: the exploration below the root pulls the estimate under the value of the
     // policy the search chooses by more than 5 of its standard errors.
     let (game, human, lit, _) = literal_setup(4);
     let planner = Pomcp::new(human).with_budget(Budget::Simulations(5000)).unwrap();
-    let s = planner.search_game(&game).unwrap();
+    let s = planner.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default()).unwrap();
     let exact = evaluate_robot(&game, &PomcpRobot::new(planner, 0), &lit).unwrap().expected;
     let se = s.std_error.unwrap();
     assert!(s.value < exact - 5.0 * se, "root {} ± {se}, policy {exact}", s.value);

@@ -65,7 +65,11 @@ fn solutions_round_trip_and_decide_as_before() {
         let back: PlanSolution = serde_json::from_str(&serde_json::to_string(&plans).unwrap()).unwrap();
         assert_eq!(back.expected_value(), plans.expected_value());
     }
-    let search = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(2000)).unwrap().search_game(&game).unwrap();
+    let search = Pomcp::new(pedagogic(5.0))
+        .with_budget(Budget::Simulations(2000))
+        .unwrap()
+        .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())
+        .unwrap();
     round_trip(&search);
     let back: Search = serde_json::from_str(&serde_json::to_string(&search).unwrap()).unwrap();
     assert_eq!(back.human_frequencies(), search.human_frequencies());
@@ -91,7 +95,11 @@ fn nodes_decisions_episodes_and_statistics_round_trip() {
     round_trip(pb.point_stats().unwrap());
     round_trip(&pb.steps()[0]);
     round_trip(&pb.root_plan().unwrap().clone());
-    let search = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(500)).unwrap().search_game(&game).unwrap();
+    let search = Pomcp::new(pedagogic(5.0))
+        .with_budget(Budget::Simulations(500))
+        .unwrap()
+        .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())
+        .unwrap();
     round_trip(&search.actions[0]);
 }
 

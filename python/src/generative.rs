@@ -1,8 +1,9 @@
 //! `cirl.GenerativeGame`: a game of Python functions read on demand by POMCP (the crate's
-//! `GenerativeGame` and `Pomcp::search_generative`), for games too large to compile.
+//! `GenerativeGame` and `Pomcp::search` on a `GenerativeGame`), for games too large to compile.
 
 use cirl::eval;
 use cirl::game::{CirlGame, EpisodeStep, GenerativeGame as Lazy};
+use cirl::solver::Run;
 use cirl::solver::{Budget, Pomcp, Rollout};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -58,7 +59,7 @@ impl GenerativeGame {
     }
 
     /// POMCP from `state` (default: the initial state) at `turn` with `belief` (default:
-    /// the prior): `Pomcp::search_generative`, the search the compiled game would run,
+    /// the prior): `Pomcp::search` on the `GenerativeGame`, the search the compiled game would run,
     /// with a simulated `human` (pedagogic, Boltzmann or rational), `rollout` `"uniform"`
     /// or `"none"`, and no literal prior. Returns `results.Search`.
     ///
@@ -91,7 +92,7 @@ impl GenerativeGame {
                 Some(obj) => Key::new(obj.bind(py).clone()),
                 None => lazy.game().initial_state(),
             };
-            let found = py.detach(|| planner.search_generative(lazy, turn, &root, &b));
+            let found = py.detach(|| planner.search(lazy, turn, root.clone(), &b, Run::default()));
             (root, found)
         })?;
         let search = found.or_raise(py)?;

@@ -230,7 +230,7 @@ pub type HumanPolicy<'a, G> = dyn FnMut(
 
 /// [`closed_loop`] of a replanning POMCP robot on a [`GenerativeGame`](crate::game::GenerativeGame),
 /// against a simulated human given as a function of the user's types. Each turn `t` the
-/// robot searches from `(t, s, b)` with [`Pomcp::search_generative`](crate::solver::Pomcp::search_generative),
+/// robot searches from `(t, s, b)` with [`Pomcp::search`](crate::solver::Pomcp::search),
 /// seeded `seed + t`, and takes the search's action. The human answers from
 /// `human(t, s, a_R, θ, A_H(s))`, then nature draws the next state, both from `rng` in
 /// that order. The robot updates its belief by eq. 2 on the search's simulated-human
@@ -246,7 +246,7 @@ pub type HumanPolicy<'a, G> = dyn FnMut(
 /// # Errors
 /// [`Error::MissingHorizon`] for a game without a horizon and no `max_turns`;
 /// [`Error::Unknown`] for an objective not in the game; the errors of
-/// [`Pomcp::search_generative`](crate::solver::Pomcp::search_generative) and of reading
+/// [`Pomcp::search`](crate::solver::Pomcp::search) and of reading
 /// the game; [`Error::LengthMismatch`], [`Error::InvalidProbability`] or
 /// [`Error::NotADistribution`] for a human policy that is not a distribution over
 /// `A_H(s)`; [`Error::ZeroEvidence`](crate::Error) from the belief update;
@@ -312,8 +312,8 @@ where
             break;
         }
         meter.turn()?;
-        let search =
-            planner.clone().with_seed(seed.wrapping_add(t as u64)).search_generative(game, t, &state, &belief)?;
+        let planner = planner.clone().with_seed(seed.wrapping_add(t as u64));
+        let search = planner.search(&mut *game, t, state.clone(), &belief, crate::solver::Run::default())?;
         let r = search.robot_action;
         let robot_action = game.robot_action(s, r)?.clone();
         let actions = game.human_actions(s)?;

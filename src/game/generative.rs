@@ -18,7 +18,7 @@ use crate::prob;
 const UNREAD: usize = usize::MAX;
 
 /// A [`CirlGame`] read on demand, for
-/// [`Pomcp::search_generative`](crate::solver::Pomcp::search_generative): POMCP on a game
+/// [`Pomcp::search`](crate::solver::Pomcp::search): POMCP on a game
 /// too large to compile, or without a horizon and with an unbounded state space, where
 /// [`CompiledGame::local`](super::CompiledGame::local) cannot compile either.
 ///

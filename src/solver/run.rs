@@ -8,8 +8,8 @@ use crate::limits::Limits;
 
 /// What a solve runs under besides the game: the [`Limits`] it may spend and the
 /// [`Observer`] that watches it (its progress, and whether to stop). Every solver takes
-/// one ([`Solver::solve`](super::Solver::solve)); a POMCP search takes an observer
-/// ([`Pomcp::search_observed`](super::Pomcp::search_observed)), which can stop it too.
+/// one ([`Solver::solve`](super::Solver::solve)), and so does a POMCP search
+/// ([`Pomcp::search`](super::Pomcp::search)).
 ///
 /// The limits default to those the game was compiled with
 /// ([`CompileOptions::with_limits`](crate::game::CompileOptions::with_limits)); the

@@ -408,7 +408,13 @@ pub fn solve_tables(
         }
         SolverKind::Pomcp => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
-            Solved::Pomcp(p.search_observed(tables, 0, tables.initial_state(), tables.prior(), observer)?)
+            Solved::Pomcp(p.search(
+                tables,
+                0,
+                tables.initial_state(),
+                tables.prior(),
+                Run::default().with_observer(observer),
+            )?)
         }
     })
 }

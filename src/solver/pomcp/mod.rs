@@ -19,6 +19,7 @@ pub use rollout::{Rollout, RolloutFn};
 pub use search::Search;
 pub use tree::ActionValue;
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use crate::belief::Belief;
@@ -26,7 +27,8 @@ use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, GenerativeGame, StateId, Tables};
 use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
-use crate::solver::Observer;
+use crate::limits::Limits;
+use crate::solver::{Observer, Run};
 
 /// How long a search runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,6 +93,8 @@ pub struct Pomcp {
     max_depth: Option<usize>,
     progress_interval: u64,
     prior_visits: f64,
+    /// A literal table shared by the searches ([`with_literal_table`](Self::with_literal_table)).
+    prepared: Option<Arc<LiteralHuman>>,
 }
 
 impl Pomcp {
@@ -106,6 +110,7 @@ impl Pomcp {
             max_depth: None,
             progress_interval: 1000,
             prior_visits: 1.0,
+            prepared: None,
         }
     }
 
@@ -212,24 +217,48 @@ impl Pomcp {
         &self.human
     }
 
-    /// Searches from a compiled game's root `(0, s0, b0)`. See [`Pomcp`] for the errors.
-    pub fn search_game<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Search> {
-        let t = game.tables();
-        self.search(t, 0, t.initial_state(), t.prior())
-    }
-
-    /// Searches from turn `t`, state `s` and belief `b`. See [`Pomcp`] for the errors.
-    pub fn search(&self, tables: &Tables, t: usize, s: StateId, b: &Belief) -> Result<Search> {
-        self.search_observed(tables, t, s, b, &mut ())
-    }
-
-    /// [`Pomcp::search`], reporting progress every `progress_interval` simulations and at
-    /// the end.
+    /// Searches from turn `turn`, state `state` and belief `belief` of `game`: compiled
+    /// tables (or a [`CompiledGame`]), with the state's [`StateId`], or a
+    /// [`GenerativeGame`] read as the search reaches it, with the user's state. The
+    /// search keeps to `run`'s limits (by default the game's) and reports to its observer
+    /// every `progress_interval` simulations and at the end. See [`Pomcp`] for the
+    /// errors, and [`GenerativeGame`]'s searches below.
+    ///
+    /// On compiled tables the literal table is the one set with
+    /// [`with_literal_table`](Self::with_literal_table), or else the part the search
+    /// reaches, computed lazily, with the same numbers.
+    ///
+    /// On a game read on demand, the actions of each state a simulation stands on, and
+    /// the rewards and transition of each (state, a_R, a_H) pair it plays, are read from
+    /// the user's game, checked and cached the first time, and nothing else is. The search
+    /// is the one on the compiled game from the same point, simulation for simulation, up
+    /// to the renaming of the states (`tests/generative.rs`). The planner must not need
+    /// the literal human's table ([`needs_literal`](Self::needs_literal)): its
+    /// `Q_lit(t, s)` depends on every state play from `(t, s)` can reach before the
+    /// horizon, which is what a generative search avoids reading. So the simulated human
+    /// is Boltzmann or rational, the rollout is [`Rollout::None`] or [`Rollout::Uniform`]
+    /// (a custom rollout reads compiled tables), and the literal prior is off
+    /// (`with_literal_prior(0.0)`); for a search with the literal table on a game too large
+    /// to compile, compile the part below the root with
+    /// [`CompiledGame::local`](crate::game::CompiledGame::local). A game without a
+    /// horizon is searched to [`with_max_depth`](Self::with_max_depth), or to the depth
+    /// where `γ^d < 10^-3`.
+    ///
+    /// # Errors
+    /// Those of [`Pomcp`]; with a table set by
+    /// [`with_literal_table`](Self::with_literal_table), [`Error::WrongGame`] if it was
+    /// computed for other tables and [`Error::Unsupported`] if with another choice rule;
+    /// on a generative game, [`Error::Unsupported`] for a planner that needs the literal
+    /// table or has a custom rollout, and the errors of reading [`GenerativeGame`] for any
+    /// state or pair the search reaches (invalid actions, transition or reward,
+    /// [`Error::TooManyStates`], the cache's memory budget); [`Error::Cancelled`] when the
+    /// run's observer stops it.
     ///
     /// # Example
     /// ```
     /// use cirl::prelude::*;
-    /// use cirl::solver::{Budget, Pomcp, Progress};
+    /// use cirl::game::GenerativeGame;
+    /// use cirl::solver::{Budget, Pomcp, Progress, Rollout};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let t = game.tables();
     /// let p = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
@@ -237,29 +266,72 @@ impl Pomcp {
     ///     .with_progress_interval(1000)?
     ///     .with_seed(7);
     /// let mut seen = Vec::new();
-    /// let a = p.search_observed(t, 0, t.initial_state(), t.prior(), &mut |pr: &Progress| seen.push(pr.done))?;
+    /// let mut watch = |pr: &Progress| seen.push(pr.done);
+    /// let a = p.search(t, 0, t.initial_state(), t.prior(), Run::default().with_observer(&mut watch))?;
     /// assert_eq!(seen, vec![1000, 2000, 3000, 3000]);
-    /// assert_eq!(a, p.search(t, 0, t.initial_state(), t.prior())?); // the same seed, the same tree
+    /// assert_eq!(a, p.search(t, 0, t.initial_state(), t.prior(), Run::default())?); // same seed, same tree
+    /// // 8 ingredients, up to 20 of each: about 3.8·10^10 states, read on demand.
+    /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
+    /// let mut lazy = GenerativeGame::new(&big)?;
+    /// let generative = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
+    ///     .with_rollout(Rollout::Uniform)
+    ///     .with_literal_prior(0.0)?
+    ///     .with_budget(Budget::Simulations(2000))?;
+    /// let b0 = lazy.prior().clone();
+    /// let search = generative.search(&mut lazy, 0, big.initial_state(), &b0, Run::default())?;
+    /// assert_eq!(search.simulations, 2000);
+    /// assert!(lazy.num_expanded() <= 46); // the root and the 45 states of turn 1 at most
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn search_observed(
+    pub fn search<M: SearchGame>(
         &self,
-        tables: &Tables,
-        t: usize,
-        s: StateId,
-        b: &Belief,
-        observer: &mut dyn Observer,
+        game: M,
+        turn: usize,
+        state: M::State,
+        belief: &Belief,
+        mut run: Run<'_>,
     ) -> Result<Search> {
+        game.search_with(self, turn, state, belief, &mut run)
+    }
+
+    /// The same planner searching with `table`, computed once by [`prepare`](Self::prepare)
+    /// and shared by every search (cheap to clone); each search checks that it fits its
+    /// game and the planner's rule. The searches are those with a table computed afresh,
+    /// bit for bit.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::solver::{Budget, Pomcp};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let t = game.tables();
+    /// let p = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(2000))?;
+    /// let shared = p.clone().with_literal_table(p.prepare(t)?.expect("a pedagogic planner reads it"));
+    /// let (s0, b0) = (t.initial_state(), t.prior());
+    /// assert_eq!(shared.search(t, 0, s0, b0, Run::default())?, p.search(t, 0, s0, b0, Run::default())?);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn with_literal_table(mut self, table: LiteralHuman) -> Self {
+        self.prepared = Some(Arc::new(table));
+        self
+    }
+
+    /// The search on compiled tables ([`search`](Self::search)).
+    fn search_tables(&self, tables: &Tables, t: usize, s: StateId, b: &Belief, run: &mut Run<'_>) -> Result<Search> {
+        if let Some(table) = &self.prepared {
+            return self.search_prepared(tables, Some(table), t, s, b, run);
+        }
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
         self.check_literal_model()?;
         if self.needs_literal() && tables.horizon().is_some() {
             // The literal table computed lazily: only the (t, s) the search touches, with
             // the same numbers as the eager table.
             let lazy = LazyLiteral::new(tables, self.human.rule().clone())?;
-            return self.run(tables, Some(LiteralSource::Lazy(&lazy, tables)), (t, s), b, None, observer);
+            let (limits, observer) = (run.limits_for(tables), run.observer());
+            return self.run(tables, Some(LiteralSource::Lazy(&lazy, tables)), (t, s), b, None, limits, observer);
         }
         let literal = self.prepare(tables)?;
-        self.search_prepared(tables, literal.as_ref(), t, s, b, observer)
+        self.search_prepared(tables, literal.as_ref(), t, s, b, run)
     }
 
     /// Whether this planner's searches use the literal human's table: the literal model,
@@ -270,7 +342,7 @@ impl Pomcp {
 
     /// The whole literal human's table ([`LiteralHuman::new`] with the simulated human's
     /// rule) if the planner [needs it](Self::needs_literal), else `None`. Pass it to
-    /// [`search_prepared`](Self::search_prepared) to share one table across searches.
+    /// [`with_literal_table`](Self::with_literal_table) to share one table across searches.
     /// [`search`](Self::search) itself computes only the part it reaches, lazily, in a game
     /// with a horizon. The numbers are the same, and the searches are identical.
     ///
@@ -299,34 +371,17 @@ impl Pomcp {
         }
     }
 
-    /// [`search_observed`](Self::search_observed) with the literal table computed
-    /// beforehand by [`prepare`](Self::prepare): the same search, bit for bit.
-    ///
-    /// # Errors
-    /// As [`search_observed`](Self::search_observed); [`Error::WrongGame`] if `literal`
-    /// was computed for other tables; [`Error::Unsupported`] if it was computed with another choice rule;
-    /// [`Error::EmptySet`] if the planner needs a table and `literal` is `None`.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::solver::{Budget, Pomcp};
-    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let t = game.tables();
-    /// let p = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(2000))?;
-    /// let literal = p.prepare(t)?; // once
-    /// let a = p.search_prepared(t, literal.as_ref(), 0, t.initial_state(), t.prior(), &mut ())?;
-    /// assert_eq!(a, p.search(t, 0, t.initial_state(), t.prior())?);
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn search_prepared(
+    /// The search on compiled tables with a literal table computed beforehand
+    /// ([`prepare`](Self::prepare), [`with_literal_table`](Self::with_literal_table)), checked
+    /// to fit the tables and the planner's rule.
+    fn search_prepared(
         &self,
         tables: &Tables,
         literal: Option<&LiteralHuman>,
         t: usize,
         s: StateId,
         b: &Belief,
-        observer: &mut dyn Observer,
+        run: &mut Run<'_>,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
         self.check_literal_model()?;
@@ -356,81 +411,18 @@ impl Pomcp {
         } else {
             None
         };
-        self.run(tables, literal, (t, s), b, None, observer)
+        let (limits, observer) = (run.limits_for(tables), run.observer());
+        self.run(tables, literal, (t, s), b, None, limits, observer)
     }
 
-    /// Searches from `state` at turn `t` with belief `b` on a game discovered as the search
-    /// reaches it ([`GenerativeGame`]): the actions of each state a simulation stands on,
-    /// and the rewards and transition of each (state, a_R, a_H) pair it plays, are read
-    /// from the user's game, checked and cached the first time, and nothing else is. The
-    /// search is the one [`search`](Self::search) runs on the compiled game from the same
-    /// point, simulation for simulation, up to the renaming of the states
-    /// (`tests/generative.rs`); its [`StateId`]s and action ids are the generative game's,
-    /// which maps them back to the user's types.
-    ///
-    /// The planner must not need the literal human's table
-    /// ([`needs_literal`](Self::needs_literal)): its `Q_lit(t, s)` depends on every state
-    /// play from `(t, s)` can reach before the horizon, which is what a generative search
-    /// avoids reading. So the simulated human is Boltzmann or rational, the rollout is
-    /// [`Rollout::None`] or [`Rollout::Uniform`] (a custom rollout reads compiled tables),
-    /// and the literal prior is off (`with_literal_prior(0.0)`). For a search with the literal table on a game too
-    /// large to compile, compile the part below the root with
-    /// [`CompiledGame::local`](crate::game::CompiledGame::local).
-    ///
-    /// A game without a horizon is searched to [`with_max_depth`](Self::with_max_depth),
-    /// or to the depth where `γ^d < 10^-3`, however many states that reaches.
-    ///
-    /// # Errors
-    /// [`Error::Unsupported`] for a planner that needs the literal table; the errors of
-    /// [`search`](Self::search) for the root and the belief, and of its budgets; the errors
-    /// of reading [`GenerativeGame`] for any state or pair the search reaches (invalid
-    /// actions, transition or reward, [`Error::TooManyStates`], the cache's memory
-    /// budget), which end the search. [`Error::Unsupported`] also for a custom rollout,
-    /// which reads compiled tables.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::prelude::*;
-    /// use cirl::game::GenerativeGame;
-    /// use cirl::solver::{Budget, Pomcp, Rollout};
-    /// // 8 ingredients, up to 20 of each: about 3.8·10^10 states.
-    /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
-    /// let mut game = GenerativeGame::new(&big)?;
-    /// let pomcp = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
-    ///     .with_rollout(Rollout::Uniform)
-    ///     .with_literal_prior(0.0)?
-    ///     .with_budget(Budget::Simulations(2000))?;
-    /// let (s0, b0) = (big.initial_state(), game.prior().clone());
-    /// let search = pomcp.search_generative(&mut game, 0, &s0, &b0)?;
-    /// let root = game.state_id(&s0).unwrap();
-    /// println!("{:?}", game.robot_action(root, search.robot_action)?); // the user's action type
-    /// assert_eq!(search.simulations, 2000);
-    /// println!("{} states read, {} expanded", game.num_states(), game.num_expanded());
-    /// assert!(game.num_expanded() <= 46); // the root and the 45 states of turn 1 at most
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn search_generative<G: CirlGame>(
+    /// The search on a game read on demand ([`search`](Self::search)).
+    fn search_generative<G: CirlGame>(
         &self,
         game: &mut GenerativeGame<G>,
         t: usize,
         state: &G::State,
         b: &Belief,
-    ) -> Result<Search> {
-        self.search_generative_observed(game, t, state, b, &mut ())
-    }
-
-    /// [`search_generative`](Self::search_generative), reporting progress every
-    /// `progress_interval` simulations and at the end.
-    ///
-    /// # Errors
-    /// As [`search_generative`](Self::search_generative).
-    pub fn search_generative_observed<G: CirlGame>(
-        &self,
-        game: &mut GenerativeGame<G>,
-        t: usize,
-        state: &G::State,
-        b: &Belief,
-        observer: &mut dyn Observer,
+        run: &mut Run<'_>,
     ) -> Result<Search> {
         self.check_literal_model()?;
         if self.needs_literal() {
@@ -458,11 +450,13 @@ impl Pomcp {
         // The root's turn, state and belief (its terminal flag is known on discovery), before
         // the search reads its actions.
         game.check_point(t, s, b.as_slice())?;
-        self.run(game, None, (t, s), b, None, observer)
+        let limits = run.limits().copied().unwrap_or(*game.limits());
+        self.run(game, None, (t, s), b, None, limits, run.observer())
     }
 
     /// The search itself from the root `(t, s)` with belief `b`, with the literal table (if
     /// the planner needs one) checked, from a kept tree rooted there if there is one.
+    #[allow(clippy::too_many_arguments)] // one search's inputs: its game, root, tree and run
     pub(crate) fn run<M: Model>(
         &self,
         model: M,
@@ -470,6 +464,7 @@ impl Pomcp {
         (t, s): (usize, StateId),
         b: &Belief,
         tree: Option<search::Tree>,
+        limits: Limits,
         observer: &mut dyn Observer,
     ) -> Result<Search> {
         let depth_limit = match (model.horizon(), self.max_depth) {
@@ -480,10 +475,95 @@ impl Pomcp {
                 if g <= 0.0 { 1 } else { ((1e-3f64).ln() / g.ln()).ceil().clamp(1.0, 10_000.0) as usize }
             }
         };
-        let run = search::Run::new(self, model, literal, depth_limit, b.as_slice());
+        let run = search::Run::new(self, model, literal, depth_limit, b.as_slice(), limits);
         match tree {
             Some(tree) => run.with_tree(tree)?.run(t, s.index(), observer),
             None => run.run(t, s.index(), observer),
         }
+    }
+}
+
+/// What a POMCP search runs on: compiled tables (`&Tables`, `&Arc<Tables>` or a
+/// `&CompiledGame`), with the root named by its [`StateId`], or a game read on demand
+/// (`&mut GenerativeGame`), with the root as the user's state. Implemented by the crate
+/// only.
+pub trait SearchGame: sealed::Sealed {
+    /// How the root state is given.
+    type State;
+
+    /// The search of `planner` from `(turn, state, belief)` ([`Pomcp::search`]).
+    #[doc(hidden)]
+    fn search_with(
+        self,
+        planner: &Pomcp,
+        turn: usize,
+        state: Self::State,
+        belief: &Belief,
+        run: &mut Run<'_>,
+    ) -> Result<Search>;
+}
+
+mod sealed {
+    /// Seals [`SearchGame`](super::SearchGame).
+    pub trait Sealed {}
+    impl Sealed for &crate::game::Tables {}
+    impl Sealed for &std::sync::Arc<crate::game::Tables> {}
+    impl<G: crate::game::CirlGame> Sealed for &crate::game::CompiledGame<G> {}
+    impl<G: crate::game::CirlGame> Sealed for &mut crate::game::GenerativeGame<G> {}
+}
+
+impl SearchGame for &Tables {
+    type State = StateId;
+    fn search_with(
+        self,
+        planner: &Pomcp,
+        turn: usize,
+        state: StateId,
+        belief: &Belief,
+        run: &mut Run<'_>,
+    ) -> Result<Search> {
+        planner.search_tables(self, turn, state, belief, run)
+    }
+}
+
+impl SearchGame for &Arc<Tables> {
+    type State = StateId;
+    fn search_with(
+        self,
+        planner: &Pomcp,
+        turn: usize,
+        state: StateId,
+        belief: &Belief,
+        run: &mut Run<'_>,
+    ) -> Result<Search> {
+        planner.search_tables(self, turn, state, belief, run)
+    }
+}
+
+impl<G: CirlGame> SearchGame for &CompiledGame<G> {
+    type State = StateId;
+    fn search_with(
+        self,
+        planner: &Pomcp,
+        turn: usize,
+        state: StateId,
+        belief: &Belief,
+        run: &mut Run<'_>,
+    ) -> Result<Search> {
+        planner.search_tables(self.tables(), turn, state, belief, run)
+    }
+}
+
+impl<G: CirlGame> SearchGame for &mut GenerativeGame<G> {
+    type State = G::State;
+    fn search_with(
+        self,
+        planner: &Pomcp,
+        turn: usize,
+        state: G::State,
+        belief: &Belief,
+        run: &mut Run<'_>,
+    ) -> Result<Search> {
+        planner.search_generative(self, turn, &state, belief, run)
     }
 }

@@ -179,7 +179,7 @@ impl Robot for PomcpRobot {
         let kept = self.kept.take().and_then(|(fingerprint, tree)| {
             (fingerprint == tables.fingerprint() && tree.root() == Some((t, s.index()))).then_some(tree)
         });
-        let search = planner.run(tables, literal, (t, s), &self.belief, kept, &mut ())?;
+        let search = planner.run(tables, literal, (t, s), &self.belief, kept, *tables.limits(), &mut ())?;
         let action = search.robot_action;
         self.search = Some(Arc::new(search));
         Ok(action)

@@ -16,7 +16,7 @@ use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId};
 use crate::human::literal::LiteralSource;
 use crate::human::rules::{self, ChoiceContext};
 use crate::human::{HumanKind, table};
-use crate::limits::Meter;
+use crate::limits::{Limits, Meter};
 use crate::prob;
 use crate::solver::{Concept, Observer, Status, Termination};
 
@@ -29,7 +29,7 @@ use crate::solver::{Concept, Observer, Status, Termination};
 /// use cirl::solver::{Budget, Pomcp};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let pomcp = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(2000))?;
-/// let s = pomcp.search_game(&game)?;
+/// let s = pomcp.search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())?;
 /// assert_eq!(s.simulations, 2000);
 /// assert_eq!(s.actions.iter().map(|a| a.visits).sum::<u64>(), 2000);
 /// assert!(s.value <= 1.0 && s.std_error.unwrap() > 0.0 && s.tree_nodes > 1);
@@ -80,7 +80,7 @@ impl Search {
     /// let game = CompiledGame::new(&ChefWorld::paper().with_horizon(3)?)?;
     /// let t = game.tables();
     /// let s = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(500))?
-    ///     .search_game(&game)?;
+    ///     .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())?;
     /// let h = HumanActionId::new(0);
     /// let next = t.transition(t.initial_state(), ActionPair::new(s.robot_action, h))?.0[0];
     /// if let Some(b) = s.posterior(h, next) {
@@ -110,7 +110,7 @@ impl Search {
     /// use cirl::solver::{Budget, Pomcp};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let s = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(4000))?
-    ///     .search_game(&game)?;
+    ///     .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())?;
     /// let v = s.values_by_objective();
     /// assert_eq!(v.len(), 4);
     /// assert!(v.iter().all(|x| x.is_some_and(|x| x <= 1.0)));
@@ -137,7 +137,7 @@ impl Search {
     /// use cirl::solver::{Budget, Pomcp};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let s = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(300))?
-    ///     .search_game(&game)?;
+    ///     .search(&game, 0, game.tables().initial_state(), game.tables().prior(), Run::default())?;
     /// let pi = s.human_frequencies();
     /// assert!((pi.column(0).sum() - 1.0).abs() < 1e-12); // θ = 0 sums to 1
     /// # Ok::<(), cirl::Error>(())
@@ -244,6 +244,8 @@ pub(super) struct Run<'a, M: Model> {
     pub(super) scores: Vec<f64>,
     /// Scratch for the simulated human's policy.
     pi: Vec<f64>,
+    /// The search's budgets.
+    limits: Limits,
     /// The tree's bytes, against the memory budget.
     memory: Meter,
     /// Simulation steps (in the tree and in rollouts), against the work budget.
@@ -359,8 +361,8 @@ impl<'a, M: Model> Run<'a, M> {
         literal: Option<LiteralSource<'a>>,
         depth_limit: usize,
         root_belief: &'a [f64],
+        limits: Limits,
     ) -> Self {
-        let limits = model.limits();
         let (memory, work) =
             (limits.memory_meter("bytes of the POMCP search tree"), limits.work_meter("POMCP simulation steps"));
         Self {
@@ -381,6 +383,7 @@ impl<'a, M: Model> Run<'a, M> {
             memory,
             work,
             path: Vec::new(),
+            limits,
         }
     }
 
@@ -388,7 +391,7 @@ impl<'a, M: Model> Run<'a, M> {
     pub(super) fn run(mut self, t: usize, s: usize, observer: &mut dyn Observer) -> Result<Search> {
         if let Budget::Simulations(n) = self.cfg.budget {
             // Every simulation takes at least one step.
-            self.model.limits().check_work("POMCP simulations (at least one step each)", n as f64)?;
+            self.limits.check_work("POMCP simulations (at least one step each)", n as f64)?;
         }
         match self.beliefs.first() {
             // A kept tree ([`Run::with_tree`]) must be rooted here.
@@ -737,7 +740,7 @@ mod tests {
         let edge = (LN_CHUNK as u64, LN_TABLE_MAX as u64);
         for n0 in [0.0, 1.0, 3.0, 0.5, 2.25] {
             let cfg = Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(n0).unwrap();
-            let run = super::Run::new(&cfg, &**tables, None, 4, &b);
+            let run = super::Run::new(&cfg, &**tables, None, 4, &b, *tables.limits());
             for (count, arms) in [
                 (0u64, 0usize),
                 (0, 4),
