@@ -233,7 +233,7 @@ fn planner(
             return Err(parameter(py, format!("rollout {other:?}: a generative search takes \"uniform\" or \"none\"")));
         }
     };
-    let mut planner = Pomcp::new(human.model(py)?)
+    let mut planner = Pomcp::new(human.planner_model(py)?)
         .with_rollout(rollout)
         .with_literal_prior(0.0)
         .or_raise(py)?

@@ -62,6 +62,21 @@ impl Human {
         run::human(kind, &beta, self.gamma_h).or_raise(py)
     }
 
+    /// The human of a POMCP planner, which has no equilibrium to select.
+    ///
+    /// # Errors
+    /// `ParameterError` if the human was given a selection.
+    pub(crate) fn planner_model(&self, py: Python<'_>) -> PyResult<HumanModel> {
+        if self.selection.is_some() {
+            return Err(parameter(
+                py,
+                "selection= is for the solvers that compute an equilibrium (solver=\"tree\" or \"grid\"); \
+                 POMCP's simulated human has none",
+            ));
+        }
+        self.model(py)
+    }
+
     /// The equilibrium selection the human was given, for the solvers that compute one.
     pub(crate) fn selection(&self, py: Python<'_>) -> PyResult<Option<cirl::pedagogic::Selection>> {
         let rule = self.selection.as_deref().map(str::parse::<run::SelectionRule>).transpose().or_raise(py)?;
@@ -707,8 +722,9 @@ pub struct PomcpRobot {
 
 impl PomcpRobot {
     fn robot(&self, py: Python<'_>) -> PyResult<cirl::solver::PomcpRobot> {
-        let planner =
-            Pomcp::new(self.human.get().model(py)?).with_budget(Budget::Simulations(self.simulations)).or_raise(py)?;
+        let planner = Pomcp::new(self.human.get().planner_model(py)?)
+            .with_budget(Budget::Simulations(self.simulations))
+            .or_raise(py)?;
         Ok(cirl::solver::PomcpRobot::new(planner, self.seed).with_tree_reuse(self.reuse_tree))
     }
 }

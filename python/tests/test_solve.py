@@ -292,6 +292,11 @@ def test_the_same_seed_gives_the_same_results():
     assert np.array_equal(x.returns, y.returns)
     r = cirl.PomcpRobot(game, cirl.Human.literal(5.0), simulations=300, seed=2)
     assert np.array_equal(r.simulate(episodes=5, seed=1).returns, r.simulate(episodes=5, seed=1).returns)
+    # POMCP's simulated human has no equilibrium to select: a selection is refused.
+    with pytest.raises(cirl.errors.ParameterError, match="selection"):
+        cirl.PomcpRobot(game, cirl.Human.pedagogic(5.0, selection="uniform"), simulations=300)
+    with pytest.raises(cirl.errors.ParameterError, match="selection"):
+        cirl.solve(game, cirl.Human.pedagogic(5.0, selection="uniform"), "pomcp", simulations=300)
 
 
 
