@@ -287,9 +287,8 @@ impl PlanSolution {
     /// # Errors
     /// As [`best`](Self::best).
     pub fn value(&self, t: usize, s: StateId, belief: &Belief) -> Result<f64> {
-        self.best(t, s, belief)?;
-        let b = belief.as_slice();
-        Ok(self.best_plan(t, s.index(), b).map_or(0.0, |p| alpha::dot(b, &p.alpha)))
+        let best = self.best(t, s, belief)?.and_then(|i| self.layer(t)?.get(s.index())?.get(i));
+        Ok(best.map_or(0.0, |p| alpha::dot(belief.as_slice(), &p.alpha)))
     }
 
     /// The best plan at the root `(0, s0, b0)`, if `s0` is not terminal.

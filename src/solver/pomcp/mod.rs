@@ -24,7 +24,7 @@ use std::time::Duration;
 
 use crate::belief::Belief;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, GenerativeGame, StateId, Tables};
+use crate::game::{CirlGame, Compiled, GenerativeGame, StateId, Tables};
 use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
 use crate::limits::Limits;
@@ -218,8 +218,9 @@ impl Pomcp {
     }
 
     /// Searches from turn `turn`, state `state` and belief `belief` of `game`: compiled
-    /// tables (or a [`CompiledGame`]), with the state's [`StateId`], or a
-    /// [`GenerativeGame`] read as the search reaches it, with the user's state. The
+    /// tables (or a [`CompiledGame`](crate::game::CompiledGame)), with the state's
+    /// [`StateId`], or a [`GenerativeGame`] read as the search reaches it, with the
+    /// user's state. The
     /// search keeps to `run`'s limits (by default the game's) and reports to its observer
     /// every `progress_interval` simulations and at the end. See [`Pomcp`] for the
     /// errors, and [`GenerativeGame`]'s searches below.
@@ -507,8 +508,7 @@ mod sealed {
     /// Seals [`SearchGame`](super::SearchGame).
     pub trait Sealed {}
     impl Sealed for &crate::game::Tables {}
-    impl Sealed for &std::sync::Arc<crate::game::Tables> {}
-    impl<G: crate::game::CirlGame> Sealed for &crate::game::CompiledGame<G> {}
+    impl<C: crate::game::Compiled + ?Sized> Sealed for &C {}
     impl<G: crate::game::CirlGame> Sealed for &mut crate::game::GenerativeGame<G> {}
 }
 
@@ -526,21 +526,7 @@ impl SearchGame for &Tables {
     }
 }
 
-impl SearchGame for &Arc<Tables> {
-    type State = StateId;
-    fn search_with(
-        self,
-        planner: &Pomcp,
-        turn: usize,
-        state: StateId,
-        belief: &Belief,
-        run: &mut Run<'_>,
-    ) -> Result<Search> {
-        planner.search_tables(self, turn, state, belief, run)
-    }
-}
-
-impl<G: CirlGame> SearchGame for &CompiledGame<G> {
+impl<C: Compiled + ?Sized> SearchGame for &C {
     type State = StateId;
     fn search_with(
         self,
