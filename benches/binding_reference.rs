@@ -45,7 +45,7 @@ fn main() {
         let search = args.last().is_some_and(|a| a == "pomcp");
         let total: f64 = (0..n)
             .map(|_| match search {
-                true => pomcp.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value,
+                true => pomcp.search(&*t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value,
                 false => tree.solve(&game, Run::default()).unwrap().expected_value(),
             })
             .sum();
@@ -53,7 +53,7 @@ fn main() {
         return;
     }
     let tree_ms = median_ms(|| tree.solve(&game, Run::default()).unwrap().expected_value(), 1000);
-    let pomcp_ms = median_ms(|| pomcp.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value, 100);
+    let pomcp_ms = median_ms(|| pomcp.search(&*t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value, 100);
     println!("exact solve, Table 1, β = 5: Rust {tree_ms:.3} ms");
     println!("POMCP, 10000 simulations, β = 5: Rust {pomcp_ms:.3} ms");
     println!("(python python/bench/binding_overhead.py --rust-tree-ms {tree_ms:.3} --rust-pomcp-ms {pomcp_ms:.3})");

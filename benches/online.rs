@@ -25,7 +25,7 @@ fn pomcp(c: &mut Criterion) {
         let t = game.tables().clone();
         let p = Pomcp::new(beta.clone()).with_budget(Budget::Simulations(10_000)).unwrap();
         g.bench_function(BenchmarkId::new("10000 simulations, β=5", name), |b| {
-            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
+            b.iter(|| p.search(&*t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
         });
     }
     let w =
@@ -33,7 +33,7 @@ fn pomcp(c: &mut Criterion) {
     let t = CompiledGame::new(&w).unwrap().tables().clone();
     let p = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(20_000)).unwrap();
     g.bench_function("within 0.5% of 0.95: (2,0,2) (0,2,1), cap 6, γ=0.95, rational, 20000 simulations", |b| {
-        b.iter(|| p.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
+        b.iter(|| p.search(&*t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
     });
     // Issue 10: the authors' default game (5 ingredients, recipes (0,0,2,2,0) and
     // (0,2,0,2,0), γ = 0.95, depth 2), 100 000 simulations.
@@ -45,7 +45,7 @@ fn pomcp(c: &mut Criterion) {
     {
         let p = Pomcp::new(human).with_budget(Budget::Simulations(100_000)).unwrap();
         g.bench_function(BenchmarkId::new("authors' default game, 100000 simulations", name), |b| {
-            b.iter(|| p.search(&t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
+            b.iter(|| p.search(&*t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value)
         });
     }
     // PomcpRobot in closed loop on the 16,808-state game (cap 6): one episode, 10 000
@@ -61,23 +61,28 @@ fn pomcp(c: &mut Criterion) {
     g.bench_function("PomcpRobot closed-loop episode, 16808 states", |b| {
         b.iter(|| closed_loop(&game, &mut robot, &mut human, &objective, None, &mut rng).unwrap().discounted_return)
     });
-    // The same game's local game from its initial state (126 states): compiling it and one
+    // The same game's subgame from its initial state (126 states): compiling it and one
     // 10 000-simulation search, against compiling the whole game and the same search.
     let search = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()))
         .with_budget(Budget::Simulations(10_000))
         .unwrap();
     g.bench_function("local game (126 of 16808 states): compile and search", |b| {
         b.iter(|| {
-            let local = CompiledGame::local(&w, w.initial_state(), 0).unwrap();
+            let local = GenerativeGame::new(&w).unwrap().subgame(StateId::new(0), 0).unwrap();
             let t = local.tables();
-            search.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
+            search.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
         })
     });
-    // The closed loop without the whole game: one local game per turn.
+    // The closed loop without the whole game: one subgame per turn, for the search and the
+    // literal human.
     let (beta, objective) = (Boltzmann::new(5.0).unwrap(), w.objectives()[0].clone());
     let mut rng = cirl::eval::seeded(3);
     g.bench_function("local_closed_loop episode, 16808-state game", |b| {
-        b.iter(|| cirl::eval::local_closed_loop(&w, &search, 0, &beta, &objective, &mut rng).unwrap().discounted_return)
+        b.iter(|| {
+            let mut lazy = GenerativeGame::new(&w).unwrap();
+            let (mut robot, mut human) = (PomcpRobot::new(search.clone(), 0), humans::Literal::rule(beta));
+            closed_loop(&mut lazy, &mut robot, &mut human, &objective, None, &mut rng).unwrap().discounted_return
+        })
     });
     // Issue 10, item 5: the generative game, read as the search stands on its states,
     // against the local game compiled breadth first, with a planner that needs no literal
@@ -101,16 +106,16 @@ fn pomcp(c: &mut Criterion) {
     ] {
         g.bench_function(BenchmarkId::new("generative game: search, uniform rollout", name), |b| {
             b.iter(|| {
-                let mut lazy = cirl::game::GenerativeGame::new(&game).unwrap();
+                let mut lazy = GenerativeGame::new(&game).unwrap();
                 let b0 = lazy.prior().clone();
-                uniform.search(&mut lazy, 0, game.initial_state().clone(), &b0, Run::default()).unwrap().value
+                uniform.search(&mut lazy, 0, StateId::new(0), &b0, Run::default()).unwrap().value
             })
         });
         g.bench_function(BenchmarkId::new("local game: compile and search, uniform rollout", name), |b| {
             b.iter(|| {
-                let local = CompiledGame::local(&game, game.initial_state(), 0).unwrap();
+                let local = GenerativeGame::new(&game).unwrap().subgame(StateId::new(0), 0).unwrap();
                 let t = local.tables();
-                uniform.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
+                uniform.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
             })
         });
     }
@@ -119,7 +124,7 @@ fn pomcp(c: &mut Criterion) {
         b.iter(|| {
             let whole = CompiledGame::new(&w).unwrap();
             let t = whole.tables();
-            search.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
+            search.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap().value
         })
     });
     g.finish();

@@ -425,7 +425,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
             let p = Pomcp::new(human)
                 .with_budget(Budget::Simulations(args.simulations.unwrap_or(100_000)))?
                 .with_seed(args.seed.unwrap_or(0));
-            let s = p.search(&tables, 0, tables.initial_state(), tables.prior(), Run::default())?;
+            let s = p.search(&*tables, 0, tables.initial_state(), tables.prior(), Run::default())?;
             Summary {
                 values: s.values_by_objective(),
                 std_error: s.std_error,

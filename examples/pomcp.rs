@@ -59,7 +59,7 @@ fn main() -> Result<()> {
 
 /// POMCP on games read on demand: what a 10,000-simulation search reads (states
 /// discovered, states whose actions it read, action pairs whose rewards and transition it
-/// read) against what the local game compiles (docs/performance.md's table). The games:
+/// read) against what the subgame below the root compiles (docs/performance.md's table). The games:
 /// the authors' 16,808-state count ChefWorld at horizon 2, and 8 ingredients with up to 20
 /// of each (21^8 ≈ 3.8·10^10 states, too many to compile) at horizons 2, 4 and 6.
 fn generative() -> Result<()> {
@@ -82,11 +82,10 @@ fn generative() -> Result<()> {
     );
     for (name, w) in games {
         let mut game = GenerativeGame::new(&w)?;
-        let (s0, b0) = (w.initial_state(), game.prior().clone());
-        let search = planner.search(&mut game, 0, s0.clone(), &b0, Run::default())?;
-        let root = game.discover(&s0)?; // discovered already: the search started there
+        let (root, b0) = (game.initial_state(), game.prior().clone());
+        let search = planner.search(&mut game, 0, root, &b0, Run::default())?;
         let action = *game.robot_action(root, search.robot_action)?;
-        let local = CompiledGame::local(&w, s0, 0)?;
+        let local = game.subgame(root, 0)?;
         let t = local.tables();
         let (mut expanded, mut pairs) = (0, 0);
         for s in t.states() {

@@ -166,6 +166,16 @@ pub enum Error {
         /// The number of valid ids; valid indices are `0..len`.
         len: usize,
     },
+    /// A lazily read model asked for what it has not read yet: the actions of a state
+    /// before [`Model::expand`](crate::game::Model::expand), or a pair's reward or
+    /// transition before [`Model::read`](crate::game::Model::read).
+    #[error("{what} of state {state} has not been read yet (expand or read it first)")]
+    NotRead {
+        /// What was asked for (`"actions"`, `"reward and transition"`).
+        what: &'static str,
+        /// The state's index.
+        state: usize,
+    },
     /// A solution, policy or robot used with a game other than the one it was computed
     /// for: the fingerprints of the two games' dynamics differ
     /// ([`crate::game::Tables::fingerprint`]).

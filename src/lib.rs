@@ -124,7 +124,7 @@ pub mod prelude {
     pub use crate::domains::{ChefWorld, CountAction, CountChefWorld, CountState, Recipe};
     pub use crate::error::{Error, Result};
     pub use crate::eval::{closed_loop, evaluate, most_likely_episode, rollout, seeded};
-    pub use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId, StateId};
+    pub use crate::game::{CirlGame, CompiledGame, Episode, GenerativeGame, Model, ObjectiveId, StateId, Views};
     pub use crate::human::{
         Boltzmann, ChoiceRule, EpsilonGreedy, HumanKind, HumanModel, LiteralHuman, LiteralModel, Rational,
     };

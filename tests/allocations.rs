@@ -74,7 +74,7 @@ fn pomcp_allocates_per_node_not_per_simulation() {
     for human in [HumanModel::pedagogic(Rational), HumanModel::pedagogic(Boltzmann::new(5.0).unwrap())] {
         let search = |sims: u64| {
             let p = Pomcp::new(human.clone()).with_budget(Budget::Simulations(sims)).unwrap().with_seed(3);
-            allocations(|| p.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap())
+            allocations(|| p.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap())
         };
         // Once, so that the process's table of UCB1's logarithms has the chunks both reach.
         search(200_000);

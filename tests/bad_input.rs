@@ -130,14 +130,14 @@ fn beta_and_rule_parameters_out_of_range() {
     let g = compile(Toy::default()).unwrap();
     let t = g.tables();
     let p = cirl::solver::Pomcp::new(HumanModel::irl_baseline(Rational, 0.95).unwrap());
-    for e in [p.prepare(t).unwrap_err(), p.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap_err()] {
+    for e in [p.prepare(t).unwrap_err(), p.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap_err()] {
         assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     }
     // Nor does it take a team-optimal table prepared elsewhere.
     let time_indexed = cirl::solver::Pomcp::new(HumanModel::literal(Rational));
     let table = LiteralHuman::team_optimal(t, &Rational, 0.95).unwrap();
     let shared = time_indexed.with_literal_table(table);
-    let e = shared.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap_err();
+    let e = shared.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap_err();
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     // A selection for the literal human, who has no fixed point.
     assert!(matches!(

@@ -7,7 +7,7 @@ use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::eval::humans::{Equilibrium, Literal, SimulatedHuman, Uniform};
 use cirl::eval::{SimRng, closed_loop, seeded};
-use cirl::game::{CirlGame, CompiledGame, HumanActionId, RobotActionId, StateId, Tables};
+use cirl::game::{CirlGame, CompiledGame, GenerativeGame, HumanActionId, Model, RobotActionId, StateId, Tables, Views};
 use cirl::human::LiteralHuman;
 use cirl::prelude::{Solution, Solver};
 use cirl::rand::RngExt;
@@ -20,7 +20,7 @@ use common::{pedagogic, rule};
 fn average<G: CirlGame>(
     game: &CompiledGame<G>,
     mut robot: impl FnMut() -> Box<dyn Robot>,
-    human: &mut dyn SimulatedHuman,
+    human: &mut dyn SimulatedHuman<G>,
     n: usize,
     seed: u64,
 ) -> (f64, f64) {
@@ -198,14 +198,14 @@ fn episodes_are_deterministic_and_bad_input_is_an_error() {
 /// A robot that answers an action its state does not have.
 struct Rogue(Belief);
 impl Robot for Rogue {
-    fn reset(&mut self, t: &Tables) -> cirl::Result<()> {
-        self.0 = t.prior().clone();
+    fn reset(&mut self, g: &dyn Model) -> cirl::Result<()> {
+        self.0 = g.prior().clone();
         Ok(())
     }
-    fn act(&mut self, _: &Tables, _: usize, _: StateId) -> cirl::Result<RobotActionId> {
+    fn act(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> cirl::Result<RobotActionId> {
         Ok(RobotActionId::new(999))
     }
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
+    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
         Ok(())
     }
     fn belief(&self) -> &Belief {
@@ -240,14 +240,14 @@ fn wrong_games_and_rogue_robots_are_typed_errors() {
 /// its simulated human of θ = 0 took most often. Returns, per turn, the robot's action,
 /// the bits of the search's value and the root's visits.
 fn drive(robot: &mut PomcpRobot, t: &Tables, turns: usize) -> Vec<(RobotActionId, u64, u64)> {
-    robot.reset(t).unwrap();
+    robot.reset(&t).unwrap();
     let mut s = t.initial_state();
     let mut out = Vec::new();
     for turn in 0..turns {
         if t.is_terminal(s).unwrap() {
             break;
         }
-        let a = robot.act(t, turn, s).unwrap();
+        let a = robot.act(&mut { t }, turn, s).unwrap();
         let search = robot.last_search().unwrap();
         let visits = search.actions.iter().map(|v| v.visits).sum::<u64>();
         out.push((a, search.value.to_bits(), visits));
@@ -255,7 +255,7 @@ fn drive(robot: &mut PomcpRobot, t: &Tables, turns: usize) -> Vec<(RobotActionId
         let h = (0..freq.nrows()).max_by(|&x, &y| freq[(x, 0)].total_cmp(&freq[(y, 0)]).then(y.cmp(&x))).unwrap();
         let h = HumanActionId::new(h);
         let next = t.transition(s, cirl::game::ActionPair::new(a, h)).unwrap().0[0];
-        robot.observe(t, turn, s, h, next).unwrap();
+        robot.observe(&t, turn, s, h, next).unwrap();
         s = next;
     }
     out
@@ -293,9 +293,10 @@ fn a_pomcp_robot_that_reuses_its_tree_adds_the_budget_to_the_kept_subtree() {
 }
 
 #[test]
-fn a_local_closed_loop_is_the_closed_loop_on_the_whole_game() {
-    use cirl::eval::local_closed_loop;
+fn a_closed_loop_on_a_generative_game_is_the_closed_loop_on_the_whole_game() {
     use cirl::human::Boltzmann;
+    // The planner needs the literal table (its prior): on the generative game each search
+    // runs on the subgame below its state, and so does the literal human's policy.
     let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(2000)).unwrap();
     let rule = Boltzmann::new(3.0).unwrap();
     let games = [
@@ -310,6 +311,7 @@ fn a_local_closed_loop_is_the_closed_loop_on_the_whole_game() {
     for game in &games {
         let whole = CompiledGame::new(game).unwrap();
         let lit = LiteralHuman::new(whole.tables(), &rule).unwrap();
+        let mut lazy = GenerativeGame::new(game).unwrap();
         for (k, objective) in whole.objectives().iter().enumerate() {
             for seed in 0..3u64 {
                 let mut robot = PomcpRobot::new(planner.clone(), seed);
@@ -317,17 +319,24 @@ fn a_local_closed_loop_is_the_closed_loop_on_the_whole_game() {
                 let mut rng = seeded(10 + seed + k as u64);
                 let a = closed_loop(&whole, &mut robot, &mut human, objective, None, &mut rng).unwrap();
                 let mut rng = seeded(10 + seed + k as u64);
-                let b = local_closed_loop(game, &planner, seed, &rule, objective, &mut rng).unwrap();
-                assert_eq!(a, b, "objective {objective:?}, seed {seed}");
+                let mut robot = PomcpRobot::new(planner.clone(), seed);
+                let b =
+                    closed_loop(&mut lazy, &mut robot, &mut Literal::rule(rule), objective, None, &mut rng).unwrap();
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "objective {objective:?}, seed {seed}");
             }
         }
     }
-    // A game without a horizon, and an objective that is not in the game, are errors.
+    // A game without a horizon has no subgame, and an objective that is not in the game is
+    // an error.
     let stationary = CountChefWorld::table1().with_discount(0.9, None).unwrap();
-    let e = local_closed_loop(&stationary, &planner, 0, &rule, &vec![2, 0, 2], &mut seeded(0)).unwrap_err();
+    let mut lazy = GenerativeGame::new(&stationary).unwrap();
+    let mut robot = PomcpRobot::new(planner.clone(), 0);
+    let e = closed_loop(&mut lazy, &mut robot, &mut Literal::rule(rule), &vec![2, 0, 2], Some(3), &mut seeded(0))
+        .unwrap_err();
     assert!(matches!(e, Error::MissingHorizon { .. }), "{e}");
+    let mut lazy = GenerativeGame::new(CountChefWorld::table1()).unwrap();
     let e =
-        local_closed_loop(&CountChefWorld::table1(), &planner, 0, &rule, &vec![9, 9, 9], &mut seeded(0)).unwrap_err();
+        closed_loop(&mut lazy, &mut robot, &mut Literal::rule(rule), &vec![9, 9, 9], None, &mut seeded(0)).unwrap_err();
     assert!(matches!(e, Error::Unknown { what: "objective", .. }), "{e}");
 }
 
@@ -339,18 +348,18 @@ fn a_kept_tree_is_not_used_in_another_game() {
     let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
     let a = CompiledGame::new(&CountChefWorld::new(5, 6, recipes, 2).unwrap()).unwrap();
     let b = CompiledGame::new(&CountChefWorld::new(3, 2, vec![vec![2, 0, 1], vec![0, 2, 1]], 2).unwrap()).unwrap();
-    let (ta, tb) = (a.tables(), b.tables());
+    let (ta, tb) = (&**a.tables(), &**b.tables());
     let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(3000)).unwrap();
     let mut robot = PomcpRobot::new(planner, 1).with_tree_reuse(true);
-    robot.reset(ta).unwrap();
+    robot.reset(&ta).unwrap();
     let s0 = ta.initial_state();
-    let r = robot.act(ta, 0, s0).unwrap();
+    let r = robot.act(&mut { ta }, 0, s0).unwrap();
     let h = HumanActionId::new(0);
     let next = ta.transition(s0, cirl::game::ActionPair::new(r, h)).unwrap().0[0];
     assert!(robot.last_search().unwrap().posterior(h, next).is_some(), "the search reached the answer");
-    robot.observe(ta, 0, s0, h, next).unwrap();
+    robot.observe(&ta, 0, s0, h, next).unwrap();
     assert!(next.index() < tb.num_states(), "{next:?}");
-    robot.act(tb, 1, next).unwrap();
+    robot.act(&mut { tb }, 1, next).unwrap();
     let visits: u64 = robot.last_search().unwrap().actions.iter().map(|v| v.visits).sum();
     assert_eq!(visits, 3000, "an empty tree, not game A's");
 }

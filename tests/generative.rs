@@ -8,11 +8,11 @@ use cirl::Error;
 use cirl::belief::Belief;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{
-    ActionPair, CirlGame, CompileOptions, CompiledGame, GenerativeGame, HumanActionId, RobotActionId, StateId,
+    ActionPair, CirlGame, CompileOptions, CompiledGame, GenerativeGame, HumanActionId, Model, RobotActionId, StateId,
+    Views,
 };
 use cirl::human::{HumanKind, HumanModel};
 use cirl::limits::Limits;
-use cirl::nalgebra::DVector;
 use cirl::solver::Run;
 use cirl::solver::{Budget, Pomcp, Rollout, Search};
 use common::{Toy, human, pedagogic, search_bits};
@@ -40,11 +40,11 @@ fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::Robot
     b: &Belief,
 ) -> usize {
     let tables = whole.tables();
-    let full = p.search(tables, t, s, b, Run::default()).unwrap();
+    let full = p.search(&**tables, t, s, b, Run::default()).unwrap();
     let state = whole.state(s).unwrap().clone();
-    let part = p.search(&mut *lazy, t, state.clone(), b, Run::default()).unwrap();
+    let root = lazy.discover(&state).unwrap();
+    let part = p.search(&mut *lazy, t, root, b, Run::default()).unwrap();
     assert_eq!(search_bits(&full), search_bits(&part));
-    let root = lazy.state_id(&state).unwrap();
     assert_eq!(whole.robot_action(s, full.robot_action).unwrap(), lazy.robot_action(root, part.robot_action).unwrap());
     let mut children = 0;
     for h in 0..tables.num_human_actions(s).unwrap() {
@@ -57,6 +57,20 @@ fn same_search<G: CirlGame, L: CirlGame<State = G::State, RobotAction = G::Robot
         }
     }
     children
+}
+
+/// Expands `s` and reads `pair`'s listed transition, by hand.
+fn read<G: CirlGame>(
+    lazy: &mut GenerativeGame<G>,
+    s: StateId,
+    pair: ActionPair,
+) -> cirl::Result<(Vec<StateId>, Vec<f64>)> {
+    lazy.expand(s)?;
+    lazy.read(s, pair)?;
+    match lazy.transition(s, pair)? {
+        Some((next, p)) => Ok((next.to_vec(), p.to_vec())),
+        None => Err(lazy.sample_next(s, pair, &mut cirl::eval::seeded(0)).unwrap_err()),
+    }
 }
 
 fn searches() -> Vec<Pomcp> {
@@ -118,9 +132,9 @@ fn the_cache_carries_over_between_searches_without_changing_them() {
     same_search(&p, &whole, &mut lazy, 0, t.initial_state(), &b);
     let after_root = lazy.num_expanded();
     // Three turns reach the 462 count vectors with at most six ingredients, C(6 + 5, 5),
-    // which the local game compiles. The search stands only on states of turns 0–2, the
+    // which the subgame compiles. The search stands only on states of turns 0–2, the
     // 126 vectors with at most four, C(4 + 5, 5); the others are at most discovered.
-    let local = CompiledGame::local(&w, w.initial_state(), 0).unwrap();
+    let local = lazy.subgame(lazy.initial_state(), 0).unwrap();
     assert_eq!(local.tables().num_states(), 462);
     assert!(after_root <= 126, "expanded {after_root}");
     assert!(lazy.num_states() <= 462);
@@ -147,11 +161,11 @@ fn generative_pomcp_runs_on_games_that_cannot_be_compiled() {
     let big = CountChefWorld::new(8, 20, recipes, 2).unwrap().with_discount(1.0, Some(3)).unwrap();
     let options = CompileOptions::default().with_max_states(100_000);
     assert_eq!(CompiledGame::with_options(&big, options).unwrap_err(), Error::TooManyStates { limit: 100_000 });
-    // Its local game from s0 at horizon 3 compiles C(6 + 8, 8) = 3,003 states, and its
+    // Its subgame from s0 at horizon 3 compiles C(6 + 8, 8) = 3,003 states, and its
     // search is the generative one, which reads far fewer.
-    let local = CompiledGame::local(&big, big.initial_state(), 0).unwrap();
-    assert_eq!(local.tables().num_states(), 3003);
     let mut lazy = GenerativeGame::with_options(&big, options).unwrap();
+    let local = lazy.subgame(lazy.initial_state(), 0).unwrap();
+    assert_eq!(local.tables().num_states(), 3003);
     let p = planner(pedagogic(5.0), Rollout::Uniform, 1, 2000);
     same_search(&p, &local, &mut lazy, 0, local.tables().initial_state(), local.tables().prior());
     assert!(lazy.num_expanded() < 1000, "{}", lazy.num_expanded());
@@ -163,15 +177,16 @@ fn generative_pomcp_runs_on_games_that_cannot_be_compiled() {
     assert_eq!(CompiledGame::with_options(&endless, options).unwrap_err(), Error::TooManyStates { limit: 10_000 });
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
     let b = Belief::new(vec![0.5, 0.5]).unwrap();
-    let s: Search =
-        planner(pedagogic(2.0), Rollout::Uniform, 0, 500).search(&mut lazy, 0, 0, &b, Run::default()).unwrap();
+    let s: Search = planner(pedagogic(2.0), Rollout::Uniform, 0, 500)
+        .search(&mut lazy, 0, StateId::new(0), &b, Run::default())
+        .unwrap();
     assert_eq!(s.simulations, 500);
     // γ^d < 10^-3 first at d = 66: states 0..=66 are discovered, 0..=65 expanded.
     assert_eq!((lazy.num_states(), lazy.num_expanded()), (67, 66));
     assert_eq!(lazy.state(StateId::new(66)).unwrap(), &66);
     let p = planner(pedagogic(2.0), Rollout::None, 0, 500).with_max_depth(5).unwrap();
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
-    p.search(&mut lazy, 0, 0, &b, Run::default()).unwrap();
+    p.search(&mut lazy, 0, StateId::new(0), &b, Run::default()).unwrap();
     assert!(lazy.num_expanded() <= 5, "{}", lazy.num_expanded());
 }
 
@@ -243,15 +258,12 @@ fn bad_input_is_a_typed_error() {
         // By hand: state 0's and 1's pairs read fine, and lead to 1 and 2.
         let pair = ActionPair::new(RobotActionId::new(1), HumanActionId::new(0));
         for s in [0, 1] {
-            let next = lazy.transition(StateId::new(s), pair).unwrap().0.to_vec();
+            let next = read(&mut lazy, StateId::new(s), pair).unwrap().0;
             assert_eq!(lazy.state(next[0]).unwrap(), &(s as u32 + 1));
         }
         // State 2's actions, or its pair, break.
-        let by_hand = match lazy.expand(StateId::new(2)) {
-            Err(e) => e,
-            Ok(()) => lazy.transition(StateId::new(2), pair).unwrap_err(),
-        };
-        let e = ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
+        let by_hand = read(&mut lazy, StateId::new(2), pair).unwrap_err();
+        let e = ok.search(&mut lazy, 0, StateId::new(0), &b, Run::default()).unwrap_err();
         assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&by_hand), "{e} / {by_hand}");
         // The same kind of error (the compile meets state 2's pairs in another order).
         assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&compiled), "{e} / {compiled}");
@@ -265,7 +277,7 @@ fn bad_input_is_a_typed_error() {
         // A search that never reaches state 2 succeeds.
         let short = planner(pedagogic(2.0), Rollout::None, 0, 200);
         let mut lazy = GenerativeGame::new(&game).unwrap();
-        assert!(short.search(&mut lazy, 5, 0, &b, Run::default()).is_ok(), "{fault:?}");
+        assert!(short.search(&mut lazy, 5, StateId::new(0), &b, Run::default()).is_ok(), "{fault:?}");
     }
 
     // The game's own settings, at construction.
@@ -289,9 +301,11 @@ fn bad_input_is_a_typed_error() {
     let team = planner(team, Rollout::Uniform, 0, 10);
     let compiled = CompiledGame::new(&toy).unwrap();
     let t = compiled.tables();
-    assert!(matches!(team.search(t, 0, t.initial_state(), &b, Run::default()), Err(Error::Unsupported { .. })));
-    assert!(matches!(team.search(&mut lazy, 0, 0, &b, Run::default()), Err(Error::Unsupported { .. })));
-    // Planners that need the literal table.
+    assert!(matches!(team.search(&**t, 0, t.initial_state(), &b, Run::default()), Err(Error::Unsupported { .. })));
+    let s0 = StateId::new(0);
+    assert!(matches!(team.search(&mut lazy, 0, s0, &b, Run::default()), Err(Error::Unsupported { .. })));
+    // Planners that need compiled tables search the subgame below the root, compiled from
+    // the user's game: the compiled search, and the cache reads nothing.
     for p in [
         Pomcp::new(pedagogic(2.0)),
         planner(human(HumanKind::Literal, 2.0), Rollout::Uniform, 0, 10),
@@ -304,12 +318,22 @@ fn bad_input_is_a_typed_error() {
             10,
         ),
     ] {
-        let e = p.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
-        assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+        let full = p.search(&**t, 0, t.initial_state(), &b, Run::default()).unwrap();
+        assert_eq!(search_bits(&full), search_bits(&p.search(&mut lazy, 0, s0, &b, Run::default()).unwrap()));
     }
-    assert_eq!(lazy.num_expanded(), 0); // refused before anything is read
+    assert_eq!(lazy.num_expanded(), 0);
+    // A prepared table belongs to compiled tables.
+    let prepared = Pomcp::new(pedagogic(2.0));
+    let prepared = prepared.clone().with_literal_table(prepared.prepare(t).unwrap().unwrap());
+    let e = prepared.search(&mut lazy, 0, s0, &b, Run::default()).unwrap_err();
+    assert!(matches!(e, Error::Unsupported { .. }), "{e}");
+    // Without a horizon there is no subgame.
+    let mut endless_lazy = GenerativeGame::new(Toy { horizon: None, discount: 0.9, ..Toy::default() }).unwrap();
+    let e = Pomcp::new(pedagogic(2.0)).search(&mut endless_lazy, 0, s0, &b, Run::default()).unwrap_err();
+    assert!(matches!(e, Error::MissingHorizon { .. }), "{e}");
     // The root: terminal, at the horizon, a wrong belief.
     for (t, s) in [(0, 3), (3, 0), (7, 1)] {
+        let s = lazy.discover(&s).unwrap();
         let e = ok.search(&mut lazy, t, s, &b, Run::default()).unwrap_err();
         assert!(matches!(e, Error::OutsideStateSpace { .. }), "{e}");
     }
@@ -318,7 +342,7 @@ fn bad_input_is_a_typed_error() {
     {
         // A short belief reaches the search; one that is not a distribution cannot be made.
         let e = match Belief::new(belief) {
-            Ok(short) => ok.search(&mut lazy, 0, 0, &short, Run::default()).unwrap_err(),
+            Ok(short) => ok.search(&mut lazy, 0, s0, &short, Run::default()).unwrap_err(),
             Err(e) => e,
         };
         let right = match check {
@@ -328,13 +352,18 @@ fn bad_input_is_a_typed_error() {
         };
         assert!(right, "{check}: {e}");
     }
-    // Ids out of range, and actions before expansion.
+    // Ids out of range, and what is asked before it is read.
     assert!(matches!(lazy.state(StateId::new(99)), Err(Error::IdOutOfRange { what: "state", .. })));
     assert!(matches!(lazy.expand(StateId::new(99)), Err(Error::IdOutOfRange { .. })));
     assert!(matches!(lazy.is_expanded(StateId::new(99)), Err(Error::IdOutOfRange { .. })));
-    let s0 = StateId::new(0);
     assert!(matches!(lazy.robot_action(s0, RobotActionId::new(0)), Err(Error::IdOutOfRange { len: 0, .. })));
-    lazy.expand(s0).unwrap();
+    assert_eq!(lazy.num_actions(s0).unwrap_err(), Error::NotRead { what: "actions", state: 0 });
+    let pair = ActionPair::new(RobotActionId::new(1), HumanActionId::new(1));
+    assert_eq!(lazy.read(s0, pair).unwrap_err(), Error::NotRead { what: "actions", state: 0 });
+    assert_eq!(lazy.expand(s0).unwrap(), (2, 2));
+    let theta = cirl::game::ObjectiveId::new(0);
+    assert_eq!(lazy.reward(s0, pair, theta).unwrap_err(), Error::NotRead { what: "reward and transition", state: 0 });
+    assert!(matches!(lazy.transition(s0, pair), Err(Error::NotRead { .. })));
     assert_eq!(lazy.robot_action(s0, RobotActionId::new(1)).unwrap(), &1);
     assert!(matches!(lazy.human_action(s0, HumanActionId::new(2)), Err(Error::IdOutOfRange { len: 2, .. })));
     assert!(matches!(lazy.objective(cirl::game::ObjectiveId::new(2)), Err(Error::IdOutOfRange { .. })));
@@ -343,14 +372,14 @@ fn bad_input_is_a_typed_error() {
     let endless = Toy { endless: true, horizon: None, discount: 0.9, ..Toy::default() };
     let options = CompileOptions::default().with_max_states(5);
     let mut lazy = GenerativeGame::with_options(&endless, options).unwrap();
-    assert_eq!(ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err(), Error::TooManyStates { limit: 5 });
+    assert_eq!(ok.search(&mut lazy, 0, s0, &b, Run::default()).unwrap_err(), Error::TooManyStates { limit: 5 });
     let small = CompileOptions::default().with_limits(Limits::default().with_memory(3000).unwrap());
     let mut lazy = GenerativeGame::with_options(&endless, small).unwrap();
-    let e = ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
+    let e = ok.search(&mut lazy, 0, s0, &b, Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { what: "bytes of the compiled tables", .. }), "{e}");
     let little = CompileOptions::default().with_limits(Limits::default().with_work(100).unwrap());
     let mut lazy = GenerativeGame::with_options(&toy, little).unwrap();
-    let e = ok.search(&mut lazy, 0, 0, &b, Run::default()).unwrap_err();
+    let e = ok.search(&mut lazy, 0, s0, &b, Run::default()).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
 }
 
@@ -368,9 +397,11 @@ fn every_pair_read_on_demand_is_the_compiled_pair() {
         for s in (0..t.num_states()).rev().map(StateId::new) {
             let id = lazy.discover(whole.state(s).unwrap()).unwrap();
             assert_eq!(lazy.is_terminal(id).unwrap(), t.is_terminal(s).unwrap());
+            lazy.expand(id).unwrap();
             for r in 0..t.num_robot_actions(s).unwrap() {
                 for h in 0..t.num_human_actions(s).unwrap() {
                     let pair = ActionPair::new(RobotActionId::new(r), HumanActionId::new(h));
+                    lazy.read(id, pair).unwrap();
                     for th in t.objectives() {
                         assert_eq!(
                             lazy.reward(id, pair, th).unwrap().to_bits(),
@@ -378,7 +409,7 @@ fn every_pair_read_on_demand_is_the_compiled_pair() {
                         );
                     }
                     let (next, p) = t.transition(s, pair).unwrap();
-                    let (lnext, lp) = lazy.transition(id, pair).unwrap();
+                    let (lnext, lp) = lazy.transition(id, pair).unwrap().unwrap();
                     let lnext: Vec<StateId> = lnext.to_vec();
                     assert_eq!(
                         p.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
@@ -398,42 +429,24 @@ fn every_pair_read_on_demand_is_the_compiled_pair() {
         let pair = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
         if let Some(end) = t.states().find(|&s| t.is_terminal(s).unwrap()) {
             let end = lazy.state_id(whole.state(end).unwrap()).unwrap();
-            assert!(matches!(lazy.transition(end, pair), Err(Error::IdOutOfRange { what: "robot action", .. })));
+            assert!(matches!(lazy.read(end, pair), Err(Error::IdOutOfRange { what: "robot action", .. })));
         }
         let s0 = lazy.state_id(whole.state(t.initial_state()).unwrap()).unwrap();
         let nt = t.num_objectives();
         assert!(matches!(lazy.reward(s0, pair, cirl::game::ObjectiveId::new(nt)), Err(Error::IdOutOfRange { .. })));
         let wide = ActionPair::new(RobotActionId::new(0), HumanActionId::new(99));
-        assert!(matches!(lazy.transition(s0, wide), Err(Error::IdOutOfRange { what: "human action", .. })));
-        assert!(matches!(lazy.transition(StateId::new(999), pair), Err(Error::IdOutOfRange { what: "state", .. })));
+        assert!(matches!(lazy.read(s0, wide), Err(Error::IdOutOfRange { what: "human action", .. })));
+        assert!(matches!(lazy.read(StateId::new(999), pair), Err(Error::IdOutOfRange { what: "state", .. })));
     }
     check(&toy);
     check(&seed);
 }
 
-/// A simulated human on a compiled game that plays a typed policy (the one
-/// `generative_closed_loop` takes), through the compiled game's labels.
-struct Typed<'a, G: CirlGame> {
-    game: &'a CompiledGame<G>,
-    theta: Option<G::Objective>,
-    policy: &'a mut cirl::eval::HumanPolicy<'a, G>,
-}
-
-impl<G: CirlGame> cirl::eval::humans::SimulatedHuman for Typed<'_, G> {
-    fn reset(&mut self, _: &cirl::game::Tables, objective: cirl::game::ObjectiveId) -> cirl::Result<()> {
-        self.theta = Some(self.game.objective(objective)?.clone());
-        Ok(())
-    }
-    fn policy(&mut self, _: &cirl::game::Tables, t: usize, s: StateId, r: RobotActionId) -> cirl::Result<DVector<f64>> {
-        let theta = self.theta.as_ref().unwrap();
-        let g = self.game;
-        Ok(DVector::from_vec((self.policy)(t, g.state(s)?, g.robot_action(s, r)?, theta, g.human_actions(s)?)))
-    }
-}
-
 #[test]
 fn a_generative_closed_loop_is_the_compiled_closed_loop() {
-    use cirl::eval::{closed_loop, generative_closed_loop, seeded};
+    use cirl::domains::{CountAction, CountState};
+    use cirl::eval::humans::FromFn;
+    use cirl::eval::{closed_loop, seeded};
     use cirl::solver::PomcpRobot;
     // The authors' recipes with up to 6 of each ingredient (16,808 states), three turns.
     let recipes = vec![vec![0, 0, 2, 2, 0], vec![0, 2, 0, 2, 0]];
@@ -441,17 +454,9 @@ fn a_generative_closed_loop_is_the_compiled_closed_loop() {
     let toy = Toy { horizon: None, discount: 0.8, ..Toy::default() };
     let whole = CompiledGame::new(&w).unwrap();
     // Two humans: uniform, and one who adds the first ingredient her recipe still lacks.
-    let uniform = |_: usize,
-                   _: &cirl::domains::CountState,
-                   _: &cirl::domains::CountAction,
-                   _: &Vec<u8>,
-                   a: &[cirl::domains::CountAction]| { vec![1.0 / a.len() as f64; a.len()] };
-    let teacher = |_: usize,
-                   s: &cirl::domains::CountState,
-                   _: &cirl::domains::CountAction,
-                   theta: &Vec<u8>,
-                   a: &[cirl::domains::CountAction]| {
-        use cirl::domains::{CountAction, CountState};
+    let uniform =
+        |_: usize, _: &CountState, _: &CountAction, _: &Vec<u8>, a: &[CountAction]| vec![1.0 / a.len() as f64; a.len()];
+    let teacher = |_: usize, s: &CountState, _: &CountAction, theta: &Vec<u8>, a: &[CountAction]| {
         let CountState::Counts(n) = s else { return vec![1.0 / a.len() as f64; a.len()] };
         let wanted = (0..n.len()).find(|&i| n[i] < theta[i]);
         let i = a.iter().position(|x| matches!((x, wanted), (CountAction::Add(i), Some(w)) if *i == w)).unwrap_or(0);
@@ -463,67 +468,195 @@ fn a_generative_closed_loop_is_the_compiled_closed_loop() {
     for (k, seed) in [0u64, 5, 11].into_iter().enumerate() {
         let p = planner(pedagogic(5.0), Rollout::Uniform, 0, 1000);
         for (j, theta) in recipes.iter().enumerate() {
-            let mut f: Box<cirl::eval::HumanPolicy<'_, CountChefWorld>> =
-                if (k + j) % 2 == 0 { Box::new(uniform) } else { Box::new(teacher) };
-            let mut g: Box<cirl::eval::HumanPolicy<'_, CountChefWorld>> =
-                if (k + j) % 2 == 0 { Box::new(uniform) } else { Box::new(teacher) };
-            let mut human = Typed { game: &whole, theta: None, policy: &mut *g };
-            let mut robot = PomcpRobot::new(p.clone(), seed);
-            let a = closed_loop(&whole, &mut robot, &mut human, theta, None, &mut seeded(seed)).unwrap();
-            let b = generative_closed_loop(&mut lazy, &p, seed, &mut *f, theta, None, &mut seeded(seed)).unwrap();
+            let (a, b) = if (k + j) % 2 == 0 {
+                let a = closed_loop(
+                    &whole,
+                    &mut PomcpRobot::new(p.clone(), seed),
+                    &mut FromFn::new(uniform),
+                    theta,
+                    None,
+                    &mut seeded(seed),
+                );
+                let b = closed_loop(
+                    &mut lazy,
+                    &mut PomcpRobot::new(p.clone(), seed),
+                    &mut FromFn::new(uniform),
+                    theta,
+                    None,
+                    &mut seeded(seed),
+                );
+                (a.unwrap(), b.unwrap())
+            } else {
+                let a = closed_loop(
+                    &whole,
+                    &mut PomcpRobot::new(p.clone(), seed),
+                    &mut FromFn::new(teacher),
+                    theta,
+                    None,
+                    &mut seeded(seed),
+                );
+                let b = closed_loop(
+                    &mut lazy,
+                    &mut PomcpRobot::new(p.clone(), seed),
+                    &mut FromFn::new(teacher),
+                    theta,
+                    None,
+                    &mut seeded(seed),
+                );
+                (a.unwrap(), b.unwrap())
+            };
             assert_eq!(format!("{a:?}"), format!("{b:?}"), "seed {seed}, recipe {theta:?}");
             assert_eq!(a.steps.len(), 3);
         }
     }
     assert!(lazy.num_states() < whole.tables().num_states());
-    // With a horizon, `max_turns` does not shorten the episode, as in `closed_loop`.
+    // With a horizon, `max_turns` does not shorten the episode.
     let p = planner(pedagogic(5.0), Rollout::Uniform, 0, 300);
-    let mut u = |_: usize,
-                 _: &cirl::domains::CountState,
-                 _: &cirl::domains::CountAction,
-                 _: &Vec<u8>,
-                 a: &[cirl::domains::CountAction]| { vec![1.0 / a.len() as f64; a.len()] };
-    let mut u2 = u;
-    let mut human = Typed { game: &whole, theta: None, policy: &mut u2 };
-    let a = closed_loop(&whole, &mut PomcpRobot::new(p.clone(), 2), &mut human, &recipes[0], Some(1), &mut seeded(2))
-        .unwrap();
-    let b = generative_closed_loop(&mut lazy, &p, 2, &mut u, &recipes[0], Some(1), &mut seeded(2)).unwrap();
+    let a = closed_loop(
+        &whole,
+        &mut PomcpRobot::new(p.clone(), 2),
+        &mut FromFn::new(uniform),
+        &recipes[0],
+        Some(1),
+        &mut seeded(2),
+    )
+    .unwrap();
+    let b = closed_loop(
+        &mut lazy,
+        &mut PomcpRobot::new(p.clone(), 2),
+        &mut FromFn::new(uniform),
+        &recipes[0],
+        Some(1),
+        &mut seeded(2),
+    )
+    .unwrap();
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
     assert_eq!(b.steps.len(), 3);
     // A game without a horizon: `max_turns` ends the episode; without it, an error.
     let whole = CompiledGame::new(&toy).unwrap();
     let mut lazy = GenerativeGame::new(&toy).unwrap();
     let p = planner(pedagogic(2.0), Rollout::Uniform, 0, 300);
-    let mut half = |_: usize, _: &u32, _: &usize, _: &usize, a: &[usize]| vec![1.0 / a.len() as f64; a.len()];
-    let mut half2 = |_: usize, _: &u32, _: &usize, _: &usize, a: &[usize]| vec![1.0 / a.len() as f64; a.len()];
-    let mut human = Typed { game: &whole, theta: None, policy: &mut half2 };
-    let a = closed_loop(&whole, &mut PomcpRobot::new(p.clone(), 1), &mut human, &1, Some(4), &mut seeded(1)).unwrap();
-    let b = generative_closed_loop(&mut lazy, &p, 1, &mut half, &1, Some(4), &mut seeded(1)).unwrap();
+    let half = |_: usize, _: &u32, _: &usize, _: &usize, a: &[usize]| vec![1.0 / a.len() as f64; a.len()];
+    let mut robot = PomcpRobot::new(p.clone(), 1);
+    let a = closed_loop(&whole, &mut robot, &mut FromFn::new(half), &1, Some(4), &mut seeded(1)).unwrap();
+    let b = closed_loop(&mut lazy, &mut robot, &mut FromFn::new(half), &1, Some(4), &mut seeded(1)).unwrap();
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
-    assert!(matches!(
-        generative_closed_loop(&mut lazy, &p, 1, &mut half, &1, None, &mut seeded(1)),
-        Err(Error::MissingHorizon { .. })
-    ));
+    let e = closed_loop(&mut lazy, &mut robot, &mut FromFn::new(half), &1, None, &mut seeded(1));
+    assert!(matches!(e, Err(Error::MissingHorizon { .. })));
     // Bad objectives and human policies.
-    assert!(matches!(
-        generative_closed_loop(&mut lazy, &p, 1, &mut half, &7, Some(2), &mut seeded(1)),
-        Err(Error::Unknown { what: "objective", .. })
-    ));
-    let mut short = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![1.0];
-    assert!(matches!(
-        generative_closed_loop(&mut lazy, &p, 1, &mut short, &1, Some(2), &mut seeded(1)),
-        Err(Error::LengthMismatch { .. })
-    ));
-    let mut heavy = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![0.7, 0.7];
-    assert!(matches!(
-        generative_closed_loop(&mut lazy, &p, 1, &mut heavy, &1, Some(2), &mut seeded(1)),
-        Err(Error::NotADistribution { .. })
-    ));
-    let mut nan = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![f64::NAN, 1.0];
-    assert!(matches!(
-        generative_closed_loop(&mut lazy, &p, 1, &mut nan, &1, Some(2), &mut seeded(1)),
-        Err(Error::InvalidProbability { .. })
-    ));
+    let e = closed_loop(&mut lazy, &mut robot, &mut FromFn::new(half), &7, Some(2), &mut seeded(1));
+    assert!(matches!(e, Err(Error::Unknown { what: "objective", .. })));
+    let short = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![1.0];
+    let e = closed_loop(&mut lazy, &mut robot, &mut FromFn::new(short), &1, Some(2), &mut seeded(1));
+    assert!(matches!(e, Err(Error::LengthMismatch { .. })));
+    let heavy = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![0.7, 0.7];
+    let e = closed_loop(&mut lazy, &mut robot, &mut FromFn::new(heavy), &1, Some(2), &mut seeded(1));
+    assert!(matches!(e, Err(Error::NotADistribution { .. })));
+    let nan = |_: usize, _: &u32, _: &usize, _: &usize, _: &[usize]| vec![f64::NAN, 1.0];
+    let e = closed_loop(&mut lazy, &mut robot, &mut FromFn::new(nan), &1, Some(2), &mut seeded(1));
+    assert!(matches!(e, Err(Error::InvalidProbability { .. })));
+}
+
+/// A game that only samples its transitions: `inner`'s, drawn as the crate draws from a
+/// listed distribution (successors merged in order of first appearance, zeros dropped,
+/// one uniform draw), so that its searches and episodes can be compared bit for bit.
+#[derive(Debug)]
+struct Sampled<G>(G);
+
+impl<G: CirlGame> CirlGame for Sampled<G> {
+    type State = G::State;
+    type HumanAction = G::HumanAction;
+    type RobotAction = G::RobotAction;
+    type Objective = G::Objective;
+    type Reward = G::Reward;
+    fn initial_state(&self) -> G::State {
+        self.0.initial_state()
+    }
+    fn objectives(&self) -> Vec<G::Objective> {
+        self.0.objectives()
+    }
+    fn prior(&self) -> Vec<f64> {
+        self.0.prior()
+    }
+    fn human_actions(&self, s: &G::State) -> Vec<G::HumanAction> {
+        self.0.human_actions(s)
+    }
+    fn robot_actions(&self, s: &G::State) -> Vec<G::RobotAction> {
+        self.0.robot_actions(s)
+    }
+    fn sample_transition(
+        &self,
+        s: &G::State,
+        h: &G::HumanAction,
+        r: &G::RobotAction,
+        rng: &mut dyn cirl::rand::Rng,
+    ) -> Option<G::State> {
+        use cirl::rand::RngExt;
+        let mut merged: Vec<(G::State, f64)> = Vec::new();
+        for (x, p) in self.0.transition(s, h, r) {
+            match merged.iter_mut().find(|(y, _)| *y == x) {
+                Some(m) => m.1 += p,
+                None if p > 0.0 => merged.push((x, p)),
+                None => {}
+            }
+        }
+        let u: f64 = rng.random();
+        let total: f64 = merged.iter().map(|m| m.1).sum();
+        let mut acc = 0.0;
+        let last = merged.last()?.0.clone();
+        merged
+            .into_iter()
+            .find(|(_, p)| {
+                acc += p;
+                u * total < acc
+            })
+            .map(|m| m.0)
+            .or(Some(last))
+    }
+    fn reward(&self, s: &G::State, h: &G::HumanAction, r: &G::RobotAction, theta: &G::Objective) -> G::Reward {
+        self.0.reward(s, h, r, theta)
+    }
+    fn is_terminal(&self, s: &G::State) -> bool {
+        self.0.is_terminal(s)
+    }
+    fn discount(&self) -> f64 {
+        self.0.discount()
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.0.horizon()
+    }
+}
+
+#[test]
+fn a_game_that_only_samples_can_be_searched_and_played_but_not_compiled() {
+    use cirl::eval::humans::Uniform;
+    use cirl::eval::{closed_loop, seeded};
+    use cirl::solver::PomcpRobot;
+    let toy = Toy { horizon: Some(4), ..Toy::default() };
+    let sampled = Sampled(toy.clone());
+    assert!(matches!(CompiledGame::new(&sampled), Err(Error::EmptySet { what: "transition", .. })));
+    let whole = CompiledGame::new(&toy).unwrap();
+    let t = whole.tables();
+    let b = Belief::new(vec![0.2, 0.8]).unwrap();
+    for p in searches() {
+        let mut lazy = GenerativeGame::new(&sampled).unwrap();
+        let s0 = lazy.initial_state();
+        let part = p.search(&mut lazy, 0, s0, &b, Run::default()).unwrap();
+        let full = p.search(&**t, 0, t.initial_state(), &b, Run::default()).unwrap();
+        assert_eq!(search_bits(&full), search_bits(&part));
+        // The sampled pairs list no transition.
+        let pair = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+        lazy.read(s0, pair).unwrap();
+        assert_eq!(lazy.transition(s0, pair).unwrap(), None);
+    }
+    // A closed loop: the episode of the listed game, without its probability.
+    let p = planner(pedagogic(2.0), Rollout::Uniform, 0, 300);
+    let mut lazy = GenerativeGame::new(&sampled).unwrap();
+    let a = closed_loop(&whole, &mut PomcpRobot::new(p.clone(), 3), &mut Uniform, &1, None, &mut seeded(4)).unwrap();
+    let b = closed_loop(&mut lazy, &mut PomcpRobot::new(p, 3), &mut Uniform, &1, None, &mut seeded(4)).unwrap();
+    assert!(a.probability.is_some_and(|p| p > 0.0) && b.probability.is_none());
+    assert_eq!(format!("{:?}", a.steps), format!("{:?}", b.steps));
+    assert_eq!(a.discounted_return.to_bits(), b.discounted_return.to_bits());
 }
 
 proptest::proptest! {

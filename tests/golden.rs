@@ -16,10 +16,9 @@ use std::sync::Arc;
 use cirl::domains::{Buttons, ChefWorld, CountChefWorld};
 use cirl::eval::humans::{Equilibrium, Literal};
 use cirl::eval::{
-    closed_loop, estimate, evaluate, evaluate_against, evaluate_best_response, local_closed_loop, most_likely_episode,
-    rollout, seeded,
+    closed_loop, estimate, evaluate, evaluate_against, evaluate_best_response, most_likely_episode, rollout, seeded,
 };
-use cirl::game::{CirlGame, CompiledGame, Episode, Tables, TabularGame};
+use cirl::game::{CirlGame, CompiledGame, Episode, GenerativeGame, Tables, TabularGame, Views};
 use cirl::human::{HumanKind, LiteralHuman};
 use cirl::limits::Limits;
 use cirl::nalgebra::{DMatrix, DVector};
@@ -138,8 +137,14 @@ fn episode<G: CirlGame>(ep: &Episode<G>) -> String {
     for s in &ep.steps {
         write!(out, "{:?}/{:?}/{}; ", s.robot_action, s.human_action, f(s.reward)).unwrap();
     }
-    write!(out, "return {} p {} truth {}", f(ep.discounted_return), f(ep.probability), vf(&ep.belief_in_truth()))
-        .unwrap();
+    write!(
+        out,
+        "return {} p {} truth {}",
+        f(ep.discounted_return),
+        f(ep.probability.unwrap()),
+        vf(&ep.belief_in_truth())
+    )
+    .unwrap();
     out
 }
 
@@ -333,7 +338,7 @@ fn record_pomcp(g: &mut Golden) {
         {
             for seed_value in [0, 3] {
                 let p = Pomcp::new(h.clone()).with_budget(Budget::Simulations(5000)).unwrap().with_seed(seed_value);
-                let s = p.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
+                let s = p.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap();
                 g.put(format!("pomcp/{name}/{hname}/seed{seed_value}"), search_bits(&s));
             }
         }
@@ -346,7 +351,7 @@ fn record_pomcp(g: &mut Golden) {
             .unwrap();
         g.put(
             format!("pomcp/{name}/options"),
-            search_bits(&p.search(t, 0, t.initial_state(), t.prior(), Run::default()).unwrap()),
+            search_bits(&p.search(&**t, 0, t.initial_state(), t.prior(), Run::default()).unwrap()),
         );
     }
 }
@@ -390,8 +395,11 @@ fn record_eval(g: &mut Golden) {
         let e = estimate(&game, &mut robot, &mut Literal::new(lit.clone()), 20, None, &mut seeded(4)).unwrap();
         g.put(format!("{key}/pomcp-estimate"), format!("{} {:?}", f(e.mean), e.std_error.map(f)));
         let theta = &game.objectives()[1];
-        let ep = local_closed_loop(&CountChefWorld::table1(), &planner, 2, rule(beta).as_ref(), theta, &mut seeded(5))
-            .unwrap();
+        // On a game read as the episode goes: the searches and the literal human's policies
+        // come from the subgame below each state (0.2's `local_closed_loop`).
+        let mut lazy = GenerativeGame::new(CountChefWorld::table1()).unwrap();
+        let (mut robot, mut human) = (PomcpRobot::new(planner.clone(), 2), Literal::shared_rule(rule(beta)));
+        let ep = closed_loop(&mut lazy, &mut robot, &mut human, theta, None, &mut seeded(5)).unwrap();
         g.put(format!("{key}/local-closed-loop"), episode(&ep));
     }
     let cirl = ExactSolver::new(pedagogic(5.0)).solve(&seed, Run::default()).unwrap();

@@ -13,7 +13,9 @@ use std::sync::Arc;
 use cirl::belief::{Belief, SimplexGrid};
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::eval::{closed_loop, evaluate, humans, most_likely_episode, rollout, seeded};
-use cirl::game::{ActionPair, CirlGame, CompileOptions, CompiledGame, HumanActionId, RobotActionId, StateId, Tables};
+use cirl::game::{
+    ActionPair, CirlGame, CompileOptions, CompiledGame, HumanActionId, Model, RobotActionId, StateId, Views,
+};
 use cirl::human::{Boltzmann, HumanModel, LiteralHuman, Rational};
 use cirl::limits::Limits;
 use cirl::pedagogic::Selection;
@@ -478,14 +480,14 @@ fn class6_an_exploding_belief_tree_stops_at_the_budget() {
 /// A robot that answers an action its state does not have.
 struct Rogue(Belief);
 impl Robot for Rogue {
-    fn reset(&mut self, tables: &Tables) -> Result<()> {
-        self.0 = tables.prior().clone();
+    fn reset(&mut self, game: &dyn Model) -> Result<()> {
+        self.0 = game.prior().clone();
         Ok(())
     }
-    fn act(&mut self, _: &Tables, _: usize, _: StateId) -> Result<RobotActionId> {
+    fn act(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> Result<RobotActionId> {
         Ok(RobotActionId::new(999))
     }
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
+    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
         Ok(())
     }
     fn belief(&self) -> &Belief {

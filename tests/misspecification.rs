@@ -85,18 +85,18 @@ fn misspecified_evaluation_checks_its_inputs() {
     // A human whose policy is not a distribution over the state's actions.
     #[derive(Clone)]
     struct Broken;
-    impl humans::SimulatedHuman for Broken {
-        fn reset(&mut self, _: &cirl::game::Tables, _: ObjectiveId) -> Result<()> {
+    impl<G: cirl::game::CirlGame> humans::SimulatedHuman<G> for Broken {
+        fn reset(&mut self, _: &dyn cirl::game::TypedModel<G>, _: ObjectiveId) -> Result<()> {
             Ok(())
         }
         fn policy(
             &mut self,
-            t: &cirl::game::Tables,
+            t: &dyn cirl::game::TypedModel<G>,
             _: usize,
             s: StateId,
             _: cirl::game::RobotActionId,
         ) -> Result<cirl::nalgebra::DVector<f64>> {
-            Ok(cirl::nalgebra::DVector::from_element(t.num_human_actions(s)?, 0.5))
+            Ok(cirl::nalgebra::DVector::from_element(t.num_actions(s)?.1, 0.5))
         }
     }
     assert!(matches!(evaluate_against(&game, &robot, &Broken), Err(Error::NotADistribution { .. })));

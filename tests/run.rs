@@ -56,7 +56,7 @@ fn an_observer_stops_every_solver_at_its_first_report() {
     let t = game.tables();
     let p = Pomcp::new(h()).with_budget(Budget::Simulations(100_000)).unwrap();
     let mut stop = StopAfter { after: 1, seen: 0 };
-    let e = p.search(t, 0, t.initial_state(), t.prior(), Run::default().with_observer(&mut stop)).unwrap_err();
+    let e = p.search(&**t, 0, t.initial_state(), t.prior(), Run::default().with_observer(&mut stop)).unwrap_err();
     assert!(matches!(e, Error::Cancelled { solver: "pomcp", done: 1000, .. }), "{e}");
     // An observer that never cancels sees the whole solve, with the same values.
     let mut count = StopAfter { after: usize::MAX, seen: 0 };

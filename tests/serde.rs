@@ -215,13 +215,13 @@ fn hostile_json_is_a_typed_error_not_a_panic() {
     {
         use cirl::robot::Robot;
         let bad = serde_json::from_value::<TreeSolution>(v).unwrap();
-        let t = game.tables();
+        let t: &cirl::game::Tables = game.tables();
         let s0 = t.initial_state();
         let mut robot = cirl::robot::BeliefRobot::new(&bad);
-        robot.reset(t).unwrap();
-        robot.act(t, 0, s0).unwrap();
+        robot.reset(&t).unwrap();
+        robot.act(&mut { t }, 0, s0).unwrap();
         let h = cirl::game::HumanActionId::new(1);
-        let e = robot.observe(t, 0, s0, h, s0).unwrap_err();
+        let e = robot.observe(&t, 0, s0, h, s0).unwrap_err();
         assert!(matches!(e, cirl::Error::InvalidProbability { value: -0.5, .. }), "{e}");
         assert!(robot.belief().iter().all(|p| p >= 0.0));
     }

@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use cirl::domains::{ChefWorld, CountChefWorld, Recipe};
 use cirl::eval::{evaluate, most_likely_episode, rollout, seeded};
+use cirl::game::Views;
 use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use cirl::human::{HumanKind, HumanModel, LiteralHuman};
 use cirl::pedagogic::Selection;

@@ -97,10 +97,10 @@ fn a_prepared_literal_table_belongs_to_its_game_and_its_rule() {
     let foreign = planner.prepare(other.tables()).unwrap();
     let with =
         |p: &cirl::solver::Pomcp, table: &Option<LiteralHuman>| p.clone().with_literal_table(table.clone().unwrap());
-    assert!(wrong(with(&planner, &foreign).search(t, 0, s0, b0, Run::default())));
+    assert!(wrong(with(&planner, &foreign).search(&**t, 0, s0, b0, Run::default())));
     // A table of another rule.
     let other_rule = cirl::solver::Pomcp::new(pedagogic(2.0)).prepare(t).unwrap();
-    let e = with(&planner, &other_rule).search(t, 0, s0, b0, Run::default()).unwrap_err();
+    let e = with(&planner, &other_rule).search(&**t, 0, s0, b0, Run::default()).unwrap_err();
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     // A user's rule is one rule per instance: a table of one instance is refused for a
     // planner with another (even of the same type and parameters), and accepted for its own.
@@ -119,24 +119,24 @@ fn a_prepared_literal_table_belongs_to_its_game_and_its_rule() {
             .unwrap()
     };
     let own_table = pedagogic_with(&mine).prepare(t).unwrap();
-    let e = with(&pedagogic_with(&theirs), &own_table).search(t, 0, s0, b0, Run::default()).unwrap_err();
+    let e = with(&pedagogic_with(&theirs), &own_table).search(&**t, 0, s0, b0, Run::default()).unwrap_err();
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
     assert!(e.to_string().contains("a user's rule"), "{e}");
-    assert!(with(&pedagogic_with(&mine), &own_table).search(t, 0, s0, b0, Run::default()).is_ok());
+    assert!(with(&pedagogic_with(&mine), &own_table).search(&**t, 0, s0, b0, Run::default()).is_ok());
     // The table keeps its planner's rule alive: once that planner and rule are gone, a new
     // rule cannot take its address and pass for it.
     let orphan =
         pedagogic_with(&(std::sync::Arc::new(Soft) as std::sync::Arc<dyn cirl::human::ChoiceRule>)).prepare(t).unwrap();
     for _ in 0..8 {
         let fresh: std::sync::Arc<dyn cirl::human::ChoiceRule> = std::sync::Arc::new(Soft);
-        assert!(with(&pedagogic_with(&fresh), &orphan).search(t, 0, s0, b0, Run::default()).is_err());
+        assert!(with(&pedagogic_with(&fresh), &orphan).search(&**t, 0, s0, b0, Run::default()).is_err());
     }
     // The right table: the search with a table computed afresh, bit for bit.
     assert!(planner.needs_literal());
     let own = planner.prepare(t).unwrap();
     assert_eq!(
-        with(&planner, &own).search(t, 0, s0, b0, Run::default()).unwrap(),
-        planner.search(t, 0, s0, b0, Run::default()).unwrap()
+        with(&planner, &own).search(&**t, 0, s0, b0, Run::default()).unwrap(),
+        planner.search(&**t, 0, s0, b0, Run::default()).unwrap()
     );
 }
 

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 
 use cirl::eval::seeded;
-use cirl::game::{CompiledGame, TabularGame};
+use cirl::game::{CompiledGame, TabularGame, Views};
 use cirl::pomdp::Pomdp;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
@@ -571,7 +571,7 @@ fn simulate(
                     i.to_string(),
                     ep.objective.clone(),
                     sweep::number(g),
-                    sweep::number(ep.probability),
+                    ep.probability.map_or_else(String::new, sweep::number),
                     turns.to_string(),
                 ])
                 .map_err(internal),

@@ -4,7 +4,7 @@
 
 use std::collections::HashSet;
 
-use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, TabularGame};
+use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, TabularGame, Views};
 use clap::ValueEnum;
 
 use crate::spec::CliError;

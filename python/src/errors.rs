@@ -93,6 +93,9 @@ pub fn cirl_error(py: Python<'_>, e: E) -> PyErr {
             "IdOutOfRange",
             vec![("what", obj(py, *what)), ("index", obj(py, *index)), ("len", obj(py, *len))],
         ),
+        E::NotRead { what, state } => {
+            ("InvalidInputError", "NotRead", vec![("what", obj(py, *what)), ("state", obj(py, *state))])
+        }
         E::WrongGame { what, expected, found } => (
             "InvalidInputError",
             "WrongGame",

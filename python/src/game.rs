@@ -6,7 +6,7 @@ use std::fmt;
 use std::hash::{Hash, Hasher};
 
 use cirl::game::{
-    CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState,
+    CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState, Views,
 };
 use cirl::spec::BuiltIn;
 use cirl::spec::file as format;
@@ -387,7 +387,7 @@ impl Game {
     /// States must be hashable. An exception raised by a callable propagates unchanged.
     ///
     /// With `turn`, `initial_state` is a state reached at that turn, and only what play from
-    /// it can reach before the horizon is compiled (the crate's `CompiledGame::local`): the
+    /// it can reach before the horizon is compiled (the crate's `GenerativeGame::subgame`): the
     /// game has `horizon - turn` turns left, and a solve or search on it is the one from
     /// that state in the whole game, bit for bit. This is for games too large to compile.
     #[staticmethod]
@@ -418,7 +418,11 @@ impl Game {
             horizon,
         );
         let compiled = calling(|| match turn {
-            Some(turn) => CompiledGame::local(&game, game.initial_state(), turn),
+            Some(turn) => {
+                use cirl::game::Model;
+                let lazy = cirl::game::GenerativeGame::new(game)?;
+                lazy.subgame(lazy.initial_state(), turn)
+            }
             None => CompiledGame::new(&game),
         })?
         .or_raise(py)?;

@@ -1,14 +1,15 @@
 //! `cirl.GenerativeGame`: a game of Python functions read on demand by POMCP (the crate's
 //! `GenerativeGame` and `Pomcp::search` on a `GenerativeGame`), for games too large to compile.
 
-use cirl::eval;
-use cirl::game::{CirlGame, EpisodeStep, GenerativeGame as Lazy};
+use cirl::eval::{self, humans};
+use cirl::game::{CirlGame, EpisodeStep, GenerativeGame as Lazy, Model, Views};
+use cirl::human::LiteralModel;
 use cirl::solver::Run;
-use cirl::solver::{Budget, Pomcp, Rollout};
+use cirl::solver::{Budget, Pomcp, PomcpRobot, Rollout};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{OrRaise, parameter};
+use crate::errors::{OrRaise, cirl_error, parameter};
 use crate::game::{Callables, Key, calling, stash};
 use crate::solve::{Human, episode_result, result};
 
@@ -92,12 +93,12 @@ impl GenerativeGame {
                 Some(obj) => Key::new(obj.bind(py).clone()),
                 None => lazy.game().initial_state(),
             };
-            let found = py.detach(|| planner.search(lazy, turn, root.clone(), &b, Run::default()));
+            let found = lazy.discover(&root).and_then(|s| {
+                py.detach(|| planner.search(&mut *lazy, turn, s, &b, Run::default())).map(|found| (s, found))
+            });
             (root, found)
         })?;
-        let search = found.or_raise(py)?;
-        // The root is discovered: a successful search started there.
-        let s = self.lazy.discover(&root).or_raise(py)?;
+        let (s, search) = found.or_raise(py)?;
         let actions = self.lazy.robot_actions(s).or_raise(py)?;
         let kw = PyDict::new(py);
         kw.set_item("turn", turn)?;
@@ -113,7 +114,8 @@ impl GenerativeGame {
         result(py, "Search", &kw)
     }
 
-    /// A closed-loop episode (`cirl::eval::generative_closed_loop`): a robot that runs
+    /// A closed-loop episode (`cirl::eval::closed_loop` of a `PomcpRobot` against
+    /// `humans::FromFn` on the `GenerativeGame`): a robot that runs
     /// `search` from each state it reaches (seeded `seed + turn`, `simulations` each) and
     /// updates its belief by eq. 2 on the search's simulated-human frequencies, against a
     /// simulated human who knows `objective` and answers from
@@ -141,7 +143,7 @@ impl GenerativeGame {
     ) -> PyResult<Py<PyAny>> {
         let planner = planner(py, human, simulations, seed, rollout, None)?;
         let theta = calling(|| Key::new(objective.bind(py).clone()))?;
-        let mut answer = |t: usize, s: &Key, r: &Key, o: &Key, actions: &[Key]| -> Vec<f64> {
+        let answer = |t: usize, s: &Key, r: &Key, o: &Key, actions: &[Key]| -> Vec<f64> {
             Python::attach(|py| {
                 let call = || -> PyResult<Vec<f64>> {
                     let list = actions.iter().map(|a| a.obj.clone_ref(py)).collect::<Vec<_>>();
@@ -156,11 +158,10 @@ impl GenerativeGame {
         let lazy = &mut self.lazy;
         let found = calling(|| {
             py.detach(|| {
-                eval::generative_closed_loop(
+                eval::closed_loop(
                     lazy,
-                    &planner,
-                    seed,
-                    &mut answer,
+                    &mut PomcpRobot::new(planner, seed),
+                    &mut humans::FromFn::new(answer),
                     &theta,
                     max_turns,
                     &mut eval::seeded(seed),
@@ -242,6 +243,23 @@ fn planner(
         .with_seed(seed);
     if let Some(d) = max_depth {
         planner = planner.with_max_depth(d).or_raise(py)?;
+    }
+    // The crate would search a literal human on the subgame below each root, compiled
+    // whole; a generative game is for games too large for that. (A team-optimal literal
+    // model is the crate's own refusal, in the search.)
+    if planner.needs_literal() && matches!(planner.human().literal_model(), LiteralModel::TimeIndexed) {
+        return Err(cirl_error(
+            py,
+            cirl::Error::Unsupported {
+                what: "a generative POMCP search that needs the literal human's table",
+                reason: format!(
+                    "the literal human reads Q_lit, which depends on every state below the root; use a Boltzmann or \
+                 rational human, or compile the game from the state (Game.from_callables with turn=) \
+                 (this planner: {:?} human)",
+                    planner.human().kind()
+                ),
+            },
+        ));
     }
     Ok(planner)
 }

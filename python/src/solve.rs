@@ -3,7 +3,7 @@
 //! own labels.
 
 use cirl::eval::{self, seeded};
-use cirl::game::{CirlGame, CompiledGame, Episode, EpisodeStep, TabularGame};
+use cirl::game::{CirlGame, CompiledGame, Episode, EpisodeStep, TabularGame, Views};
 use cirl::human::HumanModel;
 use cirl::robot::{BeliefRobot, Robot};
 use cirl::solver::Run;

@@ -309,7 +309,7 @@ impl CirlGame for CountChefWorld {
 #[allow(clippy::float_cmp)] // exact values: 0/1 rewards, point masses, dyadic sums
 mod tests {
     use super::*;
-    use crate::game::CompiledGame;
+    use crate::game::{CompiledGame, Views};
 
     #[test]
     fn overflow_ruins() {

@@ -3,7 +3,7 @@
 use super::closed_loop;
 use super::humans::SimulatedHuman;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId};
+use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId, Views};
 use crate::robot::Robot;
 
 /// A Monte Carlo estimate of a robot's value from closed-loop episodes.
@@ -55,7 +55,7 @@ pub struct Estimate {
 pub fn estimate<G, R>(
     game: &CompiledGame<G>,
     robot: &mut dyn Robot,
-    human: &mut dyn SimulatedHuman,
+    human: &mut dyn SimulatedHuman<G>,
     episodes: usize,
     max_turns: Option<usize>,
     rng: &mut R,
@@ -91,7 +91,7 @@ where
 pub fn estimate_observed<G, R>(
     game: &CompiledGame<G>,
     robot: &mut dyn Robot,
-    human: &mut dyn SimulatedHuman,
+    human: &mut dyn SimulatedHuman<G>,
     episodes: usize,
     max_turns: Option<usize>,
     rng: &mut R,

@@ -108,10 +108,10 @@ pub fn evaluate_against<G, P, H>(game: &CompiledGame<G>, policy: &P, human: &H) 
 where
     G: CirlGame,
     P: Policy + ?Sized,
-    H: SimulatedHuman + Clone,
+    H: SimulatedHuman<G> + Clone,
 {
     let (robot, horizon) = deploy(game, policy)?;
-    forward(policy.tables(), horizon, policy.prior(), &robot, &Actual(human.clone()))
+    forward(policy.tables(), horizon, policy.prior(), &robot, &Actual(human.clone(), game))
 }
 
 /// The exact expected return of an online robot against a human, by forward
@@ -151,13 +151,13 @@ pub fn evaluate_robot<G, R, H>(game: &CompiledGame<G>, robot: &R, human: &H) -> 
 where
     G: CirlGame,
     R: Robot + Clone,
-    H: SimulatedHuman + Clone,
+    H: SimulatedHuman<G> + Clone,
 {
     let tables = game.tables();
     let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
     let mut online = Online(robot.clone());
-    online.0.reset(tables)?;
-    forward(tables, horizon, tables.prior(), &online, &Actual(human.clone()))
+    online.0.reset(&&**tables)?;
+    forward(tables, horizon, tables.prior(), &online, &Actual(human.clone(), game))
 }
 
 /// The robot of a forward enumeration: its action at a history, and its state along a
@@ -210,7 +210,7 @@ struct Online<R>(R);
 
 impl<R: Robot + Clone> Deployed for Online<R> {
     fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
-        let r = self.0.act(tables, t, s)?;
+        let r = self.0.act(&mut { tables }, t, s)?;
         let nr = tables.nr(s.index());
         if r.index() >= nr {
             return Err(Error::IdOutOfRange { what: "robot action", index: r.index(), len: nr });
@@ -227,7 +227,7 @@ impl<R: Robot + Clone> Deployed for Online<R> {
         next: StateId,
     ) -> Result<Self> {
         let mut child = self.clone();
-        child.0.observe(tables, t, s, HumanActionId::new(h), next)?;
+        child.0.observe(&tables, t, s, HumanActionId::new(h), next)?;
         Ok(child)
     }
 }
@@ -272,13 +272,18 @@ impl Actor for Assumed {
     }
 }
 
-/// A simulated human, checked at every turn.
-#[derive(Clone)]
-struct Actual<H>(H);
+/// A simulated human of the game, checked at every turn.
+struct Actual<'g, G: CirlGame, H>(H, &'g CompiledGame<G>);
 
-impl<H: SimulatedHuman + Clone> Actor for Actual<H> {
-    fn reset(&mut self, tables: &Tables, theta: ObjectiveId) -> Result<()> {
-        self.0.reset(tables, theta)
+impl<G: CirlGame, H: Clone> Clone for Actual<'_, G, H> {
+    fn clone(&self) -> Self {
+        Self(self.0.clone(), self.1)
+    }
+}
+
+impl<G: CirlGame, H: SimulatedHuman<G> + Clone> Actor for Actual<'_, G, H> {
+    fn reset(&mut self, _: &Tables, theta: ObjectiveId) -> Result<()> {
+        self.0.reset(&self.1, theta)
     }
     fn policy(
         &mut self,
@@ -289,7 +294,7 @@ impl<H: SimulatedHuman + Clone> Actor for Actual<H> {
         _: Option<&Decision>,
         _: usize,
     ) -> Result<DVector<f64>> {
-        let pi = self.0.policy(tables, t, s, RobotActionId::new(r))?;
+        let pi = self.0.policy(&self.1, t, s, RobotActionId::new(r))?;
         let nh = tables.nh(s.index());
         if pi.len() != nh {
             return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
@@ -297,8 +302,8 @@ impl<H: SimulatedHuman + Clone> Actor for Actual<H> {
         crate::prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
         Ok(pi)
     }
-    fn observe(&mut self, tables: &Tables, t: usize, s: StateId, r: usize, h: usize, next: StateId) -> Result<()> {
-        self.0.observe(tables, t, s, RobotActionId::new(r), HumanActionId::new(h), next)
+    fn observe(&mut self, _: &Tables, t: usize, s: StateId, r: usize, h: usize, next: StateId) -> Result<()> {
+        self.0.observe(&self.1, t, s, RobotActionId::new(r), HumanActionId::new(h), next)
     }
 }
 

@@ -3,8 +3,10 @@
 use nalgebra::DVector;
 
 use crate::error::{Error, Result};
-use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
-use crate::human::LiteralHuman;
+use std::sync::Arc;
+
+use crate::game::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables, TypedModel};
+use crate::human::{ChoiceRule, LiteralHuman};
 use crate::solver::TreeSolution;
 
 /// The human of a closed-loop episode, who knows the true objective θ. She may follow
@@ -15,39 +17,37 @@ use crate::solver::TreeSolution;
 /// ```
 /// use cirl::prelude::*;
 /// use cirl::eval::{closed_loop, humans::SimulatedHuman, seeded};
-/// use cirl::game::{ObjectiveId, RobotActionId, StateId, Tables};
+/// use cirl::game::{CirlGame, ObjectiveId, RobotActionId, StateId, TypedModel};
 /// use cirl::nalgebra::DVector;
-///
 /// struct Stubborn;
-/// impl SimulatedHuman for Stubborn {
-///     fn reset(&mut self, _: &Tables, _: ObjectiveId) -> cirl::Result<()> {
+/// impl<G: CirlGame> SimulatedHuman<G> for Stubborn {
+///     fn reset(&mut self, _: &dyn TypedModel<G>, _: ObjectiveId) -> cirl::Result<()> {
 ///         Ok(())
 ///     }
-///     fn policy(&mut self, t: &Tables, _: usize, s: StateId, _: RobotActionId) -> cirl::Result<DVector<f64>> {
-///         let n = t.num_human_actions(s)?;
+///     fn policy(&mut self, g: &dyn TypedModel<G>, _: usize, s: StateId, _: RobotActionId) -> cirl::Result<DVector<f64>> {
+///         let n = g.human_actions(s)?.len();
 ///         Ok(DVector::from_fn(n, |h, _| if h == 0 { 1.0 } else { 0.0 }))
 ///     }
 /// }
-///
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// let ep = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut Stubborn, &vec![0, 2, 1], None, &mut seeded(0))?;
 /// assert!(ep.steps.iter().all(|s| s.human_action == CountAction::Wait));
 /// # Ok::<(), cirl::Error>(())
 /// ```
-pub trait SimulatedHuman {
-    /// Starts an episode of the game with these tables, for the true objective.
+pub trait SimulatedHuman<G: CirlGame> {
+    /// Starts an episode on `game`, for the true objective.
     ///
     /// # Errors
     /// [`Error::WrongGame`] if the human was built for another game; her own errors.
-    fn reset(&mut self, tables: &Tables, objective: ObjectiveId) -> Result<()>;
+    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()>;
 
     /// Her policy over `A_H(s)` at turn `t`, after the robot played `robot`: a
-    /// distribution with one entry per human action.
+    /// distribution with one entry per human action (`s` is expanded).
     ///
     /// # Errors
     /// Her own errors.
-    fn policy(&mut self, tables: &Tables, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>>;
+    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>>;
 
     /// She took `human` and the game moved to `next`. Default: nothing to remember.
     ///
@@ -55,7 +55,7 @@ pub trait SimulatedHuman {
     /// Her own errors.
     fn observe(
         &mut self,
-        _tables: &Tables,
+        _game: &dyn TypedModel<G>,
         _t: usize,
         _s: StateId,
         _robot: RobotActionId,
@@ -66,31 +66,102 @@ pub trait SimulatedHuman {
     }
 }
 
-/// The literal human: `π_lit(a_H | t, s, a_R; θ)` from her table (which must belong to the
-/// game).
+/// The compiled tables of `game`, for a human that reads them.
+fn tables_of<'a, G: CirlGame>(game: &'a dyn TypedModel<G>, what: &'static str) -> Result<&'a Tables> {
+    game.tables().ok_or_else(|| Error::Unsupported {
+        what,
+        reason: "it reads the compiled tables; compile the game, or use humans::Literal::rule or humans::FromFn"
+            .to_string(),
+    })
+}
+
+/// The literal human: `π_lit(a_H | t, s, a_R; θ)`, the choice rule applied to the literal
+/// `Q_lit` of her table. Built from a table of the game ([`new`](Self::new)), or from the
+/// rule alone ([`rule`](Self::rule)): then the table is computed at the first policy of an
+/// episode on a compiled game, and on a model that cannot list the whole game (a
+/// [`GenerativeGame`](crate::game::GenerativeGame)) from the subgame below each state
+/// ([`Model::subgame`](crate::game::Model::subgame)), with the same numbers.
 #[derive(Debug, Clone)]
 pub struct Literal {
-    table: LiteralHuman,
+    source: Source,
     objective: ObjectiveId,
+}
+
+#[derive(Debug, Clone)]
+enum Source {
+    Table(LiteralHuman),
+    Rule(Arc<dyn ChoiceRule>, Option<LiteralHuman>),
 }
 
 impl Literal {
     /// The literal human with this table.
     pub fn new(table: LiteralHuman) -> Self {
-        Self { table, objective: ObjectiveId::new(0) }
+        Self { source: Source::Table(table), objective: ObjectiveId::new(0) }
+    }
+
+    /// The literal human of a choice rule, on any game.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::eval::{closed_loop, humans, seeded};
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let sol = ExactSolver::new(HumanModel::literal(Rational)).solve(&game, Run::default())?;
+    /// let mut human = humans::Literal::rule(Boltzmann::new(5.0)?);
+    /// let ep = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut human, &vec![2, 1, 1], None, &mut seeded(0))?;
+    /// assert_eq!(ep.steps.len(), 2);
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn rule(rule: impl ChoiceRule + 'static) -> Self {
+        Self::shared_rule(Arc::new(rule))
+    }
+
+    /// [`rule`](Self::rule) with a shared rule.
+    pub fn shared_rule(rule: Arc<dyn ChoiceRule>) -> Self {
+        Self { source: Source::Rule(rule, None), objective: ObjectiveId::new(0) }
     }
 }
 
-impl SimulatedHuman for Literal {
-    fn reset(&mut self, tables: &Tables, objective: ObjectiveId) -> Result<()> {
-        check_table(tables, &self.table)?;
-        tables.check_objective(objective)?;
+impl<G: CirlGame> SimulatedHuman<G> for Literal {
+    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
+        if let Source::Table(table) = &self.source {
+            check_table(tables_of(game, "the literal human's table")?, table)?;
+        }
+        if objective.index() >= game.num_objectives() {
+            return Err(Error::IdOutOfRange {
+                what: "objective",
+                index: objective.index(),
+                len: game.num_objectives(),
+            });
+        }
         self.objective = objective;
         Ok(())
     }
 
-    fn policy(&mut self, _: &Tables, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
-        Ok(self.table.policy(t, s, robot)?.column(self.objective.index()).into_owned())
+    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        let theta = self.objective.index();
+        let (table, t, s) = match (&mut self.source, game.tables()) {
+            (Source::Table(table), _) => (&*table, t, s),
+            (Source::Rule(rule, kept), Some(tables)) => {
+                if kept.as_ref().is_none_or(|k| k.fingerprint() != tables.fingerprint()) {
+                    *kept = Some(LiteralHuman::new(tables, rule.as_ref())?);
+                }
+                (kept.as_ref().ok_or(Error::EmptySet { what: "literal human table", context: None })?, t, s)
+            }
+            (Source::Rule(rule, kept), None) => {
+                let sub = game.subgame(s, t)?.ok_or_else(|| Error::Unsupported {
+                    what: "the literal human on this model",
+                    reason: "her policy needs the game below the state, and the model gives no subgame".to_string(),
+                })?;
+                *kept = Some(LiteralHuman::new(&sub, rule.as_ref())?);
+                (
+                    kept.as_ref().ok_or(Error::EmptySet { what: "literal human table", context: None })?,
+                    0,
+                    sub.initial_state(),
+                )
+            }
+        };
+        Ok(table.policy(t, s, robot)?.column(theta).into_owned())
     }
 }
 
@@ -109,13 +180,13 @@ fn check_table(tables: &Tables, table: &LiteralHuman) -> Result<()> {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Uniform;
 
-impl SimulatedHuman for Uniform {
-    fn reset(&mut self, tables: &Tables, objective: ObjectiveId) -> Result<()> {
-        tables.check_objective(objective).map(|_| ())
+impl<G: CirlGame> SimulatedHuman<G> for Uniform {
+    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
+        game.objective(objective).map(|_| ())
     }
 
-    fn policy(&mut self, tables: &Tables, _: usize, s: StateId, _: RobotActionId) -> Result<DVector<f64>> {
-        let n = tables.num_human_actions(s)?;
+    fn policy(&mut self, game: &dyn TypedModel<G>, _: usize, s: StateId, _: RobotActionId) -> Result<DVector<f64>> {
+        let n = game.human_actions(s)?.len();
         Ok(DVector::from_element(n, 1.0 / n as f64))
     }
 }
@@ -142,18 +213,19 @@ impl<'a> Equilibrium<'a> {
     }
 }
 
-impl SimulatedHuman for Equilibrium<'_> {
-    fn reset(&mut self, tables: &Tables, objective: ObjectiveId) -> Result<()> {
+impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
+    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
         use crate::robot::Policy;
+        let tables = tables_of(game, "the pedagogic human of an equilibrium")?;
         tables.check_same_game("the human's equilibrium", self.solution.tables())?;
-        self.fallback.reset(tables, objective)?;
+        self.fallback.reset(game, objective)?;
         self.objective = objective;
         self.belief = Some(self.solution.tables().prior().clone());
         self.node = None;
         Ok(())
     }
 
-    fn policy(&mut self, tables: &Tables, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
         self.node = self
             .belief
             .as_ref()
@@ -162,13 +234,13 @@ impl SimulatedHuman for Equilibrium<'_> {
             .filter(|n| n.robot_action == robot && n.state == s);
         match self.node {
             Some(node) => Ok(node.human_policy.column(self.objective.index()).into_owned()),
-            None => self.fallback.policy(tables, t, s, robot),
+            None => self.fallback.policy(game, t, s, robot),
         }
     }
 
     fn observe(
         &mut self,
-        _: &Tables,
+        _: &dyn TypedModel<G>,
         _: usize,
         _: StateId,
         _: RobotActionId,
@@ -181,5 +253,71 @@ impl SimulatedHuman for Equilibrium<'_> {
             _ => None,
         };
         Ok(())
+    }
+}
+
+/// A simulated human given as a closure of the user's types:
+/// `(turn, state, robot action, true objective, A_H(state))` → her distribution over
+/// `A_H(state)`, in that order. It runs on any model with typed views, compiled or not.
+///
+/// # Example
+/// A human who adds an ingredient of her recipe that is still missing, else waits, on a
+/// game of 21^8 ≈ 3.8·10^10 states read only as far as the episode and the searches go:
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::eval::{closed_loop, humans, seeded};
+/// use cirl::game::GenerativeGame;
+/// use cirl::solver::{Budget, Pomcp, PomcpRobot, Rollout};
+/// let recipes = vec![vec![1, 0, 1, 0, 0, 0, 0, 1], vec![0, 1, 0, 0, 1, 0, 1, 0]];
+/// let big = CountChefWorld::new(8, 20, recipes, 3)?;
+/// let mut game = GenerativeGame::new(&big)?;
+/// let planner = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?))
+///     .with_rollout(Rollout::Uniform)
+///     .with_literal_prior(0.0)?
+///     .with_budget(Budget::Simulations(2000))?;
+/// let mut human = humans::FromFn::new(|_t: usize, s: &CountState, _r: &CountAction, theta: &Vec<u8>, actions: &[CountAction]| {
+///     let CountState::Counts(n) = s else { return vec![1.0 / actions.len() as f64; actions.len()] };
+///     let wanted = (0..n.len()).find(|&i| n[i] < theta[i]);
+///     let pick = actions.iter().position(|a| match (a, wanted) {
+///         (CountAction::Add(i), Some(w)) => *i == w,
+///         (CountAction::Wait, None) => true,
+///         _ => false,
+///     });
+///     let mut p = vec![0.0; actions.len()];
+///     p[pick.unwrap_or(0)] = 1.0;
+///     p
+/// });
+/// let recipe = vec![1, 0, 1, 0, 0, 0, 0, 1];
+/// let ep = closed_loop(&mut game, &mut PomcpRobot::new(planner, 0), &mut human, &recipe, None, &mut seeded(2))?;
+/// assert_eq!(ep.steps.len(), 3);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct FromFn<F> {
+    f: F,
+    objective: ObjectiveId,
+}
+
+impl<F> FromFn<F> {
+    /// The human whose policy is `f`.
+    pub fn new(f: F) -> Self {
+        Self { f, objective: ObjectiveId::new(0) }
+    }
+}
+
+impl<G, F> SimulatedHuman<G> for FromFn<F>
+where
+    G: CirlGame,
+    F: FnMut(usize, &G::State, &G::RobotAction, &G::Objective, &[G::HumanAction]) -> Vec<f64>,
+{
+    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
+        game.objective(objective)?;
+        self.objective = objective;
+        Ok(())
+    }
+
+    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        let (state, theta) = (game.state(s)?, game.objective(self.objective)?);
+        Ok(DVector::from_vec((self.f)(t, state, game.robot_action(s, robot)?, theta, game.human_actions(s)?)))
     }
 }

@@ -26,7 +26,7 @@ mod forward;
 pub mod humans;
 mod simulate;
 
-pub use closed_loop::{HumanPolicy, closed_loop, generative_closed_loop, local_closed_loop};
+pub use closed_loop::closed_loop;
 pub use estimate::{Estimate, estimate, estimate_observed};
 pub use forward::{Evaluation, evaluate, evaluate_against, evaluate_best_response, evaluate_robot};
 pub use simulate::{most_likely_episode, rollout};

@@ -37,7 +37,7 @@ where
     P: Policy + ?Sized,
     R: rand::Rng + ?Sized,
 {
-    let theta = game.require_objective(objective)?;
+    let theta = crate::game::require_objective(game, objective)?;
     let traj = play(game, policy, theta, |w| crate::prob::sample(w.len(), |i| w[i], rng))?;
     game.episode(&traj)
 }
@@ -68,7 +68,7 @@ where
     G: CirlGame,
     P: Policy + ?Sized,
 {
-    let theta = game.require_objective(objective)?;
+    let theta = crate::game::require_objective(game, objective)?;
     let traj = play(game, policy, theta, |weights| {
         let mut best = 0;
         for (i, w) in weights.iter().enumerate() {

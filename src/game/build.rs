@@ -35,7 +35,8 @@ pub(super) fn state_bytes<G: CirlGame>() -> f64 {
 
 /// The user's labels: what the typed views map ids back to. A state's action lists are
 /// empty until they are read (and at terminal states).
-pub(super) struct Labels<G: CirlGame> {
+#[doc(hidden)]
+pub struct Labels<G: CirlGame> {
     pub(super) states: Vec<G::State>,
     pub(super) index: HashMap<G::State, StateId>,
     pub(super) objectives: Vec<G::Objective>,
@@ -205,8 +206,13 @@ pub(super) fn read_transition<G: CirlGame>(
     prob: &mut Vec<f64>,
     seen: &mut HashMap<StateId, usize>,
     memory: &mut Meter,
+    sampled: bool,
 ) -> Result<()> {
     let support = game.transition(s, ah, ar);
+    if sampled && support.is_empty() {
+        // A game that only samples this transition (`CirlGame::sample_transition`).
+        return Ok(());
+    }
     let tctx = || format!("state {s:?}, human {ah:?}, robot {ar:?}");
     let probs: Vec<f64> = support.iter().map(|(_, p)| *p).collect();
     prob::check_distribution("transition", Some(&tctx), &probs)?;
@@ -344,6 +350,7 @@ impl<G: CirlGame> Builder<G> {
                     &mut t.trans_prob,
                     &mut self.seen,
                     &mut self.memory,
+                    false,
                 )?;
                 t.trans_offset.push(t.trans_next.len());
             }

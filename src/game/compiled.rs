@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use super::build::{Builder, Labels};
 use super::episode::{Episode, EpisodeStep, Trajectory};
-use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
+use super::model::Views;
+use super::{CirlGame, Tables};
 use crate::error::{Error, Result};
 use crate::limits::Limits;
 use crate::prob;
@@ -82,7 +83,7 @@ impl CompileOptions {
 /// # Example
 /// ```
 /// use cirl::domains::{CountAction, CountChefWorld, CountState};
-/// use cirl::game::{CompiledGame, ObjectiveId, RobotActionId};
+/// use cirl::game::{CompiledGame, ObjectiveId, RobotActionId, Views};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let s0 = game.tables().initial_state();
 /// assert_eq!(game.state(s0)?, &CountState::Counts(vec![0, 0, 0]));
@@ -117,6 +118,15 @@ impl Compiled for Arc<Tables> {
         self
     }
 }
+
+impl<G: CirlGame> super::model::sealed::Labelled for CompiledGame<G> {
+    type Game = G;
+    fn labels(&self) -> &Labels<G> {
+        &self.labels
+    }
+}
+
+impl<G: CirlGame> Views for CompiledGame<G> {}
 
 impl<G: CirlGame> Clone for CompiledGame<G> {
     fn clone(&self) -> Self {
@@ -168,59 +178,24 @@ impl<G: CirlGame> CompiledGame<G> {
         Self::compile(game, game.initial_state(), game.horizon(), None, options)
     }
 
-    /// The part of `game` that play from `root` at turn `turn` can reach before the
-    /// horizon: the states within `H − turn` steps of `root`, compiled with `root` as the
-    /// initial state and `H − turn` as the horizon. The rest of the game is never asked
-    /// for, so this runs on games whose whole state space is too large to compile.
-    ///
-    /// Local turn `k` is the game's turn `turn + k`. The game's transitions and rewards
-    /// do not depend on the turn, so a search or a solve from the local root is the one
-    /// from `(turn, root)` in the whole game, bit for bit (POMCP:
-    /// `tests/pomcp.rs`). States first reached at the local horizon, where nothing
-    /// happens, are stored without actions and reported terminal.
-    ///
-    /// # Errors
-    /// As [`new`](Self::new); [`Error::MissingHorizon`] for a game without a horizon
-    /// (every reachable state could matter); [`Error::InvalidParameter`] (`"turn"`) for a
-    /// turn at or past the horizon.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::domains::CountChefWorld;
-    /// use cirl::game::{CirlGame, CompiledGame};
-    /// // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states, too many to compile.
-    /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
-    /// // From its initial state two turns reach 495 of them: the count vectors with at
-    /// // most four ingredients (each agent adds at most one per turn), C(4 + 8, 8).
-    /// let local = CompiledGame::local(&big, big.initial_state(), 0)?;
-    /// assert_eq!(local.tables().num_states(), 495);
-    /// assert_eq!(local.tables().horizon(), Some(2));
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn local(game: &G, root: G::State, turn: usize) -> Result<Self> {
-        Self::local_with_options(game, root, turn, CompileOptions::default())
-    }
-
-    /// As [`local`](Self::local), with explicit options.
-    ///
-    /// # Errors
-    /// As [`local`](Self::local).
-    pub fn local_with_options(game: &G, root: G::State, turn: usize, options: CompileOptions) -> Result<Self> {
+    /// The breadth-first compilation from `s0` with horizon `horizon`. With `cut`, states
+    /// first reached at depth `cut` from `s0` are stored without actions and reported
+    /// terminal (the local game's horizon; the whole game cuts nothing).
+    /// The part of `game` reachable from `root` at turn `turn` before the horizon, with
+    /// `root` as state 0 and `H − turn` turns ([`GenerativeGame::subgame`](super::GenerativeGame::subgame)).
+    pub(super) fn subgame(game: &G, root: G::State, turn: usize, options: CompileOptions) -> Result<Self> {
         prob::check_discount_horizon(game.discount(), game.horizon())?;
         let horizon = game.horizon().ok_or(Error::MissingHorizon { discount: game.discount() })?;
         if turn >= horizon {
             return Err(Error::InvalidParameter {
                 name: "turn",
                 value: turn as f64,
-                expected: "a turn before the game's horizon (the local game needs a turn left)",
+                expected: "a turn before the game's horizon (the subgame needs a turn left)",
             });
         }
         Self::compile(game, root, Some(horizon - turn), Some(horizon - turn), options)
     }
 
-    /// The breadth-first compilation from `s0` with horizon `horizon`. With `cut`, states
-    /// first reached at depth `cut` from `s0` are stored without actions and reported
-    /// terminal (the local game's horizon; the whole game cuts nothing).
     fn compile(
         game: &G,
         s0: G::State,
@@ -302,102 +277,6 @@ impl<G: CirlGame> CompiledGame<G> {
         self.tables.check_same_game(what, tables)
     }
 
-    /// The state with id `s`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` is not a state of this game.
-    pub fn state(&self, s: StateId) -> Result<&G::State> {
-        Ok(&self.labels.states[self.tables.check_state(s)?])
-    }
-
-    /// The id of `state`, if it is reachable from `s0`.
-    pub fn state_id(&self, state: &G::State) -> Option<StateId> {
-        self.labels.index.get(state).copied()
-    }
-
-    /// The objectives Θ, in id order.
-    pub fn objectives(&self) -> &[G::Objective] {
-        &self.labels.objectives
-    }
-
-    /// The objective with id `objective`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if it is not an objective of this game.
-    pub fn objective(&self, objective: ObjectiveId) -> Result<&G::Objective> {
-        Ok(&self.labels.objectives[self.tables.check_objective(objective)?])
-    }
-
-    /// The id of `objective`, if it is in Θ.
-    pub fn objective_id(&self, objective: &G::Objective) -> Option<ObjectiveId> {
-        self.labels.objective_id(objective)
-    }
-
-    /// The id of `objective`, or [`Error::Unknown`].
-    pub(crate) fn require_objective(&self, objective: &G::Objective) -> Result<ObjectiveId> {
-        self.labels.require_objective(objective)
-    }
-
-    /// `A_H(s)` in id order (empty at terminal states).
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` is not a state of this game.
-    pub fn human_actions(&self, s: StateId) -> Result<&[G::HumanAction]> {
-        Ok(&self.labels.human_actions[self.tables.check_state(s)?])
-    }
-
-    /// `A_R(s)` in id order (empty at terminal states).
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` is not a state of this game.
-    pub fn robot_actions(&self, s: StateId) -> Result<&[G::RobotAction]> {
-        Ok(&self.labels.robot_actions[self.tables.check_state(s)?])
-    }
-
-    /// The human action `h` of state `s`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` or `h` is out of range.
-    pub fn human_action(&self, s: StateId, h: HumanActionId) -> Result<&G::HumanAction> {
-        self.labels.human_action(self.tables.check_state(s)?, h)
-    }
-
-    /// The robot action `r` of state `s`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` or `r` is out of range.
-    pub fn robot_action(&self, s: StateId, r: RobotActionId) -> Result<&G::RobotAction> {
-        self.labels.robot_action(self.tables.check_state(s)?, r)
-    }
-
-    /// The id of the human action `action` at `s`, if `s` is a state of this game and has it.
-    pub fn human_action_id(&self, s: StateId, action: &G::HumanAction) -> Option<HumanActionId> {
-        self.human_actions(s).ok()?.iter().position(|a| a == action).map(HumanActionId::new)
-    }
-
-    /// The id of the robot action `action` at `s`, if `s` is a state of this game and has it.
-    pub fn robot_action_id(&self, s: StateId, action: &G::RobotAction) -> Option<RobotActionId> {
-        self.robot_actions(s).ok()?.iter().position(|a| a == action).map(RobotActionId::new)
-    }
-
-    /// A belief over Θ as `(objective, probability)` pairs, in objective order.
-    ///
-    /// # Errors
-    /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::domains::{ChefWorld, Recipe};
-    /// use cirl::game::CompiledGame;
-    /// let game = CompiledGame::new(&ChefWorld::paper())?;
-    /// let b = game.belief(game.tables().prior())?;
-    /// assert_eq!(b, vec![(Recipe::soup(), 0.5), (Recipe::salad(), 0.5)]);
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn belief(&self, belief: &crate::belief::Belief) -> Result<Vec<(G::Objective, f64)>> {
-        self.labels.belief(belief)
-    }
-
     /// The typed episode of a trajectory: the user's states, actions and objectives, and the
     /// robot's belief as `(objective, probability)` pairs.
     ///
@@ -430,7 +309,7 @@ impl<G: CirlGame> CompiledGame<G> {
             final_state: self.state(trajectory.final_state)?.clone(),
             final_belief: self.belief(&trajectory.final_belief)?,
             discounted_return: trajectory.discounted_return,
-            probability: trajectory.probability,
+            probability: Some(trajectory.probability),
         })
     }
 }
@@ -439,7 +318,7 @@ impl<G: CirlGame> CompiledGame<G> {
 #[allow(clippy::float_cmp)] // exact dyadic values
 mod tests {
     use super::*;
-    use crate::game::ActionPair;
+    use crate::game::{ActionPair, HumanActionId, ObjectiveId, RobotActionId, StateId};
 
     /// A coin: from 0 the pair leads to 1 or 2; listed with a zero-probability entry and
     /// a repeated successor.

@@ -103,8 +103,9 @@ pub struct Episode<G: CirlGame> {
     pub final_belief: Vec<(G::Objective, f64)>,
     /// `Σ_t γ^t r_t`.
     pub discounted_return: f64,
-    /// The probability of this episode under the human's policy and T.
-    pub probability: f64,
+    /// The probability of this episode under the human's policy and T; `None` if a
+    /// transition of it was only sampled ([`Model::sample_next`](super::Model::sample_next)).
+    pub probability: Option<f64>,
 }
 
 impl<G: CirlGame> Episode<G> {

@@ -7,8 +7,10 @@ use std::fmt;
 use nalgebra::DVector;
 
 use super::build::{Labels, read_actions, read_reward, read_transition, state_bytes, to_u64};
-use super::tables::check_point;
-use super::{ActionPair, CirlGame, CompileOptions, HumanActionId, ObjectiveId, RobotActionId, StateId};
+use std::sync::Arc;
+
+use super::model::{Model, Views};
+use super::{ActionPair, CirlGame, CompileOptions, CompiledGame, ObjectiveId, StateId, Tables};
 use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::limits::{Limits, Meter, bytes};
@@ -55,7 +57,7 @@ const UNREAD: usize = usize::MAX;
 /// # Example
 /// ```
 /// use cirl::domains::{CountAction, CountChefWorld, CountState};
-/// use cirl::game::{ActionPair, CirlGame, GenerativeGame, HumanActionId, RobotActionId};
+/// use cirl::game::{ActionPair, CirlGame, GenerativeGame, HumanActionId, Model, RobotActionId, Views};
 /// // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states, too many to compile.
 /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
 /// let mut game = GenerativeGame::new(&big)?;
@@ -66,7 +68,8 @@ const UNREAD: usize = usize::MAX;
 /// // One pair: the robot adds ingredient 0 and the human ingredient 2.
 /// let pair = ActionPair::new(RobotActionId::new(1), HumanActionId::new(3));
 /// assert_eq!(game.robot_action(s0, pair.robot)?, &CountAction::Add(0));
-/// let (next, p) = game.transition(s0, pair)?;
+/// game.read(s0, pair)?;
+/// let (next, p) = game.transition(s0, pair)?.expect("the game lists its transitions");
 /// assert_eq!((next.len(), p), (1, &[1.0][..]));
 /// let next = next[0];
 /// assert_eq!(game.state(next)?, &CountState::Counts(vec![1, 0, 1, 0, 0, 0, 0, 0]));
@@ -140,6 +143,108 @@ impl<G: CirlGame> At<'_, G> {
 /// The bytes counted per discovered state: its label and its five per-state entries.
 fn discovered_bytes<G: CirlGame>() -> u64 {
     to_u64(state_bytes::<G>() + bytes::<usize>(5.0))
+}
+
+impl<G: CirlGame> super::model::sealed::Labelled for GenerativeGame<G> {
+    type Game = G;
+    fn labels(&self) -> &Labels<G> {
+        &self.labels
+    }
+}
+
+impl<G: CirlGame> Views for GenerativeGame<G> {}
+
+impl<G: CirlGame> Model for GenerativeGame<G> {
+    fn num_objectives(&self) -> usize {
+        self.labels.objectives.len()
+    }
+    fn prior(&self) -> &Belief {
+        &self.prior
+    }
+    fn discount(&self) -> f64 {
+        self.discount
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.horizon
+    }
+    fn limits(&self) -> &Limits {
+        &self.limits
+    }
+    fn initial_state(&self) -> StateId {
+        StateId::new(0)
+    }
+    #[inline]
+    fn is_terminal(&self, s: StateId) -> Result<bool> {
+        Ok(self.states.terminal[self.check(s)?])
+    }
+    /// Reads and checks `A_H(s)` and `A_R(s)` the first time.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for an unknown id; [`Error::EmptySet`] or
+    /// [`Error::DuplicateLabel`] for its actions; [`Error::BudgetExceeded`] past the memory
+    /// budget.
+    #[inline]
+    fn expand(&mut self, s: StateId) -> Result<(usize, usize)> {
+        let i = self.check(s)?;
+        self.expand_index(i)?;
+        Ok((self.states.n_robot[i], self.states.n_human[i]))
+    }
+    #[inline]
+    fn num_actions(&self, s: StateId) -> Result<(usize, usize)> {
+        let i = self.check(s)?;
+        if !self.states.expanded[i] && !self.states.terminal[i] {
+            return Err(Error::NotRead { what: "actions", state: i });
+        }
+        Ok((self.states.n_robot[i], self.states.n_human[i]))
+    }
+    /// Reads the pair's rewards (one per θ) and its transition the first time, discovering
+    /// the successors; a game that only samples its transition gives an empty one.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for an action `s` does not have; [`Error::NotRead`] before
+    /// `s` is expanded; the errors of reading rewards and transitions (see
+    /// [`GenerativeGame`]).
+    #[inline]
+    fn read(&mut self, s: StateId, pair: ActionPair) -> Result<()> {
+        let (i, r, h) = self.check_pair(s, pair)?;
+        self.read_pair(i, r, h)
+    }
+    #[inline]
+    fn reward(&self, s: StateId, pair: ActionPair, objective: ObjectiveId) -> Result<f64> {
+        let th = self.labels.objective(objective).map(|_| objective.index())?;
+        let slot = self.read_slot(s, pair)?;
+        Ok(self.rewards[self.pair_reward[slot] + th])
+    }
+    #[inline]
+    fn transition(&self, s: StateId, pair: ActionPair) -> Result<Option<(&[StateId], &[f64])>> {
+        let (a, b) = self.pair_trans[self.read_slot(s, pair)?];
+        Ok((a < b).then(|| (&self.next[a..b], &self.prob[a..b])))
+    }
+    /// A draw from the listed transition, or from the game's
+    /// [`sample_transition`](CirlGame::sample_transition), whose state is discovered.
+    ///
+    /// # Errors
+    /// As [`Model::reward`]; [`Error::EmptySet`] (`"transition"`) if the game gives neither;
+    /// [`Error::TooManyStates`] or [`Error::BudgetExceeded`] for a new state.
+    fn sample_next(&mut self, s: StateId, pair: ActionPair, rng: &mut dyn rand::Rng) -> Result<StateId> {
+        if let Some((next, p)) = self.transition(s, pair)? {
+            return Ok(next[prob::sample_slice(p, rng)]);
+        }
+        let (i, r, h) = (s.index(), pair.robot.index(), pair.human.index());
+        let labels = &self.labels;
+        let (state, ah, ar) = (&labels.states[i], &labels.human_actions[i][h], &labels.robot_actions[i][r]);
+        let next = self.game.sample_transition(state, ah, ar, rng).ok_or_else(|| Error::EmptySet {
+            what: "transition",
+            context: Some(format!(
+                "state {state:?}, human {ah:?}, robot {ar:?}: `transition` is empty and `sample_transition` gives none"
+            )),
+        })?;
+        self.discover(&next)
+    }
+    fn subgame(&self, s: StateId, turn: usize) -> Result<Option<Tables>> {
+        let local = GenerativeGame::subgame(self, s, turn)?;
+        Ok(Some(Arc::unwrap_or_clone(local.tables().clone())))
+    }
 }
 
 impl<G: CirlGame> fmt::Debug for GenerativeGame<G> {
@@ -223,11 +328,6 @@ impl<G: CirlGame> GenerativeGame<G> {
         self.pairs_read
     }
 
-    /// The id of `state` if it has been discovered.
-    pub fn state_id(&self, state: &G::State) -> Option<StateId> {
-        self.labels.index.get(state).copied()
-    }
-
     /// The id of `state`, discovering it if it is new (so that a search can start from a
     /// state that no earlier search reached).
     ///
@@ -244,20 +344,8 @@ impl<G: CirlGame> GenerativeGame<G> {
         }
     }
 
-    /// Expands state `s`: reads and checks `A_H(s)` and `A_R(s)`. A no-op if it is
-    /// expanded already, or terminal (no actions).
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown id; [`Error::EmptySet`] or
-    /// [`Error::DuplicateLabel`] for its actions; [`Error::BudgetExceeded`] past the memory
-    /// budget.
-    pub fn expand(&mut self, s: StateId) -> Result<()> {
-        let i = self.check(s)?;
-        self.expand_index(i)
-    }
-
-    /// [`expand`](Self::expand) for a valid index.
-    pub(crate) fn expand_index(&mut self, i: usize) -> Result<()> {
+    /// [`Model::expand`] for a valid index.
+    fn expand_index(&mut self, i: usize) -> Result<()> {
         if self.states.expanded[i] || self.states.terminal[i] {
             return Ok(());
         }
@@ -281,7 +369,7 @@ impl<G: CirlGame> GenerativeGame<G> {
 
     /// Reads pair `(s, r, h)` of an expanded state if it is not read yet: its rewards for
     /// every θ and its transition, discovering its successors.
-    pub(crate) fn read_pair(&mut self, s: usize, r: usize, h: usize) -> Result<()> {
+    fn read_pair(&mut self, s: usize, r: usize, h: usize) -> Result<()> {
         let slot = self.slot(s, r, h);
         if self.pair_reward[slot] != UNREAD {
             return Ok(());
@@ -311,6 +399,7 @@ impl<G: CirlGame> GenerativeGame<G> {
             &mut self.prob,
             &mut self.seen,
             &mut self.memory,
+            true,
         )?;
         self.pair_trans[slot] = (first, self.next.len());
         self.pair_reward[slot] = start;
@@ -322,35 +411,23 @@ impl<G: CirlGame> GenerativeGame<G> {
         self.states.pair_base[s] + r * self.states.n_human[s] + h
     }
 
-    /// `T(· | s, a_H, a_R)` as parallel slices of successors and probabilities, read from
-    /// the game the first time (and `s` expanded if it was not).
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown state or an action it does not have (a
-    /// terminal state has none); the errors of reading the state and the pair (see
-    /// [`GenerativeGame`]).
-    pub fn transition(&mut self, s: StateId, pair: ActionPair) -> Result<(&[StateId], &[f64])> {
+    /// The slot of a read pair.
+    #[inline]
+    fn read_slot(&self, s: StateId, pair: ActionPair) -> Result<usize> {
         let (i, r, h) = self.check_pair(s, pair)?;
-        self.read_pair(i, r, h)?;
-        Ok(self.trans(i, r, h))
+        let slot = self.slot(i, r, h);
+        if self.pair_reward[slot] == UNREAD {
+            return Err(Error::NotRead { what: "reward and transition", state: i });
+        }
+        Ok(slot)
     }
 
-    /// `r(s, a_H, a_R; θ)`, read from the game the first time (with the pair's transition).
-    ///
-    /// # Errors
-    /// As [`transition`](Self::transition); [`Error::IdOutOfRange`] for an unknown
-    /// objective.
-    pub fn reward(&mut self, s: StateId, pair: ActionPair, objective: ObjectiveId) -> Result<f64> {
-        let (i, r, h) = self.check_pair(s, pair)?;
-        self.labels.objective(objective)?;
-        self.read_pair(i, r, h)?;
-        Ok(self.reward_at(i, r, h, objective.index()))
-    }
-
-    /// Expands `s` and checks that `pair` is one of its action pairs.
-    fn check_pair(&mut self, s: StateId, pair: ActionPair) -> Result<(usize, usize, usize)> {
+    /// Checks that `s` is expanded and `pair` is one of its action pairs.
+    fn check_pair(&self, s: StateId, pair: ActionPair) -> Result<(usize, usize, usize)> {
         let i = self.check(s)?;
-        self.expand_index(i)?;
+        if !self.states.expanded[i] && !self.states.terminal[i] {
+            return Err(Error::NotRead { what: "actions", state: i });
+        }
         let (nr, nh) = (self.states.n_robot[i], self.states.n_human[i]);
         let (r, h) = (pair.robot.index(), pair.human.index());
         if r >= nr {
@@ -362,14 +439,6 @@ impl<G: CirlGame> GenerativeGame<G> {
         Ok((i, r, h))
     }
 
-    /// Whether `s` is terminal (asked when it was discovered).
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown id.
-    pub fn is_terminal(&self, s: StateId) -> Result<bool> {
-        Ok(self.states.terminal[self.check(s)?])
-    }
-
     /// Whether state `s` is expanded.
     ///
     /// # Errors
@@ -378,135 +447,37 @@ impl<G: CirlGame> GenerativeGame<G> {
         Ok(self.states.expanded[self.check(s)?])
     }
 
-    /// The state with id `s`.
+    /// The part of the game reachable from the known state `s` at turn `turn` before the
+    /// horizon, compiled, with `s` as state 0 and `H − turn` turns, under this game's
+    /// [`CompileOptions`]. Local turn `k` is the game's turn `turn + k`; the game's
+    /// transitions and rewards do not depend on the turn, so a solve or a search from the
+    /// subgame's root is the one from `(turn, s)` in the whole game, bit for bit. States
+    /// first reached at the subgame's horizon are stored without actions and reported
+    /// terminal.
     ///
     /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown id.
-    pub fn state(&self, s: StateId) -> Result<&G::State> {
-        Ok(&self.labels.states[self.check(s)?])
-    }
-
-    /// The objectives Θ, in id order.
-    pub fn objectives(&self) -> &[G::Objective] {
-        &self.labels.objectives
-    }
-
-    /// The objective with id `objective`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if it is not an objective of this game.
-    pub fn objective(&self, objective: ObjectiveId) -> Result<&G::Objective> {
-        self.labels.objective(objective)
-    }
-
-    /// The id of `objective`, if it is in Θ.
-    pub fn objective_id(&self, objective: &G::Objective) -> Option<ObjectiveId> {
-        self.labels.objective_id(objective)
-    }
-
-    /// The id of `objective`, or [`Error::Unknown`].
-    pub(crate) fn require_objective(&self, objective: &G::Objective) -> Result<ObjectiveId> {
-        self.labels.require_objective(objective)
-    }
-
-    /// A belief over Θ as `(objective, probability)` pairs, in objective order.
-    ///
-    /// # Errors
-    /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
+    /// [`Error::IdOutOfRange`] for an unknown state; [`Error::MissingHorizon`] for a game
+    /// without a horizon; [`Error::InvalidParameter`] (`"turn"`) for a turn at or past the
+    /// horizon; the errors of [`CompiledGame::with_options`].
     ///
     /// # Example
     /// ```
-    /// use cirl::domains::{ChefWorld, Recipe};
-    /// use cirl::game::GenerativeGame;
-    /// let game = GenerativeGame::new(ChefWorld::paper())?;
-    /// assert_eq!(game.belief(game.prior())?, vec![(Recipe::soup(), 0.5), (Recipe::salad(), 0.5)]);
-    /// assert!(game.belief(&cirl::belief::Belief::new(vec![1.0])?).is_err()); // one objective, not two
+    /// use cirl::domains::CountChefWorld;
+    /// use cirl::game::{GenerativeGame, Model};
+    /// // 8 ingredients, up to 20 of each: 21^8 ≈ 3.8·10^10 states, too many to compile.
+    /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
+    /// let game = GenerativeGame::new(&big)?;
+    /// // From its initial state two turns reach 495 of them: the count vectors with at
+    /// // most four ingredients (each agent adds at most one per turn), C(4 + 8, 8).
+    /// let local = game.subgame(game.initial_state(), 0)?;
+    /// assert_eq!(local.tables().num_states(), 495);
+    /// assert_eq!(local.tables().horizon(), Some(2));
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn belief(&self, belief: &Belief) -> Result<Vec<(G::Objective, f64)>> {
-        self.labels.belief(belief)
-    }
-
-    /// The prior `b0` over Θ.
-    pub fn prior(&self) -> &Belief {
-        &self.prior
-    }
-
-    /// γ.
-    pub fn discount(&self) -> f64 {
-        self.discount
-    }
-
-    /// The horizon, if the game has one.
-    pub fn horizon(&self) -> Option<usize> {
-        self.horizon
-    }
-
-    /// The memory and work budget: the cache counts on the first, the searches on both.
-    pub fn limits(&self) -> &Limits {
-        &self.limits
-    }
-
-    /// `A_H(s)` in id order: empty at terminal states and before `s` is expanded.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown id.
-    pub fn human_actions(&self, s: StateId) -> Result<&[G::HumanAction]> {
-        Ok(&self.labels.human_actions[self.check(s)?])
-    }
-
-    /// `A_R(s)` in id order: empty at terminal states and before `s` is expanded.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] for an unknown id.
-    pub fn robot_actions(&self, s: StateId) -> Result<&[G::RobotAction]> {
-        Ok(&self.labels.robot_actions[self.check(s)?])
-    }
-
-    /// The human action `h` of state `s`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` is unknown or `h` is not one of its actions (none
-    /// before `s` is expanded).
-    pub fn human_action(&self, s: StateId, h: HumanActionId) -> Result<&G::HumanAction> {
-        self.labels.human_action(self.check(s)?, h)
-    }
-
-    /// The robot action `r` of state `s`.
-    ///
-    /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` is unknown or `r` is not one of its actions (none
-    /// before `s` is expanded).
-    pub fn robot_action(&self, s: StateId, r: RobotActionId) -> Result<&G::RobotAction> {
-        self.labels.robot_action(self.check(s)?, r)
-    }
-
-    /// Checks a search's root `(t, s, b)`: `b` a distribution over Θ, `s` known and not
-    /// terminal, `t` before the horizon (the compiled tables' check).
-    pub(crate) fn check_point(&self, t: usize, s: StateId, b: &[f64]) -> Result<()> {
-        check_point("search root", (t, s, b), self.labels.objectives.len(), self.horizon, |s| self.is_terminal(s))
-    }
-
-    // ---- unchecked accessors for the search, at expanded states and read pairs --------
-
-    pub(crate) fn num_objectives(&self) -> usize {
-        self.labels.objectives.len()
-    }
-    pub(crate) fn terminal_at(&self, s: usize) -> bool {
-        self.states.terminal[s]
-    }
-    pub(crate) fn nh(&self, s: usize) -> usize {
-        self.states.n_human[s]
-    }
-    pub(crate) fn nr(&self, s: usize) -> usize {
-        self.states.n_robot[s]
-    }
-    pub(crate) fn trans(&self, s: usize, r: usize, h: usize) -> (&[StateId], &[f64]) {
-        let (a, b) = self.pair_trans[self.slot(s, r, h)];
-        (&self.next[a..b], &self.prob[a..b])
-    }
-    pub(crate) fn reward_at(&self, s: usize, r: usize, h: usize, th: usize) -> f64 {
-        self.rewards[self.pair_reward[self.slot(s, r, h)] + th]
+    pub fn subgame(&self, s: StateId, turn: usize) -> Result<CompiledGame<G>> {
+        let root = self.labels.states[self.check(s)?].clone();
+        let options = CompileOptions::default().with_max_states(self.max_states).with_limits(self.limits);
+        CompiledGame::subgame(&self.game, root, turn, options)
     }
 
     fn check(&self, s: StateId) -> Result<usize> {

@@ -9,6 +9,7 @@ mod compiled;
 mod episode;
 mod generative;
 mod ids;
+mod model;
 mod tables;
 mod tabular;
 
@@ -16,7 +17,10 @@ pub use compiled::{CompileOptions, Compiled, CompiledGame};
 pub use episode::{Episode, EpisodeStep, Step, Trajectory};
 pub use generative::GenerativeGame;
 pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, StateId};
+pub(crate) use model::require_objective;
+pub use model::{Model, TypedModel, Views};
 pub use tables::Tables;
+pub(crate) use tables::check_point;
 #[cfg(feature = "serde")]
 pub(crate) use tables::outside_point;
 pub use tabular::{Label, TabularGame, TabularState};
@@ -98,12 +102,31 @@ pub trait CirlGame {
     /// `A_R(s)`, in the order used for tie-breaking (eq. 3: the first best action wins).
     fn robot_actions(&self, state: &Self::State) -> Vec<Self::RobotAction>;
     /// `T(· | s, a_H, a_R)` as `(s', probability)` pairs; repeated `s'` are summed.
+    ///
+    /// A game whose simulator can only sample gives [`sample_transition`](Self::sample_transition)
+    /// instead and keeps this default, an empty list: a [`GenerativeGame`] then samples, and
+    /// POMCP and the closed loop plan on it, but [`CompiledGame::new`] refuses the game
+    /// ([`Error::EmptySet`](crate::Error::EmptySet), `"transition"`).
     fn transition(
         &self,
-        state: &Self::State,
-        human: &Self::HumanAction,
-        robot: &Self::RobotAction,
-    ) -> Vec<(Self::State, f64)>;
+        _state: &Self::State,
+        _human: &Self::HumanAction,
+        _robot: &Self::RobotAction,
+    ) -> Vec<(Self::State, f64)> {
+        Vec::new()
+    }
+    /// One draw `s' ~ T(· | s, a_H, a_R)` from `rng`, for a game that samples its next state
+    /// rather than listing [`transition`](Self::transition). `None`, the default, means that
+    /// the game lists it. A [`GenerativeGame`] asks this only where `transition` is empty.
+    fn sample_transition(
+        &self,
+        _state: &Self::State,
+        _human: &Self::HumanAction,
+        _robot: &Self::RobotAction,
+        _rng: &mut dyn rand::Rng,
+    ) -> Option<Self::State> {
+        None
+    }
     /// `r(s, a_H, a_R; θ)`.
     fn reward(
         &self,
@@ -153,6 +176,15 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
         robot: &Self::RobotAction,
     ) -> Vec<(Self::State, f64)> {
         (**self).transition(state, human, robot)
+    }
+    fn sample_transition(
+        &self,
+        state: &Self::State,
+        human: &Self::HumanAction,
+        robot: &Self::RobotAction,
+        rng: &mut dyn rand::Rng,
+    ) -> Option<Self::State> {
+        (**self).sample_transition(state, human, robot, rng)
     }
     fn reward(
         &self,

@@ -672,7 +672,7 @@ fn first_equal(n: usize, hash: impl Fn(usize) -> u64, same: impl Fn(usize, usize
 #[cfg(test)]
 mod tests {
     use crate::domains::{ChefRobotAction, ChefWorld, Kitchen, Spinach};
-    use crate::game::CompiledGame;
+    use crate::game::{CompiledGame, Views};
 
     /// The robot actions of each state that repeat an earlier one's stage, as compiled.
     #[test]

@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId};
+use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Views};
 use crate::error::{Error, Result};
 use crate::prob;
 
@@ -66,7 +66,7 @@ pub enum Label<'a, G: CirlGame> {
 /// # Example
 /// The §4 button game: the human presses blue or red, then the robot fetches.
 /// ```
-/// use cirl::game::{CompiledGame, TabularGame, TabularState};
+/// use cirl::game::{CompiledGame, TabularGame, TabularState, Views};
 /// let press = TabularState {
 ///     name: "press".into(),
 ///     terminal: false,

@@ -501,9 +501,15 @@ impl LazyLiteral {
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
         let entries = tables.num_pairs() * nt;
         let floats = (horizon as f64) * ((ns * nt) as f64 + 2.0 * entries as f64);
-        let cells = (horizon * ns) as f64 * (std::mem::size_of::<std::sync::OnceLock<StateBlock>>() as f64 + 72.0);
+        let cells =
+            (horizon as f64) * (ns as f64) * (std::mem::size_of::<std::sync::OnceLock<StateBlock>>() as f64 + 72.0);
         tables.limits().check_memory("bytes of the literal human's lazy tables", bytes::<f64>(floats) + cells)?;
-        let cells = (0..horizon * ns).map(|_| std::sync::OnceLock::new()).collect();
+        let n = horizon.checked_mul(ns).ok_or(Error::InvalidParameter {
+            name: "horizon",
+            value: horizon as f64,
+            expected: "a horizon whose turns times states fit in memory",
+        })?;
+        let cells = (0..n).map(|_| std::sync::OnceLock::new()).collect();
         Ok(Self { rule, horizon, num_states: ns, fingerprint: tables.fingerprint(), cells })
     }
 
@@ -757,6 +763,7 @@ impl PartialEq for KeepAlive {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::Views;
     use crate::game::{CirlGame, CompiledGame};
     use crate::human::Boltzmann;
 

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector};
 use super::{Decision, Policy};
 use crate::belief::{self, Belief};
 use crate::error::{Error, Result};
-use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
+use crate::game::{HumanActionId, Model, RobotActionId, StateId};
 
 /// A robot that acts online: at `(t, s)` it chooses `a_R` from what it has observed, and
 /// then observes the human's action and the next state. [`crate::eval::closed_loop`] plays
@@ -16,19 +16,19 @@ use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 /// ```
 /// use cirl::prelude::*;
 /// use cirl::eval::{closed_loop, humans};
-/// use cirl::game::{HumanActionId, RobotActionId, StateId, Tables};
+/// use cirl::game::{HumanActionId, Model, RobotActionId, StateId};
 /// use cirl::robot::Robot;
 ///
 /// struct Idle(Belief);
 /// impl Robot for Idle {
-///     fn reset(&mut self, tables: &Tables) -> cirl::Result<()> {
-///         self.0 = tables.prior().clone();
+///     fn reset(&mut self, game: &dyn Model) -> cirl::Result<()> {
+///         self.0 = game.prior().clone();
 ///         Ok(())
 ///     }
-///     fn act(&mut self, _: &Tables, _: usize, _: StateId) -> cirl::Result<RobotActionId> {
+///     fn act(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> cirl::Result<RobotActionId> {
 ///         Ok(RobotActionId::new(0)) // wait
 ///     }
-///     fn observe(&mut self, _: &Tables, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
+///     fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, _: HumanActionId, _: StateId) -> cirl::Result<()> {
 ///         Ok(())
 ///     }
 ///     fn belief(&self) -> &Belief {
@@ -44,18 +44,18 @@ use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 /// # Ok::<(), cirl::Error>(())
 /// ```
 pub trait Robot {
-    /// Starts an episode of the game with these tables (the robot's belief becomes its
-    /// prior).
+    /// Starts an episode on `game` (the robot's belief becomes its prior).
     ///
     /// # Errors
     /// [`Error::WrongGame`] if the robot belongs to another game; the robot's own errors.
-    fn reset(&mut self, tables: &Tables) -> Result<()>;
+    fn reset(&mut self, game: &dyn Model) -> Result<()>;
 
-    /// The robot's action at turn `t` in state `s`.
+    /// The robot's action at turn `t` in state `s` of `game`, which it may read further
+    /// (a search expands the states it reaches).
     ///
     /// # Errors
     /// The robot's own errors (for example a state its solution does not cover).
-    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId>;
+    fn act(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<RobotActionId>;
 
     /// The human answered `human_action`, and the game moved to `next_state`.
     ///
@@ -63,7 +63,7 @@ pub trait Robot {
     /// The robot's own errors.
     fn observe(
         &mut self,
-        tables: &Tables,
+        game: &dyn Model,
         t: usize,
         s: StateId,
         human_action: HumanActionId,
@@ -107,15 +107,17 @@ impl<P: Policy> BeliefRobot<P> {
 }
 
 impl<P: Policy> Robot for BeliefRobot<P> {
-    fn reset(&mut self, tables: &Tables) -> Result<()> {
-        tables.check_same_game("the robot's policy", self.policy.tables())?;
+    fn reset(&mut self, game: &dyn Model) -> Result<()> {
+        compiled(game, "a robot acting through a policy")?
+            .check_same_game("the robot's policy", self.policy.tables())?;
         self.belief = self.policy.prior().clone();
         self.last = None;
         Ok(())
     }
 
-    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId> {
-        tables.check_same_game("the robot's policy", self.policy.tables())?;
+    fn act(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<RobotActionId> {
+        compiled(game, "a robot acting through a policy")?
+            .check_same_game("the robot's policy", self.policy.tables())?;
         let d = self.policy.decide(t, s, &self.belief)?;
         self.belief = d.belief.clone();
         let a = d.robot_action;
@@ -123,7 +125,7 @@ impl<P: Policy> Robot for BeliefRobot<P> {
         Ok(a)
     }
 
-    fn observe(&mut self, _: &Tables, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
         let Some(d) = &self.last else {
             return Err(Error::Unsupported {
                 what: "observing before acting",
@@ -145,6 +147,14 @@ impl<P: Policy> Robot for BeliefRobot<P> {
 /// [`Error::LengthMismatch`] and [`Error::IdOutOfRange`] for a table of another shape;
 /// [`Error::InvalidProbability`] for a negative or non-finite likelihood;
 /// [`Error::NonFiniteValue`] if the posterior overflows.
+/// The compiled tables of `game`, for what reads them.
+pub(crate) fn compiled<'a>(game: &'a dyn Model, what: &'static str) -> Result<&'a crate::game::Tables> {
+    game.tables().ok_or_else(|| Error::Unsupported {
+        what,
+        reason: "its policy was computed on compiled tables; play it on the CompiledGame".to_string(),
+    })
+}
+
 pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {
     if policy.ncols() != b.len() {
         return Err(Error::LengthMismatch { what: "human policy columns", expected: b.len(), found: policy.ncols() });

@@ -26,7 +26,7 @@ mod run;
 pub use exact::{Child, ExactSolver, MemoBelief, Node, NodeStorage, Stats, TreeSolution};
 pub use grid::{GridSolution, GridSolver, GridStats};
 pub use plans::{CoordinatorSolver, Plan, PlanSolution, PlanSolver, PointBasedSolver, PointStats, Pruning, StepStats};
-pub use pomcp::{ActionValue, Budget, Pomcp, PomcpRobot, Rollout, RolloutFn, Search, SearchGame};
+pub use pomcp::{ActionValue, Budget, Pomcp, PomcpRobot, Rollout, RolloutFn, Search};
 pub use run::{Observer, Progress, Run};
 pub(crate) use run::{progress, report};
 

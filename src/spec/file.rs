@@ -3,6 +3,7 @@
 //! and the line, and writing any tabular game.
 //!
 //! ```no_run
+//! use cirl::game::Views;
 //! let game = cirl::spec::file::load("games/table1.json")?;
 //! assert_eq!(game.objectives().len(), 4);
 //! # Ok::<(), cirl::spec::file::FileError>(())

@@ -16,7 +16,7 @@ use crate::spec::SpecError;
 /// A built-in game and its settings; a setting left `None` takes the game's default.
 ///
 /// ```
-/// use cirl::spec::BuiltIn;
+/// use cirl::{game::Views, spec::BuiltIn};
 /// let mut spec = BuiltIn::named("chefworld:counts")?;
 /// spec.set_text("recipes", "0,2,1;1,0,2")?;
 /// assert_eq!(spec, BuiltIn::Counts { recipes: Some(vec![vec![0, 2, 1], vec![1, 0, 2]]), cap: None, horizon: None, prior: None, discount: None });
@@ -288,6 +288,7 @@ fn invalid(text: &str, what: &str, expected: &'static str) -> SpecError {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::Views;
 
     #[test]
     fn text_and_serde_give_the_same_spec() {

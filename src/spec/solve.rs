@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use crate::eval::humans;
 use crate::game::Tables;
-use crate::game::{CompiledGame, TabularGame};
+use crate::game::{CompiledGame, TabularGame, Views};
 use crate::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman, LiteralModel, RuleSpec};
 use crate::pedagogic::Selection;
 use crate::solver::Run;
@@ -409,7 +409,7 @@ pub fn solve_tables(
         SolverKind::Pomcp => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
             Solved::Pomcp(p.search(
-                tables,
+                &**tables,
                 0,
                 tables.initial_state(),
                 tables.prior(),
@@ -452,7 +452,7 @@ pub enum Simulated<'a> {
 
 impl Simulated<'_> {
     /// As a [`humans::SimulatedHuman`].
-    pub fn as_dyn(&mut self) -> &mut dyn humans::SimulatedHuman {
+    pub fn as_dyn(&mut self) -> &mut dyn humans::SimulatedHuman<TabularGame> {
         match self {
             Simulated::Literal(h) => h,
             Simulated::Pedagogic(h) => h,

@@ -13,7 +13,6 @@ mod rollout;
 mod search;
 mod tree;
 
-use model::Model;
 pub use robot::PomcpRobot;
 pub use rollout::{Rollout, RolloutFn};
 pub use search::Search;
@@ -24,7 +23,7 @@ use std::time::Duration;
 
 use crate::belief::Belief;
 use crate::error::{Error, Result};
-use crate::game::{CirlGame, Compiled, GenerativeGame, StateId, Tables};
+use crate::game::{Model, StateId, Tables};
 use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
 use crate::limits::Limits;
@@ -217,43 +216,36 @@ impl Pomcp {
         &self.human
     }
 
-    /// Searches from turn `turn`, state `state` and belief `belief` of `game`: compiled
-    /// tables (or a [`CompiledGame`](crate::game::CompiledGame)), with the state's
-    /// [`StateId`], or a [`GenerativeGame`] read as the search reaches it, with the
-    /// user's state. The
-    /// search keeps to `run`'s limits (by default the game's) and reports to its observer
-    /// every `progress_interval` simulations and at the end. See [`Pomcp`] for the
-    /// errors, and [`GenerativeGame`]'s searches below.
+    /// Searches from turn `turn`, state `state` and belief `belief` of any [`Model`]:
+    /// compiled tables (`&Tables` or `&CompiledGame`), or a [`GenerativeGame`] read as the
+    /// search reaches it (`&mut game`; [`GenerativeGame::discover`] gives a user state's
+    /// id). The search keeps to `run`'s limits (by default the model's) and reports to its
+    /// observer every `progress_interval` simulations and at the end. See [`Pomcp`] for
+    /// the errors.
     ///
     /// On compiled tables the literal table is the one set with
     /// [`with_literal_table`](Self::with_literal_table), or else the part the search
     /// reaches, computed lazily, with the same numbers.
     ///
-    /// On a game read on demand, the actions of each state a simulation stands on, and
-    /// the rewards and transition of each (state, a_R, a_H) pair it plays, are read from
-    /// the user's game, checked and cached the first time, and nothing else is. The search
-    /// is the one on the compiled game from the same point, simulation for simulation, up
-    /// to the renaming of the states (`tests/generative.rs`). The planner must not need
-    /// the literal human's table ([`needs_literal`](Self::needs_literal)): its
-    /// `Q_lit(t, s)` depends on every state play from `(t, s)` can reach before the
-    /// horizon, which is what a generative search avoids reading. So the simulated human
-    /// is Boltzmann or rational, the rollout is [`Rollout::None`] or [`Rollout::Uniform`]
-    /// (a custom rollout reads compiled tables), and the literal prior is off
-    /// (`with_literal_prior(0.0)`); for a search with the literal table on a game too large
-    /// to compile, compile the part below the root with
-    /// [`CompiledGame::local`](crate::game::CompiledGame::local). A game without a
-    /// horizon is searched to [`with_max_depth`](Self::with_max_depth), or to the depth
-    /// where `γ^d < 10^-3`.
+    /// On a model without tables, the search reads only what it reaches: the actions of
+    /// each state a simulation stands on and the reward and next state of each pair it
+    /// plays, sampled where the model only samples ([`Model::sample_next`]). With a listed
+    /// transition it is the search on the compiled game from the same point, simulation
+    /// for simulation, up to the renaming of the states (`tests/generative.rs`). A planner
+    /// that needs the literal human's table ([`needs_literal`](Self::needs_literal)) or a
+    /// custom rollout searches the model's [`subgame`](Model::subgame) below the root
+    /// instead, compiled: the literal `Q_lit(t, s)` depends on every state play from
+    /// `(t, s)` can reach before the horizon. A game without a horizon is searched to
+    /// [`with_max_depth`](Self::with_max_depth), or to the depth where `γ^d < 10^-3`.
     ///
     /// # Errors
     /// Those of [`Pomcp`]; with a table set by
     /// [`with_literal_table`](Self::with_literal_table), [`Error::WrongGame`] if it was
-    /// computed for other tables and [`Error::Unsupported`] if with another choice rule;
-    /// on a generative game, [`Error::Unsupported`] for a planner that needs the literal
-    /// table or has a custom rollout, and the errors of reading [`GenerativeGame`] for any
-    /// state or pair the search reaches (invalid actions, transition or reward,
-    /// [`Error::TooManyStates`], the cache's memory budget); [`Error::Cancelled`] when the
-    /// run's observer stops it.
+    /// computed for other tables and [`Error::Unsupported`] if with another choice rule or
+    /// on a model without tables; the model's errors for any state or pair the search
+    /// reaches (for a [`GenerativeGame`]: invalid actions, transition or reward,
+    /// [`Error::TooManyStates`], the cache's memory budget) and those of its subgame;
+    /// [`Error::Cancelled`] when the run's observer stops it.
     ///
     /// # Example
     /// ```
@@ -268,9 +260,9 @@ impl Pomcp {
     ///     .with_seed(7);
     /// let mut seen = Vec::new();
     /// let mut watch = |pr: &Progress| seen.push(pr.done);
-    /// let a = p.search(t, 0, t.initial_state(), t.prior(), Run::default().with_observer(&mut watch))?;
+    /// let a = p.search(&game, 0, t.initial_state(), t.prior(), Run::default().with_observer(&mut watch))?;
     /// assert_eq!(seen, vec![1000, 2000, 3000, 3000]);
-    /// assert_eq!(a, p.search(t, 0, t.initial_state(), t.prior(), Run::default())?); // same seed, same tree
+    /// assert_eq!(a, p.search(&**t, 0, t.initial_state(), t.prior(), Run::default())?); // same seed, same tree
     /// // 8 ingredients, up to 20 of each: about 3.8·10^10 states, read on demand.
     /// let big = CountChefWorld::new(8, 20, vec![vec![2, 0, 2, 0, 1, 0, 0, 3], vec![0, 2, 1, 0, 0, 4, 1, 0]], 2)?;
     /// let mut lazy = GenerativeGame::new(&big)?;
@@ -278,21 +270,50 @@ impl Pomcp {
     ///     .with_rollout(Rollout::Uniform)
     ///     .with_literal_prior(0.0)?
     ///     .with_budget(Budget::Simulations(2000))?;
-    /// let b0 = lazy.prior().clone();
-    /// let search = generative.search(&mut lazy, 0, big.initial_state(), &b0, Run::default())?;
+    /// let (s0, b0) = (lazy.initial_state(), lazy.prior().clone());
+    /// let search = generative.search(&mut lazy, 0, s0, &b0, Run::default())?;
     /// assert_eq!(search.simulations, 2000);
     /// assert!(lazy.num_expanded() <= 46); // the root and the 45 states of turn 1 at most
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn search<M: SearchGame>(
+    pub fn search<M: Model>(
         &self,
-        game: M,
+        mut game: M,
         turn: usize,
-        state: M::State,
+        state: StateId,
         belief: &Belief,
         mut run: Run<'_>,
     ) -> Result<Search> {
-        game.search_with(self, turn, state, belief, &mut run)
+        if let Some(tables) = game.tables() {
+            return self.search_tables(tables, turn, state, belief, &mut run);
+        }
+        self.check_literal_model()?;
+        if self.prepared.is_some() {
+            return Err(Error::Unsupported {
+                what: "a prepared literal table on a model without tables",
+                reason: "the table belongs to compiled tables; search those".to_string(),
+            });
+        }
+        if self.needs_literal() || matches!(self.rollout, Rollout::Custom(_)) {
+            let sub = game.subgame(state, turn)?.ok_or_else(|| Error::Unsupported {
+                what: "a POMCP search that needs compiled tables on this model",
+                reason: format!(
+                    "the literal human, rollout or prior, or a custom rollout, reads the game below the root, \
+                     and the model gives no subgame; use a Boltzmann or rational human, Rollout::Uniform or None, \
+                     and with_literal_prior(0.0) (this planner: {:?} human, {:?} rollout, literal prior {})",
+                    self.human.kind(),
+                    self.rollout,
+                    self.prior_visits
+                ),
+            })?;
+            return self.search_tables(&sub, 0, sub.initial_state(), belief, &mut run);
+        }
+        let nt = game.num_objectives();
+        crate::game::check_point("search root", (turn, state, belief.as_slice()), nt, game.horizon(), |s| {
+            game.is_terminal(s)
+        })?;
+        let limits = run.limits().copied().unwrap_or(*game.limits());
+        self.run(&mut game, None, (turn, state), belief, None, limits, run.observer())
     }
 
     /// The same planner searching with `table`, computed once by [`prepare`](Self::prepare)
@@ -305,7 +326,7 @@ impl Pomcp {
     /// use cirl::prelude::*;
     /// use cirl::solver::{Budget, Pomcp};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let t = game.tables();
+    /// let t: &cirl::game::Tables = game.tables();
     /// let p = Pomcp::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).with_budget(Budget::Simulations(2000))?;
     /// let shared = p.clone().with_literal_table(p.prepare(t)?.expect("a pedagogic planner reads it"));
     /// let (s0, b0) = (t.initial_state(), t.prior());
@@ -417,46 +438,6 @@ impl Pomcp {
     }
 
     /// The search on a game read on demand ([`search`](Self::search)).
-    fn search_generative<G: CirlGame>(
-        &self,
-        game: &mut GenerativeGame<G>,
-        t: usize,
-        state: &G::State,
-        b: &Belief,
-        run: &mut Run<'_>,
-    ) -> Result<Search> {
-        self.check_literal_model()?;
-        if self.needs_literal() {
-            return Err(Error::Unsupported {
-                what: "a generative POMCP search that needs the literal human's table",
-                reason: format!(
-                    "the literal human, rollout or prior reads Q_lit, which depends on every state below the root; \
-                     use a Boltzmann or rational human, Rollout::Uniform or None, and with_literal_prior(0.0), \
-                     or CompiledGame::local (this planner: {:?} human, {:?} rollout, literal prior {})",
-                    self.human.kind(),
-                    self.rollout,
-                    self.prior_visits
-                ),
-            });
-        }
-        if matches!(self.rollout, Rollout::Custom(_)) {
-            return Err(Error::Unsupported {
-                what: "a custom rollout in a generative POMCP search",
-                reason: "a custom rollout reads the compiled tables, which a generative game does not have; \
-                         use Rollout::Uniform or None, or CompiledGame::local"
-                    .to_string(),
-            });
-        }
-        let s = game.discover(state)?;
-        // The root's turn, state and belief (its terminal flag is known on discovery), before
-        // the search reads its actions.
-        game.check_point(t, s, b.as_slice())?;
-        let limits = run.limits().copied().unwrap_or(*game.limits());
-        self.run(game, None, (t, s), b, None, limits, run.observer())
-    }
-
-    /// The search itself from the root `(t, s)` with belief `b`, with the literal table (if
-    /// the planner needs one) checked, from a kept tree rooted there if there is one.
     #[allow(clippy::too_many_arguments)] // one search's inputs: its game, root, tree and run
     pub(crate) fn run<M: Model>(
         &self,
@@ -481,75 +462,5 @@ impl Pomcp {
             Some(tree) => run.with_tree(tree)?.run(t, s.index(), observer),
             None => run.run(t, s.index(), observer),
         }
-    }
-}
-
-/// What a POMCP search runs on: compiled tables (`&Tables`, `&Arc<Tables>` or a
-/// `&CompiledGame`), with the root named by its [`StateId`], or a game read on demand
-/// (`&mut GenerativeGame`), with the root as the user's state. Implemented by the crate
-/// only.
-pub trait SearchGame: sealed::Sealed {
-    /// How the root state is given.
-    type State;
-
-    /// The search of `planner` from `(turn, state, belief)` ([`Pomcp::search`]).
-    #[doc(hidden)]
-    fn search_with(
-        self,
-        planner: &Pomcp,
-        turn: usize,
-        state: Self::State,
-        belief: &Belief,
-        run: &mut Run<'_>,
-    ) -> Result<Search>;
-}
-
-mod sealed {
-    /// Seals [`SearchGame`](super::SearchGame).
-    pub trait Sealed {}
-    impl Sealed for &crate::game::Tables {}
-    impl<C: crate::game::Compiled + ?Sized> Sealed for &C {}
-    impl<G: crate::game::CirlGame> Sealed for &mut crate::game::GenerativeGame<G> {}
-}
-
-impl SearchGame for &Tables {
-    type State = StateId;
-    fn search_with(
-        self,
-        planner: &Pomcp,
-        turn: usize,
-        state: StateId,
-        belief: &Belief,
-        run: &mut Run<'_>,
-    ) -> Result<Search> {
-        planner.search_tables(self, turn, state, belief, run)
-    }
-}
-
-impl<C: Compiled + ?Sized> SearchGame for &C {
-    type State = StateId;
-    fn search_with(
-        self,
-        planner: &Pomcp,
-        turn: usize,
-        state: StateId,
-        belief: &Belief,
-        run: &mut Run<'_>,
-    ) -> Result<Search> {
-        planner.search_tables(self.tables(), turn, state, belief, run)
-    }
-}
-
-impl<G: CirlGame> SearchGame for &mut GenerativeGame<G> {
-    type State = G::State;
-    fn search_with(
-        self,
-        planner: &Pomcp,
-        turn: usize,
-        state: G::State,
-        belief: &Belief,
-        run: &mut Run<'_>,
-    ) -> Result<Search> {
-        planner.search_generative(self, turn, &state, belief, run)
     }
 }

@@ -8,7 +8,7 @@ use super::search::Tree;
 use super::{Pomcp, Search};
 use crate::belief::Belief;
 use crate::error::{Error, Result};
-use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
+use crate::game::{HumanActionId, Model, RobotActionId, StateId, Tables};
 use crate::human::LiteralHuman;
 use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::robot::Robot;
@@ -150,16 +150,26 @@ impl PomcpRobot {
 }
 
 impl Robot for PomcpRobot {
-    fn reset(&mut self, tables: &Tables) -> Result<()> {
-        self.belief = tables.prior().clone();
+    fn reset(&mut self, game: &dyn Model) -> Result<()> {
+        self.belief = game.prior().clone();
         self.search = None;
         self.kept = None;
         Ok(())
     }
 
-    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<RobotActionId> {
-        // The literal table once per game, not per search, and for a game with a horizon
-        // lazily: only the states the searches reach.
+    /// Searches from `(t, s)` with the robot's belief, seeded `seed + t`. On compiled
+    /// tables the literal table is computed once per game (lazily, for a game with a
+    /// horizon); on a model without tables the search is [`Pomcp::search`]'s, on the
+    /// subgame below `s` when the planner needs the literal table.
+    fn act(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<RobotActionId> {
+        let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
+        let Some(tables) = game.tables() else {
+            self.kept = None;
+            let search = planner.search(game, t, s, &self.belief, crate::solver::Run::default())?;
+            let action = search.robot_action;
+            self.search = Some(Arc::new(search));
+            return Ok(action);
+        };
         tables.check_point("search root", t, s, self.belief.as_slice(), tables.horizon())?;
         self.planner.check_literal_model()?;
         if self.planner.needs_literal() && self.literal.as_ref().is_none_or(|l| l.fingerprint() != tables.fingerprint())
@@ -172,7 +182,6 @@ impl Robot for PomcpRobot {
                 },
             });
         }
-        let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
         let literal = self.literal.as_ref().filter(|_| planner.needs_literal()).map(|l| l.source(tables));
         // A kept subtree of another game or for another root (a robot driven by hand) is
         // dropped.
@@ -185,7 +194,7 @@ impl Robot for PomcpRobot {
         Ok(action)
     }
 
-    fn observe(&mut self, tables: &Tables, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
+    fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
         let Some(search) = &self.search else {
             return Err(Error::Unsupported {
                 what: "observing before acting",
@@ -193,7 +202,9 @@ impl Robot for PomcpRobot {
             });
         };
         self.belief = crate::robot::online::observe(&self.belief, &search.human_frequencies(), h)?;
-        if self.reuse {
+        // A tree is kept on compiled tables only: a search of a subgame names its states
+        // otherwise.
+        if let (true, Some(tables)) = (self.reuse, game.tables()) {
             self.kept = search.subtree(h.index(), next.index()).map(|tree| (tables.fingerprint(), tree));
         }
         Ok(())

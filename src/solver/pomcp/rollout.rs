@@ -6,9 +6,10 @@ use std::sync::Arc;
 use nalgebra::DVectorView;
 use rand::RngExt;
 
-use super::model::Model;
+use super::model::Reader;
 use super::search::Run;
 use crate::error::{Error, Result};
+use crate::game::Model;
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
 use crate::{prob, robot};
 
@@ -76,13 +77,12 @@ pub(super) fn rollout<'a, M: Model>(
     mut depth: usize,
 ) -> Result<f64> {
     let (mut total, mut discount) = (0.0, 1.0);
-    while depth < run.depth_limit && !run.model.terminal_at(s) {
+    while depth < run.depth_limit && !run.model.terminal_at(s)? {
         if matches!(run.cfg.rollout, Rollout::None) {
             return Ok(0.0);
         }
         run.work.add(1)?;
-        run.model.expand(s)?;
-        let (nr, nh) = (run.model.nr(s), run.model.nh(s));
+        let (nr, nh) = run.model.expand_at(s)?;
         let (r, h) = match &run.cfg.rollout {
             Rollout::None => return Ok(0.0),
             Rollout::Uniform => (run.rng.random_range(0..nr), run.rng.random_range(0..nh)),
@@ -109,13 +109,10 @@ pub(super) fn rollout<'a, M: Model>(
                 (p.robot.index(), p.human.index())
             }
         };
-        run.model.read_pair(s, r, h)?;
-        let model = &run.model;
-        let (next, probs) = model.trans(s, r, h);
-        let k = prob::sample_slice(probs, &mut run.rng);
-        total += discount * model.reward_at(s, r, h, theta);
-        discount *= model.discount();
-        s = next[k].index();
+        let (reward, next) = run.model.step(s, r, h, theta, &mut run.rng)?;
+        total += discount * reward;
+        discount *= run.model.discount();
+        s = next;
         t += 1;
         depth += 1;
     }

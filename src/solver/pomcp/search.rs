@@ -7,11 +7,12 @@ use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
-use super::model::Model;
+use super::model::Reader;
 use super::rollout::rollout;
 use super::tree::{ActionNode, ActionValue, BeliefNode, action_value, best_action, ucb};
 use super::{Budget, Pomcp};
 use crate::error::{Error, Result};
+use crate::game::Model;
 use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId};
 use crate::human::literal::LiteralSource;
 use crate::human::rules::{self, ChoiceContext};
@@ -403,9 +404,8 @@ impl<'a, M: Model> Run<'a, M> {
             }
             Some(_) => {}
             None => {
-                self.model.expand(s)?;
-                let model = &self.model;
-                self.memory.add(belief_node_bytes(model.nr(s), model.num_objectives()))?;
+                let (nr, _) = self.model.expand_at(s)?;
+                self.memory.add(belief_node_bytes(nr, self.model.num_objectives()))?;
                 let root = self.new_belief_node(t, s)?;
                 self.push_belief(root);
             }
@@ -474,7 +474,7 @@ impl<'a, M: Model> Run<'a, M> {
 
     fn new_belief_node(&self, t: usize, s: usize) -> Result<BeliefNode> {
         let model = &self.model;
-        let (nr, nt) = (model.nr(s), model.num_objectives());
+        let (nr, nt) = (model.nr(s)?, model.num_objectives());
         let prior = self.literal_prior(t, s)?;
         Ok(BeliefNode {
             turn: t,
@@ -495,7 +495,7 @@ impl<'a, M: Model> Run<'a, M> {
     /// `Σ_θ b(θ)·Σ_aH π_lit·Q_lit` (zeros without the prior).
     fn literal_prior(&self, t: usize, s: usize) -> Result<Vec<f64>> {
         let model = &self.model;
-        let (nr, nh, nt) = (model.nr(s), model.nh(s), model.num_objectives());
+        let ((nr, nh), nt) = (model.num_actions(StateId::new(s))?, model.num_objectives());
         match self.literal.filter(|_| self.cfg.prior_visits > 0.0) {
             Some(lit) => (0..nr)
                 .map(|r| {
@@ -519,14 +519,14 @@ impl<'a, M: Model> Run<'a, M> {
         let nt = self.model.num_objectives();
         let Tree { mut beliefs, actions } = tree;
         for node in &mut beliefs {
-            self.memory.add(belief_node_bytes(self.model.nr(node.state), nt))?;
+            self.memory.add(belief_node_bytes(self.model.nr(node.state)?, nt))?;
             node.prior = self.literal_prior(node.turn, node.state)?;
         }
         self.human_arms = vec![HumanArms::default(); actions.len()];
         for node in &beliefs {
             for (a, an) in node.action.iter().enumerate() {
                 let Some(an) = *an else { continue };
-                self.memory.add(action_node_bytes(self.model.nh(node.state), nt))?;
+                self.memory.add(action_node_bytes(self.model.nh(node.state)?, nt))?;
                 self.human_arms[an] = self.human_arms_at(node.turn, node.state, a, &actions[an])?;
             }
         }
@@ -602,11 +602,11 @@ impl<'a, M: Model> Run<'a, M> {
         let leaf = loop {
             let (t, s) = (self.beliefs[id].turn, self.beliefs[id].state);
             self.beliefs[id].particles[theta] += 1;
-            if self.model.terminal_at(s) || depth >= self.depth_limit {
+            if self.model.terminal_at(s)? || depth >= self.depth_limit {
                 break 0.0;
             }
             self.work.add(1)?;
-            let (nr, nh) = (self.model.nr(s), self.model.nh(s));
+            let (nr, nh) = self.model.num_actions(StateId::new(s))?;
             let ln = self.ln(self.beliefs[id].visits, nr);
             let arms = &self.robot_arms[id];
             let a = ucb(&arms.visits, &arms.mean, ln, c, n0 > 0.0, &mut self.scores);
@@ -624,13 +624,9 @@ impl<'a, M: Model> Run<'a, M> {
                 }
             };
             let h = self.human_choice(an, theta, t, s, a, nh)?;
-            self.model.read_pair(s, a, h)?;
-            let model = &self.model;
-            let (next, probs) = model.trans(s, a, h);
-            let k = prob::sample_slice(probs, &mut self.rng);
-            let sn = next[k].index();
-            self.path.push(Step { id, a, an, h, nh, reward: model.reward_at(s, a, h, theta) });
-            if model.terminal_at(sn) || depth + 1 >= self.depth_limit {
+            let (reward, sn) = self.model.step(s, a, h, theta, &mut self.rng)?;
+            self.path.push(Step { id, a, an, h, nh, reward });
+            if self.model.terminal_at(sn)? || depth + 1 >= self.depth_limit {
                 break 0.0;
             }
             let child = self.actions[an].children.iter().find(|(hh, ss, _)| *hh == h && *ss == sn).map(|c| c.2);
@@ -640,8 +636,8 @@ impl<'a, M: Model> Run<'a, M> {
                     depth += 1;
                 }
                 None => {
-                    self.model.expand(sn)?;
-                    self.memory.add(belief_node_bytes(self.model.nr(sn), nt))?;
+                    let (nr, _) = self.model.expand_at(sn)?;
+                    self.memory.add(belief_node_bytes(nr, nt))?;
                     let child = self.new_belief_node(t + 1, sn)?;
                     self.push_belief(child);
                     let cid = self.beliefs.len() - 1;
