@@ -77,7 +77,7 @@ fn pomcp(c: &mut Criterion) {
     // literal human.
     let (beta, objective) = (Boltzmann::new(5.0).unwrap(), w.objectives()[0].clone());
     let mut rng = cirl::eval::seeded(3);
-    g.bench_function("local_closed_loop episode, 16808-state game", |b| {
+    g.bench_function("local closed-loop episode (a subgame per turn), 16808-state game", |b| {
         b.iter(|| {
             let mut lazy = GenerativeGame::new(&w).unwrap();
             let (mut robot, mut human) = (PomcpRobot::new(search.clone(), 0), humans::Literal::rule(beta));

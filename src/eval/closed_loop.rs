@@ -14,7 +14,7 @@ use super::humans::SimulatedHuman;
 /// Each turn `t` in state `s`: the robot acts ([`Robot::act`]), the human's policy
 /// ([`SimulatedHuman::policy`]) gives `a_H`, drawn from `rng`, and then nature's next state
 /// is drawn from `rng`: from the listed `T(· | s, a_H, a_R)` with one uniform draw, or by
-/// the model's sampler ([`Model::sample_next`]) where it lists none. Both observe the
+/// the model's sampler ([`Model::sample_next`](crate::game::Model::sample_next)) where it lists none. Both observe the
 /// turn. The episode lasts until a terminal state or the horizon, or `max_turns` turns in
 /// a game without one. It records the robot's belief before each turn; its probability is
 /// the product of the human's and nature's probabilities of the drawn choices, or `None`
@@ -53,7 +53,7 @@ use super::humans::SimulatedHuman;
 ///
 /// A replanning POMCP robot on a game too large to compile, against the literal human,
 /// whose policy at each turn comes from the subgame below the state
-/// ([`Model::subgame`]):
+/// ([`Model::subgame`](crate::game::Model::subgame)):
 /// ```
 /// use cirl::prelude::*;
 /// use cirl::eval::{closed_loop, humans, seeded};

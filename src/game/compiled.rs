@@ -74,7 +74,7 @@ impl CompileOptions {
 /// A validated game: the dense [`Tables`] the solvers run on, and the user's labels.
 ///
 /// States are found by breadth-first search from `s0` through every transition with
-/// positive probability, in the order of the actions; [`StateId`] 0 is `s0`. The typed
+/// positive probability, in the order of the actions; [`StateId`](super::StateId) 0 is `s0`. The typed
 /// views ([`state`](Self::state), [`robot_action`](Self::robot_action),
 /// [`episode`](Self::episode), …) map ids back to the user's types.
 ///

@@ -19,10 +19,12 @@ use crate::prob;
 /// A pair slot not read yet.
 const UNREAD: usize = usize::MAX;
 
-/// A [`CirlGame`] read on demand, for
-/// [`Pomcp::search`](crate::solver::Pomcp::search): POMCP on a game
-/// too large to compile, or without a horizon and with an unbounded state space, where
-/// [`CompiledGame::local`](super::CompiledGame::local) cannot compile either.
+/// A [`CirlGame`] read on demand, as a [`Model`]: POMCP
+/// ([`Pomcp::search`](crate::solver::Pomcp::search)) and closed loops
+/// ([`closed_loop`](crate::eval::closed_loop)) on a game too large to compile, or without a
+/// horizon and with an unbounded state space, or that only samples its transitions
+/// ([`CirlGame::sample_transition`]). [`subgame`](Self::subgame) compiles the part below a
+/// state.
 ///
 /// Nothing is read up front but the objectives, the prior, γ and the horizon. Then:
 ///

@@ -23,6 +23,8 @@ use std::time::Duration;
 
 use crate::belief::Belief;
 use crate::error::{Error, Result};
+#[cfg(doc)]
+use crate::game::GenerativeGame;
 use crate::game::{Model, StateId, Tables};
 use crate::human::literal::{LazyLiteral, LiteralSource};
 use crate::human::{HumanKind, HumanModel, LiteralHuman, LiteralModel};
