@@ -386,7 +386,7 @@ fn estimate(
     let g = &game.compiled;
     // Every episode's return comes back as a Python float (about 40 bytes with its list
     // slot): checked against the game's memory budget before anything runs.
-    let (bytes, limit) = (episodes as f64 * 40.0, g.tables().limits().memory());
+    let (bytes, limit) = (episodes as f64 * 40.0, g.limits().memory());
     if bytes > limit as f64 {
         let e = cirl::Error::BudgetExceeded {
             what: "bytes of the simulated episodes' returns",

@@ -89,7 +89,7 @@ where
     let turns = game.horizon().or(max_turns).ok_or(Error::MissingHorizon { discount: game.discount() })?;
     robot.reset(&game)?;
     human.reset(&game, theta)?;
-    let mut meter = super::EpisodeMeter::with_limits(game.limits(), game.num_objectives());
+    let mut meter = super::EpisodeMeter::with_limits(&game.limits(), game.num_objectives());
     let mut s = game.initial_state();
     let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, Some(1.0));
     for t in 0..turns {

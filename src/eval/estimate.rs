@@ -106,7 +106,7 @@ where
     }
     let tables = game.tables();
     let turns = tables.horizon().or(max_turns).ok_or(Error::MissingHorizon { discount: tables.discount() })?;
-    tables.limits().check_work("turns of the closed-loop episodes", episodes as f64 * turns as f64)?;
+    game.limits().check_work("turns of the closed-loop episodes", episodes as f64 * turns as f64)?;
     let prior = tables.prior().clone();
     let nt = prior.len();
     let (mut sum, mut sumsq) = (0.0, 0.0);

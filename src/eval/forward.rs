@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::ChoiceRule;
 use crate::human::rules::{self, ChoiceContext};
+use crate::limits::Limits;
 use crate::robot::{Decision, Policy, Robot};
 
 /// The exact value of a policy's episodes, per objective.
@@ -57,7 +58,7 @@ pub struct Evaluation {
 /// ```
 pub fn evaluate<G: CirlGame, P: Policy + ?Sized>(game: &CompiledGame<G>, policy: &P) -> Result<Evaluation> {
     let (robot, horizon) = deploy(game, policy)?;
-    forward(policy.tables(), horizon, policy.prior(), &robot, &Assumed)
+    forward(policy.tables(), game.limits(), horizon, policy.prior(), &robot, &Assumed)
 }
 
 /// The exact expected return of a deployed robot policy against a human who really acts
@@ -111,7 +112,7 @@ where
     H: SimulatedHuman<G> + Clone,
 {
     let (robot, horizon) = deploy(game, policy)?;
-    forward(policy.tables(), horizon, policy.prior(), &robot, &Actual(human.clone(), game))
+    forward(policy.tables(), game.limits(), horizon, policy.prior(), &robot, &Actual(human.clone(), game))
 }
 
 /// The exact expected return of an online robot against a human, by forward
@@ -157,7 +158,7 @@ where
     let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
     let mut online = Online(robot.clone());
     online.0.reset(&&**tables)?;
-    forward(tables, horizon, tables.prior(), &online, &Actual(human.clone(), game))
+    forward(tables, game.limits(), horizon, tables.prior(), &online, &Actual(human.clone(), game))
 }
 
 /// The robot of a forward enumeration: its action at a history, and its state along a
@@ -328,6 +329,7 @@ fn deploy<'p, G: CirlGame, P: Policy + ?Sized>(
 /// `prior`.
 fn forward<R: Deployed, A: Actor>(
     tables: &Tables,
+    limits: &Limits,
     horizon: usize,
     prior: &Belief,
     robot: &R,
@@ -336,7 +338,6 @@ fn forward<R: Deployed, A: Actor>(
     let nt = tables.num_objectives();
     let mut values = DVector::zeros(nt);
     let mut episodes = 0;
-    let limits = tables.limits();
     let mut work = limits.work_meter("decisions of the forward evaluation");
     // The stack holds (turn, state, robot, human, probability, discount) entries.
     let entry_bytes = (std::mem::size_of::<(usize, StateId, R, A, f64, f64)>() + nt * 8 + 16) as f64;
@@ -423,7 +424,7 @@ where
     let horizon = horizon_of(game, policy)?;
     let tables = policy.tables();
     let nt = tables.num_objectives();
-    let tree = HistoryTree::build(tables, policy, horizon)?;
+    let tree = HistoryTree::build(tables, game.limits(), policy, horizon)?;
     let mut values = DVector::zeros(nt);
     let mut v = vec![0.0; tree.nodes.len()];
     let (mut q, mut pi) = (Vec::new(), Vec::new());
@@ -468,8 +469,7 @@ struct HistoryNode {
 }
 
 impl HistoryTree {
-    fn build<P: Policy + ?Sized>(tables: &Tables, policy: &P, horizon: usize) -> Result<Self> {
-        let limits = tables.limits();
+    fn build<P: Policy + ?Sized>(tables: &Tables, limits: &Limits, policy: &P, horizon: usize) -> Result<Self> {
         let mut work = limits.work_meter("decisions of the best-response evaluation");
         let mut memory = limits.memory_meter("bytes of the best-response evaluation's history tree");
         let mut tree = Self { nodes: Vec::new(), leaves: 0 };

@@ -34,7 +34,6 @@ pub use simulate::{most_likely_episode, rollout};
 use rand::SeedableRng;
 
 use crate::error::{Error, Result};
-use crate::game::Tables;
 use crate::limits::Meter;
 
 /// The budget of one episode: each turn is a step of work and a stored step of memory
@@ -47,10 +46,6 @@ pub(crate) struct EpisodeMeter {
 }
 
 impl EpisodeMeter {
-    pub(crate) fn new(tables: &Tables) -> Self {
-        Self::with_limits(tables.limits(), tables.num_objectives())
-    }
-
     /// The meter of a game with `nt` objectives under `limits`.
     pub(crate) fn with_limits(limits: &crate::limits::Limits, nt: usize) -> Self {
         Self {

@@ -97,7 +97,7 @@ fn play<G: CirlGame, P: Policy + ?Sized>(
     let mut b = policy.prior().clone();
     let mut steps = Vec::new();
     let (mut ret, mut disc, mut probability) = (0.0, 1.0, 1.0);
-    let mut meter = super::EpisodeMeter::new(tables);
+    let mut meter = super::EpisodeMeter::with_limits(game.limits(), tables.num_objectives());
     for t in 0..horizon {
         if tables.terminal_at(s.index()) {
             break;

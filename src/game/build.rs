@@ -282,7 +282,6 @@ impl<G: CirlGame> Builder<G> {
             discount,
             horizon,
             fingerprint: 0,
-            limits,
             derived: Default::default(),
         };
         Ok(Self { tables, labels, depth: vec![0], memory, max_states, seen: HashMap::new() })

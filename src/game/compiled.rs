@@ -96,6 +96,7 @@ impl CompileOptions {
 pub struct CompiledGame<G: CirlGame> {
     tables: Arc<Tables>,
     labels: Arc<Labels<G>>,
+    limits: Limits,
 }
 
 /// A compiled game: what the offline solvers read, its dense [`Tables`]. A
@@ -105,11 +106,20 @@ pub struct CompiledGame<G: CirlGame> {
 pub trait Compiled {
     /// The tables.
     fn tables(&self) -> &Arc<Tables>;
+    /// The memory and work budget a solve of it keeps to unless its
+    /// [`Run`](crate::solver::Run) sets one: the game's, or the default [`Limits`] for bare
+    /// tables.
+    fn limits(&self) -> Limits {
+        Limits::default()
+    }
 }
 
 impl<G: CirlGame> Compiled for CompiledGame<G> {
     fn tables(&self) -> &Arc<Tables> {
         &self.tables
+    }
+    fn limits(&self) -> Limits {
+        self.limits
     }
 }
 
@@ -130,7 +140,7 @@ impl<G: CirlGame> Views for CompiledGame<G> {}
 
 impl<G: CirlGame> Clone for CompiledGame<G> {
     fn clone(&self) -> Self {
-        Self { tables: Arc::clone(&self.tables), labels: Arc::clone(&self.labels) }
+        Self { tables: Arc::clone(&self.tables), labels: Arc::clone(&self.labels), limits: self.limits }
     }
 }
 
@@ -211,7 +221,7 @@ impl<G: CirlGame> CompiledGame<G> {
             i += 1;
         }
         let (tables, labels) = build.finish(game)?;
-        Ok(Self { tables: Arc::new(tables), labels: Arc::new(labels) })
+        Ok(Self { tables: Arc::new(tables), labels: Arc::new(labels), limits: options.limits })
     }
 
     /// The dense tables, shared: solutions keep a clone of this `Arc`.
@@ -234,7 +244,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_prior(&self, prior: Vec<f64>) -> Result<Self> {
-        Ok(Self { tables: Arc::new(self.tables.with_prior(prior)?), labels: Arc::clone(&self.labels) })
+        Ok(Self { tables: Arc::new(self.tables.with_prior(prior)?), ..self.clone() })
     }
 
     /// The same game with another horizon.
@@ -251,22 +261,29 @@ impl<G: CirlGame> CompiledGame<G> {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_horizon(&self, horizon: Option<usize>) -> Result<Self> {
-        Ok(Self { tables: Arc::new(self.tables.with_horizon(horizon)?), labels: Arc::clone(&self.labels) })
+        Ok(Self { tables: Arc::new(self.tables.with_horizon(horizon)?), ..self.clone() })
     }
 
-    /// The same game with another memory and work budget ([`crate::limits`]); the tables
-    /// are copied only if they are shared.
+    /// The same game with another memory and work budget ([`crate::limits`]), which every
+    /// solve, search and evaluation of it keeps to unless its [`Run`](crate::solver::Run)
+    /// sets one. The tables are shared, not copied.
     ///
     /// # Example
     /// ```
     /// use cirl::{domains::ChefWorld, game::CompiledGame, limits::Limits};
     /// let g = CompiledGame::new(&ChefWorld::paper())?.with_limits(Limits::default().with_memory(1 << 30)?);
-    /// assert_eq!(g.tables().limits().memory(), 1 << 30);
+    /// assert_eq!(g.limits().memory(), 1 << 30);
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn with_limits(mut self, limits: Limits) -> Self {
-        Arc::make_mut(&mut self.tables).limits = limits;
+        self.limits = limits;
         self
+    }
+
+    /// The game's memory and work budget: the compile's ([`CompileOptions::with_limits`]),
+    /// or the one set by [`with_limits`](Self::with_limits).
+    pub fn limits(&self) -> &Limits {
+        &self.limits
     }
 
     /// Checks that `tables` (of a solution, a policy or a robot) belong to this game.

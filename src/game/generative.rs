@@ -169,8 +169,8 @@ impl<G: CirlGame> Model for GenerativeGame<G> {
     fn horizon(&self) -> Option<usize> {
         self.horizon
     }
-    fn limits(&self) -> &Limits {
-        &self.limits
+    fn limits(&self) -> Limits {
+        self.limits
     }
     fn initial_state(&self) -> StateId {
         StateId::new(0)

@@ -48,8 +48,9 @@ pub trait Model {
     fn discount(&self) -> f64;
     /// The number of turns, if the game has one.
     fn horizon(&self) -> Option<usize>;
-    /// The memory and work budget the model was built with ([`crate::limits`]).
-    fn limits(&self) -> &Limits;
+    /// The memory and work budget of what runs on the model ([`crate::limits`]): the
+    /// game's, or the default for bare tables.
+    fn limits(&self) -> Limits;
     /// `s0`.
     fn initial_state(&self) -> StateId;
     /// Whether a known state is terminal.
@@ -135,7 +136,7 @@ impl<M: Model + ?Sized> Model for &mut M {
     fn horizon(&self) -> Option<usize> {
         (**self).horizon()
     }
-    fn limits(&self) -> &Limits {
+    fn limits(&self) -> Limits {
         (**self).limits()
     }
     fn initial_state(&self) -> StateId {
@@ -179,7 +180,7 @@ impl<M: Model + ?Sized> Model for &mut M {
 
 /// The [`Model`] of compiled tables: `{ let $s = self; $tables }` is the `&Tables`.
 macro_rules! compiled_model {
-    ($(#[$doc:meta])* impl<$($g:ident: $bound:path),*> for $ty:ty, |$s:ident| $tables:expr) => {
+    ($(#[$doc:meta])* impl<$($g:ident: $bound:path),*> for $ty:ty, |$s:ident| $tables:expr, $limits:expr) => {
         $(#[$doc])*
         impl<$($g: $bound),*> Model for $ty {
             fn num_objectives(&self) -> usize {
@@ -194,8 +195,10 @@ macro_rules! compiled_model {
             fn horizon(&self) -> Option<usize> {
                 { let $s = self; $tables }.horizon()
             }
-            fn limits(&self) -> &Limits {
-                { let $s = self; $tables }.limits()
+            fn limits(&self) -> Limits {
+                #[allow(unused_variables)]
+                let $s = self;
+                $limits
             }
             fn initial_state(&self) -> StateId {
                 { let $s = self; $tables }.initial_state()
@@ -233,11 +236,11 @@ macro_rules! compiled_model {
     };
 }
 
-compiled_model!(impl<> for &Tables, |t| *t);
+compiled_model!(impl<> for &Tables, |t| *t, Limits::default());
 compiled_model!(
     /// A compiled game is its [`Tables`] as a [`Model`]. (A `&Arc<Tables>` is not one: its
     /// methods would shadow those of [`Tables`]; pass `&**tables`.)
-    impl<G: CirlGame> for &super::CompiledGame<G>, |g| &**super::CompiledGame::tables(g)
+    impl<G: CirlGame> for &super::CompiledGame<G>, |g| &**super::CompiledGame::tables(g), *super::CompiledGame::limits(g)
 );
 
 /// The typed views of a game: its ids mapped to the user's states, actions and objectives,

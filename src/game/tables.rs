@@ -8,7 +8,6 @@ use super::{ActionPair, ObjectiveId, RobotActionId, StateId};
 use crate::belief::Belief;
 use crate::error::{Error, Result};
 use crate::hash::FxHasher;
-use crate::limits::Limits;
 use crate::prob;
 
 /// The game ⟨S, {A_H, A_R}, T, {Θ, r}, P0, γ⟩ and its horizon as flat arrays over dense
@@ -64,9 +63,6 @@ pub struct Tables {
     pub(crate) discount: f64,
     pub(crate) horizon: Option<usize>,
     pub(crate) fingerprint: u64,
-    /// The memory and work budget of everything run on these tables (not part of the
-    /// fingerprint: it does not change the game).
-    pub(crate) limits: Limits,
     /// What the solvers read of the tables' repeats, derived from them ([`derive`](Self::derive))
     /// and so not serialized.
     #[cfg_attr(feature = "serde", serde(skip))]
@@ -263,29 +259,6 @@ impl Tables {
         let mut out = self.clone();
         out.set_horizon(horizon)?;
         Ok(out)
-    }
-
-    /// The memory and work budget that every solver, evaluator and policy run on these
-    /// tables honours ([`crate::limits`]); set when the game is compiled
-    /// ([`CompileOptions::with_limits`](super::CompileOptions::with_limits)).
-    pub fn limits(&self) -> &Limits {
-        &self.limits
-    }
-
-    /// The same tables with another budget. The fingerprint is unchanged: solutions of
-    /// these tables still belong to the game.
-    ///
-    /// # Example
-    /// ```
-    /// use cirl::{domains::ChefWorld, game::CompiledGame, limits::Limits};
-    /// let g = CompiledGame::new(&ChefWorld::paper())?;
-    /// let t = g.tables().with_limits(Limits::default().with_work(1000)?);
-    /// assert_eq!(t.limits().work(), 1000);
-    /// assert_eq!(t.fingerprint(), g.tables().fingerprint());
-    /// # Ok::<(), cirl::Error>(())
-    /// ```
-    pub fn with_limits(&self, limits: Limits) -> Self {
-        Self { limits, ..self.clone() }
     }
 
     /// Checks that `other` has the same dynamics as these tables (equal fingerprints).
@@ -555,8 +528,6 @@ pub(crate) struct TablesData {
     discount: f64,
     horizon: Option<usize>,
     fingerprint: u64,
-    #[serde(default)]
-    limits: Limits,
 }
 
 #[cfg(feature = "serde")]
@@ -631,7 +602,6 @@ impl TryFrom<TablesData> for Tables {
             discount: d.discount,
             horizon: d.horizon,
             fingerprint: 0,
-            limits: d.limits,
             derived: Derived::default(),
         };
         t.derive();

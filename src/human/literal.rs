@@ -141,7 +141,8 @@ impl LiteralHuman {
     ///
     /// # Errors
     /// [`Error::BudgetExceeded`] if the tables (`H + 1` value layers and `H` policy and Q
-    /// layers) would not fit in the game's memory budget ([`crate::limits`]), or a
+    /// layers) would not fit in the default memory budget ([`crate::limits`]; a game's
+    /// own with [`new_in`](Self::new_in)`(tables, rule, game.limits())`), or a
     /// stationary table's value iteration passes the work budget (`|pairs|·|Θ|` steps a
     /// sweep);
     /// [`Error::NonFinite`] if a value overflows (rewards near `f64::MAX` summed over
@@ -165,11 +166,15 @@ impl LiteralHuman {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn new(tables: &Tables, rule: &dyn ChoiceRule) -> Result<Self> {
-        Self::new_in(tables, rule, tables.limits())
+        Self::new_in(tables, rule, &Limits::default())
     }
 
-    /// [`new`](Self::new) within `limits` (a solve's).
-    pub(crate) fn new_in(tables: &Tables, rule: &dyn ChoiceRule, limits: &Limits) -> Result<Self> {
+    /// [`new`](Self::new) within `limits`, for instance a game's
+    /// ([`CompiledGame::limits`](crate::game::CompiledGame::limits)).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), against `limits`.
+    pub fn new_in(tables: &Tables, rule: &dyn ChoiceRule, limits: &Limits) -> Result<Self> {
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let entries = tables.num_pairs() * nt;
@@ -245,16 +250,15 @@ impl LiteralHuman {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn team_optimal(tables: &Tables, rule: &dyn ChoiceRule, discount: f64) -> Result<Self> {
-        Self::team_optimal_in(tables, rule, discount, tables.limits())
+        Self::team_optimal_in(tables, rule, discount, &Limits::default())
     }
 
-    /// [`team_optimal`](Self::team_optimal) within `limits` (a solve's).
-    pub(crate) fn team_optimal_in(
-        tables: &Tables,
-        rule: &dyn ChoiceRule,
-        discount: f64,
-        limits: &Limits,
-    ) -> Result<Self> {
+    /// [`team_optimal`](Self::team_optimal) within `limits`, for instance a game's
+    /// ([`CompiledGame::limits`](crate::game::CompiledGame::limits)).
+    ///
+    /// # Errors
+    /// As [`team_optimal`](Self::team_optimal), against `limits`.
+    pub fn team_optimal_in(tables: &Tables, rule: &dyn ChoiceRule, discount: f64, limits: &Limits) -> Result<Self> {
         let model = LiteralModel::team_optimal(discount)?;
         let nt = tables.num_objectives();
         let ns = tables.num_states();
@@ -309,16 +313,15 @@ impl LiteralHuman {
     /// # Errors
     /// Those of the constructor called.
     pub fn with_model(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Result<Self> {
-        Self::with_model_in(tables, rule, model, tables.limits())
+        Self::with_model_in(tables, rule, model, &Limits::default())
     }
 
-    /// [`with_model`](Self::with_model) within `limits` (a solve's).
-    pub(crate) fn with_model_in(
-        tables: &Tables,
-        rule: &dyn ChoiceRule,
-        model: LiteralModel,
-        limits: &Limits,
-    ) -> Result<Self> {
+    /// [`with_model`](Self::with_model) within `limits`, for instance a game's
+    /// ([`CompiledGame::limits`](crate::game::CompiledGame::limits)).
+    ///
+    /// # Errors
+    /// As [`with_model`](Self::with_model), against `limits`.
+    pub fn with_model_in(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel, limits: &Limits) -> Result<Self> {
         match model {
             LiteralModel::TimeIndexed => Self::new_in(tables, rule, limits),
             LiteralModel::TeamOptimal { discount } => Self::team_optimal_in(tables, rule, discount, limits),
@@ -496,14 +499,14 @@ impl LazyLiteral {
     /// [`Error::MissingHorizon`] for a game without one; [`Error::BudgetExceeded`] if the
     /// whole table would not fit in the game's memory budget (what the eager table
     /// checks: the lazy one never holds more).
-    pub(crate) fn new(tables: &Tables, rule: std::sync::Arc<dyn ChoiceRule>) -> Result<Self> {
+    pub(crate) fn new(tables: &Tables, rule: std::sync::Arc<dyn ChoiceRule>, limits: &Limits) -> Result<Self> {
         let horizon = tables.horizon().ok_or(Error::MissingHorizon { discount: tables.discount() })?;
         let (ns, nt) = (tables.num_states(), tables.num_objectives());
         let entries = tables.num_pairs() * nt;
         let floats = (horizon as f64) * ((ns * nt) as f64 + 2.0 * entries as f64);
         let cells =
             (horizon as f64) * (ns as f64) * (std::mem::size_of::<std::sync::OnceLock<StateBlock>>() as f64 + 72.0);
-        tables.limits().check_memory("bytes of the literal human's lazy tables", bytes::<f64>(floats) + cells)?;
+        limits.check_memory("bytes of the literal human's lazy tables", bytes::<f64>(floats) + cells)?;
         let n = horizon.checked_mul(ns).ok_or(Error::InvalidParameter {
             name: "horizon",
             value: horizon as f64,
@@ -878,8 +881,8 @@ mod tests {
         let small = g.clone().with_limits(Limits::default().with_work(100).unwrap());
         let b = Boltzmann::new(2.0).unwrap();
         for e in [
-            LiteralHuman::new(small.tables(), &b).unwrap_err(),
-            LiteralHuman::team_optimal(small.tables(), &b, 0.95).unwrap_err(),
+            LiteralHuman::new_in(small.tables(), &b, small.limits()).unwrap_err(),
+            LiteralHuman::team_optimal_in(small.tables(), &b, 0.95, small.limits()).unwrap_err(),
         ] {
             assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
         }
@@ -907,7 +910,7 @@ mod tests {
             let t = g.tables();
             for rule in &rules {
                 let eager = LiteralHuman::new(t, rule.as_ref()).unwrap();
-                let lazy = LazyLiteral::new(t, rule.clone()).unwrap();
+                let lazy = LazyLiteral::new(t, rule.clone(), &Limits::default()).unwrap();
                 let source = LiteralSource::Lazy(&lazy, t);
                 // Ask from the last turn first, then the rest: any order gives the same blocks.
                 for turn in (0..t.horizon().unwrap()).rev() {
@@ -926,7 +929,10 @@ mod tests {
         }
         // A table for a game without a horizon is refused (POMCP computes it eagerly).
         let g = CompiledGame::new(&CountChefWorld::table1().with_discount(0.9, None).unwrap()).unwrap();
-        assert!(matches!(LazyLiteral::new(g.tables(), rules[1].clone()), Err(Error::MissingHorizon { .. })));
+        assert!(matches!(
+            LazyLiteral::new(g.tables(), rules[1].clone(), &Limits::default()),
+            Err(Error::MissingHorizon { .. })
+        ));
     }
 
     #[test]
@@ -935,7 +941,7 @@ mod tests {
         use std::sync::Arc;
         let g = CompiledGame::new(&CountChefWorld::table1()).unwrap();
         let t = g.tables();
-        let lazy = LazyLiteral::new(t, Arc::new(Boltzmann::new(5.0).unwrap())).unwrap();
+        let lazy = LazyLiteral::new(t, Arc::new(Boltzmann::new(5.0).unwrap()), &Limits::default()).unwrap();
         let s0 = t.initial_state().index();
         LiteralSource::Lazy(&lazy, t).policy_block(0, s0, 0).unwrap();
         let done = lazy.cells.iter().filter(|c| c.get().is_some()).count();

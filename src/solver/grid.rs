@@ -146,7 +146,7 @@ impl Solver for GridSolver {
         let start = Instant::now();
         let tables = game.tables();
         let nt = tables.num_objectives();
-        let limits = &run.limits_for(tables);
+        let limits = &run.limits_for(game);
         let observer = run.observer();
         let grid = SimplexGrid::with_limits(nt, self.resolution, limits)?;
         let ns = tables.num_states();
@@ -508,7 +508,7 @@ impl TryFrom<GridData> for GridSolution {
                 found: d.horizon.unwrap_or(0),
             });
         }
-        let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium, d.tables.limits())?;
+        let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium, &crate::limits::Limits::default())?;
         Ok(Self {
             tables: d.tables,
             human: d.human,

@@ -3,7 +3,7 @@
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
-use crate::game::Tables;
+
 use crate::limits::Limits;
 
 /// What a solve runs under besides the game: the [`Limits`] it may spend and the
@@ -67,10 +67,11 @@ impl<'a> Run<'a> {
         self.limits.as_ref()
     }
 
-    /// The limits of a solve of `tables` in this run: this run's, or the tables'. A
-    /// solver counts its memory and work on them before it allocates or iterates.
-    pub fn limits_for(&self, tables: &Tables) -> Limits {
-        self.limits.unwrap_or(*tables.limits())
+    /// The limits of a solve of `game` in this run: this run's, or the game's
+    /// ([`Compiled::limits`](crate::game::Compiled::limits)). A solver counts its memory and
+    /// work on them before it allocates or iterates.
+    pub fn limits_for<C: crate::game::Compiled + ?Sized>(&self, game: &C) -> Limits {
+        self.limits.unwrap_or_else(|| game.limits())
     }
 
     /// Hands `progress` to the observer, then stops the solve if the observer asks to:

@@ -198,7 +198,7 @@ impl Solver for ExactSolver {
     type Output = TreeSolution;
 
     fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<TreeSolution> {
-        let (tables, limits) = (game.tables(), run.limits_for(game.tables()));
+        let (tables, limits) = (game.tables(), run.limits_for(game));
         self.with_ctx(tables, &limits, run.observer(), |ctx| ctx.solve(tables, self.storage == NodeStorage::All))
     }
 }
@@ -268,8 +268,8 @@ impl ExactSolver {
         }
         let tables = game.tables();
         tables.check_point("equilibria node", turn, state, belief.as_slice(), tables.horizon())?;
-        let limits = *tables.limits();
-        self.with_ctx(tables, &limits, &mut (), |ctx| {
+        let limits = game.limits();
+        self.with_ctx(tables, limits, &mut (), |ctx| {
             ctx.equilibria(turn, state.index(), belief.as_slice(), enumeration)
         })
     }

@@ -173,7 +173,9 @@ fn shares_nothing_but_work<G: CirlGame>(game: &CompiledGame<G>, solver: &ExactSo
         let with = solver.solve(tables, Run::default()).unwrap();
         let keep = storage == NodeStorage::All;
         let (without, reads) = solver
-            .with_ctx(&alone, alone.limits(), &mut (), |ctx| Ok((ctx.solve(&alone, keep)?, ctx.last.reads)))
+            .with_ctx(&alone, &crate::limits::Limits::default(), &mut (), |ctx| {
+                Ok((ctx.solve(&alone, keep)?, ctx.last.reads))
+            })
             .unwrap();
         assert!(bits(&with) == bits(&without), "sharing changed a number ({storage:?})");
         // Without sharing every closed-form value counted was read.

@@ -112,7 +112,7 @@ impl Solver for CoordinatorSolver {
 
     fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<PlanSolution> {
         let tables = game.tables();
-        let limits = &run.limits_for(tables);
+        let limits = &run.limits_for(game);
         let horizon = alpha::finite_horizon(tables)?;
         let nt = tables.num_objectives();
         let gamma = tables.discount();

@@ -171,7 +171,7 @@ impl Solver for PointBasedSolver {
     /// ```
     fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<PlanSolution> {
         let tables = game.tables();
-        let limits = &run.limits_for(tables);
+        let limits = &run.limits_for(game);
         let observer = run.observer();
         let literal = match self.human.kind() {
             HumanKind::Literal => Some(self.human.literal_table(tables, limits)?),

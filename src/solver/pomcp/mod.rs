@@ -286,8 +286,9 @@ impl Pomcp {
         belief: &Belief,
         mut run: Run<'_>,
     ) -> Result<Search> {
+        let limits = run.limits().copied().unwrap_or_else(|| game.limits());
         if let Some(tables) = game.tables() {
-            return self.search_tables(tables, turn, state, belief, &mut run);
+            return self.search_tables(tables, turn, state, belief, limits, run.observer());
         }
         self.check_literal_model()?;
         if self.prepared.is_some() {
@@ -308,13 +309,12 @@ impl Pomcp {
                     self.prior_visits
                 ),
             })?;
-            return self.search_tables(&sub, 0, sub.initial_state(), belief, &mut run);
+            return self.search_tables(&sub, 0, sub.initial_state(), belief, limits, run.observer());
         }
         let nt = game.num_objectives();
         crate::game::check_point("search root", (turn, state, belief.as_slice()), nt, game.horizon(), |s| {
             game.is_terminal(s)
         })?;
-        let limits = run.limits().copied().unwrap_or(*game.limits());
         self.run(&mut game, None, (turn, state), belief, None, limits, run.observer())
     }
 
@@ -341,21 +341,28 @@ impl Pomcp {
     }
 
     /// The search on compiled tables ([`search`](Self::search)).
-    fn search_tables(&self, tables: &Tables, t: usize, s: StateId, b: &Belief, run: &mut Run<'_>) -> Result<Search> {
+    fn search_tables(
+        &self,
+        tables: &Tables,
+        t: usize,
+        s: StateId,
+        b: &Belief,
+        limits: Limits,
+        observer: &mut dyn Observer,
+    ) -> Result<Search> {
         if let Some(table) = &self.prepared {
-            return self.search_prepared(tables, Some(table), t, s, b, run);
+            return self.search_prepared(tables, Some(table), t, s, b, limits, observer);
         }
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
         self.check_literal_model()?;
         if self.needs_literal() && tables.horizon().is_some() {
             // The literal table computed lazily: only the (t, s) the search touches, with
             // the same numbers as the eager table.
-            let lazy = LazyLiteral::new(tables, self.human.rule().clone())?;
-            let (limits, observer) = (run.limits_for(tables), run.observer());
+            let lazy = LazyLiteral::new(tables, self.human.rule().clone(), &limits)?;
             return self.run(tables, Some(LiteralSource::Lazy(&lazy, tables)), (t, s), b, None, limits, observer);
         }
-        let literal = self.prepare(tables)?;
-        self.search_prepared(tables, literal.as_ref(), t, s, b, run)
+        let literal = self.prepare_in(tables, &limits)?;
+        self.search_prepared(tables, literal.as_ref(), t, s, b, limits, observer)
     }
 
     /// Whether this planner's searches use the literal human's table: the literal model,
@@ -375,11 +382,16 @@ impl Pomcp {
     /// team-optimal literal model ([`LiteralModel::TeamOptimal`]), which POMCP does not
     /// simulate: its literal rollout and prior read the table's Q as the game's own value.
     pub fn prepare(&self, tables: &Tables) -> Result<Option<LiteralHuman>> {
+        self.prepare_in(tables, &Limits::default())
+    }
+
+    /// [`prepare`](Self::prepare) within `limits`.
+    pub(crate) fn prepare_in(&self, tables: &Tables, limits: &Limits) -> Result<Option<LiteralHuman>> {
         self.check_literal_model()?;
         if !self.needs_literal() {
             return Ok(None);
         }
-        Ok(Some(LiteralHuman::new(tables, self.human.rule().as_ref())?.keeping(self.human.rule())))
+        Ok(Some(LiteralHuman::new_in(tables, self.human.rule().as_ref(), limits)?.keeping(self.human.rule())))
     }
 
     /// [`Error::Unsupported`] unless the human's literal table is the time-indexed one.
@@ -398,6 +410,7 @@ impl Pomcp {
     /// The search on compiled tables with a literal table computed beforehand
     /// ([`prepare`](Self::prepare), [`with_literal_table`](Self::with_literal_table)), checked
     /// to fit the tables and the planner's rule.
+    #[allow(clippy::too_many_arguments)] // one search's inputs: its game, table, root and run
     fn search_prepared(
         &self,
         tables: &Tables,
@@ -405,7 +418,8 @@ impl Pomcp {
         t: usize,
         s: StateId,
         b: &Belief,
-        run: &mut Run<'_>,
+        limits: Limits,
+        observer: &mut dyn Observer,
     ) -> Result<Search> {
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
         self.check_literal_model()?;
@@ -435,7 +449,6 @@ impl Pomcp {
         } else {
             None
         };
-        let (limits, observer) = (run.limits_for(tables), run.observer());
         self.run(tables, literal, (t, s), b, None, limits, observer)
     }
 

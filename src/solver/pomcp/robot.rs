@@ -163,6 +163,7 @@ impl Robot for PomcpRobot {
     /// subgame below `s` when the planner needs the literal table.
     fn act(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<RobotActionId> {
         let planner = self.planner.clone().with_seed(self.seed.wrapping_add(t as u64));
+        let limits = game.limits();
         let Some(tables) = game.tables() else {
             self.kept = None;
             let search = planner.search(game, t, s, &self.belief, crate::solver::Run::default())?;
@@ -175,8 +176,10 @@ impl Robot for PomcpRobot {
         if self.planner.needs_literal() && self.literal.as_ref().is_none_or(|l| l.fingerprint() != tables.fingerprint())
         {
             self.literal = Some(match tables.horizon() {
-                Some(_) => Prepared::Lazy(Arc::new(LazyLiteral::new(tables, self.planner.human.rule().clone())?)),
-                None => match self.planner.prepare(tables)? {
+                Some(_) => {
+                    Prepared::Lazy(Arc::new(LazyLiteral::new(tables, self.planner.human.rule().clone(), &limits)?))
+                }
+                None => match self.planner.prepare_in(tables, &limits)? {
                     Some(table) => Prepared::Table(Arc::new(table)),
                     None => return Err(Error::EmptySet { what: "literal human table", context: None }),
                 },
@@ -188,7 +191,7 @@ impl Robot for PomcpRobot {
         let kept = self.kept.take().and_then(|(fingerprint, tree)| {
             (fingerprint == tables.fingerprint() && tree.root() == Some((t, s.index()))).then_some(tree)
         });
-        let search = planner.run(tables, literal, (t, s), &self.belief, kept, *tables.limits(), &mut ())?;
+        let search = planner.run(tables, literal, (t, s), &self.belief, kept, limits, &mut ())?;
         let action = search.robot_action;
         self.search = Some(Arc::new(search));
         Ok(action)

@@ -736,7 +736,7 @@ mod tests {
         let edge = (LN_CHUNK as u64, LN_TABLE_MAX as u64);
         for n0 in [0.0, 1.0, 3.0, 0.5, 2.25] {
             let cfg = Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(n0).unwrap();
-            let run = super::Run::new(&cfg, &**tables, None, 4, &b, *tables.limits());
+            let run = super::Run::new(&cfg, &**tables, None, 4, &b, crate::limits::Limits::default());
             for (count, arms) in [
                 (0u64, 0usize),
                 (0, 4),
