@@ -363,3 +363,56 @@ fn a_kept_tree_is_not_used_in_another_game() {
     let visits: u64 = robot.last_search().unwrap().actions.iter().map(|v| v.visits).sum();
     assert_eq!(visits, 3000, "an empty tree, not game A's");
 }
+
+#[test]
+fn a_planning_robot_on_pomcp_is_the_pomcp_robot_without_tree_reuse() {
+    use cirl::robot::PlanningRobot;
+    let game = CompiledGame::new(&ChefWorld::paper().with_horizon(4).unwrap()).unwrap();
+    let stationary = CompiledGame::new(&CountChefWorld::table1().with_discount(0.9, None).unwrap()).unwrap();
+    let planner = Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(1000)).unwrap();
+    let lit = LiteralHuman::new(game.tables(), &cirl::human::Boltzmann::new(5.0).unwrap()).unwrap();
+    for seed in 0..3u64 {
+        for theta in game.objectives() {
+            let mut human = Literal::new(lit.clone());
+            let a = closed_loop(
+                &game,
+                &mut PomcpRobot::new(planner.clone(), seed),
+                &mut human,
+                theta,
+                None,
+                &mut seeded(seed),
+            )
+            .unwrap();
+            let b = closed_loop(
+                &game,
+                &mut PlanningRobot::new(planner.clone(), seed),
+                &mut human,
+                theta,
+                None,
+                &mut seeded(seed),
+            )
+            .unwrap();
+            assert_eq!(a, b, "seed {seed}");
+        }
+        // Without a horizon (the eager literal table), for a few turns.
+        let p = planner.clone().with_max_depth(3).unwrap();
+        let theta = &stationary.objectives()[1];
+        let a = closed_loop(
+            &stationary,
+            &mut PomcpRobot::new(p.clone(), seed),
+            &mut Uniform,
+            theta,
+            Some(3),
+            &mut seeded(seed),
+        );
+        let b =
+            closed_loop(&stationary, &mut PlanningRobot::new(p, seed), &mut Uniform, theta, Some(3), &mut seeded(seed));
+        assert_eq!(a.unwrap(), b.unwrap());
+    }
+    // Observing before acting is an error.
+    let mut robot = PlanningRobot::new(planner, 0);
+    let t: &Tables = game.tables();
+    robot.reset(&t).unwrap();
+    let (s0, h) = (t.initial_state(), HumanActionId::new(0));
+    assert!(matches!(robot.observe(&t, 0, s0, h, s0), Err(Error::Unsupported { .. })));
+}

@@ -7,7 +7,7 @@
 
 pub mod online;
 
-pub use online::{BeliefRobot, Robot};
+pub use online::{BeliefRobot, Planned, Planner, PlanningRobot, Robot};
 
 use std::sync::Arc;
 

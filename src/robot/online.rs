@@ -147,6 +147,124 @@ impl<P: Policy> Robot for BeliefRobot<P> {
 /// [`Error::LengthMismatch`] and [`Error::IdOutOfRange`] for a table of another shape;
 /// [`Error::InvalidProbability`] for a negative or non-finite likelihood;
 /// [`Error::NonFiniteValue`] if the posterior overflows.
+/// An online planner: from one `(turn, state, belief)` of a model, the robot's action and
+/// the human's policy the planner predicts under it, the likelihood of eq. 2.
+/// [`Pomcp`](crate::solver::Pomcp) is one; [`PlanningRobot`] acts through any.
+///
+/// # Example
+/// A planner of your own, on any model: always the first action, and a uniform human.
+/// ```
+/// use cirl::prelude::*;
+/// use cirl::belief::Belief;
+/// use cirl::eval::{closed_loop, humans, seeded};
+/// use cirl::game::{Model, RobotActionId, StateId};
+/// use cirl::nalgebra::DMatrix;
+/// use cirl::robot::{Planned, Planner, PlanningRobot};
+/// struct First;
+/// impl Planner for First {
+///     fn plan(&self, game: &mut dyn Model, _: usize, s: StateId, _: &Belief, _: u64, _: Run<'_>) -> cirl::Result<Planned> {
+///         let (_, nh) = game.expand(s)?;
+///         let uniform = DMatrix::from_element(nh, game.num_objectives(), 1.0 / nh as f64);
+///         Ok(Planned::new(RobotActionId::new(0), uniform, 0.0))
+///     }
+/// }
+/// let game = CompiledGame::new(&CountChefWorld::table1())?;
+/// let ep = closed_loop(&game, &mut PlanningRobot::new(First, 0), &mut humans::Uniform, &vec![2, 1, 1], None, &mut seeded(1))?;
+/// assert_eq!(ep.steps.len(), 2);
+/// # Ok::<(), cirl::Error>(())
+/// ```
+pub trait Planner {
+    /// The plan at turn `turn`, state `state` and belief `belief` of `game`, within `run`.
+    /// A planner that draws at random takes its draws from `seed`.
+    ///
+    /// # Errors
+    /// The planner's own errors, and the model's.
+    fn plan(
+        &self,
+        game: &mut dyn Model,
+        turn: usize,
+        state: StateId,
+        belief: &Belief,
+        seed: u64,
+        run: crate::solver::Run<'_>,
+    ) -> Result<Planned>;
+}
+
+/// What a [`Planner`] answers at one point.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Planned {
+    /// `a_R`.
+    pub robot_action: RobotActionId,
+    /// The human's policy the planner predicts under `a_R`, an `|A_H| × |Θ|` table: row
+    /// `a_H` is the likelihood of the robot's belief update.
+    pub human_policy: DMatrix<f64>,
+    /// The planner's estimate of the expected return from the point.
+    pub value: f64,
+}
+
+impl Planned {
+    /// A plan.
+    pub fn new(robot_action: RobotActionId, human_policy: DMatrix<f64>, value: f64) -> Self {
+        Self { robot_action, human_policy, value }
+    }
+}
+
+/// A robot that replans with a [`Planner`] every turn: at turn `t` it plans from its
+/// belief with seed `seed + t`, takes the plan's action, and updates its belief by eq. 2 on
+/// the plan's human policy. On POMCP it is [`PomcpRobot`](crate::solver::PomcpRobot)
+/// without tree reuse, bit for bit.
+#[derive(Debug, Clone)]
+pub struct PlanningRobot<P> {
+    planner: P,
+    seed: u64,
+    belief: Belief,
+    last: Option<Planned>,
+}
+
+impl<P: Planner> PlanningRobot<P> {
+    /// The robot of `planner`, seeded `seed`.
+    pub fn new(planner: P, seed: u64) -> Self {
+        Self { planner, seed, belief: Belief::trusted(DVector::zeros(0)), last: None }
+    }
+
+    /// The last plan, if the robot has acted.
+    pub fn last_plan(&self) -> Option<&Planned> {
+        self.last.as_ref()
+    }
+}
+
+impl<P: Planner> Robot for PlanningRobot<P> {
+    fn reset(&mut self, game: &dyn Model) -> Result<()> {
+        self.belief = game.prior().clone();
+        self.last = None;
+        Ok(())
+    }
+
+    fn act(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<RobotActionId> {
+        let seed = self.seed.wrapping_add(t as u64);
+        let plan = self.planner.plan(game, t, s, &self.belief, seed, crate::solver::Run::default())?;
+        let action = plan.robot_action;
+        self.last = Some(plan);
+        Ok(action)
+    }
+
+    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+        let Some(plan) = &self.last else {
+            return Err(Error::Unsupported {
+                what: "observing before acting",
+                reason: "the robot observes the human's answer to its own action".to_string(),
+            });
+        };
+        self.belief = observe(&self.belief, &plan.human_policy, h)?;
+        Ok(())
+    }
+
+    fn belief(&self) -> &Belief {
+        &self.belief
+    }
+}
+
 /// The compiled tables of `game`, for what reads them.
 pub(crate) fn compiled<'a>(game: &'a dyn Model, what: &'static str) -> Result<&'a crate::game::Tables> {
     game.tables().ok_or_else(|| Error::Unsupported {

@@ -98,6 +98,24 @@ pub struct Pomcp {
     prepared: Option<Arc<LiteralHuman>>,
 }
 
+/// POMCP as a [`Planner`](crate::robot::Planner): [`search`](Pomcp::search) seeded `seed`,
+/// whose human policy is the search's simulated-human frequencies
+/// ([`Search::human_frequencies`]).
+impl crate::robot::Planner for Pomcp {
+    fn plan(
+        &self,
+        game: &mut dyn Model,
+        turn: usize,
+        state: StateId,
+        belief: &Belief,
+        seed: u64,
+        run: Run<'_>,
+    ) -> Result<crate::robot::Planned> {
+        let search = self.clone().with_seed(seed).search(game, turn, state, belief, run)?;
+        Ok(crate::robot::Planned::new(search.robot_action, search.human_frequencies(), search.value))
+    }
+}
+
 impl Pomcp {
     /// POMCP with this simulated human: exploration constant 1, 10 000 simulations, the
     /// literal rollout, seed 0, the literal prior with 1 virtual visit.
