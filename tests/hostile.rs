@@ -631,3 +631,33 @@ fn keeping_every_node_counts_on_the_memory_budget() {
     let all = ExactSolver::new(human).with_storage(cirl::solver::NodeStorage::All).solve(&game, Run::default());
     assert!(matches!(all, Err(Error::BudgetExceeded { setting: "Limits::with_memory", .. })), "{all:?}");
 }
+
+#[cfg(all(feature = "spec", unix))]
+#[test]
+fn class8_only_regular_files_are_read_and_never_past_the_cap() {
+    use cirl::spec::file::{self, read_text};
+    // A FIFO with no writer would block an open for reading; a device never ends.
+    let dir = std::env::temp_dir().join(format!("cirl-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("game.json");
+    let _ = std::fs::remove_file(&fifo);
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
+    let fifo = fifo.to_str().unwrap().to_string();
+    if made {
+        let e = file::load(&fifo).unwrap_err();
+        assert!(e.message.contains("not a regular file"), "{e}");
+    }
+    for path in ["/dev/zero", "/dev/null"] {
+        assert!(read_text(path, 1 << 20).unwrap_err().contains("not a regular file"), "{path}");
+    }
+    let e = read_text(dir.to_str().unwrap(), 1 << 20).unwrap_err();
+    assert!(e.contains("is a directory"), "{e}");
+    // A regular file over the cap, and one that is not UTF-8.
+    let big = dir.join("big.json");
+    std::fs::write(&big, vec![b' '; 2000]).unwrap();
+    assert!(read_text(big.to_str().unwrap(), 1000).unwrap_err().contains("more than the 1000 bytes"));
+    std::fs::write(&big, [0xff, 0xfe]).unwrap();
+    assert!(read_text(big.to_str().unwrap(), 1000).unwrap_err().contains("not UTF-8"));
+    assert!(read_text("no/such/file.json", 1000).unwrap_err().contains("cannot read the file"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

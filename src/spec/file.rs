@@ -199,16 +199,49 @@ pub fn load(file: &str) -> Result<CompiledGame<TabularGame>, FileError> {
 /// # Errors
 /// As [`load`].
 pub fn read(file: &str) -> Result<FileGame, FileError> {
-    let whole = |message: String| FileError { file: file.to_string(), path: "$".into(), line: 1, column: 1, message };
-    let meta = std::fs::metadata(file).map_err(|e| whole(format!("cannot read the file: {e}")))?;
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(whole(format!(
-            "the file has {} bytes, more than the {MAX_FILE_BYTES} a game file may have",
-            meta.len()
-        )));
-    }
-    let text = std::fs::read_to_string(file).map_err(|e| whole(format!("cannot read the file: {e}")))?;
+    let text = read_text(file, MAX_FILE_BYTES).map_err(|message| FileError {
+        file: file.to_string(),
+        path: "$".into(),
+        line: 1,
+        column: 1,
+        message,
+    })?;
     parse(file, &text)
+}
+
+/// The text of the regular file `path`, if it has at most `max_bytes` bytes. Anything else
+/// is refused by name before it is opened: a FIFO (whose open would wait for a writer), a
+/// directory or a device (`/dev/zero` never ends); and no more than `max_bytes + 1` bytes
+/// are ever read, so a file that grows as it is read cannot pass the cap.
+///
+/// # Errors
+/// The message of why the file was not read.
+///
+/// # Example
+/// ```
+/// use cirl::spec::file::read_text;
+/// let e = read_text("/dev/null", 100).unwrap_err();
+/// assert!(e.contains("not a regular file"), "{e}");
+/// assert!(read_text("Cargo.toml", 10).unwrap_err().contains("more than the 10 bytes"));
+/// ```
+pub fn read_text(path: &str, max_bytes: u64) -> Result<String, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() { "a directory" } else { "not a regular file (a FIFO, socket or device)" };
+        return Err(format!("{path} is {kind}: give a regular file"));
+    }
+    let too_big = |n: u64| format!("the file has {n} bytes or more, more than the {max_bytes} bytes it may have");
+    if meta.len() > max_bytes {
+        return Err(too_big(meta.len()));
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes.saturating_add(1)).read_to_end(&mut bytes).map_err(|e| format!("cannot read the file: {e}"))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big(bytes.len() as u64));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("cannot read the file: it is not UTF-8 ({e})"))
 }
 
 /// [`read`] from text; `file` names it in errors.
