@@ -234,3 +234,62 @@ fn hostile_json_is_a_typed_error_not_a_panic() {
     assert!(chef.episode(&traj).is_ok());
     assert!(matches!(game.episode(&traj), Err(cirl::Error::WrongGame { .. })));
 }
+
+/// `doc` with one number replaced, chosen by `rng` among hostile values: the mutations of a
+/// serialized document that reach past the parser's own checks.
+fn mutate(doc: &str, rng: &mut cirl::eval::SimRng) -> String {
+    use cirl::rand::RngExt;
+    let spans: Vec<(usize, usize)> = {
+        let b = doc.as_bytes();
+        let mut v = Vec::new();
+        let mut i = 0;
+        while i < b.len() {
+            if b[i].is_ascii_digit() || (b[i] == b'-' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) {
+                let start = i;
+                i += 1;
+                while i < b.len() && (b[i].is_ascii_digit() || b"-+.eE".contains(&b[i])) {
+                    i += 1;
+                }
+                v.push((start, i));
+            } else {
+                i += 1;
+            }
+        }
+        v
+    };
+    let (a, b) = spans[rng.random_range(0..spans.len())];
+    const HOSTILE: [&str; 12] =
+        ["0", "1", "2", "-1", "3", "18446744073709551615", "4294967295", "1e308", "-1e308", "0.5", "1.5", "100"];
+    format!("{}{}{}", &doc[..a], HOSTILE[rng.random_range(0..HOSTILE.len())], &doc[b..])
+}
+
+/// Deserializing `n` mutations of `value`'s JSON never panics: each is a value or a typed
+/// error.
+fn survives_mutations<T: Serialize + DeserializeOwned>(value: &T, n: usize, seed: u64) -> usize {
+    let doc = serde_json::to_string(value).unwrap();
+    let mut rng = seeded(seed);
+    let mut refused = 0;
+    for k in 0..n {
+        let bad = mutate(&doc, &mut rng);
+        match std::panic::catch_unwind(|| serde_json::from_str::<T>(&bad).is_err()) {
+            Ok(e) => refused += usize::from(e),
+            Err(_) => panic!("mutation {k} of seed {seed} panicked:\n{bad}"),
+        }
+    }
+    refused
+}
+
+#[test]
+fn mutated_documents_are_values_or_errors_never_panics() {
+    let game = table1();
+    let tree = ExactSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap();
+    let grid = GridSolver::new(pedagogic(2.5)).with_resolution(3).unwrap().solve(&game, Run::default()).unwrap();
+    let plans = PlanSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap();
+    let n = 3000;
+    // What counts is that none panics. A changed table entry breaks the fingerprint and is
+    // refused; a changed value of a solution may be a valid document, and is kept.
+    assert!(survives_mutations::<Tables>(game.tables(), n, 1) > n / 2);
+    assert!(survives_mutations::<TreeSolution>(&tree, n, 2) > 0);
+    assert!(survives_mutations::<GridSolution>(&grid, n, 3) > 0);
+    assert!(survives_mutations::<PlanSolution>(&plans, n, 4) > 0);
+}

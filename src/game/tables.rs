@@ -564,7 +564,7 @@ impl TryFrom<TablesData> for Tables {
         let pairs = d.pair_offset[ns];
         mismatch("rewards", pairs.saturating_mul(d.num_objectives), d.rewards.len())?;
         prob::check_finite("rewards", &d.rewards)?;
-        mismatch("transition offsets", pairs + 1, d.trans_offset.len())?;
+        mismatch("transition offsets", pairs.saturating_add(1), d.trans_offset.len())?;
         mismatch("transition probabilities", d.trans_next.len(), d.trans_prob.len())?;
         if d.trans_offset[0] != 0 || d.trans_offset[pairs] != d.trans_next.len() {
             return Err(Error::LengthMismatch {
@@ -577,7 +577,13 @@ impl TryFrom<TablesData> for Tables {
             if w[1] <= w[0] {
                 return Err(Error::EmptySet { what: "transition", context: None });
             }
-            let probs = &d.trans_prob[w[0]..w[1]];
+            // Increasing offsets that end at the length stay in range, but a hostile one may
+            // jump past it and come back: every window is checked before it is sliced.
+            let probs = d.trans_prob.get(w[0]..w[1]).ok_or(Error::IdOutOfRange {
+                what: "transition offset",
+                index: w[1],
+                len: d.trans_prob.len(),
+            })?;
             prob::check_distribution("transition", None, probs)?;
         }
         if let Some(n) = d.trans_next.iter().find(|n| n.index() >= ns) {
