@@ -10,11 +10,11 @@ use cirl::game::{
 };
 use cirl::spec::BuiltIn;
 use cirl::spec::file as format;
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::errors::{OrRaise, parameter};
-use crate::numpy;
 
 /// The built-in domains `Game.builtin` takes (the `cirl` tool's names).
 const BUILTINS: [&str; 5] = ["table1", "chefworld", "chefworld:seed", "chefworld:counts", "buttons"];
@@ -223,6 +223,12 @@ fn set_typed(spec: &mut BuiltIn, key: &str, v: &Bound<'_, PyAny>) -> PyResult<Op
     Ok(Some(v.str()?.to_string()))
 }
 
+/// `x` (a numpy array or nested lists) as a float64 array, read through numpy's C API.
+/// Raises `ParameterError` for anything numpy cannot read as a rectangular float array.
+pub(crate) fn floats<'py>(x: &Bound<'py, PyAny>, what: &str) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    x.extract().map_err(|e| parameter(x.py(), format!("{what}: not a float array: {e}")))
+}
+
 #[pymethods]
 impl Game {
     /// Loads a `cirl-game/1` file (`docs/game-format.md`). Raises `GameFileError` with the
@@ -298,15 +304,15 @@ impl Game {
         discount: f64,
         horizon: Option<usize>,
         initial: usize,
-        terminal: Option<&Bound<'_, PyAny>>,
+        terminal: Option<Vec<bool>>,
         states: Option<Vec<String>>,
         human_actions: Option<Vec<String>>,
         robot_actions: Option<Vec<String>>,
         objectives: Option<Vec<String>>,
     ) -> PyResult<Self> {
-        let (t, ts) = numpy::flat(transition, "transition")?;
-        let (r, rs) = numpy::flat(reward, "reward")?;
-        let (p, ps) = numpy::flat(prior, "prior")?;
+        let (t, r, p) = (floats(transition, "transition")?, floats(reward, "reward")?, floats(prior, "prior")?);
+        let (t, r, p) = (t.as_array(), r.as_array(), p.as_array());
+        let (ts, rs, ps) = (t.shape(), r.shape(), p.shape());
         if ts.len() != 4 || rs.len() != 4 || ps.len() != 1 {
             return Err(parameter(
                 py,
@@ -324,16 +330,10 @@ impl Game {
                 ),
             ));
         }
-        let term: Vec<bool> = match terminal {
-            None => vec![false; ns],
-            Some(x) => {
-                let v: Vec<bool> = numpy::tolist(x)?.extract()?;
-                if v.len() != ns {
-                    return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", v.len())));
-                }
-                v
-            }
-        };
+        let term = terminal.unwrap_or_else(|| vec![false; ns]);
+        if term.len() != ns {
+            return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", term.len())));
+        }
         let names = |given: Option<Vec<String>>, n: usize, prefix: &str, what: &str| -> PyResult<Vec<String>> {
             match given {
                 Some(v) if v.len() == n => Ok(v),
@@ -353,15 +353,12 @@ impl Game {
             let transitions = (0..nr)
                 .map(|a| {
                     (0..nh)
-                        .map(|h| {
-                            let row = &t[((s * nr + a) * nh + h) * ns..][..ns];
-                            row.iter().enumerate().filter(|&(_, &q)| q != 0.0).map(|(n, &q)| (n, q)).collect()
-                        })
+                        .map(|h| (0..ns).map(|n| (n, t[[s, a, h, n]])).filter(|&(_, q)| q != 0.0).collect())
                         .collect()
                 })
                 .collect();
             let rewards =
-                (0..nr).map(|a| (0..nh).map(|h| r[((s * nr + a) * nh + h) * nt..][..nt].to_vec()).collect()).collect();
+                (0..nr).map(|a| (0..nh).map(|h| (0..nt).map(|o| r[[s, a, h, o]]).collect()).collect()).collect();
             table.push(TabularState {
                 name,
                 terminal: false,
@@ -371,7 +368,7 @@ impl Game {
                 rewards,
             });
         }
-        let game = TabularGame::new(on, table, initial, p, discount, horizon).or_raise(py)?;
+        let game = TabularGame::new(on, table, initial, p.iter().copied().collect(), discount, horizon).or_raise(py)?;
         Ok(Self::wrap(CompiledGame::new(&game).or_raise(py)?))
     }
 
@@ -482,8 +479,8 @@ impl Game {
 
     /// The robot's prior `b0(θ)`, a numpy array of shape `(Θ,)`.
     #[getter]
-    fn prior(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        numpy::vector(py, self.compiled.tables().prior().as_slice())
+    fn prior<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.compiled.tables().prior().as_slice().to_pyarray(py)
     }
 
     /// γ.

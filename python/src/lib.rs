@@ -7,7 +7,6 @@
 mod errors;
 mod game;
 mod generative;
-mod numpy;
 mod solve;
 
 use pyo3::prelude::*;

@@ -11,12 +11,13 @@ use std::time::Duration;
 
 use cirl::solver::{Budget, Concept, ExactSolver, Observer, Pomcp, Progress, Solver as _, TreeSolution};
 use cirl::spec::solve::{self as run, Simulated, Solved, SolverOptions};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::errors::{OrRaise, parameter};
-use crate::game::Game;
-use crate::numpy;
+use crate::game::{Game, floats};
 
 /// A β given as a float (`math.inf` for the rational limit) or `"rational"`, as text.
 fn beta_text(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<String> {
@@ -290,14 +291,14 @@ pub(crate) fn episode_result<G: CirlGame>(
     labels: impl Fn(&EpisodeStep<G>) -> PyResult<[Py<PyAny>; 4]>,
     (objective, final_state): (Py<PyAny>, Py<PyAny>),
 ) -> PyResult<Py<PyAny>> {
-    let probabilities = |b: &[(G::Objective, f64)]| b.iter().map(|(_, p)| *p).collect::<Vec<_>>();
+    let probabilities = |b: &[(G::Objective, f64)]| b.iter().map(|(_, p)| *p).collect::<Vec<_>>().into_pyarray(py);
     let steps = PyList::empty(py);
     for st in &ep.steps {
         let [state, robot, human, next] = labels(st)?;
         let d = PyDict::new(py);
         d.set_item("turn", st.turn)?;
         d.set_item("state", state)?;
-        d.set_item("belief", numpy::vector(py, &probabilities(&st.belief))?)?;
+        d.set_item("belief", probabilities(&st.belief))?;
         d.set_item("robot_action", robot)?;
         d.set_item("human_action", human)?;
         d.set_item("reward", st.reward)?;
@@ -308,10 +309,10 @@ pub(crate) fn episode_result<G: CirlGame>(
     d.set_item("objective", objective)?;
     d.set_item("steps", steps)?;
     d.set_item("final_state", final_state)?;
-    d.set_item("final_belief", numpy::vector(py, &probabilities(&ep.final_belief))?)?;
+    d.set_item("final_belief", probabilities(&ep.final_belief))?;
     d.set_item("discounted_return", ep.discounted_return)?;
     d.set_item("probability", ep.probability)?;
-    d.set_item("belief_in_truth", numpy::vector(py, &ep.belief_in_truth())?)?;
+    d.set_item("belief_in_truth", ep.belief_in_truth().into_pyarray(py))?;
     result(py, "Episode", &d)
 }
 
@@ -325,13 +326,10 @@ fn by_objective<'py>(py: Python<'py>, game: &Game, v: &[Option<f64>]) -> PyResul
 }
 
 /// A vector with missing entries as a numpy masked array (masked where `None`).
-fn masked(py: Python<'_>, v: &[Option<f64>]) -> PyResult<Py<PyAny>> {
+fn masked<'py>(py: Python<'py>, v: &[Option<f64>]) -> PyResult<Bound<'py, PyAny>> {
     let data: Vec<f64> = v.iter().map(|x| x.unwrap_or(0.0)).collect();
     let mask: Vec<bool> = v.iter().map(Option::is_none).collect();
-    let ma = py.import("numpy")?.getattr("ma")?;
-    let kw = PyDict::new(py);
-    kw.set_item("mask", mask)?;
-    Ok(ma.call_method("array", (numpy::vector(py, &data)?,), Some(&kw))?.unbind())
+    py.import("numpy")?.getattr("ma")?.call_method1("MaskedArray", (data.into_pyarray(py), mask.into_pyarray(py)))
 }
 
 /// The simulated human `kind` (`"literal"`, `"pedagogic"`, `"uniform"`) at `beta`, and the
@@ -384,9 +382,9 @@ fn estimate(
 ) -> PyResult<Py<PyAny>> {
     let (beta, gamma_h) = (&simulated_beta(py, assumed, beta)?, assumed.gamma_h);
     let g = &game.compiled;
-    // Every episode's return comes back as a Python float (about 40 bytes with its list
-    // slot): checked against the game's memory budget before anything runs.
-    let (bytes, limit) = (episodes as f64 * 40.0, g.tables().limits().memory());
+    // Every episode's return is kept (8 bytes; the vector becomes the numpy array without a
+    // copy): checked against the game's memory budget before anything runs.
+    let (bytes, limit) = (episodes as f64 * 8.0, g.tables().limits().memory());
     if bytes > limit as f64 {
         let e = cirl::Error::BudgetExceeded {
             what: "bytes of the simulated episodes' returns",
@@ -398,7 +396,7 @@ fn estimate(
     }
     let eq = equilibrium(py, g, kind, beta, gamma_h)?;
     let mut human = simulated(py, g, kind, beta, eq.as_ref())?;
-    let mut returns = Vec::new();
+    let mut returns = Vec::with_capacity(episodes);
     let e = py
         .detach(|| {
             eval::estimate_observed(g, robot, human.as_dyn(), episodes, None, &mut seeded(seed), &mut |_, ep| {
@@ -411,7 +409,7 @@ fn estimate(
     d.set_item("std_error", e.std_error)?;
     d.set_item("episodes", e.episodes)?;
     d.set_item("by_objective", by_objective(py, game, &e.by_objective)?)?;
-    d.set_item("returns", numpy::vector(py, &returns)?)?;
+    d.set_item("returns", returns.into_pyarray(py))?;
     result(py, "Estimate", &d)
 }
 
@@ -461,10 +459,10 @@ impl Solution {
     /// `V(s0, b0; θ)` per true objective, shape `(Θ,)`. For POMCP, the search's mean
     /// return per objective, a masked array (masked where no simulation drew θ).
     #[getter]
-    fn values(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+    fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         match &self.solved {
             Solved::Pomcp(s) => masked(py, &s.values_by_objective()),
-            _ => numpy::vector(py, self.policy(py)?.values().as_slice()),
+            _ => Ok(self.policy(py)?.values().as_slice().to_pyarray(py).into_any()),
         }
     }
 
@@ -558,9 +556,9 @@ impl Solution {
             None => t.initial_state(),
         };
         let b = match belief {
-            Some(x) => match numpy::flat(x, "belief")? {
-                (b, shape) if shape.len() == 1 => cirl::belief::Belief::new(b).or_raise(py)?,
-                (_, shape) => return Err(parameter(py, format!("belief must be a vector (Θ,), not {shape:?}"))),
+            Some(x) => match floats(x, "belief")?.as_array() {
+                b if b.ndim() == 1 => cirl::belief::Belief::new(b.iter().copied().collect()).or_raise(py)?,
+                b => return Err(parameter(py, format!("belief must be a vector (Θ,), not {:?}", b.shape()))),
             },
             None => t.prior().clone(),
         };
@@ -568,11 +566,14 @@ impl Solution {
         let kw = PyDict::new(py);
         kw.set_item("turn", turn)?;
         kw.set_item("state", game.state_obj(py, s)?)?;
-        kw.set_item("belief", numpy::vector(py, d.belief.as_slice())?)?;
+        kw.set_item("belief", d.belief.as_slice().to_pyarray(py))?;
         kw.set_item("robot_action", game.robot_obj(py, s, d.robot_action)?)?;
         kw.set_item("robot_values", masked(py, &d.robot_values)?)?;
-        kw.set_item("human_policy", numpy::matrix(py, &d.human_policy)?)?;
-        kw.set_item("values", numpy::vector(py, d.values.as_slice())?)?;
+        kw.set_item(
+            "human_policy",
+            Array2::from_shape_fn(d.human_policy.shape(), |ij| d.human_policy[ij]).into_pyarray(py),
+        )?;
+        kw.set_item("values", d.values.as_slice().to_pyarray(py))?;
         kw.set_item("expected", d.expected)?;
         result(py, "Decision", &kw)
     }
@@ -602,7 +603,7 @@ impl Solution {
             }
         };
         let kw = PyDict::new(py);
-        kw.set_item("values", numpy::vector(py, ev.values.as_slice())?)?;
+        kw.set_item("values", ev.values.as_slice().to_pyarray(py))?;
         kw.set_item("expected", ev.expected)?;
         kw.set_item("episodes", ev.episodes)?;
         result(py, "Evaluation", &kw)

@@ -119,7 +119,7 @@ def test_unsupported_and_budget():
         cirl.solve(game, cirl.Human.pedagogic(5.0), "pomcp", simulations=100).decide()
     sol = cirl.solve(game, cirl.Human.pedagogic(5.0))
     with pytest.raises(errors.BudgetExceededError) as e:
-        sol.simulate(episodes=10**9)  # 4e10 bytes of returns, past the 4 GiB budget
+        sol.simulate(episodes=10**9)  # 8e9 bytes of returns, past the 4 GiB budget
     assert "returns" in e.value.details["what"]
     with pytest.raises(errors.BudgetExceededError) as e:
         sol.simulate(episodes=6 * 10**7)  # 1.2e8 turns: within memory, past the 1e8-step work budget
