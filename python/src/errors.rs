@@ -5,145 +5,63 @@ use cirl::Error as E;
 use cirl::spec::{FileError, Setting, SpecError};
 use pyo3::BoundObject;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::IntoPyDict;
 
 /// Raises `class` of `cirl.errors` with `message`, `kind` and `details`.
 fn raise(py: Python<'_>, class: &str, message: String, kind: &str, details: Vec<(&str, Py<PyAny>)>) -> PyErr {
-    let build = || -> PyResult<PyErr> {
-        let cls = py.import("cirl.errors")?.getattr(class)?;
-        let d = PyDict::new(py);
-        for (k, v) in details {
-            d.set_item(k, v)?;
-        }
-        let exc = cls.call1((message.clone(), kind, d))?;
-        Ok(PyErr::from_value(exc))
-    };
-    build().unwrap_or_else(|e| e)
+    let exc =
+        details.into_py_dict(py).and_then(|d| py.import("cirl.errors")?.getattr(class)?.call1((message, kind, d)));
+    exc.map_or_else(|e| e, PyErr::from_value)
 }
 
 fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> Py<PyAny> {
     v.into_pyobject(py).map(|b| b.into_any().unbind()).unwrap_or_else(|_| py.None())
 }
 
+/// The exception class, kind (the variant's name) and details (its fields) of a
+/// `cirl::Error`, from a table of `"Class": Variant { fields }`.
+macro_rules! classify {
+    ($py:ident, $e:expr, { $($class:literal: $variant:ident { $($field:ident),* }),* $(,)? }) => {
+        match $e {
+            $(E::$variant { $($field),* } => {
+                ($class, stringify!($variant), vec![$((stringify!($field), obj($py, $field))),*])
+            })*
+            // `cirl::Error` is non-exhaustive: a variant added later is still a CirlError.
+            _ => ("CirlError", "Other", vec![]),
+        }
+    };
+}
+
 /// A `cirl::Error` as the matching Python exception.
 pub fn cirl_error(py: Python<'_>, e: E) -> PyErr {
-    let message = e.to_string();
-    let (class, kind, details): (&str, &str, Vec<(&str, Py<PyAny>)>) = match &e {
-        E::EmptySet { what, context } => {
-            ("GameError", "EmptySet", vec![("what", obj(py, *what)), ("context", obj(py, context.clone()))])
-        }
-        E::NotADistribution { what, context, sum, tolerance } => (
-            "GameError",
-            "NotADistribution",
-            vec![
-                ("what", obj(py, *what)),
-                ("context", obj(py, context.clone())),
-                ("sum", obj(py, *sum)),
-                ("tolerance", obj(py, *tolerance)),
-            ],
-        ),
-        E::InvalidProbability { what, context, index, value } => (
-            "GameError",
-            "InvalidProbability",
-            vec![
-                ("what", obj(py, *what)),
-                ("context", obj(py, context.clone())),
-                ("index", obj(py, *index)),
-                ("value", obj(py, *value)),
-            ],
-        ),
-        E::LengthMismatch { what, expected, found } => (
-            "GameError",
-            "LengthMismatch",
-            vec![("what", obj(py, *what)), ("expected", obj(py, *expected)), ("found", obj(py, *found))],
-        ),
-        E::NonFiniteReward { state, human_action, robot_action, objective, value } => (
-            "GameError",
-            "NonFiniteReward",
-            vec![
-                ("state", obj(py, state.as_str())),
-                ("human_action", obj(py, human_action.as_str())),
-                ("robot_action", obj(py, robot_action.as_str())),
-                ("objective", obj(py, objective.as_str())),
-                ("value", obj(py, *value)),
-            ],
-        ),
-        E::NonFiniteValue { what, index, value } => (
-            "GameError",
-            "NonFiniteValue",
-            vec![("what", obj(py, *what)), ("index", obj(py, *index)), ("value", obj(py, *value))],
-        ),
-        E::InvalidParameter { name, value, expected } => (
-            "ParameterError",
-            "InvalidParameter",
-            vec![("name", obj(py, *name)), ("value", obj(py, *value)), ("expected", obj(py, *expected))],
-        ),
-        E::MissingHorizon { discount } => ("GameError", "MissingHorizon", vec![("discount", obj(py, *discount))]),
-        E::DuplicateLabel { what, label } => {
-            ("GameError", "DuplicateLabel", vec![("what", obj(py, *what)), ("label", obj(py, label.as_str()))])
-        }
-        E::TooManyStates { limit } => ("BudgetExceededError", "TooManyStates", vec![("limit", obj(py, *limit))]),
-        E::OutsideStateSpace { what, label, detail } => (
-            "GameError",
-            "OutsideStateSpace",
-            vec![("what", obj(py, *what)), ("label", obj(py, label.as_str())), ("detail", obj(py, detail.as_str()))],
-        ),
-        E::IdOutOfRange { what, index, len } => (
-            "InvalidInputError",
-            "IdOutOfRange",
-            vec![("what", obj(py, *what)), ("index", obj(py, *index)), ("len", obj(py, *len))],
-        ),
-        E::NotRead { what, state } => {
-            ("InvalidInputError", "NotRead", vec![("what", obj(py, *what)), ("state", obj(py, *state))])
-        }
-        E::WrongGame { what, expected, found } => (
-            "InvalidInputError",
-            "WrongGame",
-            vec![("what", obj(py, *what)), ("expected", obj(py, *expected)), ("found", obj(py, *found))],
-        ),
-        E::Unknown { what, label } => {
-            ("InvalidInputError", "Unknown", vec![("what", obj(py, *what)), ("label", obj(py, label.as_str()))])
-        }
-        E::ZeroEvidence => ("ZeroEvidenceError", "ZeroEvidence", vec![]),
-        E::BudgetExceeded { what, needed, limit, setting } => (
-            "BudgetExceededError",
-            "BudgetExceeded",
-            vec![
-                ("what", obj(py, *what)),
-                ("needed", obj(py, *needed)),
-                ("limit", obj(py, *limit)),
-                ("setting", obj(py, *setting)),
-            ],
-        ),
-        E::NonFinite { what, context, value } => (
-            "NumericalError",
-            "NonFinite",
-            vec![("what", obj(py, *what)), ("context", obj(py, context.clone())), ("value", obj(py, *value))],
-        ),
-        E::Unsupported { what, reason } => {
-            ("UnsupportedError", "Unsupported", vec![("what", obj(py, *what)), ("reason", obj(py, reason.as_str()))])
-        }
-        E::NotConverged { what, context, iterations, residual } => (
-            "NumericalError",
-            "NotConverged",
-            vec![
-                ("what", obj(py, *what)),
-                ("context", obj(py, context.clone())),
-                ("iterations", obj(py, *iterations)),
-                ("residual", obj(py, *residual)),
-            ],
-        ),
-        E::Parse { line, message } => {
-            ("GameFileError", "Parse", vec![("line", obj(py, *line)), ("message", obj(py, message.as_str()))])
-        }
-        // `cirl::Error` is non-exhaustive: a variant added later is still a CirlError.
-        _ => ("CirlError", "Other", vec![]),
-    };
-    raise(py, class, message, kind, details)
+    let (class, kind, details) = classify!(py, &e, {
+        "GameError": EmptySet { what, context },
+        "GameError": NotADistribution { what, context, sum, tolerance },
+        "GameError": InvalidProbability { what, context, index, value },
+        "GameError": LengthMismatch { what, expected, found },
+        "GameError": NonFiniteReward { state, human_action, robot_action, objective, value },
+        "GameError": NonFiniteValue { what, index, value },
+        "ParameterError": InvalidParameter { name, value, expected },
+        "GameError": MissingHorizon { discount },
+        "GameError": DuplicateLabel { what, label },
+        "BudgetExceededError": TooManyStates { limit },
+        "GameError": OutsideStateSpace { what, label, detail },
+        "InvalidInputError": IdOutOfRange { what, index, len },
+        "InvalidInputError": NotRead { what, state },
+        "InvalidInputError": WrongGame { what, expected, found },
+        "InvalidInputError": Unknown { what, label },
+        "ZeroEvidenceError": ZeroEvidence {},
+        "BudgetExceededError": BudgetExceeded { what, needed, limit, setting },
+        "NumericalError": NonFinite { what, context, value },
+        "UnsupportedError": Unsupported { what, reason },
+        "NumericalError": NotConverged { what, context, iterations, residual },
+        "GameFileError": Parse { line, message },
+    });
+    raise(py, class, e.to_string(), kind, details)
 }
 
 /// A game file's error: `GameFileError` with its file, JSON path, line and column.
-pub fn file_error(py: Python<'_>, e: FileError) -> PyErr {
+fn file_error(py: Python<'_>, e: FileError) -> PyErr {
     let message = e.to_string();
     let details = vec![
         ("file", obj(py, e.file.as_str())),
@@ -183,26 +101,17 @@ pub fn parameter(py: Python<'_>, message: impl Into<String>) -> PyErr {
     raise(py, "ParameterError", message.into(), "Input", vec![])
 }
 
-/// `Result<T, cirl::Error>` into `PyResult<T>`.
+/// `Result<T, E>` into `PyResult<T>` for the crate's, a spec's and a game file's errors.
 pub trait OrRaise<T> {
     /// The value, or the error as its Python exception.
     fn or_raise(self, py: Python<'_>) -> PyResult<T>;
 }
 
-impl<T> OrRaise<T> for Result<T, E> {
+impl<T, X> OrRaise<T> for Result<T, X>
+where
+    SpecError: From<X>,
+{
     fn or_raise(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| cirl_error(py, e))
-    }
-}
-
-impl<T> OrRaise<T> for Result<T, SpecError> {
-    fn or_raise(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| spec_error(py, e))
-    }
-}
-
-impl<T> OrRaise<T> for Result<T, FileError> {
-    fn or_raise(self, py: Python<'_>) -> PyResult<T> {
-        self.map_err(|e| file_error(py, e))
+        self.map_err(|e| spec_error(py, e.into()))
     }
 }
