@@ -16,9 +16,6 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::errors::{OrRaise, parameter};
 
-/// The built-in domains `Game.builtin` takes (the `cirl` tool's names).
-const BUILTINS: [&str; 5] = ["table1", "chefworld", "chefworld:seed", "chefworld:counts", "buttons"];
-
 /// A finite CIRL game, compiled once into the crate's dense tables.
 ///
 /// Build one with `Game.load` (a `cirl-game/1` file), `Game.from_json`, `Game.from_dict`,
@@ -159,68 +156,18 @@ impl Game {
     }
 }
 
-/// Sets the built-in's `key` from a Python value of its type (a float, an int, a list of
-/// floats, names or count rows) and returns `None`; else returns the value in the keys'
-/// text form, for [`BuiltIn::set_text`] to read (or to name in its error).
-fn set_typed(spec: &mut BuiltIn, key: &str, v: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
-    let join = |xs: &[f64]| xs.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-    if let Ok(s) = v.extract::<String>() {
-        return Ok(Some(s));
+/// A built-in's key in the text form of the `cirl` tool's keys, for [`BuiltIn::set_text`]
+/// to read (or to name in its error): a string as it is, a list of numbers or names joined
+/// by commas, a list of lists (count recipes) by `;`, anything else as Python's `str`
+/// (which prints a float as the shortest text that reads back to the same float).
+fn key_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    let list = |x: &Bound<'_, PyAny>| !x.is_instance_of::<PyString>() && x.try_iter().is_ok();
+    if !list(v) {
+        return Ok(v.str()?.to_string());
     }
-    // Python's bool is an int: `horizon=True` is not a horizon.
-    let typed = !v.is_instance_of::<pyo3::types::PyBool>();
-    let finite = |x: f64| x.is_finite();
-    match (spec, key) {
-        (BuiltIn::Table1 { prior } | BuiltIn::ChefWorld { prior, .. } | BuiltIn::Counts { prior, .. }, "prior") => {
-            if let Ok(p) = v.extract::<Vec<f64>>() {
-                if p.iter().copied().all(finite) {
-                    *prior = Some(p);
-                    return Ok(None);
-                }
-                return Ok(Some(join(&p)));
-            }
-        }
-        (BuiltIn::ChefWorld { recipes, .. }, "recipes") => {
-            if let Ok(r) = v.extract::<Vec<String>>() {
-                *recipes = Some(r);
-                return Ok(None);
-            }
-        }
-        (BuiltIn::Counts { recipes, .. }, "recipes") => {
-            if let Ok(r) = v.extract::<Vec<Vec<u8>>>() {
-                *recipes = Some(r);
-                return Ok(None);
-            }
-            if let Ok(rows) = v.extract::<Vec<Vec<f64>>>() {
-                return Ok(Some(rows.iter().map(|r| join(r)).collect::<Vec<_>>().join(";")));
-            }
-        }
-        (BuiltIn::ChefWorld { horizon, .. } | BuiltIn::Counts { horizon, .. }, "horizon") if typed => {
-            if let Ok(h) = v.extract::<usize>() {
-                *horizon = Some(h);
-                return Ok(None);
-            }
-        }
-        (BuiltIn::Counts { cap, .. }, "cap") if typed => {
-            if let Ok(c) = v.extract::<u8>() {
-                *cap = Some(c);
-                return Ok(None);
-            }
-        }
-        (
-            BuiltIn::ChefWorld { discount: slot, .. }
-            | BuiltIn::Counts { discount: slot, .. }
-            | BuiltIn::Buttons { salience: slot },
-            "discount" | "salience",
-        ) if typed => {
-            if let Ok(x) = v.extract::<f64>().map_err(drop).and_then(|x| if finite(x) { Ok(x) } else { Err(()) }) {
-                *slot = Some(x);
-                return Ok(None);
-            }
-        }
-        _ => {}
-    }
-    Ok(Some(v.str()?.to_string()))
+    let items = v.try_iter()?.collect::<PyResult<Vec<_>>>()?;
+    let sep = if items.first().is_some_and(list) { ";" } else { "," };
+    Ok(items.iter().map(key_text).collect::<PyResult<Vec<_>>>()?.join(sep))
 }
 
 /// `x` (a numpy array or nested lists) as a float64 array, read through numpy's C API.
@@ -259,21 +206,11 @@ impl Game {
     #[staticmethod]
     #[pyo3(signature = (name, **params))]
     fn builtin(py: Python<'_>, name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        if !BUILTINS.contains(&name) {
-            return Err(parameter(
-                py,
-                format!("unknown built-in game {name:?}: expected one of {}", BUILTINS.join(", ")),
-            ));
-        }
         let mut spec = BuiltIn::named(name).or_raise(py)?;
-        if let Some(p) = params {
-            for (k, v) in p.iter() {
-                let k: String = k.extract()?;
-                spec.check_key(name, &k).or_raise(py)?;
-                if let Some(text) = set_typed(&mut spec, &k, &v)? {
-                    spec.set_text(&k, &text).or_raise(py)?;
-                }
-            }
+        for (k, v) in params.into_iter().flat_map(|p| p.iter()) {
+            let k: String = k.extract()?;
+            spec.check_key(name, &k).or_raise(py)?;
+            spec.set_text(&k, &key_text(&v)?).or_raise(py)?;
         }
         Ok(Self::wrap(spec.compile().or_raise(py)?))
     }
