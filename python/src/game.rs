@@ -342,15 +342,18 @@ impl Game {
         is_terminal: Option<Py<PyAny>>,
         turn: Option<usize>,
     ) -> PyResult<Self> {
-        let game = Callables::new(
+        let game = Callables {
             initial_state,
             objectives,
             prior,
-            [human_actions, robot_actions, transition, reward],
+            human_actions,
+            robot_actions,
+            transition,
+            reward,
             is_terminal,
             discount,
             horizon,
-        );
+        };
         let compiled = calling(|| match turn {
             Some(turn) => {
                 use cirl::game::Model;
@@ -544,29 +547,23 @@ thread_local! {
     static PENDING: RefCell<Option<PyErr>> = const { RefCell::new(None) };
 }
 
-pub(crate) fn stash(e: PyErr) {
-    PENDING.with(|p| {
-        let mut p = p.borrow_mut();
-        if p.is_none() {
-            *p = Some(e);
-        }
-    });
-}
-
-fn take_pending() -> Option<PyErr> {
-    PENDING.with(|p| p.borrow_mut().take())
+/// `r`'s value, or the default with `r`'s exception stashed for [`calling`] (unless an
+/// earlier one is): the crate's traits cannot return an exception.
+pub(crate) fn or_stash<T: Default>(r: PyResult<T>) -> T {
+    r.unwrap_or_else(|e| {
+        PENDING.with(|p| _ = p.borrow_mut().get_or_insert(e));
+        T::default()
+    })
 }
 
 /// Runs `f`, which calls the user's Python functions through the crate, and gives the
 /// first exception one of them raised (stashed, as the crate's traits cannot return it)
 /// instead of `f`'s result.
 pub(crate) fn calling<T>(f: impl FnOnce() -> T) -> PyResult<T> {
-    take_pending();
+    let take = || PENDING.with(|p| p.borrow_mut().take());
+    take();
     let out = f();
-    match take_pending() {
-        Some(e) => Err(e),
-        None => Ok(out),
-    }
+    take().map_or(Ok(out), Err)
 }
 
 /// A Python object as a state, action or objective: hashed once by Python's `hash`,
@@ -578,11 +575,7 @@ pub(crate) struct Key {
 
 impl Key {
     pub(crate) fn new(obj: Bound<'_, PyAny>) -> Self {
-        let hash = obj.hash().unwrap_or_else(|e| {
-            stash(e);
-            0
-        });
-        Self { obj: obj.unbind(), hash }
+        Self { hash: or_stash(obj.hash()), obj: obj.unbind() }
     }
 }
 
@@ -594,13 +587,7 @@ impl Clone for Key {
 
 impl PartialEq for Key {
     fn eq(&self, other: &Self) -> bool {
-        self.hash == other.hash
-            && Python::attach(|py| {
-                self.obj.bind(py).eq(other.obj.bind(py)).unwrap_or_else(|e| {
-                    stash(e);
-                    false
-                })
-            })
+        self.hash == other.hash && Python::attach(|py| or_stash(self.obj.bind(py).eq(other.obj.bind(py))))
     }
 }
 
@@ -621,7 +608,7 @@ impl fmt::Debug for Key {
 
 /// A game given as Python functions (`Game.from_callables`, `GenerativeGame`).
 pub(crate) struct Callables {
-    pub(crate) initial: Py<PyAny>,
+    pub(crate) initial_state: Py<PyAny>,
     pub(crate) objectives: Vec<Py<PyAny>>,
     pub(crate) prior: Vec<f64>,
     pub(crate) human_actions: Py<PyAny>,
@@ -633,44 +620,12 @@ pub(crate) struct Callables {
     pub(crate) horizon: Option<usize>,
 }
 
-impl Callables {
-    /// The game of these functions: `[human_actions, robot_actions, transition, reward]`.
-    pub(crate) fn new(
-        initial: Py<PyAny>,
-        objectives: Vec<Py<PyAny>>,
-        prior: Vec<f64>,
-        [human_actions, robot_actions, transition, reward]: [Py<PyAny>; 4],
-        is_terminal: Option<Py<PyAny>>,
-        discount: f64,
-        horizon: Option<usize>,
-    ) -> Self {
-        Self {
-            initial,
-            objectives,
-            prior,
-            human_actions,
-            robot_actions,
-            transition,
-            reward,
-            is_terminal,
-            discount,
-            horizon,
-        }
-    }
-}
-
-/// Calls `f(args)` and reads a sequence of keys from the result (an error is stashed and
+/// Calls `f(state)` and reads a sequence of keys from the result (an error is stashed and
 /// gives an empty sequence, which the compile then refuses).
-fn keys(f: &Py<PyAny>, args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>) -> Vec<Key> {
+fn keys(f: &Py<PyAny>, state: &Key) -> Vec<Key> {
     Python::attach(|py| {
-        let run = || -> PyResult<Vec<Key>> {
-            let out = f.bind(py).call1(args(py)?)?;
-            out.try_iter()?.map(|x| Ok(Key::new(x?))).collect()
-        };
-        run().unwrap_or_else(|e| {
-            stash(e);
-            Vec::new()
-        })
+        let out = f.bind(py).call1((state.obj.bind(py),));
+        or_stash(out.and_then(|out| out.try_iter()?.map(|x| Ok(Key::new(x?))).collect()))
     })
 }
 
@@ -682,7 +637,7 @@ impl CirlGame for Callables {
     type Reward = f64;
 
     fn initial_state(&self) -> Key {
-        Python::attach(|py| Key::new(self.initial.bind(py).clone()))
+        Python::attach(|py| Key::new(self.initial_state.bind(py).clone()))
     }
 
     fn objectives(&self) -> Vec<Key> {
@@ -694,11 +649,11 @@ impl CirlGame for Callables {
     }
 
     fn human_actions(&self, state: &Key) -> Vec<Key> {
-        keys(&self.human_actions, |py| PyTuple::new(py, [state.obj.bind(py)]))
+        keys(&self.human_actions, state)
     }
 
     fn robot_actions(&self, state: &Key) -> Vec<Key> {
-        keys(&self.robot_actions, |py| PyTuple::new(py, [state.obj.bind(py)]))
+        keys(&self.robot_actions, state)
     }
 
     fn transition(&self, state: &Key, human: &Key, robot: &Key) -> Vec<(Key, f64)> {
@@ -718,31 +673,20 @@ impl CirlGame for Callables {
                     })
                     .collect()
             };
-            run().unwrap_or_else(|e| {
-                stash(e);
-                Vec::new()
-            })
+            or_stash(run())
         })
     }
 
     fn reward(&self, state: &Key, human: &Key, robot: &Key, objective: &Key) -> f64 {
         Python::attach(|py| {
             let args = (state.obj.bind(py), human.obj.bind(py), robot.obj.bind(py), objective.obj.bind(py));
-            self.reward.bind(py).call1(args).and_then(|v| v.extract::<f64>()).unwrap_or_else(|e| {
-                stash(e);
-                0.0
-            })
+            or_stash(self.reward.bind(py).call1(args).and_then(|v| v.extract::<f64>()))
         })
     }
 
     fn is_terminal(&self, state: &Key) -> bool {
         let Some(f) = &self.is_terminal else { return false };
-        Python::attach(|py| {
-            f.bind(py).call1((state.obj.bind(py),)).and_then(|v| v.is_truthy()).unwrap_or_else(|e| {
-                stash(e);
-                false
-            })
-        })
+        Python::attach(|py| or_stash(f.bind(py).call1((state.obj.bind(py),)).and_then(|v| v.is_truthy())))
     }
 
     fn discount(&self) -> f64 {

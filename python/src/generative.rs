@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{OrRaise, cirl_error, parameter};
-use crate::game::{Callables, Key, calling, stash};
+use crate::game::{Callables, Key, calling, or_stash};
 use crate::solve::{Human, episode_result, result};
 
 /// A CIRL game of Python functions, read only as far as searches need it.
@@ -47,15 +47,18 @@ impl GenerativeGame {
         horizon: Option<usize>,
         is_terminal: Option<Py<PyAny>>,
     ) -> PyResult<Self> {
-        let game = Callables::new(
+        let game = Callables {
             initial_state,
             objectives,
             prior,
-            [human_actions, robot_actions, transition, reward],
+            human_actions,
+            robot_actions,
+            transition,
+            reward,
             is_terminal,
             discount,
             horizon,
-        );
+        };
         Ok(Self { lazy: calling(|| Lazy::new(game))?.or_raise(py)? })
     }
 
@@ -145,14 +148,9 @@ impl GenerativeGame {
         let theta = calling(|| Key::new(objective.bind(py).clone()))?;
         let answer = |t: usize, s: &Key, r: &Key, o: &Key, actions: &[Key]| -> Vec<f64> {
             Python::attach(|py| {
-                let call = || -> PyResult<Vec<f64>> {
-                    let list = actions.iter().map(|a| a.obj.clone_ref(py)).collect::<Vec<_>>();
-                    policy.bind(py).call1((t, s.obj.bind(py), r.obj.bind(py), o.obj.bind(py), list))?.extract()
-                };
-                call().unwrap_or_else(|e| {
-                    stash(e);
-                    Vec::new()
-                })
+                let list = actions.iter().map(|a| a.obj.clone_ref(py)).collect::<Vec<_>>();
+                let args = (t, s.obj.bind(py), r.obj.bind(py), o.obj.bind(py), list);
+                or_stash(policy.bind(py).call1(args).and_then(|v| v.extract()))
             })
         };
         let lazy = &mut self.lazy;
