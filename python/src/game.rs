@@ -4,6 +4,7 @@
 use std::cell::RefCell;
 use std::fmt;
 use std::hash::{Hash, Hasher};
+use std::sync::Arc;
 
 use cirl::game::{
     CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState, Views,
@@ -26,9 +27,13 @@ use crate::errors::{OrRaise, parameter};
 #[pyclass(module = "cirl._cirl", frozen)]
 pub struct Game {
     pub(crate) compiled: CompiledGame<TabularGame>,
-    /// The user's objects, for a game from callables (indexed as the compiled game).
-    objects: Option<Objects>,
+    /// The user's objects, for a game from callables (shared by its `with_prior` copies).
+    objects: Option<Arc<Objects>>,
 }
+
+/// A game from callables' labels, indexed as the compiled game: states, human actions and
+/// robot actions per state, objectives (a pickle carries them as this tuple).
+type Labels = (Vec<Py<PyAny>>, Vec<Vec<Py<PyAny>>>, Vec<Vec<Py<PyAny>>>, Vec<Py<PyAny>>);
 
 struct Objects {
     states: Vec<Py<PyAny>>,
@@ -39,8 +44,24 @@ struct Objects {
     index: Py<PyDict>,
 }
 
-fn list<'py>(py: Python<'py>, items: &[Py<PyAny>]) -> PyResult<Bound<'py, PyList>> {
-    PyList::new(py, items.iter().map(|o| o.clone_ref(py)))
+impl Objects {
+    fn new(py: Python<'_>, (states, human, robot, objectives): Labels) -> PyResult<Arc<Self>> {
+        let index = PyDict::new(py);
+        for (i, s) in states.iter().enumerate() {
+            index.set_item(s, i)?;
+        }
+        Ok(Arc::new(Self { states, human, robot, objectives, index: index.unbind() }))
+    }
+}
+
+/// `Unknown` for the `what` labelled `label`.
+fn unknown(py: Python<'_>, what: &'static str, label: String) -> PyErr {
+    crate::errors::cirl_error(py, cirl::Error::Unknown { what, label })
+}
+
+/// `Unknown` for the `what` that Python object `obj` is not.
+fn unknown_obj(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> PyErr {
+    unknown(py, what, obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into()))
 }
 
 impl Game {
@@ -48,48 +69,42 @@ impl Game {
         Self { compiled, objects: None }
     }
 
+    /// The user's object `user` picks for a game from callables, else the game's `name`.
+    fn label(
+        &self,
+        py: Python<'_>,
+        user: impl FnOnce(&Objects) -> &Py<PyAny>,
+        name: cirl::Result<&String>,
+    ) -> PyResult<Py<PyAny>> {
+        match &self.objects {
+            Some(o) => Ok(user(o).clone_ref(py)),
+            None => Ok(PyString::new(py, name.or_raise(py)?).into_any().unbind()),
+        }
+    }
+
     /// The user's label of state `s`.
     pub(crate) fn state_obj(&self, py: Python<'_>, s: StateId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(o) => o.states[s.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.state(s).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |o| &o.states[s.index()], self.compiled.state(s))
     }
 
     /// The user's label of human action `h` of state `s`.
     pub(crate) fn human_obj(&self, py: Python<'_>, s: StateId, h: HumanActionId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(o) => o.human[s.index()][h.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.human_action(s, h).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |o| &o.human[s.index()][h.index()], self.compiled.human_action(s, h))
     }
 
     /// The user's label of robot action `r` of state `s`.
     pub(crate) fn robot_obj(&self, py: Python<'_>, s: StateId, r: RobotActionId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(o) => o.robot[s.index()][r.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.robot_action(s, r).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |o| &o.robot[s.index()][r.index()], self.compiled.robot_action(s, r))
     }
 
     /// The user's label of objective `o`.
     pub(crate) fn objective_obj(&self, py: Python<'_>, o: ObjectiveId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(x) => x.objectives[o.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.objective(o).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |x| &x.objectives[o.index()], self.compiled.objective(o))
     }
 
     /// The labels of every objective, in order.
-    pub(crate) fn objective_list<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let n = self.compiled.tables().num_objectives();
-        let items = (0..n).map(|i| self.objective_obj(py, ObjectiveId::new(i))).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
-    }
-
-    fn unknown(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> PyErr {
-        let label = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
-        crate::errors::cirl_error(py, cirl::Error::Unknown { what, label })
+    pub(crate) fn objective_list(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        (0..self.compiled.objectives().len()).map(|o| self.objective_obj(py, ObjectiveId::new(o))).collect()
     }
 
     /// The index of the state labelled `obj`.
@@ -101,58 +116,39 @@ impl Game {
             },
             None => obj.extract::<String>().ok().and_then(|s| self.compiled.state_id(&s)),
         };
-        found.ok_or_else(|| Self::unknown(py, "state", obj))
+        found.ok_or_else(|| unknown_obj(py, "state", obj))
     }
 
     /// The index of the objective labelled `obj`.
     pub(crate) fn objective_id(&self, py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<ObjectiveId> {
-        let n = self.compiled.tables().num_objectives();
-        for i in 0..n {
-            let id = ObjectiveId::new(i);
-            if self.objective_obj(py, id)?.bind(py).eq(obj)? {
-                return Ok(id);
+        for (i, label) in self.objective_list(py)?.iter().enumerate() {
+            if label.bind(py).eq(obj)? {
+                return Ok(ObjectiveId::new(i));
             }
         }
-        Err(Self::unknown(py, "objective", obj))
+        Err(unknown_obj(py, "objective", obj))
     }
 
-    /// The user's labels of a compiled state's name, a human action's and a robot
-    /// action's (episodes of the tabular form name them by their own labels).
+    /// The user's labels of a compiled state's name, a human action's, a robot action's and
+    /// an objective's (episodes of the tabular form name them by their own labels).
     pub(crate) fn state_named(&self, py: Python<'_>, name: &str) -> PyResult<(StateId, Py<PyAny>)> {
-        let s = self
-            .compiled
-            .state_id(&name.to_string())
-            .ok_or_else(|| crate::errors::cirl_error(py, cirl::Error::Unknown { what: "state", label: name.into() }))?;
+        let s = self.compiled.state_id(&name.to_string()).ok_or_else(|| unknown(py, "state", name.into()))?;
         Ok((s, self.state_obj(py, s)?))
     }
 
     pub(crate) fn human_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
-        let h = self.compiled.human_action_id(s, &name.to_string()).ok_or_else(|| {
-            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "human action", label: name.into() })
-        })?;
-        self.human_obj(py, s, h)
+        let h = self.compiled.human_action_id(s, &name.to_string());
+        self.human_obj(py, s, h.ok_or_else(|| unknown(py, "human action", name.into()))?)
     }
 
     pub(crate) fn robot_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
-        let r = self.compiled.robot_action_id(s, &name.to_string()).ok_or_else(|| {
-            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "robot action", label: name.into() })
-        })?;
-        self.robot_obj(py, s, r)
+        let r = self.compiled.robot_action_id(s, &name.to_string());
+        self.robot_obj(py, s, r.ok_or_else(|| unknown(py, "robot action", name.into()))?)
     }
 
     pub(crate) fn objective_named(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
-        let o = self.compiled.objective_id(&name.to_string()).ok_or_else(|| {
-            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "objective", label: name.into() })
-        })?;
-        self.objective_obj(py, o)
-    }
-
-    /// The game's tabular form (what `to_json` writes).
-    fn tabular(&self, py: Python<'_>) -> PyResult<TabularGame> {
-        TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
-            Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
-        })
-        .or_raise(py)
+        let o = self.compiled.objective_id(&name.to_string());
+        self.objective_obj(py, o.ok_or_else(|| unknown(py, "objective", name.into()))?)
     }
 }
 
@@ -363,23 +359,12 @@ impl Game {
             None => CompiledGame::new(&game),
         })?
         .or_raise(py)?;
-        let t = compiled.tables();
-        let (mut states, mut human, mut robot) = (Vec::new(), Vec::new(), Vec::new());
-        let index = PyDict::new(py);
-        for s in t.states() {
-            let obj = compiled.state(s).or_raise(py)?.obj.clone_ref(py);
-            index.set_item(obj.bind(py), s.index())?;
-            states.push(obj);
-            let keys = |ks: &[Key]| ks.iter().map(|k| k.obj.clone_ref(py)).collect::<Vec<_>>();
-            if t.is_terminal(s).or_raise(py)? {
-                human.push(Vec::new());
-                robot.push(Vec::new());
-            } else {
-                human.push(keys(compiled.human_actions(s).or_raise(py)?));
-                robot.push(keys(compiled.robot_actions(s).or_raise(py)?));
-            }
-        }
-        let objectives = compiled.objectives().iter().map(|k| k.obj.clone_ref(py)).collect();
+        let ids: Vec<StateId> = compiled.tables().states().collect();
+        let keys = |ks: &[Key]| ks.iter().map(|k| k.obj.clone_ref(py)).collect::<Vec<_>>();
+        let states = ids.iter().map(|&s| Ok(compiled.state(s)?.obj.clone_ref(py))).collect::<cirl::Result<_>>();
+        let human = ids.iter().map(|&s| Ok(keys(compiled.human_actions(s)?))).collect::<cirl::Result<_>>();
+        let robot = ids.iter().map(|&s| Ok(keys(compiled.robot_actions(s)?))).collect::<cirl::Result<_>>();
+        let labels = (states.or_raise(py)?, human.or_raise(py)?, robot.or_raise(py)?, keys(compiled.objectives()));
         // The tabular form names everything by its index; the objects above map back.
         let table = TabularGame::from_compiled(&compiled, |l: Label<'_, Callables>| match l {
             Label::State(s, _) => s.index().to_string(),
@@ -388,20 +373,13 @@ impl Game {
             Label::Objective(o, _) => o.index().to_string(),
         })
         .or_raise(py)?;
-        let objects = Objects { states, human, robot, objectives, index: index.unbind() };
-        Ok(Self { compiled: CompiledGame::new(&table).or_raise(py)?, objects: Some(objects) })
+        Ok(Self { compiled: CompiledGame::new(&table).or_raise(py)?, objects: Some(Objects::new(py, labels)?) })
     }
 
     /// The same game with another prior `b0` (a distribution over the objectives).
     fn with_prior(&self, py: Python<'_>, prior: Vec<f64>) -> PyResult<Self> {
         let compiled = self.compiled.with_prior(prior).or_raise(py)?;
-        let objects = self.objects.as_ref().map(|o| Objects {
-            states: o.states.iter().map(|x| x.clone_ref(py)).collect(),
-            human: o.human.iter().map(|v| v.iter().map(|x| x.clone_ref(py)).collect()).collect(),
-            robot: o.robot.iter().map(|v| v.iter().map(|x| x.clone_ref(py)).collect()).collect(),
-            objectives: o.objectives.iter().map(|x| x.clone_ref(py)).collect(),
-            index: o.index.clone_ref(py),
-        });
+        let objects = self.objects.clone();
         Ok(Self { compiled, objects })
     }
 
@@ -413,7 +391,7 @@ impl Game {
 
     /// Θ, in the order of every per-objective array.
     #[getter]
-    fn objectives<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    fn objectives(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
         self.objective_list(py)
     }
 
@@ -443,25 +421,22 @@ impl Game {
 
     /// Every reachable state, in the compiled order (the start state first).
     #[getter]
-    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let items = self.compiled.tables().states().map(|s| self.state_obj(py, s)).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
+    fn states(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        self.compiled.tables().states().map(|s| self.state_obj(py, s)).collect()
     }
 
     /// `A_H(s)` (empty for a terminal state).
-    fn human_actions<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+    fn human_actions(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Vec<Py<PyAny>>> {
         let s = self.state_id(py, state)?;
         let n = self.compiled.human_actions(s).or_raise(py)?.len();
-        let items = (0..n).map(|h| self.human_obj(py, s, HumanActionId::new(h))).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
+        (0..n).map(|h| self.human_obj(py, s, HumanActionId::new(h))).collect()
     }
 
     /// `A_R(s)` (empty for a terminal state), in the tie-breaking order.
-    fn robot_actions<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+    fn robot_actions(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Vec<Py<PyAny>>> {
         let s = self.state_id(py, state)?;
         let n = self.compiled.robot_actions(s).or_raise(py)?.len();
-        let items = (0..n).map(|r| self.robot_obj(py, s, RobotActionId::new(r))).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
+        (0..n).map(|r| self.robot_obj(py, s, RobotActionId::new(r))).collect()
     }
 
     /// Whether `state` is terminal.
@@ -473,67 +448,41 @@ impl Game {
     /// The game as the text of a `cirl-game/1` file (a game from callables names its
     /// states, actions and objectives by their indices there).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        let file = format::to_file(&self.tabular(py)?);
+        let table = TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
+            Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
+        });
+        let file = format::to_file(&table.or_raise(py)?);
         serde_json::to_string_pretty(&file).map_err(|e| parameter(py, e.to_string()))
     }
 
     /// Pickles through the game file (and, for a game from callables, its labels).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let restore = py.import("cirl._cirl")?.getattr("_restore_game")?;
-        let labels = match &self.objects {
-            None => py.None().into_bound(py),
-            Some(o) => {
-                let nested = |v: &[Vec<Py<PyAny>>]| -> PyResult<Bound<'py, PyList>> {
-                    PyList::new(py, v.iter().map(|x| list(py, x)).collect::<PyResult<Vec<_>>>()?)
-                };
-                PyTuple::new(
-                    py,
-                    [
-                        list(py, &o.states)?.into_any(),
-                        nested(&o.human)?.into_any(),
-                        nested(&o.robot)?.into_any(),
-                        list(py, &o.objectives)?.into_any(),
-                    ],
-                )?
-                .into_any()
-            }
-        };
-        PyTuple::new(
-            py,
-            [restore, PyTuple::new(py, [self.to_json(py)?.into_pyobject(py)?.into_any(), labels])?.into_any()],
-        )
+        let labels = self.objects.as_ref().map(|o| (&o.states, &o.human, &o.robot, &o.objectives));
+        (restore, (self.to_json(py)?, labels)).into_pyobject(py)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "Game(states={}, objectives={}, discount={}, horizon={})",
             self.num_states(),
-            self.objective_list(py)?.repr()?,
+            PyList::new(py, self.objective_list(py)?)?.repr()?,
             self.discount(),
             self.horizon().map_or("None".to_string(), |h| h.to_string())
         ))
     }
 }
 
-/// A pickled game's labels: states, human actions per state, robot actions per state,
-/// objectives.
-type PickledLabels = (Vec<Py<PyAny>>, Vec<Vec<Py<PyAny>>>, Vec<Vec<Py<PyAny>>>, Vec<Py<PyAny>>);
-
 /// Unpickles a game (`Game.__reduce__`).
 #[pyfunction]
 #[pyo3(signature = (text, labels = None))]
-pub fn _restore_game(py: Python<'_>, text: &str, labels: Option<&Bound<'_, PyTuple>>) -> PyResult<Game> {
+pub fn _restore_game(py: Python<'_>, text: &str, labels: Option<Labels>) -> PyResult<Game> {
     let mut g = Game::from_json(py, text, "<pickle>")?;
     if let Some(l) = labels {
-        let (states, human, robot, objectives): PickledLabels = l.extract()?;
-        if states.len() != g.num_states() {
+        if l.0.len() != g.num_states() {
             return Err(parameter(py, "a pickled game's labels do not match its tables"));
         }
-        let index = PyDict::new(py);
-        for (i, s) in states.iter().enumerate() {
-            index.set_item(s.bind(py), i)?;
-        }
-        g.objects = Some(Objects { states, human, robot, objectives, index: index.unbind() });
+        g.objects = Some(Objects::new(py, l)?);
     }
     Ok(g)
 }
