@@ -2,14 +2,13 @@
 //! episodes, exact evaluation, simulation and closed loops, as numpy arrays and the game's
 //! own labels.
 
+use std::time::Duration;
+
 use cirl::eval::{self, seeded};
 use cirl::game::{CirlGame, CompiledGame, Episode, EpisodeStep, TabularGame, Views};
 use cirl::human::HumanModel;
 use cirl::robot::{BeliefRobot, Robot};
-use cirl::solver::Run;
-use std::time::Duration;
-
-use cirl::solver::{Budget, Concept, ExactSolver, Observer, Pomcp, Progress, Solver as _, TreeSolution};
+use cirl::solver::{Budget, Concept, Observer, Pomcp, Progress};
 use cirl::spec::solve::{self as run, Simulated, Solved, SolverOptions};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, ToPyArray};
@@ -19,17 +18,16 @@ use pyo3::types::{PyDict, PyList, PyTuple};
 use crate::errors::{OrRaise, parameter};
 use crate::game::{Game, floats};
 
-/// A β given as a float (`math.inf` for the rational limit) or `"rational"`, as text.
-fn beta_text(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<String> {
-    if let Ok(s) = beta.extract::<String>() {
-        return Ok(s);
-    }
-    match beta.extract::<f64>() {
-        Ok(b) if b == f64::INFINITY => Ok("rational".into()),
+/// A β given as a float (`math.inf` for the rational limit) or as text (`"rational"`).
+fn beta_of(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<run::Beta> {
+    let text = match (beta.extract::<String>(), beta.extract::<f64>()) {
+        (Ok(s), _) => s,
+        (_, Ok(b)) if b == f64::INFINITY => "rational".into(),
         // Rust prints the shortest text that reads back to the same f64.
-        Ok(b) => Ok(b.to_string()),
-        Err(_) => Err(parameter(py, format!("beta must be a positive float or \"rational\", not {beta}"))),
-    }
+        (_, Ok(b)) => b.to_string(),
+        _ => return Err(parameter(py, format!("beta must be a positive float or \"rational\", not {beta}"))),
+    };
+    text.parse().or_raise(py)
 }
 
 /// A model of the human the robot assumes: its kind, its choice rule (β) and, for the
@@ -47,20 +45,16 @@ fn beta_text(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<String> {
 /// Raises `ParameterError` for an unknown kind or selection, or a β out of range.
 #[pyclass(module = "cirl._cirl", frozen)]
 pub struct Human {
-    #[pyo3(get)]
-    kind: String,
-    beta: String,
-    #[pyo3(get)]
-    selection: Option<String>,
+    kind: run::ModelKind,
+    beta: run::Beta,
+    selection: Option<run::SelectionRule>,
     #[pyo3(get)]
     gamma_h: f64,
 }
 
 impl Human {
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
-        let beta = self.beta.parse::<run::Beta>().or_raise(py)?;
-        let kind = self.kind.parse::<run::ModelKind>().or_raise(py)?;
-        run::human(kind, &beta, self.gamma_h).or_raise(py)
+        run::human(self.kind, &self.beta, self.gamma_h).or_raise(py)
     }
 
     /// The human of a POMCP planner, which has no equilibrium to select.
@@ -77,12 +71,6 @@ impl Human {
         }
         self.model(py)
     }
-
-    /// The equilibrium selection the human was given, for the solvers that compute one.
-    pub(crate) fn selection(&self, py: Python<'_>) -> PyResult<Option<cirl::pedagogic::Selection>> {
-        let rule = self.selection.as_deref().map(str::parse::<run::SelectionRule>).transpose().or_raise(py)?;
-        Ok(rule.map(Into::into))
-    }
 }
 
 #[pymethods]
@@ -93,25 +81,25 @@ impl Human {
         py: Python<'_>,
         kind: &str,
         beta: Option<&Bound<'_, PyAny>>,
-        selection: Option<String>,
+        selection: Option<&str>,
         gamma_h: f64,
     ) -> PyResult<Self> {
-        let beta = match beta {
-            Some(b) => beta_text(py, b)?,
-            None => return Err(parameter(py, "Human needs beta (a positive float, or math.inf / \"rational\")")),
+        let Some(beta) = beta else {
+            return Err(parameter(py, "Human needs beta (a positive float, or math.inf / \"rational\")"));
         };
-        let h = Self { kind: kind.to_string(), beta, selection, gamma_h };
+        let h = Self { beta: beta_of(py, beta)?, kind: kind.parse().or_raise(py)?, selection: None, gamma_h };
         let model = h.model(py)?;
-        if h.selection(py)?.is_some() && !model.is_pedagogic() {
+        let selection = selection.map(str::parse).transpose().or_raise(py)?;
+        if selection.is_some() && !model.is_pedagogic() {
             return Err(parameter(py, "a selection is for the pedagogic human: the literal human's policy is fixed"));
         }
-        Ok(h)
+        Ok(Self { selection, ..h })
     }
 
     /// The pedagogic human of eq. 4.
     #[staticmethod]
     #[pyo3(signature = (beta, selection = None))]
-    fn pedagogic(py: Python<'_>, beta: &Bound<'_, PyAny>, selection: Option<String>) -> PyResult<Self> {
+    fn pedagogic(py: Python<'_>, beta: &Bound<'_, PyAny>, selection: Option<&str>) -> PyResult<Self> {
         Self::new(py, "pedagogic", Some(beta), selection, 0.95)
     }
 
@@ -128,23 +116,36 @@ impl Human {
         Self::new(py, "irl", Some(beta), None, gamma_h)
     }
 
+    /// `"pedagogic"`, `"literal"` or `"irl"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.kind.name()
+    }
+
     /// β as a float (`math.inf` for the rational limit).
     #[getter]
     fn beta(&self) -> f64 {
-        if self.beta == "rational" { f64::INFINITY } else { self.beta.parse().unwrap_or(f64::NAN) }
+        match self.beta {
+            run::Beta::Rational => f64::INFINITY,
+            run::Beta::Boltzmann(b) => b,
+        }
+    }
+
+    /// The pedagogic human's equilibrium selection, if one was given.
+    #[getter]
+    fn selection(&self) -> Option<&'static str> {
+        self.selection.map(run::SelectionRule::name)
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
         let h = slf.get();
-        let args = (h.kind.clone(), h.beta.clone(), h.selection.clone(), h.gamma_h).into_pyobject(py)?;
-        PyTuple::new(py, [slf.get_type().into_any(), args.into_any()])
+        (slf.get_type(), (h.kind(), h.beta.to_string(), h.selection(), h.gamma_h)).into_pyobject(slf.py())
     }
 
     fn __repr__(&self) -> String {
-        let sel = self.selection.as_ref().map(|s| format!(", selection={s:?}")).unwrap_or_default();
-        let g = if self.kind == "irl" { format!(", gamma_h={}", self.gamma_h) } else { String::new() };
-        format!("Human({:?}, beta={}{sel}{g})", self.kind, self.beta)
+        let sel = self.selection().map(|s| format!(", selection={s:?}")).unwrap_or_default();
+        let g = if self.kind == run::ModelKind::Irl { format!(", gamma_h={}", self.gamma_h) } else { String::new() };
+        format!("Human({:?}, beta={}{sel}{g})", self.kind(), self.beta)
     }
 }
 
@@ -191,7 +192,7 @@ pub fn solve(
         }
     };
     let model = human.get().model(py)?;
-    let selection = human.get().selection(py)?;
+    let selection = human.get().selection.map(Into::into);
     let solver = solver.parse::<run::SolverKind>().or_raise(py)?;
     let options = SolverOptions { solver, resolution, points, simulations, seed, memo_belief, selection };
     let tables = game.get().compiled.tables().clone();
@@ -332,39 +333,26 @@ fn masked<'py>(py: Python<'py>, v: &[Option<f64>]) -> PyResult<Bound<'py, PyAny>
     py.import("numpy")?.getattr("ma")?.call_method1("MaskedArray", (data.into_pyarray(py), mask.into_pyarray(py)))
 }
 
-/// The simulated human `kind` (`"literal"`, `"pedagogic"`, `"uniform"`) at `beta`, and the
-/// equilibrium the pedagogic one plays.
-fn equilibrium(
+/// Runs `f` with the simulated human `kind` (`"literal"`, `"pedagogic"` or `"uniform"`) at
+/// `beta` (default the `assumed` human's β); the pedagogic one plays the exact equilibrium
+/// of that β.
+fn with_simulated<T>(
     py: Python<'_>,
     game: &CompiledGame<TabularGame>,
-    kind: &str,
-    beta: &str,
-    gamma_h: f64,
-) -> PyResult<Option<TreeSolution>> {
-    if kind != "pedagogic" {
-        return Ok(None);
-    }
-    let beta = beta.parse::<run::Beta>().or_raise(py)?;
-    let model = run::human(run::ModelKind::Pedagogic, &beta, gamma_h).or_raise(py)?;
-    Ok(Some(py.detach(|| ExactSolver::new(model).solve(game, Run::default())).or_raise(py)?))
-}
-
-/// The simulated human `kind` at `beta`, both as Python gave them.
-fn simulated<'a>(
-    py: Python<'_>,
-    game: &CompiledGame<TabularGame>,
-    kind: &str,
-    beta: &str,
-    equilibrium: Option<&'a TreeSolution>,
-) -> PyResult<Simulated<'a>> {
-    let beta = beta.parse::<run::Beta>().or_raise(py)?;
+    assumed: &Human,
+    (kind, beta): (&str, Option<&Bound<'_, PyAny>>),
+    f: impl FnOnce(&mut Simulated<'_>) -> PyResult<T>,
+) -> PyResult<T> {
+    let beta = beta.map(|b| beta_of(py, b)).transpose()?.unwrap_or(assumed.beta);
     let kind = kind.parse::<run::SimulatedKind>().or_raise(py)?;
-    run::simulated(game, kind, &beta, equilibrium).or_raise(py)
-}
-
-/// The simulated human's β: `beta` if given, else the assumed human's.
-fn simulated_beta(py: Python<'_>, assumed: &Human, beta: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
-    Ok(beta.map(|b| beta_text(py, b)).transpose()?.unwrap_or_else(|| assumed.beta.clone()))
+    let equilibrium = match kind {
+        run::SimulatedKind::Pedagogic => {
+            let model = run::human(run::ModelKind::Pedagogic, &beta, assumed.gamma_h).or_raise(py)?;
+            Some(py.detach(|| run::tree(game, model)).or_raise(py)?)
+        }
+        _ => None,
+    };
+    f(&mut run::simulated(game, kind, &beta, equilibrium.as_ref()).or_raise(py)?)
 }
 
 /// Closed-loop episodes of `robot` against the simulated human `kind` (at `beta`, default
@@ -380,7 +368,6 @@ fn estimate(
     episodes: usize,
     seed: u64,
 ) -> PyResult<Py<PyAny>> {
-    let (beta, gamma_h) = (&simulated_beta(py, assumed, beta)?, assumed.gamma_h);
     let g = &game.compiled;
     // Every episode's return is kept (8 bytes; the vector becomes the numpy array without a
     // copy): checked against the game's memory budget before anything runs.
@@ -394,16 +381,15 @@ fn estimate(
         };
         return Err(crate::errors::cirl_error(py, e));
     }
-    let eq = equilibrium(py, g, kind, beta, gamma_h)?;
-    let mut human = simulated(py, g, kind, beta, eq.as_ref())?;
     let mut returns = Vec::with_capacity(episodes);
-    let e = py
-        .detach(|| {
+    let e = with_simulated(py, g, assumed, (kind, beta), |human| {
+        py.detach(|| {
             eval::estimate_observed(g, robot, human.as_dyn(), episodes, None, &mut seeded(seed), &mut |_, ep| {
                 returns.push(ep.discounted_return)
             })
         })
-        .or_raise(py)?;
+        .or_raise(py)
+    })?;
     let d = PyDict::new(py);
     d.set_item("mean", e.mean)?;
     d.set_item("std_error", e.std_error)?;
@@ -426,13 +412,11 @@ fn closed_loop(
     beta: Option<&Bound<'_, PyAny>>,
     seed: u64,
 ) -> PyResult<Py<PyAny>> {
-    let (beta, gamma_h) = (&simulated_beta(py, assumed, beta)?, assumed.gamma_h);
     let g = &game.compiled;
-    let o = game.objective_id(py, objective)?;
-    let theta = g.objective(o).or_raise(py)?.clone();
-    let eq = equilibrium(py, g, kind, beta, gamma_h)?;
-    let mut human = simulated(py, g, kind, beta, eq.as_ref())?;
-    let ep = py.detach(|| eval::closed_loop(g, robot, human.as_dyn(), &theta, None, &mut seeded(seed))).or_raise(py)?;
+    let theta = g.objective(game.objective_id(py, objective)?).or_raise(py)?.clone();
+    let ep = with_simulated(py, g, assumed, (kind, beta), |human| {
+        py.detach(|| eval::closed_loop(g, robot, human.as_dyn(), &theta, None, &mut seeded(seed))).or_raise(py)
+    })?;
     episode(py, game, &ep)
 }
 
@@ -589,18 +573,14 @@ impl Solution {
         let p = self.policy(py)?;
         let ev = match human {
             None => py.detach(|| eval::evaluate(g, p)).or_raise(py)?,
-            Some(kind) => {
-                let h = self.human.get();
-                let beta = simulated_beta(py, h, beta)?;
-                let eq = equilibrium(py, g, kind, &beta, h.gamma_h)?;
-                let sim = simulated(py, g, kind, &beta, eq.as_ref())?;
-                py.detach(|| match &sim {
+            Some(kind) => with_simulated(py, g, self.human.get(), (kind, beta), |sim| {
+                py.detach(|| match sim {
                     Simulated::Literal(x) => eval::evaluate_against(g, p, x),
                     Simulated::Pedagogic(x) => eval::evaluate_against(g, p, x),
                     Simulated::Uniform(x) => eval::evaluate_against(g, p, x),
                 })
-                .or_raise(py)?
-            }
+                .or_raise(py)
+            })?,
         };
         let kw = PyDict::new(py);
         kw.set_item("values", ev.values.as_slice().to_pyarray(py))?;
