@@ -4,20 +4,18 @@
 use std::cell::RefCell;
 use std::fmt;
 use std::hash::{Hash, Hasher};
+use std::sync::Arc;
 
 use cirl::game::{
     CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState, Views,
 };
 use cirl::spec::BuiltIn;
 use cirl::spec::file as format;
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, ToPyArray};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
 use crate::errors::{OrRaise, parameter};
-use crate::numpy;
-
-/// The built-in domains `Game.builtin` takes (the `cirl` tool's names).
-const BUILTINS: [&str; 5] = ["table1", "chefworld", "chefworld:seed", "chefworld:counts", "buttons"];
 
 /// A finite CIRL game, compiled once into the crate's dense tables.
 ///
@@ -29,9 +27,13 @@ const BUILTINS: [&str; 5] = ["table1", "chefworld", "chefworld:seed", "chefworld
 #[pyclass(module = "cirl._cirl", frozen)]
 pub struct Game {
     pub(crate) compiled: CompiledGame<TabularGame>,
-    /// The user's objects, for a game from callables (indexed as the compiled game).
-    objects: Option<Objects>,
+    /// The user's objects, for a game from callables (shared by its `with_prior` copies).
+    objects: Option<Arc<Objects>>,
 }
+
+/// A game from callables' labels, indexed as the compiled game: states, human actions and
+/// robot actions per state, objectives (a pickle carries them as this tuple).
+type Labels = (Vec<Py<PyAny>>, Vec<Vec<Py<PyAny>>>, Vec<Vec<Py<PyAny>>>, Vec<Py<PyAny>>);
 
 struct Objects {
     states: Vec<Py<PyAny>>,
@@ -42,8 +44,24 @@ struct Objects {
     index: Py<PyDict>,
 }
 
-fn list<'py>(py: Python<'py>, items: &[Py<PyAny>]) -> PyResult<Bound<'py, PyList>> {
-    PyList::new(py, items.iter().map(|o| o.clone_ref(py)))
+impl Objects {
+    fn new(py: Python<'_>, (states, human, robot, objectives): Labels) -> PyResult<Arc<Self>> {
+        let index = PyDict::new(py);
+        for (i, s) in states.iter().enumerate() {
+            index.set_item(s, i)?;
+        }
+        Ok(Arc::new(Self { states, human, robot, objectives, index: index.unbind() }))
+    }
+}
+
+/// `Unknown` for the `what` labelled `label`.
+fn unknown(py: Python<'_>, what: &'static str, label: String) -> PyErr {
+    crate::errors::cirl_error(py, cirl::Error::Unknown { what, label })
+}
+
+/// `Unknown` for the `what` that Python object `obj` is not.
+fn unknown_obj(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> PyErr {
+    unknown(py, what, obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into()))
 }
 
 impl Game {
@@ -51,48 +69,42 @@ impl Game {
         Self { compiled, objects: None }
     }
 
+    /// The user's object `user` picks for a game from callables, else the game's `name`.
+    fn label(
+        &self,
+        py: Python<'_>,
+        user: impl FnOnce(&Objects) -> &Py<PyAny>,
+        name: cirl::Result<&String>,
+    ) -> PyResult<Py<PyAny>> {
+        match &self.objects {
+            Some(o) => Ok(user(o).clone_ref(py)),
+            None => Ok(PyString::new(py, name.or_raise(py)?).into_any().unbind()),
+        }
+    }
+
     /// The user's label of state `s`.
     pub(crate) fn state_obj(&self, py: Python<'_>, s: StateId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(o) => o.states[s.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.state(s).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |o| &o.states[s.index()], self.compiled.state(s))
     }
 
     /// The user's label of human action `h` of state `s`.
     pub(crate) fn human_obj(&self, py: Python<'_>, s: StateId, h: HumanActionId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(o) => o.human[s.index()][h.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.human_action(s, h).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |o| &o.human[s.index()][h.index()], self.compiled.human_action(s, h))
     }
 
     /// The user's label of robot action `r` of state `s`.
     pub(crate) fn robot_obj(&self, py: Python<'_>, s: StateId, r: RobotActionId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(o) => o.robot[s.index()][r.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.robot_action(s, r).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |o| &o.robot[s.index()][r.index()], self.compiled.robot_action(s, r))
     }
 
     /// The user's label of objective `o`.
     pub(crate) fn objective_obj(&self, py: Python<'_>, o: ObjectiveId) -> PyResult<Py<PyAny>> {
-        Ok(match &self.objects {
-            Some(x) => x.objectives[o.index()].clone_ref(py),
-            None => PyString::new(py, self.compiled.objective(o).or_raise(py)?).into_any().unbind(),
-        })
+        self.label(py, |x| &x.objectives[o.index()], self.compiled.objective(o))
     }
 
     /// The labels of every objective, in order.
-    pub(crate) fn objective_list<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let n = self.compiled.tables().num_objectives();
-        let items = (0..n).map(|i| self.objective_obj(py, ObjectiveId::new(i))).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
-    }
-
-    fn unknown(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> PyErr {
-        let label = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
-        crate::errors::cirl_error(py, cirl::Error::Unknown { what, label })
+    pub(crate) fn objective_list(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        (0..self.compiled.objectives().len()).map(|o| self.objective_obj(py, ObjectiveId::new(o))).collect()
     }
 
     /// The index of the state labelled `obj`.
@@ -104,123 +116,60 @@ impl Game {
             },
             None => obj.extract::<String>().ok().and_then(|s| self.compiled.state_id(&s)),
         };
-        found.ok_or_else(|| Self::unknown(py, "state", obj))
+        found.ok_or_else(|| unknown_obj(py, "state", obj))
     }
 
     /// The index of the objective labelled `obj`.
     pub(crate) fn objective_id(&self, py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<ObjectiveId> {
-        let n = self.compiled.tables().num_objectives();
-        for i in 0..n {
-            let id = ObjectiveId::new(i);
-            if self.objective_obj(py, id)?.bind(py).eq(obj)? {
-                return Ok(id);
+        for (i, label) in self.objective_list(py)?.iter().enumerate() {
+            if label.bind(py).eq(obj)? {
+                return Ok(ObjectiveId::new(i));
             }
         }
-        Err(Self::unknown(py, "objective", obj))
+        Err(unknown_obj(py, "objective", obj))
     }
 
-    /// The user's labels of a compiled state's name, a human action's and a robot
-    /// action's (episodes of the tabular form name them by their own labels).
+    /// The user's labels of a compiled state's name, a human action's, a robot action's and
+    /// an objective's (episodes of the tabular form name them by their own labels).
     pub(crate) fn state_named(&self, py: Python<'_>, name: &str) -> PyResult<(StateId, Py<PyAny>)> {
-        let s = self
-            .compiled
-            .state_id(&name.to_string())
-            .ok_or_else(|| crate::errors::cirl_error(py, cirl::Error::Unknown { what: "state", label: name.into() }))?;
+        let s = self.compiled.state_id(&name.to_string()).ok_or_else(|| unknown(py, "state", name.into()))?;
         Ok((s, self.state_obj(py, s)?))
     }
 
     pub(crate) fn human_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
-        let h = self.compiled.human_action_id(s, &name.to_string()).ok_or_else(|| {
-            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "human action", label: name.into() })
-        })?;
-        self.human_obj(py, s, h)
+        let h = self.compiled.human_action_id(s, &name.to_string());
+        self.human_obj(py, s, h.ok_or_else(|| unknown(py, "human action", name.into()))?)
     }
 
     pub(crate) fn robot_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
-        let r = self.compiled.robot_action_id(s, &name.to_string()).ok_or_else(|| {
-            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "robot action", label: name.into() })
-        })?;
-        self.robot_obj(py, s, r)
+        let r = self.compiled.robot_action_id(s, &name.to_string());
+        self.robot_obj(py, s, r.ok_or_else(|| unknown(py, "robot action", name.into()))?)
     }
 
     pub(crate) fn objective_named(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
-        let o = self.compiled.objective_id(&name.to_string()).ok_or_else(|| {
-            crate::errors::cirl_error(py, cirl::Error::Unknown { what: "objective", label: name.into() })
-        })?;
-        self.objective_obj(py, o)
-    }
-
-    /// The game's tabular form (what `to_json` writes).
-    fn tabular(&self, py: Python<'_>) -> PyResult<TabularGame> {
-        TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
-            Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
-        })
-        .or_raise(py)
+        let o = self.compiled.objective_id(&name.to_string());
+        self.objective_obj(py, o.ok_or_else(|| unknown(py, "objective", name.into()))?)
     }
 }
 
-/// Sets the built-in's `key` from a Python value of its type (a float, an int, a list of
-/// floats, names or count rows) and returns `None`; else returns the value in the keys'
-/// text form, for [`BuiltIn::set_text`] to read (or to name in its error).
-fn set_typed(spec: &mut BuiltIn, key: &str, v: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
-    let join = |xs: &[f64]| xs.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-    if let Ok(s) = v.extract::<String>() {
-        return Ok(Some(s));
+/// A built-in's key in the text form of the `cirl` tool's keys, for [`BuiltIn::set_text`]
+/// to read (or to name in its error): a string as it is, a list of numbers or names joined
+/// by commas, a list of lists (count recipes) by `;`, anything else as Python's `str`
+/// (which prints a float as the shortest text that reads back to the same float).
+fn key_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    let list = |x: &Bound<'_, PyAny>| !x.is_instance_of::<PyString>() && x.try_iter().is_ok();
+    if !list(v) {
+        return Ok(v.str()?.to_string());
     }
-    // Python's bool is an int: `horizon=True` is not a horizon.
-    let typed = !v.is_instance_of::<pyo3::types::PyBool>();
-    let finite = |x: f64| x.is_finite();
-    match (spec, key) {
-        (BuiltIn::Table1 { prior } | BuiltIn::ChefWorld { prior, .. } | BuiltIn::Counts { prior, .. }, "prior") => {
-            if let Ok(p) = v.extract::<Vec<f64>>() {
-                if p.iter().copied().all(finite) {
-                    *prior = Some(p);
-                    return Ok(None);
-                }
-                return Ok(Some(join(&p)));
-            }
-        }
-        (BuiltIn::ChefWorld { recipes, .. }, "recipes") => {
-            if let Ok(r) = v.extract::<Vec<String>>() {
-                *recipes = Some(r);
-                return Ok(None);
-            }
-        }
-        (BuiltIn::Counts { recipes, .. }, "recipes") => {
-            if let Ok(r) = v.extract::<Vec<Vec<u8>>>() {
-                *recipes = Some(r);
-                return Ok(None);
-            }
-            if let Ok(rows) = v.extract::<Vec<Vec<f64>>>() {
-                return Ok(Some(rows.iter().map(|r| join(r)).collect::<Vec<_>>().join(";")));
-            }
-        }
-        (BuiltIn::ChefWorld { horizon, .. } | BuiltIn::Counts { horizon, .. }, "horizon") if typed => {
-            if let Ok(h) = v.extract::<usize>() {
-                *horizon = Some(h);
-                return Ok(None);
-            }
-        }
-        (BuiltIn::Counts { cap, .. }, "cap") if typed => {
-            if let Ok(c) = v.extract::<u8>() {
-                *cap = Some(c);
-                return Ok(None);
-            }
-        }
-        (
-            BuiltIn::ChefWorld { discount: slot, .. }
-            | BuiltIn::Counts { discount: slot, .. }
-            | BuiltIn::Buttons { salience: slot },
-            "discount" | "salience",
-        ) if typed => {
-            if let Ok(x) = v.extract::<f64>().map_err(drop).and_then(|x| if finite(x) { Ok(x) } else { Err(()) }) {
-                *slot = Some(x);
-                return Ok(None);
-            }
-        }
-        _ => {}
-    }
-    Ok(Some(v.str()?.to_string()))
+    let items = v.try_iter()?.collect::<PyResult<Vec<_>>>()?;
+    let sep = if items.first().is_some_and(list) { ";" } else { "," };
+    Ok(items.iter().map(key_text).collect::<PyResult<Vec<_>>>()?.join(sep))
+}
+
+/// `x` (a numpy array or nested lists) as a float64 array, read through numpy's C API.
+/// Raises `ParameterError` for anything numpy cannot read as a rectangular float array.
+pub(crate) fn floats<'py>(x: &Bound<'py, PyAny>, what: &str) -> PyResult<PyArrayLikeDyn<'py, f64, AllowTypeChange>> {
+    x.extract().map_err(|e| parameter(x.py(), format!("{what}: not a float array: {e}")))
 }
 
 #[pymethods]
@@ -253,21 +202,11 @@ impl Game {
     #[staticmethod]
     #[pyo3(signature = (name, **params))]
     fn builtin(py: Python<'_>, name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        if !BUILTINS.contains(&name) {
-            return Err(parameter(
-                py,
-                format!("unknown built-in game {name:?}: expected one of {}", BUILTINS.join(", ")),
-            ));
-        }
         let mut spec = BuiltIn::named(name).or_raise(py)?;
-        if let Some(p) = params {
-            for (k, v) in p.iter() {
-                let k: String = k.extract()?;
-                spec.check_key(name, &k).or_raise(py)?;
-                if let Some(text) = set_typed(&mut spec, &k, &v)? {
-                    spec.set_text(&k, &text).or_raise(py)?;
-                }
-            }
+        for (k, v) in params.into_iter().flat_map(|p| p.iter()) {
+            let k: String = k.extract()?;
+            spec.check_key(name, &k).or_raise(py)?;
+            spec.set_text(&k, &key_text(&v)?).or_raise(py)?;
         }
         Ok(Self::wrap(spec.compile().or_raise(py)?))
     }
@@ -298,15 +237,15 @@ impl Game {
         discount: f64,
         horizon: Option<usize>,
         initial: usize,
-        terminal: Option<&Bound<'_, PyAny>>,
+        terminal: Option<Vec<bool>>,
         states: Option<Vec<String>>,
         human_actions: Option<Vec<String>>,
         robot_actions: Option<Vec<String>>,
         objectives: Option<Vec<String>>,
     ) -> PyResult<Self> {
-        let (t, ts) = numpy::flat(transition, "transition")?;
-        let (r, rs) = numpy::flat(reward, "reward")?;
-        let (p, ps) = numpy::flat(prior, "prior")?;
+        let (t, r, p) = (floats(transition, "transition")?, floats(reward, "reward")?, floats(prior, "prior")?);
+        let (t, r, p) = (t.as_array(), r.as_array(), p.as_array());
+        let (ts, rs, ps) = (t.shape(), r.shape(), p.shape());
         if ts.len() != 4 || rs.len() != 4 || ps.len() != 1 {
             return Err(parameter(
                 py,
@@ -324,16 +263,10 @@ impl Game {
                 ),
             ));
         }
-        let term: Vec<bool> = match terminal {
-            None => vec![false; ns],
-            Some(x) => {
-                let v: Vec<bool> = numpy::tolist(x)?.extract()?;
-                if v.len() != ns {
-                    return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", v.len())));
-                }
-                v
-            }
-        };
+        let term = terminal.unwrap_or_else(|| vec![false; ns]);
+        if term.len() != ns {
+            return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", term.len())));
+        }
         let names = |given: Option<Vec<String>>, n: usize, prefix: &str, what: &str| -> PyResult<Vec<String>> {
             match given {
                 Some(v) if v.len() == n => Ok(v),
@@ -353,15 +286,12 @@ impl Game {
             let transitions = (0..nr)
                 .map(|a| {
                     (0..nh)
-                        .map(|h| {
-                            let row = &t[((s * nr + a) * nh + h) * ns..][..ns];
-                            row.iter().enumerate().filter(|&(_, &q)| q != 0.0).map(|(n, &q)| (n, q)).collect()
-                        })
+                        .map(|h| (0..ns).map(|n| (n, t[[s, a, h, n]])).filter(|&(_, q)| q != 0.0).collect())
                         .collect()
                 })
                 .collect();
             let rewards =
-                (0..nr).map(|a| (0..nh).map(|h| r[((s * nr + a) * nh + h) * nt..][..nt].to_vec()).collect()).collect();
+                (0..nr).map(|a| (0..nh).map(|h| (0..nt).map(|o| r[[s, a, h, o]]).collect()).collect()).collect();
             table.push(TabularState {
                 name,
                 terminal: false,
@@ -371,7 +301,7 @@ impl Game {
                 rewards,
             });
         }
-        let game = TabularGame::new(on, table, initial, p, discount, horizon).or_raise(py)?;
+        let game = TabularGame::new(on, table, initial, p.iter().copied().collect(), discount, horizon).or_raise(py)?;
         Ok(Self::wrap(CompiledGame::new(&game).or_raise(py)?))
     }
 
@@ -408,15 +338,18 @@ impl Game {
         is_terminal: Option<Py<PyAny>>,
         turn: Option<usize>,
     ) -> PyResult<Self> {
-        let game = Callables::new(
+        let game = Callables {
             initial_state,
             objectives,
             prior,
-            [human_actions, robot_actions, transition, reward],
+            human_actions,
+            robot_actions,
+            transition,
+            reward,
             is_terminal,
             discount,
             horizon,
-        );
+        };
         let compiled = calling(|| match turn {
             Some(turn) => {
                 use cirl::game::Model;
@@ -426,23 +359,12 @@ impl Game {
             None => CompiledGame::new(&game),
         })?
         .or_raise(py)?;
-        let t = compiled.tables();
-        let (mut states, mut human, mut robot) = (Vec::new(), Vec::new(), Vec::new());
-        let index = PyDict::new(py);
-        for s in t.states() {
-            let obj = compiled.state(s).or_raise(py)?.obj.clone_ref(py);
-            index.set_item(obj.bind(py), s.index())?;
-            states.push(obj);
-            let keys = |ks: &[Key]| ks.iter().map(|k| k.obj.clone_ref(py)).collect::<Vec<_>>();
-            if t.is_terminal(s).or_raise(py)? {
-                human.push(Vec::new());
-                robot.push(Vec::new());
-            } else {
-                human.push(keys(compiled.human_actions(s).or_raise(py)?));
-                robot.push(keys(compiled.robot_actions(s).or_raise(py)?));
-            }
-        }
-        let objectives = compiled.objectives().iter().map(|k| k.obj.clone_ref(py)).collect();
+        let ids: Vec<StateId> = compiled.tables().states().collect();
+        let keys = |ks: &[Key]| ks.iter().map(|k| k.obj.clone_ref(py)).collect::<Vec<_>>();
+        let states = ids.iter().map(|&s| Ok(compiled.state(s)?.obj.clone_ref(py))).collect::<cirl::Result<_>>();
+        let human = ids.iter().map(|&s| Ok(keys(compiled.human_actions(s)?))).collect::<cirl::Result<_>>();
+        let robot = ids.iter().map(|&s| Ok(keys(compiled.robot_actions(s)?))).collect::<cirl::Result<_>>();
+        let labels = (states.or_raise(py)?, human.or_raise(py)?, robot.or_raise(py)?, keys(compiled.objectives()));
         // The tabular form names everything by its index; the objects above map back.
         let table = TabularGame::from_compiled(&compiled, |l: Label<'_, Callables>| match l {
             Label::State(s, _) => s.index().to_string(),
@@ -451,20 +373,13 @@ impl Game {
             Label::Objective(o, _) => o.index().to_string(),
         })
         .or_raise(py)?;
-        let objects = Objects { states, human, robot, objectives, index: index.unbind() };
-        Ok(Self { compiled: CompiledGame::new(&table).or_raise(py)?, objects: Some(objects) })
+        Ok(Self { compiled: CompiledGame::new(&table).or_raise(py)?, objects: Some(Objects::new(py, labels)?) })
     }
 
     /// The same game with another prior `b0` (a distribution over the objectives).
     fn with_prior(&self, py: Python<'_>, prior: Vec<f64>) -> PyResult<Self> {
         let compiled = self.compiled.with_prior(prior).or_raise(py)?;
-        let objects = self.objects.as_ref().map(|o| Objects {
-            states: o.states.iter().map(|x| x.clone_ref(py)).collect(),
-            human: o.human.iter().map(|v| v.iter().map(|x| x.clone_ref(py)).collect()).collect(),
-            robot: o.robot.iter().map(|v| v.iter().map(|x| x.clone_ref(py)).collect()).collect(),
-            objectives: o.objectives.iter().map(|x| x.clone_ref(py)).collect(),
-            index: o.index.clone_ref(py),
-        });
+        let objects = self.objects.clone();
         Ok(Self { compiled, objects })
     }
 
@@ -476,14 +391,14 @@ impl Game {
 
     /// Θ, in the order of every per-objective array.
     #[getter]
-    fn objectives<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    fn objectives(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
         self.objective_list(py)
     }
 
     /// The robot's prior `b0(θ)`, a numpy array of shape `(Θ,)`.
     #[getter]
-    fn prior(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        numpy::vector(py, self.compiled.tables().prior().as_slice())
+    fn prior<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.compiled.tables().prior().as_slice().to_pyarray(py)
     }
 
     /// γ.
@@ -506,25 +421,22 @@ impl Game {
 
     /// Every reachable state, in the compiled order (the start state first).
     #[getter]
-    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let items = self.compiled.tables().states().map(|s| self.state_obj(py, s)).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
+    fn states(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        self.compiled.tables().states().map(|s| self.state_obj(py, s)).collect()
     }
 
     /// `A_H(s)` (empty for a terminal state).
-    fn human_actions<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+    fn human_actions(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Vec<Py<PyAny>>> {
         let s = self.state_id(py, state)?;
         let n = self.compiled.human_actions(s).or_raise(py)?.len();
-        let items = (0..n).map(|h| self.human_obj(py, s, HumanActionId::new(h))).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
+        (0..n).map(|h| self.human_obj(py, s, HumanActionId::new(h))).collect()
     }
 
     /// `A_R(s)` (empty for a terminal state), in the tie-breaking order.
-    fn robot_actions<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyList>> {
+    fn robot_actions(&self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<Vec<Py<PyAny>>> {
         let s = self.state_id(py, state)?;
         let n = self.compiled.robot_actions(s).or_raise(py)?.len();
-        let items = (0..n).map(|r| self.robot_obj(py, s, RobotActionId::new(r))).collect::<PyResult<Vec<_>>>()?;
-        list(py, &items)
+        (0..n).map(|r| self.robot_obj(py, s, RobotActionId::new(r))).collect()
     }
 
     /// Whether `state` is terminal.
@@ -536,67 +448,41 @@ impl Game {
     /// The game as the text of a `cirl-game/1` file (a game from callables names its
     /// states, actions and objectives by their indices there).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        let file = format::to_file(&self.tabular(py)?);
+        let table = TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
+            Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
+        });
+        let file = format::to_file(&table.or_raise(py)?);
         serde_json::to_string_pretty(&file).map_err(|e| parameter(py, e.to_string()))
     }
 
     /// Pickles through the game file (and, for a game from callables, its labels).
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let restore = py.import("cirl._cirl")?.getattr("_restore_game")?;
-        let labels = match &self.objects {
-            None => py.None().into_bound(py),
-            Some(o) => {
-                let nested = |v: &[Vec<Py<PyAny>>]| -> PyResult<Bound<'py, PyList>> {
-                    PyList::new(py, v.iter().map(|x| list(py, x)).collect::<PyResult<Vec<_>>>()?)
-                };
-                PyTuple::new(
-                    py,
-                    [
-                        list(py, &o.states)?.into_any(),
-                        nested(&o.human)?.into_any(),
-                        nested(&o.robot)?.into_any(),
-                        list(py, &o.objectives)?.into_any(),
-                    ],
-                )?
-                .into_any()
-            }
-        };
-        PyTuple::new(
-            py,
-            [restore, PyTuple::new(py, [self.to_json(py)?.into_pyobject(py)?.into_any(), labels])?.into_any()],
-        )
+        let labels = self.objects.as_ref().map(|o| (&o.states, &o.human, &o.robot, &o.objectives));
+        (restore, (self.to_json(py)?, labels)).into_pyobject(py)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
             "Game(states={}, objectives={}, discount={}, horizon={})",
             self.num_states(),
-            self.objective_list(py)?.repr()?,
+            PyList::new(py, self.objective_list(py)?)?.repr()?,
             self.discount(),
             self.horizon().map_or("None".to_string(), |h| h.to_string())
         ))
     }
 }
 
-/// A pickled game's labels: states, human actions per state, robot actions per state,
-/// objectives.
-type PickledLabels = (Vec<Py<PyAny>>, Vec<Vec<Py<PyAny>>>, Vec<Vec<Py<PyAny>>>, Vec<Py<PyAny>>);
-
 /// Unpickles a game (`Game.__reduce__`).
 #[pyfunction]
 #[pyo3(signature = (text, labels = None))]
-pub fn _restore_game(py: Python<'_>, text: &str, labels: Option<&Bound<'_, PyTuple>>) -> PyResult<Game> {
+pub fn _restore_game(py: Python<'_>, text: &str, labels: Option<Labels>) -> PyResult<Game> {
     let mut g = Game::from_json(py, text, "<pickle>")?;
     if let Some(l) = labels {
-        let (states, human, robot, objectives): PickledLabels = l.extract()?;
-        if states.len() != g.num_states() {
+        if l.0.len() != g.num_states() {
             return Err(parameter(py, "a pickled game's labels do not match its tables"));
         }
-        let index = PyDict::new(py);
-        for (i, s) in states.iter().enumerate() {
-            index.set_item(s.bind(py), i)?;
-        }
-        g.objects = Some(Objects { states, human, robot, objectives, index: index.unbind() });
+        g.objects = Some(Objects::new(py, l)?);
     }
     Ok(g)
 }
@@ -610,29 +496,23 @@ thread_local! {
     static PENDING: RefCell<Option<PyErr>> = const { RefCell::new(None) };
 }
 
-pub(crate) fn stash(e: PyErr) {
-    PENDING.with(|p| {
-        let mut p = p.borrow_mut();
-        if p.is_none() {
-            *p = Some(e);
-        }
-    });
-}
-
-fn take_pending() -> Option<PyErr> {
-    PENDING.with(|p| p.borrow_mut().take())
+/// `r`'s value, or the default with `r`'s exception stashed for [`calling`] (unless an
+/// earlier one is): the crate's traits cannot return an exception.
+pub(crate) fn or_stash<T: Default>(r: PyResult<T>) -> T {
+    r.unwrap_or_else(|e| {
+        PENDING.with(|p| _ = p.borrow_mut().get_or_insert(e));
+        T::default()
+    })
 }
 
 /// Runs `f`, which calls the user's Python functions through the crate, and gives the
 /// first exception one of them raised (stashed, as the crate's traits cannot return it)
 /// instead of `f`'s result.
 pub(crate) fn calling<T>(f: impl FnOnce() -> T) -> PyResult<T> {
-    take_pending();
+    let take = || PENDING.with(|p| p.borrow_mut().take());
+    take();
     let out = f();
-    match take_pending() {
-        Some(e) => Err(e),
-        None => Ok(out),
-    }
+    take().map_or(Ok(out), Err)
 }
 
 /// A Python object as a state, action or objective: hashed once by Python's `hash`,
@@ -644,11 +524,7 @@ pub(crate) struct Key {
 
 impl Key {
     pub(crate) fn new(obj: Bound<'_, PyAny>) -> Self {
-        let hash = obj.hash().unwrap_or_else(|e| {
-            stash(e);
-            0
-        });
-        Self { obj: obj.unbind(), hash }
+        Self { hash: or_stash(obj.hash()), obj: obj.unbind() }
     }
 }
 
@@ -660,13 +536,7 @@ impl Clone for Key {
 
 impl PartialEq for Key {
     fn eq(&self, other: &Self) -> bool {
-        self.hash == other.hash
-            && Python::attach(|py| {
-                self.obj.bind(py).eq(other.obj.bind(py)).unwrap_or_else(|e| {
-                    stash(e);
-                    false
-                })
-            })
+        self.hash == other.hash && Python::attach(|py| or_stash(self.obj.bind(py).eq(other.obj.bind(py))))
     }
 }
 
@@ -687,7 +557,7 @@ impl fmt::Debug for Key {
 
 /// A game given as Python functions (`Game.from_callables`, `GenerativeGame`).
 pub(crate) struct Callables {
-    pub(crate) initial: Py<PyAny>,
+    pub(crate) initial_state: Py<PyAny>,
     pub(crate) objectives: Vec<Py<PyAny>>,
     pub(crate) prior: Vec<f64>,
     pub(crate) human_actions: Py<PyAny>,
@@ -699,44 +569,12 @@ pub(crate) struct Callables {
     pub(crate) horizon: Option<usize>,
 }
 
-impl Callables {
-    /// The game of these functions: `[human_actions, robot_actions, transition, reward]`.
-    pub(crate) fn new(
-        initial: Py<PyAny>,
-        objectives: Vec<Py<PyAny>>,
-        prior: Vec<f64>,
-        [human_actions, robot_actions, transition, reward]: [Py<PyAny>; 4],
-        is_terminal: Option<Py<PyAny>>,
-        discount: f64,
-        horizon: Option<usize>,
-    ) -> Self {
-        Self {
-            initial,
-            objectives,
-            prior,
-            human_actions,
-            robot_actions,
-            transition,
-            reward,
-            is_terminal,
-            discount,
-            horizon,
-        }
-    }
-}
-
-/// Calls `f(args)` and reads a sequence of keys from the result (an error is stashed and
+/// Calls `f(state)` and reads a sequence of keys from the result (an error is stashed and
 /// gives an empty sequence, which the compile then refuses).
-fn keys(f: &Py<PyAny>, args: impl for<'py> FnOnce(Python<'py>) -> PyResult<Bound<'py, PyTuple>>) -> Vec<Key> {
+fn keys(f: &Py<PyAny>, state: &Key) -> Vec<Key> {
     Python::attach(|py| {
-        let run = || -> PyResult<Vec<Key>> {
-            let out = f.bind(py).call1(args(py)?)?;
-            out.try_iter()?.map(|x| Ok(Key::new(x?))).collect()
-        };
-        run().unwrap_or_else(|e| {
-            stash(e);
-            Vec::new()
-        })
+        let out = f.bind(py).call1((state.obj.bind(py),));
+        or_stash(out.and_then(|out| out.try_iter()?.map(|x| Ok(Key::new(x?))).collect()))
     })
 }
 
@@ -748,7 +586,7 @@ impl CirlGame for Callables {
     type Reward = f64;
 
     fn initial_state(&self) -> Key {
-        Python::attach(|py| Key::new(self.initial.bind(py).clone()))
+        Python::attach(|py| Key::new(self.initial_state.bind(py).clone()))
     }
 
     fn objectives(&self) -> Vec<Key> {
@@ -760,11 +598,11 @@ impl CirlGame for Callables {
     }
 
     fn human_actions(&self, state: &Key) -> Vec<Key> {
-        keys(&self.human_actions, |py| PyTuple::new(py, [state.obj.bind(py)]))
+        keys(&self.human_actions, state)
     }
 
     fn robot_actions(&self, state: &Key) -> Vec<Key> {
-        keys(&self.robot_actions, |py| PyTuple::new(py, [state.obj.bind(py)]))
+        keys(&self.robot_actions, state)
     }
 
     fn transition(&self, state: &Key, human: &Key, robot: &Key) -> Vec<(Key, f64)> {
@@ -784,31 +622,20 @@ impl CirlGame for Callables {
                     })
                     .collect()
             };
-            run().unwrap_or_else(|e| {
-                stash(e);
-                Vec::new()
-            })
+            or_stash(run())
         })
     }
 
     fn reward(&self, state: &Key, human: &Key, robot: &Key, objective: &Key) -> f64 {
         Python::attach(|py| {
             let args = (state.obj.bind(py), human.obj.bind(py), robot.obj.bind(py), objective.obj.bind(py));
-            self.reward.bind(py).call1(args).and_then(|v| v.extract::<f64>()).unwrap_or_else(|e| {
-                stash(e);
-                0.0
-            })
+            or_stash(self.reward.bind(py).call1(args).and_then(|v| v.extract::<f64>()))
         })
     }
 
     fn is_terminal(&self, state: &Key) -> bool {
         let Some(f) = &self.is_terminal else { return false };
-        Python::attach(|py| {
-            f.bind(py).call1((state.obj.bind(py),)).and_then(|v| v.is_truthy()).unwrap_or_else(|e| {
-                stash(e);
-                false
-            })
-        })
+        Python::attach(|py| or_stash(f.bind(py).call1((state.obj.bind(py),)).and_then(|v| v.is_truthy())))
     }
 
     fn discount(&self) -> f64 {
