@@ -110,6 +110,10 @@ pub struct TabularGame {
     discount: f64,
     horizon: Option<usize>,
     index: HashMap<String, usize>,
+    /// Each objective's index, and each state's robot and human actions' indices: the
+    /// compile asks for every pair and objective by name, in time linear in the game.
+    objective_index: HashMap<String, usize>,
+    action_index: Vec<[HashMap<String, usize>; 2]>,
 }
 
 /// The serialized form of a [`TabularGame`]; deserializing runs [`TabularGame::new`].
@@ -190,7 +194,9 @@ impl TabularGame {
             }
             check_state(s, objectives.len(), ns)?;
         }
-        Ok(Self { objectives, states, initial, prior, discount, horizon, index })
+        let objective_index = index_of(&objectives);
+        let action_index = states.iter().map(|s| [index_of(&s.robot_actions), index_of(&s.human_actions)]).collect();
+        Ok(Self { objectives, states, initial, prior, discount, horizon, index, objective_index, action_index })
     }
 
     /// The tabular form of any compiled game: its reachable states in the compiled order,
@@ -283,20 +289,24 @@ impl TabularGame {
     }
 
     fn pair(&self, s: &str, h: &str, r: &str) -> Option<(&TabularState, usize, usize)> {
-        let st = self.state(s)?;
-        let hi = st.human_actions.iter().position(|a| a == h)?;
-        let ri = st.robot_actions.iter().position(|a| a == r)?;
-        Some((st, ri, hi))
+        let i = *self.index.get(s)?;
+        let [robot, human] = &self.action_index[i];
+        Some((&self.states[i], *robot.get(r)?, *human.get(h)?))
     }
 }
 
+/// Each name's index (the names are distinct).
+fn index_of(names: &[String]) -> HashMap<String, usize> {
+    names.iter().enumerate().map(|(i, n)| (n.clone(), i)).collect()
+}
+
+/// [`Error::DuplicateLabel`] for the first name that repeats one before it, in one pass.
 fn distinct(what: &'static str, names: &[String]) -> Result<()> {
-    for (i, n) in names.iter().enumerate() {
-        if names[..i].contains(n) {
-            return Err(Error::DuplicateLabel { what, label: n.clone() });
-        }
+    let mut seen = std::collections::HashSet::with_capacity(names.len());
+    match names.iter().find(|n| !seen.insert(n.as_str())) {
+        Some(n) => Err(Error::DuplicateLabel { what, label: n.clone() }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 fn check_state(s: &TabularState, nt: usize, ns: usize) -> Result<()> {
@@ -365,7 +375,7 @@ impl CirlGame for TabularGame {
         }
     }
     fn reward(&self, s: &String, h: &String, r: &String, theta: &String) -> f64 {
-        let th = self.objectives.iter().position(|o| o == theta);
+        let th = self.objective_index.get(theta).copied();
         match (self.pair(s, h, r), th) {
             (Some((st, ri, hi)), Some(th)) => st.rewards[ri][hi][th],
             _ => f64::NAN,

@@ -9,6 +9,7 @@
 //! # Ok::<(), cirl::spec::file::FileError>(())
 //! ```
 
+use std::collections::HashMap;
 use std::fmt;
 
 use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState};
@@ -323,15 +324,15 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
     if let Some(i) = first_repeat(&names) {
         return Err((state_path(i, "name"), format!("state {:?} is named twice", names[i])));
     }
+    let index = index_of(&names);
     let initial = match &f.initial {
-        Some(n) => {
-            names.iter().position(|x| x == n).ok_or((vec![key("initial")], format!("no state is named {n:?}")))?
-        }
+        Some(n) => *index.get(n.as_str()).ok_or((vec![key("initial")], format!("no state is named {n:?}")))?,
         None => 0,
     };
+    let objective_index = index_of(&f.objectives);
     let mut states = Vec::with_capacity(f.states.len());
     for (i, st) in f.states.iter().enumerate() {
-        states.push(build_state(i, st, &names, &f.objectives)?);
+        states.push(build_state(i, st, &index, (&f.objectives, &objective_index))?);
     }
     TabularGame::new(f.objectives.clone(), states, initial, prior, f.discount, f.horizon)
         .map_err(|e| (Vec::new(), e.to_string()))
@@ -341,8 +342,16 @@ fn state_path(i: usize, field: &str) -> Vec<Seg> {
     vec![key("states"), Seg::Index(i), key(field)]
 }
 
+/// The first name that repeats an earlier one, in one pass.
 fn first_repeat(names: &[String]) -> Option<usize> {
-    (0..names.len()).find(|&i| names[..i].contains(&names[i]))
+    let mut seen = std::collections::HashSet::with_capacity(names.len());
+    names.iter().position(|n| !seen.insert(n.as_str()))
+}
+
+/// Each name's index: names are looked up in a map, not by a scan, so that a file is
+/// read in time linear in its size.
+fn index_of(names: &[String]) -> HashMap<&str, usize> {
+    names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect()
 }
 
 fn check_distribution(p: &[f64], path: Vec<Seg>) -> Result<(), Fail> {
@@ -359,20 +368,25 @@ fn check_distribution(p: &[f64], path: Vec<Seg>) -> Result<(), Fail> {
 }
 
 /// The actions an entry's field selects: one by name, or all.
-fn select(names: &[String], name: &Option<String>, path: Vec<Seg>, what: &str) -> Result<Vec<usize>, Fail> {
+fn select(
+    names: &[String],
+    index: &HashMap<&str, usize>,
+    name: &Option<String>,
+    path: Vec<Seg>,
+    what: &str,
+) -> Result<Vec<usize>, Fail> {
     match name {
         None => Ok((0..names.len()).collect()),
-        Some(n) => match names.iter().position(|x| x == n) {
-            Some(i) => Ok(vec![i]),
+        Some(n) => match index.get(n.as_str()) {
+            Some(&i) => Ok(vec![i]),
             None => Err((path, format!("no {what} is named {n:?} (there are {names:?})"))),
         },
     }
 }
 
 /// A successor value: a state's name or an object of name → probability.
-fn successor(v: &Value, states: &[String], path: Vec<Seg>) -> Result<Support, Fail> {
-    let find =
-        |n: &str, at: Vec<Seg>| states.iter().position(|x| x == n).ok_or((at, format!("no state is named {n:?}")));
+fn successor(v: &Value, states: &HashMap<&str, usize>, path: Vec<Seg>) -> Result<Support, Fail> {
+    let find = |n: &str, at: Vec<Seg>| states.get(n).copied().ok_or((at, format!("no state is named {n:?}")));
     match v {
         Value::String(n) => Ok(vec![(find(n, path)?, 1.0)]),
         Value::Object(map) => {
@@ -397,7 +411,13 @@ fn successor(v: &Value, states: &[String], path: Vec<Seg>) -> Result<Support, Fa
     }
 }
 
-fn build_state(i: usize, st: &StateEntry, names: &[String], objectives: &[String]) -> Result<TabularState, Fail> {
+fn build_state(
+    i: usize,
+    st: &StateEntry,
+    names: &HashMap<&str, usize>,
+    objectives: (&[String], &HashMap<&str, usize>),
+) -> Result<TabularState, Fail> {
+    let (objectives, objective_index) = objectives;
     let at = |field: &str| state_path(i, field);
     if st.terminal {
         let extra = [
@@ -424,6 +444,7 @@ fn build_state(i: usize, st: &StateEntry, names: &[String], objectives: &[String
         }
     }
     let (nh, nr, nt) = (st.human_actions.len(), st.robot_actions.len(), objectives.len());
+    let (robot_index, human_index) = (index_of(&st.robot_actions), index_of(&st.human_actions));
     let default = st.next.as_ref().map(|v| successor(v, names, at("next"))).transpose()?;
     let mut transitions: Vec<Vec<Option<Support>>> = vec![vec![default; nh]; nr];
     for (k, e) in st.transitions.iter().enumerate() {
@@ -433,8 +454,8 @@ fn build_state(i: usize, st: &StateEntry, names: &[String], objectives: &[String
             p.push(key(field));
             p
         };
-        let rs = select(&st.robot_actions, &e.robot, entry("robot"), "robot action")?;
-        let hs = select(&st.human_actions, &e.human, entry("human"), "human action")?;
+        let rs = select(&st.robot_actions, &robot_index, &e.robot, entry("robot"), "robot action")?;
+        let hs = select(&st.human_actions, &human_index, &e.human, entry("human"), "human action")?;
         let next = successor(&e.next, names, entry("next"))?;
         for &r in &rs {
             for &h in &hs {
@@ -493,9 +514,9 @@ fn build_state(i: usize, st: &StateEntry, names: &[String], objectives: &[String
                     p.push(key(field));
                     p
                 };
-                let rs = select(&st.robot_actions, &e.robot, entry("robot"), "robot action")?;
-                let hs = select(&st.human_actions, &e.human, entry("human"), "human action")?;
-                let os = select(objectives, &e.objective, entry("objective"), "objective")?;
+                let rs = select(&st.robot_actions, &robot_index, &e.robot, entry("robot"), "robot action")?;
+                let hs = select(&st.human_actions, &human_index, &e.human, entry("human"), "human action")?;
+                let os = select(objectives, objective_index, &e.objective, entry("objective"), "objective")?;
                 if !e.reward.is_finite() {
                     return Err((entry("reward"), format!("reward {} is not finite", e.reward)));
                 }
