@@ -18,7 +18,7 @@ use cirl::spec::solve::{
     self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
 };
 use cirl_cli::plot::{self, Series, SeriesLabelPosition};
-use cirl_cli::spec::{self, Cause, CliError, Loaded};
+use cirl_cli::spec::{self, CliError, Loaded};
 use cirl_cli::sweep::{self, Row, RowFormat, Spec};
 use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -275,7 +275,7 @@ struct Prior(Vec<f64>);
 
 /// `--prior` and each of `--priors`: comma-separated numbers.
 fn prior_arg(text: &str) -> Result<Prior, String> {
-    spec::floats(text, "prior").map(Prior).map_err(|e| e.message)
+    cirl::spec::game::floats(text, "prior").map(Prior).map_err(|e| e.to_string())
 }
 
 /// `--beta` and its kin: a positive number, or `rational`.
@@ -315,50 +315,10 @@ fn main() -> ExitCode {
     match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let e = in_the_tools_words(e);
             eprintln!("cirl: {e}");
             ExitCode::from(e.code())
         }
     }
-}
-
-/// The library's messages that name its Rust API (a type to use instead, a setting that
-/// raises a budget), in the tool's words: its flags and docs/limits.md.
-fn in_the_tools_words(e: CliError) -> CliError {
-    use cirl::Error as E;
-    let Some(Cause::Cirl(cause)) = e.cause.as_deref() else {
-        return e;
-    };
-    let message = match cause {
-        E::BudgetExceeded { what, needed, limit, setting } => {
-            let how = if what.starts_with("POMCP simulations") {
-                "past the work budget of docs/limits.md: lower --simulations".to_string()
-            } else {
-                match *setting {
-                    "Limits::with_work" => {
-                        "past the work budget of docs/limits.md, which the cirl tool does not raise".to_string()
-                    }
-                    "Limits::with_memory" => {
-                        "past the memory budget of docs/limits.md, which the cirl tool does not raise".to_string()
-                    }
-                    _ => "past a budget of docs/limits.md, which the cirl tool does not raise".to_string(),
-                }
-            };
-            format!("{what}: {needed:e} needed, limit {limit} ({how})")
-        }
-        E::Unsupported { what, .. } if what.starts_with("the coordinator POMDP with") => {
-            "--solver coordinator takes the pedagogic human at --beta rational only (the coordinator's human is \
-             rational); use --solver plans for other human models"
-                .to_string()
-        }
-        E::Unsupported { what, .. } if what.starts_with("POMCP with the team-optimal literal model") => {
-            "--solver pomcp does not take the irl human model (its rollout and prior read the literal table's Q as \
-             the game's value); use --solver tree or plans for it"
-                .to_string()
-        }
-        _ => return e,
-    };
-    CliError { message, ..e }
 }
 
 /// The game of GAME with its --prior and --horizon.
@@ -371,10 +331,6 @@ fn load(g: &GameArgs) -> Result<Loaded, CliError> {
         loaded.game = loaded.game.with_horizon(Some(h))?;
     }
     Ok(loaded)
-}
-
-fn internal(e: impl std::fmt::Display) -> CliError {
-    CliError::internal(e.to_string())
 }
 
 fn output_error(path: &str, e: impl std::fmt::Display) -> CliError {
@@ -451,7 +407,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 }
                 (None, true) => {
                     let file = format::to_file(&TabularGame::from_compiled(&loaded.game, label)?);
-                    serde_json::to_string_pretty(&file).map_err(internal)? + "\n"
+                    serde_json::to_string_pretty(&file).map_err(CliError::internal)? + "\n"
                 }
                 (Some(PomdpModel::Literal), false) => {
                     Pomdp::literal(loaded.game.tables(), beta.rule()?.as_ref())?.to_cassandra()?
@@ -558,7 +514,10 @@ fn simulate(
     let mut csv = (format == RowFormat::Csv).then(|| csv::Writer::from_writer(std::io::stdout().lock()));
     let mut failed: Option<CliError> = None;
     if let Some(w) = csv.as_mut() {
-        failed = w.write_record(["episode", "objective", "return", "probability", "turns"]).map_err(internal).err();
+        failed = w
+            .write_record(["episode", "objective", "return", "probability", "turns"])
+            .map_err(CliError::internal)
+            .err();
     }
     let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
         if failed.is_some() {
@@ -574,10 +533,10 @@ fn simulate(
                     ep.probability.map_or_else(String::new, sweep::number),
                     turns.to_string(),
                 ])
-                .map_err(internal),
+                .map_err(CliError::internal),
             None => {
                 let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
-                writeln!(std::io::stdout().lock(), "{row}").map_err(internal)
+                writeln!(std::io::stdout().lock(), "{row}").map_err(CliError::internal)
             }
         };
         failed = written.err();
@@ -593,7 +552,7 @@ fn simulate(
         &mut row,
     )?;
     if let Some(w) = csv.as_mut() {
-        failed = failed.or(w.flush().map_err(internal).err());
+        failed = failed.or(w.flush().map_err(CliError::internal).err());
     }
     if let Some(err) = failed {
         return Err(err);
@@ -798,7 +757,7 @@ fn sweep(
             let line = sweep::line(&row, format)?;
             // One write per row, under the lock: an interrupted run leaves whole rows and at
             // most one cut-short last line, which the next run removes.
-            let mut f = file.lock().map_err(|_| internal("the output lock was poisoned"))?;
+            let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;
             f.write_all(&line).and_then(|()| f.flush()).map_err(|e| output_error(out, e))?;
             progress.inc(1);
             Ok(())
@@ -896,7 +855,7 @@ fn read_returns(path: &str) -> Result<Vec<f64>, CliError> {
         r.records()
             .map(|rec| {
                 let rec = rec.map_err(|e| output_error(path, e))?;
-                spec::float(rec.get(col).unwrap_or_default(), "return")
+                Ok(cirl::spec::game::float(rec.get(col).unwrap_or_default(), "return")?)
             })
             .collect()
     }

@@ -5,7 +5,7 @@
 use std::fmt;
 
 use cirl::game::{CompiledGame, TabularGame};
-use cirl::spec::{BuiltIn, FileError, Setting, SpecError};
+use cirl::spec::{BuiltIn, Setting, SpecError};
 
 /// What went wrong, and whose fault it is: the input's (exit code 2) or the program's (1).
 #[derive(Debug, Clone, PartialEq)]
@@ -14,29 +14,17 @@ pub struct CliError {
     pub input: bool,
     /// The message.
     pub message: String,
-    /// The typed error it came from, if it came from the library or the game file loader
-    /// (kept for callers that want the typed cause).
-    pub cause: Option<Box<Cause>>,
-}
-
-/// The typed error behind a [`CliError`].
-#[derive(Debug, Clone, PartialEq)]
-pub enum Cause {
-    /// The library's.
-    Cirl(cirl::Error),
-    /// The game file loader's.
-    File(FileError),
 }
 
 impl CliError {
     /// An input error.
-    pub fn input(message: impl Into<String>) -> Self {
-        Self { input: true, message: message.into(), cause: None }
+    pub fn input(message: impl fmt::Display) -> Self {
+        Self { input: true, message: message.to_string() }
     }
 
     /// An internal failure.
-    pub fn internal(message: impl Into<String>) -> Self {
-        Self { input: false, message: message.into(), cause: None }
+    pub fn internal(message: impl fmt::Display) -> Self {
+        Self { input: false, message: message.to_string() }
     }
 
     /// The exit code: 2 for bad input, 1 for an internal failure.
@@ -60,30 +48,50 @@ impl From<cirl::Error> for CliError {
     fn from(e: cirl::Error) -> Self {
         use cirl::Error as E;
         let input = !matches!(e, E::NonFinite { .. } | E::NotConverged { .. });
-        Self { input, message: e.to_string(), cause: Some(Box::new(Cause::Cirl(e))) }
+        Self { input, message: in_the_tools_words(&e).unwrap_or_else(|| e.to_string()) }
     }
 }
 
-impl From<FileError> for CliError {
-    fn from(e: FileError) -> Self {
-        Self { input: true, message: e.to_string(), cause: Some(Box::new(Cause::File(e))) }
-    }
+/// The library's messages that name its Rust API (a type to use instead, a setting that
+/// raises a budget), in the tool's words: its flags and docs/limits.md.
+fn in_the_tools_words(e: &cirl::Error) -> Option<String> {
+    use cirl::Error as E;
+    Some(match e {
+        E::BudgetExceeded { what, needed, limit, setting } => {
+            let how = match *setting {
+                _ if what.starts_with("POMCP simulations") => "the work budget of docs/limits.md: lower --simulations",
+                "Limits::with_work" => "the work budget of docs/limits.md, which the cirl tool does not raise",
+                "Limits::with_memory" => "the memory budget of docs/limits.md, which the cirl tool does not raise",
+                _ => "a budget of docs/limits.md, which the cirl tool does not raise",
+            };
+            format!("{what}: {needed:e} needed, limit {limit} (past {how})")
+        }
+        E::Unsupported { what, .. } if what.starts_with("the coordinator POMDP with") => {
+            "--solver coordinator takes the pedagogic human at --beta rational only (the coordinator's human is \
+             rational); use --solver plans for other human models"
+                .to_string()
+        }
+        E::Unsupported { what, .. } if what.starts_with("POMCP with the team-optimal literal model") => {
+            "--solver pomcp does not take the irl human model (its rollout and prior read the literal table's Q as \
+             the game's value); use --solver tree or plans for it"
+                .to_string()
+        }
+        _ => return None,
+    })
 }
 
 impl From<SpecError> for CliError {
-    /// The library's and the file loader's errors as above; a setting given to a solver
-    /// that does not read it in the tool's flags; the other spec errors (a name, a key, a
-    /// value) are input errors, and a missing equilibrium an internal one.
+    /// The library's errors as above; a setting given to a solver that does not read it in
+    /// the tool's flags; the other spec errors (a game file, a name, a key, a value) are
+    /// input errors, and a missing equilibrium an internal one.
     fn from(e: SpecError) -> Self {
         match e {
             SpecError::Cirl(e) => e.into(),
-            SpecError::File(e) => e.into(),
             SpecError::NotApplicable { setting, solver } => CliError::input(match setting {
                 Setting::MemoBelief => format!("--memo-belief applies to --solver tree only, not {solver}"),
                 Setting::Selection => format!("--selection applies to --solver tree and grid only, not {solver}"),
             }),
-            e if e.is_input() => CliError::input(e.to_string()),
-            e => CliError::internal(e.to_string()),
+            e => Self { input: e.is_input(), message: e.to_string() },
         }
     }
 }
@@ -110,7 +118,13 @@ chefworld:counts?recipes=0,2,1;1,0,2&cap=2&horizon=2&prior=…&discount=1 | butt
 /// An input error for a malformed query, an unknown built-in or key, or a bad value.
 pub fn builtin(spec: &str) -> Result<Option<BuiltIn>, CliError> {
     let (head, query) = spec.split_once('?').unwrap_or((spec, ""));
-    let keys = parse_query(query)?;
+    let keys: Vec<(&str, &str)> = match query {
+        "" => Vec::new(),
+        _ => query
+            .split('&')
+            .map(|kv| kv.split_once('=').ok_or_else(|| CliError::input(format!("expected key=value, found {kv:?}"))))
+            .collect::<Result<_, _>>()?,
+    };
     let Ok(mut game) = BuiltIn::named(head) else {
         if !query.is_empty() || head.contains(':') && !std::path::Path::new(head).exists() {
             return Err(CliError::input(format!(
@@ -136,45 +150,15 @@ pub fn builtin(spec: &str) -> Result<Option<BuiltIn>, CliError> {
 /// # Errors
 /// An input error for an unknown built-in or key, a bad value, or a bad file.
 pub fn load(spec: &str) -> Result<Loaded, CliError> {
-    match builtin(spec)? {
+    let name = spec.to_string();
+    Ok(match builtin(spec)? {
         Some(b) => {
             let game = b.compile()?;
-            let declared_states = game.tables().num_states();
-            Ok(Loaded { name: spec.to_string(), game, declared_states })
+            Loaded { name, declared_states: game.tables().num_states(), game }
         }
         None => {
-            let file = cirl::spec::file::read(spec)?;
-            Ok(Loaded { name: spec.to_string(), game: file.game, declared_states: file.declared_states })
+            let file = cirl::spec::file::read(spec).map_err(SpecError::File)?;
+            Loaded { name, game: file.game, declared_states: file.declared_states }
         }
-    }
-}
-
-fn parse_query(query: &str) -> Result<Vec<(String, String)>, CliError> {
-    if query.is_empty() {
-        return Ok(Vec::new());
-    }
-    query
-        .split('&')
-        .map(|kv| {
-            kv.split_once('=')
-                .map(|(k, v)| (k.to_string(), v.to_string()))
-                .ok_or_else(|| CliError::input(format!("expected key=value, found {kv:?}")))
-        })
-        .collect()
-}
-
-/// A number from text.
-///
-/// # Errors
-/// An input error naming `what` unless it is a finite number.
-pub fn float(text: &str, what: &str) -> Result<f64, CliError> {
-    Ok(cirl::spec::game::float(text, what)?)
-}
-
-/// A comma-separated list of numbers.
-///
-/// # Errors
-/// As [`float`].
-pub fn floats(text: &str, what: &str) -> Result<Vec<f64>, CliError> {
-    Ok(cirl::spec::game::floats(text, what)?)
+    })
 }

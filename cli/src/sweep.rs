@@ -194,10 +194,9 @@ pub fn header_line(objectives: &[String]) -> Result<Vec<u8>, CliError> {
 }
 
 fn csv_record(fields: &[String]) -> Result<Vec<u8>, CliError> {
-    let internal = |e: csv::Error| CliError::internal(e.to_string());
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(fields).map_err(internal)?;
-    w.into_inner().map_err(|e| CliError::internal(e.to_string()))
+    w.write_record(fields).map_err(CliError::internal)?;
+    w.into_inner().map_err(CliError::internal)
 }
 
 /// A row as one line of its format.
@@ -280,7 +279,7 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
                 for (j, c) in cols.iter().enumerate() {
                     spec.0[j] = c.map(cell).filter(|x| !x.is_empty()).map(str::to_string);
                 }
-                let e = crate::spec::float(cell(expected), "expected value")?;
+                let e = cirl::spec::game::float(cell(expected), "expected value")?;
                 let values =
                     values.iter().map(|(i, o)| (o.clone(), cell(*i).trim().parse().unwrap_or(f64::NAN))).collect();
                 rows.push(Row { spec, expected: e, values });
