@@ -10,7 +10,8 @@ use std::process::ExitCode;
 use std::sync::Mutex;
 
 use cirl::eval::seeded;
-use cirl::game::{CompiledGame, TabularGame, Views};
+use cirl::game::{CompiledGame, Tables, TabularGame, Views};
+use cirl::human::HumanModel;
 use cirl::pomdp::Pomdp;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
@@ -60,34 +61,7 @@ enum Command {
         quiet: bool,
     },
     /// Closed-loop episodes of the exact robot for one human model against a simulated human.
-    Simulate {
-        #[command(flatten)]
-        game: GameArgs,
-        /// The human model the robot assumes.
-        #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
-        robot: ModelKind,
-        /// The β the robot assumes (a positive number or `rational`; default: --beta).
-        #[arg(long, value_parser = beta_arg)]
-        robot_beta: Option<Beta>,
-        /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform.
-        #[arg(long, value_enum, default_value_t = SimulatedKind::Pedagogic)]
-        human: SimulatedKind,
-        /// The acting human's β (a positive number or `rational`).
-        #[arg(long, default_value = "5", value_parser = beta_arg)]
-        beta: Beta,
-        /// γ_H of the irl robot model.
-        #[arg(long, default_value_t = 0.95)]
-        gamma_h: f64,
-        /// Episodes (each draws the objective from the prior).
-        #[arg(long, default_value_t = 1000)]
-        episodes: usize,
-        /// The seed of the episodes.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Rows on stdout: JSON lines or CSV; the mean and standard error go to stderr.
-        #[arg(long, value_enum, default_value_t = RowFormat::Jsonl)]
-        format: RowFormat,
-    },
+    Simulate(Simulation),
     /// A grid over β, prior, human model and solver, in parallel; rows are written as they
     /// finish, each with the game's fingerprint and every setting that made it. A rerun
     /// skips the rows already written with the same settings, and refuses a file with rows
@@ -95,26 +69,8 @@ enum Command {
     Sweep {
         #[command(flatten)]
         game: GameArgs,
-        /// βs, comma-separated (positive numbers or `rational`).
-        #[arg(long, value_delimiter = ',', default_value = "1,2.5,5,rational", value_parser = beta_arg)]
-        betas: Vec<Beta>,
-        /// Human models, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "literal,pedagogic", value_parser = listed::<ModelKind>())]
-        humans: Vec<ModelKind>,
-        /// Solvers, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
-        solvers: Vec<SolverKind>,
-        /// Priors, `;`-separated, each comma-separated (default: the game's).
-        #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
-        priors: Vec<Prior>,
-        /// γ_H of the irl model.
-        #[arg(long, default_value_t = 0.95)]
-        gamma_h: f64,
-        /// The pedagogic cells' equilibrium selection (default: payoff).
-        #[arg(long, value_enum)]
-        selection: Option<SelectionRule>,
         #[command(flatten)]
-        settings: SolverSettings,
+        grid: Grid,
         /// The output file (appended to: a rerun resumes).
         #[arg(long, short)]
         out: String,
@@ -224,6 +180,62 @@ struct ModelArgs {
     gamma_h: f64,
 }
 
+/// `cirl simulate`: the robot, the acting human and the episodes.
+#[derive(Args)]
+struct Simulation {
+    #[command(flatten)]
+    game: GameArgs,
+    /// The human model the robot assumes.
+    #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
+    robot: ModelKind,
+    /// The β the robot assumes (a positive number or `rational`; default: --beta).
+    #[arg(long, value_parser = beta_arg)]
+    robot_beta: Option<Beta>,
+    /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform.
+    #[arg(long, value_enum, default_value_t = SimulatedKind::Pedagogic)]
+    human: SimulatedKind,
+    /// The acting human's β (a positive number or `rational`).
+    #[arg(long, default_value = "5", value_parser = beta_arg)]
+    beta: Beta,
+    /// γ_H of the irl robot model.
+    #[arg(long, default_value_t = 0.95)]
+    gamma_h: f64,
+    /// Episodes (each draws the objective from the prior).
+    #[arg(long, default_value_t = 1000)]
+    episodes: usize,
+    /// The seed of the episodes.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Rows on stdout: JSON lines or CSV; the mean and standard error go to stderr.
+    #[arg(long, value_enum, default_value_t = RowFormat::Jsonl)]
+    format: RowFormat,
+}
+
+/// A sweep's grid (solvers × human models × βs × priors) and the settings of its cells.
+#[derive(Args)]
+struct Grid {
+    /// βs, comma-separated (positive numbers or `rational`).
+    #[arg(long, value_delimiter = ',', default_value = "1,2.5,5,rational", value_parser = beta_arg)]
+    betas: Vec<Beta>,
+    /// Human models, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "literal,pedagogic", value_parser = listed::<ModelKind>())]
+    humans: Vec<ModelKind>,
+    /// Solvers, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
+    solvers: Vec<SolverKind>,
+    /// Priors, `;`-separated, each comma-separated (default: the game's).
+    #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
+    priors: Vec<Prior>,
+    /// γ_H of the irl model.
+    #[arg(long, default_value_t = 0.95)]
+    gamma_h: f64,
+    /// The pedagogic cells' equilibrium selection (default: payoff).
+    #[arg(long, value_enum)]
+    selection: Option<SelectionRule>,
+    #[command(flatten)]
+    settings: SolverSettings,
+}
+
 /// The solvers' own settings (`cirl solve` picks the solver with --solver, `cirl sweep`
 /// with --solvers).
 #[derive(Args)]
@@ -247,14 +259,14 @@ struct SolverSettings {
 }
 
 impl SolverSettings {
-    fn options(&self, solver: SolverKind) -> SolverOptions {
+    fn options(&self, solver: SolverKind, selection: Option<SelectionRule>) -> SolverOptions {
         SolverOptions {
             solver,
             resolution: self.resolution,
             points: self.points,
             simulations: self.simulations,
             seed: self.seed,
-            selection: None,
+            selection: selection.map(Into::into),
             memo_belief: self.memo_belief.into(),
         }
     }
@@ -321,16 +333,18 @@ fn main() -> ExitCode {
     }
 }
 
-/// The game of GAME with its --prior and --horizon.
-fn load(g: &GameArgs) -> Result<Loaded, CliError> {
-    let mut loaded = spec::load(&g.game)?;
-    if let Some(p) = &g.prior {
-        loaded.game = loaded.game.with_prior(p.0.clone())?;
+impl GameArgs {
+    /// The game of GAME with its --prior and --horizon.
+    fn load(&self) -> Result<Loaded, CliError> {
+        let mut loaded = spec::load(&self.game)?;
+        if let Some(p) = &self.prior {
+            loaded.game = loaded.game.with_prior(p.0.clone())?;
+        }
+        if let Some(h) = self.horizon {
+            loaded.game = loaded.game.with_horizon(Some(h))?;
+        }
+        Ok(loaded)
     }
-    if let Some(h) = g.horizon {
-        loaded.game = loaded.game.with_horizon(Some(h))?;
-    }
-    Ok(loaded)
 }
 
 fn output_error(path: &str, e: impl std::fmt::Display) -> CliError {
@@ -370,37 +384,19 @@ fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Check { game } => check(&game),
         Command::Solve { game, model, solver, settings, json, quiet } => {
-            let loaded = load(&game)?;
+            let loaded = game.load()?;
             let human = run::human(model.human, &model.beta, model.gamma_h)?;
-            let mut options = settings.options(solver);
-            options.selection = model.selection.map(Into::into);
             let mut obs = BarObserver(bar(quiet, None));
-            let s = run::solve(&loaded.game, human, &options, &mut obs)?;
+            let s = run::solve(&loaded.game, human, &settings.options(solver, model.selection), &mut obs)?;
             obs.0.finish_and_clear();
             print_summary(&loaded, &model, &s, json)
         }
-        Command::Simulate { game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } => {
-            simulate(&load(&game)?, robot, &robot_beta.unwrap_or(beta), human, &beta, gamma_h, episodes, seed, format)
-        }
-        Command::Sweep {
-            game,
-            betas,
-            humans,
-            solvers,
-            priors,
-            gamma_h,
-            selection,
-            settings,
-            out,
-            format,
-            append,
-            quiet,
-        } => {
-            let grid = Grid { solvers, humans, betas, priors, gamma_h, selection, settings };
-            sweep(&load(&game)?, &grid, &out, format, append, quiet)
+        Command::Simulate(simulation) => simulation.run(),
+        Command::Sweep { game, grid, out, format, append, quiet } => {
+            sweep(&game.load()?, &grid, &out, format, append, quiet)
         }
         Command::Export { game, pomdp, json, beta, out } => {
-            let loaded = load(&game)?;
+            let loaded = game.load()?;
             let text = match (pomdp, json) {
                 (Some(_), true) | (None, false) => {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
@@ -489,80 +485,74 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn simulate(
-    loaded: &Loaded,
-    robot: ModelKind,
-    robot_beta: &Beta,
-    human: SimulatedKind,
-    beta: &Beta,
-    gamma_h: f64,
-    episodes: usize,
-    seed: u64,
-    format: RowFormat,
-) -> Result<(), CliError> {
-    let game = &loaded.game;
-    let sol = run::tree(game, run::human(robot, robot_beta, gamma_h)?)?;
-    let equilibrium = if human == SimulatedKind::Pedagogic {
-        Some(run::tree(game, run::human(ModelKind::Pedagogic, beta, gamma_h)?)?)
-    } else {
-        None
-    };
-    let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
-    // Rows go to stdout as episodes end; the first write error stops the output and is
-    // reported once the episodes are done.
-    let mut csv = (format == RowFormat::Csv).then(|| csv::Writer::from_writer(std::io::stdout().lock()));
-    let mut failed: Option<CliError> = None;
-    if let Some(w) = csv.as_mut() {
-        failed = w
-            .write_record(["episode", "objective", "return", "probability", "turns"])
-            .map_err(CliError::internal)
-            .err();
-    }
-    let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
-        if failed.is_some() {
-            return;
-        }
-        let (g, turns) = (ep.discounted_return, ep.steps.len());
-        let written = match csv.as_mut() {
-            Some(w) => w
-                .write_record([
-                    i.to_string(),
-                    ep.objective.clone(),
-                    sweep::number(g),
-                    ep.probability.map_or_else(String::new, sweep::number),
-                    turns.to_string(),
-                ])
-                .map_err(CliError::internal),
-            None => {
-                let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
-                writeln!(std::io::stdout().lock(), "{row}").map_err(CliError::internal)
-            }
+impl Simulation {
+    fn run(&self) -> Result<(), CliError> {
+        let Simulation { ref game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } = *self;
+        let (loaded, robot_beta) = (game.load()?, robot_beta.unwrap_or(beta));
+        let (robot_beta, beta) = (&robot_beta, &beta);
+        let game = &loaded.game;
+        let sol = run::tree(game, run::human(robot, robot_beta, gamma_h)?)?;
+        let equilibrium = if human == SimulatedKind::Pedagogic {
+            Some(run::tree(game, run::human(ModelKind::Pedagogic, beta, gamma_h)?)?)
+        } else {
+            None
         };
-        failed = written.err();
-    };
-    let mut belief_robot = cirl::robot::BeliefRobot::new(&sol);
-    let e = cirl::eval::estimate_observed(
-        game,
-        &mut belief_robot,
-        h.as_dyn(),
-        episodes,
-        None,
-        &mut seeded(seed),
-        &mut row,
-    )?;
-    if let Some(w) = csv.as_mut() {
-        failed = failed.or(w.flush().map_err(CliError::internal).err());
+        let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
+        // Rows go to stdout as episodes end; the first write error stops the output and is
+        // reported once the episodes are done.
+        let mut csv = (format == RowFormat::Csv).then(|| csv::Writer::from_writer(std::io::stdout().lock()));
+        let mut failed: Option<CliError> = None;
+        if let Some(w) = csv.as_mut() {
+            failed = w
+                .write_record(["episode", "objective", "return", "probability", "turns"])
+                .map_err(CliError::internal)
+                .err();
+        }
+        let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
+            if failed.is_some() {
+                return;
+            }
+            let (g, turns) = (ep.discounted_return, ep.steps.len());
+            let written = match csv.as_mut() {
+                Some(w) => w
+                    .write_record([
+                        i.to_string(),
+                        ep.objective.clone(),
+                        sweep::number(g),
+                        ep.probability.map_or_else(String::new, sweep::number),
+                        turns.to_string(),
+                    ])
+                    .map_err(CliError::internal),
+                None => {
+                    let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
+                    writeln!(std::io::stdout().lock(), "{row}").map_err(CliError::internal)
+                }
+            };
+            failed = written.err();
+        };
+        let mut belief_robot = cirl::robot::BeliefRobot::new(&sol);
+        let e = cirl::eval::estimate_observed(
+            game,
+            &mut belief_robot,
+            h.as_dyn(),
+            episodes,
+            None,
+            &mut seeded(seed),
+            &mut row,
+        )?;
+        if let Some(w) = csv.as_mut() {
+            failed = failed.or(w.flush().map_err(CliError::internal).err());
+        }
+        if let Some(err) = failed {
+            return Err(err);
+        }
+        eprintln!(
+            "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
+            e.mean,
+            e.std_error.unwrap_or(f64::NAN)
+        );
+        Ok(())
     }
-    if let Some(err) = failed {
-        return Err(err);
-    }
-    eprintln!(
-        "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
-        e.mean,
-        e.std_error.unwrap_or(f64::NAN)
-    );
-    Ok(())
 }
 
 /// `(objective, value)` pairs as a JSON object, in the game's order.
@@ -570,56 +560,18 @@ fn values_json(values: &[(String, f64)]) -> serde_json::Value {
     serde_json::Value::Object(values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect())
 }
 
-/// A sweep's grid (solvers × human models × βs × priors) and the settings of its cells.
-struct Grid {
-    solvers: Vec<SolverKind>,
-    humans: Vec<ModelKind>,
-    betas: Vec<Beta>,
-    priors: Vec<Prior>,
-    gamma_h: f64,
-    selection: Option<SelectionRule>,
-    settings: SolverSettings,
-}
-
-/// One cell of a sweep: its game (with the cell's prior), solver and human model, and the
-/// spec its row records.
+/// One cell of a sweep: its game (with the cell's prior), human model and solver options,
+/// and the spec its row records.
 struct Cell {
     game: CompiledGame<TabularGame>,
-    solver: SolverKind,
-    human: ModelKind,
-    beta: Beta,
+    human: HumanModel,
+    options: SolverOptions,
     spec: Spec,
 }
 
-/// A prior as a row records it: its numbers, space-separated.
-fn prior_text(prior: &[f64]) -> String {
-    prior.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")
-}
-
 impl Grid {
-    /// The selection of the pedagogic cells whose solver computes an equilibrium (tree and
-    /// grid), or none for the others.
-    fn selection(&self, solver: SolverKind, human: ModelKind) -> Option<SelectionRule> {
-        let equilibrium = matches!(solver, SolverKind::Tree | SolverKind::Grid);
-        if human == ModelKind::Pedagogic && equilibrium {
-            Some(self.selection.unwrap_or(SelectionRule::Payoff))
-        } else {
-            None
-        }
-    }
-
-    /// The cell's solver options: the memo rule reaches only the tree solver.
-    fn options(&self, solver: SolverKind) -> SolverOptions {
-        let mut o = self.settings.options(solver);
-        if solver != SolverKind::Tree {
-            o.memo_belief = MemoRule::First.into();
-        }
-        o
-    }
-
-    /// Every cell in order (solver, human model, β, prior), each once, with its spec:
-    /// the game's fingerprint, the cell's coordinates, the horizon, and the settings its
-    /// solver and human model read. Every cell's model is checked before any work.
+    /// Every cell in order (solver, human model, β, prior), each once. Every cell's model
+    /// is checked before any work.
     fn cells(&self, loaded: &Loaded) -> Result<Vec<Cell>, CliError> {
         let fingerprint = sweep::hex(sweep::fingerprint(&loaded.game)?);
         let games: Vec<CompiledGame<TabularGame>> = if self.priors.is_empty() {
@@ -627,50 +579,65 @@ impl Grid {
         } else {
             self.priors.iter().map(|p| loaded.game.with_prior(p.0.clone())).collect::<Result<_, _>>()?
         };
-        let s = &self.settings;
         let mut seen = HashSet::new();
         let mut cells = Vec::new();
         for &solver in &self.solvers {
+            // The memo rule reaches only the tree solver.
+            let memo_belief = if solver == SolverKind::Tree { self.settings.memo_belief } else { MemoRule::First };
             for &human in &self.humans {
+                let options = SolverOptions {
+                    memo_belief: memo_belief.into(),
+                    ..self.settings.options(solver, self.selection(solver, human))
+                };
                 for beta in &self.betas {
                     for game in &games {
-                        run::human(human, beta, self.gamma_h)?;
-                        let t = game.tables();
-                        let mut spec = Spec::default();
-                        spec.set("game", fingerprint.as_str());
-                        spec.set("solver", solver.to_string());
-                        spec.set("human", human.to_string());
-                        spec.set("beta", beta.to_string());
-                        spec.set("prior", prior_text(t.prior().as_slice()));
-                        spec.set("horizon", t.horizon().map_or_else(|| "none".to_string(), |h| h.to_string()));
-                        if let Some(selection) = self.selection(solver, human) {
-                            spec.set("selection", selection.to_string());
-                        }
-                        if human == ModelKind::Irl {
-                            spec.set("gamma_h", self.gamma_h.to_string());
-                        }
-                        let or_default = |x: Option<usize>| x.map_or_else(|| "default".to_string(), |k| k.to_string());
-                        match solver {
-                            SolverKind::Tree => spec.set("memo_belief", s.memo_belief.to_string()),
-                            SolverKind::Pbvi => {
-                                spec.set("resolution", or_default(s.resolution));
-                                spec.set("points", or_default(s.points));
-                            }
-                            SolverKind::Grid => spec.set("resolution", or_default(s.resolution)),
-                            SolverKind::Pomcp => {
-                                spec.set("simulations", s.simulations.to_string());
-                                spec.set("seed", s.seed.to_string());
-                            }
-                            SolverKind::Plans | SolverKind::Coordinator => {}
-                        }
+                        let model = run::human(human, beta, self.gamma_h)?;
+                        let spec = self.spec(&fingerprint, solver, human, beta, game.tables());
                         if seen.insert(spec.clone()) {
-                            cells.push(Cell { game: game.clone(), solver, human, beta: *beta, spec });
+                            cells.push(Cell { game: game.clone(), human: model, options: options.clone(), spec });
                         }
                     }
                 }
             }
         }
         Ok(cells)
+    }
+
+    /// The selection of the pedagogic cells whose solver computes an equilibrium (tree and
+    /// grid), or none for the others.
+    fn selection(&self, solver: SolverKind, human: ModelKind) -> Option<SelectionRule> {
+        let equilibrium = matches!(solver, SolverKind::Tree | SolverKind::Grid);
+        (human == ModelKind::Pedagogic && equilibrium).then(|| self.selection.unwrap_or(SelectionRule::Payoff))
+    }
+
+    /// A cell's spec: the game's fingerprint, the cell's coordinates, the horizon, and the
+    /// settings its solver and human model read.
+    fn spec(&self, fingerprint: &str, solver: SolverKind, human: ModelKind, beta: &Beta, t: &Tables) -> Spec {
+        let s = &self.settings;
+        let reads = |solvers: &[SolverKind]| solvers.contains(&solver);
+        let or_default = |x: Option<usize>| x.map_or_else(|| "default".to_string(), |k| k.to_string());
+        let recorded = [
+            ("game", Some(fingerprint.to_string())),
+            ("solver", Some(solver.to_string())),
+            ("human", Some(human.to_string())),
+            ("beta", Some(beta.to_string())),
+            ("prior", Some(t.prior().as_slice().iter().map(f64::to_string).collect::<Vec<_>>().join(" "))),
+            ("horizon", Some(t.horizon().map_or_else(|| "none".to_string(), |h| h.to_string()))),
+            ("selection", self.selection(solver, human).map(|x| x.to_string())),
+            ("gamma_h", (human == ModelKind::Irl).then(|| self.gamma_h.to_string())),
+            ("memo_belief", reads(&[SolverKind::Tree]).then(|| s.memo_belief.to_string())),
+            ("resolution", reads(&[SolverKind::Pbvi, SolverKind::Grid]).then(|| or_default(s.resolution))),
+            ("points", reads(&[SolverKind::Pbvi]).then(|| or_default(s.points))),
+            ("simulations", reads(&[SolverKind::Pomcp]).then(|| s.simulations.to_string())),
+            ("seed", reads(&[SolverKind::Pomcp]).then(|| s.seed.to_string())),
+        ];
+        let mut spec = Spec::default();
+        for (name, value) in recorded {
+            if let Some(value) = value {
+                spec.set(name, value);
+            }
+        }
+        spec
     }
 }
 
@@ -749,10 +716,7 @@ fn sweep(
     let results: Vec<Result<(), CliError>> = pending
         .par_iter()
         .map(|cell| {
-            let human = run::human(cell.human, &cell.beta, grid.gamma_h)?;
-            let mut options = grid.options(cell.solver);
-            options.selection = grid.selection(cell.solver, cell.human).map(Into::into);
-            let s = run::solve(&cell.game, human, &options, &mut ())?;
+            let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
             let row = Row { spec: cell.spec.clone(), expected: s.expected, values: s.values };
             let line = sweep::line(&row, format)?;
             // One write per row, under the lock: an interrupted run leaves whole rows and at
@@ -868,7 +832,7 @@ fn plot_figure(figure: Figure) -> Result<(), CliError> {
             value_vs_beta(&sweep::rows(&path, &text, sweep::detect(&text))?, &out, &title)
         }
         Figure::Belief { game, objective, beta, out } => {
-            let loaded = load(&game)?;
+            let loaded = game.load()?;
             let g = &loaded.game;
             let Some(truth) = g.objective_id(&objective) else {
                 return Err(CliError::input(format!(
