@@ -489,46 +489,41 @@ impl Simulation {
     fn run(&self) -> Result<(), CliError> {
         let Simulation { ref game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } = *self;
         let (loaded, robot_beta) = (game.load()?, robot_beta.unwrap_or(beta));
-        let (robot_beta, beta) = (&robot_beta, &beta);
         let game = &loaded.game;
-        let sol = run::tree(game, run::human(robot, robot_beta, gamma_h)?)?;
+        let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
         let equilibrium = if human == SimulatedKind::Pedagogic {
-            Some(run::tree(game, run::human(ModelKind::Pedagogic, beta, gamma_h)?)?)
+            Some(run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?)?)
         } else {
             None
         };
-        let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
+        let mut h = run::simulated(game, human, &beta, equilibrium.as_ref())?;
         // Rows go to stdout as episodes end; the first write error stops the output and is
         // reported once the episodes are done.
-        let mut csv = (format == RowFormat::Csv).then(|| csv::Writer::from_writer(std::io::stdout().lock()));
-        let mut failed: Option<CliError> = None;
-        if let Some(w) = csv.as_mut() {
-            failed = w
-                .write_record(["episode", "objective", "return", "probability", "turns"])
-                .map_err(CliError::internal)
-                .err();
+        let mut stdout = std::io::stdout().lock();
+        let mut written = Ok(());
+        let mut write = |line: Result<Vec<u8>, CliError>| {
+            if written.is_ok() {
+                written = line.and_then(|l| stdout.write_all(&l).map_err(CliError::internal));
+            }
+        };
+        if format == RowFormat::Csv {
+            write(sweep::csv_record(["episode", "objective", "return", "probability", "turns"]));
         }
         let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
-            if failed.is_some() {
-                return;
-            }
             let (g, turns) = (ep.discounted_return, ep.steps.len());
-            let written = match csv.as_mut() {
-                Some(w) => w
-                    .write_record([
-                        i.to_string(),
-                        ep.objective.clone(),
-                        sweep::number(g),
-                        ep.probability.map_or_else(String::new, sweep::number),
-                        turns.to_string(),
-                    ])
-                    .map_err(CliError::internal),
-                None => {
+            write(match format {
+                RowFormat::Csv => sweep::csv_record([
+                    i.to_string(),
+                    ep.objective.clone(),
+                    sweep::number(g),
+                    ep.probability.map_or_else(String::new, sweep::number),
+                    turns.to_string(),
+                ]),
+                RowFormat::Jsonl => {
                     let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
-                    writeln!(std::io::stdout().lock(), "{row}").map_err(CliError::internal)
+                    Ok(format!("{row}\n").into_bytes())
                 }
-            };
-            failed = written.err();
+            });
         };
         let mut belief_robot = cirl::robot::BeliefRobot::new(&sol);
         let e = cirl::eval::estimate_observed(
@@ -540,12 +535,8 @@ impl Simulation {
             &mut seeded(seed),
             &mut row,
         )?;
-        if let Some(w) = csv.as_mut() {
-            failed = failed.or(w.flush().map_err(CliError::internal).err());
-        }
-        if let Some(err) = failed {
-            return Err(err);
-        }
+        written?;
+        stdout.flush().map_err(CliError::internal)?;
         eprintln!(
             "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
             e.mean,

@@ -190,10 +190,14 @@ pub fn header(objectives: &[String]) -> Vec<String> {
 /// # Errors
 /// An internal error if the CSV writer fails.
 pub fn header_line(objectives: &[String]) -> Result<Vec<u8>, CliError> {
-    csv_record(&header(objectives))
+    csv_record(header(objectives))
 }
 
-fn csv_record(fields: &[String]) -> Result<Vec<u8>, CliError> {
+/// One CSV record, as a line.
+///
+/// # Errors
+/// An internal error if the CSV writer fails.
+pub fn csv_record<T: AsRef<[u8]>>(fields: impl IntoIterator<Item = T>) -> Result<Vec<u8>, CliError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(fields).map_err(CliError::internal)?;
     w.into_inner().map_err(CliError::internal)
@@ -209,7 +213,7 @@ pub fn line(row: &Row, format: RowFormat) -> Result<Vec<u8>, CliError> {
             let mut rec: Vec<String> = row.spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
             rec.push(number(row.expected));
             rec.extend(row.values.iter().map(|(_, v)| number(*v)));
-            csv_record(&rec)
+            csv_record(rec)
         }
         RowFormat::Jsonl => {
             let mut m = serde_json::Map::new();
