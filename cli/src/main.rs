@@ -463,7 +463,7 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "solver": s.solver,
             "human": model.human.to_string(),
             "beta": model.beta.to_string(),
-            "values": values_json(&s.values),
+            "values": sweep::values_json(&s.values),
             "expected": s.expected,
             "std_error": s.std_error,
             "termination": s.termination,
@@ -544,11 +544,6 @@ impl Simulation {
         );
         Ok(())
     }
-}
-
-/// `(objective, value)` pairs as a JSON object, in the game's order.
-fn values_json(values: &[(String, f64)]) -> serde_json::Value {
-    serde_json::Value::Object(values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect())
 }
 
 /// One cell of a sweep: its game (with the cell's prior), human model and solver options,
@@ -659,36 +654,7 @@ fn sweep(
     let (mut file, text, whole) = open_output(out)?;
     let mut rows = Vec::new();
     if !text.is_empty() {
-        let found = sweep::detect(&text);
-        if found != format {
-            let name = |f: RowFormat| f.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default();
-            return Err(CliError::input(format!(
-                "{out}: it holds {} rows, not {}; give --format {} or use another --out",
-                name(found),
-                name(format),
-                name(found)
-            )));
-        }
-        rows = sweep::rows(out, &text, format)?;
-        if let Some(e) = sweep::older(out, &text, format, &rows) {
-            return Err(e);
-        }
-        if format == RowFormat::Csv {
-            let head = csv::Reader::from_reader(text.as_bytes())
-                .headers()
-                .map_err(|e| output_error(out, e))?
-                .iter()
-                .map(str::to_string)
-                .collect::<Vec<_>>();
-            let want = sweep::header(&objectives);
-            if head != want {
-                return Err(CliError::input(format!(
-                    "{out}: its columns are not this sweep's (the file: {}; this game: {}); use another --out",
-                    head.join(","),
-                    want.join(",")
-                )));
-            }
-        }
+        rows = sweep::resumable(out, &text, format, &objectives)?;
     }
     let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
     let todo = sweep::pending(out, &rows, &specs, append)?;
@@ -697,7 +663,7 @@ fn sweep(
         file.seek(SeekFrom::End(0)).map_err(|e| output_error(out, e))?;
     }
     if text.is_empty() && format == RowFormat::Csv {
-        file.write_all(&sweep::header_line(&objectives)?).map_err(|e| output_error(out, e))?;
+        file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(|e| output_error(out, e))?;
     }
     let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
     let skipped = cells.len() - pending.len();

@@ -6,6 +6,7 @@ use std::collections::HashSet;
 
 use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, TabularGame, Views};
 use clap::ValueEnum;
+use serde_json::Value;
 
 use crate::spec::CliError;
 
@@ -95,10 +96,7 @@ pub fn fingerprint(game: &CompiledGame<TabularGame>) -> Result<u64, CliError> {
     let t = game.tables();
     let mut h = Fnv::new();
     h.str("cirl-game/fingerprint/1");
-    h.u64(t.num_objectives() as u64);
-    for o in game.objectives() {
-        h.str(o);
-    }
+    h.strs(game.objectives());
     h.u64(t.num_states() as u64);
     for s in t.states() {
         h.str(game.state(s)?);
@@ -108,14 +106,8 @@ pub fn fingerprint(game: &CompiledGame<TabularGame>) -> Result<u64, CliError> {
             continue;
         }
         let (robot, human) = (game.robot_actions(s)?, game.human_actions(s)?);
-        h.u64(robot.len() as u64);
-        for a in robot {
-            h.str(a);
-        }
-        h.u64(human.len() as u64);
-        for a in human {
-            h.str(a);
-        }
+        h.strs(robot);
+        h.strs(human);
         for r in 0..robot.len() {
             for a in 0..human.len() {
                 let pair = ActionPair::new(RobotActionId::new(r), HumanActionId::new(a));
@@ -161,6 +153,13 @@ impl Fnv {
         self.bytes(s.as_bytes());
     }
 
+    fn strs(&mut self, items: &[String]) {
+        self.u64(items.len() as u64);
+        for s in items {
+            self.str(s);
+        }
+    }
+
     fn f64(&mut self, x: f64) {
         self.u64(if x == 0.0 { 0 } else { x.to_bits() });
     }
@@ -183,14 +182,6 @@ pub fn header(objectives: &[String]) -> Vec<String> {
     h.push("expected".to_string());
     h.extend(objectives.iter().map(|o| format!("value:{o}")));
     h
-}
-
-/// The CSV header line.
-///
-/// # Errors
-/// An internal error if the CSV writer fails.
-pub fn header_line(objectives: &[String]) -> Result<Vec<u8>, CliError> {
-    csv_record(header(objectives))
 }
 
 /// One CSV record, as a line.
@@ -216,18 +207,21 @@ pub fn line(row: &Row, format: RowFormat) -> Result<Vec<u8>, CliError> {
             csv_record(rec)
         }
         RowFormat::Jsonl => {
-            let mut m = serde_json::Map::new();
-            for (k, v) in KEYS.iter().zip(&row.spec.0) {
-                if let Some(v) = v {
-                    m.insert(k.name.to_string(), serde_json::Value::String(v.clone()));
-                }
-            }
-            m.insert("expected".to_string(), serde_json::json!(row.expected));
-            let values = row.values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect();
-            m.insert("values".to_string(), serde_json::Value::Object(values));
-            Ok(format!("{}\n", serde_json::Value::Object(m)).into_bytes())
+            let mut m: serde_json::Map<String, Value> = KEYS
+                .iter()
+                .zip(&row.spec.0)
+                .filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into())))
+                .collect();
+            m.insert("expected".to_string(), row.expected.into());
+            m.insert("values".to_string(), values_json(&row.values));
+            Ok(format!("{}\n", Value::Object(m)).into_bytes())
         }
     }
+}
+
+/// `(objective, value)` pairs as a JSON object, in the game's order.
+pub fn values_json(values: &[(String, f64)]) -> Value {
+    Value::Object(values.iter().map(|(k, v)| (k.clone(), (*v).into())).collect())
 }
 
 /// The format of a sweep file's text: JSON lines if it starts with `{`, else CSV.
@@ -237,7 +231,7 @@ pub fn detect(text: &str) -> RowFormat {
 
 /// The rows of a sweep file's text, by column or key name, with `None` for the settings a
 /// row does not record; a file of 0.2, which records only solver, human, beta and prior,
-/// reads too (see [`older`]).
+/// reads too (see [`resumable`]).
 ///
 /// # Errors
 /// An input error naming `path` for a line that is not a row.
@@ -247,19 +241,16 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
     match format {
         RowFormat::Jsonl => {
             for (i, l) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-                let v: serde_json::Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
-                let text_of = |x: &serde_json::Value| x.as_str().map_or_else(|| x.to_string(), str::to_string);
-                let mut spec = Spec::default();
-                for (j, k) in KEYS.iter().enumerate() {
-                    spec.0[j] = v.get(k.name).filter(|x| !x.is_null()).map(text_of);
-                }
+                let v: Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
+                let text_of = |x: &Value| x.as_str().map_or_else(|| x.to_string(), str::to_string);
+                let spec = Spec(KEYS.map(|k| v.get(k.name).filter(|x| !x.is_null()).map(text_of)));
                 let expected = v
                     .get("expected")
-                    .and_then(serde_json::Value::as_f64)
+                    .and_then(Value::as_f64)
                     .ok_or_else(|| bad(&format!("line {}: a row has no expected value", i + 1)))?;
                 let values = v
                     .get("values")
-                    .and_then(serde_json::Value::as_object)
+                    .and_then(Value::as_object)
                     .map(|m| m.iter().map(|(k, x)| (k.clone(), x.as_f64().unwrap_or(f64::NAN))).collect())
                     .unwrap_or_default();
                 rows.push(Row { spec, expected, values });
@@ -269,7 +260,7 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
             let mut r = csv::Reader::from_reader(text.as_bytes());
             let head: Vec<String> = r.headers().map_err(|e| bad(&e))?.iter().map(str::to_string).collect();
             let col = |name: &str| head.iter().position(|h| h == name);
-            let cols: Vec<Option<usize>> = KEYS.iter().map(|k| col(k.name)).collect();
+            let cols = KEYS.map(|k| col(k.name));
             let expected = col("expected").ok_or_else(|| bad(&"no \"expected\" column"))?;
             let values: Vec<(usize, String)> = head
                 .iter()
@@ -279,10 +270,7 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
             for rec in r.records() {
                 let rec = rec.map_err(|e| bad(&e))?;
                 let cell = |i: usize| rec.get(i).unwrap_or_default();
-                let mut spec = Spec::default();
-                for (j, c) in cols.iter().enumerate() {
-                    spec.0[j] = c.map(cell).filter(|x| !x.is_empty()).map(str::to_string);
-                }
+                let spec = Spec(cols.map(|c| c.map(cell).filter(|x| !x.is_empty()).map(str::to_string)));
                 let e = cirl::spec::game::float(cell(expected), "expected value")?;
                 let values =
                     values.iter().map(|(i, o)| (o.clone(), cell(*i).trim().parse().unwrap_or(f64::NAN))).collect();
@@ -293,22 +281,51 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
     Ok(rows)
 }
 
-/// The refusal of a file written by an older version (0.2), whose rows do not record the
-/// game and the settings that made them, if it is one.
-pub fn older(path: &str, text: &str, format: RowFormat, rows: &[Row]) -> Option<CliError> {
-    let old = match format {
+/// The rows of a sweep's existing output that this sweep may resume or add to: refused if
+/// they are of the other format, if an older version (0.2) wrote them, whose rows do not
+/// record the game and the settings that made them, or, in CSV, if their columns are not
+/// this game's.
+///
+/// # Errors
+/// An input error naming `path` for each of those, or as [`rows`].
+pub fn resumable(path: &str, text: &str, format: RowFormat, objectives: &[String]) -> Result<Vec<Row>, CliError> {
+    let found = detect(text);
+    if found != format {
+        let name = |f: RowFormat| f.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default();
+        return Err(CliError::input(format!(
+            "{path}: it holds {} rows, not {}; give --format {} or use another --out",
+            name(found),
+            name(format),
+            name(found)
+        )));
+    }
+    let rows = rows(path, text, format)?;
+    let head: Option<Vec<String>> = match format {
         RowFormat::Csv => {
-            !text.is_empty()
-                && csv::Reader::from_reader(text.as_bytes()).headers().is_ok_and(|h| !h.iter().any(|c| c == "game"))
+            let mut r = csv::Reader::from_reader(text.as_bytes());
+            Some(r.headers().map_err(|e| CliError::input(format!("{path}: {e}")))?.iter().map(str::to_string).collect())
         }
-        RowFormat::Jsonl => rows.iter().any(|r| r.spec.get("game").is_none()),
+        RowFormat::Jsonl => None,
     };
-    old.then(|| {
-        CliError::input(format!(
+    let old = match &head {
+        Some(head) => !head.iter().any(|c| c == "game"),
+        None => rows.iter().any(|r| r.spec.get("game").is_none()),
+    };
+    if old {
+        return Err(CliError::input(format!(
             "{path}: written by an older version of cirl (0.2), whose rows do not record the game and the \
              settings that made them, so they cannot be resumed or added to; use a new --out file"
-        ))
-    })
+        )));
+    }
+    let want = header(objectives);
+    if let Some(head) = head.filter(|h| *h != want) {
+        return Err(CliError::input(format!(
+            "{path}: its columns are not this sweep's (the file: {}; this game: {}); use another --out",
+            head.join(","),
+            want.join(",")
+        )));
+    }
+    Ok(rows)
 }
 
 /// Which of a sweep's cells (their specs, without repeats) to write into a file that
@@ -344,25 +361,13 @@ pub fn pending(path: &str, rows: &[Row], cells: &[Spec], append: bool) -> Result
 /// The settings in which rows differ from the nearest cells of this sweep, each with the
 /// file's value and this sweep's values.
 fn explain(rows: &[&Spec], cells: &[Spec]) -> String {
-    let mut seen: Vec<(usize, Option<&str>)> = Vec::new();
-    for r in rows {
-        let Some(nearest) = cells.iter().min_by_key(|c| r.differences(c).len()) else {
-            continue;
-        };
-        for i in r.differences(nearest) {
-            if !seen.contains(&(i, r.0[i].as_deref())) {
-                seen.push((i, r.0[i].as_deref()));
-            }
-        }
-    }
+    let mut seen = unique(rows.iter().flat_map(|&r| {
+        let nearest = cells.iter().min_by_key(|c| r.differences(c).len());
+        nearest.map(|c| r.differences(c)).unwrap_or_default().into_iter().map(move |i| (i, r.0[i].as_deref()))
+    }));
     seen.sort_by_key(|d| d.0);
     let ours = |i: usize| {
-        let mut v: Vec<&str> = Vec::new();
-        for c in cells.iter().filter_map(|c| c.0[i].as_deref()) {
-            if !v.contains(&c) {
-                v.push(c);
-            }
-        }
+        let v = unique(cells.iter().filter_map(|c| c.0[i].as_deref()));
         if v.is_empty() { "unset".to_string() } else { v.join(", ") }
     };
     const SHOWN: usize = 6;
@@ -380,6 +385,17 @@ fn explain(rows: &[&Spec], cells: &[Spec]) -> String {
         parts.push("this sweep has no cells".to_string());
     }
     parts.join("; ")
+}
+
+/// The items in their first order, each once.
+fn unique<T: PartialEq>(items: impl IntoIterator<Item = T>) -> Vec<T> {
+    let mut v = Vec::new();
+    for x in items {
+        if !v.contains(&x) {
+            v.push(x);
+        }
+    }
+    v
 }
 
 #[cfg(test)]
