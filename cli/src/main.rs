@@ -18,7 +18,7 @@ use cirl::spec::file as format;
 use cirl::spec::solve::{
     self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
 };
-use cirl_cli::plot::{self, Series, SeriesLabelPosition};
+use cirl_cli::plot;
 use cirl_cli::spec::{self, CliError, Loaded};
 use cirl_cli::sweep::{self, Row, RowFormat, Spec};
 use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
@@ -418,7 +418,17 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 }
             }
         }
-        Command::Plot { figure } => plot_figure(figure),
+        Command::Plot { figure: Figure::ValueVsBeta { sweep, out, title } } => {
+            plot::value_vs_beta(&sweep, &out, &title)
+        }
+        Command::Plot { figure: Figure::Belief { game, objective, beta, out } } => {
+            eprintln!("{}", plot::belief(&game.load()?.game, &objective, &beta, &out)?);
+            Ok(())
+        }
+        Command::Plot { figure: Figure::Histogram { simulation, bins, out } } => {
+            let returns = plot::returns(&simulation)?;
+            plot::histogram(&out, "Returns of the simulated episodes", "discounted return", &returns, bins)
+        }
     }
 }
 
@@ -690,144 +700,4 @@ fn sweep(
         eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
     }
     Ok(())
-}
-
-/// One line of a value-against-β figure: its settings but β (human model, solver, prior,
-/// then the others in the rows' column order) and its points.
-type Group = (Vec<String>, Vec<(f64, f64)>);
-
-/// Table 1 as a figure from a sweep's rows.
-fn value_vs_beta(rows: &[Row], out: &str, title: &str) -> Result<(), CliError> {
-    let beta = |r: &Row| r.spec.get("beta").unwrap_or_default().to_string();
-    // x positions: the finite βs in order, then `rational` one step further.
-    let mut finite: Vec<f64> = rows.iter().filter_map(|r| beta(r).parse::<f64>().ok()).collect();
-    finite.sort_by(f64::total_cmp);
-    finite.dedup();
-    let x_of = |b: &str| -> f64 {
-        match b.parse::<f64>() {
-            Ok(v) => finite.iter().position(|x| *x == v).map_or(0.0, |i| i as f64),
-            Err(_) => finite.len() as f64,
-        }
-    };
-    let mut labels: Vec<(f64, String)> = finite.iter().enumerate().map(|(i, b)| (i as f64, format!("{b}"))).collect();
-    if rows.iter().any(|r| beta(r).parse::<f64>().is_err()) {
-        labels.push((finite.len() as f64, "rational".to_string()));
-    }
-    // The settings that tell the lines apart: human, solver and prior first, as 0.2 did.
-    let mut names = vec!["human", "solver", "prior"];
-    names.extend(sweep::KEYS.iter().map(|k| k.name).filter(|n| !["human", "solver", "prior", "beta"].contains(n)));
-    let mut groups: Vec<Group> = Vec::new();
-    for r in rows {
-        let key: Vec<String> = names.iter().map(|n| r.spec.get(n).unwrap_or_default().to_string()).collect();
-        let point = (x_of(&beta(r)), r.expected);
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, pts)) => pts.push(point),
-            None => groups.push((key, vec![point])),
-        }
-    }
-    groups.sort_by(|a, b| a.0.cmp(&b.0));
-    // A setting is shown where the lines differ in it, not where some rows lack it.
-    let several: Vec<bool> = (0..names.len())
-        .map(|i| groups.iter().map(|(k, _)| &k[i]).filter(|v| !v.is_empty()).collect::<HashSet<_>>().len() > 1)
-        .collect();
-    let series: Vec<Series> = groups
-        .into_iter()
-        .enumerate()
-        .map(|(color, (key, mut pts))| {
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let human = key[0].as_str();
-            let mut label = match human {
-                "pedagogic" => "pedagogic (CIRL)".to_string(),
-                "literal" => "literal, time-indexed (IRL)".to_string(),
-                "irl" => "authors' IRL baseline".to_string(),
-                h => h.to_string(),
-            };
-            for (i, name) in names.iter().enumerate().skip(1) {
-                if several[i] && !key[i].is_empty() {
-                    label += &match *name {
-                        "solver" => format!(", {}", key[i]),
-                        n => format!(", {} {}", n.replace('_', " "), key[i]),
-                    };
-                }
-            }
-            Series { label, points: pts, dashed: human != "pedagogic", color }
-        })
-        .collect();
-    plot::lines(out, title, "β", "expected value", &series, Some(&labels), None, SeriesLabelPosition::LowerRight)
-}
-
-/// Reads the returns of `cirl simulate` output.
-fn read_returns(path: &str) -> Result<Vec<f64>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| output_error(path, e))?;
-    if text.trim_start().starts_with('{') {
-        text.lines()
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| {
-                let v: serde_json::Value = serde_json::from_str(l).map_err(|e| output_error(path, e))?;
-                v.get("return")
-                    .and_then(serde_json::Value::as_f64)
-                    .ok_or_else(|| CliError::input(format!("{path}: a row has no return")))
-            })
-            .collect()
-    } else {
-        let mut r = csv::Reader::from_reader(text.as_bytes());
-        let col = r.headers().map_err(|e| output_error(path, e))?.iter().position(|h| h == "return");
-        let col = col.ok_or_else(|| CliError::input(format!("{path}: no \"return\" column")))?;
-        r.records()
-            .map(|rec| {
-                let rec = rec.map_err(|e| output_error(path, e))?;
-                Ok(cirl::spec::game::float(rec.get(col).unwrap_or_default(), "return")?)
-            })
-            .collect()
-    }
-}
-
-fn plot_figure(figure: Figure) -> Result<(), CliError> {
-    match figure {
-        Figure::ValueVsBeta { sweep: path, out, title } => {
-            let text = std::fs::read_to_string(&path).map_err(|e| output_error(&path, e))?;
-            value_vs_beta(&sweep::rows(&path, &text, sweep::detect(&text))?, &out, &title)
-        }
-        Figure::Belief { game, objective, beta, out } => {
-            let loaded = game.load()?;
-            let g = &loaded.game;
-            let Some(truth) = g.objective_id(&objective) else {
-                return Err(CliError::input(format!(
-                    "unknown objective {objective:?}: expected one of {:?}",
-                    g.objectives()
-                )));
-            };
-            let mut series = Vec::new();
-            let mut summary = Vec::new();
-            for (m, kind) in [ModelKind::Pedagogic, ModelKind::Literal].into_iter().enumerate() {
-                let sol = run::tree(g, run::human(kind, &beta, 0.95)?)?;
-                let ep = cirl::eval::most_likely_episode(g, &sol, &objective)?;
-                let mut beliefs: Vec<Vec<(String, f64)>> = ep.steps.iter().map(|s| s.belief.clone()).collect();
-                beliefs.push(ep.final_belief.clone());
-                for (o, name) in g.objectives().iter().enumerate() {
-                    let points = beliefs.iter().enumerate().map(|(t, b)| (t as f64, b[o].1)).collect();
-                    series.push(Series { label: format!("{kind}: P({name})"), points, dashed: m == 1, color: o });
-                }
-                summary.push(format!("{kind}: final P({objective}) = {:.3}", ep.final_belief[truth.index()].1));
-            }
-            let turns = series.iter().map(|s| s.points.len()).max().unwrap_or(1);
-            let labels: Vec<(f64, String)> = (0..turns).map(|t| (t as f64, format!("{t}"))).collect();
-            plot::lines(
-                &out,
-                &format!("Belief along the most likely episode, she wants {objective} (β = {beta})"),
-                "turn",
-                "P(objective)",
-                &series,
-                Some(&labels),
-                Some((0.0, 1.0)),
-                SeriesLabelPosition::MiddleRight,
-            )?;
-            eprintln!("{}", summary.join("; "));
-            Ok(())
-        }
-        Figure::Histogram { simulation, bins, out } => {
-            let returns = read_returns(&simulation)?;
-            plot::histogram(&out, "Returns of the simulated episodes", "discounted return", &returns, bins)
-        }
-    }
 }

@@ -1,10 +1,14 @@
 //! SVG figures: value against β from a sweep, the belief along an episode, a histogram of
 //! returns.
 
-pub use plotters::prelude::SeriesLabelPosition;
+use std::collections::{BTreeMap, HashSet};
+
+use cirl::game::{CompiledGame, TabularGame, Views};
+use cirl::spec::solve::{self as run, Beta, ModelKind};
 use plotters::prelude::*;
 
 use crate::spec::CliError;
+use crate::sweep::{KEYS, Row, RowFormat, detect};
 
 /// One line of a figure: its label and its points.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,8 +39,11 @@ fn draw_err(e: impl std::fmt::Display) -> CliError {
     CliError::internal(format!("drawing the figure failed: {e}"))
 }
 
+/// The drawing area of a figure.
+type Root<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
 /// An 800 × 520 white SVG canvas writing to `path`.
-fn canvas(path: &str) -> Result<DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, CliError> {
+fn canvas(path: &str) -> Result<Root<'_>, CliError> {
     let root = SVGBackend::new(path, (800, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
     Ok(root)
@@ -50,7 +57,7 @@ type Chart<'a, 'b> = ChartContext<
 >;
 
 fn chart<'a, 'b>(
-    root: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    root: &'a Root<'b>,
     title: &str,
     x: std::ops::Range<f64>,
     y: std::ops::Range<f64>,
@@ -64,8 +71,20 @@ fn chart<'a, 'b>(
         .map_err(draw_err)
 }
 
-/// A line chart in SVG: `series` over x, with tick labels `x_labels` at their x positions
-/// when given, each series in its own colour and style; the legend sits at `legend`.
+/// Draws the legend at `position` and writes the SVG.
+fn finish<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, root: &Root<'b>, legend: SeriesLabelPosition) -> Result<(), CliError> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(legend)
+        .draw()
+        .map_err(draw_err)?;
+    root.present().map_err(draw_err)
+}
+
+/// A line chart in SVG: `series` over categorical x, with tick labels `x_labels` at their
+/// x positions, each series in its own colour and style; the legend sits at `legend`.
 ///
 /// # Errors
 /// An internal error if drawing fails; an input error for no points.
@@ -76,7 +95,7 @@ pub fn lines(
     x_desc: &str,
     y_desc: &str,
     series: &[Series],
-    x_labels: Option<&[(f64, String)]>,
+    x_labels: &[(f64, String)],
     y_range: Option<(f64, f64)>,
     legend: SeriesLabelPosition,
 ) -> Result<(), CliError> {
@@ -90,21 +109,19 @@ pub fn lines(
         let pad = ((b - a) * 0.05).max(1e-3);
         (a - pad, b + pad)
     });
-    // Categorical x (tick labels given): half a category on each side.
-    let pad_x = if x_labels.is_some() { 0.5 } else { ((x1 - x0) * 0.05).max(0.05) };
+    // Half a category on each side.
     let root = canvas(path)?;
-    let mut chart = chart(&root, title, (x0 - pad_x)..(x1 + pad_x), y0..y1)?;
-    let labels = x_labels.map(<[_]>::to_vec);
-    let formatter = move |x: &f64| match &labels {
-        Some(l) => l.iter().find(|(v, _)| (v - x).abs() < 1e-9).map(|(_, s)| s.clone()).unwrap_or_default(),
-        None => format!("{x}"),
-    };
-    let mut mesh = chart.configure_mesh();
-    mesh.x_desc(x_desc).y_desc(y_desc).x_label_formatter(&formatter);
-    if let Some(l) = x_labels {
-        mesh.x_labels(2 * l.len() + 2);
-    }
-    mesh.draw().map_err(draw_err)?;
+    let mut chart = chart(&root, title, (x0 - 0.5)..(x1 + 0.5), y0..y1)?;
+    let formatter =
+        |x: &f64| x_labels.iter().find(|(v, _)| (v - x).abs() < 1e-9).map(|(_, s)| s.clone()).unwrap_or_default();
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&formatter)
+        .x_labels(2 * x_labels.len() + 2)
+        .draw()
+        .map_err(draw_err)?;
     for s in series {
         let color = COLORS[s.color % COLORS.len()];
         let style = ShapeStyle { color: color.to_rgba(), filled: true, stroke_width: 2 };
@@ -133,15 +150,7 @@ pub fn lines(
             chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, style))).map_err(draw_err)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(legend)
-        .draw()
-        .map_err(draw_err)?;
-    root.present().map_err(draw_err)?;
-    Ok(())
+    finish(&mut chart, &root, legend)
 }
 
 /// A histogram of `values` in `bins` equal bins, in SVG.
@@ -183,13 +192,139 @@ pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: us
         .map_err(draw_err)?
         .label(format!("{} episodes", values.len()))
         .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], style));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperMiddle)
-        .draw()
-        .map_err(draw_err)?;
-    root.present().map_err(draw_err)?;
-    Ok(())
+    finish(&mut chart, &root, SeriesLabelPosition::UpperMiddle)
+}
+
+/// An input file's text, or an input error naming it.
+fn read(path: &str) -> Result<String, CliError> {
+    std::fs::read_to_string(path).map_err(|e| CliError::input(format!("{path}: {e}")))
+}
+
+/// Value against β from a sweep's output file (CSV or JSON lines), one line per human
+/// model (and solver, prior and any other setting in which the lines differ): Table 1 as
+/// a figure.
+///
+/// # Errors
+/// An input error for a file that cannot be read or whose rows are not a sweep's; as
+/// [`lines`].
+pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError> {
+    let text = read(sweep)?;
+    let rows = crate::sweep::rows(sweep, &text, detect(&text))?;
+    let beta = |r: &Row| r.spec.get("beta").unwrap_or_default().to_string();
+    // x positions: the finite βs in order, then `rational` one step further.
+    let mut finite: Vec<f64> = rows.iter().filter_map(|r| beta(r).parse::<f64>().ok()).collect();
+    finite.sort_by(f64::total_cmp);
+    finite.dedup();
+    let x_of = |b: &str| match b.parse::<f64>() {
+        Ok(v) => finite.iter().position(|x| *x == v).map_or(0.0, |i| i as f64),
+        Err(_) => finite.len() as f64,
+    };
+    let mut labels: Vec<(f64, String)> = finite.iter().enumerate().map(|(i, b)| (i as f64, format!("{b}"))).collect();
+    if rows.iter().any(|r| beta(r).parse::<f64>().is_err()) {
+        labels.push((finite.len() as f64, "rational".to_string()));
+    }
+    // The settings that tell the lines apart: human, solver and prior first, as 0.2 did.
+    let mut names = vec!["human", "solver", "prior"];
+    names.extend(KEYS.iter().map(|k| k.name).filter(|n| !["human", "solver", "prior", "beta"].contains(n)));
+    // Each line's settings but β, in the order of `names`, and its points.
+    let mut groups: BTreeMap<Vec<String>, Vec<(f64, f64)>> = BTreeMap::new();
+    for r in &rows {
+        let key = names.iter().map(|n| r.spec.get(n).unwrap_or_default().to_string()).collect();
+        groups.entry(key).or_default().push((x_of(&beta(r)), r.expected));
+    }
+    // A setting is shown where the lines differ in it, not where some rows lack it.
+    let several: Vec<bool> = (0..names.len())
+        .map(|i| groups.keys().map(|k| &k[i]).filter(|v| !v.is_empty()).collect::<HashSet<_>>().len() > 1)
+        .collect();
+    let series: Vec<Series> = groups
+        .into_iter()
+        .enumerate()
+        .map(|(color, (key, mut points))| {
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let human = key[0].as_str();
+            let mut label = match human {
+                "pedagogic" => "pedagogic (CIRL)".to_string(),
+                "literal" => "literal, time-indexed (IRL)".to_string(),
+                "irl" => "authors' IRL baseline".to_string(),
+                h => h.to_string(),
+            };
+            for (i, name) in names.iter().enumerate().skip(1) {
+                if several[i] && !key[i].is_empty() {
+                    label += &match *name {
+                        "solver" => format!(", {}", key[i]),
+                        n => format!(", {} {}", n.replace('_', " "), key[i]),
+                    };
+                }
+            }
+            Series { label, points, dashed: human != "pedagogic", color }
+        })
+        .collect();
+    lines(out, title, "β", "expected value", &series, &labels, None, SeriesLabelPosition::LowerRight)
+}
+
+/// The robot's belief in each objective along the most likely episode of `objective`,
+/// pedagogic (solid) against literal (dashed), both at `beta` (the paper's Figure 1
+/// scenario). Returns each model's final belief in `objective`, in words.
+///
+/// # Errors
+/// An input error for an objective the game does not have; the solver's errors; as
+/// [`lines`].
+pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, out: &str) -> Result<String, CliError> {
+    let theta = objective.to_string();
+    let Some(truth) = game.objective_id(&theta) else {
+        return Err(CliError::input(format!(
+            "unknown objective {objective:?}: expected one of {:?}",
+            game.objectives()
+        )));
+    };
+    let (mut series, mut summary) = (Vec::new(), Vec::new());
+    for (m, kind) in [ModelKind::Pedagogic, ModelKind::Literal].into_iter().enumerate() {
+        let sol = run::tree(game, run::human(kind, beta, 0.95)?)?;
+        let ep = cirl::eval::most_likely_episode(game, &sol, &theta)?;
+        let beliefs: Vec<&Vec<(String, f64)>> = ep.steps.iter().map(|s| &s.belief).chain([&ep.final_belief]).collect();
+        for (o, name) in game.objectives().iter().enumerate() {
+            let points = beliefs.iter().enumerate().map(|(t, b)| (t as f64, b[o].1)).collect();
+            series.push(Series { label: format!("{kind}: P({name})"), points, dashed: m == 1, color: o });
+        }
+        summary.push(format!("{kind}: final P({objective}) = {:.3}", ep.final_belief[truth.index()].1));
+    }
+    let turns = series.iter().map(|s| s.points.len()).max().unwrap_or(1);
+    let labels: Vec<(f64, String)> = (0..turns).map(|t| (t as f64, format!("{t}"))).collect();
+    lines(
+        out,
+        &format!("Belief along the most likely episode, she wants {objective} (β = {beta})"),
+        "turn",
+        "P(objective)",
+        &series,
+        &labels,
+        Some((0.0, 1.0)),
+        SeriesLabelPosition::MiddleRight,
+    )?;
+    Ok(summary.join("; "))
+}
+
+/// The returns in `cirl simulate` output (CSV or JSON lines).
+///
+/// # Errors
+/// An input error for a file that cannot be read, a row that cannot be parsed or has no
+/// return.
+pub fn returns(path: &str) -> Result<Vec<f64>, CliError> {
+    let text = read(path)?;
+    let bad = |e: &dyn std::fmt::Display| CliError::input(format!("{path}: {e}"));
+    if detect(&text) == RowFormat::Jsonl {
+        text.lines()
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
+                v.get("return").and_then(serde_json::Value::as_f64).ok_or_else(|| bad(&"a row has no return"))
+            })
+            .collect()
+    } else {
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let col = r.headers().map_err(|e| bad(&e))?.iter().position(|h| h == "return");
+        let col = col.ok_or_else(|| bad(&"no \"return\" column"))?;
+        r.records()
+            .map(|rec| Ok(cirl::spec::game::float(rec.map_err(|e| bad(&e))?.get(col).unwrap_or_default(), "return")?))
+            .collect()
+    }
 }
