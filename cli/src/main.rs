@@ -9,10 +9,11 @@ use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
 use std::sync::Mutex;
 
-use cirl::eval::seeded;
-use cirl::game::{CompiledGame, Tables, TabularGame, Views};
+use cirl::eval::{estimate_observed, seeded};
+use cirl::game::{CompiledGame, Label, Tables, TabularGame, Views};
 use cirl::human::HumanModel;
 use cirl::pomdp::Pomdp;
+use cirl::robot::BeliefRobot;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
 use cirl::spec::solve::{
@@ -66,25 +67,7 @@ enum Command {
     /// finish, each with the game's fingerprint and every setting that made it. A rerun
     /// skips the rows already written with the same settings, and refuses a file with rows
     /// of other settings unless --append.
-    Sweep {
-        #[command(flatten)]
-        game: GameArgs,
-        #[command(flatten)]
-        grid: Grid,
-        /// The output file (appended to: a rerun resumes).
-        #[arg(long, short)]
-        out: String,
-        /// CSV or JSON lines.
-        #[arg(long, value_enum, default_value_t = RowFormat::Csv)]
-        format: RowFormat,
-        /// Add this sweep's rows to a file that has rows of other settings (another game,
-        /// β, solver option, …) instead of refusing it.
-        #[arg(long)]
-        append: bool,
-        /// No progress bar.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Sweep(Sweep),
     /// Write a game as a game file (--json) or as a Cassandra .pomdp (--pomdp).
     Export {
         #[command(flatten)]
@@ -209,6 +192,28 @@ struct Simulation {
     /// Rows on stdout: JSON lines or CSV; the mean and standard error go to stderr.
     #[arg(long, value_enum, default_value_t = RowFormat::Jsonl)]
     format: RowFormat,
+}
+
+/// `cirl sweep`: the game, the grid and the output.
+#[derive(Args)]
+struct Sweep {
+    #[command(flatten)]
+    game: GameArgs,
+    #[command(flatten)]
+    grid: Grid,
+    /// The output file (appended to: a rerun resumes).
+    #[arg(long, short)]
+    out: String,
+    /// CSV or JSON lines.
+    #[arg(long, value_enum, default_value_t = RowFormat::Csv)]
+    format: RowFormat,
+    /// Add this sweep's rows to a file that has rows of other settings (another game,
+    /// β, solver option, …) instead of refusing it.
+    #[arg(long)]
+    append: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 /// A sweep's grid (solvers × human models × βs × priors) and the settings of its cells.
@@ -353,10 +358,7 @@ fn output_error(path: &str, e: impl std::fmt::Display) -> CliError {
 
 /// A progress bar on stderr, hidden when stderr is not a terminal or when quiet.
 fn bar(quiet: bool, len: Option<u64>) -> ProgressBar {
-    let b = match len {
-        Some(n) => ProgressBar::new(n),
-        None => ProgressBar::new_spinner(),
-    };
+    let b = len.map_or_else(ProgressBar::new_spinner, ProgressBar::new);
     if quiet || !std::io::stderr().is_terminal() {
         b.set_draw_target(ProgressDrawTarget::hidden());
     }
@@ -392,9 +394,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             print_summary(&loaded, &model, &s, json)
         }
         Command::Simulate(simulation) => simulation.run(),
-        Command::Sweep { game, grid, out, format, append, quiet } => {
-            sweep(&game.load()?, &grid, &out, format, append, quiet)
-        }
+        Command::Sweep(sweep) => sweep.run(),
         Command::Export { game, pomdp, json, beta, out } => {
             let loaded = game.load()?;
             let text = match (pomdp, json) {
@@ -402,7 +402,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
                 }
                 (None, true) => {
-                    let file = format::to_file(&TabularGame::from_compiled(&loaded.game, label)?);
+                    let file = format::to_file(&TabularGame::from_compiled(&loaded.game, own_names)?);
                     serde_json::to_string_pretty(&file).map_err(CliError::internal)? + "\n"
                 }
                 (Some(PomdpModel::Literal), false) => {
@@ -433,8 +433,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
 }
 
 /// A tabular game's own names.
-fn label(l: cirl::game::Label<'_, TabularGame>) -> String {
-    use cirl::game::Label;
+fn own_names(l: Label<'_, TabularGame>) -> String {
     match l {
         Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
     }
@@ -501,11 +500,8 @@ impl Simulation {
         let (loaded, robot_beta) = (game.load()?, robot_beta.unwrap_or(beta));
         let game = &loaded.game;
         let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
-        let equilibrium = if human == SimulatedKind::Pedagogic {
-            Some(run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?)?)
-        } else {
-            None
-        };
+        let pedagogic = || run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?);
+        let equilibrium = (human == SimulatedKind::Pedagogic).then(pedagogic).transpose()?;
         let mut h = run::simulated(game, human, &beta, equilibrium.as_ref())?;
         // Rows go to stdout as episodes end; the first write error stops the output and is
         // reported once the episodes are done.
@@ -535,16 +531,8 @@ impl Simulation {
                 }
             });
         };
-        let mut belief_robot = cirl::robot::BeliefRobot::new(&sol);
-        let e = cirl::eval::estimate_observed(
-            game,
-            &mut belief_robot,
-            h.as_dyn(),
-            episodes,
-            None,
-            &mut seeded(seed),
-            &mut row,
-        )?;
+        let mut belief_robot = BeliefRobot::new(&sol);
+        let e = estimate_observed(game, &mut belief_robot, h.as_dyn(), episodes, None, &mut seeded(seed), &mut row)?;
         written?;
         stdout.flush().map_err(CliError::internal)?;
         eprintln!(
@@ -640,64 +628,60 @@ impl Grid {
 /// Opens a sweep's output and reads its complete rows' text: a trailing line without its
 /// newline is a row cut short by an interrupted run, which [`sweep()`] removes once the
 /// file is accepted.
-fn open_output(path: &str) -> Result<(File, String, usize), CliError> {
-    let mut file =
-        OpenOptions::new().create(true).read(true).append(true).open(path).map_err(|e| output_error(path, e))?;
+fn open_output(path: &str) -> std::io::Result<(File, String, usize)> {
+    let mut file = OpenOptions::new().create(true).read(true).append(true).open(path)?;
     let mut text = String::new();
-    file.read_to_string(&mut text).map_err(|e| output_error(path, e))?;
+    file.read_to_string(&mut text)?;
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
     let whole = text.len();
     text.truncate(complete);
     Ok((file, text, whole))
 }
 
-fn sweep(
-    loaded: &Loaded,
-    grid: &Grid,
-    out: &str,
-    format: RowFormat,
-    append: bool,
-    quiet: bool,
-) -> Result<(), CliError> {
-    let cells = grid.cells(loaded)?;
-    let objectives = loaded.game.objectives().to_vec();
-    let (mut file, text, whole) = open_output(out)?;
-    let mut rows = Vec::new();
-    if !text.is_empty() {
-        rows = sweep::resumable(out, &text, format, &objectives)?;
+impl Sweep {
+    fn run(&self) -> Result<(), CliError> {
+        let Sweep { ref game, ref grid, ref out, format, append, quiet } = *self;
+        let loaded = game.load()?;
+        let cells = grid.cells(&loaded)?;
+        let objectives = loaded.game.objectives().to_vec();
+        let (mut file, text, whole) = open_output(out).map_err(|e| output_error(out, e))?;
+        let mut rows = Vec::new();
+        if !text.is_empty() {
+            rows = sweep::resumable(out, &text, format, &objectives)?;
+        }
+        let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
+        let todo = sweep::pending(out, &rows, &specs, append)?;
+        if text.len() < whole {
+            file.set_len(text.len() as u64).map_err(|e| output_error(out, e))?;
+            file.seek(SeekFrom::End(0)).map_err(|e| output_error(out, e))?;
+        }
+        if text.is_empty() && format == RowFormat::Csv {
+            file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(|e| output_error(out, e))?;
+        }
+        let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
+        let skipped = cells.len() - pending.len();
+        let progress = bar(quiet, Some(pending.len() as u64));
+        progress.set_message("cells");
+        let file = Mutex::new(file);
+        let results: Vec<Result<(), CliError>> = pending
+            .par_iter()
+            .map(|cell| {
+                let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
+                let line =
+                    sweep::line(&Row { spec: cell.spec.clone(), expected: s.expected, values: s.values }, format)?;
+                // One write per row, under the lock: an interrupted run leaves whole rows and at
+                // most one cut-short last line, which the next run removes.
+                let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;
+                f.write_all(&line).and_then(|()| f.flush()).map_err(|e| output_error(out, e))?;
+                progress.inc(1);
+                Ok(())
+            })
+            .collect();
+        progress.finish_and_clear();
+        results.into_iter().collect::<Result<Vec<()>, _>>()?;
+        if !quiet {
+            eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
+        }
+        Ok(())
     }
-    let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
-    let todo = sweep::pending(out, &rows, &specs, append)?;
-    if text.len() < whole {
-        file.set_len(text.len() as u64).map_err(|e| output_error(out, e))?;
-        file.seek(SeekFrom::End(0)).map_err(|e| output_error(out, e))?;
-    }
-    if text.is_empty() && format == RowFormat::Csv {
-        file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(|e| output_error(out, e))?;
-    }
-    let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
-    let skipped = cells.len() - pending.len();
-    let progress = bar(quiet, Some(pending.len() as u64));
-    progress.set_message("cells");
-    let file = Mutex::new(file);
-    let results: Vec<Result<(), CliError>> = pending
-        .par_iter()
-        .map(|cell| {
-            let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
-            let row = Row { spec: cell.spec.clone(), expected: s.expected, values: s.values };
-            let line = sweep::line(&row, format)?;
-            // One write per row, under the lock: an interrupted run leaves whole rows and at
-            // most one cut-short last line, which the next run removes.
-            let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;
-            f.write_all(&line).and_then(|()| f.flush()).map_err(|e| output_error(out, e))?;
-            progress.inc(1);
-            Ok(())
-        })
-        .collect();
-    progress.finish_and_clear();
-    results.into_iter().collect::<Result<Vec<()>, _>>()?;
-    if !quiet {
-        eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
-    }
-    Ok(())
 }
