@@ -352,10 +352,6 @@ impl GameArgs {
     }
 }
 
-fn output_error(path: &str, e: impl std::fmt::Display) -> CliError {
-    CliError::input(format!("{path}: {e}"))
-}
-
 /// A progress bar on stderr, hidden when stderr is not a terminal or when quiet.
 fn bar(quiet: bool, len: Option<u64>) -> ProgressBar {
     let b = len.map_or_else(ProgressBar::new_spinner, ProgressBar::new);
@@ -411,7 +407,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 (Some(PomdpModel::Coordinator), false) => Pomdp::coordinator(loaded.game.tables())?.to_cassandra()?,
             };
             match out {
-                Some(path) => std::fs::write(&path, text).map_err(|e| output_error(&path, e)),
+                Some(path) => std::fs::write(&path, text).map_err(|e| CliError::file(&path, e)),
                 None => {
                     print!("{text}");
                     Ok(())
@@ -626,8 +622,8 @@ impl Grid {
 }
 
 /// Opens a sweep's output and reads its complete rows' text: a trailing line without its
-/// newline is a row cut short by an interrupted run, which [`sweep()`] removes once the
-/// file is accepted.
+/// newline is a row cut short by an interrupted run, which [`Sweep::run`] removes once
+/// the file is accepted.
 fn open_output(path: &str) -> std::io::Result<(File, String, usize)> {
     let mut file = OpenOptions::new().create(true).read(true).append(true).open(path)?;
     let mut text = String::new();
@@ -644,19 +640,17 @@ impl Sweep {
         let loaded = game.load()?;
         let cells = grid.cells(&loaded)?;
         let objectives = loaded.game.objectives().to_vec();
-        let (mut file, text, whole) = open_output(out).map_err(|e| output_error(out, e))?;
-        let mut rows = Vec::new();
-        if !text.is_empty() {
-            rows = sweep::resumable(out, &text, format, &objectives)?;
-        }
+        let io = |e: std::io::Error| CliError::file(out, e);
+        let (mut file, text, whole) = open_output(out).map_err(io)?;
+        let rows = if text.is_empty() { Vec::new() } else { sweep::resumable(out, &text, format, &objectives)? };
         let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
         let todo = sweep::pending(out, &rows, &specs, append)?;
         if text.len() < whole {
-            file.set_len(text.len() as u64).map_err(|e| output_error(out, e))?;
-            file.seek(SeekFrom::End(0)).map_err(|e| output_error(out, e))?;
+            file.set_len(text.len() as u64).map_err(io)?;
+            file.seek(SeekFrom::End(0)).map_err(io)?;
         }
         if text.is_empty() && format == RowFormat::Csv {
-            file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(|e| output_error(out, e))?;
+            file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(io)?;
         }
         let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
         let skipped = cells.len() - pending.len();
@@ -667,12 +661,12 @@ impl Sweep {
             .par_iter()
             .map(|cell| {
                 let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
-                let line =
-                    sweep::line(&Row { spec: cell.spec.clone(), expected: s.expected, values: s.values }, format)?;
+                let row = Row { spec: cell.spec.clone(), expected: s.expected, values: s.values };
+                let line = sweep::line(&row, format)?;
                 // One write per row, under the lock: an interrupted run leaves whole rows and at
                 // most one cut-short last line, which the next run removes.
                 let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;
-                f.write_all(&line).and_then(|()| f.flush()).map_err(|e| output_error(out, e))?;
+                f.write_all(&line).and_then(|()| f.flush()).map_err(io)?;
                 progress.inc(1);
                 Ok(())
             })

@@ -197,7 +197,7 @@ pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: us
 
 /// An input file's text, or an input error naming it.
 fn read(path: &str) -> Result<String, CliError> {
-    std::fs::read_to_string(path).map_err(|e| CliError::input(format!("{path}: {e}")))
+    std::fs::read_to_string(path).map_err(|e| CliError::file(path, e))
 }
 
 /// Value against β from a sweep's output file (CSV or JSON lines), one line per human
@@ -310,7 +310,7 @@ pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, ou
 /// return.
 pub fn returns(path: &str) -> Result<Vec<f64>, CliError> {
     let text = read(path)?;
-    let bad = |e: &dyn std::fmt::Display| CliError::input(format!("{path}: {e}"));
+    let bad = |e: &dyn std::fmt::Display| CliError::file(path, e);
     if detect(&text) == RowFormat::Jsonl {
         text.lines()
             .filter(|l| !l.trim().is_empty())

@@ -27,6 +27,11 @@ impl CliError {
         Self { input: false, message: message.to_string() }
     }
 
+    /// An input error about the file `path`.
+    pub fn file(path: &str, e: impl fmt::Display) -> Self {
+        Self::input(format!("{path}: {e}"))
+    }
+
     /// The exit code: 2 for bad input, 1 for an internal failure.
     pub fn code(&self) -> u8 {
         if self.input { 2 } else { 1 }

@@ -236,7 +236,7 @@ pub fn detect(text: &str) -> RowFormat {
 /// # Errors
 /// An input error naming `path` for a line that is not a row.
 pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliError> {
-    let bad = |e: &dyn std::fmt::Display| CliError::input(format!("{path}: {e}"));
+    let bad = |e: &dyn std::fmt::Display| CliError::file(path, e);
     let mut rows = Vec::new();
     match format {
         RowFormat::Jsonl => {
@@ -303,7 +303,7 @@ pub fn resumable(path: &str, text: &str, format: RowFormat, objectives: &[String
     let head: Option<Vec<String>> = match format {
         RowFormat::Csv => {
             let mut r = csv::Reader::from_reader(text.as_bytes());
-            Some(r.headers().map_err(|e| CliError::input(format!("{path}: {e}")))?.iter().map(str::to_string).collect())
+            Some(r.headers().map_err(|e| CliError::file(path, e))?.iter().map(str::to_string).collect())
         }
         RowFormat::Jsonl => None,
     };
