@@ -21,7 +21,7 @@ use cirl::spec::solve::{
 };
 use cirl_cli::plot;
 use cirl_cli::spec::{self, CliError, Loaded};
-use cirl_cli::sweep::{self, Row, RowFormat, Spec};
+use cirl_cli::sweep::{self, RowFormat, Spec};
 use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -661,8 +661,7 @@ impl Sweep {
             .par_iter()
             .map(|cell| {
                 let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
-                let row = Row { spec: cell.spec.clone(), expected: s.expected, values: s.values };
-                let line = sweep::line(&row, format)?;
+                let line = sweep::line(&cell.spec, &s, format)?;
                 // One write per row, under the lock: an interrupted run leaves whole rows and at
                 // most one cut-short last line, which the next run removes.
                 let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;

@@ -5,6 +5,7 @@
 use std::collections::HashSet;
 
 use cirl::game::{ActionPair, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, TabularGame, Views};
+use cirl::spec::solve::Summary;
 use clap::ValueEnum;
 use serde_json::Value;
 
@@ -72,15 +73,14 @@ impl Spec {
     }
 }
 
-/// A sweep's row: its identity and its numbers.
+/// A sweep's row as a rerun and a figure read it back: its identity and its expected value
+/// (the values per objective are written, not read).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// What made it.
     pub spec: Spec,
     /// `Σ_θ b0(θ)·V(θ)`.
     pub expected: f64,
-    /// `(objective, value)` in the game's order.
-    pub values: Vec<(String, f64)>,
 }
 
 /// The game's fingerprint: a 64-bit FNV-1a hash of a canonical serialisation of the
@@ -194,26 +194,24 @@ pub fn csv_record<T: AsRef<[u8]>>(fields: impl IntoIterator<Item = T>) -> Result
     w.into_inner().map_err(CliError::internal)
 }
 
-/// A row as one line of its format.
+/// The row of the cell `spec`, solved as `s`, as one line of its format: the spec, the
+/// expected value and the values per objective.
 ///
 /// # Errors
 /// An internal error if the CSV writer fails.
-pub fn line(row: &Row, format: RowFormat) -> Result<Vec<u8>, CliError> {
+pub fn line(spec: &Spec, s: &Summary, format: RowFormat) -> Result<Vec<u8>, CliError> {
     match format {
         RowFormat::Csv => {
-            let mut rec: Vec<String> = row.spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
-            rec.push(number(row.expected));
-            rec.extend(row.values.iter().map(|(_, v)| number(*v)));
+            let mut rec: Vec<String> = spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
+            rec.push(number(s.expected));
+            rec.extend(s.values.iter().map(|(_, v)| number(*v)));
             csv_record(rec)
         }
         RowFormat::Jsonl => {
-            let mut m: serde_json::Map<String, Value> = KEYS
-                .iter()
-                .zip(&row.spec.0)
-                .filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into())))
-                .collect();
-            m.insert("expected".to_string(), row.expected.into());
-            m.insert("values".to_string(), values_json(&row.values));
+            let mut m: serde_json::Map<String, Value> =
+                KEYS.iter().zip(&spec.0).filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into()))).collect();
+            m.insert("expected".to_string(), s.expected.into());
+            m.insert("values".to_string(), values_json(&s.values));
             Ok(format!("{}\n", Value::Object(m)).into_bytes())
         }
     }
@@ -248,12 +246,7 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
                     .get("expected")
                     .and_then(Value::as_f64)
                     .ok_or_else(|| bad(&format!("line {}: a row has no expected value", i + 1)))?;
-                let values = v
-                    .get("values")
-                    .and_then(Value::as_object)
-                    .map(|m| m.iter().map(|(k, x)| (k.clone(), x.as_f64().unwrap_or(f64::NAN))).collect())
-                    .unwrap_or_default();
-                rows.push(Row { spec, expected, values });
+                rows.push(Row { spec, expected });
             }
         }
         RowFormat::Csv => {
@@ -262,19 +255,11 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
             let col = |name: &str| head.iter().position(|h| h == name);
             let cols = KEYS.map(|k| col(k.name));
             let expected = col("expected").ok_or_else(|| bad(&"no \"expected\" column"))?;
-            let values: Vec<(usize, String)> = head
-                .iter()
-                .enumerate()
-                .filter_map(|(i, h)| h.strip_prefix("value:").map(|o| (i, o.to_string())))
-                .collect();
             for rec in r.records() {
                 let rec = rec.map_err(|e| bad(&e))?;
                 let cell = |i: usize| rec.get(i).unwrap_or_default();
                 let spec = Spec(cols.map(|c| c.map(cell).filter(|x| !x.is_empty()).map(str::to_string)));
-                let e = cirl::spec::game::float(cell(expected), "expected value")?;
-                let values =
-                    values.iter().map(|(i, o)| (o.clone(), cell(*i).trim().parse().unwrap_or(f64::NAN))).collect();
-                rows.push(Row { spec, expected: e, values });
+                rows.push(Row { spec, expected: cirl::spec::game::float(cell(expected), "expected value")? });
             }
         }
     }
@@ -428,7 +413,7 @@ mod tests {
             }
             s
         };
-        let row = |s: Spec| Row { spec: s, expected: 0.5, values: vec![] };
+        let row = |s: Spec| Row { spec: s, expected: 0.5 };
         let file = vec![row(spec("1", Some("10")))];
         // The same cells: nothing to do; a wider sweep: the new cell only.
         assert_eq!(pending("f", &file, &[spec("1", Some("10"))], false).unwrap(), vec![false]);
