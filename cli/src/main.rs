@@ -29,12 +29,6 @@ use rayon::prelude::*;
 
 #[derive(Parser)]
 #[command(name = "cirl", version, about = "Solve, simulate, sweep and plot finite CIRL games (Fisac et al., Pragmatic-Pedagogic Value Alignment).", long_about = None)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
 enum Command {
     /// Validate a game and print its sizes.
     Check {
@@ -328,8 +322,7 @@ impl<T: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for Listed<T
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match dispatch(cli.command) {
+    match dispatch(Command::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("cirl: {e}");
