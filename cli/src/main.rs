@@ -292,12 +292,10 @@ fn prior_arg(text: &str) -> Result<Prior, String> {
 /// `--beta` and its kin: a positive number, or `rational`.
 fn beta_arg(text: &str) -> Result<Beta, String> {
     let expected = || "expected a positive number or `rational`".to_string();
-    let beta: Beta = text.parse().map_err(|_| expected())?;
-    if matches!(beta, Beta::Boltzmann(b) if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
-        return Err(expected());
+    match text.parse::<Beta>().map_err(|_| expected())? {
+        Beta::Boltzmann(b) if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) => Err(expected()),
+        beta => beta.rule().map(|_| beta).map_err(|e| e.to_string()),
     }
-    beta.rule().map_err(|e| e.to_string())?;
-    Ok(beta)
 }
 
 /// A [`ValueEnum`] in a comma-separated list, with the spaces around it ignored.
@@ -446,11 +444,8 @@ fn check(game: &str) -> Result<(), CliError> {
     println!("  robot actions       {nr} (over all states)");
     println!("  action pairs        {pairs}");
     println!("  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
-    println!(
-        "  discount            {}, horizon {}",
-        t.discount(),
-        t.horizon().map_or("none".to_string(), |h| h.to_string())
-    );
+    let horizon = t.horizon().map_or("none".to_string(), |h| h.to_string());
+    println!("  discount            {}, horizon {horizon}", t.discount());
     Ok(())
 }
 
@@ -475,10 +470,8 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
     for (k, v) in &s.values {
         println!("  {k:<width$}  {v:.4}");
     }
-    match s.std_error {
-        Some(se) => println!("  {:<width$}  {:.4} ± {se:.4}", "expected", s.expected),
-        None => println!("  {:<width$}  {:.4}", "expected", s.expected),
-    }
+    let se = s.std_error.map_or_else(String::new, |se| format!(" ± {se:.4}"));
+    println!("  {:<width$}  {:.4}{se}", "expected", s.expected);
     println!("  ({})", s.termination);
     Ok(())
 }
