@@ -390,15 +390,13 @@ mod tests {
     #[test]
     fn fnv_1a_is_the_reference_function() {
         // The published FNV-1a 64 test vectors.
-        let mut h = Fnv::new();
-        h.bytes(b"");
-        assert_eq!(h.0, 0xcbf2_9ce4_8422_2325);
-        let mut h = Fnv::new();
-        h.bytes(b"a");
-        assert_eq!(h.0, 0xaf63_dc4c_8601_ec8c);
-        let mut h = Fnv::new();
-        h.bytes(b"foobar");
-        assert_eq!(h.0, 0x8594_4171_f739_67e8);
+        for (input, hash) in
+            [("", 0xcbf2_9ce4_8422_2325), ("a", 0xaf63_dc4c_8601_ec8c), ("foobar", 0x8594_4171_f739_67e8)]
+        {
+            let mut h = Fnv::new();
+            h.bytes(input.as_bytes());
+            assert_eq!(h.0, hash, "{input:?}");
+        }
     }
 
     #[test]
