@@ -9,17 +9,19 @@ use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
 use std::sync::Mutex;
 
-use cirl::eval::seeded;
-use cirl::game::{CompiledGame, TabularGame, Views};
+use cirl::eval::{estimate_observed, seeded};
+use cirl::game::{CompiledGame, Label, Tables, TabularGame, Views};
+use cirl::human::HumanModel;
 use cirl::pomdp::Pomdp;
+use cirl::robot::BeliefRobot;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
 use cirl::spec::solve::{
     self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
 };
-use cirl_cli::plot::{self, Series, SeriesLabelPosition};
-use cirl_cli::spec::{self, Cause, CliError, Loaded};
-use cirl_cli::sweep::{self, Row, RowFormat, Spec};
+use cirl_cli::plot;
+use cirl_cli::spec::{self, CliError, Loaded};
+use cirl_cli::sweep::{self, RowFormat, Spec};
 use clap::builder::{EnumValueParser, PossibleValue, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -27,12 +29,6 @@ use rayon::prelude::*;
 
 #[derive(Parser)]
 #[command(name = "cirl", version, about = "Solve, simulate, sweep and plot finite CIRL games (Fisac et al., Pragmatic-Pedagogic Value Alignment).", long_about = None)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
 enum Command {
     /// Validate a game and print its sizes.
     Check {
@@ -60,75 +56,12 @@ enum Command {
         quiet: bool,
     },
     /// Closed-loop episodes of the exact robot for one human model against a simulated human.
-    Simulate {
-        #[command(flatten)]
-        game: GameArgs,
-        /// The human model the robot assumes.
-        #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
-        robot: ModelKind,
-        /// The β the robot assumes (a positive number or `rational`; default: --beta).
-        #[arg(long, value_parser = beta_arg)]
-        robot_beta: Option<Beta>,
-        /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform.
-        #[arg(long, value_enum, default_value_t = SimulatedKind::Pedagogic)]
-        human: SimulatedKind,
-        /// The acting human's β (a positive number or `rational`).
-        #[arg(long, default_value = "5", value_parser = beta_arg)]
-        beta: Beta,
-        /// γ_H of the irl robot model.
-        #[arg(long, default_value_t = 0.95)]
-        gamma_h: f64,
-        /// Episodes (each draws the objective from the prior).
-        #[arg(long, default_value_t = 1000)]
-        episodes: usize,
-        /// The seed of the episodes.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Rows on stdout: JSON lines or CSV; the mean and standard error go to stderr.
-        #[arg(long, value_enum, default_value_t = RowFormat::Jsonl)]
-        format: RowFormat,
-    },
+    Simulate(Simulation),
     /// A grid over β, prior, human model and solver, in parallel; rows are written as they
     /// finish, each with the game's fingerprint and every setting that made it. A rerun
     /// skips the rows already written with the same settings, and refuses a file with rows
     /// of other settings unless --append.
-    Sweep {
-        #[command(flatten)]
-        game: GameArgs,
-        /// βs, comma-separated (positive numbers or `rational`).
-        #[arg(long, value_delimiter = ',', default_value = "1,2.5,5,rational", value_parser = beta_arg)]
-        betas: Vec<Beta>,
-        /// Human models, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "literal,pedagogic", value_parser = listed::<ModelKind>())]
-        humans: Vec<ModelKind>,
-        /// Solvers, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
-        solvers: Vec<SolverKind>,
-        /// Priors, `;`-separated, each comma-separated (default: the game's).
-        #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
-        priors: Vec<Prior>,
-        /// γ_H of the irl model.
-        #[arg(long, default_value_t = 0.95)]
-        gamma_h: f64,
-        /// The pedagogic cells' equilibrium selection (default: payoff).
-        #[arg(long, value_enum)]
-        selection: Option<SelectionRule>,
-        #[command(flatten)]
-        settings: SolverSettings,
-        /// The output file (appended to: a rerun resumes).
-        #[arg(long, short)]
-        out: String,
-        /// CSV or JSON lines.
-        #[arg(long, value_enum, default_value_t = RowFormat::Csv)]
-        format: RowFormat,
-        /// Add this sweep's rows to a file that has rows of other settings (another game,
-        /// β, solver option, …) instead of refusing it.
-        #[arg(long)]
-        append: bool,
-        /// No progress bar.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Sweep(Sweep),
     /// Write a game as a game file (--json) or as a Cassandra .pomdp (--pomdp).
     Export {
         #[command(flatten)]
@@ -224,6 +157,84 @@ struct ModelArgs {
     gamma_h: f64,
 }
 
+/// `cirl simulate`: the robot, the acting human and the episodes.
+#[derive(Args)]
+struct Simulation {
+    #[command(flatten)]
+    game: GameArgs,
+    /// The human model the robot assumes.
+    #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
+    robot: ModelKind,
+    /// The β the robot assumes (a positive number or `rational`; default: --beta).
+    #[arg(long, value_parser = beta_arg)]
+    robot_beta: Option<Beta>,
+    /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform.
+    #[arg(long, value_enum, default_value_t = SimulatedKind::Pedagogic)]
+    human: SimulatedKind,
+    /// The acting human's β (a positive number or `rational`).
+    #[arg(long, default_value = "5", value_parser = beta_arg)]
+    beta: Beta,
+    /// γ_H of the irl robot model.
+    #[arg(long, default_value_t = 0.95)]
+    gamma_h: f64,
+    /// Episodes (each draws the objective from the prior).
+    #[arg(long, default_value_t = 1000)]
+    episodes: usize,
+    /// The seed of the episodes.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Rows on stdout: JSON lines or CSV; the mean and standard error go to stderr.
+    #[arg(long, value_enum, default_value_t = RowFormat::Jsonl)]
+    format: RowFormat,
+}
+
+/// `cirl sweep`: the game, the grid and the output.
+#[derive(Args)]
+struct Sweep {
+    #[command(flatten)]
+    game: GameArgs,
+    #[command(flatten)]
+    grid: Grid,
+    /// The output file (appended to: a rerun resumes).
+    #[arg(long, short)]
+    out: String,
+    /// CSV or JSON lines.
+    #[arg(long, value_enum, default_value_t = RowFormat::Csv)]
+    format: RowFormat,
+    /// Add this sweep's rows to a file that has rows of other settings (another game,
+    /// β, solver option, …) instead of refusing it.
+    #[arg(long)]
+    append: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// A sweep's grid (solvers × human models × βs × priors) and the settings of its cells.
+#[derive(Args)]
+struct Grid {
+    /// βs, comma-separated (positive numbers or `rational`).
+    #[arg(long, value_delimiter = ',', default_value = "1,2.5,5,rational", value_parser = beta_arg)]
+    betas: Vec<Beta>,
+    /// Human models, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "literal,pedagogic", value_parser = listed::<ModelKind>())]
+    humans: Vec<ModelKind>,
+    /// Solvers, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
+    solvers: Vec<SolverKind>,
+    /// Priors, `;`-separated, each comma-separated (default: the game's).
+    #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
+    priors: Vec<Prior>,
+    /// γ_H of the irl model.
+    #[arg(long, default_value_t = 0.95)]
+    gamma_h: f64,
+    /// The pedagogic cells' equilibrium selection (default: payoff).
+    #[arg(long, value_enum)]
+    selection: Option<SelectionRule>,
+    #[command(flatten)]
+    settings: SolverSettings,
+}
+
 /// The solvers' own settings (`cirl solve` picks the solver with --solver, `cirl sweep`
 /// with --solvers).
 #[derive(Args)]
@@ -247,14 +258,14 @@ struct SolverSettings {
 }
 
 impl SolverSettings {
-    fn options(&self, solver: SolverKind) -> SolverOptions {
+    fn options(&self, solver: SolverKind, selection: Option<SelectionRule>) -> SolverOptions {
         SolverOptions {
             solver,
             resolution: self.resolution,
             points: self.points,
             simulations: self.simulations,
             seed: self.seed,
-            selection: None,
+            selection: selection.map(Into::into),
             memo_belief: self.memo_belief.into(),
         }
     }
@@ -275,18 +286,16 @@ struct Prior(Vec<f64>);
 
 /// `--prior` and each of `--priors`: comma-separated numbers.
 fn prior_arg(text: &str) -> Result<Prior, String> {
-    spec::floats(text, "prior").map(Prior).map_err(|e| e.message)
+    cirl::spec::game::floats(text, "prior").map(Prior).map_err(|e| e.to_string())
 }
 
 /// `--beta` and its kin: a positive number, or `rational`.
 fn beta_arg(text: &str) -> Result<Beta, String> {
     let expected = || "expected a positive number or `rational`".to_string();
-    let beta: Beta = text.parse().map_err(|_| expected())?;
-    if matches!(beta, Beta::Boltzmann(b) if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)) {
-        return Err(expected());
+    match text.parse::<Beta>().map_err(|_| expected())? {
+        Beta::Boltzmann(b) if b.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) => Err(expected()),
+        beta => beta.rule().map(|_| beta).map_err(|e| e.to_string()),
     }
-    beta.rule().map_err(|e| e.to_string())?;
-    Ok(beta)
 }
 
 /// A [`ValueEnum`] in a comma-separated list, with the spaces around it ignored.
@@ -311,82 +320,32 @@ impl<T: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for Listed<T
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match dispatch(cli.command) {
+    match dispatch(Command::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let e = in_the_tools_words(e);
             eprintln!("cirl: {e}");
             ExitCode::from(e.code())
         }
     }
 }
 
-/// The library's messages that name its Rust API (a type to use instead, a setting that
-/// raises a budget), in the tool's words: its flags and docs/limits.md.
-fn in_the_tools_words(e: CliError) -> CliError {
-    use cirl::Error as E;
-    let Some(Cause::Cirl(cause)) = e.cause.as_deref() else {
-        return e;
-    };
-    let message = match cause {
-        E::BudgetExceeded { what, needed, limit, setting } => {
-            let how = if what.starts_with("POMCP simulations") {
-                "past the work budget of docs/limits.md: lower --simulations".to_string()
-            } else {
-                match *setting {
-                    "Limits::with_work" => {
-                        "past the work budget of docs/limits.md, which the cirl tool does not raise".to_string()
-                    }
-                    "Limits::with_memory" => {
-                        "past the memory budget of docs/limits.md, which the cirl tool does not raise".to_string()
-                    }
-                    _ => "past a budget of docs/limits.md, which the cirl tool does not raise".to_string(),
-                }
-            };
-            format!("{what}: {needed:e} needed, limit {limit} ({how})")
+impl GameArgs {
+    /// The game of GAME with its --prior and --horizon.
+    fn load(&self) -> Result<Loaded, CliError> {
+        let mut loaded = spec::load(&self.game)?;
+        if let Some(p) = &self.prior {
+            loaded.game = loaded.game.with_prior(p.0.clone())?;
         }
-        E::Unsupported { what, .. } if what.starts_with("the coordinator POMDP with") => {
-            "--solver coordinator takes the pedagogic human at --beta rational only (the coordinator's human is \
-             rational); use --solver plans for other human models"
-                .to_string()
+        if let Some(h) = self.horizon {
+            loaded.game = loaded.game.with_horizon(Some(h))?;
         }
-        E::Unsupported { what, .. } if what.starts_with("POMCP with the team-optimal literal model") => {
-            "--solver pomcp does not take the irl human model (its rollout and prior read the literal table's Q as \
-             the game's value); use --solver tree or plans for it"
-                .to_string()
-        }
-        _ => return e,
-    };
-    CliError { message, ..e }
-}
-
-/// The game of GAME with its --prior and --horizon.
-fn load(g: &GameArgs) -> Result<Loaded, CliError> {
-    let mut loaded = spec::load(&g.game)?;
-    if let Some(p) = &g.prior {
-        loaded.game = loaded.game.with_prior(p.0.clone())?;
+        Ok(loaded)
     }
-    if let Some(h) = g.horizon {
-        loaded.game = loaded.game.with_horizon(Some(h))?;
-    }
-    Ok(loaded)
-}
-
-fn internal(e: impl std::fmt::Display) -> CliError {
-    CliError::internal(e.to_string())
-}
-
-fn output_error(path: &str, e: impl std::fmt::Display) -> CliError {
-    CliError::input(format!("{path}: {e}"))
 }
 
 /// A progress bar on stderr, hidden when stderr is not a terminal or when quiet.
 fn bar(quiet: bool, len: Option<u64>) -> ProgressBar {
-    let b = match len {
-        Some(n) => ProgressBar::new(n),
-        None => ProgressBar::new_spinner(),
-    };
+    let b = len.map_or_else(ProgressBar::new_spinner, ProgressBar::new);
     if quiet || !std::io::stderr().is_terminal() {
         b.set_draw_target(ProgressDrawTarget::hidden());
     }
@@ -414,44 +373,24 @@ fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Check { game } => check(&game),
         Command::Solve { game, model, solver, settings, json, quiet } => {
-            let loaded = load(&game)?;
+            let loaded = game.load()?;
             let human = run::human(model.human, &model.beta, model.gamma_h)?;
-            let mut options = settings.options(solver);
-            options.selection = model.selection.map(Into::into);
             let mut obs = BarObserver(bar(quiet, None));
-            let s = run::solve(&loaded.game, human, &options, &mut obs)?;
+            let s = run::solve(&loaded.game, human, &settings.options(solver, model.selection), &mut obs)?;
             obs.0.finish_and_clear();
             print_summary(&loaded, &model, &s, json)
         }
-        Command::Simulate { game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } => {
-            simulate(&load(&game)?, robot, &robot_beta.unwrap_or(beta), human, &beta, gamma_h, episodes, seed, format)
-        }
-        Command::Sweep {
-            game,
-            betas,
-            humans,
-            solvers,
-            priors,
-            gamma_h,
-            selection,
-            settings,
-            out,
-            format,
-            append,
-            quiet,
-        } => {
-            let grid = Grid { solvers, humans, betas, priors, gamma_h, selection, settings };
-            sweep(&load(&game)?, &grid, &out, format, append, quiet)
-        }
+        Command::Simulate(simulation) => simulation.run(),
+        Command::Sweep(sweep) => sweep.run(),
         Command::Export { game, pomdp, json, beta, out } => {
-            let loaded = load(&game)?;
+            let loaded = game.load()?;
             let text = match (pomdp, json) {
                 (Some(_), true) | (None, false) => {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
                 }
                 (None, true) => {
-                    let file = format::to_file(&TabularGame::from_compiled(&loaded.game, label)?);
-                    serde_json::to_string_pretty(&file).map_err(internal)? + "\n"
+                    let file = format::to_file(&TabularGame::from_compiled(&loaded.game, own_names)?);
+                    serde_json::to_string_pretty(&file).map_err(CliError::internal)? + "\n"
                 }
                 (Some(PomdpModel::Literal), false) => {
                     Pomdp::literal(loaded.game.tables(), beta.rule()?.as_ref())?.to_cassandra()?
@@ -459,20 +398,29 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 (Some(PomdpModel::Coordinator), false) => Pomdp::coordinator(loaded.game.tables())?.to_cassandra()?,
             };
             match out {
-                Some(path) => std::fs::write(&path, text).map_err(|e| output_error(&path, e)),
+                Some(path) => std::fs::write(&path, text).map_err(|e| CliError::file(&path, e)),
                 None => {
                     print!("{text}");
                     Ok(())
                 }
             }
         }
-        Command::Plot { figure } => plot_figure(figure),
+        Command::Plot { figure: Figure::ValueVsBeta { sweep, out, title } } => {
+            plot::value_vs_beta(&sweep, &out, &title)
+        }
+        Command::Plot { figure: Figure::Belief { game, objective, beta, out } } => {
+            eprintln!("{}", plot::belief(&game.load()?.game, &objective, &beta, &out)?);
+            Ok(())
+        }
+        Command::Plot { figure: Figure::Histogram { simulation, bins, out } } => {
+            let returns = plot::returns(&simulation)?;
+            plot::histogram(&out, "Returns of the simulated episodes", "discounted return", &returns, bins)
+        }
     }
 }
 
 /// A tabular game's own names.
-fn label(l: cirl::game::Label<'_, TabularGame>) -> String {
-    use cirl::game::Label;
+fn own_names(l: Label<'_, TabularGame>) -> String {
     match l {
         Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
     }
@@ -496,11 +444,8 @@ fn check(game: &str) -> Result<(), CliError> {
     println!("  robot actions       {nr} (over all states)");
     println!("  action pairs        {pairs}");
     println!("  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
-    println!(
-        "  discount            {}, horizon {}",
-        t.discount(),
-        t.horizon().map_or("none".to_string(), |h| h.to_string())
-    );
+    let horizon = t.horizon().map_or("none".to_string(), |h| h.to_string());
+    println!("  discount            {}, horizon {horizon}", t.discount());
     Ok(())
 }
 
@@ -511,7 +456,7 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "solver": s.solver,
             "human": model.human.to_string(),
             "beta": model.beta.to_string(),
-            "values": values_json(&s.values),
+            "values": sweep::values_json(&s.values),
             "expected": s.expected,
             "std_error": s.std_error,
             "termination": s.termination,
@@ -525,142 +470,74 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
     for (k, v) in &s.values {
         println!("  {k:<width$}  {v:.4}");
     }
-    match s.std_error {
-        Some(se) => println!("  {:<width$}  {:.4} ± {se:.4}", "expected", s.expected),
-        None => println!("  {:<width$}  {:.4}", "expected", s.expected),
-    }
+    let se = s.std_error.map_or_else(String::new, |se| format!(" ± {se:.4}"));
+    println!("  {:<width$}  {:.4}{se}", "expected", s.expected);
     println!("  ({})", s.termination);
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn simulate(
-    loaded: &Loaded,
-    robot: ModelKind,
-    robot_beta: &Beta,
-    human: SimulatedKind,
-    beta: &Beta,
-    gamma_h: f64,
-    episodes: usize,
-    seed: u64,
-    format: RowFormat,
-) -> Result<(), CliError> {
-    let game = &loaded.game;
-    let sol = run::tree(game, run::human(robot, robot_beta, gamma_h)?)?;
-    let equilibrium = if human == SimulatedKind::Pedagogic {
-        Some(run::tree(game, run::human(ModelKind::Pedagogic, beta, gamma_h)?)?)
-    } else {
-        None
-    };
-    let mut h = run::simulated(game, human, beta, equilibrium.as_ref())?;
-    // Rows go to stdout as episodes end; the first write error stops the output and is
-    // reported once the episodes are done.
-    let mut csv = (format == RowFormat::Csv).then(|| csv::Writer::from_writer(std::io::stdout().lock()));
-    let mut failed: Option<CliError> = None;
-    if let Some(w) = csv.as_mut() {
-        failed = w.write_record(["episode", "objective", "return", "probability", "turns"]).map_err(internal).err();
-    }
-    let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
-        if failed.is_some() {
-            return;
+impl Simulation {
+    fn run(&self) -> Result<(), CliError> {
+        let Simulation { ref game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } = *self;
+        let (loaded, robot_beta) = (game.load()?, robot_beta.unwrap_or(beta));
+        let game = &loaded.game;
+        let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
+        let pedagogic = || run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?);
+        let equilibrium = (human == SimulatedKind::Pedagogic).then(pedagogic).transpose()?;
+        let mut h = run::simulated(game, human, &beta, equilibrium.as_ref())?;
+        // Rows go to stdout as episodes end; the first write error stops the output and is
+        // reported once the episodes are done.
+        let mut stdout = std::io::stdout().lock();
+        let mut written = Ok(());
+        let mut write = |line: Result<Vec<u8>, CliError>| {
+            if written.is_ok() {
+                written = line.and_then(|l| stdout.write_all(&l).map_err(CliError::internal));
+            }
+        };
+        if format == RowFormat::Csv {
+            write(sweep::csv_record(["episode", "objective", "return", "probability", "turns"]));
         }
-        let (g, turns) = (ep.discounted_return, ep.steps.len());
-        let written = match csv.as_mut() {
-            Some(w) => w
-                .write_record([
+        let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
+            let (g, turns) = (ep.discounted_return, ep.steps.len());
+            write(match format {
+                RowFormat::Csv => sweep::csv_record([
                     i.to_string(),
                     ep.objective.clone(),
                     sweep::number(g),
                     ep.probability.map_or_else(String::new, sweep::number),
                     turns.to_string(),
-                ])
-                .map_err(internal),
-            None => {
-                let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
-                writeln!(std::io::stdout().lock(), "{row}").map_err(internal)
-            }
+                ]),
+                RowFormat::Jsonl => {
+                    let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
+                    Ok(format!("{row}\n").into_bytes())
+                }
+            });
         };
-        failed = written.err();
-    };
-    let mut belief_robot = cirl::robot::BeliefRobot::new(&sol);
-    let e = cirl::eval::estimate_observed(
-        game,
-        &mut belief_robot,
-        h.as_dyn(),
-        episodes,
-        None,
-        &mut seeded(seed),
-        &mut row,
-    )?;
-    if let Some(w) = csv.as_mut() {
-        failed = failed.or(w.flush().map_err(internal).err());
+        let mut belief_robot = BeliefRobot::new(&sol);
+        let e = estimate_observed(game, &mut belief_robot, h.as_dyn(), episodes, None, &mut seeded(seed), &mut row)?;
+        written?;
+        stdout.flush().map_err(CliError::internal)?;
+        eprintln!(
+            "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
+            e.mean,
+            e.std_error.unwrap_or(f64::NAN)
+        );
+        Ok(())
     }
-    if let Some(err) = failed {
-        return Err(err);
-    }
-    eprintln!(
-        "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
-        e.mean,
-        e.std_error.unwrap_or(f64::NAN)
-    );
-    Ok(())
 }
 
-/// `(objective, value)` pairs as a JSON object, in the game's order.
-fn values_json(values: &[(String, f64)]) -> serde_json::Value {
-    serde_json::Value::Object(values.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect())
-}
-
-/// A sweep's grid (solvers × human models × βs × priors) and the settings of its cells.
-struct Grid {
-    solvers: Vec<SolverKind>,
-    humans: Vec<ModelKind>,
-    betas: Vec<Beta>,
-    priors: Vec<Prior>,
-    gamma_h: f64,
-    selection: Option<SelectionRule>,
-    settings: SolverSettings,
-}
-
-/// One cell of a sweep: its game (with the cell's prior), solver and human model, and the
-/// spec its row records.
+/// One cell of a sweep: its game (with the cell's prior), human model and solver options,
+/// and the spec its row records.
 struct Cell {
     game: CompiledGame<TabularGame>,
-    solver: SolverKind,
-    human: ModelKind,
-    beta: Beta,
+    human: HumanModel,
+    options: SolverOptions,
     spec: Spec,
 }
 
-/// A prior as a row records it: its numbers, space-separated.
-fn prior_text(prior: &[f64]) -> String {
-    prior.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ")
-}
-
 impl Grid {
-    /// The selection of the pedagogic cells whose solver computes an equilibrium (tree and
-    /// grid), or none for the others.
-    fn selection(&self, solver: SolverKind, human: ModelKind) -> Option<SelectionRule> {
-        let equilibrium = matches!(solver, SolverKind::Tree | SolverKind::Grid);
-        if human == ModelKind::Pedagogic && equilibrium {
-            Some(self.selection.unwrap_or(SelectionRule::Payoff))
-        } else {
-            None
-        }
-    }
-
-    /// The cell's solver options: the memo rule reaches only the tree solver.
-    fn options(&self, solver: SolverKind) -> SolverOptions {
-        let mut o = self.settings.options(solver);
-        if solver != SolverKind::Tree {
-            o.memo_belief = MemoRule::First.into();
-        }
-        o
-    }
-
-    /// Every cell in order (solver, human model, β, prior), each once, with its spec:
-    /// the game's fingerprint, the cell's coordinates, the horizon, and the settings its
-    /// solver and human model read. Every cell's model is checked before any work.
+    /// Every cell in order (solver, human model, β, prior), each once. Every cell's model
+    /// is checked before any work.
     fn cells(&self, loaded: &Loaded) -> Result<Vec<Cell>, CliError> {
         let fingerprint = sweep::hex(sweep::fingerprint(&loaded.game)?);
         let games: Vec<CompiledGame<TabularGame>> = if self.priors.is_empty() {
@@ -668,44 +545,22 @@ impl Grid {
         } else {
             self.priors.iter().map(|p| loaded.game.with_prior(p.0.clone())).collect::<Result<_, _>>()?
         };
-        let s = &self.settings;
         let mut seen = HashSet::new();
         let mut cells = Vec::new();
         for &solver in &self.solvers {
+            // The memo rule reaches only the tree solver.
+            let memo_belief = if solver == SolverKind::Tree { self.settings.memo_belief } else { MemoRule::First };
             for &human in &self.humans {
+                let options = SolverOptions {
+                    memo_belief: memo_belief.into(),
+                    ..self.settings.options(solver, self.selection(solver, human))
+                };
                 for beta in &self.betas {
                     for game in &games {
-                        run::human(human, beta, self.gamma_h)?;
-                        let t = game.tables();
-                        let mut spec = Spec::default();
-                        spec.set("game", fingerprint.as_str());
-                        spec.set("solver", solver.to_string());
-                        spec.set("human", human.to_string());
-                        spec.set("beta", beta.to_string());
-                        spec.set("prior", prior_text(t.prior().as_slice()));
-                        spec.set("horizon", t.horizon().map_or_else(|| "none".to_string(), |h| h.to_string()));
-                        if let Some(selection) = self.selection(solver, human) {
-                            spec.set("selection", selection.to_string());
-                        }
-                        if human == ModelKind::Irl {
-                            spec.set("gamma_h", self.gamma_h.to_string());
-                        }
-                        let or_default = |x: Option<usize>| x.map_or_else(|| "default".to_string(), |k| k.to_string());
-                        match solver {
-                            SolverKind::Tree => spec.set("memo_belief", s.memo_belief.to_string()),
-                            SolverKind::Pbvi => {
-                                spec.set("resolution", or_default(s.resolution));
-                                spec.set("points", or_default(s.points));
-                            }
-                            SolverKind::Grid => spec.set("resolution", or_default(s.resolution)),
-                            SolverKind::Pomcp => {
-                                spec.set("simulations", s.simulations.to_string());
-                                spec.set("seed", s.seed.to_string());
-                            }
-                            SolverKind::Plans | SolverKind::Coordinator => {}
-                        }
+                        let model = run::human(human, beta, self.gamma_h)?;
+                        let spec = self.spec(&fingerprint, solver, human, beta, game.tables());
                         if seen.insert(spec.clone()) {
-                            cells.push(Cell { game: game.clone(), solver, human, beta: *beta, spec });
+                            cells.push(Cell { game: game.clone(), human: model, options: options.clone(), spec });
                         }
                     }
                 }
@@ -713,241 +568,99 @@ impl Grid {
         }
         Ok(cells)
     }
+
+    /// The selection of the pedagogic cells whose solver computes an equilibrium (tree and
+    /// grid), or none for the others.
+    fn selection(&self, solver: SolverKind, human: ModelKind) -> Option<SelectionRule> {
+        let equilibrium = matches!(solver, SolverKind::Tree | SolverKind::Grid);
+        (human == ModelKind::Pedagogic && equilibrium).then(|| self.selection.unwrap_or(SelectionRule::Payoff))
+    }
+
+    /// A cell's spec: the game's fingerprint, the cell's coordinates, the horizon, and the
+    /// settings its solver and human model read.
+    fn spec(&self, fingerprint: &str, solver: SolverKind, human: ModelKind, beta: &Beta, t: &Tables) -> Spec {
+        let s = &self.settings;
+        let reads = |solvers: &[SolverKind]| solvers.contains(&solver);
+        let or_default = |x: Option<usize>| x.map_or_else(|| "default".to_string(), |k| k.to_string());
+        let recorded = [
+            ("game", Some(fingerprint.to_string())),
+            ("solver", Some(solver.to_string())),
+            ("human", Some(human.to_string())),
+            ("beta", Some(beta.to_string())),
+            ("prior", Some(t.prior().as_slice().iter().map(f64::to_string).collect::<Vec<_>>().join(" "))),
+            ("horizon", Some(t.horizon().map_or_else(|| "none".to_string(), |h| h.to_string()))),
+            ("selection", self.selection(solver, human).map(|x| x.to_string())),
+            ("gamma_h", (human == ModelKind::Irl).then(|| self.gamma_h.to_string())),
+            ("memo_belief", reads(&[SolverKind::Tree]).then(|| s.memo_belief.to_string())),
+            ("resolution", reads(&[SolverKind::Pbvi, SolverKind::Grid]).then(|| or_default(s.resolution))),
+            ("points", reads(&[SolverKind::Pbvi]).then(|| or_default(s.points))),
+            ("simulations", reads(&[SolverKind::Pomcp]).then(|| s.simulations.to_string())),
+            ("seed", reads(&[SolverKind::Pomcp]).then(|| s.seed.to_string())),
+        ];
+        let mut spec = Spec::default();
+        for (name, value) in recorded {
+            if let Some(value) = value {
+                spec.set(name, value);
+            }
+        }
+        spec
+    }
 }
 
 /// Opens a sweep's output and reads its complete rows' text: a trailing line without its
-/// newline is a row cut short by an interrupted run, which [`sweep()`] removes once the
-/// file is accepted.
-fn open_output(path: &str) -> Result<(File, String, usize), CliError> {
-    let mut file =
-        OpenOptions::new().create(true).read(true).append(true).open(path).map_err(|e| output_error(path, e))?;
+/// newline is a row cut short by an interrupted run, which [`Sweep::run`] removes once
+/// the file is accepted.
+fn open_output(path: &str) -> std::io::Result<(File, String, usize)> {
+    let mut file = OpenOptions::new().create(true).read(true).append(true).open(path)?;
     let mut text = String::new();
-    file.read_to_string(&mut text).map_err(|e| output_error(path, e))?;
+    file.read_to_string(&mut text)?;
     let complete = text.rfind('\n').map_or(0, |i| i + 1);
     let whole = text.len();
     text.truncate(complete);
     Ok((file, text, whole))
 }
 
-fn sweep(
-    loaded: &Loaded,
-    grid: &Grid,
-    out: &str,
-    format: RowFormat,
-    append: bool,
-    quiet: bool,
-) -> Result<(), CliError> {
-    let cells = grid.cells(loaded)?;
-    let objectives = loaded.game.objectives().to_vec();
-    let (mut file, text, whole) = open_output(out)?;
-    let mut rows = Vec::new();
-    if !text.is_empty() {
-        let found = sweep::detect(&text);
-        if found != format {
-            let name = |f: RowFormat| f.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default();
-            return Err(CliError::input(format!(
-                "{out}: it holds {} rows, not {}; give --format {} or use another --out",
-                name(found),
-                name(format),
-                name(found)
-            )));
+impl Sweep {
+    fn run(&self) -> Result<(), CliError> {
+        let Sweep { ref game, ref grid, ref out, format, append, quiet } = *self;
+        let loaded = game.load()?;
+        let cells = grid.cells(&loaded)?;
+        let objectives = loaded.game.objectives().to_vec();
+        let io = |e: std::io::Error| CliError::file(out, e);
+        let (mut file, text, whole) = open_output(out).map_err(io)?;
+        let rows = if text.is_empty() { Vec::new() } else { sweep::resumable(out, &text, format, &objectives)? };
+        let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
+        let todo = sweep::pending(out, &rows, &specs, append)?;
+        if text.len() < whole {
+            file.set_len(text.len() as u64).map_err(io)?;
+            file.seek(SeekFrom::End(0)).map_err(io)?;
         }
-        rows = sweep::rows(out, &text, format)?;
-        if let Some(e) = sweep::older(out, &text, format, &rows) {
-            return Err(e);
+        if text.is_empty() && format == RowFormat::Csv {
+            file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(io)?;
         }
-        if format == RowFormat::Csv {
-            let head = csv::Reader::from_reader(text.as_bytes())
-                .headers()
-                .map_err(|e| output_error(out, e))?
-                .iter()
-                .map(str::to_string)
-                .collect::<Vec<_>>();
-            let want = sweep::header(&objectives);
-            if head != want {
-                return Err(CliError::input(format!(
-                    "{out}: its columns are not this sweep's (the file: {}; this game: {}); use another --out",
-                    head.join(","),
-                    want.join(",")
-                )));
-            }
-        }
-    }
-    let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
-    let todo = sweep::pending(out, &rows, &specs, append)?;
-    if text.len() < whole {
-        file.set_len(text.len() as u64).map_err(|e| output_error(out, e))?;
-        file.seek(SeekFrom::End(0)).map_err(|e| output_error(out, e))?;
-    }
-    if text.is_empty() && format == RowFormat::Csv {
-        file.write_all(&sweep::header_line(&objectives)?).map_err(|e| output_error(out, e))?;
-    }
-    let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
-    let skipped = cells.len() - pending.len();
-    let progress = bar(quiet, Some(pending.len() as u64));
-    progress.set_message("cells");
-    let file = Mutex::new(file);
-    let results: Vec<Result<(), CliError>> = pending
-        .par_iter()
-        .map(|cell| {
-            let human = run::human(cell.human, &cell.beta, grid.gamma_h)?;
-            let mut options = grid.options(cell.solver);
-            options.selection = grid.selection(cell.solver, cell.human).map(Into::into);
-            let s = run::solve(&cell.game, human, &options, &mut ())?;
-            let row = Row { spec: cell.spec.clone(), expected: s.expected, values: s.values };
-            let line = sweep::line(&row, format)?;
-            // One write per row, under the lock: an interrupted run leaves whole rows and at
-            // most one cut-short last line, which the next run removes.
-            let mut f = file.lock().map_err(|_| internal("the output lock was poisoned"))?;
-            f.write_all(&line).and_then(|()| f.flush()).map_err(|e| output_error(out, e))?;
-            progress.inc(1);
-            Ok(())
-        })
-        .collect();
-    progress.finish_and_clear();
-    results.into_iter().collect::<Result<Vec<()>, _>>()?;
-    if !quiet {
-        eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
-    }
-    Ok(())
-}
-
-/// One line of a value-against-β figure: its settings but β (human model, solver, prior,
-/// then the others in the rows' column order) and its points.
-type Group = (Vec<String>, Vec<(f64, f64)>);
-
-/// Table 1 as a figure from a sweep's rows.
-fn value_vs_beta(rows: &[Row], out: &str, title: &str) -> Result<(), CliError> {
-    let beta = |r: &Row| r.spec.get("beta").unwrap_or_default().to_string();
-    // x positions: the finite βs in order, then `rational` one step further.
-    let mut finite: Vec<f64> = rows.iter().filter_map(|r| beta(r).parse::<f64>().ok()).collect();
-    finite.sort_by(f64::total_cmp);
-    finite.dedup();
-    let x_of = |b: &str| -> f64 {
-        match b.parse::<f64>() {
-            Ok(v) => finite.iter().position(|x| *x == v).map_or(0.0, |i| i as f64),
-            Err(_) => finite.len() as f64,
-        }
-    };
-    let mut labels: Vec<(f64, String)> = finite.iter().enumerate().map(|(i, b)| (i as f64, format!("{b}"))).collect();
-    if rows.iter().any(|r| beta(r).parse::<f64>().is_err()) {
-        labels.push((finite.len() as f64, "rational".to_string()));
-    }
-    // The settings that tell the lines apart: human, solver and prior first, as 0.2 did.
-    let mut names = vec!["human", "solver", "prior"];
-    names.extend(sweep::KEYS.iter().map(|k| k.name).filter(|n| !["human", "solver", "prior", "beta"].contains(n)));
-    let mut groups: Vec<Group> = Vec::new();
-    for r in rows {
-        let key: Vec<String> = names.iter().map(|n| r.spec.get(n).unwrap_or_default().to_string()).collect();
-        let point = (x_of(&beta(r)), r.expected);
-        match groups.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, pts)) => pts.push(point),
-            None => groups.push((key, vec![point])),
-        }
-    }
-    groups.sort_by(|a, b| a.0.cmp(&b.0));
-    // A setting is shown where the lines differ in it, not where some rows lack it.
-    let several: Vec<bool> = (0..names.len())
-        .map(|i| groups.iter().map(|(k, _)| &k[i]).filter(|v| !v.is_empty()).collect::<HashSet<_>>().len() > 1)
-        .collect();
-    let series: Vec<Series> = groups
-        .into_iter()
-        .enumerate()
-        .map(|(color, (key, mut pts))| {
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let human = key[0].as_str();
-            let mut label = match human {
-                "pedagogic" => "pedagogic (CIRL)".to_string(),
-                "literal" => "literal, time-indexed (IRL)".to_string(),
-                "irl" => "authors' IRL baseline".to_string(),
-                h => h.to_string(),
-            };
-            for (i, name) in names.iter().enumerate().skip(1) {
-                if several[i] && !key[i].is_empty() {
-                    label += &match *name {
-                        "solver" => format!(", {}", key[i]),
-                        n => format!(", {} {}", n.replace('_', " "), key[i]),
-                    };
-                }
-            }
-            Series { label, points: pts, dashed: human != "pedagogic", color }
-        })
-        .collect();
-    plot::lines(out, title, "β", "expected value", &series, Some(&labels), None, SeriesLabelPosition::LowerRight)
-}
-
-/// Reads the returns of `cirl simulate` output.
-fn read_returns(path: &str) -> Result<Vec<f64>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| output_error(path, e))?;
-    if text.trim_start().starts_with('{') {
-        text.lines()
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| {
-                let v: serde_json::Value = serde_json::from_str(l).map_err(|e| output_error(path, e))?;
-                v.get("return")
-                    .and_then(serde_json::Value::as_f64)
-                    .ok_or_else(|| CliError::input(format!("{path}: a row has no return")))
+        let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
+        let skipped = cells.len() - pending.len();
+        let progress = bar(quiet, Some(pending.len() as u64));
+        progress.set_message("cells");
+        let file = Mutex::new(file);
+        let results: Vec<Result<(), CliError>> = pending
+            .par_iter()
+            .map(|cell| {
+                let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
+                let line = sweep::line(&cell.spec, &s, format)?;
+                // One write per row, under the lock: an interrupted run leaves whole rows and at
+                // most one cut-short last line, which the next run removes.
+                let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;
+                f.write_all(&line).and_then(|()| f.flush()).map_err(io)?;
+                progress.inc(1);
+                Ok(())
             })
-            .collect()
-    } else {
-        let mut r = csv::Reader::from_reader(text.as_bytes());
-        let col = r.headers().map_err(|e| output_error(path, e))?.iter().position(|h| h == "return");
-        let col = col.ok_or_else(|| CliError::input(format!("{path}: no \"return\" column")))?;
-        r.records()
-            .map(|rec| {
-                let rec = rec.map_err(|e| output_error(path, e))?;
-                spec::float(rec.get(col).unwrap_or_default(), "return")
-            })
-            .collect()
-    }
-}
-
-fn plot_figure(figure: Figure) -> Result<(), CliError> {
-    match figure {
-        Figure::ValueVsBeta { sweep: path, out, title } => {
-            let text = std::fs::read_to_string(&path).map_err(|e| output_error(&path, e))?;
-            value_vs_beta(&sweep::rows(&path, &text, sweep::detect(&text))?, &out, &title)
+            .collect();
+        progress.finish_and_clear();
+        results.into_iter().collect::<Result<Vec<()>, _>>()?;
+        if !quiet {
+            eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
         }
-        Figure::Belief { game, objective, beta, out } => {
-            let loaded = load(&game)?;
-            let g = &loaded.game;
-            let Some(truth) = g.objective_id(&objective) else {
-                return Err(CliError::input(format!(
-                    "unknown objective {objective:?}: expected one of {:?}",
-                    g.objectives()
-                )));
-            };
-            let mut series = Vec::new();
-            let mut summary = Vec::new();
-            for (m, kind) in [ModelKind::Pedagogic, ModelKind::Literal].into_iter().enumerate() {
-                let sol = run::tree(g, run::human(kind, &beta, 0.95)?)?;
-                let ep = cirl::eval::most_likely_episode(g, &sol, &objective)?;
-                let mut beliefs: Vec<Vec<(String, f64)>> = ep.steps.iter().map(|s| s.belief.clone()).collect();
-                beliefs.push(ep.final_belief.clone());
-                for (o, name) in g.objectives().iter().enumerate() {
-                    let points = beliefs.iter().enumerate().map(|(t, b)| (t as f64, b[o].1)).collect();
-                    series.push(Series { label: format!("{kind}: P({name})"), points, dashed: m == 1, color: o });
-                }
-                summary.push(format!("{kind}: final P({objective}) = {:.3}", ep.final_belief[truth.index()].1));
-            }
-            let turns = series.iter().map(|s| s.points.len()).max().unwrap_or(1);
-            let labels: Vec<(f64, String)> = (0..turns).map(|t| (t as f64, format!("{t}"))).collect();
-            plot::lines(
-                &out,
-                &format!("Belief along the most likely episode, she wants {objective} (β = {beta})"),
-                "turn",
-                "P(objective)",
-                &series,
-                Some(&labels),
-                Some((0.0, 1.0)),
-                SeriesLabelPosition::MiddleRight,
-            )?;
-            eprintln!("{}", summary.join("; "));
-            Ok(())
-        }
-        Figure::Histogram { simulation, bins, out } => {
-            let returns = read_returns(&simulation)?;
-            plot::histogram(&out, "Returns of the simulated episodes", "discounted return", &returns, bins)
-        }
+        Ok(())
     }
 }
