@@ -641,12 +641,10 @@ fn class8_only_regular_files_are_read_and_never_past_the_cap() {
     std::fs::create_dir_all(&dir).unwrap();
     let fifo = dir.join("game.json");
     let _ = std::fs::remove_file(&fifo);
-    let made = std::process::Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
-    let fifo = fifo.to_str().unwrap().to_string();
-    if made {
-        let e = file::load(&fifo).unwrap_err();
-        assert!(e.message.contains("not a regular file"), "{e}");
-    }
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo {fifo:?}");
+    let e = file::load(fifo.to_str().unwrap()).unwrap_err();
+    assert!(e.message.contains("not a regular file"), "{e}");
     for path in ["/dev/zero", "/dev/null"] {
         assert!(read_text(path, 1 << 20).unwrap_err().contains("not a regular file"), "{path}");
     }

@@ -195,9 +195,11 @@ pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: us
     finish(&mut chart, &root, SeriesLabelPosition::UpperMiddle)
 }
 
-/// An input file's text, or an input error naming it.
+/// An input file's text, or an input error naming it: a regular file of at most
+/// [`MAX_FILE_BYTES`](cirl::spec::file::MAX_FILE_BYTES) bytes (a FIFO or a device is
+/// refused, not waited on).
 fn read(path: &str) -> Result<String, CliError> {
-    std::fs::read_to_string(path).map_err(|e| CliError::file(path, e))
+    cirl::spec::file::read_text(path, cirl::spec::file::MAX_FILE_BYTES).map_err(|e| CliError::file(path, e))
 }
 
 /// Value against β from a sweep's output file (CSV or JSON lines), one line per human

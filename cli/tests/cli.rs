@@ -941,3 +941,17 @@ fn figures_are_svg_with_their_series() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(svg_texts(&fig).iter().any(|t| t == "200 episodes"));
 }
+
+#[cfg(unix)]
+#[test]
+fn fifos_and_devices_are_refused_by_name_not_waited_on() {
+    let fifo = scratch("fifo-game.json");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo {fifo:?}");
+    let fifo = fifo.to_str().unwrap();
+    for args in [vec!["check", fifo], vec!["plot", "histogram", fifo, "-o", "/dev/null"], vec!["check", "/dev/zero"]] {
+        let o = cirl(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("not a regular file"), "{args:?}: {}", stderr(&o));
+    }
+}
