@@ -343,7 +343,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
         SolverKind::Tree => {
             let solver = ExactSolver::new(human).with_memo_belief(args.memo_belief);
             let solver = if pedagogic { solver.with_selection(args.selection)? } else { solver };
-            let sol = solver.solve(tables, Run::default())?;
+            let sol = solver.solve(tables, Run::default().with_limits(args.limits))?;
             let s = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),
@@ -362,11 +362,11 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
             }
         }
         SolverKind::Plans => {
-            let sol = PlanSolver::new(human).solve(tables, Run::default())?;
+            let sol = PlanSolver::new(human).solve(tables, Run::default().with_limits(args.limits))?;
             plan_summary(&sol, 0, steps(&sol))
         }
         SolverKind::Coordinator => {
-            let sol = CoordinatorSolver::new(human)?.solve(tables, Run::default())?;
+            let sol = CoordinatorSolver::new(human)?.solve(tables, Run::default().with_limits(args.limits))?;
             plan_summary(&sol, 0, steps(&sol))
         }
         SolverKind::Pbvi => {
@@ -378,7 +378,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
                 pb = pb.with_resolution(k)?;
             }
             let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
-            let sol = pb.solve(&tables, Run::default())?;
+            let sol = pb.solve(&tables, Run::default().with_limits(args.limits))?;
             let st = sol.point_stats().expect("point-based solutions carry their stats");
             let detail = format!(
                 "{} belief points ({} on the grid), {} expansion rounds, {} sweeps, residual {}, converged {}",
@@ -400,7 +400,7 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
                 g = g.with_resolution(k)?;
             }
             let tables = if args.infinite { Arc::new(tables.with_horizon(None)?) } else { Arc::clone(tables) };
-            let sol = g.solve(&tables, Run::default())?;
+            let sol = g.solve(&tables, Run::default().with_limits(args.limits))?;
             let st = sol.stats();
             Summary {
                 values: sol.values().iter().map(|&v| Some(v)).collect(),
@@ -425,7 +425,8 @@ fn solve(tables: &Arc<Tables>, args: &Args) -> Result<Summary> {
             let p = Pomcp::new(human)
                 .with_budget(Budget::Simulations(args.simulations.unwrap_or(100_000)))?
                 .with_seed(args.seed.unwrap_or(0));
-            let s = p.search(&*tables, 0, tables.initial_state(), tables.prior(), Run::default())?;
+            let s =
+                p.search(&*tables, 0, tables.initial_state(), tables.prior(), Run::default().with_limits(args.limits))?;
             Summary {
                 values: s.values_by_objective(),
                 std_error: s.std_error,
