@@ -138,14 +138,15 @@ pub fn builtin(spec: &str) -> Result<Option<BuiltIn>, CliError> {
         }
         return Ok(None);
     };
+    let mut seen = std::collections::HashSet::with_capacity(keys.len());
     for (k, _) in &keys {
         game.check_key(head, k)?;
-    }
-    // A key given twice takes its first value.
-    for (i, (k, v)) in keys.iter().enumerate() {
-        if !keys[..i].iter().any(|(seen, _)| seen == k) {
-            game.set_text(k, v)?;
+        if !seen.insert(*k) {
+            return Err(CliError::input(format!("{k:?} is given twice in {spec:?}: give each setting once")));
         }
+    }
+    for (k, v) in &keys {
+        game.set_text(k, v)?;
     }
     Ok(Some(game))
 }

@@ -955,3 +955,15 @@ fn fifos_and_devices_are_refused_by_name_not_waited_on() {
         assert!(stderr(&o).contains("not a regular file"), "{args:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn a_built_in_key_given_twice_is_refused_by_name() {
+    let o = cirl(&["check", "table1?prior=0.25,0.25,0.25,0.25&prior=1,0,0,0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("\"prior\" is given twice"), "{}", stderr(&o));
+    // Once is fine, and an unknown key is still named.
+    assert_eq!(cirl(&["check", "table1?prior=1,0,0,0"]).status.code(), Some(0));
+    let o = cirl(&["check", "table1?colour=red"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("colour"), "{}", stderr(&o));
+}
