@@ -505,6 +505,13 @@ pub(crate) fn or_stash<T: Default>(r: PyResult<T>) -> T {
     })
 }
 
+/// Whether a callable has raised: then no other is called, and every read gives its
+/// default (no actions, no successors), which the compile refuses at once. Without this, a
+/// raising `__hash__` or `__eq__` made every state look new and the compile ran on.
+fn pending() -> bool {
+    PENDING.with(|p| p.borrow().is_some())
+}
+
 /// Runs `f`, which calls the user's Python functions through the crate, and gives the
 /// first exception one of them raised (stashed, as the crate's traits cannot return it)
 /// instead of `f`'s result.
@@ -536,7 +543,9 @@ impl Clone for Key {
 
 impl PartialEq for Key {
     fn eq(&self, other: &Self) -> bool {
-        self.hash == other.hash && Python::attach(|py| or_stash(self.obj.bind(py).eq(other.obj.bind(py))))
+        self.hash == other.hash
+            && !pending()
+            && Python::attach(|py| or_stash(self.obj.bind(py).eq(other.obj.bind(py))))
     }
 }
 
@@ -572,6 +581,9 @@ pub(crate) struct Callables {
 /// Calls `f(state)` and reads a sequence of keys from the result (an error is stashed and
 /// gives an empty sequence, which the compile then refuses).
 fn keys(f: &Py<PyAny>, state: &Key) -> Vec<Key> {
+    if pending() {
+        return Vec::new();
+    }
     Python::attach(|py| {
         let out = f.bind(py).call1((state.obj.bind(py),));
         or_stash(out.and_then(|out| out.try_iter()?.map(|x| Ok(Key::new(x?))).collect()))
@@ -606,6 +618,9 @@ impl CirlGame for Callables {
     }
 
     fn transition(&self, state: &Key, human: &Key, robot: &Key) -> Vec<(Key, f64)> {
+        if pending() {
+            return Vec::new();
+        }
         Python::attach(|py| {
             let run = || -> PyResult<Vec<(Key, f64)>> {
                 let out =
@@ -627,6 +642,9 @@ impl CirlGame for Callables {
     }
 
     fn reward(&self, state: &Key, human: &Key, robot: &Key, objective: &Key) -> f64 {
+        if pending() {
+            return 0.0;
+        }
         Python::attach(|py| {
             let args = (state.obj.bind(py), human.obj.bind(py), robot.obj.bind(py), objective.obj.bind(py));
             or_stash(self.reward.bind(py).call1(args).and_then(|v| v.extract::<f64>()))
@@ -634,7 +652,7 @@ impl CirlGame for Callables {
     }
 
     fn is_terminal(&self, state: &Key) -> bool {
-        let Some(f) = &self.is_terminal else { return false };
+        let Some(f) = self.is_terminal.as_ref().filter(|_| !pending()) else { return false };
         Python::attach(|py| or_stash(f.bind(py).call1((state.obj.bind(py),)).and_then(|v| v.is_truthy())))
     }
 

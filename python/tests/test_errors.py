@@ -165,6 +165,34 @@ def test_exceptions_from_callables_propagate():
                                  lambda s, h, r: [(0, 1.0)], lambda *a: 0.0, horizon=1)
 
 
+def test_a_raising_hash_or_eq_stops_the_build_at_once():
+    # Each transition makes a new state. With the exception ignored every state looked
+    # new, and the compile went on to the state limit; it must stop at the first raise.
+    class BadHash:
+        def __init__(self, n):
+            self.n = n
+
+        def __hash__(self):
+            raise ValueError("no hash for state %d" % self.n)
+
+    class BadEq(BadHash):
+        def __hash__(self):
+            return 0
+
+        def __eq__(self, other):
+            raise KeyError("no eq for state %d" % self.n)
+
+    for cls, exc, where in [(BadHash, ValueError, "__hash__"), (BadEq, KeyError, "__eq__")]:
+        with pytest.raises(exc) as info:
+            cirl.Game.from_callables(cls(0), ["a"], [1.0], lambda s: ["x"], lambda s: ["y"],
+                                     lambda s, h, r: [(cls(s.n + 1), 1.0)], lambda *a: 0.0,
+                                     horizon=10**6)
+        assert where in str(info.getrepr()), info.getrepr()  # her traceback is kept
+    with pytest.raises(TypeError):  # unhashable states, each one new
+        cirl.Game.from_callables([0], ["a"], [1.0], lambda s: ["x"], lambda s: ["y"],
+                                 lambda s, h, r: [([s[0] + 1], 1.0)], lambda *a: 0.0, horizon=10**6)
+
+
 def test_errors_pickle():
     import pickle
 
