@@ -56,6 +56,8 @@ pub fn cirl_error(py: Python<'_>, e: E) -> PyErr {
         "UnsupportedError": Unsupported { what, reason },
         "NumericalError": NotConverged { what, context, iterations, residual },
         "GameFileError": Parse { line, message },
+        "CirlError": Cancelled { solver, done, unit },
+        "GameError": RewardNotConvertible { state, human_action, robot_action, objective, value },
     });
     raise(py, class, e.to_string(), kind, details)
 }
