@@ -543,9 +543,7 @@ impl Clone for Key {
 
 impl PartialEq for Key {
     fn eq(&self, other: &Self) -> bool {
-        self.hash == other.hash
-            && !pending()
-            && Python::attach(|py| or_stash(self.obj.bind(py).eq(other.obj.bind(py))))
+        self.hash == other.hash && !pending() && Python::attach(|py| or_stash(self.obj.bind(py).eq(other.obj.bind(py))))
     }
 }
 

@@ -198,6 +198,11 @@ impl Pomdp {
             let Some(f) = stack.last_mut() else { return Ok(0.0) };
             if f.next.is_none() {
                 let (v, next) = self.successors(&f.b, f.a);
+                // The successors the frame holds while it waits for their values: counted
+                // as they are made, so that a deep stack stays within the budget.
+                let held: usize = next.iter().map(|(_, post)| size_of::<Successor>() + post.len() * 16).sum();
+                memory.add(held as u64)?;
+                f.held = held as u64;
                 f.v = v;
                 f.next = Some(next);
                 f.j = 0;
@@ -228,6 +233,7 @@ impl Pomdp {
             }
             f.values.push(f.v);
             f.next = None;
+            memory.release(std::mem::take(&mut f.held));
             f.a += 1;
             if f.a < self.actions.len() {
                 continue;
@@ -252,7 +258,9 @@ impl Pomdp {
     /// A new expectimax frame for belief `b` with `k ≥ 1` steps to go, counted.
     fn frame(&self, b: Vec<(usize, f64)>, k: usize, work: &mut Meter, memory: &mut Meter) -> Result<Frame> {
         work.add(1)?;
-        memory.add((b.len() * 16 + 96) as u64)?;
+        // The frame, its belief, its memo key (kept in the memo after it) and its values.
+        let bytes = size_of::<Frame>() + 2 * b.len() * 16 + self.actions.len() * 8 + 64;
+        memory.add(bytes as u64)?;
         Ok(Frame {
             key: memo_key(k, &b),
             b,
@@ -260,6 +268,7 @@ impl Pomdp {
             a: 0,
             v: 0.0,
             next: None,
+            held: 0,
             j: 0,
             values: Vec::with_capacity(self.actions.len()),
         })
@@ -321,6 +330,8 @@ struct Frame {
     a: usize,
     v: f64,
     next: Option<Vec<Successor>>,
+    /// The bytes of `next`, counted on the memory meter until they are dropped.
+    held: u64,
     j: usize,
     values: Vec<f64>,
 }
