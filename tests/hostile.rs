@@ -659,3 +659,21 @@ fn class8_only_regular_files_are_read_and_never_past_the_cap() {
     assert!(read_text("no/such/file.json", 1000).unwrap_err().contains("cannot read the file"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[cfg(feature = "spec")]
+#[test]
+fn class8_a_short_file_that_asks_for_huge_tables_is_refused_before_they_are_built() {
+    // One state, 3000 × 3000 actions and 200 objectives: 1.8·10^9 rewards (14 GB) from a
+    // file of about 100 KB.
+    let names = |p: &str, n: usize| (0..n).map(|i| format!("\"{p}{i}\"")).collect::<Vec<_>>().join(",");
+    let text = format!(
+        "{{\"format\": \"cirl-game/1\", \"objectives\": [{}], \"discount\": 0.9, \"horizon\": 1, \
+         \"states\": [{{\"name\": \"s\", \"human_actions\": [{}], \"robot_actions\": [{}], \"next\": \"s\"}}]}}",
+        names("o", 200),
+        names("h", 3000),
+        names("r", 3000)
+    );
+    let Err(e) = cirl::spec::file::parse("huge.json", &text) else { panic!("the huge game was accepted") };
+    assert_eq!(e.path, "$.states[0].robot_actions", "{e}");
+    assert!(e.message.contains("bytes budget"), "{e}");
+}

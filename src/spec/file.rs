@@ -330,6 +330,23 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
         None => 0,
     };
     let objective_index = index_of(&f.objectives);
+    // The tables a state's entries expand to (a reward per pair and objective, a support
+    // per pair), counted on the default memory budget before any is built: a short file
+    // can ask for more than the machine has.
+    let budget = crate::limits::Limits::default().memory() as f64;
+    let mut bytes = 0.0;
+    for (i, st) in f.states.iter().enumerate() {
+        let pairs = st.robot_actions.len() as f64 * st.human_actions.len() as f64;
+        bytes += pairs * (8.0 * nt as f64 + 64.0);
+        if bytes > budget {
+            return Err((
+                state_path(i, "robot_actions"),
+                format!(
+                    "the game's tables would need {bytes:.4e} bytes by this state, more than the {budget} bytes budget"
+                ),
+            ));
+        }
+    }
     let mut states = Vec::with_capacity(f.states.len());
     for (i, st) in f.states.iter().enumerate() {
         states.push(build_state(i, st, &index, (&f.objectives, &objective_index))?);
