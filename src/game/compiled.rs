@@ -224,6 +224,11 @@ impl<G: CirlGame> CompiledGame<G> {
         Ok(Self { tables: Arc::new(tables), labels: Arc::new(labels), limits: options.limits })
     }
 
+    /// The tables, without the labels.
+    pub(crate) fn into_tables(self) -> Arc<Tables> {
+        self.tables
+    }
+
     /// The dense tables, shared: solutions keep a clone of this `Arc`.
     pub fn tables(&self) -> &Arc<Tables> {
         &self.tables

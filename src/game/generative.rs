@@ -100,6 +100,9 @@ pub struct GenerativeGame<G: CirlGame> {
     pairs_read: usize,
     expanded: usize,
     seen: HashMap<StateId, usize>,
+    /// The last subgame a [`Model::subgame`] compiled, with its state and turn: in a
+    /// closed loop the robot's search and the literal human ask for the same one each turn.
+    last_subgame: std::sync::Mutex<Option<(StateId, usize, Arc<Tables>)>>,
 }
 
 /// Per discovered state: terminal, expanded, its action counts (0 until expanded) and its
@@ -243,9 +246,18 @@ impl<G: CirlGame> Model for GenerativeGame<G> {
         })?;
         self.discover(&next)
     }
-    fn subgame(&self, s: StateId, turn: usize) -> Result<Option<Tables>> {
-        let local = GenerativeGame::subgame(self, s, turn)?;
-        Ok(Some(Arc::unwrap_or_clone(local.tables().clone())))
+    /// [`GenerativeGame::subgame`]'s tables; the last one is kept, so that asking again
+    /// from the same state and turn does not compile it again.
+    fn subgame(&self, s: StateId, turn: usize) -> Result<Option<Arc<Tables>>> {
+        let mut last = self.last_subgame.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((ls, lt, tables)) = last.as_ref()
+            && (*ls, *lt) == (s, turn)
+        {
+            return Ok(Some(Arc::clone(tables)));
+        }
+        let tables = GenerativeGame::subgame(self, s, turn)?.into_tables();
+        *last = Some((s, turn, Arc::clone(&tables)));
+        Ok(Some(tables))
     }
 }
 
@@ -304,6 +316,7 @@ impl<G: CirlGame> GenerativeGame<G> {
             pairs_read: 0,
             expanded: 0,
             seen: HashMap::new(),
+            last_subgame: std::sync::Mutex::new(None),
         };
         let s0 = this.game.initial_state();
         this.discover(&s0)?;

@@ -118,7 +118,7 @@ pub trait Model {
     ///
     /// # Errors
     /// [`Error::MissingHorizon`] for a game without a horizon; the errors of the compile.
-    fn subgame(&self, _s: StateId, _turn: usize) -> Result<Option<Tables>> {
+    fn subgame(&self, _s: StateId, _turn: usize) -> Result<Option<std::sync::Arc<Tables>>> {
         Ok(None)
     }
 }
@@ -173,7 +173,7 @@ impl<M: Model + ?Sized> Model for &mut M {
     fn tables(&self) -> Option<&Tables> {
         (**self).tables()
     }
-    fn subgame(&self, s: StateId, turn: usize) -> Result<Option<Tables>> {
+    fn subgame(&self, s: StateId, turn: usize) -> Result<Option<std::sync::Arc<Tables>>> {
         (**self).subgame(s, turn)
     }
 }
