@@ -68,11 +68,8 @@ pub trait SimulatedHuman<G: CirlGame> {
 
 /// The compiled tables of `game`, for a human that reads them.
 fn tables_of<'a, G: CirlGame>(game: &'a dyn TypedModel<G>, what: &'static str) -> Result<&'a Tables> {
-    game.tables().ok_or_else(|| Error::Unsupported {
-        what,
-        reason: "it reads the compiled tables; compile the game, or use humans::Literal::rule or humans::FromFn"
-            .to_string(),
-    })
+    let reason = "it reads the compiled tables; compile the game, or use humans::Literal::rule or humans::FromFn";
+    crate::game::require_tables(game, what, reason)
 }
 
 /// The literal human: `π_lit(a_H | t, s, a_R; θ)`, the choice rule applied to the literal
@@ -127,13 +124,7 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
         if let Source::Table(table) = &self.source {
             check_table(tables_of(game, "the literal human's table")?, table)?;
         }
-        if objective.index() >= game.num_objectives() {
-            return Err(Error::IdOutOfRange {
-                what: "objective",
-                index: objective.index(),
-                len: game.num_objectives(),
-            });
-        }
+        game.objective(objective)?;
         self.objective = objective;
         Ok(())
     }
@@ -142,23 +133,21 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
         let theta = self.objective.index();
         let (table, t, s) = match (&mut self.source, game.tables()) {
             (Source::Table(table), _) => (&*table, t, s),
+            // The table of the rule, computed once per game.
             (Source::Rule(rule, kept), Some(tables)) => {
-                if kept.as_ref().is_none_or(|k| k.fingerprint() != tables.fingerprint()) {
-                    *kept = Some(LiteralHuman::new(tables, rule.as_ref())?);
-                }
-                (kept.as_ref().ok_or(Error::EmptySet { what: "literal human table", context: None })?, t, s)
+                let table = match kept.take() {
+                    Some(k) if k.fingerprint() == tables.fingerprint() => kept.insert(k),
+                    _ => kept.insert(LiteralHuman::new(tables, rule.as_ref())?),
+                };
+                (&*table, t, s)
             }
+            // A model without tables: the table of the subgame below `s`, at its turn 0.
             (Source::Rule(rule, kept), None) => {
                 let sub = game.subgame(s, t)?.ok_or_else(|| Error::Unsupported {
                     what: "the literal human on this model",
                     reason: "her policy needs the game below the state, and the model gives no subgame".to_string(),
                 })?;
-                *kept = Some(LiteralHuman::new(&sub, rule.as_ref())?);
-                (
-                    kept.as_ref().ok_or(Error::EmptySet { what: "literal human table", context: None })?,
-                    0,
-                    sub.initial_state(),
-                )
+                (&*kept.insert(LiteralHuman::new(&sub, rule.as_ref())?), 0, sub.initial_state())
             }
         };
         Ok(table.policy(t, s, robot)?.column(theta).into_owned())

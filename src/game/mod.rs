@@ -17,8 +17,8 @@ pub use compiled::{CompileOptions, Compiled, CompiledGame};
 pub use episode::{Episode, EpisodeStep, Step, Trajectory};
 pub use generative::GenerativeGame;
 pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, StateId};
-pub(crate) use model::require_objective;
 pub use model::{Model, TypedModel, Views};
+pub(crate) use model::{require_objective, require_tables};
 pub use tables::Tables;
 pub(crate) use tables::check_point;
 #[cfg(feature = "serde")]

@@ -337,6 +337,12 @@ pub trait Views: sealed::Labelled {
     }
 }
 
+/// The compiled tables of `model`, for what reads them; else [`Error::Unsupported`] naming
+/// `what`, with `reason`.
+pub(crate) fn require_tables<'a>(model: &'a dyn Model, what: &'static str, reason: &str) -> Result<&'a Tables> {
+    model.tables().ok_or_else(|| Error::Unsupported { what, reason: reason.to_string() })
+}
+
 /// The id of `objective`, or [`Error::Unknown`].
 pub(crate) fn require_objective<V: Views + ?Sized>(
     views: &V,

@@ -265,12 +265,9 @@ impl<P: Planner> Robot for PlanningRobot<P> {
     }
 }
 
-/// The compiled tables of `game`, for what reads them.
-pub(crate) fn compiled<'a>(game: &'a dyn Model, what: &'static str) -> Result<&'a crate::game::Tables> {
-    game.tables().ok_or_else(|| Error::Unsupported {
-        what,
-        reason: "its policy was computed on compiled tables; play it on the CompiledGame".to_string(),
-    })
+/// The compiled tables of `game`, for a robot whose policy was computed on them.
+fn compiled<'a>(game: &'a dyn Model, what: &'static str) -> Result<&'a crate::game::Tables> {
+    crate::game::require_tables(game, what, "its policy was computed on compiled tables; play it on the CompiledGame")
 }
 
 pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {
