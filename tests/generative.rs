@@ -442,6 +442,32 @@ fn every_pair_read_on_demand_is_the_compiled_pair() {
     check(&seed);
 }
 
+/// One closed loop of a replanning POMCP robot against the human `f` on `game`, seeded
+/// `seed`, shown in full (the two games' episodes have different types).
+fn play<G, M, F>(planner: &Pomcp, seed: u64, f: F, theta: &Vec<u8>, game: M) -> String
+where
+    G: CirlGame<
+            State = cirl::domains::CountState,
+            HumanAction = cirl::domains::CountAction,
+            RobotAction = cirl::domains::CountAction,
+            Objective = Vec<u8>,
+        > + std::fmt::Debug,
+    M: cirl::game::TypedModel<G>,
+    F: FnMut(
+        usize,
+        &cirl::domains::CountState,
+        &cirl::domains::CountAction,
+        &Vec<u8>,
+        &[cirl::domains::CountAction],
+    ) -> Vec<f64>,
+{
+    let mut robot = cirl::solver::PomcpRobot::new(planner.clone(), seed);
+    let mut human = cirl::eval::humans::FromFn::new(f);
+    let ep = cirl::eval::closed_loop(game, &mut robot, &mut human, theta, None, &mut cirl::eval::seeded(seed)).unwrap();
+    assert_eq!(ep.steps.len(), 3);
+    format!("{ep:?}")
+}
+
 #[test]
 fn a_generative_closed_loop_is_the_compiled_closed_loop() {
     use cirl::domains::{CountAction, CountState};
@@ -468,45 +494,13 @@ fn a_generative_closed_loop_is_the_compiled_closed_loop() {
     for (k, seed) in [0u64, 5, 11].into_iter().enumerate() {
         let p = planner(pedagogic(5.0), Rollout::Uniform, 0, 1000);
         for (j, theta) in recipes.iter().enumerate() {
+            // The same human on the compiled game and on the generative one.
             let (a, b) = if (k + j) % 2 == 0 {
-                let a = closed_loop(
-                    &whole,
-                    &mut PomcpRobot::new(p.clone(), seed),
-                    &mut FromFn::new(uniform),
-                    theta,
-                    None,
-                    &mut seeded(seed),
-                );
-                let b = closed_loop(
-                    &mut lazy,
-                    &mut PomcpRobot::new(p.clone(), seed),
-                    &mut FromFn::new(uniform),
-                    theta,
-                    None,
-                    &mut seeded(seed),
-                );
-                (a.unwrap(), b.unwrap())
+                (play(&p, seed, uniform, theta, &whole), play(&p, seed, uniform, theta, &mut lazy))
             } else {
-                let a = closed_loop(
-                    &whole,
-                    &mut PomcpRobot::new(p.clone(), seed),
-                    &mut FromFn::new(teacher),
-                    theta,
-                    None,
-                    &mut seeded(seed),
-                );
-                let b = closed_loop(
-                    &mut lazy,
-                    &mut PomcpRobot::new(p.clone(), seed),
-                    &mut FromFn::new(teacher),
-                    theta,
-                    None,
-                    &mut seeded(seed),
-                );
-                (a.unwrap(), b.unwrap())
+                (play(&p, seed, teacher, theta, &whole), play(&p, seed, teacher, theta, &mut lazy))
             };
-            assert_eq!(format!("{a:?}"), format!("{b:?}"), "seed {seed}, recipe {theta:?}");
-            assert_eq!(a.steps.len(), 3);
+            assert_eq!(a, b, "seed {seed}, recipe {theta:?}");
         }
     }
     assert!(lazy.num_states() < whole.tables().num_states());
