@@ -677,3 +677,61 @@ fn class8_a_short_file_that_asks_for_huge_tables_is_refused_before_they_are_buil
     assert_eq!(e.path, "$.states[0].robot_actions", "{e}");
     assert!(e.message.contains("bytes budget"), "{e}");
 }
+
+/// A user's model whose listed transitions have no probabilities: the tables of Table 1,
+/// with `transition` broken.
+struct NoProbabilities<'a>(&'a cirl::game::Tables);
+
+impl Model for NoProbabilities<'_> {
+    fn num_objectives(&self) -> usize {
+        self.0.num_objectives()
+    }
+    fn prior(&self) -> &Belief {
+        self.0.prior()
+    }
+    fn discount(&self) -> f64 {
+        self.0.discount()
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.0.horizon()
+    }
+    fn limits(&self) -> Limits {
+        Limits::default()
+    }
+    fn initial_state(&self) -> StateId {
+        self.0.initial_state()
+    }
+    fn is_terminal(&self, s: StateId) -> Result<bool> {
+        self.0.is_terminal(s)
+    }
+    fn expand(&mut self, s: StateId) -> Result<(usize, usize)> {
+        self.num_actions(s)
+    }
+    fn num_actions(&self, s: StateId) -> Result<(usize, usize)> {
+        Ok((self.0.num_robot_actions(s)?, self.0.num_human_actions(s)?))
+    }
+    fn read(&mut self, _: StateId, _: ActionPair) -> Result<()> {
+        Ok(())
+    }
+    fn reward(&self, s: StateId, pair: ActionPair, theta: cirl::game::ObjectiveId) -> Result<f64> {
+        self.0.reward(s, pair, theta)
+    }
+    fn transition(&self, s: StateId, pair: ActionPair) -> Result<Option<(&[StateId], &[f64])>> {
+        Ok(Some((self.0.transition(s, pair)?.0, &[])))
+    }
+}
+
+#[test]
+fn class7_a_users_model_with_mismatched_transitions_is_an_error_not_a_panic() {
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let mut model = NoProbabilities(game.tables());
+    let s0 = model.initial_state();
+    let pair = ActionPair::new(RobotActionId::new(0), HumanActionId::new(0));
+    let e = model.sample_next(s0, pair, &mut seeded(0)).unwrap_err();
+    assert!(matches!(e, Error::LengthMismatch { what: "transition probabilities", expected: 1, found: 0 }), "{e}");
+    let b0 = game.tables().prior().clone();
+    let planner =
+        Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(0.0).unwrap().with_rollout(Rollout::Uniform);
+    let e = planner.search(&mut model, 0, s0, &b0, Run::default()).unwrap_err();
+    assert!(matches!(e, Error::LengthMismatch { what: "transition probabilities", .. }), "{e}");
+}

@@ -115,7 +115,7 @@ where
         let reward = game.reward(s, pair, theta)?;
         let (sn, p_next) = match game.transition(s, pair)? {
             Some((next, p)) => {
-                let k = prob::sample(p.len(), |i| p[i], rng);
+                let k = crate::game::draw_next(next, p, rng)?;
                 (next[k], Some(p[k]))
             }
             None => (game.sample_next(s, pair, &mut &mut *rng)?, None),

@@ -18,7 +18,7 @@ pub use episode::{Episode, EpisodeStep, Step, Trajectory};
 pub use generative::GenerativeGame;
 pub use ids::{ActionPair, HumanActionId, NodeId, ObjectiveId, RobotActionId, StateId};
 pub use model::{Model, TypedModel, Views};
-pub(crate) use model::{require_objective, require_tables};
+pub(crate) use model::{draw_next, require_objective, require_tables};
 pub use tables::Tables;
 pub(crate) use tables::check_point;
 #[cfg(feature = "serde")]

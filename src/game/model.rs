@@ -94,11 +94,13 @@ pub trait Model {
     /// first `k` with `u · Σp < Σ_{j ≤ k} p_j`.
     ///
     /// # Errors
-    /// As [`reward`](Self::reward); [`Error::Unsupported`] for a model with neither a
-    /// listed transition nor a sampler; a sampler's errors.
+    /// As [`reward`](Self::reward); [`Error::LengthMismatch`] or [`Error::EmptySet`] for a
+    /// listed transition whose successors and probabilities differ in length or are empty;
+    /// [`Error::Unsupported`] for a model with neither a listed transition nor a sampler;
+    /// a sampler's errors.
     fn sample_next(&mut self, s: StateId, pair: ActionPair, rng: &mut dyn rand::Rng) -> Result<StateId> {
         match self.transition(s, pair)? {
-            Some((next, p)) => Ok(next[crate::prob::sample_slice(p, rng)]),
+            Some((next, p)) => Ok(next[draw_next(next, p, rng)?]),
             None => Err(Error::Unsupported {
                 what: "sampling a transition",
                 reason: "the model neither lists nor samples this transition".to_string(),
@@ -335,6 +337,19 @@ pub trait Views: sealed::Labelled {
     fn belief(&self, belief: &Belief) -> Result<Vec<(<Self::Game as CirlGame>::Objective, f64)>> {
         self.labels().belief(belief)
     }
+}
+
+/// The index in a listed transition of one draw from `rng`: one uniform draw against the
+/// cumulative probabilities. A model of the user's that lists successors and probabilities
+/// of different lengths, or none, is an error here rather than an index out of range.
+pub(crate) fn draw_next<R: rand::Rng + ?Sized>(next: &[StateId], p: &[f64], rng: &mut R) -> Result<usize> {
+    if next.len() != p.len() {
+        return Err(Error::LengthMismatch { what: "transition probabilities", expected: next.len(), found: p.len() });
+    }
+    if p.is_empty() {
+        return Err(Error::EmptySet { what: "transition", context: None });
+    }
+    Ok(crate::prob::sample_slice(p, rng))
 }
 
 /// The compiled tables of `model`, for what reads them; else [`Error::Unsupported`] naming

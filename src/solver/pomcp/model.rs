@@ -2,7 +2,6 @@
 
 use crate::error::Result;
 use crate::game::{ActionPair, HumanActionId, Model, ObjectiveId, RobotActionId, StateId};
-use crate::prob;
 
 /// A [`Model`] read on the indices the search tree stores.
 pub(super) trait Reader: Model {
@@ -32,7 +31,7 @@ pub(super) trait Reader: Model {
         let (s, pair) = (StateId::new(s), ActionPair::new(RobotActionId::new(r), HumanActionId::new(h)));
         self.read(s, pair)?;
         let next = match self.transition(s, pair)? {
-            Some((next, p)) => next[prob::sample_slice(p, rng)],
+            Some((next, p)) => next[crate::game::draw_next(next, p, rng)?],
             None => self.sample_next(s, pair, rng)?,
         };
         Ok((self.reward(s, pair, ObjectiveId::new(theta))?, next.index()))
