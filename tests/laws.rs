@@ -54,6 +54,41 @@ fn the_law_checkers_catch_broken_functions() {
     assert_eq!(testing::check_choice_rule_laws(&ScaleDependent, 256).unwrap_err().law, "translation invariance");
 }
 
+#[test]
+fn a_law_violation_reads_as_the_law_states_it() {
+    // 0.2 printed the shrunk input in Debug form: nalgebra's `VecStorage { data: …,
+    // nrows: Dyn(2), … }` and an unnamed third tuple element. Each part is named now.
+    let hiding = |b: &Belief, l: &[f64]| match b.update(l) {
+        Err(cirl::Error::ZeroEvidence) => Belief::uniform(b.len()),
+        other => other,
+    };
+    let v = testing::check_belief_laws(hiding, 256).unwrap_err();
+    let text = v.to_string();
+    assert!(text.starts_with("law violated: zero evidence: the belief [") && text.contains("(on b = ["), "{text}");
+    for internal in ["VecStorage", "Dyn(", "nrows", "Belief {", "Ok(", "Err("] {
+        assert!(!text.contains(internal), "{internal} in {text}");
+    }
+    let sloppy = |b: &Belief, l: &[f64]| b.update(&l.iter().map(|x| x.max(1e-3)).collect::<Vec<_>>());
+    let v = testing::check_belief_laws(sloppy, 256).unwrap_err();
+    assert!(v.input.starts_with("b = [") && v.input.contains(", ℓ = ["), "{}", v.input);
+    assert!(!v.input.contains("ℓ2"), "the Bayes law reads one likelihood: {}", v.input);
+    #[derive(Debug)]
+    struct FirstBias;
+    impl ChoiceRule for FirstBias {
+        fn policy(&self, _: &ChoiceContext, q: &[f64], out: &mut [f64]) {
+            cirl::human::softmax(1.0, q, out);
+            if out.len() > 1 {
+                let shift = out[1] / 2.0;
+                out[0] += shift;
+                out[1] -= shift;
+            }
+        }
+    }
+    let text = testing::check_choice_rule_laws(&FirstBias, 256).unwrap_err().to_string();
+    assert!(text.contains("(on q = [") && text.contains(", objective ") && text.contains(", state "), "{text}");
+    assert!(!text.contains("ChoiceContext") && !text.contains("ObjectiveId"), "{text}");
+}
+
 proptest! {
     #[test]
     fn the_off_path_update_is_bayes_or_the_identity(

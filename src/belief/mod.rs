@@ -26,7 +26,7 @@ use crate::prob;
 /// assert!((b[0] - 0.75).abs() < 1e-15);
 /// assert!(b.update(&[0.0, 0.0]).is_err()); // zero evidence
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 #[cfg_attr(
     feature = "serde",
     derive(serde::Serialize, serde::Deserialize),
@@ -34,6 +34,27 @@ use crate::prob;
 )]
 pub struct Belief {
     p: DVector<f64>,
+}
+
+/// `Belief([0.25, 0.75])`: the probabilities, without the storage's internals.
+impl std::fmt::Debug for Belief {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_tuple("Belief").field(&self.p.as_slice()).finish()
+    }
+}
+
+/// `[0.25, 0.75]`: the probabilities in objective order.
+///
+/// ```
+/// use cirl::belief::Belief;
+/// let b = Belief::new(vec![0.25, 0.75]).unwrap();
+/// assert_eq!(b.to_string(), "[0.25, 0.75]");
+/// assert_eq!(format!("{b:?}"), "Belief([0.25, 0.75])");
+/// ```
+impl std::fmt::Display for Belief {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.p.as_slice())
+    }
 }
 
 impl Belief {

@@ -17,7 +17,8 @@ use crate::human::{ChoiceContext, ChoiceRule};
 pub struct LawViolation {
     /// The law that failed, as stated in the checker's docs.
     pub law: &'static str,
-    /// The smallest failing input proptest found, in `Debug` form.
+    /// The smallest failing input proptest found, each part named as in the law
+    /// (`b = [0.5, 0.5], ℓ = [0.1, 0.2]`).
     pub input: String,
     /// What went wrong.
     pub detail: String,
@@ -25,7 +26,11 @@ pub struct LawViolation {
 
 impl fmt::Display for LawViolation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "law violated: {}: {} (input {})", self.law, self.detail, self.input)
+        if self.input.is_empty() {
+            write!(f, "law violated: {}: {}", self.law, self.detail)
+        } else {
+            write!(f, "law violated: {}: {} (on {})", self.law, self.detail, self.input)
+        }
     }
 }
 
@@ -37,20 +42,19 @@ fn runner(cases: u32) -> TestRunner {
     TestRunner::new_with_rng(config, TestRng::deterministic_rng(RngAlgorithm::ChaCha))
 }
 
-/// Runs one law; the test returns `Err(detail)` when the law fails.
+/// Runs one law; the test returns `Err(detail)` when the law fails, and `describe` names
+/// the parts of a failing input.
 fn law<S: Strategy>(
     name: &'static str,
     cases: u32,
     strategy: S,
+    describe: impl Fn(&S::Value) -> String,
     test: impl Fn(S::Value) -> std::result::Result<(), String>,
-) -> std::result::Result<(), LawViolation>
-where
-    S::Value: fmt::Debug,
-{
+) -> std::result::Result<(), LawViolation> {
     match runner(cases).run(&strategy, |v| test(v).map_err(TestCaseError::fail)) {
         Ok(()) => Ok(()),
         Err(TestError::Fail(reason, input)) => {
-            Err(LawViolation { law: name, input: format!("{input:?}"), detail: reason.to_string() })
+            Err(LawViolation { law: name, input: describe(&input), detail: reason.to_string() })
         }
         Err(TestError::Abort(reason)) => {
             Err(LawViolation { law: name, input: String::new(), detail: format!("aborted: {reason}") })
@@ -104,8 +108,12 @@ pub fn check_belief_laws<F>(update: F, cases: u32) -> std::result::Result<(), La
 where
     F: Fn(&Belief, &[f64]) -> Result<Belief>,
 {
-    let describe = |r: &Result<Belief>| format!("{r:?}");
-    law("Bayes", cases, triples(), |(b, l, _)| {
+    let describe = |r: &Result<Belief>| match r {
+        Ok(b) => format!("the belief {b}"),
+        Err(e) => format!("the error \"{e}\""),
+    };
+    let pair = |(b, l, _): &(Belief, Vec<f64>, Vec<f64>)| format!("b = {b}, ℓ = {l:?}");
+    law("Bayes", cases, triples(), pair, |(b, l, _)| {
         let z: f64 = b.iter().zip(&l).map(|(p, x)| p * x).sum();
         if z <= 0.0 {
             return Ok(());
@@ -121,12 +129,20 @@ where
         }
         Ok(())
     })?;
-    law("uninformative evidence", cases, (1usize..=6).prop_flat_map(|k| (belief(k), 1e-6f64..10.0)), |(b, c)| {
-        let l = vec![c; b.len()];
-        let post = update(&b, &l).map_err(|e| e.to_string())?;
-        if close(post.as_slice(), b.as_slice(), 1e-12) { Ok(()) } else { Err(format!("{post:?} from {b:?}")) }
-    })?;
-    law("scale invariance", cases, (triples(), 1e-3f64..1e3), |((b, l, _), c)| {
+    let constant = (1usize..=6).prop_flat_map(|k| (belief(k), 1e-6f64..10.0));
+    law(
+        "uninformative evidence",
+        cases,
+        constant,
+        |(b, c)| format!("b = {b}, ℓ = {c} everywhere"),
+        |(b, c)| {
+            let l = vec![c; b.len()];
+            let post = update(&b, &l).map_err(|e| e.to_string())?;
+            if close(post.as_slice(), b.as_slice(), 1e-12) { Ok(()) } else { Err(format!("b' = {post}")) }
+        },
+    )?;
+    let scaled = |((b, l, _), c): &((Belief, Vec<f64>, Vec<f64>), f64)| format!("b = {b}, ℓ = {l:?}, c = {c}");
+    law("scale invariance", cases, (triples(), 1e-3f64..1e3), scaled, |((b, l, _), c)| {
         let scaled: Vec<f64> = l.iter().map(|x| c * x).collect();
         let (a, s) = (update(&b, &l), update(&b, &scaled));
         match (&a, &s) {
@@ -135,7 +151,8 @@ where
             _ => Err(format!("update(b, ℓ) = {}, update(b, {c}·ℓ) = {}", describe(&a), describe(&s))),
         }
     })?;
-    law("sequential = joint", cases, triples(), |(b, l1, l2)| {
+    let triple = |(b, l1, l2): &(Belief, Vec<f64>, Vec<f64>)| format!("b = {b}, ℓ1 = {l1:?}, ℓ2 = {l2:?}");
+    law("sequential = joint", cases, triples(), triple, |(b, l1, l2)| {
         let joint: Vec<f64> = l1.iter().zip(&l2).map(|(x, y)| x * y).collect();
         let z: f64 = b.iter().zip(&joint).map(|(p, x)| p * x).sum();
         if z <= 0.0 {
@@ -147,25 +164,33 @@ where
         if close(seq.as_slice(), once.as_slice(), 1e-12) && close(swapped.as_slice(), once.as_slice(), 1e-12) {
             Ok(())
         } else {
-            Err(format!("in sequence {seq:?}, swapped {swapped:?}, at once {once:?}"))
+            Err(format!("in sequence {seq}, swapped {swapped}, at once {once}"))
         }
     })?;
-    law("zero evidence", cases, (1usize..=6).prop_flat_map(belief), |b| {
-        // A likelihood that vanishes exactly on the support of b.
-        let l: Vec<f64> = b.iter().map(|p| if p > 0.0 { 0.0 } else { 1.0 }).collect();
-        match update(&b, &l) {
-            Err(Error::ZeroEvidence) => Ok(()),
-            other => Err(format!("{other:?} instead of Err(ZeroEvidence)")),
-        }
-    })?;
-    law("bad input", cases, (2usize..=6).prop_flat_map(|k| (belief(k), likelihood(k), 0..k)), |(b, l, at)| {
+    law(
+        "zero evidence",
+        cases,
+        (1usize..=6).prop_flat_map(belief),
+        |b| format!("b = {b}"),
+        |b| {
+            // A likelihood that vanishes exactly on the support of b.
+            let l: Vec<f64> = b.iter().map(|p| if p > 0.0 { 0.0 } else { 1.0 }).collect();
+            match update(&b, &l) {
+                Err(Error::ZeroEvidence) => Ok(()),
+                other => Err(format!("{} instead of the zero-evidence error", describe(&other))),
+            }
+        },
+    )?;
+    let bad = (2usize..=6).prop_flat_map(|k| (belief(k), likelihood(k), 0..k));
+    let at = |(b, l, at): &(Belief, Vec<f64>, usize)| format!("b = {b}, ℓ = {l:?}, spoilt at entry {at}");
+    law("bad input", cases, bad, at, |(b, l, at)| {
         let mut negative = l.clone();
         negative[at] = -0.5;
         let mut nan = l.clone();
         nan[at] = f64::NAN;
         for (what, bad) in [("short", &l[1..]), ("negative", &negative[..]), ("NaN", &nan[..])] {
             if let Ok(p) = update(&b, bad) {
-                return Err(format!("a {what} likelihood {bad:?} gave {p:?}"));
+                return Err(format!("a {what} likelihood {bad:?} gave the belief {p}"));
             }
         }
         Ok(())
@@ -215,34 +240,38 @@ where
 /// ```
 pub fn check_choice_rule_laws(rule: &dyn ChoiceRule, cases: u32) -> std::result::Result<(), LawViolation> {
     let contexts = (0usize..4, 0usize..4).prop_map(|(o, s)| ChoiceContext::new(ObjectiveId::new(o), StateId::new(s)));
+    let at = |ctx: &ChoiceContext| format!("objective {}, state {}", ctx.objective.index(), ctx.state.index());
+    let plain = |(ctx, q): &(ChoiceContext, Vec<f64>)| format!("q = {q:?}, {}", at(ctx));
     let run = |ctx: &ChoiceContext, q: &[f64]| {
         let mut out = vec![0.0; q.len()];
         rule.policy(ctx, q, &mut out);
         out
     };
-    law("distribution", cases, (contexts.clone(), q_values(8)), |(ctx, q)| {
+    law("distribution", cases, (contexts.clone(), q_values(8)), plain, |(ctx, q)| {
         let p = run(&ctx, &q);
         let sum: f64 = p.iter().sum();
         if p.iter().all(|x| x.is_finite() && *x >= 0.0) && (sum - 1.0).abs() <= 1e-12 {
             Ok(())
         } else {
-            Err(format!("{p:?} (sum {sum})"))
+            Err(format!("π = {p:?} (sum {sum})"))
         }
     })?;
-    law("monotone", cases, (contexts.clone(), q_values(8)), |(ctx, q)| {
+    law("monotone", cases, (contexts.clone(), q_values(8)), plain, |(ctx, q)| {
         let p = run(&ctx, &q);
         for i in 0..q.len() {
             for j in 0..q.len() {
                 #[allow(clippy::float_cmp)] // the values are exact multiples of 1/8: a tie is a tie
                 let broken = (q[i] > q[j] && p[i] < p[j]) || (q[i] == q[j] && p[i].to_bits() != p[j].to_bits());
                 if broken {
-                    return Err(format!("q = {q:?} gives π = {p:?} (actions {i}, {j})"));
+                    return Err(format!("π = {p:?}: actions {i} and {j} are out of order"));
                 }
             }
         }
         Ok(())
     })?;
-    law("translation invariance", cases, (contexts.clone(), q_values(8), -80i32..=80), |(ctx, q, c)| {
+    let shift =
+        |(ctx, q, c): &(ChoiceContext, Vec<f64>, i32)| format!("q = {q:?}, c = {}, {}", f64::from(*c) / 8.0, at(ctx));
+    law("translation invariance", cases, (contexts.clone(), q_values(8), -80i32..=80), shift, |(ctx, q, c)| {
         let c = f64::from(c) / 8.0;
         let shifted: Vec<f64> = q.iter().map(|x| x + c).collect();
         let (a, b) = (run(&ctx, &q), run(&ctx, &shifted));
@@ -252,14 +281,25 @@ pub fn check_choice_rule_laws(rule: &dyn ChoiceRule, cases: u32) -> std::result:
         let n = q.len();
         (Just(ctx), Just(q), Just((0..n).collect::<Vec<usize>>()).prop_shuffle())
     });
-    law("permutation equivariance", cases, permuted, |(ctx, q, perm)| {
+    let perm = |(ctx, q, perm): &(ChoiceContext, Vec<f64>, Vec<usize>)| {
+        format!("q = {q:?}, permutation {perm:?}, {}", at(ctx))
+    };
+    law("permutation equivariance", cases, permuted, perm, |(ctx, q, perm)| {
         let qp: Vec<f64> = perm.iter().map(|&i| q[i]).collect();
         let (p, pp) = (run(&ctx, &q), run(&ctx, &qp));
         let want: Vec<f64> = perm.iter().map(|&i| p[i]).collect();
-        if close(&pp, &want, 1e-12) { Ok(()) } else { Err(format!("permutation {perm:?}: {pp:?} vs {want:?}")) }
+        if close(&pp, &want, 1e-12) {
+            Ok(())
+        } else {
+            Err(format!("π of the permuted q = {pp:?}, permuted π = {want:?}"))
+        }
     })?;
-    law("determinism", cases, (contexts, q_values(8)), |(ctx, q)| {
+    law("determinism", cases, (contexts, q_values(8)), plain, |(ctx, q)| {
         let (a, b) = (run(&ctx, &q), run(&ctx, &q));
-        if a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()) { Ok(()) } else { Err(format!("{a:?} vs {b:?}")) }
+        if a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()) {
+            Ok(())
+        } else {
+            Err(format!("π = {a:?}, then π = {b:?}"))
+        }
     })
 }
