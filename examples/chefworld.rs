@@ -52,13 +52,7 @@ use std::process::ExitCode;
 
 use std::sync::Arc;
 
-use cirl::game::{CompileOptions, Tables};
-use cirl::human::RuleSpec;
-use cirl::limits::Limits;
 use cirl::prelude::*;
-use cirl::solver::{
-    Budget, CoordinatorSolver, GridSolver, MemoBelief, PlanSolution, PlanSolver, PointBasedSolver, Pomcp,
-};
 use clap::{Parser, ValueEnum};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

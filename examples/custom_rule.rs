@@ -11,10 +11,7 @@
 
 use std::sync::Arc;
 
-use cirl::eval::{closed_loop, humans, seeded};
-use cirl::human::{ChoiceContext, ChoiceRule, softmax};
 use cirl::prelude::*;
-use cirl::solver::{Budget, GridSolver, PlanSolver, PointBasedSolver, Pomcp};
 
 /// `π(a_H | θ) ∝ exp(β_θ·Q(a_H; θ))`.
 #[derive(Debug)]

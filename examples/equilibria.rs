@@ -11,8 +11,6 @@
 //! bonus of 0.01 for pressing the button of her colour removes the babbling equilibrium
 //! and makes the focal convention the one selected.
 
-use cirl::domains::{Buttons, Colour};
-use cirl::pedagogic::{Enumeration, Selection, Start};
 use cirl::prelude::*;
 
 fn starts(starts: &[Start]) -> String {

@@ -13,7 +13,6 @@
 use std::time::Instant;
 
 use cirl::prelude::*;
-use cirl::solver::{Budget, GridSolver, PlanSolver, PointBasedSolver, Pomcp};
 
 fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
     let start = Instant::now();

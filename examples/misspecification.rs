@@ -16,10 +16,7 @@
 
 use std::sync::Arc;
 
-use cirl::eval::{Evaluation, evaluate_against, evaluate_best_response, humans};
-use cirl::human::{LiteralModel, RuleSpec};
 use cirl::prelude::*;
-use cirl::solver::TreeSolution;
 
 const ROBOTS: [&str; 3] = ["literal", "IRL", "pedagogic"];
 const HUMANS: [&str; 4] = ["literal", "pedagogic", "uniform", "best-resp."];

@@ -5,10 +5,7 @@
 //!
 //! Run: `cargo run --release --example pomcp`
 
-use cirl::eval::{closed_loop, humans, seeded};
-use cirl::game::GenerativeGame;
 use cirl::prelude::*;
-use cirl::solver::{Budget, Pomcp, PomcpRobot, Rollout};
 
 fn main() -> Result<()> {
     let w = CountChefWorld::new(3, 6, vec![vec![2, 0, 2], vec![0, 2, 1]], 2)?.with_discount(0.95, Some(2))?;

@@ -16,9 +16,7 @@
 //! UCB exploration below the root lowers it. The closed-loop estimate is the value of
 //! what the robot does, with an honest standard error.
 
-use cirl::eval::{estimate, evaluate_robot, humans, seeded};
 use cirl::prelude::*;
-use cirl::solver::{Budget, Pomcp, PomcpRobot, Rollout};
 
 fn main() -> Result<()> {
     let quick = std::env::args().any(|a| a == "--quick");

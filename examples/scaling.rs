@@ -6,7 +6,6 @@
 //! Run: `cargo run --release --example scaling`
 
 use cirl::prelude::*;
-use cirl::solver::{CoordinatorSolver, PlanSolver, PointBasedSolver};
 
 fn main() -> Result<()> {
     let rational = HumanModel::pedagogic(Rational);

@@ -18,9 +18,7 @@ use std::process::ExitCode;
 
 use std::sync::Arc;
 
-use cirl::human::{LiteralModel, RuleSpec};
 use cirl::prelude::*;
-use cirl::solver::{CoordinatorSolver, PlanSolver};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SolverKind {

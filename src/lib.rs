@@ -108,8 +108,9 @@ pub use proptest;
 /// The version of `rand` whose [`Rng`](rand::Rng) the simulations take (0.10).
 pub use rand;
 
-/// The items most programs need: the game model, the human models, the solvers and
-/// their traits, evaluation and simulation, and the ChefWorld domains.
+/// The items the README and the examples use: the game model, the human models, every
+/// solver and its settings, the robots, evaluation and simulation (with the simulated
+/// humans of [`eval::humans`]), the limits, and the ChefWorld domains.
 ///
 /// # Example
 /// ```
@@ -117,18 +118,36 @@ pub use rand;
 /// let game = CompiledGame::new(&ChefWorld::paper())?;
 /// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
 /// assert!((sol.expected_value() - 1.0).abs() < 1e-12); // soup and salad, rational team
+/// assert_eq!(game.tables().prior().to_vec(), vec![0.5, 0.5]);
+/// // The literal human of a choice rule, simulated against the solution's robot, in one call.
+/// let mut human = humans::Literal::rule(Boltzmann::new(5.0)?);
+/// let ep = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut human, &Recipe::soup(), None, &mut seeded(0))?;
+/// assert_eq!(ep.steps.len(), 4);
+/// // A POMCP search from the root, on a budget of simulations.
+/// let search = Pomcp::new(HumanModel::literal(Rational)).with_budget(Budget::Simulations(2_000))?;
+/// # let _ = search;
 /// # Ok::<(), cirl::Error>(())
 /// ```
 pub mod prelude {
     pub use crate::belief::Belief;
-    pub use crate::domains::{ChefWorld, CountAction, CountChefWorld, CountState, Recipe};
+    pub use crate::domains::{Buttons, ChefWorld, Colour, CountAction, CountChefWorld, CountState, Recipe};
     pub use crate::error::{Error, Result};
-    pub use crate::eval::{closed_loop, evaluate, most_likely_episode, rollout, seeded};
-    pub use crate::game::{CirlGame, CompiledGame, Episode, GenerativeGame, Model, ObjectiveId, StateId, Views};
-    pub use crate::human::{
-        Boltzmann, ChoiceRule, EpsilonGreedy, HumanKind, HumanModel, LiteralHuman, LiteralModel, Rational,
+    pub use crate::eval::{
+        Evaluation, closed_loop, estimate, evaluate, evaluate_against, evaluate_best_response, evaluate_robot, humans,
+        most_likely_episode, rollout, seeded,
     };
-    pub use crate::pedagogic::{FixedPointOptions, Selection, Start};
+    pub use crate::game::{
+        CirlGame, CompileOptions, CompiledGame, Episode, GenerativeGame, Model, ObjectiveId, StateId, Tables, Views,
+    };
+    pub use crate::human::{
+        Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, HumanKind, HumanModel, LiteralHuman, LiteralModel,
+        Rational, RuleSpec, softmax,
+    };
+    pub use crate::limits::Limits;
+    pub use crate::pedagogic::{Enumeration, FixedPointOptions, Selection, Start};
     pub use crate::robot::{BeliefRobot, Policy, Robot};
-    pub use crate::solver::{ExactSolver, Run, Solution, Solver};
+    pub use crate::solver::{
+        Budget, CoordinatorSolver, ExactSolver, GridSolver, MemoBelief, PlanSolution, PlanSolver, PointBasedSolver,
+        Pomcp, PomcpRobot, Rollout, Run, Solution, Solver, TreeSolution,
+    };
 }

@@ -46,7 +46,7 @@ pub struct Estimate {
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let beta = Boltzmann::new(5.0)?;
 /// let sol = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
-/// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &beta)?);
+/// let mut human = humans::Literal::rule(beta);
 /// let e = estimate(&game, &mut BeliefRobot::new(&sol), &mut human, 4000, None, &mut seeded(3))?;
 /// let exact = evaluate(&game, &sol)?.expected;
 /// assert!((e.mean - exact).abs() < 4.0 * e.std_error.unwrap());
@@ -79,7 +79,7 @@ where
 /// use cirl::eval::{estimate, estimate_observed, humans, seeded};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
 /// let sol = ExactSolver::new(HumanModel::pedagogic(Rational)).solve(&game, Run::default())?;
-/// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+/// let mut human = humans::Literal::rule(Rational);
 /// let mut returns = Vec::new();
 /// let e = estimate_observed(&game, &mut BeliefRobot::new(&sol), &mut human, 50, None, &mut seeded(1), &mut |_, ep| {
 ///     returns.push(ep.discounted_return)

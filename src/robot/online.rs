@@ -37,7 +37,7 @@ use crate::game::{HumanActionId, Model, RobotActionId, StateId};
 /// }
 ///
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+/// let mut human = humans::Literal::rule(Rational);
 /// let mut rng = cirl::eval::seeded(0);
 /// let ep = closed_loop(&game, &mut Idle(Belief::uniform(4)?), &mut human, &vec![0, 2, 1], None, &mut rng)?;
 /// assert!(ep.steps.iter().all(|s| s.robot_action == CountAction::Wait));

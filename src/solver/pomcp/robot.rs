@@ -30,7 +30,7 @@ use crate::robot::Robot;
 /// let human = HumanModel::pedagogic(Rational);
 /// let planner = Pomcp::new(human).with_budget(Budget::Simulations(2000))?;
 /// let mut robot = PomcpRobot::new(planner, 1);
-/// let mut lit = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+/// let mut lit = humans::Literal::rule(Rational);
 /// let ep = closed_loop(&game, &mut robot, &mut lit, &vec![2, 0, 2], None, &mut seeded(0))?;
 /// assert_eq!(ep.steps.len(), 2);
 /// assert!(robot.last_value().is_some());
@@ -114,7 +114,7 @@ impl PomcpRobot {
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
     /// let planner = Pomcp::new(HumanModel::pedagogic(Rational)).with_budget(Budget::Simulations(2000))?;
     /// let mut robot = PomcpRobot::new(planner, 1).with_tree_reuse(true);
-    /// let mut lit = humans::Literal::new(LiteralHuman::new(game.tables(), &Rational)?);
+    /// let mut lit = humans::Literal::rule(Rational);
     /// closed_loop(&game, &mut robot, &mut lit, &vec![2, 0, 2], None, &mut seeded(0))?;
     /// // The last turn's search added 2000 simulations to a kept subtree.
     /// let last = robot.last_search().unwrap();
