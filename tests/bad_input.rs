@@ -7,7 +7,7 @@ use cirl::domains::CountChefWorld;
 use cirl::game::{ActionPair, CompileOptions, CompiledGame, HumanActionId, RobotActionId, StateId};
 use cirl::human::{Boltzmann, EpsilonGreedy, HumanModel, LiteralHuman, LiteralModel, Rational, RuleSpec};
 use cirl::pedagogic::{FixedPointOptions, Selection};
-use cirl::pomdp::Pomdp;
+use cirl::pomdp::{Names, Pomdp};
 use cirl::prelude::Solver;
 use cirl::solver::Run;
 use cirl::solver::{CoordinatorSolver, ExactSolver, PlanSolver, PointBasedSolver, SweepOptions};
@@ -228,7 +228,7 @@ fn plan_solver_limits_and_unsupported_combinations() {
 #[test]
 fn pomdp_models_are_validated() {
     let g = compile(Toy::default()).unwrap();
-    let good = Pomdp::coordinator(g.tables()).unwrap();
+    let good = Pomdp::coordinator(g.tables(), &Names::indices(g.tables())).unwrap();
     assert!(good.validate().is_ok());
     let mut p = good.clone();
     p.discount = 1.5;

@@ -16,7 +16,7 @@ use cirl::eval::{closed_loop, evaluate, humans, most_likely_episode, rollout, se
 use cirl::game::{CirlGame, CompileOptions, CompiledGame};
 use cirl::human::{Boltzmann, HumanModel, LiteralHuman, Rational};
 use cirl::limits::Limits;
-use cirl::pomdp::Pomdp;
+use cirl::pomdp::{Names, Pomdp};
 use cirl::prelude::{Solution, Solver};
 use cirl::robot::BeliefRobot;
 use cirl::solver::Run;
@@ -236,7 +236,7 @@ proptest! {
         if let Ok(sol) = CoordinatorSolver::new(HumanModel::pedagogic(Rational)).unwrap().solve(&g, Run::default()) {
             finite("CoordinatorSolver", sol.expected_value())?;
         }
-        for pomdp in [Pomdp::literal(t, &Rational), Pomdp::coordinator(t)].into_iter().flatten() {
+        for pomdp in [Pomdp::literal(t, &Rational, &Names::indices(t)), Pomdp::coordinator(t, &Names::indices(t))].into_iter().flatten() {
             let text = pomdp.to_cassandra();
             prop_assert!(text.is_ok(), "an exported model is writable: {:?}", text.err());
             let text = text.unwrap();
@@ -264,8 +264,8 @@ fn seeds() -> Vec<String> {
                 O: a0\n1.0 0.0\n0.5 0.5\n0.0 1.0\nR: * : * : * : * 1.0\nR: a1 : left : far_2 : see -2.5\n\
                 R: * : 1 : * : hear 3.0 # a trailing comment\n";
     vec![
-        cirl::pomdp::Pomdp::literal(&t, &Rational).unwrap().to_cassandra().unwrap(),
-        cirl::pomdp::Pomdp::coordinator(&t).unwrap().to_cassandra().unwrap(),
+        cirl::pomdp::Pomdp::literal(&t, &Rational, &Names::indices(&t)).unwrap().to_cassandra().unwrap(),
+        cirl::pomdp::Pomdp::coordinator(&t, &Names::indices(&t)).unwrap().to_cassandra().unwrap(),
         hand.replace("start: include_me_not\n", ""),
     ]
 }

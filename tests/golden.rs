@@ -23,7 +23,7 @@ use cirl::human::{HumanKind, LiteralHuman};
 use cirl::limits::Limits;
 use cirl::nalgebra::{DMatrix, DVector};
 use cirl::pedagogic::{Enumeration, Selection};
-use cirl::pomdp::Pomdp;
+use cirl::pomdp::{Names, Pomdp};
 use cirl::prelude::{Solution, Solver};
 use cirl::robot::BeliefRobot;
 use cirl::solver::Run;
@@ -416,7 +416,7 @@ fn record_pomdp(g: &mut Golden) {
     for (name, t) in
         games().into_iter().filter(|(n, _)| ["table1", "toy", "toy-discounted", "counts-small"].contains(n))
     {
-        let coord = Pomdp::coordinator(&t).unwrap();
+        let coord = Pomdp::coordinator(&t, &Names::indices(&t)).unwrap();
         let text = coord.to_cassandra().unwrap();
         let mut h = Fnv::new();
         for b in text.bytes() {
@@ -428,7 +428,7 @@ fn record_pomdp(g: &mut Golden) {
             format!("{:016x} {}", h.0, f(coord.value(hz, &Limits::default()).unwrap())),
         );
         for beta in [1.0, f64::INFINITY] {
-            let lit = Pomdp::literal(&t, rule(beta).as_ref()).unwrap();
+            let lit = Pomdp::literal(&t, rule(beta).as_ref(), &Names::indices(&t)).unwrap();
             let hz = lit.horizon().unwrap_or(6);
             g.put(format!("pomdp/{name}/literal-{beta}"), f(lit.value(hz, &Limits::default()).unwrap()));
         }

@@ -19,7 +19,7 @@ use cirl::game::{
 use cirl::human::{Boltzmann, HumanModel, LiteralHuman, Rational};
 use cirl::limits::Limits;
 use cirl::pedagogic::Selection;
-use cirl::pomdp::Pomdp;
+use cirl::pomdp::{Names, Pomdp};
 use cirl::prelude::{Solution, Solver};
 use cirl::robot::{BeliefRobot, Robot};
 use cirl::solver::Run;
@@ -196,7 +196,7 @@ fn class3_overflowing_values_are_non_finite_errors_in_every_solver() {
         );
     }
     // The literal POMDP is never written with a NaN in it.
-    non_finite(Pomdp::literal(game.tables(), &Rational).unwrap_err());
+    non_finite(Pomdp::literal(game.tables(), &Rational, &Names::indices(game.tables())).unwrap_err());
     let text =
         "discount: 1.0\nstates: 1\nactions: 1\nobservations: 1\nT: * identity\nO: * uniform\nR: * : * : * : * 1e308\n";
     non_finite(

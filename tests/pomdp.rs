@@ -8,7 +8,7 @@ use cirl::Error;
 use cirl::domains::{ChefWorld, CountChefWorld};
 use cirl::game::{CirlGame, CompiledGame, Tables};
 use cirl::limits::Limits;
-use cirl::pomdp::Pomdp;
+use cirl::pomdp::{Names, Pomdp};
 use cirl::prelude::{Solution, Solver};
 use cirl::solver::Run;
 use cirl::solver::{CoordinatorSolver, ExactSolver};
@@ -23,12 +23,13 @@ fn games() -> Vec<Arc<Tables>> {
     ]
 }
 
-/// Every number in the body has digits on both sides of the point; every name is
-/// `[a-z][a-z0-9_]*`.
+/// Every number in the body has digits on both sides of the point, an optional exponent,
+/// and no more characters than the shortest form that reads back exactly (at most 24);
+/// every name is a name of the format, `[A-Za-z][A-Za-z0-9_-]*`.
 fn check_grammar(text: &str) {
     let is_name = |w: &str| {
-        w.chars().next().is_some_and(|c| c.is_ascii_lowercase())
-            && w.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        w.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+            && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
     };
     for line in text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()) {
         let (key, rest) = line.split_once(':').expect("every line is `key: …`");
@@ -42,21 +43,31 @@ fn check_grammar(text: &str) {
                     if is_name(w) {
                         continue;
                     }
-                    let (a, b) = w.trim_start_matches('-').split_once('.').unwrap_or_else(|| panic!("{w} in {line}"));
-                    assert!(
-                        !a.is_empty() && !b.is_empty() && (a.to_owned() + b).chars().all(|c| c.is_ascii_digit()),
-                        "{w}"
-                    );
+                    let (mantissa, exp) = w.split_once('e').unwrap_or((w, "0"));
+                    let (a, b) =
+                        mantissa.trim_start_matches('-').split_once('.').unwrap_or_else(|| panic!("{w} in {line}"));
+                    let digits = |d: &str| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit());
+                    assert!(digits(a) && digits(b) && digits(exp.trim_start_matches('-')), "{w}");
+                    assert!(w.len() <= 24, "{w} is longer than the shortest round-trip form");
                 }
             }
         }
     }
 }
 
+/// `back` is `p`, but for the expected rewards, which the reader sums again over the
+/// outcomes (`Σ_s' T·r(s')` where the export summed `Σ_aH π·r`): equal within 1e-12.
+fn same_model(back: &Pomdp, p: &Pomdp) -> bool {
+    let close = back.reward.iter().flatten().zip(p.reward.iter().flatten()).all(|(a, b)| (a - b).abs() <= 1e-12);
+    let mut exact = back.clone();
+    exact.reward = p.reward.clone();
+    close && exact == *p
+}
+
 #[test]
 fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
     for (gi, t) in games().iter().enumerate() {
-        let p = Pomdp::coordinator(t).unwrap();
+        let p = Pomdp::coordinator(t, &Names::indices(t)).unwrap();
         let text = p.to_cassandra().unwrap();
         check_grammar(&text);
         let back = Pomdp::parse(&text, &cirl::limits::Limits::default()).unwrap();
@@ -73,11 +84,11 @@ fn the_coordinator_pomdp_round_trips_and_re_solves_to_the_same_value() {
 fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
     for (gi, t) in games().iter().enumerate() {
         for beta in [1.0, 5.0, f64::INFINITY] {
-            let p = Pomdp::literal(t, rule(beta).as_ref()).unwrap();
+            let p = Pomdp::literal(t, rule(beta).as_ref(), &Names::indices(t)).unwrap();
             let text = p.to_cassandra().unwrap();
             check_grammar(&text);
             let back = Pomdp::parse(&text, &cirl::limits::Limits::default()).unwrap();
-            assert!(back == p, "game {gi}");
+            assert!(same_model(&back, &p), "game {gi}");
             let tree = ExactSolver::new(literal(beta)).solve(t, Run::default()).unwrap();
             // The time is in the state, so any horizon ≥ H gives the same value.
             let h = back.horizon().unwrap();
@@ -91,7 +102,7 @@ fn the_literal_pomdp_round_trips_and_re_solves_to_the_literal_value() {
 #[test]
 fn terminal_states_absorb_with_zero_reward_and_discount_one_gets_a_horizon_note() {
     let t = tables(&CountChefWorld::table1());
-    let p = Pomdp::coordinator(&t).unwrap();
+    let p = Pomdp::coordinator(&t, &Names::indices(&t)).unwrap();
     let text = p.to_cassandra().unwrap();
     assert!(text.contains("# horizon: 2\n"));
     assert!(text.lines().any(|l| l.starts_with("# discount 1: solve with a finite horizon of 2 steps")));
@@ -106,7 +117,7 @@ fn terminal_states_absorb_with_zero_reward_and_discount_one_gets_a_horizon_note(
     // A discounted game without a horizon has no horizon note.
     let w = CountChefWorld::table1().with_discount(0.9, None).unwrap();
     let g = CompiledGame::new(&w).unwrap();
-    let text = Pomdp::coordinator(g.tables()).unwrap().to_cassandra().unwrap();
+    let text = Pomdp::coordinator(g.tables(), &Names::indices(g.tables())).unwrap().to_cassandra().unwrap();
     assert!(!text.contains("# horizon:") && text.contains("discount: 0.9\n"));
 }
 
@@ -154,11 +165,11 @@ impl CirlGame for Uneven {
 fn state_dependent_action_sets() {
     let g = CompiledGame::new(&Uneven).unwrap();
     // The coordinator's observation must be readable from the end state: refused.
-    assert!(matches!(Pomdp::coordinator(g.tables()), Err(Error::Unsupported { .. })));
+    assert!(matches!(Pomdp::coordinator(g.tables(), &Names::indices(g.tables())), Err(Error::Unsupported { .. })));
     // The literal POMDP puts the human action in the state; a missing robot action acts
     // as the state's last one, which adds no option, so the value is unchanged.
     let p = Pomdp::parse(
-        &Pomdp::literal(g.tables(), rule(2.0).as_ref()).unwrap().to_cassandra().unwrap(),
+        &Pomdp::literal(g.tables(), rule(2.0).as_ref(), &Names::indices(g.tables())).unwrap().to_cassandra().unwrap(),
         &cirl::limits::Limits::default(),
     )
     .unwrap();
@@ -192,4 +203,50 @@ fn the_reader_reports_bad_input_with_its_line() {
     let costs = good.replace("values: reward", "values: cost") + "R: * : a : * : * 2.0\nR: * : a : * : * 3.0\n";
     let p = Pomdp::parse(&costs, &cirl::limits::Limits::default()).unwrap();
     assert_eq!(p.reward[0], vec![-3.0, 0.0]);
+}
+
+#[test]
+fn the_export_of_table1_reads_as_a_peer_tool_reads_it() {
+    // 0.2 wrote index names (s12, r0, h1_s3), every human action × state as an observation
+    // (113), 235-character numbers, and the rewards averaged over the human's action.
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let t = game.tables();
+    let beta = 5.0;
+    let p = Pomdp::literal(t, rule(beta).as_ref(), &Names::of(&game)).unwrap();
+    let text = p.to_cassandra().unwrap();
+    check_grammar(&text);
+    // The game's names.
+    assert_eq!(p.actions, ["Wait", "Add_0", "Add_1", "Add_2"]);
+    assert_eq!(p.states[0], "t0_start_Counts_0_0_0_th0_2_1");
+    assert!(p.observations.contains(&"Add_0_Ruined".to_string()), "{:?}", &p.observations[..8]);
+    // Only observations that some transition produces.
+    for (o, name) in p.observations.iter().enumerate() {
+        let produced = (0..p.actions.len()).any(|a| {
+            p.transitions[a]
+                .iter()
+                .flatten()
+                .any(|&(s2, _)| p.observation[a][s2].iter().any(|&(k, q)| k == o && q > 0.0))
+        });
+        assert!(produced, "{name} is listed but never observed");
+    }
+    assert!(p.observations.len() < 113, "{}", p.observations.len());
+    // Rewards per outcome: the game's rewards (1 on completing the recipe, −100 on ruin),
+    // never an average.
+    let rewards: Vec<f64> =
+        text.lines().filter(|l| l.starts_with("R:")).map(|l| l.rsplit(' ').next().unwrap().parse().unwrap()).collect();
+    assert!(!rewards.is_empty());
+    assert!(rewards.iter().all(|&r| r == 1.0 || r == -100.0), "{rewards:?}");
+    // Read back: the same model, and the literal value of the exact solver.
+    let back = Pomdp::parse(&text, &Limits::default()).unwrap();
+    assert!(same_model(&back, &p));
+    let tree = ExactSolver::new(literal(beta)).solve(&game, Run::default()).unwrap();
+    let v = back.value(back.horizon().unwrap(), &Limits::default()).unwrap();
+    assert!((v - tree.expected_value()).abs() < 1e-12, "{v} vs {}", tree.expected_value());
+    // Each outcome's reward averages to the expected reward.
+    for (a, per) in back.outcome_reward.iter().enumerate() {
+        for (s, r) in per.iter().enumerate().filter(|(_, r)| !r.is_empty()) {
+            let mean: f64 = back.transitions[a][s].iter().zip(r).map(|(&(_, q), r)| q * r).sum();
+            assert!((mean - back.reward[a][s]).abs() < 1e-12);
+        }
+    }
 }

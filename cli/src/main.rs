@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use cirl::eval::{estimate_observed, seeded};
 use cirl::game::{CompiledGame, Label, Tables, TabularGame, Views};
 use cirl::human::HumanModel;
-use cirl::pomdp::Pomdp;
+use cirl::pomdp::{Names, Pomdp};
 use cirl::robot::BeliefRobot;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
@@ -393,9 +393,12 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                     serde_json::to_string_pretty(&file).map_err(CliError::internal)? + "\n"
                 }
                 (Some(PomdpModel::Literal), false) => {
-                    Pomdp::literal(loaded.game.tables(), beta.rule()?.as_ref())?.to_cassandra()?
+                    Pomdp::literal(loaded.game.tables(), beta.rule()?.as_ref(), &Names::of(&loaded.game))?
+                        .to_cassandra()?
                 }
-                (Some(PomdpModel::Coordinator), false) => Pomdp::coordinator(loaded.game.tables())?.to_cassandra()?,
+                (Some(PomdpModel::Coordinator), false) => {
+                    Pomdp::coordinator(loaded.game.tables(), &Names::of(&loaded.game))?.to_cassandra()?
+                }
             };
             match out {
                 Some(path) => std::fs::write(&path, text).map_err(|e| CliError::file(&path, e)),

@@ -896,6 +896,8 @@ fn export_round_trips_and_writes_pomdps() {
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     assert!(text.contains("discount:") && text.contains("states:"), "{}", &text[..200.min(text.len())]);
+    // The game's names, not indices (0.2 wrote r0 … r3).
+    assert!(text.contains("\nactions: wait add_0 add_1 add_2\n"), "{}", &text[..600.min(text.len())]);
 }
 
 /// The texts of an SVG's `<text>` elements, after checking that it parses as XML.

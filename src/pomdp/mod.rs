@@ -9,20 +9,22 @@
 //!   depends on the action and the end state only, so its states are
 //!   `(t, s, a_H that led there, θ)`.
 //!
-//! Terminal states, and the horizon in the literal POMDP, become one absorbing
-//! zero-reward state per objective. Floats are written with digits on both sides of the
-//! point, names as `[a-z][a-z0-9_]*`. Many solvers need γ < 1: for γ = 1 the file says
-//! `# horizon: H` in a comment, which [`Pomdp::parse`] reads back. A robot action index
-//! that a state lacks (action sets may depend on the state) acts as that state's last
-//! robot action.
+//! Names come from [`Names`]: the game's own ([`Names::of`]) or indices. Terminal states,
+//! and the horizon in the literal POMDP, become absorbing zero-reward states. Only the
+//! observations that some transition produces are listed, each reward is written for its
+//! outcome where it depends on it ([`Pomdp::outcome_reward`]), and floats are written in
+//! their shortest exact form with digits on both sides of the point. Many solvers need
+//! γ < 1: for γ = 1 the file says `# horizon: H` in a comment, which [`Pomdp::parse`]
+//! reads back. A robot action index that a state lacks (action sets may depend on the
+//! state) acts as that state's last robot action.
 //!
 //! # Example
 //! ```
 //! use cirl::prelude::*;
-//! use cirl::pomdp::Pomdp;
+//! use cirl::pomdp::{Names, Pomdp};
 //! use cirl::solver::CoordinatorSolver;
 //! let game = CompiledGame::new(&CountChefWorld::table1())?;
-//! let pomdp = Pomdp::coordinator(game.tables())?;
+//! let pomdp = Pomdp::coordinator(game.tables(), &Names::of(&game))?;
 //! let text = pomdp.to_cassandra()?;
 //! assert!(text.contains("discount: 1.0") && text.contains("# horizon: 2"));
 //! let back = Pomdp::parse(&text, &cirl::limits::Limits::default())?;
@@ -32,6 +34,7 @@
 //! ```
 
 mod export;
+pub use export::Names;
 mod read;
 
 use std::collections::HashMap;
@@ -49,7 +52,7 @@ type Memo = HashMap<(usize, Vec<(usize, i64)>), f64>;
 /// # Example
 /// A one-state, one-action model written by hand, read, and solved:
 /// ```
-/// use cirl::pomdp::Pomdp;
+/// use cirl::pomdp::{Names, Pomdp};
 /// let p = Pomdp::parse("discount: 0.5\nvalues: reward\nstates: 1\nactions: 1\nobservations: 1\n\
 ///                       T: * identity\nO: * uniform\nR: * : * : * : * 2.0\n", &cirl::limits::Limits::default())?;
 /// assert_eq!((p.states.len(), p.actions.len(), p.reward[0][0]), (1, 1, 2.0));
@@ -78,6 +81,11 @@ pub struct Pomdp {
     pub observation: Vec<Vec<Vec<(usize, f64)>>>,
     /// `reward[a][s]`: the expected immediate reward `R(s, a)`.
     pub reward: Vec<Vec<f64>>,
+    /// `outcome_reward[a][s][k]`: the reward of the outcome `transitions[a][s][k]`,
+    /// `r(s, a, s') = Σ_o O(o | s', a)·r(s, a, s', o)`, so that a sampled step has the
+    /// model's distribution of rewards and not only its mean. Empty where the reward of
+    /// `(a, s)` is the same for every outcome (then it is `reward[a][s]`).
+    pub outcome_reward: Vec<Vec<Vec<f64>>>,
     /// Comment lines written at the top (without `#`).
     pub comments: Vec<String>,
 }
@@ -88,9 +96,9 @@ impl Pomdp {
     /// # Example
     /// ```
     /// use cirl::prelude::*;
-    /// use cirl::pomdp::Pomdp;
+    /// use cirl::pomdp::{Names, Pomdp};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?; // γ = 1, horizon 2
-    /// let text = Pomdp::literal(game.tables(), &Rational)?.to_cassandra()?;
+    /// let text = Pomdp::literal(game.tables(), &Rational, &Names::indices(game.tables()))?.to_cassandra()?;
     /// assert_eq!(Pomdp::parse(&text, &cirl::limits::Limits::default())?.horizon(), Some(2));
     /// # Ok::<(), cirl::Error>(())
     /// ```
@@ -108,9 +116,9 @@ impl Pomdp {
     /// # Example
     /// ```
     /// use cirl::prelude::*;
-    /// use cirl::pomdp::Pomdp;
+    /// use cirl::pomdp::{Names, Pomdp};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let mut p = Pomdp::literal(game.tables(), &Rational)?;
+    /// let mut p = Pomdp::literal(game.tables(), &Rational, &Names::indices(game.tables()))?;
     /// assert!(p.validate().is_ok());
     /// p.start[0] += 0.5;
     /// assert!(matches!(p.validate(), Err(Error::NotADistribution { .. })));
@@ -155,6 +163,18 @@ impl Pomdp {
         for r in &self.reward {
             crate::prob::check_finite("reward table", r)?;
         }
+        if self.outcome_reward.len() != na || self.outcome_reward.iter().any(|r| r.len() != ns) {
+            let found = self.outcome_reward.len();
+            return Err(Error::LengthMismatch { what: "outcome reward table", expected: na * ns, found });
+        }
+        for (per, rows) in self.outcome_reward.iter().zip(&self.transitions) {
+            for (r, t) in per.iter().zip(rows) {
+                if !r.is_empty() && r.len() != t.len() {
+                    return Err(Error::LengthMismatch { what: "outcome rewards", expected: t.len(), found: r.len() });
+                }
+                crate::prob::check_finite("outcome reward table", r)?;
+            }
+        }
         Ok(())
     }
 
@@ -174,9 +194,9 @@ impl Pomdp {
     /// The literal POMDP of Table 1's game, re-solved: the rational IRL cell.
     /// ```
     /// use cirl::prelude::*;
-    /// use cirl::{limits::Limits, pomdp::Pomdp};
+    /// use cirl::{limits::Limits, pomdp::{Names, Pomdp}};
     /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-    /// let p = Pomdp::literal(game.tables(), &Rational)?;
+    /// let p = Pomdp::literal(game.tables(), &Rational, &Names::indices(game.tables()))?;
     /// let limits = Limits::default();
     /// assert!((p.value(2, &limits)? - 0.708333).abs() < 1e-6); // paper: 0.7083
     /// assert_eq!(p.value(0, &limits)?, 0.0);

@@ -586,7 +586,7 @@ impl Pomdp {
         let horizon = horizon_comment(&comments);
         let transitions = transitions.finish(na);
         let observation = observation.finish(na);
-        let reward = expected_rewards(&reward_lines, &transitions, &observation, ns, &mut work)?;
+        let (reward, outcome_reward) = expected_rewards(&reward_lines, &transitions, &observation, ns, &mut work)?;
         let model = Self {
             states,
             actions,
@@ -597,6 +597,7 @@ impl Pomdp {
             transitions,
             observation,
             reward,
+            outcome_reward,
             comments,
         };
         model.validate()?;
@@ -650,22 +651,27 @@ fn read_start(p: &mut Parser<'_>, si: &HashMap<String, usize>, ns: usize, line: 
     Ok(b)
 }
 
-/// `R(s, a) = Σ_s' T(s' | s, a) Σ_o O(o | s', a)·r(s, a, s', o)`, where `r` is the value
-/// of the last `R` line that matches; a last line `R: a : s : * : * v` sets `R(s, a) = v`
-/// exactly. Each transition entry is visited once per line that can apply to it, and the
-/// observation sums are closed-form: a line with `o = *` contributes its value times the
-/// mass of the observations that no later line names.
+/// `R(s, a) = Σ_s' T(s' | s, a)·g(s')` with `g(s') = Σ_o O(o | s', a)·r(s, a, s', o)`,
+/// where `r` is the value of the last `R` line that matches; a last line
+/// `R: a : s : * : * v` sets `R(s, a) = v` exactly, and a line `R: a : s : s' : * v` that
+/// no later line refines sets `g(s') = v` exactly. Each transition entry is visited once
+/// per line that can apply to it, and the observation sums are closed-form: a line with
+/// `o = *` contributes its value times the mass of the observations that no later line
+/// names. The `g` of each transition entry is kept (the outcome rewards) where they are
+/// not all equal.
+#[allow(clippy::type_complexity)] // the two tables of Pomdp, as they are
 fn expected_rewards(
     lines: &[(Sel, Sel, RewardLine)],
     transitions: &[Vec<Vec<(usize, f64)>>],
     observation: &[Vec<Vec<(usize, f64)>>],
     ns: usize,
     work: &mut Meter,
-) -> Result<Vec<Vec<f64>>> {
+) -> Result<(Vec<Vec<f64>>, Vec<Vec<Vec<f64>>>)> {
     let na = transitions.len();
     let mut reward = vec![vec![0.0; ns]; na];
+    let mut outcome = vec![vec![Vec::new(); ns]; na];
     if lines.is_empty() {
-        return Ok(reward);
+        return Ok((reward, outcome));
     }
     // The lines of each (a, s), by selector pattern, as indices in file order.
     let mut all_all: Vec<usize> = Vec::new();
@@ -707,6 +713,7 @@ fn expected_rewards(
                 continue;
             }
             let mut v = 0.0;
+            let mut gs = Vec::with_capacity(transitions[a][s].len());
             for &(s2, t) in &transitions[a][s] {
                 work.add(live.len() as u64 + 1)?;
                 // g(s') = Σ_o O(o | s')·r(s', o), walking the matching lines from the last.
@@ -732,6 +739,8 @@ fn expected_rewards(
                 let row = &observation[a][s2];
                 let mass = |o: usize| row.binary_search_by_key(&o, |&(j, _)| j).map_or(0.0, |k| row[k].1);
                 let g = match default {
+                    // Every observation gets the default, exactly.
+                    Some(d) if named.is_empty() => d,
                     // Every observation gets the default but the named ones.
                     Some(d) => {
                         let total: f64 = row.iter().map(|&(_, q)| q).sum();
@@ -741,11 +750,15 @@ fn expected_rewards(
                     None => named.iter().map(|&(o, r)| mass(o) * r).sum(),
                 };
                 v += t * g;
+                gs.push(g);
             }
             reward[a][s] = v;
+            if gs.iter().any(|g| g.to_bits() != gs[0].to_bits()) {
+                outcome[a][s] = gs;
+            }
         }
     }
-    Ok(reward)
+    Ok((reward, outcome))
 }
 
 #[cfg(test)]
