@@ -71,8 +71,32 @@ fn chart<'a, 'b>(
         .map_err(draw_err)
 }
 
+/// An x axis with ticks, labels and grid lines at given points only.
+struct Ticks {
+    axis: plotters::coord::types::RangedCoordf64,
+    points: Vec<f64>,
+}
+
+impl Ranged for Ticks {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.axis.map(value, limit)
+    }
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() { Vec::new() } else { self.points.clone() }
+    }
+    fn range(&self) -> std::ops::Range<f64> {
+        self.axis.range()
+    }
+}
+
 /// Draws the legend at `position` and writes the SVG.
-fn finish<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, root: &Root<'b>, legend: SeriesLabelPosition) -> Result<(), CliError> {
+fn finish<'a, 'b: 'a, X: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    root: &Root<'b>,
+    legend: SeriesLabelPosition,
+) -> Result<(), CliError> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -83,8 +107,12 @@ fn finish<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, root: &Root<'b>, legend: Series
     root.present().map_err(draw_err)
 }
 
-/// A line chart in SVG: `series` over categorical x, with tick labels `x_labels` at their
-/// x positions, each series in its own colour and style; the legend sits at `legend`.
+/// A line chart in SVG: `series` over x, with a tick and a light grid line at each of
+/// `x_labels` (and only there), each series in its own colour. Solid series are drawn
+/// wide and pale under the dashed ones, with filled circles; dashed ones thin, with
+/// hollow triangles, so that lines and points that coincide stay distinguishable. A
+/// `break_at` x draws a dotted vertical line there (the gap before an end point such as
+/// the rational human). The legend sits at `legend`.
 ///
 /// # Errors
 /// An internal error if drawing fails; an input error for no points.
@@ -97,6 +125,7 @@ pub fn lines(
     series: &[Series],
     x_labels: &[(f64, String)],
     y_range: Option<(f64, f64)>,
+    break_at: Option<f64>,
     legend: SeriesLabelPosition,
 ) -> Result<(), CliError> {
     let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.points.iter().copied()).collect();
@@ -109,9 +138,16 @@ pub fn lines(
         let pad = ((b - a) * 0.05).max(1e-3);
         (a - pad, b + pad)
     });
-    // Half a category on each side.
+    let pad = ((x1 - x0) * 0.06).max(0.25);
+    let ticks: Vec<f64> = x_labels.iter().map(|(x, _)| *x).collect();
     let root = canvas(path)?;
-    let mut chart = chart(&root, title, (x0 - 0.5)..(x1 + 0.5), y0..y1)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(Ticks { axis: ((x0 - pad)..(x1 + pad)).into(), points: ticks }, y0..y1)
+        .map_err(draw_err)?;
     let formatter =
         |x: &f64| x_labels.iter().find(|(v, _)| (v - x).abs() < 1e-9).map(|(_, s)| s.clone()).unwrap_or_default();
     chart
@@ -119,13 +155,22 @@ pub fn lines(
         .x_desc(x_desc)
         .y_desc(y_desc)
         .x_label_formatter(&formatter)
-        .x_labels(2 * x_labels.len() + 2)
+        .y_labels(6)
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(TRANSPARENT)
         .draw()
         .map_err(draw_err)?;
-    for s in series {
+    if let Some(x) = break_at {
+        let dotted = ShapeStyle { color: BLACK.mix(0.35), filled: false, stroke_width: 1 };
+        chart.draw_series(DashedLineSeries::new([(x, y0), (x, y1)], 2, 4, dotted)).map_err(draw_err)?;
+    }
+    // Solid series first, so that a dashed one on top of it stays visible.
+    let mut order: Vec<&Series> = series.iter().collect();
+    order.sort_by_key(|s| s.dashed);
+    for s in order {
         let color = COLORS[s.color % COLORS.len()];
-        let style = ShapeStyle { color: color.to_rgba(), filled: true, stroke_width: 2 };
         if s.dashed {
+            let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
             chart
                 .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
                 .map_err(draw_err)?
@@ -134,21 +179,31 @@ pub fn lines(
                     EmptyElement::at((x, y))
                         + PathElement::new([(0, 0), (6, 0)], style)
                         + PathElement::new([(14, 0), (20, 0)], style)
-                        + TriangleMarker::new((10, 0), 4, style)
+                        + TriangleMarker::new((10, 0), 5, style)
                 });
-            chart.draw_series(s.points.iter().map(|&p| TriangleMarker::new(p, 5, style))).map_err(draw_err)?;
         } else {
+            let wide = ShapeStyle { color: color.mix(0.45), filled: true, stroke_width: 5 };
+            let dot = ShapeStyle { color: color.to_rgba(), filled: true, stroke_width: 1 };
             chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                .draw_series(LineSeries::new(s.points.iter().copied(), wide))
                 .map_err(draw_err)?
                 .label(&s.label)
                 .legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new([(0, 0), (20, 0)], style)
-                        + Circle::new((10, 0), 3, style)
+                    EmptyElement::at((x, y)) + PathElement::new([(0, 0), (20, 0)], wide) + Circle::new((10, 0), 3, dot)
                 });
-            chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, style))).map_err(draw_err)?;
         }
+    }
+    // The markers after every line: large triangles, then small circles on top of them, so
+    // that a point both kinds of series share shows both.
+    for s in series.iter().filter(|s| s.dashed) {
+        let style = ShapeStyle { color: COLORS[s.color % COLORS.len()].to_rgba(), filled: true, stroke_width: 1 };
+        chart.draw_series(s.points.iter().map(|&p| TriangleMarker::new(p, 8, style))).map_err(draw_err)?;
+    }
+    for s in series.iter().filter(|s| !s.dashed) {
+        let dot = ShapeStyle { color: COLORS[s.color % COLORS.len()].to_rgba(), filled: true, stroke_width: 1 };
+        let ring = ShapeStyle { color: WHITE.to_rgba(), filled: true, stroke_width: 1 };
+        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, ring))).map_err(draw_err)?;
+        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, dot))).map_err(draw_err)?;
     }
     finish(&mut chart, &root, legend)
 }
@@ -181,6 +236,8 @@ pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: us
         .x_desc(x_desc)
         .y_desc("episodes")
         .y_label_formatter(&|y: &f64| format!("{y:.0}"))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(TRANSPARENT)
         .draw()
         .map_err(draw_err)?;
     let style = ShapeStyle { color: COLORS[0].to_rgba(), filled: true, stroke_width: 1 };
@@ -213,17 +270,18 @@ pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError
     let text = read(sweep)?;
     let rows = crate::sweep::rows(sweep, &text, detect(&text))?;
     let beta = |r: &Row| r.spec.get("beta").unwrap_or_default().to_string();
-    // x positions: the finite βs in order, then `rational` one step further.
+    // x: log10 β for the finite βs, and `rational` as an end point past a marked gap.
     let mut finite: Vec<f64> = rows.iter().filter_map(|r| beta(r).parse::<f64>().ok()).collect();
     finite.sort_by(f64::total_cmp);
     finite.dedup();
-    let x_of = |b: &str| match b.parse::<f64>() {
-        Ok(v) => finite.iter().position(|x| *x == v).map_or(0.0, |i| i as f64),
-        Err(_) => finite.len() as f64,
-    };
-    let mut labels: Vec<(f64, String)> = finite.iter().enumerate().map(|(i, b)| (i as f64, format!("{b}"))).collect();
-    if rows.iter().any(|r| beta(r).parse::<f64>().is_err()) {
-        labels.push((finite.len() as f64, "rational".to_string()));
+    let (lo, hi) = (finite.first().map_or(0.0, |b| b.log10()), finite.last().map_or(0.0, |b| b.log10()));
+    let gap = ((hi - lo) * 0.3).max(0.5);
+    let rational_x = hi + gap;
+    let x_of = |b: &str| b.parse::<f64>().map_or(rational_x, f64::log10);
+    let mut labels: Vec<(f64, String)> = finite.iter().map(|b| (b.log10(), format!("{b}"))).collect();
+    let rational = rows.iter().any(|r| beta(r).parse::<f64>().is_err());
+    if rational {
+        labels.push((rational_x, "rational".to_string()));
     }
     // The settings that tell the lines apart: human, solver and prior first, as 0.2 did.
     let mut names = vec!["human", "solver", "prior"];
@@ -261,7 +319,9 @@ pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError
             Series { label, points, dashed: human != "pedagogic", color }
         })
         .collect();
-    lines(out, title, "β", "expected value", &series, &labels, None, SeriesLabelPosition::LowerRight)
+    let break_at = (rational && !finite.is_empty()).then_some(hi + gap / 2.0);
+    let x_desc = "β (log scale)";
+    lines(out, title, x_desc, "expected value", &series, &labels, None, break_at, SeriesLabelPosition::LowerRight)
 }
 
 /// The robot's belief in each objective along the most likely episode of `objective`,
@@ -300,6 +360,7 @@ pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, ou
         &series,
         &labels,
         Some((0.0, 1.0)),
+        None,
         SeriesLabelPosition::MiddleRight,
     )?;
     Ok(summary.join("; "))

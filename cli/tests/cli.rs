@@ -911,6 +911,52 @@ fn svg_texts(path: &std::path::Path) -> Vec<String> {
         .collect()
 }
 
+/// The x position of each `<text>` element of an SVG, by its text.
+fn svg_text_x(path: &std::path::Path) -> Vec<(String, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| Some((n.text()?.trim().to_string(), n.attribute("x")?.parse().ok()?)))
+        .collect()
+}
+
+#[test]
+fn value_against_beta_is_on_a_log_scale_with_a_light_grid() {
+    // 0.2 spaced 0.5, 1, 2, 2.5, 5, 10 and rational evenly, and drew a dense minor grid.
+    let sweep = scratch("log-t1.csv");
+    let betas = "0.5,1,2,2.5,5,10,rational";
+    let o = cirl(&[
+        "sweep",
+        "table1",
+        "--betas",
+        betas,
+        "--humans",
+        "literal,pedagogic",
+        "--out",
+        sweep.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fig = scratch("log-t1.svg");
+    let o = cirl(&["plot", "value-vs-beta", sweep.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xs = svg_text_x(&fig);
+    let x = |label: &str| xs.iter().find(|(t, _)| t == label).unwrap_or_else(|| panic!("{label} in {xs:?}")).1;
+    // Equal ratios are equal distances: 1→2 as 5→10, and 0.5→1; 2→2.5 is a third of that.
+    let octave = x("2") - x("1");
+    assert!(octave > 20.0);
+    assert!((x("10") - x("5") - octave).abs() <= 1.5 && (x("1") - x("0.5") - octave).abs() <= 1.5, "{xs:?}");
+    assert!(((x("2.5") - x("2")) / octave - 1.25f64.log2()).abs() < 0.02, "{xs:?}");
+    // Rational is an end point past a gap, marked by a dotted line.
+    assert!(x("rational") - x("10") > octave, "{xs:?}");
+    let svg = std::fs::read_to_string(&fig).unwrap();
+    assert!(svg.contains("stroke-dasharray") || svg.matches("<line").count() > 0);
+    // A light grid: one faint line per labelled tick, no minor lines.
+    let grid = svg.matches("<line opacity=\"0.12\"").count();
+    assert!((7..=16).contains(&grid), "{grid} grid lines");
+}
+
 #[test]
 fn figures_are_svg_with_their_series() {
     // Table 1 as a figure: a sweep, then its plot.
