@@ -4,6 +4,7 @@
 
 use std::collections::HashSet;
 use std::ffi::OsStr;
+use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
 use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
@@ -320,13 +321,36 @@ impl<T: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for Listed<T
 }
 
 fn main() -> ExitCode {
-    match dispatch(Command::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("cirl: {e}");
+    // A panic is a bug of cirl: the user sees one line that says so, not Rust's panic text,
+    // and the exit code of an internal failure.
+    std::panic::set_hook(Box::new(|info| {
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "an unexpected failure".to_string());
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        let _ =
+            writeln!(std::io::stderr(), "cirl: internal failure{at}: {what}; this is a bug of cirl, please report it");
+    }));
+    let command = Command::parse();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(command))) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) if e.closed => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            let _ = writeln!(std::io::stderr(), "cirl: {e}");
             ExitCode::from(e.code())
         }
+        Err(_) => ExitCode::from(1),
     }
+}
+
+/// Writes `text` to stdout and flushes it; a reader that closed the pipe ends the run
+/// cleanly ([`CliError::stdout`]).
+fn emit(text: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(CliError::stdout)
 }
 
 impl GameArgs {
@@ -399,10 +423,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             };
             match out {
                 Some(path) => std::fs::write(&path, text).map_err(|e| CliError::file(&path, e)),
-                None => {
-                    print!("{text}");
-                    Ok(())
-                }
+                None => emit(&text),
             }
         }
         Command::Plot { figure: Figure::ValueVsBeta { sweep, out, title } } => {
@@ -437,16 +458,17 @@ fn check(game: &str) -> Result<(), CliError> {
         pairs += h * r;
         terminal += usize::from(t.is_terminal(s)?);
     }
-    println!("{}: valid", loaded.name);
-    println!("  states declared     {}", loaded.declared_states);
-    println!("  reachable states    {} ({terminal} terminal)", t.num_states());
-    println!("  human actions       {nh} (over all states)");
-    println!("  robot actions       {nr} (over all states)");
-    println!("  action pairs        {pairs}");
-    println!("  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
+    let mut o = String::new();
+    let _ = writeln!(o, "{}: valid", loaded.name);
+    let _ = writeln!(o, "  states declared     {}", loaded.declared_states);
+    let _ = writeln!(o, "  reachable states    {} ({terminal} terminal)", t.num_states());
+    let _ = writeln!(o, "  human actions       {nh} (over all states)");
+    let _ = writeln!(o, "  robot actions       {nr} (over all states)");
+    let _ = writeln!(o, "  action pairs        {pairs}");
+    let _ = writeln!(o, "  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
     let horizon = t.horizon().map_or("none".to_string(), |h| h.to_string());
-    println!("  discount            {}, horizon {horizon}", t.discount());
-    Ok(())
+    let _ = writeln!(o, "  discount            {}, horizon {horizon}", t.discount());
+    emit(&o)
 }
 
 fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) -> Result<(), CliError> {
@@ -461,19 +483,19 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "std_error": s.std_error,
             "termination": s.termination,
         });
-        println!("{v}");
-        return Ok(());
+        return emit(&format!("{v}\n"));
     }
-    println!("{} — solver {}, {} human, β = {}", loaded.name, s.solver, model.human, model.beta);
+    let mut o = String::new();
+    let _ = writeln!(o, "{} — solver {}, {} human, β = {}", loaded.name, s.solver, model.human, model.beta);
     let width = s.values.iter().map(|(k, _)| k.chars().count()).max().unwrap_or(8).max(9);
-    println!("  {:<width$}  value", "objective");
+    let _ = writeln!(o, "  {:<width$}  value", "objective");
     for (k, v) in &s.values {
-        println!("  {k:<width$}  {v:.4}");
+        let _ = writeln!(o, "  {k:<width$}  {v:.4}");
     }
     let se = s.std_error.map_or_else(String::new, |se| format!(" ± {se:.4}"));
-    println!("  {:<width$}  {:.4}{se}", "expected", s.expected);
-    println!("  ({})", s.termination);
-    Ok(())
+    let _ = writeln!(o, "  {:<width$}  {:.4}{se}", "expected", s.expected);
+    let _ = writeln!(o, "  ({})", s.termination);
+    emit(&o)
 }
 
 impl Simulation {
@@ -491,7 +513,7 @@ impl Simulation {
         let mut written = Ok(());
         let mut write = |line: Result<Vec<u8>, CliError>| {
             if written.is_ok() {
-                written = line.and_then(|l| stdout.write_all(&l).map_err(CliError::internal));
+                written = line.and_then(|l| stdout.write_all(&l).map_err(CliError::stdout));
             }
         };
         if format == RowFormat::Csv {
@@ -516,7 +538,7 @@ impl Simulation {
         let mut belief_robot = BeliefRobot::new(&sol);
         let e = estimate_observed(game, &mut belief_robot, h.as_dyn(), episodes, None, &mut seeded(seed), &mut row)?;
         written?;
-        stdout.flush().map_err(CliError::internal)?;
+        stdout.flush().map_err(CliError::stdout)?;
         eprintln!(
             "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
             e.mean,

@@ -7,24 +7,38 @@ use std::fmt;
 use cirl::game::{CompiledGame, TabularGame};
 use cirl::spec::{BuiltIn, Setting, SpecError};
 
-/// What went wrong, and whose fault it is: the input's (exit code 2) or the program's (1).
+/// What went wrong, and whose fault it is: the input's (exit code 2) or the program's (1);
+/// or nothing went wrong but the reader of stdout went away (exit code 0, no message).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CliError {
     /// Bad input: a file, a flag, a value.
     pub input: bool,
     /// The message.
     pub message: String,
+    /// Stdout was closed by its reader (`cirl export … | head -1`): the run stops, and
+    /// ends cleanly.
+    pub closed: bool,
 }
 
 impl CliError {
     /// An input error.
     pub fn input(message: impl fmt::Display) -> Self {
-        Self { input: true, message: message.to_string() }
+        Self { input: true, message: message.to_string(), closed: false }
     }
 
     /// An internal failure.
     pub fn internal(message: impl fmt::Display) -> Self {
-        Self { input: false, message: message.to_string() }
+        Self { input: false, message: message.to_string(), closed: false }
+    }
+
+    /// A failed write to stdout: a closed pipe ends the run cleanly, any other error is an
+    /// internal failure.
+    pub fn stdout(e: std::io::Error) -> Self {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            Self { input: false, message: String::new(), closed: true }
+        } else {
+            Self::internal(format!("writing to stdout: {e}"))
+        }
     }
 
     /// An input error about the file `path`.
@@ -32,9 +46,13 @@ impl CliError {
         Self::input(format!("{path}: {e}"))
     }
 
-    /// The exit code: 2 for bad input, 1 for an internal failure.
+    /// The exit code: 2 for bad input, 1 for an internal failure, 0 for a closed stdout.
     pub fn code(&self) -> u8 {
-        if self.input { 2 } else { 1 }
+        match (self.closed, self.input) {
+            (true, _) => 0,
+            (false, true) => 2,
+            (false, false) => 1,
+        }
     }
 }
 
@@ -53,7 +71,7 @@ impl From<cirl::Error> for CliError {
     fn from(e: cirl::Error) -> Self {
         use cirl::Error as E;
         let input = !matches!(e, E::NonFinite { .. } | E::NotConverged { .. });
-        Self { input, message: in_the_tools_words(&e).unwrap_or_else(|| e.to_string()) }
+        Self { input, message: in_the_tools_words(&e).unwrap_or_else(|| e.to_string()), closed: false }
     }
 }
 
@@ -96,7 +114,7 @@ impl From<SpecError> for CliError {
                 Setting::MemoBelief => format!("--memo-belief applies to --solver tree only, not {solver}"),
                 Setting::Selection => format!("--selection applies to --solver tree and grid only, not {solver}"),
             }),
-            e => Self { input: e.is_input(), message: e.to_string() },
+            e => Self { input: e.is_input(), message: e.to_string(), closed: false },
         }
     }
 }

@@ -967,3 +967,31 @@ fn a_built_in_key_given_twice_is_refused_by_name() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("colour"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_closed_stdout_is_a_clean_exit_on_every_subcommand_that_writes_to_it() {
+    use std::process::Stdio;
+    for args in [
+        &["export", "table1", "--json"][..],
+        &["export", "table1", "--pomdp", "literal"][..],
+        &["check", "table1"][..],
+        &["solve", "table1", "--json", "-q"][..],
+        &["solve", "table1", "-q"][..],
+        &["simulate", "table1", "--episodes", "2000"][..],
+        &["simulate", "table1", "--episodes", "2000", "--format", "csv"][..],
+    ] {
+        // The reader goes away before the tool writes: every write to stdout fails.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_cirl"))
+            .args(args)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+    }
+}
