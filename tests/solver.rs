@@ -119,12 +119,16 @@ fn every_reachable_node_is_consistent() {
             for h in [human(HumanKind::Literal, beta), human(HumanKind::Pedagogic, beta)] {
                 let sol = ExactSolver::new(h.clone()).solve(&t, Run::default()).unwrap();
                 // A node whose fixed point hit the cap is reported, not an equilibrium.
+                // Its words say "not converged" exactly when it did not converge.
+                let words = sol.termination().to_string();
                 if sol.stats().nonconverged_nodes == 0 {
                     assert!(sol.termination().is_converged());
+                    assert!(words.starts_with("converged") && !words.contains("not converged"), "{words}");
                     check_nodes(&t, &sol, &h, beta);
                     checked += 1;
                 } else {
                     assert!(!sol.termination().is_converged());
+                    assert!(words.starts_with("not converged") && words.contains("hit their iteration cap"), "{words}");
                 }
             }
         }

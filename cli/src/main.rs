@@ -482,6 +482,7 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "expected": s.expected,
             "std_error": s.std_error,
             "termination": s.termination,
+            "converged": s.converged,
         });
         return emit(&format!("{v}\n"));
     }

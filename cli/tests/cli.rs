@@ -995,3 +995,19 @@ fn a_closed_stdout_is_a_clean_exit_on_every_subcommand_that_writes_to_it() {
         assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn solve_json_says_whether_it_converged_as_a_boolean() {
+    for solver in ["tree", "grid", "plans", "pomcp"] {
+        let o = cirl(&["solve", "table1", "--solver", solver, "--simulations", "500", "--json", "-q"]);
+        assert!(o.status.success(), "{solver}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        assert_eq!(v["converged"], serde_json::Value::Bool(true), "{solver}: {v}");
+        // The words of a converged solve do not read as a failure.
+        let words = v["termination"].as_str().unwrap();
+        assert!(!words.contains("not converged") && !words.contains("notconverged"), "{solver}: {words}");
+    }
+    let o = cirl(&["solve", "table1", "--json", "-q"]);
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["termination"], "converged; all 75 fixed-point runs converged");
+}

@@ -221,6 +221,50 @@ impl Termination {
     }
 }
 
+impl std::fmt::Display for Status {
+    /// `converged`, `not converged` or `budget reached`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Converged => "converged",
+            Status::NotConverged => "not converged",
+            Status::BudgetReached => "budget reached",
+        })
+    }
+}
+
+impl std::fmt::Display for Termination {
+    /// How the solve ended, for people: the status, then the fixed-point runs (all
+    /// converged, or how many of them hit their cap), the simulations of a search and the
+    /// last residual, where they apply. Only a solve that did not converge says "not
+    /// converged".
+    ///
+    /// ```
+    /// use cirl::prelude::*;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let sol = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0)?)).solve(&game, Run::default())?;
+    /// assert_eq!(sol.termination().to_string(), "converged; all 75 fixed-point runs converged");
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.status)?;
+        let runs = self.fixed_point_runs;
+        match self.status {
+            _ if runs == 0 => {}
+            Status::NotConverged if self.nonconverged_runs > 0 => {
+                write!(f, "; {} of {runs} fixed-point runs hit their iteration cap", self.nonconverged_runs)?;
+            }
+            _ => write!(f, "; all {runs} fixed-point runs converged")?,
+        }
+        if self.status == Status::BudgetReached {
+            write!(f, "; {} simulations", self.iterations)?;
+        }
+        if let Some(r) = self.residual {
+            write!(f, "; residual {r:.3e}")?;
+        }
+        Ok(())
+    }
+}
+
 /// One belief-space backup at `(t, s, b)`: the robot's choice (eq. 3, first-action tie
 /// rule) over the human's answer to each robot action, which is the fixed point of
 /// eq. 4 (pedagogic) or π_lit evaluated as a fixed likelihood (literal).

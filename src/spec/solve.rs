@@ -273,8 +273,12 @@ pub struct Summary {
     /// POMCP: the standard error of its search statistic.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub std_error: Option<f64>,
-    /// How the solve ended, in words.
+    /// How the solve ended, in words ([`Termination`](crate::solver::Termination)'s
+    /// `Display`).
     pub termination: String,
+    /// Whether every fixed point and sweep converged (a POMCP search, which ends at its
+    /// budget, counts as converged).
+    pub converged: bool,
 }
 
 /// A solver's result, kept whole: the exact, plan and grid solutions are policies; a POMCP
@@ -319,6 +323,7 @@ impl Solved {
                     "{} simulations; the value is POMCP's search mean return, a search statistic, not the policy's value",
                     s.simulations
                 ),
+                converged: true,
             },
             _ => {
                 let sol = self.policy().expect("every solution but a search is a policy");
@@ -328,22 +333,16 @@ impl Solved {
                     expected: sol.expected_value(),
                     std_error: None,
                     termination: termination(sol.termination()),
+                    converged: sol.termination().is_converged(),
                 }
             }
         }
     }
 }
 
-/// A termination in words.
+/// A termination in words: its `Display`.
 pub fn termination(t: &crate::solver::Termination) -> String {
-    let mut s = format!("{:?}", t.status).to_lowercase();
-    if t.fixed_point_runs > 0 {
-        s += &format!("; {} fixed-point runs, {} not converged", t.fixed_point_runs, t.nonconverged_runs);
-    }
-    if let Some(r) = t.residual {
-        s += &format!("; residual {r:.3e}");
-    }
-    s
+    t.to_string()
 }
 
 /// Solves `game`'s tables with `human` and the chosen solver, reporting progress to
