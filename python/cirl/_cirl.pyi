@@ -157,7 +157,7 @@ class GenerativeGame:
     def search(
         self,
         human: Human,
-        simulations: int = 20000,
+        simulations: int = 100000,
         seed: int = 0,
         *,
         state: Optional[Hashable] = None,
@@ -211,7 +211,7 @@ def solve(
     *,
     resolution: Optional[int] = None,
     points: Optional[int] = None,
-    simulations: int = 20000,
+    simulations: int = 100000,
     seed: int = 0,
     memo_belief: str = "first",
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,

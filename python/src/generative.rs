@@ -65,12 +65,13 @@ impl GenerativeGame {
     /// POMCP from `state` (default: the initial state) at `turn` with `belief` (default:
     /// the prior): `Pomcp::search` on the `GenerativeGame`, the search the compiled game would run,
     /// with a simulated `human` (pedagogic, Boltzmann or rational), `rollout` `"uniform"`
-    /// or `"none"`, and no literal prior. Returns `results.Search`.
+    /// or `"none"`, and no literal prior; `simulations` is 100 000 by default, as for
+    /// `cirl.solve`. Returns `results.Search`.
     ///
     /// Raises `UnsupportedError` for a literal human, `ParameterError` for another rollout
     /// or a bad setting, `InvalidInputError` for a bad root or belief, `GameError` for what
     /// a callable returns, `BudgetExceededError` past the crate's limits.
-    #[pyo3(signature = (human, simulations = 20000, seed = 0, *, state = None, turn = 0, belief = None,
+    #[pyo3(signature = (human, simulations = 100_000, seed = 0, *, state = None, turn = 0, belief = None,
                         rollout = "uniform", max_depth = None))]
     #[allow(clippy::too_many_arguments)]
     fn search(

@@ -155,7 +155,7 @@ impl Human {
 /// (conditional plans), `"pbvi"` (point-based plans; `resolution`, `points`), `"grid"`
 /// (the paper's discretized belief value iteration; `resolution`), `"coordinator"` (the
 /// coordinator-POMDP baseline, rational human) or `"pomcp"` (Monte Carlo tree search;
-/// `simulations`, `seed`). Raises `ParameterError` for an unknown solver or setting,
+/// `simulations`, 100 000 by default as in the `cirl` tool, and `seed`). Raises `ParameterError` for an unknown solver or setting,
 /// `UnsupportedError` for a human model the solver does not take, `BudgetExceededError`
 /// when the game is too large for the crate's limits and `NumericalError` when a value
 /// overflows.
@@ -169,7 +169,7 @@ impl Human {
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the
 /// end. An exception it raises, or Ctrl-C, stops the solve and is raised.
 #[pyfunction]
-#[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 20000, seed = 0,
+#[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 100_000, seed = 0,
                     memo_belief = "first", progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn solve(

@@ -185,3 +185,8 @@ def test_closed_loop_errors():
         game.closed_loop(h, policy, (1, 0, 2), simulations=50)
     with pytest.raises(errors.UnsupportedError):
         game.closed_loop(cirl.Human.literal(2.0), teacher, (1, 0, 2))
+
+
+def test_the_default_search_budget_is_the_tools():
+    s = counts(cap=2).search(cirl.Human.pedagogic(5.0), seed=1)
+    assert s.simulations == 100_000

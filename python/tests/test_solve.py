@@ -376,3 +376,12 @@ def test_progress_reports_reach_the_end():
 
     with pytest.raises(KeyboardInterrupt):
         cirl.solve(game, cirl.Human.pedagogic(5.0), "grid", resolution=8, progress=boom)
+
+
+def test_the_default_pomcp_budget_is_the_tools(root, cirl_tool):
+    # 100 000 simulations, as `cirl solve --solver pomcp` without --simulations.
+    out = subprocess.run([cirl_tool, "solve", "table1", "--solver", "pomcp", "--json", "--quiet"],
+                         cwd=root, check=True, capture_output=True, text=True).stdout
+    sol = cirl.solve(cirl.Game.builtin("table1"), cirl.Human.pedagogic(5.0), "pomcp")
+    assert sol.termination.startswith("100000 simulations"), sol.termination
+    assert sol.expected == json.loads(out)["expected"]
