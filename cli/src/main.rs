@@ -9,6 +9,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
 use std::sync::Mutex;
+use std::time::Instant;
 
 use cirl::eval::{estimate_observed, seeded};
 use cirl::game::{CompiledGame, Label, Tables, TabularGame, Views};
@@ -18,7 +19,7 @@ use cirl::robot::BeliefRobot;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
 use cirl::spec::solve::{
-    self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
+    self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, Solved, SolverKind, SolverOptions, Summary,
 };
 use cirl_cli::plot;
 use cirl_cli::spec::{self, CliError, Loaded};
@@ -400,9 +401,22 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             let loaded = game.load()?;
             let human = run::human(model.human, &model.beta, model.gamma_h)?;
             let mut obs = BarObserver(bar(quiet, None));
-            let s = run::solve(&loaded.game, human, &settings.options(solver, model.selection), &mut obs)?;
+            let start = Instant::now();
+            let solved =
+                run::solve_tables(loaded.game.tables(), human, &settings.options(solver, model.selection), &mut obs)?;
+            let seconds = start.elapsed().as_secs_f64();
             obs.0.finish_and_clear();
-            print_summary(&loaded, &model, &s, json)
+            let search = match &solved {
+                Solved::Pomcp(search) => {
+                    let t = loaded.game.tables();
+                    Some(SearchReport {
+                        robot_action: loaded.game.robot_action(t.initial_state(), search.robot_action)?.clone(),
+                        seconds,
+                    })
+                }
+                _ => None,
+            };
+            print_summary(&loaded, &model, &solved.summary(&loaded.game, &solver.to_string()), search.as_ref(), json)
         }
         Command::Simulate(simulation) => simulation.run(),
         Command::Sweep(sweep) => sweep.run(),
@@ -471,9 +485,23 @@ fn check(game: &str) -> Result<(), CliError> {
     emit(&o)
 }
 
-fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) -> Result<(), CliError> {
+/// What a POMCP search adds to its summary: the robot's first action and the search's time.
+struct SearchReport {
+    /// The chosen robot action, by name.
+    robot_action: String,
+    /// The search's wall-clock time in seconds.
+    seconds: f64,
+}
+
+fn print_summary(
+    loaded: &Loaded,
+    model: &ModelArgs,
+    s: &Summary,
+    search: Option<&SearchReport>,
+    json: bool,
+) -> Result<(), CliError> {
     if json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "game": loaded.name,
             "solver": s.solver,
             "human": model.human.to_string(),
@@ -484,6 +512,10 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "termination": s.termination,
             "converged": s.converged,
         });
+        if let (Some(r), Some(m)) = (search, v.as_object_mut()) {
+            m.insert("robot_action".to_string(), r.robot_action.clone().into());
+            m.insert("search_seconds".to_string(), r.seconds.into());
+        }
         return emit(&format!("{v}\n"));
     }
     let mut o = String::new();
@@ -495,6 +527,10 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
     }
     let se = s.std_error.map_or_else(String::new, |se| format!(" ± {se:.4}"));
     let _ = writeln!(o, "  {:<width$}  {:.4}{se}", "expected", s.expected);
+    if let Some(r) = search {
+        let took = if r.seconds < 1.0 { format!("{:.2} ms", r.seconds * 1e3) } else { format!("{:.2} s", r.seconds) };
+        let _ = writeln!(o, "  robot's first action: {} (searched in {took})", r.robot_action);
+    }
     let _ = writeln!(o, "  ({})", s.termination);
     emit(&o)
 }

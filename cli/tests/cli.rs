@@ -1011,3 +1011,20 @@ fn solve_json_says_whether_it_converged_as_a_boolean() {
     let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
     assert_eq!(v["termination"], "converged; all 75 fixed-point runs converged");
 }
+
+#[test]
+fn a_pomcp_solve_reports_its_action_by_name_and_its_search_time() {
+    let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let action = v["robot_action"].as_str().unwrap_or_else(|| panic!("no robot_action in {v}"));
+    assert!(["wait", "add 0", "add 1", "add 2"].contains(&action), "{v}");
+    let seconds = v["search_seconds"].as_f64().unwrap_or_else(|| panic!("no search_seconds in {v}"));
+    assert!(seconds.is_finite() && seconds >= 0.0, "{v}");
+    let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "-q"]);
+    assert!(stdout(&o).contains(&format!("robot's first action: {action} (searched in ")), "{}", stdout(&o));
+    // The other solvers' JSON has neither (their policy is the answer).
+    let v: serde_json::Value =
+        serde_json::from_str(stdout(&cirl(&["solve", "table1", "--json", "-q"])).trim()).unwrap();
+    assert!(v.get("robot_action").is_none() && v.get("search_seconds").is_none(), "{v}");
+}
