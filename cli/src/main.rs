@@ -207,6 +207,11 @@ struct Sweep {
     /// β, solver option, …) instead of refusing it.
     #[arg(long)]
     append: bool,
+    /// Skip the cells whose solver does not take their human model (pomcp with irl; the
+    /// coordinator with another human than the pedagogic one at β rational), each with a
+    /// row that records why (the `skipped` column), instead of refusing the sweep.
+    #[arg(long)]
+    skip_unsupported: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -594,10 +599,24 @@ struct Cell {
     spec: Spec,
 }
 
+/// A cell of a sweep that is not solved: its spec and why.
+struct Skipped {
+    spec: Spec,
+    reason: String,
+}
+
+/// A cell's coordinates, for messages.
+fn describe(spec: &Spec) -> String {
+    let get = |k: &str| spec.get(k).unwrap_or("unset").to_string();
+    format!("solver {}, human {}, β {}, prior {}", get("solver"), get("human"), get("beta"), get("prior"))
+}
+
 impl Grid {
-    /// Every cell in order (solver, human model, β, prior), each once. Every cell's model
-    /// is checked before any work.
-    fn cells(&self, loaded: &Loaded) -> Result<Vec<Cell>, CliError> {
+    /// Every cell in order (solver, human model, β, prior), each once, and the cells that
+    /// `skip_unsupported` leaves out. Every cell's model and solver are checked before any
+    /// work: a cell whose solver does not take its human model is refused with its
+    /// coordinates, or skipped with the reason when `skip_unsupported`.
+    fn cells(&self, loaded: &Loaded, skip_unsupported: bool) -> Result<(Vec<Cell>, Vec<Skipped>), CliError> {
         let fingerprint = sweep::hex(sweep::fingerprint(&loaded.game)?);
         let games: Vec<CompiledGame<TabularGame>> = if self.priors.is_empty() {
             vec![loaded.game.clone()]
@@ -605,7 +624,7 @@ impl Grid {
             self.priors.iter().map(|p| loaded.game.with_prior(p.0.clone())).collect::<Result<_, _>>()?
         };
         let mut seen = HashSet::new();
-        let mut cells = Vec::new();
+        let (mut cells, mut skipped) = (Vec::new(), Vec::new());
         for &solver in &self.solvers {
             // The memo rule reaches only the tree solver.
             let memo_belief = if solver == SolverKind::Tree { self.settings.memo_belief } else { MemoRule::First };
@@ -618,14 +637,36 @@ impl Grid {
                     for game in &games {
                         let model = run::human(human, beta, self.gamma_h)?;
                         let spec = self.spec(&fingerprint, solver, human, beta, game.tables());
-                        if seen.insert(spec.clone()) {
-                            cells.push(Cell { game: game.clone(), human: model, options: options.clone(), spec });
+                        if !seen.insert(spec.clone()) {
+                            continue;
+                        }
+                        match run::check(&model, &options) {
+                            Ok(()) => {
+                                cells.push(Cell { game: game.clone(), human: model, options: options.clone(), spec })
+                            }
+                            Err(e) => match spec::unsupported(&e) {
+                                Some(reason) if skip_unsupported => skipped.push(Skipped { spec, reason }),
+                                Some(reason) => {
+                                    return Err(CliError::input(format!(
+                                        "the cell ({}) is not supported: {reason}; leave it out of the grid, or add \
+                                         --skip-unsupported to skip such cells with a row that records why",
+                                        describe(&spec)
+                                    )));
+                                }
+                                None => {
+                                    let e = CliError::from(e);
+                                    return Err(CliError {
+                                        message: format!("the cell ({}): {e}", describe(&spec)),
+                                        ..e
+                                    });
+                                }
+                            },
                         }
                     }
                 }
             }
         }
-        Ok(cells)
+        Ok((cells, skipped))
     }
 
     /// The selection of the pedagogic cells whose solver computes an equilibrium (tree and
@@ -681,15 +722,17 @@ fn open_output(path: &str) -> std::io::Result<(File, String, usize)> {
 
 impl Sweep {
     fn run(&self) -> Result<(), CliError> {
-        let Sweep { ref game, ref grid, ref out, format, append, quiet } = *self;
+        let Sweep { ref game, ref grid, ref out, format, append, skip_unsupported, quiet } = *self;
         let loaded = game.load()?;
-        let cells = grid.cells(&loaded)?;
+        let (cells, skipped) = grid.cells(&loaded, skip_unsupported)?;
         let objectives = loaded.game.objectives().to_vec();
         let io = |e: std::io::Error| CliError::file(out, e);
         let (mut file, text, whole) = open_output(out).map_err(io)?;
         let rows = if text.is_empty() { Vec::new() } else { sweep::resumable(out, &text, format, &objectives)? };
-        let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
+        let specs: Vec<Spec> =
+            cells.iter().map(|c| c.spec.clone()).chain(skipped.iter().map(|k| k.spec.clone())).collect();
         let todo = sweep::pending(out, &rows, &specs, append)?;
+        let (todo, skip_todo) = todo.split_at(cells.len());
         if text.len() < whole {
             file.set_len(text.len() as u64).map_err(io)?;
             file.seek(SeekFrom::End(0)).map_err(io)?;
@@ -697,8 +740,15 @@ impl Sweep {
         if text.is_empty() && format == RowFormat::Csv {
             file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(io)?;
         }
-        let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
-        let skipped = cells.len() - pending.len();
+        // The skipped cells' rows first, at once: each records why its cell has no value.
+        for k in skipped.iter().zip(skip_todo).filter(|(_, t)| **t).map(|(k, _)| k) {
+            file.write_all(&sweep::skipped_line(&k.spec, &k.reason, objectives.len(), format)?).map_err(io)?;
+            if !quiet {
+                eprintln!("{out}: skipped the cell ({}): {}", describe(&k.spec), k.reason);
+            }
+        }
+        let pending: Vec<&Cell> = cells.iter().zip(todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
+        let there = cells.len() - pending.len();
         let progress = bar(quiet, Some(pending.len() as u64));
         progress.set_message("cells");
         let file = Mutex::new(file);
@@ -718,7 +768,8 @@ impl Sweep {
         progress.finish_and_clear();
         results.into_iter().collect::<Result<Vec<()>, _>>()?;
         if !quiet {
-            eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
+            let skips = if skipped.is_empty() { String::new() } else { format!(", {} cells skipped", skipped.len()) };
+            eprintln!("{out}: {} rows written, {there} already there{skips}", pending.len());
         }
         Ok(())
     }

@@ -211,7 +211,9 @@ fn read(path: &str) -> Result<String, CliError> {
 /// [`lines`].
 pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError> {
     let text = read(sweep)?;
-    let rows = crate::sweep::rows(sweep, &text, detect(&text))?;
+    // A skipped cell has no value to draw.
+    let rows: Vec<Row> =
+        crate::sweep::rows(sweep, &text, detect(&text))?.into_iter().filter(|r| r.expected.is_some()).collect();
     let beta = |r: &Row| r.spec.get("beta").unwrap_or_default().to_string();
     // x positions: the finite βs in order, then `rational` one step further.
     let mut finite: Vec<f64> = rows.iter().filter_map(|r| beta(r).parse::<f64>().ok()).collect();
@@ -232,7 +234,7 @@ pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError
     let mut groups: BTreeMap<Vec<String>, Vec<(f64, f64)>> = BTreeMap::new();
     for r in &rows {
         let key = names.iter().map(|n| r.spec.get(n).unwrap_or_default().to_string()).collect();
-        groups.entry(key).or_default().push((x_of(&beta(r)), r.expected));
+        groups.entry(key).or_default().push((x_of(&beta(r)), r.expected.unwrap_or(f64::NAN)));
     }
     // A setting is shown where the lines differ in it, not where some rows lack it.
     let several: Vec<bool> = (0..names.len())

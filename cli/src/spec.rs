@@ -103,6 +103,24 @@ fn in_the_tools_words(e: &cirl::Error) -> Option<String> {
     })
 }
 
+/// Why a solver does not take a human model, in words that name neither a flag of
+/// `cirl solve` nor a Rust type: what a sweep says about a cell. `None` for an error that is
+/// not an unsupported combination.
+pub fn unsupported(e: &SpecError) -> Option<String> {
+    let SpecError::Cirl(cirl::Error::Unsupported { what, reason }) = e else { return None };
+    Some(if what.starts_with("the coordinator POMDP with") {
+        "the coordinator solver takes only the pedagogic human at β = rational (the coordinator's human is \
+         rational); plans takes the others"
+            .to_string()
+    } else if what.starts_with("POMCP with the team-optimal literal model") {
+        "the pomcp solver does not take the irl human model (its rollout and prior read the literal table's Q as \
+         the game's value); tree and plans take it"
+            .to_string()
+    } else {
+        format!("{what}: {reason}")
+    })
+}
+
 impl From<SpecError> for CliError {
     /// The library's errors as above; a setting given to a solver that does not read it in
     /// the tool's flags; the other spec errors (a game file, a name, a key, a value) are

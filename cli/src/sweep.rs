@@ -74,13 +74,15 @@ impl Spec {
 }
 
 /// A sweep's row as a rerun and a figure read it back: its identity and its expected value
-/// (the values per objective are written, not read).
+/// (the values per objective are written, not read), or why its cell was skipped.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// What made it.
     pub spec: Spec,
-    /// `Σ_θ b0(θ)·V(θ)`.
-    pub expected: f64,
+    /// `Σ_θ b0(θ)·V(θ)`; `None` for a skipped cell.
+    pub expected: Option<f64>,
+    /// Why the cell was not solved (`cirl sweep --skip-unsupported`), for a skipped cell.
+    pub skipped: Option<String>,
 }
 
 /// The game's fingerprint: a 64-bit FNV-1a hash of a canonical serialisation of the
@@ -176,11 +178,13 @@ pub fn number(x: f64) -> String {
     serde_json::Number::from_f64(x).map_or_else(|| x.to_string(), |n| n.to_string())
 }
 
-/// The CSV header of a sweep of a game with these objectives.
+/// The CSV header of a sweep of a game with these objectives: the settings, the expected
+/// value, the values per objective, and why a cell was skipped.
 pub fn header(objectives: &[String]) -> Vec<String> {
     let mut h: Vec<String> = KEYS.iter().map(|k| k.name.to_string()).collect();
     h.push("expected".to_string());
     h.extend(objectives.iter().map(|o| format!("value:{o}")));
+    h.push("skipped".to_string());
     h
 }
 
@@ -205,6 +209,7 @@ pub fn line(spec: &Spec, s: &Summary, format: RowFormat) -> Result<Vec<u8>, CliE
             let mut rec: Vec<String> = spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
             rec.push(number(s.expected));
             rec.extend(s.values.iter().map(|(_, v)| number(*v)));
+            rec.push(String::new());
             csv_record(rec)
         }
         RowFormat::Jsonl => {
@@ -212,6 +217,28 @@ pub fn line(spec: &Spec, s: &Summary, format: RowFormat) -> Result<Vec<u8>, CliE
                 KEYS.iter().zip(&spec.0).filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into()))).collect();
             m.insert("expected".to_string(), s.expected.into());
             m.insert("values".to_string(), values_json(&s.values));
+            Ok(format!("{}\n", Value::Object(m)).into_bytes())
+        }
+    }
+}
+
+/// The row of a cell that was skipped for `reason`, as one line of its format: the spec and
+/// the reason, with no values (empty CSV cells for the `objectives` game's columns).
+///
+/// # Errors
+/// An internal error if the CSV writer fails.
+pub fn skipped_line(spec: &Spec, reason: &str, objectives: usize, format: RowFormat) -> Result<Vec<u8>, CliError> {
+    match format {
+        RowFormat::Csv => {
+            let mut rec: Vec<String> = spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
+            rec.extend(std::iter::repeat_n(String::new(), 1 + objectives));
+            rec.push(reason.to_string());
+            csv_record(rec)
+        }
+        RowFormat::Jsonl => {
+            let mut m: serde_json::Map<String, Value> =
+                KEYS.iter().zip(&spec.0).filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into()))).collect();
+            m.insert("skipped".to_string(), reason.into());
             Ok(format!("{}\n", Value::Object(m)).into_bytes())
         }
     }
@@ -242,11 +269,13 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
                 let v: Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
                 let text_of = |x: &Value| x.as_str().map_or_else(|| x.to_string(), str::to_string);
                 let spec = Spec(KEYS.map(|k| v.get(k.name).filter(|x| !x.is_null()).map(text_of)));
-                let expected = v
-                    .get("expected")
-                    .and_then(Value::as_f64)
-                    .ok_or_else(|| bad(&format!("line {}: a row has no expected value", i + 1)))?;
-                rows.push(Row { spec, expected });
+                let skipped = v.get("skipped").and_then(Value::as_str).map(str::to_string);
+                let expected = match (v.get("expected").and_then(Value::as_f64), &skipped) {
+                    (Some(x), _) => Some(x),
+                    (None, Some(_)) => None,
+                    (None, None) => return Err(bad(&format!("line {}: a row has no expected value", i + 1))),
+                };
+                rows.push(Row { spec, expected, skipped });
             }
         }
         RowFormat::Csv => {
@@ -255,11 +284,17 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
             let col = |name: &str| head.iter().position(|h| h == name);
             let cols = KEYS.map(|k| col(k.name));
             let expected = col("expected").ok_or_else(|| bad(&"no \"expected\" column"))?;
+            let skipped = col("skipped");
             for rec in r.records() {
                 let rec = rec.map_err(|e| bad(&e))?;
                 let cell = |i: usize| rec.get(i).unwrap_or_default();
                 let spec = Spec(cols.map(|c| c.map(cell).filter(|x| !x.is_empty()).map(str::to_string)));
-                rows.push(Row { spec, expected: cirl::spec::game::float(cell(expected), "expected value")? });
+                let skipped = skipped.map(cell).filter(|x| !x.is_empty()).map(str::to_string);
+                let expected = match &skipped {
+                    Some(_) => None,
+                    None => Some(cirl::spec::game::float(cell(expected), "expected value")?),
+                };
+                rows.push(Row { spec, expected, skipped });
             }
         }
     }
@@ -411,7 +446,7 @@ mod tests {
             }
             s
         };
-        let row = |s: Spec| Row { spec: s, expected: 0.5 };
+        let row = |s: Spec| Row { spec: s, expected: Some(0.5), skipped: None };
         let file = vec![row(spec("1", Some("10")))];
         // The same cells: nothing to do; a wider sweep: the new cell only.
         assert_eq!(pending("f", &file, &[spec("1", Some("10"))], false).unwrap(), vec![false]);

@@ -1028,3 +1028,45 @@ fn a_pomcp_solve_reports_its_action_by_name_and_its_search_time() {
         serde_json::from_str(stdout(&cirl(&["solve", "table1", "--json", "-q"])).trim()).unwrap();
     assert!(v.get("robot_action").is_none() && v.get("search_seconds").is_none(), "{v}");
 }
+
+#[test]
+fn a_sweep_checks_every_cell_before_it_runs_one() {
+    // POMCP does not take the IRL baseline: the sweep refuses with the cell's name and
+    // writes nothing, not even the cells before it.
+    let grid =
+        ["table1", "--solvers", "tree,pomcp", "--humans", "pedagogic,irl", "--betas", "5", "--simulations", "300"];
+    for ext in ["csv", "jsonl"] {
+        let out = scratch(&format!("unsupported.{ext}"));
+        let o = sweep_into(&out, &[&grid[..], &["--format", ext]].concat());
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains("(solver pomcp, human irl, β 5, prior 0.25 0.25 0.25 0.25)"), "{err}");
+        assert!(err.contains("--skip-unsupported"), "{err}");
+        for rust in ["TeamOptimal", "Exact solver", "PlanSolver", "--solver "] {
+            assert!(!err.contains(rust), "{rust:?} in {err}");
+        }
+        assert!(!out.exists(), "a refused sweep writes nothing");
+        // Asked to, it skips the cell with a row that records why, and solves the others.
+        let o = sweep_into(&out, &[&grid[..], &["--format", ext, "--skip-unsupported"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&out).unwrap();
+        let rows = sweep_rows(&out);
+        assert_eq!(rows.len(), 4, "{text}");
+        let skipped = row(&rows, &[("solver", "pomcp"), ("human", "irl")]);
+        assert!(skipped["skipped"].contains("does not take the irl human model"), "{skipped:?}");
+        assert!(!skipped.contains_key("expected"), "{skipped:?}");
+        let solved_cell = row(&rows, &[("solver", "pomcp"), ("human", "pedagogic")]);
+        assert!(!solved_cell.contains_key("skipped"), "{solved_cell:?}");
+        // A rerun skips every row, the skipped one too; the figure leaves it out.
+        let o = sweep_into(&out, &[&grid[..], &["--format", ext, "--skip-unsupported"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+        let svg = scratch(&format!("unsupported-{ext}.svg"));
+        let o = cirl(&["plot", "value-vs-beta", out.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // The coordinator takes only the pedagogic rational human.
+    let o = sweep_into(&scratch("coordinator.csv"), &["table1", "--solvers", "coordinator", "--betas", "rational,5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("(solver coordinator, human literal, β rational"), "{}", stderr(&o));
+}

@@ -345,19 +345,20 @@ pub fn termination(t: &crate::solver::Termination) -> String {
     t.to_string()
 }
 
-/// Solves `game`'s tables with `human` and the chosen solver, reporting progress to
-/// `observer`, and keeps the whole result.
-///
-/// # Errors
-/// [`SpecError::NotApplicable`] for a memo rule other than the first belief given to a
-/// solver but `tree`, or a selection given to a solver but `tree` and `grid`; the
-/// solver's errors.
-pub fn solve_tables(
-    tables: &Arc<Tables>,
-    human: HumanModel,
-    o: &SolverOptions,
-    observer: &mut dyn Observer,
-) -> Result<Solved, SpecError> {
+/// A solver built from its spec with every setting checked, before it meets a game.
+// One per solve, never in a collection: boxing the variants would buy nothing.
+#[allow(clippy::large_enum_variant)]
+enum Built {
+    Tree(ExactSolver),
+    Plans(PlanSolver),
+    Coordinator(CoordinatorSolver),
+    Pbvi(PointBasedSolver),
+    Grid(GridSolver),
+    Pomcp(Pomcp),
+}
+
+/// The solver of `o` for `human`, with every check that does not need the game.
+fn build(human: HumanModel, o: &SolverOptions) -> Result<Built, SpecError> {
     let applies = |setting: Setting| {
         if setting.solvers().contains(&o.solver) {
             Ok(())
@@ -377,14 +378,10 @@ pub fn solve_tables(
             if let Some(selection) = o.selection {
                 s = s.with_selection(selection)?;
             }
-            Solved::Tree(s.solve(tables, Run::default().with_observer(observer))?)
+            Built::Tree(s)
         }
-        SolverKind::Plans => {
-            Solved::Plans(PlanSolver::new(human).solve(tables, Run::default().with_observer(observer))?)
-        }
-        SolverKind::Coordinator => {
-            Solved::Plans(CoordinatorSolver::new(human)?.solve(tables, Run::default().with_observer(observer))?)
-        }
+        SolverKind::Plans => Built::Plans(PlanSolver::new(human)),
+        SolverKind::Coordinator => Built::Coordinator(CoordinatorSolver::new(human)?),
         SolverKind::Pbvi => {
             let mut s = PointBasedSolver::new(human);
             if let Some(k) = o.resolution {
@@ -393,7 +390,7 @@ pub fn solve_tables(
             if let Some(n) = o.points {
                 s = s.with_points(n)?;
             }
-            Solved::Plans(s.solve(tables, Run::default().with_observer(observer))?)
+            Built::Pbvi(s)
         }
         SolverKind::Grid => {
             let mut s = GridSolver::new(human);
@@ -403,18 +400,57 @@ pub fn solve_tables(
             if let Some(selection) = o.selection {
                 s = s.with_selection(selection)?;
             }
-            Solved::Grid(s.solve(tables, Run::default().with_observer(observer))?)
+            Built::Grid(s)
         }
         SolverKind::Pomcp => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
-            Solved::Pomcp(p.search(
-                &**tables,
-                0,
-                tables.initial_state(),
-                tables.prior(),
-                Run::default().with_observer(observer),
-            )?)
+            p.check_literal_model()?;
+            Built::Pomcp(p)
         }
+    })
+}
+
+/// Checks a solve's spec without solving: every setting, and whether the solver takes
+/// `human`, as [`solve_tables`] would before it starts. What it passes can still fail on
+/// a game (a budget, a game the solver cannot read), but not for a reason of the spec.
+///
+/// ```
+/// use cirl::spec::solve::{self, Beta, ModelKind, SolverKind, SolverOptions};
+/// let irl = solve::human(ModelKind::Irl, &Beta::Boltzmann(5.0), 0.95)?;
+/// assert!(solve::check(&irl, &SolverOptions::new(SolverKind::Tree)).is_ok());
+/// assert!(solve::check(&irl, &SolverOptions::new(SolverKind::Pomcp)).is_err());
+/// # Ok::<(), cirl::Error>(())
+/// ```
+///
+/// # Errors
+/// As [`solve_tables`]'s errors of the spec: [`SpecError::NotApplicable`], and the
+/// library's [`Unsupported`](crate::Error::Unsupported) and
+/// [`InvalidParameter`](crate::Error::InvalidParameter).
+pub fn check(human: &HumanModel, o: &SolverOptions) -> Result<(), SpecError> {
+    build(human.clone(), o).map(drop)
+}
+
+/// Solves `game`'s tables with `human` and the chosen solver, reporting progress to
+/// `observer`, and keeps the whole result.
+///
+/// # Errors
+/// [`SpecError::NotApplicable`] for a memo rule other than the first belief given to a
+/// solver but `tree`, or a selection given to a solver but `tree` and `grid`; the
+/// solver's errors.
+pub fn solve_tables(
+    tables: &Arc<Tables>,
+    human: HumanModel,
+    o: &SolverOptions,
+    observer: &mut dyn Observer,
+) -> Result<Solved, SpecError> {
+    let run = Run::default().with_observer(observer);
+    Ok(match build(human, o)? {
+        Built::Tree(s) => Solved::Tree(s.solve(tables, run)?),
+        Built::Plans(s) => Solved::Plans(s.solve(tables, run)?),
+        Built::Coordinator(s) => Solved::Plans(s.solve(tables, run)?),
+        Built::Pbvi(s) => Solved::Plans(s.solve(tables, run)?),
+        Built::Grid(s) => Solved::Grid(s.solve(tables, run)?),
+        Built::Pomcp(p) => Solved::Pomcp(p.search(&**tables, 0, tables.initial_state(), tables.prior(), run)?),
     })
 }
 

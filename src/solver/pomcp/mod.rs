@@ -413,7 +413,7 @@ impl Pomcp {
     }
 
     /// [`Error::Unsupported`] unless the human's literal table is the time-indexed one.
-    fn check_literal_model(&self) -> Result<()> {
+    pub(crate) fn check_literal_model(&self) -> Result<()> {
         match self.human.literal_model() {
             LiteralModel::TimeIndexed => Ok(()),
             other => Err(Error::Unsupported {
