@@ -99,6 +99,17 @@ fn in_the_tools_words(e: &cirl::Error) -> Option<String> {
              the game's value); use --solver tree or plans for it"
                 .to_string()
         }
+        E::InvalidParameter { name, value, expected } => {
+            let (flag, expected) = match *name {
+                "beta" => ("--beta", "a positive number or `rational`"),
+                "budget" => ("--simulations", *expected),
+                "literal discount" => ("--gamma-h", *expected),
+                "resolution" => ("--resolution", *expected),
+                "points" => ("--points", *expected),
+                _ => return None,
+            };
+            format!("{flag} {value} is out of range: expected {expected}")
+        }
         _ => return None,
     })
 }

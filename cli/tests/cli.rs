@@ -1070,3 +1070,31 @@ fn a_sweep_checks_every_cell_before_it_runs_one() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("(solver coordinator, human literal, β rational"), "{}", stderr(&o));
 }
+
+#[test]
+fn game_file_and_parameter_messages_are_in_the_tools_words() {
+    let text = std::fs::read_to_string(game_file("table1.json")).unwrap();
+    let as_text = scratch("horizon-text.json");
+    std::fs::write(&as_text, text.replace("\"horizon\": 2", "\"horizon\": \"3\"")).unwrap();
+    let trailing = scratch("trailing.json");
+    std::fs::write(&trailing, "{\"format\": \"cirl-game/1\", \"objectives\": [\"a\"],}").unwrap();
+    let (as_text, trailing) = (as_text.to_str().unwrap(), trailing.to_str().unwrap());
+    for (args, says) in [
+        (&["check", as_text][..], "at $.horizon: invalid type: string \"3\", expected a non-negative integer"),
+        (&["check", trailing][..], "at $: trailing comma"),
+        (&["solve", "table1", "--solver", "pomcp", "--simulations", "0"][..], "--simulations 0 is out of range"),
+        (&["solve", "table1", "--human", "irl", "--gamma-h", "2"][..], "--gamma-h 2 is out of range"),
+    ] {
+        let o = cirl(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = stderr(&o);
+        assert!(err.contains(says), "{args:?}: {says:?} in {err}");
+        for rust in ["usize", "$.?", "parameter budget", "literal discount", "Rational`", "::"] {
+            assert!(!err.contains(rust), "{args:?}: {rust:?} in {err}");
+        }
+    }
+    // The literal POMDP's comment names the rule in words, not as a Rust value.
+    let o = cirl(&["export", "table1", "--pomdp", "literal"]);
+    let first = stdout(&o).lines().next().unwrap_or_default().to_string();
+    assert!(first.ends_with("rule boltzmann:5") && !first.contains('{'), "{first}");
+}

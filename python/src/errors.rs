@@ -59,7 +59,45 @@ pub fn cirl_error(py: Python<'_>, e: E) -> PyErr {
         "CirlError": Cancelled { solver, done, unit },
         "GameError": RewardNotConvertible { state, human_action, robot_action, objective, value },
     });
-    raise(py, class, e.to_string(), kind, details)
+    let message = in_pythons_words(&e).unwrap_or_else(|| e.to_string());
+    raise(py, class, message, kind, details)
+}
+
+/// The library's messages that name its Rust API (a type to use instead, a setting that
+/// raises a budget, a parameter by its Rust name), in Python's words: its arguments and
+/// `docs/limits.md`.
+fn in_pythons_words(e: &E) -> Option<String> {
+    Some(match e {
+        E::BudgetExceeded { what, needed, limit, setting } => {
+            let how = match *setting {
+                _ if what.starts_with("POMCP simulations") => "the work budget of docs/limits.md: lower simulations=",
+                "Limits::with_work" => "the work budget of docs/limits.md, which cirl for Python does not raise",
+                "Limits::with_memory" => "the memory budget of docs/limits.md, which cirl for Python does not raise",
+                _ => "a budget of docs/limits.md, which cirl for Python does not raise",
+            };
+            format!("{what}: {needed:e} needed, limit {limit} (past {how})")
+        }
+        E::Unsupported { what, .. } if what.starts_with("the coordinator POMDP with") => {
+            "solver=\"coordinator\" takes Human.pedagogic(math.inf) only (the coordinator's human is rational); use \
+             solver=\"plans\" for other human models"
+                .to_string()
+        }
+        E::Unsupported { what, .. } if what.starts_with("POMCP with the team-optimal literal model") => {
+            "solver=\"pomcp\" does not take Human.irl (its rollout and prior read the literal table's Q as the \
+             game's value); use solver=\"tree\" or \"plans\" for it"
+                .to_string()
+        }
+        E::InvalidParameter { name, value, expected } => {
+            let (name, expected) = match *name {
+                "beta" => ("beta", "a positive float, or math.inf / \"rational\""),
+                "budget" => ("simulations", *expected),
+                "literal discount" => ("gamma_h", *expected),
+                _ => return None,
+            };
+            format!("{name} = {value} is out of range: expected {expected}")
+        }
+        _ => return None,
+    })
 }
 
 /// A game file's error: `GameFileError` with its file, JSON path, line and column.

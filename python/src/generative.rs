@@ -254,8 +254,8 @@ fn planner(
                 reason: format!(
                     "the literal human reads Q_lit, which depends on every state below the root; use a Boltzmann or \
                  rational human, or compile the game from the state (Game.from_callables with turn=) \
-                 (this planner: {:?} human)",
-                    planner.human().kind()
+                 (this search's human: {:?})",
+                    human.kind_name()
                 ),
             },
         ));

@@ -53,6 +53,11 @@ pub struct Human {
 }
 
 impl Human {
+    /// `"pedagogic"`, `"literal"` or `"irl"`.
+    pub(crate) fn kind_name(&self) -> &'static str {
+        self.kind.name()
+    }
+
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
         run::human(self.kind, &self.beta, self.gamma_h).or_raise(py)
     }
@@ -542,7 +547,13 @@ impl Solution {
         let b = match belief {
             Some(x) => match floats(x, "belief")?.as_array() {
                 b if b.ndim() == 1 => cirl::belief::Belief::new(b.iter().copied().collect()).or_raise(py)?,
-                b => return Err(parameter(py, format!("belief must be a vector (Θ,), not {:?}", b.shape()))),
+                b => {
+                    let shape: Vec<String> = b.shape().iter().map(ToString::to_string).collect();
+                    return Err(parameter(
+                        py,
+                        format!("belief must be a vector (Θ,), not of shape ({})", shape.join(", ")),
+                    ));
+                }
             },
             None => t.prior().clone(),
         };

@@ -3,6 +3,7 @@ subclasses), with the crate's messages, kinds and fields."""
 
 import json
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -202,3 +203,37 @@ def test_errors_pickle():
         back = pickle.loads(pickle.dumps(e))
         assert type(back) is errors.ParameterError and back.kind == e.kind and back.details == e.details
         assert str(back) == str(e)
+
+
+RUST_TERMS = ["PlanSolver", "Limits::", "`Rational`", "Boltzmann {", "TeamOptimal", "usize", "$.?", "with_", "::"]
+
+
+def test_messages_name_pythons_arguments_not_rust_types(tmp_path):
+    game = cirl.Game.builtin("table1")
+    text = (pathlib.Path(__file__).resolve().parents[2] / "games" / "table1.json").read_text()
+    as_text = tmp_path / "horizon.json"
+    as_text.write_text(text.replace('"horizon": 2', '"horizon": "3"'))
+    trailing = tmp_path / "trailing.json"
+    trailing.write_text('{"format": "cirl-game/1", "objectives": ["a"],}')
+    cases = [
+        (lambda: cirl.solve(game, cirl.Human.pedagogic(5.0), "coordinator"), errors.UnsupportedError,
+         'use solver="plans"'),
+        (lambda: cirl.solve(game, cirl.Human.literal(5.0), "coordinator"), errors.UnsupportedError,
+         'use solver="plans"'),
+        (lambda: cirl.solve(game, cirl.Human.irl(5.0), "pomcp"), errors.UnsupportedError, "Human.irl"),
+        (lambda: cirl.Human.pedagogic(0.0), errors.ParameterError, 'math.inf / "rational"'),
+        (lambda: cirl.Human.irl(5.0, gamma_h=2.0), errors.ParameterError, "gamma_h = 2"),
+        (lambda: cirl.solve(game, cirl.Human.pedagogic(5.0), "pomcp", simulations=0), errors.ParameterError,
+         "simulations = 0"),
+        (lambda: cirl.solve(game, cirl.Human.pedagogic(5.0), "grid", resolution=10**7),
+         errors.BudgetExceededError, "memory budget of docs/limits.md"),
+        (lambda: cirl.Game.load(str(as_text)), errors.GameFileError, "expected a non-negative integer"),
+        (lambda: cirl.Game.load(str(trailing)), errors.GameFileError, "at $: trailing comma"),
+    ]
+    for call, exc, says in cases:
+        with pytest.raises(exc) as info:
+            call()
+        message = str(info.value)
+        assert says in message, message
+        for rust in RUST_TERMS:
+            assert rust not in message, (rust, message)

@@ -294,7 +294,7 @@ impl Pomdp {
             start[..nt].copy_from_slice(tables.prior().as_slice());
         }
         let mut comments = vec![
-            format!("cirl: the literal-human POMDP of a CIRL game, rule {rule:?}"),
+            format!("cirl: the literal-human POMDP of a CIRL game, rule {}", crate::human::RuleId::of(rule)),
             "states t<turn>_s<s>_h<human action that led here, x at the start>_th<objective>, and end;".to_string(),
             "actions r<robot action>; observations h<human action>_s<next state>, and none".to_string(),
         ];

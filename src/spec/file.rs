@@ -255,13 +255,10 @@ pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
         let inner = e.inner();
         FileError {
             file: file.to_string(),
-            path: match e.path().to_string().as_str() {
-                "." => "$".to_string(),
-                p => format!("$.{p}"),
-            },
+            path: render(&known_path(e.path())),
             line: inner.line(),
             column: inner.column(),
-            message: inner.to_string().split(" at line ").next().unwrap_or_default().to_string(),
+            message: in_json_words(inner.to_string().split(" at line ").next().unwrap_or_default()),
         }
     })?;
     let at = |path: Vec<Seg>, message: String| {
@@ -271,6 +268,70 @@ pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
     let tabular = build(&parsed).map_err(|(path, message)| at(path, message))?;
     let game = CompiledGame::new(&tabular).map_err(|e| at(Vec::new(), e.to_string()))?;
     Ok(FileGame { game, declared_states: parsed.states.len() })
+}
+
+/// The part of a deserializer's path that exists in the file: up to the first step it could
+/// not name (a key not read yet, as after a trailing comma), which is left out.
+fn known_path(path: &serde_path_to_error::Path) -> Vec<Seg> {
+    use serde_path_to_error::Segment;
+    let mut out = Vec::new();
+    for seg in path.iter() {
+        match seg {
+            Segment::Seq { index } => out.push(Seg::Index(*index)),
+            Segment::Map { key } => out.push(Seg::Key(key.clone())),
+            Segment::Enum { variant } => out.push(Seg::Key(variant.clone())),
+            Segment::Unknown => break,
+        }
+    }
+    out
+}
+
+/// A JSON reader's message in the words of JSON, not of the Rust types it reads into:
+/// `expected usize` becomes `expected a non-negative integer`, `a sequence` `an array`,
+/// `a map` or `struct StateFile` `an object`, `f64` `a number`.
+fn in_json_words(message: &str) -> String {
+    let mut words: Vec<String> = Vec::new();
+    let mut it = message.split(' ').peekable();
+    while let Some(w) = it.next() {
+        let (core, tail) = w.find([',', ';', ')']).map_or((w, ""), |i| w.split_at(i));
+        let plain = match core {
+            "usize" | "u8" | "u16" | "u32" | "u64" | "u128" => Some("a non-negative integer"),
+            "isize" | "i8" | "i16" | "i32" | "i64" | "i128" => Some("an integer"),
+            "f32" | "f64" => Some("a number"),
+            "sequence" => Some("array"),
+            "map" => Some("object"),
+            "unit" if it.peek().is_some_and(|n| n.starts_with("value")) => {
+                let next = it.next().unwrap_or_default();
+                words.push(format!("null{}", &next["value".len()..]));
+                continue;
+            }
+            "floating" if it.peek() == Some(&"point") => {
+                it.next();
+                Some("number")
+            }
+            "struct" | "enum" if it.peek().is_some() => {
+                // `struct StateFile`: the Rust type's name.
+                let name = it.next().unwrap_or_default();
+                let tail = name.find([',', ';', ')']).map_or("", |i| &name[i..]);
+                words.push(format!("{}{tail}", if core == "struct" { "an object" } else { "one of its names" }));
+                continue;
+            }
+            _ => None,
+        };
+        match plain {
+            Some(p) => {
+                // `a sequence` -> `an array`, `a map` -> `an object`.
+                if words.last().is_some_and(|l| l == "a") && p.starts_with(['a', 'o']) && !p.starts_with("a ") {
+                    words.pop();
+                    words.push(format!("an {p}{tail}"));
+                } else {
+                    words.push(format!("{p}{tail}"));
+                }
+            }
+            None => words.push(w.to_string()),
+        }
+    }
+    words.join(" ")
 }
 
 type Fail = (Vec<Seg>, String);
@@ -766,6 +827,26 @@ fn skip_value(b: &[u8], pos: usize) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn readers_messages_are_in_json_words() {
+        for (rust, json) in [
+            (
+                "invalid type: string \"3\", expected usize",
+                "invalid type: string \"3\", expected a non-negative integer",
+            ),
+            ("invalid type: sequence, expected f64", "invalid type: array, expected a number"),
+            ("invalid type: map, expected a sequence", "invalid type: object, expected an array"),
+            (
+                "invalid type: floating point `1.5`, expected u64",
+                "invalid type: number `1.5`, expected a non-negative integer",
+            ),
+            ("invalid type: unit value, expected struct StateFile", "invalid type: null, expected an object"),
+            ("missing field `objectives`", "missing field `objectives`"),
+        ] {
+            assert_eq!(in_json_words(rust), json);
+        }
+    }
 
     #[test]
     fn locate_finds_nested_values() {

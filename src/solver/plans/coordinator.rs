@@ -67,8 +67,8 @@ impl CoordinatorSolver {
             return Err(Error::Unsupported {
                 what: "the coordinator POMDP with a non-rational choice rule",
                 reason: format!(
-                    "the coordinator's human is rational (β = ∞), not {:?}; use PlanSolver for other rules",
-                    human.rule()
+                    "the coordinator's human is rational (β = ∞), not {}; use PlanSolver for other rules",
+                    crate::human::RuleId::of(human.rule().as_ref())
                 ),
             });
         }

@@ -321,9 +321,17 @@ impl Pomcp {
                 reason: format!(
                     "the literal human, rollout or prior, or a custom rollout, reads the game below the root, \
                      and the model gives no subgame; use a Boltzmann or rational human, Rollout::Uniform or None, \
-                     and with_literal_prior(0.0) (this planner: {:?} human, {:?} rollout, literal prior {})",
-                    self.human.kind(),
-                    self.rollout,
+                     and with_literal_prior(0.0) (this planner: {} human, {} rollout, literal prior {})",
+                    match self.human.kind() {
+                        HumanKind::Pedagogic => "pedagogic",
+                        HumanKind::Literal => "literal",
+                    },
+                    match self.rollout {
+                        Rollout::None => "no",
+                        Rollout::Uniform => "uniform",
+                        Rollout::Literal => "literal",
+                        Rollout::Custom(_) => "a custom",
+                    },
                     self.prior_visits
                 ),
             })?;
@@ -416,10 +424,11 @@ impl Pomcp {
     pub(crate) fn check_literal_model(&self) -> Result<()> {
         match self.human.literal_model() {
             LiteralModel::TimeIndexed => Ok(()),
-            other => Err(Error::Unsupported {
+            LiteralModel::TeamOptimal { discount } => Err(Error::Unsupported {
                 what: "POMCP with the team-optimal literal model",
                 reason: format!(
-                    "{other:?}: the literal rollout and prior read the literal table's Q as the game's value; use an exact solver"
+                    "the team-optimal literal model (γ_H = {discount}): the literal rollout and prior read the literal \
+                     table's Q as the game's value; use an exact solver"
                 ),
             }),
         }
