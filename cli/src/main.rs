@@ -229,8 +229,9 @@ struct Grid {
     /// Solvers, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
     solvers: Vec<SolverKind>,
-    /// Priors, `;`-separated, each comma-separated (default: the game's).
-    #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
+    /// Priors, `;`-separated, each comma-separated (default: the game's, or --prior's; not
+    /// with --prior).
+    #[arg(long, value_delimiter = ';', value_parser = prior_arg, conflicts_with = "prior")]
     priors: Vec<Prior>,
     /// γ_H of the irl model.
     #[arg(long, default_value_t = 0.95)]

@@ -1098,3 +1098,26 @@ fn game_file_and_parameter_messages_are_in_the_tools_words() {
     let first = stdout(&o).lines().next().unwrap_or_default().to_string();
     assert!(first.ends_with("rule boltzmann:5") && !first.contains('{'), "{first}");
 }
+
+#[test]
+fn each_setting_has_one_flag_per_subcommand() {
+    // --prior would be overridden by --priors without a word: they are refused together.
+    let o =
+        sweep_into(&scratch("two-priors.csv"), &["table1", "--prior", "0.1,0.2,0.3,0.4", "--priors", "0.5,0.5,0,0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--priors") && stderr(&o).contains("--prior"), "{}", stderr(&o));
+    // The sweep picks solvers with --solvers only, and solve with --solver only.
+    let flags = |sub: &str| -> Vec<String> {
+        let o = cirl(&[sub, "--help"]);
+        stdout(&o)
+            .split_whitespace()
+            .filter(|w| w.starts_with("--"))
+            .map(|w| w.trim_end_matches([',', '.']).to_string())
+            .collect()
+    };
+    let (sweep, solve) = (flags("sweep"), flags("solve"));
+    assert!(sweep.contains(&"--solvers".to_string()) && !sweep.contains(&"--solver".to_string()), "{sweep:?}");
+    assert!(solve.contains(&"--solver".to_string()) && !solve.contains(&"--solvers".to_string()), "{solve:?}");
+    let o = sweep_into(&scratch("solver-pomcp.csv"), &["table1", "--solver", "pomcp"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
