@@ -4,10 +4,12 @@
 
 use std::collections::HashSet;
 use std::ffi::OsStr;
+use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
 use std::io::{IsTerminal, Read, Seek, SeekFrom, Write};
 use std::process::ExitCode;
 use std::sync::Mutex;
+use std::time::Instant;
 
 use cirl::eval::{estimate_observed, seeded};
 use cirl::game::{CompiledGame, Label, Tables, TabularGame, Views};
@@ -17,7 +19,7 @@ use cirl::robot::BeliefRobot;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
 use cirl::spec::solve::{
-    self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, SolverKind, SolverOptions, Summary,
+    self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, Solved, SolverKind, SolverOptions, Summary,
 };
 use cirl_cli::plot;
 use cirl_cli::spec::{self, CliError, Loaded};
@@ -205,6 +207,11 @@ struct Sweep {
     /// β, solver option, …) instead of refusing it.
     #[arg(long)]
     append: bool,
+    /// Skip the cells whose solver does not take their human model (pomcp with irl; the
+    /// coordinator with another human than the pedagogic one at β rational), each with a
+    /// row that records why (the `skipped` column), instead of refusing the sweep.
+    #[arg(long)]
+    skip_unsupported: bool,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -222,8 +229,9 @@ struct Grid {
     /// Solvers, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "tree", value_parser = listed::<SolverKind>())]
     solvers: Vec<SolverKind>,
-    /// Priors, `;`-separated, each comma-separated (default: the game's).
-    #[arg(long, value_delimiter = ';', value_parser = prior_arg)]
+    /// Priors, `;`-separated, each comma-separated (default: the game's, or --prior's; not
+    /// with --prior).
+    #[arg(long, value_delimiter = ';', value_parser = prior_arg, conflicts_with = "prior")]
     priors: Vec<Prior>,
     /// γ_H of the irl model.
     #[arg(long, default_value_t = 0.95)]
@@ -320,13 +328,36 @@ impl<T: ValueEnum + Clone + Send + Sync + 'static> TypedValueParser for Listed<T
 }
 
 fn main() -> ExitCode {
-    match dispatch(Command::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("cirl: {e}");
+    // A panic is a bug of cirl: the user sees one line that says so, not Rust's panic text,
+    // and the exit code of an internal failure.
+    std::panic::set_hook(Box::new(|info| {
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "an unexpected failure".to_string());
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        let _ =
+            writeln!(std::io::stderr(), "cirl: internal failure{at}: {what}; this is a bug of cirl, please report it");
+    }));
+    let command = Command::parse();
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(command))) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) if e.closed => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            let _ = writeln!(std::io::stderr(), "cirl: {e}");
             ExitCode::from(e.code())
         }
+        Err(_) => ExitCode::from(1),
     }
+}
+
+/// Writes `text` to stdout and flushes it; a reader that closed the pipe ends the run
+/// cleanly ([`CliError::stdout`]).
+fn emit(text: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|()| out.flush()).map_err(CliError::stdout)
 }
 
 impl GameArgs {
@@ -376,9 +407,22 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             let loaded = game.load()?;
             let human = run::human(model.human, &model.beta, model.gamma_h)?;
             let mut obs = BarObserver(bar(quiet, None));
-            let s = run::solve(&loaded.game, human, &settings.options(solver, model.selection), &mut obs)?;
+            let start = Instant::now();
+            let solved =
+                run::solve_tables(loaded.game.tables(), human, &settings.options(solver, model.selection), &mut obs)?;
+            let seconds = start.elapsed().as_secs_f64();
             obs.0.finish_and_clear();
-            print_summary(&loaded, &model, &s, json)
+            let search = match &solved {
+                Solved::Pomcp(search) => {
+                    let t = loaded.game.tables();
+                    Some(SearchReport {
+                        robot_action: loaded.game.robot_action(t.initial_state(), search.robot_action)?.clone(),
+                        seconds,
+                    })
+                }
+                _ => None,
+            };
+            print_summary(&loaded, &model, &solved.summary(&loaded.game, &solver.to_string()), search.as_ref(), json)
         }
         Command::Simulate(simulation) => simulation.run(),
         Command::Sweep(sweep) => sweep.run(),
@@ -402,10 +446,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             };
             match out {
                 Some(path) => std::fs::write(&path, text).map_err(|e| CliError::file(&path, e)),
-                None => {
-                    print!("{text}");
-                    Ok(())
-                }
+                None => emit(&text),
             }
         }
         Command::Plot { figure: Figure::ValueVsBeta { sweep, out, title } } => {
@@ -440,21 +481,36 @@ fn check(game: &str) -> Result<(), CliError> {
         pairs += h * r;
         terminal += usize::from(t.is_terminal(s)?);
     }
-    println!("{}: valid", loaded.name);
-    println!("  states declared     {}", loaded.declared_states);
-    println!("  reachable states    {} ({terminal} terminal)", t.num_states());
-    println!("  human actions       {nh} (over all states)");
-    println!("  robot actions       {nr} (over all states)");
-    println!("  action pairs        {pairs}");
-    println!("  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
+    let mut o = String::new();
+    let _ = writeln!(o, "{}: valid", loaded.name);
+    let _ = writeln!(o, "  states declared     {}", loaded.declared_states);
+    let _ = writeln!(o, "  reachable states    {} ({terminal} terminal)", t.num_states());
+    let _ = writeln!(o, "  human actions       {nh} (over all states)");
+    let _ = writeln!(o, "  robot actions       {nr} (over all states)");
+    let _ = writeln!(o, "  action pairs        {pairs}");
+    let _ = writeln!(o, "  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
     let horizon = t.horizon().map_or("none".to_string(), |h| h.to_string());
-    println!("  discount            {}, horizon {horizon}", t.discount());
-    Ok(())
+    let _ = writeln!(o, "  discount            {}, horizon {horizon}", t.discount());
+    emit(&o)
 }
 
-fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) -> Result<(), CliError> {
+/// What a POMCP search adds to its summary: the robot's first action and the search's time.
+struct SearchReport {
+    /// The chosen robot action, by name.
+    robot_action: String,
+    /// The search's wall-clock time in seconds.
+    seconds: f64,
+}
+
+fn print_summary(
+    loaded: &Loaded,
+    model: &ModelArgs,
+    s: &Summary,
+    search: Option<&SearchReport>,
+    json: bool,
+) -> Result<(), CliError> {
     if json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "game": loaded.name,
             "solver": s.solver,
             "human": model.human.to_string(),
@@ -463,20 +519,29 @@ fn print_summary(loaded: &Loaded, model: &ModelArgs, s: &Summary, json: bool) ->
             "expected": s.expected,
             "std_error": s.std_error,
             "termination": s.termination,
+            "converged": s.converged,
         });
-        println!("{v}");
-        return Ok(());
+        if let (Some(r), Some(m)) = (search, v.as_object_mut()) {
+            m.insert("robot_action".to_string(), r.robot_action.clone().into());
+            m.insert("search_seconds".to_string(), r.seconds.into());
+        }
+        return emit(&format!("{v}\n"));
     }
-    println!("{} — solver {}, {} human, β = {}", loaded.name, s.solver, model.human, model.beta);
+    let mut o = String::new();
+    let _ = writeln!(o, "{} — solver {}, {} human, β = {}", loaded.name, s.solver, model.human, model.beta);
     let width = s.values.iter().map(|(k, _)| k.chars().count()).max().unwrap_or(8).max(9);
-    println!("  {:<width$}  value", "objective");
+    let _ = writeln!(o, "  {:<width$}  value", "objective");
     for (k, v) in &s.values {
-        println!("  {k:<width$}  {v:.4}");
+        let _ = writeln!(o, "  {k:<width$}  {v:.4}");
     }
     let se = s.std_error.map_or_else(String::new, |se| format!(" ± {se:.4}"));
-    println!("  {:<width$}  {:.4}{se}", "expected", s.expected);
-    println!("  ({})", s.termination);
-    Ok(())
+    let _ = writeln!(o, "  {:<width$}  {:.4}{se}", "expected", s.expected);
+    if let Some(r) = search {
+        let took = if r.seconds < 1.0 { format!("{:.2} ms", r.seconds * 1e3) } else { format!("{:.2} s", r.seconds) };
+        let _ = writeln!(o, "  robot's first action: {} (searched in {took})", r.robot_action);
+    }
+    let _ = writeln!(o, "  ({})", s.termination);
+    emit(&o)
 }
 
 impl Simulation {
@@ -494,7 +559,7 @@ impl Simulation {
         let mut written = Ok(());
         let mut write = |line: Result<Vec<u8>, CliError>| {
             if written.is_ok() {
-                written = line.and_then(|l| stdout.write_all(&l).map_err(CliError::internal));
+                written = line.and_then(|l| stdout.write_all(&l).map_err(CliError::stdout));
             }
         };
         if format == RowFormat::Csv {
@@ -519,7 +584,7 @@ impl Simulation {
         let mut belief_robot = BeliefRobot::new(&sol);
         let e = estimate_observed(game, &mut belief_robot, h.as_dyn(), episodes, None, &mut seeded(seed), &mut row)?;
         written?;
-        stdout.flush().map_err(CliError::internal)?;
+        stdout.flush().map_err(CliError::stdout)?;
         eprintln!(
             "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
             e.mean,
@@ -538,10 +603,24 @@ struct Cell {
     spec: Spec,
 }
 
+/// A cell of a sweep that is not solved: its spec and why.
+struct Skipped {
+    spec: Spec,
+    reason: String,
+}
+
+/// A cell's coordinates, for messages.
+fn describe(spec: &Spec) -> String {
+    let get = |k: &str| spec.get(k).unwrap_or("unset").to_string();
+    format!("solver {}, human {}, β {}, prior {}", get("solver"), get("human"), get("beta"), get("prior"))
+}
+
 impl Grid {
-    /// Every cell in order (solver, human model, β, prior), each once. Every cell's model
-    /// is checked before any work.
-    fn cells(&self, loaded: &Loaded) -> Result<Vec<Cell>, CliError> {
+    /// Every cell in order (solver, human model, β, prior), each once, and the cells that
+    /// `skip_unsupported` leaves out. Every cell's model and solver are checked before any
+    /// work: a cell whose solver does not take its human model is refused with its
+    /// coordinates, or skipped with the reason when `skip_unsupported`.
+    fn cells(&self, loaded: &Loaded, skip_unsupported: bool) -> Result<(Vec<Cell>, Vec<Skipped>), CliError> {
         let fingerprint = sweep::hex(sweep::fingerprint(&loaded.game)?);
         let games: Vec<CompiledGame<TabularGame>> = if self.priors.is_empty() {
             vec![loaded.game.clone()]
@@ -549,7 +628,7 @@ impl Grid {
             self.priors.iter().map(|p| loaded.game.with_prior(p.0.clone())).collect::<Result<_, _>>()?
         };
         let mut seen = HashSet::new();
-        let mut cells = Vec::new();
+        let (mut cells, mut skipped) = (Vec::new(), Vec::new());
         for &solver in &self.solvers {
             // The memo rule reaches only the tree solver.
             let memo_belief = if solver == SolverKind::Tree { self.settings.memo_belief } else { MemoRule::First };
@@ -562,14 +641,36 @@ impl Grid {
                     for game in &games {
                         let model = run::human(human, beta, self.gamma_h)?;
                         let spec = self.spec(&fingerprint, solver, human, beta, game.tables());
-                        if seen.insert(spec.clone()) {
-                            cells.push(Cell { game: game.clone(), human: model, options: options.clone(), spec });
+                        if !seen.insert(spec.clone()) {
+                            continue;
+                        }
+                        match run::check(&model, &options) {
+                            Ok(()) => {
+                                cells.push(Cell { game: game.clone(), human: model, options: options.clone(), spec })
+                            }
+                            Err(e) => match spec::unsupported(&e) {
+                                Some(reason) if skip_unsupported => skipped.push(Skipped { spec, reason }),
+                                Some(reason) => {
+                                    return Err(CliError::input(format!(
+                                        "the cell ({}) is not supported: {reason}; leave it out of the grid, or add \
+                                         --skip-unsupported to skip such cells with a row that records why",
+                                        describe(&spec)
+                                    )));
+                                }
+                                None => {
+                                    let e = CliError::from(e);
+                                    return Err(CliError {
+                                        message: format!("the cell ({}): {e}", describe(&spec)),
+                                        ..e
+                                    });
+                                }
+                            },
                         }
                     }
                 }
             }
         }
-        Ok(cells)
+        Ok((cells, skipped))
     }
 
     /// The selection of the pedagogic cells whose solver computes an equilibrium (tree and
@@ -625,15 +726,17 @@ fn open_output(path: &str) -> std::io::Result<(File, String, usize)> {
 
 impl Sweep {
     fn run(&self) -> Result<(), CliError> {
-        let Sweep { ref game, ref grid, ref out, format, append, quiet } = *self;
+        let Sweep { ref game, ref grid, ref out, format, append, skip_unsupported, quiet } = *self;
         let loaded = game.load()?;
-        let cells = grid.cells(&loaded)?;
+        let (cells, skipped) = grid.cells(&loaded, skip_unsupported)?;
         let objectives = loaded.game.objectives().to_vec();
         let io = |e: std::io::Error| CliError::file(out, e);
         let (mut file, text, whole) = open_output(out).map_err(io)?;
         let rows = if text.is_empty() { Vec::new() } else { sweep::resumable(out, &text, format, &objectives)? };
-        let specs: Vec<Spec> = cells.iter().map(|c| c.spec.clone()).collect();
+        let specs: Vec<Spec> =
+            cells.iter().map(|c| c.spec.clone()).chain(skipped.iter().map(|k| k.spec.clone())).collect();
         let todo = sweep::pending(out, &rows, &specs, append)?;
+        let (todo, skip_todo) = todo.split_at(cells.len());
         if text.len() < whole {
             file.set_len(text.len() as u64).map_err(io)?;
             file.seek(SeekFrom::End(0)).map_err(io)?;
@@ -641,8 +744,15 @@ impl Sweep {
         if text.is_empty() && format == RowFormat::Csv {
             file.write_all(&sweep::csv_record(sweep::header(&objectives))?).map_err(io)?;
         }
-        let pending: Vec<&Cell> = cells.iter().zip(&todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
-        let skipped = cells.len() - pending.len();
+        // The skipped cells' rows first, at once: each records why its cell has no value.
+        for k in skipped.iter().zip(skip_todo).filter(|(_, t)| **t).map(|(k, _)| k) {
+            file.write_all(&sweep::skipped_line(&k.spec, &k.reason, objectives.len(), format)?).map_err(io)?;
+            if !quiet {
+                eprintln!("{out}: skipped the cell ({}): {}", describe(&k.spec), k.reason);
+            }
+        }
+        let pending: Vec<&Cell> = cells.iter().zip(todo).filter(|(_, t)| **t).map(|(c, _)| c).collect();
+        let there = cells.len() - pending.len();
         let progress = bar(quiet, Some(pending.len() as u64));
         progress.set_message("cells");
         let file = Mutex::new(file);
@@ -662,7 +772,8 @@ impl Sweep {
         progress.finish_and_clear();
         results.into_iter().collect::<Result<Vec<()>, _>>()?;
         if !quiet {
-            eprintln!("{out}: {} rows written, {skipped} already there", pending.len());
+            let skips = if skipped.is_empty() { String::new() } else { format!(", {} cells skipped", skipped.len()) };
+            eprintln!("{out}: {} rows written, {there} already there{skips}", pending.len());
         }
         Ok(())
     }

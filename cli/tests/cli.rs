@@ -1015,3 +1015,157 @@ fn a_built_in_key_given_twice_is_refused_by_name() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("colour"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_closed_stdout_is_a_clean_exit_on_every_subcommand_that_writes_to_it() {
+    use std::process::Stdio;
+    for args in [
+        &["export", "table1", "--json"][..],
+        &["export", "table1", "--pomdp", "literal"][..],
+        &["check", "table1"][..],
+        &["solve", "table1", "--json", "-q"][..],
+        &["solve", "table1", "-q"][..],
+        &["simulate", "table1", "--episodes", "2000"][..],
+        &["simulate", "table1", "--episodes", "2000", "--format", "csv"][..],
+    ] {
+        // The reader goes away before the tool writes: every write to stdout fails.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_cirl"))
+            .args(args)
+            .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn solve_json_says_whether_it_converged_as_a_boolean() {
+    for solver in ["tree", "grid", "plans", "pomcp"] {
+        let o = cirl(&["solve", "table1", "--solver", solver, "--simulations", "500", "--json", "-q"]);
+        assert!(o.status.success(), "{solver}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        assert_eq!(v["converged"], serde_json::Value::Bool(true), "{solver}: {v}");
+        // The words of a converged solve do not read as a failure.
+        let words = v["termination"].as_str().unwrap();
+        assert!(!words.contains("not converged") && !words.contains("notconverged"), "{solver}: {words}");
+    }
+    let o = cirl(&["solve", "table1", "--json", "-q"]);
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert_eq!(v["termination"], "converged; all 75 fixed-point runs converged");
+}
+
+#[test]
+fn a_pomcp_solve_reports_its_action_by_name_and_its_search_time() {
+    let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "--json", "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let action = v["robot_action"].as_str().unwrap_or_else(|| panic!("no robot_action in {v}"));
+    assert!(["wait", "add 0", "add 1", "add 2"].contains(&action), "{v}");
+    let seconds = v["search_seconds"].as_f64().unwrap_or_else(|| panic!("no search_seconds in {v}"));
+    assert!(seconds.is_finite() && seconds >= 0.0, "{v}");
+    let o = cirl(&["solve", "table1", "--solver", "pomcp", "--simulations", "3000", "-q"]);
+    assert!(stdout(&o).contains(&format!("robot's first action: {action} (searched in ")), "{}", stdout(&o));
+    // The other solvers' JSON has neither (their policy is the answer).
+    let v: serde_json::Value =
+        serde_json::from_str(stdout(&cirl(&["solve", "table1", "--json", "-q"])).trim()).unwrap();
+    assert!(v.get("robot_action").is_none() && v.get("search_seconds").is_none(), "{v}");
+}
+
+#[test]
+fn a_sweep_checks_every_cell_before_it_runs_one() {
+    // POMCP does not take the IRL baseline: the sweep refuses with the cell's name and
+    // writes nothing, not even the cells before it.
+    let grid =
+        ["table1", "--solvers", "tree,pomcp", "--humans", "pedagogic,irl", "--betas", "5", "--simulations", "300"];
+    for ext in ["csv", "jsonl"] {
+        let out = scratch(&format!("unsupported.{ext}"));
+        let o = sweep_into(&out, &[&grid[..], &["--format", ext]].concat());
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains("(solver pomcp, human irl, β 5, prior 0.25 0.25 0.25 0.25)"), "{err}");
+        assert!(err.contains("--skip-unsupported"), "{err}");
+        for rust in ["TeamOptimal", "Exact solver", "PlanSolver", "--solver "] {
+            assert!(!err.contains(rust), "{rust:?} in {err}");
+        }
+        assert!(!out.exists(), "a refused sweep writes nothing");
+        // Asked to, it skips the cell with a row that records why, and solves the others.
+        let o = sweep_into(&out, &[&grid[..], &["--format", ext, "--skip-unsupported"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&out).unwrap();
+        let rows = sweep_rows(&out);
+        assert_eq!(rows.len(), 4, "{text}");
+        let skipped = row(&rows, &[("solver", "pomcp"), ("human", "irl")]);
+        assert!(skipped["skipped"].contains("does not take the irl human model"), "{skipped:?}");
+        assert!(!skipped.contains_key("expected"), "{skipped:?}");
+        let solved_cell = row(&rows, &[("solver", "pomcp"), ("human", "pedagogic")]);
+        assert!(!solved_cell.contains_key("skipped"), "{solved_cell:?}");
+        // A rerun skips every row, the skipped one too; the figure leaves it out.
+        let o = sweep_into(&out, &[&grid[..], &["--format", ext, "--skip-unsupported"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+        let svg = scratch(&format!("unsupported-{ext}.svg"));
+        let o = cirl(&["plot", "value-vs-beta", out.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // The coordinator takes only the pedagogic rational human.
+    let o = sweep_into(&scratch("coordinator.csv"), &["table1", "--solvers", "coordinator", "--betas", "rational,5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("(solver coordinator, human literal, β rational"), "{}", stderr(&o));
+}
+
+#[test]
+fn game_file_and_parameter_messages_are_in_the_tools_words() {
+    let text = std::fs::read_to_string(game_file("table1.json")).unwrap();
+    let as_text = scratch("horizon-text.json");
+    std::fs::write(&as_text, text.replace("\"horizon\": 2", "\"horizon\": \"3\"")).unwrap();
+    let trailing = scratch("trailing.json");
+    std::fs::write(&trailing, "{\"format\": \"cirl-game/1\", \"objectives\": [\"a\"],}").unwrap();
+    let (as_text, trailing) = (as_text.to_str().unwrap(), trailing.to_str().unwrap());
+    for (args, says) in [
+        (&["check", as_text][..], "at $.horizon: invalid type: string \"3\", expected a non-negative integer"),
+        (&["check", trailing][..], "at $: trailing comma"),
+        (&["solve", "table1", "--solver", "pomcp", "--simulations", "0"][..], "--simulations 0 is out of range"),
+        (&["solve", "table1", "--human", "irl", "--gamma-h", "2"][..], "--gamma-h 2 is out of range"),
+    ] {
+        let o = cirl(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = stderr(&o);
+        assert!(err.contains(says), "{args:?}: {says:?} in {err}");
+        for rust in ["usize", "$.?", "parameter budget", "literal discount", "Rational`", "::"] {
+            assert!(!err.contains(rust), "{args:?}: {rust:?} in {err}");
+        }
+    }
+    // The literal POMDP's comment names the rule in words, not as a Rust value.
+    let o = cirl(&["export", "table1", "--pomdp", "literal"]);
+    let first = stdout(&o).lines().next().unwrap_or_default().to_string();
+    assert!(first.ends_with("rule boltzmann:5") && !first.contains('{'), "{first}");
+}
+
+#[test]
+fn each_setting_has_one_flag_per_subcommand() {
+    // --prior would be overridden by --priors without a word: they are refused together.
+    let o =
+        sweep_into(&scratch("two-priors.csv"), &["table1", "--prior", "0.1,0.2,0.3,0.4", "--priors", "0.5,0.5,0,0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--priors") && stderr(&o).contains("--prior"), "{}", stderr(&o));
+    // The sweep picks solvers with --solvers only, and solve with --solver only.
+    let flags = |sub: &str| -> Vec<String> {
+        let o = cirl(&[sub, "--help"]);
+        stdout(&o)
+            .split_whitespace()
+            .filter(|w| w.starts_with("--"))
+            .map(|w| w.trim_end_matches([',', '.']).to_string())
+            .collect()
+    };
+    let (sweep, solve) = (flags("sweep"), flags("solve"));
+    assert!(sweep.contains(&"--solvers".to_string()) && !sweep.contains(&"--solver".to_string()), "{sweep:?}");
+    assert!(solve.contains(&"--solver".to_string()) && !solve.contains(&"--solvers".to_string()), "{solve:?}");
+    let o = sweep_into(&scratch("solver-pomcp.csv"), &["table1", "--solver", "pomcp"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
