@@ -575,6 +575,28 @@ fn class8_reader_counts_and_small_files_that_ask_for_much() {
 }
 
 #[test]
+fn class8_wildcard_reward_lines_are_charged_for_every_pair_they_write() {
+    // 2000 states × 50 actions and 2000 lines `R: * : * : * : *`: each writes 10^5
+    // rewards, 2·10^8 in all; under a work limit of 10^6 the reader stops at the 10th
+    // line (0.2 charged each line one step and accepted the file).
+    let mut text = String::from("discount: 0.9\nstates: 2000\nactions: 50\nobservations: 1\n");
+    for _ in 0..2000 {
+        text.push_str("R: * : * : * : * 1.0\n");
+    }
+    text.push_str("T: * identity\nO: * uniform\n");
+    let limits = Limits::default().with_work(1_000_000).unwrap();
+    let e = Pomdp::parse(&text, &limits).unwrap_err();
+    let Error::BudgetExceeded { what, needed, .. } = e else { panic!("{e}") };
+    assert_eq!(what, "entries of the .pomdp model (reader)");
+    assert!(needed <= 1_000_000.0 + 100_001.0, "{needed}");
+    // One such line is well inside the budget, and sets every reward.
+    let one = "discount: 0.9\nstates: 2000\nactions: 50\nobservations: 1\nR: * : * : * : * 1.0\n\
+               T: * identity\nO: * uniform\n";
+    let p = Pomdp::parse(one, &limits).unwrap();
+    assert!(p.reward.iter().flatten().all(|&r| r == 1.0));
+}
+
+#[test]
 fn class8_names_keywords_and_repeats_are_checked_with_their_line() {
     let good = "discount: 0.9\nvalues: reward\nstates: a b\nactions: 1\nobservations: 1\nstart: 0.5 0.5\nT: * identity\nO: * uniform\n";
     assert!(Pomdp::parse(good, &cirl::limits::Limits::default()).is_ok());

@@ -369,7 +369,12 @@ impl Pomdp {
     /// [`Error::Parse`] with the line number for anything outside that grammar (an
     /// unknown keyword, a bad or repeated name, a count of 0, a missing number, …);
     /// [`Error::BudgetExceeded`] if the model would need more memory than `limits` allow
-    /// (checked before it is allocated) or more work than their work budget;
+    /// (checked before it is allocated) or more work than their work budget. The work is
+    /// counted as the lines are read, in entries written: one per number of a row or
+    /// matrix, `1 + k` per row a `T` or `O` line sets to `k` entries (1 per row a single entry is
+    /// added to), `1 + |a| × |s|` per
+    /// `R` line (a wildcard selects every action or state), and, for the expected rewards,
+    /// `1 + l` per transition entry that `l` reward lines apply to;
     /// and the errors of [`Pomdp::validate`].
     ///
     /// # Example
@@ -568,7 +573,9 @@ impl Pomdp {
                     p.colon()?;
                     let o = p.select(&oi, no, "observation")?;
                     let v = p.number()?;
-                    work.add(1)?;
+                    // The line sets the reward of every (a, s) it selects: a wildcard is
+                    // charged for each of them, as a T or O wildcard is for its rows.
+                    work.add(1 + (a.count(na) as u64).saturating_mul(s.count(ns) as u64))?;
                     limits.check_memory(
                         "bytes of the .pomdp model",
                         base + (transitions.entries + observation.entries) as f64 * ENTRY_BYTES
