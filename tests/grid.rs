@@ -117,7 +117,7 @@ fn decisions_and_interpolation_are_consistent() {
     let d = sol.decide(0, t.initial_state(), t.prior()).unwrap();
     assert_eq!(&d, root);
     // At a grid point the lookahead is the stored grid value.
-    let g = Belief::new(sol.grid().point(1).to_vec()).unwrap();
+    let g = Belief::new(sol.grid().point(1).unwrap().to_vec()).unwrap();
     let v = sol.interpolated(0, t.initial_state(), &g).unwrap();
     let d = sol.decide(0, t.initial_state(), &g).unwrap();
     for (a, b) in v.iter().zip(d.values.iter()) {

@@ -534,6 +534,54 @@ fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
 }
 
 #[test]
+fn class7_every_id_out_of_range_is_a_typed_error() {
+    use cirl::eval::humans::SimulatedHuman;
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let t = game.tables();
+    let (s0, b0) = (t.initial_state(), t.prior().clone());
+    let far = StateId::new(1_000_000_000);
+    let r0 = RobotActionId::new(0);
+    let out = |e: Result<()>, what: &str| {
+        assert!(matches!(&e, Err(Error::IdOutOfRange { what: w, .. }) if *w == what), "{what}: {e:?}");
+    };
+    // Plans: a far state, and a turn past the horizon (2), which 0.2 answered with Ok.
+    let plans = PlanSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
+    out(plans.best(0, far, &b0).map(drop), "state");
+    assert_eq!(plans.best(2, s0, &b0).unwrap(), None); // the horizon: no plans, value 0
+    out(plans.best(3, s0, &b0).map(drop), "turn");
+    out(plans.plans(3, s0).map(drop), "turn");
+    out(plans.value(usize::MAX, s0, &b0).map(drop), "turn");
+    // The belief tree's lookup: 0.2 answered None.
+    let tree = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
+    assert_eq!(tree.lookup(0, s0, &b0).unwrap(), tree.root());
+    out(tree.lookup(0, far, &b0).map(drop), "state");
+    out(tree.lookup(3, s0, &b0).map(drop), "turn");
+    let short = Belief::uniform(3).unwrap();
+    assert!(matches!(tree.lookup(0, s0, &short), Err(Error::LengthMismatch { .. })));
+    // A grid point past the grid: 0.2 panicked.
+    out(SimplexGrid::new(4, 2).unwrap().point(10).map(drop), "grid point");
+    // The uniform human checks the robot's action and the turn; the equilibrium human
+    // the answer she is told of; the robots the state they are told the game moved to.
+    let mut uniform = humans::Uniform;
+    let g: &dyn cirl::game::TypedModel<CountChefWorld> = &&game;
+    out(uniform.policy(g, 0, s0, RobotActionId::new(999)).map(drop), "robot action");
+    out(uniform.policy(g, 2, s0, r0).map(drop), "turn");
+    let mut eq = humans::Equilibrium::new(&tree, LiteralHuman::new(t, &Rational).unwrap());
+    eq.reset(g, cirl::game::ObjectiveId::new(0)).unwrap();
+    out(eq.observe(g, 0, s0, r0, HumanActionId::new(999), s0), "human action");
+    let mut robot = BeliefRobot::new(&tree);
+    robot.reset(&&game).unwrap();
+    let a = robot.act(&mut &game, 0, s0).unwrap();
+    out(robot.observe(&&game, 0, s0, HumanActionId::new(0), far), "state");
+    let mut pomcp =
+        cirl::solver::PomcpRobot::new(Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(20)).unwrap(), 1);
+    pomcp.reset(&&game).unwrap();
+    assert!(pomcp.act(&mut &game, 0, s0).is_ok());
+    out(pomcp.observe(&&game, 0, s0, HumanActionId::new(0), far), "state");
+    assert!(t.transition(s0, ActionPair::new(a, HumanActionId::new(0))).is_ok());
+}
+
+#[test]
 fn class7_an_endless_episode_stops_at_the_budget() {
     // No horizon, no end, and max_turns = usize::MAX: the work budget ends it.
     let chain = Chain { discount: 0.5, ..Chain::one_state(None) };

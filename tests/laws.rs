@@ -114,13 +114,13 @@ proptest! {
         prop_assert!((w.iter().map(|&(_, l)| l).sum::<f64>() - 1.0).abs() < 1e-12);
         let mut x = vec![0.0; p.len()];
         for &(i, l) in &w {
-            for (xj, q) in x.iter_mut().zip(g.point(i)) {
+            for (xj, q) in x.iter_mut().zip(g.point(i).unwrap()) {
                 *xj += l * q;
             }
         }
         prop_assert!(x.iter().zip(p).all(|(a, c)| (a - c).abs() < 1e-12), "{:?} vs {:?}", x, p);
         let f = |q: &[f64]| q.iter().enumerate().map(|(j, v)| (j as f64 + 1.0) * v).sum::<f64>();
-        let fi: f64 = w.iter().map(|&(i, l)| l * f(g.point(i))).sum();
+        let fi: f64 = w.iter().map(|&(i, l)| l * f(g.point(i).unwrap())).sum();
         prop_assert!((fi - f(p)).abs() < 1e-12);
     }
 }

@@ -45,7 +45,7 @@ fn solutions_round_trip_and_decide_as_before() {
     let back: TreeSolution = serde_json::from_str(&serde_json::to_string(&tree).unwrap()).unwrap();
     // The memo is rebuilt: every node is found again.
     for n in tree.nodes() {
-        assert!(back.lookup(n.turn, n.state, &n.belief).is_some());
+        assert!(back.lookup(n.turn, n.state, &n.belief).unwrap().is_some());
     }
     assert_eq!(
         back.decide(0, t.initial_state(), t.prior()).unwrap(),

@@ -22,13 +22,14 @@ use crate::limits::{self, Limits};
 /// use cirl::belief::SimplexGrid;
 /// let g = SimplexGrid::new(3, 2)?;
 /// assert_eq!(g.len(), 6); // C(4, 2)
-/// assert_eq!(g.point(0), &[1.0, 0.0, 0.0]);
+/// assert_eq!(g.point(0)?, &[1.0, 0.0, 0.0]);
+/// assert!(g.point(g.len()).is_err());
 /// let mut w = Vec::new();
 /// g.interpolate(&[0.2, 0.3, 0.5], &mut w)?;
 /// // b = Σ λ_i·point_i with Σ λ = 1
 /// let mut b = [0.0; 3];
 /// for &(i, l) in &w {
-///     for (x, p) in b.iter_mut().zip(g.point(i)) {
+///     for (x, p) in b.iter_mut().zip(g.point(i)?) {
 ///         *x += l * p;
 ///     }
 /// }
@@ -150,7 +151,19 @@ impl SimplexGrid {
     }
 
     /// Grid point `i` as a belief.
-    pub fn point(&self, i: usize) -> &[f64] {
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for `i ≥ len()`.
+    pub fn point(&self, i: usize) -> Result<&[f64]> {
+        self.points.get(i).map(Vec::as_slice).ok_or(Error::IdOutOfRange {
+            what: "grid point",
+            index: i,
+            len: self.points.len(),
+        })
+    }
+
+    /// Grid point `i < len()`.
+    pub(crate) fn point_at(&self, i: usize) -> &[f64] {
         &self.points[i]
     }
 
@@ -321,8 +334,8 @@ mod tests {
         let g = SimplexGrid::new(3, 4).unwrap();
         let mut w = Vec::new();
         for i in 0..g.len() {
-            g.interpolate(g.point(i), &mut w).unwrap();
-            assert_eq!(w, vec![(i, 1.0)], "point {i}: {:?}", g.point(i));
+            g.interpolate(g.point_at(i), &mut w).unwrap();
+            assert_eq!(w, vec![(i, 1.0)], "point {i}: {:?}", g.point_at(i));
         }
     }
 

@@ -174,7 +174,16 @@ impl<G: CirlGame> SimulatedHuman<G> for Uniform {
         game.objective(objective).map(|_| ())
     }
 
-    fn policy(&mut self, game: &dyn TypedModel<G>, _: usize, s: StateId, _: RobotActionId) -> Result<DVector<f64>> {
+    /// `1 / |A_H(s)|` for each human action.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state or robot action out of range, or a turn at or
+    /// past the horizon.
+    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        if let Some(h) = game.horizon().filter(|&h| t >= h) {
+            return Err(Error::IdOutOfRange { what: "turn", index: t, len: h });
+        }
+        game.robot_action(s, robot)?;
         let n = game.human_actions(s)?.len();
         Ok(DVector::from_element(n, 1.0 / n as f64))
     }
@@ -215,10 +224,12 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
     }
 
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        // A point the solution does not cover (past its horizon, say) is the fallback's,
+        // which checks the ids.
         self.node = self
             .belief
             .as_ref()
-            .and_then(|b| self.solution.lookup(t, s, b))
+            .and_then(|b| self.solution.lookup(t, s, b).ok().flatten())
             .and_then(|id| self.solution.node(id).ok())
             .filter(|n| n.robot_action == robot && n.state == s);
         match self.node {
@@ -229,13 +240,15 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
 
     fn observe(
         &mut self,
-        _: &dyn TypedModel<G>,
+        game: &dyn TypedModel<G>,
         _: usize,
-        _: StateId,
+        s: StateId,
         _: RobotActionId,
         human: HumanActionId,
-        _: StateId,
+        next: StateId,
     ) -> Result<()> {
+        game.human_action(s, human)?;
+        game.state(next)?;
         // She follows the belief the solution's robot would have, or loses track for good.
         self.belief = match (self.node, self.belief.as_ref()) {
             (Some(node), Some(b)) => Some(crate::robot::online::observe(b, &node.human_policy, human)?),

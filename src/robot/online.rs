@@ -60,7 +60,8 @@ pub trait Robot {
     /// The human answered `human_action`, and the game moved to `next_state`.
     ///
     /// # Errors
-    /// The robot's own errors.
+    /// The robot's own errors. The crate's robots return [`Error::IdOutOfRange`] for a
+    /// human action or a next state out of range.
     fn observe(
         &mut self,
         game: &dyn Model,
@@ -125,7 +126,8 @@ impl<P: Policy> Robot for BeliefRobot<P> {
         Ok(a)
     }
 
-    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+    fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
+        game.is_terminal(next)?; // a state of the game
         let Some(d) = &self.last else {
             return Err(Error::Unsupported {
                 what: "observing before acting",
@@ -249,7 +251,8 @@ impl<P: Planner> Robot for PlanningRobot<P> {
         Ok(action)
     }
 
-    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, h: HumanActionId, _: StateId) -> Result<()> {
+    fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
+        game.is_terminal(next)?; // a state of the game
         let Some(plan) = &self.last else {
             return Err(Error::Unsupported {
                 what: "observing before acting",

@@ -271,13 +271,13 @@ impl GridSolution {
                 let (stages, counts, steps) = super::last::state_stages(&p)?;
                 work.add(steps)?;
                 for g in 0..ng {
-                    let nb = super::last::backup_with(&stages, &Point { b: self.grid.point(g), ..p });
+                    let nb = super::last::backup_with(&stages, &Point { b: self.grid.point_at(g), ..p });
                     out.extend_from_slice(nb.fixed_point.value.as_slice());
                 }
                 return Ok((out, counts));
             }
             for g in 0..ng {
-                let (d, (runs, it, nc)) = self.backup_at(backup, t, s, self.grid.point(g), next)?;
+                let (d, (runs, it, nc)) = self.backup_at(backup, t, s, self.grid.point_at(g), next)?;
                 // Q evaluations: the fixed-point iterations, at least one per robot action.
                 work.add((it as u64).max(nr(s)))?;
                 out.extend_from_slice(d.values.as_slice());

@@ -131,7 +131,8 @@ impl Stats {
 /// assert_eq!((root.turn, sol.horizon()), (0, Some(2)));
 /// assert_eq!(sol.stats().nonconverged_nodes, 0);
 /// assert_eq!(sol.values().len(), 4);
-/// assert_eq!(sol.lookup(0, root.state, &Belief::uniform(4)?), sol.root());
+/// assert_eq!(sol.lookup(0, root.state, &Belief::uniform(4)?)?, sol.root());
+/// assert!(sol.lookup(0, cirl::game::StateId::new(1_000_000_000), &Belief::uniform(4)?).is_err());
 /// // The solution keeps the reachable nodes; the solve also visited beliefs while it
 /// // iterated fixed points, whose values only its memo held.
 /// assert_eq!(sol.reachable().len(), sol.nodes().len());
@@ -185,12 +186,22 @@ impl TreeSolution {
         &self.nodes
     }
 
-    /// The node for `(turn, state, belief)` (belief rounded as in the memo), if kept.
-    pub fn lookup(&self, turn: usize, state: StateId, belief: &Belief) -> Option<NodeId> {
-        if belief.len() != self.tables.num_objectives() {
-            return None;
+    /// The node for `(turn, state, belief)` (belief rounded as in the memo), if kept
+    /// (`None` at the horizon, which has no nodes).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state out of range or a turn past the horizon;
+    /// [`Error::LengthMismatch`] for a belief over another number of objectives.
+    pub fn lookup(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Option<NodeId>> {
+        let nt = self.tables.num_objectives();
+        if belief.len() != nt {
+            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
         }
-        self.memo.get(&Key::new(turn, state.index(), belief.as_slice())).copied()
+        self.tables.check_state(state)?;
+        if turn > self.horizon {
+            return Err(Error::IdOutOfRange { what: "turn", index: turn, len: self.horizon + 1 });
+        }
+        Ok(self.memo.get(&Key::new(turn, state.index(), belief.as_slice())).copied())
     }
 
     /// The nodes reachable from the root through [`Node::children`] (every human action
@@ -247,7 +258,7 @@ impl Policy for TreeSolution {
     /// point the solve never reached.
     fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision> {
         self.tables.check_point("decision point", turn, state, belief.as_slice(), Some(self.horizon))?;
-        let id = self.lookup(turn, state, belief).ok_or_else(|| Error::Unknown {
+        let id = self.lookup(turn, state, belief)?.ok_or_else(|| Error::Unknown {
             what: "solution node",
             label: format!("turn {turn}, {state}, belief {:?}", belief.as_slice()),
         })?;

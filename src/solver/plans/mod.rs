@@ -229,12 +229,23 @@ impl PlanSolution {
         }
     }
 
-    /// The plans kept at `(t, s)` (empty at terminal or unreachable states and from the
-    /// horizon on). A stationary solution has the same plans at every `t`.
+    /// A turn up to the horizon (at the horizon there are no plans and the value is 0),
+    /// any turn for a stationary solution.
+    fn check_turn(&self, t: usize) -> Result<()> {
+        match self.horizon {
+            Some(h) if t > h => Err(Error::IdOutOfRange { what: "turn", index: t, len: h + 1 }),
+            _ => Ok(()),
+        }
+    }
+
+    /// The plans kept at `(t, s)` (empty at terminal or unreachable states and at the
+    /// horizon). A stationary solution has the same plans at every `t`.
     ///
     /// # Errors
-    /// [`Error::IdOutOfRange`] if `s` is not a state of the solution's game.
+    /// [`Error::IdOutOfRange`] if `s` is not a state of the solution's game, or for a turn
+    /// past the horizon.
     pub fn plans(&self, t: usize, s: StateId) -> Result<&[Plan]> {
+        self.check_turn(t)?;
         let si = self.tables.check_state(s)?;
         Ok(self.layer(t).and_then(|l| l.get(si)).map_or(&[], Vec::as_slice))
     }
@@ -243,8 +254,8 @@ impl PlanSolution {
     /// [`crate::tol::ROBOT_TIE`]; `None` if there are no plans there.
     ///
     /// # Errors
-    /// [`Error::IdOutOfRange`] for a state out of range; [`Error::LengthMismatch`] for a
-    /// belief over another number of objectives.
+    /// [`Error::IdOutOfRange`] for a state out of range or a turn past the horizon;
+    /// [`Error::LengthMismatch`] for a belief over another number of objectives.
     ///
     /// # Example
     /// ```
@@ -255,6 +266,7 @@ impl PlanSolution {
     /// let s0 = game.tables().initial_state();
     /// assert!(sol.best(0, s0, &Belief::new(vec![1.0, 0.0, 0.0, 0.0])?)?.is_some());
     /// assert!(sol.best(2, s0, &Belief::uniform(4)?)?.is_none()); // the horizon
+    /// assert!(sol.best(3, s0, &Belief::uniform(4)?).is_err()); // past it
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn best(&self, t: usize, s: StateId, belief: &Belief) -> Result<Option<usize>> {
@@ -262,6 +274,7 @@ impl PlanSolution {
         if belief.len() != nt {
             return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
         }
+        self.check_turn(t)?;
         self.tables.check_state(s)?;
         Ok(self.best_unchecked(t, s.index(), belief.as_slice()))
     }

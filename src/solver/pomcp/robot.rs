@@ -198,6 +198,7 @@ impl Robot for PomcpRobot {
     }
 
     fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
+        game.is_terminal(next)?; // a state of the game
         let Some(search) = &self.search else {
             return Err(Error::Unsupported {
                 what: "observing before acting",
