@@ -202,7 +202,8 @@ fn passed(what: &'static str, used: u64, limit: u64, setting: &'static str) -> R
     Ok(())
 }
 
-/// A [`Meter`] that threads can share (the `rayon` feature runs states in parallel).
+/// A [`Meter`] that can be shared: by threads (the `rayon` feature runs states in
+/// parallel), or by a node's fixed-point runs and the continuation they call.
 #[derive(Debug)]
 pub(crate) struct SharedMeter {
     what: &'static str,
@@ -228,6 +229,18 @@ impl SharedMeter {
         }
         passed(self.what, used, self.limit, self.setting)
     }
+}
+
+/// Work counted as it is done, deep inside a computation that does not own the meter:
+/// `work(n)` adds `n` steps and fails once the budget is passed. The fixed-point runs of
+/// eq. 4 call it once per evaluation of `Q(π)`, so a solve stops within one evaluation of
+/// its work budget however many iterations, starts or robot actions a node has.
+pub(crate) type Work<'a> = dyn FnMut(u64) -> Result<()> + 'a;
+
+/// A [`Work`] hook that counts nothing, for runs whose work is bounded or counted
+/// otherwise (a one-stage solve of the public API, the last turn's closed form).
+pub(crate) fn uncounted(_: u64) -> Result<()> {
+    Ok(())
 }
 
 /// The bytes of `n` values of `T`, as `f64` (no overflow).

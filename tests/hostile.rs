@@ -475,6 +475,101 @@ fn class6_an_exploding_belief_tree_stops_at_the_budget() {
     assert!((evaluate(&g, &sol).unwrap().expected - sol.expected_value()).abs() < 1e-9);
 }
 
+/// One state that loops, `nh × nr` actions, `nt` objectives and rewards scrambled over
+/// `(a_H, a_R, θ)`, so that no stage, row or fixed point repeats another.
+#[derive(Debug, Clone)]
+struct Scrambled {
+    nh: usize,
+    nr: usize,
+    nt: usize,
+    horizon: usize,
+}
+
+impl CirlGame for Scrambled {
+    type State = u32;
+    type HumanAction = usize;
+    type RobotAction = usize;
+    type Objective = usize;
+    type Reward = f64;
+    fn initial_state(&self) -> u32 {
+        0
+    }
+    fn objectives(&self) -> Vec<usize> {
+        (0..self.nt).collect()
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![1.0 / self.nt as f64; self.nt]
+    }
+    fn human_actions(&self, _: &u32) -> Vec<usize> {
+        (0..self.nh).collect()
+    }
+    fn robot_actions(&self, _: &u32) -> Vec<usize> {
+        (0..self.nr).collect()
+    }
+    fn transition(&self, _: &u32, _: &usize, _: &usize) -> Vec<(u32, f64)> {
+        vec![(0, 1.0)]
+    }
+    fn reward(&self, _: &u32, h: &usize, r: &usize, theta: &usize) -> f64 {
+        let x = (h * 7919 + r * 104_729 + theta * 1_299_709) as u64;
+        (x.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn is_terminal(&self, _: &u32) -> bool {
+        false
+    }
+    fn discount(&self) -> f64 {
+        1.0
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(self.horizon)
+    }
+}
+
+/// The work reported by a solve that ran out of its work budget `limit`.
+fn work_needed<T>(e: Result<T>, limit: u64) -> f64 {
+    match e {
+        Err(Error::BudgetExceeded { needed, limit: l, setting: "Limits::with_work", .. }) if l == limit => needed,
+        Err(e) => panic!("expected the work budget of {limit}: {e}"),
+        Ok(_) => panic!("expected the work budget of {limit}: Ok"),
+    }
+}
+
+#[test]
+fn class6_the_work_budget_holds_to_a_tenth_with_every_selection() {
+    // Scrambled rewards, so that nothing is shared: the enumerated selection takes about
+    // 2·10^6 evaluations of Q(π), about a thousand per belief. 0.2 counted a node's
+    // evaluations when the node was done and an enumeration's when it ended, and stopped
+    // at 1.5–2.7 times the limit; every evaluation is counted as it runs now.
+    let game = CompiledGame::new(&Scrambled { nh: 4, nr: 4, nt: 3, horizon: 3 }).unwrap();
+    let run = |limit: u64| Run::default().with_limits(Limits::default().with_work(limit).unwrap());
+    for (selection, limit) in [
+        (Selection::LiteralStart, 100),
+        (Selection::UniformStart, 100),
+        (Selection::PayoffDominant, 200),
+        (Selection::Enumerated, 3_000),
+        (Selection::Enumerated, 100_000),
+    ] {
+        let solver = ExactSolver::new(pedagogic(2.0)).with_selection(selection).unwrap();
+        let needed = work_needed(solver.solve(&game, run(limit)), limit);
+        assert!(needed <= 1.1 * limit as f64, "{selection:?}: {needed} for {limit}");
+        let literal = ExactSolver::new(HumanModel::literal(Boltzmann::new(2.0).unwrap()));
+        let needed = work_needed(literal.solve(&game, run(10)), 10);
+        assert!(needed <= 11.0, "literal: {needed}");
+    }
+    // The enumeration at the root, with the solver's values as its continuation.
+    let enumeration = cirl::pedagogic::Enumeration::default();
+    for limit in [3_000, 100_000] {
+        let game = game.clone().with_limits(Limits::default().with_work(limit).unwrap());
+        let solver = ExactSolver::new(pedagogic(2.0)).with_selection(Selection::Enumerated).unwrap();
+        let needed = work_needed(solver.root_equilibria(&game, &enumeration), limit);
+        assert!(needed <= 1.1 * limit as f64, "root equilibria: {needed} for {limit}");
+    }
+    // The grid solver, counted per grid point before.
+    let grid = GridSolver::new(pedagogic(2.0)).with_selection(Selection::Enumerated).unwrap();
+    let grid = grid.with_resolution(2).unwrap();
+    let needed = work_needed(grid.solve(&game, run(20_000)), 20_000);
+    assert!(needed <= 22_000.0, "grid: {needed}");
+}
+
 // 7. Misuse of the public API.
 
 /// A robot that answers an action its state does not have.

@@ -6,6 +6,7 @@ use nalgebra::{DMatrix, DVector};
 use super::{Backup, Continuation, Iteration, Pool, Selection, Stage, Start, stalled};
 use crate::error::{Error, Result};
 use crate::game::HumanActionId;
+use crate::limits::{Work, uncounted};
 use crate::tol;
 
 /// The most starts of each kind an [`Enumeration`] accepts (a size from input, checked
@@ -370,6 +371,17 @@ pub fn equilibria(
     continuation: &mut Continuation<'_>,
     enumeration: &Enumeration,
 ) -> Result<Equilibria> {
+    equilibria_counted(backup, stage, continuation, enumeration, &mut uncounted)
+}
+
+/// [`equilibria`] with each evaluation of `Q(π)` counted on `work` as it is done.
+pub(crate) fn equilibria_counted(
+    backup: &Backup,
+    stage: &Stage<'_>,
+    continuation: &mut Continuation<'_>,
+    enumeration: &Enumeration,
+    work: &mut Work<'_>,
+) -> Result<Equilibria> {
     let backup = Backup { selection: Selection::Enumerated, enumeration: *enumeration, ..backup.clone() };
     backup.check_stage(stage)?;
     let nt = stage.belief.len();
@@ -380,7 +392,7 @@ pub fn equilibria(
         i += 1;
         let policy = start_policy_in(&mut pool, start, stage, enumeration)?;
         let fp = Iteration::new(policy, start, nt, &mut pool)
-            .resume(&backup, stage, &[], &mut pool, &mut ready)?
+            .resume(&backup, stage, &[], &mut pool, &mut ready, work)?
             .ok_or_else(stalled)?;
         out.runs += 1;
         out.iterations += fp.iterations;

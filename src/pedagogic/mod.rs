@@ -29,11 +29,13 @@ use crate::belief;
 use crate::error::{Error, Result};
 use crate::game::{HumanActionId, ObjectiveId, StateId};
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
+use crate::limits::{Work, uncounted};
 use crate::{prob, tol};
 
 mod equilibria;
 mod options;
 
+pub(crate) use equilibria::equilibria_counted;
 use equilibria::start_policy_in;
 pub use equilibria::{Enumeration, Equilibria, Equilibrium, MAX_STARTS, Signalling, equilibria, start_policy};
 pub use options::{EquilibriumOptions, FixedPointOptions, Selection, Start};
@@ -270,7 +272,7 @@ impl Backup {
     pub(crate) fn run(&self, stage: &Stage<'_>, continuation: &mut Continuation<'_>) -> Result<FixedPoint> {
         let mut run = StageRun::new(Mode::Select);
         let mut ready = |h: HumanActionId, b: &[f64], out: &mut [f64]| continuation(h, b, out).map(|()| true);
-        run.resume(self, stage, &[], &mut Pool::default(), &mut ready)?.ok_or_else(stalled)
+        run.resume(self, stage, &[], &mut Pool::default(), &mut ready, &mut uncounted)?.ok_or_else(stalled)
     }
 
     /// The rule applied to every column of `q`, written into `out`.
@@ -472,6 +474,7 @@ impl Iteration {
         repeats: &[u32],
         pool: &mut Pool,
         continuation: &mut Resumable<'_>,
+        work: &mut Work<'_>,
     ) -> Result<Option<FixedPoint>> {
         let max = backup.options.max_iterations;
         let damping = backup.options.damping;
@@ -479,6 +482,8 @@ impl Iteration {
             if !self.q_rows(backup, stage, repeats, continuation)? {
                 return Ok(None);
             }
+            // One evaluation of Q(π) done: the run's `iterations` are these.
+            work(1)?;
             if self.k > max {
                 let (policy, q) = (std::mem::take(&mut self.policy), std::mem::take(&mut self.q));
                 return Ok(Some(finish(stage, policy, q, self.start, max + 1, 1, self.delta, pool)));
@@ -516,7 +521,8 @@ impl StageRun {
     /// the random starts of the backup's [`Enumeration`].
     ///
     /// Work vectors come from `pool`, and go back to it when a run ends or a fixed point
-    /// loses the selection.
+    /// loses the selection. Each evaluation of `Q(π)` is counted on `work` as it is done
+    /// (the fixed point's `iterations` in all).
     ///
     /// `repeats` names, per human action, the first one whose reward row and transitions
     /// are its own ([`Tables::same_human`](crate::game::Tables)), or is empty. A caller
@@ -530,6 +536,7 @@ impl StageRun {
         repeats: &[u32],
         pool: &mut Pool,
         continuation: &mut Resumable<'_>,
+        work: &mut Work<'_>,
     ) -> Result<Option<FixedPoint>> {
         let nt = stage.belief.len();
         loop {
@@ -551,6 +558,7 @@ impl StageRun {
                 if !iter.q_rows(backup, stage, repeats, continuation)? {
                     return Ok(None);
                 }
+                work(1)?;
                 let (policy, q) = (std::mem::take(&mut iter.policy), std::mem::take(&mut iter.q));
                 let fp = finish(stage, policy, q, Start::Literal, 1, 0, 0.0, pool);
                 if let Some(iter) = self.iter.take() {
@@ -558,7 +566,7 @@ impl StageRun {
                 }
                 return Ok(Some(fp));
             }
-            let Some(fp) = iter.resume(backup, stage, repeats, pool, continuation)? else { return Ok(None) };
+            let Some(fp) = iter.resume(backup, stage, repeats, pool, continuation, work)? else { return Ok(None) };
             if let Some(iter) = self.iter.take() {
                 iter.recycle(pool);
             }
@@ -639,7 +647,9 @@ impl LastStage {
         };
         let mut run = |selection: Selection, mode: Mode| -> Result<FixedPoint> {
             let single = Backup { selection, ..backup.clone() };
-            StageRun::new(mode).resume(&single, stage, &[], &mut Pool::default(), &mut zero)?.ok_or_else(stalled)
+            StageRun::new(mode)
+                .resume(&single, stage, &[], &mut Pool::default(), &mut zero, &mut uncounted)?
+                .ok_or_else(stalled)
         };
         let candidates = match (&mode, backup.selection) {
             // Every start reaches rule(r) here (Q = r whatever π), so the enumerated

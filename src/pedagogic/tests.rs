@@ -135,9 +135,12 @@ fn the_pool_hands_out_clean_vectors() {
     let b = backup(Boltzmann::new(5.0).unwrap(), Selection::PayoffDominant);
     let lit = [0.6, 0.4, 0.4, 0.6];
     let mut fetch_ready = |h: HumanActionId, p: &[f64], out: &mut [f64]| fetch(h, p, out).map(|()| true);
-    let fresh =
-        StageRun::new(Mode::Select).resume(&b, &stage(&lit), &[], &mut Pool::default(), &mut fetch_ready).unwrap();
-    let reused = StageRun::new(Mode::Select).resume(&b, &stage(&lit), &[], &mut pool, &mut fetch_ready).unwrap();
+    let fresh = StageRun::new(Mode::Select)
+        .resume(&b, &stage(&lit), &[], &mut Pool::default(), &mut fetch_ready, &mut crate::limits::uncounted)
+        .unwrap();
+    let reused = StageRun::new(Mode::Select)
+        .resume(&b, &stage(&lit), &[], &mut pool, &mut fetch_ready, &mut crate::limits::uncounted)
+        .unwrap();
     let fresh = fresh.unwrap();
     assert_eq!(Some(&fresh), reused.as_ref());
     pool.give_fixed_point(fresh);

@@ -11,7 +11,7 @@ use crate::belief::{Belief, SimplexGrid};
 use crate::error::{Error, Result};
 use crate::game::{Compiled, RobotActionId, StateId, Tables};
 use crate::human::{HumanModel, LiteralHuman};
-use crate::limits::{SharedMeter, bytes};
+use crate::limits::{SharedMeter, Work, bytes, uncounted};
 use crate::pedagogic::{Backup, EquilibriumOptions};
 use crate::robot::{Decision, Policy};
 
@@ -41,7 +41,9 @@ use crate::robot::{Decision, Policy};
 /// From `solve`: the grid's errors ([`SimplexGrid::with_limits`]);
 /// [`Error::BudgetExceeded`] if the value layers (`(H + 1)·|S|·points·|Θ|` numbers)
 /// exceed the game's memory budget or the backups its work budget
-/// ([`crate::limits`]); [`Error::NonFinite`] if a value overflows; those of
+/// ([`crate::limits`]: `states × robot actions × points × turns` evaluations of `Q(π)`
+/// at least, checked up front, then every evaluation as it is done);
+/// [`Error::NonFinite`] if a value overflows; those of
 /// [`LiteralHuman::new`]; a choice rule whose output is not a distribution; and
 /// [`Error::NotConverged`] under strict options. From the builders:
 /// [`Error::InvalidParameter`].
@@ -220,7 +222,8 @@ impl Solver for GridSolver {
         }
         let s0 = tables.initial_state();
         if !tables.terminal_at(s0.index()) {
-            let (d, _) = sol.backup_at(&backup, 0, s0.index(), tables.prior().as_slice(), sol.next_layer(0))?;
+            let (d, _) =
+                sol.backup_at(&backup, 0, s0.index(), tables.prior().as_slice(), sol.next_layer(0), &mut uncounted)?;
             check_layer(d.values.as_slice(), || "the root".to_string())?;
             sol.values = d.values.clone();
             sol.root = Some(d);
@@ -259,7 +262,6 @@ impl GridSolution {
     ) -> Result<(Vec<f64>, (usize, usize, usize))> {
         let nt = self.tables.num_objectives();
         let ng = self.grid.len();
-        let nr = |s: usize| self.tables.nr(s) as u64;
         let last = self.horizon.is_some_and(|h| t + 1 >= h);
         let per_state = super::map_states(states, |s| {
             let mut out = Vec::with_capacity(ng * nt);
@@ -268,8 +270,7 @@ impl GridSolution {
                 // The last turn in closed form: the state's fixed points once, then every
                 // grid point's value from them (super::last).
                 let p = self.point(backup, t, s, &[]);
-                let (stages, counts, steps) = super::last::state_stages(&p)?;
-                work.add(steps)?;
+                let (stages, counts) = super::last::state_stages(&p, &mut |n| work.add(n))?;
                 for g in 0..ng {
                     let nb = super::last::backup_with(&stages, &Point { b: self.grid.point_at(g), ..p });
                     out.extend_from_slice(nb.fixed_point.value.as_slice());
@@ -277,9 +278,10 @@ impl GridSolution {
                 return Ok((out, counts));
             }
             for g in 0..ng {
-                let (d, (runs, it, nc)) = self.backup_at(backup, t, s, self.grid.point_at(g), next)?;
-                // Q evaluations: the fixed-point iterations, at least one per robot action.
-                work.add((it as u64).max(nr(s)))?;
+                // Q evaluations are counted as they run: the fixed-point iterations, one
+                // per robot action of the literal model.
+                let point = self.grid.point_at(g);
+                let (d, (runs, it, nc)) = self.backup_at(backup, t, s, point, next, &mut |n| work.add(n))?;
                 out.extend_from_slice(d.values.as_slice());
                 fp_stats = (fp_stats.0 + runs, fp_stats.1 + it, fp_stats.2 + nc);
             }
@@ -301,7 +303,8 @@ impl GridSolution {
     }
 
     /// The backup at `(t, s, b)` with continuations interpolated in `next`; also returns
-    /// the fixed-point statistics (runs, iterations, non-converged runs).
+    /// the fixed-point statistics (runs, iterations, non-converged runs). Its evaluations
+    /// of `Q(π)` go to `work` as they run.
     fn backup_at(
         &self,
         backup: &Backup,
@@ -309,6 +312,7 @@ impl GridSolution {
         s: usize,
         b: &[f64],
         next: &[f64],
+        work: &mut Work<'_>,
     ) -> Result<(Decision, (usize, usize, usize))> {
         let tables = &*self.tables;
         let nt = tables.num_objectives();
@@ -317,23 +321,40 @@ impl GridSolution {
         let mut weights = Vec::with_capacity(nt);
         let nb = if last {
             let p = self.point(backup, t, s, b);
-            let (stages, ..) = super::last::state_stages(&p)?;
+            let (stages, _) = super::last::state_stages(&p, work)?;
             super::last::backup_with(&stages, &p)
         } else {
-            super::node_backup(tables, backup, self.human.kind(), self.literal.as_ref(), t, s, b, |r, h, post, out| {
-                out.fill(0.0);
-                if last {
-                    return Ok(());
-                }
-                let (states, probs) = tables.trans(s, r, h);
-                for (&sn, &p) in states.iter().zip(probs) {
-                    if !tables.terminal_at(sn.index()) {
-                        let i = sn.index();
-                        self.grid.add_interpolated(post, &next[i * width..(i + 1) * width], nt, p, &mut weights, out);
+            super::node_backup(
+                tables,
+                backup,
+                self.human.kind(),
+                self.literal.as_ref(),
+                t,
+                s,
+                b,
+                |r, h, post, out| {
+                    out.fill(0.0);
+                    if last {
+                        return Ok(());
                     }
-                }
-                Ok(())
-            })?
+                    let (states, probs) = tables.trans(s, r, h);
+                    for (&sn, &p) in states.iter().zip(probs) {
+                        if !tables.terminal_at(sn.index()) {
+                            let i = sn.index();
+                            self.grid.add_interpolated(
+                                post,
+                                &next[i * width..(i + 1) * width],
+                                nt,
+                                p,
+                                &mut weights,
+                                out,
+                            );
+                        }
+                    }
+                    Ok(())
+                },
+                work,
+            )?
         };
         let fp = nb.fixed_point;
         let d = Decision {
@@ -445,7 +466,7 @@ impl Policy for GridSolution {
     fn decide(&self, t: usize, s: StateId, b: &Belief) -> Result<Decision> {
         self.tables.check_point("decision point", t, s, b.as_slice(), self.horizon)?;
         let backup = Backup::new(Arc::clone(self.human.rule()), self.equilibrium, self.tables.discount())?;
-        Ok(self.backup_at(&backup, t, s.index(), b.as_slice(), self.next_layer(t))?.0)
+        Ok(self.backup_at(&backup, t, s.index(), b.as_slice(), self.next_layer(t), &mut uncounted)?.0)
     }
 }
 

@@ -14,7 +14,7 @@ use nalgebra::DVector;
 use super::{NodeBackup, Point};
 use crate::error::Result;
 use crate::human::HumanKind;
-use crate::limits::Meter;
+use crate::limits::SharedMeter;
 use crate::pedagogic::LastStage;
 use crate::robot;
 
@@ -85,11 +85,10 @@ impl LastTurn {
 
     /// The stages of `p.s` at turn `p.t`, run now if they are not yet; their `Q`
     /// evaluations go to `work`.
-    fn stages(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[LastStage]> {
+    fn stages(&mut self, p: &Point<'_>, work: &SharedMeter) -> Result<&[LastStage]> {
         let s = p.s;
         if self.states[s].is_none() {
-            let (stages, counts, steps) = state_stages(p)?;
-            work.add(steps)?;
+            let (stages, counts) = state_stages(p, &mut |n| work.add(n))?;
             self.counts = (self.counts.0 + counts.0, self.counts.1 + counts.1, self.counts.2 + counts.2);
             self.states[s] = Some(StateLast::new(stages));
         }
@@ -98,7 +97,7 @@ impl LastTurn {
 
     /// `V(p.s, p.b)[θ]` at the last turn `p.t`, without allocating once the state's
     /// stages exist.
-    pub(crate) fn value(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<&[f64]> {
+    pub(crate) fn value(&mut self, p: &Point<'_>, work: &SharedMeter) -> Result<&[f64]> {
         self.evaluations += 1;
         #[cfg(test)]
         {
@@ -132,25 +131,26 @@ impl LastTurn {
 
     /// The full backup at `(p.t, p.s, p.b)`: the same robot action, robot values, fixed
     /// point and counts as [`super::node_backup`] there.
-    pub(crate) fn backup(&mut self, p: &Point<'_>, work: &mut Meter) -> Result<NodeBackup> {
+    pub(crate) fn backup(&mut self, p: &Point<'_>, work: &SharedMeter) -> Result<NodeBackup> {
         let stages = self.stages(p, work)?;
         Ok(backup_with(stages, p))
     }
 }
 
 /// Runs the last-turn fixed points of every robot action at `p.s` (turn `p.t`; `p.b` is
-/// not used): the stages, their `(runs, iterations, non-converged runs)` (zero for the
-/// literal model, as a node backup counts them) and the `Q` evaluations they took.
+/// not used): the stages and their `(runs, iterations, non-converged runs)` (zero for the
+/// literal model, as a node backup counts them). The `Q` evaluations they take go to
+/// `work`, robot action by robot action (at least one each).
 ///
 /// # Errors
 /// The choice rule's; [`Error::NotConverged`] under strict options; [`Error::NonFinite`]
 /// for a value that overflows.
-pub(crate) fn state_stages(p: &Point<'_>) -> Result<(Vec<LastStage>, Counts, u64)> {
+pub(crate) fn state_stages(p: &Point<'_>, work: &mut crate::limits::Work<'_>) -> Result<(Vec<LastStage>, Counts)> {
     let (t, s) = (p.t, p.s);
     let nt = p.tables.num_objectives();
     let uniform = vec![1.0 / nt as f64; nt];
     let mut stages = Vec::with_capacity(p.tables.nr(s));
-    let (mut counts, mut steps) = ((0, 0, 0), 0u64);
+    let mut counts = (0, 0, 0);
     for r in 0..p.tables.nr(s) {
         let stage = p.stage(r, &uniform);
         let last = LastStage::new(p.backup, &stage, p.mode(&stage)?)?;
@@ -159,11 +159,11 @@ pub(crate) fn state_stages(p: &Point<'_>) -> Result<(Vec<LastStage>, Counts, u64
             p.backup.check_runs(nonconverged, last.residual(), || format!("turn {t}, state {s}, robot action {r}"))?;
             counts = (counts.0 + runs, counts.1 + iterations, counts.2 + nonconverged);
         }
-        steps += iterations.max(1) as u64;
+        work(iterations.max(1) as u64)?;
         crate::error::check_finite("a last-turn value", last.values(), || format!("turn {t}, state {s}"))?;
         stages.push(last);
     }
-    Ok((stages, counts, steps))
+    Ok((stages, counts))
 }
 
 /// The backup at `(p.t, p.s, p.b)` from the state's last-turn stages.

@@ -254,11 +254,12 @@ pub(crate) fn node_backup(
     s: usize,
     b: &[f64],
     mut continuation: impl FnMut(usize, usize, &[f64], &mut [f64]) -> Result<()>,
+    work: &mut crate::limits::Work<'_>,
 ) -> Result<NodeBackup> {
     let mut run = NodeRun::new(tables.nr(s));
     let point = Point { tables, backup, kind, literal, t, s, b };
-    run.resume(&point, &mut Pool::default(), &mut |r, h, post, out| continuation(r, h, post, out).map(|()| true))?
-        .ok_or_else(crate::pedagogic::stalled)
+    let mut ready = |r, h, post: &[f64], out: &mut [f64]| continuation(r, h, post, out).map(|()| true);
+    run.resume(&point, &mut Pool::default(), &mut ready, work)?.ok_or_else(crate::pedagogic::stalled)
 }
 
 /// A node's continuation `(a_R, a_H, b', out)`: writes
@@ -334,11 +335,15 @@ impl NodeRun {
     /// would compute the same numbers.
     /// The fixed points' vectors come from `pool`, and those of the robot actions not
     /// chosen go back to it.
+    /// Each evaluation of `Q(π)` is counted on `work` as it is done, and a shared robot
+    /// action's as if it had run: a node's total is its count's `iterations`, or one per
+    /// robot action for the literal model.
     pub(crate) fn resume(
         &mut self,
         p: &Point<'_>,
         pool: &mut Pool,
         continuation: &mut NodeContinuation<'_>,
+        work: &mut crate::limits::Work<'_>,
     ) -> Result<Option<NodeBackup>> {
         let (t, s) = (p.t, p.s);
         while self.done < self.nr {
@@ -348,7 +353,10 @@ impl NodeRun {
             // posteriors and the same values, would give the same fixed point.
             let shared = if self.current.is_none() { self.shared(p, r, &stage) } else { None };
             let fp = match shared {
-                Some(fp) => fp,
+                Some(fp) => {
+                    work(fp.iterations as u64)?;
+                    fp
+                }
                 None => {
                     let run = match &mut self.current {
                         Some(run) => run,
@@ -358,7 +366,9 @@ impl NodeRun {
                         continuation(r, h.index(), post, out)
                     };
                     let repeats = p.tables.same_human(s, r);
-                    let Some(fp) = run.resume(p.backup, &stage, repeats, pool, &mut cont)? else { return Ok(None) };
+                    let Some(fp) = run.resume(p.backup, &stage, repeats, pool, &mut cont, work)? else {
+                        return Ok(None);
+                    };
                     self.current = None;
                     fp
                 }

@@ -18,7 +18,7 @@ use crate::belief::{self, Belief};
 use crate::error::{Error, Result};
 use crate::game::{CirlGame, Compiled, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
-use crate::limits::{Limits, Meter, bytes};
+use crate::limits::{Limits, Meter, SharedMeter, bytes};
 use crate::pedagogic::{Backup, Enumeration, Equilibria, EquilibriumOptions, Pool};
 use memo::{Key, Memo, ValueMemo};
 
@@ -43,7 +43,9 @@ use memo::{Key, Memo, ValueMemo};
 /// ([`LiteralHuman::new`]); a choice rule whose output is not a distribution;
 /// [`Error::NotConverged`] under strict fixed-point options; [`Error::BudgetExceeded`]
 /// when the belief tree passes the game's memory budget or its evaluations of `Q(π)` pass
-/// the work budget ([`crate::limits`]); [`Error::NonFinite`] if a node's value overflows.
+/// the work budget ([`crate::limits`]: one per fixed-point iteration of every memo entry,
+/// robot action and start, counted as it is done, so the solve stops within one of the
+/// limit); [`Error::NonFinite`] if a node's value overflows.
 /// The solver does not recurse: any horizon runs on a small stack.
 ///
 /// # Example
@@ -236,7 +238,8 @@ impl ExactSolver {
     /// [`Error::MissingHorizon`]; [`Error::LengthMismatch`] or a distribution error for the
     /// belief; [`Error::IdOutOfRange`] for the state; [`Error::Unsupported`] at a terminal
     /// state or a turn at or past the horizon; the solve's errors and budgets
-    /// ([`ExactSolver`]).
+    /// ([`ExactSolver`]), with every start's evaluations of `Q(π)` counted on the work
+    /// budget as they are done.
     ///
     /// # Example
     /// The paper's §4 button game ([`Buttons`](crate::domains::Buttons)): the babbling
@@ -334,7 +337,16 @@ impl Ctx<'_> {
         for r in 0..env.tables.nr(s) {
             let point = env.point(t, s, b);
             let stage = point.stage(r, b);
+            // The enumeration's evaluations of Q(π), counted as they run and added to the
+            // solver's meter at the next call of the continuation (every evaluation makes
+            // one) and at the end: the budget holds to within one evaluation.
+            let pending = std::cell::Cell::new(0u64);
+            let mut count = |n: u64| -> Result<()> {
+                pending.set(pending.get().saturating_add(n));
+                Ok(())
+            };
             let mut cont = |h: HumanActionId, post: &[f64], out: &mut [f64]| -> Result<()> {
+                self.work.add(pending.take())?;
                 loop {
                     let mut missing = None;
                     let Self { values, last, seen_last, work, .. } = &mut *self;
@@ -347,8 +359,8 @@ impl Ctx<'_> {
                     self.solve_values(m.t, m.s, &m.b)?;
                 }
             };
-            let found = crate::pedagogic::equilibria(env.backup, &stage, &mut cont, enumeration)?;
-            self.work.add(found.iterations as u64)?;
+            let found = crate::pedagogic::equilibria_counted(env.backup, &stage, &mut cont, enumeration, &mut count)?;
+            self.work.add(pending.take())?;
             out.push(found);
         }
         Ok(out)
@@ -386,7 +398,7 @@ impl<'a> Ctx<'a> {
             seen_last: keep_all.then(|| ValueMemo::new(nt)),
             stats: Stats::default(),
             memory: limits.memory_meter("bytes of the belief tree (exact solver nodes)"),
-            work: limits.work_meter("evaluations of Q(π) (exact solver)"),
+            work: SharedMeter::work(limits, "evaluations of Q(π) (exact solver)"),
             observer,
             start: Instant::now(),
             pool: Pool::default(),
@@ -405,7 +417,8 @@ struct Ctx<'a> {
     seen_last: Option<ValueMemo>,
     stats: Stats,
     memory: Meter,
-    work: Meter,
+    /// The work meter, shared by a node's run and the continuation it calls.
+    work: SharedMeter,
     observer: &'a mut dyn Observer,
     start: Instant,
     /// Spare vectors of the fixed-point runs.
@@ -443,7 +456,7 @@ fn continuation(
     values: &mut ValueMemo,
     last: &mut LastTurn,
     seen_last: &mut Option<ValueMemo>,
-    work: &mut Meter,
+    work: &SharedMeter,
     missing: &mut Option<Missing>,
     (t, s, r, h): (usize, usize, usize, usize),
     post: &[f64],
@@ -572,7 +585,7 @@ impl Ctx<'_> {
     fn node_backup(&mut self, t: usize, s: usize, b: &[f64]) -> Result<NodeBackup> {
         if t + 1 == self.env.horizon {
             let point = self.env.point(t, s, b);
-            return self.last.backup(&point, &mut self.work);
+            return self.last.backup(&point, &self.work);
         }
         let mut run = NodeRun::new(self.env.tables.nr(s));
         loop {
@@ -585,8 +598,8 @@ impl Ctx<'_> {
 
     /// Resumes `run`, the backup at `(t, s, b)`, against the memo and the closed-form last
     /// turn: its backup once every robot action is done (its `Q` evaluations counted on
-    /// the work budget: the fixed-point iterations, or one per robot action for the
-    /// literal model), or the next-turn belief it waits for.
+    /// the work budget as they are done: the fixed-point iterations, or one per robot
+    /// action for the literal model), or the next-turn belief it waits for.
     fn resume(
         &mut self,
         run: &mut NodeRun,
@@ -602,13 +615,12 @@ impl Ctx<'_> {
         let mut cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
             continuation(env, values, last, seen_last, work, &mut missing, (t, s, r, h), post, out)
         };
-        let done = run.resume(&point, pool, &mut cont)?;
+        let done = run.resume(&point, pool, &mut cont, &mut |n| work.add(n))?;
         // Last-turn beliefs recorded under NodeStorage::All count on the memory budget.
         let recorded = self.seen_last.as_ref().map_or(0, ValueMemo::len) - seen_before;
         self.memory.add(recorded as u64 * ValueMemo::entry_bytes(self.env.tables.num_objectives()))?;
         match done {
             Some(nb) => {
-                self.work.add(nb.counts.1.max(nb.robot_values.len()) as u64)?;
                 if t + 2 == self.env.horizon {
                     // Before the last turn every read is in closed form, and the backup ran
                     // in this one call (nothing is pending there): its count is the reads
@@ -631,7 +643,7 @@ impl Ctx<'_> {
                 if let Some(e) = seen.find(t, s, b) {
                     return Ok(seen.belief(e).to_vec());
                 }
-                let value = self.last.value(&self.env.point(t, s, b), &mut self.work)?;
+                let value = self.last.value(&self.env.point(t, s, b), &self.work)?;
                 seen.insert(t, s, b, value)?;
             }
             return Ok(b.to_vec());
