@@ -689,6 +689,86 @@ fn class7_an_endless_episode_stops_at_the_budget() {
     assert_eq!(budget_of(&e), Some("Limits::with_work"), "{e}");
 }
 
+/// A robot that always takes its first action and counts its turns.
+struct Counting(Belief, usize);
+impl Robot for Counting {
+    fn reset(&mut self, game: &dyn Model) -> Result<()> {
+        self.0 = game.prior().clone();
+        Ok(())
+    }
+    fn act(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> Result<RobotActionId> {
+        self.1 += 1;
+        Ok(RobotActionId::new(0))
+    }
+    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
+        Ok(())
+    }
+    fn belief(&self) -> &Belief {
+        &self.0
+    }
+}
+
+/// One state that loops for ever, whose state is a wide value (128 bytes): an episode's
+/// step is much larger than its record in ids.
+#[derive(Debug)]
+struct Wide;
+impl CirlGame for Wide {
+    type State = [u64; 16];
+    type HumanAction = usize;
+    type RobotAction = usize;
+    type Objective = usize;
+    type Reward = f64;
+    fn initial_state(&self) -> [u64; 16] {
+        [7; 16]
+    }
+    fn objectives(&self) -> Vec<usize> {
+        vec![0, 1]
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![0.5, 0.5]
+    }
+    fn human_actions(&self, _: &[u64; 16]) -> Vec<usize> {
+        vec![0, 1]
+    }
+    fn robot_actions(&self, _: &[u64; 16]) -> Vec<usize> {
+        vec![0]
+    }
+    fn transition(&self, s: &[u64; 16], _: &usize, _: &usize) -> Vec<([u64; 16], f64)> {
+        vec![(*s, 1.0)]
+    }
+    fn reward(&self, _: &[u64; 16], _: &usize, _: &usize, _: &usize) -> f64 {
+        1.0
+    }
+    fn discount(&self) -> f64 {
+        0.5
+    }
+    fn horizon(&self) -> Option<usize> {
+        None
+    }
+}
+
+#[test]
+fn class7_an_endless_episode_counts_its_steps_before_they_grow() {
+    // No horizon, no end, max_turns = usize::MAX and a memory budget of 1 MiB: the episode
+    // stops with the memory budget before its list of steps grows past it. 0.2 counted
+    // each turn at the size of its record in ids (128 bytes), not of the step it keeps
+    // (two 128-byte states), and let the list double past the budget.
+    let limit = 1 << 20;
+    let limits = Limits::default().with_memory(limit).unwrap();
+    let game = CompiledGame::with_options(&Wide, CompileOptions::default().with_limits(limits)).unwrap();
+    let mut robot = Counting(game.tables().prior().clone(), 0);
+    let e = closed_loop(&game, &mut robot, &mut humans::Uniform, &0, Some(usize::MAX), &mut seeded(1)).unwrap_err();
+    let Error::BudgetExceeded { what, needed, setting: "Limits::with_memory", .. } = e else { panic!("{e}") };
+    assert_eq!(what, "bytes of an episode's steps");
+    assert!(needed > limit as f64, "{needed}");
+    // What was held: the list at the capacity it had (the turns played rounded up to a
+    // power of two) and each step's belief.
+    let turns = robot.1;
+    let step = std::mem::size_of::<cirl::game::EpisodeStep<Wide>>();
+    let held = turns.next_power_of_two() * step + turns * 2 * std::mem::size_of::<(usize, f64)>();
+    assert!(held <= limit as usize, "{turns} turns: {held} bytes");
+}
+
 // 8. The `.pomdp` reader.
 
 #[test]

@@ -28,7 +28,9 @@ use super::humans::SimulatedHuman;
 /// state's actions; the robot's, the human's and the model's own errors (a robot or human
 /// of another game is [`Error::WrongGame`]); [`Error::BudgetExceeded`] past the model's
 /// work budget (one step per turn: an endless game stops here) or memory budget (the
-/// episode's steps), see [`crate::limits`]; [`Error::NonFinite`] if the return overflows.
+/// episode's steps, `|Θ|·(size of (G::Objective, f64)) + 32` bytes each plus their list,
+/// counted before the list grows to twice its capacity), see [`crate::limits`];
+/// [`Error::NonFinite`] if the return overflows.
 ///
 /// # Example
 /// ```
@@ -89,14 +91,15 @@ where
     let turns = game.horizon().or(max_turns).ok_or(Error::MissingHorizon { discount: game.discount() })?;
     robot.reset(&game)?;
     human.reset(&game, theta)?;
-    let mut meter = super::EpisodeMeter::with_limits(&game.limits(), game.num_objectives());
+    let belief_bytes = game.num_objectives() * std::mem::size_of::<(G::Objective, f64)>();
+    let mut meter = super::EpisodeMeter::with_limits(&game.limits(), belief_bytes);
     let mut s = game.initial_state();
     let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, Some(1.0));
     for t in 0..turns {
         if game.is_terminal(s)? {
             break;
         }
-        meter.turn()?;
+        meter.turn(&mut steps)?;
         let belief = game.belief(robot.belief())?;
         let r = robot.act(&mut game, t, s)?;
         let (nr, nh) = game.expand(s)?;

@@ -42,23 +42,34 @@ use crate::limits::Meter;
 pub(crate) struct EpisodeMeter {
     memory: Meter,
     work: Meter,
-    step_bytes: u64,
+    /// The bytes a step holds outside the list of steps (its belief).
+    step_heap: u64,
 }
 
 impl EpisodeMeter {
-    /// The meter of a game with `nt` objectives under `limits`.
-    pub(crate) fn with_limits(limits: &crate::limits::Limits, nt: usize) -> Self {
+    /// The meter of an episode whose steps each hold `step_heap` bytes of their own (their
+    /// belief) besides their place in the list, under `limits`.
+    pub(crate) fn with_limits(limits: &crate::limits::Limits, step_heap: usize) -> Self {
         Self {
             memory: limits.memory_meter("bytes of an episode's steps"),
             work: limits.work_meter("turns of an episode"),
-            step_bytes: (std::mem::size_of::<crate::game::Step>() + nt * 8 + 32) as u64,
+            step_heap: step_heap as u64 + 32,
         }
     }
 
-    /// Counts one turn.
-    pub(crate) fn turn(&mut self) -> Result<()> {
+    /// Counts one turn whose step goes into `steps`: a step of work, the step's own bytes,
+    /// and, when the list is full, its growth (to twice its capacity), counted before the
+    /// list grows.
+    pub(crate) fn turn<T>(&mut self, steps: &mut Vec<T>) -> Result<()> {
         self.work.add(1)?;
-        self.memory.add(self.step_bytes)
+        self.memory.add(self.step_heap)?;
+        if steps.len() == steps.capacity() {
+            let (cap, size) = (steps.capacity(), std::mem::size_of::<T>().max(1));
+            let grown = cap.saturating_mul(2).max(4);
+            self.memory.add(((grown - cap) as u64).saturating_mul(size as u64))?;
+            steps.reserve_exact(grown - cap);
+        }
+        Ok(())
     }
 }
 

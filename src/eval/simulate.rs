@@ -97,12 +97,12 @@ fn play<G: CirlGame, P: Policy + ?Sized>(
     let mut b = policy.prior().clone();
     let mut steps = Vec::new();
     let (mut ret, mut disc, mut probability) = (0.0, 1.0, 1.0);
-    let mut meter = super::EpisodeMeter::with_limits(game.limits(), tables.num_objectives());
+    let mut meter = super::EpisodeMeter::with_limits(game.limits(), tables.num_objectives() * 8);
     for t in 0..horizon {
         if tables.terminal_at(s.index()) {
             break;
         }
-        meter.turn()?;
+        meter.turn(&mut steps)?;
         let d = policy.decide(t, s, &b)?;
         robot::check_decision(tables, s, &d)?;
         let pi: Vec<f64> = d.human_policy.column(th).iter().copied().collect();
