@@ -475,6 +475,101 @@ fn class6_an_exploding_belief_tree_stops_at_the_budget() {
     assert!((evaluate(&g, &sol).unwrap().expected - sol.expected_value()).abs() < 1e-9);
 }
 
+/// One state that loops, `nh × nr` actions, `nt` objectives and rewards scrambled over
+/// `(a_H, a_R, θ)`, so that no stage, row or fixed point repeats another.
+#[derive(Debug, Clone)]
+struct Scrambled {
+    nh: usize,
+    nr: usize,
+    nt: usize,
+    horizon: usize,
+}
+
+impl CirlGame for Scrambled {
+    type State = u32;
+    type HumanAction = usize;
+    type RobotAction = usize;
+    type Objective = usize;
+    type Reward = f64;
+    fn initial_state(&self) -> u32 {
+        0
+    }
+    fn objectives(&self) -> Vec<usize> {
+        (0..self.nt).collect()
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![1.0 / self.nt as f64; self.nt]
+    }
+    fn human_actions(&self, _: &u32) -> Vec<usize> {
+        (0..self.nh).collect()
+    }
+    fn robot_actions(&self, _: &u32) -> Vec<usize> {
+        (0..self.nr).collect()
+    }
+    fn transition(&self, _: &u32, _: &usize, _: &usize) -> Vec<(u32, f64)> {
+        vec![(0, 1.0)]
+    }
+    fn reward(&self, _: &u32, h: &usize, r: &usize, theta: &usize) -> f64 {
+        let x = (h * 7919 + r * 104_729 + theta * 1_299_709) as u64;
+        (x.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn is_terminal(&self, _: &u32) -> bool {
+        false
+    }
+    fn discount(&self) -> f64 {
+        1.0
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(self.horizon)
+    }
+}
+
+/// The work reported by a solve that ran out of its work budget `limit`.
+fn work_needed<T>(e: Result<T>, limit: u64) -> f64 {
+    match e {
+        Err(Error::BudgetExceeded { needed, limit: l, setting: "Limits::with_work", .. }) if l == limit => needed,
+        Err(e) => panic!("expected the work budget of {limit}: {e}"),
+        Ok(_) => panic!("expected the work budget of {limit}: Ok"),
+    }
+}
+
+#[test]
+fn class6_the_work_budget_holds_to_a_tenth_with_every_selection() {
+    // Scrambled rewards, so that nothing is shared: the enumerated selection takes about
+    // 2·10^6 evaluations of Q(π), about a thousand per belief. 0.2 counted a node's
+    // evaluations when the node was done and an enumeration's when it ended, and stopped
+    // at 1.5–2.7 times the limit; every evaluation is counted as it runs now.
+    let game = CompiledGame::new(&Scrambled { nh: 4, nr: 4, nt: 3, horizon: 3 }).unwrap();
+    let run = |limit: u64| Run::default().with_limits(Limits::default().with_work(limit).unwrap());
+    for (selection, limit) in [
+        (Selection::LiteralStart, 100),
+        (Selection::UniformStart, 100),
+        (Selection::PayoffDominant, 200),
+        (Selection::Enumerated, 3_000),
+        (Selection::Enumerated, 100_000),
+    ] {
+        let solver = ExactSolver::new(pedagogic(2.0)).with_selection(selection).unwrap();
+        let needed = work_needed(solver.solve(&game, run(limit)), limit);
+        assert!(needed <= 1.1 * limit as f64, "{selection:?}: {needed} for {limit}");
+        let literal = ExactSolver::new(HumanModel::literal(Boltzmann::new(2.0).unwrap()));
+        let needed = work_needed(literal.solve(&game, run(10)), 10);
+        assert!(needed <= 11.0, "literal: {needed}");
+    }
+    // The enumeration at the root, with the solver's values as its continuation.
+    let enumeration = cirl::pedagogic::Enumeration::default();
+    for limit in [3_000, 100_000] {
+        let game = game.clone().with_limits(Limits::default().with_work(limit).unwrap());
+        let solver = ExactSolver::new(pedagogic(2.0)).with_selection(Selection::Enumerated).unwrap();
+        let needed = work_needed(solver.root_equilibria(&game, &enumeration), limit);
+        assert!(needed <= 1.1 * limit as f64, "root equilibria: {needed} for {limit}");
+    }
+    // The grid solver, counted per grid point before.
+    let grid = GridSolver::new(pedagogic(2.0)).with_selection(Selection::Enumerated).unwrap();
+    let grid = grid.with_resolution(2).unwrap();
+    let needed = work_needed(grid.solve(&game, run(20_000)), 20_000);
+    assert!(needed <= 22_000.0, "grid: {needed}");
+}
+
 // 7. Misuse of the public API.
 
 /// A robot that answers an action its state does not have.
@@ -534,6 +629,54 @@ fn class7_misuse_is_a_typed_error_never_a_clamp_or_a_panic() {
 }
 
 #[test]
+fn class7_every_id_out_of_range_is_a_typed_error() {
+    use cirl::eval::humans::SimulatedHuman;
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let t = game.tables();
+    let (s0, b0) = (t.initial_state(), t.prior().clone());
+    let far = StateId::new(1_000_000_000);
+    let r0 = RobotActionId::new(0);
+    let out = |e: Result<()>, what: &str| {
+        assert!(matches!(&e, Err(Error::IdOutOfRange { what: w, .. }) if *w == what), "{what}: {e:?}");
+    };
+    // Plans: a far state, and a turn past the horizon (2), which 0.2 answered with Ok.
+    let plans = PlanSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
+    out(plans.best(0, far, &b0).map(drop), "state");
+    assert_eq!(plans.best(2, s0, &b0).unwrap(), None); // the horizon: no plans, value 0
+    out(plans.best(3, s0, &b0).map(drop), "turn");
+    out(plans.plans(3, s0).map(drop), "turn");
+    out(plans.value(usize::MAX, s0, &b0).map(drop), "turn");
+    // The belief tree's lookup: 0.2 answered None.
+    let tree = ExactSolver::new(pedagogic(5.0)).solve(&game, Run::default()).unwrap();
+    assert_eq!(tree.lookup(0, s0, &b0).unwrap(), tree.root());
+    out(tree.lookup(0, far, &b0).map(drop), "state");
+    out(tree.lookup(3, s0, &b0).map(drop), "turn");
+    let short = Belief::uniform(3).unwrap();
+    assert!(matches!(tree.lookup(0, s0, &short), Err(Error::LengthMismatch { .. })));
+    // A grid point past the grid: 0.2 panicked.
+    out(SimplexGrid::new(4, 2).unwrap().point(10).map(drop), "grid point");
+    // The uniform human checks the robot's action and the turn; the equilibrium human
+    // the answer she is told of; the robots the state they are told the game moved to.
+    let mut uniform = humans::Uniform;
+    let g: &dyn cirl::game::TypedModel<CountChefWorld> = &&game;
+    out(uniform.policy(g, 0, s0, RobotActionId::new(999)).map(drop), "robot action");
+    out(uniform.policy(g, 2, s0, r0).map(drop), "turn");
+    let mut eq = humans::Equilibrium::new(&tree, LiteralHuman::new(t, &Rational).unwrap());
+    eq.reset(g, cirl::game::ObjectiveId::new(0)).unwrap();
+    out(eq.observe(g, 0, s0, r0, HumanActionId::new(999), s0), "human action");
+    let mut robot = BeliefRobot::new(&tree);
+    robot.reset(&&game).unwrap();
+    let a = robot.act(&mut &game, 0, s0).unwrap();
+    out(robot.observe(&&game, 0, s0, HumanActionId::new(0), far), "state");
+    let mut pomcp =
+        cirl::solver::PomcpRobot::new(Pomcp::new(pedagogic(5.0)).with_budget(Budget::Simulations(20)).unwrap(), 1);
+    pomcp.reset(&&game).unwrap();
+    assert!(pomcp.act(&mut &game, 0, s0).is_ok());
+    out(pomcp.observe(&&game, 0, s0, HumanActionId::new(0), far), "state");
+    assert!(t.transition(s0, ActionPair::new(a, HumanActionId::new(0))).is_ok());
+}
+
+#[test]
 fn class7_an_endless_episode_stops_at_the_budget() {
     // No horizon, no end, and max_turns = usize::MAX: the work budget ends it.
     let chain = Chain { discount: 0.5, ..Chain::one_state(None) };
@@ -544,6 +687,86 @@ fn class7_an_endless_episode_stops_at_the_budget() {
     let mut human = humans::Uniform;
     let e = closed_loop(&game, &mut robot, &mut human, &0, Some(usize::MAX), &mut seeded(1)).unwrap_err();
     assert_eq!(budget_of(&e), Some("Limits::with_work"), "{e}");
+}
+
+/// A robot that always takes its first action and counts its turns.
+struct Counting(Belief, usize);
+impl Robot for Counting {
+    fn reset(&mut self, game: &dyn Model) -> Result<()> {
+        self.0 = game.prior().clone();
+        Ok(())
+    }
+    fn act(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> Result<RobotActionId> {
+        self.1 += 1;
+        Ok(RobotActionId::new(0))
+    }
+    fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
+        Ok(())
+    }
+    fn belief(&self) -> &Belief {
+        &self.0
+    }
+}
+
+/// One state that loops for ever, whose state is a wide value (128 bytes): an episode's
+/// step is much larger than its record in ids.
+#[derive(Debug)]
+struct Wide;
+impl CirlGame for Wide {
+    type State = [u64; 16];
+    type HumanAction = usize;
+    type RobotAction = usize;
+    type Objective = usize;
+    type Reward = f64;
+    fn initial_state(&self) -> [u64; 16] {
+        [7; 16]
+    }
+    fn objectives(&self) -> Vec<usize> {
+        vec![0, 1]
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![0.5, 0.5]
+    }
+    fn human_actions(&self, _: &[u64; 16]) -> Vec<usize> {
+        vec![0, 1]
+    }
+    fn robot_actions(&self, _: &[u64; 16]) -> Vec<usize> {
+        vec![0]
+    }
+    fn transition(&self, s: &[u64; 16], _: &usize, _: &usize) -> Vec<([u64; 16], f64)> {
+        vec![(*s, 1.0)]
+    }
+    fn reward(&self, _: &[u64; 16], _: &usize, _: &usize, _: &usize) -> f64 {
+        1.0
+    }
+    fn discount(&self) -> f64 {
+        0.5
+    }
+    fn horizon(&self) -> Option<usize> {
+        None
+    }
+}
+
+#[test]
+fn class7_an_endless_episode_counts_its_steps_before_they_grow() {
+    // No horizon, no end, max_turns = usize::MAX and a memory budget of 1 MiB: the episode
+    // stops with the memory budget before its list of steps grows past it. 0.2 counted
+    // each turn at the size of its record in ids (128 bytes), not of the step it keeps
+    // (two 128-byte states), and let the list double past the budget.
+    let limit = 1 << 20;
+    let limits = Limits::default().with_memory(limit).unwrap();
+    let game = CompiledGame::with_options(&Wide, CompileOptions::default().with_limits(limits)).unwrap();
+    let mut robot = Counting(game.tables().prior().clone(), 0);
+    let e = closed_loop(&game, &mut robot, &mut humans::Uniform, &0, Some(usize::MAX), &mut seeded(1)).unwrap_err();
+    let Error::BudgetExceeded { what, needed, setting: "Limits::with_memory", .. } = e else { panic!("{e}") };
+    assert_eq!(what, "bytes of an episode's steps");
+    assert!(needed > limit as f64, "{needed}");
+    // What was held: the list at the capacity it had (the turns played rounded up to a
+    // power of two) and each step's belief.
+    let turns = robot.1;
+    let step = std::mem::size_of::<cirl::game::EpisodeStep<Wide>>();
+    let held = turns.next_power_of_two() * step + turns * 2 * std::mem::size_of::<(usize, f64)>();
+    assert!(held <= limit as usize, "{turns} turns: {held} bytes");
 }
 
 // 8. The `.pomdp` reader.
@@ -572,6 +795,28 @@ fn class8_reader_counts_and_small_files_that_ask_for_much() {
     // Uniform tables too large for the budget are refused before they are built.
     let text = "discount: 0.9\nstates: 100000\nactions: 1\nobservations: 1\nT: * uniform\nO: * uniform\n";
     assert!(matches!(Pomdp::parse(text, &cirl::limits::Limits::default()), Err(Error::BudgetExceeded { .. })));
+}
+
+#[test]
+fn class8_wildcard_reward_lines_are_charged_for_every_pair_they_write() {
+    // 2000 states × 50 actions and 2000 lines `R: * : * : * : *`: each writes 10^5
+    // rewards, 2·10^8 in all; under a work limit of 10^6 the reader stops at the 10th
+    // line (0.2 charged each line one step and accepted the file).
+    let mut text = String::from("discount: 0.9\nstates: 2000\nactions: 50\nobservations: 1\n");
+    for _ in 0..2000 {
+        text.push_str("R: * : * : * : * 1.0\n");
+    }
+    text.push_str("T: * identity\nO: * uniform\n");
+    let limits = Limits::default().with_work(1_000_000).unwrap();
+    let e = Pomdp::parse(&text, &limits).unwrap_err();
+    let Error::BudgetExceeded { what, needed, .. } = e else { panic!("{e}") };
+    assert_eq!(what, "entries of the .pomdp model (reader)");
+    assert!(needed <= 1_000_000.0 + 100_001.0, "{needed}");
+    // One such line is well inside the budget, and sets every reward.
+    let one = "discount: 0.9\nstates: 2000\nactions: 50\nobservations: 1\nR: * : * : * : * 1.0\n\
+               T: * identity\nO: * uniform\n";
+    let p = Pomdp::parse(one, &limits).unwrap();
+    assert!(p.reward.iter().flatten().all(|&r| r == 1.0));
 }
 
 #[test]
