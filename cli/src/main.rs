@@ -185,7 +185,9 @@ struct Simulation {
     /// The seed of the episodes.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Rows on stdout: JSON lines or CSV; the mean and standard error go to stderr.
+    /// Rows on stdout, JSON lines or CSV: episode, objective, return, probability, turns,
+    /// and who played (robot, robot_beta, human, beta). The mean and standard error go to
+    /// stderr.
     #[arg(long, value_enum, default_value_t = RowFormat::Jsonl)]
     format: RowFormat,
 }
@@ -457,8 +459,12 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             Ok(())
         }
         Command::Plot { figure: Figure::Histogram { simulation, bins, out } } => {
-            let returns = plot::returns(&simulation)?;
-            plot::histogram(&out, "Returns of the simulated episodes", "discounted return", &returns, bins)
+            let (returns, who) = plot::returns(&simulation)?;
+            let title = match who {
+                Some(w) => format!("Returns: a robot that assumes {w}"),
+                None => "Returns of the simulated episodes".to_string(),
+            };
+            plot::histogram(&out, &title, "discounted return", &returns, bins)
         }
     }
 }
@@ -563,8 +569,12 @@ impl Simulation {
             }
         };
         if format == RowFormat::Csv {
-            write(sweep::csv_record(["episode", "objective", "return", "probability", "turns"]));
+            let columns =
+                ["episode", "objective", "return", "probability", "turns", "robot", "robot_beta", "human", "beta"];
+            write(sweep::csv_record(columns));
         }
+        // Each row says who played: the model the robot assumes and the human it faced.
+        let who = [robot.to_string(), robot_beta.to_string(), human.to_string(), beta.to_string()];
         let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
             let (g, turns) = (ep.discounted_return, ep.steps.len());
             write(match format {
@@ -574,9 +584,15 @@ impl Simulation {
                     sweep::number(g),
                     ep.probability.map_or_else(String::new, sweep::number),
                     turns.to_string(),
+                    who[0].clone(),
+                    who[1].clone(),
+                    who[2].clone(),
+                    who[3].clone(),
                 ]),
                 RowFormat::Jsonl => {
-                    let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g, "probability": ep.probability, "turns": turns});
+                    let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g,
+                        "probability": ep.probability, "turns": turns, "robot": who[0], "robot_beta": who[1],
+                        "human": who[2], "beta": who[3]});
                     Ok(format!("{row}\n").into_bytes())
                 }
             });

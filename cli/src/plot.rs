@@ -368,28 +368,50 @@ pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, ou
     Ok(summary.join("; "))
 }
 
-/// The returns in `cirl simulate` output (CSV or JSON lines).
+/// The returns in `cirl simulate` output (CSV or JSON lines), and who played, in words
+/// (`literal (β = 5) against the pedagogic human (β = 5)`) when every row says the same.
 ///
 /// # Errors
 /// An input error for a file that cannot be read, a row that cannot be parsed or has no
 /// return.
-pub fn returns(path: &str) -> Result<Vec<f64>, CliError> {
+pub fn returns(path: &str) -> Result<(Vec<f64>, Option<String>), CliError> {
     let text = read(path)?;
     let bad = |e: &dyn std::fmt::Display| CliError::file(path, e);
-    if detect(&text) == RowFormat::Jsonl {
+    let mut who: Vec<Option<[String; 4]>> = Vec::new();
+    let keys = ["robot", "robot_beta", "human", "beta"];
+    let values = if detect(&text) == RowFormat::Jsonl {
         text.lines()
             .filter(|l| !l.trim().is_empty())
             .map(|l| {
                 let v: serde_json::Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
+                let field = |k: &str| v.get(k).and_then(serde_json::Value::as_str).map(str::to_string);
+                who.push(keys.iter().map(|k| field(k)).collect::<Option<Vec<_>>>().and_then(|w| w.try_into().ok()));
                 v.get("return").and_then(serde_json::Value::as_f64).ok_or_else(|| bad(&"a row has no return"))
             })
-            .collect()
+            .collect::<Result<Vec<f64>, CliError>>()?
     } else {
         let mut r = csv::Reader::from_reader(text.as_bytes());
-        let col = r.headers().map_err(|e| bad(&e))?.iter().position(|h| h == "return");
-        let col = col.ok_or_else(|| bad(&"no \"return\" column"))?;
+        let headers = r.headers().map_err(|e| bad(&e))?.clone();
+        let col = |name: &str| headers.iter().position(|h| h == name);
+        let ret = col("return").ok_or_else(|| bad(&"no \"return\" column"))?;
+        let who_cols: Option<Vec<usize>> = keys.iter().map(|k| col(k)).collect();
         r.records()
-            .map(|rec| Ok(cirl::spec::game::float(rec.map_err(|e| bad(&e))?.get(col).unwrap_or_default(), "return")?))
-            .collect()
-    }
+            .map(|rec| {
+                let rec = rec.map_err(|e| bad(&e))?;
+                let field = |c: usize| rec.get(c).map(str::to_string);
+                who.push(
+                    who_cols
+                        .as_ref()
+                        .and_then(|cs| cs.iter().map(|&c| field(c)).collect::<Option<Vec<_>>>())
+                        .and_then(|w| w.try_into().ok()),
+                );
+                Ok(cirl::spec::game::float(rec.get(ret).unwrap_or_default(), "return")?)
+            })
+            .collect::<Result<Vec<f64>, CliError>>()?
+    };
+    let same = who.first().cloned().flatten().filter(|w| who.iter().all(|x| x.as_ref() == Some(w)));
+    let words = same.map(|[robot, robot_beta, human, beta]| {
+        format!("{robot} (β = {robot_beta}) against the {human} human (β = {beta})")
+    });
+    Ok((values, words))
 }

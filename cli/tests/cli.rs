@@ -269,7 +269,8 @@ fn simulate_is_seeded_and_reports_the_mean() {
     assert!((mean - 0.8520).abs() < 4.0 * se, "{err}");
     let o = cirl(&["simulate", "table1", "--episodes", "5", "--format", "csv"]);
     let out = stdout(&o);
-    assert!(out.starts_with("episode,objective,return,probability,turns\n"), "{out}");
+    assert!(out.starts_with("episode,objective,return,probability,turns,robot,robot_beta,human,beta\n"), "{out}");
+    assert!(out.lines().nth(1).unwrap().ends_with(",pedagogic,5,pedagogic,5"), "{out}");
     assert_eq!(out.lines().count(), 6);
 }
 
@@ -987,7 +988,13 @@ fn figures_are_svg_with_their_series() {
     let fig = scratch("hist.svg");
     let o = cirl(&["plot", "histogram", sim.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(svg_texts(&fig).iter().any(|t| t == "200 episodes"));
+    let texts = svg_texts(&fig);
+    assert!(texts.iter().any(|t| t == "200 episodes"));
+    // The title says who played whom (0.2's said only "Returns of the simulated episodes").
+    assert!(
+        texts.iter().any(|t| t.starts_with("Returns: a robot that assumes ") && t.contains(" against the ")),
+        "{texts:?}"
+    );
 }
 
 #[cfg(unix)]
