@@ -1,13 +1,19 @@
 """A sweep over β × prior × human model, distributed over a Ray cluster.
 
 Each cell is one `ray.remote` task that solves Table 1's count ChefWorld (or any game
-file) exactly and returns plain data. The game crosses the process boundary by pickling
-(`cirl.Game.__reduce__` writes its game file through serde); each result is a dict of
-floats. The sweep's rows are identical to the same sweep run serially (`--check`).
+file or built-in game) exactly and returns plain data. The game crosses the process
+boundary by pickling (`cirl.Game.__reduce__` writes its game file through serde); each
+result is a dict of floats. The sweep's rows are identical to the same sweep run serially
+(`--check`).
 
-Run it on this machine (Ray starts a local cluster with 2 workers):
+Run it on this machine (Ray starts a local cluster with 2 workers), from any directory:
 
     python python/examples/ray_sweep.py --num-cpus 2 --check
+    python python/examples/ray_sweep.py --game games/buttons.json --priors '0.5,0.5;0.9,0.1'
+
+The priors default to the uniform one and, for each of the first two objectives, one that
+weighs it twice as much as each other objective. The tasks' functions travel with the tasks (pickled by value), so a
+worker needs `cirl` but not this file: importing the module from another folder works too.
 
 On a real cluster, start the head and the workers, then point the script at the head:
 
@@ -29,15 +35,34 @@ from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple
 import cirl
 
 BETAS = (1.0, 2.5, 5.0, math.inf)
-PRIORS = ((0.25, 0.25, 0.25, 0.25), (0.4, 0.2, 0.2, 0.2), (0.1, 0.3, 0.3, 0.3))
 HUMANS = ("pedagogic", "literal", "irl")
 
 Cell = Tuple[float, Tuple[float, ...], str]
 
 
-def cells(
-    betas: Iterable[float] = BETAS, priors: Iterable[Sequence[float]] = PRIORS, humans: Iterable[str] = HUMANS
-) -> List[Cell]:
+def default_priors(k: int) -> List[Tuple[float, ...]]:
+    """The uniform prior over `k` objectives and, for each of the first two objectives, the
+    prior with twice the weight of each other objective on it (0.4, 0.2, 0.2, 0.2 for
+    k = 4)."""
+    uniform = tuple([1.0 / k] * k)
+    heavy = 2.0 / (k + 1)
+    rest = 1.0 / (k + 1)
+    tilted = [tuple(heavy if j == i else rest for j in range(k)) for i in range(min(k, 2)) if k > 1]
+    return [uniform, *tilted]
+
+
+def parse_priors(text: str, k: int) -> List[Tuple[float, ...]]:
+    """Priors written `p1,p2,...;q1,q2,...`, each with `k` entries (one per objective)."""
+    priors = []
+    for part in text.split(";"):
+        p = tuple(float(x) for x in part.split(","))
+        if len(p) != k:
+            raise SystemExit(f"--priors: {part!r} has {len(p)} entries, but the game has {k} objectives")
+        priors.append(p)
+    return priors
+
+
+def cells(betas: Iterable[float], priors: Iterable[Sequence[float]], humans: Iterable[str] = HUMANS) -> List[Cell]:
     """Every (β, prior, human model) cell, in a fixed order."""
     return [(b, tuple(p), h) for b in betas for p in priors for h in humans]
 
@@ -66,7 +91,14 @@ def sweep_ray(game: cirl.Game, grid: List[Cell]) -> List[Dict[str, Any]]:
     """The sweep as one Ray task per cell, rows in the grid's order. Ray must be
     initialised (`ray.init`)."""
     import ray
+    import ray.cloudpickle
 
+    # Ship this module's functions with the tasks, so that a worker does not need to
+    # import it (the file may live in a folder the workers do not have on their path). Run
+    # as a script, the module is __main__, which is pickled by value anyway.
+    module = sys.modules.get(__name__)
+    if module is not None and __name__ != "__main__":
+        ray.cloudpickle.register_pickle_by_value(module)  # type: ignore[no-untyped-call]
     task = ray.remote(solve_cell)
     game_ref = ray.put(game)  # pickled once, shared by every task
     return ray.get([task.remote(game_ref, c) for c in grid])
@@ -74,7 +106,9 @@ def sweep_ray(game: cirl.Game, grid: List[Cell]) -> List[Dict[str, Any]]:
 
 def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--game", default="table1", help="a game file, or a built-in name (default: table1)")
+    ap.add_argument("--game", default="table1", help="a game file, or a built-in game (default: table1)")
+    ap.add_argument("--betas", default="1,2.5,5,rational", help="β values, comma-separated (rational for ∞)")
+    ap.add_argument("--priors", default=None, help="priors 'p1,p2,...;q1,q2,...' (default: see the docs)")
     ap.add_argument("--address", default=None, help="a Ray cluster's address (HEAD_IP:6379, or auto)")
     ap.add_argument("--num-cpus", type=int, default=None, help="workers of the local cluster (no --address)")
     ap.add_argument("--check", action="store_true", help="also run the sweep serially and compare every row")
@@ -82,8 +116,11 @@ def main(argv: Optional[List[str]] = None) -> int:
 
     import ray
 
-    game = cirl.Game.builtin(args.game) if args.game in ("table1", "buttons") else cirl.Game.load(args.game)
-    grid = cells()
+    game = cirl.Game.load(args.game) if args.game.endswith(".json") else cirl.Game.builtin(args.game)
+    k = len(game.objectives)
+    priors = parse_priors(args.priors, k) if args.priors else default_priors(k)
+    betas = [math.inf if b.strip() == "rational" else float(b) for b in args.betas.split(",")]
+    grid = cells(betas, priors)
     if args.address:
         ray.init(address=args.address)
     else:
