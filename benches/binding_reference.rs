@@ -4,7 +4,7 @@
 //! directly. Criterion's `table1/CIRL beta 5` and `pomcp/10000 simulations, β=5/table1`
 //! measure the same work with criterion's own estimator.
 //!
-//! `cargo bench --bench binding_reference`
+//! `cargo bench -p cirl-bench --bench binding_reference`
 //!
 //! With `-- --calls N` it only makes N exact solves (`-- --calls N pomcp`: N searches; no
 //! timing), for counting the

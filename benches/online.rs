@@ -4,7 +4,7 @@
 //! and a rational human (20 000 simulations, from `docs/performance.md`), and the grid
 //! solver's time at several resolutions.
 //!
-//! Run: `cargo bench --bench online`
+//! Run: `cargo bench -p cirl-bench --bench online`
 
 use std::time::Duration;
 

@@ -4,7 +4,7 @@
 //! solver vs conditional-plan VI vs the coordinator baseline on
 //! `CountChefWorld::scaling(n, k)`, rational human.
 //!
-//! Run: `cargo bench --bench plans` (add `--features rayon` for the parallel backups).
+//! Run: `cargo bench -p cirl-bench --bench plans` (add `--features rayon` for the parallel backups).
 
 use std::hint::black_box;
 use std::time::Duration;

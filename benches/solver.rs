@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the exact solver (issue targets: all of Table 1 in < 10 ms,
 //! seed ChefWorld at horizon 4, β = 5, pedagogic in < 30 ms; release, one core).
 //!
-//! Run: `cargo bench --bench solver`
+//! Run: `cargo bench -p cirl-bench --bench solver`
 
 use std::hint::black_box;
 

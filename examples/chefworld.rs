@@ -1,7 +1,7 @@
 //! Command-line front end to both ChefWorld encodings.
 //!
 //! ```text
-//! cargo run --release --example chefworld -- [FLAGS]
+//! cargo run --release --features clap,spec --example chefworld -- [FLAGS]
 //!   --variant seed|counts        the paper-text kitchen (default) or count ChefWorld
 //!   --recipes LIST               seed: soup,salad or name:SPINACH/TOMATOES/BREAD entries;
 //!                                counts: count vectors such as 0,2,1;1,0,2

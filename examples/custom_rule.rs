@@ -7,7 +7,7 @@
 //! (β = 10) and sloppy for the other two (β = 1): the crate's laws of choice rules hold
 //! for the rule, and each solver's value is printed beside the uniform-β human's.
 //!
-//! Run: `cargo run --release --example custom_rule`
+//! Run: `cargo run --release --features proptest --example custom_rule`
 
 use std::sync::Arc;
 

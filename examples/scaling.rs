@@ -1,7 +1,7 @@
 //! The scaling table of docs/performance.md: the belief-tree solver, exact conditional-plan
 //! value iteration and the coordinator-POMDP baseline on count ChefWorld with 3 to 5
 //! ingredients and 2 to 6 objectives (rational human), and the plans at β = 5. It prints
-//! the values and plan counts; the times in the docs come from `cargo bench --bench plans`.
+//! the values and plan counts; the times in the docs come from `cargo bench -p cirl-bench --bench plans`.
 //!
 //! Run: `cargo run --release --example scaling`
 

@@ -4,7 +4,7 @@
 //! The reference file `tests/golden/values.txt` was written by 0.2.0 (tag `v0.2.0`). Each
 //! line is `key = values`, with every `f64` in Rust's shortest round-trip form, so two
 //! equal lines mean equal bits. A change that alters values on purpose regenerates the
-//! file in the same commit, with `CIRL_BLESS=1 cargo test --release --test golden`, and
+//! file in the same commit, with `CIRL_BLESS=1 cargo test --release --features proptest --test golden`, and
 //! says why.
 
 mod common;

@@ -1,7 +1,7 @@
 """The binding's overhead: one exact solve and one POMCP search through Python, against
 the same work in Rust, timed the same way by `benches/binding_reference.rs`:
 
-    cargo bench --bench binding_reference      # prints the command below with its numbers
+    cargo bench -p cirl-bench --bench binding_reference      # prints the command below with its numbers
     python python/bench/binding_overhead.py --rust-tree-ms X --rust-pomcp-ms Y
 
 It prints the median time per call over repeated calls (after a warm-up), and, given the

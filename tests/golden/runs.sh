@@ -8,22 +8,27 @@ cd "$(dirname "$0")/../.."
 set -uo pipefail
 run() { echo "### $*"; "$@" 2>&1; echo "### exit $?"; }
 ex() { run cargo run --locked --release --quiet --example "$@"; }
-for e in table1 figure1 custom_game custom_rule scaling pomcp equilibria misspecification; do ex $e; done
+# The chefworld front end reads clap and cirl::spec.
+chef() { run cargo run --locked --release --quiet --features clap,spec --example chefworld "$@"; }
+for e in table1 figure1 custom_game; do ex $e; done
+# custom_rule checks its rule with cirl::testing.
+run cargo run --locked --release --quiet --features proptest --example custom_rule
+for e in scaling pomcp equilibria misspecification; do ex $e; done
 for s in plans coordinator; do ex table1 -- --solver $s; done
 ex pomcp_estimates -- --quick
-ex chefworld
-ex chefworld -- --variant counts --beta 2.5
-ex chefworld -- --variant counts --recipes '0,2,1;1,0,2' --cap 2 --horizon 2 --beta rational --human literal
-ex chefworld -- --variant seed --recipes salad,soup --horizon 3 --prior 0.8,0.2 --selection uniform --discount 0.9
-for s in plans pbvi; do ex chefworld -- --solver $s --beta 2.5; done
-ex chefworld -- --solver coordinator --beta rational --variant counts
-ex chefworld -- --solver plans --human literal --variant counts
-ex chefworld -- --solver pbvi --points 16 --resolution 3 --variant counts --discount 0.9 --horizon none --beta rational
-ex chefworld -- --solver grid --resolution 16
-ex chefworld -- --solver grid --discount 0.9 --horizon none --selection literal
-ex chefworld -- --solver pomcp --simulations 50000 --seed 3
-ex chefworld -- --solver pomcp --variant counts --human literal --beta rational --simulations 20000
-ex chefworld -- --horizon 8 --memo-belief centre
+chef
+chef -- --variant counts --beta 2.5
+chef -- --variant counts --recipes '0,2,1;1,0,2' --cap 2 --horizon 2 --beta rational --human literal
+chef -- --variant seed --recipes salad,soup --horizon 3 --prior 0.8,0.2 --selection uniform --discount 0.9
+for s in plans pbvi; do chef -- --solver $s --beta 2.5; done
+chef -- --solver coordinator --beta rational --variant counts
+chef -- --solver plans --human literal --variant counts
+chef -- --solver pbvi --points 16 --resolution 3 --variant counts --discount 0.9 --horizon none --beta rational
+chef -- --solver grid --resolution 16
+chef -- --solver grid --discount 0.9 --horizon none --selection literal
+chef -- --solver pomcp --simulations 50000 --seed 3
+chef -- --solver pomcp --variant counts --human literal --beta rational --simulations 20000
+chef -- --horizon 8 --memo-belief centre
 c() { run cargo run --locked --release --quiet -p cirl-cli -- "$@"; }
 for g in games/*.json; do
   c check $g

@@ -378,6 +378,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "proptest")]
     proptest::proptest! {
         /// The laws of the centre on random distributions, some with zero entries: it is a
         /// distribution, in the cell of `b`, and the same bits for every point of the cell.
