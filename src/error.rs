@@ -61,6 +61,33 @@ pub enum Error {
         /// The length given.
         found: usize,
     },
+    /// An axis of a table of action pairs has the wrong length. Such tables are laid out
+    /// human action first, then robot action (`[a_H][a_R]`, as `r(s, a_H, a_R; θ)`), and
+    /// the message says which axis is which; `swapped_with` names the other action axis
+    /// when `found` is its length, the sign of a table given in the other order.
+    #[error(
+        "{table}{}: axis {axis} ({axis_name}) has length {found}, expected {expected}; the layout is {layout}{}",
+        context.as_deref().map(|c| format!(" of {c}")).unwrap_or_default(),
+        swapped_with.map(|o| format!(", and {found} is the number of {o}: are the action axes swapped?")).unwrap_or_default()
+    )]
+    AxisMismatch {
+        /// Which table (`"transitions"`, `"rewards"`).
+        table: &'static str,
+        /// Where (for example the state), if it applies.
+        context: Option<String>,
+        /// The table's layout, for example `rewards[a_H][a_R][θ]`.
+        layout: &'static str,
+        /// The axis, from 0.
+        axis: usize,
+        /// What the axis indexes (`"human actions"`).
+        axis_name: &'static str,
+        /// The length required.
+        expected: usize,
+        /// The length given.
+        found: usize,
+        /// The other action axis, when `found` is its length.
+        swapped_with: Option<&'static str>,
+    },
     /// A reward is NaN or infinite.
     #[error(
         "reward {value} is not finite at state {state}, human action {human_action}, robot action {robot_action}, objective {objective}"

@@ -39,6 +39,7 @@ pub fn cirl_error(py: Python<'_>, e: E) -> PyErr {
         "GameError": NotADistribution { what, context, sum, tolerance },
         "GameError": InvalidProbability { what, context, index, value },
         "GameError": LengthMismatch { what, expected, found },
+        "GameError": AxisMismatch { table, context, layout, axis, axis_name, expected, found, swapped_with },
         "GameError": NonFiniteReward { state, human_action, robot_action, objective, value },
         "GameError": NonFiniteValue { what, index, value },
         "ParameterError": InvalidParameter { name, value, expected },

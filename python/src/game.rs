@@ -283,15 +283,15 @@ impl Game {
                 table.push(TabularState::terminal(name));
                 continue;
             }
-            let transitions = (0..nr)
-                .map(|a| {
-                    (0..nh)
-                        .map(|h| (0..ns).map(|n| (n, t[[s, a, h, n]])).filter(|&(_, q)| q != 0.0).collect())
+            let transitions = (0..nh)
+                .map(|h| {
+                    (0..nr)
+                        .map(|a| (0..ns).map(|n| (n, t[[s, a, h, n]])).filter(|&(_, q)| q != 0.0).collect())
                         .collect()
                 })
                 .collect();
             let rewards =
-                (0..nr).map(|a| (0..nh).map(|h| (0..nt).map(|o| r[[s, a, h, o]]).collect()).collect()).collect();
+                (0..nh).map(|h| (0..nr).map(|a| (0..nt).map(|o| r[[s, a, h, o]]).collect()).collect()).collect();
             table.push(TabularState {
                 name,
                 terminal: false,

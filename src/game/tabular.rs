@@ -6,8 +6,11 @@ use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Views}
 use crate::error::{Error, Result};
 use crate::prob;
 
-/// One state of a [`TabularGame`]: its name, action sets, and per (robot action, human
-/// action) pair the transition and the reward for every objective.
+/// One state of a [`TabularGame`]: its name, action sets, and per (human action, robot
+/// action) pair the transition and the reward for every objective. The tables are indexed
+/// human action first, `[a_H][a_R]`, as `T(· | s, a_H, a_R)` and `r(s, a_H, a_R; θ)` are
+/// written (and as [`CirlGame`] takes them); [`TabularGame::new`] names the axis whose
+/// length is wrong.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TabularState {
@@ -19,10 +22,10 @@ pub struct TabularState {
     pub human_actions: Vec<String>,
     /// `A_R(s)`, in order.
     pub robot_actions: Vec<String>,
-    /// `transitions[a_R][a_H]`: `T(· | s, a_H, a_R)` as `(index of the next state in the
+    /// `transitions[a_H][a_R]`: `T(· | s, a_H, a_R)` as `(index of the next state in the
     /// game's state list, probability)` pairs.
     pub transitions: Vec<Vec<Vec<(usize, f64)>>>,
-    /// `rewards[a_R][a_H][θ]`: `r(s, a_H, a_R; θ)`.
+    /// `rewards[a_H][a_R][θ]`: `r(s, a_H, a_R; θ)`.
     pub rewards: Vec<Vec<Vec<f64>>>,
 }
 
@@ -72,16 +75,16 @@ pub enum Label<'a, G: CirlGame> {
 ///     terminal: false,
 ///     human_actions: vec!["blue".into(), "red".into()],
 ///     robot_actions: vec!["wait".into()],
-///     transitions: vec![vec![vec![(1, 1.0)], vec![(1, 1.0)]]],
-///     rewards: vec![vec![vec![0.0, 0.0], vec![0.0, 0.0]]],
+///     transitions: vec![vec![vec![(1, 1.0)]], vec![vec![(1, 1.0)]]], // [a_H][a_R]
+///     rewards: vec![vec![vec![0.0, 0.0]], vec![vec![0.0, 0.0]]],     // [a_H][a_R][θ]
 /// };
 /// let fetch = TabularState {
 ///     name: "fetch".into(),
 ///     terminal: false,
 ///     human_actions: vec!["wait".into()],
 ///     robot_actions: vec!["blue".into(), "red".into()],
-///     transitions: vec![vec![vec![(2, 1.0)]], vec![vec![(2, 1.0)]]],
-///     rewards: vec![vec![vec![1.0, 0.0]], vec![vec![0.0, 1.0]]],
+///     transitions: vec![vec![vec![(2, 1.0)], vec![(2, 1.0)]]],
+///     rewards: vec![vec![vec![1.0, 0.0], vec![0.0, 1.0]]],
 /// };
 /// let game = TabularGame::new(
 ///     vec!["wants blue".into(), "wants red".into()],
@@ -110,7 +113,7 @@ pub struct TabularGame {
     discount: f64,
     horizon: Option<usize>,
     index: HashMap<String, usize>,
-    /// Each objective's index, and each state's robot and human actions' indices: the
+    /// Each objective's index, and each state's human and robot actions' indices: the
     /// compile asks for every pair and objective by name, in time linear in the game.
     objective_index: HashMap<String, usize>,
     action_index: Vec<[HashMap<String, usize>; 2]>,
@@ -161,8 +164,10 @@ impl TabularGame {
     ///   with the same name.
     /// - [`Error::IdOutOfRange`]: `initial` or a transition's next state is not a state
     ///   index.
-    /// - [`Error::LengthMismatch`]: a transition or reward table whose shape is not
-    ///   `|A_R(s)| × |A_H(s)|` (× |Θ| for rewards), or a terminal state with actions.
+    /// - [`Error::AxisMismatch`]: a transition or reward table whose shape is not
+    ///   `|A_H(s)| × |A_R(s)|` (× |Θ| for rewards), naming the axis and, when its length
+    ///   is the other action set's, that the two action axes look swapped.
+    /// - [`Error::LengthMismatch`]: a terminal state with actions.
     /// - [`Error::InvalidParameter`] or [`Error::MissingHorizon`]: γ ∉ [0, 1], a horizon of
     ///   0, or γ = 1 without a horizon.
     /// - The prior's distribution errors.
@@ -195,7 +200,7 @@ impl TabularGame {
             check_state(s, objectives.len(), ns)?;
         }
         let objective_index = index_of(&objectives);
-        let action_index = states.iter().map(|s| [index_of(&s.robot_actions), index_of(&s.human_actions)]).collect();
+        let action_index = states.iter().map(|s| [index_of(&s.human_actions), index_of(&s.robot_actions)]).collect();
         Ok(Self { objectives, states, initial, prior, discount, horizon, index, objective_index, action_index })
     }
 
@@ -258,9 +263,9 @@ impl TabularGame {
                 .map(|(i, a)| label(Label::Robot(s, RobotActionId::new(i), a)))
                 .collect();
             let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
-            for r in 0..robot_actions.len() {
+            for h in 0..human_actions.len() {
                 let (mut tr, mut rw) = (Vec::new(), Vec::new());
-                for h in 0..human_actions.len() {
+                for r in 0..robot_actions.len() {
                     let pair = ActionPair::new(RobotActionId::new(r), HumanActionId::new(h));
                     let (next, p) = t.transition(s, pair)?;
                     tr.push(next.iter().map(|n| n.index()).zip(p.iter().copied()).collect());
@@ -288,11 +293,24 @@ impl TabularGame {
         self.index.get(name).map(|&i| &self.states[i])
     }
 
+    /// The state and the pair's (human, robot) indices.
     fn pair(&self, s: &str, h: &str, r: &str) -> Option<(&TabularState, usize, usize)> {
         let i = *self.index.get(s)?;
-        let [robot, human] = &self.action_index[i];
-        Some((&self.states[i], *robot.get(r)?, *human.get(h)?))
+        let [human, robot] = &self.action_index[i];
+        Some((&self.states[i], *human.get(h)?, *robot.get(r)?))
     }
+}
+
+/// `table[j][i]` of a `table[i][j]` (rectangular): a table of pairs in the other order.
+pub(crate) fn transpose<T>(table: Vec<Vec<T>>) -> Vec<Vec<T>> {
+    let n = table.first().map_or(0, Vec::len);
+    let mut out: Vec<Vec<T>> = (0..n).map(|_| Vec::with_capacity(table.len())).collect();
+    for row in table {
+        for (j, x) in row.into_iter().enumerate() {
+            out[j].push(x);
+        }
+    }
+    out
 }
 
 /// Each name's index (the names are distinct).
@@ -326,22 +344,46 @@ fn check_state(s: &TabularState, nt: usize, ns: usize) -> Result<()> {
     }
     distinct("human action", &s.human_actions)?;
     distinct("robot action", &s.robot_actions)?;
-    let shape = |what: &'static str, expected: usize, found: usize| {
-        if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
-    };
-    shape("transition table (robot actions)", nr, s.transitions.len())?;
-    shape("reward table (robot actions)", nr, s.rewards.len())?;
+    let (human, robot, objectives) = (("human actions", nh), ("robot actions", nr), ("objectives", nt));
+    let (tl, rl) = ("transitions[a_H][a_R]", "rewards[a_H][a_R][θ]");
+    let axis = |table, layout, axis, want, other, found| check_axis((table, layout, &s.name), axis, want, other, found);
+    axis("transitions", tl, 0, human, Some(robot), s.transitions.len())?;
+    axis("rewards", rl, 0, human, Some(robot), s.rewards.len())?;
     for (tr, rw) in s.transitions.iter().zip(&s.rewards) {
-        shape("transition table (human actions)", nh, tr.len())?;
-        shape("reward table (human actions)", nh, rw.len())?;
+        axis("transitions", tl, 1, robot, Some(human), tr.len())?;
+        axis("rewards", rl, 1, robot, Some(human), rw.len())?;
         for (support, per_objective) in tr.iter().zip(rw) {
-            shape("reward table (objectives)", nt, per_objective.len())?;
+            axis("rewards", rl, 2, objectives, None, per_objective.len())?;
             if let Some(&(j, _)) = support.iter().find(|(j, _)| *j >= ns) {
                 return Err(Error::IdOutOfRange { what: "next state", index: j, len: ns });
             }
         }
     }
     Ok(())
+}
+
+/// [`Error::AxisMismatch`] unless axis `axis` of `table` (of state `state`) has the length
+/// `want` gives; `other` is the other action axis, named when `found` is its length.
+fn check_axis(
+    (table, layout, state): (&'static str, &'static str, &str),
+    axis: usize,
+    (axis_name, expected): (&'static str, usize),
+    other: Option<(&'static str, usize)>,
+    found: usize,
+) -> Result<()> {
+    if found == expected {
+        return Ok(());
+    }
+    Err(Error::AxisMismatch {
+        table,
+        context: Some(format!("state {state:?}")),
+        layout,
+        axis,
+        axis_name,
+        expected,
+        found,
+        swapped_with: other.filter(|&(_, n)| n == found).map(|(name, _)| name),
+    })
 }
 
 impl CirlGame for TabularGame {
@@ -368,8 +410,8 @@ impl CirlGame for TabularGame {
     }
     fn transition(&self, s: &String, h: &String, r: &String) -> Vec<(String, f64)> {
         match self.pair(s, h, r) {
-            Some((st, ri, hi)) => {
-                st.transitions[ri][hi].iter().map(|&(j, p)| (self.states[j].name.clone(), p)).collect()
+            Some((st, hi, ri)) => {
+                st.transitions[hi][ri].iter().map(|&(j, p)| (self.states[j].name.clone(), p)).collect()
             }
             None => Vec::new(),
         }
@@ -377,7 +419,7 @@ impl CirlGame for TabularGame {
     fn reward(&self, s: &String, h: &String, r: &String, theta: &String) -> f64 {
         let th = self.objective_index.get(theta).copied();
         match (self.pair(s, h, r), th) {
-            (Some((st, ri, hi)), Some(th)) => st.rewards[ri][hi][th],
+            (Some((st, hi, ri)), Some(th)) => st.rewards[hi][ri][th],
             _ => f64::NAN,
         }
     }
@@ -418,12 +460,54 @@ mod tests {
         let mut bad = one("a", 0);
         bad.rewards[0][0].push(2.0);
         let e = TabularGame::new(vec!["o".into()], vec![bad], 0, vec![1.0], 0.5, None);
-        assert!(matches!(e, Err(Error::LengthMismatch { what: "reward table (objectives)", expected: 1, found: 2 })));
+        assert!(matches!(e, Err(Error::AxisMismatch { table: "rewards", axis: 2, expected: 1, found: 2, .. })));
         let e = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 1, vec![1.0], 0.5, None);
         assert!(matches!(e, Err(Error::IdOutOfRange { what: "initial state", .. })));
         let e = TabularGame::new(vec![], vec![one("a", 0)], 0, vec![], 0.5, None);
         assert!(matches!(e, Err(Error::EmptySet { what: "objectives", .. })));
         let e = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 0, vec![1.0], 1.0, None);
         assert!(matches!(e, Err(Error::MissingHorizon { .. })));
+    }
+    #[test]
+    fn a_table_in_the_other_order_names_its_axes() {
+        // Three human actions and two robot actions, with the tables `[a_R][a_H]`, the
+        // order 0.2 took: 0.2 accepted this state, and now its axes are named.
+        let names = |p: &str, n: usize| (0..n).map(|i| format!("{p}{i}")).collect::<Vec<String>>();
+        let state = |nh: usize, nr: usize| TabularState {
+            name: "a".into(),
+            terminal: false,
+            human_actions: names("h", 3),
+            robot_actions: names("r", 2),
+            transitions: vec![vec![vec![(0, 1.0)]; nr]; nh],
+            rewards: vec![vec![vec![0.0]; nr]; nh],
+        };
+        let game = |st| TabularGame::new(vec!["o".into()], vec![st], 0, vec![1.0], 0.5, None);
+        assert!(game(state(3, 2)).is_ok());
+        let e = game(state(2, 3)).unwrap_err();
+        assert_eq!(
+            e,
+            Error::AxisMismatch {
+                table: "transitions",
+                context: Some("state \"a\"".into()),
+                layout: "transitions[a_H][a_R]",
+                axis: 0,
+                axis_name: "human actions",
+                expected: 3,
+                found: 2,
+                swapped_with: Some("robot actions"),
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "transitions of state \"a\": axis 0 (human actions) has length 2, expected 3; the layout is \
+             transitions[a_H][a_R], and 2 is the number of robot actions: are the action axes swapped?"
+        );
+        let mut ragged = state(3, 2);
+        ragged.rewards[1].pop();
+        let e = game(ragged).unwrap_err();
+        assert!(matches!(
+            e,
+            Error::AxisMismatch { table: "rewards", axis: 1, expected: 2, found: 1, swapped_with: None, .. }
+        ));
     }
 }

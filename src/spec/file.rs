@@ -12,7 +12,7 @@
 use std::collections::HashMap;
 use std::fmt;
 
-use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState};
+use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState, transpose};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
@@ -614,8 +614,8 @@ fn build_state(
         terminal: false,
         human_actions: st.human_actions.clone(),
         robot_actions: st.robot_actions.clone(),
-        transitions: table,
-        rewards,
+        transitions: transpose(table),
+        rewards: transpose(rewards),
     })
 }
 
@@ -646,7 +646,7 @@ pub fn to_file(game: &TabularGame) -> GameFile {
         let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
         for (r, ra) in st.robot_actions.iter().enumerate() {
             for (h, ha) in st.human_actions.iter().enumerate() {
-                let support = &st.transitions[r][h];
+                let support = &st.transitions[h][r];
                 let next = match support.as_slice() {
                     [(j, p)] if *p == 1.0 => Value::String(names[*j].to_string()),
                     _ => {
@@ -658,7 +658,7 @@ pub fn to_file(game: &TabularGame) -> GameFile {
                     }
                 };
                 transitions.push(TransitionEntry { robot: Some(ra.clone()), human: Some(ha.clone()), next });
-                let cell = &st.rewards[r][h];
+                let cell = &st.rewards[h][r];
                 if cell.iter().all(|x| x.to_bits() == cell[0].to_bits()) {
                     if cell[0] != 0.0 {
                         rewards.push(RewardEntry {

@@ -2,7 +2,7 @@
 
 use proptest::prelude::*;
 
-use crate::game::{TabularGame, TabularState};
+use crate::game::{TabularGame, TabularState, transpose};
 
 /// The shape of the games [`random_game`] generates, validated when set.
 ///
@@ -174,7 +174,7 @@ fn build(drafts: &[Draft], nt: usize, weights: &[f64], gamma: f64, horizon: usiz
             if d.terminal {
                 return TabularState::terminal(name);
             }
-            let transitions = d
+            let transitions: Vec<Vec<Vec<(usize, f64)>>> = d
                 .transitions
                 .iter()
                 .map(|row| {
@@ -191,8 +191,10 @@ fn build(drafts: &[Draft], nt: usize, weights: &[f64], gamma: f64, horizon: usiz
                 terminal: false,
                 human_actions: (0..d.nh).map(|h| format!("h{h}")).collect(),
                 robot_actions: (0..d.nr).map(|r| format!("r{r}")).collect(),
-                transitions,
-                rewards: d.rewards.clone(),
+                // The drafts are drawn `[a_R][a_H]`, as 0.2 drew them, so that a seed gives
+                // the same games; a `TabularState` is `[a_H][a_R]`.
+                transitions: transpose(transitions),
+                rewards: transpose(d.rewards.clone()),
             }
         })
         .collect();
