@@ -72,7 +72,7 @@ enum Command {
         /// coordinator POMDP (`coordinator`, rational human).
         #[arg(long, value_name = "MODEL", value_enum)]
         pomdp: Option<PomdpModel>,
-        /// The game file (cirl-game/1).
+        /// The game file (cirl-game/2).
         #[arg(long)]
         json: bool,
         /// The literal human's β for --pomdp literal.

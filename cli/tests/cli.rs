@@ -885,6 +885,55 @@ fn a_file_of_cirl_0_2_is_refused_and_still_plots() {
 }
 
 #[test]
+fn export_writes_version_2_and_a_version_1_file_exports_to_the_same_game() {
+    // 0.2 wrote `cirl-game/1` here, each entry robot action first.
+    let o = cirl(&["export", "table1", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.starts_with("{\n  \"format\": \"cirl-game/2\","), "{}", &text[..200.min(text.len())]);
+    assert!(text.contains("{\n          \"human\": \"wait\",\n          \"robot\": \"add 0\","), "{}", &text[..900]);
+    // The button game in version 1 with a dense table, robot action first: the export
+    // is the same game in version 2.
+    let v1 = scratch("buttons-v1.json");
+    std::fs::write(
+        &v1,
+        r#"{"format": "cirl-game/1", "objectives": ["blue", "red"], "horizon": 2, "states": [
+            {"name": "press", "human_actions": ["blue", "red"], "robot_actions": ["wait"], "next": "fetch"},
+            {"name": "fetch", "human_actions": ["wait"], "robot_actions": ["blue", "red"], "next": "done",
+             "reward_table": [[[1.0, 0.0]], [[0.0, 1.0]]]},
+            {"name": "done", "terminal": true}]}"#,
+    )
+    .unwrap();
+    let v2 = scratch("buttons-v2.json");
+    let o = cirl(&["export", v1.to_str().unwrap(), "--json", "-o", v2.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) =
+        (cirl::spec::file::load(v1.to_str().unwrap()).unwrap(), cirl::spec::file::load(v2.to_str().unwrap()).unwrap());
+    assert_eq!(a.tables().fingerprint(), b.tables().fingerprint());
+    same_values(&a, &b, HumanModel::pedagogic(Boltzmann::new(3.0).unwrap()));
+    same_values(
+        &a,
+        &CompiledGame::new(&Buttons::new(0.0).unwrap()).unwrap(),
+        HumanModel::pedagogic(Boltzmann::new(3.0).unwrap()),
+    );
+    // The same table under `cirl-game/2` is in the wrong order: exit 2, and the axes named.
+    let text = std::fs::read_to_string(&v1).unwrap().replace("cirl-game/1", "cirl-game/2");
+    let bad = scratch("buttons-swapped.json");
+    std::fs::write(&bad, text).unwrap();
+    let o = cirl(&["check", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains(
+            "at $.states[1].reward_table: reward_table axis 0 (human actions) has length 2, expected 1: a cirl-game/2 \
+             reward_table is [human action][robot action][objective]; 2 is the number of robot actions: are the \
+             action axes swapped?"
+        ),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn export_round_trips_and_writes_pomdps() {
     let out = scratch("buttons-export.json");
     let o = cirl(&["export", "buttons?salience=0.01", "--json", "-o", out.to_str().unwrap()]);

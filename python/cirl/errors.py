@@ -52,7 +52,7 @@ class GameError(InvalidInputError):
 
 
 class GameFileError(GameError):
-    """A game file or JSON text that is not a ``cirl-game/1`` game. ``details`` has
+    """A game file or JSON text that is not a ``cirl-game/2`` (or ``cirl-game/1``) game. ``details`` has
     ``file``, ``line``, ``column``, ``path`` (the JSON path) and ``reason``."""
 
     @property

@@ -1,6 +1,11 @@
-//! The game file format `cirl-game/1` (JSON; `docs/game-format.md`,
+//! The game file format `cirl-game/2` (JSON; `docs/game-format.md`,
 //! `docs/game-format.schema.json`): loading with errors that name the file, the JSON path
 //! and the line, and writing any tabular game.
+//!
+//! Version 2 orders the action axes of its dense `reward_table` as every table of the
+//! crate does, human action first (`[a_H][a_R][θ]`, as `r(s, a_H, a_R; θ)`). Files of
+//! version 1 (0.2), whose `reward_table` was `[a_R][a_H][θ]`, still read to the same game;
+//! a file that names no `format` is one of them. See [`Version`].
 //!
 //! ```no_run
 //! use cirl::game::Views;
@@ -16,8 +21,47 @@ use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState, transpose};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-/// The format's name and version, the value of the `format` field.
-pub const FORMAT: &str = "cirl-game/1";
+/// The format's name and version, the value of the `format` field that [`to_file`] writes.
+pub const FORMAT: &str = "cirl-game/2";
+
+/// The versions of the format that [`parse`] reads, by the `format` field.
+///
+/// ```
+/// use cirl::spec::file::Version;
+/// assert_eq!(Version::of(Some("cirl-game/2")), Some(Version::V2));
+/// assert_eq!(Version::of(None), Some(Version::V1)); // a file that names no format
+/// assert_eq!(Version::of(Some("cirl-game/3")), None);
+/// assert_eq!(Version::V2.name(), cirl::spec::file::FORMAT);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Version {
+    /// `cirl-game/1`, which 0.2 read and wrote: `reward_table[a_R][a_H][θ]`. A file with
+    /// no `format` field is of this version, as 0.2 took it.
+    V1,
+    /// `cirl-game/2`: `reward_table[a_H][a_R][θ]`, the order of `r(s, a_H, a_R; θ)`, of
+    /// [`CirlGame`], of Python's arrays and callables. Everything else is as in version 1.
+    V2,
+}
+
+impl Version {
+    /// The version a `format` field names (`None`: the field is left out, version 1), or
+    /// `None` for a format this crate does not read.
+    pub fn of(format: Option<&str>) -> Option<Self> {
+        match format {
+            None | Some("cirl-game/1") => Some(Self::V1),
+            Some("cirl-game/2") => Some(Self::V2),
+            Some(_) => None,
+        }
+    }
+
+    /// The value of the `format` field, `"cirl-game/1"` or `"cirl-game/2"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::V1 => "cirl-game/1",
+            Self::V2 => FORMAT,
+        }
+    }
+}
 
 /// The largest game file read (64 MiB): a size from input, checked before parsing.
 pub const MAX_FILE_BYTES: u64 = 64 << 20;
@@ -26,9 +70,10 @@ pub const MAX_FILE_BYTES: u64 = 64 << 20;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GameFile {
-    /// Always [`FORMAT`].
-    #[serde(default = "format_name")]
-    pub format: String,
+    /// The format and its version, [`FORMAT`] in what [`to_file`] writes; left out, the
+    /// file is `cirl-game/1` ([`Version::of`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<String>,
     /// The objectives' names, in order.
     pub objectives: Vec<String>,
     /// The prior over objectives (default uniform).
@@ -77,7 +122,8 @@ pub struct StateEntry {
     /// entries override earlier ones.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub rewards: Vec<RewardEntry>,
-    /// The dense alternative to `rewards`: `reward_table[a_R][a_H][θ]`.
+    /// The dense alternative to `rewards`: `reward_table[a_H][a_R][θ]` in `cirl-game/2`
+    /// (`[a_R][a_H][θ]` in `cirl-game/1`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reward_table: Option<Vec<Vec<Vec<f64>>>>,
 }
@@ -86,12 +132,12 @@ pub struct StateEntry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransitionEntry {
-    /// The robot action (default every one).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub robot: Option<String>,
     /// The human action (default every one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub human: Option<String>,
+    /// The robot action (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// The successor: a state's name or an object of `name: probability`.
     pub next: Value,
 }
@@ -100,12 +146,12 @@ pub struct TransitionEntry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RewardEntry {
-    /// The robot action (default every one).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub robot: Option<String>,
     /// The human action (default every one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub human: Option<String>,
+    /// The robot action (default every one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
     /// The objective (default every one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub objective: Option<String>,
@@ -113,9 +159,6 @@ pub struct RewardEntry {
     pub reward: f64,
 }
 
-fn format_name() -> String {
-    FORMAT.to_string()
-}
 fn one() -> f64 {
     1.0
 }
@@ -345,9 +388,13 @@ fn key(k: &str) -> Seg {
 
 /// The tabular game of a parsed file, with every check that has a place in the file.
 fn build(f: &GameFile) -> Result<TabularGame, Fail> {
-    if f.format != FORMAT {
-        return Err((vec![key("format")], format!("unknown format {:?}: expected {FORMAT:?}", f.format)));
-    }
+    let Some(version) = Version::of(f.format.as_deref()) else {
+        let expected = format!("expected {FORMAT:?} (or {:?}, which this crate also reads)", Version::V1.name());
+        return Err((
+            vec![key("format")],
+            format!("unknown format {:?}: {expected}", f.format.as_deref().unwrap_or("")),
+        ));
+    };
     let nt = f.objectives.len();
     if nt == 0 {
         return Err((vec![key("objectives")], "no objectives".into()));
@@ -410,7 +457,8 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
     }
     let mut states = Vec::with_capacity(f.states.len());
     for (i, st) in f.states.iter().enumerate() {
-        states.push(build_state(i, st, &index, (&f.objectives, &objective_index))?);
+        let layout = Layout { version, named: f.format.is_some() };
+        states.push(build_state(i, st, &index, (&f.objectives, &objective_index), layout)?);
     }
     TabularGame::new(f.objectives.clone(), states, initial, prior, f.discount, f.horizon)
         .map_err(|e| (Vec::new(), e.to_string()))
@@ -489,11 +537,43 @@ fn successor(v: &Value, states: &HashMap<&str, usize>, path: Vec<Seg>) -> Result
     }
 }
 
+/// How a file lays out its `reward_table`: its version, and whether the file named it
+/// (an error in a file that did not says how the format decides the order).
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    version: Version,
+    named: bool,
+}
+
+impl Layout {
+    /// The names of the axes of a `reward_table`, outermost first.
+    fn axes(self) -> [&'static str; 3] {
+        match self.version {
+            Version::V1 => ["robot actions", "human actions", "objectives"],
+            Version::V2 => ["human actions", "robot actions", "objectives"],
+        }
+    }
+
+    /// The layout, in words, for an error.
+    fn words(self) -> String {
+        let (v1, v2) = ("[robot action][human action][objective]", "[human action][robot action][objective]");
+        match (self.version, self.named) {
+            (Version::V2, _) => format!("a {FORMAT} reward_table is {v2}"),
+            (Version::V1, true) => format!("a cirl-game/1 reward_table is {v1} ({FORMAT} puts the human action first)"),
+            (Version::V1, false) => format!(
+                "the file names no format, so it is read as cirl-game/1, whose reward_table is {v1} \
+                 (\"format\": \"{FORMAT}\" makes it {v2})"
+            ),
+        }
+    }
+}
+
 fn build_state(
     i: usize,
     st: &StateEntry,
     names: &HashMap<&str, usize>,
     objectives: (&[String], &HashMap<&str, usize>),
+    layout: Layout,
 ) -> Result<TabularState, Fail> {
     let (objectives, objective_index) = objectives;
     let at = |field: &str| state_path(i, field);
@@ -524,7 +604,8 @@ fn build_state(
     let (nh, nr, nt) = (st.human_actions.len(), st.robot_actions.len(), objectives.len());
     let (robot_index, human_index) = (index_of(&st.robot_actions), index_of(&st.human_actions));
     let default = st.next.as_ref().map(|v| successor(v, names, at("next"))).transpose()?;
-    let mut transitions: Vec<Vec<Option<Support>>> = vec![vec![default; nh]; nr];
+    // `[a_H][a_R]`, as the tabular game holds it.
+    let mut transitions: Vec<Vec<Option<Support>>> = vec![vec![default; nr]; nh];
     for (k, e) in st.transitions.iter().enumerate() {
         let entry = |field: &str| {
             let mut p = at("transitions");
@@ -535,21 +616,21 @@ fn build_state(
         let rs = select(&st.robot_actions, &robot_index, &e.robot, entry("robot"), "robot action")?;
         let hs = select(&st.human_actions, &human_index, &e.human, entry("human"), "human action")?;
         let next = successor(&e.next, names, entry("next"))?;
-        for &r in &rs {
-            for &h in &hs {
-                transitions[r][h] = Some(next.clone());
+        for &h in &hs {
+            for &r in &rs {
+                transitions[h][r] = Some(next.clone());
             }
         }
     }
-    let mut table = Vec::with_capacity(nr);
-    for (r, row) in transitions.into_iter().enumerate() {
-        let mut out = Vec::with_capacity(nh);
-        for (h, t) in row.into_iter().enumerate() {
+    let mut table = Vec::with_capacity(nh);
+    for (h, row) in transitions.into_iter().enumerate() {
+        let mut out = Vec::with_capacity(nr);
+        for (r, t) in row.into_iter().enumerate() {
             out.push(t.ok_or((
                 at("transitions"),
                 format!(
-                    "the pair (robot {:?}, human {:?}) has no transition: give \"next\" or a transitions entry",
-                    st.robot_actions[r], st.human_actions[h]
+                    "the pair (human {:?}, robot {:?}) has no transition: give \"next\" or a transitions entry",
+                    st.human_actions[h], st.robot_actions[r]
                 ),
             ))?);
         }
@@ -563,28 +644,50 @@ fn build_state(
             if !st.rewards.is_empty() {
                 return Err((at("reward_table"), "give rewards or reward_table, not both".into()));
             }
-            let shape = |p: Vec<Seg>, want: usize, got: usize, what: &str| {
-                if want == got { Ok(()) } else { Err((p, format!("{got} {what}, expected {want}"))) }
+            let names = layout.axes();
+            let lengths = match layout.version {
+                Version::V1 => [nr, nh, nt],
+                Version::V2 => [nh, nr, nt],
             };
-            shape(at("reward_table"), nr, dense.len(), "rows (robot actions)")?;
-            for (r, row) in dense.iter().enumerate() {
+            // The other action axis of axis 0 and 1, whose length a swapped table has.
+            let axis = |p: Vec<Seg>, k: usize, found: usize| -> Result<(), Fail> {
+                if found == lengths[k] {
+                    return Ok(());
+                }
+                let swapped = match k {
+                    0 | 1 if found == lengths[1 - k] => {
+                        format!("; {found} is the number of {}: are the action axes swapped?", names[1 - k])
+                    }
+                    _ => String::new(),
+                };
+                let (what, want, words) = (names[k], lengths[k], layout.words());
+                Err((
+                    p,
+                    format!("reward_table axis {k} ({what}) has length {found}, expected {want}: {words}{swapped}"),
+                ))
+            };
+            axis(at("reward_table"), 0, dense.len())?;
+            for (j, row) in dense.iter().enumerate() {
                 let mut p = at("reward_table");
-                p.push(Seg::Index(r));
-                shape(p.clone(), nh, row.len(), "rows (human actions)")?;
-                for (h, cell) in row.iter().enumerate() {
+                p.push(Seg::Index(j));
+                axis(p.clone(), 1, row.len())?;
+                for (k, cell) in row.iter().enumerate() {
                     let mut q = p.clone();
-                    q.push(Seg::Index(h));
-                    shape(q.clone(), nt, cell.len(), "entries (objectives)")?;
-                    if let Some(k) = cell.iter().position(|x| !x.is_finite()) {
-                        q.push(Seg::Index(k));
-                        return Err((q, format!("reward {} is not finite", cell[k])));
+                    q.push(Seg::Index(k));
+                    axis(q.clone(), 2, cell.len())?;
+                    if let Some(o) = cell.iter().position(|x| !x.is_finite()) {
+                        q.push(Seg::Index(o));
+                        return Err((q, format!("reward {} is not finite", cell[o])));
                     }
                 }
             }
-            dense.clone()
+            match layout.version {
+                Version::V1 => transpose(dense.clone()),
+                Version::V2 => dense.clone(),
+            }
         }
         None => {
-            let mut table = vec![vec![vec![st.default_reward; nt]; nh]; nr];
+            let mut table = vec![vec![vec![st.default_reward; nt]; nr]; nh];
             for (k, e) in st.rewards.iter().enumerate() {
                 let entry = |field: &str| {
                     let mut p = at("rewards");
@@ -598,10 +701,10 @@ fn build_state(
                 if !e.reward.is_finite() {
                     return Err((entry("reward"), format!("reward {} is not finite", e.reward)));
                 }
-                for &r in &rs {
-                    for &h in &hs {
+                for &h in &hs {
+                    for &r in &rs {
                         for &o in &os {
-                            table[r][h][o] = e.reward;
+                            table[h][r][o] = e.reward;
                         }
                     }
                 }
@@ -614,14 +717,14 @@ fn build_state(
         terminal: false,
         human_actions: st.human_actions.clone(),
         robot_actions: st.robot_actions.clone(),
-        transitions: transpose(table),
-        rewards: transpose(rewards),
+        transitions: table,
+        rewards,
     })
 }
 
-/// The game file of a tabular game: every pair's transition as an entry (a name when it
-/// is certain), and the rewards that differ from 0 as entries (one per pair when every
-/// objective gets the same).
+/// The game file of a tabular game, in the format [`FORMAT`]: every pair's transition as an
+/// entry (a name when it is certain), and the rewards that differ from 0 as entries (one
+/// per pair when every objective gets the same), pair by pair, human action first.
 #[allow(clippy::float_cmp)] // exact: a certain successor and rewards of 0 are written short
 pub fn to_file(game: &TabularGame) -> GameFile {
     let states = game.states();
@@ -644,8 +747,8 @@ pub fn to_file(game: &TabularGame) -> GameFile {
             continue;
         }
         let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
-        for (r, ra) in st.robot_actions.iter().enumerate() {
-            for (h, ha) in st.human_actions.iter().enumerate() {
+        for (h, ha) in st.human_actions.iter().enumerate() {
+            for (r, ra) in st.robot_actions.iter().enumerate() {
                 let support = &st.transitions[h][r];
                 let next = match support.as_slice() {
                     [(j, p)] if *p == 1.0 => Value::String(names[*j].to_string()),
@@ -657,13 +760,13 @@ pub fn to_file(game: &TabularGame) -> GameFile {
                         Value::Object(map)
                     }
                 };
-                transitions.push(TransitionEntry { robot: Some(ra.clone()), human: Some(ha.clone()), next });
+                transitions.push(TransitionEntry { human: Some(ha.clone()), robot: Some(ra.clone()), next });
                 let cell = &st.rewards[h][r];
                 if cell.iter().all(|x| x.to_bits() == cell[0].to_bits()) {
                     if cell[0] != 0.0 {
                         rewards.push(RewardEntry {
-                            robot: Some(ra.clone()),
                             human: Some(ha.clone()),
+                            robot: Some(ra.clone()),
                             objective: None,
                             reward: cell[0],
                         });
@@ -672,8 +775,8 @@ pub fn to_file(game: &TabularGame) -> GameFile {
                     for (o, &x) in cell.iter().enumerate() {
                         if x != 0.0 {
                             rewards.push(RewardEntry {
-                                robot: Some(ra.clone()),
                                 human: Some(ha.clone()),
+                                robot: Some(ra.clone()),
                                 objective: Some(objectives[o].clone()),
                                 reward: x,
                             });
@@ -695,7 +798,7 @@ pub fn to_file(game: &TabularGame) -> GameFile {
         });
     }
     GameFile {
-        format: FORMAT.to_string(),
+        format: Some(FORMAT.to_string()),
         prior: Some(game.prior()),
         discount: game.discount(),
         horizon: game.horizon(),

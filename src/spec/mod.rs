@@ -1,8 +1,9 @@
 //! Games, human models and solvers described as data (feature `spec`): what the `cirl`
 //! tool and the Python bindings share, so that both front ends are thin layers over it.
 //!
-//! - [`file`](mod@file): the `cirl-game/1` game file format (JSON), loaded with errors that name the
-//!   file, the JSON path and the line, and written from any tabular game;
+//! - [`file`](mod@file): the `cirl-game/2` game file format (JSON; `cirl-game/1` files still
+//!   read), loaded with errors that name the file, the JSON path and the line, and written
+//!   from any tabular game;
 //! - [`game`]: the built-in games as a typed serde spec, [`BuiltIn`];
 //! - [`solve`]: the human models, solvers and simulated humans by name, and the solver
 //!   settings, with one entry point that solves a game from them.
