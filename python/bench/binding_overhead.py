@@ -38,7 +38,8 @@ def main() -> None:
     ap.add_argument("--rust-pomcp-ms", type=float, default=None)
     ap.add_argument("--repeats", type=int, default=200)
     a = ap.parse_args()
-    tiny = cirl.Game.from_arrays([[[[0.0, 1.0]]], [[[0.0, 1.0]]]], [[[[1.0, 0.0]]], [[[0.0, 0.0]]]], [0.5, 0.5], horizon=1)
+    tiny = cirl.Game.from_arrays([[[[0.0, 1.0]]], [[[0.0, 1.0]]]], [[[[1.0, 0.0]]], [[[0.0, 0.0]]]], [0.5, 0.5], horizon=1,
+                                human_actions=1, robot_actions=1)
     game = cirl.Game.builtin("table1")
     human = cirl.Human.pedagogic(5.0)
     floor = median_ms(lambda: cirl.solve(tiny, human).expected, 20 * a.repeats)

@@ -40,8 +40,9 @@ class Game:
         initial: int = 0,
         terminal: Optional[_ArrayLike] = None,
         states: Optional[Sequence[str]] = None,
-        human_actions: Optional[Sequence[str]] = None,
-        robot_actions: Optional[Sequence[str]] = None,
+        *,
+        human_actions: Union[int, Sequence[str]],
+        robot_actions: Union[int, Sequence[str]],
         objectives: Optional[Sequence[str]] = None,
     ) -> Game: ...
     @staticmethod

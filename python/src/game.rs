@@ -19,9 +19,9 @@ use crate::errors::{OrRaise, parameter};
 
 /// A finite CIRL game, compiled once into the crate's dense tables.
 ///
-/// Build one with `Game.load` (a `cirl-game/1` file), `Game.from_json`, `Game.from_dict`,
-/// `Game.builtin` (ChefWorld and the other built-ins), `Game.from_arrays` (numpy arrays
-/// or nested lists) or `Game.from_callables` (Python functions). Every result names
+/// Build one with `Game.load` (a `cirl-game/2` or `cirl-game/1` file), `Game.from_json`,
+/// `Game.from_dict`, `Game.builtin` (ChefWorld and the other built-ins), `Game.from_arrays`
+/// (numpy arrays or nested lists) or `Game.from_callables` (Python functions). Every result names
 /// states, actions and objectives with the game's own labels: strings for files, arrays
 /// and built-ins, the user's Python objects for a game from callables.
 #[pyclass(module = "cirl._cirl", frozen)]
@@ -172,23 +172,84 @@ pub(crate) fn floats<'py>(x: &Bound<'py, PyAny>, what: &str) -> PyResult<PyArray
     x.extract().map_err(|e| parameter(x.py(), format!("{what}: not a float array: {e}")))
 }
 
+/// An action set of `Game.from_arrays`: its names, or how many actions it has.
+#[derive(FromPyObject)]
+pub(crate) enum ActionSet {
+    /// The number of actions.
+    Count(usize),
+    /// The actions' names.
+    Names(Vec<String>),
+}
+
+impl ActionSet {
+    /// The names, `prefix` and the index for a count.
+    fn names(self, prefix: &str) -> Vec<String> {
+        match self {
+            Self::Count(n) => (0..n).map(|i| format!("{prefix}{i}")).collect(),
+            Self::Names(v) => v,
+        }
+    }
+}
+
+/// `ParameterError` unless the array `what`, laid out as `layout`, has the axes `want`
+/// (each axis's name and length): the message names the axis, and says when its length is
+/// the other action axis's, the sign of arrays in another order.
+fn check_shape(py: Python<'_>, what: &str, layout: &str, shape: &[usize], want: &[(&str, usize)]) -> PyResult<()> {
+    if shape.len() != want.len() {
+        let axes: Vec<&str> = want.iter().map(|w| w.0).collect();
+        return Err(parameter(
+            py,
+            format!(
+                "from_arrays: {what} has {} axes (shape {shape:?}), expected {} ({}): {layout}",
+                shape.len(),
+                want.len(),
+                axes.join(", ")
+            ),
+        ));
+    }
+    for (k, (&found, &(name, expected))) in shape.iter().zip(want).enumerate() {
+        if found == expected {
+            continue;
+        }
+        let other = match name {
+            "human actions" => "robot actions",
+            "robot actions" => "human actions",
+            _ => "",
+        };
+        let swapped = match want.iter().find(|w| w.0 == other) {
+            Some(&(o, n)) if n == found => format!(", and {found} is the number of {o}: are the action axes swapped?"),
+            _ => String::new(),
+        };
+        return Err(parameter(
+            py,
+            format!(
+                "from_arrays: {what} axis {k} ({name}) has length {found}, expected {expected}; the layout is \
+                 {layout} (shape {shape:?}){swapped}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[pymethods]
 impl Game {
-    /// Loads a `cirl-game/1` file (`docs/game-format.md`). Raises `GameFileError` with the
-    /// file, line, column and JSON path of the first problem.
+    /// Loads a `cirl-game/2` (or `cirl-game/1`) file (`docs/game-format.md`). Raises
+    /// `GameFileError` with the file, line, column and JSON path of the first problem.
     #[staticmethod]
     fn load(py: Python<'_>, path: &str) -> PyResult<Self> {
         Ok(Self::wrap(format::read(path).or_raise(py)?.game))
     }
 
-    /// A game from the text of a `cirl-game/1` file; `name` is what errors call it.
+    /// A game from the text of a `cirl-game/2` (or `cirl-game/1`) file; `name` is what
+    /// errors call it.
     #[staticmethod]
     #[pyo3(signature = (text, name = "<json>"))]
     fn from_json(py: Python<'_>, text: &str, name: &str) -> PyResult<Self> {
         Ok(Self::wrap(format::parse(name, text).or_raise(py)?.game))
     }
 
-    /// A game from a dict in the `cirl-game/1` layout (nested lists, as `json.load` gives).
+    /// A game from a dict in the `cirl-game/2` (or `cirl-game/1`) layout (nested lists, as
+    /// `json.load` gives).
     #[staticmethod]
     fn from_dict(py: Python<'_>, data: &Bound<'_, PyAny>) -> PyResult<Self> {
         let text: String = py.import("json")?.call_method1("dumps", (data,))?.extract()?;
@@ -212,22 +273,26 @@ impl Game {
     }
 
     /// A game from dense arrays (numpy arrays or nested lists), every state with the same
-    /// action sets:
+    /// action sets, each array indexed human action first, as `r(s, a_H, a_R; θ)` and the
+    /// callables of `from_callables` take them:
     ///
-    /// - `transition[s, a_R, a_H, s']` = `T(s' | s, a_H, a_R)`, shape `(S, A_R, A_H, S)`;
-    /// - `reward[s, a_R, a_H, θ]` = `r(s, a_H, a_R; θ)`, shape `(S, A_R, A_H, Θ)`;
+    /// - `transition[s, a_H, a_R, s']` = `T(s' | s, a_H, a_R)`, shape `(S, A_H, A_R, S)`;
+    /// - `reward[s, a_H, a_R, θ]` = `r(s, a_H, a_R; θ)`, shape `(S, A_H, A_R, Θ)`;
     /// - `prior[θ]` = `b0(θ)`; `initial` the start state's index;
+    /// - `human_actions`, `robot_actions` (required): `A_H` and `A_R`, as their names or
+    ///   their numbers (names `"h0"…`, `"r0"…`). The arrays' shapes are checked against
+    ///   them, so arrays in another order are refused, naming the axis, whenever the two
+    ///   sets differ in size;
     /// - `terminal[s]` (optional booleans): terminal states have no actions, and their rows
     ///   of `transition` and `reward` are not read;
-    /// - names (optional): `states`, `human_actions`, `robot_actions`, `objectives`
-    ///   (default `"0"…`, `"h0"…`, `"r0"…`, `"o0"…`).
+    /// - names (optional): `states`, `objectives` (default `"0"…`, `"o0"…`).
     ///
     /// Only transitions with a positive probability are kept. Raises `ParameterError` for
     /// an array of the wrong shape and the crate's `GameError`s for tables that are not a
     /// game (rows that are not distributions, non-finite rewards, …).
     #[staticmethod]
     #[pyo3(signature = (transition, reward, prior, discount = 1.0, horizon = None, initial = 0, terminal = None,
-                        states = None, human_actions = None, robot_actions = None, objectives = None))]
+                        states = None, *, human_actions, robot_actions, objectives = None))]
     #[allow(clippy::too_many_arguments)]
     fn from_arrays(
         py: Python<'_>,
@@ -239,30 +304,26 @@ impl Game {
         initial: usize,
         terminal: Option<Vec<bool>>,
         states: Option<Vec<String>>,
-        human_actions: Option<Vec<String>>,
-        robot_actions: Option<Vec<String>>,
+        human_actions: ActionSet,
+        robot_actions: ActionSet,
         objectives: Option<Vec<String>>,
     ) -> PyResult<Self> {
         let (t, r, p) = (floats(transition, "transition")?, floats(reward, "reward")?, floats(prior, "prior")?);
         let (t, r, p) = (t.as_array(), r.as_array(), p.as_array());
-        let (ts, rs, ps) = (t.shape(), r.shape(), p.shape());
-        if ts.len() != 4 || rs.len() != 4 || ps.len() != 1 {
-            return Err(parameter(
-                py,
-                format!(
-                    "from_arrays: transition must be (S, A_R, A_H, S), reward (S, A_R, A_H, Θ) and prior (Θ,); got {ts:?}, {rs:?} and {ps:?}"
-                ),
-            ));
-        }
-        let (ns, nr, nh, nt) = (ts[0], ts[1], ts[2], ps[0]);
-        if ts[3] != ns || rs[..3] != ts[..3] || rs[3] != nt {
-            return Err(parameter(
-                py,
-                format!(
-                    "from_arrays: shapes disagree: transition {ts:?} must be (S, A_R, A_H, S) and reward {rs:?} (S, A_R, A_H, Θ) with Θ = {nt} (the prior's length)"
-                ),
-            ));
-        }
+        let (hn, rn) = (human_actions.names("h"), robot_actions.names("r"));
+        let (nh, nr) = (hn.len(), rn.len());
+        check_shape(py, "prior", "prior[θ]", p.shape(), &[("objectives", p.shape().first().copied().unwrap_or(0))])?;
+        let nt = p.shape()[0];
+        let ns = states.as_ref().map_or_else(|| t.shape().first().copied().unwrap_or(0), Vec::len);
+        let (h, a) = (("human actions", nh), ("robot actions", nr));
+        check_shape(
+            py,
+            "transition",
+            "transition[s, a_H, a_R, s']",
+            t.shape(),
+            &[("states", ns), h, a, ("next states", ns)],
+        )?;
+        check_shape(py, "reward", "reward[s, a_H, a_R, θ]", r.shape(), &[("states", ns), h, a, ("objectives", nt)])?;
         let term = terminal.unwrap_or_else(|| vec![false; ns]);
         if term.len() != ns {
             return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", term.len())));
@@ -275,7 +336,6 @@ impl Game {
             }
         };
         let state_names = names(states, ns, "", "state")?;
-        let (hn, rn) = (names(human_actions, nh, "h", "human action")?, names(robot_actions, nr, "r", "robot action")?);
         let on = names(objectives, nt, "o", "objective")?;
         let mut table = Vec::with_capacity(ns);
         for (s, name) in state_names.into_iter().enumerate() {
@@ -286,12 +346,12 @@ impl Game {
             let transitions = (0..nh)
                 .map(|h| {
                     (0..nr)
-                        .map(|a| (0..ns).map(|n| (n, t[[s, a, h, n]])).filter(|&(_, q)| q != 0.0).collect())
+                        .map(|a| (0..ns).map(|n| (n, t[[s, h, a, n]])).filter(|&(_, q)| q != 0.0).collect())
                         .collect()
                 })
                 .collect();
             let rewards =
-                (0..nh).map(|h| (0..nr).map(|a| (0..nt).map(|o| r[[s, a, h, o]]).collect()).collect()).collect();
+                (0..nh).map(|h| (0..nr).map(|a| (0..nt).map(|o| r[[s, h, a, o]]).collect()).collect()).collect();
             table.push(TabularState {
                 name,
                 terminal: false,
@@ -445,7 +505,7 @@ impl Game {
         self.compiled.tables().is_terminal(s).or_raise(py)
     }
 
-    /// The game as the text of a `cirl-game/1` file (a game from callables names its
+    /// The game as the text of a `cirl-game/2` file (a game from callables names its
     /// states, actions and objectives by their indices there).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
         let table = TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {

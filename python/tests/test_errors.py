@@ -58,32 +58,70 @@ def test_arrays_that_are_not_a_game():
     t[0, 0, 0, 1] = 1.0
     t[1, 0, 0, 1] = 1.0
     r = np.zeros((2, 1, 1, 2))
-    ok = cirl.Game.from_arrays(t, r, [0.5, 0.5], horizon=1)
+    one = {"human_actions": 1, "robot_actions": 1}
+    ok = cirl.Game.from_arrays(t, r, [0.5, 0.5], horizon=1, **one)
     assert ok.num_states == 2
     with pytest.raises(errors.ParameterError):
-        cirl.Game.from_arrays(t[0], r, [0.5, 0.5], horizon=1)  # wrong rank
+        cirl.Game.from_arrays(t[0], r, [0.5, 0.5], horizon=1, **one)  # wrong rank
     with pytest.raises(errors.ParameterError):
-        cirl.Game.from_arrays(t, r, [0.5, 0.3, 0.2], horizon=1)  # Θ disagrees
+        cirl.Game.from_arrays(t, r, [0.5, 0.3, 0.2], horizon=1, **one)  # Θ disagrees
     bad = t.copy()
     bad[0, 0, 0, 1] = 0.7
     with pytest.raises(errors.GameError) as e:
-        cirl.Game.from_arrays(bad, r, [0.5, 0.5], horizon=1)
+        cirl.Game.from_arrays(bad, r, [0.5, 0.5], horizon=1, **one)
     assert e.value.kind == "NotADistribution" and abs(e.value.details["sum"] - 0.7) < 1e-12
     neg = t.copy()
     neg[0, 0, 0, 0], neg[0, 0, 0, 1] = -0.5, 1.5
     with pytest.raises(errors.GameError):
-        cirl.Game.from_arrays(neg, r, [0.5, 0.5], horizon=1)
+        cirl.Game.from_arrays(neg, r, [0.5, 0.5], horizon=1, **one)
     nan_r = r.copy()
     nan_r[0, 0, 0, 0] = math.nan
     with pytest.raises(errors.GameError):
-        cirl.Game.from_arrays(t, nan_r, [0.5, 0.5], horizon=1)
+        cirl.Game.from_arrays(t, nan_r, [0.5, 0.5], horizon=1, **one)
     with pytest.raises(errors.GameError):
-        cirl.Game.from_arrays(t, r, [0.5, 0.4], horizon=1)  # prior not a distribution
+        cirl.Game.from_arrays(t, r, [0.5, 0.4], horizon=1, **one)  # prior not a distribution
     with pytest.raises(errors.ParameterError) as e:
-        cirl.Game.from_arrays(t, r, [0.5, 0.5], discount=-0.1, horizon=1)
+        cirl.Game.from_arrays(t, r, [0.5, 0.5], discount=-0.1, horizon=1, **one)
     assert e.value.details["name"] == "discount"
     with pytest.raises(errors.ParameterError):
-        cirl.Game.from_arrays([[1, 2], [3]], r, [0.5, 0.5])  # ragged
+        cirl.Game.from_arrays([[1, 2], [3]], r, [0.5, 0.5], **one)  # ragged
+
+
+def test_arrays_in_another_order_name_their_axes():
+    # Three human actions, two robot actions: 0.2 took (S, A_R, A_H, ...) and read these
+    # arrays the other way round without a word.
+    S, H, R = 2, 3, 2
+    t = np.zeros((S, H, R, S))
+    t[:, :, :, 1] = 1.0
+    r = np.arange(S * H * R * 2, dtype=float).reshape((S, H, R, 2))
+    sets = {"human_actions": ["x", "y", "z"], "robot_actions": 2}
+    game = cirl.Game.from_arrays(t, r, [0.5, 0.5], horizon=1, **sets)
+    assert game.human_actions("0") == ["x", "y", "z"] and game.robot_actions("0") == ["r0", "r1"]
+    swapped_t, swapped_r = np.swapaxes(t, 1, 2), np.swapaxes(r, 1, 2)
+    with pytest.raises(errors.ParameterError) as e:
+        cirl.Game.from_arrays(swapped_t, r, [0.5, 0.5], horizon=1, **sets)
+    assert str(e.value) == (
+        "from_arrays: transition axis 1 (human actions) has length 2, expected 3; the layout is "
+        "transition[s, a_H, a_R, s'] (shape [2, 2, 3, 2]), and 2 is the number of robot actions: "
+        "are the action axes swapped?"
+    )
+    with pytest.raises(errors.ParameterError) as e:
+        cirl.Game.from_arrays(t, swapped_r, [0.5, 0.5], horizon=1, **sets)
+    assert "reward axis 1 (human actions) has length 2, expected 3" in str(e.value)
+    assert "reward[s, a_H, a_R, θ]" in str(e.value)
+    with pytest.raises(errors.ParameterError) as e:
+        cirl.Game.from_arrays(t, r[:, :, :1], [0.5, 0.5], horizon=1, **sets)
+    assert str(e.value).startswith("from_arrays: reward axis 2 (robot actions) has length 1, expected 2;")
+    assert "swapped" not in str(e.value)
+    with pytest.raises(errors.ParameterError) as e:
+        cirl.Game.from_arrays(t, r, [0.5, 0.5, 0.0], horizon=1, **sets)
+    assert "reward axis 3 (objectives) has length 2, expected 3" in str(e.value)
+    with pytest.raises(errors.ParameterError) as e:
+        cirl.Game.from_arrays(t[0], r, [0.5, 0.5], horizon=1, **sets)
+    assert "transition has 3 axes (shape [3, 2, 2]), expected 4" in str(e.value)
+    # The action sets are required: without them the shape could not be checked.
+    with pytest.raises(TypeError, match="human_actions"):
+        cirl.Game.from_arrays(t, r, [0.5, 0.5], horizon=1, robot_actions=2)
 
 
 def test_bad_parameters():

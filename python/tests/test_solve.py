@@ -200,15 +200,15 @@ def signal_arrays():
     """Two turns: first the human shows one of two signs while the robot waits, then the
     robot guesses the objective (reward 1 if right). States 0 (start), 1, 2 (after sign
     0/1), 3 (done, terminal)."""
-    S, R, H, T = 4, 2, 2, 2
-    trans = np.zeros((S, R, H, S))
-    rew = np.zeros((S, R, H, T))
-    for r in range(R):
-        for h in range(H):
-            trans[0, r, h, 1 + h] = 1.0
+    S, H, R, T = 4, 2, 2, 2
+    trans = np.zeros((S, H, R, S))
+    rew = np.zeros((S, H, R, T))
+    for h in range(H):
+        for r in range(R):
+            trans[0, h, r, 1 + h] = 1.0
             for s in (1, 2):
-                trans[s, r, h, 3] = 1.0
-                rew[s, r, h, r] = 1.0  # the robot's action r is its guess of θ
+                trans[s, h, r, 3] = 1.0
+                rew[s, h, r, r] = 1.0  # the robot's action r is its guess of θ
     trans[3, :, :, 3] = 1.0
     return trans, rew
 
@@ -216,22 +216,23 @@ def signal_arrays():
 def test_a_game_from_arrays_matches_the_same_game_as_a_dict():
     trans, rew = signal_arrays()
     terminal = [False, False, False, True]
-    arrays = cirl.Game.from_arrays(trans, rew, prior=[0.3, 0.7], horizon=2, terminal=terminal)
+    sets = {"human_actions": 2, "robot_actions": 2}
+    arrays = cirl.Game.from_arrays(trans, rew, prior=[0.3, 0.7], horizon=2, terminal=terminal, **sets)
     states = []
     for s in range(3):
         states.append({
             "name": str(s), "human_actions": ["h0", "h1"], "robot_actions": ["r0", "r1"],
             "transitions": [
-                {"robot": f"r{r}", "human": f"h{h}", "next": {str(n): p for n, p in enumerate(trans[s, r, h]) if p > 0}}
-                for r in range(2) for h in range(2)
+                {"human": f"h{h}", "robot": f"r{r}", "next": {str(n): p for n, p in enumerate(trans[s, h, r]) if p > 0}}
+                for h in range(2) for r in range(2)
             ],
             "rewards": [
-                {"robot": f"r{r}", "human": f"h{h}", "objective": f"o{o}", "reward": rew[s, r, h, o]}
-                for r in range(2) for h in range(2) for o in range(2) if rew[s, r, h, o] != 0
+                {"human": f"h{h}", "robot": f"r{r}", "objective": f"o{o}", "reward": rew[s, h, r, o]}
+                for h in range(2) for r in range(2) for o in range(2) if rew[s, h, r, o] != 0
             ],
         })
     states.append({"name": "3", "terminal": True})
-    d = {"format": "cirl-game/1", "objectives": ["o0", "o1"], "prior": [0.3, 0.7], "discount": 1.0,
+    d = {"format": "cirl-game/2", "objectives": ["o0", "o1"], "prior": [0.3, 0.7], "discount": 1.0,
          "horizon": 2, "states": states}
     as_dict = cirl.Game.from_dict(d)
     for human in [cirl.Human.pedagogic(2.0), cirl.Human.literal(2.0), cirl.Human.pedagogic(math.inf)]:
@@ -243,8 +244,40 @@ def test_a_game_from_arrays_matches_the_same_game_as_a_dict():
     assert cirl.solve(arrays, cirl.Human.pedagogic(math.inf)).expected == 0.7
     assert cirl.solve(arrays, cirl.Human.pedagogic(math.inf, selection="enumerated")).expected == 1.0
     # Nested lists work as well as arrays.
-    lists = cirl.Game.from_arrays(trans.tolist(), rew.tolist(), prior=[0.3, 0.7], horizon=2, terminal=terminal)
+    lists = cirl.Game.from_arrays(trans.tolist(), rew.tolist(), prior=[0.3, 0.7], horizon=2, terminal=terminal, **sets)
     assert cirl.solve(lists, cirl.Human.pedagogic(2.0)).expected == cirl.solve(arrays, cirl.Human.pedagogic(2.0)).expected
+
+
+def test_arrays_and_callables_take_the_actions_in_one_order():
+    # Three human actions and two robot actions, and a reward and a transition that tell
+    # them apart: the arrays are indexed [s, a_H, a_R, ...] exactly as the callables are
+    # called (s, a_H, a_R, ...). In 0.2 the arrays were [s, a_R, a_H, ...].
+    H, R, T = 3, 2, 2
+
+    def reward(s, h, r, o):
+        return 0.0 if s != 0 else float(h == o) + 0.5 * float(r == o) + 0.1 * h * r
+
+    def transition(s, h, r):
+        return {1: 1.0} if s == 0 and (h + r) % 2 == 0 else {2: 1.0}
+
+    trans = np.zeros((3, H, R, 3))
+    rew = np.zeros((3, H, R, T))
+    for h in range(H):
+        for r in range(R):
+            for s, p in ({0: transition(0, h, r)} | {1: {1: 1.0}, 2: {2: 1.0}}).items():
+                for n, q in p.items():
+                    trans[s, h, r, n] = q
+            rew[0, h, r] = [reward(0, h, r, o) for o in range(T)]
+    arrays = cirl.Game.from_arrays(trans, rew, [0.4, 0.6], horizon=1, terminal=[False, True, True],
+                                   human_actions=H, robot_actions=R, states=["0", "1", "2"])
+    callables = cirl.Game.from_callables(
+        0, [0, 1], [0.4, 0.6], lambda s: [0, 1, 2] if s == 0 else [], lambda s: [0, 1] if s == 0 else [],
+        transition, reward, horizon=1, is_terminal=lambda s: s != 0)
+    for human in [cirl.Human.pedagogic(2.0), cirl.Human.literal(2.0)]:
+        a, b = cirl.solve(arrays, human), cirl.solve(callables, human)
+        assert np.array_equal(a.values, b.values)
+        assert np.array_equal(a.decide().human_policy, b.decide().human_policy)
+        assert a.decide().human_policy.shape == (H, T)
 
 
 def test_builtins_take_their_keys_as_python_values():
