@@ -1,5 +1,5 @@
 //! Reading a user's game into dense tables: the readers that check what the game says about
-//! one state or one (state, a_R, a_H) pair, shared by the whole compile
+//! one state or one (state, a_H, a_R) pair, shared by the whole compile
 //! ([`CompiledGame`](super::CompiledGame): breadth first, every state and pair) and the
 //! game read on demand ([`GenerativeGame`](super::GenerativeGame): each state and pair
 //! the first time a search needs it); and the compile's [`Builder`].

@@ -1,4 +1,4 @@
-//! A game read on demand: each state and each (state, a_R, a_H) pair is read from the
+//! A game read on demand: each state and each (state, a_H, a_R) pair is read from the
 //! user's game, checked and cached the first time a search needs it.
 
 use std::collections::HashMap;
@@ -31,7 +31,7 @@ const UNREAD: usize = usize::MAX;
 /// - a state is *discovered* when it first appears as a successor, or as a search's root:
 ///   it gets the next [`StateId`] (from 0) and `is_terminal(s)` is asked;
 /// - it is *expanded* when a search first stands on it: `A_H(s)` and `A_R(s)` are read;
-/// - a pair `(s, a_R, a_H)` is *read* when a simulation first plays it: its rewards
+/// - a pair `(s, a_H, a_R)` is *read* when a simulation first plays it: its rewards
 ///   `r(s, a_H, a_R; θ)` for every θ and its transition `T(· | s, a_H, a_R)`, whose
 ///   successors are discovered.
 ///
@@ -338,7 +338,7 @@ impl<G: CirlGame> GenerativeGame<G> {
         self.expanded
     }
 
-    /// The number of (state, a_R, a_H) pairs read so far (their rewards and transition).
+    /// The number of (state, a_H, a_R) pairs read so far (their rewards and transition).
     pub fn num_pairs_read(&self) -> usize {
         self.pairs_read
     }
