@@ -1,9 +1,10 @@
 //! The game file's versions: `cirl-game/2` orders its `reward_table` as every table of the
 //! crate does, `[a_H][a_R][θ]`; a `cirl-game/1` file (`[a_R][a_H][θ]`) still reads to the
-//! same game; and a table in the wrong order is an error that names its axes.
+//! same game; and a table in the wrong order is an error that names its axes. (The shipped
+//! `games/*.json`, outside this crate's package, are checked both ways in `cli/tests/cli.rs`.)
 
 use cirl::game::{CompiledGame, Label, TabularGame};
-use cirl::spec::file::{self, FORMAT, GameFile, Version};
+use cirl::spec::file::{self, FORMAT};
 use serde_json::{Value, json};
 
 /// The tabular form of a compiled file game, which two games share exactly when every
@@ -81,40 +82,6 @@ fn a_version_2_table_is_human_action_first_and_a_version_1_table_reads_the_same(
     let pick = &t.states()[0];
     assert_eq!((pick.human_actions[2].as_str(), pick.robot_actions[0].as_str()), ("z", "p"));
     assert_eq!(pick.rewards[2][0][1], 201.0);
-}
-
-#[test]
-fn every_game_file_reads_the_same_as_version_1_and_as_version_2_with_a_dense_table() {
-    for name in ["buttons", "table1", "seed-chefworld"] {
-        let path = format!("{}/games/{name}.json", env!("CARGO_MANIFEST_DIR"));
-        let text = std::fs::read_to_string(&path).unwrap();
-        let original: GameFile = serde_json::from_str(&text).unwrap();
-        assert_eq!(original.format.as_deref(), Some(FORMAT), "{name} is not a {FORMAT} file");
-        let game = file::parse(&path, &text).unwrap().game;
-        let t = tabular(&game);
-        // The same file in both versions, every state's rewards as a dense table.
-        for version in [Version::V1, Version::V2] {
-            let mut v: Value = serde_json::to_value(&original).unwrap();
-            v["format"] = json!(version.name());
-            for st in t.states() {
-                if st.terminal {
-                    continue;
-                }
-                let j = original.states.iter().position(|s| s.name == st.name).unwrap();
-                let table: Vec<Vec<Vec<f64>>> = match version {
-                    Version::V2 => st.rewards.clone(),
-                    _ => (0..st.robot_actions.len())
-                        .map(|r| (0..st.human_actions.len()).map(|h| st.rewards[h][r].clone()).collect())
-                        .collect(),
-                };
-                let state = v["states"][j].as_object_mut().unwrap();
-                state.remove("rewards");
-                state.remove("default_reward");
-                state.insert("reward_table".into(), json!(table));
-            }
-            same(&parse(&v).unwrap(), &game);
-        }
-    }
 }
 
 #[test]

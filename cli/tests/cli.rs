@@ -884,6 +884,53 @@ fn a_file_of_cirl_0_2_is_refused_and_still_plots() {
     }
 }
 
+/// The tabular form of a compiled file game: equal exactly when every state, action,
+/// objective, transition, reward, the prior, γ and the horizon agree.
+fn tabular(game: &CompiledGame<cirl::game::TabularGame>) -> cirl::game::TabularGame {
+    use cirl::game::{Label, TabularGame};
+    TabularGame::from_compiled(game, |l: Label<'_, TabularGame>| match l {
+        Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
+    })
+    .unwrap()
+}
+
+#[test]
+fn every_game_file_reads_the_same_as_version_1_and_as_version_2_with_a_dense_table() {
+    use cirl::spec::file::Version;
+    for name in ["buttons", "table1", "seed-chefworld"] {
+        let path = game_file(&format!("{name}.json"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let original: cirl::spec::file::GameFile = serde_json::from_str(&text).unwrap();
+        assert_eq!(original.format.as_deref(), Some(cirl::spec::file::FORMAT), "{name} is not a cirl-game/2 file");
+        let game = cirl::spec::file::parse(&path, &text).unwrap().game;
+        let t = tabular(&game);
+        // The same file in both versions, every state's rewards as a dense table.
+        for version in [Version::V1, Version::V2] {
+            let mut v: serde_json::Value = serde_json::to_value(&original).unwrap();
+            v["format"] = serde_json::json!(version.name());
+            for st in t.states() {
+                if st.terminal {
+                    continue;
+                }
+                let j = original.states.iter().position(|s| s.name == st.name).unwrap();
+                let table: Vec<Vec<Vec<f64>>> = match version {
+                    Version::V2 => st.rewards.clone(),
+                    _ => (0..st.robot_actions.len())
+                        .map(|r| (0..st.human_actions.len()).map(|h| st.rewards[h][r].clone()).collect())
+                        .collect(),
+                };
+                let state = v["states"][j].as_object_mut().unwrap();
+                state.remove("rewards");
+                state.remove("default_reward");
+                state.insert("reward_table".into(), serde_json::json!(table));
+            }
+            let again = cirl::spec::file::parse(&path, &v.to_string()).unwrap().game;
+            assert_eq!(tabular(&again), t, "{name} as {}", version.name());
+            assert_eq!(again.tables().fingerprint(), game.tables().fingerprint());
+        }
+    }
+}
+
 #[test]
 fn export_writes_version_2_and_a_version_1_file_exports_to_the_same_game() {
     // 0.2 wrote `cirl-game/1` here, each entry robot action first.
