@@ -136,17 +136,32 @@ impl Limits {
         self.work
     }
 
-    /// [`Error::BudgetExceeded`] if `bytes` (an estimate, computed in `f64` so that it
-    /// cannot overflow) exceed the memory budget.
-    pub(crate) fn check_memory(&self, what: &'static str, bytes: f64) -> Result<()> {
+    /// Checks an allocation before it is made: `bytes` (an estimate, computed in `f64` so
+    /// that it cannot overflow) against the memory budget.
+    ///
+    /// # Errors
+    /// [`Error::BudgetExceeded`] naming `what` if `bytes` is NaN or exceeds the budget.
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::limits::Limits;
+    /// let limits = Limits::default().with_memory(1 << 20)?;
+    /// assert!(limits.check_memory("bytes of my table", 1e6).is_ok());
+    /// assert!(limits.check_memory("bytes of my table", 1e7).is_err());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn check_memory(&self, what: &'static str, bytes: f64) -> Result<()> {
         if bytes.is_nan() || bytes > self.memory as f64 {
             return Err(Error::BudgetExceeded { what, needed: bytes, limit: self.memory, setting: MEMORY_SETTING });
         }
         Ok(())
     }
 
-    /// [`Error::BudgetExceeded`] if `steps` exceed the work budget.
-    pub(crate) fn check_work(&self, what: &'static str, steps: f64) -> Result<()> {
+    /// Checks work before it is done: `steps` against the work budget.
+    ///
+    /// # Errors
+    /// [`Error::BudgetExceeded`] naming `what` if `steps` is NaN or exceeds the budget.
+    pub fn check_work(&self, what: &'static str, steps: f64) -> Result<()> {
         if steps.is_nan() || steps > self.work as f64 {
             return Err(Error::BudgetExceeded { what, needed: steps, limit: self.work, setting: WORK_SETTING });
         }

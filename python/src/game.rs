@@ -9,6 +9,7 @@ use std::sync::Arc;
 use cirl::game::{
     CirlGame, CompiledGame, HumanActionId, Label, ObjectiveId, RobotActionId, StateId, TabularGame, TabularState, Views,
 };
+use cirl::limits::Limits;
 use cirl::spec::BuiltIn;
 use cirl::spec::file as format;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, ToPyArray};
@@ -308,6 +309,17 @@ impl Game {
         robot_actions: ActionSet,
         objectives: Option<Vec<String>>,
     ) -> PyResult<Self> {
+        // An array's size is checked before it is converted (a view such as
+        // `np.broadcast_to` may stand for far more entries than it holds) and read.
+        let limits = Limits::default();
+        // A transition entry may become a sparse (s', p) pair of 16 bytes; a reward is 8.
+        for (x, bytes) in [(transition, 16.0), (reward, 8.0)] {
+            if let Ok(shape) = x.getattr("shape").and_then(|s| s.extract::<Vec<usize>>()) {
+                let entries = shape.iter().map(|&d| d as f64).product::<f64>();
+                limits.check_memory("bytes of from_arrays' dense arrays", entries * bytes).or_raise(py)?;
+                limits.check_work("entries of from_arrays' dense arrays", entries).or_raise(py)?;
+            }
+        }
         let (t, r, p) = (floats(transition, "transition")?, floats(reward, "reward")?, floats(prior, "prior")?);
         let (t, r, p) = (t.as_array(), r.as_array(), p.as_array());
         let (hn, rn) = (human_actions.names("h"), robot_actions.names("r"));

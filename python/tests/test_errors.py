@@ -166,6 +166,34 @@ def test_unsupported_and_budget():
 
 
 
+def test_a_huge_broadcast_view_is_refused_before_it_is_read():
+    # 0.2 copied np.broadcast_to views in full before any size check: 10^10 entries (80 GB)
+    # that the view holds in 8 bytes. The size is checked from the shape first, in a child
+    # process whose peak resident set is measured.
+    import subprocess
+    import sys
+
+    code = """
+import resource, numpy as np, cirl
+from cirl import errors
+n = 100_000
+t = np.broadcast_to(np.float64(1.0 / n), (n, 1, 1, n))
+r = np.broadcast_to(np.float64(0.0), (n, 1, 1, 2))
+try:
+    cirl.Game.from_arrays(t, r, [0.5, 0.5], horizon=1, human_actions=1, robot_actions=1)
+    print("accepted")
+except errors.BudgetExceededError as e:
+    print("refused", e.details["what"])
+print("peak", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[0] == "refused bytes of from_arrays' dense arrays", out.stdout
+    peak_kib = int(lines[1].split()[1])
+    assert peak_kib < 512 * 1024, f"peak RSS {peak_kib} KiB"
+
+
 def test_unknown_labels():
     sol = cirl.solve(cirl.Game.builtin("table1"), cirl.Human.pedagogic(5.0))
     with pytest.raises(errors.InvalidInputError) as e:
