@@ -524,10 +524,19 @@ impl CirlGame for Scrambled {
     }
 }
 
-/// The work reported by a solve that ran out of its work budget `limit`.
+/// The work reported by a solve that ran out of its work budget `limit`; 0 for a solve
+/// refused before it started, because its lower bound was already past the limit (it did
+/// no work at all).
 fn work_needed<T>(e: Result<T>, limit: u64) -> f64 {
     match e {
-        Err(Error::BudgetExceeded { needed, limit: l, setting: "Limits::with_work", .. }) if l == limit => needed,
+        Err(Error::BudgetExceeded { what, needed, limit: l, setting: "Limits::with_work" }) if l == limit => {
+            if what.contains("at least") {
+                assert!(needed > limit as f64, "a bound refuses only past the limit: {needed}");
+                0.0
+            } else {
+                needed
+            }
+        }
         Err(e) => panic!("expected the work budget of {limit}: {e}"),
         Ok(_) => panic!("expected the work budget of {limit}: Ok"),
     }
@@ -550,10 +559,11 @@ fn class6_the_work_budget_holds_to_a_tenth_with_every_selection() {
     ] {
         let solver = ExactSolver::new(pedagogic(2.0)).with_selection(selection).unwrap();
         let needed = work_needed(solver.solve(&game, run(limit)), limit);
-        assert!(needed <= 1.1 * limit as f64, "{selection:?}: {needed} for {limit}");
+        assert!(needed > 0.0 && needed <= 1.1 * limit as f64, "{selection:?}: {needed} for {limit}");
         let literal = ExactSolver::new(HumanModel::literal(Boltzmann::new(2.0).unwrap()));
-        let needed = work_needed(literal.solve(&game, run(10)), 10);
-        assert!(needed <= 11.0, "literal: {needed}");
+        // Past the lower bound (12 evaluations), so that the solve starts and is stopped.
+        let needed = work_needed(literal.solve(&game, run(30)), 30);
+        assert!(needed > 0.0 && needed <= 33.0, "literal: {needed}");
     }
     // The enumeration at the root, with the solver's values as its continuation.
     let enumeration = cirl::pedagogic::Enumeration::default();

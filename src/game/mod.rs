@@ -23,6 +23,7 @@ pub use tables::Tables;
 pub(crate) use tables::check_point;
 #[cfg(feature = "serde")]
 pub(crate) use tables::outside_point;
+#[cfg(any(feature = "spec", feature = "proptest"))]
 pub(crate) use tabular::transpose;
 pub use tabular::{Label, TabularGame, TabularState};
 

@@ -301,6 +301,7 @@ impl TabularGame {
     }
 }
 
+#[cfg(any(feature = "spec", feature = "proptest"))]
 /// `table[j][i]` of a `table[i][j]` (rectangular): a table of pairs in the other order.
 pub(crate) fn transpose<T>(table: Vec<Vec<T>>) -> Vec<Vec<T>> {
     let n = table.first().map_or(0, Vec::len);

@@ -16,6 +16,7 @@
 //! [`Policy`] (the robot's decision anywhere). A solve runs in a [`Run`]: the budgets it
 //! may spend and the [`Observer`] that watches it (progress, cancellation).
 
+mod bound;
 pub mod exact;
 pub mod grid;
 mod last;

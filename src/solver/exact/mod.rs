@@ -201,6 +201,12 @@ impl Solver for ExactSolver {
 
     fn solve<M: Compiled + ?Sized>(&self, game: &M, mut run: Run<'_>) -> Result<TreeSolution> {
         let (tables, limits) = (game.tables(), run.limits_for(game));
+        // A request past the work budget even on the fewest nodes it must visit is refused
+        // before the first node.
+        if let Some(horizon) = tables.horizon() {
+            let bound = crate::solver::bound::tree_work(tables, horizon, limits.work() as f64);
+            limits.check_work("evaluations of Q(π) (exact solver), at least (a bound from the horizon)", bound)?;
+        }
         self.with_ctx(tables, &limits, run.observer(), |ctx| ctx.solve(tables, self.storage == NodeStorage::All))
     }
 }

@@ -232,6 +232,12 @@ pub(crate) fn backward(
     let mut memory = limits.memory_meter("bytes of the conditional plans");
     let mut work = limits.work_meter(PLAN_WORK);
     let reach = reachable_by_turn(tables, horizon);
+    // At least one candidate per robot action at every reachable (t, s): past the budget,
+    // the solve is refused before its first backup.
+    limits.check_work(
+        "candidate conditional plans (plan solvers), at least (a bound from the reachable states)",
+        crate::solver::bound::plan_work(tables, &reach),
+    )?;
     let mut layers: Vec<Vec<Vec<Plan>>> = vec![Vec::new(); horizon];
     let mut steps = Vec::with_capacity(horizon);
     for t in (0..horizon).rev() {

@@ -39,6 +39,8 @@
 //! `docs/theory.md` has the details and the numbers.
 
 mod alpha;
+#[cfg(test)]
+pub(crate) use alpha::reachable_by_turn;
 mod coordinator;
 mod generalized;
 mod point;
