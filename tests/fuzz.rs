@@ -3,7 +3,8 @@
 //! - random hostile games (NaN, infinite, huge and tiny numbers, wrong sums, empty sets,
 //!   long and absurd horizons) through every public entry point: none panics, and every
 //!   `Ok` value is finite;
-//! - a bounded fuzz of the `.pomdp` reader over mutations of exported files (5 000 cases):
+//! - a bounded fuzz of the `.pomdp` reader over mutations of exported files (5 000 cases,
+//!   25 000 with `CIRL_FULL_TESTS=1`):
 //!   it never panics, and every model it accepts is written back by `to_cassandra` to a
 //!   text that reads back to the same model.
 //!
@@ -189,7 +190,7 @@ fn finite(what: &str, v: f64) -> std::result::Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1024, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: common::cases(1024, 4096), failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn no_public_entry_point_panics_on_a_hostile_game(
@@ -244,13 +245,33 @@ proptest! {
             prop_assert!(bad.is_none(), "a non-finite number is written: {:?}", bad);
             let back = Pomdp::parse(&text, &limits());
             if let Ok(back) = back {
-                prop_assert!(back == pomdp);
+                prop_assert!(same_model(&back, &pomdp), "the reader gives back the written model");
                 if let Ok(v) = back.value(3, &limits()) {
                     finite("Pomdp::value", v)?;
                 }
             }
         }
     }
+}
+
+/// `back` is `p`, but for the expected rewards, which the reader sums again over the
+/// outcomes where a reward depends on them (the export summed them over the human's
+/// actions): equal within 1e-12 of the largest reward they sum.
+fn same_model(back: &Pomdp, p: &Pomdp) -> bool {
+    let scale = |a: usize, s: usize| {
+        p.outcome_reward[a][s].iter().fold(p.reward[a][s].abs(), |m, r| m.max(r.abs())).max(f64::MIN_POSITIVE)
+    };
+    let close = back.reward.len() == p.reward.len()
+        && back.reward.iter().enumerate().all(|(a, row)| {
+            row.len() == p.reward[a].len()
+                && row
+                    .iter()
+                    .enumerate()
+                    .all(|(s, &r)| r == p.reward[a][s] || (r - p.reward[a][s]).abs() <= 1e-12 * scale(a, s))
+        });
+    let mut exact = back.clone();
+    exact.reward = p.reward.clone();
+    close && exact == *p
 }
 
 /// The files the reader fuzz mutates: two exports of the test game and a hand-written
@@ -367,7 +388,7 @@ fn mutate(text: &str, mutations: &[Mutation]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: common::cases(5000, 25_000), failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
 
     #[test]
     fn the_reader_never_panics_and_reads_back_what_it_writes(

@@ -285,7 +285,8 @@ fn mutated_documents_are_values_or_errors_never_panics() {
     let tree = ExactSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap();
     let grid = GridSolver::new(pedagogic(2.5)).with_resolution(3).unwrap().solve(&game, Run::default()).unwrap();
     let plans = PlanSolver::new(pedagogic(2.5)).solve(&game, Run::default()).unwrap();
-    let n = 3000;
+    // At least 3,000 mutations per type; 12,000 with CIRL_FULL_TESTS=1.
+    let n = common::cases(3000, 12_000) as usize;
     // What counts is that none panics. A changed table entry breaks the fingerprint and is
     // refused; a changed value of a solution may be a valid document, and is kept.
     assert!(survives_mutations::<Tables>(game.tables(), n, 1) > n / 2);

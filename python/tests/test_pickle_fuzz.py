@@ -2,11 +2,15 @@
 or raises a typed error, and never panics (a Rust panic reaches Python as
 `pyo3_runtime.PanicException`, a `BaseException`, which these tests do not catch)."""
 
+import os
 import random
 import re
 
 import cirl
 from cirl import errors
+
+# At least 3,000 mutations per type; 12,000 with CIRL_FULL_TESTS=1 (CI sets it).
+CASES = 12_000 if os.environ.get("CIRL_FULL_TESTS") else 3000
 
 HOSTILE = ["0", "1", "2", "-1", "3", "18446744073709551615", "4294967295", "1e308", "-1e308", "0.5", "1.5"]
 NUMBER = re.compile(r"-?\d[\d.eE+-]*")
@@ -38,9 +42,9 @@ def test_tampered_pickles_are_values_or_typed_errors():
     game = cirl.Game.builtin("table1")
     human = cirl.Human.pedagogic(2.5)
     restore, args = game.__reduce__()
-    assert survives(restore, args, 0, 3000, 1) > 0
+    assert survives(restore, args, 0, CASES, 1) > 0
     for seed, solver in enumerate(["tree", "grid", "plans"], start=2):
         kwargs = {"resolution": 3} if solver == "grid" else {}
         sol = cirl.solve(game, human, solver, **kwargs)
         restore, args = sol.__reduce__()
-        assert survives(restore, args, 3, 3000, seed) > 0, solver
+        assert survives(restore, args, 3, CASES, seed) > 0, solver

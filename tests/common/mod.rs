@@ -156,3 +156,10 @@ pub fn search_bits(s: &cirl::solver::Search) -> String {
         )
     )
 }
+
+/// `quick` cases in a plain run of the test suite, `full` with `CIRL_FULL_TESTS=1` (CI sets
+/// it): the fuzz and statistics runs' sizes.
+#[allow(dead_code)] // not every test binary fuzzes
+pub fn cases(quick: u32, full: u32) -> u32 {
+    if std::env::var_os("CIRL_FULL_TESTS").is_some() { full } else { quick }
+}
