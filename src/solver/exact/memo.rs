@@ -239,13 +239,28 @@ pub(crate) fn centre(b: &mut [f64]) -> bool {
     true
 }
 
-/// The 64-bit hash of a key as laid out in [`ValueMemo`]'s `keys`.
+/// The 64-bit hash of a key as laid out in [`ValueMemo`]'s `keys`: the words through
+/// [`FxHasher`], then a finalizer that spreads every bit over the low ones the index's
+/// home slot reads. Without it the low bits hardly depend on the turn, which sits in the
+/// high half of the first word (an Fx product's low bits depend only on its operands' low
+/// bits): the entries of one (state, belief) at different turns, a chain's whole memo,
+/// crowd into a few slots, and a solve of n turns probes O(n²) slots.
 fn hash_key(key: &[i64]) -> u64 {
     let mut h = FxHasher::default();
     for &k in key {
         h.write_i64(k);
     }
-    h.finish()
+    mix(h.finish())
+}
+
+/// MurmurHash3's 64-bit finalizer (`fmix64`): a bijection whose every output bit depends
+/// on every input bit.
+fn mix(mut h: u64) -> u64 {
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+    h ^= h >> 33;
+    h = h.wrapping_mul(0xc4ce_b9fe_1a85_ec53);
+    h ^ (h >> 33)
 }
 
 /// A turn and a state in one word (the turn in the high half), if both fit in 32 bits.
@@ -375,6 +390,38 @@ mod tests {
             assert_eq!(m.find(big, 0, &[0.5, 0.5]), None);
             assert_eq!(m.find(big + 1, 0, &[1.0 / 5000.0, 1.0 - 1.0 / 5000.0]), None, "not turn 1's entry");
             assert!(m.insert(0, big, &[0.5, 0.5], &[0.0, 0.0]).is_err());
+        }
+    }
+
+    /// The slots a lookup of every entry probes in all, past its home slot.
+    fn displacement(m: &ValueMemo) -> usize {
+        let len = m.slots.len();
+        (0..len)
+            .filter(|&i| m.slots[i] != EMPTY)
+            .map(|i| {
+                let e = (m.slots[i] & u64::from(END)) as usize;
+                let home = m.home(hash_key(m.key(e)) & m.mask);
+                (i + len - home) & (len - 1)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_entries_of_a_chain_spread_over_the_index() {
+        // A one-state chain: one (state, belief) at every turn, the turn the only word
+        // that differs. Each entry is found within a few probes of its home slot, so a
+        // solve of n turns does O(n) work in its memo, not O(n²).
+        for nt in [1, 2, 3] {
+            let b = vec![1.0 / nt as f64; nt];
+            let mut m = ValueMemo::new(nt);
+            let n = 100_000;
+            for t in 0..n {
+                assert_eq!(m.find(t, 0, &b), None);
+                m.insert(t, 0, &b, &b).unwrap();
+            }
+            let d = displacement(&m);
+            assert!(d < 2 * n, "{nt} objectives: {d} probes past the home slots for {n} entries");
+            assert_eq!(m.find(n / 2, 0, &b), Some(n / 2));
         }
     }
 
