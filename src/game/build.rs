@@ -54,7 +54,9 @@ impl<G: CirlGame> Labels<G> {
         if objectives.is_empty() {
             return Err(Error::EmptySet { what: "objectives", context: None });
         }
-        check_distinct("objective", &objectives)?;
+        if !game.labels_known_distinct(super::sealed::Token) {
+            check_distinct("objective", &objectives)?;
+        }
         memory.add(to_u64(bytes::<G::Objective>(objectives.len() as f64) + state_bytes::<G>()))?;
         Ok(Self {
             states: Vec::new(),
@@ -156,8 +158,10 @@ pub(super) fn read_actions<G: CirlGame>(game: &G, s: &G::State) -> Result<Action
     if rs.is_empty() {
         return Err(Error::EmptySet { what: "robot actions", context: Some(format!("state {s:?}")) });
     }
-    check_distinct("human action", &hs)?;
-    check_distinct("robot action", &rs)?;
+    if !game.labels_known_distinct(super::sealed::Token) {
+        check_distinct("human action", &hs)?;
+        check_distinct("robot action", &rs)?;
+    }
     Ok((hs, rs))
 }
 
@@ -373,6 +377,10 @@ impl<G: CirlGame> Builder<G> {
     }
 }
 
+/// [`Error::DuplicateLabel`] for the first item that repeats one before it. The labels
+/// are only `Eq` (no `Hash` or `Ord` bound on a game's actions and objectives), so this
+/// compares every pair: quadratic in the list's length. Games whose lists are already
+/// known to be distinct skip it ([`CirlGame::labels_known_distinct`]).
 fn check_distinct<T: PartialEq + fmt::Debug>(what: &'static str, items: &[T]) -> Result<()> {
     for (i, a) in items.iter().enumerate() {
         if items[..i].contains(a) {

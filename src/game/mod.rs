@@ -143,6 +143,24 @@ pub trait CirlGame {
     fn discount(&self) -> f64;
     /// The number of turns; required when γ = 1 and by the finite-horizon solvers.
     fn horizon(&self) -> Option<usize>;
+    /// Whether the game's objectives and each state's action lists are known to hold no
+    /// label twice, so that compiling need not compare their labels pair by pair (the
+    /// labels are only `Eq`, so that check is quadratic in a list's length). Only the
+    /// crate's own games can say so, [`TabularGame`] among them, which checks its names
+    /// with a hash set when it is built: the argument's type cannot be named outside the
+    /// crate. Every other game's labels are checked.
+    #[doc(hidden)]
+    fn labels_known_distinct(&self, _: sealed::Token) -> bool {
+        false
+    }
+}
+
+/// What keeps [`CirlGame::labels_known_distinct`] to the crate: a type no one outside it
+/// can name, so no one outside it can implement the method.
+pub(crate) mod sealed {
+    /// The argument of [`CirlGame::labels_known_distinct`](super::CirlGame::labels_known_distinct).
+    #[derive(Debug, Clone, Copy)]
+    pub struct Token;
 }
 
 /// A shared reference to a game is the game: a [`GenerativeGame`] (which keeps its game)
@@ -203,5 +221,8 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
     }
     fn horizon(&self) -> Option<usize> {
         (**self).horizon()
+    }
+    fn labels_known_distinct(&self, token: sealed::Token) -> bool {
+        (**self).labels_known_distinct(token)
     }
 }

@@ -390,6 +390,11 @@ impl CirlGame for TabularGame {
     fn horizon(&self) -> Option<usize> {
         self.horizon
     }
+    /// [`TabularGame::new`] checked every name list with a hash set, and the lists the
+    /// game returns are those.
+    fn labels_known_distinct(&self, _: super::sealed::Token) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]
@@ -425,5 +430,32 @@ mod tests {
         assert!(matches!(e, Err(Error::EmptySet { what: "objectives", .. })));
         let e = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 0, vec![1.0], 1.0, None);
         assert!(matches!(e, Err(Error::MissingHorizon { .. })));
+    }
+
+    #[test]
+    fn repeated_names_are_refused_when_the_game_is_built() {
+        // The compile skips its pairwise check of a tabular game's labels
+        // (`labels_known_distinct`): this one is what catches a repeat.
+        let two = |mut s: TabularState| {
+            s.transitions[0].push(vec![(0, 1.0)]);
+            s.rewards[0].push(vec![1.0]);
+            s
+        };
+        let mut h = two(one("a", 0));
+        h.human_actions.push("h".into());
+        let e = TabularGame::new(vec!["o".into()], vec![h], 0, vec![1.0], 0.5, None);
+        assert!(matches!(e, Err(Error::DuplicateLabel { what: "human action", .. })), "{e:?}");
+        let mut r = one("a", 0);
+        r.robot_actions.push("r".into());
+        r.transitions.push(vec![vec![(0, 1.0)]]);
+        r.rewards.push(vec![vec![1.0]]);
+        let e = TabularGame::new(vec!["o".into()], vec![r], 0, vec![1.0], 0.5, None);
+        assert!(matches!(e, Err(Error::DuplicateLabel { what: "robot action", .. })), "{e:?}");
+        let mut o = one("a", 0);
+        o.rewards[0][0].push(1.0);
+        let e = TabularGame::new(vec!["o".into(), "o".into()], vec![o], 0, vec![0.5, 0.5], 0.5, None);
+        assert!(matches!(e, Err(Error::DuplicateLabel { what: "objective", .. })), "{e:?}");
+        let game = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 0, vec![1.0], 0.5, None).unwrap();
+        assert!(game.labels_known_distinct(super::super::sealed::Token));
     }
 }
