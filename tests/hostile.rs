@@ -119,6 +119,36 @@ fn class1_the_exact_solver_and_the_evaluator_reach_horizon_100_000_on_a_small_st
 }
 
 #[test]
+fn class1_a_chain_costs_the_same_work_every_turn_under_every_human() {
+    // The work of a chain's exact solve, counted rather than timed: one memo entry and one
+    // node per turn, and fixed-point runs and evaluations of Q(π) that grow linearly with
+    // the turns, for the literal human and the pedagogic one under every selection
+    // (`examples/growth.rs` times it to 10^6 turns).
+    let pedagogic = || ExactSolver::new(pedagogic(5.0));
+    let solvers = [
+        ExactSolver::new(HumanModel::literal(Boltzmann::new(5.0).unwrap())),
+        pedagogic(),
+        pedagogic().with_selection(Selection::LiteralStart).unwrap(),
+        pedagogic().with_selection(Selection::UniformStart).unwrap(),
+        pedagogic().with_selection(Selection::Enumerated).unwrap(),
+    ];
+    for (nh, nt) in [(1, 2), (2, 1)] {
+        for solver in &solvers {
+            let work = |n: usize| {
+                let game = CompiledGame::new(&Chain { nh, nt, ..Chain::one_state(Some(n)) }).unwrap();
+                let st = solver.solve(&game, Run::default()).unwrap().stats().clone();
+                assert_eq!((st.nodes, st.memo_nodes()), (n, n - 1), "{nh} × {nt}, {n} turns: {solver:?}");
+                (st.fixed_point_runs, st.fixed_point_iterations)
+            };
+            // w(n) = a + b·n: the step from 10^3 to 10^4 turns is nine steps of 10^3.
+            let (w1, w2, w10) = (work(1_000), work(2_000), work(10_000));
+            assert_eq!(w10.0 - w1.0, 9 * (w2.0 - w1.0), "runs, {nh} × {nt}: {solver:?}");
+            assert_eq!(w10.1 - w1.1, 9 * (w2.1 - w1.1), "iterations, {nh} × {nt}: {solver:?}");
+        }
+    }
+}
+
+#[test]
 fn class1_pomcp_simulations_as_deep_as_its_depth_limit_fit_a_small_stack() {
     let value = small_stack(128, || {
         // No horizon and γ close to 1: the search's own depth limit (10 000) applies.
