@@ -7,20 +7,29 @@
 //! come from the method; the times are single whole-solve measurements for the growth
 //! table (the benchmarks are in `benches/`).
 //!
-//! Run: `cargo run --release --example growth` (about two minutes), or with `--quick` for
-//! the small sizes only (what CI runs).
+//! Then the work that should be linear: the exact solve of a one-state chain of n turns
+//! (the literal human, and the pedagogic one under every selection) for n from 10^4 to
+//! 10^6, and the game-file loader ([`cirl::spec::file::load`]) on files of 10^4 to 10^5
+//! states and of 10^4 to 10^5 objectives. Each prints its times (the best of a few runs
+//! when a run is short) and the fitted exponent: the least-squares slope of log time on
+//! log size, 1 for linear growth.
+//!
+//! Run: `cargo run --release --example growth` (about three minutes), or with `--quick`
+//! for the small sizes only (what CI runs).
 
 use std::time::Instant;
 
+use cirl::game::CirlGame;
+use cirl::pedagogic::Selection;
 use cirl::prelude::*;
 
-fn timed<T>(f: impl FnOnce() -> Result<T>) -> Result<(T, f64)> {
+fn timed<T, E>(f: impl FnOnce() -> std::result::Result<T, E>) -> std::result::Result<(T, f64), E> {
     let start = Instant::now();
     let out = f()?;
     Ok((out, start.elapsed().as_secs_f64()))
 }
 
-fn main() -> Result<()> {
+fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     let quick = std::env::args().any(|a| a == "--quick");
     let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
     let max_h = if quick { 6 } else { 10 };
@@ -55,7 +64,7 @@ fn main() -> Result<()> {
                 plans_fit = false;
                 ("budget".to_string(), "-".to_string())
             }
-            Err(e) => return Err(e),
+            Err(e) => return Err(e.into()),
         };
         let pomcp = Pomcp::new(human.clone()).with_budget(Budget::Simulations(10_000))?;
         let (_, ms) =
@@ -95,5 +104,183 @@ fn main() -> Result<()> {
             plans.num_plans()
         );
     }
+
+    println!();
+    chain_growth(quick)?;
+    println!();
+    loader_growth(quick)?;
+    Ok(())
+}
+
+/// A chain of one state that loops on itself for `horizon` turns, with `nh` human actions,
+/// one robot action and `nt` objectives: the first human action pays 1 under every
+/// objective, the others 0. With one human action or one objective the belief never
+/// moves, so the reachable tree and the memo have one node per turn.
+struct Chain {
+    nh: usize,
+    nt: usize,
+    horizon: usize,
+}
+
+impl CirlGame for Chain {
+    type State = ();
+    type HumanAction = usize;
+    type RobotAction = ();
+    type Objective = usize;
+    type Reward = f64;
+    fn initial_state(&self) {}
+    fn objectives(&self) -> Vec<usize> {
+        (0..self.nt).collect()
+    }
+    fn prior(&self) -> Vec<f64> {
+        vec![1.0 / self.nt as f64; self.nt]
+    }
+    fn human_actions(&self, _: &()) -> Vec<usize> {
+        (0..self.nh).collect()
+    }
+    fn robot_actions(&self, _: &()) -> Vec<()> {
+        vec![()]
+    }
+    fn transition(&self, _: &(), _: &usize, _: &()) -> Vec<((), f64)> {
+        vec![((), 1.0)]
+    }
+    fn reward(&self, _: &(), h: &usize, _: &(), _: &usize) -> f64 {
+        if *h == 0 { 1.0 } else { 0.0 }
+    }
+    fn discount(&self) -> f64 {
+        1.0
+    }
+    fn horizon(&self) -> Option<usize> {
+        Some(self.horizon)
+    }
+}
+
+/// The least-squares slope of `ln y` on `ln x`.
+fn exponent(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (xs, ys): (Vec<f64>, Vec<f64>) = points.iter().map(|&(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+/// The best wall time of `f` over up to 5 runs, stopping once the runs took 0.3 s, and
+/// its last output.
+fn best_of<T, E>(mut f: impl FnMut() -> std::result::Result<T, E>) -> std::result::Result<(T, f64), E> {
+    let (mut out, mut best) = timed(&mut f)?;
+    let mut total = best;
+    for _ in 1..5 {
+        if total >= 0.3 {
+            break;
+        }
+        let (o, t) = timed(&mut f)?;
+        (out, best, total) = (o, best.min(t), total + t);
+    }
+    Ok((out, best))
+}
+
+/// The exact solve of a one-state chain by its number of turns.
+fn chain_growth(quick: bool) -> Result<()> {
+    let sizes: &[usize] =
+        if quick { &[10_000, 31_623, 100_000] } else { &[10_000, 31_623, 100_000, 316_228, 1_000_000] };
+    let rule = Boltzmann::new(5.0)?;
+    let pedagogic = || ExactSolver::new(HumanModel::pedagogic(rule));
+    let solvers: Vec<(&str, ExactSolver)> = vec![
+        ("literal", ExactSolver::new(HumanModel::literal(rule))),
+        ("payoff-dominant", pedagogic()),
+        ("literal start", pedagogic().with_selection(Selection::LiteralStart)?),
+        ("uniform start", pedagogic().with_selection(Selection::UniformStart)?),
+        ("enumerated", pedagogic().with_selection(Selection::Enumerated)?),
+    ];
+    // A chain of 10^6 turns passes the default budgets (the literal human's tables and
+    // the belief tree take about 1 KB a turn).
+    let run = || Run::default().with_limits(Limits::unlimited());
+    for (nh, nt) in [(1, 2), (2, 1)] {
+        println!("one-state chain, {nh} human action(s), 1 robot action, {nt} objective(s), β = 5: seconds by turns");
+        print!("{:>16}", "human");
+        for n in sizes {
+            print!(" {n:>10}");
+        }
+        println!(" {:>9} {:>11}", "exponent", "Q evals/turn");
+        for (name, solver) in &solvers {
+            print!("{name:>16}");
+            let mut points = Vec::new();
+            let mut per_turn = 0.0;
+            for &n in sizes {
+                let game = CompiledGame::new(&Chain { nh, nt, horizon: n })?;
+                let (sol, secs) = best_of(|| solver.solve(&game, run()))?;
+                let st = sol.stats();
+                // One node per turn, each with the same work: the count grows linearly.
+                assert_eq!((st.nodes, st.memo_nodes()), (n, n - 1), "{name} at {n} turns");
+                per_turn = st.fixed_point_iterations as f64 / n as f64;
+                points.push((n as f64, secs));
+                print!(" {secs:>10.4}");
+            }
+            println!(" {:>9.3} {per_turn:>11.2}", exponent(&points));
+        }
+    }
+    Ok(())
+}
+
+/// A game file of `ns` states in a ring and `nt` objectives: each state has two human and
+/// two robot actions, a default successor of three states, one transition entry and two
+/// reward entries, one of them naming an objective.
+fn game_file(ns: usize, nt: usize) -> String {
+    use std::fmt::Write;
+    let objectives: Vec<String> = (0..nt).map(|o| format!("\"o{o}\"")).collect();
+    let mut text = format!(
+        "{{\"format\": \"cirl-game/1\", \"discount\": 0.9, \"objectives\": [{}], \"states\": [",
+        objectives.join(", ")
+    );
+    for i in 0..ns {
+        let (a, b, c) = ((i + 1) % ns, (i * 7 + 3) % ns, (i * 13 + 5) % ns);
+        let next = if a == b || b == c || a == c {
+            format!("\"s{a}\"")
+        } else {
+            format!("{{\"s{a}\": 0.5, \"s{b}\": 0.25, \"s{c}\": 0.25}}")
+        };
+        let _ = write!(
+            text,
+            "{}{{\"name\": \"s{i}\", \"human_actions\": [\"a\", \"b\"], \"robot_actions\": [\"x\", \"y\"], \"next\": {next}, \
+             \"transitions\": [{{\"robot\": \"x\", \"human\": \"a\", \"next\": \"s{b}\"}}], \
+             \"rewards\": [{{\"objective\": \"o{}\", \"human\": \"a\", \"reward\": 1.0}}, {{\"robot\": \"y\", \"reward\": 0.5}}]}}",
+            if i == 0 { "" } else { ", " },
+            i % nt
+        );
+    }
+    text.push_str("]}");
+    text
+}
+
+/// The game-file loader by the number of states and by the number of objectives.
+fn loader_growth(quick: bool) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let sizes: &[usize] = if quick { &[1_000, 3_162, 10_000] } else { &[10_000, 31_623, 100_000] };
+    let path = std::env::temp_dir().join(format!("cirl-growth-{}.json", std::process::id()));
+    let path_str = path.to_string_lossy().into_owned();
+    println!("game-file loader (cirl::spec::file::load): seconds by size");
+    print!("{:>16} {:>10}", "size", "");
+    for n in sizes {
+        print!(" {n:>10}");
+    }
+    println!(" {:>9}", "exponent");
+    for (what, file) in [("states", (|n| game_file(n, 4)) as fn(usize) -> String), ("objectives", |n| game_file(4, n))]
+    {
+        print!("{what:>16} {:>10}", "");
+        let mut points = Vec::new();
+        for &n in sizes {
+            let text = file(n);
+            std::fs::write(&path, &text)?;
+            let (game, secs) = best_of(|| cirl::spec::file::load(&path_str))?;
+            assert_eq!(
+                (game.tables().num_states(), game.tables().num_objectives()),
+                if what == "states" { (n, 4) } else { (4, n) }
+            );
+            points.push((n as f64, secs));
+            print!(" {secs:>10.4}");
+        }
+        println!(" {:>9.3}", exponent(&points));
+    }
+    let _ = std::fs::remove_file(&path);
     Ok(())
 }
