@@ -14,7 +14,7 @@
 //! when a run is short) and the fitted exponent: the least-squares slope of log time on
 //! log size, 1 for linear growth.
 //!
-//! Run: `cargo run --release --example growth` (about three minutes), or with `--quick`
+//! Run: `cargo run --release --features spec --example growth` (about three minutes), or with `--quick`
 //! for the small sizes only (what CI runs).
 
 use std::time::Instant;
