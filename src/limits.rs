@@ -80,7 +80,7 @@ impl Limits {
     pub const DEFAULT_MEMORY: u64 = 4 << 30;
 
     /// The default work budget: 10^8 steps, a few minutes of computation at most (one
-    /// step of the exact solver, one evaluation of `Q(π)`, took about 2.2 µs on seed
+    /// step of the exact solver, one evaluation of `Q(π)`, took about 1.5 µs on seed
     /// ChefWorld, one of the grid solver about 3 µs; see `docs/limits.md`).
     pub const DEFAULT_WORK: u64 = 100_000_000;
 

@@ -11,7 +11,7 @@ use std::cell::Cell;
 use std::sync::Arc;
 
 use cirl::belief::{Belief, SimplexGrid};
-use cirl::domains::{ChefWorld, CountChefWorld};
+use cirl::domains::{ChefWorld, CountAction, CountChefWorld};
 use cirl::eval::{closed_loop, evaluate, humans, most_likely_episode, rollout, seeded};
 use cirl::game::{
     ActionPair, CirlGame, CompileOptions, CompiledGame, HumanActionId, Model, RobotActionId, StateId, Views,
@@ -1019,4 +1019,18 @@ fn class7_a_users_model_with_mismatched_transitions_is_an_error_not_a_panic() {
         Pomcp::new(HumanModel::pedagogic(Rational)).with_literal_prior(0.0).unwrap().with_rollout(Rollout::Uniform);
     let e = planner.search(&mut model, 0, s0, &b0, Run::default()).unwrap_err();
     assert!(matches!(e, Error::LengthMismatch { what: "transition probabilities", .. }), "{e}");
+}
+
+#[test]
+fn class7_action_lookups_and_subgames_refuse_a_state_out_of_range() {
+    // 0.3's first cut answered None (not an action of the state) and Ok(None) (no subgame)
+    // for a state that does not exist.
+    let game = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+    let far = StateId::new(1_000_000);
+    assert!(matches!(game.human_action_id(far, &CountAction::Wait), Err(Error::IdOutOfRange { what: "state", .. })));
+    assert!(matches!(game.robot_action_id(far, &CountAction::Wait), Err(Error::IdOutOfRange { what: "state", .. })));
+    let s0 = game.tables().initial_state();
+    assert_eq!(game.human_action_id(s0, &CountAction::Wait).unwrap(), Some(cirl::game::HumanActionId::new(0)));
+    assert!(matches!(Model::subgame(&&game, far, 0), Err(Error::IdOutOfRange { .. })));
+    assert!(matches!(Model::subgame(&&game, s0, 0), Ok(None)));
 }

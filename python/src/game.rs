@@ -138,12 +138,12 @@ impl Game {
     }
 
     pub(crate) fn human_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
-        let h = self.compiled.human_action_id(s, &name.to_string());
+        let h = self.compiled.human_action_id(s, &name.to_string()).or_raise(py)?;
         self.human_obj(py, s, h.ok_or_else(|| unknown(py, "human action", name.into()))?)
     }
 
     pub(crate) fn robot_named(&self, py: Python<'_>, s: StateId, name: &str) -> PyResult<Py<PyAny>> {
-        let r = self.compiled.robot_action_id(s, &name.to_string());
+        let r = self.compiled.robot_action_id(s, &name.to_string()).or_raise(py)?;
         self.robot_obj(py, s, r.ok_or_else(|| unknown(py, "robot action", name.into()))?)
     }
 

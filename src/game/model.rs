@@ -119,9 +119,14 @@ pub trait Model {
     /// compile whole.
     ///
     /// # Errors
-    /// [`Error::MissingHorizon`] for a game without a horizon; the errors of the compile.
-    fn subgame(&self, _s: StateId, _turn: usize) -> Result<Option<std::sync::Arc<Tables>>> {
-        Ok(None)
+    /// [`Error::IdOutOfRange`] for a state out of range; [`Error::MissingHorizon`] for a
+    /// game without a horizon; the errors of the compile.
+    fn subgame(&self, s: StateId, _turn: usize) -> Result<Option<std::sync::Arc<Tables>>> {
+        // The id is checked; what the model has not read yet is not this call's error.
+        match self.is_terminal(s) {
+            Err(e @ Error::IdOutOfRange { .. }) => Err(e),
+            _ => Ok(None),
+        }
     }
 }
 
@@ -322,13 +327,27 @@ pub trait Views: sealed::Labelled {
         let labels = self.labels();
         labels.robot_action(check_state(labels, s)?, r)
     }
-    /// The id of a human action at `s`, if it is one.
-    fn human_action_id(&self, s: StateId, action: &<Self::Game as CirlGame>::HumanAction) -> Option<HumanActionId> {
-        self.human_actions(s).ok()?.iter().position(|a| a == action).map(HumanActionId::new)
+    /// The id of a human action at `s`, if it is one of `A_H(s)`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state out of range.
+    fn human_action_id(
+        &self,
+        s: StateId,
+        action: &<Self::Game as CirlGame>::HumanAction,
+    ) -> Result<Option<HumanActionId>> {
+        Ok(self.human_actions(s)?.iter().position(|a| a == action).map(HumanActionId::new))
     }
-    /// The id of a robot action at `s`, if it is one.
-    fn robot_action_id(&self, s: StateId, action: &<Self::Game as CirlGame>::RobotAction) -> Option<RobotActionId> {
-        self.robot_actions(s).ok()?.iter().position(|a| a == action).map(RobotActionId::new)
+    /// The id of a robot action at `s`, if it is one of `A_R(s)`.
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for a state out of range.
+    fn robot_action_id(
+        &self,
+        s: StateId,
+        action: &<Self::Game as CirlGame>::RobotAction,
+    ) -> Result<Option<RobotActionId>> {
+        Ok(self.robot_actions(s)?.iter().position(|a| a == action).map(RobotActionId::new))
     }
     /// A belief as `(θ, b(θ))` pairs in the user's objectives.
     ///
