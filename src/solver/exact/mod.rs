@@ -695,7 +695,11 @@ impl Ctx<'_> {
                 }
                 continue;
             }
-            let (t, s, b) = pending[nodes.len()].clone();
+            // Each pending node is built once: its belief moves into the node.
+            let (t, s, b) = {
+                let p = &mut pending[nodes.len()];
+                (p.0, p.1, std::mem::take(&mut p.2))
+            };
             self.memory.add(node_bytes(tables, s))?;
             let nb = self.node_backup(t, s, &b)?;
             let pi = crate::human::table(nb.fixed_point.policy.as_slice(), tables.nh(s));
