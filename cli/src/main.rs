@@ -578,17 +578,12 @@ impl Simulation {
         let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
             let (g, turns) = (ep.discounted_return, ep.steps.len());
             write(match format {
-                RowFormat::Csv => sweep::csv_record([
-                    i.to_string(),
-                    ep.objective.clone(),
-                    sweep::number(g),
-                    ep.probability.map_or_else(String::new, sweep::number),
-                    turns.to_string(),
-                    who[0].clone(),
-                    who[1].clone(),
-                    who[2].clone(),
-                    who[3].clone(),
-                ]),
+                RowFormat::Csv => {
+                    let (i, p, turns) =
+                        (i.to_string(), ep.probability.map_or_else(String::new, sweep::number), turns.to_string());
+                    let fields = [i.as_str(), ep.objective.as_str(), &sweep::number(g), &p, &turns];
+                    sweep::csv_record(fields.into_iter().chain(who.iter().map(String::as_str)))
+                }
                 RowFormat::Jsonl => {
                     let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g,
                         "probability": ep.probability, "turns": turns, "robot": who[0], "robot_beta": who[1],

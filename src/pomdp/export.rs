@@ -172,8 +172,8 @@ impl Pomdp {
     /// The coordinator POMDP of the game, for the rational human (see the [module](super)
     /// docs): states `<s>_<θ>`, actions `<a_R>_<δ(θ0)>_<δ(θ1)>…`, observations
     /// `<a_H>_<s'>`, in the given [`Names`] (the robot's and the human's action names are
-    /// the ones every state shares, else indices `r<i>`, `h<i>`). Only the observations
-    /// that some transition can produce are listed.
+    /// the ones every state shares, else indices `r<i>`, `h<i>`). There is one observation
+    /// per human action and state, since every state of `S × Θ` has its row of `O`.
     ///
     /// `T((s', θ) | (s, θ), (δ, a_R)) = T(s' | s, δ(θ), a_R)`,
     /// `O((a_H, s') | (s', θ), (δ, a_R)) = [a_H = δ(θ)]`,
@@ -237,6 +237,8 @@ impl Pomdp {
                 })
                 .collect()
         };
+        // The observation of (a_H, s), named once.
+        let mut seen: Vec<Option<usize>> = vec![None; nh * ns];
         let mut actions = Vec::with_capacity(rules * nr);
         let mut transitions = Vec::with_capacity(rules * nr);
         let mut observation = Vec::with_capacity(rules * nr);
@@ -252,7 +254,9 @@ impl Pomdp {
                 for s in 0..ns {
                     for (th, &h) in rule.iter().enumerate() {
                         let i = s * nt + th;
-                        o_a[i] = vec![(observations.id(format!("{}_{}", human[h], names.states[s])), 1.0)];
+                        let o = *seen[h * ns + s]
+                            .get_or_insert_with(|| observations.id(format!("{}_{}", human[h], names.states[s])));
+                        o_a[i] = vec![(o, 1.0)];
                         if tables.terminal_at(s) {
                             t_a[i] = vec![(i, 1.0)];
                             continue;
@@ -337,6 +341,8 @@ impl Pomdp {
         const END: usize = usize::MAX;
         type Key = (usize, usize, usize, usize);
         let mut observations = Interner::default();
+        // The observation of (s, a_H, s'), named once.
+        let mut seen: HashMap<(usize, usize, usize), usize> = HashMap::new();
         let mut index: HashMap<Key, usize> = HashMap::new();
         let mut keys: Vec<Key> = Vec::new();
         let mut at = |key: Key, keys: &mut Vec<Key>| {
@@ -383,7 +389,9 @@ impl Pomdp {
                     for (&sn, &p) in next.iter().zip(prob) {
                         let t2 = if tables.horizon().is_some() { t + 1 } else { 0 };
                         let sn = sn.index();
-                        let o = observations.id(format!("{}_{}", names.human[s][h], names.states[sn]));
+                        let o = *seen
+                            .entry((s, h, sn))
+                            .or_insert_with(|| observations.id(format!("{}_{}", names.human[s][h], names.states[sn])));
                         let over = tables.terminal_at(sn) || t2 >= layers && tables.horizon().is_some();
                         let key = if over { (END, o, o, 0) } else { (t2, sn, o, th) };
                         // The outcome names a_H, so one outcome has one reward.

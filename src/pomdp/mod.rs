@@ -10,8 +10,8 @@
 //!   `(t, s, a_H that led there, θ)`.
 //!
 //! Names come from [`Names`]: the game's own ([`Names::of`]) or indices. Terminal states,
-//! and the horizon in the literal POMDP, become absorbing zero-reward states. Only the
-//! observations that some transition produces are listed, each reward is written for its
+//! and the horizon in the literal POMDP, become absorbing zero-reward states. The literal
+//! POMDP lists only the observations that some transition produces, each reward is written for its
 //! outcome where it depends on it ([`Pomdp::outcome_reward`]), and floats are written in
 //! their shortest exact form with digits on both sides of the point. Many solvers need
 //! γ < 1: for γ = 1 the file says `# horizon: H` in a comment, which [`Pomdp::parse`]

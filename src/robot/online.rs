@@ -127,14 +127,7 @@ impl<P: Policy> Robot for BeliefRobot<P> {
     }
 
     fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
-        game.is_terminal(next)?; // a state of the game
-        let Some(d) = &self.last else {
-            return Err(Error::Unsupported {
-                what: "observing before acting",
-                reason: "the robot observes the human's answer to its own action".to_string(),
-            });
-        };
-        self.belief = observe(&self.belief, &d.human_policy, h)?;
+        self.belief = observe_answer(game, &self.belief, self.last.as_ref().map(|d| &d.human_policy), h, next)?;
         Ok(())
     }
 
@@ -252,14 +245,7 @@ impl<P: Planner> Robot for PlanningRobot<P> {
     }
 
     fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
-        game.is_terminal(next)?; // a state of the game
-        let Some(plan) = &self.last else {
-            return Err(Error::Unsupported {
-                what: "observing before acting",
-                reason: "the robot observes the human's answer to its own action".to_string(),
-            });
-        };
-        self.belief = observe(&self.belief, &plan.human_policy, h)?;
+        self.belief = observe_answer(game, &self.belief, self.last.as_ref().map(|p| &p.human_policy), h, next)?;
         Ok(())
     }
 
@@ -271,6 +257,25 @@ impl<P: Planner> Robot for PlanningRobot<P> {
 /// The compiled tables of `game`, for a robot whose policy was computed on them.
 fn compiled<'a>(game: &'a dyn Model, what: &'static str) -> Result<&'a crate::game::Tables> {
     crate::game::require_tables(game, what, "its policy was computed on compiled tables; play it on the CompiledGame")
+}
+
+/// The belief after the human's answer `h` to the robot's last action, whose assumed
+/// human policy is `last` (`None` before the robot has acted), in `next` of `game`.
+pub(crate) fn observe_answer(
+    game: &dyn Model,
+    b: &Belief,
+    last: Option<&DMatrix<f64>>,
+    h: HumanActionId,
+    next: StateId,
+) -> Result<Belief> {
+    game.is_terminal(next)?; // a state of the game
+    let Some(policy) = last else {
+        return Err(Error::Unsupported {
+            what: "observing before acting",
+            reason: "the robot observes the human's answer to its own action".to_string(),
+        });
+    };
+    observe(b, policy, h)
 }
 
 pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {

@@ -41,17 +41,22 @@ pub(crate) fn tree_work(tables: &Tables, horizon: usize, stop: f64) -> f64 {
     } else {
         0.0
     };
-    by_safety.max(play_bound(tables, horizon, stop.max(by_safety)))
+    if by_safety > stop {
+        return by_safety;
+    }
+    by_safety.max(play_bound(tables, horizon, stop))
 }
 
 /// `f_horizon(s0)` of [`tree_work`]'s recursion, or `f_k(s0)` for the last `k` reached
-/// within `MAX_READS` reads or before `f_k(s0)` passes `stop`.
+/// within `MAX_READS` states and entries read, or before `f_k(s0)` passes `stop`.
 fn play_bound(tables: &Tables, horizon: usize, stop: f64) -> f64 {
     let ns = tables.num_states();
     let s0 = tables.initial_state().index();
     let (mut f, mut next) = (vec![0.0; ns], vec![0.0; ns]);
     let mut reads = 0usize;
     for _ in 0..horizon {
+        // A sweep costs its states as well as its transition entries.
+        reads += ns;
         for (s, v) in next.iter_mut().enumerate() {
             *v = if tables.terminal_at(s) { 0.0 } else { weight(tables, s) + best_future(tables, s, &f, &mut reads) };
         }
@@ -91,7 +96,12 @@ fn safe_set(tables: &Tables) -> Vec<bool> {
     let mut reads = 0usize;
     loop {
         let mut changed = false;
+        reads += ns;
         for s in 0..ns {
+            if reads > MAX_READS {
+                // Too large to settle: claim nothing.
+                return vec![false; ns];
+            }
             if !safe[s] {
                 continue;
             }
@@ -109,10 +119,6 @@ fn safe_set(tables: &Tables) -> Vec<bool> {
         }
         if !changed {
             return safe;
-        }
-        if reads > MAX_READS {
-            // Too large to settle: claim nothing.
-            return vec![false; ns];
         }
     }
 }
@@ -196,5 +202,15 @@ mod tests {
         // Horizons that fit are not refused: the bound at horizon 13 is a few dozen steps.
         let h13 = CompiledGame::new(&ChefWorld::paper().with_horizon(13).unwrap()).unwrap();
         assert!(tree_work(h13.tables(), 13, f64::INFINITY) < 1e3);
+    }
+
+    #[test]
+    fn the_bound_reads_a_bounded_amount_of_a_huge_game() {
+        // Count ChefWorld with a huge horizon and no safe set (the human can ruin the dish):
+        // the recursion stops after MAX_READS states and entries, whatever the horizon.
+        let t = CompiledGame::new(&CountChefWorld::table1()).unwrap();
+        let tables = t.tables();
+        let b = tree_work(tables, usize::MAX, f64::INFINITY);
+        assert!(b.is_finite() && b > 0.0 && b <= 1e7, "{b}");
     }
 }

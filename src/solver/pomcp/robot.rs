@@ -198,17 +198,11 @@ impl Robot for PomcpRobot {
     }
 
     fn observe(&mut self, game: &dyn Model, _: usize, _: StateId, h: HumanActionId, next: StateId) -> Result<()> {
-        game.is_terminal(next)?; // a state of the game
-        let Some(search) = &self.search else {
-            return Err(Error::Unsupported {
-                what: "observing before acting",
-                reason: "the robot observes the human's answer to its own action".to_string(),
-            });
-        };
-        self.belief = crate::robot::online::observe(&self.belief, &search.human_frequencies(), h)?;
+        let frequencies = self.search.as_ref().map(|search| search.human_frequencies());
+        self.belief = crate::robot::online::observe_answer(game, &self.belief, frequencies.as_ref(), h, next)?;
         // A tree is kept on compiled tables only: a search of a subgame names its states
         // otherwise.
-        if let (true, Some(tables)) = (self.reuse, game.tables()) {
+        if let (true, Some(tables), Some(search)) = (self.reuse, game.tables(), &self.search) {
             self.kept = search.subtree(h.index(), next.index()).map(|tree| (tables.fingerprint(), tree));
         }
         Ok(())
