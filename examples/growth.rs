@@ -10,9 +10,9 @@
 //! Then the work that should be linear: the exact solve of a one-state chain of n turns
 //! (the literal human, and the pedagogic one under every selection) for n from 10^4 to
 //! 10^6, and the game-file loader ([`cirl::spec::file::load`]) on files of 10^4 to 10^5
-//! states and of 10^4 to 10^5 objectives. Each prints its times (the best of a few runs
-//! when a run is short) and the fitted exponent: the least-squares slope of log time on
-//! log size, 1 for linear growth.
+//! states and of 10^4 to 10^5 objectives. Each prints its times (the best of 3 runs, each
+//! the first solve or load in a fresh process) and the fitted exponent: the least-squares
+//! slope of log time on log size, 1 for linear growth.
 //!
 //! Run: `cargo run --release --features spec --example growth` (about three minutes), or with `--quick`
 //! for the small sizes only (what CI runs).
@@ -30,7 +30,11 @@ fn timed<T, E>(f: impl FnOnce() -> std::result::Result<T, E>) -> std::result::Re
 }
 
 fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let quick = std::env::args().any(|a| a == "--quick");
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--point") {
+        return point(&args[1..]);
+    }
+    let quick = args.iter().any(|a| a == "--quick");
     let human = HumanModel::pedagogic(Boltzmann::new(5.0)?);
     let max_h = if quick { 6 } else { 10 };
 
@@ -165,37 +169,82 @@ fn exponent(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-/// The best wall time of `f` over up to 5 runs, stopping once the runs took 0.3 s, and
-/// its last output.
-fn best_of<T, E>(mut f: impl FnMut() -> std::result::Result<T, E>) -> std::result::Result<(T, f64), E> {
-    let (mut out, mut best) = timed(&mut f)?;
-    let mut total = best;
-    for _ in 1..5 {
-        if total >= 0.3 {
-            break;
+/// The best of `RUNS` wall times of one measurement, each taken in a fresh process (this
+/// example run again with `--point` and the measurement's arguments), so that every size
+/// pays the same costs: a repeat inside one process would reuse the heap the run before
+/// it touched, which favours the small sizes, whose memory fits the caches and is not
+/// given back to the system.
+fn fresh<T: ToString>(args: &[T]) -> std::result::Result<f64, Box<dyn std::error::Error>> {
+    const RUNS: usize = 3;
+    let mut best = f64::INFINITY;
+    for _ in 0..RUNS {
+        let out = std::process::Command::new(std::env::current_exe()?)
+            .arg("--point")
+            .args(args.iter().map(ToString::to_string))
+            .output()?;
+        if !out.status.success() {
+            return Err(format!("a measurement failed: {}", String::from_utf8_lossy(&out.stderr)).into());
         }
-        let (o, t) = timed(&mut f)?;
-        (out, best, total) = (o, best.min(t), total + t);
+        best = best.min(String::from_utf8(out.stdout)?.trim().parse::<f64>()?);
     }
-    Ok((out, best))
+    Ok(best)
 }
 
-/// The exact solve of a one-state chain by its number of turns.
-fn chain_growth(quick: bool) -> Result<()> {
-    let sizes: &[usize] =
-        if quick { &[10_000, 31_623, 100_000] } else { &[10_000, 31_623, 100_000, 316_228, 1_000_000] };
+/// One measurement, in this process (`--point chain SOLVER NH NT N` or `--point loader
+/// WHAT N`): prints the seconds of the one solve or load.
+fn point(args: &[String]) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let num = |i: usize| -> std::result::Result<usize, Box<dyn std::error::Error>> {
+        Ok(args.get(i).ok_or("missing argument")?.parse()?)
+    };
+    let secs = match args.first().map(String::as_str) {
+        Some("chain") => {
+            let (solver, nh, nt, n) = (num(1)?, num(2)?, num(3)?, num(4)?);
+            let (_, solver) = chain_solvers()?.into_iter().nth(solver).ok_or("no such solver")?;
+            let game = CompiledGame::new(&Chain { nh, nt, horizon: n })?;
+            // A chain of 10^6 turns passes the default budgets (the literal human's tables
+            // and the belief tree take about 1 KB a turn).
+            let (sol, secs) = timed(|| solver.solve(&game, Run::default().with_limits(Limits::unlimited())))?;
+            let st = sol.stats();
+            // One node per turn, each with the same work: the count grows linearly.
+            assert_eq!((st.nodes, st.memo_nodes()), (n, n - 1), "at {n} turns");
+            secs
+        }
+        Some("loader") => {
+            let n = num(2)?;
+            let states = args[1] == "states";
+            let text = if states { game_file(n, 4) } else { game_file(4, n) };
+            let path = std::env::temp_dir().join(format!("cirl-growth-{}.json", std::process::id()));
+            std::fs::write(&path, &text)?;
+            let loaded = timed(|| cirl::spec::file::load(&path.to_string_lossy()));
+            let _ = std::fs::remove_file(&path);
+            let (game, secs) = loaded?;
+            let t = game.tables();
+            assert_eq!((t.num_states(), t.num_objectives()), if states { (n, 4) } else { (4, n) });
+            secs
+        }
+        _ => return Err("--point takes chain or loader".into()),
+    };
+    println!("{secs}");
+    Ok(())
+}
+
+/// The chain's solvers: the literal human, and the pedagogic one under every selection.
+fn chain_solvers() -> Result<Vec<(&'static str, ExactSolver)>> {
     let rule = Boltzmann::new(5.0)?;
     let pedagogic = || ExactSolver::new(HumanModel::pedagogic(rule));
-    let solvers: Vec<(&str, ExactSolver)> = vec![
+    Ok(vec![
         ("literal", ExactSolver::new(HumanModel::literal(rule))),
         ("payoff-dominant", pedagogic()),
         ("literal start", pedagogic().with_selection(Selection::LiteralStart)?),
         ("uniform start", pedagogic().with_selection(Selection::UniformStart)?),
         ("enumerated", pedagogic().with_selection(Selection::Enumerated)?),
-    ];
-    // A chain of 10^6 turns passes the default budgets (the literal human's tables and
-    // the belief tree take about 1 KB a turn).
-    let run = || Run::default().with_limits(Limits::unlimited());
+    ])
+}
+
+/// The exact solve of a one-state chain by its number of turns.
+fn chain_growth(quick: bool) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let sizes: &[usize] =
+        if quick { &[10_000, 31_623, 100_000] } else { &[10_000, 31_623, 100_000, 316_228, 1_000_000] };
     for (nh, nt) in [(1, 2), (2, 1)] {
         println!("one-state chain, {nh} human action(s), 1 robot action, {nt} objective(s), β = 5: seconds by turns");
         print!("{:>16}", "human");
@@ -203,21 +252,20 @@ fn chain_growth(quick: bool) -> Result<()> {
             print!(" {n:>10}");
         }
         println!(" {:>9} {:>11}", "exponent", "Q evals/turn");
-        for (name, solver) in &solvers {
+        for (k, (name, solver)) in chain_solvers()?.into_iter().enumerate() {
             print!("{name:>16}");
             let mut points = Vec::new();
-            let mut per_turn = 0.0;
             for &n in sizes {
-                let game = CompiledGame::new(&Chain { nh, nt, horizon: n })?;
-                let (sol, secs) = best_of(|| solver.solve(&game, run()))?;
-                let st = sol.stats();
-                // One node per turn, each with the same work: the count grows linearly.
-                assert_eq!((st.nodes, st.memo_nodes()), (n, n - 1), "{name} at {n} turns");
-                per_turn = st.fixed_point_iterations as f64 / n as f64;
+                let secs =
+                    fresh(&[String::from("chain"), k.to_string(), nh.to_string(), nt.to_string(), n.to_string()])?;
                 points.push((n as f64, secs));
                 print!(" {secs:>10.4}");
             }
-            println!(" {:>9.3} {per_turn:>11.2}", exponent(&points));
+            // The work per turn is the same at every size; read it off the smallest.
+            let n = sizes[0];
+            let game = CompiledGame::new(&Chain { nh, nt, horizon: n })?;
+            let evals = solver.solve(&game, Run::default())?.stats().fixed_point_iterations;
+            println!(" {:>9.3} {:>11.2}", exponent(&points), evals as f64 / n as f64);
         }
     }
     Ok(())
@@ -256,31 +304,21 @@ fn game_file(ns: usize, nt: usize) -> String {
 /// The game-file loader by the number of states and by the number of objectives.
 fn loader_growth(quick: bool) -> std::result::Result<(), Box<dyn std::error::Error>> {
     let sizes: &[usize] = if quick { &[1_000, 3_162, 10_000] } else { &[10_000, 31_623, 100_000] };
-    let path = std::env::temp_dir().join(format!("cirl-growth-{}.json", std::process::id()));
-    let path_str = path.to_string_lossy().into_owned();
     println!("game-file loader (cirl::spec::file::load): seconds by size");
     print!("{:>16} {:>10}", "size", "");
     for n in sizes {
         print!(" {n:>10}");
     }
     println!(" {:>9}", "exponent");
-    for (what, file) in [("states", (|n| game_file(n, 4)) as fn(usize) -> String), ("objectives", |n| game_file(4, n))]
-    {
+    for what in ["states", "objectives"] {
         print!("{what:>16} {:>10}", "");
         let mut points = Vec::new();
         for &n in sizes {
-            let text = file(n);
-            std::fs::write(&path, &text)?;
-            let (game, secs) = best_of(|| cirl::spec::file::load(&path_str))?;
-            assert_eq!(
-                (game.tables().num_states(), game.tables().num_objectives()),
-                if what == "states" { (n, 4) } else { (4, n) }
-            );
+            let secs = fresh(&["loader", what, n.to_string().as_str()])?;
             points.push((n as f64, secs));
             print!(" {secs:>10.4}");
         }
         println!(" {:>9.3}", exponent(&points));
     }
-    let _ = std::fs::remove_file(&path);
     Ok(())
 }

@@ -116,7 +116,29 @@ pub struct TabularGame {
     /// Each objective's index, and each state's human and robot actions' indices: the
     /// compile asks for every pair and objective by name, in time linear in the game.
     objective_index: HashMap<String, usize>,
-    action_index: Vec<[HashMap<String, usize>; 2]>,
+    action_index: Vec<[Lookup; 2]>,
+}
+
+/// Action lists up to this long are searched by a scan of their names: no map to allocate,
+/// and the names lie together in memory, where a map per state would scatter them.
+const SCAN: usize = 8;
+
+/// A name's position in a list: a scan for a short list, a hash map for a long one (so
+/// that the compile stays linear in the game).
+#[derive(Debug, Clone, PartialEq)]
+struct Lookup(Option<HashMap<String, usize>>);
+
+impl Lookup {
+    fn new(names: &[String]) -> Self {
+        Self((names.len() > SCAN).then(|| index_of(names)))
+    }
+
+    fn find(&self, names: &[String], name: &str) -> Option<usize> {
+        match &self.0 {
+            Some(map) => map.get(name).copied(),
+            None => names.iter().position(|n| n == name),
+        }
+    }
 }
 
 /// The serialized form of a [`TabularGame`]; deserializing runs [`TabularGame::new`].
@@ -200,7 +222,8 @@ impl TabularGame {
             check_state(s, objectives.len(), ns)?;
         }
         let objective_index = index_of(&objectives);
-        let action_index = states.iter().map(|s| [index_of(&s.human_actions), index_of(&s.robot_actions)]).collect();
+        let action_index =
+            states.iter().map(|s| [Lookup::new(&s.human_actions), Lookup::new(&s.robot_actions)]).collect();
         Ok(Self { objectives, states, initial, prior, discount, horizon, index, objective_index, action_index })
     }
 
@@ -297,7 +320,8 @@ impl TabularGame {
     fn pair(&self, s: &str, h: &str, r: &str) -> Option<(&TabularState, usize, usize)> {
         let i = *self.index.get(s)?;
         let [human, robot] = &self.action_index[i];
-        Some((&self.states[i], *human.get(h)?, *robot.get(r)?))
+        let st = &self.states[i];
+        Some((st, human.find(&st.human_actions, h)?, robot.find(&st.robot_actions, r)?))
     }
 }
 
@@ -542,5 +566,35 @@ mod tests {
         assert!(matches!(e, Err(Error::DuplicateLabel { what: "objective", .. })), "{e:?}");
         let game = TabularGame::new(vec!["o".into()], vec![one("a", 0)], 0, vec![1.0], 0.5, None).unwrap();
         assert!(game.labels_known_distinct(super::super::sealed::Token));
+    }
+
+    #[test]
+    #[allow(clippy::float_cmp)] // the rewards are small integers, stored as given
+    fn every_pair_is_found_in_short_and_long_action_lists() {
+        // Lists up to SCAN long are scanned, longer ones mapped: both give each pair's
+        // own entries, r = 100·h + r_index and the next state by (h + r) parity.
+        for (nh, nr) in [(2, 3), (SCAN + 1, 2), (3, SCAN + 5)] {
+            let names = |c: char, n: usize| (0..n).map(|i| format!("{c}{i}")).collect::<Vec<String>>();
+            let state = TabularState {
+                name: "s".into(),
+                terminal: false,
+                human_actions: names('h', nh),
+                robot_actions: names('r', nr),
+                transitions: (0..nh).map(|h| (0..nr).map(|r| vec![((h + r) % 2, 1.0)]).collect()).collect(),
+                rewards: (0..nh).map(|h| (0..nr).map(|r| vec![(100 * h + r) as f64]).collect()).collect(),
+            };
+            let other = TabularState { name: "t".into(), ..state.clone() };
+            let game = TabularGame::new(vec!["o".into()], vec![state, other], 0, vec![1.0], 0.5, None).unwrap();
+            let (s, o) = ("s".to_string(), "o".to_string());
+            for (h, ah) in names('h', nh).iter().enumerate() {
+                for (r, ar) in names('r', nr).iter().enumerate() {
+                    assert_eq!(game.reward(&s, ah, ar, &o), (100 * h + r) as f64, "{nh}×{nr}: {ah}, {ar}");
+                    let next = if (h + r) % 2 == 0 { "s" } else { "t" };
+                    assert_eq!(game.transition(&s, ah, ar), vec![(next.to_string(), 1.0)]);
+                }
+            }
+            assert!(game.reward(&s, &"h99".to_string(), &"r0".to_string(), &o).is_nan());
+            assert!(game.transition(&s, &"h0".to_string(), &"r99".to_string()).is_empty());
+        }
     }
 }

@@ -704,7 +704,9 @@ impl Ctx<'_> {
             let nb = self.node_backup(t, s, &b)?;
             let pi = crate::human::table(nb.fixed_point.policy.as_slice(), tables.nh(s));
             let mut post = vec![0.0; tables.num_objectives()];
-            let mut children = Vec::new();
+            // One child per (human action, next state), allocated once at its size.
+            let mut children =
+                Vec::with_capacity((0..tables.nh(s)).map(|h| tables.trans(s, nb.robot_action, h).0.len()).sum());
             for h in 0..tables.nh(s) {
                 let on_path = belief::transition_into(&b, |k| pi[(h, k)], &mut post);
                 let (next, prob) = tables.trans(s, nb.robot_action, h);
