@@ -10,9 +10,9 @@
 //! Then the work that should be linear: the exact solve of a one-state chain of n turns
 //! (the literal human, and the pedagogic one under every selection) for n from 10^4 to
 //! 10^6, and the game-file loader ([`cirl::spec::file::load`]) on files of 10^4 to 10^5
-//! states and of 10^4 to 10^5 objectives. Each prints its times (the best of 3 runs, each
-//! the first solve or load in a fresh process) and the fitted exponent: the least-squares
-//! slope of log time on log size, 1 for linear growth.
+//! states, objectives or human actions a state. Each prints its times (the best of 3 runs,
+//! each the first solve or load in a fresh process) and the fitted exponent: the
+//! least-squares slope of log time on log size, 1 for linear growth.
 //!
 //! Run: `cargo run --release --features spec --example growth` (about three minutes), or with `--quick`
 //! for the small sizes only (what CI runs).
@@ -211,15 +211,19 @@ fn point(args: &[String]) -> std::result::Result<(), Box<dyn std::error::Error>>
         }
         Some("loader") => {
             let n = num(2)?;
-            let states = args[1] == "states";
-            let text = if states { game_file(n, 4) } else { game_file(4, n) };
+            let (ns, nt, na) = match args[1].as_str() {
+                "states" => (n, 4, 2),
+                "objectives" => (4, n, 2),
+                _ => (4, 4, n),
+            };
+            let text = game_file(ns, nt, na);
             let path = std::env::temp_dir().join(format!("cirl-growth-{}.json", std::process::id()));
             std::fs::write(&path, &text)?;
             let loaded = timed(|| cirl::spec::file::load(&path.to_string_lossy()));
             let _ = std::fs::remove_file(&path);
             let (game, secs) = loaded?;
             let t = game.tables();
-            assert_eq!((t.num_states(), t.num_objectives()), if states { (n, 4) } else { (4, n) });
+            assert_eq!((t.num_states(), t.num_objectives(), t.num_human_actions(t.initial_state())?), (ns, nt, na));
             secs
         }
         _ => return Err("--point takes chain or loader".into()),
@@ -271,14 +275,16 @@ fn chain_growth(quick: bool) -> std::result::Result<(), Box<dyn std::error::Erro
     Ok(())
 }
 
-/// A game file of `ns` states in a ring and `nt` objectives: each state has two human and
-/// two robot actions, a default successor of three states, one transition entry and two
-/// reward entries, one of them naming an objective.
-fn game_file(ns: usize, nt: usize) -> String {
+/// A game file of `ns` states in a ring, `nt` objectives and `na` human actions a state
+/// (`a0`, `a1`, …): each state has two robot actions, a default successor of three states,
+/// one transition entry and two reward entries, one of them naming an objective.
+fn game_file(ns: usize, nt: usize, na: usize) -> String {
     use std::fmt::Write;
     let objectives: Vec<String> = (0..nt).map(|o| format!("\"o{o}\"")).collect();
+    let human: Vec<String> = (0..na).map(|a| format!("\"a{a}\"")).collect();
+    let human = human.join(", ");
     let mut text = format!(
-        "{{\"format\": \"cirl-game/1\", \"discount\": 0.9, \"objectives\": [{}], \"states\": [",
+        "{{\"format\": \"cirl-game/2\", \"discount\": 0.9, \"objectives\": [{}], \"states\": [",
         objectives.join(", ")
     );
     for i in 0..ns {
@@ -290,9 +296,9 @@ fn game_file(ns: usize, nt: usize) -> String {
         };
         let _ = write!(
             text,
-            "{}{{\"name\": \"s{i}\", \"human_actions\": [\"a\", \"b\"], \"robot_actions\": [\"x\", \"y\"], \"next\": {next}, \
-             \"transitions\": [{{\"robot\": \"x\", \"human\": \"a\", \"next\": \"s{b}\"}}], \
-             \"rewards\": [{{\"objective\": \"o{}\", \"human\": \"a\", \"reward\": 1.0}}, {{\"robot\": \"y\", \"reward\": 0.5}}]}}",
+            "{}{{\"name\": \"s{i}\", \"human_actions\": [{human}], \"robot_actions\": [\"x\", \"y\"], \"next\": {next}, \
+             \"transitions\": [{{\"robot\": \"x\", \"human\": \"a0\", \"next\": \"s{b}\"}}], \
+             \"rewards\": [{{\"objective\": \"o{}\", \"human\": \"a0\", \"reward\": 1.0}}, {{\"robot\": \"y\", \"reward\": 0.5}}]}}",
             if i == 0 { "" } else { ", " },
             i % nt
         );
@@ -301,7 +307,7 @@ fn game_file(ns: usize, nt: usize) -> String {
     text
 }
 
-/// The game-file loader by the number of states and by the number of objectives.
+/// The game-file loader by the number of states, of objectives and of human actions.
 fn loader_growth(quick: bool) -> std::result::Result<(), Box<dyn std::error::Error>> {
     let sizes: &[usize] = if quick { &[1_000, 3_162, 10_000] } else { &[10_000, 31_623, 100_000] };
     println!("game-file loader (cirl::spec::file::load): seconds by size");
@@ -310,7 +316,7 @@ fn loader_growth(quick: bool) -> std::result::Result<(), Box<dyn std::error::Err
         print!(" {n:>10}");
     }
     println!(" {:>9}", "exponent");
-    for what in ["states", "objectives"] {
+    for what in ["states", "objectives", "human actions"] {
         print!("{what:>16} {:>10}", "");
         let mut points = Vec::new();
         for &n in sizes {
