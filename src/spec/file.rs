@@ -19,7 +19,7 @@ use std::fmt;
 
 use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState, transpose};
 use serde::{Deserialize, Serialize};
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 /// The format's name and version, the value of the `format` field that [`to_file`] writes.
 pub const FORMAT: &str = "cirl-game/2";
@@ -93,7 +93,7 @@ pub struct GameFile {
 }
 
 /// One state of a game file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StateEntry {
     /// Its name, unique in the file.
@@ -204,17 +204,10 @@ impl std::error::Error for FileError {}
 
 /// Renders a path as `$.states[2].next`.
 pub fn render(path: &[Seg]) -> String {
-    let mut s = String::from("$");
-    for seg in path {
-        match seg {
-            Seg::Key(k) => {
-                s.push('.');
-                s.push_str(k);
-            }
-            Seg::Index(i) => s.push_str(&format!("[{i}]")),
-        }
-    }
-    s
+    path.iter().fold(String::from("$"), |s, seg| match seg {
+        Seg::Key(k) => s + "." + k,
+        Seg::Index(i) => format!("{s}[{i}]"),
+    })
 }
 
 /// A game file, compiled.
@@ -317,16 +310,13 @@ pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
 /// not name (a key not read yet, as after a trailing comma), which is left out.
 fn known_path(path: &serde_path_to_error::Path) -> Vec<Seg> {
     use serde_path_to_error::Segment;
-    let mut out = Vec::new();
-    for seg in path.iter() {
-        match seg {
-            Segment::Seq { index } => out.push(Seg::Index(*index)),
-            Segment::Map { key } => out.push(Seg::Key(key.clone())),
-            Segment::Enum { variant } => out.push(Seg::Key(variant.clone())),
-            Segment::Unknown => break,
-        }
-    }
-    out
+    path.iter()
+        .map_while(|seg| match seg {
+            Segment::Seq { index } => Some(Seg::Index(*index)),
+            Segment::Map { key } | Segment::Enum { variant: key } => Some(Seg::Key(key.clone())),
+            Segment::Unknown => None,
+        })
+        .collect()
 }
 
 /// A JSON reader's message in the words of JSON, not of the Rust types it reads into:
@@ -455,11 +445,10 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
             ));
         }
     }
-    let mut states = Vec::with_capacity(f.states.len());
-    for (i, st) in f.states.iter().enumerate() {
-        let layout = Layout { version, named: f.format.is_some() };
-        states.push(build_state(i, st, &index, (&f.objectives, &objective_index), layout)?);
-    }
+    let layout = Layout { version, named: f.format.is_some() };
+    let states = (f.states.iter().enumerate())
+        .map(|(i, st)| build_state(i, st, &index, (&f.objectives, &objective_index), layout))
+        .collect::<Result<_, _>>()?;
     TabularGame::new(f.objectives.clone(), states, initial, prior, f.discount, f.horizon)
         .map_err(|e| (Vec::new(), e.to_string()))
 }
@@ -482,9 +471,7 @@ fn index_of(names: &[String]) -> HashMap<&str, usize> {
 
 fn check_distribution(p: &[f64], path: Vec<Seg>) -> Result<(), Fail> {
     if let Some(i) = p.iter().position(|x| !x.is_finite() || *x < 0.0) {
-        let mut at = path;
-        at.push(Seg::Index(i));
-        return Err((at, format!("probability {} is not a finite number ≥ 0", p[i])));
+        return Err(([path, vec![Seg::Index(i)]].concat(), format!("probability {} is not a finite number ≥ 0", p[i])));
     }
     let sum: f64 = p.iter().sum();
     if p.is_empty() || (sum - 1.0).abs() > crate::tol::DISTRIBUTION_SUM {
@@ -518,8 +505,7 @@ fn successor(v: &Value, states: &HashMap<&str, usize>, path: Vec<Seg>) -> Result
         Value::Object(map) => {
             let mut out = Vec::with_capacity(map.len());
             for (n, p) in map {
-                let mut at = path.clone();
-                at.push(key(n));
+                let at = [path.clone(), vec![key(n)]].concat();
                 let j = find(n, at.clone())?;
                 let p = p.as_f64().ok_or((at.clone(), format!("probability {p} is not a number")))?;
                 if !p.is_finite() || p < 0.0 {
@@ -527,10 +513,8 @@ fn successor(v: &Value, states: &HashMap<&str, usize>, path: Vec<Seg>) -> Result
                 }
                 out.push((j, p));
             }
-            let sum: f64 = out.iter().map(|(_, p)| p).sum();
-            if out.is_empty() || (sum - 1.0).abs() > crate::tol::DISTRIBUTION_SUM {
-                return Err((path, format!("the probabilities sum to {sum}, not 1")));
-            }
+            // Each is finite and ≥ 0 by now: what is left to check is their sum.
+            check_distribution(&out.iter().map(|&(_, p)| p).collect::<Vec<_>>(), path)?;
             Ok(out)
         }
         other => Err((path, format!("expected a state's name or an object of probabilities, found {other}"))),
@@ -577,6 +561,8 @@ fn build_state(
 ) -> Result<TabularState, Fail> {
     let (objectives, objective_index) = objectives;
     let at = |field: &str| state_path(i, field);
+    // The path of field `field` of entry `k` of the list `list`.
+    let entry = |list: &str, k: usize, field: &str| [at(list), vec![Seg::Index(k), key(field)]].concat();
     if st.terminal {
         let extra = [
             (!st.human_actions.is_empty(), "human_actions"),
@@ -596,9 +582,7 @@ fn build_state(
             return Err((at(field), format!("state {:?} has no {}", st.name, field.replace('_', " "))));
         }
         if let Some(k) = first_repeat(list) {
-            let mut p = at(field);
-            p.push(Seg::Index(k));
-            return Err((p, format!("action {:?} is named twice", list[k])));
+            return Err(([at(field), vec![Seg::Index(k)]].concat(), format!("action {:?} is named twice", list[k])));
         }
     }
     let (nh, nr, nt) = (st.human_actions.len(), st.robot_actions.len(), objectives.len());
@@ -607,12 +591,7 @@ fn build_state(
     // `[a_H][a_R]`, as the tabular game holds it.
     let mut transitions: Vec<Vec<Option<Support>>> = vec![vec![default; nr]; nh];
     for (k, e) in st.transitions.iter().enumerate() {
-        let entry = |field: &str| {
-            let mut p = at("transitions");
-            p.push(Seg::Index(k));
-            p.push(key(field));
-            p
-        };
+        let entry = |field: &str| entry("transitions", k, field);
         let rs = select(&st.robot_actions, &robot_index, &e.robot, entry("robot"), "robot action")?;
         let hs = select(&st.human_actions, &human_index, &e.human, entry("human"), "human action")?;
         let next = successor(&e.next, names, entry("next"))?;
@@ -622,20 +601,18 @@ fn build_state(
             }
         }
     }
-    let mut table = Vec::with_capacity(nh);
-    for (h, row) in transitions.into_iter().enumerate() {
-        let mut out = Vec::with_capacity(nr);
-        for (r, t) in row.into_iter().enumerate() {
-            out.push(t.ok_or((
-                at("transitions"),
-                format!(
-                    "the pair (human {:?}, robot {:?}) has no transition: give \"next\" or a transitions entry",
-                    st.human_actions[h], st.robot_actions[r]
-                ),
-            ))?);
-        }
-        table.push(out);
-    }
+    let table = (transitions.into_iter().zip(&st.human_actions))
+        .map(|(row, h)| {
+            (row.into_iter().zip(&st.robot_actions))
+                .map(|(t, r)| {
+                    t.ok_or_else(|| {
+                        let what = format!("the pair (human {h:?}, robot {r:?}) has no transition");
+                        (at("transitions"), format!("{what}: give \"next\" or a transitions entry"))
+                    })
+                })
+                .collect::<Result<_, _>>()
+        })
+        .collect::<Result<_, _>>()?;
     if !st.default_reward.is_finite() {
         return Err((at("default_reward"), format!("reward {} is not finite", st.default_reward)));
     }
@@ -668,16 +645,13 @@ fn build_state(
             };
             axis(at("reward_table"), 0, dense.len())?;
             for (j, row) in dense.iter().enumerate() {
-                let mut p = at("reward_table");
-                p.push(Seg::Index(j));
+                let p = [at("reward_table"), vec![Seg::Index(j)]].concat();
                 axis(p.clone(), 1, row.len())?;
                 for (k, cell) in row.iter().enumerate() {
-                    let mut q = p.clone();
-                    q.push(Seg::Index(k));
+                    let q = [p.clone(), vec![Seg::Index(k)]].concat();
                     axis(q.clone(), 2, cell.len())?;
                     if let Some(o) = cell.iter().position(|x| !x.is_finite()) {
-                        q.push(Seg::Index(o));
-                        return Err((q, format!("reward {} is not finite", cell[o])));
+                        return Err(([q, vec![Seg::Index(o)]].concat(), format!("reward {} is not finite", cell[o])));
                     }
                 }
             }
@@ -689,12 +663,7 @@ fn build_state(
         None => {
             let mut table = vec![vec![vec![st.default_reward; nt]; nr]; nh];
             for (k, e) in st.rewards.iter().enumerate() {
-                let entry = |field: &str| {
-                    let mut p = at("rewards");
-                    p.push(Seg::Index(k));
-                    p.push(key(field));
-                    p
-                };
+                let entry = |field: &str| entry("rewards", k, field);
                 let rs = select(&st.robot_actions, &robot_index, &e.robot, entry("robot"), "robot action")?;
                 let hs = select(&st.human_actions, &human_index, &e.human, entry("human"), "human action")?;
                 let os = select(objectives, objective_index, &e.objective, entry("objective"), "objective")?;
@@ -733,17 +702,7 @@ pub fn to_file(game: &TabularGame) -> GameFile {
     let mut out = Vec::with_capacity(states.len());
     for st in states {
         if st.terminal {
-            out.push(StateEntry {
-                name: st.name.clone(),
-                terminal: true,
-                human_actions: Vec::new(),
-                robot_actions: Vec::new(),
-                next: None,
-                transitions: Vec::new(),
-                default_reward: 0.0,
-                rewards: Vec::new(),
-                reward_table: None,
-            });
+            out.push(StateEntry { name: st.name.clone(), terminal: true, ..StateEntry::default() });
             continue;
         }
         let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
@@ -752,49 +711,32 @@ pub fn to_file(game: &TabularGame) -> GameFile {
                 let support = &st.transitions[h][r];
                 let next = match support.as_slice() {
                     [(j, p)] if *p == 1.0 => Value::String(names[*j].to_string()),
-                    _ => {
-                        let mut map = Map::new();
-                        for &(j, p) in support {
-                            map.insert(names[j].to_string(), Value::from(p));
-                        }
-                        Value::Object(map)
-                    }
+                    _ => Value::Object(support.iter().map(|&(j, p)| (names[j].to_string(), Value::from(p))).collect()),
                 };
                 transitions.push(TransitionEntry { human: Some(ha.clone()), robot: Some(ra.clone()), next });
                 let cell = &st.rewards[h][r];
-                if cell.iter().all(|x| x.to_bits() == cell[0].to_bits()) {
-                    if cell[0] != 0.0 {
-                        rewards.push(RewardEntry {
-                            human: Some(ha.clone()),
-                            robot: Some(ra.clone()),
-                            objective: None,
-                            reward: cell[0],
-                        });
-                    }
+                // One entry for every objective when they all get the same, else one each.
+                let same = cell.iter().all(|x| x.to_bits() == cell[0].to_bits());
+                let per: Vec<_> = if same {
+                    vec![(None, cell[0])]
                 } else {
-                    for (o, &x) in cell.iter().enumerate() {
-                        if x != 0.0 {
-                            rewards.push(RewardEntry {
-                                human: Some(ha.clone()),
-                                robot: Some(ra.clone()),
-                                objective: Some(objectives[o].clone()),
-                                reward: x,
-                            });
-                        }
-                    }
-                }
+                    objectives.iter().map(Some).zip(cell.iter().copied()).collect()
+                };
+                rewards.extend(per.into_iter().filter(|&(_, x)| x != 0.0).map(|(o, reward)| RewardEntry {
+                    human: Some(ha.clone()),
+                    robot: Some(ra.clone()),
+                    objective: o.cloned(),
+                    reward,
+                }));
             }
         }
         out.push(StateEntry {
             name: st.name.clone(),
-            terminal: false,
             human_actions: st.human_actions.clone(),
             robot_actions: st.robot_actions.clone(),
-            next: None,
             transitions,
-            default_reward: 0.0,
             rewards,
-            reward_table: None,
+            ..StateEntry::default()
         });
     }
     GameFile {
@@ -827,10 +769,7 @@ pub fn locate(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
                     if &name == k {
                         break;
                     }
-                    pos = skip_ws(b, skip_value(b, pos)?);
-                    if b.get(pos)? == &b',' {
-                        pos = skip_ws(b, pos + 1);
-                    }
+                    pos = skip_member(b, pos)?;
                 }
             }
             (Seg::Index(i), b'[') => {
@@ -839,10 +778,7 @@ pub fn locate(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
                     if b.get(pos)? == &b']' {
                         return None;
                     }
-                    pos = skip_ws(b, skip_value(b, pos)?);
-                    if b.get(pos)? == &b',' {
-                        pos = skip_ws(b, pos + 1);
-                    }
+                    pos = skip_member(b, pos)?;
                 }
                 if b.get(pos)? == &b']' {
                     return None;
@@ -857,11 +793,14 @@ pub fn locate(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
     Some((line, column))
 }
 
-fn skip_ws(b: &[u8], mut pos: usize) -> usize {
-    while pos < b.len() && b[pos].is_ascii_whitespace() {
-        pos += 1;
-    }
-    pos
+fn skip_ws(b: &[u8], pos: usize) -> usize {
+    pos + b.iter().skip(pos).take_while(|c| c.is_ascii_whitespace()).count()
+}
+
+/// The position of the next member after the value starting at `pos` and its comma.
+fn skip_member(b: &[u8], pos: usize) -> Option<usize> {
+    let pos = skip_ws(b, skip_value(b, pos)?);
+    Some(if b.get(pos)? == &b',' { skip_ws(b, pos + 1) } else { pos })
 }
 
 /// A JSON string starting at `pos`: its unescaped text (escapes other than `\"` and `\\`
@@ -917,13 +856,12 @@ fn skip_value(b: &[u8], pos: usize) -> Option<usize> {
                 i += 1;
             }
         }
-        _ => {
-            let mut i = pos;
-            while i < b.len() && !matches!(b[i], b',' | b'}' | b']') && !b[i].is_ascii_whitespace() {
-                i += 1;
-            }
-            Some(i)
-        }
+        _ => Some(
+            pos + b[pos..]
+                .iter()
+                .take_while(|&&c| !matches!(c, b',' | b'}' | b']') && !c.is_ascii_whitespace())
+                .count(),
+        ),
     }
 }
 
