@@ -83,13 +83,8 @@ impl Names {
 /// `raw` as a name of the format: runs outside `[A-Za-z0-9-]` become `_`, and `lead` goes
 /// in front of a name that does not start with a letter.
 fn ident(raw: &str, lead: &str) -> String {
-    let mut out = String::with_capacity(raw.len());
-    for part in raw.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-')).filter(|p| !p.is_empty()) {
-        if !out.is_empty() {
-            out.push('_');
-        }
-        out.push_str(part);
-    }
+    let parts = raw.split(|c: char| !(c.is_ascii_alphanumeric() || c == '-')).filter(|p| !p.is_empty());
+    let mut out = parts.collect::<Vec<_>>().join("_");
     if !out.starts_with(|c: char| c.is_ascii_alphabetic()) || !super::read::is_name(&out) {
         out.insert_str(0, lead);
     }
@@ -531,25 +526,15 @@ impl Pomdp {
         let start: Vec<String> = self.start.iter().map(|&p| float(p)).collect();
         let _ = writeln!(out, "start: {}", start.join(" "));
         out.push('\n');
-        for (a, per) in self.transitions.iter().enumerate() {
-            for (s, row) in per.iter().enumerate() {
-                for &(s2, p) in row {
-                    let _ =
-                        writeln!(out, "T: {} : {} : {} {}", self.actions[a], self.states[s], self.states[s2], float(p));
-                }
-            }
-        }
-        for (a, per) in self.observation.iter().enumerate() {
-            for (s, row) in per.iter().enumerate() {
-                for &(o, p) in row {
-                    let _ = writeln!(
-                        out,
-                        "O: {} : {} : {} {}",
-                        self.actions[a],
-                        self.states[s],
-                        self.observations[o],
-                        float(p)
-                    );
+        for (key, table, columns) in
+            [("T", &self.transitions, &self.states), ("O", &self.observation, &self.observations)]
+        {
+            for (a, per) in table.iter().enumerate() {
+                for (s, row) in per.iter().enumerate() {
+                    for &(j, p) in row {
+                        let (a, s, j) = (&self.actions[a], &self.states[s], &columns[j]);
+                        let _ = writeln!(out, "{key}: {a} : {s} : {j} {}", float(p));
+                    }
                 }
             }
         }

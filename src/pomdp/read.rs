@@ -114,7 +114,15 @@ impl<'a> Parser<'a> {
         self.ahead.front().map_or(self.last_line, |t| t.line)
     }
     fn err<T>(&mut self, message: impl Into<String>) -> Result<T> {
-        Err(Error::Parse { line: self.line(), message: message.into() })
+        parse_error(self.line(), message)
+    }
+    /// `values:`'s word: whether the file gives costs.
+    fn is_cost(&mut self) -> Result<bool> {
+        match self.next()? {
+            "reward" => Ok(false),
+            "cost" => Ok(true),
+            other => self.err(format!("values must be reward or cost, not {other:?}")),
+        }
     }
     fn next(&mut self) -> Result<&'a str> {
         self.fill(1);
@@ -160,10 +168,7 @@ impl<'a> Parser<'a> {
             };
             self.next()?;
             if count == 0 {
-                return Err(Error::Parse {
-                    line: first_line,
-                    message: format!("{what}: a count of 0 (the set must not be empty)"),
-                });
+                return parse_error(first_line, format!("{what}: a count of 0 (the set must not be empty)"));
             }
             if self.peek().is_some() && !self.at_label() {
                 return self.err(format!("{what}: a count stands alone, but more follows"));
@@ -178,24 +183,18 @@ impl<'a> Parser<'a> {
         while self.peek().is_some() && !self.at_label() {
             let name = self.next()?;
             if !is_name(name) {
-                let line = self.last_line;
-                return Err(Error::Parse {
-                    line,
-                    message: format!(
-                        "{what}: {name:?} is not a name (a letter, then letters, digits, '_' or '-'; not a keyword)"
-                    ),
-                });
+                let why = "a letter, then letters, digits, '_' or '-'; not a keyword";
+                return parse_error(self.last_line, format!("{what}: {name:?} is not a name ({why})"));
             }
             if !seen.insert(name) {
-                let line = self.last_line;
-                return Err(Error::Parse { line, message: format!("{what}: the name {name:?} appears twice") });
+                return parse_error(self.last_line, format!("{what}: the name {name:?} appears twice"));
             }
             bytes += 24.0 + name.len() as f64;
             limits.check_memory("bytes of a .pomdp name list", bytes)?;
             out.push(name.to_string());
         }
         if out.is_empty() {
-            return Err(Error::Parse { line: first_line, message: format!("{what}: an empty name list") });
+            return parse_error(first_line, format!("{what}: an empty name list"));
         }
         Ok(out)
     }
@@ -220,6 +219,11 @@ impl<'a> Parser<'a> {
             None => self.err(format!("unknown {what} {t:?}")),
         }
     }
+}
+
+/// [`Error::Parse`] at `line`.
+fn parse_error<T>(line: usize, message: impl Into<String>) -> Result<T> {
+    Err(Error::Parse { line, message: message.into() })
 }
 
 /// A finite number in the grammar's sense (digits, a point, an exponent; no `inf`/`NaN`).
@@ -247,10 +251,7 @@ impl Sel {
         }
     }
     fn count(self, n: usize) -> usize {
-        match self {
-            Sel::All => n,
-            Sel::One(_) => 1,
-        }
+        self.range(n).len()
     }
     fn matches(self, i: usize) -> bool {
         match self {
@@ -312,30 +313,22 @@ impl Table {
     /// and zeros dropped.
     fn finish(self, na: usize) -> Vec<Vec<Vec<(usize, f64)>>> {
         let ns = self.ns;
-        let mut rows = self.rows.into_iter();
-        (0..na)
-            .map(|_| {
-                (0..ns)
-                    .map(|_| {
-                        let mut row = rows.next().unwrap_or_default();
-                        if !row.windows(2).all(|w| w[0].0 < w[1].0) {
-                            // Stable: equal columns keep file order, so the last one wins.
-                            row.sort_by_key(|&(j, _)| j);
-                            let mut out: Vec<(usize, f64)> = Vec::with_capacity(row.len());
-                            for (j, p) in row {
-                                match out.last_mut() {
-                                    Some(last) if last.0 == j => last.1 = p,
-                                    _ => out.push((j, p)),
-                                }
-                            }
-                            row = out;
-                        }
-                        row.retain(|&(_, p)| p != 0.0);
-                        row
-                    })
-                    .collect()
-            })
-            .collect()
+        let mut rows = self.rows.into_iter().map(|mut row| {
+            if !row.windows(2).all(|w| w[0].0 < w[1].0) {
+                // Stable: equal columns keep file order, and the last one's value is kept.
+                row.sort_by_key(|&(j, _)| j);
+                row.dedup_by(|later, kept| {
+                    let same = later.0 == kept.0;
+                    if same {
+                        kept.1 = later.1;
+                    }
+                    same
+                });
+            }
+            row.retain(|&(_, p)| p != 0.0);
+            row
+        });
+        (0..na).map(|_| rows.by_ref().take(ns).collect()).collect()
     }
 }
 
@@ -413,11 +406,7 @@ impl Pomdp {
             let repeated = match key {
                 "discount" => discount.replace(p.number()?).is_some(),
                 "values" => {
-                    cost = match p.next()? {
-                        "reward" => false,
-                        "cost" => true,
-                        other => return p.err(format!("values must be reward or cost, not {other:?}")),
-                    };
+                    cost = p.is_cost()?;
                     false
                 }
                 "states" => states.replace(p.names("states", "s", limits)?).is_some(),
@@ -428,12 +417,10 @@ impl Pomdp {
                     start_line = Some(line);
                     break;
                 }
-                other => {
-                    return Err(Error::Parse { line, message: format!("unknown keyword {other:?}") });
-                }
+                other => return parse_error(line, format!("unknown keyword {other:?}")),
             };
             if repeated {
-                return Err(Error::Parse { line, message: format!("{key}: appears twice") });
+                return parse_error(line, format!("{key}: appears twice"));
             }
         }
         let Some(states) = states else { return p.err("the preamble has no states (or they come after start)") };
@@ -461,17 +448,11 @@ impl Pomdp {
             p.colon()?;
             match key {
                 "discount" if discount.is_none() => discount = Some(p.number()?),
-                "values" => {
-                    cost = match p.next()? {
-                        "reward" => false,
-                        "cost" => true,
-                        other => return p.err(format!("values must be reward or cost, not {other:?}")),
-                    }
-                }
+                "values" => cost = p.is_cost()?,
                 "discount" | "states" | "actions" | "observations" | "start" => {
-                    return Err(Error::Parse { line, message: format!("{key}: appears twice or after start") });
+                    return parse_error(line, format!("{key}: appears twice or after start"));
                 }
-                other => return Err(Error::Parse { line, message: format!("unknown keyword {other:?}") }),
+                other => return parse_error(line, format!("unknown keyword {other:?}")),
             }
         }
         let Some(discount) = discount else { return p.err("the preamble has no discount") };
@@ -584,9 +565,9 @@ impl Pomdp {
                     reward_lines.push((a, s, RewardLine { s2, o, value: if cost { -v } else { v } }));
                 }
                 "discount" | "values" | "states" | "actions" | "observations" | "start" => {
-                    return Err(Error::Parse { line, message: format!("{key}: is only allowed in the preamble") });
+                    return parse_error(line, format!("{key}: is only allowed in the preamble"));
                 }
-                other => return Err(Error::Parse { line, message: format!("unknown keyword {other:?}") }),
+                other => return parse_error(line, format!("unknown keyword {other:?}")),
             }
         }
         let comments = std::mem::take(&mut p.lexer.comments);
@@ -644,16 +625,11 @@ fn read_start(p: &mut Parser<'_>, si: &HashMap<String, usize>, ns: usize, line: 
     while b.len() < ns {
         match p.peek() {
             Some(t) if parse_number(t).is_some() => b.push(p.number()?),
-            _ => {
-                return Err(Error::Parse {
-                    line,
-                    message: format!("start: expected {ns} probabilities, uniform or a state name"),
-                });
-            }
+            _ => return parse_error(line, format!("start: expected {ns} probabilities, uniform or a state name")),
         }
     }
     if p.peek().is_some_and(|t| parse_number(t).is_some()) {
-        return Err(Error::Parse { line, message: format!("start: more than {ns} probabilities") });
+        return parse_error(line, format!("start: more than {ns} probabilities"));
     }
     Ok(b)
 }
