@@ -301,5 +301,10 @@ pub(crate) fn check_finite(
     }
 }
 
+/// `index` if it is below `len`, else [`Error::IdOutOfRange`] naming `what`.
+pub(crate) fn check_id(what: &'static str, index: usize, len: usize) -> Result<usize> {
+    if index < len { Ok(index) } else { Err(Error::IdOutOfRange { what, index, len }) }
+}
+
 /// `Result` with the crate's [`Error`](enum@Error).
 pub type Result<T> = std::result::Result<T, Error>;

@@ -155,11 +155,7 @@ impl SimplexGrid {
     /// # Errors
     /// [`Error::IdOutOfRange`] for `i ≥ len()`.
     pub fn point(&self, i: usize) -> Result<&[f64]> {
-        self.points.get(i).map(Vec::as_slice).ok_or(Error::IdOutOfRange {
-            what: "grid point",
-            index: i,
-            len: self.points.len(),
-        })
+        Ok(&self.points[crate::error::check_id("grid point", i, self.points.len())?])
     }
 
     /// Grid point `i < len()`.

@@ -99,9 +99,7 @@ impl Belief {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn certain(n: usize, k: ObjectiveId) -> Result<Self> {
-        if k.index() >= n {
-            return Err(Error::IdOutOfRange { what: "objective", index: k.index(), len: n });
-        }
+        crate::error::check_id("objective", k.index(), n)?;
         let mut p = DVector::zeros(n);
         p[k.index()] = 1.0;
         Ok(Self { p })

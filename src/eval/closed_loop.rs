@@ -103,9 +103,7 @@ where
         let belief = game.belief(robot.belief())?;
         let r = robot.act(&mut game, t, s)?;
         let (nr, nh) = game.expand(s)?;
-        if r.index() >= nr {
-            return Err(Error::IdOutOfRange { what: "robot action", index: r.index(), len: nr });
-        }
+        crate::error::check_id("robot action", r.index(), nr)?;
         let pi = human.policy(&game, t, s, r)?;
         if pi.len() != nh {
             return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });

@@ -212,11 +212,7 @@ struct Online<R>(R);
 impl<R: Robot + Clone> Deployed for Online<R> {
     fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
         let r = self.0.act(&mut { tables }, t, s)?;
-        let nr = tables.nr(s.index());
-        if r.index() >= nr {
-            return Err(Error::IdOutOfRange { what: "robot action", index: r.index(), len: nr });
-        }
-        Ok((r.index(), None))
+        Ok((crate::error::check_id("robot action", r.index(), tables.nr(s.index()))?, None))
     }
     fn child(
         &self,

@@ -180,8 +180,8 @@ impl<G: CirlGame> SimulatedHuman<G> for Uniform {
     /// [`Error::IdOutOfRange`] for a state or robot action out of range, or a turn at or
     /// past the horizon.
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
-        if let Some(h) = game.horizon().filter(|&h| t >= h) {
-            return Err(Error::IdOutOfRange { what: "turn", index: t, len: h });
+        if let Some(h) = game.horizon() {
+            crate::error::check_id("turn", t, h)?;
         }
         game.robot_action(s, robot)?;
         let n = game.human_actions(s)?.len();

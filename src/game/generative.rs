@@ -12,7 +12,7 @@ use std::sync::Arc;
 use super::model::{Model, Views};
 use super::{ActionPair, CirlGame, CompileOptions, CompiledGame, ObjectiveId, StateId, Tables};
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_id};
 use crate::limits::{Limits, Meter, bytes};
 use crate::prob;
 
@@ -445,12 +445,8 @@ impl<G: CirlGame> GenerativeGame<G> {
         }
         let (nr, nh) = (self.states.n_robot[i], self.states.n_human[i]);
         let (r, h) = (pair.robot.index(), pair.human.index());
-        if r >= nr {
-            return Err(Error::IdOutOfRange { what: "robot action", index: r, len: nr });
-        }
-        if h >= nh {
-            return Err(Error::IdOutOfRange { what: "human action", index: h, len: nh });
-        }
+        check_id("robot action", r, nr)?;
+        check_id("human action", h, nh)?;
         Ok((i, r, h))
     }
 
@@ -496,7 +492,6 @@ impl<G: CirlGame> GenerativeGame<G> {
     }
 
     fn check(&self, s: StateId) -> Result<usize> {
-        let len = self.labels.len();
-        if s.index() < len { Ok(s.index()) } else { Err(Error::IdOutOfRange { what: "state", index: s.index(), len }) }
+        check_id("state", s.index(), self.labels.len())
     }
 }

@@ -386,8 +386,7 @@ pub(crate) fn require_objective<V: Views + ?Sized>(
 }
 
 fn check_state<G: CirlGame>(labels: &Labels<G>, s: StateId) -> Result<usize> {
-    let len = labels.len();
-    if s.index() < len { Ok(s.index()) } else { Err(Error::IdOutOfRange { what: "state", index: s.index(), len }) }
+    crate::error::check_id("state", s.index(), labels.len())
 }
 
 impl<V: Views + ?Sized> Views for &V {}

@@ -6,7 +6,7 @@ use nalgebra::{DMatrixView, DVector};
 
 use super::{ActionPair, ObjectiveId, RobotActionId, StateId};
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_id};
 use crate::hash::FxHasher;
 use crate::prob;
 
@@ -204,9 +204,7 @@ impl Tables {
     /// ```
     pub fn rewards(&self, s: StateId, robot: RobotActionId) -> Result<DMatrixView<'_, f64>> {
         let si = self.check_state(s)?;
-        if robot.index() >= self.n_robot[si] {
-            return Err(Error::IdOutOfRange { what: "robot action", index: robot.index(), len: self.n_robot[si] });
-        }
+        check_id("robot action", robot.index(), self.n_robot[si])?;
         Ok(DMatrixView::from_slice(self.reward_block(si, robot.index()), self.n_human[si], self.num_objectives))
     }
 
@@ -277,29 +275,19 @@ impl Tables {
 
     /// The index of `s`, or [`Error::IdOutOfRange`].
     pub(crate) fn check_state(&self, s: StateId) -> Result<usize> {
-        let len = self.num_states();
-        if s.index() < len { Ok(s.index()) } else { Err(Error::IdOutOfRange { what: "state", index: s.index(), len }) }
+        check_id("state", s.index(), self.num_states())
     }
 
     /// The index of `objective`, or [`Error::IdOutOfRange`].
     pub(crate) fn check_objective(&self, objective: ObjectiveId) -> Result<usize> {
-        let len = self.num_objectives;
-        if objective.index() < len {
-            Ok(objective.index())
-        } else {
-            Err(Error::IdOutOfRange { what: "objective", index: objective.index(), len })
-        }
+        check_id("objective", objective.index(), self.num_objectives)
     }
 
     /// Checks that both actions of `a` exist at `s`.
     pub(crate) fn check_pair(&self, s: StateId, a: ActionPair) -> Result<()> {
         let si = self.check_state(s)?;
-        if a.robot.index() >= self.n_robot[si] {
-            return Err(Error::IdOutOfRange { what: "robot action", index: a.robot.index(), len: self.n_robot[si] });
-        }
-        if a.human.index() >= self.n_human[si] {
-            return Err(Error::IdOutOfRange { what: "human action", index: a.human.index(), len: self.n_human[si] });
-        }
+        check_id("robot action", a.robot.index(), self.n_robot[si])?;
+        check_id("human action", a.human.index(), self.n_human[si])?;
         Ok(())
     }
 
@@ -589,9 +577,7 @@ impl TryFrom<TablesData> for Tables {
         if let Some(n) = d.trans_next.iter().find(|n| n.index() >= ns) {
             return Err(Error::IdOutOfRange { what: "next state", index: n.index(), len: ns });
         }
-        if d.initial.index() >= ns {
-            return Err(Error::IdOutOfRange { what: "initial state", index: d.initial.index(), len: ns });
-        }
+        check_id("initial state", d.initial.index(), ns)?;
         prob::check_discount_horizon(d.discount, d.horizon)?;
         let mut t = Tables {
             num_objectives: d.num_objectives,

@@ -211,9 +211,7 @@ impl TabularGame {
         prob::check_prior(&prior, objectives.len())?;
         prob::check_discount_horizon(discount, horizon)?;
         let ns = states.len();
-        if initial >= ns {
-            return Err(Error::IdOutOfRange { what: "initial state", index: initial, len: ns });
-        }
+        crate::error::check_id("initial state", initial, ns)?;
         let mut index = HashMap::with_capacity(ns);
         for (i, s) in states.iter().enumerate() {
             if index.insert(s.name.clone(), i).is_some() {

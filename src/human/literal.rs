@@ -3,7 +3,7 @@
 use nalgebra::{DMatrixView, DVectorView};
 
 use super::rules::{self, ChoiceContext, ChoiceRule, RuleId};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_id};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::limits::{Limits, bytes};
 use crate::tol;
@@ -350,15 +350,9 @@ impl LiteralHuman {
     /// The block of `(s, a_R)`, checked.
     fn checked_block(&self, t: usize, s: StateId, r: RobotActionId) -> Result<(usize, std::ops::Range<usize>)> {
         let layer = self.layer(t)?;
-        let ns = self.n_human.len();
-        if s.index() >= ns {
-            return Err(Error::IdOutOfRange { what: "state", index: s.index(), len: ns });
-        }
-        let nr = self.n_robot[s.index()];
-        if r.index() >= nr {
-            return Err(Error::IdOutOfRange { what: "robot action", index: r.index(), len: nr });
-        }
-        Ok((layer, self.block(s.index(), r.index())))
+        let s = check_id("state", s.index(), self.n_human.len())?;
+        let r = check_id("robot action", r.index(), self.n_robot[s])?;
+        Ok((layer, self.block(s, r)))
     }
 
     /// `π_lit,t(· | s, a_R; ·)` as an `|A_H(s)| × |Θ|` matrix.
@@ -391,12 +385,9 @@ impl LiteralHuman {
             Some(_) if self.value.len() > 1 => t,
             _ => 0,
         };
-        let ns = self.n_human.len();
-        if s.index() >= ns {
-            return Err(Error::IdOutOfRange { what: "state", index: s.index(), len: ns });
-        }
+        let s = check_id("state", s.index(), self.n_human.len())?;
         let nt = self.num_objectives;
-        Ok(DVectorView::from_slice(&self.value[layer][s.index() * nt..(s.index() + 1) * nt], nt))
+        Ok(DVectorView::from_slice(&self.value[layer][s * nt..(s + 1) * nt], nt))
     }
 
     /// `V_lit,t(s; θ)` for one objective.
@@ -404,12 +395,7 @@ impl LiteralHuman {
     /// # Errors
     /// As [`value`](Self::value), and [`Error::IdOutOfRange`] for an objective out of range.
     pub fn value_of(&self, t: usize, s: StateId, objective: ObjectiveId) -> Result<f64> {
-        let v = self.value(t, s)?;
-        v.get(objective.index()).copied().ok_or(Error::IdOutOfRange {
-            what: "objective",
-            index: objective.index(),
-            len: self.num_objectives,
-        })
+        Ok(self.value(t, s)?[check_id("objective", objective.index(), self.num_objectives)?])
     }
 
     /// The block `π_lit,t(· | s, a_R = r; ·)` for valid indices (`t` before the horizon).

@@ -164,9 +164,7 @@ pub trait Policy {
 pub(crate) fn check_decision(tables: &Tables, s: StateId, d: &Decision) -> Result<()> {
     let si = tables.check_state(s)?;
     let (nr, nh, nt) = (tables.nr(si), tables.nh(si), tables.num_objectives());
-    if d.robot_action.index() >= nr {
-        return Err(Error::IdOutOfRange { what: "robot action", index: d.robot_action.index(), len: nr });
-    }
+    crate::error::check_id("robot action", d.robot_action.index(), nr)?;
     if d.human_policy.shape() != (nh, nt) {
         return Err(Error::LengthMismatch {
             what: "decision's human policy (|A_H| × |Θ| entries)",

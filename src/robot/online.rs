@@ -282,9 +282,7 @@ pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Re
     if policy.ncols() != b.len() {
         return Err(Error::LengthMismatch { what: "human policy columns", expected: b.len(), found: policy.ncols() });
     }
-    if h.index() >= policy.nrows() {
-        return Err(Error::IdOutOfRange { what: "human action", index: h.index(), len: policy.nrows() });
-    }
+    crate::error::check_id("human action", h.index(), policy.nrows())?;
     // The likelihoods of `h`, each a probability: then the posterior is a distribution
     // (or the belief is kept, off path). A policy from a deserialized solution or a
     // user's robot may break that, and a `Belief` must not.

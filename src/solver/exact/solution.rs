@@ -198,9 +198,7 @@ impl TreeSolution {
             return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
         }
         self.tables.check_state(state)?;
-        if turn > self.horizon {
-            return Err(Error::IdOutOfRange { what: "turn", index: turn, len: self.horizon + 1 });
-        }
+        crate::error::check_id("turn", turn, self.horizon + 1)?;
         Ok(self.memo.get(&Key::new(turn, state.index(), belief.as_slice())).copied())
     }
 

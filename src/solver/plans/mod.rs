@@ -123,13 +123,7 @@ impl Plan {
         next_state: StateId,
     ) -> Result<Option<usize>> {
         let s = tables.check_state(state)?;
-        if self.robot_action.index() >= tables.nr(s) {
-            return Err(Error::IdOutOfRange {
-                what: "robot action",
-                index: self.robot_action.index(),
-                len: tables.nr(s),
-            });
-        }
+        crate::error::check_id("robot action", self.robot_action.index(), tables.nr(s))?;
         let mut offset = 0;
         for h in 0..tables.nh(s) {
             let (next, _) = tables.trans(s, self.robot_action.index(), h);
@@ -234,10 +228,7 @@ impl PlanSolution {
     /// A turn up to the horizon (at the horizon there are no plans and the value is 0),
     /// any turn for a stationary solution.
     fn check_turn(&self, t: usize) -> Result<()> {
-        match self.horizon {
-            Some(h) if t > h => Err(Error::IdOutOfRange { what: "turn", index: t, len: h + 1 }),
-            _ => Ok(()),
-        }
+        self.horizon.map_or(Ok(t), |h| crate::error::check_id("turn", t, h + 1)).map(|_| ())
     }
 
     /// The plans kept at `(t, s)` (empty at terminal or unreachable states and at the
