@@ -90,14 +90,7 @@ impl Search {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn posterior(&self, human_action: HumanActionId, next_state: StateId) -> Option<DVector<f64>> {
-        let an = (*self.beliefs.first()?.action.get(self.robot_action.index())?)?;
-        let &(_, _, child) = self
-            .action_nodes
-            .get(an)?
-            .children
-            .iter()
-            .find(|(h, s, _)| *h == human_action.index() && *s == next_state.index())?;
-        let p = &self.beliefs.get(child)?.particles;
+        let p = &self.beliefs.get(self.root_child(human_action.index(), next_state.index())?)?.particles;
         let total: u64 = p.iter().sum();
         (total > 0).then(|| DVector::from_iterator(p.len(), p.iter().map(|&c| c as f64 / total as f64)))
     }
@@ -189,9 +182,7 @@ impl Search {
     /// state `s'`, renumbered from its root, for the next turn's search; `None` if no
     /// simulation reached it. The new root's window statistics start empty.
     pub(super) fn subtree(&self, human_action: usize, next_state: usize) -> Option<Tree> {
-        let an = (*self.beliefs.first()?.action.get(self.robot_action.index())?)?;
-        let &(_, _, child) =
-            self.action_nodes.get(an)?.children.iter().find(|c| c.0 == human_action && c.1 == next_state)?;
+        let child = self.root_child(human_action, next_state)?;
         // Breadth first: `order[k]` is the old id of new belief node k; a tree, so each
         // node is reached once, from its parent.
         let mut order = vec![child];
@@ -217,6 +208,13 @@ impl Search {
         root.late.fill((0, 0.0, 0.0));
         root.late_theta.fill((0, 0.0));
         Some(Tree { beliefs, actions })
+    }
+
+    /// The belief node below the root's chosen action, human action `h` and next state
+    /// `s'`, if a simulation reached it.
+    fn root_child(&self, h: usize, s: usize) -> Option<usize> {
+        let an = (*self.beliefs.first()?.action.get(self.robot_action.index())?)?;
+        self.action_nodes.get(an)?.children.iter().find(|c| (c.0, c.1) == (h, s)).map(|c| c.2)
     }
 }
 
@@ -404,10 +402,7 @@ impl<'a, M: Model> Run<'a, M> {
             }
             Some(_) => {}
             None => {
-                let (nr, _) = self.model.expand_at(s)?;
-                self.memory.add(belief_node_bytes(nr, self.model.num_objectives()))?;
-                let root = self.new_belief_node(t, s)?;
-                self.push_belief(root);
+                self.add_belief_node(t, s)?;
             }
         }
         let start = Instant::now();
@@ -470,6 +465,15 @@ impl<'a, M: Model> Run<'a, M> {
                 residual: None,
             },
         })
+    }
+
+    /// Adds an empty belief node for `(t, s)` (reading `s` first) and returns its id.
+    fn add_belief_node(&mut self, t: usize, s: usize) -> Result<usize> {
+        let ((nr, _), nt) = (self.model.expand_at(s)?, self.model.num_objectives());
+        self.memory.add(belief_node_bytes(nr, nt))?;
+        let node = self.new_belief_node(t, s)?;
+        self.push_belief(node);
+        Ok(self.beliefs.len() - 1)
     }
 
     fn new_belief_node(&self, t: usize, s: usize) -> Result<BeliefNode> {
@@ -636,11 +640,7 @@ impl<'a, M: Model> Run<'a, M> {
                     depth += 1;
                 }
                 None => {
-                    let (nr, _) = self.model.expand_at(sn)?;
-                    self.memory.add(belief_node_bytes(nr, nt))?;
-                    let child = self.new_belief_node(t + 1, sn)?;
-                    self.push_belief(child);
-                    let cid = self.beliefs.len() - 1;
+                    let cid = self.add_belief_node(t + 1, sn)?;
                     self.actions[an].children.push((h, sn, cid));
                     self.beliefs[cid].particles[theta] += 1;
                     break rollout(self, t + 1, sn, theta, depth + 1)?;
@@ -714,10 +714,7 @@ impl<'a, M: Model> Run<'a, M> {
 
     /// The literal table, which the configuration guarantees for the models that use it.
     pub(super) fn literal_table(&self) -> Result<LiteralSource<'a>> {
-        match self.literal {
-            Some(literal) => Ok(literal),
-            None => Err(Error::EmptySet { what: "literal human table", context: None }),
-        }
+        self.literal.ok_or(Error::EmptySet { what: "literal human table", context: None })
     }
 }
 
