@@ -301,6 +301,17 @@ pub(crate) fn check_finite(
     }
 }
 
+/// `Ok` if `ok`, else [`Error::InvalidParameter`]: the parameter `name` is `value`, which
+/// is not `expected`.
+pub(crate) fn check_param(ok: bool, name: &'static str, value: f64, expected: &'static str) -> Result<()> {
+    if ok { Ok(()) } else { Err(Error::InvalidParameter { name, value, expected }) }
+}
+
+/// `Ok` if `found == expected`, else [`Error::LengthMismatch`] naming `what`.
+pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
+    if found == expected { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
+}
+
 /// `index` if it is below `len`, else [`Error::IdOutOfRange`] naming `what`.
 pub(crate) fn check_id(what: &'static str, index: usize, len: usize) -> Result<usize> {
     if index < len { Ok(index) } else { Err(Error::IdOutOfRange { what, index, len }) }

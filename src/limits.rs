@@ -45,7 +45,7 @@
 //! # Ok::<(), cirl::Error>(())
 //! ```
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 
 /// A memory budget (bytes) and a work budget (steps); see the [module](self) docs.
 ///
@@ -99,13 +99,7 @@ impl Limits {
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
     pub fn with_memory(mut self, bytes: u64) -> Result<Self> {
-        if bytes == 0 {
-            return Err(Error::InvalidParameter {
-                name: "memory",
-                value: 0.0,
-                expected: "a memory budget of at least 1 byte",
-            });
-        }
+        check_param(bytes != 0, "memory", 0.0, "a memory budget of at least 1 byte")?;
         self.memory = bytes;
         Ok(self)
     }
@@ -115,13 +109,7 @@ impl Limits {
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
     pub fn with_work(mut self, steps: u64) -> Result<Self> {
-        if steps == 0 {
-            return Err(Error::InvalidParameter {
-                name: "work",
-                value: 0.0,
-                expected: "a work budget of at least 1 step",
-            });
-        }
+        check_param(steps != 0, "work", 0.0, "a work budget of at least 1 step")?;
         self.work = steps;
         Ok(self)
     }

@@ -1,7 +1,7 @@
 //! Crate-internal checks for probability vectors, shared by the game compiler, the belief
 //! and the human models.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len, check_param};
 use crate::tol;
 
 /// Checks that `p` is a non-empty probability vector: every entry finite and `≥ 0`, and
@@ -29,9 +29,7 @@ pub(crate) fn check_probabilities(what: &'static str, context: Option<&dyn Fn() 
 
 /// Checks that `prior` is a distribution over `n` objectives.
 pub(crate) fn check_prior(prior: &[f64], n: usize) -> Result<()> {
-    if prior.len() != n {
-        return Err(Error::LengthMismatch { what: "prior", expected: n, found: prior.len() });
-    }
+    check_len("prior", n, prior.len())?;
     check_distribution("prior", None, prior)
 }
 
@@ -100,28 +98,15 @@ fn sample_from<R: rand::Rng + ?Sized>(weights: impl Iterator<Item = f64> + Clone
 
 /// Checks a grid resolution `k ≥ 1` (beliefs in multiples of `1/k`).
 pub(crate) fn check_resolution(k: usize) -> Result<()> {
-    if k == 0 {
-        return Err(Error::InvalidParameter {
-            name: "resolution",
-            value: 0.0,
-            expected: "a grid resolution of at least 1",
-        });
-    }
+    check_param(k != 0, "resolution", 0.0, "a grid resolution of at least 1")?;
     Ok(())
 }
 
 /// Checks a Bellman-residual tolerance (finite, > 0) and a sweep limit (≥ 1).
 pub(crate) fn check_sweeps(tolerance: f64, max_sweeps: usize) -> Result<()> {
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(Error::InvalidParameter {
-            name: "tolerance",
-            value: tolerance,
-            expected: "a finite Bellman-residual tolerance > 0",
-        });
-    }
-    if max_sweeps == 0 {
-        return Err(Error::InvalidParameter { name: "max_sweeps", value: 0.0, expected: "at least 1 sweep" });
-    }
+    let expected = "a finite Bellman-residual tolerance > 0";
+    check_param(tolerance.is_finite() && tolerance > 0.0, "tolerance", tolerance, expected)?;
+    check_param(max_sweeps != 0, "max_sweeps", 0.0, "at least 1 sweep")?;
     Ok(())
 }
 

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::hash::BuildHasherDefault;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::hash::FxHasher;
 use crate::limits::{self, Limits};
 
@@ -197,9 +197,7 @@ impl SimplexGrid {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn interpolate(&self, b: &[f64], out: &mut Vec<(usize, f64)>) -> Result<()> {
-        if b.len() != self.dim {
-            return Err(Error::LengthMismatch { what: "belief", expected: self.dim, found: b.len() });
-        }
+        check_len("belief", self.dim, b.len())?;
         crate::prob::check_distribution("belief", None, b)?;
         self.weights(b, out);
         Ok(())

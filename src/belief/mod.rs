@@ -12,7 +12,7 @@ pub use grid::SimplexGrid;
 
 use nalgebra::DVector;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::ObjectiveId;
 use crate::prob;
 
@@ -254,9 +254,7 @@ impl Belief {
     }
 
     fn check_likelihood(&self, likelihood: &[f64]) -> Result<()> {
-        if likelihood.len() != self.len() {
-            return Err(Error::LengthMismatch { what: "likelihood", expected: self.len(), found: likelihood.len() });
-        }
+        check_len("likelihood", self.len(), likelihood.len())?;
         prob::check_probabilities("likelihood", None, likelihood)
     }
 }

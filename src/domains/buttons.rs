@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::error::{Error, Result};
+use crate::error::{Result, check_param};
 use crate::game::CirlGame;
 
 /// A colour: the objective (the object she wants), a button and an object.
@@ -86,11 +86,9 @@ impl Buttons {
     /// The game with this salience bonus.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] (`"salience"`) unless it is finite.
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) (`"salience"`) unless it is finite.
     pub fn new(salience: f64) -> Result<Self> {
-        if !salience.is_finite() {
-            return Err(Error::InvalidParameter { name: "salience", value: salience, expected: "a finite bonus" });
-        }
+        check_param(salience.is_finite(), "salience", salience, "a finite bonus")?;
         Ok(Self { salience })
     }
 

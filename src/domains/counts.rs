@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len, check_param};
 use crate::game::CirlGame;
 use crate::prob;
 
@@ -115,9 +115,7 @@ impl CountChefWorld {
             return Err(Error::EmptySet { what: "recipes", context: None });
         }
         for (i, r) in recipes.iter().enumerate() {
-            if r.len() != ingredients {
-                return Err(Error::LengthMismatch { what: "recipe", expected: ingredients, found: r.len() });
-            }
+            check_len("recipe", ingredients, r.len())?;
             if let Some((ingredient, &c)) = r.iter().enumerate().find(|&(_, &c)| c > cap) {
                 return Err(Error::OutsideStateSpace {
                     what: "recipe",
@@ -183,13 +181,8 @@ impl CountChefWorld {
                 });
             }
         };
-        if !(1..=list.len()).contains(&objectives) {
-            return Err(Error::InvalidParameter {
-                name: "objectives",
-                value: objectives as f64,
-                expected: "1 to 6 objectives in the scaling family",
-            });
-        }
+        let expected = "1 to 6 objectives in the scaling family";
+        check_param((1..=list.len()).contains(&objectives), "objectives", objectives as f64, expected)?;
         Self::new(ingredients, 2, list[..objectives].iter().map(|r| r.to_vec()).collect(), horizon)
     }
 

@@ -1,6 +1,6 @@
 //! Closed-loop episodes: an online robot against a simulated human, on any [`Model`].
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{ActionPair, CirlGame, Episode, EpisodeStep, HumanActionId, TypedModel};
 use crate::prob;
 use crate::robot::Robot;
@@ -105,9 +105,7 @@ where
         let (nr, nh) = game.expand(s)?;
         crate::error::check_id("robot action", r.index(), nr)?;
         let pi = human.policy(&game, t, s, r)?;
-        if pi.len() != nh {
-            return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
-        }
+        check_len("simulated human's policy", nh, pi.len())?;
         prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
         // Her answer, then nature's next state, from `rng` in that order.
         let h = HumanActionId::new(prob::sample(nh, |i| pi[i], rng));

@@ -2,7 +2,7 @@
 
 use super::closed_loop;
 use super::humans::SimulatedHuman;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 use crate::game::{CirlGame, CompiledGame, Episode, ObjectiveId, Views};
 use crate::robot::Robot;
 
@@ -101,9 +101,7 @@ where
     G: CirlGame,
     R: rand::Rng + ?Sized,
 {
-    if episodes == 0 {
-        return Err(Error::InvalidParameter { name: "episodes", value: 0.0, expected: "at least 1 episode" });
-    }
+    check_param(episodes != 0, "episodes", 0.0, "at least 1 episode")?;
     let tables = game.tables();
     let turns = tables.horizon().or(max_turns).ok_or(Error::MissingHorizon { discount: tables.discount() })?;
     game.limits().check_work("turns of the closed-loop episodes", episodes as f64 * turns as f64)?;

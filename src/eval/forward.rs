@@ -5,7 +5,7 @@ use nalgebra::DVector;
 
 use super::humans::SimulatedHuman;
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::human::ChoiceRule;
 use crate::human::rules::{self, ChoiceContext};
@@ -293,9 +293,7 @@ impl<G: CirlGame, H: SimulatedHuman<G> + Clone> Actor for Actual<'_, G, H> {
     ) -> Result<DVector<f64>> {
         let pi = self.0.policy(&self.1, t, s, RobotActionId::new(r))?;
         let nh = tables.nh(s.index());
-        if pi.len() != nh {
-            return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
-        }
+        check_len("simulated human's policy", nh, pi.len())?;
         crate::prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
         Ok(pi)
     }

@@ -15,7 +15,7 @@ use std::fmt;
 use nalgebra::DVector;
 
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::limits::{Limits, Meter, bytes};
 use crate::prob;
 
@@ -98,9 +98,7 @@ impl<G: CirlGame> Labels<G> {
     /// [`Error::LengthMismatch`] if `belief` does not have one entry per objective.
     pub(super) fn belief(&self, belief: &crate::belief::Belief) -> Result<Vec<(G::Objective, f64)>> {
         let nt = self.objectives.len();
-        if belief.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
-        }
+        check_len("belief", nt, belief.len())?;
         Ok(self.objectives.iter().cloned().zip(belief.iter()).collect())
     }
 

@@ -8,7 +8,7 @@ use super::build::{Builder, Labels};
 use super::episode::{Episode, EpisodeStep, Trajectory};
 use super::model::Views;
 use super::{CirlGame, Tables};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 use crate::limits::Limits;
 use crate::prob;
 
@@ -196,13 +196,8 @@ impl<G: CirlGame> CompiledGame<G> {
     pub(super) fn subgame(game: &G, root: G::State, turn: usize, options: CompileOptions) -> Result<Self> {
         prob::check_discount_horizon(game.discount(), game.horizon())?;
         let horizon = game.horizon().ok_or(Error::MissingHorizon { discount: game.discount() })?;
-        if turn >= horizon {
-            return Err(Error::InvalidParameter {
-                name: "turn",
-                value: turn as f64,
-                expected: "a turn before the game's horizon (the subgame needs a turn left)",
-            });
-        }
+        let expected = "a turn before the game's horizon (the subgame needs a turn left)";
+        check_param(turn < horizon, "turn", turn as f64, expected)?;
         Self::compile(game, root, Some(horizon - turn), Some(horizon - turn), options)
     }
 

@@ -4,7 +4,7 @@
 use super::build::Labels;
 use super::{ActionPair, CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::limits::Limits;
 
 /// A finite CIRL game on dense typed ids: what the online algorithms (POMCP, the closed
@@ -362,9 +362,7 @@ pub trait Views: sealed::Labelled {
 /// cumulative probabilities. A model of the user's that lists successors and probabilities
 /// of different lengths, or none, is an error here rather than an index out of range.
 pub(crate) fn draw_next<R: rand::Rng + ?Sized>(next: &[StateId], p: &[f64], rng: &mut R) -> Result<usize> {
-    if next.len() != p.len() {
-        return Err(Error::LengthMismatch { what: "transition probabilities", expected: next.len(), found: p.len() });
-    }
+    check_len("transition probabilities", next.len(), p.len())?;
     if p.is_empty() {
         return Err(Error::EmptySet { what: "transition", context: None });
     }

@@ -6,7 +6,7 @@ use nalgebra::{DMatrixView, DVector};
 
 use super::{ActionPair, ObjectiveId, RobotActionId, StateId};
 use crate::belief::Belief;
-use crate::error::{Error, Result, check_id};
+use crate::error::{Error, Result, check_id, check_len};
 use crate::hash::FxHasher;
 use crate::prob;
 
@@ -477,9 +477,7 @@ pub(crate) fn check_point(
     horizon: Option<usize>,
     terminal: impl FnOnce(StateId) -> Result<bool>,
 ) -> Result<()> {
-    if b.len() != nt {
-        return Err(Error::LengthMismatch { what: "belief", expected: nt, found: b.len() });
-    }
+    check_len("belief", nt, b.len())?;
     prob::check_distribution("belief", None, b)?;
     if terminal(s)? || horizon.is_some_and(|h| t >= h) {
         return Err(outside_point(what, t, s));
@@ -535,9 +533,7 @@ impl TryFrom<TablesData> for Tables {
         mismatch("human action counts", ns, d.n_human.len())?;
         mismatch("robot action counts", ns, d.n_robot.len())?;
         mismatch("pair offsets", ns + 1, d.pair_offset.len())?;
-        if d.pair_offset[0] != 0 {
-            return Err(Error::LengthMismatch { what: "first pair offset", expected: 0, found: d.pair_offset[0] });
-        }
+        check_len("first pair offset", 0, d.pair_offset[0])?;
         for s in 0..ns {
             let (nh, nr) = (d.n_human[s], d.n_robot[s]);
             if d.terminal[s] != (nh == 0 && nr == 0) || (nh == 0) != (nr == 0) {

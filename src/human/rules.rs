@@ -3,7 +3,7 @@
 use std::fmt;
 use std::sync::Arc;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 use crate::game::{ObjectiveId, StateId};
 use crate::tol;
 
@@ -154,13 +154,8 @@ impl Boltzmann {
     /// [`Error::InvalidParameter`] (`name: "beta"`) unless β is finite and `> 0`; the
     /// rational limit β = ∞ is [`Rational`].
     pub fn new(beta: f64) -> Result<Self> {
-        if !(beta.is_finite() && beta > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "beta",
-                value: beta,
-                expected: "a finite rationality coefficient β > 0 (the rational human is `Rational`)",
-            });
-        }
+        let expected = "a finite rationality coefficient β > 0 (the rational human is `Rational`)";
+        check_param(beta.is_finite() && beta > 0.0, "beta", beta, expected)?;
         Ok(Self { beta })
     }
 
@@ -246,13 +241,7 @@ impl EpsilonGreedy {
     /// # Errors
     /// [`Error::InvalidParameter`] (`name: "epsilon"`) unless `ε ∈ [0, 1]`.
     pub fn new(epsilon: f64) -> Result<Self> {
-        if !(0.0..=1.0).contains(&epsilon) {
-            return Err(Error::InvalidParameter {
-                name: "epsilon",
-                value: epsilon,
-                expected: "an exploration probability ε in [0, 1]",
-            });
-        }
+        check_param((0.0..=1.0).contains(&epsilon), "epsilon", epsilon, "an exploration probability ε in [0, 1]")?;
         Ok(Self { epsilon })
     }
 

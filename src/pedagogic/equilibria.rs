@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{Backup, Continuation, Iteration, Pool, Selection, Stage, Start, stalled};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 use crate::game::HumanActionId;
 use crate::limits::{Work, uncounted};
 use crate::tol;
@@ -87,13 +87,8 @@ impl Enumeration {
     /// # Errors
     /// [`Error::InvalidParameter`] unless it is finite and > 0.
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "tolerance",
-                value: tolerance,
-                expected: "a positive, finite merge tolerance",
-            });
-        }
+        let expected = "a positive, finite merge tolerance";
+        check_param(tolerance.is_finite() && tolerance > 0.0, "tolerance", tolerance, expected)?;
         self.tolerance = tolerance;
         Ok(self)
     }
@@ -126,9 +121,7 @@ impl Enumeration {
 }
 
 fn check_starts(name: &'static str, n: usize) -> Result<usize> {
-    if n > MAX_STARTS {
-        return Err(Error::InvalidParameter { name, value: n as f64, expected: "at most 2^20 starts" });
-    }
+    check_param(n <= MAX_STARTS, name, n as f64, "at most 2^20 starts")?;
     Ok(n)
 }
 

@@ -26,7 +26,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, DVectorView};
 
 use crate::belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{HumanActionId, ObjectiveId, StateId};
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
 use crate::limits::{Work, uncounted};
@@ -227,13 +227,7 @@ impl Backup {
             (None, Selection::UniformStart) => Ok(()),
             (None, _) => Err(Error::EmptySet { what: "literal policy", context: None }),
             (Some(lit), _) => {
-                if lit.len() != stage.reward.len() {
-                    return Err(Error::LengthMismatch {
-                        what: "literal policy",
-                        expected: stage.reward.len(),
-                        found: lit.len(),
-                    });
-                }
+                check_len("literal policy", stage.reward.len(), lit.len())?;
                 for col in lit.chunks(nh) {
                     prob::check_distribution("literal policy", None, col)?;
                 }

@@ -3,7 +3,7 @@
 //! the enumeration of [`Selection::Enumerated`] ([`EquilibriumOptions`]).
 
 use super::Enumeration;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 use crate::human::HumanKind;
 use crate::tol;
 
@@ -186,13 +186,7 @@ impl FixedPointOptions {
     /// # Errors
     /// [`Error::InvalidParameter`] unless it is finite and > 0.
     pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "tolerance",
-                value: tolerance,
-                expected: "a positive, finite tolerance",
-            });
-        }
+        check_param(tolerance.is_finite() && tolerance > 0.0, "tolerance", tolerance, "a positive, finite tolerance")?;
         self.tolerance = tolerance;
         Ok(self)
     }
@@ -202,13 +196,7 @@ impl FixedPointOptions {
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
     pub fn with_max_iterations(mut self, max_iterations: usize) -> Result<Self> {
-        if max_iterations == 0 {
-            return Err(Error::InvalidParameter {
-                name: "max_iterations",
-                value: 0.0,
-                expected: "at least 1 iteration",
-            });
-        }
+        check_param(max_iterations != 0, "max_iterations", 0.0, "at least 1 iteration")?;
         self.max_iterations = max_iterations;
         Ok(self)
     }
@@ -218,13 +206,7 @@ impl FixedPointOptions {
     /// # Errors
     /// [`Error::InvalidParameter`] unless `α ∈ (0, 1]`.
     pub fn with_damping(mut self, damping: f64) -> Result<Self> {
-        if !(damping > 0.0 && damping <= 1.0) {
-            return Err(Error::InvalidParameter {
-                name: "damping",
-                value: damping,
-                expected: "a damping factor in (0, 1]",
-            });
-        }
+        check_param(damping > 0.0 && damping <= 1.0, "damping", damping, "a damping factor in (0, 1]")?;
         self.damping = damping;
         Ok(self)
     }

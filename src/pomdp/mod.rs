@@ -39,7 +39,7 @@ mod read;
 
 use std::collections::HashMap;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::limits::Meter;
 use crate::robot;
 
@@ -132,21 +132,15 @@ impl Pomdp {
             }
         }
         crate::prob::check_discount(self.discount)?;
-        if self.start.len() != ns {
-            return Err(Error::LengthMismatch { what: "start belief", expected: ns, found: self.start.len() });
-        }
+        check_len("start belief", ns, self.start.len())?;
         crate::prob::check_distribution("start belief", None, &self.start)?;
         for (what, table, rows) in
             [("transition table", &self.transitions, ns), ("observation table", &self.observation, ns)]
         {
-            if table.len() != na {
-                return Err(Error::LengthMismatch { what, expected: na, found: table.len() });
-            }
+            check_len(what, na, table.len())?;
             let cols = if what == "transition table" { ns } else { no };
             for (a, per_action) in table.iter().enumerate() {
-                if per_action.len() != rows {
-                    return Err(Error::LengthMismatch { what, expected: rows, found: per_action.len() });
-                }
+                check_len(what, rows, per_action.len())?;
                 for (s, row) in per_action.iter().enumerate() {
                     if let Some(&(j, _)) = row.iter().find(|(j, _)| *j >= cols) {
                         return Err(Error::LengthMismatch { what, expected: cols, found: j + 1 });

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector};
 
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{RobotActionId, StateId, Tables};
 use crate::{prob, tol};
 
@@ -172,9 +172,7 @@ pub(crate) fn check_decision(tables: &Tables, s: StateId, d: &Decision) -> Resul
             found: d.human_policy.len(),
         });
     }
-    if d.belief.len() != nt {
-        return Err(Error::LengthMismatch { what: "decision's belief", expected: nt, found: d.belief.len() });
-    }
+    check_len("decision's belief", nt, d.belief.len())?;
     for column in d.human_policy.as_slice().chunks(nh.max(1)) {
         prob::check_distribution("decision's human policy", None, column)?;
     }

@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{Decision, Policy};
 use crate::belief::{self, Belief};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{HumanActionId, Model, RobotActionId, StateId};
 
 /// A robot that acts online: at `(t, s)` it chooses `a_R` from what it has observed, and
@@ -279,9 +279,7 @@ pub(crate) fn observe_answer(
 }
 
 pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {
-    if policy.ncols() != b.len() {
-        return Err(Error::LengthMismatch { what: "human policy columns", expected: b.len(), found: policy.ncols() });
-    }
+    check_len("human policy columns", b.len(), policy.ncols())?;
     crate::error::check_id("human action", h.index(), policy.nrows())?;
     // The likelihoods of `h`, each a probability: then the posterior is a distribution
     // (or the belief is kept, off path). A policy from a deserialized solution or a

@@ -505,23 +505,17 @@ impl TryFrom<GridData> for GridSolution {
     type Error = Error;
     fn try_from(d: GridData) -> Result<Self> {
         let nt = d.tables.num_objectives();
-        if d.grid.dim() != nt {
-            return Err(Error::LengthMismatch { what: "belief grid objectives", expected: nt, found: d.grid.dim() });
-        }
+        crate::error::check_len("belief grid objectives", nt, d.grid.dim())?;
         let width = d.tables.num_states() * d.grid.len() * nt;
         let layers = d.horizon.map_or(1, |h| h + 1);
-        if d.layers.len() != layers {
-            return Err(Error::LengthMismatch { what: "grid layers", expected: layers, found: d.layers.len() });
-        }
+        crate::error::check_len("grid layers", layers, d.layers.len())?;
         if let Some(l) = d.layers.iter().find(|l| l.len() != width) {
             return Err(Error::LengthMismatch { what: "grid layer", expected: width, found: l.len() });
         }
         for l in &d.layers {
             crate::prob::check_finite("grid values", l)?;
         }
-        if d.values.len() != nt {
-            return Err(Error::LengthMismatch { what: "solution values", expected: nt, found: d.values.len() });
-        }
+        crate::error::check_len("solution values", nt, d.values.len())?;
         if d.horizon != d.tables.horizon() {
             return Err(Error::LengthMismatch {
                 what: "grid horizon",

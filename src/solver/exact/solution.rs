@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use super::super::{Concept, Solution, Termination};
 use super::memo::{Key, Memo};
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::pedagogic::Start;
 use crate::robot::{Decision, Policy};
@@ -194,9 +194,7 @@ impl TreeSolution {
     /// [`Error::LengthMismatch`] for a belief over another number of objectives.
     pub fn lookup(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Option<NodeId>> {
         let nt = self.tables.num_objectives();
-        if belief.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
-        }
+        check_len("belief", nt, belief.len())?;
         self.tables.check_state(state)?;
         crate::error::check_id("turn", turn, self.horizon + 1)?;
         Ok(self.memo.get(&Key::new(turn, state.index(), belief.as_slice())).copied())
@@ -334,9 +332,7 @@ impl TryFrom<TreeData> for TreeSolution {
         if let Some(r) = d.root {
             node_id(r)?;
         }
-        if d.values.len() != nt {
-            return Err(Error::LengthMismatch { what: "solution values", expected: nt, found: d.values.len() });
-        }
+        check_len("solution values", nt, d.values.len())?;
         let memo = Self::rebuild_memo(&d.nodes);
         Ok(Self {
             tables: d.tables,

@@ -56,7 +56,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::{Concept, Solution, Termination};
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
 use crate::robot::{self, Decision, Policy};
 
@@ -264,9 +264,7 @@ impl PlanSolution {
     /// ```
     pub fn best(&self, t: usize, s: StateId, belief: &Belief) -> Result<Option<usize>> {
         let nt = self.tables.num_objectives();
-        if belief.len() != nt {
-            return Err(Error::LengthMismatch { what: "belief", expected: nt, found: belief.len() });
-        }
+        check_len("belief", nt, belief.len())?;
         self.check_turn(t)?;
         self.tables.check_state(s)?;
         Ok(self.best_unchecked(t, s.index(), belief.as_slice()))

@@ -9,7 +9,7 @@ use super::alpha::{
 };
 use super::{Plan, PlanSolution, Pruning, StepStats};
 use crate::belief::SimplexGrid;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 use crate::game::{Compiled, Tables};
 use crate::human::{ChoiceRule, HumanKind, HumanModel, LiteralHuman};
 use crate::limits::{Limits, SharedMeter};
@@ -120,9 +120,7 @@ impl PointBasedSolver {
     /// # Errors
     /// [`Error::InvalidParameter`] for `n = 0`.
     pub fn with_points(mut self, n: usize) -> Result<Self> {
-        if n == 0 {
-            return Err(Error::InvalidParameter { name: "points", value: 0.0, expected: "at least 1 belief point" });
-        }
+        check_param(n != 0, "points", 0.0, "at least 1 belief point")?;
         self.points = n;
         Ok(self)
     }

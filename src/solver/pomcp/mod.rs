@@ -22,7 +22,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use crate::belief::Belief;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_param};
 #[cfg(doc)]
 use crate::game::GenerativeGame;
 use crate::game::{Model, StateId, Tables};
@@ -138,13 +138,7 @@ impl Pomcp {
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite `c`.
     pub fn with_exploration(mut self, c: f64) -> Result<Self> {
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "exploration",
-                value: c,
-                expected: "a finite UCB constant ≥ 0",
-            });
-        }
+        check_param(c.is_finite() && c >= 0.0, "exploration", c, "a finite UCB constant ≥ 0")?;
         self.exploration = c;
         Ok(self)
     }
@@ -158,9 +152,7 @@ impl Pomcp {
             Budget::Simulations(n) => n == 0,
             Budget::Time(d) => d.is_zero(),
         };
-        if zero {
-            return Err(Error::InvalidParameter { name: "budget", value: 0.0, expected: "at least one simulation" });
-        }
+        check_param(!zero, "budget", 0.0, "at least one simulation")?;
         self.budget = budget;
         Ok(self)
     }
@@ -188,9 +180,7 @@ impl Pomcp {
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
     pub fn with_max_depth(mut self, depth: usize) -> Result<Self> {
-        if depth == 0 {
-            return Err(Error::InvalidParameter { name: "max_depth", value: 0.0, expected: "a depth of at least 1" });
-        }
+        check_param(depth != 0, "max_depth", 0.0, "a depth of at least 1")?;
         self.max_depth = Some(depth);
         Ok(self)
     }
@@ -201,9 +191,7 @@ impl Pomcp {
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
     pub fn with_progress_interval(mut self, every: u64) -> Result<Self> {
-        if every == 0 {
-            return Err(Error::InvalidParameter { name: "progress_interval", value: 0.0, expected: "at least 1" });
-        }
+        check_param(every != 0, "progress_interval", 0.0, "at least 1")?;
         self.progress_interval = every;
         Ok(self)
     }
@@ -220,13 +208,8 @@ impl Pomcp {
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite weight.
     pub fn with_literal_prior(mut self, visits: f64) -> Result<Self> {
-        if !(visits.is_finite() && visits >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "prior_visits",
-                value: visits,
-                expected: "a finite number of virtual visits ≥ 0",
-            });
-        }
+        let expected = "a finite number of virtual visits ≥ 0";
+        check_param(visits.is_finite() && visits >= 0.0, "prior_visits", visits, expected)?;
         self.prior_visits = visits;
         Ok(self)
     }
