@@ -313,30 +313,24 @@ impl Solved {
     /// how the solve ended.
     pub fn summary(&self, game: &CompiledGame<TabularGame>, solver: &str) -> Summary {
         let named = |v: Vec<f64>| game.objectives().iter().cloned().zip(v).collect();
-        match self {
-            Solved::Pomcp(s) => Summary {
-                solver: solver.to_string(),
-                values: named(s.values_by_objective().into_iter().map(|v| v.unwrap_or(f64::NAN)).collect()),
-                expected: s.value,
-                std_error: s.std_error,
-                termination: format!(
+        let (values, expected, std_error, termination, converged) = match self {
+            Solved::Pomcp(s) => (
+                s.values_by_objective().into_iter().map(|v| v.unwrap_or(f64::NAN)).collect(),
+                s.value,
+                s.std_error,
+                format!(
                     "{} simulations; the value is POMCP's search mean return, a search statistic, not the policy's value",
                     s.simulations
                 ),
-                converged: true,
-            },
+                true,
+            ),
             _ => {
                 let sol = self.policy().expect("every solution but a search is a policy");
-                Summary {
-                    solver: solver.to_string(),
-                    values: named(sol.values().iter().copied().collect()),
-                    expected: sol.expected_value(),
-                    std_error: None,
-                    termination: termination(sol.termination()),
-                    converged: sol.termination().is_converged(),
-                }
+                let t = sol.termination();
+                (sol.values().iter().copied().collect(), sol.expected_value(), None, termination(t), t.is_converged())
             }
-        }
+        };
+        Summary { solver: solver.to_string(), values: named(values), expected, std_error, termination, converged }
     }
 }
 
@@ -359,18 +353,13 @@ enum Built {
 
 /// The solver of `o` for `human`, with every check that does not need the game.
 fn build(human: HumanModel, o: &SolverOptions) -> Result<Built, SpecError> {
-    let applies = |setting: Setting| {
-        if setting.solvers().contains(&o.solver) {
-            Ok(())
-        } else {
-            Err(SpecError::NotApplicable { setting, solver: o.solver })
+    // A setting given to a solver that does not read it is an error.
+    for (setting, given) in
+        [(Setting::MemoBelief, o.memo_belief != MemoBelief::First), (Setting::Selection, o.selection.is_some())]
+    {
+        if given && !setting.solvers().contains(&o.solver) {
+            return Err(SpecError::NotApplicable { setting, solver: o.solver });
         }
-    };
-    if o.memo_belief != MemoBelief::First {
-        applies(Setting::MemoBelief)?;
-    }
-    if o.selection.is_some() {
-        applies(Setting::Selection)?;
     }
     Ok(match o.solver {
         SolverKind::Tree => {
@@ -513,9 +502,7 @@ pub fn simulated<'a>(
     Ok(match (kind, equilibrium) {
         (SimulatedKind::Literal, _) => Simulated::Literal(humans::Literal::new(lit)),
         (SimulatedKind::Pedagogic, Some(sol)) => Simulated::Pedagogic(humans::Equilibrium::new(sol, lit)),
-        (SimulatedKind::Pedagogic, None) => {
-            return Err(SpecError::MissingEquilibrium);
-        }
+        (SimulatedKind::Pedagogic, None) => return Err(SpecError::MissingEquilibrium),
         (SimulatedKind::Uniform, _) => Simulated::Uniform(humans::Uniform),
     })
 }
