@@ -582,12 +582,8 @@ impl StageRun {
 /// points: the uniform one only if better by more than [`tol::SELECTION`], with the
 /// counts of both runs; and the other one.
 fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> (FixedPoint, FixedPoint) {
-    let (iterations, nonconverged) = (lit.iterations + uni.iterations, lit.nonconverged + uni.nonconverged);
-    let (mut best, lost) = if prefers_uniform(lit.expected, uni.expected) { (uni, lit) } else { (lit, uni) };
-    best.runs = 2;
-    best.iterations = iterations;
-    best.nonconverged = nonconverged;
-    (best, lost)
+    let (kept, lost) = if prefers_uniform(lit.expected, uni.expected) { (uni, lit) } else { (lit, uni) };
+    counted(kept, lost, 2)
 }
 
 /// The enumerated selection's choice between the best fixed point so far and one from a
@@ -595,17 +591,19 @@ fn payoff_dominant(lit: FixedPoint, uni: FixedPoint) -> (FixedPoint, FixedPoint)
 /// than [`tol::SELECTION`] (a run stopped at the cap is not an equilibrium), with the
 /// counts of every run.
 fn enumerated(best: FixedPoint, other: FixedPoint) -> (FixedPoint, FixedPoint) {
-    let (runs, iterations, nonconverged) =
-        (best.runs + other.runs, best.iterations + other.iterations, best.nonconverged + other.nonconverged);
-    let (mut out, lost) = if other.nonconverged == 0 && other.expected > best.expected + tol::SELECTION {
-        (other, best)
-    } else {
-        (best, other)
-    };
-    out.runs = runs;
-    out.iterations = iterations;
-    out.nonconverged = nonconverged;
-    (out, lost)
+    let runs = best.runs + other.runs;
+    let better = other.nonconverged == 0 && other.expected > best.expected + tol::SELECTION;
+    let (kept, lost) = if better { (other, best) } else { (best, other) };
+    counted(kept, lost, runs)
+}
+
+/// The fixed point kept, with `runs` runs and the iterations and non-converged runs of
+/// both, and the one lost.
+fn counted(mut kept: FixedPoint, lost: FixedPoint, runs: usize) -> (FixedPoint, FixedPoint) {
+    kept.runs = runs;
+    kept.iterations += lost.iterations;
+    kept.nonconverged += lost.nonconverged;
+    (kept, lost)
 }
 
 /// Whether an `|A_H| × |Θ|` policy block is the uniform policy bit for bit, so that the
