@@ -520,9 +520,6 @@ pub(crate) struct TablesData {
 impl TryFrom<TablesData> for Tables {
     type Error = Error;
     fn try_from(d: TablesData) -> Result<Self> {
-        let mismatch = |what: &'static str, expected: usize, found: usize| {
-            if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
-        };
         let ns = d.terminal.len();
         if ns == 0 {
             return Err(Error::EmptySet { what: "states", context: None });
@@ -530,9 +527,9 @@ impl TryFrom<TablesData> for Tables {
         if d.num_objectives == 0 {
             return Err(Error::EmptySet { what: "objectives", context: None });
         }
-        mismatch("human action counts", ns, d.n_human.len())?;
-        mismatch("robot action counts", ns, d.n_robot.len())?;
-        mismatch("pair offsets", ns + 1, d.pair_offset.len())?;
+        check_len("human action counts", ns, d.n_human.len())?;
+        check_len("robot action counts", ns, d.n_robot.len())?;
+        check_len("pair offsets", ns + 1, d.pair_offset.len())?;
         check_len("first pair offset", 0, d.pair_offset[0])?;
         for s in 0..ns {
             let (nh, nr) = (d.n_human[s], d.n_robot[s]);
@@ -543,13 +540,13 @@ impl TryFrom<TablesData> for Tables {
                 });
             }
             let pairs = nh.checked_mul(nr).and_then(|p| p.checked_add(d.pair_offset[s]));
-            mismatch("pair offsets", pairs.unwrap_or(usize::MAX), d.pair_offset[s + 1])?;
+            check_len("pair offsets", pairs.unwrap_or(usize::MAX), d.pair_offset[s + 1])?;
         }
         let pairs = d.pair_offset[ns];
-        mismatch("rewards", pairs.saturating_mul(d.num_objectives), d.rewards.len())?;
+        check_len("rewards", pairs.saturating_mul(d.num_objectives), d.rewards.len())?;
         prob::check_finite("rewards", &d.rewards)?;
-        mismatch("transition offsets", pairs.saturating_add(1), d.trans_offset.len())?;
-        mismatch("transition probabilities", d.trans_next.len(), d.trans_prob.len())?;
+        check_len("transition offsets", pairs.saturating_add(1), d.trans_offset.len())?;
+        check_len("transition probabilities", d.trans_next.len(), d.trans_prob.len())?;
         if d.trans_offset[0] != 0 || d.trans_offset[pairs] != d.trans_next.len() {
             return Err(Error::LengthMismatch {
                 what: "transition entries",

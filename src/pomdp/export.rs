@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 
 use super::Pomdp;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_len};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables, Views};
 use crate::human::{ChoiceRule, LiteralHuman};
 
@@ -562,20 +562,11 @@ impl Pomdp {
 /// Whether `names` are of the game of `tables`.
 fn check_names(tables: &Tables, names: &Names) -> Result<()> {
     let n = tables.num_states();
-    let mismatch = |what, expected, found| Err(Error::LengthMismatch { what, expected, found });
-    if names.states.len() != n {
-        return mismatch("export names: states", n, names.states.len());
-    }
-    if names.objectives.len() != tables.num_objectives() {
-        return mismatch("export names: objectives", tables.num_objectives(), names.objectives.len());
-    }
+    check_len("export names: states", n, names.states.len())?;
+    check_len("export names: objectives", tables.num_objectives(), names.objectives.len())?;
     for s in 0..n {
-        if names.human[s].len() != tables.nh(s) {
-            return mismatch("export names: human actions", tables.nh(s), names.human[s].len());
-        }
-        if names.robot[s].len() != tables.nr(s) {
-            return mismatch("export names: robot actions", tables.nr(s), names.robot[s].len());
-        }
+        check_len("export names: human actions", tables.nh(s), names.human[s].len())?;
+        check_len("export names: robot actions", tables.nr(s), names.robot[s].len())?;
     }
     Ok(())
 }
