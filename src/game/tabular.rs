@@ -100,11 +100,7 @@ pub enum Label<'a, G: CirlGame> {
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "TabularGameData", into = "TabularGameData")
-)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "TabularGameData"))]
 pub struct TabularGame {
     objectives: Vec<String>,
     states: Vec<TabularState>,
@@ -112,10 +108,14 @@ pub struct TabularGame {
     prior: Vec<f64>,
     discount: f64,
     horizon: Option<usize>,
+    /// The indices of each state, each objective and each state's human and robot actions
+    /// (rebuilt when deserialized, not written): the compile asks for every pair and
+    /// objective by name, in time linear in the game.
+    #[cfg_attr(feature = "serde", serde(skip_serializing))]
     index: HashMap<String, usize>,
-    /// Each objective's index, and each state's human and robot actions' indices: the
-    /// compile asks for every pair and objective by name, in time linear in the game.
+    #[cfg_attr(feature = "serde", serde(skip_serializing))]
     objective_index: HashMap<String, usize>,
+    #[cfg_attr(feature = "serde", serde(skip_serializing))]
     action_index: Vec<[Lookup; 2]>,
 }
 
@@ -143,7 +143,7 @@ impl Lookup {
 
 /// The serialized form of a [`TabularGame`]; deserializing runs [`TabularGame::new`].
 #[cfg(feature = "serde")]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(serde::Deserialize)]
 struct TabularGameData {
     objectives: Vec<String>,
     states: Vec<TabularState>,
@@ -158,20 +158,6 @@ impl TryFrom<TabularGameData> for TabularGame {
     type Error = Error;
     fn try_from(d: TabularGameData) -> Result<Self> {
         Self::new(d.objectives, d.states, d.initial, d.prior, d.discount, d.horizon)
-    }
-}
-
-#[cfg(feature = "serde")]
-impl From<TabularGame> for TabularGameData {
-    fn from(g: TabularGame) -> Self {
-        Self {
-            objectives: g.objectives,
-            states: g.states,
-            initial: g.initial,
-            prior: g.prior,
-            discount: g.discount,
-            horizon: g.horizon,
-        }
     }
 }
 

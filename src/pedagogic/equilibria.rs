@@ -39,11 +39,7 @@ pub const MAX_STARTS: usize = 1 << 20;
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "EnumerationData", into = "EnumerationData")
-)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "EnumerationData"))]
 pub struct Enumeration {
     random_starts: usize,
     seed: u64,
@@ -127,7 +123,7 @@ fn check_starts(name: &'static str, n: usize) -> Result<usize> {
 
 /// The serialized form of [`Enumeration`]; deserializing validates it.
 #[cfg(feature = "serde")]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(serde::Deserialize)]
 struct EnumerationData {
     random_starts: usize,
     seed: u64,
@@ -144,18 +140,6 @@ impl TryFrom<EnumerationData> for Enumeration {
             .with_seed(d.seed)
             .with_max_conventions(d.max_conventions)?
             .with_tolerance(d.tolerance)
-    }
-}
-
-#[cfg(feature = "serde")]
-impl From<Enumeration> for EnumerationData {
-    fn from(e: Enumeration) -> Self {
-        Self {
-            random_starts: e.random_starts,
-            seed: e.seed,
-            max_conventions: e.max_conventions,
-            tolerance: e.tolerance,
-        }
     }
 }
 

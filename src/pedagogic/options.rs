@@ -161,11 +161,7 @@ pub enum Start {
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "FixedPointData", into = "FixedPointData")
-)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "FixedPointData"))]
 #[non_exhaustive]
 pub struct FixedPointOptions {
     pub(super) tolerance: f64,
@@ -240,7 +236,7 @@ impl FixedPointOptions {
 
 /// The serialized form of [`FixedPointOptions`]; deserializing validates it.
 #[cfg(feature = "serde")]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(serde::Deserialize)]
 struct FixedPointData {
     tolerance: f64,
     max_iterations: usize,
@@ -257,12 +253,5 @@ impl TryFrom<FixedPointData> for FixedPointOptions {
             .with_max_iterations(d.max_iterations)?
             .with_damping(d.damping)?
             .strict(d.strict))
-    }
-}
-
-#[cfg(feature = "serde")]
-impl From<FixedPointOptions> for FixedPointData {
-    fn from(o: FixedPointOptions) -> Self {
-        Self { tolerance: o.tolerance, max_iterations: o.max_iterations, damping: o.damping, strict: o.strict }
     }
 }

@@ -553,11 +553,7 @@ pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T
 /// # Ok::<(), cirl::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(try_from = "SweepData", into = "SweepData")
-)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(try_from = "SweepData"))]
 #[non_exhaustive]
 pub struct SweepOptions {
     tolerance: f64,
@@ -625,7 +621,7 @@ impl SweepOptions {
 
 /// The serialized form of [`SweepOptions`]; deserializing validates it.
 #[cfg(feature = "serde")]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(serde::Deserialize)]
 struct SweepData {
     tolerance: f64,
     max_sweeps: usize,
@@ -638,12 +634,5 @@ impl TryFrom<SweepData> for SweepOptions {
     fn try_from(d: SweepData) -> Result<Self> {
         crate::prob::check_sweeps(d.tolerance, d.max_sweeps)?;
         Ok(Self { tolerance: d.tolerance, max_sweeps: d.max_sweeps, strict: d.strict })
-    }
-}
-
-#[cfg(feature = "serde")]
-impl From<SweepOptions> for SweepData {
-    fn from(o: SweepOptions) -> Self {
-        Self { tolerance: o.tolerance, max_sweeps: o.max_sweeps, strict: o.strict }
     }
 }
