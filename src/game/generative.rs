@@ -196,10 +196,7 @@ impl<G: CirlGame> Model for GenerativeGame<G> {
     }
     #[inline]
     fn num_actions(&self, s: StateId) -> Result<(usize, usize)> {
-        let i = self.check(s)?;
-        if !self.states.expanded[i] && !self.states.terminal[i] {
-            return Err(Error::NotRead { what: "actions", state: i });
-        }
+        let i = self.check_expanded(s)?;
         Ok((self.states.n_robot[i], self.states.n_human[i]))
     }
     /// Reads the pair's rewards (one per θ) and its transition the first time, discovering
@@ -439,15 +436,19 @@ impl<G: CirlGame> GenerativeGame<G> {
 
     /// Checks that `s` is expanded and `pair` is one of its action pairs.
     fn check_pair(&self, s: StateId, pair: ActionPair) -> Result<(usize, usize, usize)> {
+        let i = self.check_expanded(s)?;
+        let r = check_id("robot action", pair.robot.index(), self.states.n_robot[i])?;
+        let h = check_id("human action", pair.human.index(), self.states.n_human[i])?;
+        Ok((i, r, h))
+    }
+
+    /// The index of `s`, whose actions must have been read ([`Error::NotRead`]).
+    fn check_expanded(&self, s: StateId) -> Result<usize> {
         let i = self.check(s)?;
         if !self.states.expanded[i] && !self.states.terminal[i] {
             return Err(Error::NotRead { what: "actions", state: i });
         }
-        let (nr, nh) = (self.states.n_robot[i], self.states.n_human[i]);
-        let (r, h) = (pair.robot.index(), pair.human.index());
-        check_id("robot action", r, nr)?;
-        check_id("human action", h, nh)?;
-        Ok((i, r, h))
+        Ok(i)
     }
 
     /// Whether state `s` is expanded.
