@@ -324,37 +324,19 @@ impl GridSolution {
             let (stages, _) = super::last::state_stages(&p, work)?;
             super::last::backup_with(&stages, &p)
         } else {
-            super::node_backup(
-                tables,
-                backup,
-                self.human.kind(),
-                self.literal.as_ref(),
-                t,
-                s,
-                b,
-                |r, h, post, out| {
-                    out.fill(0.0);
-                    if last {
-                        return Ok(());
+            // The continuation: the next layer interpolated at the posterior, per successor.
+            let cont = |r: usize, h: usize, post: &[f64], out: &mut [f64]| {
+                out.fill(0.0);
+                let (states, probs) = tables.trans(s, r, h);
+                for (&sn, &p) in states.iter().zip(probs) {
+                    let i = sn.index();
+                    if !tables.terminal_at(i) {
+                        self.grid.add_interpolated(post, &next[i * width..(i + 1) * width], nt, p, &mut weights, out);
                     }
-                    let (states, probs) = tables.trans(s, r, h);
-                    for (&sn, &p) in states.iter().zip(probs) {
-                        if !tables.terminal_at(sn.index()) {
-                            let i = sn.index();
-                            self.grid.add_interpolated(
-                                post,
-                                &next[i * width..(i + 1) * width],
-                                nt,
-                                p,
-                                &mut weights,
-                                out,
-                            );
-                        }
-                    }
-                    Ok(())
-                },
-                work,
-            )?
+                }
+                Ok(())
+            };
+            super::node_backup(tables, backup, self.human.kind(), self.literal.as_ref(), t, s, b, cont, work)?
         };
         let fp = nb.fixed_point;
         let d = Decision {
