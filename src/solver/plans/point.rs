@@ -17,7 +17,7 @@ use crate::solver::{Observer, Run, Solver, SweepOptions, Termination};
 use crate::tol;
 
 /// What the point-based solver did.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub struct PointStats {
@@ -195,15 +195,7 @@ impl Solver for PointBasedSolver {
             Some(h) => reachable_by_turn(tables, h),
             None => vec![(0..tables.num_states()).filter(|&s| !tables.terminal_at(s)).collect()],
         };
-        let mut stats = PointStats {
-            points: 0,
-            grid_points,
-            expansion_rounds: 0,
-            sweeps: 0,
-            residual: None,
-            converged: true,
-            beliefs: Vec::new(),
-        };
+        let mut stats = PointStats { grid_points, converged: true, ..PointStats::default() };
         let mut steps = Vec::new();
         let mut layers: Vec<Vec<Vec<Plan>>> = Vec::new();
         for round in 0..=self.rounds {
