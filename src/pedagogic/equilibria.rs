@@ -189,10 +189,7 @@ pub(crate) fn start_policy_in(
     }
     let nh = n / nt;
     Ok(match start {
-        Start::Literal => match stage.literal {
-            Some(literal) => pool.copy(literal),
-            None => return Err(Error::EmptySet { what: "literal policy", context: None }),
-        },
+        Start::Literal => pool.copy(stage.literal_policy()?),
         Start::Uniform => pool.filled(n, 1.0 / nh as f64),
         Start::Convention(c) => {
             let mut out = pool.filled(n, 0.0);

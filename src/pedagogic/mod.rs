@@ -59,6 +59,17 @@ pub struct Stage<'a> {
     pub literal: Option<&'a [f64]>,
 }
 
+impl<'a> Stage<'a> {
+    /// The literal policy, which a start from it needs ([`Error::EmptySet`] without it).
+    #[inline]
+    pub(crate) fn literal_policy(&self) -> Result<&'a [f64]> {
+        match self.literal {
+            Some(literal) => Ok(literal),
+            None => Err(Error::EmptySet { what: "literal policy", context: None }),
+        }
+    }
+}
+
 /// The selected fixed point of one stage.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -141,18 +152,12 @@ impl Backup {
     /// The `i`-th start of this backup's selection at `stage`, or `None` past the last:
     /// see [`StageRun::resume`].
     fn start(&self, i: usize, stage: &Stage<'_>) -> Result<Option<Start>> {
-        // A match, not `ok_or`: this runs for every start of every fixed point, and an
-        // eager error would be built and dropped each time.
-        let literal = || match stage.literal {
-            Some(literal) => Ok(literal),
-            None => Err(Error::EmptySet { what: "literal policy", context: None }),
-        };
         Ok(match (self.selection, i) {
             (Selection::LiteralStart | Selection::PayoffDominant | Selection::Enumerated, 0) => Some(Start::Literal),
             (Selection::UniformStart, 0) => Some(Start::Uniform),
             (selection @ (Selection::PayoffDominant | Selection::Enumerated), _) => {
                 // A literal policy that is exactly uniform is the uniform start already.
-                let j = i + usize::from(is_uniform(literal()?, stage.belief.len()));
+                let j = i + usize::from(is_uniform(stage.literal_policy()?, stage.belief.len()));
                 let nh = stage.reward.len() / stage.belief.len();
                 let conventions = self.enumeration.conventions(nh, stage.belief.len());
                 match j {
@@ -648,8 +653,7 @@ impl LastStage {
             // selection runs the payoff-dominant pair only.
             (Mode::Select, Selection::PayoffDominant | Selection::Enumerated) => {
                 let lit = run(Selection::LiteralStart, Mode::Select)?;
-                let literal = stage.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })?;
-                if is_uniform(literal, stage.belief.len()) {
+                if is_uniform(stage.literal_policy()?, stage.belief.len()) {
                     vec![lit]
                 } else {
                     vec![lit, run(Selection::UniformStart, Mode::Select)?]

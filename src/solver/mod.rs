@@ -341,12 +341,7 @@ impl Point<'_> {
     /// [`Error::EmptySet`] for the literal model without its table.
     pub(crate) fn mode(&self, stage: &Stage<'_>) -> Result<Mode> {
         Ok(match self.kind {
-            HumanKind::Literal => {
-                let Some(literal) = stage.literal else {
-                    return Err(Error::EmptySet { what: "literal policy", context: None });
-                };
-                Mode::Evaluate(literal.to_vec())
-            }
+            HumanKind::Literal => Mode::Evaluate(stage.literal_policy()?.to_vec()),
             _ => Mode::Select,
         })
     }
