@@ -301,6 +301,11 @@ pub(crate) fn check_finite(
     }
 }
 
+/// [`Error::Unsupported`]: `what` is not supported, for `reason`.
+pub(crate) fn unsupported(what: &'static str, reason: impl Into<String>) -> Error {
+    Error::Unsupported { what, reason: reason.into() }
+}
+
 /// `Ok` if `ok`, else [`Error::InvalidParameter`]: the parameter `name` is `value`, which
 /// is not `expected`.
 pub(crate) fn check_param(ok: bool, name: &'static str, value: f64, expected: &'static str) -> Result<()> {

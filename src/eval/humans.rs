@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, unsupported};
 use std::sync::Arc;
 
 use crate::game::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables, TypedModel};
@@ -143,10 +143,8 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
             }
             // A model without tables: the table of the subgame below `s`, at its turn 0.
             (Source::Rule(rule, kept), None) => {
-                let sub = game.subgame(s, t)?.ok_or_else(|| Error::Unsupported {
-                    what: "the literal human on this model",
-                    reason: "her policy needs the game below the state, and the model gives no subgame".to_string(),
-                })?;
+                let reason = "her policy needs the game below the state, and the model gives no subgame";
+                let sub = game.subgame(s, t)?.ok_or_else(|| unsupported("the literal human on this model", reason))?;
                 (&*kept.insert(LiteralHuman::new(&sub, rule.as_ref())?), 0, sub.initial_state())
             }
         };

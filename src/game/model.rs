@@ -4,7 +4,7 @@
 use super::build::Labels;
 use super::{ActionPair, CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
 use crate::belief::Belief;
-use crate::error::{Error, Result, check_len};
+use crate::error::{Error, Result, check_len, unsupported};
 use crate::limits::Limits;
 
 /// A finite CIRL game on dense typed ids: what the online algorithms (POMCP, the closed
@@ -101,10 +101,7 @@ pub trait Model {
     fn sample_next(&mut self, s: StateId, pair: ActionPair, rng: &mut dyn rand::Rng) -> Result<StateId> {
         match self.transition(s, pair)? {
             Some((next, p)) => Ok(next[draw_next(next, p, rng)?]),
-            None => Err(Error::Unsupported {
-                what: "sampling a transition",
-                reason: "the model neither lists nor samples this transition".to_string(),
-            }),
+            None => Err(unsupported("sampling a transition", "the model neither lists nor samples this transition")),
         }
     }
     /// The compiled tables, if the model is compiled (`None` by default). The algorithms

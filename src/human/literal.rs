@@ -3,7 +3,7 @@
 use nalgebra::{DMatrixView, DVectorView};
 
 use super::rules::{self, ChoiceContext, ChoiceRule, RuleId};
-use crate::error::{Error, Result, check_id};
+use crate::error::{Error, Result, check_id, unsupported};
 use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::limits::{Limits, bytes};
 use crate::tol;
@@ -562,10 +562,8 @@ impl LazyLiteral {
             let _ = cell(t, s).set(StateBlock { q, policy, value });
             stack.pop();
         }
-        cell(t, s).get().ok_or_else(|| Error::Unsupported {
-            what: "the lazy literal table",
-            reason: "a block was not computed; this is a bug of the crate, please report it".to_string(),
-        })
+        let reason = "a block was not computed; this is a bug of the crate, please report it";
+        cell(t, s).get().ok_or_else(|| unsupported("the lazy literal table", reason))
     }
 }
 

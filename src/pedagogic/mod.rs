@@ -26,7 +26,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, DVector, DVectorView};
 
 use crate::belief;
-use crate::error::{Error, Result, check_len};
+use crate::error::{Error, Result, check_len, unsupported};
 use crate::game::{HumanActionId, ObjectiveId, StateId};
 use crate::human::rules::{self, ChoiceContext, ChoiceRule};
 use crate::limits::{Work, uncounted};
@@ -287,10 +287,7 @@ impl Backup {
 /// The error of a resumable run that reports pending under a continuation that is always
 /// ready. It cannot happen; this is the typed answer if it ever did.
 pub(crate) fn stalled() -> Error {
-    Error::Unsupported {
-        what: "a pedagogic backup",
-        reason: "its continuation stalled; this is a bug of the crate, please report it".to_string(),
-    }
+    unsupported("a pedagogic backup", "its continuation stalled; this is a bug of the crate, please report it")
 }
 
 /// A continuation that may not be able to answer yet: `Ok(false)` means that the value

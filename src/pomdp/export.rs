@@ -4,7 +4,7 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 
 use super::Pomdp;
-use crate::error::{Error, Result, check_len};
+use crate::error::{Error, Result, check_len, unsupported};
 use crate::game::{CirlGame, CompiledGame, StateId, Tables, Views};
 use crate::human::{ChoiceRule, LiteralHuman};
 
@@ -509,10 +509,7 @@ impl Pomdp {
             }
         }
         if let Some(c) = self.comments.iter().find(|c| c.contains('\n')) {
-            return Err(Error::Unsupported {
-                what: "writing a .pomdp file",
-                reason: format!("the comment {c:?} has a line break"),
-            });
+            return Err(unsupported("writing a .pomdp file", format!("the comment {c:?} has a line break")));
         }
         let mut out = String::new();
         for c in &self.comments {

@@ -15,7 +15,7 @@ use nalgebra::DVector;
 use super::last::{Counts, LastTurn};
 use super::{NodeBackup, NodeRun, Observer, Point, Run, Solver, Termination};
 use crate::belief::{self, Belief};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, unsupported};
 use crate::game::{CirlGame, Compiled, CompiledGame, HumanActionId, NodeId, RobotActionId, StateId, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
 use crate::limits::{Limits, Meter, SharedMeter, bytes};
@@ -270,10 +270,8 @@ impl ExactSolver {
         enumeration: &Enumeration,
     ) -> Result<Vec<Equilibria>> {
         if self.human.kind() == HumanKind::Literal {
-            return Err(Error::Unsupported {
-                what: "equilibria of the literal human",
-                reason: "her policy is fixed (π_lit), not a fixed point of eq. 4".to_string(),
-            });
+            let reason = "her policy is fixed (π_lit), not a fixed point of eq. 4";
+            return Err(unsupported("equilibria of the literal human", reason));
         }
         let tables = game.tables();
         tables.check_point("equilibria node", turn, state, belief.as_slice(), tables.horizon())?;

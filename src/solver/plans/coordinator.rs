@@ -2,7 +2,7 @@
 
 use super::alpha::{self, Kept, backward, check_budget, combinations};
 use super::{PlanSolution, Pruning};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, unsupported};
 use crate::game::{Compiled, StateId, Tables};
 use crate::human::{HumanKind, HumanModel};
 use crate::solver::{Run, Solver, Termination};
@@ -57,11 +57,8 @@ impl CoordinatorSolver {
     /// [`Error::Unsupported`] for the literal human or a rule other than the rational one.
     pub fn new(human: HumanModel) -> Result<Self> {
         if human.kind() != HumanKind::Pedagogic {
-            return Err(Error::Unsupported {
-                what: "the coordinator POMDP with the literal human",
-                reason: "the coordinator chooses the human's rule itself; use PlanSolver for the literal human"
-                    .to_string(),
-            });
+            let reason = "the coordinator chooses the human's rule itself; use PlanSolver for the literal human";
+            return Err(unsupported("the coordinator POMDP with the literal human", reason));
         }
         if !human.rule().is_rational() {
             return Err(Error::Unsupported {

@@ -22,7 +22,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use crate::belief::Belief;
-use crate::error::{Error, Result, check_param};
+use crate::error::{Error, Result, check_param, unsupported};
 #[cfg(doc)]
 use crate::game::GenerativeGame;
 use crate::game::{Model, StateId, Tables};
@@ -293,10 +293,8 @@ impl Pomcp {
         }
         self.check_literal_model()?;
         if self.prepared.is_some() {
-            return Err(Error::Unsupported {
-                what: "a prepared literal table on a model without tables",
-                reason: "the table belongs to compiled tables; search those".to_string(),
-            });
+            let reason = "the table belongs to compiled tables; search those";
+            return Err(unsupported("a prepared literal table on a model without tables", reason));
         }
         if self.needs_literal() || matches!(self.rollout, Rollout::Custom(_)) {
             let sub = game.subgame(state, turn)?.ok_or_else(|| Error::Unsupported {
@@ -444,16 +442,12 @@ impl Pomcp {
             }
             let rule = crate::human::RuleId::of(self.human.rule().as_ref());
             if lit.rule() != rule {
-                return Err(Error::Unsupported {
-                    what: "a literal table of another choice rule",
-                    reason: format!("the table was computed with {}, the planner's human uses {rule}", lit.rule()),
-                });
+                let reason = format!("the table was computed with {}, the planner's human uses {rule}", lit.rule());
+                return Err(unsupported("a literal table of another choice rule", reason));
             }
             if lit.model() != LiteralModel::TimeIndexed {
-                return Err(Error::Unsupported {
-                    what: "a team-optimal literal table in POMCP",
-                    reason: "POMCP's rollout and prior need the time-indexed table (LiteralHuman::new)".to_string(),
-                });
+                let reason = "POMCP's rollout and prior need the time-indexed table (LiteralHuman::new)";
+                return Err(unsupported("a team-optimal literal table in POMCP", reason));
             }
             Some(LiteralSource::Table(lit))
         } else {

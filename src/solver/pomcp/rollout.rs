@@ -8,7 +8,7 @@ use rand::RngExt;
 
 use super::model::Reader;
 use super::search::Run;
-use crate::error::{Error, Result};
+use crate::error::{Result, unsupported};
 use crate::game::Model;
 use crate::game::{ActionPair, ObjectiveId, StateId, Tables};
 use crate::{prob, robot};
@@ -100,10 +100,9 @@ pub(super) fn rollout<'a, M: Model>(
             }
             Rollout::Custom(f) => {
                 // A generative search refuses custom rollouts before it starts.
-                let tables = run.model.tables().ok_or(Error::Unsupported {
-                    what: "a custom rollout on a generative game",
-                    reason: "the rollout reads compiled tables".to_string(),
-                })?;
+                let reason = "the rollout reads compiled tables";
+                let tables =
+                    run.model.tables().ok_or_else(|| unsupported("a custom rollout on a generative game", reason))?;
                 let p = f(tables, t, StateId::new(s), ObjectiveId::new(theta), &mut run.rng);
                 tables.check_pair(StateId::new(s), p)?;
                 (p.robot.index(), p.human.index())

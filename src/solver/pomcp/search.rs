@@ -11,7 +11,7 @@ use super::model::Reader;
 use super::rollout::rollout;
 use super::tree::{ActionNode, ActionValue, BeliefNode, action_value, best_action, ucb};
 use super::{Budget, Pomcp};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, unsupported};
 use crate::game::Model;
 use crate::game::{HumanActionId, ObjectiveId, RobotActionId, StateId};
 use crate::human::literal::LiteralSource;
@@ -395,10 +395,8 @@ impl<'a, M: Model> Run<'a, M> {
         match self.beliefs.first() {
             // A kept tree ([`Run::with_tree`]) must be rooted here.
             Some(root) if (root.turn, root.state) != (t, s) => {
-                return Err(Error::Unsupported {
-                    what: "a kept POMCP tree for another root",
-                    reason: format!("the tree is rooted at turn {}, state {}", root.turn, root.state),
-                });
+                let reason = format!("the tree is rooted at turn {}, state {}", root.turn, root.state);
+                return Err(unsupported("a kept POMCP tree for another root", reason));
             }
             Some(_) => {}
             None => {
