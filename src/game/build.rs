@@ -15,7 +15,7 @@ use std::fmt;
 use nalgebra::DVector;
 
 use super::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables};
-use crate::error::{Error, Result, check_len};
+use crate::error::{Error, Result, check_id, check_len};
 use crate::limits::{Limits, Meter, bytes};
 use crate::prob;
 
@@ -77,8 +77,7 @@ impl<G: CirlGame> Labels<G> {
     /// # Errors
     /// [`Error::IdOutOfRange`] if it is not an objective of this game.
     pub(super) fn objective(&self, o: ObjectiveId) -> Result<&G::Objective> {
-        let nt = self.objectives.len();
-        self.objectives.get(o.index()).ok_or(Error::IdOutOfRange { what: "objective", index: o.index(), len: nt })
+        Ok(&self.objectives[check_id("objective", o.index(), self.objectives.len())?])
     }
 
     /// The id of `objective`, if it is in Θ.
@@ -108,7 +107,7 @@ impl<G: CirlGame> Labels<G> {
     /// [`Error::IdOutOfRange`] if `h` is not one of its actions.
     pub(super) fn human_action(&self, i: usize, h: HumanActionId) -> Result<&G::HumanAction> {
         let all = &self.human_actions[i];
-        all.get(h.index()).ok_or(Error::IdOutOfRange { what: "human action", index: h.index(), len: all.len() })
+        Ok(&all[check_id("human action", h.index(), all.len())?])
     }
 
     /// Robot action `r` of the state with valid index `i`.
@@ -117,7 +116,7 @@ impl<G: CirlGame> Labels<G> {
     /// [`Error::IdOutOfRange`] if `r` is not one of its actions.
     pub(super) fn robot_action(&self, i: usize, r: RobotActionId) -> Result<&G::RobotAction> {
         let all = &self.robot_actions[i];
-        all.get(r.index()).ok_or(Error::IdOutOfRange { what: "robot action", index: r.index(), len: all.len() })
+        Ok(&all[check_id("robot action", r.index(), all.len())?])
     }
 
     /// The id of `state`, and whether it is new (then it has the next id).
@@ -172,23 +171,16 @@ pub(super) fn read_reward<G: CirlGame>(
     theta: &G::Objective,
 ) -> Result<f64> {
     let raw = game.reward(s, ah, ar, theta);
+    // The point the reward is for, in the error's words, built only on the error path.
+    let at = || (format!("{s:?}"), format!("{ah:?}"), format!("{ar:?}"), format!("{theta:?}"));
     let Some(value) = num_traits::ToPrimitive::to_f64(&raw) else {
-        return Err(Error::RewardNotConvertible {
-            state: format!("{s:?}"),
-            human_action: format!("{ah:?}"),
-            robot_action: format!("{ar:?}"),
-            objective: format!("{theta:?}"),
-            value: format!("{raw:?}"),
-        });
+        let (state, human_action, robot_action, objective) = at();
+        let value = format!("{raw:?}");
+        return Err(Error::RewardNotConvertible { state, human_action, robot_action, objective, value });
     };
     if !value.is_finite() {
-        return Err(Error::NonFiniteReward {
-            state: format!("{s:?}"),
-            human_action: format!("{ah:?}"),
-            robot_action: format!("{ar:?}"),
-            objective: format!("{theta:?}"),
-            value,
-        });
+        let (state, human_action, robot_action, objective) = at();
+        return Err(Error::NonFiniteReward { state, human_action, robot_action, objective, value });
     }
     Ok(value)
 }
