@@ -43,11 +43,7 @@ pub(crate) fn check_finite(what: &'static str, v: &[f64]) -> Result<()> {
 
 /// Checks γ ∈ [0, 1] (NaN is out of range).
 pub(crate) fn check_discount(discount: f64) -> Result<()> {
-    if (0.0..=1.0).contains(&discount) {
-        Ok(())
-    } else {
-        Err(Error::InvalidParameter { name: "discount", value: discount, expected: "a discount γ in [0, 1]" })
-    }
+    check_param((0.0..=1.0).contains(&discount), "discount", discount, "a discount γ in [0, 1]")
 }
 
 /// Checks γ ∈ [0, 1] and the horizon rule (γ = 1 needs a horizon; a horizon is ≥ 1).
@@ -98,16 +94,14 @@ fn sample_from<R: rand::Rng + ?Sized>(weights: impl Iterator<Item = f64> + Clone
 
 /// Checks a grid resolution `k ≥ 1` (beliefs in multiples of `1/k`).
 pub(crate) fn check_resolution(k: usize) -> Result<()> {
-    check_param(k != 0, "resolution", 0.0, "a grid resolution of at least 1")?;
-    Ok(())
+    check_param(k != 0, "resolution", 0.0, "a grid resolution of at least 1")
 }
 
 /// Checks a Bellman-residual tolerance (finite, > 0) and a sweep limit (≥ 1).
 pub(crate) fn check_sweeps(tolerance: f64, max_sweeps: usize) -> Result<()> {
     let expected = "a finite Bellman-residual tolerance > 0";
     check_param(tolerance.is_finite() && tolerance > 0.0, "tolerance", tolerance, expected)?;
-    check_param(max_sweeps != 0, "max_sweeps", 0.0, "at least 1 sweep")?;
-    Ok(())
+    check_param(max_sweeps != 0, "max_sweeps", 0.0, "at least 1 sweep")
 }
 
 /// Whether two vectors are the same bit for bit (`-0.0` and `0.0` differ, a NaN equals

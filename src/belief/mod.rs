@@ -12,7 +12,7 @@ pub use grid::SimplexGrid;
 
 use nalgebra::DVector;
 
-use crate::error::{Error, Result, check_len};
+use crate::error::{Error, Result, check_id, check_len};
 use crate::game::ObjectiveId;
 use crate::prob;
 
@@ -99,7 +99,7 @@ impl Belief {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn certain(n: usize, k: ObjectiveId) -> Result<Self> {
-        crate::error::check_id("objective", k.index(), n)?;
+        check_id("objective", k.index(), n)?;
         let mut p = DVector::zeros(n);
         p[k.index()] = 1.0;
         Ok(Self { p })
@@ -137,11 +137,7 @@ impl Belief {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn get(&self, objective: ObjectiveId) -> Result<f64> {
-        self.p.get(objective.index()).copied().ok_or(Error::IdOutOfRange {
-            what: "objective",
-            index: objective.index(),
-            len: self.len(),
-        })
+        Ok(self.p[check_id("objective", objective.index(), self.len())?])
     }
 
     /// The probabilities in objective order.

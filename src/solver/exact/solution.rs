@@ -178,7 +178,7 @@ impl TreeSolution {
     /// # Errors
     /// [`Error::IdOutOfRange`] if `id` is not a node of this solution.
     pub fn node(&self, id: NodeId) -> Result<&Node> {
-        self.nodes.get(id.index()).ok_or(Error::IdOutOfRange { what: "node", index: id.index(), len: self.nodes.len() })
+        Ok(&self.nodes[crate::error::check_id("node", id.index(), self.nodes.len())?])
     }
 
     /// Every kept node, breadth first from the root (node 0); a [`NodeId`] indexes it.
