@@ -25,7 +25,6 @@ pub mod rules;
 pub use literal::{LiteralHuman, LiteralModel};
 pub use rules::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, Rational, RuleId, RuleSpec, softmax};
 
-use std::fmt;
 use std::sync::Arc;
 
 use nalgebra::{DMatrixView, DMatrixViewMut};
@@ -75,7 +74,7 @@ pub enum HumanKind {
 /// assert!(ExactSolver::new(HumanModel::literal(Rational)).with_selection(Selection::UniformStart).is_err());
 /// # Ok::<(), cirl::Error>(())
 /// ```
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct HumanModel {
     kind: HumanKind,
     rule: Arc<dyn ChoiceRule>,
@@ -172,16 +171,6 @@ pub(crate) fn table(block: &[f64], nh: usize) -> DMatrixView<'_, f64> {
 pub(crate) fn table_mut(block: &mut [f64], nh: usize) -> DMatrixViewMut<'_, f64> {
     let nt = block.len().checked_div(nh).unwrap_or(0);
     DMatrixViewMut::from_slice(block, nh, nt)
-}
-
-impl fmt::Debug for HumanModel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.debug_struct("HumanModel")
-            .field("kind", &self.kind)
-            .field("rule", &self.rule)
-            .field("literal", &self.literal)
-            .finish()
-    }
 }
 
 impl PartialEq for HumanModel {
