@@ -126,7 +126,7 @@ impl Interner {
 }
 
 /// Adds `(j, p)` to a sparse row, merging a repeated `j`.
-fn add(row: &mut Vec<(usize, f64)>, j: usize, p: f64) {
+pub(super) fn add(row: &mut Vec<(usize, f64)>, j: usize, p: f64) {
     match row.iter_mut().find(|(k, _)| *k == j) {
         Some(e) => e.1 += p,
         None => row.push((j, p)),

@@ -134,13 +134,12 @@ impl Pomdp {
         crate::prob::check_discount(self.discount)?;
         check_len("start belief", ns, self.start.len())?;
         crate::prob::check_distribution("start belief", None, &self.start)?;
-        for (what, table, rows) in
-            [("transition table", &self.transitions, ns), ("observation table", &self.observation, ns)]
+        for (what, table, cols) in
+            [("transition table", &self.transitions, ns), ("observation table", &self.observation, no)]
         {
             check_len(what, na, table.len())?;
-            let cols = if what == "transition table" { ns } else { no };
             for (a, per_action) in table.iter().enumerate() {
-                check_len(what, rows, per_action.len())?;
+                check_len(what, ns, per_action.len())?;
                 for (s, row) in per_action.iter().enumerate() {
                     if let Some(&(j, _)) = row.iter().find(|(j, _)| *j >= cols) {
                         return Err(Error::LengthMismatch { what, expected: cols, found: j + 1 });
@@ -301,18 +300,11 @@ impl Pomdp {
                     if w <= 0.0 {
                         continue;
                     }
-                    let i = match next.iter().position(|(oo, _)| *oo == o) {
-                        Some(i) => i,
-                        None => {
-                            next.push((o, Vec::new()));
-                            next.len() - 1
-                        }
-                    };
-                    let entry = &mut next[i].1;
-                    match entry.iter_mut().find(|(ss, _)| *ss == s2) {
-                        Some(x) => x.1 += w,
-                        None => entry.push((s2, w)),
-                    }
+                    let i = next.iter().position(|(oo, _)| *oo == o).unwrap_or_else(|| {
+                        next.push((o, Vec::new()));
+                        next.len() - 1
+                    });
+                    export::add(&mut next[i].1, s2, w);
                 }
             }
         }
