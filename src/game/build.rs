@@ -149,11 +149,10 @@ pub(super) type Actions<G> = (Vec<<G as CirlGame>::HumanAction>, Vec<<G as CirlG
 pub(super) fn read_actions<G: CirlGame>(game: &G, s: &G::State) -> Result<Actions<G>> {
     let hs = game.human_actions(s);
     let rs = game.robot_actions(s);
-    if hs.is_empty() {
-        return Err(Error::EmptySet { what: "human actions", context: Some(format!("state {s:?}")) });
-    }
-    if rs.is_empty() {
-        return Err(Error::EmptySet { what: "robot actions", context: Some(format!("state {s:?}")) });
+    for (what, empty) in [("human actions", hs.is_empty()), ("robot actions", rs.is_empty())] {
+        if empty {
+            return Err(Error::EmptySet { what, context: Some(format!("state {s:?}")) });
+        }
     }
     if !game.labels_known_distinct(super::sealed::Token) {
         check_distinct("human action", &hs)?;

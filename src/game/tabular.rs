@@ -345,11 +345,10 @@ fn check_state(s: &TabularState, nt: usize, ns: usize) -> Result<()> {
         }
         return Ok(());
     }
-    if nh == 0 {
-        return Err(Error::EmptySet { what: "human actions", context: ctx() });
-    }
-    if nr == 0 {
-        return Err(Error::EmptySet { what: "robot actions", context: ctx() });
+    for (what, n) in [("human actions", nh), ("robot actions", nr)] {
+        if n == 0 {
+            return Err(Error::EmptySet { what, context: ctx() });
+        }
     }
     distinct("human action", &s.human_actions)?;
     distinct("robot action", &s.robot_actions)?;
