@@ -294,18 +294,14 @@ impl TryFrom<TreeData> for TreeSolution {
     fn try_from(d: TreeData) -> Result<Self> {
         let t = &d.tables;
         let (nt, len) = (t.num_objectives(), d.nodes.len());
-        let node_id = |id: NodeId| {
-            if id.index() < len { Ok(()) } else { Err(Error::IdOutOfRange { what: "node", index: id.index(), len }) }
-        };
+        let node_id = |id: NodeId| crate::error::check_id("node", id.index(), len);
         for n in &d.nodes {
             let s = t.check_state(n.state)?;
             let (nh, nr) = (t.nh(s), t.nr(s));
             if t.terminal_at(s) || n.turn >= d.horizon {
                 return Err(crate::game::outside_point("solution node", n.turn, n.state));
             }
-            if n.robot_action.index() >= nr {
-                return Err(Error::IdOutOfRange { what: "robot action", index: n.robot_action.index(), len: nr });
-            }
+            crate::error::check_id("robot action", n.robot_action.index(), nr)?;
             let shapes = [
                 (n.belief.len(), nt),
                 (n.value.len(), nt),
@@ -321,9 +317,7 @@ impl TryFrom<TreeData> for TreeSolution {
             crate::prob::check_distribution("node belief", None, n.belief.as_slice())?;
             for c in &n.children {
                 t.check_state(c.next_state)?;
-                if c.human_action.index() >= nh {
-                    return Err(Error::IdOutOfRange { what: "human action", index: c.human_action.index(), len: nh });
-                }
+                crate::error::check_id("human action", c.human_action.index(), nh)?;
                 if let Some(id) = c.node {
                     node_id(id)?;
                 }
