@@ -764,8 +764,7 @@ pub fn locate(text: &str, path: &[Seg]) -> Option<(usize, usize)> {
                         return None;
                     }
                     let (name, after) = read_string(b, pos)?;
-                    pos = skip_ws(b, after);
-                    pos = skip_ws(b, pos + 1); // ':'
+                    pos = skip_ws(b, skip_ws(b, after) + 1); // past the ':'
                     if &name == k {
                         break;
                     }
