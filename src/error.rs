@@ -312,6 +312,11 @@ pub(crate) fn check_param(ok: bool, name: &'static str, value: f64, expected: &'
     if ok { Ok(()) } else { Err(Error::InvalidParameter { name, value, expected }) }
 }
 
+/// `Ok` if the fingerprints are the same, else [`Error::WrongGame`] naming `what`.
+pub(crate) fn check_fingerprint(what: &'static str, expected: u64, found: u64) -> Result<()> {
+    if found == expected { Ok(()) } else { Err(Error::WrongGame { what, expected, found }) }
+}
+
 /// `Ok` if `found == expected`, else [`Error::LengthMismatch`] naming `what`.
 pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
     if found == expected { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }

@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use crate::error::{Error, Result, unsupported};
+use crate::error::{Result, unsupported};
 use std::sync::Arc;
 
 use crate::game::{CirlGame, HumanActionId, ObjectiveId, RobotActionId, StateId, Tables, TypedModel};
@@ -39,7 +39,8 @@ pub trait SimulatedHuman<G: CirlGame> {
     /// Starts an episode on `game`, for the true objective.
     ///
     /// # Errors
-    /// [`Error::WrongGame`] if the human was built for another game; her own errors.
+    /// [`Error::WrongGame`](crate::Error::WrongGame) if the human was built for another game;
+    /// her own errors.
     fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()>;
 
     /// Her policy over `A_H(s)` at turn `t`, after the robot played `robot`: a
@@ -153,14 +154,7 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
 }
 
 fn check_table(tables: &Tables, table: &LiteralHuman) -> Result<()> {
-    if table.fingerprint() != tables.fingerprint() {
-        return Err(Error::WrongGame {
-            what: "the literal human's table",
-            expected: tables.fingerprint(),
-            found: table.fingerprint(),
-        });
-    }
-    Ok(())
+    crate::error::check_fingerprint("the literal human's table", tables.fingerprint(), table.fingerprint())
 }
 
 /// The human who acts uniformly at random.
@@ -175,8 +169,8 @@ impl<G: CirlGame> SimulatedHuman<G> for Uniform {
     /// `1 / |A_H(s)|` for each human action.
     ///
     /// # Errors
-    /// [`Error::IdOutOfRange`] for a state or robot action out of range, or a turn at or
-    /// past the horizon.
+    /// [`Error::IdOutOfRange`](crate::Error::IdOutOfRange) for a state or robot action out of
+    /// range, or a turn at or past the horizon.
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
         if let Some(h) = game.horizon() {
             crate::error::check_id("turn", t, h)?;

@@ -301,13 +301,7 @@ impl<G: CirlGame> CompiledGame<G> {
     /// [`Error::WrongGame`] if the trajectory was played on another game;
     /// [`Error::IdOutOfRange`] for an id that does not fit this game.
     pub fn episode(&self, trajectory: &Trajectory) -> Result<Episode<G>> {
-        if trajectory.fingerprint != self.tables.fingerprint() {
-            return Err(Error::WrongGame {
-                what: "trajectory",
-                expected: self.tables.fingerprint(),
-                found: trajectory.fingerprint,
-            });
-        }
+        crate::error::check_fingerprint("trajectory", self.tables.fingerprint(), trajectory.fingerprint)?;
         let mut steps = Vec::with_capacity(trajectory.steps.len());
         for st in &trajectory.steps {
             steps.push(EpisodeStep {

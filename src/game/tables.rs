@@ -592,13 +592,7 @@ impl TryFrom<TablesData> for Tables {
         t.derive();
         t.set_prior(d.prior)?;
         t.fingerprint = t.compute_fingerprint();
-        if t.fingerprint != d.fingerprint {
-            return Err(Error::WrongGame {
-                what: "deserialized tables",
-                expected: t.fingerprint,
-                found: d.fingerprint,
-            });
-        }
+        crate::error::check_fingerprint("deserialized tables", t.fingerprint, d.fingerprint)?;
         Ok(t)
     }
 }

@@ -433,13 +433,7 @@ impl Pomcp {
         self.check_literal_model()?;
         let literal = if self.needs_literal() {
             let lit = literal.ok_or(Error::EmptySet { what: "literal human table", context: None })?;
-            if lit.fingerprint() != tables.fingerprint() {
-                return Err(Error::WrongGame {
-                    what: "the literal human's table",
-                    expected: tables.fingerprint(),
-                    found: lit.fingerprint(),
-                });
-            }
+            crate::error::check_fingerprint("the literal human's table", tables.fingerprint(), lit.fingerprint())?;
             let rule = crate::human::RuleId::of(self.human.rule().as_ref());
             if lit.rule() != rule {
                 let reason = format!("the table was computed with {}, the planner's human uses {rule}", lit.rule());
