@@ -700,13 +700,8 @@ fn q_value(
     let (next, prob) = tables.trans(s, r, h);
     let cont: f64 = next.iter().zip(prob).map(|(&sn, p)| p * v(sn.index())).sum();
     let value = tables.reward_at(s, r, h, th) + gamma * cont;
-    if !value.is_finite() {
-        return Err(Error::NonFinite {
-            what,
-            context: Some(format!("{}, robot action {r}, human action {h}, objective {th}", StateId::new(s))),
-            value,
-        });
-    }
+    let at = || format!("{}, robot action {r}, human action {h}, objective {th}", StateId::new(s));
+    crate::error::check_finite(what, [value], at)?;
     Ok(value)
 }
 

@@ -252,13 +252,7 @@ impl Pomdp {
                 continue;
             }
             let v = f.values[robot::argmax_first(&f.values)];
-            if !v.is_finite() {
-                return Err(Error::NonFinite {
-                    what: "a POMDP value",
-                    context: Some(format!("{} steps to go", f.k)),
-                    value: v,
-                });
-            }
+            crate::error::check_finite("a POMDP value", [v], || format!("{} steps to go", f.k))?;
             let key = std::mem::take(&mut f.key);
             stack.pop();
             memo.insert(key, v);

@@ -673,14 +673,7 @@ impl<'a, M: Model> Run<'a, M> {
             }
             future = ret;
         }
-        if !future.is_finite() {
-            return Err(Error::NonFinite {
-                what: "a POMCP simulation's return",
-                context: Some(format!("objective {theta}")),
-                value: future,
-            });
-        }
-        Ok(())
+        crate::error::check_finite("a POMCP simulation's return", [future], || format!("objective {theta}"))
     }
 
     /// The simulated human of θ at action node `an` (see [`Pomcp`]).
