@@ -139,10 +139,7 @@ impl Limits {
     /// # Ok::<(), cirl::Error>(())
     /// ```
     pub fn check_memory(&self, what: &'static str, bytes: f64) -> Result<()> {
-        if bytes.is_nan() || bytes > self.memory as f64 {
-            return Err(Error::BudgetExceeded { what, needed: bytes, limit: self.memory, setting: MEMORY_SETTING });
-        }
-        Ok(())
+        check_budget(what, bytes, self.memory, MEMORY_SETTING)
     }
 
     /// Checks work before it is done: `steps` against the work budget.
@@ -150,10 +147,7 @@ impl Limits {
     /// # Errors
     /// [`Error::BudgetExceeded`] naming `what` if `steps` is NaN or exceeds the budget.
     pub fn check_work(&self, what: &'static str, steps: f64) -> Result<()> {
-        if steps.is_nan() || steps > self.work as f64 {
-            return Err(Error::BudgetExceeded { what, needed: steps, limit: self.work, setting: WORK_SETTING });
-        }
-        Ok(())
+        check_budget(what, steps, self.work, WORK_SETTING)
     }
 
     /// A meter for memory that grows as a computation runs.
@@ -165,6 +159,15 @@ impl Limits {
     pub(crate) fn work_meter(&self, what: &'static str) -> Meter {
         Meter { what, used: 0, limit: self.work, setting: WORK_SETTING }
     }
+}
+
+/// [`Error::BudgetExceeded`] naming `what` and `setting` if `needed` is NaN or exceeds
+/// `limit`: the check of [`Limits`] and of the budgets of the enumerating solvers.
+pub(crate) fn check_budget(what: &'static str, needed: f64, limit: u64, setting: &'static str) -> Result<()> {
+    if needed.is_nan() || needed > limit as f64 {
+        return Err(Error::BudgetExceeded { what, needed, limit, setting });
+    }
+    Ok(())
 }
 
 const MEMORY_SETTING: &str = "Limits::with_memory";

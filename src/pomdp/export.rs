@@ -212,7 +212,7 @@ impl Pomdp {
         }
         let nr = max_robot_actions(tables).max(1);
         let rules = (nh as f64).powi(nt as i32);
-        crate::solver::plans::check_budget(
+        crate::limits::check_budget(
             "coordinator POMDP rows (actions × states)",
             rules * nr as f64 * (ns * nt) as f64,
             MAX_COORDINATOR_ROWS,

@@ -287,15 +287,6 @@ pub(crate) fn plans_bytes(plans: &[Plan]) -> u64 {
         .sum::<usize>() as u64
 }
 
-/// The budget check shared by the enumerating solvers.
-pub(crate) fn check_budget(what: &'static str, needed: f64, limit: u64, setting: &'static str) -> Result<()> {
-    if needed.is_nan() || needed > limit as f64 {
-        Err(Error::BudgetExceeded { what, needed, limit, setting })
-    } else {
-        Ok(())
-    }
-}
-
 /// The solution of a plan solver.
 pub(crate) fn solution(
     tables: &std::sync::Arc<Tables>,

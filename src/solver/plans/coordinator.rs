@@ -1,10 +1,11 @@
 //! The coordinator-POMDP baseline (Hadfield-Menell et al. 2016) for the rational human.
 
-use super::alpha::{self, Kept, backward, check_budget, combinations};
+use super::alpha::{self, Kept, backward, combinations};
 use super::{PlanSolution, Pruning};
 use crate::error::{Error, Result, unsupported};
 use crate::game::{Compiled, StateId, Tables};
 use crate::human::{HumanKind, HumanModel};
+use crate::limits::check_budget;
 use crate::solver::{Run, Solver, Termination};
 
 /// The coordinator POMDP of Hadfield-Menell et al. (2016), solved by the same exact value

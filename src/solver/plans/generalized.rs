@@ -1,10 +1,11 @@
 //! Exact finite-horizon value iteration over conditional plans (the generalized update).
 
-use super::alpha::{self, Answer, Kept, answer, backward, check_budget, combinations};
+use super::alpha::{self, Answer, Kept, answer, backward, combinations};
 use super::{PlanSolution, Pruning};
 use crate::error::Result;
 use crate::game::{Compiled, Tables};
 use crate::human::{HumanKind, HumanModel, LiteralHuman};
+use crate::limits::check_budget;
 use crate::solver::{Run, Solver, Termination};
 
 /// Exact finite-horizon value iteration with the generalized Bellman update (see

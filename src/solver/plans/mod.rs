@@ -45,7 +45,6 @@ mod coordinator;
 mod generalized;
 mod point;
 
-pub(crate) use alpha::check_budget;
 pub use coordinator::CoordinatorSolver;
 pub use generalized::PlanSolver;
 pub use point::{PointBasedSolver, PointStats};
