@@ -406,25 +406,18 @@ fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Check { game } => check(&game),
         Command::Solve { game, model, solver, settings, json, quiet } => {
-            let loaded = game.load()?;
-            let human = run::human(model.human, &model.beta, model.gamma_h)?;
+            let (loaded, human) = (game.load()?, run::human(model.human, &model.beta, model.gamma_h)?);
+            let t = loaded.game.tables();
             let mut obs = BarObserver(bar(quiet, None));
             let start = Instant::now();
-            let solved =
-                run::solve_tables(loaded.game.tables(), human, &settings.options(solver, model.selection), &mut obs)?;
+            let solved = run::solve_tables(t, human, &settings.options(solver, model.selection), &mut obs)?;
             let seconds = start.elapsed().as_secs_f64();
             obs.0.finish_and_clear();
             let search = match &solved {
-                Solved::Pomcp(search) => {
-                    let t = loaded.game.tables();
-                    Some(SearchReport {
-                        robot_action: loaded.game.robot_action(t.initial_state(), search.robot_action)?.clone(),
-                        seconds,
-                    })
-                }
+                Solved::Pomcp(s) => Some((loaded.game.robot_action(t.initial_state(), s.robot_action)?, seconds)),
                 _ => None,
             };
-            print_summary(&loaded, &model, &solved.summary(&loaded.game, &solver.to_string()), search.as_ref(), json)
+            print_summary(&loaded, &model, &solved.summary(&loaded.game, &solver.to_string()), search, json)
         }
         Command::Simulate(simulation) => simulation.run(),
         Command::Sweep(sweep) => sweep.run(),
@@ -500,19 +493,14 @@ fn check(game: &str) -> Result<(), CliError> {
     emit(&o)
 }
 
-/// What a POMCP search adds to its summary: the robot's first action and the search's time.
-struct SearchReport {
-    /// The chosen robot action, by name.
-    robot_action: String,
-    /// The search's wall-clock time in seconds.
-    seconds: f64,
-}
-
+/// Prints the summary `s` of a solve, as a table or as JSON; `search` is what a POMCP
+/// search adds to it: the robot's first action, by name, and the search's wall-clock time
+/// in seconds.
 fn print_summary(
     loaded: &Loaded,
     model: &ModelArgs,
     s: &Summary,
-    search: Option<&SearchReport>,
+    search: Option<(&String, f64)>,
     json: bool,
 ) -> Result<(), CliError> {
     if json {
@@ -527,9 +515,9 @@ fn print_summary(
             "termination": s.termination,
             "converged": s.converged,
         });
-        if let (Some(r), Some(m)) = (search, v.as_object_mut()) {
-            m.insert("robot_action".to_string(), r.robot_action.clone().into());
-            m.insert("search_seconds".to_string(), r.seconds.into());
+        if let Some((action, seconds)) = search {
+            v["robot_action"] = action.as_str().into();
+            v["search_seconds"] = seconds.into();
         }
         return emit(&format!("{v}\n"));
     }
@@ -542,9 +530,9 @@ fn print_summary(
     }
     let se = s.std_error.map_or_else(String::new, |se| format!(" ± {se:.4}"));
     let _ = writeln!(o, "  {:<width$}  {:.4}{se}", "expected", s.expected);
-    if let Some(r) = search {
-        let took = if r.seconds < 1.0 { format!("{:.2} ms", r.seconds * 1e3) } else { format!("{:.2} s", r.seconds) };
-        let _ = writeln!(o, "  robot's first action: {} (searched in {took})", r.robot_action);
+    if let Some((action, seconds)) = search {
+        let took = if seconds < 1.0 { format!("{:.2} ms", seconds * 1e3) } else { format!("{seconds:.2} s") };
+        let _ = writeln!(o, "  robot's first action: {action} (searched in {took})");
     }
     let _ = writeln!(o, "  ({})", s.termination);
     emit(&o)
@@ -712,13 +700,8 @@ impl Grid {
             ("simulations", reads(&[SolverKind::Pomcp]).then(|| s.simulations.to_string())),
             ("seed", reads(&[SolverKind::Pomcp]).then(|| s.seed.to_string())),
         ];
-        let mut spec = Spec::default();
-        for (name, value) in recorded {
-            if let Some(value) = value {
-                spec.set(name, value);
-            }
-        }
-        spec
+        debug_assert!(recorded.iter().zip(&sweep::KEYS).all(|((name, _), key)| *name == key.name));
+        Spec(recorded.map(|(_, value)| value))
     }
 }
 
@@ -757,7 +740,7 @@ impl Sweep {
         }
         // The skipped cells' rows first, at once: each records why its cell has no value.
         for k in skipped.iter().zip(skip_todo).filter(|(_, t)| **t).map(|(k, _)| k) {
-            file.write_all(&sweep::skipped_line(&k.spec, &k.reason, objectives.len(), format)?).map_err(io)?;
+            file.write_all(&sweep::line(&k.spec, Err(&k.reason), objectives.len(), format)?).map_err(io)?;
             if !quiet {
                 eprintln!("{out}: skipped the cell ({}): {}", describe(&k.spec), k.reason);
             }
@@ -771,7 +754,7 @@ impl Sweep {
             .par_iter()
             .map(|cell| {
                 let s = run::solve(&cell.game, cell.human.clone(), &cell.options, &mut ())?;
-                let line = sweep::line(&cell.spec, &s, format)?;
+                let line = sweep::line(&cell.spec, Ok(&s), objectives.len(), format)?;
                 // One write per row, under the lock: an interrupted run leaves whole rows and at
                 // most one cut-short last line, which the next run removes.
                 let mut f = file.lock().map_err(|_| CliError::internal("the output lock was poisoned"))?;

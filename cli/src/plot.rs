@@ -5,6 +5,7 @@ use std::collections::{BTreeMap, HashSet};
 
 use cirl::game::{CompiledGame, TabularGame, Views};
 use cirl::spec::solve::{self as run, Beta, ModelKind};
+use plotters::coord::ranged1d::AsRangedCoord;
 use plotters::prelude::*;
 
 use crate::spec::CliError;
@@ -49,19 +50,16 @@ fn canvas(path: &str) -> Result<Root<'_>, CliError> {
     Ok(root)
 }
 
-/// The chart of every figure: a title and x and y ranges on `root`.
-type Chart<'a, 'b> = ChartContext<
-    'a,
-    SVGBackend<'b>,
-    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
->;
+/// The chart of every figure: an x axis `X` and a linear y axis on a figure's root.
+type Chart<'a, 'b, X> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>;
 
-fn chart<'a, 'b>(
+/// The chart of every figure: a title and x and y ranges on `root`.
+fn chart<'a, 'b, X: AsRangedCoord<Value = f64>>(
     root: &'a Root<'b>,
     title: &str,
-    x: std::ops::Range<f64>,
+    x: X,
     y: std::ops::Range<f64>,
-) -> Result<Chart<'a, 'b>, CliError> {
+) -> Result<Chart<'a, 'b, X::CoordDescType>, CliError> {
     ChartBuilder::on(root)
         .caption(title, ("sans-serif", 22))
         .margin(16)
@@ -93,7 +91,7 @@ impl Ranged for Ticks {
 
 /// Draws the legend at `position` and writes the SVG.
 fn finish<'a, 'b: 'a, X: Ranged<ValueType = f64>>(
-    chart: &mut ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut Chart<'a, 'b, X>,
     root: &Root<'b>,
     legend: SeriesLabelPosition,
 ) -> Result<(), CliError> {
@@ -141,13 +139,7 @@ pub fn lines(
     let pad = ((x1 - x0) * 0.06).max(0.25);
     let ticks: Vec<f64> = x_labels.iter().map(|(x, _)| *x).collect();
     let root = canvas(path)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(Ticks { axis: ((x0 - pad)..(x1 + pad)).into(), points: ticks }, y0..y1)
-        .map_err(draw_err)?;
+    let mut chart = chart(&root, title, Ticks { axis: ((x0 - pad)..(x1 + pad)).into(), points: ticks }, y0..y1)?;
     let formatter =
         |x: &f64| x_labels.iter().find(|(v, _)| (v - x).abs() < 1e-9).map(|(_, s)| s.clone()).unwrap_or_default();
     chart
@@ -377,15 +369,14 @@ pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, ou
 pub fn returns(path: &str) -> Result<(Vec<f64>, Option<String>), CliError> {
     let text = read(path)?;
     let bad = |e: &dyn std::fmt::Display| CliError::file(path, e);
-    let mut who: Vec<Option<[String; 4]>> = Vec::new();
+    let mut who: Vec<Option<Vec<String>>> = Vec::new();
     let keys = ["robot", "robot_beta", "human", "beta"];
     let values = if detect(&text) == RowFormat::Jsonl {
         text.lines()
             .filter(|l| !l.trim().is_empty())
             .map(|l| {
                 let v: serde_json::Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
-                let field = |k: &str| v.get(k).and_then(serde_json::Value::as_str).map(str::to_string);
-                who.push(keys.iter().map(|k| field(k)).collect::<Option<Vec<_>>>().and_then(|w| w.try_into().ok()));
+                who.push(keys.iter().map(|k| Some(v.get(k)?.as_str()?.to_string())).collect());
                 v.get("return").and_then(serde_json::Value::as_f64).ok_or_else(|| bad(&"a row has no return"))
             })
             .collect::<Result<Vec<f64>, CliError>>()?
@@ -398,20 +389,12 @@ pub fn returns(path: &str) -> Result<(Vec<f64>, Option<String>), CliError> {
         r.records()
             .map(|rec| {
                 let rec = rec.map_err(|e| bad(&e))?;
-                let field = |c: usize| rec.get(c).map(str::to_string);
-                who.push(
-                    who_cols
-                        .as_ref()
-                        .and_then(|cs| cs.iter().map(|&c| field(c)).collect::<Option<Vec<_>>>())
-                        .and_then(|w| w.try_into().ok()),
-                );
+                who.push(who_cols.as_ref().and_then(|cs| cs.iter().map(|&c| rec.get(c).map(str::to_string)).collect()));
                 Ok(cirl::spec::game::float(rec.get(ret).unwrap_or_default(), "return")?)
             })
             .collect::<Result<Vec<f64>, CliError>>()?
     };
     let same = who.first().cloned().flatten().filter(|w| who.iter().all(|x| x.as_ref() == Some(w)));
-    let words = same.map(|[robot, robot_beta, human, beta]| {
-        format!("{robot} (β = {robot_beta}) against the {human} human (β = {beta})")
-    });
+    let words = same.map(|w| format!("{} (β = {}) against the {} human (β = {})", w[0], w[1], w[2], w[3]));
     Ok((values, words))
 }

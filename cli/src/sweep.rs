@@ -198,47 +198,32 @@ pub fn csv_record<T: AsRef<[u8]>>(fields: impl IntoIterator<Item = T>) -> Result
     w.into_inner().map_err(CliError::internal)
 }
 
-/// The row of the cell `spec`, solved as `s`, as one line of its format: the spec, the
-/// expected value and the values per objective.
+/// The row of the cell `spec` as one line of its format: the spec, then the cell's
+/// summary `s` (the expected value and the values per objective) or, for a cell that was
+/// skipped, why (with empty CSV cells for the values of the `objectives` game's columns).
 ///
 /// # Errors
 /// An internal error if the CSV writer fails.
-pub fn line(spec: &Spec, s: &Summary, format: RowFormat) -> Result<Vec<u8>, CliError> {
+pub fn line(spec: &Spec, s: Result<&Summary, &str>, objectives: usize, format: RowFormat) -> Result<Vec<u8>, CliError> {
     match format {
         RowFormat::Csv => {
-            let mut rec: Vec<String> = spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
-            rec.push(number(s.expected));
-            rec.extend(s.values.iter().map(|(_, v)| number(*v)));
-            rec.push(String::new());
-            csv_record(rec)
+            let (values, reason) = match s {
+                Ok(s) => (std::iter::once(s.expected).chain(s.values.iter().map(|v| v.1)).map(number).collect(), ""),
+                Err(reason) => (vec![String::new(); 1 + objectives], reason),
+            };
+            let settings = spec.0.iter().map(|v| v.as_deref().unwrap_or_default());
+            csv_record(settings.chain(values.iter().map(String::as_str)).chain([reason]))
         }
         RowFormat::Jsonl => {
             let mut m: serde_json::Map<String, Value> =
                 KEYS.iter().zip(&spec.0).filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into()))).collect();
-            m.insert("expected".to_string(), s.expected.into());
-            m.insert("values".to_string(), values_json(&s.values));
-            Ok(format!("{}\n", Value::Object(m)).into_bytes())
-        }
-    }
-}
-
-/// The row of a cell that was skipped for `reason`, as one line of its format: the spec and
-/// the reason, with no values (empty CSV cells for the `objectives` game's columns).
-///
-/// # Errors
-/// An internal error if the CSV writer fails.
-pub fn skipped_line(spec: &Spec, reason: &str, objectives: usize, format: RowFormat) -> Result<Vec<u8>, CliError> {
-    match format {
-        RowFormat::Csv => {
-            let mut rec: Vec<String> = spec.0.iter().map(|v| v.clone().unwrap_or_default()).collect();
-            rec.extend(std::iter::repeat_n(String::new(), 1 + objectives));
-            rec.push(reason.to_string());
-            csv_record(rec)
-        }
-        RowFormat::Jsonl => {
-            let mut m: serde_json::Map<String, Value> =
-                KEYS.iter().zip(&spec.0).filter_map(|(k, v)| Some((k.name.to_string(), v.clone()?.into()))).collect();
-            m.insert("skipped".to_string(), reason.into());
+            match s {
+                Ok(s) => {
+                    m.insert("expected".to_string(), s.expected.into());
+                    m.insert("values".to_string(), values_json(&s.values));
+                }
+                Err(reason) => _ = m.insert("skipped".to_string(), reason.into()),
+            }
             Ok(format!("{}\n", Value::Object(m)).into_bytes())
         }
     }
