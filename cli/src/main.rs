@@ -567,10 +567,9 @@ impl Simulation {
             let (g, turns) = (ep.discounted_return, ep.steps.len());
             write(match format {
                 RowFormat::Csv => {
-                    let (i, p, turns) =
-                        (i.to_string(), ep.probability.map_or_else(String::new, sweep::number), turns.to_string());
-                    let fields = [i.as_str(), ep.objective.as_str(), &sweep::number(g), &p, &turns];
-                    sweep::csv_record(fields.into_iter().chain(who.iter().map(String::as_str)))
+                    let p = ep.probability.map_or_else(String::new, sweep::number);
+                    let fields = [i.to_string(), ep.objective.clone(), sweep::number(g), p, turns.to_string()];
+                    sweep::csv_record(fields.iter().chain(&who))
                 }
                 RowFormat::Jsonl => {
                     let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g,

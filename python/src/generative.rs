@@ -255,7 +255,7 @@ fn planner(
                     "the literal human reads Q_lit, which depends on every state below the root; use a Boltzmann or \
                  rational human, or compile the game from the state (Game.from_callables with turn=) \
                  (this search's human: {:?})",
-                    human.kind_name()
+                    human.kind()
                 ),
             },
         ));

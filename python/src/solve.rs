@@ -53,11 +53,6 @@ pub struct Human {
 }
 
 impl Human {
-    /// `"pedagogic"`, `"literal"` or `"irl"`.
-    pub(crate) fn kind_name(&self) -> &'static str {
-        self.kind.name()
-    }
-
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
         run::human(self.kind, &self.beta, self.gamma_h).or_raise(py)
     }
@@ -123,7 +118,7 @@ impl Human {
 
     /// `"pedagogic"`, `"literal"` or `"irl"`.
     #[getter]
-    fn kind(&self) -> &'static str {
+    pub(crate) fn kind(&self) -> &'static str {
         self.kind.name()
     }
 
@@ -189,13 +184,10 @@ pub fn solve(
     memo_belief: &str,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Solution> {
-    let memo_belief = match memo_belief {
-        "first" => cirl::solver::MemoBelief::First,
-        "centre" => cirl::solver::MemoBelief::Centre,
-        other => {
-            return Err(parameter(py, format!("memo_belief must be \"first\" or \"centre\", not {other:?}")));
-        }
-    };
+    let memo_belief = memo_belief
+        .parse::<run::MemoRule>()
+        .map_err(|_| parameter(py, format!("memo_belief must be \"first\" or \"centre\", not {memo_belief:?}")))?
+        .into();
     let model = human.get().model(py)?;
     let selection = human.get().selection.map(Into::into);
     let solver = solver.parse::<run::SolverKind>().or_raise(py)?;
@@ -376,16 +368,7 @@ fn estimate(
     let g = &game.compiled;
     // Every episode's return is kept (8 bytes; the vector becomes the numpy array without a
     // copy): checked against the game's memory budget before anything runs.
-    let (bytes, limit) = (episodes as f64 * 8.0, g.limits().memory());
-    if bytes > limit as f64 {
-        let e = cirl::Error::BudgetExceeded {
-            what: "bytes of the simulated episodes' returns",
-            needed: bytes,
-            limit,
-            setting: "Limits::with_memory",
-        };
-        return Err(crate::errors::cirl_error(py, e));
-    }
+    g.limits().check_memory("bytes of the simulated episodes' returns", episodes as f64 * 8.0).or_raise(py)?;
     let mut returns = Vec::with_capacity(episodes);
     let e = with_simulated(py, g, assumed, (kind, beta), |human| {
         py.detach(|| {
