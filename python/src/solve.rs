@@ -241,8 +241,14 @@ impl Observer for Watch<'_> {
 /// A solved game: the robot's policy (or, for POMCP, its root search) and the values.
 #[pyclass(module = "cirl._cirl", frozen)]
 pub struct Solution {
+    /// The game it solves.
+    #[pyo3(get)]
     game: Py<Game>,
+    /// The human model the robot assumes.
+    #[pyo3(get)]
     human: Py<Human>,
+    /// The solver's name.
+    #[pyo3(get)]
     solver: String,
     solved: Solved,
 }
@@ -410,24 +416,6 @@ fn closed_loop(
 
 #[pymethods]
 impl Solution {
-    /// The solver's name.
-    #[getter]
-    fn solver(&self) -> &str {
-        &self.solver
-    }
-
-    /// The game it solves.
-    #[getter]
-    fn game(&self, py: Python<'_>) -> Py<Game> {
-        self.game.clone_ref(py)
-    }
-
-    /// The human model the robot assumes.
-    #[getter]
-    fn human(&self, py: Python<'_>) -> Py<Human> {
-        self.human.clone_ref(py)
-    }
-
     /// `V(s0, b0; θ)` per true objective, shape `(Θ,)`. For POMCP, the search's mean
     /// return per objective, a masked array (masked where no simulation drew θ).
     #[getter]
