@@ -153,8 +153,7 @@ pub fn lines(
         .draw()
         .map_err(draw_err)?;
     if let Some(x) = break_at {
-        let dotted = ShapeStyle { color: BLACK.mix(0.35), filled: false, stroke_width: 1 };
-        chart.draw_series(DashedLineSeries::new([(x, y0), (x, y1)], 2, 4, dotted)).map_err(draw_err)?;
+        chart.draw_series(DashedLineSeries::new([(x, y0), (x, y1)], 2, 4, BLACK.mix(0.35).into())).map_err(draw_err)?;
     }
     // Solid series first, so that a dashed one on top of it stays visible.
     let mut order: Vec<&Series> = series.iter().collect();
@@ -162,7 +161,7 @@ pub fn lines(
     for s in order {
         let color = COLORS[s.color % COLORS.len()];
         if s.dashed {
-            let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
+            let style = color.stroke_width(2);
             chart
                 .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 5, style))
                 .map_err(draw_err)?
@@ -174,27 +173,26 @@ pub fn lines(
                         + TriangleMarker::new((10, 0), 5, style)
                 });
         } else {
-            let wide = ShapeStyle { color: color.mix(0.45), filled: true, stroke_width: 5 };
-            let dot = ShapeStyle { color: color.to_rgba(), filled: true, stroke_width: 1 };
+            let wide = color.mix(0.45).filled().stroke_width(5);
             chart
                 .draw_series(LineSeries::new(s.points.iter().copied(), wide))
                 .map_err(draw_err)?
                 .label(&s.label)
                 .legend(move |(x, y)| {
-                    EmptyElement::at((x, y)) + PathElement::new([(0, 0), (20, 0)], wide) + Circle::new((10, 0), 3, dot)
+                    let dot = Circle::new((10, 0), 3, color.filled());
+                    EmptyElement::at((x, y)) + PathElement::new([(0, 0), (20, 0)], wide) + dot
                 });
         }
     }
     // The markers after every line: large triangles, then small circles on top of them, so
     // that a point both kinds of series share shows both.
     for s in series.iter().filter(|s| s.dashed) {
-        let style = ShapeStyle { color: COLORS[s.color % COLORS.len()].to_rgba(), filled: true, stroke_width: 1 };
+        let style = COLORS[s.color % COLORS.len()].filled();
         chart.draw_series(s.points.iter().map(|&p| TriangleMarker::new(p, 8, style))).map_err(draw_err)?;
     }
     for s in series.iter().filter(|s| !s.dashed) {
-        let dot = ShapeStyle { color: COLORS[s.color % COLORS.len()].to_rgba(), filled: true, stroke_width: 1 };
-        let ring = ShapeStyle { color: WHITE.to_rgba(), filled: true, stroke_width: 1 };
-        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, ring))).map_err(draw_err)?;
+        let dot = COLORS[s.color % COLORS.len()].filled();
+        chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 5, WHITE.filled()))).map_err(draw_err)?;
         chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, dot))).map_err(draw_err)?;
     }
     finish(&mut chart, &root, legend)
@@ -232,7 +230,7 @@ pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: us
         .light_line_style(TRANSPARENT)
         .draw()
         .map_err(draw_err)?;
-    let style = ShapeStyle { color: COLORS[0].to_rgba(), filled: true, stroke_width: 1 };
+    let style = COLORS[0].filled();
     chart
         .draw_series(counts.iter().enumerate().map(|(k, &c)| {
             let x = lo + k as f64 * width;
