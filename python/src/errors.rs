@@ -121,15 +121,13 @@ pub fn spec_error(py: Python<'_>, e: SpecError) -> PyErr {
     match e {
         SpecError::Cirl(c) => cirl_error(py, c),
         SpecError::File(f) => file_error(py, f),
-        SpecError::NotApplicable { setting, solver } => {
-            let message = match setting {
-                Setting::MemoBelief => format!("memo_belief applies to solver=\"tree\" only, not {:?}", solver.name()),
-                Setting::Selection => {
-                    format!("a Human's selection applies to solver=\"tree\" and \"grid\" only, not {:?}", solver.name())
-                }
-            };
-            raise(py, "ParameterError", message, "Input", vec![])
+        SpecError::NotApplicable { setting: Setting::MemoBelief, solver } => {
+            parameter(py, format!("memo_belief applies to solver=\"tree\" only, not {:?}", solver.name()))
         }
+        SpecError::NotApplicable { setting: Setting::Selection, solver } => parameter(
+            py,
+            format!("a Human's selection applies to solver=\"tree\" and \"grid\" only, not {:?}", solver.name()),
+        ),
         e => {
             let class = if e.is_input() { "ParameterError" } else { "CirlError" };
             raise(py, class, e.to_string(), "Input", vec![])
