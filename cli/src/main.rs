@@ -583,10 +583,9 @@ impl Simulation {
         let e = estimate_observed(game, &mut belief_robot, h.as_dyn(), episodes, None, &mut seeded(seed), &mut row)?;
         written?;
         stdout.flush().map_err(CliError::stdout)?;
+        let (mean, se) = (e.mean, e.std_error.unwrap_or(f64::NAN));
         eprintln!(
-            "mean return {:.4} ± {:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})",
-            e.mean,
-            e.std_error.unwrap_or(f64::NAN)
+            "mean return {mean:.4} ± {se:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})"
         );
         Ok(())
     }
@@ -656,11 +655,8 @@ impl Grid {
                                     )));
                                 }
                                 None => {
-                                    let e = CliError::from(e);
-                                    return Err(CliError {
-                                        message: format!("the cell ({}): {e}", describe(&spec)),
-                                        ..e
-                                    });
+                                    let (cell, e) = (describe(&spec), CliError::from(e));
+                                    return Err(CliError { message: format!("the cell ({cell}): {e}"), ..e });
                                 }
                             },
                         }

@@ -205,10 +205,8 @@ pub fn lines(
 /// drawing fails.
 pub fn histogram(path: &str, title: &str, x_desc: &str, values: &[f64], bins: usize) -> Result<(), CliError> {
     if values.is_empty() || !(1..=MAX_BINS).contains(&bins) {
-        return Err(CliError::input(format!(
-            "nothing to plot: {} values in {bins} bins (1 to {MAX_BINS})",
-            values.len()
-        )));
+        let n = values.len();
+        return Err(CliError::input(format!("nothing to plot: {n} values in {bins} bins (1 to {MAX_BINS})")));
     }
     let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, hi + 0.5) };
@@ -326,10 +324,8 @@ pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError
 pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, out: &str) -> Result<String, CliError> {
     let theta = objective.to_string();
     let Some(truth) = game.objective_id(&theta) else {
-        return Err(CliError::input(format!(
-            "unknown objective {objective:?}: expected one of {:?}",
-            game.objectives()
-        )));
+        let names = game.objectives();
+        return Err(CliError::input(format!("unknown objective {objective:?}: expected one of {names:?}")));
     };
     let (mut series, mut summary) = (Vec::new(), Vec::new());
     for (m, kind) in [ModelKind::Pedagogic, ModelKind::Literal].into_iter().enumerate() {

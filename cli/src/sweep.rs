@@ -297,11 +297,9 @@ pub fn resumable(path: &str, text: &str, format: RowFormat, objectives: &[String
     let found = detect(text);
     if found != format {
         let name = |f: RowFormat| f.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default();
+        let (found, format) = (name(found), name(format));
         return Err(CliError::input(format!(
-            "{path}: it holds {} rows, not {}; give --format {} or use another --out",
-            name(found),
-            name(format),
-            name(found)
+            "{path}: it holds {found} rows, not {format}; give --format {found} or use another --out"
         )));
     }
     let rows = rows(path, text, format)?;
@@ -324,10 +322,9 @@ pub fn resumable(path: &str, text: &str, format: RowFormat, objectives: &[String
     }
     let want = header(objectives);
     if let Some(head) = head.filter(|h| *h != want) {
+        let (head, want) = (head.join(","), want.join(","));
         return Err(CliError::input(format!(
-            "{path}: its columns are not this sweep's (the file: {}; this game: {}); use another --out",
-            head.join(","),
-            want.join(",")
+            "{path}: its columns are not this sweep's (the file: {head}; this game: {want}); use another --out"
         )));
     }
     Ok(rows)
@@ -350,13 +347,12 @@ pub fn pending(path: &str, rows: &[Row], cells: &[Spec], append: bool) -> Result
     if !append {
         let strangers: Vec<&Spec> = rows.iter().map(|r| &r.spec).filter(|s| !want.contains(s)).collect();
         if !strangers.is_empty() {
+            let (n, why) = (strangers.len(), explain(&strangers, cells));
             return Err(CliError::input(format!(
-                "{path}: {} of its {} rows were made with other settings than this sweep's: {}; rerun with the \
+                "{path}: {n} of its {} rows were made with other settings than this sweep's: {why}; rerun with the \
                  file's settings to resume it, add --append to write this sweep's rows beside them, or use another \
                  --out",
-                strangers.len(),
-                rows.len(),
-                explain(&strangers, cells)
+                rows.len()
             )));
         }
     }

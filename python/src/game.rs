@@ -197,16 +197,9 @@ impl ActionSet {
 /// the other action axis's, the sign of arrays in another order.
 fn check_shape(py: Python<'_>, what: &str, layout: &str, shape: &[usize], want: &[(&str, usize)]) -> PyResult<()> {
     if shape.len() != want.len() {
-        let axes: Vec<&str> = want.iter().map(|w| w.0).collect();
-        return Err(parameter(
-            py,
-            format!(
-                "from_arrays: {what} has {} axes (shape {shape:?}), expected {} ({}): {layout}",
-                shape.len(),
-                want.len(),
-                axes.join(", ")
-            ),
-        ));
+        let (n, m, axes) = (shape.len(), want.len(), want.iter().map(|w| w.0).collect::<Vec<_>>().join(", "));
+        let message = format!("from_arrays: {what} has {n} axes (shape {shape:?}), expected {m} ({axes}): {layout}");
+        return Err(parameter(py, message));
     }
     for (k, (&found, &(name, expected))) in shape.iter().zip(want).enumerate() {
         if found == expected {
@@ -221,13 +214,11 @@ fn check_shape(py: Python<'_>, what: &str, layout: &str, shape: &[usize], want: 
             Some(&(o, n)) if n == found => format!(", and {found} is the number of {o}: are the action axes swapped?"),
             _ => String::new(),
         };
-        return Err(parameter(
-            py,
-            format!(
-                "from_arrays: {what} axis {k} ({name}) has length {found}, expected {expected}; the layout is \
-                 {layout} (shape {shape:?}){swapped}"
-            ),
-        ));
+        let message = format!(
+            "from_arrays: {what} axis {k} ({name}) has length {found}, expected {expected}; the layout is {layout} \
+             (shape {shape:?}){swapped}"
+        );
+        return Err(parameter(py, message));
     }
     Ok(())
 }
@@ -327,15 +318,9 @@ impl Game {
         check_shape(py, "prior", "prior[θ]", p.shape(), &[("objectives", p.shape().first().copied().unwrap_or(0))])?;
         let nt = p.shape()[0];
         let ns = states.as_ref().map_or_else(|| t.shape().first().copied().unwrap_or(0), Vec::len);
-        let (h, a) = (("human actions", nh), ("robot actions", nr));
-        check_shape(
-            py,
-            "transition",
-            "transition[s, a_H, a_R, s']",
-            t.shape(),
-            &[("states", ns), h, a, ("next states", ns)],
-        )?;
-        check_shape(py, "reward", "reward[s, a_H, a_R, θ]", r.shape(), &[("states", ns), h, a, ("objectives", nt)])?;
+        let (st, h, a) = (("states", ns), ("human actions", nh), ("robot actions", nr));
+        check_shape(py, "transition", "transition[s, a_H, a_R, s']", t.shape(), &[st, h, a, ("next states", ns)])?;
+        check_shape(py, "reward", "reward[s, a_H, a_R, θ]", r.shape(), &[st, h, a, ("objectives", nt)])?;
         let term = terminal.unwrap_or_else(|| vec![false; ns]);
         if term.len() != ns {
             return Err(parameter(py, format!("from_arrays: terminal has {} entries, expected {ns}", term.len())));
@@ -535,13 +520,9 @@ impl Game {
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!(
-            "Game(states={}, objectives={}, discount={}, horizon={})",
-            self.num_states(),
-            PyList::new(py, self.objective_list(py)?)?.repr()?,
-            self.discount(),
-            self.horizon().map_or("None".to_string(), |h| h.to_string())
-        ))
+        let (states, objectives) = (self.num_states(), PyList::new(py, self.objective_list(py)?)?.repr()?);
+        let horizon = self.horizon().map_or("None".to_string(), |h| h.to_string());
+        Ok(format!("Game(states={states}, objectives={objectives}, discount={}, horizon={horizon})", self.discount()))
     }
 }
 

@@ -155,16 +155,10 @@ impl GenerativeGame {
             })
         };
         let lazy = &mut self.lazy;
+        let (mut robot, mut simulated) = (PomcpRobot::new(planner, seed), humans::FromFn::new(answer));
         let found = calling(|| {
             py.detach(|| {
-                eval::closed_loop(
-                    lazy,
-                    &mut PomcpRobot::new(planner, seed),
-                    &mut humans::FromFn::new(answer),
-                    &theta,
-                    max_turns,
-                    &mut eval::seeded(seed),
-                )
+                eval::closed_loop(lazy, &mut robot, &mut simulated, &theta, max_turns, &mut eval::seeded(seed))
             })
         })?;
         let ep = found.or_raise(py)?;
@@ -207,12 +201,8 @@ impl GenerativeGame {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "GenerativeGame(states={}, expanded={}, pairs_read={})",
-            self.lazy.num_states(),
-            self.lazy.num_expanded(),
-            self.lazy.num_pairs_read()
-        )
+        let (states, expanded, pairs) = (self.num_states(), self.num_expanded(), self.num_pairs_read());
+        format!("GenerativeGame(states={states}, expanded={expanded}, pairs_read={pairs})")
     }
 }
 
@@ -247,18 +237,13 @@ fn planner(
     // whole; a generative game is for games too large for that. (A team-optimal literal
     // model is the crate's own refusal, in the search.)
     if planner.needs_literal() && matches!(planner.human().literal_model(), LiteralModel::TimeIndexed) {
-        return Err(cirl_error(
-            py,
-            cirl::Error::Unsupported {
-                what: "a generative POMCP search that needs the literal human's table",
-                reason: format!(
-                    "the literal human reads Q_lit, which depends on every state below the root; use a Boltzmann or \
-                 rational human, or compile the game from the state (Game.from_callables with turn=) \
-                 (this search's human: {:?})",
-                    human.kind()
-                ),
-            },
-        ));
+        let reason = format!(
+            "the literal human reads Q_lit, which depends on every state below the root; use a Boltzmann or rational \
+             human, or compile the game from the state (Game.from_callables with turn=) (this search's human: {:?})",
+            human.kind()
+        );
+        let what = "a generative POMCP search that needs the literal human's table";
+        return Err(cirl_error(py, cirl::Error::Unsupported { what, reason }));
     }
     Ok(planner)
 }

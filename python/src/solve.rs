@@ -256,13 +256,8 @@ pub struct Solution {
 impl Solution {
     fn policy(&self, py: Python<'_>) -> PyResult<&(dyn cirl::solver::Solution + Send + Sync)> {
         self.solved.policy().ok_or_else(|| {
-            crate::errors::cirl_error(
-                py,
-                cirl::Error::Unsupported {
-                    what: "a POMCP search",
-                    reason: "it is a root decision, not a policy: use cirl.PomcpRobot for closed loops".into(),
-                },
-            )
+            let reason = "it is a root decision, not a policy: use cirl.PomcpRobot for closed loops".into();
+            crate::errors::cirl_error(py, cirl::Error::Unsupported { what: "a POMCP search", reason })
         })
     }
 }
@@ -519,11 +514,8 @@ impl Solution {
             Some(x) => match floats(x, "belief")?.as_array() {
                 b if b.ndim() == 1 => cirl::belief::Belief::new(b.iter().copied().collect()).or_raise(py)?,
                 b => {
-                    let shape: Vec<String> = b.shape().iter().map(ToString::to_string).collect();
-                    return Err(parameter(
-                        py,
-                        format!("belief must be a vector (Θ,), not of shape ({})", shape.join(", ")),
-                    ));
+                    let shape = b.shape().iter().map(ToString::to_string).collect::<Vec<_>>().join(", ");
+                    return Err(parameter(py, format!("belief must be a vector (Θ,), not of shape ({shape})")));
                 }
             },
             None => t.prior().clone(),
@@ -535,10 +527,8 @@ impl Solution {
         kw.set_item("belief", d.belief.as_slice().to_pyarray(py))?;
         kw.set_item("robot_action", game.robot_obj(py, s, d.robot_action)?)?;
         kw.set_item("robot_values", masked(py, &d.robot_values)?)?;
-        kw.set_item(
-            "human_policy",
-            Array2::from_shape_fn(d.human_policy.shape(), |ij| d.human_policy[ij]).into_pyarray(py),
-        )?;
+        let policy = &d.human_policy;
+        kw.set_item("human_policy", Array2::from_shape_fn(policy.shape(), |ij| policy[ij]).into_pyarray(py))?;
         kw.set_item("values", d.values.as_slice().to_pyarray(py))?;
         kw.set_item("expected", d.expected)?;
         result(py, "Decision", &kw)
@@ -638,12 +628,8 @@ impl Solution {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "Solution(solver={:?}, human={}, expected={})",
-            self.solver,
-            self.human.get().__repr__(),
-            self.expected()
-        )
+        let human = self.human.get().__repr__();
+        format!("Solution(solver={:?}, human={human}, expected={})", self.solver, self.expected())
     }
 }
 
