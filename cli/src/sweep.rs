@@ -74,15 +74,14 @@ impl Spec {
 }
 
 /// A sweep's row as a rerun and a figure read it back: its identity and its expected value
-/// (the values per objective are written, not read), or why its cell was skipped.
+/// (the values per objective and why a cell was skipped are written, not read).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// What made it.
     pub spec: Spec,
-    /// `Σ_θ b0(θ)·V(θ)`; `None` for a skipped cell.
+    /// `Σ_θ b0(θ)·V(θ)`; `None` for a cell that was skipped (`cirl sweep
+    /// --skip-unsupported`).
     pub expected: Option<f64>,
-    /// Why the cell was not solved (`cirl sweep --skip-unsupported`), for a skipped cell.
-    pub skipped: Option<String>,
 }
 
 /// The game's fingerprint: a 64-bit FNV-1a hash of a canonical serialisation of the
@@ -254,13 +253,11 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
                 let v: Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
                 let text_of = |x: &Value| x.as_str().map_or_else(|| x.to_string(), str::to_string);
                 let spec = Spec(KEYS.map(|k| v.get(k.name).filter(|x| !x.is_null()).map(text_of)));
-                let skipped = v.get("skipped").and_then(Value::as_str).map(str::to_string);
-                let expected = match (v.get("expected").and_then(Value::as_f64), &skipped) {
-                    (Some(x), _) => Some(x),
-                    (None, Some(_)) => None,
-                    (None, None) => return Err(bad(&format!("line {}: a row has no expected value", i + 1))),
-                };
-                rows.push(Row { spec, expected, skipped });
+                let expected = v.get("expected").and_then(Value::as_f64);
+                if expected.is_none() && v.get("skipped").and_then(Value::as_str).is_none() {
+                    return Err(bad(&format!("line {}: a row has no expected value", i + 1)));
+                }
+                rows.push(Row { spec, expected });
             }
         }
         RowFormat::Csv => {
@@ -274,12 +271,10 @@ pub fn rows(path: &str, text: &str, format: RowFormat) -> Result<Vec<Row>, CliEr
                 let rec = rec.map_err(|e| bad(&e))?;
                 let cell = |i: usize| rec.get(i).unwrap_or_default();
                 let spec = Spec(cols.map(|c| c.map(cell).filter(|x| !x.is_empty()).map(str::to_string)));
-                let skipped = skipped.map(cell).filter(|x| !x.is_empty()).map(str::to_string);
-                let expected = match &skipped {
-                    Some(_) => None,
-                    None => Some(cirl::spec::game::float(cell(expected), "expected value")?),
-                };
-                rows.push(Row { spec, expected, skipped });
+                let skip = skipped.map(cell).is_some_and(|x| !x.is_empty());
+                let expected =
+                    if skip { None } else { Some(cirl::spec::game::float(cell(expected), "expected value")?) };
+                rows.push(Row { spec, expected });
             }
         }
     }
@@ -427,7 +422,7 @@ mod tests {
             }
             s
         };
-        let row = |s: Spec| Row { spec: s, expected: Some(0.5), skipped: None };
+        let row = |s: Spec| Row { spec: s, expected: Some(0.5) };
         let file = vec![row(spec("1", Some("10")))];
         // The same cells: nothing to do; a wider sweep: the new cell only.
         assert_eq!(pending("f", &file, &[spec("1", Some("10"))], false).unwrap(), vec![false]);

@@ -435,9 +435,7 @@ impl Game {
 
     /// The same game with another prior `b0` (a distribution over the objectives).
     fn with_prior(&self, py: Python<'_>, prior: Vec<f64>) -> PyResult<Self> {
-        let compiled = self.compiled.with_prior(prior).or_raise(py)?;
-        let objects = self.objects.clone();
-        Ok(Self { compiled, objects })
+        Ok(Self { compiled: self.compiled.with_prior(prior).or_raise(py)?, objects: self.objects.clone() })
     }
 
     /// The number of reachable states.
