@@ -269,15 +269,9 @@ struct SolverSettings {
 
 impl SolverSettings {
     fn options(&self, solver: SolverKind, selection: Option<SelectionRule>) -> SolverOptions {
-        SolverOptions {
-            solver,
-            resolution: self.resolution,
-            points: self.points,
-            simulations: self.simulations,
-            seed: self.seed,
-            selection: selection.map(Into::into),
-            memo_belief: self.memo_belief.into(),
-        }
+        let SolverSettings { resolution, points, simulations, seed, memo_belief } = *self;
+        let (selection, memo_belief) = (selection.map(Into::into), memo_belief.into());
+        SolverOptions { solver, resolution, points, simulations, seed, selection, memo_belief }
     }
 }
 
@@ -630,10 +624,9 @@ impl Grid {
             // The memo rule reaches only the tree solver.
             let memo_belief = if solver == SolverKind::Tree { self.settings.memo_belief } else { MemoRule::First };
             for &human in &self.humans {
-                let options = SolverOptions {
-                    memo_belief: memo_belief.into(),
-                    ..self.settings.options(solver, self.selection(solver, human))
-                };
+                let selection = self.selection(solver, human);
+                let options =
+                    SolverOptions { memo_belief: memo_belief.into(), ..self.settings.options(solver, selection) };
                 for beta in &self.betas {
                     for game in &games {
                         let model = run::human(human, beta, self.gamma_h)?;

@@ -349,14 +349,8 @@ impl Game {
                 .collect();
             let rewards =
                 (0..nh).map(|h| (0..nr).map(|a| (0..nt).map(|o| r[[s, h, a, o]]).collect()).collect()).collect();
-            table.push(TabularState {
-                name,
-                terminal: false,
-                human_actions: hn.clone(),
-                robot_actions: rn.clone(),
-                transitions,
-                rewards,
-            });
+            let (human_actions, robot_actions) = (hn.clone(), rn.clone());
+            table.push(TabularState { name, terminal: false, human_actions, robot_actions, transitions, rewards });
         }
         let game = TabularGame::new(on, table, initial, p.iter().copied().collect(), discount, horizon).or_raise(py)?;
         Ok(Self::wrap(CompiledGame::new(&game).or_raise(py)?))
