@@ -417,6 +417,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Sweep(sweep) => sweep.run(),
         Command::Export { game, pomdp, json, beta, out } => {
             let loaded = game.load()?;
+            let (t, names) = (loaded.game.tables(), || Names::of(&loaded.game));
             let text = match (pomdp, json) {
                 (Some(_), true) | (None, false) => {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
@@ -426,12 +427,9 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                     serde_json::to_string_pretty(&file).map_err(CliError::internal)? + "\n"
                 }
                 (Some(PomdpModel::Literal), false) => {
-                    Pomdp::literal(loaded.game.tables(), beta.rule()?.as_ref(), &Names::of(&loaded.game))?
-                        .to_cassandra()?
+                    Pomdp::literal(t, beta.rule()?.as_ref(), &names())?.to_cassandra()?
                 }
-                (Some(PomdpModel::Coordinator), false) => {
-                    Pomdp::coordinator(loaded.game.tables(), &Names::of(&loaded.game))?.to_cassandra()?
-                }
+                (Some(PomdpModel::Coordinator), false) => Pomdp::coordinator(t, &names())?.to_cassandra()?,
             };
             match out {
                 Some(path) => std::fs::write(&path, text).map_err(|e| CliError::file(&path, e)),

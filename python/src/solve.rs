@@ -343,13 +343,8 @@ fn with_simulated<T>(
 ) -> PyResult<T> {
     let beta = beta.map(|b| beta_of(py, b)).transpose()?.unwrap_or(assumed.beta);
     let kind = kind.parse::<run::SimulatedKind>().or_raise(py)?;
-    let equilibrium = match kind {
-        run::SimulatedKind::Pedagogic => {
-            let model = run::human(run::ModelKind::Pedagogic, &beta, assumed.gamma_h).or_raise(py)?;
-            Some(py.detach(|| run::tree(game, model)).or_raise(py)?)
-        }
-        _ => None,
-    };
+    let pedagogic = || run::tree(game, run::human(run::ModelKind::Pedagogic, &beta, assumed.gamma_h)?);
+    let equilibrium = (kind == run::SimulatedKind::Pedagogic).then(|| py.detach(pedagogic)).transpose().or_raise(py)?;
     f(&mut run::simulated(game, kind, &beta, equilibrium.as_ref()).or_raise(py)?)
 }
 
