@@ -327,12 +327,9 @@ fn main() -> ExitCode {
     // A panic is a bug of cirl: the user sees one line that says so, not Rust's panic text,
     // and the exit code of an internal failure.
     std::panic::set_hook(Box::new(|info| {
-        let what = info
-            .payload()
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| info.payload().downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "an unexpected failure".to_string());
+        let p = info.payload();
+        let what = p.downcast_ref::<&str>().copied().or_else(|| p.downcast_ref::<String>().map(String::as_str));
+        let what = what.unwrap_or("an unexpected failure");
         let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         let _ =
             writeln!(std::io::stderr(), "cirl: internal failure{at}: {what}; this is a bug of cirl, please report it");
