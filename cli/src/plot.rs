@@ -298,13 +298,9 @@ pub fn value_vs_beta(sweep: &str, out: &str, title: &str) -> Result<(), CliError
                 "irl" => "authors' IRL baseline".to_string(),
                 h => h.to_string(),
             };
-            for (i, name) in names.iter().enumerate().skip(1) {
-                if several[i] && !key[i].is_empty() {
-                    label += &match *name {
-                        "solver" => format!(", {}", key[i]),
-                        n => format!(", {} {}", n.replace('_', " "), key[i]),
-                    };
-                }
+            for (i, name) in names.iter().enumerate().skip(1).filter(|&(i, _)| several[i] && !key[i].is_empty()) {
+                let name = if *name == "solver" { String::new() } else { name.replace('_', " ") + " " };
+                label += &format!(", {name}{}", key[i]);
             }
             Series { label, points, dashed: human != "pedagogic", color }
         })

@@ -271,12 +271,8 @@ pub(crate) fn result<'py>(py: Python<'py>, name: &str, kwargs: &Bound<'py, PyDic
 fn episode(py: Python<'_>, game: &Game, ep: &Episode<TabularGame>) -> PyResult<Py<PyAny>> {
     let labels = |st: &EpisodeStep<TabularGame>| -> PyResult<[Py<PyAny>; 4]> {
         let (s, state) = game.state_named(py, &st.state)?;
-        Ok([
-            state,
-            game.robot_named(py, s, &st.robot_action)?,
-            game.human_named(py, s, &st.human_action)?,
-            game.state_named(py, &st.next_state)?.1,
-        ])
+        let (robot, human) = (game.robot_named(py, s, &st.robot_action)?, game.human_named(py, s, &st.human_action)?);
+        Ok([state, robot, human, game.state_named(py, &st.next_state)?.1])
     };
     let ends = (game.objective_named(py, &ep.objective)?, game.state_named(py, &ep.final_state)?.1);
     episode_result(py, ep, labels, ends)
