@@ -285,7 +285,6 @@ impl Game {
     #[staticmethod]
     #[pyo3(signature = (transition, reward, prior, discount = 1.0, horizon = None, initial = 0, terminal = None,
                         states = None, *, human_actions, robot_actions, objectives = None))]
-    #[allow(clippy::too_many_arguments)]
     fn from_arrays(
         py: Python<'_>,
         transition: &Bound<'_, PyAny>,
@@ -374,7 +373,6 @@ impl Game {
     #[staticmethod]
     #[pyo3(signature = (initial_state, objectives, prior, human_actions, robot_actions, transition, reward,
                         discount = 1.0, horizon = None, is_terminal = None, *, turn = None))]
-    #[allow(clippy::too_many_arguments)]
     fn from_callables(
         py: Python<'_>,
         initial_state: Py<PyAny>,

@@ -33,7 +33,6 @@ impl GenerativeGame {
     #[new]
     #[pyo3(signature = (initial_state, objectives, prior, human_actions, robot_actions, transition, reward,
                         discount = 1.0, horizon = None, is_terminal = None))]
-    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         initial_state: Py<PyAny>,
@@ -73,7 +72,6 @@ impl GenerativeGame {
     /// a callable returns, `BudgetExceededError` past the crate's limits.
     #[pyo3(signature = (human, simulations = 100_000, seed = 0, *, state = None, turn = 0, belief = None,
                         rollout = "uniform", max_depth = None))]
-    #[allow(clippy::too_many_arguments)]
     fn search(
         &mut self,
         py: Python<'_>,
@@ -133,7 +131,6 @@ impl GenerativeGame {
     /// exception from `policy` itself propagates unchanged.
     #[pyo3(signature = (human, policy, objective, simulations = 2000, seed = 0, *, rollout = "uniform",
                         max_turns = None))]
-    #[allow(clippy::too_many_arguments)]
     fn closed_loop(
         &mut self,
         py: Python<'_>,

@@ -3,6 +3,9 @@
 //! Python package (`cirl/`) re-exports it with the result types and the exceptions.
 
 #![forbid(unsafe_code)]
+// The bindings' functions take Python's arguments one by one, as their signatures list
+// them (and the helpers behind them pass them on).
+#![allow(clippy::too_many_arguments)]
 
 mod errors;
 mod game;

@@ -171,7 +171,6 @@ impl Human {
 #[pyfunction]
 #[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 100_000, seed = 0,
                     memo_belief = "first", progress = None))]
-#[allow(clippy::too_many_arguments)]
 pub fn solve(
     py: Python<'_>,
     game: Py<Game>,
@@ -346,7 +345,6 @@ fn with_simulated<T>(
 
 /// Closed-loop episodes of `robot` against the simulated human `kind` (at `beta`, default
 /// the `assumed` human's), as `results.Estimate`.
-#[allow(clippy::too_many_arguments)]
 fn estimate(
     py: Python<'_>,
     game: &Game,
@@ -381,7 +379,6 @@ fn estimate(
 
 /// One closed-loop episode of `robot` against the simulated human (as [`estimate`]), for
 /// `objective`.
-#[allow(clippy::too_many_arguments)]
 fn closed_loop(
     py: Python<'_>,
     game: &Game,
