@@ -256,6 +256,13 @@ pub enum Error {
         /// The value found.
         value: f64,
     },
+    /// A step of an environment whose episode has ended
+    /// ([`Env::step`](crate::env::Env::step)): reset it first.
+    #[error("the episode ended after {turns} turns: reset the environment before the next step")]
+    EpisodeOver {
+        /// The turns the episode lasted.
+        turns: usize,
+    },
     /// A valid request that this solver or format does not support, such as the
     /// coordinator baseline with a Boltzmann human.
     #[error("unsupported: {what}: {reason}")]

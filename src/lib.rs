@@ -72,6 +72,7 @@
 
 pub mod belief;
 pub mod domains;
+pub mod env;
 pub mod error;
 pub mod eval;
 pub mod game;

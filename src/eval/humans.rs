@@ -67,6 +67,27 @@ pub trait SimulatedHuman<G: CirlGame> {
     }
 }
 
+/// A boxed human is a human, so that a list of humans of different kinds can be played.
+impl<G: CirlGame, H: SimulatedHuman<G> + ?Sized> SimulatedHuman<G> for Box<H> {
+    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
+        (**self).reset(game, objective)
+    }
+    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        (**self).policy(game, t, s, robot)
+    }
+    fn observe(
+        &mut self,
+        game: &dyn TypedModel<G>,
+        t: usize,
+        s: StateId,
+        robot: RobotActionId,
+        human: HumanActionId,
+        next: StateId,
+    ) -> Result<()> {
+        (**self).observe(game, t, s, robot, human, next)
+    }
+}
+
 /// The compiled tables of `game`, for a human that reads them.
 fn tables_of<'a, G: CirlGame>(game: &'a dyn TypedModel<G>, what: &'static str) -> Result<&'a Tables> {
     let reason = "it reads the compiled tables; compile the game, or use humans::Literal::rule or humans::FromFn";
@@ -187,19 +208,48 @@ impl<G: CirlGame> SimulatedHuman<G> for Uniform {
 /// she can no longer tell what it believes, and acts literally from then on.
 #[derive(Debug, Clone)]
 pub struct Equilibrium<'a> {
-    solution: &'a TreeSolution,
+    solution: Solution<'a>,
     fallback: Literal,
     objective: ObjectiveId,
     /// The belief she ascribes to the robot (`None`: lost track).
     belief: Option<crate::belief::Belief>,
     /// Her node at the current turn, while she can follow the robot.
-    node: Option<&'a crate::solver::Node>,
+    node: Option<crate::game::NodeId>,
+}
+
+/// The solution an [`Equilibrium`] human plays: borrowed, or shared by what holds her.
+#[derive(Debug, Clone)]
+enum Solution<'a> {
+    Borrowed(&'a TreeSolution),
+    Shared(Arc<TreeSolution>),
+}
+
+impl std::ops::Deref for Solution<'_> {
+    type Target = TreeSolution;
+    fn deref(&self) -> &TreeSolution {
+        match self {
+            Solution::Borrowed(s) => s,
+            Solution::Shared(s) => s,
+        }
+    }
 }
 
 impl<'a> Equilibrium<'a> {
     /// The human of `solution`'s equilibrium, with the literal table as her fallback.
     pub fn new(solution: &'a TreeSolution, fallback: LiteralHuman) -> Self {
+        Self::of(Solution::Borrowed(solution), fallback)
+    }
+
+    fn of(solution: Solution<'a>, fallback: LiteralHuman) -> Self {
         Self { solution, fallback: Literal::new(fallback), objective: ObjectiveId::new(0), belief: None, node: None }
+    }
+}
+
+impl Equilibrium<'static> {
+    /// [`new`](Self::new) with the solution shared, for a human that must own what she
+    /// plays (an environment's, or one sent to another thread).
+    pub fn shared(solution: Arc<TreeSolution>, fallback: LiteralHuman) -> Self {
+        Self::of(Solution::Shared(solution), fallback)
     }
 }
 
@@ -218,14 +268,16 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
         // A point the solution does not cover (past its horizon, say) is the fallback's,
         // which checks the ids.
-        self.node = self
+        let solution = &*self.solution;
+        let node = self
             .belief
             .as_ref()
-            .and_then(|b| self.solution.lookup(t, s, b).ok().flatten())
-            .and_then(|id| self.solution.node(id).ok())
-            .filter(|n| n.robot_action == robot && n.state == s);
-        match self.node {
-            Some(node) => Ok(node.human_policy.column(self.objective.index()).into_owned()),
+            .and_then(|b| solution.lookup(t, s, b).ok().flatten())
+            .and_then(|id| Some((id, solution.node(id).ok()?)))
+            .filter(|(_, n)| n.robot_action == robot && n.state == s);
+        self.node = node.map(|(id, _)| id);
+        match node {
+            Some((_, node)) => Ok(node.human_policy.column(self.objective.index()).into_owned()),
             None => self.fallback.policy(game, t, s, robot),
         }
     }
@@ -242,7 +294,8 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
         game.human_action(s, human)?;
         game.state(next)?;
         // She follows the belief the solution's robot would have, or loses track for good.
-        self.belief = match (self.node, self.belief.as_ref()) {
+        let node = self.node.and_then(|id| self.solution.node(id).ok());
+        self.belief = match (node, self.belief.as_ref()) {
             (Some(node), Some(b)) => Some(crate::robot::online::observe(b, &node.human_policy, human)?),
             _ => None,
         };

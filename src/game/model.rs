@@ -242,6 +242,11 @@ macro_rules! compiled_model {
 
 compiled_model!(impl<> for &Tables, |t| *t, Limits::default());
 compiled_model!(
+    /// An owned compiled game (a clone shares its tables) is a [`Model`] too, for what
+    /// holds its game, such as an [`Env`](crate::env::Env).
+    impl<G: CirlGame> for super::CompiledGame<G>, |g| &**super::CompiledGame::tables(g), *super::CompiledGame::limits(g)
+);
+compiled_model!(
     /// A compiled game is its [`Tables`] as a [`Model`]. (A `&Arc<Tables>` is not one: its
     /// methods would shadow those of [`Tables`]; pass `&**tables`.)
     impl<G: CirlGame> for &super::CompiledGame<G>, |g| &**super::CompiledGame::tables(g), *super::CompiledGame::limits(g)

@@ -1,0 +1,397 @@
+use super::*;
+use crate::prelude::*;
+
+use crate::eval::humans::{Equilibrium, Literal};
+use crate::game::{RobotActionId, Views};
+
+fn table1() -> CompiledGame<CountChefWorld> {
+    CompiledGame::new(&CountChefWorld::table1()).unwrap()
+}
+
+fn seed_chefworld() -> CompiledGame<ChefWorld> {
+    CompiledGame::new(&ChefWorld::paper()).unwrap()
+}
+
+/// Plays one episode of `robot` in `env` (already reset), returning its steps as
+/// (state, robot action, human action, reward, next state).
+fn drive<G: CirlGame, H: SimulatedHuman<G>>(
+    env: &mut Env<'_, G, CompiledGame<G>, H>,
+    robot: &mut dyn Robot,
+) -> Vec<(StateId, RobotActionId, HumanActionId, f64, StateId)> {
+    let mut game = env.game().clone();
+    robot.reset(&game).unwrap();
+    let mut out = Vec::new();
+    while !env.is_done() {
+        let (t, s) = (env.observation().turn, env.observation().state);
+        let r = robot.act(&mut game, t, s).unwrap();
+        let step = env.step(r).unwrap();
+        robot.observe(&game, t, s, step.turn.human_action, step.turn.next_state).unwrap();
+        out.push((s, r, step.turn.human_action, step.turn.reward, step.turn.next_state));
+    }
+    out
+}
+
+#[test]
+fn episodes_are_those_of_the_closed_loop_bit_for_bit() {
+    // The same robot, human, objective and seed: the same draws, so the same episode.
+    fn check<G: CirlGame>(game: &CompiledGame<G>) {
+        let beta = Boltzmann::new(5.0).unwrap();
+        let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(game, Run::default()).unwrap();
+        let lit = LiteralHuman::new(game.tables(), &beta).unwrap();
+        for seed in 0..20u64 {
+            for k in 0..game.tables().num_objectives() {
+                let theta = ObjectiveId::new(k);
+                let objective = game.objective(theta).unwrap().clone();
+                let mut human = Equilibrium::new(&cirl, lit.clone());
+                let ep =
+                    closed_loop(game, &mut BeliefRobot::new(&cirl), &mut human, &objective, None, &mut seeded(seed))
+                        .unwrap();
+                let mut env = Env::new(game.clone(), Equilibrium::new(&cirl, lit.clone()), seed).unwrap();
+                env.reset_to(theta).unwrap();
+                let steps = drive(&mut env, &mut BeliefRobot::new(&cirl));
+                assert_eq!(steps.len(), ep.steps.len(), "seed {seed}, θ {k}");
+                for (mine, theirs) in steps.iter().zip(&ep.steps) {
+                    let s = mine.0;
+                    assert_eq!(game.state(s).unwrap(), &theirs.state);
+                    assert_eq!(game.robot_action(s, mine.1).unwrap(), &theirs.robot_action);
+                    assert_eq!(game.human_action(s, mine.2).unwrap(), &theirs.human_action);
+                    assert_eq!(mine.3.to_bits(), theirs.reward.to_bits());
+                    assert_eq!(game.state(mine.4).unwrap(), &theirs.next_state);
+                }
+            }
+        }
+    }
+    check(&table1());
+    check(&seed_chefworld());
+}
+
+#[test]
+fn mean_return_is_the_exact_value_within_its_standard_error() {
+    // θ drawn from the prior at each reset, episodes played by the pragmatic robot against
+    // the pedagogic human it assumes: the mean return estimates the exact value of
+    // `evaluate_robot` (the tree's value, from the method: 0.9727 on Table 1 at β = 5).
+    fn check<G: CirlGame>(game: &CompiledGame<G>, episodes: usize) {
+        let beta = Boltzmann::new(5.0).unwrap();
+        let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(game, Run::default()).unwrap();
+        let lit = LiteralHuman::new(game.tables(), &beta).unwrap();
+        let human = Equilibrium::new(&cirl, lit);
+        let exact = evaluate_robot(game, &BeliefRobot::new(&cirl), &human).unwrap().expected;
+        let gamma = game.tables().discount();
+        let mut env = Env::new(game.clone(), human, 11).unwrap();
+        let (mut sum, mut sq) = (0.0, 0.0);
+        for _ in 0..episodes {
+            env.reset().unwrap();
+            let steps = drive(&mut env, &mut BeliefRobot::new(&cirl));
+            let ret: f64 = steps.iter().enumerate().map(|(t, s)| gamma.powi(t as i32) * s.3).sum();
+            sum += ret;
+            sq += ret * ret;
+        }
+        let n = episodes as f64;
+        let mean = sum / n;
+        let se = ((sq / n - mean * mean).max(0.0) / n).sqrt();
+        assert!((mean - exact).abs() <= 4.0 * se.max(1e-3 / n.sqrt()), "mean {mean}, exact {exact}, se {se}");
+    }
+    check(&table1(), 4000);
+    check(&seed_chefworld(), 4000);
+}
+
+#[test]
+fn the_objectives_follow_the_prior() {
+    let prior = vec![0.1, 0.2, 0.3, 0.4];
+    let game = CompiledGame::new(&CountChefWorld::table1().with_prior(prior.clone()).unwrap()).unwrap();
+    let mut env = Env::new(game, Literal::rule(Rational), 3).unwrap();
+    let n = 10_000;
+    let mut counts = [0usize; 4];
+    for _ in 0..n {
+        counts[env.reset().unwrap().index()] += 1;
+    }
+    for (c, p) in counts.iter().zip(&prior) {
+        // Within 4 binomial standard errors, sqrt(p(1 − p)/n) ≤ 0.005.
+        let f = *c as f64 / n as f64;
+        assert!((f - p).abs() < 4.0 * (p * (1.0 - p) / n as f64).sqrt(), "{counts:?}");
+    }
+}
+
+#[test]
+fn the_belief_view_is_the_literal_robots_belief() {
+    // The IRL robot's belief along its own tree is eq. 2 under the literal human: the
+    // view with literal humans gives the same numbers.
+    let game = seed_chefworld();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let irl = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default()).unwrap();
+    let lit = LiteralHuman::new(game.tables(), &beta).unwrap();
+    let view = BeliefView::new(game.tables().num_objectives(), |_| Literal::new(lit.clone())).unwrap();
+    let mut env = Env::new(game.clone(), Literal::new(lit.clone()), 5).unwrap().with_belief(view).unwrap();
+    for _ in 0..50 {
+        env.reset().unwrap();
+        let mut robot = BeliefRobot::new(&irl);
+        let mut g = game.clone();
+        robot.reset(&g).unwrap();
+        while !env.is_done() {
+            let (t, s) = (env.observation().turn, env.observation().state);
+            let r = robot.act(&mut g, t, s).unwrap();
+            let step = env.step(r).unwrap();
+            robot.observe(&g, t, s, step.turn.human_action, step.turn.next_state).unwrap();
+            let view = env.observation().belief.unwrap();
+            for (a, b) in view.iter().zip(robot.belief().iter()) {
+                assert!((a - b).abs() < 1e-12, "{view:?} against {:?}", robot.belief());
+            }
+        }
+        assert_eq!(env.belief_view().unwrap().off_model(), 0);
+    }
+}
+
+#[test]
+fn an_answer_the_model_rules_out_leaves_the_belief() {
+    // A model in which the human always gives her first answer; a uniform human gives the
+    // others too: the belief stays put on those turns, and they are counted.
+    let game = table1();
+    let first = |_: usize, _: &CountState, _: &CountAction, _: &Vec<u8>, a: &[CountAction]| {
+        (0..a.len()).map(|i| if i == 0 { 1.0 } else { 0.0 }).collect::<Vec<f64>>()
+    };
+    let view = BeliefView::new(game.tables().num_objectives(), |_| humans::FromFn::new(first)).unwrap();
+    let mut env = Env::new(game.clone(), humans::Uniform, 2).unwrap().with_belief(view).unwrap();
+    let (mut off, mut turns) = (0, 0);
+    for _ in 0..200 {
+        env.reset().unwrap();
+        while !env.is_done() {
+            let before = env.observation().belief.unwrap().to_vec();
+            let n_off = env.belief_view().unwrap().off_model();
+            let step = env.step(RobotActionId::new(0)).unwrap();
+            let b = env.observation().belief.unwrap();
+            let ruled_out = step.turn.human_action.index() != 0;
+            assert_eq!(env.belief_view().unwrap().off_model() - n_off, usize::from(ruled_out));
+            // The model's likelihood is the same for every θ: the belief never moves.
+            assert_eq!(b, &before[..]);
+            turns += 1;
+        }
+        off += env.belief_view().unwrap().off_model();
+    }
+    assert!(off > 0 && off < turns, "{off} of {turns} answers off the model");
+}
+
+#[test]
+fn bad_steps_are_typed_errors() {
+    let game = table1();
+    let mut env = Env::new(game.clone(), Literal::rule(Rational), 0).unwrap();
+    let (nr, _) = game.num_actions(env.observation().state).unwrap();
+    assert!(matches!(env.step(RobotActionId::new(nr)), Err(Error::IdOutOfRange { what: "robot action", .. })));
+    while !env.is_done() {
+        env.step(RobotActionId::new(0)).unwrap();
+    }
+    let turns = env.observation().turn;
+    assert_eq!(env.step(RobotActionId::new(0)), Err(Error::EpisodeOver { turns }));
+    assert!(matches!(env.reset_to(ObjectiveId::new(9)), Err(Error::IdOutOfRange { what: "objective", .. })));
+    assert!(matches!(
+        Env::with_max_turns(game.clone(), Literal::rule(Rational), 0, 0),
+        Err(Error::InvalidParameter { name: "max_turns", .. })
+    ));
+    let short = Env::with_max_turns(game.clone(), Literal::rule(Rational), 0, 1).unwrap();
+    assert_eq!(short.max_turns(), 1);
+    let view = BeliefView::new(5, |_| Literal::rule(Rational)).unwrap();
+    assert!(matches!(env.with_belief(view), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(BeliefView::<CountChefWorld>::new(0, |_| humans::Uniform), Err(Error::EmptySet { .. })));
+}
+
+#[test]
+fn a_cap_truncates_and_the_horizon_terminates() {
+    let game = table1();
+    let mut env = Env::with_max_turns(game.clone(), Literal::rule(Rational), 0, 1).unwrap();
+    let step = env.step(RobotActionId::new(0)).unwrap();
+    assert!(step.truncated && !step.terminated);
+    let mut env = Env::new(game, Literal::rule(Rational), 0).unwrap();
+    let mut last = None;
+    while !env.is_done() {
+        last = Some(env.step(RobotActionId::new(0)).unwrap());
+    }
+    let last = last.unwrap();
+    assert!(last.terminated && !last.truncated);
+}
+
+#[test]
+fn the_union_of_actions_maps_back_to_each_state() {
+    let game = seed_chefworld();
+    let actions = Actions::robot(&game).unwrap();
+    let mut mask = vec![false; actions.len()];
+    for s in game.tables().states() {
+        actions.mask(s, &mut mask).unwrap();
+        let own = game.robot_actions(s).unwrap();
+        assert_eq!(mask.iter().filter(|&&m| m).count(), own.len());
+        for (local, a) in own.iter().enumerate() {
+            let i = actions.global(s, local).unwrap();
+            assert_eq!(&actions.labels()[i], a);
+            assert_eq!(actions.local(s, i).unwrap(), local);
+        }
+        if let Some(i) = mask.iter().position(|&m| !m) {
+            assert!(matches!(actions.local(s, i), Err(Error::IdOutOfRange { .. })));
+        }
+    }
+    assert!(matches!(actions.mask(StateId::new(0), &mut [false; 1]), Err(Error::LengthMismatch { .. })));
+    let n = game.tables().num_states();
+    assert!(matches!(actions.of_state(StateId::new(n)), Err(Error::IdOutOfRange { .. })));
+}
+
+/// Buffers for `n` copies with masks of width `w`.
+struct Buffers {
+    states: Vec<i64>,
+    turns: Vec<i64>,
+    last_human: Vec<i64>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    masks: Vec<bool>,
+}
+
+impl Buffers {
+    fn new(n: usize, w: usize) -> Self {
+        Self {
+            states: vec![0; n],
+            turns: vec![0; n],
+            last_human: vec![0; n],
+            rewards: vec![0.0; n],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            masks: vec![false; n * w],
+        }
+    }
+
+    fn batch(&mut self) -> Batch<'_> {
+        Batch {
+            states: &mut self.states,
+            turns: &mut self.turns,
+            last_human: &mut self.last_human,
+            rewards: &mut self.rewards,
+            terminated: &mut self.terminated,
+            truncated: &mut self.truncated,
+            masks: Some(&mut self.masks),
+            beliefs: None,
+            features: None,
+        }
+    }
+}
+
+/// The first allowed action of each copy, from the masks.
+fn first_allowed(masks: &[bool], w: usize) -> Vec<i64> {
+    masks.chunks(w).map(|row| row.iter().position(|&m| m).unwrap() as i64).collect()
+}
+
+#[test]
+fn copies_reset_on_the_step_after_their_episode_ends() {
+    let game = table1();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let mut env = VecEnv::new(&game, 3, |_| Literal::rule(beta), 9).unwrap();
+    let w = env.robot_actions().len();
+    let mut buf = Buffers::new(3, w);
+    env.reset(&mut buf.batch()).unwrap();
+    assert!(buf.turns.iter().all(|&t| t == 0) && buf.last_human.iter().all(|&h| h == -1));
+    let horizon = game.tables().horizon().unwrap() as i64;
+    for k in 1..=3 * horizon {
+        let actions = first_allowed(&buf.masks, w);
+        env.step(&actions, &mut buf.batch()).unwrap();
+        let turn = (k - 1) % (horizon + 1) + 1;
+        if turn == horizon + 1 {
+            // The step after the end: a new episode, reward 0, no flags.
+            assert!(buf.turns.iter().all(|&t| t == 0), "{:?}", buf.turns);
+            assert!(buf.rewards.iter().all(|&r| r == 0.0) && buf.terminated.iter().all(|&d| !d));
+        } else {
+            assert!(buf.turns.iter().all(|&t| t == turn));
+            assert!(buf.last_human.iter().all(|&h| h >= 0 && (h as usize) < env.human_actions().len()));
+            assert_eq!(buf.terminated.iter().all(|&d| d), turn == horizon);
+        }
+    }
+}
+
+#[test]
+fn the_same_seed_steps_the_same_copies() {
+    let game = seed_chefworld();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let run = || {
+        let mut env = VecEnv::new(&game, 8, |_| Literal::rule(beta), 4).unwrap();
+        let w = env.robot_actions().len();
+        let mut buf = Buffers::new(8, w);
+        env.reset(&mut buf.batch()).unwrap();
+        let mut trace = Vec::new();
+        for _ in 0..40 {
+            let actions = first_allowed(&buf.masks, w);
+            env.step(&actions, &mut buf.batch()).unwrap();
+            trace.push((
+                buf.states.clone(),
+                buf.last_human.clone(),
+                buf.rewards.iter().map(|r| r.to_bits()).collect::<Vec<_>>(),
+            ));
+        }
+        trace
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn bad_batches_are_typed_errors_before_any_copy_moves() {
+    let game = table1();
+    let beta = Boltzmann::new(5.0).unwrap();
+    assert!(matches!(VecEnv::new(&game, 0, |_| Literal::rule(beta), 0), Err(Error::EmptySet { .. })));
+    let huge = VecEnv::new(&game, usize::MAX / 4, |_| Literal::rule(beta), 0);
+    assert!(matches!(huge, Err(Error::BudgetExceeded { .. })));
+    let mut env = VecEnv::new(&game, 2, |_| Literal::rule(beta), 0).unwrap();
+    let w = env.robot_actions().len();
+    let mut buf = Buffers::new(2, w);
+    env.reset(&mut buf.batch()).unwrap();
+    let mut actions = first_allowed(&buf.masks, w);
+    assert!(matches!(env.step(&actions[..1], &mut buf.batch()), Err(Error::LengthMismatch { .. })));
+    // Copy 1's action is outside its mask: refused, and copy 0 has not moved.
+    let blocked = buf.masks[w..].iter().position(|&m| !m);
+    actions[1] = blocked.map_or(w as i64, |i| i as i64);
+    assert!(matches!(env.step(&actions, &mut buf.batch()), Err(Error::IdOutOfRange { .. })));
+    actions[1] = -1;
+    assert!(matches!(env.step(&actions, &mut buf.batch()), Err(Error::IdOutOfRange { .. })));
+    assert_eq!(env.get(0).unwrap().observation().turn, 0);
+    let mut short = Buffers::new(1, w);
+    assert!(matches!(env.reset(&mut short.batch()), Err(Error::LengthMismatch { .. })));
+    let mut beliefs = vec![0.0; 2 * game.tables().num_objectives()];
+    let mut b = buf.batch();
+    b.beliefs = Some(&mut beliefs);
+    assert!(matches!(env.reset(&mut b), Err(Error::Unsupported { .. })));
+}
+
+/// Table 1's counts of each ingredient, or -1 for a ruined dish.
+fn counts(s: &CountState, row: &mut [f32]) {
+    match s {
+        CountState::Counts(c) => row.iter_mut().zip(c).for_each(|(r, &c)| *r = c as f32),
+        CountState::Ruined => row.fill(-1.0),
+    }
+}
+
+#[test]
+fn copies_write_their_beliefs_and_features() {
+    let game = table1();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let nt = game.tables().num_objectives();
+    let env = VecEnv::new(&game, 2, |_| Literal::rule(beta), 0).unwrap();
+    let mut env = env
+        .with_beliefs(|_| BeliefView::new(nt, |_| Literal::rule(beta)))
+        .unwrap()
+        .with_features(3, |s: &CountState, row: &mut [f32]| counts(s, row));
+    let w = env.robot_actions().len();
+    let mut buf = Buffers::new(2, w);
+    let (mut beliefs, mut features) = (vec![0.0; 2 * nt], vec![0.0f32; 2 * 3]);
+    for k in 0..2 {
+        let mut b = buf.batch();
+        b.beliefs = Some(&mut beliefs);
+        b.features = Some(&mut features);
+        if k == 0 {
+            env.reset(&mut b).unwrap();
+        } else {
+            let actions = first_allowed(b.masks.as_deref().unwrap(), w);
+            env.step(&actions, &mut b).unwrap();
+        }
+        for (i, row) in beliefs.chunks(nt).enumerate() {
+            assert_eq!(row, env.get(i).unwrap().observation().belief.unwrap());
+        }
+        for (i, row) in features.chunks(3).enumerate() {
+            let s = game.state(env.get(i).unwrap().observation().state).unwrap();
+            let mut want = [0.0f32; 3];
+            counts(s, &mut want);
+            assert_eq!(row, &want[..]);
+        }
+    }
+}
