@@ -8,7 +8,7 @@ from .results import Decision, Episode, Estimate, Evaluation, Search
 
 __version__: str
 
-__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "solve", "_restore_game", "_restore_solution", "__version__"]
+__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "solve", "_restore_game", "_restore_solution", "__version__"]
 
 _Beta = Union[float, str]
 _ArrayLike = Any
@@ -204,6 +204,50 @@ class PomcpRobot:
     def reuse_tree(self) -> bool: ...
     def simulate(self, human: str = "literal", beta: Optional[_Beta] = None, episodes: int = 100, seed: int = 0) -> Estimate: ...
     def closed_loop(self, objective: Any, human: str = "literal", beta: Optional[_Beta] = None, seed: int = 0) -> Episode: ...
+
+@final
+class VecEnv:
+    """N copies of a game against a simulated human, stepped in Rust (see cirl.gym)."""
+
+    def __new__(
+        cls, game: Game, human: Union[Human, str], num_envs: int, seed: int = 0, belief: Optional[Union[Human, str]] = None
+    ) -> VecEnv: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def game(self) -> Game: ...
+    @property
+    def has_belief(self) -> bool: ...
+    @property
+    def max_turns(self) -> int: ...
+    def robot_actions(self) -> List[str]: ...
+    def human_actions(self) -> List[str]: ...
+    def objectives(self) -> List[int]: ...
+    def objective_labels(self) -> List[Any]: ...
+    def reset(
+        self,
+        states: np.ndarray,
+        turns: np.ndarray,
+        last_human: np.ndarray,
+        rewards: np.ndarray,
+        terminated: np.ndarray,
+        truncated: np.ndarray,
+        masks: np.ndarray,
+        beliefs: Optional[np.ndarray] = None,
+        seed: Optional[int] = None,
+    ) -> None: ...
+    def step(
+        self,
+        actions: np.ndarray,
+        states: np.ndarray,
+        turns: np.ndarray,
+        last_human: np.ndarray,
+        rewards: np.ndarray,
+        terminated: np.ndarray,
+        truncated: np.ndarray,
+        masks: np.ndarray,
+        beliefs: Optional[np.ndarray] = None,
+    ) -> None: ...
 
 def solve(
     game: Game,

@@ -50,6 +50,7 @@ pub fn cirl_error(py: Python<'_>, e: E) -> PyErr {
         "InvalidInputError": IdOutOfRange { what, index, len },
         "InvalidInputError": NotRead { what, state },
         "InvalidInputError": WrongGame { what, expected, found },
+        "InvalidInputError": EpisodeOver { turns },
         "InvalidInputError": Unknown { what, label },
         "ZeroEvidenceError": ZeroEvidence {},
         "BudgetExceededError": BudgetExceeded { what, needed, limit, setting },

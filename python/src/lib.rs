@@ -7,6 +7,7 @@
 // them (and the helpers behind them pass them on).
 #![allow(clippy::too_many_arguments)]
 
+mod env;
 mod errors;
 mod game;
 mod generative;
@@ -22,6 +23,7 @@ fn _cirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solve::Human>()?;
     m.add_class::<solve::Solution>()?;
     m.add_class::<solve::PomcpRobot>()?;
+    m.add_class::<env::VecEnv>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(game::_restore_game, m)?)?;
     m.add_function(wrap_pyfunction!(solve::_restore_solution, m)?)?;

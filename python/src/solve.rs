@@ -53,6 +53,11 @@ pub struct Human {
 }
 
 impl Human {
+    /// Her β.
+    pub(crate) fn beta_spec(&self) -> &run::Beta {
+        &self.beta
+    }
+
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
         run::human(self.kind, &self.beta, self.gamma_h).or_raise(py)
     }

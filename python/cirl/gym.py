@@ -1,0 +1,231 @@
+"""Every cirl game as a Gymnasium environment, stepped in Rust.
+
+The robot is the learner; the human is simulated (``cirl.Human.literal(β)``, the exact
+pedagogic equilibrium ``cirl.Human.pedagogic(β)``, or ``"uniform"``) and knows the true
+objective θ, drawn from the game's prior at each reset. A step plays one turn: the robot's
+action ``a_R``, her answer ``a_H ~ π_H(· | t, s, a_R; θ)``, nature's next state, and the
+reward ``r(s, a_H, a_R; θ)`` (undiscounted: the learner applies its own γ; the game's is
+``env.discount``).
+
+Observations are a ``Dict``:
+
+- ``"state"``: the state's index, ``Discrete(num_states)``;
+- ``"turn"``: the turn, ``Discrete(horizon + 1)``;
+- ``"last_human"``: 0 at the first turn, else 1 + the index of her last action in
+  ``env.human_actions``, ``Discrete(len(human_actions) + 1)``;
+- ``"belief"`` (with ``belief=``): the robot's exact Bayesian belief over Θ (eq. 2) under
+  the model ``belief`` (a ``cirl.Human`` or ``"uniform"``), ``Box(0, 1, (|Θ|,))``.
+
+The action space is ``Discrete(len(env.robot_actions))``: action ``i`` is the i-th robot
+action of the union of the game's robot actions, in the game's order. A state's own
+actions are its mask: ``env.action_masks()`` (what sb3-contrib's ``MaskablePPO`` reads)
+and ``info["action_mask"]``. An action outside the mask raises
+:class:`cirl.InvalidInputError`, as does a step after the episode ended.
+
+The episode ends (``terminated``) in a terminal state or at the game's horizon; the turn
+is part of the observation, so the horizon is part of the task, not a time limit.
+
+>>> import cirl, cirl.gym
+>>> env = cirl.gym.Env(cirl.Game.builtin("table1"), cirl.Human.pedagogic(5.0))
+>>> obs, info = env.reset(seed=1)
+>>> obs["turn"], env.robot_actions
+(0, ['wait', 'add 0', 'add 1', 'add 2'])
+>>> done = False
+>>> while not done:  # the first action each state allows
+...     obs, reward, terminated, truncated, info = env.step(int(info["action_mask"].argmax()))
+...     done = terminated or truncated
+>>> obs["turn"]
+2
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional, Tuple, Union
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector.utils import batch_space
+
+from . import _cirl
+from .errors import InvalidInputError
+
+__all__ = ["Env", "VectorEnv"]
+
+_HumanSpec = Union[_cirl.Human, str]
+
+
+class _Core:
+    """N copies of the game in Rust and the numpy arrays they are stepped into."""
+
+    def __init__(
+        self, game: _cirl.Game, human: _HumanSpec, num_envs: int, seed: int, belief: Optional[_HumanSpec]
+    ) -> None:
+        self.env = _cirl.VecEnv(game, human, num_envs, seed, belief)
+        self.game = game
+        n = num_envs
+        self.robot_actions: List[str] = self.env.robot_actions()
+        self.human_actions: List[str] = self.env.human_actions()
+        self.states = np.zeros(n, dtype=np.int64)
+        self.turns = np.zeros(n, dtype=np.int64)
+        self.last_human = np.zeros(n, dtype=np.int64)
+        self.rewards = np.zeros(n, dtype=np.float64)
+        self.terminated = np.zeros(n, dtype=bool)
+        self.truncated = np.zeros(n, dtype=bool)
+        self.masks = np.zeros((n, len(self.robot_actions)), dtype=bool)
+        self.beliefs = np.zeros((n, len(game.objectives)), dtype=np.float64) if belief is not None else None
+
+    def reset(self, seed: Optional[int]) -> None:
+        self.env.reset(
+            self.states, self.turns, self.last_human, self.rewards, self.terminated, self.truncated, self.masks,
+            self.beliefs, seed,
+        )
+
+    def step(self, actions: np.ndarray) -> None:
+        self.env.step(
+            actions, self.states, self.turns, self.last_human, self.rewards, self.terminated, self.truncated,
+            self.masks, self.beliefs,
+        )
+
+    def observation_space(self) -> spaces.Dict:
+        horizon = self.env.max_turns
+        d: Dict[str, spaces.Space[Any]] = {
+            "state": spaces.Discrete(self.game.num_states),
+            "turn": spaces.Discrete(horizon + 1),
+            "last_human": spaces.Discrete(len(self.human_actions) + 1),
+        }
+        if self.beliefs is not None:
+            d["belief"] = spaces.Box(0.0, 1.0, (len(self.game.objectives),), dtype=np.float64)
+        return spaces.Dict(d)
+
+    def observation(self, i: int) -> Dict[str, Any]:
+        """Copy i's observation."""
+        obs: Dict[str, Any] = {
+            "state": int(self.states[i]),
+            "turn": int(self.turns[i]),
+            "last_human": int(self.last_human[i] + 1),
+        }
+        if self.beliefs is not None:
+            obs["belief"] = self.beliefs[i].copy()
+        return obs
+
+    def observations(self) -> Dict[str, Any]:
+        """Every copy's observation, batched."""
+        obs: Dict[str, Any] = {
+            "state": self.states.copy(),
+            "turn": self.turns.copy(),
+            "last_human": self.last_human + 1,
+        }
+        if self.beliefs is not None:
+            obs["belief"] = self.beliefs.copy()
+        return obs
+
+
+class Env(gymnasium.Env):
+    """One episode at a time of ``game`` against the simulated ``human``.
+
+    ``human``: ``cirl.Human.literal(β)``, ``cirl.Human.pedagogic(β)`` (the exact
+    equilibrium, solved once) or ``"uniform"``. ``belief``: the model of the human whose
+    exact belief is part of the observation, or ``None``. ``seed`` seeds the first
+    episode; ``reset(seed=...)`` seeds again.
+    """
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self, game: _cirl.Game, human: _HumanSpec, *, seed: int = 0, belief: Optional[_HumanSpec] = None
+    ) -> None:
+        self._core = _Core(game, human, 1, seed, belief)
+        self.observation_space = self._core.observation_space()
+        self.action_space = spaces.Discrete(len(self._core.robot_actions))
+        self.discount: float = game.discount
+        self.robot_actions = self._core.robot_actions
+        self.human_actions = self._core.human_actions
+        self._done = True
+        self._action = np.zeros(1, dtype=np.int64)
+
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+        super().reset(seed=seed)
+        self._core.reset(seed)
+        self._done = False
+        return self._core.observation(0), self._info()
+
+    def step(self, action: Any) -> Tuple[Dict[str, Any], float, bool, bool, Dict[str, Any]]:
+        if self._done:
+            raise InvalidInputError(
+                "the episode has ended: call reset() before the next step", "EpisodeOver", {}
+            )
+        self._action[0] = int(action)
+        self._core.step(self._action)
+        c = self._core
+        terminated, truncated = bool(c.terminated[0]), bool(c.truncated[0])
+        self._done = terminated or truncated
+        return c.observation(0), float(c.rewards[0]), terminated, truncated, self._info()
+
+    def action_masks(self) -> np.ndarray:
+        """The current state's mask over ``robot_actions`` (all true once the episode ended)."""
+        mask: np.ndarray = self._core.masks[0].copy()
+        return mask
+
+    def objective(self) -> Any:
+        """The true objective of the current episode (the game's label)."""
+        return self._core.env.objective_labels()[self._core.env.objectives()[0]]
+
+    def _info(self) -> Dict[str, Any]:
+        return {"action_mask": self._core.masks[0].copy()}
+
+
+class VectorEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` copies of ``game`` against the simulated ``human``, stepped in one call
+    in Rust with the GIL released. Copy ``i`` is seeded with ``seed + i``. A copy whose
+    episode ended is reset on its next step, whose action is ignored (Gymnasium's
+    next-step autoreset): that step returns the new episode's first observation, reward
+    0 and neither flag. ``infos["action_mask"]`` has each copy's mask."""
+
+    metadata: Dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        game: _cirl.Game,
+        human: _HumanSpec,
+        num_envs: int = 1,
+        *,
+        seed: int = 0,
+        belief: Optional[_HumanSpec] = None,
+    ) -> None:
+        self._core = _Core(game, human, num_envs, seed, belief)
+        self.num_envs = num_envs
+        self.single_observation_space = self._core.observation_space()
+        self.single_action_space = spaces.Discrete(len(self._core.robot_actions))
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.discount: float = game.discount
+        self.robot_actions = self._core.robot_actions
+        self.human_actions = self._core.human_actions
+
+    def reset(
+        self, *, seed: Optional[Union[int, List[int]]] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+        if isinstance(seed, list):
+            seed = seed[0]
+        self._core.reset(seed)
+        return self._core.observations(), {"action_mask": self._core.masks.copy()}
+
+    def step(self, actions: Any) -> Tuple[Dict[str, Any], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
+        a = np.ascontiguousarray(actions, dtype=np.int64).reshape(-1)
+        c = self._core
+        c.step(a)
+        return (
+            c.observations(),
+            c.rewards.copy(),
+            c.terminated.copy(),
+            c.truncated.copy(),
+            {"action_mask": c.masks.copy()},
+        )
+
+    def action_masks(self) -> np.ndarray:
+        """Each copy's mask over ``robot_actions``, one row per copy."""
+        masks: np.ndarray = self._core.masks.copy()
+        return masks

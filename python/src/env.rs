@@ -1,0 +1,276 @@
+//! The stepping core of `cirl.gym` and `cirl.pettingzoo`: N copies of a game against a
+//! simulated human (`cirl::env::VecEnv`), stepped in Rust with the GIL released, into the
+//! caller's numpy arrays.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use cirl::env::{Batch, BeliefView, VecEnv as Core};
+use cirl::eval::humans::{self, SimulatedHuman};
+use cirl::game::{CompiledGame, ObjectiveId, TabularGame, Views};
+use cirl::human::LiteralHuman;
+use cirl::spec::solve::{self as run};
+use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
+use pyo3::prelude::*;
+
+use crate::errors::{OrRaise, parameter};
+use crate::game::Game;
+use crate::solve::Human;
+
+type Simulated = Box<dyn SimulatedHuman<TabularGame> + Send>;
+
+/// A simulated human of `game` that owns what she plays: `"uniform"`, or a `Human` of
+/// kind `"literal"` (the time-indexed literal human of her β) or `"pedagogic"` (the exact
+/// equilibrium of her model, solved once and shared by the copies).
+enum Spec {
+    Uniform,
+    Literal(LiteralHuman),
+    Pedagogic(Arc<cirl::solver::TreeSolution>, LiteralHuman),
+}
+
+impl Spec {
+    fn new(py: Python<'_>, game: &CompiledGame<TabularGame>, human: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(s) = human.extract::<String>() {
+            return match s.as_str() {
+                "uniform" => Ok(Spec::Uniform),
+                other => Err(parameter(
+                    py,
+                    format!("human must be a cirl.Human (literal or pedagogic) or \"uniform\", not {other:?}"),
+                )),
+            };
+        }
+        let Ok(h) = human.cast::<Human>() else {
+            return Err(parameter(py, format!("human must be a cirl.Human or \"uniform\", not {human}")));
+        };
+        let h = h.get();
+        let rule = h.beta_spec().rule().or_raise(py)?;
+        let lit = LiteralHuman::new(game.tables(), rule.as_ref()).or_raise(py)?;
+        match h.kind() {
+            "literal" => Ok(Spec::Literal(lit)),
+            "pedagogic" => {
+                let model = h.model(py)?;
+                let tree = py.detach(|| run::tree(game, model)).or_raise(py)?;
+                Ok(Spec::Pedagogic(Arc::new(tree), lit))
+            }
+            other => Err(parameter(
+                py,
+                format!(
+                    "a {other} human cannot be simulated: give cirl.Human.literal or cirl.Human.pedagogic (or \"uniform\")"
+                ),
+            )),
+        }
+    }
+
+    fn human(&self) -> Simulated {
+        match self {
+            Spec::Uniform => Box::new(humans::Uniform),
+            Spec::Literal(lit) => Box::new(humans::Literal::new(lit.clone())),
+            Spec::Pedagogic(tree, lit) => Box::new(humans::Equilibrium::shared(Arc::clone(tree), lit.clone())),
+        }
+    }
+}
+
+/// `num_envs` copies of `game` against the simulated `human`, copy `i` seeded with
+/// `seed + i`, with the belief under the model `belief` (a `Human`, or `"uniform"`) in the
+/// observation when it is given. Actions are indices into `robot_actions()`, the union of
+/// the game's robot actions in the game's order.
+///
+/// `reset` and `step` write into the caller's arrays (one entry or row per copy):
+/// `states`, `turns`, `last_human` (an index into `human_actions()`, -1 at the first turn)
+/// as int64; `rewards` as float64; `terminated`, `truncated` and the `masks`
+/// (copies × robot actions) as bool; `beliefs` (copies × objectives) as float64. A copy
+/// whose episode ended is reset at its next step, whose action is ignored.
+///
+/// Raises `ParameterError` for a bad human or `num_envs = 0`, `BudgetExceededError` for
+/// more copies than the memory budget holds, `InvalidInputError` for an action outside its
+/// copy's mask (before any copy moves), and `GameError` for an array of the wrong length.
+#[pyclass(module = "cirl._cirl")]
+pub struct VecEnv {
+    /// Behind a lock so that the class is `Sync` (the humans are only `Send`); one call
+    /// holds it at a time.
+    core: Mutex<Core<'static, TabularGame, Simulated>>,
+    game: Py<Game>,
+}
+
+/// The caller's arrays, as slices (they must be contiguous).
+macro_rules! slices {
+    ($py:ident, $($a:ident),*) => {
+        $(let mut $a = $a; let $a = $a.as_slice_mut().map_err(|e| parameter($py, format!(concat!(stringify!($a), ": {}"), e)))?;)*
+    };
+}
+
+#[pymethods]
+impl VecEnv {
+    #[new]
+    #[pyo3(signature = (game, human, num_envs, seed = 0, belief = None))]
+    fn new(
+        py: Python<'_>,
+        game: Py<Game>,
+        human: &Bound<'_, PyAny>,
+        num_envs: usize,
+        seed: u64,
+        belief: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let g = game.get().compiled.clone();
+        if num_envs == 0 {
+            return Err(parameter(py, "num_envs must be at least 1"));
+        }
+        let spec = Spec::new(py, &g, human)?;
+        let view = belief.map(|b| Spec::new(py, &g, b)).transpose()?;
+        let core = py
+            .detach(|| {
+                let core = Core::new(&g, num_envs, |_| spec.human(), seed)?;
+                match &view {
+                    Some(v) => core.with_beliefs(|_| BeliefView::new(g.tables().num_objectives(), |_| v.human())),
+                    None => Ok(core),
+                }
+            })
+            .or_raise(py)?;
+        Ok(Self { core: Mutex::new(core), game })
+    }
+
+    /// The number of copies.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.core().len()
+    }
+
+    /// The game.
+    #[getter]
+    fn game(&self, py: Python<'_>) -> Py<Game> {
+        self.game.clone_ref(py)
+    }
+
+    /// Whether the observation has the belief view.
+    #[getter]
+    fn has_belief(&self) -> bool {
+        self.core().get(0).is_ok_and(|e| e.belief_view().is_some())
+    }
+
+    /// The most turns an episode lasts (the game's horizon).
+    #[getter]
+    fn max_turns(&self) -> usize {
+        self.core().get(0).map_or(0, |e| e.max_turns())
+    }
+
+    /// The union of the game's robot actions, in order: the action space.
+    fn robot_actions(&self) -> Vec<String> {
+        self.core().robot_actions().labels().to_vec()
+    }
+
+    /// The union of the game's human actions, in order (what `last_human` indexes).
+    fn human_actions(&self) -> Vec<String> {
+        self.core().human_actions().labels().to_vec()
+    }
+
+    /// Each copy's true objective in its current episode, as an index into the game's
+    /// objectives.
+    fn objectives(&self) -> Vec<usize> {
+        let core = self.core();
+        (0..core.len()).filter_map(|i| core.get(i).ok()).map(|e| e.objective().index()).collect()
+    }
+
+    /// Starts every copy's episode and writes the first observations; with `seed`, seeds
+    /// the copies again first (copy `i` with `seed + i`).
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (states, turns, last_human, rewards, terminated, truncated, masks, beliefs = None, seed = None))]
+    fn reset(
+        &self,
+        py: Python<'_>,
+        states: PyReadwriteArray1<'_, i64>,
+        turns: PyReadwriteArray1<'_, i64>,
+        last_human: PyReadwriteArray1<'_, i64>,
+        rewards: PyReadwriteArray1<'_, f64>,
+        terminated: PyReadwriteArray1<'_, bool>,
+        truncated: PyReadwriteArray1<'_, bool>,
+        masks: PyReadwriteArray2<'_, bool>,
+        beliefs: Option<PyReadwriteArray2<'_, f64>>,
+        seed: Option<u64>,
+    ) -> PyResult<()> {
+        self.run(py, Call::Reset(seed), (states, turns, last_human, rewards, terminated, truncated, masks, beliefs))
+    }
+
+    /// Steps every copy with its action (int64, one per copy) and writes the
+    /// observations, rewards and flags.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (actions, states, turns, last_human, rewards, terminated, truncated, masks, beliefs = None))]
+    fn step(
+        &self,
+        py: Python<'_>,
+        actions: PyReadonlyArray1<'_, i64>,
+        states: PyReadwriteArray1<'_, i64>,
+        turns: PyReadwriteArray1<'_, i64>,
+        last_human: PyReadwriteArray1<'_, i64>,
+        rewards: PyReadwriteArray1<'_, f64>,
+        terminated: PyReadwriteArray1<'_, bool>,
+        truncated: PyReadwriteArray1<'_, bool>,
+        masks: PyReadwriteArray2<'_, bool>,
+        beliefs: Option<PyReadwriteArray2<'_, f64>>,
+    ) -> PyResult<()> {
+        let actions = actions.as_slice().map_err(|e| parameter(py, format!("actions: {e}")))?;
+        self.run(py, Call::Step(actions), (states, turns, last_human, rewards, terminated, truncated, masks, beliefs))
+    }
+
+    /// The objective labels of the game, as `objectives()` indexes them.
+    fn objective_labels(&self, py: Python<'_>) -> PyResult<Vec<Py<PyAny>>> {
+        let g = self.game.get();
+        (0..g.compiled.objectives().len()).map(|o| g.objective_obj(py, ObjectiveId::new(o))).collect()
+    }
+}
+
+/// What one call does.
+enum Call<'a> {
+    Reset(Option<u64>),
+    Step(&'a [i64]),
+}
+
+/// The arrays of one call.
+type Arrays<'py> = (
+    PyReadwriteArray1<'py, i64>,
+    PyReadwriteArray1<'py, i64>,
+    PyReadwriteArray1<'py, i64>,
+    PyReadwriteArray1<'py, f64>,
+    PyReadwriteArray1<'py, bool>,
+    PyReadwriteArray1<'py, bool>,
+    PyReadwriteArray2<'py, bool>,
+    Option<PyReadwriteArray2<'py, f64>>,
+);
+
+impl VecEnv {
+    /// The copies (a panic in another call cannot leave them half-stepped in a way that
+    /// matters more than the error it raised, so a poisoned lock is taken as it is).
+    fn core(&self) -> MutexGuard<'_, Core<'static, TabularGame, Simulated>> {
+        self.core.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Resets or steps every copy into the arrays, with the GIL released.
+    fn run(&self, py: Python<'_>, call: Call<'_>, arrays: Arrays<'_>) -> PyResult<()> {
+        let (states, turns, last_human, rewards, terminated, truncated, masks, beliefs) = arrays;
+        slices!(py, states, turns, last_human, rewards, terminated, truncated, masks);
+        let mut beliefs = beliefs;
+        let beliefs = match beliefs.as_mut() {
+            Some(b) => Some(b.as_slice_mut().map_err(|e| parameter(py, format!("beliefs: {e}")))?),
+            None => None,
+        };
+        let mut core = self.core();
+        let core = &mut *core;
+        py.detach(|| {
+            let mut batch = Batch {
+                states,
+                turns,
+                last_human,
+                rewards,
+                terminated,
+                truncated,
+                masks: Some(masks),
+                beliefs,
+                features: None,
+            };
+            match call {
+                Call::Step(a) => core.step(a, &mut batch),
+                Call::Reset(Some(seed)) => core.reseed(seed, &mut batch),
+                Call::Reset(None) => core.reset(&mut batch),
+            }
+        })
+        .or_raise(py)
+    }
+}
