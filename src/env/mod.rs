@@ -14,6 +14,9 @@
 //!   human, as part of the observation, for learners that should not have to learn Bayes.
 //! - [`VecEnv`]: N copies stepped in one call into caller-owned buffers, resetting each
 //!   copy on the step after its episode ends.
+//! - [`TableRobot`]: a robot that plays a table of the observation (turn, state, the
+//!   human's last action), what a tabular learner ends with;
+//!   [`evaluate_robot`](crate::eval::evaluate_robot) gives its exact value.
 //!
 //! An environment's episodes are those of [`closed_loop`](crate::eval::closed_loop) with
 //! the same robot and human: both play a turn with [`play_turn`], which draws the human's
@@ -21,8 +24,10 @@
 //! [`Env::reset_to`] (no draw of θ) and the same seed they are the same episodes, bit for
 //! bit.
 
+mod table;
 mod vector;
 
+pub use table::TableRobot;
 pub use vector::{Batch, VecEnv};
 
 use rand::SeedableRng;

@@ -395,3 +395,74 @@ fn copies_write_their_beliefs_and_features() {
         }
     }
 }
+
+/// The table of (turn, state, last human action) that plays the tree's robot actions
+/// along its reachable nodes (and the first allowed action elsewhere), or `None` if two
+/// nodes of one cell want different actions.
+fn table_of_tree(game: &CompiledGame<CountChefWorld>, tree: &TreeSolution) -> Option<Vec<i64>> {
+    let (robot, human) = (Actions::robot(game).unwrap(), Actions::human(game).unwrap());
+    let t = game.tables();
+    let (turns, ns, nh) = (t.horizon().unwrap(), t.num_states(), human.len() + 1);
+    let mut table = vec![-1i64; turns * ns * nh];
+    let cell = |turn: usize, s: StateId, last: usize| (turn * ns + s.index()) * nh + last;
+    let mut stack = vec![(tree.root().unwrap(), 0usize)];
+    while let Some((id, last)) = stack.pop() {
+        let node = tree.node(id).unwrap();
+        let a = robot.global(node.state, node.robot_action.index()).unwrap() as i64;
+        let k = cell(node.turn, node.state, last);
+        if table[k] >= 0 && table[k] != a {
+            return None;
+        }
+        table[k] = a;
+        for c in &node.children {
+            if let Some(next) = c.node {
+                stack.push((next, human.global(node.state, c.human_action.index()).unwrap() + 1));
+            }
+        }
+    }
+    for s in t.states() {
+        let first = robot.of_state(s).unwrap().iter().copied().min().unwrap_or(0) as i64;
+        for turn in 0..turns {
+            for last in 0..nh {
+                let k = cell(turn, s, last);
+                if table[k] < 0 {
+                    table[k] = first;
+                }
+            }
+        }
+    }
+    Some(table)
+}
+
+#[test]
+fn a_table_of_the_trees_actions_earns_the_optimum() {
+    // On Table 1 (two turns) the pragmatic robot's action is a function of the turn, the
+    // state and the human's last action: the table robot that copies it has its exact
+    // value (the paper's CIRL cell at β = 5 is 0.9727), and the first-action table less.
+    let game = table1();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap();
+    let her = Equilibrium::new(&cirl, LiteralHuman::new(game.tables(), &beta).unwrap());
+    let table = table_of_tree(&game, &cirl).expect("one action per cell");
+    let robot = TableRobot::new(&game, &table).unwrap();
+    let v = evaluate_robot(&game, &robot, &her).unwrap().expected;
+    assert!((v - cirl.expected_value()).abs() < 1e-12, "{v} against {}", cirl.expected_value());
+    assert!((v - 0.9727).abs() < 5e-5);
+}
+
+#[test]
+fn bad_tables_are_typed_errors() {
+    let game = table1();
+    let (robot, human) = (Actions::robot(&game).unwrap(), Actions::human(&game).unwrap());
+    let t = game.tables();
+    let n = t.horizon().unwrap() * t.num_states() * (human.len() + 1);
+    assert!(matches!(TableRobot::new(&game, &vec![0; n - 1]), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(TableRobot::new(&game, &vec![robot.len() as i64; n]), Err(Error::IdOutOfRange { .. })));
+    assert!(matches!(TableRobot::new(&game, &vec![-1; n]), Err(Error::IdOutOfRange { .. })));
+    // A table robot of Table 1 refuses seed ChefWorld.
+    let beta = Boltzmann::new(5.0).unwrap();
+    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap();
+    let mut r = TableRobot::new(&game, &table_of_tree(&game, &cirl).unwrap()).unwrap();
+    let other = seed_chefworld();
+    assert!(matches!(r.reset(&&other), Err(Error::WrongGame { .. })));
+}
