@@ -37,7 +37,8 @@ from .errors import (
     UnsupportedError,
     ZeroEvidenceError,
 )
-from .results import Decision, Episode, Estimate, Evaluation, Search, Step
+from .policies import evaluate_policy
+from .results import Decision, Episode, Estimate, Evaluation, PolicyValue, Search, Step
 
 __all__ = [
     "Game",
@@ -46,12 +47,14 @@ __all__ = [
     "Solution",
     "PomcpRobot",
     "solve",
+    "evaluate_policy",
     "errors",
     "results",
     "Decision",
     "Episode",
     "Estimate",
     "Evaluation",
+    "PolicyValue",
     "Search",
     "Step",
     "CirlError",

@@ -8,7 +8,7 @@ from .results import Decision, Episode, Estimate, Evaluation, Search
 
 __version__: str
 
-__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "solve", "_restore_game", "_restore_solution", "__version__"]
+__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "evaluate_table", "solve", "_restore_game", "_restore_solution", "__version__"]
 
 _Beta = Union[float, str]
 _ArrayLike = Any
@@ -261,5 +261,6 @@ def solve(
     memo_belief: str = "first",
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> Solution: ...
+def evaluate_table(game: Game, table: np.ndarray, human: Union[Human, str]) -> Tuple[float, List[float], Optional[float]]: ...
 def _restore_game(text: str, labels: Optional[Tuple[Any, ...]] = None) -> Game: ...
 def _restore_solution(game: Game, human: Human, solver: str, text: str) -> Solution: ...

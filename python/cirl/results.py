@@ -104,3 +104,16 @@ class Search:
 
 
 __all__ = ["Decision", "Evaluation", "Estimate", "Step", "Episode", "Search"]
+
+
+@dataclass(eq=False)
+class PolicyValue:
+    """The exact value of a learned robot policy (:func:`cirl.evaluate_policy`):
+    ``values[θ] = E[Σ_t γ^t r_t | θ]`` against the simulated human, ``value = Σ_θ
+    b0(θ)·values[θ]``; ``optimum``, the exact solver's value for the same human model, and
+    ``gap = optimum − value`` (``None`` for the uniform human, who has no model to solve)."""
+
+    value: float
+    values: np.ndarray
+    optimum: Optional[float]
+    gap: Optional[float]

@@ -8,8 +8,9 @@ use cirl::env::{Batch, BeliefView, VecEnv as Core};
 use cirl::eval::humans::{self, SimulatedHuman};
 use cirl::game::{CompiledGame, ObjectiveId, TabularGame, Views};
 use cirl::human::LiteralHuman;
+use cirl::solver::Solution as _;
 use cirl::spec::solve::{self as run};
-use numpy::{PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2};
+use numpy::{PyReadonlyArray1, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::{OrRaise, parameter};
@@ -23,7 +24,7 @@ type Simulated = Box<dyn SimulatedHuman<TabularGame> + Send>;
 /// equilibrium of her model, solved once and shared by the copies).
 enum Spec {
     Uniform,
-    Literal(LiteralHuman),
+    Literal(LiteralHuman, cirl::human::HumanModel),
     Pedagogic(Arc<cirl::solver::TreeSolution>, LiteralHuman),
 }
 
@@ -45,7 +46,7 @@ impl Spec {
         let rule = h.beta_spec().rule().or_raise(py)?;
         let lit = LiteralHuman::new(game.tables(), rule.as_ref()).or_raise(py)?;
         match h.kind() {
-            "literal" => Ok(Spec::Literal(lit)),
+            "literal" => Ok(Spec::Literal(lit, h.model(py)?)),
             "pedagogic" => {
                 let model = h.model(py)?;
                 let tree = py.detach(|| run::tree(game, model)).or_raise(py)?;
@@ -63,10 +64,56 @@ impl Spec {
     fn human(&self) -> Simulated {
         match self {
             Spec::Uniform => Box::new(humans::Uniform),
-            Spec::Literal(lit) => Box::new(humans::Literal::new(lit.clone())),
+            Spec::Literal(lit, _) => Box::new(humans::Literal::new(lit.clone())),
             Spec::Pedagogic(tree, lit) => Box::new(humans::Equilibrium::shared(Arc::clone(tree), lit.clone())),
         }
     }
+}
+
+/// The exact value of the robot that plays `table[t, s, h]` (an index into the union of
+/// robot actions, at turn `t`, state `s`, and `h` 0 at the first turn or 1 + the index of
+/// the human's last action in the union of human actions) against the simulated `human`:
+/// `(value, values by objective, optimum)`, the optimum being the exact solver's value
+/// for the same human model (`None` for `"uniform"`).
+///
+/// Raises `ParameterError` for a bad human, `GameError` for a table of the wrong shape
+/// and `InvalidInputError` for an entry that is not an action of its state.
+#[pyfunction]
+pub fn evaluate_table(
+    py: Python<'_>,
+    game: &Game,
+    table: PyReadonlyArray3<'_, i64>,
+    human: &Bound<'_, PyAny>,
+) -> PyResult<(f64, Vec<f64>, Option<f64>)> {
+    let g = &game.compiled;
+    let spec = Spec::new(py, g, human)?;
+    let flat = table.as_slice().map_err(|e| parameter(py, format!("table: {e}")))?;
+    let t = g.tables();
+    let want = [t.horizon().unwrap_or(0), t.num_states()];
+    if table.shape()[..2] != want {
+        let e = cirl::Error::LengthMismatch {
+            what: "policy table (turns × states)",
+            expected: want[0] * want[1],
+            found: table.shape()[0] * table.shape()[1],
+        };
+        return Err(crate::errors::cirl_error(py, e));
+    }
+    let robot = cirl::env::TableRobot::new(g, flat).or_raise(py)?;
+    py.detach(|| {
+        let (eval, optimum) = match &spec {
+            Spec::Uniform => (cirl::eval::evaluate_robot(g, &robot, &humans::Uniform)?, None),
+            Spec::Literal(lit, model) => {
+                let optimum = run::tree(g, model.clone())?.expected_value();
+                (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(lit.clone()))?, Some(optimum))
+            }
+            Spec::Pedagogic(tree, lit) => {
+                let her = humans::Equilibrium::shared(Arc::clone(tree), lit.clone());
+                (cirl::eval::evaluate_robot(g, &robot, &her)?, Some(tree.expected_value()))
+            }
+        };
+        Ok::<_, cirl::Error>((eval.expected, eval.values.iter().copied().collect(), optimum))
+    })
+    .or_raise(py)
 }
 
 /// `num_envs` copies of `game` against the simulated `human`, copy `i` seeded with

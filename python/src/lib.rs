@@ -25,6 +25,7 @@ fn _cirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solve::PomcpRobot>()?;
     m.add_class::<env::VecEnv>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
+    m.add_function(wrap_pyfunction!(env::evaluate_table, m)?)?;
     m.add_function(wrap_pyfunction!(game::_restore_game, m)?)?;
     m.add_function(wrap_pyfunction!(solve::_restore_solution, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -107,3 +107,65 @@ def test_bad_steps_raise_typed_errors():
     vec.reset()
     with pytest.raises(cirl.GameError):
         vec.step(np.zeros(3, dtype=np.int64))
+
+
+def tree_table(game, sol):
+    """The table (turn, state, last human) of the solution's robot actions along its
+    reachable nodes, the first allowed action elsewhere."""
+    import json
+
+    d = json.loads(sol.to_json())
+    core = cirl._cirl.VecEnv(game, "uniform", 1)
+    robot, human = core.robot_actions(), core.human_actions()
+    states = game.states
+    table = np.full((game.horizon, len(states), len(human) + 1), -1, dtype=np.int64)
+    stack = [(d["root"], 0)]
+    while stack:
+        i, last = stack.pop()
+        n = d["nodes"][i]
+        label = states[n["state"]]
+        table[n["turn"], n["state"], last] = robot.index(game.robot_actions(label)[n["robot_action"]])
+        for c in n["children"]:
+            if c["node"] is not None:
+                stack.append((c["node"], human.index(game.human_actions(label)[c["human_action"]]) + 1))
+    for s, label in enumerate(states):
+        acts = game.robot_actions(label)
+        table[:, s, :] = np.where(table[:, s, :] < 0, robot.index(acts[0]) if acts else 0, table[:, s, :])
+    return table
+
+
+@pytest.mark.parametrize("name", ["table1", "chefworld"])
+def test_a_policy_that_copies_the_tree_is_certified_optimal(name):
+    # Its exact value is the solver's (0.9727 on Table 1, the paper's CIRL cell at β = 5).
+    game = cirl.Game.builtin(name)
+    human = cirl.Human.pedagogic(BETA)
+    sol = cirl.solve(game, human)
+    v = cirl.evaluate_policy(game, tree_table(game, sol), human)
+    assert abs(v.value - sol.expected) < 1e-12 and abs(v.optimum - sol.expected) < 1e-12
+    assert abs(v.gap) < 1e-12
+    assert abs(float(np.dot(game.prior, v.values)) - v.value) < 1e-12
+    # The first allowed action everywhere, as a callable: worse, by a certified gap.
+    first = cirl.evaluate_policy(game, lambda obs, mask: int(np.flatnonzero(mask)[0]), human)
+    assert first.gap > 0.01
+    literal = cirl.evaluate_policy(game, tree_table(game, sol), cirl.Human.literal(BETA))
+    assert literal.optimum == pytest.approx(cirl.solve(game, cirl.Human.literal(BETA)).expected, abs=1e-12)
+    assert cirl.evaluate_policy(game, tree_table(game, sol), "uniform").optimum is None
+
+
+def test_bad_policies_raise_typed_errors():
+    game = table1()
+    human = cirl.Human.literal(BETA)
+    with pytest.raises(cirl.InvalidInputError, match="does not allow"):
+        cirl.evaluate_policy(game, lambda obs, mask: 99, human)
+    with pytest.raises(cirl.InvalidInputError):
+        cirl.evaluate_policy(game, np.full((2, game.num_states, 5), 99, dtype=np.int64), human)
+    with pytest.raises(cirl.GameError):
+        cirl.evaluate_policy(game, np.zeros((1, 2, 3), dtype=np.int64), human)
+    with pytest.raises(cirl.InvalidInputError, match="expected the index"):
+        cirl.evaluate_policy(game, lambda obs, mask: float("nan"), human)
+
+    def raises(obs, mask):
+        raise RuntimeError("the learner failed")
+
+    with pytest.raises(RuntimeError, match="the learner failed"):
+        cirl.evaluate_policy(game, raises, human)
