@@ -86,13 +86,9 @@ where
     R: rand::Rng + ?Sized,
 {
     let (nr, nh) = game.expand(s)?;
-    if robot.index() >= nr {
-        return Err(Error::IdOutOfRange { what: "robot action", index: robot.index(), len: nr });
-    }
+    crate::error::check_id("robot action", robot.index(), nr)?;
     let pi = human.policy(game, t, s, robot)?;
-    if pi.len() != nh {
-        return Err(Error::LengthMismatch { what: "simulated human's policy", expected: nh, found: pi.len() });
-    }
+    crate::error::check_len("simulated human's policy", nh, pi.len())?;
     prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
     // Her answer, then nature's next state, from `rng` in that order.
     let h = HumanActionId::new(prob::sample(nh, |i| pi[i], rng));

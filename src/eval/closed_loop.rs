@@ -1,8 +1,7 @@
 //! Closed-loop episodes: an online robot against a simulated human, on any [`Model`].
 
-use crate::error::{Error, Result, check_len};
-use crate::game::{ActionPair, CirlGame, Episode, EpisodeStep, HumanActionId, TypedModel};
-use crate::prob;
+use crate::error::{Error, Result};
+use crate::game::{CirlGame, Episode, EpisodeStep, TypedModel};
 use crate::robot::Robot;
 
 use super::humans::SimulatedHuman;
@@ -11,7 +10,8 @@ use super::humans::SimulatedHuman;
 /// model with typed views: a compiled game (`&game`) or a [`GenerativeGame`](crate::game::GenerativeGame)
 /// read as far as the episode and the robot's searches reach (`&mut game`).
 ///
-/// Each turn `t` in state `s`: the robot acts ([`Robot::act`]), the human's policy
+/// Each turn `t` in state `s` (the turn is [`env::play_turn`](crate::env::play_turn), which
+/// an [`Env`](crate::env::Env) plays too): the robot acts ([`Robot::act`]), the human's policy
 /// ([`SimulatedHuman::policy`]) gives `a_H`, drawn from `rng`, and then nature's next state
 /// is drawn from `rng`: from the listed `T(· | s, a_H, a_R)` with one uniform draw, or by
 /// the model's sampler ([`Model::sample_next`](crate::game::Model::sample_next)) where it lists none. Both observe the
@@ -102,28 +102,13 @@ where
         meter.turn(&mut steps)?;
         let belief = game.belief(robot.belief())?;
         let r = robot.act(&mut game, t, s)?;
-        let (nr, nh) = game.expand(s)?;
-        crate::error::check_id("robot action", r.index(), nr)?;
-        let pi = human.policy(&game, t, s, r)?;
-        check_len("simulated human's policy", nh, pi.len())?;
-        prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
         // Her answer, then nature's next state, from `rng` in that order.
-        let h = HumanActionId::new(prob::sample(nh, |i| pi[i], rng));
-        let pair = ActionPair::new(r, h);
-        game.read(s, pair)?;
-        let reward = game.reward(s, pair, theta)?;
-        let (sn, p_next) = match game.transition(s, pair)? {
-            Some((next, p)) => {
-                let k = crate::game::draw_next(next, p, rng)?;
-                (next[k], Some(p[k]))
-            }
-            None => (game.sample_next(s, pair, &mut &mut *rng)?, None),
-        };
+        let turn = crate::env::play_turn(&mut game, &mut *human, t, s, r, theta, rng)?;
+        let (h, sn, reward) = (turn.human_action, turn.next_state, turn.reward);
         ret += disc * reward;
         disc *= game.discount();
-        probability = probability.zip(p_next).map(|(q, p)| q * pi[h.index()] * p);
+        probability = probability.zip(turn.next_probability).map(|(q, p)| q * turn.human_probability * p);
         robot.observe(&game, t, s, h, sn)?;
-        human.observe(&game, t, s, r, h, sn)?;
         steps.push(EpisodeStep {
             turn: t,
             state: game.state(s)?.clone(),
