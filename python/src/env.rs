@@ -2,6 +2,7 @@
 //! simulated human (`cirl::env::VecEnv`), stepped in Rust with the GIL released, into the
 //! caller's numpy arrays.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use cirl::env::{Batch, BeliefView, VecEnv as Core};
@@ -24,6 +25,9 @@ type Simulated = Box<dyn SimulatedHuman<TabularGame> + Send>;
 /// equilibrium of her model, solved once and shared by the copies).
 enum Spec {
     Uniform,
+    /// The human is an agent too: copy `i` answers what `answers[i]` holds (set by
+    /// `VecEnv.set_human_action` before each step).
+    Agent(Arc<Vec<AtomicUsize>>),
     Literal(LiteralHuman, cirl::human::HumanModel),
     Pedagogic(Arc<cirl::solver::TreeSolution>, LiteralHuman),
 }
@@ -33,6 +37,7 @@ impl Spec {
         if let Ok(s) = human.extract::<String>() {
             return match s.as_str() {
                 "uniform" => Ok(Spec::Uniform),
+                "agent" => Ok(Spec::Agent(Arc::new(Vec::new()))),
                 other => Err(parameter(
                     py,
                     format!("human must be a cirl.Human (literal or pedagogic) or \"uniform\", not {other:?}"),
@@ -61,12 +66,41 @@ impl Spec {
         }
     }
 
-    fn human(&self) -> Simulated {
+    fn human(&self, copy: usize) -> Simulated {
         match self {
+            Spec::Agent(answers) => Box::new(Puppet { answers: Arc::clone(answers), copy }),
             Spec::Uniform => Box::new(humans::Uniform),
             Spec::Literal(lit, _) => Box::new(humans::Literal::new(lit.clone())),
             Spec::Pedagogic(tree, lit) => Box::new(humans::Equilibrium::shared(Arc::clone(tree), lit.clone())),
         }
+    }
+}
+
+/// A human who plays the action an agent chose (a point mass on it): the other side of a
+/// two-agent environment.
+struct Puppet {
+    answers: Arc<Vec<AtomicUsize>>,
+    copy: usize,
+}
+
+impl SimulatedHuman<TabularGame> for Puppet {
+    fn reset(&mut self, _: &dyn cirl::game::TypedModel<TabularGame>, _: ObjectiveId) -> cirl::Result<()> {
+        Ok(())
+    }
+
+    fn policy(
+        &mut self,
+        game: &dyn cirl::game::TypedModel<TabularGame>,
+        _: usize,
+        s: cirl::game::StateId,
+        _: cirl::game::RobotActionId,
+    ) -> cirl::Result<cirl::nalgebra::DVector<f64>> {
+        let n = game.human_actions(s)?.len();
+        let h = self.answers[self.copy].load(Ordering::Relaxed);
+        if h >= n {
+            return Err(cirl::Error::IdOutOfRange { what: "human action (set it before the step)", index: h, len: n });
+        }
+        Ok(cirl::nalgebra::DVector::from_fn(n, |i, _| if i == h { 1.0 } else { 0.0 }))
     }
 }
 
@@ -101,6 +135,12 @@ pub fn evaluate_table(
     let robot = cirl::env::TableRobot::new(g, flat).or_raise(py)?;
     py.detach(|| {
         let (eval, optimum) = match &spec {
+            Spec::Agent(_) => {
+                return Err(cirl::Error::Unsupported {
+                    what: "human=\"agent\"",
+                    reason: "a policy is certified against a simulated human".into(),
+                });
+            }
             Spec::Uniform => (cirl::eval::evaluate_robot(g, &robot, &humans::Uniform)?, None),
             Spec::Literal(lit, model) => {
                 let optimum = run::tree(g, model.clone())?.expected_value();
@@ -136,6 +176,8 @@ pub struct VecEnv {
     /// holds it at a time.
     core: Mutex<Core<'static, TabularGame, Simulated>>,
     game: Py<Game>,
+    /// With `human="agent"`: each copy's next human action (its state's own index).
+    answers: Option<Arc<Vec<AtomicUsize>>>,
 }
 
 /// The caller's arrays, as slices (they must be contiguous).
@@ -161,18 +203,29 @@ impl VecEnv {
         if num_envs == 0 {
             return Err(parameter(py, "num_envs must be at least 1"));
         }
-        let spec = Spec::new(py, &g, human)?;
+        let mut spec = Spec::new(py, &g, human)?;
+        if let Spec::Agent(answers) = &mut spec {
+            g.limits().check_memory("bytes of the human agents' answers", num_envs as f64 * 8.0).or_raise(py)?;
+            *answers = Arc::new((0..num_envs).map(|_| AtomicUsize::new(usize::MAX)).collect());
+        }
         let view = belief.map(|b| Spec::new(py, &g, b)).transpose()?;
+        if matches!(view, Some(Spec::Agent(_))) {
+            return Err(parameter(py, "belief must be a cirl.Human or \"uniform\", not \"agent\""));
+        }
         let core = py
             .detach(|| {
-                let core = Core::new(&g, num_envs, |_| spec.human(), seed)?;
+                let core = Core::new(&g, num_envs, |i| spec.human(i), seed)?;
                 match &view {
-                    Some(v) => core.with_beliefs(|_| BeliefView::new(g.tables().num_objectives(), |_| v.human())),
+                    Some(v) => core.with_beliefs(|_| BeliefView::new(g.tables().num_objectives(), |_| v.human(0))),
                     None => Ok(core),
                 }
             })
             .or_raise(py)?;
-        Ok(Self { core: Mutex::new(core), game })
+        let answers = match spec {
+            Spec::Agent(a) => Some(a),
+            _ => None,
+        };
+        Ok(Self { core: Mutex::new(core), game, answers })
     }
 
     /// The number of copies.
@@ -255,6 +308,33 @@ impl VecEnv {
     ) -> PyResult<()> {
         let actions = actions.as_slice().map_err(|e| parameter(py, format!("actions: {e}")))?;
         self.run(py, Call::Step(actions), (states, turns, last_human, rewards, terminated, truncated, masks, beliefs))
+    }
+
+    /// With `human="agent"`: copy `copy`'s human plays union human action `action` at its
+    /// next step. Raises `InvalidInputError` for an action its state does not allow, and
+    /// `UnsupportedError` for a simulated human.
+    fn set_human_action(&self, py: Python<'_>, copy: usize, action: usize) -> PyResult<()> {
+        let Some(answers) = &self.answers else {
+            let e = cirl::Error::Unsupported {
+                what: "set_human_action",
+                reason: "the human is simulated: build the environment with human=\"agent\"".into(),
+            };
+            return Err(crate::errors::cirl_error(py, e));
+        };
+        let core = self.core();
+        let s = core.get(copy).or_raise(py)?.observation().state;
+        let local = core.human_actions().local(s, action).or_raise(py)?;
+        answers[copy].store(local, Ordering::Relaxed);
+        Ok(())
+    }
+
+    /// Copy `copy`'s human action mask over `human_actions()` in its current state.
+    fn human_mask(&self, py: Python<'_>, copy: usize) -> PyResult<Vec<bool>> {
+        let core = self.core();
+        let s = core.get(copy).or_raise(py)?.observation().state;
+        let mut mask = vec![false; core.human_actions().len()];
+        core.human_actions().mask(s, &mut mask).or_raise(py)?;
+        Ok(mask)
     }
 
     /// The objective labels of the game, as `objectives()` indexes them.
