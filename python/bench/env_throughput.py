@@ -1,51 +1,263 @@
 """Steps per second of cirl.gym's environments on seed ChefWorld against the pedagogic
-human at β = 5, without the belief observation: the vectorised environment
-(``VectorEnv``, N copies stepped in one call, Gymnasium's next-step autoreset) and the
-single one (``Env``). The learner takes the first action each state allows.
+human at β = 5, without the belief observation, beside a plain-Python implementation of
+the same environment in the same form: the vectorised environment (``VectorEnv``, N
+copies stepped in one call, next-step autoreset) against a Python loop over N plain
+copies, and the single environment (``Env``) against one plain copy. The learner takes the
+first action each state allows.
 
-Run: ``python python/bench/env_throughput.py [--num-envs 1024] [--steps 300]``.
+The plain environment reads the same compiled tables and the same exact solution (from
+their JSON) and plays the same human: her equilibrium policy while the robot follows the
+solution's path, the time-indexed literal Boltzmann human after it leaves it
+(``docs/semantics.md``). ``--check`` also compares the two environments' mean returns
+under a random policy, within 4 standard errors.
+
+Run: ``python python/bench/env_throughput.py [--num-envs 1024] [--steps 300] [--check]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import random
 import time
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
 import cirl
 import cirl.gym
 
+BETA = 5.0
 
-def vector(num_envs: int, steps: int) -> float:
-    env = cirl.gym.VectorEnv(cirl.Game.builtin("chefworld"), cirl.Human.pedagogic(5.0), num_envs=num_envs, seed=1)
-    _, info = env.reset()
+
+class Plain:
+    """N copies of the environment in plain Python (lists, dicts, ``random``)."""
+
+    def __init__(self, game: cirl.Game, num_envs: int, seed: int) -> None:
+        sol = cirl.solve(game, cirl.Human.pedagogic(BETA))
+        d = json.loads(sol.to_json())
+        t = d["tables"]
+        self.nt: int = t["num_objectives"]
+        self.terminal: List[bool] = t["terminal"]
+        self.nh: List[int] = t["n_human"]
+        self.nr: List[int] = t["n_robot"]
+        self.pair: List[int] = t["pair_offset"]
+        self.rewards: List[float] = t["rewards"]
+        self.toff: List[int] = t["trans_offset"]
+        self.tnext: List[int] = t["trans_next"]
+        self.tprob: List[float] = t["trans_prob"]
+        self.prior: List[float] = t["prior"]
+        self.gamma: float = t["discount"]
+        self.horizon: int = t["horizon"]
+        self.s0: int = t["initial"]
+        self.nodes: List[Dict[str, Any]] = d["nodes"]
+        self.root: int = d["root"]
+        core = cirl._cirl.VecEnv(game, "uniform", 1)
+        robot, human = core.robot_actions(), core.human_actions()
+        states = game.states
+        # Each state's actions as union indices, and back.
+        self.robot_global = [[robot.index(a) for a in game.robot_actions(x)] for x in states]
+        self.human_global = [[human.index(a) for a in game.human_actions(x)] for x in states]
+        self.robot_local = [{g: i for i, g in enumerate(row)} for row in self.robot_global]
+        self.width = len(robot)
+        self.literal = self._literal()
+        self.rng = random.Random(seed)
+        n = num_envs
+        self.n = n
+        self.theta = [0] * n
+        self.state = [0] * n
+        self.turn = [0] * n
+        self.last = [-1] * n
+        self.node: List[Optional[int]] = [None] * n
+        self.ended = [False] * n
+        for i in range(n):
+            self._reset(i)
+
+    def _q(self, s: int, r: int, h: int, th: int) -> float:
+        return self.rewards[(self.pair[s] + r * self.nh[s]) * self.nt + th * self.nh[s] + h]
+
+    def _literal(self) -> List[List[List[List[List[float]]]]]:
+        """``pi[t][s][r][θ]``: the literal human's policy over the state's human actions."""
+        ns = len(self.terminal)
+        v = [[0.0] * self.nt for _ in range(ns)]
+        out: List[List[List[List[List[float]]]]] = [[] for _ in range(self.horizon)]
+        for t in range(self.horizon - 1, -1, -1):
+            vt = [[0.0] * self.nt for _ in range(ns)]
+            pit: List[List[List[List[float]]]] = []
+            for s in range(ns):
+                rows: List[List[List[float]]] = []
+                if self.terminal[s]:
+                    pit.append(rows)
+                    continue
+                for r in range(self.nr[s]):
+                    per: List[List[float]] = []
+                    for th in range(self.nt):
+                        q = []
+                        for h in range(self.nh[s]):
+                            p = self.pair[s] + r * self.nh[s] + h
+                            cont = sum(
+                                self.tprob[k] * v[self.tnext[k]][th] for k in range(self.toff[p], self.toff[p + 1])
+                            )
+                            q.append(self._q(s, r, h, th) + self.gamma * cont)
+                        m = max(q)
+                        e = [math.exp(BETA * (x - m)) for x in q]
+                        z = sum(e)
+                        pi = [x / z for x in e]
+                        per.append(pi)
+                        vt[s][th] = max(vt[s][th] if r else -math.inf, sum(a * b for a, b in zip(pi, q)))
+                    rows.append(per)
+                pit.append(rows)
+            out[t] = pit
+            v = vt
+        return out
+
+    def _draw(self, weights: List[float]) -> int:
+        u, acc = self.rng.random() * sum(weights), 0.0
+        for i, w in enumerate(weights):
+            acc += w
+            if u < acc:
+                return i
+        return len(weights) - 1
+
+    def _reset(self, i: int) -> None:
+        self.theta[i] = self._draw(self.prior)
+        self.state[i], self.turn[i], self.last[i], self.node[i] = self.s0, 0, -1, self.root
+        self.ended[i] = False
+
+    def step_one(self, i: int, action: int) -> Tuple[float, bool]:
+        """Copy i's step (or its reset after an ended episode): (reward, terminated)."""
+        if self.ended[i]:
+            self._reset(i)
+            return 0.0, False
+        s, t, th = self.state[i], self.turn[i], self.theta[i]
+        r = self.robot_local[s].get(action)
+        if r is None:
+            raise ValueError(f"action {action} is not allowed in state {s}")
+        node_id = self.node[i]
+        node = self.nodes[node_id] if node_id is not None else None
+        if node is not None and node["robot_action"] == r and node["state"] == s:
+            data, nh, _ = node["human_policy"]
+            pi = data[th * nh : (th + 1) * nh]
+        else:
+            node = None
+            pi = self.literal[t][s][r][th]
+        h = self._draw(pi)
+        p = self.pair[s] + r * self.nh[s] + h
+        k = self.toff[p] + self._draw(self.tprob[self.toff[p] : self.toff[p + 1]])
+        nxt = self.tnext[k]
+        reward = self._q(s, r, h, th)
+        self.node[i] = None
+        if node is not None:
+            for c in node["children"]:
+                if c["human_action"] == h and c["next_state"] == nxt:
+                    self.node[i] = c["node"]
+        self.last[i] = self.human_global[s][h]
+        self.state[i], self.turn[i] = nxt, t + 1
+        done = self.terminal[nxt] or self.turn[i] >= self.horizon
+        self.ended[i] = done
+        return reward, done
+
+    def mask(self, i: int) -> np.ndarray:
+        m = np.zeros(self.width, dtype=bool)
+        if self.ended[i]:
+            m[:] = True
+        else:
+            m[self.robot_global[self.state[i]]] = True
+        return m
+
+    def step(self, actions: np.ndarray) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, Dict[str, np.ndarray]]:
+        """Every copy's step, in the vector environment's form."""
+        rewards, term = np.zeros(self.n), np.zeros(self.n, dtype=bool)
+        for i in range(self.n):
+            rewards[i], term[i] = self.step_one(i, int(actions[i]))
+        obs = {
+            "state": np.array(self.state),
+            "turn": np.array(self.turn),
+            "last_human": np.array(self.last) + 1,
+        }
+        return obs, rewards, term, {"action_mask": np.stack([self.mask(i) for i in range(self.n)])}
+
+
+def rate(step: Any, first_mask: np.ndarray, steps: int, per_call: int) -> float:
+    """Steps per second of ``step(actions) -> (..., info)`` taking the first allowed action."""
+    mask = first_mask
     start = time.perf_counter()
     for _ in range(steps):
-        _, _, _, _, info = env.step(info["action_mask"].argmax(axis=1))
-    return steps * num_envs / (time.perf_counter() - start)
-
-
-def single(steps: int) -> float:
-    env = cirl.gym.Env(cirl.Game.builtin("chefworld"), cirl.Human.pedagogic(5.0), seed=1)
-    _, info = env.reset()
-    start = time.perf_counter()
-    for _ in range(steps):
-        _, _, terminated, truncated, info = env.step(int(info["action_mask"].argmax()))
-        if terminated or truncated:
-            _, info = env.reset()
-    return steps / (time.perf_counter() - start)
+        info = step(mask.argmax(axis=-1))[-1]
+        mask = info["action_mask"]
+    return steps * per_call / (time.perf_counter() - start)
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--num-envs", type=int, default=1024)
     p.add_argument("--steps", type=int, default=300, help="vector steps (each steps every copy)")
+    p.add_argument("--check", action="store_true", help="compare the two environments' mean returns")
     a = p.parse_args()
-    v = max(vector(a.num_envs, a.steps) for _ in range(3))
-    s = max(single(100_000) for _ in range(3))
-    print(f"VectorEnv, N = {a.num_envs}: {v:,.0f} steps/s (best of 3)")
-    print(f"Env: {s:,.0f} steps/s (best of 3)")
+    game = cirl.Game.builtin("chefworld")
+    human = cirl.Human.pedagogic(BETA)
+    n = a.num_envs
+
+    vec = cirl.gym.VectorEnv(game, human, num_envs=n, seed=1)
+    _, info = vec.reset()
+    v = max(rate(vec.step, info["action_mask"], a.steps, n) for _ in range(3))
+    plain = Plain(game, n, 1)
+    pv = max(rate(plain.step, np.stack([plain.mask(i) for i in range(n)]), max(1, a.steps // 30), n) for _ in range(3))
+
+    single = cirl.gym.Env(game, human, seed=1)
+
+    def single_step(action: np.ndarray) -> Tuple[Any, ...]:
+        out = single.step(int(action))
+        if out[2] or out[3]:
+            _, info = single.reset()
+            return (*out[:4], info)
+        return out
+
+    _, info = single.reset()
+    s = max(rate(single_step, info["action_mask"], 100_000, 1) for _ in range(3))
+    one = Plain(game, 1, 1)
+
+    def plain_step(action: np.ndarray) -> Tuple[Any, ...]:
+        return one.step(np.array([action]))
+
+    ps = max(rate(lambda x: plain_step(x) and (None, {"action_mask": one.mask(0)}), one.mask(0), 20_000, 1) for _ in range(3))
+    def uniform(turn: int, state: Any, robot: Any, objective: Any, actions: List[Any]) -> List[float]:
+        return [1.0 / len(actions)] * len(actions)
+
+    with_python = cirl.gym.VectorEnv(game, uniform, num_envs=n, seed=1)
+    _, info = with_python.reset()
+    vp = max(rate(with_python.step, info["action_mask"], max(1, a.steps // 30), n) for _ in range(3))
+    print(f"VectorEnv, N = {n}: {v:,.0f} steps/s; plain Python, a loop over {n} copies: {pv:,.0f} steps/s ({v / pv:.0f}×)")
+    print(f"VectorEnv, N = {n}, a Python human (uniform): {vp:,.0f} steps/s")
+    print(f"Env: {s:,.0f} steps/s; plain Python, one copy: {ps:,.0f} steps/s ({s / ps:.0f}×)")
+
+    if a.check:
+        # The same environment: mean returns under a random policy agree.
+        rng = np.random.default_rng(0)
+        episodes = 20_000
+        rust = cirl.gym.VectorEnv(game, human, num_envs=256, seed=3)
+        py = Plain(game, 256, 3)
+        results = []
+        for env_step, mask0 in ((rust.step, rust.reset()[1]["action_mask"]), (py.step, np.stack([py.mask(i) for i in range(256)]))):
+            returns: List[float] = []
+            acc = np.zeros(256)
+            mask = mask0
+            while len(returns) < episodes:
+                choice = np.array([rng.choice(np.flatnonzero(m)) for m in mask])
+                out = env_step(choice)
+                reward, term, info = out[1], out[2], out[-1]
+                acc += reward
+                for i in np.flatnonzero(term):
+                    returns.append(float(acc[i]))
+                    acc[i] = 0.0
+                mask = info["action_mask"]
+            results.append((np.mean(returns), np.std(returns) / math.sqrt(len(returns))))
+        (m1, e1), (m2, e2) = results
+        z = abs(m1 - m2) / math.hypot(e1, e2)
+        print(f"mean return, random robot: Rust {m1:.4f} ± {e1:.4f}, plain Python {m2:.4f} ± {e2:.4f} (z = {z:.2f})")
+        if z > 4:
+            raise SystemExit("the two environments differ")
 
 
 if __name__ == "__main__":

@@ -210,7 +210,12 @@ class VecEnv:
     """N copies of a game against a simulated human, stepped in Rust (see cirl.gym)."""
 
     def __new__(
-        cls, game: Game, human: Union[Human, str], num_envs: int, seed: int = 0, belief: Optional[Union[Human, str]] = None
+        cls,
+        game: Game,
+        human: Union[Human, str, Callable[[int, Any, Any, Any, List[Any]], Sequence[float]]],
+        num_envs: int,
+        seed: int = 0,
+        belief: Optional[Union[Human, str]] = None,
     ) -> VecEnv: ...
     @property
     def num_envs(self) -> int: ...

@@ -1,8 +1,9 @@
 """Every cirl game as a Gymnasium environment, stepped in Rust.
 
 The robot is the learner; the human is simulated (``cirl.Human.literal(β)``, the exact
-pedagogic equilibrium ``cirl.Human.pedagogic(β)``, or ``"uniform"``) and knows the true
-objective θ, drawn from the game's prior at each reset. A step plays one turn: the robot's
+pedagogic equilibrium ``cirl.Human.pedagogic(β)``, ``"uniform"``, or a Python function
+``human(turn, state, robot_action, objective, human_actions) -> probabilities`` in the
+game's labels, called with the GIL at every turn) and knows the true objective θ, drawn from the game's prior at each reset. A step plays one turn: the robot's
 action ``a_R``, her answer ``a_H ~ π_H(· | t, s, a_R; θ)``, nature's next state, and the
 reward ``r(s, a_H, a_R; θ)`` (undiscounted: the learner applies its own γ; the game's is
 ``env.discount``).
@@ -40,7 +41,7 @@ is part of the observation, so the horizon is part of the task, not a time limit
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import gymnasium
 import numpy as np
@@ -52,14 +53,16 @@ from .errors import InvalidInputError
 
 __all__ = ["Env", "VectorEnv"]
 
-_HumanSpec = Union[_cirl.Human, str]
+_HumanSpec = Union[_cirl.Human, str, Callable[[int, Any, Any, Any, List[Any]], Sequence[float]]]
+# The model of the human behind the belief observation.
+_ModelSpec = Union[_cirl.Human, str]
 
 
 class _Core:
     """N copies of the game in Rust and the numpy arrays they are stepped into."""
 
     def __init__(
-        self, game: _cirl.Game, human: _HumanSpec, num_envs: int, seed: int, belief: Optional[_HumanSpec]
+        self, game: _cirl.Game, human: _HumanSpec, num_envs: int, seed: int, belief: Optional[_ModelSpec]
     ) -> None:
         self.env = _cirl.VecEnv(game, human, num_envs, seed, belief)
         self.game = game
@@ -125,7 +128,8 @@ class Env(gymnasium.Env):
     """One episode at a time of ``game`` against the simulated ``human``.
 
     ``human``: ``cirl.Human.literal(β)``, ``cirl.Human.pedagogic(β)`` (the exact
-    equilibrium, solved once) or ``"uniform"``. ``belief``: the model of the human whose
+    equilibrium, solved once), ``"uniform"`` or a Python function (see the module). An
+    exception the function raises propagates from ``reset`` or ``step``. ``belief``: the model of the human whose
     exact belief is part of the observation, or ``None``. ``seed`` seeds the first
     episode; ``reset(seed=...)`` seeds again.
     """
@@ -133,7 +137,7 @@ class Env(gymnasium.Env):
     metadata: Dict[str, Any] = {"render_modes": []}
 
     def __init__(
-        self, game: _cirl.Game, human: _HumanSpec, *, seed: int = 0, belief: Optional[_HumanSpec] = None
+        self, game: _cirl.Game, human: _HumanSpec, *, seed: int = 0, belief: Optional[_ModelSpec] = None
     ) -> None:
         self._core = _Core(game, human, 1, seed, belief)
         self.observation_space = self._core.observation_space()
@@ -193,7 +197,7 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         num_envs: int = 1,
         *,
         seed: int = 0,
-        belief: Optional[_HumanSpec] = None,
+        belief: Optional[_ModelSpec] = None,
     ) -> None:
         self._core = _Core(game, human, num_envs, seed, belief)
         self.num_envs = num_envs

@@ -1,10 +1,12 @@
 """Certify a learned robot: the exact value of a policy of the environment's observation,
 beside the exact optimum.
 
-A policy of ``cirl.gym``'s observation without the belief, ``(turn, state, last_human)``,
-is a table: :func:`evaluate_policy` asks a callable policy for its action at every
-observation once, and enumerates every episode of that table against the simulated
-human exactly (``cirl::eval::evaluate_robot`` of a ``cirl::env::TableRobot``).
+A deterministic policy of ``cirl.gym``'s observation without the belief, ``(turn, state,
+last_human)``, is a table: :func:`evaluate_policy` asks a callable policy for its action at
+every observation once, and enumerates every episode of that table against the simulated
+human exactly (``cirl::eval::evaluate_robot`` of a ``cirl::env::TableRobot``). A stochastic
+policy, or one of the belief observation, gets a seeded Monte Carlo estimate with its
+standard error.
 
 >>> import numpy as np, cirl
 >>> game = cirl.Game.builtin("table1")
@@ -16,7 +18,8 @@ human exactly (``cirl::eval::evaluate_robot`` of a ``cirl::env::TableRobot``).
 
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, Union
+import math
+from typing import Any, Callable, Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -25,14 +28,16 @@ from .results import PolicyValue
 
 __all__ = ["evaluate_policy", "tabulate"]
 
-Policy = Callable[[Dict[str, int], np.ndarray], int]
+Policy = Callable[[Dict[str, Any], np.ndarray], Any]
 
 
 def tabulate(game: _cirl.Game, policy: Policy) -> np.ndarray:
     """The table ``[turn, state, last_human]`` of ``policy(obs, mask)``, asked once at every
     observation of a non-terminal state (``obs`` as ``cirl.gym``'s, without the belief;
     ``mask`` the state's action mask over the union of robot actions). Terminal states'
-    entries are 0 and never read. Raises ``ParameterError`` for a game without a horizon."""
+    entries are 0 and never read. Raises ``ParameterError`` for a game without a horizon,
+    ``InvalidInputError`` for an answer that is not an allowed action index, and
+    ``ValueError`` for a distribution (a stochastic policy has no table)."""
     env = _cirl.VecEnv(game, "uniform", 1)
     robot, human = env.robot_actions(), env.human_actions()
     horizon = game.horizon
@@ -51,7 +56,10 @@ def tabulate(game: _cirl.Game, policy: Policy) -> np.ndarray:
         for t in range(horizon):
             for h in range(len(human) + 1):
                 obs = {"state": s, "turn": t, "last_human": h}
-                table[t, s, h] = _action(policy(obs, mask), obs, mask)
+                a = policy(obs, mask)
+                if isinstance(a, (list, tuple, np.ndarray)):
+                    raise _Stochastic
+                table[t, s, h] = _action(a, obs, mask)
     return table
 
 
@@ -74,17 +82,122 @@ def _action(a: Any, obs: Dict[str, int], mask: np.ndarray) -> int:
 
 
 def evaluate_policy(
-    game: _cirl.Game, policy: Union[Policy, np.ndarray], human: Union[_cirl.Human, str]
+    game: _cirl.Game,
+    policy: Union[Policy, np.ndarray],
+    human: Union[_cirl.Human, str],
+    *,
+    belief: Optional[Union[_cirl.Human, str]] = None,
+    episodes: int = 10_000,
+    seed: int = 0,
 ) -> PolicyValue:
-    """The exact value of ``policy`` (a callable ``policy(obs, mask) -> action``, or its
-    table from :func:`tabulate`) against the simulated ``human`` (``cirl.Human.literal(β)``,
+    """The value of ``policy`` against the simulated ``human`` (``cirl.Human.literal(β)``,
     ``cirl.Human.pedagogic(β)`` or ``"uniform"``), with the exact optimum for the same human
-    model and the gap. Raises ``InvalidInputError`` for an answer that is not an allowed
-    action index (NaN, a float, an action outside its state's mask), ``GameError`` for a
-    table of the wrong shape; an exception the policy raises propagates."""
-    table = policy if isinstance(policy, np.ndarray) else tabulate(game, policy)
-    value, values, optimum = _cirl.evaluate_table(game, np.ascontiguousarray(table, dtype=np.int64), human)
-    gap = None if optimum is None else optimum - value
-    return PolicyValue(value=value, values=np.asarray(values), optimum=optimum, gap=gap)
+    model and the gap.
+
+    ``policy`` is a table from :func:`tabulate`, or a callable ``policy(obs, mask)`` that
+    returns an action index or a distribution over the union of robot actions. A
+    deterministic policy of the observation without the belief is certified exactly, by
+    enumerating every episode, where that fits the work and memory budgets. Otherwise (a
+    distribution, a ``belief=`` observation under that model of the human, or a game too
+    large to enumerate) the value is the mean discounted return of ``episodes`` episodes
+    of a ``cirl.gym.VectorEnv`` seeded with ``seed``, with its standard error.
+
+    Raises ``InvalidInputError`` for an answer that is neither an allowed action index nor
+    a distribution over the allowed actions (NaN, a float, an action outside its state's
+    mask), ``GameError`` for a table of the wrong shape; an exception the policy raises
+    propagates.
+    """
+    from .errors import BudgetExceededError, ParameterError
+
+    if episodes < 1:
+        raise ParameterError(f"episodes must be at least 1, not {episodes}", "InvalidParameter", {})
+    optimum = cirl_optimum(game, human)
+    if belief is None:
+        try:
+            table = policy if isinstance(policy, np.ndarray) else tabulate(game, policy)
+            value, values, _ = _cirl.evaluate_table(game, np.ascontiguousarray(table, dtype=np.int64), human)
+            gap = None if optimum is None else optimum - value
+            return PolicyValue(value=value, values=np.asarray(values), optimum=optimum, gap=gap)
+        except (_Stochastic, BudgetExceededError):
+            pass
+    if isinstance(policy, np.ndarray):
+        table = policy
+
+        def policy(obs: Dict[str, Any], mask: np.ndarray) -> int:
+            return int(table[obs["turn"], obs["state"], obs["last_human"]])
+
+    mean, se = _estimate(game, policy, human, belief, episodes, seed)
+    gap = None if optimum is None else optimum - mean
+    return PolicyValue(value=mean, values=None, optimum=optimum, gap=gap, exact=False, std_error=se, episodes=episodes)
 
 
+def cirl_optimum(game: _cirl.Game, human: Union[_cirl.Human, str]) -> Optional[float]:
+    """The exact solver's value for the human model (``None`` for ``"uniform"``)."""
+    return _cirl.solve(game, human).expected if isinstance(human, _cirl.Human) else None
+
+
+class _Stochastic(ValueError):
+    """The policy answered with a distribution: it has no table."""
+
+    def __init__(self) -> None:
+        super().__init__("the policy answered with a distribution: a stochastic policy has no table")
+
+
+def _estimate(
+    game: _cirl.Game,
+    policy: Policy,
+    human: Union[_cirl.Human, str],
+    belief: Optional[Union[_cirl.Human, str]],
+    episodes: int,
+    seed: int,
+) -> Tuple[float, float]:
+    """The mean discounted return of ``episodes`` episodes, and its standard error."""
+    from .gym import VectorEnv
+
+    n = min(256, episodes)
+    env = VectorEnv(game, human, num_envs=n, seed=seed, belief=belief)
+    rng = np.random.default_rng(seed)
+    obs, info = env.reset()
+    returns: List[float] = []
+    acc, disc = np.zeros(n), np.ones(n)
+    ended = np.zeros(n, dtype=bool)
+    while len(returns) < episodes:
+        actions = np.zeros(n, dtype=np.int64)
+        for i in range(n):
+            if ended[i]:
+                continue
+            o = {k: (v[i] if k == "belief" else int(v[i])) for k, v in obs.items()}
+            actions[i] = _sample(policy(o, info["action_mask"][i]), o, info["action_mask"][i], rng)
+        obs, reward, term, trunc, info = env.step(actions)
+        live = ~ended
+        acc[live] += disc[live] * reward[live]
+        disc[live] *= game.discount
+        stop = (term | trunc) & live
+        returns.extend(float(x) for x in acc[stop])
+        acc[stop], disc[stop] = 0.0, 1.0
+        ended = stop
+    r = np.asarray(returns[:episodes])
+    return float(r.mean()), float(r.std(ddof=1) / math.sqrt(len(r))) if len(r) > 1 else 0.0
+
+
+def _sample(a: Any, obs: Dict[str, Any], mask: np.ndarray, rng: np.random.Generator) -> int:
+    """An action from the policy's answer: an index, or a draw from a distribution."""
+    if isinstance(a, (int, np.integer)) and not isinstance(a, (bool, np.bool_)):
+        return _action(a, obs, mask)
+    p = np.asarray(a, dtype=np.float64)
+    from .errors import InvalidInputError
+
+    if p.shape != mask.shape or not np.all(np.isfinite(p)) or (p < 0).any() or abs(p.sum() - 1.0) > 1e-9:
+        raise InvalidInputError(
+            f"the policy returned {a!r} at {obs}: expected an action index or a distribution over "
+            f"the {len(mask)} robot actions",
+            "BadAction",
+            {"obs": obs},
+        )
+    if (p[~mask] > 0).any():
+        raise InvalidInputError(
+            f"the policy's distribution at {obs} puts mass on actions its state does not allow",
+            "BadAction",
+            {"obs": obs},
+        )
+    return int(rng.choice(len(p), p=p / p.sum()))

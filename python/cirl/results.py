@@ -108,12 +108,17 @@ __all__ = ["Decision", "Evaluation", "Estimate", "Step", "Episode", "Search"]
 
 @dataclass(eq=False)
 class PolicyValue:
-    """The exact value of a learned robot policy (:func:`cirl.evaluate_policy`):
-    ``values[θ] = E[Σ_t γ^t r_t | θ]`` against the simulated human, ``value = Σ_θ
-    b0(θ)·values[θ]``; ``optimum``, the exact solver's value for the same human model, and
-    ``gap = optimum − value`` (``None`` for the uniform human, who has no model to solve)."""
+    """The value of a learned robot policy (:func:`cirl.evaluate_policy`) against the
+    simulated human: ``value = Σ_θ b0(θ)·values[θ]`` with ``values[θ] = E[Σ_t γ^t r_t | θ]``,
+    exact when ``exact`` (``std_error`` is then ``None``), else the mean discounted return of
+    ``episodes`` seeded episodes with its standard error (``values`` is then ``None``);
+    ``optimum``, the exact solver's value for the same human model, and ``gap = optimum −
+    value`` (``None`` for the uniform human, who has no model to solve)."""
 
     value: float
-    values: np.ndarray
+    values: Optional[np.ndarray]
     optimum: Optional[float]
     gap: Optional[float]
+    exact: bool = True
+    std_error: Optional[float] = None
+    episodes: Optional[int] = None

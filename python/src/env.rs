@@ -7,7 +7,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use cirl::env::{Batch, BeliefView, VecEnv as Core};
 use cirl::eval::humans::{self, SimulatedHuman};
-use cirl::game::{CompiledGame, ObjectiveId, TabularGame, Views};
+use cirl::game::{ObjectiveId, TabularGame, Views};
 use cirl::human::LiteralHuman;
 use cirl::solver::Solution as _;
 use cirl::spec::solve::{self as run};
@@ -15,7 +15,7 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteAr
 use pyo3::prelude::*;
 
 use crate::errors::{OrRaise, parameter};
-use crate::game::Game;
+use crate::game::{Game, calling, or_stash};
 use crate::solve::Human;
 
 type Simulated = Box<dyn SimulatedHuman<TabularGame> + Send>;
@@ -25,6 +25,9 @@ type Simulated = Box<dyn SimulatedHuman<TabularGame> + Send>;
 /// equilibrium of her model, solved once and shared by the copies).
 enum Spec {
     Uniform,
+    /// `policy(turn, state, robot_action, objective, human_actions)`, in the game's labels:
+    /// her distribution over `human_actions`, called with the GIL at each turn.
+    Callable(Arc<Py<PyAny>>, Arc<Py<Game>>),
     /// The human is an agent too: copy `i` answers what `answers[i]` holds (set by
     /// `VecEnv.set_human_action` before each step).
     Agent(Arc<Vec<AtomicUsize>>),
@@ -33,7 +36,8 @@ enum Spec {
 }
 
 impl Spec {
-    fn new(py: Python<'_>, game: &CompiledGame<TabularGame>, human: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn new(py: Python<'_>, game_obj: &Py<Game>, human: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let game = &game_obj.get().compiled;
         if let Ok(s) = human.extract::<String>() {
             return match s.as_str() {
                 "uniform" => Ok(Spec::Uniform),
@@ -45,7 +49,10 @@ impl Spec {
             };
         }
         let Ok(h) = human.cast::<Human>() else {
-            return Err(parameter(py, format!("human must be a cirl.Human or \"uniform\", not {human}")));
+            if human.is_callable() {
+                return Ok(Spec::Callable(Arc::new(human.clone().unbind()), Arc::new(game_obj.clone_ref(py))));
+            }
+            return Err(parameter(py, format!("human must be a cirl.Human, \"uniform\" or a callable, not {human}")));
         };
         let h = h.get();
         let rule = h.beta_spec().rule().or_raise(py)?;
@@ -70,10 +77,32 @@ impl Spec {
         match self {
             Spec::Agent(answers) => Box::new(Puppet { answers: Arc::clone(answers), copy }),
             Spec::Uniform => Box::new(humans::Uniform),
+            Spec::Callable(f, game) => {
+                let (f, game) = (Arc::clone(f), Arc::clone(game));
+                Box::new(humans::FromFn::new(move |t: usize, s: &String, r: &String, o: &String, a: &[String]| {
+                    Python::attach(|py| or_stash(call_human(py, &f, &game, (t, s, r, o, a))))
+                }))
+            }
             Spec::Literal(lit, _) => Box::new(humans::Literal::new(lit.clone())),
             Spec::Pedagogic(tree, lit) => Box::new(humans::Equilibrium::shared(Arc::clone(tree), lit.clone())),
         }
     }
+}
+
+/// A Python human's distribution over `A_H(s)`: `f(turn, state, robot_action, objective,
+/// human_actions)` in the game's own labels, read as floats.
+fn call_human(
+    py: Python<'_>,
+    f: &Py<PyAny>,
+    game: &Py<Game>,
+    (t, s, r, o, actions): (usize, &String, &String, &String, &[String]),
+) -> PyResult<Vec<f64>> {
+    let g = game.get();
+    let (sid, state) = g.state_named(py, s)?;
+    let robot = g.robot_named(py, sid, r)?;
+    let objective = g.objective_named(py, o)?;
+    let labels = actions.iter().map(|a| g.human_named(py, sid, a)).collect::<PyResult<Vec<_>>>()?;
+    f.bind(py).call1((t, state, robot, objective, labels))?.extract()
 }
 
 /// A human who plays the action an agent chose (a point mass on it): the other side of a
@@ -115,12 +144,12 @@ impl SimulatedHuman<TabularGame> for Puppet {
 #[pyfunction]
 pub fn evaluate_table(
     py: Python<'_>,
-    game: &Game,
+    game: Py<Game>,
     table: PyReadonlyArray3<'_, i64>,
     human: &Bound<'_, PyAny>,
 ) -> PyResult<(f64, Vec<f64>, Option<f64>)> {
-    let g = &game.compiled;
-    let spec = Spec::new(py, g, human)?;
+    let spec = Spec::new(py, &game, human)?;
+    let g = &game.get().compiled;
     let flat = table.as_slice().map_err(|e| parameter(py, format!("table: {e}")))?;
     let t = g.tables();
     let want = [t.horizon().unwrap_or(0), t.num_states()];
@@ -133,26 +162,35 @@ pub fn evaluate_table(
         return Err(crate::errors::cirl_error(py, e));
     }
     let robot = cirl::env::TableRobot::new(g, flat).or_raise(py)?;
-    py.detach(|| {
-        let (eval, optimum) = match &spec {
-            Spec::Agent(_) => {
-                return Err(cirl::Error::Unsupported {
-                    what: "human=\"agent\"",
-                    reason: "a policy is certified against a simulated human".into(),
-                });
-            }
-            Spec::Uniform => (cirl::eval::evaluate_robot(g, &robot, &humans::Uniform)?, None),
-            Spec::Literal(lit, model) => {
-                let optimum = run::tree(g, model.clone())?.expected_value();
-                (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(lit.clone()))?, Some(optimum))
-            }
-            Spec::Pedagogic(tree, lit) => {
-                let her = humans::Equilibrium::shared(Arc::clone(tree), lit.clone());
-                (cirl::eval::evaluate_robot(g, &robot, &her)?, Some(tree.expected_value()))
-            }
-        };
-        Ok::<_, cirl::Error>((eval.expected, eval.values.iter().copied().collect(), optimum))
-    })
+    calling(|| {
+        py.detach(|| {
+            let (eval, optimum) = match &spec {
+                Spec::Agent(_) => {
+                    return Err(cirl::Error::Unsupported {
+                        what: "human=\"agent\"",
+                        reason: "a policy is certified against a simulated human".into(),
+                    });
+                }
+                Spec::Uniform => (cirl::eval::evaluate_robot(g, &robot, &humans::Uniform)?, None),
+                Spec::Callable(..) => {
+                    return Err(cirl::Error::Unsupported {
+                        what: "a Python human",
+                        reason: "a policy is certified against cirl.Human.literal, cirl.Human.pedagogic or \"uniform\""
+                            .into(),
+                    });
+                }
+                Spec::Literal(lit, model) => {
+                    let optimum = run::tree(g, model.clone())?.expected_value();
+                    (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(lit.clone()))?, Some(optimum))
+                }
+                Spec::Pedagogic(tree, lit) => {
+                    let her = humans::Equilibrium::shared(Arc::clone(tree), lit.clone());
+                    (cirl::eval::evaluate_robot(g, &robot, &her)?, Some(tree.expected_value()))
+                }
+            };
+            Ok::<_, cirl::Error>((eval.expected, eval.values.iter().copied().collect(), optimum))
+        })
+    })?
     .or_raise(py)
 }
 
@@ -203,24 +241,25 @@ impl VecEnv {
         if num_envs == 0 {
             return Err(parameter(py, "num_envs must be at least 1"));
         }
-        let mut spec = Spec::new(py, &g, human)?;
+        let mut spec = Spec::new(py, &game, human)?;
         if let Spec::Agent(answers) = &mut spec {
             g.limits().check_memory("bytes of the human agents' answers", num_envs as f64 * 8.0).or_raise(py)?;
             *answers = Arc::new((0..num_envs).map(|_| AtomicUsize::new(usize::MAX)).collect());
         }
-        let view = belief.map(|b| Spec::new(py, &g, b)).transpose()?;
+        let view = belief.map(|b| Spec::new(py, &game, b)).transpose()?;
         if matches!(view, Some(Spec::Agent(_))) {
             return Err(parameter(py, "belief must be a cirl.Human or \"uniform\", not \"agent\""));
         }
-        let core = py
-            .detach(|| {
+        let core = calling(|| {
+            py.detach(|| {
                 let core = Core::new(&g, num_envs, |i| spec.human(i), seed)?;
                 match &view {
                     Some(v) => core.with_beliefs(|_| BeliefView::new(g.tables().num_objectives(), |_| v.human(0))),
                     None => Ok(core),
                 }
             })
-            .or_raise(py)?;
+        })?
+        .or_raise(py)?;
         let answers = match spec {
             Spec::Agent(a) => Some(a),
             _ => None,
@@ -380,24 +419,26 @@ impl VecEnv {
         };
         let mut core = self.core();
         let core = &mut *core;
-        py.detach(|| {
-            let mut batch = Batch {
-                states,
-                turns,
-                last_human,
-                rewards,
-                terminated,
-                truncated,
-                masks: Some(masks),
-                beliefs,
-                features: None,
-            };
-            match call {
-                Call::Step(a) => core.step(a, &mut batch),
-                Call::Reset(Some(seed)) => core.reseed(seed, &mut batch),
-                Call::Reset(None) => core.reset(&mut batch),
-            }
-        })
+        calling(|| {
+            py.detach(|| {
+                let mut batch = Batch {
+                    states,
+                    turns,
+                    last_human,
+                    rewards,
+                    terminated,
+                    truncated,
+                    masks: Some(masks),
+                    beliefs,
+                    features: None,
+                };
+                match call {
+                    Call::Step(a) => core.step(a, &mut batch),
+                    Call::Reset(Some(seed)) => core.reseed(seed, &mut batch),
+                    Call::Reset(None) => core.reset(&mut batch),
+                }
+            })
+        })?
         .or_raise(py)
     }
 }

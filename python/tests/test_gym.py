@@ -169,3 +169,57 @@ def test_bad_policies_raise_typed_errors():
 
     with pytest.raises(RuntimeError, match="the learner failed"):
         cirl.evaluate_policy(game, raises, human)
+
+
+def test_a_python_human_plays_in_the_environment():
+    # She always takes her last action; the observation shows it, and a function that
+    # raises or returns no distribution stops the step with its own error.
+    game = table1()
+
+    def last(turn, state, robot, objective, actions):
+        return [0.0] * (len(actions) - 1) + [1.0]
+
+    env = cirl.gym.Env(game, last)
+    obs, info = env.reset(seed=0)
+    obs, *_ = env.step(int(info["action_mask"].argmax()))
+    state_before = game.states[0]
+    assert env.human_actions[obs["last_human"] - 1] == game.human_actions(state_before)[-1]
+
+    def raises(*args):
+        raise RuntimeError("her model failed")
+
+    env = cirl.gym.Env(game, raises)
+    _, info = env.reset(seed=0)
+    with pytest.raises(RuntimeError, match="her model failed"):
+        env.step(int(info["action_mask"].argmax()))
+    env = cirl.gym.Env(game, lambda *args: [0.5, 0.6, 0.0, 0.0])
+    _, info = env.reset(seed=0)
+    with pytest.raises(cirl.GameError):
+        env.step(int(info["action_mask"].argmax()))
+    with pytest.raises(cirl.UnsupportedError):
+        cirl.evaluate_policy(game, lambda obs, mask: int(np.flatnonzero(mask)[0]), last)
+
+
+def test_stochastic_and_belief_policies_get_estimates_within_their_error():
+    # A uniform distribution over the allowed actions gets an estimate below the optimum;
+    # the pragmatic robot deciding from the belief view gets one within 4 standard errors
+    # of its exact value (the solver's, 0.9727: the paper's CIRL cell at β = 5).
+    game = table1()
+    human = cirl.Human.pedagogic(BETA)
+    sol = cirl.solve(game, human)
+    uniform = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), human, episodes=4000, seed=1)
+    assert not uniform.exact and uniform.std_error > 0 and uniform.values is None
+    assert uniform.value < sol.expected and uniform.optimum == pytest.approx(sol.expected)
+    index = {a: i for i, a in enumerate(cirl.gym.Env(game, human).robot_actions)}
+
+    def pragmatic(obs, mask):
+        return index[sol.decide(obs["turn"], game.states[obs["state"]], obs["belief"]).robot_action]
+
+    v = cirl.evaluate_policy(game, pragmatic, human, belief=human, episodes=4000, seed=2)
+    assert abs(v.value - sol.expected) <= 4 * v.std_error + 1e-9, (v.value, sol.expected, v.std_error)
+    with pytest.raises(cirl.InvalidInputError, match="distribution"):
+        cirl.evaluate_policy(game, lambda obs, mask: [2.0, -1.0, 0.0, 0.0], human, episodes=10)
+    with pytest.raises(cirl.InvalidInputError, match="distribution"):
+        cirl.evaluate_policy(game, lambda obs, mask: [0.5, 0.5], human, episodes=10)
+    with pytest.raises(cirl.ParameterError):
+        cirl.evaluate_policy(game, pragmatic, human, belief=human, episodes=0)
