@@ -59,7 +59,8 @@ pub struct Turn {
 }
 
 /// One turn at `(t, s)` after the robot chose `robot`: the human's policy
-/// `π_H(· | t, s, a_R; θ)`, her answer drawn from `rng` (one uniform draw), the reward, and
+/// `π_H(· | t, s, a_R; θ)` (written into `policy`, a buffer reused between turns), her
+/// answer drawn from `rng` (one uniform draw), the reward, and
 /// nature's next state drawn from `rng` (one uniform draw from the listed
 /// `T(· | s, a_H, a_R)`, or the model's sampler where it lists none). The human observes
 /// the turn. [`closed_loop`](crate::eval::closed_loop) and [`Env`] both play their turns
@@ -70,7 +71,7 @@ pub struct Turn {
 /// [`Error::LengthMismatch`], [`Error::InvalidProbability`] or [`Error::NotADistribution`]
 /// for a human policy that is not a distribution over the state's actions; the human's
 /// and the model's own errors.
-#[allow(clippy::too_many_arguments)] // one turn: who plays, where, and the draws
+#[allow(clippy::too_many_arguments)] // one turn: who plays, where, the draws and a buffer
 pub fn play_turn<G, M, R>(
     game: &mut M,
     human: &mut (impl SimulatedHuman<G> + ?Sized),
@@ -79,6 +80,7 @@ pub fn play_turn<G, M, R>(
     robot: RobotActionId,
     theta: ObjectiveId,
     rng: &mut R,
+    policy: &mut Vec<f64>,
 ) -> Result<Turn>
 where
     G: CirlGame,
@@ -87,9 +89,10 @@ where
 {
     let (nr, nh) = game.expand(s)?;
     crate::error::check_id("robot action", robot.index(), nr)?;
-    let pi = human.policy(game, t, s, robot)?;
+    human.policy_into(game, t, s, robot, policy)?;
+    let pi = &*policy;
     crate::error::check_len("simulated human's policy", nh, pi.len())?;
-    prob::check_distribution("simulated human's policy", None, pi.as_slice())?;
+    prob::check_distribution("simulated human's policy", None, pi)?;
     // Her answer, then nature's next state, from `rng` in that order.
     let h = HumanActionId::new(prob::sample(nh, |i| pi[i], rng));
     let pair = ActionPair::new(robot, h);
@@ -122,6 +125,8 @@ pub struct BeliefView<'h, G: CirlGame> {
     /// The likelihoods of the last answer, then the posterior before it is swapped in.
     likelihood: Vec<f64>,
     next: Vec<f64>,
+    /// A model human's policy, reused.
+    policy: Vec<f64>,
     off_model: usize,
 }
 
@@ -142,7 +147,14 @@ impl<'h, G: CirlGame> BeliefView<'h, G> {
             .map(|k| Box::new(human(ObjectiveId::new(k))) as Box<dyn SimulatedHuman<G> + Send + 'h>)
             .collect();
         let zeros = vec![0.0; num_objectives];
-        Ok(Self { humans, belief: zeros.clone(), likelihood: zeros.clone(), next: zeros, off_model: 0 })
+        Ok(Self {
+            humans,
+            belief: zeros.clone(),
+            likelihood: zeros.clone(),
+            next: zeros,
+            policy: Vec::new(),
+            off_model: 0,
+        })
     }
 
     /// The belief, one entry per objective.
@@ -186,11 +198,11 @@ impl<'h, G: CirlGame> BeliefView<'h, G> {
             // Only θ the belief allows need a likelihood (a human model of a θ with
             // belief 0 may not even be defined there).
             self.likelihood[k] = if self.belief[k] > 0.0 {
-                let pi = human.policy(game, t, s, r)?;
-                let p = pi.get(h.index()).copied().ok_or(Error::LengthMismatch {
+                human.policy_into(game, t, s, r, &mut self.policy)?;
+                let p = self.policy.get(h.index()).copied().ok_or(Error::LengthMismatch {
                     what: "belief view's human policy",
                     expected: h.index() + 1,
-                    found: pi.len(),
+                    found: self.policy.len(),
                 })?;
                 if !(0.0..=1.0).contains(&p) {
                     return Err(Error::InvalidProbability {
@@ -291,6 +303,8 @@ pub struct Env<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> {
     turn: usize,
     last_human: Option<(StateId, HumanActionId)>,
     done: bool,
+    /// The human's policy of the turn, reused.
+    policy: Vec<f64>,
 }
 
 impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
@@ -336,6 +350,7 @@ impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
             turn: 0,
             last_human: None,
             done: false,
+            policy: Vec::new(),
         };
         env.reset()?;
         Ok(env)
@@ -411,7 +426,8 @@ impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
             return Err(Error::EpisodeOver { turns: self.turn });
         }
         let (t, s) = (self.turn, self.state);
-        let turn = play_turn(&mut self.game, &mut self.human, t, s, robot, self.objective, &mut self.rng)?;
+        let turn =
+            play_turn(&mut self.game, &mut self.human, t, s, robot, self.objective, &mut self.rng, &mut self.policy)?;
         if let Some(view) = self.belief.as_mut() {
             view.update(&self.game, (t, s, robot), turn.human_action, turn.next_state)?;
         }

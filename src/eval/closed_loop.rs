@@ -95,6 +95,7 @@ where
     let mut meter = super::EpisodeMeter::with_limits(&game.limits(), belief_bytes);
     let mut s = game.initial_state();
     let (mut steps, mut ret, mut disc, mut probability) = (Vec::new(), 0.0, 1.0, Some(1.0));
+    let mut policy = Vec::new();
     for t in 0..turns {
         if game.is_terminal(s)? {
             break;
@@ -103,7 +104,7 @@ where
         let belief = game.belief(robot.belief())?;
         let r = robot.act(&mut game, t, s)?;
         // Her answer, then nature's next state, from `rng` in that order.
-        let turn = crate::env::play_turn(&mut game, &mut *human, t, s, r, theta, rng)?;
+        let turn = crate::env::play_turn(&mut game, &mut *human, t, s, r, theta, rng, &mut policy)?;
         let (h, sn, reward) = (turn.human_action, turn.next_state, turn.reward);
         ret += disc * reward;
         disc *= game.discount();

@@ -50,6 +50,26 @@ pub trait SimulatedHuman<G: CirlGame> {
     /// Her own errors.
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>>;
 
+    /// [`policy`](Self::policy) written into `out` (replacing what it held), so that a
+    /// caller that plays many turns reuses one buffer. The crate's humans write it without
+    /// allocating; the default copies `policy`'s vector.
+    ///
+    /// # Errors
+    /// As [`policy`](Self::policy).
+    fn policy_into(
+        &mut self,
+        game: &dyn TypedModel<G>,
+        t: usize,
+        s: StateId,
+        robot: RobotActionId,
+        out: &mut Vec<f64>,
+    ) -> Result<()> {
+        let pi = self.policy(game, t, s, robot)?;
+        out.clear();
+        out.extend(pi.iter());
+        Ok(())
+    }
+
     /// She took `human` and the game moved to `next`. Default: nothing to remember.
     ///
     /// # Errors
@@ -74,6 +94,16 @@ impl<G: CirlGame, H: SimulatedHuman<G> + ?Sized> SimulatedHuman<G> for Box<H> {
     }
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
         (**self).policy(game, t, s, robot)
+    }
+    fn policy_into(
+        &mut self,
+        game: &dyn TypedModel<G>,
+        t: usize,
+        s: StateId,
+        robot: RobotActionId,
+        out: &mut Vec<f64>,
+    ) -> Result<()> {
+        (**self).policy_into(game, t, s, robot, out)
     }
     fn observe(
         &mut self,
@@ -152,6 +182,19 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
     }
 
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        let mut out = Vec::new();
+        self.policy_into(game, t, s, robot, &mut out)?;
+        Ok(DVector::from_vec(out))
+    }
+
+    fn policy_into(
+        &mut self,
+        game: &dyn TypedModel<G>,
+        t: usize,
+        s: StateId,
+        robot: RobotActionId,
+        out: &mut Vec<f64>,
+    ) -> Result<()> {
         let theta = self.objective.index();
         let (table, t, s) = match (&mut self.source, game.tables()) {
             (Source::Table(table), _) => (&*table, t, s),
@@ -170,7 +213,9 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
                 (&*kept.insert(LiteralHuman::new(&sub, rule.as_ref())?), 0, sub.initial_state())
             }
         };
-        Ok(table.policy(t, s, robot)?.column(theta).into_owned())
+        out.clear();
+        out.extend_from_slice(table.policy(t, s, robot)?.column(theta).as_slice());
+        Ok(())
     }
 }
 
@@ -193,12 +238,27 @@ impl<G: CirlGame> SimulatedHuman<G> for Uniform {
     /// [`Error::IdOutOfRange`](crate::Error::IdOutOfRange) for a state or robot action out of
     /// range, or a turn at or past the horizon.
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        let mut out = Vec::new();
+        self.policy_into(game, t, s, robot, &mut out)?;
+        Ok(DVector::from_vec(out))
+    }
+
+    fn policy_into(
+        &mut self,
+        game: &dyn TypedModel<G>,
+        t: usize,
+        s: StateId,
+        robot: RobotActionId,
+        out: &mut Vec<f64>,
+    ) -> Result<()> {
         if let Some(h) = game.horizon() {
             crate::error::check_id("turn", t, h)?;
         }
         game.robot_action(s, robot)?;
         let n = game.human_actions(s)?.len();
-        Ok(DVector::from_element(n, 1.0 / n as f64))
+        out.clear();
+        out.resize(n, 1.0 / n as f64);
+        Ok(())
     }
 }
 
@@ -266,6 +326,19 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
     }
 
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
+        let mut out = Vec::new();
+        self.policy_into(game, t, s, robot, &mut out)?;
+        Ok(DVector::from_vec(out))
+    }
+
+    fn policy_into(
+        &mut self,
+        game: &dyn TypedModel<G>,
+        t: usize,
+        s: StateId,
+        robot: RobotActionId,
+        out: &mut Vec<f64>,
+    ) -> Result<()> {
         // A point the solution does not cover (past its horizon, say) is the fallback's,
         // which checks the ids.
         let solution = &*self.solution;
@@ -277,8 +350,12 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
             .filter(|(_, n)| n.robot_action == robot && n.state == s);
         self.node = node.map(|(id, _)| id);
         match node {
-            Some((_, node)) => Ok(node.human_policy.column(self.objective.index()).into_owned()),
-            None => self.fallback.policy(game, t, s, robot),
+            Some((_, node)) => {
+                out.clear();
+                out.extend_from_slice(node.human_policy.column(self.objective.index()).as_slice());
+                Ok(())
+            }
+            None => self.fallback.policy_into(game, t, s, robot, out),
         }
     }
 
