@@ -15,7 +15,9 @@ Observations are a ``Dict``:
 - ``"last_human"``: 0 at the first turn, else 1 + the index of her last action in
   ``env.human_actions``, ``Discrete(len(human_actions) + 1)``;
 - ``"belief"`` (with ``belief=``): the robot's exact Bayesian belief over Θ (eq. 2) under
-  the model ``belief`` (a ``cirl.Human`` or ``"uniform"``), ``Box(0, 1, (|Θ|,))``.
+  the model ``belief`` (a ``cirl.Human`` or ``"uniform"``), ``Box(0, 1, (|Θ|,))``;
+- ``"features"`` (with ``features=``): ``features(state)`` of the game's state label, a
+  fixed number of float32s, computed once for every state when the environment is built.
 
 The action space is ``Discrete(len(env.robot_actions))``: action ``i`` is the i-th robot
 action of the union of the game's robot actions, in the game's order. A state's own
@@ -49,7 +51,7 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space
 
 from . import _cirl
-from .errors import InvalidInputError
+from .errors import InvalidInputError, ParameterError
 
 __all__ = ["Env", "VectorEnv"]
 
@@ -62,10 +64,27 @@ class _Core:
     """N copies of the game in Rust and the numpy arrays they are stepped into."""
 
     def __init__(
-        self, game: _cirl.Game, human: _HumanSpec, num_envs: int, seed: int, belief: Optional[_ModelSpec]
+        self,
+        game: _cirl.Game,
+        human: _HumanSpec,
+        num_envs: int,
+        seed: int,
+        belief: Optional[_ModelSpec],
+        features: Optional[Callable[[Any], Sequence[float]]] = None,
     ) -> None:
         self.env = _cirl.VecEnv(game, human, num_envs, seed, belief)
         self.game = game
+        # The user's features of each state, computed once: a function of the state alone.
+        self.features: Optional[np.ndarray] = None
+        if features is not None:
+            rows = [np.asarray(features(x), dtype=np.float32).reshape(-1) for x in game.states]
+            if len({r.shape for r in rows}) != 1 or not all(np.isfinite(r).all() for r in rows):
+                raise ParameterError(
+                    "features must return the same number of finite floats for every state",
+                    "InvalidParameter",
+                    {},
+                )
+            self.features = np.stack(rows)
         n = num_envs
         self.robot_actions: List[str] = self.env.robot_actions()
         self.human_actions: List[str] = self.env.human_actions()
@@ -99,6 +118,10 @@ class _Core:
         }
         if self.beliefs is not None:
             d["belief"] = spaces.Box(0.0, 1.0, (len(self.game.objectives),), dtype=np.float64)
+        if self.features is not None:
+            # Every state's features are known: the box is their range.
+            f = self.features
+            d["features"] = spaces.Box(f.min(axis=0), f.max(axis=0), (f.shape[1],), dtype=np.float32)
         return spaces.Dict(d)
 
     def observation(self, i: int) -> Dict[str, Any]:
@@ -110,6 +133,8 @@ class _Core:
         }
         if self.beliefs is not None:
             obs["belief"] = self.beliefs[i].copy()
+        if self.features is not None:
+            obs["features"] = self.features[self.states[i]].copy()
         return obs
 
     def observations(self) -> Dict[str, Any]:
@@ -121,6 +146,8 @@ class _Core:
         }
         if self.beliefs is not None:
             obs["belief"] = self.beliefs.copy()
+        if self.features is not None:
+            obs["features"] = self.features[self.states]
         return obs
 
 
@@ -137,9 +164,15 @@ class Env(gymnasium.Env):
     metadata: Dict[str, Any] = {"render_modes": []}
 
     def __init__(
-        self, game: _cirl.Game, human: _HumanSpec, *, seed: int = 0, belief: Optional[_ModelSpec] = None
+        self,
+        game: _cirl.Game,
+        human: _HumanSpec,
+        *,
+        seed: int = 0,
+        belief: Optional[_ModelSpec] = None,
+        features: Optional[Callable[[Any], Sequence[float]]] = None,
     ) -> None:
-        self._core = _Core(game, human, 1, seed, belief)
+        self._core = _Core(game, human, 1, seed, belief, features)
         self.observation_space = self._core.observation_space()
         self.action_space = spaces.Discrete(len(self._core.robot_actions))
         self.discount: float = game.discount
@@ -198,8 +231,9 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         *,
         seed: int = 0,
         belief: Optional[_ModelSpec] = None,
+        features: Optional[Callable[[Any], Sequence[float]]] = None,
     ) -> None:
-        self._core = _Core(game, human, num_envs, seed, belief)
+        self._core = _Core(game, human, num_envs, seed, belief, features)
         self.num_envs = num_envs
         self.single_observation_space = self._core.observation_space()
         self.single_action_space = spaces.Discrete(len(self._core.robot_actions))

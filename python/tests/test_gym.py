@@ -223,3 +223,26 @@ def test_stochastic_and_belief_policies_get_estimates_within_their_error():
         cirl.evaluate_policy(game, lambda obs, mask: [0.5, 0.5], human, episodes=10)
     with pytest.raises(cirl.ParameterError):
         cirl.evaluate_policy(game, pragmatic, human, belief=human, episodes=0)
+
+
+def test_features_of_the_state_label_join_the_observation():
+    from gymnasium.utils.env_checker import check_env
+
+    game = table1()
+
+    def counts(state):  # "a,b,c" counts of Table 1's ingredients, or -1 when ruined
+        return [float(x) for x in state.split(",")] if "," in state else [-1.0, -1.0, -1.0]
+
+    env = cirl.gym.Env(game, cirl.Human.literal(BETA), features=counts)
+    check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    for _ in range(2):
+        assert obs["features"].tolist() == counts(game.states[obs["state"]])
+        obs, *_, info = env.step(int(info["action_mask"].argmax()))
+    vec = cirl.gym.VectorEnv(game, cirl.Human.literal(BETA), num_envs=3, features=counts)
+    obs, _ = vec.reset(seed=0)
+    assert obs["features"].shape == (3, 3)
+    with pytest.raises(cirl.ParameterError):
+        cirl.gym.Env(game, cirl.Human.literal(BETA), features=lambda s: [float("nan")])
+    with pytest.raises(cirl.ParameterError):
+        cirl.gym.Env(game, cirl.Human.literal(BETA), features=lambda s: [1.0] * len(s))
