@@ -85,29 +85,19 @@ class _Core:
                     {},
                 )
             self.features = np.stack(rows)
-        n = num_envs
         self.robot_actions: List[str] = self.env.robot_actions()
         self.human_actions: List[str] = self.env.human_actions()
-        self.states = np.zeros(n, dtype=np.int64)
-        self.turns = np.zeros(n, dtype=np.int64)
-        self.last_human = np.zeros(n, dtype=np.int64)
-        self.rewards = np.zeros(n, dtype=np.float64)
-        self.terminated = np.zeros(n, dtype=bool)
-        self.truncated = np.zeros(n, dtype=bool)
-        self.masks = np.zeros((n, len(self.robot_actions)), dtype=bool)
-        self.beliefs = np.zeros((n, len(game.objectives)), dtype=np.float64) if belief is not None else None
+        # The arrays the Rust copies are written into (they stay the same objects).
+        e = self.env
+        self.states, self.turns, self.last_human = e.states, e.turns, e.last_human
+        self.rewards, self.terminated, self.truncated, self.masks = e.rewards, e.terminated, e.truncated, e.masks
+        self.beliefs = e.beliefs
 
     def reset(self, seed: Optional[int]) -> None:
-        self.env.reset(
-            self.states, self.turns, self.last_human, self.rewards, self.terminated, self.truncated, self.masks,
-            self.beliefs, seed,
-        )
+        self.env.reset(seed)
 
     def step(self, actions: np.ndarray) -> None:
-        self.env.step(
-            actions, self.states, self.turns, self.last_human, self.rewards, self.terminated, self.truncated,
-            self.masks, self.beliefs,
-        )
+        self.env.step(actions)
 
     def observation_space(self) -> spaces.Dict:
         horizon = self.env.max_turns

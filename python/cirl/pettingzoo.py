@@ -73,15 +73,6 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         }
         self._action_spaces = {"robot": spaces.Discrete(nr), "human": spaces.Discrete(nh)}
         self._a = np.zeros(1, dtype=np.int64)
-        self._arrays = (
-            np.zeros(1, dtype=np.int64),
-            np.zeros(1, dtype=np.int64),
-            np.zeros(1, dtype=np.int64),
-            np.zeros(1, dtype=np.float64),
-            np.zeros(1, dtype=bool),
-            np.zeros(1, dtype=bool),
-            np.zeros((1, nr), dtype=bool),
-        )
         self._robot_action = 0
         self._seed: Optional[int] = seed
         self.agents: List[str] = []
@@ -93,8 +84,7 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         return self._action_spaces[agent]
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> None:
-        states, turns, last, rewards, term, trunc, masks = self._arrays
-        self._core.reset(states, turns, last, rewards, term, trunc, masks, None, seed)
+        self._core.reset(seed)
         self.agents = list(self.possible_agents)
         self.rewards = {a: 0.0 for a in self.agents}
         self._cumulative_rewards = {a: 0.0 for a in self.agents}
@@ -104,7 +94,8 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         self.agent_selection = "robot"
 
     def observe(self, agent: str) -> Dict[str, np.ndarray]:
-        states, turns, last, _, _, _, masks = self._arrays
+        c = self._core
+        states, turns, last, masks = c.states, c.turns, c.last_human, c.masks
         if agent == "robot":
             obs = np.array([states[0], turns[0], last[0] + 1], dtype=np.int64)
             mask = masks[0].astype(np.int8)
@@ -125,7 +116,7 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         a = int(action)
         self._cumulative_rewards[agent] = 0.0
         if agent == "robot":
-            mask = self._arrays[6][0]
+            mask = self._core.masks[0]
             if not 0 <= a < len(mask) or not mask[a]:
                 allowed = np.flatnonzero(mask).tolist()
                 raise InvalidInputError(
@@ -137,9 +128,9 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         else:
             self._core.set_human_action(0, a)
             self._a[0] = self._robot_action
-            states, turns, last, rewards, term, trunc, masks = self._arrays
-            self._core.step(self._a, states, turns, last, rewards, term, trunc, masks, None)
-            r = float(rewards[0])
+            self._core.step(self._a)
+            r = float(self._core.rewards[0])
+            term, trunc = self._core.terminated, self._core.truncated
             self.rewards = {x: r for x in self.agents}
             for x in self.agents:
                 self.terminations[x] = bool(term[0])

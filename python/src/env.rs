@@ -11,7 +11,7 @@ use cirl::game::{ObjectiveId, TabularGame, Views};
 use cirl::human::LiteralHuman;
 use cirl::solver::Solution as _;
 use cirl::spec::solve::{self as run};
-use numpy::{PyReadonlyArray1, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::{OrRaise, parameter};
@@ -199,15 +199,16 @@ pub fn evaluate_table(
 /// observation when it is given. Actions are indices into `robot_actions()`, the union of
 /// the game's robot actions in the game's order.
 ///
-/// `reset` and `step` write into the caller's arrays (one entry or row per copy):
-/// `states`, `turns`, `last_human` (an index into `human_actions()`, -1 at the first turn)
-/// as int64; `rewards` as float64; `terminated`, `truncated` and the `masks`
-/// (copies × robot actions) as bool; `beliefs` (copies × objectives) as float64. A copy
-/// whose episode ended is reset at its next step, whose action is ignored.
+/// `reset` and `step` write into the environment's own numpy arrays, one entry or row
+/// per copy, which the attributes of the same names give: `states`, `turns`, `last_human`
+/// (an index into `human_actions()`, -1 at the first turn) as int64; `rewards` as float64;
+/// `terminated`, `truncated` and the `masks` (copies × robot actions) as bool; `beliefs`
+/// (copies × objectives, with `belief=`) as float64. A copy whose episode ended is reset at
+/// its next step, whose action is ignored.
 ///
 /// Raises `ParameterError` for a bad human or `num_envs = 0`, `BudgetExceededError` for
-/// more copies than the memory budget holds, `InvalidInputError` for an action outside its
-/// copy's mask (before any copy moves), and `GameError` for an array of the wrong length.
+/// more copies than the memory budget holds, and `InvalidInputError` for an action outside
+/// its copy's mask (before any copy moves) or `GameError` for a wrong number of actions.
 #[pyclass(module = "cirl._cirl")]
 pub struct VecEnv {
     /// Behind a lock so that the class is `Sync` (the humans are only `Send`); one call
@@ -216,13 +217,34 @@ pub struct VecEnv {
     game: Py<Game>,
     /// With `human="agent"`: each copy's next human action (its state's own index).
     answers: Option<Arc<Vec<AtomicUsize>>>,
+    arrays: Arrays,
 }
 
-/// The caller's arrays, as slices (they must be contiguous).
-macro_rules! slices {
-    ($py:ident, $($a:ident),*) => {
-        $(let mut $a = $a; let $a = $a.as_slice_mut().map_err(|e| parameter($py, format!(concat!(stringify!($a), ": {}"), e)))?;)*
-    };
+/// The arrays the copies are written into.
+struct Arrays {
+    states: Py<PyArray1<i64>>,
+    turns: Py<PyArray1<i64>>,
+    last_human: Py<PyArray1<i64>>,
+    rewards: Py<PyArray1<f64>>,
+    terminated: Py<PyArray1<bool>>,
+    truncated: Py<PyArray1<bool>>,
+    masks: Py<PyArray2<bool>>,
+    beliefs: Option<Py<PyArray2<f64>>>,
+}
+
+impl Arrays {
+    fn new(py: Python<'_>, n: usize, robot: usize, objectives: Option<usize>) -> Self {
+        Self {
+            states: PyArray1::zeros(py, n, false).unbind(),
+            turns: PyArray1::zeros(py, n, false).unbind(),
+            last_human: PyArray1::zeros(py, n, false).unbind(),
+            rewards: PyArray1::zeros(py, n, false).unbind(),
+            terminated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            truncated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            masks: PyArray2::from_owned_array(py, numpy::ndarray::Array2::from_elem((n, robot), false)).unbind(),
+            beliefs: objectives.map(|nt| PyArray2::zeros(py, (n, nt), false).unbind()),
+        }
+    }
 }
 
 #[pymethods]
@@ -264,7 +286,11 @@ impl VecEnv {
             Spec::Agent(a) => Some(a),
             _ => None,
         };
-        Ok(Self { core: Mutex::new(core), game, answers })
+        let (width, nt) = (core.robot_actions().len(), g.tables().num_objectives());
+        let bytes = num_envs as f64 * (34.0 + width as f64 + 8.0 * nt as f64);
+        g.limits().check_memory("bytes of the environment's arrays", bytes).or_raise(py)?;
+        let arrays = Arrays::new(py, num_envs, width, view.as_ref().map(|_| nt));
+        Ok(Self { core: Mutex::new(core), game, answers, arrays })
     }
 
     /// The number of copies.
@@ -310,43 +336,64 @@ impl VecEnv {
 
     /// Starts every copy's episode and writes the first observations; with `seed`, seeds
     /// the copies again first (copy `i` with `seed + i`).
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (states, turns, last_human, rewards, terminated, truncated, masks, beliefs = None, seed = None))]
-    fn reset(
-        &self,
-        py: Python<'_>,
-        states: PyReadwriteArray1<'_, i64>,
-        turns: PyReadwriteArray1<'_, i64>,
-        last_human: PyReadwriteArray1<'_, i64>,
-        rewards: PyReadwriteArray1<'_, f64>,
-        terminated: PyReadwriteArray1<'_, bool>,
-        truncated: PyReadwriteArray1<'_, bool>,
-        masks: PyReadwriteArray2<'_, bool>,
-        beliefs: Option<PyReadwriteArray2<'_, f64>>,
-        seed: Option<u64>,
-    ) -> PyResult<()> {
-        self.run(py, Call::Reset(seed), (states, turns, last_human, rewards, terminated, truncated, masks, beliefs))
+    #[pyo3(signature = (seed = None))]
+    fn reset(&self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
+        self.run(py, Call::Reset(seed))
     }
 
     /// Steps every copy with its action (int64, one per copy) and writes the
     /// observations, rewards and flags.
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (actions, states, turns, last_human, rewards, terminated, truncated, masks, beliefs = None))]
-    fn step(
-        &self,
-        py: Python<'_>,
-        actions: PyReadonlyArray1<'_, i64>,
-        states: PyReadwriteArray1<'_, i64>,
-        turns: PyReadwriteArray1<'_, i64>,
-        last_human: PyReadwriteArray1<'_, i64>,
-        rewards: PyReadwriteArray1<'_, f64>,
-        terminated: PyReadwriteArray1<'_, bool>,
-        truncated: PyReadwriteArray1<'_, bool>,
-        masks: PyReadwriteArray2<'_, bool>,
-        beliefs: Option<PyReadwriteArray2<'_, f64>>,
-    ) -> PyResult<()> {
+    fn step(&self, py: Python<'_>, actions: PyReadonlyArray1<'_, i64>) -> PyResult<()> {
         let actions = actions.as_slice().map_err(|e| parameter(py, format!("actions: {e}")))?;
-        self.run(py, Call::Step(actions), (states, turns, last_human, rewards, terminated, truncated, masks, beliefs))
+        self.run(py, Call::Step(actions))
+    }
+
+    /// Each copy's state id.
+    #[getter]
+    fn states(&self, py: Python<'_>) -> Py<PyArray1<i64>> {
+        self.arrays.states.clone_ref(py)
+    }
+
+    /// Each copy's turn.
+    #[getter]
+    fn turns(&self, py: Python<'_>) -> Py<PyArray1<i64>> {
+        self.arrays.turns.clone_ref(py)
+    }
+
+    /// Each copy's last human action (-1 at the first turn).
+    #[getter]
+    fn last_human(&self, py: Python<'_>) -> Py<PyArray1<i64>> {
+        self.arrays.last_human.clone_ref(py)
+    }
+
+    /// Each copy's reward of the last step.
+    #[getter]
+    fn rewards(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.arrays.rewards.clone_ref(py)
+    }
+
+    /// Whether each copy's episode ended at the last step.
+    #[getter]
+    fn terminated(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.arrays.terminated.clone_ref(py)
+    }
+
+    /// Whether each copy's episode was cut at the last step.
+    #[getter]
+    fn truncated(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.arrays.truncated.clone_ref(py)
+    }
+
+    /// Each copy's action mask over `robot_actions()`.
+    #[getter]
+    fn masks(&self, py: Python<'_>) -> Py<PyArray2<bool>> {
+        self.arrays.masks.clone_ref(py)
+    }
+
+    /// Each copy's belief view (`None` without `belief=`).
+    #[getter]
+    fn beliefs(&self, py: Python<'_>) -> Option<Py<PyArray2<f64>>> {
+        self.arrays.beliefs.as_ref().map(|b| b.clone_ref(py))
     }
 
     /// With `human="agent"`: copy `copy`'s human plays union human action `action` at its
@@ -389,18 +436,6 @@ enum Call<'a> {
     Step(&'a [i64]),
 }
 
-/// The arrays of one call.
-type Arrays<'py> = (
-    PyReadwriteArray1<'py, i64>,
-    PyReadwriteArray1<'py, i64>,
-    PyReadwriteArray1<'py, i64>,
-    PyReadwriteArray1<'py, f64>,
-    PyReadwriteArray1<'py, bool>,
-    PyReadwriteArray1<'py, bool>,
-    PyReadwriteArray2<'py, bool>,
-    Option<PyReadwriteArray2<'py, f64>>,
-);
-
 impl VecEnv {
     /// The copies (a panic in another call cannot leave them half-stepped in a way that
     /// matters more than the error it raised, so a poisoned lock is taken as it is).
@@ -409,34 +444,36 @@ impl VecEnv {
     }
 
     /// Resets or steps every copy into the arrays, with the GIL released.
-    fn run(&self, py: Python<'_>, call: Call<'_>, arrays: Arrays<'_>) -> PyResult<()> {
-        let (states, turns, last_human, rewards, terminated, truncated, masks, beliefs) = arrays;
-        slices!(py, states, turns, last_human, rewards, terminated, truncated, masks);
-        let mut beliefs = beliefs;
-        let beliefs = match beliefs.as_mut() {
-            Some(b) => Some(b.as_slice_mut().map_err(|e| parameter(py, format!("beliefs: {e}")))?),
-            None => None,
+    fn run(&self, py: Python<'_>, call: Call<'_>) -> PyResult<()> {
+        let a = &self.arrays;
+        let (mut states, mut turns, mut last_human) =
+            (a.states.bind(py).readwrite(), a.turns.bind(py).readwrite(), a.last_human.bind(py).readwrite());
+        let (mut rewards, mut terminated, mut truncated, mut masks) = (
+            a.rewards.bind(py).readwrite(),
+            a.terminated.bind(py).readwrite(),
+            a.truncated.bind(py).readwrite(),
+            a.masks.bind(py).readwrite(),
+        );
+        let mut beliefs = a.beliefs.as_ref().map(|b| b.bind(py).readwrite());
+        let contiguous = |e: numpy::AsSliceError| parameter(py, format!("an array of the environment: {e}"));
+        let mut batch = Batch {
+            states: states.as_slice_mut().map_err(contiguous)?,
+            turns: turns.as_slice_mut().map_err(contiguous)?,
+            last_human: last_human.as_slice_mut().map_err(contiguous)?,
+            rewards: rewards.as_slice_mut().map_err(contiguous)?,
+            terminated: terminated.as_slice_mut().map_err(contiguous)?,
+            truncated: truncated.as_slice_mut().map_err(contiguous)?,
+            masks: Some(masks.as_slice_mut().map_err(contiguous)?),
+            beliefs: beliefs.as_mut().map(|b| b.as_slice_mut()).transpose().map_err(contiguous)?,
+            features: None,
         };
         let mut core = self.core();
         let core = &mut *core;
         calling(|| {
-            py.detach(|| {
-                let mut batch = Batch {
-                    states,
-                    turns,
-                    last_human,
-                    rewards,
-                    terminated,
-                    truncated,
-                    masks: Some(masks),
-                    beliefs,
-                    features: None,
-                };
-                match call {
-                    Call::Step(a) => core.step(a, &mut batch),
-                    Call::Reset(Some(seed)) => core.reseed(seed, &mut batch),
-                    Call::Reset(None) => core.reset(&mut batch),
-                }
+            py.detach(|| match call {
+                Call::Step(a) => core.step(a, &mut batch),
+                Call::Reset(Some(seed)) => core.reseed(seed, &mut batch),
+                Call::Reset(None) => core.reset(&mut batch),
             })
         })?
         .or_raise(py)

@@ -87,6 +87,20 @@ pub trait SimulatedHuman<G: CirlGame> {
     }
 }
 
+/// [`SimulatedHuman::policy`] of a human that writes it with
+/// [`policy_into`](SimulatedHuman::policy_into).
+fn policy_vector<G: CirlGame>(
+    human: &mut impl SimulatedHuman<G>,
+    game: &dyn TypedModel<G>,
+    t: usize,
+    s: StateId,
+    robot: RobotActionId,
+) -> Result<DVector<f64>> {
+    let mut out = Vec::new();
+    human.policy_into(game, t, s, robot, &mut out)?;
+    Ok(DVector::from_vec(out))
+}
+
 /// A boxed human is a human, so that a list of humans of different kinds can be played.
 impl<G: CirlGame, H: SimulatedHuman<G> + ?Sized> SimulatedHuman<G> for Box<H> {
     fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
@@ -182,9 +196,7 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
     }
 
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
-        let mut out = Vec::new();
-        self.policy_into(game, t, s, robot, &mut out)?;
-        Ok(DVector::from_vec(out))
+        policy_vector(self, game, t, s, robot)
     }
 
     fn policy_into(
@@ -238,9 +250,7 @@ impl<G: CirlGame> SimulatedHuman<G> for Uniform {
     /// [`Error::IdOutOfRange`](crate::Error::IdOutOfRange) for a state or robot action out of
     /// range, or a turn at or past the horizon.
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
-        let mut out = Vec::new();
-        self.policy_into(game, t, s, robot, &mut out)?;
-        Ok(DVector::from_vec(out))
+        policy_vector(self, game, t, s, robot)
     }
 
     fn policy_into(
@@ -326,9 +336,7 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
     }
 
     fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
-        let mut out = Vec::new();
-        self.policy_into(game, t, s, robot, &mut out)?;
-        Ok(DVector::from_vec(out))
+        policy_vector(self, game, t, s, robot)
     }
 
     fn policy_into(
