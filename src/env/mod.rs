@@ -28,7 +28,7 @@ mod table;
 mod vector;
 
 pub use table::TableRobot;
-pub use vector::{Batch, VecEnv};
+pub use vector::{Batch, VecEnv, copy_seed};
 
 use rand::SeedableRng;
 
@@ -419,18 +419,27 @@ impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
     ///
     /// # Errors
     /// [`Error::EpisodeOver`] after the episode ended (call [`reset`](Self::reset));
-    /// [`Error::IdOutOfRange`] for a robot action the state does not have; the errors of
-    /// [`play_turn`] and of the belief view's humans.
+    /// [`Error::IdOutOfRange`] for a robot action the state does not have (nothing is
+    /// played); the errors of [`play_turn`] and of the belief view's humans, after which
+    /// the episode is over (the turn was half played).
     pub fn step(&mut self, robot: RobotActionId) -> Result<Step> {
         if self.done {
             return Err(Error::EpisodeOver { turns: self.turn });
         }
         let (t, s) = (self.turn, self.state);
-        let turn =
-            play_turn(&mut self.game, &mut self.human, t, s, robot, self.objective, &mut self.rng, &mut self.policy)?;
-        if let Some(view) = self.belief.as_mut() {
-            view.update(&self.game, (t, s, robot), turn.human_action, turn.next_state)?;
-        }
+        // An action out of range changes nothing; any later error leaves the turn half
+        // played (the human has seen it, the generator has moved), so the episode ends.
+        let (nr, _) = self.game.expand(s)?;
+        crate::error::check_id("robot action", robot.index(), nr)?;
+        let played =
+            play_turn(&mut self.game, &mut self.human, t, s, robot, self.objective, &mut self.rng, &mut self.policy)
+                .and_then(|turn| {
+                    if let Some(view) = self.belief.as_mut() {
+                        view.update(&self.game, (t, s, robot), turn.human_action, turn.next_state)?;
+                    }
+                    Ok(turn)
+                });
+        let turn = played.inspect_err(|_| self.done = true)?;
         self.turn += 1;
         self.state = turn.next_state;
         self.last_human = Some((s, turn.human_action));
@@ -546,6 +555,31 @@ impl<A: Clone + Eq> Actions<A> {
                         labels.len() - 1
                     }
                 };
+                global.push(i);
+            }
+            offsets.push(global.len());
+        }
+        Ok(Self { labels, offsets, global })
+    }
+
+    /// A union given as its labels and each state's actions as indices into them, for
+    /// labels the game's own do not tell apart (a game whose labels are positions, such as
+    /// one from Python functions).
+    ///
+    /// # Errors
+    /// [`Error::IdOutOfRange`] for an index past the labels; [`Error::DuplicateLabel`] for a
+    /// state with one index twice.
+    pub fn from_indices(labels: Vec<A>, per_state: &[Vec<usize>]) -> Result<Self>
+    where
+        A: std::fmt::Debug,
+    {
+        let (mut offsets, mut global) = (vec![0], Vec::new());
+        for own in per_state {
+            for (k, &i) in own.iter().enumerate() {
+                crate::error::check_id("action (into the union's labels)", i, labels.len())?;
+                if own[..k].contains(&i) {
+                    return Err(Error::DuplicateLabel { what: "action of a state", label: format!("{:?}", labels[i]) });
+                }
                 global.push(i);
             }
             offsets.push(global.len());

@@ -7,6 +7,11 @@ use crate::error::{Error, Result};
 use crate::game::{CirlGame, CompiledGame, HumanActionId, Model, RobotActionId, StateId};
 use crate::robot::Robot;
 
+/// `local` at a terminal state (never played).
+const TERMINAL: u32 = u32::MAX;
+/// `local` of an entry that is not an action of its state.
+const NOT_AN_ACTION: u32 = u32::MAX - 1;
+
 /// A robot that plays `table[t][s][h]` at turn `t` in state `s`, where `h` is 0 at the
 /// first turn and else 1 + the union index of the human's last action
 /// ([`Actions::human`]); each entry is a union index of a robot action
@@ -44,7 +49,7 @@ use crate::robot::Robot;
 #[derive(Debug, Clone)]
 pub struct TableRobot {
     /// `local[(t·S + s)·H + h]`: the state's own id of the entry's action (`u32::MAX` at a
-    /// terminal state).
+    /// terminal state, [`NOT_AN_ACTION`] for an entry that is not an action).
     local: Vec<u32>,
     states: usize,
     human_width: usize,
@@ -63,12 +68,39 @@ impl TableRobot {
     ///
     /// # Errors
     /// [`Error::MissingHorizon`] for a game without a horizon; [`Error::LengthMismatch`]
-    /// for a table of another size; [`Error::IdOutOfRange`] for an entry at a
-    /// non-terminal state that is not one of that state's robot actions.
+    /// for a table of another size. An entry that is not one of its state's robot actions
+    /// is [`Error::IdOutOfRange`] when it is played ([`Robot::act`]), not here: a learner's
+    /// table may hold anything at cells no episode reaches.
     pub fn new<G: CirlGame>(game: &CompiledGame<G>, table: &[i64]) -> Result<Self> {
+        Self::with_actions(game, table, &Actions::robot(game)?, &Actions::human(game)?)
+    }
+
+    /// [`new`](Self::new) with these unions of robot and human actions in place of the
+    /// game's ([`VecEnv::with_actions`](super::VecEnv::with_actions)).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), and [`Error::LengthMismatch`] unless the unions list every
+    /// state's actions.
+    pub fn with_actions<G: CirlGame>(
+        game: &CompiledGame<G>,
+        table: &[i64],
+        robot: &Actions<G::RobotAction>,
+        human: &Actions<G::HumanAction>,
+    ) -> Result<Self> {
         let t = game.tables();
         let turns = t.horizon().ok_or(Error::MissingHorizon { discount: t.discount() })?;
-        let (robot, human) = (Actions::robot(game)?, Actions::human(game)?);
+        for s in t.states() {
+            crate::error::check_len(
+                "robot actions of a state in the union",
+                t.num_robot_actions(s)?,
+                robot.of_state(s)?.len(),
+            )?;
+            crate::error::check_len(
+                "human actions of a state in the union",
+                t.num_human_actions(s)?,
+                human.of_state(s)?.len(),
+            )?;
+        }
         let (ns, nh) = (t.num_states(), human.len() + 1);
         let expected = turns.checked_mul(ns).and_then(|x| x.checked_mul(nh)).ok_or(Error::InvalidParameter {
             name: "policy table size",
@@ -79,19 +111,16 @@ impl TableRobot {
             return Err(Error::LengthMismatch { what: "policy table", expected, found: table.len() });
         }
         game.limits().check_memory("bytes of the policy table", expected as f64 * 4.0)?;
-        let mut local = vec![u32::MAX; expected];
+        let mut local = vec![TERMINAL; expected];
         for (k, (&a, out)) in table.iter().zip(&mut local).enumerate() {
             let s = StateId::new((k / nh) % ns);
             if t.is_terminal(s)? {
                 continue;
             }
+            // An entry that is not an action of its state is an error only if it is played:
+            // a learner's table may hold anything at cells no episode reaches.
             let index = usize::try_from(a).unwrap_or(usize::MAX);
-            let r = robot.local(s, index).map_err(|_| Error::IdOutOfRange {
-                what: "policy table entry (not an action of its state)",
-                index: index.min(robot.len()),
-                len: robot.len(),
-            })?;
-            *out = r as u32;
+            *out = robot.local(s, index).map_or(NOT_AN_ACTION, |r| r as u32);
         }
         let mut human_offsets = vec![0];
         let mut globals = Vec::new();
@@ -135,9 +164,14 @@ impl Robot for TableRobot {
                 len: self.local.len(),
             })?;
         match self.local[k] {
-            u32::MAX => {
+            TERMINAL => {
                 Err(Error::IdOutOfRange { what: "state with actions (terminal)", index: s.index(), len: self.states })
             }
+            NOT_AN_ACTION => Err(Error::IdOutOfRange {
+                what: "policy table entry played (not an action of its state; the entry is the index)",
+                index: k,
+                len: self.local.len(),
+            }),
             r => Ok(RobotActionId::new(r as usize)),
         }
     }

@@ -343,7 +343,7 @@ fn bad_batches_are_typed_errors_before_any_copy_moves() {
     actions[1] = blocked.map_or(w as i64, |i| i as i64);
     assert!(matches!(env.step(&actions, &mut buf.batch()), Err(Error::IdOutOfRange { .. })));
     actions[1] = -1;
-    assert!(matches!(env.step(&actions, &mut buf.batch()), Err(Error::IdOutOfRange { .. })));
+    assert!(matches!(env.step(&actions, &mut buf.batch()), Err(Error::InvalidParameter { name: "robot action", .. })));
     assert_eq!(env.get(0).unwrap().observation().turn, 0);
     let mut short = Buffers::new(1, w);
     assert!(matches!(env.reset(&mut short.batch()), Err(Error::LengthMismatch { .. })));
@@ -457,12 +457,74 @@ fn bad_tables_are_typed_errors() {
     let t = game.tables();
     let n = t.horizon().unwrap() * t.num_states() * (human.len() + 1);
     assert!(matches!(TableRobot::new(&game, &vec![0; n - 1]), Err(Error::LengthMismatch { .. })));
-    assert!(matches!(TableRobot::new(&game, &vec![robot.len() as i64; n]), Err(Error::IdOutOfRange { .. })));
-    assert!(matches!(TableRobot::new(&game, &vec![-1; n]), Err(Error::IdOutOfRange { .. })));
-    // A table robot of Table 1 refuses seed ChefWorld.
+    // Entries that are not actions are refused when they are played, not before.
     let beta = Boltzmann::new(5.0).unwrap();
+    let lit = Literal::new(LiteralHuman::new(t, &beta).unwrap());
+    for bad in [robot.len() as i64, -1] {
+        let r = TableRobot::new(&game, &vec![bad; n]).unwrap();
+        assert!(matches!(evaluate_robot(&game, &r, &lit), Err(Error::IdOutOfRange { .. })));
+    }
+    // A bad entry at a cell no episode reaches is never read: turn 1 at the start state
+    // (the tree's robot adds an ingredient at turn 0, so no episode is still there).
     let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap();
+    let mut table = table_of_tree(&game, &cirl).unwrap();
+    let nh = human.len() + 1;
+    let cell = (t.num_states() + t.initial_state().index()) * nh;
+    table[cell..cell + nh].fill(-7);
+    let r = TableRobot::new(&game, &table).unwrap();
+    let her = Equilibrium::new(&cirl, LiteralHuman::new(t, &beta).unwrap());
+    assert!((evaluate_robot(&game, &r, &her).unwrap().expected - cirl.expected_value()).abs() < 1e-12);
+    // A table robot of Table 1 refuses seed ChefWorld.
     let mut r = TableRobot::new(&game, &table_of_tree(&game, &cirl).unwrap()).unwrap();
     let other = seed_chefworld();
     assert!(matches!(r.reset(&&other), Err(Error::WrongGame { .. })));
+}
+
+/// Two turns: state `a` with two human actions, then `b` with three (the human's answer
+/// pays under objective 0 if it is her first action, under 1 if her last).
+fn two_then_three() -> CompiledGame<crate::game::TabularGame> {
+    use crate::game::{TabularGame, TabularState};
+    let state = |name: &str, nh: usize, next: usize| TabularState {
+        name: name.into(),
+        terminal: false,
+        human_actions: (0..nh).map(|h| format!("h{h}")).collect(),
+        robot_actions: vec!["r".into()],
+        transitions: (0..nh).map(|_| vec![vec![(next, 1.0)]]).collect(),
+        rewards: (0..nh).map(|h| vec![vec![f64::from(u8::from(h == 0)), f64::from(u8::from(h + 1 == nh))]]).collect(),
+    };
+    let states = vec![state("a", 2, 1), state("b", 3, 2), TabularState::terminal("end")];
+    CompiledGame::new(
+        &TabularGame::new(vec!["o0".into(), "o1".into()], states, 0, vec![0.5, 0.5], 1.0, Some(2)).unwrap(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_pedagogic_human_not_asked_for_a_turn_loses_track_instead_of_failing() {
+    // A belief view skips the θ it rules out: that θ's human observes a turn she gave no
+    // policy for. She must not read the answer against her previous turn's node (two
+    // actions there, three here).
+    let game = two_then_three();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let tree = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap();
+    let lit = LiteralHuman::new(game.tables(), &beta).unwrap();
+    let mut her = Equilibrium::new(&tree, lit);
+    let g = &game;
+    let (r, s0, s1, s2) = (RobotActionId::new(0), StateId::new(0), StateId::new(1), StateId::new(2));
+    SimulatedHuman::<crate::game::TabularGame>::reset(&mut her, &g, ObjectiveId::new(0)).unwrap();
+    let mut pi = Vec::new();
+    her.policy_into(&g, 0, s0, r, &mut pi).unwrap();
+    her.observe(&g, 0, s0, r, HumanActionId::new(1), s1).unwrap();
+    // Turn 1: not asked; answer 2 exists in `b` only.
+    her.observe(&g, 1, s1, r, HumanActionId::new(2), s2).unwrap();
+    // And the environment with a pedagogic belief view and a uniform human steps through.
+    let view =
+        BeliefView::new(2, |_| Equilibrium::new(&tree, LiteralHuman::new(game.tables(), &beta).unwrap())).unwrap();
+    let mut env = Env::new(game.clone(), humans::Uniform, 0).unwrap().with_belief(view).unwrap();
+    for _ in 0..50 {
+        env.reset().unwrap();
+        while !env.is_done() {
+            env.step(r).unwrap();
+        }
+    }
 }

@@ -36,7 +36,7 @@ pub struct Batch<'a> {
 type Features<G> = Box<dyn Fn(&<G as CirlGame>::State, &mut [f32]) + Send + Sync>;
 
 /// N copies of an [`Env`] of one compiled game, each with its own human, belief view and
-/// generator (copy `i` seeded with `seed + i`), stepped in one call into a [`Batch`]
+/// generators (copy `i` seeded with [`copy_seed`]`(seed, i)`), stepped in one call into a [`Batch`]
 /// without allocating per step (beyond what the humans allocate). Actions are indices into
 /// the union of the game's robot actions ([`Actions::robot`]).
 ///
@@ -75,17 +75,59 @@ pub struct VecEnv<'h, G: CirlGame, H: SimulatedHuman<G>> {
     features: Option<(usize, Features<G>)>,
     /// Copies whose episode ended at their last step (reset at their next).
     ended: Vec<bool>,
+    /// A step failed part way: some copies moved and some did not, so the next step is
+    /// refused until a reset.
+    broken: bool,
+}
+
+/// Copy `i`'s seed in a [`VecEnv`] seeded with `seed`: SplitMix64 of `seed` and `i`, so that
+/// the copies of one environment, and those of environments seeded `seed` and `seed + 1`,
+/// have unrelated streams (`seed + i` would give seed `s + 1`'s copies `0..N − 1` to seed
+/// `s`'s copies `1..N`).
+pub fn copy_seed(seed: u64, i: usize) -> u64 {
+    fn splitmix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    splitmix(seed ^ splitmix(i as u64))
 }
 
 impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     /// `n` copies of the environment of `game`, copy `i` against `human(i)` with its
-    /// generator seeded with `seed + i` (wrapping). Episodes are capped at the horizon.
+    /// generators seeded with [`copy_seed`]`(seed, i)`. Episodes end at the horizon.
     ///
     /// # Errors
     /// [`Error::EmptySet`] for `n = 0`; [`Error::BudgetExceeded`] if `n` copies would pass
     /// the game's memory budget (checked before any is made); the errors of [`Env::new`]
     /// and [`Actions::robot`].
-    pub fn new(game: &CompiledGame<G>, n: usize, mut human: impl FnMut(usize) -> H, seed: u64) -> Result<Self> {
+    pub fn new(game: &CompiledGame<G>, n: usize, human: impl FnMut(usize) -> H, seed: u64) -> Result<Self> {
+        Self::build(game, n, human, seed, None)
+    }
+
+    /// [`new`](Self::new) with episodes cut (truncated) after `max_turns` turns, for a game
+    /// with or without a horizon ([`Env::with_max_turns`]).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), and [`Error::InvalidParameter`] for `max_turns = 0`.
+    pub fn with_max_turns(
+        game: &CompiledGame<G>,
+        n: usize,
+        human: impl FnMut(usize) -> H,
+        seed: u64,
+        max_turns: usize,
+    ) -> Result<Self> {
+        Self::build(game, n, human, seed, Some(max_turns))
+    }
+
+    fn build(
+        game: &CompiledGame<G>,
+        n: usize,
+        mut human: impl FnMut(usize) -> H,
+        seed: u64,
+        max_turns: Option<usize>,
+    ) -> Result<Self> {
         if n == 0 {
             return Err(Error::EmptySet { what: "environment copies", context: None });
         }
@@ -96,9 +138,13 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
         let human_actions = Actions::human(game)?;
         let mut envs = Vec::with_capacity(n);
         for i in 0..n {
-            envs.push(Env::new(game.clone(), human(i), seed.wrapping_add(i as u64))?);
+            let (h, seed) = (human(i), copy_seed(seed, i));
+            envs.push(match max_turns {
+                Some(m) => Env::with_max_turns(game.clone(), h, seed, m)?,
+                None => Env::new(game.clone(), h, seed)?,
+            });
         }
-        Ok(Self { envs, robot, human: human_actions, features: None, ended: vec![false; n] })
+        Ok(Self { envs, robot, human: human_actions, features: None, ended: vec![false; n], broken: false })
     }
 
     /// The copies with belief views, copy `i`'s made by `view(i)` (its episode restarted
@@ -109,6 +155,23 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     pub fn with_beliefs(mut self, mut view: impl FnMut(usize) -> Result<BeliefView<'h, G>>) -> Result<Self> {
         let envs = std::mem::take(&mut self.envs);
         self.envs = envs.into_iter().enumerate().map(|(i, e)| e.with_belief(view(i)?)).collect::<Result<_>>()?;
+        Ok(self)
+    }
+
+    /// The copies with these unions of robot and human actions in place of the game's
+    /// ([`Actions::from_indices`]), for labels the game's own do not tell apart.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] unless each union lists every state's actions.
+    pub fn with_actions(mut self, robot: Actions<G::RobotAction>, human: Actions<G::HumanAction>) -> Result<Self> {
+        let t = self.envs[0].game().tables();
+        for s in t.states() {
+            let (nr, nh) = (t.num_robot_actions(s)?, t.num_human_actions(s)?);
+            crate::error::check_len("robot actions of a state in the union", nr, robot.of_state(s)?.len())?;
+            crate::error::check_len("human actions of a state in the union", nh, human.of_state(s)?.len())?;
+        }
+        self.robot = robot;
+        self.human = human;
         Ok(self)
     }
 
@@ -162,26 +225,42 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     /// # Errors
     /// [`Error::LengthMismatch`] for a buffer of the wrong length; the copies' errors.
     pub fn reset(&mut self, out: &mut Batch<'_>) -> Result<()> {
-        self.check(out)?;
-        for i in 0..self.envs.len() {
-            self.envs[i].reset()?;
-            self.ended[i] = false;
-            self.write(i, out, 0.0, false, false)?;
-        }
-        Ok(())
+        self.restart(out, |env, _| env.reset().map(|_| ()))
     }
 
-    /// Seeds every copy again (copy `i` with `seed + i`, as [`new`](Self::new)), starts
-    /// new episodes and writes the first observations.
+    /// Seeds every copy again (copy `i` with [`copy_seed`]`(seed, i)`, as
+    /// [`new`](Self::new)), starts new episodes and writes the first observations.
     ///
     /// # Errors
     /// As [`reset`](Self::reset).
     pub fn reseed(&mut self, seed: u64, out: &mut Batch<'_>) -> Result<()> {
+        self.restart(out, |env, i| env.reseed(copy_seed(seed, i)).map(|_| ()))
+    }
+
+    /// Seeds copy `i` with `seeds[i]` itself, starts new episodes and writes the first
+    /// observations.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] unless there is one seed per copy; as
+    /// [`reset`](Self::reset).
+    pub fn reseed_each(&mut self, seeds: &[u64], out: &mut Batch<'_>) -> Result<()> {
+        crate::error::check_len("seeds (one per copy)", self.envs.len(), seeds.len())?;
+        self.restart(out, |env, i| env.reseed(seeds[i]).map(|_| ()))
+    }
+
+    /// Restarts every copy with `start` and writes the first observations.
+    fn restart(
+        &mut self,
+        out: &mut Batch<'_>,
+        mut start: impl FnMut(&mut Env<'h, G, CompiledGame<G>, H>, usize) -> Result<()>,
+    ) -> Result<()> {
         self.check(out)?;
+        self.broken = true;
         for (i, env) in self.envs.iter_mut().enumerate() {
-            env.reseed(seed.wrapping_add(i as u64))?;
+            start(env, i)?;
         }
         self.ended.fill(false);
+        self.broken = false;
         for i in 0..self.envs.len() {
             self.write(i, out, 0.0, false, false)?;
         }
@@ -194,19 +273,29 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] for `actions` or a buffer of the wrong length;
-    /// [`Error::IdOutOfRange`] for an action outside its copy's mask, checked for every
-    /// copy before any is stepped; the copies' errors.
+    /// [`Error::InvalidParameter`] for a negative action and [`Error::IdOutOfRange`] for an
+    /// action outside its copy's mask, checked for every copy before any is stepped; the
+    /// copies' errors, after which some copies have moved and others not, so that the
+    /// next step is [`Error::EpisodeOver`] until a reset.
     pub fn step(&mut self, actions: &[i64], out: &mut Batch<'_>) -> Result<()> {
         self.check(out)?;
-        let n = self.envs.len();
-        if actions.len() != n {
-            return Err(Error::LengthMismatch { what: "actions (one per copy)", expected: n, found: actions.len() });
+        if self.broken {
+            return Err(Error::EpisodeOver { turns: 0 });
         }
+        let n = self.envs.len();
+        crate::error::check_len("actions (one per copy)", n, actions.len())?;
         for (i, &a) in actions.iter().enumerate() {
             if !self.ended[i] {
                 self.local(i, a)?;
             }
         }
+        self.broken = true;
+        self.step_all(actions, out)?;
+        self.broken = false;
+        Ok(())
+    }
+
+    fn step_all(&mut self, actions: &[i64], out: &mut Batch<'_>) -> Result<()> {
         for (i, &a) in actions.iter().enumerate() {
             if self.ended[i] {
                 self.envs[i].reset()?;
@@ -225,11 +314,12 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     /// Copy `i`'s own id of union action `a`.
     fn local(&self, i: usize, a: i64) -> Result<RobotActionId> {
         let len = self.robot.len();
-        let a = usize::try_from(a).ok().filter(|&a| a < len).ok_or(Error::IdOutOfRange {
-            what: "robot action",
-            index: a.max(0) as usize,
-            len,
+        let a = usize::try_from(a).map_err(|_| Error::InvalidParameter {
+            name: "robot action",
+            value: a as f64,
+            expected: "an index into the union of robot actions, from 0",
         })?;
+        crate::error::check_id("robot action", a, len)?;
         Ok(RobotActionId::new(self.robot.local(self.envs[i].observation().state, a)?))
     }
 

@@ -379,7 +379,9 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
         game.human_action(s, human)?;
         game.state(next)?;
         // She follows the belief the solution's robot would have, or loses track for good.
-        let node = self.node.and_then(|id| self.solution.node(id).ok());
+        // The node of this turn's policy; a turn she was not asked for (a belief view skips
+        // an objective it rules out) loses track, as leaving the path does.
+        let node = self.node.take().and_then(|id| self.solution.node(id).ok());
         self.belief = match (node, self.belief.as_ref()) {
             (Some(node), Some(b)) => Some(crate::robot::online::observe(b, &node.human_policy, human)?),
             _ => None,
