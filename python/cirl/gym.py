@@ -45,6 +45,9 @@ from __future__ import annotations
 
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
+import operator
+import secrets
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
@@ -68,11 +71,21 @@ class _Core:
         game: _cirl.Game,
         human: _HumanSpec,
         num_envs: int,
-        seed: int,
+        seed: Optional[int],
         belief: Optional[_ModelSpec],
         features: Optional[Callable[[Any], Sequence[float]]] = None,
+        max_turns: Optional[int] = None,
     ) -> None:
-        self.env = _cirl.VecEnv(game, human, num_envs, seed, belief)
+        if isinstance(human, str) and human == "agent":
+            raise ParameterError(
+                'human="agent" is the two-agent form: use cirl.pettingzoo.env', "InvalidParameter", {}
+            )
+        # No seed: fresh entropy, so that unseeded environments differ (Gymnasium's rule).
+        self.seed = secrets.randbits(63) if seed is None else seed
+        self.env = _cirl.VecEnv(game, human, num_envs, self.seed, belief, max_turns)
+        # The first reset without a seed starts from the seed given here, as a reset with
+        # it would (construction has already started an episode).
+        self.fresh = True
         self.game = game
         # The user's features of each state, computed once: a function of the state alone.
         self.features: Optional[np.ndarray] = None
@@ -93,11 +106,29 @@ class _Core:
         self.rewards, self.terminated, self.truncated, self.masks = e.rewards, e.terminated, e.truncated, e.masks
         self.beliefs = e.beliefs
 
-    def reset(self, seed: Optional[int]) -> None:
-        self.env.reset(seed)
+    def reset(self, seed: Optional[Union[int, List[int]]]) -> None:
+        if seed is None and self.fresh:
+            seed = self.seed
+        self.fresh = False
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = [int(x) for x in seed]
+            if len(seeds) != len(self.states):
+                raise ParameterError(
+                    f"{len(seeds)} seeds for {len(self.states)} copies: give one per copy, or one int",
+                    "InvalidParameter",
+                    {},
+                )
+            self.env.reset(seeds=seeds)
+        else:
+            self.env.reset(seed)
 
-    def step(self, actions: np.ndarray) -> None:
-        self.env.step(actions)
+    def step(self, actions: Any) -> None:
+        a = np.asarray(actions)
+        if not np.issubdtype(a.dtype, np.integer):
+            raise InvalidInputError(
+                f"actions must be integer indices into robot_actions, not {a.dtype} {actions!r}", "BadAction", {}
+            )
+        self.env.step(np.ascontiguousarray(a, dtype=np.int64).reshape(-1))
 
     def observation_space(self) -> spaces.Dict:
         horizon = self.env.max_turns
@@ -144,11 +175,14 @@ class _Core:
 class Env(gymnasium.Env):
     """One episode at a time of ``game`` against the simulated ``human``.
 
-    ``human``: ``cirl.Human.literal(β)``, ``cirl.Human.pedagogic(β)`` (the exact
-    equilibrium, solved once), ``"uniform"`` or a Python function (see the module). An
-    exception the function raises propagates from ``reset`` or ``step``. ``belief``: the model of the human whose
-    exact belief is part of the observation, or ``None``. ``seed`` seeds the first
-    episode; ``reset(seed=...)`` seeds again.
+    - ``human``: ``cirl.Human.literal(β)``, ``cirl.Human.pedagogic(β)`` (the exact
+      equilibrium, solved once), ``"uniform"`` or a Python function (see the module), whose
+      exceptions propagate from ``reset`` or ``step``;
+    - ``seed``: the first episode's (default fresh entropy); ``reset(seed=...)`` seeds again;
+    - ``belief``: the model of the human whose exact belief is part of the observation;
+    - ``features``: a function of the state label, the observation's ``"features"``;
+    - ``max_turns``: cut episodes after that many turns (``truncated``), for a game without
+      a horizon or to shorten one.
     """
 
     metadata: Dict[str, Any] = {"render_modes": []}
@@ -158,11 +192,12 @@ class Env(gymnasium.Env):
         game: _cirl.Game,
         human: _HumanSpec,
         *,
-        seed: int = 0,
+        seed: Optional[int] = None,
         belief: Optional[_ModelSpec] = None,
         features: Optional[Callable[[Any], Sequence[float]]] = None,
+        max_turns: Optional[int] = None,
     ) -> None:
-        self._core = _Core(game, human, 1, seed, belief, features)
+        self._core = _Core(game, human, 1, seed, belief, features, max_turns)
         self.observation_space = self._core.observation_space()
         self.action_space = spaces.Discrete(len(self._core.robot_actions))
         self.discount: float = game.discount
@@ -184,7 +219,12 @@ class Env(gymnasium.Env):
             raise InvalidInputError(
                 "the episode has ended: call reset() before the next step", "EpisodeOver", {}
             )
-        self._action[0] = int(action)
+        try:
+            self._action[0] = operator.index(action)
+        except TypeError:
+            raise InvalidInputError(
+                f"the action must be an integer index into robot_actions, not {action!r}", "BadAction", {}
+            ) from None
         self._core.step(self._action)
         c = self._core
         terminated, truncated = bool(c.terminated[0]), bool(c.truncated[0])
@@ -206,7 +246,9 @@ class Env(gymnasium.Env):
 
 class VectorEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` copies of ``game`` against the simulated ``human``, stepped in one call
-    in Rust with the GIL released. Copy ``i`` is seeded with ``seed + i``. A copy whose
+    in Rust with the GIL released. Copy ``i`` is seeded with ``cirl::env::copy_seed(seed,
+    i)`` (a mix of the two; no seed: fresh entropy), or ``seed[i]`` for a list given to
+    ``reset``. A copy whose
     episode ended is reset on its next step, whose action is ignored (Gymnasium's
     next-step autoreset): that step returns the new episode's first observation, reward
     0 and neither flag. ``infos["action_mask"]`` has each copy's mask."""
@@ -219,11 +261,12 @@ class VectorEnv(gymnasium.vector.VectorEnv):
         human: _HumanSpec,
         num_envs: int = 1,
         *,
-        seed: int = 0,
+        seed: Optional[int] = None,
         belief: Optional[_ModelSpec] = None,
         features: Optional[Callable[[Any], Sequence[float]]] = None,
+        max_turns: Optional[int] = None,
     ) -> None:
-        self._core = _Core(game, human, num_envs, seed, belief, features)
+        self._core = _Core(game, human, num_envs, seed, belief, features, max_turns)
         self.num_envs = num_envs
         self.single_observation_space = self._core.observation_space()
         self.single_action_space = spaces.Discrete(len(self._core.robot_actions))
@@ -236,15 +279,12 @@ class VectorEnv(gymnasium.vector.VectorEnv):
     def reset(
         self, *, seed: Optional[Union[int, List[int]]] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
-        if isinstance(seed, list):
-            seed = seed[0]
         self._core.reset(seed)
         return self._core.observations(), {"action_mask": self._core.masks.copy()}
 
     def step(self, actions: Any) -> Tuple[Dict[str, Any], np.ndarray, np.ndarray, np.ndarray, Dict[str, Any]]:
-        a = np.ascontiguousarray(actions, dtype=np.int64).reshape(-1)
         c = self._core
-        c.step(a)
+        c.step(actions)
         return (
             c.observations(),
             c.rewards.copy(),

@@ -25,6 +25,8 @@ The episode ends for both in a terminal state or at the horizon (``terminations`
 
 from __future__ import annotations
 
+import operator
+import secrets
 from typing import Any, Dict, List, Optional
 
 import numpy as np
@@ -37,8 +39,9 @@ from .errors import InvalidInputError
 __all__ = ["CirlAEC", "env"]
 
 
-def env(game: _cirl.Game, *, seed: int = 0) -> CirlAEC:
-    """The two-agent environment of ``game`` (its generator seeded with ``seed``)."""
+def env(game: _cirl.Game, *, seed: Optional[int] = None) -> CirlAEC:
+    """The two-agent environment of ``game``, its generators seeded with ``seed`` (default
+    fresh entropy; ``reset(seed=...)`` seeds again)."""
     return CirlAEC(game, seed=seed)
 
 
@@ -47,9 +50,11 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
 
     metadata: Dict[str, Any] = {"name": "cirl_v0", "render_modes": [], "is_parallelizable": False}
 
-    def __init__(self, game: _cirl.Game, *, seed: int = 0) -> None:
+    def __init__(self, game: _cirl.Game, *, seed: Optional[int] = None) -> None:
         super().__init__()
-        self._core = _cirl.VecEnv(game, "agent", 1, seed)
+        self._seed = secrets.randbits(63) if seed is None else seed
+        self._fresh = True  # the first reset without a seed starts from this seed
+        self._core = _cirl.VecEnv(game, "agent", 1, self._seed)
         self._game = game
         self.robot_actions: List[str] = self._core.robot_actions()
         self.human_actions: List[str] = self._core.human_actions()
@@ -74,7 +79,6 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         self._action_spaces = {"robot": spaces.Discrete(nr), "human": spaces.Discrete(nh)}
         self._a = np.zeros(1, dtype=np.int64)
         self._robot_action = 0
-        self._seed: Optional[int] = seed
         self.agents: List[str] = []
 
     def observation_space(self, agent: str) -> spaces.Space[Any]:
@@ -84,7 +88,11 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         return self._action_spaces[agent]
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> None:
+        if seed is None and self._fresh:
+            seed = self._seed
+        self._fresh = False
         self._core.reset(seed)
+        self._robot_action = 0
         self.agents = list(self.possible_agents)
         self.rewards = {a: 0.0 for a in self.agents}
         self._cumulative_rewards = {a: 0.0 for a in self.agents}
@@ -113,7 +121,10 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         if self.terminations[agent] or self.truncations[agent]:
             self._was_dead_step(action)
             return
-        a = int(action)
+        try:
+            a = operator.index(action)
+        except TypeError:
+            raise InvalidInputError(f"the action must be an integer index, not {action!r}", "BadAction", {}) from None
         self._cumulative_rewards[agent] = 0.0
         if agent == "robot":
             mask = self._core.masks[0]

@@ -19,7 +19,7 @@ standard error.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Dict, List, Optional, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -31,42 +31,46 @@ __all__ = ["evaluate_policy", "tabulate"]
 Policy = Callable[[Dict[str, Any], np.ndarray], Any]
 
 
-def tabulate(game: _cirl.Game, policy: Policy) -> np.ndarray:
+def tabulate(
+    game: _cirl.Game, policy: Policy, *, features: Optional[Callable[[Any], Sequence[float]]] = None
+) -> np.ndarray:
     """The table ``[turn, state, last_human]`` of ``policy(obs, mask)``, asked once at every
-    observation of a non-terminal state (``obs`` as ``cirl.gym``'s, without the belief;
-    ``mask`` the state's action mask over the union of robot actions). Terminal states'
-    entries are 0 and never read. Raises ``ParameterError`` for a game without a horizon,
-    ``InvalidInputError`` for an answer that is not an allowed action index, and
-    ``ValueError`` for a distribution (a stochastic policy has no table)."""
-    env = _cirl.VecEnv(game, "uniform", 1)
-    robot, human = env.robot_actions(), env.human_actions()
+    observation of a non-terminal state (``obs`` as ``cirl.gym``'s, without the belief, with
+    ``"features"`` when ``features`` is given; ``mask`` the state's action mask over the
+    union of robot actions). Terminal states' entries are 0 and never read. Raises
+    ``ParameterError`` for a game without a horizon, ``InvalidInputError`` for an answer
+    that is not an allowed action index, and ``ValueError`` for a distribution (a
+    stochastic policy has no table)."""
+    from .errors import ParameterError
+
     horizon = game.horizon
     if horizon is None:
-        from .errors import ParameterError
-
         raise ParameterError("a policy table needs a game with a horizon", "MissingHorizon", {})
+    env = _cirl.VecEnv(game, "uniform", 1)
+    nh = len(env.human_actions())
     states = game.states
-    table = np.zeros((horizon, len(states), len(human) + 1), dtype=np.int64)
-    index = {a: i for i, a in enumerate(robot)}
+    table = np.zeros((horizon, len(states), nh + 1), dtype=np.int64)
     for s, label in enumerate(states):
         if game.is_terminal(label):
             continue
-        mask = np.zeros(len(robot), dtype=bool)
-        mask[[index[a] for a in game.robot_actions(label)]] = True
+        mask = np.array(env.state_mask(s), dtype=bool)
+        extra = {} if features is None else {"features": np.asarray(features(label), dtype=np.float32)}
         for t in range(horizon):
-            for h in range(len(human) + 1):
-                obs = {"state": s, "turn": t, "last_human": h}
+            for h in range(nh + 1):
+                obs = {"state": s, "turn": t, "last_human": h, **extra}
                 a = policy(obs, mask)
-                if isinstance(a, (list, tuple, np.ndarray)):
+                if isinstance(a, (list, tuple)) or (isinstance(a, np.ndarray) and a.ndim > 0):
                     raise _Stochastic
                 table[t, s, h] = _action(a, obs, mask)
     return table
 
 
-def _action(a: Any, obs: Dict[str, int], mask: np.ndarray) -> int:
+def _action(a: Any, obs: Dict[str, Any], mask: np.ndarray) -> int:
     """The policy's answer ``a`` as an allowed action index, or ``InvalidInputError``."""
     from .errors import InvalidInputError
 
+    if isinstance(a, np.ndarray) and a.ndim == 0:
+        a = a[()]  # what an SB3 model's predict returns for one observation
     if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)):
         raise InvalidInputError(
             f"the policy returned {a!r} at {obs}: expected the index of an action", "BadAction", {"obs": obs}
@@ -87,6 +91,7 @@ def evaluate_policy(
     human: Union[_cirl.Human, str],
     *,
     belief: Optional[Union[_cirl.Human, str]] = None,
+    features: Optional[Callable[[Any], Sequence[float]]] = None,
     episodes: int = 10_000,
     seed: int = 0,
 ) -> PolicyValue:
@@ -95,12 +100,14 @@ def evaluate_policy(
     model and the gap.
 
     ``policy`` is a table from :func:`tabulate`, or a callable ``policy(obs, mask)`` that
-    returns an action index or a distribution over the union of robot actions. A
-    deterministic policy of the observation without the belief is certified exactly, by
-    enumerating every episode, where that fits the work and memory budgets. Otherwise (a
-    distribution, a ``belief=`` observation under that model of the human, or a game too
-    large to enumerate) the value is the mean discounted return of ``episodes`` episodes
-    of a ``cirl.gym.VectorEnv`` seeded with ``seed``, with its standard error.
+    returns an action index or a distribution over the union of robot actions; ``obs`` is
+    ``cirl.gym``'s, with ``belief=`` and ``features=`` as there. A deterministic policy of
+    the observation without the belief is certified exactly, by enumerating every episode,
+    where that fits the work and memory budgets. Otherwise (a distribution, a ``belief=``
+    observation, or a game too large to enumerate) the value is the mean discounted return
+    of ``episodes`` episodes of a ``cirl.gym.VectorEnv`` seeded with ``seed`` (the same
+    number of episodes from every copy), with its standard error. The optimum is ``None``
+    where the exact solver passes its budget.
 
     Raises ``InvalidInputError`` for an answer that is neither an allowed action index nor
     a distribution over the allowed actions (NaN, a float, an action outside its state's
@@ -111,11 +118,10 @@ def evaluate_policy(
 
     if episodes < 1:
         raise ParameterError(f"episodes must be at least 1, not {episodes}", "InvalidParameter", {})
-    optimum = cirl_optimum(game, human)
     if belief is None:
         try:
-            table = policy if isinstance(policy, np.ndarray) else tabulate(game, policy)
-            value, values, _ = _cirl.evaluate_table(game, np.ascontiguousarray(table, dtype=np.int64), human)
+            table = policy if isinstance(policy, np.ndarray) else tabulate(game, policy, features=features)
+            value, values, optimum = _cirl.evaluate_table(game, np.ascontiguousarray(table, dtype=np.int64), human)
             gap = None if optimum is None else optimum - value
             return PolicyValue(value=value, values=np.asarray(values), optimum=optimum, gap=gap)
         except (_Stochastic, BudgetExceededError):
@@ -126,14 +132,13 @@ def evaluate_policy(
         def policy(obs: Dict[str, Any], mask: np.ndarray) -> int:
             return int(table[obs["turn"], obs["state"], obs["last_human"]])
 
-    mean, se = _estimate(game, policy, human, belief, episodes, seed)
+    mean, se = _estimate(game, policy, human, belief, features, episodes, seed)
+    try:
+        optimum = _cirl.solve(game, human).expected if isinstance(human, _cirl.Human) else None
+    except BudgetExceededError:
+        optimum = None
     gap = None if optimum is None else optimum - mean
     return PolicyValue(value=mean, values=None, optimum=optimum, gap=gap, exact=False, std_error=se, episodes=episodes)
-
-
-def cirl_optimum(game: _cirl.Game, human: Union[_cirl.Human, str]) -> Optional[float]:
-    """The exact solver's value for the human model (``None`` for ``"uniform"``)."""
-    return _cirl.solve(game, human).expected if isinstance(human, _cirl.Human) else None
 
 
 class _Stochastic(ValueError):
@@ -148,41 +153,50 @@ def _estimate(
     policy: Policy,
     human: Union[_cirl.Human, str],
     belief: Optional[Union[_cirl.Human, str]],
+    features: Optional[Callable[[Any], Sequence[float]]],
     episodes: int,
     seed: int,
 ) -> Tuple[float, float]:
-    """The mean discounted return of ``episodes`` episodes, and its standard error."""
+    """The mean discounted return of ``episodes`` episodes, the same number (within one)
+    from every copy so that short episodes are not favoured, and its standard error."""
     from .gym import VectorEnv
 
     n = min(256, episodes)
-    env = VectorEnv(game, human, num_envs=n, seed=seed, belief=belief)
+    quota = [episodes // n + (1 if i < episodes % n else 0) for i in range(n)]
+    env = VectorEnv(game, human, num_envs=n, seed=seed, belief=belief, features=features)
     rng = np.random.default_rng(seed)
     obs, info = env.reset()
     returns: List[float] = []
+    done = np.zeros(n, dtype=int)
     acc, disc = np.zeros(n), np.ones(n)
     ended = np.zeros(n, dtype=bool)
-    while len(returns) < episodes:
+    while (done < quota).any():
         actions = np.zeros(n, dtype=np.int64)
         for i in range(n):
-            if ended[i]:
+            if ended[i] or done[i] >= quota[i]:
                 continue
-            o = {k: (v[i] if k == "belief" else int(v[i])) for k, v in obs.items()}
+            o = {k: (v[i] if k in ("belief", "features") else int(v[i])) for k, v in obs.items()}
             actions[i] = _sample(policy(o, info["action_mask"][i]), o, info["action_mask"][i], rng)
         obs, reward, term, trunc, info = env.step(actions)
         live = ~ended
         acc[live] += disc[live] * reward[live]
         disc[live] *= game.discount
         stop = (term | trunc) & live
-        returns.extend(float(x) for x in acc[stop])
+        for k in np.flatnonzero(stop).tolist():
+            if done[k] < quota[k]:
+                returns.append(float(acc[k]))
+                done[k] += 1
         acc[stop], disc[stop] = 0.0, 1.0
         ended = stop
-    r = np.asarray(returns[:episodes])
+    r = np.asarray(returns)
     return float(r.mean()), float(r.std(ddof=1) / math.sqrt(len(r))) if len(r) > 1 else 0.0
 
 
 def _sample(a: Any, obs: Dict[str, Any], mask: np.ndarray, rng: np.random.Generator) -> int:
     """An action from the policy's answer: an index, or a draw from a distribution."""
-    if isinstance(a, (int, np.integer)) and not isinstance(a, (bool, np.bool_)):
+    if (isinstance(a, (int, np.integer)) and not isinstance(a, (bool, np.bool_))) or (
+        isinstance(a, np.ndarray) and a.ndim == 0
+    ):
         return _action(a, obs, mask)
     p = np.asarray(a, dtype=np.float64)
     from .errors import InvalidInputError

@@ -126,8 +126,8 @@ def svg(curves: List[Tuple[str, List[Tuple[int, float]], float, float]], path: s
     its optimum and the literal robot's value as dashed lines."""
     w, h, left, right, top, bottom = 640, 400, 60, 30, 30, 50
     xs = max(x for _, c, _, _ in curves for x, _ in c)
-    lo = min(min(v for _, c, _, _ in curves for _, v in c), min(l for *_, l in curves)) - 0.02
-    hi = 1.0
+    low = min(min(v for _, c, _, _ in curves for _, v in c), min(l for *_, l in curves))
+    lo, hi = math.floor(low * 20) / 20, 1.0  # ticks every 0.05
 
     def sx(x: float) -> float:
         return left + (w - left - right) * x / xs
@@ -139,8 +139,8 @@ def svg(curves: List[Tuple[str, List[Tuple[int, float]], float, float]], path: s
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="DejaVu Sans" font-size="12">']
     out.append(f'<rect width="{w}" height="{h}" fill="white"/>')
     out.append(f'<text x="{w / 2}" y="18" text-anchor="middle" font-size="14">Learning against the pedagogic human (β = 5): exact value of the greedy policy</text>')
-    for k in range(6):
-        y = lo + (hi - lo) * k / 5
+    for k in range(round((hi - lo) * 20) + 1):
+        y = lo + 0.05 * k
         out.append(f'<line x1="{left}" x2="{w - right}" y1="{sy(y):.1f}" y2="{sy(y):.1f}" stroke="#eee"/>')
         out.append(f'<text x="{left - 6}" y="{sy(y) + 4:.1f}" text-anchor="end">{y:.2f}</text>')
     step = 10 ** math.floor(math.log10(xs / 5))

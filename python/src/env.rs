@@ -13,6 +13,7 @@ use cirl::solver::Solution as _;
 use cirl::spec::solve::{self as run};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyString;
 
 use crate::errors::{OrRaise, parameter};
 use crate::game::{Game, calling, or_stash};
@@ -161,7 +162,18 @@ pub fn evaluate_table(
         };
         return Err(crate::errors::cirl_error(py, e));
     }
-    let robot = cirl::env::TableRobot::new(g, flat).or_raise(py)?;
+    let robot = match game.get().has_objects() {
+        // The unions by the user's objects, as the environment's.
+        true => {
+            let ((r, ri), (h, hi)) = object_unions(py, game.get())?;
+            let name = |l: &Vec<Py<PyAny>>| (0..l.len()).map(|i| i.to_string()).collect::<Vec<_>>();
+            let robot = cirl::env::Actions::from_indices(name(&r), &ri).or_raise(py)?;
+            let human = cirl::env::Actions::from_indices(name(&h), &hi).or_raise(py)?;
+            cirl::env::TableRobot::with_actions(g, flat, &robot, &human)
+        }
+        false => cirl::env::TableRobot::new(g, flat),
+    }
+    .or_raise(py)?;
     calling(|| {
         py.detach(|| {
             let (eval, optimum) = match &spec {
@@ -218,6 +230,57 @@ pub struct VecEnv {
     /// With `human="agent"`: each copy's next human action (its state's own index).
     answers: Option<Arc<Vec<AtomicUsize>>>,
     arrays: Arrays,
+    /// The unions' labels, in the game's own labels (the user's objects for a game from
+    /// callables), and what never changes: read without the lock.
+    robot_labels: Vec<Py<PyAny>>,
+    human_labels: Vec<Py<PyAny>>,
+    num_envs: usize,
+    has_belief: bool,
+    max_turns: usize,
+}
+
+/// One side's union: its labels, and each state's actions as indices into them.
+type Union = (Vec<Py<PyAny>>, Vec<Vec<usize>>);
+
+/// The union of one side's labels by Python's `==`, in the game's order, and each state's
+/// actions as indices into it.
+fn union_of(py: Python<'_>, per_state: Vec<Vec<Py<PyAny>>>) -> PyResult<Union> {
+    let mut labels: Vec<Py<PyAny>> = Vec::new();
+    let mut indices = Vec::with_capacity(per_state.len());
+    for own in per_state {
+        let mut row = Vec::with_capacity(own.len());
+        for a in own {
+            let mut found = None;
+            for (i, l) in labels.iter().enumerate() {
+                if l.bind(py).eq(a.bind(py))? {
+                    found = Some(i);
+                    break;
+                }
+            }
+            row.push(match found {
+                Some(i) => i,
+                None => {
+                    labels.push(a);
+                    labels.len() - 1
+                }
+            });
+        }
+        indices.push(row);
+    }
+    Ok((labels, indices))
+}
+
+/// The unions of a game from callables, by its objects, as the environment's actions.
+fn object_unions(py: Python<'_>, game: &Game) -> PyResult<(Union, Union)> {
+    let t = game.compiled.tables();
+    let (mut robot, mut human) = (Vec::new(), Vec::new());
+    for s in t.states() {
+        let nr = t.num_robot_actions(s).or_raise(py)?;
+        let nh = t.num_human_actions(s).or_raise(py)?;
+        robot.push((0..nr).map(|r| game.robot_obj(py, s, cirl::game::RobotActionId::new(r))).collect::<PyResult<_>>()?);
+        human.push((0..nh).map(|h| game.human_obj(py, s, cirl::game::HumanActionId::new(h))).collect::<PyResult<_>>()?);
+    }
+    Ok((union_of(py, robot)?, union_of(py, human)?))
 }
 
 /// The arrays the copies are written into.
@@ -250,7 +313,7 @@ impl Arrays {
 #[pymethods]
 impl VecEnv {
     #[new]
-    #[pyo3(signature = (game, human, num_envs, seed = 0, belief = None))]
+    #[pyo3(signature = (game, human, num_envs, seed = 0, belief = None, max_turns = None))]
     fn new(
         py: Python<'_>,
         game: Py<Game>,
@@ -258,6 +321,7 @@ impl VecEnv {
         num_envs: usize,
         seed: u64,
         belief: Option<&Bound<'_, PyAny>>,
+        max_turns: Option<usize>,
     ) -> PyResult<Self> {
         let g = game.get().compiled.clone();
         if num_envs == 0 {
@@ -272,9 +336,24 @@ impl VecEnv {
         if matches!(view, Some(Spec::Agent(_))) {
             return Err(parameter(py, "belief must be a cirl.Human or \"uniform\", not \"agent\""));
         }
+        let unions = if game.get().has_objects() { Some(object_unions(py, game.get())?) } else { None };
         let core = calling(|| {
             py.detach(|| {
-                let core = Core::new(&g, num_envs, |i| spec.human(i), seed)?;
+                let core = match max_turns {
+                    Some(m) => Core::with_max_turns(&g, num_envs, |i| spec.human(i), seed, m)?,
+                    None => Core::new(&g, num_envs, |i| spec.human(i), seed)?,
+                };
+                // A game from callables names its actions by position: its unions are by
+                // the user's objects.
+                let core = match &unions {
+                    Some(((r, ri), (h, hi))) => {
+                        let name = |l: &Vec<Py<PyAny>>| (0..l.len()).map(|i| i.to_string()).collect::<Vec<_>>();
+                        let robot = cirl::env::Actions::from_indices(name(r), ri)?;
+                        let human = cirl::env::Actions::from_indices(name(h), hi)?;
+                        core.with_actions(robot, human)?
+                    }
+                    None => core,
+                };
                 match &view {
                     Some(v) => core.with_beliefs(|_| BeliefView::new(g.tables().num_objectives(), |_| v.human(0))),
                     None => Ok(core),
@@ -290,13 +369,30 @@ impl VecEnv {
         let bytes = num_envs as f64 * (34.0 + width as f64 + 8.0 * nt as f64);
         g.limits().check_memory("bytes of the environment's arrays", bytes).or_raise(py)?;
         let arrays = Arrays::new(py, num_envs, width, view.as_ref().map(|_| nt));
-        Ok(Self { core: Mutex::new(core), game, answers, arrays })
+        let strings = |l: &[String]| l.iter().map(|x| PyString::new(py, x).into_any().unbind()).collect::<Vec<_>>();
+        let (robot_labels, human_labels) = match unions {
+            Some(((r, _), (h, _))) => (r, h),
+            None => (strings(core.robot_actions().labels()), strings(core.human_actions().labels())),
+        };
+        let has_belief = view.is_some();
+        let max_turns = core.get(0).map_or(0, |e| e.max_turns());
+        Ok(Self {
+            core: Mutex::new(core),
+            game,
+            answers,
+            arrays,
+            robot_labels,
+            human_labels,
+            num_envs,
+            has_belief,
+            max_turns,
+        })
     }
 
     /// The number of copies.
     #[getter]
     fn num_envs(&self) -> usize {
-        self.core().len()
+        self.num_envs
     }
 
     /// The game.
@@ -308,37 +404,44 @@ impl VecEnv {
     /// Whether the observation has the belief view.
     #[getter]
     fn has_belief(&self) -> bool {
-        self.core().get(0).is_ok_and(|e| e.belief_view().is_some())
+        self.has_belief
     }
 
     /// The most turns an episode lasts (the game's horizon).
     #[getter]
     fn max_turns(&self) -> usize {
-        self.core().get(0).map_or(0, |e| e.max_turns())
+        self.max_turns
     }
 
-    /// The union of the game's robot actions, in order: the action space.
-    fn robot_actions(&self) -> Vec<String> {
-        self.core().robot_actions().labels().to_vec()
+    /// The union of the game's robot actions, in order, in the game's labels: the action
+    /// space.
+    fn robot_actions(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
+        self.robot_labels.iter().map(|l| l.clone_ref(py)).collect()
     }
 
     /// The union of the game's human actions, in order (what `last_human` indexes).
-    fn human_actions(&self) -> Vec<String> {
-        self.core().human_actions().labels().to_vec()
+    fn human_actions(&self, py: Python<'_>) -> Vec<Py<PyAny>> {
+        self.human_labels.iter().map(|l| l.clone_ref(py)).collect()
     }
 
     /// Each copy's true objective in its current episode, as an index into the game's
     /// objectives.
-    fn objectives(&self) -> Vec<usize> {
-        let core = self.core();
-        (0..core.len()).filter_map(|i| core.get(i).ok()).map(|e| e.objective().index()).collect()
+    fn objectives(&self, py: Python<'_>) -> PyResult<Vec<usize>> {
+        let core = self.core(py)?;
+        Ok((0..core.len()).filter_map(|i| core.get(i).ok()).map(|e| e.objective().index()).collect())
     }
 
     /// Starts every copy's episode and writes the first observations; with `seed`, seeds
-    /// the copies again first (copy `i` with `seed + i`).
-    #[pyo3(signature = (seed = None))]
-    fn reset(&self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
-        self.run(py, Call::Reset(seed))
+    /// the copies again first (copy `i` with `cirl::env::copy_seed(seed, i)`), with `seeds`,
+    /// copy `i` with `seeds[i]`.
+    #[pyo3(signature = (seed = None, seeds = None))]
+    fn reset(&self, py: Python<'_>, seed: Option<u64>, seeds: Option<Vec<u64>>) -> PyResult<()> {
+        match (seed, seeds) {
+            (Some(_), Some(_)) => Err(parameter(py, "give seed or seeds, not both")),
+            (Some(s), None) => self.run(py, Call::Reset(Seeds::All(s))),
+            (None, Some(each)) => self.run(py, Call::Reset(Seeds::Each(&each))),
+            (None, None) => self.run(py, Call::Reset(Seeds::Same)),
+        }
     }
 
     /// Steps every copy with its action (int64, one per copy) and writes the
@@ -407,16 +510,24 @@ impl VecEnv {
             };
             return Err(crate::errors::cirl_error(py, e));
         };
-        let core = self.core();
+        let core = self.core(py)?;
         let s = core.get(copy).or_raise(py)?.observation().state;
         let local = core.human_actions().local(s, action).or_raise(py)?;
         answers[copy].store(local, Ordering::Relaxed);
         Ok(())
     }
 
+    /// The robot action mask of state `state` (an index) over `robot_actions()`.
+    fn state_mask(&self, py: Python<'_>, state: usize) -> PyResult<Vec<bool>> {
+        let core = self.core(py)?;
+        let mut mask = vec![false; core.robot_actions().len()];
+        core.robot_actions().mask(cirl::game::StateId::new(state), &mut mask).or_raise(py)?;
+        Ok(mask)
+    }
+
     /// Copy `copy`'s human action mask over `human_actions()` in its current state.
     fn human_mask(&self, py: Python<'_>, copy: usize) -> PyResult<Vec<bool>> {
-        let core = self.core();
+        let core = self.core(py)?;
         let s = core.get(copy).or_raise(py)?.observation().state;
         let mut mask = vec![false; core.human_actions().len()];
         core.human_actions().mask(s, &mut mask).or_raise(py)?;
@@ -432,15 +543,41 @@ impl VecEnv {
 
 /// What one call does.
 enum Call<'a> {
-    Reset(Option<u64>),
+    Reset(Seeds<'a>),
     Step(&'a [i64]),
+}
+
+/// The seeds of a reset: none (the streams go on), one for every copy (mixed with the
+/// copy's index), or each copy's own.
+enum Seeds<'a> {
+    Same,
+    All(u64),
+    Each(&'a [u64]),
+}
+
+/// The error of a call that finds the environment in use.
+fn busy() -> cirl::Error {
+    cirl::Error::Unsupported {
+        what: "a call on an environment in use",
+        reason: "another call is stepping it (in another thread, or a Python human reading her own environment \
+                 during a step); make one call at a time"
+            .into(),
+    }
 }
 
 impl VecEnv {
     /// The copies (a panic in another call cannot leave them half-stepped in a way that
     /// matters more than the error it raised, so a poisoned lock is taken as it is).
-    fn core(&self) -> MutexGuard<'_, Core<'static, TabularGame, Simulated>> {
-        self.core.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    ///
+    /// Taken with the GIL held, so never waited for: a step running in another thread, or a
+    /// Python human reading her own environment from inside a step, gets an error instead
+    /// of a deadlock.
+    fn core(&self, py: Python<'_>) -> PyResult<MutexGuard<'_, Core<'static, TabularGame, Simulated>>> {
+        match self.core.try_lock() {
+            Ok(core) => Ok(core),
+            Err(std::sync::TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(std::sync::TryLockError::WouldBlock) => Err(crate::errors::cirl_error(py, busy())),
+        }
     }
 
     /// Resets or steps every copy into the arrays, with the GIL released.
@@ -467,13 +604,18 @@ impl VecEnv {
             beliefs: beliefs.as_mut().map(|b| b.as_slice_mut()).transpose().map_err(contiguous)?,
             features: None,
         };
-        let mut core = self.core();
-        let core = &mut *core;
+        let lock = &self.core;
         calling(|| {
-            py.detach(|| match call {
-                Call::Step(a) => core.step(a, &mut batch),
-                Call::Reset(Some(seed)) => core.reseed(seed, &mut batch),
-                Call::Reset(None) => core.reset(&mut batch),
+            // The lock is waited for with the GIL released: another thread's step holds it
+            // and may need the GIL (a Python human) to finish.
+            py.detach(|| {
+                let mut core = lock.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                match call {
+                    Call::Step(a) => core.step(a, &mut batch),
+                    Call::Reset(Seeds::Same) => core.reset(&mut batch),
+                    Call::Reset(Seeds::All(seed)) => core.reseed(seed, &mut batch),
+                    Call::Reset(Seeds::Each(seeds)) => core.reseed_each(seeds, &mut batch),
+                }
             })
         })?
         .or_raise(py)

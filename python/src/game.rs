@@ -83,6 +83,12 @@ impl Game {
         }
     }
 
+    /// Whether the labels are the user's objects (a game from callables), whose compiled
+    /// names are positions.
+    pub(crate) fn has_objects(&self) -> bool {
+        self.objects.is_some()
+    }
+
     /// The user's label of state `s`.
     pub(crate) fn state_obj(&self, py: Python<'_>, s: StateId) -> PyResult<Py<PyAny>> {
         self.label(py, |o| &o.states[s.index()], self.compiled.state(s))

@@ -53,20 +53,41 @@ def test_the_pragmatic_robot_earns_the_exact_value(name):
     assert abs(mean - sol.expected) <= 4 * max(se, 1e-4), (mean, sol.expected, se)
 
 
-def test_the_same_seed_gives_the_same_episodes():
-    def run():
-        env = cirl.gym.VectorEnv(cirl.Game.builtin("chefworld"), cirl.Human.pedagogic(BETA), num_envs=16, seed=7)
-        obs, info = env.reset()
-        trace = []
-        rng = np.random.default_rng(0)
-        for _ in range(30):
-            masks = info["action_mask"]
-            actions = np.array([rng.choice(np.flatnonzero(m)) for m in masks])
-            obs, r, term, trunc, info = env.step(actions)
-            trace.append((obs["state"].tolist(), obs["last_human"].tolist(), r.tolist(), term.tolist()))
-        return trace
+def trace(env, steps=30, seed=None):
+    """The states, human actions and rewards of `steps` steps with random allowed actions."""
+    obs, info = env.reset(seed=seed)
+    rng = np.random.default_rng(0)
+    out = []
+    for _ in range(steps):
+        masks = np.atleast_2d(info["action_mask"])
+        actions = np.array([rng.choice(np.flatnonzero(m)) for m in masks])
+        single = masks.shape[0] == 1 and not isinstance(env, cirl.gym.VectorEnv)
+        step = env.step(int(actions[0]) if single else actions)
+        obs, r, term, trunc, info = step
+        if single and (term or trunc):
+            obs, info = env.reset()
+        out.append((np.ravel(obs["state"]).tolist(), np.ravel(obs["last_human"]).tolist(), np.ravel(r).tolist()))
+    return out
 
-    assert run() == run()
+
+def test_seeds_give_the_same_episodes_and_no_seed_fresh_ones():
+    game = cirl.Game.builtin("chefworld")
+    human = cirl.Human.pedagogic(BETA)
+    vec = lambda **kw: cirl.gym.VectorEnv(game, human, num_envs=16, **kw)  # noqa: E731
+    # A seed at construction or at the first reset: the same episodes.
+    assert trace(vec(seed=7)) == trace(vec(seed=7)) == trace(vec(), seed=7)
+    assert trace(cirl.gym.Env(game, human, seed=3)) == trace(cirl.gym.Env(game, human), seed=3)
+    # No seed: fresh entropy, so two environments differ.
+    assert trace(vec()) != trace(vec())
+    # Copy i is not seed + i: seed 1's copies are not seed 0's shifted by one.
+    a, b = trace(vec(seed=0), steps=8), trace(vec(seed=1), steps=8)
+    shifted = [(s[0][1:], s[1][1:], s[2][1:]) for s in a]
+    assert shifted != [(s[0][:-1], s[1][:-1], s[2][:-1]) for s in b]
+    # One seed per copy: copy i is seeded with seeds[i] itself.
+    seeds = list(range(100, 116))
+    assert trace(vec(), seed=seeds) == trace(vec(seed=5), seed=seeds)
+    with pytest.raises(cirl.ParameterError):
+        vec().reset(seed=[1, 2])
 
 
 def test_copies_reset_on_the_step_after_their_episode_ends():
@@ -246,3 +267,102 @@ def test_features_of_the_state_label_join_the_observation():
         cirl.gym.Env(game, cirl.Human.literal(BETA), features=lambda s: [float("nan")])
     with pytest.raises(cirl.ParameterError):
         cirl.gym.Env(game, cirl.Human.literal(BETA), features=lambda s: [1.0] * len(s))
+
+
+def test_actions_must_be_integers_and_the_human_simulated():
+    game = table1()
+    env = cirl.gym.Env(game, cirl.Human.literal(BETA), seed=0)
+    env.reset()
+    with pytest.raises(cirl.InvalidInputError, match="integer"):
+        env.step(1.9)
+    vec = cirl.gym.VectorEnv(game, cirl.Human.literal(BETA), num_envs=2, seed=0)
+    vec.reset()
+    with pytest.raises(cirl.InvalidInputError, match="integer"):
+        vec.step(np.array([1.7, 2.2]))
+    with pytest.raises(cirl.InvalidInputError):
+        vec.step(np.array([0, -1]))
+    with pytest.raises(cirl.ParameterError, match="pettingzoo"):
+        cirl.gym.Env(game, "agent")
+
+
+def test_a_cap_on_turns_truncates_a_game_without_a_horizon():
+    game = cirl.Game.builtin("table1").with_prior([0.25, 0.25, 0.25, 0.25])
+    d = __import__("json").loads(game.to_json())
+    d.pop("horizon", None)
+    d["discount"] = 0.9
+    endless = cirl.Game.from_dict(d)
+    with pytest.raises(cirl.GameError):
+        cirl.gym.Env(endless, cirl.Human.literal(BETA))
+    env = cirl.gym.Env(endless, "uniform", max_turns=3, seed=0)
+    obs, info = env.reset()
+    flags = []
+    while True:
+        obs, r, term, trunc, info = env.step(int(info["action_mask"].argmax()))
+        flags.append((term, trunc))
+        if term or trunc:
+            break
+    assert len(flags) <= 3 and (flags[-1] == (False, True) or flags[-1][0])
+
+
+def test_a_game_of_python_objects_indexes_actions_by_label():
+    # State 0 offers robot actions "x" and "y", state 1 "y" and "z": the union is
+    # x, y, z, and action "y" has the same index in both states.
+    def robot(s):
+        return ["x", "y"] if s == 0 else (["y", "z"] if s == 1 else [])
+
+    game = cirl.Game.from_callables(
+        0, ["a", "b"], [0.5, 0.5],
+        human_actions=lambda s: ["stay", "go"] if s < 2 else [],
+        robot_actions=robot,
+        transition=lambda s, h, r: [(s + 1, 1.0)],
+        reward=lambda s, h, r, o: 1.0 if (r == "y") == (o == "a") else 0.0,
+        horizon=2,
+        is_terminal=lambda s: s >= 2,
+    )
+    env = cirl.gym.Env(game, "uniform", seed=0)
+    assert env.robot_actions == ["x", "y", "z"]
+    obs, info = env.reset()
+    assert info["action_mask"].tolist() == [True, True, False]
+    obs, r, *_, info = env.step(1)  # "y"
+    assert info["action_mask"].tolist() == [False, True, True]
+    assert env.human_actions[obs["last_human"] - 1] in ("stay", "go")
+    # Always "y": objective a earns 1 a turn, b nothing; the exact value is their mean.
+    v = cirl.evaluate_policy(game, lambda obs, mask: 1, "uniform")
+    assert v.exact and v.value == pytest.approx(1.0)
+    assert v.values.tolist() == pytest.approx([2.0, 0.0])
+
+
+def test_a_step_in_use_is_refused_instead_of_waiting():
+    game = table1()
+    holder = {}
+
+    def nosy(turn, state, robot, objective, actions):
+        holder["env"].objective()  # reads her own environment during its step
+        return [1.0 / len(actions)] * len(actions)
+
+    env = cirl.gym.Env(game, nosy, seed=0)
+    holder["env"] = env
+    _, info = env.reset()
+    with pytest.raises(cirl.UnsupportedError, match="in use"):
+        env.step(int(info["action_mask"].argmax()))
+
+
+def test_evaluate_policy_takes_features_zero_d_actions_and_tables_with_unplayed_junk():
+    game = table1()
+    human = cirl.Human.pedagogic(BETA)
+    sol = cirl.solve(game, human)
+    table = tree_table(game, sol)
+
+    def counts(state):
+        return [float(x) for x in state.split(",")] if "," in state else [-1.0] * 3
+
+    def by_features(obs, mask):
+        assert obs["features"].shape == (3,)
+        return np.array(table[obs["turn"], obs["state"], obs["last_human"]])  # a 0-d array
+
+    v = cirl.evaluate_policy(game, by_features, human, features=counts)
+    assert v.exact and abs(v.value - sol.expected) < 1e-12
+    # Junk where the table is never played: still certified.
+    junk = table.copy()
+    junk[1, game.states.index("0,0,0"), :] = 99
+    assert abs(cirl.evaluate_policy(game, junk, human).value - sol.expected) < 1e-12
