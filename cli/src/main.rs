@@ -12,7 +12,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use cirl::eval::{estimate_observed, seeded};
-use cirl::game::{CompiledGame, Label, Tables, TabularGame, Views};
+use cirl::game::{CompiledGame, Tables, TabularGame, Views};
 use cirl::human::HumanModel;
 use cirl::pomdp::{Names, Pomdp};
 use cirl::robot::BeliefRobot;
@@ -419,10 +419,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 (Some(_), true) | (None, false) => {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
                 }
-                (None, true) => {
-                    let file = format::to_file(&TabularGame::from_compiled(&loaded.game, own_names)?);
-                    serde_json::to_string_pretty(&file).map_err(CliError::internal)? + "\n"
-                }
+                (None, true) => format::write(&loaded.game)? + "\n",
                 (Some(PomdpModel::Literal), false) => {
                     Pomdp::literal(t, beta.rule()?.as_ref(), &names())?.to_cassandra()?
                 }
@@ -448,13 +445,6 @@ fn dispatch(command: Command) -> Result<(), CliError> {
             };
             plot::histogram(&out, &title, "discounted return", &returns, bins)
         }
-    }
-}
-
-/// A tabular game's own names.
-fn own_names(l: Label<'_, TabularGame>) -> String {
-    match l {
-        Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
     }
 }
 

@@ -501,11 +501,7 @@ impl Game {
     /// The game as the text of a `cirl-game/2` file (a game from callables names its
     /// states, actions and objectives by their indices there).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        let table = TabularGame::from_compiled(&self.compiled, |l: Label<'_, TabularGame>| match l {
-            Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
-        });
-        let file = format::to_file(&table.or_raise(py)?);
-        serde_json::to_string_pretty(&file).map_err(|e| parameter(py, e.to_string()))
+        format::write(&self.compiled).or_raise(py)
     }
 
     /// Pickles through the game file (and, for a game from callables, its labels).

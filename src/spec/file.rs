@@ -17,7 +17,7 @@
 use std::collections::HashMap;
 use std::fmt;
 
-use crate::game::{CirlGame, CompiledGame, TabularGame, TabularState, transpose};
+use crate::game::{CirlGame, CompiledGame, Label, TabularGame, TabularState, transpose};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -748,6 +748,32 @@ pub fn to_file(game: &TabularGame) -> GameFile {
         objectives,
         states: out,
     }
+}
+
+/// The text of a compiled tabular game's file, in the game's own names: [`to_file`] of
+/// [`TabularGame::from_compiled`] as indented JSON, without a final newline. [`parse`]
+/// reads it back as the same game.
+///
+/// # Errors
+/// [`TabularGame::from_compiled`]'s errors (none for a game compiled from its tables).
+///
+/// # Example
+/// ```
+/// use cirl::game::Views;
+/// use cirl::spec::{BuiltIn, file};
+/// let game = BuiltIn::named("table1")?.compile()?;
+/// let text = file::write(&game)?;
+/// let again = file::parse("table1.json", &text)?.game;
+/// assert_eq!(again.tables().fingerprint(), game.tables().fingerprint());
+/// assert_eq!(again.objectives(), game.objectives());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn write(game: &CompiledGame<TabularGame>) -> crate::Result<String> {
+    let table = TabularGame::from_compiled(game, |l| match l {
+        Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
+    })?;
+    // Strings, numbers (non-finite ones as null) and JSON values: nothing that fails.
+    Ok(serde_json::to_string_pretty(&to_file(&table)).expect("a game file serialises"))
 }
 
 /// The 1-based (line, column) where the value at `path` starts in `text`, if the path
