@@ -603,13 +603,7 @@ impl Solution {
 
     /// The solution as JSON (the crate's serde form).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        let text = match &self.solved {
-            Solved::Tree(s) => serde_json::to_string(s),
-            Solved::Plans(s) => serde_json::to_string(s),
-            Solved::Grid(s) => serde_json::to_string(s),
-            Solved::Pomcp(s) => serde_json::to_string(s),
-        };
-        text.map_err(|e| parameter(py, e.to_string()))
+        serde_json::to_string(&self.solved).map_err(|e| parameter(py, e.to_string()))
     }
 
     /// Pickles through serde: the game, the human model, the solver and the solution's JSON.

@@ -282,10 +282,12 @@ pub struct Summary {
 }
 
 /// A solver's result, kept whole: the exact, plan and grid solutions are policies; a POMCP
-/// search is a root decision with its statistics.
+/// search is a root decision with its statistics. It serialises as the solution it holds
+/// (untagged: the solver, which a reader needs to deserialise it, is kept beside it).
 // One per solve, never in a collection: boxing the variants would buy nothing.
 #[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize)]
+#[serde(untagged)]
 pub enum Solved {
     /// `tree`.
     Tree(TreeSolution),
