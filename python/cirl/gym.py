@@ -220,6 +220,8 @@ class Env(gymnasium.Env):
                 "the episode has ended: call reset() before the next step", "EpisodeOver", {}
             )
         try:
+            if isinstance(action, (bool, np.bool_)):
+                raise TypeError
             self._action[0] = operator.index(action)
         except TypeError:
             raise InvalidInputError(

@@ -40,7 +40,8 @@ def tabulate(
     union of robot actions). Terminal states' entries are 0 and never read. Raises
     ``ParameterError`` for a game without a horizon, ``InvalidInputError`` for an answer
     that is not an allowed action index, and ``ValueError`` for a distribution (a
-    stochastic policy has no table)."""
+    stochastic policy has no table). An index outside the state's mask is kept, and is
+    an error only if an episode plays it."""
     from .errors import ParameterError
 
     horizon = game.horizon
@@ -61,8 +62,23 @@ def tabulate(
                 a = policy(obs, mask)
                 if isinstance(a, (list, tuple)) or (isinstance(a, np.ndarray) and a.ndim > 0):
                     raise _Stochastic
-                table[t, s, h] = _action(a, obs, mask)
+                # An index outside the mask is kept: it is an error only if an episode
+                # plays it (a learner's table may hold anything where none does).
+                table[t, s, h] = _index(a, obs)
     return table
+
+
+def _index(a: Any, obs: Dict[str, Any]) -> int:
+    """The policy's answer ``a`` as an integer, or ``InvalidInputError``."""
+    from .errors import InvalidInputError
+
+    if isinstance(a, np.ndarray) and a.ndim == 0:
+        a = a[()]  # what an SB3 model's predict returns for one observation
+    if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)):
+        raise InvalidInputError(
+            f"the policy returned {a!r} at {obs}: expected the index of an action", "BadAction", {"obs": obs}
+        )
+    return int(a)
 
 
 def _action(a: Any, obs: Dict[str, Any], mask: np.ndarray) -> int:
@@ -171,7 +187,9 @@ def _estimate(
     acc, disc = np.zeros(n), np.ones(n)
     ended = np.zeros(n, dtype=bool)
     while (done < quota).any():
-        actions = np.zeros(n, dtype=np.int64)
+        # A copy that has just ended (its action is ignored) or met its quota plays its
+        # first allowed action: any action outside the mask is refused.
+        actions = info["action_mask"].argmax(axis=1).astype(np.int64)
         for i in range(n):
             if ended[i] or done[i] >= quota[i]:
                 continue

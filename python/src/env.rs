@@ -192,8 +192,13 @@ pub fn evaluate_table(
                     });
                 }
                 Spec::Literal(lit, model) => {
-                    let optimum = run::tree(g, model.clone())?.expected_value();
-                    (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(lit.clone()))?, Some(optimum))
+                    // An optimum past the budget is unknown; the policy's value still is.
+                    let optimum = match run::tree(g, model.clone()) {
+                        Ok(tree) => Some(tree.expected_value()),
+                        Err(cirl::Error::BudgetExceeded { .. }) => None,
+                        Err(e) => return Err(e),
+                    };
+                    (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(lit.clone()))?, optimum)
                 }
                 Spec::Pedagogic(tree, lit) => {
                     let her = humans::Equilibrium::shared(Arc::clone(tree), lit.clone());
@@ -207,8 +212,8 @@ pub fn evaluate_table(
 }
 
 /// `num_envs` copies of `game` against the simulated `human`, copy `i` seeded with
-/// `seed + i`, with the belief under the model `belief` (a `Human`, or `"uniform"`) in the
-/// observation when it is given. Actions are indices into `robot_actions()`, the union of
+/// `cirl::env::copy_seed(seed, i)`, with the belief under the model `belief` (a `Human`,
+/// or `"uniform"`) in the observation when it is given. Actions are indices into `robot_actions()`, the union of
 /// the game's robot actions in the game's order.
 ///
 /// `reset` and `step` write into the environment's own numpy arrays, one entry or row
@@ -583,15 +588,21 @@ impl VecEnv {
     /// Resets or steps every copy into the arrays, with the GIL released.
     fn run(&self, py: Python<'_>, call: Call<'_>) -> PyResult<()> {
         let a = &self.arrays;
-        let (mut states, mut turns, mut last_human) =
-            (a.states.bind(py).readwrite(), a.turns.bind(py).readwrite(), a.last_human.bind(py).readwrite());
-        let (mut rewards, mut terminated, mut truncated, mut masks) = (
-            a.rewards.bind(py).readwrite(),
-            a.terminated.bind(py).readwrite(),
-            a.truncated.bind(py).readwrite(),
-            a.masks.bind(py).readwrite(),
+        // Another call that holds the arrays (a step in another thread, or a Python human
+        // stepping her own environment) is refused here, before the lock: never a panic.
+        let busy = |_| crate::errors::cirl_error(py, busy());
+        let (mut states, mut turns, mut last_human) = (
+            a.states.bind(py).try_readwrite().map_err(busy)?,
+            a.turns.bind(py).try_readwrite().map_err(busy)?,
+            a.last_human.bind(py).try_readwrite().map_err(busy)?,
         );
-        let mut beliefs = a.beliefs.as_ref().map(|b| b.bind(py).readwrite());
+        let (mut rewards, mut terminated, mut truncated, mut masks) = (
+            a.rewards.bind(py).try_readwrite().map_err(busy)?,
+            a.terminated.bind(py).try_readwrite().map_err(busy)?,
+            a.truncated.bind(py).try_readwrite().map_err(busy)?,
+            a.masks.bind(py).try_readwrite().map_err(busy)?,
+        );
+        let mut beliefs = a.beliefs.as_ref().map(|b| b.bind(py).try_readwrite()).transpose().map_err(busy)?;
         let contiguous = |e: numpy::AsSliceError| parameter(py, format!("an array of the environment: {e}"));
         let mut batch = Batch {
             states: states.as_slice_mut().map_err(contiguous)?,

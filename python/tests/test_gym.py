@@ -79,13 +79,27 @@ def test_seeds_give_the_same_episodes_and_no_seed_fresh_ones():
     assert trace(cirl.gym.Env(game, human, seed=3)) == trace(cirl.gym.Env(game, human), seed=3)
     # No seed: fresh entropy, so two environments differ.
     assert trace(vec()) != trace(vec())
-    # Copy i is not seed + i: seed 1's copies are not seed 0's shifted by one.
-    a, b = trace(vec(seed=0), steps=8), trace(vec(seed=1), steps=8)
-    shifted = [(s[0][1:], s[1][1:], s[2][1:]) for s in a]
-    assert shifted != [(s[0][:-1], s[1][:-1], s[2][:-1]) for s in b]
-    # One seed per copy: copy i is seeded with seeds[i] itself.
+    # Copy i is not seed + i: seed 1's copies' objectives are not seed 0's shifted by one
+    # (under seed + i they were, reset after reset).
+    def objectives(seed):
+        env = vec(seed=seed)
+        out = []
+        for _ in range(6):
+            env.reset()
+            out.append(env._core.env.objectives())
+        return out
+
+    a, b = objectives(0), objectives(1)
+    assert [x[1:] for x in a] != [x[:-1] for x in b]
+    # One seed per copy: copy i starts as a single environment reset with seeds[i].
     seeds = list(range(100, 116))
     assert trace(vec(), seed=seeds) == trace(vec(seed=5), seed=seeds)
+    many = vec()
+    many.reset(seed=seeds[:16])
+    for i in (0, 5):
+        one = cirl.gym.Env(game, human)
+        one.reset(seed=seeds[i])
+        assert one._core.env.objectives()[0] == many._core.env.objectives()[i]
     with pytest.raises(cirl.ParameterError):
         vec().reset(seed=[1, 2])
 
@@ -176,7 +190,7 @@ def test_a_policy_that_copies_the_tree_is_certified_optimal(name):
 def test_bad_policies_raise_typed_errors():
     game = table1()
     human = cirl.Human.literal(BETA)
-    with pytest.raises(cirl.InvalidInputError, match="does not allow"):
+    with pytest.raises(cirl.InvalidInputError, match="99 at turn 0, state 0"):
         cirl.evaluate_policy(game, lambda obs, mask: 99, human)
     with pytest.raises(cirl.InvalidInputError):
         cirl.evaluate_policy(game, np.full((2, game.num_states, 5), 99, dtype=np.int64), human)
@@ -366,3 +380,85 @@ def test_evaluate_policy_takes_features_zero_d_actions_and_tables_with_unplayed_
     junk = table.copy()
     junk[1, game.states.index("0,0,0"), :] = 99
     assert abs(cirl.evaluate_policy(game, junk, human).value - sol.expected) < 1e-12
+
+
+def test_a_step_from_inside_a_step_is_refused_and_a_failed_step_ends_the_episode():
+    game = table1()
+    holder, calls = {}, {"n": 0}
+
+    def stepping(turn, state, robot, objective, actions):
+        holder["env"].step(0)  # steps her own environment during its step
+        return [1.0 / len(actions)] * len(actions)
+
+    env = cirl.gym.Env(game, stepping, seed=0)
+    holder["env"] = env
+    _, info = env.reset()
+    with pytest.raises(cirl.UnsupportedError, match="in use"):
+        env.step(int(info["action_mask"].argmax()))
+
+    def fails_second(turn, state, robot, objective, actions):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise RuntimeError("second call")
+        return [1.0 / len(actions)] * len(actions)
+
+    vec = cirl.gym.VectorEnv(game, fails_second, num_envs=2, seed=0)
+    _, info = vec.reset()
+    with pytest.raises(RuntimeError, match="second call"):
+        vec.step(info["action_mask"].argmax(axis=1))
+    # Copy 0 moved and copy 1 did not: the next step is refused until a reset.
+    with pytest.raises(cirl.UnsupportedError, match="reset"):
+        vec.step(info["action_mask"].argmax(axis=1))
+    _, info = vec.reset()
+    vec.step(info["action_mask"].argmax(axis=1))
+
+
+def test_two_threads_stepping_one_environment_get_an_error_not_a_hang():
+    import threading
+
+    game = cirl.Game.builtin("chefworld")
+    env = cirl.gym.VectorEnv(game, cirl.Human.pedagogic(BETA), num_envs=4096, seed=0)
+    _, info = env.reset()
+    errors = []
+
+    def run():
+        for _ in range(50):
+            try:
+                env.step(env.action_masks().argmax(axis=1))
+            except cirl.UnsupportedError:
+                errors.append(1)
+
+    threads = [threading.Thread(target=run) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert not any(t.is_alive() for t in threads)
+
+
+def test_estimates_run_on_games_whose_first_action_is_not_always_allowed():
+    # The x/y/z game of Python objects: union action 0 ("x") is not allowed in state 1.
+    game = cirl.Game.from_callables(
+        0, ["a", "b"], [0.5, 0.5],
+        human_actions=lambda s: ["stay", "go"] if s < 2 else [],
+        robot_actions=lambda s: ["x", "y"] if s == 0 else (["y", "z"] if s == 1 else []),
+        transition=lambda s, h, r: [(s + 1, 1.0)],
+        reward=lambda s, h, r, o: 1.0 if (r == "y") == (o == "a") else 0.0,
+        horizon=2,
+        is_terminal=lambda s: s >= 2,
+    )
+    v = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), "uniform", episodes=3000, seed=1)
+    assert not v.exact and v.optimum is None
+    # Uniform over 2 actions a turn: "y" half the time, which pays under a, the other
+    # action under b: 1/2 a turn either way, 1 over the two turns.
+    assert abs(v.value - 1.0) < 4 * v.std_error + 1e-9, (v.value, v.std_error)
+    # A table with junk where no episode goes: at turn 0 only state 0 is played.
+    table = np.full((2, game.num_states, 3), 1, dtype=np.int64)
+    table[0, 1, :] = 7
+    assert cirl.evaluate_policy(game, table, "uniform").value == pytest.approx(1.0)
+    with pytest.raises(cirl.InvalidInputError, match="not an action"):
+        cirl.evaluate_policy(game, np.full((2, game.num_states, 3), 7, dtype=np.int64), "uniform")
+    env = cirl.gym.Env(game, "uniform", seed=0)
+    env.reset()
+    with pytest.raises(cirl.InvalidInputError, match="integer"):
+        env.step(True)

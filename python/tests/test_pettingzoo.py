@@ -58,3 +58,20 @@ def test_bad_actions_raise_typed_errors():
     obs, *_ = env.last()
     with pytest.raises(cirl.InvalidInputError):
         env.step(len(obs["action_mask"]) + 3)
+
+
+def test_the_seed_at_construction_or_first_reset_gives_the_same_objectives():
+    game = cirl.Game.builtin("table1")
+
+    def thetas(env, seed=None):
+        out = []
+        env.reset(seed=seed)
+        for _ in range(8):
+            env.step(int(np.flatnonzero(env.observe("robot")["action_mask"])[0]))
+            out.append(int(env.observe("human")["observation"][2]))
+            env.reset()
+        return out
+
+    assert thetas(cirl.pettingzoo.env(game, seed=3)) == thetas(cirl.pettingzoo.env(game), seed=3)
+    # Unseeded: fresh entropy (eight draws of four objectives agree by chance 1 in 65,536).
+    assert thetas(cirl.pettingzoo.env(game)) != thetas(cirl.pettingzoo.env(game))

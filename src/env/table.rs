@@ -58,6 +58,8 @@ pub struct TableRobot {
     human_offsets: Vec<usize>,
     /// The observation's last human action, `h` above.
     last: usize,
+    /// The entries that are not actions of their state, by cell (for the error if played).
+    bad: std::collections::BTreeMap<usize, i64>,
     prior: Belief,
     fingerprint: u64,
 }
@@ -69,7 +71,7 @@ impl TableRobot {
     /// # Errors
     /// [`Error::MissingHorizon`] for a game without a horizon; [`Error::LengthMismatch`]
     /// for a table of another size. An entry that is not one of its state's robot actions
-    /// is [`Error::IdOutOfRange`] when it is played ([`Robot::act`]), not here: a learner's
+    /// is [`Error::Unknown`] when it is played ([`Robot::act`]), not here: a learner's
     /// table may hold anything at cells no episode reaches.
     pub fn new<G: CirlGame>(game: &CompiledGame<G>, table: &[i64]) -> Result<Self> {
         Self::with_actions(game, table, &Actions::robot(game)?, &Actions::human(game)?)
@@ -112,6 +114,7 @@ impl TableRobot {
         }
         game.limits().check_memory("bytes of the policy table", expected as f64 * 4.0)?;
         let mut local = vec![TERMINAL; expected];
+        let mut bad = std::collections::BTreeMap::new();
         for (k, (&a, out)) in table.iter().zip(&mut local).enumerate() {
             let s = StateId::new((k / nh) % ns);
             if t.is_terminal(s)? {
@@ -120,7 +123,13 @@ impl TableRobot {
             // An entry that is not an action of its state is an error only if it is played:
             // a learner's table may hold anything at cells no episode reaches.
             let index = usize::try_from(a).unwrap_or(usize::MAX);
-            *out = robot.local(s, index).map_or(NOT_AN_ACTION, |r| r as u32);
+            *out = match robot.local(s, index) {
+                Ok(r) => r as u32,
+                Err(_) => {
+                    bad.insert(k, a);
+                    NOT_AN_ACTION
+                }
+            };
         }
         let mut human_offsets = vec![0];
         let mut globals = Vec::new();
@@ -135,6 +144,7 @@ impl TableRobot {
             human: globals,
             human_offsets,
             last: 0,
+            bad,
             prior: t.prior().clone(),
             fingerprint: t.fingerprint(),
         })
@@ -167,10 +177,14 @@ impl Robot for TableRobot {
             TERMINAL => {
                 Err(Error::IdOutOfRange { what: "state with actions (terminal)", index: s.index(), len: self.states })
             }
-            NOT_AN_ACTION => Err(Error::IdOutOfRange {
-                what: "policy table entry played (not an action of its state; the entry is the index)",
-                index: k,
-                len: self.local.len(),
+            NOT_AN_ACTION => Err(Error::Unknown {
+                what: "robot action of the policy table",
+                label: format!(
+                    "{} at turn {t}, state {}, last human action {} (not an action of that state)",
+                    self.bad.get(&k).copied().unwrap_or(-1),
+                    s.index(),
+                    self.last
+                ),
             }),
             r => Ok(RobotActionId::new(r as usize)),
         }

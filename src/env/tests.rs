@@ -462,7 +462,10 @@ fn bad_tables_are_typed_errors() {
     let lit = Literal::new(LiteralHuman::new(t, &beta).unwrap());
     for bad in [robot.len() as i64, -1] {
         let r = TableRobot::new(&game, &vec![bad; n]).unwrap();
-        assert!(matches!(evaluate_robot(&game, &r, &lit), Err(Error::IdOutOfRange { .. })));
+        assert!(matches!(
+            evaluate_robot(&game, &r, &lit),
+            Err(Error::Unknown { what: "robot action of the policy table", .. })
+        ));
     }
     // A bad entry at a cell no episode reaches is never read: turn 1 at the start state
     // (the tree's robot adds an ingredient at turn 0, so no episode is still there).

@@ -237,7 +237,8 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
         self.restart(out, |env, i| env.reseed(copy_seed(seed, i)).map(|_| ()))
     }
 
-    /// Seeds copy `i` with `seeds[i]` itself, starts new episodes and writes the first
+    /// Seeds copy `i` as a one-copy environment reseeded with `seeds[i]` is
+    /// ([`copy_seed`]`(seeds[i], 0)`), starts new episodes and writes the first
     /// observations.
     ///
     /// # Errors
@@ -245,7 +246,7 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     /// [`reset`](Self::reset).
     pub fn reseed_each(&mut self, seeds: &[u64], out: &mut Batch<'_>) -> Result<()> {
         crate::error::check_len("seeds (one per copy)", self.envs.len(), seeds.len())?;
-        self.restart(out, |env, i| env.reseed(seeds[i]).map(|_| ()))
+        self.restart(out, |env, i| env.reseed(copy_seed(seeds[i], 0)).map(|_| ()))
     }
 
     /// Restarts every copy with `start` and writes the first observations.
@@ -276,11 +277,14 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     /// [`Error::InvalidParameter`] for a negative action and [`Error::IdOutOfRange`] for an
     /// action outside its copy's mask, checked for every copy before any is stepped; the
     /// copies' errors, after which some copies have moved and others not, so that the
-    /// next step is [`Error::EpisodeOver`] until a reset.
+    /// next step is [`Error::Unsupported`] until a reset.
     pub fn step(&mut self, actions: &[i64], out: &mut Batch<'_>) -> Result<()> {
         self.check(out)?;
         if self.broken {
-            return Err(Error::EpisodeOver { turns: 0 });
+            return Err(Error::Unsupported {
+                what: "a step after a step that failed part way",
+                reason: "some copies moved and others did not: reset the environment first".into(),
+            });
         }
         let n = self.envs.len();
         crate::error::check_len("actions (one per copy)", n, actions.len())?;
