@@ -249,8 +249,8 @@ class Env(gymnasium.Env):
 class VectorEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` copies of ``game`` against the simulated ``human``, stepped in one call
     in Rust with the GIL released. Copy ``i`` is seeded with ``cirl::env::copy_seed(seed,
-    i)`` (a mix of the two; no seed: fresh entropy), or ``seed[i]`` for a list given to
-    ``reset``. A copy whose
+    i)`` (a mix of the two; no seed: fresh entropy); a list of seeds given to ``reset``
+    seeds copy ``i`` as a single environment reset with ``seed[i]``. A copy whose
     episode ended is reset on its next step, whose action is ignored (Gymnasium's
     next-step autoreset): that step returns the new episode's first observation, reward
     0 and neither flag. ``infos["action_mask"]`` has each copy's mask."""
