@@ -14,7 +14,8 @@ over the states, in the game's order):
   index of her last action in ``env.human_actions``;
 - human: ``[state, turn, objective, robot_action]``, the robot's action of this turn.
 
-The episode ends for both in a terminal state or at the horizon (``terminations``).
+The episode ends for both in a terminal state or at the horizon (``terminations``), or
+at ``max_turns`` (``truncations``).
 
 >>> import cirl, cirl.pettingzoo
 >>> env = cirl.pettingzoo.env(cirl.Game.builtin("table1"))
@@ -39,10 +40,11 @@ from .errors import InvalidInputError
 __all__ = ["CirlAEC", "env"]
 
 
-def env(game: _cirl.Game, *, seed: Optional[int] = None) -> CirlAEC:
+def env(game: _cirl.Game, *, seed: Optional[int] = None, max_turns: Optional[int] = None) -> CirlAEC:
     """The two-agent environment of ``game``, its generators seeded with ``seed`` (default
-    fresh entropy; ``reset(seed=...)`` seeds again)."""
-    return CirlAEC(game, seed=seed)
+    fresh entropy; ``reset(seed=...)`` seeds again), its episodes cut (``truncations``)
+    after ``max_turns`` turns if given: for a game without a horizon, or to shorten one."""
+    return CirlAEC(game, seed=seed, max_turns=max_turns)
 
 
 class CirlAEC(AECEnv):  # type: ignore[misc]
@@ -50,11 +52,11 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
 
     metadata: Dict[str, Any] = {"name": "cirl_v0", "render_modes": [], "is_parallelizable": False}
 
-    def __init__(self, game: _cirl.Game, *, seed: Optional[int] = None) -> None:
+    def __init__(self, game: _cirl.Game, *, seed: Optional[int] = None, max_turns: Optional[int] = None) -> None:
         super().__init__()
         self._seed = secrets.randbits(63) if seed is None else seed
         self._fresh = True  # the first reset without a seed starts from this seed
-        self._core = _cirl.VecEnv(game, "agent", 1, self._seed)
+        self._core = _cirl.VecEnv(game, "agent", 1, self._seed, None, max_turns)
         self._game = game
         self.robot_actions: List[str] = self._core.robot_actions()
         self.human_actions: List[str] = self._core.human_actions()

@@ -75,3 +75,28 @@ def test_the_seed_at_construction_or_first_reset_gives_the_same_objectives():
     assert thetas(cirl.pettingzoo.env(game, seed=3)) == thetas(cirl.pettingzoo.env(game), seed=3)
     # Unseeded: fresh entropy (eight draws of four objectives agree by chance 1 in 65,536).
     assert thetas(cirl.pettingzoo.env(game)) != thetas(cirl.pettingzoo.env(game))
+
+
+def test_a_cap_on_turns_truncates_a_game_without_a_horizon():
+    import json
+
+    d = json.loads(cirl.Game.builtin("table1").to_json())
+    d.pop("horizon", None)
+    d["discount"] = 0.9
+    endless = cirl.Game.from_dict(d)
+    env = cirl.pettingzoo.env(endless, seed=0, max_turns=3)
+    env.reset()
+    turns, ends = 0, set()
+    while env.agents:
+        obs, _, term, trunc, _ = env.last()
+        if term or trunc:
+            ends.add((term, trunc))
+            env.step(None)
+            continue
+        if env.agent_selection == "human":
+            turns += 1
+        env.step(int(np.flatnonzero(obs["action_mask"])[0]))
+    # Cut at 3 turns, unless a terminal state came first.
+    assert ends == {(False, True)} and turns == 3 or ends == {(True, False)} and turns < 3, (ends, turns)
+    with pytest.raises(cirl.GameError):
+        cirl.pettingzoo.env(endless)
