@@ -85,20 +85,15 @@ def _action(a: Any, obs: Dict[str, Any], mask: np.ndarray) -> int:
     """The policy's answer ``a`` as an allowed action index, or ``InvalidInputError``."""
     from .errors import InvalidInputError
 
-    if isinstance(a, np.ndarray) and a.ndim == 0:
-        a = a[()]  # what an SB3 model's predict returns for one observation
-    if isinstance(a, (bool, np.bool_)) or not isinstance(a, (int, np.integer)):
-        raise InvalidInputError(
-            f"the policy returned {a!r} at {obs}: expected the index of an action", "BadAction", {"obs": obs}
-        )
-    if not 0 <= int(a) < len(mask) or not mask[int(a)]:
+    i = _index(a, obs)
+    if not 0 <= i < len(mask) or not mask[i]:
         allowed = np.flatnonzero(mask).tolist()
         raise InvalidInputError(
-            f"the policy chose action {int(a)} at {obs}, which its state does not allow (allowed: {allowed})",
+            f"the policy chose action {i} at {obs}, which its state does not allow (allowed: {allowed})",
             "BadAction",
-            {"obs": obs, "action": int(a)},
+            {"obs": obs, "action": i},
         )
-    return int(a)
+    return i
 
 
 def evaluate_policy(

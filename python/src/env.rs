@@ -153,7 +153,8 @@ pub fn evaluate_table(
     let g = &game.get().compiled;
     let flat = table.as_slice().map_err(|e| parameter(py, format!("table: {e}")))?;
     let t = g.tables();
-    let want = [t.horizon().unwrap_or(0), t.num_states()];
+    let horizon = t.horizon().ok_or(cirl::Error::MissingHorizon { discount: t.discount() }).or_raise(py)?;
+    let want = [horizon, t.num_states()];
     if table.shape()[..2] != want {
         let e = cirl::Error::LengthMismatch {
             what: "policy table (turns × states)",
@@ -165,10 +166,7 @@ pub fn evaluate_table(
     let robot = match game.get().has_objects() {
         // The unions by the user's objects, as the environment's.
         true => {
-            let ((r, ri), (h, hi)) = object_unions(py, game.get())?;
-            let name = |l: &Vec<Py<PyAny>>| (0..l.len()).map(|i| i.to_string()).collect::<Vec<_>>();
-            let robot = cirl::env::Actions::from_indices(name(&r), &ri).or_raise(py)?;
-            let human = cirl::env::Actions::from_indices(name(&h), &hi).or_raise(py)?;
+            let (_, (robot, human)) = object_actions(py, game.get())?;
             cirl::env::TableRobot::with_actions(g, flat, &robot, &human)
         }
         false => cirl::env::TableRobot::new(g, flat),
@@ -213,8 +211,8 @@ pub fn evaluate_table(
 
 /// `num_envs` copies of `game` against the simulated `human`, copy `i` seeded with
 /// `cirl::env::copy_seed(seed, i)`, with the belief under the model `belief` (a `Human`,
-/// or `"uniform"`) in the observation when it is given. Actions are indices into `robot_actions()`, the union of
-/// the game's robot actions in the game's order.
+/// or `"uniform"`) in the observation when it is given. Actions are indices into
+/// `robot_actions()`, the union of the game's robot actions in the game's order.
 ///
 /// `reset` and `step` write into the environment's own numpy arrays, one entry or row
 /// per copy, which the attributes of the same names give: `states`, `turns`, `last_human`
@@ -275,8 +273,11 @@ fn union_of(py: Python<'_>, per_state: Vec<Vec<Py<PyAny>>>) -> PyResult<Union> {
     Ok((labels, indices))
 }
 
-/// The unions of a game from callables, by its objects, as the environment's actions.
-fn object_unions(py: Python<'_>, game: &Game) -> PyResult<(Union, Union)> {
+/// The unions of a game from callables, by its objects: the labels of each side, and each
+/// side as the environment's [`cirl::env::Actions`] (labelled by position in the union).
+type ObjectActions = ((Vec<Py<PyAny>>, Vec<Py<PyAny>>), (cirl::env::Actions<String>, cirl::env::Actions<String>));
+
+fn object_actions(py: Python<'_>, game: &Game) -> PyResult<ObjectActions> {
     let t = game.compiled.tables();
     let (mut robot, mut human) = (Vec::new(), Vec::new());
     for s in t.states() {
@@ -285,7 +286,11 @@ fn object_unions(py: Python<'_>, game: &Game) -> PyResult<(Union, Union)> {
         robot.push((0..nr).map(|r| game.robot_obj(py, s, cirl::game::RobotActionId::new(r))).collect::<PyResult<_>>()?);
         human.push((0..nh).map(|h| game.human_obj(py, s, cirl::game::HumanActionId::new(h))).collect::<PyResult<_>>()?);
     }
-    Ok((union_of(py, robot)?, union_of(py, human)?))
+    let ((r, ri), (h, hi)) = (union_of(py, robot)?, union_of(py, human)?);
+    let positions = |n: usize| (0..n).map(|i| i.to_string()).collect::<Vec<_>>();
+    let robot = cirl::env::Actions::from_indices(positions(r.len()), &ri).or_raise(py)?;
+    let human = cirl::env::Actions::from_indices(positions(h.len()), &hi).or_raise(py)?;
+    Ok(((r, h), (robot, human)))
 }
 
 /// The arrays the copies are written into.
@@ -341,7 +346,10 @@ impl VecEnv {
         if matches!(view, Some(Spec::Agent(_))) {
             return Err(parameter(py, "belief must be a cirl.Human or \"uniform\", not \"agent\""));
         }
-        let unions = if game.get().has_objects() { Some(object_unions(py, game.get())?) } else { None };
+        let (labels, unions) = match game.get().has_objects() {
+            true => object_actions(py, game.get()).map(|(l, a)| (Some(l), Some(a)))?,
+            false => (None, None),
+        };
         let core = calling(|| {
             py.detach(|| {
                 let core = match max_turns {
@@ -350,13 +358,8 @@ impl VecEnv {
                 };
                 // A game from callables names its actions by position: its unions are by
                 // the user's objects.
-                let core = match &unions {
-                    Some(((r, ri), (h, hi))) => {
-                        let name = |l: &Vec<Py<PyAny>>| (0..l.len()).map(|i| i.to_string()).collect::<Vec<_>>();
-                        let robot = cirl::env::Actions::from_indices(name(r), ri)?;
-                        let human = cirl::env::Actions::from_indices(name(h), hi)?;
-                        core.with_actions(robot, human)?
-                    }
+                let core = match unions {
+                    Some((robot, human)) => core.with_actions(robot, human)?,
                     None => core,
                 };
                 match &view {
@@ -375,8 +378,8 @@ impl VecEnv {
         g.limits().check_memory("bytes of the environment's arrays", bytes).or_raise(py)?;
         let arrays = Arrays::new(py, num_envs, width, view.as_ref().map(|_| nt));
         let strings = |l: &[String]| l.iter().map(|x| PyString::new(py, x).into_any().unbind()).collect::<Vec<_>>();
-        let (robot_labels, human_labels) = match unions {
-            Some(((r, _), (h, _))) => (r, h),
+        let (robot_labels, human_labels) = match labels {
+            Some(both) => both,
             None => (strings(core.robot_actions().labels()), strings(core.human_actions().labels())),
         };
         let has_belief = view.is_some();

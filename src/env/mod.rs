@@ -42,6 +42,37 @@ use crate::prob;
 /// flipped (its turns' generator has the seed itself).
 const OBJECTIVE_STREAM: u64 = 0x9e37_79b9_7f4a_7c15;
 
+/// An environment's generator of turns for `seed`: [`seeded`](crate::eval::seeded)`(seed)`.
+fn turns_rng(seed: u64) -> SimRng {
+    SimRng::seed_from_u64(seed)
+}
+
+/// An environment's generator of objectives for `seed`.
+fn objectives_rng(seed: u64) -> SimRng {
+    SimRng::seed_from_u64(seed ^ OBJECTIVE_STREAM)
+}
+
+/// [`Error::LengthMismatch`] unless the unions list every state's actions of the game.
+fn check_unions<R: Clone + Eq, H: Clone + Eq>(
+    t: &crate::game::Tables,
+    robot: &Actions<R>,
+    human: &Actions<H>,
+) -> Result<()> {
+    for s in t.states() {
+        crate::error::check_len(
+            "robot actions of a state in the union",
+            t.num_robot_actions(s)?,
+            robot.of_state(s)?.len(),
+        )?;
+        crate::error::check_len(
+            "human actions of a state in the union",
+            t.num_human_actions(s)?,
+            human.of_state(s)?.len(),
+        )?;
+    }
+    Ok(())
+}
+
 /// What one turn of play drew, after the robot chose its action.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Turn {
@@ -122,8 +153,9 @@ where
 pub struct BeliefView<'h, G: CirlGame> {
     humans: Vec<Box<dyn SimulatedHuman<G> + Send + 'h>>,
     belief: Vec<f64>,
-    /// The likelihoods of the last answer, then the posterior before it is swapped in.
+    /// The likelihoods of the last answer under each θ.
     likelihood: Vec<f64>,
+    /// The posterior, before it is swapped in as the belief.
     next: Vec<f64>,
     /// A model human's policy, reused.
     policy: Vec<f64>,
@@ -176,9 +208,7 @@ impl<'h, G: CirlGame> BeliefView<'h, G> {
                 found: self.humans.len(),
             });
         }
-        for (b, p) in self.belief.iter_mut().zip(game.prior().iter()) {
-            *b = p;
-        }
+        self.belief.copy_from_slice(game.prior().as_slice());
         self.off_model = 0;
         for (k, h) in self.humans.iter_mut().enumerate() {
             h.reset(game, ObjectiveId::new(k))?;
@@ -237,7 +267,8 @@ pub struct Step {
     /// The episode ended in a terminal state, or at the game's horizon (the horizon is
     /// part of the game, and the turn is part of the observation).
     pub terminated: bool,
-    /// The episode was cut at [`Env::with_max_turns`] in a game without a horizon.
+    /// The episode was cut at the cap of [`Env::with_max_turns`] (for a game without a
+    /// horizon, or one longer than the cap).
     pub truncated: bool,
 }
 
@@ -340,8 +371,8 @@ impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
         let mut env = Self {
             game,
             human,
-            rng: SimRng::seed_from_u64(seed),
-            objectives: SimRng::seed_from_u64(seed ^ OBJECTIVE_STREAM),
+            rng: turns_rng(seed),
+            objectives: objectives_rng(seed),
             turns,
             truncates,
             belief: None,
@@ -374,8 +405,7 @@ impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
     /// # Errors
     /// The errors of [`reset`](Self::reset).
     pub fn reseed(&mut self, seed: u64) -> Result<ObjectiveId> {
-        self.rng = SimRng::seed_from_u64(seed);
-        self.objectives = SimRng::seed_from_u64(seed ^ OBJECTIVE_STREAM);
+        (self.rng, self.objectives) = (turns_rng(seed), objectives_rng(seed));
         self.reset()
     }
 
@@ -398,10 +428,7 @@ impl<'h, G: CirlGame, M: TypedModel<G>, H: SimulatedHuman<G>> Env<'h, G, M, H> {
     /// [`Error::IdOutOfRange`] for an objective not in the game; the human's and the
     /// belief view's errors.
     pub fn reset_to(&mut self, objective: ObjectiveId) -> Result<()> {
-        let nt = self.game.num_objectives();
-        if objective.index() >= nt {
-            return Err(Error::IdOutOfRange { what: "objective", index: objective.index(), len: nt });
-        }
+        crate::error::check_id("objective", objective.index(), self.game.num_objectives())?;
         self.objective = objective;
         self.state = self.game.initial_state();
         self.turn = 0;

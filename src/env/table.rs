@@ -91,18 +91,7 @@ impl TableRobot {
     ) -> Result<Self> {
         let t = game.tables();
         let turns = t.horizon().ok_or(Error::MissingHorizon { discount: t.discount() })?;
-        for s in t.states() {
-            crate::error::check_len(
-                "robot actions of a state in the union",
-                t.num_robot_actions(s)?,
-                robot.of_state(s)?.len(),
-            )?;
-            crate::error::check_len(
-                "human actions of a state in the union",
-                t.num_human_actions(s)?,
-                human.of_state(s)?.len(),
-            )?;
-        }
+        super::check_unions(t, robot, human)?;
         let (ns, nh) = (t.num_states(), human.len() + 1);
         let expected = turns.checked_mul(ns).and_then(|x| x.checked_mul(nh)).ok_or(Error::InvalidParameter {
             name: "policy table size",

@@ -78,6 +78,8 @@ pub struct VecEnv<'h, G: CirlGame, H: SimulatedHuman<G>> {
     /// A step failed part way: some copies moved and some did not, so the next step is
     /// refused until a reset.
     broken: bool,
+    /// Each copy's own action of the step in progress (reused).
+    locals: Vec<RobotActionId>,
 }
 
 /// Copy `i`'s seed in a [`VecEnv`] seeded with `seed`: SplitMix64 of `seed` and `i`, so that
@@ -144,7 +146,15 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
                 None => Env::new(game.clone(), h, seed)?,
             });
         }
-        Ok(Self { envs, robot, human: human_actions, features: None, ended: vec![false; n], broken: false })
+        Ok(Self {
+            envs,
+            robot,
+            human: human_actions,
+            features: None,
+            ended: vec![false; n],
+            broken: false,
+            locals: Vec::with_capacity(n),
+        })
     }
 
     /// The copies with belief views, copy `i`'s made by `view(i)` (its episode restarted
@@ -164,12 +174,7 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
     /// # Errors
     /// [`Error::LengthMismatch`] unless each union lists every state's actions.
     pub fn with_actions(mut self, robot: Actions<G::RobotAction>, human: Actions<G::HumanAction>) -> Result<Self> {
-        let t = self.envs[0].game().tables();
-        for s in t.states() {
-            let (nr, nh) = (t.num_robot_actions(s)?, t.num_human_actions(s)?);
-            crate::error::check_len("robot actions of a state in the union", nr, robot.of_state(s)?.len())?;
-            crate::error::check_len("human actions of a state in the union", nh, human.of_state(s)?.len())?;
-        }
+        super::check_unions(self.envs[0].game().tables(), &robot, &human)?;
         self.robot = robot;
         self.human = human;
         Ok(self)
@@ -288,26 +293,28 @@ impl<'h, G: CirlGame, H: SimulatedHuman<G>> VecEnv<'h, G, H> {
         }
         let n = self.envs.len();
         crate::error::check_len("actions (one per copy)", n, actions.len())?;
+        // Every copy's own action, found once, before any copy moves.
+        let mut locals = std::mem::take(&mut self.locals);
+        locals.clear();
         for (i, &a) in actions.iter().enumerate() {
-            if !self.ended[i] {
-                self.local(i, a)?;
-            }
+            locals.push(if self.ended[i] { RobotActionId::new(0) } else { self.local(i, a)? });
         }
         self.broken = true;
-        self.step_all(actions, out)?;
+        let stepped = self.step_all(&locals, out);
+        self.locals = locals;
+        stepped?;
         self.broken = false;
         Ok(())
     }
 
-    fn step_all(&mut self, actions: &[i64], out: &mut Batch<'_>) -> Result<()> {
-        for (i, &a) in actions.iter().enumerate() {
+    fn step_all(&mut self, locals: &[RobotActionId], out: &mut Batch<'_>) -> Result<()> {
+        for (i, &r) in locals.iter().enumerate() {
             if self.ended[i] {
                 self.envs[i].reset()?;
                 self.ended[i] = false;
                 self.write(i, out, 0.0, false, false)?;
                 continue;
             }
-            let r = self.local(i, a)?;
             let step = self.envs[i].step(r)?;
             self.ended[i] = step.terminated || step.truncated;
             self.write(i, out, step.turn.reward, step.terminated, step.truncated)?;
