@@ -63,6 +63,17 @@ _HumanSpec = Union[_cirl.Human, str, Callable[[int, Any, Any, Any, List[Any]], S
 _ModelSpec = Union[_cirl.Human, str]
 
 
+def _seed(seed: Any) -> int:
+    """A seed as the generators take it: an integer in [0, 2^64), or ``ParameterError``."""
+    try:
+        s = operator.index(seed)
+    except TypeError:
+        s = -1
+    if isinstance(seed, (bool, np.bool_)) or not 0 <= s < 2**64:
+        raise ParameterError(f"a seed must be an integer in [0, 2^64), not {seed!r}", "InvalidParameter", {})
+    return s
+
+
 class _Core:
     """N copies of the game in Rust and the numpy arrays they are stepped into."""
 
@@ -80,14 +91,8 @@ class _Core:
             raise ParameterError(
                 'human="agent" is the two-agent form: use cirl.pettingzoo.env', "InvalidParameter", {}
             )
-        # No seed: fresh entropy, so that unseeded environments differ (Gymnasium's rule).
-        self.seed = secrets.randbits(63) if seed is None else seed
-        self.env = _cirl.VecEnv(game, human, num_envs, self.seed, belief, max_turns)
-        # The first reset without a seed starts from the seed given here, as a reset with
-        # it would (construction has already started an episode).
-        self.fresh = True
-        self.game = game
-        # The user's features of each state, computed once: a function of the state alone.
+        # The user's features of each state, computed once (a function of the state alone),
+        # and checked before the copies are built.
         self.features: Optional[np.ndarray] = None
         if features is not None:
             rows = [np.asarray(features(x), dtype=np.float32).reshape(-1) for x in game.states]
@@ -98,8 +103,15 @@ class _Core:
                     {},
                 )
             self.features = np.stack(rows)
-        self.robot_actions: List[str] = self.env.robot_actions()
-        self.human_actions: List[str] = self.env.human_actions()
+        # No seed: fresh entropy, so that unseeded environments differ (Gymnasium's rule).
+        self.seed = secrets.randbits(63) if seed is None else _seed(seed)
+        self.env = _cirl.VecEnv(game, human, num_envs, self.seed, belief, max_turns)
+        # The first reset without a seed starts from the seed given here, as a reset with
+        # it would (construction has already started an episode).
+        self.fresh = True
+        self.game = game
+        self.robot_actions: List[Any] = self.env.robot_actions()
+        self.human_actions: List[Any] = self.env.human_actions()
         # The arrays the Rust copies are written into (they stay the same objects).
         e = self.env
         self.states, self.turns, self.last_human = e.states, e.turns, e.last_human
@@ -111,7 +123,7 @@ class _Core:
             seed = self.seed
         self.fresh = False
         if isinstance(seed, (list, tuple, np.ndarray)):
-            seeds = [int(x) for x in seed]
+            seeds = [_seed(x) for x in seed]
             if len(seeds) != len(self.states):
                 raise ParameterError(
                     f"{len(seeds)} seeds for {len(self.states)} copies: give one per copy, or one int",
@@ -120,7 +132,7 @@ class _Core:
                 )
             self.env.reset(seeds=seeds)
         else:
-            self.env.reset(seed)
+            self.env.reset(None if seed is None else _seed(seed))
 
     def step(self, actions: Any) -> None:
         a = np.asarray(actions)
@@ -209,7 +221,7 @@ class Env(gymnasium.Env):
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
-        super().reset(seed=seed)
+        super().reset(seed=None if seed is None else _seed(seed))
         self._core.reset(seed)
         self._done = False
         return self._core.observation(0), self._info()

@@ -36,6 +36,7 @@ from pettingzoo import AECEnv  # type: ignore[import-untyped]
 
 from . import _cirl
 from .errors import InvalidInputError
+from .gym import _seed
 
 __all__ = ["CirlAEC", "env"]
 
@@ -54,12 +55,12 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
 
     def __init__(self, game: _cirl.Game, *, seed: Optional[int] = None, max_turns: Optional[int] = None) -> None:
         super().__init__()
-        self._seed = secrets.randbits(63) if seed is None else seed
+        self._seed = secrets.randbits(63) if seed is None else _seed(seed)
         self._fresh = True  # the first reset without a seed starts from this seed
         self._core = _cirl.VecEnv(game, "agent", 1, self._seed, None, max_turns)
         self._game = game
-        self.robot_actions: List[str] = self._core.robot_actions()
-        self.human_actions: List[str] = self._core.human_actions()
+        self.robot_actions: List[Any] = self._core.robot_actions()
+        self.human_actions: List[Any] = self._core.human_actions()
         self.discount: float = game.discount
         n, t, nr, nh = game.num_states, self._core.max_turns, len(self.robot_actions), len(self.human_actions)
         nt = len(game.objectives)
@@ -93,7 +94,7 @@ class CirlAEC(AECEnv):  # type: ignore[misc]
         if seed is None and self._fresh:
             seed = self._seed
         self._fresh = False
-        self._core.reset(seed)
+        self._core.reset(None if seed is None else _seed(seed))
         self._robot_action = 0
         self.agents = list(self.possible_agents)
         self.rewards = {a: 0.0 for a in self.agents}

@@ -462,3 +462,17 @@ def test_estimates_run_on_games_whose_first_action_is_not_always_allowed():
     env.reset()
     with pytest.raises(cirl.InvalidInputError, match="integer"):
         env.step(True)
+
+
+def test_bad_seeds_raise_parameter_errors():
+    game = table1()
+    for bad in (-1, 2**64, 1.5, True, "7"):
+        with pytest.raises(cirl.ParameterError, match="seed"):
+            cirl.gym.Env(game, "uniform", seed=bad)
+    env = cirl.gym.VectorEnv(game, "uniform", num_envs=2, seed=0)
+    with pytest.raises(cirl.ParameterError, match="seed"):
+        env.reset(seed=2**70)
+    with pytest.raises(cirl.ParameterError, match="seed"):
+        env.reset(seed=[1, -3])
+    with pytest.raises(cirl.ParameterError, match="seed"):
+        cirl.gym.Env(game, "uniform").reset(seed=-5)

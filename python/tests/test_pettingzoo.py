@@ -100,3 +100,12 @@ def test_a_cap_on_turns_truncates_a_game_without_a_horizon():
     assert ends == {(False, True)} and turns == 3 or ends == {(True, False)} and turns < 3, (ends, turns)
     with pytest.raises(cirl.GameError):
         cirl.pettingzoo.env(endless)
+
+
+def test_bad_seeds_raise_parameter_errors():
+    game = cirl.Game.builtin("table1")
+    with pytest.raises(cirl.ParameterError, match="seed"):
+        cirl.pettingzoo.env(game, seed=-5)
+    env = cirl.pettingzoo.env(game, seed=1)
+    with pytest.raises(cirl.ParameterError, match="seed"):
+        env.reset(seed=2**64)
