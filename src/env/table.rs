@@ -11,6 +11,8 @@ use crate::robot::Robot;
 const TERMINAL: u32 = u32::MAX;
 /// `local` of an entry that is not an action of its state.
 const NOT_AN_ACTION: u32 = u32::MAX - 1;
+/// The bytes counted for one entry that is not an action (its place in a `BTreeMap`).
+const BAD_ENTRY_BYTES: u64 = 64;
 
 /// A robot that plays `table[t][s][h]` at turn `t` in state `s`, where `h` is 0 at the
 /// first turn and else 1 + the union index of the human's last action
@@ -70,7 +72,9 @@ impl TableRobot {
     ///
     /// # Errors
     /// [`Error::MissingHorizon`] for a game without a horizon; [`Error::LengthMismatch`]
-    /// for a table of another size. An entry that is not one of its state's robot actions
+    /// for a table of another size; [`Error::BudgetExceeded`] if the robot's table (4 bytes
+    /// an entry, and 64 more for each entry that is not an action) would pass the game's
+    /// memory budget. An entry that is not one of its state's robot actions
     /// is [`Error::Unknown`] when it is played ([`Robot::act`]), not here: a learner's
     /// table may hold anything at cells no episode reaches.
     pub fn new<G: CirlGame>(game: &CompiledGame<G>, table: &[i64]) -> Result<Self> {
@@ -101,7 +105,10 @@ impl TableRobot {
         if table.len() != expected {
             return Err(Error::LengthMismatch { what: "policy table", expected, found: table.len() });
         }
-        game.limits().check_memory("bytes of the policy table", expected as f64 * 4.0)?;
+        // The table's own ids, then each entry that is not an action (kept, with its value,
+        // for the error if it is played: a map entry each), counted before they are stored.
+        let mut memory = game.limits().memory_meter("bytes of the policy table");
+        memory.add((expected as u64).saturating_mul(4))?;
         let mut local = vec![TERMINAL; expected];
         let mut bad = std::collections::BTreeMap::new();
         for (k, (&a, out)) in table.iter().zip(&mut local).enumerate() {
@@ -115,6 +122,7 @@ impl TableRobot {
             *out = match robot.local(s, index) {
                 Ok(r) => r as u32,
                 Err(_) => {
+                    memory.add(BAD_ENTRY_BYTES)?;
                     bad.insert(k, a);
                     NOT_AN_ACTION
                 }

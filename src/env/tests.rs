@@ -531,3 +531,29 @@ fn a_pedagogic_human_not_asked_for_a_turn_loses_track_instead_of_failing() {
         }
     }
 }
+
+#[test]
+fn a_table_of_junk_counts_on_the_memory_budget() {
+    // A one-state loop of 1,000 turns compiles in a few kB, and its table has 2,000
+    // entries: under a budget of 16 kB, which holds the compile and a valid table (8 kB),
+    // a table whose every entry is not an action (each kept for its error, 64 bytes more:
+    // 136 kB) passes the budget while it is built.
+    use crate::game::{CompileOptions, TabularGame, TabularState};
+    let state = TabularState {
+        name: "s".into(),
+        terminal: false,
+        human_actions: vec!["h".into()],
+        robot_actions: vec!["r".into()],
+        transitions: vec![vec![vec![(0, 1.0)]]],
+        rewards: vec![vec![vec![1.0]]],
+    };
+    let game = TabularGame::new(vec!["o".into()], vec![state], 0, vec![1.0], 1.0, Some(1000)).unwrap();
+    let opts = CompileOptions::default().with_limits(Limits::default().with_memory(16_000).unwrap());
+    let game = CompiledGame::with_options(&game, opts).unwrap();
+    let n = 1000 * 2;
+    assert!(TableRobot::new(&game, &vec![0; n]).is_ok());
+    assert!(matches!(
+        TableRobot::new(&game, &vec![-1; n]),
+        Err(Error::BudgetExceeded { what: "bytes of the policy table", .. })
+    ));
+}
