@@ -1,5 +1,6 @@
 //! The allocation claims of `docs/performance.md`, counted: POMCP allocates per tree node,
-//! not per simulation, and the exact solver allocates per memo entry, not per lookup.
+//! not per simulation, the exact solver allocates per memo entry, not per lookup, and a
+//! vectorised environment allocates nothing per step.
 //!
 //! A global allocator counts the allocations of the calling thread (a thread-local
 //! counter, so tests running beside each other do not mix their counts).
@@ -7,8 +8,12 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use std::sync::Arc;
+
 use cirl::domains::{ChefWorld, CountChefWorld};
-use cirl::human::{Boltzmann, HumanModel, Rational};
+use cirl::env::{Batch, VecEnv};
+use cirl::eval::humans::{Equilibrium, Literal, SimulatedHuman};
+use cirl::human::{Boltzmann, HumanModel, LiteralHuman, Rational};
 use cirl::prelude::{CompiledGame, Solver};
 use cirl::solver::Run;
 use cirl::solver::{Budget, ExactSolver, Pomcp};
@@ -113,4 +118,52 @@ fn the_exact_solver_allocates_per_entry_not_per_lookup() {
     let iterations = solution.stats().fixed_point_iterations as u64;
     assert!(entries > 10_000 && iterations > 10 * entries, "{entries} entries, {iterations} iterations");
     assert!(allocs <= 3 * entries, "{allocs} allocations for {entries} memo entries ({iterations} iterations)");
+}
+
+/// A vectorised environment steps its copies into the caller's buffers without
+/// allocating, resets of ended episodes included, against the literal human and against
+/// the pedagogic human (her equilibrium's lookups and belief updates reuse her buffers):
+/// seed ChefWorld, 64 copies, 2,000 steps (about 600 episodes) after 200 to warm up.
+#[test]
+fn a_vector_environment_steps_without_allocating() {
+    fn steps<H: SimulatedHuman<ChefWorld>>(mut env: VecEnv<'_, ChefWorld, H>) -> u64 {
+        let (n, w) = (env.len(), env.robot_actions().len());
+        let (mut states, mut turns, mut last, mut rewards) = (vec![0; n], vec![0; n], vec![0; n], vec![0.0; n]);
+        let (mut terminated, mut truncated, mut masks) = (vec![false; n], vec![false; n], vec![false; n * w]);
+        let mut batch = Batch {
+            states: &mut states,
+            turns: &mut turns,
+            last_human: &mut last,
+            rewards: &mut rewards,
+            terminated: &mut terminated,
+            truncated: &mut truncated,
+            masks: Some(&mut masks),
+            beliefs: None,
+            features: None,
+        };
+        let mut actions = vec![0i64; n];
+        env.reset(&mut batch).unwrap();
+        let mut run = |k: usize, batch: &mut Batch<'_>| {
+            for step in 0..k {
+                for (i, a) in actions.iter_mut().enumerate() {
+                    // An allowed action that varies with the copy and the step.
+                    let row = &batch.masks.as_deref().unwrap()[i * w..(i + 1) * w];
+                    let allowed = row.iter().filter(|&&m| m).count();
+                    let pick = (i + step) % allowed;
+                    *a = row.iter().enumerate().filter(|(_, m)| **m).nth(pick).unwrap().0 as i64;
+                }
+                env.step(&actions, batch).unwrap();
+            }
+        };
+        run(200, &mut batch);
+        allocations(|| run(2000, &mut batch)).0
+    }
+    let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let lit = LiteralHuman::new(game.tables(), &beta).unwrap();
+    let literal = VecEnv::new(&game, 64, |_| Literal::new(lit.clone()), 1).unwrap();
+    assert_eq!(steps(literal), 0, "the literal human");
+    let tree = Arc::new(ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap());
+    let pedagogic = VecEnv::new(&game, 64, |_| Equilibrium::shared(Arc::clone(&tree), lit.clone()), 1).unwrap();
+    assert_eq!(steps(pedagogic), 0, "the pedagogic human");
 }

@@ -160,6 +160,23 @@ impl Belief {
         Self { p }
     }
 
+    /// Swaps the probabilities with `p`, which must be a distribution (as for
+    /// [`trusted`](Self::trusted)): `p` gets the old ones. An update in place, with no
+    /// allocation.
+    pub(crate) fn swap_trusted(&mut self, p: &mut DVector<f64>) {
+        debug_assert!(crate::prob::check_distribution("belief", None, p.as_slice()).is_ok(), "{p:?}");
+        std::mem::swap(&mut self.p, p);
+    }
+
+    /// Copies `other`'s probabilities into this belief (in place when the lengths agree).
+    pub(crate) fn assign(&mut self, other: &Belief) {
+        if self.p.len() == other.p.len() {
+            self.p.copy_from(&other.p);
+        } else {
+            self.p = other.p.clone();
+        }
+    }
+
     /// The probabilities as a `Vec`, copied.
     ///
     /// # Example

@@ -37,7 +37,7 @@ type Features<G> = Box<dyn Fn(&<G as CirlGame>::State, &mut [f32]) + Send + Sync
 
 /// N copies of an [`Env`] of one compiled game, each with its own human, belief view and
 /// generators (copy `i` seeded with [`copy_seed`]`(seed, i)`), stepped in one call into a [`Batch`]
-/// without allocating per step (beyond what the humans allocate). Actions are indices into
+/// without allocating per step (the crate's humans allocate nothing either; a user's may). Actions are indices into
 /// the union of the game's robot actions ([`Actions::robot`]).
 ///
 /// A copy whose episode ended at a step is reset at its next step, whose action is then

@@ -281,10 +281,14 @@ pub struct Equilibrium<'a> {
     solution: Solution<'a>,
     fallback: Literal,
     objective: ObjectiveId,
-    /// The belief she ascribes to the robot (`None`: lost track).
-    belief: Option<crate::belief::Belief>,
+    /// The belief she ascribes to the robot, unless she has `lost` track.
+    belief: crate::belief::Belief,
+    lost: bool,
     /// Her node at the current turn, while she can follow the robot.
     node: Option<crate::game::NodeId>,
+    /// Buffers reused from turn to turn: the memo key of a lookup, and the next belief.
+    key: Vec<i64>,
+    next: DVector<f64>,
 }
 
 /// The solution an [`Equilibrium`] human plays: borrowed, or shared by what holds her.
@@ -311,7 +315,10 @@ impl<'a> Equilibrium<'a> {
     }
 
     fn of(solution: Solution<'a>, fallback: LiteralHuman) -> Self {
-        Self { solution, fallback: Literal::new(fallback), objective: ObjectiveId::new(0), belief: None, node: None }
+        use crate::robot::Policy;
+        let (belief, key, next) = (solution.tables().prior().clone(), Vec::new(), DVector::zeros(0));
+        let fallback = Literal::new(fallback);
+        Self { solution, fallback, objective: ObjectiveId::new(0), belief, lost: true, node: None, key, next }
     }
 }
 
@@ -330,7 +337,9 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
         tables.check_same_game("the human's equilibrium", self.solution.tables())?;
         self.fallback.reset(game, objective)?;
         self.objective = objective;
-        self.belief = Some(self.solution.tables().prior().clone());
+        // In place: a reset in an environment's step allocates nothing.
+        self.belief.assign(self.solution.tables().prior());
+        self.lost = false;
         self.node = None;
         Ok(())
     }
@@ -350,10 +359,10 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
         // A point the solution does not cover (past its horizon, say) is the fallback's,
         // which checks the ids.
         let solution = &*self.solution;
-        let node = self
-            .belief
-            .as_ref()
-            .and_then(|b| solution.lookup(t, s, b).ok().flatten())
+        let key = &mut self.key;
+        let node = (!self.lost)
+            .then_some(&self.belief)
+            .and_then(|b| solution.lookup_with(t, s, b, key))
             .and_then(|id| Some((id, solution.node(id).ok()?)))
             .filter(|(_, n)| n.robot_action == robot && n.state == s);
         self.node = node.map(|(id, _)| id);
@@ -382,10 +391,13 @@ impl<G: CirlGame> SimulatedHuman<G> for Equilibrium<'_> {
         // The node of this turn's policy; a turn she was not asked for (a belief view skips
         // an objective it rules out) loses track, as leaving the path does.
         let node = self.node.take().and_then(|id| self.solution.node(id).ok());
-        self.belief = match (node, self.belief.as_ref()) {
-            (Some(node), Some(b)) => Some(crate::robot::online::observe(b, &node.human_policy, human)?),
-            _ => None,
-        };
+        match node {
+            Some(node) if !self.lost => {
+                crate::robot::online::observe_into(&self.belief, &node.human_policy, human, &mut self.next)?;
+                self.belief.swap_trusted(&mut self.next);
+            }
+            _ => self.lost = true,
+        }
         Ok(())
     }
 }

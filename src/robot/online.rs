@@ -279,15 +279,27 @@ pub(crate) fn observe_answer(
 }
 
 pub(crate) fn observe(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId) -> Result<Belief> {
+    let mut post = DVector::zeros(b.len());
+    observe_into(b, policy, h, &mut post)?;
+    Ok(Belief::trusted(post))
+}
+
+/// [`observe`] into `post`, resized to the belief's length (reused from turn to turn, it
+/// allocates nothing): `post` is then a distribution.
+pub(crate) fn observe_into(b: &Belief, policy: &DMatrix<f64>, h: HumanActionId, post: &mut DVector<f64>) -> Result<()> {
     check_len("human policy columns", b.len(), policy.ncols())?;
     crate::error::check_id("human action", h.index(), policy.nrows())?;
     // The likelihoods of `h`, each a probability: then the posterior is a distribution
     // (or the belief is kept, off path). A policy from a deserialized solution or a
     // user's robot may break that, and a `Belief` must not.
-    let row: Vec<f64> = policy.row(h.index()).iter().copied().collect();
-    crate::prob::check_probabilities("likelihood of the human's action", None, &row)?;
-    let mut post = DVector::zeros(b.len());
+    let row = policy.row(h.index());
+    if let Some((index, &value)) = row.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0) {
+        let what = "likelihood of the human's action";
+        return Err(Error::InvalidProbability { what, context: None, index, value });
+    }
+    if post.len() != b.len() {
+        *post = DVector::zeros(b.len());
+    }
     belief::transition_into(b.as_slice(), |k| row[k], post.as_mut_slice());
-    crate::prob::check_finite("posterior belief", post.as_slice())?;
-    Ok(Belief::trusted(post))
+    crate::prob::check_finite("posterior belief", post.as_slice())
 }

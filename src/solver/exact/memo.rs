@@ -9,17 +9,29 @@ use crate::game::NodeId;
 use crate::hash::FxHasher;
 use crate::tol;
 
+/// A node's key, packed as `[turn, state, rounded belief…]`; a lookup may borrow it as
+/// the slice, packed into a reused buffer ([`Key::pack`]), so that it allocates nothing.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub(crate) struct Key {
-    turn: usize,
-    state: usize,
-    belief: Box<[i64]>,
-}
+pub(crate) struct Key(Box<[i64]>);
 
 impl Key {
     pub(crate) fn new(turn: usize, state: usize, belief: &[f64]) -> Self {
-        let belief = belief.iter().map(|&p| round(p)).collect();
-        Self { turn, state, belief }
+        let mut key = Vec::with_capacity(2 + belief.len());
+        Self::pack(turn, state, belief, &mut key);
+        Self(key.into_boxed_slice())
+    }
+
+    /// Writes the key of `(turn, state, belief)` into `out`, as [`Key`] borrows it.
+    pub(crate) fn pack(turn: usize, state: usize, belief: &[f64], out: &mut Vec<i64>) {
+        out.clear();
+        out.extend([turn as i64, state as i64]);
+        out.extend(belief.iter().map(|&p| round(p)));
+    }
+}
+
+impl std::borrow::Borrow<[i64]> for Key {
+    fn borrow(&self) -> &[i64] {
+        &self.0
     }
 }
 

@@ -197,7 +197,24 @@ impl TreeSolution {
         check_len("belief", nt, belief.len())?;
         self.tables.check_state(state)?;
         crate::error::check_id("turn", turn, self.horizon + 1)?;
-        Ok(self.memo.get(&Key::new(turn, state.index(), belief.as_slice())).copied())
+        Ok(self.lookup_with(turn, state, belief, &mut Vec::new()))
+    }
+
+    /// [`lookup`](Self::lookup), `None` where it errs, its key packed into `key` (a buffer
+    /// reused from call to call, so that the lookup allocates nothing).
+    pub(crate) fn lookup_with(
+        &self,
+        turn: usize,
+        state: StateId,
+        belief: &Belief,
+        key: &mut Vec<i64>,
+    ) -> Option<NodeId> {
+        let covered = belief.len() == self.tables.num_objectives() && turn <= self.horizon;
+        if !covered || state.index() >= self.tables.num_states() {
+            return None;
+        }
+        Key::pack(turn, state.index(), belief.as_slice(), key);
+        self.memo.get(key.as_slice()).copied()
     }
 
     /// The nodes reachable from the root through [`Node::children`] (every human action
