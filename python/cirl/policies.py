@@ -1,12 +1,12 @@
 """Certify a learned robot: the exact value of a policy of the environment's observation,
 beside the exact optimum.
 
-A deterministic policy of ``cirl.gym``'s observation without the belief, ``(turn, state,
-last_human)``, is a table: :func:`evaluate_policy` asks a callable policy for its action at
-every observation once, and enumerates every episode of that table against the simulated
-human exactly (``cirl::eval::evaluate_robot`` of a ``cirl::env::TableRobot``). A stochastic
-policy, or one of the belief observation, gets a seeded Monte Carlo estimate with its
-standard error.
+A policy of ``cirl.gym``'s observation without the belief, ``(turn, state, last_human)``,
+is a table: :func:`evaluate_policy` asks a callable policy for its answer at every
+observation once (an action, or a distribution over actions), and enumerates every episode
+of that table against the simulated human exactly, every action the policy may take
+included (``cirl::eval::evaluate_robot`` of a ``cirl::env::TableRobot``). A policy of the
+belief observation gets a seeded Monte Carlo estimate with its standard error.
 
 >>> import numpy as np, cirl
 >>> game = cirl.Game.builtin("table1")
@@ -37,20 +37,25 @@ def tabulate(
     """The table ``[turn, state, last_human]`` of ``policy(obs, mask)``, asked once at every
     observation of a non-terminal state (``obs`` as ``cirl.gym``'s, without the belief, with
     ``"features"`` when ``features`` is given; ``mask`` the state's action mask over the
-    union of robot actions). Terminal states' entries are 0 and never read. Raises
-    ``ParameterError`` for a game without a horizon, ``InvalidInputError`` for an answer
-    that is not an allowed action index, and ``ValueError`` for a distribution (a
-    stochastic policy has no table). An index outside the state's mask is kept, and is
-    an error only if an episode plays it."""
+    union of robot actions). Terminal states' entries are 0 and never read.
+
+    A deterministic policy gives an int64 table of action indices. A policy that answers
+    with a distribution anywhere gives a float64 table ``[turn, state, last_human,
+    action]`` of distributions over the union of robot actions (an index answer is its
+    point mass there). Raises ``ParameterError`` for a game without a horizon and
+    ``InvalidInputError`` for an answer that is neither an action index nor a
+    distribution over the state's allowed actions. An index outside the state's mask is
+    kept, and is an error only if an episode plays it."""
     from .errors import ParameterError
 
     horizon = game.horizon
     if horizon is None:
         raise ParameterError("a policy table needs a game with a horizon", "MissingHorizon", {})
     env = _cirl.VecEnv(game, "uniform", 1)
-    nh = len(env.human_actions())
+    nh, na = len(env.human_actions()), len(env.robot_actions())
     states = game.states
     table = np.zeros((horizon, len(states), nh + 1), dtype=np.int64)
+    probs: Optional[np.ndarray] = None
     for s, label in enumerate(states):
         if game.is_terminal(label):
             continue
@@ -61,11 +66,23 @@ def tabulate(
                 obs = {"state": s, "turn": t, "last_human": h, **extra}
                 a = policy(obs, mask)
                 if isinstance(a, (list, tuple)) or (isinstance(a, np.ndarray) and a.ndim > 0):
-                    raise _Stochastic
+                    if probs is None:
+                        probs = _point_masses(table, na)
+                    probs[t, s, h] = _distribution(a, obs, mask)
+                    continue
                 # An index outside the mask is kept: it is an error only if an episode
                 # plays it (a learner's table may hold anything where none does).
                 table[t, s, h] = _index(a, obs)
-    return table
+                if probs is not None:
+                    probs[t, s, h] = _point_masses(table[t, s, h], na)
+    return table if probs is None else probs
+
+
+def _point_masses(table: np.ndarray, na: int) -> np.ndarray:
+    """The point masses of ``table``'s action indices over ``na`` actions (an index outside
+    the union has none: its row sums to 0 and is an error if it is played)."""
+    out: np.ndarray = (np.asarray(table)[..., None] == np.arange(na)).astype(np.float64)
+    return out
 
 
 def _index(a: Any, obs: Dict[str, Any]) -> int:
@@ -112,12 +129,12 @@ def evaluate_policy(
 
     ``policy`` is a table from :func:`tabulate`, or a callable ``policy(obs, mask)`` that
     returns an action index or a distribution over the union of robot actions; ``obs`` is
-    ``cirl.gym``'s, with ``belief=`` and ``features=`` as there. A deterministic policy of
-    the observation without the belief is certified exactly, by enumerating every episode,
-    where that fits the work and memory budgets. Otherwise (a distribution, a ``belief=``
-    observation, or a game too large to enumerate) the value is the mean discounted return
-    of ``episodes`` episodes of a ``cirl.gym.VectorEnv`` seeded with ``seed`` (the same
-    number of episodes from every copy), with its standard error. The optimum is ``None``
+    ``cirl.gym``'s, with ``belief=`` and ``features=`` as there. A policy of the observation
+    without the belief is certified exactly, by enumerating every episode (and, for a
+    distribution, every action it may take), where that fits the work and memory budgets.
+    Otherwise (a ``belief=`` observation, or a game too large to enumerate) the value is
+    the mean discounted return of ``episodes`` episodes of a ``cirl.gym.VectorEnv`` seeded
+    with ``seed`` (the same number of episodes from every copy), with its standard error. The optimum is ``None``
     where the exact solver passes its budget.
 
     Raises ``InvalidInputError`` for an answer that is neither an allowed action index nor
@@ -132,16 +149,17 @@ def evaluate_policy(
     if belief is None:
         try:
             table = policy if isinstance(policy, np.ndarray) else tabulate(game, policy, features=features)
-            value, values, optimum = _cirl.evaluate_table(game, np.ascontiguousarray(table, dtype=np.int64), human)
+            dtype = np.float64 if table.ndim == 4 else np.int64
+            value, values, optimum = _cirl.evaluate_table(game, np.ascontiguousarray(table, dtype=dtype), human)
             gap = None if optimum is None else optimum - value
             return PolicyValue(value=value, values=np.asarray(values), optimum=optimum, gap=gap)
-        except (_Stochastic, BudgetExceededError):
+        except BudgetExceededError:
             pass
     if isinstance(policy, np.ndarray):
         table = policy
 
-        def policy(obs: Dict[str, Any], mask: np.ndarray) -> int:
-            return int(table[obs["turn"], obs["state"], obs["last_human"]])
+        def policy(obs: Dict[str, Any], mask: np.ndarray) -> Any:
+            return table[obs["turn"], obs["state"], obs["last_human"]]
 
     mean, se = _estimate(game, policy, human, belief, features, episodes, seed)
     try:
@@ -150,13 +168,6 @@ def evaluate_policy(
         optimum = None
     gap = None if optimum is None else optimum - mean
     return PolicyValue(value=mean, values=None, optimum=optimum, gap=gap, exact=False, std_error=se, episodes=episodes)
-
-
-class _Stochastic(ValueError):
-    """The policy answered with a distribution: it has no table."""
-
-    def __init__(self) -> None:
-        super().__init__("the policy answered with a distribution: a stochastic policy has no table")
 
 
 def _estimate(
@@ -211,9 +222,18 @@ def _sample(a: Any, obs: Dict[str, Any], mask: np.ndarray, rng: np.random.Genera
         isinstance(a, np.ndarray) and a.ndim == 0
     ):
         return _action(a, obs, mask)
-    p = np.asarray(a, dtype=np.float64)
+    p = _distribution(a, obs, mask)
+    return int(rng.choice(len(p), p=p / p.sum()))
+
+
+def _distribution(a: Any, obs: Dict[str, Any], mask: np.ndarray) -> np.ndarray:
+    """The policy's answer as a distribution over the union of robot actions, checked."""
     from .errors import InvalidInputError
 
+    try:
+        p = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        p = np.full(1, np.nan)
     if p.shape != mask.shape or not np.all(np.isfinite(p)) or (p < 0).any() or abs(p.sum() - 1.0) > 1e-9:
         raise InvalidInputError(
             f"the policy returned {a!r} at {obs}: expected an action index or a distribution over "
@@ -227,4 +247,4 @@ def _sample(a: Any, obs: Dict[str, Any], mask: np.ndarray, rng: np.random.Genera
             "BadAction",
             {"obs": obs},
         )
-    return int(rng.choice(len(p), p=p / p.sum()))
+    return p

@@ -11,7 +11,9 @@ use cirl::game::{ObjectiveId, TabularGame, Views};
 use cirl::human::LiteralHuman;
 use cirl::solver::Solution as _;
 use cirl::spec::solve::{self as run};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3, PyReadonlyArray4, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
@@ -138,38 +140,62 @@ impl SimulatedHuman<TabularGame> for Puppet {
 /// robot actions, at turn `t`, state `s`, and `h` 0 at the first turn or 1 + the index of
 /// the human's last action in the union of human actions) against the simulated `human`:
 /// `(value, values by objective, optimum)`, the optimum being the exact solver's value
-/// for the same human model (`None` for `"uniform"`).
+/// for the same human model (`None` for `"uniform"`). A float64 table of one more axis,
+/// `table[t, s, h, a]`, is a stochastic robot, whose distributions are enumerated too.
 ///
 /// Raises `ParameterError` for a bad human, `GameError` for a table of the wrong shape
-/// and `InvalidInputError` for an entry that is not an action of its state.
+/// or type and `InvalidInputError` for an entry that is not an action of its state (or
+/// not a distribution over its state's actions).
 #[pyfunction]
 pub fn evaluate_table(
     py: Python<'_>,
     game: Py<Game>,
-    table: PyReadonlyArray3<'_, i64>,
+    table: &Bound<'_, PyAny>,
     human: &Bound<'_, PyAny>,
 ) -> PyResult<(f64, Vec<f64>, Option<f64>)> {
     let spec = Spec::new(py, &game, human)?;
     let g = &game.get().compiled;
-    let flat = table.as_slice().map_err(|e| parameter(py, format!("table: {e}")))?;
     let t = g.tables();
     let horizon = t.horizon().ok_or(cirl::Error::MissingHorizon { discount: t.discount() }).or_raise(py)?;
     let want = [horizon, t.num_states()];
-    if table.shape()[..2] != want {
+    let shape_error = |found: &[usize]| {
         let e = cirl::Error::LengthMismatch {
             what: "policy table (turns × states)",
             expected: want[0] * want[1],
-            found: table.shape()[0] * table.shape()[1],
+            found: found.iter().take(2).product(),
+        };
+        crate::errors::cirl_error(py, e)
+    };
+    let objects = game.get().has_objects();
+    // The unions by the user's objects, as the environment's.
+    let unions = || match objects {
+        true => object_actions(py, game.get()).map(|(_, u)| Some(u)),
+        false => Ok(None),
+    };
+    let robot = if let Ok(ints) = table.extract::<PyReadonlyArray3<'_, i64>>() {
+        if ints.shape()[..2] != want {
+            return Err(shape_error(ints.shape()));
+        }
+        let flat = ints.as_slice().map_err(|e| parameter(py, format!("table: {e}")))?;
+        match unions()? {
+            Some((robot, human)) => cirl::env::TableRobot::with_actions(g, flat, &robot, &human),
+            None => cirl::env::TableRobot::new(g, flat),
+        }
+    } else if let Ok(probs) = table.extract::<PyReadonlyArray4<'_, f64>>() {
+        if probs.shape()[..2] != want {
+            return Err(shape_error(probs.shape()));
+        }
+        let flat = probs.as_slice().map_err(|e| parameter(py, format!("table: {e}")))?;
+        match unions()? {
+            Some((robot, human)) => cirl::env::TableRobot::stochastic_with_actions(g, flat, &robot, &human),
+            None => cirl::env::TableRobot::stochastic(g, flat),
+        }
+    } else {
+        let e = cirl::Error::Unsupported {
+            what: "policy table",
+            reason: "expected a 3-d int64 array of action indices or a 4-d float64 array of distributions".into(),
         };
         return Err(crate::errors::cirl_error(py, e));
-    }
-    let robot = match game.get().has_objects() {
-        // The unions by the user's objects, as the environment's.
-        true => {
-            let (_, (robot, human)) = object_actions(py, game.get())?;
-            cirl::env::TableRobot::with_actions(g, flat, &robot, &human)
-        }
-        false => cirl::env::TableRobot::new(g, flat),
     }
     .or_raise(py)?;
     calling(|| {

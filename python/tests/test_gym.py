@@ -235,16 +235,54 @@ def test_a_python_human_plays_in_the_environment():
         cirl.evaluate_policy(game, lambda obs, mask: int(np.flatnonzero(mask)[0]), last)
 
 
-def test_stochastic_and_belief_policies_get_estimates_within_their_error():
-    # A uniform distribution over the allowed actions gets an estimate below the optimum;
-    # the pragmatic robot deciding from the belief view gets one within 4 standard errors
-    # of its exact value (the solver's, 0.9727: the paper's CIRL cell at β = 5).
+def test_stochastic_policies_are_certified_exactly():
+    # The uniform distribution over the allowed actions gets its exact value, within
+    # 4 standard errors of a seeded estimate of the same policy (the belief observation
+    # forces the estimate); a point mass is its deterministic table, to the bit; and a
+    # policy that mixes two tables at the first turn only is worth the mixture of their
+    # values (they agree at every later turn, so the episodes split at the root).
     game = table1()
     human = cirl.Human.pedagogic(BETA)
     sol = cirl.solve(game, human)
-    uniform = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), human, episodes=4000, seed=1)
-    assert not uniform.exact and uniform.std_error > 0 and uniform.values is None
-    assert uniform.value < sol.expected and uniform.optimum == pytest.approx(sol.expected)
+    uniform = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), human)
+    assert uniform.exact and uniform.std_error is None and uniform.values is not None
+    assert uniform.value < sol.expected and uniform.gap == pytest.approx(sol.expected - uniform.value)
+    est = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), human, belief="uniform", episodes=4000, seed=1)
+    assert not est.exact and abs(est.value - uniform.value) <= 4 * est.std_error, (est.value, uniform.value)
+
+    def first(obs, mask):
+        return int(np.flatnonzero(mask)[0])
+
+    def last(obs, mask):
+        return int(np.flatnonzero(mask)[-1])
+
+    a = cirl.policies.tabulate(game, first)
+    assert a.dtype == np.int64
+    one_hot = cirl.policies.tabulate(game, lambda obs, mask: np.eye(len(mask))[first(obs, mask)])
+    assert one_hot.dtype == np.float64 and one_hot.shape == a.shape + (len(mask_of(game)),)
+    assert cirl.evaluate_policy(game, one_hot, human).value == cirl.evaluate_policy(game, a, human).value
+    b = a.copy()
+    b[0] = cirl.policies.tabulate(game, last)[0]
+    mixed = cirl.policies.tabulate(
+        game, lambda obs, mask: 0.3 * np.eye(len(mask))[first(obs, mask)] + 0.7 * np.eye(len(mask))[last(obs, mask)]
+        if obs["turn"] == 0 else first(obs, mask)
+    )
+    va, vb = cirl.evaluate_policy(game, a, human).value, cirl.evaluate_policy(game, b, human).value
+    assert va != vb
+    assert cirl.evaluate_policy(game, mixed, human).value == pytest.approx(0.3 * va + 0.7 * vb, abs=1e-12)
+
+
+def mask_of(game):
+    """The union of the game's robot actions (the width of a stochastic table)."""
+    return cirl.gym.Env(game, "uniform").robot_actions
+
+
+def test_belief_policies_get_estimates_within_their_error():
+    # The pragmatic robot deciding from the belief view gets an estimate within 4 standard
+    # errors of its exact value (the solver's, 0.9727: the paper's CIRL cell at β = 5).
+    game = table1()
+    human = cirl.Human.pedagogic(BETA)
+    sol = cirl.solve(game, human)
     index = {a: i for i, a in enumerate(cirl.gym.Env(game, human).robot_actions)}
 
     def pragmatic(obs, mask):
@@ -252,10 +290,12 @@ def test_stochastic_and_belief_policies_get_estimates_within_their_error():
 
     v = cirl.evaluate_policy(game, pragmatic, human, belief=human, episodes=4000, seed=2)
     assert abs(v.value - sol.expected) <= 4 * v.std_error + 1e-9, (v.value, sol.expected, v.std_error)
-    with pytest.raises(cirl.InvalidInputError, match="distribution"):
-        cirl.evaluate_policy(game, lambda obs, mask: [2.0, -1.0, 0.0, 0.0], human, episodes=10)
-    with pytest.raises(cirl.InvalidInputError, match="distribution"):
-        cirl.evaluate_policy(game, lambda obs, mask: [0.5, 0.5], human, episodes=10)
+    assert v.optimum == pytest.approx(sol.expected)
+    for bad in ([2.0, -1.0, 0.0, 0.0], [0.5, 0.5], [float("nan"), 1.0, 0.0, 0.0], ["a", "b", "c", "d"]):
+        with pytest.raises(cirl.InvalidInputError, match="distribution"):
+            cirl.evaluate_policy(game, lambda obs, mask, bad=bad: bad, human, episodes=10)
+        with pytest.raises(cirl.InvalidInputError, match="distribution"):
+            cirl.evaluate_policy(game, lambda obs, mask, bad=bad: bad, human, belief=human, episodes=10)
     with pytest.raises(cirl.ParameterError):
         cirl.evaluate_policy(game, pragmatic, human, belief=human, episodes=0)
 
@@ -447,11 +487,27 @@ def test_estimates_run_on_games_whose_first_action_is_not_always_allowed():
         horizon=2,
         is_terminal=lambda s: s >= 2,
     )
-    v = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), "uniform", episodes=3000, seed=1)
-    assert not v.exact and v.optimum is None
     # Uniform over 2 actions a turn: "y" half the time, which pays under a, the other
-    # action under b: 1/2 a turn either way, 1 over the two turns.
+    # action under b: 1/2 a turn either way, 1 over the two turns. Exact, and estimated.
+    exact = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), "uniform")
+    assert exact.exact and exact.optimum is None and exact.value == pytest.approx(1.0, abs=1e-12)
+    v = cirl.evaluate_policy(game, lambda obs, mask: mask / mask.sum(), "uniform", belief="uniform", episodes=3000, seed=1)
+    assert not v.exact and v.optimum is None
     assert abs(v.value - 1.0) < 4 * v.std_error + 1e-9, (v.value, v.std_error)
+    # Mass on an action the state does not allow ("x" in state 1), from a callable and
+    # from a table (there an error only where an episode plays it).
+    off = lambda obs, mask: np.ones(3) / 3  # noqa: E731
+    with pytest.raises(cirl.InvalidInputError, match="does not allow"):
+        cirl.evaluate_policy(game, off, "uniform")
+    probs = np.full((2, game.num_states, 3, 3), 1 / 3)
+    probs[0, 0] = [0.0, 1.0, 0.0]  # "y" in state 0, then state 1 (masses off "x" only at turn 0)
+    probs[1, 1] = [0.0, 0.5, 0.5]
+    assert cirl.evaluate_policy(game, probs, "uniform").value == pytest.approx(1.0, abs=1e-12)
+    probs[1, 1] = 1 / 3
+    with pytest.raises(cirl.GameError, match="state.s actions"):
+        cirl.evaluate_policy(game, probs, "uniform")
+    with pytest.raises(cirl.GameError):
+        cirl.evaluate_policy(game, np.full((2, game.num_states, 3, 2), 0.5), "uniform")
     # A table with junk where no episode goes: at turn 0 only state 0 is played.
     table = np.full((2, game.num_states, 3), 1, dtype=np.int64)
     table[0, 1, :] = 7

@@ -557,3 +557,146 @@ fn a_table_of_junk_counts_on_the_memory_budget() {
         Err(Error::BudgetExceeded { what: "bytes of the policy table", .. })
     ));
 }
+
+/// The stochastic table of `tables` mixed `weights`: entry `k`'s distribution puts
+/// `weights[i]` on `tables[i][k]` (each a union index of a robot action).
+fn mixed(tables: &[&[i64]], weights: &[f64], width: usize) -> Vec<f64> {
+    let mut probs = vec![0.0; tables[0].len() * width];
+    for (table, &w) in tables.iter().zip(weights) {
+        for (k, &a) in table.iter().enumerate() {
+            probs[k * width + a as usize] += w;
+        }
+    }
+    probs
+}
+
+#[test]
+fn a_stochastic_table_is_certified_exactly() {
+    // On Table 1 against the pedagogic human at β = 5:
+    // - the point masses of the tree's table are that table, to the bit;
+    // - a table that mixes two tables at turn 0 only (they agree at every later turn, so
+    //   the episodes split at the root) is worth the mixture of their values;
+    // - its closed-loop returns, drawn with the robot's own generator, average to its
+    //   exact value within 4 standard errors.
+    let game = table1();
+    let robot_union = Actions::robot(&game).unwrap();
+    let width = robot_union.len();
+    let beta = Boltzmann::new(5.0).unwrap();
+    let cirl = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap();
+    let her = Equilibrium::new(&cirl, LiteralHuman::new(game.tables(), &beta).unwrap());
+    let a = table_of_tree(&game, &cirl).unwrap();
+    let value = |r: &TableRobot| evaluate_robot(&game, r, &her).unwrap().expected;
+    let point = TableRobot::stochastic(&game, &mixed(&[&a], &[1.0], width)).unwrap();
+    assert_eq!(value(&point).to_bits(), value(&TableRobot::new(&game, &a).unwrap()).to_bits());
+    let t = game.tables();
+    let first_turn = t.num_states() * (Actions::human(&game).unwrap().len() + 1);
+    let mut b = a.clone();
+    for (k, e) in b[..first_turn].iter_mut().enumerate() {
+        let own = robot_union.of_state(StateId::new(k % t.num_states())).unwrap_or(&[]);
+        if let Some(&other) = own.iter().find(|&&g| g as i64 != *e) {
+            *e = other as i64;
+        }
+    }
+    let (va, vb) = (value(&TableRobot::new(&game, &a).unwrap()), value(&TableRobot::new(&game, &b).unwrap()));
+    assert!((va - vb).abs() > 1e-3, "{va} {vb}");
+    let mix = TableRobot::stochastic(&game, &mixed(&[&a, &b], &[0.3, 0.7], width)).unwrap();
+    let exact = value(&mix);
+    assert!((exact - (0.3 * va + 0.7 * vb)).abs() < 1e-12, "{exact} against {}", 0.3 * va + 0.7 * vb);
+    let mut robot = mix.with_seed(5);
+    let mut human = her.clone();
+    let e = crate::eval::estimate(&game, &mut robot, &mut human, 4000, None, &mut crate::eval::seeded(6)).unwrap();
+    assert!(
+        (e.mean - exact).abs() < 4.0 * e.std_error.unwrap(),
+        "{} ± {} against {exact}",
+        e.mean,
+        e.std_error.unwrap()
+    );
+}
+
+/// Two turns in states whose robot actions differ: `a` allows x and y, `b` y and z (the
+/// union x, y, z); one human action, reward 1 for y.
+fn x_y_z() -> CompiledGame<crate::game::TabularGame> {
+    use crate::game::{TabularGame, TabularState};
+    let state = |name: &str, robot: [&str; 2], next: usize| TabularState {
+        name: name.into(),
+        terminal: false,
+        human_actions: vec!["h".into()],
+        robot_actions: robot.iter().map(|r| (*r).into()).collect(),
+        transitions: vec![vec![vec![(next, 1.0)]; 2]],
+        rewards: vec![robot.iter().map(|&r| vec![f64::from(u8::from(r == "y"))]).collect()],
+    };
+    let states = vec![state("a", ["x", "y"], 1), state("b", ["y", "z"], 2), TabularState::terminal("end")];
+    CompiledGame::new(&TabularGame::new(vec!["o".into()], states, 0, vec![1.0], 1.0, Some(2)).unwrap()).unwrap()
+}
+
+#[test]
+fn bad_stochastic_tables_are_typed_errors_where_they_are_played() {
+    let game = x_y_z();
+    let width = Actions::robot(&game).unwrap().len();
+    assert_eq!(width, 3);
+    let cells = 2 * 3 * 2;
+    let uniform = humans::Uniform;
+    assert!(matches!(TableRobot::stochastic(&game, &vec![0.5; cells * width - 1]), Err(Error::LengthMismatch { .. })));
+    assert!(matches!(
+        TableRobot::stochastic(&game, &vec![0.5; (cells + 1) * width]),
+        Err(Error::LengthMismatch { .. })
+    ));
+    // Turn 0 plays state a (cells 0 and 1), turn 1 state b (cells 8 and 9; last human 1).
+    let mut probs = vec![f64::NAN; cells * width];
+    let mut set = |k: usize, row: [f64; 3]| probs[k * width..(k + 1) * width].copy_from_slice(&row);
+    set(0, [0.5, 0.5, 0.0]);
+    set(3 * 2 + 2 + 1, [0.0, 0.25, 0.75]);
+    let ok = TableRobot::stochastic(&game, &probs).unwrap();
+    // y pays 1: half the time at turn 0, a quarter at turn 1; junk elsewhere is not read.
+    assert!((evaluate_robot(&game, &ok, &uniform).unwrap().expected - 0.75).abs() < 1e-12);
+    let played = 3 * 2 + 2 + 1;
+    for (row, bad) in [
+        ([f64::NAN, 0.5, 0.5], "nan"),
+        ([0.0, -0.5, 1.5], "negative"),
+        ([0.0, 0.25, 0.5], "sum"),
+        ([0.5, 0.5, 0.0], "off the state"),
+    ] {
+        let mut p = probs.clone();
+        p[played * width..(played + 1) * width].copy_from_slice(&row);
+        let r = TableRobot::stochastic(&game, &p).unwrap();
+        let err = evaluate_robot(&game, &r, &uniform).unwrap_err();
+        assert!(matches!(err, Error::InvalidProbability { .. } | Error::NotADistribution { .. }), "{bad}: {err:?}");
+    }
+}
+
+#[test]
+fn a_robots_distribution_is_checked_by_the_exact_evaluation() {
+    // A robot of one's own that returns pairs that are not a distribution over the state's
+    // actions.
+    #[derive(Clone)]
+    struct Pairs(Vec<(usize, f64)>, Belief);
+    impl Robot for Pairs {
+        fn reset(&mut self, _: &dyn Model) -> Result<()> {
+            Ok(())
+        }
+        fn act(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> Result<RobotActionId> {
+            Ok(RobotActionId::new(self.0[0].0))
+        }
+        fn distribution(&mut self, _: &mut dyn Model, _: usize, _: StateId) -> Result<Vec<(RobotActionId, f64)>> {
+            Ok(self.0.iter().map(|&(r, p)| (RobotActionId::new(r), p)).collect())
+        }
+        fn observe(&mut self, _: &dyn Model, _: usize, _: StateId, _: HumanActionId, _: StateId) -> Result<()> {
+            Ok(())
+        }
+        fn belief(&self) -> &Belief {
+            &self.1
+        }
+    }
+    let game = x_y_z();
+    let b = Belief::uniform(1).unwrap();
+    let eval = |pairs: Vec<(usize, f64)>| evaluate_robot(&game, &Pairs(pairs, b.clone()), &humans::Uniform);
+    // Half each of a state's two actions: y half the time, 0.5 a turn.
+    assert!((eval(vec![(1, 0.5), (0, 0.5)]).unwrap().expected - 1.0).abs() < 1e-12);
+    // The same action twice adds up: local 1 is y in a (pays) and z in b (does not).
+    assert!((eval(vec![(1, 0.5), (1, 0.5)]).unwrap().expected - 1.0).abs() < 1e-12);
+    assert!((eval(vec![(0, 0.5), (0, 0.5)]).unwrap().expected - 1.0).abs() < 1e-12);
+    assert!(matches!(eval(vec![(2, 1.0)]), Err(Error::IdOutOfRange { .. })));
+    assert!(matches!(eval(vec![(0, 1.5), (1, -0.5)]), Err(Error::InvalidProbability { .. })));
+    assert!(matches!(eval(vec![(0, 0.5)]), Err(Error::NotADistribution { .. })));
+    assert!(matches!(eval(vec![]), Err(Error::NotADistribution { .. })));
+}

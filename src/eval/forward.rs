@@ -119,20 +119,24 @@ where
 /// enumeration: the value of the robot's policy as it is deployed.
 ///
 /// At every history the robot (a clone of `robot`, reset at the start of each θ's
-/// enumeration) chooses its action with [`Robot::act`]; every human action the human
-/// takes with positive probability and every next state is a branch, and a clone of the
-/// robot and of the human follows each, after [`Robot::observe`] and
-/// [`SimulatedHuman::observe`]. A robot whose actions depend only on what it observed
-/// (such as [`PomcpRobot`](crate::solver::PomcpRobot), whose search at turn `t` is seeded
-/// with its seed plus `t`) thus gets its exact value; [`estimate`](super::estimate)
-/// samples the same quantity.
+/// enumeration) gives its distribution over its actions with [`Robot::distribution`]
+/// (the point mass on [`Robot::act`] unless the robot is stochastic); every robot action
+/// it gives positive probability, every human action the human takes with positive
+/// probability and every next state is a branch, and a clone of the robot and of the
+/// human follows each, after [`Robot::observe`] and [`SimulatedHuman::observe`]. A robot
+/// whose actions depend only on what it observed (such as
+/// [`PomcpRobot`](crate::solver::PomcpRobot), whose search at turn `t` is seeded with its
+/// seed plus `t`, or a stochastic [`TableRobot`](crate::env::TableRobot)) thus gets its
+/// exact value; [`estimate`](super::estimate) samples the same quantity.
 ///
-/// The cost is one [`Robot::act`] per history: for a replanning robot, one search per
-/// history.
+/// The cost is one [`Robot::distribution`] per history: for a replanning robot, one
+/// search per history.
 ///
 /// # Errors
 /// [`Error::MissingHorizon`] if the game has no horizon; the robot's and the human's
-/// errors; a human policy that is not a distribution over the state's actions;
+/// errors; a robot's distribution or a human policy that is not a distribution over the
+/// state's actions ([`Error::IdOutOfRange`], [`Error::InvalidProbability`],
+/// [`Error::NotADistribution`]);
 /// [`Error::BudgetExceeded`] past the game's budgets (one step per history);
 /// [`Error::NonFinite`] if a value overflows.
 ///
@@ -161,11 +165,15 @@ where
     forward(tables, game.limits(), horizon, tables.prior(), &online, &Actual(human.clone(), game))
 }
 
-/// The robot of a forward enumeration: its action at a history, and its state along a
+/// A robot's actions at a history with their probabilities, and the decision behind them
+/// when it has one (a policy's).
+type Acts = (Vec<(usize, f64)>, Option<Decision>);
+
+/// The robot of a forward enumeration: its actions at a history, and its state along a
 /// branch.
 trait Deployed: Clone {
-    /// The robot's action, and the decision behind it when it has one (a policy's).
-    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)>;
+    /// The robot's actions at this history ([`Acts`]).
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<Acts>;
     /// The robot after the human's action `h` and the next state, given its decision `d`
     /// at this history.
     fn child(
@@ -193,10 +201,10 @@ impl<P: ?Sized> Clone for Deploy<'_, P> {
 }
 
 impl<P: Policy + ?Sized> Deployed for Deploy<'_, P> {
-    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<Acts> {
         let d = self.policy.decide(t, s, &self.belief)?;
         crate::robot::check_decision(tables, s, &d)?;
-        Ok((d.robot_action.index(), Some(d)))
+        Ok((vec![(d.robot_action.index(), 1.0)], Some(d)))
     }
     fn child(&self, _: &Tables, _: usize, _: StateId, d: Option<&Decision>, h: usize, _: StateId) -> Result<Self> {
         let d = d.ok_or_else(crate::pedagogic::stalled)?;
@@ -210,9 +218,17 @@ impl<P: Policy + ?Sized> Deployed for Deploy<'_, P> {
 struct Online<R>(R);
 
 impl<R: Robot + Clone> Deployed for Online<R> {
-    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<(usize, Option<Decision>)> {
-        let r = self.0.act(&mut { tables }, t, s)?;
-        Ok((crate::error::check_id("robot action", r.index(), tables.nr(s.index()))?, None))
+    fn act(&mut self, tables: &Tables, t: usize, s: StateId) -> Result<Acts> {
+        let acts = self.0.distribution(&mut { tables }, t, s)?;
+        let nr = tables.nr(s.index());
+        let raw: Vec<f64> = acts.iter().map(|&(_, q)| q).collect();
+        crate::prob::check_probabilities("robot's distribution over its actions", None, &raw)?;
+        let mut p = vec![0.0; nr];
+        for &(r, q) in &acts {
+            p[crate::error::check_id("robot action", r.index(), nr)?] += q;
+        }
+        crate::prob::check_distribution("robot's distribution over its actions", None, &p)?;
+        Ok((acts.into_iter().filter(|&(_, q)| q > 0.0).map(|(r, q)| (r.index(), q)).collect(), None))
     }
     fn child(
         &self,
@@ -348,22 +364,24 @@ fn forward<R: Deployed, A: Actor>(
                 continue;
             }
             work.add(1)?;
-            let (r, d) = robot.act(tables, t, s)?;
-            let pi = her.policy(tables, t, s, r, d.as_ref(), theta)?;
-            for h in 0..tables.nh(s.index()) {
-                let p_h = pi[h];
-                if p_h <= 0.0 {
-                    continue;
-                }
-                let reward = tables.reward_at(s.index(), r, h, theta);
-                let (next, prob) = tables.trans(s.index(), r, h);
-                for (&sn, &p_s) in next.iter().zip(prob) {
-                    let p = p_prefix * p_h * p_s;
-                    total += p * disc * reward;
-                    let mut child = her.clone();
-                    child.observe(tables, t, s, r, h, sn)?;
-                    let next_robot = robot.child(tables, t, s, d.as_ref(), h, sn)?;
-                    stack.push((t + 1, sn, next_robot, child, p, disc * tables.discount()));
+            let (acts, d) = robot.act(tables, t, s)?;
+            for (r, p_r) in acts {
+                let pi = her.policy(tables, t, s, r, d.as_ref(), theta)?;
+                for h in 0..tables.nh(s.index()) {
+                    let p_h = pi[h];
+                    if p_h <= 0.0 {
+                        continue;
+                    }
+                    let reward = tables.reward_at(s.index(), r, h, theta);
+                    let (next, prob) = tables.trans(s.index(), r, h);
+                    for (&sn, &p_s) in next.iter().zip(prob) {
+                        let p = p_prefix * p_r * p_h * p_s;
+                        total += p * disc * reward;
+                        let mut child = her.clone();
+                        child.observe(tables, t, s, r, h, sn)?;
+                        let next_robot = robot.child(tables, t, s, d.as_ref(), h, sn)?;
+                        stack.push((t + 1, sn, next_robot, child, p, disc * tables.discount()));
+                    }
                 }
             }
             limits.check_memory("bytes of the forward evaluation's stack", stack.len() as f64 * entry_bytes)?;

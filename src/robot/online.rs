@@ -57,6 +57,19 @@ pub trait Robot {
     /// The robot's own errors (for example a state its solution does not cover).
     fn act(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<RobotActionId>;
 
+    /// The robot's distribution over its actions at turn `t` in state `s`, as
+    /// `(action, probability)` pairs: what an exact evaluation
+    /// ([`evaluate_robot`](crate::eval::evaluate_robot)) enumerates, one branch an action.
+    /// The default is the point mass on [`act`](Self::act); a stochastic robot returns its
+    /// distribution here, and [`act`](Self::act) draws from it.
+    ///
+    /// # Errors
+    /// As [`act`](Self::act). [`evaluate_robot`](crate::eval::evaluate_robot) refuses
+    /// pairs that are not a distribution over the state's actions.
+    fn distribution(&mut self, game: &mut dyn Model, t: usize, s: StateId) -> Result<Vec<(RobotActionId, f64)>> {
+        Ok(vec![(self.act(game, t, s)?, 1.0)])
+    }
+
     /// The human answered `human_action`, and the game moved to `next_state`.
     ///
     /// # Errors
