@@ -2,6 +2,7 @@
 //! and plots. The game file format, the built-in games and the solver and human specs are
 //! `cirl::spec`'s.
 
+pub mod equilibria;
 pub mod plot;
 pub mod spec;
 pub mod sweep;

@@ -57,6 +57,31 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// The pedagogic human's equilibria at the root (turn 0, the initial state, the prior),
+    /// per robot action: each with its value, its information about θ and the starts that
+    /// reach it.
+    Equilibria {
+        #[command(flatten)]
+        game: GameArgs,
+        /// β: a positive number or `rational`.
+        #[arg(long, default_value = "5", value_parser = beta_arg)]
+        beta: Beta,
+        /// Seeded random starts.
+        #[arg(long, default_value_t = 16)]
+        random_starts: usize,
+        /// The random starts' seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The most deterministic signalling conventions tried (none when there are more).
+        #[arg(long, default_value_t = 256)]
+        max_conventions: usize,
+        /// Runs that agree within this reach the same equilibrium.
+        #[arg(long, default_value_t = 1e-6)]
+        tolerance: f64,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Closed-loop episodes of the exact robot for one human model against a simulated human.
     Simulate(Simulation),
     /// A grid over β, prior, human model and solver, in parallel; rows are written as they
@@ -409,6 +434,10 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 _ => None,
             };
             print_summary(&loaded, &model, &solved.summary(&loaded.game, &solver.to_string()), search, json)
+        }
+        Command::Equilibria { game, beta, random_starts, seed, max_conventions, tolerance, json } => {
+            let settings = cirl_cli::equilibria::Settings { random_starts, seed, max_conventions, tolerance };
+            emit(&cirl_cli::equilibria::report(&game.load()?, &beta, settings, json)?)
         }
         Command::Simulate(simulation) => simulation.run(),
         Command::Sweep(sweep) => sweep.run(),

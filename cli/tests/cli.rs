@@ -226,6 +226,49 @@ fn messages_name_the_tools_flags_not_rust_types() {
 }
 
 #[test]
+fn equilibria_lists_the_roots_fixed_points_as_the_library_does() {
+    // The paper's §4 button game at β = 5: the babbling equilibrium, then the two
+    // separating conventions, with the library's values to the bit.
+    let o = cirl(&["equilibria", "buttons", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    let root = v["root"].as_array().unwrap();
+    let solver = ExactSolver::new(HumanModel::pedagogic(Boltzmann::new(5.0).unwrap()));
+    let game = CompiledGame::new(&Buttons::new(0.0).unwrap()).unwrap();
+    let want = solver.root_equilibria(&game, &cirl::pedagogic::Enumeration::default()).unwrap();
+    assert_eq!(root.len(), want.len());
+    for (row, at) in root.iter().zip(&want) {
+        let got = row["equilibria"].as_array().unwrap();
+        assert_eq!(got.len(), at.equilibria.len());
+        for (g, e) in got.iter().zip(&at.equilibria) {
+            assert_eq!(g["expected"].as_f64().unwrap().to_bits(), e.expected.to_bits());
+            assert_eq!(g["signalling"], e.signalling.to_string());
+            assert_eq!(g["starts"].as_array().unwrap().len(), e.starts.len());
+        }
+    }
+    let kinds: Vec<_> = root[0]["equilibria"].as_array().unwrap().iter().map(|e| e["signalling"].clone()).collect();
+    assert_eq!(kinds, ["pooling", "separating", "separating"]);
+    // The table names the starts; Table 1's best equilibrium is the paper's CIRL cell.
+    let out = stdout(&cirl(&["equilibria", "buttons"]));
+    assert!(out.contains("pooling") && out.contains("literal"), "{out}");
+    let v: serde_json::Value = serde_json::from_str(stdout(&cirl(&["equilibria", "table1", "--json"])).trim()).unwrap();
+    let best = v["root"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r["equilibria"].as_array().unwrap().iter().map(|e| e["expected"].as_f64().unwrap()))
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!((best - 0.9727).abs() < 5e-5, "{best}");
+    // Bad settings exit 2 and name the flag's setting.
+    for (flag, value) in [("--tolerance", "0"), ("--random-starts", "100000000"), ("--beta", "0")] {
+        let o = cirl(&["equilibria", "table1", flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        let name = flag.trim_start_matches("--").replace('-', "_");
+        assert!(stderr(&o).contains(&name) || stderr(&o).contains(flag), "{}", stderr(&o));
+    }
+}
+
+#[test]
 fn help_describes_every_flag() {
     for (sub, flags) in [
         (
@@ -236,6 +279,10 @@ fn help_describes_every_flag() {
         ("simulate", &["--robot", "--robot-beta", "--human", "--beta", "--episodes", "--seed", "--format"][..]),
         ("sweep", &["--betas", "--humans", "--solvers", "--priors", "--out", "--format", "--quiet"][..]),
         ("export", &["--pomdp", "--json", "--out"][..]),
+        (
+            "equilibria",
+            &["--beta", "--random-starts", "--seed", "--max-conventions", "--tolerance", "--prior", "--json"][..],
+        ),
     ] {
         let o = cirl(&[sub, "--help"]);
         assert!(o.status.success());

@@ -25,7 +25,7 @@ errors are the exceptions of :mod:`cirl.errors`.
 from __future__ import annotations
 
 from . import errors, results
-from ._cirl import GenerativeGame, Game, Human, PomcpRobot, Solution, __version__, solve
+from ._cirl import GenerativeGame, Game, Human, PomcpRobot, Solution, __version__, equilibria, solve
 from .errors import (
     BudgetExceededError,
     CirlError,
@@ -38,7 +38,17 @@ from .errors import (
     ZeroEvidenceError,
 )
 from .policies import evaluate_policy
-from .results import Decision, Episode, Estimate, Evaluation, PolicyValue, Search, Step
+from .results import (
+    Decision,
+    Episode,
+    Equilibrium,
+    Estimate,
+    Evaluation,
+    PolicyValue,
+    RootEquilibria,
+    Search,
+    Step,
+)
 
 __all__ = [
     "Game",
@@ -47,14 +57,17 @@ __all__ = [
     "Solution",
     "PomcpRobot",
     "solve",
+    "equilibria",
     "evaluate_policy",
     "errors",
     "results",
     "Decision",
     "Episode",
+    "Equilibrium",
     "Estimate",
     "Evaluation",
     "PolicyValue",
+    "RootEquilibria",
     "Search",
     "Step",
     "CirlError",

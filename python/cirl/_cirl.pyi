@@ -4,11 +4,11 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, Mapping, Optio
 
 import numpy as np
 
-from .results import Decision, Episode, Estimate, Evaluation, Search
+from .results import Decision, Episode, Estimate, Evaluation, RootEquilibria, Search
 
 __version__: str
 
-__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "evaluate_table", "solve", "_restore_game", "_restore_solution", "__version__"]
+__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "equilibria", "evaluate_table", "solve", "_restore_game", "_restore_solution", "__version__"]
 
 _Beta = Union[float, str]
 _ArrayLike = Any
@@ -264,6 +264,15 @@ def solve(
     memo_belief: str = "first",
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> Solution: ...
+def equilibria(
+    game: Game,
+    human: Human,
+    *,
+    random_starts: int = 16,
+    seed: int = 0,
+    max_conventions: int = 256,
+    tolerance: float = 1e-6,
+) -> List[RootEquilibria]: ...
 def evaluate_table(game: Game, table: np.ndarray, human: Union[Human, str]) -> Tuple[float, List[float], Optional[float]]: ...
 def _restore_game(text: str, labels: Optional[Tuple[Any, ...]] = None) -> Game: ...
 def _restore_solution(game: Game, human: Human, solver: str, text: str) -> Solution: ...

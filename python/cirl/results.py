@@ -122,3 +122,37 @@ class PolicyValue:
     exact: bool = True
     std_error: Optional[float] = None
     episodes: Optional[int] = None
+
+
+@dataclass(eq=False)
+class Equilibrium:
+    """One equilibrium of eq. 4 at a node (:func:`cirl.equilibria`): the human's policy
+    ``policy[a_H, θ] = π(a_H | θ)``, shape ``(A_H, Θ)``, a fixed point of her rule and the
+    belief transition; ``values[θ] = V(θ) = Σ_aH π·Q``; ``expected = Σ_θ b(θ)·V(θ)``;
+    ``information``, the mutual information ``I(θ; a_H)`` under the belief in bits, at most
+    the belief's ``entropy``; ``signalling``, ``"separating"``, ``"pooling"`` or
+    ``"partial"``; ``starts``, every start whose run reached it (``"literal"``,
+    ``"uniform"``, ``"convention c"``, ``"random k"``), the first one's ``residual``
+    ``max |rule(Q(π)) − π|``."""
+
+    expected: float
+    values: np.ndarray
+    information: float
+    entropy: float
+    signalling: str
+    starts: List[str]
+    residual: float
+    policy: np.ndarray
+
+
+@dataclass(eq=False)
+class RootEquilibria:
+    """The equilibria at the root under one ``robot_action`` (:func:`cirl.equilibria`), in
+    the order first reached; ``nonconverged``, the starts whose runs hit the iteration cap;
+    ``runs`` starts tried and ``iterations`` evaluations of ``Q(π)`` in all."""
+
+    robot_action: Any
+    equilibria: List[Equilibrium]
+    nonconverged: List[str]
+    runs: int
+    iterations: int

@@ -8,6 +8,7 @@
 #![allow(clippy::too_many_arguments)]
 
 mod env;
+mod equilibria;
 mod errors;
 mod game;
 mod generative;
@@ -26,6 +27,7 @@ fn _cirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::VecEnv>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(env::evaluate_table, m)?)?;
+    m.add_function(wrap_pyfunction!(equilibria::equilibria, m)?)?;
     m.add_function(wrap_pyfunction!(game::_restore_game, m)?)?;
     m.add_function(wrap_pyfunction!(solve::_restore_solution, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -245,6 +245,17 @@ pub enum Signalling {
     Partial,
 }
 
+/// `separating`, `pooling` or `partial`.
+impl std::fmt::Display for Signalling {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Signalling::Separating => "separating",
+            Signalling::Pooling => "pooling",
+            Signalling::Partial => "partial",
+        })
+    }
+}
+
 /// One equilibrium of a stage: a fixed point of eq. 4 and what it is worth.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -138,6 +138,19 @@ pub enum Start {
     Random(usize),
 }
 
+/// `literal`, `uniform`, `convention c` or `random k`: what the `cirl` tool prints and
+/// Python's `cirl.equilibria` lists.
+impl std::fmt::Display for Start {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Start::Literal => f.write_str("literal"),
+            Start::Uniform => f.write_str("uniform"),
+            Start::Convention(c) => write!(f, "convention {c}"),
+            Start::Random(k) => write!(f, "random {k}"),
+        }
+    }
+}
+
 /// Settings of the fixed-point iteration of eq. 4, validated when set.
 ///
 /// - tolerance: stop when `max |Δπ|` is below it (default [`tol::FIXED_POINT`] = 1e-12);
