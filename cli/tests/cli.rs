@@ -71,6 +71,11 @@ fn the_shipped_game_files_solve_as_the_built_in_domains() {
         same_values(&buttons, &built_buttons, HumanModel::pedagogic(b));
     }
     same_values(&table1, &built, HumanModel::pedagogic(Rational));
+    let off = cirl::spec::file::load(&game_file("off-switch.json")).unwrap();
+    let built_off = CompiledGame::new(&cirl::domains::OffSwitch::default_game()).unwrap();
+    for rule in [HumanModel::literal(Rational), HumanModel::literal(Boltzmann::new(5.0).unwrap())] {
+        same_values(&off, &built_off, rule);
+    }
 }
 
 #[test]

@@ -6,11 +6,15 @@
 //! - [`CountChefWorld`]: n ingredients counted up to a cap, the encoding behind Table 1
 //!   ([`CountChefWorld::table1`]).
 //! - [`Buttons`]: press a button, then the robot fetches; the game of conventions.
+//! - [`OffSwitch`]: the off-switch game of Hadfield-Menell et al. (2017): act, switch off,
+//!   or wait and let the human decide.
 
 mod buttons;
 mod chef;
 mod counts;
+mod off_switch;
 
 pub use buttons::{ButtonAction, ButtonPhase, Buttons, Colour};
 pub use chef::{Bread, ChefHumanAction, ChefRobotAction, ChefWorld, Kitchen, Recipe, Spinach, Tomatoes};
 pub use counts::{CountAction, CountChefWorld, CountState, RUIN_REWARD};
+pub use off_switch::{OffSwitch, OffSwitchHuman, OffSwitchRobot};

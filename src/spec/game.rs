@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::domains::{Buttons, ChefWorld, CountChefWorld, Recipe};
+use crate::domains::{Buttons, ChefWorld, CountChefWorld, OffSwitch, Recipe};
 use crate::game::{CirlGame, CompiledGame, Label, TabularGame};
 use crate::spec::SpecError;
 
@@ -76,11 +76,22 @@ pub enum BuiltIn {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         salience: Option<f64>,
     },
+    /// `off-switch`: the off-switch game ([`OffSwitch`]).
+    #[serde(rename = "off-switch")]
+    OffSwitch {
+        /// The support of the action's utility `U` (default −1, 0.5, 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        utilities: Option<Vec<f64>>,
+        /// The prior over the utilities (default uniform).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        prior: Option<Vec<f64>>,
+    },
 }
 
 impl BuiltIn {
     /// The built-ins' names, `chefworld` being `chefworld:seed`'s alias.
-    pub const NAMES: [&'static str; 5] = ["table1", "chefworld:seed", "chefworld", "chefworld:counts", "buttons"];
+    pub const NAMES: [&'static str; 6] =
+        ["table1", "chefworld:seed", "chefworld", "chefworld:counts", "buttons", "off-switch"];
 
     /// The built-in `name` with every setting at its default.
     ///
@@ -96,6 +107,7 @@ impl BuiltIn {
                 BuiltIn::Counts { recipes: None, cap: None, horizon: None, prior: None, discount: None }
             }
             "buttons" => BuiltIn::Buttons { salience: None },
+            "off-switch" => BuiltIn::OffSwitch { utilities: None, prior: None },
             _ => {
                 return Err(SpecError::UnknownName {
                     what: "built-in game",
@@ -113,6 +125,7 @@ impl BuiltIn {
             BuiltIn::ChefWorld { .. } => "chefworld:seed",
             BuiltIn::Counts { .. } => "chefworld:counts",
             BuiltIn::Buttons { .. } => "buttons",
+            BuiltIn::OffSwitch { .. } => "off-switch",
         }
     }
 
@@ -123,6 +136,7 @@ impl BuiltIn {
             BuiltIn::ChefWorld { .. } => &["recipes", "horizon", "prior", "discount"],
             BuiltIn::Counts { .. } => &["recipes", "cap", "horizon", "prior", "discount"],
             BuiltIn::Buttons { .. } => &["salience"],
+            BuiltIn::OffSwitch { .. } => &["utilities", "prior"],
         }
     }
 
@@ -148,9 +162,14 @@ impl BuiltIn {
     pub fn set_text(&mut self, key: &str, text: &str) -> Result<(), SpecError> {
         self.check_key(self.name(), key)?;
         match (self, key) {
-            (BuiltIn::Table1 { prior } | BuiltIn::ChefWorld { prior, .. } | BuiltIn::Counts { prior, .. }, "prior") => {
-                *prior = Some(floats(text, "prior")?)
-            }
+            (
+                BuiltIn::Table1 { prior }
+                | BuiltIn::ChefWorld { prior, .. }
+                | BuiltIn::Counts { prior, .. }
+                | BuiltIn::OffSwitch { prior, .. },
+                "prior",
+            ) => *prior = Some(floats(text, "prior")?),
+            (BuiltIn::OffSwitch { utilities, .. }, "utilities") => *utilities = Some(floats(text, "utilities")?),
             (BuiltIn::ChefWorld { recipes, .. }, "recipes") => {
                 *recipes = Some(text.split(',').map(|x| x.trim().to_string()).collect());
             }
@@ -216,6 +235,17 @@ impl BuiltIn {
                     w = w.with_prior(p.clone())?;
                 }
                 tabular(&CompiledGame::new(&w)?, count_label)
+            }
+            BuiltIn::OffSwitch { utilities, prior } => {
+                let default = OffSwitch::default_game();
+                let utilities = utilities.clone().unwrap_or_else(|| default.utilities().to_vec());
+                let prior = prior.clone().unwrap_or_else(|| vec![1.0 / utilities.len().max(1) as f64; utilities.len()]);
+                tabular(&CompiledGame::new(&OffSwitch::new(utilities, prior)?)?, |l: Label<'_, OffSwitch>| match l {
+                    Label::State(_, done) => (if *done { "done" } else { "start" }).to_string(),
+                    Label::Human(_, _, a) => a.to_string(),
+                    Label::Robot(_, _, a) => a.to_string(),
+                    Label::Objective(_, o) => o.clone(),
+                })
             }
             BuiltIn::Buttons { salience } => {
                 tabular(&CompiledGame::new(&Buttons::new(salience.unwrap_or(0.0))?)?, |l: Label<'_, Buttons>| match l {
