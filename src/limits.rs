@@ -98,20 +98,18 @@ impl Limits {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_memory(mut self, bytes: u64) -> Result<Self> {
+    pub fn with_memory(self, bytes: u64) -> Result<Self> {
         check_param(bytes != 0, "memory", 0.0, "a memory budget of at least 1 byte")?;
-        self.memory = bytes;
-        Ok(self)
+        Ok(Self { memory: bytes, ..self })
     }
 
     /// The work budget in steps.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_work(mut self, steps: u64) -> Result<Self> {
+    pub fn with_work(self, steps: u64) -> Result<Self> {
         check_param(steps != 0, "work", 0.0, "a work budget of at least 1 step")?;
-        self.work = steps;
-        Ok(self)
+        Ok(Self { work: steps, ..self })
     }
 
     /// The memory budget in bytes.

@@ -308,10 +308,9 @@ impl ChefWorld {
     /// ```
     /// assert!(cirl::domains::ChefWorld::paper().with_horizon(0).is_err());
     /// ```
-    pub fn with_horizon(mut self, horizon: usize) -> Result<Self> {
+    pub fn with_horizon(self, horizon: usize) -> Result<Self> {
         prob::check_discount_horizon(1.0, Some(horizon))?;
-        self.horizon = horizon;
-        Ok(self)
+        Ok(Self { horizon, ..self })
     }
 
     /// The same world with discount γ (the paper's is 1).

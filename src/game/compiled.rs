@@ -48,9 +48,8 @@ impl Default for CompileOptions {
 impl CompileOptions {
     /// The memory and work budget of the compilation (the tables' entries are counted
     /// before they are stored) and of every solver run on the compiled game.
-    pub fn with_limits(mut self, limits: Limits) -> Self {
-        self.limits = limits;
-        self
+    pub fn with_limits(self, limits: Limits) -> Self {
+        Self { limits, ..self }
     }
 
     /// The budget.
@@ -60,9 +59,8 @@ impl CompileOptions {
 
     /// Stop with [`Error::TooManyStates`] past `max_states` reachable states (a guard
     /// against games that are not finite).
-    pub fn with_max_states(mut self, max_states: usize) -> Self {
-        self.max_states = max_states;
-        self
+    pub fn with_max_states(self, max_states: usize) -> Self {
+        Self { max_states, ..self }
     }
 
     /// The state limit.
@@ -275,9 +273,8 @@ impl<G: CirlGame> CompiledGame<G> {
     /// assert_eq!(g.limits().memory(), 1 << 30);
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn with_limits(mut self, limits: Limits) -> Self {
-        self.limits = limits;
-        self
+    pub fn with_limits(self, limits: Limits) -> Self {
+        Self { limits, ..self }
     }
 
     /// The game's memory and work budget: the compile's ([`CompileOptions::with_limits`]),

@@ -125,10 +125,9 @@ impl HumanModel {
     /// # Errors
     /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a [`LiteralModel::TeamOptimal`] with γ_H outside
     /// `[0, 1)`.
-    pub fn with_literal_model(mut self, model: LiteralModel) -> Result<Self> {
+    pub fn with_literal_model(self, model: LiteralModel) -> Result<Self> {
         model.validate()?;
-        self.literal = model;
-        Ok(self)
+        Ok(Self { literal: model, ..self })
     }
 
     /// The literal table's variant.

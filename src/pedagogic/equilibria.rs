@@ -58,35 +58,31 @@ impl Enumeration {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] above [`MAX_STARTS`].
-    pub fn with_random_starts(mut self, n: usize) -> Result<Self> {
-        self.random_starts = check_starts("random_starts", n)?;
-        Ok(self)
+    pub fn with_random_starts(self, n: usize) -> Result<Self> {
+        Ok(Self { random_starts: check_starts("random_starts", n)?, ..self })
     }
 
     /// The seed of the random starts.
-    pub fn with_seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
-        self
+    pub fn with_seed(self, seed: u64) -> Self {
+        Self { seed, ..self }
     }
 
     /// The most conventions tried; a stage with more tries none.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] above [`MAX_STARTS`].
-    pub fn with_max_conventions(mut self, n: usize) -> Result<Self> {
-        self.max_conventions = check_starts("max_conventions", n)?;
-        Ok(self)
+    pub fn with_max_conventions(self, n: usize) -> Result<Self> {
+        Ok(Self { max_conventions: check_starts("max_conventions", n)?, ..self })
     }
 
     /// The merge tolerance on `max |π₁ − π₂|`.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless it is finite and > 0.
-    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+    pub fn with_tolerance(self, tolerance: f64) -> Result<Self> {
         let expected = "a positive, finite merge tolerance";
         check_param(tolerance.is_finite() && tolerance > 0.0, "tolerance", tolerance, expected)?;
-        self.tolerance = tolerance;
-        Ok(self)
+        Ok(Self { tolerance, ..self })
     }
 
     /// The number of random starts.

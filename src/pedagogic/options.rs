@@ -66,22 +66,19 @@ pub struct EquilibriumOptions {
 
 impl EquilibriumOptions {
     /// The same options with another selection.
-    pub fn with_selection(mut self, selection: Selection) -> Self {
-        self.selection = selection;
-        self
+    pub fn with_selection(self, selection: Selection) -> Self {
+        Self { selection, ..self }
     }
 
     /// The same options with other fixed-point options (validated when they were built).
-    pub fn with_fixed_point(mut self, fixed_point: FixedPointOptions) -> Self {
-        self.fixed_point = fixed_point;
-        self
+    pub fn with_fixed_point(self, fixed_point: FixedPointOptions) -> Self {
+        Self { fixed_point, ..self }
     }
 
     /// The same options with another start set for [`Selection::Enumerated`] (validated
     /// when it was built; other selections do not use it).
-    pub fn with_enumeration(mut self, enumeration: Enumeration) -> Self {
-        self.enumeration = enumeration;
-        self
+    pub fn with_enumeration(self, enumeration: Enumeration) -> Self {
+        Self { enumeration, ..self }
     }
 
     /// The equilibrium selection.
@@ -181,36 +178,32 @@ impl FixedPointOptions {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless it is finite and > 0.
-    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+    pub fn with_tolerance(self, tolerance: f64) -> Result<Self> {
         check_param(tolerance.is_finite() && tolerance > 0.0, "tolerance", tolerance, "a positive, finite tolerance")?;
-        self.tolerance = tolerance;
-        Ok(self)
+        Ok(Self { tolerance, ..self })
     }
 
     /// The iteration cap per start.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_max_iterations(mut self, max_iterations: usize) -> Result<Self> {
+    pub fn with_max_iterations(self, max_iterations: usize) -> Result<Self> {
         check_param(max_iterations != 0, "max_iterations", 0.0, "at least 1 iteration")?;
-        self.max_iterations = max_iterations;
-        Ok(self)
+        Ok(Self { max_iterations, ..self })
     }
 
     /// The damping factor α of `π ← (1 − α)·π + α·rule(Q(π))`.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless `α ∈ (0, 1]`.
-    pub fn with_damping(mut self, damping: f64) -> Result<Self> {
+    pub fn with_damping(self, damping: f64) -> Result<Self> {
         check_param(damping > 0.0 && damping <= 1.0, "damping", damping, "a damping factor in (0, 1]")?;
-        self.damping = damping;
-        Ok(self)
+        Ok(Self { damping, ..self })
     }
 
     /// Whether a run that hits the iteration cap is an error ([`Error::NotConverged`]).
-    pub fn strict(mut self, strict: bool) -> Self {
-        self.strict = strict;
-        self
+    pub fn strict(self, strict: bool) -> Self {
+        Self { strict, ..self }
     }
 
     /// The tolerance.

@@ -120,16 +120,14 @@ impl GridSolver {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `k = 0`.
-    pub fn with_resolution(mut self, k: usize) -> Result<Self> {
+    pub fn with_resolution(self, k: usize) -> Result<Self> {
         crate::prob::check_resolution(k)?;
-        self.resolution = k;
-        Ok(self)
+        Ok(Self { resolution: k, ..self })
     }
 
     /// The sweep settings for infinite horizons.
-    pub fn with_sweeps(mut self, sweeps: SweepOptions) -> Self {
-        self.sweeps = sweeps;
-        self
+    pub fn with_sweeps(self, sweeps: SweepOptions) -> Self {
+        Self { sweeps, ..self }
     }
 
     /// The human model.

@@ -492,23 +492,20 @@ macro_rules! equilibrium_builders {
         /// # Errors
         /// [`Error::Unsupported`](crate::Error::Unsupported) for the literal human, whose
         /// policy is not a fixed point.
-        pub fn with_selection(mut self, selection: crate::pedagogic::Selection) -> crate::Result<Self> {
-            self.equilibrium = self.equilibrium.select_for(self.human.kind(), selection)?;
-            Ok(self)
+        pub fn with_selection(self, selection: crate::pedagogic::Selection) -> crate::Result<Self> {
+            Ok(Self { equilibrium: self.equilibrium.select_for(self.human.kind(), selection)?, ..self })
         }
 
         /// The options of each fixed-point run of eq. 4 (validated when they were built).
-        pub fn with_fixed_point(mut self, options: crate::pedagogic::FixedPointOptions) -> Self {
-            self.equilibrium = self.equilibrium.with_fixed_point(options);
-            self
+        pub fn with_fixed_point(self, options: crate::pedagogic::FixedPointOptions) -> Self {
+            Self { equilibrium: self.equilibrium.with_fixed_point(options), ..self }
         }
 
         /// The start set of
         /// [`Selection::Enumerated`](crate::pedagogic::Selection::Enumerated) (validated
         /// when it was built; other selections do not use it).
-        pub fn with_enumeration(mut self, enumeration: crate::pedagogic::Enumeration) -> Self {
-            self.equilibrium = self.equilibrium.with_enumeration(enumeration);
-            self
+        pub fn with_enumeration(self, enumeration: crate::pedagogic::Enumeration) -> Self {
+            Self { equilibrium: self.equilibrium.with_enumeration(enumeration), ..self }
         }
 
         /// How the equilibrium is found and selected.
@@ -585,9 +582,8 @@ impl SweepOptions {
     }
 
     /// Whether stopping above the tolerance is an error.
-    pub fn strict(mut self, strict: bool) -> Self {
-        self.strict = strict;
-        self
+    pub fn strict(self, strict: bool) -> Self {
+        Self { strict, ..self }
     }
 
     /// The residual tolerance.

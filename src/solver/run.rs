@@ -52,9 +52,8 @@ impl<'a> Run<'a> {
     }
 
     /// The same run within these limits instead of the game's.
-    pub fn with_limits(mut self, limits: Limits) -> Self {
-        self.limits = Some(limits);
-        self
+    pub fn with_limits(self, limits: Limits) -> Self {
+        Self { limits: Some(limits), ..self }
     }
 
     /// The same run watched by `observer`.
@@ -148,9 +147,8 @@ impl Progress {
     }
 
     /// The same report with an estimate of the root value.
-    pub fn with_value(mut self, value: f64) -> Self {
-        self.value = Some(value);
-        self
+    pub fn with_value(self, value: f64) -> Self {
+        Self { value: Some(value), ..self }
     }
 }
 

@@ -35,46 +35,39 @@ impl Default for RandomGameConfig {
 
 impl RandomGameConfig {
     /// At most this many states (≥ 1).
-    pub fn with_states(mut self, n: usize) -> Self {
-        self.states = n.max(1);
-        self
+    pub fn with_states(self, n: usize) -> Self {
+        Self { states: n.max(1), ..self }
     }
 
     /// At most this many human and robot actions per state (≥ 1).
-    pub fn with_actions(mut self, n: usize) -> Self {
-        self.actions = n.max(1);
-        self
+    pub fn with_actions(self, n: usize) -> Self {
+        Self { actions: n.max(1), ..self }
     }
 
     /// At most this many objectives (≥ 1).
-    pub fn with_objectives(mut self, n: usize) -> Self {
-        self.objectives = n.max(1);
-        self
+    pub fn with_objectives(self, n: usize) -> Self {
+        Self { objectives: n.max(1), ..self }
     }
 
     /// At most this many turns (≥ 1).
-    pub fn with_horizon(mut self, n: usize) -> Self {
-        self.horizon = n.max(1);
-        self
+    pub fn with_horizon(self, n: usize) -> Self {
+        Self { horizon: n.max(1), ..self }
     }
 
     /// At most this many next states per action pair (≥ 1): 1 makes every game
     /// deterministic.
-    pub fn with_successors(mut self, n: usize) -> Self {
-        self.successors = n.max(1);
-        self
+    pub fn with_successors(self, n: usize) -> Self {
+        Self { successors: n.max(1), ..self }
     }
 
     /// The probability that a state other than the start is terminal, clamped to `[0, 1]`.
-    pub fn with_terminal_probability(mut self, p: f64) -> Self {
-        self.terminal = if p.is_nan() { 0.0 } else { p.clamp(0.0, 1.0) };
-        self
+    pub fn with_terminal_probability(self, p: f64) -> Self {
+        Self { terminal: if p.is_nan() { 0.0 } else { p.clamp(0.0, 1.0) }, ..self }
     }
 
     /// Whether γ may be below 1 (drawn in `[0.5, 1)`); otherwise γ = 1.
-    pub fn with_discounting(mut self, discounted: bool) -> Self {
-        self.discounted = discounted;
-        self
+    pub fn with_discounting(self, discounted: bool) -> Self {
+        Self { discounted, ..self }
     }
 
     /// The most states.

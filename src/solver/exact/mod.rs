@@ -172,9 +172,8 @@ impl ExactSolver {
     /// moves them (1e-9 on every test game), and the solves store somewhat different
     /// entries ([`Stats::memo_nodes_by_turn`]). The setting has no errors of its own; the solve's are those of
     /// [`solve`](crate::solver::Solver::solve).
-    pub fn with_memo_belief(mut self, rule: MemoBelief) -> Self {
-        self.memo_belief = rule;
-        self
+    pub fn with_memo_belief(self, rule: MemoBelief) -> Self {
+        Self { memo_belief: rule, ..self }
     }
 
     /// The belief each memo entry's value is computed at
@@ -185,9 +184,8 @@ impl ExactSolver {
 
     /// Which nodes the solution keeps (default [`NodeStorage::Reachable`]); values and
     /// the reachable tree do not depend on it.
-    pub fn with_storage(mut self, storage: NodeStorage) -> Self {
-        self.storage = storage;
-        self
+    pub fn with_storage(self, storage: NodeStorage) -> Self {
+        Self { storage, ..self }
     }
 
     /// Which nodes the solution keeps.

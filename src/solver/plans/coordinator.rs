@@ -74,15 +74,13 @@ impl CoordinatorSolver {
     }
 
     /// The same solver with another budget of candidate plans per `(t, s)`.
-    pub fn with_budget(mut self, budget: u64) -> Self {
-        self.budget = budget;
-        self
+    pub fn with_budget(self, budget: u64) -> Self {
+        Self { budget, ..self }
     }
 
     /// The same solver with another pruning rule (both are exact here).
-    pub fn with_pruning(mut self, pruning: Pruning) -> Self {
-        self.pruning = pruning;
-        self
+    pub fn with_pruning(self, pruning: Pruning) -> Self {
+        Self { pruning, ..self }
     }
 
     /// The number of coordinator actions at a state: `|A_H(s)|^|Θ|·|A_R(s)|`, as f64.

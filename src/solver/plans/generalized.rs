@@ -60,9 +60,8 @@ impl PlanSolver {
     }
 
     /// The same solver with another pruning rule.
-    pub fn with_pruning(mut self, pruning: Pruning) -> Self {
-        self.pruning = pruning;
-        self
+    pub fn with_pruning(self, pruning: Pruning) -> Self {
+        Self { pruning, ..self }
     }
 
     /// The same solver with another budget of candidate plans per `(t, s)`.
@@ -76,9 +75,8 @@ impl PlanSolver {
     /// assert!(matches!(err, Err(Error::BudgetExceeded { limit: 10, .. })));
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn with_budget(mut self, budget: u64) -> Self {
-        self.budget = budget;
-        self
+    pub fn with_budget(self, budget: u64) -> Self {
+        Self { budget, ..self }
     }
 
     /// The human model.

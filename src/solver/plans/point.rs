@@ -108,10 +108,9 @@ impl PointBasedSolver {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `k = 0`.
-    pub fn with_resolution(mut self, k: usize) -> Result<Self> {
+    pub fn with_resolution(self, k: usize) -> Result<Self> {
         crate::prob::check_resolution(k)?;
-        self.resolution = k;
-        Ok(self)
+        Ok(Self { resolution: k, ..self })
     }
 
     /// The belief set's size: at most `n ≥ 1` beliefs (but never fewer than the prior and
@@ -119,28 +118,24 @@ impl PointBasedSolver {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for `n = 0`.
-    pub fn with_points(mut self, n: usize) -> Result<Self> {
+    pub fn with_points(self, n: usize) -> Result<Self> {
         check_param(n != 0, "points", 0.0, "at least 1 belief point")?;
-        self.points = n;
-        Ok(self)
+        Ok(Self { points: n, ..self })
     }
 
     /// The number of expansion rounds (0: the prior and the grid only).
-    pub fn with_expansion_rounds(mut self, rounds: usize) -> Self {
-        self.rounds = rounds;
-        self
+    pub fn with_expansion_rounds(self, rounds: usize) -> Self {
+        Self { rounds, ..self }
     }
 
     /// The sweep settings for infinite horizons.
-    pub fn with_sweeps(mut self, sweeps: SweepOptions) -> Self {
-        self.sweeps = sweeps;
-        self
+    pub fn with_sweeps(self, sweeps: SweepOptions) -> Self {
+        Self { sweeps, ..self }
     }
 
     /// The largest number of continuations a point backup enumerates exhaustively.
-    pub fn with_enumeration_limit(mut self, limit: u64) -> Self {
-        self.enumeration_limit = limit;
-        self
+    pub fn with_enumeration_limit(self, limit: u64) -> Self {
+        Self { enumeration_limit: limit, ..self }
     }
 
     /// The human model.

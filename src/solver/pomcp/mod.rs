@@ -137,36 +137,32 @@ impl Pomcp {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite `c`.
-    pub fn with_exploration(mut self, c: f64) -> Result<Self> {
+    pub fn with_exploration(self, c: f64) -> Result<Self> {
         check_param(c.is_finite() && c >= 0.0, "exploration", c, "a finite UCB constant ≥ 0")?;
-        self.exploration = c;
-        Ok(self)
+        Ok(Self { exploration: c, ..self })
     }
 
     /// The budget.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for zero simulations or zero time.
-    pub fn with_budget(mut self, budget: Budget) -> Result<Self> {
+    pub fn with_budget(self, budget: Budget) -> Result<Self> {
         let zero = match budget {
             Budget::Simulations(n) => n == 0,
             Budget::Time(d) => d.is_zero(),
         };
         check_param(!zero, "budget", 0.0, "at least one simulation")?;
-        self.budget = budget;
-        Ok(self)
+        Ok(Self { budget, ..self })
     }
 
     /// The rollout policy.
-    pub fn with_rollout(mut self, rollout: Rollout) -> Self {
-        self.rollout = rollout;
-        self
+    pub fn with_rollout(self, rollout: Rollout) -> Self {
+        Self { rollout, ..self }
     }
 
     /// The seed of the search's random number generator.
-    pub fn with_seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
-        self
+    pub fn with_seed(self, seed: u64) -> Self {
+        Self { seed, ..self }
     }
 
     /// The seed.
@@ -179,10 +175,9 @@ impl Pomcp {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_max_depth(mut self, depth: usize) -> Result<Self> {
+    pub fn with_max_depth(self, depth: usize) -> Result<Self> {
         check_param(depth != 0, "max_depth", 0.0, "a depth of at least 1")?;
-        self.max_depth = Some(depth);
-        Ok(self)
+        Ok(Self { max_depth: Some(depth), ..self })
     }
 
     /// How often (in simulations) the observer is told the progress; it is also told at
@@ -190,10 +185,9 @@ impl Pomcp {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_progress_interval(mut self, every: u64) -> Result<Self> {
+    pub fn with_progress_interval(self, every: u64) -> Result<Self> {
         check_param(every != 0, "progress_interval", 0.0, "at least 1")?;
-        self.progress_interval = every;
-        Ok(self)
+        Ok(Self { progress_interval: every, ..self })
     }
 
     /// The weight, in virtual visits, of the literal prior (default 1; 0 turns it off).
@@ -207,11 +201,10 @@ impl Pomcp {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite weight.
-    pub fn with_literal_prior(mut self, visits: f64) -> Result<Self> {
+    pub fn with_literal_prior(self, visits: f64) -> Result<Self> {
         let expected = "a finite number of virtual visits ≥ 0";
         check_param(visits.is_finite() && visits >= 0.0, "prior_visits", visits, expected)?;
-        self.prior_visits = visits;
-        Ok(self)
+        Ok(Self { prior_visits: visits, ..self })
     }
 
     /// The simulated human.
@@ -342,9 +335,8 @@ impl Pomcp {
     /// assert_eq!(shared.search(t, 0, s0, b0, Run::default())?, p.search(t, 0, s0, b0, Run::default())?);
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn with_literal_table(mut self, table: LiteralHuman) -> Self {
-        self.prepared = Some(Arc::new(table));
-        self
+    pub fn with_literal_table(self, table: LiteralHuman) -> Self {
+        Self { prepared: Some(Arc::new(table)), ..self }
     }
 
     /// The search on compiled tables ([`search`](Self::search)).

@@ -138,9 +138,8 @@ impl PomcpRobot {
     /// that a robot reseeded for every episode of a game computes each part of the table
     /// once. For a game with a horizon the table is lazy: only the states its searches
     /// reach are computed.
-    pub fn with_seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
-        self
+    pub fn with_seed(self, seed: u64) -> Self {
+        Self { seed, ..self }
     }
 
     /// The last search's value estimate and standard error.
