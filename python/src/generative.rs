@@ -7,11 +7,10 @@ use cirl::human::LiteralModel;
 use cirl::solver::Run;
 use cirl::solver::{Budget, Pomcp, PomcpRobot, Rollout};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use crate::errors::{OrRaise, cirl_error, parameter};
 use crate::game::{Callables, Key, calling, or_stash};
-use crate::solve::{Human, episode_result, result};
+use crate::solve::{Human, episode_result, kwargs, result};
 
 /// A CIRL game of Python functions, read only as far as searches need it.
 ///
@@ -102,18 +101,13 @@ impl GenerativeGame {
         })?;
         let (s, search) = found.or_raise(py)?;
         let actions = self.lazy.robot_actions(s).or_raise(py)?;
-        let kw = PyDict::new(py);
-        kw.set_item("turn", turn)?;
-        kw.set_item("state", root.obj.clone_ref(py))?;
-        kw.set_item("robot_action", self.lazy.robot_action(s, search.robot_action).or_raise(py)?.obj.clone_ref(py))?;
-        kw.set_item("value", search.value)?;
-        kw.set_item("std_error", search.std_error)?;
-        kw.set_item("robot_actions", actions.iter().map(|a| a.obj.clone_ref(py)).collect::<Vec<_>>())?;
-        kw.set_item("visits", search.actions.iter().map(|a| a.visits).collect::<Vec<_>>())?;
-        kw.set_item("means", search.actions.iter().map(|a| a.mean.unwrap_or(f64::NAN)).collect::<Vec<_>>())?;
-        kw.set_item("simulations", search.simulations)?;
-        kw.set_item("tree_nodes", search.tree_nodes)?;
-        result(py, "Search", &kw)
+        let robot_action = self.lazy.robot_action(s, search.robot_action).or_raise(py)?.obj.clone_ref(py);
+        let kw = kwargs!(py, { turn, state: root.obj.clone_ref(py), robot_action, value: search.value,
+            std_error: search.std_error, robot_actions: actions.iter().map(|a| a.obj.clone_ref(py)).collect::<Vec<_>>(),
+            visits: search.actions.iter().map(|a| a.visits).collect::<Vec<_>>(),
+            means: search.actions.iter().map(|a| a.mean.unwrap_or(f64::NAN)).collect::<Vec<_>>(),
+            simulations: search.simulations, tree_nodes: search.tree_nodes });
+        result(py, "Search", kw)
     }
 
     /// A closed-loop episode (`cirl::eval::closed_loop` of a `PomcpRobot` against

@@ -225,13 +225,8 @@ impl Observer for Watch<'_> {
         self.failed = Python::attach(|py| {
             py.check_signals()?;
             let Some(cb) = cb else { return Ok(()) };
-            let d = PyDict::new(py);
-            d.set_item("solver", p.solver)?;
-            d.set_item("unit", p.unit)?;
-            d.set_item("done", p.done)?;
-            d.set_item("total", p.total)?;
-            d.set_item("elapsed", p.elapsed.as_secs_f64())?;
-            d.set_item("value", p.value)?;
+            let (solver, unit, done, total, value) = (p.solver, p.unit, p.done, p.total, p.value);
+            let d = kwargs!(py, { solver, unit, done, total, elapsed: p.elapsed.as_secs_f64(), value });
             cb.bind(py).call1((d,)).map(drop)
         })
         .err();
@@ -266,9 +261,22 @@ impl Solution {
     }
 }
 
+/// A dict of the keyword arguments `$key: $value` (`$key` alone: the variable of that
+/// name), set in order; the first error is returned from the enclosing function.
+macro_rules! kwargs {
+    (@value $key:ident $value:expr) => { $value };
+    (@value $key:ident) => { $key };
+    ($py:expr, { $($key:ident $(: $value:expr)?),* $(,)? }) => {{
+        let kwargs = pyo3::types::PyDict::new($py);
+        $(kwargs.set_item(stringify!($key), kwargs!(@value $key $($value)?))?;)*
+        kwargs
+    }};
+}
+pub(crate) use kwargs;
+
 /// The results module's class `name` called with `kwargs`.
-pub(crate) fn result<'py>(py: Python<'py>, name: &str, kwargs: &Bound<'py, PyDict>) -> PyResult<Py<PyAny>> {
-    Ok(py.import("cirl.results")?.getattr(name)?.call((), Some(kwargs))?.unbind())
+pub(crate) fn result<'py>(py: Python<'py>, name: &str, kwargs: Bound<'py, PyDict>) -> PyResult<Py<PyAny>> {
+    Ok(py.import("cirl.results")?.getattr(name)?.call((), Some(&kwargs))?.unbind())
 }
 
 /// An episode in the game's labels.
@@ -293,26 +301,16 @@ pub(crate) fn episode_result<G: CirlGame>(
     let probabilities = |b: &[(G::Objective, f64)]| b.iter().map(|(_, p)| *p).collect::<Vec<_>>().into_pyarray(py);
     let steps = PyList::empty(py);
     for st in &ep.steps {
-        let [state, robot, human, next] = labels(st)?;
-        let d = PyDict::new(py);
-        d.set_item("turn", st.turn)?;
-        d.set_item("state", state)?;
-        d.set_item("belief", probabilities(&st.belief))?;
-        d.set_item("robot_action", robot)?;
-        d.set_item("human_action", human)?;
-        d.set_item("reward", st.reward)?;
-        d.set_item("next_state", next)?;
-        steps.append(result(py, "Step", &d)?)?;
+        let [state, robot_action, human_action, next_state] = labels(st)?;
+        let belief = probabilities(&st.belief);
+        let kw =
+            kwargs!(py, { turn: st.turn, state, belief, robot_action, human_action, reward: st.reward, next_state });
+        steps.append(result(py, "Step", kw)?)?;
     }
-    let d = PyDict::new(py);
-    d.set_item("objective", objective)?;
-    d.set_item("steps", steps)?;
-    d.set_item("final_state", final_state)?;
-    d.set_item("final_belief", probabilities(&ep.final_belief))?;
-    d.set_item("discounted_return", ep.discounted_return)?;
-    d.set_item("probability", ep.probability)?;
-    d.set_item("belief_in_truth", ep.belief_in_truth().into_pyarray(py))?;
-    result(py, "Episode", &d)
+    let kw = kwargs!(py, { objective, steps, final_state, final_belief: probabilities(&ep.final_belief),
+        discounted_return: ep.discounted_return, probability: ep.probability,
+        belief_in_truth: ep.belief_in_truth().into_pyarray(py) });
+    result(py, "Episode", kw)
 }
 
 /// A per-objective dict in the game's labels.
@@ -373,13 +371,9 @@ fn estimate(
         })
         .or_raise(py)
     })?;
-    let d = PyDict::new(py);
-    d.set_item("mean", e.mean)?;
-    d.set_item("std_error", e.std_error)?;
-    d.set_item("episodes", e.episodes)?;
-    d.set_item("by_objective", by_objective(py, game, &e.by_objective)?)?;
-    d.set_item("returns", returns.into_pyarray(py))?;
-    result(py, "Estimate", &d)
+    let (by_objective, returns) = (by_objective(py, game, &e.by_objective)?, returns.into_pyarray(py));
+    let kw = kwargs!(py, { mean: e.mean, std_error: e.std_error, episodes: e.episodes, by_objective, returns });
+    result(py, "Estimate", kw)
 }
 
 /// One closed-loop episode of `robot` against the simulated human (as [`estimate`]), for
@@ -514,17 +508,12 @@ impl Solution {
             None => t.prior().clone(),
         };
         let d = self.policy(py)?.decide(turn, s, &b).or_raise(py)?;
-        let kw = PyDict::new(py);
-        kw.set_item("turn", turn)?;
-        kw.set_item("state", game.state_obj(py, s)?)?;
-        kw.set_item("belief", d.belief.as_slice().to_pyarray(py))?;
-        kw.set_item("robot_action", game.robot_obj(py, s, d.robot_action)?)?;
-        kw.set_item("robot_values", masked(py, &d.robot_values)?)?;
         let policy = &d.human_policy;
-        kw.set_item("human_policy", Array2::from_shape_fn(policy.shape(), |ij| policy[ij]).into_pyarray(py))?;
-        kw.set_item("values", d.values.as_slice().to_pyarray(py))?;
-        kw.set_item("expected", d.expected)?;
-        result(py, "Decision", &kw)
+        let kw = kwargs!(py, { turn, state: game.state_obj(py, s)?, belief: d.belief.as_slice().to_pyarray(py),
+            robot_action: game.robot_obj(py, s, d.robot_action)?, robot_values: masked(py, &d.robot_values)?,
+            human_policy: Array2::from_shape_fn(policy.shape(), |ij| policy[ij]).into_pyarray(py),
+            values: d.values.as_slice().to_pyarray(py), expected: d.expected });
+        result(py, "Decision", kw)
     }
 
     /// The exact expected return of the policy (every episode enumerated), as
@@ -547,11 +536,8 @@ impl Solution {
                 .or_raise(py)
             })?,
         };
-        let kw = PyDict::new(py);
-        kw.set_item("values", ev.values.as_slice().to_pyarray(py))?;
-        kw.set_item("expected", ev.expected)?;
-        kw.set_item("episodes", ev.episodes)?;
-        result(py, "Evaluation", &kw)
+        let values = ev.values.as_slice().to_pyarray(py);
+        result(py, "Evaluation", kwargs!(py, { values, expected: ev.expected, episodes: ev.episodes }))
     }
 
     /// The most likely episode when the human's objective is `objective`.
