@@ -7,11 +7,10 @@ use cirl::solver::ExactSolver;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, ToPyArray};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use crate::errors::OrRaise;
 use crate::game::Game;
-use crate::solve::{Human, result};
+use crate::solve::{Human, kwargs, result};
 
 /// The equilibria of eq. 4 at the root of `game` (turn 0, the initial state, the prior)
 /// for the pedagogic `human` (`Human.pedagogic(β)`): one `results.RootEquilibria` per robot
@@ -49,24 +48,26 @@ pub fn equilibria(
     for (r, at) in found.iter().enumerate() {
         let mut equilibria = Vec::with_capacity(at.equilibria.len());
         for e in &at.equilibria {
-            let kw = PyDict::new(py);
-            kw.set_item("expected", e.expected)?;
-            kw.set_item("values", e.value.as_slice().to_pyarray(py))?;
-            kw.set_item("information", e.information)?;
-            kw.set_item("entropy", e.entropy)?;
-            kw.set_item("signalling", e.signalling.to_string())?;
-            kw.set_item("starts", starts(&e.starts))?;
-            kw.set_item("residual", e.residual)?;
-            kw.set_item("policy", Array2::from_shape_fn(e.policy.shape(), |ij| e.policy[ij]).into_pyarray(py))?;
-            equilibria.push(result(py, "Equilibrium", &kw)?);
+            let kw = kwargs!(py, {
+                expected: e.expected,
+                values: e.value.as_slice().to_pyarray(py),
+                information: e.information,
+                entropy: e.entropy,
+                signalling: e.signalling.to_string(),
+                starts: starts(&e.starts),
+                residual: e.residual,
+                policy: Array2::from_shape_fn(e.policy.shape(), |ij| e.policy[ij]).into_pyarray(py),
+            });
+            equilibria.push(result(py, "Equilibrium", kw)?);
         }
-        let kw = PyDict::new(py);
-        kw.set_item("robot_action", g.robot_obj(py, s0, RobotActionId::new(r))?)?;
-        kw.set_item("equilibria", equilibria)?;
-        kw.set_item("nonconverged", starts(&at.nonconverged))?;
-        kw.set_item("runs", at.runs)?;
-        kw.set_item("iterations", at.iterations)?;
-        out.push(result(py, "RootEquilibria", &kw)?);
+        let kw = kwargs!(py, {
+            robot_action: g.robot_obj(py, s0, RobotActionId::new(r))?,
+            equilibria,
+            nonconverged: starts(&at.nonconverged),
+            runs: at.runs,
+            iterations: at.iterations,
+        });
+        out.push(result(py, "RootEquilibria", kw)?);
     }
     Ok(out)
 }

@@ -170,26 +170,14 @@ pub struct Termination {
 impl Termination {
     /// A converged finite backward pass of `turns` turns with these fixed-point counts.
     pub(crate) fn backward(turns: usize, runs: usize, nonconverged: usize) -> Self {
-        let status = if nonconverged == 0 { Status::Converged } else { Status::NotConverged };
-        Self {
-            status,
-            fixed_point_runs: runs,
-            nonconverged_runs: nonconverged,
-            iterations: turns as u64,
-            residual: None,
-        }
+        Self { residual: None, ..Self::sweeps(turns, 0.0, true, runs, nonconverged) }
     }
 
     /// Sweeps that stopped with `residual`, converged or not.
     pub(crate) fn sweeps(sweeps: usize, residual: f64, converged: bool, runs: usize, nonconverged: usize) -> Self {
         let status = if converged && nonconverged == 0 { Status::Converged } else { Status::NotConverged };
-        Self {
-            status,
-            fixed_point_runs: runs,
-            nonconverged_runs: nonconverged,
-            iterations: sweeps as u64,
-            residual: Some(residual),
-        }
+        let (fixed_point_runs, nonconverged_runs, iterations) = (runs, nonconverged, sweeps as u64);
+        Self { status, fixed_point_runs, nonconverged_runs, iterations, residual: Some(residual) }
     }
 
     /// Whether everything converged.
@@ -492,23 +480,20 @@ macro_rules! equilibrium_builders {
         /// # Errors
         /// [`Error::Unsupported`](crate::Error::Unsupported) for the literal human, whose
         /// policy is not a fixed point.
-        pub fn with_selection(mut self, selection: crate::pedagogic::Selection) -> crate::Result<Self> {
-            self.equilibrium = self.equilibrium.select_for(self.human.kind(), selection)?;
-            Ok(self)
+        pub fn with_selection(self, selection: crate::pedagogic::Selection) -> crate::Result<Self> {
+            Ok(Self { equilibrium: self.equilibrium.select_for(self.human.kind(), selection)?, ..self })
         }
 
         /// The options of each fixed-point run of eq. 4 (validated when they were built).
-        pub fn with_fixed_point(mut self, options: crate::pedagogic::FixedPointOptions) -> Self {
-            self.equilibrium = self.equilibrium.with_fixed_point(options);
-            self
+        pub fn with_fixed_point(self, options: crate::pedagogic::FixedPointOptions) -> Self {
+            Self { equilibrium: self.equilibrium.with_fixed_point(options), ..self }
         }
 
         /// The start set of
         /// [`Selection::Enumerated`](crate::pedagogic::Selection::Enumerated) (validated
         /// when it was built; other selections do not use it).
-        pub fn with_enumeration(mut self, enumeration: crate::pedagogic::Enumeration) -> Self {
-            self.equilibrium = self.equilibrium.with_enumeration(enumeration);
-            self
+        pub fn with_enumeration(self, enumeration: crate::pedagogic::Enumeration) -> Self {
+            Self { equilibrium: self.equilibrium.with_enumeration(enumeration), ..self }
         }
 
         /// How the equilibrium is found and selected.
@@ -518,6 +503,25 @@ macro_rules! equilibrium_builders {
     };
 }
 pub(crate) use equilibrium_builders;
+
+/// [`Solution`] for a solution type whose fields `values` and `termination` are what it
+/// reports, of the concept `$concept`.
+macro_rules! solution_fields {
+    ($t:ty, $concept:expr) => {
+        impl $crate::solver::Solution for $t {
+            fn values(&self) -> &nalgebra::DVector<f64> {
+                &self.values
+            }
+            fn termination(&self) -> &$crate::solver::Termination {
+                &self.termination
+            }
+            fn concept(&self) -> $crate::solver::Concept {
+                $concept
+            }
+        }
+    };
+}
+pub(crate) use solution_fields;
 
 /// Maps `f` over `items` in order, in parallel with the `rayon` feature.
 pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T> + Sync + Send) -> Result<Vec<T>> {
@@ -568,26 +572,23 @@ impl SweepOptions {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless it is finite and > 0.
-    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+    pub fn with_tolerance(self, tolerance: f64) -> Result<Self> {
         crate::prob::check_sweeps(tolerance, self.max_sweeps)?;
-        self.tolerance = tolerance;
-        Ok(self)
+        Ok(Self { tolerance, ..self })
     }
 
     /// The sweep limit.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_max_sweeps(mut self, max_sweeps: usize) -> Result<Self> {
+    pub fn with_max_sweeps(self, max_sweeps: usize) -> Result<Self> {
         crate::prob::check_sweeps(self.tolerance, max_sweeps)?;
-        self.max_sweeps = max_sweeps;
-        Ok(self)
+        Ok(Self { max_sweeps, ..self })
     }
 
     /// Whether stopping above the tolerance is an error.
-    pub fn strict(mut self, strict: bool) -> Self {
-        self.strict = strict;
-        self
+    pub fn strict(self, strict: bool) -> Self {
+        Self { strict, ..self }
     }
 
     /// The residual tolerance.

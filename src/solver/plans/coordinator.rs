@@ -62,27 +62,22 @@ impl CoordinatorSolver {
             return Err(unsupported("the coordinator POMDP with the literal human", reason));
         }
         if !human.rule().is_rational() {
-            return Err(Error::Unsupported {
-                what: "the coordinator POMDP with a non-rational choice rule",
-                reason: format!(
-                    "the coordinator's human is rational (β = ∞), not {}; use PlanSolver for other rules",
-                    crate::human::RuleId::of(human.rule().as_ref())
-                ),
-            });
+            let rule = crate::human::RuleId::of(human.rule().as_ref());
+            let reason =
+                format!("the coordinator's human is rational (β = ∞), not {rule}; use PlanSolver for other rules");
+            return Err(Error::Unsupported { what: "the coordinator POMDP with a non-rational choice rule", reason });
         }
         Ok(Self { pruning: Pruning::default(), budget: super::PlanSolver::DEFAULT_BUDGET })
     }
 
     /// The same solver with another budget of candidate plans per `(t, s)`.
-    pub fn with_budget(mut self, budget: u64) -> Self {
-        self.budget = budget;
-        self
+    pub fn with_budget(self, budget: u64) -> Self {
+        Self { budget, ..self }
     }
 
     /// The same solver with another pruning rule (both are exact here).
-    pub fn with_pruning(mut self, pruning: Pruning) -> Self {
-        self.pruning = pruning;
-        self
+    pub fn with_pruning(self, pruning: Pruning) -> Self {
+        Self { pruning, ..self }
     }
 
     /// The number of coordinator actions at a state: `|A_H(s)|^|Θ|·|A_R(s)|`, as f64.

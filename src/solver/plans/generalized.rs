@@ -60,9 +60,8 @@ impl PlanSolver {
     }
 
     /// The same solver with another pruning rule.
-    pub fn with_pruning(mut self, pruning: Pruning) -> Self {
-        self.pruning = pruning;
-        self
+    pub fn with_pruning(self, pruning: Pruning) -> Self {
+        Self { pruning, ..self }
     }
 
     /// The same solver with another budget of candidate plans per `(t, s)`.
@@ -76,9 +75,8 @@ impl PlanSolver {
     /// assert!(matches!(err, Err(Error::BudgetExceeded { limit: 10, .. })));
     /// # Ok::<(), cirl::Error>(())
     /// ```
-    pub fn with_budget(mut self, budget: u64) -> Self {
-        self.budget = budget;
-        self
+    pub fn with_budget(self, budget: u64) -> Self {
+        Self { budget, ..self }
     }
 
     /// The human model.
@@ -94,10 +92,8 @@ impl Solver for PlanSolver {
         let tables = game.tables();
         let limits = &run.limits_for(game);
         let horizon = alpha::finite_horizon(tables)?;
-        let literal = match self.human.kind() {
-            HumanKind::Literal => Some(self.human.literal_table(tables, limits)?),
-            _ => None,
-        };
+        let literal = (self.human.kind() == HumanKind::Literal).then(|| self.human.literal_table(tables, limits));
+        let literal = literal.transpose()?;
         let rule = self.human.rule().as_ref();
         let (layers, steps) = backward(tables, limits, horizon, "plans", run.observer(), |t, s, next| {
             let kept = Kept::new(self.pruning, limits);
@@ -130,10 +126,7 @@ fn backup(
     )?;
     let (mut cont, mut q, mut pi, mut a) = (vec![0.0; nh * nt], vec![0.0; nh * nt], vec![0.0; nh * nt], vec![0.0; nt]);
     for (r, slots) in all.iter().enumerate() {
-        let how = match literal {
-            Some(l) => Answer::Fixed(l.policy_block(t, s, r)),
-            None => Answer::Rule(rule),
-        };
+        let how = if let Some(l) = literal { Answer::Fixed(l.policy_block(t, s, r)) } else { Answer::Rule(rule) };
         let reward = tables.reward_block(s, r);
         let mut idx = vec![0; slots.len()];
         loop {
