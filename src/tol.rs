@@ -38,3 +38,12 @@ pub const LITERAL_RESIDUAL: f64 = 1e-12;
 
 /// At most this many sweeps for the stationary literal human.
 pub const LITERAL_MAX_SWEEPS: usize = 100_000;
+
+/// A fit of β ([`crate::human::fit_beta`]) locates the maximum-likelihood β and the ends of
+/// its interval to within this in `ln β` (a relative precision of about 1e-6 in β).
+pub const FIT_LOG_BETA: f64 = 1e-6;
+
+/// A fit of β takes the log-likelihood to have reached its rational limit ℓ(∞) when
+/// `|ℓ(β) − ℓ(∞)| ≤ FIT_LIMIT·(1 + |ℓ(∞)|)`, and reports β = ∞ when no β scanned does
+/// better than ℓ(∞) by more than that.
+pub const FIT_LIMIT: f64 = 1e-9;

@@ -507,6 +507,12 @@ impl LazyLiteral {
         self.fingerprint
     }
 
+    /// The entries (one per `(a_R, a_H, θ)` of a state) of the blocks computed so far: the
+    /// work spent on the table, which a fit of β counts on its work budget.
+    pub(crate) fn computed_entries(&self) -> u64 {
+        self.cells.iter().filter_map(std::sync::OnceLock::get).map(|b| b.q.len() as u64).sum()
+    }
+
     /// The block of `(t, s)`: a lookup once it is computed (the hot path of a search, kept
     /// small enough to inline), else [`block`](Self::block).
     #[inline]

@@ -8,6 +8,8 @@
 //!   [`LiteralModel`].
 //! - [`LiteralHuman`]: the human of the "standard IRL" baseline, who acts as if the robot
 //!   already knew θ.
+//! - [`fit_beta`]: the maximum-likelihood β of the literal Boltzmann human from logged
+//!   play, with its 95 % likelihood-ratio interval ([`fit`]).
 //!
 //! # The policy table
 //! Every human policy and Q table of the crate is an `|A_H(s)| × |Θ|` nalgebra
@@ -19,9 +21,11 @@
 //! The pedagogic human (eq. 4) is a fixed point of the choice rule and the belief
 //! transition; it lives in [`crate::pedagogic`].
 
+pub mod fit;
 pub mod literal;
 pub mod rules;
 
+pub use fit::{BetaFit, CHI2_1_95, FitData, FitOptions, LoggedEpisode, LoggedStep, fit_beta};
 pub use literal::{LiteralHuman, LiteralModel};
 pub use rules::{Boltzmann, ChoiceContext, ChoiceRule, EpsilonGreedy, Rational, RuleId, RuleSpec, softmax};
 

@@ -121,6 +121,17 @@ pub fn softmax(beta: f64, q: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The logarithm of eq. 1 at one action, `ln softmax(β, q)[a] = β·(q_a − max q) − ln Σ_j exp(β·(q_j − max q))`,
+/// computed in the log domain: finite for every finite β, where the soft-max itself
+/// underflows to 0 once `β·(max q − q_a)` passes about 745. The likelihood of a fit of β
+/// reads it ([`super::fit`]). `q` must be non-empty and `a` one of its indices.
+pub(crate) fn log_softmax_at(beta: f64, q: &[f64], a: usize) -> f64 {
+    let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // exp(β·0) = 1 exactly, as in `softmax`.
+    let z: f64 = q.iter().map(|&v| if v - max == 0.0 { 1.0 } else { (beta * (v - max)).exp() }).sum();
+    beta * (q[a] - max) - z.ln()
+}
+
 /// The rational choice: uniform over `{a : q_a ≥ max q − tol::RATIONAL_TIE}`.
 fn argmax_uniform(q: &[f64], out: &mut [f64]) {
     let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
