@@ -383,7 +383,7 @@ impl FitData {
         }
         let rule: Arc<dyn ChoiceRule> =
             if beta == f64::INFINITY { Arc::new(Rational) } else { Arc::new(Boltzmann::new(beta)?) };
-        let table = Table::new(&self.tables, Arc::clone(&rule), &self.limits)?;
+        let table = Table::new(&self.tables, rule, &self.limits)?;
         let source = table.source(&self.tables);
         let nt = self.tables.num_objectives();
         let value = if beta == f64::INFINITY {

@@ -490,6 +490,21 @@ mod tests {
     }
 
     #[test]
+    fn log_softmax_is_the_log_of_eq_1_and_stays_finite() {
+        let q = [0.3, -1.0, 2.5, 2.5];
+        for beta in [1e-3, 0.7, 4.0, 30.0] {
+            let p = run(&Boltzmann::new(beta).unwrap(), &q);
+            for (a, pa) in p.iter().enumerate() {
+                assert_relative_eq!(log_softmax_at(beta, &q, a), pa.ln(), epsilon = 1e-13, max_relative = 1e-13);
+            }
+        }
+        // Where the soft-max underflows to 0, its log is still β·(q_a − max) − ln 2.
+        let p = run(&Boltzmann::new(1000.0).unwrap(), &q);
+        assert_eq!(p[1], 0.0);
+        assert_relative_eq!(log_softmax_at(1000.0, &q, 1), -3500.0 - 2f64.ln(), max_relative = 1e-15);
+    }
+
+    #[test]
     fn rational_ties_within_tolerance() {
         assert_eq!(run(&Rational, &[1.0, 1.0 - 5e-10, 0.5]), vec![0.5, 0.5, 0.0]);
         assert_eq!(run(&Rational, &[1.0, 1.0 - 2e-9]), vec![1.0, 0.0]);
