@@ -356,3 +356,18 @@ fn every_bad_input_is_a_typed_error() {
     let e = fit_beta(&game, &data, &low).unwrap_err();
     assert!(matches!(e, Error::NotConverged { .. }), "{e}");
 }
+
+/// Logs in the game's own types read back from JSON give the same fit, bit for bit.
+#[cfg(feature = "spec")]
+#[test]
+fn logged_episodes_round_trip_through_json() {
+    let game = table1();
+    let mut data = simulate(&game, &Boltzmann::new(2.0).unwrap(), 20, 9);
+    data[0].objective = None;
+    let text = serde_json::to_string(&data).unwrap();
+    let back: Vec<LoggedEpisode<CountChefWorld>> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, data);
+    let options = FitOptions::default();
+    assert_eq!(fit_beta(&game, &back, &options).unwrap(), fit_beta(&game, &data, &options).unwrap());
+    assert!(text.starts_with(r#"[{"objective":null,"steps":[{"turn":0,"state":{"Counts":[0,0,0]}"#), "{text:.120}");
+}

@@ -50,6 +50,14 @@ pub const CHI2_1_95: f64 = 3.841458820694124;
 /// One logged turn, in the game's own types: at turn `turn` in `state` the robot played
 /// `robot_action` and the human answered `human_action`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "G::State: serde::Serialize, G::HumanAction: serde::Serialize, G::RobotAction: serde::Serialize",
+        deserialize = "G::State: serde::Deserialize<'de>, G::HumanAction: serde::Deserialize<'de>, G::RobotAction: serde::Deserialize<'de>"
+    ))
+)]
 #[non_exhaustive]
 pub struct LoggedStep<G: CirlGame> {
     /// The turn, from 0 (below the game's horizon, if it has one).
@@ -73,7 +81,19 @@ impl<G: CirlGame> LoggedStep<G> {
 /// One logged episode: the human's objective θ if it is known (it is the same for all of
 /// the episode's steps), and the steps. An episode's steps need not be a whole episode or
 /// start at turn 0.
+///
+/// With the `serde` feature it reads from and writes to any serde format, in the game's
+/// own types (`{"objective": …, "steps": [{"turn": …, "state": …, "robot_action": …,
+/// "human_action": …}]}`), so that logs can be stored and read back.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "G::State: serde::Serialize, G::HumanAction: serde::Serialize, G::RobotAction: serde::Serialize, G::Objective: serde::Serialize",
+        deserialize = "G::State: serde::Deserialize<'de>, G::HumanAction: serde::Deserialize<'de>, G::RobotAction: serde::Deserialize<'de>, G::Objective: serde::Deserialize<'de>"
+    ))
+)]
 #[non_exhaustive]
 pub struct LoggedEpisode<G: CirlGame> {
     /// θ, or `None` where it is unknown (then marginalized under the game's prior).
