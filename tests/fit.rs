@@ -188,7 +188,8 @@ fn check_laws(data: &FitData, fit: &BetaFit) {
         if end > 0.0 && end.is_finite() {
             let drop = 2.0 * (fit.log_likelihood - data.log_likelihood(end).unwrap());
             assert!(drop <= CHI2_1_95 + 1e-9, "2Δℓ = {drop} at {end}");
-            // Just inside: a step of 1e-5 in ln β outwards leaves the interval.
+            // Just inside: the ends are located to tol::FIT_LOG_BETA = 1e-6 in ln β, so a
+            // step of 1e-5 outwards leaves the interval.
             let out = if end < fit.beta { end * (-1e-5f64).exp() } else { end * 1e-5f64.exp() };
             assert!(2.0 * (fit.log_likelihood - data.log_likelihood(out).unwrap()) > CHI2_1_95, "{out}");
         }
@@ -232,6 +233,7 @@ fn data_of_the_rational_human_gives_beta_infinity_with_a_lower_bound() {
         assert!(fit.lower > 0.0 && fit.lower.is_finite(), "{fit:?}");
         // The lower end is where ℓ is χ²₁,0.95/2 below the rational limit's supremum.
         let drop = 2.0 * (fit.rational_log_likelihood - fd.log_likelihood(fit.lower).unwrap());
+        // (to the precision of the bisection, 1e-6 in ln β, times ℓ's slope there)
         assert!((drop - CHI2_1_95).abs() < 1e-3, "{drop}");
         check_laws(&fd, &fit);
         assert!(fit.contains(1e6) && !fit.contains(fit.lower / 2.0));
@@ -274,8 +276,11 @@ fn an_action_no_rational_human_takes_is_not_zero_evidence() {
     let fd = FitData::new(&game, &data).unwrap();
     check_laws(&fd, &fit);
     // Finite at every finite β, even where π underflows to 0 (β·100 > 745).
+    // By hand: for the three recipes other than (0,2,1) the non-ruinous actions tie at Q = 0,
+    // so ln π = −100β − ln 3; for (0,2,1) waiting is worth 1 and ln π ≈ −101β. Under the
+    // uniform prior ℓ(50) = ln(¾·e^{−5000}/3 + ¼·e^{−5050}) = −5000 − ln 4 + O(e^{−50}).
     let l = fd.log_likelihood(50.0).unwrap();
-    assert!((-5010.0..-4990.0).contains(&l), "{l}");
+    assert!((l - (-5000.0 - 4f64.ln())).abs() < 1e-9, "{l}");
 }
 
 #[test]
