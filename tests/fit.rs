@@ -6,7 +6,7 @@ use cirl::Error;
 use cirl::belief::Belief;
 use cirl::domains::{CountAction, CountChefWorld, CountState};
 use cirl::eval::{SimRng, closed_loop, humans, seeded};
-use cirl::game::{CompiledGame, HumanActionId, Model, RobotActionId, StateId, Views};
+use cirl::game::{CirlGame, CompiledGame, HumanActionId, Model, RobotActionId, StateId, Views};
 use cirl::human::{
     BetaFit, Boltzmann, CHI2_1_95, ChoiceRule, FitData, FitOptions, LiteralHuman, LoggedEpisode, LoggedStep, Rational,
     fit_beta,
@@ -45,15 +45,23 @@ fn table1() -> Game {
 }
 
 /// `episodes` closed-loop episodes of the literal human of `rule` against the random robot,
-/// θ drawn from the (uniform) prior, all from `seed`.
-fn simulate(game: &Game, rule: &dyn ChoiceRule, episodes: usize, seed: u64) -> Vec<LoggedEpisode<CountChefWorld>> {
+/// θ drawn uniformly from the objectives of positive prior (Table 1's prior is uniform, so
+/// there θ is drawn from the prior), all from `seed`.
+fn simulate<G: CirlGame>(
+    game: &CompiledGame<G>,
+    rule: &dyn ChoiceRule,
+    episodes: usize,
+    seed: u64,
+) -> Vec<LoggedEpisode<G>> {
     let mut human = humans::Literal::new(LiteralHuman::new(game.tables(), rule).unwrap());
     let mut rng = seeded(seed);
     let mut robot = RandomRobot { rng: seeded(seed ^ 0x5eed), belief: game.tables().prior().clone() };
+    let prior = game.tables().prior();
+    let support: Vec<usize> = (0..prior.len()).filter(|&th| prior[th] > 0.0).collect();
     (0..episodes)
         .map(|_| {
-            let theta = game.objectives()[rng.random_range(0..game.objectives().len())].clone();
-            let ep = closed_loop(game, &mut robot, &mut human, &theta, None, &mut rng).unwrap();
+            let theta = game.objectives()[support[rng.random_range(0..support.len())]].clone();
+            let ep = closed_loop(game, &mut robot, &mut human, &theta, Some(4), &mut rng).unwrap();
             LoggedEpisode::from(&ep)
         })
         .collect()
@@ -174,6 +182,7 @@ fn the_likelihood_is_the_literal_tables() {
 /// The laws of one fit: the MLE is the best β computed, the interval contains it, and each
 /// finite, positive end is where `2·(ℓ(β̂) − ℓ) = χ²₁,0.95`.
 fn check_laws(data: &FitData, fit: &BetaFit) {
+    assert_eq!(fit.steps, data.steps());
     assert!(fit.lower <= fit.beta && fit.beta <= fit.upper, "{fit:?}");
     assert!(fit.profile.windows(2).all(|w| w[0].0 < w[1].0));
     assert_eq!(fit.profile[0], (0.0, fit.uniform_log_likelihood));
@@ -375,4 +384,40 @@ fn logged_episodes_round_trip_through_json() {
     let options = FitOptions::default();
     assert_eq!(fit_beta(&game, &back, &options).unwrap(), fit_beta(&game, &data, &options).unwrap());
     assert!(text.starts_with(r#"[{"objective":null,"steps":[{"turn":0,"state":{"Counts":[0,0,0]}"#), "{text:.120}");
+}
+
+/// On random games (state-dependent action sets, stochastic transitions, terminal states,
+/// priors with zeros, forced moves), data of the literal human at any β fits, and every fit
+/// obeys its laws.
+#[cfg(feature = "proptest")]
+mod random_games {
+    use super::*;
+    use cirl::proptest::prelude::*;
+    use cirl::testing::{self, RandomGameConfig};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+        #[test]
+        fn every_fit_obeys_its_laws(
+            game in testing::random_game(&RandomGameConfig::default().with_horizon(3)),
+            beta in prop_oneof![Just(0.5), Just(3.0), Just(f64::INFINITY)],
+            known in any::<bool>(),
+            seed in 0u64..1000,
+        ) {
+            let game = CompiledGame::new(&game).unwrap();
+            let rule: Box<dyn ChoiceRule> =
+                if beta.is_infinite() { Box::new(Rational) } else { Box::new(Boltzmann::new(beta).unwrap()) };
+            let data = simulate(&game, rule.as_ref(), 30, seed);
+            let data = if known { data } else { data.into_iter().map(LoggedEpisode::without_objective).collect() };
+            // A game whose start is terminal logs no step.
+            prop_assume!(data.iter().any(|e| !e.steps.is_empty()));
+            let fd = FitData::new(&game, &data).unwrap();
+            let fit = fd.fit(&FitOptions::default()).unwrap();
+            check_laws(&fd, &fit);
+            if beta.is_infinite() {
+                // The rational human's data has positive likelihood in the rational limit.
+                prop_assert!(fit.rational_log_likelihood.is_finite(), "{fit:?}");
+            }
+        }
+    }
 }
