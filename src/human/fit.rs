@@ -19,7 +19,8 @@
 //! logged (the robot does not see θ), so they are the same factor at every β and drop out
 //! of every likelihood ratio. `ℓ(0)` is the uniform human's, `−Σ_steps ln |A_H(s)|`, and
 //! `ℓ(∞)` the rational human's ([`Rational`]: uniform over the argmax of `Q_lit`), which is
-//! `−∞` when some logged action is never the rational human's choice.
+//! `−∞` when the rational human could not have played some episode: under its θ, or, when
+//! θ is unknown, under every θ of positive prior.
 //!
 //! # The interval
 //! The 95 % likelihood-ratio interval is the set `{β ≥ 0 : 2·(ℓ(β̂) − ℓ(β)) ≤ χ²₁,0.95}`,
