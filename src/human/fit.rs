@@ -309,7 +309,9 @@ pub struct FitData {
 }
 
 impl FitData {
-    /// Converts `episodes` to the game's ids.
+    /// Converts `episodes` to the game's ids. A known θ may have prior 0 (its episodes'
+    /// likelihood does not read the prior); an unknown one is marginalized over the θ of
+    /// positive prior.
     ///
     /// # Errors
     /// - [`Error::EmptySet`] (`"logged human actions"`) if the episodes have no step;
