@@ -121,6 +121,17 @@ pub fn softmax(beta: f64, q: &[f64], out: &mut [f64]) {
     }
 }
 
+/// The logarithm of eq. 1 at one action, `ln softmax(β, q)[a] = β·(q_a − max q) − ln Σ_j exp(β·(q_j − max q))`,
+/// computed in the log domain: finite for every finite β, where the soft-max itself
+/// underflows to 0 once `β·(max q − q_a)` passes about 745. The likelihood of a fit of β
+/// reads it ([`super::fit`]). `q` must be non-empty and `a` one of its indices.
+pub(crate) fn log_softmax_at(beta: f64, q: &[f64], a: usize) -> f64 {
+    let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // exp(β·0) = 1 exactly, as in `softmax`.
+    let z: f64 = q.iter().map(|&v| if v - max == 0.0 { 1.0 } else { (beta * (v - max)).exp() }).sum();
+    beta * (q[a] - max) - z.ln()
+}
+
 /// The rational choice: uniform over `{a : q_a ≥ max q − tol::RATIONAL_TIE}`.
 fn argmax_uniform(q: &[f64], out: &mut [f64]) {
     let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -476,6 +487,21 @@ mod tests {
         assert_relative_eq!(p[0], 1.0 / (1.0 + (-50.0f64).exp()), epsilon = 1e-15);
         let p = run(&Boltzmann::new(1e-9).unwrap(), &[0.0, 5.0]);
         assert!((p[0] - 0.5).abs() < 1e-8, "β → 0: uniform");
+    }
+
+    #[test]
+    fn log_softmax_is_the_log_of_eq_1_and_stays_finite() {
+        let q = [0.3, -1.0, 2.5, 2.5];
+        for beta in [1e-3, 0.7, 4.0, 30.0] {
+            let p = run(&Boltzmann::new(beta).unwrap(), &q);
+            for (a, pa) in p.iter().enumerate() {
+                assert_relative_eq!(log_softmax_at(beta, &q, a), pa.ln(), epsilon = 1e-13, max_relative = 1e-13);
+            }
+        }
+        // Where the soft-max underflows to 0, its log is still β·(q_a − max) − ln 2.
+        let p = run(&Boltzmann::new(1000.0).unwrap(), &q);
+        assert_eq!(p[1], 0.0);
+        assert_relative_eq!(log_softmax_at(1000.0, &q, 1), -3500.0 - 2f64.ln(), max_relative = 1e-15);
     }
 
     #[test]
