@@ -5,4 +5,5 @@
 pub mod equilibria;
 pub mod plot;
 pub mod spec;
+pub mod suite;
 pub mod sweep;

@@ -82,6 +82,22 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Solve every game of the suite (docs/suite.md) with the exact solver and a POMCP
+    /// robot, for the literal and the pedagogic human at β = 5: value, time and nodes.
+    Suite {
+        /// POMCP: simulations a search.
+        #[arg(long, default_value_t = 2000)]
+        simulations: u64,
+        /// POMCP: the seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write the rows as JSON here.
+        #[arg(long)]
+        json: Option<String>,
+        /// Draw the values as an SVG here.
+        #[arg(long)]
+        svg: Option<String>,
+    },
     /// Closed-loop episodes of the exact robot for one human model against a simulated human.
     Simulate(Simulation),
     /// A grid over β, prior, human model and solver, in parallel; rows are written as they
@@ -434,6 +450,18 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Equilibria { game, beta, random_starts, seed, max_conventions, tolerance, json } => {
             let settings = cirl_cli::equilibria::Settings { random_starts, seed, max_conventions, tolerance };
             emit(&cirl_cli::equilibria::report(&game.load()?, &beta, settings, json)?)
+        }
+        Command::Suite { simulations, seed, json, svg } => {
+            let rows = cirl_cli::suite::run(simulations, seed, |r| {
+                eprintln!("{} {} {}: {:.4}", r.game, r.human, r.solver, r.value)
+            })?;
+            if let Some(path) = json {
+                std::fs::write(&path, cirl_cli::suite::json(&rows)).map_err(|e| CliError::file(&path, e))?;
+            }
+            if let Some(path) = svg {
+                cirl_cli::suite::svg(&rows, &path)?;
+            }
+            emit(&cirl_cli::suite::table(&rows))
         }
         Command::Simulate(simulation) => simulation.run(),
         Command::Sweep(sweep) => sweep.run(),

@@ -198,6 +198,64 @@ pub fn lines(
     finish(&mut chart, &root, legend)
 }
 
+/// Points by category in SVG: one column of `categories` on the x axis, each series'
+/// `(category index, y)` points side by side in it, unjoined (circles for solid series,
+/// triangles for dashed ones).
+///
+/// # Errors
+/// An input error for no points; an internal error if drawing fails.
+pub fn dots(
+    path: &str,
+    title: &str,
+    y_desc: &str,
+    categories: &[String],
+    series: &[Series],
+    legend: SeriesLabelPosition,
+) -> Result<(), CliError> {
+    let ys: Vec<f64> = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).collect();
+    if ys.is_empty() || categories.is_empty() {
+        return Err(CliError::input("nothing to plot: no points"));
+    }
+    let (y0, y1) = ys.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| (a.min(y), b.max(y)));
+    let pad = ((y1 - y0) * 0.08).max(0.02);
+    let ticks: Vec<f64> = (0..categories.len()).map(|i| i as f64).collect();
+    let root = canvas(path)?;
+    let x = Ticks { axis: (-0.6..categories.len() as f64 - 0.4).into(), points: ticks };
+    let mut chart = chart(&root, title, x, (y0 - pad)..(y1 + pad))?;
+    let name = |x: &f64| categories.get(x.round() as usize).cloned().unwrap_or_default();
+    chart
+        .configure_mesh()
+        .y_desc(y_desc)
+        .x_label_formatter(&name)
+        .y_labels(6)
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(TRANSPARENT)
+        .draw()
+        .map_err(draw_err)?;
+    let n = series.len().max(1) as f64;
+    for (k, s) in series.iter().enumerate() {
+        let color = COLORS[s.color % COLORS.len()];
+        let offset = (k as f64 - (n - 1.0) / 2.0) * 0.5 / n;
+        let points = s.points.iter().map(move |&(x, y)| (x + offset, y));
+        if s.dashed {
+            let style = color.filled();
+            chart
+                .draw_series(points.map(move |p| TriangleMarker::new(p, 7, style)))
+                .map_err(draw_err)?
+                .label(&s.label)
+                .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, style));
+        } else {
+            let style = color.filled();
+            chart
+                .draw_series(points.map(move |p| Circle::new(p, 6, style)))
+                .map_err(draw_err)?
+                .label(&s.label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, style));
+        }
+    }
+    finish(&mut chart, &root, legend)
+}
+
 /// A histogram of `values` in `bins` equal bins, in SVG.
 ///
 /// # Errors

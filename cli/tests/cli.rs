@@ -274,6 +274,32 @@ fn equilibria_lists_the_roots_fixed_points_as_the_library_does() {
 }
 
 #[test]
+fn suite_solves_every_game_with_both_solvers() {
+    let out = scratch("suite.json");
+    let o = cirl(&["suite", "--simulations", "300", "--json", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("chefworld"), "{}", stdout(&o));
+    let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), cirl_cli::suite::GAMES.len() * 2 * 2);
+    let value = |game: &str, human: &str, solver: &str| {
+        let r = rows.iter().find(|r| r["game"] == game && r["human"] == human && r["solver"] == solver).unwrap();
+        r["value"].as_f64().unwrap()
+    };
+    for r in rows.iter().filter(|r| r["solver"] == "tree") {
+        assert!(r["check"].as_f64().unwrap().abs() < 1e-9, "{r}");
+    }
+    // The paper's Table 1 cells (CIRL, and the time-indexed literal robot of docs/research.md).
+    assert!((value("table1", "pedagogic", "tree") - 0.9727).abs() < 5e-5);
+    assert!((value("table1", "literal", "tree") - 0.6955).abs() < 5e-5);
+    // Against the literal human the exact literal robot is the best robot: POMCP's
+    // deployed robot cannot beat it.
+    for game in cirl_cli::suite::GAMES {
+        assert!(value(game, "literal", "pomcp") <= value(game, "literal", "tree") + 1e-9, "{game}");
+    }
+}
+
+#[test]
 fn help_describes_every_flag() {
     for (sub, flags) in [
         (
@@ -284,6 +310,7 @@ fn help_describes_every_flag() {
         ("simulate", &["--robot", "--robot-beta", "--human", "--beta", "--episodes", "--seed", "--format"][..]),
         ("sweep", &["--betas", "--humans", "--solvers", "--priors", "--out", "--format", "--quiet"][..]),
         ("export", &["--pomdp", "--json", "--out"][..]),
+        ("suite", &["--simulations", "--seed", "--json", "--svg"][..]),
         (
             "equilibria",
             &["--beta", "--random-starts", "--seed", "--max-conventions", "--tolerance", "--prior", "--json"][..],

@@ -1,0 +1,153 @@
+//! `cirl suite`: every game of `docs/suite.md` solved by the exact solver and by POMCP,
+//! for the literal and the pedagogic Boltzmann humans, as a table, JSON and an SVG.
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use cirl::eval::{evaluate, evaluate_robot, humans};
+use cirl::human::{Boltzmann, HumanModel, LiteralHuman};
+use cirl::solver::{Budget, ExactSolver, Pomcp, PomcpRobot, Run, Solution, Solver};
+
+use crate::plot::{self, Series};
+use crate::spec::{self, CliError};
+
+/// The suite's games, as `cirl` GAME arguments.
+pub const GAMES: [&str; 4] = ["off-switch", "buttons", "table1", "chefworld"];
+
+/// The β of the suite's Boltzmann humans.
+pub const BETA: f64 = 5.0;
+
+/// One cell of the suite: a game solved for a human model by a solver.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The game (a GAME argument).
+    pub game: String,
+    /// `literal` or `pedagogic`, at β = [`BETA`].
+    pub human: String,
+    /// `tree` (the exact solver) or `pomcp`.
+    pub solver: String,
+    /// The expected value: the exact solution's; for POMCP the exact value of the deployed
+    /// POMCP robot against the same human (`eval::evaluate_robot`), not a search statistic.
+    pub value: f64,
+    /// The exact value's second method, the forward evaluation of the solution
+    /// (`eval::evaluate`), minus the value (`None` for POMCP).
+    pub check: Option<f64>,
+    /// Seconds of the solve (for POMCP, of every search of the enumeration).
+    pub seconds: f64,
+    /// The exact solution's nodes, or the nodes of POMCP's search at the root.
+    pub nodes: usize,
+}
+
+/// Solves every game of [`GAMES`] with the exact solver and with a POMCP robot of
+/// `simulations` a search, seeded `seed`, for the literal and the pedagogic human at
+/// β = [`BETA`]. The POMCP robot plays against the human the exact solver assumes: the
+/// literal human, or the pedagogic equilibrium's human.
+///
+/// # Errors
+/// The library's errors (budgets, a bad simulation count).
+pub fn run(simulations: u64, seed: u64, mut progress: impl FnMut(&Row)) -> Result<Vec<Row>, CliError> {
+    let beta = Boltzmann::new(BETA)?;
+    let mut rows = Vec::new();
+    for name in GAMES {
+        let game = spec::load(name)?.game;
+        let t = game.tables();
+        let literal = LiteralHuman::new(t, &beta)?;
+        for (human, model) in [("literal", HumanModel::literal(beta)), ("pedagogic", HumanModel::pedagogic(beta))] {
+            let start = Instant::now();
+            let sol = ExactSolver::new(model.clone()).solve(&game, Run::default())?;
+            let seconds = start.elapsed().as_secs_f64();
+            let value = sol.expected_value();
+            let check = Some(evaluate(&game, &sol)?.expected - value);
+            let row = |solver: &str, value, check, seconds, nodes| Row {
+                game: name.into(),
+                human: human.into(),
+                solver: solver.into(),
+                value,
+                check,
+                seconds,
+                nodes,
+            };
+            rows.push(row("tree", value, check, seconds, sol.stats().nodes));
+            progress(&rows[rows.len() - 1]);
+            let planner = Pomcp::new(model).with_budget(Budget::Simulations(simulations))?.with_seed(seed);
+            let nodes = planner.search(&**t, 0, t.initial_state(), t.prior(), Run::default())?.tree_nodes;
+            let robot = PomcpRobot::new(planner, seed);
+            let start = Instant::now();
+            let value = match human {
+                "literal" => evaluate_robot(&game, &robot, &humans::Literal::new(literal.clone()))?.expected,
+                _ => evaluate_robot(&game, &robot, &humans::Equilibrium::new(&sol, literal.clone()))?.expected,
+            };
+            rows.push(row("pomcp", value, None, start.elapsed().as_secs_f64(), nodes));
+            progress(&rows[rows.len() - 1]);
+        }
+    }
+    Ok(rows)
+}
+
+/// The rows as a JSON array of objects with the fields of [`Row`].
+pub fn json(rows: &[Row]) -> String {
+    let rows: Vec<_> = rows
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "game": r.game, "human": r.human, "solver": r.solver, "value": r.value,
+                "check": r.check, "seconds": r.seconds, "nodes": r.nodes,
+            })
+        })
+        .collect();
+    format!("{}\n", serde_json::Value::Array(rows))
+}
+
+/// The rows as a table.
+pub fn table(rows: &[Row]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{:<12} {:<10} {:<6} {:>9} {:>10} {:>9} {:>8}",
+        "game", "human", "solver", "value", "check", "ms", "nodes"
+    );
+    for r in rows {
+        let check = r.check.map_or_else(|| "-".to_string(), |c| format!("{c:.1e}"));
+        let _ = writeln!(
+            o,
+            "{:<12} {:<10} {:<6} {:>9.4} {:>10} {:>9.2} {:>8}",
+            r.game,
+            r.human,
+            r.solver,
+            r.value,
+            check,
+            r.seconds * 1e3,
+            r.nodes
+        );
+    }
+    o
+}
+
+/// The rows' values by game as an SVG: the exact solver's as circles, POMCP's as triangles,
+/// one colour per human.
+///
+/// # Errors
+/// An internal error if drawing fails.
+pub fn svg(rows: &[Row], path: &str) -> Result<(), CliError> {
+    let games: Vec<String> = GAMES.iter().map(ToString::to_string).collect();
+    let mut series = Vec::new();
+    for (color, human) in ["literal", "pedagogic"].into_iter().enumerate() {
+        for (solver, dashed) in [("tree", false), ("pomcp", true)] {
+            let points = rows
+                .iter()
+                .filter(|r| r.human == human && r.solver == solver)
+                .filter_map(|r| Some((games.iter().position(|g| *g == r.game)? as f64, r.value)))
+                .collect();
+            let label = format!("{solver}, {human} human (β = {BETA})");
+            series.push(Series { label, points, dashed, color });
+        }
+    }
+    plot::dots(
+        path,
+        "The suite: exact and POMCP values",
+        "expected value",
+        &games,
+        &series,
+        plotters::prelude::SeriesLabelPosition::UpperLeft,
+    )
+}
