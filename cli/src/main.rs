@@ -36,7 +36,7 @@ enum Command {
     Check {
         /// A game file (JSON, docs/game-format.md) or a built-in: table1,
         /// chefworld:seed?recipes=soup,salad&horizon=4, chefworld:counts?recipes=0,2,1;1,0,2&cap=2,
-        /// buttons?salience=0.01, off-switch?utilities=-1,0.5,1.
+        /// buttons?salience=0.01, off-switch?utilities=-1,0.5,1, redblue.
         game: String,
     },
     /// Solve a game and print the value per objective.

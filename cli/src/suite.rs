@@ -12,7 +12,7 @@ use crate::plot::{self, Series};
 use crate::spec::{self, CliError};
 
 /// The suite's games, as `cirl` GAME arguments.
-pub const GAMES: [&str; 4] = ["off-switch", "buttons", "table1", "chefworld"];
+pub const GAMES: [&str; 5] = ["off-switch", "buttons", "table1", "chefworld", "redblue"];
 
 /// The β of the suite's Boltzmann humans.
 pub const BETA: f64 = 5.0;

@@ -255,7 +255,7 @@ impl Game {
     }
 
     /// A built-in domain: `table1`, `chefworld:seed` (alias `chefworld`),
-    /// `chefworld:counts`, `buttons` or `off-switch`, with the keys the `cirl` tool takes as keyword
+    /// `chefworld:counts`, `buttons`, `off-switch` or `redblue`, with the keys the `cirl` tool takes as keyword
     /// arguments (for instance `prior=[0.2, 0.8]`, `horizon=4`, `recipes=["soup", "salad"]`,
     /// or for counts `recipes=[[0, 2, 1], [1, 0, 2]]`, `cap=2`; `docs/game-format.md`).
     #[staticmethod]

@@ -6,6 +6,8 @@
 //! - [`CountChefWorld`]: n ingredients counted up to a cap, the encoding behind Table 1
 //!   ([`CountChefWorld::table1`]).
 //! - [`Buttons`]: press a button, then the robot fetches; the game of conventions.
+//! - [`RedBlue`]: the red-blue assistance game of Shah et al.'s code (2020): wait until
+//!   she has shown her colour, then fetch it.
 //! - [`OffSwitch`]: the off-switch game of Hadfield-Menell et al. (2017): act, switch off,
 //!   or wait and let the human decide.
 
@@ -13,8 +15,10 @@ mod buttons;
 mod chef;
 mod counts;
 mod off_switch;
+mod redblue;
 
 pub use buttons::{ButtonAction, ButtonPhase, Buttons, Colour};
 pub use chef::{Bread, ChefHumanAction, ChefRobotAction, ChefWorld, Kitchen, Recipe, Spinach, Tomatoes};
 pub use counts::{CountAction, CountChefWorld, CountState, RUIN_REWARD};
 pub use off_switch::{OffSwitch, OffSwitchHuman, OffSwitchRobot};
+pub use redblue::{RedBlue, RedBlueRobot, RedBlueState, Walk};

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::domains::{Buttons, ChefWorld, CountChefWorld, OffSwitch, Recipe};
+use crate::domains::{Buttons, ChefWorld, CountChefWorld, OffSwitch, Recipe, RedBlue};
 use crate::game::{CirlGame, CompiledGame, Label, TabularGame};
 use crate::spec::SpecError;
 
@@ -76,6 +76,9 @@ pub enum BuiltIn {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         salience: Option<f64>,
     },
+    /// `redblue`: the red-blue assistance game ([`RedBlue`]).
+    #[serde(rename = "redblue")]
+    RedBlue {},
     /// `off-switch`: the off-switch game ([`OffSwitch`]).
     #[serde(rename = "off-switch")]
     OffSwitch {
@@ -90,8 +93,8 @@ pub enum BuiltIn {
 
 impl BuiltIn {
     /// The built-ins' names, `chefworld` being `chefworld:seed`'s alias.
-    pub const NAMES: [&'static str; 6] =
-        ["table1", "chefworld:seed", "chefworld", "chefworld:counts", "buttons", "off-switch"];
+    pub const NAMES: [&'static str; 7] =
+        ["table1", "chefworld:seed", "chefworld", "chefworld:counts", "buttons", "off-switch", "redblue"];
 
     /// The built-in `name` with every setting at its default.
     ///
@@ -112,6 +115,7 @@ impl BuiltIn {
             BuiltIn::Counts { .. } => "chefworld:counts",
             BuiltIn::Buttons { .. } => "buttons",
             BuiltIn::OffSwitch { .. } => "off-switch",
+            BuiltIn::RedBlue {} => "redblue",
         }
     }
 
@@ -123,6 +127,7 @@ impl BuiltIn {
             BuiltIn::Counts { .. } => &["recipes", "cap", "horizon", "prior", "discount"],
             BuiltIn::Buttons { .. } => &["salience"],
             BuiltIn::OffSwitch { .. } => &["utilities", "prior"],
+            BuiltIn::RedBlue {} => &[],
         }
     }
 
@@ -221,6 +226,11 @@ impl BuiltIn {
                     Label::Objective(_, o) => o.clone(),
                 })
             }
+            BuiltIn::RedBlue {} => tabular(&CompiledGame::new(&RedBlue)?, |l: Label<'_, RedBlue>| match l {
+                Label::State(_, s) => s.to_string(),
+                Label::Human(_, _, c) | Label::Objective(_, c) => format!("{c:?}").to_lowercase(),
+                Label::Robot(_, _, a) => a.to_string(),
+            }),
             BuiltIn::Buttons { salience } => {
                 tabular(&CompiledGame::new(&Buttons::new(salience.unwrap_or(0.0))?)?, |l: Label<'_, Buttons>| match l {
                     Label::State(_, s) => format!("{s:?}").to_lowercase(),
