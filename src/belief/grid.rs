@@ -84,13 +84,9 @@ impl SimplexGrid {
             return Err(Error::EmptySet { what: "objectives of a belief grid", context: None });
         }
         crate::prob::check_resolution(k)?;
-        let Ok(k32) = u32::try_from(k) else {
-            return Err(Error::InvalidParameter {
-                name: "resolution",
-                value: k as f64,
-                expected: "a grid resolution of at most 2^32 − 1",
-            });
-        };
+        let expected = "a grid resolution of at most 2^32 − 1";
+        let k32 =
+            u32::try_from(k).or(Err(Error::InvalidParameter { name: "resolution", value: k as f64, expected }))?;
         let size = Self::count(objectives, k);
         limits.check_memory("bytes of the belief grid's points", size * Self::bytes_per_point(objectives))?;
         let points_len = size as usize; // exact: the estimate fits in memory, so in usize

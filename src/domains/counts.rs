@@ -159,6 +159,7 @@ impl CountChefWorld {
     /// assert!(CountChefWorld::scaling(6, 2).is_err());
     /// ```
     pub fn scaling(ingredients: usize, objectives: usize) -> Result<Self> {
+        let expected = "3, 4 or 5 ingredients in the scaling family";
         let (list, horizon): (&[&[u8]], usize) = match ingredients {
             3 => (&[&[0, 2, 1], &[1, 0, 2], &[2, 1, 1], &[2, 0, 2], &[1, 2, 0], &[0, 1, 2]], 2),
             4 => (&[&[2, 0, 2, 0], &[0, 2, 0, 2], &[2, 2, 0, 0], &[0, 0, 2, 2], &[2, 0, 0, 2], &[0, 2, 2, 0]], 2),
@@ -173,13 +174,7 @@ impl CountChefWorld {
                 ],
                 3,
             ),
-            _ => {
-                return Err(Error::InvalidParameter {
-                    name: "ingredients",
-                    value: ingredients as f64,
-                    expected: "3, 4 or 5 ingredients in the scaling family",
-                });
-            }
+            _ => return Err(Error::InvalidParameter { name: "ingredients", value: ingredients as f64, expected }),
         };
         let expected = "1 to 6 objectives in the scaling family";
         check_param((1..=list.len()).contains(&objectives), "objectives", objectives as f64, expected)?;

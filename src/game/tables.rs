@@ -534,10 +534,8 @@ impl TryFrom<TablesData> for Tables {
         for s in 0..ns {
             let (nh, nr) = (d.n_human[s], d.n_robot[s]);
             if d.terminal[s] != (nh == 0 && nr == 0) || (nh == 0) != (nr == 0) {
-                return Err(Error::EmptySet {
-                    what: "actions of a non-terminal state",
-                    context: Some(format!("state {s}")),
-                });
+                let what = "actions of a non-terminal state";
+                return Err(Error::EmptySet { what, context: Some(format!("state {s}")) });
             }
             let pairs = nh.checked_mul(nr).and_then(|p| p.checked_add(d.pair_offset[s]));
             check_len("pair offsets", pairs.unwrap_or(usize::MAX), d.pair_offset[s + 1])?;

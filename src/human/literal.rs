@@ -200,10 +200,7 @@ impl LiteralHuman {
                     iterate(tables, limits, "the stationary literal human's value iteration", |v, next| {
                         sweep(tables, rule, v, &mut q, &mut pi, next)
                     })?;
-                out.sweeps = sweeps;
-                out.value = vec![v];
-                out.policy = vec![pi];
-                out.q = vec![q];
+                out = Self { policy: vec![pi], q: vec![q], value: vec![v], sweeps, ..out };
             }
         }
         Ok(out)
@@ -493,10 +490,11 @@ impl LazyLiteral {
         let cells =
             (horizon as f64) * (ns as f64) * (std::mem::size_of::<std::sync::OnceLock<StateBlock>>() as f64 + 72.0);
         limits.check_memory("bytes of the literal human's lazy tables", bytes::<f64>(floats) + cells)?;
+        let expected = "a horizon whose turns times states fit in memory";
         let n = horizon.checked_mul(ns).ok_or(Error::InvalidParameter {
             name: "horizon",
             value: horizon as f64,
-            expected: "a horizon whose turns times states fit in memory",
+            expected,
         })?;
         let cells = (0..n).map(|_| std::sync::OnceLock::new()).collect();
         Ok(Self { rule, horizon, num_states: ns, fingerprint: tables.fingerprint(), cells })

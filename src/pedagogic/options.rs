@@ -108,10 +108,8 @@ impl EquilibriumOptions {
     /// [`Error::Unsupported`] for the literal human, whose policy is not a fixed point.
     pub(crate) fn select_for(self, kind: HumanKind, selection: Selection) -> Result<Self> {
         if kind == HumanKind::Literal {
-            return Err(Error::Unsupported {
-                what: "an equilibrium selection for the literal human",
-                reason: "the literal human's policy is fixed (π_lit), not a fixed point of eq. 4".to_string(),
-            });
+            let reason = "the literal human's policy is fixed (π_lit), not a fixed point of eq. 4".to_string();
+            return Err(Error::Unsupported { what: "an equilibrium selection for the literal human", reason });
         }
         Ok(self.with_selection(selection))
     }

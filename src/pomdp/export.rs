@@ -200,15 +200,12 @@ impl Pomdp {
         let live: Vec<usize> = (0..ns).filter(|&s| !tables.terminal_at(s)).collect();
         let nh = live.first().map_or(1, |&s| tables.nh(s));
         if let Some(&s) = live.iter().find(|&&s| tables.nh(s) != nh) {
-            return Err(Error::Unsupported {
-                what: "the coordinator POMDP export",
-                reason: format!(
-                    "state {s} has {} human actions and state {} has {nh}; the observation is read from the end state, \
-                     so every non-terminal state needs the same number",
-                    tables.nh(s),
-                    live[0]
-                ),
-            });
+            let (found, first) = (tables.nh(s), live[0]);
+            let reason = format!(
+                "state {s} has {found} human actions and state {first} has {nh}; the observation is read from the end \
+                 state, so every non-terminal state needs the same number"
+            );
+            return Err(Error::Unsupported { what: "the coordinator POMDP export", reason });
         }
         let nr = max_robot_actions(tables).max(1);
         let rules = (nh as f64).powi(nt as i32);
@@ -499,12 +496,8 @@ impl Pomdp {
             let mut seen = std::collections::HashSet::new();
             for n in names {
                 if !super::read::is_name(n) || !seen.insert(n.as_str()) {
-                    return Err(Error::Unsupported {
-                        what: "writing a .pomdp file",
-                        reason: format!(
-                            "the {what} name {n:?} is repeated or not a name of the format ([A-Za-z][A-Za-z0-9_-]*, not a keyword)"
-                        ),
-                    });
+                    let why = "is repeated or not a name of the format ([A-Za-z][A-Za-z0-9_-]*, not a keyword)";
+                    return Err(unsupported("writing a .pomdp file", format!("the {what} name {n:?} {why}")));
                 }
             }
         }

@@ -269,12 +269,8 @@ pub(crate) fn observe_answer(
     next: StateId,
 ) -> Result<Belief> {
     game.is_terminal(next)?; // a state of the game
-    let Some(policy) = last else {
-        return Err(Error::Unsupported {
-            what: "observing before acting",
-            reason: "the robot observes the human's answer to its own action".to_string(),
-        });
-    };
+    let reason = "the robot observes the human's answer to its own action".to_string();
+    let Some(policy) = last else { return Err(Error::Unsupported { what: "observing before acting", reason }) };
     observe(b, policy, h)
 }
 

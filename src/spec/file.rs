@@ -380,20 +380,15 @@ fn key(k: &str) -> Seg {
 fn build(f: &GameFile) -> Result<TabularGame, Fail> {
     let Some(version) = Version::of(f.format.as_deref()) else {
         let expected = format!("expected {FORMAT:?} (or {:?}, which this crate also reads)", Version::V1.name());
-        return Err((
-            vec![key("format")],
-            format!("unknown format {:?}: {expected}", f.format.as_deref().unwrap_or("")),
-        ));
+        let found = f.format.as_deref().unwrap_or("");
+        return fail(vec![key("format")], format!("unknown format {found:?}: {expected}"));
     };
     let nt = f.objectives.len();
     if nt == 0 {
         return Err((vec![key("objectives")], "no objectives".into()));
     }
     if let Some(i) = first_repeat(&f.objectives) {
-        return Err((
-            vec![key("objectives"), Seg::Index(i)],
-            format!("objective {:?} is named twice", f.objectives[i]),
-        ));
+        return fail(vec![key("objectives"), Seg::Index(i)], format!("objective {:?} is named twice", f.objectives[i]));
     }
     let prior = match &f.prior {
         Some(p) => {
@@ -410,9 +405,7 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
     }
     match f.horizon {
         Some(0) => return Err((vec![key("horizon")], "the horizon must be at least 1".into())),
-        None if f.discount >= 1.0 => {
-            return Err((vec![key("discount")], "γ = 1 needs a horizon (give \"horizon\")".into()));
-        }
+        None if f.discount >= 1.0 => return fail(vec![key("discount")], "γ = 1 needs a horizon (give \"horizon\")"),
         _ => {}
     }
     if f.states.is_empty() {
@@ -437,12 +430,8 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
         let pairs = st.robot_actions.len() as f64 * st.human_actions.len() as f64;
         bytes += pairs * (8.0 * nt as f64 + 64.0);
         if bytes > budget {
-            return Err((
-                state_path(i, "robot_actions"),
-                format!(
-                    "the game's tables would need {bytes:.4e} bytes by this state, more than the {budget} bytes budget"
-                ),
-            ));
+            let need = format!("{bytes:.4e} bytes by this state, more than the {budget} bytes budget");
+            return fail(state_path(i, "robot_actions"), format!("the game's tables would need {need}"));
         }
     }
     let layout = Layout { version, named: f.format.is_some() };
@@ -451,6 +440,11 @@ fn build(f: &GameFile) -> Result<TabularGame, Fail> {
         .collect::<Result<_, _>>()?;
     TabularGame::new(f.objectives.clone(), states, initial, prior, f.discount, f.horizon)
         .map_err(|e| (Vec::new(), e.to_string()))
+}
+
+/// `Err` of `message` at `path`.
+fn fail<T>(path: Vec<Seg>, message: impl Into<String>) -> Result<T, Fail> {
+    Err((path, message.into()))
 }
 
 fn state_path(i: usize, field: &str) -> Vec<Seg> {
@@ -638,10 +632,7 @@ fn build_state(
                     _ => String::new(),
                 };
                 let (what, want, words) = (names[k], lengths[k], layout.words());
-                Err((
-                    p,
-                    format!("reward_table axis {k} ({what}) has length {found}, expected {want}: {words}{swapped}"),
-                ))
+                fail(p, format!("reward_table axis {k} ({what}) has length {found}, expected {want}: {words}{swapped}"))
             };
             axis(at("reward_table"), 0, dense.len())?;
             for (j, row) in dense.iter().enumerate() {

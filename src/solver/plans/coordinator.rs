@@ -62,13 +62,10 @@ impl CoordinatorSolver {
             return Err(unsupported("the coordinator POMDP with the literal human", reason));
         }
         if !human.rule().is_rational() {
-            return Err(Error::Unsupported {
-                what: "the coordinator POMDP with a non-rational choice rule",
-                reason: format!(
-                    "the coordinator's human is rational (β = ∞), not {}; use PlanSolver for other rules",
-                    crate::human::RuleId::of(human.rule().as_ref())
-                ),
-            });
+            let rule = crate::human::RuleId::of(human.rule().as_ref());
+            let reason =
+                format!("the coordinator's human is rational (β = ∞), not {rule}; use PlanSolver for other rules");
+            return Err(Error::Unsupported { what: "the coordinator POMDP with a non-rational choice rule", reason });
         }
         Ok(Self { pruning: Pruning::default(), budget: super::PlanSolver::DEFAULT_BUDGET })
     }
