@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::{Concept, Point, Run, Solution, Solver, SweepOptions, Termination};
+use super::{Concept, Point, Run, Solver, SweepOptions, Termination};
 use crate::belief::{Belief, SimplexGrid};
 use crate::error::{Error, Result};
 use crate::game::{Compiled, RobotActionId, StateId, Tables};
@@ -450,17 +450,7 @@ impl Policy for GridSolution {
     }
 }
 
-impl Solution for GridSolution {
-    fn values(&self) -> &DVector<f64> {
-        &self.values
-    }
-    fn termination(&self) -> &Termination {
-        &self.termination
-    }
-    fn concept(&self) -> Concept {
-        Concept::Equilibrium
-    }
-}
+super::solution_fields!(GridSolution, Concept::Equilibrium);
 
 /// The serialized form of a [`GridSolution`]; deserializing checks the layers' sizes and
 /// recomputes the literal human's table (a deterministic function of the tables and the

@@ -170,26 +170,14 @@ pub struct Termination {
 impl Termination {
     /// A converged finite backward pass of `turns` turns with these fixed-point counts.
     pub(crate) fn backward(turns: usize, runs: usize, nonconverged: usize) -> Self {
-        let status = if nonconverged == 0 { Status::Converged } else { Status::NotConverged };
-        Self {
-            status,
-            fixed_point_runs: runs,
-            nonconverged_runs: nonconverged,
-            iterations: turns as u64,
-            residual: None,
-        }
+        Self { residual: None, ..Self::sweeps(turns, 0.0, true, runs, nonconverged) }
     }
 
     /// Sweeps that stopped with `residual`, converged or not.
     pub(crate) fn sweeps(sweeps: usize, residual: f64, converged: bool, runs: usize, nonconverged: usize) -> Self {
         let status = if converged && nonconverged == 0 { Status::Converged } else { Status::NotConverged };
-        Self {
-            status,
-            fixed_point_runs: runs,
-            nonconverged_runs: nonconverged,
-            iterations: sweeps as u64,
-            residual: Some(residual),
-        }
+        let (fixed_point_runs, nonconverged_runs, iterations) = (runs, nonconverged, sweeps as u64);
+        Self { status, fixed_point_runs, nonconverged_runs, iterations, residual: Some(residual) }
     }
 
     /// Whether everything converged.
@@ -515,6 +503,25 @@ macro_rules! equilibrium_builders {
     };
 }
 pub(crate) use equilibrium_builders;
+
+/// [`Solution`] for a solution type whose fields `values` and `termination` are what it
+/// reports, of the concept `$concept`.
+macro_rules! solution_fields {
+    ($t:ty, $concept:expr) => {
+        impl $crate::solver::Solution for $t {
+            fn values(&self) -> &nalgebra::DVector<f64> {
+                &self.values
+            }
+            fn termination(&self) -> &$crate::solver::Termination {
+                &self.termination
+            }
+            fn concept(&self) -> $crate::solver::Concept {
+                $concept
+            }
+        }
+    };
+}
+pub(crate) use solution_fields;
 
 /// Maps `f` over `items` in order, in parallel with the `rayon` feature.
 pub(crate) fn map_states<T: Send>(items: &[usize], f: impl Fn(usize) -> Result<T> + Sync + Send) -> Result<Vec<T>> {

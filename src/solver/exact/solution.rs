@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::super::{Concept, Solution, Termination};
+use super::super::{Concept, Termination};
 use super::memo::{Key, Memo};
 use crate::belief::Belief;
 use crate::error::{Error, Result, check_len};
@@ -262,17 +262,7 @@ impl Policy for TreeSolution {
     }
 }
 
-impl Solution for TreeSolution {
-    fn values(&self) -> &DVector<f64> {
-        &self.values
-    }
-    fn termination(&self) -> &Termination {
-        &self.termination
-    }
-    fn concept(&self) -> Concept {
-        Concept::Equilibrium
-    }
-}
+crate::solver::solution_fields!(TreeSolution, Concept::Equilibrium);
 
 /// The serialized form of a [`TreeSolution`]; deserializing checks every node against the
 /// tables and rebuilds the memo from the nodes' beliefs.

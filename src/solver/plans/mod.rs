@@ -53,7 +53,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{Concept, Solution, Termination};
+use super::{Concept, Termination};
 use crate::belief::Belief;
 use crate::error::{Error, Result, check_len};
 use crate::game::{HumanActionId, RobotActionId, StateId, Tables};
@@ -356,14 +356,4 @@ impl Policy for PlanSolution {
     }
 }
 
-impl Solution for PlanSolution {
-    fn values(&self) -> &DVector<f64> {
-        &self.values
-    }
-    fn termination(&self) -> &Termination {
-        &self.termination
-    }
-    fn concept(&self) -> Concept {
-        Concept::Commitment
-    }
-}
+crate::solver::solution_fields!(PlanSolution, Concept::Commitment);
