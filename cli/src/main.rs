@@ -357,12 +357,8 @@ impl GameArgs {
     /// The game of GAME with its --prior and --horizon.
     fn load(&self) -> Result<Loaded, CliError> {
         let mut loaded = spec::load(&self.game)?;
-        if let Some(p) = &self.prior {
-            loaded.game = loaded.game.with_prior(p.0.clone())?;
-        }
-        if let Some(h) = self.horizon {
-            loaded.game = loaded.game.with_horizon(Some(h))?;
-        }
+        loaded.game = if let Some(p) = &self.prior { loaded.game.with_prior(p.0.clone())? } else { loaded.game };
+        loaded.game = if let Some(h) = self.horizon { loaded.game.with_horizon(Some(h))? } else { loaded.game };
         Ok(loaded)
     }
 }

@@ -214,16 +214,14 @@ fn planner(
             return Err(parameter(py, format!("rollout {other:?}: a generative search takes \"uniform\" or \"none\"")));
         }
     };
-    let mut planner = Pomcp::new(human.planner_model(py)?)
+    let planner = Pomcp::new(human.planner_model(py)?)
         .with_rollout(rollout)
         .with_literal_prior(0.0)
         .or_raise(py)?
         .with_budget(Budget::Simulations(simulations))
         .or_raise(py)?
         .with_seed(seed);
-    if let Some(d) = max_depth {
-        planner = planner.with_max_depth(d).or_raise(py)?;
-    }
+    let planner = if let Some(d) = max_depth { planner.with_max_depth(d).or_raise(py)? } else { planner };
     // The crate would search a literal human on the subgame below each root, compiled
     // whole; a generative game is for games too large for that. (A team-optimal literal
     // model is the crate's own refusal, in the search.)

@@ -87,23 +87,10 @@ impl BuiltIn {
     /// # Errors
     /// [`SpecError::UnknownName`] unless `name` is one of [`BuiltIn::NAMES`].
     pub fn named(name: &str) -> Result<Self, SpecError> {
-        Ok(match name {
-            "table1" => BuiltIn::Table1 { prior: None },
-            "chefworld:seed" | "chefworld" => {
-                BuiltIn::ChefWorld { recipes: None, horizon: None, prior: None, discount: None }
-            }
-            "chefworld:counts" => {
-                BuiltIn::Counts { recipes: None, cap: None, horizon: None, prior: None, discount: None }
-            }
-            "buttons" => BuiltIn::Buttons { salience: None },
-            _ => {
-                return Err(SpecError::UnknownName {
-                    what: "built-in game",
-                    name: name.to_string(),
-                    expected: Self::NAMES.to_vec(),
-                });
-            }
-        })
+        // Every key is optional: the name alone is the spec of the game's defaults.
+        let unknown =
+            |_| SpecError::UnknownName { what: "built-in game", name: name.into(), expected: Self::NAMES.to_vec() };
+        serde_json::from_value(serde_json::json!({ "name": name })).map_err(unknown)
     }
 
     /// The game's name (`chefworld:seed` for the seed ChefWorld).
@@ -182,39 +169,27 @@ impl BuiltIn {
     pub fn compile(&self) -> crate::Result<CompiledGame<TabularGame>> {
         match self {
             BuiltIn::Table1 { prior } => {
-                let mut w = CountChefWorld::table1();
-                if let Some(p) = prior {
-                    w = w.with_prior(p.clone())?;
-                }
+                let w = CountChefWorld::table1();
+                let w = if let Some(p) = prior { w.with_prior(p.clone())? } else { w };
                 tabular(&CompiledGame::new(&w)?, count_label)
             }
             BuiltIn::ChefWorld { recipes, horizon, prior, discount } => {
-                let mut w = match recipes {
+                let w = match recipes {
                     Some(r) => ChefWorld::new(r.iter().map(|x| Recipe::parse(x.trim())).collect::<Result<_, _>>()?)?,
                     None => ChefWorld::paper(),
                 };
-                if let Some(h) = horizon {
-                    w = w.with_horizon(*h)?;
-                }
-                if let Some(d) = discount {
-                    w = w.with_discount(*d)?;
-                }
-                if let Some(p) = prior {
-                    w = w.with_prior(p.clone())?;
-                }
+                let w = if let Some(h) = horizon { w.with_horizon(*h)? } else { w };
+                let w = if let Some(d) = discount { w.with_discount(*d)? } else { w };
+                let w = if let Some(p) = prior { w.with_prior(p.clone())? } else { w };
                 tabular(&CompiledGame::new(&w)?, chef_label)
             }
             BuiltIn::Counts { recipes, cap, horizon, prior, discount } => {
                 let recipes = recipes.clone().unwrap_or_else(|| CountChefWorld::table1().recipes().to_vec());
                 let n = recipes.first().map_or(0, Vec::len);
                 let horizon = horizon.unwrap_or(2);
-                let mut w = CountChefWorld::new(n, cap.unwrap_or(2), recipes, horizon)?;
-                if let Some(d) = discount {
-                    w = w.with_discount(*d, Some(horizon))?;
-                }
-                if let Some(p) = prior {
-                    w = w.with_prior(p.clone())?;
-                }
+                let w = CountChefWorld::new(n, cap.unwrap_or(2), recipes, horizon)?;
+                let w = if let Some(d) = discount { w.with_discount(*d, Some(horizon))? } else { w };
+                let w = if let Some(p) = prior { w.with_prior(p.clone())? } else { w };
                 tabular(&CompiledGame::new(&w)?, count_label)
             }
             BuiltIn::Buttons { salience } => {

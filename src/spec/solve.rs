@@ -365,33 +365,20 @@ fn build(human: HumanModel, o: &SolverOptions) -> Result<Built, SpecError> {
     }
     Ok(match o.solver {
         SolverKind::Tree => {
-            let mut s = ExactSolver::new(human).with_memo_belief(o.memo_belief);
-            if let Some(selection) = o.selection {
-                s = s.with_selection(selection)?;
-            }
-            Built::Tree(s)
+            let s = ExactSolver::new(human).with_memo_belief(o.memo_belief);
+            Built::Tree(if let Some(x) = o.selection { s.with_selection(x)? } else { s })
         }
         SolverKind::Plans => Built::Plans(PlanSolver::new(human)),
         SolverKind::Coordinator => Built::Coordinator(CoordinatorSolver::new(human)?),
         SolverKind::Pbvi => {
-            let mut s = PointBasedSolver::new(human);
-            if let Some(k) = o.resolution {
-                s = s.with_resolution(k)?;
-            }
-            if let Some(n) = o.points {
-                s = s.with_points(n)?;
-            }
-            Built::Pbvi(s)
+            let s = PointBasedSolver::new(human);
+            let s = if let Some(k) = o.resolution { s.with_resolution(k)? } else { s };
+            Built::Pbvi(if let Some(n) = o.points { s.with_points(n)? } else { s })
         }
         SolverKind::Grid => {
-            let mut s = GridSolver::new(human);
-            if let Some(k) = o.resolution {
-                s = s.with_resolution(k)?;
-            }
-            if let Some(selection) = o.selection {
-                s = s.with_selection(selection)?;
-            }
-            Built::Grid(s)
+            let s = GridSolver::new(human);
+            let s = if let Some(k) = o.resolution { s.with_resolution(k)? } else { s };
+            Built::Grid(if let Some(x) = o.selection { s.with_selection(x)? } else { s })
         }
         SolverKind::Pomcp => {
             let p = Pomcp::new(human).with_budget(Budget::Simulations(o.simulations))?.with_seed(o.seed);
