@@ -77,21 +77,9 @@ impl Kitchen {
 
 impl fmt::Display for Kitchen {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let sp = match self.spinach {
-            Spinach::Absent => "absent",
-            Spinach::Chopped => "chopped",
-        };
-        let to = match self.tomatoes {
-            Tomatoes::Absent => "absent",
-            Tomatoes::Chopped => "chopped",
-            Tomatoes::Pureed => "pureed",
-        };
-        let br = match self.bread {
-            Bread::Absent => "absent",
-            Bread::Sliced => "sliced",
-            Bread::Toasted => "toasted",
-        };
-        write!(f, "spinach {sp}, tomatoes {to}, bread {br}")
+        // Each ingredient's state is its variant's name in lower case.
+        let word = |x: &dyn fmt::Debug| format!("{x:?}").to_lowercase();
+        write!(f, "spinach {}, tomatoes {}, bread {}", word(&self.spinach), word(&self.tomatoes), word(&self.bread))
     }
 }
 
@@ -111,12 +99,8 @@ impl ChefHumanAction {
     pub const ALL: [ChefHumanAction; 4] = [Self::Wait, Self::ChopSpinach, Self::ChopTomatoes, Self::SliceBread];
 
     fn as_robot(self) -> ChefRobotAction {
-        match self {
-            Self::Wait => ChefRobotAction::Wait,
-            Self::ChopSpinach => ChefRobotAction::ChopSpinach,
-            Self::ChopTomatoes => ChefRobotAction::ChopTomatoes,
-            Self::SliceBread => ChefRobotAction::SliceBread,
-        }
+        // The human's actions are the robot's first four, in the same order.
+        ChefRobotAction::ALL[self as usize]
     }
 }
 
@@ -323,10 +307,9 @@ impl ChefWorld {
     /// assert!(cirl::domains::ChefWorld::paper().with_discount(0.9).is_ok());
     /// assert!(cirl::domains::ChefWorld::paper().with_discount(1.1).is_err());
     /// ```
-    pub fn with_discount(mut self, discount: f64) -> Result<Self> {
+    pub fn with_discount(self, discount: f64) -> Result<Self> {
         prob::check_discount_horizon(discount, Some(self.horizon))?;
-        self.discount = discount;
-        Ok(self)
+        Ok(Self { discount, ..self })
     }
 
     /// The same world with another prior (one entry per recipe).
@@ -339,10 +322,9 @@ impl ChefWorld {
     /// assert!(cirl::domains::ChefWorld::paper().with_prior(vec![0.2, 0.8]).is_ok());
     /// assert!(cirl::domains::ChefWorld::paper().with_prior(vec![0.2, 0.2]).is_err());
     /// ```
-    pub fn with_prior(mut self, prior: Vec<f64>) -> Result<Self> {
+    pub fn with_prior(self, prior: Vec<f64>) -> Result<Self> {
         prob::check_prior(&prior, self.recipes.len())?;
-        self.prior = prior;
-        Ok(self)
+        Ok(Self { prior, ..self })
     }
 
     /// The recipes, in objective order.

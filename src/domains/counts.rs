@@ -209,10 +209,9 @@ impl CountChefWorld {
     /// ```
     /// assert!(cirl::domains::CountChefWorld::table1().with_prior(vec![0.4, 0.2, 0.2, 0.2]).is_ok());
     /// ```
-    pub fn with_prior(mut self, prior: Vec<f64>) -> Result<Self> {
+    pub fn with_prior(self, prior: Vec<f64>) -> Result<Self> {
         prob::check_prior(&prior, self.recipes.len())?;
-        self.prior = prior;
-        Ok(self)
+        Ok(Self { prior, ..self })
     }
 
     /// The recipes, in objective order.

@@ -11,7 +11,7 @@ use crate::prob;
 /// human action first, `[a_H][a_R]`, as `T(· | s, a_H, a_R)` and `r(s, a_H, a_R; θ)` are
 /// written (and as [`CirlGame`] takes them); [`TabularGame::new`] names the axis whose
 /// length is wrong.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TabularState {
     /// The state's name, unique in the game.
@@ -32,14 +32,7 @@ pub struct TabularState {
 impl TabularState {
     /// A terminal state named `name`.
     pub fn terminal(name: impl Into<String>) -> Self {
-        Self {
-            name: name.into(),
-            terminal: true,
-            human_actions: Vec::new(),
-            robot_actions: Vec::new(),
-            transitions: Vec::new(),
-            rewards: Vec::new(),
-        }
+        Self { name: name.into(), terminal: true, ..Self::default() }
     }
 }
 
@@ -244,12 +237,7 @@ impl TabularGame {
     ) -> Result<Self> {
         use super::ActionPair;
         let t = game.tables();
-        let objectives: Vec<String> = game
-            .objectives()
-            .iter()
-            .enumerate()
-            .map(|(i, o)| label(Label::Objective(ObjectiveId::new(i), o)))
-            .collect();
+        let objectives = by_index(game.objectives(), |i, o| label(Label::Objective(ObjectiveId::new(i), o)));
         let mut states = Vec::with_capacity(t.num_states());
         for s in t.states() {
             let name = label(Label::State(s, game.state(s)?));
@@ -257,18 +245,10 @@ impl TabularGame {
                 states.push(TabularState::terminal(name));
                 continue;
             }
-            let human_actions: Vec<String> = game
-                .human_actions(s)?
-                .iter()
-                .enumerate()
-                .map(|(i, a)| label(Label::Human(s, HumanActionId::new(i), a)))
-                .collect();
-            let robot_actions: Vec<String> = game
-                .robot_actions(s)?
-                .iter()
-                .enumerate()
-                .map(|(i, a)| label(Label::Robot(s, RobotActionId::new(i), a)))
-                .collect();
+            let human_actions =
+                by_index(game.human_actions(s)?, |i, a| label(Label::Human(s, HumanActionId::new(i), a)));
+            let robot_actions =
+                by_index(game.robot_actions(s)?, |i, a| label(Label::Robot(s, RobotActionId::new(i), a)));
             let (mut transitions, mut rewards) = (Vec::new(), Vec::new());
             for h in 0..human_actions.len() {
                 let (mut tr, mut rw) = (Vec::new(), Vec::new());
@@ -320,6 +300,11 @@ pub(crate) fn transpose<T>(table: Vec<Vec<T>>) -> Vec<Vec<T>> {
         }
     }
     out
+}
+
+/// `f(i, item)` for every item of `all`, in order.
+fn by_index<T>(all: &[T], f: impl Fn(usize, &T) -> String) -> Vec<String> {
+    all.iter().enumerate().map(|(i, x)| f(i, x)).collect()
 }
 
 /// Each name's index (the names are distinct).
@@ -382,16 +367,9 @@ fn check_axis(
     if found == expected {
         return Ok(());
     }
-    Err(Error::AxisMismatch {
-        table,
-        context: Some(format!("state {state:?}")),
-        layout,
-        axis,
-        axis_name,
-        expected,
-        found,
-        swapped_with: other.filter(|&(_, n)| n == found).map(|(name, _)| name),
-    })
+    let context = Some(format!("state {state:?}"));
+    let swapped_with = other.filter(|&(_, n)| n == found).map(|(name, _)| name);
+    Err(Error::AxisMismatch { table, context, layout, axis, axis_name, expected, found, swapped_with })
 }
 
 impl CirlGame for TabularGame {
@@ -417,12 +395,8 @@ impl CirlGame for TabularGame {
         self.state(s).map(|st| st.robot_actions.clone()).unwrap_or_default()
     }
     fn transition(&self, s: &String, h: &String, r: &String) -> Vec<(String, f64)> {
-        match self.pair(s, h, r) {
-            Some((st, hi, ri)) => {
-                st.transitions[hi][ri].iter().map(|&(j, p)| (self.states[j].name.clone(), p)).collect()
-            }
-            None => Vec::new(),
-        }
+        let Some((st, hi, ri)) = self.pair(s, h, r) else { return Vec::new() };
+        st.transitions[hi][ri].iter().map(|&(j, p)| (self.states[j].name.clone(), p)).collect()
     }
     fn reward(&self, s: &String, h: &String, r: &String, theta: &String) -> f64 {
         let th = self.objective_index.get(theta).copied();

@@ -572,20 +572,18 @@ impl SweepOptions {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] unless it is finite and > 0.
-    pub fn with_tolerance(mut self, tolerance: f64) -> Result<Self> {
+    pub fn with_tolerance(self, tolerance: f64) -> Result<Self> {
         crate::prob::check_sweeps(tolerance, self.max_sweeps)?;
-        self.tolerance = tolerance;
-        Ok(self)
+        Ok(Self { tolerance, ..self })
     }
 
     /// The sweep limit.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for 0.
-    pub fn with_max_sweeps(mut self, max_sweeps: usize) -> Result<Self> {
+    pub fn with_max_sweeps(self, max_sweeps: usize) -> Result<Self> {
         crate::prob::check_sweeps(self.tolerance, max_sweeps)?;
-        self.max_sweeps = max_sweeps;
-        Ok(self)
+        Ok(Self { max_sweeps, ..self })
     }
 
     /// Whether stopping above the tolerance is an error.
