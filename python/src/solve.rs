@@ -493,10 +493,7 @@ impl Solution {
     ) -> PyResult<Py<PyAny>> {
         let game = self.game.get();
         let t = game.compiled.tables();
-        let s = match state {
-            Some(x) => game.state_id(py, x)?,
-            None => t.initial_state(),
-        };
+        let s = if let Some(x) = state { game.state_id(py, x)? } else { t.initial_state() };
         let b = match belief {
             Some(x) => match floats(x, "belief")?.as_array() {
                 b if b.ndim() == 1 => cirl::belief::Belief::new(b.iter().copied().collect()).or_raise(py)?,

@@ -189,12 +189,7 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
     fn robot_actions(&self, state: &Self::State) -> Vec<Self::RobotAction> {
         (**self).robot_actions(state)
     }
-    fn transition(
-        &self,
-        state: &Self::State,
-        human: &Self::HumanAction,
-        robot: &Self::RobotAction,
-    ) -> Vec<(Self::State, f64)> {
+    fn transition(&self, state: &G::State, human: &G::HumanAction, robot: &G::RobotAction) -> Vec<(G::State, f64)> {
         (**self).transition(state, human, robot)
     }
     fn sample_transition(
@@ -206,14 +201,8 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
     ) -> Option<Self::State> {
         (**self).sample_transition(state, human, robot, rng)
     }
-    fn reward(
-        &self,
-        state: &Self::State,
-        human: &Self::HumanAction,
-        robot: &Self::RobotAction,
-        objective: &Self::Objective,
-    ) -> Self::Reward {
-        (**self).reward(state, human, robot, objective)
+    fn reward(&self, s: &G::State, h: &G::HumanAction, r: &G::RobotAction, objective: &G::Objective) -> G::Reward {
+        (**self).reward(s, h, r, objective)
     }
     fn is_terminal(&self, state: &Self::State) -> bool {
         (**self).is_terminal(state)

@@ -215,10 +215,7 @@ impl Pomdp {
                 // as they are made, so that a deep stack stays within the budget.
                 let held: usize = next.iter().map(|(_, post)| size_of::<Successor>() + post.len() * 16).sum();
                 memory.add(held as u64)?;
-                f.held = held as u64;
-                f.v = v;
-                f.next = Some(next);
-                f.j = 0;
+                (f.held, f.v, f.next, f.j) = (held as u64, v, Some(next), 0);
             }
             let next = f.next.as_ref().map_or(&[][..], Vec::as_slice);
             let mut child = None;

@@ -92,10 +92,8 @@ impl Solver for PlanSolver {
         let tables = game.tables();
         let limits = &run.limits_for(game);
         let horizon = alpha::finite_horizon(tables)?;
-        let literal = match self.human.kind() {
-            HumanKind::Literal => Some(self.human.literal_table(tables, limits)?),
-            _ => None,
-        };
+        let literal = (self.human.kind() == HumanKind::Literal).then(|| self.human.literal_table(tables, limits));
+        let literal = literal.transpose()?;
         let rule = self.human.rule().as_ref();
         let (layers, steps) = backward(tables, limits, horizon, "plans", run.observer(), |t, s, next| {
             let kept = Kept::new(self.pruning, limits);
@@ -128,10 +126,7 @@ fn backup(
     )?;
     let (mut cont, mut q, mut pi, mut a) = (vec![0.0; nh * nt], vec![0.0; nh * nt], vec![0.0; nh * nt], vec![0.0; nt]);
     for (r, slots) in all.iter().enumerate() {
-        let how = match literal {
-            Some(l) => Answer::Fixed(l.policy_block(t, s, r)),
-            None => Answer::Rule(rule),
-        };
+        let how = if let Some(l) = literal { Answer::Fixed(l.policy_block(t, s, r)) } else { Answer::Rule(rule) };
         let reward = tables.reward_block(s, r);
         let mut idx = vec![0; slots.len()];
         loop {

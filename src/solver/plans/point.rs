@@ -166,10 +166,8 @@ impl Solver for PointBasedSolver {
         let tables = game.tables();
         let limits = &run.limits_for(game);
         let observer = run.observer();
-        let literal = match self.human.kind() {
-            HumanKind::Literal => Some(self.human.literal_table(tables, limits)?),
-            _ => None,
-        };
+        let literal = (self.human.kind() == HumanKind::Literal).then(|| self.human.literal_table(tables, limits));
+        let literal = literal.transpose()?;
         let ctx = Ctx {
             solver: self,
             tables,
