@@ -70,6 +70,20 @@
 #![deny(clippy::float_cmp)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
+/// Trait methods that forward to `(**self)`: an implementation for a reference or a box,
+/// one `fn name(&self, args) -> R;` (or `&mut self`) a method, attributes kept.
+macro_rules! forward {
+    () => {};
+    ($(#[$a:meta])* fn $name:ident(&self $(, $arg:ident: $t:ty)*) $(-> $r:ty)?; $($rest:tt)*) => {
+        $(#[$a])* fn $name(&self $(, $arg: $t)*) $(-> $r)? { (**self).$name($($arg),*) }
+        forward!($($rest)*);
+    };
+    ($(#[$a:meta])* fn $name:ident(&mut self $(, $arg:ident: $t:ty)*) $(-> $r:ty)?; $($rest:tt)*) => {
+        $(#[$a])* fn $name(&mut self $(, $arg: $t)*) $(-> $r)? { (**self).$name($($arg),*) }
+        forward!($($rest)*);
+    };
+}
+
 pub mod belief;
 pub mod domains;
 pub mod env;

@@ -174,46 +174,19 @@ impl<G: CirlGame + ?Sized> CirlGame for &G {
     type Objective = G::Objective;
     type Reward = G::Reward;
 
-    fn initial_state(&self) -> Self::State {
-        (**self).initial_state()
-    }
-    fn objectives(&self) -> Vec<Self::Objective> {
-        (**self).objectives()
-    }
-    fn prior(&self) -> Vec<f64> {
-        (**self).prior()
-    }
-    fn human_actions(&self, state: &Self::State) -> Vec<Self::HumanAction> {
-        (**self).human_actions(state)
-    }
-    fn robot_actions(&self, state: &Self::State) -> Vec<Self::RobotAction> {
-        (**self).robot_actions(state)
-    }
-    fn transition(&self, state: &G::State, human: &G::HumanAction, robot: &G::RobotAction) -> Vec<(G::State, f64)> {
-        (**self).transition(state, human, robot)
-    }
-    fn sample_transition(
-        &self,
-        state: &Self::State,
-        human: &Self::HumanAction,
-        robot: &Self::RobotAction,
-        rng: &mut dyn rand::Rng,
-    ) -> Option<Self::State> {
-        (**self).sample_transition(state, human, robot, rng)
-    }
-    fn reward(&self, s: &G::State, h: &G::HumanAction, r: &G::RobotAction, objective: &G::Objective) -> G::Reward {
-        (**self).reward(s, h, r, objective)
-    }
-    fn is_terminal(&self, state: &Self::State) -> bool {
-        (**self).is_terminal(state)
-    }
-    fn discount(&self) -> f64 {
-        (**self).discount()
-    }
-    fn horizon(&self) -> Option<usize> {
-        (**self).horizon()
-    }
-    fn labels_known_distinct(&self, token: sealed::Token) -> bool {
-        (**self).labels_known_distinct(token)
+    forward! {
+        fn initial_state(&self) -> G::State;
+        fn objectives(&self) -> Vec<G::Objective>;
+        fn prior(&self) -> Vec<f64>;
+        fn human_actions(&self, state: &G::State) -> Vec<G::HumanAction>;
+        fn robot_actions(&self, state: &G::State) -> Vec<G::RobotAction>;
+        fn transition(&self, state: &G::State, human: &G::HumanAction, robot: &G::RobotAction) -> Vec<(G::State, f64)>;
+        fn sample_transition(&self, state: &G::State, human: &G::HumanAction, robot: &G::RobotAction,
+            rng: &mut dyn rand::Rng) -> Option<G::State>;
+        fn reward(&self, s: &G::State, h: &G::HumanAction, r: &G::RobotAction, objective: &G::Objective) -> G::Reward;
+        fn is_terminal(&self, state: &G::State) -> bool;
+        fn discount(&self) -> f64;
+        fn horizon(&self) -> Option<usize>;
+        fn labels_known_distinct(&self, token: sealed::Token) -> bool;
     }
 }

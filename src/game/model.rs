@@ -128,57 +128,22 @@ pub trait Model {
 }
 
 impl<M: Model + ?Sized> Model for &mut M {
-    fn num_objectives(&self) -> usize {
-        (**self).num_objectives()
-    }
-    fn prior(&self) -> &Belief {
-        (**self).prior()
-    }
-    fn discount(&self) -> f64 {
-        (**self).discount()
-    }
-    fn horizon(&self) -> Option<usize> {
-        (**self).horizon()
-    }
-    fn limits(&self) -> Limits {
-        (**self).limits()
-    }
-    fn initial_state(&self) -> StateId {
-        (**self).initial_state()
-    }
-    #[inline]
-    fn is_terminal(&self, s: StateId) -> Result<bool> {
-        (**self).is_terminal(s)
-    }
-    #[inline]
-    fn expand(&mut self, s: StateId) -> Result<(usize, usize)> {
-        (**self).expand(s)
-    }
-    #[inline]
-    fn num_actions(&self, s: StateId) -> Result<(usize, usize)> {
-        (**self).num_actions(s)
-    }
-    #[inline]
-    fn read(&mut self, s: StateId, pair: ActionPair) -> Result<()> {
-        (**self).read(s, pair)
-    }
-    #[inline]
-    fn reward(&self, s: StateId, pair: ActionPair, objective: ObjectiveId) -> Result<f64> {
-        (**self).reward(s, pair, objective)
-    }
-    #[inline]
-    fn transition(&self, s: StateId, pair: ActionPair) -> Result<Option<(&[StateId], &[f64])>> {
-        (**self).transition(s, pair)
-    }
-    #[inline]
-    fn sample_next(&mut self, s: StateId, pair: ActionPair, rng: &mut dyn rand::Rng) -> Result<StateId> {
-        (**self).sample_next(s, pair, rng)
-    }
-    fn tables(&self) -> Option<&Tables> {
-        (**self).tables()
-    }
-    fn subgame(&self, s: StateId, turn: usize) -> Result<Option<std::sync::Arc<Tables>>> {
-        (**self).subgame(s, turn)
+    forward! {
+        fn num_objectives(&self) -> usize;
+        fn prior(&self) -> &Belief;
+        fn discount(&self) -> f64;
+        fn horizon(&self) -> Option<usize>;
+        fn limits(&self) -> Limits;
+        fn initial_state(&self) -> StateId;
+        #[inline] fn is_terminal(&self, s: StateId) -> Result<bool>;
+        #[inline] fn expand(&mut self, s: StateId) -> Result<(usize, usize)>;
+        #[inline] fn num_actions(&self, s: StateId) -> Result<(usize, usize)>;
+        #[inline] fn read(&mut self, s: StateId, pair: ActionPair) -> Result<()>;
+        #[inline] fn reward(&self, s: StateId, pair: ActionPair, objective: ObjectiveId) -> Result<f64>;
+        #[inline] fn transition(&self, s: StateId, pair: ActionPair) -> Result<Option<(&[StateId], &[f64])>>;
+        #[inline] fn sample_next(&mut self, s: StateId, pair: ActionPair, rng: &mut dyn rand::Rng) -> Result<StateId>;
+        fn tables(&self) -> Option<&Tables>;
+        fn subgame(&self, s: StateId, turn: usize) -> Result<Option<std::sync::Arc<Tables>>>;
     }
 }
 

@@ -180,17 +180,11 @@ pub(crate) fn check_decision(tables: &Tables, s: StateId, d: &Decision) -> Resul
 }
 
 impl<P: Policy + ?Sized> Policy for &P {
-    fn tables(&self) -> &Arc<Tables> {
-        (**self).tables()
-    }
-    fn prior(&self) -> &Belief {
-        (**self).prior()
-    }
-    fn horizon(&self) -> Option<usize> {
-        (**self).horizon()
-    }
-    fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision> {
-        (**self).decide(turn, state, belief)
+    forward! {
+        fn tables(&self) -> &Arc<Tables>;
+        fn prior(&self) -> &Belief;
+        fn horizon(&self) -> Option<usize>;
+        fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision>;
     }
 }
 
