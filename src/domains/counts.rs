@@ -117,11 +117,8 @@ impl CountChefWorld {
         for (i, r) in recipes.iter().enumerate() {
             check_len("recipe", ingredients, r.len())?;
             if let Some((ingredient, &c)) = r.iter().enumerate().find(|&(_, &c)| c > cap) {
-                return Err(Error::OutsideStateSpace {
-                    what: "recipe",
-                    label: join(r),
-                    detail: format!("count {c} of ingredient {ingredient} is above the cap {cap}"),
-                });
+                let detail = format!("count {c} of ingredient {ingredient} is above the cap {cap}");
+                return Err(Error::OutsideStateSpace { what: "recipe", label: join(r), detail });
             }
             if recipes[..i].contains(r) {
                 return Err(Error::DuplicateLabel { what: "recipe", label: join(r) });

@@ -488,11 +488,8 @@ pub(crate) fn check_point(
 /// The error for a decision point outside the game: a terminal or unknown state, or a turn
 /// at or past the horizon.
 pub(crate) fn outside_point(what: &'static str, t: usize, s: StateId) -> Error {
-    Error::OutsideStateSpace {
-        what,
-        label: format!("turn {t}, {s}"),
-        detail: "a non-terminal state of this game before the horizon".to_string(),
-    }
+    let detail = "a non-terminal state of this game before the horizon".to_string();
+    Error::OutsideStateSpace { what, label: format!("turn {t}, {s}"), detail }
 }
 
 /// The serialized form of [`Tables`]; deserializing checks every invariant the solvers
@@ -546,11 +543,8 @@ impl TryFrom<TablesData> for Tables {
         check_len("transition offsets", pairs.saturating_add(1), d.trans_offset.len())?;
         check_len("transition probabilities", d.trans_next.len(), d.trans_prob.len())?;
         if d.trans_offset[0] != 0 || d.trans_offset[pairs] != d.trans_next.len() {
-            return Err(Error::LengthMismatch {
-                what: "transition entries",
-                expected: d.trans_next.len(),
-                found: d.trans_offset[pairs],
-            });
+            let (expected, found) = (d.trans_next.len(), d.trans_offset[pairs]);
+            return Err(Error::LengthMismatch { what: "transition entries", expected, found });
         }
         for w in d.trans_offset.windows(2) {
             if w[1] <= w[0] {

@@ -491,11 +491,8 @@ impl LazyLiteral {
             (horizon as f64) * (ns as f64) * (std::mem::size_of::<std::sync::OnceLock<StateBlock>>() as f64 + 72.0);
         limits.check_memory("bytes of the literal human's lazy tables", bytes::<f64>(floats) + cells)?;
         let expected = "a horizon whose turns times states fit in memory";
-        let n = horizon.checked_mul(ns).ok_or(Error::InvalidParameter {
-            name: "horizon",
-            value: horizon as f64,
-            expected,
-        })?;
+        let bad = Error::InvalidParameter { name: "horizon", value: horizon as f64, expected };
+        let n = horizon.checked_mul(ns).ok_or(bad)?;
         let cells = (0..n).map(|_| std::sync::OnceLock::new()).collect();
         Ok(Self { rule, horizon, num_states: ns, fingerprint: tables.fingerprint(), cells })
     }

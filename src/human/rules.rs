@@ -428,21 +428,12 @@ pub(crate) fn apply(rule: &dyn ChoiceRule, ctx: &ChoiceContext, q: &[f64], out: 
         bad |= !probability(p);
         sum += p;
     }
+    let (what, context) = ("choice rule output", || Some(rule_context(rule, ctx)));
     if bad && let Some((index, &value)) = out.iter().enumerate().find(|(_, p)| !probability(**p)) {
-        return Err(Error::InvalidProbability {
-            what: "choice rule output",
-            context: Some(rule_context(rule, ctx)),
-            index,
-            value,
-        });
+        return Err(Error::InvalidProbability { what, context: context(), index, value });
     }
     if (sum - 1.0).abs() > tol::DISTRIBUTION_SUM {
-        return Err(Error::NotADistribution {
-            what: "choice rule output",
-            context: Some(rule_context(rule, ctx)),
-            sum,
-            tolerance: tol::DISTRIBUTION_SUM,
-        });
+        return Err(Error::NotADistribution { what, context: context(), sum, tolerance: tol::DISTRIBUTION_SUM });
     }
     Ok(())
 }

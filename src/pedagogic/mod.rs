@@ -220,11 +220,8 @@ impl Backup {
         let nt = stage.belief.len();
         prob::check_distribution("belief", None, stage.belief)?;
         if stage.reward.is_empty() || !stage.reward.len().is_multiple_of(nt) {
-            return Err(Error::LengthMismatch {
-                what: "reward",
-                expected: nt * (stage.reward.len() / nt).max(1),
-                found: stage.reward.len(),
-            });
+            let (expected, found) = (nt * (stage.reward.len() / nt).max(1), stage.reward.len());
+            return Err(Error::LengthMismatch { what: "reward", expected, found });
         }
         prob::check_finite("reward", stage.reward)?;
         let nh = stage.reward.len() / nt;
@@ -256,12 +253,8 @@ impl Backup {
         context: impl FnOnce() -> String,
     ) -> Result<()> {
         if self.options.strict && nonconverged > 0 {
-            return Err(Error::NotConverged {
-                what: "the pedagogic fixed point (eq. 4)",
-                context: Some(context()),
-                iterations: self.options.max_iterations,
-                residual,
-            });
+            let (what, iterations) = ("the pedagogic fixed point (eq. 4)", self.options.max_iterations);
+            return Err(Error::NotConverged { what, context: Some(context()), iterations, residual });
         }
         Ok(())
     }

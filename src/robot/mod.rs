@@ -39,11 +39,8 @@ use crate::{prob, tol};
 /// ```
 pub fn expected_value(belief: &Belief, policy: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<f64> {
     if policy.ncols() != belief.len() || policy.shape() != q.shape() {
-        return Err(Error::LengthMismatch {
-            what: "policy and Q tables (|A_H| × |Θ|)",
-            expected: belief.len(),
-            found: policy.ncols(),
-        });
+        let (expected, found) = (belief.len(), policy.ncols());
+        return Err(Error::LengthMismatch { what: "policy and Q tables (|A_H| × |Θ|)", expected, found });
     }
     Ok(belief.as_vector().dot(&column_values(policy, q)))
 }
@@ -166,11 +163,8 @@ pub(crate) fn check_decision(tables: &Tables, s: StateId, d: &Decision) -> Resul
     let (nr, nh, nt) = (tables.nr(si), tables.nh(si), tables.num_objectives());
     crate::error::check_id("robot action", d.robot_action.index(), nr)?;
     if d.human_policy.shape() != (nh, nt) {
-        return Err(Error::LengthMismatch {
-            what: "decision's human policy (|A_H| × |Θ| entries)",
-            expected: nh * nt,
-            found: d.human_policy.len(),
-        });
+        let (expected, found) = (nh * nt, d.human_policy.len());
+        return Err(Error::LengthMismatch { what: "decision's human policy (|A_H| × |Θ| entries)", expected, found });
     }
     check_len("decision's belief", nt, d.belief.len())?;
     for column in d.human_policy.as_slice().chunks(nh.max(1)) {

@@ -487,11 +487,8 @@ impl TryFrom<GridData> for GridSolution {
         }
         crate::error::check_len("solution values", nt, d.values.len())?;
         if d.horizon != d.tables.horizon() {
-            return Err(Error::LengthMismatch {
-                what: "grid horizon",
-                expected: d.tables.horizon().unwrap_or(0),
-                found: d.horizon.unwrap_or(0),
-            });
+            let (expected, found) = (d.tables.horizon().unwrap_or(0), d.horizon.unwrap_or(0));
+            return Err(Error::LengthMismatch { what: "grid horizon", expected, found });
         }
         let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium, &crate::limits::Limits::default())?;
         Ok(Self {

@@ -191,22 +191,15 @@ impl Termination {
     /// # Errors
     /// [`Error::NotConverged`] with the counts otherwise.
     pub fn require_converged(&self) -> Result<()> {
-        match self.status {
-            Status::NotConverged => Err(Error::NotConverged {
-                what: if self.nonconverged_runs > 0 {
-                    "pedagogic fixed points (eq. 4)"
-                } else {
-                    "the value-iteration sweeps"
-                },
-                context: Some(format!(
-                    "{} of {} fixed-point runs did not converge; {} outer iterations",
-                    self.nonconverged_runs, self.fixed_point_runs, self.iterations
-                )),
-                iterations: self.iterations as usize,
-                residual: self.residual.unwrap_or(f64::NAN),
-            }),
-            _ => Ok(()),
+        if self.status != Status::NotConverged {
+            return Ok(());
         }
+        let what =
+            if self.nonconverged_runs > 0 { "pedagogic fixed points (eq. 4)" } else { "the value-iteration sweeps" };
+        let (bad, runs, turns) = (self.nonconverged_runs, self.fixed_point_runs, self.iterations);
+        let context = Some(format!("{bad} of {runs} fixed-point runs did not converge; {turns} outer iterations"));
+        let (iterations, residual) = (turns as usize, self.residual.unwrap_or(f64::NAN));
+        Err(Error::NotConverged { what, context, iterations, residual })
     }
 }
 

@@ -195,12 +195,8 @@ impl ValueMemo {
 
 /// The error of a memo with `e` entries that cannot take one more.
 fn full(e: usize) -> Error {
-    Error::BudgetExceeded {
-        what: "entries of the exact solver's value memo",
-        needed: e as f64 + 1.0,
-        limit: u64::from(END),
-        setting: "Limits::with_memory",
-    }
+    let (what, setting) = ("entries of the exact solver's value memo", "Limits::with_memory");
+    Error::BudgetExceeded { what, needed: e as f64 + 1.0, limit: u64::from(END), setting }
 }
 
 /// Moves `b`, a distribution, to the centre of its memo cell: the rounded entries `k_i`,

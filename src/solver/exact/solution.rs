@@ -254,10 +254,9 @@ impl Policy for TreeSolution {
     /// point the solve never reached.
     fn decide(&self, turn: usize, state: StateId, belief: &Belief) -> Result<Decision> {
         self.tables.check_point("decision point", turn, state, belief.as_slice(), Some(self.horizon))?;
-        let id = self.lookup(turn, state, belief)?.ok_or_else(|| Error::Unknown {
-            what: "solution node",
-            label: format!("turn {turn}, {state}, belief {:?}", belief.as_slice()),
-        })?;
+        let label = || format!("turn {turn}, {state}, belief {:?}", belief.as_slice());
+        let found = self.lookup(turn, state, belief)?;
+        let id = found.ok_or_else(|| Error::Unknown { what: "solution node", label: label() })?;
         Ok(self.nodes[id.index()].decision())
     }
 }

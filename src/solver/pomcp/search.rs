@@ -438,12 +438,8 @@ impl<'a, M: Model> Run<'a, M> {
             || "the root".to_string(),
         )?;
         let best = best_action(root);
-        let value = actions[best].mean.ok_or(Error::BudgetExceeded {
-            what: "simulations the budget allowed (the search needs at least one)",
-            needed: 1.0,
-            limit: 0,
-            setting: "Pomcp::with_budget",
-        })?;
+        let (what, setting) = ("simulations the budget allowed (the search needs at least one)", "Pomcp::with_budget");
+        let value = actions[best].mean.ok_or(Error::BudgetExceeded { what, needed: 1.0, limit: 0, setting })?;
         let tree_nodes = self.beliefs.len() + self.actions.len();
         Ok(Search {
             robot_action: RobotActionId::new(best),
