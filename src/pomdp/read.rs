@@ -56,32 +56,15 @@ impl<'a> Lexer<'a> {
 }
 
 /// Words with a meaning in the grammar, which no name may be.
-const RESERVED: [&str; 17] = [
-    "discount",
-    "values",
-    "states",
-    "actions",
-    "observations",
-    "start",
-    "T",
-    "O",
-    "R",
-    "reward",
-    "cost",
-    "uniform",
-    "identity",
-    "reset",
-    "include",
-    "exclude",
-    "*",
-];
+const RESERVED: &str =
+    "discount values states actions observations start T O R reward cost uniform identity reset include exclude *";
 
 /// Whether `name` is a name of the format: `[A-Za-z][A-Za-z0-9_-]*` and not reserved.
 pub(crate) fn is_name(name: &str) -> bool {
     let mut chars = name.chars();
     chars.next().is_some_and(|c| c.is_ascii_alphabetic())
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        && !RESERVED.contains(&name)
+        && !RESERVED.split(' ').any(|w| w == name)
 }
 
 /// A parser with two tokens of lookahead.
