@@ -220,10 +220,8 @@ impl Belief {
     pub fn update(&self, likelihood: &[f64]) -> Result<Self> {
         self.check_likelihood(likelihood)?;
         let mut out = vec![0.0; self.len()];
-        match posterior_into(self.as_slice(), |k| likelihood[k], &mut out) {
-            Some(_) => Ok(Self { p: DVector::from_vec(out) }),
-            None => Err(Error::ZeroEvidence),
-        }
+        let evidence = posterior_into(self.as_slice(), |k| likelihood[k], &mut out);
+        evidence.map(|_| Self { p: DVector::from_vec(out) }).ok_or(Error::ZeroEvidence)
     }
 
     /// The solvers' belief transition `f_b` (eq. 2 with the off-path rule): Bayes' rule,

@@ -58,13 +58,8 @@ impl<G: CirlGame> Labels<G> {
             check_distinct("objective", &objectives)?;
         }
         memory.add(to_u64(bytes::<G::Objective>(objectives.len() as f64) + state_bytes::<G>()))?;
-        Ok(Self {
-            states: Vec::new(),
-            index: HashMap::new(),
-            objectives,
-            human_actions: Vec::new(),
-            robot_actions: Vec::new(),
-        })
+        let (states, index, human_actions, robot_actions) = (Vec::new(), HashMap::new(), Vec::new(), Vec::new());
+        Ok(Self { states, index, objectives, human_actions, robot_actions })
     }
 
     /// The number of discovered states.

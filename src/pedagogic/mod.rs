@@ -140,13 +140,8 @@ impl Backup {
     /// [`Error::InvalidParameter`] if `discount ∉ [0, 1]`.
     pub fn new(rule: Arc<dyn ChoiceRule>, equilibrium: EquilibriumOptions, discount: f64) -> Result<Self> {
         prob::check_discount(discount)?;
-        Ok(Self {
-            rule,
-            discount,
-            selection: equilibrium.selection,
-            options: equilibrium.fixed_point,
-            enumeration: equilibrium.enumeration,
-        })
+        let EquilibriumOptions { selection, fixed_point: options, enumeration } = equilibrium;
+        Ok(Self { rule, discount, selection, options, enumeration })
     }
 
     /// The `i`-th start of this backup's selection at `stage`, or `None` past the last:

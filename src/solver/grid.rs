@@ -491,18 +491,7 @@ impl TryFrom<GridData> for GridSolution {
             return Err(Error::LengthMismatch { what: "grid horizon", expected, found });
         }
         let literal = super::literal_for(&d.tables, &d.human, &d.equilibrium, &crate::limits::Limits::default())?;
-        Ok(Self {
-            tables: d.tables,
-            human: d.human,
-            equilibrium: d.equilibrium,
-            grid: d.grid,
-            literal,
-            layers: d.layers,
-            horizon: d.horizon,
-            root: d.root,
-            values: d.values,
-            stats: d.stats,
-            termination: d.termination,
-        })
+        let GridData { tables, human, equilibrium, grid, layers, horizon, root, values, stats, termination } = d;
+        Ok(Self { tables, human, equilibrium, grid, literal, layers, horizon, root, values, stats, termination })
     }
 }

@@ -249,15 +249,8 @@ impl SolverOptions {
     /// `solver` with every setting at its default: 100 000 POMCP simulations from seed 0,
     /// the first belief as the memo belief, and the payoff-dominant selection.
     pub fn new(solver: SolverKind) -> Self {
-        Self {
-            solver,
-            resolution: None,
-            points: None,
-            simulations: 100_000,
-            seed: 0,
-            memo_belief: MemoBelief::First,
-            selection: None,
-        }
+        let (resolution, points, simulations, seed) = (None, None, 100_000, 0);
+        Self { solver, resolution, points, simulations, seed, memo_belief: MemoBelief::First, selection: None }
     }
 }
 

@@ -70,12 +70,8 @@ pub struct ExactSolver {
 impl ExactSolver {
     /// The solver for this human, with the default [`EquilibriumOptions`].
     pub fn new(human: HumanModel) -> Self {
-        Self {
-            human,
-            equilibrium: EquilibriumOptions::default(),
-            storage: NodeStorage::Reachable,
-            memo_belief: MemoBelief::First,
-        }
+        let (storage, memo_belief) = (NodeStorage::Reachable, MemoBelief::First);
+        Self { human, equilibrium: EquilibriumOptions::default(), storage, memo_belief }
     }
 
     /// The human model.

@@ -317,15 +317,7 @@ impl TryFrom<TreeData> for TreeSolution {
         }
         check_len("solution values", nt, d.values.len())?;
         let memo = Self::rebuild_memo(&d.nodes);
-        Ok(Self {
-            tables: d.tables,
-            nodes: d.nodes,
-            memo,
-            root: d.root,
-            values: d.values,
-            horizon: d.horizon,
-            stats: d.stats,
-            termination: d.termination,
-        })
+        let TreeData { tables, nodes, root, values, horizon, stats, termination } = d;
+        Ok(Self { tables, nodes, memo, root, values, horizon, stats, termination })
     }
 }

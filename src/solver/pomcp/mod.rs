@@ -120,17 +120,9 @@ impl Pomcp {
     /// POMCP with this simulated human: exploration constant 1, 10 000 simulations, the
     /// literal rollout, seed 0, the literal prior with 1 virtual visit.
     pub fn new(human: HumanModel) -> Self {
-        Self {
-            human,
-            exploration: 1.0,
-            budget: Budget::Simulations(10_000),
-            rollout: Rollout::default(),
-            seed: 0,
-            max_depth: None,
-            progress_interval: 1000,
-            prior_visits: 1.0,
-            prepared: None,
-        }
+        let (budget, rollout, max_depth, prepared) = (Budget::Simulations(10_000), Rollout::default(), None, None);
+        let (exploration, seed, progress_interval, prior_visits) = (1.0, 0, 1000, 1.0);
+        Self { human, exploration, budget, rollout, seed, max_depth, progress_interval, prior_visits, prepared }
     }
 
     /// The UCB1 exploration constant `c ≥ 0` (for the robot and the rational human).
