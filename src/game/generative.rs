@@ -347,13 +347,11 @@ impl<G: CirlGame> GenerativeGame<G> {
     /// [`Error::TooManyStates`] past the state limit; [`Error::BudgetExceeded`] past the
     /// memory budget.
     pub fn discover(&mut self, state: &G::State) -> Result<StateId> {
-        match self.state_id(state) {
-            Some(id) => Ok(id),
-            None => {
-                let at = At { game: &self.game, labels: &mut self.labels, states: &mut self.states };
-                at.discover_new(state.clone(), self.max_states, &mut self.memory)
-            }
+        if let Some(id) = self.state_id(state) {
+            return Ok(id);
         }
+        let at = At { game: &self.game, labels: &mut self.labels, states: &mut self.states };
+        at.discover_new(state.clone(), self.max_states, &mut self.memory)
     }
 
     /// [`Model::expand`] for a valid index.

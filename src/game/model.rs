@@ -375,14 +375,10 @@ pub(super) mod sealed {
     }
     impl<V: Labelled + ?Sized> Labelled for &V {
         type Game = V::Game;
-        fn labels(&self) -> &Labels<V::Game> {
-            (**self).labels()
-        }
+        forward! { fn labels(&self) -> &Labels<V::Game>; }
     }
     impl<V: Labelled + ?Sized> Labelled for &mut V {
         type Game = V::Game;
-        fn labels(&self) -> &Labels<V::Game> {
-            (**self).labels()
-        }
+        forward! { fn labels(&self) -> &Labels<V::Game>; }
     }
 }

@@ -289,13 +289,9 @@ impl Equilibria {
     /// another is better by more than [`tol::SELECTION`] (what [`Selection::Enumerated`]
     /// selects when the literal and uniform runs converge).
     pub fn payoff_dominant(&self) -> Option<&Equilibrium> {
-        let mut best: Option<&Equilibrium> = None;
-        for e in &self.equilibria {
-            if best.is_none_or(|b| e.expected > b.expected + tol::SELECTION) {
-                best = Some(e);
-            }
-        }
-        best
+        self.equilibria.iter().fold(None, |best: Option<&Equilibrium>, e| {
+            if best.is_none_or(|b| e.expected > b.expected + tol::SELECTION) { Some(e) } else { best }
+        })
     }
 }
 

@@ -672,14 +672,8 @@ fn build_state(
             table
         }
     };
-    Ok(TabularState {
-        name: st.name.clone(),
-        terminal: false,
-        human_actions: st.human_actions.clone(),
-        robot_actions: st.robot_actions.clone(),
-        transitions: table,
-        rewards,
-    })
+    let (name, human_actions, robot_actions) = (st.name.clone(), st.human_actions.clone(), st.robot_actions.clone());
+    Ok(TabularState { name, terminal: false, human_actions, robot_actions, transitions: table, rewards })
 }
 
 /// The game file of a tabular game, in the format [`FORMAT`]: every pair's transition as an
@@ -721,24 +715,12 @@ pub fn to_file(game: &TabularGame) -> GameFile {
                 }));
             }
         }
-        out.push(StateEntry {
-            name: st.name.clone(),
-            human_actions: st.human_actions.clone(),
-            robot_actions: st.robot_actions.clone(),
-            transitions,
-            rewards,
-            ..StateEntry::default()
-        });
+        let (name, human_actions, robot_actions) =
+            (st.name.clone(), st.human_actions.clone(), st.robot_actions.clone());
+        out.push(StateEntry { name, human_actions, robot_actions, transitions, rewards, ..StateEntry::default() });
     }
-    GameFile {
-        format: Some(FORMAT.to_string()),
-        prior: Some(game.prior()),
-        discount: game.discount(),
-        horizon: game.horizon(),
-        initial: Some(game.initial_state()),
-        objectives,
-        states: out,
-    }
+    let (format, prior, initial) = (Some(FORMAT.to_string()), Some(game.prior()), Some(game.initial_state()));
+    GameFile { format, prior, discount: game.discount(), horizon: game.horizon(), initial, objectives, states: out }
 }
 
 /// The text of a compiled tabular game's file, in the game's own names: [`to_file`] of

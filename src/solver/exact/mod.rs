@@ -507,16 +507,11 @@ impl Ctx<'_> {
         }
         let mut stack = vec![self.frame(t, s, b.to_vec())?];
         while let Some(frame) = stack.last_mut() {
-            match self.advance(frame)? {
-                None => {
-                    if let Some(done) = stack.pop() {
-                        self.memory.release(done.bytes);
-                    }
-                }
-                Some(missing) => {
-                    let child = self.frame(missing.t, missing.s, missing.b)?;
-                    stack.push(child);
-                }
+            if let Some(missing) = self.advance(frame)? {
+                let child = self.frame(missing.t, missing.s, missing.b)?;
+                stack.push(child);
+            } else if let Some(done) = stack.pop() {
+                self.memory.release(done.bytes);
             }
         }
         Ok(())

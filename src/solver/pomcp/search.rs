@@ -399,9 +399,7 @@ impl<'a, M: Model> Run<'a, M> {
                 return Err(unsupported("a kept POMCP tree for another root", reason));
             }
             Some(_) => {}
-            None => {
-                self.add_belief_node(t, s)?;
-            }
+            None => _ = self.add_belief_node(t, s)?,
         }
         let start = Instant::now();
         let b = self.root_belief;
