@@ -130,10 +130,7 @@ impl Human {
     /// β as a float (`math.inf` for the rational limit).
     #[getter]
     fn beta(&self) -> f64 {
-        match self.beta {
-            run::Beta::Rational => f64::INFINITY,
-            run::Beta::Boltzmann(b) => b,
-        }
+        if let run::Beta::Boltzmann(b) = self.beta { b } else { f64::INFINITY }
     }
 
     /// The pedagogic human's equilibrium selection, if one was given.
@@ -420,10 +417,7 @@ impl Solution {
     /// POMCP: the standard error of its mean return; `None` for the other solvers.
     #[getter]
     fn std_error(&self) -> Option<f64> {
-        match &self.solved {
-            Solved::Pomcp(s) => s.std_error,
-            _ => None,
-        }
+        if let Solved::Pomcp(s) = &self.solved { s.std_error } else { None }
     }
 
     /// The values as a dict keyed by the game's objectives.
@@ -461,10 +455,7 @@ impl Solution {
     /// The belief-tree solver's node count (`None` for the other solvers).
     #[getter]
     fn nodes(&self) -> Option<usize> {
-        match &self.solved {
-            Solved::Tree(t) => Some(t.nodes().len()),
-            _ => None,
-        }
+        if let Solved::Tree(t) = &self.solved { Some(t.nodes().len()) } else { None }
     }
 
     /// The robot's first action, in the game's labels.

@@ -265,10 +265,9 @@ impl Tables {
     /// [`Error::WrongGame`] naming `what` if they differ.
     pub fn check_same_game(&self, what: &'static str, other: &Tables) -> Result<()> {
         if self.fingerprint == other.fingerprint && self.num_states() == other.num_states() {
-            Ok(())
-        } else {
-            Err(Error::WrongGame { what, expected: self.fingerprint, found: other.fingerprint })
+            return Ok(());
         }
+        Err(Error::WrongGame { what, expected: self.fingerprint, found: other.fingerprint })
     }
 
     // ---- validated ids -------------------------------------------------------------------

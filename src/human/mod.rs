@@ -30,6 +30,8 @@ use std::sync::Arc;
 use nalgebra::{DMatrixView, DMatrixViewMut};
 
 use crate::error::Result;
+use crate::game::Tables;
+use crate::limits::Limits;
 
 /// How the human chooses, and so how the robot reads her actions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -152,11 +154,7 @@ impl HumanModel {
 
     /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model),
     /// within a solve's `limits`.
-    pub(crate) fn literal_table(
-        &self,
-        tables: &crate::game::Tables,
-        limits: &crate::limits::Limits,
-    ) -> Result<LiteralHuman> {
+    pub(crate) fn literal_table(&self, tables: &Tables, limits: &Limits) -> Result<LiteralHuman> {
         LiteralHuman::with_model_in(tables, self.rule.as_ref(), self.literal, limits)
     }
 }

@@ -120,10 +120,9 @@ impl BuiltIn {
     /// [`SpecError::UnknownKey`] for a key the game does not take.
     pub fn check_key(&self, game: &str, key: &str) -> Result<(), SpecError> {
         if self.keys().contains(&key) {
-            Ok(())
-        } else {
-            Err(SpecError::UnknownKey { game: game.to_string(), key: key.to_string(), keys: self.keys().to_vec() })
+            return Ok(());
         }
+        Err(SpecError::UnknownKey { game: game.to_string(), key: key.to_string(), keys: self.keys().to_vec() })
     }
 
     /// Sets `key` from its text: a number, an integer, a comma-separated list (a prior, the
