@@ -668,10 +668,7 @@ impl CirlGame for Callables {
             let run = || -> PyResult<Vec<(Key, f64)>> {
                 let out =
                     self.transition.bind(py).call1((state.obj.bind(py), human.obj.bind(py), robot.obj.bind(py)))?;
-                let pairs = match out.cast::<PyDict>() {
-                    Ok(d) => d.items().into_any(),
-                    Err(_) => out,
-                };
+                let pairs = if let Ok(d) = out.cast::<PyDict>() { d.items().into_any() } else { out };
                 pairs
                     .try_iter()?
                     .map(|pair| {

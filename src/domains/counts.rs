@@ -28,10 +28,7 @@ pub enum CountState {
 
 impl fmt::Display for CountState {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CountState::Counts(c) => f.write_str(&join(c)),
-            CountState::Ruined => f.write_str("ruined"),
-        }
+        if let CountState::Counts(c) = self { f.write_str(&join(c)) } else { f.write_str("ruined") }
     }
 }
 

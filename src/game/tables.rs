@@ -600,10 +600,7 @@ fn first_equal(n: usize, hash: impl Fn(usize) -> u64, same: impl Fn(usize, usize
     for group in order.chunk_by(|a, b| a.0 == b.0) {
         reps.clear();
         for &(_, i) in group {
-            match reps.iter().find(|&&rep| same(rep, i)) {
-                Some(&rep) => first[i] = rep as u32,
-                None => reps.push(i),
-            }
+            if let Some(&rep) = reps.iter().find(|&&rep| same(rep, i)) { first[i] = rep as u32 } else { reps.push(i) }
         }
     }
     first

@@ -127,10 +127,7 @@ impl Lookup {
     }
 
     fn find(&self, names: &[String], name: &str) -> Option<usize> {
-        match &self.0 {
-            Some(map) => map.get(name).copied(),
-            None => names.iter().position(|n| n == name),
-        }
+        if let Some(map) = &self.0 { map.get(name).copied() } else { names.iter().position(|n| n == name) }
     }
 }
 

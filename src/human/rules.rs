@@ -378,10 +378,7 @@ impl RuleId {
 
 impl fmt::Display for RuleId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RuleId::Spec(spec) => spec.fmt(f),
-            RuleId::Instance(_) => f.write_str("an instance of a user's rule"),
-        }
+        if let RuleId::Spec(spec) = self { spec.fmt(f) } else { f.write_str("an instance of a user's rule") }
     }
 }
 

@@ -127,10 +127,7 @@ impl Interner {
 
 /// Adds `(j, p)` to a sparse row, merging a repeated `j`.
 pub(super) fn add(row: &mut Vec<(usize, f64)>, j: usize, p: f64) {
-    match row.iter_mut().find(|(k, _)| *k == j) {
-        Some(e) => e.1 += p,
-        None => row.push((j, p)),
-    }
+    if let Some(e) = row.iter_mut().find(|(k, _)| *k == j) { e.1 += p } else { row.push((j, p)) }
 }
 
 /// The robot action index `r` as it acts at `s`: itself, or `s`'s last robot action.

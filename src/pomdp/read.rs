@@ -78,10 +78,7 @@ struct Parser<'a> {
 impl<'a> Parser<'a> {
     fn fill(&mut self, n: usize) {
         while self.ahead.len() < n {
-            match self.lexer.next_token() {
-                Some(t) => self.ahead.push_back(t),
-                None => break,
-            }
+            if let Some(t) = self.lexer.next_token() { self.ahead.push_back(t) } else { break }
         }
     }
     fn peek(&mut self) -> Option<&'a str> {

@@ -107,10 +107,7 @@ impl<'a> Run<'a> {
 
     /// The observer: the run's, or one that ignores everything.
     pub fn observer(&mut self) -> &mut dyn Observer {
-        match &mut self.observer {
-            Some(o) => &mut **o,
-            None => &mut self.ignore,
-        }
+        if let Some(o) = &mut self.observer { &mut **o } else { &mut self.ignore }
     }
 }
 

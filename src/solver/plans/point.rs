@@ -266,10 +266,7 @@ impl Ctx<'_> {
     }
 
     fn answer_for(&self, t: usize, s: usize, r: usize) -> Answer<'_> {
-        match self.literal {
-            Some(l) => Answer::Fixed(l.policy_block(t, s, r)),
-            None => Answer::Rule(self.rule),
-        }
+        if let Some(l) = self.literal { Answer::Fixed(l.policy_block(t, s, r)) } else { Answer::Rule(self.rule) }
     }
 
     /// The best plan found at `(t, s, b)` (see [`PointBasedSolver`]).

@@ -316,10 +316,7 @@ static LN_TABLE: [OnceLock<Box<[f64]>>; LN_TABLE_MAX / LN_CHUNK] = [const { Once
 /// [`LN_TABLE`]'s entry `k < LN_TABLE_MAX`: the bits of `ln max(k, 1)`.
 #[inline]
 fn ln_table(k: usize) -> f64 {
-    match LN_TABLE[k / LN_CHUNK].get() {
-        Some(chunk) => chunk[k % LN_CHUNK],
-        None => ln_chunk(k)[k % LN_CHUNK],
-    }
+    if let Some(chunk) = LN_TABLE[k / LN_CHUNK].get() { chunk[k % LN_CHUNK] } else { ln_chunk(k)[k % LN_CHUNK] }
 }
 
 /// Computes the chunk of [`LN_TABLE`] that holds entry `k`, once per process.
