@@ -28,10 +28,7 @@ pub enum CountState {
 
 impl fmt::Display for CountState {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CountState::Counts(c) => f.write_str(&join(c)),
-            CountState::Ruined => f.write_str("ruined"),
-        }
+        if let CountState::Counts(c) = self { f.write_str(&join(c)) } else { f.write_str("ruined") }
     }
 }
 
@@ -117,11 +114,8 @@ impl CountChefWorld {
         for (i, r) in recipes.iter().enumerate() {
             check_len("recipe", ingredients, r.len())?;
             if let Some((ingredient, &c)) = r.iter().enumerate().find(|&(_, &c)| c > cap) {
-                return Err(Error::OutsideStateSpace {
-                    what: "recipe",
-                    label: join(r),
-                    detail: format!("count {c} of ingredient {ingredient} is above the cap {cap}"),
-                });
+                let detail = format!("count {c} of ingredient {ingredient} is above the cap {cap}");
+                return Err(Error::OutsideStateSpace { what: "recipe", label: join(r), detail });
             }
             if recipes[..i].contains(r) {
                 return Err(Error::DuplicateLabel { what: "recipe", label: join(r) });

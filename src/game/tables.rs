@@ -265,10 +265,9 @@ impl Tables {
     /// [`Error::WrongGame`] naming `what` if they differ.
     pub fn check_same_game(&self, what: &'static str, other: &Tables) -> Result<()> {
         if self.fingerprint == other.fingerprint && self.num_states() == other.num_states() {
-            Ok(())
-        } else {
-            Err(Error::WrongGame { what, expected: self.fingerprint, found: other.fingerprint })
+            return Ok(());
         }
+        Err(Error::WrongGame { what, expected: self.fingerprint, found: other.fingerprint })
     }
 
     // ---- validated ids -------------------------------------------------------------------
@@ -488,11 +487,8 @@ pub(crate) fn check_point(
 /// The error for a decision point outside the game: a terminal or unknown state, or a turn
 /// at or past the horizon.
 pub(crate) fn outside_point(what: &'static str, t: usize, s: StateId) -> Error {
-    Error::OutsideStateSpace {
-        what,
-        label: format!("turn {t}, {s}"),
-        detail: "a non-terminal state of this game before the horizon".to_string(),
-    }
+    let detail = "a non-terminal state of this game before the horizon".to_string();
+    Error::OutsideStateSpace { what, label: format!("turn {t}, {s}"), detail }
 }
 
 /// The serialized form of [`Tables`]; deserializing checks every invariant the solvers
@@ -546,11 +542,8 @@ impl TryFrom<TablesData> for Tables {
         check_len("transition offsets", pairs.saturating_add(1), d.trans_offset.len())?;
         check_len("transition probabilities", d.trans_next.len(), d.trans_prob.len())?;
         if d.trans_offset[0] != 0 || d.trans_offset[pairs] != d.trans_next.len() {
-            return Err(Error::LengthMismatch {
-                what: "transition entries",
-                expected: d.trans_next.len(),
-                found: d.trans_offset[pairs],
-            });
+            let (expected, found) = (d.trans_next.len(), d.trans_offset[pairs]);
+            return Err(Error::LengthMismatch { what: "transition entries", expected, found });
         }
         for w in d.trans_offset.windows(2) {
             if w[1] <= w[0] {
@@ -607,10 +600,7 @@ fn first_equal(n: usize, hash: impl Fn(usize) -> u64, same: impl Fn(usize, usize
     for group in order.chunk_by(|a, b| a.0 == b.0) {
         reps.clear();
         for &(_, i) in group {
-            match reps.iter().find(|&&rep| same(rep, i)) {
-                Some(&rep) => first[i] = rep as u32,
-                None => reps.push(i),
-            }
+            if let Some(&rep) = reps.iter().find(|&&rep| same(rep, i)) { first[i] = rep as u32 } else { reps.push(i) }
         }
     }
     first

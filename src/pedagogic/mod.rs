@@ -140,13 +140,8 @@ impl Backup {
     /// [`Error::InvalidParameter`] if `discount ∉ [0, 1]`.
     pub fn new(rule: Arc<dyn ChoiceRule>, equilibrium: EquilibriumOptions, discount: f64) -> Result<Self> {
         prob::check_discount(discount)?;
-        Ok(Self {
-            rule,
-            discount,
-            selection: equilibrium.selection,
-            options: equilibrium.fixed_point,
-            enumeration: equilibrium.enumeration,
-        })
+        let EquilibriumOptions { selection, fixed_point: options, enumeration } = equilibrium;
+        Ok(Self { rule, discount, selection, options, enumeration })
     }
 
     /// The `i`-th start of this backup's selection at `stage`, or `None` past the last:
@@ -220,11 +215,8 @@ impl Backup {
         let nt = stage.belief.len();
         prob::check_distribution("belief", None, stage.belief)?;
         if stage.reward.is_empty() || !stage.reward.len().is_multiple_of(nt) {
-            return Err(Error::LengthMismatch {
-                what: "reward",
-                expected: nt * (stage.reward.len() / nt).max(1),
-                found: stage.reward.len(),
-            });
+            let (expected, found) = (nt * (stage.reward.len() / nt).max(1), stage.reward.len());
+            return Err(Error::LengthMismatch { what: "reward", expected, found });
         }
         prob::check_finite("reward", stage.reward)?;
         let nh = stage.reward.len() / nt;
@@ -256,12 +248,8 @@ impl Backup {
         context: impl FnOnce() -> String,
     ) -> Result<()> {
         if self.options.strict && nonconverged > 0 {
-            return Err(Error::NotConverged {
-                what: "the pedagogic fixed point (eq. 4)",
-                context: Some(context()),
-                iterations: self.options.max_iterations,
-                residual,
-            });
+            let (what, iterations) = ("the pedagogic fixed point (eq. 4)", self.options.max_iterations);
+            return Err(Error::NotConverged { what, context: Some(context()), iterations, residual });
         }
         Ok(())
     }

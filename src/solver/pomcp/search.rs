@@ -316,10 +316,7 @@ static LN_TABLE: [OnceLock<Box<[f64]>>; LN_TABLE_MAX / LN_CHUNK] = [const { Once
 /// [`LN_TABLE`]'s entry `k < LN_TABLE_MAX`: the bits of `ln max(k, 1)`.
 #[inline]
 fn ln_table(k: usize) -> f64 {
-    match LN_TABLE[k / LN_CHUNK].get() {
-        Some(chunk) => chunk[k % LN_CHUNK],
-        None => ln_chunk(k)[k % LN_CHUNK],
-    }
+    if let Some(chunk) = LN_TABLE[k / LN_CHUNK].get() { chunk[k % LN_CHUNK] } else { ln_chunk(k)[k % LN_CHUNK] }
 }
 
 /// Computes the chunk of [`LN_TABLE`] that holds entry `k`, once per process.
@@ -399,9 +396,7 @@ impl<'a, M: Model> Run<'a, M> {
                 return Err(unsupported("a kept POMCP tree for another root", reason));
             }
             Some(_) => {}
-            None => {
-                self.add_belief_node(t, s)?;
-            }
+            None => _ = self.add_belief_node(t, s)?,
         }
         let start = Instant::now();
         let b = self.root_belief;
@@ -438,12 +433,8 @@ impl<'a, M: Model> Run<'a, M> {
             || "the root".to_string(),
         )?;
         let best = best_action(root);
-        let value = actions[best].mean.ok_or(Error::BudgetExceeded {
-            what: "simulations the budget allowed (the search needs at least one)",
-            needed: 1.0,
-            limit: 0,
-            setting: "Pomcp::with_budget",
-        })?;
+        let (what, setting) = ("simulations the budget allowed (the search needs at least one)", "Pomcp::with_budget");
+        let value = actions[best].mean.ok_or(Error::BudgetExceeded { what, needed: 1.0, limit: 0, setting })?;
         let tree_nodes = self.beliefs.len() + self.actions.len();
         Ok(Search {
             robot_action: RobotActionId::new(best),
