@@ -8,6 +8,8 @@ use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::limits::{Limits, bytes};
 use crate::tol;
 
+mod given;
+
 /// Which Q table the literal human applies her choice rule to.
 ///
 /// Both variants describe a human who acts as if the robot already knew θ; they differ in
@@ -130,6 +132,10 @@ pub struct LiteralHuman {
     fingerprint: u64,
     #[cfg_attr(feature = "serde", serde(default))]
     model: LiteralModel,
+    /// For a given policy ([`from_policy`](Self::from_policy)): whether it was given per
+    /// turn (its policy layers are then the user's, else one layer repeated).
+    #[cfg_attr(feature = "serde", serde(default))]
+    given_per_turn: bool,
 }
 
 impl LiteralHuman {
@@ -178,7 +184,7 @@ impl LiteralHuman {
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let entries = tables.num_pairs() * nt;
-        let mut out = Self::empty(tables, rule, LiteralModel::TimeIndexed);
+        let mut out = Self::empty(tables, RuleId::of(rule), LiteralModel::TimeIndexed);
         // The tables' size, before they are allocated: (H + 1) value layers and H policy
         // and Q layers (one of each for a stationary table).
         let layers = tables.horizon().map_or(1.0, |h| h as f64);
@@ -283,13 +289,19 @@ impl LiteralHuman {
                 }
             }
         }
-        Ok(Self { policy: vec![policy], q: vec![q], value: vec![v], sweeps, ..Self::empty(tables, rule, model) })
+        Ok(Self {
+            policy: vec![policy],
+            q: vec![q],
+            value: vec![v],
+            sweeps,
+            ..Self::empty(tables, RuleId::of(rule), model)
+        })
     }
 
     /// A table of `tables`' shape with no layers yet.
-    fn empty(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Self {
+    fn empty(tables: &Tables, rule: RuleId, model: LiteralModel) -> Self {
         Self {
-            rule: RuleId::of(rule),
+            rule,
             keep: KeepAlive(None),
             horizon: tables.horizon(),
             num_objectives: tables.num_objectives(),
@@ -302,6 +314,7 @@ impl LiteralHuman {
             sweeps: 0,
             fingerprint: tables.fingerprint(),
             model,
+            given_per_turn: false,
         }
     }
 

@@ -83,6 +83,8 @@ pub struct HumanModel {
     kind: HumanKind,
     rule: Arc<dyn ChoiceRule>,
     literal: LiteralModel,
+    /// The table of a given human ([`HumanModel::given`]), which replaces the rule's.
+    given: Option<Arc<LiteralHuman>>,
 }
 
 impl HumanModel {
@@ -98,7 +100,77 @@ impl HumanModel {
 
     /// A human of the given kind with a shared rule.
     pub fn new(kind: HumanKind, rule: Arc<dyn ChoiceRule>) -> Self {
-        Self { kind, rule, literal: LiteralModel::default() }
+        Self { kind, rule, literal: LiteralModel::default(), given: None }
+    }
+
+    /// The human whose policy is the fixed table `table`, typically one given as data
+    /// ([`LiteralHuman::from_policy`], [`LiteralHuman::from_table`]): a literal human
+    /// ([`HumanKind::Literal`]) whose likelihood in eq. 2 is `table`'s policy instead of a
+    /// rule's.
+    ///
+    /// Every solver that takes a literal human reads the table: the exact, grid, plan and
+    /// point-based solvers and POMCP (its simulated human, literal rollout and prior). A
+    /// given human has no choice rule, so what needs one refuses it with
+    /// [`Error::Unsupported`](crate::Error::Unsupported): the pedagogic human and its
+    /// equilibria, the coordinator baseline (which needs the rational rule), another
+    /// literal model ([`with_literal_model`](Self::with_literal_model)). A solve checks the
+    /// table against its game: [`Error::WrongGame`](crate::Error::WrongGame) for another
+    /// game's table, [`Error::Unsupported`](crate::Error::Unsupported) for another horizon
+    /// (so a table given per turn is refused by a solve of the game without a horizon, the
+    /// stationary sweeps of the grid, plan and point-based solvers). Two given humans are
+    /// equal when their tables are the same numbers for the same game
+    /// ([`RuleId::Given`]). A given human has no serialized form.
+    ///
+    /// # Example
+    /// The literal Boltzmann human's own table, given as data, is that human:
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::human::LiteralHuman;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let beta = Boltzmann::new(5.0)?;
+    /// let table = LiteralHuman::new(game.tables(), &beta)?;
+    /// let human = HumanModel::given(table.clone());
+    /// let a = ExactSolver::new(human).solve(&game, Run::default())?;
+    /// let b = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default())?;
+    /// assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
+    /// assert!(ExactSolver::new(HumanModel::given(table)).with_selection(Selection::UniformStart).is_err());
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn given(table: LiteralHuman) -> Self {
+        let rule: Arc<dyn ChoiceRule> = Arc::new(GivenRule(table.rule()));
+        Self { kind: HumanKind::Literal, rule, literal: LiteralModel::default(), given: Some(Arc::new(table)) }
+    }
+
+    /// The table of a given human ([`given`](Self::given)), `None` for a human of a rule.
+    pub fn given_table(&self) -> Option<&LiteralHuman> {
+        self.given.as_deref()
+    }
+
+    /// Whether this human's policy is a given table ([`given`](Self::given)).
+    pub fn is_given(&self) -> bool {
+        self.given.is_some()
+    }
+
+    /// The identity of the human's policy: the given table's ([`RuleId::Given`]), else the
+    /// rule's.
+    pub(crate) fn rule_id(&self) -> RuleId {
+        match &self.given {
+            Some(table) => table.rule(),
+            None => RuleId::of(self.rule.as_ref()),
+        }
+    }
+
+    /// [`Error::Unsupported`](crate::Error::Unsupported) naming `what` if this is a given
+    /// human, who has no choice rule.
+    pub(crate) fn check_has_rule(&self, what: &'static str) -> Result<()> {
+        match self.given {
+            Some(_) => Err(crate::error::unsupported(
+                what,
+                "a given human's policy is a table, not a choice rule; use a human of a rule (HumanModel::literal, \
+                 HumanModel::pedagogic)",
+            )),
+            None => Ok(()),
+        }
     }
 
     /// The authors' IRL baseline of Table 1: the literal human whose rule is applied to
@@ -128,9 +200,13 @@ impl HumanModel {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a [`LiteralModel::TeamOptimal`] with γ_H outside
-    /// `[0, 1)`.
+    /// `[0, 1)`; [`Error::Unsupported`](crate::Error::Unsupported) for another model of a
+    /// given human ([`given`](Self::given)), whose table is fixed.
     pub fn with_literal_model(self, model: LiteralModel) -> Result<Self> {
         model.validate()?;
+        if model != self.literal {
+            self.check_has_rule("another literal model for a given human")?;
+        }
         Ok(Self { literal: model, ..self })
     }
 
@@ -154,14 +230,22 @@ impl HumanModel {
         &self.rule
     }
 
-    /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model),
-    /// within a solve's `limits`.
+    /// This human's literal table ([`LiteralHuman::with_model`] with its rule and model, or
+    /// the given table, checked against `tables`), within a solve's `limits`.
     pub(crate) fn literal_table(
         &self,
         tables: &crate::game::Tables,
         limits: &crate::limits::Limits,
     ) -> Result<LiteralHuman> {
-        LiteralHuman::with_model_in(tables, self.rule.as_ref(), self.literal, limits)
+        match &self.given {
+            Some(table) => {
+                check_given(table, tables)?;
+                let floats = table.stored_floats();
+                limits.check_memory("bytes of the given human's tables", crate::limits::bytes::<f64>(floats))?;
+                Ok(LiteralHuman::clone(table))
+            }
+            None => LiteralHuman::with_model_in(tables, self.rule.as_ref(), self.literal, limits),
+        }
     }
 }
 
@@ -178,11 +262,59 @@ pub(crate) fn table_mut(block: &mut [f64], nh: usize) -> DMatrixViewMut<'_, f64>
 
 impl PartialEq for HumanModel {
     /// Equal kinds and literal models, and the same rule: equal specs for built-in rules,
-    /// the same shared instance for a user's rule.
+    /// the same shared instance for a user's rule, the same numbers for the same game for
+    /// a given table.
     fn eq(&self, other: &Self) -> bool {
-        RuleId::of(self.rule.as_ref()) == RuleId::of(other.rule.as_ref())
-            && self.kind == other.kind
-            && self.literal == other.literal
+        let same_table = match (&self.given, &other.given) {
+            (Some(a), Some(b)) => {
+                a.rule() == b.rule() && a.fingerprint() == b.fingerprint() && a.horizon() == b.horizon()
+            }
+            (None, None) => true,
+            _ => false,
+        };
+        same_table && self.rule_id() == other.rule_id() && self.kind == other.kind && self.literal == other.literal
+    }
+}
+
+/// [`Error::WrongGame`](crate::Error::WrongGame) for a given table of another game,
+/// [`Error::Unsupported`](crate::Error::Unsupported) for one of another horizon.
+fn check_given(table: &LiteralHuman, tables: &crate::game::Tables) -> Result<()> {
+    crate::error::check_fingerprint("the given human's table", tables.fingerprint(), table.fingerprint())?;
+    if table.horizon() == tables.horizon() {
+        return Ok(());
+    }
+    let show = |h: Option<usize>| h.map_or_else(|| "none".to_string(), |h| h.to_string());
+    if table.depends_on_turn() && tables.horizon().is_none() {
+        return Err(crate::error::unsupported(
+            "a given human who depends on the turn, in a game without a horizon",
+            format!(
+                "the table gives a policy for each of {} turns, and a solve without a horizon sweeps one stationary \
+                 layer (the grid, plan and point-based solvers); give a stationary policy (per_turn = false) built on \
+                 this game",
+                show(table.horizon())
+            ),
+        ));
+    }
+    Err(crate::error::unsupported(
+        "a given human's table of another horizon",
+        format!(
+            "the table was built for horizon {}, the game's is {}; build it on this game",
+            show(table.horizon()),
+            show(tables.horizon())
+        ),
+    ))
+}
+
+/// The placeholder rule of a given human: she has none, and a solver that would apply it
+/// refuses first ([`HumanModel::check_has_rule`]). Its output is NaN, so that a use that
+/// was missed is a typed error ([`Error::InvalidProbability`](crate::Error::InvalidProbability)),
+/// never a number.
+#[derive(Debug)]
+struct GivenRule(#[allow(dead_code)] RuleId); // shown by Debug
+
+impl ChoiceRule for GivenRule {
+    fn policy(&self, _: &ChoiceContext, _: &[f64], out: &mut [f64]) {
+        out.fill(f64::NAN);
     }
 }
 
@@ -205,6 +337,9 @@ struct HumanModelData {
 impl serde::Serialize for HumanModel {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
         use serde::ser::Error as _;
+        if self.given.is_some() {
+            return Err(S::Error::custom("a given human (HumanModel::given) has no serialized form"));
+        }
         let rule = self.rule.spec().ok_or_else(|| {
             S::Error::custom(format!(
                 "the choice rule {:?} is a user's rule, which has no serialized form (ChoiceRule::spec is None)",

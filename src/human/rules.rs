@@ -375,6 +375,10 @@ pub enum RuleId {
     /// of a user's rule is a serialization error.
     #[cfg_attr(feature = "serde", serde(skip))]
     Instance(usize),
+    /// No rule: a policy given as data ([`LiteralHuman::from_policy`](super::LiteralHuman::from_policy)),
+    /// by a fingerprint of its game, its turns and the bits of every probability, so two
+    /// given tables are the same human exactly when their numbers are.
+    Given(u64),
 }
 
 impl RuleId {
@@ -392,6 +396,7 @@ impl fmt::Display for RuleId {
         match self {
             RuleId::Spec(spec) => spec.fmt(f),
             RuleId::Instance(_) => f.write_str("an instance of a user's rule"),
+            RuleId::Given(hash) => write!(f, "a given policy table ({hash:016x})"),
         }
     }
 }

@@ -354,7 +354,7 @@ impl Pomcp {
         }
         tables.check_point("search root", t, s, b.as_slice(), tables.horizon())?;
         self.check_literal_model()?;
-        if self.needs_literal() && tables.horizon().is_some() {
+        if self.needs_literal() && tables.horizon().is_some() && !self.human.is_given() {
             // The literal table computed lazily: only the (t, s) the search touches, with
             // the same numbers as the eager table.
             let lazy = LazyLiteral::new(tables, self.human.rule().clone(), &limits)?;
@@ -389,6 +389,10 @@ impl Pomcp {
         self.check_literal_model()?;
         if !self.needs_literal() {
             return Ok(None);
+        }
+        if self.human.is_given() {
+            // A given human's own table (the numbers are the user's; nothing to compute).
+            return Ok(Some(self.human.literal_table(tables, limits)?));
         }
         Ok(Some(LiteralHuman::new_in(tables, self.human.rule().as_ref(), limits)?.keeping(self.human.rule())))
     }
@@ -426,7 +430,7 @@ impl Pomcp {
         let literal = if self.needs_literal() {
             let lit = literal.ok_or(Error::EmptySet { what: "literal human table", context: None })?;
             crate::error::check_fingerprint("the literal human's table", tables.fingerprint(), lit.fingerprint())?;
-            let rule = crate::human::RuleId::of(self.human.rule().as_ref());
+            let rule = self.human.rule_id();
             if lit.rule() != rule {
                 let reason = format!("the table was computed with {}, the planner's human uses {rule}", lit.rule());
                 return Err(unsupported("a literal table of another choice rule", reason));

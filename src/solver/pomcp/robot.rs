@@ -175,10 +175,10 @@ impl Robot for PomcpRobot {
         if self.planner.needs_literal() && self.literal.as_ref().is_none_or(|l| l.fingerprint() != tables.fingerprint())
         {
             self.literal = Some(match tables.horizon() {
-                Some(_) => {
+                Some(_) if !self.planner.human.is_given() => {
                     Prepared::Lazy(Arc::new(LazyLiteral::new(tables, self.planner.human.rule().clone(), &limits)?))
                 }
-                None => match self.planner.prepare_in(tables, &limits)? {
+                _ => match self.planner.prepare_in(tables, &limits)? {
                     Some(table) => Prepared::Table(Arc::new(table)),
                     None => return Err(Error::EmptySet { what: "literal human table", context: None }),
                 },
