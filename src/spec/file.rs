@@ -21,6 +21,9 @@ use crate::game::{CirlGame, CompiledGame, Label, TabularGame, TabularState, tran
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+mod human_policy;
+pub use human_policy::{HumanPolicySection, PolicyRow};
+
 /// The format's name and version, the value of the `format` field that [`to_file`] writes.
 pub const FORMAT: &str = "cirl-game/2";
 
@@ -90,6 +93,10 @@ pub struct GameFile {
     pub initial: Option<String>,
     /// The states.
     pub states: Vec<StateEntry>,
+    /// A human given as data, `π_H(a_H | s, a_R; θ)` by names ([`HumanPolicySection`]),
+    /// which [`parse`] reads into [`FileGame::human`]. Optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub human_policy: Option<HumanPolicySection>,
 }
 
 /// One state of a game file.
@@ -216,6 +223,11 @@ pub struct FileGame {
     pub game: CompiledGame<TabularGame>,
     /// The states the file declares.
     pub declared_states: usize,
+    /// The file's own human, from its `human_policy` section
+    /// ([`LiteralHuman::from_policy`](crate::human::LiteralHuman::from_policy)), if it has
+    /// one: [`HumanModel::given`](crate::human::HumanModel::given) makes it the human of a
+    /// solve.
+    pub human: Option<crate::human::LiteralHuman>,
 }
 
 /// Reads and checks a game file, then compiles it with the same validation as
@@ -303,7 +315,13 @@ pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
     };
     let tabular = build(&parsed).map_err(|(path, message)| at(path, message))?;
     let game = CompiledGame::new(&tabular).map_err(|e| at(Vec::new(), e.to_string()))?;
-    Ok(FileGame { game, declared_states: parsed.states.len() })
+    let human = match &parsed.human_policy {
+        Some(section) => {
+            Some(human_policy::read(&parsed, section, &game).map_err(|(path, message)| at(path, message))?)
+        }
+        None => None,
+    };
+    Ok(FileGame { game, declared_states: parsed.states.len(), human })
 }
 
 /// The part of a deserializer's path that exists in the file: up to the first step it could
@@ -738,6 +756,7 @@ pub fn to_file(game: &TabularGame) -> GameFile {
         initial: Some(game.initial_state()),
         objectives,
         states: out,
+        human_policy: None,
     }
 }
 
