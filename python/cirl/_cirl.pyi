@@ -82,7 +82,7 @@ class Game:
 
 @final
 class Human:
-    """The human model the robot assumes: "pedagogic", "literal" or "irl"."""
+    """The human model the robot assumes: "pedagogic", "literal", "irl" or "given"."""
 
     def __new__(
         cls, kind: str = "pedagogic", beta: Optional[_Beta] = None, selection: Optional[str] = None, gamma_h: float = 0.95
@@ -93,6 +93,13 @@ class Human:
     def literal(beta: _Beta) -> Human: ...
     @staticmethod
     def irl(beta: _Beta, gamma_h: float = 0.95) -> Human: ...
+    @staticmethod
+    def given(
+        game: Game,
+        policy: Union[None, _ArrayLike, Callable[[int, Any, Any, Any, List[Any]], Sequence[float]]] = None,
+        *,
+        per_turn: bool = False,
+    ) -> Human: ...
     @property
     def kind(self) -> str: ...
     @property

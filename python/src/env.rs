@@ -58,6 +58,9 @@ impl Spec {
             return Err(parameter(py, format!("human must be a cirl.Human, \"uniform\" or a callable, not {human}")));
         };
         let h = h.get();
+        if let Some(table) = h.given_table() {
+            return Ok(Spec::Literal(LiteralHuman::clone(table), h.model(py)?));
+        }
         let rule = h.beta_spec().rule().or_raise(py)?;
         let lit = LiteralHuman::new(game.tables(), rule.as_ref()).or_raise(py)?;
         match h.kind() {

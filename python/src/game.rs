@@ -30,6 +30,8 @@ pub struct Game {
     pub(crate) compiled: CompiledGame<TabularGame>,
     /// The user's objects, for a game from callables (shared by its `with_prior` copies).
     objects: Option<Arc<Objects>>,
+    /// The game file's own human (its `human_policy` section), for `Human.given(game)`.
+    pub(crate) file_human: Option<Arc<cirl::human::LiteralHuman>>,
 }
 
 /// A game from callables' labels, indexed as the compiled game: states, human actions and
@@ -67,7 +69,7 @@ fn unknown_obj(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> Py
 
 impl Game {
     fn wrap(compiled: CompiledGame<TabularGame>) -> Self {
-        Self { compiled, objects: None }
+        Self { compiled, objects: None, file_human: None }
     }
 
     /// The user's object `user` picks for a game from callables, else the game's `name`.
@@ -87,6 +89,11 @@ impl Game {
     /// names are positions.
     pub(crate) fn has_objects(&self) -> bool {
         self.objects.is_some()
+    }
+
+    /// A game file's game, with its own human if it gives one.
+    fn from_file(file: format::FileGame) -> Self {
+        Self { file_human: file.human.map(Arc::new), ..Self::wrap(file.game) }
     }
 
     /// The user's label of state `s`.
@@ -235,7 +242,7 @@ impl Game {
     /// `GameFileError` with the file, line, column and JSON path of the first problem.
     #[staticmethod]
     fn load(py: Python<'_>, path: &str) -> PyResult<Self> {
-        Ok(Self::wrap(format::read(path).or_raise(py)?.game))
+        Ok(Self::from_file(format::read(path).or_raise(py)?))
     }
 
     /// A game from the text of a `cirl-game/2` (or `cirl-game/1`) file; `name` is what
@@ -243,7 +250,7 @@ impl Game {
     #[staticmethod]
     #[pyo3(signature = (text, name = "<json>"))]
     fn from_json(py: Python<'_>, text: &str, name: &str) -> PyResult<Self> {
-        Ok(Self::wrap(format::parse(name, text).or_raise(py)?.game))
+        Ok(Self::from_file(format::parse(name, text).or_raise(py)?))
     }
 
     /// A game from a dict in the `cirl-game/2` (or `cirl-game/1`) layout (nested lists, as
@@ -428,12 +435,20 @@ impl Game {
             Label::Objective(o, _) => o.index().to_string(),
         })
         .or_raise(py)?;
-        Ok(Self { compiled: CompiledGame::new(&table).or_raise(py)?, objects: Some(Objects::new(py, labels)?) })
+        Ok(Self {
+            compiled: CompiledGame::new(&table).or_raise(py)?,
+            objects: Some(Objects::new(py, labels)?),
+            file_human: None,
+        })
     }
 
     /// The same game with another prior `b0` (a distribution over the objectives).
     fn with_prior(&self, py: Python<'_>, prior: Vec<f64>) -> PyResult<Self> {
-        Ok(Self { compiled: self.compiled.with_prior(prior).or_raise(py)?, objects: self.objects.clone() })
+        Ok(Self {
+            compiled: self.compiled.with_prior(prior).or_raise(py)?,
+            objects: self.objects.clone(),
+            file_human: self.file_human.clone(),
+        })
     }
 
     /// The number of reachable states.

@@ -12,6 +12,7 @@ mod equilibria;
 mod errors;
 mod game;
 mod generative;
+mod given;
 mod solve;
 
 use pyo3::prelude::*;

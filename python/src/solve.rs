@@ -2,11 +2,12 @@
 //! episodes, exact evaluation, simulation and closed loops, as numpy arrays and the game's
 //! own labels.
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use cirl::eval::{self, seeded};
 use cirl::game::{CirlGame, CompiledGame, Episode, EpisodeStep, TabularGame, Views};
-use cirl::human::HumanModel;
+use cirl::human::{HumanModel, LiteralHuman};
 use cirl::robot::{BeliefRobot, Robot};
 use cirl::solver::{Budget, Concept, Observer, Pomcp, Progress};
 use cirl::spec::solve::{self as run, Simulated, Solved, SolverOptions};
@@ -43,6 +44,8 @@ fn beta_of(py: Python<'_>, beta: &Bound<'_, PyAny>) -> PyResult<run::Beta> {
 ///
 /// `beta` is a positive float, or `math.inf` / `"rational"` for the rational limit.
 /// Raises `ParameterError` for an unknown kind or selection, or a β out of range.
+///
+/// `Human.given(game, policy)` is a human whose policy is given as data (kind `"given"`).
 #[pyclass(module = "cirl._cirl", frozen)]
 pub struct Human {
     kind: run::ModelKind,
@@ -50,6 +53,8 @@ pub struct Human {
     selection: Option<run::SelectionRule>,
     #[pyo3(get)]
     gamma_h: f64,
+    /// A given human's table (`Human.given`), which replaces the kind and β.
+    given: Option<Arc<LiteralHuman>>,
 }
 
 impl Human {
@@ -59,7 +64,15 @@ impl Human {
     }
 
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
-        run::human(self.kind, &self.beta, self.gamma_h).or_raise(py)
+        match &self.given {
+            Some(table) => Ok(HumanModel::given(LiteralHuman::clone(table))),
+            None => run::human(self.kind, &self.beta, self.gamma_h).or_raise(py),
+        }
+    }
+
+    /// A given human's table (`Human.given`).
+    pub(crate) fn given_table(&self) -> Option<&Arc<LiteralHuman>> {
+        self.given.as_ref()
     }
 
     /// The human of a POMCP planner, which has no equilibrium to select.
@@ -92,7 +105,8 @@ impl Human {
         let Some(beta) = beta else {
             return Err(parameter(py, "Human needs beta (a positive float, or math.inf / \"rational\")"));
         };
-        let h = Self { beta: beta_of(py, beta)?, kind: kind.parse().or_raise(py)?, selection: None, gamma_h };
+        let h =
+            Self { beta: beta_of(py, beta)?, kind: kind.parse().or_raise(py)?, selection: None, gamma_h, given: None };
         let model = h.model(py)?;
         let selection = selection.map(str::parse).transpose().or_raise(py)?;
         if selection.is_some() && !model.is_pedagogic() {
@@ -121,10 +135,35 @@ impl Human {
         Self::new(py, "irl", Some(beta), None, gamma_h)
     }
 
-    /// `"pedagogic"`, `"literal"` or `"irl"`.
+    /// A human whose policy is given as data (`docs/python.md`): the robot's likelihood in
+    /// every solver that takes a literal human, and the simulated human `"given"`.
+    ///
+    /// - `policy` a numpy array (or nested lists) of shape `(S, A_R, Θ, A_H)`, or
+    ///   `(T, S, A_R, Θ, A_H)` for a policy per turn (`T` the horizon): `policy[s, r, θ, h]`
+    ///   is `π_H(h | s, r; θ)` for the game's states, actions and objectives in order
+    ///   (`game.states`, `game.robot_actions(s)`, ...), `A_R` and `A_H` the largest action
+    ///   counts; entries past a state's own actions (and every entry of a terminal state)
+    ///   are padding and must be 0;
+    /// - `policy` a callable `policy(turn, state, robot_action, objective, human_actions)`
+    ///   returning the probabilities of `human_actions` in their order, asked once per
+    ///   `(s, a_R, θ)` (at `turn` 0) or, with `per_turn=True`, at every turn;
+    /// - `policy` left out: the game file's own human (its `human_policy` section).
+    ///
+    /// Raises `GameError` for a row that is not a distribution, a NaN or a negative entry,
+    /// an array of the wrong shape or non-zero padding; `ParameterError` for a game with no
+    /// file human; the callable's own exception.
+    #[staticmethod]
+    #[pyo3(signature = (game, policy = None, *, per_turn = false))]
+    fn given(py: Python<'_>, game: &Game, policy: Option<&Bound<'_, PyAny>>, per_turn: bool) -> PyResult<Self> {
+        let table = crate::given::given(py, game, policy, per_turn)?;
+        let (kind, beta) = (run::ModelKind::Literal, run::Beta::Rational);
+        Ok(Self { kind, beta, selection: None, gamma_h: 0.95, given: Some(table) })
+    }
+
+    /// `"pedagogic"`, `"literal"`, `"irl"` or `"given"`.
     #[getter]
     pub(crate) fn kind(&self) -> &'static str {
-        self.kind.name()
+        if self.given.is_some() { "given" } else { self.kind.name() }
     }
 
     /// β as a float (`math.inf` for the rational limit).
@@ -144,10 +183,20 @@ impl Human {
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let h = slf.get();
+        if h.given.is_some() {
+            let reason = "a given human's table is not pickled; build it again with Human.given".to_string();
+            return Err(crate::errors::cirl_error(
+                slf.py(),
+                cirl::Error::Unsupported { what: "pickling Human.given", reason },
+            ));
+        }
         (slf.get_type(), (h.kind(), h.beta.to_string(), h.selection(), h.gamma_h)).into_pyobject(slf.py())
     }
 
     fn __repr__(&self) -> String {
+        if let Some(t) = &self.given {
+            return format!("Human.given({})", t.rule());
+        }
         let sel = self.selection().map(|s| format!(", selection={s:?}")).unwrap_or_default();
         let g = if self.kind == run::ModelKind::Irl { format!(", gamma_h={}", self.gamma_h) } else { String::new() };
         format!("Human({:?}, beta={}{sel}{g})", self.kind(), self.beta)
@@ -331,7 +380,7 @@ fn masked<'py>(py: Python<'py>, v: &[Option<f64>]) -> PyResult<Bound<'py, PyAny>
 
 /// Runs `f` with the simulated human `kind` (`"literal"`, `"pedagogic"` or `"uniform"`) at
 /// `beta` (default the `assumed` human's β); the pedagogic one plays the exact equilibrium
-/// of that β.
+/// of that β. `"given"` plays the `assumed` human's given table (`Human.given`).
 fn with_simulated<T>(
     py: Python<'_>,
     game: &CompiledGame<TabularGame>,
@@ -339,6 +388,15 @@ fn with_simulated<T>(
     (kind, beta): (&str, Option<&Bound<'_, PyAny>>),
     f: impl FnOnce(&mut Simulated<'_>) -> PyResult<T>,
 ) -> PyResult<T> {
+    if kind == "given" {
+        let table = assumed.given_table().ok_or_else(|| {
+            parameter(py, "human=\"given\" plays the assumed human's given table: solve with a Human.given")
+        })?;
+        return f(&mut Simulated::Literal(eval::humans::Literal::new(LiteralHuman::clone(table))));
+    }
+    if assumed.given.is_some() && beta.is_none() {
+        return Err(parameter(py, "a given human has no β: pass beta= for this simulated human, or human=\"given\""));
+    }
     let beta = beta.map(|b| beta_of(py, b)).transpose()?.unwrap_or(assumed.beta);
     let kind = kind.parse::<run::SimulatedKind>().or_raise(py)?;
     let pedagogic = || run::tree(game, run::human(run::ModelKind::Pedagogic, &beta, assumed.gamma_h)?);

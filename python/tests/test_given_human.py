@@ -1,0 +1,148 @@
+"""A human policy given as data (cirl.Human.given): as an array, a callable or the game
+file's own section, the same human; a value computed by hand; typed errors."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import cirl
+from cirl.errors import GameError, GameFileError, ParameterError, UnsupportedError
+
+# The query game: at "ask" the robot waits and the human answers A, B or ?; at "pick" the
+# robot picks an object and is paid 1 for the human's own (θ ∈ {A, B}, prior ½, ½).
+QUERY = {
+    "format": "cirl-game/2",
+    "objectives": ["A", "B"],
+    "horizon": 2,
+    "states": [
+        {"name": "ask", "human_actions": ["A", "B", "?"], "robot_actions": ["w"], "next": "pick"},
+        {
+            "name": "pick",
+            "human_actions": ["-"],
+            "robot_actions": ["A", "B"],
+            "next": "done",
+            "rewards": [
+                {"robot": "A", "objective": "A", "reward": 1},
+                {"robot": "B", "objective": "B", "reward": 1},
+            ],
+        },
+        {"name": "done", "terminal": True},
+    ],
+}
+TRUTHFUL_ROWS = [
+    {"state": "ask", "objective": "A", "policy": {"A": 1}},
+    {"state": "ask", "objective": "B", "policy": [0, 1, 0]},
+    {"state": "pick", "policy": [1]},
+]
+
+
+def query(rows=None):
+    data = dict(QUERY)
+    if rows is not None:
+        data["human_policy"] = {"rows": rows}
+    return cirl.Game.from_json(json.dumps(data), "query.json")
+
+
+def truthful(turn, state, robot_action, objective, human_actions):
+    if state == "ask":
+        return [1.0 if a == objective else 0.0 for a in human_actions]
+    return [1.0]
+
+
+def truthful_array(game):
+    """policy[s, a_R, θ, a_H], zero-padded to 2 robot and 3 human actions."""
+    states = game.states
+    p = np.zeros((len(states), 2, 2, 3))
+    p[states.index("ask"), 0, 0, 0] = 1.0  # θ = A answers A
+    p[states.index("ask"), 0, 1, 1] = 1.0  # θ = B answers B
+    p[states.index("pick"), :, :, 0] = 1.0
+    return p
+
+
+def test_a_truthful_human_reveals_her_objective_by_hand():
+    # By hand: her answer is a point mass on θ, so the robot picks her object: V = 1 per θ.
+    # The answer "?" has probability 0 under both θ (the zero-evidence rule keeps the
+    # belief on that branch of weight 0).
+    game = query(TRUTHFUL_ROWS)
+    humans = [
+        cirl.Human.given(game),
+        cirl.Human.given(game, truthful),
+        cirl.Human.given(game, truthful_array(game)),
+    ]
+    for human in humans:
+        assert human.kind == "given"
+        for solver in ["tree", "plans", "pbvi", "grid"]:
+            sol = cirl.solve(game, human, solver)
+            assert sol.values.tolist() == [1.0, 1.0], solver
+        assert cirl.solve(game, human, "pomcp", simulations=200).expected == 1.0
+    # A human who always says A tells nothing: the robot's tie goes to its first action A.
+    says_a = lambda t, s, r, o, actions: [1.0, 0.0, 0.0] if s == "ask" else [1.0]
+    assert cirl.solve(game, cirl.Human.given(game, says_a)).values.tolist() == [1.0, 0.0]
+
+
+def test_the_given_human_plays_in_the_closed_loop():
+    game = query(TRUTHFUL_ROWS)
+    sol = cirl.solve(game, cirl.Human.given(game))
+    ep = sol.closed_loop("B", human="given")
+    assert ep.steps[0].human_action == "B" and ep.discounted_return == 1.0
+    assert sol.simulate(human="given", episodes=20).mean == 1.0
+    assert sol.evaluate(human="given").expected == 1.0
+    with pytest.raises(ParameterError):
+        sol.simulate()  # a given human has no β for a literal simulated human
+    with pytest.raises(ParameterError):
+        cirl.solve(game, cirl.Human.literal(2.0)).simulate(human="given")
+
+
+def test_a_human_given_per_turn_is_refused_by_a_stationary_solve():
+    game = cirl.Game.builtin("table1")
+    per_turn = lambda t, s, r, o, actions: [1.0 if i == t else 0.0 for i in range(len(actions))]
+    human = cirl.Human.given(game, per_turn, per_turn=True)
+    cirl.solve(game, human, "grid")  # a horizon: the grid sweeps turns
+    array = np.zeros((2, game.num_states, 4, 4, 4))
+    with pytest.raises(GameError):  # every row of a real state is zero: not a distribution
+        cirl.Human.given(game, array)
+    with pytest.raises(UnsupportedError):
+        import pickle
+
+        pickle.dumps(human)
+
+
+def test_bad_policies_get_typed_errors():
+    game = query()
+    good = truthful_array(game)
+    with pytest.raises(ParameterError):
+        cirl.Human.given(game)  # no human_policy section
+    bad = good.copy()
+    bad[0, 0, 0, :] = [0.5, 0.2, 0.2]
+    with pytest.raises(GameError, match="not a distribution"):
+        cirl.Human.given(game, bad)
+    bad = good.copy()
+    bad[0, 0, 0, 0] = math.nan
+    with pytest.raises(GameError, match="invalid probability"):
+        cirl.Human.given(game, bad)
+    bad = good.copy()
+    bad[0, 1, 0, 0] = 0.5  # padding: "ask" has one robot action
+    with pytest.raises(GameError, match="padding"):
+        cirl.Human.given(game, bad)
+    with pytest.raises(GameError, match="axis"):
+        cirl.Human.given(game, good[:, :, :, :2])  # the wrong shape
+    with pytest.raises(GameError):
+        cirl.Human.given(game, good[0])  # three axes
+    with pytest.raises(GameError, match="human actions"):
+        cirl.Human.given(game, lambda t, s, r, o, actions: [1.0])  # the wrong length
+    with pytest.raises(GameError, match="invalid probability"):
+        cirl.Human.given(game, lambda t, s, r, o, actions: [math.nan] + [1.0] * (len(actions) - 1))
+
+    def raising(*args):
+        raise KeyError("mine")
+
+    with pytest.raises(KeyError, match="mine"):
+        cirl.Human.given(game, raising)
+    # In a file: a missing (s, a_R, θ) and a row that is not a distribution, with the line.
+    with pytest.raises(GameFileError, match="objective \"B\""):
+        query(TRUTHFUL_ROWS[:1] + TRUTHFUL_ROWS[2:])
+    with pytest.raises(GameFileError) as e:
+        query([{"state": "ask", "policy": [0.5, 0.2, 0.2]}, TRUTHFUL_ROWS[2]])
+    assert e.value.path == "$.human_policy.rows[0].policy"
