@@ -50,6 +50,10 @@ enum Command {
         solver: SolverKind,
         #[command(flatten)]
         settings: SolverSettings,
+        /// The robot assumes the game file's own human, its `human_policy` section (a human
+        /// given as data), instead of --human and --beta.
+        #[arg(long, conflicts_with_all = ["human", "beta", "gamma_h"])]
+        given: bool,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -417,8 +421,20 @@ impl Observer for BarObserver {
 fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Check { game } => check(&game),
-        Command::Solve { game, model, solver, settings, json, quiet } => {
-            let (loaded, human) = (game.load()?, run::human(model.human, &model.beta, model.gamma_h)?);
+        Command::Solve { game, model, solver, settings, given, json, quiet } => {
+            let loaded = game.load()?;
+            let (human, label) = if given {
+                let table = loaded.human.clone().ok_or_else(|| {
+                    CliError::input(format!(
+                        "--given: {} has no human_policy section (docs/game-format.md), so it gives no human",
+                        loaded.name
+                    ))
+                })?;
+                (HumanModel::given(table), ("given".to_string(), None))
+            } else {
+                let label = (model.human.to_string(), Some(model.beta.to_string()));
+                (run::human(model.human, &model.beta, model.gamma_h)?, label)
+            };
             let t = loaded.game.tables();
             let mut obs = BarObserver(bar(quiet, None));
             let start = Instant::now();
@@ -429,7 +445,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 Solved::Pomcp(s) => Some((loaded.game.robot_action(t.initial_state(), s.robot_action)?, seconds)),
                 _ => None,
             };
-            print_summary(&loaded, &model, &solved.summary(&loaded.game, &solver.to_string()), search, json)
+            print_summary(&loaded, &label, &solved.summary(&loaded.game, &solver.to_string()), search, json)
         }
         Command::Equilibria { game, beta, random_starts, seed, max_conventions, tolerance, json } => {
             let settings = cirl_cli::equilibria::Settings { random_starts, seed, max_conventions, tolerance };
@@ -500,9 +516,10 @@ fn check(game: &str) -> Result<(), CliError> {
 /// Prints the summary `s` of a solve, as a table or as JSON; `search` is what a POMCP
 /// search adds to it: the robot's first action, by name, and the search's wall-clock time
 /// in seconds.
+/// `human` is the human's name and her β (none for a given human).
 fn print_summary(
     loaded: &Loaded,
-    model: &ModelArgs,
+    (human, beta): &(String, Option<String>),
     s: &Summary,
     search: Option<(&String, f64)>,
     json: bool,
@@ -511,8 +528,8 @@ fn print_summary(
         let mut v = serde_json::json!({
             "game": loaded.name,
             "solver": s.solver,
-            "human": model.human.to_string(),
-            "beta": model.beta.to_string(),
+            "human": human,
+            "beta": beta,
             "values": sweep::values_json(&s.values),
             "expected": s.expected,
             "std_error": s.std_error,
@@ -526,7 +543,8 @@ fn print_summary(
         return emit(&format!("{v}\n"));
     }
     let mut o = String::new();
-    let _ = writeln!(o, "{} — solver {}, {} human, β = {}", loaded.name, s.solver, model.human, model.beta);
+    let beta = beta.as_ref().map_or_else(String::new, |b| format!(", β = {b}"));
+    let _ = writeln!(o, "{} — solver {}, {human} human{beta}", loaded.name, s.solver);
     let width = s.values.iter().map(|(k, _)| k.chars().count()).max().unwrap_or(8).max(9);
     let _ = writeln!(o, "  {:<width$}  value", "objective");
     for (k, v) in &s.values {

@@ -157,6 +157,8 @@ pub struct Loaded {
     /// States declared (a file's states; a built-in's compiled states), before unreachable
     /// states were dropped.
     pub declared_states: usize,
+    /// The file's own human, from its `human_policy` section (`cirl solve --given`).
+    pub human: Option<cirl::human::LiteralHuman>,
 }
 
 /// The built-ins and their keys, for `--help` and errors.
@@ -208,11 +210,11 @@ pub fn load(spec: &str) -> Result<Loaded, CliError> {
     Ok(match builtin(spec)? {
         Some(b) => {
             let game = b.compile()?;
-            Loaded { name, declared_states: game.tables().num_states(), game }
+            Loaded { name, declared_states: game.tables().num_states(), game, human: None }
         }
         None => {
             let file = cirl::spec::file::read(spec).map_err(SpecError::File)?;
-            Loaded { name, game: file.game, declared_states: file.declared_states }
+            Loaded { name, game: file.game, declared_states: file.declared_states, human: file.human }
         }
     })
 }

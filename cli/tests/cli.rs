@@ -1324,3 +1324,37 @@ fn each_setting_has_one_flag_per_subcommand() {
     let o = sweep_into(&scratch("solver-pomcp.csv"), &["table1", "--solver", "pomcp"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+/// `cirl solve --given` solves for the game file's own human (its `human_policy` section):
+/// a truthful answer to a query reveals θ, so the robot picks her object, V = 1 (by hand).
+#[test]
+fn solve_given_uses_the_files_human() {
+    let file = scratch("query.json");
+    std::fs::write(
+        &file,
+        r#"{"format": "cirl-game/2", "objectives": ["A", "B"], "horizon": 2, "states": [
+  {"name": "ask", "human_actions": ["A", "B", "?"], "robot_actions": ["w"], "next": "pick"},
+  {"name": "pick", "human_actions": ["-"], "robot_actions": ["A", "B"], "next": "done",
+   "rewards": [{"robot": "A", "objective": "A", "reward": 1}, {"robot": "B", "objective": "B", "reward": 1}]},
+  {"name": "done", "terminal": true}],
+ "human_policy": {"rows": [
+  {"state": "ask", "objective": "A", "policy": {"A": 1}},
+  {"state": "ask", "objective": "B", "policy": {"B": 1}},
+  {"state": "pick", "policy": [1]}]}}"#,
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    for solver in ["tree", "grid", "pomcp"] {
+        let o = cirl(&["solve", path, "--given", "--solver", solver, "--simulations", "200", "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!((v["human"].as_str(), v["expected"].as_f64()), (Some("given"), Some(1.0)), "{solver}");
+        assert!(v["beta"].is_null());
+    }
+    let o = cirl(&["solve", path, "--given"]);
+    assert!(stdout(&o).contains("given human"), "{}", stdout(&o));
+    // A game without the section, and --given with --beta, are input errors.
+    let o = cirl(&["solve", "table1", "--given"]);
+    assert!(!o.status.success() && stderr(&o).contains("no human_policy section"), "{}", stderr(&o));
+    assert!(!cirl(&["solve", path, "--given", "--beta", "2"]).status.success());
+}
