@@ -348,3 +348,37 @@ fn bad_human_policy_sections_are_file_errors() {
     assert_eq!(e.path, "$.human_policy.rows[0].turn", "{e}");
     assert!(cirl::spec::file::parse("q.json", &per_turn(r#"{"state": "ask", "policy": [1, 0, 0]}"#)).is_ok());
 }
+
+/// An answer with probability 0 under every θ: the robot assumes the truthful human, and
+/// the human it meets always answers `?`. The crate's off-path rule keeps the belief
+/// (`Belief::update_or_keep`), so the robot stays at the prior (½, ½) and its tie goes to
+/// its first action `A`: V = (1, 0), by hand, in the exact evaluation and the closed loop.
+#[test]
+fn an_answer_impossible_under_every_objective_keeps_the_belief() {
+    let game = CompiledGame::new(&Query).unwrap();
+    let assumed = LiteralHuman::from_policy(&game, false, truthful).unwrap();
+    let sol = ExactSolver::new(HumanModel::given(assumed)).solve(&game, Run::default()).unwrap();
+    let asks =
+        |_: usize, s: &&'static str, _: &char, _: &char| if *s == "ask" { vec![0.0, 0.0, 1.0] } else { vec![1.0] };
+    let question = LiteralHuman::from_policy(&game, false, asks).unwrap();
+    let eval = evaluate_against(&game, &sol, &humans::Literal::new(question.clone())).unwrap();
+    assert_eq!(eval.values.as_slice(), &[1.0, 0.0]);
+    let mut human = humans::Literal::new(question);
+    let ep = closed_loop(&game, &mut BeliefRobot::new(&sol), &mut human, &'B', None, &mut seeded(0)).unwrap();
+    assert_eq!((ep.steps[0].human_action, ep.steps[1].robot_action, ep.discounted_return), ('?', 'A', 0.0));
+    assert_eq!(ep.final_belief, vec![('A', 0.5), ('B', 0.5)]);
+}
+
+/// A replanning POMCP robot that assumes the given human plays her in the closed loop.
+#[test]
+fn a_pomcp_robot_plans_with_the_given_human() {
+    let game = CompiledGame::new(&Query).unwrap();
+    let given = LiteralHuman::from_policy(&game, false, truthful).unwrap();
+    let planner = Pomcp::new(HumanModel::given(given.clone())).with_budget(Budget::Simulations(200)).unwrap();
+    let mut robot = cirl::solver::PomcpRobot::new(planner, 5);
+    for theta in ['A', 'B'] {
+        let mut human = humans::Literal::new(given.clone());
+        let ep = closed_loop(&game, &mut robot, &mut human, &theta, None, &mut seeded(2)).unwrap();
+        assert_eq!((ep.steps[1].robot_action, ep.discounted_return), (theta, 1.0));
+    }
+}
