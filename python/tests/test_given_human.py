@@ -146,3 +146,28 @@ def test_bad_policies_get_typed_errors():
     with pytest.raises(GameFileError) as e:
         query([{"state": "ask", "policy": [0.5, 0.2, 0.2]}, TRUTHFUL_ROWS[2]])
     assert e.value.path == "$.human_policy.rows[0].policy"
+
+
+def test_a_callable_policy_sees_the_users_objects():
+    # The query game from callables: states, actions and objectives are Python objects.
+    game = cirl.Game.from_callables(
+        initial_state=("ask",),
+        objectives=[1, 2],
+        prior=[0.5, 0.5],
+        human_actions=lambda s: [1, 2, None] if s == ("ask",) else ["-"],
+        robot_actions=lambda s: ["w"] if s == ("ask",) else [1, 2],
+        transition=lambda s, h, r: {("pick",) if s == ("ask",) else ("done",): 1.0},
+        reward=lambda s, h, r, theta: float(s == ("pick",) and r == theta),
+        is_terminal=lambda s: s == ("done",),
+        horizon=2,
+    )
+    seen = set()
+
+    def truthful_objects(turn, state, robot_action, objective, human_actions):
+        seen.add((state, robot_action, objective))
+        return [1.0 if a == objective else 0.0 for a in human_actions] if state == ("ask",) else [1.0]
+
+    human = cirl.Human.given(game, truthful_objects)
+    assert (("ask",), "w", 2) in seen and (("pick",), 1, 1) in seen
+    # By hand, as for the file's query game: the answer reveals θ, V = 1 per θ.
+    assert cirl.solve(game, human).values.tolist() == [1.0, 1.0]

@@ -73,7 +73,10 @@ impl LiteralModel {
 /// The literal human: she acts as if the robot already knew θ.
 ///
 /// Two variants ([`LiteralModel`]); this section describes the default, time-indexed one
-/// ([`new`](Self::new)); [`team_optimal`](Self::team_optimal) describes the other.
+/// ([`new`](Self::new)); [`team_optimal`](Self::team_optimal) describes the other. A table
+/// can also hold a policy given as data, not derived from a rule
+/// ([`from_policy`](Self::from_policy), [`from_table`](Self::from_table)), with `Q` and `V`
+/// computed for it by the same equations.
 ///
 /// `π_lit,t(· | s, a_R; θ) = rule(Q_lit,t(s, ·, a_R; θ))`, where `Q_lit` is the
 /// time-indexed Q of the full-information team game for θ:
