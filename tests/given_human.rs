@@ -260,6 +260,16 @@ fn bad_tables_get_typed_errors() {
     dense[9] = 0.0;
     let e = LiteralHuman::from_table(&game, false, &dense).unwrap_err();
     assert!(matches!(&e, Error::NotADistribution { context: Some(c), .. } if c.contains("\"pick\"")), "{e}");
+    // The tables count on the game's memory budget, before the policy is asked for.
+    let small = game.clone().with_limits(cirl::limits::Limits::default().with_memory(64).unwrap());
+    let mut asked = 0;
+    let e = LiteralHuman::from_policy(&small, false, |t, s, r, th| {
+        asked += 1;
+        truthful(t, s, r, th)
+    })
+    .unwrap_err();
+    assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
+    assert_eq!(asked, 0);
 }
 
 /// The query game as a game file, with `section` as its `human_policy`.
