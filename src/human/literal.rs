@@ -8,6 +8,8 @@ use crate::game::{ObjectiveId, RobotActionId, StateId, Tables};
 use crate::limits::{Limits, bytes};
 use crate::tol;
 
+mod given;
+
 /// Which Q table the literal human applies her choice rule to.
 ///
 /// Both variants describe a human who acts as if the robot already knew θ; they differ in
@@ -71,7 +73,10 @@ impl LiteralModel {
 /// The literal human: she acts as if the robot already knew θ.
 ///
 /// Two variants ([`LiteralModel`]); this section describes the default, time-indexed one
-/// ([`new`](Self::new)); [`team_optimal`](Self::team_optimal) describes the other.
+/// ([`new`](Self::new)); [`team_optimal`](Self::team_optimal) describes the other. A table
+/// can also hold a policy given as data, not derived from a rule
+/// ([`from_policy`](Self::from_policy), [`from_table`](Self::from_table)), with `Q` and `V`
+/// computed for it by the same equations.
 ///
 /// `π_lit,t(· | s, a_R; θ) = rule(Q_lit,t(s, ·, a_R; θ))`, where `Q_lit` is the
 /// time-indexed Q of the full-information team game for θ:
@@ -130,6 +135,10 @@ pub struct LiteralHuman {
     fingerprint: u64,
     #[cfg_attr(feature = "serde", serde(default))]
     model: LiteralModel,
+    /// For a given policy ([`from_policy`](Self::from_policy)): whether it was given per
+    /// turn (its policy layers are then the user's, else one layer repeated).
+    #[cfg_attr(feature = "serde", serde(default))]
+    given_per_turn: bool,
 }
 
 impl LiteralHuman {
@@ -178,7 +187,7 @@ impl LiteralHuman {
         let nt = tables.num_objectives();
         let ns = tables.num_states();
         let entries = tables.num_pairs() * nt;
-        let mut out = Self::empty(tables, rule, LiteralModel::TimeIndexed);
+        let mut out = Self::empty(tables, RuleId::of(rule), LiteralModel::TimeIndexed);
         // The tables' size, before they are allocated: (H + 1) value layers and H policy
         // and Q layers (one of each for a stationary table).
         let layers = tables.horizon().map_or(1.0, |h| h as f64);
@@ -283,13 +292,19 @@ impl LiteralHuman {
                 }
             }
         }
-        Ok(Self { policy: vec![policy], q: vec![q], value: vec![v], sweeps, ..Self::empty(tables, rule, model) })
+        Ok(Self {
+            policy: vec![policy],
+            q: vec![q],
+            value: vec![v],
+            sweeps,
+            ..Self::empty(tables, RuleId::of(rule), model)
+        })
     }
 
     /// A table of `tables`' shape with no layers yet.
-    fn empty(tables: &Tables, rule: &dyn ChoiceRule, model: LiteralModel) -> Self {
+    fn empty(tables: &Tables, rule: RuleId, model: LiteralModel) -> Self {
         Self {
-            rule: RuleId::of(rule),
+            rule,
             keep: KeepAlive(None),
             horizon: tables.horizon(),
             num_objectives: tables.num_objectives(),
@@ -302,6 +317,7 @@ impl LiteralHuman {
             sweeps: 0,
             fingerprint: tables.fingerprint(),
             model,
+            given_per_turn: false,
         }
     }
 
