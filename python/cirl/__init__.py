@@ -25,7 +25,7 @@ errors are the exceptions of :mod:`cirl.errors`.
 from __future__ import annotations
 
 from . import errors, results
-from ._cirl import GenerativeGame, Game, Human, PomcpRobot, Solution, __version__, equilibria, solve
+from ._cirl import GenerativeGame, Game, Human, PomcpRobot, Solution, __version__, equilibria, fit_beta, solve
 from .errors import (
     BudgetExceededError,
     CirlError,
@@ -39,6 +39,7 @@ from .errors import (
 )
 from .policies import evaluate_policy
 from .results import (
+    BetaFit,
     Decision,
     Episode,
     Equilibrium,
@@ -58,9 +59,11 @@ __all__ = [
     "PomcpRobot",
     "solve",
     "equilibria",
+    "fit_beta",
     "evaluate_policy",
     "errors",
     "results",
+    "BetaFit",
     "Decision",
     "Episode",
     "Equilibrium",

@@ -4,11 +4,11 @@ from typing import Any, Callable, Dict, Hashable, Iterable, List, Mapping, Optio
 
 import numpy as np
 
-from .results import Decision, Episode, Estimate, Evaluation, RootEquilibria, Search
+from .results import BetaFit, Decision, Episode, Estimate, Evaluation, RootEquilibria, Search
 
 __version__: str
 
-__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "equilibria", "evaluate_table", "solve", "_restore_game", "_restore_solution", "__version__"]
+__all__ = ["Game", "GenerativeGame", "Human", "PomcpRobot", "Solution", "VecEnv", "equilibria", "evaluate_table", "fit_beta", "solve", "_restore_game", "_restore_solution", "__version__"]
 
 _Beta = Union[float, str]
 _ArrayLike = Any
@@ -271,6 +271,7 @@ def solve(
     memo_belief: str = "first",
     progress: Optional[Callable[[Dict[str, Any]], None]] = None,
 ) -> Solution: ...
+def fit_beta(game: Game, episodes: Iterable[Any]) -> BetaFit: ...
 def equilibria(
     game: Game,
     human: Human,

@@ -156,3 +156,24 @@ class RootEquilibria:
     nonconverged: List[str]
     runs: int
     iterations: int
+
+
+@dataclass(eq=False)
+class BetaFit:
+    """The fit of the literal human's β (:func:`cirl.fit_beta`): the maximum-likelihood
+    ``beta`` (``math.inf`` when the rational human explains the data best, 0 when the
+    uniform one does) and the 95 % likelihood-ratio interval ``[lower, upper]``,
+    ``{β : 2·(ℓ(β̂) − ℓ(β)) ≤ 3.8415}``; ``log_likelihood`` is ``ℓ(β̂)``, beside the uniform
+    (β = 0) and rational (β = ∞) humans'; ``steps`` and ``episodes`` of data;
+    ``evaluations`` of ℓ; ``profile``, every finite ``(β, ℓ(β))`` computed, shape ``(k, 2)``."""
+
+    beta: float
+    lower: float
+    upper: float
+    log_likelihood: float
+    uniform_log_likelihood: float
+    rational_log_likelihood: float
+    steps: int
+    episodes: int
+    evaluations: int
+    profile: np.ndarray

@@ -10,6 +10,7 @@
 mod env;
 mod equilibria;
 mod errors;
+mod fit;
 mod game;
 mod generative;
 mod given;
@@ -29,6 +30,7 @@ fn _cirl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(env::evaluate_table, m)?)?;
     m.add_function(wrap_pyfunction!(equilibria::equilibria, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::fit_beta, m)?)?;
     m.add_function(wrap_pyfunction!(game::_restore_game, m)?)?;
     m.add_function(wrap_pyfunction!(solve::_restore_solution, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
