@@ -10,15 +10,19 @@
 //!   she has shown her colour, then fetch it.
 //! - [`OffSwitch`]: the off-switch game of Hadfield-Menell et al. (2017): act, switch off,
 //!   or wait and let the human decide.
+//! - [`WormyApples`]: the wormy apples of Shah et al.'s code: ask where the worms go only
+//!   when there are worms.
 
 mod buttons;
 mod chef;
 mod counts;
 mod off_switch;
 mod redblue;
+mod wormy_apples;
 
 pub use buttons::{ButtonAction, ButtonPhase, Buttons, Colour};
 pub use chef::{Bread, ChefHumanAction, ChefRobotAction, ChefWorld, Kitchen, Recipe, Spinach, Tomatoes};
 pub use counts::{CountAction, CountChefWorld, CountState, RUIN_REWARD};
 pub use off_switch::{OffSwitch, OffSwitchHuman, OffSwitchRobot};
 pub use redblue::{RedBlue, RedBlueRobot, RedBlueState, Walk};
+pub use wormy_apples::{Bin, WormyApples, WormyHuman, WormyRobot, WormyState};
