@@ -12,10 +12,13 @@
 //!   or wait and let the human decide.
 //! - [`WormyApples`]: the wormy apples of Shah et al.'s code: ask where the worms go only
 //!   when there are worms.
+//! - [`MealChoice`]: the meal choice of Shah et al.'s code: ask which pie she likes once she
+//!   is back, rather than guess.
 
 mod buttons;
 mod chef;
 mod counts;
+mod meal_choice;
 mod off_switch;
 mod redblue;
 mod wormy_apples;
@@ -23,6 +26,7 @@ mod wormy_apples;
 pub use buttons::{ButtonAction, ButtonPhase, Buttons, Colour};
 pub use chef::{Bread, ChefHumanAction, ChefRobotAction, ChefWorld, Kitchen, Recipe, Spinach, Tomatoes};
 pub use counts::{CountAction, CountChefWorld, CountState, RUIN_REWARD};
+pub use meal_choice::{Meal, MealChoice, MealHuman, MealRobot, MealState, Pie};
 pub use off_switch::{OffSwitch, OffSwitchHuman, OffSwitchRobot};
 pub use redblue::{RedBlue, RedBlueRobot, RedBlueState, Walk};
 pub use wormy_apples::{Bin, WormyApples, WormyHuman, WormyRobot, WormyState};
