@@ -14,6 +14,7 @@
 //!   when there are worms.
 //! - [`MealChoice`]: the meal choice of Shah et al.'s code: ask which pie she likes once she
 //!   is back, rather than guess.
+//! - [`Wardrobe`]: the wardrobe of Shah et al.'s code: push it, together, to her corner.
 
 mod buttons;
 mod chef;
@@ -21,6 +22,7 @@ mod counts;
 mod meal_choice;
 mod off_switch;
 mod redblue;
+mod wardrobe;
 mod wormy_apples;
 
 pub use buttons::{ButtonAction, ButtonPhase, Buttons, Colour};
@@ -29,4 +31,5 @@ pub use counts::{CountAction, CountChefWorld, CountState, RUIN_REWARD};
 pub use meal_choice::{Meal, MealChoice, MealHuman, MealRobot, MealState, Pie};
 pub use off_switch::{OffSwitch, OffSwitchHuman, OffSwitchRobot};
 pub use redblue::{RedBlue, RedBlueRobot, RedBlueState, Walk};
+pub use wardrobe::{Direction, GridCell, Wardrobe, WardrobeState};
 pub use wormy_apples::{Bin, WormyApples, WormyHuman, WormyRobot, WormyState};
