@@ -56,3 +56,22 @@ fn the_built_in_is_the_domain() {
     let b = ExactSolver::new(model).solve(&game(), Run::default()).unwrap();
     assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
 }
+
+/// The code's hand-written human (`RedBlue::human_policy`), given as data, is the built-in's
+/// own human: at the fork she takes her colour, so the robot waits for it and earns
+/// γ·1 + γ²·1 (by hand), as against the rational human.
+#[cfg(feature = "spec")]
+#[test]
+fn the_codes_human_is_the_built_ins_own() {
+    use cirl::human::LiteralHuman;
+    let game = game();
+    let human = LiteralHuman::from_policy(&game, false, |_, s, r, th| RedBlue.human_policy(s, r, th)).unwrap();
+    let sol = ExactSolver::new(HumanModel::given(human.clone())).solve(&game, Run::default()).unwrap();
+    assert!((sol.expected_value() - (0.9 + 0.81)).abs() < 1e-12, "{}", sol.expected_value());
+    assert!((evaluate(&game, &sol).unwrap().expected - sol.expected_value()).abs() < 1e-9);
+    let plans = PlanSolver::new(HumanModel::given(human)).solve(&game, Run::default()).unwrap();
+    assert!((plans.expected_value() - sol.expected_value()).abs() < 1e-9);
+    let (built, own) = cirl::spec::game::BuiltIn::named("redblue").unwrap().compile_with_human().unwrap();
+    let b = ExactSolver::new(HumanModel::given(own.unwrap())).solve(&built, Run::default()).unwrap();
+    assert_eq!(b.expected_value().to_bits(), sol.expected_value().to_bits());
+}

@@ -50,8 +50,9 @@ enum Command {
         solver: SolverKind,
         #[command(flatten)]
         settings: SolverSettings,
-        /// The robot assumes the game file's own human, its `human_policy` section (a human
-        /// given as data), instead of --human and --beta.
+        /// The robot assumes the game's own human, given as data: a game file's
+        /// `human_policy` section, or a built-in's hand-written human (redblue). It is the
+        /// default for such a game when none of --human, --beta and --selection is given.
         #[arg(long, conflicts_with_all = ["human", "beta", "gamma_h"])]
         given: bool,
         /// Print one JSON object instead of a table.
@@ -191,11 +192,12 @@ struct GameArgs {
 #[derive(Args)]
 struct ModelArgs {
     /// The human model: pedagogic, literal (time-indexed) or irl (the authors' IRL baseline).
-    #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
-    human: ModelKind,
-    /// β: a positive number or `rational`.
-    #[arg(long, default_value = "5", value_parser = beta_arg)]
-    beta: Beta,
+    /// Default: the game's own human if it has one (see --given), else pedagogic.
+    #[arg(long, value_enum)]
+    human: Option<ModelKind>,
+    /// β: a positive number or `rational` (default 5).
+    #[arg(long, value_parser = beta_arg)]
+    beta: Option<Beta>,
     /// The pedagogic equilibrium selection (default: payoff).
     #[arg(long, value_enum)]
     selection: Option<SelectionRule>,
@@ -439,17 +441,21 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Check { game } => check(&game),
         Command::Solve { game, model, solver, settings, given, json, quiet } => {
             let loaded = game.load()?;
-            let (human, label) = if given {
+            let named = model.human.is_some() || model.beta.is_some() || model.selection.is_some();
+            let (human, label) = if given || !named && loaded.human.is_some() {
                 let table = loaded.human.clone().ok_or_else(|| {
                     CliError::input(format!(
-                        "--given: {} has no human_policy section (docs/game-format.md), so it gives no human",
+                        "--given: {} has no human of its own (a game file's human_policy section, \
+                         docs/game-format.md), so it gives no human",
                         loaded.name
                     ))
                 })?;
                 (HumanModel::given(table), ("given".to_string(), None))
             } else {
-                let label = (model.human.to_string(), Some(model.beta.to_string()));
-                (run::human(model.human, &model.beta, model.gamma_h)?, label)
+                let (kind, beta) =
+                    (model.human.unwrap_or(ModelKind::Pedagogic), model.beta.unwrap_or(Beta::Boltzmann(5.0)));
+                let label = (kind.to_string(), Some(beta.to_string()));
+                (run::human(kind, &beta, model.gamma_h)?, label)
             };
             let t = loaded.game.tables();
             let mut obs = BarObserver(bar(quiet, None));

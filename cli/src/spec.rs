@@ -157,7 +157,9 @@ pub struct Loaded {
     /// States declared (a file's states; a built-in's compiled states), before unreachable
     /// states were dropped.
     pub declared_states: usize,
-    /// The file's own human, from its `human_policy` section (`cirl solve --given`).
+    /// The game's own human: a file's `human_policy` section, or a built-in's hand-written
+    /// human ([`BuiltIn::compile_with_human`]); the human of `cirl solve` when no human is
+    /// named, or with `--given`.
     pub human: Option<cirl::human::LiteralHuman>,
 }
 
@@ -209,8 +211,8 @@ pub fn load(spec: &str) -> Result<Loaded, CliError> {
     let name = spec.to_string();
     Ok(match builtin(spec)? {
         Some(b) => {
-            let game = b.compile()?;
-            Loaded { name, declared_states: game.tables().num_states(), game, human: None }
+            let (game, human) = b.compile_with_human()?;
+            Loaded { name, declared_states: game.tables().num_states(), game, human }
         }
         None => {
             let file = cirl::spec::file::read(spec).map_err(SpecError::File)?;

@@ -1,5 +1,6 @@
 //! `cirl suite`: every game of `docs/suite.md` solved by the exact solver and by POMCP,
-//! for the literal and the pedagogic Boltzmann humans, as a table, JSON and an SVG.
+//! for the game's own human and the literal and the pedagogic Boltzmann humans, as a table,
+//! JSON and an SVG.
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -22,7 +23,8 @@ pub const BETA: f64 = 5.0;
 pub struct Row {
     /// The game (a GAME argument).
     pub game: String,
-    /// `literal` or `pedagogic`, at β = [`BETA`].
+    /// `given` (the game's own human, for the games that have one), or `literal` or
+    /// `pedagogic` at β = [`BETA`].
     pub human: String,
     /// `tree` (the exact solver) or `pomcp`.
     pub solver: String,
@@ -39,9 +41,10 @@ pub struct Row {
 }
 
 /// Solves every game of [`GAMES`] with the exact solver and with a POMCP robot of
-/// `simulations` a search, seeded `seed`, for the literal and the pedagogic human at
-/// β = [`BETA`]. The POMCP robot plays against the human the exact solver assumes: the
-/// literal human, or the pedagogic equilibrium's human.
+/// `simulations` a search, seeded `seed`, for the game's own human if it has one (a human
+/// given as data, `BuiltIn::compile_with_human`) and for the literal and the pedagogic
+/// human at β = [`BETA`]. The POMCP robot plays against the human the exact solver
+/// assumes: the given or literal human, or the pedagogic equilibrium's human.
 ///
 /// # Errors
 /// The library's errors (budgets, a bad simulation count).
@@ -49,10 +52,15 @@ pub fn run(simulations: u64, seed: u64, mut progress: impl FnMut(&Row)) -> Resul
     let beta = Boltzmann::new(BETA)?;
     let mut rows = Vec::new();
     for name in GAMES {
-        let game = spec::load(name)?.game;
+        let loaded = spec::load(name)?;
+        let (game, own) = (loaded.game, loaded.human);
         let t = game.tables();
         let literal = LiteralHuman::new(t, &beta)?;
-        for (human, model) in [("literal", HumanModel::literal(beta)), ("pedagogic", HumanModel::pedagogic(beta))] {
+        let mut models = vec![("literal", HumanModel::literal(beta)), ("pedagogic", HumanModel::pedagogic(beta))];
+        if let Some(own) = &own {
+            models.insert(0, ("given", HumanModel::given(own.clone())));
+        }
+        for (human, model) in models {
             let start = Instant::now();
             let sol = ExactSolver::new(model.clone()).solve(&game, Run::default())?;
             let seconds = start.elapsed().as_secs_f64();
@@ -73,8 +81,9 @@ pub fn run(simulations: u64, seed: u64, mut progress: impl FnMut(&Row)) -> Resul
             let nodes = planner.search(&**t, 0, t.initial_state(), t.prior(), Run::default())?.tree_nodes;
             let robot = PomcpRobot::new(planner, seed);
             let start = Instant::now();
-            let value = match human {
-                "literal" => evaluate_robot(&game, &robot, &humans::Literal::new(literal.clone()))?.expected,
+            let value = match (human, &own) {
+                ("given", Some(own)) => evaluate_robot(&game, &robot, &humans::Literal::new(own.clone()))?.expected,
+                ("literal", _) => evaluate_robot(&game, &robot, &humans::Literal::new(literal.clone()))?.expected,
                 _ => evaluate_robot(&game, &robot, &humans::Equilibrium::new(&sol, literal.clone()))?.expected,
             };
             rows.push(row("pomcp", value, None, start.elapsed().as_secs_f64(), nodes));
@@ -131,14 +140,17 @@ pub fn table(rows: &[Row]) -> String {
 pub fn svg(rows: &[Row], path: &str) -> Result<(), CliError> {
     let games: Vec<String> = GAMES.iter().map(ToString::to_string).collect();
     let mut series = Vec::new();
-    for (color, human) in ["literal", "pedagogic"].into_iter().enumerate() {
+    for (color, human) in ["literal", "pedagogic", "given"].into_iter().enumerate() {
         for (solver, dashed) in [("tree", false), ("pomcp", true)] {
             let points = rows
                 .iter()
                 .filter(|r| r.human == human && r.solver == solver)
                 .filter_map(|r| Some((games.iter().position(|g| *g == r.game)? as f64, r.value)))
                 .collect();
-            let label = format!("{solver}, {human} human (β = {BETA})");
+            let label = match human {
+                "given" => format!("{solver}, the game's own human"),
+                _ => format!("{solver}, {human} human (β = {BETA})"),
+            };
             series.push(Series { label, points, dashed, color });
         }
     }

@@ -281,7 +281,14 @@ fn suite_solves_every_game_with_both_solvers() {
     assert!(stdout(&o).contains("chefworld"), "{}", stdout(&o));
     let rows: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let rows = rows.as_array().unwrap();
-    assert_eq!(rows.len(), cirl_cli::suite::GAMES.len() * 2 * 2);
+    // Two solvers for the literal and the pedagogic human, and for the game's own human
+    // where it has one.
+    let own: Vec<&str> = cirl_cli::suite::GAMES
+        .into_iter()
+        .filter(|g| cirl::spec::BuiltIn::named(g).unwrap().compile_with_human().unwrap().1.is_some())
+        .collect();
+    assert!(own.contains(&"redblue"), "{own:?}");
+    assert_eq!(rows.len(), cirl_cli::suite::GAMES.len() * 2 * 2 + own.len() * 2);
     let value = |game: &str, human: &str, solver: &str| {
         let r = rows.iter().find(|r| r["game"] == game && r["human"] == human && r["solver"] == solver).unwrap();
         r["value"].as_f64().unwrap()
@@ -297,6 +304,11 @@ fn suite_solves_every_game_with_both_solvers() {
     for game in cirl_cli::suite::GAMES {
         assert!(value(game, "literal", "pomcp") <= value(game, "literal", "tree") + 1e-9, "{game}");
     }
+    for game in own {
+        assert!(value(game, "given", "pomcp") <= value(game, "given", "tree") + 1e-9, "{game}");
+    }
+    // RedBlue's own human shows her colour at the fork: γ + γ² (by hand).
+    assert!((value("redblue", "given", "tree") - 1.71).abs() < 1e-12);
 }
 
 #[test]
@@ -1380,8 +1392,33 @@ fn solve_given_uses_the_files_human() {
     }
     let o = cirl(&["solve", path, "--given"]);
     assert!(stdout(&o).contains("given human"), "{}", stdout(&o));
-    // A game without the section, and --given with --beta, are input errors.
+    // With no human named, the file's own human is the default; naming one overrides it.
+    for (args, human) in
+        [(&[][..], "given"), (&["--beta", "2"][..], "pedagogic"), (&["--human", "literal"][..], "literal")]
+    {
+        let o = cirl(&[&["solve", path, "--json"][..], args].concat());
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(v["human"].as_str(), Some(human), "{args:?}");
+    }
+    // A game without a human of its own, and --given with --beta, are input errors.
     let o = cirl(&["solve", "table1", "--given"]);
-    assert!(!o.status.success() && stderr(&o).contains("no human_policy section"), "{}", stderr(&o));
+    assert!(!o.status.success() && stderr(&o).contains("no human of its own"), "{}", stderr(&o));
     assert!(!cirl(&["solve", path, "--given", "--beta", "2"]).status.success());
+}
+
+/// A built-in with a hand-written human of its own (RedBlue's, from Shah et al.'s code) is
+/// solved for her when no human is named: she shows her colour at the fork, and the robot
+/// that waits for it earns γ + γ² = 1.71 (by hand).
+#[test]
+fn solve_builtin_uses_its_own_human() {
+    let o = cirl(&["solve", "redblue", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["human"].as_str(), Some("given"));
+    assert!((v["expected"].as_f64().unwrap() - 1.71).abs() < 1e-12, "{v}");
+    let o = cirl(&["solve", "games/redblue.json", "--given", "--json"]);
+    let w: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(w["expected"], v["expected"], "the game file's human is the built-in's");
+    let o = cirl(&["solve", "table1", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!((v["human"].as_str(), v["beta"].as_str()), (Some("pedagogic"), Some("5")));
 }

@@ -261,7 +261,7 @@ class VecEnv:
 
 def solve(
     game: Game,
-    human: Human,
+    human: Optional[Human] = None,
     solver: str = "tree",
     *,
     resolution: Optional[int] = None,

@@ -30,8 +30,9 @@ pub struct Game {
     pub(crate) compiled: CompiledGame<TabularGame>,
     /// The user's objects, for a game from callables (shared by its `with_prior` copies).
     objects: Option<Arc<Objects>>,
-    /// The game file's own human (its `human_policy` section), for `Human.given(game)`.
-    pub(crate) file_human: Option<Arc<cirl::human::LiteralHuman>>,
+    /// The game's own human (a file's `human_policy` section, a built-in's hand-written
+    /// human), for `Human.given(game)` and a `solve` with no human.
+    pub(crate) own_human: Option<Arc<cirl::human::LiteralHuman>>,
 }
 
 /// A game from callables' labels, indexed as the compiled game: states, human actions and
@@ -69,7 +70,7 @@ fn unknown_obj(py: Python<'_>, what: &'static str, obj: &Bound<'_, PyAny>) -> Py
 
 impl Game {
     fn wrap(compiled: CompiledGame<TabularGame>) -> Self {
-        Self { compiled, objects: None, file_human: None }
+        Self { compiled, objects: None, own_human: None }
     }
 
     /// The user's object `user` picks for a game from callables, else the game's `name`.
@@ -93,7 +94,7 @@ impl Game {
 
     /// A game file's game, with its own human if it gives one.
     fn from_file(file: format::FileGame) -> Self {
-        Self { file_human: file.human.map(Arc::new), ..Self::wrap(file.game) }
+        Self { own_human: file.human.map(Arc::new), ..Self::wrap(file.game) }
     }
 
     /// The user's label of state `s`.
@@ -262,7 +263,8 @@ impl Game {
     }
 
     /// A built-in domain: `table1`, `chefworld:seed` (alias `chefworld`),
-    /// `chefworld:counts`, `buttons`, `off-switch` or `redblue`, with the keys the `cirl` tool takes as keyword
+    /// `chefworld:counts`, `buttons`, `off-switch` or `redblue` (with its own human,
+    /// `Human.given(game)`), with the keys the `cirl` tool takes as keyword
     /// arguments (for instance `prior=[0.2, 0.8]`, `horizon=4`, `recipes=["soup", "salad"]`,
     /// or for counts `recipes=[[0, 2, 1], [1, 0, 2]]`, `cap=2`; `docs/game-format.md`).
     #[staticmethod]
@@ -274,7 +276,8 @@ impl Game {
             spec.check_key(name, &k).or_raise(py)?;
             spec.set_text(&k, &key_text(&v)?).or_raise(py)?;
         }
-        Ok(Self::wrap(spec.compile().or_raise(py)?))
+        let (game, human) = spec.compile_with_human().or_raise(py)?;
+        Ok(Self { own_human: human.map(Arc::new), ..Self::wrap(game) })
     }
 
     /// A game from dense arrays (numpy arrays or nested lists), every state with the same
@@ -438,7 +441,7 @@ impl Game {
         Ok(Self {
             compiled: CompiledGame::new(&table).or_raise(py)?,
             objects: Some(Objects::new(py, labels)?),
-            file_human: None,
+            own_human: None,
         })
     }
 
@@ -447,7 +450,7 @@ impl Game {
         Ok(Self {
             compiled: self.compiled.with_prior(prior).or_raise(py)?,
             objects: self.objects.clone(),
-            file_human: self.file_human.clone(),
+            own_human: self.own_human.clone(),
         })
     }
 

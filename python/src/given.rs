@@ -22,8 +22,8 @@ pub(crate) fn given(
     per_turn: bool,
 ) -> PyResult<Arc<LiteralHuman>> {
     match policy {
-        None => game.file_human.clone().ok_or_else(|| {
-            parameter(py, "Human.given(game) without a policy needs a game file with a human_policy section")
+        None => game.own_human.clone().ok_or_else(|| {
+            parameter(py, "Human.given(game) without a policy needs a game with a human of its own (a game file's human_policy section, or a built-in such as redblue)")
         }),
         Some(p) if p.is_callable() => Ok(Arc::new(from_callable(py, game, p, per_turn)?)),
         Some(p) => Ok(Arc::new(from_array(py, game, p)?)),

@@ -63,6 +63,16 @@ impl Human {
         &self.beta
     }
 
+    /// The game's own human (`Human.given(game)`) if it has one, else the pedagogic human
+    /// at β = 5: the human of a `solve` that names none, as in the `cirl` tool.
+    fn own(py: Python<'_>, game: &Game) -> PyResult<Self> {
+        if game.own_human.is_some() {
+            return Self::given(py, game, None, false);
+        }
+        let beta = run::Beta::Boltzmann(5.0);
+        Ok(Self { kind: run::ModelKind::Pedagogic, beta, selection: None, gamma_h: 0.95, given: None })
+    }
+
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
         match &self.given {
             Some(table) => Ok(HumanModel::given(LiteralHuman::clone(table))),
@@ -147,11 +157,12 @@ impl Human {
     /// - `policy` a callable `policy(turn, state, robot_action, objective, human_actions)`
     ///   returning the probabilities of `human_actions` in their order, asked once per
     ///   `(s, a_R, θ)` (at `turn` 0) or, with `per_turn=True`, at every turn;
-    /// - `policy` left out: the game file's own human (its `human_policy` section).
+    /// - `policy` left out: the game's own human (a game file's `human_policy` section, or a
+    ///   built-in's hand-written human, as `redblue`'s).
     ///
     /// Raises `GameError` for a row that is not a distribution, a NaN or a negative entry,
     /// an array of the wrong shape or non-zero padding; `ParameterError` for a game with no
-    /// file human; the callable's own exception.
+    /// human of its own; the callable's own exception.
     #[staticmethod]
     #[pyo3(signature = (game, policy = None, *, per_turn = false))]
     fn given(py: Python<'_>, game: &Game, policy: Option<&Bound<'_, PyAny>>, per_turn: bool) -> PyResult<Self> {
@@ -201,6 +212,9 @@ impl Human {
 }
 
 /// Solves `game` for the robot that assumes `human`, with the GIL released while it runs.
+/// With `human` left out, the robot assumes the game's own human (`Human.given(game)`: a
+/// game file's `human_policy` section, a built-in's hand-written human) if it has one, and
+/// otherwise the pedagogic human at β = 5, as the `cirl` tool does.
 ///
 /// `solver` is `"tree"` (the exact belief-tree equilibrium of eq. 4), `"plans"`
 /// (conditional plans), `"pbvi"` (point-based plans; `resolution`, `points`), `"grid"`
@@ -220,12 +234,12 @@ impl Human {
 /// `elapsed` in seconds, `value`) as the solve goes on, at most every 0.1 s and at the
 /// end. An exception it raises, or Ctrl-C, stops the solve and is raised.
 #[pyfunction]
-#[pyo3(signature = (game, human, solver = "tree", *, resolution = None, points = None, simulations = 100_000, seed = 0,
+#[pyo3(signature = (game, human = None, solver = "tree", *, resolution = None, points = None, simulations = 100_000, seed = 0,
                     memo_belief = "first", progress = None))]
 pub fn solve(
     py: Python<'_>,
     game: Py<Game>,
-    human: Py<Human>,
+    human: Option<Py<Human>>,
     solver: &str,
     resolution: Option<usize>,
     points: Option<usize>,
@@ -238,6 +252,10 @@ pub fn solve(
         .parse::<run::MemoRule>()
         .map_err(|_| parameter(py, format!("memo_belief must be \"first\" or \"centre\", not {memo_belief:?}")))?
         .into();
+    let human = match human {
+        Some(h) => h,
+        None => Py::new(py, Human::own(py, game.get())?)?,
+    };
     let model = human.get().model(py)?;
     let selection = human.get().selection.map(Into::into);
     let solver = solver.parse::<run::SolverKind>().or_raise(py)?;

@@ -171,3 +171,16 @@ def test_a_callable_policy_sees_the_users_objects():
     assert (("ask",), "w", 2) in seen and (("pick",), 1, 1) in seen
     # By hand, as for the file's query game: the answer reveals θ, V = 1 per θ.
     assert cirl.solve(game, human).values.tolist() == [1.0, 1.0]
+
+
+def test_a_solve_without_a_human_takes_the_games_own():
+    # RedBlue's own human (Shah et al.'s hand-written one) shows her colour at the fork:
+    # the robot waits for it and earns γ + γ² = 1.71, by hand.
+    redblue = cirl.Game.builtin("redblue")
+    sol = cirl.solve(redblue)
+    assert sol.human.kind == "given"
+    assert abs(sol.expected - 1.71) < 1e-12
+    assert sol.expected == cirl.solve(redblue, cirl.Human.given(redblue)).expected
+    # A game without a human of its own takes the tool's default, pedagogic at β = 5.
+    table1 = cirl.Game.builtin("table1")
+    assert cirl.solve(table1).expected == cirl.solve(table1, cirl.Human("pedagogic", beta=5)).expected

@@ -94,6 +94,26 @@ impl fmt::Display for RedBlueRobot {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RedBlue;
 
+impl RedBlue {
+    /// The code's hand-written human, `π_H(a_H | s, a_R; θ)` over [`Colour::Red`, `Colour::Blue`]:
+    /// at the fork she answers θ; elsewhere, where her answer changes nothing, red (the
+    /// code's action 0). It does not read the robot's move. It is the built-in `redblue`'s
+    /// own human ([`LiteralHuman::from_policy`](crate::human::LiteralHuman::from_policy)
+    /// makes it a human of the solvers).
+    ///
+    /// ```
+    /// use cirl::domains::{Colour, RedBlue, RedBlueRobot, RedBlueState, Walk};
+    /// let fork = RedBlueState { human: Walk::Fork, robot: None };
+    /// assert_eq!(RedBlue.human_policy(&fork, &RedBlueRobot::Wait, &Colour::Blue), [0.0, 1.0]);
+    /// ```
+    pub fn human_policy(&self, s: &RedBlueState, _: &RedBlueRobot, theta: &Colour) -> Vec<f64> {
+        match (s.human, theta) {
+            (Walk::Fork, Colour::Blue) => vec![0.0, 1.0],
+            _ => vec![1.0, 0.0],
+        }
+    }
+}
+
 impl CirlGame for RedBlue {
     type State = RedBlueState;
     /// Her answer: the colour she walks to at the fork.

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::domains::{Buttons, ChefWorld, CountChefWorld, OffSwitch, Recipe, RedBlue};
 use crate::game::{CirlGame, CompiledGame, Label, TabularGame};
+use crate::human::LiteralHuman;
 use crate::spec::SpecError;
 
 /// A built-in game and its settings; a setting left `None` takes the game's default.
@@ -189,7 +190,29 @@ impl BuiltIn {
     /// The library's errors for a setting out of range (an unknown recipe, a prior that is
     /// not a distribution, a horizon of 0, …).
     pub fn compile(&self) -> crate::Result<CompiledGame<TabularGame>> {
-        match self {
+        self.compile_with_human().map(|(game, _)| game)
+    }
+
+    /// The game, compiled as [`compile`](Self::compile) does, with the game's own human if
+    /// it has one: the hand-written human of the code the game comes from, given as data
+    /// ([`LiteralHuman::from_policy`]), for the assistance games of Shah et al.
+    /// ([`RedBlue::human_policy`]). [`HumanModel::given`](crate::human::HumanModel::given)
+    /// makes it the human of a solve; the front ends use it when no human is named.
+    ///
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::spec::BuiltIn;
+    /// let (game, human) = BuiltIn::named("redblue")?.compile_with_human()?;
+    /// let sol = ExactSolver::new(HumanModel::given(human.unwrap())).solve(&game, Run::default())?;
+    /// assert!((sol.expected_value() - 1.71).abs() < 1e-12); // γ·1 + γ²·1, by hand
+    /// assert!(BuiltIn::named("table1")?.compile_with_human()?.1.is_none());
+    /// # Ok::<(), cirl::spec::SpecError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`compile`](Self::compile).
+    pub fn compile_with_human(&self) -> crate::Result<(CompiledGame<TabularGame>, Option<LiteralHuman>)> {
+        let game = match self {
             BuiltIn::Table1 { prior } => {
                 let w = CountChefWorld::table1();
                 let w = if let Some(p) = prior { w.with_prior(p.clone())? } else { w };
@@ -225,11 +248,16 @@ impl BuiltIn {
                     Label::Objective(_, o) => o.clone(),
                 })
             }
-            BuiltIn::RedBlue {} => tabular(&CompiledGame::new(&RedBlue)?, |l: Label<'_, RedBlue>| match l {
-                Label::State(_, s) => s.to_string(),
-                Label::Human(_, _, c) | Label::Objective(_, c) => format!("{c:?}").to_lowercase(),
-                Label::Robot(_, _, a) => a.to_string(),
-            }),
+            BuiltIn::RedBlue {} => {
+                let typed = CompiledGame::new(&RedBlue)?;
+                let human = LiteralHuman::from_policy(&typed, false, |_, s, r, th| RedBlue.human_policy(s, r, th))?;
+                let game = tabular(&typed, |l: Label<'_, RedBlue>| match l {
+                    Label::State(_, s) => s.to_string(),
+                    Label::Human(_, _, c) | Label::Objective(_, c) => format!("{c:?}").to_lowercase(),
+                    Label::Robot(_, _, a) => a.to_string(),
+                })?;
+                return Ok((game, Some(human)));
+            }
             BuiltIn::Buttons { salience } => {
                 tabular(&CompiledGame::new(&Buttons::new(salience.unwrap_or(0.0))?)?, |l: Label<'_, Buttons>| match l {
                     Label::State(_, s) => format!("{s:?}").to_lowercase(),
@@ -237,7 +265,8 @@ impl BuiltIn {
                     Label::Objective(_, o) => format!("wants {o:?}").to_lowercase(),
                 })
             }
-        }
+        };
+        Ok((game?, None))
     }
 }
 
