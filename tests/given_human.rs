@@ -392,3 +392,26 @@ fn a_pomcp_robot_plans_with_the_given_human() {
         assert_eq!((ep.steps[1].robot_action, ep.discounted_return), (theta, 1.0));
     }
 }
+
+/// The law: a given human written into a game file's `human_policy` section
+/// (`spec::file::write`) reads back as the same human, to the bit (the same `RuleId`, a
+/// hash of every probability), per turn or not, with rows that depend on the robot's
+/// action and on θ (Table 1's literal Boltzmann table given back) and rows that do not.
+#[cfg(feature = "spec")]
+#[test]
+fn a_given_human_written_to_a_file_reads_back_to_the_bit() {
+    use cirl::spec::{BuiltIn, file};
+    let game = BuiltIn::named("table1").unwrap().compile().unwrap();
+    let literal = LiteralHuman::new(game.tables(), &Boltzmann::new(5.0).unwrap()).unwrap();
+    for per_turn in [true, false] {
+        let given = given_from(&game, &literal, per_turn);
+        let text = file::write(&game, Some(&given)).unwrap();
+        let read = file::parse("table1.json", &text).unwrap();
+        assert_eq!(read.human.as_ref().unwrap().rule(), given.rule(), "per turn {per_turn}");
+        assert_eq!(read.human.unwrap().depends_on_turn(), per_turn);
+    }
+    // A human of another game is refused.
+    let buttons = BuiltIn::named("buttons").unwrap().compile().unwrap();
+    let other = given_from(&buttons, &LiteralHuman::new(buttons.tables(), &Rational).unwrap(), false);
+    assert!(matches!(file::write(&game, Some(&other)), Err(Error::WrongGame { .. })));
+}

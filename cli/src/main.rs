@@ -494,7 +494,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
                 (Some(_), true) | (None, false) => {
                     return Err(CliError::input("give exactly one of --pomdp MODEL and --json"));
                 }
-                (None, true) => format::write(&loaded.game)? + "\n",
+                (None, true) => format::write(&loaded.game, loaded.human.as_ref())? + "\n",
                 (Some(PomdpModel::Literal), false) => {
                     Pomdp::literal(t, beta.rule()?.as_ref(), &names())?.to_cassandra()?
                 }

@@ -519,7 +519,7 @@ impl Game {
     /// The game as the text of a `cirl-game/2` file (a game from callables names its
     /// states, actions and objectives by their indices there).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        format::write(&self.compiled).or_raise(py)
+        format::write(&self.compiled, self.own_human.as_deref()).or_raise(py)
     }
 
     /// Pickles through the game file (and, for a game from callables, its labels).

@@ -184,3 +184,13 @@ def test_a_solve_without_a_human_takes_the_games_own():
     # A game without a human of its own takes the tool's default, pedagogic at β = 5.
     table1 = cirl.Game.builtin("table1")
     assert cirl.solve(table1).expected == cirl.solve(table1, cirl.Human("pedagogic", beta=5)).expected
+
+
+def test_the_games_own_human_survives_json_and_pickling():
+    import pickle
+
+    redblue = cirl.Game.builtin("redblue")
+    want = repr(cirl.Human.given(redblue))  # names the table by the hash of its numbers
+    for again in (cirl.Game.from_json(redblue.to_json()), pickle.loads(pickle.dumps(redblue))):
+        assert repr(cirl.Human.given(again)) == want
+        assert cirl.solve(again).expected == cirl.solve(redblue).expected

@@ -18,6 +18,7 @@ use std::collections::HashMap;
 use std::fmt;
 
 use crate::game::{CirlGame, CompiledGame, Label, TabularGame, TabularState, transpose};
+use crate::human::LiteralHuman;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
@@ -743,29 +744,42 @@ pub fn to_file(game: &TabularGame) -> GameFile {
 }
 
 /// The text of a compiled tabular game's file, in the game's own names: [`to_file`] of
-/// [`TabularGame::from_compiled`] as indented JSON, without a final newline. [`parse`]
-/// reads it back as the same game.
+/// [`TabularGame::from_compiled`] as indented JSON, without a final newline, with
+/// `human`'s policy as its `human_policy` section if a human is given (per turn if it
+/// depends on the turn; a row per state where the robot's action and θ do not matter).
+/// [`parse`] reads it back as the same game, and the section as the same human, to the
+/// bit.
 ///
 /// # Errors
-/// [`TabularGame::from_compiled`]'s errors (none for a game compiled from its tables).
+/// [`TabularGame::from_compiled`]'s errors (none for a game compiled from its tables);
+/// [`Error::WrongGame`](crate::Error::WrongGame) for a human of another game.
 ///
 /// # Example
 /// ```
 /// use cirl::game::Views;
 /// use cirl::spec::{BuiltIn, file};
 /// let game = BuiltIn::named("table1")?.compile()?;
-/// let text = file::write(&game)?;
+/// let text = file::write(&game, None)?;
 /// let again = file::parse("table1.json", &text)?.game;
 /// assert_eq!(again.tables().fingerprint(), game.tables().fingerprint());
 /// assert_eq!(again.objectives(), game.objectives());
+/// // RedBlue's own human goes into the file, and comes back.
+/// let (game, human) = BuiltIn::named("redblue")?.compile_with_human()?;
+/// let read = file::parse("redblue.json", &file::write(&game, human.as_ref())?)?;
+/// assert_eq!(read.human.unwrap().rule(), human.unwrap().rule());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn write(game: &CompiledGame<TabularGame>) -> crate::Result<String> {
+pub fn write(game: &CompiledGame<TabularGame>, human: Option<&LiteralHuman>) -> crate::Result<String> {
     let table = TabularGame::from_compiled(game, |l| match l {
         Label::State(_, s) | Label::Human(_, _, s) | Label::Robot(_, _, s) | Label::Objective(_, s) => s.clone(),
     })?;
+    let mut file = to_file(&table);
+    if let Some(human) = human {
+        crate::error::check_fingerprint("the file's human", game.tables().fingerprint(), human.fingerprint())?;
+        file.human_policy = Some(human_policy::section(game, &table, human)?);
+    }
     // Strings, numbers (non-finite ones as null) and JSON values: nothing that fails.
-    Ok(serde_json::to_string_pretty(&to_file(&table)).expect("a game file serialises"))
+    Ok(serde_json::to_string_pretty(&file).expect("a game file serialises"))
 }
 
 /// The 1-based (line, column) where the value at `path` starts in `text`, if the path

@@ -155,3 +155,67 @@ fn probabilities(v: &Value, actions: &[String], path: Vec<Seg>) -> Result<Vec<f6
     check_distribution(&p, path)?;
     Ok(p)
 }
+
+/// The section that gives `human`'s policy on `game`, by the names of `table` (the game's
+/// [`TabularGame::from_compiled`] form, state for state): per turn if the policy depends on
+/// the turn, one row per state where every robot action and objective get the same row,
+/// else one per objective or per (robot action, objective), each as an object of the
+/// actions with positive probability.
+pub(super) fn section(
+    game: &CompiledGame<TabularGame>,
+    table: &TabularGame,
+    human: &LiteralHuman,
+) -> crate::Result<HumanPolicySection> {
+    let tables = game.tables();
+    let per_turn = human.depends_on_turn();
+    let turns = if per_turn { tables.horizon().unwrap_or(1) } else { 1 };
+    let (states, objectives) = (table.states(), table.objective_names());
+    let mut rows = Vec::new();
+    for t in 0..turns {
+        for s in tables.states() {
+            let st = &states[s.index()];
+            if st.terminal {
+                continue;
+            }
+            // policy[r] is the (a_H × θ) block of robot action r.
+            let policy = (0..st.robot_actions.len())
+                .map(|r| human.policy(t, s, crate::game::RobotActionId::new(r)).map(|m| m.into_owned()))
+                .collect::<crate::Result<Vec<_>>>()?;
+            let column = |r: usize, th: usize| -> Vec<f64> { policy[r].column(th).iter().copied().collect() };
+            let as_object = |p: Vec<f64>| -> Value {
+                Value::Object(
+                    st.human_actions
+                        .iter()
+                        .zip(p)
+                        .filter(|(_, x)| *x > 0.0)
+                        .map(|(n, x)| (n.clone(), x.into()))
+                        .collect(),
+                )
+            };
+            let turn = per_turn.then_some(t);
+            let row = |robot: Option<usize>, objective: Option<usize>, p| PolicyRow {
+                state: st.name.clone(),
+                robot: robot.map(|r| st.robot_actions[r].clone()),
+                objective: objective.map(|th| objectives[th].clone()),
+                turn,
+                policy: as_object(p),
+            };
+            let bits = |p: &[f64]| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let first = bits(&column(0, 0));
+            let all_same = (0..policy.len()).all(|r| (0..objectives.len()).all(|th| bits(&column(r, th)) == first));
+            if all_same {
+                rows.push(row(None, None, column(0, 0)));
+                continue;
+            }
+            for th in 0..objectives.len() {
+                let one = bits(&column(0, th));
+                if (0..policy.len()).all(|r| bits(&column(r, th)) == one) {
+                    rows.push(row(None, Some(th), column(0, th)));
+                } else {
+                    rows.extend((0..policy.len()).map(|r| row(Some(r), Some(th), column(r, th))));
+                }
+            }
+        }
+    }
+    Ok(HumanPolicySection { per_turn, rows })
+}
