@@ -211,18 +211,24 @@ struct ModelArgs {
 struct Simulation {
     #[command(flatten)]
     game: GameArgs,
-    /// The human model the robot assumes.
-    #[arg(long, value_enum, default_value_t = ModelKind::Pedagogic)]
-    robot: ModelKind,
+    /// The human model the robot assumes (default pedagogic).
+    #[arg(long, value_enum)]
+    robot: Option<ModelKind>,
     /// The β the robot assumes (a positive number or `rational`; default: --beta).
     #[arg(long, value_parser = beta_arg)]
     robot_beta: Option<Beta>,
-    /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform.
-    #[arg(long, value_enum, default_value_t = SimulatedKind::Pedagogic)]
-    human: SimulatedKind,
-    /// The acting human's β (a positive number or `rational`).
-    #[arg(long, default_value = "5", value_parser = beta_arg)]
-    beta: Beta,
+    /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform
+    /// (default pedagogic).
+    #[arg(long, value_enum)]
+    human: Option<SimulatedKind>,
+    /// The acting human's β (a positive number or `rational`; default 5).
+    #[arg(long, value_parser = beta_arg)]
+    beta: Option<Beta>,
+    /// The game's own human (a game file's `human_policy` section, a built-in's
+    /// hand-written human) acts, and the robot assumes her. It is the default for such a
+    /// game when no robot, human or β is named.
+    #[arg(long, conflicts_with_all = ["robot", "robot_beta", "human", "beta", "gamma_h"])]
+    given: bool,
     /// γ_H of the irl robot model.
     #[arg(long, default_value_t = 0.95)]
     gamma_h: f64,
@@ -596,13 +602,34 @@ fn print_summary(
 
 impl Simulation {
     fn run(&self) -> Result<(), CliError> {
-        let Simulation { ref game, robot, robot_beta, human, beta, gamma_h, episodes, seed, format } = *self;
-        let (loaded, robot_beta) = (game.load()?, robot_beta.unwrap_or(beta));
+        let Simulation { ref game, robot, robot_beta, human, beta, given, gamma_h, episodes, seed, format } = *self;
+        let loaded = game.load()?;
         let game = &loaded.game;
-        let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
-        let pedagogic = || run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?);
-        let equilibrium = (human == SimulatedKind::Pedagogic).then(pedagogic).transpose()?;
-        let mut h = run::simulated(game, human, &beta, equilibrium.as_ref())?;
+        let named = robot.is_some() || robot_beta.is_some() || human.is_some() || beta.is_some();
+        // The robot's solution, the acting human and who they are, for the rows.
+        let (sol, equilibrium, own, who) = if given || !named && loaded.human.is_some() {
+            let table = loaded.human.clone().ok_or_else(|| {
+                CliError::input(format!("--given: {} has no human of its own, so it gives no human", loaded.name))
+            })?;
+            let sol = run::tree(game, HumanModel::given(table.clone()))?;
+            (sol, None, Some(table), ["given", "", "given", ""].map(String::from))
+        } else {
+            let (robot, human) = (robot.unwrap_or(ModelKind::Pedagogic), human.unwrap_or(SimulatedKind::Pedagogic));
+            let beta = beta.unwrap_or(Beta::Boltzmann(5.0));
+            let robot_beta = robot_beta.unwrap_or(beta);
+            let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
+            let pedagogic = || run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?);
+            let equilibrium = (human == SimulatedKind::Pedagogic).then(pedagogic).transpose()?;
+            let who = [robot.to_string(), robot_beta.to_string(), human.to_string(), beta.to_string()];
+            (sol, equilibrium, None, who)
+        };
+        let mut h = match own {
+            Some(table) => run::Simulated::Literal(cirl::eval::humans::Literal::new(table)),
+            None => {
+                let kind = human.unwrap_or(SimulatedKind::Pedagogic);
+                run::simulated(game, kind, &beta.unwrap_or(Beta::Boltzmann(5.0)), equilibrium.as_ref())?
+            }
+        };
         // Rows go to stdout as episodes end; the first write error stops the output and is
         // reported once the episodes are done.
         let mut stdout = std::io::stdout().lock();
@@ -617,8 +644,9 @@ impl Simulation {
                 ["episode", "objective", "return", "probability", "turns", "robot", "robot_beta", "human", "beta"];
             write(sweep::csv_record(columns));
         }
-        // Each row says who played: the model the robot assumes and the human it faced.
-        let who = [robot.to_string(), robot_beta.to_string(), human.to_string(), beta.to_string()];
+        // Each row says who played: the model the robot assumes and the human it faced (a
+        // given human has no β: an empty CSV field, a JSON null).
+        let known = |b: &String| (!b.is_empty()).then(|| b.clone());
         let mut row = |i: usize, ep: &cirl::game::Episode<TabularGame>| {
             let (g, turns) = (ep.discounted_return, ep.steps.len());
             write(match format {
@@ -629,8 +657,8 @@ impl Simulation {
                 }
                 RowFormat::Jsonl => {
                     let row = serde_json::json!({"episode": i, "objective": ep.objective, "return": g,
-                        "probability": ep.probability, "turns": turns, "robot": who[0], "robot_beta": who[1],
-                        "human": who[2], "beta": who[3]});
+                        "probability": ep.probability, "turns": turns, "robot": who[0], "robot_beta": known(&who[1]),
+                        "human": who[2], "beta": known(&who[3])});
                     Ok(format!("{row}\n").into_bytes())
                 }
             });
@@ -640,8 +668,13 @@ impl Simulation {
         written?;
         stdout.flush().map_err(CliError::stdout)?;
         let (mean, se) = (e.mean, e.std_error.unwrap_or(f64::NAN));
+        let beta = |b: &str| if b.is_empty() { String::new() } else { format!(" β = {b}") };
         eprintln!(
-            "mean return {mean:.4} ± {se:.4} (standard error, {episodes} episodes; robot assumes {robot} β = {robot_beta}, human {human} β = {beta})"
+            "mean return {mean:.4} ± {se:.4} (standard error, {episodes} episodes; robot assumes {}{}, human {}{})",
+            who[0],
+            beta(&who[1]),
+            who[2],
+            beta(&who[3])
         );
         Ok(())
     }

@@ -1422,3 +1422,25 @@ fn solve_builtin_uses_its_own_human() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!((v["human"].as_str(), v["beta"].as_str()), (Some("pedagogic"), Some("5")));
 }
+
+/// `cirl simulate` on a game with a human of its own plays her, against the robot that
+/// assumes her, unless a robot, a human or a β is named: RedBlue's earns γ + γ² in every
+/// episode (by hand), and rows say who played, a given human with no β.
+#[test]
+fn simulate_plays_the_games_own_human() {
+    let o = cirl(&["simulate", "redblue", "--episodes", "20"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for line in stdout(&o).lines() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!((v["robot"].as_str(), v["human"].as_str()), (Some("given"), Some("given")));
+        assert!(v["beta"].is_null() && (v["return"].as_f64().unwrap() - 1.71).abs() < 1e-12, "{v}");
+    }
+    let o = cirl(&["simulate", "redblue", "--episodes", "2", "--human", "uniform"]);
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).lines().next().unwrap()).unwrap();
+    assert_eq!(
+        (v["robot"].as_str(), v["human"].as_str(), v["beta"].as_str()),
+        (Some("pedagogic"), Some("uniform"), Some("5"))
+    );
+    let o = cirl(&["simulate", "table1", "--given"]);
+    assert!(!o.status.success() && stderr(&o).contains("no human of its own"), "{}", stderr(&o));
+}
