@@ -142,3 +142,23 @@ fn bad_parameters_are_typed_errors() {
     assert_eq!(MealChoice::new(6).unwrap().feedback_time(), 6);
     assert_eq!(MealChoice::default(), MealChoice::new(3).unwrap());
 }
+
+/// The built-in `meal-choice` is the domain, with the code's human as its own: the same
+/// exact values, to the bit, for her and for the pedagogic human at β = 5.
+#[cfg(feature = "spec")]
+#[test]
+fn the_built_in_is_the_domain_with_the_codes_human() {
+    use cirl::spec::BuiltIn;
+    for feedback_time in [3, 5] {
+        let mut spec = BuiltIn::named("meal-choice").unwrap();
+        spec.set_text("feedback_time", &feedback_time.to_string()).unwrap();
+        let (built, own) = spec.compile_with_human().unwrap();
+        let (game, _, sol) = solved(MealChoice::new(feedback_time).unwrap());
+        let mine = ExactSolver::new(HumanModel::given(own.unwrap())).solve(&built, Run::default()).unwrap();
+        assert_eq!(mine.expected_value().to_bits(), sol.expected_value().to_bits());
+        let model = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let a = ExactSolver::new(model.clone()).solve(&built, Run::default()).unwrap();
+        let b = ExactSolver::new(model).solve(&game, Run::default()).unwrap();
+        assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
+    }
+}

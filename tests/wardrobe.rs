@@ -147,3 +147,17 @@ fn the_boltzmann_humans_are_too_noisy_to_push_and_too_many_to_solve_pedagogicall
     let e = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, small).unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { setting: "Limits::with_memory", .. }), "{e}");
 }
+
+/// The built-in `wardrobe` is the domain, with the code's human as its own: the same exact
+/// value for her, to the bit.
+#[cfg(feature = "spec")]
+#[test]
+fn the_built_in_is_the_domain_with_the_codes_human() {
+    let (built, own) = cirl::spec::BuiltIn::named("wardrobe").unwrap().compile_with_human().unwrap();
+    let (_, _, _, sol) = solved();
+    let mine = ExactSolver::new(HumanModel::given(own.unwrap())).solve(&built, Run::default()).unwrap();
+    assert_eq!(
+        mine.values().iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        sol.values().iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    );
+}

@@ -173,3 +173,25 @@ fn bad_parameters_are_typed_errors() {
     assert_eq!(undiscounted.discount(), 1.0);
     assert_eq!(WormyApples::default(), WormyApples::new(false, 0.99).unwrap());
 }
+
+/// The built-in `wormy-apples` is the domain, with the code's human as its own: the same
+/// exact values, to the bit, for her and for the pedagogic human at β = 5, at the defaults
+/// and with two phases at γ = 0.9.
+#[cfg(feature = "spec")]
+#[test]
+fn the_built_in_is_the_domain_with_the_codes_human() {
+    use cirl::spec::BuiltIn;
+    for (two_phase, discount) in [(false, 0.99), (true, 0.9)] {
+        let mut spec = BuiltIn::named("wormy-apples").unwrap();
+        spec.set_text("two_phase", &two_phase.to_string()).unwrap();
+        spec.set_text("discount", &discount.to_string()).unwrap();
+        let (built, own) = spec.compile_with_human().unwrap();
+        let (game, _, sol) = solved(WormyApples::new(two_phase, discount).unwrap());
+        let mine = ExactSolver::new(HumanModel::given(own.unwrap())).solve(&built, Run::default()).unwrap();
+        assert_eq!(mine.expected_value().to_bits(), sol.expected_value().to_bits());
+        let model = HumanModel::pedagogic(Boltzmann::new(5.0).unwrap());
+        let a = ExactSolver::new(model.clone()).solve(&built, Run::default()).unwrap();
+        let b = ExactSolver::new(model).solve(&game, Run::default()).unwrap();
+        assert_eq!(a.expected_value().to_bits(), b.expected_value().to_bits());
+    }
+}

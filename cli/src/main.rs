@@ -36,7 +36,8 @@ enum Command {
     Check {
         /// A game file (JSON, docs/game-format.md) or a built-in: table1,
         /// chefworld:seed?recipes=soup,salad&horizon=4, chefworld:counts?recipes=0,2,1;1,0,2&cap=2,
-        /// buttons?salience=0.01, off-switch?utilities=-1,0.5,1, redblue.
+        /// buttons?salience=0.01, off-switch?utilities=-1,0.5,1, redblue,
+        /// wormy-apples?two_phase=true&discount=0.9, meal-choice?feedback_time=3, wardrobe.
         game: String,
     },
     /// Solve a game and print the value per objective.

@@ -166,7 +166,8 @@ pub struct Loaded {
 /// The built-ins and their keys, for `--help` and errors.
 pub const BUILTINS: &str = "table1 | chefworld:seed?recipes=soup,salad&horizon=4&prior=0.5,0.5&discount=1 | \
 chefworld:counts?recipes=0,2,1;1,0,2&cap=2&horizon=2&prior=…&discount=1 | buttons?salience=0.01 | \
-off-switch?utilities=-1,0.5,1&prior=… | redblue";
+off-switch?utilities=-1,0.5,1&prior=… | redblue | wormy-apples?two_phase=false&discount=0.99 | \
+meal-choice?feedback_time=3 | wardrobe";
 
 /// The built-in a GAME argument names, with its keys set: `None` if it names no built-in
 /// (it is then a game file).

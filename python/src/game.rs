@@ -14,7 +14,7 @@ use cirl::spec::BuiltIn;
 use cirl::spec::file as format;
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, ToPyArray};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyBool, PyDict, PyList, PyString, PyTuple};
 
 use crate::errors::{OrRaise, parameter};
 
@@ -168,10 +168,14 @@ impl Game {
 }
 
 /// A built-in's key in the text form of the `cirl` tool's keys, for [`BuiltIn::set_text`]
-/// to read (or to name in its error): a string as it is, a list of numbers or names joined
-/// by commas, a list of lists (count recipes) by `;`, anything else as Python's `str`
-/// (which prints a float as the shortest text that reads back to the same float).
+/// to read (or to name in its error): a string as it is, a bool as `true` or `false`, a
+/// list of numbers or names joined by commas, a list of lists (count recipes) by `;`,
+/// anything else as Python's `str` (which prints a float as the shortest text that reads
+/// back to the same float).
 fn key_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(if v.is_truthy()? { "true" } else { "false" }.to_string());
+    }
     let list = |x: &Bound<'_, PyAny>| !x.is_instance_of::<PyString>() && x.try_iter().is_ok();
     if !list(v) {
         return Ok(v.str()?.to_string());
@@ -263,10 +267,12 @@ impl Game {
     }
 
     /// A built-in domain: `table1`, `chefworld:seed` (alias `chefworld`),
-    /// `chefworld:counts`, `buttons`, `off-switch` or `redblue` (with its own human,
-    /// `Human.given(game)`), with the keys the `cirl` tool takes as keyword
-    /// arguments (for instance `prior=[0.2, 0.8]`, `horizon=4`, `recipes=["soup", "salad"]`,
-    /// or for counts `recipes=[[0, 2, 1], [1, 0, 2]]`, `cap=2`; `docs/game-format.md`).
+    /// `chefworld:counts`, `buttons`, `off-switch`, or one of the assistance games with its
+    /// own human (`Human.given(game)`), `redblue`, `wormy-apples`, `meal-choice` or
+    /// `wardrobe`, with the keys the `cirl` tool takes as keyword arguments (for instance
+    /// `prior=[0.2, 0.8]`, `horizon=4`, `recipes=["soup", "salad"]`, for counts
+    /// `recipes=[[0, 2, 1], [1, 0, 2]]`, `cap=2`, or `two_phase=True`, `feedback_time=4`;
+    /// `docs/game-format.md`).
     #[staticmethod]
     #[pyo3(signature = (name, **params))]
     fn builtin(py: Python<'_>, name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {

@@ -194,3 +194,23 @@ def test_the_games_own_human_survives_json_and_pickling():
     for again in (cirl.Game.from_json(redblue.to_json()), pickle.loads(pickle.dumps(redblue))):
         assert repr(cirl.Human.given(again)) == want
         assert cirl.solve(again).expected == cirl.solve(redblue).expected
+
+
+def test_the_assistance_games_of_shah_et_al_come_with_their_human():
+    # Wormy apples, two-phase: she answers only at the start, so the robot asks first and
+    # earns −0.1 + 0.8·2γ² + 0.2·2γ³ (γ = 0.99), by hand.
+    wormy = cirl.Game.builtin("wormy-apples", two_phase=True)
+    sol = cirl.solve(wormy)
+    assert sol.human.kind == "given"
+    assert abs(sol.expected - (-0.1 + 0.8 * 2 * 0.99**2 + 0.2 * 2 * 0.99**3)) < 1e-12
+    # Meal choice with her back at time 4, too late to ask: the robot guesses apple and
+    # serves it at time 2, (0.875·2 − 0.125·1)·γ², by hand.
+    meal = cirl.Game.builtin("meal-choice", feedback_time=4)
+    assert abs(cirl.solve(meal).expected - 1.625 * 0.99**2) < 1e-12
+    # Wardrobe: the code's optimal human, (γ⁸ + γ⁴ + 2γ⁶)/4 at γ = 0.7 (tests/wardrobe.rs).
+    wardrobe = cirl.Game.builtin("wardrobe")
+    assert abs(cirl.solve(wardrobe).expected - (0.7**8 + 0.7**4 + 2 * 0.7**6) / 4) < 1e-12
+    with pytest.raises(ParameterError):
+        cirl.Game.builtin("wormy-apples", two_phase="yes")
+    with pytest.raises(ParameterError):
+        cirl.Game.builtin("meal-choice", feedback_time=7)

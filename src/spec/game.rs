@@ -1,5 +1,6 @@
-//! The built-in games as a typed spec: the paper's Table 1, both ChefWorld encodings and
-//! the buttons game, each with the keys it takes (`docs/game-format.md`).
+//! The built-in games as a typed spec: the paper's Table 1, both ChefWorld encodings, the
+//! buttons game, the off-switch game and the assistance games of Shah et al., each with
+//! the keys it takes (`docs/game-format.md`).
 //!
 //! A spec is data ([`BuiltIn`] is serde's, tagged by `name`); [`BuiltIn::compile`] builds
 //! the game as a tabular game in the domain's own names. The values' text forms
@@ -9,7 +10,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::domains::{Buttons, ChefWorld, CountChefWorld, OffSwitch, Recipe, RedBlue};
+use crate::domains::{
+    Buttons, ChefWorld, CountChefWorld, MealChoice, OffSwitch, Recipe, RedBlue, Wardrobe, WormyApples,
+};
 use crate::game::{CirlGame, CompiledGame, Label, TabularGame};
 use crate::human::LiteralHuman;
 use crate::spec::SpecError;
@@ -90,12 +93,44 @@ pub enum BuiltIn {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         prior: Option<Vec<f64>>,
     },
+    /// `wormy-apples`: the wormy apples assistance game ([`WormyApples`]), with the code's
+    /// human.
+    #[serde(rename = "wormy-apples")]
+    WormyApples {
+        /// Whether she answers only at the start (default false).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        two_phase: Option<bool>,
+        /// γ (default 0.99).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        discount: Option<f64>,
+    },
+    /// `meal-choice`: the meal choice assistance game ([`MealChoice`]), with the code's
+    /// human.
+    #[serde(rename = "meal-choice")]
+    MealChoice {
+        /// The time from which she answers (default 3).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        feedback_time: Option<usize>,
+    },
+    /// `wardrobe`: the wardrobe assistance game ([`Wardrobe`]), with the code's human.
+    #[serde(rename = "wardrobe")]
+    Wardrobe {},
 }
 
 impl BuiltIn {
     /// The built-ins' names, `chefworld` being `chefworld:seed`'s alias.
-    pub const NAMES: [&'static str; 7] =
-        ["table1", "chefworld:seed", "chefworld", "chefworld:counts", "buttons", "off-switch", "redblue"];
+    pub const NAMES: [&'static str; 10] = [
+        "table1",
+        "chefworld:seed",
+        "chefworld",
+        "chefworld:counts",
+        "buttons",
+        "off-switch",
+        "redblue",
+        "wormy-apples",
+        "meal-choice",
+        "wardrobe",
+    ];
 
     /// The built-in `name` with every setting at its default.
     ///
@@ -117,6 +152,9 @@ impl BuiltIn {
             BuiltIn::Buttons { .. } => "buttons",
             BuiltIn::OffSwitch { .. } => "off-switch",
             BuiltIn::RedBlue {} => "redblue",
+            BuiltIn::WormyApples { .. } => "wormy-apples",
+            BuiltIn::MealChoice { .. } => "meal-choice",
+            BuiltIn::Wardrobe {} => "wardrobe",
         }
     }
 
@@ -128,7 +166,9 @@ impl BuiltIn {
             BuiltIn::Counts { .. } => &["recipes", "cap", "horizon", "prior", "discount"],
             BuiltIn::Buttons { .. } => &["salience"],
             BuiltIn::OffSwitch { .. } => &["utilities", "prior"],
-            BuiltIn::RedBlue {} => &[],
+            BuiltIn::RedBlue {} | BuiltIn::Wardrobe {} => &[],
+            BuiltIn::WormyApples { .. } => &["two_phase", "discount"],
+            BuiltIn::MealChoice { .. } => &["feedback_time"],
         }
     }
 
@@ -144,8 +184,9 @@ impl BuiltIn {
         Err(SpecError::UnknownKey { game: game.to_string(), key: key.to_string(), keys: self.keys().to_vec() })
     }
 
-    /// Sets `key` from its text: a number, an integer, a comma-separated list (a prior, the
-    /// seed ChefWorld's recipe names, a count recipe) or count recipes separated by `;`.
+    /// Sets `key` from its text: a number, an integer, `true` or `false`, a comma-separated
+    /// list (a prior, the seed ChefWorld's recipe names, a count recipe) or count recipes
+    /// separated by `;`.
     ///
     /// # Errors
     /// [`SpecError::UnknownKey`] for a key the game does not take; [`SpecError::InvalidValue`]
@@ -167,7 +208,12 @@ impl BuiltIn {
             (BuiltIn::ChefWorld { horizon, .. } | BuiltIn::Counts { horizon, .. }, "horizon") => {
                 *horizon = Some(integer(text, "horizon")?);
             }
-            (BuiltIn::ChefWorld { discount, .. } | BuiltIn::Counts { discount, .. }, "discount") => {
+            (
+                BuiltIn::ChefWorld { discount, .. }
+                | BuiltIn::Counts { discount, .. }
+                | BuiltIn::WormyApples { discount, .. },
+                "discount",
+            ) => {
                 *discount = Some(float(text, "discount")?);
             }
             (BuiltIn::Counts { recipes, .. }, "recipes") => {
@@ -179,6 +225,10 @@ impl BuiltIn {
             }
             (BuiltIn::Counts { cap, .. }, "cap") => *cap = Some(byte(text, "cap")?),
             (BuiltIn::Buttons { salience }, "salience") => *salience = Some(float(text, "salience")?),
+            (BuiltIn::WormyApples { two_phase, .. }, "two_phase") => *two_phase = Some(boolean(text, "two_phase")?),
+            (BuiltIn::MealChoice { feedback_time }, "feedback_time") => {
+                *feedback_time = Some(integer(text, "feedback_time")?);
+            }
             _ => unreachable!("check_key accepted only the game's keys"),
         }
         Ok(())
@@ -194,9 +244,10 @@ impl BuiltIn {
     }
 
     /// The game, compiled as [`compile`](Self::compile) does, with the game's own human if
-    /// it has one: the hand-written human of the code the game comes from, given as data
+    /// it has one: the human of the code the game comes from, given as data
     /// ([`LiteralHuman::from_policy`]), for the assistance games of Shah et al.
-    /// ([`RedBlue::human_policy`]). [`HumanModel::given`](crate::human::HumanModel::given)
+    /// ([`RedBlue::human_policy`], [`WormyApples::human_policy`],
+    /// [`MealChoice::human_policy`], [`Wardrobe::human_policy`]). [`HumanModel::given`](crate::human::HumanModel::given)
     /// makes it the human of a solve; the front ends use it when no human is named.
     ///
     /// ```
@@ -258,6 +309,18 @@ impl BuiltIn {
                 })?;
                 return Ok((game, Some(human)));
             }
+            BuiltIn::WormyApples { two_phase, discount } => {
+                let wormy = WormyApples::new(two_phase.unwrap_or(false), discount.unwrap_or(0.99))?;
+                return with_human(&wormy, |s, r, th| wormy.human_policy(s, r, th));
+            }
+            BuiltIn::MealChoice { feedback_time } => {
+                let meal = MealChoice::new(feedback_time.unwrap_or(3))?;
+                return with_human(&meal, |s, r, th| meal.human_policy(s, r, th));
+            }
+            BuiltIn::Wardrobe {} => {
+                let wardrobe = Wardrobe::new();
+                return with_human(&wardrobe, |s, r, th| wardrobe.human_policy(s, r, th));
+            }
             BuiltIn::Buttons { salience } => {
                 tabular(&CompiledGame::new(&Buttons::new(salience.unwrap_or(0.0))?)?, |l: Label<'_, Buttons>| match l {
                     Label::State(_, s) => format!("{s:?}").to_lowercase(),
@@ -268,6 +331,30 @@ impl BuiltIn {
         };
         Ok((game?, None))
     }
+}
+
+/// The tabular game of `domain`, labelled by the `Display` of its states, actions and
+/// objectives, and its own human, `policy`, given as data (stationary).
+fn with_human<G>(
+    domain: &G,
+    policy: impl Fn(&G::State, &G::RobotAction, &G::Objective) -> Vec<f64>,
+) -> crate::Result<(CompiledGame<TabularGame>, Option<LiteralHuman>)>
+where
+    G: CirlGame,
+    G::State: std::fmt::Display,
+    G::HumanAction: std::fmt::Display,
+    G::RobotAction: std::fmt::Display,
+    G::Objective: std::fmt::Display,
+{
+    let typed = CompiledGame::new(domain)?;
+    let human = LiteralHuman::from_policy(&typed, false, |_, s, r, th| policy(s, r, th))?;
+    let game = tabular(&typed, |l: Label<'_, G>| match l {
+        Label::State(_, s) => s.to_string(),
+        Label::Human(_, _, a) => a.to_string(),
+        Label::Robot(_, _, a) => a.to_string(),
+        Label::Objective(_, o) => o.to_string(),
+    })?;
+    Ok((game, Some(human)))
 }
 
 fn tabular<G: CirlGame>(
@@ -311,6 +398,15 @@ pub fn float(text: &str, what: &str) -> Result<f64, SpecError> {
 /// As [`float`].
 pub fn floats(text: &str, what: &str) -> Result<Vec<f64>, SpecError> {
     text.split(',').map(|x| float(x, what)).collect()
+}
+
+/// `true` or `false`.
+fn boolean(text: &str, what: &str) -> Result<bool, SpecError> {
+    match text.trim() {
+        "true" => Ok(true),
+        "false" => Ok(false),
+        _ => Err(invalid(text, what, "true or false")),
+    }
 }
 
 /// A count from 0 to 255 (the count encoding's cells).
@@ -361,5 +457,30 @@ mod tests {
         assert!(matches!(BuiltIn::named("chess"), Err(SpecError::UnknownName { .. })));
         let bad = BuiltIn::Buttons { salience: Some(f64::NAN) };
         assert!(matches!(bad.compile(), Err(crate::Error::InvalidParameter { .. })));
+    }
+
+    #[test]
+    fn the_assistance_games_read_their_keys_and_come_with_their_human() {
+        let mut w = BuiltIn::named("wormy-apples").unwrap();
+        w.set_text("two_phase", "true").unwrap();
+        w.set_text("discount", "0.9").unwrap();
+        assert_eq!(w, BuiltIn::WormyApples { two_phase: Some(true), discount: Some(0.9) });
+        assert_eq!(serde_json::to_string(&w).unwrap(), r#"{"name":"wormy-apples","two_phase":true,"discount":0.9}"#);
+        let e = w.set_text("two_phase", "True").unwrap_err();
+        assert_eq!(e.to_string(), "invalid two_phase \"True\": expected true or false");
+        let bad = BuiltIn::WormyApples { two_phase: None, discount: Some(0.0) };
+        assert!(matches!(bad.compile(), Err(crate::Error::InvalidParameter { name: "discount", .. })));
+        let mut m = BuiltIn::named("meal-choice").unwrap();
+        m.set_text("feedback_time", "4").unwrap();
+        assert_eq!(m, BuiltIn::MealChoice { feedback_time: Some(4) });
+        assert!(matches!(m.set_text("feedback_time", "-1"), Err(SpecError::InvalidValue { .. })));
+        let late = BuiltIn::MealChoice { feedback_time: Some(7) };
+        assert!(matches!(late.compile(), Err(crate::Error::InvalidParameter { name: "feedback_time", .. })));
+        let e = BuiltIn::named("wardrobe").unwrap().set_text("size", "4").unwrap_err();
+        assert!(matches!(e, SpecError::UnknownKey { .. }));
+        for name in ["wormy-apples", "meal-choice", "wardrobe"] {
+            let (game, human) = BuiltIn::named(name).unwrap().compile_with_human().unwrap();
+            assert_eq!(human.unwrap().fingerprint(), game.tables().fingerprint(), "{name}");
+        }
     }
 }
