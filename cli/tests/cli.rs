@@ -51,6 +51,26 @@ fn same_solves<G: CirlGame, H: CirlGame>(a: &CompiledGame<G>, b: &CompiledGame<H
     }
 }
 
+/// The game files of Shah et al.'s assistance games are their built-ins (`cirl export NAME
+/// --json`), and their `human_policy` sections are the built-ins' own humans, the humans of
+/// the code: the exact values for her are the built-in's to the bit, and the literal human
+/// at β = 5 gets the same values.
+#[test]
+fn the_assistance_game_files_carry_the_built_ins_and_their_humans() {
+    let beta = Boltzmann::new(5.0).unwrap();
+    for name in ["redblue", "wormy-apples", "meal-choice", "wardrobe"] {
+        let file = cirl::spec::file::read(&game_file(&format!("{name}.json"))).unwrap();
+        let (built, own) = cirl::spec::BuiltIn::named(name).unwrap().compile_with_human().unwrap();
+        assert_eq!(file.game.tables().fingerprint(), built.tables().fingerprint(), "{name}");
+        let solve = |game: &CompiledGame<cirl::game::TabularGame>, human| {
+            let v = ExactSolver::new(HumanModel::given(human)).solve(game, Run::default()).unwrap();
+            v.values().iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!(solve(&file.game, file.human.unwrap()), solve(&built, own.unwrap()), "{name}");
+        same_values(&file.game, &built, HumanModel::literal(beta));
+    }
+}
+
 #[test]
 fn the_shipped_game_files_solve_as_the_built_in_domains() {
     let table1 = cirl::spec::file::load(&game_file("table1.json")).unwrap();
