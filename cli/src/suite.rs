@@ -13,7 +13,19 @@ use crate::plot::{self, Series};
 use crate::spec::{self, CliError};
 
 /// The suite's games, as `cirl` GAME arguments.
-pub const GAMES: [&str; 5] = ["off-switch", "buttons", "table1", "chefworld", "redblue"];
+pub const GAMES: [&str; 8] =
+    ["off-switch", "buttons", "table1", "chefworld", "redblue", "wormy-apples", "meal-choice", "wardrobe"];
+
+/// The cells the suite leaves out, `(game, human, solver)`, and why (`docs/suite.md`).
+pub const SKIPPED: [(&str, &str, &str, &str); 3] = [
+    ("wardrobe", "pedagogic", "tree", "the pedagogic belief tree passes the 4 GiB memory budget"),
+    ("wardrobe", "pedagogic", "pomcp", "the pedagogic human POMCP plays against is the exact equilibrium's"),
+    ("wardrobe", "literal", "pomcp", "the exact value of a POMCP robot enumerates 4^9 histories of her noise"),
+];
+
+fn skipped(game: &str, human: &str, solver: &str) -> bool {
+    SKIPPED.iter().any(|&(g, h, s, _)| (g, h, s) == (game, human, solver))
+}
 
 /// The β of the suite's Boltzmann humans.
 pub const BETA: f64 = 5.0;
@@ -61,6 +73,9 @@ pub fn run(simulations: u64, seed: u64, mut progress: impl FnMut(&Row)) -> Resul
             models.insert(0, ("given", HumanModel::given(own.clone())));
         }
         for (human, model) in models {
+            if skipped(name, human, "tree") {
+                continue;
+            }
             let start = Instant::now();
             let sol = ExactSolver::new(model.clone()).solve(&game, Run::default())?;
             let seconds = start.elapsed().as_secs_f64();
@@ -77,6 +92,9 @@ pub fn run(simulations: u64, seed: u64, mut progress: impl FnMut(&Row)) -> Resul
             };
             rows.push(row("tree", value, check, seconds, sol.stats().nodes));
             progress(&rows[rows.len() - 1]);
+            if skipped(name, human, "pomcp") {
+                continue;
+            }
             let planner = Pomcp::new(model).with_budget(Budget::Simulations(simulations))?.with_seed(seed);
             let nodes = planner.search(&**t, 0, t.initial_state(), t.prior(), Run::default())?.tree_nodes;
             let robot = PomcpRobot::new(planner, seed);

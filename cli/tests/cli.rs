@@ -308,7 +308,11 @@ fn suite_solves_every_game_with_both_solvers() {
         .filter(|g| cirl::spec::BuiltIn::named(g).unwrap().compile_with_human().unwrap().1.is_some())
         .collect();
     assert!(own.contains(&"redblue"), "{own:?}");
-    assert_eq!(rows.len(), cirl_cli::suite::GAMES.len() * 2 * 2 + own.len() * 2);
+    let skipped = cirl_cli::suite::SKIPPED.len();
+    assert_eq!(rows.len(), cirl_cli::suite::GAMES.len() * 2 * 2 + own.len() * 2 - skipped);
+    for (game, human, solver, _) in cirl_cli::suite::SKIPPED {
+        assert!(!rows.iter().any(|r| r["game"] == game && r["human"] == human && r["solver"] == solver));
+    }
     let value = |game: &str, human: &str, solver: &str| {
         let r = rows.iter().find(|r| r["game"] == game && r["human"] == human && r["solver"] == solver).unwrap();
         r["value"].as_f64().unwrap()
@@ -327,6 +331,7 @@ fn suite_solves_every_game_with_both_solvers() {
     for game in own {
         assert!(value(game, "given", "pomcp") <= value(game, "given", "tree") + 1e-9, "{game}");
     }
+    assert!(value("wardrobe", "literal", "tree") > 0.0);
     // RedBlue's own human shows her colour at the fork: γ + γ² (by hand).
     assert!((value("redblue", "given", "tree") - 1.71).abs() < 1e-12);
 }

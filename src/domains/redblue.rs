@@ -72,11 +72,13 @@ impl fmt::Display for RedBlueRobot {
 ///   it is θ's) or wait; once it has fetched one, its moves change nothing.
 /// - The state is observed, so once she has taken a colour the robot sees which.
 ///
-/// In the code both act at once and her answer reads the robot's previous move; here the
-/// robot moves first and she answers having seen it, within the turn. Her answer at the
-/// fork does not depend on the robot's move, so the games are the same. The robot that
+/// The turn is the code's: in its reduction to a POMDP (`core/reduction.py`) the human's
+/// action of a step reads the robot's action of the same step (the argument the
+/// environment calls `prev_aR`), as in cirl's turn, where the robot moves and she answers
+/// having seen it. Her answer at the fork ignores the robot's move anyway. The robot that
 /// waits twice and then fetches her colour earns `γ·1 + γ²·1 = 1.71` against the code's
-/// human (who answers θ at the fork); fetching at once earns `0.5 + 0.9 = 1.4`.
+/// human ([`human_policy`](Self::human_policy), who answers θ at the fork); fetching at
+/// once earns `0.5 + 0.9 = 1.4`.
 ///
 /// # Example
 /// ```
