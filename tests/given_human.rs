@@ -357,6 +357,12 @@ fn bad_human_policy_sections_are_file_errors() {
         .unwrap();
     assert_eq!(e.path, "$.human_policy.rows[0].turn", "{e}");
     assert!(cirl::spec::file::parse("q.json", &per_turn(r#"{"state": "ask", "policy": [1, 0, 0]}"#)).is_ok());
+    // A policy per turn for a huge horizon is refused by the memory budget before its
+    // rows are expanded.
+    let huge =
+        per_turn(r#"{"state": "ask", "policy": [1, 0, 0]}"#).replace(r#""horizon": 2"#, r#""horizon": 1000000000000"#);
+    let e = cirl::spec::file::parse("q.json", &huge).err().unwrap();
+    assert!(e.path.starts_with("$.human_policy") && e.message.contains("limit 4294967296"), "{e}");
 }
 
 /// An answer with probability 0 under every θ: the robot assumes the truthful human, and

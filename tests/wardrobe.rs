@@ -116,7 +116,9 @@ fn the_robot_pushes_the_wardrobe_to_her_corner_with_her() {
             assert_eq!(s.state.human, s.state.robot);
         }
     }
-    // The exact solver's value, which the episodes decompose: (γ⁸ + γ⁴ + 2γ⁶)/4.
+    // The exact solver's value, which the episodes decompose: (γ⁸ + γ⁴ + 2γ⁶)/4. The turns
+    // are the solver's (pinned above); the value 0.1332615025 is also what the belief tree
+    // of Shah et al.'s own reduced POMDP gives (scripts/shah-compare, docs/suite.md).
     let exact = (G.powi(8) + G.powi(4) + 2.0 * G.powi(6)) / 4.0;
     assert!((sol.expected_value() - exact).abs() < 1e-12, "{}", sol.expected_value());
     assert!((sol.expected_value() - 0.1332615025).abs() < 1e-12);
@@ -135,13 +137,14 @@ fn the_boltzmann_humans_are_too_noisy_to_push_and_too_many_to_solve_pedagogicall
     // The literal human at β = 5: the reward is at least four turns away (γ⁴ ≈ 0.24), so
     // the Q values of her first moves differ by a few hundredths and she moves almost at
     // random (each move with probability 0.22 to 0.30 at the start); the two rarely meet
-    // to push. The exact solver's value, under a tenth of the code's human's.
+    // to push. A regression pin of the exact solver's own value (as in
+    // tests/golden/runs.txt), under a tenth of the code's human's.
     let literal = ExactSolver::new(HumanModel::literal(beta)).solve(&game, Run::default()).unwrap();
     assert!((literal.expected_value() - 0.011627874420380836).abs() < 1e-12, "{}", literal.expected_value());
     assert!((evaluate(&game, &literal).unwrap().expected - literal.expected_value()).abs() < 1e-9);
     // Every move of hers has positive probability, so each turn's 16 action pairs lead to
     // as many beliefs: the pedagogic human's tree, with a fixed point per node and robot
-    // action, passes the default 4 GiB (after about a minute); within 64 MiB the solve
+    // action, passes the default 4 GiB (after about 40 seconds in a release build); within 64 MiB the solve
     // stops at once with the typed error.
     let small = Run::default().with_limits(Limits::default().with_memory(64 << 20).unwrap());
     let e = ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, small).unwrap_err();

@@ -19,7 +19,8 @@ use cirl::robot::BeliefRobot;
 use cirl::solver::{Observer, Progress};
 use cirl::spec::file as format;
 use cirl::spec::solve::{
-    self as run, Beta, MemoRule, ModelKind, SelectionRule, SimulatedKind, Solved, SolverKind, SolverOptions, Summary,
+    self as run, Beta, DEFAULT_BETA, DEFAULT_GAMMA_H, MemoRule, ModelKind, SelectionRule, SimulatedKind, Solved,
+    SolverKind, SolverOptions, Summary,
 };
 use cirl_cli::plot;
 use cirl_cli::spec::{self, CliError, Loaded};
@@ -52,9 +53,10 @@ enum Command {
         #[command(flatten)]
         settings: SolverSettings,
         /// The robot assumes the game's own human, given as data: a game file's
-        /// `human_policy` section, or a built-in's hand-written human (redblue). It is the
-        /// default for such a game when none of --human, --beta and --selection is given.
-        #[arg(long, conflicts_with_all = ["human", "beta", "gamma_h"])]
+        /// `human_policy` section, or the human of the code a built-in comes from (redblue,
+        /// wormy-apples, meal-choice, wardrobe). It is the default for such a game when
+        /// none of --human, --beta, --selection and --gamma-h is given.
+        #[arg(long, conflicts_with_all = ["human", "beta", "gamma_h", "selection"])]
         given: bool,
         /// Print one JSON object instead of a table.
         #[arg(long)]
@@ -89,7 +91,9 @@ enum Command {
         json: bool,
     },
     /// Solve every game of the suite (docs/suite.md) with the exact solver and a POMCP
-    /// robot, for the literal and the pedagogic human at β = 5: value, time and nodes.
+    /// robot, for the game's own human (where it has one) and the literal and the
+    /// pedagogic human at β = 5: value, time and nodes (three cells of wardrobe are left
+    /// out, docs/suite.md says why).
     Suite {
         /// POMCP: simulations a search.
         #[arg(long, default_value_t = 2000)]
@@ -202,9 +206,9 @@ struct ModelArgs {
     /// The pedagogic equilibrium selection (default: payoff).
     #[arg(long, value_enum)]
     selection: Option<SelectionRule>,
-    /// γ_H of the irl model.
-    #[arg(long, default_value_t = 0.95)]
-    gamma_h: f64,
+    /// γ_H of the irl model (default 0.95).
+    #[arg(long)]
+    gamma_h: Option<f64>,
 }
 
 /// `cirl simulate`: the robot, the acting human and the episodes.
@@ -212,27 +216,27 @@ struct ModelArgs {
 struct Simulation {
     #[command(flatten)]
     game: GameArgs,
-    /// The human model the robot assumes (default pedagogic).
+    /// The human model the robot assumes (default pedagogic; see --given).
     #[arg(long, value_enum)]
     robot: Option<ModelKind>,
     /// The β the robot assumes (a positive number or `rational`; default: --beta).
     #[arg(long, value_parser = beta_arg)]
     robot_beta: Option<Beta>,
     /// The human who acts: literal, pedagogic (the exact equilibrium's human) or uniform
-    /// (default pedagogic).
+    /// (default pedagogic; see --given).
     #[arg(long, value_enum)]
     human: Option<SimulatedKind>,
     /// The acting human's β (a positive number or `rational`; default 5).
     #[arg(long, value_parser = beta_arg)]
     beta: Option<Beta>,
-    /// The game's own human (a game file's `human_policy` section, a built-in's
-    /// hand-written human) acts, and the robot assumes her. It is the default for such a
-    /// game when no robot, human or β is named.
+    /// The game's own human (a game file's `human_policy` section, or the human of the
+    /// code a built-in comes from) acts, and the robot assumes her. It is the default for
+    /// such a game when no robot, human, β or γ_H is named.
     #[arg(long, conflicts_with_all = ["robot", "robot_beta", "human", "beta", "gamma_h"])]
     given: bool,
-    /// γ_H of the irl robot model.
-    #[arg(long, default_value_t = 0.95)]
-    gamma_h: f64,
+    /// γ_H of the irl robot model (default 0.95).
+    #[arg(long)]
+    gamma_h: Option<f64>,
     /// Episodes (each draws the objective from the prior).
     #[arg(long, default_value_t = 1000)]
     episodes: usize,
@@ -409,11 +413,52 @@ fn emit(text: &str) -> Result<(), CliError> {
 
 impl GameArgs {
     /// The game of GAME with its --prior and --horizon.
+    ///
+    /// The game's own human follows a new horizon when her policy is stationary (it is
+    /// rebuilt on the new game, its Q and V for the new horizon); one given per turn for
+    /// another horizon is dropped.
     fn load(&self) -> Result<Loaded, CliError> {
         let mut loaded = spec::load(&self.game)?;
         loaded.game = if let Some(p) = &self.prior { loaded.game.with_prior(p.0.clone())? } else { loaded.game };
-        loaded.game = if let Some(h) = self.horizon { loaded.game.with_horizon(Some(h))? } else { loaded.game };
+        if let Some(h) = self.horizon {
+            loaded.game = loaded.game.with_horizon(Some(h))?;
+            loaded.human = match loaded.human.take() {
+                Some(own) if !own.depends_on_turn() => Some(restationed(&loaded.game, &own)?),
+                _ => None,
+            };
+        }
         Ok(loaded)
+    }
+}
+
+/// The stationary given policy of `own` on `game`, a game of the same states and actions
+/// (another horizon).
+fn restationed(
+    game: &cirl::game::CompiledGame<TabularGame>,
+    own: &cirl::human::LiteralHuman,
+) -> Result<cirl::human::LiteralHuman, CliError> {
+    let t = game.tables();
+    let mut dense = Vec::new();
+    for s in t.states() {
+        for r in 0..t.num_robot_actions(s)? {
+            // (a_H × θ), column-major: θ by θ, as `from_table` reads it.
+            dense.extend(own.policy(0, s, cirl::game::RobotActionId::new(r))?.iter());
+        }
+    }
+    Ok(cirl::human::LiteralHuman::from_table(game, false, &dense)?)
+}
+
+/// The game's own human for a command: with `given`, hers or an error; else hers when
+/// nothing about the human is `named` (a model, a β, a selection, a γ_H).
+fn own_human(loaded: &Loaded, given: bool, named: bool) -> Result<Option<cirl::human::LiteralHuman>, CliError> {
+    match (&loaded.human, given) {
+        (Some(own), _) if given || !named => Ok(Some(own.clone())),
+        (None, true) => Err(CliError::input(format!(
+            "--given: {} has no human of its own (a built-in from Shah et al.'s code, or a game file's \
+             human_policy section, docs/game-format.md), so it gives no human",
+            loaded.name
+        ))),
+        _ => Ok(None),
     }
 }
 
@@ -448,21 +493,16 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Check { game } => check(&game),
         Command::Solve { game, model, solver, settings, given, json, quiet } => {
             let loaded = game.load()?;
-            let named = model.human.is_some() || model.beta.is_some() || model.selection.is_some();
-            let (human, label) = if given || !named && loaded.human.is_some() {
-                let table = loaded.human.clone().ok_or_else(|| {
-                    CliError::input(format!(
-                        "--given: {} has no human of its own (a game file's human_policy section, \
-                         docs/game-format.md), so it gives no human",
-                        loaded.name
-                    ))
-                })?;
-                (HumanModel::given(table), ("given".to_string(), None))
-            } else {
-                let (kind, beta) =
-                    (model.human.unwrap_or(ModelKind::Pedagogic), model.beta.unwrap_or(Beta::Boltzmann(5.0)));
-                let label = (kind.to_string(), Some(beta.to_string()));
-                (run::human(kind, &beta, model.gamma_h)?, label)
+            let named =
+                model.human.is_some() || model.beta.is_some() || model.selection.is_some() || model.gamma_h.is_some();
+            let (human, label) = match own_human(&loaded, given, named)? {
+                Some(own) => (HumanModel::given(own), ("given".to_string(), None)),
+                None => {
+                    let (kind, beta) =
+                        (model.human.unwrap_or(ModelKind::Pedagogic), model.beta.unwrap_or(DEFAULT_BETA));
+                    let label = (kind.to_string(), Some(beta.to_string()));
+                    (run::human(kind, &beta, model.gamma_h.unwrap_or(DEFAULT_GAMMA_H))?, label)
+                }
             };
             let t = loaded.game.tables();
             let mut obs = BarObserver(bar(quiet, None));
@@ -606,30 +646,27 @@ impl Simulation {
         let Simulation { ref game, robot, robot_beta, human, beta, given, gamma_h, episodes, seed, format } = *self;
         let loaded = game.load()?;
         let game = &loaded.game;
-        let named = robot.is_some() || robot_beta.is_some() || human.is_some() || beta.is_some();
+        let named = robot.is_some() || robot_beta.is_some() || human.is_some() || beta.is_some() || gamma_h.is_some();
+        let (human, beta) = (human.unwrap_or(SimulatedKind::Pedagogic), beta.unwrap_or(DEFAULT_BETA));
         // The robot's solution, the acting human and who they are, for the rows.
-        let (sol, equilibrium, own, who) = if given || !named && loaded.human.is_some() {
-            let table = loaded.human.clone().ok_or_else(|| {
-                CliError::input(format!("--given: {} has no human of its own, so it gives no human", loaded.name))
-            })?;
-            let sol = run::tree(game, HumanModel::given(table.clone()))?;
-            (sol, None, Some(table), ["given", "", "given", ""].map(String::from))
-        } else {
-            let (robot, human) = (robot.unwrap_or(ModelKind::Pedagogic), human.unwrap_or(SimulatedKind::Pedagogic));
-            let beta = beta.unwrap_or(Beta::Boltzmann(5.0));
-            let robot_beta = robot_beta.unwrap_or(beta);
-            let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
-            let pedagogic = || run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?);
-            let equilibrium = (human == SimulatedKind::Pedagogic).then(pedagogic).transpose()?;
-            let who = [robot.to_string(), robot_beta.to_string(), human.to_string(), beta.to_string()];
-            (sol, equilibrium, None, who)
+        let (sol, equilibrium, own, who) = match own_human(&loaded, given, named)? {
+            Some(own) => {
+                let sol = run::tree(game, HumanModel::given(own.clone()))?;
+                (sol, None, Some(own), ["given", "", "given", ""].map(String::from))
+            }
+            None => {
+                let (robot, robot_beta) = (robot.unwrap_or(ModelKind::Pedagogic), robot_beta.unwrap_or(beta));
+                let gamma_h = gamma_h.unwrap_or(DEFAULT_GAMMA_H);
+                let sol = run::tree(game, run::human(robot, &robot_beta, gamma_h)?)?;
+                let pedagogic = || run::tree(game, run::human(ModelKind::Pedagogic, &beta, gamma_h)?);
+                let equilibrium = (human == SimulatedKind::Pedagogic).then(pedagogic).transpose()?;
+                let who = [robot.to_string(), robot_beta.to_string(), human.to_string(), beta.to_string()];
+                (sol, equilibrium, None, who)
+            }
         };
         let mut h = match own {
-            Some(table) => run::Simulated::Literal(cirl::eval::humans::Literal::new(table)),
-            None => {
-                let kind = human.unwrap_or(SimulatedKind::Pedagogic);
-                run::simulated(game, kind, &beta.unwrap_or(Beta::Boltzmann(5.0)), equilibrium.as_ref())?
-            }
+            Some(own) => run::Simulated::Literal(cirl::eval::humans::Literal::new(own)),
+            None => run::simulated(game, human, &beta, equilibrium.as_ref())?,
         };
         // Rows go to stdout as episodes end; the first write error stops the output and is
         // reported once the episodes are done.

@@ -424,7 +424,8 @@ pub fn returns(path: &str) -> Result<(Vec<f64>, Option<String>), CliError> {
             .filter(|l| !l.trim().is_empty())
             .map(|l| {
                 let v: serde_json::Value = serde_json::from_str(l).map_err(|e| bad(&e))?;
-                who.push(keys.iter().map(|k| Some(v.get(k)?.as_str()?.to_string())).collect());
+                // A given human's β is null.
+                who.push(keys.iter().map(|k| Some(v.get(k)?.as_str().unwrap_or_default().to_string())).collect());
                 v.get("return").and_then(serde_json::Value::as_f64).ok_or_else(|| bad(&"a row has no return"))
             })
             .collect::<Result<Vec<f64>, CliError>>()?
@@ -443,6 +444,11 @@ pub fn returns(path: &str) -> Result<(Vec<f64>, Option<String>), CliError> {
             .collect::<Result<Vec<f64>, CliError>>()?
     };
     let same = who.first().cloned().flatten().filter(|w| who.iter().all(|x| x.as_ref() == Some(w)));
-    let words = same.map(|w| format!("{} (β = {}) against the {} human (β = {})", w[0], w[1], w[2], w[3]));
+    // A given human has no β: an empty field.
+    let with_beta = |who: &str, beta: &str| match beta {
+        "" => who.to_string(),
+        b => format!("{who} (β = {b})"),
+    };
+    let words = same.map(|w| format!("{} against the {} human", with_beta(&w[0], &w[1]), with_beta(&w[2], &w[3])));
     Ok((values, words))
 }

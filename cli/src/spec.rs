@@ -157,9 +157,9 @@ pub struct Loaded {
     /// States declared (a file's states; a built-in's compiled states), before unreachable
     /// states were dropped.
     pub declared_states: usize,
-    /// The game's own human: a file's `human_policy` section, or a built-in's hand-written
-    /// human ([`BuiltIn::compile_with_human`]); the human of `cirl solve` when no human is
-    /// named, or with `--given`.
+    /// The game's own human: a file's `human_policy` section, or the human of the code a
+    /// built-in comes from ([`BuiltIn::compile_with_human`]); the human of `cirl solve` and
+    /// `cirl simulate` when no human is named, or with `--given`.
     pub human: Option<cirl::human::LiteralHuman>,
 }
 

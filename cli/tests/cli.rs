@@ -1455,6 +1455,7 @@ fn solve_builtin_uses_its_own_human() {
 fn simulate_plays_the_games_own_human() {
     let o = cirl(&["simulate", "redblue", "--episodes", "20"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).lines().count(), 20);
     for line in stdout(&o).lines() {
         let v: serde_json::Value = serde_json::from_str(line).unwrap();
         assert_eq!((v["robot"].as_str(), v["human"].as_str()), (Some("given"), Some("given")));
@@ -1468,4 +1469,37 @@ fn simulate_plays_the_games_own_human() {
     );
     let o = cirl(&["simulate", "table1", "--given"]);
     assert!(!o.status.success() && stderr(&o).contains("no human of its own"), "{}", stderr(&o));
+    // Her rows plot with a title that gives no β to a human who has none.
+    for (format, name) in [("csv", "given.csv"), ("jsonl", "given.jsonl")] {
+        let (sim, fig) = (scratch(name), scratch(&format!("{name}.svg")));
+        let o = cirl(&["simulate", "redblue", "--episodes", "5", "--format", format]);
+        std::fs::write(&sim, o.stdout).unwrap();
+        let o = cirl(&["plot", "histogram", sim.to_str().unwrap(), "-o", fig.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let texts = svg_texts(&fig);
+        assert!(texts.iter().any(|t| t.ends_with("given against the given human")), "{format}: {texts:?}");
+    }
+}
+
+/// A game's own human is the default only while nothing about the human is named: a
+/// selection or a γ_H names the pedagogic or the IRL model, and a new horizon rebuilds her
+/// (RedBlue with horizon 3 still waits twice and fetches at the last turn: γ + γ², by
+/// hand).
+#[test]
+fn the_own_human_gives_way_to_a_named_model_and_follows_the_horizon() {
+    let human = |args: &[&str]| {
+        let o = cirl(&[&["solve", "redblue", "--json"][..], args].concat());
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        (v["human"].as_str().unwrap().to_string(), v["expected"].as_f64().unwrap())
+    };
+    assert_eq!(human(&["--selection", "payoff"]).0, "pedagogic");
+    assert_eq!(human(&["--gamma-h", "0.9"]).0, "pedagogic");
+    let (who, value) = human(&["--horizon", "3"]);
+    assert!(who == "given" && (value - 1.71).abs() < 1e-12, "{who} {value}");
+    // With horizon 2 her colour comes too late: the robot fetches a guess at once (0.5)
+    // and she takes hers at the fork (γ·1), by hand.
+    assert!((human(&["--horizon", "2"]).1 - (0.5 + 0.9)).abs() < 1e-12);
+    let o = cirl(&["solve", "redblue", "--given", "--selection", "payoff"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }

@@ -30,8 +30,8 @@ pub struct Game {
     pub(crate) compiled: CompiledGame<TabularGame>,
     /// The user's objects, for a game from callables (shared by its `with_prior` copies).
     objects: Option<Arc<Objects>>,
-    /// The game's own human (a file's `human_policy` section, a built-in's hand-written
-    /// human), for `Human.given(game)` and a `solve` with no human.
+    /// The game's own human (a file's `human_policy` section, the human of the code a
+    /// built-in comes from), for `Human.given(game)` and a `solve` with no human.
     pub(crate) own_human: Option<Arc<cirl::human::LiteralHuman>>,
 }
 

@@ -69,8 +69,8 @@ impl Human {
         if game.own_human.is_some() {
             return Self::given(py, game, None, false);
         }
-        let beta = run::Beta::Boltzmann(5.0);
-        Ok(Self { kind: run::ModelKind::Pedagogic, beta, selection: None, gamma_h: 0.95, given: None })
+        let (beta, gamma_h) = (run::DEFAULT_BETA, run::DEFAULT_GAMMA_H);
+        Ok(Self { kind: run::ModelKind::Pedagogic, beta, selection: None, gamma_h, given: None })
     }
 
     pub(crate) fn model(&self, py: Python<'_>) -> PyResult<HumanModel> {
@@ -158,7 +158,7 @@ impl Human {
     ///   returning the probabilities of `human_actions` in their order, asked once per
     ///   `(s, a_R, θ)` (at `turn` 0) or, with `per_turn=True`, at every turn;
     /// - `policy` left out: the game's own human (a game file's `human_policy` section, or a
-    ///   built-in's hand-written human, as `redblue`'s).
+    ///   built-in comes from, as `redblue`'s).
     ///
     /// Raises `GameError` for a row that is not a distribution, a NaN or a negative entry,
     /// an array of the wrong shape or non-zero padding; `ParameterError` for a game with no
@@ -213,7 +213,7 @@ impl Human {
 
 /// Solves `game` for the robot that assumes `human`, with the GIL released while it runs.
 /// With `human` left out, the robot assumes the game's own human (`Human.given(game)`: a
-/// game file's `human_policy` section, a built-in's hand-written human) if it has one, and
+/// game file's `human_policy` section, the human of the code a built-in comes from) if it has one, and
 /// otherwise the pedagogic human at β = 5, as the `cirl` tool does.
 ///
 /// `solver` is `"tree"` (the exact belief-tree equilibrium of eq. 4), `"plans"`

@@ -144,9 +144,10 @@ impl fmt::Display for WardrobeState {
 ///
 /// Against the code's human the robot pushes the wardrobe to her corner with her. It
 /// learns the corner only from her moves, which follow her own joint plan: the wardrobe
-/// reaches (0,0) at turn 8, (0,2) at turn 4 and the two others at turn 6, for an exact
-/// value of `(γ⁸ + γ⁴ + 2γ⁶)/4 = 0.1332615025` (a robot that knew θ would earn
-/// `(2γ⁴ + 2γ⁶)/4`).
+/// reaches (0,0) at turn 8, (0,2) at turn 4 and the two others at turn 6 (the turns of
+/// the exact solution's episodes), for an exact value of
+/// `(γ⁸ + γ⁴ + 2γ⁶)/4 = 0.1332615025`, which the belief tree of the code's own reduced
+/// POMDP gives too (a robot that knew θ would earn `(2γ⁴ + 2γ⁶)/4`).
 ///
 /// # Example
 /// ```

@@ -747,12 +747,15 @@ pub fn to_file(game: &TabularGame) -> GameFile {
 /// [`TabularGame::from_compiled`] as indented JSON, without a final newline, with
 /// `human`'s policy as its `human_policy` section if a human is given (per turn if it
 /// depends on the turn; a row per state where the robot's action and θ do not matter).
-/// [`parse`] reads it back as the same game, and the section as the same human, to the
-/// bit.
+/// [`parse`] reads it back as the same game, and the section as a given human of the
+/// same probabilities, to the bit (the same [`RuleId::Given`](crate::human::RuleId::Given)
+/// for a given human; a rule's table reads back as the given policy of its numbers).
 ///
 /// # Errors
 /// [`TabularGame::from_compiled`]'s errors (none for a game compiled from its tables);
-/// [`Error::WrongGame`](crate::Error::WrongGame) for a human of another game.
+/// [`Error::WrongGame`](crate::Error::WrongGame) for a human of another game;
+/// [`Error::IdOutOfRange`](crate::Error::IdOutOfRange) for a human given per turn for a
+/// shorter horizon than the game's.
 ///
 /// # Example
 /// ```

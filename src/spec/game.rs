@@ -240,7 +240,7 @@ impl BuiltIn {
     /// The library's errors for a setting out of range (an unknown recipe, a prior that is
     /// not a distribution, a horizon of 0, …).
     pub fn compile(&self) -> crate::Result<CompiledGame<TabularGame>> {
-        self.compile_with_human().map(|(game, _)| game)
+        self.build(false).map(|(game, _)| game)
     }
 
     /// The game, compiled as [`compile`](Self::compile) does, with the game's own human if
@@ -263,6 +263,11 @@ impl BuiltIn {
     /// # Errors
     /// As [`compile`](Self::compile).
     pub fn compile_with_human(&self) -> crate::Result<(CompiledGame<TabularGame>, Option<LiteralHuman>)> {
+        self.build(true)
+    }
+
+    /// The game, and its own human if `human` asks for it and the game has one.
+    fn build(&self, human: bool) -> crate::Result<(CompiledGame<TabularGame>, Option<LiteralHuman>)> {
         let game = match self {
             BuiltIn::Table1 { prior } => {
                 let w = CountChefWorld::table1();
@@ -300,26 +305,28 @@ impl BuiltIn {
                 })
             }
             BuiltIn::RedBlue {} => {
-                let typed = CompiledGame::new(&RedBlue)?;
-                let human = LiteralHuman::from_policy(&typed, false, |_, s, r, th| RedBlue.human_policy(s, r, th))?;
-                let game = tabular(&typed, |l: Label<'_, RedBlue>| match l {
+                let label = |l: Label<'_, RedBlue>| match l {
                     Label::State(_, s) => s.to_string(),
                     Label::Human(_, _, c) | Label::Objective(_, c) => format!("{c:?}").to_lowercase(),
                     Label::Robot(_, _, a) => a.to_string(),
-                })?;
-                return Ok((game, Some(human)));
+                };
+                return with_own(
+                    &RedBlue,
+                    human.then_some(|s: &_, r: &_, th: &_| RedBlue.human_policy(s, r, th)),
+                    label,
+                );
             }
             BuiltIn::WormyApples { two_phase, discount } => {
                 let wormy = WormyApples::new(two_phase.unwrap_or(false), discount.unwrap_or(0.99))?;
-                return with_human(&wormy, |s, r, th| wormy.human_policy(s, r, th));
+                return with_own(&wormy, human.then_some(|s: &_, r: &_, th: &_| wormy.human_policy(s, r, th)), shown);
             }
             BuiltIn::MealChoice { feedback_time } => {
                 let meal = MealChoice::new(feedback_time.unwrap_or(3))?;
-                return with_human(&meal, |s, r, th| meal.human_policy(s, r, th));
+                return with_own(&meal, human.then_some(|s: &_, r: &_, th: &_| meal.human_policy(s, r, th)), shown);
             }
             BuiltIn::Wardrobe {} => {
-                let wardrobe = Wardrobe::new();
-                return with_human(&wardrobe, |s, r, th| wardrobe.human_policy(s, r, th));
+                let w = Wardrobe::new();
+                return with_own(&w, human.then_some(|s: &_, r: &_, th: &_| w.human_policy(s, r, th)), shown);
             }
             BuiltIn::Buttons { salience } => {
                 tabular(&CompiledGame::new(&Buttons::new(salience.unwrap_or(0.0))?)?, |l: Label<'_, Buttons>| match l {
@@ -333,12 +340,20 @@ impl BuiltIn {
     }
 }
 
-/// The tabular game of `domain`, labelled by the `Display` of its states, actions and
-/// objectives, and its own human, `policy`, given as data (stationary).
-fn with_human<G>(
+/// The tabular game of `domain` in the names of `label`, with its own human `policy`
+/// given as data (stationary) when it is asked for.
+fn with_own<G: CirlGame>(
     domain: &G,
-    policy: impl Fn(&G::State, &G::RobotAction, &G::Objective) -> Vec<f64>,
-) -> crate::Result<(CompiledGame<TabularGame>, Option<LiteralHuman>)>
+    policy: Option<impl Fn(&G::State, &G::RobotAction, &G::Objective) -> Vec<f64>>,
+    label: impl Fn(Label<'_, G>) -> String,
+) -> crate::Result<(CompiledGame<TabularGame>, Option<LiteralHuman>)> {
+    let typed = CompiledGame::new(domain)?;
+    let human = policy.map(|p| LiteralHuman::from_policy(&typed, false, |_, s, r, th| p(s, r, th))).transpose()?;
+    Ok((tabular(&typed, label)?, human))
+}
+
+/// A label by the `Display` of the game's states, actions and objectives.
+fn shown<G>(l: Label<'_, G>) -> String
 where
     G: CirlGame,
     G::State: std::fmt::Display,
@@ -346,15 +361,12 @@ where
     G::RobotAction: std::fmt::Display,
     G::Objective: std::fmt::Display,
 {
-    let typed = CompiledGame::new(domain)?;
-    let human = LiteralHuman::from_policy(&typed, false, |_, s, r, th| policy(s, r, th))?;
-    let game = tabular(&typed, |l: Label<'_, G>| match l {
+    match l {
         Label::State(_, s) => s.to_string(),
         Label::Human(_, _, a) => a.to_string(),
         Label::Robot(_, _, a) => a.to_string(),
         Label::Objective(_, o) => o.to_string(),
-    })?;
-    Ok((game, Some(human)))
+    }
 }
 
 fn tabular<G: CirlGame>(

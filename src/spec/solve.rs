@@ -211,6 +211,13 @@ impl From<SelectionRule> for Selection {
     }
 }
 
+/// The β of the front ends' default human, the pedagogic human at β = 5 (the paper's
+/// Table 1 β), when a game has no human of its own and none is named.
+pub const DEFAULT_BETA: Beta = Beta::Boltzmann(5.0);
+
+/// The IRL baseline's default discount γ_H (the authors' 0.95).
+pub const DEFAULT_GAMMA_H: f64 = 0.95;
+
 /// The human model of `kind` with rule `beta` (`gamma_h` is the IRL baseline's discount).
 ///
 /// # Errors

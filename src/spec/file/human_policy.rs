@@ -62,6 +62,14 @@ pub(super) fn read(
             return fail([root(), vec![key("per_turn")]].concat(), "a policy per turn needs the game's horizon");
         }
     };
+    // The rows are expanded to one entry per (t, s, a_R, θ) before they are checked: their
+    // size, from the file's horizon, is checked against the memory budget first (about
+    // 64 bytes an entry, its key and its row).
+    let tables = game.tables();
+    let entries = turns as f64 * (tables.num_pairs() * tables.num_objectives()) as f64;
+    game.limits()
+        .check_memory("bytes of the human_policy section's rows", 64.0 * entries)
+        .map_err(|e| (root(), e.to_string()))?;
     let names: Vec<String> = f.states.iter().map(|s| s.name.clone()).collect();
     let states = index_of(&names);
     let objectives = index_of(&f.objectives);
