@@ -591,6 +591,10 @@ fn check(game: &str) -> Result<(), CliError> {
     let _ = writeln!(o, "  objectives          {} ({})", t.num_objectives(), loaded.game.objectives().join(", "));
     let horizon = t.horizon().map_or("none".to_string(), |h| h.to_string());
     let _ = writeln!(o, "  discount            {}, horizon {horizon}", t.discount());
+    if let Some(own) = &loaded.human {
+        let per = if own.depends_on_turn() { "per turn" } else { "stationary" };
+        let _ = writeln!(o, "  own human           given as data ({per}): the default of solve and simulate");
+    }
     emit(&o)
 }
 

@@ -1446,6 +1446,9 @@ fn solve_builtin_uses_its_own_human() {
     let o = cirl(&["solve", "table1", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!((v["human"].as_str(), v["beta"].as_str()), (Some("pedagogic"), Some("5")));
+    // `cirl check` says which games have a human of their own.
+    assert!(stdout(&cirl(&["check", "redblue"])).contains("own human           given as data (stationary)"));
+    assert!(!stdout(&cirl(&["check", "table1"])).contains("own human"));
 }
 
 /// `cirl simulate` on a game with a human of its own plays her, against the robot that
