@@ -12,6 +12,10 @@ solution's path, the time-indexed literal Boltzmann human after it leaves it
 under a random policy, within 4 standard errors.
 
 Run: ``python python/bench/env_throughput.py [--num-envs 1024] [--steps 300] [--check]``.
+
+OpenBLAS runs with one thread (``OPENBLAS_NUM_THREADS=1`` unless it is set): its idle
+worker threads spin after a call, and on a 2-core machine they take a core from whichever
+side is being timed, about halving both.
 """
 
 from __future__ import annotations
@@ -19,11 +23,14 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import random
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads OpenBLAS
+
+import numpy as np  # noqa: E402
 
 import cirl
 import cirl.gym
