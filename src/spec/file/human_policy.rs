@@ -185,42 +185,36 @@ pub(super) fn section(
             if st.terminal {
                 continue;
             }
-            // policy[r] is the (a_H × θ) block of robot action r.
+            // policy[r] is the (a_H × θ) block of robot action r, a column per θ.
             let policy = (0..st.robot_actions.len())
-                .map(|r| human.policy(t, s, crate::game::RobotActionId::new(r)).map(|m| m.into_owned()))
+                .map(|r| human.policy(t, s, crate::game::RobotActionId::new(r)))
                 .collect::<crate::Result<Vec<_>>>()?;
-            let column = |r: usize, th: usize| -> Vec<f64> { policy[r].column(th).iter().copied().collect() };
-            let as_object = |p: Vec<f64>| -> Value {
-                Value::Object(
-                    st.human_actions
-                        .iter()
-                        .zip(p)
-                        .filter(|(_, x)| *x > 0.0)
-                        .map(|(n, x)| (n.clone(), x.into()))
-                        .collect(),
-                )
+            let column = |r: usize, th: usize| policy[r].column(th);
+            // Two rows that are the same to the bit.
+            let same = |(r, th): (usize, usize), (r0, th0): (usize, usize)| {
+                column(r, th).iter().zip(column(r0, th0).iter()).all(|(x, y)| x.to_bits() == y.to_bits())
             };
-            let turn = per_turn.then_some(t);
-            let row = |robot: Option<usize>, objective: Option<usize>, p| PolicyRow {
-                state: st.name.clone(),
-                robot: robot.map(|r| st.robot_actions[r].clone()),
-                objective: objective.map(|th| objectives[th].clone()),
-                turn,
-                policy: as_object(p),
+            let (nr, nt) = (policy.len(), objectives.len());
+            let row = |robot: Option<usize>, objective: Option<usize>| {
+                let p = column(robot.unwrap_or(0), objective.unwrap_or(0));
+                let named = st.human_actions.iter().zip(p.iter()).filter(|(_, x)| **x > 0.0);
+                PolicyRow {
+                    state: st.name.clone(),
+                    robot: robot.map(|r| st.robot_actions[r].clone()),
+                    objective: objective.map(|th| objectives[th].clone()),
+                    turn: per_turn.then_some(t),
+                    policy: Value::Object(named.map(|(n, x)| (n.clone(), (*x).into())).collect()),
+                }
             };
-            let bits = |p: &[f64]| p.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            let first = bits(&column(0, 0));
-            let all_same = (0..policy.len()).all(|r| (0..objectives.len()).all(|th| bits(&column(r, th)) == first));
-            if all_same {
-                rows.push(row(None, None, column(0, 0)));
+            if (0..nr).all(|r| (0..nt).all(|th| same((r, th), (0, 0)))) {
+                rows.push(row(None, None));
                 continue;
             }
-            for th in 0..objectives.len() {
-                let one = bits(&column(0, th));
-                if (0..policy.len()).all(|r| bits(&column(r, th)) == one) {
-                    rows.push(row(None, Some(th), column(0, th)));
+            for th in 0..nt {
+                if (0..nr).all(|r| same((r, th), (0, th))) {
+                    rows.push(row(None, Some(th)));
                 } else {
-                    rows.extend((0..policy.len()).map(|r| row(Some(r), Some(th), column(r, th))));
+                    rows.extend((0..nr).map(|r| row(Some(r), Some(th))));
                 }
             }
         }
