@@ -173,6 +173,16 @@ impl Game {
 /// anything else as Python's `str` (which prints a float as the shortest text that reads
 /// back to the same float).
 fn key_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    key_text_at(v, 0)
+}
+
+/// The most items a built-in's list setting is read to (a prior, recipes).
+const MAX_KEY_ITEMS: usize = 1 << 20;
+
+/// [`key_text`] of a value `depth` lists deep: a key's value is a scalar, a list or a list
+/// of lists (count recipes), so anything deeper is a `ParameterError`, not a recursion
+/// as deep as the caller's nesting.
+fn key_text_at(v: &Bound<'_, PyAny>, depth: usize) -> PyResult<String> {
     if v.is_instance_of::<PyBool>() {
         return Ok(if v.is_truthy()? { "true" } else { "false" }.to_string());
     }
@@ -180,9 +190,16 @@ fn key_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
     if !list(v) {
         return Ok(v.str()?.to_string());
     }
-    let items = v.try_iter()?.collect::<PyResult<Vec<_>>>()?;
+    if depth == 2 {
+        return Err(parameter(v.py(), "a built-in's setting is a value, a list or a list of lists, not deeper"));
+    }
+    // An iterator may be endless: at most MAX_KEY_ITEMS items are read.
+    let items = v.try_iter()?.take(MAX_KEY_ITEMS + 1).collect::<PyResult<Vec<_>>>()?;
+    if items.len() > MAX_KEY_ITEMS {
+        return Err(parameter(v.py(), format!("a built-in's setting has more than {MAX_KEY_ITEMS} items")));
+    }
     let sep = if items.first().is_some_and(list) { ";" } else { "," };
-    Ok(items.iter().map(key_text).collect::<PyResult<Vec<_>>>()?.join(sep))
+    Ok(items.iter().map(|x| key_text_at(x, depth + 1)).collect::<PyResult<Vec<_>>>()?.join(sep))
 }
 
 /// `x` (a numpy array or nested lists) as a float64 array, read through numpy's C API.

@@ -288,6 +288,16 @@ def test_builtins_take_their_keys_as_python_values():
     assert c.objectives == ["salad", "soup"] and c.prior.tolist() == [0.8, 0.2]
     with pytest.raises(cirl.ParameterError):
         cirl.Game.builtin("table1", prior="0.25,0.25,0.25,0.25&horizon=9")
+    # Hostile values: nesting deeper than a list of lists, and an endless iterator.
+    deep: list = [0.25]
+    for _ in range(100_000):
+        deep = [deep]
+    with pytest.raises(cirl.ParameterError, match="not deeper"):
+        cirl.Game.builtin("table1", prior=deep)
+    import itertools
+
+    with pytest.raises(cirl.ParameterError, match="more than"):
+        cirl.Game.builtin("table1", prior=itertools.count())
 
 
 def test_numpy_shapes():
