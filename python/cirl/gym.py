@@ -74,6 +74,18 @@ def _seed(seed: Any) -> int:
     return s
 
 
+def _index(action: Any) -> int:
+    """An action as an index, or ``InvalidInputError`` (a bool or a float is not one)."""
+    try:
+        if isinstance(action, (bool, np.bool_)):
+            raise TypeError
+        return operator.index(action)
+    except TypeError:
+        raise InvalidInputError(
+            f"the action must be an integer index into robot_actions, not {action!r}", "BadAction", {}
+        ) from None
+
+
 class _Core:
     """N copies of the game in Rust and the numpy arrays they are stepped into."""
 
@@ -157,19 +169,6 @@ class _Core:
             d["features"] = spaces.Box(f.min(axis=0), f.max(axis=0), (f.shape[1],), dtype=np.float32)
         return spaces.Dict(d)
 
-    def observation(self, i: int) -> Dict[str, Any]:
-        """Copy i's observation."""
-        obs: Dict[str, Any] = {
-            "state": int(self.states[i]),
-            "turn": int(self.turns[i]),
-            "last_human": int(self.last_human[i] + 1),
-        }
-        if self.beliefs is not None:
-            obs["belief"] = self.beliefs[i].copy()
-        if self.features is not None:
-            obs["features"] = self.features[self.states[i]].copy()
-        return obs
-
     def observations(self) -> Dict[str, Any]:
         """Every copy's observation, batched."""
         obs: Dict[str, Any] = {
@@ -216,46 +215,51 @@ class Env(gymnasium.Env):
         self.robot_actions = self._core.robot_actions
         self.human_actions = self._core.human_actions
         self._done = True
-        self._action = np.zeros(1, dtype=np.int64)
+        # One copy stepped by the core's own single step (it returns the whole tuple).
+        self._step = self._core.env.step_one
+        self._features = self._core.features
+        self._mask: np.ndarray = self._core.masks[0].copy()
 
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
         super().reset(seed=None if seed is None else _seed(seed))
-        self._core.reset(seed)
+        c = self._core
+        if seed is None and c.fresh:
+            seed = c.seed
+        c.fresh = False
+        obs, info = c.env.reset_one(seed)
+        if self._features is not None:
+            obs["features"] = self._features[obs["state"]].copy()
         self._done = False
-        return self._core.observation(0), self._info()
+        self._mask = info["action_mask"]
+        return obs, info
 
     def step(self, action: Any) -> Tuple[Dict[str, Any], float, bool, bool, Dict[str, Any]]:
         if self._done:
             raise InvalidInputError(
                 "the episode has ended: call reset() before the next step", "EpisodeOver", {}
             )
+        if type(action) is not int:
+            action = _index(action)
         try:
-            if isinstance(action, (bool, np.bool_)):
-                raise TypeError
-            self._action[0] = operator.index(action)
-        except TypeError:
-            raise InvalidInputError(
-                f"the action must be an integer index into robot_actions, not {action!r}", "BadAction", {}
-            ) from None
-        self._core.step(self._action)
-        c = self._core
-        terminated, truncated = bool(c.terminated[0]), bool(c.truncated[0])
+            obs, reward, terminated, truncated, info = self._step(action)
+        except OverflowError:
+            raise InvalidInputError(f"the action {action} is not an index into robot_actions", "BadAction", {}) from None
+        if self._features is not None:
+            obs["features"] = self._features[obs["state"]].copy()
         self._done = terminated or truncated
-        return c.observation(0), float(c.rewards[0]), terminated, truncated, self._info()
+        self._mask = info["action_mask"]
+        return obs, reward, terminated, truncated, info
 
     def action_masks(self) -> np.ndarray:
         """The current state's mask over ``robot_actions`` (all true once the episode ended)."""
-        mask: np.ndarray = self._core.masks[0].copy()
-        return mask
+        return self._mask.copy()
 
     def objective(self) -> Any:
         """The true objective of the current episode (the game's label)."""
         return self._core.env.objective_labels()[self._core.env.objectives()[0]]
 
-    def _info(self) -> Dict[str, Any]:
-        return {"action_mask": self._core.masks[0].copy()}
 
 
 class VectorEnv(gymnasium.vector.VectorEnv):

@@ -2,7 +2,7 @@
 //! simulated human (`cirl::env::VecEnv`), stepped in Rust with the GIL released, into the
 //! caller's numpy arrays.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use cirl::env::{Batch, BeliefView, VecEnv as Core};
@@ -14,8 +14,9 @@ use cirl::spec::solve::{self as run};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3, PyReadonlyArray4, PyUntypedArrayMethods,
 };
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyDict, PyString, PyTuple};
 
 use crate::errors::{OrRaise, parameter};
 use crate::game::{Game, calling, or_stash};
@@ -269,6 +270,9 @@ pub struct VecEnv {
     num_envs: usize,
     has_belief: bool,
     max_turns: usize,
+    /// Whether a call of one copy (`step_one`, `reset_one`) is running: a second one, from
+    /// another thread or from a Python human inside the first, is refused, never waited for.
+    busy_one: AtomicBool,
 }
 
 /// One side's union: its labels, and each state's actions as indices into them.
@@ -423,6 +427,7 @@ impl VecEnv {
             num_envs,
             has_belief,
             max_turns,
+            busy_one: AtomicBool::new(false),
         })
     }
 
@@ -486,6 +491,25 @@ impl VecEnv {
     fn step(&self, py: Python<'_>, actions: PyReadonlyArray1<'_, i64>) -> PyResult<()> {
         let actions = actions.as_slice().map_err(|e| parameter(py, format!("actions: {e}")))?;
         self.run(py, Call::Step(actions))
+    }
+
+    /// Steps an environment of one copy with `action` and returns Gymnasium's step tuple,
+    /// `(obs, reward, terminated, truncated, info)`: `obs` holds `"state"`, `"turn"`,
+    /// `"last_human"` (the union index + 1, 0 at the first turn) and, with a belief view,
+    /// `"belief"`; `info` holds `"action_mask"`, a fresh array. The arrays are left as
+    /// they were (`Env` reads only what these calls return). Errors as `step`.
+    fn step_one<'py>(&self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
+        let (obs, reward, terminated, truncated, info) = self.one(py, Call::Step(&[action]))?;
+        (obs, reward, terminated, truncated, info).into_pyobject(py)
+    }
+
+    /// Starts the episode of an environment of one copy (seeded again with `seed`, as
+    /// `reset`) and returns Gymnasium's `(obs, info)`, as `step_one`.
+    #[pyo3(signature = (seed = None))]
+    fn reset_one<'py>(&self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyTuple>> {
+        let call = Call::Reset(seed.map_or(Seeds::Same, Seeds::All));
+        let (obs, _, _, _, info) = self.one(py, call)?;
+        (obs, info).into_pyobject(py)
     }
 
     /// Each copy's state id.
@@ -617,6 +641,70 @@ impl VecEnv {
         }
     }
 
+    /// Resets or steps an environment of one copy into buffers of its own, with the GIL
+    /// released, and returns what it wrote as `step_one` does.
+    #[allow(clippy::type_complexity)]
+    fn one<'py>(
+        &self,
+        py: Python<'py>,
+        call: Call<'_>,
+    ) -> PyResult<(Bound<'py, PyDict>, f64, bool, bool, Bound<'py, PyDict>)> {
+        if self.num_envs != 1 {
+            return Err(parameter(py, format!("step_one and reset_one take one copy, not {}", self.num_envs)));
+        }
+        let nt = self.game.get().compiled.tables().num_objectives();
+        let (mut state, mut turn, mut last, mut reward) = ([0i64], [0i64], [0i64], [0.0]);
+        let (mut terminated, mut truncated) = ([false], [false]);
+        let mut mask = vec![false; self.robot_labels.len()];
+        let mut belief = self.has_belief.then(|| vec![0.0; nt]);
+        let mut batch = Batch {
+            states: &mut state,
+            turns: &mut turn,
+            last_human: &mut last,
+            rewards: &mut reward,
+            terminated: &mut terminated,
+            truncated: &mut truncated,
+            masks: Some(&mut mask),
+            beliefs: belief.as_deref_mut(),
+            features: None,
+        };
+        if self.busy_one.swap(true, Ordering::Acquire) {
+            return Err(crate::errors::cirl_error(py, busy()));
+        }
+        let ran = self.locked(py, call, &mut batch);
+        self.busy_one.store(false, Ordering::Release);
+        ran?;
+        let obs = PyDict::new(py);
+        obs.set_item(intern!(py, "state"), state[0])?;
+        obs.set_item(intern!(py, "turn"), turn[0])?;
+        obs.set_item(intern!(py, "last_human"), last[0] + 1)?;
+        if let Some(b) = belief {
+            obs.set_item(intern!(py, "belief"), PyArray1::from_vec(py, b))?;
+        }
+        let info = PyDict::new(py);
+        info.set_item(intern!(py, "action_mask"), PyArray1::from_vec(py, mask))?;
+        Ok((obs, reward[0], terminated[0], truncated[0], info))
+    }
+
+    /// Runs `call` on the copies into `batch`, with the GIL released.
+    fn locked(&self, py: Python<'_>, call: Call<'_>, batch: &mut Batch<'_>) -> PyResult<()> {
+        let lock = &self.core;
+        calling(|| {
+            // The lock is waited for with the GIL released: another thread's step holds it
+            // and may need the GIL (a Python human) to finish.
+            py.detach(|| {
+                let mut core = lock.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+                match call {
+                    Call::Step(a) => core.step(a, batch),
+                    Call::Reset(Seeds::Same) => core.reset(batch),
+                    Call::Reset(Seeds::All(seed)) => core.reseed(seed, batch),
+                    Call::Reset(Seeds::Each(seeds)) => core.reseed_each(seeds, batch),
+                }
+            })
+        })?
+        .or_raise(py)
+    }
+
     /// Resets or steps every copy into the arrays, with the GIL released.
     fn run(&self, py: Python<'_>, call: Call<'_>) -> PyResult<()> {
         let a = &self.arrays;
@@ -647,20 +735,6 @@ impl VecEnv {
             beliefs: beliefs.as_mut().map(|b| b.as_slice_mut()).transpose().map_err(contiguous)?,
             features: None,
         };
-        let lock = &self.core;
-        calling(|| {
-            // The lock is waited for with the GIL released: another thread's step holds it
-            // and may need the GIL (a Python human) to finish.
-            py.detach(|| {
-                let mut core = lock.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-                match call {
-                    Call::Step(a) => core.step(a, &mut batch),
-                    Call::Reset(Seeds::Same) => core.reset(&mut batch),
-                    Call::Reset(Seeds::All(seed)) => core.reseed(seed, &mut batch),
-                    Call::Reset(Seeds::Each(seeds)) => core.reseed_each(seeds, &mut batch),
-                }
-            })
-        })?
-        .or_raise(py)
+        self.locked(py, call, &mut batch)
     }
 }

@@ -104,6 +104,34 @@ def test_seeds_give_the_same_episodes_and_no_seed_fresh_ones():
         vec().reset(seed=[1, 2])
 
 
+def test_the_single_environment_plays_the_episodes_of_one_vector_copy():
+    # Env steps one copy by its own call; VectorEnv(num_envs=1) through its arrays. With
+    # the same seed and actions they give the same episodes, beliefs and masks, bit for
+    # bit (the vector copy resets on the step after an episode ends, Env on reset()).
+    game = cirl.Game.builtin("chefworld")
+    human = cirl.Human.pedagogic(BETA)
+    one = cirl.gym.Env(game, human, seed=11, belief=human)
+    vec = cirl.gym.VectorEnv(game, human, num_envs=1, seed=11, belief=human)
+    obs, info = one.reset()
+    vobs, vinfo = vec.reset()
+    rng = np.random.default_rng(0)
+    episodes = 0
+    for _ in range(400):
+        for key in ("state", "turn", "last_human", "belief"):
+            assert np.array_equal(np.asarray(obs[key]), vobs[key][0]), key
+        assert np.array_equal(info["action_mask"], vinfo["action_mask"][0])
+        assert np.array_equal(one.action_masks(), info["action_mask"])
+        a = int(rng.choice(np.flatnonzero(info["action_mask"])))
+        obs, r, term, trunc, info = one.step(a)
+        vobs, vr, vterm, vtrunc, vinfo = vec.step(np.array([a]))
+        assert (r, term, trunc) == (vr[0], vterm[0], vtrunc[0])
+        if term or trunc:
+            episodes += 1
+            obs, info = one.reset()
+            vobs, _, _, _, vinfo = vec.step(np.array([0]))
+    assert episodes > 50
+
+
 def test_copies_reset_on_the_step_after_their_episode_ends():
     env = cirl.gym.VectorEnv(table1(), cirl.Human.literal(BETA), num_envs=3)
     obs, info = env.reset(seed=2)
