@@ -2,8 +2,10 @@
 human at β = 5, without the belief observation, beside a plain-Python implementation of
 the same environment in the same form: the vectorised environment (``VectorEnv``, N
 copies stepped in one call, next-step autoreset) against a Python loop over N plain
-copies, and the single environment (``Env``) against one plain copy. The learner takes the
-first action each state allows.
+copies, and the single environment (``Env``) against one plain copy in ``Env``'s form (a
+dict observation, the mask in ``info``, a reset after each episode). The learner takes the
+first action each state allows. It also times an environment of that form that does no
+work at all: the most that any single environment can reach in this loop.
 
 The plain environment reads the same compiled tables and the same exact solution (from
 their JSON) and plays the same human: her equilibrium policy while the robot follows the
@@ -186,6 +188,62 @@ class Plain:
         return obs, rewards, term, {"action_mask": np.stack([self.mask(i) for i in range(self.n)])}
 
 
+class PlainEnv:
+    """One plain copy in ``Env``'s form: a dict of ints as the observation, the mask in
+    ``info``."""
+
+    def __init__(self, game: cirl.Game, seed: int) -> None:
+        self.p = Plain(game, 1, seed)
+        self.masks = [np.isin(np.arange(self.p.width), row) for row in self.p.robot_global]
+        self.ended = np.ones(self.p.width, dtype=bool)
+
+    def _obs(self) -> Dict[str, int]:
+        p = self.p
+        return {"state": p.state[0], "turn": p.turn[0], "last_human": p.last[0] + 1}
+
+    def reset(self) -> Tuple[Dict[str, int], Dict[str, np.ndarray]]:
+        self.p._reset(0)
+        return self._obs(), {"action_mask": self.masks[self.p.state[0]].copy()}
+
+    def step(self, action: int) -> Tuple[Dict[str, int], float, bool, bool, Dict[str, np.ndarray]]:
+        reward, done = self.p.step_one(0, action)
+        mask = self.ended.copy() if done else self.masks[self.p.state[0]].copy()
+        return self._obs(), reward, done, False, {"action_mask": mask}
+
+
+class Floor:
+    """The cheapest environment in ``Env``'s form: constant answers, episodes of the
+    game's horizon. No implementation of ``Env`` steps faster than this in the same loop."""
+
+    def __init__(self, game: cirl.Game) -> None:
+        self.mask = np.ones(len(cirl._cirl.VecEnv(game, "uniform", 1).robot_actions()), dtype=bool)
+        self.horizon = game.horizon or 1
+        self.turn = 0
+
+    def reset(self) -> Tuple[Dict[str, int], Dict[str, np.ndarray]]:
+        self.turn = 0
+        return {"state": 0, "turn": 0, "last_human": 0}, {"action_mask": self.mask.copy()}
+
+    def step(self, action: int) -> Tuple[Dict[str, int], float, bool, bool, Dict[str, np.ndarray]]:
+        self.turn += 1
+        done = self.turn >= self.horizon
+        return {"state": 0, "turn": self.turn, "last_human": 0}, 0.0, done, False, {"action_mask": self.mask.copy()}
+
+
+def one_episode_at_a_time(env: Any) -> Any:
+    """``env``'s step as ``rate`` calls it, with a reset after each episode (as a
+    single-environment learner does)."""
+
+    def step(action: np.ndarray) -> Tuple[Any, ...]:
+        out: Tuple[Any, ...] = env.step(int(action))
+        if out[2] or out[3]:
+            _, info = env.reset()
+            return (*out[:4], info)
+        return out
+
+    return step
+
+
 def rate(step: Any, first_mask: np.ndarray, steps: int, per_call: int) -> float:
     """Steps per second of ``step(actions) -> (..., info)`` taking the first allowed action."""
     mask = first_mask
@@ -213,22 +271,14 @@ def main() -> None:
     pv = max(rate(plain.step, np.stack([plain.mask(i) for i in range(n)]), max(1, a.steps // 30), n) for _ in range(3))
 
     single = cirl.gym.Env(game, human, seed=1)
-
-    def single_step(action: np.ndarray) -> Tuple[Any, ...]:
-        out = single.step(int(action))
-        if out[2] or out[3]:
-            _, info = single.reset()
-            return (*out[:4], info)
-        return out
-
     _, info = single.reset()
-    s = max(rate(single_step, info["action_mask"], 100_000, 1) for _ in range(3))
-    one = Plain(game, 1, 1)
-
-    def plain_step(action: np.ndarray) -> Tuple[Any, ...]:
-        return one.step(np.array([action]))
-
-    ps = max(rate(lambda x: plain_step(x) and (None, {"action_mask": one.mask(0)}), one.mask(0), 20_000, 1) for _ in range(3))
+    s = max(rate(one_episode_at_a_time(single), info["action_mask"], 100_000, 1) for _ in range(3))
+    one = PlainEnv(game, 1)
+    _, info = one.reset()
+    ps = max(rate(one_episode_at_a_time(one), info["action_mask"], 20_000, 1) for _ in range(3))
+    floor = Floor(game)
+    _, info = floor.reset()
+    fs = max(rate(one_episode_at_a_time(floor), info["action_mask"], 100_000, 1) for _ in range(3))
     def uniform(turn: int, state: Any, robot: Any, objective: Any, actions: List[Any]) -> List[float]:
         return [1.0 / len(actions)] * len(actions)
 
@@ -237,7 +287,8 @@ def main() -> None:
     vp = max(rate(with_python.step, info["action_mask"], max(1, a.steps // 30), n) for _ in range(3))
     print(f"VectorEnv, N = {n}: {v:,.0f} steps/s; plain Python, a loop over {n} copies: {pv:,.0f} steps/s ({v / pv:.0f}×)")
     print(f"VectorEnv, N = {n}, a Python human (uniform): {vp:,.0f} steps/s")
-    print(f"Env: {s:,.0f} steps/s; plain Python, one copy: {ps:,.0f} steps/s ({s / ps:.0f}×)")
+    print(f"Env: {s:,.0f} steps/s; plain Python, one copy: {ps:,.0f} steps/s ({s / ps:.1f}×)")
+    print(f"an Env that does nothing, in the same loop: {fs:,.0f} steps/s ({fs / ps:.1f}× the plain one)")
 
     if a.check:
         # The same environment: mean returns under a random policy agree.
