@@ -28,6 +28,18 @@ fn action_id(
     Err(crate::errors::cirl_error(py, e))
 }
 
+/// A logged step's turn: a count from 0, so a negative or huge int is `InvalidInputError`
+/// (not Python's `OverflowError`).
+fn turn_of(py: Python<'_>, turn: &Bound<'_, PyAny>) -> PyResult<usize> {
+    match turn.extract::<usize>() {
+        Err(_) if turn.is_instance_of::<pyo3::types::PyInt>() => {
+            let e = cirl::Error::Unknown { what: "turn of the logged step (a count from 0)", label: turn.to_string() };
+            Err(crate::errors::cirl_error(py, e))
+        }
+        t => t,
+    }
+}
+
 /// The maximum-likelihood β of the time-indexed literal Boltzmann human
 /// (`Human.literal(β)`) from logged play, with its 95 % likelihood-ratio interval:
 /// `results.BetaFit`. `episodes` is a list of `results.Episode` (what `Solution.simulate`
@@ -36,7 +48,7 @@ fn action_id(
 /// unknown and marginalized under the game's prior. `docs/fit.md` has the formulas.
 ///
 /// Raises `GameError` for no steps, `InvalidInputError` for a label the game does not
-/// have or a turn past the horizon, `BudgetExceededError` past the game's budgets.
+/// have or a turn that is negative or past the horizon, `BudgetExceededError` past the game's budgets.
 #[pyfunction]
 pub fn fit_beta(py: Python<'_>, game: Py<Game>, episodes: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
     let g = game.get();
@@ -67,7 +79,7 @@ pub fn fit_beta(py: Python<'_>, game: Py<Game>, episodes: &Bound<'_, PyAny>) -> 
             let r = action_id(py, "robot", nr, |i| g.robot_obj(py, s, RobotActionId::new(i)), &robot)?;
             let h = action_id(py, "human", nh, |i| g.human_obj(py, s, HumanActionId::new(i)), &human)?;
             out.push(LoggedStep::new(
-                turn.extract()?,
+                turn_of(py, &turn)?,
                 c.state(s).or_raise(py)?.clone(),
                 c.robot_action(s, RobotActionId::new(r)).or_raise(py)?.clone(),
                 c.human_action(s, HumanActionId::new(h)).or_raise(py)?.clone(),
