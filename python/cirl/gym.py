@@ -218,7 +218,7 @@ class Env(gymnasium.Env):
         # One copy stepped by the core's own single step (it returns the whole tuple).
         self._step = self._core.env.step_one
         self._features = self._core.features
-        self._mask: np.ndarray = self._core.masks[0].copy()
+        self._state = 0
 
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
@@ -232,7 +232,7 @@ class Env(gymnasium.Env):
         if self._features is not None:
             obs["features"] = self._features[obs["state"]].copy()
         self._done = False
-        self._mask = info["action_mask"]
+        self._state = obs["state"]
         return obs, info
 
     def step(self, action: Any) -> Tuple[Dict[str, Any], float, bool, bool, Dict[str, Any]]:
@@ -249,17 +249,18 @@ class Env(gymnasium.Env):
         if self._features is not None:
             obs["features"] = self._features[obs["state"]].copy()
         self._done = terminated or truncated
-        self._mask = info["action_mask"]
+        self._state = obs["state"]
         return obs, reward, terminated, truncated, info
 
     def action_masks(self) -> np.ndarray:
         """The current state's mask over ``robot_actions`` (all true once the episode ended)."""
-        return self._mask.copy()
+        if self._done:
+            return np.ones(len(self.robot_actions), dtype=bool)
+        return np.array(self._core.env.state_mask(self._state), dtype=bool)
 
     def objective(self) -> Any:
         """The true objective of the current episode (the game's label)."""
         return self._core.env.objective_labels()[self._core.env.objectives()[0]]
-
 
 
 class VectorEnv(gymnasium.vector.VectorEnv):

@@ -130,6 +130,9 @@ def test_the_single_environment_plays_the_episodes_of_one_vector_copy():
             obs, info = one.reset()
             vobs, _, _, _, vinfo = vec.step(np.array([0]))
     assert episodes > 50
+    # The mask handed out is the caller's: writing into it changes nothing of the env's.
+    info["action_mask"][:] = False
+    assert one.action_masks().any()
 
 
 def test_copies_reset_on_the_step_after_their_episode_ends():
