@@ -106,13 +106,9 @@ impl<'a> Parser<'a> {
     }
     fn next(&mut self) -> Result<&'a str> {
         self.fill(1);
-        match self.ahead.pop_front() {
-            Some(t) => {
-                self.last_line = t.line;
-                Ok(t.text)
-            }
-            None => self.err("unexpected end of input"),
-        }
+        let Some(t) = self.ahead.pop_front() else { return self.err("unexpected end of input") };
+        self.last_line = t.line;
+        Ok(t.text)
     }
     fn colon(&mut self) -> Result<()> {
         match self.peek() {
@@ -126,16 +122,10 @@ impl<'a> Parser<'a> {
         self.peek().is_some_and(|k| k != ":") && self.peek2() == Some(":")
     }
     fn number(&mut self) -> Result<f64> {
-        match self.peek() {
-            Some(t) => match parse_number(t) {
-                Some(v) => {
-                    self.next()?;
-                    Ok(v)
-                }
-                None => self.err(format!("expected a finite number but found {t:?}")),
-            },
-            None => self.err("expected a number but the input ended"),
-        }
+        let Some(t) = self.peek() else { return self.err("expected a number but the input ended") };
+        let Some(v) = parse_number(t) else { return self.err(format!("expected a finite number but found {t:?}")) };
+        self.next()?;
+        Ok(v)
     }
     /// A name list (`N` or names) up to the next section.
     fn names(&mut self, what: &str, prefix: &str, limits: &Limits) -> Result<Vec<String>> {
@@ -191,13 +181,9 @@ impl<'a> Parser<'a> {
                 _ => None,
             }
         };
-        match sel {
-            Some(s) => {
-                self.next()?;
-                Ok(s)
-            }
-            None => self.err(format!("unknown {what} {t:?}")),
-        }
+        let Some(sel) = sel else { return self.err(format!("unknown {what} {t:?}")) };
+        self.next()?;
+        Ok(sel)
     }
 }
 
@@ -210,10 +196,7 @@ fn parse_error<T>(line: usize, message: impl Into<String>) -> Result<T> {
 fn parse_number(t: &str) -> Option<f64> {
     let ok = t.bytes().all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+' | b'e' | b'E'))
         && t.bytes().any(|b| b.is_ascii_digit());
-    if !ok {
-        return None;
-    }
-    t.parse::<f64>().ok().filter(|v| v.is_finite())
+    if ok { t.parse::<f64>().ok().filter(|v| v.is_finite()) } else { None }
 }
 
 /// A selector: `*` or one index.
@@ -692,11 +675,8 @@ fn expected_rewards(
                             default = Some(l.value);
                             break;
                         }
-                        Sel::One(o) => {
-                            if !named.iter().any(|&(n, _)| n == o) {
-                                named.push((o, l.value));
-                            }
-                        }
+                        Sel::One(o) if !named.iter().any(|&(n, _)| n == o) => named.push((o, l.value)),
+                        Sel::One(_) => {}
                     }
                 }
                 let row = &observation[a][s2];
