@@ -171,21 +171,12 @@ impl FitOptions {
     /// `1 ≤ per_decade` with at most [`MAX_SCAN_POINTS`](Self::MAX_SCAN_POINTS) points.
     pub fn with_scan(self, min_beta: f64, max_beta: f64, per_decade: usize) -> Result<Self> {
         check_param(min_beta.is_finite() && min_beta > 0.0, "min_beta", min_beta, "a finite β > 0")?;
-        let expected = "a finite β above min_beta and at most the cap";
-        check_param(
-            max_beta.is_finite() && max_beta > min_beta && max_beta <= self.cap,
-            "max_beta",
-            max_beta,
-            expected,
-        )?;
+        let ok = max_beta.is_finite() && max_beta > min_beta && max_beta <= self.cap;
+        check_param(ok, "max_beta", max_beta, "a finite β above min_beta and at most the cap")?;
         let points = (max_beta / min_beta).log10() * per_decade as f64 + 1.0;
         let expected = "at least 1 point a decade and at most FitOptions::MAX_SCAN_POINTS points";
-        check_param(
-            per_decade >= 1 && points <= Self::MAX_SCAN_POINTS as f64,
-            "per_decade",
-            per_decade as f64,
-            expected,
-        )?;
+        let ok = per_decade >= 1 && points <= Self::MAX_SCAN_POINTS as f64;
+        check_param(ok, "per_decade", per_decade as f64, expected)?;
         Ok(Self { min_beta, max_beta, per_decade, ..self })
     }
 
@@ -335,10 +326,8 @@ impl FitData {
         }
         let (mut ids, mut steps, mut uniform) = (Vec::with_capacity(episodes.len()), Vec::with_capacity(n), 0.0);
         for (e, episode) in episodes.iter().enumerate() {
-            let objective = match &episode.objective {
-                Some(theta) => Some(crate::game::require_objective(game, theta)?.index()),
-                None => None,
-            };
+            let objective = episode.objective.as_ref().map(|theta| crate::game::require_objective(game, theta));
+            let objective = objective.transpose()?.map(|o| o.index());
             let start = steps.len();
             for (k, step) in episode.steps.iter().enumerate() {
                 let obs = Self::step(game, &tables, step, e, k)?;
