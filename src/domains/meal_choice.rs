@@ -240,13 +240,8 @@ impl CirlGame for MealChoice {
     fn reward(&self, s: &MealState, _: &MealHuman, r: &MealRobot, theta: &Pie) -> f64 {
         let query = if *r == MealRobot::Query { -0.1 } else { 0.0 };
         let served = match (s.meal, r) {
-            (Meal::Filled(p), MealRobot::Create(_)) => {
-                if p == *theta {
-                    2.0
-                } else {
-                    -1.0
-                }
-            }
+            (Meal::Filled(p), MealRobot::Create(_)) if p == *theta => 2.0,
+            (Meal::Filled(_), MealRobot::Create(_)) => -1.0,
             _ => 0.0,
         };
         query + served

@@ -213,9 +213,7 @@ impl BuiltIn {
                 | BuiltIn::Counts { discount, .. }
                 | BuiltIn::WormyApples { discount, .. },
                 "discount",
-            ) => {
-                *discount = Some(float(text, "discount")?);
-            }
+            ) => *discount = Some(float(text, "discount")?),
             (BuiltIn::Counts { recipes, .. }, "recipes") => {
                 *recipes = Some(
                     text.split(';')
