@@ -40,10 +40,8 @@ pub fn report(loaded: &Loaded, beta: &Beta, settings: Settings, json: bool) -> R
     let solver = ExactSolver::new(HumanModel::new(cirl::human::HumanKind::Pedagogic, beta.rule()?));
     let found = solver.root_equilibria(&loaded.game, &enumeration)?;
     let s0 = loaded.game.tables().initial_state();
-    let mut actions = Vec::with_capacity(found.len());
-    for r in 0..found.len() {
-        actions.push(loaded.game.robot_action(s0, RobotActionId::new(r))?.clone());
-    }
+    let robot = |r| loaded.game.robot_action(s0, RobotActionId::new(r)).cloned();
+    let actions = (0..found.len()).map(robot).collect::<Result<Vec<_>, _>>()?;
     Ok(if json { as_json(loaded, beta, &actions, &found) } else { as_table(loaded, beta, &actions, &found) })
 }
 
@@ -104,13 +102,8 @@ fn as_table(loaded: &Loaded, beta: &Beta, actions: &[String], found: &[Equilibri
     let mut o = String::new();
     let _ = writeln!(o, "{} — the pedagogic human's equilibria at the root, β = {beta}", loaded.name);
     for (a, at) in actions.iter().zip(found) {
-        let _ = writeln!(
-            o,
-            "robot action {a}: {} equilibria from {} starts ({} evaluations of Q)",
-            at.equilibria.len(),
-            at.runs,
-            at.iterations
-        );
+        let (n, runs, evaluations) = (at.equilibria.len(), at.runs, at.iterations);
+        let _ = writeln!(o, "robot action {a}: {n} equilibria from {runs} starts ({evaluations} evaluations of Q)");
         let _ = writeln!(o, "  {:>3}  {:>8}  {:>18}  {:<10}  starts", "#", "value", "information (bits)", "signalling");
         for (i, e) in at.equilibria.iter().enumerate() {
             let info = format!("{:.3} of {:.3}", e.information, e.entropy);
