@@ -81,14 +81,9 @@ pub fn run(simulations: u64, seed: u64, mut progress: impl FnMut(&Row)) -> Resul
             let seconds = start.elapsed().as_secs_f64();
             let value = sol.expected_value();
             let check = Some(evaluate(&game, &sol)?.expected - value);
-            let row = |solver: &str, value, check, seconds, nodes| Row {
-                game: name.into(),
-                human: human.into(),
-                solver: solver.into(),
-                value,
-                check,
-                seconds,
-                nodes,
+            let row = |solver: &str, value, check, seconds, nodes| {
+                let (game, human, solver) = (name.into(), human.into(), solver.into());
+                Row { game, human, solver, value, check, seconds, nodes }
             };
             rows.push(row("tree", value, check, seconds, sol.stats().nodes));
             progress(&rows[rows.len() - 1]);
@@ -135,17 +130,8 @@ pub fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         let check = r.check.map_or_else(|| "-".to_string(), |c| format!("{c:.1e}"));
-        let _ = writeln!(
-            o,
-            "{:<12} {:<10} {:<6} {:>9.4} {:>10} {:>9.2} {:>8}",
-            r.game,
-            r.human,
-            r.solver,
-            r.value,
-            check,
-            r.seconds * 1e3,
-            r.nodes
-        );
+        let (game, human, solver, value, ms, nodes) = (&r.game, &r.human, &r.solver, r.value, r.seconds * 1e3, r.nodes);
+        let _ = writeln!(o, "{game:<12} {human:<10} {solver:<6} {value:>9.4} {check:>10} {ms:>9.2} {nodes:>8}");
     }
     o
 }
@@ -172,12 +158,6 @@ pub fn svg(rows: &[Row], path: &str) -> Result<(), CliError> {
             series.push(Series { label, points, dashed, color });
         }
     }
-    plot::dots(
-        path,
-        "The suite: exact and POMCP values",
-        "expected value",
-        &games,
-        &series,
-        plotters::prelude::SeriesLabelPosition::UpperLeft,
-    )
+    let legend = plotters::prelude::SeriesLabelPosition::UpperLeft;
+    plot::dots(path, "The suite: exact and POMCP values", "expected value", &games, &series, legend)
 }
