@@ -292,13 +292,8 @@ impl LiteralHuman {
                 }
             }
         }
-        Ok(Self {
-            policy: vec![policy],
-            q: vec![q],
-            value: vec![v],
-            sweeps,
-            ..Self::empty(tables, RuleId::of(rule), model)
-        })
+        let (policy, q, value) = (vec![policy], vec![q], vec![v]);
+        Ok(Self { policy, q, value, sweeps, ..Self::empty(tables, RuleId::of(rule), model) })
     }
 
     /// A table of `tables`' shape with no layers yet.
@@ -481,13 +476,8 @@ struct StateBlock {
 impl std::fmt::Debug for LazyLiteral {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let done = self.cells.iter().filter(|c| c.get().is_some()).count();
-        write!(
-            f,
-            "LazyLiteral {{ rule: {:?}, horizon: {}, computed: {done}/{} }}",
-            self.rule,
-            self.horizon,
-            self.cells.len()
-        )
+        let (rule, horizon, cells) = (&self.rule, self.horizon, self.cells.len());
+        write!(f, "LazyLiteral {{ rule: {rule:?}, horizon: {horizon}, computed: {done}/{cells} }}")
     }
 }
 
@@ -569,11 +559,8 @@ impl LazyLiteral {
             // Zero at the horizon and at terminal states; every other state was computed
             // above (a NaN here would surface as the Q value's NonFinite error).
             let v_next = |sn: usize, th: usize| {
-                if t + 1 >= self.horizon || tables.terminal_at(sn) {
-                    0.0
-                } else {
-                    cell(t + 1, sn).get().map_or(f64::NAN, |b| b.value[th])
-                }
+                let zero = t + 1 >= self.horizon || tables.terminal_at(sn);
+                if zero { 0.0 } else { cell(t + 1, sn).get().map_or(f64::NAN, |b| b.value[th]) }
             };
             backup_state(tables, self.rule.as_ref(), s, v_next, &mut q, &mut policy, &mut value)?;
             let _ = cell(t, s).set(StateBlock { q, policy, value });
