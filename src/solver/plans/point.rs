@@ -168,14 +168,9 @@ impl Solver for PointBasedSolver {
         let observer = run.observer();
         let literal = (self.human.kind() == HumanKind::Literal).then(|| self.human.literal_table(tables, limits));
         let literal = literal.transpose()?;
-        let ctx = Ctx {
-            solver: self,
-            tables,
-            limits,
-            literal: literal.as_ref(),
-            rule: self.human.rule().as_ref(),
-            work: SharedMeter::work(limits, "plan evaluations and belief distances (point-based solver)"),
-        };
+        let (literal, rule) = (literal.as_ref(), self.human.rule().as_ref());
+        let work = SharedMeter::work(limits, "plan evaluations and belief distances (point-based solver)");
+        let ctx = Ctx { solver: self, tables, limits, literal, rule, work };
         let mut beliefs = initial_beliefs(tables.prior().as_slice(), self.resolution, limits)?;
         let grid_points = beliefs.len();
         let target = self.points.max(grid_points);
@@ -278,17 +273,8 @@ impl Ctx<'_> {
             Scratch { cont: vec![0.0; nh * nt], q: vec![0.0; nh * nt], pi: vec![0.0; nh * nt], alpha: vec![0.0; nt] };
         let mut best: Option<(f64, Plan)> = None;
         for (r, sl) in all.iter().enumerate() {
-            let mut pb = PointBackup {
-                sl,
-                b,
-                s,
-                how: self.answer_for(t, s, r),
-                reward: tables.reward_block(s, r),
-                gamma: tables.discount(),
-                nt,
-                w: &mut w,
-                work: &self.work,
-            };
+            let (how, reward, gamma) = (self.answer_for(t, s, r), tables.reward_block(s, r), tables.discount());
+            let mut pb = PointBackup { sl, b, s, how, reward, gamma, nt, w: &mut w, work: &self.work };
             let idx =
                 if combinations(sl) <= self.solver.enumeration_limit as f64 { pb.enumerate()? } else { pb.improve()? };
             let v = pb.evaluate(&idx)?;
