@@ -389,16 +389,8 @@ impl Iteration {
     /// A run from `policy`, its work vectors taken from `pool`.
     fn new(policy: Vec<f64>, start: Start, nt: usize, pool: &mut Pool) -> Self {
         let n = policy.len();
-        Self {
-            start,
-            policy,
-            q: pool.filled(n, 0.0),
-            next: pool.filled(n, 0.0),
-            scratch: pool.filled(2 * nt, 0.0),
-            k: 1,
-            h: 0,
-            delta: f64::INFINITY,
-        }
+        let (q, next, scratch) = (pool.filled(n, 0.0), pool.filled(n, 0.0), pool.filled(2 * nt, 0.0));
+        Self { start, policy, q, next, scratch, k: 1, h: 0, delta: f64::INFINITY }
     }
 
     /// Gives the run's vectors back to `pool` (a finished run's policy and Q moved on into

@@ -265,17 +265,8 @@ impl Pomdp {
         // The frame, its belief, its memo key (kept in the memo after it) and its values.
         let bytes = size_of::<Frame>() + 2 * b.len() * 16 + self.actions.len() * 8 + 64;
         memory.add(bytes as u64)?;
-        Ok(Frame {
-            key: memo_key(k, &b),
-            b,
-            k,
-            a: 0,
-            v: 0.0,
-            next: None,
-            held: 0,
-            j: 0,
-            values: Vec::with_capacity(self.actions.len()),
-        })
+        let values = Vec::with_capacity(self.actions.len());
+        Ok(Frame { key: memo_key(k, &b), b, k, a: 0, v: 0.0, next: None, held: 0, j: 0, values })
     }
 
     /// `Σ_s b(s)·R(s, a)` and the normalised next beliefs with their probabilities

@@ -82,15 +82,8 @@ impl PomcpRobot {
     /// A robot with the planner's settings; `seed` seeds turn 0's search. Its belief is
     /// the game's prior once [`reset`](Robot::reset).
     pub fn new(planner: Pomcp, seed: u64) -> Self {
-        Self {
-            planner,
-            seed,
-            belief: Belief::trusted(DVector::zeros(0)),
-            literal: None,
-            reuse: false,
-            search: None,
-            kept: None,
-        }
+        let belief = Belief::trusted(DVector::zeros(0));
+        Self { planner, seed, belief, literal: None, reuse: false, search: None, kept: None }
     }
 
     /// The same robot, reusing the search tree between turns (off by default): after it
