@@ -76,25 +76,9 @@ pub fn fit_beta(py: Python<'_>, game: Py<Game>, episodes: &Bound<'_, PyAny>) -> 
         logged.push(LoggedEpisode::new(objective, out));
     }
     let fit = py.detach(|| cirl::human::fit_beta(c, &logged, &FitOptions::default())).or_raise(py)?;
-    let profile =
-        Array2::from_shape_fn(
-            (fit.profile.len(), 2),
-            |(i, j)| if j == 0 { fit.profile[i].0 } else { fit.profile[i].1 },
-        );
-    result(
-        py,
-        "BetaFit",
-        kwargs!(py, {
-            beta: fit.beta,
-            lower: fit.lower,
-            upper: fit.upper,
-            log_likelihood: fit.log_likelihood,
-            uniform_log_likelihood: fit.uniform_log_likelihood,
-            rational_log_likelihood: fit.rational_log_likelihood,
-            steps: fit.steps,
-            episodes: fit.episodes,
-            evaluations: fit.evaluations,
-            profile: profile.into_pyarray(py),
-        }),
-    )
+    let profile = Array2::from_shape_fn((fit.profile.len(), 2), |(i, j)| [fit.profile[i].0, fit.profile[i].1][j]);
+    let kw = kwargs!(py, { beta: fit.beta, lower: fit.lower, upper: fit.upper, log_likelihood: fit.log_likelihood,
+        uniform_log_likelihood: fit.uniform_log_likelihood, rational_log_likelihood: fit.rational_log_likelihood,
+        steps: fit.steps, episodes: fit.episodes, evaluations: fit.evaluations, profile: profile.into_pyarray(py) });
+    result(py, "BetaFit", kw)
 }
