@@ -167,22 +167,17 @@ impl Game {
     }
 }
 
+/// The most items a built-in's list setting is read to (a prior, recipes).
+const MAX_KEY_ITEMS: usize = 1 << 20;
+
 /// A built-in's key in the text form of the `cirl` tool's keys, for [`BuiltIn::set_text`]
 /// to read (or to name in its error): a string as it is, a bool as `true` or `false`, a
 /// list of numbers or names joined by commas, a list of lists (count recipes) by `;`,
 /// anything else as Python's `str` (which prints a float as the shortest text that reads
-/// back to the same float).
-fn key_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
-    key_text_at(v, 0)
-}
-
-/// The most items a built-in's list setting is read to (a prior, recipes).
-const MAX_KEY_ITEMS: usize = 1 << 20;
-
-/// [`key_text`] of a value `depth` lists deep: a key's value is a scalar, a list or a list
-/// of lists (count recipes), so anything deeper is a `ParameterError`, not a recursion
-/// as deep as the caller's nesting.
-fn key_text_at(v: &Bound<'_, PyAny>, depth: usize) -> PyResult<String> {
+/// back to the same float). `depth` is how many lists deep the value is (0 for a key's
+/// value): a key's value is a scalar, a list or a list of lists (count recipes), so
+/// anything deeper is a `ParameterError`, not a recursion as deep as the caller's nesting.
+fn key_text(v: &Bound<'_, PyAny>, depth: usize) -> PyResult<String> {
     if v.is_instance_of::<PyBool>() {
         return Ok(if v.is_truthy()? { "true" } else { "false" }.to_string());
     }
@@ -199,7 +194,7 @@ fn key_text_at(v: &Bound<'_, PyAny>, depth: usize) -> PyResult<String> {
         return Err(parameter(v.py(), format!("a built-in's setting has more than {MAX_KEY_ITEMS} items")));
     }
     let sep = if items.first().is_some_and(list) { ";" } else { "," };
-    Ok(items.iter().map(|x| key_text_at(x, depth + 1)).collect::<PyResult<Vec<_>>>()?.join(sep))
+    Ok(items.iter().map(|x| key_text(x, depth + 1)).collect::<PyResult<Vec<_>>>()?.join(sep))
 }
 
 /// `x` (a numpy array or nested lists) as a float64 array, read through numpy's C API.
@@ -297,7 +292,7 @@ impl Game {
         for (k, v) in params.into_iter().flat_map(|p| p.iter()) {
             let k: String = k.extract()?;
             spec.check_key(name, &k).or_raise(py)?;
-            spec.set_text(&k, &key_text(&v)?).or_raise(py)?;
+            spec.set_text(&k, &key_text(&v, 0)?).or_raise(py)?;
         }
         let (game, human) = spec.compile_with_human().or_raise(py)?;
         Ok(Self { own_human: human.map(Arc::new), ..Self::wrap(game) })
