@@ -234,18 +234,16 @@ pub fn dots(
         .map_err(draw_err)?;
     let n = series.len().max(1) as f64;
     for (k, s) in series.iter().enumerate() {
-        let color = COLORS[s.color % COLORS.len()];
+        let style = COLORS[s.color % COLORS.len()].filled();
         let offset = (k as f64 - (n - 1.0) / 2.0) * 0.5 / n;
         let points = s.points.iter().map(move |&(x, y)| (x + offset, y));
         if s.dashed {
-            let style = color.filled();
             chart
                 .draw_series(points.map(move |p| TriangleMarker::new(p, 7, style)))
                 .map_err(draw_err)?
                 .label(&s.label)
                 .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, style));
         } else {
-            let style = color.filled();
             chart
                 .draw_series(points.map(move |p| Circle::new(p, 6, style)))
                 .map_err(draw_err)?
@@ -394,17 +392,9 @@ pub fn belief(game: &CompiledGame<TabularGame>, objective: &str, beta: &Beta, ou
     }
     let turns = series.iter().map(|s| s.points.len()).max().unwrap_or(1);
     let labels: Vec<(f64, String)> = (0..turns).map(|t| (t as f64, format!("{t}"))).collect();
-    lines(
-        out,
-        &format!("Belief along the most likely episode, she wants {objective} (β = {beta})"),
-        "turn",
-        "P(objective)",
-        &series,
-        &labels,
-        Some((0.0, 1.0)),
-        None,
-        SeriesLabelPosition::MiddleRight,
-    )?;
+    let title = format!("Belief along the most likely episode, she wants {objective} (β = {beta})");
+    let (y_range, legend) = (Some((0.0, 1.0)), SeriesLabelPosition::MiddleRight);
+    lines(out, &title, "turn", "P(objective)", &series, &labels, y_range, None, legend)?;
     Ok(summary.join("; "))
 }
 
@@ -445,10 +435,8 @@ pub fn returns(path: &str) -> Result<(Vec<f64>, Option<String>), CliError> {
     };
     let same = who.first().cloned().flatten().filter(|w| who.iter().all(|x| x.as_ref() == Some(w)));
     // A given human has no β: an empty field.
-    let with_beta = |who: &str, beta: &str| match beta {
-        "" => who.to_string(),
-        b => format!("{who} (β = {b})"),
-    };
+    let with_beta =
+        |who: &str, beta: &str| if beta.is_empty() { who.to_string() } else { format!("{who} (β = {beta})") };
     let words = same.map(|w| format!("{} against the {} human", with_beta(&w[0], &w[1]), with_beta(&w[2], &w[3])));
     Ok((values, words))
 }
