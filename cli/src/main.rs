@@ -711,12 +711,9 @@ impl Simulation {
         stdout.flush().map_err(CliError::stdout)?;
         let (mean, se) = (e.mean, e.std_error.unwrap_or(f64::NAN));
         let beta = |b: &str| if b.is_empty() { String::new() } else { format!(" β = {b}") };
+        let (robot, human) = (format!("{}{}", who[0], beta(&who[1])), format!("{}{}", who[2], beta(&who[3])));
         eprintln!(
-            "mean return {mean:.4} ± {se:.4} (standard error, {episodes} episodes; robot assumes {}{}, human {}{})",
-            who[0],
-            beta(&who[1]),
-            who[2],
-            beta(&who[3])
+            "mean return {mean:.4} ± {se:.4} (standard error, {episodes} episodes; robot assumes {robot}, human {human})"
         );
         Ok(())
     }
