@@ -122,15 +122,11 @@ impl<G: CirlGame> fmt::Display for Episode<G> {
         writeln!(f, "true objective {:?}", self.objective)?;
         for st in &self.steps {
             let belief: Vec<String> = st.belief.iter().map(|(o, p)| format!("{o:?} {p:.4}")).collect();
+            let (turn, state, belief, reward) = (st.turn + 1, &st.state, belief.join(", "), st.reward);
+            let (robot, human) = (&st.robot_action, &st.human_action);
             writeln!(
                 f,
-                "turn {}: {:?}; belief [{}]; robot {:?}, human {:?}; reward {}",
-                st.turn + 1,
-                st.state,
-                belief.join(", "),
-                st.robot_action,
-                st.human_action,
-                st.reward
+                "turn {turn}: {state:?}; belief [{belief}]; robot {robot:?}, human {human:?}; reward {reward}"
             )?;
         }
         let belief: Vec<String> = self.final_belief.iter().map(|(o, p)| format!("{o:?} {p:.4}")).collect();
