@@ -293,14 +293,9 @@ fn check_given(table: &LiteralHuman, tables: &crate::game::Tables) -> Result<()>
             ),
         ));
     }
-    Err(crate::error::unsupported(
-        "a given human's table of another horizon",
-        format!(
-            "the table was built for horizon {}, the game's is {}; build it on this game",
-            show(table.horizon()),
-            show(tables.horizon())
-        ),
-    ))
+    let (built, game) = (show(table.horizon()), show(tables.horizon()));
+    let reason = format!("the table was built for horizon {built}, the game's is {game}; build it on this game");
+    Err(crate::error::unsupported("a given human's table of another horizon", reason))
 }
 
 /// The placeholder rule of a given human: she has none, and a solver that would apply it
