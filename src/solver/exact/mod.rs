@@ -306,13 +306,10 @@ impl Ctx<'_> {
             (nodes, memo, Some(NodeId::new(0)))
         };
         let values = root.map_or_else(|| DVector::zeros(nt), |r| nodes[r.index()].value.clone());
+        ctx.add_counts(ctx.last.counts);
         let stats = &mut ctx.stats;
         stats.nodes = nodes.len();
         stats.nonconverged_nodes = nodes.iter().filter(|n| n.nonconverged > 0).count();
-        let (runs, iterations, nonconverged) = ctx.last.counts;
-        stats.fixed_point_runs += runs;
-        stats.fixed_point_iterations += iterations;
-        stats.nonconverged_runs += nonconverged;
         stats.closed_form_evaluations = ctx.last.evaluations;
         let mut by_turn = ctx.values.by_turn().to_vec();
         by_turn.resize(horizon, 0);
@@ -543,13 +540,8 @@ impl Ctx<'_> {
             Err(missing) => return Ok(Some(missing)),
         };
         self.add_counts(nb.counts);
-        let fp = &nb.fixed_point;
-        crate::error::check_finite(
-            "a node value of the exact solver",
-            fp.value.iter().chain(nb.robot_values.iter()).copied(),
-            || format!("turn {t}, state {s}"),
-        )?;
-        self.store(t, s, &frame.b, fp.value.as_slice())?;
+        check_node(&nb, t, s)?;
+        self.store(t, s, &frame.b, nb.fixed_point.value.as_slice())?;
         self.pool.give_fixed_point(nb.fixed_point);
         self.pool.give(nb.robot_values.data.into());
         Ok(None)
@@ -722,12 +714,8 @@ impl Ctx<'_> {
                     });
                 }
             }
+            check_node(&nb, t, s)?;
             let fp = nb.fixed_point;
-            crate::error::check_finite(
-                "a node value of the exact solver",
-                fp.value.iter().chain(nb.robot_values.iter()).copied(),
-                || format!("turn {t}, state {s}"),
-            )?;
             nodes.push(Node {
                 turn: t,
                 state: StateId::new(s),
@@ -744,6 +732,12 @@ impl Ctx<'_> {
         }
         Ok((nodes, memo))
     }
+}
+
+/// [`Error::NonFinite`] unless a node's values and its robot actions' values are finite.
+fn check_node(nb: &NodeBackup, t: usize, s: usize) -> Result<()> {
+    let values = nb.fixed_point.value.iter().chain(nb.robot_values.iter()).copied();
+    crate::error::check_finite("a node value of the exact solver", values, || format!("turn {t}, state {s}"))
 }
 
 /// The estimated bytes of one node at state `s`: its belief, policy, Q and values, its
