@@ -209,13 +209,9 @@ impl Solver for GridSolver {
                 sol.layers = vec![v];
                 sol.stats.residual = Some(residual);
                 sol.stats.converged = residual < tolerance;
-                sol.termination = Termination::sweeps(
-                    sol.stats.sweeps,
-                    residual,
-                    sol.stats.converged,
-                    sol.stats.fixed_point_runs,
-                    sol.stats.nonconverged_runs,
-                );
+                let (runs, nonconverged) = (sol.stats.fixed_point_runs, sol.stats.nonconverged_runs);
+                sol.termination =
+                    Termination::sweeps(sol.stats.sweeps, residual, sol.stats.converged, runs, nonconverged);
             }
         }
         let s0 = tables.initial_state();
