@@ -623,18 +623,14 @@ impl<'a, M: Model> Run<'a, M> {
                 break 0.0;
             }
             let child = self.actions[an].children.iter().find(|(hh, ss, _)| *hh == h && *ss == sn).map(|c| c.2);
-            match child {
-                Some(cid) => {
-                    id = cid;
-                    depth += 1;
-                }
-                None => {
-                    let cid = self.add_belief_node(t + 1, sn)?;
-                    self.actions[an].children.push((h, sn, cid));
-                    self.beliefs[cid].particles[theta] += 1;
-                    break rollout(self, t + 1, sn, theta, depth + 1)?;
-                }
-            }
+            let Some(cid) = child else {
+                let cid = self.add_belief_node(t + 1, sn)?;
+                self.actions[an].children.push((h, sn, cid));
+                self.beliefs[cid].particles[theta] += 1;
+                break rollout(self, t + 1, sn, theta, depth + 1)?;
+            };
+            id = cid;
+            depth += 1;
         };
         // ret = r + γ·(the return below), from the leaf up.
         let mut future = leaf;
