@@ -249,13 +249,8 @@ pub fn load(file: &str) -> Result<CompiledGame<TabularGame>, FileError> {
 /// # Errors
 /// As [`load`].
 pub fn read(file: &str) -> Result<FileGame, FileError> {
-    let text = read_text(file, MAX_FILE_BYTES).map_err(|message| FileError {
-        file: file.to_string(),
-        path: "$".into(),
-        line: 1,
-        column: 1,
-        message,
-    })?;
+    let at_start = |message| FileError { file: file.to_string(), path: "$".into(), line: 1, column: 1, message };
+    let text = read_text(file, MAX_FILE_BYTES).map_err(at_start)?;
     parse(file, &text)
 }
 
@@ -316,12 +311,8 @@ pub fn parse(file: &str, text: &str) -> Result<FileGame, FileError> {
     };
     let tabular = build(&parsed).map_err(|(path, message)| at(path, message))?;
     let game = CompiledGame::new(&tabular).map_err(|e| at(Vec::new(), e.to_string()))?;
-    let human = match &parsed.human_policy {
-        Some(section) => {
-            Some(human_policy::read(&parsed, section, &game).map_err(|(path, message)| at(path, message))?)
-        }
-        None => None,
-    };
+    let human = parsed.human_policy.as_ref().map(|section| human_policy::read(&parsed, section, &game));
+    let human = human.transpose().map_err(|(path, message)| at(path, message))?;
     Ok(FileGame { game, declared_states: parsed.states.len(), human })
 }
 
