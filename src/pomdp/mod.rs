@@ -221,16 +221,11 @@ impl Pomdp {
             let mut child = None;
             while f.j < next.len() {
                 let (z, post) = &next[f.j];
-                let value = if f.k == 1 {
-                    0.0
-                } else {
-                    match memo.get(&memo_key(f.k - 1, post)) {
-                        Some(&v) => v,
-                        None => {
-                            child = Some(post.clone());
-                            break;
-                        }
-                    }
+                // The value one step on: 0 at the last step, else the memo's, or its child's.
+                let known = if f.k == 1 { Some(0.0) } else { memo.get(&memo_key(f.k - 1, post)).copied() };
+                let Some(value) = known else {
+                    child = Some(post.clone());
+                    break;
                 };
                 f.v += self.discount * z * value;
                 f.j += 1;
