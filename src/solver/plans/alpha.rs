@@ -296,15 +296,8 @@ pub(crate) fn solution(
     points: Option<super::PointStats>,
     termination: Termination,
 ) -> PlanSolution {
-    let mut sol = PlanSolution {
-        tables: std::sync::Arc::clone(tables),
-        layers,
-        horizon,
-        steps,
-        points,
-        values: DVector::zeros(tables.num_objectives()),
-        termination,
-    };
+    let (tables, values) = (std::sync::Arc::clone(tables), DVector::zeros(tables.num_objectives()));
+    let mut sol = PlanSolution { tables, layers, horizon, steps, points, values, termination };
     if let Some(p) = sol.root_plan() {
         sol.values = p.alpha.clone();
     }
