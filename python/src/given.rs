@@ -76,19 +76,12 @@ fn from_array(py: Python<'_>, game: &Game, policy: &Bound<'_, PyAny>) -> PyResul
             return Err(cirl_error(py, e));
         }
     };
-    let turns = if per_turn {
-        t.horizon().ok_or(cirl::Error::MissingHorizon { discount: t.discount() }).or_raise(py)?
-    } else {
-        1
-    };
+    let horizon = || t.horizon().ok_or(cirl::Error::MissingHorizon { discount: t.discount() });
+    let turns = if per_turn { horizon().or_raise(py)? } else { 1 };
     let states: Vec<StateId> = t.states().collect();
+    // The most actions of a state.
     let count = |f: &dyn Fn(StateId) -> cirl::Result<usize>| -> PyResult<usize> {
-        states
-            .iter()
-            .map(|&s| f(s))
-            .collect::<cirl::Result<Vec<_>>>()
-            .or_raise(py)
-            .map(|v| v.into_iter().max().unwrap_or(0))
+        states.iter().try_fold(0, |most, &s| f(s).map(|n| most.max(n))).or_raise(py)
     };
     let nr = count(&|s| t.num_robot_actions(s))?;
     let nh = count(&|s| t.num_human_actions(s))?;
@@ -98,16 +91,10 @@ fn from_array(py: Python<'_>, game: &Game, policy: &Bound<'_, PyAny>) -> PyResul
     let skip = usize::from(!per_turn);
     for (axis, (&expected, &found)) in want[skip..].iter().zip(a.shape()).enumerate() {
         if expected != found {
-            let e = cirl::Error::AxisMismatch {
-                table: "a given human's policy array",
-                context: None,
-                layout: LAYOUT,
-                axis,
-                axis_name: names[axis + skip],
-                expected,
-                found,
-                swapped_with: None,
-            };
+            let (table, layout, axis_name) = ("a given human's policy array", LAYOUT, names[axis + skip]);
+            let (context, swapped_with) = (None, None);
+            let e =
+                cirl::Error::AxisMismatch { table, context, layout, axis, axis_name, expected, found, swapped_with };
             return Err(cirl_error(py, e));
         }
     }
@@ -129,12 +116,10 @@ fn from_array(py: Python<'_>, game: &Game, policy: &Bound<'_, PyAny>) -> PyResul
                                 if per_turn { format!("turn {turn}, ") } else { String::new() },
                                 g.state(s).or_raise(py)?
                             );
-                            let e = cirl::Error::InvalidProbability {
-                                what: "a given human's policy array padding (entries past a state's actions must be 0)",
-                                context: Some(context),
-                                index: h,
-                                value: p,
-                            };
+                            let what =
+                                "a given human's policy array padding (entries past a state's actions must be 0)";
+                            let e =
+                                cirl::Error::InvalidProbability { what, context: Some(context), index: h, value: p };
                             return Err(cirl_error(py, e));
                         }
                     }
