@@ -130,17 +130,12 @@ where
         Ok(())
     })?;
     let constant = (1usize..=6).prop_flat_map(|k| (belief(k), 1e-6f64..10.0));
-    law(
-        "uninformative evidence",
-        cases,
-        constant,
-        |(b, c)| format!("b = {b}, ℓ = {c} everywhere"),
-        |(b, c)| {
-            let l = vec![c; b.len()];
-            let post = update(&b, &l).map_err(|e| e.to_string())?;
-            if close(post.as_slice(), b.as_slice(), 1e-12) { Ok(()) } else { Err(format!("b' = {post}")) }
-        },
-    )?;
+    let everywhere = |(b, c): &(Belief, f64)| format!("b = {b}, ℓ = {c} everywhere");
+    law("uninformative evidence", cases, constant, everywhere, |(b, c)| {
+        let l = vec![c; b.len()];
+        let post = update(&b, &l).map_err(|e| e.to_string())?;
+        if close(post.as_slice(), b.as_slice(), 1e-12) { Ok(()) } else { Err(format!("b' = {post}")) }
+    })?;
     let scaled = |((b, l, _), c): &((Belief, Vec<f64>, Vec<f64>), f64)| format!("b = {b}, ℓ = {l:?}, c = {c}");
     law("scale invariance", cases, (triples(), 1e-3f64..1e3), scaled, |((b, l, _), c)| {
         let scaled: Vec<f64> = l.iter().map(|x| c * x).collect();
@@ -167,20 +162,15 @@ where
             Err(format!("in sequence {seq}, swapped {swapped}, at once {once}"))
         }
     })?;
-    law(
-        "zero evidence",
-        cases,
-        (1usize..=6).prop_flat_map(belief),
-        |b| format!("b = {b}"),
-        |b| {
-            // A likelihood that vanishes exactly on the support of b.
-            let l: Vec<f64> = b.iter().map(|p| if p > 0.0 { 0.0 } else { 1.0 }).collect();
-            match update(&b, &l) {
-                Err(Error::ZeroEvidence) => Ok(()),
-                other => Err(format!("{} instead of the zero-evidence error", describe(&other))),
-            }
-        },
-    )?;
+    let shown = |b: &Belief| format!("b = {b}");
+    law("zero evidence", cases, (1usize..=6).prop_flat_map(belief), shown, |b| {
+        // A likelihood that vanishes exactly on the support of b.
+        let l: Vec<f64> = b.iter().map(|p| if p > 0.0 { 0.0 } else { 1.0 }).collect();
+        match update(&b, &l) {
+            Err(Error::ZeroEvidence) => Ok(()),
+            other => Err(format!("{} instead of the zero-evidence error", describe(&other))),
+        }
+    })?;
     let bad = (2usize..=6).prop_flat_map(|k| (belief(k), likelihood(k), 0..k));
     let at = |(b, l, at): &(Belief, Vec<f64>, usize)| format!("b = {b}, ℓ = {l:?}, spoilt at entry {at}");
     law("bad input", cases, bad, at, |(b, l, at)| {
