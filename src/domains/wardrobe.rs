@@ -201,9 +201,8 @@ impl Wardrobe {
     /// outside the game (not reachable from the start, or not a corner) gets the uniform
     /// distribution.
     pub fn human_policy(&self, s: &WardrobeState, _r: &Direction, theta: &GridCell) -> Vec<f64> {
-        let mv = CORNERS.iter().position(|c| c == theta).and_then(|k| self.human[k].get(s));
-        match mv {
-            Some(mv) => Direction::ALL.iter().map(|d| f64::from(d == mv)).collect(),
+        match self.human_move(s, theta) {
+            Some(mv) => Direction::ALL.iter().map(|&d| f64::from(d == mv)).collect(),
             None => vec![0.25; 4],
         }
     }
