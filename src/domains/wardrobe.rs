@@ -298,12 +298,7 @@ fn joint_human(states: &[WardrobeState], theta: GridCell) -> HashMap<WardrobeSta
         .zip(&q)
         .map(|(s, qs)| {
             // numpy's argmax: the first index of the greatest value.
-            let mut best = 0;
-            for (j, &x) in qs.iter().enumerate() {
-                if x > qs[best] {
-                    best = j;
-                }
-            }
+            let best = (0..qs.len()).fold(0, |best, j| if qs[j] > qs[best] { j } else { best });
             (*s, Direction::ALL[best / 4])
         })
         .collect()

@@ -69,15 +69,8 @@ where
     P: Policy + ?Sized,
 {
     let theta = crate::game::require_objective(game, objective)?;
-    let traj = play(game, policy, theta, |weights| {
-        let mut best = 0;
-        for (i, w) in weights.iter().enumerate() {
-            if *w > weights[best] {
-                best = i;
-            }
-        }
-        best
-    })?;
+    // The first of the most likely choices.
+    let traj = play(game, policy, theta, |w| (0..w.len()).fold(0, |best, i| if w[i] > w[best] { i } else { best }))?;
     game.episode(&traj)
 }
 
