@@ -620,13 +620,8 @@ impl Search<'_> {
 
     /// The index of the largest ℓ (the first, at equal values).
     fn argmax(&self) -> usize {
-        let mut best = 0;
-        for (i, p) in self.profile.iter().enumerate() {
-            if p.1 > self.profile[best].1 {
-                best = i;
-            }
-        }
-        best
+        let p = &self.profile;
+        (0..p.len()).fold(0, |best, i| if p[i].1 > p[best].1 { i } else { best })
     }
 
     fn best(&self) -> (f64, f64) {
