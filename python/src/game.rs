@@ -456,11 +456,8 @@ impl Game {
             Label::Objective(o, _) => o.index().to_string(),
         })
         .or_raise(py)?;
-        Ok(Self {
-            compiled: CompiledGame::new(&table).or_raise(py)?,
-            objects: Some(Objects::new(py, labels)?),
-            own_human: None,
-        })
+        let compiled = CompiledGame::new(&table).or_raise(py)?;
+        Ok(Self { objects: Some(Objects::new(py, labels)?), ..Self::wrap(compiled) })
     }
 
     /// The same game with another prior `b0` (a distribution over the objectives).
