@@ -103,32 +103,14 @@ fn policy_vector<G: CirlGame>(
 
 /// A boxed human is a human, so that a list of humans of different kinds can be played.
 impl<G: CirlGame, H: SimulatedHuman<G> + ?Sized> SimulatedHuman<G> for Box<H> {
-    fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()> {
-        (**self).reset(game, objective)
-    }
-    fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId) -> Result<DVector<f64>> {
-        (**self).policy(game, t, s, robot)
-    }
-    fn policy_into(
-        &mut self,
-        game: &dyn TypedModel<G>,
-        t: usize,
-        s: StateId,
-        robot: RobotActionId,
-        out: &mut Vec<f64>,
-    ) -> Result<()> {
-        (**self).policy_into(game, t, s, robot, out)
-    }
-    fn observe(
-        &mut self,
-        game: &dyn TypedModel<G>,
-        t: usize,
-        s: StateId,
-        robot: RobotActionId,
-        human: HumanActionId,
-        next: StateId,
-    ) -> Result<()> {
-        (**self).observe(game, t, s, robot, human, next)
+    forward! {
+        fn reset(&mut self, game: &dyn TypedModel<G>, objective: ObjectiveId) -> Result<()>;
+        fn policy(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId)
+            -> Result<DVector<f64>>;
+        fn policy_into(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId,
+            out: &mut Vec<f64>) -> Result<()>;
+        fn observe(&mut self, game: &dyn TypedModel<G>, t: usize, s: StateId, robot: RobotActionId,
+            human: HumanActionId, next: StateId) -> Result<()>;
     }
 }
 
