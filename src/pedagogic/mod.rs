@@ -63,10 +63,7 @@ impl<'a> Stage<'a> {
     /// The literal policy, which a start from it needs ([`Error::EmptySet`] without it).
     #[inline]
     pub(crate) fn literal_policy(&self) -> Result<&'a [f64]> {
-        match self.literal {
-            Some(literal) => Ok(literal),
-            None => Err(Error::EmptySet { what: "literal policy", context: None }),
-        }
+        self.literal.ok_or(Error::EmptySet { what: "literal policy", context: None })
     }
 }
 
