@@ -252,10 +252,7 @@ pub fn solve(
         .parse::<run::MemoRule>()
         .map_err(|_| parameter(py, format!("memo_belief must be \"first\" or \"centre\", not {memo_belief:?}")))?
         .into();
-    let human = match human {
-        Some(h) => h,
-        None => Py::new(py, Human::own(py, game.get())?)?,
-    };
+    let human = human.map_or_else(|| Py::new(py, Human::own(py, game.get())?), Ok)?;
     let model = human.get().model(py)?;
     let selection = human.get().selection.map(Into::into);
     let solver = solver.parse::<run::SolverKind>().or_raise(py)?;
