@@ -221,16 +221,11 @@ impl Pomdp {
             let mut child = None;
             while f.j < next.len() {
                 let (z, post) = &next[f.j];
-                let value = if f.k == 1 {
-                    0.0
-                } else {
-                    match memo.get(&memo_key(f.k - 1, post)) {
-                        Some(&v) => v,
-                        None => {
-                            child = Some(post.clone());
-                            break;
-                        }
-                    }
+                // The value one step on: 0 at the last step, else the memo's, or its child's.
+                let known = if f.k == 1 { Some(0.0) } else { memo.get(&memo_key(f.k - 1, post)).copied() };
+                let Some(value) = known else {
+                    child = Some(post.clone());
+                    break;
                 };
                 f.v += self.discount * z * value;
                 f.j += 1;
@@ -265,17 +260,8 @@ impl Pomdp {
         // The frame, its belief, its memo key (kept in the memo after it) and its values.
         let bytes = size_of::<Frame>() + 2 * b.len() * 16 + self.actions.len() * 8 + 64;
         memory.add(bytes as u64)?;
-        Ok(Frame {
-            key: memo_key(k, &b),
-            b,
-            k,
-            a: 0,
-            v: 0.0,
-            next: None,
-            held: 0,
-            j: 0,
-            values: Vec::with_capacity(self.actions.len()),
-        })
+        let values = Vec::with_capacity(self.actions.len());
+        Ok(Frame { key: memo_key(k, &b), b, k, a: 0, v: 0.0, next: None, held: 0, j: 0, values })
     }
 
     /// `Σ_s b(s)·R(s, a)` and the normalised next beliefs with their probabilities
