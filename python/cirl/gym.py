@@ -75,15 +75,19 @@ def _seed(seed: Any) -> int:
 
 
 def _index(action: Any) -> int:
-    """An action as an index, or ``InvalidInputError`` (a bool or a float is not one)."""
+    """An action as an int64 index, or ``InvalidInputError`` (a bool, a float or an int
+    past int64 is not one; a negative one is refused where it is played)."""
     try:
         if isinstance(action, (bool, np.bool_)):
             raise TypeError
-        return operator.index(action)
+        a = operator.index(action)
     except TypeError:
         raise InvalidInputError(
             f"the action must be an integer index into robot_actions, not {action!r}", "BadAction", {}
         ) from None
+    if not -(2**63) <= a < 2**63:
+        raise InvalidInputError(f"the action {a} is not an index into robot_actions", "BadAction", {})
+    return a
 
 
 class _Core:
@@ -240,12 +244,9 @@ class Env(gymnasium.Env):
             raise InvalidInputError(
                 "the episode has ended: call reset() before the next step", "EpisodeOver", {}
             )
-        if type(action) is not int:
+        if type(action) is not int or not -(2**63) <= action < 2**63:
             action = _index(action)
-        try:
-            obs, reward, terminated, truncated, info = self._step(action)
-        except OverflowError:
-            raise InvalidInputError(f"the action {action} is not an index into robot_actions", "BadAction", {}) from None
+        obs, reward, terminated, truncated, info = self._step(action)
         if self._features is not None:
             obs["features"] = self._features[obs["state"]].copy()
         self._done = terminated or truncated

@@ -270,9 +270,20 @@ pub struct VecEnv {
     num_envs: usize,
     has_belief: bool,
     max_turns: usize,
-    /// Whether a call of one copy (`step_one`, `reset_one`) is running: a second one, from
-    /// another thread or from a Python human inside the first, is refused, never waited for.
-    busy_one: AtomicBool,
+    /// Whether a reset or a step is running: a second one, from another thread or from a
+    /// Python human inside the first, is refused, never waited for.
+    stepping: AtomicBool,
+    /// The union of robot actions (the core's, which never changes), read without the lock.
+    robot_union: cirl::env::Actions<String>,
+}
+
+/// Clears the `stepping` flag when the call ends, by return or by unwinding.
+struct Stepping<'a>(&'a AtomicBool);
+
+impl Drop for Stepping<'_> {
+    fn drop(&mut self) {
+        self.0.store(false, Ordering::Release);
+    }
 }
 
 /// One side's union: its labels, and each state's actions as indices into them.
@@ -417,6 +428,7 @@ impl VecEnv {
         };
         let has_belief = view.is_some();
         let max_turns = core.get(0).map_or(0, |e| e.max_turns());
+        let robot_union = core.robot_actions().clone();
         Ok(Self {
             core: Mutex::new(core),
             game,
@@ -427,7 +439,8 @@ impl VecEnv {
             num_envs,
             has_belief,
             max_turns,
-            busy_one: AtomicBool::new(false),
+            stepping: AtomicBool::new(false),
+            robot_union,
         })
     }
 
@@ -580,9 +593,8 @@ impl VecEnv {
 
     /// The robot action mask of state `state` (an index) over `robot_actions()`.
     fn state_mask(&self, py: Python<'_>, state: usize) -> PyResult<Vec<bool>> {
-        let core = self.core(py)?;
-        let mut mask = vec![false; core.robot_actions().len()];
-        core.robot_actions().mask(cirl::game::StateId::new(state), &mut mask).or_raise(py)?;
+        let mut mask = vec![false; self.robot_union.len()];
+        self.robot_union.mask(cirl::game::StateId::new(state), &mut mask).or_raise(py)?;
         Ok(mask)
     }
 
@@ -668,12 +680,7 @@ impl VecEnv {
             beliefs: belief.as_deref_mut(),
             features: None,
         };
-        if self.busy_one.swap(true, Ordering::Acquire) {
-            return Err(crate::errors::cirl_error(py, busy()));
-        }
-        let ran = self.locked(py, call, &mut batch);
-        self.busy_one.store(false, Ordering::Release);
-        ran?;
+        self.locked(py, call, &mut batch)?;
         let obs = PyDict::new(py);
         obs.set_item(intern!(py, "state"), state[0])?;
         obs.set_item(intern!(py, "turn"), turn[0])?;
@@ -686,12 +693,17 @@ impl VecEnv {
         Ok((obs, reward[0], terminated[0], truncated[0], info))
     }
 
-    /// Runs `call` on the copies into `batch`, with the GIL released.
+    /// Runs `call` on the copies into `batch`, with the GIL released. A call while another
+    /// runs (in another thread, or from a Python human during a step) is refused.
     fn locked(&self, py: Python<'_>, call: Call<'_>, batch: &mut Batch<'_>) -> PyResult<()> {
+        if self.stepping.swap(true, Ordering::Acquire) {
+            return Err(crate::errors::cirl_error(py, busy()));
+        }
+        let _stepping = Stepping(&self.stepping);
         let lock = &self.core;
         calling(|| {
-            // The lock is waited for with the GIL released: another thread's step holds it
-            // and may need the GIL (a Python human) to finish.
+            // Uncontended: the flag admits one call at a time, and the other methods only
+            // try the lock.
             py.detach(|| {
                 let mut core = lock.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
                 match call {

@@ -155,6 +155,18 @@ def test_bad_steps_raise_typed_errors():
         env.step(len(env.robot_actions))
     with pytest.raises(cirl.InvalidInputError):
         env.step(-1)
+    for huge in (2**63, 2**64, -(2**70), np.uint64(2**63)):
+        with pytest.raises(cirl.InvalidInputError):
+            env.step(huge)
+
+    # A Python human's own exception reaches the caller as it is, even an OverflowError.
+    def overflowing(turn, state, robot, objective, actions):
+        raise OverflowError("math range error")
+
+    human_env = cirl.gym.Env(table1(), overflowing, seed=0)
+    _, first = human_env.reset()
+    with pytest.raises(OverflowError, match="math range"):
+        human_env.step(int(first["action_mask"].argmax()))
     done = False
     while not done:
         obs, r, term, trunc, info = env.step(int(info["action_mask"].argmax()))
@@ -426,6 +438,17 @@ def test_a_step_in_use_is_refused_instead_of_waiting():
         return [1.0 / len(actions)] * len(actions)
 
     env = cirl.gym.Env(game, nosy, seed=0)
+    holder["env"] = env
+    _, info = env.reset()
+    with pytest.raises(cirl.UnsupportedError, match="in use"):
+        env.step(int(info["action_mask"].argmax()))
+
+    # The same through the core's array form, during the single step: refused, not a hang.
+    def stepping_the_arrays(turn, state, robot, objective, actions):
+        holder["env"]._core.env.step(np.zeros(1, dtype=np.int64))
+        return [1.0 / len(actions)] * len(actions)
+
+    env = cirl.gym.Env(game, stepping_the_arrays, seed=0)
     holder["env"] = env
     _, info = env.reset()
     with pytest.raises(cirl.UnsupportedError, match="in use"):
