@@ -28,16 +28,16 @@ fn action_id(
     Err(crate::errors::cirl_error(py, e))
 }
 
-/// A logged step's turn: a count from 0, so a negative or huge int is `InvalidInputError`
-/// (not Python's `OverflowError`).
+/// A logged step's turn: a count from 0, so an int that is negative or too large
+/// (Python's or numpy's) is `InvalidInputError`, not Python's `OverflowError`.
 fn turn_of(py: Python<'_>, turn: &Bound<'_, PyAny>) -> PyResult<usize> {
-    match turn.extract::<usize>() {
-        Err(_) if turn.is_instance_of::<pyo3::types::PyInt>() => {
+    turn.extract::<usize>().map_err(|e| match e.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) {
+        true => {
             let e = cirl::Error::Unknown { what: "turn of the logged step (a count from 0)", label: turn.to_string() };
-            Err(crate::errors::cirl_error(py, e))
+            crate::errors::cirl_error(py, e)
         }
-        t => t,
-    }
+        false => e,
+    })
 }
 
 /// The maximum-likelihood β of the time-indexed literal Boltzmann human

@@ -50,6 +50,6 @@ def test_bad_logs_raise_typed_errors():
         cirl.fit_beta(game, [("no such recipe", [(0, step.state, step.robot_action, step.human_action)])])
     with pytest.raises(cirl.InvalidInputError):
         cirl.fit_beta(game, [(None, [(game.horizon, step.state, step.robot_action, step.human_action)])])
-    for turn in (-1, 2**70):
+    for turn in (-1, 2**70, np.int64(-1)):
         with pytest.raises(cirl.InvalidInputError, match="turn"):
             cirl.fit_beta(game, [(None, [(turn, step.state, step.robot_action, step.human_action)])])
