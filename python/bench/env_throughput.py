@@ -4,8 +4,9 @@ the same environment in the same form: the vectorised environment (``VectorEnv``
 copies stepped in one call, next-step autoreset) against a Python loop over N plain
 copies, and the single environment (``Env``) against one plain copy in ``Env``'s form (a
 dict observation, the mask in ``info``, a reset after each episode). The learner takes the
-first action each state allows. It also times an environment of that form that does no
-work at all: the most that any single environment can reach in this loop.
+first action each state allows. It also times an environment of that form in Python that
+does no work, and the learner's loop alone around a step that returns one prebuilt tuple:
+the most that any single environment can reach in this loop.
 
 The plain environment reads the same compiled tables and the same exact solution (from
 their JSON) and plays the same human: her equilibrium policy while the robot follows the
@@ -212,8 +213,9 @@ class PlainEnv:
 
 
 class Floor:
-    """The cheapest environment in ``Env``'s form: constant answers, episodes of the
-    game's horizon. No implementation of ``Env`` steps faster than this in the same loop."""
+    """The cheapest environment in ``Env``'s form written in Python: constant answers,
+    fresh dicts and a fresh mask at each step, episodes of the game's horizon (which is
+    how long every episode of this learner lasts on seed ChefWorld)."""
 
     def __init__(self, game: cirl.Game) -> None:
         self.mask = np.ones(len(cirl._cirl.VecEnv(game, "uniform", 1).robot_actions()), dtype=bool)
@@ -230,6 +232,21 @@ class Floor:
         return {"state": 0, "turn": self.turn, "last_human": 0}, 0.0, done, False, {"action_mask": self.mask.copy()}
 
 
+class Constant:
+    """A step that returns one prebuilt tuple and never ends: what the learner's loop
+    alone costs. No environment, in Python or in Rust, steps faster than this in it."""
+
+    def __init__(self, game: cirl.Game) -> None:
+        mask = np.ones(len(cirl._cirl.VecEnv(game, "uniform", 1).robot_actions()), dtype=bool)
+        self.out = ({"state": 0, "turn": 0, "last_human": 0}, 0.0, False, False, {"action_mask": mask})
+
+    def reset(self) -> Tuple[Dict[str, int], Dict[str, np.ndarray]]:
+        return self.out[0], self.out[4]
+
+    def step(self, action: int) -> Tuple[Dict[str, int], float, bool, bool, Dict[str, np.ndarray]]:
+        return self.out
+
+
 def one_episode_at_a_time(env: Any) -> Any:
     """``env``'s step as ``rate`` calls it, with a reset after each episode (as a
     single-environment learner does)."""
@@ -244,14 +261,35 @@ def one_episode_at_a_time(env: Any) -> Any:
     return step
 
 
-def rate(step: Any, first_mask: np.ndarray, steps: int, per_call: int) -> float:
-    """Steps per second of ``step(actions) -> (..., info)`` taking the first allowed action."""
-    mask = first_mask
-    start = time.perf_counter()
-    for _ in range(steps):
-        info = step(mask.argmax(axis=-1))[-1]
-        mask = info["action_mask"]
-    return steps * per_call / (time.perf_counter() - start)
+class Timed:
+    """An environment's ``step(actions) -> (..., info)`` as the learner calls it, taking
+    the first allowed action, with its current mask kept between timings."""
+
+    def __init__(self, step: Any, first_mask: np.ndarray, steps: int, per_call: int) -> None:
+        self.step, self.mask, self.steps, self.per_call = step, first_mask, steps, per_call
+        self.best = 0.0
+
+    def run(self) -> None:
+        """Times ``steps`` calls after a tenth as many untimed ones (which warm the caches
+        for this environment, as a learner's loop keeps them); ``best`` is the highest
+        rate in steps per second so far."""
+        mask = self.mask
+        for k in range(self.steps // 10 + self.steps):
+            if k == self.steps // 10:
+                start = time.perf_counter()
+            info = self.step(mask.argmax(axis=-1))[-1]
+            mask = info["action_mask"]
+        self.best = max(self.best, self.steps * self.per_call / (time.perf_counter() - start))
+        self.mask = mask
+
+
+def best_of(rounds: int, *timed: Timed) -> List[float]:
+    """The best rate of each, timed in turn ``rounds`` times (alternating, so that a
+    machine whose speed drifts affects every side alike)."""
+    for _ in range(rounds):
+        for t in timed:
+            t.run()
+    return [t.best for t in timed]
 
 
 def main() -> None:
@@ -265,30 +303,28 @@ def main() -> None:
     n = a.num_envs
 
     vec = cirl.gym.VectorEnv(game, human, num_envs=n, seed=1)
-    _, info = vec.reset()
-    v = max(rate(vec.step, info["action_mask"], a.steps, n) for _ in range(3))
     plain = Plain(game, n, 1)
-    pv = max(rate(plain.step, np.stack([plain.mask(i) for i in range(n)]), max(1, a.steps // 30), n) for _ in range(3))
+    v, pv = best_of(
+        3,
+        Timed(vec.step, vec.reset()[1]["action_mask"], a.steps, n),
+        Timed(plain.step, np.stack([plain.mask(i) for i in range(n)]), max(1, a.steps // 10), n),
+    )
 
     single = cirl.gym.Env(game, human, seed=1)
-    _, info = single.reset()
-    s = max(rate(one_episode_at_a_time(single), info["action_mask"], 100_000, 1) for _ in range(3))
-    one = PlainEnv(game, 1)
-    _, info = one.reset()
-    ps = max(rate(one_episode_at_a_time(one), info["action_mask"], 20_000, 1) for _ in range(3))
-    floor = Floor(game)
-    _, info = floor.reset()
-    fs = max(rate(one_episode_at_a_time(floor), info["action_mask"], 100_000, 1) for _ in range(3))
+    one, floor, constant = PlainEnv(game, 1), Floor(game), Constant(game)
+    timed = [Timed(one_episode_at_a_time(e), e.reset()[1]["action_mask"], 100_000, 1) for e in (single, one, floor, constant)]
+    s, ps, fs, cs = best_of(3, *timed)
+
     def uniform(turn: int, state: Any, robot: Any, objective: Any, actions: List[Any]) -> List[float]:
         return [1.0 / len(actions)] * len(actions)
 
     with_python = cirl.gym.VectorEnv(game, uniform, num_envs=n, seed=1)
-    _, info = with_python.reset()
-    vp = max(rate(with_python.step, info["action_mask"], max(1, a.steps // 30), n) for _ in range(3))
+    (vp,) = best_of(3, Timed(with_python.step, with_python.reset()[1]["action_mask"], max(1, a.steps // 30), n))
     print(f"VectorEnv, N = {n}: {v:,.0f} steps/s; plain Python, a loop over {n} copies: {pv:,.0f} steps/s ({v / pv:.0f}×)")
     print(f"VectorEnv, N = {n}, a Python human (uniform): {vp:,.0f} steps/s")
     print(f"Env: {s:,.0f} steps/s; plain Python, one copy: {ps:,.0f} steps/s ({s / ps:.1f}×)")
-    print(f"an Env that does nothing, in the same loop: {fs:,.0f} steps/s ({fs / ps:.1f}× the plain one)")
+    print(f"an Env in Python that does nothing, in the same loop: {fs:,.0f} steps/s ({fs / ps:.1f}× the plain one)")
+    print(f"the loop alone (a step returning one prebuilt tuple): {cs:,.0f} steps/s ({cs / ps:.1f}× the plain one)")
 
     if a.check:
         # The same environment: mean returns under a random policy agree.
