@@ -134,10 +134,22 @@ class _Core:
         self.rewards, self.terminated, self.truncated, self.masks = e.rewards, e.terminated, e.truncated, e.masks
         self.beliefs = e.beliefs
 
-    def reset(self, seed: Optional[Union[int, List[int]]]) -> None:
+    def seed_of(self, seed: Any) -> Any:
+        """The seed of a reset: the one given, or at the first reset the construction's
+        (construction has already started an episode with it)."""
         if seed is None and self.fresh:
             seed = self.seed
         self.fresh = False
+        return seed
+
+    def with_features(self, obs: Dict[str, Any]) -> Dict[str, Any]:
+        """One copy's observation with its state's features, if the environment has them."""
+        if self.features is not None:
+            obs["features"] = self.features[obs["state"]].copy()
+        return obs
+
+    def reset(self, seed: Optional[Union[int, List[int]]]) -> None:
+        seed = self.seed_of(seed)
         if isinstance(seed, (list, tuple, np.ndarray)):
             seeds = [_seed(x) for x in seed]
             if len(seeds) != len(self.states):
@@ -221,23 +233,16 @@ class Env(gymnasium.Env):
         self._done = True
         # One copy stepped by the core's own single step (it returns the whole tuple).
         self._step = self._core.env.step_one
-        self._features = self._core.features
         self._state = 0
 
     def reset(
         self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
     ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
         super().reset(seed=None if seed is None else _seed(seed))
-        c = self._core
-        if seed is None and c.fresh:
-            seed = c.seed
-        c.fresh = False
-        obs, info = c.env.reset_one(seed)
-        if self._features is not None:
-            obs["features"] = self._features[obs["state"]].copy()
+        obs, info = self._core.env.reset_one(self._core.seed_of(seed))
         self._done = False
         self._state = obs["state"]
-        return obs, info
+        return self._core.with_features(obs), info
 
     def step(self, action: Any) -> Tuple[Dict[str, Any], float, bool, bool, Dict[str, Any]]:
         if self._done:
@@ -247,11 +252,9 @@ class Env(gymnasium.Env):
         if type(action) is not int or not -(2**63) <= action < 2**63:
             action = _index(action)
         obs, reward, terminated, truncated, info = self._step(action)
-        if self._features is not None:
-            obs["features"] = self._features[obs["state"]].copy()
         self._done = terminated or truncated
         self._state = obs["state"]
-        return obs, reward, terminated, truncated, info
+        return self._core.with_features(obs), reward, terminated, truncated, info
 
     def action_masks(self) -> np.ndarray:
         """The current state's mask over ``robot_actions`` (all true once the episode ended)."""

@@ -512,8 +512,7 @@ impl VecEnv {
     /// `"belief"`; `info` holds `"action_mask"`, a fresh array. The arrays are left as
     /// they were (`Env` reads only what these calls return). Errors as `step`.
     fn step_one<'py>(&self, py: Python<'py>, action: i64) -> PyResult<Bound<'py, PyTuple>> {
-        let (obs, reward, terminated, truncated, info) = self.one(py, Call::Step(&[action]))?;
-        (obs, reward, terminated, truncated, info).into_pyobject(py)
+        self.one(py, Call::Step(&[action]))?.into_pyobject(py)
     }
 
     /// Starts the episode of an environment of one copy (seeded again with `seed`, as

@@ -157,8 +157,8 @@ impl Human {
     /// - `policy` a callable `policy(turn, state, robot_action, objective, human_actions)`
     ///   returning the probabilities of `human_actions` in their order, asked once per
     ///   `(s, a_R, θ)` (at `turn` 0) or, with `per_turn=True`, at every turn;
-    /// - `policy` left out: the game's own human (a game file's `human_policy` section, or a
-    ///   built-in comes from, as `redblue`'s).
+    /// - `policy` left out: the game's own human (a game file's `human_policy` section, or
+    ///   the human of the code a built-in comes from, as `redblue`'s).
     ///
     /// Raises `GameError` for a row that is not a distribution, a NaN or a negative entry,
     /// an array of the wrong shape or non-zero padding; `ParameterError` for a game with no
@@ -213,8 +213,8 @@ impl Human {
 
 /// Solves `game` for the robot that assumes `human`, with the GIL released while it runs.
 /// With `human` left out, the robot assumes the game's own human (`Human.given(game)`: a
-/// game file's `human_policy` section, the human of the code a built-in comes from) if it has one, and
-/// otherwise the pedagogic human at β = 5, as the `cirl` tool does.
+/// game file's `human_policy` section, the human of the code a built-in comes from) if it
+/// has one, and otherwise the pedagogic human at β = 5, as the `cirl` tool does.
 ///
 /// `solver` is `"tree"` (the exact belief-tree equilibrium of eq. 4), `"plans"`
 /// (conditional plans), `"pbvi"` (point-based plans; `resolution`, `points`), `"grid"`
