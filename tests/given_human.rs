@@ -270,6 +270,16 @@ fn bad_tables_get_typed_errors() {
     .unwrap_err();
     assert!(matches!(e, Error::BudgetExceeded { .. }), "{e}");
     assert_eq!(asked, 0);
+    // Moved to a game of other states or actions: refused, not read out of shape.
+    let own = LiteralHuman::from_table(&game, false, &{
+        let mut d = dense.clone();
+        d[9] = 1.0;
+        d
+    })
+    .unwrap();
+    let buttons = CompiledGame::new(&Buttons::new(0.0).unwrap()).unwrap();
+    let e = own.given_on(&buttons).unwrap_err();
+    assert!(matches!(e, Error::LengthMismatch { .. }), "{e}");
 }
 
 /// The query game as a game file, with `section` as its `human_policy`.

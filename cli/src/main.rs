@@ -423,29 +423,12 @@ impl GameArgs {
         if let Some(h) = self.horizon {
             loaded.game = loaded.game.with_horizon(Some(h))?;
             loaded.human = match loaded.human.take() {
-                Some(own) if !own.depends_on_turn() => Some(restationed(&loaded.game, &own)?),
+                Some(own) if !own.depends_on_turn() => Some(own.given_on(&loaded.game)?),
                 _ => None,
             };
         }
         Ok(loaded)
     }
-}
-
-/// The stationary given policy of `own` on `game`, a game of the same states and actions
-/// (another horizon).
-fn restationed(
-    game: &cirl::game::CompiledGame<TabularGame>,
-    own: &cirl::human::LiteralHuman,
-) -> Result<cirl::human::LiteralHuman, CliError> {
-    let t = game.tables();
-    let mut dense = Vec::new();
-    for s in t.states() {
-        for r in 0..t.num_robot_actions(s)? {
-            // (a_H × θ), column-major: θ by θ, as `from_table` reads it.
-            dense.extend(own.policy(0, s, cirl::game::RobotActionId::new(r))?.iter());
-        }
-    }
-    Ok(cirl::human::LiteralHuman::from_table(game, false, &dense)?)
 }
 
 /// The game's own human for a command: with `given`, hers or an error; else hers when

@@ -159,6 +159,56 @@ impl LiteralHuman {
         })
     }
 
+    /// The same stationary policy `π(a_H | s, a_R; θ)` as a given human of `game`, a game
+    /// of the same states and actions (the game it was given for, with another horizon
+    /// or prior, say): its Q and V are computed again for `game`. A rule's stationary
+    /// table becomes the given policy of its numbers.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] for a policy that depends on the turn (it was given for its
+    /// game's turns); [`Error::LengthMismatch`] for a game of other states or actions
+    /// (checked state by state, before its rows are read); then those of
+    /// [`from_table`](Self::from_table).
+    ///
+    /// # Example
+    /// ```
+    /// use cirl::prelude::*;
+    /// use cirl::human::LiteralHuman;
+    /// use cirl::game::RobotActionId;
+    /// let game = CompiledGame::new(&CountChefWorld::table1())?;
+    /// let own = LiteralHuman::from_policy(&game, false, |_, _, _, _| vec![1.0, 0.0, 0.0, 0.0])?;
+    /// let longer = game.with_horizon(Some(3))?;
+    /// let moved = own.given_on(&longer)?;
+    /// let (s0, r) = (game.tables().initial_state(), RobotActionId::new(1));
+    /// assert_eq!(moved.horizon(), Some(3));
+    /// assert_eq!(moved.policy(2, s0, r)?, own.policy(0, s0, r)?);
+    /// // Given per turn, it was given for two turns only.
+    /// let per_turn = LiteralHuman::from_policy(&game, true, |_, _, _, _| vec![1.0, 0.0, 0.0, 0.0])?;
+    /// assert!(matches!(per_turn.given_on(&longer), Err(cirl::Error::Unsupported { .. })));
+    /// # Ok::<(), cirl::Error>(())
+    /// ```
+    pub fn given_on<G: CirlGame>(&self, game: &CompiledGame<G>) -> Result<Self> {
+        if self.depends_on_turn() {
+            return Err(Error::Unsupported {
+                what: "moving a policy that depends on the turn to another game",
+                reason: "it was given for its own game's turns".into(),
+            });
+        }
+        let t = game.tables();
+        crate::error::check_len("states of the game the policy moves to", self.n_human.len(), t.num_states())?;
+        let mut dense = Vec::new();
+        for s in t.states() {
+            let (i, nh) = (s.index(), t.num_human_actions(s)?);
+            crate::error::check_len("robot actions of a state", self.n_robot[i], t.num_robot_actions(s)?)?;
+            crate::error::check_len("human actions of a state", self.n_human[i], nh)?;
+            for r in 0..self.n_robot[i] {
+                // (a_H × θ), column-major: θ by θ, as `from_table` reads it.
+                dense.extend(self.policy(0, s, RobotActionId::new(r))?.iter());
+            }
+        }
+        LiteralHuman::from_table(game, false, &dense)
+    }
+
     /// The numbers the table holds (its policy, Q and value layers), for a memory check.
     pub(crate) fn stored_floats(&self) -> f64 {
         let sum = |layers: &[Vec<f64>]| layers.iter().map(Vec::len).sum::<usize>() as f64;
