@@ -35,8 +35,10 @@ enum Spec {
     /// The human is an agent too: copy `i` answers what `answers[i]` holds (set by
     /// `VecEnv.set_human_action` before each step).
     Agent(Arc<Vec<AtomicUsize>>),
-    Literal(LiteralHuman, cirl::human::HumanModel),
-    Pedagogic(Arc<cirl::solver::TreeSolution>, LiteralHuman),
+    /// The literal table is shared by the copies: one table stays in cache, where a
+    /// copy each would not.
+    Literal(Arc<LiteralHuman>, cirl::human::HumanModel),
+    Pedagogic(Arc<cirl::solver::TreeSolution>, Arc<LiteralHuman>),
 }
 
 impl Spec {
@@ -60,10 +62,10 @@ impl Spec {
         };
         let h = h.get();
         if let Some(table) = h.given_table() {
-            return Ok(Spec::Literal(LiteralHuman::clone(table), h.model(py)?));
+            return Ok(Spec::Literal(Arc::new(LiteralHuman::clone(table)), h.model(py)?));
         }
         let rule = h.beta_spec().rule().or_raise(py)?;
-        let lit = LiteralHuman::new(game.tables(), rule.as_ref()).or_raise(py)?;
+        let lit = Arc::new(LiteralHuman::new(game.tables(), rule.as_ref()).or_raise(py)?);
         match h.kind() {
             "literal" => Ok(Spec::Literal(lit, h.model(py)?)),
             "pedagogic" => {
@@ -90,8 +92,8 @@ impl Spec {
                     Python::attach(|py| or_stash(call_human(py, &f, &game, (t, s, r, o, a))))
                 }))
             }
-            Spec::Literal(lit, _) => Box::new(humans::Literal::new(lit.clone())),
-            Spec::Pedagogic(tree, lit) => Box::new(humans::Equilibrium::shared(Arc::clone(tree), lit.clone())),
+            Spec::Literal(lit, _) => Box::new(humans::Literal::new(Arc::clone(lit))),
+            Spec::Pedagogic(tree, lit) => Box::new(humans::Equilibrium::shared(Arc::clone(tree), Arc::clone(lit))),
         }
     }
 }

@@ -44,13 +44,19 @@ type Features<G> = Box<dyn Fn(&<G as CirlGame>::State, &mut [f32]) + Send + Sync
 /// ignored: that step writes the new episode's first observation with reward 0 and
 /// neither flag set (Gymnasium 1.x's default, next-step autoreset).
 ///
+/// Give the copies one literal table behind an `Arc`, as below:
+/// [`humans::Literal::new`](crate::eval::humans::Literal::new) and
+/// [`humans::Equilibrium::shared`](crate::eval::humans::Equilibrium::shared) take one. A
+/// table each is computed N times and, for large N, no longer fits in the cache.
+///
 /// # Example
 /// ```
+/// use std::sync::Arc;
 /// use cirl::prelude::*;
 /// use cirl::env::{Batch, VecEnv};
 /// let game = CompiledGame::new(&CountChefWorld::table1())?;
-/// let beta = Boltzmann::new(5.0)?;
-/// let mut env = VecEnv::new(&game, 4, |_| humans::Literal::rule(beta), 1)?;
+/// let table = Arc::new(LiteralHuman::new(game.tables(), &Boltzmann::new(5.0)?)?);
+/// let mut env = VecEnv::new(&game, 4, |_| humans::Literal::new(Arc::clone(&table)), 1)?;
 /// let n = env.len();
 /// let (mut s, mut t, mut h, mut r) = (vec![0; n], vec![0; n], vec![0; n], vec![0.0; n]);
 /// let (mut term, mut trunc) = (vec![false; n], vec![false; n]);

@@ -134,14 +134,16 @@ pub struct Literal {
 
 #[derive(Debug, Clone)]
 enum Source {
-    Table(LiteralHuman),
-    Rule(Arc<dyn ChoiceRule>, Option<LiteralHuman>),
+    /// Shared, so that many copies of her (a vectorised environment's) read one table.
+    Table(Arc<LiteralHuman>),
+    Rule(Arc<dyn ChoiceRule>, Option<Box<LiteralHuman>>),
 }
 
 impl Literal {
-    /// The literal human with this table.
-    pub fn new(table: LiteralHuman) -> Self {
-        Self { source: Source::Table(table), objective: ObjectiveId::new(0) }
+    /// The literal human with this table, owned or shared (an `Arc`, so that many copies
+    /// of her read one table).
+    pub fn new(table: impl Into<Arc<LiteralHuman>>) -> Self {
+        Self { source: Source::Table(table.into()), objective: ObjectiveId::new(0) }
     }
 
     /// The literal human of a choice rule, on any game.
@@ -191,20 +193,20 @@ impl<G: CirlGame> SimulatedHuman<G> for Literal {
     ) -> Result<()> {
         let theta = self.objective.index();
         let (table, t, s) = match (&mut self.source, game.tables()) {
-            (Source::Table(table), _) => (&*table, t, s),
+            (Source::Table(table), _) => (&**table, t, s),
             // The table of the rule, computed once per game.
             (Source::Rule(rule, kept), Some(tables)) => {
                 let table = match kept.take() {
                     Some(k) if k.fingerprint() == tables.fingerprint() => kept.insert(k),
-                    _ => kept.insert(LiteralHuman::new(tables, rule.as_ref())?),
+                    _ => kept.insert(Box::new(LiteralHuman::new(tables, rule.as_ref())?)),
                 };
-                (&*table, t, s)
+                (&**table, t, s)
             }
             // A model without tables: the table of the subgame below `s`, at its turn 0.
             (Source::Rule(rule, kept), None) => {
                 let reason = "her policy needs the game below the state, and the model gives no subgame";
                 let sub = game.subgame(s, t)?.ok_or_else(|| unsupported("the literal human on this model", reason))?;
-                (&*kept.insert(LiteralHuman::new(&sub, rule.as_ref())?), 0, sub.initial_state())
+                (&**kept.insert(Box::new(LiteralHuman::new(&sub, rule.as_ref())?)), 0, sub.initial_state())
             }
         };
         out.clear();
@@ -292,11 +294,12 @@ impl std::ops::Deref for Solution<'_> {
 
 impl<'a> Equilibrium<'a> {
     /// The human of `solution`'s equilibrium, with the literal table as her fallback.
-    pub fn new(solution: &'a TreeSolution, fallback: LiteralHuman) -> Self {
-        Self::of(Solution::Borrowed(solution), fallback)
+    /// The table is owned or shared, as in [`Literal::new`].
+    pub fn new(solution: &'a TreeSolution, fallback: impl Into<Arc<LiteralHuman>>) -> Self {
+        Self::of(Solution::Borrowed(solution), fallback.into())
     }
 
-    fn of(solution: Solution<'a>, fallback: LiteralHuman) -> Self {
+    fn of(solution: Solution<'a>, fallback: Arc<LiteralHuman>) -> Self {
         use crate::robot::Policy;
         let (belief, key, next) = (solution.tables().prior().clone(), Vec::new(), DVector::zeros(0));
         let fallback = Literal::new(fallback);
@@ -307,8 +310,8 @@ impl<'a> Equilibrium<'a> {
 impl Equilibrium<'static> {
     /// [`new`](Self::new) with the solution shared, for a human that must own what she
     /// plays (an environment's, or one sent to another thread).
-    pub fn shared(solution: Arc<TreeSolution>, fallback: LiteralHuman) -> Self {
-        Self::of(Solution::Shared(solution), fallback)
+    pub fn shared(solution: Arc<TreeSolution>, fallback: impl Into<Arc<LiteralHuman>>) -> Self {
+        Self::of(Solution::Shared(solution), fallback.into())
     }
 }
 
