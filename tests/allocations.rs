@@ -160,10 +160,10 @@ fn a_vector_environment_steps_without_allocating() {
     }
     let game = CompiledGame::new(&ChefWorld::paper()).unwrap();
     let beta = Boltzmann::new(5.0).unwrap();
-    let lit = LiteralHuman::new(game.tables(), &beta).unwrap();
-    let literal = VecEnv::new(&game, 64, |_| Literal::new(lit.clone()), 1).unwrap();
+    let lit = Arc::new(LiteralHuman::new(game.tables(), &beta).unwrap());
+    let literal = VecEnv::new(&game, 64, |_| Literal::new(Arc::clone(&lit)), 1).unwrap();
     assert_eq!(steps(literal), 0, "the literal human");
     let tree = Arc::new(ExactSolver::new(HumanModel::pedagogic(beta)).solve(&game, Run::default()).unwrap());
-    let pedagogic = VecEnv::new(&game, 64, |_| Equilibrium::shared(Arc::clone(&tree), lit.clone()), 1).unwrap();
+    let pedagogic = VecEnv::new(&game, 64, |_| Equilibrium::shared(Arc::clone(&tree), Arc::clone(&lit)), 1).unwrap();
     assert_eq!(steps(pedagogic), 0, "the pedagogic human");
 }

@@ -228,10 +228,10 @@ pub fn evaluate_table(
                         Err(cirl::Error::BudgetExceeded { .. }) => None,
                         Err(e) => return Err(e),
                     };
-                    (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(lit.clone()))?, optimum)
+                    (cirl::eval::evaluate_robot(g, &robot, &humans::Literal::new(Arc::clone(lit)))?, optimum)
                 }
                 Spec::Pedagogic(tree, lit) => {
-                    let her = humans::Equilibrium::shared(Arc::clone(tree), lit.clone());
+                    let her = humans::Equilibrium::shared(Arc::clone(tree), Arc::clone(lit));
                     (cirl::eval::evaluate_robot(g, &robot, &her)?, Some(tree.expected_value()))
                 }
             };

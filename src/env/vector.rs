@@ -47,7 +47,7 @@ type Features<G> = Box<dyn Fn(&<G as CirlGame>::State, &mut [f32]) + Send + Sync
 /// Give the copies one literal table behind an `Arc`, as below:
 /// [`humans::Literal::new`](crate::eval::humans::Literal::new) and
 /// [`humans::Equilibrium::shared`](crate::eval::humans::Equilibrium::shared) take one. A
-/// table each is computed N times and, for large N, no longer fits in the cache.
+/// table each is built or copied N times and, for large N, no longer fits in the cache.
 ///
 /// # Example
 /// ```
