@@ -56,7 +56,7 @@ fn main() -> Result<()> {
 
 /// POMCP on games read on demand: what a 10,000-simulation search reads (states
 /// discovered, states whose actions it read, action pairs whose rewards and transition it
-/// read) against what the subgame below the root compiles (docs/performance.md's table). The games:
+/// read) against what the subgame below the root compiles (docs/performance.md). The games:
 /// the authors' 16,808-state count ChefWorld at horizon 2, and 8 ingredients with up to 20
 /// of each (21^8 ≈ 3.8·10^10 states, too many to compile) at horizons 2, 4 and 6.
 fn generative() -> Result<()> {
