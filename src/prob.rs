@@ -92,6 +92,15 @@ fn sample_from<R: rand::Rng + ?Sized>(weights: impl Iterator<Item = f64> + Clone
     last
 }
 
+/// The index of the first largest of `values` (0 for none): numpy's `argmax`, and the
+/// deterministic counterpart of [`sample`]. A value replaces the best so far only if it is
+/// strictly greater, so a NaN never does.
+pub(crate) fn first_max(values: impl IntoIterator<Item = f64>) -> usize {
+    let mut it = values.into_iter().enumerate();
+    let Some((_, first)) = it.next() else { return 0 };
+    it.fold((0, first), |best, (i, v)| if v > best.1 { (i, v) } else { best }).0
+}
+
 /// Checks a grid resolution `k ≥ 1` (beliefs in multiples of `1/k`).
 pub(crate) fn check_resolution(k: usize) -> Result<()> {
     check_param(k != 0, "resolution", 0.0, "a grid resolution of at least 1")
@@ -185,5 +194,15 @@ mod tests {
                 assert_eq!(*c == 0, p == 0.0 || p < 1e-200, "{w:?}: {counts:?}");
             }
         }
+    }
+
+    /// numpy's argmax: the first of equal largest values; a NaN never replaces the best.
+    #[test]
+    fn first_max_takes_the_first_of_the_largest() {
+        let first = |v: &[f64]| super::first_max(v.iter().copied());
+        assert_eq!(first(&[0.25, 0.5, 0.5, 0.1]), 1);
+        assert_eq!(first(&[2.0, f64::NAN, 3.0]), 2);
+        assert_eq!(first(&[f64::NEG_INFINITY, f64::NEG_INFINITY]), 0);
+        assert_eq!(first(&[]), 0);
     }
 }

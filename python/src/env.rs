@@ -62,7 +62,7 @@ impl Spec {
         };
         let h = h.get();
         if let Some(table) = h.given_table() {
-            return Ok(Spec::Literal(Arc::new(LiteralHuman::clone(table)), h.model(py)?));
+            return Ok(Spec::Literal(Arc::clone(table), h.model(py)?));
         }
         let rule = h.beta_spec().rule().or_raise(py)?;
         let lit = Arc::new(LiteralHuman::new(game.tables(), rule.as_ref()).or_raise(py)?);

@@ -31,12 +31,12 @@ fn action_id(
 /// A logged step's turn: a count from 0, so an int that is negative or too large
 /// (Python's or numpy's) is `InvalidInputError`, not Python's `OverflowError`.
 fn turn_of(py: Python<'_>, turn: &Bound<'_, PyAny>) -> PyResult<usize> {
-    turn.extract::<usize>().map_err(|e| match e.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) {
-        true => {
-            let e = cirl::Error::Unknown { what: "turn of the logged step (a count from 0)", label: turn.to_string() };
-            crate::errors::cirl_error(py, e)
+    turn.extract::<usize>().map_err(|e| {
+        if !e.is_instance_of::<pyo3::exceptions::PyOverflowError>(py) {
+            return e;
         }
-        false => e,
+        let e = cirl::Error::Unknown { what: "turn of the logged step (a count from 0)", label: turn.to_string() };
+        crate::errors::cirl_error(py, e)
     })
 }
 

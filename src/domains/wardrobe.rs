@@ -298,7 +298,7 @@ fn joint_human(states: &[WardrobeState], theta: GridCell) -> HashMap<WardrobeSta
         .zip(&q)
         .map(|(s, qs)| {
             // numpy's argmax: the first index of the greatest value.
-            let best = (0..qs.len()).fold(0, |best, j| if qs[j] > qs[best] { j } else { best });
+            let best = crate::prob::first_max(qs.iter().copied());
             (*s, Direction::ALL[best / 4])
         })
         .collect()

@@ -70,7 +70,7 @@ where
 {
     let theta = crate::game::require_objective(game, objective)?;
     // The first of the most likely choices.
-    let traj = play(game, policy, theta, |w| (0..w.len()).fold(0, |best, i| if w[i] > w[best] { i } else { best }))?;
+    let traj = play(game, policy, theta, |w| crate::prob::first_max(w.iter().copied()))?;
     game.episode(&traj)
 }
 

@@ -620,8 +620,7 @@ impl Search<'_> {
 
     /// The index of the largest ℓ (the first, at equal values).
     fn argmax(&self) -> usize {
-        let p = &self.profile;
-        (0..p.len()).fold(0, |best, i| if p[i].1 > p[best].1 { i } else { best })
+        crate::prob::first_max(self.profile.iter().map(|p| p.1))
     }
 
     fn best(&self) -> (f64, f64) {
